@@ -1,0 +1,50 @@
+//! The `iaco-qdwa` command line: parse, call the library, print.
+//!
+//! Exit status: 0 on success, 1 when the run itself fails, 2 on bad input.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use iaco_qdwa::{Error, ErrorKind};
+
+/// Mobile-robot navigation on occupancy grids: ACO/IACO, DWA/QDWA and their hybrid.
+#[derive(Debug, Parser)]
+#[command(name = "iaco-qdwa", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {}
+
+/// What a command returns: `Ok(true)` success, `Ok(false)` a run that failed as a result (exit 1).
+type Outcome = Result<bool, Error>;
+
+fn try_main(cli: Cli) -> Outcome {
+    match cli.command {
+        None => Err(Error::bad_input("no command given; see --help")),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match try_main(cli) {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(1),
+        Err(e) => {
+            eprintln!("iaco-qdwa: error: {e}");
+            ExitCode::from(match e.kind() {
+                ErrorKind::BadInput => 2,
+                ErrorKind::Failed => 1,
+            })
+        }
+    }
+}

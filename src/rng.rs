@@ -1,0 +1,48 @@
+//! Seeded randomness. Every stochastic component takes an explicit seed; trial
+//! `i` of an experiment with base seed `s` draws from a stream derived from
+//! `(s, i)` only, so results do not depend on thread count or order.
+//!
+//! The generator is [`Pcg64Mcg`](rand_pcg::Pcg64Mcg): named, portable and
+//! stable across platforms and crate versions (unlike `StdRng`).
+
+use rand::SeedableRng;
+
+/// The project's random number generator.
+pub type ProjectRng = rand_pcg::Pcg64Mcg;
+
+/// SplitMix64 finaliser: a bijective mix of a 64-bit word.
+pub const fn splitmix64(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The seed of stream `stream` under base seed `seed`: depends on the pair only.
+pub const fn derive_seed(seed: u64, stream: u64) -> u64 {
+    splitmix64(splitmix64(seed) ^ splitmix64(stream.wrapping_add(0xD1B5_4A32_D192_ED03)))
+}
+
+/// A generator seeded from a single seed.
+pub fn rng_from_seed(seed: u64) -> ProjectRng {
+    ProjectRng::seed_from_u64(seed)
+}
+
+/// The generator of stream `stream` under base seed `seed` (trial `i` of an experiment).
+pub fn stream_rng(seed: u64, stream: u64) -> ProjectRng {
+    rng_from_seed(derive_seed(seed, stream))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::Rng;
+
+    #[test]
+    fn streams_are_reproducible_and_distinct() {
+        let a = stream_rng(7, 3).next_u64();
+        assert_eq!(a, stream_rng(7, 3).next_u64());
+        assert_ne!(a, stream_rng(7, 4).next_u64());
+        assert_ne!(a, stream_rng(8, 3).next_u64());
+    }
+}
