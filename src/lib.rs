@@ -14,7 +14,11 @@
 pub mod error;
 pub mod global;
 pub mod grid;
+pub mod io;
+pub mod local;
 pub mod rng;
+pub mod scenario;
+pub mod sim;
 
 pub use error::{Error, ErrorKind, Result};
 

@@ -1,0 +1,552 @@
+//! Scenario files (TOML): the map, the robot, the goal, sensing, simulation
+//! settings, obstacles unknown to the map, and a section per planner.
+//!
+//! The keys of DESIGN.md are a contract: scenarios written outside the project
+//! must load. Every section has documented defaults and rejects unknown keys.
+//! Parsing goes in two steps, as ripgrep does with its flags: [`ScenarioFile`]
+//! is what the file says; [`Scenario`] is the validated, resolved model the
+//! rest of the library uses.
+
+mod locate;
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::global::{AcoParams, PsoParams};
+use crate::grid::{Cell, Grid, Point};
+use crate::local::{DwaParams, QdwaParams};
+use crate::sim::{Motion, Obstacle};
+
+/// The `[map]` section: exactly one of `rows` or `file`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapSection {
+    /// Metres per cell (default 1.0).
+    #[serde(default = "one")]
+    pub resolution: f64,
+    /// World position of the map's bottom-left corner (default [0, 0]).
+    #[serde(default)]
+    pub origin: [f64; 2],
+    /// Inline rows, top line first: `# @ O T W` blocked, `. G S` free, `X` a
+    /// static obstacle cell unknown to the robot's map.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rows: Option<Vec<String>>,
+    /// A map file relative to the scenario file: `.map` (MovingAI) or `.yaml` (ROS map_server).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<PathBuf>,
+    /// For ROS maps: treat unknown cells as free instead of blocked (default false).
+    #[serde(default)]
+    pub unknown_is_free: bool,
+}
+
+/// The `[robot]` section: shape, limits and initial pose.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// Radius of the robot disc, metres (default 0.5).
+    #[serde(default = "half")]
+    pub radius: f64,
+    /// Minimum linear speed, m/s (default 0; negative allows reversing).
+    #[serde(default)]
+    pub min_speed: f64,
+    /// Maximum linear speed, m/s (default 2.0).
+    #[serde(default = "two")]
+    pub max_speed: f64,
+    /// Maximum yaw rate, rad/s, symmetric (default pi/4).
+    #[serde(default = "quarter_pi")]
+    pub max_yaw_rate: f64,
+    /// Maximum linear acceleration, m/s^2 (default 0.3).
+    #[serde(default = "max_accel")]
+    pub max_accel: f64,
+    /// Maximum yaw acceleration, rad/s^2 (default pi/4).
+    #[serde(default = "quarter_pi")]
+    pub max_yaw_accel: f64,
+    /// Start position, world metres.
+    pub start: [f64; 2],
+    /// Initial heading, radians (default 0 = facing +x).
+    #[serde(default)]
+    pub heading: f64,
+}
+
+/// The `[goal]` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GoalSpec {
+    /// Goal position, world metres.
+    pub position: [f64; 2],
+    /// Success when the robot centre is this close, metres (default 0.5).
+    #[serde(default = "half")]
+    pub tolerance: f64,
+}
+
+/// The `[sensing]` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensingSpec {
+    /// Sensing range R_s, metres (default 3.0): an unknown obstacle is seen
+    /// while the distance from the robot centre to its boundary is at most this.
+    pub range: f64,
+}
+
+impl Default for SensingSpec {
+    fn default() -> Self {
+        SensingSpec { range: 3.0 }
+    }
+}
+
+/// The `[sim]` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimSpec {
+    /// Time step, seconds (default 0.1).
+    pub dt: f64,
+    /// Episode time limit, seconds (default 45).
+    pub time_limit: f64,
+}
+
+impl Default for SimSpec {
+    fn default() -> Self {
+        SimSpec {
+            dt: 0.1,
+            time_limit: 45.0,
+        }
+    }
+}
+
+/// One `[[obstacles]]` entry: a circle unknown to the map.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// Position at t = 0, world metres.
+    pub position: [f64; 2],
+    /// Radius, metres (default 0.5; 0 is a point obstacle).
+    #[serde(default = "half")]
+    pub radius: f64,
+    /// Moves back and forth between `position` and `patrol`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub patrol: Option<[f64; 2]>,
+    /// Or loops `position -> waypoints... -> position`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub waypoints: Option<Vec<[f64; 2]>>,
+    /// Speed along the patrol or loop, m/s (default 0.5).
+    #[serde(default = "half")]
+    pub speed: f64,
+}
+
+/// A scenario file as written: the serde model of the TOML.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Name; defaults to the file stem.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Free text.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    /// The map.
+    pub map: MapSection,
+    /// The robot.
+    pub robot: RobotSpec,
+    /// The goal.
+    pub goal: GoalSpec,
+    /// Sensing.
+    #[serde(default)]
+    pub sensing: SensingSpec,
+    /// Simulation settings.
+    #[serde(default)]
+    pub sim: SimSpec,
+    /// Obstacles unknown to the map.
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleSpec>,
+    /// DWA parameters.
+    #[serde(default)]
+    pub dwa: DwaParams,
+    /// QDWA parameters.
+    #[serde(default)]
+    pub qdwa: QdwaParams,
+    /// ACO parameters, shared by every ACO variant.
+    #[serde(default)]
+    pub aco: AcoParams,
+    /// PSO parameters.
+    #[serde(default)]
+    pub pso: PsoParams,
+}
+
+/// A validated scenario, ready to run.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// Name (from the file, or its stem).
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// The world as it is: every blocked cell, known or not.
+    pub truth: Grid,
+    /// The robot's map: blocked cells known before the run.
+    pub known: Grid,
+    /// Blocked cells unknown to the robot (in `truth`, free in `known`).
+    pub unknown_cells: Vec<Cell>,
+    /// Obstacles unknown to the map.
+    pub obstacles: Vec<Obstacle>,
+    /// The file as parsed (robot, goal, sensing, sim and planner sections).
+    pub spec: ScenarioFile,
+    /// The file it was read from, if any.
+    pub source: Option<PathBuf>,
+}
+
+impl Scenario {
+    /// The robot's start position.
+    pub fn start(&self) -> Point {
+        Point::new(self.spec.robot.start[0], self.spec.robot.start[1])
+    }
+
+    /// The goal position.
+    pub fn goal(&self) -> Point {
+        Point::new(self.spec.goal.position[0], self.spec.goal.position[1])
+    }
+
+    /// The cell of the start on the robot's map.
+    pub fn start_cell(&self) -> Option<Cell> {
+        self.known.world_to_cell(self.start())
+    }
+
+    /// The cell of the goal on the robot's map.
+    pub fn goal_cell(&self) -> Option<Cell> {
+        self.known.world_to_cell(self.goal())
+    }
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn half() -> f64 {
+    0.5
+}
+fn two() -> f64 {
+    2.0
+}
+fn quarter_pi() -> f64 {
+    std::f64::consts::FRAC_PI_4
+}
+fn max_accel() -> f64 {
+    0.3
+}
+
+/// Reads and validates a scenario file.
+pub fn load_scenario(path: &Path) -> Result<Scenario> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::unreadable(path, &e))?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let mut sc = parse_scenario(&text, path, base, &stem)?;
+    sc.source = Some(path.to_path_buf());
+    Ok(sc)
+}
+
+/// Parses and validates scenario text. `file` names the source in messages,
+/// `base` resolves a relative `map.file`, `default_name` is used when the file has no `name`.
+pub fn parse_scenario(
+    text: &str,
+    file: &Path,
+    base: &Path,
+    default_name: &str,
+) -> Result<Scenario> {
+    if text.trim().is_empty() {
+        return Err(Error::bad_input(
+            "scenario file is empty, expected TOML with [map], [robot] and [goal]",
+        )
+        .with_file(file));
+    }
+    let spec: ScenarioFile = toml::from_str(text).map_err(|e| {
+        let mut err = Error::bad_input(e.message().trim().to_string()).with_file(file);
+        if let Some(span) = e.span() {
+            err = err.with_line(locate::line_of_offset(text, span.start));
+        }
+        err
+    })?;
+    resolve(spec, base, default_name).map_err(|e| {
+        let line = e.field().and_then(|f| locate::line_of_key(text, f));
+        let e = e.with_file(file);
+        match line {
+            Some(l) => e.with_line(l),
+            None => e,
+        }
+    })
+}
+
+fn finite_point(field: &str, p: [f64; 2]) -> Result<Point> {
+    if p.iter().all(|v| v.is_finite()) {
+        Ok(Point::new(p[0], p[1]))
+    } else {
+        Err(
+            Error::bad_input(format!("[{}, {}] is not a finite point", p[0], p[1]))
+                .with_field(field),
+        )
+    }
+}
+
+fn check_positive(field: &str, v: f64) -> Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::out_of_range(field, v, "(0, inf)"))
+    }
+}
+
+fn check_non_negative(field: &str, v: f64) -> Result<()> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::out_of_range(field, v, "[0, inf)"))
+    }
+}
+
+/// Builds the truth and known grids from the `[map]` section.
+fn build_maps(map: &MapSection, base: &Path) -> Result<(Grid, Grid, Vec<Cell>)> {
+    let (truth, known, unknown) = match (&map.rows, &map.file) {
+        (Some(_), Some(_)) => {
+            return Err(
+                Error::bad_input("give exactly one of `rows` or `file`, not both")
+                    .with_field("map"),
+            );
+        }
+        (None, None) => {
+            return Err(
+                Error::bad_input("missing map: give `rows` (inline) or `file`").with_field("map"),
+            );
+        }
+        (Some(rows), None) => {
+            let mut unknown = Vec::new();
+            let known_rows: Vec<String> = rows
+                .iter()
+                .enumerate()
+                .map(|(y, r)| {
+                    r.chars()
+                        .enumerate()
+                        .map(|(x, ch)| {
+                            if ch == 'X' {
+                                unknown.push(Cell::new(x as i32, y as i32));
+                                '.'
+                            } else {
+                                ch
+                            }
+                        })
+                        .collect()
+                })
+                .collect();
+            let known = Grid::from_rows(&known_rows).map_err(|e| e.with_field("map.rows"))?;
+            let mut truth = known.clone();
+            for &c in &unknown {
+                truth.set_blocked(c, true);
+            }
+            (truth, known, unknown)
+        }
+        (None, Some(path)) => {
+            let full = base.join(path);
+            let grid = crate::io::load_map(
+                &full,
+                &crate::io::MapLoadOptions {
+                    unknown_is_free: map.unknown_is_free,
+                },
+            )?;
+            (grid.clone(), grid, Vec::new())
+        }
+    };
+    check_positive("map.resolution", map.resolution)?;
+    let origin = finite_point("map.origin", map.origin)?;
+    let fix = |g: Grid| -> Result<Grid> {
+        // A file map carries its own resolution/origin; an explicit section value overrides
+        // only for inline rows (documented in docs/formats.md).
+        if map.rows.is_some() {
+            g.with_resolution(map.resolution)?.with_origin(origin)
+        } else {
+            Ok(g)
+        }
+    };
+    Ok((fix(truth)?, fix(known)?, unknown))
+}
+
+fn resolve(spec: ScenarioFile, base: &Path, default_name: &str) -> Result<Scenario> {
+    let (truth, known, unknown_cells) = build_maps(&spec.map, base)?;
+    let r = &spec.robot;
+    check_non_negative("robot.radius", r.radius)?;
+    check_positive("robot.max_speed", r.max_speed)?;
+    if !(r.min_speed.is_finite() && r.min_speed <= r.max_speed) {
+        return Err(Error::out_of_range(
+            "robot.min_speed",
+            r.min_speed,
+            "[-inf, max_speed]",
+        ));
+    }
+    check_positive("robot.max_yaw_rate", r.max_yaw_rate)?;
+    check_positive("robot.max_accel", r.max_accel)?;
+    check_positive("robot.max_yaw_accel", r.max_yaw_accel)?;
+    if !r.heading.is_finite() {
+        return Err(Error::out_of_range(
+            "robot.heading",
+            r.heading,
+            "a finite angle in radians",
+        ));
+    }
+    let start = finite_point("robot.start", r.start)?;
+    let goal = finite_point("goal.position", spec.goal.position)?;
+    check_non_negative("goal.tolerance", spec.goal.tolerance)?;
+    check_non_negative("sensing.range", spec.sensing.range)?;
+    check_positive("sim.dt", spec.sim.dt)?;
+    check_positive("sim.time_limit", spec.sim.time_limit)?;
+    if spec.sim.time_limit / spec.sim.dt > 10_000_000.0 {
+        return Err(Error::bad_input(format!(
+            "time_limit / dt = {} steps, more than the limit of 10,000,000",
+            spec.sim.time_limit / spec.sim.dt
+        ))
+        .with_field("sim.time_limit"));
+    }
+    for (what, p) in [("robot.start", start), ("goal.position", goal)] {
+        match truth.world_to_cell(p) {
+            None => {
+                return Err(
+                    Error::bad_input(format!("({}, {}) is outside the map", p.x, p.y))
+                        .with_field(what),
+                );
+            }
+            Some(c) if truth.is_blocked(c) => {
+                return Err(Error::bad_input(format!(
+                    "({}, {}) lies on blocked cell {c}",
+                    p.x, p.y
+                ))
+                .with_field(what));
+            }
+            Some(_) => {}
+        }
+    }
+    spec.dwa.validate().map_err(|e| e.in_section("dwa"))?;
+    spec.qdwa.validate().map_err(|e| e.in_section("qdwa"))?;
+    spec.aco.validate().map_err(|e| e.in_section("aco"))?;
+    spec.pso.validate().map_err(|e| e.in_section("pso"))?;
+    let mut obstacles = Vec::with_capacity(spec.obstacles.len());
+    for (i, o) in spec.obstacles.iter().enumerate() {
+        let field = |f: &str| format!("obstacles[{i}].{f}");
+        let position = finite_point(&field("position"), o.position)?;
+        check_non_negative(&field("radius"), o.radius)?;
+        check_non_negative(&field("speed"), o.speed)?;
+        let motion = match (&o.patrol, &o.waypoints) {
+            (Some(_), Some(_)) => {
+                return Err(Error::bad_input("give `patrol` or `waypoints`, not both")
+                    .with_field(field("patrol")));
+            }
+            (None, None) => Motion::Static,
+            (Some(p), None) => {
+                let b = finite_point(&field("patrol"), *p)?;
+                if b.distance(position) == 0.0 {
+                    return Err(Error::bad_input(
+                        "patrol has zero length: its end equals `position`, expected a different point",
+                    )
+                    .with_field(field("patrol")));
+                }
+                Motion::Patrol {
+                    a: position,
+                    b,
+                    speed: o.speed,
+                }
+            }
+            (None, Some(ws)) => {
+                let mut points = vec![position];
+                for w in ws {
+                    points.push(finite_point(&field("waypoints"), *w)?);
+                }
+                let n = points.len();
+                let perimeter: f64 = (0..n)
+                    .map(|k| points[k].distance(points[(k + 1) % n]))
+                    .sum();
+                if ws.is_empty() || perimeter == 0.0 {
+                    return Err(Error::bad_input(
+                        "waypoint loop has zero length, expected at least one waypoint away from `position`",
+                    )
+                    .with_field(field("waypoints")));
+                }
+                Motion::Loop {
+                    points,
+                    speed: o.speed,
+                }
+            }
+        };
+        obstacles.push(Obstacle {
+            position,
+            radius: o.radius,
+            motion,
+        });
+    }
+    Ok(Scenario {
+        name: spec
+            .name
+            .clone()
+            .unwrap_or_else(|| default_name.to_string()),
+        description: spec.description.clone().unwrap_or_default(),
+        truth,
+        known,
+        unknown_cells,
+        obstacles,
+        spec,
+        source: None,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINIMAL: &str = r#"
+name = "tiny"
+[map]
+rows = ["....", ".#X.", "...."]
+[robot]
+start = [0.5, 0.5]
+[goal]
+position = [3.5, 2.5]
+[[obstacles]]
+position = [2.0, 0.5]
+patrol = [2.0, 2.5]
+speed = 0.25
+"#;
+
+    #[test]
+    fn parses_minimal_scenario() {
+        let s = parse_scenario(MINIMAL, Path::new("tiny.toml"), Path::new("."), "stem").unwrap();
+        assert_eq!(s.name, "tiny");
+        assert_eq!(s.unknown_cells, vec![Cell::new(2, 1)]);
+        assert!(s.truth.is_blocked(Cell::new(2, 1)));
+        assert!(s.known.is_free(Cell::new(2, 1)));
+        assert_eq!(s.start_cell(), Some(Cell::new(0, 2)));
+        assert_eq!(s.spec.sim.dt, 0.1);
+        assert_eq!(s.obstacles.len(), 1);
+    }
+
+    #[test]
+    fn errors_name_file_line_and_field() {
+        let bad = MINIMAL.replace("start = [0.5, 0.5]", "start = [0.5, 0.5]\nradius = -1.0");
+        let e = parse_scenario(&bad, Path::new("tiny.toml"), Path::new("."), "x").unwrap_err();
+        assert_eq!(e.field(), Some("robot.radius"));
+        assert_eq!(e.line(), Some(7));
+        assert!(
+            e.to_string()
+                .starts_with("tiny.toml:7: robot.radius: -1 is out of range"),
+            "{e}"
+        );
+        let bad = MINIMAL.replace("speed = 0.25", "speed = 0.25\ncolour = 1");
+        let e = parse_scenario(&bad, Path::new("t.toml"), Path::new("."), "x").unwrap_err();
+        assert!(e.to_string().contains("unknown field `colour`"), "{e}");
+        assert_eq!(e.line(), Some(13), "{e}");
+        let bad = MINIMAL.replace("patrol = [2.0, 2.5]", "patrol = [2.0, 0.5]");
+        let e = parse_scenario(&bad, Path::new("t.toml"), Path::new("."), "x").unwrap_err();
+        assert!(e.to_string().contains("zero length"), "{e}");
+        let bad = MINIMAL.replace("start = [0.5, 0.5]", "start = [1.5, 1.5]");
+        let e = parse_scenario(&bad, Path::new("t.toml"), Path::new("."), "x").unwrap_err();
+        assert!(e.to_string().contains("blocked cell"), "{e}");
+        let bad = MINIMAL.replace("speed = 0.25", "speed = nan");
+        let e = parse_scenario(&bad, Path::new("t.toml"), Path::new("."), "x").unwrap_err();
+        assert!(e.to_string().contains("obstacles[0].speed"), "{e}");
+    }
+}
