@@ -7,6 +7,8 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use iaco_qdwa::{Error, ErrorKind};
 
+mod cli;
+
 /// Mobile-robot navigation on occupancy grids: ACO/IACO, DWA/QDWA and their hybrid.
 #[derive(Debug, Parser)]
 #[command(name = "iaco-qdwa", version, about, long_about = None)]
@@ -16,13 +18,17 @@ struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-enum Command {}
+enum Command {
+    /// List the embedded scenarios, print one (--show NAME) or check a file (--check FILE).
+    Scenarios(cli::scenarios::ScenariosArgs),
+}
 
 /// What a command returns: `Ok(true)` success, `Ok(false)` a run that failed as a result (exit 1).
 type Outcome = Result<bool, Error>;
 
 fn try_main(cli: Cli) -> Outcome {
     match cli.command {
+        Some(Command::Scenarios(args)) => cli::scenarios::run(&args),
         None => Err(Error::bad_input("no command given; see --help")),
     }
 }

@@ -7,6 +7,7 @@
 //! is what the file says; [`Scenario`] is the validated, resolved model the
 //! rest of the library uses.
 
+pub mod embedded;
 mod locate;
 
 use std::path::{Path, PathBuf};
@@ -233,6 +234,31 @@ fn max_accel() -> f64 {
     0.3
 }
 
+/// Loads a scenario by path or by embedded name: an existing file is read as a
+/// scenario file, otherwise `name_or_path` must name an embedded scenario
+/// ([`embedded::list`]). Anything else is a bad-input error that lists the
+/// embedded names.
+pub fn load(name_or_path: &str) -> Result<Scenario> {
+    let path = Path::new(name_or_path);
+    if path.exists() {
+        return load_scenario(path);
+    }
+    if let Some(e) = embedded::get(name_or_path) {
+        return e.load();
+    }
+    let looks_like_path = name_or_path.contains(['/', '\\']) || path.extension().is_some();
+    let what = if looks_like_path {
+        "no such scenario file"
+    } else {
+        "no such scenario file or embedded scenario"
+    };
+    Err(Error::bad_input(format!(
+        "{what}; give a TOML file or one of the embedded scenarios: {}",
+        embedded::names()
+    ))
+    .with_file(path))
+}
+
 /// Reads and validates a scenario file.
 pub fn load_scenario(path: &Path) -> Result<Scenario> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::unreadable(path, &e))?;
@@ -264,10 +290,17 @@ pub fn parse_scenario(
         let mut err = Error::bad_input(e.message().trim().to_string()).with_file(file);
         if let Some(span) = e.span() {
             err = err.with_line(locate::line_of_offset(text, span.start));
+            if let Some(key) = locate::key_at_offset(text, span.start) {
+                err = err.with_field(key);
+            }
         }
         err
     })?;
     resolve(spec, base, default_name).map_err(|e| {
+        // An error that already names a file (a map file) is located there.
+        if e.file().is_some() {
+            return e;
+        }
         let line = e.field().and_then(|f| locate::line_of_key(text, f));
         let e = e.with_file(file);
         match line {
@@ -304,13 +337,58 @@ fn check_non_negative(field: &str, v: f64) -> Result<()> {
     }
 }
 
+/// Checks inline rows before they become grids, so that an error names the
+/// offending row as `map.rows[i]` (0-based, the TOML array index) and the
+/// error's line is that row's line in the file.
+fn check_rows(rows: &[String]) -> Result<()> {
+    let Some(first) = rows.first() else {
+        return Err(Error::bad_input(
+            "`rows` is empty, expected at least one row of map characters",
+        )
+        .with_field("map.rows"));
+    };
+    let width = first.chars().count();
+    for (y, row) in rows.iter().enumerate() {
+        let field = || format!("map.rows[{y}]");
+        if let Some((x, ch)) = row
+            .chars()
+            .enumerate()
+            .find(|&(_, ch)| ch != 'X' && crate::grid::cell_char(ch).is_none())
+        {
+            return Err(Error::bad_input(format!(
+                "row {} (from the top), column {}: unknown map character {ch:?}, expected one of \
+                 . G S (free), # @ O T W (blocked) or X (blocked, unknown to the robot)",
+                y + 1,
+                x + 1
+            ))
+            .with_field(field()));
+        }
+        let n = row.chars().count();
+        if n == 0 {
+            return Err(Error::bad_input(format!(
+                "row {} (from the top) is empty, expected {width} map characters",
+                y + 1
+            ))
+            .with_field(field()));
+        }
+        if n != width {
+            return Err(Error::bad_input(format!(
+                "row {} (from the top) has {n} cells, expected {width} like the first row",
+                y + 1
+            ))
+            .with_field(field()));
+        }
+    }
+    Ok(())
+}
+
 /// Builds the truth and known grids from the `[map]` section.
 fn build_maps(map: &MapSection, base: &Path) -> Result<(Grid, Grid, Vec<Cell>)> {
     let (truth, known, unknown) = match (&map.rows, &map.file) {
         (Some(_), Some(_)) => {
             return Err(
                 Error::bad_input("give exactly one of `rows` or `file`, not both")
-                    .with_field("map"),
+                    .with_field("map.file"),
             );
         }
         (None, None) => {
@@ -319,6 +397,7 @@ fn build_maps(map: &MapSection, base: &Path) -> Result<(Grid, Grid, Vec<Cell>)> 
             );
         }
         (Some(rows), None) => {
+            check_rows(rows)?;
             let mut unknown = Vec::new();
             let known_rows: Vec<String> = rows
                 .iter()

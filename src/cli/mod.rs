@@ -1,0 +1,3 @@
+//! Command handlers of the binary, one file per subcommand.
+
+pub mod scenarios;

@@ -1,0 +1,107 @@
+//! `iaco-qdwa scenarios`: list the embedded scenarios, print one's TOML
+//! (`--show NAME`) or check a scenario file (`--check FILE`).
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use clap::Args;
+use iaco_qdwa::Error;
+use iaco_qdwa::scenario::{self, Scenario, embedded};
+use iaco_qdwa::sim::Motion;
+
+/// Flags of `iaco-qdwa scenarios`.
+#[derive(Debug, Args)]
+pub struct ScenariosArgs {
+    /// Print the TOML of an embedded scenario exactly, to copy and edit.
+    #[arg(long, value_name = "NAME", conflicts_with = "check")]
+    pub show: Option<String>,
+    /// Load and validate a scenario file (or an embedded name) and print a summary.
+    #[arg(long, value_name = "FILE")]
+    pub check: Option<PathBuf>,
+}
+
+/// Runs the command: `Ok(true)` on success; bad input is an error (exit 2).
+pub fn run(args: &ScenariosArgs) -> Result<bool, Error> {
+    if let Some(name) = &args.show {
+        let Some(s) = embedded::get(name) else {
+            return Err(Error::bad_input(format!(
+                "no embedded scenario named {name:?}; the embedded scenarios are: {}",
+                embedded::names()
+            ))
+            .with_field("--show"));
+        };
+        print!("{}", s.toml);
+        return Ok(true);
+    }
+    if let Some(path) = &args.check {
+        let sc = scenario::load(&path.to_string_lossy())?;
+        print!("{}", summary(&sc));
+        return Ok(true);
+    }
+    let width = embedded::list()
+        .iter()
+        .map(|s| s.name.len())
+        .max()
+        .unwrap_or(0);
+    for s in embedded::list() {
+        println!("{:width$}  {}", s.name, s.summary);
+    }
+    Ok(true)
+}
+
+/// The `--check` summary: what was loaded, in a few lines.
+fn summary(sc: &Scenario) -> String {
+    let g = &sc.truth;
+    let cells = g.width() * g.height();
+    let blocked = g.count_blocked();
+    let moving = sc.obstacles.iter().filter(|o| !o.is_static()).count();
+    let patrols = sc
+        .obstacles
+        .iter()
+        .filter(|o| matches!(o.motion, Motion::Patrol { .. }))
+        .count();
+    let (start, goal) = (sc.start(), sc.goal());
+    let mut out = String::new();
+    let source = sc
+        .source
+        .as_ref()
+        .map_or_else(|| "embedded".to_string(), |p| p.display().to_string());
+    let _ = writeln!(out, "ok: {} ({source})", sc.name);
+    if !sc.description.is_empty() {
+        let _ = writeln!(out, "  description: {}", sc.description);
+    }
+    let _ = writeln!(
+        out,
+        "  map: {} columns x {} rows, resolution {} m, origin ({}, {})",
+        g.width(),
+        g.height(),
+        g.resolution(),
+        g.origin().x,
+        g.origin().y
+    );
+    let _ = writeln!(
+        out,
+        "  blocked cells: {blocked} of {cells} ({:.1}%), {} of them unknown to the robot",
+        100.0 * blocked as f64 / cells as f64,
+        sc.unknown_cells.len()
+    );
+    let _ = writeln!(
+        out,
+        "  obstacles: {} ({} static, {moving} moving, {patrols} on a patrol)",
+        sc.obstacles.len(),
+        sc.obstacles.len() - moving
+    );
+    let _ = writeln!(
+        out,
+        "  start: ({}, {}), heading {} rad; goal: ({}, {}), tolerance {} m",
+        start.x, start.y, sc.spec.robot.heading, goal.x, goal.y, sc.spec.goal.tolerance
+    );
+    let _ = writeln!(
+        out,
+        "  straight-line distance {:.3} m; time limit {} s, dt {} s",
+        start.distance(goal),
+        sc.spec.sim.time_limit,
+        sc.spec.sim.dt
+    );
+    out
+}
