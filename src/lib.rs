@@ -12,6 +12,7 @@
 //! coordinate conventions are documented on [`grid`].
 
 pub mod error;
+pub mod experiment;
 pub mod global;
 pub mod grid;
 pub mod io;

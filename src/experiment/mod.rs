@@ -1,0 +1,428 @@
+//! The seeded experiment runner: trial scheduling, statistics, the results
+//! file of DESIGN.md and the markdown report.
+//!
+//! Trial `i` of an experiment with base seed `s` draws only from
+//! [`derive_seed`]`(s, i)`, and [`run_trials`] returns results in trial order,
+//! so an experiment gives the same numbers for every `--jobs` value (only the
+//! measured times differ).
+
+pub mod stats;
+
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+pub use crate::rng::derive_seed;
+pub use stats::{Summary, summarize, wilson95};
+
+/// How an experiment is run: the command line's `--runs`, `--seed`, `--jobs`, `--out`.
+#[derive(Clone)]
+pub struct ExperimentConfig {
+    /// Runs per algorithm and scenario; `None` uses the protocol's default (the paper's count).
+    pub runs: Option<usize>,
+    /// Base seed.
+    pub seed: u64,
+    /// Worker threads (at least 1).
+    pub jobs: usize,
+    /// Output directory.
+    pub out_dir: PathBuf,
+    /// Where finished trials are reported (a progress bar on a terminal), if anywhere.
+    pub progress: Option<Arc<dyn Progress + Send>>,
+}
+
+impl std::fmt::Debug for ExperimentConfig {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ExperimentConfig")
+            .field("runs", &self.runs)
+            .field("seed", &self.seed)
+            .field("jobs", &self.jobs)
+            .field("out_dir", &self.out_dir)
+            .field("progress", &self.progress.is_some())
+            .finish()
+    }
+}
+
+impl Default for ExperimentConfig {
+    fn default() -> Self {
+        ExperimentConfig {
+            runs: None,
+            seed: 1,
+            jobs: default_jobs(),
+            out_dir: PathBuf::from("out"),
+            progress: None,
+        }
+    }
+}
+
+impl ExperimentConfig {
+    /// The run count: `--runs` when given, else the protocol default.
+    pub fn runs_or(&self, default: usize) -> usize {
+        self.runs.unwrap_or(default)
+    }
+
+    /// The progress reporter to hand to [`run_trials`].
+    pub fn progress(&self) -> Option<&dyn Progress> {
+        self.progress.as_deref().map(|p| p as &dyn Progress)
+    }
+}
+
+/// The number of cores, the default `--jobs`.
+pub fn default_jobs() -> usize {
+    std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1)
+}
+
+/// Largest run count an experiment accepts.
+pub const MAX_RUNS: usize = 100_000;
+
+/// One metric's summary in `results.json`.
+pub type MetricSummary = Summary;
+
+/// One row of a table: one algorithm on one scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    /// Algorithm id (`aco`, `iaco`, `dwa`, `iaco-qdwa`, ...).
+    pub algorithm: String,
+    /// Number of runs.
+    pub n: usize,
+    /// Metric summaries by name (`length`, `turns`, `time_ms`, ...), over the runs
+    /// where the metric is defined (for example successful runs for lengths).
+    pub metrics: BTreeMap<String, MetricSummary>,
+    /// Fraction of successful runs.
+    pub success_rate: f64,
+    /// Wilson 95% interval of the success rate.
+    pub success_ci95: [f64; 2],
+    /// Number of failed runs.
+    pub failures: usize,
+    /// The paper's number for each metric, where one survives.
+    pub paper: BTreeMap<String, f64>,
+}
+
+impl Row {
+    /// A row from per-run outcomes: `successes` of `n`, metric values by name.
+    pub fn new(algorithm: &str, n: usize, successes: usize, metrics: &[(&str, Vec<f64>)]) -> Self {
+        Row {
+            algorithm: algorithm.to_string(),
+            n,
+            metrics: metrics
+                .iter()
+                .filter_map(|(name, v)| summarize(v).map(|s| (name.to_string(), s)))
+                .collect(),
+            success_rate: if n == 0 {
+                0.0
+            } else {
+                successes as f64 / n as f64
+            },
+            success_ci95: wilson95(successes, n),
+            failures: n - successes.min(n),
+            paper: BTreeMap::new(),
+        }
+    }
+
+    /// Adds the paper's value of a metric.
+    #[must_use]
+    pub fn with_paper(mut self, metric: &str, value: f64) -> Self {
+        self.paper.insert(metric.to_string(), value);
+        self
+    }
+}
+
+/// One table of results (one of the paper's tables, or one per scenario).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Table {
+    /// Stable id (`table3`, `table6-local`, ...).
+    pub id: String,
+    /// Human title.
+    pub title: String,
+    /// The scenario the table was measured on.
+    pub scenario: String,
+    /// One row per algorithm.
+    pub rows: Vec<Row>,
+    /// Notes: the paper's claims and whether they hold, caveats.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
+}
+
+/// The contents of `results.json` (DESIGN.md).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Results {
+    /// Experiment name (`static`, `local`, `dynamic`, `ablation`, `paper`).
+    pub experiment: String,
+    /// Base seed.
+    pub seed: u64,
+    /// Runs per algorithm and scenario.
+    pub runs: usize,
+    /// The tables.
+    pub tables: Vec<Table>,
+    /// Extra series (convergence curves, velocity profiles) by name.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub series: BTreeMap<String, serde_json::Value>,
+}
+
+/// A file an experiment writes besides `results.json` and `report.md` (figures, traces).
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputFile {
+    /// File name relative to the output directory.
+    pub name: String,
+    /// Contents.
+    pub contents: Vec<u8>,
+}
+
+/// What an experiment produces.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExperimentOutput {
+    /// The results file.
+    pub results: Results,
+    /// The markdown report.
+    pub markdown: String,
+    /// Figures and other files.
+    pub files: Vec<OutputFile>,
+}
+
+/// A progress reporter shared by the trial workers.
+pub trait Progress: Sync {
+    /// `n` more trials are scheduled ([`run_trials`] calls this on start).
+    fn add_total(&self, n: usize);
+    /// One more trial finished.
+    fn tick(&self);
+}
+
+/// An experiment protocol: runs the trials and builds the tables, report and figures.
+pub type Protocol = fn(&ExperimentConfig) -> Result<ExperimentOutput>;
+
+/// The protocols `experiment` accepts, by name. Each protocol module adds its entry.
+pub const PROTOCOLS: &[(&str, Protocol)] = &[];
+
+/// The protocol of a name.
+pub fn protocol(name: &str) -> Option<Protocol> {
+    PROTOCOLS.iter().find(|(n, _)| *n == name).map(|(_, p)| *p)
+}
+
+/// The names `experiment` accepts.
+pub fn protocol_names() -> Vec<&'static str> {
+    PROTOCOLS.iter().map(|(n, _)| *n).collect()
+}
+
+/// Runs `n` trials on `jobs` threads; `trial(i)` must depend on `i` only (seed it
+/// with [`derive_seed`]). Results come back in trial order whatever the thread count.
+pub fn run_trials<T, F>(n: usize, jobs: usize, progress: Option<&dyn Progress>, trial: F) -> Vec<T>
+where
+    T: Send,
+    F: Fn(usize) -> T + Sync,
+{
+    if let Some(p) = progress {
+        p.add_total(n);
+    }
+    let jobs = jobs.clamp(1, n.max(1));
+    if jobs == 1 {
+        return (0..n)
+            .map(|i| {
+                let r = trial(i);
+                if let Some(p) = progress {
+                    p.tick();
+                }
+                r
+            })
+            .collect();
+    }
+    let next = AtomicUsize::new(0);
+    let slots: Mutex<Vec<Option<T>>> = Mutex::new((0..n).map(|_| None).collect());
+    std::thread::scope(|s| {
+        for _ in 0..jobs {
+            s.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    if i >= n {
+                        break;
+                    }
+                    let r = trial(i);
+                    if let Ok(mut v) = slots.lock() {
+                        v[i] = Some(r);
+                    }
+                    if let Some(p) = progress {
+                        p.tick();
+                    }
+                }
+            });
+        }
+    });
+    slots
+        .into_inner()
+        .unwrap_or_else(|e| e.into_inner())
+        .into_iter()
+        .map(|r| r.expect("every trial index below n is run exactly once"))
+        .collect()
+}
+
+/// Writes a file atomically: to a temporary name in the same directory, then
+/// renamed over the target, so an interrupted run never leaves it half written.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir)
+        .map_err(|e| Error::failed(format!("cannot create directory {}: {e}", dir.display())))?;
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let write = || -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(contents)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    };
+    write().map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        Error::failed(format!("cannot write {}: {e}", path.display()))
+    })
+}
+
+/// Writes `results.json`, `report.md` and the other files into `dir`, each atomically.
+pub fn write_output(dir: &Path, output: &ExperimentOutput) -> Result<()> {
+    let json = serde_json::to_string_pretty(&output.results)
+        .map_err(|e| Error::failed(format!("cannot serialise results: {e}")))?;
+    for f in &output.files {
+        write_atomic(&dir.join(&f.name), &f.contents)?;
+    }
+    write_atomic(&dir.join("report.md"), output.markdown.as_bytes())?;
+    // results.json last: its presence marks a complete run.
+    write_atomic(&dir.join("results.json"), json.as_bytes())
+}
+
+/// Formats a number for a report: 3 significant decimals, no `-0.000`.
+pub fn fmt_num(v: f64) -> String {
+    if !v.is_finite() {
+        return "-".to_string();
+    }
+    let s = if v.abs() >= 1000.0 {
+        format!("{v:.1}")
+    } else if v.abs() >= 1.0 {
+        format!("{v:.3}")
+    } else {
+        format!("{v:.4}")
+    };
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        s.trim_start_matches('-').to_string()
+    } else {
+        s
+    }
+}
+
+/// A markdown table of `table` with the given metrics: mean ± std [95% CI], the
+/// paper's value beside each where one survives, and the success rate.
+pub fn table_markdown(table: &Table, metrics: &[&str]) -> String {
+    let mut out = String::new();
+    out.push_str(&format!(
+        "### {}\n\nScenario `{}`.\n\n",
+        table.title, table.scenario
+    ));
+    out.push_str("| algorithm | n | success |");
+    for m in metrics {
+        out.push_str(&format!(" {m} (ours) | {m} (paper) |"));
+    }
+    out.push('\n');
+    out.push_str("|---|---|---|");
+    for _ in metrics {
+        out.push_str("---|---|");
+    }
+    out.push('\n');
+    for row in &table.rows {
+        out.push_str(&format!(
+            "| `{}` | {} | {:.1}% [{:.1}, {:.1}] |",
+            row.algorithm,
+            row.n,
+            100.0 * row.success_rate,
+            100.0 * row.success_ci95[0],
+            100.0 * row.success_ci95[1]
+        ));
+        for m in metrics {
+            match row.metrics.get(*m) {
+                Some(s) => out.push_str(&format!(
+                    " {} ± {} [{}, {}] |",
+                    fmt_num(s.mean),
+                    fmt_num(s.std),
+                    fmt_num(s.ci95[0]),
+                    fmt_num(s.ci95[1])
+                )),
+                None => out.push_str(" - |"),
+            }
+            match row.paper.get(*m) {
+                Some(v) => out.push_str(&format!(" {} |", fmt_num(*v))),
+                None => out.push_str(" |"),
+            }
+        }
+        out.push('\n');
+    }
+    for note in &table.notes {
+        out.push_str(&format!("\n- {note}"));
+    }
+    if !table.notes.is_empty() {
+        out.push('\n');
+    }
+    out.push('\n');
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trials_come_back_in_order_for_any_job_count() {
+        let f = |i: usize| derive_seed(42, i as u64);
+        let one = run_trials(37, 1, None, f);
+        let three = run_trials(37, 3, None, f);
+        assert_eq!(one, three);
+        assert_eq!(one.len(), 37);
+        assert!(run_trials(0, 4, None, f).is_empty());
+    }
+
+    #[test]
+    fn atomic_write_replaces_whole_file() {
+        let dir = std::env::temp_dir().join(format!("iaco-qdwa-atomic-{}", std::process::id()));
+        let p = dir.join("a.txt");
+        write_atomic(&p, b"first").unwrap();
+        write_atomic(&p, b"second").unwrap();
+        assert_eq!(std::fs::read(&p).unwrap(), b"second");
+        let leftovers: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .collect();
+        assert_eq!(leftovers.len(), 1);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn row_and_markdown() {
+        let row = Row::new("iaco", 4, 3, &[("length", vec![30.0, 31.0, 32.0])])
+            .with_paper("length", 31.537);
+        assert_eq!(row.failures, 1);
+        assert!((row.success_rate - 0.75).abs() < 1e-12);
+        let t = Table {
+            id: "t".into(),
+            title: "T".into(),
+            scenario: "s".into(),
+            rows: vec![row],
+            notes: vec!["a note".into()],
+        };
+        let md = table_markdown(&t, &["length", "turns"]);
+        assert!(md.contains("| `iaco` | 4 | 75.0%"), "{md}");
+        assert!(md.contains("31.000 ± 1.000"), "{md}");
+        assert!(md.contains("31.537"), "{md}");
+        assert!(md.contains("- a note"));
+        let json = serde_json::to_value(&t).unwrap();
+        assert_eq!(json["rows"][0]["metrics"]["length"]["mean"], 31.0);
+    }
+}
