@@ -14,6 +14,7 @@
 pub mod error;
 pub mod global;
 pub mod grid;
+pub mod io;
 pub mod rng;
 
 pub use error::{Error, ErrorKind, Result};

@@ -1,0 +1,94 @@
+//! File formats: MovingAI `.map` / `.scen` ([`movingai`]) and ROS map_server
+//! YAML + PGM ([`rosmap`]). [`load_map`] picks the reader from the extension.
+//!
+//! Every reader returns [`Error::bad_input`](crate::Error::bad_input) naming
+//! the file, the line (where the format has lines) and the key or field, with
+//! what was found and what was expected. The rules are in `docs/formats.md`.
+
+pub mod movingai;
+pub mod rosmap;
+
+use std::path::Path;
+
+use crate::error::{Error, Result};
+use crate::grid::{Cell, Grid, MAX_CELLS};
+
+/// How maps are loaded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct MapLoadOptions {
+    /// Treat cells of unknown occupancy (ROS maps: between `free_thresh` and
+    /// `occupied_thresh` in trinary mode) as free. Default `false`: unknown
+    /// cells are blocked.
+    pub unknown_is_free: bool,
+}
+
+/// Loads a map, choosing the format from the extension: `.map` is MovingAI,
+/// `.yaml` / `.yml` is a ROS map_server description (with its PGM image).
+pub fn load_map(path: &Path, opts: &MapLoadOptions) -> Result<Grid> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("map") => movingai::read_map(path),
+        Some("yaml" | "yml") => rosmap::read_ros_map(path, opts),
+        other => {
+            let found = match other {
+                Some(e) => format!("extension `.{e}`"),
+                None => "no extension".to_string(),
+            };
+            Err(Error::bad_input(format!(
+                "unsupported map file ({found}), expected .map (MovingAI) or .yaml/.yml (ROS map_server)"
+            ))
+            .with_file(path))
+        }
+    }
+}
+
+/// Reads a whole text file; a missing file or one that is not UTF-8 is bad input.
+pub(crate) fn read_text(path: &Path) -> Result<String> {
+    let bytes = read_bytes(path)?;
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let line = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
+        Error::bad_input(format!(
+            "not UTF-8 text (invalid byte at offset {at}), expected a text file"
+        ))
+        .with_file(path)
+        .with_line(line)
+    })
+}
+
+/// Reads a whole file; a missing or unreadable file is bad input.
+pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>> {
+    if path.is_dir() {
+        return Err(Error::bad_input("is a directory, expected a file").with_file(path));
+    }
+    std::fs::read(path).map_err(|e| Error::unreadable(path, &e))
+}
+
+/// Checks a map size before anything is allocated for it: both sides
+/// positive, at most [`MAX_CELLS`] cells (the same rule as [`Grid::new`]).
+pub(crate) fn check_size(width: usize, height: usize) -> Result<()> {
+    if width == 0 || height == 0 {
+        return Err(Error::bad_input(format!(
+            "map size {width} x {height} is empty, expected at least 1 x 1"
+        )));
+    }
+    let cells = (width as u64).saturating_mul(height as u64);
+    if cells > MAX_CELLS {
+        return Err(Error::bad_input(format!(
+            "map size {width} x {height} has {cells} cells, more than the limit of {MAX_CELLS}"
+        )));
+    }
+    Ok(())
+}
+
+/// A grid from row-major blocked flags (top row first).
+pub(crate) fn grid_from_cells(width: usize, height: usize, blocked: &[bool]) -> Result<Grid> {
+    let mut grid = Grid::new(width, height)?;
+    for (i, &b) in blocked.iter().enumerate().filter(|(_, b)| **b) {
+        grid.set_blocked(Cell::new((i % width) as i32, (i / width) as i32), b);
+    }
+    Ok(grid)
+}

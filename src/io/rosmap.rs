@@ -1,0 +1,646 @@
+//! ROS map_server maps: a YAML description plus a PGM image.
+//!
+//! The YAML is the flat `key: value` file written by `map_saver`:
+//!
+//! ```yaml
+//! image: warehouse.pgm        # relative to this file
+//! resolution: 0.05            # metres per pixel
+//! origin: [-10.0, -10.0, 0.0] # x, y, yaw of the bottom-left pixel's corner
+//! negate: 0
+//! occupied_thresh: 0.65
+//! free_thresh: 0.196
+//! mode: trinary               # optional: trinary (default), scale, raw
+//! ```
+//!
+//! Pixels are classified exactly as map_server does (ROS 1 `image_loader.cpp`,
+//! ROS 2 `nav2_map_server`): with `v` the sample and `m` the PGM maxval, the
+//! occupancy probability is `p = (m - v) / m`, or `p = v / m` when `negate` is
+//! set; a pixel is occupied when `p > occupied_thresh`, free when
+//! `p < free_thresh`, otherwise unknown (trinary) or of intermediate occupancy
+//! (scale). The binary grid blocks occupied and intermediate cells, and blocks
+//! unknown cells unless [`MapLoadOptions::unknown_is_free`] is set. In `raw`
+//! mode the (negated) sample scaled to 0..=255 is the occupancy in percent:
+//! 0..=100 is thresholded as `p = value / 100`, above 100 (255 is ROS's -1)
+//! is unknown. The top image row is the top map row. Rotated maps (yaw != 0)
+//! are refused. The full rules are in `docs/formats.md`.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use super::MapLoadOptions;
+use crate::error::{Error, Result};
+use crate::grid::{Grid, Point};
+
+/// How map_server turns pixel values into occupancy (`mode` in the YAML).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MapMode {
+    /// Occupied, free or unknown by the two thresholds (the default).
+    #[default]
+    Trinary,
+    /// Occupied or free by the thresholds, an intermediate occupancy between them.
+    Scale,
+    /// The pixel value is the occupancy in percent; above 100 is unknown.
+    Raw,
+}
+
+/// The contents of a map_server YAML file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RosMapYaml {
+    /// The image file as written (relative to the YAML file unless absolute).
+    pub image: PathBuf,
+    /// The 1-based line of the `image` key, for messages about the image.
+    pub image_line: usize,
+    /// Metres per pixel.
+    pub resolution: f64,
+    /// World pose `[x, y, yaw]` of the bottom-left corner of the image.
+    pub origin: [f64; 3],
+    /// Dark pixels are free and light ones occupied (the reverse of the default).
+    pub negate: bool,
+    /// Occupancy probability above which a pixel is occupied, in `[0, 1]`.
+    pub occupied_thresh: f64,
+    /// Occupancy probability below which a pixel is free, in `[0, 1]`.
+    pub free_thresh: f64,
+    /// How pixel values map to occupancy.
+    pub mode: MapMode,
+}
+
+/// The occupancy of one pixel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Occupancy {
+    /// Below `free_thresh`.
+    Free,
+    /// Above `occupied_thresh`.
+    Occupied,
+    /// Between the thresholds in scale mode: known, partly occupied (blocked on a grid).
+    Intermediate,
+    /// Unknown: between the thresholds in trinary mode, above 100 in raw mode.
+    Unknown,
+}
+
+/// A greyscale image read from a PGM file (P5 binary or P2 plain).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pgm {
+    /// Pixels per row.
+    pub width: usize,
+    /// Rows.
+    pub height: usize,
+    /// Largest sample value, 1..=65535 (white).
+    pub maxval: u16,
+    /// Samples, row-major from the top row.
+    pub samples: Vec<u16>,
+}
+
+/// A YAML value: a scalar (unquoted text) or a sequence of scalars.
+#[derive(Debug, Clone)]
+enum Value {
+    Scalar(String),
+    Seq(Vec<String>),
+}
+
+/// Removes a `#` comment (one at the start or after a blank, outside quotes).
+fn strip_comment(line: &str) -> &str {
+    let mut quote: Option<char> = None;
+    let mut prev_blank = true;
+    for (i, ch) in line.char_indices() {
+        match quote {
+            Some(q) if ch == q => quote = None,
+            Some(_) => {}
+            None if ch == '"' || ch == '\'' => quote = Some(ch),
+            None if ch == '#' && prev_blank => return &line[..i],
+            None => {}
+        }
+        prev_blank = ch == ' ' || ch == '\t';
+    }
+    line
+}
+
+/// Unquotes a YAML scalar (`'..'` with `''` escapes, `".."` with backslash escapes).
+fn unquote(s: &str) -> Option<String> {
+    let s = s.trim();
+    if let Some(inner) = s.strip_prefix('\'') {
+        return inner.strip_suffix('\'').map(|i| i.replace("''", "'"));
+    }
+    if let Some(inner) = s.strip_prefix('"') {
+        let inner = inner.strip_suffix('"')?;
+        let mut out = String::new();
+        let mut chars = inner.chars();
+        while let Some(c) = chars.next() {
+            if c == '\\' {
+                match chars.next()? {
+                    'n' => out.push('\n'),
+                    't' => out.push('\t'),
+                    other => out.push(other),
+                }
+            } else {
+                out.push(c);
+            }
+        }
+        return Some(out);
+    }
+    Some(s.to_string())
+}
+
+/// Parses the flat YAML subset map_server files use: `key: value` lines,
+/// `#` comments, quoted strings, `[a, b, c]` flow sequences and `- item`
+/// block sequences. Returns each key with its value and 1-based line.
+fn parse_flat_yaml(text: &str, file: &Path) -> Result<HashMap<String, (usize, Value)>> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut map: HashMap<String, (usize, Value)> = HashMap::new();
+    let mut open_seq: Option<String> = None; // key whose block sequence is being read
+    for (i, raw) in text.split('\n').enumerate() {
+        let line = i + 1;
+        let raw = raw.strip_suffix('\r').unwrap_or(raw);
+        let content = strip_comment(raw);
+        let trimmed = content.trim();
+        if trimmed.is_empty() || trimmed == "---" || trimmed == "..." {
+            continue;
+        }
+        let err = |msg: String| Error::bad_input(msg).with_file(file).with_line(line);
+        if let Some(item) = trimmed
+            .strip_prefix('-')
+            .filter(|r| r.is_empty() || r.starts_with([' ', '\t']))
+        {
+            let Some(key) = &open_seq else {
+                return Err(err(
+                    "a `- item` line outside a sequence, expected flat `key: value` lines".into(),
+                ));
+            };
+            let item = unquote(item).ok_or_else(|| err("unterminated quoted string".into()))?;
+            if let Some((_, Value::Seq(items))) = map.get_mut(key) {
+                items.push(item);
+            }
+            continue;
+        }
+        open_seq = None;
+        if content.starts_with([' ', '\t']) {
+            return Err(err(format!(
+                "indented line `{trimmed}`: nested YAML is not supported, expected flat `key: value` lines"
+            )));
+        }
+        let colon = trimmed.char_indices().find(|&(i, c)| {
+            c == ':'
+                && trimmed[i + 1..]
+                    .chars()
+                    .next()
+                    .is_none_or(|n| n == ' ' || n == '\t')
+        });
+        let Some((colon, _)) = colon else {
+            return Err(err(format!("`{trimmed}` is not a `key: value` line")));
+        };
+        let key =
+            unquote(&trimmed[..colon]).ok_or_else(|| err("unterminated quoted key".into()))?;
+        let key = key.trim().to_string();
+        let value = trimmed[colon + 1..].trim();
+        if let Some((first, _)) = map.get(&key) {
+            return Err(err(format!(
+                "key `{key}` is given twice (first on line {first})"
+            ))
+            .with_field(key));
+        }
+        let value = if value.is_empty() {
+            open_seq = Some(key.clone());
+            Value::Seq(Vec::new())
+        } else if let Some(inner) = value.strip_prefix('[') {
+            let inner = inner.strip_suffix(']').ok_or_else(|| {
+                err(format!("`{value}` is missing its closing `]`")).with_field(key.clone())
+            })?;
+            let mut items = Vec::new();
+            if !inner.trim().is_empty() {
+                for item in inner.split(',') {
+                    items.push(unquote(item).ok_or_else(|| {
+                        err("unterminated quoted string".into()).with_field(key.clone())
+                    })?);
+                }
+            }
+            Value::Seq(items)
+        } else {
+            Value::Scalar(unquote(value).ok_or_else(|| {
+                err(format!("`{value}` is an unterminated quoted string")).with_field(key.clone())
+            })?)
+        };
+        map.insert(key, (line, value));
+    }
+    Ok(map)
+}
+
+/// Parses a finite number, or explains what was expected.
+fn number(s: &str) -> Option<f64> {
+    s.trim().parse::<f64>().ok().filter(|v| v.is_finite())
+}
+
+/// Parses the text of a map_server YAML file. `file` is used in messages.
+///
+/// Required keys (as in map_server): `image`, `resolution`, `origin`,
+/// `negate`, `occupied_thresh`, `free_thresh`; `mode` is optional. Other keys
+/// are ignored, as map_server ignores them.
+pub fn parse_yaml(text: &str, file: &Path) -> Result<RosMapYaml> {
+    if text.trim().is_empty() {
+        return Err(Error::bad_input(
+            "file is empty, expected a ROS map_server YAML with image, resolution, origin, negate, occupied_thresh and free_thresh",
+        )
+        .with_file(file)
+        .with_line(1));
+    }
+    let map = parse_flat_yaml(text, file)?;
+    let get = |key: &str, what: &str| -> Result<(usize, &Value)> {
+        map.get(key).map(|(l, v)| (*l, v)).ok_or_else(|| {
+            Error::bad_input(format!("missing key `{key}`, expected `{key}: {what}`"))
+                .with_file(file)
+                .with_field(key)
+        })
+    };
+    let bad = |line: usize, key: &str, msg: String| {
+        Error::bad_input(msg)
+            .with_file(file)
+            .with_line(line)
+            .with_field(key)
+    };
+    let scalar = |key: &str, what: &str| -> Result<(usize, &str)> {
+        let (line, v) = get(key, what)?;
+        match v {
+            Value::Scalar(s) => Ok((line, s.as_str())),
+            Value::Seq(_) => Err(bad(line, key, format!("expected {what}, found a sequence"))),
+        }
+    };
+    let (image_line, image) = scalar("image", "FILE.pgm")?;
+    if image.trim().is_empty() {
+        return Err(bad(
+            image_line,
+            "image",
+            "empty image path, expected FILE.pgm".into(),
+        ));
+    }
+    let (line, s) = scalar("resolution", "metres per pixel")?;
+    let resolution = number(s).filter(|&r| r > 0.0).ok_or_else(|| {
+        bad(
+            line,
+            "resolution",
+            format!("`{s}` is not a valid resolution, expected a number > 0 (metres per pixel)"),
+        )
+    })?;
+    let (line, v) = get("origin", "[x, y, yaw]")?;
+    let items: Vec<&str> = match v {
+        Value::Seq(items) => items.iter().map(String::as_str).collect(),
+        Value::Scalar(s) => {
+            return Err(bad(
+                line,
+                "origin",
+                format!("`{s}` is not a sequence, expected [x, y, yaw]"),
+            ));
+        }
+    };
+    let parsed: Vec<Option<f64>> = items.iter().map(|s| number(s)).collect();
+    let origin = match parsed.as_slice() {
+        [Some(x), Some(y), Some(yaw)] => [*x, *y, *yaw],
+        _ => {
+            return Err(bad(
+                line,
+                "origin",
+                format!(
+                    "[{}] is not a valid origin, expected three numbers [x, y, yaw]",
+                    items.join(", ")
+                ),
+            ));
+        }
+    };
+    if origin[2] != 0.0 {
+        return Err(bad(
+            line,
+            "origin",
+            format!("yaw {} is not 0: rotated maps are not supported", origin[2]),
+        ));
+    }
+    let (line, s) = scalar("negate", "0 or 1")?;
+    let negate = match s.trim() {
+        "0" | "false" | "False" | "FALSE" => false,
+        "1" | "true" | "True" | "TRUE" => true,
+        other => {
+            return Err(bad(
+                line,
+                "negate",
+                format!("`{other}` is not valid, expected 0 or 1"),
+            ));
+        }
+    };
+    let thresh = |key: &str| -> Result<(usize, f64)> {
+        let (line, s) = scalar(key, "a probability in [0, 1]")?;
+        match number(s) {
+            Some(t) if (0.0..=1.0).contains(&t) => Ok((line, t)),
+            _ => Err(bad(
+                line,
+                key,
+                format!("`{s}` is out of range, expected a probability in [0, 1]"),
+            )),
+        }
+    };
+    let (occ_line, occupied_thresh) = thresh("occupied_thresh")?;
+    let (_, free_thresh) = thresh("free_thresh")?;
+    if free_thresh > occupied_thresh {
+        return Err(bad(
+            occ_line,
+            "occupied_thresh",
+            format!(
+                "occupied_thresh {occupied_thresh} is below free_thresh {free_thresh}, expected free_thresh <= occupied_thresh"
+            ),
+        ));
+    }
+    let mode = match map.get("mode") {
+        None => MapMode::Trinary,
+        Some((line, Value::Scalar(s))) => match s.trim() {
+            "trinary" => MapMode::Trinary,
+            "scale" => MapMode::Scale,
+            "raw" => MapMode::Raw,
+            other => {
+                return Err(bad(
+                    *line,
+                    "mode",
+                    format!("`{other}` is not a map mode, expected trinary, scale or raw"),
+                ));
+            }
+        },
+        Some((line, Value::Seq(_))) => {
+            return Err(bad(
+                *line,
+                "mode",
+                "expected trinary, scale or raw, found a sequence".into(),
+            ));
+        }
+    };
+    Ok(RosMapYaml {
+        image: PathBuf::from(image.trim()),
+        image_line,
+        resolution,
+        origin,
+        negate,
+        occupied_thresh,
+        free_thresh,
+        mode,
+    })
+}
+
+/// Reads header tokens of a PGM file, tracking lines for messages.
+struct PgmReader<'a> {
+    bytes: &'a [u8],
+    pos: usize,
+    line: usize,
+    file: &'a Path,
+}
+
+impl PgmReader<'_> {
+    fn err(&self, msg: String) -> Error {
+        Error::bad_input(msg)
+            .with_file(self.file)
+            .with_line(self.line)
+    }
+
+    /// Skips whitespace and `#` comments (to the end of their line).
+    fn skip_blanks(&mut self) {
+        while let Some(&b) = self.bytes.get(self.pos) {
+            if b == b'#' {
+                while let Some(&c) = self.bytes.get(self.pos) {
+                    if c == b'\n' || c == b'\r' {
+                        break;
+                    }
+                    self.pos += 1;
+                }
+            } else if b.is_ascii_whitespace() || b == 0x0b {
+                if b == b'\n' {
+                    self.line += 1;
+                }
+                self.pos += 1;
+            } else {
+                break;
+            }
+        }
+    }
+
+    /// Reads an unsigned decimal number after blanks; `what` names it in messages.
+    fn number(&mut self, what: &str) -> Result<u64> {
+        self.skip_blanks();
+        let start = self.pos;
+        while self.bytes.get(self.pos).is_some_and(u8::is_ascii_digit) {
+            self.pos += 1;
+        }
+        if start == self.pos {
+            return Err(match self.bytes.get(self.pos) {
+                None => self.err(format!("truncated image: the file ends before the {what}")),
+                Some(&b) => self.err(format!(
+                    "unexpected {:?} where the {what} should be, expected a non-negative integer",
+                    char::from(b)
+                )),
+            });
+        }
+        // Digits only: parsing fails only on overflow.
+        let digits = std::str::from_utf8(&self.bytes[start..self.pos]).unwrap_or("");
+        digits
+            .parse::<u64>()
+            .map_err(|_| self.err(format!("the {what} {digits} is too large")))
+    }
+}
+
+/// Parses a PGM image: P5 (binary, 8-bit for maxval < 256, else 16-bit
+/// big-endian) or P2 (plain decimal), with `#` comments in the header and the
+/// netpbm whitespace rules. Only the first image of a multi-image file is read.
+pub fn parse_pgm(bytes: &[u8], file: &Path) -> Result<Pgm> {
+    let mut r = PgmReader {
+        bytes,
+        pos: 0,
+        line: 1,
+        file,
+    };
+    if bytes.is_empty() {
+        return Err(r.err("file is empty, expected a PGM image (P5 or P2)".into()));
+    }
+    let magic = bytes.get(..2).unwrap_or(bytes);
+    let plain = match magic {
+        b"P5" => false,
+        b"P2" => true,
+        b"P1" | b"P4" => {
+            return Err(r.err("a PBM (bitmap) image, expected a PGM image (P5 or P2)".into()));
+        }
+        b"P3" | b"P6" => {
+            return Err(r.err("a PPM (colour) image, expected a PGM image (P5 or P2)".into()));
+        }
+        _ if bytes.starts_with(b"\x89PNG") => {
+            return Err(r.err(
+                "a PNG image, expected a PGM image (P5 or P2); convert it to PGM first".into(),
+            ));
+        }
+        _ => {
+            return Err(
+                r.err("not a PGM image: expected the magic number P5 or P2 at the start".into())
+            );
+        }
+    };
+    r.pos = 2;
+    if !bytes
+        .get(2)
+        .is_some_and(|b| b.is_ascii_whitespace() || *b == b'#')
+    {
+        return Err(r.err("not a PGM image: expected whitespace after the magic number".into()));
+    }
+    let width = r.number("width")?;
+    let height = r.number("height")?;
+    let maxval = r.number("maxval")?;
+    if width == 0 || height == 0 {
+        return Err(r.err(format!(
+            "image size {width} x {height} is empty, expected at least 1 x 1"
+        )));
+    }
+    if !(1..=65535).contains(&maxval) {
+        return Err(r.err(format!(
+            "maxval {maxval} is out of range, expected 1..=65535"
+        )));
+    }
+    let maxval = maxval as u16;
+    let (width, height) = match (usize::try_from(width), usize::try_from(height)) {
+        (Ok(w), Ok(h)) => (w, h),
+        _ => return Err(r.err(format!("image size {width} x {height} is too large"))),
+    };
+    super::check_size(width, height).map_err(|e| e.with_file(file).with_line(r.line))?;
+    let n = width * height;
+    let samples = if plain {
+        let mut samples = Vec::with_capacity(n.min(bytes.len() / 2 + 1));
+        for i in 0..n {
+            r.skip_blanks();
+            if r.pos >= bytes.len() {
+                return Err(r.err(format!(
+                    "truncated image: {i} of {n} pixel values ({width} x {height}) before the end of the file"
+                )));
+            }
+            let v = r.number("pixel value")?;
+            if v > u64::from(maxval) {
+                return Err(r.err(format!(
+                    "pixel value {v} at x={}, y={} is above maxval {maxval}",
+                    i % width,
+                    i / width
+                )));
+            }
+            samples.push(v as u16);
+        }
+        samples
+    } else {
+        // Exactly one whitespace byte separates maxval from the raster.
+        match bytes.get(r.pos) {
+            Some(b) if b.is_ascii_whitespace() => r.pos += 1,
+            Some(_) => return Err(r.err("expected one whitespace byte after maxval".into())),
+            None => {
+                return Err(r.err(format!(
+                    "truncated image: no pixel data, expected {width} x {height} pixels"
+                )));
+            }
+        }
+        let bps = if maxval < 256 { 1 } else { 2 };
+        let raster = &bytes[r.pos..];
+        let need = n * bps;
+        if raster.len() < need {
+            return Err(Error::bad_input(format!(
+                "truncated image: {} bytes of pixel data, expected {need} ({width} x {height} pixels at {bps} byte(s) each)",
+                raster.len()
+            ))
+            .with_file(file));
+        }
+        let mut samples = Vec::with_capacity(n);
+        for i in 0..n {
+            let v = if bps == 1 {
+                u16::from(raster[i])
+            } else {
+                u16::from_be_bytes([raster[2 * i], raster[2 * i + 1]])
+            };
+            if v > maxval {
+                return Err(Error::bad_input(format!(
+                    "pixel value {v} at x={}, y={} is above maxval {maxval}",
+                    i % width,
+                    i / width
+                ))
+                .with_file(file));
+            }
+            samples.push(v);
+        }
+        samples
+    };
+    Ok(Pgm {
+        width,
+        height,
+        maxval,
+        samples,
+    })
+}
+
+/// Classifies one pixel as map_server does (see the module documentation).
+pub fn classify(sample: u16, maxval: u16, meta: &RosMapYaml) -> Occupancy {
+    let m = f64::from(maxval.max(1));
+    let v = f64::from(sample.min(maxval));
+    let (p, between) = match meta.mode {
+        MapMode::Raw => {
+            // ROS 1 applies negate before the raw pass-through; 16-bit images
+            // are scaled to 0..=255 first, as nav2_map_server does.
+            let v = if meta.negate { m - v } else { v };
+            let value = (v * 255.0 / m).round();
+            if value > 100.0 {
+                return Occupancy::Unknown;
+            }
+            (value / 100.0, Occupancy::Unknown)
+        }
+        MapMode::Trinary | MapMode::Scale => {
+            let p = if meta.negate { v / m } else { (m - v) / m };
+            let between = if meta.mode == MapMode::Scale {
+                Occupancy::Intermediate
+            } else {
+                Occupancy::Unknown
+            };
+            (p, between)
+        }
+    };
+    if p > meta.occupied_thresh {
+        Occupancy::Occupied
+    } else if p < meta.free_thresh {
+        Occupancy::Free
+    } else {
+        between
+    }
+}
+
+/// Builds the grid of a parsed image and YAML: occupied and intermediate
+/// pixels blocked, unknown ones blocked unless `opts.unknown_is_free`, with the
+/// YAML's resolution and origin.
+pub fn to_grid(pgm: &Pgm, meta: &RosMapYaml, opts: &MapLoadOptions) -> Result<Grid> {
+    let blocked: Vec<bool> = pgm
+        .samples
+        .iter()
+        .map(|&s| match classify(s, pgm.maxval, meta) {
+            Occupancy::Free => false,
+            Occupancy::Occupied | Occupancy::Intermediate => true,
+            Occupancy::Unknown => !opts.unknown_is_free,
+        })
+        .collect();
+    super::grid_from_cells(pgm.width, pgm.height, &blocked)?
+        .with_resolution(meta.resolution)?
+        .with_origin(Point::new(meta.origin[0], meta.origin[1]))
+}
+
+/// Reads a map_server YAML file and the PGM image it names.
+pub fn read_ros_map(path: &Path, opts: &MapLoadOptions) -> Result<Grid> {
+    let text = super::read_text(path)?;
+    let meta = parse_yaml(&text, path)?;
+    let image_path = image_path(path, &meta);
+    let bytes = std::fs::read(&image_path).map_err(|e| {
+        Error::bad_input(format!(
+            "cannot read the image {}: {e}",
+            image_path.display()
+        ))
+        .with_file(path)
+        .with_line(meta.image_line)
+        .with_field("image")
+    })?;
+    let pgm = parse_pgm(&bytes, &image_path)?;
+    to_grid(&pgm, &meta, opts).map_err(|e| e.with_file(path))
+}
+
+/// The image path of a YAML file: relative to the YAML's directory unless absolute.
+pub fn image_path(yaml: &Path, meta: &RosMapYaml) -> PathBuf {
+    match yaml.parent() {
+        Some(dir) => dir.join(&meta.image),
+        None => meta.image.clone(),
+    }
+}
