@@ -2,6 +2,8 @@
 //!
 //! Exit status: 0 on success, 1 when the run itself fails, 2 on bad input.
 
+mod cli;
+
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -16,7 +18,10 @@ struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-enum Command {}
+enum Command {
+    /// Convert a map (MovingAI .map or ROS map_server .yaml + PGM) to a MovingAI .map file.
+    Convert(cli::convert::ConvertArgs),
+}
 
 /// What a command returns: `Ok(true)` success, `Ok(false)` a run that failed as a result (exit 1).
 type Outcome = Result<bool, Error>;
@@ -24,6 +29,7 @@ type Outcome = Result<bool, Error>;
 fn try_main(cli: Cli) -> Outcome {
     match cli.command {
         None => Err(Error::bad_input("no command given; see --help")),
+        Some(Command::Convert(args)) => cli::convert::run(&args),
     }
 }
 

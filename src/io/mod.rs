@@ -92,3 +92,45 @@ pub(crate) fn grid_from_cells(width: usize, height: usize, blocked: &[bool]) -> 
     }
     Ok(grid)
 }
+
+/// Writes a file so that it is never left half-written: the contents go to a
+/// temporary file in the same directory, which is then renamed over `path`.
+/// A failure to write is [`ErrorKind::Failed`](crate::ErrorKind::Failed).
+pub fn write_file_atomic(path: &Path, contents: &[u8]) -> Result<()> {
+    use std::io::Write;
+    let fail = |what: &str, e: std::io::Error| {
+        Error::failed(format!("cannot {what}: {e}")).with_file(path)
+    };
+    let name = path.file_name().ok_or_else(|| {
+        Error::bad_input("is not a file name, expected a file to write").with_file(path)
+    })?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let mut attempt = 0u32;
+    let (tmp, mut f) = loop {
+        let mut tmp_name = std::ffi::OsString::from(".");
+        tmp_name.push(name);
+        tmp_name.push(format!(".tmp-{}-{attempt}", std::process::id()));
+        let tmp = dir.join(tmp_name);
+        match std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+        {
+            Ok(f) => break (tmp, f),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && attempt < 100 => {
+                attempt += 1
+            }
+            Err(e) => return Err(fail("create a temporary file beside it", e)),
+        }
+    };
+    let written = f.write_all(contents).and_then(|()| f.sync_all());
+    drop(f);
+    if let Err(e) = written.and_then(|()| std::fs::rename(&tmp, path)) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(fail("write the file", e));
+    }
+    Ok(())
+}

@@ -23,6 +23,8 @@ const MAP_CHARS: &str = ". G S (free) or @ O T W # (blocked)";
 /// `\r\n` line ends and skipping a leading UTF-8 byte order mark.
 fn numbered_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    // A final line end ends the last line; it does not start an empty one.
+    let text = text.strip_suffix('\n').unwrap_or(text);
     text.split('\n')
         .map(|l| l.strip_suffix('\r').unwrap_or(l))
         .enumerate()

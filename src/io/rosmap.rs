@@ -242,6 +242,13 @@ pub fn parse_yaml(text: &str, file: &Path) -> Result<RosMapYaml> {
         .with_line(1));
     }
     let map = parse_flat_yaml(text, file)?;
+    if map.is_empty() {
+        return Err(Error::bad_input(
+            "file has no keys (only comments or blank lines), expected a ROS map_server YAML with image, resolution, origin, negate, occupied_thresh and free_thresh",
+        )
+        .with_file(file)
+        .with_line(1));
+    }
     let get = |key: &str, what: &str| -> Result<(usize, &Value)> {
         map.get(key).map(|(l, v)| (*l, v)).ok_or_else(|| {
             Error::bad_input(format!("missing key `{key}`, expected `{key}: {what}`"))
@@ -383,6 +390,8 @@ struct PgmReader<'a> {
     bytes: &'a [u8],
     pos: usize,
     line: usize,
+    /// The line of the last byte of the last number read (for end-of-file messages).
+    token_line: usize,
     file: &'a Path,
 }
 
@@ -391,6 +400,13 @@ impl PgmReader<'_> {
         Error::bad_input(msg)
             .with_file(self.file)
             .with_line(self.line)
+    }
+
+    /// An error at the end of the file, placed on the last line with content.
+    fn eof_err(&self, msg: String) -> Error {
+        Error::bad_input(msg)
+            .with_file(self.file)
+            .with_line(self.token_line)
     }
 
     /// Skips whitespace and `#` comments (to the end of their line).
@@ -423,13 +439,14 @@ impl PgmReader<'_> {
         }
         if start == self.pos {
             return Err(match self.bytes.get(self.pos) {
-                None => self.err(format!("truncated image: the file ends before the {what}")),
+                None => self.eof_err(format!("truncated image: the file ends before the {what}")),
                 Some(&b) => self.err(format!(
                     "unexpected {:?} where the {what} should be, expected a non-negative integer",
                     char::from(b)
                 )),
             });
         }
+        self.token_line = self.line;
         // Digits only: parsing fails only on overflow.
         let digits = std::str::from_utf8(&self.bytes[start..self.pos]).unwrap_or("");
         digits
@@ -446,6 +463,7 @@ pub fn parse_pgm(bytes: &[u8], file: &Path) -> Result<Pgm> {
         bytes,
         pos: 0,
         line: 1,
+        token_line: 1,
         file,
     };
     if bytes.is_empty() {
@@ -504,7 +522,7 @@ pub fn parse_pgm(bytes: &[u8], file: &Path) -> Result<Pgm> {
         for i in 0..n {
             r.skip_blanks();
             if r.pos >= bytes.len() {
-                return Err(r.err(format!(
+                return Err(r.eof_err(format!(
                     "truncated image: {i} of {n} pixel values ({width} x {height}) before the end of the file"
                 )));
             }

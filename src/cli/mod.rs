@@ -1,0 +1,3 @@
+//! Handlers of the subcommands, one file each.
+
+pub mod convert;
