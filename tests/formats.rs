@@ -757,3 +757,125 @@ fn cli_convert_unwritable_output_exits_1() {
     );
     assert!(listing(&dir).is_empty());
 }
+
+mod never_panic {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Text built from the pieces the parsers look for, so that random input
+    /// gets past the first checks.
+    fn pieces() -> impl Strategy<Value = String> {
+        let piece = prop::sample::select(vec![
+            "type octile\n",
+            "height ",
+            "width ",
+            "map\n",
+            "3",
+            "0",
+            "-1",
+            "99999999999",
+            "\n",
+            "\r\n",
+            ".",
+            "@",
+            "x",
+            "\t",
+            " ",
+            "version 1\n",
+            "m.map",
+            "1.5",
+            "image: a.pgm\n",
+            "resolution: ",
+            "origin: [",
+            "]",
+            ", ",
+            "negate: ",
+            "occupied_thresh: ",
+            "free_thresh: ",
+            "mode: raw\n",
+            "- ",
+            "  ",
+            "#",
+            "'",
+            "\"",
+            ":",
+            "\u{e9}",
+        ]);
+        prop::collection::vec(piece, 0..40).prop_map(|v| v.concat())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(512))]
+
+        #[test]
+        fn text_parsers(text in pieces(), h in 1usize..5, w in 1usize..5) {
+            let f = Path::new("f");
+            let _ = parse_map(&text, f);
+            let _ = parse_map(&format!("type octile\nheight {h}\nwidth {w}\nmap\n{text}"), f);
+            let _ = parse_scen(&text, f);
+            let _ = parse_scen(&format!("version 1\n0\tm.map\t{w}\t{h}\t{text}"), f);
+            let _ = parse_yaml(&text, f);
+        }
+
+        #[test]
+        fn pgm_parser(
+            bytes in prop::collection::vec(any::<u8>(), 0..64),
+            text in pieces(),
+            w in 0u32..5,
+            h in 0u32..5,
+            maxval in prop::sample::select(vec![0u32, 1, 9, 255, 256, 65535, 65536]),
+        ) {
+            let f = Path::new("f");
+            let _ = parse_pgm(&bytes, f);
+            let mut p5 = format!("P5\n{w} {h}\n{maxval}\n").into_bytes();
+            p5.extend_from_slice(&bytes);
+            let _ = parse_pgm(&p5, f);
+            let p2 = format!("P2 {w} {h} {maxval}\n{text}");
+            let _ = parse_pgm(p2.as_bytes(), f);
+        }
+
+        #[test]
+        fn random_grids_round_trip(w in 1usize..24, h in 1usize..24, cells in prop::collection::vec(any::<bool>(), 24 * 24)) {
+            let mut g = Grid::new(w, h).unwrap();
+            for y in 0..h {
+                for x in 0..w {
+                    g.set_blocked(Cell::new(x as i32, y as i32), cells[y * 24 + x]);
+                }
+            }
+            let back = parse_map(&write_map(&g), Path::new("g.map")).unwrap();
+            prop_assert_eq!(back, g);
+        }
+
+        /// The same samples as P5 and P2 read alike, and each pixel follows
+        /// the map_server rule p = (maxval - v) / maxval.
+        #[test]
+        fn p5_p2_agree_and_classify(
+            w in 1usize..6,
+            h in 1usize..6,
+            maxval in prop::sample::select(vec![1u16, 7, 255, 256, 1000, 65535]),
+            raw in prop::collection::vec(any::<u16>(), 36),
+        ) {
+            let samples: Vec<u16> = raw[..w * h]
+                .iter()
+                .map(|&v| (u32::from(v) % (u32::from(maxval) + 1)) as u16)
+                .collect();
+            let mut p5 = format!("P5\n{w} {h}\n{maxval}\n").into_bytes();
+            for &v in &samples {
+                if maxval < 256 { p5.push(v as u8) } else { p5.extend_from_slice(&v.to_be_bytes()) }
+            }
+            let words: Vec<String> = samples.iter().map(u16::to_string).collect();
+            let p2 = format!("P2\n# c\n{w} {h}\n{maxval}\n{}\n", words.join(" "));
+            let a = parse_pgm(&p5, Path::new("a.pgm")).unwrap();
+            let b = parse_pgm(p2.as_bytes(), Path::new("b.pgm")).unwrap();
+            prop_assert_eq!(&a, &b);
+            prop_assert_eq!(&a.samples, &samples);
+            let meta = parse_yaml(&yaml_with("", ""), Path::new("m.yaml")).unwrap();
+            let g = iaco_qdwa::io::rosmap::to_grid(&a, &meta, &MapLoadOptions::default()).unwrap();
+            for (i, &v) in samples.iter().enumerate() {
+                let p = f64::from(maxval - v) / f64::from(maxval);
+                let free = p < meta.free_thresh && p <= meta.occupied_thresh;
+                prop_assert_eq!(g.is_free(Cell::new((i % w) as i32, (i / w) as i32)), free);
+            }
+        }
+    }
+}

@@ -385,6 +385,11 @@ pub fn parse_yaml(text: &str, file: &Path) -> Result<RosMapYaml> {
     })
 }
 
+/// Netpbm whitespace: blank, tab, line feed, vertical tab, form feed, carriage return.
+fn is_pnm_space(b: u8) -> bool {
+    matches!(b, b' ' | b'\t' | b'\n' | 0x0b | 0x0c | b'\r')
+}
+
 /// Reads header tokens of a PGM file, tracking lines for messages.
 struct PgmReader<'a> {
     bytes: &'a [u8],
@@ -419,7 +424,7 @@ impl PgmReader<'_> {
                     }
                     self.pos += 1;
                 }
-            } else if b.is_ascii_whitespace() || b == 0x0b {
+            } else if is_pnm_space(b) {
                 if b == b'\n' {
                     self.line += 1;
                 }
@@ -491,10 +496,7 @@ pub fn parse_pgm(bytes: &[u8], file: &Path) -> Result<Pgm> {
         }
     };
     r.pos = 2;
-    if !bytes
-        .get(2)
-        .is_some_and(|b| b.is_ascii_whitespace() || *b == b'#')
-    {
+    if !bytes.get(2).is_some_and(|&b| is_pnm_space(b) || b == b'#') {
         return Err(r.err("not a PGM image: expected whitespace after the magic number".into()));
     }
     let width = r.number("width")?;
@@ -540,7 +542,7 @@ pub fn parse_pgm(bytes: &[u8], file: &Path) -> Result<Pgm> {
     } else {
         // Exactly one whitespace byte separates maxval from the raster.
         match bytes.get(r.pos) {
-            Some(b) if b.is_ascii_whitespace() => r.pos += 1,
+            Some(&b) if is_pnm_space(b) => r.pos += 1,
             Some(_) => return Err(r.err("expected one whitespace byte after maxval".into())),
             None => {
                 return Err(r.err(format!(
