@@ -545,6 +545,21 @@ fn yaml_errors() {
         Some(7),
         "key `image` is given twice (first on line 1)",
     );
+    let e = yaml_err(&yaml_with("image", "image:"));
+    assert_bad(&e, f, Some(1), "empty value, expected FILE.pgm");
+    let e = yaml_err(&yaml_with("image", "image: ''"));
+    assert_bad(&e, f, Some(1), "empty value, expected FILE.pgm");
+    let e = yaml_err(&format!("{}mode:\n", yaml_with("", "")));
+    assert_bad(
+        &e,
+        f,
+        Some(7),
+        "empty value, expected trinary, scale or raw",
+    );
+    let e = yaml_err(&yaml_with("origin", "origin:\n  - 1\n  - 2"));
+    assert_bad(&e, f, Some(3), "[1, 2] is not a valid origin");
+    let e = yaml_err(&yaml_with("origin", "origin: [a, 0, 0]"));
+    assert_bad(&e, f, Some(3), "expected three numbers");
     let e = yaml_err("image m.pgm\n");
     assert_bad(&e, f, Some(1), "is not a `key: value` line");
     let e = yaml_err(&format!("{}extra:\n  nested: 1\n", yaml_with("", "")));

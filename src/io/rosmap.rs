@@ -265,18 +265,16 @@ pub fn parse_yaml(text: &str, file: &Path) -> Result<RosMapYaml> {
     let scalar = |key: &str, what: &str| -> Result<(usize, &str)> {
         let (line, v) = get(key, what)?;
         match v {
-            Value::Scalar(s) => Ok((line, s.as_str())),
+            Value::Scalar(s) if !s.trim().is_empty() => Ok((line, s.as_str())),
+            // `key:` with nothing after it (and no `- item` lines).
+            Value::Scalar(_) => Err(bad(line, key, format!("empty value, expected {what}"))),
+            Value::Seq(items) if items.is_empty() => {
+                Err(bad(line, key, format!("empty value, expected {what}")))
+            }
             Value::Seq(_) => Err(bad(line, key, format!("expected {what}, found a sequence"))),
         }
     };
     let (image_line, image) = scalar("image", "FILE.pgm")?;
-    if image.trim().is_empty() {
-        return Err(bad(
-            image_line,
-            "image",
-            "empty image path, expected FILE.pgm".into(),
-        ));
-    }
     let (line, s) = scalar("resolution", "metres per pixel")?;
     let resolution = number(s).filter(|&r| r > 0.0).ok_or_else(|| {
         bad(
@@ -351,27 +349,22 @@ pub fn parse_yaml(text: &str, file: &Path) -> Result<RosMapYaml> {
             ),
         ));
     }
-    let mode = match map.get("mode") {
-        None => MapMode::Trinary,
-        Some((line, Value::Scalar(s))) => match s.trim() {
+    let mode = if map.contains_key("mode") {
+        let (line, s) = scalar("mode", "trinary, scale or raw")?;
+        match s.trim() {
             "trinary" => MapMode::Trinary,
             "scale" => MapMode::Scale,
             "raw" => MapMode::Raw,
             other => {
                 return Err(bad(
-                    *line,
+                    line,
                     "mode",
                     format!("`{other}` is not a map mode, expected trinary, scale or raw"),
                 ));
             }
-        },
-        Some((line, Value::Seq(_))) => {
-            return Err(bad(
-                *line,
-                "mode",
-                "expected trinary, scale or raw, found a sequence".into(),
-            ));
         }
+    } else {
+        MapMode::Trinary
     };
     Ok(RosMapYaml {
         image: PathBuf::from(image.trim()),
