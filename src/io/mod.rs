@@ -1,9 +1,136 @@
-//! temp
-#![allow(missing_docs)]
+//! File formats: MovingAI `.map` / `.scen` ([`movingai`]) and ROS map_server
+//! YAML + PGM ([`rosmap`]). [`load_map`] picks the reader from the extension.
+//!
+//! Every reader returns [`Error::bad_input`](crate::Error::bad_input) naming
+//! the file, the line (where the format has lines) and the key or field, with
+//! what was found and what was expected. The rules are in `docs/formats.md`.
+
+pub mod movingai;
+pub mod rosmap;
+
 use std::path::Path;
+
+use crate::error::{Error, Result};
+use crate::grid::{Cell, Grid, MAX_CELLS};
+
+/// How maps are loaded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct MapLoadOptions {
+    /// Treat cells of unknown occupancy (ROS maps: between `free_thresh` and
+    /// `occupied_thresh` in trinary mode) as free. Default `false`: unknown
+    /// cells are blocked.
     pub unknown_is_free: bool,
 }
-pub fn load_map(_p: &Path, _o: &MapLoadOptions) -> crate::Result<crate::grid::Grid> {
-    Err(crate::Error::bad_input("x"))
+
+/// Loads a map, choosing the format from the extension: `.map` is MovingAI,
+/// `.yaml` / `.yml` is a ROS map_server description (with its PGM image).
+pub fn load_map(path: &Path, opts: &MapLoadOptions) -> Result<Grid> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("map") => movingai::read_map(path),
+        Some("yaml" | "yml") => rosmap::read_ros_map(path, opts),
+        other => {
+            let found = match other {
+                Some(e) => format!("extension `.{e}`"),
+                None => "no extension".to_string(),
+            };
+            Err(Error::bad_input(format!(
+                "unsupported map file ({found}), expected .map (MovingAI) or .yaml/.yml (ROS map_server)"
+            ))
+            .with_file(path))
+        }
+    }
+}
+
+/// Reads a whole text file; a missing file or one that is not UTF-8 is bad input.
+pub(crate) fn read_text(path: &Path) -> Result<String> {
+    let bytes = read_bytes(path)?;
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let line = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
+        Error::bad_input(format!(
+            "not UTF-8 text (invalid byte at offset {at}), expected a text file"
+        ))
+        .with_file(path)
+        .with_line(line)
+    })
+}
+
+/// Reads a whole file; a missing or unreadable file is bad input.
+pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>> {
+    if path.is_dir() {
+        return Err(Error::bad_input("is a directory, expected a file").with_file(path));
+    }
+    std::fs::read(path).map_err(|e| Error::unreadable(path, &e))
+}
+
+/// Checks a map size before anything is allocated for it: both sides
+/// positive, at most [`MAX_CELLS`] cells (the same rule as [`Grid::new`]).
+pub(crate) fn check_size(width: usize, height: usize) -> Result<()> {
+    if width == 0 || height == 0 {
+        return Err(Error::bad_input(format!(
+            "map size {width} x {height} is empty, expected at least 1 x 1"
+        )));
+    }
+    let cells = (width as u64).saturating_mul(height as u64);
+    if cells > MAX_CELLS {
+        return Err(Error::bad_input(format!(
+            "map size {width} x {height} has {cells} cells, more than the limit of {MAX_CELLS}"
+        )));
+    }
+    Ok(())
+}
+
+/// A grid from row-major blocked flags (top row first).
+pub(crate) fn grid_from_cells(width: usize, height: usize, blocked: &[bool]) -> Result<Grid> {
+    let mut grid = Grid::new(width, height)?;
+    for (i, &b) in blocked.iter().enumerate().filter(|(_, b)| **b) {
+        grid.set_blocked(Cell::new((i % width) as i32, (i / width) as i32), b);
+    }
+    Ok(grid)
+}
+
+/// Writes a file so that it is never left half-written: the contents go to a
+/// temporary file in the same directory, which is then renamed over `path`.
+/// A failure to write is [`ErrorKind::Failed`](crate::ErrorKind::Failed).
+pub fn write_file_atomic(path: &Path, contents: &[u8]) -> Result<()> {
+    use std::io::Write;
+    let fail = |what: &str, e: std::io::Error| {
+        Error::failed(format!("cannot {what}: {e}")).with_file(path)
+    };
+    let name = path.file_name().ok_or_else(|| {
+        Error::bad_input("is not a file name, expected a file to write").with_file(path)
+    })?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let mut attempt = 0u32;
+    let (tmp, mut f) = loop {
+        let mut tmp_name = std::ffi::OsString::from(".");
+        tmp_name.push(name);
+        tmp_name.push(format!(".tmp-{}-{attempt}", std::process::id()));
+        let tmp = dir.join(tmp_name);
+        match std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+        {
+            Ok(f) => break (tmp, f),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && attempt < 100 => {
+                attempt += 1
+            }
+            Err(e) => return Err(fail("create a temporary file beside it", e)),
+        }
+    };
+    let written = f.write_all(contents).and_then(|()| f.sync_all());
+    drop(f);
+    if let Err(e) = written.and_then(|()| std::fs::rename(&tmp, path)) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(fail("write the file", e));
+    }
+    Ok(())
 }
