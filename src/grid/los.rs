@@ -75,9 +75,7 @@ pub fn segment_meets_cell(a: (i64, i64), b: (i64, i64), scale: i64, cell: Cell) 
     }
     // Separating axis normal to the segment: all corners strictly on one side.
     let (ux, uy) = (i128::from(b.0 - a.0), i128::from(b.1 - a.1));
-    let side = |px: i64, py: i64| -> i128 {
-        ux * i128::from(py - a.1) - uy * i128::from(px - a.0)
-    };
+    let side = |px: i64, py: i64| -> i128 { ux * i128::from(py - a.1) - uy * i128::from(px - a.0) };
     let s = [side(x0, y0), side(x1, y0), side(x0, y1), side(x1, y1)];
     !(s.iter().all(|&v| v > 0) || s.iter().all(|&v| v < 0))
 }
@@ -96,21 +94,26 @@ pub fn line_of_sight_points(grid: &Grid, a: (f64, f64), b: (f64, f64)) -> bool {
     let dx = b.0 - a.0;
     let dy = b.1 - a.1;
     for cx in cx0..=cx1 {
-        let xs = a.0.max(cx as f64);
-        let xe = b.0.min(cx as f64 + 1.0);
+        // The part of the segment over this column's closed strip, clamped to
+        // the segment: the strips of `cx0` and `cx1` may lie up to EPS beyond
+        // an end, and extrapolating the line there would reach rows far from a
+        // steep segment.
+        let xs = a.0.max(cx as f64).min(b.0);
+        let xe = b.0.min(cx as f64 + 1.0).max(a.0);
         let (y0, y1) = if dx.abs() < 1e-300 {
             (a.1, b.1)
         } else {
-            (
-                a.1 + (xs - a.0) * dy / dx,
-                a.1 + (xe - a.0) * dy / dx,
-            )
+            (a.1 + (xs - a.0) * dy / dx, a.1 + (xe - a.0) * dy / dx)
         };
         let (lo, hi) = if y0 <= y1 { (y0, y1) } else { (y1, y0) };
         let ry0 = (lo - EPS).floor() as i64;
         let ry1 = (hi + EPS).floor() as i64;
         for cy in ry0..=ry1 {
-            if cx < i64::from(i32::MIN) || cx > i64::from(i32::MAX) || cy < i64::from(i32::MIN) || cy > i64::from(i32::MAX) {
+            if cx < i64::from(i32::MIN)
+                || cx > i64::from(i32::MAX)
+                || cy < i64::from(i32::MIN)
+                || cy > i64::from(i32::MAX)
+            {
                 return false;
             }
             if grid.is_blocked(Cell::new(cx as i32, cy as i32)) {
@@ -163,6 +166,20 @@ mod tests {
         assert!(segment_meets_cell((0, 0), (2, 2), 1, Cell::new(1, 0)));
         assert!(!segment_meets_cell((0, 0), (2, 2), 1, Cell::new(2, 0)));
         assert!(segment_meets_cell((0, 2), (2, 0), 1, Cell::new(1, 1)));
+    }
+
+    #[test]
+    fn float_version_does_not_extrapolate_past_an_end() {
+        // A steep segment ending 1e-10 short of the column line x = 3: the strip
+        // of column 3 is visited (within EPS) but the segment stays 2e-5 below
+        // the blocked cell (3, 1), far more than EPS.
+        let g = Grid::from_rows(&["....", "...#"]).unwrap();
+        let b = (3.0 - 1e-10, 1.0 - 2e-5);
+        let a = (b.0 - 1e-6, 0.5);
+        assert!(line_of_sight_points(&g, a, b));
+        assert!(line_of_sight_points(&g, b, a));
+        // Touching it (within EPS) still blocks.
+        assert!(!line_of_sight_points(&g, a, (3.0 - 1e-10, 1.0)));
     }
 
     #[test]

@@ -1,6 +1,8 @@
-//! Path metrics: length, turning points, minimum clearance, total heading change.
+//! Path metrics: length, turning points, minimum clearance, total heading change,
+//! on grid paths (cell centres) and on world-frame polylines (trajectories).
 
-use super::Cell;
+use super::distance::point_square_distance;
+use super::{Cell, DistanceField, Grid, Point, segment_meets_cell};
 
 /// Sum of Euclidean segment lengths between consecutive cell centres, in cells.
 pub fn path_length(path: &[Cell]) -> f64 {
@@ -30,16 +32,273 @@ pub fn turning_points(path: &[Cell]) -> usize {
     turns
 }
 
+/// Minimum clearance along a grid path, in metres: the exact minimum, over
+/// every point of every segment between consecutive cell centres, of the
+/// distance to the nearest blocked closed square or the map edge (not a
+/// sampling). 0 when a segment meets a blocked square; the clearance of the
+/// cell for a one-cell path; `f64::INFINITY` for an empty path.
+///
+/// `field` must be built from `grid`. Per segment, the smaller exact endpoint
+/// clearance bounds the answer; only the blocked cells within that distance
+/// of the segment are examined: an exact integer test decides whether the
+/// segment meets the square, otherwise the distance of two disjoint convex
+/// sets is attained at a vertex of one of them (segment endpoints to the
+/// square, square corners to the segment). The map edge is nearest at an
+/// endpoint, as the distance to each edge line is linear along the segment.
+pub fn min_clearance(path: &[Cell], field: &DistanceField, grid: &Grid) -> f64 {
+    let Some(&first) = path.first() else {
+        return f64::INFINITY;
+    };
+    let mut best = field.clearance_cell(first) / grid.resolution();
+    for w in path.windows(2) {
+        best = best.min(segment_clearance(w[0], w[1], field, grid, best));
+        if best == 0.0 {
+            break;
+        }
+    }
+    best * grid.resolution()
+}
+
+/// Exact clearance (cells) of the segment between the centres of `a` and `b`,
+/// or `cap` if that is smaller.
+fn segment_clearance(a: Cell, b: Cell, field: &DistanceField, grid: &Grid, cap: f64) -> f64 {
+    if grid.is_blocked(a) || grid.is_blocked(b) {
+        return 0.0;
+    }
+    let res = grid.resolution();
+    let mut best = cap
+        .min(field.clearance_cell(a) / res)
+        .min(field.clearance_cell(b) / res);
+    let (ax, ay) = a.centre();
+    let (bx, by) = b.centre();
+    let da = (2 * i64::from(a.x) + 1, 2 * i64::from(a.y) + 1);
+    let db = (2 * i64::from(b.x) + 1, 2 * i64::from(b.y) + 1);
+    let (w, h) = (grid.width() as i64, grid.height() as i64);
+    let cx_lo = ((ax.min(bx) - best - 1.0).ceil() as i64).max(0);
+    let cx_hi = ((ax.max(bx) + best).floor() as i64).min(w - 1);
+    for cx in cx_lo..=cx_hi {
+        // The segment's y-range over x in [cx - best, cx + 1 + best], widened
+        // by `best`: a superset of the rows within `best` of the segment here.
+        let (ylo, yhi) = y_range_over(ax, ay, bx, by, cx as f64 - best, cx as f64 + 1.0 + best);
+        let cy_lo = ((ylo - best - 1.0).ceil() as i64).max(0);
+        let cy_hi = ((yhi + best).floor() as i64).min(h - 1);
+        for cy in cy_lo..=cy_hi {
+            let cell = Cell::new(cx as i32, cy as i32);
+            if !grid.is_blocked(cell) {
+                continue;
+            }
+            if segment_meets_cell(da, db, 2, cell) {
+                return 0.0;
+            }
+            let (x0, y0) = (cx as f64, cy as f64);
+            let mut d =
+                point_square_distance(ax, ay, x0, y0).min(point_square_distance(bx, by, x0, y0));
+            for (px, py) in [
+                (x0, y0),
+                (x0 + 1.0, y0),
+                (x0, y0 + 1.0),
+                (x0 + 1.0, y0 + 1.0),
+            ] {
+                d = d.min(point_segment_distance(px, py, ax, ay, bx, by));
+            }
+            best = best.min(d);
+        }
+    }
+    best
+}
+
+/// The y-range of the segment `(ax, ay)-(bx, by)` restricted to `x in [x0, x1]`
+/// (the whole segment's range when vertical); empty ranges give the nearest end.
+fn y_range_over(ax: f64, ay: f64, bx: f64, by: f64, x0: f64, x1: f64) -> (f64, f64) {
+    let dx = bx - ax;
+    if dx == 0.0 {
+        return (ay.min(by), ay.max(by));
+    }
+    let t0 = ((x0 - ax) / dx).clamp(0.0, 1.0);
+    let t1 = ((x1 - ax) / dx).clamp(0.0, 1.0);
+    let y0 = ay + t0 * (by - ay);
+    let y1 = ay + t1 * (by - ay);
+    (y0.min(y1), y0.max(y1))
+}
+
+/// Distance from a point to a segment (a point when its ends coincide).
+fn point_segment_distance(px: f64, py: f64, ax: f64, ay: f64, bx: f64, by: f64) -> f64 {
+    let (ux, uy) = (bx - ax, by - ay);
+    let len2 = ux * ux + uy * uy;
+    let t = if len2 == 0.0 {
+        0.0
+    } else {
+        (((px - ax) * ux + (py - ay) * uy) / len2).clamp(0.0, 1.0)
+    };
+    (px - (ax + t * ux)).hypot(py - (ay + t * uy))
+}
+
+/// The absolute turning angle (radians, in `[0, pi]`) between two directions.
+fn turn_angle(d0: (f64, f64), d1: (f64, f64)) -> f64 {
+    let cross = d0.0 * d1.1 - d0.1 * d1.0;
+    let dot = d0.0 * d1.0 + d0.1 * d1.1;
+    cross.atan2(dot).abs()
+}
+
+/// Sum of the absolute turning angles of a direction sequence, skipping
+/// zero-length steps.
+fn heading_change(dirs: impl Iterator<Item = (f64, f64)>) -> f64 {
+    let mut dirs = dirs.filter(|&(dx, dy)| dx != 0.0 || dy != 0.0);
+    let Some(mut prev) = dirs.next() else {
+        return 0.0;
+    };
+    let mut total = 0.0;
+    for d in dirs {
+        total += turn_angle(prev, d);
+        prev = d;
+    }
+    total
+}
+
+/// Sum of the absolute turning angles (radians) at the interior vertices of a
+/// grid path; repeated vertices are skipped and a reversal counts `pi`. The
+/// y-down grid frame gives the same absolute angles as the world frame.
+pub fn total_heading_change(path: &[Cell]) -> f64 {
+    heading_change(
+        path.windows(2)
+            .map(|w| (f64::from(w[1].x - w[0].x), f64::from(w[1].y - w[0].y))),
+    )
+}
+
+/// Length of a world-frame polyline (a trajectory), metres.
+pub fn polyline_length(points: &[Point]) -> f64 {
+    points.windows(2).map(|w| w[0].distance(w[1])).sum()
+}
+
+/// Sum of the absolute turning angles (radians) of a world-frame polyline.
+/// Steps of exactly zero length (a robot standing or turning in place) are
+/// skipped, so only the shape of the path counts.
+pub fn polyline_heading_change(points: &[Point]) -> f64 {
+    heading_change(
+        points
+            .windows(2)
+            .map(|w| (w[1].x - w[0].x, w[1].y - w[0].y)),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+
+    #[test]
+    fn heading_change_of_grid_paths() {
+        let p = [
+            Cell::new(0, 0),
+            Cell::new(1, 1),
+            Cell::new(2, 2),
+            Cell::new(2, 3),
+            Cell::new(2, 5),
+        ];
+        assert!((total_heading_change(&p) - FRAC_PI_4).abs() < 1e-12);
+        // A square loop: four right angles, the last one back to the start heading.
+        let sq = [
+            Cell::new(0, 0),
+            Cell::new(1, 0),
+            Cell::new(1, 1),
+            Cell::new(0, 1),
+            Cell::new(0, 0),
+            Cell::new(1, 0),
+        ];
+        assert!((total_heading_change(&sq) - 4.0 * FRAC_PI_2).abs() < 1e-12);
+        // A reversal with a repeated vertex in between.
+        let rev = [
+            Cell::new(0, 0),
+            Cell::new(2, 0),
+            Cell::new(2, 0),
+            Cell::new(1, 0),
+        ];
+        assert!((total_heading_change(&rev) - PI).abs() < 1e-12);
+        assert_eq!(total_heading_change(&p[..2]), 0.0);
+        assert_eq!(total_heading_change(&[]), 0.0);
+        // Zig-zag left then right: both count positively.
+        let z = [
+            Cell::new(0, 0),
+            Cell::new(1, 0),
+            Cell::new(2, 1),
+            Cell::new(3, 1),
+        ];
+        assert!((total_heading_change(&z) - 2.0 * FRAC_PI_4).abs() < 1e-12);
+    }
+
+    #[test]
+    fn polyline_metrics() {
+        let pts = [
+            Point::new(0.0, 0.0),
+            Point::new(3.0, 4.0),
+            Point::new(3.0, 4.0),
+            Point::new(3.0, 10.0),
+        ];
+        assert!((polyline_length(&pts) - 11.0).abs() < 1e-12);
+        let turn = (3.0f64).atan2(4.0);
+        assert!((polyline_heading_change(&pts) - turn).abs() < 1e-12);
+        assert_eq!(polyline_length(&pts[..1]), 0.0);
+        assert_eq!(polyline_heading_change(&[]), 0.0);
+    }
+
+    #[test]
+    fn min_clearance_exact_cases() {
+        let g = Grid::from_rows(&["......", "......", "...#..", "......", "......"]).unwrap();
+        let f = DistanceField::new(&g);
+        // Straight along row 1: centre line y = 1.5, square top y = 2: 0.5, and the
+        // map edge y = 0 is 1.5 away.
+        let path = [Cell::new(0, 1), Cell::new(5, 1)];
+        // ... but the endpoints are 0.5 from the side edges too.
+        assert_eq!(min_clearance(&path, &f, &g), 0.5);
+        let path = [Cell::new(1, 1), Cell::new(4, 1)];
+        assert_eq!(min_clearance(&path, &f, &g), 0.5);
+        // Diagonal (1, 0) -> (4, 3) passes the corner (3, 2)? Centres (1.5, 0.5) to
+        // (4.5, 3.5): the line y = x - 1 meets the corner (3, 2): clearance 0.
+        let path = [Cell::new(1, 0), Cell::new(4, 3)];
+        assert_eq!(min_clearance(&path, &f, &g), 0.0);
+        // A skew segment whose nearest obstacle point is the corner (4, 5) of the
+        // blocked square of (4, 4) on an 8 x 8 map, not an endpoint or the edge.
+        let mut g8 = Grid::new(8, 8).unwrap();
+        g8.set_blocked(Cell::new(4, 4), true);
+        let f8 = DistanceField::new(&g8);
+        let path = [Cell::new(2, 2), Cell::new(3, 6)];
+        let want = point_segment_distance(4.0, 5.0, 2.5, 2.5, 3.5, 6.5);
+        assert!(want < 0.85 && want > 0.84);
+        assert!((min_clearance(&path, &f8, &g8) - want).abs() < 1e-12);
+        assert_eq!(
+            min_clearance(&[Cell::new(2, 2)], &f, &g),
+            f.clearance_cell(Cell::new(2, 2))
+        );
+        assert_eq!(min_clearance(&[], &f, &g), f64::INFINITY);
+        // A path through the blocked cell.
+        assert_eq!(
+            min_clearance(&[Cell::new(0, 2), Cell::new(5, 2)], &f, &g),
+            0.0
+        );
+        // Metres follow the resolution.
+        let g2 = g.clone().with_resolution(0.25).unwrap();
+        let f2 = DistanceField::new(&g2);
+        assert_eq!(
+            min_clearance(&[Cell::new(1, 1), Cell::new(4, 1)], &f2, &g2),
+            0.125
+        );
+    }
 
     #[test]
     fn length_and_turns() {
-        let p = [Cell::new(0, 0), Cell::new(1, 1), Cell::new(2, 2), Cell::new(2, 3), Cell::new(2, 5)];
+        let p = [
+            Cell::new(0, 0),
+            Cell::new(1, 1),
+            Cell::new(2, 2),
+            Cell::new(2, 3),
+            Cell::new(2, 5),
+        ];
         assert!((path_length(&p) - (2.0 * std::f64::consts::SQRT_2 + 3.0)).abs() < 1e-12);
         assert_eq!(turning_points(&p), 1);
         assert_eq!(turning_points(&p[..1]), 0);
-        assert_eq!(turning_points(&[Cell::new(0, 0), Cell::new(1, 0), Cell::new(0, 0)]), 1);
+        assert_eq!(
+            turning_points(&[Cell::new(0, 0), Cell::new(1, 0), Cell::new(0, 0)]),
+            1
+        );
     }
 }

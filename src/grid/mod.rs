@@ -10,11 +10,18 @@
 //!
 //! Everything outside the map counts as blocked.
 
+pub mod distance;
+pub mod inflate;
 mod los;
 pub mod metrics;
 
+pub use distance::DistanceField;
+pub use inflate::{CostMap, InflationLayer, inflate};
 pub use los::{line_of_sight, line_of_sight_points, segment_meets_cell};
-pub use metrics::{path_length, turning_points};
+pub use metrics::{
+    min_clearance, path_length, polyline_heading_change, polyline_length, total_heading_change,
+    turning_points,
+};
 
 use crate::error::{Error, Result};
 
@@ -267,7 +274,9 @@ impl Grid {
                 return None;
             }
             if dx != 0 && dy != 0 {
-                if self.is_blocked(Cell::new(c.x + dx, c.y)) || self.is_blocked(Cell::new(c.x, c.y + dy)) {
+                if self.is_blocked(Cell::new(c.x + dx, c.y))
+                    || self.is_blocked(Cell::new(c.x, c.y + dy))
+                {
                     return None;
                 }
                 Some((n, std::f64::consts::SQRT_2))
@@ -314,7 +323,10 @@ impl Grid {
             return None;
         }
         let row_from_bottom = fy as usize;
-        Some(Cell::new(fx as i32, (self.height - 1 - row_from_bottom) as i32))
+        Some(Cell::new(
+            fx as i32,
+            (self.height - 1 - row_from_bottom) as i32,
+        ))
     }
 
     /// The map as text rows, top first: `.` free, `@` blocked.
@@ -351,7 +363,10 @@ mod tests {
         // Bottom-left cell spans y in [0, 0.5).
         assert_eq!(g.cell_to_world(Cell::new(0, 2)), Point::new(0.25, 0.25));
         assert_eq!(g.world_to_cell(Point::new(0.0, 0.0)), Some(Cell::new(0, 2)));
-        assert_eq!(g.world_to_cell(Point::new(1.99, 1.49)), Some(Cell::new(3, 0)));
+        assert_eq!(
+            g.world_to_cell(Point::new(1.99, 1.49)),
+            Some(Cell::new(3, 0))
+        );
         assert_eq!(g.world_to_cell(Point::new(2.0, 0.0)), None);
         assert_eq!(g.world_to_cell(Point::new(0.0, -0.01)), None);
         for y in 0..3 {
