@@ -191,8 +191,10 @@ impl DistanceField {
     ///
     /// The nearest lattice point `q` (at most `sqrt(2)/4` cells away) has exact
     /// distance `D`, so the answer lies in `[D - |p q|, D + |p q|]`: only the
-    /// cells meeting that annulus around `p` are examined, each exactly. The
-    /// work is O(D + 1) cells (a ring of width under two cells).
+    /// cells meeting that annulus around `p` are examined, each exactly (a
+    /// blocked cell coming nearer than `D - |p q|` would contradict `D`). The
+    /// work is O(D + 1) cells: a ring less than 0.71 cells wide plus the cells
+    /// it cuts.
     pub fn clearance_exact(&self, p: Point) -> f64 {
         let (gx, gy) = self.to_grid(p);
         self.clearance_exact_grid(gx, gy) * self.resolution
@@ -212,35 +214,49 @@ impl DistanceField {
         let d = self.lattice_cells(i as usize, j as usize);
         // Outer radius: every point of B nearer than the answer lies within it.
         let outer = (d + offset).min(edge) * (1.0 + 1e-12) + 1e-12;
-        // Inner radius: cells entirely within it are free.
+        // Inner radius, below the answer: a cell with any point this close to
+        // `p` cannot be blocked, so only the ring between the radii is read.
         let inner = d - offset - 1e-9;
         let mut best = edge;
         let row_lo = (gy - outer - 1.0).ceil().max(0.0) as usize;
         let row_hi = ((gy + outer).floor() as usize).min(self.height - 1);
         for cy in row_lo..=row_hi {
             let y0 = cy as f64;
-            let dy_near = (y0 - gy).max(gy - (y0 + 1.0)).max(0.0);
-            if dy_near > outer {
+            let dy = (y0 - gy).max(gy - (y0 + 1.0)).max(0.0);
+            if dy > outer {
                 continue;
             }
-            let hw = (outer * outer - dy_near * dy_near).sqrt();
+            let hw = (outer * outer - dy * dy).sqrt();
             let x_lo = (gx - hw - 1.0).ceil().max(0.0) as usize;
             let x_hi = ((gx + hw).floor() as usize).min(self.width - 1);
-            // Cells whose farthest point is within `inner` are skipped.
-            let dy_far = (gy - y0).abs().max((gy - y0 - 1.0).abs());
-            let (skip_lo, skip_hi) = if inner > dy_far {
-                let hw_in = (inner * inner - dy_far * dy_far).sqrt();
-                ((gx - hw_in).ceil(), (gx + hw_in).floor() - 1.0)
+            if x_lo > x_hi {
+                continue;
+            }
+            // Cells with x in (gx - hw_in - 1, gx + hw_in) come within `inner`.
+            let (skip_lo, skip_hi) = if inner > dy {
+                let hw_in = (inner * inner - dy * dy).sqrt();
+                ((gx - hw_in - 1.0).floor() + 1.0, (gx + hw_in).ceil() - 1.0)
             } else {
-                (1.0, 0.0)
+                (f64::INFINITY, f64::NEG_INFINITY)
             };
             let row = &self.blocked[cy * self.width..(cy + 1) * self.width];
-            for (cx, &b) in row.iter().enumerate().take(x_hi + 1).skip(x_lo) {
-                let x0 = cx as f64;
-                if !b || (x0 >= skip_lo && x0 <= skip_hi) {
-                    continue;
+            let mut visit = |from: usize, to: usize| {
+                for (cx, &b) in row.iter().enumerate().take(to + 1).skip(from) {
+                    if b {
+                        best = best.min(point_square_distance(gx, gy, cx as f64, y0));
+                    }
                 }
-                best = best.min(point_square_distance(gx, gy, x0, y0));
+            };
+            if skip_lo > skip_hi {
+                visit(x_lo, x_hi);
+            } else {
+                // Left arc: cells below skip_lo; right arc: cells above skip_hi.
+                if skip_lo > x_lo as f64 {
+                    visit(x_lo, (skip_lo as usize - 1).min(x_hi));
+                }
+                if skip_hi < x_hi as f64 {
+                    visit((skip_hi + 1.0).max(x_lo as f64) as usize, x_hi);
+                }
             }
         }
         best
