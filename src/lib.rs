@@ -12,10 +12,14 @@
 //! coordinate conventions are documented on [`grid`].
 
 pub mod error;
+pub mod experiment;
 pub mod global;
 pub mod grid;
 pub mod io;
+pub mod local;
 pub mod rng;
+pub mod scenario;
+pub mod sim;
 
 pub use error::{Error, ErrorKind, Result};
 

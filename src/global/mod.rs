@@ -12,6 +12,12 @@ use std::str::FromStr;
 use crate::error::{Error, Result};
 use crate::grid::{Cell, Grid};
 
+pub mod aco_params;
+pub mod pso_params;
+
+pub use aco_params::AcoParams;
+pub use pso_params::PsoParams;
+
 /// The result of one global planning query.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Plan {
