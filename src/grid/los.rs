@@ -81,8 +81,10 @@ pub fn segment_meets_cell(a: (i64, i64), b: (i64, i64), scale: i64, cell: Cell) 
 }
 
 /// Line of sight between two arbitrary points in grid units (y down), in floating
-/// point. A segment passing within `1e-9` cells of a blocked square counts as
-/// meeting it, so the answer errs on the safe side. Points off the map are blocked.
+/// point. Touching a blocked square counts as meeting it, and so may passing
+/// within `1e-9` cells of one (measured along a column, or across a column line
+/// at the segment's ends): the answer errs on the safe side, never further than
+/// that. Points off the map (or on its edge) are blocked.
 pub fn line_of_sight_points(grid: &Grid, a: (f64, f64), b: (f64, f64)) -> bool {
     const EPS: f64 = 1e-9;
     if !(a.0.is_finite() && a.1.is_finite() && b.0.is_finite() && b.1.is_finite()) {
