@@ -2,12 +2,12 @@
 //!
 //! Exit status: 0 on success, 1 when the run itself fails, 2 on bad input.
 
+mod cli;
+
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use iaco_qdwa::{Error, ErrorKind};
-
-mod cli;
 
 /// Mobile-robot navigation on occupancy grids: ACO/IACO, DWA/QDWA and their hybrid.
 #[derive(Debug, Parser)]
@@ -19,6 +19,8 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Convert a map (MovingAI .map or ROS map_server .yaml + PGM) to a MovingAI .map file.
+    Convert(cli::convert::ConvertArgs),
     /// List the embedded scenarios, print one (--show NAME) or check a file (--check FILE).
     Scenarios(cli::scenarios::ScenariosArgs),
 }
@@ -28,6 +30,7 @@ type Outcome = Result<bool, Error>;
 
 fn try_main(cli: Cli) -> Outcome {
     match cli.command {
+        Some(Command::Convert(args)) => cli::convert::run(&args),
         Some(Command::Scenarios(args)) => cli::scenarios::run(&args),
         None => Err(Error::bad_input("no command given; see --help")),
     }

@@ -627,14 +627,12 @@ position = [2.0, 0.5]
 patrol = [2.0, 2.5]
 "#;
 
-/// Runs `scenarios --check` on `text` and returns stderr, asserting exit 2.
+/// Runs `scenarios --check` on the file `file` (written with `text` when
+/// given) and returns stderr, asserting exit 2.
 fn check_fails(file: &str, text: Option<&str>) -> String {
     let path = tmp(file);
-    match text {
-        Some(t) => std::fs::write(&path, t).unwrap(),
-        None => {
-            let _ = std::fs::remove_file(&path);
-        }
+    if let Some(t) = text {
+        std::fs::write(&path, t).unwrap();
     }
     let out = bin()
         .args(["scenarios", "--check"])
@@ -681,6 +679,7 @@ fn base_scenario_is_valid() {
 #[test]
 fn bad_input_names_file_line_and_field() {
     // Missing and empty files.
+    let _ = std::fs::remove_file(tmp("missing.toml"));
     let err = check_fails("missing.toml", None);
     assert!(err.contains("missing.toml: no such scenario file"), "{err}");
     let err = check_fails("empty.toml", Some("  \n"));
@@ -824,4 +823,86 @@ fn bad_input_names_file_line_and_field() {
     // Not TOML at all.
     let err = check_fails("garbage.toml", Some("[map\nrows = 1\n"));
     assert!(err.contains("garbage.toml:1:"), "{err}");
+}
+
+#[test]
+fn map_files_load_relative_to_the_scenario_file() {
+    let dir = tmp("with-map-files");
+    std::fs::create_dir_all(dir.join("maps")).unwrap();
+    // MovingAI: no resolution or origin of its own; the section's apply.
+    std::fs::write(
+        dir.join("maps/small.map"),
+        "type octile\nheight 3\nwidth 4\nmap\n....\n.@@.\n....\n",
+    )
+    .unwrap();
+    let movingai = "[map]\nfile = \"maps/small.map\"\nresolution = 0.5\norigin = [10.0, 20.0]\n\
+                    [robot]\nstart = [10.25, 20.25]\n[goal]\nposition = [11.75, 21.25]\n";
+    std::fs::write(dir.join("a.toml"), movingai).unwrap();
+    let sc = scenario::load(dir.join("a.toml").to_str().unwrap()).unwrap();
+    assert_eq!(sc.name, "a");
+    assert_eq!((sc.truth.width(), sc.truth.height()), (4, 3));
+    assert_eq!(sc.truth.count_blocked(), 2);
+    assert_eq!(sc.truth.resolution(), 0.5);
+    assert_eq!(sc.truth.origin(), Point::new(10.0, 20.0));
+    assert_eq!(sc.start_cell(), Some(Cell::new(0, 2)));
+    assert_eq!(sc.goal_cell(), Some(Cell::new(3, 0)));
+    assert_eq!(sc.known, sc.truth);
+    // ROS map_server: its YAML gives resolution 0.05 and origin (-1, 2).
+    for f in ["tiny.yaml", "tiny.pgm"] {
+        std::fs::copy(
+            Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("tests/data/ros")
+                .join(f),
+            dir.join("maps").join(f),
+        )
+        .unwrap();
+    }
+    let ros = "[map]\nfile = \"maps/tiny.yaml\"\n[robot]\nradius = 0.01\nstart = [-0.975, 2.025]\n\
+               [goal]\nposition = [-0.925, 2.025]\ntolerance = 0.01\n";
+    std::fs::write(dir.join("b.toml"), ros).unwrap();
+    let sc = scenario::load(dir.join("b.toml").to_str().unwrap()).unwrap();
+    assert_eq!((sc.truth.width(), sc.truth.height()), (4, 3));
+    assert_eq!(sc.truth.resolution(), 0.05);
+    assert_eq!(sc.truth.origin(), Point::new(-1.0, 2.0));
+    assert_eq!(sc.start_cell(), Some(Cell::new(0, 2)));
+    assert!(sc.truth.is_blocked(Cell::new(0, 0)));
+    // The CLI checks them too.
+    let out = bin()
+        .args(["scenarios", "--check"])
+        .arg(dir.join("b.toml"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // A ROS map refuses a resolution of the section; a missing map file is named.
+    let bad = ros.replace("[robot]", "resolution = 0.1\n[robot]");
+    std::fs::write(dir.join("c.toml"), bad).unwrap();
+    let err = check_fails("with-map-files/c.toml", None);
+    assert_names(
+        &err,
+        "with-map-files/c.toml",
+        3,
+        "map.resolution",
+        "ROS map gives its own",
+    );
+    let bad = movingai.replace("small.map", "absent.map");
+    std::fs::write(dir.join("d.toml"), bad).unwrap();
+    let err = check_fails("with-map-files/d.toml", None);
+    assert!(
+        err.contains("absent.map: map.file: cannot read file"),
+        "{err}"
+    );
+    // A map file with an error is located in the map file.
+    std::fs::write(
+        dir.join("maps/broken.map"),
+        "type octile\nheight 3\nwidth 4\nmap\n....\n.@?.\n....\n",
+    )
+    .unwrap();
+    let bad = movingai.replace("small.map", "broken.map");
+    std::fs::write(dir.join("e.toml"), bad).unwrap();
+    let err = check_fails("with-map-files/e.toml", None);
+    assert!(err.contains("broken.map:6:"), "{err}");
 }

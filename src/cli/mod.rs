@@ -1,3 +1,4 @@
-//! Command handlers of the binary, one file per subcommand.
+//! Handlers of the subcommands, one file each.
 
+pub mod convert;
 pub mod scenarios;

@@ -10,11 +10,18 @@
 //!
 //! Everything outside the map counts as blocked.
 
+pub mod distance;
+pub mod inflate;
 mod los;
 pub mod metrics;
 
+pub use distance::DistanceField;
+pub use inflate::{CostMap, InflationLayer, inflate};
 pub use los::{line_of_sight, line_of_sight_points, segment_meets_cell};
-pub use metrics::{path_length, turning_points};
+pub use metrics::{
+    min_clearance, path_length, polyline_heading_change, polyline_length, total_heading_change,
+    turning_points,
+};
 
 use crate::error::{Error, Result};
 
