@@ -6,6 +6,11 @@
 //! was last improved and the per-iteration best / mean lengths; plus the cells
 //! the search explored (for figures).
 
+pub mod any_angle;
+pub mod astar;
+pub mod registry;
+pub mod theta_star;
+
 use std::fmt;
 use std::str::FromStr;
 
@@ -77,7 +82,9 @@ pub fn check_endpoints(grid: &Grid, start: Cell, goal: Cell) -> Result<()> {
             .with_field(what));
         }
         if grid.is_blocked(c) {
-            return Err(Error::bad_input(format!("{what} {c} is on a blocked cell")).with_field(what));
+            return Err(
+                Error::bad_input(format!("{what} {c} is on a blocked cell")).with_field(what)
+            );
         }
     }
     Ok(())
@@ -143,8 +150,11 @@ impl FromStr for PlannerKind {
             .find(|k| k.name() == s)
             .ok_or_else(|| {
                 let names: Vec<&str> = PlannerKind::ALL.iter().map(|k| k.name()).collect();
-                Error::bad_input(format!("unknown planner {s:?}, expected one of {}", names.join(", ")))
-                    .with_field("planner")
+                Error::bad_input(format!(
+                    "unknown planner {s:?}, expected one of {}",
+                    names.join(", ")
+                ))
+                .with_field("planner")
             })
     }
 }

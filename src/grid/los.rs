@@ -75,9 +75,7 @@ pub fn segment_meets_cell(a: (i64, i64), b: (i64, i64), scale: i64, cell: Cell) 
     }
     // Separating axis normal to the segment: all corners strictly on one side.
     let (ux, uy) = (i128::from(b.0 - a.0), i128::from(b.1 - a.1));
-    let side = |px: i64, py: i64| -> i128 {
-        ux * i128::from(py - a.1) - uy * i128::from(px - a.0)
-    };
+    let side = |px: i64, py: i64| -> i128 { ux * i128::from(py - a.1) - uy * i128::from(px - a.0) };
     let s = [side(x0, y0), side(x1, y0), side(x0, y1), side(x1, y1)];
     !(s.iter().all(|&v| v > 0) || s.iter().all(|&v| v < 0))
 }
@@ -101,16 +99,17 @@ pub fn line_of_sight_points(grid: &Grid, a: (f64, f64), b: (f64, f64)) -> bool {
         let (y0, y1) = if dx.abs() < 1e-300 {
             (a.1, b.1)
         } else {
-            (
-                a.1 + (xs - a.0) * dy / dx,
-                a.1 + (xe - a.0) * dy / dx,
-            )
+            (a.1 + (xs - a.0) * dy / dx, a.1 + (xe - a.0) * dy / dx)
         };
         let (lo, hi) = if y0 <= y1 { (y0, y1) } else { (y1, y0) };
         let ry0 = (lo - EPS).floor() as i64;
         let ry1 = (hi + EPS).floor() as i64;
         for cy in ry0..=ry1 {
-            if cx < i64::from(i32::MIN) || cx > i64::from(i32::MAX) || cy < i64::from(i32::MIN) || cy > i64::from(i32::MAX) {
+            if cx < i64::from(i32::MIN)
+                || cx > i64::from(i32::MAX)
+                || cy < i64::from(i32::MIN)
+                || cy > i64::from(i32::MAX)
+            {
                 return false;
             }
             if grid.is_blocked(Cell::new(cx as i32, cy as i32)) {

@@ -36,10 +36,19 @@ mod tests {
 
     #[test]
     fn length_and_turns() {
-        let p = [Cell::new(0, 0), Cell::new(1, 1), Cell::new(2, 2), Cell::new(2, 3), Cell::new(2, 5)];
+        let p = [
+            Cell::new(0, 0),
+            Cell::new(1, 1),
+            Cell::new(2, 2),
+            Cell::new(2, 3),
+            Cell::new(2, 5),
+        ];
         assert!((path_length(&p) - (2.0 * std::f64::consts::SQRT_2 + 3.0)).abs() < 1e-12);
         assert_eq!(turning_points(&p), 1);
         assert_eq!(turning_points(&p[..1]), 0);
-        assert_eq!(turning_points(&[Cell::new(0, 0), Cell::new(1, 0), Cell::new(0, 0)]), 1);
+        assert_eq!(
+            turning_points(&[Cell::new(0, 0), Cell::new(1, 0), Cell::new(0, 0)]),
+            1
+        );
     }
 }

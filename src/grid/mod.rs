@@ -267,7 +267,9 @@ impl Grid {
                 return None;
             }
             if dx != 0 && dy != 0 {
-                if self.is_blocked(Cell::new(c.x + dx, c.y)) || self.is_blocked(Cell::new(c.x, c.y + dy)) {
+                if self.is_blocked(Cell::new(c.x + dx, c.y))
+                    || self.is_blocked(Cell::new(c.x, c.y + dy))
+                {
                     return None;
                 }
                 Some((n, std::f64::consts::SQRT_2))
@@ -314,7 +316,10 @@ impl Grid {
             return None;
         }
         let row_from_bottom = fy as usize;
-        Some(Cell::new(fx as i32, (self.height - 1 - row_from_bottom) as i32))
+        Some(Cell::new(
+            fx as i32,
+            (self.height - 1 - row_from_bottom) as i32,
+        ))
     }
 
     /// The map as text rows, top first: `.` free, `@` blocked.
@@ -351,7 +356,10 @@ mod tests {
         // Bottom-left cell spans y in [0, 0.5).
         assert_eq!(g.cell_to_world(Cell::new(0, 2)), Point::new(0.25, 0.25));
         assert_eq!(g.world_to_cell(Point::new(0.0, 0.0)), Some(Cell::new(0, 2)));
-        assert_eq!(g.world_to_cell(Point::new(1.99, 1.49)), Some(Cell::new(3, 0)));
+        assert_eq!(
+            g.world_to_cell(Point::new(1.99, 1.49)),
+            Some(Cell::new(3, 0))
+        );
         assert_eq!(g.world_to_cell(Point::new(2.0, 0.0)), None);
         assert_eq!(g.world_to_cell(Point::new(0.0, -0.01)), None);
         for y in 0..3 {

@@ -1,0 +1,260 @@
+//! The exact any-angle shortest path between cell centres: the shortest path
+//! whose vertices are cell centres and whose segments are free under the
+//! closed-square rule ([`line_of_sight`]).
+//!
+//! The method is A* on the full visibility graph of the free cells, made
+//! cheap by three exact prunings (the argument is in `docs/planners-exact.md`):
+//!
+//! 1. **Bound.** Theta* runs first. Its path is such a path, so its length `U`
+//!    bounds the optimum; it also decides reachability (a free segment between
+//!    centres crosses only free cells, in a chain that is an 8-connected path
+//!    without corner cutting, so the any-angle graph and the A* graph connect
+//!    the same cells). A candidate edge `u -> v` is relaxed only when
+//!    `g(u) + |uv| + |v goal| <= U` (plus a rounding margin): a vertex on an
+//!    optimal path always passes this test.
+//! 2. **Monotone reach.** The cells met by a free segment from `u` to `v` are
+//!    free and form a chain of unit steps that never moves away from `v` in x
+//!    or in y. So the only candidates `v` of `u` are the cells reachable from
+//!    `u` by such monotone steps through free cells, in each of the four
+//!    quadrants, within the radius `U - g(u)`. They are enumerated row by row
+//!    and only their line of sight is tested, exactly.
+//! 3. **Cost first.** A candidate is tested for line of sight only when the
+//!    edge would improve it (and it is not closed).
+//!
+//! The heuristic is the Euclidean distance to the goal, which is consistent
+//! on Euclidean edges, so a closed vertex is final and the goal's cost when
+//! it is expanded is the optimum. No candidate set of "corner cells" is
+//! assumed: every free cell may be a vertex.
+
+use crate::error::Result;
+use crate::global::astar::{Scratch, heap_key, key_index};
+use crate::global::theta_star::theta_star;
+use crate::global::{GlobalPlanner, Plan, check_endpoints};
+use crate::grid::{Cell, Grid, line_of_sight, path_length};
+
+/// The exact any-angle planner.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct AnyAngle;
+
+/// The outcome of an exact any-angle search.
+#[derive(Debug, Clone, Default)]
+pub struct AnyAngleResult {
+    /// Waypoints from start to goal; empty when the goal is unreachable.
+    pub path: Vec<Cell>,
+    /// Cells expanded by the visibility-graph search, in order (the Theta*
+    /// expansions when the goal is unreachable).
+    pub expanded: Vec<Cell>,
+    /// Length of the Theta* path that bounded the search (0 when none).
+    pub theta_length: f64,
+}
+
+/// The four quadrants of the monotone reach: (x step, y step).
+const QUADRANTS: [(i32, i32); 4] = [(1, 1), (-1, 1), (-1, -1), (1, -1)];
+
+/// Finds the exact shortest path between cell centres with free segments.
+/// `start` and `goal` must be free cells of `grid` (otherwise the path is empty).
+pub fn any_angle(grid: &Grid, start: Cell, goal: Cell) -> AnyAngleResult {
+    if grid.is_blocked(start) || grid.is_blocked(goal) {
+        return AnyAngleResult::default();
+    }
+    if start == goal {
+        return AnyAngleResult {
+            path: vec![start],
+            expanded: vec![start],
+            theta_length: 0.0,
+        };
+    }
+    let theta = theta_star(grid, start, goal);
+    if theta.path.is_empty() {
+        return AnyAngleResult {
+            path: Vec::new(),
+            expanded: theta.expanded,
+            theta_length: 0.0,
+        };
+    }
+    let bound = path_length(&theta.path);
+    let limit = bound + 1e-9 * bound.max(1.0);
+
+    let width = grid.width();
+    let height = grid.height() as i32;
+    let free: Vec<bool> = grid.blocked_cells().iter().map(|&b| !b).collect();
+    let cell = |i: usize| Cell::new((i % width) as i32, (i / width) as i32);
+    let index = |c: Cell| c.y as usize * width + c.x as usize;
+    let mut s = Scratch::new(free.len());
+    s.begin();
+    let si = index(start);
+    let gi = index(goal);
+    s.g[si] = 0.0;
+    s.parent[si] = si as u32;
+    s.stamp[si] = s.open;
+    s.heap.push(heap_key(start.distance(goal), 0.0, si));
+
+    let mut prev: Vec<bool> = Vec::with_capacity(width);
+    let mut cur: Vec<bool> = Vec::with_capacity(width);
+    let mut found = false;
+    while let Some(key) = s.heap.pop() {
+        let i = key_index(key);
+        if s.is_closed(i) {
+            continue;
+        }
+        s.stamp[i] = s.closed;
+        s.expanded.push(i as u32);
+        if i == gi {
+            found = true;
+            break;
+        }
+        let u = cell(i);
+        let gu = s.g[i];
+        let radius = limit - gu;
+        if radius <= 0.0 {
+            continue;
+        }
+        for (sx, sy) in QUADRANTS {
+            prev.clear();
+            let mut dy: i32 = 0;
+            loop {
+                let y = u.y + sy * dy;
+                if y < 0 || y >= height || f64::from(dy) > radius {
+                    break;
+                }
+                let reach = (radius * radius - f64::from(dy) * f64::from(dy))
+                    .max(0.0)
+                    .sqrt();
+                cur.clear();
+                let mut any = false;
+                let mut dx: i32 = 0;
+                loop {
+                    let x = u.x + sx * dx;
+                    if x < 0 || x as usize >= width || f64::from(dx) > reach {
+                        break;
+                    }
+                    let k = dx as usize;
+                    let from_left = k > 0 && cur[k - 1];
+                    let from_above = if dy == 0 {
+                        k == 0
+                    } else {
+                        k < prev.len() && prev[k]
+                    };
+                    if !from_left && !from_above {
+                        if k >= prev.len() {
+                            break;
+                        }
+                        cur.push(false);
+                        dx += 1;
+                        continue;
+                    }
+                    let v = Cell::new(x, y);
+                    let j = index(v);
+                    let f = free[j];
+                    cur.push(f);
+                    dx += 1;
+                    if !f {
+                        continue;
+                    }
+                    any = true;
+                    // Cells on an axis belong to two quadrants: take them once.
+                    let own = (sx > 0 || k != 0) && (sy > 0 || dy != 0) && (k != 0 || dy != 0);
+                    if !own || s.is_closed(j) {
+                        continue;
+                    }
+                    let ng = gu + f64::from(k as i32).hypot(f64::from(dy));
+                    let hv = v.distance(goal);
+                    if ng + hv > limit {
+                        continue;
+                    }
+                    if s.is_open(j) && ng >= s.g[j] {
+                        continue;
+                    }
+                    if !line_of_sight(grid, u, v) {
+                        continue;
+                    }
+                    s.g[j] = ng;
+                    s.parent[j] = i as u32;
+                    s.stamp[j] = s.open;
+                    s.heap.push(heap_key(ng + hv, ng, j));
+                }
+                if !any {
+                    break;
+                }
+                std::mem::swap(&mut prev, &mut cur);
+                dy += 1;
+            }
+        }
+    }
+    let expanded = s.expanded.iter().map(|&i| cell(i as usize)).collect();
+    let path = if found {
+        let mut path = vec![goal];
+        let mut i = gi;
+        for _ in 0..free.len() {
+            let p = s.parent[i] as usize;
+            if p == i {
+                break;
+            }
+            path.push(cell(p));
+            i = p;
+        }
+        path.reverse();
+        path
+    } else {
+        // Not reached in exact arithmetic (the Theta* path passes every
+        // pruning); kept so that a rounding surprise still returns a valid path.
+        theta.path
+    };
+    AnyAngleResult {
+        path,
+        expanded,
+        theta_length: bound,
+    }
+}
+
+impl GlobalPlanner for AnyAngle {
+    fn name(&self) -> &'static str {
+        "any-angle"
+    }
+
+    fn plan(&self, grid: &Grid, start: Cell, goal: Cell, _seed: u64) -> Result<Plan> {
+        check_endpoints(grid, start, goal)?;
+        let r = any_angle(grid, start, goal);
+        let mut plan = if r.path.is_empty() {
+            Plan::not_found()
+        } else {
+            Plan::from_path(r.path)
+        };
+        plan.explored = r.expanded;
+        Ok(plan)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn straight_line_when_visible() {
+        let g = Grid::from_rows(&["........", "........", "........"]).unwrap();
+        let p = AnyAngle
+            .plan(&g, Cell::new(0, 0), Cell::new(7, 2), 0)
+            .unwrap();
+        assert_eq!(p.path, vec![Cell::new(0, 0), Cell::new(7, 2)]);
+    }
+
+    #[test]
+    fn beats_theta_star_where_it_is_suboptimal() {
+        // Any path's length is at most Theta*'s; on this map both go around the block.
+        let g = Grid::from_rows(&[
+            "..........",
+            "...###....",
+            "...###....",
+            "..........",
+            "......#...",
+        ])
+        .unwrap();
+        let r = any_angle(&g, Cell::new(0, 2), Cell::new(9, 1));
+        assert!(!r.path.is_empty());
+        let len = path_length(&r.path);
+        assert!(len <= r.theta_length + 1e-9, "{len} > {}", r.theta_length);
+        for w in r.path.windows(2) {
+            assert!(line_of_sight(&g, w[0], w[1]));
+        }
+    }
+}

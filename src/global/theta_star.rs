@@ -1,0 +1,141 @@
+//! Theta*: any-angle A* with line-of-sight parents (Nash, Daniel, Koenig and
+//! Felner, "Theta*: Any-Angle Path Planning on Grids", AAAI 2007).
+//!
+//! The search runs over cell centres and the 8-connected moves of A* (no
+//! corner cutting). When a cell `s` is expanded and its neighbour `n` is in
+//! line of sight of `s`'s parent (the exact closed-square rule,
+//! [`line_of_sight`]), `n` is offered the straight segment from that parent
+//! ("path 2"); otherwise the unit move from `s` ("path 1"). The heuristic is
+//! the Euclidean distance to the goal. Every segment of the resulting path is
+//! free, and its length is never more than the A* (octile) optimum: each
+//! relaxation is at most the A* relaxation, and the Euclidean heuristic is at
+//! most the octile distance, so the usual A* argument bounds the goal's cost
+//! by the octile optimum. Theta* is not always the true any-angle optimum;
+//! see [`crate::global::any_angle`] for that.
+
+use crate::error::Result;
+use crate::global::astar::{MOVE_COST, MoveMasks, Scratch, heap_key, key_index};
+use crate::global::{GlobalPlanner, Plan, check_endpoints};
+use crate::grid::{Cell, Grid, line_of_sight};
+
+/// Theta* over cell centres.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ThetaStar;
+
+/// The outcome of a Theta* search: the path (empty when none) and the cells
+/// expanded, in order.
+#[derive(Debug, Clone, Default)]
+pub struct ThetaResult {
+    /// Waypoints from start to goal; empty when the goal is unreachable.
+    pub path: Vec<Cell>,
+    /// Cells expanded by the search, in expansion order.
+    pub expanded: Vec<Cell>,
+}
+
+/// Runs Theta* from `start` to `goal`; both must be free cells of `grid`
+/// (an endpoint that is not gives an empty path).
+pub fn theta_star(grid: &Grid, start: Cell, goal: Cell) -> ThetaResult {
+    if grid.is_blocked(start) || grid.is_blocked(goal) {
+        return ThetaResult::default();
+    }
+    let m = MoveMasks::new(grid);
+    let mut s = Scratch::new(m.len());
+    s.begin();
+    let si = m.index(start);
+    let gi = m.index(goal);
+    let h = |c: Cell| c.distance(goal);
+    s.g[si] = 0.0;
+    s.parent[si] = si as u32;
+    s.stamp[si] = s.open;
+    s.heap.push(heap_key(h(start), 0.0, si));
+    let mut found = false;
+    while let Some(key) = s.heap.pop() {
+        let i = key_index(key);
+        if s.is_closed(i) {
+            continue;
+        }
+        s.stamp[i] = s.closed;
+        s.expanded.push(i as u32);
+        if i == gi {
+            found = true;
+            break;
+        }
+        let p = s.parent[i] as usize;
+        let cp = m.cell(p);
+        let mut bits = m.mask(i);
+        while bits != 0 {
+            let k = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            let j = (i as isize + m.offset(k)) as usize;
+            if s.is_closed(j) {
+                continue;
+            }
+            let cj = m.cell(j);
+            let (ng, par) = if p != i && line_of_sight(grid, cp, cj) {
+                (s.g[p] + cp.distance(cj), p)
+            } else {
+                (s.g[i] + MOVE_COST[k], i)
+            };
+            if !s.is_open(j) || ng < s.g[j] {
+                s.g[j] = ng;
+                s.parent[j] = par as u32;
+                s.stamp[j] = s.open;
+                s.heap.push(heap_key(ng + h(cj), ng, j));
+            }
+        }
+    }
+    let expanded = s.expanded.iter().map(|&i| m.cell(i as usize)).collect();
+    let path = if found { s.path_to(&m, gi) } else { Vec::new() };
+    ThetaResult { path, expanded }
+}
+
+impl GlobalPlanner for ThetaStar {
+    fn name(&self) -> &'static str {
+        "theta-star"
+    }
+
+    fn plan(&self, grid: &Grid, start: Cell, goal: Cell, _seed: u64) -> Result<Plan> {
+        check_endpoints(grid, start, goal)?;
+        let r = theta_star(grid, start, goal);
+        let mut plan = if r.path.is_empty() {
+            Plan::not_found()
+        } else {
+            Plan::from_path(r.path)
+        };
+        plan.explored = r.expanded;
+        Ok(plan)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn open_map_is_one_segment() {
+        let g = Grid::from_rows(&["......", "......", "......"]).unwrap();
+        let p = ThetaStar
+            .plan(&g, Cell::new(0, 0), Cell::new(5, 2), 0)
+            .unwrap();
+        assert_eq!(p.path, vec![Cell::new(0, 0), Cell::new(5, 2)]);
+        assert!((p.length - 29f64.sqrt()).abs() < 1e-12);
+        assert_eq!(p.turns, 0);
+    }
+
+    #[test]
+    fn goes_around_a_wall_with_free_segments() {
+        let g = Grid::from_rows(&["......", "..##..", "..##..", "......"]).unwrap();
+        let p = ThetaStar
+            .plan(&g, Cell::new(0, 1), Cell::new(5, 2), 0)
+            .unwrap();
+        assert!(p.found);
+        for w in p.path.windows(2) {
+            assert!(line_of_sight(&g, w[0], w[1]));
+        }
+        let unreachable = Grid::from_rows(&["..#..", "..#..", "..#.."]).unwrap();
+        let p = ThetaStar
+            .plan(&unreachable, Cell::new(0, 0), Cell::new(4, 2), 0)
+            .unwrap();
+        assert!(!p.found && p.path.is_empty());
+    }
+}
