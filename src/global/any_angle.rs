@@ -17,7 +17,10 @@
 //!    or in y. So the only candidates `v` of `u` are the cells reachable from
 //!    `u` by such monotone steps through free cells, in each of the four
 //!    quadrants, within the radius `U - g(u)`. They are enumerated row by row
-//!    and only their line of sight is tested, exactly.
+//!    and only their line of sight is tested, exactly. The chain itself is
+//!    cut at cells whose centre fails the bound by more than `sqrt 2`: a cell
+//!    met by a candidate segment contains a point of it within `sqrt(2)/2` of
+//!    its centre, and every point of the segment passes the bound.
 //! 3. **Cost first.** A candidate is tested for line of sight only when the
 //!    edge would improve it (and it is not closed).
 //!
@@ -25,6 +28,8 @@
 //! on Euclidean edges, so a closed vertex is final and the goal's cost when
 //! it is expanded is the optimum. No candidate set of "corner cells" is
 //! assumed: every free cell may be a vertex.
+
+use std::f64::consts::SQRT_2;
 
 use crate::error::Result;
 use crate::global::astar::{Scratch, heap_key, key_index};
@@ -145,21 +150,25 @@ pub fn any_angle(grid: &Grid, start: Cell, goal: Cell) -> AnyAngleResult {
                     }
                     let v = Cell::new(x, y);
                     let j = index(v);
-                    let f = free[j];
-                    cur.push(f);
                     dx += 1;
-                    if !f {
+                    if !free[j] {
+                        cur.push(false);
+                        continue;
+                    }
+                    let ng = gu + f64::from(k as i32).hypot(f64::from(dy));
+                    let hv = v.distance(goal);
+                    // A cell met by a segment u -> v of a candidate edge lies
+                    // within sqrt(2)/2 of a point of it, whose bound is at most
+                    // `limit`: cells beyond `limit + sqrt 2` carry no candidate.
+                    let chain = ng + hv <= limit + SQRT_2;
+                    cur.push(chain);
+                    if !chain {
                         continue;
                     }
                     any = true;
                     // Cells on an axis belong to two quadrants: take them once.
                     let own = (sx > 0 || k != 0) && (sy > 0 || dy != 0) && (k != 0 || dy != 0);
-                    if !own || s.is_closed(j) {
-                        continue;
-                    }
-                    let ng = gu + f64::from(k as i32).hypot(f64::from(dy));
-                    let hv = v.distance(goal);
-                    if ng + hv > limit {
+                    if !own || ng + hv > limit || s.is_closed(j) {
                         continue;
                     }
                     if s.is_open(j) && ng >= s.g[j] {

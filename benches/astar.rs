@@ -1,0 +1,133 @@
+//! A* against the `pathfinding` crate's `astar`, side by side, over every
+//! line of the MovingAI scenario `maze-128-128-10-even-1.scen`; and the exact
+//! any-angle planner on a 20 x 30 map and on the 128 x 128 maze.
+//!
+//! The benchmark is also an oracle: before timing, every length of our A* is
+//! checked against the scenario's optimum (to 1e-6).
+//!
+//! `pathfinding` runs with integer octile costs (100 straight, 141 diagonal)
+//! and a successor closure over the same grid ([`Grid::neighbours`], no corner
+//! cutting), the usual way to use it on a grid.
+//!
+//! Run: `cargo bench --bench astar`.
+
+use std::hint::black_box;
+use std::path::Path;
+use std::time::Duration;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use iaco_qdwa::global::any_angle::any_angle;
+use iaco_qdwa::global::astar::AstarSearch;
+use iaco_qdwa::grid::{Cell, Grid, path_length};
+use iaco_qdwa::io::movingai::{ScenEntry, read_scen};
+use iaco_qdwa::io::{MapLoadOptions, load_map};
+use rand::RngExt;
+
+fn data(name: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
+}
+
+fn maze() -> (Grid, Vec<ScenEntry>) {
+    let grid = load_map(&data("maze-128-128-10.map"), &MapLoadOptions::default()).expect("maze map");
+    let entries = read_scen(&data("maze-128-128-10-even-1.scen")).expect("maze scen");
+    (grid, entries)
+}
+
+fn pathfinding_astar(grid: &Grid, start: Cell, goal: Cell) -> Option<(Vec<Cell>, u32)> {
+    pathfinding::directed::astar::astar(
+        &start,
+        |&c| {
+            grid.neighbours(c)
+                .map(|(n, w)| (n, if w > 1.0 { 141u32 } else { 100u32 }))
+                .collect::<Vec<_>>()
+        },
+        |&c| {
+            let dx = (c.x - goal.x).unsigned_abs();
+            let dy = (c.y - goal.y).unsigned_abs();
+            100 * dx.max(dy) + 41 * dx.min(dy)
+        },
+        |&c| c == goal,
+    )
+}
+
+fn bench_astar(c: &mut Criterion) {
+    let (grid, entries) = maze();
+    let mut search = AstarSearch::new(&grid);
+    let mut pf_off = 0;
+    for e in &entries {
+        let len = search.search(e.start, e.goal).expect("path");
+        assert!((len - e.optimal).abs() < 1e-6, "line {}: {len} vs {}", e.line, e.optimal);
+        assert!((path_length(&search.path()) - e.optimal).abs() < 1e-6);
+        let (p, _) = pathfinding_astar(&grid, e.start, e.goal).expect("pathfinding path");
+        if (path_length(&p) - e.optimal).abs() > 1e-6 {
+            pf_off += 1;
+        }
+    }
+    eprintln!(
+        "{} queries; pathfinding (100/141 costs) missed the optimum on {pf_off} of them",
+        entries.len()
+    );
+
+    let mut group = c.benchmark_group("maze-128-all-lines");
+    group.sample_size(10).measurement_time(Duration::from_secs(8));
+    group.bench_function("iaco-qdwa AstarSearch", |b| {
+        b.iter(|| {
+            let mut total = 0.0;
+            for e in &entries {
+                if search.search(e.start, e.goal).is_some() {
+                    total += black_box(search.path()).len() as f64;
+                }
+            }
+            total
+        })
+    });
+    group.bench_function("pathfinding astar", |b| {
+        b.iter(|| {
+            let mut total = 0.0;
+            for e in &entries {
+                if let Some((p, _)) = pathfinding_astar(&grid, e.start, e.goal) {
+                    total += black_box(p).len() as f64;
+                }
+            }
+            total
+        })
+    });
+    group.finish();
+}
+
+/// A seeded random 30 x 20 map (20 % blocked) with free corners.
+fn random_map_20x30() -> Grid {
+    let mut rng = iaco_qdwa::rng::rng_from_seed(2024);
+    let mut grid = Grid::new(30, 20).expect("size");
+    for i in 0..30 * 20 {
+        if rng.random::<f64>() < 0.2 {
+            grid.set_blocked(grid.cell_of(i), true);
+        }
+    }
+    grid.set_blocked(Cell::new(0, 0), false);
+    grid.set_blocked(Cell::new(29, 19), false);
+    grid
+}
+
+fn bench_any_angle(c: &mut Criterion) {
+    let small = random_map_20x30();
+    let (maze, entries) = maze();
+    let sample: Vec<&ScenEntry> = entries.iter().step_by(107).collect();
+    let mut group = c.benchmark_group("any-angle");
+    group.sample_size(10).measurement_time(Duration::from_secs(5));
+    group.bench_function("20x30 corner to corner", |b| {
+        b.iter(|| any_angle(&small, Cell::new(0, 0), Cell::new(29, 19)).path.len())
+    });
+    group.bench_function(format!("maze-128 {} lines", sample.len()), |b| {
+        b.iter(|| {
+            sample
+                .iter()
+                .map(|e| any_angle(&maze, e.start, e.goal).path.len())
+                .sum::<usize>()
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_astar, bench_any_angle);
+criterion_main!(benches);
