@@ -24,11 +24,14 @@ use iaco_qdwa::io::{MapLoadOptions, load_map};
 use rand::RngExt;
 
 fn data(name: &str) -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
 }
 
 fn maze() -> (Grid, Vec<ScenEntry>) {
-    let grid = load_map(&data("maze-128-128-10.map"), &MapLoadOptions::default()).expect("maze map");
+    let grid =
+        load_map(&data("maze-128-128-10.map"), &MapLoadOptions::default()).expect("maze map");
     let entries = read_scen(&data("maze-128-128-10-even-1.scen")).expect("maze scen");
     (grid, entries)
 }
@@ -56,7 +59,12 @@ fn bench_astar(c: &mut Criterion) {
     let mut pf_off = 0;
     for e in &entries {
         let len = search.search(e.start, e.goal).expect("path");
-        assert!((len - e.optimal).abs() < 1e-6, "line {}: {len} vs {}", e.line, e.optimal);
+        assert!(
+            (len - e.optimal).abs() < 1e-6,
+            "line {}: {len} vs {}",
+            e.line,
+            e.optimal
+        );
         assert!((path_length(&search.path()) - e.optimal).abs() < 1e-6);
         let (p, _) = pathfinding_astar(&grid, e.start, e.goal).expect("pathfinding path");
         if (path_length(&p) - e.optimal).abs() > 1e-6 {
@@ -69,7 +77,9 @@ fn bench_astar(c: &mut Criterion) {
     );
 
     let mut group = c.benchmark_group("maze-128-all-lines");
-    group.sample_size(10).measurement_time(Duration::from_secs(8));
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(8));
     group.bench_function("iaco-qdwa AstarSearch", |b| {
         b.iter(|| {
             let mut total = 0.0;
@@ -114,9 +124,15 @@ fn bench_any_angle(c: &mut Criterion) {
     let (maze, entries) = maze();
     let sample: Vec<&ScenEntry> = entries.iter().step_by(107).collect();
     let mut group = c.benchmark_group("any-angle");
-    group.sample_size(10).measurement_time(Duration::from_secs(5));
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(5));
     group.bench_function("20x30 corner to corner", |b| {
-        b.iter(|| any_angle(&small, Cell::new(0, 0), Cell::new(29, 19)).path.len())
+        b.iter(|| {
+            any_angle(&small, Cell::new(0, 0), Cell::new(29, 19))
+                .path
+                .len()
+        })
     });
     group.bench_function(format!("maze-128 {} lines", sample.len()), |b| {
         b.iter(|| {

@@ -24,7 +24,9 @@ const SCENARIOS: [(&str, &str); 3] = [
 ];
 
 fn data(name: &str) -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
 }
 
 /// True when the segment between the centres of `a` and `b` meets no blocked
@@ -46,10 +48,23 @@ fn segment_free(grid: &Grid, a: Cell, b: Cell) -> bool {
 
 /// Asserts a path goes from `start` to `goal` through free segments.
 fn assert_valid_path(grid: &Grid, path: &[Cell], start: Cell, goal: Cell, what: &str) {
-    assert_eq!(path.first(), Some(&start), "{what}: path does not start at start");
-    assert_eq!(path.last(), Some(&goal), "{what}: path does not end at goal");
+    assert_eq!(
+        path.first(),
+        Some(&start),
+        "{what}: path does not start at start"
+    );
+    assert_eq!(
+        path.last(),
+        Some(&goal),
+        "{what}: path does not end at goal"
+    );
     for w in path.windows(2) {
-        assert!(segment_free(grid, w[0], w[1]), "{what}: segment {} -> {} is not free", w[0], w[1]);
+        assert!(
+            segment_free(grid, w[0], w[1]),
+            "{what}: segment {} -> {} is not free",
+            w[0],
+            w[1]
+        );
     }
 }
 
@@ -66,7 +81,9 @@ fn octile_moves(grid: &Grid, c: Cell) -> Vec<(Cell, f64)> {
                 continue;
             }
             if dx != 0 && dy != 0 {
-                if grid.is_blocked(Cell::new(c.x + dx, c.y)) || grid.is_blocked(Cell::new(c.x, c.y + dy)) {
+                if grid.is_blocked(Cell::new(c.x + dx, c.y))
+                    || grid.is_blocked(Cell::new(c.x, c.y + dy))
+                {
                     continue;
                 }
                 out.push((n, std::f64::consts::SQRT_2));
@@ -93,7 +110,12 @@ impl Ord for Entry {
 }
 
 /// Dijkstra over an explicit edge function; returns the distance to `goal`.
-fn dijkstra(n: usize, start: usize, goal: usize, edges: impl Fn(usize) -> Vec<(usize, f64)>) -> Option<f64> {
+fn dijkstra(
+    n: usize,
+    start: usize,
+    goal: usize,
+    edges: impl Fn(usize) -> Vec<(usize, f64)>,
+) -> Option<f64> {
     let mut dist = vec![f64::INFINITY; n];
     let mut heap = BinaryHeap::new();
     dist[start] = 0.0;
@@ -116,12 +138,17 @@ fn dijkstra(n: usize, start: usize, goal: usize, edges: impl Fn(usize) -> Vec<(u
 }
 
 fn octile_reference(grid: &Grid, start: Cell, goal: Cell) -> Option<f64> {
-    dijkstra(grid.width() * grid.height(), grid.index(start), grid.index(goal), |u| {
-        octile_moves(grid, grid.cell_of(u))
-            .into_iter()
-            .map(|(c, w)| (grid.index(c), w))
-            .collect()
-    })
+    dijkstra(
+        grid.width() * grid.height(),
+        grid.index(start),
+        grid.index(goal),
+        |u| {
+            octile_moves(grid, grid.cell_of(u))
+                .into_iter()
+                .map(|(c, w)| (grid.index(c), w))
+                .collect()
+        },
+    )
 }
 
 /// The any-angle optimum by brute force: every free cell a vertex, every
@@ -166,14 +193,29 @@ fn astar_reproduces_every_scenario_line() {
         let grid = load_map(&data(map), &MapLoadOptions::default()).unwrap();
         let entries = read_scen(&data(scen)).unwrap();
         check_scen(&entries, &grid, &data(scen)).unwrap();
-        assert!(entries.len() > 100, "{scen}: only {} entries", entries.len());
+        assert!(
+            entries.len() > 100,
+            "{scen}: only {} entries",
+            entries.len()
+        );
         let mut search = AstarSearch::new(&grid);
         for e in &entries {
-            let len = search.search(e.start, e.goal).unwrap_or_else(|| panic!("{scen}:{} no path", e.line));
-            assert!((len - e.optimal).abs() < 1e-6, "{scen}:{}: {len} vs {}", e.line, e.optimal);
+            let len = search
+                .search(e.start, e.goal)
+                .unwrap_or_else(|| panic!("{scen}:{} no path", e.line));
+            assert!(
+                (len - e.optimal).abs() < 1e-6,
+                "{scen}:{}: {len} vs {}",
+                e.line,
+                e.optimal
+            );
             let path = search.path();
             let measured = iaco_qdwa::grid::path_length(&path);
-            assert!((measured - e.optimal).abs() < 1e-6, "{scen}:{}: path length {measured}", e.line);
+            assert!(
+                (measured - e.optimal).abs() < 1e-6,
+                "{scen}:{}: path length {measured}",
+                e.line
+            );
             assert_valid_path(&grid, &path, e.start, e.goal, &format!("{scen}:{}", e.line));
         }
     }
@@ -196,8 +238,18 @@ fn planners_on_a_sample_of_scenario_lines() {
                 assert_valid_path(&grid, &p.path, e.start, e.goal, &format!("{at} {name}"));
                 assert!(p.iterations.is_none() && p.converged_at.is_none());
             }
-            assert!(t.length <= a.length + 1e-9, "{at}: theta {} > astar {}", t.length, a.length);
-            assert!(y.length <= t.length + 1e-9, "{at}: any {} > theta {}", y.length, t.length);
+            assert!(
+                t.length <= a.length + 1e-9,
+                "{at}: theta {} > astar {}",
+                t.length,
+                a.length
+            );
+            assert!(
+                y.length <= t.length + 1e-9,
+                "{at}: any {} > theta {}",
+                y.length,
+                t.length
+            );
         }
     }
 }
@@ -205,12 +257,22 @@ fn planners_on_a_sample_of_scenario_lines() {
 #[test]
 fn registry_gives_the_three_exact_planners() {
     let grid = Grid::from_rows(&["....", ".##.", "...."]).unwrap();
-    for kind in [PlannerKind::Astar, PlannerKind::ThetaStar, PlannerKind::AnyAngle] {
+    for kind in [
+        PlannerKind::Astar,
+        PlannerKind::ThetaStar,
+        PlannerKind::AnyAngle,
+    ] {
         let p = exact_planner(kind).unwrap();
         let plan = p.plan(&grid, Cell::new(0, 1), Cell::new(3, 1), 0).unwrap();
         assert!(plan.found, "{kind}");
-        assert!(p.plan(&grid, Cell::new(1, 1), Cell::new(3, 1), 0).is_err(), "{kind}: blocked start accepted");
-        assert!(p.plan(&grid, Cell::new(0, 1), Cell::new(4, 1), 0).is_err(), "{kind}: outside goal accepted");
+        assert!(
+            p.plan(&grid, Cell::new(1, 1), Cell::new(3, 1), 0).is_err(),
+            "{kind}: blocked start accepted"
+        );
+        assert!(
+            p.plan(&grid, Cell::new(0, 1), Cell::new(4, 1), 0).is_err(),
+            "{kind}: outside goal accepted"
+        );
     }
 }
 
@@ -220,9 +282,27 @@ fn registry_gives_the_three_exact_planners() {
 #[test]
 fn any_angle_matches_brute_force_on_handmade_maps() {
     let maps: [&[&str]; 3] = [
-        &["..........", "....#.....", "..........", "......#...", ".........."],
-        &["...........", ".#.........", "...........", "........#..", "...#......."],
-        &["..#.......", "..#..###..", "..#.......", ".....#....", "#.....#..."],
+        &[
+            "..........",
+            "....#.....",
+            "..........",
+            "......#...",
+            "..........",
+        ],
+        &[
+            "...........",
+            ".#.........",
+            "...........",
+            "........#..",
+            "...#.......",
+        ],
+        &[
+            "..#.......",
+            "..#..###..",
+            "..#.......",
+            ".....#....",
+            "#.....#...",
+        ],
     ];
     for rows in maps {
         let grid = Grid::from_rows(rows).unwrap();
@@ -235,7 +315,11 @@ fn any_angle_matches_brute_force_on_handmade_maps() {
                 let want = any_angle_reference(&grid, a, b);
                 let got = AnyAngle.plan(&grid, a, b, 0).unwrap();
                 match want {
-                    Some(w) => assert!((got.length - w).abs() < 1e-9, "{a} -> {b}: {} vs {w}", got.length),
+                    Some(w) => assert!(
+                        (got.length - w).abs() < 1e-9,
+                        "{a} -> {b}: {} vs {w}",
+                        got.length
+                    ),
                     None => assert!(!got.found),
                 }
             }

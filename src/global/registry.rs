@@ -8,6 +8,12 @@ use crate::global::astar::Astar;
 use crate::global::theta_star::ThetaStar;
 use crate::global::{GlobalPlanner, PlannerKind};
 
+/// The planner of `kind` with its default parameters, or `None` when it is
+/// not built in. The command line goes through this function.
+pub fn planner(kind: PlannerKind) -> Option<Box<dyn GlobalPlanner + Send + Sync>> {
+    exact_planner(kind)
+}
+
 /// The exact planner of `kind`, or `None` for the iterative kinds.
 pub fn exact_planner(kind: PlannerKind) -> Option<Box<dyn GlobalPlanner + Send + Sync>> {
     match kind {

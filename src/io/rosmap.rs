@@ -242,6 +242,13 @@ pub fn parse_yaml(text: &str, file: &Path) -> Result<RosMapYaml> {
         .with_line(1));
     }
     let map = parse_flat_yaml(text, file)?;
+    if map.is_empty() {
+        return Err(Error::bad_input(
+            "file has no keys (only comments or blank lines), expected a ROS map_server YAML with image, resolution, origin, negate, occupied_thresh and free_thresh",
+        )
+        .with_file(file)
+        .with_line(1));
+    }
     let get = |key: &str, what: &str| -> Result<(usize, &Value)> {
         map.get(key).map(|(l, v)| (*l, v)).ok_or_else(|| {
             Error::bad_input(format!("missing key `{key}`, expected `{key}: {what}`"))
@@ -258,18 +265,16 @@ pub fn parse_yaml(text: &str, file: &Path) -> Result<RosMapYaml> {
     let scalar = |key: &str, what: &str| -> Result<(usize, &str)> {
         let (line, v) = get(key, what)?;
         match v {
-            Value::Scalar(s) => Ok((line, s.as_str())),
+            Value::Scalar(s) if !s.trim().is_empty() => Ok((line, s.as_str())),
+            // `key:` with nothing after it (and no `- item` lines).
+            Value::Scalar(_) => Err(bad(line, key, format!("empty value, expected {what}"))),
+            Value::Seq(items) if items.is_empty() => {
+                Err(bad(line, key, format!("empty value, expected {what}")))
+            }
             Value::Seq(_) => Err(bad(line, key, format!("expected {what}, found a sequence"))),
         }
     };
     let (image_line, image) = scalar("image", "FILE.pgm")?;
-    if image.trim().is_empty() {
-        return Err(bad(
-            image_line,
-            "image",
-            "empty image path, expected FILE.pgm".into(),
-        ));
-    }
     let (line, s) = scalar("resolution", "metres per pixel")?;
     let resolution = number(s).filter(|&r| r > 0.0).ok_or_else(|| {
         bad(
@@ -344,27 +349,22 @@ pub fn parse_yaml(text: &str, file: &Path) -> Result<RosMapYaml> {
             ),
         ));
     }
-    let mode = match map.get("mode") {
-        None => MapMode::Trinary,
-        Some((line, Value::Scalar(s))) => match s.trim() {
+    let mode = if map.contains_key("mode") {
+        let (line, s) = scalar("mode", "trinary, scale or raw")?;
+        match s.trim() {
             "trinary" => MapMode::Trinary,
             "scale" => MapMode::Scale,
             "raw" => MapMode::Raw,
             other => {
                 return Err(bad(
-                    *line,
+                    line,
                     "mode",
                     format!("`{other}` is not a map mode, expected trinary, scale or raw"),
                 ));
             }
-        },
-        Some((line, Value::Seq(_))) => {
-            return Err(bad(
-                *line,
-                "mode",
-                "expected trinary, scale or raw, found a sequence".into(),
-            ));
         }
+    } else {
+        MapMode::Trinary
     };
     Ok(RosMapYaml {
         image: PathBuf::from(image.trim()),
@@ -378,11 +378,18 @@ pub fn parse_yaml(text: &str, file: &Path) -> Result<RosMapYaml> {
     })
 }
 
+/// Netpbm whitespace: blank, tab, line feed, vertical tab, form feed, carriage return.
+fn is_pnm_space(b: u8) -> bool {
+    matches!(b, b' ' | b'\t' | b'\n' | 0x0b | 0x0c | b'\r')
+}
+
 /// Reads header tokens of a PGM file, tracking lines for messages.
 struct PgmReader<'a> {
     bytes: &'a [u8],
     pos: usize,
     line: usize,
+    /// The line of the last byte of the last number read (for end-of-file messages).
+    token_line: usize,
     file: &'a Path,
 }
 
@@ -391,6 +398,13 @@ impl PgmReader<'_> {
         Error::bad_input(msg)
             .with_file(self.file)
             .with_line(self.line)
+    }
+
+    /// An error at the end of the file, placed on the last line with content.
+    fn eof_err(&self, msg: String) -> Error {
+        Error::bad_input(msg)
+            .with_file(self.file)
+            .with_line(self.token_line)
     }
 
     /// Skips whitespace and `#` comments (to the end of their line).
@@ -403,7 +417,7 @@ impl PgmReader<'_> {
                     }
                     self.pos += 1;
                 }
-            } else if b.is_ascii_whitespace() || b == 0x0b {
+            } else if is_pnm_space(b) {
                 if b == b'\n' {
                     self.line += 1;
                 }
@@ -423,13 +437,14 @@ impl PgmReader<'_> {
         }
         if start == self.pos {
             return Err(match self.bytes.get(self.pos) {
-                None => self.err(format!("truncated image: the file ends before the {what}")),
+                None => self.eof_err(format!("truncated image: the file ends before the {what}")),
                 Some(&b) => self.err(format!(
                     "unexpected {:?} where the {what} should be, expected a non-negative integer",
                     char::from(b)
                 )),
             });
         }
+        self.token_line = self.line;
         // Digits only: parsing fails only on overflow.
         let digits = std::str::from_utf8(&self.bytes[start..self.pos]).unwrap_or("");
         digits
@@ -446,6 +461,7 @@ pub fn parse_pgm(bytes: &[u8], file: &Path) -> Result<Pgm> {
         bytes,
         pos: 0,
         line: 1,
+        token_line: 1,
         file,
     };
     if bytes.is_empty() {
@@ -473,10 +489,7 @@ pub fn parse_pgm(bytes: &[u8], file: &Path) -> Result<Pgm> {
         }
     };
     r.pos = 2;
-    if !bytes
-        .get(2)
-        .is_some_and(|b| b.is_ascii_whitespace() || *b == b'#')
-    {
+    if !bytes.get(2).is_some_and(|&b| is_pnm_space(b) || b == b'#') {
         return Err(r.err("not a PGM image: expected whitespace after the magic number".into()));
     }
     let width = r.number("width")?;
@@ -504,7 +517,7 @@ pub fn parse_pgm(bytes: &[u8], file: &Path) -> Result<Pgm> {
         for i in 0..n {
             r.skip_blanks();
             if r.pos >= bytes.len() {
-                return Err(r.err(format!(
+                return Err(r.eof_err(format!(
                     "truncated image: {i} of {n} pixel values ({width} x {height}) before the end of the file"
                 )));
             }
@@ -522,7 +535,7 @@ pub fn parse_pgm(bytes: &[u8], file: &Path) -> Result<Pgm> {
     } else {
         // Exactly one whitespace byte separates maxval from the raster.
         match bytes.get(r.pos) {
-            Some(b) if b.is_ascii_whitespace() => r.pos += 1,
+            Some(&b) if is_pnm_space(b) => r.pos += 1,
             Some(_) => return Err(r.err("expected one whitespace byte after maxval".into())),
             None => {
                 return Err(r.err(format!(

@@ -1,0 +1,4 @@
+//! Handlers of the subcommands, one file each.
+
+pub mod convert;
+pub mod plan;
