@@ -6,6 +6,11 @@
 //! was last improved and the per-iteration best / mean lengths; plus the cells
 //! the search explored (for figures).
 
+pub mod any_angle;
+pub mod astar;
+pub mod registry;
+pub mod theta_star;
+
 use std::fmt;
 use std::str::FromStr;
 
