@@ -618,14 +618,18 @@ pub fn classify(sample: u16, maxval: u16, meta: &RosMapYaml) -> Occupancy {
 /// pixels blocked, unknown ones blocked unless `opts.unknown_is_free`, with the
 /// YAML's resolution and origin.
 pub fn to_grid(pgm: &Pgm, meta: &RosMapYaml, opts: &MapLoadOptions) -> Result<Grid> {
-    let blocked: Vec<bool> = pgm
-        .samples
-        .iter()
-        .map(|&s| match classify(s, pgm.maxval, meta) {
+    // The class depends on the sample value only: classify each value once.
+    let table: Vec<bool> = (0..=pgm.maxval)
+        .map(|v| match classify(v, pgm.maxval, meta) {
             Occupancy::Free => false,
             Occupancy::Occupied | Occupancy::Intermediate => true,
             Occupancy::Unknown => !opts.unknown_is_free,
         })
+        .collect();
+    let blocked: Vec<bool> = pgm
+        .samples
+        .iter()
+        .map(|&s| table.get(usize::from(s)).copied().unwrap_or(true))
         .collect();
     super::grid_from_cells(pgm.width, pgm.height, &blocked)?
         .with_resolution(meta.resolution)?
