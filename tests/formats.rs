@@ -161,6 +161,26 @@ fn map_missing_and_empty_files() {
     assert_bad(&e, &missing, None, "cannot read file");
     let e = load_map(&missing, &MapLoadOptions::default()).unwrap_err();
     assert_bad(&e, &missing, None, "cannot read file");
+    let missing_scen = dir.join("nope.scen");
+    assert_bad(
+        &read_scen(&missing_scen).unwrap_err(),
+        &missing_scen,
+        None,
+        "cannot read file",
+    );
+    let missing_yaml = dir.join("nope.yaml");
+    let e = load_map(&missing_yaml, &MapLoadOptions::default()).unwrap_err();
+    assert_bad(&e, &missing_yaml, None, "cannot read file");
+    let empty_scen = put(&dir, "empty.scen", "");
+    assert_bad(
+        &read_scen(&empty_scen).unwrap_err(),
+        &empty_scen,
+        Some(1),
+        "file is empty",
+    );
+    let empty_yaml = put(&dir, "empty.yaml", "");
+    let e = load_map(&empty_yaml, &MapLoadOptions::default()).unwrap_err();
+    assert_bad(&e, &empty_yaml, Some(1), "file is empty");
     let empty = put(&dir, "empty.map", "");
     assert_bad(
         &read_map(&empty).unwrap_err(),
@@ -560,6 +580,11 @@ fn yaml_errors() {
     assert_bad(&e, f, Some(3), "[1, 2] is not a valid origin");
     let e = yaml_err(&yaml_with("origin", "origin: [a, 0, 0]"));
     assert_bad(&e, f, Some(3), "expected three numbers");
+    let ok = yaml_with("image", "image: robot's map.pgm # it's a comment");
+    assert_eq!(
+        parse_yaml(&ok, f).unwrap().image,
+        PathBuf::from("robot's map.pgm")
+    );
     let e = yaml_err("image m.pgm\n");
     assert_bad(&e, f, Some(1), "is not a `key: value` line");
     let e = yaml_err(&format!("{}extra:\n  nested: 1\n", yaml_with("", "")));

@@ -98,18 +98,21 @@ enum Value {
 }
 
 /// Removes a `#` comment (one at the start or after a blank, outside quotes).
+/// A quote opens a quoted scalar only where a scalar starts (after a blank,
+/// `:`, `[`, `,` or `-`), so `robot's map.pgm` is plain text.
 fn strip_comment(line: &str) -> &str {
     let mut quote: Option<char> = None;
-    let mut prev_blank = true;
+    let mut prev = ' ';
     for (i, ch) in line.char_indices() {
+        let at_start = matches!(prev, ' ' | '\t' | ':' | '[' | ',' | '-');
         match quote {
             Some(q) if ch == q => quote = None,
             Some(_) => {}
-            None if ch == '"' || ch == '\'' => quote = Some(ch),
-            None if ch == '#' && prev_blank => return &line[..i],
+            None if (ch == '"' || ch == '\'') && at_start => quote = Some(ch),
+            None if ch == '#' && matches!(prev, ' ' | '\t') => return &line[..i],
             None => {}
         }
-        prev_blank = ch == ' ' || ch == '\t';
+        prev = ch;
     }
     line
 }
