@@ -6,9 +6,9 @@
 //! the exact closed-square test [`segment_meets_cell`] or a direct distance.
 
 use iaco_qdwa::grid::{
-    Cell, DistanceField, Grid, MOVES8, Point, inflate, line_of_sight, line_of_sight_points,
-    min_clearance, path_length, polyline_heading_change, polyline_length, segment_meets_cell,
-    total_heading_change,
+    Cell, DistanceField, Grid, InflationLayer, MOVES8, Point, inflate, line_of_sight,
+    line_of_sight_points, min_clearance, path_length, polyline_heading_change, polyline_length,
+    segment_meets_cell, total_heading_change,
 };
 use proptest::prelude::*;
 use proptest::sample::Index;
@@ -229,9 +229,20 @@ proptest! {
             .iter()
             .map(|&(u, v)| (u * g.width() as f64, v * g.height() as f64))
             .collect();
-        grid_points.extend(lattice.iter().map(|(i, j)| {
-            (0.5 * i.index(2 * g.width() + 1) as f64, 0.5 * j.index(2 * g.height() + 1) as f64)
-        }));
+        let lattice_points: Vec<(f64, f64)> = lattice
+            .iter()
+            .map(|(i, j)| {
+                (0.5 * i.index(2 * g.width() + 1) as f64, 0.5 * j.index(2 * g.height() + 1) as f64)
+            })
+            .collect();
+        for &(gx, gy) in &lattice_points {
+            // The interpolation is exact at lattice points (up to the rounding of
+            // the world conversion).
+            let p = g.grid_to_world(gx, gy);
+            let want = brute_distance(&g, gx, gy) * res;
+            prop_assert!((f.clearance(p) - want).abs() <= 1e-9, "{:?}: {} vs {}", p, f.clearance(p), want);
+        }
+        grid_points.extend(lattice_points);
         for (gx, gy) in grid_points {
             let want = brute_distance(&g, gx, gy);
             prop_assert!(
@@ -288,6 +299,37 @@ proptest! {
             let d = brute_distance(&g, cx, cy);
             if (d - r).abs() > 1e-9 {
                 prop_assert_eq!(out.is_blocked(c), g.is_blocked(c) || d < r, "{} at {}", c, d);
+            }
+        }
+    }
+
+    /// The cost layer is the documented profile of the brute-force clearance.
+    #[test]
+    fn cost_layer_matches_brute_force(
+        g in placed_grid_strategy(),
+        inscribed in 0.0f64..2.0, extra in 0.0f64..2.0, k in 0.0f64..10.0,
+    ) {
+        let res = g.resolution();
+        let layer = InflationLayer {
+            inscribed_radius: inscribed * res,
+            inflation_radius: (inscribed + extra) * res,
+            cost_scaling_factor: k / res,
+        };
+        let costs = layer.costs(&DistanceField::new(&g)).unwrap();
+        for idx in 0..g.width() * g.height() {
+            let c = g.cell_of(idx);
+            let (cx, cy) = c.centre();
+            let d = brute_distance(&g, cx, cy);
+            let got = costs.get(c).unwrap();
+            if g.is_blocked(c) {
+                prop_assert_eq!(got, 254);
+            } else if d < inscribed - 1e-9 {
+                prop_assert_eq!(got, 253);
+            } else if d > inscribed + 1e-9 && d < inscribed + extra - 1e-9 {
+                let want = 252.0 * (-k * (d - inscribed)).exp();
+                prop_assert!((f64::from(got) - want).abs() <= 1.0, "{} at {}: {} vs {}", c, d, got, want);
+            } else if d > inscribed + extra + 1e-9 {
+                prop_assert_eq!(got, 0);
             }
         }
     }

@@ -9,6 +9,11 @@
 //!   `y in [origin.y, origin.y + resolution)`.
 //!
 //! Everything outside the map counts as blocked.
+//!
+//! Geometry on the grid (see `docs/geometry.md`): exact line of sight under the
+//! closed-square rule ([`line_of_sight`]), exact distances to obstacles and the
+//! disc collision check ([`DistanceField`]), inflation and a cost layer
+//! ([`inflate()`], [`InflationLayer`]), and path metrics ([`metrics`]).
 
 pub mod distance;
 pub mod inflate;
