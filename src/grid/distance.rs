@@ -57,31 +57,23 @@ pub(crate) fn point_square_distance(px: f64, py: f64, x0: f64, y0: f64) -> f64 {
 }
 
 impl DistanceField {
-    /// Builds the field of a grid: O(W H) time, about `4 (2W + 1)(2H + 1)` bytes
-    /// for the lattice plus a copy of the blocked flags.
+    /// Builds the field of a grid: O(W H) time, `4 (2W + 1)(2H + 1)` bytes for
+    /// the lattice plus a copy of the blocked flags (about 17 MB for 1024 x 1024).
     pub fn new(grid: &Grid) -> DistanceField {
         let (w, h) = (grid.width(), grid.height());
         let (lw, lh) = (2 * w + 1, 2 * h + 1);
-        let mut marked = vec![false; lw * lh];
-        for i in 0..lw {
-            marked[i] = true;
-            marked[(lh - 1) * lw + i] = true;
-        }
-        for j in 0..lh {
-            marked[j * lw] = true;
-            marked[j * lw + lw - 1] = true;
-        }
-        for (idx, &b) in grid.blocked_cells().iter().enumerate() {
-            if b {
-                let (x, y) = (idx % w, idx / w);
-                for j in 2 * y..=2 * y + 2 {
-                    for i in 2 * x..=2 * x + 2 {
-                        marked[j * lw + i] = true;
-                    }
-                }
+        let cells = grid.blocked_cells();
+        // Lattice point (i, j) lies on the edge, or in the squares of the cells
+        // x in {(i - 1) / 2, i / 2}, y in {(j - 1) / 2, j / 2} (one or two each).
+        let marked = |i: usize, j: usize| -> bool {
+            if i == 0 || j == 0 || i == lw - 1 || j == lh - 1 {
+                return true;
             }
-        }
-        let sq = squared_edt(&marked, lw, lh);
+            let (x0, x1) = ((i - 1) / 2, i / 2);
+            let (y0, y1) = ((j - 1) / 2, j / 2);
+            cells[y0 * w + x0] || cells[y0 * w + x1] || cells[y1 * w + x0] || cells[y1 * w + x1]
+        };
+        let sq = squared_edt(marked, lw, lh);
         DistanceField {
             width: w,
             height: h,
@@ -315,8 +307,8 @@ impl DistanceField {
     }
 }
 
-/// Exact squared Euclidean distance transform of a binary lattice (`marked` =
-/// feature points), `lw` columns by `lh` rows, every row and column containing
+/// Exact squared Euclidean distance transform of a binary lattice (`marked(i,
+/// j)` = feature point), `lw` columns by `lh` rows, every row and column containing
 /// at least one feature point (the border is marked). Values in lattice units.
 ///
 /// First the distance to the nearest feature in each column (two linear
@@ -326,21 +318,21 @@ impl DistanceField {
 /// values are at most `min(W, H)^2 <= 2^28` (every point is within `min(W, H)`
 /// half cells of the border), and a term `cap + (p - q)^2` can never beat
 /// that, so the cap does not change the result.
-fn squared_edt(marked: &[bool], lw: usize, lh: usize) -> Vec<u32> {
+fn squared_edt(marked: impl Fn(usize, usize) -> bool, lw: usize, lh: usize) -> Vec<u32> {
     let mut sq = vec![u32::MAX; lw * lh];
     // Column pass.
     let mut col = vec![0i64; lh];
     for i in 0..lw {
         let mut last: Option<usize> = None;
         for (j, c) in col.iter_mut().enumerate() {
-            if marked[j * lw + i] {
+            if marked(i, j) {
                 last = Some(j);
             }
             *c = last.map_or(i64::MAX, |l| (j - l) as i64);
         }
         let mut next: Option<usize> = None;
         for j in (0..lh).rev() {
-            if marked[j * lw + i] {
+            if marked(i, j) {
                 next = Some(j);
             }
             let d = col[j].min(next.map_or(i64::MAX, |n| (n - j) as i64));
@@ -427,7 +419,7 @@ mod tests {
         }
         marked[4 * lw + 5] = true;
         marked[2 * lw + 9] = true;
-        let sq = squared_edt(&marked, lw, lh);
+        let sq = squared_edt(|i, j| marked[j * lw + i], lw, lh);
         for j in 0..lh {
             for i in 0..lw {
                 assert_eq!(
