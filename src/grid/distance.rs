@@ -322,17 +322,21 @@ fn squared_edt(marked: impl Fn(usize, usize) -> bool, lw: usize, lh: usize) -> V
     let mut sq = vec![u32::MAX; lw * lh];
     // Column pass.
     let mut col = vec![0i64; lh];
+    let mut col_marked = vec![false; lh];
     for i in 0..lw {
+        for (j, m) in col_marked.iter_mut().enumerate() {
+            *m = marked(i, j);
+        }
         let mut last: Option<usize> = None;
         for (j, c) in col.iter_mut().enumerate() {
-            if marked(i, j) {
+            if col_marked[j] {
                 last = Some(j);
             }
             *c = last.map_or(i64::MAX, |l| (j - l) as i64);
         }
         let mut next: Option<usize> = None;
         for j in (0..lh).rev() {
-            if marked(i, j) {
+            if col_marked[j] {
                 next = Some(j);
             }
             let d = col[j].min(next.map_or(i64::MAX, |n| (n - j) as i64));
