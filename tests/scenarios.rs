@@ -906,3 +906,37 @@ fn map_files_load_relative_to_the_scenario_file() {
     let err = check_fails("with-map-files/e.toml", None);
     assert!(err.contains("broken.map:6:"), "{err}");
 }
+
+#[test]
+fn the_projects_exact_planners_agree_with_the_reference_searches() {
+    use iaco_qdwa::global::GlobalPlanner;
+    use iaco_qdwa::global::any_angle::AnyAngle;
+    use iaco_qdwa::global::astar::Astar;
+    for e in embedded::list() {
+        let sc = e.load().unwrap();
+        let (s, t) = (sc.start_cell().unwrap(), sc.goal_cell().unwrap());
+        for g in [&sc.known, &sc.truth] {
+            let (want_any, _) = any_angle_optimum(g, s, t).unwrap();
+            let (want_oct, _) = octile_optimum(g, s, t).unwrap();
+            let any = AnyAngle.plan(g, s, t, 0).unwrap();
+            let oct = Astar.plan(g, s, t, 0).unwrap();
+            assert!(any.found && oct.found, "{}", e.name);
+            println!(
+                "{}: any-angle {:.3} ({} turns), A* {:.3} ({} turns)",
+                e.name, any.length, any.turns, oct.length, oct.turns
+            );
+            assert!(
+                (any.length - want_any).abs() < 1e-9,
+                "{}: {} vs {want_any}",
+                e.name,
+                any.length
+            );
+            assert!(
+                (oct.length - want_oct).abs() < 1e-9,
+                "{}: {} vs {want_oct}",
+                e.name,
+                oct.length
+            );
+        }
+    }
+}

@@ -1,0 +1,211 @@
+//! `iaco-qdwa plan`: global planning queries on a map, one at a time or from
+//! a MovingAI `.scen` file.
+//!
+//! ```text
+//! iaco-qdwa plan --map FILE --planner NAME (--start X,Y --goal X,Y | --scen FILE [--limit N]) [--seed S] [--json]
+//! ```
+//!
+//! With `--json` every query prints one JSON object on its own line (see
+//! DESIGN.md); otherwise one short line per query and, for a `.scen` file, a
+//! summary. Exit status 0 when every query found a path, 1 when one did not
+//! (still printed), 2 on bad input (checked before any query runs).
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::{ArgGroup, Args};
+use iaco_qdwa::global::registry::planner;
+use iaco_qdwa::global::{PlannerKind, check_endpoints};
+use iaco_qdwa::grid::Cell;
+use iaco_qdwa::io::movingai::{check_scen, read_scen};
+use iaco_qdwa::io::{MapLoadOptions, load_map};
+use iaco_qdwa::{Error, Result};
+use serde::Serialize;
+
+/// Flags of `plan`.
+#[derive(Debug, Args)]
+#[command(group(ArgGroup::new("query").required(true).args(["start", "scen"])))]
+pub struct PlanArgs {
+    /// The map: MovingAI .map or ROS map_server .yaml.
+    #[arg(long, value_name = "FILE")]
+    pub map: PathBuf,
+    /// The planner: aco, iaco, aco-elitist, pso, astar, theta-star, any-angle.
+    #[arg(long, value_name = "NAME")]
+    pub planner: String,
+    /// Start cell, column then row from the top (MovingAI convention).
+    #[arg(long, value_name = "X,Y", value_parser = parse_cell, allow_hyphen_values = true, requires = "goal", conflicts_with = "scen")]
+    pub start: Option<Cell>,
+    /// Goal cell, column then row from the top.
+    #[arg(long, value_name = "X,Y", value_parser = parse_cell, allow_hyphen_values = true, requires = "start", conflicts_with = "scen")]
+    pub goal: Option<Cell>,
+    /// A MovingAI .scen file: one query per line, with its optimal length.
+    #[arg(long, value_name = "FILE")]
+    pub scen: Option<PathBuf>,
+    /// Run only the first N queries of the .scen file.
+    #[arg(long, value_name = "N", requires = "scen")]
+    pub limit: Option<usize>,
+    /// Seed of the stochastic planners (the exact planners ignore it).
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    pub seed: u64,
+    /// One JSON object per query, one per line.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Parses `X,Y` into a cell.
+fn parse_cell(s: &str) -> std::result::Result<Cell, String> {
+    let expected = "expected X,Y with an integer column and row, for example 3,7";
+    let (x, y) = s
+        .split_once(',')
+        .ok_or_else(|| format!("{s:?} has no comma, {expected}"))?;
+    let x: i32 = x
+        .trim()
+        .parse()
+        .map_err(|_| format!("column {x:?} is not an integer, {expected}"))?;
+    let y: i32 = y
+        .trim()
+        .parse()
+        .map_err(|_| format!("row {y:?} is not an integer, {expected}"))?;
+    Ok(Cell::new(x, y))
+}
+
+/// One query: endpoints and, from a .scen file, its line and optimal length.
+struct Query {
+    start: Cell,
+    goal: Cell,
+    optimal: Option<f64>,
+}
+
+/// The JSON line of one query (DESIGN.md). `length` and `turns` are null when
+/// no path was found.
+#[derive(Serialize)]
+struct Record<'a> {
+    planner: &'a str,
+    start: [i32; 2],
+    goal: [i32; 2],
+    found: bool,
+    path: Vec<[i32; 2]>,
+    length: Option<f64>,
+    turns: Option<usize>,
+    iterations: Option<usize>,
+    converged_at: Option<usize>,
+    time_ms: f64,
+    optimal: Option<f64>,
+}
+
+/// Runs `plan`: `Ok(true)` when every query found a path.
+pub fn run(args: &PlanArgs) -> Result<bool> {
+    let kind: PlannerKind = args.planner.parse()?;
+    let planner = planner(kind).ok_or_else(|| {
+        Error::bad_input(format!("planner {kind} is not available in this build"))
+            .with_field("planner")
+    })?;
+    let grid = load_map(&args.map, &MapLoadOptions::default())?;
+
+    let mut queries = Vec::new();
+    if let Some(scen) = &args.scen {
+        if args.limit == Some(0) {
+            return Err(
+                Error::bad_input("0 queries requested, expected at least 1").with_field("limit")
+            );
+        }
+        let entries = read_scen(scen)?;
+        check_scen(&entries, &grid, scen)?;
+        for e in entries.iter().take(args.limit.unwrap_or(usize::MAX)) {
+            check_endpoints(&grid, e.start, e.goal)
+                .map_err(|err| err.with_file(scen).with_line(e.line))?;
+            queries.push(Query {
+                start: e.start,
+                goal: e.goal,
+                optimal: Some(e.optimal),
+            });
+        }
+    } else if let (Some(start), Some(goal)) = (args.start, args.goal) {
+        check_endpoints(&grid, start, goal).map_err(|err| err.with_file(&args.map))?;
+        queries.push(Query {
+            start,
+            goal,
+            optimal: None,
+        });
+    } else {
+        return Err(Error::bad_input(
+            "expected --start X,Y --goal X,Y or --scen FILE",
+        ));
+    }
+
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    let write_err =
+        |e: std::io::Error| Error::failed(format!("cannot write to standard output: {e}"));
+    let mut all_found = true;
+    let (mut found, mut total_ms, mut worst_gap) = (0usize, 0.0f64, 0.0f64);
+    for q in &queries {
+        let t0 = Instant::now();
+        let plan = planner.plan(&grid, q.start, q.goal, args.seed)?;
+        let time_ms = t0.elapsed().as_secs_f64() * 1e3;
+        total_ms += time_ms;
+        all_found &= plan.found;
+        if plan.found {
+            found += 1;
+            if let Some(opt) = q.optimal {
+                worst_gap = worst_gap.max((plan.length - opt).abs());
+            }
+        }
+        if args.json {
+            let record = Record {
+                planner: kind.name(),
+                start: [q.start.x, q.start.y],
+                goal: [q.goal.x, q.goal.y],
+                found: plan.found,
+                path: plan.path.iter().map(|c| [c.x, c.y]).collect(),
+                length: plan.found.then_some(plan.length),
+                turns: plan.found.then_some(plan.turns),
+                iterations: plan.iterations,
+                converged_at: plan.converged_at,
+                time_ms,
+                optimal: q.optimal,
+            };
+            let line = serde_json::to_string(&record)
+                .map_err(|e| Error::failed(format!("cannot encode the result as JSON: {e}")))?;
+            writeln!(out, "{line}").map_err(write_err)?;
+        } else {
+            let opt = q
+                .optimal
+                .map(|o| format!(" (optimal {o:.6})"))
+                .unwrap_or_default();
+            if plan.found {
+                writeln!(
+                    out,
+                    "{kind} {} -> {}: length {:.6}{opt}, {} turns, {} waypoints, {} cells explored, {time_ms:.3} ms",
+                    q.start,
+                    q.goal,
+                    plan.length,
+                    plan.turns,
+                    plan.path.len(),
+                    plan.explored.len()
+                )
+                .map_err(write_err)?;
+            } else {
+                writeln!(
+                    out,
+                    "{kind} {} -> {}: no path{opt}, {} cells explored, {time_ms:.3} ms",
+                    q.start,
+                    q.goal,
+                    plan.explored.len()
+                )
+                .map_err(write_err)?;
+            }
+        }
+    }
+    if !args.json && args.scen.is_some() {
+        writeln!(
+            out,
+            "{} queries, {found} found, largest |length - optimal| {worst_gap:.2e}, total {total_ms:.1} ms",
+            queries.len()
+        )
+        .map_err(write_err)?;
+    }
+    out.flush().map_err(write_err)?;
+    Ok(all_found)
+}
