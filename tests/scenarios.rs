@@ -940,3 +940,56 @@ fn the_projects_exact_planners_agree_with_the_reference_searches() {
         }
     }
 }
+
+#[test]
+fn maps_and_positions_quoted_in_the_docs_are_the_files() {
+    let text = docs();
+    let lines: Vec<&str> = text.lines().collect();
+    let mut quoted = 0;
+    for (i, l) in lines.iter().enumerate() {
+        // A scenario heading followed by a code block: the block is its map.
+        let Some(rest) = l.strip_prefix("### `") else {
+            continue;
+        };
+        let name = rest.split('`').next().unwrap();
+        if embedded::get(name).is_none() {
+            continue; // a format section such as `[map]`
+        }
+        let sc = load(name);
+        let Some(open) = lines[i + 1..].iter().position(|l| !l.trim().is_empty()) else {
+            continue;
+        };
+        if lines[i + 1 + open] != "```" {
+            continue;
+        }
+        let body: Vec<&str> = lines[i + 2 + open..]
+            .iter()
+            .take_while(|l| **l != "```")
+            .copied()
+            .collect();
+        let rows = sc.spec.map.rows.as_ref().unwrap();
+        assert_eq!(body, *rows, "the map of {name} in docs/scenarios.md");
+        quoted += 1;
+    }
+    assert_eq!(quoted, 3, "static-simple, static-complex, the dense map");
+    // Obstacle centres of local-20x20 and the X cells, as the docs list them.
+    let flat = text.split_whitespace().collect::<Vec<_>>().join(" ");
+    let centres: Vec<String> = load("local-20x20")
+        .obstacles
+        .iter()
+        .map(|o| format!("({:.1}, {:.1})", o.position.x, o.position.y))
+        .collect();
+    let list = format!(
+        "Obstacle centres: {}, {}.",
+        centres[..9].join(", "),
+        centres[9]
+    );
+    assert!(flat.contains(&list), "docs lack {list}");
+    let cells: Vec<String> = load("dynamic-unknown-static")
+        .unknown_cells
+        .iter()
+        .map(|c| c.to_string())
+        .collect();
+    let list = format!("at cells {}, {} and {},", cells[0], cells[1], cells[2]);
+    assert!(flat.contains(&list), "docs lack {list}");
+}
