@@ -232,7 +232,7 @@ fn fmt_opt(v: Option<f64>) -> String {
     v.map_or_else(|| "none".to_string(), |v| format!("{v:.3}"))
 }
 
-/// `| name | WxH | blocked (unknown) | density | straight | A* | any-angle (turns) | clearance route |`
+/// `| name | WxH | blocked (unknown) | density | straight | A* | any-angle (turns) | clearance route | true-map any-angle |`
 fn facts_row(sc: &Scenario) -> String {
     let g = &sc.known;
     let res = g.resolution();
@@ -258,16 +258,16 @@ fn facts_row(sc: &Scenario) -> String {
         any_txt,
         fmt_opt(clearance_route(sc, &[])),
     );
-    if !sc.unknown_cells.is_empty() {
-        let truth_any = any_angle_optimum(&sc.truth, s, t);
-        row.push_str(&format!(
-            " true map: any-angle {} |",
-            truth_any.map_or_else(
-                || "none".to_string(),
-                |(d, p)| format!("{:.3} ({} turns)", d * res, turning_points(&p))
-            )
-        ));
-    }
+    // The any-angle optimum of the true map, where it differs from the robot's.
+    let truth = if sc.unknown_cells.is_empty() {
+        "same".to_string()
+    } else {
+        any_angle_optimum(&sc.truth, s, t).map_or_else(
+            || "none".to_string(),
+            |(d, p)| format!("{:.3} ({} turns)", d * res, turning_points(&p)),
+        )
+    };
+    row.push_str(&format!(" {truth} |"));
     row
 }
 
