@@ -10,9 +10,11 @@
 //!
 //! Everything outside the map counts as blocked.
 
+pub mod distance;
 mod los;
 pub mod metrics;
 
+pub use distance::DistanceField;
 pub use los::{line_of_sight, line_of_sight_points, segment_meets_cell};
 pub use metrics::{path_length, turning_points};
 

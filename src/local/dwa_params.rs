@@ -1,39 +1,115 @@
 //! Parameters of the dynamic window approach (the `[dwa]` section of a scenario).
+//!
+//! The paper's values (its Table 5) are lost; the defaults below are ours and
+//! are justified in `docs/algorithms.md` ("Eq. 12-16").
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 
+/// How the three terms of J (Eq. 16) are scaled before weighting: the
+/// **choice** of equations.md.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Normalisation {
+    /// Each term divided by its sum over the admissible samples (Fox et al. 1997).
+    #[default]
+    Sum,
+    /// Each term mapped to [0, 1] by its minimum and maximum over the admissible samples.
+    MinMax,
+    /// The raw terms: heading in radians, clearance in metres, speed in m/s.
+    Raw,
+}
+
+/// How a sensed obstacle moves during a rollout.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ObstaclePrediction {
+    /// It stays where it is now (purely reactive, as the paper's QDWA).
+    #[default]
+    Static,
+    /// It keeps its current velocity over the horizon.
+    ConstantVelocity,
+}
+
+/// The reading of `dist(v, omega)` in the admissibility test of Eq. 14.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum AdmissibleDistance {
+    /// Arc length travelled along the rollout before it first meets an
+    /// obstacle (Fox et al.); infinite when it meets none within the horizon.
+    #[default]
+    ArcToCollision,
+    /// The smallest clearance along the rollout (more conservative).
+    MinClearance,
+}
+
 /// DWA sampling and scoring parameters (Eq. 12-16).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DwaParams {
-    /// m/s between linear-velocity samples.
+    /// m/s between linear-velocity samples (default 0.01).
     pub v_resolution: f64,
-    /// rad/s between yaw-rate samples.
+    /// rad/s between yaw-rate samples (default 0.01).
     pub yaw_rate_resolution: f64,
-    /// The rollout horizon, seconds.
+    /// The rollout horizon, seconds (default 2.0).
     pub predict_time: f64,
-    /// mu of Eq. 16 (heading term).
+    /// Rollout integration step, seconds; absent = the control period `dt`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rollout_dt: Option<f64>,
+    /// Also sample the upper edge of the window when the resolution does not
+    /// divide its width (default true; false gives `numpy.arange` sampling).
+    pub include_window_max: bool,
+    /// mu of Eq. 16 (heading term, default 0.2).
     pub heading_weight: f64,
-    /// eta of Eq. 16 (clearance term).
+    /// eta of Eq. 16 (clearance term, default 0.2).
     pub clearance_weight: f64,
-    /// lambda of Eq. 16 (velocity term).
+    /// lambda of Eq. 16 (velocity term, default 0.1).
     pub velocity_weight: f64,
+    /// Scaling of the terms of J (default `sum`).
+    pub normalisation: Normalisation,
+    /// Motion of sensed obstacles during a rollout (default `static`).
+    pub prediction: ObstaclePrediction,
+    /// Reading of dist in Eq. 14 (default `arc-to-collision`).
+    pub admissible_distance: AdmissibleDistance,
+    /// The clearance term is capped at this many metres (default 3.0).
+    pub clearance_cap: f64,
+    /// Extra distance kept from every obstacle in rollouts, metres (default 0.05).
+    pub safety_margin: f64,
+    /// A rollout passing this close to the local goal gets the best heading
+    /// score (the anti-oscillation rule near the goal), metres (default 0.3).
+    pub goal_reach_radius: f64,
+    /// Below this speed (m/s) the robot counts as stopped for the stuck rule (default 0.05).
+    pub stuck_speed: f64,
+    /// Cycles stopped without choosing to speed up before rotating in place (default 5).
+    pub stuck_cycles: usize,
 }
 
 impl Default for DwaParams {
     fn default() -> Self {
         DwaParams {
-            v_resolution: 0.05,
-            yaw_rate_resolution: 0.05,
+            v_resolution: 0.01,
+            yaw_rate_resolution: 0.01,
             predict_time: 2.0,
+            rollout_dt: None,
+            include_window_max: true,
             heading_weight: 0.2,
             clearance_weight: 0.2,
             velocity_weight: 0.1,
+            normalisation: Normalisation::Sum,
+            prediction: ObstaclePrediction::Static,
+            admissible_distance: AdmissibleDistance::ArcToCollision,
+            clearance_cap: 3.0,
+            safety_margin: 0.05,
+            goal_reach_radius: 0.3,
+            stuck_speed: 0.05,
+            stuck_cycles: 5,
         }
     }
 }
+
+/// Most samples per axis and rollout steps accepted, so a cycle stays bounded.
+pub const MAX_SAMPLES_PER_AXIS: f64 = 10_000.0;
 
 impl DwaParams {
     /// Checks every parameter against its documented range.
@@ -47,15 +123,70 @@ impl DwaParams {
                 return Err(Error::out_of_range(name, v, "(0, inf)"));
             }
         }
+        if let Some(h) = self.rollout_dt
+            && !(h.is_finite() && h > 0.0 && h <= self.predict_time)
+        {
+            return Err(Error::out_of_range("rollout_dt", h, "(0, predict_time]"));
+        }
+        if let Some(h) = self.rollout_dt
+            && self.predict_time / h > MAX_SAMPLES_PER_AXIS
+        {
+            return Err(Error::out_of_range(
+                "rollout_dt",
+                h,
+                "at least predict_time / 10000",
+            ));
+        }
         for (name, v) in [
             ("heading_weight", self.heading_weight),
             ("clearance_weight", self.clearance_weight),
             ("velocity_weight", self.velocity_weight),
+            ("safety_margin", self.safety_margin),
+            ("goal_reach_radius", self.goal_reach_radius),
+            ("stuck_speed", self.stuck_speed),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(Error::out_of_range(name, v, "[0, inf)"));
             }
         }
+        if !(self.clearance_cap.is_finite() && self.clearance_cap > 0.0) {
+            return Err(Error::out_of_range(
+                "clearance_cap",
+                self.clearance_cap,
+                "(0, inf)",
+            ));
+        }
+        if self.stuck_cycles == 0 || self.stuck_cycles > 1_000_000 {
+            return Err(Error::out_of_range(
+                "stuck_cycles",
+                self.stuck_cycles as f64,
+                "[1, 1000000]",
+            ));
+        }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_validate_and_bad_values_are_named() {
+        DwaParams::default().validate().unwrap();
+        let p = DwaParams {
+            v_resolution: f64::NAN,
+            ..DwaParams::default()
+        };
+        assert_eq!(p.validate().unwrap_err().field(), Some("v_resolution"));
+        let p = DwaParams {
+            safety_margin: -1.0,
+            ..DwaParams::default()
+        };
+        assert_eq!(p.validate().unwrap_err().field(), Some("safety_margin"));
+        let p: DwaParams =
+            toml::from_str("normalisation = \"raw\"\nprediction = \"constant-velocity\"").unwrap();
+        assert_eq!(p.normalisation, Normalisation::Raw);
+        assert!(toml::from_str::<DwaParams>("colour = 1").is_err());
     }
 }

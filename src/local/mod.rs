@@ -1,8 +1,132 @@
 //! Local planners: the dynamic window approach (DWA, Eq. 12-16), its Q-learning
 //! form (QDWA, Section 3.2) and the path tracker.
+//!
+//! # The local-planner interface
+//!
+//! Every control cycle the navigator ([`crate::nav`]) hands a local planner a
+//! [`LocalContext`]: the robot's state in the world frame, the local goal (the
+//! next waypoint of the global path ahead of the robot) and the final goal, the
+//! robot's *known* map with its distance field (the scenario's known cells plus
+//! every unknown cell sensed so far), the obstacles sensed now (circles within
+//! R_s, exact, with their true velocity), the robot's limits, the control period
+//! `dt` and the simulation time `t`.
+//!
+//! The planner answers with the command `(v, omega)` to execute during the next
+//! `dt`. It **must lie in the dynamic window** `V_s ∩ V_d` of Eq. 12-13
+//! ([`dwa::DynamicWindow::of`]): the simulator clamps any command to it, but a
+//! planner whose command is clamped has chosen blind. After the step the
+//! navigator calls [`LocalPlanner::observe`] with the contexts before and after
+//! and the command executed, which is where a learning planner (QDWA) updates.
+//!
+//! Angles are radians, counter-clockwise from +x; `theta` is not wrapped by the
+//! simulator, use [`wrap_angle`] on differences.
 
+pub mod dwa;
 pub mod dwa_params;
 pub mod qdwa_params;
+pub mod tracker;
 
+pub use dwa::{Dwa, DynamicWindow, Evaluation, Sample};
 pub use dwa_params::DwaParams;
 pub use qdwa_params::QdwaParams;
+pub use tracker::{Tracker, TrackerParams};
+
+use crate::grid::distance::DistanceField;
+use crate::grid::{Grid, Point};
+use crate::scenario::RobotSpec;
+
+/// The robot's state in the world frame: position (m), heading (rad, from +x,
+/// counter-clockwise, not wrapped), linear speed (m/s) and yaw rate (rad/s).
+/// `v` and `omega` are the command executed during the last step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RobotState {
+    /// x, metres.
+    pub x: f64,
+    /// y, metres (up).
+    pub y: f64,
+    /// Heading, radians.
+    pub theta: f64,
+    /// Linear speed, m/s.
+    pub v: f64,
+    /// Yaw rate, rad/s.
+    pub omega: f64,
+}
+
+impl RobotState {
+    /// The robot centre.
+    pub fn position(&self) -> Point {
+        Point::new(self.x, self.y)
+    }
+}
+
+/// An obstacle unknown to the map, as sensed now: a circle with its current
+/// centre, radius (0 for a point) and velocity (exact; zero for static ones).
+/// A sensed unknown *cell* is not listed here: it is added to the robot's known
+/// map ([`LocalContext::grid`]) the first time it is sensed.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SensedObstacle {
+    /// Centre, world metres.
+    pub position: Point,
+    /// Radius, metres.
+    pub radius: f64,
+    /// Velocity, m/s.
+    pub velocity: Point,
+}
+
+/// Everything a local planner sees in one control cycle.
+#[derive(Debug, Clone, Copy)]
+pub struct LocalContext<'a> {
+    /// The robot's state.
+    pub state: RobotState,
+    /// The local goal: the next waypoint of the global path ahead of the robot.
+    pub local_goal: Point,
+    /// The final goal of the episode.
+    pub final_goal: Point,
+    /// The robot's known map (known cells plus unknown cells sensed so far).
+    pub grid: &'a Grid,
+    /// The distance field of [`LocalContext::grid`].
+    pub field: &'a DistanceField,
+    /// Unknown circular obstacles sensed now (within R_s).
+    pub sensed: &'a [SensedObstacle],
+    /// The robot's shape and limits.
+    pub robot: &'a RobotSpec,
+    /// Control period, seconds (the simulator step).
+    pub dt: f64,
+    /// Simulation time, seconds.
+    pub t: f64,
+}
+
+/// A local planner: one command per control cycle.
+pub trait LocalPlanner {
+    /// Command-line name (`dwa`, `qdwa`).
+    fn name(&self) -> &'static str;
+
+    /// The command `(v, omega)` to execute for the next `dt`; it must lie in
+    /// the dynamic window `V_s ∩ V_d` (Eq. 12-13).
+    fn control(&mut self, ctx: &LocalContext) -> (f64, f64);
+
+    /// Called after each step the planner commanded, with the context before,
+    /// the command executed and the context after. For learning; default no-op.
+    fn observe(&mut self, before: &LocalContext, command: (f64, f64), after: &LocalContext) {
+        let _ = (before, command, after);
+    }
+
+    /// Called once at the start of each episode with the episode's seed (for a
+    /// planner's own random stream, and to reset per-episode state). Default no-op.
+    fn begin_episode(&mut self, seed: u64) {
+        let _ = seed;
+    }
+}
+
+/// Wraps an angle to `(-pi, pi]`.
+pub fn wrap_angle(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    if !a.is_finite() {
+        return 0.0;
+    }
+    let mut r = a.rem_euclid(TAU);
+    if r > PI {
+        r -= TAU;
+    }
+    r
+}

@@ -1,0 +1,593 @@
+//! The dynamic window approach (Fox, Burgard and Thrun 1997), Section 3.1 of
+//! the paper: Eq. 9-11 (the unicycle rollout), Eq. 12 (`V_s`), Eq. 13 (`V_d`),
+//! Eq. 14 (`V_a`), Eq. 15 (`V_r = V_s ∩ V_d ∩ V_a`) and Eq. 16 (the score J).
+//!
+//! One control cycle ([`Dwa::evaluate`]):
+//!
+//! 1. The window `V_s ∩ V_d` ([`DynamicWindow::of`]) is sampled on a grid of
+//!    `v_resolution` x `yaw_rate_resolution`, both edges included.
+//! 2. Each sample `(v, omega)` is rolled out with Eq. 9-11 over `predict_time`
+//!    at step `rollout_dt` (default the control period) against the known
+//!    map's distance field and the sensed obstacles (static, or moving with
+//!    their current velocity: [`ObstaclePrediction`]).
+//! 3. `V_a` (Eq. 14) decides [`Sample::admissible`]:
+//!    `|v| <= sqrt(2 dist a_max)` and `|omega| <= sqrt(2 dist b_max)`, with
+//!    `dist` read as [`AdmissibleDistance`].
+//! 4. Over the admissible samples the terms heading, clearance and velocity
+//!    are normalised ([`Normalisation`]) and `J = mu heading + eta clearance +
+//!    lambda velocity` (Eq. 16) is maximised.
+//!
+//! The raw terms of a sample: `heading = pi - |angle from the end pose's heading
+//! to the bearing of the local goal from the end position|` (radians, pi when
+//! the rollout passes within `goal_reach_radius` of the local goal);
+//! `clearance` = the smallest distance from the robot disc (inflated by
+//! `safety_margin`) to an obstacle along the rollout, capped at
+//! `clearance_cap` and 0 once it meets one; `velocity = v - robot.min_speed`
+//! (a constant shift that keeps the term non-negative).
+
+use crate::grid::Point;
+use crate::grid::distance::DistanceField;
+use crate::local::dwa_params::{AdmissibleDistance, Normalisation, ObstaclePrediction};
+use crate::local::{DwaParams, LocalContext, LocalPlanner, wrap_angle};
+use crate::scenario::RobotSpec;
+
+/// Most samples evaluated in one cycle; a finer resolution is coarsened to fit.
+pub const MAX_SAMPLES: usize = 250_000;
+
+/// The dynamic window `V_s ∩ V_d` (Eq. 12-13): the commands reachable within
+/// one control period from the current `(v0, omega0)` within the robot's limits.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DynamicWindow {
+    /// Lowest linear speed, m/s.
+    pub v_min: f64,
+    /// Highest linear speed, m/s.
+    pub v_max: f64,
+    /// Lowest yaw rate, rad/s.
+    pub omega_min: f64,
+    /// Highest yaw rate, rad/s.
+    pub omega_max: f64,
+}
+
+impl DynamicWindow {
+    /// `V_s ∩ V_d` for a robot moving at `(v0, omega0)` with control period `dt`:
+    /// `V_s` (Eq. 12) is `[min_speed, max_speed] x [-max_yaw_rate, max_yaw_rate]`,
+    /// `V_d` (Eq. 13) is `[v0 - a dt, v0 + a dt] x [omega0 - b dt, omega0 + b dt]`.
+    /// When the current state lies outside `V_s` (it cannot, after a simulator
+    /// step) the window collapses onto the nearest reachable edge of `V_s`.
+    pub fn of(robot: &RobotSpec, v0: f64, omega0: f64, dt: f64) -> Self {
+        let (v_min, v_max) = intersect(
+            robot.min_speed,
+            robot.max_speed,
+            v0 - robot.max_accel * dt,
+            v0 + robot.max_accel * dt,
+        );
+        let (omega_min, omega_max) = intersect(
+            -robot.max_yaw_rate,
+            robot.max_yaw_rate,
+            omega0 - robot.max_yaw_accel * dt,
+            omega0 + robot.max_yaw_accel * dt,
+        );
+        DynamicWindow {
+            v_min,
+            v_max,
+            omega_min,
+            omega_max,
+        }
+    }
+
+    /// The command clamped into the window.
+    pub fn clamp(&self, v: f64, omega: f64) -> (f64, f64) {
+        let v = if v.is_finite() { v } else { 0.0 };
+        let omega = if omega.is_finite() { omega } else { 0.0 };
+        (
+            v.clamp(self.v_min, self.v_max),
+            omega.clamp(self.omega_min, self.omega_max),
+        )
+    }
+
+    /// True when the command lies in the window (with a tolerance of `1e-9`).
+    pub fn contains(&self, v: f64, omega: f64) -> bool {
+        const EPS: f64 = 1e-9;
+        v >= self.v_min - EPS
+            && v <= self.v_max + EPS
+            && omega >= self.omega_min - EPS
+            && omega <= self.omega_max + EPS
+    }
+
+    /// The braking command: the speeds of the window closest to standstill.
+    pub fn brake(&self) -> (f64, f64) {
+        self.clamp(0.0, 0.0)
+    }
+}
+
+/// `[a, b] ∩ [c, d]`, or the point of `[a, b]` nearest `[c, d]` when they are disjoint.
+fn intersect(a: f64, b: f64, c: f64, d: f64) -> (f64, f64) {
+    let lo = a.max(c);
+    let hi = b.min(d);
+    if lo <= hi {
+        (lo, hi)
+    } else if d < a {
+        (a, a)
+    } else {
+        (b, b)
+    }
+}
+
+/// One sampled command and its rollout's terms.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Sample {
+    /// Linear speed, m/s.
+    pub v: f64,
+    /// Yaw rate, rad/s.
+    pub omega: f64,
+    /// Raw heading term, radians in `[0, pi]` (pi = facing the local goal).
+    pub heading: f64,
+    /// Raw clearance term, metres in `[0, clearance_cap]`.
+    pub clearance: f64,
+    /// Raw velocity term, `v - robot.min_speed`, m/s.
+    pub velocity: f64,
+    /// `dist(v, omega)` of Eq. 14 as read by [`AdmissibleDistance`], metres (may be infinite).
+    pub dist: f64,
+    /// J of Eq. 16 over the normalised terms; `-inf` when not admissible.
+    pub score: f64,
+    /// In `V_a` (Eq. 14).
+    pub admissible: bool,
+}
+
+/// The result of one DWA cycle.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Evaluation {
+    /// The window `V_s ∩ V_d` that was sampled.
+    pub window: DynamicWindow,
+    /// Every sample, `v` ascending then `omega` ascending.
+    pub samples: Vec<Sample>,
+    /// Index of the admissible sample with the highest J (ties: the first).
+    pub best: Option<usize>,
+}
+
+/// Reusable buffers for [`Dwa::evaluate_with`]: sensed obstacles laid out by
+/// coordinate, so the rollout's inner loop is branch-free.
+#[derive(Debug, Clone, Default)]
+pub struct DwaScratch {
+    ox: Vec<f64>,
+    oy: Vec<f64>,
+    vx: Vec<f64>,
+    vy: Vec<f64>,
+    reach: Vec<f64>,
+    vs: Vec<f64>,
+    ws: Vec<f64>,
+}
+
+/// The dynamic window approach as a local planner.
+#[derive(Debug, Clone, Default)]
+pub struct Dwa {
+    /// Sampling and scoring parameters.
+    pub params: DwaParams,
+    scratch: DwaScratch,
+    eval: Evaluation,
+    stopped_cycles: usize,
+    turn_sign: f64,
+}
+
+/// Values along an axis of the window: `lo, lo + res, ...` up to `hi`, and `hi`
+/// itself when `include_max` and the resolution does not reach it exactly.
+fn axis(lo: f64, hi: f64, res: f64, include_max: bool, cap: usize, out: &mut Vec<f64>) {
+    out.clear();
+    let width = hi - lo;
+    if width.is_nan() || width <= 0.0 {
+        out.push(lo);
+        return;
+    }
+    let mut res = res;
+    if width / res > cap as f64 {
+        res = width / cap as f64;
+    }
+    let n = (width / res + 1e-9).floor() as usize;
+    for k in 0..=n {
+        out.push(lo + k as f64 * res);
+    }
+    let last = lo + n as f64 * res;
+    if include_max && hi - last > 1e-9 * res.max(1e-12) {
+        out.push(hi);
+    }
+}
+
+impl Dwa {
+    /// A DWA with the given parameters.
+    pub fn new(params: DwaParams) -> Self {
+        Dwa {
+            params,
+            ..Dwa::default()
+        }
+    }
+
+    /// One DWA cycle (allocating): the window, every sample and the best one.
+    pub fn evaluate(&self, ctx: &LocalContext) -> Evaluation {
+        let mut scratch = DwaScratch::default();
+        let mut out = Evaluation::default();
+        self.evaluate_with(ctx, &mut scratch, &mut out);
+        out
+    }
+
+    /// One DWA cycle into reusable buffers (no allocation once they have grown).
+    pub fn evaluate_with(
+        &self,
+        ctx: &LocalContext,
+        scratch: &mut DwaScratch,
+        out: &mut Evaluation,
+    ) {
+        let p = &self.params;
+        let robot = ctx.robot;
+        let s = ctx.state;
+        let window = DynamicWindow::of(robot, s.v, s.omega, ctx.dt);
+        out.window = window;
+        out.samples.clear();
+        out.best = None;
+
+        let per_axis = (MAX_SAMPLES as f64).sqrt() as usize;
+        axis(
+            window.v_min,
+            window.v_max,
+            p.v_resolution,
+            p.include_window_max,
+            per_axis,
+            &mut scratch.vs,
+        );
+        axis(
+            window.omega_min,
+            window.omega_max,
+            p.yaw_rate_resolution,
+            p.include_window_max,
+            per_axis,
+            &mut scratch.ws,
+        );
+
+        let h = p.rollout_dt.unwrap_or(ctx.dt).max(1e-6);
+        let steps = ((p.predict_time / h).round() as usize).clamp(1, 100_000);
+        let horizon = steps as f64 * h;
+        let inflate = robot.radius + p.safety_margin;
+        let max_speed = robot.max_speed.abs().max(robot.min_speed.abs());
+        let reach_len = max_speed * horizon;
+
+        // Obstacles that can come within clearance_cap of any rollout.
+        scratch.ox.clear();
+        scratch.oy.clear();
+        scratch.vx.clear();
+        scratch.vy.clear();
+        scratch.reach.clear();
+        let moving = p.prediction == ObstaclePrediction::ConstantVelocity;
+        let origin = s.position();
+        for o in ctx.sensed {
+            let (vx, vy) = if moving {
+                (o.velocity.x, o.velocity.y)
+            } else {
+                (0.0, 0.0)
+            };
+            let drift = vx.hypot(vy) * horizon;
+            let r = o.radius + inflate;
+            let gap = o.position.distance(origin) - r - reach_len - drift;
+            if gap.is_nan() || gap <= p.clearance_cap {
+                scratch.ox.push(o.position.x);
+                scratch.oy.push(o.position.y);
+                scratch.vx.push(vx);
+                scratch.vy.push(vy);
+                scratch.reach.push(r);
+            }
+        }
+        // The known map: skipped when every rollout stays far from it. The
+        // bilinear field is treated as 1.5-Lipschitz to stay on the safe side.
+        let field: &DistanceField = ctx.field;
+        let map_start = field.clearance(origin);
+        let spare = map_start - 1.5 * reach_len - inflate;
+        let use_map = spare.is_nan() || spare <= p.clearance_cap + 1.0;
+
+        // A robot already inside the margin may still move away: a point only
+        // "meets" an obstacle when it is worse than where the robot starts.
+        let start_clear = clearance_at(field, use_map, scratch, origin.x, origin.y, 0.0, inflate);
+        let threshold = start_clear.min(0.0) - 1e-9;
+
+        let goal = ctx.local_goal;
+        let reach2 = p.goal_reach_radius * p.goal_reach_radius;
+        let (c0, s0) = (s.theta.cos(), s.theta.sin());
+        for &v in &scratch.vs {
+            for &w in &scratch.ws {
+                let (cr, sr) = ((w * h).cos(), (w * h).sin());
+                let (mut x, mut y, mut c, mut sn) = (s.x, s.y, c0, s0);
+                let mut min_clear = f64::INFINITY;
+                let mut arc = 0.0;
+                let mut hit_arc = f64::INFINITY;
+                let mut reached = false;
+                let step_len = v.abs() * h;
+                for k in 1..=steps {
+                    // Eq. 9-11: position with the old heading, then the heading.
+                    x += v * c * h;
+                    y += v * sn * h;
+                    let nc = c * cr - sn * sr;
+                    sn = sn * cr + c * sr;
+                    c = nc;
+                    let cl = clearance_at(field, use_map, scratch, x, y, k as f64 * h, inflate);
+                    if cl < threshold {
+                        hit_arc = arc;
+                        min_clear = 0.0;
+                        break;
+                    }
+                    arc += step_len;
+                    if cl < min_clear {
+                        min_clear = cl;
+                    }
+                    let (gx, gy) = (goal.x - x, goal.y - y);
+                    if gx * gx + gy * gy <= reach2 {
+                        reached = true;
+                    }
+                }
+                let heading = if reached {
+                    std::f64::consts::PI
+                } else {
+                    let end_theta = s.theta + w * horizon;
+                    let bearing = (goal.y - y).atan2(goal.x - x);
+                    std::f64::consts::PI - wrap_angle(bearing - end_theta).abs()
+                };
+                let clearance = min_clear.clamp(0.0, p.clearance_cap);
+                let dist = match p.admissible_distance {
+                    AdmissibleDistance::ArcToCollision => hit_arc,
+                    AdmissibleDistance::MinClearance => clearance,
+                };
+                // Eq. 14: the robot can stop before dist.
+                let admissible = v.abs() <= (2.0 * dist * robot.max_accel).sqrt()
+                    && w.abs() <= (2.0 * dist * robot.max_yaw_accel).sqrt();
+                out.samples.push(Sample {
+                    v,
+                    omega: w,
+                    heading,
+                    clearance,
+                    velocity: v - robot.min_speed,
+                    dist,
+                    score: f64::NEG_INFINITY,
+                    admissible,
+                });
+            }
+        }
+        score(p, out);
+    }
+}
+
+/// Clearance of the inflated robot disc at `(x, y)` at rollout time `tau`:
+/// the smaller of the map's and the nearest sensed obstacle's.
+#[inline]
+fn clearance_at(
+    field: &DistanceField,
+    use_map: bool,
+    o: &DwaScratch,
+    x: f64,
+    y: f64,
+    tau: f64,
+    inflate: f64,
+) -> f64 {
+    let mut best = if use_map {
+        field.clearance(Point::new(x, y)) - inflate
+    } else {
+        f64::INFINITY
+    };
+    for i in 0..o.ox.len() {
+        let dx = x - (o.ox[i] + o.vx[i] * tau);
+        let dy = y - (o.oy[i] + o.vy[i] * tau);
+        let d = (dx * dx + dy * dy).sqrt() - o.reach[i];
+        if d < best {
+            best = d;
+        }
+    }
+    best
+}
+
+/// Eq. 16 over the admissible samples, with the chosen normalisation.
+fn score(p: &DwaParams, out: &mut Evaluation) {
+    let adm = || out.samples.iter().filter(|s| s.admissible);
+    if adm().next().is_none() {
+        return;
+    }
+    let terms = |s: &Sample| [s.heading, s.clearance, s.velocity];
+    let mut sum = [0.0; 3];
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for s in adm() {
+        for (k, t) in terms(s).into_iter().enumerate() {
+            sum[k] += t;
+            lo[k] = lo[k].min(t);
+            hi[k] = hi[k].max(t);
+        }
+    }
+    let weights = [p.heading_weight, p.clearance_weight, p.velocity_weight];
+    let mut best: Option<(usize, f64)> = None;
+    for (i, s) in out.samples.iter_mut().enumerate() {
+        if !s.admissible {
+            continue;
+        }
+        let t = terms(s);
+        let mut j = 0.0;
+        for k in 0..3 {
+            let n = match p.normalisation {
+                Normalisation::Sum => {
+                    if sum[k] > 0.0 {
+                        t[k] / sum[k]
+                    } else {
+                        0.0
+                    }
+                }
+                Normalisation::MinMax => {
+                    if hi[k] > lo[k] {
+                        (t[k] - lo[k]) / (hi[k] - lo[k])
+                    } else {
+                        0.0
+                    }
+                }
+                Normalisation::Raw => t[k],
+            };
+            j += weights[k] * n;
+        }
+        s.score = j;
+        if best.is_none_or(|(_, b)| j > b) {
+            best = Some((i, j));
+        }
+    }
+    out.best = best.map(|(i, _)| i);
+}
+
+impl LocalPlanner for Dwa {
+    fn name(&self) -> &'static str {
+        "dwa"
+    }
+
+    /// The best admissible sample; with none, brake at maximum deceleration;
+    /// when stuck (see [`Dwa::stuck_command`]), rotate in place toward the goal side.
+    fn control(&mut self, ctx: &LocalContext) -> (f64, f64) {
+        let mut scratch = std::mem::take(&mut self.scratch);
+        let mut eval = std::mem::take(&mut self.eval);
+        self.evaluate_with(ctx, &mut scratch, &mut eval);
+        let window = eval.window;
+        let chosen = eval
+            .best
+            .map(|i| (eval.samples[i].v, eval.samples[i].omega));
+        self.scratch = scratch;
+        self.eval = eval;
+        let cmd = chosen.unwrap_or_else(|| window.brake());
+        let stopped = ctx.state.v.abs() < self.params.stuck_speed;
+        let speeding_up = cmd.0.abs() > ctx.state.v.abs() + 1e-9;
+        if stopped && !speeding_up {
+            self.stopped_cycles += 1;
+        } else {
+            self.stopped_cycles = 0;
+        }
+        if self.stopped_cycles >= self.params.stuck_cycles {
+            return self.stuck_command(ctx, &window);
+        }
+        cmd
+    }
+
+    fn begin_episode(&mut self, _seed: u64) {
+        self.stopped_cycles = 0;
+        self.turn_sign = 0.0;
+    }
+}
+
+impl Dwa {
+    /// The stuck rule: the robot has been stopped for `stuck_cycles` cycles and
+    /// the best sample does not speed it up (typically it faces an obstacle
+    /// with the goal behind it). It then turns in place toward the side of the
+    /// local goal (the sign of the heading error; when it already faces the
+    /// goal, the side it last turned to, else left) at the fastest yaw rate of
+    /// the window, with the speed of the window closest to 0. Turning in place
+    /// does not change the space a disc robot occupies.
+    pub fn stuck_command(&mut self, ctx: &LocalContext, window: &DynamicWindow) -> (f64, f64) {
+        let s = ctx.state;
+        let bearing = (ctx.local_goal.y - s.y).atan2(ctx.local_goal.x - s.x);
+        let err = wrap_angle(bearing - s.theta);
+        let sign = if err.abs() > 0.1 {
+            err.signum()
+        } else if self.turn_sign != 0.0 {
+            self.turn_sign
+        } else {
+            1.0
+        };
+        self.turn_sign = sign;
+        let omega = if sign > 0.0 {
+            window.omega_max
+        } else {
+            window.omega_min
+        };
+        window.clamp(0.0, omega)
+    }
+
+    /// The evaluation of the last [`LocalPlanner::control`] call.
+    pub fn last_evaluation(&self) -> &Evaluation {
+        &self.eval
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::Grid;
+    use crate::local::{RobotState, SensedObstacle};
+
+    fn robot() -> RobotSpec {
+        RobotSpec {
+            radius: 0.5,
+            min_speed: 0.0,
+            max_speed: 2.0,
+            max_yaw_rate: std::f64::consts::FRAC_PI_4,
+            max_accel: 0.3,
+            max_yaw_accel: std::f64::consts::FRAC_PI_4,
+            start: [0.0, 0.0],
+            heading: 0.0,
+        }
+    }
+
+    #[test]
+    fn window_is_the_intersection() {
+        let r = robot();
+        let w = DynamicWindow::of(&r, 0.0, 0.0, 0.1);
+        assert_eq!(w.v_min, 0.0);
+        assert!((w.v_max - 0.03).abs() < 1e-12);
+        assert!((w.omega_max - std::f64::consts::FRAC_PI_4 * 0.1).abs() < 1e-12);
+        let w = DynamicWindow::of(&r, 2.0, 0.0, 0.1);
+        assert_eq!(w.v_max, 2.0);
+        assert!((w.v_min - 1.97).abs() < 1e-12);
+    }
+
+    #[test]
+    fn chooses_an_admissible_sample_that_avoids_an_obstacle() {
+        let rows: Vec<String> = (0..20).map(|_| ".".repeat(20)).collect();
+        let grid = Grid::from_rows(&rows).unwrap();
+        let field = DistanceField::new(&grid);
+        let r = robot();
+        let state = RobotState {
+            x: 5.0,
+            y: 10.0,
+            theta: 0.0,
+            v: 1.0,
+            omega: 0.0,
+        };
+        let sensed = [SensedObstacle {
+            position: Point::new(8.5, 10.0),
+            radius: 0.5,
+            velocity: Point::default(),
+        }];
+        let ctx = LocalContext {
+            state,
+            local_goal: Point::new(15.0, 10.0),
+            final_goal: Point::new(15.0, 10.0),
+            grid: &grid,
+            field: &field,
+            sensed: &sensed,
+            robot: &r,
+            dt: 0.1,
+            t: 0.0,
+        };
+        let dwa = Dwa::default();
+        let e = dwa.evaluate(&ctx);
+        let best = e.samples[e.best.unwrap()];
+        assert!(e.window.contains(best.v, best.omega));
+        assert!(best.admissible);
+        // Scored on clearance alone, the chosen sample turns away.
+        let dwa_c = Dwa::new(DwaParams {
+            heading_weight: 0.0,
+            velocity_weight: 0.0,
+            clearance_weight: 1.0,
+            ..DwaParams::default()
+        });
+        let e = dwa_c.evaluate(&ctx);
+        let best = e.samples[e.best.unwrap()];
+        let straight = e
+            .samples
+            .iter()
+            .min_by(|a, b| a.omega.abs().total_cmp(&b.omega.abs()))
+            .unwrap();
+        assert!(straight.clearance < best.clearance);
+        assert!(best.omega.abs() > 0.0);
+        // Without the obstacle it keeps its speed or speeds up, heading straight.
+        let ctx = LocalContext { sensed: &[], ..ctx };
+        let e = dwa.evaluate(&ctx);
+        let best = e.samples[e.best.unwrap()];
+        assert!(best.v >= 1.0 && best.omega.abs() < 0.03, "{best:?}");
+    }
+}
