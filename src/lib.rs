@@ -16,6 +16,7 @@ pub mod global;
 pub mod grid;
 pub mod io;
 pub mod local;
+pub mod nav;
 pub mod rng;
 pub mod scenario;
 pub mod sim;

@@ -116,6 +116,12 @@ pub trait LocalPlanner {
     fn begin_episode(&mut self, seed: u64) {
         let _ = seed;
     }
+
+    /// Called once when the episode ends, with its outcome (after the last
+    /// [`LocalPlanner::observe`]); for a learner's terminal update. Default no-op.
+    fn end_episode(&mut self, outcome: crate::sim::Outcome) {
+        let _ = outcome;
+    }
 }
 
 /// Wraps an angle to `(-pi, pi]`.

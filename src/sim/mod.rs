@@ -1,6 +1,389 @@
 //! The simulator: robot kinematics, obstacles and their motion, sensing,
-//! collision and the episode loop.
+//! collision and the episode's trace. The episode loop itself (who decides the
+//! command) is the navigator's ([`crate::nav`]); [`Simulator`] is the world.
+//!
+//! * **Kinematics** (Eq. 9-11): the unicycle, stepped with the scenario's fixed
+//!   `dt`: `x += v cos(theta) dt; y += v sin(theta) dt; theta += omega dt`,
+//!   where `(v, omega)` is the command executed during the step, first
+//!   clamped to the dynamic window `V_s ∩ V_d` (Eq. 12-13) of the state at the
+//!   start of the step (a non-finite command counts as 0).
+//! * **Obstacles**: the cells of the scenario's `truth` grid (known cells and
+//!   the unknown `X` cells) and the unknown circles ([`Obstacle`]), whose
+//!   motion is a pure function of time.
+//! * **Sensing** ([`Simulator::sense`]): exact, no noise, no delay. An unknown
+//!   circle is sensed while the distance from the robot centre to its boundary,
+//!   `|c_robot - c_obs| - r_obs`, is at most R_s; an unknown cell while the
+//!   distance from the robot centre to its closed square is at most R_s. Known
+//!   cells are on the robot's map and are never "sensed".
+//! * **Collision** ([`Simulator::step`]): the robot disc overlapping a blocked
+//!   closed square of the truth grid or the outside of the map (some point of
+//!   the step closer than `r_robot`), or an obstacle disc (centres closer than
+//!   `r_robot + r_obs`). Touching is not a collision. Against the map the test
+//!   is exact on the segment the centre sweeps during the step. Against a
+//!   circle, the step is split into `n` sub-steps, `n` such that the obstacle
+//!   moves at most 5 mm per sub-step (at most 64), and within each the closest
+//!   approach of the two linearly moving centres is exact; the only
+//!   approximation is the chord of the obstacle's own path at a patrol's turn.
+//! * **Goal**: success when the segment swept by the centre during a step comes
+//!   within `goal.tolerance` of the goal (checked after collision).
+//!
+//! Nothing here reads the wall clock.
 
+pub mod collision;
 pub mod obstacle;
 
 pub use obstacle::{Motion, Obstacle};
+
+use serde::{Deserialize, Serialize};
+
+use crate::grid::{Cell, Point};
+use crate::local::dwa::DynamicWindow;
+use crate::local::{RobotState, SensedObstacle};
+use crate::scenario::Scenario;
+
+/// How an episode ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// The robot centre came within `goal.tolerance` of the goal without a collision.
+    Success,
+    /// The robot disc met a blocked cell, the outside of the map or an obstacle disc.
+    Collision,
+    /// The time limit passed first.
+    Timeout,
+    /// The global planner found no path on the known map.
+    NoPath,
+}
+
+impl Outcome {
+    /// The name used in JSON and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Outcome::Success => "success",
+            Outcome::Collision => "collision",
+            Outcome::Timeout => "timeout",
+            Outcome::NoPath => "no_path",
+        }
+    }
+}
+
+/// Who chose the command of a step (Algorithm 1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// The path tracker: no unknown obstacle sensed.
+    Track,
+    /// The local planner: an unknown obstacle within R_s.
+    Avoid,
+}
+
+impl Mode {
+    /// The name used in JSON (`track`, `avoid`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Track => "track",
+            Mode::Avoid => "avoid",
+        }
+    }
+}
+
+/// One obstacle's positions at every trace step.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct ObstacleTrack {
+    /// Radius, metres.
+    pub radius: f64,
+    /// x at each step, metres.
+    pub x: Vec<f64>,
+    /// y at each step, metres.
+    pub y: Vec<f64>,
+}
+
+/// The record of an episode, one entry per step; entry 0 is the start (t = 0).
+/// Entry `k >= 1` is the state at `t = k dt`, with `v[k], omega[k]` the command
+/// executed during `(t_{k-1}, t_k]` and `mode[k]` who chose it; `mode[0]` is the
+/// mode of the first decision, `v[0], omega[0]` are 0.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Trace {
+    /// The step, seconds.
+    pub dt: f64,
+    /// The robot's radius, metres.
+    pub robot_radius: f64,
+    /// Time, seconds.
+    pub t: Vec<f64>,
+    /// x, metres.
+    pub x: Vec<f64>,
+    /// y, metres.
+    pub y: Vec<f64>,
+    /// Heading, radians.
+    pub theta: Vec<f64>,
+    /// Linear speed, m/s.
+    pub v: Vec<f64>,
+    /// Yaw rate, rad/s.
+    pub omega: Vec<f64>,
+    /// Who chose the command.
+    pub mode: Vec<Mode>,
+    /// Every unknown circle's position at every step.
+    pub obstacles: Vec<ObstacleTrack>,
+}
+
+impl Trace {
+    /// Number of entries.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// True when empty.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// Distance travelled by the robot centre, metres.
+    pub fn path_length(&self) -> f64 {
+        (1..self.len())
+            .map(|k| (self.x[k] - self.x[k - 1]).hypot(self.y[k] - self.y[k - 1]))
+            .sum()
+    }
+}
+
+/// What the robot perceives now.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Perception {
+    /// Unknown circles within R_s.
+    pub obstacles: Vec<SensedObstacle>,
+    /// Unknown cells within R_s.
+    pub cells: Vec<Cell>,
+}
+
+impl Perception {
+    /// True when any unknown obstacle (circle or cell) is sensed.
+    pub fn any(&self) -> bool {
+        !self.obstacles.is_empty() || !self.cells.is_empty()
+    }
+}
+
+/// What one step did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepResult {
+    /// The command executed (after clamping to the dynamic window).
+    pub command: (f64, f64),
+    /// The episode ended in this step, and how (`None` while it goes on).
+    pub outcome: Option<Outcome>,
+}
+
+/// The world of one episode: the robot's true state, time and the obstacles.
+#[derive(Debug, Clone)]
+pub struct Simulator<'a> {
+    scenario: &'a Scenario,
+    state: RobotState,
+    step: usize,
+    max_steps: usize,
+    trace: Trace,
+    done: Option<Outcome>,
+}
+
+impl<'a> Simulator<'a> {
+    /// The world at t = 0: the robot at rest at its start pose.
+    pub fn new(scenario: &'a Scenario) -> Self {
+        let spec = &scenario.spec;
+        let state = RobotState {
+            x: spec.robot.start[0],
+            y: spec.robot.start[1],
+            theta: spec.robot.heading,
+            v: 0.0,
+            omega: 0.0,
+        };
+        let max_steps = ((spec.sim.time_limit / spec.sim.dt) - 1e-9).ceil().max(1.0) as usize;
+        let mut sim = Simulator {
+            scenario,
+            state,
+            step: 0,
+            max_steps,
+            trace: Trace {
+                dt: spec.sim.dt,
+                robot_radius: spec.robot.radius,
+                obstacles: scenario
+                    .obstacles
+                    .iter()
+                    .map(|o| ObstacleTrack {
+                        radius: o.radius,
+                        ..ObstacleTrack::default()
+                    })
+                    .collect(),
+                ..Trace::default()
+            },
+            done: None,
+        };
+        sim.record(Mode::Track);
+        let p = state.position();
+        if sim.map_hit(p, p) || sim.obstacle_hit(p, p, 0.0, 0.0) {
+            sim.done = Some(Outcome::Collision);
+        }
+        sim
+    }
+
+    /// The robot's state now.
+    pub fn state(&self) -> RobotState {
+        self.state
+    }
+
+    /// Time now, seconds.
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.scenario.spec.sim.dt
+    }
+
+    /// The step, seconds.
+    pub fn dt(&self) -> f64 {
+        self.scenario.spec.sim.dt
+    }
+
+    /// How the episode ended, once it has.
+    pub fn outcome(&self) -> Option<Outcome> {
+        self.done
+    }
+
+    /// The trace so far.
+    pub fn trace(&self) -> &Trace {
+        &self.trace
+    }
+
+    /// The trace, consuming the simulator.
+    pub fn into_trace(self) -> Trace {
+        self.trace
+    }
+
+    /// Sets the mode of the latest trace entry (the navigator records who
+    /// decides at t = 0 before the first step).
+    pub fn set_last_mode(&mut self, mode: Mode) {
+        if let Some(m) = self.trace.mode.last_mut() {
+            *m = mode;
+        }
+    }
+
+    /// The unknown obstacles the robot senses now (see the module docs for the rule).
+    pub fn sense(&self) -> Perception {
+        let range = self.scenario.spec.sensing.range;
+        let t = self.time();
+        let p = self.state.position();
+        let obstacles = self
+            .scenario
+            .obstacles
+            .iter()
+            .filter_map(|o| {
+                let c = o.position_at(t);
+                (c.distance(p) - o.radius <= range).then(|| SensedObstacle {
+                    position: c,
+                    radius: o.radius,
+                    velocity: o.velocity_at(t),
+                })
+            })
+            .collect();
+        let truth = &self.scenario.truth;
+        let (gx, gy) = truth.world_to_grid(p);
+        let range_g = range / truth.resolution();
+        let cells = self
+            .scenario
+            .unknown_cells
+            .iter()
+            .copied()
+            .filter(|c| {
+                let dx = (f64::from(c.x) - gx).max(gx - f64::from(c.x + 1)).max(0.0);
+                let dy = (f64::from(c.y) - gy).max(gy - f64::from(c.y + 1)).max(0.0);
+                dx.hypot(dy) <= range_g
+            })
+            .collect();
+        Perception { obstacles, cells }
+    }
+
+    /// Executes `command` for one step (clamped to the dynamic window) and
+    /// records it with `mode`. After the episode has ended it does nothing.
+    pub fn step(&mut self, command: (f64, f64), mode: Mode) -> StepResult {
+        if let Some(o) = self.done {
+            return StepResult {
+                command: (0.0, 0.0),
+                outcome: Some(o),
+            };
+        }
+        let spec = &self.scenario.spec;
+        let dt = spec.sim.dt;
+        let window = DynamicWindow::of(&spec.robot, self.state.v, self.state.omega, dt);
+        let (v, omega) = window.clamp(command.0, command.1);
+        let s = self.state;
+        let t0 = self.time();
+        let next = RobotState {
+            x: s.x + v * s.theta.cos() * dt,
+            y: s.y + v * s.theta.sin() * dt,
+            theta: s.theta + omega * dt,
+            v,
+            omega,
+        };
+        let (a, b) = (s.position(), next.position());
+        self.state = next;
+        self.step += 1;
+        self.record(mode);
+        let outcome = if self.map_hit(a, b) || self.obstacle_hit(a, b, t0, dt) {
+            Some(Outcome::Collision)
+        } else if point_segment_distance(self.scenario.goal(), a, b) <= spec.goal.tolerance {
+            Some(Outcome::Success)
+        } else if self.step >= self.max_steps {
+            Some(Outcome::Timeout)
+        } else {
+            None
+        };
+        self.done = outcome;
+        StepResult {
+            command: (v, omega),
+            outcome,
+        }
+    }
+
+    fn record(&mut self, mode: Mode) {
+        let t = self.time();
+        let s = self.state;
+        let tr = &mut self.trace;
+        tr.t.push(t);
+        tr.x.push(s.x);
+        tr.y.push(s.y);
+        tr.theta.push(s.theta);
+        tr.v.push(s.v);
+        tr.omega.push(s.omega);
+        tr.mode.push(mode);
+        for (track, o) in tr.obstacles.iter_mut().zip(&self.scenario.obstacles) {
+            let c = o.position_at(t);
+            track.x.push(c.x);
+            track.y.push(c.y);
+        }
+    }
+
+    fn map_hit(&self, a: Point, b: Point) -> bool {
+        collision::disc_sweep_hits_map(&self.scenario.truth, a, b, self.scenario.spec.robot.radius)
+    }
+
+    /// Does the robot, moving linearly from `a` (at `t0`) to `b` (at `t0 + dt`), meet a circle?
+    fn obstacle_hit(&self, a: Point, b: Point, t0: f64, dt: f64) -> bool {
+        let r = self.scenario.spec.robot.radius;
+        self.scenario.obstacles.iter().any(|o| {
+            let reach = r + o.radius;
+            if o.is_static() || dt == 0.0 {
+                let c = o.position_at(t0);
+                return collision::closest_approach(a, b, c, c) < reach;
+            }
+            let speed = match &o.motion {
+                Motion::Patrol { speed, .. } | Motion::Loop { speed, .. } => *speed,
+                Motion::Static => 0.0,
+            };
+            let n = ((speed * dt / 0.005).ceil() as usize).clamp(1, 64);
+            let lerp = |s: f64| Point::new(a.x + (b.x - a.x) * s, a.y + (b.y - a.y) * s);
+            (0..n).any(|j| {
+                let (s0, s1) = (j as f64 / n as f64, (j + 1) as f64 / n as f64);
+                let q0 = o.position_at(t0 + s0 * dt);
+                let q1 = o.position_at(t0 + s1 * dt);
+                collision::closest_approach(lerp(s0), lerp(s1), q0, q1) < reach
+            })
+        })
+    }
+}
+
+/// Distance from `q` to the segment `a b`.
+pub fn point_segment_distance(q: Point, a: Point, b: Point) -> f64 {
+    collision::closest_approach(a, b, q, q)
+}

@@ -1,0 +1,522 @@
+//! Algorithm 1 of the paper: the hybrid navigator that owns a global and a
+//! local planner.
+//!
+//! 1. **Plan once** on the robot's known map (`Scenario::known`) with the
+//!    global planner, from the start cell to the goal cell. No path: the
+//!    episode ends as [`Outcome::NoPath`].
+//! 2. **Waypoints.** The cells become world points (cell centres; the first
+//!    and last replaced by the exact start and goal) and are pruned greedily
+//!    (from each waypoint, jump to the farthest later one, within
+//!    `prune_window` waypoints, that is in line of sight with clearance, see
+//!    [`prune_path`]).
+//! 3. **Each control cycle**: sense (exact, within R_s); newly sensed unknown
+//!    cells are added to the robot's known map (and its distance field
+//!    rebuilt). If any unknown obstacle (circle or cell) is sensed the cycle
+//!    is handed to the local planner (`avoid`), else the path tracker drives
+//!    (`track`). The local goal is the waypoint `P[i]` with `i` only ever
+//!    increasing: it advances when the robot is within `waypoint_radius` of
+//!    `P[i]` or beyond the line through `P[i]` perpendicular to the segment
+//!    `P[i-1] P[i]` ([`advance_target`]); and when control returns from
+//!    `avoid` to `track`, the local goal becomes the end of the path segment
+//!    nearest the robot among those visible from it (at or after the current
+//!    one), so it is always a waypoint ahead, never one already passed
+//!    ([`ahead_target`]).
+//! 4. The mode of every step is recorded in the trace.
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::global::{GlobalPlanner, Plan};
+use crate::grid::distance::DistanceField;
+use crate::grid::{Grid, Point, line_of_sight_points};
+use crate::local::{
+    LocalContext, LocalPlanner, RobotState, SensedObstacle, Tracker, TrackerParams,
+};
+use crate::scenario::Scenario;
+use crate::sim::collision::segment_clearance;
+use crate::sim::{Mode, Outcome, Simulator, Trace};
+
+/// Navigator parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NavParams {
+    /// The path tracker.
+    pub tracker: TrackerParams,
+    /// Prune the global path with line of sight (default true).
+    pub prune: bool,
+    /// Clearance beyond the robot radius a pruned segment keeps from known
+    /// blocked cells where the unpruned path had it, metres (default 0.1).
+    pub prune_margin: f64,
+    /// How many waypoints ahead pruning looks for a shortcut (default 64).
+    pub prune_window: usize,
+}
+
+impl Default for NavParams {
+    fn default() -> Self {
+        NavParams {
+            tracker: TrackerParams::default(),
+            prune: true,
+            prune_margin: 0.1,
+            prune_window: 64,
+        }
+    }
+}
+
+impl NavParams {
+    /// Checks every parameter against its documented range.
+    pub fn validate(&self) -> Result<()> {
+        self.tracker
+            .validate()
+            .map_err(|e| e.in_section("tracker"))?;
+        if !(self.prune_margin.is_finite() && self.prune_margin >= 0.0) {
+            return Err(Error::out_of_range(
+                "prune_margin",
+                self.prune_margin,
+                "[0, inf)",
+            ));
+        }
+        if self.prune_window == 0 {
+            return Err(Error::out_of_range("prune_window", 0.0, "[1, inf)"));
+        }
+        Ok(())
+    }
+}
+
+/// The numbers of an episode.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct EpisodeMetrics {
+    /// Time at which the goal was reached, seconds (success only).
+    pub time_to_goal_s: Option<f64>,
+    /// Distance the robot travelled, metres.
+    pub path_length_m: f64,
+    /// Length of the (pruned) global path, metres.
+    pub global_path_length_m: f64,
+    /// Wall-clock milliseconds in planners: global planning plus every control cycle.
+    pub compute_ms: f64,
+    /// Of which the global planner.
+    pub global_ms: f64,
+    /// Of which the local planner (avoid cycles).
+    pub local_ms: f64,
+    /// Of which the path tracker (track cycles).
+    pub tracker_ms: f64,
+    /// Simulation steps taken.
+    pub steps: usize,
+    /// Steps in `avoid` mode.
+    pub avoid_steps: usize,
+}
+
+/// One navigation episode.
+#[derive(Debug, Clone)]
+pub struct Episode {
+    /// Scenario name.
+    pub scenario: String,
+    /// Global planner name.
+    pub global: String,
+    /// Local planner name.
+    pub local: String,
+    /// The seed.
+    pub seed: u64,
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Every step.
+    pub trace: Trace,
+    /// The global path the robot followed (pruned), world metres.
+    pub global_path: Vec<Point>,
+    /// The global planner's answer on the known map (cells).
+    pub plan: Plan,
+    /// The numbers.
+    pub metrics: EpisodeMetrics,
+}
+
+/// The hybrid navigator of Algorithm 1.
+#[derive(Debug, Clone, Default)]
+pub struct Navigator {
+    /// Its parameters.
+    pub params: NavParams,
+}
+
+impl Navigator {
+    /// A navigator with validated parameters.
+    pub fn new(params: NavParams) -> Result<Self> {
+        params.validate()?;
+        Ok(Navigator { params })
+    }
+
+    /// Runs one episode: plan once with `global`, then track and avoid with `local`.
+    pub fn run(
+        &self,
+        scenario: &Scenario,
+        global: Box<dyn GlobalPlanner>,
+        mut local: Box<dyn LocalPlanner>,
+        seed: u64,
+    ) -> Result<Episode> {
+        self.run_with(scenario, global.as_ref(), local.as_mut(), seed)
+    }
+
+    /// [`Navigator::run`] with borrowed planners (a learner keeps its table across episodes).
+    pub fn run_with(
+        &self,
+        scenario: &Scenario,
+        global: &dyn GlobalPlanner,
+        local: &mut dyn LocalPlanner,
+        seed: u64,
+    ) -> Result<Episode> {
+        let (plan, path, global_ms) = self.plan(scenario, global, seed)?;
+        Ok(self.run_planned(scenario, global.name(), plan, path, global_ms, local, seed))
+    }
+
+    /// Plans on the known map: the plan, its pruned world waypoints (empty when
+    /// no path) and the wall-clock milliseconds it took.
+    pub fn plan(
+        &self,
+        scenario: &Scenario,
+        global: &dyn GlobalPlanner,
+        seed: u64,
+    ) -> Result<(Plan, Vec<Point>, f64)> {
+        let known = &scenario.known;
+        let (Some(start), Some(goal)) = (scenario.start_cell(), scenario.goal_cell()) else {
+            return Err(
+                Error::bad_input("start or goal is outside the map").with_field("robot.start")
+            );
+        };
+        let clock = Instant::now();
+        let plan = global.plan(known, start, goal, seed)?;
+        let ms = clock.elapsed().as_secs_f64() * 1e3;
+        if !plan.found || plan.path.is_empty() {
+            return Ok((plan, Vec::new(), ms));
+        }
+        let mut pts: Vec<Point> = plan.path.iter().map(|&c| known.cell_to_world(c)).collect();
+        pts[0] = scenario.start();
+        let goal_pt = scenario.goal();
+        if pts.len() == 1 {
+            pts.push(goal_pt);
+        } else if let Some(last) = pts.last_mut() {
+            *last = goal_pt;
+        }
+        pts.dedup_by(|a, b| a.distance(*b) < 1e-12);
+        if pts.len() == 1 {
+            pts.push(goal_pt);
+        }
+        if self.params.prune {
+            let required = scenario.spec.robot.radius + self.params.prune_margin;
+            pts = prune_path(known, &pts, required, self.params.prune_window);
+        }
+        Ok((plan, pts, ms))
+    }
+
+    /// Runs the episode on a given global path (see [`Navigator::plan`]).
+    #[expect(clippy::too_many_arguments, reason = "the pieces of a planned episode")]
+    pub fn run_planned(
+        &self,
+        scenario: &Scenario,
+        global_name: &str,
+        plan: Plan,
+        path: Vec<Point>,
+        global_ms: f64,
+        local: &mut dyn LocalPlanner,
+        seed: u64,
+    ) -> Episode {
+        let mut sim = Simulator::new(scenario);
+        let robot = &scenario.spec.robot;
+        let dt = scenario.spec.sim.dt;
+        let tracker = Tracker::new(self.params.tracker.clone());
+        let final_goal = scenario.goal();
+        let mut metrics = EpisodeMetrics {
+            global_ms,
+            global_path_length_m: path.windows(2).map(|w| w[0].distance(w[1])).sum(),
+            ..EpisodeMetrics::default()
+        };
+        let local_name = local.name().to_string();
+        let finish = |sim: Simulator, outcome: Outcome, mut metrics: EpisodeMetrics| {
+            let trace = sim.into_trace();
+            metrics.steps = trace.len().saturating_sub(1);
+            metrics.path_length_m = trace.path_length();
+            metrics.avoid_steps = trace
+                .mode
+                .iter()
+                .skip(1)
+                .filter(|m| **m == Mode::Avoid)
+                .count();
+            metrics.compute_ms = metrics.global_ms + metrics.local_ms + metrics.tracker_ms;
+            if outcome == Outcome::Success {
+                metrics.time_to_goal_s = trace.t.last().copied();
+            }
+            Episode {
+                scenario: scenario.name.clone(),
+                global: global_name.to_string(),
+                local: local_name.clone(),
+                seed,
+                outcome,
+                trace,
+                global_path: path.clone(),
+                plan: plan.clone(),
+                metrics,
+            }
+        };
+        if path.len() < 2 {
+            return finish(sim, Outcome::NoPath, metrics);
+        }
+        local.begin_episode(seed);
+        let mut grid = scenario.known.clone();
+        let mut field = DistanceField::new(&grid);
+        let mut target = 1usize;
+        let mut last_mode: Option<Mode> = None;
+        let mut tracker_ms = 0.0;
+        // The last avoid step, for `observe`: state, local goal, sensed, command.
+        let mut pending: Option<(RobotState, Point, f64, Vec<SensedObstacle>, (f64, f64))> = None;
+        let outcome = loop {
+            if let Some(o) = sim.outcome() {
+                break o;
+            }
+            let perception = sim.sense();
+            let mut changed = false;
+            for &c in &perception.cells {
+                if grid.is_free(c) {
+                    grid.set_blocked(c, true);
+                    changed = true;
+                }
+            }
+            if changed {
+                field = DistanceField::new(&grid);
+            }
+            let state = sim.state();
+            let pos = state.position();
+            let mode = if perception.any() {
+                Mode::Avoid
+            } else {
+                Mode::Track
+            };
+            if mode == Mode::Track && last_mode == Some(Mode::Avoid) {
+                target = ahead_target(&grid, &path, target, pos);
+            }
+            target = advance_target(&path, target, pos, self.params.tracker.waypoint_radius);
+            let local_goal = path[target];
+            if let Some((s, g, t, sensed, cmd)) = pending.take() {
+                let before = context(s, g, final_goal, &grid, &field, &sensed, robot, dt, t);
+                let after = context(
+                    state,
+                    local_goal,
+                    final_goal,
+                    &grid,
+                    &field,
+                    &perception.obstacles,
+                    robot,
+                    dt,
+                    sim.time(),
+                );
+                local.observe(&before, cmd, &after);
+            }
+            let clock = Instant::now();
+            let command = match mode {
+                Mode::Track => {
+                    let c = tracker.command(&state, &path, target, robot, dt);
+                    tracker_ms += clock.elapsed().as_secs_f64() * 1e3;
+                    c
+                }
+                Mode::Avoid => {
+                    let ctx = context(
+                        state,
+                        local_goal,
+                        final_goal,
+                        &grid,
+                        &field,
+                        &perception.obstacles,
+                        robot,
+                        dt,
+                        sim.time(),
+                    );
+                    let c = local.control(&ctx);
+                    metrics.local_ms += clock.elapsed().as_secs_f64() * 1e3;
+                    c
+                }
+            };
+            if last_mode.is_none() {
+                sim.set_last_mode(mode);
+            }
+            let t_before = sim.time();
+            let result = sim.step(command, mode);
+            if mode == Mode::Avoid {
+                pending = Some((
+                    state,
+                    local_goal,
+                    t_before,
+                    perception.obstacles,
+                    result.command,
+                ));
+            }
+            last_mode = Some(mode);
+            if let Some(o) = result.outcome {
+                if let Some((s, g, t, sensed, cmd)) = pending.take() {
+                    let after_p = sim.sense();
+                    let before = context(s, g, final_goal, &grid, &field, &sensed, robot, dt, t);
+                    let after = context(
+                        sim.state(),
+                        local_goal,
+                        final_goal,
+                        &grid,
+                        &field,
+                        &after_p.obstacles,
+                        robot,
+                        dt,
+                        sim.time(),
+                    );
+                    local.observe(&before, cmd, &after);
+                }
+                break o;
+            }
+        };
+        local.end_episode(outcome);
+        metrics.tracker_ms = tracker_ms;
+        finish(sim, outcome, metrics)
+    }
+}
+
+#[expect(clippy::too_many_arguments, reason = "the fields of a context")]
+fn context<'a>(
+    state: RobotState,
+    local_goal: Point,
+    final_goal: Point,
+    grid: &'a Grid,
+    field: &'a DistanceField,
+    sensed: &'a [SensedObstacle],
+    robot: &'a crate::scenario::RobotSpec,
+    dt: f64,
+    t: f64,
+) -> LocalContext<'a> {
+    LocalContext {
+        state,
+        local_goal,
+        final_goal,
+        grid,
+        field,
+        sensed,
+        robot,
+        dt,
+        t,
+    }
+}
+
+/// Greedy line-of-sight pruning with clearance: from waypoint `i`, jump to the
+/// farthest `j` (at most `window` waypoints ahead) whose straight segment
+/// `P[i] P[j]` keeps, from every blocked square of `grid` and the map's
+/// outside, a clearance of at least `min(required, c(i..j))`, where `c(i..j)`
+/// is the smallest clearance of the unpruned segments between `i` and `j`.
+/// So pruning never brings the path closer to the walls than `required` or
+/// than the unpruned path already was; `j = i + 1` always qualifies.
+pub fn prune_path(grid: &Grid, pts: &[Point], required: f64, window: usize) -> Vec<Point> {
+    if pts.len() <= 2 {
+        return pts.to_vec();
+    }
+    let seg: Vec<f64> = pts
+        .windows(2)
+        .map(|w| segment_clearance(grid, w[0], w[1], required))
+        .collect();
+    let mut out = vec![pts[0]];
+    let mut i = 0;
+    let n = pts.len();
+    while i < n - 1 {
+        let hi = (i + window).min(n - 1);
+        let mut next = i + 1;
+        for j in (i + 2..=hi).rev() {
+            let need = seg[i..j].iter().copied().fold(required, f64::min);
+            if segment_clearance(grid, pts[i], pts[j], required) >= need - 1e-9 {
+                next = j;
+                break;
+            }
+        }
+        out.push(pts[next]);
+        i = next;
+    }
+    out
+}
+
+/// Advances the local goal index `target` (never backwards) while the robot at
+/// `pos` is within `radius` of `path[target]` or beyond the line through it
+/// perpendicular to the segment that ends there; stops at the last waypoint.
+pub fn advance_target(path: &[Point], mut target: usize, pos: Point, radius: f64) -> usize {
+    let last = path.len().saturating_sub(1);
+    target = target.clamp(1.min(last), last);
+    while target < last {
+        let (a, b) = (path[target - 1], path[target]);
+        let beyond = (pos.x - b.x) * (b.x - a.x) + (pos.y - b.y) * (b.y - a.y) > 0.0;
+        if pos.distance(b) <= radius || beyond {
+            target += 1;
+        } else {
+            break;
+        }
+    }
+    target
+}
+
+/// The local goal after an avoidance manoeuvre: among the path segments from
+/// the current one (`path[target-1] path[target]`) on, the one nearest `pos`
+/// whose nearest point is in line of sight from `pos` on the known `grid`; the
+/// goal becomes that segment's end. Never less than `target`.
+pub fn ahead_target(grid: &Grid, path: &[Point], target: usize, pos: Point) -> usize {
+    let last = path.len().saturating_sub(1);
+    if target == 0 || target > last {
+        return target.min(last);
+    }
+    let mut best: Option<(usize, f64)> = None;
+    for j in target..=last {
+        let (a, b) = (path[j - 1], path[j]);
+        let q = nearest_on_segment(pos, a, b);
+        let d = pos.distance(q);
+        if best.is_some_and(|(_, bd)| d >= bd) {
+            continue;
+        }
+        if line_of_sight_points(grid, grid.world_to_grid(pos), grid.world_to_grid(q)) {
+            best = Some((j, d));
+        }
+    }
+    best.map_or(target, |(j, _)| j.max(target))
+}
+
+fn nearest_on_segment(p: Point, a: Point, b: Point) -> Point {
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    let l2 = dx * dx + dy * dy;
+    if l2 <= 0.0 {
+        return a;
+    }
+    let u = (((p.x - a.x) * dx + (p.y - a.y) * dy) / l2).clamp(0.0, 1.0);
+    Point::new(a.x + u * dx, a.y + u * dy)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn targets_only_move_forward() {
+        let path = [
+            Point::new(0.5, 0.5),
+            Point::new(5.5, 0.5),
+            Point::new(5.5, 5.5),
+        ];
+        assert_eq!(advance_target(&path, 1, Point::new(1.0, 0.5), 0.3), 1);
+        assert_eq!(advance_target(&path, 1, Point::new(5.4, 0.5), 0.3), 2);
+        assert_eq!(advance_target(&path, 1, Point::new(6.0, 1.0), 0.3), 2);
+        assert_eq!(advance_target(&path, 2, Point::new(0.0, 0.0), 0.3), 2);
+        let g = Grid::from_rows(&vec![".".repeat(8); 8]).unwrap();
+        assert_eq!(ahead_target(&g, &path, 1, Point::new(5.0, 3.0)), 2);
+        assert_eq!(ahead_target(&g, &path, 2, Point::new(1.0, 0.6)), 2);
+    }
+
+    #[test]
+    fn pruning_keeps_clearance() {
+        // A wall in the middle: the shortcut past its corner is refused when it
+        // comes closer than the unpruned path.
+        let g = Grid::from_rows(&[".....", "..#..", ".....", "....."]).unwrap();
+        let c = |x: i32, y: i32| g.cell_to_world(crate::grid::Cell::new(x, y));
+        let pts = [c(0, 2), c(1, 2), c(2, 2), c(3, 2), c(3, 1), c(3, 0)];
+        let out = prune_path(&g, &pts, 0.6, 64);
+        assert_eq!(out.first(), pts.first());
+        assert_eq!(out.last(), pts.last());
+        for w in out.windows(2) {
+            assert!(segment_clearance(&g, w[0], w[1], 0.6) >= 0.5 - 1e-9);
+        }
+        assert!(out.len() < pts.len());
+    }
+}
