@@ -274,16 +274,17 @@ impl Dwa {
                 scratch.reach.push(r);
             }
         }
-        // The known map: skipped when every rollout stays far from it. The
-        // bilinear field is treated as 1.5-Lipschitz to stay on the safe side.
+        // The known map: skipped when every rollout stays farther than the cap
+        // from it (the true distance is 1-Lipschitz; the bilinear start value
+        // may exceed it by 0.354 cells).
         let field: &DistanceField = ctx.field;
-        let map_start = field.clearance(origin);
-        let spare = map_start - 1.5 * reach_len - inflate;
-        let use_map = spare.is_nan() || spare <= p.clearance_cap + 1.0;
+        let map = MapProbe::new(field, ctx.grid);
+        let spare = field.clearance(origin) - 0.36 * ctx.grid.resolution() - reach_len - inflate;
+        let use_map = spare.is_nan() || spare <= p.clearance_cap;
 
         // A robot already inside the margin may still move away: a point only
         // "meets" an obstacle when it is worse than where the robot starts.
-        let start_clear = clearance_at(field, use_map, scratch, origin.x, origin.y, 0.0, inflate);
+        let start_clear = clearance_at(&map, use_map, scratch, origin.x, origin.y, 0.0, inflate);
         let threshold = start_clear.min(0.0) - 1e-9;
 
         let goal = ctx.local_goal;
@@ -305,7 +306,7 @@ impl Dwa {
                     let nc = c * cr - sn * sr;
                     sn = sn * cr + c * sr;
                     c = nc;
-                    let cl = clearance_at(field, use_map, scratch, x, y, k as f64 * h, inflate);
+                    let cl = clearance_at(&map, use_map, scratch, x, y, k as f64 * h, inflate);
                     if cl < threshold {
                         hit_arc = arc;
                         min_clear = 0.0;
@@ -351,11 +352,70 @@ impl Dwa {
     }
 }
 
+/// Known-map clearance for rollouts. The field's bilinear value can exceed
+/// the true distance (by up to 0.354 cells near corners), which would let a
+/// rollout graze a wall, so rollouts use a lower bound instead: the distance
+/// is 1-Lipschitz, so `max_k (D(q_k) - |p - q_k|)` over the four lattice
+/// points `q_k` around `p` (exact distances `D`) never exceeds it. Where that
+/// bound says the disc may touch, the exact clearance decides.
+struct MapProbe<'a> {
+    field: &'a DistanceField,
+    ox: f64,
+    oy: f64,
+    res: f64,
+    height: f64,
+    lw: usize,
+    lh: usize,
+}
+
+impl<'a> MapProbe<'a> {
+    fn new(field: &'a DistanceField, grid: &crate::grid::Grid) -> Self {
+        MapProbe {
+            field,
+            ox: grid.origin().x,
+            oy: grid.origin().y,
+            res: grid.resolution(),
+            height: grid.height() as f64,
+            lw: 2 * grid.width() + 1,
+            lh: 2 * grid.height() + 1,
+        }
+    }
+
+    /// Clearance in metres minus `inflate`, never above the truth; exact when
+    /// close to (or below) zero.
+    #[inline]
+    fn clearance(&self, x: f64, y: f64, inflate: f64) -> f64 {
+        let u = 2.0 * (x - self.ox) / self.res;
+        let v = 2.0 * (self.height - (y - self.oy) / self.res);
+        if !(u > 0.0 && v > 0.0 && u < (self.lw - 1) as f64 && v < (self.lh - 1) as f64) {
+            return -inflate;
+        }
+        let (i0, j0) = (u.floor() as usize, v.floor() as usize);
+        let (fu, fv) = (u - i0 as f64, v - j0 as f64);
+        let mut lower = f64::NEG_INFINITY;
+        for (di, dj) in [(0usize, 0usize), (1, 0), (0, 1), (1, 1)] {
+            let sq = self.field.lattice_squared(i0 + di, j0 + dj).unwrap_or(0);
+            let (du, dv) = (fu - di as f64, fv - dj as f64);
+            let b = f64::from(sq).sqrt() - (du * du + dv * dv).sqrt();
+            if b > lower {
+                lower = b;
+            }
+        }
+        // Lattice units are half cells.
+        let c = 0.5 * lower * self.res - inflate;
+        if c < 0.1 * self.res {
+            self.field.clearance_exact(Point::new(x, y)) - inflate
+        } else {
+            c
+        }
+    }
+}
+
 /// Clearance of the inflated robot disc at `(x, y)` at rollout time `tau`:
 /// the smaller of the map's and the nearest sensed obstacle's.
 #[inline]
 fn clearance_at(
-    field: &DistanceField,
+    map: &MapProbe,
     use_map: bool,
     o: &DwaScratch,
     x: f64,
@@ -364,7 +424,7 @@ fn clearance_at(
     inflate: f64,
 ) -> f64 {
     let mut best = if use_map {
-        field.clearance(Point::new(x, y)) - inflate
+        map.clearance(x, y, inflate)
     } else {
         f64::INFINITY
     };
