@@ -21,6 +21,8 @@ struct Cli {
 enum Command {
     /// Convert a map (MovingAI .map or ROS map_server .yaml + PGM) to a MovingAI .map file.
     Convert(cli::convert::ConvertArgs),
+    /// Run one navigation episode (Algorithm 1) on a scenario.
+    Navigate(cli::navigate::NavigateArgs),
 }
 
 /// What a command returns: `Ok(true)` success, `Ok(false)` a run that failed as a result (exit 1).
@@ -30,6 +32,7 @@ fn try_main(cli: Cli) -> Outcome {
     match cli.command {
         None => Err(Error::bad_input("no command given; see --help")),
         Some(Command::Convert(args)) => cli::convert::run(&args),
+        Some(Command::Navigate(args)) => cli::navigate::run(&args),
     }
 }
 

@@ -264,8 +264,8 @@ impl Navigator {
         let mut target = 1usize;
         let mut last_mode: Option<Mode> = None;
         let mut tracker_ms = 0.0;
-        // The last avoid step, for `observe`: state, local goal, sensed, command.
-        let mut pending: Option<(RobotState, Point, f64, Vec<SensedObstacle>, (f64, f64))> = None;
+        // The last avoid step, for `observe`.
+        let mut pending: Option<Pending> = None;
         let outcome = loop {
             if let Some(o) = sim.outcome() {
                 break o;
@@ -293,7 +293,14 @@ impl Navigator {
             }
             target = advance_target(&path, target, pos, self.params.tracker.waypoint_radius);
             let local_goal = path[target];
-            if let Some((s, g, t, sensed, cmd)) = pending.take() {
+            if let Some(Pending {
+                state: s,
+                goal: g,
+                t,
+                sensed,
+                command: cmd,
+            }) = pending.take()
+            {
                 let before = context(s, g, final_goal, &grid, &field, &sensed, robot, dt, t);
                 let after = context(
                     state,
@@ -311,7 +318,14 @@ impl Navigator {
             let clock = Instant::now();
             let command = match mode {
                 Mode::Track => {
-                    let c = tracker.command(&state, &path, target, robot, dt);
+                    let c = tracker.command(
+                        &state,
+                        &path,
+                        target,
+                        robot,
+                        scenario.spec.sensing.range,
+                        dt,
+                    );
                     tracker_ms += clock.elapsed().as_secs_f64() * 1e3;
                     c
                 }
@@ -338,17 +352,24 @@ impl Navigator {
             let t_before = sim.time();
             let result = sim.step(command, mode);
             if mode == Mode::Avoid {
-                pending = Some((
+                pending = Some(Pending {
                     state,
-                    local_goal,
-                    t_before,
-                    perception.obstacles,
-                    result.command,
-                ));
+                    goal: local_goal,
+                    t: t_before,
+                    sensed: perception.obstacles,
+                    command: result.command,
+                });
             }
             last_mode = Some(mode);
             if let Some(o) = result.outcome {
-                if let Some((s, g, t, sensed, cmd)) = pending.take() {
+                if let Some(Pending {
+                    state: s,
+                    goal: g,
+                    t,
+                    sensed,
+                    command: cmd,
+                }) = pending.take()
+                {
                     let after_p = sim.sense();
                     let before = context(s, g, final_goal, &grid, &field, &sensed, robot, dt, t);
                     let after = context(
@@ -370,6 +391,46 @@ impl Navigator {
         local.end_episode(outcome);
         metrics.tracker_ms = tracker_ms;
         finish(sim, outcome, metrics)
+    }
+}
+
+/// An avoid step waiting for its `observe` call.
+struct Pending {
+    state: RobotState,
+    goal: Point,
+    t: f64,
+    sensed: Vec<SensedObstacle>,
+    command: (f64, f64),
+}
+
+/// A straight-line global planner: the segment from start to goal when it is
+/// in line of sight on the known map, else no path. A baseline for scenarios
+/// without known obstacles in the way and for tests.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct StraightLine;
+
+impl GlobalPlanner for StraightLine {
+    fn name(&self) -> &'static str {
+        "straight"
+    }
+
+    fn plan(
+        &self,
+        grid: &Grid,
+        start: crate::grid::Cell,
+        goal: crate::grid::Cell,
+        _seed: u64,
+    ) -> Result<Plan> {
+        crate::global::check_endpoints(grid, start, goal)?;
+        if crate::grid::line_of_sight(grid, start, goal) {
+            Ok(Plan::from_path(if start == goal {
+                vec![start]
+            } else {
+                vec![start, goal]
+            }))
+        } else {
+            Ok(Plan::not_found())
+        }
     }
 }
 
@@ -518,5 +579,92 @@ mod tests {
             assert!(segment_clearance(&g, w[0], w[1], 0.6) >= 0.5 - 1e-9);
         }
         assert!(out.len() < pts.len());
+    }
+}
+
+/// The trace part of a [`RunRecord`] (DESIGN.md's `navigate --json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TraceRecord {
+    /// The step, seconds.
+    pub dt: f64,
+    /// The robot's radius, metres.
+    pub robot_radius: f64,
+    /// Time, seconds.
+    pub t: Vec<f64>,
+    /// x, metres.
+    pub x: Vec<f64>,
+    /// y, metres.
+    pub y: Vec<f64>,
+    /// Heading, radians.
+    pub theta: Vec<f64>,
+    /// Linear speed, m/s.
+    pub v: Vec<f64>,
+    /// Yaw rate, rad/s.
+    pub omega: Vec<f64>,
+    /// `track` or `avoid`.
+    pub mode: Vec<Mode>,
+}
+
+/// The JSON object of `navigate --json` (and `run.json` of `--out`), field
+/// for field as DESIGN.md specifies; obstacle positions at every trace step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// Scenario name.
+    pub scenario: String,
+    /// Global planner name.
+    pub global: String,
+    /// Local planner name.
+    pub local: String,
+    /// The seed.
+    pub seed: u64,
+    /// `success`, `collision`, `timeout` or `no_path`.
+    pub outcome: Outcome,
+    /// Seconds to the goal (null unless success).
+    pub time_to_goal_s: Option<f64>,
+    /// Distance travelled, metres.
+    pub path_length_m: f64,
+    /// Length of the global path, metres.
+    pub global_path_length_m: f64,
+    /// Planner compute time, milliseconds.
+    pub compute_ms: f64,
+    /// Simulation steps.
+    pub steps: usize,
+    /// The global path, world metres.
+    pub global_path: Vec<[f64; 2]>,
+    /// The trace.
+    pub trace: TraceRecord,
+    /// Every unknown circle's radius and positions at every trace step.
+    pub obstacles: Vec<crate::sim::ObstacleTrack>,
+}
+
+impl Episode {
+    /// The record of `navigate --json`.
+    pub fn record(&self) -> RunRecord {
+        let t = &self.trace;
+        RunRecord {
+            scenario: self.scenario.clone(),
+            global: self.global.clone(),
+            local: self.local.clone(),
+            seed: self.seed,
+            outcome: self.outcome,
+            time_to_goal_s: self.metrics.time_to_goal_s,
+            path_length_m: self.metrics.path_length_m,
+            global_path_length_m: self.metrics.global_path_length_m,
+            compute_ms: self.metrics.compute_ms,
+            steps: self.metrics.steps,
+            global_path: self.global_path.iter().map(|p| [p.x, p.y]).collect(),
+            trace: TraceRecord {
+                dt: t.dt,
+                robot_radius: t.robot_radius,
+                t: t.t.clone(),
+                x: t.x.clone(),
+                y: t.y.clone(),
+                theta: t.theta.clone(),
+                v: t.v.clone(),
+                omega: t.omega.clone(),
+                mode: t.mode.clone(),
+            },
+            obstacles: t.obstacles.clone(),
+        }
     }
 }

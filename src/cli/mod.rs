@@ -1,3 +1,4 @@
 //! Handlers of the subcommands, one file each.
 
 pub mod convert;
+pub mod navigate;

@@ -492,6 +492,28 @@ fn score(p: &DwaParams, out: &mut Evaluation) {
     out.best = best.map(|(i, _)| i);
 }
 
+/// The command when no sample is admissible: brake at maximum deceleration
+/// (the speed of the window closest to 0) and, among the yaw rates sampled
+/// at that speed, steer along the rollout that meets an obstacle latest
+/// (largest `dist`), then the one with the most clearance, then the best
+/// heading.
+pub fn brake_command(eval: &Evaluation) -> (f64, f64) {
+    let (v_brake, w_brake) = eval.window.brake();
+    let key = |s: &Sample| (s.dist.min(1e300), s.clearance, s.heading);
+    let best = eval
+        .samples
+        .iter()
+        .filter(|s| (s.v - v_brake).abs() <= 1e-12)
+        .fold(None::<&Sample>, |acc, s| match acc {
+            Some(b) if key(b) >= key(s) => Some(b),
+            _ => Some(s),
+        });
+    match best {
+        Some(s) => (s.v, s.omega),
+        None => (v_brake, w_brake),
+    }
+}
+
 impl LocalPlanner for Dwa {
     fn name(&self) -> &'static str {
         "dwa"
@@ -509,7 +531,7 @@ impl LocalPlanner for Dwa {
             .map(|i| (eval.samples[i].v, eval.samples[i].omega));
         self.scratch = scratch;
         self.eval = eval;
-        let cmd = chosen.unwrap_or_else(|| window.brake());
+        let cmd = chosen.unwrap_or_else(|| brake_command(&self.eval));
         let stopped = ctx.state.v.abs() < self.params.stuck_speed;
         let speeding_up = cmd.0.abs() > ctx.state.v.abs() + 1e-9;
         if stopped && !speeding_up {

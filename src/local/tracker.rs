@@ -11,6 +11,8 @@
 //!   the heading to the carrot's bearing.
 //! * **Speed.** `v = min(speed_fraction * max_speed,
 //!   sqrt(v_corner^2 + 2 * 0.8 a_max * d), omega_max / |curvature|) * max(cos alpha, 0)^2`,
+//!   (with `max_speed` further capped at `sqrt(2 * 0.8 a_max * (R_s - r - 0.5))`,
+//!   at least 10 % of `max_speed`, under `sensing_speed_limit`),
 //!   with `d` the distance left to `P[i]` and `v_corner` the corner speed of
 //!   `P[i]`: for a turn of angle phi, the speed at which a turn of radius
 //!   `R = corner_tolerance / (1 / cos(phi / 2) - 1)` at 80 % of the maximum
@@ -48,6 +50,10 @@ pub struct TrackerParams {
     pub speed_fraction: f64,
     /// The local goal advances when the robot centre is this close to it, metres (default 0.3).
     pub waypoint_radius: f64,
+    /// Never drive faster than the robot can stop within the sensing range
+    /// (less its radius and 0.5 m), so an obstacle appearing at R_s can still
+    /// be avoided (default true).
+    pub sensing_speed_limit: bool,
 }
 
 impl Default for TrackerParams {
@@ -60,6 +66,7 @@ impl Default for TrackerParams {
             goal_speed: 0.3,
             speed_fraction: 1.0,
             waypoint_radius: 0.3,
+            sensing_speed_limit: true,
         }
     }
 }
@@ -118,12 +125,14 @@ impl Tracker {
     /// The command toward `path[target]` (the local goal), given the waypoint
     /// before it `path[target - 1]` (the robot's position when `target` is 0);
     /// always inside the dynamic window for control period `dt`.
+    /// `sensing_range` is R_s (for the sensing speed limit).
     pub fn command(
         &self,
         state: &RobotState,
         path: &[Point],
         target: usize,
         robot: &RobotSpec,
+        sensing_range: f64,
         dt: f64,
     ) -> (f64, f64) {
         let window = DynamicWindow::of(robot, state.v, state.omega, dt);
@@ -150,7 +159,11 @@ impl Tracker {
         };
         let decel = 0.8 * robot.max_accel;
         let d_left = (d_goal - p.waypoint_radius).max(0.0);
-        let cruise = p.speed_fraction * robot.max_speed;
+        let mut cruise = p.speed_fraction * robot.max_speed;
+        if p.sensing_speed_limit {
+            let room = (sensing_range - robot.radius - 0.5).max(0.0);
+            cruise = cruise.min((2.0 * decel * room).sqrt().max(0.1 * robot.max_speed));
+        }
         let curvature = 2.0 * alpha.sin().abs() / d_carrot;
         let mut v = cruise.min((v_corner * v_corner + 2.0 * decel * d_left).sqrt());
         if curvature > 1e-9 {
@@ -212,7 +225,7 @@ mod tests {
         let path = [Point::new(0.0, 0.0), Point::new(10.0, 0.0)];
         let mut s = RobotState::default();
         for _ in 0..200 {
-            let (v, w) = t.command(&s, &path, 1, &r, 0.1);
+            let (v, w) = t.command(&s, &path, 1, &r, 3.0, 0.1);
             assert!(DynamicWindow::of(&r, s.v, s.omega, 0.1).contains(v, w));
             s.x += v * s.theta.cos() * 0.1;
             s.y += v * s.theta.sin() * 0.1;
@@ -226,7 +239,7 @@ mod tests {
             theta: std::f64::consts::PI,
             ..RobotState::default()
         };
-        let (v, w) = t.command(&s, &path, 1, &r, 0.1);
+        let (v, w) = t.command(&s, &path, 1, &r, 3.0, 0.1);
         assert_eq!(v, 0.0);
         assert!(w.abs() > 0.0);
         assert!(

@@ -1,0 +1,118 @@
+//! `iaco-qdwa navigate SCENARIO [--global NAME] [--local dwa|qdwa] [--seed S] [--json] [--out DIR]`:
+//! one episode of Algorithm 1 on a scenario file (or embedded scenario name).
+//!
+//! Collision, timeout and no-path outcomes are results: the exit status is 0
+//! whenever the episode ran, 2 on bad input, 1 when output cannot be written.
+
+use std::path::PathBuf;
+
+use iaco_qdwa::Error;
+use iaco_qdwa::global::{GlobalPlanner, PlannerKind};
+use iaco_qdwa::local::{Dwa, LocalPlanner};
+use iaco_qdwa::nav::{Episode, Navigator, StraightLine};
+use iaco_qdwa::scenario::Scenario;
+
+/// Arguments of `navigate`.
+#[derive(Debug, clap::Args)]
+pub struct NavigateArgs {
+    /// A scenario TOML file, or the name of an embedded scenario.
+    pub scenario: String,
+    /// The global planner (`astar`, `theta-star`, `any-angle`, `aco`, `iaco`,
+    /// `aco-elitist`, `pso`, or `straight`).
+    #[arg(long, value_name = "NAME", default_value = "astar")]
+    pub global: String,
+    /// The local planner: `dwa` or `qdwa`.
+    #[arg(long, value_name = "dwa|qdwa", default_value = "dwa")]
+    pub local: String,
+    /// The seed of the episode (global planner and learner streams).
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    pub seed: u64,
+    /// Print the run as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Write `DIR/run.json` (the `--json` object), atomically.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// Loads a scenario by path or embedded name.
+fn load(name: &str) -> Result<Scenario, Error> {
+    iaco_qdwa::scenario::load_scenario(std::path::Path::new(name))
+}
+
+/// The global planner called `name`.
+pub fn global_planner(name: &str) -> Result<Box<dyn GlobalPlanner>, Error> {
+    if name == "straight" {
+        return Ok(Box::new(StraightLine));
+    }
+    let kind: PlannerKind = name.parse().map_err(|e: Error| {
+        Error::bad_input(format!("{}, or straight", e.message())).with_field("--global")
+    })?;
+    Err(Error::bad_input(format!(
+        "global planner {kind} is not built into this version; available: straight"
+    ))
+    .with_field("--global"))
+}
+
+/// The local planner called `name`, configured from the scenario.
+pub fn local_planner(name: &str, scenario: &Scenario) -> Result<Box<dyn LocalPlanner>, Error> {
+    match name {
+        "dwa" => Ok(Box::new(Dwa::new(scenario.spec.dwa.clone()))),
+        other => Err(
+            Error::bad_input(format!("unknown local planner {other:?}, expected dwa"))
+                .with_field("--local"),
+        ),
+    }
+}
+
+/// Runs `navigate`: `Ok(true)` whenever the episode ran.
+pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
+    let scenario = load(&args.scenario)?;
+    let global = global_planner(&args.global)?;
+    let local = local_planner(&args.local, &scenario)?;
+    let episode = Navigator::default().run(&scenario, global, local, args.seed)?;
+    let json = || {
+        serde_json::to_string(&episode.record())
+            .map_err(|e| Error::failed(format!("cannot encode the run as JSON: {e}")))
+    };
+    if let Some(dir) = &args.out {
+        std::fs::create_dir_all(dir).map_err(|e| {
+            Error::failed(format!("cannot create the output directory: {e}")).with_file(dir)
+        })?;
+        let text = json()? + "\n";
+        iaco_qdwa::io::write_file_atomic(&dir.join("run.json"), text.as_bytes())?;
+    }
+    if args.json {
+        println!("{}", json()?);
+    } else {
+        print_summary(&episode);
+    }
+    Ok(true)
+}
+
+fn print_summary(e: &Episode) {
+    let m = &e.metrics;
+    println!(
+        "{} with {}+{} (seed {}): {}",
+        e.scenario,
+        e.global,
+        e.local,
+        e.seed,
+        e.outcome.name()
+    );
+    match m.time_to_goal_s {
+        Some(t) => println!("  time to goal    {t:.1} s"),
+        None => println!("  time to goal    -"),
+    }
+    println!("  path length     {:.2} m", m.path_length_m);
+    println!(
+        "  global path     {:.2} m, {} waypoints",
+        m.global_path_length_m,
+        e.global_path.len()
+    );
+    println!(
+        "  steps           {} ({} in avoid mode)",
+        m.steps, m.avoid_steps
+    );
+    println!("  compute         {:.2} ms", m.compute_ms);
+}
