@@ -128,6 +128,9 @@ pub struct Episode {
     pub plan: Plan,
     /// The numbers.
     pub metrics: EpisodeMetrics,
+    /// Index into `global_path` of the local goal at each decision (one per
+    /// step after the first trace entry); never decreases.
+    pub local_goals: Vec<usize>,
 }
 
 /// The hybrid navigator of Algorithm 1.
@@ -225,11 +228,14 @@ impl Navigator {
         let final_goal = scenario.goal();
         let mut metrics = EpisodeMetrics {
             global_ms,
-            global_path_length_m: path.windows(2).map(|w| w[0].distance(w[1])).sum(),
+            global_path_length_m: path.windows(2).map(|w| w[0].distance(w[1])).sum::<f64>() + 0.0,
             ..EpisodeMetrics::default()
         };
         let local_name = local.name().to_string();
-        let finish = |sim: Simulator, outcome: Outcome, mut metrics: EpisodeMetrics| {
+        let finish = |sim: Simulator,
+                      outcome: Outcome,
+                      mut metrics: EpisodeMetrics,
+                      local_goals: Vec<usize>| {
             let trace = sim.into_trace();
             metrics.steps = trace.len().saturating_sub(1);
             metrics.path_length_m = trace.path_length();
@@ -253,10 +259,11 @@ impl Navigator {
                 global_path: path.clone(),
                 plan: plan.clone(),
                 metrics,
+                local_goals,
             }
         };
         if path.len() < 2 {
-            return finish(sim, Outcome::NoPath, metrics);
+            return finish(sim, Outcome::NoPath, metrics, Vec::new());
         }
         local.begin_episode(seed);
         let mut grid = scenario.known.clone();
@@ -264,6 +271,7 @@ impl Navigator {
         let mut target = 1usize;
         let mut last_mode: Option<Mode> = None;
         let mut tracker_ms = 0.0;
+        let mut local_goals = Vec::new();
         // The last avoid step, for `observe`.
         let mut pending: Option<Pending> = None;
         let outcome = loop {
@@ -293,6 +301,7 @@ impl Navigator {
             }
             target = advance_target(&path, target, pos, self.params.tracker.waypoint_radius);
             let local_goal = path[target];
+            local_goals.push(target);
             if let Some(Pending {
                 state: s,
                 goal: g,
@@ -390,7 +399,7 @@ impl Navigator {
         };
         local.end_episode(outcome);
         metrics.tracker_ms = tracker_ms;
-        finish(sim, outcome, metrics)
+        finish(sim, outcome, metrics, local_goals)
     }
 }
 

@@ -141,7 +141,8 @@ impl Trace {
     pub fn path_length(&self) -> f64 {
         (1..self.len())
             .map(|k| (self.x[k] - self.x[k - 1]).hypot(self.y[k] - self.y[k - 1]))
-            .sum()
+            .sum::<f64>()
+            + 0.0
     }
 }
 
