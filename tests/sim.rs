@@ -75,7 +75,7 @@ fn check_physics(sc: &Scenario, e: &Episode) {
     let t = &e.trace;
     let dt = sc.spec.sim.dt;
     const EPS: f64 = 1e-9;
-    assert!(t.len() >= 1);
+    assert!(!t.is_empty());
     assert_eq!((t.v[0], t.omega[0]), (0.0, 0.0));
     for k in 1..t.len() {
         let (v, w) = (t.v[k], t.omega[k]);
