@@ -25,6 +25,8 @@ enum Command {
     Plan(cli::plan::PlanArgs),
     /// List the embedded scenarios, print one (--show NAME) or check a file (--check FILE).
     Scenarios(cli::scenarios::ScenariosArgs),
+    /// Run one navigation episode (Algorithm 1) on a scenario.
+    Navigate(cli::navigate::NavigateArgs),
 }
 
 /// What a command returns: `Ok(true)` success, `Ok(false)` a run that failed as a result (exit 1).
@@ -36,6 +38,7 @@ fn try_main(cli: Cli) -> Outcome {
         Some(Command::Plan(args)) => cli::plan::run(&args),
         Some(Command::Scenarios(args)) => cli::scenarios::run(&args),
         None => Err(Error::bad_input("no command given; see --help")),
+        Some(Command::Navigate(args)) => cli::navigate::run(&args),
     }
 }
 
