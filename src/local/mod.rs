@@ -3,6 +3,9 @@
 
 pub mod dwa_params;
 pub mod qdwa_params;
+pub mod qtable;
+pub mod reward;
+pub mod state;
 
 pub use dwa_params::DwaParams;
 pub use qdwa_params::QdwaParams;

@@ -1,0 +1,487 @@
+//! The Q-table of QDWA: the Eq. 23 update, the biased initial table (Section
+//! 3.2.5), greedy and epsilon-greedy choice (Section 3.2.4) and its file format.
+//!
+//! Values are `f64`, one row of [`ACTION_COUNT`] per state (24,000 x 9 by
+//! default, 1.7 MB): `f64` so a saved table reloads bit for bit and gives the
+//! same decisions.
+//!
+//! # File format (version 1)
+//!
+//! All integers little-endian.
+//!
+//! | bytes | content |
+//! |---|---|
+//! | 8 | magic `IQDWA-QT` |
+//! | 4 | format version, `u32` (1) |
+//! | 4 | header length `h`, `u32` |
+//! | h | header, UTF-8 JSON: [`TableHeader`] (state space, actions, value type, provenance) |
+//! | 8 x states x actions | the values, `f64`, state major |
+//! | 8 | FNV-1a 64 checksum of every byte before it, `u64` |
+//!
+//! Loading checks each of these and reports a bad-input error naming the file
+//! and what is wrong: wrong magic, another version, a header that does not
+//! parse or has another action set, a body of the wrong size, a bad checksum,
+//! a non-finite value.
+
+use std::io::Write;
+use std::path::Path;
+
+use rand::RngExt;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::local::state::{ACTION_COUNT, ACTIONS, StateSpace};
+use crate::rng::ProjectRng;
+
+/// The first eight bytes of a Q-table file.
+pub const MAGIC: &[u8; 8] = b"IQDWA-QT";
+/// The format version this build writes and reads.
+pub const FORMAT_VERSION: u32 = 1;
+const VALUE_TYPE: &str = "f64-le";
+
+/// Where a table came from (free text and numbers, for people).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Provenance {
+    /// The scenario it was trained on.
+    pub scenario: String,
+    /// Training episodes run.
+    pub episodes: usize,
+    /// The training seed.
+    pub seed: u64,
+}
+
+/// The JSON header of a table file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TableHeader {
+    /// The quantisation of the state.
+    pub state_space: StateSpace,
+    /// Number of states (the product of the bins).
+    pub states: usize,
+    /// The actions as `[dv, domega]` pairs, in column order.
+    pub actions: Vec<[f64; 2]>,
+    /// The value encoding: `"f64-le"`.
+    pub value_type: String,
+    /// Where the table came from.
+    #[serde(default)]
+    pub provenance: Provenance,
+}
+
+/// A tabular action-value function over a [`StateSpace`] and the nine actions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct QTable {
+    space: StateSpace,
+    values: Vec<f64>,
+    /// Where the table came from.
+    pub provenance: Provenance,
+}
+
+impl QTable {
+    /// A table of zeros.
+    pub fn zeros(space: StateSpace) -> Self {
+        QTable {
+            space,
+            values: vec![0.0; space.len() * ACTION_COUNT],
+            provenance: Provenance::default(),
+        }
+    }
+
+    /// The initial table of Section 3.2.5: zero except a small positive `bias`
+    /// on the actions aligned with the guidance toward the local goal. With
+    /// `h` the centre of the state's heading-error bin: the `domega` that turns
+    /// toward the goal (`sign(h)`, 0 in the bin that holds 0) gets `bias`, and
+    /// the `dv` that suits the heading (`+0.2` when `|h| <= pi/2`, else `-0.2`,
+    /// slow down to turn) gets `bias / 2`. The one action with both is the
+    /// unique greedy choice of a fresh table.
+    pub fn biased(space: StateSpace, bias: f64) -> Self {
+        let mut t = QTable::zeros(space);
+        let half_width = (space.heading_error.max - space.heading_error.min)
+            / (2.0 * space.heading_error.bins as f64);
+        for s in 0..space.len() {
+            let h = space.heading_error.centre(space.bins_of_index(s)[1]);
+            let turn = if h.abs() < half_width { 0.0 } else { sign(h) };
+            let speed = if h.abs() <= std::f64::consts::FRAC_PI_2 {
+                1.0
+            } else {
+                -1.0
+            };
+            for (a, action) in ACTIONS.iter().enumerate() {
+                let mut q = 0.0;
+                if sign(action.domega) == turn {
+                    q += bias;
+                }
+                if sign(action.dv) == speed {
+                    q += 0.5 * bias;
+                }
+                t.values[s * ACTION_COUNT + a] = q;
+            }
+        }
+        t
+    }
+
+    /// The state space.
+    pub fn space(&self) -> &StateSpace {
+        &self.space
+    }
+
+    /// The number of states.
+    pub fn states(&self) -> usize {
+        self.space.len()
+    }
+
+    /// The values of state `s` (one per action); an out-of-range state is clamped to the last.
+    pub fn row(&self, s: usize) -> &[f64] {
+        let s = s.min(self.states() - 1);
+        &self.values[s * ACTION_COUNT..(s + 1) * ACTION_COUNT]
+    }
+
+    /// `Q(s, a)`.
+    pub fn get(&self, s: usize, a: usize) -> f64 {
+        self.row(s)[a.min(ACTION_COUNT - 1)]
+    }
+
+    /// Sets `Q(s, a)`.
+    pub fn set(&mut self, s: usize, a: usize, q: f64) {
+        let s = s.min(self.states() - 1);
+        self.values[s * ACTION_COUNT + a.min(ACTION_COUNT - 1)] = q;
+    }
+
+    /// The greedy action of `s` (ties go to the lowest index).
+    pub fn greedy(&self, s: usize) -> usize {
+        let row = self.row(s);
+        let mut best = 0;
+        for a in 1..ACTION_COUNT {
+            if row[a] > row[best] {
+                best = a;
+            }
+        }
+        best
+    }
+
+    /// `max_a Q(s, a)`.
+    pub fn max(&self, s: usize) -> f64 {
+        self.row(s)[self.greedy(s)]
+    }
+
+    /// Epsilon-greedy choice (Section 3.2.4): one draw `r`; if `r < epsilon`
+    /// a uniformly random action (a second draw), else the greedy one.
+    pub fn choose(&self, s: usize, epsilon: f64, rng: &mut ProjectRng) -> usize {
+        let r: f64 = rng.random();
+        if r < epsilon {
+            rng.random_range(0..ACTION_COUNT)
+        } else {
+            self.greedy(s)
+        }
+    }
+
+    /// Eq. 23: `Q(S,A) <- Q(S,A) + lr (R + gamma max_A' Q(S',A') - Q(S,A))`;
+    /// with `next = None` (a terminal step) the bootstrap term is 0. Returns
+    /// the new value. A non-finite reward leaves the table unchanged.
+    pub fn update(
+        &mut self,
+        s: usize,
+        a: usize,
+        reward: f64,
+        next: Option<usize>,
+        learning_rate: f64,
+        discount: f64,
+    ) -> f64 {
+        let old = self.get(s, a);
+        let bootstrap = next.map_or(0.0, |n| discount * self.max(n));
+        let new = old + learning_rate * (reward + bootstrap - old);
+        if new.is_finite() {
+            self.set(s, a, new);
+            new
+        } else {
+            old
+        }
+    }
+
+    /// The header this table is saved with.
+    pub fn header(&self) -> TableHeader {
+        TableHeader {
+            state_space: self.space,
+            states: self.states(),
+            actions: ACTIONS.iter().map(|a| [a.dv, a.domega]).collect(),
+            value_type: VALUE_TYPE.to_string(),
+            provenance: self.provenance.clone(),
+        }
+    }
+
+    /// The table in the file format of version 1.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        // Serialising plain numbers and strings cannot fail.
+        let header = serde_json::to_vec(&self.header()).unwrap_or_default();
+        let mut out = Vec::with_capacity(24 + header.len() + 8 * self.values.len());
+        out.extend_from_slice(MAGIC);
+        out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+        out.extend_from_slice(&(header.len() as u32).to_le_bytes());
+        out.extend_from_slice(&header);
+        for v in &self.values {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        let sum = fnv1a(&out);
+        out.extend_from_slice(&sum.to_le_bytes());
+        out
+    }
+
+    /// Parses a table file's bytes; every defect is a bad-input error.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
+        let bad = |m: String| Error::bad_input(m);
+        if bytes.len() < 8 || &bytes[..8] != MAGIC {
+            return Err(bad(format!(
+                "not a Q-table file: expected the magic bytes {:?} at the start",
+                String::from_utf8_lossy(MAGIC)
+            )));
+        }
+        if bytes.len() < 24 {
+            return Err(bad(format!(
+                "truncated Q-table file: {} bytes, expected at least 24",
+                bytes.len()
+            )));
+        }
+        let version = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]);
+        if version != FORMAT_VERSION {
+            return Err(bad(format!(
+                "Q-table format version {version}, expected {FORMAT_VERSION}"
+            ))
+            .with_field("version"));
+        }
+        let hlen = u32::from_le_bytes([bytes[12], bytes[13], bytes[14], bytes[15]]) as usize;
+        let body_start = 16usize.saturating_add(hlen);
+        if body_start > bytes.len() - 8 {
+            return Err(bad(format!(
+                "truncated Q-table file: header of {hlen} bytes does not fit in {} bytes",
+                bytes.len()
+            ))
+            .with_field("header"));
+        }
+        let (content, sum) = bytes.split_at(bytes.len() - 8);
+        let stored = u64::from_le_bytes(sum.try_into().unwrap_or([0; 8]));
+        let header: TableHeader = serde_json::from_slice(&bytes[16..body_start])
+            .map_err(|e| bad(format!("unreadable Q-table header: {e}")).with_field("header"))?;
+        let expected_actions: Vec<[f64; 2]> = ACTIONS.iter().map(|a| [a.dv, a.domega]).collect();
+        if header.actions != expected_actions {
+            return Err(bad(format!(
+                "the table has {} actions {:?}, expected the {ACTION_COUNT} actions {:?}",
+                header.actions.len(),
+                header.actions,
+                expected_actions
+            ))
+            .with_field("actions"));
+        }
+        if header.value_type != VALUE_TYPE {
+            return Err(bad(format!(
+                "value type {:?}, expected {VALUE_TYPE:?}",
+                header.value_type
+            ))
+            .with_field("value_type"));
+        }
+        let space = header.state_space;
+        for (name, axis) in ["goal_distance", "heading_error", "clearance", "v", "omega"]
+            .iter()
+            .zip(space.axes())
+        {
+            crate::local::state::Axis::new(name, axis.min, axis.max, axis.bins)
+                .map_err(|e| e.in_section("state_space"))?;
+        }
+        let states = space
+            .axes()
+            .iter()
+            .try_fold(1usize, |acc, a| acc.checked_mul(a.bins))
+            .filter(|&n| n <= crate::local::qdwa_params::MAX_STATES);
+        if states != Some(header.states) {
+            return Err(bad(format!(
+                "the header says {} states but its bins give {}",
+                header.states,
+                states.map_or("too many".to_string(), |n| n.to_string())
+            ))
+            .with_field("states"));
+        }
+        let expected_body = header.states * ACTION_COUNT * 8;
+        let body = &content[body_start..];
+        if body.len() != expected_body {
+            return Err(bad(format!(
+                "Q-table body has {} bytes, expected {expected_body} ({} states x {ACTION_COUNT} actions x 8); the file is truncated or of another shape",
+                body.len(),
+                header.states
+            )));
+        }
+        if fnv1a(content) != stored {
+            return Err(bad(
+                "Q-table checksum mismatch: the file is corrupt".to_string()
+            ));
+        }
+        let mut values = Vec::with_capacity(header.states * ACTION_COUNT);
+        for (i, chunk) in body.chunks_exact(8).enumerate() {
+            let v = f64::from_le_bytes(chunk.try_into().unwrap_or([0; 8]));
+            if !v.is_finite() {
+                return Err(bad(format!(
+                    "Q-value {i} (state {}, action {}) is {v}, expected a finite number",
+                    i / ACTION_COUNT,
+                    i % ACTION_COUNT
+                )));
+            }
+            values.push(v);
+        }
+        Ok(QTable {
+            space,
+            values,
+            provenance: header.provenance,
+        })
+    }
+
+    /// Reads a table file.
+    pub fn load(path: &Path) -> Result<Self> {
+        let bytes = std::fs::read(path).map_err(|e| Error::unreadable(path, &e))?;
+        QTable::from_bytes(&bytes).map_err(|e| e.with_file(path))
+    }
+
+    /// Writes the table atomically: to a temporary file beside `path`, then renamed.
+    pub fn save(&self, path: &Path) -> Result<()> {
+        let fail =
+            |e: std::io::Error| Error::failed(format!("cannot write Q-table: {e}")).with_file(path);
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "qtable".to_string());
+        let tmp = path.with_file_name(format!(".{name}.tmp{}", std::process::id()));
+        let result = (|| {
+            let mut f = std::fs::File::create(&tmp)?;
+            f.write_all(&self.to_bytes())?;
+            f.sync_all()?;
+            std::fs::rename(&tmp, path)
+        })();
+        if result.is_err() {
+            let _ = std::fs::remove_file(&tmp);
+        }
+        result.map_err(fail)
+    }
+}
+
+/// -1, 0 or 1 (unlike `f64::signum`, 0 for 0).
+fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// FNV-1a, 64 bit.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::local::QdwaParams;
+    use crate::local::state::Features;
+    use crate::rng::rng_from_seed;
+
+    fn space() -> StateSpace {
+        StateSpace::new(
+            &QdwaParams::default(),
+            0.0,
+            2.0,
+            std::f64::consts::FRAC_PI_4,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn eq_23_update() {
+        let mut t = QTable::zeros(space());
+        t.set(7, 3, 2.0);
+        // Q(0,1) = 0 + 0.5 (1 + 0.9 * 2 - 0) = 1.4
+        let q = t.update(0, 1, 1.0, Some(7), 0.5, 0.9);
+        assert!((q - 1.4).abs() < 1e-12);
+        assert!((t.get(0, 1) - 1.4).abs() < 1e-12);
+        // terminal: no bootstrap
+        let q = t.update(0, 1, 1.0, None, 0.5, 0.9);
+        assert!((q - 1.2).abs() < 1e-12);
+        assert_eq!(t.update(0, 1, f64::NAN, None, 0.5, 0.9), 1.2);
+    }
+
+    #[test]
+    fn biased_table_prefers_turning_toward_the_goal() {
+        let s = space();
+        let t = QTable::biased(s, 0.1);
+        let st = |h| {
+            s.index(&Features {
+                goal_distance: 3.0,
+                heading_error: h,
+                clearance: 4.0,
+                v: 1.0,
+                omega: 0.0,
+            })
+        };
+        let left = ACTIONS[t.greedy(st(1.0))];
+        assert!(left.domega > 0.0 && left.dv > 0.0);
+        let right = ACTIONS[t.greedy(st(-1.0))];
+        assert!(right.domega < 0.0 && right.dv > 0.0);
+        let ahead = ACTIONS[t.greedy(st(0.0))];
+        assert!(ahead.domega == 0.0 && ahead.dv > 0.0);
+        let behind = ACTIONS[t.greedy(st(3.0))];
+        assert!(behind.domega > 0.0 && behind.dv < 0.0);
+    }
+
+    #[test]
+    fn epsilon_greedy_explores_at_the_rate() {
+        let t = QTable::biased(space(), 0.1);
+        let g = t.greedy(100);
+        let mut rng = rng_from_seed(3);
+        assert!((0..200).all(|_| t.choose(100, 0.0, &mut rng) == g));
+        let off = (0..4000)
+            .filter(|_| t.choose(100, 1.0, &mut rng) != g)
+            .count();
+        // uniform over 9: 8/9 of draws differ from the greedy action
+        assert!((3300..3800).contains(&off), "{off}");
+    }
+
+    #[test]
+    fn round_trip_is_exact_and_defects_are_bad_input() {
+        let mut t = QTable::biased(space(), 0.1);
+        t.set(123, 4, -3.25e-7);
+        t.provenance.scenario = "x".into();
+        let bytes = t.to_bytes();
+        let back = QTable::from_bytes(&bytes).unwrap();
+        assert_eq!(back, t);
+        let bad = |b: &[u8]| {
+            let e = QTable::from_bytes(b).unwrap_err();
+            assert_eq!(e.kind(), crate::ErrorKind::BadInput);
+            e.message().to_string()
+        };
+        assert!(bad(&bytes[..bytes.len() - 100]).contains("truncated"));
+        assert!(bad(&bytes[..20]).contains("truncated"));
+        assert!(bad(b"hello").contains("magic"));
+        let mut v2 = bytes.clone();
+        v2[8] = 2;
+        assert!(bad(&v2).contains("version 2"));
+        let mut flip = bytes.clone();
+        let n = flip.len() - 20;
+        flip[n] ^= 1;
+        assert!(bad(&flip).contains("checksum"));
+        // another shape: a table over 6 x 15 x 8 x 5 x 5 states
+        let p = QdwaParams {
+            bins: [6, 15, 8, 5, 5],
+            ..QdwaParams::default()
+        };
+        let other = QTable::zeros(StateSpace::new(&p, 0.0, 2.0, 1.0).unwrap()).to_bytes();
+        assert!(QTable::from_bytes(&other).is_ok());
+        let mut chopped = other.clone();
+        chopped.truncate(other.len() - 8 - 72);
+        let sum = fnv1a(&chopped);
+        chopped.extend_from_slice(&sum.to_le_bytes());
+        assert!(bad(&chopped).contains("another shape"));
+    }
+}
