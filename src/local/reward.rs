@@ -17,8 +17,7 @@
 //!   clearance to the nearest obstacle (known map or sensed).
 //! - Eq. 22: `R = R1 + R2 + R3 + R4 + R5`.
 
-use crate::local::QdwaParams;
-use crate::local::state::wrap_angle;
+use crate::local::{QdwaParams, wrap_angle};
 
 /// What one control cycle changed: the inputs of Eq. 17-21.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

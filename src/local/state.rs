@@ -21,7 +21,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::local::QdwaParams;
+use crate::local::{QdwaParams, wrap_angle};
 
 /// One quantised variable: `bins` equal intervals over `[min, max]`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -69,7 +69,7 @@ impl Axis {
 pub struct Features {
     /// d_g: distance from the robot to the local goal, metres.
     pub goal_distance: f64,
-    /// theta_e: heading error to the local goal, radians in [-pi, pi)
+    /// theta_e: heading error to the local goal, radians in (-pi, pi]
     /// (positive: the goal lies to the left, turn with positive omega).
     pub heading_error: f64,
     /// d_o: clearance between the robot's disc and the nearest obstacle, metres.
@@ -176,13 +176,6 @@ impl StateSpace {
         }
         out
     }
-}
-
-/// An angle wrapped to `[-pi, pi)`.
-pub fn wrap_angle(a: f64) -> f64 {
-    let two_pi = std::f64::consts::TAU;
-    let w = (a + std::f64::consts::PI).rem_euclid(two_pi) - std::f64::consts::PI;
-    if w.is_finite() { w } else { 0.0 }
 }
 
 /// One action: a velocity increment.
