@@ -18,7 +18,10 @@ use crate::local::qtable::QTable;
 use crate::local::reward::{Reward, Transition, reward};
 use crate::local::state::{ACTIONS, Features, StateSpace};
 use crate::local::{LocalContext, LocalPlanner, QdwaParams, wrap_angle};
-use crate::rng::{ProjectRng, rng_from_seed};
+use crate::rng::{ProjectRng, rng_from_seed, stream_rng};
+
+/// The stream of an episode's seed that drives exploration.
+const EXPLORATION_STREAM: u64 = 0x51_D3A;
 use rand::RngExt;
 
 /// Whether the planner learns.
@@ -289,9 +292,13 @@ impl LocalPlanner for QdwaPlanner {
         command
     }
 
+    /// Resets the per-episode state ([`QdwaPlanner::start_episode`]) and
+    /// reseeds exploration from the episode's seed, so an episode depends on
+    /// its seed and the table only.
     fn begin_episode(&mut self, seed: u64) {
         self.dwa.begin_episode(seed);
         self.start_episode();
+        self.rng = stream_rng(seed, EXPLORATION_STREAM);
     }
 
     fn observe(&mut self, before: &LocalContext, _command: (f64, f64), after: &LocalContext) {
