@@ -9,6 +9,8 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use iaco_qdwa::{Error, ErrorKind};
 
+mod cli;
+
 /// Mobile-robot navigation on occupancy grids: ACO/IACO, DWA/QDWA and their hybrid.
 #[derive(Debug, Parser)]
 #[command(name = "iaco-qdwa", version, about, long_about = None)]
@@ -21,6 +23,8 @@ struct Cli {
 enum Command {
     /// Convert a map (MovingAI .map or ROS map_server .yaml + PGM) to a MovingAI .map file.
     Convert(cli::convert::ConvertArgs),
+    /// List the embedded scenarios, print one (--show NAME) or check a file (--check FILE).
+    Scenarios(cli::scenarios::ScenariosArgs),
 }
 
 /// What a command returns: `Ok(true)` success, `Ok(false)` a run that failed as a result (exit 1).
@@ -28,6 +32,7 @@ type Outcome = Result<bool, Error>;
 
 fn try_main(cli: Cli) -> Outcome {
     match cli.command {
+        Some(Command::Scenarios(args)) => cli::scenarios::run(&args),
         None => Err(Error::bad_input("no command given; see --help")),
         Some(Command::Convert(args)) => cli::convert::run(&args),
     }
