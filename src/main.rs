@@ -9,8 +9,6 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use iaco_qdwa::{Error, ErrorKind};
 
-mod cli;
-
 /// Mobile-robot navigation on occupancy grids: ACO/IACO, DWA/QDWA and their hybrid.
 #[derive(Debug, Parser)]
 #[command(name = "iaco-qdwa", version, about, long_about = None)]
