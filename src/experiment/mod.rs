@@ -6,7 +6,9 @@
 //! so an experiment gives the same numbers for every `--jobs` value (only the
 //! measured times differ).
 
+pub mod local_planning;
 pub mod stats;
+pub mod training;
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -197,7 +199,7 @@ pub trait Progress: Sync {
 pub type Protocol = fn(&ExperimentConfig) -> Result<ExperimentOutput>;
 
 /// The protocols `experiment` accepts, by name. Each protocol module adds its entry.
-pub const PROTOCOLS: &[(&str, Protocol)] = &[];
+pub const PROTOCOLS: &[(&str, Protocol)] = &[("local", local_planning::run)];
 
 /// The protocol of a name.
 pub fn protocol(name: &str) -> Option<Protocol> {

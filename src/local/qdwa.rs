@@ -19,6 +19,7 @@ use crate::local::reward::{Reward, Transition, reward};
 use crate::local::state::{ACTIONS, Features, StateSpace};
 use crate::local::{LocalContext, LocalPlanner, QdwaParams, wrap_angle};
 use crate::rng::{ProjectRng, rng_from_seed, stream_rng};
+use crate::sim::Outcome;
 
 /// The stream of an episode's seed that drives exploration.
 const EXPLORATION_STREAM: u64 = 0x51_D3A;
@@ -71,6 +72,10 @@ pub struct QdwaPlanner {
     pending: Option<Pending>,
     stats: QdwaStats,
     last_reward: Option<Reward>,
+    /// Consecutive cycles stopped without speeding up (DWA's stuck rule).
+    stopped_cycles: usize,
+    /// The last Eq. 23 update: state, action, value before it, reward, whether terminal.
+    last_update: Option<(usize, usize, f64, f64, bool)>,
 }
 
 impl QdwaPlanner {
@@ -87,6 +92,8 @@ impl QdwaPlanner {
             pending: None,
             stats: QdwaStats::default(),
             last_reward: None,
+            last_update: None,
+            stopped_cycles: 0,
         })
     }
 
@@ -96,7 +103,7 @@ impl QdwaPlanner {
         robot: &crate::scenario::RobotSpec,
     ) -> Result<QTable> {
         let space = StateSpace::new(params, robot.min_speed, robot.max_speed, robot.max_yaw_rate)?;
-        Ok(QTable::biased(space, params.initial_bias))
+        Ok(QTable::biased(space, params.initial_bias, robot.max_accel))
     }
 
     /// The table.
@@ -141,6 +148,8 @@ impl QdwaPlanner {
         self.pending = None;
         self.stats = QdwaStats::default();
         self.last_reward = None;
+        self.last_update = None;
+        self.stopped_cycles = 0;
     }
 
     /// The continuous state of a context (Section 3.2.1).
@@ -189,16 +198,87 @@ fn decide(
         }
         Mode::Frozen => table.greedy(state),
     };
+    if p.coupling == Coupling::Scored {
+        return scored(p, table, ctx, eval, state, action, explored);
+    }
     let a = ACTIONS[action];
     let target = (ctx.state.v + a.dv, ctx.state.omega + a.domega);
-    let chosen = match p.coupling {
-        Coupling::Projected => nearest(eval, target, true),
-        Coupling::Gated => nearest(eval, target, false).filter(|&i| eval.samples[i].admissible),
+    let (chosen, fallback) = match p.coupling {
+        // With no admissible sample at all, the sample nearest the action:
+        // the policy steers (and learns to) where DWA can only brake.
+        Coupling::Projected | Coupling::Scored => match nearest(eval, target, true) {
+            Some(i) => (Some(i), false),
+            None => (nearest(eval, target, false), true),
+        },
+        // Not admissible: DWA's own command (its best sample, or braking /
+        // the stuck rule when it has none).
+        Coupling::Gated => {
+            let c = nearest(eval, target, false).filter(|&i| eval.samples[i].admissible);
+            (c, c.is_none())
+        }
     };
-    // No admissible sample near the action: DWA's own command (its best
-    // sample, or braking / the stuck rule when it has none).
-    let fallback = chosen.is_none();
     (action, chosen, fallback, explored)
+}
+
+/// The action region of a sample: which third of the window it lies in, per axis.
+fn region(eval: &Evaluation, v: f64, omega: f64) -> usize {
+    let w = &eval.window;
+    let third = |x: f64, lo: f64, hi: f64| {
+        if hi - lo <= 1e-12 {
+            1
+        } else {
+            (((x - lo) / (hi - lo) * 3.0).floor().max(0.0) as usize).min(2)
+        }
+    };
+    3 * third(v, w.v_min, w.v_max) + third(omega, w.omega_min, w.omega_max)
+}
+
+/// The `scored` coupling: see [`Coupling::Scored`].
+fn scored(
+    p: &QdwaParams,
+    table: &QTable,
+    ctx: &LocalContext,
+    eval: &Evaluation,
+    state: usize,
+    action: usize,
+    explored: bool,
+) -> (usize, Option<usize>, bool, bool) {
+    let row = table.row(state);
+    let mut best: Option<(usize, f64)> = None;
+    for (i, s) in eval.samples.iter().enumerate() {
+        if !s.admissible {
+            continue;
+        }
+        let r = region(eval, s.v, s.omega);
+        let value = if explored {
+            if r != action {
+                continue;
+            }
+            s.score
+        } else {
+            s.score + p.q_weight * row[r]
+        };
+        if best.is_none_or(|(_, b)| value > b) {
+            best = Some((i, value));
+        }
+    }
+    match best {
+        Some((i, _)) => {
+            let s = eval.samples[i];
+            (region(eval, s.v, s.omega), Some(i), false, explored)
+        }
+        None => {
+            let a = ACTIONS[action];
+            let target = (ctx.state.v + a.dv, ctx.state.omega + a.domega);
+            match nearest(eval, target, true) {
+                Some(i) => {
+                    let s = eval.samples[i];
+                    (region(eval, s.v, s.omega), Some(i), false, explored)
+                }
+                None => (action, None, true, explored),
+            }
+        }
+    }
 }
 
 /// Heading error from the robot's heading to the direction of `goal`, in [-pi, pi).
@@ -262,7 +342,7 @@ impl LocalPlanner for QdwaPlanner {
         self.stats.cycles += 1;
         self.stats.fallbacks += usize::from(fallback);
         self.stats.explored += usize::from(explored);
-        let command = match chosen {
+        let mut command = match chosen {
             Some(i) => (eval.samples[i].v, eval.samples[i].omega),
             None => dwa_command,
         };
@@ -282,6 +362,18 @@ impl LocalPlanner for QdwaPlanner {
             // The "after" value is only known after the step: `observe` computes it.
             TrajectoryValue::HeadingError => (features.heading_error.abs(), 0.0),
         };
+        // DWA's stuck rule, on QDWA's own commands: stopped for `stuck_cycles`
+        // cycles without speeding up, turn in place toward the goal side.
+        let window = eval.window;
+        let stopped = ctx.state.v.abs() < self.dwa.params.stuck_speed;
+        if stopped && command.0.abs() <= ctx.state.v.abs() + 1e-9 {
+            self.stopped_cycles += 1;
+        } else {
+            self.stopped_cycles = 0;
+        }
+        if self.stopped_cycles >= self.dwa.params.stuck_cycles {
+            command = self.dwa.stuck_command(ctx, &window);
+        }
         self.pending = Some(Pending {
             state,
             action,
@@ -290,6 +382,27 @@ impl LocalPlanner for QdwaPlanner {
             q_new,
         });
         command
+    }
+
+    /// A collision ends the episode: the last update becomes terminal (Eq. 23
+    /// without the bootstrap term) if `observe` did not already see it as one
+    /// (the simulator's collision test is exact; the planner's clearance reads
+    /// only what it knows).
+    fn end_episode(&mut self, outcome: Outcome) {
+        if self.mode != Mode::Learning || outcome != Outcome::Collision {
+            return;
+        }
+        if let Some((s, a, before, r, false)) = self.last_update.take() {
+            self.table.set(s, a, before);
+            self.table.update(
+                s,
+                a,
+                r,
+                None,
+                self.params.learning_rate,
+                self.params.discount,
+            );
+        }
     }
 
     /// Resets the per-episode state ([`QdwaPlanner::start_episode`]) and
@@ -336,6 +449,7 @@ impl LocalPlanner for QdwaPlanner {
         } else {
             Some(self.table.space().index(&QdwaPlanner::features(after)))
         };
+        let before_value = self.table.get(p.state, p.action);
         self.table.update(
             p.state,
             p.action,
@@ -344,6 +458,7 @@ impl LocalPlanner for QdwaPlanner {
             self.params.learning_rate,
             self.params.discount,
         );
+        self.last_update = Some((p.state, p.action, before_value, r.total(), next.is_none()));
         self.stats.updates += 1;
         self.stats.total_reward += r.total();
         self.last_reward = Some(r);

@@ -18,12 +18,22 @@ use crate::error::{Error, Result};
 #[serde(rename_all = "kebab-case")]
 pub enum Coupling {
     /// The action's target `(v + dv, omega + domega)` is projected onto the
-    /// admissible sample nearest to it (distances scaled by the window's size).
-    #[default]
+    /// admissible sample nearest to it (distances scaled by the window's size);
+    /// when no sample is admissible, onto the nearest sample (the policy
+    /// steers where DWA would brake straight).
     Projected,
     /// The sample nearest to the action's target is used when it is admissible,
     /// otherwise DWA's best sample.
     Gated,
+    /// The window is split in 3 x 3 regions, one per action (lower, middle,
+    /// upper third of each axis); every admissible sample scores
+    /// `J + q_weight Q(S, a)` with `a` its region, and the best is executed.
+    /// Exploring, a random action is drawn and the best-J admissible sample of
+    /// its region (else the nearest admissible sample) is executed. The Q-table
+    /// steers DWA instead of replacing it. The default: the only reading that
+    /// reached the goal in training on `local-20x20` (see docs/algorithms.md).
+    #[default]
+    Scored,
 }
 
 impl Coupling {
@@ -32,6 +42,7 @@ impl Coupling {
         match self {
             Coupling::Projected => "projected",
             Coupling::Gated => "gated",
+            Coupling::Scored => "scored",
         }
     }
 }
@@ -77,7 +88,7 @@ pub struct QdwaParams {
     pub k3: f64,
     /// k4 of Eq. 20, time penalty per second (default 1).
     pub k4: f64,
-    /// k5 of Eq. 21, obstacle penalty (default 5).
+    /// k5 of Eq. 21, obstacle penalty (default 1).
     pub k5: f64,
     /// kt of Eq. 18-20, the weight of the angular terms (default 0.2).
     pub kt: f64,
@@ -87,8 +98,10 @@ pub struct QdwaParams {
     pub d_safe: f64,
     /// What `Q_new`/`Q_old` of Eq. 19 are (default `dwa-score`).
     pub trajectory_value: TrajectoryValue,
-    /// How an action meets the dynamic window (default `projected`).
+    /// How an action meets the dynamic window (default `scored`).
     pub coupling: Coupling,
+    /// Weight of the Q-value beside J in the `scored` coupling (default 1).
+    pub q_weight: f64,
     /// Exploration rate epsilon at the start of an episode (default 0.1).
     pub epsilon: f64,
     /// Lower clamp of the adaptive epsilon (default 0.01).
@@ -125,12 +138,13 @@ impl Default for QdwaParams {
             k2: 0.5,
             k3: 0.5,
             k4: 1.0,
-            k5: 5.0,
+            k5: 1.0,
             kt: 0.2,
             sigma: 1.0,
             d_safe: 0.5,
             trajectory_value: TrajectoryValue::default(),
             coupling: Coupling::default(),
+            q_weight: 1.0,
             epsilon: 0.1,
             epsilon_min: 0.01,
             epsilon_max: 0.3,
@@ -176,6 +190,7 @@ impl QdwaParams {
             ("epsilon_decrease", self.epsilon_decrease),
             ("initial_bias", self.initial_bias),
             ("settle_tolerance", self.settle_tolerance),
+            ("q_weight", self.q_weight),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(Error::out_of_range(name, v, "[0, inf)"));

@@ -89,23 +89,32 @@ impl QTable {
 
     /// The initial table of Section 3.2.5: zero except a small positive `bias`
     /// on the actions aligned with the guidance toward the local goal. With
-    /// `h` the centre of the state's heading-error bin: the `domega` that turns
-    /// toward the goal (`sign(h)`, 0 in the bin that holds 0) gets `bias`, and
-    /// the `dv` that suits the heading (`+0.2` when `|h| <= pi/2`, else `-0.2`,
-    /// slow down to turn) gets `bias / 2`. The one action with both is the
-    /// unique greedy choice of a fresh table.
-    pub fn biased(space: StateSpace, bias: f64) -> Self {
+    /// `h` the centre of the state's heading-error bin, `d` the centre of its
+    /// clearance bin and `v` the centre of its speed bin:
+    ///
+    /// - the `domega` that turns toward the goal (`sign(h)`, 0 in the bin that
+    ///   holds 0) gets `bias`;
+    /// - the `dv` that suits the situation gets `bias / 2`: `+0.2` when the goal
+    ///   is ahead (`|h| <= pi/2`) and the speed is below the stopping speed of
+    ///   the clearance, `v < sqrt(2 a_max d)` (any speed in the last clearance
+    ///   bin: nothing near), else `-0.2`.
+    ///
+    /// The action with both is the unique greedy choice of a fresh table: an
+    /// untrained QDWA heads for its local goal at a speed it can stop from.
+    pub fn biased(space: StateSpace, bias: f64, max_accel: f64) -> Self {
         let mut t = QTable::zeros(space);
-        let half_width = (space.heading_error.max - space.heading_error.min)
-            / (2.0 * space.heading_error.bins as f64);
+        let ax = space.heading_error;
+        let half_width = (ax.max - ax.min) / (2.0 * ax.bins as f64);
         for s in 0..space.len() {
-            let h = space.heading_error.centre(space.bins_of_index(s)[1]);
+            let bins = space.bins_of_index(s);
+            let h = ax.centre(bins[1]);
+            let d = space.clearance.centre(bins[2]);
+            let v = space.v.centre(bins[3]);
+            let open = bins[2] + 1 == space.clearance.bins;
             let turn = if h.abs() < half_width { 0.0 } else { sign(h) };
-            let speed = if h.abs() <= std::f64::consts::FRAC_PI_2 {
-                1.0
-            } else {
-                -1.0
-            };
+            let ahead = h.abs() <= std::f64::consts::FRAC_PI_2;
+            let can_stop = open || v < (2.0 * max_accel.max(0.0) * d.max(0.0)).sqrt();
+            let speed = if ahead && can_stop { 1.0 } else { -1.0 };
             for (a, action) in ACTIONS.iter().enumerate() {
                 let mut q = 0.0;
                 if sign(action.domega) == turn {
@@ -415,7 +424,7 @@ mod tests {
     #[test]
     fn biased_table_prefers_turning_toward_the_goal() {
         let s = space();
-        let t = QTable::biased(s, 0.1);
+        let t = QTable::biased(s, 0.1, 0.3);
         let st = |h| {
             s.index(&Features {
                 goal_distance: 3.0,
@@ -425,6 +434,15 @@ mod tests {
                 omega: 0.0,
             })
         };
+        // Near an obstacle and too fast to stop: slow down.
+        let close = s.index(&Features {
+            goal_distance: 3.0,
+            heading_error: 0.0,
+            clearance: 0.6,
+            v: 1.5,
+            omega: 0.0,
+        });
+        assert!(ACTIONS[t.greedy(close)].dv < 0.0);
         let left = ACTIONS[t.greedy(st(1.0))];
         assert!(left.domega > 0.0 && left.dv > 0.0);
         let right = ACTIONS[t.greedy(st(-1.0))];
@@ -437,7 +455,7 @@ mod tests {
 
     #[test]
     fn epsilon_greedy_explores_at_the_rate() {
-        let t = QTable::biased(space(), 0.1);
+        let t = QTable::biased(space(), 0.1, 0.3);
         let g = t.greedy(100);
         let mut rng = rng_from_seed(3);
         assert!((0..200).all(|_| t.choose(100, 0.0, &mut rng) == g));
@@ -450,7 +468,7 @@ mod tests {
 
     #[test]
     fn round_trip_is_exact_and_defects_are_bad_input() {
-        let mut t = QTable::biased(space(), 0.1);
+        let mut t = QTable::biased(space(), 0.1, 0.3);
         t.set(123, 4, -3.25e-7);
         t.provenance.scenario = "x".into();
         let bytes = t.to_bytes();

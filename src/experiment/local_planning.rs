@@ -1,0 +1,386 @@
+//! `experiment local`: DWA vs QDWA (Section 5.2 of the paper, Table 6 and
+//! Figure 7) on the embedded scenario `local-20x20`: a free 20 x 20 map with 10
+//! circular obstacles of radius 0.5 m unknown to it, robot radius 0.5 m,
+//! v_max 2 m/s, omega_max pi/4 rad/s, a_max 0.3 m/s^2.
+//!
+//! Protocol (our reading; the paper's is in one paragraph):
+//!
+//! - Section 5.2 tests the local planners alone, so the global path is the
+//!   straight start-goal segment ([`StraightLine`]; the map is free). The
+//!   navigator (Algorithm 1) tracks it and hands every cycle with an obstacle
+//!   sensed to the local planner under test.
+//! - Run `i` (of 30 by default) has seed `derive_seed(seed, i)`.
+//! - `dwa`: one navigation episode with DWA.
+//! - `qdwa`: QDWA **trained per run** from that run's seed (Section 3.2.5,
+//!   [`train`], at most [`TRAIN_EPISODES`] episodes, stopping early when the
+//!   moving-average reward settles), then one measured episode that goes on
+//!   learning online (epsilon-greedy with the Eq. 23 update), as the paper's
+//!   QDWA is "trained online during navigation". The paper's "different random
+//!   seed to reduce the stochastic variability introduced by Q-learning" is the
+//!   training seed.
+//! - Metrics of the measured episode: `time_to_goal_s` and `path_length_m`
+//!   (successful runs), `compute_ms` = wall-clock time in the planners only
+//!   (global + local + tracker, not the simulator; for QDWA not the training),
+//!   and the success rate.
+//! - A second table measures the coupling choice (`projected` vs `gated`, see
+//!   `docs/algorithms.md`) on the same seeds.
+//! - Figure 7: linear speed and heading over time for run 0 of each planner,
+//!   in `results.json` series `figure7` and `figure7.csv`.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use serde_json::json;
+
+use crate::error::Result;
+use crate::experiment::training::{EpisodeRecord, train};
+use crate::experiment::{
+    ExperimentConfig, ExperimentOutput, MAX_RUNS, OutputFile, Results, Row, Table, derive_seed,
+    fmt_num, run_trials, table_markdown,
+};
+use crate::global::{GlobalPlanner, Plan, check_endpoints};
+use crate::grid::{Cell, Grid, line_of_sight};
+use crate::local::qdwa::{Mode, QdwaPlanner};
+
+use crate::local::qdwa_params::Coupling;
+use crate::local::Dwa;
+use crate::nav::{Episode, Navigator};
+use crate::scenario::Scenario;
+use crate::sim::Outcome;
+use crate::{Error, error};
+
+/// The scenario of Section 5.2.
+pub const SCENARIO: &str = "local-20x20";
+/// Runs per planner (the paper's 30).
+pub const DEFAULT_RUNS: usize = 30;
+/// The episode index whose seed the measured QDWA episode uses (after the training episodes).
+pub const MEASURED_EPISODE: u64 = 1 << 32;
+/// Most training episodes per QDWA run.
+pub const TRAIN_EPISODES: usize = 60;
+
+/// The couplings measured against each other.
+pub const COUPLINGS: [Coupling; 3] = [Coupling::Scored, Coupling::Projected, Coupling::Gated];
+
+/// The paper's Table 6 numbers: (algorithm, metric, value). "Running time"
+/// 11.212 s vs 4.622 s is read as computation time, in milliseconds.
+pub const PAPER: [(&str, &str, f64); 4] = [
+    ("dwa", "time_to_goal_s", 37.235),
+    ("qdwa", "time_to_goal_s", 20.413),
+    ("dwa", "compute_ms", 11_212.0),
+    ("qdwa", "compute_ms", 4_622.0),
+];
+
+/// The straight start-goal segment as the global path, for a pure local
+/// planning test; `found` is false when the segment is blocked on the map.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct StraightLine;
+
+impl GlobalPlanner for StraightLine {
+    fn name(&self) -> &'static str {
+        "straight-line"
+    }
+
+    fn plan(&self, grid: &Grid, start: Cell, goal: Cell, _seed: u64) -> Result<Plan> {
+        check_endpoints(grid, start, goal)?;
+        if start == goal {
+            return Ok(Plan::from_path(vec![start]));
+        }
+        if line_of_sight(grid, start, goal) {
+            Ok(Plan::from_path(vec![start, goal]))
+        } else {
+            Ok(Plan::not_found())
+        }
+    }
+}
+
+/// One measured episode and, for QDWA, its training.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    /// The measured episode.
+    pub episode: Episode,
+    /// The training curve (QDWA only).
+    pub training: Vec<EpisodeRecord>,
+    /// Episode at which training settled (QDWA only).
+    pub settled_at: Option<usize>,
+}
+
+/// One DWA run on `scenario` with seed `seed`.
+pub fn run_dwa(scenario: &Scenario, seed: u64) -> Result<RunResult> {
+    let nav = Navigator::default();
+    let mut dwa = Dwa::new(scenario.spec.dwa.clone());
+    let episode = nav.run_with(scenario, &StraightLine, &mut dwa, seed)?;
+    Ok(RunResult {
+        episode,
+        training: Vec::new(),
+        settled_at: None,
+    })
+}
+
+/// One QDWA run: train from the biased table with `seed` (at most `episodes`
+/// episodes), then one measured episode that goes on learning online (the
+/// paper's QDWA is "trained online during navigation").
+pub fn run_qdwa(scenario: &Scenario, seed: u64, episodes: usize) -> Result<RunResult> {
+    let nav = Navigator::default();
+    let training = train(scenario, &StraightLine, &nav, None, episodes, seed)?;
+    let mut planner = QdwaPlanner::new(
+        Dwa::new(scenario.spec.dwa.clone()),
+        scenario.spec.qdwa.clone(),
+        training.table,
+        Mode::Learning,
+        seed,
+    )?;
+    let episode = nav.run_with(
+        scenario,
+        &StraightLine,
+        &mut planner,
+        derive_seed(seed, MEASURED_EPISODE),
+    )?;
+    Ok(RunResult {
+        episode,
+        training: training.episodes,
+        settled_at: training.settled_at,
+    })
+}
+
+fn row(algorithm: &str, runs: &[RunResult]) -> Row {
+    let ok: Vec<&Episode> = runs
+        .iter()
+        .map(|r| &r.episode)
+        .filter(|e| e.outcome == Outcome::Success)
+        .collect();
+    let mut row = Row::new(
+        algorithm,
+        runs.len(),
+        ok.len(),
+        &[
+            (
+                "time_to_goal_s",
+                ok.iter().filter_map(|e| e.metrics.time_to_goal_s).collect(),
+            ),
+            (
+                "path_length_m",
+                ok.iter().map(|e| e.metrics.path_length_m).collect(),
+            ),
+            (
+                "compute_ms",
+                runs.iter().map(|r| r.episode.metrics.compute_ms).collect(),
+            ),
+        ],
+    );
+    for (alg, metric, value) in PAPER {
+        if alg == algorithm {
+            row = row.with_paper(metric, value);
+        }
+    }
+    row
+}
+
+fn profile(e: &Episode) -> serde_json::Value {
+    json!({
+        "outcome": e.outcome.name(),
+        "t": e.trace.t,
+        "v": e.trace.v,
+        "theta": e.trace.theta,
+        "mode": e.trace.mode.iter().map(|m| m.name()).collect::<Vec<_>>(),
+    })
+}
+
+fn comparison(metric: &str, lower_is_better: bool, dwa: &Row, qdwa: &Row) -> Option<String> {
+    let (a, b) = (dwa.metrics.get(metric)?, qdwa.metrics.get(metric)?);
+    let better = if lower_is_better {
+        b.ci95[1] < a.ci95[0]
+    } else {
+        b.ci95[0] > a.ci95[1]
+    };
+    let worse = if lower_is_better {
+        b.ci95[0] > a.ci95[1]
+    } else {
+        b.ci95[1] < a.ci95[0]
+    };
+    let change = if a.mean != 0.0 {
+        format!(" ({:+.1}%)", 100.0 * (b.mean - a.mean) / a.mean)
+    } else {
+        String::new()
+    };
+    let verdict = if better {
+        "QDWA is better (95% intervals apart)"
+    } else if worse {
+        "QDWA is worse (95% intervals apart)"
+    } else {
+        "no clear difference (95% intervals overlap)"
+    };
+    Some(format!(
+        "`{metric}`: DWA {} vs QDWA {}{change}: {verdict}.",
+        fmt_num(a.mean),
+        fmt_num(b.mean)
+    ))
+}
+
+/// Runs the protocol (see the module documentation).
+pub fn run(cfg: &ExperimentConfig) -> Result<crate::experiment::ExperimentOutput> {
+    let scenario = crate::scenario::load(SCENARIO)?;
+    let runs = cfg.runs_or(DEFAULT_RUNS);
+    if runs == 0 || runs > MAX_RUNS {
+        return Err(Error::out_of_range(
+            "runs",
+            runs as f64,
+            &format!("[1, {MAX_RUNS}]"),
+        ));
+    }
+    let variant = |c: Coupling| {
+        let mut s = scenario.clone();
+        s.spec.qdwa.coupling = c;
+        s
+    };
+    let default_coupling = scenario.spec.qdwa.coupling;
+    let others: Vec<Coupling> = COUPLINGS
+        .into_iter()
+        .filter(|&c| c != default_coupling)
+        .collect();
+    let variants: Vec<Scenario> = others.iter().map(|&c| variant(c)).collect();
+    // Trial k: block 0 DWA, block 1 QDWA (the scenario's coupling), then one
+    // block per other coupling; run i of every block has the same seed.
+    let results: Vec<error::Result<RunResult>> =
+        run_trials((2 + variants.len()) * runs, cfg.jobs, cfg.progress(), |k| {
+            let (which, i) = (k / runs, k % runs);
+            let seed = derive_seed(cfg.seed, i as u64);
+            match which {
+                0 => run_dwa(&scenario, seed),
+                1 => run_qdwa(&scenario, seed, TRAIN_EPISODES),
+                w => run_qdwa(&variants[w - 2], seed, TRAIN_EPISODES),
+            }
+        });
+    let results: Vec<RunResult> = results.into_iter().collect::<Result<_>>()?;
+    let blocks: Vec<&[RunResult]> = results.chunks(runs).collect();
+    let (dwa_runs, qdwa_runs) = (blocks[0], blocks[1]);
+
+    let dwa_row = row("dwa", dwa_runs);
+    let qdwa_row = row("qdwa", qdwa_runs);
+    let mut notes: Vec<String> = ["time_to_goal_s", "path_length_m", "compute_ms"]
+        .iter()
+        .filter_map(|m| comparison(m, true, &dwa_row, &qdwa_row))
+        .collect();
+    notes.push(format!(
+        "success: DWA {:.1}% vs QDWA {:.1}%.",
+        100.0 * dwa_row.success_rate,
+        100.0 * qdwa_row.success_rate
+    ));
+    let settled: Vec<usize> = qdwa_runs.iter().filter_map(|r| r.settled_at).collect();
+    notes.push(format!(
+        "QDWA training: {} of {runs} runs settled (mean episode {}), the others ran {TRAIN_EPISODES} episodes; compute_ms excludes training.",
+        settled.len(),
+        if settled.is_empty() {
+            "-".to_string()
+        } else {
+            fmt_num(settled.iter().sum::<usize>() as f64 / settled.len() as f64)
+        }
+    ));
+    notes.push(
+        "The paper's compute figures (11.212 s vs 4.622 s, MATLAB) are whole-run times on other hardware; only the direction of the change is comparable."
+            .to_string(),
+    );
+    let table6 = Table {
+        id: "table6-local".to_string(),
+        title: "Table 6: DWA vs QDWA (Section 5.2)".to_string(),
+        scenario: scenario.name.clone(),
+        rows: vec![dwa_row.clone(), qdwa_row.clone()],
+        notes,
+    };
+    let mut coupling_rows = vec![{
+        let mut r = qdwa_row.clone();
+        r.algorithm = format!("qdwa-{}", default_coupling.name());
+        r.paper.clear();
+        r
+    }];
+    for (c, runs) in others.iter().zip(&blocks[2..]) {
+        coupling_rows.push(row(&format!("qdwa-{}", c.name()), runs));
+    }
+    let coupling = Table {
+        id: "local-coupling".to_string(),
+        title: "QDWA coupling choice (same seeds)".to_string(),
+        scenario: scenario.name.clone(),
+        rows: coupling_rows,
+        notes: vec![format!(
+            "`projected`: the admissible sample nearest to (v + dv, omega + domega); `gated`: the sample nearest to it if admissible, else DWA's command; `scored`: the admissible sample maximising J + q_weight Q(S, region). The table's `qdwa` row uses `{}`.",
+            default_coupling.name()
+        )],
+    };
+
+    let mut series = BTreeMap::new();
+    series.insert(
+        "figure7".to_string(),
+        json!({
+            "dwa": profile(&dwa_runs[0].episode),
+            "qdwa": profile(&qdwa_runs[0].episode),
+        }),
+    );
+    series.insert(
+        "qdwa_training_run0".to_string(),
+        json!(qdwa_runs[0].training),
+    );
+    let mut csv = String::from("planner,t,v,theta,mode\n");
+    for (name, r) in [("dwa", &dwa_runs[0]), ("qdwa", &qdwa_runs[0])] {
+        let tr = &r.episode.trace;
+        for k in 0..tr.len() {
+            let _ = writeln!(
+                csv,
+                "{name},{:.3},{:.6},{:.6},{}",
+                tr.t[k],
+                tr.v[k],
+                tr.theta[k],
+                tr.mode[k].name()
+            );
+        }
+    }
+
+    let metrics = ["time_to_goal_s", "path_length_m", "compute_ms"];
+    let mut md = format!(
+        "# Experiment `local`: DWA vs QDWA (Section 5.2)\n\nScenario `{}`, {runs} runs per planner, base seed {}. QDWA is trained per run (at most {TRAIN_EPISODES} episodes) and measured on one more episode, still learning online. Global path: the straight start-goal segment.\n\n",
+        scenario.name, cfg.seed
+    );
+    md.push_str(&table_markdown(&table6, &metrics));
+    md.push_str("## Where QDWA beats DWA, and where not\n\n");
+    for n in &table6.notes {
+        let _ = writeln!(md, "- {n}");
+    }
+    md.push('\n');
+    md.push_str(&table_markdown(&coupling, &metrics));
+    md.push_str("Figure 7 data (speed and heading over time, run 0 of each): `figure7.csv` and `results.json` series `figure7`.\n");
+
+    let results = Results {
+        experiment: "local".to_string(),
+        seed: cfg.seed,
+        runs,
+        tables: vec![table6, coupling],
+        series,
+    };
+    Ok(ExperimentOutput {
+        results,
+        markdown: md,
+        files: vec![OutputFile {
+            name: "figure7.csv".to_string(),
+            contents: csv.into_bytes(),
+        }],
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn straight_line_is_the_segment_or_nothing() {
+        let g = Grid::from_rows(&["....", ".##.", "...."]).unwrap();
+        let p = StraightLine
+            .plan(&g, Cell::new(0, 0), Cell::new(3, 0), 0)
+            .unwrap();
+        assert_eq!(p.path, vec![Cell::new(0, 0), Cell::new(3, 0)]);
+        let p = StraightLine
+            .plan(&g, Cell::new(0, 0), Cell::new(3, 2), 0)
+            .unwrap();
+        assert!(!p.found);
+        assert!(StraightLine
+            .plan(&g, Cell::new(1, 1), Cell::new(3, 2), 0)
+            .is_err());
+    }
+}
