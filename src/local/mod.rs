@@ -23,7 +23,11 @@
 
 pub mod dwa;
 pub mod dwa_params;
+pub mod qdwa;
 pub mod qdwa_params;
+pub mod qtable;
+pub mod reward;
+pub mod state;
 pub mod tracker;
 
 pub use dwa::{Dwa, DynamicWindow, Evaluation, Sample};
