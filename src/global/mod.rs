@@ -12,10 +12,18 @@ use std::str::FromStr;
 use crate::error::{Error, Result};
 use crate::grid::{Cell, Grid};
 
+pub mod aco;
+pub mod aco_elitist;
 pub mod aco_params;
+pub mod iaco;
+pub mod pheromone;
+pub mod prune;
 pub mod pso_params;
 
+pub use aco::Aco;
+pub use aco_elitist::AcoElitist;
 pub use aco_params::AcoParams;
+pub use iaco::Iaco;
 pub use pso_params::PsoParams;
 
 /// The result of one global planning query.

@@ -1,0 +1,615 @@
+//! Classic ant colony optimisation on a grid (paper Section 2, Eq. 1-4), and
+//! the colony engine every ACO variant of the crate runs on.
+//!
+//! Ants walk from the start cell a to the goal cell b over the free cells of
+//! the 8-connected grid without corner cutting ([`Grid::neighbours`]), keeping
+//! a tabu list of visited cells.
+//!
+//! * **Eq. 1**: ant k at cell i moves to an allowed j with probability
+//!   `tau_ij^alpha eta_ij^beta / sum_s tau_is^alpha eta_is^beta`, drawn by
+//!   roulette wheel.
+//! * **Eq. 2**: `eta_ij = 1 / d_ij`; a **choice** ([`Heuristic`]): literally the
+//!   step length i -> j, or j's distance to the goal. With the goal distance the
+//!   goal itself has `eta = 1/0`: an ant next to the goal steps onto it (the
+//!   limit of Eq. 1).
+//! * **Eq. 3**: `tau_ij(t+1) = (1 - rho) tau_ij(t) + dtau_ij`.
+//! * **Eq. 4**: `dtau_ij = sum_k dtau_ij^k`, ant-cycle deposit `Q / L_k` on
+//!   every edge of ant k's path (only ants that reached the goal deposit).
+//!
+//! A stuck ant (no allowed cell) dies or backtracks ([`StuckRule`]); every ant
+//! has a step budget, and a goal that no 8-connected path reaches is detected
+//! up front, so a run always ends, with `found = false` when no ant arrived.
+//!
+//! Inner loops are allocation-free: the neighbour lists are precomputed once
+//! per plan (flat, CSR), the tabu list is a stamp array, and the weight
+//! `tau^alpha eta^beta` of an edge is computed at most once per iteration
+//! (as `exp(alpha ln tau + beta ln eta)`, cached with an iteration stamp).
+
+use rand::RngExt;
+
+use crate::error::Result;
+use crate::global::aco_params::{AcoParams, Heuristic, StuckRule};
+use crate::global::pheromone::{PheromoneMatrix, edge_index};
+use crate::global::{GlobalPlanner, Plan, check_endpoints, iaco, prune};
+use crate::grid::{Cell, Grid, MOVES8};
+use crate::rng::{ProjectRng, rng_from_seed};
+
+/// Classic ACO (Eq. 1-4): uniform initial pheromone `tau0`, fixed alpha and
+/// beta, ant-cycle deposit, no post-processing.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Aco {
+    params: AcoParams,
+}
+
+impl Aco {
+    /// A classic ACO planner; the parameters are validated.
+    pub fn new(params: AcoParams) -> Result<Self> {
+        params.validate()?;
+        Ok(Aco { params })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &AcoParams {
+        &self.params
+    }
+}
+
+impl GlobalPlanner for Aco {
+    fn name(&self) -> &'static str {
+        "aco"
+    }
+
+    fn plan(&self, grid: &Grid, start: Cell, goal: Cell, seed: u64) -> Result<Plan> {
+        run_colony(grid, start, goal, seed, &self.params, &Variant::CLASSIC)
+    }
+}
+
+/// How the initial pheromone is laid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum InitialPheromone {
+    /// `tau0` everywhere (classic ACO).
+    Uniform,
+    /// Eq. 5 (IACO).
+    GoalOriented,
+    /// The elitist planner's corridor around the straight line a-b.
+    Corridor,
+}
+
+/// How ants deposit pheromone.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum DepositRule {
+    /// Eq. 4, ant-cycle `Q / L_k`.
+    AntCycle,
+    /// Eq. 6, adaptive positive and negative feedback (IACO).
+    Adaptive,
+}
+
+/// What distinguishes one ACO variant from another; the engine is shared.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Variant {
+    /// Initial pheromone.
+    pub initial: InitialPheromone,
+    /// Eq. 7-8 adaptive alpha and beta.
+    pub adaptive_factors: bool,
+    /// Deposit rule.
+    pub deposit: DepositRule,
+    /// Clamp the pheromone into `[tau_min, tau_max]` after each update.
+    pub bounded: bool,
+    /// Extra elitist deposit on the best-so-far path.
+    pub elitist: bool,
+    /// Turn-penalised heuristic.
+    pub turn_penalty: bool,
+    /// Greedy line-of-sight pruning of the final best path (Section 2.1.4).
+    pub prune: bool,
+}
+
+impl Variant {
+    /// Classic ACO.
+    pub const CLASSIC: Variant = Variant {
+        initial: InitialPheromone::Uniform,
+        adaptive_factors: false,
+        deposit: DepositRule::AntCycle,
+        bounded: false,
+        elitist: false,
+        turn_penalty: false,
+        prune: false,
+    };
+}
+
+/// One directed edge out of a cell.
+#[derive(Debug, Clone, Copy)]
+struct Arc {
+    to: u32,
+    edge: u32,
+    slot: u8,
+}
+
+/// One ant's walk, reused across iterations.
+#[derive(Debug, Clone, Default)]
+struct Walk {
+    cells: Vec<u32>,
+    edges: Vec<u32>,
+    slots: Vec<u8>,
+    length: f64,
+    arrived: bool,
+}
+
+impl Walk {
+    fn reset(&mut self, start: u32) {
+        self.cells.clear();
+        self.edges.clear();
+        self.slots.clear();
+        self.cells.push(start);
+        self.length = 0.0;
+        self.arrived = false;
+    }
+}
+
+/// Turn class (0..=4, in 45 degree steps) between two moves of `MOVES8`.
+fn turn_class(a: usize, b: usize) -> usize {
+    let ang = |s: usize| f64::from(MOVES8[s].1).atan2(f64::from(MOVES8[s].0));
+    let mut d = (ang(a) - ang(b)).abs();
+    if d > std::f64::consts::PI {
+        d = 2.0 * std::f64::consts::PI - d;
+    }
+    (d / std::f64::consts::FRAC_PI_4).round() as usize
+}
+
+/// True when `goal` is reachable from `start` by 8-connected moves without
+/// corner cutting (breadth-first search).
+fn reachable(grid: &Grid, start: Cell, goal: Cell) -> bool {
+    let mut seen = vec![false; grid.width() * grid.height()];
+    let mut queue = std::collections::VecDeque::new();
+    seen[grid.index(start)] = true;
+    queue.push_back(start);
+    while let Some(c) = queue.pop_front() {
+        if c == goal {
+            return true;
+        }
+        for (n, _) in grid.neighbours(c) {
+            let i = grid.index(n);
+            if !seen[i] {
+                seen[i] = true;
+                queue.push_back(n);
+            }
+        }
+    }
+    false
+}
+
+/// The colony state of one plan: graph tables, pheromone and reusable buffers.
+struct Colony<'a> {
+    params: &'a AcoParams,
+    start: u32,
+    goal: u32,
+    arc_start: Vec<u32>,
+    arcs: Vec<Arc>,
+    /// `ln eta` per edge (Eq. 2); unused for edges into the goal under the goal heuristic.
+    ln_eta: Vec<f64>,
+    tau: PheromoneMatrix,
+    weight: Vec<f64>,
+    weight_stamp: Vec<u32>,
+    tabu: Vec<u32>,
+    tabu_stamp: u32,
+    seen: Vec<bool>,
+    /// Turn factor between incoming and outgoing slot, `8 * in + out`.
+    turn_factor: [f64; 64],
+    budget: usize,
+    cand: Vec<(Arc, f64)>,
+}
+
+impl<'a> Colony<'a> {
+    fn new(
+        grid: &'a Grid,
+        start: Cell,
+        goal: Cell,
+        params: &'a AcoParams,
+        variant: &'a Variant,
+    ) -> Self {
+        let n = grid.width() * grid.height();
+        let mut arc_start = Vec::with_capacity(n + 1);
+        let mut arcs = Vec::with_capacity(n * 8);
+        let mut ln_eta = vec![0.0; n * 8];
+        for i in 0..n {
+            arc_start.push(arcs.len() as u32);
+            let c = grid.cell_of(i);
+            if grid.is_blocked(c) {
+                continue;
+            }
+            // Grid::neighbours decides freedom (no corner cutting).
+            for (j, _) in grid.neighbours(c) {
+                let Some(slot) = MOVES8.iter().position(|&m| m == (j.x - c.x, j.y - c.y)) else {
+                    continue;
+                };
+                let e = edge_index(i, slot);
+                ln_eta[e] = match params.heuristic {
+                    Heuristic::StepDistance => -c.distance(j).ln(),
+                    Heuristic::GoalDistance => {
+                        let d = j.distance(goal);
+                        if d > 0.0 { -d.ln() } else { 0.0 }
+                    }
+                };
+                arcs.push(Arc {
+                    to: grid.index(j) as u32,
+                    edge: e as u32,
+                    slot: slot as u8,
+                });
+            }
+        }
+        arc_start.push(arcs.len() as u32);
+
+        let tau = match variant.initial {
+            InitialPheromone::Uniform => PheromoneMatrix::uniform(n, params.tau0),
+            InitialPheromone::GoalOriented => iaco::goal_oriented_pheromone(
+                grid,
+                &arcs_view(&arc_start, &arcs),
+                start,
+                goal,
+                params.tau0,
+            ),
+            InitialPheromone::Corridor => crate::global::aco_elitist::corridor_pheromone(
+                grid,
+                &arcs_view(&arc_start, &arcs),
+                start,
+                goal,
+                params.tau0,
+            ),
+        };
+
+        let mut turn_factor = [1.0; 64];
+        if variant.turn_penalty {
+            for a in 0..8 {
+                for b in 0..8 {
+                    turn_factor[8 * a + b] =
+                        1.0 / (1.0 + params.turn_penalty * turn_class(a, b) as f64);
+                }
+            }
+        }
+        let budget_f = (params.step_budget * n as f64).ceil();
+        let budget = if budget_f >= usize::MAX as f64 {
+            usize::MAX
+        } else {
+            budget_f as usize
+        };
+        Colony {
+            params,
+            start: grid.index(start) as u32,
+            goal: grid.index(goal) as u32,
+            arc_start,
+            arcs,
+            ln_eta,
+            tau,
+            weight: vec![0.0; n * 8],
+            weight_stamp: vec![0; n * 8],
+            tabu: vec![0; n],
+            tabu_stamp: 0,
+            seen: vec![false; n],
+            turn_factor,
+            budget,
+            cand: Vec::with_capacity(8),
+        }
+    }
+
+    /// Eq. 1 weight `tau^alpha eta^beta` of an edge, cached for iteration `stamp`.
+    #[inline]
+    fn edge_weight(&mut self, edge: usize, stamp: u32, alpha: f64, beta: f64) -> f64 {
+        if self.weight_stamp[edge] != stamp {
+            let t = self.tau.get(edge);
+            let w = if t > 0.0 {
+                (alpha * t.ln() + beta * self.ln_eta[edge]).exp()
+            } else {
+                0.0
+            };
+            self.weight[edge] = if w.is_finite() { w } else { f64::MAX };
+            self.weight_stamp[edge] = stamp;
+        }
+        self.weight[edge]
+    }
+
+    /// One ant's walk from start to goal (Eq. 1, tabu list, stuck rule, budget).
+    fn walk(&mut self, walk: &mut Walk, rng: &mut ProjectRng, stamp: u32, alpha: f64, beta: f64) {
+        self.tabu_stamp = self.tabu_stamp.wrapping_add(1);
+        if self.tabu_stamp == 0 {
+            self.tabu.fill(0);
+            self.tabu_stamp = 1;
+        }
+        let ts = self.tabu_stamp;
+        walk.reset(self.start);
+        self.tabu[self.start as usize] = ts;
+        self.seen[self.start as usize] = true;
+        let goal_heuristic = self.params.heuristic == Heuristic::GoalDistance;
+        let mut steps = 0usize;
+        let mut cur = self.start;
+        while cur != self.goal {
+            if steps >= self.budget {
+                return;
+            }
+            steps += 1;
+            let (lo, hi) = (
+                self.arc_start[cur as usize] as usize,
+                self.arc_start[cur as usize + 1] as usize,
+            );
+            let prev_slot = walk.slots.last().map(|&s| s as usize);
+            self.cand.clear();
+            let mut total = 0.0;
+            let mut chosen = None;
+            for a in lo..hi {
+                let arc = self.arcs[a];
+                if self.tabu[arc.to as usize] == ts {
+                    continue;
+                }
+                if goal_heuristic && arc.to == self.goal {
+                    chosen = Some(arc);
+                    break;
+                }
+                let mut w = self.edge_weight(arc.edge as usize, stamp, alpha, beta);
+                if let Some(p) = prev_slot {
+                    w *= self.turn_factor[8 * p + arc.slot as usize];
+                }
+                total += w;
+                self.cand.push((arc, w));
+            }
+            let chosen = match chosen {
+                Some(a) => a,
+                None if self.cand.is_empty() => {
+                    match self.params.stuck {
+                        StuckRule::Die => return,
+                        StuckRule::Backtrack => {
+                            if walk.edges.is_empty() {
+                                return;
+                            }
+                            walk.cells.pop();
+                            walk.edges.pop();
+                            let s = walk.slots.pop().map_or(0, |s| s as usize);
+                            walk.length -= move_length(s);
+                            // The cell we stepped back from stays tabu.
+                            cur = *walk.cells.last().unwrap_or(&self.start);
+                            continue;
+                        }
+                    }
+                }
+                None => roulette(&self.cand, total, rng),
+            };
+            cur = chosen.to;
+            self.tabu[cur as usize] = ts;
+            self.seen[cur as usize] = true;
+            walk.cells.push(cur);
+            walk.edges.push(chosen.edge);
+            walk.slots.push(chosen.slot);
+            walk.length += move_length(chosen.slot as usize);
+        }
+        // Recompute the length exactly (backtracking subtracts in floating point).
+        walk.length = walk.slots.iter().map(|&s| move_length(s as usize)).sum();
+        walk.arrived = true;
+    }
+}
+
+/// Borrowed view of the neighbour lists, for the initial-pheromone builders.
+pub(crate) struct ArcsView<'a> {
+    arc_start: &'a [u32],
+    arcs: &'a [Arc],
+}
+
+impl ArcsView<'_> {
+    /// The (neighbour cell index, edge index) pairs out of cell index `i`.
+    pub(crate) fn out_of(&self, i: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let (lo, hi) = (self.arc_start[i] as usize, self.arc_start[i + 1] as usize);
+        self.arcs[lo..hi]
+            .iter()
+            .map(|a| (a.to as usize, a.edge as usize))
+    }
+
+    /// Number of cells.
+    pub(crate) fn cells(&self) -> usize {
+        self.arc_start.len() - 1
+    }
+}
+
+fn arcs_view<'a>(arc_start: &'a [u32], arcs: &'a [Arc]) -> ArcsView<'a> {
+    ArcsView { arc_start, arcs }
+}
+
+/// Length of move `slot` of `MOVES8`: 1 straight, sqrt 2 diagonal.
+#[inline]
+fn move_length(slot: usize) -> f64 {
+    if slot < 4 {
+        1.0
+    } else {
+        std::f64::consts::SQRT_2
+    }
+}
+
+/// Eq. 1, roulette wheel over candidates with weights; uniform when every
+/// weight is zero (pheromone underflow).
+fn roulette(cand: &[(Arc, f64)], total: f64, rng: &mut ProjectRng) -> Arc {
+    if !(total > 0.0 && total.is_finite()) {
+        return cand[rng.random_range(0..cand.len())].0;
+    }
+    let mut r = rng.random::<f64>() * total;
+    for &(arc, w) in cand {
+        if r < w {
+            return arc;
+        }
+        r -= w;
+    }
+    // Rounding left r just above the last weight.
+    cand[cand.len() - 1].0
+}
+
+/// Runs a colony of `variant` with `params` and returns its plan.
+pub(crate) fn run_colony(
+    grid: &Grid,
+    start: Cell,
+    goal: Cell,
+    seed: u64,
+    params: &AcoParams,
+    variant: &Variant,
+) -> Result<Plan> {
+    check_endpoints(grid, start, goal)?;
+    params.validate()?;
+    if start == goal {
+        let mut plan = Plan::from_path(vec![start]);
+        plan.iterations = Some(0);
+        plan.explored = vec![start];
+        return Ok(plan);
+    }
+    if !reachable(grid, start, goal) {
+        let mut plan = Plan::not_found();
+        plan.iterations = Some(0);
+        return Ok(plan);
+    }
+    let mut colony = Colony::new(grid, start, goal, params, variant);
+    let mut rng = rng_from_seed(seed);
+    let t_max = params.iterations;
+    let mut walks = vec![Walk::default(); params.ants];
+    let mut best: Option<Walk> = None;
+    let mut converged_at = None;
+    let mut best_per_iteration = Vec::with_capacity(t_max);
+    let mut mean_per_iteration = Vec::with_capacity(t_max);
+    for t in 1..=t_max {
+        let (alpha, beta) = if variant.adaptive_factors {
+            (
+                iaco::adaptive_alpha(t, t_max, params.alpha),
+                iaco::adaptive_beta(t, t_max, params.beta),
+            )
+        } else {
+            (params.alpha, params.beta)
+        };
+        let stamp = t as u32;
+        for w in &mut walks {
+            colony.walk(w, &mut rng, stamp, alpha, beta);
+        }
+        let (mut l_opt, mut sum, mut arrived) = (f64::INFINITY, 0.0, 0usize);
+        let mut best_k = None;
+        for (k, w) in walks.iter().enumerate() {
+            if w.arrived {
+                arrived += 1;
+                sum += w.length;
+                if w.length < l_opt {
+                    l_opt = w.length;
+                    best_k = Some(k);
+                }
+            }
+        }
+        let l_ave = if arrived > 0 {
+            sum / arrived as f64
+        } else {
+            f64::INFINITY
+        };
+        best_per_iteration.push(l_opt);
+        mean_per_iteration.push(l_ave);
+        if let Some(k) = best_k {
+            let improved = best.as_ref().is_none_or(|b| l_opt < b.length - 1e-9);
+            if improved {
+                best = Some(walks[k].clone());
+                converged_at = Some(t);
+            }
+        }
+
+        // Eq. 3: evaporation, then the deposits of Eq. 4 / Eq. 6.
+        colony.tau.evaporate(params.rho);
+        for w in walks.iter().filter(|w| w.arrived) {
+            let amount = match variant.deposit {
+                DepositRule::AntCycle => params.q / w.length,
+                DepositRule::Adaptive => iaco::adaptive_deposit(
+                    w.length,
+                    l_opt,
+                    l_ave,
+                    params.q,
+                    params.phi,
+                    params.adaptive_deposit,
+                ),
+            };
+            colony.tau.deposit(&w.edges, amount);
+        }
+        if variant.elitist
+            && let Some(b) = &best
+        {
+            colony
+                .tau
+                .deposit(&b.edges, params.elite_weight * params.q / b.length);
+        }
+        if variant.bounded {
+            colony.tau.clamp(params.tau_min, params.tau_max);
+        }
+    }
+
+    let explored: Vec<Cell> = colony
+        .seen
+        .iter()
+        .enumerate()
+        .filter(|&(_, &s)| s)
+        .map(|(i, _)| grid.cell_of(i))
+        .collect();
+    let mut plan = match best {
+        Some(b) => {
+            let cells: Vec<Cell> = b.cells.iter().map(|&i| grid.cell_of(i as usize)).collect();
+            let path = if variant.prune {
+                prune::greedy_los(grid, &cells)
+            } else {
+                cells
+            };
+            Plan::from_path(path)
+        }
+        None => Plan::not_found(),
+    };
+    plan.iterations = Some(t_max);
+    plan.converged_at = converged_at;
+    plan.best_per_iteration = best_per_iteration;
+    plan.mean_per_iteration = mean_per_iteration;
+    plan.explored = explored;
+    Ok(plan)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn turn_classes() {
+        assert_eq!(turn_class(0, 0), 0);
+        assert_eq!(turn_class(0, 4), 1);
+        assert_eq!(turn_class(0, 1), 2);
+        assert_eq!(turn_class(0, 2), 4);
+        assert_eq!(turn_class(4, 6), 4);
+        assert_eq!(turn_class(4, 7), 2);
+    }
+
+    #[test]
+    fn roulette_is_proportional() {
+        let a = |to| Arc {
+            to,
+            edge: to,
+            slot: 0,
+        };
+        let cand = [(a(0), 1.0), (a(1), 3.0)];
+        let mut rng = rng_from_seed(1);
+        let ones = (0..4000)
+            .filter(|_| roulette(&cand, 4.0, &mut rng).to == 1)
+            .count();
+        assert!((2800..3200).contains(&ones), "{ones}");
+        // Zero weights fall back to a uniform draw.
+        let cand = [(a(0), 0.0), (a(1), 0.0)];
+        let ones = (0..1000)
+            .filter(|_| roulette(&cand, 0.0, &mut rng).to == 1)
+            .count();
+        assert!((400..600).contains(&ones), "{ones}");
+    }
+
+    #[test]
+    fn classic_finds_a_grid_path() {
+        let g = Grid::from_rows(&["......", ".####.", "......"]).unwrap();
+        let p = Aco::default()
+            .plan(&g, Cell::new(0, 1), Cell::new(5, 1), 3)
+            .unwrap();
+        assert!(p.found);
+        assert_eq!(p.path.first(), Some(&Cell::new(0, 1)));
+        assert_eq!(p.path.last(), Some(&Cell::new(5, 1)));
+        for w in p.path.windows(2) {
+            assert!(g.neighbours(w[0]).any(|(c, _)| c == w[1]));
+        }
+        assert_eq!(p.iterations, Some(100));
+        assert_eq!(p.best_per_iteration.len(), 100);
+        assert!(p.converged_at.is_some());
+    }
+}

@@ -1,0 +1,192 @@
+//! The paper's improved ACO, IACO (Section 2.1, Algorithm 2), on the colony
+//! engine of [`aco`](crate::global::aco):
+//!
+//! * **Eq. 5**, goal-oriented initial pheromone
+//!   `tau_ij(0) = tau0 * d_ab / (L_ai + d_ij + d_jb)` on every allowed edge,
+//!   with `L_ai` read as `d_ai`, the straight-line distance from the start
+//!   (at t = 0 no ant has walked): 1 on the straight line a-b, smaller away
+//!   from it ([`goal_oriented_pheromone`]).
+//! * **Eq. 6**, adaptive deposit with positive and negative feedback around
+//!   the iteration's mean length, in the literal or the rank-consistent
+//!   reading ([`adaptive_deposit`], [`AdaptiveDeposit`]); the pheromone is then
+//!   clamped into `[tau_min, tau_max]`, so it stays finite and positive.
+//! * **Eq. 7-8**, adaptive factors `alpha(t) = 2 cos(pi t / (2 t_max)) + alpha(0)`,
+//!   `beta(t) = 2 sin(pi t / (2 t_max)) + beta(0)` ([`adaptive_alpha`],
+//!   [`adaptive_beta`]).
+//! * **2.1.4**, greedy line-of-sight pruning of the best path after the last
+//!   iteration ([`prune::greedy_los`](crate::global::prune::greedy_los)).
+//!
+//! Algorithm 2 order per iteration: update alpha and beta; every ant builds a
+//! path; evaporate (Eq. 3) and deposit (Eq. 4 summed over the ants, each ant's
+//! share from Eq. 6); after the last iteration prune the best path.
+
+use crate::error::Result;
+use crate::global::aco::{ArcsView, DepositRule, InitialPheromone, Variant, run_colony};
+use crate::global::aco_params::{AcoParams, AdaptiveDeposit};
+use crate::global::pheromone::PheromoneMatrix;
+use crate::global::{GlobalPlanner, Plan};
+use crate::grid::{Cell, Grid};
+
+/// The IACO planner of the paper.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Iaco {
+    params: AcoParams,
+}
+
+impl Iaco {
+    /// An IACO planner; the parameters are validated.
+    pub fn new(params: AcoParams) -> Result<Self> {
+        params.validate()?;
+        Ok(Iaco { params })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &AcoParams {
+        &self.params
+    }
+}
+
+/// The IACO variant of the colony engine.
+const IACO: Variant = Variant {
+    initial: InitialPheromone::GoalOriented,
+    adaptive_factors: true,
+    deposit: DepositRule::Adaptive,
+    bounded: true,
+    elitist: false,
+    turn_penalty: false,
+    prune: true,
+};
+
+impl GlobalPlanner for Iaco {
+    fn name(&self) -> &'static str {
+        "iaco"
+    }
+
+    fn plan(&self, grid: &Grid, start: Cell, goal: Cell, seed: u64) -> Result<Plan> {
+        run_colony(grid, start, goal, seed, &self.params, &IACO)
+    }
+}
+
+/// Eq. 5 for one edge: `d_ab / (d_ai + d_ij + d_jb)` (1 on the line a-b).
+pub fn goal_oriented_value(a: Cell, b: Cell, i: Cell, j: Cell) -> f64 {
+    let d_ab = a.distance(b);
+    let denom = a.distance(i) + i.distance(j) + j.distance(b);
+    if denom > 0.0 { d_ab / denom } else { 1.0 }
+}
+
+/// Eq. 5 on every allowed edge, scaled by `tau0`; edges that are not allowed
+/// (blocked or corner-cutting) get 0.
+pub(crate) fn goal_oriented_pheromone(
+    grid: &Grid,
+    arcs: &ArcsView<'_>,
+    start: Cell,
+    goal: Cell,
+    tau0: f64,
+) -> PheromoneMatrix {
+    let mut m = PheromoneMatrix::uniform(arcs.cells(), 0.0);
+    for i in 0..arcs.cells() {
+        let ci = grid.cell_of(i);
+        for (j, e) in arcs.out_of(i) {
+            m.set(
+                e,
+                tau0 * goal_oriented_value(start, goal, ci, grid.cell_of(j)),
+            );
+        }
+    }
+    m
+}
+
+/// Eq. 7: `alpha(t) = 2 cos(pi t / (2 t_max)) + alpha(0)`, t = 1..t_max.
+pub fn adaptive_alpha(t: usize, t_max: usize, alpha0: f64) -> f64 {
+    let x = std::f64::consts::PI * t as f64 / (2.0 * t_max.max(1) as f64);
+    2.0 * x.cos() + alpha0
+}
+
+/// Eq. 8: `beta(t) = 2 sin(pi t / (2 t_max)) + beta(0)`, t = 1..t_max.
+pub fn adaptive_beta(t: usize, t_max: usize, beta0: f64) -> f64 {
+    let x = std::f64::consts::PI * t as f64 / (2.0 * t_max.max(1) as f64);
+    2.0 * x.sin() + beta0
+}
+
+/// Eq. 6: the pheromone ant k lays on each edge of its path, given its length
+/// `l_k`, the iteration's best `l_opt` and mean `l_ave`.
+///
+/// When `l_ave - l_opt` vanishes (every ant equally long, or a single ant),
+/// the adaptive term is dropped and the deposit is Eq. 4's `Q / L_k`. The
+/// result may be negative (negative feedback); the caller clamps the
+/// pheromone afterwards.
+pub fn adaptive_deposit(
+    l_k: f64,
+    l_opt: f64,
+    l_ave: f64,
+    q: f64,
+    phi: f64,
+    reading: AdaptiveDeposit,
+) -> f64 {
+    let base = q / l_k;
+    let spread = l_ave - l_opt;
+    if !(spread > 1e-9 * l_ave.abs().max(1.0)) || !spread.is_finite() {
+        return base;
+    }
+    match reading {
+        AdaptiveDeposit::Literal => {
+            let r = (l_k - l_opt) / spread;
+            if l_k <= l_ave {
+                base + phi * r
+            } else {
+                base - phi * r
+            }
+        }
+        AdaptiveDeposit::RankConsistent => base + phi * (l_ave - l_k) / spread,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eq5_is_one_on_the_line_and_falls_off() {
+        let a = Cell::new(0, 0);
+        let b = Cell::new(10, 0);
+        assert!((goal_oriented_value(a, b, Cell::new(3, 0), Cell::new(4, 0)) - 1.0).abs() < 1e-12);
+        let off = goal_oriented_value(a, b, Cell::new(3, 3), Cell::new(4, 3));
+        assert!(off < 1.0 && off > 0.0);
+        // Moving backwards is penalised.
+        let back = goal_oriented_value(a, b, Cell::new(4, 0), Cell::new(3, 0));
+        assert!(back < 1.0);
+    }
+
+    #[test]
+    fn eq7_eq8_endpoints() {
+        assert!((adaptive_alpha(0, 100, 1.0) - 3.0).abs() < 1e-12);
+        assert!((adaptive_alpha(100, 100, 1.0) - 1.0).abs() < 1e-12);
+        assert!((adaptive_beta(0, 100, 7.0) - 7.0).abs() < 1e-12);
+        assert!((adaptive_beta(100, 100, 7.0) - 9.0).abs() < 1e-12);
+        assert!(adaptive_alpha(30, 100, 1.0) > adaptive_alpha(60, 100, 1.0));
+    }
+
+    #[test]
+    fn eq6_readings() {
+        let (q, phi) = (1.0, 0.1);
+        // Rank-consistent: the best ant gets the largest bonus, the mean none.
+        let best = adaptive_deposit(10.0, 10.0, 12.0, q, phi, AdaptiveDeposit::RankConsistent);
+        let mean = adaptive_deposit(12.0, 10.0, 12.0, q, phi, AdaptiveDeposit::RankConsistent);
+        let bad = adaptive_deposit(16.0, 10.0, 12.0, q, phi, AdaptiveDeposit::RankConsistent);
+        assert!((best - (0.1 + 0.1)).abs() < 1e-12);
+        assert!((mean - 1.0 / 12.0).abs() < 1e-12);
+        assert!(bad < 0.0);
+        // Literal: the best ant gets no bonus, the mean ant phi.
+        let best = adaptive_deposit(10.0, 10.0, 12.0, q, phi, AdaptiveDeposit::Literal);
+        let mean = adaptive_deposit(12.0, 10.0, 12.0, q, phi, AdaptiveDeposit::Literal);
+        assert!((best - 0.1).abs() < 1e-12);
+        assert!((mean - (1.0 / 12.0 + 0.1)).abs() < 1e-12);
+        // Guard: L_ave = L_opt.
+        let same = adaptive_deposit(10.0, 10.0, 10.0, q, phi, AdaptiveDeposit::Literal);
+        assert!((same - 0.1).abs() < 1e-12);
+        assert!(
+            adaptive_deposit(10.0, 10.0, f64::INFINITY, q, phi, AdaptiveDeposit::Literal)
+                .is_finite()
+        );
+    }
+}
