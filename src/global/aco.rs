@@ -31,7 +31,7 @@ use crate::error::Result;
 use crate::global::aco_params::{AcoParams, Heuristic, StuckRule};
 use crate::global::pheromone::{PheromoneMatrix, edge_index};
 use crate::global::{GlobalPlanner, Plan, check_endpoints, iaco, prune};
-use crate::grid::{Cell, Grid, MOVES8};
+use crate::grid::{Cell, Grid, MOVES8, path_length};
 use crate::rng::{ProjectRng, rng_from_seed};
 
 /// Classic ACO (Eq. 1-4): uniform initial pheromone `tau0`, fixed alpha and
@@ -436,6 +436,21 @@ fn roulette(cand: &[(Arc, f64)], total: f64, rng: &mut ProjectRng) -> Arc {
     cand[cand.len() - 1].0
 }
 
+/// How many recently pruned walks are remembered (by hash) and not pruned again.
+const PRUNED_MEMORY: usize = 64;
+
+/// FNV-1a hash of a walk's cell sequence.
+fn walk_hash(cells: &[u32]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &c in cells {
+        for b in c.to_le_bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    h ^ cells.len() as u64
+}
+
 /// Runs a colony of `variant` with `params` and returns its plan.
 pub(crate) fn run_colony(
     grid: &Grid,
@@ -465,6 +480,11 @@ pub(crate) fn run_colony(
     let mut best: Option<Walk> = None;
     let mut converged_at = None;
     let mut best_per_iteration = Vec::with_capacity(t_max);
+    let prune_each = variant.prune && params.prune_candidates > 0;
+    let mut order: Vec<usize> = Vec::with_capacity(params.ants);
+    let (mut raw, mut pruned, mut best_pruned) = (Vec::new(), Vec::new(), Vec::new());
+    let mut best_pruned_length = f64::INFINITY;
+    let mut pruned_hashes: Vec<u64> = Vec::with_capacity(PRUNED_MEMORY);
     let mut mean_per_iteration = Vec::with_capacity(t_max);
     for t in 1..=t_max {
         let (alpha, beta) = if variant.adaptive_factors {
@@ -501,8 +521,42 @@ pub(crate) fn run_colony(
         if let Some(k) = best_k {
             let improved = best.as_ref().is_none_or(|b| l_opt < b.length - 1e-9);
             if improved {
-                best = Some(walks[k].clone());
-                converged_at = Some(t);
+                match &mut best {
+                    Some(b) => b.clone_from(&walks[k]),
+                    None => best = Some(walks[k].clone()),
+                }
+                if !prune_each {
+                    converged_at = Some(t);
+                }
+            }
+        }
+        if prune_each {
+            // The iteration's shortest walks, pruned and compared by pruned length.
+            order.clear();
+            order.extend((0..walks.len()).filter(|&k| walks[k].arrived));
+            order.sort_unstable_by(|&x, &y| {
+                walks[x].length.total_cmp(&walks[y].length).then(x.cmp(&y))
+            });
+            for &k in order.iter().take(params.prune_candidates) {
+                // Once the colony has settled, the same walks come back every
+                // iteration: prune each distinct walk once.
+                let h = walk_hash(&walks[k].cells);
+                if pruned_hashes.contains(&h) {
+                    continue;
+                }
+                if pruned_hashes.len() == PRUNED_MEMORY {
+                    pruned_hashes.remove(0);
+                }
+                pruned_hashes.push(h);
+                raw.clear();
+                raw.extend(walks[k].cells.iter().map(|&i| grid.cell_of(i as usize)));
+                prune::greedy_los_into(grid, &raw, &mut pruned);
+                let l = path_length(&pruned);
+                if l < best_pruned_length - 1e-9 {
+                    best_pruned_length = l;
+                    best_pruned.clone_from(&pruned);
+                    converged_at = Some(t);
+                }
             }
         }
 
@@ -542,6 +596,7 @@ pub(crate) fn run_colony(
         .map(|(i, _)| grid.cell_of(i))
         .collect();
     let mut plan = match best {
+        Some(_) if prune_each => Plan::from_path(best_pruned),
         Some(b) => {
             let cells: Vec<Cell> = b.cells.iter().map(|&i| grid.cell_of(i as usize)).collect();
             let path = if variant.prune {

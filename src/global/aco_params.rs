@@ -89,6 +89,10 @@ pub struct AcoParams {
     /// Turn penalty w of the aco-elitist heuristic: a move turning by k * 45
     /// degrees is weighted by `1 / (1 + w k)`.
     pub turn_penalty: f64,
+    /// IACO: how many of each iteration's shortest walks are pruned (2.1.4)
+    /// and compared by pruned length; the shortest pruned path is returned.
+    /// 0 prunes only the final best walk (Algorithm 2 read literally).
+    pub prune_candidates: usize,
 }
 
 impl Default for AcoParams {
@@ -101,7 +105,7 @@ impl Default for AcoParams {
             rho: 0.3,
             q: 1.0,
             tau0: 1.0,
-            phi: 0.05,
+            phi: 0.02,
             tau_min: 0.01,
             tau_max: 10.0,
             heuristic: Heuristic::GoalDistance,
@@ -110,6 +114,7 @@ impl Default for AcoParams {
             adaptive_deposit: AdaptiveDeposit::RankConsistent,
             elite_weight: 10.0,
             turn_penalty: 0.5,
+            prune_candidates: 3,
         }
     }
 }
@@ -139,6 +144,7 @@ impl AcoParams {
         check_f64("step_budget", self.step_budget, 1.0, 1e6, "[1, 1e6]")?;
         check_f64("elite_weight", self.elite_weight, 0.0, 1e6, "[0, 1e6]")?;
         check_f64("turn_penalty", self.turn_penalty, 0.0, 1e6, "[0, 1e6]")?;
+        check_count("prune_candidates", self.prune_candidates, 0, 100_000)?;
         Ok(())
     }
 }

@@ -125,7 +125,7 @@ pub fn adaptive_deposit(
 ) -> f64 {
     let base = q / l_k;
     let spread = l_ave - l_opt;
-    if !(spread > 1e-9 * l_ave.abs().max(1.0)) || !spread.is_finite() {
+    if !spread.is_finite() || spread <= 1e-9 * l_ave.abs().max(1.0) {
         return base;
     }
     match reading {

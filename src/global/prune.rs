@@ -13,11 +13,19 @@ use crate::grid::{Cell, Grid, line_of_sight};
 /// kept as it is, so the result never has fewer free segments than the input.
 /// The pruned path is never longer than the input (triangle inequality).
 pub fn greedy_los(grid: &Grid, path: &[Cell]) -> Vec<Cell> {
+    let mut out = Vec::with_capacity(path.len().min(16));
+    greedy_los_into(grid, path, &mut out);
+    out
+}
+
+/// [`greedy_los`] into a reused buffer (cleared first).
+pub fn greedy_los_into(grid: &Grid, path: &[Cell], out: &mut Vec<Cell>) {
+    out.clear();
     let Some(&first) = path.first() else {
-        return Vec::new();
+        return;
     };
     let last = path.len() - 1;
-    let mut out = vec![first];
+    out.push(first);
     let mut i = 0;
     while i < last {
         let mut next = i + 1;
@@ -30,7 +38,6 @@ pub fn greedy_los(grid: &Grid, path: &[Cell]) -> Vec<Cell> {
         out.push(path[next]);
         i = next;
     }
-    out
 }
 
 #[cfg(test)]
