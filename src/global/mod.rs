@@ -13,9 +13,11 @@ use crate::error::{Error, Result};
 use crate::grid::{Cell, Grid};
 
 pub mod aco_params;
+pub mod pso;
 pub mod pso_params;
 
 pub use aco_params::AcoParams;
+pub use pso::Pso;
 pub use pso_params::PsoParams;
 
 /// The result of one global planning query.

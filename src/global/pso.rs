@@ -1,0 +1,675 @@
+//! Particle swarm optimisation over waypoints: the project's stand-in for the PSO
+//! global planner of the paper's "[27]" (equations.md, section 6), whose formulas are
+//! not at hand. It keeps the four ingredients that citation names: a modified
+//! velocity update with an inertia-weight schedule, a particle initialisation, and
+//! an escape from local optima. Every choice is documented in `docs/algorithms.md`,
+//! section "PSO".
+//!
+//! * **Encoding.** A particle is `K` intermediate waypoints in continuous grid units
+//!   (x = column, y = row from the top), `2K` coordinates in `[0, W] x [0, H]`.
+//! * **Decoding.** Each waypoint is snapped to a free cell of the start's
+//!   8-connected component (its own cell if it is in it, else the nearest one by a
+//!   breadth-first search over the grid); the path is start, the snapped
+//!   waypoints, goal, consecutive repeats dropped. Every vertex is a cell centre.
+//! * **Fitness.** Length of the decoded path plus `collision_penalty` per blocked
+//!   cell its segments meet, counted exactly under the closed-square rule
+//!   (touching an edge or a corner is meeting). A particle is *feasible* when it
+//!   meets none: then every segment is in line of sight and the path is usable.
+//! * **Update.** `v <- w(t) v + c1 r1 (p - x) + c2 r2 (g - x)` per coordinate with
+//!   fresh uniform `r1, r2`, `w(t)` falling linearly from `w_max` to `w_min`, each
+//!   coordinate clamped to `v_max` times the map's width or height; positions that
+//!   leave the map are put back on its border with that velocity coordinate zeroed.
+//! * **Initialisation.** Particle 0 lies on the straight start-goal line; the first
+//!   half of the rest are arcs bowing to either side of that line; the others are
+//!   uniform over the map with their waypoints ordered along the start-goal
+//!   direction.
+//! * **Escape.** After `stagnation` iterations without improvement of the swarm's
+//!   best, the worst `reinit_fraction` of the particles (by personal best) are
+//!   re-initialised (arcs, uniform, or perturbations of the swarm's best, in turn)
+//!   and forget their personal bests.
+//! * **Result.** The swarm's best decoded path; any segment of it that is not in
+//!   line of sight (when no particle was ever feasible) is replaced by an
+//!   8-connected shortest path (A*, no corner cutting), which always exists because
+//!   every vertex lies in the start's component; then greedy line-of-sight pruning.
+//!   So `found` is true exactly when the goal is reachable, which a flood fill
+//!   decides before the swarm starts.
+
+use std::cmp::Ordering;
+use std::collections::{BinaryHeap, VecDeque};
+
+use rand::RngExt;
+
+use crate::error::Result;
+use crate::global::{GlobalPlanner, Plan, PsoParams, check_endpoints};
+use crate::grid::{Cell, Grid, line_of_sight};
+use crate::rng::{ProjectRng, rng_from_seed};
+
+/// The particle swarm planner (`pso`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Pso {
+    /// The swarm's parameters.
+    pub params: PsoParams,
+}
+
+impl Pso {
+    /// A planner with the given parameters, checked with [`PsoParams::validate`].
+    pub fn new(params: PsoParams) -> Result<Self> {
+        params.validate()?;
+        Ok(Pso { params })
+    }
+}
+
+impl GlobalPlanner for Pso {
+    fn name(&self) -> &'static str {
+        "pso"
+    }
+
+    fn plan(&self, grid: &Grid, start: Cell, goal: Cell, seed: u64) -> Result<Plan> {
+        self.params.validate()?;
+        check_endpoints(grid, start, goal)?;
+        let component = flood_fill(grid, start);
+        if !component[grid.index(goal)] {
+            return Ok(Plan {
+                iterations: Some(0),
+                ..Plan::not_found()
+            });
+        }
+        if start == goal {
+            return Ok(Plan {
+                iterations: Some(0),
+                explored: vec![start],
+                ..Plan::from_path(vec![start])
+            });
+        }
+        let swarm = Swarm::new(grid, &component, start, goal, &self.params);
+        Ok(swarm.run(seed))
+    }
+}
+
+/// The cells reachable from `start` by 8-connected moves without corner cutting,
+/// as a row-major mask.
+fn flood_fill(grid: &Grid, start: Cell) -> Vec<bool> {
+    let mut seen = vec![false; grid.width() * grid.height()];
+    let mut queue = VecDeque::new();
+    seen[grid.index(start)] = true;
+    queue.push_back(start);
+    while let Some(c) = queue.pop_front() {
+        for (n, _) in grid.neighbours(c) {
+            let i = grid.index(n);
+            if !seen[i] {
+                seen[i] = true;
+                queue.push_back(n);
+            }
+        }
+    }
+    seen
+}
+
+/// For every cell, a cell of `component` near it: itself when it is in the
+/// component, else the first one a multi-source breadth-first search (4-connected,
+/// over blocked and free cells alike) reaches it from. `component` is not empty.
+fn snap_table(grid: &Grid, component: &[bool]) -> Vec<u32> {
+    let n = component.len();
+    let mut snap = vec![u32::MAX; n];
+    let mut queue = VecDeque::new();
+    for (i, &inside) in component.iter().enumerate() {
+        if inside {
+            snap[i] = i as u32;
+            queue.push_back(i);
+        }
+    }
+    while let Some(i) = queue.pop_front() {
+        let c = grid.cell_of(i);
+        for (dx, dy) in [(1, 0), (0, 1), (-1, 0), (0, -1)] {
+            let m = Cell::new(c.x + dx, c.y + dy);
+            if grid.contains(m) {
+                let j = grid.index(m);
+                if snap[j] == u32::MAX {
+                    snap[j] = snap[i];
+                    queue.push_back(j);
+                }
+            }
+        }
+    }
+    snap
+}
+
+/// Visits every cell whose closed square the segment between the centres of `a`
+/// and `b` meets (each once), in the exact doubled-coordinate arithmetic of
+/// [`line_of_sight`]. Both cells are on the map, so every visited cell is.
+fn for_each_cell_met(a: Cell, b: Cell, mut visit: impl FnMut(Cell)) {
+    let (a, b) = if a.x <= b.x { (a, b) } else { (b, a) };
+    let ax = 2 * i64::from(a.x) + 1;
+    let ay = 2 * i64::from(a.y) + 1;
+    let bx = 2 * i64::from(b.x) + 1;
+    let by = 2 * i64::from(b.y) + 1;
+    let dx = bx - ax;
+    let dy = by - ay;
+    if dx == 0 {
+        let (lo, hi) = if a.y <= b.y { (a.y, b.y) } else { (b.y, a.y) };
+        for y in lo..=hi {
+            visit(Cell::new(a.x, y));
+        }
+        return;
+    }
+    for cx in a.x..=b.x {
+        let x0 = ax.max(2 * i64::from(cx));
+        let x1 = bx.min(2 * i64::from(cx) + 2);
+        let n0 = ay * dx + (x0 - ax) * dy;
+        let n1 = ay * dx + (x1 - ax) * dy;
+        let (nlo, nhi) = if n0 <= n1 { (n0, n1) } else { (n1, n0) };
+        let ylo = -(-(nlo - 2 * dx)).div_euclid(2 * dx);
+        let yhi = nhi.div_euclid(2 * dx);
+        for cy in ylo..=yhi {
+            visit(Cell::new(cx, cy as i32));
+        }
+    }
+}
+
+/// Number of blocked cells the segment between the centres of `a` and `b` meets;
+/// the free ones are marked in `explored`.
+fn blocked_met(grid: &Grid, a: Cell, b: Cell, explored: &mut [bool]) -> usize {
+    let mut blocked = 0;
+    for_each_cell_met(a, b, |c| {
+        if grid.is_blocked(c) {
+            blocked += 1;
+        } else {
+            explored[grid.index(c)] = true;
+        }
+    });
+    blocked
+}
+
+/// An entry of the A* open list: smallest `f` first, ties by larger `g`.
+#[derive(PartialEq)]
+struct Open {
+    f: f64,
+    g: f64,
+    index: usize,
+}
+
+impl Eq for Open {}
+
+impl Ord for Open {
+    fn cmp(&self, other: &Self) -> Ordering {
+        other
+            .f
+            .total_cmp(&self.f)
+            .then_with(|| self.g.total_cmp(&other.g))
+            .then_with(|| other.index.cmp(&self.index))
+    }
+}
+
+impl PartialOrd for Open {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// An 8-connected shortest path (no corner cutting) from `a` to `b`, both
+/// included, by A* with the octile heuristic; `None` when `b` is unreachable.
+fn octile_path(grid: &Grid, a: Cell, b: Cell) -> Option<Vec<Cell>> {
+    let n = grid.width() * grid.height();
+    let mut g = vec![f64::INFINITY; n];
+    let mut parent = vec![usize::MAX; n];
+    let mut closed = vec![false; n];
+    let mut open = BinaryHeap::new();
+    let (ia, ib) = (grid.index(a), grid.index(b));
+    g[ia] = 0.0;
+    open.push(Open {
+        f: a.octile(b),
+        g: 0.0,
+        index: ia,
+    });
+    while let Some(Open { index, g: gi, .. }) = open.pop() {
+        if closed[index] {
+            continue;
+        }
+        closed[index] = true;
+        if index == ib {
+            let mut path = vec![b];
+            let mut i = ib;
+            while i != ia {
+                i = parent[i];
+                path.push(grid.cell_of(i));
+            }
+            path.reverse();
+            return Some(path);
+        }
+        let c = grid.cell_of(index);
+        for (m, step) in grid.neighbours(c) {
+            let j = grid.index(m);
+            let gj = gi + step;
+            if !closed[j] && gj < g[j] {
+                g[j] = gj;
+                parent[j] = index;
+                open.push(Open {
+                    f: gj + m.octile(b),
+                    g: gj,
+                    index: j,
+                });
+            }
+        }
+    }
+    None
+}
+
+/// Greedy line-of-sight pruning: from each kept vertex, jump to the farthest later
+/// vertex in line of sight and drop those between (the paper's 2.1.4 rule).
+///
+/// A private copy for the integrator to replace by `crate::global::prune::greedy_los`.
+fn prune_greedy(grid: &Grid, path: &[Cell]) -> Vec<Cell> {
+    let Some(&first) = path.first() else {
+        return Vec::new();
+    };
+    let mut out = vec![first];
+    let mut i = 0;
+    while i + 1 < path.len() {
+        let mut j = path.len() - 1;
+        while j > i + 1 && !line_of_sight(grid, path[i], path[j]) {
+            j -= 1;
+        }
+        out.push(path[j]);
+        i = j;
+    }
+    out
+}
+
+/// The search state of one planning query.
+struct Swarm<'a> {
+    grid: &'a Grid,
+    snap: Vec<u32>,
+    start: Cell,
+    goal: Cell,
+    params: &'a PsoParams,
+    /// Map extent per coordinate parity: (width, height) as floats.
+    extent: (f64, f64),
+    explored: Vec<bool>,
+}
+
+/// One evaluated decoding of a particle.
+struct Evaluation {
+    fitness: f64,
+    length: f64,
+    feasible: bool,
+}
+
+impl<'a> Swarm<'a> {
+    fn new(
+        grid: &'a Grid,
+        component: &[bool],
+        start: Cell,
+        goal: Cell,
+        params: &'a PsoParams,
+    ) -> Self {
+        Swarm {
+            grid,
+            snap: snap_table(grid, component),
+            start,
+            goal,
+            params,
+            extent: (grid.width() as f64, grid.height() as f64),
+            explored: vec![false; component.len()],
+        }
+    }
+
+    /// The cell of `component` a continuous waypoint decodes to.
+    fn snap_point(&self, x: f64, y: f64) -> Cell {
+        let cx = (x.floor().max(0.0) as usize).min(self.grid.width() - 1);
+        let cy = (y.floor().max(0.0) as usize).min(self.grid.height() - 1);
+        let i = cy * self.grid.width() + cx;
+        self.grid.cell_of(self.snap[i] as usize)
+    }
+
+    /// The decoded path of a position: start, snapped waypoints, goal.
+    fn decode(&self, pos: &[f64], out: &mut Vec<Cell>) {
+        out.clear();
+        out.push(self.start);
+        for w in pos.chunks_exact(2) {
+            let c = self.snap_point(w[0], w[1]);
+            if out.last() != Some(&c) {
+                out.push(c);
+            }
+        }
+        if out.last() != Some(&self.goal) {
+            out.push(self.goal);
+        }
+    }
+
+    fn evaluate(&mut self, pos: &[f64], scratch: &mut Vec<Cell>) -> Evaluation {
+        self.decode(pos, scratch);
+        let mut length = 0.0;
+        let mut blocked = 0;
+        for w in scratch.windows(2) {
+            length += w[0].distance(w[1]);
+            blocked += blocked_met(self.grid, w[0], w[1], &mut self.explored);
+        }
+        Evaluation {
+            fitness: length + self.params.collision_penalty * blocked as f64,
+            length,
+            feasible: blocked == 0,
+        }
+    }
+
+    /// Velocity clamp of coordinate `d`.
+    fn v_limit(&self, d: usize) -> f64 {
+        self.params.v_max * self.upper(d)
+    }
+
+    /// Upper bound of coordinate `d` (lower bound 0).
+    fn upper(&self, d: usize) -> f64 {
+        if d.is_multiple_of(2) {
+            self.extent.0
+        } else {
+            self.extent.1
+        }
+    }
+
+    /// An arc from start to goal bowing to a random side of the straight line.
+    fn init_arc(&self, rng: &mut ProjectRng, pos: &mut [f64]) {
+        let (sx, sy) = self.start.centre();
+        let (gx, gy) = self.goal.centre();
+        let (dx, dy) = (gx - sx, gy - sy);
+        let len = dx.hypot(dy).max(1e-9);
+        let (nx, ny) = (-dy / len, dx / len);
+        let spread = (0.5 * len).max(2.0);
+        let bow = (2.0 * rng.random::<f64>() - 1.0) * spread;
+        let k = pos.len() / 2;
+        for (i, w) in pos.chunks_exact_mut(2).enumerate() {
+            let t = (i + 1) as f64 / (k + 1) as f64;
+            let along = t + (rng.random::<f64>() - 0.5) * 0.5 / (k + 1) as f64;
+            let off = bow * (std::f64::consts::PI * t).sin()
+                + (2.0 * rng.random::<f64>() - 1.0) * 0.25 * spread;
+            w[0] = sx + along * dx + off * nx;
+            w[1] = sy + along * dy + off * ny;
+        }
+        self.clamp_position(pos);
+    }
+
+    /// Waypoints uniform over the map, ordered along the start-goal direction.
+    fn init_uniform(&self, rng: &mut ProjectRng, pos: &mut [f64]) {
+        let (sx, sy) = self.start.centre();
+        let (gx, gy) = self.goal.centre();
+        let (dx, dy) = (gx - sx, gy - sy);
+        let mut pts: Vec<(f64, f64)> = (0..pos.len() / 2)
+            .map(|_| {
+                (
+                    rng.random::<f64>() * self.extent.0,
+                    rng.random::<f64>() * self.extent.1,
+                )
+            })
+            .collect();
+        pts.sort_by(|p, q| {
+            let a = (p.0 - sx) * dx + (p.1 - sy) * dy;
+            let b = (q.0 - sx) * dx + (q.1 - sy) * dy;
+            a.total_cmp(&b)
+        });
+        for (w, p) in pos.chunks_exact_mut(2).zip(pts) {
+            w[0] = p.0;
+            w[1] = p.1;
+        }
+    }
+
+    /// The swarm's best moved by up to 15% of the map per coordinate.
+    fn init_perturbed(&self, rng: &mut ProjectRng, best: &[f64], pos: &mut [f64]) {
+        for (d, (x, &b)) in pos.iter_mut().zip(best).enumerate() {
+            *x = b + (2.0 * rng.random::<f64>() - 1.0) * 0.15 * self.upper(d);
+        }
+        self.clamp_position(pos);
+    }
+
+    fn clamp_position(&self, pos: &mut [f64]) {
+        for (d, x) in pos.iter_mut().enumerate() {
+            *x = x.clamp(0.0, self.upper(d));
+        }
+    }
+
+    fn random_velocity(&self, rng: &mut ProjectRng, vel: &mut [f64]) {
+        for (d, v) in vel.iter_mut().enumerate() {
+            *v = (2.0 * rng.random::<f64>() - 1.0) * 0.25 * self.v_limit(d);
+        }
+    }
+
+    /// The decoded path of `pos` with every segment that is not in line of sight
+    /// replaced by an 8-connected shortest path; `None` if one does not exist.
+    fn repaired(&mut self, pos: &[f64]) -> Option<Vec<Cell>> {
+        let mut best = Vec::new();
+        self.decode(pos, &mut best);
+        let mut path = vec![self.start];
+        for w in best.windows(2) {
+            if line_of_sight(self.grid, w[0], w[1]) {
+                path.push(w[1]);
+            } else {
+                let detour = octile_path(self.grid, w[0], w[1])?;
+                for &c in &detour[1..] {
+                    self.explored[self.grid.index(c)] = true;
+                }
+                path.extend_from_slice(&detour[1..]);
+            }
+        }
+        Some(path)
+    }
+
+    fn run(mut self, seed: u64) -> Plan {
+        let p = self.params;
+        let mut rng = rng_from_seed(seed);
+        let n = p.particles;
+        let dims = 2 * p.waypoints;
+        let mut pos = vec![0.0; n * dims];
+        let mut vel = vec![0.0; n * dims];
+        // Particle 0: evenly spaced on the straight line, at rest.
+        {
+            let (sx, sy) = self.start.centre();
+            let (gx, gy) = self.goal.centre();
+            for (i, w) in pos[..dims].chunks_exact_mut(2).enumerate() {
+                let t = (i + 1) as f64 / (p.waypoints + 1) as f64;
+                w[0] = sx + t * (gx - sx);
+                w[1] = sy + t * (gy - sy);
+            }
+        }
+        let arcs = 1 + (n - 1).div_ceil(2);
+        for i in 1..n {
+            let slot = &mut pos[i * dims..(i + 1) * dims];
+            if i < arcs {
+                self.init_arc(&mut rng, slot);
+            } else {
+                self.init_uniform(&mut rng, slot);
+            }
+            self.random_velocity(&mut rng, &mut vel[i * dims..(i + 1) * dims]);
+        }
+
+        let mut pbest = pos.clone();
+        let mut pbest_fit = vec![f64::INFINITY; n];
+        let mut gbest = pos[..dims].to_vec();
+        let mut gbest_fit = f64::INFINITY;
+        // The shortest feasible decoding seen: with penalties, the best fitness
+        // can belong to an infeasible particle whose repair is longer.
+        let mut best_feasible: Option<(f64, Vec<f64>)> = None;
+        let mut converged_at = None;
+        let mut since_improvement = 0;
+        let mut best_per_iteration = Vec::with_capacity(p.iterations);
+        let mut mean_per_iteration = Vec::with_capacity(p.iterations);
+        let mut scratch = Vec::with_capacity(p.waypoints + 2);
+        let mut order: Vec<usize> = Vec::with_capacity(n);
+
+        for t in 1..=p.iterations {
+            let mut best_len = f64::INFINITY;
+            let (mut sum, mut feasible) = (0.0, 0usize);
+            let mut improved = false;
+            for i in 0..n {
+                let x = &pos[i * dims..(i + 1) * dims];
+                let e = self.evaluate(x, &mut scratch);
+                if e.feasible {
+                    if best_feasible.as_ref().is_none_or(|b| e.length < b.0) {
+                        best_feasible = Some((e.length, x.to_vec()));
+                    }
+                    best_len = best_len.min(e.length);
+                    sum += e.length;
+                    feasible += 1;
+                }
+                if e.fitness < pbest_fit[i] {
+                    pbest_fit[i] = e.fitness;
+                    pbest[i * dims..(i + 1) * dims].copy_from_slice(x);
+                }
+                if e.fitness < gbest_fit - 1e-12 {
+                    gbest_fit = e.fitness;
+                    gbest.copy_from_slice(x);
+                    improved = true;
+                }
+            }
+            best_per_iteration.push(best_len);
+            mean_per_iteration.push(if feasible > 0 {
+                sum / feasible as f64
+            } else {
+                f64::INFINITY
+            });
+            if improved {
+                converged_at = Some(t);
+                since_improvement = 0;
+            } else {
+                since_improvement += 1;
+            }
+            if t == p.iterations {
+                break;
+            }
+
+            // Escape from stagnation: re-initialise the worst personal bests.
+            if since_improvement >= p.stagnation {
+                since_improvement = 0;
+                let count = ((p.reinit_fraction * n as f64).floor() as usize).min(n);
+                order.clear();
+                order.extend(0..n);
+                order.sort_by(|&a, &b| pbest_fit[b].total_cmp(&pbest_fit[a]).then(a.cmp(&b)));
+                for (r, &i) in order.iter().take(count).enumerate() {
+                    let slot = &mut pos[i * dims..(i + 1) * dims];
+                    match r % 3 {
+                        0 => self.init_arc(&mut rng, slot),
+                        1 => self.init_uniform(&mut rng, slot),
+                        _ => self.init_perturbed(&mut rng, &gbest, slot),
+                    }
+                    self.random_velocity(&mut rng, &mut vel[i * dims..(i + 1) * dims]);
+                    pbest_fit[i] = f64::INFINITY;
+                    pbest[i * dims..(i + 1) * dims].copy_from_slice(slot);
+                }
+            }
+
+            // Velocity and position update with the linear inertia schedule.
+            let w = if p.iterations > 1 {
+                p.w_max - (p.w_max - p.w_min) * (t - 1) as f64 / (p.iterations - 1) as f64
+            } else {
+                p.w_max
+            };
+            for i in 0..n {
+                for (d, &gd) in gbest.iter().enumerate() {
+                    let k = i * dims + d;
+                    let r1 = rng.random::<f64>();
+                    let r2 = rng.random::<f64>();
+                    let lim = self.v_limit(d);
+                    let v =
+                        w * vel[k] + p.c1 * r1 * (pbest[k] - pos[k]) + p.c2 * r2 * (gd - pos[k]);
+                    let mut v = v.clamp(-lim, lim);
+                    let mut x = pos[k] + v;
+                    let hi = self.upper(d);
+                    if x < 0.0 || x > hi {
+                        x = x.clamp(0.0, hi);
+                        v = 0.0;
+                    }
+                    vel[k] = v;
+                    pos[k] = x;
+                }
+            }
+        }
+
+        // The result: the swarm's best decoding, repaired where needed, and the
+        // shortest feasible decoding seen, both pruned; the shorter one wins.
+        let mut path = match self.repaired(&gbest) {
+            Some(path) => prune_greedy(self.grid, &path),
+            None => {
+                // Unreachable by construction (every vertex is in the start's
+                // component); kept as a guard so an impossible case is "not found".
+                return Plan {
+                    iterations: Some(p.iterations),
+                    ..Plan::not_found()
+                };
+            }
+        };
+        if let Some((_, x)) = &best_feasible {
+            let mut cand = Vec::new();
+            self.decode(x, &mut cand);
+            let cand = prune_greedy(self.grid, &cand);
+            if crate::grid::path_length(&cand) < crate::grid::path_length(&path) - 1e-12 {
+                path = cand;
+            }
+        }
+        let explored = self
+            .explored
+            .iter()
+            .enumerate()
+            .filter(|&(_, &e)| e)
+            .map(|(i, _)| self.grid.cell_of(i))
+            .collect();
+        Plan {
+            iterations: Some(p.iterations),
+            converged_at,
+            best_per_iteration,
+            mean_per_iteration,
+            explored,
+            ..Plan::from_path(path)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::segment_meets_cell;
+
+    #[test]
+    fn cell_walk_matches_brute_force() {
+        let g = Grid::new(7, 6).unwrap();
+        for a in 0..42 {
+            for b in 0..42 {
+                let (ca, cb) = (g.cell_of(a), g.cell_of(b));
+                let mut met = Vec::new();
+                for_each_cell_met(ca, cb, |c| met.push(c));
+                let n = met.len();
+                met.sort();
+                met.dedup();
+                assert_eq!(n, met.len(), "{ca} -> {cb} visits a cell twice");
+                let pa = (2 * i64::from(ca.x) + 1, 2 * i64::from(ca.y) + 1);
+                let pb = (2 * i64::from(cb.x) + 1, 2 * i64::from(cb.y) + 1);
+                let mut brute: Vec<Cell> = (0..42)
+                    .map(|i| g.cell_of(i))
+                    .filter(|&c| segment_meets_cell(pa, pb, 2, c))
+                    .collect();
+                brute.sort();
+                assert_eq!(met, brute, "{ca} -> {cb}");
+            }
+        }
+    }
+
+    #[test]
+    fn octile_path_is_optimal_and_prune_keeps_sight() {
+        let g = Grid::from_rows(&["......", ".####.", "......"]).unwrap();
+        let p = octile_path(&g, Cell::new(0, 1), Cell::new(5, 1)).unwrap();
+        // No corner cutting: up, five along the top row, down.
+        let expected = 7.0;
+        assert!((crate::grid::path_length(&p) - expected).abs() < 1e-9);
+        let q = prune_greedy(&g, &p);
+        assert!(q.windows(2).all(|w| line_of_sight(&g, w[0], w[1])));
+        assert_eq!(q.first(), Some(&Cell::new(0, 1)));
+        assert_eq!(q.last(), Some(&Cell::new(5, 1)));
+        assert!(q.len() < p.len());
+    }
+
+    #[test]
+    fn snap_lands_in_the_component() {
+        let g = Grid::from_rows(&["..#..", "..#..", "###..", "....."]).unwrap();
+        let comp = flood_fill(&g, Cell::new(0, 0));
+        let snap = snap_table(&g, &comp);
+        for (i, &s) in snap.iter().enumerate() {
+            assert!(comp[s as usize], "cell {} snaps outside", g.cell_of(i));
+        }
+        assert!(!comp[g.index(Cell::new(4, 4 - 1))]);
+    }
+}
