@@ -45,8 +45,8 @@ impl Default for PsoParams {
             w_min: 0.4,
             c1: 2.0,
             c2: 2.0,
-            v_max: 0.2,
-            collision_penalty: 10.0,
+            v_max: 0.1,
+            collision_penalty: 2.0,
             stagnation: 15,
             reinit_fraction: 0.5,
         }
