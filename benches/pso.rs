@@ -1,14 +1,15 @@
 //! PSO planning time on a dense 20 x 30 map and on `random-32-32-20` scenario lines.
 //!
 //! Before timing, prints the path quality of the measured queries: length against
-//! the 8-connected (octile) optimum, computed here by Dijkstra, and against the
-//! straight start-goal line.
+//! the 8-connected (octile) optimum, computed here by Dijkstra, the exact
+//! any-angle optimum (`global::any_angle`), and the straight start-goal line.
 
 use std::collections::BinaryHeap;
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use iaco_qdwa::global::any_angle::AnyAngle;
 use iaco_qdwa::global::{GlobalPlanner, Pso};
 use iaco_qdwa::grid::{Cell, Grid};
 
@@ -116,7 +117,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 fn quality(label: &str, grid: &Grid, queries: &[(Cell, Cell)]) {
     let pso = Pso::default();
-    let (mut vs_opt, mut vs_line) = (Vec::new(), Vec::new());
+    let (mut vs_opt, mut vs_line, mut vs_any) = (Vec::new(), Vec::new(), Vec::new());
     for (i, &(s, g)) in queries.iter().enumerate() {
         let plan = pso.plan(grid, s, g, i as u64).expect("valid query");
         assert!(plan.found, "{label}: {s} -> {g} not found");
@@ -124,12 +125,15 @@ fn quality(label: &str, grid: &Grid, queries: &[(Cell, Cell)]) {
         if opt > 0.0 {
             vs_opt.push(plan.length / opt);
             vs_line.push(plan.length / s.distance(g));
+            let any = AnyAngle.plan(grid, s, g, 0).expect("valid query").length;
+            vs_any.push(plan.length / any);
         }
     }
     eprintln!(
-        "{label}: {} queries, median length / octile optimum {:.4}, / straight line {:.4}",
+        "{label}: {} queries, median length / octile optimum {:.4}, / any-angle optimum {:.4}, / straight line {:.4}",
         vs_opt.len(),
         median(vs_opt),
+        median(vs_any),
         median(vs_line)
     );
 }

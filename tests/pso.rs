@@ -5,6 +5,7 @@
 use std::collections::VecDeque;
 
 use iaco_qdwa::ErrorKind;
+use iaco_qdwa::global::any_angle::AnyAngle;
 use iaco_qdwa::global::{GlobalPlanner, Plan, Pso, PsoParams};
 use iaco_qdwa::grid::{Cell, Grid, segment_meets_cell};
 use iaco_qdwa::rng::rng_from_seed;
@@ -127,18 +128,33 @@ fn random_32_map_paths_are_free_and_near_optimal() {
     let queries = load_scen("random-32-32-20-random-1.scen", 60);
     let mut vs_octile = Vec::new();
     let mut vs_line = Vec::new();
+    let mut vs_any = Vec::new();
     for (i, &(s, g, opt)) in queries.iter().enumerate() {
         let plan = pso.plan(&grid, s, g, i as u64).unwrap();
         assert_plan_shape(&grid, &plan, s, g, &params);
+        // The exact any-angle optimum is a lower bound no free path can beat.
+        let best = AnyAngle.plan(&grid, s, g, 0).unwrap().length;
+        assert!(
+            plan.length >= best - 1e-9,
+            "{s} -> {g}: {} < optimum {best}",
+            plan.length
+        );
+        if best > 0.0 {
+            vs_any.push(plan.length / best);
+        }
         vs_octile.push(plan.length / opt);
         if s != g {
             vs_line.push(plan.length / s.distance(g));
         }
     }
-    let (mo, ml) = (median(&mut vs_octile), median(&mut vs_line));
+    let (mo, ml, ma) = (
+        median(&mut vs_octile),
+        median(&mut vs_line),
+        median(&mut vs_any),
+    );
     let worst = vs_octile.iter().copied().fold(0.0, f64::max);
     println!(
-        "pso on random-32-32-20: median length / octile optimum {mo:.4}, / straight line {ml:.4}, worst / octile {worst:.4}"
+        "pso on random-32-32-20: median length / octile optimum {mo:.4}, / any-angle optimum {ma:.4}, / straight line {ml:.4}, worst / octile {worst:.4}"
     );
     // Any-angle paths after pruning should beat or match the octile optimum typically.
     assert!(mo <= 1.02, "median ratio to the octile optimum {mo}");

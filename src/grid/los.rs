@@ -81,8 +81,10 @@ pub fn segment_meets_cell(a: (i64, i64), b: (i64, i64), scale: i64, cell: Cell) 
 }
 
 /// Line of sight between two arbitrary points in grid units (y down), in floating
-/// point. A segment passing within `1e-9` cells of a blocked square counts as
-/// meeting it, so the answer errs on the safe side. Points off the map are blocked.
+/// point. Touching a blocked square counts as meeting it, and so may passing
+/// within `1e-9` cells of one (measured along a column, or across a column line
+/// at the segment's ends): the answer errs on the safe side, never further than
+/// that. Points off the map (or on its edge) are blocked.
 pub fn line_of_sight_points(grid: &Grid, a: (f64, f64), b: (f64, f64)) -> bool {
     const EPS: f64 = 1e-9;
     if !(a.0.is_finite() && a.1.is_finite() && b.0.is_finite() && b.1.is_finite()) {
@@ -94,8 +96,12 @@ pub fn line_of_sight_points(grid: &Grid, a: (f64, f64), b: (f64, f64)) -> bool {
     let dx = b.0 - a.0;
     let dy = b.1 - a.1;
     for cx in cx0..=cx1 {
-        let xs = a.0.max(cx as f64);
-        let xe = b.0.min(cx as f64 + 1.0);
+        // The part of the segment over this column's closed strip, clamped to
+        // the segment: the strips of `cx0` and `cx1` may lie up to EPS beyond
+        // an end, and extrapolating the line there would reach rows far from a
+        // steep segment.
+        let xs = a.0.max(cx as f64).min(b.0);
+        let xe = b.0.min(cx as f64 + 1.0).max(a.0);
         let (y0, y1) = if dx.abs() < 1e-300 {
             (a.1, b.1)
         } else {
@@ -162,6 +168,20 @@ mod tests {
         assert!(segment_meets_cell((0, 0), (2, 2), 1, Cell::new(1, 0)));
         assert!(!segment_meets_cell((0, 0), (2, 2), 1, Cell::new(2, 0)));
         assert!(segment_meets_cell((0, 2), (2, 0), 1, Cell::new(1, 1)));
+    }
+
+    #[test]
+    fn float_version_does_not_extrapolate_past_an_end() {
+        // A steep segment ending 1e-10 short of the column line x = 3: the strip
+        // of column 3 is visited (within EPS) but the segment stays 2e-5 below
+        // the blocked cell (3, 1), far more than EPS.
+        let g = Grid::from_rows(&["....", "...#"]).unwrap();
+        let b = (3.0 - 1e-10, 1.0 - 2e-5);
+        let a = (b.0 - 1e-6, 0.5);
+        assert!(line_of_sight_points(&g, a, b));
+        assert!(line_of_sight_points(&g, b, a));
+        // Touching it (within EPS) still blocks.
+        assert!(!line_of_sight_points(&g, a, (3.0 - 1e-10, 1.0)));
     }
 
     #[test]

@@ -9,12 +9,24 @@
 //!   `y in [origin.y, origin.y + resolution)`.
 //!
 //! Everything outside the map counts as blocked.
+//!
+//! Geometry on the grid (see `docs/geometry.md`): exact line of sight under the
+//! closed-square rule ([`line_of_sight`]), exact distances to obstacles and the
+//! disc collision check ([`DistanceField`]), inflation and a cost layer
+//! ([`inflate()`], [`InflationLayer`]), and path metrics ([`metrics`]).
 
+pub mod distance;
+pub mod inflate;
 mod los;
 pub mod metrics;
 
+pub use distance::DistanceField;
+pub use inflate::{CostMap, InflationLayer, inflate};
 pub use los::{line_of_sight, line_of_sight_points, segment_meets_cell};
-pub use metrics::{path_length, turning_points};
+pub use metrics::{
+    min_clearance, path_length, polyline_heading_change, polyline_length, total_heading_change,
+    turning_points,
+};
 
 use crate::error::{Error, Result};
 
