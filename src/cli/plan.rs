@@ -15,7 +15,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::{ArgGroup, Args};
-use iaco_qdwa::global::registry::planner;
+use iaco_qdwa::global::registry::{PlannerParams, planner};
 use iaco_qdwa::global::{PlannerKind, check_endpoints};
 use iaco_qdwa::grid::Cell;
 use iaco_qdwa::io::movingai::{check_scen, read_scen};
@@ -97,10 +97,7 @@ struct Record<'a> {
 /// Runs `plan`: `Ok(true)` when every query found a path.
 pub fn run(args: &PlanArgs) -> Result<bool> {
     let kind: PlannerKind = args.planner.parse()?;
-    let planner = planner(kind).ok_or_else(|| {
-        Error::bad_input(format!("planner {kind} is not available in this build"))
-            .with_field("planner")
-    })?;
+    let planner = planner(kind, &PlannerParams::default())?;
     let grid = load_map(&args.map, &MapLoadOptions::default())?;
 
     let mut queries = Vec::new();

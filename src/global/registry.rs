@@ -1,17 +1,48 @@
 //! The planner registry: a [`GlobalPlanner`] for each [`PlannerKind`].
 //!
-//! This file holds the exact planners (A*, Theta*, the any-angle optimum); the
-//! iterative planners (ACO, IACO, the elitist ACO, PSO) are added beside them.
+//! All seven planners of the command line are built here: the exact ones (A*,
+//! Theta*, the any-angle optimum) and the iterative ones (classic ACO, IACO,
+//! the elitist ACO, PSO) with the parameters of a scenario's `[aco]` and
+//! `[pso]` sections ([`PlannerParams`]).
 
+use crate::error::{Error, Result};
 use crate::global::any_angle::AnyAngle;
 use crate::global::astar::Astar;
 use crate::global::theta_star::ThetaStar;
-use crate::global::{GlobalPlanner, PlannerKind};
+use crate::global::{AcoParams, GlobalPlanner, PlannerKind, PsoParams, Pso};
 
-/// The planner of `kind` with its default parameters, or `None` when it is
-/// not built in. The command line goes through this function.
-pub fn planner(kind: PlannerKind) -> Option<Box<dyn GlobalPlanner + Send + Sync>> {
-    exact_planner(kind)
+/// The parameters of the iterative planners: a scenario's `[aco]` section
+/// (shared by `aco`, `iaco` and `aco-elitist`) and its `[pso]` section.
+/// The exact planners have none.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PlannerParams {
+    /// The ant colony planners' parameters.
+    pub aco: AcoParams,
+    /// The particle swarm planner's parameters.
+    pub pso: PsoParams,
+}
+
+/// The planner of `kind` with `params` (validated; an invalid parameter is an
+/// [`Error::out_of_range`] naming the section and the parameter). The command
+/// line, the navigator combinations and the experiments go through this
+/// function.
+pub fn planner(
+    kind: PlannerKind,
+    params: &PlannerParams,
+) -> Result<Box<dyn GlobalPlanner + Send + Sync>> {
+    if let Some(p) = exact_planner(kind) {
+        return Ok(p);
+    }
+    if kind == PlannerKind::Pso {
+        return Ok(Box::new(
+            Pso::new(params.pso.clone()).map_err(|e| e.in_section("pso"))?,
+        ));
+    }
+    crate::global::aco::colony_planner(kind, params.aco.clone())
+        .map_err(|e| e.in_section("aco"))?
+        .ok_or_else(|| {
+            Error::failed(format!("planner {kind} is not registered")).with_field("planner")
+        })
 }
 
 /// The exact planner of `kind`, or `None` for the iterative kinds.
@@ -39,5 +70,26 @@ mod tests {
             assert_eq!(p.name(), kind.name());
         }
         assert!(exact_planner(PlannerKind::Iaco).is_none());
+    }
+
+    #[test]
+    fn every_kind_is_registered_under_its_name() {
+        let params = PlannerParams::default();
+        for kind in PlannerKind::ALL {
+            let p = planner(kind, &params).expect("registered planner");
+            assert_eq!(p.name(), kind.name());
+        }
+    }
+
+    #[test]
+    fn invalid_parameters_name_their_section() {
+        let mut params = PlannerParams::default();
+        params.aco.ants = 0;
+        let e = planner(PlannerKind::Iaco, &params).err().expect("ants = 0 is refused");
+        assert_eq!(e.field(), Some("aco.ants"), "{e}");
+        assert!(planner(PlannerKind::Pso, &params).is_ok());
+        let mut params = PlannerParams::default();
+        params.pso.w_max = f64::NAN;
+        assert!(planner(PlannerKind::Pso, &params).is_err());
     }
 }
