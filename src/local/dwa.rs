@@ -154,6 +154,7 @@ pub struct DwaScratch {
     vx: Vec<f64>,
     vy: Vec<f64>,
     reach: Vec<f64>,
+    uniform: bool,
     vs: Vec<f64>,
     ws: Vec<f64>,
 }
@@ -182,12 +183,20 @@ fn axis(lo: f64, hi: f64, res: f64, include_max: bool, cap: usize, out: &mut Vec
     if width / res > cap as f64 {
         res = width / cap as f64;
     }
-    let n = (width / res + 1e-9).floor() as usize;
-    for k in 0..=n {
-        out.push(lo + k as f64 * res);
+    let eps = 1e-9 * res;
+    let mut k = 0usize;
+    loop {
+        let value = lo + k as f64 * res;
+        // `include_max`: every grid value up to `hi`, then `hi` itself;
+        // otherwise the values strictly below `hi` (numpy.arange).
+        if (include_max && value > hi + eps) || (!include_max && value >= hi - eps) {
+            break;
+        }
+        out.push(value.min(hi));
+        k += 1;
     }
-    let last = lo + n as f64 * res;
-    if include_max && hi - last > 1e-9 * res.max(1e-12) {
+    let last = out.last().copied().unwrap_or(lo);
+    if include_max && hi - last > eps {
         out.push(hi);
     }
 }
@@ -274,6 +283,11 @@ impl Dwa {
                 scratch.reach.push(r);
             }
         }
+        scratch.uniform = scratch
+            .reach
+            .first()
+            .is_some_and(|&r0| scratch.reach.iter().all(|&r| r == r0));
+        let cap = p.clearance_cap;
         // The known map: skipped when every rollout stays farther than the cap
         // from it (the true distance is 1-Lipschitz; the bilinear start value
         // may exceed it by 0.354 cells).
@@ -284,7 +298,9 @@ impl Dwa {
 
         // A robot already inside the margin may still move away: a point only
         // "meets" an obstacle when it is worse than where the robot starts.
-        let start_clear = clearance_at(&map, use_map, scratch, origin.x, origin.y, 0.0, inflate);
+        let start_clear = clearance_at(
+            &map, use_map, scratch, origin.x, origin.y, 0.0, inflate, cap,
+        );
         let threshold = start_clear.min(0.0) - 1e-9;
 
         let goal = ctx.local_goal;
@@ -306,7 +322,7 @@ impl Dwa {
                     let nc = c * cr - sn * sr;
                     sn = sn * cr + c * sr;
                     c = nc;
-                    let cl = clearance_at(&map, use_map, scratch, x, y, k as f64 * h, inflate);
+                    let cl = clearance_at(&map, use_map, scratch, x, y, k as f64 * h, inflate, cap);
                     if cl < threshold {
                         hit_arc = arc;
                         min_clear = 0.0;
@@ -381,10 +397,10 @@ impl<'a> MapProbe<'a> {
         }
     }
 
-    /// Clearance in metres minus `inflate`, never above the truth; exact when
-    /// close to (or below) zero.
+    /// Clearance in metres minus `inflate`, never above the truth (or `cap`
+    /// when it is surely beyond); exact when close to (or below) zero.
     #[inline]
-    fn clearance(&self, x: f64, y: f64, inflate: f64) -> f64 {
+    fn clearance(&self, x: f64, y: f64, inflate: f64, cap: f64) -> f64 {
         let u = 2.0 * (x - self.ox) / self.res;
         let v = 2.0 * (self.height - (y - self.oy) / self.res);
         if !(u > 0.0 && v > 0.0 && u < (self.lw - 1) as f64 && v < (self.lh - 1) as f64) {
@@ -392,17 +408,32 @@ impl<'a> MapProbe<'a> {
         }
         let (i0, j0) = (u.floor() as usize, v.floor() as usize);
         let (fu, fv) = (u - i0 as f64, v - j0 as f64);
+        let sq = [
+            self.field.lattice_squared(i0, j0).unwrap_or(0),
+            self.field.lattice_squared(i0 + 1, j0).unwrap_or(0),
+            self.field.lattice_squared(i0, j0 + 1).unwrap_or(0),
+            self.field.lattice_squared(i0 + 1, j0 + 1).unwrap_or(0),
+        ];
+        // Lattice units are half cells. Every corner is within sqrt 2 lattice
+        // units of `p`, so the smallest corner distance less sqrt 2 bounds the
+        // truth from below: a quick exit far from the walls.
+        let half = 0.5 * self.res;
+        let least = sq[0].min(sq[1]).min(sq[2]).min(sq[3]);
+        if (f64::from(least).sqrt() - std::f64::consts::SQRT_2) * half - inflate >= cap {
+            return cap;
+        }
         let mut lower = f64::NEG_INFINITY;
-        for (di, dj) in [(0usize, 0usize), (1, 0), (0, 1), (1, 1)] {
-            let sq = self.field.lattice_squared(i0 + di, j0 + dj).unwrap_or(0);
-            let (du, dv) = (fu - di as f64, fv - dj as f64);
-            let b = f64::from(sq).sqrt() - (du * du + dv * dv).sqrt();
+        for (k, (di, dj)) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)]
+            .into_iter()
+            .enumerate()
+        {
+            let (du, dv) = (fu - di, fv - dj);
+            let b = f64::from(sq[k]).sqrt() - (du * du + dv * dv).sqrt();
             if b > lower {
                 lower = b;
             }
         }
-        // Lattice units are half cells.
-        let c = 0.5 * lower * self.res - inflate;
+        let c = lower * half - inflate;
         if c < 0.1 * self.res {
             self.field.clearance_exact(Point::new(x, y)) - inflate
         } else {
@@ -412,8 +443,10 @@ impl<'a> MapProbe<'a> {
 }
 
 /// Clearance of the inflated robot disc at `(x, y)` at rollout time `tau`:
-/// the smaller of the map's and the nearest sensed obstacle's.
+/// the smaller of the map's and the nearest sensed obstacle's, or `cap` when
+/// both are farther (values above the cap are never used).
 #[inline]
+#[expect(clippy::too_many_arguments, reason = "hot loop, kept flat")]
 fn clearance_at(
     map: &MapProbe,
     use_map: bool,
@@ -422,18 +455,50 @@ fn clearance_at(
     y: f64,
     tau: f64,
     inflate: f64,
+    cap: f64,
 ) -> f64 {
-    let mut best = if use_map {
-        map.clearance(x, y, inflate)
-    } else {
-        f64::INFINITY
-    };
-    for i in 0..o.ox.len() {
+    let mut best = cap;
+    if use_map {
+        best = best.min(map.clearance(x, y, inflate, cap));
+    }
+    let n = o.ox.len();
+    if n == 0 {
+        return best;
+    }
+    if o.uniform {
+        // Equal radii: the nearest centre decides; four independent lanes.
+        let mut m = [f64::INFINITY; 4];
+        let chunks = n / 4;
+        for c in 0..chunks {
+            for (l, ml) in m.iter_mut().enumerate() {
+                let i = 4 * c + l;
+                let dx = x - (o.ox[i] + o.vx[i] * tau);
+                let dy = y - (o.oy[i] + o.vy[i] * tau);
+                let d2 = dx * dx + dy * dy;
+                *ml = if d2 < *ml { d2 } else { *ml };
+            }
+        }
+        for i in 4 * chunks..n {
+            let dx = x - (o.ox[i] + o.vx[i] * tau);
+            let dy = y - (o.oy[i] + o.vy[i] * tau);
+            let d2 = dx * dx + dy * dy;
+            m[0] = if d2 < m[0] { d2 } else { m[0] };
+        }
+        let d2 = m[0].min(m[1]).min(m[2].min(m[3]));
+        let d = d2.sqrt() - o.reach[0];
+        return best.min(d);
+    }
+    for i in 0..n {
+        // d - reach < best  <=>  d^2 < (best + reach)^2, when best + reach > 0.
+        let t = best + o.reach[i];
+        if t <= 0.0 {
+            continue;
+        }
         let dx = x - (o.ox[i] + o.vx[i] * tau);
         let dy = y - (o.oy[i] + o.vy[i] * tau);
-        let d = (dx * dx + dy * dy).sqrt() - o.reach[i];
-        if d < best {
-            best = d;
+        let d2 = dx * dx + dy * dy;
+        if d2 < t * t {
+            best = d2.sqrt() - o.reach[i];
         }
     }
     best
@@ -671,5 +736,70 @@ mod tests {
         let e = dwa.evaluate(&ctx);
         let best = e.samples[e.best.unwrap()];
         assert!(best.v >= 1.0 && best.omega.abs() < 0.03, "{best:?}");
+    }
+
+    #[test]
+    fn sampling_follows_the_resolution() {
+        let mut out = Vec::new();
+        // numpy.arange(-0.02, 0.02, 0.01): 4 values.
+        axis(-0.02, 0.02, 0.01, false, 1000, &mut out);
+        assert_eq!(out.len(), 4);
+        let deg = std::f64::consts::PI / 180.0;
+        axis(-4.0 * deg, 4.0 * deg, 0.1 * deg, false, 1000, &mut out);
+        assert_eq!(out.len(), 80);
+        // Both edges with include_max.
+        axis(0.0, 0.03, 0.01, true, 1000, &mut out);
+        assert_eq!(out.len(), 4);
+        assert!((out[3] - 0.03).abs() < 1e-12);
+        axis(0.0, 0.035, 0.01, true, 1000, &mut out);
+        assert_eq!(out.len(), 5);
+        assert_eq!(out[4], 0.035);
+        axis(0.5, 0.5, 0.01, true, 1000, &mut out);
+        assert_eq!(out, vec![0.5]);
+    }
+
+    #[test]
+    fn rollout_clearance_never_exceeds_the_truth() {
+        let g = Grid::from_rows(&[
+            "..........",
+            "...##.....",
+            "...#......",
+            "......#...",
+            "..........",
+        ])
+        .unwrap();
+        let field = DistanceField::new(&g);
+        let map = MapProbe::new(&field, &g);
+        let mut o = DwaScratch::default();
+        for (x, y, r) in [(7.0, 1.0, 0.5), (2.0, 4.5, 0.2)] {
+            o.ox.push(x);
+            o.oy.push(y);
+            o.vx.push(0.0);
+            o.vy.push(0.0);
+            o.reach.push(r + 0.3);
+        }
+        for uniform in [false, true] {
+            o.uniform = uniform;
+            if uniform {
+                o.reach = vec![0.8, 0.8];
+            }
+            for i in 0..100 {
+                for j in 0..50 {
+                    let (x, y) = (0.05 + i as f64 * 0.1, 0.05 + j as f64 * 0.1);
+                    let got = clearance_at(&map, true, &o, x, y, 0.0, 0.3, 3.0);
+                    let exact_map = field.clearance_exact(Point::new(x, y)) - 0.3;
+                    let exact_obs = (0..2)
+                        .map(|k| (x - o.ox[k]).hypot(y - o.oy[k]) - o.reach[k])
+                        .fold(f64::INFINITY, f64::min);
+                    let truth = exact_map.min(exact_obs).min(3.0);
+                    assert!(got <= truth + 1e-9, "({x}, {y}): {got} > {truth}");
+                    // Exact near contact, and never far below.
+                    if truth < 0.1 {
+                        assert!((got - truth).abs() < 1e-9, "({x}, {y}): {got} vs {truth}");
+                    }
+                    assert!(got >= truth - 0.75, "({x}, {y}): {got} vs {truth}");
+                }
+            }
+        }
     }
 }

@@ -1,0 +1,293 @@
+//! DWA control cycles and whole episodes.
+//!
+//! * `dwa_cycle/paper`: one cycle at the paper's robot (r 0.5 m, v_max 2 m/s,
+//!   omega_max pi/4, a_max 0.3, b_max pi/4, dt 0.1) with the default
+//!   `[dwa]` sampling, near a wall and three sensed obstacles.
+//! * `dwa_cycle/pythonrobotics*`: the configuration of PythonRobotics'
+//!   `dynamic_window_approach.py` (v res 0.01, yaw-rate res 0.1 deg/s, dt 0.1,
+//!   3 s horizon, its 15 point obstacles, robot radius 1 m, speeds -0.5..1.0,
+//!   40 deg/s, 0.2 m/s^2, 40 deg/s^2, `arange` sampling: 4 x 80 = 320 rollouts
+//!   of 30 steps, 31 poses with the start): at its start state and mid-run,
+//!   with our default clearance cap (3 m, obstacles beyond reach are culled)
+//!   and with the cap lifted (every obstacle checked at every pose).
+//! * `episode/45s`: a whole 45 s episode (450 steps) with moving obstacles.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use iaco_qdwa::grid::{DistanceField, Grid, Point};
+use iaco_qdwa::local::dwa::{Dwa, DwaScratch, Evaluation};
+use iaco_qdwa::local::{DwaParams, LocalContext, RobotState, SensedObstacle};
+use iaco_qdwa::nav::{Navigator, StraightLine};
+use iaco_qdwa::scenario::{RobotSpec, parse_scenario};
+
+fn paper_robot() -> RobotSpec {
+    RobotSpec {
+        radius: 0.5,
+        min_speed: 0.0,
+        max_speed: 2.0,
+        max_yaw_rate: std::f64::consts::FRAC_PI_4,
+        max_accel: 0.3,
+        max_yaw_accel: std::f64::consts::FRAC_PI_4,
+        start: [0.0, 0.0],
+        heading: 0.0,
+    }
+}
+
+fn open_grid(w: usize, h: usize) -> Grid {
+    let rows: Vec<String> = (0..h).map(|_| ".".repeat(w)).collect();
+    Grid::from_rows(&rows).unwrap()
+}
+
+fn bench_cycle(c: &mut Criterion, name: &str, dwa: &Dwa, ctx: &LocalContext) {
+    let mut scratch = DwaScratch::default();
+    let mut out = Evaluation::default();
+    dwa.evaluate_with(ctx, &mut scratch, &mut out);
+    eprintln!(
+        "{name}: {} samples, {} admissible",
+        out.samples.len(),
+        out.samples.iter().filter(|s| s.admissible).count()
+    );
+    c.bench_function(name, |b| {
+        b.iter(|| {
+            dwa.evaluate_with(black_box(ctx), &mut scratch, &mut out);
+            black_box(out.best)
+        })
+    });
+}
+
+fn paper_cycle(c: &mut Criterion) {
+    let mut rows: Vec<String> = (0..20).map(|_| ".".repeat(30)).collect();
+    for row in rows.iter_mut().take(14).skip(6) {
+        row.replace_range(15..16, "#");
+    }
+    let grid = Grid::from_rows(&rows).unwrap();
+    let field = DistanceField::new(&grid);
+    let robot = paper_robot();
+    let sensed = [
+        SensedObstacle {
+            position: Point::new(13.5, 10.8),
+            radius: 0.5,
+            velocity: Point::new(0.0, 0.4),
+        },
+        SensedObstacle {
+            position: Point::new(12.0, 7.6),
+            radius: 0.5,
+            velocity: Point::default(),
+        },
+        SensedObstacle {
+            position: Point::new(12.5, 13.0),
+            radius: 0.5,
+            velocity: Point::new(0.0, -0.4),
+        },
+    ];
+    let ctx = LocalContext {
+        state: RobotState {
+            x: 10.0,
+            y: 10.0,
+            theta: 0.1,
+            v: 1.0,
+            omega: 0.05,
+        },
+        local_goal: Point::new(20.0, 10.5),
+        final_goal: Point::new(27.5, 17.5),
+        grid: &grid,
+        field: &field,
+        sensed: &sensed,
+        robot: &robot,
+        dt: 0.1,
+        t: 10.0,
+    };
+    bench_cycle(c, "dwa_cycle/paper", &Dwa::new(DwaParams::default()), &ctx);
+}
+
+fn pythonrobotics_cycle(c: &mut Criterion) {
+    let deg = std::f64::consts::PI / 180.0;
+    let robot = RobotSpec {
+        radius: 1.0,
+        min_speed: -0.5,
+        max_speed: 1.0,
+        max_yaw_rate: 40.0 * deg,
+        max_accel: 0.2,
+        max_yaw_accel: 40.0 * deg,
+        start: [0.0, 0.0],
+        heading: std::f64::consts::PI / 8.0,
+    };
+    let params = DwaParams {
+        v_resolution: 0.01,
+        yaw_rate_resolution: 0.1 * deg,
+        predict_time: 3.0,
+        rollout_dt: Some(0.1),
+        include_window_max: false,
+        heading_weight: 0.15,
+        clearance_weight: 1.0,
+        velocity_weight: 1.0,
+        safety_margin: 0.0,
+        ..DwaParams::default()
+    };
+    let ob: [[f64; 2]; 15] = [
+        [-1.0, -1.0],
+        [0.0, 2.0],
+        [4.0, 2.0],
+        [5.0, 4.0],
+        [5.0, 5.0],
+        [5.0, 6.0],
+        [5.0, 9.0],
+        [8.0, 9.0],
+        [7.0, 9.0],
+        [8.0, 10.0],
+        [9.0, 11.0],
+        [12.0, 13.0],
+        [12.0, 12.0],
+        [15.0, 15.0],
+        [13.0, 13.0],
+    ];
+    let sensed: Vec<SensedObstacle> = ob
+        .iter()
+        .map(|p| SensedObstacle {
+            position: Point::new(p[0], p[1]),
+            radius: 0.0,
+            velocity: Point::default(),
+        })
+        .collect();
+    // No map in PythonRobotics: an open 40 m x 40 m room around its world.
+    let grid = open_grid(40, 40)
+        .with_origin(Point::new(-15.0, -15.0))
+        .unwrap();
+    let field = DistanceField::new(&grid);
+    let start = LocalContext {
+        state: RobotState {
+            x: 0.0,
+            y: 0.0,
+            theta: std::f64::consts::PI / 8.0,
+            v: 0.0,
+            omega: 0.0,
+        },
+        local_goal: Point::new(10.0, 10.0),
+        final_goal: Point::new(10.0, 10.0),
+        grid: &grid,
+        field: &field,
+        sensed: &sensed,
+        robot: &robot,
+        dt: 0.1,
+        t: 0.0,
+    };
+    let mid = LocalContext {
+        state: RobotState {
+            x: 3.0,
+            y: 3.5,
+            theta: 0.9,
+            v: 0.8,
+            omega: 0.1,
+        },
+        ..start
+    };
+    let capped = Dwa::new(params.clone());
+    let uncapped = Dwa::new(DwaParams {
+        clearance_cap: 1e6,
+        ..params
+    });
+    bench_cycle(c, "dwa_cycle/pythonrobotics_start", &capped, &start);
+    bench_cycle(c, "dwa_cycle/pythonrobotics_mid", &capped, &mid);
+    bench_cycle(c, "dwa_cycle/pythonrobotics_mid_uncapped", &uncapped, &mid);
+}
+
+const EPISODE: &str = r#"
+name = "bench-episode"
+[map]
+rows = [
+  "..............................",
+  "..............................",
+  "..............................",
+  "..............................",
+  "..............................",
+  "..............................",
+  "..............................",
+  "..............................",
+  "..............................",
+  "..............................",
+  "..............................",
+  "..............................",
+  "..............................",
+  "..............................",
+  "..............................",
+  "..............................",
+  "..............................",
+  "..............................",
+  "..............................",
+  "..............................",
+]
+[robot]
+start = [2.5, 2.5]
+[goal]
+position = [27.5, 17.5]
+[sim]
+time_limit = 45.0
+[[obstacles]]
+position = [8.0, 2.0]
+patrol = [8.0, 10.0]
+speed = 0.4
+[[obstacles]]
+position = [13.0, 12.0]
+patrol = [13.0, 4.0]
+speed = 0.4
+[[obstacles]]
+position = [18.0, 8.0]
+patrol = [18.0, 16.0]
+speed = 0.4
+[[obstacles]]
+position = [23.0, 18.0]
+patrol = [23.0, 10.0]
+speed = 0.4
+[[obstacles]]
+position = [16.0, 11.0]
+[[obstacles]]
+position = [21.0, 14.5]
+"#;
+
+fn episode(c: &mut Criterion) {
+    let sc = parse_scenario(
+        EPISODE,
+        std::path::Path::new("bench.toml"),
+        std::path::Path::new("."),
+        "bench",
+    )
+    .unwrap();
+    // Never reach the goal: run the full 45 s (450 steps).
+    let mut sc_full = sc.clone();
+    sc_full.spec.goal.tolerance = 0.0;
+    sc_full.spec.goal.position = [29.9, 19.9];
+    let nav = Navigator::default();
+    for (label, s) in [("to goal", &sc), ("full 45 s", &sc_full)] {
+        let e = nav
+            .run(
+                s,
+                Box::new(StraightLine),
+                Box::new(Dwa::new(s.spec.dwa.clone())),
+                0,
+            )
+            .unwrap();
+        eprintln!(
+            "episode {label}: {} after {} steps, {} in avoid mode",
+            e.outcome.name(),
+            e.metrics.steps,
+            e.metrics.avoid_steps
+        );
+    }
+    c.bench_function("episode/45s", |b| {
+        b.iter(|| {
+            let e = nav
+                .run(
+                    black_box(&sc_full),
+                    Box::new(StraightLine),
+                    Box::new(Dwa::new(sc_full.spec.dwa.clone())),
+                    0,
+                )
+                .unwrap();
+            black_box(e.metrics.steps)
+        })
+    });
+}
+
+criterion_group!(benches, paper_cycle, pythonrobotics_cycle, episode);
+criterion_main!(benches);
