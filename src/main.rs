@@ -21,6 +21,8 @@ struct Cli {
 enum Command {
     /// Convert a map (MovingAI .map or ROS map_server .yaml + PGM) to a MovingAI .map file.
     Convert(cli::convert::ConvertArgs),
+    /// Plan global paths on a map: one query (--start, --goal) or a MovingAI .scen file.
+    Plan(cli::plan::PlanArgs),
     /// List the embedded scenarios, print one (--show NAME) or check a file (--check FILE).
     Scenarios(cli::scenarios::ScenariosArgs),
 }
@@ -30,9 +32,10 @@ type Outcome = Result<bool, Error>;
 
 fn try_main(cli: Cli) -> Outcome {
     match cli.command {
+        Some(Command::Convert(args)) => cli::convert::run(&args),
+        Some(Command::Plan(args)) => cli::plan::run(&args),
         Some(Command::Scenarios(args)) => cli::scenarios::run(&args),
         None => Err(Error::bad_input("no command given; see --help")),
-        Some(Command::Convert(args)) => cli::convert::run(&args),
     }
 }
 

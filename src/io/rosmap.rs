@@ -98,18 +98,21 @@ enum Value {
 }
 
 /// Removes a `#` comment (one at the start or after a blank, outside quotes).
+/// A quote opens a quoted scalar only where a scalar starts (after a blank,
+/// `:`, `[`, `,` or `-`), so `robot's map.pgm` is plain text.
 fn strip_comment(line: &str) -> &str {
     let mut quote: Option<char> = None;
-    let mut prev_blank = true;
+    let mut prev = ' ';
     for (i, ch) in line.char_indices() {
+        let at_start = matches!(prev, ' ' | '\t' | ':' | '[' | ',' | '-');
         match quote {
             Some(q) if ch == q => quote = None,
             Some(_) => {}
-            None if ch == '"' || ch == '\'' => quote = Some(ch),
-            None if ch == '#' && prev_blank => return &line[..i],
+            None if (ch == '"' || ch == '\'') && at_start => quote = Some(ch),
+            None if ch == '#' && matches!(prev, ' ' | '\t') => return &line[..i],
             None => {}
         }
-        prev_blank = ch == ' ' || ch == '\t';
+        prev = ch;
     }
     line
 }
@@ -618,14 +621,18 @@ pub fn classify(sample: u16, maxval: u16, meta: &RosMapYaml) -> Occupancy {
 /// pixels blocked, unknown ones blocked unless `opts.unknown_is_free`, with the
 /// YAML's resolution and origin.
 pub fn to_grid(pgm: &Pgm, meta: &RosMapYaml, opts: &MapLoadOptions) -> Result<Grid> {
-    let blocked: Vec<bool> = pgm
-        .samples
-        .iter()
-        .map(|&s| match classify(s, pgm.maxval, meta) {
+    // The class depends on the sample value only: classify each value once.
+    let table: Vec<bool> = (0..=pgm.maxval)
+        .map(|v| match classify(v, pgm.maxval, meta) {
             Occupancy::Free => false,
             Occupancy::Occupied | Occupancy::Intermediate => true,
             Occupancy::Unknown => !opts.unknown_is_free,
         })
+        .collect();
+    let blocked: Vec<bool> = pgm
+        .samples
+        .iter()
+        .map(|&s| table.get(usize::from(s)).copied().unwrap_or(true))
         .collect();
     super::grid_from_cells(pgm.width, pgm.height, &blocked)?
         .with_resolution(meta.resolution)?

@@ -24,12 +24,14 @@ use crate::sim::{Motion, Obstacle};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MapSection {
-    /// Metres per cell (default 1.0).
-    #[serde(default = "one")]
-    pub resolution: f64,
-    /// World position of the map's bottom-left corner (default [0, 0]).
-    #[serde(default)]
-    pub origin: [f64; 2],
+    /// Metres per cell, for `rows` and MovingAI `.map` files (default 1.0; a ROS
+    /// map gives its own and refuses this key).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resolution: Option<f64>,
+    /// World position of the map's bottom-left corner, for `rows` and `.map`
+    /// files (default [0, 0]; a ROS map gives its own and refuses this key).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub origin: Option<[f64; 2]>,
     /// Inline rows, top line first: `# @ O T W` blocked, `. G S` free, `X` a
     /// static obstacle cell unknown to the robot's map.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -218,9 +220,6 @@ impl Scenario {
     }
 }
 
-fn one() -> f64 {
-    1.0
-}
 fn half() -> f64 {
     0.5
 }
@@ -430,21 +429,36 @@ fn build_maps(map: &MapSection, base: &Path) -> Result<(Grid, Grid, Vec<Cell>)> 
                 &crate::io::MapLoadOptions {
                     unknown_is_free: map.unknown_is_free,
                 },
-            )?;
+            )
+            .map_err(|e| e.with_field("map.file"))?;
             (grid.clone(), grid, Vec::new())
         }
     };
-    check_positive("map.resolution", map.resolution)?;
-    let origin = finite_point("map.origin", map.origin)?;
-    let fix = |g: Grid| -> Result<Grid> {
-        // A file map carries its own resolution/origin; an explicit section value overrides
-        // only for inline rows (documented in docs/formats.md).
-        if map.rows.is_some() {
-            g.with_resolution(map.resolution)?.with_origin(origin)
-        } else {
-            Ok(g)
+    // A ROS map carries its own resolution and origin; inline rows and MovingAI
+    // maps (which have neither) take them from the section.
+    let ros = map.file.as_ref().is_some_and(|f| {
+        f.extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| e.eq_ignore_ascii_case("yaml") || e.eq_ignore_ascii_case("yml"))
+    });
+    if ros {
+        for (key, given) in [
+            ("map.resolution", map.resolution.is_some()),
+            ("map.origin", map.origin.is_some()),
+        ] {
+            if given {
+                return Err(Error::bad_input(
+                    "a ROS map gives its own resolution and origin in its YAML file; remove this key",
+                )
+                .with_field(key));
+            }
         }
-    };
+        return Ok((truth, known, unknown));
+    }
+    let resolution = map.resolution.unwrap_or(1.0);
+    check_positive("map.resolution", resolution)?;
+    let origin = finite_point("map.origin", map.origin.unwrap_or([0.0, 0.0]))?;
+    let fix = |g: Grid| g.with_resolution(resolution)?.with_origin(origin);
     Ok((fix(truth)?, fix(known)?, unknown))
 }
 
