@@ -25,6 +25,8 @@ enum Command {
     Plan(cli::plan::PlanArgs),
     /// List the embedded scenarios, print one (--show NAME) or check a file (--check FILE).
     Scenarios(cli::scenarios::ScenariosArgs),
+    /// Train QDWA's Q-table on a scenario (Section 3.2.5) and save it.
+    Train(cli::train::TrainArgs),
 }
 
 /// What a command returns: `Ok(true)` success, `Ok(false)` a run that failed as a result (exit 1).
@@ -35,6 +37,7 @@ fn try_main(cli: Cli) -> Outcome {
         Some(Command::Convert(args)) => cli::convert::run(&args),
         Some(Command::Plan(args)) => cli::plan::run(&args),
         Some(Command::Scenarios(args)) => cli::scenarios::run(&args),
+        Some(Command::Train(args)) => cli::train::run(&args),
         None => Err(Error::bad_input("no command given; see --help")),
     }
 }

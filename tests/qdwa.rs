@@ -69,7 +69,7 @@ fn commands_lie_in_the_window_and_are_admissible_when_one_exists() {
     let r = robot();
     let dwa = Dwa::new(DwaParams::default());
     let mut rng = rng_from_seed(11);
-    for coupling in [Coupling::Projected, Coupling::Gated] {
+    for coupling in [Coupling::Projected, Coupling::Gated, Coupling::Scored] {
         // epsilon 1: every action is random, so every action gets exercised.
         let params = QdwaParams {
             coupling,
@@ -232,5 +232,72 @@ fn a_saved_table_gives_the_same_decisions() {
     let e = QTable::load(&path).unwrap_err();
     assert_eq!(e.kind(), iaco_qdwa::ErrorKind::BadInput);
     assert!(e.to_string().contains("t.qtable"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn training_twice_with_one_seed_gives_the_same_table() {
+    use iaco_qdwa::experiment::local_planning::StraightLine;
+    use iaco_qdwa::experiment::training::train;
+    use iaco_qdwa::nav::Navigator;
+    let mut sc = iaco_qdwa::scenario::load("local-20x20").unwrap();
+    sc.spec.qdwa.max_steps = 120;
+    let nav = Navigator::default();
+    let a = train(&sc, &StraightLine, &nav, None, 3, 17).unwrap();
+    let b = train(&sc, &StraightLine, &nav, None, 3, 17).unwrap();
+    assert_eq!(a.table, b.table);
+    assert_eq!(a.episodes, b.episodes);
+    assert_eq!(a.episodes.len(), 3);
+    assert!(a.episodes.iter().all(|e| e.steps <= 120));
+    let fresh = QdwaPlanner::initial_table(&sc.spec.qdwa, &sc.spec.robot).unwrap();
+    assert_ne!(a.table, fresh, "training must change the table");
+    let c = train(&sc, &StraightLine, &nav, None, 3, 18).unwrap();
+    assert_ne!(a.table, c.table, "another seed explores differently");
+}
+
+#[test]
+fn train_cli_writes_a_loadable_table_and_rejects_bad_input() {
+    let exe = env!("CARGO_BIN_EXE_iaco-qdwa");
+    let dir = std::env::temp_dir().join(format!("iaco-qdwa-train-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scen = dir.join("short.toml");
+    let text = iaco_qdwa::scenario::embedded::get("local-20x20")
+        .unwrap()
+        .toml
+        .replace("time_limit = 60.0", "time_limit = 8.0");
+    std::fs::write(&scen, text).unwrap();
+    let out = dir.join("q.qtable");
+    let run = |args: &[&str]| std::process::Command::new(exe).args(args).output().unwrap();
+    let ok = run(&[
+        "train",
+        scen.to_str().unwrap(),
+        "--episodes",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+        "--global",
+        "straight-line",
+    ]);
+    assert_eq!(
+        ok.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    assert!(String::from_utf8_lossy(&ok.stdout).contains("moving-average reward"));
+    let t = QTable::load(&out).unwrap();
+    assert_eq!(t.provenance.episodes, 2);
+    let bad = run(&[
+        "train",
+        scen.to_str().unwrap(),
+        "--episodes",
+        "0",
+        "--out",
+        "x.qt",
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--episodes"));
+    let missing = run(&["train", "no-such.toml", "--episodes", "1", "--out", "x.qt"]);
+    assert_eq!(missing.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&dir);
 }

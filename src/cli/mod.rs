@@ -3,3 +3,4 @@
 pub mod convert;
 pub mod plan;
 pub mod scenarios;
+pub mod train;

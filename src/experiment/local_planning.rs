@@ -42,8 +42,8 @@ use crate::global::{GlobalPlanner, Plan, check_endpoints};
 use crate::grid::{Cell, Grid, line_of_sight};
 use crate::local::qdwa::{Mode, QdwaPlanner};
 
-use crate::local::qdwa_params::Coupling;
 use crate::local::Dwa;
+use crate::local::qdwa_params::Coupling;
 use crate::nav::{Episode, Navigator};
 use crate::scenario::Scenario;
 use crate::sim::Outcome;
@@ -379,8 +379,10 @@ mod tests {
             .plan(&g, Cell::new(0, 0), Cell::new(3, 2), 0)
             .unwrap();
         assert!(!p.found);
-        assert!(StraightLine
-            .plan(&g, Cell::new(1, 1), Cell::new(3, 2), 0)
-            .is_err());
+        assert!(
+            StraightLine
+                .plan(&g, Cell::new(1, 1), Cell::new(3, 2), 0)
+                .is_err()
+        );
     }
 }

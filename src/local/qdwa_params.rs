@@ -100,7 +100,9 @@ pub struct QdwaParams {
     pub trajectory_value: TrajectoryValue,
     /// How an action meets the dynamic window (default `scored`).
     pub coupling: Coupling,
-    /// Weight of the Q-value beside J in the `scored` coupling (default 1).
+    /// Weight of the Q-value beside J in the `scored` coupling (default 0.003:
+    /// Q is in reward units, tens, while J under DWA's `sum` normalisation is
+    /// about 0.01-0.05, so the table tips DWA's choice rather than overrules it).
     pub q_weight: f64,
     /// Exploration rate epsilon at the start of an episode (default 0.1).
     pub epsilon: f64,
@@ -144,7 +146,7 @@ impl Default for QdwaParams {
             d_safe: 0.5,
             trajectory_value: TrajectoryValue::default(),
             coupling: Coupling::default(),
-            q_weight: 1.0,
+            q_weight: 0.003,
             epsilon: 0.1,
             epsilon_min: 0.01,
             epsilon_max: 0.3,

@@ -1,0 +1,71 @@
+//! `iaco-qdwa train SCENARIO --episodes N --out FILE [--seed S] [--global NAME]`:
+//! episodic online training of QDWA (Section 3.2.5) on a scenario; writes the
+//! learned Q-table atomically and prints the reward curve.
+
+use std::path::PathBuf;
+use std::str::FromStr;
+
+use iaco_qdwa::Error;
+use iaco_qdwa::experiment::local_planning::StraightLine;
+use iaco_qdwa::experiment::training::{MAX_EPISODES, train};
+use iaco_qdwa::global::{GlobalPlanner, PlannerKind, registry};
+use iaco_qdwa::nav::Navigator;
+
+/// Arguments of `train`.
+#[derive(Debug, clap::Args)]
+pub struct TrainArgs {
+    /// A scenario TOML file or an embedded scenario name.
+    pub scenario: String,
+    /// Most training episodes (training stops earlier when the moving-average reward settles).
+    #[arg(long)]
+    pub episodes: usize,
+    /// The Q-table file to write (replaced atomically).
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Seed of the training run.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Global planner for the path QDWA's local goals come from: a `plan`
+    /// planner name, or `straight-line` (the start-goal segment, free maps only).
+    #[arg(long, default_value = "astar")]
+    pub global: String,
+}
+
+/// The global planner of a name.
+fn global_planner(name: &str) -> Result<Box<dyn GlobalPlanner + Send + Sync>, Error> {
+    if name == "straight-line" {
+        return Ok(Box::new(StraightLine));
+    }
+    let kind = PlannerKind::from_str(name).map_err(|e| e.with_field("--global"))?;
+    registry::planner(kind).ok_or_else(|| {
+        Error::bad_input(format!(
+            "planner {name:?} is not built into this binary yet"
+        ))
+        .with_field("--global")
+    })
+}
+
+/// Runs `train`: `Ok(true)` when the table was written.
+pub fn run(args: &TrainArgs) -> Result<bool, Error> {
+    if args.episodes == 0 || args.episodes > MAX_EPISODES {
+        return Err(Error::out_of_range(
+            "--episodes",
+            args.episodes as f64,
+            &format!("[1, {MAX_EPISODES}]"),
+        ));
+    }
+    let scenario = iaco_qdwa::scenario::load(&args.scenario)?;
+    let global = global_planner(&args.global)?;
+    let training = train(
+        &scenario,
+        global.as_ref(),
+        &Navigator::default(),
+        None,
+        args.episodes,
+        args.seed,
+    )?;
+    training.table.save(&args.out)?;
+    print!("{}", training.summary());
+    println!("Q-table written to {}", args.out.display());
+    Ok(true)
+}
