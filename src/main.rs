@@ -27,6 +27,8 @@ enum Command {
     Scenarios(cli::scenarios::ScenariosArgs),
     /// Train QDWA's Q-table on a scenario (Section 3.2.5) and save it.
     Train(cli::train::TrainArgs),
+    /// Run one navigation episode (Algorithm 1) on a scenario.
+    Navigate(cli::navigate::NavigateArgs),
 }
 
 /// What a command returns: `Ok(true)` success, `Ok(false)` a run that failed as a result (exit 1).
@@ -39,6 +41,7 @@ fn try_main(cli: Cli) -> Outcome {
         Some(Command::Scenarios(args)) => cli::scenarios::run(&args),
         Some(Command::Train(args)) => cli::train::run(&args),
         None => Err(Error::bad_input("no command given; see --help")),
+        Some(Command::Navigate(args)) => cli::navigate::run(&args),
     }
 }
 

@@ -1,6 +1,7 @@
 //! Handlers of the subcommands, one file each.
 
 pub mod convert;
+pub mod navigate;
 pub mod plan;
 pub mod scenarios;
 pub mod train;
