@@ -25,6 +25,8 @@ enum Command {
     Plan(cli::plan::PlanArgs),
     /// List the embedded scenarios, print one (--show NAME) or check a file (--check FILE).
     Scenarios(cli::scenarios::ScenariosArgs),
+    /// Train QDWA's Q-table on a scenario (Section 3.2.5) and save it.
+    Train(cli::train::TrainArgs),
     /// Run one navigation episode (Algorithm 1) on a scenario.
     Navigate(cli::navigate::NavigateArgs),
 }
@@ -37,6 +39,7 @@ fn try_main(cli: Cli) -> Outcome {
         Some(Command::Convert(args)) => cli::convert::run(&args),
         Some(Command::Plan(args)) => cli::plan::run(&args),
         Some(Command::Scenarios(args)) => cli::scenarios::run(&args),
+        Some(Command::Train(args)) => cli::train::run(&args),
         None => Err(Error::bad_input("no command given; see --help")),
         Some(Command::Navigate(args)) => cli::navigate::run(&args),
     }

@@ -4,3 +4,4 @@ pub mod convert;
 pub mod plan;
 pub mod scenarios;
 pub mod navigate;
+pub mod train;
