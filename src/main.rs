@@ -23,6 +23,8 @@ enum Command {
     Convert(cli::convert::ConvertArgs),
     /// Plan global paths on a map: one query (--start, --goal) or a MovingAI .scen file.
     Plan(cli::plan::PlanArgs),
+    /// List the embedded scenarios, print one (--show NAME) or check a file (--check FILE).
+    Scenarios(cli::scenarios::ScenariosArgs),
 }
 
 /// What a command returns: `Ok(true)` success, `Ok(false)` a run that failed as a result (exit 1).
@@ -30,9 +32,10 @@ type Outcome = Result<bool, Error>;
 
 fn try_main(cli: Cli) -> Outcome {
     match cli.command {
-        None => Err(Error::bad_input("no command given; see --help")),
         Some(Command::Convert(args)) => cli::convert::run(&args),
         Some(Command::Plan(args)) => cli::plan::run(&args),
+        Some(Command::Scenarios(args)) => cli::scenarios::run(&args),
+        None => Err(Error::bad_input("no command given; see --help")),
     }
 }
 
