@@ -27,15 +27,16 @@
 //!   best, the worst `reinit_fraction` of the particles (by personal best) are
 //!   re-initialised (arcs, uniform, or perturbations of the swarm's best, in turn)
 //!   and forget their personal bests.
-//! * **Result.** The swarm's best decoded path; any segment of it that is not in
-//!   line of sight (when no particle was ever feasible) is replaced by an
-//!   8-connected shortest path (A*, no corner cutting), which always exists because
-//!   every vertex lies in the start's component; then greedy line-of-sight pruning.
+//! * **Result.** Candidates: the swarm's best decoded path, the shortest feasible
+//!   decoding seen, and the `finalists` best personal bests. In each, a segment
+//!   that is not in line of sight is replaced by an 8-connected shortest path (A*,
+//!   no corner cutting), which always exists because every vertex lies in the
+//!   start's component; each is pruned by greedy line of sight; the shortest wins.
 //!   So `found` is true exactly when the goal is reachable, which a flood fill
 //!   decides before the swarm starts.
 
 use std::cmp::Ordering;
-use std::collections::{BinaryHeap, VecDeque};
+use std::collections::{BinaryHeap, HashMap, VecDeque};
 
 use rand::RngExt;
 
@@ -285,6 +286,9 @@ struct Swarm<'a> {
     /// Map extent per coordinate parity: (width, height) as floats.
     extent: (f64, f64),
     explored: Vec<bool>,
+    /// Repair detours already computed, by (from, to): the finalists share most
+    /// of their segments.
+    detours: HashMap<(Cell, Cell), Option<Vec<Cell>>>,
 }
 
 /// One evaluated decoding of a particle.
@@ -310,6 +314,7 @@ impl<'a> Swarm<'a> {
             params,
             extent: (grid.width() as f64, grid.height() as f64),
             explored: vec![false; component.len()],
+            detours: HashMap::new(),
         }
     }
 
@@ -440,7 +445,12 @@ impl<'a> Swarm<'a> {
             if line_of_sight(self.grid, w[0], w[1]) {
                 path.push(w[1]);
             } else {
-                let detour = octile_path(self.grid, w[0], w[1])?;
+                let grid = self.grid;
+                let detour = self
+                    .detours
+                    .entry((w[0], w[1]))
+                    .or_insert_with(|| octile_path(grid, w[0], w[1]))
+                    .as_ref()?;
                 for &c in &detour[1..] {
                     self.explored[self.grid.index(c)] = true;
                 }
@@ -580,8 +590,9 @@ impl<'a> Swarm<'a> {
             }
         }
 
-        // The result: the swarm's best decoding, repaired where needed, and the
-        // shortest feasible decoding seen, both pruned; the shorter one wins.
+        // The result: the swarm's best decoding, repaired where needed, the
+        // shortest feasible decoding seen, and the finalists below, all pruned;
+        // the shortest wins.
         let mut path = match self.repaired(&gbest) {
             Some(path) => prune_greedy(self.grid, &path),
             None => {
@@ -599,6 +610,20 @@ impl<'a> Swarm<'a> {
             let cand = prune_greedy(self.grid, &cand);
             if crate::grid::path_length(&cand) < crate::grid::path_length(&path) - 1e-12 {
                 path = cand;
+            }
+        }
+        // The fitness only estimates the repaired length: repair and prune the
+        // `finalists` best personal bests too, and keep the shortest result.
+        order.clear();
+        order.extend((0..n).filter(|&i| pbest_fit[i].is_finite()));
+        order.sort_by(|&a, &b| pbest_fit[a].total_cmp(&pbest_fit[b]).then(a.cmp(&b)));
+        for &i in order.iter().take(p.finalists) {
+            let x = pbest[i * dims..(i + 1) * dims].to_vec();
+            if let Some(cand) = self.repaired(&x) {
+                let cand = prune_greedy(self.grid, &cand);
+                if crate::grid::path_length(&cand) < crate::grid::path_length(&path) - 1e-12 {
+                    path = cand;
+                }
             }
         }
         let explored = self

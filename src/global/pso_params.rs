@@ -33,6 +33,9 @@ pub struct PsoParams {
     pub stagnation: usize,
     /// Fraction of the swarm (the worst personal bests) re-initialised on stagnation.
     pub reinit_fraction: f64,
+    /// Personal bests (best fitness first) repaired and pruned at the end as
+    /// candidates for the result, besides the swarm's best; at most `particles` count.
+    pub finalists: usize,
 }
 
 impl Default for PsoParams {
@@ -49,6 +52,7 @@ impl Default for PsoParams {
             collision_penalty: 2.0,
             stagnation: 15,
             reinit_fraction: 0.5,
+            finalists: 40,
         }
     }
 }
@@ -84,7 +88,8 @@ impl PsoParams {
             ));
         }
         check_count("stagnation", self.stagnation, 1, 1_000_000)?;
-        check_f64("reinit_fraction", self.reinit_fraction, 0.0, 1.0, "[0, 1]")
+        check_f64("reinit_fraction", self.reinit_fraction, 0.0, 1.0, "[0, 1]")?;
+        check_count("finalists", self.finalists, 0, 100_000)
     }
 }
 
@@ -167,6 +172,13 @@ mod tests {
                 "stagnation",
                 PsoParams {
                     stagnation: 0,
+                    ..PsoParams::default()
+                },
+            ),
+            (
+                "finalists",
+                PsoParams {
+                    finalists: 100_001,
                     ..PsoParams::default()
                 },
             ),
