@@ -1,7 +1,7 @@
 //! Handlers of the subcommands, one file each.
 
 pub mod convert;
+pub mod navigate;
 pub mod plan;
 pub mod scenarios;
-pub mod navigate;
 pub mod train;

@@ -1,5 +1,12 @@
-//! `iaco-qdwa navigate SCENARIO [--global NAME] [--local dwa|qdwa] [--seed S] [--json] [--out DIR]`:
+//! `iaco-qdwa navigate SCENARIO [--global NAME] [--local dwa|qdwa] [--qtable FILE]
+//! [--train-episodes N] [--seed S] [--json] [--out DIR]`:
 //! one episode of Algorithm 1 on a scenario file (or embedded scenario name).
+//!
+//! A named global planner with a local planner is one run of that combination
+//! ([`iaco_qdwa::combos::run_combo`]): `--global iaco --local qdwa` is the
+//! run `iaco-qdwa` of `experiment dynamic` with the same seed. QDWA starts
+//! from `--qtable FILE` when given, else it is trained inside the run
+//! (`--train-episodes`, default 60) on the run's global path.
 //!
 //! Collision, timeout and no-path outcomes are results: the exit status is 0
 //! whenever the episode ran, 2 on bad input, 1 when output cannot be written.
@@ -7,8 +14,10 @@
 use std::path::PathBuf;
 
 use iaco_qdwa::Error;
-use iaco_qdwa::global::{GlobalPlanner, PlannerKind};
-use iaco_qdwa::local::{Dwa, LocalPlanner};
+use iaco_qdwa::combos::{Combo, LocalKind, QdwaSetup, RefineParams, local_planner, run_combo};
+use iaco_qdwa::experiment::training::MAX_EPISODES;
+use iaco_qdwa::global::PlannerKind;
+use iaco_qdwa::local::qtable::QTable;
 use iaco_qdwa::nav::{Episode, Navigator, StraightLine};
 use iaco_qdwa::scenario::Scenario;
 
@@ -21,7 +30,7 @@ pub struct NavigateArgs {
     /// `aco-elitist`, `pso`, or `straight`).
     #[arg(long, value_name = "NAME", default_value = "astar")]
     pub global: String,
-    /// The local planner: `dwa` or `qdwa`.
+    /// The local planner: `dwa` or `qdwa` (the scenario's `[dwa]`/`[qdwa]` sections).
     #[arg(long, value_name = "dwa|qdwa", default_value = "dwa")]
     pub local: String,
     /// The seed of the episode (global planner and learner streams).
@@ -30,6 +39,12 @@ pub struct NavigateArgs {
     /// Print the run as one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// QDWA's starting Q-table (from `train`); without it QDWA trains inside the run.
+    #[arg(long, value_name = "FILE")]
+    pub qtable: Option<PathBuf>,
+    /// Most training episodes of QDWA inside the run (without `--qtable`).
+    #[arg(long, value_name = "N", default_value_t = iaco_qdwa::combos::TRAIN_EPISODES)]
+    pub train_episodes: usize,
     /// Write `DIR/run.json` (the `--json` object), atomically.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -37,40 +52,52 @@ pub struct NavigateArgs {
 
 /// Loads a scenario by path or embedded name.
 fn load(name: &str) -> Result<Scenario, Error> {
-    iaco_qdwa::scenario::load_scenario(std::path::Path::new(name))
-}
-
-/// The global planner called `name`.
-pub fn global_planner(name: &str) -> Result<Box<dyn GlobalPlanner>, Error> {
-    if name == "straight" {
-        return Ok(Box::new(StraightLine));
-    }
-    let kind: PlannerKind = name.parse().map_err(|e: Error| {
-        Error::bad_input(format!("{}, or straight", e.message())).with_field("--global")
-    })?;
-    Err(Error::bad_input(format!(
-        "global planner {kind} is not built into this version; available: straight"
-    ))
-    .with_field("--global"))
-}
-
-/// The local planner called `name`, configured from the scenario.
-pub fn local_planner(name: &str, scenario: &Scenario) -> Result<Box<dyn LocalPlanner>, Error> {
-    match name {
-        "dwa" => Ok(Box::new(Dwa::new(scenario.spec.dwa.clone()))),
-        other => Err(
-            Error::bad_input(format!("unknown local planner {other:?}, expected dwa"))
-                .with_field("--local"),
-        ),
-    }
+    iaco_qdwa::scenario::load(name)
 }
 
 /// Runs `navigate`: `Ok(true)` whenever the episode ran.
 pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
     let scenario = load(&args.scenario)?;
-    let global = global_planner(&args.global)?;
-    let local = local_planner(&args.local, &scenario)?;
-    let episode = Navigator::default().run(&scenario, global, local, args.seed)?;
+    let local: LocalKind = args
+        .local
+        .parse()
+        .map_err(|e: Error| Error::bad_input(e.message().to_string()).with_field("--local"))?;
+    if args.qtable.is_some() && local != LocalKind::Qdwa {
+        return Err(
+            Error::bad_input("--qtable is a QDWA table; use it with --local qdwa")
+                .with_field("--qtable"),
+        );
+    }
+    if !(1..=MAX_EPISODES).contains(&args.train_episodes) {
+        return Err(Error::out_of_range(
+            "--train-episodes",
+            args.train_episodes as f64,
+            &format!("[1, {MAX_EPISODES}]"),
+        ));
+    }
+    let nav = Navigator::default();
+    let episode = if args.global == "straight" {
+        let table = args.qtable.as_deref().map(QTable::load).transpose()?;
+        let local = local_planner(local, &scenario, table, args.seed)?;
+        nav.run(&scenario, Box::new(StraightLine), local, args.seed)?
+    } else {
+        let kind: PlannerKind = args.global.parse().map_err(|e: Error| {
+            Error::bad_input(format!("{}, or straight", e.message())).with_field("--global")
+        })?;
+        let setup = match &args.qtable {
+            Some(path) => QdwaSetup::Table(QTable::load(path)?),
+            None => QdwaSetup::Train(args.train_episodes),
+        };
+        run_combo(
+            &scenario,
+            Combo::new(kind, local),
+            args.seed,
+            &setup,
+            &nav,
+            &RefineParams::default(),
+        )?
+        .episode
+    };
     let json = || {
         serde_json::to_string(&episode.record())
             .map_err(|e| Error::failed(format!("cannot encode the run as JSON: {e}")))

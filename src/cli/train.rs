@@ -32,17 +32,15 @@ pub struct TrainArgs {
 }
 
 /// The global planner of a name.
-fn global_planner(name: &str) -> Result<Box<dyn GlobalPlanner + Send + Sync>, Error> {
+fn global_planner(
+    name: &str,
+    scenario: &iaco_qdwa::scenario::Scenario,
+) -> Result<Box<dyn GlobalPlanner + Send + Sync>, Error> {
     if name == "straight-line" {
         return Ok(Box::new(StraightLine));
     }
     let kind = PlannerKind::from_str(name).map_err(|e| e.with_field("--global"))?;
-    registry::planner(kind).ok_or_else(|| {
-        Error::bad_input(format!(
-            "planner {name:?} is not built into this binary yet"
-        ))
-        .with_field("--global")
-    })
+    registry::planner(kind, &iaco_qdwa::combos::planner_params(scenario))
 }
 
 /// Runs `train`: `Ok(true)` when the table was written.
@@ -55,7 +53,7 @@ pub fn run(args: &TrainArgs) -> Result<bool, Error> {
         ));
     }
     let scenario = iaco_qdwa::scenario::load(&args.scenario)?;
-    let global = global_planner(&args.global)?;
+    let global = global_planner(&args.global, &scenario)?;
     let training = train(
         &scenario,
         global.as_ref(),

@@ -15,7 +15,8 @@
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::global::GlobalPlanner;
+use crate::global::{GlobalPlanner, Plan};
+use crate::grid::Point;
 use crate::local::qdwa::{Mode, QdwaPlanner};
 use crate::local::qtable::QTable;
 use crate::local::{Dwa, QdwaParams};
@@ -118,6 +119,47 @@ pub fn train(
             &format!("[1, {MAX_EPISODES}]"),
         ));
     }
+    let (plan, path, global_ms) = navigator.plan(scenario, global, seed)?;
+    if path.len() < 2 {
+        return Err(Error::failed(format!(
+            "{}: the global planner found no path from start to goal; nothing to train on",
+            scenario.name
+        )));
+    }
+    train_on_path(
+        scenario,
+        (global.name(), &plan, &path, global_ms),
+        navigator,
+        initial,
+        episodes,
+        seed,
+    )
+}
+
+/// [`train`] on a global path planned beforehand: `planned` is the planner's
+/// name, its plan, the world waypoints the robot tracks and the planning time.
+pub fn train_on_path(
+    scenario: &Scenario,
+    planned: (&str, &Plan, &[Point], f64),
+    navigator: &Navigator,
+    initial: Option<QTable>,
+    episodes: usize,
+    seed: u64,
+) -> Result<Training> {
+    let (global_name, plan, path, global_ms) = planned;
+    if episodes == 0 || episodes > MAX_EPISODES {
+        return Err(Error::out_of_range(
+            "episodes",
+            episodes as f64,
+            &format!("[1, {MAX_EPISODES}]"),
+        ));
+    }
+    if path.len() < 2 {
+        return Err(Error::failed(format!(
+            "{}: no global path from start to goal; nothing to train on",
+            scenario.name
+        )));
+    }
     let params: &QdwaParams = &scenario.spec.qdwa;
     params.validate().map_err(|e| e.in_section("qdwa"))?;
     let mut scenario = scenario.clone();
@@ -130,22 +172,15 @@ pub fn train(
     };
     let dwa = Dwa::new(scenario.spec.dwa.clone());
     let mut planner = QdwaPlanner::new(dwa, params.clone(), table, Mode::Learning, seed)?;
-    let (plan, path, global_ms) = navigator.plan(&scenario, global, seed)?;
-    if path.len() < 2 {
-        return Err(Error::failed(format!(
-            "{}: the global planner found no path from start to goal; nothing to train on",
-            scenario.name
-        )));
-    }
     let mut records: Vec<EpisodeRecord> = Vec::new();
     let mut averages = Vec::new();
     let mut settled_at = None;
     for e in 0..episodes {
         let ep = navigator.run_planned(
             &scenario,
-            global.name(),
+            global_name,
             plan.clone(),
-            path.clone(),
+            path.to_vec(),
             global_ms,
             &mut planner,
             derive_seed(seed, e as u64),

@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 use crate::global::any_angle::AnyAngle;
 use crate::global::astar::Astar;
 use crate::global::theta_star::ThetaStar;
-use crate::global::{AcoParams, GlobalPlanner, PlannerKind, PsoParams, Pso};
+use crate::global::{AcoParams, GlobalPlanner, PlannerKind, Pso, PsoParams};
 
 /// The parameters of the iterative planners: a scenario's `[aco]` section
 /// (shared by `aco`, `iaco` and `aco-elitist`) and its `[pso]` section.
@@ -85,7 +85,9 @@ mod tests {
     fn invalid_parameters_name_their_section() {
         let mut params = PlannerParams::default();
         params.aco.ants = 0;
-        let e = planner(PlannerKind::Iaco, &params).err().expect("ants = 0 is refused");
+        let e = planner(PlannerKind::Iaco, &params)
+            .err()
+            .expect("ants = 0 is refused");
         assert_eq!(e.field(), Some("aco.ants"), "{e}");
         assert!(planner(PlannerKind::Pso, &params).is_ok());
         let mut params = PlannerParams::default();

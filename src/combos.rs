@@ -1,0 +1,652 @@
+//! The navigator's planner combinations: a global planner and a local
+//! planner, both configured from the scenario, run through Algorithm 1
+//! ([`crate::nav`]).
+//!
+//! The paper's combinations are `aco-dwa`, `iaco-dwa`, `aco-qdwa`,
+//! `iaco-qdwa` and `pso-dwa` ([`COMBOS`]); any global planner of
+//! [`PlannerKind`] pairs with either local planner (`astar-qdwa`, ...).
+//!
+//! Parameters are shared: every combination reads the scenario's `[aco]`
+//! (ACO, IACO and the elitist ACO), `[pso]`, `[dwa]` and `[qdwa]` sections,
+//! so `aco-dwa` and `aco-qdwa` use the same colony and `aco-qdwa` and
+//! `iaco-qdwa` the same learner.
+//!
+//! # One seeded run ([`run_combo`])
+//!
+//! With run seed `s`:
+//!
+//! 1. The global planner plans once on the known map with seed `s`
+//!    ([`Navigator::plan`]).
+//! 2. For QDWA, the Q-table is learned **inside the run**
+//!    ([`QdwaSetup::Train`]): episodic training (Section 3.2.5,
+//!    [`crate::experiment::training::train`]) on this run's global path,
+//!    from the biased initial table, with seed
+//!    `derive_seed(s, TRAIN_STREAM)`, at most `episodes` episodes (stopping
+//!    early when the moving-average reward settles). A saved table can be
+//!    given instead ([`QdwaSetup::Table`]).
+//! 3. The measured episode runs with seed `derive_seed(s, MEASURED_STREAM)`;
+//!    QDWA goes on learning online in it (epsilon-greedy, Eq. 23), as the
+//!    paper's QDWA is "trained online during navigation".
+//!
+//! The run's `compute_ms` is the planners' wall-clock time in the measured
+//! episode (global planning + every control cycle); the training's wall-clock
+//! time is reported apart ([`ComboRun::train_ms`]).
+
+use std::fmt;
+use std::str::FromStr;
+use std::time::Instant;
+
+use crate::error::{Error, Result};
+use crate::experiment::training::train_on_path;
+use crate::global::registry::{PlannerParams, planner};
+use crate::global::{GlobalPlanner, Plan, PlannerKind};
+use crate::grid::distance::DistanceField;
+use crate::grid::{Grid, Point};
+use crate::local::qdwa::{Mode as QdwaMode, QdwaPlanner};
+use crate::local::qtable::QTable;
+use crate::local::{Dwa, LocalPlanner};
+use crate::nav::{Episode, Navigator, prune_path};
+use crate::rng::derive_seed;
+use crate::scenario::Scenario;
+use crate::sim::collision::{closest_approach, disc_sweep_hits_map, segment_clearance};
+use crate::sim::{Mode, Outcome};
+
+/// The stream of a run's seed that seeds QDWA's training.
+pub const TRAIN_STREAM: u64 = 0x7EA1_0000;
+/// The stream of a run's seed that seeds the measured episode.
+pub const MEASURED_STREAM: u64 = 1 << 32;
+/// Most training episodes of a QDWA run (the default of [`QdwaSetup::Train`]).
+pub const TRAIN_EPISODES: usize = 60;
+
+/// The local planners.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum LocalKind {
+    /// The dynamic window approach (Eq. 12-16).
+    Dwa,
+    /// DWA with the Q-learning policy (Section 3.2).
+    Qdwa,
+}
+
+impl LocalKind {
+    /// Both local planners.
+    pub const ALL: [LocalKind; 2] = [LocalKind::Dwa, LocalKind::Qdwa];
+
+    /// The command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            LocalKind::Dwa => "dwa",
+            LocalKind::Qdwa => "qdwa",
+        }
+    }
+}
+
+impl fmt::Display for LocalKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for LocalKind {
+    type Err = Error;
+
+    fn from_str(s: &str) -> Result<Self> {
+        LocalKind::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| {
+                Error::bad_input(format!("unknown local planner {s:?}, expected dwa or qdwa"))
+                    .with_field("local")
+            })
+    }
+}
+
+/// A global and a local planner.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Combo {
+    /// The global planner.
+    pub global: PlannerKind,
+    /// The local planner.
+    pub local: LocalKind,
+}
+
+/// The paper's combinations, in the order of Tables 7 and 8.
+pub const COMBOS: [Combo; 5] = [
+    Combo::new(PlannerKind::Aco, LocalKind::Dwa),
+    Combo::new(PlannerKind::Iaco, LocalKind::Dwa),
+    Combo::new(PlannerKind::Aco, LocalKind::Qdwa),
+    Combo::new(PlannerKind::Iaco, LocalKind::Qdwa),
+    Combo::new(PlannerKind::Pso, LocalKind::Dwa),
+];
+
+impl Combo {
+    /// A combination.
+    pub const fn new(global: PlannerKind, local: LocalKind) -> Self {
+        Combo { global, local }
+    }
+
+    /// The algorithm id: `GLOBAL-LOCAL` (`iaco-qdwa`, ...).
+    pub fn name(&self) -> String {
+        format!("{}-{}", self.global.name(), self.local.name())
+    }
+}
+
+impl fmt::Display for Combo {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}-{}", self.global, self.local)
+    }
+}
+
+impl FromStr for Combo {
+    type Err = Error;
+
+    /// Parses `GLOBAL-LOCAL`, the local planner after the last `-`.
+    fn from_str(s: &str) -> Result<Self> {
+        let bad = || {
+            Error::bad_input(format!(
+                "unknown algorithm {s:?}, expected GLOBAL-LOCAL such as {}",
+                COMBOS.map(|c| c.name()).join(", ")
+            ))
+            .with_field("algorithm")
+        };
+        let (g, l) = s.rsplit_once('-').ok_or_else(bad)?;
+        Ok(Combo {
+            global: g.parse().map_err(|_| bad())?,
+            local: l.parse().map_err(|_| bad())?,
+        })
+    }
+}
+
+/// The iterative planners' parameters of a scenario (its `[aco]` and `[pso]` sections).
+pub fn planner_params(scenario: &Scenario) -> PlannerParams {
+    PlannerParams {
+        aco: scenario.spec.aco.clone(),
+        pso: scenario.spec.pso.clone(),
+    }
+}
+
+/// The global planner of `kind` with the scenario's parameters.
+pub fn global_planner(
+    kind: PlannerKind,
+    scenario: &Scenario,
+) -> Result<Box<dyn GlobalPlanner + Send + Sync>> {
+    planner(kind, &planner_params(scenario))
+}
+
+/// The local planner registry: `kind` with the scenario's `[dwa]` (and
+/// `[qdwa]`) sections. QDWA starts from `table` (else the biased initial
+/// table of Section 3.2.5) and learns online, its exploration seeded by `seed`.
+pub fn local_planner(
+    kind: LocalKind,
+    scenario: &Scenario,
+    table: Option<QTable>,
+    seed: u64,
+) -> Result<Box<dyn LocalPlanner + Send>> {
+    let dwa_params = scenario.spec.dwa.clone();
+    dwa_params.validate().map_err(|e| e.in_section("dwa"))?;
+    let dwa = Dwa::new(dwa_params);
+    match kind {
+        LocalKind::Dwa => Ok(Box::new(dwa)),
+        LocalKind::Qdwa => {
+            let params = scenario.spec.qdwa.clone();
+            let table = match table {
+                Some(t) => t,
+                None => QdwaPlanner::initial_table(&params, &scenario.spec.robot)
+                    .map_err(|e| e.in_section("qdwa"))?,
+            };
+            Ok(Box::new(
+                QdwaPlanner::new(dwa, params, table, QdwaMode::Learning, seed)
+                    .map_err(|e| e.in_section("qdwa"))?,
+            ))
+        }
+    }
+}
+
+/// Where QDWA's Q-table comes from in a run.
+#[derive(Debug, Clone)]
+pub enum QdwaSetup {
+    /// Train inside the run on its own global path, at most this many episodes.
+    Train(usize),
+    /// Start from a given (saved) table.
+    Table(QTable),
+}
+
+impl Default for QdwaSetup {
+    fn default() -> Self {
+        QdwaSetup::Train(TRAIN_EPISODES)
+    }
+}
+
+/// One run of a combination.
+#[derive(Debug, Clone)]
+pub struct ComboRun {
+    /// The algorithm id (`iaco-qdwa`, ...).
+    pub algorithm: String,
+    /// The run seed.
+    pub seed: u64,
+    /// The measured episode.
+    pub episode: Episode,
+    /// Wall-clock milliseconds of QDWA's training (0 without training).
+    pub train_ms: f64,
+    /// Training episodes run (0 without training).
+    pub train_episodes: usize,
+    /// Training episodes that reached the goal.
+    pub train_successes: usize,
+    /// The episode at which the training's moving-average reward settled.
+    pub settled_at: Option<usize>,
+}
+
+/// Runs `combo` on `scenario` with run seed `seed` (see the module docs).
+pub fn run_combo(
+    scenario: &Scenario,
+    combo: Combo,
+    seed: u64,
+    setup: &QdwaSetup,
+    navigator: &Navigator,
+    refine: &RefineParams,
+) -> Result<ComboRun> {
+    let global = global_planner(combo.global, scenario)?;
+    let (plan, _, global_ms) = navigator.plan(scenario, global.as_ref(), seed)?;
+    let path = waypoints(scenario, &plan, navigator, refine);
+    let mut run = ComboRun {
+        algorithm: combo.name(),
+        seed,
+        episode: no_path_episode(scenario, global.name(), &plan, global_ms, seed),
+        train_ms: 0.0,
+        train_episodes: 0,
+        train_successes: 0,
+        settled_at: None,
+    };
+    run.episode.local = combo.local.name().to_string();
+    if path.len() < 2 {
+        return Ok(run);
+    }
+    let table = match (combo.local, setup) {
+        (LocalKind::Dwa, _) => None,
+        (LocalKind::Qdwa, QdwaSetup::Table(t)) => Some(t.clone()),
+        (LocalKind::Qdwa, QdwaSetup::Train(episodes)) => {
+            let clock = Instant::now();
+            let training = train_on_path(
+                scenario,
+                (global.name(), &plan, &path, global_ms),
+                navigator,
+                None,
+                *episodes,
+                derive_seed(seed, TRAIN_STREAM),
+            )?;
+            run.train_ms = clock.elapsed().as_secs_f64() * 1e3;
+            run.train_episodes = training.episodes.len();
+            run.train_successes = training
+                .episodes
+                .iter()
+                .filter(|e| e.outcome == Outcome::Success.name())
+                .count();
+            run.settled_at = training.settled_at;
+            Some(training.table)
+        }
+    };
+    let measured = derive_seed(seed, MEASURED_STREAM);
+    let mut local = local_planner(combo.local, scenario, table, measured)?;
+    run.episode = navigator.run_planned(
+        scenario,
+        global.name(),
+        plan,
+        path,
+        global_ms,
+        local.as_mut(),
+        measured,
+    );
+    Ok(run)
+}
+
+/// How the global path is made fit for the robot disc before it is tracked
+/// (see [`refine_path`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RefineParams {
+    /// Refine at all (default true).
+    pub enabled: bool,
+    /// Clearance sought beyond the robot radius, metres (default 0.2).
+    pub margin: f64,
+    /// The farthest a point is moved, metres (default 1.0).
+    pub max_shift: f64,
+    /// The most points inserted (default 200).
+    pub max_points: usize,
+}
+
+impl Default for RefineParams {
+    fn default() -> Self {
+        RefineParams {
+            enabled: true,
+            margin: 0.2,
+            max_shift: 1.0,
+            max_points: 200,
+        }
+    }
+}
+
+/// Moves `p` up the clearance field of `field` (steps of 0.05 m along the
+/// numerical gradient of the exact clearance) until its clearance reaches
+/// `target`, the clearance stops growing (a ridge: the middle of a gap) or
+/// it has moved `max_shift` metres.
+pub fn climb(field: &DistanceField, p: Point, target: f64, max_shift: f64) -> Point {
+    const STEP: f64 = 0.05;
+    const H: f64 = 0.02;
+    let mut q = p;
+    let mut c = field.clearance_exact(q);
+    let mut moved = 0.0;
+    while c < target && moved < max_shift {
+        let gx = field.clearance_exact(Point::new(q.x + H, q.y))
+            - field.clearance_exact(Point::new(q.x - H, q.y));
+        let gy = field.clearance_exact(Point::new(q.x, q.y + H))
+            - field.clearance_exact(Point::new(q.x, q.y - H));
+        let norm = gx.hypot(gy);
+        if !(norm > 1e-9) {
+            break;
+        }
+        let step = STEP.min(target - c).max(1e-3);
+        let next = Point::new(q.x + gx / norm * step, q.y + gy / norm * step);
+        let cn = field.clearance_exact(next);
+        if cn <= c + 1e-6 {
+            break;
+        }
+        q = next;
+        c = cn;
+        moved += step;
+    }
+    q
+}
+
+/// Makes a path of world waypoints fit for a disc robot: where a segment
+/// comes closer than `required` metres to a blocked square of `grid` (the
+/// known map; `field` its distance field), its point of least clearance is
+/// moved up the clearance field ([`climb`]) and inserted as a new waypoint,
+/// when that raises the clearance and neither new segment comes closer to
+/// the walls than the old one did; interior waypoints are first moved the
+/// same way. The first and last points (start and goal) never move. Paths
+/// of the grid planners run through cell centres and the any-angle ones
+/// touch corners, so on a 1 m grid with a 0.5 m robot they graze walls;
+/// after this step every segment keeps `required` where the map allows it
+/// and otherwise the most the neighbourhood gives (the middle of a gap).
+pub fn refine_path(
+    grid: &Grid,
+    field: &DistanceField,
+    pts: &[Point],
+    required: f64,
+    params: &RefineParams,
+) -> Vec<Point> {
+    if !params.enabled || pts.len() < 2 {
+        return pts.to_vec();
+    }
+    let mut out = pts.to_vec();
+    let n = out.len();
+    for k in 1..n - 1 {
+        let q = climb(field, out[k], required, params.max_shift);
+        let ok_prev = segment_clearance(grid, out[k - 1], q, required)
+            >= segment_clearance(grid, out[k - 1], out[k], required).min(required) - 1e-9;
+        let ok_next = segment_clearance(grid, q, out[k + 1], required)
+            >= segment_clearance(grid, out[k], out[k + 1], required).min(required) - 1e-9;
+        if ok_prev && ok_next {
+            out[k] = q;
+        }
+    }
+    let mut i = 0;
+    let mut inserted = 0;
+    while i + 1 < out.len() && inserted < params.max_points {
+        let (a, b) = (out[i], out[i + 1]);
+        let c = segment_clearance(grid, a, b, required);
+        let len = a.distance(b);
+        if c >= required - 1e-9 || len < 0.2 {
+            i += 1;
+            continue;
+        }
+        // The interior point of least clearance, sampled every 0.05 m.
+        let samples = ((len / 0.05).ceil() as usize).max(2);
+        let lerp = |s: f64| Point::new(a.x + (b.x - a.x) * s, a.y + (b.y - a.y) * s);
+        let (p, cp) = (1..samples)
+            .map(|k| {
+                let q = lerp(k as f64 / samples as f64);
+                (q, field.clearance_exact(q))
+            })
+            .fold(
+                (a, f64::INFINITY),
+                |best, x| if x.1 < best.1 { x } else { best },
+            );
+        let ends = field.clearance_exact(a).min(field.clearance_exact(b));
+        if !cp.is_finite() || cp >= ends.min(required) - 1e-6 {
+            i += 1;
+            continue;
+        }
+        let q = climb(field, p, required, params.max_shift);
+        let cq = field.clearance_exact(q);
+        let keeps = segment_clearance(grid, a, q, required) >= c - 1e-9
+            && segment_clearance(grid, q, b, required) >= c - 1e-9;
+        if cq > cp + 0.01 && keeps && q.distance(a) > 0.05 && q.distance(b) > 0.05 {
+            out.insert(i + 1, q);
+            inserted += 1;
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+/// The world waypoints the robot tracks for a plan: cell centres (the first
+/// and last replaced by the exact start and goal), refined for the robot's
+/// clearance ([`refine_path`], required clearance radius + `margin`) and
+/// pruned by line of sight with that clearance ([`prune_path`]).
+pub fn waypoints(
+    scenario: &Scenario,
+    plan: &Plan,
+    navigator: &Navigator,
+    refine: &RefineParams,
+) -> Vec<Point> {
+    if !plan.found || plan.path.is_empty() {
+        return Vec::new();
+    }
+    let known = &scenario.known;
+    let mut pts: Vec<Point> = plan.path.iter().map(|&c| known.cell_to_world(c)).collect();
+    pts[0] = scenario.start();
+    let goal = scenario.goal();
+    if pts.len() == 1 {
+        pts.push(goal);
+    } else if let Some(last) = pts.last_mut() {
+        *last = goal;
+    }
+    pts.dedup_by(|a, b| a.distance(*b) < 1e-12);
+    if pts.len() == 1 {
+        pts.push(goal);
+    }
+    let radius = scenario.spec.robot.radius;
+    if refine.enabled {
+        let field = DistanceField::new(known);
+        pts = refine_path(known, &field, &pts, radius + refine.margin, refine);
+    }
+    if navigator.params.prune {
+        let required = radius
+            + navigator
+                .params
+                .prune_margin
+                .max(refine.margin * f64::from(u8::from(refine.enabled)));
+        pts = prune_path(known, &pts, required, navigator.params.prune_window);
+    }
+    pts
+}
+
+/// The episode of a run whose global planner found no path: it ends as
+/// `no_path` before any step.
+fn no_path_episode(
+    scenario: &Scenario,
+    global: &str,
+    plan: &Plan,
+    global_ms: f64,
+    seed: u64,
+) -> Episode {
+    Navigator::default().run_planned(
+        scenario,
+        global,
+        plan.clone(),
+        Vec::new(),
+        global_ms,
+        &mut Dwa::new(scenario.spec.dwa.clone()),
+        seed,
+    )
+}
+
+/// Why a run failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum FailureCause {
+    /// The global planner found no path on the known map.
+    NoPath,
+    /// Hit a moving obstacle while the local planner was avoiding.
+    MoverWhileAvoiding,
+    /// Hit a moving obstacle while tracking the global path.
+    MoverWhileTracking,
+    /// Hit an unknown static obstacle (circle or cell).
+    UnknownStatic,
+    /// Hit a wall of the known map while the local planner was avoiding.
+    WallWhileAvoiding,
+    /// Hit a wall of the known map while tracking the global path.
+    WallWhileTracking,
+    /// Out of time, having moved less than [`STUCK_DISTANCE_M`] in the last [`STUCK_WINDOW_S`].
+    TimeoutStuck,
+    /// Out of time while still moving.
+    TimeoutSlow,
+}
+
+/// A timeout is "stuck" when the robot moved less than this in the last [`STUCK_WINDOW_S`].
+pub const STUCK_DISTANCE_M: f64 = 1.0;
+/// The window of the stuck test, seconds.
+pub const STUCK_WINDOW_S: f64 = 5.0;
+
+impl FailureCause {
+    /// The name used in reports and JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            FailureCause::NoPath => "no path",
+            FailureCause::MoverWhileAvoiding => "collision with a mover while avoiding",
+            FailureCause::MoverWhileTracking => "collision with a mover while tracking",
+            FailureCause::UnknownStatic => "collision with an unknown static obstacle",
+            FailureCause::WallWhileAvoiding => "collision with a wall while avoiding",
+            FailureCause::WallWhileTracking => "collision with a wall while tracking",
+            FailureCause::TimeoutStuck => "timeout, stuck",
+            FailureCause::TimeoutSlow => "timeout, still moving",
+        }
+    }
+}
+
+/// A failed run: how, when, where and why.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Failure {
+    /// The algorithm id.
+    pub algorithm: String,
+    /// The scenario.
+    pub scenario: String,
+    /// The trial index.
+    pub trial: usize,
+    /// The run seed.
+    pub seed: u64,
+    /// `collision`, `timeout` or `no_path`.
+    pub outcome: String,
+    /// Simulation time at the end, seconds.
+    pub time_s: f64,
+    /// The robot's position at the end, world metres.
+    pub position: [f64; 2],
+    /// Distance left to the goal, metres.
+    pub goal_distance_m: f64,
+    /// The cause (see [`FailureCause`]).
+    pub cause: String,
+    /// The mode of the last step (`track` or `avoid`).
+    pub mode: String,
+}
+
+/// Classifies the end of an episode; `None` on success.
+pub fn classify(scenario: &Scenario, episode: &Episode) -> Option<FailureCause> {
+    let tr = &episode.trace;
+    match episode.outcome {
+        Outcome::Success => None,
+        Outcome::NoPath => Some(FailureCause::NoPath),
+        Outcome::Timeout => {
+            let n = tr.len();
+            let back = (STUCK_WINDOW_S / tr.dt.max(1e-9)).round() as usize;
+            let from = n.saturating_sub(back + 1);
+            let moved: f64 = (from + 1..n)
+                .map(|k| (tr.x[k] - tr.x[k - 1]).hypot(tr.y[k] - tr.y[k - 1]))
+                .sum();
+            Some(if moved < STUCK_DISTANCE_M {
+                FailureCause::TimeoutStuck
+            } else {
+                FailureCause::TimeoutSlow
+            })
+        }
+        Outcome::Collision => {
+            let n = tr.len();
+            let avoiding = tr.mode.last() == Some(&Mode::Avoid);
+            if n < 2 {
+                return Some(FailureCause::WallWhileTracking);
+            }
+            let a = Point::new(tr.x[n - 2], tr.y[n - 2]);
+            let b = Point::new(tr.x[n - 1], tr.y[n - 1]);
+            let r = scenario.spec.robot.radius;
+            let t0 = tr.t[n - 2];
+            let hit_circle = scenario.obstacles.iter().find(|o| {
+                let (q0, q1) = (o.position_at(t0), o.position_at(tr.t[n - 1]));
+                closest_approach(a, b, q0, q1) < r + o.radius + 1e-6
+            });
+            Some(match hit_circle {
+                Some(o) if !o.is_static() => {
+                    if avoiding {
+                        FailureCause::MoverWhileAvoiding
+                    } else {
+                        FailureCause::MoverWhileTracking
+                    }
+                }
+                Some(_) => FailureCause::UnknownStatic,
+                None if !disc_sweep_hits_map(&scenario.known, a, b, r) => {
+                    FailureCause::UnknownStatic
+                }
+                None if avoiding => FailureCause::WallWhileAvoiding,
+                None => FailureCause::WallWhileTracking,
+            })
+        }
+    }
+}
+
+/// The failure record of a run, `None` on success.
+pub fn failure(scenario: &Scenario, trial: usize, run: &ComboRun) -> Option<Failure> {
+    let cause = classify(scenario, &run.episode)?;
+    let tr = &run.episode.trace;
+    let (x, y) = (
+        tr.x.last().copied().unwrap_or(scenario.spec.robot.start[0]),
+        tr.y.last().copied().unwrap_or(scenario.spec.robot.start[1]),
+    );
+    Some(Failure {
+        algorithm: run.algorithm.clone(),
+        scenario: scenario.name.clone(),
+        trial,
+        seed: run.seed,
+        outcome: run.episode.outcome.name().to_string(),
+        time_s: tr.t.last().copied().unwrap_or(0.0),
+        position: [x, y],
+        goal_distance_m: Point::new(x, y).distance(scenario.goal()),
+        cause: cause.name().to_string(),
+        mode: tr.mode.last().map_or("track", |m| m.name()).to_string(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip() {
+        for c in COMBOS {
+            assert_eq!(c.name().parse::<Combo>().unwrap(), c);
+        }
+        let c: Combo = "aco-elitist-qdwa".parse().unwrap();
+        assert_eq!(c.global, PlannerKind::AcoElitist);
+        assert_eq!(c.local, LocalKind::Qdwa);
+        assert!("iaco".parse::<Combo>().is_err());
+        assert!("iaco-foo".parse::<Combo>().is_err());
+        assert!("foo-dwa".parse::<Combo>().is_err());
+        assert_eq!(COMBOS[3].name(), "iaco-qdwa");
+    }
+}
