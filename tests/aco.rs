@@ -524,3 +524,82 @@ fn measure_quality_on_random_map() {
         );
     }
 }
+
+fn experiment_config(runs: usize, jobs: usize) -> iaco_qdwa::experiment::ExperimentConfig {
+    iaco_qdwa::experiment::ExperimentConfig {
+        runs: Some(runs),
+        seed: 7,
+        jobs,
+        out_dir: std::env::temp_dir(),
+        progress: None,
+    }
+}
+
+#[test]
+fn static_experiment_tables_and_determinism() {
+    use iaco_qdwa::experiment::static_planning;
+    let a = static_planning::run(&experiment_config(3, 1)).unwrap();
+    let b = static_planning::run(&experiment_config(3, 2)).unwrap();
+    let r = &a.results;
+    assert_eq!(r.experiment, "static");
+    assert_eq!(r.runs, 3);
+    assert_eq!(r.tables.len(), 2);
+    for (ta, tb) in r.tables.iter().zip(&b.results.tables) {
+        let names: Vec<&str> = ta.rows.iter().map(|r| r.algorithm.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "aco",
+                "aco-elitist",
+                "iaco",
+                "astar",
+                "theta-star",
+                "any-angle"
+            ]
+        );
+        for (ra, rb) in ta.rows.iter().zip(&tb.rows) {
+            assert_eq!(ra.success_rate, 1.0, "{} on {}", ra.algorithm, ta.scenario);
+            // Same numbers whatever the thread count (times aside).
+            for m in ["length", "turns", "iterations"] {
+                assert_eq!(ra.metrics.get(m), rb.metrics.get(m), "{m}");
+            }
+        }
+        let opt = ta.rows[5].metrics["length"].mean;
+        for row in &ta.rows {
+            assert!(
+                row.metrics["length"].mean >= opt - 1e-9,
+                "{}",
+                row.algorithm
+            );
+        }
+        let iaco = &ta.rows[2];
+        assert!(iaco.paper.contains_key("turns") && iaco.paper.contains_key("time_ms"));
+        assert!(
+            r.series
+                .contains_key(&format!("{}-convergence", ta.scenario))
+        );
+        assert!(!ta.notes.is_empty());
+    }
+    assert_eq!(r.tables[0].rows[0].paper["length"], 36.382);
+    assert!(a.markdown.contains("Table 3") && a.markdown.contains("Table 4"));
+    assert_eq!(a.files.len(), 4);
+    assert!(a.files.iter().all(|f| f.contents.starts_with(b"<svg")));
+    let e = static_planning::run(&experiment_config(0, 1)).unwrap_err();
+    assert_eq!(e.field(), Some("runs"));
+}
+
+#[test]
+#[ignore = "the full Section 5.1 run: cargo test --release --test aco static_experiment_full -- --ignored --nocapture"]
+fn static_experiment_full() {
+    use iaco_qdwa::experiment::{static_planning, write_output};
+    let cfg = iaco_qdwa::experiment::ExperimentConfig {
+        runs: None,
+        seed: 1,
+        jobs: 1,
+        out_dir: Path::new(env!("CARGO_MANIFEST_DIR")).join("target/static-experiment"),
+        progress: None,
+    };
+    let out = static_planning::run(&cfg).unwrap();
+    write_output(&cfg.out_dir, &out).unwrap();
+    println!("{}", out.markdown);
+}

@@ -6,6 +6,7 @@
 //! so an experiment gives the same numbers for every `--jobs` value (only the
 //! measured times differ).
 
+pub mod static_planning;
 pub mod stats;
 
 use std::collections::BTreeMap;
@@ -197,7 +198,7 @@ pub trait Progress: Sync {
 pub type Protocol = fn(&ExperimentConfig) -> Result<ExperimentOutput>;
 
 /// The protocols `experiment` accepts, by name. Each protocol module adds its entry.
-pub const PROTOCOLS: &[(&str, Protocol)] = &[];
+pub const PROTOCOLS: &[(&str, Protocol)] = &[("static", static_planning::run)];
 
 /// The protocol of a name.
 pub fn protocol(name: &str) -> Option<Protocol> {

@@ -192,7 +192,12 @@ const COLOURS: [&str; 3] = ["#d62728", "#1f77b4", "#2ca02c"];
 /// SVG line chart of the convergence curves of one map.
 fn convergence_svg(title: &str, curves: &[(&str, Curve)]) -> String {
     let (w, h, ml, mr, mt, mb) = (720.0, 420.0, 60.0, 150.0, 40.0, 50.0);
-    let its = curves.iter().map(|(_, c)| c.mean.len()).max().unwrap_or(1).max(2);
+    let its = curves
+        .iter()
+        .map(|(_, c)| c.mean.len())
+        .max()
+        .unwrap_or(1)
+        .max(2);
     let vals = curves
         .iter()
         .flat_map(|(_, c)| c.p10.iter().chain(&c.p90).chain(&c.mean))
@@ -256,7 +261,13 @@ fn convergence_svg(title: &str, curves: &[(&str, Curve)]) -> String {
         for (i, v) in c.p90.iter().enumerate().filter(|(_, v)| v.is_finite()) {
             let _ = write!(band, "{:.1},{:.1} ", x(i), y(*v));
         }
-        for (i, v) in c.p10.iter().enumerate().rev().filter(|(_, v)| v.is_finite()) {
+        for (i, v) in c
+            .p10
+            .iter()
+            .enumerate()
+            .rev()
+            .filter(|(_, v)| v.is_finite())
+        {
             let _ = write!(band, "{:.1},{:.1} ", x(i), y(*v));
         }
         let _ = writeln!(
@@ -390,9 +401,9 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
     for spec in &MAPS {
         let sc = crate::scenario::load(spec.scenario)?;
         let grid = &sc.known;
-        let start = sc.start_cell().ok_or_else(|| {
-            Error::bad_input("start is off the map").with_field("robot.start")
-        })?;
+        let start = sc
+            .start_cell()
+            .ok_or_else(|| Error::bad_input("start is off the map").with_field("robot.start"))?;
         let goal = sc
             .goal_cell()
             .ok_or_else(|| Error::bad_input("goal is off the map").with_field("goal.position"))?;
@@ -514,7 +525,10 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         files.push(OutputFile {
             name: paths_name,
             contents: paths_svg(
-                &format!("{}: planned paths of trial 0 (grey: explored)", spec.scenario),
+                &format!(
+                    "{}: planned paths of trial 0 (grey: explored)",
+                    spec.scenario
+                ),
                 grid,
                 start,
                 goal,
@@ -567,7 +581,10 @@ mod tests {
         assert_eq!(row.metrics["time_ms"].n, 3);
         let c = curve_of(&t);
         assert_eq!(c.mean, vec![12.0, 11.0]);
-        assert_eq!(json_series(&[1.0, f64::INFINITY])[1], serde_json::Value::Null);
+        assert_eq!(
+            json_series(&[1.0, f64::INFINITY])[1],
+            serde_json::Value::Null
+        );
         let svg = convergence_svg("x", &[("aco", c)]);
         assert!(svg.starts_with("<svg") && svg.contains("polyline"));
     }
