@@ -11,10 +11,16 @@
 //!   with our default clearance cap (3 m, obstacles beyond reach are culled)
 //!   and with the cap lifted (every obstacle checked at every pose).
 //! * `episode/45s`: a whole 45 s episode (450 steps) with moving obstacles.
+//!
+//! Each runs twice: in wall-clock time (criterion's default) and in the
+//! thread's CPU time (`cpu/...`, via `clock_gettime(CLOCK_THREAD_CPUTIME_ID)`),
+//! which stays meaningful on a loaded machine where wall time counts the
+//! time the thread waits for a core.
 
 use std::hint::black_box;
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::measurement::{Measurement, ValueFormatter};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use iaco_qdwa::grid::{DistanceField, Grid, Point};
 use iaco_qdwa::local::dwa::{Dwa, DwaScratch, Evaluation};
 use iaco_qdwa::local::{DwaParams, LocalContext, RobotState, SensedObstacle};
@@ -39,7 +45,78 @@ fn open_grid(w: usize, h: usize) -> Grid {
     Grid::from_rows(&rows).unwrap()
 }
 
-fn bench_cycle(c: &mut Criterion, name: &str, dwa: &Dwa, ctx: &LocalContext) {
+/// The calling thread's CPU time, as a criterion measurement.
+struct ThreadCpu;
+
+struct NanosFormatter;
+
+impl ValueFormatter for NanosFormatter {
+    fn scale_values(&self, ns: f64, values: &mut [f64]) -> &'static str {
+        let (factor, unit) = if ns < 1e3 {
+            (1.0, "ns")
+        } else if ns < 1e6 {
+            (1e-3, "µs")
+        } else {
+            (1e-6, "ms")
+        };
+        for v in values {
+            *v *= factor;
+        }
+        unit
+    }
+
+    fn scale_throughputs(
+        &self,
+        _typical: f64,
+        _t: &Throughput,
+        values: &mut [f64],
+    ) -> &'static str {
+        for v in values {
+            *v = 0.0;
+        }
+        "-"
+    }
+
+    fn scale_for_machines(&self, _values: &mut [f64]) -> &'static str {
+        "ns"
+    }
+}
+
+impl Measurement for ThreadCpu {
+    type Intermediate = cpu_time::ThreadTime;
+    type Value = std::time::Duration;
+
+    fn start(&self) -> Self::Intermediate {
+        cpu_time::ThreadTime::now()
+    }
+
+    fn end(&self, i: Self::Intermediate) -> Self::Value {
+        i.elapsed()
+    }
+
+    fn add(&self, a: &Self::Value, b: &Self::Value) -> Self::Value {
+        *a + *b
+    }
+
+    fn zero(&self) -> Self::Value {
+        std::time::Duration::ZERO
+    }
+
+    fn to_f64(&self, v: &Self::Value) -> f64 {
+        v.as_nanos() as f64
+    }
+
+    fn formatter(&self) -> &dyn ValueFormatter {
+        &NanosFormatter
+    }
+}
+
+fn bench_cycle<M: Measurement + 'static>(
+    c: &mut Criterion<M>,
+    name: &str,
+    dwa: &Dwa,
+    ctx: &LocalContext,
+) {
     let mut scratch = DwaScratch::default();
     let mut out = Evaluation::default();
     dwa.evaluate_with(ctx, &mut scratch, &mut out);
@@ -56,7 +133,7 @@ fn bench_cycle(c: &mut Criterion, name: &str, dwa: &Dwa, ctx: &LocalContext) {
     });
 }
 
-fn paper_cycle(c: &mut Criterion) {
+fn paper_cycle<M: Measurement + 'static>(c: &mut Criterion<M>, prefix: &str) {
     let mut rows: Vec<String> = (0..20).map(|_| ".".repeat(30)).collect();
     for row in rows.iter_mut().take(14).skip(6) {
         row.replace_range(15..16, "#");
@@ -98,10 +175,15 @@ fn paper_cycle(c: &mut Criterion) {
         dt: 0.1,
         t: 10.0,
     };
-    bench_cycle(c, "dwa_cycle/paper", &Dwa::new(DwaParams::default()), &ctx);
+    bench_cycle(
+        c,
+        &format!("{prefix}dwa_cycle/paper"),
+        &Dwa::new(DwaParams::default()),
+        &ctx,
+    );
 }
 
-fn pythonrobotics_cycle(c: &mut Criterion) {
+fn pythonrobotics_cycle<M: Measurement + 'static>(c: &mut Criterion<M>, prefix: &str) {
     let deg = std::f64::consts::PI / 180.0;
     let robot = RobotSpec {
         radius: 1.0,
@@ -187,9 +269,24 @@ fn pythonrobotics_cycle(c: &mut Criterion) {
         clearance_cap: 1e6,
         ..params
     });
-    bench_cycle(c, "dwa_cycle/pythonrobotics_start", &capped, &start);
-    bench_cycle(c, "dwa_cycle/pythonrobotics_mid", &capped, &mid);
-    bench_cycle(c, "dwa_cycle/pythonrobotics_mid_uncapped", &uncapped, &mid);
+    bench_cycle(
+        c,
+        &format!("{prefix}dwa_cycle/pythonrobotics_start"),
+        &capped,
+        &start,
+    );
+    bench_cycle(
+        c,
+        &format!("{prefix}dwa_cycle/pythonrobotics_mid"),
+        &capped,
+        &mid,
+    );
+    bench_cycle(
+        c,
+        &format!("{prefix}dwa_cycle/pythonrobotics_mid_uncapped"),
+        &uncapped,
+        &mid,
+    );
 }
 
 const EPISODE: &str = r#"
@@ -245,7 +342,7 @@ position = [16.0, 11.0]
 position = [21.0, 14.5]
 "#;
 
-fn episode(c: &mut Criterion) {
+fn episode<M: Measurement + 'static>(c: &mut Criterion<M>, prefix: &str) {
     let sc = parse_scenario(
         EPISODE,
         std::path::Path::new("bench.toml"),
@@ -274,7 +371,7 @@ fn episode(c: &mut Criterion) {
             e.metrics.avoid_steps
         );
     }
-    c.bench_function("episode/45s", |b| {
+    c.bench_function(&format!("{prefix}episode/45s"), |b| {
         b.iter(|| {
             let e = nav
                 .run(
@@ -289,5 +386,22 @@ fn episode(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, paper_cycle, pythonrobotics_cycle, episode);
-criterion_main!(benches);
+fn wall(c: &mut Criterion) {
+    paper_cycle(c, "");
+    pythonrobotics_cycle(c, "");
+    episode(c, "");
+}
+
+fn cpu(c: &mut Criterion<ThreadCpu>) {
+    paper_cycle(c, "cpu/");
+    pythonrobotics_cycle(c, "cpu/");
+    episode(c, "cpu/");
+}
+
+criterion_group!(wall_clock, wall);
+criterion_group! {
+    name = cpu_time;
+    config = Criterion::default().with_measurement(ThreadCpu);
+    targets = cpu
+}
+criterion_main!(wall_clock, cpu_time);
