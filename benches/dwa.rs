@@ -350,10 +350,9 @@ fn episode<M: Measurement + 'static>(c: &mut Criterion<M>, prefix: &str) {
         "bench",
     )
     .unwrap();
-    // Never reach the goal: run the full 45 s (450 steps).
+    // Never reach the goal (tolerance 0): run the full 45 s (450 steps).
     let mut sc_full = sc.clone();
     sc_full.spec.goal.tolerance = 0.0;
-    sc_full.spec.goal.position = [29.9, 19.9];
     let nav = Navigator::default();
     for (label, s) in [("to goal", &sc), ("full 45 s", &sc_full)] {
         let e = nav
