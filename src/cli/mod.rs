@@ -2,3 +2,5 @@
 
 pub mod convert;
 pub mod navigate;
+pub mod plan;
+pub mod scenarios;

@@ -4,10 +4,11 @@
 //! Collision, timeout and no-path outcomes are results: the exit status is 0
 //! whenever the episode ran, 2 on bad input, 1 when output cannot be written.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use iaco_qdwa::Error;
-use iaco_qdwa::global::{GlobalPlanner, PlannerKind};
+use iaco_qdwa::global::{GlobalPlanner, PlannerKind, registry};
 use iaco_qdwa::local::{Dwa, LocalPlanner};
 use iaco_qdwa::nav::{Episode, Navigator, StraightLine};
 use iaco_qdwa::scenario::Scenario;
@@ -35,12 +36,7 @@ pub struct NavigateArgs {
     pub out: Option<PathBuf>,
 }
 
-/// Loads a scenario by path or embedded name.
-fn load(name: &str) -> Result<Scenario, Error> {
-    iaco_qdwa::scenario::load_scenario(std::path::Path::new(name))
-}
-
-/// The global planner called `name`.
+/// The global planner called `name` (the registry's, or `straight`).
 pub fn global_planner(name: &str) -> Result<Box<dyn GlobalPlanner>, Error> {
     if name == "straight" {
         return Ok(Box::new(StraightLine));
@@ -48,10 +44,13 @@ pub fn global_planner(name: &str) -> Result<Box<dyn GlobalPlanner>, Error> {
     let kind: PlannerKind = name.parse().map_err(|e: Error| {
         Error::bad_input(format!("{}, or straight", e.message())).with_field("--global")
     })?;
-    Err(Error::bad_input(format!(
-        "global planner {kind} is not built into this version; available: straight"
-    ))
-    .with_field("--global"))
+    match registry::planner(kind) {
+        Some(p) => Ok(p),
+        None => Err(Error::bad_input(format!(
+            "global planner {kind} is not built into this version"
+        ))
+        .with_field("--global")),
+    }
 }
 
 /// The local planner called `name`, configured from the scenario.
@@ -67,7 +66,7 @@ pub fn local_planner(name: &str, scenario: &Scenario) -> Result<Box<dyn LocalPla
 
 /// Runs `navigate`: `Ok(true)` whenever the episode ran.
 pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
-    let scenario = load(&args.scenario)?;
+    let scenario = iaco_qdwa::scenario::load(&args.scenario)?;
     let global = global_planner(&args.global)?;
     let local = local_planner(&args.local, &scenario)?;
     let episode = Navigator::default().run(&scenario, global, local, args.seed)?;
@@ -82,17 +81,27 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         let text = json()? + "\n";
         iaco_qdwa::io::write_file_atomic(&dir.join("run.json"), text.as_bytes())?;
     }
-    if args.json {
-        println!("{}", json()?);
+    let text = if args.json {
+        json()? + "\n"
     } else {
-        print_summary(&episode);
+        summary(&episode)
+    };
+    // A closed pipe (`| head`) is not an error of the run.
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_all(text.as_bytes()).and_then(|()| out.flush())
+        && e.kind() != std::io::ErrorKind::BrokenPipe
+    {
+        return Err(Error::failed(format!("cannot write to stdout: {e}")));
     }
     Ok(true)
 }
 
-fn print_summary(e: &Episode) {
+fn summary(e: &Episode) -> String {
+    use std::fmt::Write as _;
     let m = &e.metrics;
-    println!(
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
         "{} with {}+{} (seed {}): {}",
         e.scenario,
         e.global,
@@ -100,19 +109,22 @@ fn print_summary(e: &Episode) {
         e.seed,
         e.outcome.name()
     );
-    match m.time_to_goal_s {
-        Some(t) => println!("  time to goal    {t:.1} s"),
-        None => println!("  time to goal    -"),
-    }
-    println!("  path length     {:.2} m", m.path_length_m);
-    println!(
+    let _ = match m.time_to_goal_s {
+        Some(t) => writeln!(s, "  time to goal    {t:.1} s"),
+        None => writeln!(s, "  time to goal    -"),
+    };
+    let _ = writeln!(s, "  path length     {:.2} m", m.path_length_m);
+    let _ = writeln!(
+        s,
         "  global path     {:.2} m, {} waypoints",
         m.global_path_length_m,
         e.global_path.len()
     );
-    println!(
+    let _ = writeln!(
+        s,
         "  steps           {} ({} in avoid mode)",
         m.steps, m.avoid_steps
     );
-    println!("  compute         {:.2} ms", m.compute_ms);
+    let _ = writeln!(s, "  compute         {:.2} ms", m.compute_ms);
+    s
 }

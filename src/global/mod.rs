@@ -6,6 +6,11 @@
 //! was last improved and the per-iteration best / mean lengths; plus the cells
 //! the search explored (for figures).
 
+pub mod any_angle;
+pub mod astar;
+pub mod registry;
+pub mod theta_star;
+
 use std::fmt;
 use std::str::FromStr;
 
@@ -13,9 +18,11 @@ use crate::error::{Error, Result};
 use crate::grid::{Cell, Grid};
 
 pub mod aco_params;
+pub mod pso;
 pub mod pso_params;
 
 pub use aco_params::AcoParams;
+pub use pso::Pso;
 pub use pso_params::PsoParams;
 
 /// The result of one global planning query.
