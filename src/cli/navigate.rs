@@ -11,6 +11,7 @@
 //! Collision, timeout and no-path outcomes are results: the exit status is 0
 //! whenever the episode ran, 2 on bad input, 1 when output cannot be written.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use iaco_qdwa::Error;
@@ -109,17 +110,27 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         let text = json()? + "\n";
         iaco_qdwa::io::write_file_atomic(&dir.join("run.json"), text.as_bytes())?;
     }
-    if args.json {
-        println!("{}", json()?);
+    let text = if args.json {
+        json()? + "\n"
     } else {
-        print_summary(&episode);
+        summary(&episode)
+    };
+    // A closed pipe (`| head`) is not an error of the run.
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_all(text.as_bytes()).and_then(|()| out.flush())
+        && e.kind() != std::io::ErrorKind::BrokenPipe
+    {
+        return Err(Error::failed(format!("cannot write to stdout: {e}")));
     }
     Ok(true)
 }
 
-fn print_summary(e: &Episode) {
+fn summary(e: &Episode) -> String {
+    use std::fmt::Write as _;
     let m = &e.metrics;
-    println!(
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
         "{} with {}+{} (seed {}): {}",
         e.scenario,
         e.global,
@@ -127,19 +138,22 @@ fn print_summary(e: &Episode) {
         e.seed,
         e.outcome.name()
     );
-    match m.time_to_goal_s {
-        Some(t) => println!("  time to goal    {t:.1} s"),
-        None => println!("  time to goal    -"),
-    }
-    println!("  path length     {:.2} m", m.path_length_m);
-    println!(
+    let _ = match m.time_to_goal_s {
+        Some(t) => writeln!(s, "  time to goal    {t:.1} s"),
+        None => writeln!(s, "  time to goal    -"),
+    };
+    let _ = writeln!(s, "  path length     {:.2} m", m.path_length_m);
+    let _ = writeln!(
+        s,
         "  global path     {:.2} m, {} waypoints",
         m.global_path_length_m,
         e.global_path.len()
     );
-    println!(
+    let _ = writeln!(
+        s,
         "  steps           {} ({} in avoid mode)",
         m.steps, m.avoid_steps
     );
-    println!("  compute         {:.2} ms", m.compute_ms);
+    let _ = writeln!(s, "  compute         {:.2} ms", m.compute_ms);
+    s
 }
