@@ -237,9 +237,9 @@ fn a_saved_table_gives_the_same_decisions() {
 
 #[test]
 fn training_twice_with_one_seed_gives_the_same_table() {
-    use iaco_qdwa::experiment::local_planning::StraightLine;
     use iaco_qdwa::experiment::training::train;
     use iaco_qdwa::nav::Navigator;
+    use iaco_qdwa::nav::StraightLine;
     let mut sc = iaco_qdwa::scenario::load("local-20x20").unwrap();
     sc.spec.qdwa.max_steps = 120;
     let nav = Navigator::default();
@@ -276,7 +276,7 @@ fn train_cli_writes_a_loadable_table_and_rejects_bad_input() {
         "--out",
         out.to_str().unwrap(),
         "--global",
-        "straight-line",
+        "straight",
     ]);
     assert_eq!(
         ok.status.code(),

@@ -8,6 +8,8 @@ use std::path::PathBuf;
 
 use iaco_qdwa::Error;
 use iaco_qdwa::global::{GlobalPlanner, PlannerKind};
+use iaco_qdwa::local::qdwa::{Mode, QdwaPlanner};
+use iaco_qdwa::local::qtable::QTable;
 use iaco_qdwa::local::{Dwa, LocalPlanner};
 use iaco_qdwa::nav::{Episode, Navigator, StraightLine};
 use iaco_qdwa::scenario::Scenario;
@@ -30,6 +32,10 @@ pub struct NavigateArgs {
     /// Print the run as one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// With `--local qdwa`: a Q-table saved by `train`, used frozen (greedy, no
+    /// learning). Without it QDWA starts from the biased table and learns online.
+    #[arg(long, value_name = "FILE")]
+    pub qtable: Option<PathBuf>,
     /// Write `DIR/run.json` (the `--json` object), atomically.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -58,10 +64,20 @@ pub fn global_planner(name: &str) -> Result<Box<dyn GlobalPlanner>, Error> {
 pub fn local_planner(name: &str, scenario: &Scenario) -> Result<Box<dyn LocalPlanner>, Error> {
     match name {
         "dwa" => Ok(Box::new(Dwa::new(scenario.spec.dwa.clone()))),
-        other => Err(
-            Error::bad_input(format!("unknown local planner {other:?}, expected dwa"))
-                .with_field("--local"),
-        ),
+        "qdwa" => {
+            let table = QdwaPlanner::initial_table(&scenario.spec.qdwa, &scenario.spec.robot)?;
+            Ok(Box::new(QdwaPlanner::new(
+                Dwa::new(scenario.spec.dwa.clone()),
+                scenario.spec.qdwa.clone(),
+                table,
+                Mode::Learning,
+                0,
+            )?))
+        }
+        other => Err(Error::bad_input(format!(
+            "unknown local planner {other:?}, expected dwa or qdwa"
+        ))
+        .with_field("--local")),
     }
 }
 
@@ -69,7 +85,26 @@ pub fn local_planner(name: &str, scenario: &Scenario) -> Result<Box<dyn LocalPla
 pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
     let scenario = load(&args.scenario)?;
     let global = global_planner(&args.global)?;
-    let local = local_planner(&args.local, &scenario)?;
+    let local = match &args.qtable {
+        None => local_planner(&args.local, &scenario)?,
+        Some(path) if args.local == "qdwa" => {
+            let table = QTable::load(path)?;
+            Box::new(QdwaPlanner::new(
+                Dwa::new(scenario.spec.dwa.clone()),
+                scenario.spec.qdwa.clone(),
+                table,
+                Mode::Frozen,
+                0,
+            )?)
+        }
+        Some(_) => {
+            return Err(Error::bad_input(format!(
+                "--qtable needs --local qdwa, got --local {}",
+                args.local
+            ))
+            .with_field("--qtable"));
+        }
+    };
     let episode = Navigator::default().run(&scenario, global, local, args.seed)?;
     let json = || {
         serde_json::to_string(&episode.record())

@@ -6,10 +6,9 @@ use std::path::PathBuf;
 use std::str::FromStr;
 
 use iaco_qdwa::Error;
-use iaco_qdwa::experiment::local_planning::StraightLine;
 use iaco_qdwa::experiment::training::{MAX_EPISODES, train};
 use iaco_qdwa::global::{GlobalPlanner, PlannerKind, registry};
-use iaco_qdwa::nav::Navigator;
+use iaco_qdwa::nav::{Navigator, StraightLine};
 
 /// Arguments of `train`.
 #[derive(Debug, clap::Args)]
@@ -26,14 +25,14 @@ pub struct TrainArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Global planner for the path QDWA's local goals come from: a `plan`
-    /// planner name, or `straight-line` (the start-goal segment, free maps only).
+    /// planner name, or `straight` (the start-goal segment, free maps only).
     #[arg(long, default_value = "astar")]
     pub global: String,
 }
 
 /// The global planner of a name.
 fn global_planner(name: &str) -> Result<Box<dyn GlobalPlanner + Send + Sync>, Error> {
-    if name == "straight-line" {
+    if name == "straight" {
         return Ok(Box::new(StraightLine));
     }
     let kind = PlannerKind::from_str(name).map_err(|e| e.with_field("--global"))?;

@@ -6,7 +6,7 @@
 //! Protocol (our reading; the paper's is in one paragraph):
 //!
 //! - Section 5.2 tests the local planners alone, so the global path is the
-//!   straight start-goal segment ([`StraightLine`]; the map is free). The
+//!   straight start-goal segment ([`StraightLine`](crate::nav::StraightLine); the map is free). The
 //!   navigator (Algorithm 1) tracks it and hands every cycle with an obstacle
 //!   sensed to the local planner under test.
 //! - Run `i` (of 30 by default) has seed `derive_seed(seed, i)`.
@@ -38,13 +38,11 @@ use crate::experiment::{
     ExperimentConfig, ExperimentOutput, MAX_RUNS, OutputFile, Results, Row, Table, derive_seed,
     fmt_num, run_trials, table_markdown,
 };
-use crate::global::{GlobalPlanner, Plan, check_endpoints};
-use crate::grid::{Cell, Grid, line_of_sight};
 use crate::local::qdwa::{Mode, QdwaPlanner};
 
 use crate::local::Dwa;
 use crate::local::qdwa_params::Coupling;
-use crate::nav::{Episode, Navigator};
+use crate::nav::{Episode, Navigator, StraightLine};
 use crate::scenario::Scenario;
 use crate::sim::Outcome;
 use crate::{Error, error};
@@ -69,29 +67,6 @@ pub const PAPER: [(&str, &str, f64); 4] = [
     ("dwa", "compute_ms", 11_212.0),
     ("qdwa", "compute_ms", 4_622.0),
 ];
-
-/// The straight start-goal segment as the global path, for a pure local
-/// planning test; `found` is false when the segment is blocked on the map.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct StraightLine;
-
-impl GlobalPlanner for StraightLine {
-    fn name(&self) -> &'static str {
-        "straight-line"
-    }
-
-    fn plan(&self, grid: &Grid, start: Cell, goal: Cell, _seed: u64) -> Result<Plan> {
-        check_endpoints(grid, start, goal)?;
-        if start == goal {
-            return Ok(Plan::from_path(vec![start]));
-        }
-        if line_of_sight(grid, start, goal) {
-            Ok(Plan::from_path(vec![start, goal]))
-        } else {
-            Ok(Plan::not_found())
-        }
-    }
-}
 
 /// One measured episode and, for QDWA, its training.
 #[derive(Debug, Clone)]
@@ -362,27 +337,4 @@ pub fn run(cfg: &ExperimentConfig) -> Result<crate::experiment::ExperimentOutput
             contents: csv.into_bytes(),
         }],
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn straight_line_is_the_segment_or_nothing() {
-        let g = Grid::from_rows(&["....", ".##.", "...."]).unwrap();
-        let p = StraightLine
-            .plan(&g, Cell::new(0, 0), Cell::new(3, 0), 0)
-            .unwrap();
-        assert_eq!(p.path, vec![Cell::new(0, 0), Cell::new(3, 0)]);
-        let p = StraightLine
-            .plan(&g, Cell::new(0, 0), Cell::new(3, 2), 0)
-            .unwrap();
-        assert!(!p.found);
-        assert!(
-            StraightLine
-                .plan(&g, Cell::new(1, 1), Cell::new(3, 2), 0)
-                .is_err()
-        );
-    }
 }
