@@ -181,6 +181,17 @@ pub fn local_planner(
     table: Option<QTable>,
     seed: u64,
 ) -> Result<Box<dyn LocalPlanner + Send>> {
+    local_planner_in(kind, scenario, table, QdwaMode::Learning, seed)
+}
+
+/// [`local_planner`] with QDWA's mode (learning or frozen) chosen.
+pub fn local_planner_in(
+    kind: LocalKind,
+    scenario: &Scenario,
+    table: Option<QTable>,
+    mode: QdwaMode,
+    seed: u64,
+) -> Result<Box<dyn LocalPlanner + Send>> {
     let dwa_params = scenario.spec.dwa.clone();
     dwa_params.validate().map_err(|e| e.in_section("dwa"))?;
     let dwa = Dwa::new(dwa_params);
@@ -194,7 +205,7 @@ pub fn local_planner(
                     .map_err(|e| e.in_section("qdwa"))?,
             };
             Ok(Box::new(
-                QdwaPlanner::new(dwa, params, table, QdwaMode::Learning, seed)
+                QdwaPlanner::new(dwa, params, table, mode, seed)
                     .map_err(|e| e.in_section("qdwa"))?,
             ))
         }
@@ -204,10 +215,14 @@ pub fn local_planner(
 /// Where QDWA's Q-table comes from in a run.
 #[derive(Debug, Clone)]
 pub enum QdwaSetup {
-    /// Train inside the run on its own global path, at most this many episodes.
+    /// Train inside the run on its own global path, at most this many
+    /// episodes, then go on learning online in the measured episode; 0 means
+    /// no training episodes (the biased table, learning online only).
     Train(usize),
-    /// Start from a given (saved) table.
+    /// Start from a given (saved) table and go on learning online.
     Table(QTable),
+    /// A given (saved) table used greedily, without learning.
+    Frozen(QTable),
 }
 
 impl Default for QdwaSetup {
@@ -260,9 +275,14 @@ pub fn run_combo(
     if path.len() < 2 {
         return Ok(run);
     }
+    let mut mode = QdwaMode::Learning;
     let table = match (combo.local, setup) {
-        (LocalKind::Dwa, _) => None,
+        (LocalKind::Dwa, _) | (LocalKind::Qdwa, QdwaSetup::Train(0)) => None,
         (LocalKind::Qdwa, QdwaSetup::Table(t)) => Some(t.clone()),
+        (LocalKind::Qdwa, QdwaSetup::Frozen(t)) => {
+            mode = QdwaMode::Frozen;
+            Some(t.clone())
+        }
         (LocalKind::Qdwa, QdwaSetup::Train(episodes)) => {
             let clock = Instant::now();
             let training = train_on_path(
@@ -285,7 +305,7 @@ pub fn run_combo(
         }
     };
     let measured = derive_seed(seed, MEASURED_STREAM);
-    let mut local = local_planner(combo.local, scenario, table, measured)?;
+    let mut local = local_planner_in(combo.local, scenario, table, mode, measured)?;
     run.episode = navigator.run_planned(
         scenario,
         global.name(),

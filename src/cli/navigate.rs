@@ -4,9 +4,10 @@
 //!
 //! A named global planner with a local planner is one run of that combination
 //! ([`iaco_qdwa::combos::run_combo`]): `--global iaco --local qdwa` is the
-//! run `iaco-qdwa` of `experiment dynamic` with the same seed. QDWA starts
-//! from `--qtable FILE` when given, else it is trained inside the run
-//! (`--train-episodes`, default 60) on the run's global path.
+//! run `iaco-qdwa` of `experiment dynamic` with the same seed. With
+//! `--qtable FILE` QDWA uses that saved table frozen (greedy, no learning);
+//! without it QDWA is trained inside the run (`--train-episodes`, default 60;
+//! 0 = none, the biased table learning online) on the run's global path.
 //!
 //! Collision, timeout and no-path outcomes are results: the exit status is 0
 //! whenever the episode ran, 2 on bad input, 1 when output cannot be written.
@@ -15,9 +16,10 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use iaco_qdwa::Error;
-use iaco_qdwa::combos::{Combo, LocalKind, QdwaSetup, RefineParams, local_planner, run_combo};
+use iaco_qdwa::combos::{Combo, LocalKind, QdwaSetup, RefineParams, local_planner_in, run_combo};
 use iaco_qdwa::experiment::training::MAX_EPISODES;
 use iaco_qdwa::global::PlannerKind;
+use iaco_qdwa::local::qdwa::Mode as QdwaMode;
 use iaco_qdwa::local::qtable::QTable;
 use iaco_qdwa::nav::{Episode, Navigator, StraightLine};
 use iaco_qdwa::scenario::Scenario;
@@ -40,10 +42,11 @@ pub struct NavigateArgs {
     /// Print the run as one JSON object.
     #[arg(long)]
     pub json: bool,
-    /// QDWA's starting Q-table (from `train`); without it QDWA trains inside the run.
+    /// With `--local qdwa`: a Q-table saved by `train`, used frozen (greedy, no
+    /// learning). Without it QDWA trains inside the run and learns online.
     #[arg(long, value_name = "FILE")]
     pub qtable: Option<PathBuf>,
-    /// Most training episodes of QDWA inside the run (without `--qtable`).
+    /// Most training episodes of QDWA inside the run (without `--qtable`; 0 = none).
     #[arg(long, value_name = "N", default_value_t = iaco_qdwa::combos::TRAIN_EPISODES)]
     pub train_episodes: usize,
     /// Write `DIR/run.json` (the `--json` object), atomically.
@@ -69,24 +72,29 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
                 .with_field("--qtable"),
         );
     }
-    if !(1..=MAX_EPISODES).contains(&args.train_episodes) {
+    if args.train_episodes > MAX_EPISODES {
         return Err(Error::out_of_range(
             "--train-episodes",
             args.train_episodes as f64,
-            &format!("[1, {MAX_EPISODES}]"),
+            &format!("[0, {MAX_EPISODES}]"),
         ));
     }
     let nav = Navigator::default();
     let episode = if args.global == "straight" {
         let table = args.qtable.as_deref().map(QTable::load).transpose()?;
-        let local = local_planner(local, &scenario, table, args.seed)?;
+        let mode = if table.is_some() {
+            QdwaMode::Frozen
+        } else {
+            QdwaMode::Learning
+        };
+        let local = local_planner_in(local, &scenario, table, mode, args.seed)?;
         nav.run(&scenario, Box::new(StraightLine), local, args.seed)?
     } else {
         let kind: PlannerKind = args.global.parse().map_err(|e: Error| {
             Error::bad_input(format!("{}, or straight", e.message())).with_field("--global")
         })?;
         let setup = match &args.qtable {
-            Some(path) => QdwaSetup::Table(QTable::load(path)?),
+            Some(path) => QdwaSetup::Frozen(QTable::load(path)?),
             None => QdwaSetup::Train(args.train_episodes),
         };
         run_combo(
