@@ -17,6 +17,7 @@ pub mod global;
 pub mod grid;
 pub mod io;
 pub mod local;
+pub mod render;
 pub mod rng;
 pub mod scenario;
 pub mod sim;

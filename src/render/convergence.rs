@@ -1,0 +1,275 @@
+//! Convergence curves: the best path length found up to each iteration, the
+//! mean over runs as a line and a shaded band (min-max or mean +- one standard
+//! deviation), one colour per algorithm in one figure.
+//!
+//! A run shorter than the longest keeps its last value (a best-so-far curve
+//! stays flat once the run stops); a non-finite value means the run had found
+//! no path yet and is left out of that iteration's statistics.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::canvas::{
+    self, DESC_PX, DrawError, Figure, Format, LegendEntry, Symbol, TICK_PX, TITLE_PX, TickAxis,
+};
+use super::map::{nice_step, tick_label, ticks};
+use super::schema::{Band, ConvergenceSeries};
+use crate::error::{Error, Result};
+
+/// Per-iteration statistics of one algorithm's runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CurveStats {
+    /// Iteration numbers (1-based) with at least one finite value.
+    pub iteration: Vec<f64>,
+    /// Mean over runs.
+    pub mean: Vec<f64>,
+    /// Lower edge of the band.
+    pub lower: Vec<f64>,
+    /// Upper edge of the band.
+    pub upper: Vec<f64>,
+}
+
+/// Largest number of iterations drawn.
+pub const MAX_ITERATIONS: usize = 1_000_000;
+
+/// The mean and band of `runs` per iteration.
+pub fn curve_stats(runs: &[Vec<f64>], band: Band) -> CurveStats {
+    let n = runs
+        .iter()
+        .map(Vec::len)
+        .max()
+        .unwrap_or(0)
+        .min(MAX_ITERATIONS);
+    let mut s = CurveStats {
+        iteration: Vec::new(),
+        mean: Vec::new(),
+        lower: Vec::new(),
+        upper: Vec::new(),
+    };
+    let mut vals = Vec::with_capacity(runs.len());
+    for i in 0..n {
+        vals.clear();
+        for r in runs {
+            let v = if i < r.len() {
+                r[i]
+            } else {
+                r.last().copied().unwrap_or(f64::NAN)
+            };
+            if v.is_finite() {
+                vals.push(v);
+            }
+        }
+        if vals.is_empty() {
+            continue;
+        }
+        let m = vals.iter().sum::<f64>() / vals.len() as f64;
+        let (lo, hi) = match band {
+            Band::MinMax => (
+                vals.iter().copied().fold(f64::INFINITY, f64::min),
+                vals.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            ),
+            Band::Std => {
+                let sd = if vals.len() > 1 {
+                    (vals.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (vals.len() - 1) as f64)
+                        .sqrt()
+                } else {
+                    0.0
+                };
+                (m - sd, m + sd)
+            }
+        };
+        s.iteration.push((i + 1) as f64);
+        s.mean.push(m);
+        s.lower.push(lo);
+        s.upper.push(hi);
+    }
+    s
+}
+
+struct ConvergenceFigure<'a> {
+    title: String,
+    series: &'a [ConvergenceSeries],
+    stats: Vec<CurveStats>,
+    band: Band,
+}
+
+const PLOT_W: u32 = 700;
+const PLOT_H: u32 = 440;
+const TITLE_H: u32 = 44;
+
+impl ConvergenceFigure<'_> {
+    fn legend(&self) -> Vec<LegendEntry> {
+        let mut e: Vec<LegendEntry> = self
+            .series
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                LegendEntry::new(
+                    Symbol::Line(canvas::series_colour(i), 3, false),
+                    format!("{} (mean of {} runs)", s.algorithm, s.runs.len()),
+                )
+            })
+            .collect();
+        e.push(LegendEntry::new(
+            Symbol::Patch(RGBColor(200, 200, 200)),
+            match self.band {
+                Band::MinMax => "band: min to max over runs",
+                Band::Std => "band: mean +- 1 std",
+            },
+        ));
+        e
+    }
+}
+
+impl Figure for ConvergenceFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        let (lw, lh) = canvas::legend_size(&self.legend());
+        (
+            PLOT_W + 110 + lw.max(0) as u32 + 20,
+            TITLE_H + (PLOT_H + 80).max(lh.max(0) as u32 + 20),
+        )
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError>
+    where
+        DB::ErrorType: 'static,
+    {
+        let (w, _) = self.size();
+        canvas::draw_title(root, &self.title, (w as i32 / 2, 10), TITLE_PX)?;
+        let (_, body) = root.split_vertically(TITLE_H);
+        let (area, _) = body.split_horizontally(PLOT_W + 110);
+        let (area, _) = area.split_vertically(PLOT_H + 80);
+        let x1 = self
+            .stats
+            .iter()
+            .filter_map(|s| s.iteration.last().copied())
+            .fold(1.0, f64::max);
+        let lo = self
+            .stats
+            .iter()
+            .flat_map(|s| s.lower.iter().copied())
+            .fold(f64::INFINITY, f64::min);
+        let hi = self
+            .stats
+            .iter()
+            .flat_map(|s| s.upper.iter().copied())
+            .fold(f64::NEG_INFINITY, f64::max);
+        let (lo, hi) = if lo.is_finite() && hi.is_finite() {
+            let pad = ((hi - lo) * 0.06).max(0.5);
+            (lo - pad, hi + pad)
+        } else {
+            (0.0, 1.0)
+        };
+        let (x0, x1) = (1.0, x1.max(2.0));
+        let xstep = nice_step(x1 - x0, 10.0).max(1.0);
+        let ystep = nice_step(hi - lo, 8.0);
+        let mut chart = ChartBuilder::on(&area)
+            .margin(14)
+            .x_label_area_size(50)
+            .y_label_area_size(80)
+            .build_cartesian_2d(
+                TickAxis::new(x0, x1, ticks(x0, x1, xstep)),
+                TickAxis::new(lo, hi, ticks(lo, hi, ystep)),
+            )?;
+        let fx = move |v: &f64| tick_label(*v, xstep);
+        let fy = move |v: &f64| tick_label(*v, ystep);
+        chart
+            .configure_mesh()
+            .light_line_style(WHITE)
+            .bold_line_style(RGBColor(230, 230, 230))
+            .x_desc("iteration")
+            .y_desc("best path length so far")
+            .label_style(canvas::font(TICK_PX))
+            .axis_desc_style(canvas::font(DESC_PX))
+            .x_label_formatter(&fx)
+            .y_label_formatter(&fy)
+            .draw()?;
+        for (i, s) in self.stats.iter().enumerate() {
+            let c = canvas::series_colour(i);
+            if s.iteration.is_empty() {
+                continue;
+            }
+            let mut poly: Vec<(f64, f64)> = s
+                .iteration
+                .iter()
+                .copied()
+                .zip(s.upper.iter().copied())
+                .collect();
+            poly.extend(
+                s.iteration
+                    .iter()
+                    .copied()
+                    .zip(s.lower.iter().copied())
+                    .rev(),
+            );
+            chart.draw_series(std::iter::once(Polygon::new(poly, c.mix(0.18).filled())))?;
+        }
+        for (i, s) in self.stats.iter().enumerate() {
+            let c = canvas::series_colour(i);
+            chart.draw_series(LineSeries::new(
+                s.iteration.iter().copied().zip(s.mean.iter().copied()),
+                c.stroke_width(3),
+            ))?;
+        }
+        canvas::draw_legend(
+            root,
+            (PLOT_W as i32 + 110, TITLE_H as i32 + 14),
+            &self.legend(),
+        )?;
+        Ok(())
+    }
+}
+
+/// Convergence curves of several algorithms in one figure.
+pub fn render_convergence(
+    series: &[ConvergenceSeries],
+    band: Band,
+    title: &str,
+    format: Format,
+) -> Result<Vec<u8>> {
+    if series.is_empty() {
+        return Err(
+            Error::bad_input("no convergence series, expected at least one").with_field("series"),
+        );
+    }
+    for (i, s) in series.iter().enumerate() {
+        if s.runs.iter().all(|r| r.iter().all(|v| !v.is_finite())) {
+            return Err(Error::bad_input(format!(
+                "algorithm {:?} has no finite value in any run, expected best lengths",
+                s.algorithm
+            ))
+            .with_field(format!("series[{i}].runs")));
+        }
+    }
+    let fig = ConvergenceFigure {
+        title: if title.is_empty() {
+            "convergence: best length per iteration".to_string()
+        } else {
+            title.to_string()
+        },
+        series,
+        stats: series.iter().map(|s| curve_stats(&s.runs, band)).collect(),
+        band,
+    };
+    canvas::render(&fig, format)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stats_carry_forward_and_skip_unfound() {
+        let runs = vec![vec![f64::NAN, 10.0, 8.0], vec![12.0, 9.0]];
+        let s = curve_stats(&runs, Band::MinMax);
+        assert_eq!(s.iteration, vec![1.0, 2.0, 3.0]);
+        assert_eq!(s.mean, vec![12.0, 9.5, 8.5]);
+        assert_eq!(s.lower, vec![12.0, 9.0, 8.0]);
+        assert_eq!(s.upper, vec![12.0, 10.0, 9.0]);
+        let s = curve_stats(&runs, Band::Std);
+        let sd = (0.5f64).sqrt();
+        assert!((s.upper[1] - (9.5 + sd)).abs() < 1e-12);
+        assert!((s.lower[1] - (9.5 - sd)).abs() < 1e-12);
+        assert!(curve_stats(&[], Band::Std).mean.is_empty());
+    }
+}

@@ -1,0 +1,582 @@
+//! The input types of the renderers: plain data, deserialised from the
+//! project's JSON (`navigate --json`, `plan --json`, `results.json`, a
+//! convergence file), so every figure can be drawn and tested without the
+//! simulator or a planner.
+//!
+//! [`RunFile`] is the canonical schema of a saved navigation run: every field
+//! of DESIGN.md's `navigate --json` object plus the extension fields the
+//! pictures need (`map`, `unknown_cells`, `sensing_range`, `start`, `goal`,
+//! `collision`), all `#[serde(default)]` so an older run still renders.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::grid::{Grid, cell_char};
+
+/// Largest map side (cells) a figure accepts: keeps a hostile file from asking
+/// for an unbounded canvas.
+pub const MAX_MAP_SIDE: usize = 100_000;
+
+/// An occupancy map as text rows, the `"map"` object of a run or plan file.
+///
+/// Cell `(x, y)` is column `x` of row `y`, rows counted from the top; the
+/// bottom-left corner of the bottom row is at `origin` (world metres) and
+/// every cell is `resolution` metres wide.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapData {
+    /// Columns (0: take it from the rows).
+    #[serde(default)]
+    pub width: usize,
+    /// Rows (0: take it from the rows).
+    #[serde(default)]
+    pub height: usize,
+    /// Metres per cell (default 1).
+    #[serde(default = "one")]
+    pub resolution: f64,
+    /// World position of the bottom-left corner, metres (default `[0, 0]`).
+    #[serde(default)]
+    pub origin: [f64; 2],
+    /// Text rows, top first: `.` free, `@` blocked (also `# O T W` blocked,
+    /// `G S` free, and `X` a static obstacle cell unknown to the robot).
+    pub rows: Vec<String>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// A map checked by [`MapData::validate`]: blocked and unknown cells by row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckedMap {
+    /// Columns.
+    pub width: usize,
+    /// Rows.
+    pub height: usize,
+    /// Metres per cell.
+    pub resolution: f64,
+    /// World position of the bottom-left corner.
+    pub origin: [f64; 2],
+    /// `blocked[y * width + x]`.
+    pub blocked: Vec<bool>,
+    /// Cells written `X` in the rows: static obstacles unknown to the robot.
+    pub unknown: Vec<[i64; 2]>,
+}
+
+impl CheckedMap {
+    /// Whether cell `(x, y)` is blocked (outside counts as free here: only drawing).
+    pub fn is_blocked(&self, x: usize, y: usize) -> bool {
+        x < self.width && y < self.height && self.blocked[y * self.width + x]
+    }
+}
+
+impl MapData {
+    /// The rows, resolution and origin of a grid (`.` free, `@` blocked).
+    pub fn from_grid(grid: &Grid) -> Self {
+        let o = grid.origin();
+        MapData {
+            width: grid.width(),
+            height: grid.height(),
+            resolution: grid.resolution(),
+            origin: [o.x, o.y],
+            rows: grid.to_rows(),
+        }
+    }
+
+    /// Checks the rows against `width`/`height` and reads every character.
+    /// `field` names the map in messages (`map`).
+    pub fn validate(&self, field: &str) -> Result<CheckedMap> {
+        let height = self.rows.len();
+        if height == 0 {
+            return Err(
+                Error::bad_input("the map has no rows, expected at least one")
+                    .with_field(format!("{field}.rows")),
+            );
+        }
+        let width = self.rows[0].chars().count();
+        if width == 0 {
+            return Err(
+                Error::bad_input("the first map row is empty, expected cells")
+                    .with_field(format!("{field}.rows")),
+            );
+        }
+        if width > MAX_MAP_SIDE || height > MAX_MAP_SIDE {
+            return Err(Error::bad_input(format!(
+                "the map is {width} x {height} cells, expected at most {MAX_MAP_SIDE} a side"
+            ))
+            .with_field(format!("{field}.rows")));
+        }
+        if self.height != 0 && self.height != height {
+            return Err(Error::bad_input(format!(
+                "height is {} but there are {height} rows",
+                self.height
+            ))
+            .with_field(format!("{field}.height")));
+        }
+        if self.width != 0 && self.width != width {
+            return Err(Error::bad_input(format!(
+                "width is {} but the first row has {width} cells",
+                self.width
+            ))
+            .with_field(format!("{field}.width")));
+        }
+        if !(self.resolution.is_finite() && self.resolution > 0.0) {
+            return Err(Error::out_of_range(
+                &format!("{field}.resolution"),
+                self.resolution,
+                "(0, inf)",
+            ));
+        }
+        for (i, v) in self.origin.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(Error::out_of_range(
+                    &format!("{field}.origin[{i}]"),
+                    *v,
+                    "a finite number",
+                ));
+            }
+        }
+        let mut blocked = Vec::with_capacity(width * height);
+        let mut unknown = Vec::new();
+        for (y, row) in self.rows.iter().enumerate() {
+            let n = row.chars().count();
+            if n != width {
+                return Err(Error::bad_input(format!(
+                    "row {y} has {n} cells, expected {width} like the first row"
+                ))
+                .with_field(format!("{field}.rows[{y}]")));
+            }
+            for (x, ch) in row.chars().enumerate() {
+                if ch == 'X' {
+                    unknown.push([x as i64, y as i64]);
+                    blocked.push(false);
+                    continue;
+                }
+                match cell_char(ch) {
+                    Some(b) => blocked.push(b),
+                    None => {
+                        return Err(Error::bad_input(format!(
+                            "unknown map character {ch:?} at column {x}, expected . or @ \
+                             (also # O T W blocked, G S free, X unknown obstacle)"
+                        ))
+                        .with_field(format!("{field}.rows[{y}]")));
+                    }
+                }
+            }
+        }
+        Ok(CheckedMap {
+            width,
+            height,
+            resolution: self.resolution,
+            origin: self.origin,
+            blocked,
+            unknown,
+        })
+    }
+}
+
+/// The `"trace"` object of a run: one entry per simulation step.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct TraceData {
+    /// Step, seconds.
+    #[serde(default)]
+    pub dt: f64,
+    /// Robot radius, metres.
+    #[serde(default)]
+    pub robot_radius: f64,
+    /// Time of each entry, seconds.
+    pub t: Vec<f64>,
+    /// Robot x, metres.
+    pub x: Vec<f64>,
+    /// Robot y, metres.
+    pub y: Vec<f64>,
+    /// Heading, radians.
+    pub theta: Vec<f64>,
+    /// Linear speed, m/s.
+    pub v: Vec<f64>,
+    /// Yaw rate, rad/s.
+    pub omega: Vec<f64>,
+    /// Who chose the command of each step: `track` (path tracker) or `avoid` (local planner).
+    #[serde(default)]
+    pub mode: Vec<String>,
+}
+
+impl TraceData {
+    /// Number of entries.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// True when there are no entries.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// Whether entry `k` was chosen by the local planner (`avoid` mode).
+    pub fn is_avoid(&self, k: usize) -> bool {
+        self.mode.get(k).is_some_and(|m| m == "avoid")
+    }
+}
+
+/// One obstacle of a run: its radius and its position at every trace step.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct ObstacleData {
+    /// Radius, metres (0: a point obstacle).
+    #[serde(default)]
+    pub radius: f64,
+    /// x at each step, metres.
+    pub x: Vec<f64>,
+    /// y at each step, metres.
+    pub y: Vec<f64>,
+}
+
+impl ObstacleData {
+    /// The position at step `k`, clamped to the recorded steps; `None` when empty.
+    pub fn at(&self, k: usize) -> Option<[f64; 2]> {
+        let n = self.x.len().min(self.y.len());
+        if n == 0 {
+            return None;
+        }
+        let k = k.min(n - 1);
+        Some([self.x[k], self.y[k]])
+    }
+
+    /// Whether it ever moves.
+    pub fn moves(&self) -> bool {
+        let n = self.x.len().min(self.y.len());
+        (1..n).any(|k| self.x[k] != self.x[0] || self.y[k] != self.y[0])
+    }
+}
+
+/// A saved navigation run: `navigate --json` of DESIGN.md plus the extension
+/// fields the figures and the replay use. This is the canonical schema of
+/// `run.json`; the extension fields default so that older runs still load.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunFile {
+    /// Scenario name.
+    #[serde(default)]
+    pub scenario: String,
+    /// Global planner name.
+    #[serde(default)]
+    pub global: String,
+    /// Local planner name.
+    #[serde(default)]
+    pub local: String,
+    /// Seed of the episode.
+    #[serde(default)]
+    pub seed: u64,
+    /// `success`, `collision`, `timeout` or `no_path`.
+    #[serde(default)]
+    pub outcome: String,
+    /// Seconds to the goal (null unless the run succeeded).
+    #[serde(default)]
+    pub time_to_goal_s: Option<f64>,
+    /// Distance travelled, metres.
+    #[serde(default)]
+    pub path_length_m: f64,
+    /// Length of the global path, metres.
+    #[serde(default)]
+    pub global_path_length_m: f64,
+    /// Planner compute time, milliseconds.
+    #[serde(default)]
+    pub compute_ms: f64,
+    /// Simulation steps.
+    #[serde(default)]
+    pub steps: usize,
+    /// The global path, world metres.
+    #[serde(default)]
+    pub global_path: Vec<[f64; 2]>,
+    /// The trace.
+    pub trace: TraceData,
+    /// Unknown circles: radius and positions at every trace step.
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleData>,
+    /// Extension: the robot's known map.
+    #[serde(default)]
+    pub map: Option<MapData>,
+    /// Extension: static obstacle cells unknown to the robot (`[x, y]` cells, rows from the top).
+    #[serde(default)]
+    pub unknown_cells: Vec<[i64; 2]>,
+    /// Extension: the sensing range R_s, metres.
+    #[serde(default)]
+    pub sensing_range: Option<f64>,
+    /// Extension: the goal position, metres.
+    #[serde(default)]
+    pub goal: Option<[f64; 2]>,
+    /// Extension: the start position, metres.
+    #[serde(default)]
+    pub start: Option<[f64; 2]>,
+    /// Extension: where the collision happened, metres.
+    #[serde(default)]
+    pub collision: Option<[f64; 2]>,
+}
+
+fn finite_all(field: &str, v: &[f64]) -> Result<()> {
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(i) => Err(Error::out_of_range(
+            &format!("{field}[{i}]"),
+            v[i],
+            "a finite number",
+        )),
+        None => Ok(()),
+    }
+}
+
+fn finite_point(field: &str, p: &[f64; 2]) -> Result<()> {
+    finite_all(field, p)
+}
+
+fn non_negative(field: &str, v: f64) -> Result<()> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::out_of_range(field, v, "[0, inf)"))
+    }
+}
+
+impl RunFile {
+    /// Checks what the renderers rely on: trace arrays of one length, finite
+    /// numbers, obstacle tracks with as many x as y, a well-formed map and
+    /// unknown cells inside it. Returns the checked map, if there is one.
+    pub fn validate(&self) -> Result<Option<CheckedMap>> {
+        let tr = &self.trace;
+        let n = tr.t.len();
+        if n == 0 {
+            return Err(
+                Error::bad_input("the trace is empty, expected at least the start entry")
+                    .with_field("trace.t"),
+            );
+        }
+        for (name, v) in [
+            ("x", &tr.x),
+            ("y", &tr.y),
+            ("theta", &tr.theta),
+            ("v", &tr.v),
+            ("omega", &tr.omega),
+        ] {
+            if v.len() != n {
+                return Err(Error::bad_input(format!(
+                    "{} values, expected {n} (one per trace.t entry)",
+                    v.len()
+                ))
+                .with_field(format!("trace.{name}")));
+            }
+            finite_all(&format!("trace.{name}"), v)?;
+        }
+        finite_all("trace.t", &tr.t)?;
+        if !tr.mode.is_empty() && tr.mode.len() != n {
+            return Err(Error::bad_input(format!(
+                "{} values, expected {n} (one per trace.t entry) or none",
+                tr.mode.len()
+            ))
+            .with_field("trace.mode"));
+        }
+        if let Some((i, m)) = tr
+            .mode
+            .iter()
+            .enumerate()
+            .find(|(_, m)| *m != "track" && *m != "avoid")
+        {
+            return Err(
+                Error::bad_input(format!("mode {m:?}, expected \"track\" or \"avoid\""))
+                    .with_field(format!("trace.mode[{i}]")),
+            );
+        }
+        non_negative("trace.dt", tr.dt)?;
+        non_negative("trace.robot_radius", tr.robot_radius)?;
+        for (i, p) in self.global_path.iter().enumerate() {
+            finite_point(&format!("global_path[{i}]"), p)?;
+        }
+        for (i, o) in self.obstacles.iter().enumerate() {
+            non_negative(&format!("obstacles[{i}].radius"), o.radius)?;
+            if o.x.len() != o.y.len() {
+                return Err(Error::bad_input(format!(
+                    "{} x values but {} y values, expected one of each per step",
+                    o.x.len(),
+                    o.y.len()
+                ))
+                .with_field(format!("obstacles[{i}]")));
+            }
+            finite_all(&format!("obstacles[{i}].x"), &o.x)?;
+            finite_all(&format!("obstacles[{i}].y"), &o.y)?;
+        }
+        if let Some(r) = self.sensing_range {
+            non_negative("sensing_range", r)?;
+        }
+        for (name, p) in [
+            ("goal", &self.goal),
+            ("start", &self.start),
+            ("collision", &self.collision),
+        ] {
+            if let Some(p) = p {
+                finite_point(name, p)?;
+            }
+        }
+        let map = match &self.map {
+            Some(m) => Some(m.validate("map")?),
+            None => None,
+        };
+        if let Some(m) = &map {
+            check_cells("unknown_cells", &self.unknown_cells, m)?;
+        }
+        Ok(map)
+    }
+
+    /// The start: `start` when given, else the first trace position.
+    pub fn start_point(&self) -> Option<[f64; 2]> {
+        self.start.or_else(|| {
+            self.trace
+                .x
+                .first()
+                .zip(self.trace.y.first())
+                .map(|(x, y)| [*x, *y])
+        })
+    }
+
+    /// The goal: `goal` when given, else the end of the global path.
+    pub fn goal_point(&self) -> Option<[f64; 2]> {
+        self.goal.or_else(|| self.global_path.last().copied())
+    }
+
+    /// The executed trajectory as points.
+    pub fn trajectory(&self) -> Vec<[f64; 2]> {
+        self.trace
+            .x
+            .iter()
+            .zip(&self.trace.y)
+            .map(|(x, y)| [*x, *y])
+            .collect()
+    }
+}
+
+/// Checks that every cell lies on the map.
+pub(crate) fn check_cells(field: &str, cells: &[[i64; 2]], map: &CheckedMap) -> Result<()> {
+    for (i, c) in cells.iter().enumerate() {
+        if c[0] < 0 || c[1] < 0 || c[0] >= map.width as i64 || c[1] >= map.height as i64 {
+            return Err(Error::bad_input(format!(
+                "cell [{}, {}] is off the {} x {} map",
+                c[0], c[1], map.width, map.height
+            ))
+            .with_field(format!("{field}[{i}]")));
+        }
+    }
+    Ok(())
+}
+
+/// One `plan --json` object of DESIGN.md, plus the extension fields
+/// `explored` (cells the planner expanded or ants visited) and `map`.
+/// Positions are cells `[x, y]`, rows counted from the top.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanResult {
+    /// Planner name.
+    pub planner: String,
+    /// Start cell.
+    pub start: [i64; 2],
+    /// Goal cell.
+    pub goal: [i64; 2],
+    /// Whether a path was found.
+    #[serde(default)]
+    pub found: bool,
+    /// The path, cells.
+    #[serde(default)]
+    pub path: Vec<[f64; 2]>,
+    /// Path length, cells.
+    #[serde(default)]
+    pub length: Option<f64>,
+    /// Turning points.
+    #[serde(default)]
+    pub turns: Option<u64>,
+    /// Iterations run (null for planners without iterations).
+    #[serde(default)]
+    pub iterations: Option<u64>,
+    /// Iteration at which the best length was first reached.
+    #[serde(default)]
+    pub converged_at: Option<u64>,
+    /// Planning time, milliseconds.
+    #[serde(default)]
+    pub time_ms: Option<f64>,
+    /// The `.scen` optimum, when known.
+    #[serde(default)]
+    pub optimal: Option<f64>,
+    /// Extension: explored cells.
+    #[serde(default)]
+    pub explored: Vec<[i64; 2]>,
+    /// Extension: the map the planner ran on.
+    #[serde(default)]
+    pub map: Option<MapData>,
+}
+
+impl PlanResult {
+    /// Checks the path's numbers and the cells against `map`.
+    pub fn validate(&self, index: usize, map: &CheckedMap) -> Result<()> {
+        let f = |name: &str| format!("plans[{index}].{name}");
+        for (i, p) in self.path.iter().enumerate() {
+            finite_point(&f(&format!("path[{i}]")), p)?;
+        }
+        check_cells(&f("explored"), &self.explored, map)?;
+        check_cells(&f("start"), &[self.start], map)?;
+        check_cells(&f("goal"), &[self.goal], map)
+    }
+}
+
+/// The input of the plan map figure: one map and one or more plan results on it
+/// (one line of `plan --json` per planner, drawn on top of each other).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanFigure {
+    /// A title; empty: made from the planners' names.
+    #[serde(default)]
+    pub title: String,
+    /// The map (cells; resolution and origin are ignored, axes are in cells).
+    pub map: MapData,
+    /// The plans to draw.
+    pub plans: Vec<PlanResult>,
+}
+
+/// One algorithm's convergence runs: `runs[r][i]` is the best length found by
+/// run `r` up to iteration `i + 1`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConvergenceSeries {
+    /// Algorithm id.
+    pub algorithm: String,
+    /// Best length per iteration, one vector per run. A non-finite value
+    /// (written `null` in JSON) means nothing found yet.
+    #[serde(deserialize_with = "nullable_runs")]
+    pub runs: Vec<Vec<f64>>,
+}
+
+/// Reads `[[number or null]]`, `null` as NaN (serde_json writes NaN and inf as `null`).
+fn nullable_runs<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Vec<Vec<f64>>, D::Error> {
+    let raw: Vec<Vec<Option<f64>>> = Deserialize::deserialize(d)?;
+    Ok(raw
+        .into_iter()
+        .map(|r| r.into_iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+        .collect())
+}
+
+/// What the shaded band around a mean convergence curve shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Band {
+    /// From the smallest to the largest run value at each iteration.
+    #[default]
+    MinMax,
+    /// The mean plus and minus one sample standard deviation.
+    Std,
+}
+
+/// A convergence figure file: `{"title", "band", "series": [{"algorithm", "runs"}]}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConvergenceFile {
+    /// Figure title.
+    #[serde(default)]
+    pub title: String,
+    /// The band (default `min-max`).
+    #[serde(default)]
+    pub band: Band,
+    /// One series per algorithm.
+    pub series: Vec<ConvergenceSeries>,
+}

@@ -1,0 +1,238 @@
+//! Speed, yaw rate and heading over time (the paper's Fig. 7): three stacked
+//! panels sharing the time axis, with the steps in `avoid` mode (the local
+//! planner in charge) shaded.
+//!
+//! The heading is unwrapped (no jumps of 2 pi where it crosses +-pi) so a
+//! turn reads as one continuous curve.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::canvas::{
+    self, DESC_PX, DrawError, Figure, Format, LegendEntry, Symbol, TICK_PX, TITLE_PX, TickAxis,
+};
+use super::map::{nice_step, run_subtitle, tick_label, ticks};
+use super::schema::RunFile;
+use crate::error::Result;
+
+/// Shade of the `avoid` spans.
+const AVOID: RGBColor = RGBColor(255, 205, 150);
+/// Colour of the curves.
+const CURVE: RGBColor = RGBColor(0, 90, 200);
+
+const WIDTH: u32 = 900;
+const PANEL_H: u32 = 210;
+const TITLE_H: u32 = 96;
+const LEFT: u32 = 86;
+
+/// The `avoid` spans of a trace as time intervals: entry `k >= 1` covers
+/// `(t[k-1], t[k]]`, the command chosen in mode `mode[k]`.
+pub fn avoid_spans(run: &RunFile) -> Vec<(f64, f64)> {
+    let tr = &run.trace;
+    let mut spans: Vec<(f64, f64)> = Vec::new();
+    for k in 1..tr.len() {
+        if !tr.is_avoid(k) {
+            continue;
+        }
+        let (a, b) = (tr.t[k - 1], tr.t[k]);
+        match spans.last_mut() {
+            Some(last) if (last.1 - a).abs() < 1e-9 => last.1 = b,
+            _ => spans.push((a, b)),
+        }
+    }
+    // A one-entry trace that starts in avoid mode still shows.
+    if tr.len() == 1 && tr.is_avoid(0) {
+        spans.push((tr.t[0], tr.t[0] + tr.dt.max(1e-3)));
+    }
+    spans
+}
+
+/// Unwraps angles: adds multiples of 2 pi so consecutive values differ by at most pi.
+pub fn unwrap_angles(theta: &[f64]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(theta.len());
+    let mut offset = 0.0;
+    for (i, &a) in theta.iter().enumerate() {
+        if i > 0 {
+            let prev = theta[i - 1];
+            let d = a - prev;
+            if d > std::f64::consts::PI {
+                offset -= std::f64::consts::TAU
+                    * ((d + std::f64::consts::PI) / std::f64::consts::TAU).floor();
+            } else if d < -std::f64::consts::PI {
+                offset += std::f64::consts::TAU
+                    * ((-d + std::f64::consts::PI) / std::f64::consts::TAU).floor();
+            }
+        }
+        out.push(a + offset);
+    }
+    out
+}
+
+struct SpeedFigure<'a> {
+    run: &'a RunFile,
+    theta: Vec<f64>,
+    spans: Vec<(f64, f64)>,
+}
+
+fn value_range(v: &[f64], floor_zero: bool) -> (f64, f64) {
+    let mut lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+    let mut hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if !(lo.is_finite() && hi.is_finite()) {
+        return (0.0, 1.0);
+    }
+    if floor_zero {
+        lo = lo.min(0.0);
+    }
+    let span = (hi - lo).max(1e-3);
+    if hi - lo < 1e-3 {
+        lo -= 0.5;
+        hi += 0.5;
+    } else {
+        lo -= 0.08 * span;
+        hi += 0.08 * span;
+    }
+    if floor_zero && v.iter().all(|x| *x >= 0.0) {
+        lo = lo.max(0.0);
+    }
+    (lo, hi)
+}
+
+impl Figure for SpeedFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        (WIDTH, TITLE_H + 3 * PANEL_H + 30)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError>
+    where
+        DB::ErrorType: 'static,
+    {
+        let run = self.run;
+        let tr = &run.trace;
+        let title = if run.scenario.is_empty() {
+            "speed and heading".to_string()
+        } else {
+            format!("{}: speed and heading", run.scenario)
+        };
+        canvas::draw_title(root, &title, (WIDTH as i32 / 2, 8), TITLE_PX)?;
+        canvas::draw_title(
+            root,
+            &run_subtitle(run),
+            (WIDTH as i32 / 2, 36),
+            DESC_PX - 1.0,
+        )?;
+        let mut legend = vec![LegendEntry::new(Symbol::Line(CURVE, 2, false), "robot")];
+        if !self.spans.is_empty() {
+            legend.push(LegendEntry::new(
+                Symbol::Patch(AVOID),
+                "avoid mode (local planner in charge)",
+            ));
+        }
+        draw_row_legend(root, (WIDTH as i32 - 24, 58), &legend)?;
+        let (_, body) = root.split_vertically(TITLE_H);
+        let panels = body.split_evenly((3, 1));
+        let t0 = tr.t.first().copied().unwrap_or(0.0);
+        let t1 = tr.t.last().copied().unwrap_or(1.0).max(t0 + 1e-3);
+        let tstep = nice_step(t1 - t0, 10.0);
+        let series: [(&str, &[f64], bool); 3] = [
+            ("v (m/s)", &tr.v, true),
+            ("omega (rad/s)", &tr.omega, false),
+            ("theta (rad)", &self.theta, false),
+        ];
+        for (i, (panel, (name, values, floor))) in panels.iter().zip(series).enumerate() {
+            let (lo, hi) = value_range(values, floor);
+            let ystep = nice_step(hi - lo, 5.0);
+            let last = i == 2;
+            let mut chart = ChartBuilder::on(panel)
+                .margin_left(10)
+                .margin_right(24)
+                .margin_top(8)
+                .margin_bottom(if last { 4 } else { 8 })
+                .x_label_area_size(if last { 46 } else { 22 })
+                .y_label_area_size(LEFT)
+                .build_cartesian_2d(
+                    TickAxis::new(t0, t1, ticks(t0, t1, tstep)),
+                    TickAxis::new(lo, hi, ticks(lo, hi, ystep)),
+                )?;
+            let fx = move |v: &f64| tick_label(*v, tstep);
+            let fy = move |v: &f64| tick_label(*v, ystep);
+            let mut mesh = chart.configure_mesh();
+            mesh.light_line_style(WHITE)
+                .bold_line_style(RGBColor(225, 225, 225))
+                .y_desc(name)
+                .label_style(canvas::font(TICK_PX))
+                .axis_desc_style(canvas::font(DESC_PX))
+                .x_label_formatter(&fx)
+                .y_label_formatter(&fy);
+            if last {
+                mesh.x_desc("t (s)");
+            }
+            mesh.draw()?;
+            chart.draw_series(
+                self.spans
+                    .iter()
+                    .map(|(a, b)| Rectangle::new([(*a, lo), (*b, hi)], AVOID.filled())),
+            )?;
+            // Redraw the grid lines the shading covered, faintly.
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![(t0, 0.0_f64.clamp(lo, hi)), (t1, 0.0_f64.clamp(lo, hi))],
+                RGBColor(150, 150, 150).stroke_width(1),
+            )))?;
+            chart.draw_series(LineSeries::new(
+                tr.t.iter().copied().zip(values.iter().copied()),
+                CURVE.stroke_width(2),
+            ))?;
+        }
+        Ok(())
+    }
+}
+
+/// A legend laid out in one row ending at `right`, its top at `y`.
+pub(crate) fn draw_row_legend<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    (right, y): (i32, i32),
+    entries: &[LegendEntry],
+) -> Result<(), DrawError>
+where
+    DB::ErrorType: 'static,
+{
+    let widths: Vec<i32> = entries
+        .iter()
+        .map(|e| canvas::legend_size(std::slice::from_ref(e)).0)
+        .collect();
+    let total: i32 = widths.iter().sum::<i32>() + 8 * (entries.len() as i32 - 1).max(0);
+    let mut cx = right - total;
+    for (e, w) in entries.iter().zip(widths) {
+        canvas::draw_legend(root, (cx, y), std::slice::from_ref(e))?;
+        cx += w + 8;
+    }
+    Ok(())
+}
+
+/// Speed, yaw rate and heading over time of a navigation run.
+pub fn render_speed(run: &RunFile, format: Format) -> Result<Vec<u8>> {
+    run.validate()?;
+    let fig = SpeedFigure {
+        run,
+        theta: unwrap_angles(&run.trace.theta),
+        spans: avoid_spans(run),
+    };
+    canvas::render(&fig, format)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unwrap_removes_jumps() {
+        let pi = std::f64::consts::PI;
+        let u = unwrap_angles(&[3.0, -3.0, -2.9, 3.1]);
+        assert!((u[1] - (-3.0 + 2.0 * pi)).abs() < 1e-12);
+        assert!((u[2] - (-2.9 + 2.0 * pi)).abs() < 1e-12);
+        assert!((u[3] - 3.1).abs() < 1e-12);
+        for w in u.windows(2) {
+            assert!((w[1] - w[0]).abs() <= pi);
+        }
+        assert_eq!(unwrap_angles(&[0.1, 0.2]), vec![0.1, 0.2]);
+    }
+}
