@@ -23,6 +23,8 @@ enum Command {
     Convert(cli::convert::ConvertArgs),
     /// Plan global paths on a map: one query (--start, --goal) or a MovingAI .scen file.
     Plan(cli::plan::PlanArgs),
+    /// Draw a figure (.svg, .png) or the HTML replay (.html) of a saved run, plan or results file.
+    Render(cli::render::RenderArgs),
     /// List the embedded scenarios, print one (--show NAME) or check a file (--check FILE).
     Scenarios(cli::scenarios::ScenariosArgs),
 }
@@ -35,6 +37,7 @@ fn try_main(cli: Cli) -> Outcome {
         Some(Command::Convert(args)) => cli::convert::run(&args),
         Some(Command::Plan(args)) => cli::plan::run(&args),
         Some(Command::Scenarios(args)) => cli::scenarios::run(&args),
+        Some(Command::Render(args)) => cli::render::run(&args),
         None => Err(Error::bad_input("no command given; see --help")),
     }
 }

@@ -2,4 +2,5 @@
 
 pub mod convert;
 pub mod plan;
+pub mod render;
 pub mod scenarios;

@@ -1,0 +1,262 @@
+//! `iaco-qdwa render INPUT.json --out FILE.(svg|png|html) [--figure NAME]`:
+//! a figure or the HTML replay of a saved run.
+//!
+//! INPUT is told apart by its keys: a `navigate --json` run (`trace`), one or
+//! more `plan --json` lines (`planner`), an experiment's `results.json`
+//! (`tables`) or a convergence file (`series`). The default figure is the map
+//! for runs and plans (the replay for an `.html` output), the bar chart for
+//! results and the curves for a convergence file.
+
+use std::path::PathBuf;
+
+use iaco_qdwa::Error;
+use iaco_qdwa::experiment::write_atomic;
+use iaco_qdwa::io::{MapLoadOptions, load_map};
+use iaco_qdwa::render::{
+    self, Band, ConvergenceSeries, Format, MapData, PlanFigure, RenderInput, parse_input,
+};
+
+/// The figure to draw.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FigureKind {
+    /// The map with paths, trajectory and obstacles (runs and plans).
+    Map,
+    /// Speed, yaw rate and heading over time (runs).
+    Speed,
+    /// The animated HTML replay (runs; `.html` output).
+    Replay,
+    /// Convergence curves (a convergence file, or `series.convergence` of results.json).
+    Convergence,
+    /// A bar chart of one metric of a results table.
+    Bars,
+}
+
+/// The band of the convergence curves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BandArg {
+    /// Smallest to largest run value.
+    MinMax,
+    /// Mean +- one standard deviation.
+    Std,
+}
+
+/// Arguments of `render`.
+#[derive(Debug, clap::Args)]
+pub struct RenderArgs {
+    /// The input: navigate --json run, plan --json lines, results.json or a convergence file.
+    pub input: PathBuf,
+    /// The file to write (replaced atomically): .svg, .png or .html.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Which figure (default: map for runs and plans, replay for .html, bars for results).
+    #[arg(long, value_enum)]
+    pub figure: Option<FigureKind>,
+    /// The map of plan results that do not carry one (.map or ROS .yaml).
+    #[arg(long, value_name = "FILE")]
+    pub map: Option<PathBuf>,
+    /// Bars: the metric (default `length` when present, else the first one).
+    #[arg(long, value_name = "NAME")]
+    pub metric: Option<String>,
+    /// Bars: the table id of results.json (default: the first table).
+    #[arg(long, value_name = "ID")]
+    pub table: Option<String>,
+    /// Convergence: the shaded band (overrides the file's `band`).
+    #[arg(long, value_enum)]
+    pub band: Option<BandArg>,
+}
+
+/// The output kind of `--out`.
+enum Output {
+    Figure(Format),
+    Html,
+}
+
+fn output_kind(args: &RenderArgs) -> Result<Output, Error> {
+    if let Some(f) = Format::from_path(&args.out) {
+        return Ok(Output::Figure(f));
+    }
+    let html = args
+        .out
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("html") || e.eq_ignore_ascii_case("htm"));
+    if html {
+        Ok(Output::Html)
+    } else {
+        Err(Error::bad_input(format!(
+            "{} has no known extension, expected .svg, .png or .html",
+            args.out.display()
+        ))
+        .with_field("--out"))
+    }
+}
+
+fn figure_mismatch(figure: FigureKind, input: &RenderInput, expected: &str) -> Error {
+    Error::bad_input(format!(
+        "figure {:?} cannot be drawn from {}, expected {expected}",
+        format!("{figure:?}").to_lowercase(),
+        input.kind()
+    ))
+    .with_field("--figure")
+}
+
+/// Runs `render`: `Ok(true)` when the file was written.
+pub fn run(args: &RenderArgs) -> Result<bool, Error> {
+    let out = output_kind(args)?;
+    let text =
+        std::fs::read_to_string(&args.input).map_err(|e| Error::unreadable(&args.input, &e))?;
+    let input = parse_input(&text, &args.input)?;
+    let at_input = |e: Error| e.with_file(&args.input);
+    let figure = match (args.figure, &out, &input) {
+        (Some(f), _, _) => f,
+        (None, Output::Html, _) => FigureKind::Replay,
+        (None, _, RenderInput::Run(_) | RenderInput::Plans(_)) => FigureKind::Map,
+        (None, _, RenderInput::Results(_)) => FigureKind::Bars,
+        (None, _, RenderInput::Convergence(_)) => FigureKind::Convergence,
+    };
+    let format = match (&out, figure) {
+        (Output::Html, FigureKind::Replay) => None,
+        (Output::Figure(f), FigureKind::Replay) => {
+            return Err(Error::bad_input(format!(
+                "the replay is an HTML page, but --out is a .{} file; expected --out FILE.html",
+                if *f == Format::Svg { "svg" } else { "png" }
+            ))
+            .with_field("--out"));
+        }
+        (Output::Html, other) => {
+            return Err(Error::bad_input(format!(
+                "--out is .html, which only the replay is; expected .svg or .png for figure {}",
+                format!("{other:?}").to_lowercase()
+            ))
+            .with_field("--out"));
+        }
+        (Output::Figure(f), _) => Some(*f),
+    };
+    let bytes = match (figure, &input) {
+        (FigureKind::Replay, RenderInput::Run(run)) => {
+            render::replay_html(run).map_err(at_input)?.into_bytes()
+        }
+        (FigureKind::Map, RenderInput::Run(run)) => {
+            render::render_run_map(run, fmt(format)).map_err(at_input)?
+        }
+        (FigureKind::Speed, RenderInput::Run(run)) => {
+            render::render_speed(run, fmt(format)).map_err(at_input)?
+        }
+        (FigureKind::Map, RenderInput::Plans(plans)) => {
+            let fig = plan_figure(args, plans)?;
+            render::render_plan_map(&fig, fmt(format)).map_err(at_input)?
+        }
+        (FigureKind::Bars, RenderInput::Results(results)) => {
+            let table = match &args.table {
+                Some(id) => results.tables.iter().find(|t| &t.id == id).ok_or_else(|| {
+                    let ids: Vec<&str> = results.tables.iter().map(|t| t.id.as_str()).collect();
+                    Error::bad_input(format!(
+                        "no table {id:?} in the results, expected one of: {}",
+                        ids.join(", ")
+                    ))
+                    .with_field("--table")
+                })?,
+                None => results.tables.first().ok_or_else(|| {
+                    Error::bad_input("the results hold no table, expected at least one")
+                        .with_file(&args.input)
+                        .with_field("tables")
+                })?,
+            };
+            let metric = match &args.metric {
+                Some(m) => m.clone(),
+                None => default_metric(table),
+            };
+            render::render_bars(table, &metric, fmt(format)).map_err(at_input)?
+        }
+        (FigureKind::Convergence, RenderInput::Convergence(c)) => {
+            let band = args.band.map_or(c.band, band_of);
+            render::render_convergence(&c.series, band, &c.title, fmt(format)).map_err(at_input)?
+        }
+        (FigureKind::Convergence, RenderInput::Results(results)) => {
+            let value = results.series.get("convergence").ok_or_else(|| {
+                Error::bad_input(
+                    "the results hold no `series.convergence`, expected [{\"algorithm\", \"runs\"}]",
+                )
+                .with_file(&args.input)
+                .with_field("series.convergence")
+            })?;
+            let series: Vec<ConvergenceSeries> = serde_json::from_value(value.clone())
+                .map_err(|e| {
+                    Error::bad_input(format!(
+                        "{e}, expected [{{\"algorithm\": NAME, \"runs\": [[best length per iteration]]}}]"
+                    ))
+                    .with_file(&args.input)
+                    .with_field("series.convergence")
+                })?;
+            let title = format!("{} experiment: convergence", results.experiment);
+            render::render_convergence(
+                &series,
+                args.band.map_or(Band::MinMax, band_of),
+                &title,
+                fmt(format),
+            )
+            .map_err(at_input)?
+        }
+        (f, input) => {
+            let expected = match f {
+                FigureKind::Map => "a navigation run or plan results",
+                FigureKind::Speed | FigureKind::Replay => "a navigation run",
+                FigureKind::Bars => "experiment results",
+                FigureKind::Convergence => "a convergence file or results with series.convergence",
+            };
+            return Err(figure_mismatch(f, input, expected));
+        }
+    };
+    write_atomic(&args.out, &bytes)?;
+    println!(
+        "wrote {} ({} of {}, {} bytes)",
+        args.out.display(),
+        format!("{figure:?}").to_lowercase(),
+        input.kind(),
+        bytes.len()
+    );
+    Ok(true)
+}
+
+fn fmt(format: Option<Format>) -> Format {
+    format.unwrap_or(Format::Svg)
+}
+
+fn band_of(b: BandArg) -> Band {
+    match b {
+        BandArg::MinMax => Band::MinMax,
+        BandArg::Std => Band::Std,
+    }
+}
+
+/// `length` when a row has it, else the first metric of any row.
+fn default_metric(table: &iaco_qdwa::experiment::Table) -> String {
+    if table.rows.iter().any(|r| r.metrics.contains_key("length")) {
+        return "length".to_string();
+    }
+    table
+        .rows
+        .iter()
+        .find_map(|r| r.metrics.keys().next().cloned())
+        .unwrap_or_else(|| "length".to_string())
+}
+
+/// The plan figure: the plans on the map they carry, or on `--map`.
+fn plan_figure(args: &RenderArgs, plans: &[render::PlanResult]) -> Result<PlanFigure, Error> {
+    let map = match (&args.map, plans.iter().find_map(|p| p.map.clone())) {
+        (Some(path), _) => MapData::from_grid(&load_map(path, &MapLoadOptions::default())?),
+        (None, Some(m)) => m,
+        (None, None) => {
+            return Err(Error::bad_input(
+                "the plan results carry no map, expected --map FILE (the map they were planned on)",
+            )
+            .with_file(&args.input)
+            .with_field("--map"));
+        }
+    };
+    Ok(PlanFigure {
+        title: String::new(),
+        map,
+        plans: plans.to_vec(),
+    })
+}

@@ -1,0 +1,598 @@
+//! Figures and the replay from real-looking data: an embedded scenario, real
+//! A*/Theta* plans and a tracked trace (tests/support/render_sample.rs), each
+//! checked as a file a reader would open: well-formed SVG with the expected
+//! elements and legend text, a decodable non-blank PNG with the expected
+//! colours, and a self-contained replay page. Set `RENDER_SAMPLES=DIR` to keep
+//! the files for a look.
+
+#[path = "support/render_sample.rs"]
+mod sample;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use iaco_qdwa::experiment::{Row, Table};
+use iaco_qdwa::render::{
+    self, Band, ConvergenceSeries, Format, RenderInput, RunFile, parse_input,
+};
+use iaco_qdwa::rng::stream_rng;
+use rand::RngExt;
+
+/// Keeps a copy under `$RENDER_SAMPLES` when set.
+fn keep(name: &str, bytes: &[u8]) {
+    if let Ok(dir) = std::env::var("RENDER_SAMPLES") {
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(Path::new(&dir).join(name), bytes).unwrap();
+    }
+}
+
+/// A small well-formedness check of XML: every tag closes in order, attributes
+/// are quoted, comments and declarations are skipped. Returns the element names.
+fn check_xml(text: &str) -> Vec<String> {
+    let mut stack: Vec<String> = Vec::new();
+    let mut names = Vec::new();
+    let b = text.as_bytes();
+    let mut i = 0;
+    let mut root_closed = false;
+    while i < b.len() {
+        if b[i] != b'<' {
+            assert!(
+                root_closed == false || b[i].is_ascii_whitespace(),
+                "text after the root element at byte {i}"
+            );
+            i += 1;
+            continue;
+        }
+        if text[i..].starts_with("<!--") {
+            i += text[i..].find("-->").expect("unclosed comment") + 3;
+            continue;
+        }
+        if text[i..].starts_with("<?") || text[i..].starts_with("<!") {
+            i += text[i..].find('>').expect("unclosed declaration") + 1;
+            continue;
+        }
+        // Find the end of the tag, skipping quoted attribute values.
+        let mut j = i + 1;
+        let mut quote = None;
+        while j < b.len() {
+            match (quote, b[j]) {
+                (None, b'"') | (None, b'\'') => quote = Some(b[j]),
+                (Some(q), c) if c == q => quote = None,
+                (None, b'>') => break,
+                (None, b'<') => panic!("'<' inside a tag at byte {j}"),
+                _ => {}
+            }
+            j += 1;
+        }
+        assert!(j < b.len(), "unclosed tag at byte {i}");
+        let tag = &text[i + 1..j];
+        if let Some(name) = tag.strip_prefix('/') {
+            let open = stack.pop().unwrap_or_else(|| panic!("</{name}> closes nothing"));
+            assert_eq!(open, name.trim(), "</{}> closes <{open}>", name.trim());
+            if stack.is_empty() {
+                root_closed = true;
+            }
+        } else {
+            let name: String = tag
+                .chars()
+                .take_while(|c| !c.is_whitespace() && *c != '/')
+                .collect();
+            assert!(!name.is_empty(), "empty tag name at byte {i}");
+            names.push(name.clone());
+            if !tag.ends_with('/') {
+                stack.push(name);
+            } else if stack.is_empty() {
+                root_closed = true;
+            }
+        }
+        i = j + 1;
+    }
+    assert!(stack.is_empty(), "unclosed elements: {stack:?}");
+    assert!(root_closed, "no root element");
+    names
+}
+
+/// The SVG as text, checked well-formed with an `<svg>` root of `w x h`.
+fn check_svg(bytes: &[u8]) -> String {
+    let s = String::from_utf8(bytes.to_vec()).expect("SVG is UTF-8");
+    let names = check_xml(&s);
+    assert_eq!(names.first().map(String::as_str), Some("svg"));
+    s
+}
+
+/// A decoded PNG: width, height and RGB(A) pixels.
+struct Png {
+    width: u32,
+    height: u32,
+    rgb: Vec<[u8; 3]>,
+}
+
+fn decode_png(bytes: &[u8]) -> Png {
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "PNG signature");
+    assert_eq!(&bytes[12..16], b"IHDR");
+    let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+    let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+    let decoder = png::Decoder::new(std::io::Cursor::new(bytes.to_vec()));
+    let mut reader = decoder.read_info().expect("PNG header decodes");
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).expect("PNG data decodes");
+    assert_eq!((info.width, info.height), (w, h));
+    let ch = match info.color_type {
+        png::ColorType::Rgb => 3,
+        png::ColorType::Rgba => 4,
+        other => panic!("unexpected colour type {other:?}"),
+    };
+    let rgb = buf[..info.buffer_size()]
+        .chunks(ch)
+        .map(|p| [p[0], p[1], p[2]])
+        .collect();
+    Png {
+        width: w,
+        height: h,
+        rgb,
+    }
+}
+
+impl Png {
+    /// Variance of the grey level: 0 for a blank image.
+    fn variance(&self) -> f64 {
+        let g: Vec<f64> = self
+            .rgb
+            .iter()
+            .map(|p| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0)
+            .collect();
+        let m = g.iter().sum::<f64>() / g.len() as f64;
+        g.iter().map(|v| (v - m).powi(2)).sum::<f64>() / g.len() as f64
+    }
+
+    /// Pixels within `tol` of `c` in every channel.
+    fn count(&self, c: [u8; 3], tol: u8) -> usize {
+        self.rgb
+            .iter()
+            .filter(|p| (0..3).all(|i| p[i].abs_diff(c[i]) <= tol))
+            .count()
+    }
+}
+
+fn run() -> RunFile {
+    sample::sample_run("dynamic-state1", false)
+}
+
+#[test]
+fn run_map_svg_has_map_paths_and_legend() {
+    let r = run();
+    assert_eq!(r.outcome, "success", "the sample run reaches the goal");
+    assert!(r.trace.mode.iter().any(|m| m == "avoid"), "the sample meets obstacles");
+    let svg = render::render_run_map(&r, Format::Svg).unwrap();
+    keep("run-map.svg", &svg);
+    let s = check_svg(&svg);
+    assert!(s.contains("<polyline"), "paths are polylines");
+    assert!(s.contains("<rect"), "cells are rectangles");
+    for label in [
+        "obstacle (known map)",
+        "global path, astar",
+        "executed trajectory",
+        "moving obstacle track",
+        "moving obstacle at start",
+        "sensing range 3 m",
+        "start",
+        "goal",
+        "x (m)",
+        "y (m)",
+        "dynamic-state1",
+    ] {
+        assert!(s.contains(label), "legend or axes lack {label:?}");
+    }
+    assert!(!s.contains("collision"), "no collision in a successful run");
+    // The trajectory is drawn as one polyline with a point per trace entry.
+    let longest = s
+        .split("<polyline")
+        .skip(1)
+        .map(|p| p.split("points=\"").nth(1).unwrap().split('"').next().unwrap().split(' ').count())
+        .max()
+        .unwrap();
+    assert!(longest >= r.trace.len() - 1, "{longest} vs {}", r.trace.len());
+}
+
+#[test]
+fn run_map_png_is_a_picture_of_the_run() {
+    let r = sample::sample_run("dynamic-unknown-static", false);
+    assert!(!r.unknown_cells.is_empty(), "this scenario has unknown cells");
+    let bytes = render::render_run_map(&r, Format::Png).unwrap();
+    keep("run-map-unknown.png", &bytes);
+    let png = decode_png(&bytes);
+    assert!(png.width >= 600 && png.height >= 400, "{} x {}", png.width, png.height);
+    assert!(png.variance() > 500.0, "not blank: {}", png.variance());
+    assert!(png.count([0, 0, 0], 10) > 2000, "blocked cells are black");
+    assert!(png.count([240, 190, 0], 12) > 200, "unknown cells are yellow");
+    assert!(png.count([220, 20, 20], 40) > 100, "the global path is red");
+    assert!(png.count([0, 90, 200], 40) > 100, "the trajectory is blue");
+    assert!(png.count([255, 255, 255], 0) > png.rgb.len() / 4, "mostly white paper");
+}
+
+#[test]
+fn run_map_has_equal_axis_scales() {
+    // 30 x 20 m map: the plotting area's aspect must be 3:2. Find the map frame
+    // in the SVG: the rectangle drawn last before the obstacles with the frame colour.
+    let r = run();
+    let s = String::from_utf8(render::render_run_map(&r, Format::Svg).unwrap()).unwrap();
+    let frame = s
+        .lines()
+        .find(|l| l.contains("<rect") && l.contains("stroke=\"#5A5A5A\""))
+        .expect("map frame");
+    let num = |k: &str| -> f64 {
+        frame.split(&format!(" {k}=\"")).nth(1).unwrap().split('"').next().unwrap().parse().unwrap()
+    };
+    let (w, h) = (num("width"), num("height"));
+    assert!(((w / h) - 1.5).abs() < 0.01, "{w} x {h}");
+}
+
+#[test]
+fn collision_is_marked() {
+    let r = sample::sample_run("dynamic-state1", true);
+    assert_eq!(r.outcome, "collision");
+    let svg = render::render_run_map(&r, Format::Svg).unwrap();
+    keep("run-map-collision.svg", &svg);
+    assert!(check_svg(&svg).contains("collision"));
+    let png = decode_png(&render::render_run_map(&r, Format::Png).unwrap());
+    assert!(png.count([200, 0, 0], 20) > 30, "the X is drawn");
+}
+
+#[test]
+fn old_runs_without_extension_fields_render() {
+    // Only DESIGN.md's fields: no map, start, goal, sensing range.
+    let mut v = serde_json::to_value(run()).unwrap();
+    for k in ["map", "unknown_cells", "sensing_range", "goal", "start", "collision"] {
+        v.as_object_mut().unwrap().remove(k);
+    }
+    let text = serde_json::to_string(&v).unwrap();
+    let RenderInput::Run(old) = parse_input(&text, Path::new("old.json")).unwrap() else {
+        panic!("a run");
+    };
+    assert!(old.map.is_none());
+    let s = check_svg(&render::render_run_map(&old, Format::Svg).unwrap());
+    assert!(s.contains("executed trajectory") && s.contains("goal"));
+    assert!(!s.contains("obstacle (known map)"));
+    let html = render::replay_html(&old).unwrap();
+    assert!(html.contains("run-data"));
+}
+
+#[test]
+fn speed_figure_has_three_panels_and_avoid_shading() {
+    let r = run();
+    let svg = render::render_speed(&r, Format::Svg).unwrap();
+    keep("speed.svg", &svg);
+    let s = check_svg(&svg);
+    for label in ["v (m/s)", "omega (rad/s)", "theta (rad)", "t (s)", "avoid mode"] {
+        assert!(s.contains(label), "lacks {label:?}");
+    }
+    let bytes = render::render_speed(&r, Format::Png).unwrap();
+    keep("speed.png", &bytes);
+    let png = decode_png(&bytes);
+    assert!(png.variance() > 100.0);
+    assert!(png.count([255, 205, 150], 6) > 1000, "avoid spans are shaded");
+    assert!(png.count([0, 90, 200], 40) > 300, "the curves are drawn");
+    let spans = render::timeseries::avoid_spans(&r);
+    assert!(!spans.is_empty());
+    for (a, b) in &spans {
+        assert!(a < b);
+    }
+}
+
+#[test]
+fn plan_figure_shows_both_planners_and_explored_cells() {
+    let fig = sample::sample_plans();
+    let svg = render::render_plan_map(&fig, Format::Svg).unwrap();
+    keep("plan-map.svg", &svg);
+    let s = check_svg(&svg);
+    for label in ["astar, length", "theta-star, length", "explored cell", "x (column)", "y (row from the top)"] {
+        assert!(s.contains(label), "lacks {label:?}");
+    }
+    let bytes = render::render_plan_map(&fig, Format::Png).unwrap();
+    keep("plan-map.png", &bytes);
+    let png = decode_png(&bytes);
+    assert!(png.count([205, 205, 205], 3) > 2000, "explored cells are grey");
+    assert!(png.count([0, 0, 0], 10) > 2000, "blocked cells are black");
+    // Square map, square plot: the image is wider than tall only by the legend.
+    assert!(png.height > 700);
+}
+
+#[test]
+fn plan_figure_rejects_cells_off_the_map() {
+    let mut fig = sample::sample_plans();
+    fig.plans[0].explored.push([99, 0]);
+    let e = render::render_plan_map(&fig, Format::Svg).unwrap_err();
+    let n = fig.plans[0].explored.len() - 1;
+    assert_eq!(e.field(), Some(format!("plans[0].explored[{n}]").as_str()));
+    assert!(e.message().contains("off the 32 x 32 map"), "{e}");
+}
+
+/// Best-so-far curves of a noisy decreasing search, per run.
+fn fake_runs(seed: u64, runs: usize, iters: usize, start: f64, end: f64) -> Vec<Vec<f64>> {
+    (0..runs)
+        .map(|r| {
+            let mut rng = stream_rng(seed, r as u64);
+            let mut best = f64::INFINITY;
+            (0..iters)
+                .map(|i| {
+                    let f = (-(i as f64) / (iters as f64 / 5.0)).exp();
+                    let v = end + (start - end) * f * (0.6 + 0.8 * rng.random::<f64>());
+                    if i > 0 || rng.random::<f64>() < 0.7 {
+                        best = best.min(v);
+                    }
+                    best
+                })
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn convergence_figure_has_one_curve_and_band_per_algorithm() {
+    let series = vec![
+        ConvergenceSeries {
+            algorithm: "aco".into(),
+            runs: fake_runs(1, 10, 100, 60.0, 36.0),
+        },
+        ConvergenceSeries {
+            algorithm: "iaco".into(),
+            runs: fake_runs(2, 10, 100, 50.0, 33.0),
+        },
+    ];
+    assert!(series[0].runs.iter().any(|r| !r[0].is_finite()), "some runs start without a path");
+    let svg = render::render_convergence(&series, Band::MinMax, "", Format::Svg).unwrap();
+    keep("convergence.svg", &svg);
+    let s = check_svg(&svg);
+    for label in ["aco (mean of 10 runs)", "iaco (mean of 10 runs)", "min to max", "iteration"] {
+        assert!(s.contains(label), "lacks {label:?}");
+    }
+    assert_eq!(s.matches("<polygon").count(), 2, "one band per algorithm");
+    let bytes = render::render_convergence(&series, Band::Std, "static map", Format::Png).unwrap();
+    keep("convergence.png", &bytes);
+    let png = decode_png(&bytes);
+    assert!(png.variance() > 100.0);
+    assert!(png.count([0, 114, 178], 20) > 300, "first series colour");
+    assert!(png.count([213, 94, 0], 20) > 300, "second series colour");
+    // No finite value at all is bad input.
+    let empty = vec![ConvergenceSeries {
+        algorithm: "x".into(),
+        runs: vec![vec![f64::NAN]],
+    }];
+    assert!(render::render_convergence(&empty, Band::Std, "", Format::Svg).is_err());
+}
+
+fn table() -> Table {
+    let mut rng = stream_rng(3, 0);
+    let mut sample = |m: f64, s: f64| -> Vec<f64> {
+        (0..20).map(|_| m + s * (rng.random::<f64>() - 0.5) * 3.4).collect()
+    };
+    Table {
+        id: "table3".into(),
+        title: "Static map: path length".into(),
+        scenario: "static-simple".into(),
+        rows: vec![
+            Row::new("aco", 20, 20, &[("length", sample(38.0, 1.5)), ("turns", sample(9.0, 2.0))])
+                .with_paper("length", 37.8),
+            Row::new("iaco", 20, 20, &[("length", sample(33.2, 0.4)), ("turns", sample(5.0, 1.0))])
+                .with_paper("length", 32.9),
+            Row::new("astar", 20, 20, &[("length", sample(32.5, 0.0))]),
+            Row::new("pso", 20, 0, &[]),
+        ],
+        notes: vec![],
+    }
+}
+
+#[test]
+fn bar_chart_has_bars_intervals_and_paper_values() {
+    let t = table();
+    let svg = render::render_bars(&t, "length", Format::Svg).unwrap();
+    keep("bars.svg", &svg);
+    let s = check_svg(&svg);
+    for label in ["aco", "iaco", "astar", "pso", "no data", "paper", "95% CI", "length (cells)"] {
+        assert!(s.contains(label), "lacks {label:?}");
+    }
+    let bytes = render::render_bars(&t, "turns", Format::Png).unwrap();
+    keep("bars.png", &bytes);
+    let png = decode_png(&bytes);
+    assert!(png.variance() > 100.0);
+    let e = render::render_bars(&t, "speed", Format::Svg).unwrap_err();
+    assert!(e.message().contains("expected one of: length, turns"), "{e}");
+}
+
+#[test]
+fn replay_is_self_contained_and_embeds_the_run() {
+    let r = run();
+    let html = render::replay_html(&r).unwrap();
+    keep("replay.html", html.as_bytes());
+    assert!(!html.contains("http://") && !html.contains("https://"), "no network references");
+    assert!(!html.contains("<script src"), "no external scripts");
+    assert!(!html.contains("<link"), "no external style sheets");
+    for control in ["id=\"play\"", "id=\"slider\"", "id=\"speed\"", "value=\"0.25\"", "value=\"8\"", "id=\"ro-v\"", "id=\"ro-omega\"", "id=\"ro-mode\""] {
+        assert!(html.contains(control), "lacks {control}");
+    }
+    // The embedded JSON is the run.
+    let start = html.find("<script type=\"application/json\" id=\"run-data\">").unwrap();
+    let body = &html[start..];
+    let json = &body[body.find('>').unwrap() + 1..body.find("</script>").unwrap()];
+    let back: RunFile = serde_json::from_str(json).unwrap();
+    assert_eq!(back.scenario, r.scenario);
+    assert_eq!(back.trace.len(), r.trace.len());
+    assert_eq!(back.obstacles.len(), r.obstacles.len());
+    assert_eq!(back.map, r.map);
+    let worst = back
+        .trace
+        .x
+        .iter()
+        .zip(&r.trace.x)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-12, "positions survive the embedding: {worst}");
+}
+
+// ---- the command line ----
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_iaco-qdwa"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("iaco-qdwa-render-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+#[test]
+fn cli_renders_a_run_as_svg_png_html_and_speed() {
+    let run_path = tmp("run.json");
+    std::fs::write(&run_path, serde_json::to_string(&run()).unwrap()).unwrap();
+    for (out, figure, check) in [
+        ("map.svg", None, "svg"),
+        ("map.png", None, "png"),
+        ("replay.html", None, "html"),
+        ("speed.png", Some("speed"), "png"),
+    ] {
+        let out = tmp(out);
+        let mut cmd = bin();
+        cmd.arg("render").arg(&run_path).arg("--out").arg(&out);
+        if let Some(f) = figure {
+            cmd.args(["--figure", f]);
+        }
+        let o = cmd.output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let bytes = std::fs::read(&out).unwrap();
+        match check {
+            "svg" => {
+                check_svg(&bytes);
+            }
+            "png" => assert!(decode_png(&bytes).variance() > 100.0),
+            _ => assert!(String::from_utf8(bytes).unwrap().contains("run-data")),
+        }
+    }
+    // A replay into a PNG, or a speed figure into HTML, is bad input.
+    let o = bin()
+        .arg("render")
+        .arg(&run_path)
+        .args(["--figure", "replay", "--out"])
+        .arg(tmp("x.png"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let o = bin()
+        .arg("render")
+        .arg(&run_path)
+        .args(["--figure", "bars", "--out"])
+        .arg(tmp("x.svg"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--figure"));
+}
+
+#[test]
+fn cli_bad_json_names_file_line_and_column() {
+    let p = tmp("bad.json");
+    std::fs::write(&p, "{\n  \"trace\": {\n    \"t\": [0.0, 0.1,,]\n  }\n}\n").unwrap();
+    let o = bin().arg("render").arg(&p).arg("--out").arg(tmp("bad.svg")).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains(&format!("{}:3:", p.display())), "{err}");
+    assert!(err.contains("column 20"), "{err}");
+    assert!(!err.contains("panicked"));
+    // A type error: a string where a number belongs.
+    let mut v = serde_json::to_value(run()).unwrap();
+    v["trace"]["v"][2] = serde_json::json!("fast");
+    std::fs::write(&p, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    let o = bin().arg("render").arg(&p).arg("--out").arg(tmp("bad.svg")).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("invalid type") && err.contains("expected a `navigate --json` run"), "{err}");
+    // Arrays of different lengths.
+    let mut v = serde_json::to_value(run()).unwrap();
+    v["trace"]["omega"].as_array_mut().unwrap().pop();
+    std::fs::write(&p, serde_json::to_string(&v).unwrap()).unwrap();
+    let o = bin().arg("render").arg(&p).arg("--out").arg(tmp("bad.svg")).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("trace.omega"));
+    // Missing file, unknown extension.
+    let o = bin().arg("render").arg(tmp("missing.json")).arg("--out").arg(tmp("x.svg")).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let o = bin().arg("render").arg(&p).arg("--out").arg(tmp("x.pdf")).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains(".svg, .png or .html"));
+}
+
+#[test]
+fn cli_renders_real_plan_output_on_its_map() {
+    let map = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/random-32-32-20.map");
+    let mut lines = String::new();
+    for planner in ["astar", "theta-star", "any-angle"] {
+        let o = bin()
+            .args(["plan", "--planner", planner, "--start", "1,1", "--goal", "30,30", "--json", "--map"])
+            .arg(&map)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        lines.push_str(&String::from_utf8(o.stdout).unwrap());
+    }
+    let p = tmp("plans.jsonl");
+    std::fs::write(&p, &lines).unwrap();
+    // Without a map: bad input naming --map.
+    let o = bin().arg("render").arg(&p).arg("--out").arg(tmp("plans.svg")).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--map"));
+    let out = tmp("plans.svg");
+    let o = bin().arg("render").arg(&p).arg("--map").arg(&map).arg("--out").arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = check_svg(&std::fs::read(&out).unwrap());
+    keep("plans-cli.svg", s.as_bytes());
+    for planner in ["astar, length", "theta-star, length", "any-angle, length"] {
+        assert!(s.contains(planner), "lacks {planner}");
+    }
+}
+
+#[test]
+fn cli_renders_results_bars_and_convergence() {
+    let mut series = BTreeMap::new();
+    series.insert(
+        "convergence".to_string(),
+        serde_json::json!([
+            {"algorithm": "aco", "runs": fake_runs(5, 4, 30, 50.0, 35.0)},
+            {"algorithm": "iaco", "runs": [[40.0, 36.0, null], [null, 38.0, 34.0]]},
+        ]),
+    );
+    let results = iaco_qdwa::experiment::Results {
+        experiment: "static".into(),
+        seed: 1,
+        runs: 20,
+        tables: vec![table()],
+        series,
+    };
+    let p = tmp("results.json");
+    std::fs::write(&p, serde_json::to_string_pretty(&results).unwrap()).unwrap();
+    let out = tmp("bars.svg");
+    let o = bin().arg("render").arg(&p).arg("--out").arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(check_svg(&std::fs::read(&out).unwrap()).contains("length (cells)"));
+    let o = bin()
+        .arg("render")
+        .arg(&p)
+        .args(["--metric", "turns", "--table", "table3", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(check_svg(&std::fs::read(&out).unwrap()).contains("turns (turning points)"));
+    let o = bin().arg("render").arg(&p).args(["--table", "nope", "--out"]).arg(&out).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let conv = tmp("conv.png");
+    let o = bin()
+        .arg("render")
+        .arg(&p)
+        .args(["--figure", "convergence", "--band", "std", "--out"])
+        .arg(&conv)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(decode_png(&std::fs::read(&conv).unwrap()).variance() > 100.0);
+}
