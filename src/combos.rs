@@ -359,7 +359,7 @@ pub fn climb(field: &DistanceField, p: Point, target: f64, max_shift: f64) -> Po
         let gy = field.clearance_exact(Point::new(q.x, q.y + H))
             - field.clearance_exact(Point::new(q.x, q.y - H));
         let norm = gx.hypot(gy);
-        if !(norm > 1e-9) {
+        if norm.is_nan() || norm <= 1e-9 {
             break;
         }
         let step = STEP.min(target - c).max(1e-3);

@@ -31,6 +31,8 @@ enum Command {
     Train(cli::train::TrainArgs),
     /// Run one navigation episode (Algorithm 1) on a scenario.
     Navigate(cli::navigate::NavigateArgs),
+    /// Run one of the paper's experiments (static, local, dynamic, ablation, paper).
+    Experiment(cli::experiment::ExperimentArgs),
 }
 
 /// What a command returns: `Ok(true)` success, `Ok(false)` a run that failed as a result (exit 1).
@@ -43,7 +45,8 @@ fn try_main(cli: Cli) -> Outcome {
         Some(Command::Scenarios(args)) => cli::scenarios::run(&args),
         Some(Command::Train(args)) => cli::train::run(&args),
         Some(Command::Render(args)) => cli::render::run(&args),
-        None => Err(Error::bad_input("no command given; see --help")),
+        None => cli::demo::run(),
+        Some(Command::Experiment(args)) => cli::experiment::run(args),
         Some(Command::Navigate(args)) => cli::navigate::run(&args),
     }
 }

@@ -6,7 +6,10 @@
 //! so an experiment gives the same numbers for every `--jobs` value (only the
 //! measured times differ).
 
+pub mod ablation;
+pub mod dynamic;
 pub mod local_planning;
+pub mod paper;
 pub mod static_planning;
 pub mod stats;
 pub mod training;
@@ -203,6 +206,9 @@ pub type Protocol = fn(&ExperimentConfig) -> Result<ExperimentOutput>;
 pub const PROTOCOLS: &[(&str, Protocol)] = &[
     ("static", static_planning::run),
     ("local", local_planning::run),
+    ("dynamic", dynamic::run),
+    ("ablation", ablation::run),
+    ("paper", paper::run),
 ];
 
 /// The protocol of a name.

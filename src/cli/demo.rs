@@ -1,0 +1,81 @@
+//! `iaco-qdwa` with no arguments: the default demo of DESIGN.md. One run of
+//! IACO-QDWA on the dense dynamic map of the paper (State 1, `dynamic-state1`)
+//! with seed 1: a short summary on stdout, and under `out/` the run file
+//! (`run.json`, the `navigate --json` record), its map figure (`demo.svg`),
+//! the speed and heading plot (`demo-speed.svg`) and the HTML replay
+//! (`demo.html`).
+
+use std::path::Path;
+
+use iaco_qdwa::Error;
+use iaco_qdwa::combos::{COMBOS, QdwaSetup, RefineParams, classify, run_combo};
+use iaco_qdwa::experiment::dynamic::run_file;
+use iaco_qdwa::experiment::write_atomic;
+use iaco_qdwa::nav::Navigator;
+use iaco_qdwa::render::{Format, render_run_map, render_speed, replay_html};
+
+/// The demo's scenario.
+pub const SCENARIO: &str = "dynamic-state1";
+/// The demo's run seed.
+pub const SEED: u64 = 1;
+
+/// Runs the demo: `Ok(true)` whenever the run was made and its files written.
+pub fn run() -> Result<bool, Error> {
+    let scenario = iaco_qdwa::scenario::load(SCENARIO)?;
+    let combo = COMBOS[3];
+    let run = run_combo(
+        &scenario,
+        combo,
+        SEED,
+        &QdwaSetup::default(),
+        &Navigator::default(),
+        &RefineParams::default(),
+    )?;
+    let e = &run.episode;
+    let dir = Path::new("out");
+    let record = serde_json::to_string(&e.record())
+        .map_err(|err| Error::failed(format!("cannot encode the run: {err}")))?;
+    write_atomic(&dir.join("run.json"), format!("{record}\n").as_bytes())?;
+    let file = run_file(&scenario, e)?;
+    write_atomic(&dir.join("demo.svg"), &render_run_map(&file, Format::Svg)?)?;
+    write_atomic(
+        &dir.join("demo-speed.svg"),
+        &render_speed(&file, Format::Svg)?,
+    )?;
+    write_atomic(&dir.join("demo.html"), replay_html(&file)?.as_bytes())?;
+    let m = &e.metrics;
+    println!(
+        "iaco-qdwa demo: {} on {} (Section 5.3, State 1), seed {SEED}",
+        combo.name(),
+        scenario.name
+    );
+    print!("  outcome         {}", e.outcome.name());
+    match classify(&scenario, e) {
+        Some(cause) => println!(" ({})", cause.name()),
+        None => println!(),
+    }
+    match m.time_to_goal_s {
+        Some(t) => println!("  time to goal    {t:.1} s"),
+        None => println!(
+            "  time            {:.1} s",
+            e.trace.t.last().copied().unwrap_or(0.0)
+        ),
+    }
+    println!("  path travelled  {:.2} m", m.path_length_m);
+    println!(
+        "  global path     {:.2} m, {} waypoints",
+        m.global_path_length_m,
+        e.global_path.len()
+    );
+    println!(
+        "  steps           {} ({} avoiding unknown obstacles)",
+        m.steps, m.avoid_steps
+    );
+    println!(
+        "  compute         {:.1} ms (QDWA training {} episodes, {:.0} ms)",
+        m.compute_ms, run.train_episodes, run.train_ms
+    );
+    println!("  wrote out/run.json, out/demo.svg, out/demo-speed.svg, out/demo.html");
+    println!("  more: iaco-qdwa --help; iaco-qdwa experiment paper");
+    Ok(true)
+}

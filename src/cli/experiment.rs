@@ -1,0 +1,118 @@
+//! `iaco-qdwa experiment NAME`: run one of the paper's protocols and write
+//! `results.json`, `report.md` and the figures.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use clap::Args;
+use iaco_qdwa::Error;
+use iaco_qdwa::experiment::{self, ExperimentConfig, MAX_RUNS, Progress};
+
+/// Arguments of `experiment`.
+#[derive(Debug, Args)]
+pub struct ExperimentArgs {
+    /// The protocol: static, local, dynamic, ablation or paper (all of them).
+    pub name: String,
+    /// Runs per algorithm and scenario (default: the paper's count).
+    #[arg(long)]
+    pub runs: Option<usize>,
+    /// Base seed; trial i uses a stream derived from (seed, i) only.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Output directory (default out/NAME).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print results.json on stdout instead of the report summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+struct Bar(indicatif::ProgressBar);
+
+impl Progress for Bar {
+    fn add_total(&self, n: usize) {
+        self.0.inc_length(n as u64);
+    }
+    fn tick(&self) {
+        self.0.inc(1);
+    }
+}
+
+/// Runs the command.
+pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
+    let Some(protocol) = experiment::protocol(&args.name) else {
+        return Err(Error::bad_input(format!(
+            "unknown experiment {:?}, expected one of {}",
+            args.name,
+            experiment::protocol_names().join(", ")
+        ))
+        .with_field("NAME"));
+    };
+    if let Some(r) = args.runs
+        && !(1..=MAX_RUNS).contains(&r)
+    {
+        return Err(Error::out_of_range(
+            "--runs",
+            r as f64,
+            &format!("an integer in [1, {MAX_RUNS}]"),
+        ));
+    }
+    let jobs = args.jobs.unwrap_or_else(experiment::default_jobs);
+    if !(1..=1024).contains(&jobs) {
+        return Err(Error::out_of_range(
+            "--jobs",
+            jobs as f64,
+            "an integer in [1, 1024]",
+        ));
+    }
+    let out_dir = args
+        .out
+        .unwrap_or_else(|| PathBuf::from("out").join(&args.name));
+    let bar = (std::io::stderr().is_terminal() && !args.json).then(|| {
+        let bar = indicatif::ProgressBar::new(0);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "[{elapsed_precise}] [{bar:40}] {pos}/{len} trials",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        Arc::new(Bar(bar))
+    });
+    let cfg = ExperimentConfig {
+        runs: args.runs,
+        seed: args.seed,
+        jobs,
+        out_dir: out_dir.clone(),
+        progress: bar.clone().map(|b| b as Arc<dyn Progress + Send>),
+    };
+    let started = std::time::Instant::now();
+    let output = protocol(&cfg)?;
+    if let Some(b) = &bar {
+        b.0.finish_and_clear();
+    }
+    experiment::write_output(&out_dir, &output)?;
+    if args.json {
+        let json =
+            serde_json::to_string(&output.results).map_err(|e| Error::failed(e.to_string()))?;
+        println!("{json}");
+    } else {
+        println!(
+            "experiment {}: {} table(s), {} run(s) each, seed {}, {:.1} s wall time",
+            args.name,
+            output.results.tables.len(),
+            output.results.runs,
+            args.seed,
+            started.elapsed().as_secs_f64()
+        );
+        println!(
+            "wrote {}/results.json, report.md and {} figure/data file(s)",
+            out_dir.display(),
+            output.files.len()
+        );
+    }
+    Ok(true)
+}

@@ -1,0 +1,524 @@
+//! `experiment dynamic`: the hybrid planners on the dense dynamic map
+//! (Section 5.3 of the paper, Table 7 and Figure 9).
+//!
+//! Protocol:
+//!
+//! - Scenarios `dynamic-state1` (movers patrol 3 m) and `dynamic-state2`
+//!   (6 m); algorithms `aco-dwa`, `pso-dwa` and `iaco-qdwa`
+//!   ([`crate::combos`]), each with the scenario's shared `[aco]`, `[pso]`,
+//!   `[dwa]` and `[qdwa]` parameters.
+//! - Run `i` (30 by default) of every algorithm and state has run seed
+//!   `derive_seed(seed, i)`: the global planner plans with it, and QDWA is
+//!   **trained per run** from it (at most [`TRAIN_EPISODES`] episodes on the
+//!   run's own global path, [`crate::combos::run_combo`]) before the measured
+//!   episode, which goes on learning online. The training is part of the
+//!   measured pipeline: it runs inside the experiment, and its wall-clock time
+//!   is the `train_ms` metric (`compute_ms` is the planners' time in the
+//!   measured episode, as for the other algorithms).
+//! - Success: the goal reached without collision within the scenario's 45 s.
+//! - Metrics: `path_length_m` (distance travelled) and `time_to_goal_s` over
+//!   the successful runs; `global_path_length_m` (the tracked global path)
+//!   over runs with a path; `compute_ms` and, for QDWA, `train_ms` over all
+//!   runs; the success rate with its Wilson 95% interval and the failures.
+//! - Every failure is listed with its outcome, time, position and cause
+//!   ([`crate::combos::FailureCause`]) in `results.json` (series
+//!   `failures`) and in the report.
+//! - The paper's Table 7 numbers are lost; its relative claims are checked in
+//!   the notes: IACO-QDWA's path 16.9-20.0% shorter than ACO-DWA's and
+//!   8.9-9.4% shorter than PSO-DWA's, the fewest failures, computation time
+//!   slightly above PSO-DWA's. Its State 1 success rate (96.7%, Table 8) is
+//!   set beside our `iaco-qdwa` row of State 1.
+//! - Figure 9: the trajectory of run 0 of each algorithm and state, as a map
+//!   figure (`fig9-STATE-ALG.svg`) and its run file (`.json`).
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use serde_json::json;
+
+use crate::combos::{
+    Combo, ComboRun, Failure, LocalKind, QdwaSetup, RefineParams, TRAIN_EPISODES, failure,
+    run_combo,
+};
+use crate::error::{Error, Result};
+use crate::experiment::{
+    ExperimentConfig, ExperimentOutput, MAX_RUNS, OutputFile, Results, Row, Table, derive_seed,
+    fmt_num, run_trials, table_markdown,
+};
+use crate::global::PlannerKind;
+use crate::nav::{Episode, Navigator};
+use crate::scenario::Scenario;
+use crate::sim::Outcome;
+
+/// The two states of Section 5.3.
+pub const STATES: [&str; 2] = ["dynamic-state1", "dynamic-state2"];
+/// Runs per algorithm and state (the paper's 30).
+pub const DEFAULT_RUNS: usize = 30;
+/// The algorithms of Table 7, in order.
+pub const ALGORITHMS: [Combo; 3] = [
+    Combo::new(PlannerKind::Aco, LocalKind::Dwa),
+    Combo::new(PlannerKind::Pso, LocalKind::Dwa),
+    Combo::new(PlannerKind::Iaco, LocalKind::Qdwa),
+];
+/// The paper's IACO-QDWA success rate in State 1 (Table 8; Section 5.4 uses
+/// the protocol of Section 5.3).
+pub const PAPER_IACO_QDWA_SUCCESS: f64 = 0.967;
+/// The metrics of the tables, in column order.
+pub const METRICS: [&str; 5] = [
+    "path_length_m",
+    "time_to_goal_s",
+    "global_path_length_m",
+    "compute_ms",
+    "train_ms",
+];
+
+/// The runs of one algorithm on one scenario, in trial order.
+#[derive(Debug, Clone)]
+pub struct Block {
+    /// The scenario name.
+    pub scenario: String,
+    /// The combination.
+    pub combo: Combo,
+    /// Run `i` is trial `i`.
+    pub runs: Vec<ComboRun>,
+}
+
+/// The run count of `cfg` (default [`DEFAULT_RUNS`]), checked.
+pub fn run_count(cfg: &ExperimentConfig) -> Result<usize> {
+    let runs = cfg.runs_or(DEFAULT_RUNS);
+    if runs == 0 || runs > MAX_RUNS {
+        return Err(Error::out_of_range(
+            "runs",
+            runs as f64,
+            &format!("[1, {MAX_RUNS}]"),
+        ));
+    }
+    Ok(runs)
+}
+
+/// Runs every `(scenario, combo)` pair `runs` times in one parallel batch;
+/// run `i` of every pair has seed `derive_seed(cfg.seed, i)`. The result
+/// does not depend on `cfg.jobs`.
+pub fn run_blocks(
+    cfg: &ExperimentConfig,
+    pairs: &[(&Scenario, Combo)],
+    runs: usize,
+) -> Result<Vec<Block>> {
+    let nav = Navigator::default();
+    let setup = QdwaSetup::Train(TRAIN_EPISODES);
+    let refine = RefineParams::default();
+    let results = run_trials(pairs.len() * runs, cfg.jobs, cfg.progress(), |k| {
+        let (p, i) = (k / runs, k % runs);
+        let (scenario, combo) = pairs[p];
+        run_combo(
+            scenario,
+            combo,
+            derive_seed(cfg.seed, i as u64),
+            &setup,
+            &nav,
+            &refine,
+        )
+    });
+    let mut it = results.into_iter();
+    let mut blocks = Vec::with_capacity(pairs.len());
+    for &(scenario, combo) in pairs {
+        let runs: Vec<ComboRun> = it.by_ref().take(runs).collect::<Result<_>>()?;
+        blocks.push(Block {
+            scenario: scenario.name.clone(),
+            combo,
+            runs,
+        });
+    }
+    Ok(blocks)
+}
+
+/// The table row of a block.
+pub fn row(block: &Block) -> Row {
+    let ok: Vec<&Episode> = block
+        .runs
+        .iter()
+        .map(|r| &r.episode)
+        .filter(|e| e.outcome == Outcome::Success)
+        .collect();
+    let mut metrics: Vec<(&str, Vec<f64>)> = vec![
+        (
+            "path_length_m",
+            ok.iter().map(|e| e.metrics.path_length_m).collect(),
+        ),
+        (
+            "time_to_goal_s",
+            ok.iter().filter_map(|e| e.metrics.time_to_goal_s).collect(),
+        ),
+        (
+            "global_path_length_m",
+            block
+                .runs
+                .iter()
+                .filter(|r| r.episode.outcome != Outcome::NoPath)
+                .map(|r| r.episode.metrics.global_path_length_m)
+                .collect(),
+        ),
+        (
+            "compute_ms",
+            block
+                .runs
+                .iter()
+                .map(|r| r.episode.metrics.compute_ms)
+                .collect(),
+        ),
+    ];
+    if block.combo.local == LocalKind::Qdwa {
+        metrics.push(("train_ms", block.runs.iter().map(|r| r.train_ms).collect()));
+    }
+    Row::new(&block.combo.name(), block.runs.len(), ok.len(), &metrics)
+}
+
+/// Every failure of a block, in trial order.
+pub fn failures(scenario: &Scenario, block: &Block) -> Vec<Failure> {
+    block
+        .runs
+        .iter()
+        .enumerate()
+        .filter_map(|(i, r)| failure(scenario, i, r))
+        .collect()
+}
+
+/// Counts of failure causes, `cause: n` joined, or `none`.
+pub fn cause_counts(fails: &[Failure]) -> String {
+    let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
+    for f in fails {
+        *counts.entry(f.cause.as_str()).or_default() += 1;
+    }
+    if counts.is_empty() {
+        return "none".to_string();
+    }
+    counts
+        .iter()
+        .map(|(c, n)| format!("{c}: {n}"))
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// Mean of a metric of a row, if measured.
+pub fn mean(row: &Row, metric: &str) -> Option<f64> {
+    row.metrics.get(metric).map(|s| s.mean)
+}
+
+/// `100 (1 - b / a)`: how much shorter `b` is than `a`, percent.
+pub fn shorter_pct(a: f64, b: f64) -> f64 {
+    100.0 * (1.0 - b / a)
+}
+
+/// The notes checking the paper's Table 7 claims on one state's rows.
+pub fn claims(rows: &[Row]) -> Vec<String> {
+    let find = |name: &str| rows.iter().find(|r| r.algorithm == name);
+    let (Some(aco), Some(pso), Some(ours)) = (find("aco-dwa"), find("pso-dwa"), find("iaco-qdwa"))
+    else {
+        return Vec::new();
+    };
+    let mut notes = Vec::new();
+    for (other, lo, hi) in [(aco, 16.9, 20.0), (pso, 8.9, 9.4)] {
+        for metric in ["path_length_m", "global_path_length_m"] {
+            let what = if metric == "path_length_m" {
+                "travelled path (successful runs)"
+            } else {
+                "global path"
+            };
+            match (mean(other, metric), mean(ours, metric)) {
+                (Some(a), Some(b)) => {
+                    let pct = shorter_pct(a, b);
+                    let verdict = if (lo..=hi).contains(&pct) {
+                        "holds (within the paper's range)"
+                    } else if pct > 0.0 {
+                        "holds in direction only (shorter, outside the paper's range)"
+                    } else {
+                        "does not hold (not shorter)"
+                    };
+                    notes.push(format!(
+                        "Paper: IACO-QDWA path {lo}-{hi}% shorter than {}. Ours, {what}: {} vs {} m, {pct:+.1}% shorter: {verdict}.",
+                        other.algorithm.to_uppercase(),
+                        fmt_num(b),
+                        fmt_num(a)
+                    ));
+                }
+                _ => notes.push(format!(
+                    "Paper: IACO-QDWA path {lo}-{hi}% shorter than {}. Ours, {what}: cannot be checked (no successful runs on one side).",
+                    other.algorithm.to_uppercase()
+                )),
+            }
+        }
+    }
+    let fewest = rows
+        .iter()
+        .filter(|r| r.algorithm != "iaco-qdwa")
+        .all(|r| ours.failures <= r.failures);
+    let strictly = rows
+        .iter()
+        .filter(|r| r.algorithm != "iaco-qdwa")
+        .all(|r| ours.failures < r.failures);
+    notes.push(format!(
+        "Paper: IACO-QDWA has the fewest failures. Ours: {} (ACO-DWA {}, PSO-DWA {}): {}.",
+        ours.failures,
+        aco.failures,
+        pso.failures,
+        if strictly {
+            "holds"
+        } else if fewest {
+            "holds only as a tie"
+        } else {
+            "does not hold"
+        }
+    ));
+    if let (Some(a), Some(b)) = (mean(pso, "compute_ms"), mean(ours, "compute_ms")) {
+        let ratio = b / a;
+        notes.push(format!(
+            "Paper: IACO-QDWA computation time slightly above PSO-DWA's. Ours (planners in the measured episode): {} vs {} ms, ratio {ratio:.2}: {}.",
+            fmt_num(b),
+            fmt_num(a),
+            if ratio > 1.0 && ratio <= 1.5 {
+                "holds"
+            } else if ratio > 1.0 {
+                "above, but not slightly"
+            } else {
+                "does not hold (not above)"
+            }
+        ));
+        if let Some(t) = mean(ours, "train_ms") {
+            notes.push(format!(
+                "With QDWA's per-run training ({} ms mean) IACO-QDWA costs {:.1}x PSO-DWA's time.",
+                fmt_num(t),
+                (b + t) / a
+            ));
+        }
+    }
+    notes
+}
+
+/// The run file of an episode for the renderers: the `navigate --json`
+/// record with the known map, unknown cells, sensing range, start, goal and
+/// the collision point.
+pub fn run_file(scenario: &Scenario, episode: &Episode) -> Result<crate::render::RunFile> {
+    let value = serde_json::to_value(episode.record())
+        .map_err(|e| Error::failed(format!("cannot encode the run: {e}")))?;
+    let mut run: crate::render::RunFile = serde_json::from_value(value)
+        .map_err(|e| Error::failed(format!("cannot read the run back: {e}")))?;
+    run.map = Some(crate::render::MapData::from_grid(&scenario.known));
+    run.unknown_cells = scenario
+        .unknown_cells
+        .iter()
+        .map(|c| [i64::from(c.x), i64::from(c.y)])
+        .collect();
+    run.sensing_range = Some(scenario.spec.sensing.range);
+    run.start = Some(scenario.spec.robot.start);
+    run.goal = Some(scenario.spec.goal.position);
+    if episode.outcome == Outcome::Collision {
+        let tr = &episode.trace;
+        if let (Some(x), Some(y)) = (tr.x.last(), tr.y.last()) {
+            run.collision = Some([*x, *y]);
+        }
+    }
+    Ok(run)
+}
+
+/// The map figure (SVG) and run file (JSON) of an episode, named `stem.svg`/`stem.json`.
+pub fn figure_files(scenario: &Scenario, episode: &Episode, stem: &str) -> Result<Vec<OutputFile>> {
+    let run = run_file(scenario, episode)?;
+    let json = serde_json::to_string(&run)
+        .map_err(|e| Error::failed(format!("cannot encode the run: {e}")))?;
+    let svg = crate::render::render_run_map(&run, crate::render::Format::Svg)?;
+    Ok(vec![
+        OutputFile {
+            name: format!("{stem}.json"),
+            contents: json.into_bytes(),
+        },
+        OutputFile {
+            name: format!("{stem}.svg"),
+            contents: svg,
+        },
+    ])
+}
+
+/// A markdown table of failures.
+pub fn failures_markdown(fails: &[Failure]) -> String {
+    if fails.is_empty() {
+        return "No failures.\n\n".to_string();
+    }
+    let mut md = String::from(
+        "| algorithm | scenario | trial | outcome | time (s) | position (m) | to goal (m) | mode | cause |\n|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for f in fails {
+        let _ = writeln!(
+            md,
+            "| `{}` | `{}` | {} | {} | {:.1} | ({:.2}, {:.2}) | {:.2} | {} | {} |",
+            f.algorithm,
+            f.scenario,
+            f.trial,
+            f.outcome,
+            f.time_s,
+            f.position[0],
+            f.position[1],
+            f.goal_distance_m,
+            f.mode,
+            f.cause
+        );
+    }
+    md.push('\n');
+    md
+}
+
+/// The per-state tables of Table 7 from the blocks of `scenarios` x [`ALGORITHMS`].
+pub fn tables(scenarios: &[Scenario], blocks: &[Block]) -> (Vec<Table>, Vec<Failure>) {
+    let mut tables = Vec::new();
+    let mut all_failures = Vec::new();
+    for (k, sc) in scenarios.iter().enumerate() {
+        let mut rows = Vec::new();
+        let mut notes = Vec::new();
+        for combo in ALGORITHMS {
+            let Some(block) = blocks
+                .iter()
+                .find(|b| b.scenario == sc.name && b.combo == combo)
+            else {
+                continue;
+            };
+            let mut r = row(block);
+            if combo.name() == "iaco-qdwa" && sc.name == STATES[0] {
+                r = r.with_paper("success_rate", PAPER_IACO_QDWA_SUCCESS);
+            }
+            let fails = failures(sc, block);
+            notes.push(format!(
+                "`{}` failures: {}.",
+                combo.name(),
+                cause_counts(&fails)
+            ));
+            all_failures.extend(fails);
+            rows.push(r);
+        }
+        let mut all_notes = claims(&rows);
+        all_notes.extend(notes);
+        if sc.name == STATES[0] {
+            all_notes.push(format!(
+                "Paper (Table 8, same protocol): IACO-QDWA success 96.7% in State 1. Ours: {}.",
+                rows.iter().find(|r| r.algorithm == "iaco-qdwa").map_or(
+                    "-".to_string(),
+                    |r| format!(
+                        "{:.1}% [{:.1}, {:.1}]",
+                        100.0 * r.success_rate,
+                        100.0 * r.success_ci95[0],
+                        100.0 * r.success_ci95[1]
+                    )
+                )
+            ));
+        }
+        tables.push(Table {
+            id: format!("table7-state{}", k + 1),
+            title: format!(
+                "Table 7: ACO-DWA, PSO-DWA and IACO-QDWA on the dense dynamic map, State {}",
+                k + 1
+            ),
+            scenario: sc.name.clone(),
+            rows,
+            notes: all_notes,
+        });
+    }
+    (tables, all_failures)
+}
+
+/// Figure 9: run 0 of each block.
+pub fn figures(scenarios: &[Scenario], blocks: &[Block], prefix: &str) -> Result<Vec<OutputFile>> {
+    let mut files = Vec::new();
+    for b in blocks {
+        let Some(sc) = scenarios.iter().find(|s| s.name == b.scenario) else {
+            continue;
+        };
+        if let Some(r) = b.runs.first() {
+            let state = b.scenario.trim_start_matches("dynamic-");
+            files.extend(figure_files(
+                sc,
+                &r.episode,
+                &format!("{prefix}{state}-{}", b.combo.name()),
+            )?);
+        }
+    }
+    Ok(files)
+}
+
+/// The training counters of the QDWA blocks, for the report.
+pub fn training_note(blocks: &[Block]) -> Option<String> {
+    let q: Vec<&ComboRun> = blocks
+        .iter()
+        .filter(|b| b.combo.local == LocalKind::Qdwa)
+        .flat_map(|b| &b.runs)
+        .collect();
+    if q.is_empty() {
+        return None;
+    }
+    let episodes: usize = q.iter().map(|r| r.train_episodes).sum();
+    let ok: usize = q.iter().map(|r| r.train_successes).sum();
+    let settled = q.iter().filter(|r| r.settled_at.is_some()).count();
+    Some(format!(
+        "QDWA training: {} runs, {episodes} training episodes in all ({ok} reached the goal), {settled} runs settled before {TRAIN_EPISODES} episodes.",
+        q.len()
+    ))
+}
+
+/// Runs the protocol (see the module documentation).
+pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
+    let runs = run_count(cfg)?;
+    let scenarios: Vec<Scenario> = STATES
+        .iter()
+        .map(|s| crate::scenario::load(s))
+        .collect::<Result<_>>()?;
+    let pairs: Vec<(&Scenario, Combo)> = scenarios
+        .iter()
+        .flat_map(|s| ALGORITHMS.map(|c| (s, c)))
+        .collect();
+    let blocks = run_blocks(cfg, &pairs, runs)?;
+    output(cfg, runs, &scenarios, &blocks)
+}
+
+/// The output of the protocol from its blocks.
+pub fn output(
+    cfg: &ExperimentConfig,
+    runs: usize,
+    scenarios: &[Scenario],
+    blocks: &[Block],
+) -> Result<ExperimentOutput> {
+    let (tables, fails) = tables(scenarios, blocks);
+    let files = figures(scenarios, blocks, "fig9-")?;
+    let mut md = format!(
+        "# Experiment `dynamic`: the hybrid planners on the dense dynamic map (Section 5.3)\n\n\
+         States `dynamic-state1` and `dynamic-state2`, {runs} runs per algorithm and state, base seed {}. \
+         Run i of every algorithm uses seed derive_seed(seed, i); QDWA is trained per run (at most {TRAIN_EPISODES} episodes on the run's global path) inside the experiment. \
+         Success: goal without collision within 45 s. Lengths and times to goal over successful runs.\n\n",
+        cfg.seed
+    );
+    md.push_str(&report_body(&tables, &fails, blocks));
+    md.push_str("Figure 9 (run 0 of each algorithm and state): `fig9-*.svg`, with run files `fig9-*.json`.\n");
+    let mut series = BTreeMap::new();
+    series.insert("failures".to_string(), json!(fails));
+    Ok(ExperimentOutput {
+        results: Results {
+            experiment: "dynamic".to_string(),
+            seed: cfg.seed,
+            runs,
+            tables,
+            series,
+        },
+        markdown: md,
+        files,
+    })
+}
+
+/// The tables, the training note and the failure list in markdown.
+pub fn report_body(tables: &[Table], fails: &[Failure], blocks: &[Block]) -> String {
+    let mut md = String::new();
+    for t in tables {
+        md.push_str(&table_markdown(t, &METRICS));
+    }
+    if let Some(n) = training_note(blocks) {
+        let _ = writeln!(md, "{n}\n");
+    }
+    md.push_str("## Failures\n\n");
+    md.push_str(&failures_markdown(fails));
+    md
+}
