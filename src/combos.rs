@@ -319,140 +319,155 @@ pub fn run_combo(
 }
 
 /// How the global path is made fit for the robot disc before it is tracked
-/// (see [`refine_path`]).
+/// (see [`corridor_route`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RefineParams {
     /// Refine at all (default true).
     pub enabled: bool,
-    /// Clearance sought beyond the robot radius, metres (default 0.2).
+    /// Clearance sought beyond the robot radius, metres (default 0.3).
     pub margin: f64,
-    /// The farthest a point is moved, metres (default 1.0).
-    pub max_shift: f64,
-    /// The most points inserted (default 200).
-    pub max_points: usize,
+    /// How far the route may leave the planner's path, metres (default 1.0).
+    pub corridor: f64,
+    /// Lattice step of the route search, metres (default 0.25).
+    pub step: f64,
 }
 
 impl Default for RefineParams {
     fn default() -> Self {
         RefineParams {
             enabled: true,
-            margin: 0.2,
-            max_shift: 1.0,
-            max_points: 200,
+            margin: 0.3,
+            corridor: 1.0,
+            step: 0.25,
         }
     }
 }
 
-/// Moves `p` up the clearance field of `field` (steps of 0.05 m along the
-/// numerical gradient of the exact clearance) until its clearance reaches
-/// `target`, the clearance stops growing (a ridge: the middle of a gap) or
-/// it has moved `max_shift` metres.
-pub fn climb(field: &DistanceField, p: Point, target: f64, max_shift: f64) -> Point {
-    const STEP: f64 = 0.05;
-    const H: f64 = 0.02;
-    let mut q = p;
-    let mut c = field.clearance_exact(q);
-    let mut moved = 0.0;
-    while c < target && moved < max_shift {
-        let gx = field.clearance_exact(Point::new(q.x + H, q.y))
-            - field.clearance_exact(Point::new(q.x - H, q.y));
-        let gy = field.clearance_exact(Point::new(q.x, q.y + H))
-            - field.clearance_exact(Point::new(q.x, q.y - H));
-        let norm = gx.hypot(gy);
-        if norm.is_nan() || norm <= 1e-9 {
-            break;
-        }
-        let step = STEP.min(target - c).max(1e-3);
-        let next = Point::new(q.x + gx / norm * step, q.y + gy / norm * step);
-        let cn = field.clearance_exact(next);
-        if cn <= c + 1e-6 {
-            break;
-        }
-        q = next;
-        c = cn;
-        moved += step;
-    }
-    q
+/// Distance from `p` to the polyline `pts`.
+fn polyline_distance(p: Point, pts: &[Point]) -> f64 {
+    pts.windows(2)
+        .map(|w| crate::sim::point_segment_distance(p, w[0], w[1]))
+        .fold(f64::INFINITY, f64::min)
 }
 
-/// Makes a path of world waypoints fit for a disc robot: where a segment
-/// comes closer than `required` metres to a blocked square of `grid` (the
-/// known map; `field` its distance field), its point of least clearance is
-/// moved up the clearance field ([`climb`]) and inserted as a new waypoint,
-/// when that raises the clearance and neither new segment comes closer to
-/// the walls than the old one did; interior waypoints are first moved the
-/// same way. The first and last points (start and goal) never move. Paths
-/// of the grid planners run through cell centres and the any-angle ones
-/// touch corners, so on a 1 m grid with a 0.5 m robot they graze walls;
-/// after this step every segment keeps `required` where the map allows it
-/// and otherwise the most the neighbourhood gives (the middle of a gap).
-pub fn refine_path(
+/// The shortest route for the robot centre that follows the planner's path
+/// `pts` within `corridor` metres and keeps at least `required` metres from
+/// every blocked square of the known map: A* over a lattice of robot centres
+/// `step` metres apart (8-connected; a move is allowed when its segment keeps
+/// `required`), from the start to the goal, each snapped to its nearest
+/// lattice point with the clearance (joined by a straight segment that must
+/// keep the robot radius). `None` when the corridor holds no such route.
+pub fn corridor_route(
     grid: &Grid,
     field: &DistanceField,
     pts: &[Point],
     required: f64,
+    radius: f64,
     params: &RefineParams,
-) -> Vec<Point> {
-    if !params.enabled || pts.len() < 2 {
-        return pts.to_vec();
-    }
-    let mut out = pts.to_vec();
-    let n = out.len();
-    for k in 1..n - 1 {
-        let q = climb(field, out[k], required, params.max_shift);
-        let ok_prev = segment_clearance(grid, out[k - 1], q, required)
-            >= segment_clearance(grid, out[k - 1], out[k], required).min(required) - 1e-9;
-        let ok_next = segment_clearance(grid, q, out[k + 1], required)
-            >= segment_clearance(grid, out[k], out[k + 1], required).min(required) - 1e-9;
-        if ok_prev && ok_next {
-            out[k] = q;
+) -> Option<Vec<Point>> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    let (first, last) = (*pts.first()?, *pts.last()?);
+    let h = params.step;
+    let o = grid.origin();
+    let w = grid.width() as f64 * grid.resolution();
+    let ht = grid.height() as f64 * grid.resolution();
+    let nx = (w / h).floor() as usize + 1;
+    let ny = (ht / h).floor() as usize + 1;
+    let at = |i: usize, j: usize| Point::new(o.x + i as f64 * h, o.y + j as f64 * h);
+    let valid: Vec<bool> = (0..nx * ny)
+        .map(|k| {
+            let p = at(k % nx, k / nx);
+            polyline_distance(p, pts) <= params.corridor && field.clearance_exact(p) >= required
+        })
+        .collect();
+    let snap = |q: Point| -> Option<usize> {
+        let mut best: Option<(usize, f64)> = None;
+        let ci = ((q.x - o.x) / h).round() as i64;
+        let cj = ((q.y - o.y) / h).round() as i64;
+        for dj in -4..=4i64 {
+            for di in -4..=4i64 {
+                let (i, j) = (ci + di, cj + dj);
+                if i < 0 || j < 0 || i >= nx as i64 || j >= ny as i64 {
+                    continue;
+                }
+                let k = j as usize * nx + i as usize;
+                let d = at(i as usize, j as usize).distance(q);
+                if valid[k]
+                    && best.is_none_or(|(_, bd)| d < bd)
+                    && segment_clearance(grid, q, at(i as usize, j as usize), radius) >= radius
+                {
+                    best = Some((k, d));
+                }
+            }
+        }
+        best.map(|(k, _)| k)
+    };
+    let (s, g) = (snap(first)?, snap(last)?);
+    let goal_pt = at(g % nx, g / nx);
+    let mut dist = vec![f64::INFINITY; nx * ny];
+    let mut prev = vec![usize::MAX; nx * ny];
+    let mut heap = BinaryHeap::new();
+    let key = |f: f64| Reverse((f * 1e6) as u64);
+    dist[s] = 0.0;
+    heap.push((key(at(s % nx, s / nx).distance(goal_pt)), s));
+    while let Some((_, k)) = heap.pop() {
+        if k == g {
+            break;
+        }
+        let (i, j) = ((k % nx) as i64, (k / nx) as i64);
+        let p = at(i as usize, j as usize);
+        for (di, dj) in [
+            (1, 0),
+            (-1, 0),
+            (0, 1),
+            (0, -1),
+            (1, 1),
+            (1, -1),
+            (-1, 1),
+            (-1, -1),
+        ] {
+            let (a, b) = (i + di, j + dj);
+            if a < 0 || b < 0 || a >= nx as i64 || b >= ny as i64 {
+                continue;
+            }
+            let n = b as usize * nx + a as usize;
+            if !valid[n] {
+                continue;
+            }
+            let q = at(a as usize, b as usize);
+            let nd = dist[k] + p.distance(q);
+            if nd + 1e-12 < dist[n] && segment_clearance(grid, p, q, required) >= required - 1e-9 {
+                dist[n] = nd;
+                prev[n] = k;
+                heap.push((key(nd + q.distance(goal_pt)), n));
+            }
         }
     }
-    let mut i = 0;
-    let mut inserted = 0;
-    while i + 1 < out.len() && inserted < params.max_points {
-        let (a, b) = (out[i], out[i + 1]);
-        let c = segment_clearance(grid, a, b, required);
-        let len = a.distance(b);
-        if c >= required - 1e-9 || len < 0.2 {
-            i += 1;
-            continue;
-        }
-        // The interior point of least clearance, sampled every 0.05 m.
-        let samples = ((len / 0.05).ceil() as usize).max(2);
-        let lerp = |s: f64| Point::new(a.x + (b.x - a.x) * s, a.y + (b.y - a.y) * s);
-        let (p, cp) = (1..samples)
-            .map(|k| {
-                let q = lerp(k as f64 / samples as f64);
-                (q, field.clearance_exact(q))
-            })
-            .fold(
-                (a, f64::INFINITY),
-                |best, x| if x.1 < best.1 { x } else { best },
-            );
-        let ends = field.clearance_exact(a).min(field.clearance_exact(b));
-        if !cp.is_finite() || cp >= ends.min(required) - 1e-6 {
-            i += 1;
-            continue;
-        }
-        let q = climb(field, p, required, params.max_shift);
-        let cq = field.clearance_exact(q);
-        let keeps = segment_clearance(grid, a, q, required) >= c - 1e-9
-            && segment_clearance(grid, q, b, required) >= c - 1e-9;
-        if cq > cp + 0.01 && keeps && q.distance(a) > 0.05 && q.distance(b) > 0.05 {
-            out.insert(i + 1, q);
-            inserted += 1;
-        } else {
-            i += 1;
-        }
+    if !dist[g].is_finite() {
+        return None;
     }
-    out
+    let mut route = vec![last];
+    let mut k = g;
+    loop {
+        route.push(at(k % nx, k / nx));
+        if k == s {
+            break;
+        }
+        k = prev[k];
+    }
+    route.push(first);
+    route.reverse();
+    route.dedup_by(|a, b| a.distance(*b) < 1e-9);
+    Some(route)
 }
 
 /// The world waypoints the robot tracks for a plan: cell centres (the first
-/// and last replaced by the exact start and goal), refined for the robot's
-/// clearance ([`refine_path`], required clearance radius + `margin`) and
-/// pruned by line of sight with that clearance ([`prune_path`]).
+/// and last replaced by the exact start and goal), replaced by the shortest
+/// route within the corridor around them that keeps the robot radius +
+/// `margin` from the walls ([`corridor_route`]; else half the margin, else
+/// 0.02 m; else the path as planned), then pruned by line of sight with that
+/// clearance ([`prune_path`]).
 pub fn waypoints(
     scenario: &Scenario,
     plan: &Plan,
@@ -476,16 +491,19 @@ pub fn waypoints(
         pts.push(goal);
     }
     let radius = scenario.spec.robot.radius;
+    let mut required = radius + navigator.params.prune_margin;
     if refine.enabled {
         let field = DistanceField::new(known);
-        pts = refine_path(known, &field, &pts, radius + refine.margin, refine);
+        // The full margin, else half of it, else just the radius and a hair.
+        for m in [refine.margin, 0.5 * refine.margin, 0.02] {
+            if let Some(route) = corridor_route(known, &field, &pts, radius + m, radius, refine) {
+                pts = route;
+                required = radius + m;
+                break;
+            }
+        }
     }
     if navigator.params.prune {
-        let required = radius
-            + navigator
-                .params
-                .prune_margin
-                .max(refine.margin * f64::from(u8::from(refine.enabled)));
         pts = prune_path(known, &pts, required, navigator.params.prune_window);
     }
     pts
