@@ -238,6 +238,8 @@ pub struct ComboRun {
     pub algorithm: String,
     /// The run seed.
     pub seed: u64,
+    /// Metres per cell of the scenario's map (the plan's length is in cells).
+    pub resolution: f64,
     /// The measured episode.
     pub episode: Episode,
     /// Wall-clock milliseconds of QDWA's training (0 without training).
@@ -265,6 +267,7 @@ pub fn run_combo(
     let mut run = ComboRun {
         algorithm: combo.name(),
         seed,
+        resolution: scenario.known.resolution(),
         episode: no_path_episode(scenario, global.name(), &plan, global_ms, seed),
         train_ms: 0.0,
         train_episodes: 0,

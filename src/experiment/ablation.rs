@@ -92,9 +92,9 @@ pub fn claims(rows: &[Row]) -> Vec<String> {
         find("iaco-qdwa"),
     ) {
         notes.push(format!(
-            "Paper: IACO mainly shortens the path, 48.597 -> 42.834 m (-11.9%). Ours, ACO-DWA -> IACO-DWA path_length_m: {}; global path: {}.",
+            "Paper: IACO mainly shortens the path, 48.597 -> 42.834 m (-11.9%). Ours, ACO-DWA -> IACO-DWA path_length_m: {}; planned path: {}.",
             cmp(base, i, "path_length_m"),
-            cmp(base, i, "global_path_length_m")
+            cmp(base, i, "plan_length_m")
         ));
         notes.push(format!(
             "Paper: Q-learning shortens the time to goal, 36.247 -> 27.417 s (-24.4%), and raises success. Ours, ACO-DWA -> ACO-QDWA time_to_goal_s: {}; success {:.1}% -> {:.1}%.",

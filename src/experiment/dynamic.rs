@@ -17,8 +17,9 @@
 //!   measured episode, as for the other algorithms).
 //! - Success: the goal reached without collision within the scenario's 45 s.
 //! - Metrics: `path_length_m` (distance travelled) and `time_to_goal_s` over
-//!   the successful runs; `global_path_length_m` (the tracked global path)
-//!   over runs with a path; `compute_ms` and, for QDWA, `train_ms` over all
+//!   the successful runs; `plan_length_m` (the global planner's path, in
+//!   metres) and `global_path_length_m` (the route the robot tracks, see
+//!   [`crate::combos::waypoints`]) over runs with a path; `compute_ms` and, for QDWA, `train_ms` over all
 //!   runs; the success rate with its Wilson 95% interval and the failures.
 //! - Every failure is listed with its outcome, time, position and cause
 //!   ([`crate::combos::FailureCause`]) in `results.json` (series
@@ -64,9 +65,10 @@ pub const ALGORITHMS: [Combo; 3] = [
 /// the protocol of Section 5.3).
 pub const PAPER_IACO_QDWA_SUCCESS: f64 = 0.967;
 /// The metrics of the tables, in column order.
-pub const METRICS: [&str; 5] = [
+pub const METRICS: [&str; 6] = [
     "path_length_m",
     "time_to_goal_s",
+    "plan_length_m",
     "global_path_length_m",
     "compute_ms",
     "train_ms",
@@ -150,6 +152,15 @@ pub fn row(block: &Block) -> Row {
             ok.iter().filter_map(|e| e.metrics.time_to_goal_s).collect(),
         ),
         (
+            "plan_length_m",
+            block
+                .runs
+                .iter()
+                .filter(|r| r.episode.plan.found)
+                .map(|r| r.episode.plan.length * r.resolution)
+                .collect(),
+        ),
+        (
             "global_path_length_m",
             block
                 .runs
@@ -218,11 +229,11 @@ pub fn claims(rows: &[Row]) -> Vec<String> {
     };
     let mut notes = Vec::new();
     for (other, lo, hi) in [(aco, 16.9, 20.0), (pso, 8.9, 9.4)] {
-        for metric in ["path_length_m", "global_path_length_m"] {
+        for metric in ["plan_length_m", "path_length_m"] {
             let what = if metric == "path_length_m" {
                 "travelled path (successful runs)"
             } else {
-                "global path"
+                "planned global path"
             };
             match (mean(other, metric), mean(ours, metric)) {
                 (Some(a), Some(b)) => {

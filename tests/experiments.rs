@@ -1,0 +1,198 @@
+//! The `experiment` command for the hybrid protocols (`dynamic`, `ablation`,
+//! `paper`) and the default demo, through the binary: results.json follows
+//! DESIGN.md, `--jobs` does not change the results (apart from timings), and
+//! `iaco-qdwa` with no arguments writes its files under `out/`.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde_json::Value;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_iaco-qdwa"))
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("iaco-qdwa-exp-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn experiment(name: &str, runs: usize, jobs: usize, out: &Path) -> Value {
+    let o = bin()
+        .args(["experiment", name, "--runs", &runs.to_string(), "--jobs"])
+        .arg(jobs.to_string())
+        .arg("--seed")
+        .arg("1000")
+        .arg("--out")
+        .arg(out)
+        .output()
+        .expect("run the binary");
+    assert!(
+        o.status.success(),
+        "experiment {name} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let text = std::fs::read_to_string(out.join("results.json")).expect("results.json");
+    serde_json::from_str(&text).expect("results.json is JSON")
+}
+
+/// The DESIGN.md shape of results.json.
+fn check_schema(v: &Value, name: &str, runs: usize) {
+    assert_eq!(v["experiment"], name);
+    assert_eq!(v["seed"], 1000);
+    assert_eq!(v["runs"], runs);
+    let tables = v["tables"].as_array().expect("tables");
+    assert!(!tables.is_empty());
+    for t in tables {
+        for key in ["id", "title", "scenario"] {
+            assert!(t[key].is_string(), "table {key}: {t}");
+        }
+        let rows = t["rows"].as_array().expect("rows");
+        assert!(!rows.is_empty());
+        for r in rows {
+            assert!(r["algorithm"].is_string());
+            assert!(r["n"].as_u64().is_some());
+            let sr = r["success_rate"].as_f64().expect("success_rate");
+            assert!((0.0..=1.0).contains(&sr));
+            assert!(r["paper"].is_object());
+            for (m, s) in r["metrics"].as_object().expect("metrics") {
+                let mean = s["mean"].as_f64().unwrap_or_else(|| panic!("{m} mean"));
+                assert!(s["std"].as_f64().is_some(), "{m} std");
+                let ci = s["ci95"].as_array().expect("ci95");
+                assert_eq!(ci.len(), 2);
+                let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
+                assert!(lo <= mean + 1e-9 && mean <= hi + 1e-9, "{m}: {lo} {mean} {hi}");
+            }
+        }
+    }
+}
+
+/// results.json without the wall-clock metrics.
+fn without_timings(mut v: Value) -> Value {
+    fn strip(v: &mut Value) {
+        match v {
+            Value::Object(map) => {
+                // Wall-clock metrics, and the notes that quote them.
+                for k in ["compute_ms", "train_ms", "time_ms", "notes"] {
+                    map.remove(k);
+                }
+                for (_, x) in map.iter_mut() {
+                    strip(x);
+                }
+            }
+            Value::Array(a) => a.iter_mut().for_each(strip),
+            _ => {}
+        }
+    }
+    strip(&mut v);
+    v
+}
+
+#[test]
+fn dynamic_follows_the_design_and_does_not_depend_on_jobs() {
+    let (a, b) = (temp("dyn1"), temp("dyn2"));
+    let one = experiment("dynamic", 2, 1, &a);
+    let two = experiment("dynamic", 2, 2, &b);
+    check_schema(&one, "dynamic", 2);
+    let ids: Vec<&str> = one["tables"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["id"].as_str().unwrap())
+        .collect();
+    assert_eq!(ids, ["table7-state1", "table7-state2"]);
+    for t in one["tables"].as_array().unwrap() {
+        let algs: Vec<&str> = t["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["algorithm"].as_str().unwrap())
+            .collect();
+        assert_eq!(algs, ["aco-dwa", "pso-dwa", "iaco-qdwa"]);
+        assert!(t["notes"].as_array().is_some_and(|n| !n.is_empty()));
+    }
+    // Every failure is listed with its cause and position.
+    let fails = one["series"]["failures"].as_array().expect("failures");
+    let failed: u64 = one["tables"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|t| t["rows"].as_array().unwrap())
+        .map(|r| r["failures"].as_u64().unwrap())
+        .sum();
+    assert_eq!(fails.len() as u64, failed);
+    for f in fails {
+        assert!(f["cause"].is_string() && f["position"].is_array() && f["time_s"].is_number());
+    }
+    let notes = |v: &Value| -> Vec<usize> {
+        v["tables"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| t["notes"].as_array().map_or(0, |n| n.len()))
+            .collect()
+    };
+    assert_eq!(notes(&one), notes(&two));
+    assert_eq!(without_timings(one), without_timings(two));
+    let report = std::fs::read_to_string(a.join("report.md")).unwrap();
+    assert!(report.contains("Table 7") && report.contains("## Failures"));
+    assert!(a.join("fig9-state1-iaco-qdwa.svg").is_file());
+    let _ = std::fs::remove_dir_all(&a);
+    let _ = std::fs::remove_dir_all(&b);
+}
+
+#[test]
+fn ablation_runs_and_carries_the_papers_numbers() {
+    let d = temp("abl");
+    let v = experiment("ablation", 1, 2, &d);
+    check_schema(&v, "ablation", 1);
+    let t = &v["tables"][0];
+    assert_eq!(t["id"], "table8");
+    assert_eq!(t["scenario"], "dynamic-state1");
+    let rows = t["rows"].as_array().unwrap();
+    let algs: Vec<&str> = rows.iter().map(|r| r["algorithm"].as_str().unwrap()).collect();
+    assert_eq!(algs, ["aco-dwa", "iaco-dwa", "aco-qdwa", "iaco-qdwa"]);
+    assert_eq!(rows[0]["paper"]["path_length_m"], 48.597);
+    assert_eq!(rows[3]["paper"]["time_to_goal_s"], 25.235);
+    assert_eq!(rows[3]["paper"]["success_rate"], 0.967);
+    // The QDWA rows carry their training time, the DWA rows none.
+    assert!(rows[3]["metrics"]["train_ms"].is_object());
+    assert!(rows[0]["metrics"].get("train_ms").is_none());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn an_unknown_experiment_is_bad_input() {
+    let o = bin().args(["experiment", "nope"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    for name in ["static", "local", "dynamic", "ablation", "paper"] {
+        assert!(err.contains(name), "{err}");
+    }
+    let o = bin()
+        .args(["experiment", "dynamic", "--runs", "0"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn the_demo_runs_with_no_arguments() {
+    let d = temp("demo");
+    let o = bin().current_dir(&d).output().expect("run the demo");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("iaco-qdwa") && out.contains("dynamic-state1"), "{out}");
+    let run: Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("out/run.json")).unwrap()).unwrap();
+    assert_eq!(run["scenario"], "dynamic-state1");
+    assert_eq!(run["global"], "iaco");
+    assert_eq!(run["local"], "qdwa");
+    assert!(run["trace"]["t"].as_array().is_some_and(|t| t.len() > 1));
+    for f in ["demo.svg", "demo-speed.svg", "demo.html"] {
+        assert!(d.join("out").join(f).is_file(), "{f}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
