@@ -63,7 +63,10 @@ fn check_schema(v: &Value, name: &str, runs: usize) {
                 let ci = s["ci95"].as_array().expect("ci95");
                 assert_eq!(ci.len(), 2);
                 let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
-                assert!(lo <= mean + 1e-9 && mean <= hi + 1e-9, "{m}: {lo} {mean} {hi}");
+                assert!(
+                    lo <= mean + 1e-9 && mean <= hi + 1e-9,
+                    "{m}: {lo} {mean} {hi}"
+                );
             }
         }
     }
@@ -152,7 +155,10 @@ fn ablation_runs_and_carries_the_papers_numbers() {
     assert_eq!(t["id"], "table8");
     assert_eq!(t["scenario"], "dynamic-state1");
     let rows = t["rows"].as_array().unwrap();
-    let algs: Vec<&str> = rows.iter().map(|r| r["algorithm"].as_str().unwrap()).collect();
+    let algs: Vec<&str> = rows
+        .iter()
+        .map(|r| r["algorithm"].as_str().unwrap())
+        .collect();
     assert_eq!(algs, ["aco-dwa", "iaco-dwa", "aco-qdwa", "iaco-qdwa"]);
     assert_eq!(rows[0]["paper"]["path_length_m"], 48.597);
     assert_eq!(rows[3]["paper"]["time_to_goal_s"], 25.235);
@@ -184,7 +190,10 @@ fn the_demo_runs_with_no_arguments() {
     let o = bin().current_dir(&d).output().expect("run the demo");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(out.contains("iaco-qdwa") && out.contains("dynamic-state1"), "{out}");
+    assert!(
+        out.contains("iaco-qdwa") && out.contains("dynamic-state1"),
+        "{out}"
+    );
     let run: Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("out/run.json")).unwrap()).unwrap();
     assert_eq!(run["scenario"], "dynamic-state1");
