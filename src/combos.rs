@@ -321,6 +321,60 @@ pub fn run_combo(
     Ok(run)
 }
 
+/// A Q-table learned for a combination on a scenario ([`train_combo`]).
+#[derive(Debug, Clone)]
+pub struct TrainedTable {
+    /// The table.
+    pub table: QTable,
+    /// Wall-clock milliseconds of the training (planning included).
+    pub train_ms: f64,
+    /// Training episodes run.
+    pub episodes: usize,
+    /// Training episodes that reached the goal.
+    pub successes: usize,
+    /// The episode at which the moving-average reward settled.
+    pub settled_at: Option<usize>,
+}
+
+/// Trains QDWA for `combo` on `scenario`: the global planner plans with
+/// `seed`, and QDWA trains on that route (at most `episodes` episodes) with
+/// seed `derive_seed(seed, TRAIN_STREAM)`. `None` when there is no path.
+pub fn train_combo(
+    scenario: &Scenario,
+    combo: Combo,
+    seed: u64,
+    episodes: usize,
+    navigator: &Navigator,
+    refine: &RefineParams,
+) -> Result<Option<TrainedTable>> {
+    let clock = Instant::now();
+    let global = global_planner(combo.global, scenario)?;
+    let (plan, _, global_ms) = navigator.plan(scenario, global.as_ref(), seed)?;
+    let path = waypoints(scenario, &plan, navigator, refine);
+    if path.len() < 2 {
+        return Ok(None);
+    }
+    let training = train_on_path(
+        scenario,
+        (global.name(), &plan, &path, global_ms),
+        navigator,
+        None,
+        episodes,
+        derive_seed(seed, TRAIN_STREAM),
+    )?;
+    Ok(Some(TrainedTable {
+        train_ms: clock.elapsed().as_secs_f64() * 1e3,
+        episodes: training.episodes.len(),
+        successes: training
+            .episodes
+            .iter()
+            .filter(|e| e.outcome == Outcome::Success.name())
+            .count(),
+        settled_at: training.settled_at,
+        table: training.table,
+    }))
+}
+
 /// How the global path is made fit for the robot disc before it is tracked
 /// (see [`corridor_route`]).
 #[derive(Debug, Clone, PartialEq)]

@@ -4,7 +4,7 @@
 //! The variants `aco-dwa` (baseline), `iaco-dwa` (improved global planner),
 //! `aco-qdwa` (learning local planner) and `iaco-qdwa` (both) run under the
 //! protocol of [`crate::experiment::dynamic`]: run `i` of every variant has
-//! seed `derive_seed(seed, i)`, QDWA is trained per run inside the pipeline,
+//! seed `derive_seed(seed, i)`, QDWA is trained once per state inside the pipeline,
 //! success is the goal without collision within 45 s. Because every run
 //! depends only on its algorithm, scenario and seed, the `aco-dwa` and
 //! `iaco-qdwa` rows equal those of `experiment dynamic` State 1 (apart from

@@ -8,13 +8,16 @@
 //!   ([`crate::combos`]), each with the scenario's shared `[aco]`, `[pso]`,
 //!   `[dwa]` and `[qdwa]` parameters.
 //! - Run `i` (30 by default) of every algorithm and state has run seed
-//!   `derive_seed(seed, i)`: the global planner plans with it, and QDWA is
-//!   **trained per run** from it (at most [`TRAIN_EPISODES`] episodes on the
-//!   run's own global path, [`crate::combos::run_combo`]) before the measured
-//!   episode, which goes on learning online. The training is part of the
-//!   measured pipeline: it runs inside the experiment, and its wall-clock time
-//!   is the `train_ms` metric (`compute_ms` is the planners' time in the
-//!   measured episode, as for the other algorithms).
+//!   `derive_seed(seed, i)`: the global planner plans with it and the
+//!   measured episode runs with it.
+//! - QDWA's Q-table is **trained once per state** (and combination) inside
+//!   the experiment, from the base seed (`derive_seed(seed, TRAINING_RUN)`:
+//!   the global planner plans with it, then at most [`TRAIN_EPISODES`]
+//!   episodes on that route, [`crate::combos::train_combo`]); every measured
+//!   run starts from that table and goes on learning online with its own
+//!   seed. The training is part of the measured pipeline (it runs in the
+//!   experiment's wall time) and its wall-clock time is the row's `train_ms`
+//!   (one value); `compute_ms` is the planners' time in the measured episode.
 //! - Success: the goal reached without collision within the scenario's 45 s.
 //! - Metrics: `path_length_m` (distance travelled) and `time_to_goal_s` over
 //!   the successful runs; `plan_length_m` (the global planner's path, in
@@ -38,8 +41,8 @@ use std::fmt::Write as _;
 use serde_json::json;
 
 use crate::combos::{
-    Combo, ComboRun, Failure, LocalKind, QdwaSetup, RefineParams, TRAIN_EPISODES, failure,
-    run_combo,
+    Combo, ComboRun, Failure, LocalKind, QdwaSetup, RefineParams, TRAIN_EPISODES, TrainedTable,
+    failure, run_combo, train_combo,
 };
 use crate::error::{Error, Result};
 use crate::experiment::{
@@ -61,6 +64,9 @@ pub const ALGORITHMS: [Combo; 3] = [
     Combo::new(PlannerKind::Pso, LocalKind::Dwa),
     Combo::new(PlannerKind::Iaco, LocalKind::Qdwa),
 ];
+/// The trial index whose seed, `derive_seed(seed, TRAINING_RUN)`, trains
+/// QDWA's table of a scenario (far from the measured runs `0..runs`).
+pub const TRAINING_RUN: u64 = 1 << 40;
 /// The paper's IACO-QDWA success rate in State 1 (Table 8; Section 5.4 uses
 /// the protocol of Section 5.3).
 pub const PAPER_IACO_QDWA_SUCCESS: f64 = 0.967;
@@ -83,6 +89,8 @@ pub struct Block {
     pub combo: Combo,
     /// Run `i` is trial `i`.
     pub runs: Vec<ComboRun>,
+    /// QDWA's table for this scenario, trained once from the base seed.
+    pub training: Option<TrainedTable>,
 }
 
 /// The run count of `cfg` (default [`DEFAULT_RUNS`]), checked.
@@ -107,8 +115,31 @@ pub fn run_blocks(
     runs: usize,
 ) -> Result<Vec<Block>> {
     let nav = Navigator::default();
-    let setup = QdwaSetup::Train(TRAIN_EPISODES);
     let refine = RefineParams::default();
+    // QDWA's tables: one per (scenario, combination), from the base seed.
+    let trainings: Vec<Result<Option<TrainedTable>>> =
+        run_trials(pairs.len(), cfg.jobs, cfg.progress(), |p| {
+            let (scenario, combo) = pairs[p];
+            if combo.local != LocalKind::Qdwa {
+                return Ok(None);
+            }
+            train_combo(
+                scenario,
+                combo,
+                derive_seed(cfg.seed, TRAINING_RUN),
+                TRAIN_EPISODES,
+                &nav,
+                &refine,
+            )
+        });
+    let trainings: Vec<Option<TrainedTable>> = trainings.into_iter().collect::<Result<_>>()?;
+    let setups: Vec<QdwaSetup> = trainings
+        .iter()
+        .map(|t| match t {
+            Some(t) => QdwaSetup::Table(t.table.clone()),
+            None => QdwaSetup::Train(0),
+        })
+        .collect();
     let results = run_trials(pairs.len() * runs, cfg.jobs, cfg.progress(), |k| {
         let (p, i) = (k / runs, k % runs);
         let (scenario, combo) = pairs[p];
@@ -116,19 +147,20 @@ pub fn run_blocks(
             scenario,
             combo,
             derive_seed(cfg.seed, i as u64),
-            &setup,
+            &setups[p],
             &nav,
             &refine,
         )
     });
     let mut it = results.into_iter();
     let mut blocks = Vec::with_capacity(pairs.len());
-    for &(scenario, combo) in pairs {
+    for (&(scenario, combo), training) in pairs.iter().zip(trainings) {
         let runs: Vec<ComboRun> = it.by_ref().take(runs).collect::<Result<_>>()?;
         blocks.push(Block {
             scenario: scenario.name.clone(),
             combo,
             runs,
+            training,
         });
     }
     Ok(blocks)
@@ -178,8 +210,8 @@ pub fn row(block: &Block) -> Row {
                 .collect(),
         ),
     ];
-    if block.combo.local == LocalKind::Qdwa {
-        metrics.push(("train_ms", block.runs.iter().map(|r| r.train_ms).collect()));
+    if let Some(t) = &block.training {
+        metrics.push(("train_ms", vec![t.train_ms]));
     }
     Row::new(&block.combo.name(), block.runs.len(), ok.len(), &metrics)
 }
@@ -296,9 +328,9 @@ pub fn claims(rows: &[Row]) -> Vec<String> {
         ));
         if let Some(t) = mean(ours, "train_ms") {
             notes.push(format!(
-                "With QDWA's per-run training ({} ms mean) IACO-QDWA costs {:.1}x PSO-DWA's time.",
+                "QDWA's training, once per state: {} ms, {:.1}x PSO-DWA's per-run time.",
                 fmt_num(t),
-                (b + t) / a
+                t / a
             ));
         }
     }
@@ -455,20 +487,30 @@ pub fn figures(scenarios: &[Scenario], blocks: &[Block], prefix: &str) -> Result
 
 /// The training counters of the QDWA blocks, for the report.
 pub fn training_note(blocks: &[Block]) -> Option<String> {
-    let q: Vec<&ComboRun> = blocks
+    let parts: Vec<String> = blocks
         .iter()
-        .filter(|b| b.combo.local == LocalKind::Qdwa)
-        .flat_map(|b| &b.runs)
+        .filter_map(|b| {
+            let t = b.training.as_ref()?;
+            Some(format!(
+                "`{}` on `{}`: {} episodes ({} reached the goal), {}, {:.0} ms",
+                b.combo.name(),
+                b.scenario,
+                t.episodes,
+                t.successes,
+                match t.settled_at {
+                    Some(e) => format!("settled at episode {e}"),
+                    None => "did not settle".to_string(),
+                },
+                t.train_ms
+            ))
+        })
         .collect();
-    if q.is_empty() {
+    if parts.is_empty() {
         return None;
     }
-    let episodes: usize = q.iter().map(|r| r.train_episodes).sum();
-    let ok: usize = q.iter().map(|r| r.train_successes).sum();
-    let settled = q.iter().filter(|r| r.settled_at.is_some()).count();
     Some(format!(
-        "QDWA training: {} runs, {episodes} training episodes in all ({ok} reached the goal), {settled} runs settled before {TRAIN_EPISODES} episodes.",
-        q.len()
+        "QDWA training (once per scenario and combination, from the base seed; every measured run starts from that table and goes on learning online): {}.",
+        parts.join("; ")
     ))
 }
 
@@ -499,7 +541,7 @@ pub fn output(
     let mut md = format!(
         "# Experiment `dynamic`: the hybrid planners on the dense dynamic map (Section 5.3)\n\n\
          States `dynamic-state1` and `dynamic-state2`, {runs} runs per algorithm and state, base seed {}. \
-         Run i of every algorithm uses seed derive_seed(seed, i); QDWA is trained per run (at most {TRAIN_EPISODES} episodes on the run's global path) inside the experiment. \
+         Run i of every algorithm uses seed derive_seed(seed, i); QDWA's table is trained once per state inside the experiment (at most {TRAIN_EPISODES} episodes, from the base seed) and every run goes on learning online from it. \
          Success: goal without collision within 45 s. Lengths and times to goal over successful runs.\n\n",
         cfg.seed
     );
