@@ -150,6 +150,34 @@ fn row(algorithm: &str, runs: &[RunResult]) -> Row {
     row
 }
 
+/// "3 collision, 2 timeout" for the runs that failed.
+fn outcomes(runs: &[RunResult]) -> String {
+    let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
+    for r in runs {
+        *counts.entry(r.episode.outcome.name()).or_default() += 1;
+    }
+    counts
+        .iter()
+        .map(|(k, n)| format!("{n} {k}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Mean local-planner milliseconds per avoid cycle over the runs.
+fn per_cycle_ms(runs: &[RunResult]) -> f64 {
+    let (ms, cycles) = runs.iter().fold((0.0, 0usize), |(m, c), r| {
+        (
+            m + r.episode.metrics.local_ms,
+            c + r.episode.metrics.avoid_steps,
+        )
+    });
+    if cycles == 0 {
+        f64::NAN
+    } else {
+        ms / cycles as f64
+    }
+}
+
 fn profile(e: &Episode) -> serde_json::Value {
     json!({
         "outcome": e.outcome.name(),
@@ -189,6 +217,62 @@ fn comparison(metric: &str, lower_is_better: bool, dwa: &Row, qdwa: &Row) -> Opt
         fmt_num(a.mean),
         fmt_num(b.mean)
     ))
+}
+
+/// The plain-words verdict of the report.
+fn verdict(dwa: &Row, qdwa: &Row) -> String {
+    let mut out = String::new();
+    let (ds, qs) = (dwa.success_rate, qdwa.success_rate);
+    let apart_better = qdwa.success_ci95[0] > dwa.success_ci95[1];
+    let apart_worse = qdwa.success_ci95[1] < dwa.success_ci95[0];
+    let _ = writeln!(
+        out,
+        "- Success: QDWA {:.1}% vs DWA {:.1}%: {}.",
+        100.0 * qs,
+        100.0 * ds,
+        if apart_better {
+            "QDWA is better (Wilson 95% intervals apart)"
+        } else if apart_worse {
+            "QDWA is worse (Wilson 95% intervals apart)"
+        } else {
+            "no clear difference (Wilson 95% intervals overlap)"
+        }
+    );
+    for (m, what) in [
+        ("time_to_goal_s", "time to goal"),
+        ("path_length_m", "path length"),
+        ("compute_ms", "planner computation time per run"),
+    ] {
+        match comparison(m, true, dwa, qdwa) {
+            Some(c) => {
+                let _ = writeln!(out, "- {what}: {c}");
+            }
+            None => {
+                let _ = writeln!(
+                    out,
+                    "- {what}: not comparable (no successful run of {}).",
+                    if dwa.metrics.contains_key(m) {
+                        "QDWA"
+                    } else {
+                        "DWA"
+                    }
+                );
+            }
+        }
+    }
+    if let (Some(q), Some(&p)) = (
+        qdwa.metrics.get("time_to_goal_s"),
+        qdwa.paper.get("time_to_goal_s"),
+    ) {
+        let _ = writeln!(
+            out,
+            "- Against the paper: our QDWA reaches the goal in {} s on average, the paper's in {} s{}.",
+            fmt_num(q.mean),
+            fmt_num(p),
+            if q.mean > p { " (ours is slower)" } else { "" }
+        );
+    }
+    out
 }
 
 /// Runs the protocol (see the module documentation).
@@ -235,11 +319,37 @@ pub fn run(cfg: &ExperimentConfig) -> Result<crate::experiment::ExperimentOutput
         .iter()
         .filter_map(|m| comparison(m, true, &dwa_row, &qdwa_row))
         .collect();
+    if !dwa_row.metrics.contains_key("time_to_goal_s")
+        || !qdwa_row.metrics.contains_key("time_to_goal_s")
+    {
+        notes.push(
+            "`time_to_goal_s` and `path_length_m` are over successful runs only; a planner with no success has none, so they cannot be compared."
+                .to_string(),
+        );
+    }
     notes.push(format!(
-        "success: DWA {:.1}% vs QDWA {:.1}%.",
+        "success: DWA {:.1}% ({}) vs QDWA {:.1}% ({}).",
         100.0 * dwa_row.success_rate,
-        100.0 * qdwa_row.success_rate
+        outcomes(dwa_runs),
+        100.0 * qdwa_row.success_rate,
+        outcomes(qdwa_runs)
     ));
+    notes.push(format!(
+        "local planner time per control cycle (avoid mode): DWA {} ms, QDWA {} ms.",
+        fmt_num(per_cycle_ms(dwa_runs)),
+        fmt_num(per_cycle_ms(qdwa_runs))
+    ));
+    let distinct = dwa_runs
+        .iter()
+        .map(|r| r.episode.metrics.steps)
+        .collect::<std::collections::BTreeSet<_>>()
+        .len();
+    if distinct == 1 {
+        notes.push(
+            "DWA is deterministic and the scenario's obstacles are static, so every DWA run is the same episode (only its measured time differs)."
+                .to_string(),
+        );
+    }
     let settled: Vec<usize> = qdwa_runs.iter().filter_map(|r| r.settled_at).collect();
     notes.push(format!(
         "QDWA training: {} of {runs} runs settled (mean episode {}), the others ran {TRAIN_EPISODES} episodes; compute_ms excludes training.",
@@ -315,9 +425,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<crate::experiment::ExperimentOutput
     );
     md.push_str(&table_markdown(&table6, &metrics));
     md.push_str("## Where QDWA beats DWA, and where not\n\n");
-    for n in &table6.notes {
-        let _ = writeln!(md, "- {n}");
-    }
+    md.push_str(&verdict(&dwa_row, &qdwa_row));
     md.push('\n');
     md.push_str(&table_markdown(&coupling, &metrics));
     md.push_str("Figure 7 data (speed and heading over time, run 0 of each): `figure7.csv` and `results.json` series `figure7`.\n");

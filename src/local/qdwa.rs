@@ -8,7 +8,13 @@
 //! [`Coupling`] choice), and after the step compute the reward (Eq. 17-22) and
 //! update the table (Eq. 23). The executed command is always one of DWA's
 //! samples, so it lies in the dynamic window, and it is admissible whenever DWA
-//! has an admissible sample.
+//! has an admissible sample. DWA's stuck rule (turn in place after
+//! `stuck_cycles` stopped cycles) applies to QDWA's commands too, as the
+//! admissible sample nearest to DWA's stuck command.
+//!
+//! The state's clearance `d_o` ([`clearance`]) is from the robot's disc to the
+//! nearest blocked cell of the robot's known map (its distance field) or
+//! sensed obstacle.
 
 use crate::error::Result;
 use crate::grid::Point;
@@ -20,10 +26,10 @@ use crate::local::state::{ACTIONS, Features, StateSpace};
 use crate::local::{LocalContext, LocalPlanner, QdwaParams, wrap_angle};
 use crate::rng::{ProjectRng, rng_from_seed, stream_rng};
 use crate::sim::Outcome;
+use rand::RngExt;
 
 /// The stream of an episode's seed that drives exploration.
 const EXPLORATION_STREAM: u64 = 0x51_D3A;
-use rand::RngExt;
 
 /// Whether the planner learns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -372,7 +378,15 @@ impl LocalPlanner for QdwaPlanner {
             self.stopped_cycles = 0;
         }
         if self.stopped_cycles >= self.dwa.params.stuck_cycles {
-            command = self.dwa.stuck_command(ctx, &window);
+            // Only as an admissible sample (or when none is admissible), so the
+            // stuck rule never breaks the admissibility guarantee.
+            let turn = self.dwa.stuck_command(ctx, &window);
+            let eval = self.dwa.last_evaluation();
+            let any_admissible = eval.samples.iter().any(|s| s.admissible);
+            match nearest(eval, turn, any_admissible) {
+                Some(i) => command = (eval.samples[i].v, eval.samples[i].omega),
+                None => command = turn,
+            }
         }
         self.pending = Some(Pending {
             state,
