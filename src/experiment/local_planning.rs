@@ -220,7 +220,7 @@ fn comparison(metric: &str, lower_is_better: bool, dwa: &Row, qdwa: &Row) -> Opt
 }
 
 /// The plain-words verdict of the report.
-fn verdict(dwa: &Row, qdwa: &Row) -> String {
+fn verdict(dwa: &Row, qdwa: &Row, per_cycle: (Option<f64>, Option<f64>)) -> String {
     let mut out = String::new();
     let (ds, qs) = (dwa.success_rate, qdwa.success_rate);
     let apart_better = qdwa.success_ci95[0] > dwa.success_ci95[1];
@@ -425,7 +425,15 @@ pub fn run(cfg: &ExperimentConfig) -> Result<crate::experiment::ExperimentOutput
     );
     md.push_str(&table_markdown(&table6, &metrics));
     md.push_str("## Where QDWA beats DWA, and where not\n\n");
-    md.push_str(&verdict(&dwa_row, &qdwa_row));
+    let finite = |x: f64| x.is_finite().then_some(x);
+    md.push_str(&verdict(
+        &dwa_row,
+        &qdwa_row,
+        (
+            finite(per_cycle_ms(dwa_runs)),
+            finite(per_cycle_ms(qdwa_runs)),
+        ),
+    ));
     md.push('\n');
     md.push_str(&table_markdown(&coupling, &metrics));
     md.push_str("Figure 7 data (speed and heading over time, run 0 of each): `figure7.csv` and `results.json` series `figure7`.\n");
@@ -445,4 +453,40 @@ pub fn run(cfg: &ExperimentConfig) -> Result<crate::experiment::ExperimentOutput
             contents: csv.into_bytes(),
         }],
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_qdwa_run_is_deterministic_in_its_seed() {
+        let mut sc = crate::scenario::load(SCENARIO).unwrap();
+        sc.spec.sim.time_limit = 12.0;
+        let a = run_qdwa(&sc, 5, 2).unwrap();
+        let b = run_qdwa(&sc, 5, 2).unwrap();
+        assert_eq!(a.episode.local, "qdwa");
+        assert_eq!(a.training.len(), 2);
+        assert_eq!(a.training, b.training);
+        assert_eq!(a.episode.trace.x, b.episode.trace.x);
+        assert_eq!(a.episode.outcome, b.episode.outcome);
+        let d = run_dwa(&sc, 5).unwrap();
+        assert_eq!(d.episode.local, "dwa");
+        assert!(d.training.is_empty());
+    }
+
+    #[test]
+    fn rows_carry_the_paper_numbers_and_success_counts() {
+        let mut sc = crate::scenario::load(SCENARIO).unwrap();
+        sc.spec.sim.time_limit = 3.0;
+        let runs = vec![run_dwa(&sc, 1).unwrap()];
+        let r = row("dwa", &runs);
+        assert_eq!(r.n, 1);
+        assert_eq!(r.paper.get("time_to_goal_s"), Some(&37.235));
+        assert_eq!(r.paper.get("compute_ms"), Some(&11_212.0));
+        assert_eq!(r.success_rate, 0.0, "3 s is too short to reach the goal");
+        assert!(r.metrics.contains_key("compute_ms"));
+        assert!(!r.metrics.contains_key("time_to_goal_s"));
+        assert_eq!(outcomes(&runs), "1 timeout");
+    }
 }
