@@ -260,6 +260,15 @@ fn verdict(dwa: &Row, qdwa: &Row, per_cycle: (Option<f64>, Option<f64>)) -> Stri
             }
         }
     }
+    if let (Some(d), Some(q)) = per_cycle {
+        let _ = writeln!(
+            out,
+            "- Local planner time per control cycle: DWA {} ms, QDWA {} ms ({:.2} x). Per run, `compute_ms` also depends on how long the episode lasts (a collision ends it early).",
+            fmt_num(d),
+            fmt_num(q),
+            q / d
+        );
+    }
     if let (Some(q), Some(&p)) = (
         qdwa.metrics.get("time_to_goal_s"),
         qdwa.paper.get("time_to_goal_s"),
