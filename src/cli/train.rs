@@ -2,6 +2,7 @@
 //! episodic online training of QDWA (Section 3.2.5) on a scenario; writes the
 //! learned Q-table atomically and prints the reward curve.
 
+use std::io::Write;
 use std::path::PathBuf;
 use std::str::FromStr;
 
@@ -64,7 +65,9 @@ pub fn run(args: &TrainArgs) -> Result<bool, Error> {
         args.seed,
     )?;
     training.table.save(&args.out)?;
-    print!("{}", training.summary());
-    println!("Q-table written to {}", args.out.display());
+    // A closed pipe (`| head`) is not an error of the run: stop printing quietly.
+    let mut out = std::io::stdout().lock();
+    let _ = write!(out, "{}", training.summary())
+        .and_then(|()| writeln!(out, "Q-table written to {}", args.out.display()));
     Ok(true)
 }
