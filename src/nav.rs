@@ -2,8 +2,12 @@
 //! local planner.
 //!
 //! 1. **Plan once** on the robot's known map (`Scenario::known`) with the
-//!    global planner, from the start cell to the goal cell. No path: the
-//!    episode ends as [`Outcome::NoPath`].
+//!    global planner, from the start cell to the goal cell: first on the map
+//!    inflated by the robot radius plus `plan_margin` (a cell is blocked when
+//!    its centre is closer than that to a blocked square or the map edge), so
+//!    the path keeps the robot off the walls where the map allows; when that
+//!    map has no path (or blocks the start or goal cell), on the map itself.
+//!    No path on either: the episode ends as [`Outcome::NoPath`].
 //! 2. **Waypoints.** The cells become world points (cell centres; the first
 //!    and last replaced by the exact start and goal) and are pruned greedily
 //!    (from each waypoint, jump to the farthest later one, within
@@ -30,7 +34,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::global::{GlobalPlanner, Plan};
 use crate::grid::distance::DistanceField;
-use crate::grid::{Grid, Point, line_of_sight_points};
+use crate::grid::{Grid, Point};
 use crate::local::{
     LocalContext, LocalPlanner, RobotState, SensedObstacle, Tracker, TrackerParams,
 };
@@ -51,6 +55,11 @@ pub struct NavParams {
     pub prune_margin: f64,
     /// How many waypoints ahead pruning looks for a shortcut (default 64).
     pub prune_window: usize,
+    /// Plan on the known map inflated by the robot radius plus this margin
+    /// (cells whose centre is closer are blocked), falling back to the
+    /// uninflated map when that has no path or blocks the start or goal;
+    /// metres, negative disables inflation (default 0.1).
+    pub plan_margin: f64,
 }
 
 impl Default for NavParams {
@@ -60,6 +69,7 @@ impl Default for NavParams {
             prune: true,
             prune_margin: 0.1,
             prune_window: 64,
+            plan_margin: 0.1,
         }
     }
 }
@@ -185,7 +195,17 @@ impl Navigator {
             );
         };
         let clock = Instant::now();
-        let plan = global.plan(known, start, goal, seed)?;
+        let mut plan = Plan::not_found();
+        if self.params.plan_margin >= 0.0 {
+            let radius = scenario.spec.robot.radius + self.params.plan_margin;
+            let inflated = crate::grid::inflate::inflate(known, radius)?;
+            if inflated.is_free(start) && inflated.is_free(goal) {
+                plan = global.plan(&inflated, start, goal, seed)?;
+            }
+        }
+        if !plan.found {
+            plan = global.plan(known, start, goal, seed)?;
+        }
         let ms = clock.elapsed().as_secs_f64() * 1e3;
         if !plan.found || plan.path.is_empty() {
             return Ok((plan, Vec::new(), ms));
@@ -265,6 +285,15 @@ impl Navigator {
         if path.len() < 2 {
             return finish(sim, Outcome::NoPath, metrics, Vec::new());
         }
+        // Under `sensing_speed_limit` the local planner sees the robot with its
+        // top speed capped as the tracker's, so neither outruns its sensing.
+        let mut local_robot = robot.clone();
+        if self.params.tracker.sensing_speed_limit {
+            local_robot.max_speed =
+                crate::local::tracker::sensing_safe_speed(robot, scenario.spec.sensing.range)
+                    .max(robot.min_speed);
+        }
+        let local_robot = &local_robot;
         local.begin_episode(seed);
         let mut grid = scenario.known.clone();
         let mut field = DistanceField::new(&grid);
@@ -297,7 +326,7 @@ impl Navigator {
                 Mode::Track
             };
             if mode == Mode::Track && last_mode == Some(Mode::Avoid) {
-                target = ahead_target(&grid, &path, target, pos);
+                target = ahead_target(&grid, &path, target, pos, robot.radius);
             }
             target = advance_target(&path, target, pos, self.params.tracker.waypoint_radius);
             let local_goal = path[target];
@@ -310,7 +339,7 @@ impl Navigator {
                 command: cmd,
             }) = pending.take()
             {
-                let before = context(s, g, final_goal, &grid, &field, &sensed, robot, dt, t);
+                let before = context(s, g, final_goal, &grid, &field, &sensed, local_robot, dt, t);
                 let after = context(
                     state,
                     local_goal,
@@ -318,7 +347,7 @@ impl Navigator {
                     &grid,
                     &field,
                     &perception.obstacles,
-                    robot,
+                    local_robot,
                     dt,
                     sim.time(),
                 );
@@ -346,7 +375,7 @@ impl Navigator {
                         &grid,
                         &field,
                         &perception.obstacles,
-                        robot,
+                        local_robot,
                         dt,
                         sim.time(),
                     );
@@ -380,7 +409,8 @@ impl Navigator {
                 }) = pending.take()
                 {
                     let after_p = sim.sense();
-                    let before = context(s, g, final_goal, &grid, &field, &sensed, robot, dt, t);
+                    let before =
+                        context(s, g, final_goal, &grid, &field, &sensed, local_robot, dt, t);
                     let after = context(
                         sim.state(),
                         local_goal,
@@ -388,7 +418,7 @@ impl Navigator {
                         &grid,
                         &field,
                         &after_p.obstacles,
-                        robot,
+                        local_robot,
                         dt,
                         sim.time(),
                     );
@@ -522,9 +552,10 @@ pub fn advance_target(path: &[Point], mut target: usize, pos: Point, radius: f64
 
 /// The local goal after an avoidance manoeuvre: among the path segments from
 /// the current one (`path[target-1] path[target]`) on, the one nearest `pos`
-/// whose nearest point is in line of sight from `pos` on the known `grid`; the
-/// goal becomes that segment's end. Never less than `target`.
-pub fn ahead_target(grid: &Grid, path: &[Point], target: usize, pos: Point) -> usize {
+/// whose nearest point the robot disc (`radius`) can reach in a straight line
+/// without meeting a blocked cell of the known `grid`; the goal becomes that
+/// segment's end. Never less than `target`.
+pub fn ahead_target(grid: &Grid, path: &[Point], target: usize, pos: Point, radius: f64) -> usize {
     let last = path.len().saturating_sub(1);
     if target == 0 || target > last {
         return target.min(last);
@@ -537,7 +568,7 @@ pub fn ahead_target(grid: &Grid, path: &[Point], target: usize, pos: Point) -> u
         if best.is_some_and(|(_, bd)| d >= bd) {
             continue;
         }
-        if line_of_sight_points(grid, grid.world_to_grid(pos), grid.world_to_grid(q)) {
+        if segment_clearance(grid, pos, q, radius) >= radius {
             best = Some((j, d));
         }
     }
@@ -570,8 +601,8 @@ mod tests {
         assert_eq!(advance_target(&path, 1, Point::new(6.0, 1.0), 0.3), 2);
         assert_eq!(advance_target(&path, 2, Point::new(0.0, 0.0), 0.3), 2);
         let g = Grid::from_rows(&vec![".".repeat(8); 8]).unwrap();
-        assert_eq!(ahead_target(&g, &path, 1, Point::new(5.0, 3.0)), 2);
-        assert_eq!(ahead_target(&g, &path, 2, Point::new(1.0, 0.6)), 2);
+        assert_eq!(ahead_target(&g, &path, 1, Point::new(5.0, 3.0), 0.5), 2);
+        assert_eq!(ahead_target(&g, &path, 2, Point::new(1.0, 0.6), 0.5), 2);
     }
 
     #[test]

@@ -126,6 +126,9 @@ pub struct Sample {
     pub clearance: f64,
     /// Raw velocity term, `v - robot.min_speed`, m/s.
     pub velocity: f64,
+    /// The smallest clearance along the rollout, unclamped: negative (the
+    /// depth at the first contact) when it meets an obstacle.
+    pub margin: f64,
     /// `dist(v, omega)` of Eq. 14 as read by [`AdmissibleDistance`], metres (may be infinite).
     pub dist: f64,
     /// J of Eq. 16 over the normalised terms; `-inf` when not admissible.
@@ -314,6 +317,8 @@ impl Dwa {
                 let mut arc = 0.0;
                 let mut hit_arc = f64::INFINITY;
                 let mut reached = false;
+                let mut end_clear = f64::INFINITY;
+                let mut margin = f64::INFINITY;
                 let step_len = v.abs() * h;
                 for k in 1..=steps {
                     // Eq. 9-11: position with the old heading, then the heading.
@@ -325,10 +330,12 @@ impl Dwa {
                     let cl = clearance_at(&map, use_map, scratch, x, y, k as f64 * h, inflate, cap);
                     if cl < threshold {
                         hit_arc = arc;
+                        margin = cl;
                         min_clear = 0.0;
                         break;
                     }
                     arc += step_len;
+                    end_clear = cl;
                     if cl < min_clear {
                         min_clear = cl;
                     }
@@ -346,6 +353,12 @@ impl Dwa {
                 };
                 let clearance = min_clear.clamp(0.0, p.clearance_cap);
                 let dist = match p.admissible_distance {
+                    // No contact within the horizon: the arc plus the
+                    // clearance left at its end is free whichever way the
+                    // robot continues.
+                    AdmissibleDistance::ArcToCollision if hit_arc.is_infinite() => {
+                        arc + end_clear.clamp(0.0, p.clearance_cap)
+                    }
                     AdmissibleDistance::ArcToCollision => hit_arc,
                     AdmissibleDistance::MinClearance => clearance,
                 };
@@ -358,6 +371,7 @@ impl Dwa {
                     heading,
                     clearance,
                     velocity: v - robot.min_speed,
+                    margin: margin.min(min_clear),
                     dist,
                     score: f64::NEG_INFINITY,
                     admissible,
@@ -560,11 +574,11 @@ fn score(p: &DwaParams, out: &mut Evaluation) {
 /// The command when no sample is admissible: brake at maximum deceleration
 /// (the speed of the window closest to 0) and, among the yaw rates sampled
 /// at that speed, steer along the rollout that meets an obstacle latest
-/// (largest `dist`), then the one with the most clearance, then the best
-/// heading.
+/// (largest `dist`), then the one that meets it most shallowly (or keeps the
+/// most clearance), then the best heading.
 pub fn brake_command(eval: &Evaluation) -> (f64, f64) {
     let (v_brake, w_brake) = eval.window.brake();
-    let key = |s: &Sample| (s.dist.min(1e300), s.clearance, s.heading);
+    let key = |s: &Sample| (s.dist.min(1e300), s.margin.min(1e300), s.heading);
     let best = eval
         .samples
         .iter()

@@ -37,7 +37,8 @@ pub enum ObstaclePrediction {
 #[serde(rename_all = "kebab-case")]
 pub enum AdmissibleDistance {
     /// Arc length travelled along the rollout before it first meets an
-    /// obstacle (Fox et al.); infinite when it meets none within the horizon.
+    /// obstacle (Fox et al.); when it meets none within the horizon, its whole
+    /// arc plus the clearance at its end (free whichever way the robot goes on).
     #[default]
     ArcToCollision,
     /// The smallest clearance along the rollout (more conservative).

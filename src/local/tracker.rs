@@ -48,7 +48,7 @@ pub struct TrackerParams {
     pub goal_speed: f64,
     /// Cruise speed as a fraction of `max_speed`, in (0, 1] (default 1.0).
     pub speed_fraction: f64,
-    /// The local goal advances when the robot centre is this close to it, metres (default 0.3).
+    /// The local goal advances when the robot centre is this close to it, metres (default 0.1).
     pub waypoint_radius: f64,
     /// Never drive faster than the robot can stop within the sensing range
     /// (less its radius and 0.5 m), so an obstacle appearing at R_s can still
@@ -65,7 +65,7 @@ impl Default for TrackerParams {
             corner_tolerance: 0.1,
             goal_speed: 0.3,
             speed_fraction: 1.0,
-            waypoint_radius: 0.3,
+            waypoint_radius: 0.1,
             sensing_speed_limit: true,
         }
     }
@@ -161,8 +161,7 @@ impl Tracker {
         let d_left = (d_goal - p.waypoint_radius).max(0.0);
         let mut cruise = p.speed_fraction * robot.max_speed;
         if p.sensing_speed_limit {
-            let room = (sensing_range - robot.radius - 0.5).max(0.0);
-            cruise = cruise.min((2.0 * decel * room).sqrt().max(0.1 * robot.max_speed));
+            cruise = cruise.min(sensing_safe_speed(robot, sensing_range));
         }
         let curvature = 2.0 * alpha.sin().abs() / d_carrot;
         let mut v = cruise.min((v_corner * v_corner + 2.0 * decel * d_left).sqrt());
@@ -173,6 +172,19 @@ impl Tracker {
         v *= c * c;
         window.clamp(v.max(0.0), omega)
     }
+}
+
+/// The speed from which the robot can stop, at 80 % of its maximum
+/// deceleration, within the sensing range less its radius and 0.5 m:
+/// `sqrt(2 * 0.8 a_max * max(R_s - r - 0.5, 0))`, at least 10 % of `max_speed`
+/// and at most `max_speed`. Driving faster, an obstacle appearing at R_s
+/// could not be avoided.
+pub fn sensing_safe_speed(robot: &RobotSpec, sensing_range: f64) -> f64 {
+    let room = (sensing_range - robot.radius - 0.5).max(0.0);
+    (2.0 * 0.8 * robot.max_accel * room)
+        .sqrt()
+        .max(0.1 * robot.max_speed)
+        .min(robot.max_speed)
 }
 
 /// The point `lookahead` past the projection of `pos` on segment `a b`, clipped to `b`.
