@@ -25,10 +25,10 @@ pub enum Normalisation {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum ObstaclePrediction {
-    /// It stays where it is now (purely reactive, as the paper's QDWA).
-    #[default]
+    /// It stays where it is now (purely reactive).
     Static,
-    /// It keeps its current velocity over the horizon.
+    /// It keeps its current velocity over the horizon (default).
+    #[default]
     ConstantVelocity,
 }
 
@@ -69,7 +69,7 @@ pub struct DwaParams {
     pub velocity_weight: f64,
     /// Scaling of the terms of J (default `sum`).
     pub normalisation: Normalisation,
-    /// Motion of sensed obstacles during a rollout (default `static`).
+    /// Motion of sensed obstacles during a rollout (default `constant-velocity`).
     pub prediction: ObstaclePrediction,
     /// Reading of dist in Eq. 14 (default `arc-to-collision`).
     pub admissible_distance: AdmissibleDistance,
@@ -98,7 +98,7 @@ impl Default for DwaParams {
             clearance_weight: 0.2,
             velocity_weight: 0.1,
             normalisation: Normalisation::Sum,
-            prediction: ObstaclePrediction::Static,
+            prediction: ObstaclePrediction::ConstantVelocity,
             admissible_distance: AdmissibleDistance::ArcToCollision,
             clearance_cap: 3.0,
             safety_margin: 0.05,

@@ -5,7 +5,8 @@
 //!
 //! * **Carrot.** With local goal `P[i]` and the previous waypoint `P[i-1]`, the
 //!   robot is projected onto the segment `P[i-1] P[i]`; the carrot is the point
-//!   `lookahead` metres further along that segment, clipped at `P[i]`. Steering
+//!   `lookahead + lookahead_time * |v|` metres further along that segment,
+//!   clipped at `P[i]`. Steering
 //!   to it pulls the robot back onto the segment (it never cuts toward `P[i+1]`).
 //! * **Yaw rate.** `omega = heading_gain * alpha`, alpha the wrapped angle from
 //!   the heading to the carrot's bearing.
@@ -36,8 +37,13 @@ use crate::scenario::RobotSpec;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TrackerParams {
-    /// Carrot distance ahead of the robot's projection on the segment, metres (default 0.8).
+    /// Carrot distance ahead of the robot's projection on the segment at
+    /// standstill, metres (default 0.5).
     pub lookahead: f64,
+    /// Seconds of travel added to the carrot distance: `lookahead + lookahead_time * |v|`
+    /// (default 1.5), so the approach angle to the path shrinks with speed and
+    /// the yaw-rate limits do not make the robot overshoot the line.
+    pub lookahead_time: f64,
     /// Yaw rate per radian of heading error, 1/s (default 2.0).
     pub heading_gain: f64,
     /// Heading error beyond which the robot turns in place, radians (default 0.8).
@@ -59,7 +65,8 @@ pub struct TrackerParams {
 impl Default for TrackerParams {
     fn default() -> Self {
         TrackerParams {
-            lookahead: 0.8,
+            lookahead: 0.5,
+            lookahead_time: 1.5,
             heading_gain: 2.0,
             rotate_threshold: 0.8,
             corner_tolerance: 0.1,
@@ -85,6 +92,7 @@ impl TrackerParams {
         }
         for (name, v) in [
             ("goal_speed", self.goal_speed),
+            ("lookahead_time", self.lookahead_time),
             ("waypoint_radius", self.waypoint_radius),
         ] {
             if !(v.is_finite() && v >= 0.0) {
@@ -142,7 +150,8 @@ impl Tracker {
             return window.brake();
         };
         let prev = if target == 0 { pos } else { path[target - 1] };
-        let carrot = carrot_on_segment(pos, prev, goal, p.lookahead);
+        let lookahead = p.lookahead + p.lookahead_time * state.v.abs();
+        let carrot = carrot_on_segment(pos, prev, goal, lookahead);
         let d_carrot = pos.distance(carrot);
         let d_goal = pos.distance(goal);
         if d_carrot < 1e-9 {
