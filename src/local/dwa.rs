@@ -171,6 +171,10 @@ pub struct Dwa {
     eval: Evaluation,
     stopped_cycles: usize,
     turn_sign: f64,
+    /// Robot positions at the last calls of consecutive cycles (stuck rule).
+    history: std::collections::VecDeque<crate::grid::Point>,
+    last_t: f64,
+    escape_left: usize,
 }
 
 /// Values along an axis of the window: `lo, lo + res, ...` up to `hi`, and `hi`
@@ -601,9 +605,38 @@ impl LocalPlanner for Dwa {
     /// The best admissible sample; with none, brake at maximum deceleration;
     /// when stuck (see [`Dwa::stuck_command`]), rotate in place toward the goal side.
     fn control(&mut self, ctx: &LocalContext) -> (f64, f64) {
+        // The escape rule: a robot that has made almost no headway for
+        // `stuck_window` consecutive cycles scores without the heading term
+        // for `escape_cycles` cycles (clearance and speed only), which takes it
+        // away from an obstacle lying straight between it and its goal.
+        if ctx.t - self.last_t > 1.5 * ctx.dt || ctx.t < self.last_t {
+            self.history.clear();
+        }
+        self.last_t = ctx.t;
+        self.history.push_back(ctx.state.position());
+        let window_len = self.params.stuck_window;
+        while self.history.len() > window_len + 1 {
+            self.history.pop_front();
+        }
+        if self.escape_left == 0
+            && window_len > 0
+            && self.history.len() == window_len + 1
+            && self.history[0].distance(ctx.state.position()) < self.params.stuck_distance
+            && ctx.state.position().distance(ctx.local_goal) > self.params.goal_reach_radius
+        {
+            self.escape_left = self.params.escape_cycles;
+            self.history.clear();
+        }
+        let heading_weight = self.params.heading_weight;
+        let escaping = self.escape_left > 0;
+        if escaping {
+            self.params.heading_weight = 0.0;
+            self.escape_left -= 1;
+        }
         let mut scratch = std::mem::take(&mut self.scratch);
         let mut eval = std::mem::take(&mut self.eval);
         self.evaluate_with(ctx, &mut scratch, &mut eval);
+        self.params.heading_weight = heading_weight;
         let window = eval.window;
         let chosen = eval
             .best
@@ -618,7 +651,7 @@ impl LocalPlanner for Dwa {
         } else {
             self.stopped_cycles = 0;
         }
-        if self.stopped_cycles >= self.params.stuck_cycles {
+        if !escaping && self.stopped_cycles >= self.params.stuck_cycles {
             return self.stuck_command(ctx, &window);
         }
         cmd
@@ -627,6 +660,9 @@ impl LocalPlanner for Dwa {
     fn begin_episode(&mut self, _seed: u64) {
         self.stopped_cycles = 0;
         self.turn_sign = 0.0;
+        self.history.clear();
+        self.last_t = 0.0;
+        self.escape_left = 0;
     }
 }
 

@@ -84,6 +84,14 @@ pub struct DwaParams {
     pub stuck_speed: f64,
     /// Cycles stopped without choosing to speed up before rotating in place (default 5).
     pub stuck_cycles: usize,
+    /// Consecutive cycles over which headway is judged for the escape rule;
+    /// 0 disables it (default 20).
+    pub stuck_window: usize,
+    /// Less displacement than this over `stuck_window` cycles starts an
+    /// escape, metres (default 0.2).
+    pub stuck_distance: f64,
+    /// Cycles scored without the heading term during an escape (default 30).
+    pub escape_cycles: usize,
 }
 
 impl Default for DwaParams {
@@ -105,6 +113,9 @@ impl Default for DwaParams {
             goal_reach_radius: 0.3,
             stuck_speed: 0.05,
             stuck_cycles: 5,
+            stuck_window: 20,
+            stuck_distance: 0.2,
+            escape_cycles: 30,
         }
     }
 }
@@ -145,6 +156,7 @@ impl DwaParams {
             ("safety_margin", self.safety_margin),
             ("goal_reach_radius", self.goal_reach_radius),
             ("stuck_speed", self.stuck_speed),
+            ("stuck_distance", self.stuck_distance),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(Error::out_of_range(name, v, "[0, inf)"));
@@ -163,6 +175,14 @@ impl DwaParams {
                 self.stuck_cycles as f64,
                 "[1, 1000000]",
             ));
+        }
+        for (name, v) in [
+            ("stuck_window", self.stuck_window),
+            ("escape_cycles", self.escape_cycles),
+        ] {
+            if v > 1_000_000 {
+                return Err(Error::out_of_range(name, v as f64, "[0, 1000000]"));
+            }
         }
         Ok(())
     }

@@ -9,7 +9,8 @@
 //!   clipped at `P[i]`. Steering
 //!   to it pulls the robot back onto the segment (it never cuts toward `P[i+1]`).
 //! * **Yaw rate.** `omega = heading_gain * alpha`, alpha the wrapped angle from
-//!   the heading to the carrot's bearing.
+//!   the heading to the carrot's bearing, limited to `sqrt(2 * 0.8 b_max |alpha|)`
+//!   so the turn can be stopped by the time the error is 0 (no overshoot).
 //! * **Speed.** `v = min(speed_fraction * max_speed,
 //!   sqrt(v_corner^2 + 2 * 0.8 a_max * d), omega_max / |curvature|) * max(cos alpha, 0)^2`,
 //!   (with `max_speed` further capped at `sqrt(2 * 0.8 a_max * (R_s - r - 0.5))`,
@@ -18,7 +19,8 @@
 //!   `P[i]`: for a turn of angle phi, the speed at which a turn of radius
 //!   `R = corner_tolerance / (1 / cos(phi / 2) - 1)` at 80 % of the maximum
 //!   yaw rate is possible (so the corner is cut by at most about
-//!   `corner_tolerance`); `goal_speed` at the final goal. Beyond
+//!   `corner_tolerance`), 0 when the turn exceeds `rotate_threshold`;
+//!   `goal_speed` at the final goal. Beyond
 //!   `rotate_threshold` of heading error the robot turns in place (`v = 0`).
 //! * The command is clamped to the dynamic window `V_s ∩ V_d` (Eq. 12-13).
 //!
@@ -69,10 +71,10 @@ impl Default for TrackerParams {
             lookahead_time: 1.5,
             heading_gain: 2.0,
             rotate_threshold: 0.8,
-            corner_tolerance: 0.1,
+            corner_tolerance: 0.05,
             goal_speed: 0.3,
             speed_fraction: 1.0,
-            waypoint_radius: 0.1,
+            waypoint_radius: 0.05,
             sensing_speed_limit: true,
         }
     }
@@ -151,20 +153,38 @@ impl Tracker {
         };
         let prev = if target == 0 { pos } else { path[target - 1] };
         let lookahead = p.lookahead + p.lookahead_time * state.v.abs();
-        let carrot = carrot_on_segment(pos, prev, goal, lookahead);
+        // Intermediate waypoints: the carrot runs on the segment's line past
+        // P[i] (the navigator switches segments at the perpendicular through
+        // P[i]), so it never swings round a nearby waypoint; the final goal
+        // clips it.
+        let last = target + 1 >= path.len();
+        let carrot = carrot_on_segment(pos, prev, goal, lookahead, last);
         let d_carrot = pos.distance(carrot);
         let d_goal = pos.distance(goal);
         if d_carrot < 1e-9 {
             return window.brake();
         }
         let alpha = wrap_angle((carrot.y - pos.y).atan2(carrot.x - pos.x) - state.theta);
-        let omega = (p.heading_gain * alpha).clamp(-robot.max_yaw_rate, robot.max_yaw_rate);
+        // P-control, limited so that the turn can still be stopped by the time
+        // the error is 0 (|omega| <= sqrt(2 * 0.8 b_max |alpha|)): no overshoot
+        // from the yaw-acceleration limit.
+        let brake = (2.0 * 0.8 * robot.max_yaw_accel * alpha.abs()).sqrt();
+        let omega = (p.heading_gain * alpha)
+            .clamp(-brake, brake)
+            .clamp(-robot.max_yaw_rate, robot.max_yaw_rate);
         if alpha.abs() > p.rotate_threshold {
             return window.clamp(0.0, omega);
         }
         let v_corner = match path.get(target + 1) {
             None => p.goal_speed,
-            Some(&next) => corner_speed(prev, goal, next, robot, p.corner_tolerance),
+            Some(&next) => corner_speed(
+                prev,
+                goal,
+                next,
+                robot,
+                p.corner_tolerance,
+                p.rotate_threshold,
+            ),
         };
         let decel = 0.8 * robot.max_accel;
         let d_left = (d_goal - p.waypoint_radius).max(0.0);
@@ -196,24 +216,39 @@ pub fn sensing_safe_speed(robot: &RobotSpec, sensing_range: f64) -> f64 {
         .min(robot.max_speed)
 }
 
-/// The point `lookahead` past the projection of `pos` on segment `a b`, clipped to `b`.
-fn carrot_on_segment(pos: Point, a: Point, b: Point, lookahead: f64) -> Point {
+/// The point `lookahead` past the projection of `pos` on the line `a b`
+/// (at or after `a`), clipped to `b` when `clip`.
+fn carrot_on_segment(pos: Point, a: Point, b: Point, lookahead: f64, clip: bool) -> Point {
     let (dx, dy) = (b.x - a.x, b.y - a.y);
     let len = dx.hypot(dy);
     if len < 1e-12 {
         return b;
     }
     let u = ((pos.x - a.x) * dx + (pos.y - a.y) * dy) / len;
-    let s = (u.max(0.0) + lookahead).min(len);
+    let mut s = u.max(0.0) + lookahead;
+    if clip {
+        s = s.min(len);
+    }
     Point::new(a.x + dx * s / len, a.y + dy * s / len)
 }
 
 /// Speed at which the turn at `b` (from `a b` to `b c`) cuts the corner by at
-/// most about `tolerance` metres.
-fn corner_speed(a: Point, b: Point, c: Point, robot: &RobotSpec, tolerance: f64) -> f64 {
+/// most about `tolerance` metres; 0 when the turn exceeds `rotate_threshold`
+/// (the robot will turn in place there).
+fn corner_speed(
+    a: Point,
+    b: Point,
+    c: Point,
+    robot: &RobotSpec,
+    tolerance: f64,
+    rotate_threshold: f64,
+) -> f64 {
     let h1 = (b.y - a.y).atan2(b.x - a.x);
     let h2 = (c.y - b.y).atan2(c.x - b.x);
     let phi = wrap_angle(h2 - h1).abs();
+    if phi > rotate_threshold {
+        return 0.0;
+    }
     let k = 1.0 / (phi / 2.0).cos().max(1e-9) - 1.0;
     if k < 1e-12 {
         return robot.max_speed;
