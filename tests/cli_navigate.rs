@@ -1,0 +1,106 @@
+//! `iaco-qdwa navigate`: the JSON contract of DESIGN.md, `--out`, exit statuses.
+
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_iaco-qdwa"))
+}
+
+#[test]
+fn json_has_the_design_fields_and_out_writes_run_json() {
+    let dir = std::env::temp_dir().join(format!("iaco-qdwa-nav-{}", std::process::id()));
+    let out = bin()
+        .args([
+            "navigate",
+            "tests/data/sim/crossing.toml",
+            "--global",
+            "straight",
+        ])
+        .args(["--local", "dwa", "--seed", "4", "--json", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in [
+        "scenario",
+        "global",
+        "local",
+        "seed",
+        "outcome",
+        "time_to_goal_s",
+        "path_length_m",
+        "global_path_length_m",
+        "compute_ms",
+        "steps",
+        "global_path",
+        "trace",
+        "obstacles",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(v["outcome"], "success");
+    assert_eq!(v["seed"], 4);
+    let t = &v["trace"];
+    let n = t["t"].as_array().unwrap().len();
+    assert_eq!(v["steps"].as_u64().unwrap() as usize, n - 1);
+    for key in ["x", "y", "theta", "v", "omega", "mode"] {
+        assert_eq!(t[key].as_array().unwrap().len(), n, "{key}");
+    }
+    assert!(t["mode"].as_array().unwrap().iter().any(|m| m == "avoid"));
+    let o = &v["obstacles"][0];
+    assert_eq!(o["x"].as_array().unwrap().len(), n);
+    assert_eq!(o["radius"], 0.5);
+    let saved: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    assert_eq!(saved["trace"], v["trace"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_input_exits_2_with_one_message() {
+    for args in [
+        vec!["navigate", "no-such-scenario"],
+        vec![
+            "navigate",
+            "tests/data/sim/open.toml",
+            "--local",
+            "teleport",
+        ],
+        vec![
+            "navigate",
+            "tests/data/sim/open.toml",
+            "--global",
+            "dijkstra",
+        ],
+    ] {
+        let out = bin().args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.starts_with("iaco-qdwa: error: "), "{err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}
+
+#[test]
+fn collision_is_a_result_not_a_failure() {
+    let out = bin()
+        .args([
+            "navigate",
+            "tests/data/sim/collide.toml",
+            "--global",
+            "straight",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["outcome"], "collision");
+    assert!(v["time_to_goal_s"].is_null());
+}
