@@ -126,6 +126,9 @@ pub struct Sample {
     pub clearance: f64,
     /// Raw velocity term, `v - robot.min_speed`, m/s.
     pub velocity: f64,
+    /// The smallest clearance along the rollout, unclamped: negative (the
+    /// depth at the first contact) when it meets an obstacle.
+    pub margin: f64,
     /// `dist(v, omega)` of Eq. 14 as read by [`AdmissibleDistance`], metres (may be infinite).
     pub dist: f64,
     /// J of Eq. 16 over the normalised terms; `-inf` when not admissible.
@@ -168,6 +171,10 @@ pub struct Dwa {
     eval: Evaluation,
     stopped_cycles: usize,
     turn_sign: f64,
+    /// Robot positions at the last calls of consecutive cycles (stuck rule).
+    history: std::collections::VecDeque<crate::grid::Point>,
+    last_t: f64,
+    escape_left: usize,
 }
 
 /// Values along an axis of the window: `lo, lo + res, ...` up to `hi`, and `hi`
@@ -314,6 +321,8 @@ impl Dwa {
                 let mut arc = 0.0;
                 let mut hit_arc = f64::INFINITY;
                 let mut reached = false;
+                let mut end_clear = f64::INFINITY;
+                let mut margin = f64::INFINITY;
                 let step_len = v.abs() * h;
                 for k in 1..=steps {
                     // Eq. 9-11: position with the old heading, then the heading.
@@ -325,10 +334,12 @@ impl Dwa {
                     let cl = clearance_at(&map, use_map, scratch, x, y, k as f64 * h, inflate, cap);
                     if cl < threshold {
                         hit_arc = arc;
+                        margin = cl;
                         min_clear = 0.0;
                         break;
                     }
                     arc += step_len;
+                    end_clear = cl;
                     if cl < min_clear {
                         min_clear = cl;
                     }
@@ -346,6 +357,12 @@ impl Dwa {
                 };
                 let clearance = min_clear.clamp(0.0, p.clearance_cap);
                 let dist = match p.admissible_distance {
+                    // No contact within the horizon: the arc plus the
+                    // clearance left at its end is free whichever way the
+                    // robot continues.
+                    AdmissibleDistance::ArcToCollision if hit_arc.is_infinite() => {
+                        arc + end_clear.clamp(0.0, p.clearance_cap)
+                    }
                     AdmissibleDistance::ArcToCollision => hit_arc,
                     AdmissibleDistance::MinClearance => clearance,
                 };
@@ -358,6 +375,7 @@ impl Dwa {
                     heading,
                     clearance,
                     velocity: v - robot.min_speed,
+                    margin: margin.min(min_clear),
                     dist,
                     score: f64::NEG_INFINITY,
                     admissible,
@@ -560,11 +578,11 @@ fn score(p: &DwaParams, out: &mut Evaluation) {
 /// The command when no sample is admissible: brake at maximum deceleration
 /// (the speed of the window closest to 0) and, among the yaw rates sampled
 /// at that speed, steer along the rollout that meets an obstacle latest
-/// (largest `dist`), then the one with the most clearance, then the best
-/// heading.
+/// (largest `dist`), then the one that meets it most shallowly (or keeps the
+/// most clearance), then the best heading.
 pub fn brake_command(eval: &Evaluation) -> (f64, f64) {
     let (v_brake, w_brake) = eval.window.brake();
-    let key = |s: &Sample| (s.dist.min(1e300), s.clearance, s.heading);
+    let key = |s: &Sample| (s.dist.min(1e300), s.margin.min(1e300), s.heading);
     let best = eval
         .samples
         .iter()
@@ -587,9 +605,38 @@ impl LocalPlanner for Dwa {
     /// The best admissible sample; with none, brake at maximum deceleration;
     /// when stuck (see [`Dwa::stuck_command`]), rotate in place toward the goal side.
     fn control(&mut self, ctx: &LocalContext) -> (f64, f64) {
+        // The escape rule: a robot that has made almost no headway for
+        // `stuck_window` consecutive cycles scores without the heading term
+        // for `escape_cycles` cycles (clearance and speed only), which takes it
+        // away from an obstacle lying straight between it and its goal.
+        if ctx.t - self.last_t > 1.5 * ctx.dt || ctx.t < self.last_t {
+            self.history.clear();
+        }
+        self.last_t = ctx.t;
+        self.history.push_back(ctx.state.position());
+        let window_len = self.params.stuck_window;
+        while self.history.len() > window_len + 1 {
+            self.history.pop_front();
+        }
+        if self.escape_left == 0
+            && window_len > 0
+            && self.history.len() == window_len + 1
+            && self.history[0].distance(ctx.state.position()) < self.params.stuck_distance
+            && ctx.state.position().distance(ctx.local_goal) > self.params.goal_reach_radius
+        {
+            self.escape_left = self.params.escape_cycles;
+            self.history.clear();
+        }
+        let heading_weight = self.params.heading_weight;
+        let escaping = self.escape_left > 0;
+        if escaping {
+            self.params.heading_weight = 0.0;
+            self.escape_left -= 1;
+        }
         let mut scratch = std::mem::take(&mut self.scratch);
         let mut eval = std::mem::take(&mut self.eval);
         self.evaluate_with(ctx, &mut scratch, &mut eval);
+        self.params.heading_weight = heading_weight;
         let window = eval.window;
         let chosen = eval
             .best
@@ -604,7 +651,7 @@ impl LocalPlanner for Dwa {
         } else {
             self.stopped_cycles = 0;
         }
-        if self.stopped_cycles >= self.params.stuck_cycles {
+        if !escaping && self.stopped_cycles >= self.params.stuck_cycles {
             return self.stuck_command(ctx, &window);
         }
         cmd
@@ -613,6 +660,9 @@ impl LocalPlanner for Dwa {
     fn begin_episode(&mut self, _seed: u64) {
         self.stopped_cycles = 0;
         self.turn_sign = 0.0;
+        self.history.clear();
+        self.last_t = 0.0;
+        self.escape_left = 0;
     }
 }
 

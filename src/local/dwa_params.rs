@@ -25,10 +25,10 @@ pub enum Normalisation {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum ObstaclePrediction {
-    /// It stays where it is now (purely reactive, as the paper's QDWA).
-    #[default]
+    /// It stays where it is now (purely reactive).
     Static,
-    /// It keeps its current velocity over the horizon.
+    /// It keeps its current velocity over the horizon (default).
+    #[default]
     ConstantVelocity,
 }
 
@@ -37,7 +37,8 @@ pub enum ObstaclePrediction {
 #[serde(rename_all = "kebab-case")]
 pub enum AdmissibleDistance {
     /// Arc length travelled along the rollout before it first meets an
-    /// obstacle (Fox et al.); infinite when it meets none within the horizon.
+    /// obstacle (Fox et al.); when it meets none within the horizon, its whole
+    /// arc plus the clearance at its end (free whichever way the robot goes on).
     #[default]
     ArcToCollision,
     /// The smallest clearance along the rollout (more conservative).
@@ -68,7 +69,7 @@ pub struct DwaParams {
     pub velocity_weight: f64,
     /// Scaling of the terms of J (default `sum`).
     pub normalisation: Normalisation,
-    /// Motion of sensed obstacles during a rollout (default `static`).
+    /// Motion of sensed obstacles during a rollout (default `constant-velocity`).
     pub prediction: ObstaclePrediction,
     /// Reading of dist in Eq. 14 (default `arc-to-collision`).
     pub admissible_distance: AdmissibleDistance,
@@ -83,6 +84,14 @@ pub struct DwaParams {
     pub stuck_speed: f64,
     /// Cycles stopped without choosing to speed up before rotating in place (default 5).
     pub stuck_cycles: usize,
+    /// Consecutive cycles over which headway is judged for the escape rule;
+    /// 0 disables it (default 20).
+    pub stuck_window: usize,
+    /// Less displacement than this over `stuck_window` cycles starts an
+    /// escape, metres (default 0.2).
+    pub stuck_distance: f64,
+    /// Cycles scored without the heading term during an escape (default 30).
+    pub escape_cycles: usize,
 }
 
 impl Default for DwaParams {
@@ -97,13 +106,16 @@ impl Default for DwaParams {
             clearance_weight: 0.2,
             velocity_weight: 0.1,
             normalisation: Normalisation::Sum,
-            prediction: ObstaclePrediction::Static,
+            prediction: ObstaclePrediction::ConstantVelocity,
             admissible_distance: AdmissibleDistance::ArcToCollision,
             clearance_cap: 3.0,
             safety_margin: 0.05,
             goal_reach_radius: 0.3,
             stuck_speed: 0.05,
             stuck_cycles: 5,
+            stuck_window: 20,
+            stuck_distance: 0.2,
+            escape_cycles: 30,
         }
     }
 }
@@ -144,6 +156,7 @@ impl DwaParams {
             ("safety_margin", self.safety_margin),
             ("goal_reach_radius", self.goal_reach_radius),
             ("stuck_speed", self.stuck_speed),
+            ("stuck_distance", self.stuck_distance),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(Error::out_of_range(name, v, "[0, inf)"));
@@ -162,6 +175,14 @@ impl DwaParams {
                 self.stuck_cycles as f64,
                 "[1, 1000000]",
             ));
+        }
+        for (name, v) in [
+            ("stuck_window", self.stuck_window),
+            ("escape_cycles", self.escape_cycles),
+        ] {
+            if v > 1_000_000 {
+                return Err(Error::out_of_range(name, v as f64, "[0, 1000000]"));
+            }
         }
         Ok(())
     }
