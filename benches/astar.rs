@@ -122,7 +122,7 @@ fn random_map_20x30() -> Grid {
 fn bench_any_angle(c: &mut Criterion) {
     let small = random_map_20x30();
     let (maze, entries) = maze();
-    let sample: Vec<&ScenEntry> = entries.iter().step_by(107).collect();
+    let sample: Vec<&ScenEntry> = entries.iter().step_by(214).collect();
     let mut group = c.benchmark_group("any-angle");
     group
         .sample_size(10)

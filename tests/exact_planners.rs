@@ -392,3 +392,73 @@ proptest! {
         }
     }
 }
+
+/// The any-angle optimum restricted to "corner" vertices: start, goal and the
+/// free cells with a blocked (or off-map) cell among their 8 neighbours.
+fn corner_vertices_optimum(grid: &Grid, start: Cell, goal: Cell) -> Option<f64> {
+    let n = grid.width() * grid.height();
+    let near_obstacle = |c: Cell| {
+        (-1..=1).any(|dy| (-1..=1).any(|dx| grid.is_blocked(Cell::new(c.x + dx, c.y + dy))))
+    };
+    let verts: Vec<usize> = (0..n)
+        .filter(|&i| {
+            let c = grid.cell_of(i);
+            grid.is_free(c) && (c == start || c == goal || near_obstacle(c))
+        })
+        .collect();
+    let mut adj = vec![Vec::new(); n];
+    for (k, &a) in verts.iter().enumerate() {
+        for &b in &verts[k + 1..] {
+            let (ca, cb) = (grid.cell_of(a), grid.cell_of(b));
+            if segment_free(grid, ca, cb) {
+                let d = ca.distance(cb);
+                adj[a].push((b, d));
+                adj[b].push((a, d));
+            }
+        }
+    }
+    dijkstra(n, grid.index(start), grid.index(goal), |u| adj[u].clone())
+}
+
+/// Why the any-angle planner takes every free cell as a possible vertex:
+/// on seeded random maps, vertices next to obstacles are not always enough
+/// for the cell-centre optimum. The maps where they fall short are kept as
+/// checks that the planner still finds the true optimum there.
+#[test]
+fn corner_cells_are_not_a_sufficient_vertex_set() {
+    use rand::RngExt;
+    let mut rng = iaco_qdwa::rng::rng_from_seed(11);
+    let mut shortfalls = 0;
+    for _ in 0..300 {
+        let (w, h) = (rng.random_range(6..=14), rng.random_range(4..=9));
+        let mut grid = Grid::new(w, h).unwrap();
+        for i in 0..w * h {
+            if rng.random::<f64>() < 0.12 {
+                grid.set_blocked(grid.cell_of(i), true);
+            }
+        }
+        let start = Cell::new(0, rng.random_range(0..h as i32));
+        let goal = Cell::new(w as i32 - 1, rng.random_range(0..h as i32));
+        grid.set_blocked(start, false);
+        grid.set_blocked(goal, false);
+        let (Some(full), Some(corner)) = (
+            any_angle_reference(&grid, start, goal),
+            corner_vertices_optimum(&grid, start, goal),
+        ) else {
+            continue;
+        };
+        assert!(corner >= full - 1e-9);
+        let got = AnyAngle.plan(&grid, start, goal, 0).unwrap();
+        assert!(
+            (got.length - full).abs() < 1e-9,
+            "{:?}: {} vs {full}",
+            grid.to_rows(),
+            got.length
+        );
+        if corner > full + 1e-9 {
+            shortfalls += 1;
+        }
+    }
+    assert!(shortfalls > 0, "no map where corner vertices fall short");
+    eprintln!("corner vertices fell short of the optimum on {shortfalls} of 300 maps");
+}

@@ -160,6 +160,7 @@ pub(crate) struct Scratch {
     pub closed: u32,
     pub heap: BinaryHeap<u128>,
     pub expanded: Vec<u32>,
+    pub lane: Vec<u32>,
 }
 
 impl Scratch {
@@ -172,6 +173,7 @@ impl Scratch {
             closed: 1,
             heap: BinaryHeap::new(),
             expanded: Vec::new(),
+            lane: Vec::new(),
         }
     }
 
@@ -186,6 +188,7 @@ impl Scratch {
         self.closed = self.open + 1;
         self.heap.clear();
         self.expanded.clear();
+        self.lane.clear();
     }
 
     #[inline]
@@ -217,6 +220,12 @@ impl Scratch {
     }
 }
 
+/// Relative tolerance under which two `f` values count as equal (a tie).
+/// Distinct path costs `a + b sqrt 2` differ by far more on maps whose paths
+/// are shorter than about 10^5 cells; rounding of the sums stays far below it.
+/// Taking a tie for a difference only costs speed, never optimality.
+const TIE_TOLERANCE: f64 = 1e-12;
+
 /// Octile distance between `(x, y)` and `(gx, gy)`.
 #[inline]
 fn octile(x: i64, y: i64, gx: i64, gy: i64) -> f64 {
@@ -226,23 +235,132 @@ fn octile(x: i64, y: i64, gx: i64, gy: i64) -> f64 {
     hi as f64 + (SQRT_2 - 1.0) * lo as f64
 }
 
+/// Buckets per cell of `f` in [`RingQueue`].
+const BUCKETS_PER_CELL: f64 = 16.0;
+/// Buckets in the ring of [`RingQueue`]: more than the `f` range of the open
+/// list (`2 sqrt 2` cells, see there) times [`BUCKETS_PER_CELL`].
+const RING: usize = 64;
+
+/// The open list of [`AstarSearch`]: a ring of `f` buckets (1/16 cell wide)
+/// in front of a small exact heap for the current bucket.
+///
+/// With a consistent heuristic the `f` taken from the open list never
+/// decreases, and a cell pushed while expanding a cell of `f = F` has
+/// `f <= F + 2 max(move) = F + 2 sqrt 2` (the move adds its cost to `g` and at
+/// most its cost to `h`). So every open `f` lies in `[F, F + 2 sqrt 2]`,
+/// which spans 46 buckets, fewer than the ring's 64: bucket numbers never
+/// alias. Within the current bucket the exact heap keys decide (smallest `f`,
+/// then largest `g`), so cells leave in exactly the order of one binary heap,
+/// but each heap holds only the cells of one bucket.
+#[derive(Debug, Clone)]
+struct RingQueue {
+    buckets: Vec<Vec<u128>>,
+    current: BinaryHeap<u128>,
+    current_bucket: u64,
+    pending: usize,
+}
+
+impl RingQueue {
+    fn new() -> Self {
+        RingQueue {
+            buckets: vec![Vec::new(); RING],
+            current: BinaryHeap::new(),
+            current_bucket: 0,
+            pending: 0,
+        }
+    }
+
+    #[inline]
+    fn bucket_of(f: f64) -> u64 {
+        (f * BUCKETS_PER_CELL) as u64
+    }
+
+    /// Empties the queue and starts its buckets at `f`.
+    fn reset(&mut self, f: f64) {
+        if self.pending > 0 {
+            self.buckets.iter_mut().for_each(Vec::clear);
+        }
+        self.current.clear();
+        self.pending = 0;
+        self.current_bucket = Self::bucket_of(f);
+    }
+
+    #[inline]
+    fn push(&mut self, f: f64, key: u128) {
+        let b = Self::bucket_of(f);
+        if b <= self.current_bucket {
+            // Below the current bucket only by rounding.
+            self.current.push(key);
+        } else {
+            self.buckets[(b % RING as u64) as usize].push(key);
+            self.pending += 1;
+        }
+    }
+
+    #[inline]
+    fn pop(&mut self) -> Option<u128> {
+        loop {
+            if let Some(k) = self.current.pop() {
+                return Some(k);
+            }
+            if self.pending == 0 {
+                return None;
+            }
+            let mut advanced = false;
+            for _ in 0..RING {
+                self.current_bucket += 1;
+                let r = (self.current_bucket % RING as u64) as usize;
+                if !self.buckets[r].is_empty() {
+                    self.pending -= self.buckets[r].len();
+                    self.current.extend(self.buckets[r].drain(..));
+                    advanced = true;
+                    break;
+                }
+            }
+            if !advanced {
+                // Not reachable while `pending` counts the bucket contents.
+                return None;
+            }
+        }
+    }
+}
+
 /// A reusable A* search over one grid: build once, query many times.
 #[derive(Debug, Clone)]
 pub struct AstarSearch {
     masks: MoveMasks,
-    scratch: Scratch,
+    nodes: Vec<Node>,
+    open_stamp: u32,
+    closed_stamp: u32,
+    open: RingQueue,
+    lane: Vec<u32>,
+    expanded: Vec<u32>,
     goal: usize,
     found: bool,
+}
+
+/// The search state of one cell, kept together so that one access brings all
+/// of it: cost, parent index and the stamp of the query that last touched it.
+#[derive(Debug, Clone, Copy, Default)]
+struct Node {
+    g: f64,
+    parent: u32,
+    stamp: u32,
 }
 
 impl AstarSearch {
     /// A search over `grid` (precomputes the passable moves of every cell).
     pub fn new(grid: &Grid) -> Self {
         let masks = MoveMasks::new(grid);
-        let scratch = Scratch::new(masks.len());
+        let nodes = vec![Node::default(); masks.len()];
         AstarSearch {
             masks,
-            scratch,
+            nodes,
+            open_stamp: 0,
+            closed_stamp: 1,
+            open: RingQueue::new(),
+            lane: Vec::new(),
+            expanded: Vec::new(),
             goal: 0,
             found: false,
         }
@@ -259,9 +377,16 @@ impl AstarSearch {
     /// The path is then available from [`AstarSearch::path`].
     pub fn search(&mut self, start: Cell, goal: Cell) -> Option<f64> {
         self.found = false;
+        if self.closed_stamp >= u32::MAX - 2 {
+            self.nodes.iter_mut().for_each(|n| n.stamp = 0);
+            self.closed_stamp = 1;
+        }
+        self.open_stamp = self.closed_stamp + 1;
+        self.closed_stamp = self.open_stamp + 1;
+        let (open_stamp, closed_stamp) = (self.open_stamp, self.closed_stamp);
+        self.lane.clear();
+        self.expanded.clear();
         let m = &self.masks;
-        let s = &mut self.scratch;
-        s.begin();
         let inside =
             |c: Cell| c.x >= 0 && c.y >= 0 && (c.x as usize) < m.width && (c.y as usize) < m.height;
         if !inside(start) || !inside(goal) {
@@ -272,56 +397,75 @@ impl AstarSearch {
         if !m.free[si] || !m.free[gi] {
             return None;
         }
-        if si == gi {
-            s.parent[si] = si as u32;
-            s.stamp[si] = s.closed;
-            s.expanded.push(si as u32);
-            self.goal = gi;
-            self.found = true;
-            return Some(0.0);
-        }
+        let nodes = &mut self.nodes;
+        nodes[si] = Node {
+            g: 0.0,
+            parent: si as u32,
+            stamp: open_stamp,
+        };
         let (gx, gy) = (i64::from(goal.x), i64::from(goal.y));
-        let w = m.width;
-        s.g[si] = 0.0;
-        s.parent[si] = si as u32;
-        s.stamp[si] = s.open;
-        s.heap.push(heap_key(
-            octile(i64::from(start.x), i64::from(start.y), gx, gy),
-            0.0,
-            si,
-        ));
-        while let Some(key) = s.heap.pop() {
-            let i = key_index(key);
-            if s.stamp[i] == s.closed {
+        let w = m.width as u32;
+        let f0 = octile(i64::from(start.x), i64::from(start.y), gx, gy);
+        let open = &mut self.open;
+        let lane = &mut self.lane;
+        let expanded = &mut self.expanded;
+        open.reset(f0);
+        open.push(f0, heap_key(f0, 0.0, si));
+        // `level` is the f of the last cell taken from the open list. A child
+        // whose f equals it (up to rounding) is a minimum of the open list
+        // too, so it goes on the `lane` stack, which is served first: cheaper
+        // than the queue, and depth-first among ties.
+        let mut level = f0;
+        loop {
+            let i = if let Some(i) = lane.pop() {
+                i as usize
+            } else if let Some(key) = open.pop() {
+                let i = key_index(key);
+                if nodes[i].stamp != closed_stamp {
+                    level = f64::from_bits(!((key >> 64) as u64));
+                }
+                i
+            } else {
+                break;
+            };
+            let node = &mut nodes[i];
+            if node.stamp == closed_stamp {
                 continue;
             }
-            s.stamp[i] = s.closed;
-            s.expanded.push(i as u32);
+            node.stamp = closed_stamp;
+            let g = node.g;
+            expanded.push(i as u32);
             if i == gi {
                 self.goal = gi;
                 self.found = true;
-                return Some(s.g[i]);
+                return Some(g);
             }
-            let g = s.g[i];
-            let x = (i % w) as i64;
-            let y = (i / w) as i64;
+            let tie = level + TIE_TOLERANCE * (1.0 + level);
+            let x = i64::from(i as u32 % w);
+            let y = i64::from(i as u32 / w);
             let mut bits = m.masks[i];
             while bits != 0 {
                 let k = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
                 let j = (i as isize + m.offsets[k]) as usize;
-                let st = s.stamp[j];
-                if st == s.closed {
+                let n = &mut nodes[j];
+                if n.stamp == closed_stamp {
                     continue;
                 }
                 let ng = g + MOVE_COST[k];
-                if st != s.open || ng < s.g[j] {
-                    s.g[j] = ng;
-                    s.parent[j] = i as u32;
-                    s.stamp[j] = s.open;
+                if n.stamp != open_stamp || ng < n.g {
+                    *n = Node {
+                        g: ng,
+                        parent: i as u32,
+                        stamp: open_stamp,
+                    };
                     let (dx, dy) = MOVES8[k];
-                    let h = octile(x + i64::from(dx), y + i64::from(dy), gx, gy);
-                    s.heap.push(heap_key(ng + h, ng, j));
+                    let f = ng + octile(x + i64::from(dx), y + i64::from(dy), gx, gy);
+                    if f <= tie {
+                        lane.push(j as u32);
+                    } else {
+                        open.push(f, heap_key(f, ng, j));
+                    }
                 }
             }
         }
@@ -334,20 +478,30 @@ impl AstarSearch {
         if !self.found {
             return Vec::new();
         }
-        self.scratch.path_to(&self.masks, self.goal)
+        let mut path = vec![self.masks.cell(self.goal)];
+        let mut i = self.goal;
+        // A parent chain has at most one entry per cell; the bound guards
+        // against a loop.
+        for _ in 0..self.nodes.len() {
+            let p = self.nodes[i].parent as usize;
+            if p == i {
+                break;
+            }
+            path.push(self.masks.cell(p));
+            i = p;
+        }
+        path.reverse();
+        path
     }
 
     /// The cells expanded by the last search, in expansion order.
     pub fn expanded(&self) -> impl ExactSizeIterator<Item = Cell> + '_ {
-        self.scratch
-            .expanded
-            .iter()
-            .map(|&i| self.masks.cell(i as usize))
+        self.expanded.iter().map(|&i| self.masks.cell(i as usize))
     }
 
     /// Number of cells expanded by the last search.
     pub fn expanded_count(&self) -> usize {
-        self.scratch.expanded.len()
+        self.expanded.len()
     }
 }
 
