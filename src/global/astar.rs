@@ -235,11 +235,58 @@ fn octile(x: i64, y: i64, gx: i64, gy: i64) -> f64 {
     hi as f64 + (SQRT_2 - 1.0) * lo as f64
 }
 
+/// Bits of [`Node::parent`] that hold the parent index (maps have at most
+/// `2^28` cells, [`crate::grid::MAX_CELLS`]); the top four hold the move that
+/// reached the cell, [`NO_MOVE`] for the start.
+const PARENT_MASK: u32 = (1 << 28) - 1;
+/// The "move" of the start cell, which has no parent.
+const NO_MOVE: u32 = 8;
+
+/// `SKIP[k][mask]`: the moves from a cell reached by move `k` from a parent
+/// whose move byte is `mask` that lead to the parent or to a cell the parent
+/// reaches by one move. Such a relaxation can never improve: the parent, with
+/// a smaller cost, already offered that cell a move of length at most
+/// `sqrt 2`, less than the two moves (at least 2) through this cell.
+const SKIP: [[u8; 256]; 8] = skip_table();
+
+const fn skip_table() -> [[u8; 256]; 8] {
+    let mut t = [[0u8; 256]; 8];
+    let mut k_in = 0;
+    while k_in < 8 {
+        let (ax, ay) = MOVES8[k_in];
+        let mut mask = 0;
+        while mask < 256 {
+            let mut skip = 0u8;
+            let mut k = 0;
+            while k < 8 {
+                let (bx, by) = MOVES8[k];
+                let (nx, ny) = (ax + bx, ay + by);
+                if nx == 0 && ny == 0 {
+                    skip |= 1 << k;
+                } else if nx.abs() <= 1 && ny.abs() <= 1 {
+                    let mut m = 0;
+                    while m < 8 {
+                        if MOVES8[m].0 == nx && MOVES8[m].1 == ny && (mask >> m) & 1 == 1 {
+                            skip |= 1 << k;
+                        }
+                        m += 1;
+                    }
+                }
+                k += 1;
+            }
+            t[k_in][mask] = skip;
+            mask += 1;
+        }
+        k_in += 1;
+    }
+    t
+}
+
 /// Buckets per cell of `f` in [`RingQueue`].
-const BUCKETS_PER_CELL: f64 = 16.0;
+const BUCKETS_PER_CELL: f64 = 64.0;
 /// Buckets in the ring of [`RingQueue`]: more than the `f` range of the open
 /// list (`2 sqrt 2` cells, see there) times [`BUCKETS_PER_CELL`].
-const RING: usize = 64;
+const RING: usize = 256;
 
 /// The open list of [`AstarSearch`]: a ring of `f` buckets (1/16 cell wide)
 /// in front of a small exact heap for the current bucket.
@@ -254,8 +301,8 @@ const RING: usize = 64;
 /// but each heap holds only the cells of one bucket.
 #[derive(Debug, Clone)]
 struct RingQueue {
-    buckets: Vec<Vec<u128>>,
-    current: BinaryHeap<u128>,
+    buckets: Vec<Vec<u64>>,
+    current: BinaryHeap<u64>,
     current_bucket: u64,
     pending: usize,
 }
@@ -285,23 +332,40 @@ impl RingQueue {
         self.current_bucket = Self::bucket_of(f);
     }
 
+    /// Queues cell `index` at `f`. The key is the position of `f` inside
+    /// its bucket in units of `2^-32` bucket (about `4e-12` cells, far finer
+    /// than the gap between two distinct path costs), inverted so that the
+    /// max-heap pops the smallest, then the cell index.
     #[inline]
-    fn push(&mut self, f: f64, key: u128) {
-        let b = Self::bucket_of(f);
+    fn push(&mut self, f: f64, index: usize) {
+        let scaled = f * BUCKETS_PER_CELL;
+        let b = scaled as u64;
         if b <= self.current_bucket {
-            // Below the current bucket only by rounding.
-            self.current.push(key);
+            // At or (by rounding only) below the current bucket.
+            let frac = if b == self.current_bucket {
+                scaled - b as f64
+            } else {
+                0.0
+            };
+            self.current.push(Self::key(frac, index));
         } else {
-            self.buckets[(b % RING as u64) as usize].push(key);
+            self.buckets[(b % RING as u64) as usize].push(Self::key(scaled - b as f64, index));
             self.pending += 1;
         }
     }
 
     #[inline]
-    fn pop(&mut self) -> Option<u128> {
+    fn key(frac: f64, index: usize) -> u64 {
+        let q = (frac * 4_294_967_296.0) as u64;
+        ((u64::from(u32::MAX) - q.min(u64::from(u32::MAX))) << 32) | (index as u64 & 0xFFFF_FFFF)
+    }
+
+    /// The cell index with the smallest `f`, or `None` when empty.
+    #[inline]
+    fn pop(&mut self) -> Option<usize> {
         loop {
             if let Some(k) = self.current.pop() {
-                return Some(k);
+                return Some((k & 0xFFFF_FFFF) as usize);
             }
             if self.pending == 0 {
                 return None;
@@ -312,7 +376,11 @@ impl RingQueue {
                 let r = (self.current_bucket % RING as u64) as usize;
                 if !self.buckets[r].is_empty() {
                     self.pending -= self.buckets[r].len();
-                    self.current.extend(self.buckets[r].drain(..));
+                    // `current` is empty: heapify the bucket in place and hand
+                    // the old (empty) heap's buffer to the bucket.
+                    let bucket = std::mem::take(&mut self.buckets[r]);
+                    let old = std::mem::replace(&mut self.current, BinaryHeap::from(bucket));
+                    self.buckets[r] = old.into_vec();
                     advanced = true;
                     break;
                 }
@@ -400,7 +468,7 @@ impl AstarSearch {
         let nodes = &mut self.nodes;
         nodes[si] = Node {
             g: 0.0,
-            parent: si as u32,
+            parent: si as u32 | (NO_MOVE << 28),
             stamp: open_stamp,
         };
         let (gx, gy) = (i64::from(goal.x), i64::from(goal.y));
@@ -410,7 +478,7 @@ impl AstarSearch {
         let lane = &mut self.lane;
         let expanded = &mut self.expanded;
         open.reset(f0);
-        open.push(f0, heap_key(f0, 0.0, si));
+        open.push(f0, si);
         // `level` is the f of the last cell taken from the open list. A child
         // whose f equals it (up to rounding) is a minimum of the open list
         // too, so it goes on the `lane` stack, which is served first: cheaper
@@ -419,10 +487,10 @@ impl AstarSearch {
         loop {
             let i = if let Some(i) = lane.pop() {
                 i as usize
-            } else if let Some(key) = open.pop() {
-                let i = key_index(key);
+            } else if let Some(i) = open.pop() {
                 if nodes[i].stamp != closed_stamp {
-                    level = f64::from_bits(!((key >> 64) as u64));
+                    let c = m.cell(i);
+                    level = nodes[i].g + octile(i64::from(c.x), i64::from(c.y), gx, gy);
                 }
                 i
             } else {
@@ -434,6 +502,8 @@ impl AstarSearch {
             }
             node.stamp = closed_stamp;
             let g = node.g;
+            let via = (node.parent >> 28) as usize;
+            let parent = (node.parent & PARENT_MASK) as usize;
             expanded.push(i as u32);
             if i == gi {
                 self.goal = gi;
@@ -444,19 +514,27 @@ impl AstarSearch {
             let x = i64::from(i as u32 % w);
             let y = i64::from(i as u32 / w);
             let mut bits = m.masks[i];
+            if via < 8 {
+                bits &= !SKIP[via][m.masks[parent] as usize];
+            }
             while bits != 0 {
                 let k = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
                 let j = (i as isize + m.offsets[k]) as usize;
                 let n = &mut nodes[j];
-                if n.stamp == closed_stamp {
-                    continue;
-                }
+                // The cost to beat: g when open, -1 when closed (never beaten),
+                // infinity when not seen in this query. Selects, not branches.
+                let seen = if n.stamp == closed_stamp {
+                    -1.0
+                } else {
+                    f64::INFINITY
+                };
+                let to_beat = if n.stamp == open_stamp { n.g } else { seen };
                 let ng = g + MOVE_COST[k];
-                if n.stamp != open_stamp || ng < n.g {
+                if ng < to_beat {
                     *n = Node {
                         g: ng,
-                        parent: i as u32,
+                        parent: i as u32 | ((k as u32) << 28),
                         stamp: open_stamp,
                     };
                     let (dx, dy) = MOVES8[k];
@@ -464,7 +542,7 @@ impl AstarSearch {
                     if f <= tie {
                         lane.push(j as u32);
                     } else {
-                        open.push(f, heap_key(f, ng, j));
+                        open.push(f, j);
                     }
                 }
             }
@@ -483,7 +561,7 @@ impl AstarSearch {
         // A parent chain has at most one entry per cell; the bound guards
         // against a loop.
         for _ in 0..self.nodes.len() {
-            let p = self.nodes[i].parent as usize;
+            let p = (self.nodes[i].parent & PARENT_MASK) as usize;
             if p == i {
                 break;
             }
