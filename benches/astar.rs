@@ -53,6 +53,12 @@ fn pathfinding_astar(grid: &Grid, start: Cell, goal: Cell) -> Option<(Vec<Cell>,
     )
 }
 
+/// CPU time of this thread in nanoseconds, where the kernel tells it.
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
 fn bench_astar(c: &mut Criterion) {
     let (grid, entries) = maze();
     let mut search = AstarSearch::new(&grid);
@@ -75,6 +81,30 @@ fn bench_astar(c: &mut Criterion) {
         "{} queries; pathfinding (100/141 costs) missed the optimum on {pf_off} of them",
         entries.len()
     );
+
+    // On a shared machine wall time swings with the load; the CPU time of
+    // this thread (Linux schedstat) does much less. Three interleaved rounds.
+    for round in 1..=3 {
+        let (Some(t0), mut ours) = (thread_cpu_ns(), 0) else {
+            break;
+        };
+        for e in &entries {
+            search.search(e.start, e.goal);
+            black_box(search.path());
+        }
+        let t1 = thread_cpu_ns().unwrap_or(t0);
+        ours += t1 - t0;
+        for e in &entries {
+            black_box(pathfinding_astar(&grid, e.start, e.goal));
+        }
+        let theirs = thread_cpu_ns().unwrap_or(t1) - t1;
+        eprintln!(
+            "cpu time, round {round}: AstarSearch {:.1} ms, pathfinding {:.1} ms, ratio {:.2}",
+            ours as f64 / 1e6,
+            theirs as f64 / 1e6,
+            theirs as f64 / ours.max(1) as f64
+        );
+    }
 
     let mut group = c.benchmark_group("maze-128-all-lines");
     group

@@ -7,16 +7,27 @@
 //! `sqrt 2`; the octile distance is an exact, consistent heuristic for this
 //! graph, so the first time the goal is expanded its cost is optimal.
 //!
-//! [`AstarSearch`] is the fast, reusable form: the grid is turned once into a
-//! byte per cell holding its passable moves ([`MoveMasks`]), and the per-query
-//! arrays (cost, parent, state) are flat, indexed by cell and reused between
-//! queries through a generation stamp, so a query touches only the cells it
-//! visits. Open cells sit in a binary heap of packed `u128` keys: smallest `f`
-//! first, ties broken towards the larger `g` (deeper cells), then the larger
-//! index, which makes the search deterministic. Costs are `f64`: every path
-//! cost is `a + b sqrt 2` for integers `a, b`, and two different such values
-//! on a map of up to 2^28 cells differ by far more than the rounding error of
-//! the sums, so the search is exactly optimal.
+//! [`AstarSearch`] is the fast, reusable form:
+//!
+//! - the grid is turned once into a byte per cell holding its passable moves
+//!   ([`MoveMasks`]), so the inner loop has no bounds or corner tests;
+//! - the per-cell state (cost, parent and the move that reached it, a stamp)
+//!   is one flat array reused between queries through a generation stamp, so
+//!   a query touches only the cells it visits;
+//! - moves into the parent or into a cell the parent reaches by one move are
+//!   skipped: such a relaxation can never improve (see `SKIP`);
+//! - a child whose `f` equals the current minimum goes on a stack served
+//!   first (ties, depth first); the others go to a ring of `f` buckets, 1/64
+//!   cell wide, in front of a small heap for the current bucket
+//!   (`RingQueue`): the open `f` values of a consistent heuristic with moves
+//!   of at most `sqrt 2` always lie within `2 sqrt 2` of the minimum.
+//!
+//! Costs are `f64`. Every path cost is `a + b sqrt 2` for integers `a, b`;
+//! two different such values differ by about `1 / (4 sqrt 2 n)` or more for
+//! paths of `n` cells, far more than the rounding of the sums for paths up to
+//! about `10^5` cells, so the search is exactly optimal (integer costs such
+//! as 100/141 are not: they can prefer a path that is in fact longer).
+//! Ties are broken by cell index, so the search is deterministic.
 //!
 //! [`Astar`] is the [`GlobalPlanner`]; it builds a search per call.
 
@@ -288,17 +299,17 @@ const BUCKETS_PER_CELL: f64 = 64.0;
 /// list (`2 sqrt 2` cells, see there) times [`BUCKETS_PER_CELL`].
 const RING: usize = 256;
 
-/// The open list of [`AstarSearch`]: a ring of `f` buckets (1/16 cell wide)
-/// in front of a small exact heap for the current bucket.
+/// The open list of [`AstarSearch`]: a ring of `f` buckets (1/64 cell wide)
+/// in front of a small heap for the current bucket.
 ///
 /// With a consistent heuristic the `f` taken from the open list never
 /// decreases, and a cell pushed while expanding a cell of `f = F` has
 /// `f <= F + 2 max(move) = F + 2 sqrt 2` (the move adds its cost to `g` and at
 /// most its cost to `h`). So every open `f` lies in `[F, F + 2 sqrt 2]`,
-/// which spans 46 buckets, fewer than the ring's 64: bucket numbers never
-/// alias. Within the current bucket the exact heap keys decide (smallest `f`,
-/// then largest `g`), so cells leave in exactly the order of one binary heap,
-/// but each heap holds only the cells of one bucket.
+/// which spans 182 buckets, fewer than the ring's 256: bucket numbers never
+/// alias. Within the current bucket a heap orders the cells by `f` (to about
+/// `4e-12` cells, see [`RingQueue::push`]), so cells leave in `f` order as
+/// from one binary heap, but each heap holds only the cells of one bucket.
 #[derive(Debug, Clone)]
 struct RingQueue {
     buckets: Vec<Vec<u64>>,
@@ -335,7 +346,7 @@ impl RingQueue {
     /// Queues cell `index` at `f`. The key is the position of `f` inside
     /// its bucket in units of `2^-32` bucket (about `4e-12` cells, far finer
     /// than the gap between two distinct path costs), inverted so that the
-    /// max-heap pops the smallest, then the cell index.
+    /// max-heap pops the smallest, then the cell index (ties in `f`).
     #[inline]
     fn push(&mut self, f: f64, index: usize) {
         let scaled = f * BUCKETS_PER_CELL;
@@ -484,14 +495,15 @@ impl AstarSearch {
         // too, so it goes on the `lane` stack, which is served first: cheaper
         // than the queue, and depth-first among ties.
         let mut level = f0;
+        let mut from_queue = false;
         loop {
             let i = if let Some(i) = lane.pop() {
                 i as usize
             } else if let Some(i) = open.pop() {
-                if nodes[i].stamp != closed_stamp {
-                    let c = m.cell(i);
-                    level = nodes[i].g + octile(i64::from(c.x), i64::from(c.y), gx, gy);
+                if nodes[i].stamp == closed_stamp {
+                    continue;
                 }
+                from_queue = true;
                 i
             } else {
                 break;
@@ -499,6 +511,12 @@ impl AstarSearch {
             let node = &mut nodes[i];
             if node.stamp == closed_stamp {
                 continue;
+            }
+            let x = i64::from(i as u32 % w);
+            let y = i64::from(i as u32 / w);
+            if from_queue {
+                level = node.g + octile(x, y, gx, gy);
+                from_queue = false;
             }
             node.stamp = closed_stamp;
             let g = node.g;
@@ -511,8 +529,6 @@ impl AstarSearch {
                 return Some(g);
             }
             let tie = level + TIE_TOLERANCE * (1.0 + level);
-            let x = i64::from(i as u32 % w);
-            let y = i64::from(i as u32 / w);
             let mut bits = m.masks[i];
             if via < 8 {
                 bits &= !SKIP[via][m.masks[parent] as usize];
