@@ -32,8 +32,8 @@
 use std::f64::consts::SQRT_2;
 
 use crate::error::Result;
-use crate::global::astar::{Scratch, heap_key, key_index};
-use crate::global::theta_star::theta_star;
+use crate::global::astar::{MoveMasks, Scratch, heap_key, key_index};
+use crate::global::theta_star::{centre_distance, theta_star_search};
 use crate::global::{GlobalPlanner, Plan, check_endpoints};
 use crate::grid::{Cell, Grid, line_of_sight, path_length};
 
@@ -69,30 +69,46 @@ pub fn any_angle(grid: &Grid, start: Cell, goal: Cell) -> AnyAngleResult {
             theta_length: 0.0,
         };
     }
-    let theta = theta_star(grid, start, goal);
-    if theta.path.is_empty() {
+    let width = grid.width();
+    let height = grid.height() as i32;
+    let m = MoveMasks::new(grid);
+    let mut s = Scratch::new(m.len());
+    let cell = |i: usize| Cell::new((i % width) as i32, (i / width) as i32);
+    let index = |c: Cell| c.y as usize * width + c.x as usize;
+    let si = index(start);
+    let gi = index(goal);
+    if !theta_star_search(grid, &m, &mut s, start, goal) {
         return AnyAngleResult {
             path: Vec::new(),
-            expanded: theta.expanded,
+            expanded: s.expanded.iter().map(|&i| cell(i as usize)).collect(),
             theta_length: 0.0,
         };
     }
-    let bound = path_length(&theta.path);
+    let theta_path = s.path_to(&m, gi);
+    let bound = path_length(&theta_path);
     let limit = bound + 1e-9 * bound.max(1.0);
-
-    let width = grid.width();
-    let height = grid.height() as i32;
     let free: Vec<bool> = grid.blocked_cells().iter().map(|&b| !b).collect();
-    let cell = |i: usize| Cell::new((i % width) as i32, (i / width) as i32);
-    let index = |c: Cell| c.y as usize * width + c.x as usize;
-    let mut s = Scratch::new(free.len());
+
+    // Seed the search with the Theta* labels: each is the cost of a real
+    // path of free segments (its parent chain), so an upper bound on the
+    // optimum of its cell. A* stays exact with such labels (the first open
+    // cell of an optimal path still carries its optimal cost and a smaller
+    // f), and the "cost first" test then rejects most candidates before
+    // their line of sight is computed.
+    let (theta_open, theta_closed) = (s.open, s.closed);
     s.begin();
-    let si = index(start);
-    let gi = index(goal);
+    for j in 0..free.len() {
+        if s.stamp[j] == theta_open || s.stamp[j] == theta_closed {
+            let f = s.g[j] + centre_distance(cell(j), goal);
+            if f <= limit {
+                s.stamp[j] = s.open;
+                s.heap.push(heap_key(f, s.g[j], j));
+            }
+        }
+    }
     s.g[si] = 0.0;
     s.parent[si] = si as u32;
     s.stamp[si] = s.open;
-    s.heap.push(heap_key(start.distance(goal), 0.0, si));
 
     let mut prev: Vec<bool> = Vec::with_capacity(width);
     let mut cur: Vec<bool> = Vec::with_capacity(width);
@@ -155,8 +171,8 @@ pub fn any_angle(grid: &Grid, start: Cell, goal: Cell) -> AnyAngleResult {
                         cur.push(false);
                         continue;
                     }
-                    let ng = gu + f64::from(k as i32).hypot(f64::from(dy));
-                    let hv = v.distance(goal);
+                    let ng = gu + ((k * k) as f64 + f64::from(dy * dy)).sqrt();
+                    let hv = centre_distance(v, goal);
                     // A cell met by a segment u -> v of a candidate edge lies
                     // within sqrt(2)/2 of a point of it, whose bound is at most
                     // `limit`: cells beyond `limit + sqrt 2` carry no candidate.
@@ -207,7 +223,7 @@ pub fn any_angle(grid: &Grid, start: Cell, goal: Cell) -> AnyAngleResult {
     } else {
         // Not reached in exact arithmetic (the Theta* path passes every
         // pruning); kept so that a rounding surprise still returns a valid path.
-        theta.path
+        theta_path
     };
     AnyAngleResult {
         path,

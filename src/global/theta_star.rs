@@ -32,6 +32,15 @@ pub struct ThetaResult {
     pub expanded: Vec<Cell>,
 }
 
+/// Euclidean distance between two cell centres, `sqrt(dx^2 + dy^2)` of exact
+/// integers (correctly rounded, and cheaper than `hypot`).
+#[inline]
+pub(crate) fn centre_distance(a: Cell, b: Cell) -> f64 {
+    let dx = i64::from(a.x - b.x);
+    let dy = i64::from(a.y - b.y);
+    ((dx * dx + dy * dy) as f64).sqrt()
+}
+
 /// Runs Theta* from `start` to `goal`; both must be free cells of `grid`
 /// (an endpoint that is not gives an empty path).
 pub fn theta_star(grid: &Grid, start: Cell, goal: Cell) -> ThetaResult {
@@ -40,15 +49,35 @@ pub fn theta_star(grid: &Grid, start: Cell, goal: Cell) -> ThetaResult {
     }
     let m = MoveMasks::new(grid);
     let mut s = Scratch::new(m.len());
+    let found = theta_star_search(grid, &m, &mut s, start, goal);
+    let expanded = s.expanded.iter().map(|&i| m.cell(i as usize)).collect();
+    let path = if found {
+        s.path_to(&m, m.index(goal))
+    } else {
+        Vec::new()
+    };
+    ThetaResult { path, expanded }
+}
+
+/// The Theta* search itself, on caller-provided state: afterwards `s` holds
+/// the cost and parent of every cell the search reached (stamped open or
+/// closed), each the cost of a real path of free segments. Returns true when
+/// the goal was reached. `start` and `goal` must be free cells of the grid.
+pub(crate) fn theta_star_search(
+    grid: &Grid,
+    m: &MoveMasks,
+    s: &mut Scratch,
+    start: Cell,
+    goal: Cell,
+) -> bool {
     s.begin();
     let si = m.index(start);
     let gi = m.index(goal);
-    let h = |c: Cell| c.distance(goal);
+    let h = |c: Cell| centre_distance(c, goal);
     s.g[si] = 0.0;
     s.parent[si] = si as u32;
     s.stamp[si] = s.open;
     s.heap.push(heap_key(h(start), 0.0, si));
-    let mut found = false;
     while let Some(key) = s.heap.pop() {
         let i = key_index(key);
         if s.is_closed(i) {
@@ -57,8 +86,7 @@ pub fn theta_star(grid: &Grid, start: Cell, goal: Cell) -> ThetaResult {
         s.stamp[i] = s.closed;
         s.expanded.push(i as u32);
         if i == gi {
-            found = true;
-            break;
+            return true;
         }
         let p = s.parent[i] as usize;
         let cp = m.cell(p);
@@ -72,7 +100,7 @@ pub fn theta_star(grid: &Grid, start: Cell, goal: Cell) -> ThetaResult {
             }
             let cj = m.cell(j);
             let (ng, par) = if p != i && line_of_sight(grid, cp, cj) {
-                (s.g[p] + cp.distance(cj), p)
+                (s.g[p] + centre_distance(cp, cj), p)
             } else {
                 (s.g[i] + MOVE_COST[k], i)
             };
@@ -84,9 +112,7 @@ pub fn theta_star(grid: &Grid, start: Cell, goal: Cell) -> ThetaResult {
             }
         }
     }
-    let expanded = s.expanded.iter().map(|&i| m.cell(i as usize)).collect();
-    let path = if found { s.path_to(&m, gi) } else { Vec::new() };
-    ThetaResult { path, expanded }
+    false
 }
 
 impl GlobalPlanner for ThetaStar {
