@@ -254,10 +254,17 @@ const PARENT_MASK: u32 = (1 << 28) - 1;
 const NO_MOVE: u32 = 8;
 
 /// `SKIP[k][mask]`: the moves from a cell reached by move `k` from a parent
-/// whose move byte is `mask` that lead to the parent or to a cell the parent
-/// reaches by one move. Such a relaxation can never improve: the parent, with
-/// a smaller cost, already offered that cell a move of length at most
-/// `sqrt 2`, less than the two moves (at least 2) through this cell.
+/// whose move byte is `mask` that can never be the last move of a shortest
+/// path, because the parent reaches their target more cheaply another way:
+///
+/// - the parent itself, or a cell the parent reaches by one move (at most
+///   `sqrt 2`, less than the two moves of at least 2 through this cell);
+/// - after a diagonal entry, the cell two straight steps from the parent
+///   beside this one (cost 2, less than the two diagonals `2 sqrt 2`; the
+///   middle cell is free, as the diagonal entry did not cut a corner).
+///
+/// This cell's cost and the parent's are optimal when it is expanded, so
+/// A* stays exact: the last move of some shortest path to every cell is kept.
 const SKIP: [[u8; 256]; 8] = skip_table();
 
 const fn skip_table() -> [[u8; 256]; 8] {
@@ -272,8 +279,22 @@ const fn skip_table() -> [[u8; 256]; 8] {
             while k < 8 {
                 let (bx, by) = MOVES8[k];
                 let (nx, ny) = (ax + bx, ay + by);
+                // Two straight steps from the parent through a cell other
+                // than this one (cost 2) beat two diagonals (cost 2 sqrt 2).
+                let detour = ((nx == 0 && ny.abs() == 2) || (ny == 0 && nx.abs() == 2))
+                    && ax != 0
+                    && ay != 0;
                 if nx == 0 && ny == 0 {
                     skip |= 1 << k;
+                } else if detour {
+                    let (hx, hy) = (nx / 2, ny / 2);
+                    let mut m = 0;
+                    while m < 8 {
+                        if MOVES8[m].0 == hx && MOVES8[m].1 == hy && (mask >> m) & 1 == 1 {
+                            skip |= 1 << k;
+                        }
+                        m += 1;
+                    }
                 } else if nx.abs() <= 1 && ny.abs() <= 1 {
                     let mut m = 0;
                     while m < 8 {
