@@ -349,7 +349,7 @@ impl RingQueue {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn bucket_of(f: f64) -> u64 {
         (f * BUCKETS_PER_CELL) as u64
     }
@@ -368,7 +368,7 @@ impl RingQueue {
     /// its bucket in units of `2^-32` bucket (about `4e-12` cells, far finer
     /// than the gap between two distinct path costs), inverted so that the
     /// max-heap pops the smallest, then the cell index (ties in `f`).
-    #[inline]
+    #[inline(always)]
     fn push(&mut self, f: f64, index: usize) {
         let scaled = f * BUCKETS_PER_CELL;
         let b = scaled as u64;
@@ -386,14 +386,14 @@ impl RingQueue {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn key(frac: f64, index: usize) -> u64 {
         let q = (frac * 4_294_967_296.0) as u64;
         ((u64::from(u32::MAX) - q.min(u64::from(u32::MAX))) << 32) | (index as u64 & 0xFFFF_FFFF)
     }
 
     /// The cell index with the smallest `f`, or `None` when empty.
-    #[inline]
+    #[inline(always)]
     fn pop(&mut self) -> Option<usize> {
         loop {
             if let Some(k) = self.current.pop() {
