@@ -9,13 +9,18 @@
 //! and a successor closure over the same grid ([`Grid::neighbours`], no corner
 //! cutting), the usual way to use it on a grid.
 //!
+//! The comparison runs twice: in wall time (criterion's default) and in CPU
+//! time of the benchmarking thread (`maze-128-all-lines-cpu`), which a loaded
+//! machine disturbs much less.
+//!
 //! Run: `cargo bench --bench astar`.
 
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Duration;
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::measurement::{Measurement, ValueFormatter};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use iaco_qdwa::global::any_angle::any_angle;
 use iaco_qdwa::global::astar::AstarSearch;
 use iaco_qdwa::grid::{Cell, Grid, path_length};
@@ -57,6 +62,103 @@ fn pathfinding_astar(grid: &Grid, start: Cell, goal: Cell) -> Option<(Vec<Cell>,
 fn thread_cpu_ns() -> Option<u64> {
     let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
     s.split_whitespace().next()?.parse().ok()
+}
+
+/// Criterion measurement: CPU time of the benchmarking thread, in
+/// nanoseconds. On a shared machine the wall time of a run depends on how
+/// many other processes want the cores; CPU time much less.
+struct ThreadCpuTime;
+
+impl Measurement for ThreadCpuTime {
+    type Intermediate = u64;
+    type Value = u64;
+
+    fn start(&self) -> u64 {
+        thread_cpu_ns().unwrap_or(0)
+    }
+    fn end(&self, start: u64) -> u64 {
+        thread_cpu_ns().unwrap_or(0).saturating_sub(start)
+    }
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+    fn zero(&self) -> u64 {
+        0
+    }
+    fn to_f64(&self, v: &u64) -> f64 {
+        *v as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        &CpuFormatter
+    }
+}
+
+/// Formats CPU nanoseconds like durations, with a "cpu" mark.
+struct CpuFormatter;
+
+impl ValueFormatter for CpuFormatter {
+    fn scale_values(&self, ns: f64, values: &mut [f64]) -> &'static str {
+        let (factor, unit) = if ns < 1e3 {
+            (1.0, "ns cpu")
+        } else if ns < 1e6 {
+            (1e-3, "µs cpu")
+        } else if ns < 1e9 {
+            (1e-6, "ms cpu")
+        } else {
+            (1e-9, "s cpu")
+        };
+        values.iter_mut().for_each(|v| *v *= factor);
+        unit
+    }
+    fn scale_throughputs(
+        &self,
+        _typical: f64,
+        throughput: &Throughput,
+        values: &mut [f64],
+    ) -> &'static str {
+        let n = match *throughput {
+            Throughput::Bits(n) | Throughput::Bytes(n) | Throughput::BytesDecimal(n) => n,
+            Throughput::Elements(n) | Throughput::ElementsAndBytes { elements: n, .. } => n,
+        } as f64;
+        values.iter_mut().for_each(|v| *v = n * 1e9 / *v);
+        "per cpu second"
+    }
+    fn scale_for_machines(&self, _values: &mut [f64]) -> &'static str {
+        "ns"
+    }
+}
+
+/// The side-by-side A* comparison in CPU time.
+fn bench_astar_cpu(c: &mut Criterion<ThreadCpuTime>) {
+    let (grid, entries) = maze();
+    let mut search = AstarSearch::new(&grid);
+    let mut group = c.benchmark_group("maze-128-all-lines-cpu");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(8));
+    group.bench_function("iaco-qdwa AstarSearch", |b| {
+        b.iter(|| {
+            let mut total = 0usize;
+            for e in &entries {
+                if search.search(e.start, e.goal).is_some() {
+                    total += black_box(search.path()).len();
+                }
+            }
+            total
+        })
+    });
+    group.bench_function("pathfinding astar", |b| {
+        b.iter(|| {
+            let mut total = 0usize;
+            for e in &entries {
+                if let Some((p, _)) = pathfinding_astar(&grid, e.start, e.goal) {
+                    total += black_box(p).len();
+                }
+            }
+            total
+        })
+    });
+    group.finish();
 }
 
 fn bench_astar(c: &mut Criterion) {
@@ -176,4 +278,9 @@ fn bench_any_angle(c: &mut Criterion) {
 }
 
 criterion_group!(benches, bench_astar, bench_any_angle);
-criterion_main!(benches);
+criterion_group! {
+    name = cpu;
+    config = Criterion::default().with_measurement(ThreadCpuTime);
+    targets = bench_astar_cpu
+}
+criterion_main!(benches, cpu);
