@@ -1,6 +1,6 @@
 //! Criterion benchmarks of the ant colony planners with the default
 //! parameters: one full plan per sample. The target is `iaco` on the paper's
-//! complex 20 x 30 map at most 10 ms per plan.
+//! complex 20 x 30 map (`static-complex`) at most 10 ms per plan.
 //!
 //! `cargo bench --bench aco`
 
@@ -12,12 +12,23 @@ use iaco_qdwa::global::{Aco, AcoElitist, AcoParams, GlobalPlanner, Iaco};
 use iaco_qdwa::grid::{Cell, Grid};
 use iaco_qdwa::io::movingai::{read_map, read_scen};
 
-/// The maps to plan on: the random 32 x 32 benchmark map (first scen query).
+/// The maps to plan on: the paper's two static maps (embedded scenarios) and
+/// the random 32 x 32 benchmark map (first scen query).
 fn maps() -> Vec<(String, Grid, Cell, Cell)> {
+    let mut out = Vec::new();
+    for name in ["static-complex", "static-simple"] {
+        let sc = iaco_qdwa::scenario::load(name).expect("embedded scenario");
+        let (s, g) = (
+            sc.start_cell().expect("start"),
+            sc.goal_cell().expect("goal"),
+        );
+        out.push((name.to_string(), sc.known.clone(), s, g));
+    }
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
     let g = read_map(&dir.join("random-32-32-20.map")).expect("random map");
     let q = read_scen(&dir.join("random-32-32-20-random-1.scen")).expect("random scen");
-    vec![("random-32-32-20".to_string(), g, q[0].start, q[0].goal)]
+    out.push(("random-32-32-20".to_string(), g, q[0].start, q[0].goal));
+    out
 }
 
 fn bench(c: &mut Criterion) {

@@ -603,3 +603,34 @@ fn static_experiment_full() {
     write_output(&cfg.out_dir, &out).unwrap();
     println!("{}", out.markdown);
 }
+
+#[test]
+fn iaco_is_near_the_any_angle_optimum_on_the_paper_maps() {
+    use iaco_qdwa::global::PlannerKind;
+    use iaco_qdwa::global::registry::exact_planner;
+    for name in ["static-simple", "static-complex"] {
+        let sc = iaco_qdwa::scenario::load(name).unwrap();
+        let (s, t) = (sc.start_cell().unwrap(), sc.goal_cell().unwrap());
+        let g = &sc.known;
+        let opt = exact_planner(PlannerKind::AnyAngle)
+            .unwrap()
+            .plan(g, s, t, 0)
+            .unwrap();
+        // The project's any-angle planner agrees with the brute-force visibility graph.
+        assert!((opt.length - Visibility::new(g).shortest(g, s, t)).abs() < 1e-9);
+        let (mut li, mut ti, mut ta) = (0.0, 0, 0);
+        for seed in 0..5 {
+            let p = Iaco::default().plan(g, s, t, seed).unwrap();
+            assert_valid(g, &p, s, t, name);
+            li += p.length / 5.0;
+            ti += p.turns;
+            ta += Aco::default().plan(g, s, t, seed).unwrap().turns;
+        }
+        assert!(
+            li <= 1.02 * opt.length,
+            "{name}: iaco {li} vs optimum {}",
+            opt.length
+        );
+        assert!(ti < ta, "{name}: turns iaco {ti} aco {ta}");
+    }
+}

@@ -198,18 +198,19 @@ struct Colony<'a> {
     goal: u32,
     arc_start: Vec<u32>,
     arcs: Vec<Arc>,
-    /// `ln eta` per edge (Eq. 2); unused for edges into the goal under the goal heuristic.
+    /// `ln eta` per arc (Eq. 2); unused for arcs into the goal under the goal heuristic.
     ln_eta: Vec<f64>,
     tau: PheromoneMatrix,
-    weight: Vec<f64>,
-    weight_stamp: Vec<u32>,
+    /// Eq. 1 weight per arc and the iteration it was computed for.
+    weight: Vec<(f64, u32)>,
     tabu: Vec<u32>,
     tabu_stamp: u32,
     seen: Vec<bool>,
     /// Turn factor between incoming and outgoing slot, `8 * in + out`.
     turn_factor: [f64; 64],
+    /// True when the turn factor applies (aco-elitist).
+    turn_penalty: bool,
     budget: usize,
-    cand: Vec<(Arc, f64)>,
 }
 
 impl<'a> Colony<'a> {
@@ -223,7 +224,7 @@ impl<'a> Colony<'a> {
         let n = grid.width() * grid.height();
         let mut arc_start = Vec::with_capacity(n + 1);
         let mut arcs = Vec::with_capacity(n * 8);
-        let mut ln_eta = vec![0.0; n * 8];
+        let mut ln_eta = Vec::with_capacity(n * 8);
         for i in 0..n {
             arc_start.push(arcs.len() as u32);
             let c = grid.cell_of(i);
@@ -236,13 +237,13 @@ impl<'a> Colony<'a> {
                     continue;
                 };
                 let e = edge_index(i, slot);
-                ln_eta[e] = match params.heuristic {
+                ln_eta.push(match params.heuristic {
                     Heuristic::StepDistance => -c.distance(j).ln(),
                     Heuristic::GoalDistance => {
                         let d = j.distance(goal);
                         if d > 0.0 { -d.ln() } else { 0.0 }
                     }
-                };
+                });
                 arcs.push(Arc {
                     to: grid.index(j) as u32,
                     edge: e as u32,
@@ -279,6 +280,7 @@ impl<'a> Colony<'a> {
                 }
             }
         }
+        let arcs_len = arcs.len();
         let budget_f = (params.step_budget * n as f64).ceil();
         let budget = if budget_f >= usize::MAX as f64 {
             usize::MAX
@@ -293,34 +295,20 @@ impl<'a> Colony<'a> {
             arcs,
             ln_eta,
             tau,
-            weight: vec![0.0; n * 8],
-            weight_stamp: vec![0; n * 8],
+            weight: vec![(0.0, 0); arcs_len],
             tabu: vec![0; n],
             tabu_stamp: 0,
             seen: vec![false; n],
             turn_factor,
+            turn_penalty: variant.turn_penalty,
             budget,
-            cand: Vec::with_capacity(8),
         }
-    }
-
-    /// Eq. 1 weight `tau^alpha eta^beta` of an edge, cached for iteration `stamp`.
-    #[inline]
-    fn edge_weight(&mut self, edge: usize, stamp: u32, alpha: f64, beta: f64) -> f64 {
-        if self.weight_stamp[edge] != stamp {
-            let t = self.tau.get(edge);
-            let w = if t > 0.0 {
-                (alpha * t.ln() + beta * self.ln_eta[edge]).exp()
-            } else {
-                0.0
-            };
-            self.weight[edge] = if w.is_finite() { w } else { f64::MAX };
-            self.weight_stamp[edge] = stamp;
-        }
-        self.weight[edge]
     }
 
     /// One ant's walk from start to goal (Eq. 1, tabu list, stuck rule, budget).
+    ///
+    /// The Eq. 1 weight `tau^alpha eta^beta` of an arc is computed once per
+    /// iteration `stamp`, as `exp(alpha ln tau + beta ln eta)`, and cached.
     fn walk(&mut self, walk: &mut Walk, rng: &mut ProjectRng, stamp: u32, alpha: f64, beta: f64) {
         self.tabu_stamp = self.tabu_stamp.wrapping_add(1);
         if self.tabu_stamp == 0 {
@@ -328,71 +316,96 @@ impl<'a> Colony<'a> {
             self.tabu_stamp = 1;
         }
         let ts = self.tabu_stamp;
-        walk.reset(self.start);
-        self.tabu[self.start as usize] = ts;
-        self.seen[self.start as usize] = true;
+        let (start, goal, budget) = (self.start, self.goal, self.budget);
         let goal_heuristic = self.params.heuristic == Heuristic::GoalDistance;
+        let stuck = self.params.stuck;
+        let turns = self.turn_penalty;
+        // Split borrows: the compiler keeps these in registers.
+        let arcs = &self.arcs[..];
+        let arc_start = &self.arc_start[..];
+        let ln_eta = &self.ln_eta[..];
+        let tau = &self.tau;
+        let weight = &mut self.weight[..];
+        let tabu = &mut self.tabu[..];
+        let seen = &mut self.seen[..];
+        let turn_factor = &self.turn_factor;
+
+        walk.reset(start);
+        tabu[start as usize] = ts;
+        seen[start as usize] = true;
         let mut steps = 0usize;
-        let mut cur = self.start;
-        while cur != self.goal {
-            if steps >= self.budget {
+        let mut cur = start;
+        let mut cand_arc = [0u32; 8];
+        let mut cand_w = [0.0f64; 8];
+        while cur != goal {
+            if steps >= budget {
                 return;
             }
             steps += 1;
             let (lo, hi) = (
-                self.arc_start[cur as usize] as usize,
-                self.arc_start[cur as usize + 1] as usize,
+                arc_start[cur as usize] as usize,
+                arc_start[cur as usize + 1] as usize,
             );
             let prev_slot = walk.slots.last().map(|&s| s as usize);
-            self.cand.clear();
+            let mut n = 0usize;
             let mut total = 0.0;
             let mut chosen = None;
             for a in lo..hi {
-                let arc = self.arcs[a];
-                if self.tabu[arc.to as usize] == ts {
+                let arc = arcs[a];
+                if tabu[arc.to as usize] == ts {
                     continue;
                 }
-                if goal_heuristic && arc.to == self.goal {
-                    chosen = Some(arc);
+                if goal_heuristic && arc.to == goal {
+                    chosen = Some(a);
                     break;
                 }
-                let mut w = self.edge_weight(arc.edge as usize, stamp, alpha, beta);
-                if let Some(p) = prev_slot {
-                    w *= self.turn_factor[8 * p + arc.slot as usize];
+                let cached = &mut weight[a];
+                if cached.1 != stamp {
+                    let t = tau.get(arc.edge as usize);
+                    let w = if t > 0.0 {
+                        (alpha * t.ln() + beta * ln_eta[a]).exp()
+                    } else {
+                        0.0
+                    };
+                    *cached = (if w.is_finite() { w } else { f64::MAX }, stamp);
+                }
+                let mut w = cached.0;
+                if turns && let Some(p) = prev_slot {
+                    w *= turn_factor[8 * p + arc.slot as usize];
                 }
                 total += w;
-                self.cand.push((arc, w));
+                // At most 8 arcs leave a cell.
+                if n < 8 {
+                    cand_arc[n] = a as u32;
+                    cand_w[n] = w;
+                    n += 1;
+                }
             }
             let chosen = match chosen {
-                Some(a) => a,
-                None if self.cand.is_empty() => {
-                    match self.params.stuck {
-                        StuckRule::Die => return,
-                        StuckRule::Backtrack => {
-                            if walk.edges.is_empty() {
-                                return;
-                            }
-                            walk.cells.pop();
-                            walk.edges.pop();
-                            let s = walk.slots.pop().map_or(0, |s| s as usize);
-                            walk.length -= move_length(s);
-                            // The cell we stepped back from stays tabu.
-                            cur = *walk.cells.last().unwrap_or(&self.start);
-                            continue;
+                Some(a) => arcs[a],
+                None if n == 0 => match stuck {
+                    StuckRule::Die => return,
+                    StuckRule::Backtrack => {
+                        if walk.edges.is_empty() {
+                            return;
                         }
+                        walk.cells.pop();
+                        walk.edges.pop();
+                        walk.slots.pop();
+                        // The cell we stepped back from stays tabu.
+                        cur = *walk.cells.last().unwrap_or(&start);
+                        continue;
                     }
-                }
-                None => roulette(&self.cand, total, rng),
+                },
+                None => arcs[roulette(&cand_arc[..n], &cand_w[..n], total, rng) as usize],
             };
             cur = chosen.to;
-            self.tabu[cur as usize] = ts;
-            self.seen[cur as usize] = true;
+            tabu[cur as usize] = ts;
+            seen[cur as usize] = true;
             walk.cells.push(cur);
             walk.edges.push(chosen.edge);
             walk.slots.push(chosen.slot);
-            walk.length += move_length(chosen.slot as usize);
         }
-        // Recompute the length exactly (backtracking subtracts in floating point).
         walk.length = walk.slots.iter().map(|&s| move_length(s as usize)).sum();
         walk.arrived = true;
     }
@@ -433,21 +446,21 @@ fn move_length(slot: usize) -> f64 {
     }
 }
 
-/// Eq. 1, roulette wheel over candidates with weights; uniform when every
-/// weight is zero (pheromone underflow).
-fn roulette(cand: &[(Arc, f64)], total: f64, rng: &mut ProjectRng) -> Arc {
+/// Eq. 1, roulette wheel: one of `items` drawn with probability proportional
+/// to `weights`; uniform when every weight is zero (pheromone underflow).
+fn roulette(items: &[u32], weights: &[f64], total: f64, rng: &mut ProjectRng) -> u32 {
     if !(total > 0.0 && total.is_finite()) {
-        return cand[rng.random_range(0..cand.len())].0;
+        return items[rng.random_range(0..items.len())];
     }
     let mut r = rng.random::<f64>() * total;
-    for &(arc, w) in cand {
+    for (&item, &w) in items.iter().zip(weights) {
         if r < w {
-            return arc;
+            return item;
         }
         r -= w;
     }
     // Rounding left r just above the last weight.
-    cand[cand.len() - 1].0
+    items[items.len() - 1]
 }
 
 /// How many recently pruned walks are remembered (by hash) and not pruned again.
@@ -646,21 +659,14 @@ mod tests {
 
     #[test]
     fn roulette_is_proportional() {
-        let a = |to| Arc {
-            to,
-            edge: to,
-            slot: 0,
-        };
-        let cand = [(a(0), 1.0), (a(1), 3.0)];
         let mut rng = rng_from_seed(1);
         let ones = (0..4000)
-            .filter(|_| roulette(&cand, 4.0, &mut rng).to == 1)
+            .filter(|_| roulette(&[0, 1], &[1.0, 3.0], 4.0, &mut rng) == 1)
             .count();
         assert!((2800..3200).contains(&ones), "{ones}");
         // Zero weights fall back to a uniform draw.
-        let cand = [(a(0), 0.0), (a(1), 0.0)];
         let ones = (0..1000)
-            .filter(|_| roulette(&cand, 0.0, &mut rng).to == 1)
+            .filter(|_| roulette(&[0, 1], &[0.0, 0.0], 0.0, &mut rng) == 1)
             .count();
         assert!((400..600).contains(&ones), "{ones}");
     }

@@ -61,15 +61,12 @@ impl PheromoneMatrix {
         }
     }
 
-    /// Clamps every value into `[tau_min, tau_max]`; a value that is not finite
-    /// becomes `tau_min`, so the matrix stays finite and positive.
+    /// Clamps every value into `[tau_min, tau_max]`; NaN becomes `tau_min` and
+    /// infinity `tau_max`, so the matrix stays finite and positive.
     pub fn clamp(&mut self, tau_min: f64, tau_max: f64) {
         for t in &mut self.tau {
-            *t = if t.is_finite() {
-                t.clamp(tau_min, tau_max)
-            } else {
-                tau_min
-            };
+            // f64::max returns the other operand for NaN: branch-free.
+            *t = t.max(tau_min).min(tau_max);
         }
     }
 
@@ -103,7 +100,9 @@ mod tests {
         assert!((m.get(9) - 1.25).abs() < 1e-15);
         m.deposit(&[3], -10.0);
         m.set(4, f64::NAN);
+        m.set(5, f64::INFINITY);
         m.clamp(0.01, 1.0);
+        assert_eq!(m.get(5), 1.0);
         assert_eq!(m.get(3), 0.01);
         assert_eq!(m.get(4), 0.01);
         assert_eq!(m.get(9), 1.0);
