@@ -2,10 +2,15 @@
 //! parameters: one full plan per sample. The target is `iaco` on the paper's
 //! complex 20 x 30 map (`static-complex`) at most 10 ms per plan.
 //!
+//! Each map has two groups: wall time (`<map>`) and the bench thread's
+//! on-CPU time (`<map>-cpu`, from `/proc/thread-self/schedstat`), which does
+//! not grow when other processes share the cores.
+//!
 //! `cargo bench --bench aco`
 
 use std::hint::black_box;
 use std::path::Path;
+use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use iaco_qdwa::global::{Aco, AcoElitist, AcoParams, GlobalPlanner, Iaco};
@@ -31,6 +36,28 @@ fn maps() -> Vec<(String, Grid, Cell, Cell)> {
     out
 }
 
+/// On-CPU time of the calling thread (Linux `/proc/thread-self/schedstat`,
+/// nanoseconds), so the figure does not depend on how busy the machine is;
+/// `None` where that file is not available.
+fn thread_cpu_time() -> Option<Duration> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: u64 = s.split_whitespace().next()?.parse().ok()?;
+    Some(Duration::from_nanos(ns))
+}
+
+/// Runs `f` `iters` times and returns its thread CPU time (wall time where
+/// the CPU time is not available).
+fn cpu_timed(iters: u64, mut f: impl FnMut()) -> Duration {
+    let (c0, w0) = (thread_cpu_time(), Instant::now());
+    for _ in 0..iters {
+        f();
+    }
+    match (c0, thread_cpu_time()) {
+        (Some(a), Some(b)) if b > a => b - a,
+        _ => w0.elapsed(),
+    }
+}
+
 fn bench(c: &mut Criterion) {
     let p = AcoParams::default();
     let planners: Vec<Box<dyn GlobalPlanner>> = vec![
@@ -39,7 +66,7 @@ fn bench(c: &mut Criterion) {
         Box::new(Iaco::new(p).expect("params")),
     ];
     for (name, grid, start, goal) in maps() {
-        let mut group = c.benchmark_group(name);
+        let mut group = c.benchmark_group(name.as_str());
         group.sample_size(20);
         for planner in &planners {
             let mut seed = 0u64;
@@ -47,6 +74,21 @@ fn bench(c: &mut Criterion) {
                 b.iter(|| {
                     seed += 1;
                     black_box(planner.plan(&grid, start, goal, seed).expect("plan"))
+                })
+            });
+        }
+        group.finish();
+        // The same plans timed by on-CPU time of the thread (robust to load).
+        let mut group = c.benchmark_group(format!("{name}-cpu"));
+        group.sample_size(20);
+        for planner in &planners {
+            let mut seed = 0u64;
+            group.bench_function(planner.name(), |b| {
+                b.iter_custom(|iters| {
+                    cpu_timed(iters, || {
+                        seed += 1;
+                        black_box(planner.plan(&grid, start, goal, seed).expect("plan"));
+                    })
                 })
             });
         }
