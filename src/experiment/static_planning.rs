@@ -9,8 +9,8 @@
 //! was last improved, `converged_at`) over the successful runs, `time_ms`
 //! over all runs, and the success rate. The paper's surviving numbers sit
 //! beside ours (`paper`); its percentage claims are notes. The output also
-//! holds, per map, the convergence curves (best length per iteration: mean
-//! and 10-90 % band over the runs) as data and as an SVG figure, and an SVG of
+//! holds, per map, the convergence curves (best grid-walk length per
+//! iteration, before IACO's pruning: mean and 10-90 % band over the runs) as data and as an SVG figure, and an SVG of
 //! each planner's path in trial 0 over the cells its ants explored.
 
 use std::collections::BTreeMap;
@@ -249,7 +249,7 @@ fn convergence_svg(title: &str, curves: &[(&str, Curve)]) -> String {
     let _ = writeln!(
         s,
         "<text x=\"{:.1}\" y=\"{}\" text-anchor=\"middle\">iteration</text>\n\
-         <text x=\"14\" y=\"{:.1}\" transform=\"rotate(-90 14 {:.1})\" text-anchor=\"middle\">best length of the iteration (cells)</text>",
+         <text x=\"14\" y=\"{:.1}\" transform=\"rotate(-90 14 {:.1})\" text-anchor=\"middle\">best grid walk of the iteration (cells, before pruning)</text>",
         (ml + w - mr) / 2.0,
         h - 12.0,
         (mt + h - mb) / 2.0,
