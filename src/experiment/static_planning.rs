@@ -10,8 +10,9 @@
 //! over all runs, and the success rate. The paper's surviving numbers sit
 //! beside ours (`paper`); its percentage claims are notes. The output also
 //! holds, per map, the convergence curves (best grid-walk length per
-//! iteration, before IACO's pruning: mean and 10-90 % band over the runs) as data and as an SVG figure, and an SVG of
-//! each planner's path in trial 0 over the cells its ants explored.
+//! iteration, before IACO's pruning: mean and 10-90 % band over the runs)
+//! as data and as an SVG figure, and an SVG of each planner's path in trial 0
+//! over the cells its ants explored.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
