@@ -484,21 +484,33 @@ fn clearance_at(
         return best;
     }
     if o.uniform {
-        // Equal radii: the nearest centre decides; four independent lanes.
+        // Equal radii: the nearest centre decides; four independent lanes
+        // over exact chunks (no bounds checks, so the loop vectorises).
         let mut m = [f64::INFINITY; 4];
-        let chunks = n / 4;
-        for c in 0..chunks {
-            for (l, ml) in m.iter_mut().enumerate() {
-                let i = 4 * c + l;
-                let dx = x - (o.ox[i] + o.vx[i] * tau);
-                let dy = y - (o.oy[i] + o.vy[i] * tau);
+        let ox = o.ox.chunks_exact(4);
+        let oy = o.oy.chunks_exact(4);
+        let vx = o.vx.chunks_exact(4);
+        let vy = o.vy.chunks_exact(4);
+        let tail = (ox.remainder(), oy.remainder(), vx.remainder(), vy.remainder());
+        for (((ox, oy), vx), vy) in ox.zip(oy).zip(vx).zip(vy) {
+            let (Ok(ox), Ok(oy), Ok(vx), Ok(vy)) = (
+                <&[f64; 4]>::try_from(ox),
+                <&[f64; 4]>::try_from(oy),
+                <&[f64; 4]>::try_from(vx),
+                <&[f64; 4]>::try_from(vy),
+            ) else {
+                continue;
+            };
+            for l in 0..4 {
+                let dx = x - (ox[l] + vx[l] * tau);
+                let dy = y - (oy[l] + vy[l] * tau);
                 let d2 = dx * dx + dy * dy;
-                *ml = if d2 < *ml { d2 } else { *ml };
+                m[l] = if d2 < m[l] { d2 } else { m[l] };
             }
         }
-        for i in 4 * chunks..n {
-            let dx = x - (o.ox[i] + o.vx[i] * tau);
-            let dy = y - (o.oy[i] + o.vy[i] * tau);
+        for i in 0..tail.0.len() {
+            let dx = x - (tail.0[i] + tail.2[i] * tau);
+            let dy = y - (tail.1[i] + tail.3[i] * tau);
             let d2 = dx * dx + dy * dy;
             m[0] = if d2 < m[0] { d2 } else { m[0] };
         }
