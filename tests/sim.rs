@@ -289,3 +289,21 @@ fn no_path_when_the_planner_finds_none() {
     assert_eq!(e.trace.len(), 1);
     assert!(e.global_path.is_empty());
 }
+
+#[test]
+fn the_escape_rule_gets_past_an_obstacle_straight_ahead() {
+    // An obstacle exactly on the line to the goal: DWA's local minimum.
+    let sc = scenario("head-on.toml");
+    let e = run(&sc, Box::new(StraightLine), 0);
+    check_physics(&sc, &e);
+    assert_eq!(e.outcome, Outcome::Success);
+    assert_eq!(first_contact(&sc, &e), None);
+    // Without it the robot creeps toward the obstacle until the time limit.
+    let mut params = sc.spec.dwa.clone();
+    params.stuck_window = 0;
+    let e = Navigator::default()
+        .run(&sc, Box::new(StraightLine), Box::new(Dwa::new(params)), 0)
+        .unwrap();
+    assert_eq!(e.outcome, Outcome::Timeout);
+    assert_eq!(first_contact(&sc, &e), None);
+}

@@ -491,7 +491,12 @@ fn clearance_at(
         let oy = o.oy.chunks_exact(4);
         let vx = o.vx.chunks_exact(4);
         let vy = o.vy.chunks_exact(4);
-        let tail = (ox.remainder(), oy.remainder(), vx.remainder(), vy.remainder());
+        let tail = (
+            ox.remainder(),
+            oy.remainder(),
+            vx.remainder(),
+            vy.remainder(),
+        );
         for (((ox, oy), vx), vy) in ox.zip(oy).zip(vx).zip(vy) {
             let (Ok(ox), Ok(oy), Ok(vx), Ok(vy)) = (
                 <&[f64; 4]>::try_from(ox),
