@@ -1,5 +1,6 @@
 //! Handlers of the subcommands, one file each.
 
 pub mod convert;
+pub mod navigate;
 pub mod plan;
 pub mod scenarios;
