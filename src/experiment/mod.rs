@@ -7,6 +7,7 @@
 //! measured times differ).
 
 pub mod local_planning;
+pub mod static_planning;
 pub mod stats;
 pub mod training;
 
@@ -199,7 +200,10 @@ pub trait Progress: Sync {
 pub type Protocol = fn(&ExperimentConfig) -> Result<ExperimentOutput>;
 
 /// The protocols `experiment` accepts, by name. Each protocol module adds its entry.
-pub const PROTOCOLS: &[(&str, Protocol)] = &[("local", local_planning::run)];
+pub const PROTOCOLS: &[(&str, Protocol)] = &[
+    ("static", static_planning::run),
+    ("local", local_planning::run),
+];
 
 /// The protocol of a name.
 pub fn protocol(name: &str) -> Option<Protocol> {
