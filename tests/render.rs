@@ -38,7 +38,7 @@ fn check_xml(text: &str) -> Vec<String> {
     while i < b.len() {
         if b[i] != b'<' {
             assert!(
-                root_closed == false || b[i].is_ascii_whitespace(),
+                !root_closed || b[i].is_ascii_whitespace(),
                 "text after the root element at byte {i}"
             );
             i += 1;

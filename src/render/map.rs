@@ -263,6 +263,63 @@ pub(crate) fn tick_label(v: f64, step: f64) -> String {
     }
 }
 
+/// The parts of a polyline inside `bounds` `(x0, x1, y0, y1)`: each segment
+/// is cut where it crosses the edge (plotters would clamp outside points to
+/// the edge instead, bending the line along it).
+pub(crate) fn clip_polyline(points: &[(f64, f64)], bounds: (f64, f64, f64, f64)) -> Vec<Vec<(f64, f64)>> {
+    let (x0, x1, y0, y1) = bounds;
+    let inside = |p: (f64, f64)| p.0 >= x0 && p.0 <= x1 && p.1 >= y0 && p.1 <= y1;
+    // Liang-Barsky: the part of segment a-b inside the box, if any.
+    let clip = |a: (f64, f64), b: (f64, f64)| -> Option<((f64, f64), (f64, f64))> {
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        for (p, q) in [(-dx, a.0 - x0), (dx, x1 - a.0), (-dy, a.1 - y0), (dy, y1 - a.1)] {
+            if p == 0.0 {
+                if q < 0.0 {
+                    return None;
+                }
+            } else {
+                let r = q / p;
+                if p < 0.0 {
+                    t0 = t0.max(r);
+                } else {
+                    t1 = t1.min(r);
+                }
+            }
+        }
+        (t0 <= t1).then_some((
+            (a.0 + t0 * dx, a.1 + t0 * dy),
+            (a.0 + t1 * dx, a.1 + t1 * dy),
+        ))
+    };
+    let mut out: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut current: Vec<(f64, f64)> = Vec::new();
+    for w in points.windows(2) {
+        match clip(w[0], w[1]) {
+            Some((a, b)) => {
+                if current.is_empty() {
+                    current.push(a);
+                }
+                current.push(b);
+                if !inside(w[1]) {
+                    out.push(std::mem::take(&mut current));
+                }
+            }
+            None => {
+                if current.len() >= 2 {
+                    out.push(std::mem::take(&mut current));
+                }
+                current.clear();
+            }
+        }
+    }
+    if current.len() >= 2 {
+        out.push(current);
+    }
+    out.retain(|p| p.len() >= 2);
+    out
+}
+
 /// Points of a circle polygon in scene units.
 fn circle_points((cx, cy): (f64, f64), r: f64, n: usize) -> Vec<(f64, f64)> {
     (0..=n)
@@ -426,11 +483,15 @@ impl Figure for Scene {
                 )))?;
             }
         }
-        // Sensing range at a few instants.
+        // Sensing range at a few instants, cut at the plot's edge.
         if self.sensing_range > 0.0 {
             for c in &self.sensing_at {
                 let circle = circle_points(*c, self.sensing_range, 96);
-                for d in canvas::dashes(&circle, 6.0 / l.scale, 4.0 / l.scale) {
+                let inside = clip_polyline(&circle, l.bounds);
+                for d in inside
+                    .iter()
+                    .flat_map(|p| canvas::dashes(p, 6.0 / l.scale, 4.0 / l.scale))
+                {
                     chart.draw_series(std::iter::once(PathElement::new(
                         d,
                         SENSING.stroke_width(2),
@@ -780,6 +841,16 @@ mod tests {
         assert_eq!(tick_label(0.5 * 3.0, 0.5), "1.5");
         assert_eq!(tick_label(-0.0, 1.0), "0");
         assert_eq!(tick_label(20.0, 20.0), "20");
+    }
+
+    #[test]
+    fn clipping_cuts_at_the_edge() {
+        let b = (0.0, 10.0, 0.0, 10.0);
+        let parts = clip_polyline(&[(5.0, 5.0), (15.0, 5.0), (15.0, 6.0), (5.0, 6.0)], b);
+        assert_eq!(parts, vec![vec![(5.0, 5.0), (10.0, 5.0)], vec![(10.0, 6.0), (5.0, 6.0)]]);
+        assert!(clip_polyline(&[(11.0, 0.0), (12.0, 5.0)], b).is_empty());
+        let all = clip_polyline(&[(1.0, 1.0), (2.0, 2.0), (3.0, 1.0)], b);
+        assert_eq!(all, vec![vec![(1.0, 1.0), (2.0, 2.0), (3.0, 1.0)]]);
     }
 
     #[test]

@@ -23,7 +23,7 @@ const CURVE: RGBColor = RGBColor(0, 90, 200);
 const WIDTH: u32 = 900;
 const PANEL_H: u32 = 210;
 const TITLE_H: u32 = 96;
-const LEFT: u32 = 86;
+const LEFT: u32 = 74;
 
 /// The `avoid` spans of a trace as time intervals: entry `k >= 1` covers
 /// `(t[k-1], t[k]]`, the command chosen in mode `mode[k]`.
@@ -155,9 +155,15 @@ impl Figure for SpeedFigure<'_> {
                 )?;
             let fx = move |v: &f64| tick_label(*v, tstep);
             let fy = move |v: &f64| tick_label(*v, ystep);
+            // Shading first, then the grid over it, then the curve.
+            chart.draw_series(
+                self.spans
+                    .iter()
+                    .map(|(a, b)| Rectangle::new([(*a, lo), (*b, hi)], AVOID.filled())),
+            )?;
             let mut mesh = chart.configure_mesh();
-            mesh.light_line_style(WHITE)
-                .bold_line_style(RGBColor(225, 225, 225))
+            mesh.light_line_style(TRANSPARENT)
+                .bold_line_style(RGBColor(200, 200, 200).mix(0.6))
                 .y_desc(name)
                 .label_style(canvas::font(TICK_PX))
                 .axis_desc_style(canvas::font(DESC_PX))
@@ -167,12 +173,7 @@ impl Figure for SpeedFigure<'_> {
                 mesh.x_desc("t (s)");
             }
             mesh.draw()?;
-            chart.draw_series(
-                self.spans
-                    .iter()
-                    .map(|(a, b)| Rectangle::new([(*a, lo), (*b, hi)], AVOID.filled())),
-            )?;
-            // Redraw the grid lines the shading covered, faintly.
+            // The zero line.
             chart.draw_series(std::iter::once(PathElement::new(
                 vec![(t0, 0.0_f64.clamp(lo, hi)), (t1, 0.0_f64.clamp(lo, hi))],
                 RGBColor(150, 150, 150).stroke_width(1),
