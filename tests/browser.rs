@@ -127,10 +127,16 @@ fn replay_runs_in_headless_chromium() {
     let dom = run_chromium(&browser, &page, &["--dump-dom".to_string()], &dir);
     let (status, errors) = status_and_errors(&dom);
     assert_eq!(errors, "", "the page reported script errors");
-    assert_eq!(status, "ok", "the page did not report its first frames drawn");
+    assert_eq!(
+        status, "ok",
+        "the page did not report its first frames drawn"
+    );
     // The readout shows the run's numbers.
     assert!(dom.contains("id=\"ro-step\""));
-    assert!(dom.contains(&format!("/ {}", run.trace.len() - 1)), "step count shown");
+    assert!(
+        dom.contains(&format!("/ {}", run.trace.len() - 1)),
+        "step count shown"
+    );
 
     let shot = dir.join("shot.png");
     run_chromium(
@@ -159,7 +165,10 @@ fn replay_runs_in_headless_chromium() {
     let var = grey.iter().map(|g| (g - mean).powi(2)).sum::<f64>() / grey.len() as f64;
     assert!(var > 300.0, "the screenshot is blank (variance {var})");
     // The map's blocked cells are black on the canvas; the global path is red.
-    let black = px.iter().filter(|p| p[0] < 20 && p[1] < 20 && p[2] < 20).count();
+    let black = px
+        .iter()
+        .filter(|p| p[0] < 20 && p[1] < 20 && p[2] < 20)
+        .count();
     assert!(black > 20_000, "black map cells: {black} pixels");
     let red = px
         .iter()
@@ -178,9 +187,11 @@ fn a_script_error_is_seen_in_the_dom() {
     let dir = work_dir("error");
     let page = dir.join("broken.html");
     let run = sample::sample_run("dynamic-state1", false);
-    let html = iaco_qdwa::render::replay_html(&run)
-        .unwrap()
-        .replacen("ctx.drawImage(base, 0, 0);", "ctx.drawImage(missingCanvas, 0, 0);", 1);
+    let html = iaco_qdwa::render::replay_html(&run).unwrap().replacen(
+        "ctx.drawImage(base, 0, 0);",
+        "ctx.drawImage(missingCanvas, 0, 0);",
+        1,
+    );
     assert!(html.contains("missingCanvas"));
     std::fs::write(&page, html).unwrap();
     let dom = run_chromium(&browser, &page, &["--dump-dom".to_string()], &dir);

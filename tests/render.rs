@@ -13,9 +13,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use iaco_qdwa::experiment::{Row, Table};
-use iaco_qdwa::render::{
-    self, Band, ConvergenceSeries, Format, RenderInput, RunFile, parse_input,
-};
+use iaco_qdwa::render::{self, Band, ConvergenceSeries, Format, RenderInput, RunFile, parse_input};
 use iaco_qdwa::rng::stream_rng;
 use rand::RngExt;
 
@@ -68,7 +66,9 @@ fn check_xml(text: &str) -> Vec<String> {
         assert!(j < b.len(), "unclosed tag at byte {i}");
         let tag = &text[i + 1..j];
         if let Some(name) = tag.strip_prefix('/') {
-            let open = stack.pop().unwrap_or_else(|| panic!("</{name}> closes nothing"));
+            let open = stack
+                .pop()
+                .unwrap_or_else(|| panic!("</{name}> closes nothing"));
             assert_eq!(open, name.trim(), "</{}> closes <{open}>", name.trim());
             if stack.is_empty() {
                 root_closed = true;
@@ -163,7 +163,10 @@ fn run() -> RunFile {
 fn run_map_svg_has_map_paths_and_legend() {
     let r = run();
     assert_eq!(r.outcome, "success", "the sample run reaches the goal");
-    assert!(r.trace.mode.iter().any(|m| m == "avoid"), "the sample meets obstacles");
+    assert!(
+        r.trace.mode.iter().any(|m| m == "avoid"),
+        "the sample meets obstacles"
+    );
     let svg = render::render_run_map(&r, Format::Svg).unwrap();
     keep("run-map.svg", &svg);
     let s = check_svg(&svg);
@@ -189,26 +192,53 @@ fn run_map_svg_has_map_paths_and_legend() {
     let longest = s
         .split("<polyline")
         .skip(1)
-        .map(|p| p.split("points=\"").nth(1).unwrap().split('"').next().unwrap().split(' ').count())
+        .map(|p| {
+            p.split("points=\"")
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap()
+                .split(' ')
+                .count()
+        })
         .max()
         .unwrap();
-    assert!(longest >= r.trace.len() - 1, "{longest} vs {}", r.trace.len());
+    assert!(
+        longest >= r.trace.len() - 1,
+        "{longest} vs {}",
+        r.trace.len()
+    );
 }
 
 #[test]
 fn run_map_png_is_a_picture_of_the_run() {
     let r = sample::sample_run("dynamic-unknown-static", false);
-    assert!(!r.unknown_cells.is_empty(), "this scenario has unknown cells");
+    assert!(
+        !r.unknown_cells.is_empty(),
+        "this scenario has unknown cells"
+    );
     let bytes = render::render_run_map(&r, Format::Png).unwrap();
     keep("run-map-unknown.png", &bytes);
     let png = decode_png(&bytes);
-    assert!(png.width >= 600 && png.height >= 400, "{} x {}", png.width, png.height);
+    assert!(
+        png.width >= 600 && png.height >= 400,
+        "{} x {}",
+        png.width,
+        png.height
+    );
     assert!(png.variance() > 500.0, "not blank: {}", png.variance());
     assert!(png.count([0, 0, 0], 10) > 2000, "blocked cells are black");
-    assert!(png.count([240, 190, 0], 12) > 200, "unknown cells are yellow");
+    assert!(
+        png.count([240, 190, 0], 12) > 200,
+        "unknown cells are yellow"
+    );
     assert!(png.count([220, 20, 20], 40) > 100, "the global path is red");
     assert!(png.count([0, 90, 200], 40) > 100, "the trajectory is blue");
-    assert!(png.count([255, 255, 255], 0) > png.rgb.len() / 4, "mostly white paper");
+    assert!(
+        png.count([255, 255, 255], 0) > png.rgb.len() / 4,
+        "mostly white paper"
+    );
 }
 
 #[test]
@@ -222,7 +252,15 @@ fn run_map_has_equal_axis_scales() {
         .find(|l| l.contains("<rect") && l.contains("stroke=\"#5A5A5A\""))
         .expect("map frame");
     let num = |k: &str| -> f64 {
-        frame.split(&format!(" {k}=\"")).nth(1).unwrap().split('"').next().unwrap().parse().unwrap()
+        frame
+            .split(&format!(" {k}=\""))
+            .nth(1)
+            .unwrap()
+            .split('"')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
     };
     let (w, h) = (num("width"), num("height"));
     assert!(((w / h) - 1.5).abs() < 0.01, "{w} x {h}");
@@ -243,7 +281,14 @@ fn collision_is_marked() {
 fn old_runs_without_extension_fields_render() {
     // Only DESIGN.md's fields: no map, start, goal, sensing range.
     let mut v = serde_json::to_value(run()).unwrap();
-    for k in ["map", "unknown_cells", "sensing_range", "goal", "start", "collision"] {
+    for k in [
+        "map",
+        "unknown_cells",
+        "sensing_range",
+        "goal",
+        "start",
+        "collision",
+    ] {
         v.as_object_mut().unwrap().remove(k);
     }
     let text = serde_json::to_string(&v).unwrap();
@@ -264,14 +309,23 @@ fn speed_figure_has_three_panels_and_avoid_shading() {
     let svg = render::render_speed(&r, Format::Svg).unwrap();
     keep("speed.svg", &svg);
     let s = check_svg(&svg);
-    for label in ["v (m/s)", "omega (rad/s)", "theta (rad)", "t (s)", "avoid mode"] {
+    for label in [
+        "v (m/s)",
+        "omega (rad/s)",
+        "theta (rad)",
+        "t (s)",
+        "avoid mode",
+    ] {
         assert!(s.contains(label), "lacks {label:?}");
     }
     let bytes = render::render_speed(&r, Format::Png).unwrap();
     keep("speed.png", &bytes);
     let png = decode_png(&bytes);
     assert!(png.variance() > 100.0);
-    assert!(png.count([255, 205, 150], 6) > 1000, "avoid spans are shaded");
+    assert!(
+        png.count([255, 205, 150], 6) > 1000,
+        "avoid spans are shaded"
+    );
     assert!(png.count([0, 90, 200], 40) > 300, "the curves are drawn");
     let spans = render::timeseries::avoid_spans(&r);
     assert!(!spans.is_empty());
@@ -286,13 +340,22 @@ fn plan_figure_shows_both_planners_and_explored_cells() {
     let svg = render::render_plan_map(&fig, Format::Svg).unwrap();
     keep("plan-map.svg", &svg);
     let s = check_svg(&svg);
-    for label in ["astar, length", "theta-star, length", "explored cell", "x (column)", "y (row from the top)"] {
+    for label in [
+        "astar, length",
+        "theta-star, length",
+        "explored cell",
+        "x (column)",
+        "y (row from the top)",
+    ] {
         assert!(s.contains(label), "lacks {label:?}");
     }
     let bytes = render::render_plan_map(&fig, Format::Png).unwrap();
     keep("plan-map.png", &bytes);
     let png = decode_png(&bytes);
-    assert!(png.count([205, 205, 205], 3) > 2000, "explored cells are grey");
+    assert!(
+        png.count([205, 205, 205], 3) > 2000,
+        "explored cells are grey"
+    );
     assert!(png.count([0, 0, 0], 10) > 2000, "blocked cells are black");
     // Square map, square plot: the image is wider than tall only by the legend.
     assert!(png.height > 700);
@@ -340,11 +403,19 @@ fn convergence_figure_has_one_curve_and_band_per_algorithm() {
             runs: fake_runs(2, 10, 100, 50.0, 33.0),
         },
     ];
-    assert!(series[0].runs.iter().any(|r| !r[0].is_finite()), "some runs start without a path");
+    assert!(
+        series[0].runs.iter().any(|r| !r[0].is_finite()),
+        "some runs start without a path"
+    );
     let svg = render::render_convergence(&series, Band::MinMax, "", Format::Svg).unwrap();
     keep("convergence.svg", &svg);
     let s = check_svg(&svg);
-    for label in ["aco (mean of 10 runs)", "iaco (mean of 10 runs)", "min to max", "iteration"] {
+    for label in [
+        "aco (mean of 10 runs)",
+        "iaco (mean of 10 runs)",
+        "min to max",
+        "iteration",
+    ] {
         assert!(s.contains(label), "lacks {label:?}");
     }
     assert_eq!(s.matches("<polygon").count(), 2, "one band per algorithm");
@@ -365,17 +436,29 @@ fn convergence_figure_has_one_curve_and_band_per_algorithm() {
 fn table() -> Table {
     let mut rng = stream_rng(3, 0);
     let mut sample = |m: f64, s: f64| -> Vec<f64> {
-        (0..20).map(|_| m + s * (rng.random::<f64>() - 0.5) * 3.4).collect()
+        (0..20)
+            .map(|_| m + s * (rng.random::<f64>() - 0.5) * 3.4)
+            .collect()
     };
     Table {
         id: "table3".into(),
         title: "Static map: path length".into(),
         scenario: "static-simple".into(),
         rows: vec![
-            Row::new("aco", 20, 20, &[("length", sample(38.0, 1.5)), ("turns", sample(9.0, 2.0))])
-                .with_paper("length", 37.8),
-            Row::new("iaco", 20, 20, &[("length", sample(33.2, 0.4)), ("turns", sample(5.0, 1.0))])
-                .with_paper("length", 32.9),
+            Row::new(
+                "aco",
+                20,
+                20,
+                &[("length", sample(38.0, 1.5)), ("turns", sample(9.0, 2.0))],
+            )
+            .with_paper("length", 37.8),
+            Row::new(
+                "iaco",
+                20,
+                20,
+                &[("length", sample(33.2, 0.4)), ("turns", sample(5.0, 1.0))],
+            )
+            .with_paper("length", 32.9),
             Row::new("astar", 20, 20, &[("length", sample(32.5, 0.0))]),
             Row::new("pso", 20, 0, &[]),
         ],
@@ -389,7 +472,16 @@ fn bar_chart_has_bars_intervals_and_paper_values() {
     let svg = render::render_bars(&t, "length", Format::Svg).unwrap();
     keep("bars.svg", &svg);
     let s = check_svg(&svg);
-    for label in ["aco", "iaco", "astar", "pso", "no data", "paper", "95% CI", "length (cells)"] {
+    for label in [
+        "aco",
+        "iaco",
+        "astar",
+        "pso",
+        "no data",
+        "paper",
+        "95% CI",
+        "length (cells)",
+    ] {
         assert!(s.contains(label), "lacks {label:?}");
     }
     let bytes = render::render_bars(&t, "turns", Format::Png).unwrap();
@@ -397,7 +489,10 @@ fn bar_chart_has_bars_intervals_and_paper_values() {
     let png = decode_png(&bytes);
     assert!(png.variance() > 100.0);
     let e = render::render_bars(&t, "speed", Format::Svg).unwrap_err();
-    assert!(e.message().contains("expected one of: length, turns"), "{e}");
+    assert!(
+        e.message().contains("expected one of: length, turns"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -405,14 +500,28 @@ fn replay_is_self_contained_and_embeds_the_run() {
     let r = run();
     let html = render::replay_html(&r).unwrap();
     keep("replay.html", html.as_bytes());
-    assert!(!html.contains("http://") && !html.contains("https://"), "no network references");
+    assert!(
+        !html.contains("http://") && !html.contains("https://"),
+        "no network references"
+    );
     assert!(!html.contains("<script src"), "no external scripts");
     assert!(!html.contains("<link"), "no external style sheets");
-    for control in ["id=\"play\"", "id=\"slider\"", "id=\"speed\"", "value=\"0.25\"", "value=\"8\"", "id=\"ro-v\"", "id=\"ro-omega\"", "id=\"ro-mode\""] {
+    for control in [
+        "id=\"play\"",
+        "id=\"slider\"",
+        "id=\"speed\"",
+        "value=\"0.25\"",
+        "value=\"8\"",
+        "id=\"ro-v\"",
+        "id=\"ro-omega\"",
+        "id=\"ro-mode\"",
+    ] {
         assert!(html.contains(control), "lacks {control}");
     }
     // The embedded JSON is the run.
-    let start = html.find("<script type=\"application/json\" id=\"run-data\">").unwrap();
+    let start = html
+        .find("<script type=\"application/json\" id=\"run-data\">")
+        .unwrap();
     let body = &html[start..];
     let json = &body[body.find('>').unwrap() + 1..body.find("</script>").unwrap()];
     let back: RunFile = serde_json::from_str(json).unwrap();
@@ -493,7 +602,13 @@ fn cli_renders_a_run_as_svg_png_html_and_speed() {
 fn cli_bad_json_names_file_line_and_column() {
     let p = tmp("bad.json");
     std::fs::write(&p, "{\n  \"trace\": {\n    \"t\": [0.0, 0.1,,]\n  }\n}\n").unwrap();
-    let o = bin().arg("render").arg(&p).arg("--out").arg(tmp("bad.svg")).output().unwrap();
+    let o = bin()
+        .arg("render")
+        .arg(&p)
+        .arg("--out")
+        .arg(tmp("bad.svg"))
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains(&format!("{}:3:", p.display())), "{err}");
@@ -503,21 +618,48 @@ fn cli_bad_json_names_file_line_and_column() {
     let mut v = serde_json::to_value(run()).unwrap();
     v["trace"]["v"][2] = serde_json::json!("fast");
     std::fs::write(&p, serde_json::to_string_pretty(&v).unwrap()).unwrap();
-    let o = bin().arg("render").arg(&p).arg("--out").arg(tmp("bad.svg")).output().unwrap();
+    let o = bin()
+        .arg("render")
+        .arg(&p)
+        .arg("--out")
+        .arg(tmp("bad.svg"))
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("invalid type") && err.contains("expected a `navigate --json` run"), "{err}");
+    assert!(
+        err.contains("invalid type") && err.contains("expected a `navigate --json` run"),
+        "{err}"
+    );
     // Arrays of different lengths.
     let mut v = serde_json::to_value(run()).unwrap();
     v["trace"]["omega"].as_array_mut().unwrap().pop();
     std::fs::write(&p, serde_json::to_string(&v).unwrap()).unwrap();
-    let o = bin().arg("render").arg(&p).arg("--out").arg(tmp("bad.svg")).output().unwrap();
+    let o = bin()
+        .arg("render")
+        .arg(&p)
+        .arg("--out")
+        .arg(tmp("bad.svg"))
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("trace.omega"));
     // Missing file, unknown extension.
-    let o = bin().arg("render").arg(tmp("missing.json")).arg("--out").arg(tmp("x.svg")).output().unwrap();
+    let o = bin()
+        .arg("render")
+        .arg(tmp("missing.json"))
+        .arg("--out")
+        .arg(tmp("x.svg"))
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
-    let o = bin().arg("render").arg(&p).arg("--out").arg(tmp("x.pdf")).output().unwrap();
+    let o = bin()
+        .arg("render")
+        .arg(&p)
+        .arg("--out")
+        .arg(tmp("x.pdf"))
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains(".svg, .png or .html"));
 }
@@ -528,7 +670,17 @@ fn cli_renders_real_plan_output_on_its_map() {
     let mut lines = String::new();
     for planner in ["astar", "theta-star", "any-angle"] {
         let o = bin()
-            .args(["plan", "--planner", planner, "--start", "1,1", "--goal", "30,30", "--json", "--map"])
+            .args([
+                "plan",
+                "--planner",
+                planner,
+                "--start",
+                "1,1",
+                "--goal",
+                "30,30",
+                "--json",
+                "--map",
+            ])
             .arg(&map)
             .output()
             .unwrap();
@@ -538,11 +690,25 @@ fn cli_renders_real_plan_output_on_its_map() {
     let p = tmp("plans.jsonl");
     std::fs::write(&p, &lines).unwrap();
     // Without a map: bad input naming --map.
-    let o = bin().arg("render").arg(&p).arg("--out").arg(tmp("plans.svg")).output().unwrap();
+    let o = bin()
+        .arg("render")
+        .arg(&p)
+        .arg("--out")
+        .arg(tmp("plans.svg"))
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--map"));
     let out = tmp("plans.svg");
-    let o = bin().arg("render").arg(&p).arg("--map").arg(&map).arg("--out").arg(&out).output().unwrap();
+    let o = bin()
+        .arg("render")
+        .arg(&p)
+        .arg("--map")
+        .arg(&map)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let s = check_svg(&std::fs::read(&out).unwrap());
     keep("plans-cli.svg", s.as_bytes());
@@ -571,7 +737,13 @@ fn cli_renders_results_bars_and_convergence() {
     let p = tmp("results.json");
     std::fs::write(&p, serde_json::to_string_pretty(&results).unwrap()).unwrap();
     let out = tmp("bars.svg");
-    let o = bin().arg("render").arg(&p).arg("--out").arg(&out).output().unwrap();
+    let o = bin()
+        .arg("render")
+        .arg(&p)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(check_svg(&std::fs::read(&out).unwrap()).contains("length (cells)"));
     let o = bin()
@@ -583,7 +755,13 @@ fn cli_renders_results_bars_and_convergence() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(check_svg(&std::fs::read(&out).unwrap()).contains("turns (turning points)"));
-    let o = bin().arg("render").arg(&p).args(["--table", "nope", "--out"]).arg(&out).output().unwrap();
+    let o = bin()
+        .arg("render")
+        .arg(&p)
+        .args(["--table", "nope", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
     let conv = tmp("conv.png");
     let o = bin()

@@ -71,7 +71,11 @@ impl BarFigure {
 
 impl Figure for BarFigure {
     fn size(&self) -> (u32, u32) {
-        (self.plot_w() + LEFT + 40, TITLE_H + PLOT_H + 90)
+        let text = canvas::text_width(&self.title, TITLE_PX)
+            .max(canvas::text_width(&self.subtitle, DESC_PX - 1.0))
+            .max(0) as u32
+            + 40;
+        ((self.plot_w() + LEFT + 40).max(text), TITLE_H + PLOT_H + 90)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError>

@@ -32,7 +32,7 @@ impl Format {
 
 /// DejaVu Sans (Bitstream Vera licence, see `assets/fonts/DejaVuSans-LICENSE.txt`):
 /// embedded so PNG text renders the same on a machine without any system font.
-static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+pub(crate) static FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
 /// The font family every figure uses; SVG viewers substitute their own sans-serif.
 pub(crate) const FAMILY: &str = "sans-serif";
@@ -41,8 +41,8 @@ pub(crate) const FAMILY: &str = "sans-serif";
 fn ensure_font() -> Result<()> {
     static DONE: OnceLock<bool> = OnceLock::new();
     let ok = *DONE.get_or_init(|| {
-        plotters::style::register_font(FAMILY, FontStyle::Normal, FONT).is_ok()
-            && plotters::style::register_font(FAMILY, FontStyle::Bold, FONT).is_ok()
+        plotters::style::register_font(FAMILY, FontStyle::Normal, FONT_BYTES).is_ok()
+            && plotters::style::register_font(FAMILY, FontStyle::Bold, FONT_BYTES).is_ok()
     });
     if ok {
         Ok(())
@@ -87,7 +87,8 @@ pub(crate) fn render<F: Figure>(fig: &F, format: Format) -> Result<Vec<u8>> {
         Format::Png => {
             let mut buf = vec![255u8; (w as usize) * (h as usize) * 3];
             {
-                let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+                let root = super::text::GlyphBackend(BitMapBackend::with_buffer(&mut buf, (w, h)))
+                    .into_drawing_area();
                 root.fill(&WHITE).map_err(|e| fail(e.into()))?;
                 fig.draw(&root).map_err(fail)?;
                 root.present().map_err(|e| fail(e.into()))?;
@@ -270,15 +271,11 @@ pub(crate) const LEGEND_LINE: i32 = 24;
 /// Width of the symbol column, pixels.
 pub(crate) const LEGEND_SYMBOL: i32 = 34;
 
-/// Width in pixels of `text` at `px` (using the embedded font's metrics).
+/// Width in pixels of `text` at em size `px` (the embedded font's metrics).
 pub(crate) fn text_width(text: &str, px: f64) -> i32 {
-    if ensure_font().is_err() {
-        return (text.chars().count() as f64 * px * 0.6) as i32;
-    }
-    match plotters::style::FontDesc::new(FAMILY.into(), px, FontStyle::Normal).box_size(text) {
-        Ok((w, _)) => w as i32,
-        Err(_) => (text.chars().count() as f64 * px * 0.6) as i32,
-    }
+    super::text::width(text, px)
+        .unwrap_or(text.chars().count() as f64 * px * 0.6)
+        .ceil() as i32
 }
 
 /// The pixel size of a legend of `entries` laid out in one column.

@@ -266,14 +266,22 @@ pub(crate) fn tick_label(v: f64, step: f64) -> String {
 /// The parts of a polyline inside `bounds` `(x0, x1, y0, y1)`: each segment
 /// is cut where it crosses the edge (plotters would clamp outside points to
 /// the edge instead, bending the line along it).
-pub(crate) fn clip_polyline(points: &[(f64, f64)], bounds: (f64, f64, f64, f64)) -> Vec<Vec<(f64, f64)>> {
+pub(crate) fn clip_polyline(
+    points: &[(f64, f64)],
+    bounds: (f64, f64, f64, f64),
+) -> Vec<Vec<(f64, f64)>> {
     let (x0, x1, y0, y1) = bounds;
     let inside = |p: (f64, f64)| p.0 >= x0 && p.0 <= x1 && p.1 >= y0 && p.1 <= y1;
     // Liang-Barsky: the part of segment a-b inside the box, if any.
     let clip = |a: (f64, f64), b: (f64, f64)| -> Option<((f64, f64), (f64, f64))> {
         let (dx, dy) = (b.0 - a.0, b.1 - a.1);
         let (mut t0, mut t1) = (0.0f64, 1.0f64);
-        for (p, q) in [(-dx, a.0 - x0), (dx, x1 - a.0), (-dy, a.1 - y0), (dy, y1 - a.1)] {
+        for (p, q) in [
+            (-dx, a.0 - x0),
+            (dx, x1 - a.0),
+            (-dy, a.1 - y0),
+            (dy, y1 - a.1),
+        ] {
             if p == 0.0 {
                 if q < 0.0 {
                     return None;
@@ -361,8 +369,12 @@ impl Figure for Scene {
         let l = self.layout();
         let chart_w = l.plot_w + 2 * MARGIN + Y_LABELS;
         let chart_h = l.plot_h + 2 * MARGIN + X_LABELS;
+        let text = canvas::text_width(&self.title, TITLE_PX)
+            .max(canvas::text_width(&self.subtitle, DESC_PX - 1.0))
+            .max(0) as u32
+            + 40;
         (
-            chart_w + l.legend_w + 16,
+            (chart_w + l.legend_w + 16).max(text),
             TITLE_H + chart_h.max(l.legend_h + 2 * MARGIN),
         )
     }
@@ -847,7 +859,10 @@ mod tests {
     fn clipping_cuts_at_the_edge() {
         let b = (0.0, 10.0, 0.0, 10.0);
         let parts = clip_polyline(&[(5.0, 5.0), (15.0, 5.0), (15.0, 6.0), (5.0, 6.0)], b);
-        assert_eq!(parts, vec![vec![(5.0, 5.0), (10.0, 5.0)], vec![(10.0, 6.0), (5.0, 6.0)]]);
+        assert_eq!(
+            parts,
+            vec![vec![(5.0, 5.0), (10.0, 5.0)], vec![(10.0, 6.0), (5.0, 6.0)]]
+        );
         assert!(clip_polyline(&[(11.0, 0.0), (12.0, 5.0)], b).is_empty());
         let all = clip_polyline(&[(1.0, 1.0), (2.0, 2.0), (3.0, 1.0)], b);
         assert_eq!(all, vec![vec![(1.0, 1.0), (2.0, 2.0), (3.0, 1.0)]]);

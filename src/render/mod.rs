@@ -22,6 +22,7 @@ pub mod input;
 pub mod map;
 pub mod replay;
 pub mod schema;
+mod text;
 pub mod timeseries;
 
 pub use bars::render_bars;

@@ -7,8 +7,8 @@
 
 use std::path::Path;
 
-use iaco_qdwa::global::registry::planner;
 use iaco_qdwa::global::PlannerKind;
+use iaco_qdwa::global::registry::planner;
 use iaco_qdwa::grid::Point;
 use iaco_qdwa::render::{MapData, ObstacleData, PlanFigure, PlanResult, RunFile, TraceData};
 use iaco_qdwa::scenario::{Scenario, load_scenario};
@@ -31,7 +31,11 @@ pub fn sample_run(name: &str, collide: bool) -> RunFile {
     let (s, g) = (sc.start_cell().unwrap(), sc.goal_cell().unwrap());
     let plan = astar.plan(&sc.known, s, g, 1).expect("A* runs");
     assert!(plan.found, "A* finds a path on {name}");
-    let mut path: Vec<Point> = plan.path.iter().map(|c| sc.known.cell_to_world(*c)).collect();
+    let mut path: Vec<Point> = plan
+        .path
+        .iter()
+        .map(|c| sc.known.cell_to_world(*c))
+        .collect();
     path[0] = sc.start();
     *path.last_mut().unwrap() = sc.goal();
     let dt = sc.spec.sim.dt;
@@ -65,7 +69,9 @@ pub fn sample_run(name: &str, collide: bool) -> RunFile {
             .iter()
             .zip(&obs)
             .map(|(o, p)| ((p.x - x).hypot(p.y - y) - o.radius - radius, p))
-            .fold((f64::INFINITY, None), |acc, (d, p)| if d < acc.0 { (d, Some(p)) } else { acc });
+            .fold((f64::INFINITY, None), |acc, (d, p)| {
+                if d < acc.0 { (d, Some(p)) } else { acc }
+            });
         let avoid = near.0 < rs;
         tr.t.push(t);
         tr.x.push(x);
@@ -73,7 +79,8 @@ pub fn sample_run(name: &str, collide: bool) -> RunFile {
         tr.theta.push(th);
         tr.v.push(v);
         tr.omega.push(w);
-        tr.mode.push(if avoid { "avoid" } else { "track" }.to_string());
+        tr.mode
+            .push(if avoid { "avoid" } else { "track" }.to_string());
         for (o, p) in obstacles.iter_mut().zip(&obs) {
             o.x.push(p.x);
             o.y.push(p.y);
@@ -100,7 +107,9 @@ pub fn sample_run(name: &str, collide: bool) -> RunFile {
             err += std::f64::consts::TAU;
         }
         let vmax = if avoid && !collide { 0.6 } else { 1.5 };
-        let v_cmd = (vmax * err.cos().max(0.0)).min(v + 0.3 * dt).max(v - 0.6 * dt);
+        let v_cmd = (vmax * err.cos().max(0.0))
+            .min(v + 0.3 * dt)
+            .max(v - 0.6 * dt);
         let w_cmd = (2.0 * err).clamp(-0.785, 0.785);
         v = v_cmd;
         w = w_cmd;
@@ -108,12 +117,11 @@ pub fn sample_run(name: &str, collide: bool) -> RunFile {
         x += v * th.cos() * dt;
         y += v * th.sin() * dt;
     }
-    let len: f64 = tr
-        .x
-        .windows(2)
-        .zip(tr.y.windows(2))
-        .map(|(a, b)| (a[1] - a[0]).hypot(b[1] - b[0]))
-        .sum();
+    let len: f64 =
+        tr.x.windows(2)
+            .zip(tr.y.windows(2))
+            .map(|(a, b)| (a[1] - a[0]).hypot(b[1] - b[0]))
+            .sum();
     let n = tr.t.len();
     RunFile {
         scenario: sc.name.clone(),
@@ -130,7 +138,11 @@ pub fn sample_run(name: &str, collide: bool) -> RunFile {
         trace: tr,
         obstacles,
         map: Some(MapData::from_grid(&sc.known)),
-        unknown_cells: sc.unknown_cells.iter().map(|c| [c.x as i64, c.y as i64]).collect(),
+        unknown_cells: sc
+            .unknown_cells
+            .iter()
+            .map(|c| [c.x as i64, c.y as i64])
+            .collect(),
         sensing_range: Some(rs),
         goal: Some([sc.goal().x, sc.goal().y]),
         start: Some([sc.start().x, sc.start().y]),
@@ -142,7 +154,10 @@ pub fn sample_run(name: &str, collide: bool) -> RunFile {
 pub fn sample_plans() -> PlanFigure {
     let map_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/random-32-32-20.map");
     let grid = iaco_qdwa::io::load_map(&map_path, &Default::default()).expect("map loads");
-    let (s, g) = (iaco_qdwa::grid::Cell::new(1, 1), iaco_qdwa::grid::Cell::new(30, 30));
+    let (s, g) = (
+        iaco_qdwa::grid::Cell::new(1, 1),
+        iaco_qdwa::grid::Cell::new(30, 30),
+    );
     let mut plans = Vec::new();
     for kind in [PlannerKind::Astar, PlannerKind::ThetaStar] {
         let p = planner(kind).unwrap().plan(&grid, s, g, 1).unwrap();
@@ -159,7 +174,10 @@ pub fn sample_plans() -> PlanFigure {
             time_ms: Some(1.0),
             optimal: None,
             explored: if kind == PlannerKind::Astar {
-                p.explored.iter().map(|c| [c.x as i64, c.y as i64]).collect()
+                p.explored
+                    .iter()
+                    .map(|c| [c.x as i64, c.y as i64])
+                    .collect()
             } else {
                 vec![]
             },
