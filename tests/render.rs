@@ -273,7 +273,9 @@ fn collision_is_marked() {
     let svg = render::render_run_map(&r, Format::Svg).unwrap();
     keep("run-map-collision.svg", &svg);
     assert!(check_svg(&svg).contains("collision"));
-    let png = decode_png(&render::render_run_map(&r, Format::Png).unwrap());
+    let bytes = render::render_run_map(&r, Format::Png).unwrap();
+    keep("run-map-collision.png", &bytes);
+    let png = decode_png(&bytes);
     assert!(png.count([200, 0, 0], 20) > 30, "the X is drawn");
 }
 

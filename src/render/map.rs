@@ -129,7 +129,7 @@ impl Scene {
         }
         if self.obstacles.iter().any(ObstacleData::moves) {
             e.push(LegendEntry::new(
-                Symbol::Line(OBSTACLE, 1, false),
+                Symbol::Line(OBSTACLE, 2, false),
                 "moving obstacle track",
             ));
             e.push(LegendEntry::new(
@@ -478,7 +478,7 @@ impl Figure for Scene {
             if o.moves() {
                 chart.draw_series(std::iter::once(PathElement::new(
                     pts,
-                    OBSTACLE.mix(0.8).stroke_width(1),
+                    OBSTACLE.mix(0.8).stroke_width(2),
                 )))?;
                 chart.draw_series(std::iter::once(PathElement::new(
                     circle_points(first, radius, 48),
