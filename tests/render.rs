@@ -776,3 +776,73 @@ fn cli_renders_results_bars_and_convergence() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(decode_png(&std::fs::read(&conv).unwrap()).variance() > 100.0);
 }
+
+#[test]
+fn truncated_or_odd_inputs_are_errors_not_panics() {
+    let text = serde_json::to_string(&run()).unwrap();
+    let p = Path::new("cut.json");
+    let mut rng = stream_rng(11, 0);
+    for _ in 0..60 {
+        let mut cut = rng.random_range(0..text.len());
+        while !text.is_char_boundary(cut) {
+            cut -= 1;
+        }
+        let e = parse_input(&text[..cut], p).unwrap_err();
+        assert_eq!(e.file(), Some(p));
+        assert!(e.line().is_some(), "{e}");
+    }
+    // A strip of a map, a one-entry trace, no global path: drawn, padded, not stretched.
+    let mut v = serde_json::to_value(run()).unwrap();
+    v["map"] = serde_json::json!({"rows": ["..@@@@@@@@@@@@@@@@@@@@@@@@@@@@@@@@@@@@.."]});
+    v["unknown_cells"] = serde_json::json!([[1, 0]]);
+    v["global_path"] = serde_json::json!([]);
+    for k in ["t", "x", "y", "theta", "v", "omega", "mode"] {
+        let first = v["trace"][k][0].clone();
+        v["trace"][k] = serde_json::json!([first]);
+    }
+    v["trace"]["x"] = serde_json::json!([0.5]);
+    v["trace"]["y"] = serde_json::json!([0.5]);
+    v["obstacles"] = serde_json::json!([{"radius": 0.0, "x": [3.0], "y": [0.5]}]);
+    let RenderInput::Run(strip) = parse_input(&v.to_string(), p).unwrap() else {
+        panic!("a run")
+    };
+    for f in [Format::Svg, Format::Png] {
+        render::render_run_map(&strip, f).unwrap();
+        render::render_speed(&strip, f).unwrap();
+    }
+    let bytes = render::render_run_map(&strip, Format::Png).unwrap();
+    keep("strip.png", &bytes);
+    let png = decode_png(&bytes);
+    assert!(
+        png.height >= 300,
+        "a 40 x 1 map gets a readable plot: {}",
+        png.height
+    );
+    render::replay_html(&strip).unwrap();
+    // Unknown cells off the map, a bad mode, unequal obstacle arrays: bad input naming the field.
+    for (path, value, field) in [
+        (
+            "/unknown_cells",
+            serde_json::json!([[40, 0]]),
+            "unknown_cells[0]",
+        ),
+        ("/trace/mode", serde_json::json!(["fly"]), "trace.mode[0]"),
+        (
+            "/obstacles",
+            serde_json::json!([{"radius": 1.0, "x": [1.0], "y": []}]),
+            "obstacles[0]",
+        ),
+        ("/map/rows", serde_json::json!(["..", "..."]), "map.rows[1]"),
+        ("/map/rows", serde_json::json!(["..?"]), "map.rows[0]"),
+        ("/sensing_range", serde_json::json!(-1.0), "sensing_range"),
+    ] {
+        let mut w = v.clone();
+        *w.pointer_mut(path).unwrap() = value;
+        let RenderInput::Run(bad) = parse_input(&w.to_string(), p).unwrap() else {
+            panic!("a run")
+        };
+        let e = render::render_run_map(&bad, Format::Svg).unwrap_err();
+        assert_eq!(e.field(), Some(field), "{e}");
+        assert!(render::replay_html(&bad).is_err());
+    }
+}
