@@ -329,6 +329,19 @@ fn speed_figure_has_three_panels_and_avoid_shading() {
         "avoid spans are shaded"
     );
     assert!(png.count([0, 90, 200], 40) > 300, "the curves are drawn");
+    // Two runs compared on one time axis (Fig. 7: DWA against QDWA).
+    let mut other = sample::sample_run("dynamic-state2", false);
+    other.local = "qdwa".into();
+    let pair = [r.clone(), other];
+    keep(
+        "speed-compare.png",
+        &render::render_speed_compare(&pair, Format::Png).unwrap(),
+    );
+    let svg = render::render_speed_compare(&pair, Format::Svg).unwrap();
+    keep("speed-compare.svg", &svg);
+    let s = check_svg(&svg);
+    assert!(s.contains("astar + dwa, seed 7") && s.contains("astar + qdwa, seed 7"));
+    assert!(!s.contains("avoid mode"), "no shading when runs overlap");
     let spans = render::timeseries::avoid_spans(&r);
     assert!(!spans.is_empty());
     for (a, b) in &spans {
@@ -580,6 +593,19 @@ fn cli_renders_a_run_as_svg_png_html_and_speed() {
             _ => assert!(String::from_utf8(bytes).unwrap().contains("run-data")),
         }
     }
+    // Speed of two runs.
+    let out = tmp("speed2.svg");
+    let o = bin()
+        .arg("render")
+        .arg(&run_path)
+        .args(["--figure", "speed", "--with"])
+        .arg(&run_path)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(check_svg(&std::fs::read(&out).unwrap()).contains("2 runs on the same time axis"));
     // A replay into a PNG, or a speed figure into HTML, is bad input.
     let o = bin()
         .arg("render")

@@ -60,6 +60,9 @@ pub struct RenderArgs {
     /// Bars: the table id of results.json (default: the first table).
     #[arg(long, value_name = "ID")]
     pub table: Option<String>,
+    /// Speed: more runs to draw on the same axes (repeatable), one colour each.
+    #[arg(long = "with", value_name = "RUN.json")]
+    pub with: Vec<PathBuf>,
     /// Convergence: the shaded band (overrides the file's `band`).
     #[arg(long, value_enum)]
     pub band: Option<BandArg>,
@@ -107,6 +110,12 @@ pub fn run(args: &RenderArgs) -> Result<bool, Error> {
         std::fs::read_to_string(&args.input).map_err(|e| Error::unreadable(&args.input, &e))?;
     let input = parse_input(&text, &args.input)?;
     let at_input = |e: Error| e.with_file(&args.input);
+    if !args.with.is_empty() && args.figure != Some(FigureKind::Speed) {
+        return Err(Error::bad_input(
+            "--with adds runs to the speed figure only, expected --figure speed",
+        )
+        .with_field("--with"));
+    }
     let figure = match (args.figure, &out, &input) {
         (Some(f), _, _) => f,
         (None, Output::Html, _) => FigureKind::Replay,
@@ -140,7 +149,27 @@ pub fn run(args: &RenderArgs) -> Result<bool, Error> {
             render::render_run_map(run, fmt(format)).map_err(at_input)?
         }
         (FigureKind::Speed, RenderInput::Run(run)) => {
-            render::render_speed(run, fmt(format)).map_err(at_input)?
+            run.validate().map_err(at_input)?;
+            let mut runs = vec![run.as_ref().clone()];
+            for path in &args.with {
+                let text =
+                    std::fs::read_to_string(path).map_err(|e| Error::unreadable(path, &e))?;
+                match parse_input(&text, path)? {
+                    RenderInput::Run(r) => {
+                        r.validate().map_err(|e| e.with_file(path))?;
+                        runs.push(*r);
+                    }
+                    other => {
+                        return Err(Error::bad_input(format!(
+                            "{} given to --with, expected a navigation run",
+                            other.kind()
+                        ))
+                        .with_file(path)
+                        .with_field("--with"));
+                    }
+                }
+            }
+            render::render_speed_compare(&runs, fmt(format)).map_err(at_input)?
         }
         (FigureKind::Map, RenderInput::Plans(plans)) => {
             let fig = plan_figure(args, plans)?;

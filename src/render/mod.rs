@@ -35,4 +35,4 @@ pub use schema::{
     Band, CheckedMap, ConvergenceFile, ConvergenceSeries, MapData, ObstacleData, PlanFigure,
     PlanResult, RunFile, TraceData,
 };
-pub use timeseries::render_speed;
+pub use timeseries::{render_speed, render_speed_compare};

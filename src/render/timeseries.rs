@@ -13,7 +13,7 @@ use super::canvas::{
 };
 use super::map::{nice_step, run_subtitle, tick_label, ticks};
 use super::schema::RunFile;
-use crate::error::Result;
+use crate::error::{Error, Result};
 
 /// Shade of the `avoid` spans.
 const AVOID: RGBColor = RGBColor(255, 205, 150);
@@ -69,9 +69,56 @@ pub fn unwrap_angles(theta: &[f64]) -> Vec<f64> {
 }
 
 struct SpeedFigure<'a> {
-    run: &'a RunFile,
-    theta: Vec<f64>,
+    runs: Vec<&'a RunFile>,
+    /// Unwrapped headings, one per run.
+    theta: Vec<Vec<f64>>,
+    /// `avoid` spans, shaded when there is one run.
     spans: Vec<(f64, f64)>,
+}
+
+impl SpeedFigure<'_> {
+    fn colour(&self, i: usize) -> RGBColor {
+        if self.runs.len() == 1 {
+            CURVE
+        } else {
+            canvas::series_colour(i)
+        }
+    }
+
+    fn label(&self, run: &RunFile) -> String {
+        let name = format!(
+            "{} + {}",
+            if run.global.is_empty() {
+                "?"
+            } else {
+                &run.global
+            },
+            if run.local.is_empty() {
+                "?"
+            } else {
+                &run.local
+            }
+        );
+        let same_scenario = self
+            .runs
+            .iter()
+            .all(|r| r.scenario == self.runs[0].scenario);
+        if self.runs.len() == 1 {
+            "robot".to_string()
+        } else if same_scenario {
+            format!("{name}, seed {}", run.seed)
+        } else {
+            format!("{}: {name}, seed {}", run.scenario, run.seed)
+        }
+    }
+
+    fn subtitle(&self) -> String {
+        if self.runs.len() == 1 {
+            run_subtitle(self.runs[0])
+        } else {
+            format!("{} runs on the same time axis", self.runs.len())
+        }
+    }
 }
 
 fn value_range(v: &[f64], floor_zero: bool) -> (f64, f64) {
@@ -106,21 +153,26 @@ impl Figure for SpeedFigure<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let run = self.run;
-        let tr = &run.trace;
-        let title = if run.scenario.is_empty() {
+        let first = self.runs[0];
+        let same_scenario = self.runs.iter().all(|r| r.scenario == first.scenario);
+        let title = if first.scenario.is_empty() || !same_scenario {
             "speed and heading".to_string()
         } else {
-            format!("{}: speed and heading", run.scenario)
+            format!("{}: speed and heading", first.scenario)
         };
         canvas::draw_title(root, &title, (WIDTH as i32 / 2, 8), TITLE_PX)?;
         canvas::draw_title(
             root,
-            &run_subtitle(run),
+            &self.subtitle(),
             (WIDTH as i32 / 2, 36),
             DESC_PX - 1.0,
         )?;
-        let mut legend = vec![LegendEntry::new(Symbol::Line(CURVE, 2, false), "robot")];
+        let mut legend: Vec<LegendEntry> = self
+            .runs
+            .iter()
+            .enumerate()
+            .map(|(i, r)| LegendEntry::new(Symbol::Line(self.colour(i), 2, false), self.label(r)))
+            .collect();
         if !self.spans.is_empty() {
             legend.push(LegendEntry::new(
                 Symbol::Patch(AVOID),
@@ -130,16 +182,31 @@ impl Figure for SpeedFigure<'_> {
         draw_row_legend(root, (WIDTH as i32 - 24, 58), &legend)?;
         let (_, body) = root.split_vertically(TITLE_H);
         let panels = body.split_evenly((3, 1));
-        let t0 = tr.t.first().copied().unwrap_or(0.0);
-        let t1 = tr.t.last().copied().unwrap_or(1.0).max(t0 + 1e-3);
+        let t0 = self
+            .runs
+            .iter()
+            .filter_map(|r| r.trace.t.first().copied())
+            .fold(f64::INFINITY, f64::min);
+        let t0 = if t0.is_finite() { t0 } else { 0.0 };
+        let t1 = self
+            .runs
+            .iter()
+            .filter_map(|r| r.trace.t.last().copied())
+            .fold(t0 + 1e-3, f64::max);
         let tstep = nice_step(t1 - t0, 10.0);
-        let series: [(&str, &[f64], bool); 3] = [
-            ("v (m/s)", &tr.v, true),
-            ("omega (rad/s)", &tr.omega, false),
-            ("theta (rad)", &self.theta, false),
-        ];
-        for (i, (panel, (name, values, floor))) in panels.iter().zip(series).enumerate() {
-            let (lo, hi) = value_range(values, floor);
+        let names = ["v (m/s)", "omega (rad/s)", "theta (rad)"];
+        for (i, (panel, name)) in panels.iter().zip(names).enumerate() {
+            let values = |k: usize| -> &[f64] {
+                match i {
+                    0 => &self.runs[k].trace.v,
+                    1 => &self.runs[k].trace.omega,
+                    _ => &self.theta[k],
+                }
+            };
+            let all: Vec<f64> = (0..self.runs.len())
+                .flat_map(|k| values(k).iter().copied())
+                .collect();
+            let (lo, hi) = value_range(&all, i == 0);
             let ystep = nice_step(hi - lo, 5.0);
             let last = i == 2;
             let mut chart = ChartBuilder::on(panel)
@@ -155,7 +222,7 @@ impl Figure for SpeedFigure<'_> {
                 )?;
             let fx = move |v: &f64| tick_label(*v, tstep);
             let fy = move |v: &f64| tick_label(*v, ystep);
-            // Shading first, then the grid over it, then the curve.
+            // Shading first, then the grid over it, then the curves.
             chart.draw_series(
                 self.spans
                     .iter()
@@ -178,10 +245,12 @@ impl Figure for SpeedFigure<'_> {
                 vec![(t0, 0.0_f64.clamp(lo, hi)), (t1, 0.0_f64.clamp(lo, hi))],
                 RGBColor(150, 150, 150).stroke_width(1),
             )))?;
-            chart.draw_series(LineSeries::new(
-                tr.t.iter().copied().zip(values.iter().copied()),
-                CURVE.stroke_width(2),
-            ))?;
+            for (k, run) in self.runs.iter().enumerate() {
+                chart.draw_series(LineSeries::new(
+                    run.trace.t.iter().copied().zip(values(k).iter().copied()),
+                    self.colour(k).stroke_width(2),
+                ))?;
+            }
         }
         Ok(())
     }
@@ -209,13 +278,36 @@ where
     Ok(())
 }
 
-/// Speed, yaw rate and heading over time of a navigation run.
+/// Speed, yaw rate and heading over time of a navigation run, with the
+/// `avoid` spans shaded.
 pub fn render_speed(run: &RunFile, format: Format) -> Result<Vec<u8>> {
-    run.validate()?;
+    render_speed_compare(std::slice::from_ref(run), format)
+}
+
+/// Speed, yaw rate and heading of several runs on one time axis, one colour
+/// per run (the paper's Fig. 7 compares DWA and QDWA this way). With one run
+/// the `avoid` spans are shaded; with several they would overlap, so not.
+pub fn render_speed_compare(runs: &[RunFile], format: Format) -> Result<Vec<u8>> {
+    if runs.is_empty() {
+        return Err(Error::bad_input("no run to draw, expected at least one"));
+    }
+    for (i, r) in runs.iter().enumerate() {
+        r.validate().map_err(|e| {
+            if runs.len() > 1 {
+                e.in_section(&format!("runs[{i}]"))
+            } else {
+                e
+            }
+        })?;
+    }
     let fig = SpeedFigure {
-        run,
-        theta: unwrap_angles(&run.trace.theta),
-        spans: avoid_spans(run),
+        runs: runs.iter().collect(),
+        theta: runs.iter().map(|r| unwrap_angles(&r.trace.theta)).collect(),
+        spans: if runs.len() == 1 {
+            avoid_spans(&runs[0])
+        } else {
+            Vec::new()
+        },
     };
     canvas::render(&fig, format)
 }
