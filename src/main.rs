@@ -21,6 +21,8 @@ struct Cli {
 enum Command {
     /// Convert a map (MovingAI .map or ROS map_server .yaml + PGM) to a MovingAI .map file.
     Convert(cli::convert::ConvertArgs),
+    /// Run one navigation episode (Algorithm 1) on a scenario.
+    Navigate(cli::navigate::NavigateArgs),
     /// Plan global paths on a map: one query (--start, --goal) or a MovingAI .scen file.
     Plan(cli::plan::PlanArgs),
     /// Draw a figure (.svg, .png) or the HTML replay (.html) of a saved run, plan or results file.
@@ -35,6 +37,7 @@ type Outcome = Result<bool, Error>;
 fn try_main(cli: Cli) -> Outcome {
     match cli.command {
         Some(Command::Convert(args)) => cli::convert::run(&args),
+        Some(Command::Navigate(args)) => cli::navigate::run(&args),
         Some(Command::Plan(args)) => cli::plan::run(&args),
         Some(Command::Scenarios(args)) => cli::scenarios::run(&args),
         Some(Command::Render(args)) => cli::render::run(&args),
