@@ -872,3 +872,51 @@ fn truncated_or_odd_inputs_are_errors_not_panics() {
         assert!(render::replay_html(&bad).is_err());
     }
 }
+
+#[test]
+fn cli_renders_a_real_navigate_run() {
+    // The simulator's own `navigate --json` output (without the map
+    // extension until navigate emits it) loads as a RunFile and renders.
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/dynamic-state1.toml");
+    let o = bin()
+        .arg("navigate")
+        .arg(&scenario)
+        .args(["--global", "astar", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let p = tmp("navigate.json");
+    std::fs::write(&p, &o.stdout).unwrap();
+    let text = String::from_utf8(o.stdout).unwrap();
+    let RenderInput::Run(run) = parse_input(&text, &p).unwrap() else {
+        panic!("navigate --json is a run");
+    };
+    assert!(run.trace.len() > 10);
+    assert_eq!(run.obstacles.len(), 3);
+    assert!(run.obstacles.iter().all(|o| o.x.len() == run.trace.len()));
+    for (out, figure) in [
+        ("nav-map.svg", "map"),
+        ("nav-speed.png", "speed"),
+        ("nav.html", "replay"),
+    ] {
+        let out = tmp(out);
+        let o = bin()
+            .arg("render")
+            .arg(&p)
+            .args(["--figure", figure, "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let bytes = std::fs::read(&out).unwrap();
+        keep(out.file_name().unwrap().to_str().unwrap(), &bytes);
+        match figure {
+            "map" => {
+                let s = check_svg(&bytes);
+                assert!(s.contains("executed trajectory") && s.contains("moving obstacle track"));
+            }
+            "speed" => assert!(decode_png(&bytes).variance() > 100.0),
+            _ => assert!(String::from_utf8(bytes).unwrap().contains("dynamic-state1")),
+        }
+    }
+}
