@@ -18,6 +18,7 @@ pub mod grid;
 pub mod io;
 pub mod local;
 pub mod nav;
+pub mod render;
 pub mod rng;
 pub mod scenario;
 pub mod sim;

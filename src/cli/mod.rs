@@ -3,5 +3,6 @@
 pub mod convert;
 pub mod navigate;
 pub mod plan;
+pub mod render;
 pub mod scenarios;
 pub mod train;
