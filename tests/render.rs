@@ -273,7 +273,9 @@ fn collision_is_marked() {
     let svg = render::render_run_map(&r, Format::Svg).unwrap();
     keep("run-map-collision.svg", &svg);
     assert!(check_svg(&svg).contains("collision"));
-    let png = decode_png(&render::render_run_map(&r, Format::Png).unwrap());
+    let bytes = render::render_run_map(&r, Format::Png).unwrap();
+    keep("run-map-collision.png", &bytes);
+    let png = decode_png(&bytes);
     assert!(png.count([200, 0, 0], 20) > 30, "the X is drawn");
 }
 
@@ -327,6 +329,19 @@ fn speed_figure_has_three_panels_and_avoid_shading() {
         "avoid spans are shaded"
     );
     assert!(png.count([0, 90, 200], 40) > 300, "the curves are drawn");
+    // Two runs compared on one time axis (Fig. 7: DWA against QDWA).
+    let mut other = sample::sample_run("dynamic-state2", false);
+    other.local = "qdwa".into();
+    let pair = [r.clone(), other];
+    keep(
+        "speed-compare.png",
+        &render::render_speed_compare(&pair, Format::Png).unwrap(),
+    );
+    let svg = render::render_speed_compare(&pair, Format::Svg).unwrap();
+    keep("speed-compare.svg", &svg);
+    let s = check_svg(&svg);
+    assert!(s.contains("astar + dwa, seed 7") && s.contains("astar + qdwa, seed 7"));
+    assert!(!s.contains("avoid mode"), "no shading when runs overlap");
     let spans = render::timeseries::avoid_spans(&r);
     assert!(!spans.is_empty());
     for (a, b) in &spans {
@@ -578,6 +593,19 @@ fn cli_renders_a_run_as_svg_png_html_and_speed() {
             _ => assert!(String::from_utf8(bytes).unwrap().contains("run-data")),
         }
     }
+    // Speed of two runs.
+    let out = tmp("speed2.svg");
+    let o = bin()
+        .arg("render")
+        .arg(&run_path)
+        .args(["--figure", "speed", "--with"])
+        .arg(&run_path)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(check_svg(&std::fs::read(&out).unwrap()).contains("2 runs on the same time axis"));
     // A replay into a PNG, or a speed figure into HTML, is bad input.
     let o = bin()
         .arg("render")
@@ -773,4 +801,122 @@ fn cli_renders_results_bars_and_convergence() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(decode_png(&std::fs::read(&conv).unwrap()).variance() > 100.0);
+}
+
+#[test]
+fn truncated_or_odd_inputs_are_errors_not_panics() {
+    let text = serde_json::to_string(&run()).unwrap();
+    let p = Path::new("cut.json");
+    let mut rng = stream_rng(11, 0);
+    for _ in 0..60 {
+        let mut cut = rng.random_range(0..text.len());
+        while !text.is_char_boundary(cut) {
+            cut -= 1;
+        }
+        let e = parse_input(&text[..cut], p).unwrap_err();
+        assert_eq!(e.file(), Some(p));
+        assert!(e.line().is_some(), "{e}");
+    }
+    // A strip of a map, a one-entry trace, no global path: drawn, padded, not stretched.
+    let mut v = serde_json::to_value(run()).unwrap();
+    v["map"] = serde_json::json!({"rows": ["..@@@@@@@@@@@@@@@@@@@@@@@@@@@@@@@@@@@@.."]});
+    v["unknown_cells"] = serde_json::json!([[1, 0]]);
+    v["global_path"] = serde_json::json!([]);
+    for k in ["t", "x", "y", "theta", "v", "omega", "mode"] {
+        let first = v["trace"][k][0].clone();
+        v["trace"][k] = serde_json::json!([first]);
+    }
+    v["trace"]["x"] = serde_json::json!([0.5]);
+    v["trace"]["y"] = serde_json::json!([0.5]);
+    v["obstacles"] = serde_json::json!([{"radius": 0.0, "x": [3.0], "y": [0.5]}]);
+    let RenderInput::Run(strip) = parse_input(&v.to_string(), p).unwrap() else {
+        panic!("a run")
+    };
+    for f in [Format::Svg, Format::Png] {
+        render::render_run_map(&strip, f).unwrap();
+        render::render_speed(&strip, f).unwrap();
+    }
+    let bytes = render::render_run_map(&strip, Format::Png).unwrap();
+    keep("strip.png", &bytes);
+    let png = decode_png(&bytes);
+    assert!(
+        png.height >= 300,
+        "a 40 x 1 map gets a readable plot: {}",
+        png.height
+    );
+    render::replay_html(&strip).unwrap();
+    // Unknown cells off the map, a bad mode, unequal obstacle arrays: bad input naming the field.
+    for (path, value, field) in [
+        (
+            "/unknown_cells",
+            serde_json::json!([[40, 0]]),
+            "unknown_cells[0]",
+        ),
+        ("/trace/mode", serde_json::json!(["fly"]), "trace.mode[0]"),
+        (
+            "/obstacles",
+            serde_json::json!([{"radius": 1.0, "x": [1.0], "y": []}]),
+            "obstacles[0]",
+        ),
+        ("/map/rows", serde_json::json!(["..", "..."]), "map.rows[1]"),
+        ("/map/rows", serde_json::json!(["..?"]), "map.rows[0]"),
+        ("/sensing_range", serde_json::json!(-1.0), "sensing_range"),
+    ] {
+        let mut w = v.clone();
+        *w.pointer_mut(path).unwrap() = value;
+        let RenderInput::Run(bad) = parse_input(&w.to_string(), p).unwrap() else {
+            panic!("a run")
+        };
+        let e = render::render_run_map(&bad, Format::Svg).unwrap_err();
+        assert_eq!(e.field(), Some(field), "{e}");
+        assert!(render::replay_html(&bad).is_err());
+    }
+}
+
+#[test]
+fn cli_renders_a_real_navigate_run() {
+    // The simulator's own `navigate --json` output (without the map
+    // extension until navigate emits it) loads as a RunFile and renders.
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/dynamic-state1.toml");
+    let o = bin()
+        .arg("navigate")
+        .arg(&scenario)
+        .args(["--global", "astar", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let p = tmp("navigate.json");
+    std::fs::write(&p, &o.stdout).unwrap();
+    let text = String::from_utf8(o.stdout).unwrap();
+    let RenderInput::Run(run) = parse_input(&text, &p).unwrap() else {
+        panic!("navigate --json is a run");
+    };
+    assert!(run.trace.len() > 10);
+    assert_eq!(run.obstacles.len(), 3);
+    assert!(run.obstacles.iter().all(|o| o.x.len() == run.trace.len()));
+    for (out, figure) in [
+        ("nav-map.svg", "map"),
+        ("nav-speed.png", "speed"),
+        ("nav.html", "replay"),
+    ] {
+        let out = tmp(out);
+        let o = bin()
+            .arg("render")
+            .arg(&p)
+            .args(["--figure", figure, "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let bytes = std::fs::read(&out).unwrap();
+        keep(out.file_name().unwrap().to_str().unwrap(), &bytes);
+        match figure {
+            "map" => {
+                let s = check_svg(&bytes);
+                assert!(s.contains("executed trajectory") && s.contains("moving obstacle track"));
+            }
+            "speed" => assert!(decode_png(&bytes).variance() > 100.0),
+            _ => assert!(String::from_utf8(bytes).unwrap().contains("dynamic-state1")),
+        }
+    }
 }

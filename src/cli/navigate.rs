@@ -67,10 +67,11 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         .parse()
         .map_err(|e: Error| Error::bad_input(e.message().to_string()).with_field("--local"))?;
     if args.qtable.is_some() && local != LocalKind::Qdwa {
-        return Err(
-            Error::bad_input("--qtable is a QDWA table; use it with --local qdwa")
-                .with_field("--qtable"),
-        );
+        return Err(Error::bad_input(format!(
+            "--qtable needs --local qdwa, got --local {}",
+            args.local
+        ))
+        .with_field("--qtable"));
     }
     if args.train_episodes > MAX_EPISODES {
         return Err(Error::out_of_range(

@@ -150,6 +150,34 @@ fn row(algorithm: &str, runs: &[RunResult]) -> Row {
     row
 }
 
+/// "3 collision, 2 timeout" for the runs that failed.
+fn outcomes(runs: &[RunResult]) -> String {
+    let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
+    for r in runs {
+        *counts.entry(r.episode.outcome.name()).or_default() += 1;
+    }
+    counts
+        .iter()
+        .map(|(k, n)| format!("{n} {k}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Mean local-planner milliseconds per avoid cycle over the runs.
+fn per_cycle_ms(runs: &[RunResult]) -> f64 {
+    let (ms, cycles) = runs.iter().fold((0.0, 0usize), |(m, c), r| {
+        (
+            m + r.episode.metrics.local_ms,
+            c + r.episode.metrics.avoid_steps,
+        )
+    });
+    if cycles == 0 {
+        f64::NAN
+    } else {
+        ms / cycles as f64
+    }
+}
+
 fn profile(e: &Episode) -> serde_json::Value {
     json!({
         "outcome": e.outcome.name(),
@@ -189,6 +217,71 @@ fn comparison(metric: &str, lower_is_better: bool, dwa: &Row, qdwa: &Row) -> Opt
         fmt_num(a.mean),
         fmt_num(b.mean)
     ))
+}
+
+/// The plain-words verdict of the report.
+fn verdict(dwa: &Row, qdwa: &Row, per_cycle: (Option<f64>, Option<f64>)) -> String {
+    let mut out = String::new();
+    let (ds, qs) = (dwa.success_rate, qdwa.success_rate);
+    let apart_better = qdwa.success_ci95[0] > dwa.success_ci95[1];
+    let apart_worse = qdwa.success_ci95[1] < dwa.success_ci95[0];
+    let _ = writeln!(
+        out,
+        "- Success: QDWA {:.1}% vs DWA {:.1}%: {}.",
+        100.0 * qs,
+        100.0 * ds,
+        if apart_better {
+            "QDWA is better (Wilson 95% intervals apart)"
+        } else if apart_worse {
+            "QDWA is worse (Wilson 95% intervals apart)"
+        } else {
+            "no clear difference (Wilson 95% intervals overlap)"
+        }
+    );
+    for (m, what) in [
+        ("time_to_goal_s", "time to goal"),
+        ("path_length_m", "path length"),
+        ("compute_ms", "planner computation time per run"),
+    ] {
+        match comparison(m, true, dwa, qdwa) {
+            Some(c) => {
+                let _ = writeln!(out, "- {what}: {c}");
+            }
+            None => {
+                let _ = writeln!(
+                    out,
+                    "- {what}: not comparable (no successful run of {}).",
+                    if dwa.metrics.contains_key(m) {
+                        "QDWA"
+                    } else {
+                        "DWA"
+                    }
+                );
+            }
+        }
+    }
+    if let (Some(d), Some(q)) = per_cycle {
+        let _ = writeln!(
+            out,
+            "- Local planner time per control cycle: DWA {} ms, QDWA {} ms ({:.2} x). Per run, `compute_ms` also depends on how long the episode lasts (a collision ends it early).",
+            fmt_num(d),
+            fmt_num(q),
+            q / d
+        );
+    }
+    if let (Some(q), Some(&p)) = (
+        qdwa.metrics.get("time_to_goal_s"),
+        qdwa.paper.get("time_to_goal_s"),
+    ) {
+        let _ = writeln!(
+            out,
+            "- Against the paper: our QDWA reaches the goal in {} s on average, the paper's in {} s{}.",
+            fmt_num(q.mean),
+            fmt_num(p),
+            if q.mean > p { " (ours is slower)" } else { "" }
+        );
+    }
+    out
 }
 
 /// Runs the protocol (see the module documentation).
@@ -235,11 +328,37 @@ pub fn run(cfg: &ExperimentConfig) -> Result<crate::experiment::ExperimentOutput
         .iter()
         .filter_map(|m| comparison(m, true, &dwa_row, &qdwa_row))
         .collect();
+    if !dwa_row.metrics.contains_key("time_to_goal_s")
+        || !qdwa_row.metrics.contains_key("time_to_goal_s")
+    {
+        notes.push(
+            "`time_to_goal_s` and `path_length_m` are over successful runs only; a planner with no success has none, so they cannot be compared."
+                .to_string(),
+        );
+    }
     notes.push(format!(
-        "success: DWA {:.1}% vs QDWA {:.1}%.",
+        "success: DWA {:.1}% ({}) vs QDWA {:.1}% ({}).",
         100.0 * dwa_row.success_rate,
-        100.0 * qdwa_row.success_rate
+        outcomes(dwa_runs),
+        100.0 * qdwa_row.success_rate,
+        outcomes(qdwa_runs)
     ));
+    notes.push(format!(
+        "local planner time per control cycle (avoid mode): DWA {} ms, QDWA {} ms.",
+        fmt_num(per_cycle_ms(dwa_runs)),
+        fmt_num(per_cycle_ms(qdwa_runs))
+    ));
+    let distinct = dwa_runs
+        .iter()
+        .map(|r| r.episode.metrics.steps)
+        .collect::<std::collections::BTreeSet<_>>()
+        .len();
+    if distinct == 1 {
+        notes.push(
+            "DWA is deterministic and the scenario's obstacles are static, so every DWA run is the same episode (only its measured time differs)."
+                .to_string(),
+        );
+    }
     let settled: Vec<usize> = qdwa_runs.iter().filter_map(|r| r.settled_at).collect();
     notes.push(format!(
         "QDWA training: {} of {runs} runs settled (mean episode {}), the others ran {TRAIN_EPISODES} episodes; compute_ms excludes training.",
@@ -315,9 +434,15 @@ pub fn run(cfg: &ExperimentConfig) -> Result<crate::experiment::ExperimentOutput
     );
     md.push_str(&table_markdown(&table6, &metrics));
     md.push_str("## Where QDWA beats DWA, and where not\n\n");
-    for n in &table6.notes {
-        let _ = writeln!(md, "- {n}");
-    }
+    let finite = |x: f64| x.is_finite().then_some(x);
+    md.push_str(&verdict(
+        &dwa_row,
+        &qdwa_row,
+        (
+            finite(per_cycle_ms(dwa_runs)),
+            finite(per_cycle_ms(qdwa_runs)),
+        ),
+    ));
     md.push('\n');
     md.push_str(&table_markdown(&coupling, &metrics));
     md.push_str("Figure 7 data (speed and heading over time, run 0 of each): `figure7.csv` and `results.json` series `figure7`.\n");
@@ -337,4 +462,40 @@ pub fn run(cfg: &ExperimentConfig) -> Result<crate::experiment::ExperimentOutput
             contents: csv.into_bytes(),
         }],
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_qdwa_run_is_deterministic_in_its_seed() {
+        let mut sc = crate::scenario::load(SCENARIO).unwrap();
+        sc.spec.sim.time_limit = 12.0;
+        let a = run_qdwa(&sc, 5, 2).unwrap();
+        let b = run_qdwa(&sc, 5, 2).unwrap();
+        assert_eq!(a.episode.local, "qdwa");
+        assert_eq!(a.training.len(), 2);
+        assert_eq!(a.training, b.training);
+        assert_eq!(a.episode.trace.x, b.episode.trace.x);
+        assert_eq!(a.episode.outcome, b.episode.outcome);
+        let d = run_dwa(&sc, 5).unwrap();
+        assert_eq!(d.episode.local, "dwa");
+        assert!(d.training.is_empty());
+    }
+
+    #[test]
+    fn rows_carry_the_paper_numbers_and_success_counts() {
+        let mut sc = crate::scenario::load(SCENARIO).unwrap();
+        sc.spec.sim.time_limit = 3.0;
+        let runs = vec![run_dwa(&sc, 1).unwrap()];
+        let r = row("dwa", &runs);
+        assert_eq!(r.n, 1);
+        assert_eq!(r.paper.get("time_to_goal_s"), Some(&37.235));
+        assert_eq!(r.paper.get("compute_ms"), Some(&11_212.0));
+        assert_eq!(r.success_rate, 0.0, "3 s is too short to reach the goal");
+        assert!(r.metrics.contains_key("compute_ms"));
+        assert!(!r.metrics.contains_key("time_to_goal_s"));
+        assert_eq!(outcomes(&runs), "1 timeout");
+    }
 }

@@ -7,16 +7,27 @@
 //! `sqrt 2`; the octile distance is an exact, consistent heuristic for this
 //! graph, so the first time the goal is expanded its cost is optimal.
 //!
-//! [`AstarSearch`] is the fast, reusable form: the grid is turned once into a
-//! byte per cell holding its passable moves ([`MoveMasks`]), and the per-query
-//! arrays (cost, parent, state) are flat, indexed by cell and reused between
-//! queries through a generation stamp, so a query touches only the cells it
-//! visits. Open cells sit in a binary heap of packed `u128` keys: smallest `f`
-//! first, ties broken towards the larger `g` (deeper cells), then the larger
-//! index, which makes the search deterministic. Costs are `f64`: every path
-//! cost is `a + b sqrt 2` for integers `a, b`, and two different such values
-//! on a map of up to 2^28 cells differ by far more than the rounding error of
-//! the sums, so the search is exactly optimal.
+//! [`AstarSearch`] is the fast, reusable form:
+//!
+//! - the grid is turned once into a byte per cell holding its passable moves
+//!   ([`MoveMasks`]), so the inner loop has no bounds or corner tests;
+//! - the per-cell state (cost, parent and the move that reached it, a stamp)
+//!   is one flat array reused between queries through a generation stamp, so
+//!   a query touches only the cells it visits;
+//! - moves into the parent or into a cell the parent reaches by one move are
+//!   skipped: such a relaxation can never improve (see `SKIP`);
+//! - a child whose `f` equals the current minimum goes on a stack served
+//!   first (ties, depth first); the others go to a ring of `f` buckets, 1/64
+//!   cell wide, in front of a small heap for the current bucket
+//!   (`RingQueue`): the open `f` values of a consistent heuristic with moves
+//!   of at most `sqrt 2` always lie within `2 sqrt 2` of the minimum.
+//!
+//! Costs are `f64`. Every path cost is `a + b sqrt 2` for integers `a, b`;
+//! two different such values differ by about `1 / (4 sqrt 2 n)` or more for
+//! paths of `n` cells, far more than the rounding of the sums for paths up to
+//! about `10^5` cells, so the search is exactly optimal (integer costs such
+//! as 100/141 are not: they can prefer a path that is in fact longer).
+//! Ties are broken by cell index, so the search is deterministic.
 //!
 //! [`Astar`] is the [`GlobalPlanner`]; it builds a search per call.
 
@@ -160,6 +171,7 @@ pub(crate) struct Scratch {
     pub closed: u32,
     pub heap: BinaryHeap<u128>,
     pub expanded: Vec<u32>,
+    pub lane: Vec<u32>,
 }
 
 impl Scratch {
@@ -172,6 +184,7 @@ impl Scratch {
             closed: 1,
             heap: BinaryHeap::new(),
             expanded: Vec::new(),
+            lane: Vec::new(),
         }
     }
 
@@ -186,6 +199,7 @@ impl Scratch {
         self.closed = self.open + 1;
         self.heap.clear();
         self.expanded.clear();
+        self.lane.clear();
     }
 
     #[inline]
@@ -217,6 +231,12 @@ impl Scratch {
     }
 }
 
+/// Relative tolerance under which two `f` values count as equal (a tie).
+/// Distinct path costs `a + b sqrt 2` differ by far more on maps whose paths
+/// are shorter than about 10^5 cells; rounding of the sums stays far below it.
+/// Taking a tie for a difference only costs speed, never optimality.
+const TIE_TOLERANCE: f64 = 1e-12;
+
 /// Octile distance between `(x, y)` and `(gx, gy)`.
 #[inline]
 fn octile(x: i64, y: i64, gx: i64, gy: i64) -> f64 {
@@ -226,23 +246,221 @@ fn octile(x: i64, y: i64, gx: i64, gy: i64) -> f64 {
     hi as f64 + (SQRT_2 - 1.0) * lo as f64
 }
 
+/// Bits of [`Node::parent`] that hold the parent index (maps have at most
+/// `2^28` cells, [`crate::grid::MAX_CELLS`]); the top four hold the move that
+/// reached the cell, [`NO_MOVE`] for the start.
+const PARENT_MASK: u32 = (1 << 28) - 1;
+/// The "move" of the start cell, which has no parent.
+const NO_MOVE: u32 = 8;
+
+/// `SKIP[k][mask]`: the moves from a cell reached by move `k` from a parent
+/// whose move byte is `mask` that can never be the last move of a shortest
+/// path, because the parent reaches their target more cheaply another way:
+///
+/// - the parent itself, or a cell the parent reaches by one move (at most
+///   `sqrt 2`, less than the two moves of at least 2 through this cell);
+/// - after a diagonal entry, the cell two straight steps from the parent
+///   beside this one (cost 2, less than the two diagonals `2 sqrt 2`; the
+///   middle cell is free, as the diagonal entry did not cut a corner).
+///
+/// This cell's cost and the parent's are optimal when it is expanded, so
+/// A* stays exact: the last move of some shortest path to every cell is kept.
+const SKIP: [[u8; 256]; 8] = skip_table();
+
+const fn skip_table() -> [[u8; 256]; 8] {
+    let mut t = [[0u8; 256]; 8];
+    let mut k_in = 0;
+    while k_in < 8 {
+        let (ax, ay) = MOVES8[k_in];
+        let mut mask = 0;
+        while mask < 256 {
+            let mut skip = 0u8;
+            let mut k = 0;
+            while k < 8 {
+                let (bx, by) = MOVES8[k];
+                let (nx, ny) = (ax + bx, ay + by);
+                // Two straight steps from the parent through a cell other
+                // than this one (cost 2) beat two diagonals (cost 2 sqrt 2).
+                let detour = ((nx == 0 && ny.abs() == 2) || (ny == 0 && nx.abs() == 2))
+                    && ax != 0
+                    && ay != 0;
+                if nx == 0 && ny == 0 {
+                    skip |= 1 << k;
+                } else if detour {
+                    let (hx, hy) = (nx / 2, ny / 2);
+                    let mut m = 0;
+                    while m < 8 {
+                        if MOVES8[m].0 == hx && MOVES8[m].1 == hy && (mask >> m) & 1 == 1 {
+                            skip |= 1 << k;
+                        }
+                        m += 1;
+                    }
+                } else if nx.abs() <= 1 && ny.abs() <= 1 {
+                    let mut m = 0;
+                    while m < 8 {
+                        if MOVES8[m].0 == nx && MOVES8[m].1 == ny && (mask >> m) & 1 == 1 {
+                            skip |= 1 << k;
+                        }
+                        m += 1;
+                    }
+                }
+                k += 1;
+            }
+            t[k_in][mask] = skip;
+            mask += 1;
+        }
+        k_in += 1;
+    }
+    t
+}
+
+/// Buckets per cell of `f` in [`RingQueue`].
+const BUCKETS_PER_CELL: f64 = 64.0;
+/// Buckets in the ring of [`RingQueue`]: more than the `f` range of the open
+/// list (`2 sqrt 2` cells, see there) times [`BUCKETS_PER_CELL`].
+const RING: usize = 256;
+
+/// The open list of [`AstarSearch`]: a ring of `f` buckets (1/64 cell wide)
+/// in front of a small heap for the current bucket.
+///
+/// With a consistent heuristic the `f` taken from the open list never
+/// decreases, and a cell pushed while expanding a cell of `f = F` has
+/// `f <= F + 2 max(move) = F + 2 sqrt 2` (the move adds its cost to `g` and at
+/// most its cost to `h`). So every open `f` lies in `[F, F + 2 sqrt 2]`,
+/// which spans 182 buckets, fewer than the ring's 256: bucket numbers never
+/// alias. Within the current bucket a heap orders the cells by `f` (to about
+/// `4e-12` cells, see [`RingQueue::push`]), so cells leave in `f` order as
+/// from one binary heap, but each heap holds only the cells of one bucket.
+#[derive(Debug, Clone)]
+struct RingQueue {
+    buckets: Vec<Vec<u64>>,
+    current: BinaryHeap<u64>,
+    current_bucket: u64,
+    pending: usize,
+}
+
+impl RingQueue {
+    fn new() -> Self {
+        RingQueue {
+            buckets: vec![Vec::new(); RING],
+            current: BinaryHeap::new(),
+            current_bucket: 0,
+            pending: 0,
+        }
+    }
+
+    #[inline(always)]
+    fn bucket_of(f: f64) -> u64 {
+        (f * BUCKETS_PER_CELL) as u64
+    }
+
+    /// Empties the queue and starts its buckets at `f`.
+    fn reset(&mut self, f: f64) {
+        if self.pending > 0 {
+            self.buckets.iter_mut().for_each(Vec::clear);
+        }
+        self.current.clear();
+        self.pending = 0;
+        self.current_bucket = Self::bucket_of(f);
+    }
+
+    /// Queues cell `index` at `f`. The key is the position of `f` inside
+    /// its bucket in units of `2^-32` bucket (about `4e-12` cells, far finer
+    /// than the gap between two distinct path costs), inverted so that the
+    /// max-heap pops the smallest, then the cell index (ties in `f`).
+    #[inline(always)]
+    fn push(&mut self, f: f64, index: usize) {
+        let scaled = f * BUCKETS_PER_CELL;
+        let b = scaled as u64;
+        if b <= self.current_bucket {
+            // At or (by rounding only) below the current bucket.
+            let frac = if b == self.current_bucket {
+                scaled - b as f64
+            } else {
+                0.0
+            };
+            self.current.push(Self::key(frac, index));
+        } else {
+            self.buckets[(b % RING as u64) as usize].push(Self::key(scaled - b as f64, index));
+            self.pending += 1;
+        }
+    }
+
+    #[inline(always)]
+    fn key(frac: f64, index: usize) -> u64 {
+        let q = (frac * 4_294_967_296.0) as u64;
+        ((u64::from(u32::MAX) - q.min(u64::from(u32::MAX))) << 32) | (index as u64 & 0xFFFF_FFFF)
+    }
+
+    /// The cell index with the smallest `f`, or `None` when empty.
+    #[inline(always)]
+    fn pop(&mut self) -> Option<usize> {
+        loop {
+            if let Some(k) = self.current.pop() {
+                return Some((k & 0xFFFF_FFFF) as usize);
+            }
+            if self.pending == 0 {
+                return None;
+            }
+            let mut advanced = false;
+            for _ in 0..RING {
+                self.current_bucket += 1;
+                let r = (self.current_bucket % RING as u64) as usize;
+                if !self.buckets[r].is_empty() {
+                    self.pending -= self.buckets[r].len();
+                    // `current` is empty: heapify the bucket in place and hand
+                    // the old (empty) heap's buffer to the bucket.
+                    let bucket = std::mem::take(&mut self.buckets[r]);
+                    let old = std::mem::replace(&mut self.current, BinaryHeap::from(bucket));
+                    self.buckets[r] = old.into_vec();
+                    advanced = true;
+                    break;
+                }
+            }
+            if !advanced {
+                // Not reachable while `pending` counts the bucket contents.
+                return None;
+            }
+        }
+    }
+}
+
 /// A reusable A* search over one grid: build once, query many times.
 #[derive(Debug, Clone)]
 pub struct AstarSearch {
     masks: MoveMasks,
-    scratch: Scratch,
+    nodes: Vec<Node>,
+    open_stamp: u32,
+    closed_stamp: u32,
+    open: RingQueue,
+    lane: Vec<u32>,
+    expanded: Vec<u32>,
     goal: usize,
     found: bool,
+}
+
+/// The search state of one cell, kept together so that one access brings all
+/// of it: cost, parent index and the stamp of the query that last touched it.
+#[derive(Debug, Clone, Copy, Default)]
+struct Node {
+    g: f64,
+    parent: u32,
+    stamp: u32,
 }
 
 impl AstarSearch {
     /// A search over `grid` (precomputes the passable moves of every cell).
     pub fn new(grid: &Grid) -> Self {
         let masks = MoveMasks::new(grid);
-        let scratch = Scratch::new(masks.len());
+        let nodes = vec![Node::default(); masks.len()];
         AstarSearch {
             masks,
-            scratch,
+            nodes,
+            open_stamp: 0,
+            closed_stamp: 1,
+            open: RingQueue::new(),
+            lane: Vec::new(),
+            expanded: Vec::new(),
             goal: 0,
             found: false,
         }
@@ -259,9 +477,16 @@ impl AstarSearch {
     /// The path is then available from [`AstarSearch::path`].
     pub fn search(&mut self, start: Cell, goal: Cell) -> Option<f64> {
         self.found = false;
+        if self.closed_stamp >= u32::MAX - 2 {
+            self.nodes.iter_mut().for_each(|n| n.stamp = 0);
+            self.closed_stamp = 1;
+        }
+        self.open_stamp = self.closed_stamp + 1;
+        self.closed_stamp = self.open_stamp + 1;
+        let (open_stamp, closed_stamp) = (self.open_stamp, self.closed_stamp);
+        self.lane.clear();
+        self.expanded.clear();
         let m = &self.masks;
-        let s = &mut self.scratch;
-        s.begin();
         let inside =
             |c: Cell| c.x >= 0 && c.y >= 0 && (c.x as usize) < m.width && (c.y as usize) < m.height;
         if !inside(start) || !inside(goal) {
@@ -272,56 +497,90 @@ impl AstarSearch {
         if !m.free[si] || !m.free[gi] {
             return None;
         }
-        if si == gi {
-            s.parent[si] = si as u32;
-            s.stamp[si] = s.closed;
-            s.expanded.push(si as u32);
-            self.goal = gi;
-            self.found = true;
-            return Some(0.0);
-        }
+        let nodes = &mut self.nodes;
+        nodes[si] = Node {
+            g: 0.0,
+            parent: si as u32 | (NO_MOVE << 28),
+            stamp: open_stamp,
+        };
         let (gx, gy) = (i64::from(goal.x), i64::from(goal.y));
-        let w = m.width;
-        s.g[si] = 0.0;
-        s.parent[si] = si as u32;
-        s.stamp[si] = s.open;
-        s.heap.push(heap_key(
-            octile(i64::from(start.x), i64::from(start.y), gx, gy),
-            0.0,
-            si,
-        ));
-        while let Some(key) = s.heap.pop() {
-            let i = key_index(key);
-            if s.stamp[i] == s.closed {
+        let w = m.width as u32;
+        let f0 = octile(i64::from(start.x), i64::from(start.y), gx, gy);
+        let open = &mut self.open;
+        let lane = &mut self.lane;
+        let expanded = &mut self.expanded;
+        open.reset(f0);
+        open.push(f0, si);
+        // `level` is the f of the last cell taken from the open list. A child
+        // whose f equals it (up to rounding) is a minimum of the open list
+        // too, so it goes on the `lane` stack, which is served first: cheaper
+        // than the queue, and depth-first among ties.
+        let mut level = f0;
+        let mut from_queue = false;
+        loop {
+            let i = if let Some(i) = lane.pop() {
+                i as usize
+            } else if let Some(i) = open.pop() {
+                if nodes[i].stamp == closed_stamp {
+                    continue;
+                }
+                from_queue = true;
+                i
+            } else {
+                break;
+            };
+            let node = &mut nodes[i];
+            if node.stamp == closed_stamp {
                 continue;
             }
-            s.stamp[i] = s.closed;
-            s.expanded.push(i as u32);
+            let x = i64::from(i as u32 % w);
+            let y = i64::from(i as u32 / w);
+            if from_queue {
+                level = node.g + octile(x, y, gx, gy);
+                from_queue = false;
+            }
+            node.stamp = closed_stamp;
+            let g = node.g;
+            let via = (node.parent >> 28) as usize;
+            let parent = (node.parent & PARENT_MASK) as usize;
+            expanded.push(i as u32);
             if i == gi {
                 self.goal = gi;
                 self.found = true;
-                return Some(s.g[i]);
+                return Some(g);
             }
-            let g = s.g[i];
-            let x = (i % w) as i64;
-            let y = (i / w) as i64;
+            let tie = level + TIE_TOLERANCE * (1.0 + level);
             let mut bits = m.masks[i];
+            if via < 8 {
+                bits &= !SKIP[via][m.masks[parent] as usize];
+            }
             while bits != 0 {
                 let k = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
                 let j = (i as isize + m.offsets[k]) as usize;
-                let st = s.stamp[j];
-                if st == s.closed {
-                    continue;
-                }
+                let n = &mut nodes[j];
+                // The cost to beat: g when open, -1 when closed (never beaten),
+                // infinity when not seen in this query. Selects, not branches.
+                let seen = if n.stamp == closed_stamp {
+                    -1.0
+                } else {
+                    f64::INFINITY
+                };
+                let to_beat = if n.stamp == open_stamp { n.g } else { seen };
                 let ng = g + MOVE_COST[k];
-                if st != s.open || ng < s.g[j] {
-                    s.g[j] = ng;
-                    s.parent[j] = i as u32;
-                    s.stamp[j] = s.open;
+                if ng < to_beat {
+                    *n = Node {
+                        g: ng,
+                        parent: i as u32 | ((k as u32) << 28),
+                        stamp: open_stamp,
+                    };
                     let (dx, dy) = MOVES8[k];
-                    let h = octile(x + i64::from(dx), y + i64::from(dy), gx, gy);
-                    s.heap.push(heap_key(ng + h, ng, j));
+                    let f = ng + octile(x + i64::from(dx), y + i64::from(dy), gx, gy);
+                    if f <= tie {
+                        lane.push(j as u32);
+                    } else {
+                        open.push(f, j);
+                    }
                 }
             }
         }
@@ -334,20 +593,30 @@ impl AstarSearch {
         if !self.found {
             return Vec::new();
         }
-        self.scratch.path_to(&self.masks, self.goal)
+        let mut path = vec![self.masks.cell(self.goal)];
+        let mut i = self.goal;
+        // A parent chain has at most one entry per cell; the bound guards
+        // against a loop.
+        for _ in 0..self.nodes.len() {
+            let p = (self.nodes[i].parent & PARENT_MASK) as usize;
+            if p == i {
+                break;
+            }
+            path.push(self.masks.cell(p));
+            i = p;
+        }
+        path.reverse();
+        path
     }
 
     /// The cells expanded by the last search, in expansion order.
     pub fn expanded(&self) -> impl ExactSizeIterator<Item = Cell> + '_ {
-        self.scratch
-            .expanded
-            .iter()
-            .map(|&i| self.masks.cell(i as usize))
+        self.expanded.iter().map(|&i| self.masks.cell(i as usize))
     }
 
     /// Number of cells expanded by the last search.
     pub fn expanded_count(&self) -> usize {
-        self.scratch.expanded.len()
+        self.expanded.len()
     }
 }
 

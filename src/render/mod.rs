@@ -22,6 +22,7 @@ pub mod input;
 pub mod map;
 pub mod replay;
 pub mod schema;
+mod text;
 pub mod timeseries;
 
 pub use bars::render_bars;
@@ -34,4 +35,4 @@ pub use schema::{
     Band, CheckedMap, ConvergenceFile, ConvergenceSeries, MapData, ObstacleData, PlanFigure,
     PlanResult, RunFile, TraceData,
 };
-pub use timeseries::render_speed;
+pub use timeseries::{render_speed, render_speed_compare};
