@@ -33,10 +33,10 @@ pub fn run() -> Result<bool, Error> {
     )?;
     let e = &run.episode;
     let dir = Path::new("out");
-    let record = serde_json::to_string(&e.record())
+    let file = run_file(&scenario, e)?;
+    let record = serde_json::to_string(&file)
         .map_err(|err| Error::failed(format!("cannot encode the run: {err}")))?;
     write_atomic(&dir.join("run.json"), format!("{record}\n").as_bytes())?;
-    let file = run_file(&scenario, e)?;
     write_atomic(&dir.join("demo.svg"), &render_run_map(&file, Format::Svg)?)?;
     write_atomic(
         &dir.join("demo-speed.svg"),

@@ -18,10 +18,12 @@ use std::path::PathBuf;
 use iaco_qdwa::Error;
 use iaco_qdwa::combos::{Combo, LocalKind, QdwaSetup, RefineParams, local_planner_in, run_combo};
 use iaco_qdwa::experiment::training::MAX_EPISODES;
+use iaco_qdwa::experiment::write_atomic;
 use iaco_qdwa::global::PlannerKind;
 use iaco_qdwa::local::qdwa::Mode as QdwaMode;
 use iaco_qdwa::local::qtable::QTable;
 use iaco_qdwa::nav::{Episode, Navigator, StraightLine};
+use iaco_qdwa::render::{Format, render_run_map, render_speed, replay_html};
 use iaco_qdwa::scenario::Scenario;
 
 /// Arguments of `navigate`.
@@ -49,7 +51,9 @@ pub struct NavigateArgs {
     /// Most training episodes of QDWA inside the run (without `--qtable`; 0 = none).
     #[arg(long, value_name = "N", default_value_t = iaco_qdwa::combos::TRAIN_EPISODES)]
     pub train_episodes: usize,
-    /// Write `DIR/run.json` (the `--json` object), atomically.
+    /// Write `DIR/run.json` (the `--json` object), the map figure (`map.svg`,
+    /// `map.png`), speed and heading (`speed.svg`) and the HTML replay
+    /// (`replay.html`), each atomically.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
 }
@@ -108,8 +112,12 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         )?
         .episode
     };
+    // The run file: every field of DESIGN.md's `navigate --json` object plus the
+    // map, unknown cells, sensing range, start, goal and collision point, so a
+    // saved run renders on its own.
+    let run_file = iaco_qdwa::experiment::dynamic::run_file(&scenario, &episode)?;
     let json = || {
-        serde_json::to_string(&episode.record())
+        serde_json::to_string(&run_file)
             .map_err(|e| Error::failed(format!("cannot encode the run as JSON: {e}")))
     };
     if let Some(dir) = &args.out {
@@ -117,7 +125,20 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
             Error::failed(format!("cannot create the output directory: {e}")).with_file(dir)
         })?;
         let text = json()? + "\n";
-        iaco_qdwa::io::write_file_atomic(&dir.join("run.json"), text.as_bytes())?;
+        write_atomic(&dir.join("run.json"), text.as_bytes())?;
+        write_atomic(
+            &dir.join("map.svg"),
+            &render_run_map(&run_file, Format::Svg)?,
+        )?;
+        write_atomic(
+            &dir.join("map.png"),
+            &render_run_map(&run_file, Format::Png)?,
+        )?;
+        write_atomic(
+            &dir.join("speed.svg"),
+            &render_speed(&run_file, Format::Svg)?,
+        )?;
+        write_atomic(&dir.join("replay.html"), replay_html(&run_file)?.as_bytes())?;
     }
     let text = if args.json {
         json()? + "\n"

@@ -15,11 +15,13 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::{ArgGroup, Args};
+use iaco_qdwa::experiment::write_atomic;
 use iaco_qdwa::global::registry::{PlannerParams, planner};
 use iaco_qdwa::global::{PlannerKind, check_endpoints};
 use iaco_qdwa::grid::Cell;
 use iaco_qdwa::io::movingai::{check_scen, read_scen};
 use iaco_qdwa::io::{MapLoadOptions, load_map};
+use iaco_qdwa::render::{Format, MapData, PlanFigure, PlanResult, render_plan_map};
 use iaco_qdwa::{Error, Result};
 use serde::Serialize;
 
@@ -51,6 +53,10 @@ pub struct PlanArgs {
     /// One JSON object per query, one per line.
     #[arg(long)]
     pub json: bool,
+    /// Draw the map with the paths and explored cells (the paper's Figures 4-5)
+    /// to FILE.svg or FILE.png (one query: its path; a .scen: its first query).
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
 }
 
 /// Parses `X,Y` into a cell.
@@ -135,12 +141,42 @@ pub fn run(args: &PlanArgs) -> Result<bool> {
     let mut out = std::io::BufWriter::new(stdout.lock());
     let write_err =
         |e: std::io::Error| Error::failed(format!("cannot write to standard output: {e}"));
+    let figure_format = match &args.out {
+        None => None,
+        Some(path) => Some(figure_format(path)?),
+    };
+    let mut figure_plan = None;
     let mut all_found = true;
     let (mut found, mut total_ms, mut worst_gap) = (0usize, 0.0f64, 0.0f64);
     for q in &queries {
         let t0 = Instant::now();
         let plan = planner.plan(&grid, q.start, q.goal, args.seed)?;
         let time_ms = t0.elapsed().as_secs_f64() * 1e3;
+        if figure_format.is_some() && figure_plan.is_none() {
+            figure_plan = Some(PlanResult {
+                planner: kind.name().to_string(),
+                start: [i64::from(q.start.x), i64::from(q.start.y)],
+                goal: [i64::from(q.goal.x), i64::from(q.goal.y)],
+                found: plan.found,
+                path: plan
+                    .path
+                    .iter()
+                    .map(|c| [f64::from(c.x), f64::from(c.y)])
+                    .collect(),
+                length: plan.found.then_some(plan.length),
+                turns: plan.found.then_some(plan.turns as u64),
+                iterations: plan.iterations.map(|v| v as u64),
+                converged_at: plan.converged_at.map(|v| v as u64),
+                time_ms: Some(time_ms),
+                optimal: q.optimal,
+                explored: plan
+                    .explored
+                    .iter()
+                    .map(|c| [i64::from(c.x), i64::from(c.y)])
+                    .collect(),
+                map: None,
+            });
+        }
         total_ms += time_ms;
         all_found &= plan.found;
         if plan.found {
@@ -204,5 +240,31 @@ pub fn run(args: &PlanArgs) -> Result<bool> {
         .map_err(write_err)?;
     }
     out.flush().map_err(write_err)?;
+    if let (Some(path), Some(format), Some(plan)) = (&args.out, figure_format, figure_plan) {
+        let figure = PlanFigure {
+            title: String::new(),
+            map: MapData::from_grid(&grid),
+            plans: vec![plan],
+        };
+        write_atomic(path, &render_plan_map(&figure, format)?)?;
+    }
     Ok(all_found)
+}
+
+/// The figure format of `--out`, from its extension.
+fn figure_format(path: &std::path::Path) -> Result<Format> {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
+        Some("svg") => Ok(Format::Svg),
+        Some("png") => Ok(Format::Png),
+        _ => Err(Error::bad_input(format!(
+            "{} has no .svg or .png extension, expected FILE.svg or FILE.png",
+            path.display()
+        ))
+        .with_field("--out")),
+    }
 }
