@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use clap::Args;
 use iaco_qdwa::Error;
+use iaco_qdwa::experiment::DEFAULT_SEED;
 use iaco_qdwa::experiment::{self, ExperimentConfig, MAX_RUNS, Progress};
 
 /// Arguments of `experiment`.
@@ -18,7 +19,7 @@ pub struct ExperimentArgs {
     #[arg(long)]
     pub runs: Option<usize>,
     /// Base seed; trial i uses a stream derived from (seed, i) only.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]

@@ -26,6 +26,12 @@ use crate::error::{Error, Result};
 pub use crate::rng::derive_seed;
 pub use stats::{Summary, summarize, wilson95};
 
+/// The base seed of every reported table (`--seed` default). Parameter choices
+/// were probed on other seeds (seed 1 and 1-4 for QDWA's coupling and R3
+/// readings, 1000-1009 for the hybrid's corridor, other maps for ACO), so this
+/// stream was fixed before any table was measured with it and never tuned on.
+pub const DEFAULT_SEED: u64 = 2026;
+
 /// How an experiment is run: the command line's `--runs`, `--seed`, `--jobs`, `--out`.
 #[derive(Clone)]
 pub struct ExperimentConfig {
@@ -57,7 +63,7 @@ impl Default for ExperimentConfig {
     fn default() -> Self {
         ExperimentConfig {
             runs: None,
-            seed: 1,
+            seed: DEFAULT_SEED,
             jobs: default_jobs(),
             out_dir: PathBuf::from("out"),
             progress: None,
