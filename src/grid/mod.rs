@@ -154,16 +154,20 @@ impl Grid {
             return Err(Error::bad_input("map has no rows, expected at least one"));
         }
         let width = rows[0].as_ref().chars().count();
-        let mut grid = Grid::new(width, height)?;
+        // Every row is checked before the grid is allocated, so a long first
+        // row and many short ones never reserve width x height cells.
         for (y, row) in rows.iter().enumerate() {
-            let row = row.as_ref();
-            let n = row.chars().count();
+            let n = row.as_ref().chars().count();
             if n != width {
                 return Err(Error::bad_input(format!(
                     "row {} has {n} cells, expected {width} like the first row",
                     y + 1
                 )));
             }
+        }
+        let mut grid = Grid::new(width, height)?;
+        for (y, row) in rows.iter().enumerate() {
+            let row = row.as_ref();
             for (x, ch) in row.chars().enumerate() {
                 match cell_char(ch) {
                     Some(b) => grid.blocked[y * width + x] = b,

@@ -217,6 +217,9 @@ impl Scenario {
     }
 }
 
+/// Largest number of simulation steps (`time_limit / dt`) a scenario may ask for.
+pub const MAX_STEPS: u64 = 10_000_000;
+
 fn one() -> f64 {
     1.0
 }
@@ -346,6 +349,15 @@ fn build_maps(map: &MapSection, base: &Path) -> Result<(Grid, Grid, Vec<Cell>)> 
         }
         (None, Some(path)) => {
             let full = base.join(path);
+            // A map file that cannot be opened is an error of this key (the
+            // scenario's file and line); errors inside the map name the map.
+            if let Err(e) = std::fs::metadata(&full) {
+                return Err(Error::bad_input(format!(
+                    "cannot read the map file {}: {e}",
+                    full.display()
+                ))
+                .with_field("map.file"));
+            }
             let grid = crate::io::load_map(
                 &full,
                 &crate::io::MapLoadOptions {
@@ -397,10 +409,17 @@ fn resolve(spec: ScenarioFile, base: &Path, default_name: &str) -> Result<Scenar
     check_non_negative("sensing.range", spec.sensing.range)?;
     check_positive("sim.dt", spec.sim.dt)?;
     check_positive("sim.time_limit", spec.sim.time_limit)?;
-    if spec.sim.time_limit / spec.sim.dt > 10_000_000.0 {
+    let steps = spec.sim.time_limit / spec.sim.dt;
+    if steps > MAX_STEPS as f64 {
+        // Plain digits up to 10^15 steps, scientific notation beyond.
+        let steps = if steps <= 1e15 {
+            format!("{steps:.0}")
+        } else {
+            format!("{steps:e}")
+        };
         return Err(Error::bad_input(format!(
-            "time_limit / dt = {} steps, more than the limit of 10,000,000",
-            spec.sim.time_limit / spec.sim.dt
+            "time_limit {} s / dt {} s = {steps} steps, more than the limit of 10,000,000 steps",
+            spec.sim.time_limit, spec.sim.dt
         ))
         .with_field("sim.time_limit"));
     }

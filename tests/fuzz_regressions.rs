@@ -1,0 +1,120 @@
+//! Regression tests of the fuzz targets: every input kept under
+//! `tests/data/fuzz/<target>/` (crashes, timeouts and out-of-memory inputs the
+//! fuzzers found, and hand-made inputs of the same kinds) is run through the
+//! same checks as the fuzz target (`fuzz/fuzz_targets/checks.rs`), which
+//! panic on a crash or a broken invariant. See docs/robustness.md.
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+#[path = "../fuzz/fuzz_targets/checks.rs"]
+mod checks;
+
+/// The kept inputs of one target, sorted by name.
+fn inputs(target: &str) -> Vec<(PathBuf, Vec<u8>)> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/fuzz")
+        .join(target);
+    let mut files: Vec<PathBuf> = match std::fs::read_dir(&dir) {
+        Ok(rd) => rd
+            .map(|e| e.expect("read a directory entry").path())
+            .collect(),
+        Err(_) => Vec::new(),
+    };
+    files.sort();
+    files
+        .into_iter()
+        .map(|p| {
+            let bytes = std::fs::read(&p).expect("read a kept input");
+            (p, bytes)
+        })
+        .collect()
+}
+
+/// Runs every kept input of `target` through `check`, each well within the
+/// fuzzers' 5 s timeout; returns how many ran.
+fn replay(target: &str, check: fn(&[u8])) -> usize {
+    let kept = inputs(target);
+    for (path, bytes) in &kept {
+        let t0 = Instant::now();
+        let run = std::panic::catch_unwind(|| check(bytes));
+        assert!(run.is_ok(), "{} panicked", path.display());
+        assert!(
+            t0.elapsed() < Duration::from_secs(5),
+            "{} took {:?}",
+            path.display(),
+            t0.elapsed()
+        );
+    }
+    kept.len()
+}
+
+#[test]
+fn movingai_map_inputs() {
+    replay("movingai_map", checks::movingai_map);
+}
+
+#[test]
+fn movingai_scen_inputs() {
+    replay("movingai_scen", checks::movingai_scen);
+}
+
+#[test]
+fn pgm_inputs() {
+    replay("pgm", checks::pgm);
+}
+
+#[test]
+fn ros_yaml_inputs() {
+    replay("ros_yaml", checks::ros_yaml);
+}
+
+#[test]
+fn scenario_toml_inputs() {
+    replay("scenario_toml", checks::scenario_toml);
+}
+
+/// Replays every kept input again in a child process limited to 256 MB of
+/// address space (`ulimit -v`): an input that makes a parser reserve far
+/// more memory than it holds (a long first row and many empty ones used to
+/// reserve 2^28 cells from 57 KB of TOML) aborts the child.
+#[test]
+fn kept_inputs_fit_in_256_mb() {
+    if std::env::var_os("IACO_QDWA_FUZZ_CHILD").is_some() {
+        return;
+    }
+    let exe = std::env::current_exe().expect("the test binary");
+    let out = std::process::Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -v 262144 && exec \"$0\" _inputs --skip kept_inputs --test-threads=1")
+        .arg(exe)
+        .env("IACO_QDWA_FUZZ_CHILD", "1")
+        .output()
+        .expect("run the test binary under sh");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "replay under 256 MB failed: {}\n{stdout}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("5 passed"), "{stdout}");
+}
+
+/// Found by `scenario_toml`: a `map.file` that does not exist was reported
+/// against the map path alone, without the scenario file, line or key.
+#[test]
+fn missing_map_file_names_the_scenario_key() {
+    let (path, bytes) = inputs("scenario_toml")
+        .into_iter()
+        .find(|(p, _)| p.ends_with("map-file-missing.toml"))
+        .expect("the kept input");
+    let text = String::from_utf8(bytes).expect("UTF-8");
+    let dir = std::env::temp_dir();
+    let e = iaco_qdwa::scenario::parse_scenario(&text, &path, &dir, "x").expect_err("missing map");
+    assert_eq!(e.kind(), iaco_qdwa::ErrorKind::BadInput);
+    assert_eq!(e.file(), Some(path.as_path()));
+    assert_eq!(e.line(), Some(2));
+    assert_eq!(e.field(), Some("map.file"));
+    assert!(e.message().contains("missing.map"), "{e}");
+}
