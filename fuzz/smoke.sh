@@ -69,18 +69,35 @@ status=0
 for target in "${targets[@]}"; do
     seed "$target"
     corpora=("fuzz/corpus/$target")
-    if [ -d "tests/data/fuzz/$target" ]; then
-        corpora+=("tests/data/fuzz/$target")
-    fi
     extra=()
     dict="$(dict_of "$target")"
     if [ -n "$dict" ]; then
         extra+=("-dict=$dict")
     fi
-    out="$(mktemp)"
     echo "smoke: $target for ${seconds}s" >&2
     rc=0
+    out="$(mktemp)"
     mkdir -p "fuzz/artifacts/$target"
+    # The kept crash inputs first, each run once under the same limits (not
+    # mixed into the corpus: large ones would slow every mutation).
+    kept=()
+    if [ -d "tests/data/fuzz/$target" ]; then
+        kept=(tests/data/fuzz/"$target"/*)
+    fi
+    if [ "${#kept[@]}" -gt 0 ]; then
+        if ! (
+            ulimit -v "$vmem_kb"
+            exec "$bin_dir/$target" -timeout=5 -rss_limit_mb=2048 "${kept[@]}"
+        ) >"$out" 2>&1; then
+            echo "smoke: $target: a kept input in tests/data/fuzz/$target fails:" >&2
+            grep -E "panicked|Running:|ERROR: libFuzzer|memory allocation" "$out" | head -n 20 >&2 || true
+            status=1
+            echo "$target: kept inputs FAILED" >>"${log:-/dev/null}"
+            rm -f "$out"
+            continue
+        fi
+        echo "smoke: $target: ${#kept[@]} kept inputs pass" >&2
+    fi
     # The binary runs under an address-space limit: without a sanitizer,
     # libFuzzer's -malloc_limit_mb is not enforced, and an allocation beyond
     # the limit aborts the target (a crash) instead.

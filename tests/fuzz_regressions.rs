@@ -98,7 +98,16 @@ fn kept_inputs_fit_in_256_mb() {
         out.status,
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(stdout.contains("5 passed"), "{stdout}");
+    // The child ran the replays (and the hand-made inputs) with no failure.
+    assert!(
+        stdout.contains("test movingai_map_inputs ... ok"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("test scenario_toml_inputs ... ok"),
+        "{stdout}"
+    );
+    assert!(stdout.contains(" passed; 0 failed"), "{stdout}");
 }
 
 /// Found by `scenario_toml`: a `map.file` that does not exist was reported
@@ -117,4 +126,59 @@ fn missing_map_file_names_the_scenario_key() {
     assert_eq!(e.line(), Some(2));
     assert_eq!(e.field(), Some("map.file"));
     assert!(e.message().contains("missing.map"), "{e}");
+}
+
+/// Hand-made inputs of the kinds fuzzers rarely reach in a short run: deep
+/// nesting (a recursive parser would overflow the 2 MB stack of a test
+/// thread), very long lines and tokens, and many repeated items. Each goes
+/// through the same checks as its fuzz target.
+#[test]
+fn deep_long_and_repeated_inputs() {
+    let n = 100_000;
+    let deep_array = format!("a = {}{}\n", "[".repeat(n), "]".repeat(n));
+    let deep_rows = format!("[map]\nrows = {}{}\n", "[".repeat(n), "]".repeat(n));
+    let deep_inline = format!("a = {}1{}\n", "{b=".repeat(n), "}".repeat(n));
+    let deep_table = format!("[{}]\n", vec!["a"; n].join("."));
+    let head = "[map]\nrows=['..']\n[robot]\nstart=[0.5,0.5]\n[goal]\nposition=[1.5,0.5]\n";
+    let many_obstacles = format!(
+        "{head}{}[[obstacles]]\nposition=[0.5,0.5]\nradius=-1\n",
+        "[[obstacles]]\nposition=[0.5,0.5]\n".repeat(10_000)
+    );
+    for toml in [
+        &deep_array,
+        &deep_rows,
+        &deep_inline,
+        &deep_table,
+        &many_obstacles,
+    ] {
+        checks::scenario_toml(toml.as_bytes());
+    }
+    checks::ros_yaml(format!("origin:\n{}", "- 1\n".repeat(n)).as_bytes());
+    checks::ros_yaml(format!("image: {}\n", "x".repeat(1 << 20)).as_bytes());
+    checks::movingai_scen(
+        format!(
+            "version 1\n{}",
+            "0\tm.map\t5\t3\t0\t0\t1\t1\t1.0\n".repeat(n)
+        )
+        .as_bytes(),
+    );
+    checks::movingai_scen(
+        format!("version 1\n0 m 5 3 0 0 1 1 {}\n", "9".repeat(1 << 20)).as_bytes(),
+    );
+    checks::pgm(format!("P2\n{}1 1\n255\n0\n", "0".repeat(1 << 20)).as_bytes());
+    checks::pgm(format!("P2\n1 1\n255\n{}\n", "0".repeat(1 << 20)).as_bytes());
+    checks::movingai_map(
+        format!(
+            "type octile\nheight 1\nwidth 1\nmap\n{}\n",
+            ".".repeat(1 << 20)
+        )
+        .as_bytes(),
+    );
+    checks::movingai_map(
+        format!(
+            "type octile\nheight {}\nwidth 1\nmap\n",
+            "9".repeat(1 << 20)
+        )
+        .as_bytes(),
+    );
 }
