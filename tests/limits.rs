@@ -231,3 +231,47 @@ fn scenario_rows_are_checked_before_the_grid_is_allocated() {
         "{e}"
     );
 }
+
+#[test]
+fn special_and_oversized_files_are_refused_before_reading() {
+    let dir = scratch("special");
+    let out = dir.join("out.map");
+    // An image that never ends: refused, not read until memory runs out.
+    let yaml = dir.join("zero.yaml");
+    std::fs::write(
+        &yaml,
+        "image: /dev/zero\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
+    )
+    .unwrap();
+    let (status, stderr) = run_limited(&["convert", path_str(&yaml), "--out", path_str(&out)]);
+    assert_bad(
+        status,
+        &stderr,
+        &[
+            "zero.yaml:1: image: the image /dev/zero is not a regular file",
+            "expected a file",
+        ],
+    );
+    // A FIFO with no writer would block a reader forever.
+    let fifo = dir.join("pipe.map");
+    let made = Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .expect("run mkfifo");
+    assert!(made.success());
+    let (status, stderr) = run_limited(&["convert", path_str(&fifo), "--out", path_str(&out)]);
+    assert_bad(status, &stderr, &["pipe.map: is not a regular file"]);
+    // A (sparse) file one byte over 1 GiB: refused on its size.
+    let big = dir.join("big.map");
+    std::fs::File::create(&big)
+        .and_then(|f| f.set_len((1 << 30) + 1))
+        .expect("create a sparse file");
+    let (status, stderr) = run_limited(&["convert", path_str(&big), "--out", path_str(&out)]);
+    assert_bad(
+        status,
+        &stderr,
+        &["big.map: is 1073741825 bytes, more than the limit of 1073741824 bytes"],
+    );
+    let _ = std::fs::remove_file(&big);
+    assert!(!out.exists());
+}

@@ -59,12 +59,61 @@ pub(crate) fn read_text(path: &Path) -> Result<String> {
     })
 }
 
-/// Reads a whole file; a missing or unreadable file is bad input.
-pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>> {
-    if path.is_dir() {
-        return Err(Error::bad_input("is a directory, expected a file").with_file(path));
+/// Largest file a reader loads: 1 GiB, four bytes per cell of the largest
+/// map ([`MAX_CELLS`]). Larger files are refused before they are read.
+pub const MAX_FILE_BYTES: u64 = 1 << 30;
+
+/// Why a file could not be loaded.
+pub(crate) enum ReadFailure {
+    /// Opening or reading it failed (missing, no permission, ...).
+    Io(std::io::Error),
+    /// It is not something to read whole: the reason, starting with a verb
+    /// (`is a directory, expected a file`).
+    Refused(String),
+}
+
+/// Reads a whole regular file of at most [`MAX_FILE_BYTES`]. Directories,
+/// devices, FIFOs and sockets are refused before reading, so `/dev/zero`
+/// cannot exhaust memory and a FIFO cannot hang the reader.
+pub(crate) fn read_limited(path: &Path) -> std::result::Result<Vec<u8>, ReadFailure> {
+    use std::io::Read;
+    let meta = std::fs::metadata(path).map_err(ReadFailure::Io)?;
+    if meta.is_dir() {
+        return Err(ReadFailure::Refused(
+            "is a directory, expected a file".into(),
+        ));
     }
-    std::fs::read(path).map_err(|e| Error::unreadable(path, &e))
+    if !meta.is_file() {
+        return Err(ReadFailure::Refused(
+            "is not a regular file (a device, FIFO or socket), expected a file".into(),
+        ));
+    }
+    let too_large = |n: u64| {
+        ReadFailure::Refused(format!(
+            "is {n} bytes, more than the limit of {MAX_FILE_BYTES} bytes (1 GiB)"
+        ))
+    };
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(too_large(meta.len()));
+    }
+    let file = std::fs::File::open(path).map_err(ReadFailure::Io)?;
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    // The file may grow while it is read: never read past the limit.
+    file.take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(ReadFailure::Io)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(too_large(bytes.len() as u64));
+    }
+    Ok(bytes)
+}
+
+/// Reads a whole file; a missing, unreadable, special or too large file is bad input.
+pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>> {
+    read_limited(path).map_err(|f| match f {
+        ReadFailure::Io(e) => Error::unreadable(path, &e),
+        ReadFailure::Refused(why) => Error::bad_input(why).with_file(path),
+    })
 }
 
 /// Checks a map size before anything is allocated for it: both sides

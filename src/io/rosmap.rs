@@ -644,14 +644,19 @@ pub fn read_ros_map(path: &Path, opts: &MapLoadOptions) -> Result<Grid> {
     let text = super::read_text(path)?;
     let meta = parse_yaml(&text, path)?;
     let image_path = image_path(path, &meta);
-    let bytes = std::fs::read(&image_path).map_err(|e| {
-        Error::bad_input(format!(
-            "cannot read the image {}: {e}",
-            image_path.display()
-        ))
-        .with_file(path)
-        .with_line(meta.image_line)
-        .with_field("image")
+    let bytes = super::read_limited(&image_path).map_err(|f| {
+        let msg = match f {
+            super::ReadFailure::Io(e) => {
+                format!("cannot read the image {}: {e}", image_path.display())
+            }
+            super::ReadFailure::Refused(why) => {
+                format!("the image {} {why}", image_path.display())
+            }
+        };
+        Error::bad_input(msg)
+            .with_file(path)
+            .with_line(meta.image_line)
+            .with_field("image")
     })?;
     let pgm = parse_pgm(&bytes, &image_path)?;
     to_grid(&pgm, &meta, opts).map_err(|e| e.with_file(path))

@@ -238,7 +238,7 @@ fn max_accel() -> f64 {
 
 /// Reads and validates a scenario file.
 pub fn load_scenario(path: &Path) -> Result<Scenario> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::unreadable(path, &e))?;
+    let text = crate::io::read_text(path)?;
     let base = path.parent().unwrap_or(Path::new("."));
     let stem = path
         .file_stem()
