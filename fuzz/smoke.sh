@@ -50,6 +50,13 @@ seed() {
             ;;
         pgm) cp tests/data/ros/*.pgm "$dir"/ ;;
         ros_yaml) cp tests/data/ros/*.yaml tests/data/ros/*.yml "$dir"/ ;;
+        scenario_toml)
+            # The embedded scenarios (their map files do not resolve from
+            # the fuzzer's empty base directory; inline maps do).
+            for f in scenarios/*.toml; do
+                [ -f "$f" ] && cp "$f" "$dir"/
+            done
+            ;;
         *) ;;
     esac
     if [ -d "fuzz/seeds/$target" ]; then

@@ -1,0 +1,690 @@
+//! Classic ant colony optimisation on a grid (paper Section 2, Eq. 1-4), and
+//! the colony engine every ACO variant of the crate runs on.
+//!
+//! Ants walk from the start cell a to the goal cell b over the free cells of
+//! the 8-connected grid without corner cutting ([`Grid::neighbours`]), keeping
+//! a tabu list of visited cells.
+//!
+//! * **Eq. 1**: ant k at cell i moves to an allowed j with probability
+//!   `tau_ij^alpha eta_ij^beta / sum_s tau_is^alpha eta_is^beta`, drawn by
+//!   roulette wheel.
+//! * **Eq. 2**: `eta_ij = 1 / d_ij`; a **choice** ([`Heuristic`]): literally the
+//!   step length i -> j, or j's distance to the goal. With the goal distance the
+//!   goal itself has `eta = 1/0`: an ant next to the goal steps onto it (the
+//!   limit of Eq. 1).
+//! * **Eq. 3**: `tau_ij(t+1) = (1 - rho) tau_ij(t) + dtau_ij`.
+//! * **Eq. 4**: `dtau_ij = sum_k dtau_ij^k`, ant-cycle deposit `Q / L_k` on
+//!   every edge of ant k's path (only ants that reached the goal deposit).
+//!
+//! A stuck ant (no allowed cell) dies or backtracks ([`StuckRule`]); every ant
+//! has a step budget, and a goal that no 8-connected path reaches is detected
+//! up front, so a run always ends, with `found = false` when no ant arrived.
+//!
+//! Inner loops are allocation-free: the neighbour lists are precomputed once
+//! per plan (flat, CSR), the tabu list is a stamp array, and the weight
+//! `tau^alpha eta^beta` of an edge is computed at most once per iteration
+//! (as `exp(alpha ln tau + beta ln eta)`, cached with an iteration stamp).
+
+use rand::RngExt;
+
+use crate::error::Result;
+use crate::global::aco_params::{AcoParams, Heuristic, StuckRule};
+use crate::global::pheromone::{PheromoneMatrix, edge_index};
+use crate::global::{GlobalPlanner, Plan, PlannerKind, check_endpoints, iaco, prune};
+use crate::grid::{Cell, Grid, MOVES8, path_length};
+use crate::rng::{ProjectRng, rng_from_seed};
+
+/// Classic ACO (Eq. 1-4): uniform initial pheromone `tau0`, fixed alpha and
+/// beta, ant-cycle deposit, no post-processing.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Aco {
+    params: AcoParams,
+}
+
+impl Aco {
+    /// A classic ACO planner; the parameters are validated.
+    pub fn new(params: AcoParams) -> Result<Self> {
+        params.validate()?;
+        Ok(Aco { params })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &AcoParams {
+        &self.params
+    }
+}
+
+impl GlobalPlanner for Aco {
+    fn name(&self) -> &'static str {
+        "aco"
+    }
+
+    fn plan(&self, grid: &Grid, start: Cell, goal: Cell, seed: u64) -> Result<Plan> {
+        run_colony(grid, start, goal, seed, &self.params, &Variant::CLASSIC)
+    }
+}
+
+/// The ant colony planner of `kind` with `params` (validated), or `None` for
+/// a kind that is not an ant colony (`pso`, the exact planners).
+pub fn colony_planner(
+    kind: PlannerKind,
+    params: AcoParams,
+) -> Result<Option<Box<dyn GlobalPlanner + Send + Sync>>> {
+    Ok(match kind {
+        PlannerKind::Aco => Some(Box::new(Aco::new(params)?)),
+        PlannerKind::Iaco => Some(Box::new(crate::global::Iaco::new(params)?)),
+        PlannerKind::AcoElitist => Some(Box::new(crate::global::AcoElitist::new(params)?)),
+        _ => None,
+    })
+}
+
+/// How the initial pheromone is laid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum InitialPheromone {
+    /// `tau0` everywhere (classic ACO).
+    Uniform,
+    /// Eq. 5 (IACO).
+    GoalOriented,
+    /// The elitist planner's corridor around the straight line a-b.
+    Corridor,
+}
+
+/// How ants deposit pheromone.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum DepositRule {
+    /// Eq. 4, ant-cycle `Q / L_k`.
+    AntCycle,
+    /// Eq. 6, adaptive positive and negative feedback (IACO).
+    Adaptive,
+}
+
+/// What distinguishes one ACO variant from another; the engine is shared.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Variant {
+    /// Initial pheromone.
+    pub initial: InitialPheromone,
+    /// Eq. 7-8 adaptive alpha and beta.
+    pub adaptive_factors: bool,
+    /// Deposit rule.
+    pub deposit: DepositRule,
+    /// Clamp the pheromone into `[tau_min, tau_max]` after each update.
+    pub bounded: bool,
+    /// Extra elitist deposit on the best-so-far path.
+    pub elitist: bool,
+    /// Turn-penalised heuristic.
+    pub turn_penalty: bool,
+    /// Greedy line-of-sight pruning of the final best path (Section 2.1.4).
+    pub prune: bool,
+}
+
+impl Variant {
+    /// Classic ACO.
+    pub const CLASSIC: Variant = Variant {
+        initial: InitialPheromone::Uniform,
+        adaptive_factors: false,
+        deposit: DepositRule::AntCycle,
+        bounded: false,
+        elitist: false,
+        turn_penalty: false,
+        prune: false,
+    };
+}
+
+/// One directed edge out of a cell.
+#[derive(Debug, Clone, Copy)]
+struct Arc {
+    to: u32,
+    edge: u32,
+    slot: u8,
+}
+
+/// One ant's walk, reused across iterations.
+#[derive(Debug, Clone, Default)]
+struct Walk {
+    cells: Vec<u32>,
+    edges: Vec<u32>,
+    slots: Vec<u8>,
+    length: f64,
+    arrived: bool,
+}
+
+impl Walk {
+    fn reset(&mut self, start: u32) {
+        self.cells.clear();
+        self.edges.clear();
+        self.slots.clear();
+        self.cells.push(start);
+        self.length = 0.0;
+        self.arrived = false;
+    }
+}
+
+/// Turn class (0..=4, in 45 degree steps) between two moves of `MOVES8`.
+fn turn_class(a: usize, b: usize) -> usize {
+    let ang = |s: usize| f64::from(MOVES8[s].1).atan2(f64::from(MOVES8[s].0));
+    let mut d = (ang(a) - ang(b)).abs();
+    if d > std::f64::consts::PI {
+        d = 2.0 * std::f64::consts::PI - d;
+    }
+    (d / std::f64::consts::FRAC_PI_4).round() as usize
+}
+
+/// True when `goal` is reachable from `start` by 8-connected moves without
+/// corner cutting (breadth-first search).
+fn reachable(grid: &Grid, start: Cell, goal: Cell) -> bool {
+    let mut seen = vec![false; grid.width() * grid.height()];
+    let mut queue = std::collections::VecDeque::new();
+    seen[grid.index(start)] = true;
+    queue.push_back(start);
+    while let Some(c) = queue.pop_front() {
+        if c == goal {
+            return true;
+        }
+        for (n, _) in grid.neighbours(c) {
+            let i = grid.index(n);
+            if !seen[i] {
+                seen[i] = true;
+                queue.push_back(n);
+            }
+        }
+    }
+    false
+}
+
+/// The colony state of one plan: graph tables, pheromone and reusable buffers.
+struct Colony<'a> {
+    params: &'a AcoParams,
+    start: u32,
+    goal: u32,
+    arc_start: Vec<u32>,
+    arcs: Vec<Arc>,
+    /// `ln eta` per arc (Eq. 2); unused for arcs into the goal under the goal heuristic.
+    ln_eta: Vec<f64>,
+    tau: PheromoneMatrix,
+    /// Eq. 1 weight per arc and the iteration it was computed for.
+    weight: Vec<(f64, u32)>,
+    tabu: Vec<u32>,
+    tabu_stamp: u32,
+    seen: Vec<bool>,
+    /// Turn factor between incoming and outgoing slot, `8 * in + out`.
+    turn_factor: [f64; 64],
+    /// True when the turn factor applies (aco-elitist).
+    turn_penalty: bool,
+    budget: usize,
+}
+
+impl<'a> Colony<'a> {
+    fn new(
+        grid: &'a Grid,
+        start: Cell,
+        goal: Cell,
+        params: &'a AcoParams,
+        variant: &'a Variant,
+    ) -> Self {
+        let n = grid.width() * grid.height();
+        let mut arc_start = Vec::with_capacity(n + 1);
+        let mut arcs = Vec::with_capacity(n * 8);
+        let mut ln_eta = Vec::with_capacity(n * 8);
+        for i in 0..n {
+            arc_start.push(arcs.len() as u32);
+            let c = grid.cell_of(i);
+            if grid.is_blocked(c) {
+                continue;
+            }
+            // Grid::neighbours decides freedom (no corner cutting).
+            for (j, _) in grid.neighbours(c) {
+                let Some(slot) = MOVES8.iter().position(|&m| m == (j.x - c.x, j.y - c.y)) else {
+                    continue;
+                };
+                let e = edge_index(i, slot);
+                ln_eta.push(match params.heuristic {
+                    Heuristic::StepDistance => -c.distance(j).ln(),
+                    Heuristic::GoalDistance => {
+                        let d = j.distance(goal);
+                        if d > 0.0 { -d.ln() } else { 0.0 }
+                    }
+                });
+                arcs.push(Arc {
+                    to: grid.index(j) as u32,
+                    edge: e as u32,
+                    slot: slot as u8,
+                });
+            }
+        }
+        arc_start.push(arcs.len() as u32);
+
+        let tau = match variant.initial {
+            InitialPheromone::Uniform => PheromoneMatrix::uniform(n, params.tau0),
+            InitialPheromone::GoalOriented => iaco::goal_oriented_pheromone(
+                grid,
+                &arcs_view(&arc_start, &arcs),
+                start,
+                goal,
+                params.tau0,
+            ),
+            InitialPheromone::Corridor => crate::global::aco_elitist::corridor_pheromone(
+                grid,
+                &arcs_view(&arc_start, &arcs),
+                start,
+                goal,
+                params.tau0,
+            ),
+        };
+
+        let mut turn_factor = [1.0; 64];
+        if variant.turn_penalty {
+            for a in 0..8 {
+                for b in 0..8 {
+                    turn_factor[8 * a + b] =
+                        1.0 / (1.0 + params.turn_penalty * turn_class(a, b) as f64);
+                }
+            }
+        }
+        let arcs_len = arcs.len();
+        let budget_f = (params.step_budget * n as f64).ceil();
+        let budget = if budget_f >= usize::MAX as f64 {
+            usize::MAX
+        } else {
+            budget_f as usize
+        };
+        Colony {
+            params,
+            start: grid.index(start) as u32,
+            goal: grid.index(goal) as u32,
+            arc_start,
+            arcs,
+            ln_eta,
+            tau,
+            weight: vec![(0.0, 0); arcs_len],
+            tabu: vec![0; n],
+            tabu_stamp: 0,
+            seen: vec![false; n],
+            turn_factor,
+            turn_penalty: variant.turn_penalty,
+            budget,
+        }
+    }
+
+    /// One ant's walk from start to goal (Eq. 1, tabu list, stuck rule, budget).
+    ///
+    /// The Eq. 1 weight `tau^alpha eta^beta` of an arc is computed once per
+    /// iteration `stamp`, as `exp(alpha ln tau + beta ln eta)`, and cached.
+    fn walk(&mut self, walk: &mut Walk, rng: &mut ProjectRng, stamp: u32, alpha: f64, beta: f64) {
+        self.tabu_stamp = self.tabu_stamp.wrapping_add(1);
+        if self.tabu_stamp == 0 {
+            self.tabu.fill(0);
+            self.tabu_stamp = 1;
+        }
+        let ts = self.tabu_stamp;
+        let (start, goal, budget) = (self.start, self.goal, self.budget);
+        let goal_heuristic = self.params.heuristic == Heuristic::GoalDistance;
+        let stuck = self.params.stuck;
+        let turns = self.turn_penalty;
+        // Split borrows: the compiler keeps these in registers.
+        let arcs = &self.arcs[..];
+        let arc_start = &self.arc_start[..];
+        let ln_eta = &self.ln_eta[..];
+        let tau = &self.tau;
+        let weight = &mut self.weight[..];
+        let tabu = &mut self.tabu[..];
+        let seen = &mut self.seen[..];
+        let turn_factor = &self.turn_factor;
+
+        walk.reset(start);
+        tabu[start as usize] = ts;
+        seen[start as usize] = true;
+        let mut steps = 0usize;
+        let mut cur = start;
+        let mut cand_arc = [0u32; 8];
+        let mut cand_w = [0.0f64; 8];
+        while cur != goal {
+            if steps >= budget {
+                return;
+            }
+            steps += 1;
+            let (lo, hi) = (
+                arc_start[cur as usize] as usize,
+                arc_start[cur as usize + 1] as usize,
+            );
+            let prev_slot = walk.slots.last().map(|&s| s as usize);
+            let mut n = 0usize;
+            let mut total = 0.0;
+            let mut chosen = None;
+            for a in lo..hi {
+                let arc = arcs[a];
+                if tabu[arc.to as usize] == ts {
+                    continue;
+                }
+                if goal_heuristic && arc.to == goal {
+                    chosen = Some(a);
+                    break;
+                }
+                let cached = &mut weight[a];
+                if cached.1 != stamp {
+                    let t = tau.get(arc.edge as usize);
+                    let w = if t > 0.0 {
+                        (alpha * t.ln() + beta * ln_eta[a]).exp()
+                    } else {
+                        0.0
+                    };
+                    *cached = (if w.is_finite() { w } else { f64::MAX }, stamp);
+                }
+                let mut w = cached.0;
+                if turns && let Some(p) = prev_slot {
+                    w *= turn_factor[8 * p + arc.slot as usize];
+                }
+                total += w;
+                // At most 8 arcs leave a cell.
+                if n < 8 {
+                    cand_arc[n] = a as u32;
+                    cand_w[n] = w;
+                    n += 1;
+                }
+            }
+            let chosen = match chosen {
+                Some(a) => arcs[a],
+                None if n == 0 => match stuck {
+                    StuckRule::Die => return,
+                    StuckRule::Backtrack => {
+                        if walk.edges.is_empty() {
+                            return;
+                        }
+                        walk.cells.pop();
+                        walk.edges.pop();
+                        walk.slots.pop();
+                        // The cell we stepped back from stays tabu.
+                        cur = *walk.cells.last().unwrap_or(&start);
+                        continue;
+                    }
+                },
+                None => arcs[roulette(&cand_arc[..n], &cand_w[..n], total, rng) as usize],
+            };
+            cur = chosen.to;
+            tabu[cur as usize] = ts;
+            seen[cur as usize] = true;
+            walk.cells.push(cur);
+            walk.edges.push(chosen.edge);
+            walk.slots.push(chosen.slot);
+        }
+        walk.length = walk.slots.iter().map(|&s| move_length(s as usize)).sum();
+        walk.arrived = true;
+    }
+}
+
+/// Borrowed view of the neighbour lists, for the initial-pheromone builders.
+pub(crate) struct ArcsView<'a> {
+    arc_start: &'a [u32],
+    arcs: &'a [Arc],
+}
+
+impl ArcsView<'_> {
+    /// The (neighbour cell index, edge index) pairs out of cell index `i`.
+    pub(crate) fn out_of(&self, i: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let (lo, hi) = (self.arc_start[i] as usize, self.arc_start[i + 1] as usize);
+        self.arcs[lo..hi]
+            .iter()
+            .map(|a| (a.to as usize, a.edge as usize))
+    }
+
+    /// Number of cells.
+    pub(crate) fn cells(&self) -> usize {
+        self.arc_start.len() - 1
+    }
+}
+
+fn arcs_view<'a>(arc_start: &'a [u32], arcs: &'a [Arc]) -> ArcsView<'a> {
+    ArcsView { arc_start, arcs }
+}
+
+/// Length of move `slot` of `MOVES8`: 1 straight, sqrt 2 diagonal.
+#[inline]
+fn move_length(slot: usize) -> f64 {
+    if slot < 4 {
+        1.0
+    } else {
+        std::f64::consts::SQRT_2
+    }
+}
+
+/// Eq. 1, roulette wheel: one of `items` drawn with probability proportional
+/// to `weights`; uniform when every weight is zero (pheromone underflow).
+fn roulette(items: &[u32], weights: &[f64], total: f64, rng: &mut ProjectRng) -> u32 {
+    if !(total > 0.0 && total.is_finite()) {
+        return items[rng.random_range(0..items.len())];
+    }
+    let mut r = rng.random::<f64>() * total;
+    for (&item, &w) in items.iter().zip(weights) {
+        if r < w {
+            return item;
+        }
+        r -= w;
+    }
+    // Rounding left r just above the last weight.
+    items[items.len() - 1]
+}
+
+/// How many recently pruned walks are remembered (by hash) and not pruned again.
+const PRUNED_MEMORY: usize = 64;
+
+/// FNV-1a hash of a walk's cell sequence.
+fn walk_hash(cells: &[u32]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &c in cells {
+        for b in c.to_le_bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    h ^ cells.len() as u64
+}
+
+/// Runs a colony of `variant` with `params` and returns its plan.
+pub(crate) fn run_colony(
+    grid: &Grid,
+    start: Cell,
+    goal: Cell,
+    seed: u64,
+    params: &AcoParams,
+    variant: &Variant,
+) -> Result<Plan> {
+    check_endpoints(grid, start, goal)?;
+    params.validate()?;
+    if start == goal {
+        let mut plan = Plan::from_path(vec![start]);
+        plan.iterations = Some(0);
+        plan.explored = vec![start];
+        return Ok(plan);
+    }
+    if !reachable(grid, start, goal) {
+        let mut plan = Plan::not_found();
+        plan.iterations = Some(0);
+        return Ok(plan);
+    }
+    let mut colony = Colony::new(grid, start, goal, params, variant);
+    let mut rng = rng_from_seed(seed);
+    let t_max = params.iterations;
+    let mut walks = vec![Walk::default(); params.ants];
+    let mut best: Option<Walk> = None;
+    let mut converged_at = None;
+    let mut best_per_iteration = Vec::with_capacity(t_max);
+    let prune_each = variant.prune && params.prune_candidates > 0;
+    let mut order: Vec<usize> = Vec::with_capacity(params.ants);
+    let (mut raw, mut pruned, mut best_pruned) = (Vec::new(), Vec::new(), Vec::new());
+    let mut best_pruned_length = f64::INFINITY;
+    let mut pruned_hashes: Vec<u64> = Vec::with_capacity(PRUNED_MEMORY);
+    let mut mean_per_iteration = Vec::with_capacity(t_max);
+    for t in 1..=t_max {
+        let (alpha, beta) = if variant.adaptive_factors {
+            (
+                iaco::adaptive_alpha(t, t_max, params.alpha),
+                iaco::adaptive_beta(t, t_max, params.beta),
+            )
+        } else {
+            (params.alpha, params.beta)
+        };
+        let stamp = t as u32;
+        for w in &mut walks {
+            colony.walk(w, &mut rng, stamp, alpha, beta);
+        }
+        let (mut l_opt, mut sum, mut arrived) = (f64::INFINITY, 0.0, 0usize);
+        let mut best_k = None;
+        for (k, w) in walks.iter().enumerate() {
+            if w.arrived {
+                arrived += 1;
+                sum += w.length;
+                if w.length < l_opt {
+                    l_opt = w.length;
+                    best_k = Some(k);
+                }
+            }
+        }
+        let l_ave = if arrived > 0 {
+            sum / arrived as f64
+        } else {
+            f64::INFINITY
+        };
+        best_per_iteration.push(l_opt);
+        mean_per_iteration.push(l_ave);
+        if let Some(k) = best_k {
+            let improved = best.as_ref().is_none_or(|b| l_opt < b.length - 1e-9);
+            if improved {
+                match &mut best {
+                    Some(b) => b.clone_from(&walks[k]),
+                    None => best = Some(walks[k].clone()),
+                }
+                if !prune_each {
+                    converged_at = Some(t);
+                }
+            }
+        }
+        if prune_each {
+            // The iteration's shortest walks, pruned and compared by pruned length.
+            order.clear();
+            order.extend((0..walks.len()).filter(|&k| walks[k].arrived));
+            order.sort_unstable_by(|&x, &y| {
+                walks[x].length.total_cmp(&walks[y].length).then(x.cmp(&y))
+            });
+            for &k in order.iter().take(params.prune_candidates) {
+                // Once the colony has settled, the same walks come back every
+                // iteration: prune each distinct walk once.
+                let h = walk_hash(&walks[k].cells);
+                if pruned_hashes.contains(&h) {
+                    continue;
+                }
+                if pruned_hashes.len() == PRUNED_MEMORY {
+                    pruned_hashes.remove(0);
+                }
+                pruned_hashes.push(h);
+                raw.clear();
+                raw.extend(walks[k].cells.iter().map(|&i| grid.cell_of(i as usize)));
+                prune::greedy_los_into(grid, &raw, &mut pruned);
+                let l = path_length(&pruned);
+                if l < best_pruned_length - 1e-9 {
+                    best_pruned_length = l;
+                    best_pruned.clone_from(&pruned);
+                    converged_at = Some(t);
+                }
+            }
+        }
+
+        // Eq. 3: evaporation, then the deposits of Eq. 4 / Eq. 6.
+        colony.tau.evaporate(params.rho);
+        for w in walks.iter().filter(|w| w.arrived) {
+            let amount = match variant.deposit {
+                DepositRule::AntCycle => params.q / w.length,
+                DepositRule::Adaptive => iaco::adaptive_deposit(
+                    w.length,
+                    l_opt,
+                    l_ave,
+                    params.q,
+                    params.phi,
+                    params.adaptive_deposit,
+                ),
+            };
+            colony.tau.deposit(&w.edges, amount);
+        }
+        if variant.elitist
+            && let Some(b) = &best
+        {
+            colony
+                .tau
+                .deposit(&b.edges, params.elite_weight * params.q / b.length);
+        }
+        if variant.bounded {
+            colony.tau.clamp(params.tau_min, params.tau_max);
+        }
+    }
+
+    let explored: Vec<Cell> = colony
+        .seen
+        .iter()
+        .enumerate()
+        .filter(|&(_, &s)| s)
+        .map(|(i, _)| grid.cell_of(i))
+        .collect();
+    let mut plan = match best {
+        Some(_) if prune_each => Plan::from_path(best_pruned),
+        Some(b) => {
+            let cells: Vec<Cell> = b.cells.iter().map(|&i| grid.cell_of(i as usize)).collect();
+            let path = if variant.prune {
+                prune::greedy_los(grid, &cells)
+            } else {
+                cells
+            };
+            Plan::from_path(path)
+        }
+        None => Plan::not_found(),
+    };
+    plan.iterations = Some(t_max);
+    plan.converged_at = converged_at;
+    plan.best_per_iteration = best_per_iteration;
+    plan.mean_per_iteration = mean_per_iteration;
+    plan.explored = explored;
+    Ok(plan)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn turn_classes() {
+        assert_eq!(turn_class(0, 0), 0);
+        assert_eq!(turn_class(0, 4), 1);
+        assert_eq!(turn_class(0, 1), 2);
+        assert_eq!(turn_class(0, 2), 4);
+        assert_eq!(turn_class(4, 6), 4);
+        assert_eq!(turn_class(4, 7), 2);
+    }
+
+    #[test]
+    fn roulette_is_proportional() {
+        let mut rng = rng_from_seed(1);
+        let ones = (0..4000)
+            .filter(|_| roulette(&[0, 1], &[1.0, 3.0], 4.0, &mut rng) == 1)
+            .count();
+        assert!((2800..3200).contains(&ones), "{ones}");
+        // Zero weights fall back to a uniform draw.
+        let ones = (0..1000)
+            .filter(|_| roulette(&[0, 1], &[0.0, 0.0], 0.0, &mut rng) == 1)
+            .count();
+        assert!((400..600).contains(&ones), "{ones}");
+    }
+
+    #[test]
+    fn classic_finds_a_grid_path() {
+        let g = Grid::from_rows(&["......", ".####.", "......"]).unwrap();
+        let p = Aco::default()
+            .plan(&g, Cell::new(0, 1), Cell::new(5, 1), 3)
+            .unwrap();
+        assert!(p.found);
+        assert_eq!(p.path.first(), Some(&Cell::new(0, 1)));
+        assert_eq!(p.path.last(), Some(&Cell::new(5, 1)));
+        for w in p.path.windows(2) {
+            assert!(g.neighbours(w[0]).any(|(c, _)| c == w[1]));
+        }
+        assert_eq!(p.iterations, Some(100));
+        assert_eq!(p.best_per_iteration.len(), 100);
+        assert!(p.converged_at.is_some());
+    }
+}
