@@ -225,9 +225,10 @@ fn scenario_rows_are_checked_before_the_grid_is_allocated() {
         rows.join(",")
     );
     let e = scenario_err(&text);
-    assert_eq!(e.field(), Some("map.rows"));
+    assert_eq!(e.field(), Some("map.rows[1]"));
     assert!(
-        e.to_string().contains("row 2 has 0 cells, expected 32768"),
+        e.to_string()
+            .contains("row 2 (from the top) is empty, expected 32768"),
         "{e}"
     );
 }
@@ -274,4 +275,60 @@ fn special_and_oversized_files_are_refused_before_reading() {
     );
     let _ = std::fs::remove_file(&big);
     assert!(!out.exists());
+}
+
+#[test]
+fn scenarios_check_reports_limits_with_exit_2() {
+    let dir = scratch("check");
+    let cases: [(&str, String, &[&str]); 4] = [
+        (
+            "steps.toml",
+            scenario_with("[sim]\ndt = 0.01\ntime_limit = 1e6\n"),
+            &[
+                "steps.toml:9: sim.time_limit:",
+                "100000000 steps",
+                "10,000,000",
+            ],
+        ),
+        (
+            "ants.toml",
+            scenario_with("[aco]\nants = 100001\n"),
+            &[
+                "ants.toml:8: aco.ants:",
+                "100001 is out of range",
+                "[1, 100000]",
+            ],
+        ),
+        (
+            "iterations.toml",
+            scenario_with("[aco]\niterations = 1000001\n"),
+            &["iterations.toml:8: aco.iterations:", "[1, 1000000]"],
+        ),
+        (
+            "dt.toml",
+            scenario_with("[sim]\ndt = nan\n"),
+            &["dt.toml:8: sim.dt:", "NaN is out of range", "(0, inf)"],
+        ),
+    ];
+    for (name, text, needles) in cases {
+        let file = dir.join(name);
+        std::fs::write(&file, text).unwrap();
+        let (status, stderr) = run_limited(&["scenarios", "--check", path_str(&file)]);
+        assert_bad(status, &stderr, needles);
+    }
+    // The rows that used to reserve 2^28 cells.
+    let rows = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/fuzz/scenario_toml/rows-long-first-row-many-empty.toml");
+    let (status, stderr) = run_limited(&["scenarios", "--check", path_str(&rows)]);
+    assert_bad(
+        status,
+        &stderr,
+        &[
+            "map.rows[1]:",
+            "row 2 (from the top) is empty, expected 32768",
+        ],
+    );
+    // A device is refused, not read.
+    let (status, stderr) = run_limited(&["scenarios", "--check", "/dev/zero"]);
+    assert_bad(status, &stderr, &["/dev/zero: is not a regular file"]);
 }

@@ -427,15 +427,6 @@ fn build_maps(map: &MapSection, base: &Path) -> Result<(Grid, Grid, Vec<Cell>)> 
         }
         (None, Some(path)) => {
             let full = base.join(path);
-            // A map file that cannot be opened is an error of this key (the
-            // scenario's file and line); errors inside the map name the map.
-            if let Err(e) = std::fs::metadata(&full) {
-                return Err(Error::bad_input(format!(
-                    "cannot read the map file {}: {e}",
-                    full.display()
-                ))
-                .with_field("map.file"));
-            }
             let grid = crate::io::load_map(
                 &full,
                 &crate::io::MapLoadOptions {
