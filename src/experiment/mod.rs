@@ -6,8 +6,10 @@
 //! so an experiment gives the same numbers for every `--jobs` value (only the
 //! measured times differ).
 
+pub mod local_planning;
 pub mod static_planning;
 pub mod stats;
+pub mod training;
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -198,7 +200,10 @@ pub trait Progress: Sync {
 pub type Protocol = fn(&ExperimentConfig) -> Result<ExperimentOutput>;
 
 /// The protocols `experiment` accepts, by name. Each protocol module adds its entry.
-pub const PROTOCOLS: &[(&str, Protocol)] = &[("static", static_planning::run)];
+pub const PROTOCOLS: &[(&str, Protocol)] = &[
+    ("static", static_planning::run),
+    ("local", local_planning::run),
+];
 
 /// The protocol of a name.
 pub fn protocol(name: &str) -> Option<Protocol> {

@@ -1,0 +1,480 @@
+//! QDWA: the dynamic window approach with a tabular Q-learning policy on top
+//! (Section 3.2, Algorithm 3).
+//!
+//! Each control cycle: evaluate DWA's window `V_r` and its scores `J`
+//! (Eq. 12-16), build the state `S` (Section 3.2.1), pick an action
+//! epsilon-greedily (Section 3.2.4, adaptive epsilon), turn it into a command
+//! `(v + dv, omega + domega)` that DWA admits (the
+//! [`Coupling`] choice), and after the step compute the reward (Eq. 17-22) and
+//! update the table (Eq. 23). The executed command is always one of DWA's
+//! samples, so it lies in the dynamic window, and it is admissible whenever DWA
+//! has an admissible sample. DWA's stuck rule (turn in place after
+//! `stuck_cycles` stopped cycles) applies to QDWA's commands too, as the
+//! admissible sample nearest to DWA's stuck command.
+//!
+//! The state's clearance `d_o` ([`clearance`]) is from the robot's disc to the
+//! nearest blocked cell of the robot's known map (its distance field) or
+//! sensed obstacle.
+
+use crate::error::Result;
+use crate::grid::Point;
+use crate::local::dwa::{Dwa, Evaluation};
+use crate::local::qdwa_params::{Coupling, TrajectoryValue};
+use crate::local::qtable::QTable;
+use crate::local::reward::{Reward, Transition, reward};
+use crate::local::state::{ACTIONS, Features, StateSpace};
+use crate::local::{LocalContext, LocalPlanner, QdwaParams, wrap_angle};
+use crate::rng::{ProjectRng, rng_from_seed, stream_rng};
+use crate::sim::Outcome;
+use rand::RngExt;
+
+/// The stream of an episode's seed that drives exploration.
+const EXPLORATION_STREAM: u64 = 0x51_D3A;
+
+/// Whether the planner learns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// Epsilon-greedy with adaptive epsilon, and the Eq. 23 update in `observe`.
+    Learning,
+    /// Greedy, no exploration, no update: a saved policy evaluated as it is.
+    Frozen,
+}
+
+/// What the planner remembers between `control` and `observe`.
+#[derive(Debug, Clone, Copy)]
+struct Pending {
+    state: usize,
+    action: usize,
+    local_goal: Point,
+    q_old: f64,
+    q_new: f64,
+}
+
+/// Counters of one episode (or run).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct QdwaStats {
+    /// Control cycles run.
+    pub cycles: usize,
+    /// Eq. 23 updates done.
+    pub updates: usize,
+    /// Cycles that explored (a random action).
+    pub explored: usize,
+    /// Cycles that executed DWA's best sample instead of the action's (gated
+    /// fallback, or no admissible sample).
+    pub fallbacks: usize,
+    /// Sum of the rewards of the updates (Eq. 22).
+    pub total_reward: f64,
+}
+
+/// The QDWA local planner.
+#[derive(Debug, Clone)]
+pub struct QdwaPlanner {
+    dwa: Dwa,
+    params: QdwaParams,
+    table: QTable,
+    mode: Mode,
+    epsilon: f64,
+    rng: ProjectRng,
+    pending: Option<Pending>,
+    stats: QdwaStats,
+    last_reward: Option<Reward>,
+    /// Consecutive cycles stopped without speeding up (DWA's stuck rule).
+    stopped_cycles: usize,
+    /// The last Eq. 23 update: state, action, value before it, reward, whether terminal.
+    last_update: Option<(usize, usize, f64, f64, bool)>,
+}
+
+impl QdwaPlanner {
+    /// A planner over `dwa` with `table`; `seed` drives exploration.
+    pub fn new(dwa: Dwa, params: QdwaParams, table: QTable, mode: Mode, seed: u64) -> Result<Self> {
+        params.validate()?;
+        Ok(QdwaPlanner {
+            dwa,
+            epsilon: params.epsilon,
+            params,
+            table,
+            mode,
+            rng: rng_from_seed(seed),
+            pending: None,
+            stats: QdwaStats::default(),
+            last_reward: None,
+            last_update: None,
+            stopped_cycles: 0,
+        })
+    }
+
+    /// The initial (biased) table for a robot and these parameters (Section 3.2.5).
+    pub fn initial_table(
+        params: &QdwaParams,
+        robot: &crate::scenario::RobotSpec,
+    ) -> Result<QTable> {
+        let space = StateSpace::new(params, robot.min_speed, robot.max_speed, robot.max_yaw_rate)?;
+        Ok(QTable::biased(space, params.initial_bias, robot.max_accel))
+    }
+
+    /// The table.
+    pub fn table(&self) -> &QTable {
+        &self.table
+    }
+
+    /// Takes the table out (after training).
+    pub fn into_table(self) -> QTable {
+        self.table
+    }
+
+    /// The mode.
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+
+    /// Sets the mode.
+    pub fn set_mode(&mut self, mode: Mode) {
+        self.mode = mode;
+    }
+
+    /// The current exploration rate.
+    pub fn epsilon(&self) -> f64 {
+        self.epsilon
+    }
+
+    /// The counters since the last [`QdwaPlanner::start_episode`].
+    pub fn stats(&self) -> QdwaStats {
+        self.stats
+    }
+
+    /// The reward terms of the last update.
+    pub fn last_reward(&self) -> Option<Reward> {
+        self.last_reward
+    }
+
+    /// Starts an episode: epsilon back to its initial value, counters cleared,
+    /// no pending transition. The table and the generator carry on.
+    pub fn start_episode(&mut self) {
+        self.epsilon = self.params.epsilon;
+        self.pending = None;
+        self.stats = QdwaStats::default();
+        self.last_reward = None;
+        self.last_update = None;
+        self.stopped_cycles = 0;
+    }
+
+    /// The continuous state of a context (Section 3.2.1).
+    pub fn features(ctx: &LocalContext) -> Features {
+        let pos = Point::new(ctx.state.x, ctx.state.y);
+        Features {
+            goal_distance: pos.distance(ctx.local_goal),
+            heading_error: heading_error(ctx, ctx.local_goal),
+            clearance: clearance(ctx),
+            v: ctx.state.v,
+            omega: ctx.state.omega,
+        }
+    }
+}
+
+/// One decision (Section 3.2.4 and the coupling): the action index, the index
+/// of the executed sample (`None`: use DWA's own command), whether that is a
+/// fallback to DWA, and whether the action was a random one.
+#[allow(clippy::too_many_arguments)]
+fn decide(
+    p: &QdwaParams,
+    table: &QTable,
+    mode: Mode,
+    epsilon: &mut f64,
+    rng: &mut ProjectRng,
+    ctx: &LocalContext,
+    eval: &Evaluation,
+    state: usize,
+) -> (usize, Option<usize>, bool, bool) {
+    let mut explored = false;
+    let action = match mode {
+        Mode::Learning => {
+            *epsilon = if ctx.sensed.is_empty() {
+                *epsilon - p.epsilon_decrease
+            } else {
+                *epsilon + p.epsilon_increase
+            }
+            .clamp(p.epsilon_min, p.epsilon_max);
+            let r: f64 = rng.random();
+            if r < *epsilon {
+                explored = true;
+                rng.random_range(0..ACTIONS.len())
+            } else {
+                table.greedy(state)
+            }
+        }
+        Mode::Frozen => table.greedy(state),
+    };
+    if p.coupling == Coupling::Scored {
+        return scored(p, table, ctx, eval, state, action, explored);
+    }
+    let a = ACTIONS[action];
+    let target = (ctx.state.v + a.dv, ctx.state.omega + a.domega);
+    let (chosen, fallback) = match p.coupling {
+        // With no admissible sample at all, the sample nearest the action:
+        // the policy steers (and learns to) where DWA can only brake.
+        Coupling::Projected | Coupling::Scored => match nearest(eval, target, true) {
+            Some(i) => (Some(i), false),
+            None => (nearest(eval, target, false), true),
+        },
+        // Not admissible: DWA's own command (its best sample, or braking /
+        // the stuck rule when it has none).
+        Coupling::Gated => {
+            let c = nearest(eval, target, false).filter(|&i| eval.samples[i].admissible);
+            (c, c.is_none())
+        }
+    };
+    (action, chosen, fallback, explored)
+}
+
+/// The action region of a sample: which third of the window it lies in, per axis.
+fn region(eval: &Evaluation, v: f64, omega: f64) -> usize {
+    let w = &eval.window;
+    let third = |x: f64, lo: f64, hi: f64| {
+        if hi - lo <= 1e-12 {
+            1
+        } else {
+            (((x - lo) / (hi - lo) * 3.0).floor().max(0.0) as usize).min(2)
+        }
+    };
+    3 * third(v, w.v_min, w.v_max) + third(omega, w.omega_min, w.omega_max)
+}
+
+/// The `scored` coupling: see [`Coupling::Scored`].
+fn scored(
+    p: &QdwaParams,
+    table: &QTable,
+    ctx: &LocalContext,
+    eval: &Evaluation,
+    state: usize,
+    action: usize,
+    explored: bool,
+) -> (usize, Option<usize>, bool, bool) {
+    let row = table.row(state);
+    let mut best: Option<(usize, f64)> = None;
+    for (i, s) in eval.samples.iter().enumerate() {
+        if !s.admissible {
+            continue;
+        }
+        let r = region(eval, s.v, s.omega);
+        let value = if explored {
+            if r != action {
+                continue;
+            }
+            s.score
+        } else {
+            s.score + p.q_weight * row[r]
+        };
+        if best.is_none_or(|(_, b)| value > b) {
+            best = Some((i, value));
+        }
+    }
+    match best {
+        Some((i, _)) => {
+            let s = eval.samples[i];
+            (region(eval, s.v, s.omega), Some(i), false, explored)
+        }
+        None => {
+            let a = ACTIONS[action];
+            let target = (ctx.state.v + a.dv, ctx.state.omega + a.domega);
+            match nearest(eval, target, true) {
+                Some(i) => {
+                    let s = eval.samples[i];
+                    (region(eval, s.v, s.omega), Some(i), false, explored)
+                }
+                None => (action, None, true, explored),
+            }
+        }
+    }
+}
+
+/// Heading error from the robot's heading to the direction of `goal`, in [-pi, pi).
+pub fn heading_error(ctx: &LocalContext, goal: Point) -> f64 {
+    let bearing = (goal.y - ctx.state.y).atan2(goal.x - ctx.state.x);
+    wrap_angle(bearing - ctx.state.theta)
+}
+
+/// Clearance `d_o` of a context: from the robot's disc to the nearest blocked
+/// cell of the map (the distance field) or sensed obstacle, metres.
+pub fn clearance(ctx: &LocalContext) -> f64 {
+    let pos = Point::new(ctx.state.x, ctx.state.y);
+    let mut d = ctx.field.clearance(pos);
+    for o in ctx.sensed {
+        d = d.min(pos.distance(o.position) - o.radius);
+    }
+    d - ctx.robot.radius
+}
+
+/// The sample nearest to `target` (only admissible ones when `admissible_only`),
+/// distances scaled by the window's extent in each axis.
+fn nearest(eval: &Evaluation, target: (f64, f64), admissible_only: bool) -> Option<usize> {
+    let w = &eval.window;
+    let sv = (w.v_max - w.v_min).max(1e-9);
+    let sw = (w.omega_max - w.omega_min).max(1e-9);
+    let mut best: Option<(usize, f64)> = None;
+    for (i, s) in eval.samples.iter().enumerate() {
+        if admissible_only && !s.admissible {
+            continue;
+        }
+        let d = ((s.v - target.0) / sv).powi(2) + ((s.omega - target.1) / sw).powi(2);
+        if best.is_none_or(|(_, bd)| d < bd) {
+            best = Some((i, d));
+        }
+    }
+    best.map(|(i, _)| i)
+}
+
+impl LocalPlanner for QdwaPlanner {
+    fn name(&self) -> &'static str {
+        "qdwa"
+    }
+
+    /// Algorithm 3: DWA's cycle (its window, scores and its own command,
+    /// which is the fallback), the state, the action, the command.
+    fn control(&mut self, ctx: &LocalContext) -> (f64, f64) {
+        let dwa_command = self.dwa.control(ctx);
+        let eval = self.dwa.last_evaluation();
+        let features = QdwaPlanner::features(ctx);
+        let state = self.table.space().index(&features);
+        let (action, chosen, fallback, explored) = decide(
+            &self.params,
+            &self.table,
+            self.mode,
+            &mut self.epsilon,
+            &mut self.rng,
+            ctx,
+            eval,
+            state,
+        );
+        self.stats.cycles += 1;
+        self.stats.fallbacks += usize::from(fallback);
+        self.stats.explored += usize::from(explored);
+        let mut command = match chosen {
+            Some(i) => (eval.samples[i].v, eval.samples[i].omega),
+            None => dwa_command,
+        };
+        let (q_old, q_new) = match self.params.trajectory_value {
+            TrajectoryValue::DwaScore => {
+                let score = |i: Option<usize>| {
+                    i.map(|i| eval.samples[i].score)
+                        .filter(|j| j.is_finite())
+                        .unwrap_or(0.0)
+                };
+                let hold = nearest(eval, (ctx.state.v, ctx.state.omega), true);
+                match chosen {
+                    Some(_) => (-score(hold), -score(chosen)),
+                    None => (0.0, 0.0),
+                }
+            }
+            // The "after" value is only known after the step: `observe` computes it.
+            TrajectoryValue::HeadingError => (features.heading_error.abs(), 0.0),
+        };
+        // DWA's stuck rule, on QDWA's own commands: stopped for `stuck_cycles`
+        // cycles without speeding up, turn in place toward the goal side.
+        let window = eval.window;
+        let stopped = ctx.state.v.abs() < self.dwa.params.stuck_speed;
+        if stopped && command.0.abs() <= ctx.state.v.abs() + 1e-9 {
+            self.stopped_cycles += 1;
+        } else {
+            self.stopped_cycles = 0;
+        }
+        if self.stopped_cycles >= self.dwa.params.stuck_cycles {
+            // Only as an admissible sample (or when none is admissible), so the
+            // stuck rule never breaks the admissibility guarantee.
+            let turn = self.dwa.stuck_command(ctx, &window);
+            let eval = self.dwa.last_evaluation();
+            let any_admissible = eval.samples.iter().any(|s| s.admissible);
+            match nearest(eval, turn, any_admissible) {
+                Some(i) => command = (eval.samples[i].v, eval.samples[i].omega),
+                None => command = turn,
+            }
+        }
+        self.pending = Some(Pending {
+            state,
+            action,
+            local_goal: ctx.local_goal,
+            q_old,
+            q_new,
+        });
+        command
+    }
+
+    /// A collision ends the episode: the last update becomes terminal (Eq. 23
+    /// without the bootstrap term) if `observe` did not already see it as one
+    /// (the simulator's collision test is exact; the planner's clearance reads
+    /// only what it knows).
+    fn end_episode(&mut self, outcome: Outcome) {
+        if self.mode != Mode::Learning || outcome != Outcome::Collision {
+            return;
+        }
+        if let Some((s, a, before, r, false)) = self.last_update.take() {
+            self.table.set(s, a, before);
+            self.table.update(
+                s,
+                a,
+                r,
+                None,
+                self.params.learning_rate,
+                self.params.discount,
+            );
+        }
+    }
+
+    /// Resets the per-episode state ([`QdwaPlanner::start_episode`]) and
+    /// reseeds exploration from the episode's seed, so an episode depends on
+    /// its seed and the table only.
+    fn begin_episode(&mut self, seed: u64) {
+        self.dwa.begin_episode(seed);
+        self.start_episode();
+        self.rng = stream_rng(seed, EXPLORATION_STREAM);
+    }
+
+    fn observe(&mut self, before: &LocalContext, _command: (f64, f64), after: &LocalContext) {
+        let Some(p) = self.pending.take() else {
+            return;
+        };
+        if self.mode != Mode::Learning {
+            return;
+        }
+        let pos_old = Point::new(before.state.x, before.state.y);
+        let pos_new = Point::new(after.state.x, after.state.y);
+        let q_new = match self.params.trajectory_value {
+            TrajectoryValue::DwaScore => p.q_new,
+            TrajectoryValue::HeadingError => heading_error(after, p.local_goal).abs(),
+        };
+        let d = clearance(after);
+        let t = Transition {
+            d_old: pos_old.distance(p.local_goal),
+            d_new: pos_new.distance(p.local_goal),
+            v_old: before.state.v,
+            v_new: after.state.v,
+            omega_old: before.state.omega,
+            omega_new: after.state.omega,
+            theta_old: before.state.theta,
+            theta_new: after.state.theta,
+            q_old: p.q_old,
+            q_new,
+            obstacle_sensed: !before.sensed.is_empty(),
+            clearance: d.min(self.params.obstacle_distance_max),
+            dt: before.dt,
+        };
+        let r = reward(&self.params, &t);
+        let next = if d <= 0.0 {
+            None
+        } else {
+            Some(self.table.space().index(&QdwaPlanner::features(after)))
+        };
+        let before_value = self.table.get(p.state, p.action);
+        self.table.update(
+            p.state,
+            p.action,
+            r.total(),
+            next,
+            self.params.learning_rate,
+            self.params.discount,
+        );
+        self.last_update = Some((p.state, p.action, before_value, r.total(), next.is_none()));
+        self.stats.updates += 1;
+        self.stats.total_reward += r.total();
+        self.last_reward = Some(r);
+    }
+}
