@@ -59,6 +59,8 @@ seed() {
             ;;
         *) ;;
     esac
+    # fuzz/seeds/qtable/small.qt is checks::qtable_seed() (kept current by
+    # tests/fuzz_regressions.rs).
     if [ -d "fuzz/seeds/$target" ]; then
         cp fuzz/seeds/"$target"/* "$dir"/
     fi

@@ -74,6 +74,32 @@ fn scenario_toml_inputs() {
     replay("scenario_toml", checks::scenario_toml);
 }
 
+#[test]
+fn qtable_inputs() {
+    replay("qtable", checks::qtable);
+}
+
+/// The committed seed of the `qtable` target is the table `checks::qtable_seed`
+/// builds, and it loads. Regenerate it with
+/// `cargo test --test fuzz_regressions write_qtable_seed -- --ignored`.
+#[test]
+fn qtable_seed_is_current() {
+    let seed = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/seeds/qtable/small.qt");
+    let bytes = std::fs::read(&seed).expect("the committed seed");
+    assert_eq!(bytes, checks::qtable_seed(), "stale seed: regenerate it");
+    let t = iaco_qdwa::local::qtable::QTable::from_bytes(&bytes).expect("the seed loads");
+    assert_eq!(t.states(), 8);
+    checks::qtable(&bytes);
+}
+
+#[test]
+#[ignore = "writes fuzz/seeds/qtable/small.qt"]
+fn write_qtable_seed() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/seeds/qtable");
+    std::fs::create_dir_all(&dir).expect("create the seed directory");
+    std::fs::write(dir.join("small.qt"), checks::qtable_seed()).expect("write the seed");
+}
+
 /// Replays every kept input again in a child process limited to 256 MB of
 /// address space (`ulimit -v`): an input that makes a parser reserve far
 /// more memory than it holds (a long first row and many empty ones used to

@@ -13,6 +13,8 @@ use iaco_qdwa::io::movingai::{check_scen, parse_map, parse_scen, write_map};
 use iaco_qdwa::io::rosmap::{
     MapMode, Occupancy, RosMapYaml, classify, parse_pgm, parse_yaml, to_grid,
 };
+use iaco_qdwa::local::qtable::QTable;
+use iaco_qdwa::local::state::{Axis, StateSpace};
 use iaco_qdwa::scenario::parse_scenario;
 use iaco_qdwa::{Error, ErrorKind};
 
@@ -194,4 +196,61 @@ pub fn scenario_toml(data: &[u8]) {
     sc.spec.dwa.validate().expect("validated dwa");
     sc.spec.qdwa.validate().expect("validated qdwa");
     sc.spec.pso.validate().expect("validated pso");
+}
+
+/// FNV-1a 64, the Q-table file checksum (as in `local::qtable`).
+fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// A small valid Q-table file (2 x 2 x 1 x 2 x 1 = 8 states, 9 actions), the
+/// seed of the `qtable` target (`fuzz/seeds/qtable/small.qt`).
+pub fn qtable_seed() -> Vec<u8> {
+    let axis = |min: f64, max: f64, bins: usize| Axis { min, max, bins };
+    let space = StateSpace {
+        goal_distance: axis(0.0, 10.0, 2),
+        heading_error: axis(-3.0, 3.0, 2),
+        clearance: axis(0.0, 3.0, 1),
+        v: axis(0.0, 2.0, 2),
+        omega: axis(-0.8, 0.8, 1),
+    };
+    let mut t = QTable::zeros(space);
+    for s in 0..t.states() {
+        t.set(s, s % 9, s as f64 * 0.5 - 1.0);
+    }
+    t.to_bytes()
+}
+
+/// Saved Q-table: a loaded table saves and reloads to an equal table with
+/// finite values; every error is bad input. Each input is tried as given and
+/// again with its checksum recomputed, so mutations reach the header and the
+/// values instead of stopping at the checksum.
+pub fn qtable(data: &[u8]) {
+    let mut fixed = data.to_vec();
+    if fixed.len() >= 24 {
+        let n = fixed.len() - 8;
+        let sum = fnv1a(&fixed[..n]);
+        fixed[n..].copy_from_slice(&sum.to_le_bytes());
+    }
+    for bytes in [data, &fixed[..]] {
+        match QTable::from_bytes(bytes) {
+            Ok(t) => {
+                assert!(t.states() >= 1);
+                for s in 0..t.states() {
+                    assert!(t.row(s).iter().all(|v| v.is_finite()));
+                }
+                let again = QTable::from_bytes(&t.to_bytes()).expect("a saved table loads");
+                assert_eq!(again, t, "save and load changed the table");
+            }
+            Err(e) => {
+                assert_eq!(e.kind(), ErrorKind::BadInput, "not a bad-input error: {e}");
+                assert!(!e.message().trim().is_empty(), "empty message: {e:?}");
+            }
+        }
+    }
 }

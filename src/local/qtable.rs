@@ -343,7 +343,7 @@ impl QTable {
 
     /// Reads a table file.
     pub fn load(path: &Path) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|e| Error::unreadable(path, &e))?;
+        let bytes = crate::io::read_bytes(path)?;
         QTable::from_bytes(&bytes).map_err(|e| e.with_file(path))
     }
 
