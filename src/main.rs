@@ -23,6 +23,8 @@ enum Command {
     Convert(cli::convert::ConvertArgs),
     /// Plan global paths on a map: one query (--start, --goal) or a MovingAI .scen file.
     Plan(cli::plan::PlanArgs),
+    /// Draw a figure (.svg, .png) or the HTML replay (.html) of a saved run, plan or results file.
+    Render(cli::render::RenderArgs),
     /// List the embedded scenarios, print one (--show NAME) or check a file (--check FILE).
     Scenarios(cli::scenarios::ScenariosArgs),
     /// Train QDWA's Q-table on a scenario (Section 3.2.5) and save it.
@@ -40,6 +42,7 @@ fn try_main(cli: Cli) -> Outcome {
         Some(Command::Plan(args)) => cli::plan::run(&args),
         Some(Command::Scenarios(args)) => cli::scenarios::run(&args),
         Some(Command::Train(args)) => cli::train::run(&args),
+        Some(Command::Render(args)) => cli::render::run(&args),
         None => Err(Error::bad_input("no command given; see --help")),
         Some(Command::Navigate(args)) => cli::navigate::run(&args),
     }
