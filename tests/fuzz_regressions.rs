@@ -75,6 +75,30 @@ fn scenario_toml_inputs() {
 }
 
 #[test]
+fn run_json_inputs() {
+    replay("run_json", checks::run_json);
+}
+
+/// The hand-written seeds of `run_json` are read as the four kinds of input.
+#[test]
+fn run_json_seeds_parse() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/seeds/run_json");
+    for (name, kind) in [
+        ("plan.jsonl", "plan results"),
+        ("run.json", "a navigation run"),
+        ("results.json", "experiment results"),
+        ("convergence.json", "convergence curves"),
+    ] {
+        let path = dir.join(name);
+        let text = std::fs::read_to_string(&path).expect("a seed");
+        let input =
+            iaco_qdwa::render::parse_input(&text, &path).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(input.kind(), kind, "{name}");
+        checks::run_json(text.as_bytes());
+    }
+}
+
+#[test]
 fn qtable_inputs() {
     replay("qtable", checks::qtable);
 }

@@ -15,6 +15,7 @@ use iaco_qdwa::io::rosmap::{
 };
 use iaco_qdwa::local::qtable::QTable;
 use iaco_qdwa::local::state::{Axis, StateSpace};
+use iaco_qdwa::render::{RenderInput, parse_input};
 use iaco_qdwa::scenario::parse_scenario;
 use iaco_qdwa::{Error, ErrorKind};
 
@@ -253,4 +254,33 @@ pub fn qtable(data: &[u8]) {
             }
         }
     }
+}
+
+/// Run JSON for `render` (`navigate --json` runs, `plan --json` lines,
+/// `results.json`, convergence files): an accepted run or plan list
+/// serialises and reads back equal; every error is bad input naming the file.
+pub fn run_json(data: &[u8]) {
+    let text = String::from_utf8_lossy(data);
+    let file = Path::new("fuzz.json");
+    let input = match parse_input(&text, file) {
+        Ok(i) => i,
+        Err(e) => return check_error(&e, "fuzz.json"),
+    };
+    assert!(!input.kind().is_empty());
+    let again = match &input {
+        RenderInput::Run(run) => {
+            let json = serde_json::to_string(run).expect("a run serialises");
+            parse_input(&json, file).expect("a serialised run reads back")
+        }
+        RenderInput::Plans(plans) => {
+            assert!(!plans.is_empty());
+            let lines: Vec<String> = plans
+                .iter()
+                .map(|p| serde_json::to_string(p).expect("a plan serialises"))
+                .collect();
+            parse_input(&lines.join("\n"), file).expect("serialised plans read back")
+        }
+        RenderInput::Results(_) | RenderInput::Convergence(_) => return,
+    };
+    assert_eq!(again, input, "serialise and read back changed the input");
 }
