@@ -79,6 +79,27 @@ fn run_json_inputs() {
     replay("run_json", checks::run_json);
 }
 
+/// Found by `run_json`: a number with more digits than an `f64` holds read
+/// back one ulp off after being written (serde_json's fast float parser is
+/// not correctly rounded); with `float_roundtrip` every written number reads
+/// back exactly.
+#[test]
+fn run_json_numbers_read_back_exactly() {
+    let (_, bytes) = inputs("run_json")
+        .into_iter()
+        .find(|(p, _)| p.ends_with("float-roundtrip.json"))
+        .expect("the kept input");
+    checks::run_json(&bytes);
+    for text in [
+        "1.6666666666666663",
+        "0.30000000000000004",
+        "2.2250738585072014e-308",
+    ] {
+        let v: f64 = serde_json::from_str(text).expect("a number");
+        assert_eq!(serde_json::to_string(&v).expect("a number"), text);
+    }
+}
+
 /// The hand-written seeds of `run_json` are read as the four kinds of input.
 #[test]
 fn run_json_seeds_parse() {
@@ -215,6 +236,10 @@ fn deep_long_and_repeated_inputs() {
     checks::movingai_scen(
         format!("version 1\n0 m 5 3 0 0 1 1 {}\n", "9".repeat(1 << 20)).as_bytes(),
     );
+    // Found with run_json: every plan line was located by scanning from the
+    // start of the file, so 20,000 lines took 20 s (N^2); now linear.
+    let plan = "{\"planner\":\"astar\",\"start\":[0,0],\"goal\":[3,2],\"found\":true,\"path\":[[0,0],[3,2]]}\n";
+    checks::run_json(plan.repeat(20_000).as_bytes());
     checks::pgm(format!("P2\n{}1 1\n255\n0\n", "0".repeat(1 << 20)).as_bytes());
     checks::pgm(format!("P2\n1 1\n255\n{}\n", "0".repeat(1 << 20)).as_bytes());
     checks::movingai_map(

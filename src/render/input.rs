@@ -71,8 +71,12 @@ fn typed<T: DeserializeOwned>(
     path: &Path,
     what: &str,
 ) -> Result<T> {
-    let (line0, col0) = position(text, start);
-    serde_json::from_str(&text[start..end]).map_err(|e| json_error(&e, path, line0, col0, what))
+    serde_json::from_str(&text[start..end]).map_err(|e| {
+        // Located only on failure: scanning from the start of the text for
+        // every value made reading N plan lines take N^2 time.
+        let (line0, col0) = position(text, start);
+        json_error(&e, path, line0, col0, what)
+    })
 }
 
 const ANY: &str = "a `navigate --json` run, `plan --json` lines, an experiment results.json \
