@@ -332,3 +332,12 @@ fn scenarios_check_reports_limits_with_exit_2() {
     let (status, stderr) = run_limited(&["scenarios", "--check", "/dev/zero"]);
     assert_bad(status, &stderr, &["/dev/zero: is not a regular file"]);
 }
+
+#[test]
+fn render_refuses_a_device_as_input() {
+    let dir = scratch("render");
+    let out = dir.join("out.svg");
+    let (status, stderr) = run_limited(&["render", "/dev/zero", "--out", path_str(&out)]);
+    assert_bad(status, &stderr, &["/dev/zero: is not a regular file"]);
+    assert!(!out.exists());
+}

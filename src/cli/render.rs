@@ -106,8 +106,7 @@ fn figure_mismatch(figure: FigureKind, input: &RenderInput, expected: &str) -> E
 /// Runs `render`: `Ok(true)` when the file was written.
 pub fn run(args: &RenderArgs) -> Result<bool, Error> {
     let out = output_kind(args)?;
-    let text =
-        std::fs::read_to_string(&args.input).map_err(|e| Error::unreadable(&args.input, &e))?;
+    let text = iaco_qdwa::io::read_text(&args.input)?;
     let input = parse_input(&text, &args.input)?;
     let at_input = |e: Error| e.with_file(&args.input);
     if !args.with.is_empty() && args.figure != Some(FigureKind::Speed) {
@@ -152,8 +151,7 @@ pub fn run(args: &RenderArgs) -> Result<bool, Error> {
             run.validate().map_err(at_input)?;
             let mut runs = vec![run.as_ref().clone()];
             for path in &args.with {
-                let text =
-                    std::fs::read_to_string(path).map_err(|e| Error::unreadable(path, &e))?;
+                let text = iaco_qdwa::io::read_text(path)?;
                 match parse_input(&text, path)? {
                     RenderInput::Run(r) => {
                         r.validate().map_err(|e| e.with_file(path))?;

@@ -45,8 +45,9 @@ pub fn load_map(path: &Path, opts: &MapLoadOptions) -> Result<Grid> {
     }
 }
 
-/// Reads a whole text file; a missing file or one that is not UTF-8 is bad input.
-pub(crate) fn read_text(path: &Path) -> Result<String> {
+/// Reads a whole text file; a missing file, one that is not UTF-8, a
+/// directory, device, FIFO or socket, or a file over [`MAX_FILE_BYTES`] is bad input.
+pub fn read_text(path: &Path) -> Result<String> {
     let bytes = read_bytes(path)?;
     String::from_utf8(bytes).map_err(|e| {
         let at = e.utf8_error().valid_up_to();
