@@ -1,5 +1,13 @@
-//! `iaco-qdwa navigate SCENARIO [--global NAME] [--local dwa|qdwa] [--seed S] [--json] [--out DIR]`:
+//! `iaco-qdwa navigate SCENARIO [--global NAME] [--local dwa|qdwa] [--qtable FILE]
+//! [--train-episodes N] [--seed S] [--json] [--out DIR]`:
 //! one episode of Algorithm 1 on a scenario file (or embedded scenario name).
+//!
+//! A named global planner with a local planner is one run of that combination
+//! ([`iaco_qdwa::combos::run_combo`]): `--global iaco --local qdwa` is the
+//! run `iaco-qdwa` of `experiment dynamic` with the same seed. With
+//! `--qtable FILE` QDWA uses that saved table frozen (greedy, no learning);
+//! without it QDWA is trained inside the run (`--train-episodes`, default 60;
+//! 0 = none, the biased table learning online) on the run's global path.
 //!
 //! Collision, timeout and no-path outcomes are results: the exit status is 0
 //! whenever the episode ran, 2 on bad input, 1 when output cannot be written.
@@ -8,10 +16,11 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use iaco_qdwa::Error;
-use iaco_qdwa::global::{GlobalPlanner, PlannerKind, registry};
-use iaco_qdwa::local::qdwa::{Mode, QdwaPlanner};
+use iaco_qdwa::combos::{Combo, LocalKind, QdwaSetup, RefineParams, local_planner_in, run_combo};
+use iaco_qdwa::experiment::training::MAX_EPISODES;
+use iaco_qdwa::global::PlannerKind;
+use iaco_qdwa::local::qdwa::Mode as QdwaMode;
 use iaco_qdwa::local::qtable::QTable;
-use iaco_qdwa::local::{Dwa, LocalPlanner};
 use iaco_qdwa::nav::{Episode, Navigator, StraightLine};
 use iaco_qdwa::scenario::Scenario;
 
@@ -24,7 +33,7 @@ pub struct NavigateArgs {
     /// `aco-elitist`, `pso`, or `straight`).
     #[arg(long, value_name = "NAME", default_value = "astar")]
     pub global: String,
-    /// The local planner: `dwa` or `qdwa`.
+    /// The local planner: `dwa` or `qdwa` (the scenario's `[dwa]`/`[qdwa]` sections).
     #[arg(long, value_name = "dwa|qdwa", default_value = "dwa")]
     pub local: String,
     /// The seed of the episode (global planner and learner streams).
@@ -34,77 +43,71 @@ pub struct NavigateArgs {
     #[arg(long)]
     pub json: bool,
     /// With `--local qdwa`: a Q-table saved by `train`, used frozen (greedy, no
-    /// learning). Without it QDWA starts from the biased table and learns online.
+    /// learning). Without it QDWA trains inside the run and learns online.
     #[arg(long, value_name = "FILE")]
     pub qtable: Option<PathBuf>,
+    /// Most training episodes of QDWA inside the run (without `--qtable`; 0 = none).
+    #[arg(long, value_name = "N", default_value_t = iaco_qdwa::combos::TRAIN_EPISODES)]
+    pub train_episodes: usize,
     /// Write `DIR/run.json` (the `--json` object), atomically.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
 }
 
-/// The global planner called `name` (the registry's, or `straight`).
-pub fn global_planner(name: &str) -> Result<Box<dyn GlobalPlanner>, Error> {
-    if name == "straight" {
-        return Ok(Box::new(StraightLine));
-    }
-    let kind: PlannerKind = name.parse().map_err(|e: Error| {
-        Error::bad_input(format!("{}, or straight", e.message())).with_field("--global")
-    })?;
-    match registry::planner(kind) {
-        Some(p) => Ok(p),
-        None => Err(Error::bad_input(format!(
-            "global planner {kind} is not built into this version"
-        ))
-        .with_field("--global")),
-    }
-}
-
-/// The local planner called `name`, configured from the scenario.
-pub fn local_planner(name: &str, scenario: &Scenario) -> Result<Box<dyn LocalPlanner>, Error> {
-    match name {
-        "dwa" => Ok(Box::new(Dwa::new(scenario.spec.dwa.clone()))),
-        "qdwa" => {
-            let table = QdwaPlanner::initial_table(&scenario.spec.qdwa, &scenario.spec.robot)?;
-            Ok(Box::new(QdwaPlanner::new(
-                Dwa::new(scenario.spec.dwa.clone()),
-                scenario.spec.qdwa.clone(),
-                table,
-                Mode::Learning,
-                0,
-            )?))
-        }
-        other => Err(Error::bad_input(format!(
-            "unknown local planner {other:?}, expected dwa or qdwa"
-        ))
-        .with_field("--local")),
-    }
+/// Loads a scenario by path or embedded name.
+fn load(name: &str) -> Result<Scenario, Error> {
+    iaco_qdwa::scenario::load(name)
 }
 
 /// Runs `navigate`: `Ok(true)` whenever the episode ran.
 pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
-    let scenario = iaco_qdwa::scenario::load(&args.scenario)?;
-    let global = global_planner(&args.global)?;
-    let local = match &args.qtable {
-        None => local_planner(&args.local, &scenario)?,
-        Some(path) if args.local == "qdwa" => {
-            let table = QTable::load(path)?;
-            Box::new(QdwaPlanner::new(
-                Dwa::new(scenario.spec.dwa.clone()),
-                scenario.spec.qdwa.clone(),
-                table,
-                Mode::Frozen,
-                0,
-            )?)
-        }
-        Some(_) => {
-            return Err(Error::bad_input(format!(
-                "--qtable needs --local qdwa, got --local {}",
-                args.local
-            ))
-            .with_field("--qtable"));
-        }
+    let scenario = load(&args.scenario)?;
+    let local: LocalKind = args
+        .local
+        .parse()
+        .map_err(|e: Error| Error::bad_input(e.message().to_string()).with_field("--local"))?;
+    if args.qtable.is_some() && local != LocalKind::Qdwa {
+        return Err(Error::bad_input(format!(
+            "--qtable needs --local qdwa, got --local {}",
+            args.local
+        ))
+        .with_field("--qtable"));
+    }
+    if args.train_episodes > MAX_EPISODES {
+        return Err(Error::out_of_range(
+            "--train-episodes",
+            args.train_episodes as f64,
+            &format!("[0, {MAX_EPISODES}]"),
+        ));
+    }
+    let nav = Navigator::default();
+    let episode = if args.global == "straight" {
+        let table = args.qtable.as_deref().map(QTable::load).transpose()?;
+        let mode = if table.is_some() {
+            QdwaMode::Frozen
+        } else {
+            QdwaMode::Learning
+        };
+        let local = local_planner_in(local, &scenario, table, mode, args.seed)?;
+        nav.run(&scenario, Box::new(StraightLine), local, args.seed)?
+    } else {
+        let kind: PlannerKind = args.global.parse().map_err(|e: Error| {
+            Error::bad_input(format!("{}, or straight", e.message())).with_field("--global")
+        })?;
+        let setup = match &args.qtable {
+            Some(path) => QdwaSetup::Frozen(QTable::load(path)?),
+            None => QdwaSetup::Train(args.train_episodes),
+        };
+        run_combo(
+            &scenario,
+            Combo::new(kind, local),
+            args.seed,
+            &setup,
+            &nav,
+            &RefineParams::default(),
+        )?
+        .episode
     };
-    let episode = Navigator::default().run(&scenario, global, local, args.seed)?;
     let json = || {
         serde_json::to_string(&episode.record())
             .map_err(|e| Error::failed(format!("cannot encode the run as JSON: {e}")))

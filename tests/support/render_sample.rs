@@ -27,7 +27,7 @@ pub fn scenario(name: &str) -> Scenario {
 /// run at the first contact with an obstacle and records it.
 pub fn sample_run(name: &str, collide: bool) -> RunFile {
     let sc = scenario(name);
-    let astar = planner(PlannerKind::Astar).expect("A* is built in");
+    let astar = planner(PlannerKind::Astar, &Default::default()).expect("A* is built in");
     let (s, g) = (sc.start_cell().unwrap(), sc.goal_cell().unwrap());
     let plan = astar.plan(&sc.known, s, g, 1).expect("A* runs");
     assert!(plan.found, "A* finds a path on {name}");
@@ -160,7 +160,10 @@ pub fn sample_plans() -> PlanFigure {
     );
     let mut plans = Vec::new();
     for kind in [PlannerKind::Astar, PlannerKind::ThetaStar] {
-        let p = planner(kind).unwrap().plan(&grid, s, g, 1).unwrap();
+        let p = planner(kind, &Default::default())
+            .unwrap()
+            .plan(&grid, s, g, 1)
+            .unwrap();
         plans.push(PlanResult {
             planner: kind.name().to_string(),
             start: [s.x as i64, s.y as i64],
