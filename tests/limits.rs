@@ -341,3 +341,41 @@ fn render_refuses_a_device_as_input() {
     assert_bad(status, &stderr, &["/dev/zero: is not a regular file"]);
     assert!(!out.exists());
 }
+
+#[test]
+fn experiment_refuses_huge_run_and_job_counts() {
+    let dir = scratch("experiment");
+    let out = dir.join("out");
+    for (flag, value, needles) in [
+        (
+            "--runs",
+            "100001",
+            &["--runs: 100001 is out of range", "[1, 100000]"][..],
+        ),
+        (
+            "--runs",
+            "0",
+            &["--runs: 0 is out of range", "[1, 100000]"][..],
+        ),
+        (
+            "--runs",
+            "18446744073709551615",
+            &["--runs:", "is out of range", "[1, 100000]"][..],
+        ),
+        (
+            "--jobs",
+            "0",
+            &["--jobs: 0 is out of range", "[1, 1024]"][..],
+        ),
+        (
+            "--jobs",
+            "1000000",
+            &["--jobs: 1000000 is out of range", "[1, 1024]"][..],
+        ),
+    ] {
+        let (status, stderr) =
+            run_limited(&["experiment", "static", flag, value, "--out", path_str(&out)]);
+        assert_bad(status, &stderr, needles);
+    }
+    assert!(!out.exists(), "nothing written on bad input");
+}
