@@ -220,6 +220,9 @@ impl Scenario {
     }
 }
 
+/// Largest number of simulation steps (`time_limit / dt`) a scenario may ask for.
+pub const MAX_STEPS: u64 = 10_000_000;
+
 fn half() -> f64 {
     0.5
 }
@@ -260,7 +263,7 @@ pub fn load(name_or_path: &str) -> Result<Scenario> {
 
 /// Reads and validates a scenario file.
 pub fn load_scenario(path: &Path) -> Result<Scenario> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::unreadable(path, &e))?;
+    let text = crate::io::read_text(path)?;
     let base = path.parent().unwrap_or(Path::new("."));
     let stem = path
         .file_stem()
@@ -490,10 +493,17 @@ fn resolve(spec: ScenarioFile, base: &Path, default_name: &str) -> Result<Scenar
     check_non_negative("sensing.range", spec.sensing.range)?;
     check_positive("sim.dt", spec.sim.dt)?;
     check_positive("sim.time_limit", spec.sim.time_limit)?;
-    if spec.sim.time_limit / spec.sim.dt > 10_000_000.0 {
+    let steps = spec.sim.time_limit / spec.sim.dt;
+    if steps > MAX_STEPS as f64 {
+        // Plain digits up to 10^15 steps, scientific notation beyond.
+        let steps = if steps <= 1e15 {
+            format!("{steps:.0}")
+        } else {
+            format!("{steps:e}")
+        };
         return Err(Error::bad_input(format!(
-            "time_limit / dt = {} steps, more than the limit of 10,000,000",
-            spec.sim.time_limit / spec.sim.dt
+            "time_limit {} s / dt {} s = {steps} steps, more than the limit of 10,000,000 steps",
+            spec.sim.time_limit, spec.sim.dt
         ))
         .with_field("sim.time_limit"));
     }
