@@ -95,6 +95,8 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
     if let Some(b) = &bar {
         b.0.finish_and_clear();
     }
+    let mut output = output;
+    output.files.extend(bar_charts(&output.results)?);
     experiment::write_output(&out_dir, &output)?;
     if args.json {
         let json =
@@ -116,4 +118,24 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
         );
     }
     Ok(true)
+}
+
+/// A bar chart with 95% CI error bars for every metric of every table, as
+/// `bars/TABLE-METRIC.svg`.
+fn bar_charts(results: &experiment::Results) -> Result<Vec<experiment::OutputFile>, Error> {
+    let mut files = Vec::new();
+    for table in &results.tables {
+        let mut metrics: Vec<&String> = table.rows.iter().flat_map(|r| r.metrics.keys()).collect();
+        metrics.sort();
+        metrics.dedup();
+        for metric in metrics {
+            let svg =
+                iaco_qdwa::render::render_bars(table, metric, iaco_qdwa::render::Format::Svg)?;
+            files.push(experiment::OutputFile {
+                name: format!("bars/{}-{metric}.svg", table.id),
+                contents: svg,
+            });
+        }
+    }
+    Ok(files)
 }

@@ -445,7 +445,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<crate::experiment::ExperimentOutput
     ));
     md.push('\n');
     md.push_str(&table_markdown(&coupling, &metrics));
-    md.push_str("Figure 7 data (speed and heading over time, run 0 of each): `figure7.csv` and `results.json` series `figure7`.\n");
+    md.push_str("Figure 6 (trajectories of run 0): `fig6-dwa.svg`, `fig6-qdwa.svg`. Figure 7 (speed and heading over time, run 0 of each): `fig7-speed-heading.svg`, data in `figure7.csv` and `results.json` series `figure7`.\n");
 
     let results = Results {
         experiment: "local".to_string(),
@@ -454,13 +454,32 @@ pub fn run(cfg: &ExperimentConfig) -> Result<crate::experiment::ExperimentOutput
         tables: vec![table6, coupling],
         series,
     };
+    // Figures 6 and 7 from run 0 of each planner.
+    let dwa_file = crate::experiment::dynamic::run_file(&scenario, &dwa_runs[0].episode)?;
+    let qdwa_file = crate::experiment::dynamic::run_file(&scenario, &qdwa_runs[0].episode)?;
+    let svg = crate::render::Format::Svg;
+    let files = vec![
+        OutputFile {
+            name: "figure7.csv".to_string(),
+            contents: csv.into_bytes(),
+        },
+        OutputFile {
+            name: "fig6-dwa.svg".to_string(),
+            contents: crate::render::render_run_map(&dwa_file, svg)?,
+        },
+        OutputFile {
+            name: "fig6-qdwa.svg".to_string(),
+            contents: crate::render::render_run_map(&qdwa_file, svg)?,
+        },
+        OutputFile {
+            name: "fig7-speed-heading.svg".to_string(),
+            contents: crate::render::render_speed_compare(&[dwa_file, qdwa_file], svg)?,
+        },
+    ];
     Ok(ExperimentOutput {
         results,
         markdown: md,
-        files: vec![OutputFile {
-            name: "figure7.csv".to_string(),
-            contents: csv.into_bytes(),
-        }],
+        files,
     })
 }
 
