@@ -240,11 +240,8 @@ impl GlobalPlanner for AnyAngle {
     fn plan(&self, grid: &Grid, start: Cell, goal: Cell, _seed: u64) -> Result<Plan> {
         check_endpoints(grid, start, goal)?;
         let r = any_angle(grid, start, goal);
-        let mut plan = if r.path.is_empty() {
-            Plan::not_found()
-        } else {
-            Plan::from_path(r.path)
-        };
+        // An empty path is the "no path" plan.
+        let mut plan = Plan::from_path(r.path);
         plan.explored = r.expanded;
         Ok(plan)
     }
