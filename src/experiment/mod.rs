@@ -15,7 +15,6 @@ pub mod stats;
 pub mod training;
 
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
@@ -278,8 +277,9 @@ where
         .collect()
 }
 
-/// Writes a file atomically: to a temporary name in the same directory, then
-/// renamed over the target, so an interrupted run never leaves it half written.
+/// Writes a file atomically ([`crate::io::write_file_atomic`]: a temporary name
+/// in the same directory, then renamed over the target, so an interrupted run
+/// never leaves it half written), creating its directory first.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
     let dir = path
         .parent()
@@ -287,21 +287,7 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
         .unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir)
         .map_err(|e| Error::failed(format!("cannot create directory {}: {e}", dir.display())))?;
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let write = || -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(contents)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    };
-    write().map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::failed(format!("cannot write {}: {e}", path.display()))
-    })
+    crate::io::write_file_atomic(path, contents)
 }
 
 /// Writes `results.json`, `report.md` and the other files into `dir`, each atomically.
