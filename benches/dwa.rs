@@ -28,16 +28,7 @@ use iaco_qdwa::nav::{Navigator, StraightLine};
 use iaco_qdwa::scenario::{RobotSpec, parse_scenario};
 
 fn paper_robot() -> RobotSpec {
-    RobotSpec {
-        radius: 0.5,
-        min_speed: 0.0,
-        max_speed: 2.0,
-        max_yaw_rate: std::f64::consts::FRAC_PI_4,
-        max_accel: 0.3,
-        max_yaw_accel: std::f64::consts::FRAC_PI_4,
-        start: [0.0, 0.0],
-        heading: 0.0,
-    }
+    RobotSpec::paper([0.0, 0.0])
 }
 
 fn open_grid(w: usize, h: usize) -> Grid {

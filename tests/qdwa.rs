@@ -15,16 +15,7 @@ use iaco_qdwa::scenario::RobotSpec;
 use rand::RngExt;
 
 fn robot() -> RobotSpec {
-    RobotSpec {
-        radius: 0.5,
-        min_speed: 0.0,
-        max_speed: 2.0,
-        max_yaw_rate: std::f64::consts::FRAC_PI_4,
-        max_accel: 0.3,
-        max_yaw_accel: std::f64::consts::FRAC_PI_4,
-        start: [2.0, 2.0],
-        heading: 0.0,
-    }
+    RobotSpec::paper([2.0, 2.0])
 }
 
 fn grid() -> Grid {

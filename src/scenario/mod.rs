@@ -73,6 +73,24 @@ pub struct RobotSpec {
     pub heading: f64,
 }
 
+impl RobotSpec {
+    /// The robot of the paper's Section 5.2 with the `[robot]` defaults (radius
+    /// 0.5 m, v in [0, 2] m/s, |omega| <= pi/4 rad/s, a_max 0.3 m/s^2, yaw
+    /// acceleration pi/4 rad/s^2), starting at `start` facing +x.
+    pub fn paper(start: [f64; 2]) -> Self {
+        RobotSpec {
+            radius: half(),
+            min_speed: 0.0,
+            max_speed: two(),
+            max_yaw_rate: quarter_pi(),
+            max_accel: max_accel(),
+            max_yaw_accel: quarter_pi(),
+            start,
+            heading: 0.0,
+        }
+    }
+}
+
 /// The `[goal]` section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
