@@ -1,0 +1,994 @@
+//! Property-based invariants on random worlds, each checked by an oracle
+//! written here, independently of the library's own code:
+//!
+//! * **Planners on random maps** (every kind of the registry): a returned path
+//!   is made of free in-map cells, runs from start to goal, and each
+//!   consecutive pair is a legal move of that planner (an 8-connected move
+//!   without corner cutting for the grid planners, a free closed-square
+//!   segment for the any-angle and pruned ones); "no path" exactly when a
+//!   flood fill written here finds the goal unreachable; lengths are
+//!   consistent with an octile Dijkstra written here; a blocked or off-map
+//!   start or goal is a bad-input error naming it, never a panic.
+//! * **Navigators on random worlds**: `run_combo` and `Navigator::run`
+//!   episodes are replayed from the trace alone against the true map and the
+//!   movers: collisions (fine sub-sampling of every step, exact disc-square
+//!   distances), the outcome, the kinematic limits, the unicycle update of
+//!   `sim`, the mode of every step and the local goals.
+//!
+//! A failing case prints its world as text rows (`S` start, `G` goal).
+
+use std::fmt;
+
+use iaco_qdwa::combos::{Combo, LocalKind, QdwaSetup, RefineParams, local_planner, run_combo};
+use iaco_qdwa::error::ErrorKind;
+use iaco_qdwa::global::registry::{PlannerParams, planner};
+use iaco_qdwa::global::{AcoParams, PlannerKind, PsoParams};
+use iaco_qdwa::grid::{Cell, Grid, line_of_sight};
+use iaco_qdwa::nav::{Episode, Navigator};
+use iaco_qdwa::scenario::parse_scenario;
+use iaco_qdwa::sim::{Mode, Outcome};
+use proptest::prelude::*;
+use proptest::test_runner::TestCaseError;
+
+/// Random maps per planner property.
+const PLANNER_CASES: u32 = 256;
+/// Random worlds per navigator property.
+const NAV_CASES: u32 = 48;
+
+// ---------------------------------------------------------------------------
+// Planners on random maps
+// ---------------------------------------------------------------------------
+
+/// A random map with a start and a goal, either of which may be blocked or
+/// just off the map.
+#[derive(Clone)]
+struct PlanCase {
+    width: usize,
+    height: usize,
+    blocked: Vec<bool>,
+    start: (i32, i32),
+    goal: (i32, i32),
+    seed: u64,
+}
+
+impl PlanCase {
+    fn is_blocked(&self, x: i32, y: i32) -> bool {
+        if x < 0 || y < 0 || x >= self.width as i32 || y >= self.height as i32 {
+            return true;
+        }
+        self.blocked[y as usize * self.width + x as usize]
+    }
+
+    fn grid(&self) -> Grid {
+        let mut g = Grid::new(self.width, self.height).expect("valid size");
+        for (i, &b) in self.blocked.iter().enumerate() {
+            let c = g.cell_of(i);
+            g.set_blocked(c, b);
+        }
+        g
+    }
+
+    fn start(&self) -> Cell {
+        Cell::new(self.start.0, self.start.1)
+    }
+
+    fn goal(&self) -> Cell {
+        Cell::new(self.goal.0, self.goal.1)
+    }
+}
+
+impl fmt::Debug for PlanCase {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "{} x {} map, start {:?}, goal {:?}, seed {} (S start, G goal, # blocked, \
+             s/g on a blocked cell):",
+            self.width, self.height, self.start, self.goal, self.seed
+        )?;
+        for y in 0..self.height as i32 {
+            let row: String = (0..self.width as i32)
+                .map(|x| {
+                    let b = self.is_blocked(x, y);
+                    match ((x, y) == self.start, (x, y) == self.goal, b) {
+                        (true, _, false) => 'S',
+                        (true, _, true) => 's',
+                        (_, true, false) => 'G',
+                        (_, true, true) => 'g',
+                        (_, _, true) => '#',
+                        _ => '.',
+                    }
+                })
+                .collect();
+            writeln!(f, "    \"{row}\",")?;
+        }
+        Ok(())
+    }
+}
+
+fn plan_case() -> impl Strategy<Value = PlanCase> {
+    (4usize..=24, 4usize..=24, 0.0f64..0.45)
+        .prop_flat_map(|(w, h, density)| {
+            let (wi, hi) = (w as i32, h as i32);
+            (
+                Just(w),
+                Just(h),
+                proptest::collection::vec(proptest::bool::weighted(density), w * h),
+                // -1 and w (h) are off the map: rare, on purpose.
+                (-1..=wi, -1..=hi),
+                (-1..=wi, -1..=hi),
+                any::<u64>(),
+            )
+        })
+        .prop_map(|(width, height, blocked, start, goal, seed)| PlanCase {
+            width,
+            height,
+            blocked,
+            start,
+            goal,
+            seed,
+        })
+}
+
+/// The moves of the test's own 8-connected graph (no corner cutting): a
+/// diagonal needs both cells beside it free.
+fn legal_grid_move(case: &PlanCase, a: Cell, b: Cell) -> bool {
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    if dx.abs() > 1 || dy.abs() > 1 || (dx == 0 && dy == 0) {
+        return false;
+    }
+    if case.is_blocked(a.x, a.y) || case.is_blocked(b.x, b.y) {
+        return false;
+    }
+    dx == 0 || dy == 0 || (!case.is_blocked(a.x + dx, a.y) && !case.is_blocked(a.x, a.y + dy))
+}
+
+/// Octile distances from `start` over the test's own graph (Dijkstra on the
+/// exact `a + b sqrt 2` costs, compared as f64); `None` = unreachable.
+fn octile_dijkstra(case: &PlanCase, start: Cell) -> Vec<Option<f64>> {
+    let n = case.width * case.height;
+    let idx = |c: Cell| c.y as usize * case.width + c.x as usize;
+    let mut dist: Vec<Option<f64>> = vec![None; n];
+    let mut done = vec![false; n];
+    dist[idx(start)] = Some(0.0);
+    loop {
+        // O(n^2) is plenty for 24 x 24.
+        let mut best: Option<(usize, f64)> = None;
+        for i in 0..n {
+            if let (false, Some(d)) = (done[i], dist[i])
+                && best.is_none_or(|(_, b)| d < b)
+            {
+                best = Some((i, d));
+            }
+        }
+        let Some((i, d)) = best else { break };
+        done[i] = true;
+        let c = Cell::new((i % case.width) as i32, (i / case.width) as i32);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                let m = Cell::new(c.x + dx, c.y + dy);
+                if !legal_grid_move(case, c, m) {
+                    continue;
+                }
+                let step = if dx != 0 && dy != 0 {
+                    std::f64::consts::SQRT_2
+                } else {
+                    1.0
+                };
+                let j = idx(m);
+                if !done[j] && dist[j].is_none_or(|old| d + step < old - 1e-12) {
+                    dist[j] = Some(d + step);
+                }
+            }
+        }
+    }
+    dist
+}
+
+fn euclid_length(path: &[Cell]) -> f64 {
+    path.windows(2)
+        .map(|w| f64::from(w[1].x - w[0].x).hypot(f64::from(w[1].y - w[0].y)))
+        .sum()
+}
+
+/// Small colonies and swarms, so that one case is quick.
+fn small_params() -> PlannerParams {
+    PlannerParams {
+        aco: AcoParams {
+            ants: 6,
+            iterations: 5,
+            ..AcoParams::default()
+        },
+        pso: PsoParams {
+            particles: 6,
+            iterations: 6,
+            finalists: 6,
+            ..PsoParams::default()
+        },
+    }
+}
+
+/// How a planner's consecutive waypoints must be connected.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Moves {
+    /// 8-connected unit moves without corner cutting (raw ant walks, A*).
+    Grid,
+    /// Free closed-square segments between cell centres (pruned, any-angle).
+    Sight,
+}
+
+fn moves_of(kind: PlannerKind) -> Moves {
+    match kind {
+        // Ant walks, unpruned (aco, aco-elitist), and A*.
+        PlannerKind::Aco | PlannerKind::AcoElitist | PlannerKind::Astar => Moves::Grid,
+        // IACO prunes its walks (2.1.4); PSO decodes waypoints, repairs and
+        // prunes; Theta* and the exact any-angle planner join centres.
+        PlannerKind::Iaco | PlannerKind::Pso | PlannerKind::ThetaStar | PlannerKind::AnyAngle => {
+            Moves::Sight
+        }
+    }
+}
+
+fn check_planners(case: &PlanCase) -> Result<(), TestCaseError> {
+    let grid = case.grid();
+    let params = small_params();
+    let (start, goal) = (case.start(), case.goal());
+    let bad_start = case.is_blocked(start.x, start.y);
+    let bad_goal = case.is_blocked(goal.x, goal.y);
+    let dist = if bad_start || bad_goal {
+        None
+    } else {
+        Some(octile_dijkstra(case, start))
+    };
+    let optimum = dist
+        .as_ref()
+        .and_then(|d| d[goal.y as usize * case.width + goal.x as usize]);
+    // The exact any-angle optimum bounds every path of centres with free segments.
+    let mut any_angle_length = None;
+    for kind in [
+        PlannerKind::AnyAngle,
+        PlannerKind::Astar,
+        PlannerKind::ThetaStar,
+        PlannerKind::Aco,
+        PlannerKind::Iaco,
+        PlannerKind::AcoElitist,
+        PlannerKind::Pso,
+    ] {
+        let p = planner(kind, &params).expect("valid parameters");
+        let result = p.plan(&grid, start, goal, case.seed);
+        if bad_start || bad_goal {
+            let e = match result {
+                Err(e) => e,
+                Ok(plan) => {
+                    return Err(TestCaseError::fail(format!(
+                        "{kind}: blocked or off-map endpoint accepted: {plan:?}"
+                    )));
+                }
+            };
+            prop_assert_eq!(e.kind(), ErrorKind::BadInput, "{}: {}", kind, e);
+            let want = if bad_start { "start" } else { "goal" };
+            prop_assert_eq!(e.field(), Some(want), "{}: {}", kind, e);
+            continue;
+        }
+        let plan = result.map_err(|e| TestCaseError::fail(format!("{kind}: error {e}")))?;
+        let Some(opt) = optimum else {
+            prop_assert!(
+                !plan.found && plan.path.is_empty(),
+                "{}: a path to an unreachable goal: {:?}",
+                kind,
+                plan.path
+            );
+            continue;
+        };
+        // Every planner finds every reachable goal: the exact ones by
+        // construction, PSO by its documented repair ("found is true exactly
+        // when the goal is reachable"), and the ant colonies because a stuck
+        // ant backtracks with the dead end tabu (the default stuck rule): a
+        // depth-first walk that needs at most 2 x cells steps, within the
+        // default budget of 4 x cells.
+        prop_assert!(
+            plan.found,
+            "{}: reachable goal (octile {}) not found",
+            kind,
+            opt
+        );
+        let path = &plan.path;
+        prop_assert_eq!(path.first(), Some(&start), "{} starts elsewhere", kind);
+        prop_assert_eq!(path.last(), Some(&goal), "{} ends elsewhere", kind);
+        for c in path {
+            prop_assert!(
+                !case.is_blocked(c.x, c.y),
+                "{}: waypoint {} is blocked or off the map: {:?}",
+                kind,
+                c,
+                path
+            );
+        }
+        let moves = moves_of(kind);
+        for w in path.windows(2) {
+            let ok = match moves {
+                Moves::Grid => legal_grid_move(case, w[0], w[1]),
+                Moves::Sight => w[0] != w[1] && line_of_sight(&grid, w[0], w[1]),
+            };
+            prop_assert!(
+                ok,
+                "{}: illegal {:?} move {} -> {} in {:?}",
+                kind,
+                moves,
+                w[0],
+                w[1],
+                path
+            );
+        }
+        let len = euclid_length(path);
+        prop_assert!(
+            (plan.length - len).abs() <= 1e-9 * len.max(1.0),
+            "{}: length {} but the path measures {}",
+            kind,
+            plan.length,
+            len
+        );
+        let tol = 1e-9 * opt.max(1.0);
+        if kind == PlannerKind::AnyAngle {
+            any_angle_length = Some(len);
+        }
+        let lower = any_angle_length.expect("any-angle runs first");
+        prop_assert!(
+            len >= lower - tol,
+            "{}: length {} below the any-angle optimum {}",
+            kind,
+            len,
+            lower
+        );
+        match kind {
+            PlannerKind::Astar => prop_assert!(
+                (len - opt).abs() <= tol,
+                "A* length {} is not the octile optimum {}",
+                len,
+                opt
+            ),
+            PlannerKind::ThetaStar | PlannerKind::AnyAngle => prop_assert!(
+                len <= opt + tol,
+                "{}: length {} above the octile optimum {}",
+                kind,
+                len,
+                opt
+            ),
+            PlannerKind::Aco | PlannerKind::AcoElitist => {
+                prop_assert!(len >= opt - tol, "{}: {} < octile {}", kind, len, opt);
+                // The tabu list: an ant never enters a cell twice.
+                let mut seen = path.clone();
+                seen.sort_unstable();
+                seen.dedup();
+                prop_assert_eq!(seen.len(), path.len(), "{}: a cell repeats", kind);
+            }
+            PlannerKind::Iaco | PlannerKind::Pso => {}
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: PLANNER_CASES, ..ProptestConfig::default() })]
+
+    #[test]
+    fn every_planner_returns_legal_paths_exactly_when_the_goal_is_reachable(case in plan_case()) {
+        check_planners(&case)?;
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Navigators on random worlds
+// ---------------------------------------------------------------------------
+
+/// A mover of a random world: a circle patrolling between two points.
+#[derive(Debug, Clone)]
+struct Mover {
+    from: (f64, f64),
+    to: (f64, f64),
+    radius: f64,
+    speed: f64,
+}
+
+/// A random world: known blocks `#`, unknown blocks `X`, a start and a goal
+/// cell (free), movers, a placement and a seed. The robot is the paper's
+/// (the `[robot]` defaults).
+#[derive(Clone)]
+struct World {
+    width: usize,
+    height: usize,
+    /// 0 free, 1 known block, 2 unknown block (`X`).
+    cells: Vec<u8>,
+    start: (i32, i32),
+    goal: (i32, i32),
+    heading: f64,
+    resolution: f64,
+    origin: (f64, f64),
+    movers: Vec<Mover>,
+    time_limit: f64,
+    seed: u64,
+}
+
+const DT: f64 = 0.1;
+
+impl World {
+    fn cell(&self, x: i32, y: i32) -> u8 {
+        if x < 0 || y < 0 || x >= self.width as i32 || y >= self.height as i32 {
+            return 1;
+        }
+        self.cells[y as usize * self.width + x as usize]
+    }
+
+    fn rows(&self) -> Vec<String> {
+        (0..self.height as i32)
+            .map(|y| {
+                (0..self.width as i32)
+                    .map(|x| match self.cell(x, y) {
+                        0 => '.',
+                        1 => '#',
+                        _ => 'X',
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// World metres of the centre of cell (x, y).
+    fn centre(&self, (x, y): (i32, i32)) -> (f64, f64) {
+        (
+            self.origin.0 + (f64::from(x) + 0.5) * self.resolution,
+            self.origin.1 + (self.height as f64 - f64::from(y) - 0.5) * self.resolution,
+        )
+    }
+
+    /// The world as a scenario file, the navigator's only input.
+    fn toml(&self) -> String {
+        let mut t = String::from("name = \"random-world\"\n\n[map]\n");
+        t += &format!(
+            "resolution = {:?}\norigin = [{:?}, {:?}]\nrows = [\n",
+            self.resolution, self.origin.0, self.origin.1
+        );
+        for r in self.rows() {
+            t += &format!("  \"{r}\",\n");
+        }
+        let (sx, sy) = self.centre(self.start);
+        let (gx, gy) = self.centre(self.goal);
+        t += &format!(
+            "]\n\n[robot]\nstart = [{sx:?}, {sy:?}]\nheading = {:?}\n\n[goal]\nposition = [{gx:?}, {gy:?}]\n\n",
+            self.heading
+        );
+        t += &format!(
+            "[sim]\ndt = {DT:?}\ntime_limit = {:?}\n\n[aco]\nants = 6\niterations = 5\n\n\
+             [pso]\nparticles = 6\niterations = 6\nfinalists = 6\n",
+            self.time_limit
+        );
+        for m in &self.movers {
+            t += &format!(
+                "\n[[obstacles]]\nposition = [{:?}, {:?}]\npatrol = [{:?}, {:?}]\nradius = {:?}\nspeed = {:?}\n",
+                m.from.0, m.from.1, m.to.0, m.to.1, m.radius, m.speed
+            );
+        }
+        t
+    }
+}
+
+impl fmt::Debug for World {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "world (seed {}; start cell {:?}, goal cell {:?}) as a scenario file:",
+            self.seed, self.start, self.goal
+        )?;
+        f.write_str(&self.toml())
+    }
+}
+
+fn world() -> impl Strategy<Value = World> {
+    (
+        8usize..=16,
+        8usize..=16,
+        0.0f64..0.3,
+        0.0f64..0.1,
+        prop::sample::select(vec![1.0, 0.5]),
+    )
+        .prop_flat_map(|(w, h, known, unknown, res)| {
+            let cells = proptest::collection::vec(
+                (0.0f64..1.0).prop_map(move |u| {
+                    if u < known {
+                        1u8
+                    } else if u < known + unknown {
+                        2
+                    } else {
+                        0
+                    }
+                }),
+                w * h,
+            );
+            let (wf, hf) = (w as f64 * res, h as f64 * res);
+            let mover = (
+                (0.0..wf, 0.0..hf),
+                (0.0..wf, 0.0..hf),
+                0.2f64..0.5,
+                0.0f64..0.8,
+            )
+                .prop_map(|(from, to, radius, speed)| Mover {
+                    from,
+                    to,
+                    radius,
+                    speed,
+                });
+            (
+                Just((w, h, res)),
+                cells,
+                // Not on the border: at 0.5 m per cell the robot disc
+                // (radius 0.5 m) would meet the outside of the map there.
+                (1..w as i32 - 1, 1..h as i32 - 1),
+                (1..w as i32 - 1, 1..h as i32 - 1),
+                -3.2f64..3.2,
+                (-3.0f64..3.0, -3.0f64..3.0),
+                proptest::collection::vec(mover, 0..=3),
+                prop::sample::select(vec![15.0, 20.0]),
+                any::<u64>(),
+            )
+        })
+        .prop_filter("start and goal differ", |(_, _, s, g, ..)| s != g)
+        .prop_map(
+            |((w, h, res), mut cells, start, goal, heading, (ox, oy), movers, limit, seed)| {
+                // Start and goal free; at 0.5 m per cell their neighbours too,
+                // so that the robot does not start (or end) inside a block.
+                let clear = if res < 1.0 { 1 } else { 0 };
+                for (x, y) in [start, goal] {
+                    for cy in y - clear..=y + clear {
+                        for cx in x - clear..=x + clear {
+                            cells[cy as usize * w + cx as usize] = 0;
+                        }
+                    }
+                }
+                // Movers live in map coordinates; shift them with the origin.
+                let movers = movers
+                    .into_iter()
+                    .map(|m| Mover {
+                        from: (m.from.0 + ox, m.from.1 + oy),
+                        to: (m.to.0 + ox, m.to.1 + oy),
+                        ..m
+                    })
+                    .collect();
+                World {
+                    width: w,
+                    height: h,
+                    cells,
+                    start,
+                    goal,
+                    heading,
+                    resolution: res,
+                    origin: (ox, oy),
+                    movers,
+                    time_limit: limit,
+                    seed,
+                }
+            },
+        )
+}
+
+/// Distance in metres from a world point to the closed square of cell (x, y).
+fn point_cell(world: &World, px: f64, py: f64, x: i32, y: i32) -> f64 {
+    let r = world.resolution;
+    let x0 = world.origin.0 + f64::from(x) * r;
+    let y0 = world.origin.1 + (world.height as f64 - f64::from(y) - 1.0) * r;
+    let dx = (x0 - px).max(px - (x0 + r)).max(0.0);
+    let dy = (y0 - py).max(py - (y0 + r)).max(0.0);
+    dx.hypot(dy)
+}
+
+/// Distance in metres from a world point to the nearest blocked square of
+/// the true map (known or unknown) or to the outside of the map (0 outside).
+fn map_clearance(world: &World, px: f64, py: f64) -> f64 {
+    let r = world.resolution;
+    let (w, h) = (world.width as f64 * r, world.height as f64 * r);
+    let (lx, ly) = (px - world.origin.0, py - world.origin.1);
+    let mut d = lx.min(w - lx).min(ly).min(h - ly).max(0.0);
+    for y in 0..world.height as i32 {
+        for x in 0..world.width as i32 {
+            if world.cell(x, y) != 0 {
+                d = d.min(point_cell(world, px, py, x, y));
+            }
+        }
+    }
+    d
+}
+
+/// The smallest map clearance along the segment a -> b, sampled every
+/// `SAMPLE` metres (endpoints included), and the sample spacing.
+const SAMPLE: f64 = 2e-3;
+
+fn segment_map_clearance(world: &World, a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
+    let len = (b.0 - a.0).hypot(b.1 - a.1);
+    let n = ((len / SAMPLE).ceil() as usize).max(1);
+    let mut best = f64::INFINITY;
+    for i in 0..=n {
+        let s = i as f64 / n as f64;
+        best = best.min(map_clearance(
+            world,
+            a.0 + (b.0 - a.0) * s,
+            a.1 + (b.1 - a.1) * s,
+        ));
+    }
+    (best, len / n as f64)
+}
+
+fn point_segment(q: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let l2 = dx * dx + dy * dy;
+    let u = if l2 > 0.0 {
+        (((q.0 - a.0) * dx + (q.1 - a.1) * dy) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (q.0 - a.0 - u * dx).hypot(q.1 - a.1 - u * dy)
+}
+
+/// The test's own flood fill on the robot's known map (unknown cells free):
+/// is the goal cell reachable from the start cell (8-connected, no corner
+/// cutting)?
+fn known_reachable(world: &World) -> bool {
+    let case = PlanCase {
+        width: world.width,
+        height: world.height,
+        blocked: world.cells.iter().map(|&c| c == 1).collect(),
+        start: world.start,
+        goal: world.goal,
+        seed: 0,
+    };
+    octile_dijkstra(&case, case.start())
+        [world.goal.1 as usize * world.width + world.goal.0 as usize]
+        .is_some()
+}
+
+/// Replays an episode from its trace against the world and checks every
+/// invariant. `what` names the run in messages.
+fn check_episode(world: &World, e: &Episode, what: &str) -> Result<(), TestCaseError> {
+    let tr = &e.trace;
+    let n = tr.len();
+    let radius = 0.5; // the [robot] default, RobotSpec::paper
+    let (max_speed, max_yaw, max_accel, max_yaw_accel) = (
+        2.0,
+        std::f64::consts::FRAC_PI_4,
+        0.3,
+        std::f64::consts::FRAC_PI_4,
+    );
+    let (tolerance, range) = (0.5, 3.0);
+    prop_assert!(n >= 1, "{}: empty trace", what);
+    for v in [&tr.x, &tr.y, &tr.theta, &tr.v, &tr.omega] {
+        prop_assert_eq!(v.len(), n, "{}: trace columns differ in length", what);
+    }
+    prop_assert_eq!(tr.mode.len(), n);
+    prop_assert_eq!(tr.obstacles.len(), world.movers.len());
+    for (o, m) in tr.obstacles.iter().zip(&world.movers) {
+        prop_assert_eq!(o.x.len(), n);
+        prop_assert_eq!(o.y.len(), n);
+        prop_assert_eq!(o.radius, m.radius);
+    }
+    let (sx, sy) = world.centre(world.start);
+    prop_assert!(tr.x[0] == sx && tr.y[0] == sy && tr.theta[0] == world.heading);
+    prop_assert!(tr.v[0] == 0.0 && tr.omega[0] == 0.0 && tr.t[0] == 0.0);
+
+    if e.outcome == Outcome::NoPath {
+        prop_assert_eq!(n, 1, "{}: no_path after moving", what);
+        prop_assert!(
+            !known_reachable(world),
+            "{}: no_path although the goal cell is reachable on the known map",
+            what
+        );
+        return Ok(());
+    }
+    prop_assert!(
+        known_reachable(world),
+        "{}: a path on the known map where the test's flood fill finds none",
+        what
+    );
+    prop_assert!(e.global_path.len() >= 2, "{}: global path too short", what);
+
+    // Kinematics: the dynamic window (Eq. 12-13) and the unicycle (Eq. 9-11).
+    let rel = |limit: f64| limit * (1.0 + 1e-9) + 1e-12;
+    for k in 1..n {
+        let at = || format!("{what}: step {k} (t = {:.1})", tr.t[k]);
+        prop_assert!(
+            (tr.t[k] - k as f64 * DT).abs() <= 1e-9,
+            "{}: t = {}",
+            at(),
+            tr.t[k]
+        );
+        let (v, w) = (tr.v[k], tr.omega[k]);
+        prop_assert!(
+            v.is_finite() && w.is_finite(),
+            "{}: non-finite command",
+            at()
+        );
+        prop_assert!(
+            v >= -1e-12 && v.abs() <= rel(max_speed),
+            "{}: v = {} outside [0, {}]",
+            at(),
+            v,
+            max_speed
+        );
+        prop_assert!(
+            w.abs() <= rel(max_yaw),
+            "{}: |omega| = {} > {}",
+            at(),
+            w.abs(),
+            max_yaw
+        );
+        prop_assert!(
+            (v - tr.v[k - 1]).abs() <= rel(max_accel * DT),
+            "{}: dv = {} > a dt = {}",
+            at(),
+            v - tr.v[k - 1],
+            max_accel * DT
+        );
+        prop_assert!(
+            (w - tr.omega[k - 1]).abs() <= rel(max_yaw_accel * DT),
+            "{}: domega = {} > b dt = {}",
+            at(),
+            w - tr.omega[k - 1],
+            max_yaw_accel * DT
+        );
+        let th = tr.theta[k - 1];
+        let (ex, ey, et) = (
+            tr.x[k - 1] + v * th.cos() * DT,
+            tr.y[k - 1] + v * th.sin() * DT,
+            th + w * DT,
+        );
+        prop_assert!(
+            (tr.x[k] - ex).abs() <= 1e-9
+                && (tr.y[k] - ey).abs() <= 1e-9
+                && (tr.theta[k] - et).abs() <= 1e-9,
+            "{}: pose ({}, {}, {}) but the unicycle gives ({}, {}, {})",
+            at(),
+            tr.x[k],
+            tr.y[k],
+            tr.theta[k],
+            ex,
+            ey,
+            et
+        );
+    }
+
+    // Modes: avoid exactly when an unknown obstacle was within R_s where the
+    // decision was made (the previous entry); entry 0 carries the first decision.
+    let sensed_at = |k: usize, band: &mut bool| -> bool {
+        let (px, py) = (tr.x[k], tr.y[k]);
+        let mut seen = false;
+        let mut consider = |d: f64| {
+            if (d - range).abs() <= 1e-9 {
+                *band = true;
+            }
+            seen |= d <= range;
+        };
+        for o in &tr.obstacles {
+            consider((o.x[k] - px).hypot(o.y[k] - py) - o.radius);
+        }
+        for y in 0..world.height as i32 {
+            for x in 0..world.width as i32 {
+                if world.cell(x, y) == 2 {
+                    consider(point_cell(world, px, py, x, y));
+                }
+            }
+        }
+        seen
+    };
+    for k in 1..n {
+        let mut band = false;
+        let want = if sensed_at(k - 1, &mut band) {
+            Mode::Avoid
+        } else {
+            Mode::Track
+        };
+        prop_assert!(
+            band || tr.mode[k] == want,
+            "{}: step {} mode {:?}, expected {:?}",
+            what,
+            k,
+            tr.mode[k],
+            want
+        );
+    }
+    if n > 1 {
+        prop_assert_eq!(
+            tr.mode[0],
+            tr.mode[1],
+            "{}: mode[0] is the first decision",
+            what
+        );
+    }
+
+    // Local goals: one per decision, on the path, never going back.
+    prop_assert_eq!(
+        e.local_goals.len(),
+        n - 1,
+        "{}: one local goal per step",
+        what
+    );
+    prop_assert!(
+        e.local_goals.windows(2).all(|w| w[0] <= w[1]),
+        "{}: local goal went back: {:?}",
+        what,
+        e.local_goals
+    );
+    prop_assert!(
+        e.local_goals
+            .iter()
+            .all(|&g| g >= 1 && g < e.global_path.len()),
+        "{}: local goal off the path: {:?}",
+        what,
+        e.local_goals
+    );
+
+    // Collisions against the true map and the movers, replayed from the trace.
+    let last = n - 1;
+    let pos = |k: usize| (tr.x[k], tr.y[k]);
+    let mover_gap = |k: usize| -> f64 {
+        tr.obstacles
+            .iter()
+            .map(|o| (o.x[k] - tr.x[k]).hypot(o.y[k] - tr.y[k]) - o.radius - radius)
+            .fold(f64::INFINITY, f64::min)
+    };
+    // Entry 0 is checked by the simulator before the first step.
+    let (c0, _) = segment_map_clearance(world, pos(0), pos(0));
+    let mut gaps = vec![(c0 - radius, 0.0, mover_gap(0))];
+    for k in 1..n {
+        let (c, spacing) = segment_map_clearance(world, pos(k - 1), pos(k));
+        gaps.push((c - radius, spacing, mover_gap(k)));
+    }
+    let collided = e.outcome == Outcome::Collision;
+    for (k, &(map_gap, _, mover)) in gaps.iter().enumerate() {
+        if collided && k == last {
+            continue;
+        }
+        prop_assert!(
+            map_gap >= -1e-6,
+            "{}: step {}: the robot disc overlaps a blocked square or the outside by {} m, \
+             outcome {:?} at step {}",
+            what,
+            k,
+            -map_gap,
+            e.outcome,
+            last
+        );
+        prop_assert!(
+            mover >= -1e-6,
+            "{}: step {}: the robot disc overlaps a mover by {} m, outcome {:?} at step {}",
+            what,
+            k,
+            -mover,
+            e.outcome,
+            last
+        );
+    }
+    if collided {
+        let (map_gap, spacing, mover) = gaps[last];
+        // Movers between samples: linear between the recorded positions,
+        // off by at most a patrol turn's chord (speed dt).
+        let mover_between = if last == 0 {
+            mover
+        } else {
+            let (a, b) = (pos(last - 1), pos(last));
+            tr.obstacles
+                .iter()
+                .zip(&world.movers)
+                .map(|(o, m)| {
+                    let (q0, q1) = ((o.x[last - 1], o.y[last - 1]), (o.x[last], o.y[last]));
+                    let rel0 = (a.0 - q0.0, a.1 - q0.1);
+                    let rel1 = (b.0 - q1.0, b.1 - q1.1);
+                    point_segment((0.0, 0.0), rel0, rel1) - o.radius - radius - m.speed * DT
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        prop_assert!(
+            map_gap <= 1e-6 + spacing || mover <= 1e-6 || mover_between <= 1e-6,
+            "{}: collision at step {} but the test finds a map gap {} m and a mover gap {} m",
+            what,
+            last,
+            map_gap,
+            mover_between
+        );
+    }
+
+    // Goal, time limit and outcome.
+    let goal = world.centre(world.goal);
+    let limit = world.time_limit;
+    let max_steps = ((limit / DT) - 1e-9).ceil() as usize;
+    for k in 1..last {
+        let d = point_segment(goal, pos(k - 1), pos(k));
+        prop_assert!(
+            d > tolerance - 1e-9,
+            "{}: step {} came within {} m of the goal but the episode went on",
+            what,
+            k,
+            d
+        );
+    }
+    prop_assert!(
+        last <= max_steps,
+        "{}: {} steps > {}",
+        what,
+        last,
+        max_steps
+    );
+    let final_goal = if last >= 1 {
+        point_segment(goal, pos(last - 1), pos(last))
+    } else {
+        f64::INFINITY
+    };
+    match e.outcome {
+        Outcome::Success => {
+            prop_assert!(last >= 1);
+            prop_assert!(
+                final_goal <= tolerance + 1e-9,
+                "{}: success {} m from the goal",
+                what,
+                final_goal
+            );
+            prop_assert!(tr.t[last] <= limit + 1e-9);
+            prop_assert!(e.metrics.time_to_goal_s == Some(tr.t[last]));
+        }
+        Outcome::Timeout => {
+            prop_assert_eq!(last, max_steps, "{}: timeout before the limit", what);
+            prop_assert!(tr.t[last] >= limit - 1e-9);
+            prop_assert!(
+                final_goal > tolerance - 1e-9,
+                "{}: timeout within tolerance",
+                what
+            );
+        }
+        Outcome::Collision => {}
+        Outcome::NoPath => unreachable!("handled above"),
+    }
+    if e.outcome != Outcome::Success {
+        prop_assert!(e.metrics.time_to_goal_s.is_none());
+    }
+    prop_assert_eq!(e.metrics.steps, last);
+    Ok(())
+}
+
+fn check_navigators(world: &World) -> Result<(), TestCaseError> {
+    let text = world.toml();
+    let sc = parse_scenario(
+        &text,
+        std::path::Path::new("random-world.toml"),
+        std::path::Path::new("."),
+        "random-world",
+    )
+    .map_err(|e| TestCaseError::fail(format!("the world does not load: {e}")))?;
+    let nav = Navigator::default();
+    for combo in [
+        Combo::new(PlannerKind::Aco, LocalKind::Dwa),
+        Combo::new(PlannerKind::Iaco, LocalKind::Qdwa),
+        Combo::new(PlannerKind::Pso, LocalKind::Dwa),
+    ] {
+        let run = run_combo(
+            &sc,
+            combo,
+            world.seed,
+            &QdwaSetup::Train(1),
+            &nav,
+            &RefineParams::default(),
+        )
+        .map_err(|e| TestCaseError::fail(format!("{combo}: error {e}")))?;
+        check_episode(world, &run.episode, &combo.name())?;
+    }
+    // A* with DWA through the navigator itself.
+    let global = planner(PlannerKind::Astar, &PlannerParams::default()).expect("astar");
+    let local = local_planner(LocalKind::Dwa, &sc, None, world.seed).expect("dwa");
+    let e = nav
+        .run(&sc, global, local, world.seed)
+        .map_err(|e| TestCaseError::fail(format!("astar-dwa: error {e}")))?;
+    check_episode(world, &e, "astar-dwa (Navigator)")
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: NAV_CASES, ..ProptestConfig::default() })]
+
+    #[test]
+    fn navigator_episodes_agree_with_an_independent_replay(w in world()) {
+        check_navigators(&w)?;
+    }
+}
