@@ -31,9 +31,9 @@ use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 
 /// Random maps per planner property.
-const PLANNER_CASES: u32 = 256;
+const PLANNER_CASES: u32 = 512;
 /// Random worlds per navigator property.
-const NAV_CASES: u32 = 48;
+const NAV_CASES: u32 = 64;
 
 // ---------------------------------------------------------------------------
 // Planners on random maps
@@ -367,12 +367,80 @@ fn check_planners(case: &PlanCase) -> Result<(), TestCaseError> {
     Ok(())
 }
 
+/// The ant colonies under the other readings of their **choices**: a stuck
+/// ant dies instead of backtracking (so a reachable goal may legitimately be
+/// missed: the docs promise only that the run ends, with `found = false`
+/// when no ant arrived), the literal Eq. 2 heuristic and Eq. 6, pruning of
+/// the final best walk only, and the smallest step budget. A path that is
+/// returned must still be legal; an unreachable goal is never "found".
+fn check_colony_readings(case: &PlanCase) -> Result<(), TestCaseError> {
+    use iaco_qdwa::global::aco_params::{AdaptiveDeposit, Heuristic, StuckRule};
+    let grid = case.grid();
+    let (start, goal) = (case.start(), case.goal());
+    if case.is_blocked(start.x, start.y) || case.is_blocked(goal.x, goal.y) {
+        return Ok(());
+    }
+    let reachable =
+        octile_dijkstra(case, start)[goal.y as usize * case.width + goal.x as usize].is_some();
+    let params = PlannerParams {
+        aco: AcoParams {
+            ants: 5,
+            iterations: 4,
+            stuck: StuckRule::Die,
+            heuristic: Heuristic::StepDistance,
+            adaptive_deposit: AdaptiveDeposit::Literal,
+            prune_candidates: 0,
+            step_budget: 1.0,
+            ..AcoParams::default()
+        },
+        pso: PsoParams::default(),
+    };
+    for kind in [PlannerKind::Aco, PlannerKind::Iaco, PlannerKind::AcoElitist] {
+        let plan = planner(kind, &params)
+            .expect("valid parameters")
+            .plan(&grid, start, goal, case.seed)
+            .map_err(|e| TestCaseError::fail(format!("{kind}: error {e}")))?;
+        prop_assert_eq!(plan.found, !plan.path.is_empty(), "{}", kind);
+        if !plan.found {
+            continue;
+        }
+        prop_assert!(
+            reachable,
+            "{}: found an unreachable goal: {:?}",
+            kind,
+            plan.path
+        );
+        prop_assert_eq!(plan.path.first(), Some(&start));
+        prop_assert_eq!(plan.path.last(), Some(&goal));
+        for w in plan.path.windows(2) {
+            let ok = match moves_of(kind) {
+                Moves::Grid => legal_grid_move(case, w[0], w[1]),
+                Moves::Sight => w[0] != w[1] && line_of_sight(&grid, w[0], w[1]),
+            };
+            prop_assert!(
+                ok,
+                "{}: illegal move {} -> {} in {:?}",
+                kind,
+                w[0],
+                w[1],
+                plan.path
+            );
+        }
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: PLANNER_CASES, ..ProptestConfig::default() })]
 
     #[test]
     fn every_planner_returns_legal_paths_exactly_when_the_goal_is_reachable(case in plan_case()) {
         check_planners(&case)?;
+    }
+
+    #[test]
+    fn colonies_under_other_readings_return_only_legal_paths(case in plan_case()) {
+        check_colony_readings(&case)?;
     }
 }
 
@@ -686,6 +754,16 @@ fn check_episode(world: &World, e: &Episode, what: &str) -> Result<(), TestCaseE
         what
     );
     prop_assert!(e.global_path.len() >= 2, "{}: global path too short", what);
+    // The first and last waypoints are the exact start and goal (nav docs, step 2).
+    let (gx, gy) = world.centre(world.goal);
+    let (first, end) = (e.global_path[0], e.global_path[e.global_path.len() - 1]);
+    prop_assert!(
+        first.x == sx && first.y == sy && end.x == gx && end.y == gy,
+        "{}: global path runs {:?} -> {:?}",
+        what,
+        first,
+        end
+    );
 
     // Kinematics: the dynamic window (Eq. 12-13) and the unicycle (Eq. 9-11).
     let rel = |limit: f64| limit * (1.0 + 1e-9) + 1e-12;
@@ -949,7 +1027,30 @@ fn check_episode(world: &World, e: &Episode, what: &str) -> Result<(), TestCaseE
     Ok(())
 }
 
+/// The same world with the start (or the goal) on an unknown block `X`:
+/// a bad-input error naming `robot.start` (`goal.position`), never a panic.
+fn check_blocked_endpoints(world: &World) -> Result<(), TestCaseError> {
+    for (cell, field) in [(world.start, "robot.start"), (world.goal, "goal.position")] {
+        let mut w = world.clone();
+        w.cells[cell.1 as usize * w.width + cell.0 as usize] = 2;
+        let err = parse_scenario(
+            &w.toml(),
+            std::path::Path::new("random-world.toml"),
+            std::path::Path::new("."),
+            "random-world",
+        )
+        .err();
+        let Some(err) = err else {
+            return Err(TestCaseError::fail(format!("{field} on a block accepted")));
+        };
+        prop_assert_eq!(err.kind(), ErrorKind::BadInput, "{}", err);
+        prop_assert_eq!(err.field(), Some(field), "{}", err);
+    }
+    Ok(())
+}
+
 fn check_navigators(world: &World) -> Result<(), TestCaseError> {
+    check_blocked_endpoints(world)?;
     let text = world.toml();
     let sc = parse_scenario(
         &text,
