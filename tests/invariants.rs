@@ -448,13 +448,26 @@ proptest! {
 // Navigators on random worlds
 // ---------------------------------------------------------------------------
 
-/// A mover of a random world: a circle patrolling between two points.
+/// A mover of a random world: a circle patrolling between two points, or
+/// looping `from -> to -> via -> from`.
 #[derive(Debug, Clone)]
 struct Mover {
     from: (f64, f64),
     to: (f64, f64),
+    via: Option<(f64, f64)>,
     radius: f64,
     speed: f64,
+}
+
+/// The robot and simulation settings of a world (the rest of `[robot]` is
+/// the paper's defaults: v <= 2 m/s, |omega| <= pi/4, a = 0.3, b = pi/4).
+#[derive(Debug, Clone, Copy)]
+struct Setup {
+    radius: f64,
+    min_speed: f64,
+    dt: f64,
+    tolerance: f64,
+    range: f64,
 }
 
 /// A random world: known blocks `#`, unknown blocks `X`, a start and a goal
@@ -472,11 +485,10 @@ struct World {
     resolution: f64,
     origin: (f64, f64),
     movers: Vec<Mover>,
+    setup: Setup,
     time_limit: f64,
     seed: u64,
 }
-
-const DT: f64 = 0.1;
 
 impl World {
     fn cell(&self, x: i32, y: i32) -> u8 {
@@ -520,20 +532,32 @@ impl World {
         }
         let (sx, sy) = self.centre(self.start);
         let (gx, gy) = self.centre(self.goal);
+        let u = &self.setup;
         t += &format!(
-            "]\n\n[robot]\nstart = [{sx:?}, {sy:?}]\nheading = {:?}\n\n[goal]\nposition = [{gx:?}, {gy:?}]\n\n",
-            self.heading
+            "]\n\n[robot]\nradius = {:?}\nmin_speed = {:?}\nstart = [{sx:?}, {sy:?}]\n\
+             heading = {:?}\n\n[goal]\nposition = [{gx:?}, {gy:?}]\ntolerance = {:?}\n\n\
+             [sensing]\nrange = {:?}\n\n",
+            u.radius, u.min_speed, self.heading, u.tolerance, u.range
         );
         t += &format!(
-            "[sim]\ndt = {DT:?}\ntime_limit = {:?}\n\n[aco]\nants = 6\niterations = 5\n\n\
+            "[sim]\ndt = {:?}\ntime_limit = {:?}\n\n[aco]\nants = 6\niterations = 5\n\n\
              [pso]\nparticles = 6\niterations = 6\nfinalists = 6\n",
-            self.time_limit
+            u.dt, self.time_limit
         );
         for m in &self.movers {
             t += &format!(
-                "\n[[obstacles]]\nposition = [{:?}, {:?}]\npatrol = [{:?}, {:?}]\nradius = {:?}\nspeed = {:?}\n",
-                m.from.0, m.from.1, m.to.0, m.to.1, m.radius, m.speed
+                "\n[[obstacles]]\nposition = [{:?}, {:?}]\nradius = {:?}\nspeed = {:?}\n",
+                m.from.0, m.from.1, m.radius, m.speed
             );
+            match m.via {
+                None => t += &format!("patrol = [{:?}, {:?}]\n", m.to.0, m.to.1),
+                Some(v) => {
+                    t += &format!(
+                        "waypoints = [[{:?}, {:?}], [{:?}, {:?}]]\n",
+                        m.to.0, m.to.1, v.0, v.1
+                    )
+                }
+            }
         }
         t
     }
@@ -556,9 +580,23 @@ fn world() -> impl Strategy<Value = World> {
         8usize..=16,
         0.0f64..0.3,
         0.0f64..0.1,
-        prop::sample::select(vec![1.0, 0.5]),
+        prop::sample::select(vec![1.0, 0.5, 0.37, 2.0]),
+        (
+            prop::sample::select(vec![0.5, 0.3]),
+            prop::sample::select(vec![0.0, -0.5]),
+            prop::sample::select(vec![0.1, 0.05, 0.2]),
+            prop::sample::select(vec![0.5, 0.2]),
+            prop::sample::select(vec![3.0, 1.5]),
+        )
+            .prop_map(|(radius, min_speed, dt, tolerance, range)| Setup {
+                radius,
+                min_speed,
+                dt,
+                tolerance,
+                range,
+            }),
     )
-        .prop_flat_map(|(w, h, known, unknown, res)| {
+        .prop_flat_map(|(w, h, known, unknown, res, setup)| {
             let cells = proptest::collection::vec(
                 (0.0f64..1.0).prop_map(move |u| {
                     if u < known {
@@ -575,17 +613,19 @@ fn world() -> impl Strategy<Value = World> {
             let mover = (
                 (0.0..wf, 0.0..hf),
                 (0.0..wf, 0.0..hf),
+                proptest::option::of((0.0..wf, 0.0..hf)),
                 0.2f64..0.5,
                 0.0f64..0.8,
             )
-                .prop_map(|(from, to, radius, speed)| Mover {
+                .prop_map(|(from, to, via, radius, speed)| Mover {
                     from,
                     to,
+                    via,
                     radius,
                     speed,
                 });
             (
-                Just((w, h, res)),
+                Just((w, h, res, setup)),
                 cells,
                 // Not on the border: at 0.5 m per cell the robot disc
                 // (radius 0.5 m) would meet the outside of the map there.
@@ -600,10 +640,20 @@ fn world() -> impl Strategy<Value = World> {
         })
         .prop_filter("start and goal differ", |(_, _, s, g, ..)| s != g)
         .prop_map(
-            |((w, h, res), mut cells, start, goal, heading, (ox, oy), movers, limit, seed)| {
-                // Start and goal free; at 0.5 m per cell their neighbours too,
-                // so that the robot does not start (or end) inside a block.
-                let clear = if res < 1.0 { 1 } else { 0 };
+            |(
+                (w, h, res, setup),
+                mut cells,
+                start,
+                goal,
+                heading,
+                (ox, oy),
+                movers,
+                limit,
+                seed,
+            )| {
+                // Start and goal free, and the cells the robot disc covers
+                // there (at most one ring for these radii and resolutions).
+                let clear = ((setup.radius / res - 0.5).ceil() as i32).max(0);
                 for (x, y) in [start, goal] {
                     for cy in y - clear..=y + clear {
                         for cx in x - clear..=x + clear {
@@ -617,6 +667,7 @@ fn world() -> impl Strategy<Value = World> {
                     .map(|m| Mover {
                         from: (m.from.0 + ox, m.from.1 + oy),
                         to: (m.to.0 + ox, m.to.1 + oy),
+                        via: m.via.map(|v| (v.0 + ox, v.1 + oy)),
                         ..m
                     })
                     .collect();
@@ -630,6 +681,7 @@ fn world() -> impl Strategy<Value = World> {
                     resolution: res,
                     origin: (ox, oy),
                     movers,
+                    setup,
                     time_limit: limit,
                     seed,
                 }
@@ -716,14 +768,19 @@ fn known_reachable(world: &World) -> bool {
 fn check_episode(world: &World, e: &Episode, what: &str) -> Result<(), TestCaseError> {
     let tr = &e.trace;
     let n = tr.len();
-    let radius = 0.5; // the [robot] default, RobotSpec::paper
+    let Setup {
+        radius,
+        min_speed,
+        dt,
+        tolerance,
+        range,
+    } = world.setup;
     let (max_speed, max_yaw, max_accel, max_yaw_accel) = (
         2.0,
         std::f64::consts::FRAC_PI_4,
         0.3,
         std::f64::consts::FRAC_PI_4,
     );
-    let (tolerance, range) = (0.5, 3.0);
     prop_assert!(n >= 1, "{}: empty trace", what);
     for v in [&tr.x, &tr.y, &tr.theta, &tr.v, &tr.omega] {
         prop_assert_eq!(v.len(), n, "{}: trace columns differ in length", what);
@@ -770,7 +827,7 @@ fn check_episode(world: &World, e: &Episode, what: &str) -> Result<(), TestCaseE
     for k in 1..n {
         let at = || format!("{what}: step {k} (t = {:.1})", tr.t[k]);
         prop_assert!(
-            (tr.t[k] - k as f64 * DT).abs() <= 1e-9,
+            (tr.t[k] - k as f64 * dt).abs() <= 1e-9,
             "{}: t = {}",
             at(),
             tr.t[k]
@@ -782,10 +839,11 @@ fn check_episode(world: &World, e: &Episode, what: &str) -> Result<(), TestCaseE
             at()
         );
         prop_assert!(
-            v >= -1e-12 && v.abs() <= rel(max_speed),
-            "{}: v = {} outside [0, {}]",
+            v >= min_speed - 1e-12 && v.abs() <= rel(max_speed),
+            "{}: v = {} outside [{}, {}]",
             at(),
             v,
+            min_speed,
             max_speed
         );
         prop_assert!(
@@ -796,24 +854,24 @@ fn check_episode(world: &World, e: &Episode, what: &str) -> Result<(), TestCaseE
             max_yaw
         );
         prop_assert!(
-            (v - tr.v[k - 1]).abs() <= rel(max_accel * DT),
+            (v - tr.v[k - 1]).abs() <= rel(max_accel * dt),
             "{}: dv = {} > a dt = {}",
             at(),
             v - tr.v[k - 1],
-            max_accel * DT
+            max_accel * dt
         );
         prop_assert!(
-            (w - tr.omega[k - 1]).abs() <= rel(max_yaw_accel * DT),
+            (w - tr.omega[k - 1]).abs() <= rel(max_yaw_accel * dt),
             "{}: domega = {} > b dt = {}",
             at(),
             w - tr.omega[k - 1],
-            max_yaw_accel * DT
+            max_yaw_accel * dt
         );
         let th = tr.theta[k - 1];
         let (ex, ey, et) = (
-            tr.x[k - 1] + v * th.cos() * DT,
-            tr.y[k - 1] + v * th.sin() * DT,
-            th + w * DT,
+            tr.x[k - 1] + v * th.cos() * dt,
+            tr.y[k - 1] + v * th.sin() * dt,
+            th + w * dt,
         );
         prop_assert!(
             (tr.x[k] - ex).abs() <= 1e-9
@@ -956,7 +1014,7 @@ fn check_episode(world: &World, e: &Episode, what: &str) -> Result<(), TestCaseE
                     let (q0, q1) = ((o.x[last - 1], o.y[last - 1]), (o.x[last], o.y[last]));
                     let rel0 = (a.0 - q0.0, a.1 - q0.1);
                     let rel1 = (b.0 - q1.0, b.1 - q1.1);
-                    point_segment((0.0, 0.0), rel0, rel1) - o.radius - radius - m.speed * DT
+                    point_segment((0.0, 0.0), rel0, rel1) - o.radius - radius - m.speed * dt
                 })
                 .fold(f64::INFINITY, f64::min)
         };
@@ -973,7 +1031,7 @@ fn check_episode(world: &World, e: &Episode, what: &str) -> Result<(), TestCaseE
     // Goal, time limit and outcome.
     let goal = world.centre(world.goal);
     let limit = world.time_limit;
-    let max_steps = ((limit / DT) - 1e-9).ceil() as usize;
+    let max_steps = ((limit / dt) - 1e-9).ceil() as usize;
     for k in 1..last {
         let d = point_segment(goal, pos(k - 1), pos(k));
         prop_assert!(
