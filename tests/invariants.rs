@@ -638,7 +638,6 @@ fn world() -> impl Strategy<Value = World> {
                 any::<u64>(),
             )
         })
-        .prop_filter("start and goal differ", |(_, _, s, g, ..)| s != g)
         .prop_map(
             |(
                 (w, h, res, setup),
@@ -1089,6 +1088,10 @@ fn check_episode(world: &World, e: &Episode, what: &str) -> Result<(), TestCaseE
 /// a bad-input error naming `robot.start` (`goal.position`), never a panic.
 fn check_blocked_endpoints(world: &World) -> Result<(), TestCaseError> {
     for (cell, field) in [(world.start, "robot.start"), (world.goal, "goal.position")] {
+        if field == "goal.position" && world.goal == world.start {
+            // The start is checked first.
+            continue;
+        }
         let mut w = world.clone();
         w.cells[cell.1 as usize * w.width + cell.0 as usize] = 2;
         let err = parse_scenario(
@@ -1118,11 +1121,18 @@ fn check_navigators(world: &World) -> Result<(), TestCaseError> {
     )
     .map_err(|e| TestCaseError::fail(format!("the world does not load: {e}")))?;
     let nav = Navigator::default();
-    for combo in [
-        Combo::new(PlannerKind::Aco, LocalKind::Dwa),
-        Combo::new(PlannerKind::Iaco, LocalKind::Qdwa),
-        Combo::new(PlannerKind::Pso, LocalKind::Dwa),
-    ] {
+    // A start on the goal is left to `Navigator::run` below: `run_combo`
+    // reports it as no_path (see `run_combo_with_the_start_on_the_goal_is_not_no_path`).
+    let combos: &[Combo] = if world.start == world.goal {
+        &[]
+    } else {
+        &[
+            Combo::new(PlannerKind::Aco, LocalKind::Dwa),
+            Combo::new(PlannerKind::Iaco, LocalKind::Qdwa),
+            Combo::new(PlannerKind::Pso, LocalKind::Dwa),
+        ]
+    };
+    for &combo in combos {
         let run = run_combo(
             &sc,
             combo,
@@ -1149,5 +1159,48 @@ proptest! {
     #[test]
     fn navigator_episodes_agree_with_an_independent_replay(w in world()) {
         check_navigators(&w)?;
+    }
+}
+
+/// A start exactly on the goal: `Navigator::run` succeeds in one step, but
+/// `run_combo` ends the episode as `no_path` before moving, although the
+/// planner found the (one-cell) path. `combos::waypoints` turns the plan
+/// `[start]` into `[start, goal]` (two equal points) and the corridor
+/// refinement (`corridor_route`, on by default) returns a one-point route,
+/// which `run_combo` treats as "no path". Found by the world property above
+/// with start cell = goal cell.
+#[test]
+#[ignore = "bug in src/combos.rs (waypoints/corridor_route collapse a start == goal route to one             point, so run_combo says no_path); the integrator owns that file"]
+fn run_combo_with_the_start_on_the_goal_is_not_no_path() {
+    let text = "[map]\nrows = [\"....\", \"....\", \"....\"]\n\
+                [robot]\nstart = [1.5, 1.5]\n[goal]\nposition = [1.5, 1.5]\n";
+    let sc = parse_scenario(
+        text,
+        std::path::Path::new("on-goal.toml"),
+        std::path::Path::new("."),
+        "on-goal",
+    )
+    .expect("loads");
+    let nav = Navigator::default();
+    let global = planner(PlannerKind::Astar, &PlannerParams::default()).expect("astar");
+    let local = local_planner(LocalKind::Dwa, &sc, None, 1).expect("dwa");
+    let e = nav.run(&sc, global, local, 1).expect("run");
+    assert_eq!(e.outcome, Outcome::Success, "Navigator::run");
+    for kind in [PlannerKind::Astar, PlannerKind::Iaco] {
+        let run = run_combo(
+            &sc,
+            Combo::new(kind, LocalKind::Dwa),
+            1,
+            &QdwaSetup::Train(0),
+            &nav,
+            &RefineParams::default(),
+        )
+        .expect("run");
+        assert!(run.episode.plan.found, "{kind}: the plan is found");
+        assert_eq!(
+            run.episode.outcome,
+            Outcome::Success,
+            "{kind}-dwa via run_combo"
+        );
     }
 }
