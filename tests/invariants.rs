@@ -106,7 +106,7 @@ impl fmt::Debug for PlanCase {
 }
 
 fn plan_case() -> impl Strategy<Value = PlanCase> {
-    (4usize..=24, 4usize..=24, 0.0f64..0.45)
+    (1usize..=24, 1usize..=24, 0.0f64..0.45)
         .prop_flat_map(|(w, h, density)| {
             let (wi, hi) = (w as i32, h as i32);
             (
@@ -430,8 +430,180 @@ fn check_colony_readings(case: &PlanCase) -> Result<(), TestCaseError> {
     Ok(())
 }
 
+/// Any value in a documented range, with the ends (and a few awkward
+/// values) drawn often: extremes are where weights overflow or underflow.
+fn in_range(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
+    prop_oneof![
+        Just(lo),
+        Just(hi),
+        lo..=hi,
+        Just((lo + 1e-9).min(hi)),
+        Just(lo + (hi - lo) * 0.5),
+    ]
+}
+
+/// Random parameters anywhere in the ranges `AcoParams::validate` and
+/// `PsoParams::validate` accept (small counts, to stay quick).
+fn any_params() -> impl Strategy<Value = PlannerParams> {
+    use iaco_qdwa::global::aco_params::{AdaptiveDeposit, Heuristic, StuckRule};
+    let aco = (
+        (
+            1usize..=6,
+            1usize..=5,
+            in_range(0.0, 100.0),
+            in_range(0.0, 100.0),
+        ),
+        (
+            in_range(1e-6, 1.0 - 1e-6),
+            in_range(1e-9, 1e6),
+            in_range(1e-9, 1e6),
+            in_range(0.0, 1e6),
+        ),
+        (in_range(1e-12, 1.0), 1.0f64..1e3),
+        (
+            prop::sample::select(vec![Heuristic::StepDistance, Heuristic::GoalDistance]),
+            prop::sample::select(vec![StuckRule::Die, StuckRule::Backtrack]),
+            prop::sample::select(vec![
+                AdaptiveDeposit::Literal,
+                AdaptiveDeposit::RankConsistent,
+            ]),
+            in_range(1.0, 8.0),
+        ),
+        (in_range(0.0, 1e6), in_range(0.0, 1e6), 0usize..=4),
+    )
+        .prop_map(
+            |(
+                (ants, iterations, alpha, beta),
+                (rho, q, tau0, phi),
+                (tau_min, tau_span),
+                (heuristic, stuck, adaptive_deposit, step_budget),
+                (elite_weight, turn_penalty, prune_candidates),
+            )| AcoParams {
+                ants,
+                iterations,
+                alpha,
+                beta,
+                rho,
+                q,
+                tau0,
+                phi,
+                tau_min,
+                tau_max: tau_min * tau_span,
+                heuristic,
+                stuck,
+                step_budget,
+                adaptive_deposit,
+                elite_weight,
+                turn_penalty,
+                prune_candidates,
+            },
+        );
+    let pso = (
+        (1usize..=6, 1usize..=6, 1usize..=8),
+        (in_range(0.0, 2.0), in_range(0.0, 1.0)),
+        (
+            in_range(0.0, 10.0),
+            in_range(0.0, 10.0),
+            in_range(1e-6, 1.0),
+        ),
+        (
+            in_range(1e-6, 1e6),
+            1usize..=5,
+            in_range(0.0, 1.0),
+            0usize..=8,
+        ),
+    )
+        .prop_map(
+            |(
+                (particles, iterations, waypoints),
+                (w_max, w_frac),
+                (c1, c2, v_max),
+                (collision_penalty, stagnation, reinit_fraction, finalists),
+            )| PsoParams {
+                particles,
+                iterations,
+                waypoints,
+                w_max,
+                w_min: w_max * w_frac,
+                c1,
+                c2,
+                v_max,
+                collision_penalty,
+                stagnation,
+                reinit_fraction,
+                finalists,
+            },
+        );
+    (aco, pso).prop_map(|(aco, pso)| PlannerParams { aco, pso })
+}
+
+/// The iterative planners with any valid parameters: never a panic or an
+/// error on valid endpoints, never a path to an unreachable goal, only legal
+/// paths; PSO still finds every reachable goal (its repair does not depend
+/// on the parameters).
+fn check_any_parameters(case: &PlanCase, params: &PlannerParams) -> Result<(), TestCaseError> {
+    let grid = case.grid();
+    let (start, goal) = (case.start(), case.goal());
+    if case.is_blocked(start.x, start.y) || case.is_blocked(goal.x, goal.y) {
+        return Ok(());
+    }
+    let reachable =
+        octile_dijkstra(case, start)[goal.y as usize * case.width + goal.x as usize].is_some();
+    for kind in [
+        PlannerKind::Aco,
+        PlannerKind::Iaco,
+        PlannerKind::AcoElitist,
+        PlannerKind::Pso,
+    ] {
+        let p = planner(kind, params)
+            .map_err(|e| TestCaseError::fail(format!("{kind}: valid parameters refused: {e}")))?;
+        let plan = p
+            .plan(&grid, start, goal, case.seed)
+            .map_err(|e| TestCaseError::fail(format!("{kind}: error {e}")))?;
+        prop_assert_eq!(plan.found, !plan.path.is_empty(), "{}", kind);
+        prop_assert!(plan.length.is_finite(), "{}: length {}", kind, plan.length);
+        if kind == PlannerKind::Pso {
+            prop_assert_eq!(plan.found, reachable, "pso: found != reachable");
+        }
+        if !plan.found {
+            continue;
+        }
+        prop_assert!(
+            reachable,
+            "{}: found an unreachable goal: {:?}",
+            kind,
+            plan.path
+        );
+        prop_assert_eq!(plan.path.first(), Some(&start));
+        prop_assert_eq!(plan.path.last(), Some(&goal));
+        for w in plan.path.windows(2) {
+            let ok = match moves_of(kind) {
+                Moves::Grid => legal_grid_move(case, w[0], w[1]),
+                Moves::Sight => w[0] != w[1] && line_of_sight(&grid, w[0], w[1]),
+            };
+            prop_assert!(
+                ok,
+                "{}: illegal move {} -> {} in {:?}",
+                kind,
+                w[0],
+                w[1],
+                plan.path
+            );
+        }
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: PLANNER_CASES, ..ProptestConfig::default() })]
+
+    #[test]
+    fn iterative_planners_with_any_valid_parameters_stay_legal(
+        case in plan_case(),
+        params in any_params(),
+    ) {
+        check_any_parameters(&case, &params)?;
+    }
 
     #[test]
     fn every_planner_returns_legal_paths_exactly_when_the_goal_is_reachable(case in plan_case()) {
