@@ -860,6 +860,48 @@ fn world() -> impl Strategy<Value = World> {
         )
 }
 
+impl Mover {
+    /// Where the mover is at time `t`: constant speed along its patrol (back
+    /// and forth) or its closed loop, starting at `from` (the test's own
+    /// reading of the `[[obstacles]]` keys).
+    fn at(&self, t: f64) -> (f64, f64) {
+        let pts: Vec<(f64, f64)> = match self.via {
+            None => vec![self.from, self.to],
+            Some(v) => vec![self.from, self.to, v],
+        };
+        let lerp =
+            |a: (f64, f64), b: (f64, f64), u: f64| (a.0 + (b.0 - a.0) * u, a.1 + (b.1 - a.1) * u);
+        let dist = |a: (f64, f64), b: (f64, f64)| (b.0 - a.0).hypot(b.1 - a.1);
+        if self.speed == 0.0 {
+            return self.from;
+        }
+        if self.via.is_none() {
+            let len = dist(self.from, self.to);
+            if len == 0.0 {
+                return self.from;
+            }
+            let s = (self.speed * t) % (2.0 * len);
+            let along = if s <= len { s } else { 2.0 * len - s };
+            return lerp(self.from, self.to, along / len);
+        }
+        let n = pts.len();
+        let perimeter: f64 = (0..n).map(|i| dist(pts[i], pts[(i + 1) % n])).sum();
+        if perimeter == 0.0 {
+            return self.from;
+        }
+        let mut s = (self.speed * t) % perimeter;
+        for i in 0..n {
+            let (a, b) = (pts[i], pts[(i + 1) % n]);
+            let l = dist(a, b);
+            if s <= l && l > 0.0 {
+                return lerp(a, b, s / l);
+            }
+            s -= l;
+        }
+        self.from
+    }
+}
+
 /// Distance in metres from a world point to the closed square of cell (x, y).
 fn point_cell(world: &World, px: f64, py: f64, x: i32, y: i32) -> f64 {
     let r = world.resolution;
@@ -1146,6 +1188,55 @@ fn check_episode(world: &World, e: &Episode, what: &str) -> Result<(), TestCaseE
         gaps.push((c - radius, spacing, mover_gap(k)));
     }
     let collided = e.outcome == Outcome::Collision;
+    // The recorded mover positions follow the test's own motion model.
+    for (i, (o, m)) in tr.obstacles.iter().zip(&world.movers).enumerate() {
+        for k in 0..n {
+            let (x, y) = m.at(tr.t[k]);
+            prop_assert!(
+                (o.x[k] - x).abs() <= 1e-9 && (o.y[k] - y).abs() <= 1e-9,
+                "{}: mover {} at step {} recorded at ({}, {}), the motion model gives ({}, {})",
+                what,
+                i,
+                k,
+                o.x[k],
+                o.y[k],
+                x,
+                y
+            );
+        }
+    }
+    // Between samples: robot and movers at 32 instants of every step (the
+    // simulator splits a step into sub-steps of at most 5 mm of mover
+    // motion, exact within each; only a patrol's turn is cut by a chord, by
+    // at most 2.5 mm).
+    for k in 1..n {
+        if collided && k == last {
+            break;
+        }
+        for j in 1..32 {
+            let u = f64::from(j) / 32.0;
+            let (px, py) = (
+                tr.x[k - 1] + (tr.x[k] - tr.x[k - 1]) * u,
+                tr.y[k - 1] + (tr.y[k] - tr.y[k - 1]) * u,
+            );
+            for (i, m) in world.movers.iter().enumerate() {
+                let (mx, my) = m.at(tr.t[k - 1] + u * dt);
+                let gap = (mx - px).hypot(my - py) - m.radius - radius;
+                prop_assert!(
+                    gap >= -2.5e-3 - 1e-6,
+                    "{}: during step {} (u = {}) the robot disc overlaps mover {} by {} m, \
+                     outcome {:?} at step {}",
+                    what,
+                    k,
+                    u,
+                    i,
+                    -gap,
+                    e.outcome,
+                    last
+                );
+            }
+        }
+    }
     for (k, &(map_gap, _, mover)) in gaps.iter().enumerate() {
         if collided && k == last {
             continue;
