@@ -1433,7 +1433,7 @@ proptest! {
 /// which `run_combo` treats as "no path". Found by the world property above
 /// with start cell = goal cell.
 #[test]
-#[ignore = "bug in src/combos.rs (waypoints/corridor_route collapse a start == goal route to one             point, so run_combo says no_path); the integrator owns that file"]
+#[ignore = "bug in src/combos.rs: waypoints/corridor_route collapse a start == goal route to one point, so run_combo says no_path"]
 fn run_combo_with_the_start_on_the_goal_is_not_no_path() {
     let text = "[map]\nrows = [\"....\", \"....\", \"....\"]\n\
                 [robot]\nstart = [1.5, 1.5]\n[goal]\nposition = [1.5, 1.5]\n";
