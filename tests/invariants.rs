@@ -24,7 +24,7 @@ use iaco_qdwa::error::ErrorKind;
 use iaco_qdwa::global::registry::{PlannerParams, planner};
 use iaco_qdwa::global::{AcoParams, PlannerKind, PsoParams};
 use iaco_qdwa::grid::{Cell, Grid, line_of_sight};
-use iaco_qdwa::nav::{Episode, Navigator};
+use iaco_qdwa::nav::{Episode, NavParams, Navigator};
 use iaco_qdwa::scenario::parse_scenario;
 use iaco_qdwa::sim::{Mode, Outcome};
 use proptest::prelude::*;
@@ -658,6 +658,8 @@ struct World {
     origin: (f64, f64),
     movers: Vec<Mover>,
     setup: Setup,
+    /// The navigator of the `Navigator::run` episode: prune, plan margin.
+    nav: (bool, f64),
     time_limit: f64,
     seed: u64,
 }
@@ -739,8 +741,9 @@ impl fmt::Debug for World {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(
             f,
-            "world (seed {}; start cell {:?}, goal cell {:?}) as a scenario file:",
-            self.seed, self.start, self.goal
+            "world (seed {}; start cell {:?}, goal cell {:?}; Navigator::run with prune = {}, \
+             plan_margin = {}) as a scenario file:",
+            self.seed, self.start, self.goal, self.nav.0, self.nav.1
         )?;
         f.write_str(&self.toml())
     }
@@ -808,6 +811,10 @@ fn world() -> impl Strategy<Value = World> {
                 proptest::collection::vec(mover, 0..=3),
                 prop::sample::select(vec![15.0, 20.0]),
                 any::<u64>(),
+                (
+                    any::<bool>(),
+                    prop::sample::select(vec![-1.0, 0.0, 0.1, 0.4]),
+                ),
             )
         })
         .prop_map(
@@ -821,6 +828,7 @@ fn world() -> impl Strategy<Value = World> {
                 movers,
                 limit,
                 seed,
+                nav,
             )| {
                 // Start and goal free, and the cells the robot disc covers
                 // there (at most one ring for these radii and resolutions).
@@ -853,6 +861,7 @@ fn world() -> impl Strategy<Value = World> {
                     origin: (ox, oy),
                     movers,
                     setup,
+                    nav,
                     time_limit: limit,
                     seed,
                 }
@@ -1389,8 +1398,11 @@ fn check_navigators(world: &World) -> Result<(), TestCaseError> {
     let combos: &[Combo] = if world.start == world.goal {
         &[]
     } else {
+        // The paper's five combinations.
         &[
             Combo::new(PlannerKind::Aco, LocalKind::Dwa),
+            Combo::new(PlannerKind::Iaco, LocalKind::Dwa),
+            Combo::new(PlannerKind::Aco, LocalKind::Qdwa),
             Combo::new(PlannerKind::Iaco, LocalKind::Qdwa),
             Combo::new(PlannerKind::Pso, LocalKind::Dwa),
         ]
@@ -1407,7 +1419,14 @@ fn check_navigators(world: &World) -> Result<(), TestCaseError> {
         .map_err(|e| TestCaseError::fail(format!("{combo}: error {e}")))?;
         check_episode(world, &run.episode, &combo.name())?;
     }
-    // A* with DWA through the navigator itself.
+    // A* with DWA through the navigator itself, pruning on or off, with
+    // any plan margin (negative: no inflation).
+    let nav = Navigator::new(NavParams {
+        prune: world.nav.0,
+        plan_margin: world.nav.1,
+        ..NavParams::default()
+    })
+    .expect("valid navigator");
     let global = planner(PlannerKind::Astar, &PlannerParams::default()).expect("astar");
     let local = local_planner(LocalKind::Dwa, &sc, None, world.seed).expect("dwa");
     let e = nav
