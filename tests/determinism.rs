@@ -337,7 +337,7 @@ fn static_results_are_byte_identical_for_one_and_two_jobs() {
 
 #[test]
 fn dynamic_results_are_byte_identical_for_one_and_two_jobs() {
-    let (one, two) = (experiment("dynamic", 1, 1), experiment("dynamic", 1, 2));
+    let (one, two) = (experiment("dynamic", 2, 1), experiment("dynamic", 2, 2));
     assert!(one.contains("iaco-qdwa"), "{one}");
     assert!(one == two, "{}", first_difference(&one, &two));
 }
