@@ -297,6 +297,11 @@ impl Navigator {
         local.begin_episode(seed);
         let mut grid = scenario.known.clone();
         let mut field = DistanceField::new(&grid);
+        let reference = if self.params.tracker.smooth {
+            tracker.reference(&path, &field, robot, scenario.spec.sensing.range)
+        } else {
+            crate::local::Reference::default()
+        };
         let mut target = 1usize;
         let mut last_mode: Option<Mode> = None;
         let mut tracker_ms = 0.0;
@@ -329,6 +334,9 @@ impl Navigator {
                 target = ahead_target(&grid, &path, target, pos, robot.radius);
             }
             target = advance_target(&path, target, pos, self.params.tracker.waypoint_radius);
+            if self.params.tracker.smooth {
+                target = advance_on_reference(&reference, path.len(), target, pos);
+            }
             let local_goal = path[target];
             local_goals.push(target);
             if let Some(Pending {
@@ -356,14 +364,18 @@ impl Navigator {
             let clock = Instant::now();
             let command = match mode {
                 Mode::Track => {
-                    let c = tracker.command(
-                        &state,
-                        &path,
-                        target,
-                        robot,
-                        scenario.spec.sensing.range,
-                        dt,
-                    );
+                    let c = if self.params.tracker.smooth {
+                        tracker.follow(&state, &reference, target, robot, &grid, &field, dt)
+                    } else {
+                        tracker.command(
+                            &state,
+                            &path,
+                            target,
+                            robot,
+                            scenario.spec.sensing.range,
+                            dt,
+                        )
+                    };
                     tracker_ms += clock.elapsed().as_secs_f64() * 1e3;
                     c
                 }
@@ -542,6 +554,32 @@ pub fn advance_target(path: &[Point], mut target: usize, pos: Point, radius: f64
         let (a, b) = (path[target - 1], path[target]);
         let beyond = (pos.x - b.x) * (b.x - a.x) + (pos.y - b.y) * (b.y - a.y) > 0.0;
         if pos.distance(b) <= radius || beyond {
+            target += 1;
+        } else {
+            break;
+        }
+    }
+    target
+}
+
+/// Advances the local goal index `target` (never backwards, at most to the
+/// last of `n` waypoints) while the robot's progress on the smooth
+/// `reference` (its nearest sample between the stations of waypoints
+/// `target - 1` and `target + 1`) has reached the station of `path[target]`:
+/// at a rounded corner the robot passes inside `P[i]` and never comes near
+/// it, so the polyline rule of [`advance_target`] alone could wait forever.
+pub fn advance_on_reference(
+    reference: &crate::local::Reference,
+    n: usize,
+    mut target: usize,
+    pos: Point,
+) -> usize {
+    let last = n.saturating_sub(1);
+    while target < last && !reference.is_empty() {
+        let lo = reference.station(target - 1) - 0.25;
+        let hi = reference.station(target + 1);
+        let k = reference.nearest(pos, lo, hi);
+        if reference.s_at(k) >= reference.station(target) {
             target += 1;
         } else {
             break;

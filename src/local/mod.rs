@@ -26,6 +26,7 @@ pub mod dwa_params;
 pub mod qdwa;
 pub mod qdwa_params;
 pub mod qtable;
+pub mod reference;
 pub mod reward;
 pub mod state;
 pub mod tracker;
@@ -33,6 +34,7 @@ pub mod tracker;
 pub use dwa::{Dwa, DynamicWindow, Evaluation, Sample};
 pub use dwa_params::DwaParams;
 pub use qdwa_params::QdwaParams;
+pub use reference::Reference;
 pub use tracker::{Tracker, TrackerParams};
 
 use crate::grid::distance::DistanceField;

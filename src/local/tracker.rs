@@ -30,10 +30,13 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::grid::Point;
+use crate::grid::distance::DistanceField;
+use crate::grid::{Grid, Point};
 use crate::local::dwa::DynamicWindow;
+use crate::local::reference::{Reference, ReferenceSpec};
 use crate::local::{RobotState, wrap_angle};
 use crate::scenario::RobotSpec;
+use crate::sim::collision::segment_clearance;
 
 /// Tracker parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -43,7 +46,7 @@ pub struct TrackerParams {
     /// standstill, metres (default 0.5).
     pub lookahead: f64,
     /// Seconds of travel added to the carrot distance: `lookahead + lookahead_time * |v|`
-    /// (default 1.5), so the approach angle to the path shrinks with speed and
+    /// (default 0.5), so the approach angle to the path shrinks with speed and
     /// the yaw-rate limits do not make the robot overshoot the line.
     pub lookahead_time: f64,
     /// Yaw rate per radian of heading error, 1/s (default 2.0).
@@ -62,13 +65,20 @@ pub struct TrackerParams {
     /// (less its radius and 0.5 m), so an obstacle appearing at R_s can still
     /// be avoided (default true).
     pub sensing_speed_limit: bool,
+    /// Follow the reference with rounded corners and a speed profile
+    /// ([`crate::local::reference`], pure pursuit) instead of the waypoint
+    /// polyline with corner speeds (default true).
+    pub smooth: bool,
+    /// Clearance beyond the robot radius that every corner arc of the
+    /// smooth reference keeps from the known blocked squares, metres (default 0.1).
+    pub arc_margin: f64,
 }
 
 impl Default for TrackerParams {
     fn default() -> Self {
         TrackerParams {
             lookahead: 0.5,
-            lookahead_time: 1.5,
+            lookahead_time: 0.5,
             heading_gain: 2.0,
             rotate_threshold: 0.8,
             corner_tolerance: 0.05,
@@ -76,6 +86,8 @@ impl Default for TrackerParams {
             speed_fraction: 1.0,
             waypoint_radius: 0.05,
             sensing_speed_limit: true,
+            smooth: true,
+            arc_margin: 0.1,
         }
     }
 }
@@ -96,6 +108,7 @@ impl TrackerParams {
             ("goal_speed", self.goal_speed),
             ("lookahead_time", self.lookahead_time),
             ("waypoint_radius", self.waypoint_radius),
+            ("arc_margin", self.arc_margin),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(Error::out_of_range(name, v, "[0, inf)"));
@@ -188,10 +201,7 @@ impl Tracker {
         };
         let decel = 0.8 * robot.max_accel;
         let d_left = (d_goal - p.waypoint_radius).max(0.0);
-        let mut cruise = p.speed_fraction * robot.max_speed;
-        if p.sensing_speed_limit {
-            cruise = cruise.min(sensing_safe_speed(robot, sensing_range));
-        }
+        let cruise = self.cruise_speed(robot, sensing_range);
         let curvature = 2.0 * alpha.sin().abs() / d_carrot;
         let mut v = cruise.min((v_corner * v_corner + 2.0 * decel * d_left).sqrt());
         if curvature > 1e-9 {
@@ -201,6 +211,206 @@ impl Tracker {
         v *= c * c;
         window.clamp(v.max(0.0), omega)
     }
+}
+
+impl Tracker {
+    /// The cruise speed of `robot` under these parameters: `speed_fraction *
+    /// max_speed`, capped by [`sensing_safe_speed`] under `sensing_speed_limit`.
+    pub fn cruise_speed(&self, robot: &RobotSpec, sensing_range: f64) -> f64 {
+        let mut cruise = self.params.speed_fraction * robot.max_speed;
+        if self.params.sensing_speed_limit {
+            cruise = cruise.min(sensing_safe_speed(robot, sensing_range));
+        }
+        cruise
+    }
+
+    /// The smooth reference of waypoints `path` for this tracker
+    /// ([`Reference::new`] with the cruise speed, `arc_margin` and `goal_speed`).
+    pub fn reference(
+        &self,
+        path: &[Point],
+        field: &DistanceField,
+        robot: &RobotSpec,
+        sensing_range: f64,
+    ) -> Reference {
+        Reference::new(
+            path,
+            field,
+            robot,
+            ReferenceSpec {
+                cruise: self.cruise_speed(robot, sensing_range),
+                arc_margin: self.params.arc_margin,
+                goal_speed: self.params.goal_speed,
+            },
+        )
+    }
+
+    /// Pure pursuit on the smooth reference with local goal `path[target]`:
+    /// the robot's progress is the nearest reference sample between the
+    /// stations of waypoints `target - 1` (less 0.25 m) and `target + 1`; the
+    /// carrot is `lookahead + lookahead_time * |v|` further along the
+    /// reference (clipped at its end). Beyond `rotate_threshold` of heading
+    /// error to the carrot the robot turns in place (P-control as in
+    /// [`Tracker::command`]); otherwise the speed is the profile's at the
+    /// progress point, at most `0.8 omega_max / kappa` for the pursuit
+    /// curvature `kappa = 2 sin(alpha) / d` (`d` the carrot distance), times
+    /// `cos(alpha)^2`, clamped to the dynamic window; the yaw rate is
+    /// `kappa * max(v, 0.3 m/s)`, limited as in [`Tracker::command`].
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the robot, its map and its reference"
+    )]
+    pub fn follow(
+        &self,
+        state: &RobotState,
+        reference: &Reference,
+        target: usize,
+        robot: &RobotSpec,
+        grid: &Grid,
+        field: &DistanceField,
+        dt: f64,
+    ) -> (f64, f64) {
+        let window = DynamicWindow::of(robot, state.v, state.omega, dt);
+        if reference.is_empty() {
+            return window.brake();
+        }
+        let p = &self.params;
+        let pos = state.position();
+        let lo = reference.station(target.saturating_sub(1)) - 0.25;
+        let hi = reference.station(target + 1);
+        let k = reference.nearest(pos, lo, hi);
+        let lookahead = p.lookahead + p.lookahead_time * state.v.abs();
+        // The carrot: the farthest point up to `lookahead` along the
+        // reference that the robot disc reaches in a straight line.
+        let s_k = reference.s_at(k);
+        let mut ahead = lookahead;
+        let mut carrot = reference.point_at(s_k + ahead);
+        while ahead > 0.0 && segment_clearance(grid, pos, carrot, robot.radius) < robot.radius {
+            ahead = (ahead - VISIBILITY_STEP).max(0.0);
+            carrot = reference.point_at(s_k + ahead);
+        }
+        let d_carrot = pos.distance(carrot);
+        if d_carrot < 1e-9 {
+            return window.brake();
+        }
+        let alpha = wrap_angle((carrot.y - pos.y).atan2(carrot.x - pos.x) - state.theta);
+        let brake = (2.0 * 0.8 * robot.max_yaw_accel * alpha.abs()).sqrt();
+        let limit = |w: f64| {
+            w.clamp(-brake, brake)
+                .clamp(-robot.max_yaw_rate, robot.max_yaw_rate)
+        };
+        let turn = limit(p.heading_gain * alpha);
+        let (command, omega) = if alpha.abs() > p.rotate_threshold {
+            (window.clamp(0.0, turn), turn)
+        } else {
+            let kappa = 2.0 * alpha.sin() / d_carrot;
+            let mut v = reference.speed_at(k);
+            if kappa.abs() > 1e-9 {
+                v = v.min(0.8 * robot.max_yaw_rate / kappa.abs());
+            }
+            let c = alpha.cos().max(0.0);
+            v *= c * c;
+            let (v, _) = window.clamp(v.max(0.0), 0.0);
+            let omega = limit(kappa * v.max(0.3));
+            (window.clamp(v, omega), omega)
+        };
+        // On the reference its speed profile already brakes for what is
+        // ahead; off it (rejoining after an avoidance) the command must let
+        // the robot stop clear of the walls.
+        let off = pos.distance(reference.points()[k]);
+        if off <= REJOIN_DISTANCE || stops_clear(state, command, robot, field, dt) {
+            return command;
+        }
+        // The command would not let the robot stop clear of the known
+        // walls: brake hardest, keeping the turn (tighter at lower speed),
+        // or turning harder toward the carrot, else away from it.
+        let (v_lo, _) = window.brake();
+        let side = if alpha >= 0.0 { 1.0 } else { -1.0 };
+        let mut best = (f64::NEG_INFINITY, window.clamp(v_lo, turn));
+        for w in [
+            omega,
+            turn,
+            state.omega,
+            0.0,
+            side * robot.max_yaw_rate,
+            -side * robot.max_yaw_rate,
+        ] {
+            let c = window.clamp(v_lo, w);
+            let margin = stop_margin(state, c, robot, field, dt);
+            if margin >= 0.0 {
+                return c;
+            }
+            if margin > best.0 {
+                best = (margin, c);
+            }
+        }
+        // No braking manoeuvre keeps the clearance: the one that comes least close.
+        best.1
+    }
+}
+
+/// Step of the carrot's visibility search back along the reference, metres.
+const VISIBILITY_STEP: f64 = 0.25;
+/// Distance from the reference beyond which the tracker checks that each
+/// command lets the robot stop clear of the walls, metres.
+const REJOIN_DISTANCE: f64 = 0.3;
+/// Clearance the braking check keeps beyond the robot radius, metres.
+const STOP_MARGIN: f64 = 0.02;
+
+/// Whether the robot, applying `command` for one period and then braking
+/// at 80 % of `a_max` (yaw rate held) until it stands, keeps its radius plus
+/// [`STOP_MARGIN`] (or, when it is already closer, its present clearance)
+/// from the known blocked squares at every 0.1 s of the way
+/// (unicycle motion integrated in steps of at most 0.1 s).
+pub fn stops_clear(
+    state: &RobotState,
+    command: (f64, f64),
+    robot: &RobotSpec,
+    field: &DistanceField,
+    dt: f64,
+) -> bool {
+    stop_margin(state, command, robot, field, dt) >= 0.0
+}
+
+/// The smallest clearance less the required one along the braking
+/// manoeuvre of [`stops_clear`] (negative when it comes too close).
+pub fn stop_margin(
+    state: &RobotState,
+    command: (f64, f64),
+    robot: &RobotSpec,
+    field: &DistanceField,
+    dt: f64,
+) -> f64 {
+    // Never closer than the radius and the margin, or than the robot already is.
+    let now = field.clearance_exact(state.position());
+    let need = (robot.radius + STOP_MARGIN).min(now - 1e-6);
+    let h = dt.min(0.1);
+    let (mut x, mut y, mut th) = (state.x, state.y, state.theta);
+    let (mut v, w) = command;
+    let decel = 0.8 * robot.max_accel * h;
+    let mut first = (dt / h).round().max(1.0) as usize;
+    // At most the time to stop from the top speed, plus the first period.
+    let max_steps = first + (robot.max_speed.abs() / decel.max(1e-9)).ceil() as usize + 1;
+    let mut worst = f64::INFINITY;
+    for _ in 0..max_steps.min(10_000) {
+        if first == 0 {
+            if v.abs() <= 1e-9 {
+                break;
+            }
+            v = if v > 0.0 {
+                (v - decel).max(0.0)
+            } else {
+                (v + decel).min(0.0)
+            };
+        } else {
+            first -= 1;
+        }
+        x += v * th.cos() * h;
+        y += v * th.sin() * h;
+        th += w * h;
+        worst = worst.min(field.clearance_exact(Point::new(x, y)) - need);
+    }
+    worst
 }
 
 /// The speed from which the robot can stop, at 80 % of its maximum
@@ -260,6 +470,7 @@ fn corner_speed(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::grid::distance::DistanceField;
 
     fn robot() -> RobotSpec {
         RobotSpec::paper([0.0, 0.0])
@@ -297,5 +508,101 @@ mod tests {
             .validate()
             .is_err()
         );
+    }
+
+    /// Integrates the unicycle for one step (the simulator's model is exact
+    /// arcs; Euler at 0.1 s is close enough for these checks).
+    fn step(s: &mut RobotState, (v, w): (f64, f64), dt: f64) {
+        s.x += v * s.theta.cos() * dt;
+        s.y += v * s.theta.sin() * dt;
+        s.theta += w * dt;
+        s.v = v;
+        s.omega = w;
+    }
+
+    /// Drives `path` on `grid` with the smooth or the polyline tracker;
+    /// returns (time to within 0.3 m of the goal, smallest clearance).
+    fn drive(grid: &Grid, path: &[Point], smooth: bool, mut s: RobotState) -> (Option<f64>, f64) {
+        let r = robot();
+        let field = DistanceField::new(grid);
+        let t = Tracker::new(TrackerParams {
+            smooth,
+            ..TrackerParams::default()
+        });
+        let reference = t.reference(path, &field, &r, 3.0);
+        let mut target = 1;
+        let mut worst = f64::INFINITY;
+        for k in 0..1200 {
+            let pos = s.position();
+            target = crate::nav::advance_target(path, target, pos, t.params.waypoint_radius);
+            if smooth {
+                target = crate::nav::advance_on_reference(&reference, path.len(), target, pos);
+            }
+            if pos.distance(path[path.len() - 1]) < 0.3 {
+                return (Some(k as f64 * 0.1), worst);
+            }
+            let c = if smooth {
+                t.follow(&s, &reference, target, &r, grid, &field, 0.1)
+            } else {
+                t.command(&s, path, target, &r, 3.0, 0.1)
+            };
+            assert!(DynamicWindow::of(&r, s.v, s.omega, 0.1).contains(c.0, c.1));
+            step(&mut s, c, 0.1);
+            worst = worst.min(field.clearance_exact(s.position()));
+        }
+        (None, worst)
+    }
+
+    #[test]
+    fn the_smooth_tracker_rounds_corners_faster_and_keeps_clear() {
+        let g = Grid::from_rows(&vec![".".repeat(24); 24]).unwrap();
+        let path = [
+            Point::new(2.0, 2.0),
+            Point::new(14.0, 2.0),
+            Point::new(14.0, 14.0),
+            Point::new(4.0, 20.0),
+        ];
+        let start = RobotState {
+            x: 2.0,
+            y: 2.0,
+            ..RobotState::default()
+        };
+        let (smooth, clear_s) = drive(&g, &path, true, start);
+        let (polyline, _) = drive(&g, &path, false, start);
+        let (smooth, polyline) = (smooth.unwrap(), polyline.unwrap());
+        assert!(
+            smooth < 0.85 * polyline,
+            "smooth {smooth} s, polyline {polyline} s"
+        );
+        assert!(clear_s > 0.5, "{clear_s}");
+    }
+
+    #[test]
+    fn rejoining_from_off_the_path_never_drives_into_a_wall() {
+        // A wall block (x 9..11, y 5..8) ahead-right of the robot; the path
+        // runs above it. The robot starts 1 m off the path at 0.8 m/s heading
+        // down toward the block, as it may after an avoidance (braking
+        // straight would stop it clear).
+        let mut rows = vec![".".repeat(16); 16];
+        for row in rows.iter_mut().take(11).skip(8) {
+            row.replace_range(9..11, "##");
+        }
+        let g = Grid::from_rows(&rows).unwrap();
+        let path = [
+            Point::new(2.0, 10.0),
+            Point::new(8.0, 10.0),
+            Point::new(14.0, 12.5),
+        ];
+        for theta in [-1.3, -1.0, -0.5, 0.0] {
+            let start = RobotState {
+                x: 7.0,
+                y: 9.0,
+                theta,
+                v: 0.8,
+                omega: 0.0,
+            };
+            let (_, worst) = drive(&g, &path, true, start);
+            assert!(worst >= 0.5, "heading {theta}: clearance {worst}");
+        }
     }
 }
