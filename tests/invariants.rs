@@ -1,21 +1,35 @@
 //! Property-based invariants on random worlds, each checked by an oracle
 //! written here, independently of the library's own code:
 //!
-//! * **Planners on random maps** (every kind of the registry): a returned path
-//!   is made of free in-map cells, runs from start to goal, and each
-//!   consecutive pair is a legal move of that planner (an 8-connected move
-//!   without corner cutting for the grid planners, a free closed-square
-//!   segment for the any-angle and pruned ones); "no path" exactly when a
-//!   flood fill written here finds the goal unreachable; lengths are
-//!   consistent with an octile Dijkstra written here; a blocked or off-map
-//!   start or goal is a bad-input error naming it, never a panic.
-//! * **Navigators on random worlds**: `run_combo` and `Navigator::run`
-//!   episodes are replayed from the trace alone against the true map and the
-//!   movers: collisions (fine sub-sampling of every step, exact disc-square
-//!   distances), the outcome, the kinematic limits, the unicycle update of
-//!   `sim`, the mode of every step and the local goals.
+//! * **Planners on random maps** (every kind of the registry, 1..24 x 1..24
+//!   cells, 0-45 % blocked): a returned path is made of free in-map cells,
+//!   runs from start to goal, and each consecutive pair is a legal move of
+//!   that planner (an 8-connected move without corner cutting for the raw
+//!   ant walks and A*, a free closed-square segment for IACO's pruned paths,
+//!   PSO, Theta* and the any-angle optimum); "no path" exactly when a flood
+//!   fill written here finds the goal unreachable; lengths agree with the
+//!   path and with an octile Dijkstra written here (A* equal, Theta* and
+//!   any-angle at most, every planner at least the any-angle optimum); a
+//!   blocked or off-map start or goal is a bad-input error naming it.
+//! * **The ant colonies under their other readings** (dying ants, the literal
+//!   Eq. 2 and Eq. 6, final-walk pruning, the smallest budget) and **the
+//!   iterative planners with any valid parameters** (extremes included):
+//!   no error, no panic, only legal paths, never a path to an unreachable
+//!   goal; PSO still finds every reachable one.
+//! * **Navigators on random worlds** (8..16 x 8..16 cells at 0.37-2 m per
+//!   cell, known and unknown `X` blocks, 0-3 patrolling or looping movers,
+//!   two robot radii, reversing allowed or not, three `dt`, two goal
+//!   tolerances and sensing ranges): the paper's five `run_combo`
+//!   combinations and A* + DWA through `Navigator::run` (pruning on or off,
+//!   any plan margin) are replayed from the trace alone against the true map
+//!   and the movers: collisions (every step sub-sampled every 2 mm with exact
+//!   disc-square distances; movers at 32 instants per step from the test's
+//!   own motion model), the outcome (success, timeout, collision, no path),
+//!   the kinematic limits, the unicycle update, the mode of every step and
+//!   the local goals. A start or goal on a block is a bad-input error.
 //!
-//! A failing case prints its world as text rows (`S` start, `G` goal).
+//! A failing case prints its world: the map as text rows, or the whole
+//! world as a scenario file that loads as it is.
 
 use std::fmt;
 
@@ -31,7 +45,7 @@ use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 
 /// Random maps per planner property.
-const PLANNER_CASES: u32 = 512;
+const PLANNER_CASES: u32 = 2048;
 /// Random worlds per navigator property.
 const NAV_CASES: u32 = 64;
 
