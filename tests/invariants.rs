@@ -938,13 +938,22 @@ fn point_cell(world: &World, px: f64, py: f64, x: i32, y: i32) -> f64 {
 /// Distance in metres from a world point to the nearest blocked square of
 /// the true map (known or unknown) or to the outside of the map (0 outside).
 fn map_clearance(world: &World, px: f64, py: f64) -> f64 {
+    clearance_to(world, px, py, |c| c != 0)
+}
+
+/// [`map_clearance`] on the robot's known map (unknown `X` cells free).
+fn known_clearance(world: &World, px: f64, py: f64) -> f64 {
+    clearance_to(world, px, py, |c| c == 1)
+}
+
+fn clearance_to(world: &World, px: f64, py: f64, blocked: fn(u8) -> bool) -> f64 {
     let r = world.resolution;
     let (w, h) = (world.width as f64 * r, world.height as f64 * r);
     let (lx, ly) = (px - world.origin.0, py - world.origin.1);
     let mut d = lx.min(w - lx).min(ly).min(h - ly).max(0.0);
     for y in 0..world.height as i32 {
         for x in 0..world.width as i32 {
-            if world.cell(x, y) != 0 {
+            if blocked(world.cell(x, y)) {
                 d = d.min(point_cell(world, px, py, x, y));
             }
         }
@@ -957,12 +966,26 @@ fn map_clearance(world: &World, px: f64, py: f64) -> f64 {
 const SAMPLE: f64 = 2e-3;
 
 fn segment_map_clearance(world: &World, a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
+    segment_clearance_of(world, a, b, map_clearance)
+}
+
+/// [`segment_map_clearance`] against the robot's known map only.
+fn segment_known_clearance(world: &World, a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
+    segment_clearance_of(world, a, b, known_clearance)
+}
+
+fn segment_clearance_of(
+    world: &World,
+    a: (f64, f64),
+    b: (f64, f64),
+    clearance: fn(&World, f64, f64) -> f64,
+) -> (f64, f64) {
     let len = (b.0 - a.0).hypot(b.1 - a.1);
     let n = ((len / SAMPLE).ceil() as usize).max(1);
     let mut best = f64::INFINITY;
     for i in 0..=n {
         let s = i as f64 / n as f64;
-        best = best.min(map_clearance(
+        best = best.min(clearance(
             world,
             a.0 + (b.0 - a.0) * s,
             a.1 + (b.1 - a.1) * s,
@@ -1056,6 +1079,32 @@ fn check_episode(world: &World, e: &Episode, what: &str) -> Result<(), TestCaseE
         what,
         first,
         end
+    );
+    // Every segment of the followed path is free on the known map: no
+    // sample of it lies in a known block or outside the map.
+    for (i, w) in e.global_path.windows(2).enumerate() {
+        let (a, b) = ((w[0].x, w[0].y), (w[1].x, w[1].y));
+        let (c, _) = segment_known_clearance(world, a, b);
+        prop_assert!(
+            c > 0.0,
+            "{}: global path segment {} {:?} -> {:?} enters a known block or leaves the map",
+            what,
+            i,
+            w[0],
+            w[1]
+        );
+    }
+    let polyline: f64 = e
+        .global_path
+        .windows(2)
+        .map(|w| (w[1].x - w[0].x).hypot(w[1].y - w[0].y))
+        .sum();
+    prop_assert!(
+        (e.metrics.global_path_length_m - polyline).abs() <= 1e-9 * polyline.max(1.0),
+        "{}: global_path_length_m {} but the path measures {}",
+        what,
+        e.metrics.global_path_length_m,
+        polyline
     );
 
     // Kinematics: the dynamic window (Eq. 12-13) and the unicycle (Eq. 9-11).
@@ -1367,6 +1416,23 @@ fn check_episode(world: &World, e: &Episode, what: &str) -> Result<(), TestCaseE
         prop_assert!(e.metrics.time_to_goal_s.is_none());
     }
     prop_assert_eq!(e.metrics.steps, last);
+    let travelled: f64 = (1..n)
+        .map(|k| (tr.x[k] - tr.x[k - 1]).hypot(tr.y[k] - tr.y[k - 1]))
+        .sum();
+    prop_assert!(
+        (e.metrics.path_length_m - travelled).abs() <= 1e-9 * travelled.max(1.0),
+        "{}: path_length_m {} but the trace measures {}",
+        what,
+        e.metrics.path_length_m,
+        travelled
+    );
+    let avoid = tr
+        .mode
+        .iter()
+        .skip(1)
+        .filter(|m| **m == Mode::Avoid)
+        .count();
+    prop_assert_eq!(e.metrics.avoid_steps, avoid, "{}: avoid_steps", what);
     Ok(())
 }
 
