@@ -774,8 +774,8 @@ fn world() -> impl Strategy<Value = World> {
             prop::sample::select(vec![0.5, 0.3]),
             prop::sample::select(vec![0.0, -0.5]),
             prop::sample::select(vec![0.1, 0.05, 0.2]),
-            prop::sample::select(vec![0.5, 0.2]),
-            prop::sample::select(vec![3.0, 1.5]),
+            prop::sample::select(vec![0.5, 0.2, 0.0]),
+            prop::sample::select(vec![3.0, 1.5, 0.0]),
         )
             .prop_map(|(radius, min_speed, dt, tolerance, range)| Setup {
                 radius,
@@ -803,8 +803,10 @@ fn world() -> impl Strategy<Value = World> {
                 (0.0..wf, 0.0..hf),
                 (0.0..wf, 0.0..hf),
                 proptest::option::of((0.0..wf, 0.0..hf)),
-                0.2f64..0.5,
-                0.0f64..0.8,
+                // Edge cases too: point movers, still ones, one faster than
+                // the robot. (A patrol of zero length is refused on loading.)
+                prop_oneof![4 => 0.2f64..0.5, 1 => Just(0.0)],
+                prop_oneof![4 => 0.0f64..0.8, 1 => Just(0.0), 1 => Just(2.5)],
             )
                 .prop_map(|(from, to, via, radius, speed)| Mover {
                     from,
