@@ -825,7 +825,12 @@ fn world() -> impl Strategy<Value = World> {
                 -3.2f64..3.2,
                 (-3.0f64..3.0, -3.0f64..3.0),
                 proptest::collection::vec(mover, 0..=3),
-                prop::sample::select(vec![15.0, 20.0]),
+                // Limits that are not a multiple of dt too, and one below it.
+                prop_oneof![
+                    4 => prop::sample::select(vec![15.0, 20.0]),
+                    1 => Just(15.05),
+                    1 => Just(0.15),
+                ],
                 any::<u64>(),
                 (
                     any::<bool>(),
@@ -1367,7 +1372,8 @@ fn check_episode(world: &World, e: &Episode, what: &str) -> Result<(), TestCaseE
     // Goal, time limit and outcome.
     let goal = world.centre(world.goal);
     let limit = world.time_limit;
-    let max_steps = ((limit / dt) - 1e-9).ceil() as usize;
+    // The whole steps that end within the limit (the simulator's docs).
+    let max_steps = ((limit / dt) + 1e-9).floor() as usize;
     for k in 1..last {
         let d = point_segment(goal, pos(k - 1), pos(k));
         prop_assert!(
@@ -1384,6 +1390,13 @@ fn check_episode(world: &World, e: &Episode, what: &str) -> Result<(), TestCaseE
         what,
         last,
         max_steps
+    );
+    prop_assert!(
+        tr.t[last] <= limit + 1e-9,
+        "{}: the episode ran to t = {} past its limit {}",
+        what,
+        tr.t[last],
+        limit
     );
     let final_goal = if last >= 1 {
         point_segment(goal, pos(last - 1), pos(last))
@@ -1404,7 +1417,13 @@ fn check_episode(world: &World, e: &Episode, what: &str) -> Result<(), TestCaseE
         }
         Outcome::Timeout => {
             prop_assert_eq!(last, max_steps, "{}: timeout before the limit", what);
-            prop_assert!(tr.t[last] >= limit - 1e-9);
+            prop_assert!(
+                tr.t[last] + dt > limit + 1e-9,
+                "{}: timeout at t = {} with a whole step left before {}",
+                what,
+                tr.t[last],
+                limit
+            );
             prop_assert!(
                 final_goal > tolerance - 1e-9,
                 "{}: timeout within tolerance",
@@ -1567,4 +1586,55 @@ fn run_combo_with_the_start_on_the_goal_is_not_no_path() {
             "{kind}-dwa via run_combo"
         );
     }
+}
+
+/// The time limit is never overrun: with `time_limit = 0.15` s and
+/// `dt = 0.1` s the simulator used to run two steps and report a success at
+/// t = 0.2 s, after the limit (it took `ceil(limit / dt)` steps). Now it runs
+/// the whole steps within the limit, and a limit below `dt` is a timeout at
+/// t = 0.
+#[test]
+fn the_simulator_never_runs_past_the_time_limit() {
+    use iaco_qdwa::sim::Simulator;
+    let scenario = |limit: f64| {
+        let text = format!(
+            "[map]\nrows = [\"....\", \"....\", \"....\"]\n[robot]\nstart = [1.5, 1.5]\n\
+             [goal]\nposition = [2.005, 1.5]\ntolerance = 0.5\n[sim]\ndt = 0.1\n\
+             time_limit = {limit:?}\n"
+        );
+        parse_scenario(
+            &text,
+            std::path::Path::new("limit.toml"),
+            std::path::Path::new("."),
+            "limit",
+        )
+        .expect("loads")
+    };
+    // Full speed ahead: 3 mm in the first step, 9 mm after the second, so
+    // the goal (5 mm beyond the tolerance) is reached in step 2 at t = 0.2.
+    let sc = scenario(0.25);
+    let mut sim = Simulator::new(&sc);
+    assert_eq!(sim.step((2.0, 0.0), Mode::Track).outcome, None);
+    assert_eq!(
+        sim.step((2.0, 0.0), Mode::Track).outcome,
+        Some(Outcome::Success)
+    );
+    let sc = scenario(0.15);
+    let mut sim = Simulator::new(&sc);
+    let r = sim.step((2.0, 0.0), Mode::Track);
+    assert_eq!(r.outcome, Some(Outcome::Timeout), "t = {}", sim.time());
+    assert!(sim.time() <= 0.15);
+    let sc = scenario(0.05);
+    let sim = Simulator::new(&sc);
+    assert_eq!(sim.outcome(), Some(Outcome::Timeout));
+    assert_eq!(sim.trace().len(), 1);
+    // A limit that is a multiple of dt up to rounding keeps all its steps.
+    let sc = scenario(0.3);
+    let mut sim = Simulator::new(&sc);
+    let mut steps = 0;
+    while sim.outcome().is_none() {
+        sim.step((0.0, 0.0), Mode::Track);
+        steps += 1;
+    }
+    assert_eq!((steps, sim.outcome()), (3, Some(Outcome::Timeout)));
 }

@@ -24,6 +24,10 @@
 //!   moves at most 5 mm per sub-step (at most 64), and within each the closest
 //!   approach of the two linearly moving centres is exact; the only
 //!   approximation is the chord of the obstacle's own path at a patrol's turn.
+//! * **Time limit**: the episode runs at most `floor(time_limit / dt)` steps
+//!   (to within 1e-9 of a step), the whole steps that end within the limit,
+//!   and is a timeout when the last of them ends without a collision or the
+//!   goal; so a success is never later than the limit.
 //! * **Goal**: success when the segment swept by the centre during a step comes
 //!   within `goal.tolerance` of the goal (checked after collision).
 //!
@@ -193,7 +197,10 @@ impl<'a> Simulator<'a> {
             v: 0.0,
             omega: 0.0,
         };
-        let max_steps = ((spec.sim.time_limit / spec.sim.dt) - 1e-9).ceil().max(1.0) as usize;
+        // The whole steps that end within the limit: an episode never runs
+        // past `time_limit`, so a success is always within it (a limit below
+        // `dt` leaves no step, and the episode is a timeout at t = 0).
+        let max_steps = ((spec.sim.time_limit / spec.sim.dt) + 1e-9).floor() as usize;
         let mut sim = Simulator {
             scenario,
             state,
@@ -218,6 +225,8 @@ impl<'a> Simulator<'a> {
         let p = state.position();
         if sim.map_hit(p, p) || sim.obstacle_hit(p, p, 0.0, 0.0) {
             sim.done = Some(Outcome::Collision);
+        } else if max_steps == 0 {
+            sim.done = Some(Outcome::Timeout);
         }
         sim
     }
