@@ -2,7 +2,7 @@
 # Builds every fuzz target and runs each one for a short time, seeded from
 # the small files in tests/data, the seeds in fuzz/seeds and the kept crash
 # inputs in tests/data/fuzz/<target>. Exits non-zero when a target crashes,
-# times out, runs out of memory or fails to build.
+# times out, runs out of memory or fails to build. `.ci/run` runs it.
 #
 #   fuzz/smoke.sh                 # every target, 10 s each
 #   FUZZ_SECONDS=90 fuzz/smoke.sh movingai_map pgm
@@ -10,9 +10,15 @@
 # Environment: FUZZ_SECONDS (time per target, default 10), FUZZ_RUNS (largest
 # number of executions per target, default 2000000), FUZZ_VMEM_KB (address
 # space of a target, default 262144 = 256 MB), FUZZ_LOG (a file that gets
-# one summary line per target). Needs cargo-fuzz; it is installed from
-# crates.io when missing. Stable toolchain: no sanitizer (-s none), debug
-# assertions on (-a) so integer overflow is a crash. See docs/robustness.md.
+# one summary line per target), FUZZ_TARGET_DIR (the fuzz build's target
+# directory, default fuzz/target; never the main crate's target/).
+#
+# Needs cargo and a C++ compiler (libfuzzer-sys compiles libFuzzer), not
+# cargo-fuzz: it runs the `cargo build` that `cargo fuzz build -s none -a`
+# runs (cargo-fuzz 0.13), with the same RUSTFLAGS, so the binaries are the
+# same and `cargo fuzz run -s none -a TARGET` afterwards reuses them. Stable
+# toolchain: no sanitizer (-s none), debug assertions on (-a; overflow checks
+# follow them) so an integer overflow is a crash. See docs/robustness.md.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -21,20 +27,55 @@ seconds="${FUZZ_SECONDS:-10}"
 runs="${FUZZ_RUNS:-2000000}"
 log="${FUZZ_LOG:-}"
 vmem_kb="${FUZZ_VMEM_KB:-262144}"
-bin_dir="fuzz/target/$(rustc -vV | sed -n "s/^host: //p")/release"
+host="$(rustc -vV | sed -n "s/^host: //p")"
+target_dir="${FUZZ_TARGET_DIR:-fuzz/target}"
+bin_dir="$target_dir/$host/release"
 
-if ! cargo fuzz --version >/dev/null 2>&1; then
-    echo "smoke: installing cargo-fuzz" >&2
-    cargo install cargo-fuzz --locked
+# The RUSTFLAGS of `cargo fuzz build -s none -a` on Linux, in its order
+# (cargo-fuzz 0.13.2, src/project.rs: `Project::cargo`): SanitizerCoverage
+# with inline 8-bit counters, a PC table, comparison tracing and stack depth
+# (what libFuzzer reads), `cfg(fuzzing)`, no branch folding, debug
+# assertions, one codegen unit (so ThinLTO can still inline across the
+# instrumented code). The user's own RUSTFLAGS go last, as cargo-fuzz does.
+fuzz_rustflags=(
+    -Cpasses=sancov-module
+    -Cllvm-args=-sanitizer-coverage-level=4
+    -Cllvm-args=-sanitizer-coverage-inline-8bit-counters
+    -Cllvm-args=-sanitizer-coverage-pc-table
+    -Cllvm-args=-sanitizer-coverage-trace-compares
+    --cfg fuzzing
+    -Cllvm-args=-simplifycfg-branch-fold-threshold=0
+    -Cllvm-args=-sanitizer-coverage-stack-depth
+    -Cdebug-assertions
+    -Ccodegen-units=1
+)
+
+cxx="${CXX:-c++}"
+if ! command -v "$cxx" >/dev/null 2>&1; then
+    echo "smoke: no C++ compiler ($cxx): libfuzzer-sys needs one to compile libFuzzer (apt-get install g++)" >&2
+    exit 1
 fi
 
-cargo fuzz build -s none -a
+# `--target` keeps the flags off build scripts and proc macros (they are
+# not linked with libFuzzer); `--locked`: fuzz/Cargo.lock is committed.
+echo "smoke: building the fuzz targets in $target_dir" >&2
+RUSTFLAGS="${fuzz_rustflags[*]}${RUSTFLAGS:+ $RUSTFLAGS}" \
+    cargo build --manifest-path fuzz/Cargo.toml --target "$host" --release \
+    --config 'profile.release.debug="line-tables-only"' \
+    --locked --bins --target-dir "$target_dir"
 
 if [ "$#" -gt 0 ]; then
     targets=("$@")
 else
-    mapfile -t targets < <(cargo fuzz list)
+    # Every [[bin]] of fuzz/Cargo.toml (`cargo fuzz list` without cargo-fuzz).
+    mapfile -t targets < <(sed -n '/^\[\[bin\]\]/,/^name/ s/^name *= *"\(.*\)"/\1/p' fuzz/Cargo.toml)
 fi
+for target in "${targets[@]}"; do
+    if [ ! -x "$bin_dir/$target" ]; then
+        echo "smoke: no fuzz target $target (the [[bin]] names of fuzz/Cargo.toml)" >&2
+        exit 1
+    fi
+done
 
 # Copies the seed files of one target into its (untracked) corpus directory.
 seed() {
@@ -100,6 +141,8 @@ for target in "${targets[@]}"; do
         ) >"$out" 2>&1; then
             echo "smoke: $target: a kept input in tests/data/fuzz/$target fails:" >&2
             grep -E "panicked|Running:|ERROR: libFuzzer|memory allocation" "$out" | head -n 20 >&2 || true
+            echo "smoke: the end of its output:" >&2
+            tail -n 30 "$out" >&2
             status=1
             echo "$target: kept inputs FAILED" >>"${log:-/dev/null}"
             rm -f "$out"
@@ -128,6 +171,10 @@ for target in "${targets[@]}"; do
         result="FAILED (exit $rc)"
         status=1
         grep -E "panicked|ERROR: libFuzzer|SUMMARY|Test unit written|deadly signal|timeout|out-of-memory" "$out" | head -n 20 >&2 || true
+        # The end of the output: the stack and, for a small input, its
+        # Base64 (the artifact itself stays on the machine that ran it).
+        echo "smoke: the end of its output:" >&2
+        tail -n 30 "$out" >&2
     fi
     line="$target: ${execs:-?} execs in ${took:-?} s (${rate:-?}/s), peak RSS ${rss:-?} MB, slowest input ${slowest:-?} s: $result"
     echo "smoke: $line" >&2
