@@ -56,6 +56,15 @@ if ! command -v "$cxx" >/dev/null 2>&1; then
     exit 1
 fi
 
+# fuzz/Cargo.lock also pins the main crate's dependencies (not its
+# dev-dependencies): a dependency added to Cargo.toml needs it updated.
+if ! meta_err="$(cargo metadata --manifest-path fuzz/Cargo.toml --locked --format-version 1 2>&1 >/dev/null)"; then
+    echo "$meta_err" >&2
+    echo "smoke: if fuzz/Cargo.lock is out of date (a dependency of Cargo.toml changed), run" >&2
+    echo "smoke: 'cargo metadata --manifest-path fuzz/Cargo.toml --format-version 1 >/dev/null' and commit fuzz/Cargo.lock" >&2
+    exit 1
+fi
+
 # `--target` keeps the flags off build scripts and proc macros (they are
 # not linked with libFuzzer); `--locked`: fuzz/Cargo.lock is committed.
 echo "smoke: building the fuzz targets in $target_dir" >&2
