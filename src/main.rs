@@ -11,10 +11,14 @@ use iaco_qdwa::{Error, ErrorKind};
 
 /// Mobile-robot navigation on occupancy grids: ACO/IACO, DWA/QDWA and their hybrid.
 #[derive(Debug, Parser)]
-#[command(name = "iaco-qdwa", version, about, long_about = None)]
+#[command(name = "iaco-qdwa", version, about, long_about = None, args_conflicts_with_subcommands = true)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// The demo (no subcommand) only: write into a non-empty `out/` that was
+    /// not written by iaco-qdwa (no `.iaco-qdwa-output.json`).
+    #[arg(long)]
+    force: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -45,7 +49,7 @@ fn try_main(cli: Cli) -> Outcome {
         Some(Command::Scenarios(args)) => cli::scenarios::run(&args),
         Some(Command::Train(args)) => cli::train::run(&args),
         Some(Command::Render(args)) => cli::render::run(&args),
-        None => cli::demo::run(),
+        None => cli::demo::run(cli.force),
         Some(Command::Experiment(args)) => cli::experiment::run(args),
         Some(Command::Navigate(args)) => cli::navigate::run(&args),
     }

@@ -10,7 +10,7 @@ use std::path::Path;
 use iaco_qdwa::Error;
 use iaco_qdwa::combos::{COMBOS, QdwaSetup, RefineParams, classify, run_combo};
 use iaco_qdwa::experiment::dynamic::run_file;
-use iaco_qdwa::experiment::write_atomic;
+use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
 use iaco_qdwa::nav::Navigator;
 use iaco_qdwa::render::{Format, render_run_map, render_speed, replay_html};
 
@@ -20,8 +20,17 @@ pub const SCENARIO: &str = "dynamic-state1";
 pub const SEED: u64 = 1;
 
 /// Runs the demo: `Ok(true)` whenever the run was made and its files written.
-pub fn run() -> Result<bool, Error> {
+pub fn run(force: bool) -> Result<bool, Error> {
     let scenario = iaco_qdwa::scenario::load(SCENARIO)?;
+    // Checked before the run: a refused `out/` costs nothing.
+    let target = Prepared::new(
+        Path::new("out"),
+        OutputSpec {
+            command: "demo".to_string(),
+            args: Vec::new(),
+            force,
+        },
+    )?;
     let combo = COMBOS[3];
     let run = run_combo(
         &scenario,
@@ -32,17 +41,22 @@ pub fn run() -> Result<bool, Error> {
         &RefineParams::default(),
     )?;
     let e = &run.episode;
-    let dir = Path::new("out");
     let file = run_file(&scenario, e)?;
     let record = serde_json::to_string(&file)
         .map_err(|err| Error::failed(format!("cannot encode the run: {err}")))?;
-    write_atomic(&dir.join("run.json"), format!("{record}\n").as_bytes())?;
-    write_atomic(&dir.join("demo.svg"), &render_run_map(&file, Format::Svg)?)?;
-    write_atomic(
-        &dir.join("demo-speed.svg"),
-        &render_speed(&file, Format::Svg)?,
-    )?;
-    write_atomic(&dir.join("demo.html"), replay_html(&file)?.as_bytes())?;
+    let record = format!("{record}\n");
+    let map_svg = render_run_map(&file, Format::Svg)?;
+    let speed_svg = render_speed(&file, Format::Svg)?;
+    let replay = replay_html(&file)?;
+    if let Some(notice) = target.notice() {
+        eprintln!("{notice}");
+    }
+    target.write([
+        ("run.json", record.as_bytes()),
+        ("demo.svg", map_svg.as_slice()),
+        ("demo-speed.svg", speed_svg.as_slice()),
+        ("demo.html", replay.as_bytes()),
+    ])?;
     let m = &e.metrics;
     println!(
         "iaco-qdwa demo: {} on {} (Section 5.3, State 1), seed {SEED}",

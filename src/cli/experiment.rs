@@ -9,6 +9,7 @@ use clap::Args;
 use iaco_qdwa::Error;
 use iaco_qdwa::experiment::DEFAULT_SEED;
 use iaco_qdwa::experiment::{self, ExperimentConfig, MAX_RUNS, Progress};
+use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
 
 /// Arguments of `experiment`.
 #[derive(Debug, Args)]
@@ -30,6 +31,10 @@ pub struct ExperimentArgs {
     /// Print results.json on stdout instead of the report summary.
     #[arg(long)]
     pub json: bool,
+    /// Write into a non-empty output directory that was not written by
+    /// iaco-qdwa (no `.iaco-qdwa-output.json`); its other files are kept.
+    #[arg(long)]
+    pub force: bool,
 }
 
 struct Bar(indicatif::ProgressBar);
@@ -72,7 +77,23 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
     }
     let out_dir = args
         .out
+        .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&args.name));
+    // The output directory is checked before the (long) run: a refused
+    // directory costs nothing and gets nothing written.
+    let mut manifest_args = Vec::new();
+    if let Some(r) = args.runs {
+        manifest_args.extend(["--runs".to_string(), r.to_string()]);
+    }
+    manifest_args.extend(["--seed".to_string(), args.seed.to_string()]);
+    let target = Prepared::new(
+        &out_dir,
+        OutputSpec {
+            command: format!("experiment {}", args.name),
+            args: manifest_args,
+            force: args.force,
+        },
+    )?;
     let bar = (std::io::stderr().is_terminal() && !args.json).then(|| {
         let bar = indicatif::ProgressBar::new(0);
         bar.set_style(
@@ -97,7 +118,15 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
     }
     let mut output = output;
     output.files.extend(bar_charts(&output.results)?);
-    experiment::write_output(&out_dir, &output)?;
+    if let Some(notice) = target.notice() {
+        eprintln!("{notice}");
+    }
+    let files = experiment::output_files(&output)?;
+    target.write(
+        files
+            .iter()
+            .map(|f| (f.name.as_str(), f.contents.as_slice())),
+    )?;
     if args.json {
         let json =
             serde_json::to_string(&output.results).map_err(|e| Error::failed(e.to_string()))?;

@@ -18,8 +18,8 @@ use std::path::PathBuf;
 use iaco_qdwa::Error;
 use iaco_qdwa::combos::{Combo, LocalKind, QdwaSetup, RefineParams, local_planner_in, run_combo};
 use iaco_qdwa::experiment::training::MAX_EPISODES;
-use iaco_qdwa::experiment::write_atomic;
 use iaco_qdwa::global::PlannerKind;
+use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
 use iaco_qdwa::local::qdwa::Mode as QdwaMode;
 use iaco_qdwa::local::qtable::QTable;
 use iaco_qdwa::nav::{Episode, Navigator, StraightLine};
@@ -56,6 +56,10 @@ pub struct NavigateArgs {
     /// (`replay.html`), each atomically.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// With `--out`: write into a non-empty directory that was not written by
+    /// iaco-qdwa (no `.iaco-qdwa-output.json`); its other files are kept.
+    #[arg(long, requires = "out")]
+    pub force: bool,
 }
 
 /// Loads a scenario by path or embedded name.
@@ -84,6 +88,18 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
             &format!("[0, {MAX_EPISODES}]"),
         ));
     }
+    // The output directory is checked before the run.
+    let target = match &args.out {
+        Some(dir) => Some(Prepared::new(
+            dir,
+            OutputSpec {
+                command: "navigate".to_string(),
+                args: manifest_args(args),
+                force: args.force,
+            },
+        )?),
+        None => None,
+    };
     let nav = Navigator::default();
     let episode = if args.global == "straight" {
         let table = args.qtable.as_deref().map(QTable::load).transpose()?;
@@ -120,25 +136,22 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         serde_json::to_string(&run_file)
             .map_err(|e| Error::failed(format!("cannot encode the run as JSON: {e}")))
     };
-    if let Some(dir) = &args.out {
-        std::fs::create_dir_all(dir).map_err(|e| {
-            Error::failed(format!("cannot create the output directory: {e}")).with_file(dir)
-        })?;
-        let text = json()? + "\n";
-        write_atomic(&dir.join("run.json"), text.as_bytes())?;
-        write_atomic(
-            &dir.join("map.svg"),
-            &render_run_map(&run_file, Format::Svg)?,
-        )?;
-        write_atomic(
-            &dir.join("map.png"),
-            &render_run_map(&run_file, Format::Png)?,
-        )?;
-        write_atomic(
-            &dir.join("speed.svg"),
-            &render_speed(&run_file, Format::Svg)?,
-        )?;
-        write_atomic(&dir.join("replay.html"), replay_html(&run_file)?.as_bytes())?;
+    if let Some(target) = target {
+        if let Some(notice) = target.notice() {
+            eprintln!("{notice}");
+        }
+        let run_json = json()? + "\n";
+        let map_svg = render_run_map(&run_file, Format::Svg)?;
+        let map_png = render_run_map(&run_file, Format::Png)?;
+        let speed_svg = render_speed(&run_file, Format::Svg)?;
+        let replay = replay_html(&run_file)?;
+        target.write([
+            ("run.json", run_json.as_bytes()),
+            ("map.svg", map_svg.as_slice()),
+            ("map.png", map_png.as_slice()),
+            ("speed.svg", speed_svg.as_slice()),
+            ("replay.html", replay.as_bytes()),
+        ])?;
     }
     let text = if args.json {
         json()? + "\n"
@@ -153,6 +166,27 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         return Err(Error::failed(format!("cannot write to stdout: {e}")));
     }
     Ok(true)
+}
+
+/// The time-independent arguments recorded in the output manifest.
+fn manifest_args(args: &NavigateArgs) -> Vec<String> {
+    let mut v = vec![
+        args.scenario.clone(),
+        "--global".to_string(),
+        args.global.clone(),
+        "--local".to_string(),
+        args.local.clone(),
+        "--seed".to_string(),
+        args.seed.to_string(),
+    ];
+    match &args.qtable {
+        Some(q) => v.extend(["--qtable".to_string(), q.display().to_string()]),
+        None => v.extend([
+            "--train-episodes".to_string(),
+            args.train_episodes.to_string(),
+        ]),
+    }
+    v
 }
 
 fn summary(e: &Episode) -> String {

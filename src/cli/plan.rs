@@ -109,9 +109,11 @@ pub fn run(args: &PlanArgs) -> Result<bool> {
     let mut queries = Vec::new();
     if let Some(scen) = &args.scen {
         if args.limit == Some(0) {
-            return Err(
-                Error::bad_input("0 queries requested, expected at least 1").with_field("limit")
-            );
+            return Err(Error::out_of_range(
+                "--limit",
+                0.0,
+                "an integer in [1, inf): the number of queries to run",
+            ));
         }
         let entries = read_scen(scen)?;
         check_scen(&entries, &grid, scen)?;

@@ -292,14 +292,28 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
 
 /// Writes `results.json`, `report.md` and the other files into `dir`, each atomically.
 pub fn write_output(dir: &Path, output: &ExperimentOutput) -> Result<()> {
-    let json = serde_json::to_string_pretty(&output.results)
-        .map_err(|e| Error::failed(format!("cannot serialise results: {e}")))?;
-    for f in &output.files {
+    for f in output_files(output)? {
         write_atomic(&dir.join(&f.name), &f.contents)?;
     }
-    write_atomic(&dir.join("report.md"), output.markdown.as_bytes())?;
-    // results.json last: its presence marks a complete run.
-    write_atomic(&dir.join("results.json"), json.as_bytes())
+    Ok(())
+}
+
+/// Every file of an experiment's output directory in the order they are
+/// written: the figures and data files, `report.md`, then `results.json`
+/// last (its presence marks a complete run).
+pub fn output_files(output: &ExperimentOutput) -> Result<Vec<OutputFile>> {
+    let json = serde_json::to_string_pretty(&output.results)
+        .map_err(|e| Error::failed(format!("cannot serialise results: {e}")))?;
+    let mut files = output.files.clone();
+    files.push(OutputFile {
+        name: "report.md".to_string(),
+        contents: output.markdown.as_bytes().to_vec(),
+    });
+    files.push(OutputFile {
+        name: "results.json".to_string(),
+        contents: json.into_bytes(),
+    });
+    Ok(files)
 }
 
 /// Formats a number for a report: 3 significant decimals, no `-0.000`.

@@ -160,10 +160,11 @@ fn check_positive(name: &str, v: f64) -> Result<()> {
 /// Checks an integer count against `[lo, hi]`.
 pub(crate) fn check_count(name: &str, v: usize, lo: usize, hi: usize) -> Result<()> {
     if v < lo || v > hi {
-        return Err(Error::bad_input(format!(
-            "{v} is out of range, expected an integer in [{lo}, {hi}]"
-        ))
-        .with_field(name));
+        return Err(Error::out_of_range(
+            name,
+            v as f64,
+            &format!("an integer in [{lo}, {hi}]"),
+        ));
     }
     Ok(())
 }

@@ -6,6 +6,7 @@
 //! what was found and what was expected. The rules are in `docs/formats.md`.
 
 pub mod movingai;
+pub mod output_dir;
 pub mod rosmap;
 
 use std::path::Path;

@@ -6,6 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::scenario::RobotSpec;
 
 /// How the three terms of J (Eq. 16) are scaled before weighting: the
 /// **choice** of equations.md.
@@ -120,8 +121,14 @@ impl Default for DwaParams {
     }
 }
 
-/// Most samples per axis and rollout steps accepted, so a cycle stays bounded.
+/// Most rollout steps (`predict_time / rollout_dt`, or `/ dt` without
+/// `rollout_dt`) accepted, so a cycle stays bounded.
 pub const MAX_SAMPLES_PER_AXIS: f64 = 10_000.0;
+
+/// Most samples per axis of the dynamic window (`window width / resolution`):
+/// the square root of [`crate::local::dwa::MAX_SAMPLES`], the per-axis count
+/// beyond which the DWA cycle would coarsen the resolution.
+pub const MAX_WINDOW_SAMPLES_PER_AXIS: f64 = 500.0;
 
 impl DwaParams {
     /// Checks every parameter against its documented range.
@@ -146,7 +153,11 @@ impl DwaParams {
             return Err(Error::out_of_range(
                 "rollout_dt",
                 h,
-                "at least predict_time / 10000",
+                &format!(
+                    "[predict_time / 10000, predict_time] = [{}, {}] s",
+                    self.predict_time / MAX_SAMPLES_PER_AXIS,
+                    self.predict_time
+                ),
             ));
         }
         for (name, v) in [
@@ -183,6 +194,49 @@ impl DwaParams {
             if v > 1_000_000 {
                 return Err(Error::out_of_range(name, v as f64, "[0, 1000000]"));
             }
+        }
+        Ok(())
+    }
+
+    /// Checks the parameters that produce counts against the robot and the
+    /// control period `dt`: each resolution gives at most
+    /// [`MAX_WINDOW_SAMPLES_PER_AXIS`] samples across the widest dynamic
+    /// window the robot can have (`min(max_speed - min_speed, 2 max_accel dt)`
+    /// in v, `min(2 max_yaw_rate, 2 max_yaw_accel dt)` in omega), and without
+    /// `rollout_dt` the rollout has at most [`MAX_SAMPLES_PER_AXIS`] steps of `dt`.
+    pub fn check_window(&self, robot: &RobotSpec, dt: f64) -> Result<()> {
+        let v_width = (robot.max_speed - robot.min_speed).min(2.0 * robot.max_accel * dt);
+        let w_width = (2.0 * robot.max_yaw_rate).min(2.0 * robot.max_yaw_accel * dt);
+        for (name, res, width, unit) in [
+            ("v_resolution", self.v_resolution, v_width, "m/s"),
+            (
+                "yaw_rate_resolution",
+                self.yaw_rate_resolution,
+                w_width,
+                "rad/s",
+            ),
+        ] {
+            if width.is_finite() && width / res > MAX_WINDOW_SAMPLES_PER_AXIS {
+                return Err(Error::out_of_range(
+                    name,
+                    res,
+                    &format!(
+                        "[{}, inf) {unit}: at most {MAX_WINDOW_SAMPLES_PER_AXIS} samples across \
+                         this robot's widest window of {width} {unit}",
+                        width / MAX_WINDOW_SAMPLES_PER_AXIS
+                    ),
+                ));
+            }
+        }
+        if self.rollout_dt.is_none() && self.predict_time / dt > MAX_SAMPLES_PER_AXIS {
+            return Err(Error::out_of_range(
+                "predict_time",
+                self.predict_time,
+                &format!(
+                    "(0, {}] s: at most {MAX_SAMPLES_PER_AXIS} rollout steps of dt = {dt} s",
+                    MAX_SAMPLES_PER_AXIS * dt
+                ),
+            ));
         }
         Ok(())
     }

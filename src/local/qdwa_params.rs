@@ -166,6 +166,14 @@ impl Default for QdwaParams {
 /// The largest state count a table may have (keeps a table file below ~1 GB).
 pub const MAX_STATES: usize = 10_000_000;
 
+/// The largest `average_window`: the most training episodes
+/// (`experiment::training::MAX_EPISODES`).
+pub const MAX_AVERAGE_WINDOW: usize = 100_000;
+
+/// The largest `max_steps` of a training episode: the step limit of a
+/// scenario (`scenario::MAX_STEPS`).
+pub const MAX_TRAIN_STEPS: usize = 10_000_000;
+
 impl QdwaParams {
     /// Checks every parameter against its documented range.
     pub fn validate(&self) -> Result<()> {
@@ -231,9 +239,13 @@ impl QdwaParams {
             ));
         }
         let mut states = 1usize;
-        for &b in &self.bins {
+        for (i, &b) in self.bins.iter().enumerate() {
             if b == 0 {
-                return Err(Error::out_of_range("bins", 0.0, "every bin count >= 1"));
+                return Err(Error::out_of_range(
+                    &format!("bins[{i}]"),
+                    0.0,
+                    "an integer in [1, inf), with a product of at most 10000000 states",
+                ));
             }
             states = states.saturating_mul(b);
         }
@@ -244,8 +256,19 @@ impl QdwaParams {
                 &format!("a product of at most {MAX_STATES} states"),
             ));
         }
-        if self.average_window == 0 {
-            return Err(Error::out_of_range("average_window", 0.0, "[1, inf)"));
+        if !(1..=MAX_AVERAGE_WINDOW).contains(&self.average_window) {
+            return Err(Error::out_of_range(
+                "average_window",
+                self.average_window as f64,
+                &format!("an integer in [1, {MAX_AVERAGE_WINDOW}]"),
+            ));
+        }
+        if self.max_steps > MAX_TRAIN_STEPS {
+            return Err(Error::out_of_range(
+                "max_steps",
+                self.max_steps as f64,
+                &format!("an integer in [0, {MAX_TRAIN_STEPS}] (0 = time_limit / dt)"),
+            ));
         }
         Ok(())
     }
@@ -274,7 +297,7 @@ mod tests {
         assert_eq!(p.validate().unwrap_err().field(), Some("epsilon"));
         p.epsilon = 0.1;
         p.bins = [8, 0, 8, 5, 5];
-        assert_eq!(p.validate().unwrap_err().field(), Some("bins"));
+        assert_eq!(p.validate().unwrap_err().field(), Some("bins[1]"));
     }
 
     #[test]

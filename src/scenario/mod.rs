@@ -331,13 +331,16 @@ pub fn parse_scenario(
 }
 
 fn finite_point(field: &str, p: [f64; 2]) -> Result<Point> {
-    if p.iter().all(|v| v.is_finite()) {
-        Ok(Point::new(p[0], p[1]))
-    } else {
-        Err(
-            Error::bad_input(format!("[{}, {}] is not a finite point", p[0], p[1]))
-                .with_field(field),
-        )
+    match p.iter().find(|v| !v.is_finite()) {
+        None => Ok(Point::new(p[0], p[1])),
+        Some(&bad) => Err(Error::out_of_range(
+            field,
+            bad,
+            &format!(
+                "a finite coordinate in metres; [{}, {}] is not a finite point",
+                p[0], p[1]
+            ),
+        )),
     }
 }
 
@@ -492,7 +495,10 @@ fn resolve(spec: ScenarioFile, base: &Path, default_name: &str) -> Result<Scenar
         return Err(Error::out_of_range(
             "robot.min_speed",
             r.min_speed,
-            "[-inf, max_speed]",
+            &format!(
+                "a finite speed at most max_speed = {} m/s (negative allows reversing)",
+                r.max_speed
+            ),
         ));
     }
     check_positive("robot.max_yaw_rate", r.max_yaw_rate)?;
@@ -512,18 +518,25 @@ fn resolve(spec: ScenarioFile, base: &Path, default_name: &str) -> Result<Scenar
     check_positive("sim.dt", spec.sim.dt)?;
     check_positive("sim.time_limit", spec.sim.time_limit)?;
     let steps = spec.sim.time_limit / spec.sim.dt;
-    if steps > MAX_STEPS as f64 {
+    if !(spec.sim.time_limit >= spec.sim.dt && steps <= MAX_STEPS as f64) {
         // Plain digits up to 10^15 steps, scientific notation beyond.
         let steps = if steps <= 1e15 {
             format!("{steps:.0}")
         } else {
             format!("{steps:e}")
         };
-        return Err(Error::bad_input(format!(
-            "time_limit {} s / dt {} s = {steps} steps, more than the limit of 10,000,000 steps",
-            spec.sim.time_limit, spec.sim.dt
-        ))
-        .with_field("sim.time_limit"));
+        return Err(Error::out_of_range(
+            "sim.time_limit",
+            spec.sim.time_limit,
+            &format!(
+                "[dt, 10,000,000 dt] = [{}, {}] s, from one step to the limit of 10,000,000 steps; \
+                 time_limit {} s / dt {} s = {steps} steps",
+                spec.sim.dt,
+                spec.sim.dt * MAX_STEPS as f64,
+                spec.sim.time_limit,
+                spec.sim.dt
+            ),
+        ));
     }
     for (what, p) in [("robot.start", start), ("goal.position", goal)] {
         match truth.world_to_cell(p) {
@@ -544,6 +557,9 @@ fn resolve(spec: ScenarioFile, base: &Path, default_name: &str) -> Result<Scenar
         }
     }
     spec.dwa.validate().map_err(|e| e.in_section("dwa"))?;
+    spec.dwa
+        .check_window(&spec.robot, spec.sim.dt)
+        .map_err(|e| e.in_section("dwa"))?;
     spec.qdwa.validate().map_err(|e| e.in_section("qdwa"))?;
     spec.aco.validate().map_err(|e| e.in_section("aco"))?;
     spec.pso.validate().map_err(|e| e.in_section("pso"))?;

@@ -1,0 +1,367 @@
+//! Output directories: the rule every command that writes a directory keeps
+//! (`experiment --out`, `navigate --out`, the demo's `out/`).
+//!
+//! Each command writes a manifest, [`MANIFEST`], into its output directory:
+//! the command, its time-independent arguments and the list of files it
+//! wrote. Writing into a directory is allowed when
+//!
+//! * it does not exist (it is created),
+//! * it is empty, or holds nothing but other output directories of this tool
+//!   (subdirectories with a manifest, such as `out/static` beside the demo's
+//!   files in `out/`),
+//! * it holds a manifest: a previous output of this tool. Its listed files
+//!   are replaced, [`Prepared::notice`] says so in one line, and files listed
+//!   in the old manifest but not written again are removed. Nothing else in
+//!   the directory is touched (a file the user added beside our output stays).
+//!
+//! Any other non-empty directory is refused with a bad-input error (exit
+//! status 2) naming it and saying to pass `--force` or choose another
+//! `--out`; nothing is written. With `force` such a directory is written into
+//! as if it were ours: its other files stay untouched.
+//!
+//! Every file, the manifest included, is written to a temporary name and
+//! renamed ([`crate::io::write_file_atomic`]). Before the first file is
+//! written the manifest is rewritten to list the old files and the new ones,
+//! so an interrupted run leaves a directory this tool still recognises; the
+//! final manifest lists exactly the files of this run.
+
+use std::collections::BTreeSet;
+use std::path::{Component, Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::io::write_file_atomic;
+
+/// The manifest's file name inside an output directory.
+pub const MANIFEST: &str = ".iaco-qdwa-output.json";
+
+/// The contents of [`MANIFEST`].
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// Always `iaco-qdwa`.
+    pub tool: String,
+    /// The command, with its subcommand and positional name: `experiment static`.
+    pub command: String,
+    /// The time-independent arguments, as given (`--runs`, `--seed`, ...).
+    pub args: Vec<String>,
+    /// The files written, relative to the directory, `/`-separated, sorted.
+    pub files: Vec<String>,
+}
+
+impl Manifest {
+    /// Reads a directory's manifest: `Ok(None)` when there is none, an error
+    /// when it exists but is not one of ours (malformed, or listing a path
+    /// outside the directory).
+    pub fn read(dir: &Path) -> Result<Option<Manifest>> {
+        let path = dir.join(MANIFEST);
+        if !path.is_file() {
+            return Ok(None);
+        }
+        let text = crate::io::read_text(&path)?;
+        let m: Manifest = serde_json::from_str(&text).map_err(|e| {
+            Error::bad_input(format!(
+                "not an iaco-qdwa output manifest ({e}); pass --force to write here anyway \
+                 or choose another --out"
+            ))
+            .with_file(&path)
+        })?;
+        if m.tool != TOOL {
+            return Err(Error::bad_input(format!(
+                "written by {:?}, not iaco-qdwa; pass --force to write here anyway or choose \
+                 another --out",
+                m.tool
+            ))
+            .with_file(&path));
+        }
+        if let Some(bad) = m.files.iter().find(|f| !is_relative_name(f)) {
+            return Err(Error::bad_input(format!(
+                "lists {bad:?}, which is not a plain relative path inside the directory; \
+                 pass --force to write here anyway or choose another --out"
+            ))
+            .with_file(&path));
+        }
+        Ok(Some(m))
+    }
+}
+
+const TOOL: &str = "iaco-qdwa";
+
+/// `a/b.svg`: relative, no `..`, no root, not the manifest itself.
+fn is_relative_name(name: &str) -> bool {
+    let p = Path::new(name);
+    !name.is_empty()
+        && name != MANIFEST
+        && p.components().all(|c| matches!(c, Component::Normal(_)))
+}
+
+/// What a command is about to write, and where.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct OutputSpec {
+    /// The command: `experiment static`, `navigate`, `demo`.
+    pub command: String,
+    /// Its time-independent arguments.
+    pub args: Vec<String>,
+    /// Write into a non-empty directory that holds no manifest.
+    pub force: bool,
+}
+
+/// A directory checked against the rule and ready to be written.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    dir: PathBuf,
+    spec: OutputSpec,
+    previous: Option<Manifest>,
+}
+
+impl Prepared {
+    /// Checks `dir` against the rule (see the module documentation) and
+    /// creates it when missing. Nothing is written yet.
+    pub fn new(dir: &Path, spec: OutputSpec) -> Result<Prepared> {
+        let prepared = |previous| Prepared {
+            dir: dir.to_path_buf(),
+            spec: spec.clone(),
+            previous,
+        };
+        match std::fs::metadata(dir) {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                std::fs::create_dir_all(dir).map_err(|e| {
+                    Error::failed(format!("cannot create the output directory: {e}")).with_file(dir)
+                })?;
+                return Ok(prepared(None));
+            }
+            Err(e) => {
+                return Err(
+                    Error::failed(format!("cannot read the output directory: {e}")).with_file(dir),
+                );
+            }
+            Ok(m) if !m.is_dir() => {
+                return Err(Error::bad_input(
+                    "exists and is not a directory, expected a directory (or a new name) for the output",
+                )
+                .with_file(dir));
+            }
+            Ok(_) => {}
+        }
+        let previous = match Manifest::read(dir) {
+            Ok(m) => m,
+            Err(_) if spec.force => None,
+            Err(e) => return Err(e),
+        };
+        if previous.is_none() && !spec.force && !is_empty_for_output(dir)? {
+            return Err(Error::bad_input(format!(
+                "output directory {} is not empty and holds no {MANIFEST} (it was not \
+                 written by iaco-qdwa); pass --force to write into it anyway, or choose \
+                 another --out",
+                dir.display()
+            ))
+            .with_file(dir));
+        }
+        Ok(prepared(previous))
+    }
+
+    /// The directory.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// The one-line notice for stderr when a previous output is replaced:
+    /// `replacing the previous output in DIR (iaco-qdwa experiment static, 12 files)`.
+    pub fn notice(&self) -> Option<String> {
+        self.previous.as_ref().map(|m| {
+            format!(
+                "replacing the previous output in {} (iaco-qdwa {}, {} file{})",
+                self.dir.display(),
+                m.command,
+                m.files.len(),
+                if m.files.len() == 1 { "" } else { "s" }
+            )
+        })
+    }
+
+    /// Writes `files` (name relative to the directory, contents) in order,
+    /// each atomically, then removes the files the previous manifest listed
+    /// and this run did not write, then writes the final manifest. Returns
+    /// the manifest written.
+    pub fn write<'a>(
+        self,
+        files: impl IntoIterator<Item = (&'a str, &'a [u8])>,
+    ) -> Result<Manifest> {
+        let files: Vec<(&str, &[u8])> = files.into_iter().collect();
+        let mut names = BTreeSet::new();
+        for (name, _) in &files {
+            if !is_relative_name(name) {
+                return Err(Error::failed(format!(
+                    "output file name {name:?} is not a plain relative path"
+                ))
+                .with_file(&self.dir));
+            }
+            names.insert(name.to_string());
+        }
+        let old: BTreeSet<String> = self
+            .previous
+            .as_ref()
+            .map(|m| m.files.iter().cloned().collect())
+            .unwrap_or_default();
+        // While writing, the manifest lists every file that may be present.
+        let during: Vec<String> = old.union(&names).cloned().collect();
+        self.write_manifest(during)?;
+        for (name, contents) in &files {
+            let path = self.dir.join(name);
+            if let Some(parent) = path.parent() {
+                std::fs::create_dir_all(parent).map_err(|e| {
+                    Error::failed(format!("cannot create directory: {e}")).with_file(parent)
+                })?;
+            }
+            write_file_atomic(&path, contents)?;
+        }
+        for stale in old.difference(&names) {
+            let path = self.dir.join(stale);
+            match std::fs::remove_file(&path) {
+                Ok(()) => remove_empty_parents(&self.dir, &path),
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(e) => {
+                    return Err(Error::failed(format!(
+                        "cannot remove a file of the previous output: {e}"
+                    ))
+                    .with_file(&path));
+                }
+            }
+        }
+        self.write_manifest(names.into_iter().collect())
+    }
+
+    fn write_manifest(&self, files: Vec<String>) -> Result<Manifest> {
+        let m = Manifest {
+            tool: TOOL.to_string(),
+            command: self.spec.command.clone(),
+            args: self.spec.args.clone(),
+            files,
+        };
+        let json = serde_json::to_string_pretty(&m)
+            .map_err(|e| Error::failed(format!("cannot encode the manifest: {e}")))?;
+        write_file_atomic(&self.dir.join(MANIFEST), format!("{json}\n").as_bytes())?;
+        Ok(m)
+    }
+}
+
+/// Empty, or holding nothing but subdirectories that are output directories
+/// of this tool themselves.
+fn is_empty_for_output(dir: &Path) -> Result<bool> {
+    let entries = std::fs::read_dir(dir).map_err(|e| {
+        Error::failed(format!("cannot list the output directory: {e}")).with_file(dir)
+    })?;
+    for entry in entries {
+        let entry = entry.map_err(|e| {
+            Error::failed(format!("cannot list the output directory: {e}")).with_file(dir)
+        })?;
+        let path = entry.path();
+        if !(path.is_dir() && path.join(MANIFEST).is_file()) {
+            return Ok(false);
+        }
+    }
+    Ok(true)
+}
+
+/// Removes the now-empty directories between `file` and `root` (exclusive).
+fn remove_empty_parents(root: &Path, file: &Path) {
+    let mut dir = file.parent();
+    while let Some(d) = dir {
+        if d == root || !d.starts_with(root) {
+            break;
+        }
+        // Fails (and stops) when the directory is not empty: that is the point.
+        if std::fs::remove_dir(d).is_err() {
+            break;
+        }
+        dir = d.parent();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn temp(name: &str) -> PathBuf {
+        let d =
+            std::env::temp_dir().join(format!("iaco-qdwa-outdir-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        d
+    }
+
+    fn spec(force: bool) -> OutputSpec {
+        OutputSpec {
+            command: "experiment static".into(),
+            args: vec!["--runs".into(), "2".into()],
+            force,
+        }
+    }
+
+    #[test]
+    fn fresh_then_replaced_then_stale_removed() {
+        let d = temp("cycle");
+        let p = Prepared::new(&d, spec(false)).unwrap();
+        assert_eq!(p.notice(), None);
+        p.write([("a.txt", &b"1"[..]), ("sub/b.txt", &b"2"[..])])
+            .unwrap();
+        std::fs::write(d.join("mine.txt"), "user").unwrap();
+        let p = Prepared::new(&d, spec(false)).unwrap();
+        let notice = p.notice().unwrap();
+        assert!(
+            notice.contains("(iaco-qdwa experiment static, 2 files)"),
+            "{notice}"
+        );
+        let m = p.write([("a.txt", &b"3"[..])]).unwrap();
+        assert_eq!(m.files, vec!["a.txt".to_string()]);
+        assert_eq!(std::fs::read_to_string(d.join("a.txt")).unwrap(), "3");
+        assert!(
+            !d.join("sub").exists(),
+            "stale file and its empty dir removed"
+        );
+        assert_eq!(std::fs::read_to_string(d.join("mine.txt")).unwrap(), "user");
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn foreign_directory_is_refused_unless_forced() {
+        let d = temp("foreign");
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::write(d.join("thesis.tex"), "x").unwrap();
+        let e = Prepared::new(&d, spec(false)).unwrap_err();
+        assert_eq!(e.kind(), crate::ErrorKind::BadInput);
+        assert!(e.to_string().contains("--force"), "{e}");
+        assert!(!d.join(MANIFEST).exists());
+        Prepared::new(&d, spec(true))
+            .unwrap()
+            .write([("a.txt", &b"1"[..])])
+            .unwrap();
+        assert!(d.join(MANIFEST).exists());
+        assert_eq!(std::fs::read_to_string(d.join("thesis.tex")).unwrap(), "x");
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn manifest_naming_outside_paths_is_not_ours() {
+        let d = temp("evil");
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::write(
+            d.join(MANIFEST),
+            r#"{"tool":"iaco-qdwa","command":"x","args":[],"files":["../victim"]}"#,
+        )
+        .unwrap();
+        let e = Prepared::new(&d, spec(false)).unwrap_err();
+        assert!(e.to_string().contains("../victim"), "{e}");
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn subdirectories_holding_outputs_count_as_empty() {
+        let d = temp("nested");
+        Prepared::new(&d.join("static"), spec(false))
+            .unwrap()
+            .write([("r.json", &b"{}"[..])])
+            .unwrap();
+        Prepared::new(&d, spec(false)).unwrap();
+        let _ = std::fs::remove_dir_all(&d);
+    }
+}
