@@ -55,8 +55,15 @@ impl Error {
     }
 
     /// A parameter outside its valid range: names the parameter, the value and the range.
+    /// Very large and very small magnitudes are shown in scientific notation
+    /// (`1e-300`, not three hundred digits).
     pub fn out_of_range(field: &str, value: f64, range: &str) -> Self {
-        Error::bad_input(format!("{value} is out of range, expected {range}")).with_field(field)
+        let shown = if value != 0.0 && value.is_finite() && !(1e-6..1e16).contains(&value.abs()) {
+            format!("{value:e}")
+        } else {
+            format!("{value}")
+        };
+        Error::bad_input(format!("{shown} is out of range, expected {range}")).with_field(field)
     }
 
     /// A file that could not be read (missing, unreadable): bad input.

@@ -125,6 +125,11 @@ impl Default for DwaParams {
 /// `rollout_dt`) accepted, so a cycle stays bounded.
 pub const MAX_SAMPLES_PER_AXIS: f64 = 10_000.0;
 
+/// `x` rounded to 7 significant digits, for messages.
+fn round7(x: f64) -> f64 {
+    format!("{x:.6e}").parse().unwrap_or(x)
+}
+
 /// Most samples per axis of the dynamic window (`window width / resolution`):
 /// the square root of [`crate::local::dwa::MAX_SAMPLES`], the per-axis count
 /// beyond which the DWA cycle would coarsen the resolution.
@@ -216,14 +221,16 @@ impl DwaParams {
                 "rad/s",
             ),
         ] {
-            if width.is_finite() && width / res > MAX_WINDOW_SAMPLES_PER_AXIS {
+            // The relative tolerance keeps the bound as printed (7 digits) accepted.
+            if width.is_finite() && width / res > MAX_WINDOW_SAMPLES_PER_AXIS * (1.0 + 1e-6) {
                 return Err(Error::out_of_range(
                     name,
                     res,
                     &format!(
                         "[{}, inf) {unit}: at most {MAX_WINDOW_SAMPLES_PER_AXIS} samples across \
                          this robot's widest window of {width} {unit}",
-                        width / MAX_WINDOW_SAMPLES_PER_AXIS
+                        round7(width / MAX_WINDOW_SAMPLES_PER_AXIS),
+                        width = round7(width)
                     ),
                 ));
             }

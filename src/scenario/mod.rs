@@ -307,7 +307,12 @@ pub fn parse_scenario(
         .with_file(file));
     }
     let spec: ScenarioFile = toml::from_str(text).map_err(|e| {
-        let mut err = Error::bad_input(e.message().trim().to_string()).with_file(file);
+        // serde names Rust types; a user reads "a non-negative integer".
+        let message = e
+            .message()
+            .trim()
+            .replace("expected usize", "expected a non-negative integer");
+        let mut err = Error::bad_input(message).with_file(file);
         if let Some(span) = e.span() {
             err = err.with_line(locate::line_of_offset(text, span.start));
             if let Some(key) = locate::key_at_offset(text, span.start) {

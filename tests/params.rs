@@ -1,0 +1,427 @@
+//! Every user-settable parameter rejects NaN, +inf, -inf and an out-of-range
+//! value at load time, naming the parameter, the value, the valid range and
+//! the line (docs/parameters.md lists the ranges). One table drives the
+//! scenario cases; a few go through the binary (exit status 2), and so do
+//! the numeric command-line options.
+
+use std::path::Path;
+use std::process::Command;
+
+use iaco_qdwa::global::{AcoParams, PsoParams};
+use iaco_qdwa::grid::inflate::InflationLayer;
+use iaco_qdwa::local::{DwaParams, QdwaParams, TrackerParams};
+use iaco_qdwa::nav::NavParams;
+use iaco_qdwa::scenario::{RobotSpec, embedded, parse_scenario};
+use iaco_qdwa::{Error, ErrorKind};
+
+/// What a key holds, which decides the automatic bad values.
+#[derive(Clone, Copy, PartialEq)]
+enum Kind {
+    /// A float: `nan`, `inf`, `-inf` must be out of range (with the row's range).
+    Float,
+    /// An integer count: `nan`, `inf`, `-inf` and `-1` are TOML type errors.
+    Int,
+    /// A point `[x, y]`: a NaN or infinite coordinate is out of range.
+    Point,
+}
+use Kind::{Float, Int, Point};
+
+/// (section, key, kind, range shown for NaN/inf, extra bad values:
+/// (TOML value, value shown in the message, range fragment expected)).
+type Case = (
+    &'static str,
+    &'static str,
+    Kind,
+    &'static str,
+    &'static [(&'static str, &'static str, &'static str)],
+);
+
+const NON_NEG: &str = "[0, inf)";
+const POS: &str = "(0, inf)";
+const FINITE: &str = "a finite coordinate";
+
+#[rustfmt::skip]
+const CASES: &[Case] = &[
+    ("map", "resolution", Float, POS, &[("0.0", "0", POS), ("-1.0", "-1", POS)]),
+    ("map", "origin", Point, FINITE, &[]),
+    ("robot", "radius", Float, NON_NEG, &[("-0.5", "-0.5", NON_NEG)]),
+    ("robot", "min_speed", Float, "at most max_speed = 2", &[("2.5", "2.5", "at most max_speed = 2")]),
+    ("robot", "max_speed", Float, POS, &[("0.0", "0", POS)]),
+    ("robot", "max_yaw_rate", Float, POS, &[("-1.0", "-1", POS)]),
+    ("robot", "max_accel", Float, POS, &[("0.0", "0", POS)]),
+    ("robot", "max_yaw_accel", Float, POS, &[("0.0", "0", POS)]),
+    ("robot", "start", Point, FINITE, &[]),
+    ("robot", "heading", Float, "a finite angle", &[]),
+    ("goal", "position", Point, FINITE, &[]),
+    ("goal", "tolerance", Float, NON_NEG, &[("-0.1", "-0.1", NON_NEG)]),
+    ("sensing", "range", Float, NON_NEG, &[("-1.0", "-1", NON_NEG)]),
+    ("sim", "dt", Float, POS, &[("0.0", "0", POS)]),
+    ("sim", "time_limit", Float, POS, &[("0.01", "0.01", "[dt, 10,000,000 dt] = [0.1, 1000000] s"), ("2e6", "2000000", "20000000 steps")]),
+    ("obstacles", "position", Point, FINITE, &[]),
+    ("obstacles", "radius", Float, NON_NEG, &[("-0.5", "-0.5", NON_NEG)]),
+    ("obstacles", "patrol", Point, FINITE, &[]),
+    ("obstacles", "speed", Float, NON_NEG, &[("-0.5", "-0.5", NON_NEG)]),
+    ("dwa", "v_resolution", Float, POS, &[("0.0", "0", POS), ("1e-300", "1e-300", "[0.00012, inf) m/s: at most 500 samples across this robot's widest window of 0.06 m/s")]),
+    ("dwa", "yaw_rate_resolution", Float, POS, &[("-0.01", "-0.01", POS), ("1e-300", "1e-300", "at most 500 samples")]),
+    ("dwa", "predict_time", Float, POS, &[("0.0", "0", POS), ("1e4", "10000", "(0, 1000] s: at most 10000 rollout steps")]),
+    ("dwa", "rollout_dt", Float, "(0, predict_time]", &[("0.0", "0", "(0, predict_time]"), ("3.0", "3", "(0, predict_time]"), ("1e-5", "0.00001", "[predict_time / 10000, predict_time]")]),
+    ("dwa", "heading_weight", Float, NON_NEG, &[("-1.0", "-1", NON_NEG)]),
+    ("dwa", "clearance_weight", Float, NON_NEG, &[("-1.0", "-1", NON_NEG)]),
+    ("dwa", "velocity_weight", Float, NON_NEG, &[("-1.0", "-1", NON_NEG)]),
+    ("dwa", "clearance_cap", Float, POS, &[("0.0", "0", POS)]),
+    ("dwa", "safety_margin", Float, NON_NEG, &[("-0.01", "-0.01", NON_NEG)]),
+    ("dwa", "goal_reach_radius", Float, NON_NEG, &[("-0.3", "-0.3", NON_NEG)]),
+    ("dwa", "stuck_speed", Float, NON_NEG, &[("-0.05", "-0.05", NON_NEG)]),
+    ("dwa", "stuck_distance", Float, NON_NEG, &[("-0.2", "-0.2", NON_NEG)]),
+    ("dwa", "stuck_cycles", Int, "", &[("0", "0", "[1, 1000000]"), ("1000001", "1000001", "[1, 1000000]")]),
+    ("dwa", "stuck_window", Int, "", &[("1000001", "1000001", "[0, 1000000]")]),
+    ("dwa", "escape_cycles", Int, "", &[("1000001", "1000001", "[0, 1000000]")]),
+    ("qdwa", "learning_rate", Float, "(0, 1)", &[("0.0", "0", "(0, 1)"), ("1.0", "1", "(0, 1)")]),
+    ("qdwa", "discount", Float, "[0, 1)", &[("1.0", "1", "[0, 1)"), ("-0.1", "-0.1", "[0, 1)")]),
+    ("qdwa", "k1", Float, NON_NEG, &[("-1.0", "-1", NON_NEG)]),
+    ("qdwa", "k2", Float, NON_NEG, &[("-1.0", "-1", NON_NEG)]),
+    ("qdwa", "k3", Float, NON_NEG, &[("-1.0", "-1", NON_NEG)]),
+    ("qdwa", "k4", Float, NON_NEG, &[("-1.0", "-1", NON_NEG)]),
+    ("qdwa", "k5", Float, NON_NEG, &[("-1.0", "-1", NON_NEG)]),
+    ("qdwa", "kt", Float, NON_NEG, &[("-1.0", "-1", NON_NEG)]),
+    ("qdwa", "sigma", Float, NON_NEG, &[("-1.0", "-1", NON_NEG)]),
+    ("qdwa", "d_safe", Float, NON_NEG, &[("-0.5", "-0.5", NON_NEG)]),
+    ("qdwa", "q_weight", Float, NON_NEG, &[("-0.003", "-0.003", NON_NEG)]),
+    ("qdwa", "epsilon", Float, "[epsilon_min, epsilon_max] = [0.01, 0.3]", &[("0.5", "0.5", "[epsilon_min, epsilon_max] = [0.01, 0.3]"), ("0.001", "0.001", "[0.01, 0.3]")]),
+    ("qdwa", "epsilon_min", Float, "[0, 1]", &[("-0.1", "-0.1", "[0, 1]"), ("1.5", "1.5", "[0, 1]")]),
+    ("qdwa", "epsilon_max", Float, "[epsilon_min = 0.01, 1]", &[("0.001", "0.001", "[epsilon_min = 0.01, 1]"), ("1.5", "1.5", "[epsilon_min = 0.01, 1]")]),
+    ("qdwa", "epsilon_increase", Float, NON_NEG, &[("-0.05", "-0.05", NON_NEG)]),
+    ("qdwa", "epsilon_decrease", Float, NON_NEG, &[("-0.02", "-0.02", NON_NEG)]),
+    ("qdwa", "initial_bias", Float, NON_NEG, &[("-0.1", "-0.1", NON_NEG)]),
+    ("qdwa", "goal_distance_max", Float, POS, &[("0.0", "0", POS)]),
+    ("qdwa", "obstacle_distance_max", Float, POS, &[("0.0", "0", POS)]),
+    ("qdwa", "average_window", Int, "", &[("0", "0", "[1, 100000]"), ("100001", "100001", "[1, 100000]")]),
+    ("qdwa", "settle_tolerance", Float, NON_NEG, &[("-0.05", "-0.05", NON_NEG)]),
+    ("qdwa", "max_steps", Int, "", &[("10000001", "10000001", "[0, 10000000]")]),
+    ("aco", "ants", Int, "", &[("0", "0", "[1, 100000]"), ("100001", "100001", "[1, 100000]")]),
+    ("aco", "iterations", Int, "", &[("0", "0", "[1, 1000000]"), ("1000001", "1000001", "[1, 1000000]")]),
+    ("aco", "alpha", Float, "[0, 100]", &[("-1.0", "-1", "[0, 100]"), ("101.0", "101", "[0, 100]")]),
+    ("aco", "beta", Float, "[0, 100]", &[("-1.0", "-1", "[0, 100]"), ("101.0", "101", "[0, 100]")]),
+    ("aco", "rho", Float, "(0, 1)", &[("0.0", "0", "(0, 1)"), ("1.0", "1", "(0, 1)")]),
+    ("aco", "q", Float, POS, &[("0.0", "0", POS)]),
+    ("aco", "tau0", Float, POS, &[("0.0", "0", POS)]),
+    ("aco", "phi", Float, "[0, 1e6]", &[("-1.0", "-1", "[0, 1e6]"), ("2e6", "2000000", "[0, 1e6]")]),
+    ("aco", "tau_min", Float, POS, &[("0.0", "0", POS)]),
+    ("aco", "tau_max", Float, POS, &[("0.001", "0.001", "[tau_min = 0.01, inf)")]),
+    ("aco", "step_budget", Float, "[1, 1e6]", &[("0.5", "0.5", "[1, 1e6]"), ("2e6", "2000000", "[1, 1e6]")]),
+    ("aco", "elite_weight", Float, "[0, 1e6]", &[("-1.0", "-1", "[0, 1e6]"), ("2e6", "2000000", "[0, 1e6]")]),
+    ("aco", "turn_penalty", Float, "[0, 1e6]", &[("-1.0", "-1", "[0, 1e6]"), ("2e6", "2000000", "[0, 1e6]")]),
+    ("aco", "prune_candidates", Int, "", &[("100001", "100001", "[0, 100000]")]),
+    ("pso", "particles", Int, "", &[("0", "0", "[1, 100000]"), ("100001", "100001", "[1, 100000]")]),
+    ("pso", "iterations", Int, "", &[("0", "0", "[1, 1000000]"), ("1000001", "1000001", "[1, 1000000]")]),
+    ("pso", "waypoints", Int, "", &[("0", "0", "[1, 64]"), ("65", "65", "[1, 64]")]),
+    ("pso", "w_max", Float, "[0, 2]", &[("-0.1", "-0.1", "[0, 2]"), ("2.5", "2.5", "[0, 2]")]),
+    ("pso", "w_min", Float, "[0, 2]", &[("-0.1", "-0.1", "[0, 2]"), ("0.95", "0.95", "[0, w_max = 0.9]")]),
+    ("pso", "c1", Float, "[0, 10]", &[("-1.0", "-1", "[0, 10]"), ("11.0", "11", "[0, 10]")]),
+    ("pso", "c2", Float, "[0, 10]", &[("-1.0", "-1", "[0, 10]"), ("11.0", "11", "[0, 10]")]),
+    ("pso", "v_max", Float, "(0, 1]", &[("0.0", "0", "(0, 1]"), ("1.5", "1.5", "(0, 1]")]),
+    ("pso", "collision_penalty", Float, "(0, 1e6]", &[("0.0", "0", "(0, 1e6]"), ("2e6", "2000000", "(0, 1e6]")]),
+    ("pso", "stagnation", Int, "", &[("0", "0", "[1, 1000000]"), ("1000001", "1000001", "[1, 1000000]")]),
+    ("pso", "reinit_fraction", Float, "[0, 1]", &[("-0.1", "-0.1", "[0, 1]"), ("1.5", "1.5", "[0, 1]")]),
+    ("pso", "finalists", Int, "", &[("100001", "100001", "[0, 100000]")]),
+];
+
+/// Keys whose ranges are checked beyond the table: arrays of counts or points.
+#[rustfmt::skip]
+const ARRAY_CASES: &[(&str, &str, &str, &str, &str)] = &[
+    // (section, key = value, field named, value shown, range fragment)
+    ("qdwa", "bins = [8, 0, 8, 5, 5]", "qdwa.bins[1]", "0", "an integer in [1, inf)"),
+    ("qdwa", "bins = [1000, 1000, 1000, 1, 1]", "qdwa.bins", "1000000000", "a product of at most 10000000 states"),
+    ("obstacles", "waypoints = [[6.0, 6.0], [nan, 2.0]]", "obstacles[0].waypoints", "NaN", FINITE),
+    ("obstacles", "waypoints = [[inf, 6.0]]", "obstacles[0].waypoints", "inf", FINITE),
+];
+
+/// The valid base scenario: every section written, so a key can be added to any.
+const SECTIONS: &[(&str, &[&str])] = &[
+    (
+        "map",
+        &[
+            "resolution = 1.0",
+            "origin = [0.0, 0.0]",
+            "rows = [\n  \"..........\",\n  \"..........\",\n  \"..........\",\n  \"..........\",\n  \"..........\",\n  \"..........\",\n  \"..........\",\n  \"..........\",\n  \"..........\",\n  \"..........\",\n]",
+        ],
+    ),
+    ("robot", &["start = [0.5, 0.5]"]),
+    ("goal", &["position = [8.5, 8.5]"]),
+    ("sensing", &[]),
+    ("sim", &[]),
+    ("dwa", &[]),
+    ("qdwa", &[]),
+    ("aco", &[]),
+    ("pso", &[]),
+    (
+        "[obstacles]",
+        &["position = [5.0, 5.0]", "patrol = [5.0, 7.0]"],
+    ),
+];
+
+/// The base scenario with `line` (`key = value`) set in `section` (replacing
+/// the key where the base has it); also the 1-based line it is on.
+fn scenario_with(section: &str, line: &str) -> (String, usize) {
+    let key = line.split('=').next().unwrap_or("").trim();
+    let mut text = String::from("name = \"params\"\n");
+    let mut at = 0;
+    for (name, lines) in SECTIONS {
+        let plain = name.trim_matches(|c| c == '[' || c == ']');
+        text.push_str(&format!("\n[{name}]\n"));
+        let here = plain == section;
+        for l in lines.iter() {
+            let k = l.split('=').next().unwrap_or("").trim();
+            // `waypoints` and `patrol` exclude each other.
+            if here && (k == key || (key == "waypoints" && k == "patrol")) {
+                continue;
+            }
+            text.push_str(l);
+            text.push('\n');
+        }
+        if here {
+            at = text.lines().count() + 1;
+            text.push_str(line);
+            text.push('\n');
+        }
+    }
+    assert!(at > 0, "no section {section}");
+    (text, at)
+}
+
+fn parse(text: &str) -> Result<iaco_qdwa::scenario::Scenario, Error> {
+    parse_scenario(text, Path::new("params.toml"), Path::new("."), "params")
+}
+
+/// The dotted field of a key as errors name it.
+fn field(section: &str, key: &str) -> String {
+    if section == "obstacles" {
+        format!("obstacles[0].{key}")
+    } else {
+        format!("{section}.{key}")
+    }
+}
+
+/// Asserts a rejection names the file, line, field, value and range.
+fn assert_rejects(section: &str, line: &str, field: &str, shown: &str, range: &str) {
+    let (text, at) = scenario_with(section, line);
+    let e = match parse(&text) {
+        Ok(_) => panic!("[{section}] {line} was accepted"),
+        Err(e) => e,
+    };
+    let msg = e.to_string();
+    assert_eq!(e.kind(), ErrorKind::BadInput, "{msg}");
+    assert_eq!(e.field(), Some(field), "[{section}] {line}: {msg}");
+    assert_eq!(e.line(), Some(at), "[{section}] {line}: {msg}");
+    assert!(
+        msg.starts_with(&format!(
+            "params.toml:{at}: {field}: {shown} is out of range, expected "
+        )),
+        "[{section}] {line}: {msg}"
+    );
+    assert!(
+        msg.contains(range),
+        "[{section}] {line}: {msg} lacks {range:?}"
+    );
+}
+
+#[test]
+fn the_base_scenario_is_valid() {
+    for (section, _, _, _, _) in CASES {
+        let (text, _) = scenario_with(section, "# nothing");
+        parse(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+    }
+}
+
+#[test]
+fn every_parameter_rejects_nan_infinities_and_out_of_range_values() {
+    let mut checked = 0;
+    for &(section, key, kind, range, extra) in CASES {
+        let f = field(section, key);
+        match kind {
+            Float => {
+                for (v, shown) in [("nan", "NaN"), ("inf", "inf"), ("-inf", "-inf")] {
+                    assert_rejects(section, &format!("{key} = {v}"), &f, shown, range);
+                    checked += 1;
+                }
+            }
+            Point => {
+                for (v, shown) in [
+                    ("[nan, 1.0]", "NaN"),
+                    ("[1.0, inf]", "inf"),
+                    ("[-inf, 1.0]", "-inf"),
+                ] {
+                    assert_rejects(section, &format!("{key} = {v}"), &f, shown, range);
+                    checked += 1;
+                }
+            }
+            Int => {
+                // Not integers: the TOML reader refuses them, naming key and line.
+                for v in ["nan", "inf", "-inf", "-1", "2.5"] {
+                    let (text, at) = scenario_with(section, &format!("{key} = {v}"));
+                    let e = parse(&text).err().unwrap_or_else(|| panic!("{key} = {v}"));
+                    assert_eq!(e.kind(), ErrorKind::BadInput);
+                    assert_eq!(e.field(), Some(f.as_str()), "{key} = {v}: {e}");
+                    assert_eq!(e.line(), Some(at), "{key} = {v}: {e}");
+                    assert!(e.message().contains("invalid"), "{key} = {v}: {e}");
+                    assert!(
+                        e.message().contains("expected a non-negative integer"),
+                        "{key} = {v}: {e}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        for &(v, shown, r) in extra {
+            assert_rejects(section, &format!("{key} = {v}"), &f, shown, r);
+            checked += 1;
+        }
+        if kind == Int {
+            assert!(
+                !extra.is_empty(),
+                "{f}: an integer needs an out-of-range case"
+            );
+        }
+    }
+    for &(section, line, f, shown, range) in ARRAY_CASES {
+        assert_rejects(section, line, f, shown, range);
+        checked += 1;
+    }
+    assert!(checked > 300, "{checked} cases");
+}
+
+#[test]
+fn values_at_the_ends_of_the_ranges_are_accepted() {
+    #[rustfmt::skip]
+    let ok: &[(&str, &str)] = &[
+        ("robot", "min_speed = 2.0"), ("robot", "radius = 0.0"), ("sim", "time_limit = 0.1"),
+        ("sim", "time_limit = 1e6"), ("dwa", "v_resolution = 0.00012"),
+        ("dwa", "predict_time = 1000.0"), ("dwa", "rollout_dt = 2.0"),
+        ("dwa", "stuck_window = 0"), ("qdwa", "max_steps = 10000000"),
+        ("qdwa", "epsilon = 0.3"), ("aco", "alpha = 100.0"), ("aco", "prune_candidates = 0"),
+        ("pso", "waypoints = 64"), ("pso", "v_max = 1.0"), ("pso", "finalists = 0"),
+        ("qdwa", "bins = [10, 10, 10, 100, 100]"),
+    ];
+    for (section, line) in ok {
+        let (text, _) = scenario_with(section, line);
+        parse(&text).unwrap_or_else(|e| panic!("[{section}] {line}: {e}"));
+    }
+}
+
+#[test]
+fn embedded_scenarios_and_every_default_validate() {
+    for e in embedded::list() {
+        let sc = e.load().unwrap_or_else(|err| panic!("{}: {err}", e.name));
+        sc.spec
+            .dwa
+            .check_window(&sc.spec.robot, sc.spec.sim.dt)
+            .unwrap();
+    }
+    DwaParams::default().validate().unwrap();
+    DwaParams::default()
+        .check_window(&RobotSpec::paper([0.5, 0.5]), 0.1)
+        .unwrap();
+    QdwaParams::default().validate().unwrap();
+    AcoParams::default().validate().unwrap();
+    PsoParams::default().validate().unwrap();
+    TrackerParams::default().validate().unwrap();
+    NavParams::default().validate().unwrap();
+    InflationLayer::default().validate().unwrap();
+    // The base scenario of this file, with every section's defaults.
+    let (text, _) = scenario_with("dwa", "# defaults");
+    parse(&text).unwrap();
+}
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_iaco-qdwa"))
+}
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("iaco-qdwa-params-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Runs the binary; asserts exit status 2 and that stderr holds every fragment.
+fn assert_exit2(args: &[&str], cwd: &Path, fragments: &[&str]) {
+    let out = bin().args(args).current_dir(cwd).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+    for f in fragments {
+        assert!(stderr.contains(f), "{args:?}: {stderr} lacks {f:?}");
+    }
+}
+
+#[test]
+fn the_binary_rejects_bad_scenario_parameters_with_exit_2() {
+    let dir = temp_dir("cli");
+    let cases: &[(&str, &str, &str)] = &[
+        (
+            "dwa",
+            "v_resolution = 1e-300",
+            "dwa.v_resolution: 1e-300 is out of range, expected [",
+        ),
+        (
+            "qdwa",
+            "learning_rate = nan",
+            "qdwa.learning_rate: NaN is out of range, expected (0, 1)",
+        ),
+        (
+            "aco",
+            "ants = 0",
+            "aco.ants: 0 is out of range, expected an integer in [1, 100000]",
+        ),
+        (
+            "sim",
+            "dt = inf",
+            "sim.dt: inf is out of range, expected (0, inf)",
+        ),
+        (
+            "obstacles",
+            "speed = -inf",
+            "obstacles[0].speed: -inf is out of range, expected [0, inf)",
+        ),
+    ];
+    for (i, (section, line, expected)) in cases.iter().enumerate() {
+        let (text, at) = scenario_with(section, line);
+        let name = format!("bad{i}.toml");
+        std::fs::write(dir.join(&name), text).unwrap();
+        let located = format!("{name}:{at}: {expected}");
+        assert_exit2(&["scenarios", "--check", &name], &dir, &[&located]);
+        // The same file is refused by the commands that run it, before running.
+        assert_exit2(&["navigate", &name, "--out", "nav"], &dir, &[&located]);
+        assert!(!dir.join("nav").exists(), "nothing written for {line}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_binary_rejects_bad_numeric_options_with_exit_2() {
+    let dir = temp_dir("flags");
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let map = data.join("arena.map");
+    let scen = data.join("arena.map.scen");
+    let (map, scen) = (map.to_str().unwrap(), scen.to_str().unwrap());
+    #[rustfmt::skip]
+    let cases: &[(&[&str], &[&str])] = &[
+        (&["experiment", "static", "--runs", "0"], &["--runs: 0 is out of range", "[1, 100000]"]),
+        (&["experiment", "static", "--runs", "100001"], &["--runs: 100001 is out of range", "[1, 100000]"]),
+        (&["experiment", "static", "--jobs", "0"], &["--jobs: 0 is out of range", "[1, 1024]"]),
+        (&["experiment", "static", "--jobs", "1025"], &["--jobs: 1025 is out of range", "[1, 1024]"]),
+        (&["experiment", "static", "--seed=-1"], &["--seed", "-1"]),
+        (&["experiment", "static", "--runs", "nan"], &["--runs", "nan"]),
+        (&["navigate", "local-20x20", "--train-episodes", "100001"], &["--train-episodes: 100001 is out of range", "[0, 100000]"]),
+        (&["navigate", "local-20x20", "--seed", "18446744073709551616"], &["--seed"]),
+        (&["train", "local-20x20", "--episodes", "0", "--out", "q.bin"], &["--episodes: 0 is out of range", "[1, 100000]"]),
+        (&["train", "local-20x20", "--episodes", "100001", "--out", "q.bin"], &["--episodes: 100001 is out of range", "[1, 100000]"]),
+        (&["plan", "--map", map, "--planner", "astar", "--scen", scen, "--limit", "0"], &["--limit: 0 is out of range", "[1, inf)"]),
+        (&["plan", "--map", map, "--planner", "astar", "--scen", scen, "--limit=-3"], &["--limit", "-3"]),
+    ];
+    for (args, fragments) in cases {
+        assert_exit2(args, &dir, fragments);
+    }
+    // Nothing was written by any refused command.
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
