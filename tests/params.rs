@@ -287,6 +287,7 @@ fn every_parameter_rejects_nan_infinities_and_out_of_range_values() {
         assert_rejects(section, line, f, shown, range);
         checked += 1;
     }
+    eprintln!("{checked} rejection cases");
     assert!(checked > 300, "{checked} cases");
 }
 
@@ -424,4 +425,104 @@ fn the_binary_rejects_bad_numeric_options_with_exit_2() {
     // Nothing was written by any refused command.
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The keys of the table under the heading of `section` in docs/parameters.md.
+fn documented_keys(section: &str) -> Vec<String> {
+    let doc =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/parameters.md"))
+            .expect("docs/parameters.md");
+    let header = if section == "obstacles" {
+        "`[[obstacles]]`".to_string()
+    } else {
+        format!("`[{section}]`")
+    };
+    let mut inside = false;
+    let mut keys = Vec::new();
+    for line in doc.lines() {
+        if line.starts_with("## ") || line.starts_with("### ") {
+            inside = line.contains(&header);
+        } else if inside && let Some(rest) = line.strip_prefix("| `") {
+            if let Some((key, _)) = rest.split_once('`') {
+                keys.push(key.to_string());
+            }
+        }
+    }
+    keys
+}
+
+/// Every key a section serialises is documented, and every numeric or array
+/// key has rejection cases in the tables above: a new parameter cannot be
+/// added without its range being documented and tested.
+#[test]
+fn every_parameter_is_documented_and_has_cases() {
+    use iaco_qdwa::scenario::{GoalSpec, ObstacleSpec, SensingSpec, SimSpec};
+    let obstacle = ObstacleSpec {
+        position: [1.0, 1.0],
+        radius: 0.5,
+        patrol: Some([2.0, 2.0]),
+        waypoints: None,
+        speed: 0.5,
+    };
+    let sections: Vec<(&str, toml::Value)> = vec![
+        (
+            "robot",
+            toml::Value::try_from(RobotSpec::paper([0.5, 0.5])).unwrap(),
+        ),
+        (
+            "goal",
+            toml::Value::try_from(GoalSpec {
+                position: [1.0, 1.0],
+                tolerance: 0.5,
+            })
+            .unwrap(),
+        ),
+        (
+            "sensing",
+            toml::Value::try_from(SensingSpec::default()).unwrap(),
+        ),
+        ("sim", toml::Value::try_from(SimSpec::default()).unwrap()),
+        ("obstacles", toml::Value::try_from(obstacle).unwrap()),
+        (
+            "dwa",
+            toml::Value::try_from(DwaParams {
+                rollout_dt: Some(0.1),
+                ..DwaParams::default()
+            })
+            .unwrap(),
+        ),
+        (
+            "qdwa",
+            toml::Value::try_from(QdwaParams::default()).unwrap(),
+        ),
+        ("aco", toml::Value::try_from(AcoParams::default()).unwrap()),
+        ("pso", toml::Value::try_from(PsoParams::default()).unwrap()),
+    ];
+    let mut keys = 0;
+    for (section, value) in sections {
+        let documented = documented_keys(section);
+        let table = value.as_table().expect("a table");
+        for (key, v) in table {
+            keys += 1;
+            assert!(
+                documented.contains(key),
+                "{section}.{key} is not in docs/parameters.md"
+            );
+            let numeric = v.is_float() || v.is_integer() || v.is_array();
+            let cased = CASES.iter().any(|c| c.0 == section && c.1 == key)
+                || ARRAY_CASES
+                    .iter()
+                    .any(|c| c.0 == section && c.1.starts_with(&format!("{key} =")));
+            assert!(!numeric || cased, "{section}.{key} has no rejection cases");
+        }
+    }
+    // waypoints is not serialised by the obstacle above, but has cases.
+    assert!(documented_keys("obstacles").contains(&"waypoints".to_string()));
+    for key in ["resolution", "origin", "rows", "file", "unknown_is_free"] {
+        assert!(
+            documented_keys("map").contains(&key.to_string()),
+            "map.{key}"
+        );
+    }
+    assert!(keys >= 90, "{keys} keys");
 }

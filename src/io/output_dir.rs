@@ -150,10 +150,9 @@ impl Prepared {
         };
         if previous.is_none() && !spec.force && !is_empty_for_output(dir)? {
             return Err(Error::bad_input(format!(
-                "output directory {} is not empty and holds no {MANIFEST} (it was not \
+                "output directory is not empty and holds no {MANIFEST} (it was not \
                  written by iaco-qdwa); pass --force to write into it anyway, or choose \
-                 another --out",
-                dir.display()
+                 another --out"
             ))
             .with_file(dir));
         }
