@@ -442,10 +442,11 @@ fn documented_keys(section: &str) -> Vec<String> {
     for line in doc.lines() {
         if line.starts_with("## ") || line.starts_with("### ") {
             inside = line.contains(&header);
-        } else if inside && let Some(rest) = line.strip_prefix("| `") {
-            if let Some((key, _)) = rest.split_once('`') {
-                keys.push(key.to_string());
-            }
+        } else if inside
+            && let Some(rest) = line.strip_prefix("| `")
+            && let Some((key, _)) = rest.split_once('`')
+        {
+            keys.push(key.to_string());
         }
     }
     keys

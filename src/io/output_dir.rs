@@ -149,10 +149,15 @@ impl Prepared {
             Err(e) => return Err(e),
         };
         if previous.is_none() && !spec.force && !is_empty_for_output(dir)? {
+            // The demo has no --out: its way out is to move the directory.
+            let remedy = if spec.command == "demo" {
+                "run `iaco-qdwa --force` to write into it anyway, or move it away"
+            } else {
+                "pass --force to write into it anyway, or choose another --out"
+            };
             return Err(Error::bad_input(format!(
                 "output directory is not empty and holds no {MANIFEST} (it was not \
-                 written by iaco-qdwa); pass --force to write into it anyway, or choose \
-                 another --out"
+                 written by iaco-qdwa); {remedy}"
             ))
             .with_file(dir));
         }
