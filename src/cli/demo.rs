@@ -3,7 +3,9 @@
 //! with seed 1: a short summary on stdout, and under `out/` the run file
 //! (`run.json`, the `navigate --json` record), its map figure (`demo.svg`),
 //! the speed and heading plot (`demo-speed.svg`) and the HTML replay
-//! (`demo.html`).
+//! (`demo.html`). `out/` follows the output-directory rule
+//! ([`iaco_qdwa::io::output_dir`]): a second run replaces the first;
+//! `iaco-qdwa --force` writes into an `out/` this tool did not write.
 
 use std::path::Path;
 

@@ -1,5 +1,6 @@
 //! `iaco-qdwa experiment NAME`: run one of the paper's protocols and write
-//! `results.json`, `report.md` and the figures.
+//! `results.json`, `report.md` and the figures, under the output-directory
+//! rule of [`iaco_qdwa::io::output_dir`] (checked before the run).
 
 use std::io::IsTerminal;
 use std::path::PathBuf;

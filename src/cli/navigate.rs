@@ -1,5 +1,5 @@
 //! `iaco-qdwa navigate SCENARIO [--global NAME] [--local dwa|qdwa] [--qtable FILE]
-//! [--train-episodes N] [--seed S] [--json] [--out DIR]`:
+//! [--train-episodes N] [--seed S] [--json] [--out DIR [--force]]`:
 //! one episode of Algorithm 1 on a scenario file (or embedded scenario name).
 //!
 //! A named global planner with a local planner is one run of that combination
