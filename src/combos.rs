@@ -261,6 +261,7 @@ pub fn run_combo(
     navigator: &Navigator,
     refine: &RefineParams,
 ) -> Result<ComboRun> {
+    refine.validate().map_err(|e| e.in_section("refine"))?;
     let global = global_planner(combo.global, scenario)?;
     let (plan, _, global_ms) = navigator.plan(scenario, global.as_ref(), seed)?;
     let path = waypoints(scenario, &plan, navigator, refine);
@@ -348,6 +349,7 @@ pub fn train_combo(
     refine: &RefineParams,
 ) -> Result<Option<TrainedTable>> {
     let clock = Instant::now();
+    refine.validate().map_err(|e| e.in_section("refine"))?;
     let global = global_planner(combo.global, scenario)?;
     let (plan, _, global_ms) = navigator.plan(scenario, global.as_ref(), seed)?;
     let path = waypoints(scenario, &plan, navigator, refine);
@@ -400,6 +402,26 @@ impl Default for RefineParams {
     }
 }
 
+/// Most lattice points [`corridor_route`] searches; a larger lattice (a huge
+/// map or a tiny `step`) leaves the path unrefined.
+pub const MAX_LATTICE_POINTS: usize = 4_000_000;
+
+impl RefineParams {
+    /// Checks every parameter against its documented range.
+    pub fn validate(&self) -> Result<()> {
+        for (name, v, lo, hi, range) in [
+            ("margin", self.margin, 0.0, 10.0, "[0, 10]"),
+            ("corridor", self.corridor, 1e-3, 100.0, "[0.001, 100]"),
+            ("step", self.step, 0.01, 10.0, "[0.01, 10]"),
+        ] {
+            if !(v.is_finite() && v >= lo && v <= hi) {
+                return Err(Error::out_of_range(name, v, range));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Distance from `p` to the polyline `pts`.
 fn polyline_distance(p: Point, pts: &[Point]) -> f64 {
     pts.windows(2)
@@ -431,6 +453,9 @@ pub fn corridor_route(
     let ht = grid.height() as f64 * grid.resolution();
     let nx = (w / h).floor() as usize + 1;
     let ny = (ht / h).floor() as usize + 1;
+    if !(h > 0.0) || nx.saturating_mul(ny) > MAX_LATTICE_POINTS {
+        return None;
+    }
     let at = |i: usize, j: usize| Point::new(o.x + i as f64 * h, o.y + j as f64 * h);
     let valid: Vec<bool> = (0..nx * ny)
         .map(|k| {

@@ -42,6 +42,9 @@ use crate::scenario::Scenario;
 use crate::sim::collision::segment_clearance;
 use crate::sim::{Mode, Outcome, Simulator, Trace};
 
+/// Largest `prune_window`: how many waypoints ahead pruning may look.
+pub const MAX_PRUNE_WINDOW: usize = 100_000;
+
 /// Navigator parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -87,8 +90,19 @@ impl NavParams {
                 "[0, inf)",
             ));
         }
-        if self.prune_window == 0 {
-            return Err(Error::out_of_range("prune_window", 0.0, "[1, inf)"));
+        if self.prune_window == 0 || self.prune_window > MAX_PRUNE_WINDOW {
+            return Err(Error::out_of_range(
+                "prune_window",
+                self.prune_window as f64,
+                &format!("[1, {MAX_PRUNE_WINDOW}]"),
+            ));
+        }
+        if !self.plan_margin.is_finite() {
+            return Err(Error::out_of_range(
+                "plan_margin",
+                self.plan_margin,
+                "(-inf, inf), finite (negative disables inflation)",
+            ));
         }
         Ok(())
     }

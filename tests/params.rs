@@ -527,3 +527,90 @@ fn every_parameter_is_documented_and_has_cases() {
     }
     assert!(keys >= 90, "{keys} keys");
 }
+
+/// The library-only parameter structs reject NaN, infinities and values
+/// outside their documented ranges, naming the parameter.
+#[test]
+fn library_only_parameters_are_validated() {
+    use iaco_qdwa::combos::RefineParams;
+    use iaco_qdwa::nav::NavParams;
+    assert!(NavParams::default().validate().is_ok());
+    assert!(RefineParams::default().validate().is_ok());
+    let nav_cases: Vec<(&str, NavParams)> = vec![
+        (
+            "plan_margin",
+            NavParams {
+                plan_margin: f64::NAN,
+                ..NavParams::default()
+            },
+        ),
+        (
+            "plan_margin",
+            NavParams {
+                plan_margin: f64::INFINITY,
+                ..NavParams::default()
+            },
+        ),
+        (
+            "prune_window",
+            NavParams {
+                prune_window: 0,
+                ..NavParams::default()
+            },
+        ),
+        (
+            "prune_window",
+            NavParams {
+                prune_window: 1 << 40,
+                ..NavParams::default()
+            },
+        ),
+        (
+            "prune_margin",
+            NavParams {
+                prune_margin: -1.0,
+                ..NavParams::default()
+            },
+        ),
+    ];
+    for (name, p) in nav_cases {
+        let e = p.validate().expect_err(name);
+        assert!(e.to_string().contains(name), "{name}: {e}");
+    }
+    let mut t = NavParams::default();
+    t.tracker.arc_margin = f64::NAN;
+    assert!(t.validate().unwrap_err().to_string().contains("arc_margin"));
+    for (name, p) in [
+        (
+            "margin",
+            RefineParams {
+                margin: f64::NAN,
+                ..RefineParams::default()
+            },
+        ),
+        (
+            "corridor",
+            RefineParams {
+                corridor: 0.0,
+                ..RefineParams::default()
+            },
+        ),
+        (
+            "step",
+            RefineParams {
+                step: 1e-300,
+                ..RefineParams::default()
+            },
+        ),
+        (
+            "step",
+            RefineParams {
+                step: f64::INFINITY,
+                ..RefineParams::default()
+            },
+        ),
+    ] {
+        let e = p.validate().expect_err(name);
+        assert!(e.to_string().contains(name), "{name}: {e}");
+    }
+}

@@ -53,13 +53,14 @@ pub struct TrackerParams {
     pub heading_gain: f64,
     /// Heading error beyond which the robot turns in place, radians (default 0.8).
     pub rotate_threshold: f64,
-    /// Allowed corner cut that sets the corner speed, metres (default 0.1).
+    /// Allowed corner cut that sets the corner speed of the polyline
+    /// tracker, metres (default 0.05).
     pub corner_tolerance: f64,
     /// Speed reached at the final goal, m/s (default 0.3).
     pub goal_speed: f64,
     /// Cruise speed as a fraction of `max_speed`, in (0, 1] (default 1.0).
     pub speed_fraction: f64,
-    /// The local goal advances when the robot centre is this close to it, metres (default 0.1).
+    /// The local goal advances when the robot centre is this close to it, metres (default 0.05).
     pub waypoint_radius: f64,
     /// Never drive faster than the robot can stop within the sensing range
     /// (less its radius and 0.5 m), so an obstacle appearing at R_s can still
