@@ -453,7 +453,7 @@ pub fn corridor_route(
     let ht = grid.height() as f64 * grid.resolution();
     let nx = (w / h).floor() as usize + 1;
     let ny = (ht / h).floor() as usize + 1;
-    if !(h > 0.0) || nx.saturating_mul(ny) > MAX_LATTICE_POINTS {
+    if h.is_nan() || h <= 0.0 || nx.saturating_mul(ny) > MAX_LATTICE_POINTS {
         return None;
     }
     let at = |i: usize, j: usize| Point::new(o.x + i as f64 * h, o.y + j as f64 * h);
