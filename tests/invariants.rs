@@ -825,11 +825,12 @@ fn world() -> impl Strategy<Value = World> {
                 -3.2f64..3.2,
                 (-3.0f64..3.0, -3.0f64..3.0),
                 proptest::collection::vec(mover, 0..=3),
-                // Limits that are not a multiple of dt too, and one below it.
+                // Limits that are not a multiple of dt too, and a very short
+                // one (at least dt: a shorter limit is refused on loading).
                 prop_oneof![
                     4 => prop::sample::select(vec![15.0, 20.0]),
                     1 => Just(15.05),
-                    1 => Just(0.15),
+                    1 => Just(0.25),
                 ],
                 any::<u64>(),
                 (
@@ -1591,8 +1592,8 @@ fn run_combo_with_the_start_on_the_goal_is_not_no_path() {
 /// The time limit is never overrun: with `time_limit = 0.15` s and
 /// `dt = 0.1` s the simulator used to run two steps and report a success at
 /// t = 0.2 s, after the limit (it took `ceil(limit / dt)` steps). Now it runs
-/// the whole steps within the limit, and a limit below `dt` is a timeout at
-/// t = 0.
+/// the whole steps within the limit (and a limit below `dt`, which only code
+/// can set, is a timeout at t = 0).
 #[test]
 fn the_simulator_never_runs_past_the_time_limit() {
     use iaco_qdwa::sim::Simulator;
@@ -1624,7 +1625,10 @@ fn the_simulator_never_runs_past_the_time_limit() {
     let r = sim.step((2.0, 0.0), Mode::Track);
     assert_eq!(r.outcome, Some(Outcome::Timeout), "t = {}", sim.time());
     assert!(sim.time() <= 0.15);
-    let sc = scenario(0.05);
+    // A limit below dt is refused on loading; a scenario built in code with
+    // one gets no step and is a timeout at t = 0.
+    let mut sc = scenario(0.15);
+    sc.spec.sim.time_limit = 0.05;
     let sim = Simulator::new(&sc);
     assert_eq!(sim.outcome(), Some(Outcome::Timeout));
     assert_eq!(sim.trace().len(), 1);
