@@ -588,6 +588,11 @@ pub fn waypoints(
     if navigator.params.prune {
         pts = prune_path(known, &pts, required, navigator.params.prune_window);
     }
+    // A start on the goal: refinement may collapse the route to one point;
+    // the robot's path is still the start and the goal.
+    if pts.len() < 2 {
+        pts = vec![scenario.start(), goal];
+    }
     pts
 }
 

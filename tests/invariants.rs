@@ -1495,20 +1495,14 @@ fn check_navigators(world: &World) -> Result<(), TestCaseError> {
     )
     .map_err(|e| TestCaseError::fail(format!("the world does not load: {e}")))?;
     let nav = Navigator::default();
-    // A start on the goal is left to `Navigator::run` below: `run_combo`
-    // reports it as no_path (see `run_combo_with_the_start_on_the_goal_is_not_no_path`).
-    let combos: &[Combo] = if world.start == world.goal {
-        &[]
-    } else {
-        // The paper's five combinations.
-        &[
-            Combo::new(PlannerKind::Aco, LocalKind::Dwa),
-            Combo::new(PlannerKind::Iaco, LocalKind::Dwa),
-            Combo::new(PlannerKind::Aco, LocalKind::Qdwa),
-            Combo::new(PlannerKind::Iaco, LocalKind::Qdwa),
-            Combo::new(PlannerKind::Pso, LocalKind::Dwa),
-        ]
-    };
+    // The paper's five combinations.
+    let combos: &[Combo] = &[
+        Combo::new(PlannerKind::Aco, LocalKind::Dwa),
+        Combo::new(PlannerKind::Iaco, LocalKind::Dwa),
+        Combo::new(PlannerKind::Aco, LocalKind::Qdwa),
+        Combo::new(PlannerKind::Iaco, LocalKind::Qdwa),
+        Combo::new(PlannerKind::Pso, LocalKind::Dwa),
+    ];
     for &combo in combos {
         let run = run_combo(
             &sc,
@@ -1546,15 +1540,13 @@ proptest! {
     }
 }
 
-/// A start exactly on the goal: `Navigator::run` succeeds in one step, but
-/// `run_combo` ends the episode as `no_path` before moving, although the
-/// planner found the (one-cell) path. `combos::waypoints` turns the plan
-/// `[start]` into `[start, goal]` (two equal points) and the corridor
-/// refinement (`corridor_route`, on by default) returns a one-point route,
-/// which `run_combo` treats as "no path". Found by the world property above
-/// with start cell = goal cell.
+/// A start exactly on the goal: `Navigator::run` succeeds in one step, and
+/// so must `run_combo`. It used to end the episode as `no_path` before
+/// moving: the corridor refinement (`corridor_route`, on by default)
+/// collapsed the route `[start, goal]` (two equal points) to one point.
+/// Found by the world property above with start cell = goal cell; fixed in
+/// `combos::waypoints`.
 #[test]
-#[ignore = "bug in src/combos.rs: waypoints/corridor_route collapse a start == goal route to one point, so run_combo says no_path"]
 fn run_combo_with_the_start_on_the_goal_is_not_no_path() {
     let text = "[map]\nrows = [\"....\", \"....\", \"....\"]\n\
                 [robot]\nstart = [1.5, 1.5]\n[goal]\nposition = [1.5, 1.5]\n";
