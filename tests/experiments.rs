@@ -174,7 +174,14 @@ fn an_unknown_experiment_is_bad_input() {
     let o = bin().args(["experiment", "nope"]).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    for name in ["static", "local", "dynamic", "ablation", "paper"] {
+    for name in [
+        "static",
+        "local",
+        "dynamic",
+        "ablation",
+        "dynamic-phases",
+        "paper",
+    ] {
         assert!(err.contains(name), "{err}");
     }
     let o = bin()

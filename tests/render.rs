@@ -178,7 +178,7 @@ fn run_map_svg_has_map_paths_and_legend() {
         "executed trajectory",
         "moving obstacle track",
         "moving obstacle at start",
-        "sensing range 3 m",
+        "sensing range 4 m",
         "start",
         "goal",
         "x (m)",

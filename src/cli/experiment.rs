@@ -15,7 +15,7 @@ use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
 /// Arguments of `experiment`.
 #[derive(Debug, Args)]
 pub struct ExperimentArgs {
-    /// The protocol: static, local, dynamic, ablation or paper (all of them).
+    /// The protocol: static, local, dynamic, ablation, dynamic-phases (beyond the paper) or paper (all of them).
     pub name: String,
     /// Runs per algorithm and scenario (default: the paper's count).
     #[arg(long)]

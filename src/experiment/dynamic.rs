@@ -114,6 +114,20 @@ pub fn run_blocks(
     pairs: &[(&Scenario, Combo)],
     runs: usize,
 ) -> Result<Vec<Block>> {
+    run_blocks_with(cfg, pairs, runs, None)
+}
+
+/// A function giving run `i`'s world from a block's scenario.
+pub type Variant<'a> = &'a (dyn Fn(&Scenario, usize) -> Scenario + Sync);
+
+/// [`run_blocks`], with run `i` of every pair on `variant(scenario, i)`
+/// when given (QDWA still trains once on the scenario itself).
+pub fn run_blocks_with(
+    cfg: &ExperimentConfig,
+    pairs: &[(&Scenario, Combo)],
+    runs: usize,
+    variant: Option<Variant>,
+) -> Result<Vec<Block>> {
     let nav = Navigator::default();
     let refine = RefineParams::default();
     // QDWA's tables: one per (scenario, combination), from the base seed.
@@ -143,8 +157,9 @@ pub fn run_blocks(
     let results = run_trials(pairs.len() * runs, cfg.jobs, cfg.progress(), |k| {
         let (p, i) = (k / runs, k % runs);
         let (scenario, combo) = pairs[p];
+        let varied = variant.map(|f| f(scenario, i));
         run_combo(
-            scenario,
+            varied.as_ref().unwrap_or(scenario),
             combo,
             derive_seed(cfg.seed, i as u64),
             &setups[p],

@@ -10,6 +10,7 @@ pub mod ablation;
 pub mod dynamic;
 pub mod local_planning;
 pub mod paper;
+pub mod phases;
 pub mod static_planning;
 pub mod stats;
 pub mod training;
@@ -212,6 +213,7 @@ pub const PROTOCOLS: &[(&str, Protocol)] = &[
     ("static", static_planning::run),
     ("local", local_planning::run),
     ("dynamic", dynamic::run),
+    ("dynamic-phases", phases::run),
     ("ablation", ablation::run),
     ("paper", paper::run),
 ];

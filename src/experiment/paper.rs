@@ -1,7 +1,8 @@
 //! `experiment paper`: every table of the paper in one run: static global
 //! planning (Tables 3-4, [`static_planning`]), DWA vs QDWA (Table 6,
 //! [`local_planning`]), the hybrids on the dense dynamic map (Table 7,
-//! [`dynamic`]) and the ablation (Table 8, [`ablation`]).
+//! [`dynamic`]) and the ablation (Table 8, [`ablation`]); and, beyond the
+//! paper, Table 7 with the movers' phases drawn per run ([`phases`]).
 //!
 //! One `results.json` (experiment `paper`, all tables; series and figures
 //! of each part under its prefix: `static/`, `local/`, `dynamic/`) and one
@@ -27,7 +28,7 @@ use crate::combos::Combo;
 use crate::error::Result;
 use crate::experiment::dynamic::{self, ALGORITHMS, STATES};
 use crate::experiment::{
-    ExperimentConfig, ExperimentOutput, OutputFile, Results, ablation, local_planning,
+    ExperimentConfig, ExperimentOutput, OutputFile, Results, ablation, local_planning, phases,
     static_planning,
 };
 use crate::scenario::Scenario;
@@ -151,6 +152,16 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
     tables.push(t8);
     parts.push(md8);
     timings.push(("dynamic + ablation", t.elapsed().as_secs_f64()));
+
+    // Beyond the paper: Table 7 with the movers' phases drawn per run.
+    let t = Instant::now();
+    let (tb, md) = absorb("phases", phases::run(cfg)?, &mut series, &mut files);
+    timings.push((
+        "dynamic-phases (beyond the paper)",
+        t.elapsed().as_secs_f64(),
+    ));
+    tables.extend(tb);
+    parts.push(md);
 
     let mut md = format!(
         "# Experiment `paper`: every table of the paper\n\nBase seed {}, {} worker thread(s). \

@@ -1,0 +1,213 @@
+//! `experiment dynamic-phases`, beyond the paper: Table 7 with the movers'
+//! phases drawn at random.
+//!
+//! Under the paper's protocol ("identical conditions but with different
+//! random seeds", Section 5.3) the movers start from the same place in every
+//! run, so on our map each DWA row is thirty copies of one episode: the
+//! seeds reach only the global planners, whose paths the corridor refinement
+//! turns into one route (`docs/experiments.md`). Whether a robot gets across
+//! a mover's lane then depends on when it arrives, which is fixed. Here run
+//! `i` of every algorithm starts each patrolling mover at a point and
+//! direction of its patrol drawn uniformly from the stream
+//! `derive_seed(derive_seed(seed, i), PHASE_STREAM)` (the same draw for every
+//! algorithm in run `i`: a paired comparison), so the success rate measures
+//! how a combination copes with the movers' timing rather than with one
+//! arrival time. Everything else is Table 7's protocol: the same states,
+//! algorithms, run seeds and QDWA training (once per state, on the scenario
+//! as written).
+
+use std::fmt::Write as _;
+
+use rand::RngExt;
+use serde_json::json;
+
+use crate::combos::{Combo, Failure, failure};
+use crate::error::Result;
+use crate::experiment::dynamic::{
+    self, ALGORITHMS, Block, METRICS, STATES, cause_counts, failures_markdown, run_blocks_with,
+    training_note,
+};
+use crate::experiment::{
+    ExperimentConfig, ExperimentOutput, Results, Table, derive_seed, table_markdown,
+};
+use crate::grid::Point;
+use crate::rng::stream_rng;
+use crate::scenario::Scenario;
+use crate::sim::obstacle::Motion;
+
+/// The stream of a run's mover phases, under the run seed.
+pub const PHASE_STREAM: u64 = 0x5048_4153_4553; // "PHASES"
+
+/// `scenario` with every patrolling mover started at a uniformly drawn
+/// point of its patrol, going either way (a patrol `a <-> b` started at `p`
+/// toward `b` is the closed loop `p -> b -> a -> p`). Other obstacles are
+/// unchanged.
+pub fn with_random_phases(scenario: &Scenario, seed: u64) -> Scenario {
+    let mut out = scenario.clone();
+    for (k, o) in out.obstacles.iter_mut().enumerate() {
+        let Motion::Patrol { a, b, speed } = o.motion.clone() else {
+            continue;
+        };
+        let len = a.distance(b);
+        if len <= 0.0 || speed <= 0.0 {
+            continue;
+        }
+        let mut rng = stream_rng(seed, k as u64);
+        let u = rng.random::<f64>() * 2.0 * len;
+        let lerp =
+            |p: Point, q: Point, t: f64| Point::new(p.x + (q.x - p.x) * t, p.y + (q.y - p.y) * t);
+        let (start, points) = if u <= len {
+            let p = lerp(a, b, u / len);
+            (p, vec![p, b, a])
+        } else {
+            let p = lerp(b, a, (u - len) / len);
+            (p, vec![p, a, b])
+        };
+        o.position = start;
+        o.motion = Motion::Loop { points, speed };
+    }
+    out
+}
+
+/// Run `i`'s world: its seed is the run seed of trial `i`.
+fn phase_seed(cfg: &ExperimentConfig, i: usize) -> u64 {
+    derive_seed(derive_seed(cfg.seed, i as u64), PHASE_STREAM)
+}
+
+/// Runs the protocol (see the module documentation).
+pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
+    let runs = dynamic::run_count(cfg)?;
+    let scenarios: Vec<Scenario> = STATES
+        .iter()
+        .map(|s| crate::scenario::load(s))
+        .collect::<Result<_>>()?;
+    let pairs: Vec<(&Scenario, Combo)> = scenarios
+        .iter()
+        .flat_map(|s| ALGORITHMS.map(|c| (s, c)))
+        .collect();
+    let variant = |sc: &Scenario, i: usize| with_random_phases(sc, phase_seed(cfg, i));
+    let blocks = run_blocks_with(cfg, &pairs, runs, Some(&variant))?;
+    output(cfg, runs, &scenarios, &blocks)
+}
+
+/// The tables and the report of the protocol from its blocks.
+pub fn output(
+    cfg: &ExperimentConfig,
+    runs: usize,
+    scenarios: &[Scenario],
+    blocks: &[Block],
+) -> Result<ExperimentOutput> {
+    let mut tables = Vec::new();
+    let mut all_fails: Vec<Failure> = Vec::new();
+    for (k, sc) in scenarios.iter().enumerate() {
+        let mut rows = Vec::new();
+        let mut notes = Vec::new();
+        for combo in ALGORITHMS {
+            let Some(block) = blocks
+                .iter()
+                .find(|b| b.scenario == sc.name && b.combo == combo)
+            else {
+                continue;
+            };
+            let fails: Vec<Failure> = block
+                .runs
+                .iter()
+                .enumerate()
+                .filter_map(|(i, r)| failure(&with_random_phases(sc, phase_seed(cfg, i)), i, r))
+                .collect();
+            notes.push(format!(
+                "`{}` failures: {}.",
+                combo.name(),
+                cause_counts(&fails)
+            ));
+            all_fails.extend(fails);
+            rows.push(dynamic::row(block));
+        }
+        tables.push(Table {
+            id: format!("table7-phases-state{}", k + 1),
+            title: format!(
+                "Beyond the paper: Table 7 with random mover phases, State {}",
+                k + 1
+            ),
+            scenario: sc.name.clone(),
+            rows,
+            notes,
+        });
+    }
+    let mut md = format!(
+        "# Experiment `dynamic-phases`: Table 7 with random mover phases (beyond the paper)\n\n\
+         States `dynamic-state1` and `dynamic-state2`, {runs} runs per algorithm and state, base seed {}. \
+         Run i of every algorithm uses seed derive_seed(seed, i) and starts each mover at a point and direction of its patrol \
+         drawn from derive_seed(derive_seed(seed, i), PHASE_STREAM): the same draw for every algorithm in run i. \
+         QDWA's table is trained once per state on the scenario as written. Success: goal without collision within 45 s.\n\n",
+        cfg.seed
+    );
+    for t in &tables {
+        md.push_str(&table_markdown(t, &METRICS));
+    }
+    if let Some(n) = training_note(blocks) {
+        let _ = writeln!(md, "{n}\n");
+    }
+    md.push_str("## Failures\n\n");
+    md.push_str(&failures_markdown(&all_fails));
+    let mut series = std::collections::BTreeMap::new();
+    series.insert("failures".to_string(), json!(all_fails));
+    Ok(ExperimentOutput {
+        results: Results {
+            experiment: "dynamic-phases".to_string(),
+            seed: cfg.seed,
+            runs,
+            tables,
+            series,
+        },
+        markdown: md,
+        files: Vec::new(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_phase_keeps_the_patrol_and_varies_with_the_seed() {
+        let sc = crate::scenario::load("dynamic-state1").unwrap();
+        let a = with_random_phases(&sc, 1);
+        let b = with_random_phases(&sc, 2);
+        assert_ne!(a.obstacles[0].position, b.obstacles[0].position);
+        for (o, v) in sc.obstacles.iter().zip(&a.obstacles) {
+            let Motion::Patrol {
+                a: pa,
+                b: pb,
+                speed,
+            } = o.motion.clone()
+            else {
+                panic!("the state's movers patrol");
+            };
+            let len = pa.distance(pb);
+            // Every position over two periods lies on the patrol segment and
+            // the speed is the patrol's.
+            let period = 2.0 * len / speed;
+            for k in 0..200 {
+                let t = period * k as f64 / 100.0;
+                let p = v.position_at(t);
+                let off = (p.distance(pa) + p.distance(pb)) - len;
+                assert!(off.abs() < 1e-9, "{p:?} off the patrol");
+                let q = v.position_at(t + 0.01);
+                assert!(
+                    (p.distance(q) - speed * 0.01).abs() < 1e-6
+                        || p.distance(pa) < 0.01
+                        || p.distance(pb) < 0.01
+                );
+            }
+            assert!(v.position_at(0.0).distance(v.position) < 1e-12);
+            // Periodic with the patrol's period.
+            assert!(v.position_at(period).distance(v.position) < 1e-9);
+        }
+        // Deterministic.
+        assert_eq!(
+            with_random_phases(&sc, 7).obstacles[1].position,
+            with_random_phases(&sc, 7).obstacles[1].position
+        );
+    }
+}
