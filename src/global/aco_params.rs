@@ -124,6 +124,7 @@ impl AcoParams {
     pub fn validate(&self) -> Result<()> {
         check_count("ants", self.ants, 1, 100_000)?;
         check_count("iterations", self.iterations, 1, 1_000_000)?;
+        check_work("iterations", self.iterations, "ants", self.ants)?;
         check_f64("alpha", self.alpha, 0.0, 100.0, "[0, 100]")?;
         check_f64("beta", self.beta, 0.0, 100.0, "[0, 100]")?;
         if !(self.rho > 0.0 && self.rho < 1.0) {
@@ -147,6 +148,26 @@ impl AcoParams {
         check_count("prune_candidates", self.prune_candidates, 0, 100_000)?;
         Ok(())
     }
+}
+
+/// Most colony walks (or swarm moves) one plan may ask for: `ants x
+/// iterations` (`particles x iterations` for PSO). At the default map sizes
+/// 10^8 walks are hours of work; more is refused rather than left running.
+pub const MAX_WORK: usize = 100_000_000;
+
+/// Checks `count x per <= MAX_WORK`, naming `name` (the count) in the error.
+pub(crate) fn check_work(name: &str, count: usize, per_name: &str, per: usize) -> Result<()> {
+    if count.saturating_mul(per) > MAX_WORK {
+        return Err(Error::out_of_range(
+            name,
+            count as f64,
+            &format!(
+                "an integer with {per_name} x {name} <= {MAX_WORK} ({per_name} = {per}, so at most {})",
+                MAX_WORK / per.max(1)
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Checks a float is finite and strictly positive.
@@ -191,6 +212,13 @@ mod tests {
             assert_eq!(e.field(), Some(field), "{e}");
         };
         bad(|p| p.ants = 0, "ants");
+        bad(
+            |p| {
+                p.ants = 100_000;
+                p.iterations = 1_000_000;
+            },
+            "iterations",
+        );
         bad(|p| p.alpha = f64::NAN, "alpha");
         bad(|p| p.beta = -1.0, "beta");
         bad(|p| p.rho = 1.0, "rho");

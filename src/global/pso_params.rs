@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::global::aco_params::{check_count, check_f64};
+use crate::global::aco_params::{check_count, check_f64, check_work};
 
 /// Parameters of the PSO global planner ([`crate::global::pso::Pso`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -62,6 +62,7 @@ impl PsoParams {
     pub fn validate(&self) -> Result<()> {
         check_count("particles", self.particles, 1, 100_000)?;
         check_count("iterations", self.iterations, 1, 1_000_000)?;
+        check_work("iterations", self.iterations, "particles", self.particles)?;
         check_count("waypoints", self.waypoints, 1, 64)?;
         check_f64("w_max", self.w_max, 0.0, 2.0, "[0, 2]")?;
         check_f64("w_min", self.w_min, 0.0, 2.0, "[0, 2]")?;
