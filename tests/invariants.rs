@@ -36,7 +36,7 @@ use std::fmt;
 use iaco_qdwa::combos::{Combo, LocalKind, QdwaSetup, RefineParams, local_planner, run_combo};
 use iaco_qdwa::error::ErrorKind;
 use iaco_qdwa::global::registry::{PlannerParams, planner};
-use iaco_qdwa::global::{AcoParams, PlannerKind, PsoParams};
+use iaco_qdwa::global::{AcoParams, Plan, PlannerKind, PsoParams};
 use iaco_qdwa::grid::{Cell, Grid, line_of_sight};
 use iaco_qdwa::nav::{Episode, NavParams, Navigator};
 use iaco_qdwa::scenario::parse_scenario;
@@ -381,6 +381,42 @@ fn check_planners(case: &PlanCase) -> Result<(), TestCaseError> {
     Ok(())
 }
 
+/// A found path of `kind`: the goal was reachable, the path runs from
+/// `start` to `goal`, and every step is a legal move of the planner.
+fn check_found_path(
+    case: &PlanCase,
+    grid: &Grid,
+    kind: PlannerKind,
+    plan: &Plan,
+    reachable: bool,
+    start: Cell,
+    goal: Cell,
+) -> Result<(), TestCaseError> {
+    prop_assert!(
+        reachable,
+        "{}: found an unreachable goal: {:?}",
+        kind,
+        plan.path
+    );
+    prop_assert_eq!(plan.path.first(), Some(&start));
+    prop_assert_eq!(plan.path.last(), Some(&goal));
+    for w in plan.path.windows(2) {
+        let ok = match moves_of(kind) {
+            Moves::Grid => legal_grid_move(case, w[0], w[1]),
+            Moves::Sight => w[0] != w[1] && line_of_sight(grid, w[0], w[1]),
+        };
+        prop_assert!(
+            ok,
+            "{}: illegal move {} -> {} in {:?}",
+            kind,
+            w[0],
+            w[1],
+            plan.path
+        );
+    }
+    Ok(())
+}
+
 /// The ant colonies under the other readings of their **choices**: a stuck
 /// ant dies instead of backtracking (so a reachable goal may legitimately be
 /// missed: the docs promise only that the run ends, with `found = false`
@@ -418,28 +454,7 @@ fn check_colony_readings(case: &PlanCase) -> Result<(), TestCaseError> {
         if !plan.found {
             continue;
         }
-        prop_assert!(
-            reachable,
-            "{}: found an unreachable goal: {:?}",
-            kind,
-            plan.path
-        );
-        prop_assert_eq!(plan.path.first(), Some(&start));
-        prop_assert_eq!(plan.path.last(), Some(&goal));
-        for w in plan.path.windows(2) {
-            let ok = match moves_of(kind) {
-                Moves::Grid => legal_grid_move(case, w[0], w[1]),
-                Moves::Sight => w[0] != w[1] && line_of_sight(&grid, w[0], w[1]),
-            };
-            prop_assert!(
-                ok,
-                "{}: illegal move {} -> {} in {:?}",
-                kind,
-                w[0],
-                w[1],
-                plan.path
-            );
-        }
+        check_found_path(case, &grid, kind, &plan, reachable, start, goal)?;
     }
     Ok(())
 }
@@ -582,28 +597,7 @@ fn check_any_parameters(case: &PlanCase, params: &PlannerParams) -> Result<(), T
         if !plan.found {
             continue;
         }
-        prop_assert!(
-            reachable,
-            "{}: found an unreachable goal: {:?}",
-            kind,
-            plan.path
-        );
-        prop_assert_eq!(plan.path.first(), Some(&start));
-        prop_assert_eq!(plan.path.last(), Some(&goal));
-        for w in plan.path.windows(2) {
-            let ok = match moves_of(kind) {
-                Moves::Grid => legal_grid_move(case, w[0], w[1]),
-                Moves::Sight => w[0] != w[1] && line_of_sight(&grid, w[0], w[1]),
-            };
-            prop_assert!(
-                ok,
-                "{}: illegal move {} -> {} in {:?}",
-                kind,
-                w[0],
-                w[1],
-                plan.path
-            );
-        }
+        check_found_path(case, &grid, kind, &plan, reachable, start, goal)?;
     }
     Ok(())
 }

@@ -532,16 +532,22 @@ pub fn training_note(blocks: &[Block]) -> Option<String> {
 /// Runs the protocol (see the module documentation).
 pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
     let runs = run_count(cfg)?;
-    let scenarios: Vec<Scenario> = STATES
-        .iter()
-        .map(|s| crate::scenario::load(s))
-        .collect::<Result<_>>()?;
-    let pairs: Vec<(&Scenario, Combo)> = scenarios
+    let scenarios = load_states()?;
+    let blocks = run_blocks(cfg, &table7_pairs(&scenarios), runs)?;
+    output(cfg, runs, &scenarios, &blocks)
+}
+
+/// The scenarios of [`STATES`].
+pub fn load_states() -> Result<Vec<Scenario>> {
+    STATES.iter().map(|s| crate::scenario::load(s)).collect()
+}
+
+/// Every (state, algorithm) pair of Table 7.
+pub fn table7_pairs(scenarios: &[Scenario]) -> Vec<(&Scenario, Combo)> {
+    scenarios
         .iter()
         .flat_map(|s| ALGORITHMS.map(|c| (s, c)))
-        .collect();
-    let blocks = run_blocks(cfg, &pairs, runs)?;
-    output(cfg, runs, &scenarios, &blocks)
+        .collect()
 }
 
 /// The output of the protocol from its blocks.

@@ -26,7 +26,7 @@ use serde_json::json;
 
 use crate::combos::Combo;
 use crate::error::Result;
-use crate::experiment::dynamic::{self, ALGORITHMS, STATES};
+use crate::experiment::dynamic::{self, ALGORITHMS};
 use crate::experiment::{
     ExperimentConfig, ExperimentOutput, OutputFile, Results, ablation, local_planning, phases,
     static_planning,
@@ -96,10 +96,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
     // Dynamic (both states) and ablation (State 1) in one batch of runs.
     let t = Instant::now();
     let runs = dynamic::run_count(cfg)?;
-    let scenarios: Vec<Scenario> = STATES
-        .iter()
-        .map(|s| crate::scenario::load(s))
-        .collect::<Result<_>>()?;
+    let scenarios = dynamic::load_states()?;
     let mut pairs: Vec<(&Scenario, Combo)> = Vec::new();
     for sc in &scenarios {
         let combos: Vec<Combo> = if sc.name == ablation::SCENARIO {

@@ -21,10 +21,10 @@ use std::fmt::Write as _;
 use rand::RngExt;
 use serde_json::json;
 
-use crate::combos::{Combo, Failure, failure};
+use crate::combos::{Failure, failure};
 use crate::error::Result;
 use crate::experiment::dynamic::{
-    self, ALGORITHMS, Block, METRICS, STATES, cause_counts, failures_markdown, run_blocks_with,
+    self, ALGORITHMS, Block, METRICS, cause_counts, failures_markdown, run_blocks_with,
     training_note,
 };
 use crate::experiment::{
@@ -77,14 +77,8 @@ fn phase_seed(cfg: &ExperimentConfig, i: usize) -> u64 {
 /// Runs the protocol (see the module documentation).
 pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
     let runs = dynamic::run_count(cfg)?;
-    let scenarios: Vec<Scenario> = STATES
-        .iter()
-        .map(|s| crate::scenario::load(s))
-        .collect::<Result<_>>()?;
-    let pairs: Vec<(&Scenario, Combo)> = scenarios
-        .iter()
-        .flat_map(|s| ALGORITHMS.map(|c| (s, c)))
-        .collect();
+    let scenarios = dynamic::load_states()?;
+    let pairs = dynamic::table7_pairs(&scenarios);
     let variant = |sc: &Scenario, i: usize| with_random_phases(sc, phase_seed(cfg, i));
     let blocks = run_blocks_with(cfg, &pairs, runs, Some(&variant))?;
     output(cfg, runs, &scenarios, &blocks)
