@@ -241,6 +241,36 @@ pub fn failures(scenario: &Scenario, block: &Block) -> Vec<Failure> {
         .collect()
 }
 
+/// How many different episodes a block's runs are: runs whose traces are
+/// bit-identical (same steps, same final pose and speed) count once.
+pub fn distinct_episodes(block: &Block) -> usize {
+    let mut keys: Vec<(usize, u64, u64, u64, u64)> = block
+        .runs
+        .iter()
+        .map(|r| {
+            let t = &r.episode.trace;
+            let n = t.len();
+            let last = |v: &[f64]| v.last().copied().unwrap_or(0.0).to_bits();
+            (n, last(&t.x), last(&t.y), last(&t.theta), last(&t.v))
+        })
+        .collect();
+    keys.sort_unstable();
+    keys.dedup();
+    keys.len()
+}
+
+/// The note on a block whose runs repeat one another, if they do: its
+/// confidence intervals assume independent runs.
+pub fn repeat_note(block: &Block) -> Option<String> {
+    let (n, d) = (block.runs.len(), distinct_episodes(block));
+    (n > 1 && d < n).then(|| {
+        format!(
+            "`{}`: its {n} runs are {d} distinct episode(s) (same tracked route, deterministic DWA and movers; the seeds reach only the global planner and Q-learning): its interval treats {n} runs as independent, in effect n = {d}.",
+            block.combo.name()
+        )
+    })
+}
+
 /// Counts of failure causes, `cause: n` joined, or `none`.
 pub fn cause_counts(fails: &[Failure]) -> String {
     let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
@@ -448,6 +478,7 @@ pub fn tables(scenarios: &[Scenario], blocks: &[Block]) -> (Vec<Table>, Vec<Fail
                 combo.name(),
                 cause_counts(&fails)
             ));
+            notes.extend(repeat_note(block));
             all_failures.extend(fails);
             rows.push(r);
         }

@@ -114,6 +114,7 @@ pub fn output(
                 combo.name(),
                 cause_counts(&fails)
             ));
+            notes.extend(dynamic::repeat_note(block));
             all_fails.extend(fails);
             rows.push(dynamic::row(block));
         }
