@@ -341,3 +341,37 @@ fn dynamic_results_are_byte_identical_for_one_and_two_jobs() {
     assert!(one.contains("iaco-qdwa"), "{one}");
     assert!(one == two, "{}", first_difference(&one, &two));
 }
+
+/// Rows whose runs are one repeated episode say so; rows of distinct runs
+/// (random mover phases) do not.
+#[test]
+fn repeated_runs_are_flagged_and_distinct_runs_are_not() {
+    let cfg = |runs| ExperimentConfig {
+        runs: Some(runs),
+        seed: 1000,
+        jobs: 2,
+        out_dir: std::env::temp_dir().join("iaco-qdwa-determinism-unused"),
+        progress: None,
+    };
+    let notes = |name: &str| -> Vec<String> {
+        let out = protocol(name).expect("protocol")(&cfg(3)).expect("runs");
+        out.results
+            .tables
+            .iter()
+            .flat_map(|t| t.notes.clone())
+            .filter(|n| n.contains("distinct episode"))
+            .collect()
+    };
+    let fixed = notes("dynamic");
+    assert!(
+        fixed
+            .iter()
+            .any(|n| n.starts_with("`aco-dwa`: its 3 runs are 1 distinct")),
+        "{fixed:?}"
+    );
+    let phases = notes("dynamic-phases");
+    assert!(
+        phases.iter().all(|n| !n.starts_with("`aco-dwa`")),
+        "{phases:?}"
+    );
+}
