@@ -11,6 +11,11 @@
 //!   with our default clearance cap (3 m, obstacles beyond reach are culled)
 //!   and with the cap lifted (every obstacle checked at every pose).
 //! * `episode/45s`: a whole 45 s episode (450 steps) with moving obstacles.
+//! * `tracker/reference`: building the smooth reference (corner arcs within
+//!   clearance, speed profile) of the `dynamic-state1` route (13 waypoints,
+//!   38.5 m); `tracker/follow-on` and `tracker/follow-off`: one pure-pursuit
+//!   cycle on the reference, and 1 m off it, where every command is checked
+//!   for a clear stop.
 //!
 //! Each runs twice: in wall-clock time (criterion's default) and in the
 //! thread's CPU time (`cpu/...`, via `clock_gettime(CLOCK_THREAD_CPUTIME_ID)`),
@@ -376,16 +381,70 @@ fn episode<M: Measurement + 'static>(c: &mut Criterion<M>, prefix: &str) {
     });
 }
 
+fn tracker<M: Measurement + 'static>(c: &mut Criterion<M>, prefix: &str) {
+    use iaco_qdwa::combos::{RefineParams, waypoints};
+    use iaco_qdwa::global::PlannerKind;
+    use iaco_qdwa::global::registry::{PlannerParams, planner};
+    use iaco_qdwa::local::Tracker;
+    let sc = iaco_qdwa::scenario::load("dynamic-state1").unwrap();
+    let nav = Navigator::default();
+    let astar = planner(PlannerKind::Astar, &PlannerParams::default()).unwrap();
+    let (plan, _, _) = nav.plan(&sc, astar.as_ref(), 0).unwrap();
+    let path = waypoints(&sc, &plan, &nav, &RefineParams::default());
+    let field = DistanceField::new(&sc.known);
+    let robot = sc.spec.robot.clone();
+    let t = Tracker::new(nav.params.tracker.clone());
+    let range = sc.spec.sensing.range;
+    c.bench_function(&format!("{prefix}tracker/reference"), |b| {
+        b.iter(|| black_box(t.reference(black_box(&path), &field, &robot, range).len()))
+    });
+    let reference = t.reference(&path, &field, &robot, range);
+    // Mid-way along the first segment, on the reference and 1 m to its side.
+    let (a, z) = (path[0], path[1]);
+    let heading = (z.y - a.y).atan2(z.x - a.x);
+    let mid = Point::new(0.5 * (a.x + z.x), 0.5 * (a.y + z.y));
+    for (label, p) in [
+        ("follow-on", mid),
+        (
+            "follow-off",
+            Point::new(mid.x - heading.sin(), mid.y + heading.cos()),
+        ),
+    ] {
+        let state = RobotState {
+            x: p.x,
+            y: p.y,
+            theta: heading,
+            v: 0.8,
+            omega: 0.0,
+        };
+        c.bench_function(&format!("{prefix}tracker/{label}"), |b| {
+            b.iter(|| {
+                black_box(t.follow(
+                    black_box(&state),
+                    &reference,
+                    1,
+                    &robot,
+                    &sc.known,
+                    &field,
+                    0.1,
+                ))
+            })
+        });
+    }
+}
+
 fn wall(c: &mut Criterion) {
     paper_cycle(c, "");
     pythonrobotics_cycle(c, "");
     episode(c, "");
+    tracker(c, "");
 }
 
 fn cpu(c: &mut Criterion<ThreadCpu>) {
     paper_cycle(c, "cpu/");
     pythonrobotics_cycle(c, "cpu/");
     episode(c, "cpu/");
+    tracker(c, "cpu/");
 }
 
 criterion_group!(wall_clock, wall);
