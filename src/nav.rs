@@ -674,29 +674,6 @@ mod tests {
     }
 }
 
-/// The trace part of a [`RunRecord`] (DESIGN.md's `navigate --json`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct TraceRecord {
-    /// The step, seconds.
-    pub dt: f64,
-    /// The robot's radius, metres.
-    pub robot_radius: f64,
-    /// Time, seconds.
-    pub t: Vec<f64>,
-    /// x, metres.
-    pub x: Vec<f64>,
-    /// y, metres.
-    pub y: Vec<f64>,
-    /// Heading, radians.
-    pub theta: Vec<f64>,
-    /// Linear speed, m/s.
-    pub v: Vec<f64>,
-    /// Yaw rate, rad/s.
-    pub omega: Vec<f64>,
-    /// `track` or `avoid`.
-    pub mode: Vec<Mode>,
-}
-
 /// The JSON object of `navigate --json` (and `run.json` of `--out`), field
 /// for field as DESIGN.md specifies; obstacle positions at every trace step.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -723,8 +700,8 @@ pub struct RunRecord {
     pub steps: usize,
     /// The global path, world metres.
     pub global_path: Vec<[f64; 2]>,
-    /// The trace.
-    pub trace: TraceRecord,
+    /// The trace (its obstacle tracks are the separate `obstacles`).
+    pub trace: Trace,
     /// Every unknown circle's radius and positions at every trace step.
     pub obstacles: Vec<crate::sim::ObstacleTrack>,
 }
@@ -745,17 +722,7 @@ impl Episode {
             compute_ms: self.metrics.compute_ms,
             steps: self.metrics.steps,
             global_path: self.global_path.iter().map(|p| [p.x, p.y]).collect(),
-            trace: TraceRecord {
-                dt: t.dt,
-                robot_radius: t.robot_radius,
-                t: t.t.clone(),
-                x: t.x.clone(),
-                y: t.y.clone(),
-                theta: t.theta.clone(),
-                v: t.v.clone(),
-                omega: t.omega.clone(),
-                mode: t.mode.clone(),
-            },
+            trace: t.clone(),
             obstacles: t.obstacles.clone(),
         }
     }

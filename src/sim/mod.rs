@@ -126,7 +126,9 @@ pub struct Trace {
     pub omega: Vec<f64>,
     /// Who chose the command.
     pub mode: Vec<Mode>,
-    /// Every unknown circle's position at every step.
+    /// Every unknown circle's position at every step. Not serialised with
+    /// the trace: `navigate --json` writes them beside it (DESIGN.md).
+    #[serde(skip)]
     pub obstacles: Vec<ObstacleTrack>,
 }
 
