@@ -14,8 +14,8 @@
 //! * `tracker/reference`: building the smooth reference (corner arcs within
 //!   clearance, speed profile) of the `dynamic-state1` route (13 waypoints,
 //!   38.5 m); `tracker/follow-on` and `tracker/follow-off`: one pure-pursuit
-//!   cycle on the reference, and 1 m off it, where every command is checked
-//!   for a clear stop.
+//!   cycle (given its progress sample) on the reference, and 1 m off it,
+//!   where every command is checked for a clear stop.
 //!
 //! Each runs twice: in wall-clock time (criterion's default) and in the
 //! thread's CPU time (`cpu/...`, via `clock_gettime(CLOCK_THREAD_CPUTIME_ID)`),
@@ -417,12 +417,13 @@ fn tracker<M: Measurement + 'static>(c: &mut Criterion<M>, prefix: &str) {
             v: 0.8,
             omega: 0.0,
         };
+        let k = reference.progress(p, 1);
         c.bench_function(&format!("{prefix}tracker/{label}"), |b| {
             b.iter(|| {
                 black_box(t.follow(
                     black_box(&state),
                     &reference,
-                    1,
+                    k,
                     &robot,
                     &sc.known,
                     &field,

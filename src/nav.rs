@@ -20,7 +20,9 @@
 //!    (`track`). The local goal is the waypoint `P[i]` with `i` only ever
 //!    increasing: it advances when the robot is within `waypoint_radius` of
 //!    `P[i]` or beyond the line through `P[i]` perpendicular to the segment
-//!    `P[i-1] P[i]` ([`advance_target`]); and when control returns from
+//!    `P[i-1] P[i]` ([`advance_target`]), or, with the smooth tracker, when
+//!    the robot's progress on the reference passes the station of `P[i]`
+//!    ([`advance_on_reference`]); and when control returns from
 //!    `avoid` to `track`, the local goal becomes the end of the path segment
 //!    nearest the robot among those visible from it (at or after the current
 //!    one), so it is always a waypoint ahead, never one already passed
@@ -300,7 +302,8 @@ impl Navigator {
             return finish(sim, Outcome::NoPath, metrics, Vec::new());
         }
         // Under `sensing_speed_limit` the local planner sees the robot with its
-        // top speed capped as the tracker's, so neither outruns its sensing.
+        // top speed capped at the sensing-safe speed (the tracker's cap, less
+        // its `speed_fraction`), so neither outruns its sensing.
         let mut local_robot = robot.clone();
         if self.params.tracker.sensing_speed_limit {
             local_robot.max_speed =
@@ -318,7 +321,6 @@ impl Navigator {
         };
         let mut target = 1usize;
         let mut last_mode: Option<Mode> = None;
-        let mut tracker_ms = 0.0;
         let mut local_goals = Vec::new();
         // The last avoid step, for `observe`.
         let mut pending: Option<Pending> = None;
@@ -348,8 +350,9 @@ impl Navigator {
                 target = ahead_target(&grid, &path, target, pos, robot.radius);
             }
             target = advance_target(&path, target, pos, self.params.tracker.waypoint_radius);
+            let mut progress = 0;
             if self.params.tracker.smooth {
-                target = advance_on_reference(&reference, path.len(), target, pos);
+                (target, progress) = advance_on_reference(&reference, path.len(), target, pos);
             }
             let local_goal = path[target];
             local_goals.push(target);
@@ -379,7 +382,7 @@ impl Navigator {
             let command = match mode {
                 Mode::Track => {
                     let c = if self.params.tracker.smooth {
-                        tracker.follow(&state, &reference, target, robot, &grid, &field, dt)
+                        tracker.follow(&state, &reference, progress, robot, &grid, &field, dt)
                     } else {
                         tracker.command(
                             &state,
@@ -390,7 +393,7 @@ impl Navigator {
                             dt,
                         )
                     };
-                    tracker_ms += clock.elapsed().as_secs_f64() * 1e3;
+                    metrics.tracker_ms += clock.elapsed().as_secs_f64() * 1e3;
                     c
                 }
                 Mode::Avoid => {
@@ -454,7 +457,6 @@ impl Navigator {
             }
         };
         local.end_episode(outcome);
-        metrics.tracker_ms = tracker_ms;
         finish(sim, outcome, metrics, local_goals)
     }
 }
@@ -578,28 +580,29 @@ pub fn advance_target(path: &[Point], mut target: usize, pos: Point, radius: f64
 
 /// Advances the local goal index `target` (never backwards, at most to the
 /// last of `n` waypoints) while the robot's progress on the smooth
-/// `reference` (its nearest sample between the stations of waypoints
-/// `target - 1` and `target + 1`) has reached the station of `path[target]`:
-/// at a rounded corner the robot passes inside `P[i]` and never comes near
-/// it, so the polyline rule of [`advance_target`] alone could wait forever.
+/// `reference` ([`Reference::progress`](crate::local::Reference::progress))
+/// has reached the station of `path[target]`: at a rounded corner the robot
+/// passes inside `P[i]` and never comes near it, so the polyline rule of
+/// [`advance_target`] alone could wait forever. Returns the new target and
+/// the progress sample for it (0 for an empty reference).
 pub fn advance_on_reference(
     reference: &crate::local::Reference,
     n: usize,
     mut target: usize,
     pos: Point,
-) -> usize {
+) -> (usize, usize) {
+    if reference.is_empty() {
+        return (target, 0);
+    }
     let last = n.saturating_sub(1);
-    while target < last && !reference.is_empty() {
-        let lo = reference.station(target - 1) - 0.25;
-        let hi = reference.station(target + 1);
-        let k = reference.nearest(pos, lo, hi);
-        if reference.s_at(k) >= reference.station(target) {
+    loop {
+        let k = reference.progress(pos, target);
+        if target < last && reference.s_at(k) >= reference.station(target) {
             target += 1;
         } else {
-            break;
+            return (target, k);
         }
     }
-    target
 }
 
 /// The local goal after an avoidance manoeuvre: among the path segments from
@@ -709,7 +712,8 @@ pub struct RunRecord {
 impl Episode {
     /// The record of `navigate --json`.
     pub fn record(&self) -> RunRecord {
-        let t = &self.trace;
+        let mut trace = self.trace.clone();
+        let obstacles = std::mem::take(&mut trace.obstacles);
         RunRecord {
             scenario: self.scenario.clone(),
             global: self.global.clone(),
@@ -722,8 +726,8 @@ impl Episode {
             compute_ms: self.metrics.compute_ms,
             steps: self.metrics.steps,
             global_path: self.global_path.iter().map(|p| [p.x, p.y]).collect(),
-            trace: t.clone(),
-            obstacles: t.obstacles.clone(),
+            trace,
+            obstacles,
         }
     }
 }

@@ -32,6 +32,8 @@ use crate::scenario::RobotSpec;
 pub const SAMPLE_STEP: f64 = 0.05;
 /// Smallest corner radius kept; below it the corner is a pivot, metres.
 pub const MIN_ARC_RADIUS: f64 = 0.05;
+/// How far before the station of `P[i-1]` the progress search starts, metres.
+pub const PROGRESS_BACK: f64 = 0.25;
 
 /// A densely sampled reference with curvature and a speed profile.
 #[derive(Debug, Clone, Default)]
@@ -230,6 +232,14 @@ impl Reference {
             }
         }
         best.0
+    }
+
+    /// The robot's progress with local goal `P[target]`: the sample nearest
+    /// `pos` between the stations of waypoints `target - 1` (less
+    /// [`PROGRESS_BACK`]) and `target + 1`.
+    pub fn progress(&self, pos: Point, target: usize) -> usize {
+        let lo = self.station(target.saturating_sub(1)) - PROGRESS_BACK;
+        self.nearest(pos, lo, self.station(target + 1))
     }
 
     /// Arc length of sample `k`.

@@ -1,31 +1,33 @@
-//! The path tracker: follows the global path waypoint by waypoint while no
-//! unknown obstacle is sensed (the "Track the global path" lines of Algorithm 1).
+//! The path tracker: follows the global path while no unknown obstacle is
+//! sensed (the "Track the global path" lines of Algorithm 1). Two trackers,
+//! chosen by [`TrackerParams::smooth`]:
 //!
-//! A heading P-controller on a carrot with speed scheduling:
+//! * **Smooth (default), [`Tracker::follow`].** Pure pursuit on the
+//!   [`Reference`] (corner arcs within clearance, braking speed profile; see
+//!   [`crate::local::reference`]), with a clear-stop check of every command
+//!   when the robot is off the reference (after an avoidance).
+//! * **Polyline (`smooth = false`), [`Tracker::command`].** A heading
+//!   P-controller on a carrot with speed scheduling:
+//!   * *Carrot.* With local goal `P[i]` and the previous waypoint `P[i-1]`,
+//!     the robot is projected onto the segment `P[i-1] P[i]`; the carrot is
+//!     the point `lookahead + lookahead_time * |v|` metres further along that
+//!     segment's line (clipped at `P[i]` only for the final goal).
+//!   * *Yaw rate.* `omega = heading_gain * alpha`, alpha the wrapped angle
+//!     from the heading to the carrot's bearing, limited to
+//!     `sqrt(2 * 0.8 b_max |alpha|)` so the turn can be stopped by the time
+//!     the error is 0 (no overshoot).
+//!   * *Speed.* `v = min(cruise, sqrt(v_corner^2 + 2 * 0.8 a_max * d),
+//!     omega_max / |curvature|) * max(cos alpha, 0)^2`, with `d` the distance
+//!     left to `P[i]` and `v_corner` the speed at which the turn at `P[i]`
+//!     cuts the corner by about `corner_tolerance` at 80 % of the maximum
+//!     yaw rate, 0 when the turn exceeds `rotate_threshold`; `goal_speed` at
+//!     the final goal. Beyond `rotate_threshold` of heading error the robot
+//!     turns in place (`v = 0`).
 //!
-//! * **Carrot.** With local goal `P[i]` and the previous waypoint `P[i-1]`, the
-//!   robot is projected onto the segment `P[i-1] P[i]`; the carrot is the point
-//!   `lookahead + lookahead_time * |v|` metres further along that segment,
-//!   clipped at `P[i]`. Steering
-//!   to it pulls the robot back onto the segment (it never cuts toward `P[i+1]`).
-//! * **Yaw rate.** `omega = heading_gain * alpha`, alpha the wrapped angle from
-//!   the heading to the carrot's bearing, limited to `sqrt(2 * 0.8 b_max |alpha|)`
-//!   so the turn can be stopped by the time the error is 0 (no overshoot).
-//! * **Speed.** `v = min(speed_fraction * max_speed,
-//!   sqrt(v_corner^2 + 2 * 0.8 a_max * d), omega_max / |curvature|) * max(cos alpha, 0)^2`,
-//!   (with `max_speed` further capped at `sqrt(2 * 0.8 a_max * (R_s - r - 0.5))`,
-//!   at least 10 % of `max_speed`, under `sensing_speed_limit`),
-//!   with `d` the distance left to `P[i]` and `v_corner` the corner speed of
-//!   `P[i]`: for a turn of angle phi, the speed at which a turn of radius
-//!   `R = corner_tolerance / (1 / cos(phi / 2) - 1)` at 80 % of the maximum
-//!   yaw rate is possible (so the corner is cut by at most about
-//!   `corner_tolerance`), 0 when the turn exceeds `rotate_threshold`;
-//!   `goal_speed` at the final goal. Beyond
-//!   `rotate_threshold` of heading error the robot turns in place (`v = 0`).
-//! * The command is clamped to the dynamic window `V_s ∩ V_d` (Eq. 12-13).
-//!
-//! The navigator advances the local goal (see [`crate::nav`]); the tracker
-//! only steers toward it.
+//! Both cap the cruise speed ([`Tracker::cruise_speed`]) under
+//! `sensing_speed_limit` and clamp every command to the dynamic window
+//! `V_s ∩ V_d` (Eq. 12-13). The navigator advances the local goal (see
+//! [`crate::nav`]); the tracker only steers.
 
 use serde::{Deserialize, Serialize};
 
@@ -182,10 +184,7 @@ impl Tracker {
         // P-control, limited so that the turn can still be stopped by the time
         // the error is 0 (|omega| <= sqrt(2 * 0.8 b_max |alpha|)): no overshoot
         // from the yaw-acceleration limit.
-        let brake = (2.0 * 0.8 * robot.max_yaw_accel * alpha.abs()).sqrt();
-        let omega = (p.heading_gain * alpha)
-            .clamp(-brake, brake)
-            .clamp(-robot.max_yaw_rate, robot.max_yaw_rate);
+        let omega = yaw_limit(robot, alpha, p.heading_gain * alpha);
         if alpha.abs() > p.rotate_threshold {
             return window.clamp(0.0, omega);
         }
@@ -246,17 +245,21 @@ impl Tracker {
         )
     }
 
-    /// Pure pursuit on the smooth reference with local goal `path[target]`:
-    /// the robot's progress is the nearest reference sample between the
-    /// stations of waypoints `target - 1` (less 0.25 m) and `target + 1`; the
-    /// carrot is `lookahead + lookahead_time * |v|` further along the
-    /// reference (clipped at its end). Beyond `rotate_threshold` of heading
-    /// error to the carrot the robot turns in place (P-control as in
-    /// [`Tracker::command`]); otherwise the speed is the profile's at the
-    /// progress point, at most `0.8 omega_max / kappa` for the pursuit
-    /// curvature `kappa = 2 sin(alpha) / d` (`d` the carrot distance), times
+    /// Pure pursuit on the smooth reference from the robot's progress sample
+    /// `k` ([`Reference::progress`] for the local goal, as the navigator's
+    /// [`advance_on_reference`](crate::nav::advance_on_reference) returns it):
+    /// the carrot is `lookahead + lookahead_time * |v|` further along the
+    /// reference (clipped at its end), pulled back in 0.25 m steps until the
+    /// robot disc reaches it in a straight line. Beyond `rotate_threshold` of
+    /// heading error to the carrot the robot turns in place (P-control as in
+    /// [`Tracker::command`]); otherwise the speed is the profile's at `k`, at
+    /// most `0.8 omega_max / kappa` for the pursuit curvature
+    /// `kappa = 2 sin(alpha) / d` (`d` the carrot distance), times
     /// `cos(alpha)^2`, clamped to the dynamic window; the yaw rate is
-    /// `kappa * max(v, 0.3 m/s)`, limited as in [`Tracker::command`].
+    /// `kappa * max(v, 0.3 m/s)`, limited as in [`Tracker::command`]. More
+    /// than 0.3 m off the reference, the command must pass [`stops_clear`];
+    /// otherwise the hardest braking with the first yaw rate that does (or
+    /// comes least close) is sent.
     #[expect(
         clippy::too_many_arguments,
         reason = "the robot, its map and its reference"
@@ -265,7 +268,7 @@ impl Tracker {
         &self,
         state: &RobotState,
         reference: &Reference,
-        target: usize,
+        k: usize,
         robot: &RobotSpec,
         grid: &Grid,
         field: &DistanceField,
@@ -277,9 +280,6 @@ impl Tracker {
         }
         let p = &self.params;
         let pos = state.position();
-        let lo = reference.station(target.saturating_sub(1)) - 0.25;
-        let hi = reference.station(target + 1);
-        let k = reference.nearest(pos, lo, hi);
         let lookahead = p.lookahead + p.lookahead_time * state.v.abs();
         // The carrot: the farthest point up to `lookahead` along the
         // reference that the robot disc reaches in a straight line.
@@ -295,11 +295,7 @@ impl Tracker {
             return window.brake();
         }
         let alpha = wrap_angle((carrot.y - pos.y).atan2(carrot.x - pos.x) - state.theta);
-        let brake = (2.0 * 0.8 * robot.max_yaw_accel * alpha.abs()).sqrt();
-        let limit = |w: f64| {
-            w.clamp(-brake, brake)
-                .clamp(-robot.max_yaw_rate, robot.max_yaw_rate)
-        };
+        let limit = |w: f64| yaw_limit(robot, alpha, w);
         let turn = limit(p.heading_gain * alpha);
         let (command, omega) = if alpha.abs() > p.rotate_threshold {
             (window.clamp(0.0, turn), turn)
@@ -319,7 +315,11 @@ impl Tracker {
         // ahead; off it (rejoining after an avoidance) the command must let
         // the robot stop clear of the walls.
         let off = pos.distance(reference.points()[k]);
-        if off <= REJOIN_DISTANCE || stops_clear(state, command, robot, field, dt) {
+        if off <= REJOIN_DISTANCE {
+            return command;
+        }
+        let need = stop_need(state, robot, field);
+        if stop_margin_for(need, state, command, robot, field, dt) >= 0.0 {
             return command;
         }
         // The command would not let the robot stop clear of the known
@@ -337,7 +337,7 @@ impl Tracker {
             -side * robot.max_yaw_rate,
         ] {
             let c = window.clamp(v_lo, w);
-            let margin = stop_margin(state, c, robot, field, dt);
+            let margin = stop_margin_for(need, state, c, robot, field, dt);
             if margin >= 0.0 {
                 return c;
             }
@@ -348,6 +348,14 @@ impl Tracker {
         // No braking manoeuvre keeps the clearance: the one that comes least close.
         best.1
     }
+}
+
+/// `w` limited to `omega_max` and to `sqrt(2 * 0.8 b_max |alpha|)`, so a
+/// turn toward a heading error `alpha` can be stopped by the time it is 0.
+fn yaw_limit(robot: &RobotSpec, alpha: f64, w: f64) -> f64 {
+    let brake = (2.0 * 0.8 * robot.max_yaw_accel * alpha.abs()).sqrt();
+    w.clamp(-brake, brake)
+        .clamp(-robot.max_yaw_rate, robot.max_yaw_rate)
 }
 
 /// Step of the carrot's visibility search back along the reference, metres.
@@ -382,9 +390,32 @@ pub fn stop_margin(
     field: &DistanceField,
     dt: f64,
 ) -> f64 {
-    // Never closer than the radius and the margin, or than the robot already is.
+    stop_margin_for(
+        stop_need(state, robot, field),
+        state,
+        command,
+        robot,
+        field,
+        dt,
+    )
+}
+
+/// The clearance the braking check requires: the radius and
+/// [`STOP_MARGIN`], or what the robot has now if that is less.
+fn stop_need(state: &RobotState, robot: &RobotSpec, field: &DistanceField) -> f64 {
     let now = field.clearance_exact(state.position());
-    let need = (robot.radius + STOP_MARGIN).min(now - 1e-6);
+    (robot.radius + STOP_MARGIN).min(now - 1e-6)
+}
+
+/// [`stop_margin`] with the required clearance `need` given.
+fn stop_margin_for(
+    need: f64,
+    state: &RobotState,
+    command: (f64, f64),
+    robot: &RobotSpec,
+    field: &DistanceField,
+    dt: f64,
+) -> f64 {
     let h = dt.min(0.1);
     let (mut x, mut y, mut th) = (state.x, state.y, state.theta);
     let (mut v, w) = command;
@@ -536,14 +567,16 @@ mod tests {
         for k in 0..1200 {
             let pos = s.position();
             target = crate::nav::advance_target(path, target, pos, t.params.waypoint_radius);
+            let mut progress = 0;
             if smooth {
-                target = crate::nav::advance_on_reference(&reference, path.len(), target, pos);
+                (target, progress) =
+                    crate::nav::advance_on_reference(&reference, path.len(), target, pos);
             }
             if pos.distance(path[path.len() - 1]) < 0.3 {
                 return (Some(k as f64 * 0.1), worst);
             }
             let c = if smooth {
-                t.follow(&s, &reference, target, &r, grid, &field, 0.1)
+                t.follow(&s, &reference, progress, &r, grid, &field, 0.1)
             } else {
                 t.command(&s, path, target, &r, 3.0, 0.1)
             };
