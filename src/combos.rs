@@ -265,20 +265,22 @@ pub fn run_combo(
     let global = global_planner(combo.global, scenario)?;
     let (plan, _, global_ms) = navigator.plan(scenario, global.as_ref(), seed)?;
     let path = waypoints(scenario, &plan, navigator, refine);
-    let mut run = ComboRun {
+    let run_of = |episode| ComboRun {
         algorithm: combo.name(),
         seed,
         resolution: scenario.known.resolution(),
-        episode: no_path_episode(scenario, global.name(), &plan, global_ms, seed),
+        episode,
         train_ms: 0.0,
         train_episodes: 0,
         train_successes: 0,
         settled_at: None,
     };
-    run.episode.local = combo.local.name().to_string();
     if path.len() < 2 {
-        return Ok(run);
+        let mut episode = no_path_episode(scenario, global.name(), &plan, global_ms, seed);
+        episode.local = combo.local.name().to_string();
+        return Ok(run_of(episode));
     }
+    let mut training_of_run = None;
     let mut mode = QdwaMode::Learning;
     let table = match (combo.local, setup) {
         (LocalKind::Dwa, _) | (LocalKind::Qdwa, QdwaSetup::Train(0)) => None,
@@ -297,20 +299,23 @@ pub fn run_combo(
                 *episodes,
                 derive_seed(seed, TRAIN_STREAM),
             )?;
-            run.train_ms = clock.elapsed().as_secs_f64() * 1e3;
-            run.train_episodes = training.episodes.len();
-            run.train_successes = training
+            let successes = training
                 .episodes
                 .iter()
                 .filter(|e| e.outcome == Outcome::Success.name())
                 .count();
-            run.settled_at = training.settled_at;
+            training_of_run = Some((
+                clock.elapsed().as_secs_f64() * 1e3,
+                training.episodes.len(),
+                successes,
+                training.settled_at,
+            ));
             Some(training.table)
         }
     };
     let measured = derive_seed(seed, MEASURED_STREAM);
     let mut local = local_planner_in(combo.local, scenario, table, mode, measured)?;
-    run.episode = navigator.run_planned(
+    let mut run = run_of(navigator.run_planned(
         scenario,
         global.name(),
         plan,
@@ -318,7 +323,13 @@ pub fn run_combo(
         global_ms,
         local.as_mut(),
         measured,
-    );
+    ));
+    if let Some((ms, episodes, successes, settled)) = training_of_run {
+        run.train_ms = ms;
+        run.train_episodes = episodes;
+        run.train_successes = successes;
+        run.settled_at = settled;
+    }
     Ok(run)
 }
 

@@ -264,7 +264,7 @@ impl Navigator {
         let final_goal = scenario.goal();
         let mut metrics = EpisodeMetrics {
             global_ms,
-            global_path_length_m: path.windows(2).map(|w| w[0].distance(w[1])).sum::<f64>() + 0.0,
+            global_path_length_m: crate::grid::polyline_length(&path) + 0.0,
             ..EpisodeMetrics::default()
         };
         let local_name = local.name().to_string();

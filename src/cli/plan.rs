@@ -255,18 +255,11 @@ pub fn run(args: &PlanArgs) -> Result<bool> {
 
 /// The figure format of `--out`, from its extension.
 fn figure_format(path: &std::path::Path) -> Result<Format> {
-    match path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .as_deref()
-    {
-        Some("svg") => Ok(Format::Svg),
-        Some("png") => Ok(Format::Png),
-        _ => Err(Error::bad_input(format!(
+    Format::from_path(path).ok_or_else(|| {
+        Error::bad_input(format!(
             "{} has no .svg or .png extension, expected FILE.svg or FILE.png",
             path.display()
         ))
-        .with_field("--out")),
-    }
+        .with_field("--out")
+    })
 }

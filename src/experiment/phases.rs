@@ -16,20 +16,13 @@
 //! algorithms, run seeds and QDWA training (once per state, on the scenario
 //! as written).
 
-use std::fmt::Write as _;
-
 use rand::RngExt;
 use serde_json::json;
 
 use crate::combos::{Failure, failure};
 use crate::error::Result;
-use crate::experiment::dynamic::{
-    self, ALGORITHMS, Block, METRICS, cause_counts, failures_markdown, run_blocks_with,
-    training_note,
-};
-use crate::experiment::{
-    ExperimentConfig, ExperimentOutput, Results, Table, derive_seed, table_markdown,
-};
+use crate::experiment::dynamic::{self, ALGORITHMS, Block, cause_counts, run_blocks_with};
+use crate::experiment::{ExperimentConfig, ExperimentOutput, Results, Table, derive_seed};
 use crate::grid::Point;
 use crate::rng::stream_rng;
 use crate::scenario::Scenario;
@@ -103,10 +96,12 @@ pub fn output(
             else {
                 continue;
             };
+            // Only a failed run needs its world again (to name what it hit).
             let fails: Vec<Failure> = block
                 .runs
                 .iter()
                 .enumerate()
+                .filter(|(_, r)| r.episode.outcome != crate::sim::Outcome::Success)
                 .filter_map(|(i, r)| failure(&with_random_phases(sc, phase_seed(cfg, i)), i, r))
                 .collect();
             notes.push(format!(
@@ -137,14 +132,7 @@ pub fn output(
          QDWA's table is trained once per state on the scenario as written. Success: goal without collision within 45 s.\n\n",
         cfg.seed
     );
-    for t in &tables {
-        md.push_str(&table_markdown(t, &METRICS));
-    }
-    if let Some(n) = training_note(blocks) {
-        let _ = writeln!(md, "{n}\n");
-    }
-    md.push_str("## Failures\n\n");
-    md.push_str(&failures_markdown(&all_fails));
+    md.push_str(&dynamic::report_body(&tables, &all_fails, blocks));
     let mut series = std::collections::BTreeMap::new();
     series.insert("failures".to_string(), json!(all_fails));
     Ok(ExperimentOutput {

@@ -171,7 +171,6 @@ pub(crate) struct Scratch {
     pub closed: u32,
     pub heap: BinaryHeap<u128>,
     pub expanded: Vec<u32>,
-    pub lane: Vec<u32>,
 }
 
 impl Scratch {
@@ -184,7 +183,6 @@ impl Scratch {
             closed: 1,
             heap: BinaryHeap::new(),
             expanded: Vec::new(),
-            lane: Vec::new(),
         }
     }
 
@@ -199,7 +197,6 @@ impl Scratch {
         self.closed = self.open + 1;
         self.heap.clear();
         self.expanded.clear();
-        self.lane.clear();
     }
 
     #[inline]

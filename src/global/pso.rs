@@ -41,6 +41,7 @@ use std::collections::{BinaryHeap, HashMap, VecDeque};
 use rand::RngExt;
 
 use crate::error::Result;
+use crate::global::prune::greedy_los;
 use crate::global::{GlobalPlanner, Plan, PsoParams, check_endpoints};
 use crate::grid::{Cell, Grid, line_of_sight};
 use crate::rng::{ProjectRng, rng_from_seed};
@@ -253,27 +254,6 @@ fn octile_path(grid: &Grid, a: Cell, b: Cell) -> Option<Vec<Cell>> {
         }
     }
     None
-}
-
-/// Greedy line-of-sight pruning: from each kept vertex, jump to the farthest later
-/// vertex in line of sight and drop those between (the paper's 2.1.4 rule).
-///
-/// A private copy for the integrator to replace by `crate::global::prune::greedy_los`.
-fn prune_greedy(grid: &Grid, path: &[Cell]) -> Vec<Cell> {
-    let Some(&first) = path.first() else {
-        return Vec::new();
-    };
-    let mut out = vec![first];
-    let mut i = 0;
-    while i + 1 < path.len() {
-        let mut j = path.len() - 1;
-        while j > i + 1 && !line_of_sight(grid, path[i], path[j]) {
-            j -= 1;
-        }
-        out.push(path[j]);
-        i = j;
-    }
-    out
 }
 
 /// The search state of one planning query.
@@ -594,7 +574,7 @@ impl<'a> Swarm<'a> {
         // shortest feasible decoding seen, and the finalists below, all pruned;
         // the shortest wins.
         let mut path = match self.repaired(&gbest) {
-            Some(path) => prune_greedy(self.grid, &path),
+            Some(path) => greedy_los(self.grid, &path),
             None => {
                 // Unreachable by construction (every vertex is in the start's
                 // component); kept as a guard so an impossible case is "not found".
@@ -607,7 +587,7 @@ impl<'a> Swarm<'a> {
         if let Some((_, x)) = &best_feasible {
             let mut cand = Vec::new();
             self.decode(x, &mut cand);
-            let cand = prune_greedy(self.grid, &cand);
+            let cand = greedy_los(self.grid, &cand);
             if crate::grid::path_length(&cand) < crate::grid::path_length(&path) - 1e-12 {
                 path = cand;
             }
@@ -620,7 +600,7 @@ impl<'a> Swarm<'a> {
         for &i in order.iter().take(p.finalists) {
             let x = pbest[i * dims..(i + 1) * dims].to_vec();
             if let Some(cand) = self.repaired(&x) {
-                let cand = prune_greedy(self.grid, &cand);
+                let cand = greedy_los(self.grid, &cand);
                 if crate::grid::path_length(&cand) < crate::grid::path_length(&path) - 1e-12 {
                     path = cand;
                 }
@@ -680,7 +660,7 @@ mod tests {
         // No corner cutting: up, five along the top row, down.
         let expected = 7.0;
         assert!((crate::grid::path_length(&p) - expected).abs() < 1e-9);
-        let q = prune_greedy(&g, &p);
+        let q = greedy_los(&g, &p);
         assert!(q.windows(2).all(|w| line_of_sight(&g, w[0], w[1])));
         assert_eq!(q.first(), Some(&Cell::new(0, 1)));
         assert_eq!(q.last(), Some(&Cell::new(5, 1)));
