@@ -196,8 +196,8 @@ const IACO_STATIC_SIMPLE_SEED7: (f64, u64, usize) = (31.371932189533364, 0xf6235
 const ASTAR_RANDOM_32_ENTRY13: (f64, u64, usize) = (40.384776310850235, 0x8783a8a855724ca5, 36);
 
 // ----- Navigation pins ------------------------------------------------------
-// The path tracker (src/local/tracker.rs, src/nav.rs, src/combos.rs) is being
-// changed: these WILL move when it lands. Update them in one go, only if the
+// These move with the path tracker (src/local/tracker.rs, src/nav.rs,
+// src/combos.rs) and the dense scenarios. Update them in one go, only if the
 // change is intended.
 
 /// Training episodes of the pinned `iaco-qdwa` run (`QdwaSetup::Train`).

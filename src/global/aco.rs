@@ -113,7 +113,9 @@ pub(crate) struct Variant {
     pub elitist: bool,
     /// Turn-penalised heuristic.
     pub turn_penalty: bool,
-    /// Greedy line-of-sight pruning of the final best path (Section 2.1.4).
+    /// Greedy line-of-sight pruning (Section 2.1.4): of the `prune_candidates`
+    /// shortest distinct walks of every iteration, or of the final best walk
+    /// when that is 0.
     pub prune: bool,
 }
 

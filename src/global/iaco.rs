@@ -13,12 +13,14 @@
 //! * **Eq. 7-8**, adaptive factors `alpha(t) = 2 cos(pi t / (2 t_max)) + alpha(0)`,
 //!   `beta(t) = 2 sin(pi t / (2 t_max)) + beta(0)` ([`adaptive_alpha`],
 //!   [`adaptive_beta`]).
-//! * **2.1.4**, greedy line-of-sight pruning of the best path after the last
-//!   iteration ([`prune::greedy_los`](crate::global::prune::greedy_los)).
+//! * **2.1.4**, greedy line-of-sight pruning
+//!   ([`prune::greedy_los`](crate::global::prune::greedy_los)) of the
+//!   `prune_candidates` shortest distinct walks of every iteration (default 3;
+//!   the shortest pruned path wins), or of the final best walk only when it is 0.
 //!
 //! Algorithm 2 order per iteration: update alpha and beta; every ant builds a
 //! path; evaporate (Eq. 3) and deposit (Eq. 4 summed over the ants, each ant's
-//! share from Eq. 6); after the last iteration prune the best path.
+//! share from Eq. 6); prune as above.
 
 use crate::error::Result;
 use crate::global::aco::{ArcsView, DepositRule, InitialPheromone, Variant, run_colony};
