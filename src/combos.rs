@@ -263,7 +263,7 @@ pub fn run_combo(
 ) -> Result<ComboRun> {
     refine.validate().map_err(|e| e.in_section("refine"))?;
     let global = global_planner(combo.global, scenario)?;
-    let (plan, _, global_ms) = navigator.plan(scenario, global.as_ref(), seed)?;
+    let (plan, global_ms) = navigator.plan_cells(scenario, global.as_ref(), seed)?;
     let path = waypoints(scenario, &plan, navigator, refine);
     let run_of = |episode| ComboRun {
         algorithm: combo.name(),
@@ -362,7 +362,7 @@ pub fn train_combo(
     let clock = Instant::now();
     refine.validate().map_err(|e| e.in_section("refine"))?;
     let global = global_planner(combo.global, scenario)?;
-    let (plan, _, global_ms) = navigator.plan(scenario, global.as_ref(), seed)?;
+    let (plan, global_ms) = navigator.plan_cells(scenario, global.as_ref(), seed)?;
     let path = waypoints(scenario, &plan, navigator, refine);
     if path.len() < 2 {
         return Ok(None);
@@ -567,22 +567,11 @@ pub fn waypoints(
     navigator: &Navigator,
     refine: &RefineParams,
 ) -> Vec<Point> {
-    if !plan.found || plan.path.is_empty() {
-        return Vec::new();
+    let mut pts = crate::nav::world_waypoints(scenario, plan);
+    if pts.is_empty() {
+        return pts;
     }
     let known = &scenario.known;
-    let mut pts: Vec<Point> = plan.path.iter().map(|&c| known.cell_to_world(c)).collect();
-    pts[0] = scenario.start();
-    let goal = scenario.goal();
-    if pts.len() == 1 {
-        pts.push(goal);
-    } else if let Some(last) = pts.last_mut() {
-        *last = goal;
-    }
-    pts.dedup_by(|a, b| a.distance(*b) < 1e-12);
-    if pts.len() == 1 {
-        pts.push(goal);
-    }
     let radius = scenario.spec.robot.radius;
     let mut required = radius + navigator.params.prune_margin;
     if refine.enabled {
@@ -602,7 +591,7 @@ pub fn waypoints(
     // A start on the goal: refinement may collapse the route to one point;
     // the robot's path is still the start and the goal.
     if pts.len() < 2 {
-        pts = vec![scenario.start(), goal];
+        pts = vec![scenario.start(), scenario.goal()];
     }
     pts
 }

@@ -204,6 +204,23 @@ impl Navigator {
         global: &dyn GlobalPlanner,
         seed: u64,
     ) -> Result<(Plan, Vec<Point>, f64)> {
+        let (plan, ms) = self.plan_cells(scenario, global, seed)?;
+        let mut pts = world_waypoints(scenario, &plan);
+        if self.params.prune && !pts.is_empty() {
+            let required = scenario.spec.robot.radius + self.params.prune_margin;
+            pts = prune_path(&scenario.known, &pts, required, self.params.prune_window);
+        }
+        Ok((plan, pts, ms))
+    }
+
+    /// The global planner's answer on the known map (step 1 of the module
+    /// docs: inflated first, else as it is) and its wall-clock milliseconds.
+    pub fn plan_cells(
+        &self,
+        scenario: &Scenario,
+        global: &dyn GlobalPlanner,
+        seed: u64,
+    ) -> Result<(Plan, f64)> {
         let known = &scenario.known;
         let (Some(start), Some(goal)) = (scenario.start_cell(), scenario.goal_cell()) else {
             return Err(
@@ -222,27 +239,7 @@ impl Navigator {
         if !plan.found {
             plan = global.plan(known, start, goal, seed)?;
         }
-        let ms = clock.elapsed().as_secs_f64() * 1e3;
-        if !plan.found || plan.path.is_empty() {
-            return Ok((plan, Vec::new(), ms));
-        }
-        let mut pts: Vec<Point> = plan.path.iter().map(|&c| known.cell_to_world(c)).collect();
-        pts[0] = scenario.start();
-        let goal_pt = scenario.goal();
-        if pts.len() == 1 {
-            pts.push(goal_pt);
-        } else if let Some(last) = pts.last_mut() {
-            *last = goal_pt;
-        }
-        pts.dedup_by(|a, b| a.distance(*b) < 1e-12);
-        if pts.len() == 1 {
-            pts.push(goal_pt);
-        }
-        if self.params.prune {
-            let required = scenario.spec.robot.radius + self.params.prune_margin;
-            pts = prune_path(known, &pts, required, self.params.prune_window);
-        }
-        Ok((plan, pts, ms))
+        Ok((plan, clock.elapsed().as_secs_f64() * 1e3))
     }
 
     /// Runs the episode on a given global path (see [`Navigator::plan`]).
@@ -524,6 +521,30 @@ fn context<'a>(
         dt,
         t,
     }
+}
+
+/// The world points of a plan's cells (cell centres), the first and last
+/// replaced by the scenario's exact start and goal, repeated points dropped,
+/// at least two points; empty when the plan has no path (step 2 of the
+/// module docs, before pruning).
+pub fn world_waypoints(scenario: &Scenario, plan: &Plan) -> Vec<Point> {
+    if !plan.found || plan.path.is_empty() {
+        return Vec::new();
+    }
+    let known = &scenario.known;
+    let mut pts: Vec<Point> = plan.path.iter().map(|&c| known.cell_to_world(c)).collect();
+    pts[0] = scenario.start();
+    let goal = scenario.goal();
+    if pts.len() == 1 {
+        pts.push(goal);
+    } else if let Some(last) = pts.last_mut() {
+        *last = goal;
+    }
+    pts.dedup_by(|a, b| a.distance(*b) < 1e-12);
+    if pts.len() == 1 {
+        pts.push(goal);
+    }
+    pts
 }
 
 /// Greedy line-of-sight pruning with clearance: from waypoint `i`, jump to the
