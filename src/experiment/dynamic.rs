@@ -114,19 +114,22 @@ pub fn run_blocks(
     pairs: &[(&Scenario, Combo)],
     runs: usize,
 ) -> Result<Vec<Block>> {
-    run_blocks_with(cfg, pairs, runs, None)
+    run_blocks_with(cfg, pairs, runs, None, &[])
 }
 
 /// A function giving run `i`'s world from a block's scenario.
 pub type Variant<'a> = &'a (dyn Fn(&Scenario, usize) -> Scenario + Sync);
 
 /// [`run_blocks`], with run `i` of every pair on `variant(scenario, i)`
-/// when given (QDWA still trains once on the scenario itself).
+/// when given (QDWA still trains once on the scenario itself), reusing the
+/// QDWA training of a block of `trained` with the same scenario and
+/// combination (same config, so the same table) instead of training again.
 pub fn run_blocks_with(
     cfg: &ExperimentConfig,
     pairs: &[(&Scenario, Combo)],
     runs: usize,
     variant: Option<Variant>,
+    trained: &[Block],
 ) -> Result<Vec<Block>> {
     let nav = Navigator::default();
     let refine = RefineParams::default();
@@ -136,6 +139,12 @@ pub fn run_blocks_with(
             let (scenario, combo) = pairs[p];
             if combo.local != LocalKind::Qdwa {
                 return Ok(None);
+            }
+            if let Some(b) = trained
+                .iter()
+                .find(|b| b.scenario == scenario.name && b.combo == combo && b.training.is_some())
+            {
+                return Ok(b.training.clone());
             }
             train_combo(
                 scenario,

@@ -150,9 +150,15 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
     parts.push(md8);
     timings.push(("dynamic + ablation", t.elapsed().as_secs_f64()));
 
-    // Beyond the paper: Table 7 with the movers' phases drawn per run.
+    // Beyond the paper: Table 7 with the movers' phases drawn per run (QDWA's
+    // tables are those trained above: same scenarios, combinations and seed).
     let t = Instant::now();
-    let (tb, md) = absorb("phases", phases::run(cfg)?, &mut series, &mut files);
+    let (tb, md) = absorb(
+        "phases",
+        phases::run_reusing(cfg, &blocks)?,
+        &mut series,
+        &mut files,
+    );
     timings.push((
         "dynamic-phases (beyond the paper)",
         t.elapsed().as_secs_f64(),

@@ -69,11 +69,17 @@ fn phase_seed(cfg: &ExperimentConfig, i: usize) -> u64 {
 
 /// Runs the protocol (see the module documentation).
 pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
+    run_reusing(cfg, &[])
+}
+
+/// [`run`], reusing the QDWA trainings of `trained` (blocks of Table 7 run
+/// with the same config: the same tables) instead of training again.
+pub fn run_reusing(cfg: &ExperimentConfig, trained: &[Block]) -> Result<ExperimentOutput> {
     let runs = dynamic::run_count(cfg)?;
     let scenarios = dynamic::load_states()?;
     let pairs = dynamic::table7_pairs(&scenarios);
     let variant = |sc: &Scenario, i: usize| with_random_phases(sc, phase_seed(cfg, i));
-    let blocks = run_blocks_with(cfg, &pairs, runs, Some(&variant))?;
+    let blocks = run_blocks_with(cfg, &pairs, runs, Some(&variant), trained)?;
     output(cfg, runs, &scenarios, &blocks)
 }
 
