@@ -44,7 +44,7 @@ pub const PAPER: [(&str, &str, f64); 6] = [
 ];
 
 /// The paper's success rate of the full framework.
-pub const PAPER_FULL_SUCCESS: f64 = 0.967;
+pub const PAPER_FULL_SUCCESS: f64 = crate::experiment::dynamic::PAPER_IACO_QDWA_SUCCESS;
 /// The paper's range of the partial variants' success rates.
 pub const PAPER_PARTIAL_SUCCESS: (f64, f64) = (0.900, 0.933);
 

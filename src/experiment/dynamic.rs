@@ -250,17 +250,15 @@ pub fn failures(scenario: &Scenario, block: &Block) -> Vec<Failure> {
         .collect()
 }
 
-/// How many different episodes a block's runs are: runs whose traces are
-/// bit-identical (same steps, same final pose and speed) count once.
-pub fn distinct_episodes(block: &Block) -> usize {
-    let mut keys: Vec<(usize, u64, u64, u64, u64)> = block
-        .runs
-        .iter()
-        .map(|r| {
-            let t = &r.episode.trace;
-            let n = t.len();
+/// How many different episodes there are: episodes whose traces are
+/// bit-identical in length, final pose and final speed count once.
+pub fn distinct_episodes<'a>(episodes: impl IntoIterator<Item = &'a Episode>) -> usize {
+    let mut keys: Vec<(usize, u64, u64, u64, u64)> = episodes
+        .into_iter()
+        .map(|e| {
+            let t = &e.trace;
             let last = |v: &[f64]| v.last().copied().unwrap_or(0.0).to_bits();
-            (n, last(&t.x), last(&t.y), last(&t.theta), last(&t.v))
+            (t.len(), last(&t.x), last(&t.y), last(&t.theta), last(&t.v))
         })
         .collect();
     keys.sort_unstable();
@@ -271,7 +269,10 @@ pub fn distinct_episodes(block: &Block) -> usize {
 /// The note on a block whose runs repeat one another, if they do: its
 /// confidence intervals assume independent runs.
 pub fn repeat_note(block: &Block) -> Option<String> {
-    let (n, d) = (block.runs.len(), distinct_episodes(block));
+    let (n, d) = (
+        block.runs.len(),
+        distinct_episodes(block.runs.iter().map(|r| &r.episode)),
+    );
     (n > 1 && d < n).then(|| {
         format!(
             "`{}`: its {n} runs are {d} distinct episode(s) (same tracked route, deterministic DWA and movers; the seeds reach only the global planner and Q-learning): its interval treats {n} runs as independent, in effect n = {d}.",
@@ -495,7 +496,8 @@ pub fn tables(scenarios: &[Scenario], blocks: &[Block]) -> (Vec<Table>, Vec<Fail
         all_notes.extend(notes);
         if sc.name == STATES[0] {
             all_notes.push(format!(
-                "Paper (Table 8, same protocol): IACO-QDWA success 96.7% in State 1. Ours: {}.",
+                "Paper (Table 8, same protocol): IACO-QDWA success {:.1}% in State 1. Ours: {}.",
+                100.0 * PAPER_IACO_QDWA_SUCCESS,
                 rows.iter().find(|r| r.algorithm == "iaco-qdwa").map_or(
                     "-".to_string(),
                     |r| format!(

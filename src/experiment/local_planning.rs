@@ -348,12 +348,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<crate::experiment::ExperimentOutput
         fmt_num(per_cycle_ms(dwa_runs)),
         fmt_num(per_cycle_ms(qdwa_runs))
     ));
-    let distinct = dwa_runs
-        .iter()
-        .map(|r| r.episode.metrics.steps)
-        .collect::<std::collections::BTreeSet<_>>()
-        .len();
-    if distinct == 1 {
+    if crate::experiment::dynamic::distinct_episodes(dwa_runs.iter().map(|r| &r.episode)) == 1 {
         notes.push(
             "DWA is deterministic and the scenario's obstacles are static, so every DWA run is the same episode (only its measured time differs)."
                 .to_string(),
