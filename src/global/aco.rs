@@ -171,28 +171,6 @@ fn turn_class(a: usize, b: usize) -> usize {
     (d / std::f64::consts::FRAC_PI_4).round() as usize
 }
 
-/// True when `goal` is reachable from `start` by 8-connected moves without
-/// corner cutting (breadth-first search).
-fn reachable(grid: &Grid, start: Cell, goal: Cell) -> bool {
-    let mut seen = vec![false; grid.width() * grid.height()];
-    let mut queue = std::collections::VecDeque::new();
-    seen[grid.index(start)] = true;
-    queue.push_back(start);
-    while let Some(c) = queue.pop_front() {
-        if c == goal {
-            return true;
-        }
-        for (n, _) in grid.neighbours(c) {
-            let i = grid.index(n);
-            if !seen[i] {
-                seen[i] = true;
-                queue.push_back(n);
-            }
-        }
-    }
-    false
-}
-
 /// The colony state of one plan: graph tables, pheromone and reusable buffers.
 struct Colony<'a> {
     params: &'a AcoParams,
@@ -497,7 +475,7 @@ pub(crate) fn run_colony(
         plan.explored = vec![start];
         return Ok(plan);
     }
-    if !reachable(grid, start, goal) {
+    if !crate::global::component(grid, start)[grid.index(goal)] {
         let mut plan = Plan::not_found();
         plan.iterations = Some(0);
         return Ok(plan);

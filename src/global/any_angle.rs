@@ -73,10 +73,9 @@ pub fn any_angle(grid: &Grid, start: Cell, goal: Cell) -> AnyAngleResult {
     let height = grid.height() as i32;
     let m = MoveMasks::new(grid);
     let mut s = Scratch::new(m.len());
-    let cell = |i: usize| Cell::new((i % width) as i32, (i / width) as i32);
-    let index = |c: Cell| c.y as usize * width + c.x as usize;
-    let si = index(start);
-    let gi = index(goal);
+    let cell = |i: usize| m.cell(i);
+    let si = m.index(start);
+    let gi = m.index(goal);
     if !theta_star_search(grid, &m, &mut s, start, goal) {
         return AnyAngleResult {
             path: Vec::new(),
@@ -87,7 +86,6 @@ pub fn any_angle(grid: &Grid, start: Cell, goal: Cell) -> AnyAngleResult {
     let theta_path = s.path_to(&m, gi);
     let bound = path_length(&theta_path);
     let limit = bound + 1e-9 * bound.max(1.0);
-    let free: Vec<bool> = grid.blocked_cells().iter().map(|&b| !b).collect();
 
     // Seed the search with the Theta* labels: each is the cost of a real
     // path of free segments (its parent chain), so an upper bound on the
@@ -97,7 +95,7 @@ pub fn any_angle(grid: &Grid, start: Cell, goal: Cell) -> AnyAngleResult {
     // their line of sight is computed.
     let (theta_open, theta_closed) = (s.open, s.closed);
     s.begin();
-    for j in 0..free.len() {
+    for j in 0..m.len() {
         if s.stamp[j] == theta_open || s.stamp[j] == theta_closed {
             let f = s.g[j] + centre_distance(cell(j), goal);
             if f <= limit {
@@ -165,9 +163,9 @@ pub fn any_angle(grid: &Grid, start: Cell, goal: Cell) -> AnyAngleResult {
                         continue;
                     }
                     let v = Cell::new(x, y);
-                    let j = index(v);
+                    let j = m.index(v);
                     dx += 1;
-                    if !free[j] {
+                    if !m.is_free(j) {
                         cur.push(false);
                         continue;
                     }
@@ -208,18 +206,7 @@ pub fn any_angle(grid: &Grid, start: Cell, goal: Cell) -> AnyAngleResult {
     }
     let expanded = s.expanded.iter().map(|&i| cell(i as usize)).collect();
     let path = if found {
-        let mut path = vec![goal];
-        let mut i = gi;
-        for _ in 0..free.len() {
-            let p = s.parent[i] as usize;
-            if p == i {
-                break;
-            }
-            path.push(cell(p));
-            i = p;
-        }
-        path.reverse();
-        path
+        s.path_to(&m, gi)
     } else {
         // Not reached in exact arithmetic (the Theta* path passes every
         // pruning); kept so that a rounding surprise still returns a valid path.

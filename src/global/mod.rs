@@ -86,6 +86,25 @@ pub trait GlobalPlanner {
     fn plan(&self, grid: &Grid, start: Cell, goal: Cell, seed: u64) -> Result<Plan>;
 }
 
+/// The cells reachable from `start` by 8-connected moves without corner
+/// cutting ([`Grid::neighbours`]), as a row-major mask (breadth-first search).
+pub(crate) fn component(grid: &Grid, start: Cell) -> Vec<bool> {
+    let mut seen = vec![false; grid.width() * grid.height()];
+    let mut queue = std::collections::VecDeque::new();
+    seen[grid.index(start)] = true;
+    queue.push_back(start);
+    while let Some(c) = queue.pop_front() {
+        for (n, _) in grid.neighbours(c) {
+            let i = grid.index(n);
+            if !seen[i] {
+                seen[i] = true;
+                queue.push_back(n);
+            }
+        }
+    }
+    seen
+}
+
 /// Checks that start and goal are on the map and free.
 pub fn check_endpoints(grid: &Grid, start: Cell, goal: Cell) -> Result<()> {
     for (what, c) in [("start", start), ("goal", goal)] {

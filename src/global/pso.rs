@@ -69,7 +69,7 @@ impl GlobalPlanner for Pso {
     fn plan(&self, grid: &Grid, start: Cell, goal: Cell, seed: u64) -> Result<Plan> {
         self.params.validate()?;
         check_endpoints(grid, start, goal)?;
-        let component = flood_fill(grid, start);
+        let component = crate::global::component(grid, start);
         if !component[grid.index(goal)] {
             return Ok(Plan {
                 iterations: Some(0),
@@ -86,25 +86,6 @@ impl GlobalPlanner for Pso {
         let swarm = Swarm::new(grid, &component, start, goal, &self.params);
         Ok(swarm.run(seed))
     }
-}
-
-/// The cells reachable from `start` by 8-connected moves without corner cutting,
-/// as a row-major mask.
-fn flood_fill(grid: &Grid, start: Cell) -> Vec<bool> {
-    let mut seen = vec![false; grid.width() * grid.height()];
-    let mut queue = VecDeque::new();
-    seen[grid.index(start)] = true;
-    queue.push_back(start);
-    while let Some(c) = queue.pop_front() {
-        for (n, _) in grid.neighbours(c) {
-            let i = grid.index(n);
-            if !seen[i] {
-                seen[i] = true;
-                queue.push_back(n);
-            }
-        }
-    }
-    seen
 }
 
 /// For every cell, a cell of `component` near it: itself when it is in the
@@ -670,7 +651,7 @@ mod tests {
     #[test]
     fn snap_lands_in_the_component() {
         let g = Grid::from_rows(&["..#..", "..#..", "###..", "....."]).unwrap();
-        let comp = flood_fill(&g, Cell::new(0, 0));
+        let comp = crate::global::component(&g, Cell::new(0, 0));
         let snap = snap_table(&g, &comp);
         for (i, &s) in snap.iter().enumerate() {
             assert!(comp[s as usize], "cell {} snaps outside", g.cell_of(i));
