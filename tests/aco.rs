@@ -530,7 +530,6 @@ fn experiment_config(runs: usize, jobs: usize) -> iaco_qdwa::experiment::Experim
         runs: Some(runs),
         seed: 7,
         jobs,
-        out_dir: std::env::temp_dir(),
         progress: None,
     }
 }
@@ -596,11 +595,11 @@ fn static_experiment_full() {
         runs: None,
         seed: 1,
         jobs: 1,
-        out_dir: Path::new(env!("CARGO_MANIFEST_DIR")).join("target/static-experiment"),
         progress: None,
     };
     let out = static_planning::run(&cfg).unwrap();
-    write_output(&cfg.out_dir, &out).unwrap();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/static-experiment");
+    write_output(&dir, &out).unwrap();
     println!("{}", out.markdown);
 }
 

@@ -306,7 +306,6 @@ fn experiment(name: &str, runs: usize, jobs: usize) -> String {
         runs: Some(runs),
         seed: 1000,
         jobs,
-        out_dir: std::env::temp_dir().join("iaco-qdwa-determinism-unused"),
         progress: None,
     };
     let run = protocol(name).expect("protocol");
@@ -350,7 +349,6 @@ fn repeated_runs_are_flagged_and_distinct_runs_are_not() {
         runs: Some(runs),
         seed: 1000,
         jobs: 2,
-        out_dir: std::env::temp_dir().join("iaco-qdwa-determinism-unused"),
         progress: None,
     };
     let notes = |name: &str| -> Vec<String> {

@@ -109,15 +109,13 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
         runs: args.runs,
         seed: args.seed,
         jobs,
-        out_dir: out_dir.clone(),
         progress: bar.clone().map(|b| b as Arc<dyn Progress + Send>),
     };
     let started = std::time::Instant::now();
-    let output = protocol(&cfg)?;
+    let mut output = protocol(&cfg)?;
     if let Some(b) = &bar {
         b.0.finish_and_clear();
     }
-    let mut output = output;
     output.files.extend(bar_charts(&output.results)?);
     if let Some(notice) = target.notice() {
         eprintln!("{notice}");

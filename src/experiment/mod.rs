@@ -16,7 +16,7 @@ pub mod stats;
 pub mod training;
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
@@ -41,8 +41,6 @@ pub struct ExperimentConfig {
     pub seed: u64,
     /// Worker threads (at least 1).
     pub jobs: usize,
-    /// Output directory.
-    pub out_dir: PathBuf,
     /// Where finished trials are reported (a progress bar on a terminal), if anywhere.
     pub progress: Option<Arc<dyn Progress + Send>>,
 }
@@ -53,7 +51,6 @@ impl std::fmt::Debug for ExperimentConfig {
             .field("runs", &self.runs)
             .field("seed", &self.seed)
             .field("jobs", &self.jobs)
-            .field("out_dir", &self.out_dir)
             .field("progress", &self.progress.is_some())
             .finish()
     }
@@ -65,7 +62,6 @@ impl Default for ExperimentConfig {
             runs: None,
             seed: DEFAULT_SEED,
             jobs: default_jobs(),
-            out_dir: PathBuf::from("out"),
             progress: None,
         }
     }
