@@ -353,15 +353,7 @@ impl Navigator {
             }
             let local_goal = path[target];
             local_goals.push(target);
-            if let Some(Pending {
-                state: s,
-                goal: g,
-                t,
-                sensed,
-                command: cmd,
-            }) = pending.take()
-            {
-                let before = context(s, g, final_goal, &grid, &field, &sensed, local_robot, dt, t);
+            if let Some(p) = pending.take() {
                 let after = context(
                     state,
                     local_goal,
@@ -373,7 +365,7 @@ impl Navigator {
                     dt,
                     sim.time(),
                 );
-                local.observe(&before, cmd, &after);
+                p.observe(local, &after);
             }
             let clock = Instant::now();
             let command = match mode {
@@ -426,29 +418,20 @@ impl Navigator {
             }
             last_mode = Some(mode);
             if let Some(o) = result.outcome {
-                if let Some(Pending {
-                    state: s,
-                    goal: g,
-                    t,
-                    sensed,
-                    command: cmd,
-                }) = pending.take()
-                {
-                    let after_p = sim.sense();
-                    let before =
-                        context(s, g, final_goal, &grid, &field, &sensed, local_robot, dt, t);
+                if let Some(p) = pending.take() {
+                    let sensed = sim.sense().obstacles;
                     let after = context(
                         sim.state(),
                         local_goal,
                         final_goal,
                         &grid,
                         &field,
-                        &after_p.obstacles,
+                        &sensed,
                         local_robot,
                         dt,
                         sim.time(),
                     );
-                    local.observe(&before, cmd, &after);
+                    p.observe(local, &after);
                 }
                 break o;
             }
@@ -465,6 +448,21 @@ struct Pending {
     t: f64,
     sensed: Vec<SensedObstacle>,
     command: (f64, f64),
+}
+
+impl Pending {
+    /// Hands this step to `local.observe` with `after`, the context that
+    /// followed it; the step's own context is rebuilt on `after`'s map.
+    fn observe(self, local: &mut dyn LocalPlanner, after: &LocalContext) {
+        let before = LocalContext {
+            state: self.state,
+            local_goal: self.goal,
+            sensed: &self.sensed,
+            t: self.t,
+            ..*after
+        };
+        local.observe(&before, self.command, after);
+    }
 }
 
 /// A straight-line global planner: the segment from start to goal when it is

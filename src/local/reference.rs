@@ -77,17 +77,17 @@ impl Reference {
         let len: Vec<f64> = path.windows(2).map(|w| w[0].distance(w[1])).collect();
         // Corner arcs: (tangent in, tangent out, centre, radius, signed turn), per interior waypoint.
         let mut corners: Vec<Option<Corner>> = vec![None; n];
+        // Whether the path goes straight on at each waypoint (no turn to make).
+        let mut straight = vec![false; n];
         for i in 1..n - 1 {
             let (a, b, c) = (path[i - 1], path[i], path[i + 1]);
-            if len[i - 1] < 1e-9 || len[i] < 1e-9 {
-                continue;
-            }
             let d1 = unit(a, b);
             let d2 = unit(b, c);
             let cross = d1.0 * d2.1 - d1.1 * d2.0;
             let dot = (d1.0 * d2.0 + d1.1 * d2.1).clamp(-1.0, 1.0);
             let phi = cross.atan2(dot);
-            if phi.abs() < 1e-6 {
+            straight[i] = phi.abs() < 1e-6;
+            if straight[i] || len[i - 1] < 1e-9 || len[i] < 1e-9 {
                 continue;
             }
             let half_tan = (phi.abs() / 2.0).tan();
@@ -126,8 +126,9 @@ impl Reference {
                 (false, None) => {
                     r.line_to(cursor, path[i], spec.cruise);
                     // A pivot (a turn with no arc) or a straight pass.
-                    let straight = corner_straight(path[i - 1], path[i], path[i + 1]);
-                    if !straight && let Some(v) = r.speed.last_mut() {
+                    if !straight[i]
+                        && let Some(v) = r.speed.last_mut()
+                    {
                         *v = 0.0;
                     }
                     r.stations.push(*r.s.last().unwrap_or(&0.0));
@@ -275,15 +276,6 @@ impl Reference {
     pub fn curvature_at(&self, k: usize) -> f64 {
         self.kappa.get(k).copied().unwrap_or(0.0)
     }
-}
-
-/// Whether the path goes straight on at `b` (no turn to make).
-fn corner_straight(a: Point, b: Point, c: Point) -> bool {
-    let d1 = unit(a, b);
-    let d2 = unit(b, c);
-    let cross = d1.0 * d2.1 - d1.1 * d2.0;
-    let dot = d1.0 * d2.0 + d1.1 * d2.1;
-    cross.atan2(dot).abs() < 1e-6
 }
 
 fn unit(a: Point, b: Point) -> (f64, f64) {
