@@ -268,7 +268,9 @@ impl Navigator {
         let finish = |sim: Simulator,
                       outcome: Outcome,
                       mut metrics: EpisodeMetrics,
-                      local_goals: Vec<usize>| {
+                      local_goals: Vec<usize>,
+                      global_path: Vec<Point>,
+                      plan: Plan| {
             let trace = sim.into_trace();
             metrics.steps = trace.len().saturating_sub(1);
             metrics.path_length_m = trace.path_length();
@@ -289,14 +291,14 @@ impl Navigator {
                 seed,
                 outcome,
                 trace,
-                global_path: path.clone(),
-                plan: plan.clone(),
+                global_path,
+                plan,
                 metrics,
                 local_goals,
             }
         };
         if path.len() < 2 {
-            return finish(sim, Outcome::NoPath, metrics, Vec::new());
+            return finish(sim, Outcome::NoPath, metrics, Vec::new(), path, plan);
         }
         // Under `sensing_speed_limit` the local planner sees the robot with its
         // top speed capped at the sensing-safe speed (the tracker's cap, less
@@ -437,7 +439,7 @@ impl Navigator {
             }
         };
         local.end_episode(outcome);
-        finish(sim, outcome, metrics, local_goals)
+        finish(sim, outcome, metrics, local_goals, path, plan)
     }
 }
 
