@@ -120,22 +120,30 @@ pub struct Grid {
     origin: Point,
 }
 
+/// Checks a map size before anything is allocated for it: both sides
+/// positive, at most [`MAX_CELLS`] cells (the rule of [`Grid::new`], also
+/// applied by the readers before they read the cells).
+pub(crate) fn check_size(width: usize, height: usize) -> Result<()> {
+    if width == 0 || height == 0 {
+        return Err(Error::bad_input(format!(
+            "map size {width} x {height} is empty, expected at least 1 x 1"
+        )));
+    }
+    let cells = (width as u64).saturating_mul(height as u64);
+    if cells > MAX_CELLS {
+        return Err(Error::bad_input(format!(
+            "map size {width} x {height} has {cells} cells, more than the limit of {MAX_CELLS}"
+        )));
+    }
+    Ok(())
+}
+
 impl Grid {
     /// An all-free grid of `width` x `height` cells, resolution 1 m, origin (0, 0).
     ///
     /// Fails on a zero size or one above [`MAX_CELLS`].
     pub fn new(width: usize, height: usize) -> Result<Self> {
-        if width == 0 || height == 0 {
-            return Err(Error::bad_input(format!(
-                "map size {width} x {height} is empty, expected at least 1 x 1"
-            )));
-        }
-        let cells = (width as u64).saturating_mul(height as u64);
-        if cells > MAX_CELLS {
-            return Err(Error::bad_input(format!(
-                "map size {width} x {height} has {cells} cells, more than the limit of {MAX_CELLS}"
-            )));
-        }
+        check_size(width, height)?;
         Ok(Grid {
             width,
             height,

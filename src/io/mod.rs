@@ -12,7 +12,7 @@ pub mod rosmap;
 use std::path::Path;
 
 use crate::error::{Error, Result};
-use crate::grid::{Cell, Grid, MAX_CELLS};
+use crate::grid::{Cell, Grid};
 
 /// How maps are loaded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -62,7 +62,7 @@ pub fn read_text(path: &Path) -> Result<String> {
 }
 
 /// Largest file a reader loads: 1 GiB, four bytes per cell of the largest
-/// map ([`MAX_CELLS`]). Larger files are refused before they are read.
+/// map ([`MAX_CELLS`](crate::grid::MAX_CELLS)). Larger files are refused before they are read.
 pub const MAX_FILE_BYTES: u64 = 1 << 30;
 
 /// Why a file could not be loaded.
@@ -116,23 +116,6 @@ pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>> {
         ReadFailure::Io(e) => Error::unreadable(path, &e),
         ReadFailure::Refused(why) => Error::bad_input(why).with_file(path),
     })
-}
-
-/// Checks a map size before anything is allocated for it: both sides
-/// positive, at most [`MAX_CELLS`] cells (the same rule as [`Grid::new`]).
-pub(crate) fn check_size(width: usize, height: usize) -> Result<()> {
-    if width == 0 || height == 0 {
-        return Err(Error::bad_input(format!(
-            "map size {width} x {height} is empty, expected at least 1 x 1"
-        )));
-    }
-    let cells = (width as u64).saturating_mul(height as u64);
-    if cells > MAX_CELLS {
-        return Err(Error::bad_input(format!(
-            "map size {width} x {height} has {cells} cells, more than the limit of {MAX_CELLS}"
-        )));
-    }
-    Ok(())
 }
 
 /// A grid from row-major blocked flags (top row first).

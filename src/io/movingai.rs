@@ -133,7 +133,7 @@ pub fn parse_map(text: &str, file: &Path) -> Result<Grid> {
     // Fails fast on a huge header, before anything is allocated; then reads
     // the rows into a vector that grows only with the text actually present,
     // so a small file claiming a large map never reserves the large map.
-    super::check_size(width, height)
+    crate::grid::check_size(width, height)
         .map_err(|e| e.with_file(file).with_line(hline).with_field("height"))?;
     let mut blocked = Vec::with_capacity((width * height).min(text.len()));
     for y in 0..height {

@@ -513,7 +513,7 @@ pub fn parse_pgm(bytes: &[u8], file: &Path) -> Result<Pgm> {
         (Ok(w), Ok(h)) => (w, h),
         _ => return Err(r.err(format!("image size {width} x {height} is too large"))),
     };
-    super::check_size(width, height).map_err(|e| e.with_file(file).with_line(r.line))?;
+    crate::grid::check_size(width, height).map_err(|e| e.with_file(file).with_line(r.line))?;
     let n = width * height;
     let samples = if plain {
         let mut samples = Vec::with_capacity(n.min(bytes.len() / 2 + 1));
