@@ -6,7 +6,7 @@
 //! Protocol (our reading; the paper's is in one paragraph):
 //!
 //! - Section 5.2 tests the local planners alone, so the global path is the
-//!   straight start-goal segment ([`StraightLine`](crate::nav::StraightLine); the map is free). The
+//!   straight start-goal segment ([`crate::nav::StraightLine`]; the map is free). The
 //!   navigator (Algorithm 1) tracks it and hands every cycle with an obstacle
 //!   sensed to the local planner under test.
 //! - Run `i` (of 30 by default) has seed `derive_seed(seed, i)`.

@@ -1,5 +1,5 @@
 //! The static global-planning experiment of the paper's Section 5.1 (Tables 3
-//! and 4, Figures 4 and 5): classic ACO, the elitist stand-in for ACO-[26]
+//! and 4, Figures 4 and 5): classic ACO, the elitist stand-in for ACO-\[26\]
 //! and IACO on the simple and the complex 20 x 30 map, `runs` seeded runs each
 //! (50 in the paper), with the exact planners (A*, Theta*, the any-angle
 //! optimum) as reference rows.

@@ -1,6 +1,6 @@
 //! An elitist improved ACO: the project's **stand-in** for the paper's
-//! "ACO-[26]", an earlier improved ACO whose reference and formulas are lost.
-//! It is not a reproduction of [26]; it combines the three changes equations.md
+//! "ACO-\[26\]", an earlier improved ACO whose reference and formulas are lost.
+//! It is not a reproduction of \[26\]; it combines the three changes equations.md
 //! attributes to it, in their textbook forms:
 //!
 //! * non-uniform initial pheromone: a corridor around the straight line from
@@ -24,7 +24,7 @@ use crate::global::pheromone::PheromoneMatrix;
 use crate::global::{GlobalPlanner, Plan};
 use crate::grid::{Cell, Grid};
 
-/// The elitist improved ACO (`aco-elitist`), stand-in for the paper's ACO-[26].
+/// The elitist improved ACO (`aco-elitist`), stand-in for the paper's ACO-\[26\].
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct AcoElitist {
     params: AcoParams,

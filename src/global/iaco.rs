@@ -5,7 +5,7 @@
 //!   `tau_ij(0) = tau0 * d_ab / (L_ai + d_ij + d_jb)` on every allowed edge,
 //!   with `L_ai` read as `d_ai`, the straight-line distance from the start
 //!   (at t = 0 no ant has walked): 1 on the straight line a-b, smaller away
-//!   from it ([`goal_oriented_pheromone`]).
+//!   from it (`goal_oriented_pheromone`).
 //! * **Eq. 6**, adaptive deposit with positive and negative feedback around
 //!   the iteration's mean length, in the literal or the rank-consistent
 //!   reading ([`adaptive_deposit`], [`AdaptiveDeposit`]); the pheromone is then

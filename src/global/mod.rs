@@ -132,7 +132,7 @@ pub enum PlannerKind {
     Aco,
     /// The improved ACO of the paper (Eq. 5-8 and greedy pruning).
     Iaco,
-    /// An elitist improved ACO, the stand-in for the paper's ACO-[26].
+    /// An elitist improved ACO, the stand-in for the paper's ACO-\[26\].
     AcoElitist,
     /// Particle swarm optimisation over waypoints.
     Pso,

@@ -1,5 +1,5 @@
 //! Particle swarm optimisation over waypoints: the project's stand-in for the PSO
-//! global planner of the paper's "[27]" (equations.md, section 6), whose formulas are
+//! global planner of the paper's "\[27\]" (equations.md, section 6), whose formulas are
 //! not at hand. It keeps the four ingredients that citation names: a modified
 //! velocity update with an inertia-weight schedule, a particle initialisation, and
 //! an escape from local optima. Every choice is documented in `docs/algorithms.md`,

@@ -368,7 +368,7 @@ const STOP_MARGIN: f64 = 0.02;
 
 /// Whether the robot, applying `command` for one period and then braking
 /// at 80 % of `a_max` (yaw rate held) until it stands, keeps its radius plus
-/// [`STOP_MARGIN`] (or, when it is already closer, its present clearance)
+/// 2 cm (`STOP_MARGIN`; or, when it is already closer, its present clearance)
 /// from the known blocked squares at every 0.1 s of the way
 /// (unicycle motion integrated in steps of at most 0.1 s).
 pub fn stops_clear(
