@@ -252,6 +252,49 @@ pub struct ComboRun {
     pub settled_at: Option<usize>,
 }
 
+/// Width of the position bins of the known-future yardstick, metres.
+pub const YARDSTICK_CELL: f64 = 0.1;
+
+/// The known-future yardstick of an episode: the earliest time at which a
+/// robot that keeps to the smooth reference the navigator tracked along
+/// `path` (the episode's pruned global path, `navigator`'s tracker) and
+/// knows every obstacle's future reaches the goal of `scenario` without
+/// touching one, under the robot's `max_accel`, the reference's speed
+/// profile and the scenario's time limit
+/// ([`crate::local::speed_plan::fastest_time`]); `None` when it finds no
+/// such drive within the limit (or the tracker is the polyline one).
+pub fn known_future_time(
+    scenario: &Scenario,
+    path: &[Point],
+    navigator: &Navigator,
+) -> Option<f64> {
+    let tracker_params = &navigator.params.tracker;
+    if !tracker_params.smooth || path.len() < 2 {
+        return None;
+    }
+    let spec = &scenario.spec;
+    let field = DistanceField::new(&scenario.known);
+    let reference = crate::local::Tracker::new(tracker_params.clone()).reference(
+        path,
+        &field,
+        &spec.robot,
+        spec.sensing.range,
+    );
+    crate::local::speed_plan::fastest_time(
+        &reference,
+        &scenario.obstacles,
+        &crate::local::speed_plan::SpeedPlanSpec {
+            dt: spec.sim.dt,
+            accel: spec.robot.max_accel,
+            radius: spec.robot.radius,
+            margin: 0.0,
+            goal_tolerance: spec.goal.tolerance,
+            time_limit: spec.sim.time_limit,
+            cell: YARDSTICK_CELL,
+        },
+    )
+}
+
 /// Runs `combo` on `scenario` with run seed `seed` (see the module docs).
 pub fn run_combo(
     scenario: &Scenario,
@@ -681,6 +724,9 @@ pub struct Failure {
     pub cause: String,
     /// The mode of the last step (`track` or `avoid`).
     pub mode: String,
+    /// The run's known-future yardstick ([`known_future_time`]), seconds;
+    /// null when no drive along the route meets the limit (or not computed).
+    pub known_future_s: Option<f64>,
 }
 
 /// Classifies the end of an episode; `None` on success.
@@ -754,6 +800,7 @@ pub fn failure(scenario: &Scenario, trial: usize, run: &ComboRun) -> Option<Fail
         goal_distance_m: Point::new(x, y).distance(scenario.goal()),
         cause: cause.name().to_string(),
         mode: tr.mode.last().map_or("track", |m| m.name()).to_string(),
+        known_future_s: None,
     })
 }
 

@@ -147,6 +147,7 @@ pub fn table(scenario: &Scenario, blocks: &[Block]) -> (Table, Vec<crate::combos
         {
             let f = failures(scenario, b);
             notes.push(format!("`{}` failures: {}.", c.name(), cause_counts(&f)));
+            notes.push(crate::experiment::dynamic::yardstick_note(b));
             notes.extend(crate::experiment::dynamic::repeat_note(b));
             fails.extend(f);
         }

@@ -42,7 +42,7 @@ use serde_json::json;
 
 use crate::combos::{
     Combo, ComboRun, Failure, LocalKind, QdwaSetup, RefineParams, TRAIN_EPISODES, TrainedTable,
-    failure, run_combo, train_combo,
+    failure, known_future_time, run_combo, train_combo,
 };
 use crate::error::{Error, Result};
 use crate::experiment::{
@@ -71,12 +71,13 @@ pub const TRAINING_RUN: u64 = 1 << 40;
 /// the protocol of Section 5.3).
 pub const PAPER_IACO_QDWA_SUCCESS: f64 = 0.967;
 /// The metrics of the tables, in column order.
-pub const METRICS: [&str; 6] = [
+pub const METRICS: [&str; 7] = [
     "path_length_m",
     "time_to_goal_s",
     "plan_length_m",
     "global_path_length_m",
     "compute_ms",
+    "known_future_time_s",
     "train_ms",
 ];
 
@@ -91,6 +92,9 @@ pub struct Block {
     pub runs: Vec<ComboRun>,
     /// QDWA's table for this scenario, trained once from the base seed.
     pub training: Option<TrainedTable>,
+    /// Run `i`'s known-future yardstick on its own world and tracked route
+    /// ([`crate::combos::known_future_time`]).
+    pub known_future_s: Vec<Option<f64>>,
 }
 
 /// The run count of `cfg` (default [`DEFAULT_RUNS`]), checked.
@@ -176,15 +180,59 @@ pub fn run_blocks_with(
             &refine,
         )
     });
-    let mut it = results.into_iter();
+    let results: Vec<ComboRun> = results.into_iter().collect::<Result<_>>()?;
+    // The yardstick of each distinct (world, tracked route): without a
+    // variant every run of a scenario shares its world.
+    type Key = (usize, usize, Vec<u64>);
+    let key = |k: usize| -> Key {
+        let (p, i) = (k / runs, k % runs);
+        let scenario = pairs
+            .iter()
+            .position(|q| std::ptr::eq(q.0, pairs[p].0))
+            .unwrap_or(p);
+        let world = if variant.is_some() { i } else { usize::MAX };
+        let route = results[k]
+            .episode
+            .global_path
+            .iter()
+            .flat_map(|q| [q.x.to_bits(), q.y.to_bits()])
+            .collect();
+        (scenario, world, route)
+    };
+    let mut keys: Vec<(Key, usize)> = (0..results.len()).map(|k| (key(k), k)).collect();
+    keys.sort();
+    let mut firsts: Vec<usize> = Vec::new();
+    let mut slot = vec![0usize; results.len()];
+    for (j, (k, at)) in keys.iter().enumerate() {
+        if j == 0 || keys[j - 1].0 != *k {
+            firsts.push(*at);
+        }
+        slot[*at] = firsts.len() - 1;
+    }
+    let yardsticks = run_trials(firsts.len(), cfg.jobs, cfg.progress(), |u| {
+        let k = firsts[u];
+        let (p, i) = (k / runs, k % runs);
+        let varied = variant.map(|f| f(pairs[p].0, i));
+        known_future_time(
+            varied.as_ref().unwrap_or(pairs[p].0),
+            &results[k].episode.global_path,
+            &nav,
+        )
+    });
+    let mut it = results.into_iter().enumerate();
     let mut blocks = Vec::with_capacity(pairs.len());
     for (&(scenario, combo), training) in pairs.iter().zip(trainings) {
-        let runs: Vec<ComboRun> = it.by_ref().take(runs).collect::<Result<_>>()?;
+        let (mut block_runs, mut known) = (Vec::with_capacity(runs), Vec::with_capacity(runs));
+        for (k, run) in it.by_ref().take(runs) {
+            known.push(yardsticks[slot[k]]);
+            block_runs.push(run);
+        }
         blocks.push(Block {
             scenario: scenario.name.clone(),
             combo,
-            runs,
+            runs: block_runs,
             training,
+            known_future_s: known,
         });
     }
     Ok(blocks)
@@ -234,6 +282,10 @@ pub fn row(block: &Block) -> Row {
                 .collect(),
         ),
     ];
+    metrics.push((
+        "known_future_time_s",
+        block.known_future_s.iter().flatten().copied().collect(),
+    ));
     if let Some(t) = &block.training {
         metrics.push(("train_ms", vec![t.train_ms]));
     }
@@ -246,8 +298,14 @@ pub fn failures(scenario: &Scenario, block: &Block) -> Vec<Failure> {
         .runs
         .iter()
         .enumerate()
-        .filter_map(|(i, r)| failure(scenario, i, r))
+        .filter_map(|(i, r)| failure(scenario, i, r).map(|f| with_yardstick(f, block)))
         .collect()
+}
+
+/// `f` with its run's known-future yardstick from `block`.
+pub fn with_yardstick(mut f: Failure, block: &Block) -> Failure {
+    f.known_future_s = block.known_future_s.get(f.trial).copied().flatten();
+    f
 }
 
 /// How many different episodes there are: episodes whose traces are
@@ -279,6 +337,28 @@ pub fn repeat_note(block: &Block) -> Option<String> {
             block.combo.name()
         )
     })
+}
+
+/// The note on a block's known-future yardstick: in how many runs a robot
+/// keeping to the run's tracked route and knowing the movers' futures could
+/// reach the goal within the time limit, against the successes.
+pub fn yardstick_note(block: &Block) -> String {
+    let n = block.known_future_s.len();
+    let winnable = block.known_future_s.iter().flatten().count();
+    let ok = block
+        .runs
+        .iter()
+        .filter(|r| r.episode.outcome == Outcome::Success)
+        .count();
+    let mut times: Vec<f64> = block.known_future_s.iter().flatten().copied().collect();
+    times.sort_by(f64::total_cmp);
+    let median = times
+        .get(times.len() / 2)
+        .map_or(String::new(), |t| format!(", median {t:.1} s"));
+    format!(
+        "`{}`: known-future yardstick: a robot keeping to the run's tracked route and knowing every mover's future reaches the goal within the limit in {winnable} of {n} runs{median}; the combination succeeded in {ok}.",
+        block.combo.name()
+    )
 }
 
 /// Counts of failure causes, `cause: n` joined, or `none`.
@@ -442,12 +522,12 @@ pub fn failures_markdown(fails: &[Failure]) -> String {
         return "No failures.\n\n".to_string();
     }
     let mut md = String::from(
-        "| algorithm | scenario | trial | outcome | time (s) | position (m) | to goal (m) | mode | cause |\n|---|---|---|---|---|---|---|---|---|\n",
+        "| algorithm | scenario | trial | outcome | time (s) | position (m) | to goal (m) | mode | cause | known future (s) |\n|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for f in fails {
         let _ = writeln!(
             md,
-            "| `{}` | `{}` | {} | {} | {:.1} | ({:.2}, {:.2}) | {:.2} | {} | {} |",
+            "| `{}` | `{}` | {} | {} | {:.1} | ({:.2}, {:.2}) | {:.2} | {} | {} | {} |",
             f.algorithm,
             f.scenario,
             f.trial,
@@ -457,7 +537,9 @@ pub fn failures_markdown(fails: &[Failure]) -> String {
             f.position[1],
             f.goal_distance_m,
             f.mode,
-            f.cause
+            f.cause,
+            f.known_future_s
+                .map_or("none in the limit".to_string(), |t| format!("{t:.1}"))
         );
     }
     md.push('\n');
@@ -488,6 +570,7 @@ pub fn tables(scenarios: &[Scenario], blocks: &[Block]) -> (Vec<Table>, Vec<Fail
                 combo.name(),
                 cause_counts(&fails)
             ));
+            notes.push(yardstick_note(block));
             notes.extend(repeat_note(block));
             all_failures.extend(fails);
             rows.push(r);

@@ -109,12 +109,14 @@ pub fn output(
                 .enumerate()
                 .filter(|(_, r)| r.episode.outcome != crate::sim::Outcome::Success)
                 .filter_map(|(i, r)| failure(&with_random_phases(sc, phase_seed(cfg, i)), i, r))
+                .map(|f| dynamic::with_yardstick(f, block))
                 .collect();
             notes.push(format!(
                 "`{}` failures: {}.",
                 combo.name(),
                 cause_counts(&fails)
             ));
+            notes.push(dynamic::yardstick_note(block));
             notes.extend(dynamic::repeat_note(block));
             all_fails.extend(fails);
             rows.push(dynamic::row(block));

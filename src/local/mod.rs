@@ -28,6 +28,7 @@ pub mod qdwa_params;
 pub mod qtable;
 pub mod reference;
 pub mod reward;
+pub mod speed_plan;
 pub mod state;
 pub mod tracker;
 

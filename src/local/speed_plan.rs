@@ -1,0 +1,240 @@
+//! The fastest drive along a reference past moving obstacles whose future is
+//! known: a yardstick for the dynamic experiments, not a planner the robot
+//! runs (the robot never knows where a mover will be).
+//!
+//! The robot is a disc that keeps to the [`Reference`] (the smooth route the
+//! tracker follows) and chooses only its speed: path-velocity decomposition
+//! (Kant and Zucker 1986). Each control period `dt` the speed changes by
+//! `-a`, `0` or `+a` times `dt` (`a = max_accel`), never above the
+//! reference's speed profile (cruise speed, corner arcs, pivots) at the new
+//! position, never below zero. The movers follow their true motion
+//! ([`Obstacle::position_at`]); a state is allowed when the disc keeps
+//! `margin` from each of them. The search propagates every reachable
+//! `(position, speed)` state period by period, merging states whose
+//! positions fall in the same `cell`-metre bin and whose speeds are equal
+//! (keeping the one farthest along), until one is within `goal_tolerance`
+//! of the reference's end.
+//!
+//! Every state kept is reached by exact kinematics from the start, so a
+//! time found is achievable by such a point-on-the-route robot; merging can
+//! only lose plans, so "none found" is not a proof that none exists. Heading
+//! dynamics are ignored (the robot is taken to be aligned with the route,
+//! also at the start), so the time is optimistic for the real robot by the
+//! turns in place at the start and at pivots.
+
+use crate::grid::Point;
+use crate::local::Reference;
+use crate::sim::obstacle::{Motion, Obstacle};
+use crate::sim::point_segment_distance;
+
+/// The search's settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedPlanSpec {
+    /// Control period, seconds.
+    pub dt: f64,
+    /// Largest speed change per second, m/s^2.
+    pub accel: f64,
+    /// The robot's radius, metres.
+    pub radius: f64,
+    /// Clearance kept from every mover beyond the two radii, metres.
+    pub margin: f64,
+    /// Success within this distance of the reference's end, metres.
+    pub goal_tolerance: f64,
+    /// Give up at this time, seconds.
+    pub time_limit: f64,
+    /// Width of the position bins that merge states, metres.
+    pub cell: f64,
+}
+
+/// Most bins along the route times speed levels kept per period.
+pub const MAX_STATES: usize = 4_000_000;
+
+/// The earliest time, in seconds from the start at standstill, at which the
+/// disc reaches the end of `reference` without touching `obstacles`; `None`
+/// when no state reaches it by `spec.time_limit` (or the search would exceed
+/// [`MAX_STATES`] states per period).
+pub fn fastest_time(
+    reference: &Reference,
+    obstacles: &[Obstacle],
+    spec: &SpeedPlanSpec,
+) -> Option<f64> {
+    let n = reference.len();
+    if n == 0 || !(spec.dt > 0.0 && spec.accel > 0.0 && spec.cell > 0.0) {
+        return None;
+    }
+    let length = reference.length();
+    let goal_s = (length - spec.goal_tolerance).max(0.0);
+    if goal_s <= 0.0 {
+        return Some(0.0);
+    }
+    let dv = spec.accel * spec.dt;
+    let top = (0..n).map(|k| reference.speed_at(k)).fold(0.0, f64::max);
+    let levels = (top / dv).floor() as usize + 1;
+    let bins = (length / spec.cell).ceil() as usize + 1;
+    if bins.saturating_mul(levels) > MAX_STATES {
+        return None;
+    }
+    let limit_at = |s: f64| -> f64 {
+        let k = ((s / crate::local::reference::SAMPLE_STEP).round() as usize).min(n - 1);
+        // The profile between samples: the smaller neighbour, so no sample's
+        // limit is exceeded.
+        let k2 = (k + 1).min(n - 1);
+        reference.speed_at(k).min(reference.speed_at(k2))
+    };
+    // The obstacles that can ever come within reach of each bin (every
+    // position of a bin is within `cell` of its start point).
+    let near: Vec<Vec<usize>> = (0..bins)
+        .map(|b| {
+            let p = reference.point_at(b as f64 * spec.cell);
+            (0..obstacles.len())
+                .filter(|&i| {
+                    let o = &obstacles[i];
+                    track_distance(o, p) < spec.radius + o.radius + spec.margin + spec.cell
+                })
+                .collect()
+        })
+        .collect();
+    let clear = |s: f64, t: f64| -> bool {
+        let b = ((s / spec.cell).floor() as usize).min(bins - 1);
+        if near[b].is_empty() {
+            return true;
+        }
+        let p = reference.point_at(s);
+        near[b].iter().all(|&i| {
+            let o = &obstacles[i];
+            let reach = spec.radius + o.radius + spec.margin;
+            p.distance(o.position_at(t)) >= reach
+        })
+    };
+    if !clear(0.0, 0.0) {
+        return None;
+    }
+    // layer[bin * levels + j] = farthest position with speed j dv in that
+    // bin; `active` lists the slots set.
+    let mut layer = vec![f64::NAN; bins * levels];
+    let mut next = vec![f64::NAN; bins * levels];
+    let mut active = vec![0usize];
+    let mut next_active = Vec::new();
+    layer[0] = 0.0;
+    let steps = (spec.time_limit / spec.dt + 1e-9).floor() as usize;
+    for step in 1..=steps {
+        let t = step as f64 * spec.dt;
+        for &slot in &next_active {
+            next[slot] = f64::NAN;
+        }
+        next_active.clear();
+        for &idx in &active {
+            let s = layer[idx];
+            let j = idx % levels;
+            let v = j as f64 * dv;
+            for nj in j.saturating_sub(1)..=(j + 1).min(levels - 1) {
+                let nv = nj as f64 * dv;
+                let ns = s + 0.5 * (v + nv) * spec.dt;
+                if nv > limit_at(ns.min(length)) + 1e-9 {
+                    continue;
+                }
+                let b = ((ns / spec.cell).floor() as usize).min(bins - 1);
+                let slot = b * levels + nj;
+                let fresh = next[slot].is_nan();
+                if (fresh || ns > next[slot]) && clear(ns.min(length), t) {
+                    if ns >= goal_s {
+                        return Some(t);
+                    }
+                    if fresh {
+                        next_active.push(slot);
+                    }
+                    next[slot] = ns;
+                }
+            }
+        }
+        if next_active.is_empty() {
+            return None;
+        }
+        for &slot in &active {
+            layer[slot] = f64::NAN;
+        }
+        std::mem::swap(&mut layer, &mut next);
+        std::mem::swap(&mut active, &mut next_active);
+    }
+    None
+}
+
+/// The least distance from `p` to any position `o` ever takes.
+fn track_distance(o: &Obstacle, p: Point) -> f64 {
+    match &o.motion {
+        Motion::Static => p.distance(o.position),
+        Motion::Patrol { a, b, .. } => point_segment_distance(p, *a, *b),
+        Motion::Loop { points, .. } if points.is_empty() => p.distance(o.position),
+        Motion::Loop { points, .. } => points
+            .iter()
+            .zip(points.iter().cycle().skip(1))
+            .map(|(a, b)| point_segment_distance(p, *a, *b))
+            .fold(f64::INFINITY, f64::min),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::Grid;
+    use crate::grid::distance::DistanceField;
+    use crate::local::reference::ReferenceSpec;
+    use crate::scenario::RobotSpec;
+
+    fn straight(len: f64) -> Reference {
+        let grid = Grid::new(40, 10).unwrap();
+        let field = DistanceField::new(&grid);
+        let robot = RobotSpec::paper([1.5, 5.0]);
+        Reference::new(
+            &[Point::new(1.5, 5.0), Point::new(1.5 + len, 5.0)],
+            &field,
+            &robot,
+            ReferenceSpec {
+                cruise: 1.0,
+                arc_margin: 0.1,
+                goal_speed: 1.0,
+            },
+        )
+    }
+
+    fn spec() -> SpeedPlanSpec {
+        SpeedPlanSpec {
+            dt: 0.1,
+            accel: 0.5,
+            radius: 0.5,
+            margin: 0.0,
+            goal_tolerance: 0.0,
+            time_limit: 100.0,
+            cell: 0.01,
+        }
+    }
+
+    #[test]
+    fn an_empty_route_takes_the_time_of_its_speed_profile() {
+        // 10 m, 1 m/s cruise, 0.5 m/s^2: 2 s to reach cruise (1 m), then 9 m at 1 m/s.
+        let r = straight(10.0);
+        let t = fastest_time(&r, &[], &spec()).unwrap();
+        assert!((t - 11.0).abs() <= 0.2, "{t}");
+    }
+
+    #[test]
+    fn a_mover_across_the_route_costs_waiting_and_a_parked_one_blocks_it() {
+        let r = straight(10.0);
+        let free = fastest_time(&r, &[], &spec()).unwrap();
+        // A mover crossing x = 6.5 downwards, reaching the route at about the
+        // time the free drive would pass there.
+        let crossing = Obstacle {
+            position: Point::new(6.5, 9.0),
+            radius: 0.5,
+            motion: Motion::Patrol {
+                a: Point::new(6.5, 9.0),
+                b: Point::new(6.5, -20.0),
+                speed: 0.5,
+            },
+        };
+        let t = fastest_time(&r, std::slice::from_ref(&crossing), &spec()).unwrap();
+        assert!(t > free + 0.5, "waiting costs time: {t} vs {free}");
+        let parked = Obstacle::fixed(Point::new(6.5, 5.0), 0.5);
+        assert_eq!(fastest_time(&r, &[parked], &spec()), None);
+    }
+}

@@ -1,0 +1,107 @@
+//! The known-future yardstick (`combos::known_future_time`): the fastest
+//! drive along a run's tracked route by a robot that knows every mover's
+//! future. Checks that it bounds what the navigator does in an empty world,
+//! that movers only ever cost time, and the two facts about the dense
+//! scenarios that `docs/experiments.md` builds on: State 1 as written cannot
+//! be driven along its route within 45 s even knowing the future, because of
+//! its third mover alone; State 2 as written can.
+
+use iaco_qdwa::combos::{Combo, QdwaSetup, RefineParams, known_future_time, run_combo};
+use iaco_qdwa::grid::Point;
+use iaco_qdwa::nav::Navigator;
+use iaco_qdwa::scenario::{self, Scenario};
+use iaco_qdwa::sim::Outcome;
+
+/// The route `iaco-dwa` tracks on `sc` (seed 1) and its episode's outcome and time.
+fn route(sc: &Scenario) -> (Vec<Point>, Outcome, Option<f64>) {
+    let combo: Combo = "iaco-dwa".parse().unwrap();
+    let run = run_combo(
+        sc,
+        combo,
+        1,
+        &QdwaSetup::Train(0),
+        &Navigator::default(),
+        &RefineParams::default(),
+    )
+    .unwrap();
+    let e = run.episode;
+    (e.global_path, e.outcome, e.metrics.time_to_goal_s)
+}
+
+fn without_movers(name: &str) -> Scenario {
+    let mut sc = scenario::load(name).unwrap();
+    sc.obstacles.clear();
+    sc
+}
+
+#[test]
+fn in_an_empty_world_it_is_no_slower_than_the_tracker_that_drives_the_route() {
+    let nav = Navigator::default();
+    for name in ["dynamic-state1", "dynamic-state2"] {
+        let sc = without_movers(name);
+        let (path, outcome, time) = route(&sc);
+        assert_eq!(
+            outcome,
+            Outcome::Success,
+            "{name}: the tracker drives the empty route"
+        );
+        let bound = known_future_time(&sc, &path, &nav).expect("an empty route is drivable");
+        let time = time.unwrap();
+        assert!(
+            bound <= time + 1e-9,
+            "{name}: yardstick {bound} s > tracker {time} s"
+        );
+        // It ignores only the turns in place and the heading lag, a few seconds.
+        assert!(
+            time - bound < 5.0,
+            "{name}: yardstick {bound} s, tracker {time} s"
+        );
+    }
+}
+
+#[test]
+fn movers_only_ever_cost_time() {
+    let nav = Navigator::default();
+    let empty = without_movers("dynamic-state2");
+    let (path, _, _) = route(&empty);
+    let free = known_future_time(&empty, &path, &nav).unwrap();
+    let full = scenario::load("dynamic-state2").unwrap();
+    for k in 0..full.obstacles.len() {
+        let mut one = empty.clone();
+        one.obstacles = vec![full.obstacles[k].clone()];
+        if let Some(t) = known_future_time(&one, &path, &nav) {
+            assert!(t >= free - 1e-9, "mover {k}: {t} s < {free} s without it");
+        }
+    }
+}
+
+#[test]
+fn state_1_as_written_cannot_be_driven_along_its_route_and_its_third_mover_alone_blocks_it() {
+    let nav = Navigator::default();
+    let sc = scenario::load("dynamic-state1").unwrap();
+    let (path, _, _) = route(&without_movers("dynamic-state1"));
+    assert_eq!(known_future_time(&sc, &path, &nav), None);
+    let mut third = sc.clone();
+    third.obstacles = vec![sc.obstacles[2].clone()];
+    assert_eq!(
+        known_future_time(&third, &path, &nav),
+        None,
+        "mover 2 alone"
+    );
+    let mut others = sc.clone();
+    others.obstacles.remove(2);
+    let t = known_future_time(&others, &path, &nav).expect("movers 0 and 1 leave it drivable");
+    assert!(t <= sc.spec.sim.time_limit);
+}
+
+#[test]
+fn state_2_as_written_can_be_driven_within_the_limit() {
+    let nav = Navigator::default();
+    let sc = scenario::load("dynamic-state2").unwrap();
+    let (path, _, _) = route(&without_movers("dynamic-state2"));
+    let t = known_future_time(&sc, &path, &nav).expect("drivable");
+    assert!(t <= sc.spec.sim.time_limit, "{t}");
+    // The routes of the two states are the same (same map, same planner seed).
+    let (path1, _, _) = route(&without_movers("dynamic-state1"));
+    assert_eq!(path, path1);
+}
