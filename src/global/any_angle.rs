@@ -249,19 +249,21 @@ mod tests {
 
     #[test]
     fn beats_theta_star_where_it_is_suboptimal() {
-        // Any path's length is at most Theta*'s; on this map both go around the block.
+        // A map (found by a random search) on which Theta*'s parent chains
+        // miss the optimum by 0.055: the any-angle search must find the
+        // shorter path, not fall back to Theta*'s.
         let g = Grid::from_rows(&[
-            "..........",
-            "...###....",
-            "...###....",
-            "..........",
-            "......#...",
+            "........", "#..#..#.", ".#..##..", "#.......", ".......#", ".......#",
         ])
         .unwrap();
-        let r = any_angle(&g, Cell::new(0, 2), Cell::new(9, 1));
+        let r = any_angle(&g, Cell::new(0, 5), Cell::new(7, 0));
         assert!(!r.path.is_empty());
         let len = path_length(&r.path);
-        assert!(len <= r.theta_length + 1e-9, "{len} > {}", r.theta_length);
+        assert!(
+            len < r.theta_length - 0.05,
+            "{len} is not shorter than Theta*'s {}",
+            r.theta_length
+        );
         for w in r.path.windows(2) {
             assert!(line_of_sight(&g, w[0], w[1]));
         }
