@@ -3,19 +3,22 @@
 //! complex 20 x 30 map (`static-complex`) at most 10 ms per plan.
 //!
 //! Each map has two groups: wall time (`<map>`) and the bench thread's
-//! on-CPU time (`<map>-cpu`, from `/proc/thread-self/schedstat`), which does
+//! on-CPU time (`<map>-cpu`, `support/cpu.rs`), which does
 //! not grow when other processes share the cores.
 //!
 //! `cargo bench --bench aco`
 
 use std::hint::black_box;
 use std::path::Path;
-use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use iaco_qdwa::global::{Aco, AcoElitist, AcoParams, GlobalPlanner, Iaco};
 use iaco_qdwa::grid::{Cell, Grid};
 use iaco_qdwa::io::movingai::{read_map, read_scen};
+
+#[path = "support/cpu.rs"]
+mod cpu;
+use cpu::cpu_timed;
 
 /// The maps to plan on: the paper's two static maps (embedded scenarios) and
 /// the random 32 x 32 benchmark map (first scen query).
@@ -34,28 +37,6 @@ fn maps() -> Vec<(String, Grid, Cell, Cell)> {
     let q = read_scen(&dir.join("random-32-32-20-random-1.scen")).expect("random scen");
     out.push(("random-32-32-20".to_string(), g, q[0].start, q[0].goal));
     out
-}
-
-/// On-CPU time of the calling thread (Linux `/proc/thread-self/schedstat`,
-/// nanoseconds), so the figure does not depend on how busy the machine is;
-/// `None` where that file is not available.
-fn thread_cpu_time() -> Option<Duration> {
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    let ns: u64 = s.split_whitespace().next()?.parse().ok()?;
-    Some(Duration::from_nanos(ns))
-}
-
-/// Runs `f` `iters` times and returns its thread CPU time (wall time where
-/// the CPU time is not available).
-fn cpu_timed(iters: u64, mut f: impl FnMut()) -> Duration {
-    let (c0, w0) = (thread_cpu_time(), Instant::now());
-    for _ in 0..iters {
-        f();
-    }
-    match (c0, thread_cpu_time()) {
-        (Some(a), Some(b)) if b > a => b - a,
-        _ => w0.elapsed(),
-    }
 }
 
 fn bench(c: &mut Criterion) {

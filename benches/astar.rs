@@ -19,14 +19,22 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::Duration;
 
-use criterion::measurement::{Measurement, ValueFormatter};
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group, criterion_main};
 use iaco_qdwa::global::any_angle::any_angle;
 use iaco_qdwa::global::astar::AstarSearch;
 use iaco_qdwa::grid::{Cell, Grid, path_length};
 use iaco_qdwa::io::movingai::{ScenEntry, read_scen};
 use iaco_qdwa::io::{MapLoadOptions, load_map};
 use rand::RngExt;
+
+#[path = "support/cpu.rs"]
+mod cpu;
+use cpu::ThreadCpu;
+
+/// The thread's CPU time in nanoseconds, where the platform gives it.
+fn thread_cpu_ns() -> Option<u64> {
+    cpu::thread_cpu().map(|d| d.as_nanos() as u64)
+}
 
 fn data(name: &str) -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -58,78 +66,8 @@ fn pathfinding_astar(grid: &Grid, start: Cell, goal: Cell) -> Option<(Vec<Cell>,
     )
 }
 
-/// CPU time of this thread in nanoseconds, where the kernel tells it.
-fn thread_cpu_ns() -> Option<u64> {
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    s.split_whitespace().next()?.parse().ok()
-}
-
-/// Criterion measurement: CPU time of the benchmarking thread, in
-/// nanoseconds. On a shared machine the wall time of a run depends on how
-/// many other processes want the cores; CPU time much less.
-struct ThreadCpuTime;
-
-impl Measurement for ThreadCpuTime {
-    type Intermediate = u64;
-    type Value = u64;
-
-    fn start(&self) -> u64 {
-        thread_cpu_ns().unwrap_or(0)
-    }
-    fn end(&self, start: u64) -> u64 {
-        thread_cpu_ns().unwrap_or(0).saturating_sub(start)
-    }
-    fn add(&self, a: &u64, b: &u64) -> u64 {
-        a + b
-    }
-    fn zero(&self) -> u64 {
-        0
-    }
-    fn to_f64(&self, v: &u64) -> f64 {
-        *v as f64
-    }
-    fn formatter(&self) -> &dyn ValueFormatter {
-        &CpuFormatter
-    }
-}
-
-/// Formats CPU nanoseconds like durations, with a "cpu" mark.
-struct CpuFormatter;
-
-impl ValueFormatter for CpuFormatter {
-    fn scale_values(&self, ns: f64, values: &mut [f64]) -> &'static str {
-        let (factor, unit) = if ns < 1e3 {
-            (1.0, "ns cpu")
-        } else if ns < 1e6 {
-            (1e-3, "µs cpu")
-        } else if ns < 1e9 {
-            (1e-6, "ms cpu")
-        } else {
-            (1e-9, "s cpu")
-        };
-        values.iter_mut().for_each(|v| *v *= factor);
-        unit
-    }
-    fn scale_throughputs(
-        &self,
-        _typical: f64,
-        throughput: &Throughput,
-        values: &mut [f64],
-    ) -> &'static str {
-        let n = match *throughput {
-            Throughput::Bits(n) | Throughput::Bytes(n) | Throughput::BytesDecimal(n) => n,
-            Throughput::Elements(n) | Throughput::ElementsAndBytes { elements: n, .. } => n,
-        } as f64;
-        values.iter_mut().for_each(|v| *v = n * 1e9 / *v);
-        "per cpu second"
-    }
-    fn scale_for_machines(&self, _values: &mut [f64]) -> &'static str {
-        "ns"
-    }
-}
-
 /// The side-by-side A* comparison in CPU time.
-fn bench_astar_cpu(c: &mut Criterion<ThreadCpuTime>) {
+fn bench_astar_cpu(c: &mut Criterion<ThreadCpu>) {
     let (grid, entries) = maze();
     let mut search = AstarSearch::new(&grid);
     let mut group = c.benchmark_group("maze-128-all-lines-cpu");
@@ -185,7 +123,7 @@ fn bench_astar(c: &mut Criterion) {
     );
 
     // On a shared machine wall time swings with the load; the CPU time of
-    // this thread (Linux schedstat) does much less. Three interleaved rounds.
+    // this thread (`support/cpu.rs`) does much less. Three interleaved rounds.
     for round in 1..=3 {
         let (Some(t0), mut ours) = (thread_cpu_ns(), 0) else {
             break;
@@ -280,7 +218,7 @@ fn bench_any_angle(c: &mut Criterion) {
 criterion_group!(benches, bench_astar, bench_any_angle);
 criterion_group! {
     name = cpu;
-    config = Criterion::default().with_measurement(ThreadCpuTime);
+    config = Criterion::default().with_measurement(ThreadCpu);
     targets = bench_astar_cpu
 }
 criterion_main!(benches, cpu);

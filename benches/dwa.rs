@@ -24,13 +24,17 @@
 
 use std::hint::black_box;
 
-use criterion::measurement::{Measurement, ValueFormatter};
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::measurement::Measurement;
+use criterion::{Criterion, criterion_group, criterion_main};
 use iaco_qdwa::grid::{DistanceField, Grid, Point};
 use iaco_qdwa::local::dwa::{Dwa, DwaScratch, Evaluation};
 use iaco_qdwa::local::{DwaParams, LocalContext, RobotState, SensedObstacle};
 use iaco_qdwa::nav::{Navigator, StraightLine};
 use iaco_qdwa::scenario::{RobotSpec, parse_scenario};
+
+#[path = "support/cpu.rs"]
+mod cpu;
+use cpu::ThreadCpu;
 
 fn paper_robot() -> RobotSpec {
     RobotSpec::paper([0.0, 0.0])
@@ -39,72 +43,6 @@ fn paper_robot() -> RobotSpec {
 fn open_grid(w: usize, h: usize) -> Grid {
     let rows: Vec<String> = (0..h).map(|_| ".".repeat(w)).collect();
     Grid::from_rows(&rows).unwrap()
-}
-
-/// The calling thread's CPU time, as a criterion measurement.
-struct ThreadCpu;
-
-struct NanosFormatter;
-
-impl ValueFormatter for NanosFormatter {
-    fn scale_values(&self, ns: f64, values: &mut [f64]) -> &'static str {
-        let (factor, unit) = if ns < 1e3 {
-            (1.0, "ns")
-        } else if ns < 1e6 {
-            (1e-3, "µs")
-        } else {
-            (1e-6, "ms")
-        };
-        for v in values {
-            *v *= factor;
-        }
-        unit
-    }
-
-    fn scale_throughputs(
-        &self,
-        _typical: f64,
-        _t: &Throughput,
-        values: &mut [f64],
-    ) -> &'static str {
-        for v in values {
-            *v = 0.0;
-        }
-        "-"
-    }
-
-    fn scale_for_machines(&self, _values: &mut [f64]) -> &'static str {
-        "ns"
-    }
-}
-
-impl Measurement for ThreadCpu {
-    type Intermediate = cpu_time::ThreadTime;
-    type Value = std::time::Duration;
-
-    fn start(&self) -> Self::Intermediate {
-        cpu_time::ThreadTime::now()
-    }
-
-    fn end(&self, i: Self::Intermediate) -> Self::Value {
-        i.elapsed()
-    }
-
-    fn add(&self, a: &Self::Value, b: &Self::Value) -> Self::Value {
-        *a + *b
-    }
-
-    fn zero(&self) -> Self::Value {
-        std::time::Duration::ZERO
-    }
-
-    fn to_f64(&self, v: &Self::Value) -> f64 {
-        v.as_nanos() as f64
-    }
-
-    fn formatter(&self) -> &dyn ValueFormatter {
-        &NanosFormatter
-    }
 }
 
 fn bench_cycle<M: Measurement + 'static>(
