@@ -47,15 +47,6 @@ pub struct DistanceField {
     sq: Vec<u32>,
 }
 
-/// Distance from the point `(px, py)` to the closed square `[x0, x0 + 1] x
-/// [y0, y0 + 1]`, all in grid units; 0 inside or on the square.
-#[inline]
-pub(crate) fn point_square_distance(px: f64, py: f64, x0: f64, y0: f64) -> f64 {
-    let dx = (x0 - px).max(px - (x0 + 1.0)).max(0.0);
-    let dy = (y0 - py).max(py - (y0 + 1.0)).max(0.0);
-    dx.hypot(dy)
-}
-
 impl DistanceField {
     /// Builds the field of a grid: O(W H) time, `4 (2W + 1)(2H + 1)` bytes for
     /// the lattice plus a copy of the blocked flags (about 17 MB for 1024 x 1024).
@@ -235,7 +226,7 @@ impl DistanceField {
             let mut visit = |from: usize, to: usize| {
                 for (cx, &b) in row.iter().enumerate().take(to + 1).skip(from) {
                     if b {
-                        best = best.min(point_square_distance(gx, gy, cx as f64, y0));
+                        best = best.min(super::clearance::point_square(gx, gy, cx as f64, y0));
                     }
                 }
             };
@@ -296,7 +287,7 @@ impl DistanceField {
         for cy in row_lo..=row_hi {
             for cx in col_lo..=col_hi {
                 if cells[cy * grid.width() + cx] {
-                    let d = point_square_distance(gx, gy, cx as f64, cy as f64);
+                    let d = super::clearance::point_square(gx, gy, cx as f64, cy as f64);
                     if d < r || d == 0.0 {
                         return false;
                     }

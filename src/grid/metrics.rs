@@ -1,8 +1,7 @@
 //! Path metrics: length, turning points, minimum clearance, total heading change,
 //! on grid paths (cell centres) and on world-frame polylines (trajectories).
 
-use super::distance::point_square_distance;
-use super::{Cell, DistanceField, Grid, Point, segment_meets_cell};
+use super::{Cell, DistanceField, Grid, Point};
 
 /// Sum of Euclidean segment lengths between consecutive cell centres, in cells.
 pub fn path_length(path: &[Cell]) -> f64 {
@@ -38,99 +37,29 @@ pub fn turning_points(path: &[Cell]) -> usize {
 /// sampling). 0 when a segment meets a blocked square; the clearance of the
 /// cell for a one-cell path; `f64::INFINITY` for an empty path.
 ///
-/// `field` must be built from `grid`. Per segment, the smaller exact endpoint
-/// clearance bounds the answer; only the blocked cells within that distance
-/// of the segment are examined: an exact integer test decides whether the
-/// segment meets the square, otherwise the distance of two disjoint convex
-/// sets is attained at a vertex of one of them (segment endpoints to the
-/// square, square corners to the segment). The map edge is nearest at an
-/// endpoint, as the distance to each edge line is linear along the segment.
+/// `field` must be built from `grid` (it gives the first cell's clearance).
+/// A segment that meets a blocked square (the exact test of
+/// [`crate::grid::line_of_sight`]) gives 0; otherwise its distance is
+/// [`crate::grid::clearance::segment_clearance`], the computation the
+/// simulator's collision check uses.
 pub fn min_clearance(path: &[Cell], field: &DistanceField, grid: &Grid) -> f64 {
     let Some(&first) = path.first() else {
         return f64::INFINITY;
     };
-    let mut best = field.clearance_cell(first) / grid.resolution();
+    let mut best = field.clearance_cell(first);
     for w in path.windows(2) {
-        best = best.min(segment_clearance(w[0], w[1], field, grid, best));
+        // Meeting a square is decided by the exact integer test, not by
+        // floating point in world coordinates.
+        if !super::line_of_sight(grid, w[0], w[1]) {
+            return 0.0;
+        }
+        let (a, b) = (grid.cell_to_world(w[0]), grid.cell_to_world(w[1]));
+        best = best.min(super::clearance::segment_clearance(grid, a, b, best));
         if best == 0.0 {
             break;
         }
     }
-    best * grid.resolution()
-}
-
-/// Exact clearance (cells) of the segment between the centres of `a` and `b`,
-/// or `cap` if that is smaller.
-fn segment_clearance(a: Cell, b: Cell, field: &DistanceField, grid: &Grid, cap: f64) -> f64 {
-    if grid.is_blocked(a) || grid.is_blocked(b) {
-        return 0.0;
-    }
-    let res = grid.resolution();
-    let mut best = cap
-        .min(field.clearance_cell(a) / res)
-        .min(field.clearance_cell(b) / res);
-    let (ax, ay) = a.centre();
-    let (bx, by) = b.centre();
-    let da = (2 * i64::from(a.x) + 1, 2 * i64::from(a.y) + 1);
-    let db = (2 * i64::from(b.x) + 1, 2 * i64::from(b.y) + 1);
-    let (w, h) = (grid.width() as i64, grid.height() as i64);
-    let cx_lo = ((ax.min(bx) - best - 1.0).ceil() as i64).max(0);
-    let cx_hi = ((ax.max(bx) + best).floor() as i64).min(w - 1);
-    for cx in cx_lo..=cx_hi {
-        // The segment's y-range over x in [cx - best, cx + 1 + best], widened
-        // by `best`: a superset of the rows within `best` of the segment here.
-        let (ylo, yhi) = y_range_over(ax, ay, bx, by, cx as f64 - best, cx as f64 + 1.0 + best);
-        let cy_lo = ((ylo - best - 1.0).ceil() as i64).max(0);
-        let cy_hi = ((yhi + best).floor() as i64).min(h - 1);
-        for cy in cy_lo..=cy_hi {
-            let cell = Cell::new(cx as i32, cy as i32);
-            if !grid.is_blocked(cell) {
-                continue;
-            }
-            if segment_meets_cell(da, db, 2, cell) {
-                return 0.0;
-            }
-            let (x0, y0) = (cx as f64, cy as f64);
-            let mut d =
-                point_square_distance(ax, ay, x0, y0).min(point_square_distance(bx, by, x0, y0));
-            for (px, py) in [
-                (x0, y0),
-                (x0 + 1.0, y0),
-                (x0, y0 + 1.0),
-                (x0 + 1.0, y0 + 1.0),
-            ] {
-                d = d.min(point_segment_distance(px, py, ax, ay, bx, by));
-            }
-            best = best.min(d);
-        }
-    }
     best
-}
-
-/// The y-range of the segment `(ax, ay)-(bx, by)` restricted to `x in [x0, x1]`
-/// (the whole segment's range when vertical); empty ranges give the nearest end.
-fn y_range_over(ax: f64, ay: f64, bx: f64, by: f64, x0: f64, x1: f64) -> (f64, f64) {
-    let dx = bx - ax;
-    if dx == 0.0 {
-        return (ay.min(by), ay.max(by));
-    }
-    let t0 = ((x0 - ax) / dx).clamp(0.0, 1.0);
-    let t1 = ((x1 - ax) / dx).clamp(0.0, 1.0);
-    let y0 = ay + t0 * (by - ay);
-    let y1 = ay + t1 * (by - ay);
-    (y0.min(y1), y0.max(y1))
-}
-
-/// Distance from a point to a segment (a point when its ends coincide).
-fn point_segment_distance(px: f64, py: f64, ax: f64, ay: f64, bx: f64, by: f64) -> f64 {
-    let (ux, uy) = (bx - ax, by - ay);
-    let len2 = ux * ux + uy * uy;
-    let t = if len2 == 0.0 {
-        0.0
-    } else {
-        (((px - ax) * ux + (py - ay) * uy) / len2).clamp(0.0, 1.0)
-    };
-    (px - (ax + t * ux)).hypot(py - (ay + t * uy))
 }
 
 /// The absolute turning angle (radians, in `[0, pi]`) between two directions.
@@ -262,7 +191,7 @@ mod tests {
         g8.set_blocked(Cell::new(4, 4), true);
         let f8 = DistanceField::new(&g8);
         let path = [Cell::new(2, 2), Cell::new(3, 6)];
-        let want = point_segment_distance(4.0, 5.0, 2.5, 2.5, 3.5, 6.5);
+        let want = crate::grid::clearance::point_segment((4.0, 5.0), (2.5, 2.5), (3.5, 6.5));
         assert!(want < 0.85 && want > 0.84);
         assert!((min_clearance(&path, &f8, &g8) - want).abs() < 1e-12);
         assert_eq!(

@@ -15,6 +15,7 @@
 //! disc collision check ([`DistanceField`]), inflation and a cost layer
 //! ([`inflate()`], [`InflationLayer`]), and path metrics ([`metrics`]).
 
+pub mod clearance;
 pub mod distance;
 pub mod inflate;
 mod los;

@@ -1,116 +1,13 @@
-//! Exact geometry of the robot disc against the map: distances from points and
-//! segments to blocked closed squares and to the outside of the map, and the
-//! closest approach of two linearly moving points.
+//! Exact geometry of the robot disc against the map (the distances of
+//! [`crate::grid::clearance`], re-exported here) and the closest approach of
+//! two linearly moving points.
 //!
 //! The robot moves on a straight segment during a step (Eq. 9-11 use the
 //! heading at the start of the step), so testing the segment swept by its
 //! centre against squares inflated by its radius is exact: no step can tunnel.
 
-use crate::grid::{Cell, Grid, Point};
-
-/// Distance (grid units) from point `p` to the axis-aligned square `[x0, x0+1] x [y0, y0+1]`.
-#[inline]
-fn point_square(px: f64, py: f64, x0: f64, y0: f64) -> f64 {
-    let dx = (x0 - px).max(px - (x0 + 1.0)).max(0.0);
-    let dy = (y0 - py).max(py - (y0 + 1.0)).max(0.0);
-    dx.hypot(dy)
-}
-
-/// Distance from point `q` to the segment `a b`.
-#[inline]
-fn point_segment(q: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
-    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-    let l2 = dx * dx + dy * dy;
-    let u = if l2 > 0.0 {
-        (((q.0 - a.0) * dx + (q.1 - a.1) * dy) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (q.0 - a.0 - u * dx).hypot(q.1 - a.1 - u * dy)
-}
-
-/// True when segment `a b` meets the closed unit square at `(x0, y0)`.
-fn segment_meets_square(a: (f64, f64), b: (f64, f64), x0: f64, y0: f64) -> bool {
-    let (x1, y1) = (x0 + 1.0, y0 + 1.0);
-    if a.0.max(b.0) < x0 || a.0.min(b.0) > x1 || a.1.max(b.1) < y0 || a.1.min(b.1) > y1 {
-        return false;
-    }
-    let (ux, uy) = (b.0 - a.0, b.1 - a.1);
-    let side = |px: f64, py: f64| ux * (py - a.1) - uy * (px - a.0);
-    let s = [side(x0, y0), side(x1, y0), side(x0, y1), side(x1, y1)];
-    !(s.iter().all(|&v| v > 0.0) || s.iter().all(|&v| v < 0.0))
-}
-
-/// Distance (grid units) from segment `a b` to the unit square at `(x0, y0)`:
-/// 0 when they meet, else the smallest of the endpoint-to-square and
-/// corner-to-segment distances (exact for two disjoint convex sets in 2D).
-fn segment_square(a: (f64, f64), b: (f64, f64), x0: f64, y0: f64) -> f64 {
-    if segment_meets_square(a, b, x0, y0) {
-        return 0.0;
-    }
-    let mut d = point_square(a.0, a.1, x0, y0).min(point_square(b.0, b.1, x0, y0));
-    for (cx, cy) in [
-        (x0, y0),
-        (x0 + 1.0, y0),
-        (x0, y0 + 1.0),
-        (x0 + 1.0, y0 + 1.0),
-    ] {
-        d = d.min(point_segment((cx, cy), a, b));
-    }
-    d
-}
-
-/// Smallest distance in **metres** from the world segment `a b` to a blocked
-/// closed square of `grid` or to the outside of the map, looking no further
-/// than `limit` metres (the result is `min(distance, limit)`). A point is
-/// the degenerate segment `a = b`.
-pub fn segment_clearance(grid: &Grid, a: Point, b: Point, limit: f64) -> f64 {
-    let res = grid.resolution();
-    let ga = grid.world_to_grid(a);
-    let gb = grid.world_to_grid(b);
-    if !(ga.0.is_finite() && ga.1.is_finite() && gb.0.is_finite() && gb.1.is_finite()) {
-        return 0.0;
-    }
-    let (w, h) = (grid.width() as f64, grid.height() as f64);
-    // The outside: the inside distance to the boundary is linear along the
-    // segment per side, so its minimum is at an endpoint.
-    let edge = |g: (f64, f64)| g.0.min(w - g.0).min(g.1).min(h - g.1);
-    let mut best = (edge(ga).min(edge(gb)).max(0.0) * res).min(limit.max(0.0));
-    if best <= 0.0 {
-        return 0.0;
-    }
-    let reach = best / res;
-    let x_lo = (ga.0.min(gb.0) - reach).floor().max(0.0) as i64;
-    let x_hi = (ga.0.max(gb.0) + reach).floor().min(w - 1.0) as i64;
-    let y_lo = (ga.1.min(gb.1) - reach).floor().max(0.0) as i64;
-    let y_hi = (ga.1.max(gb.1) + reach).floor().min(h - 1.0) as i64;
-    for y in y_lo..=y_hi {
-        for x in x_lo..=x_hi {
-            if !grid.is_blocked(Cell::new(x as i32, y as i32)) {
-                continue;
-            }
-            let (x0, y0) = (x as f64, y as f64);
-            // Quick reject on the bounding boxes.
-            let bx = (x0 - ga.0.max(gb.0))
-                .max(ga.0.min(gb.0) - (x0 + 1.0))
-                .max(0.0);
-            let by = (y0 - ga.1.max(gb.1))
-                .max(ga.1.min(gb.1) - (y0 + 1.0))
-                .max(0.0);
-            if bx.hypot(by) * res >= best {
-                continue;
-            }
-            let d = segment_square(ga, gb, x0, y0) * res;
-            if d < best {
-                best = d;
-                if best <= 0.0 {
-                    return 0.0;
-                }
-            }
-        }
-    }
-    best
-}
+pub use crate::grid::clearance::segment_clearance;
+use crate::grid::{Grid, Point};
 
 /// True when a disc of radius `radius` whose centre sweeps the segment `a b`
 /// overlaps a blocked square or leaves the map: some point of the sweep is
