@@ -614,3 +614,505 @@ fn library_only_parameters_are_validated() {
         assert!(e.to_string().contains(name), "{name}: {e}");
     }
 }
+
+// ---------------------------------------------------------------------------
+// The "default" column of docs/parameters.md against the code.
+
+/// A documented default that is a plain value.
+#[derive(Debug, Clone, PartialEq)]
+enum DocValue {
+    /// A decimal number and its number of decimals (`None`: an exponent form,
+    /// compared exactly).
+    Number(f64, Option<usize>),
+    /// A multiple or fraction of pi (`pi`, `pi/4`, `2 pi`), compared exactly.
+    Pi(f64),
+    /// `true` or `false`.
+    Bool(bool),
+    /// A back-quoted enum name, e.g. `` `constant-velocity` ``.
+    Name(String),
+    /// `[a, b, ...]` of numbers.
+    Array(Vec<DocValue>),
+}
+
+/// What a non-plain default says, and what it lets the test check.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Phrase {
+    /// "required" / "—": no default at all; nothing to compare.
+    NoDefault,
+    /// "none": the key is absent (or null) in the serialised defaults.
+    Absent,
+    /// "empty": the resolved value is the empty string.
+    Empty,
+    /// "see below": a nested struct with its own table.
+    Nested,
+    /// "the file's stem": the resolved name is the stem given to the parser.
+    FileStem,
+    /// `` `sim.dt` ``: falls back to another parameter, so it is not serialised.
+    FallsBack,
+}
+
+/// Every non-plain default the tables use. A default that is neither one of
+/// these nor a parseable plain value fails the check, so no row is skipped
+/// without being listed here.
+const PHRASES: &[(&str, Phrase)] = &[
+    ("required", Phrase::NoDefault),
+    ("—", Phrase::NoDefault),
+    ("none", Phrase::Absent),
+    ("empty", Phrase::Empty),
+    ("see below", Phrase::Nested),
+    ("the file's stem", Phrase::FileStem),
+    ("`sim.dt`", Phrase::FallsBack),
+];
+
+/// A plain number: `10`, `0.785`, `-1.5`, `1e6`.
+fn parse_number(s: &str) -> Option<DocValue> {
+    let s = s.trim();
+    let v: f64 = s.parse().ok()?;
+    if !v.is_finite() || s.chars().any(|c| c.is_ascii_alphabetic() && c != 'e') {
+        return None;
+    }
+    if s.contains(['e', 'E']) {
+        return Some(DocValue::Number(v, None));
+    }
+    let decimals = s.split_once('.').map_or(0, |(_, frac)| frac.len());
+    Some(DocValue::Number(v, Some(decimals)))
+}
+
+/// `pi`, `pi/4`, `2 pi`, `2*pi`, `3 pi/4`.
+fn parse_pi(s: &str) -> Option<DocValue> {
+    let compact: String = s.chars().filter(|c| !c.is_whitespace()).collect();
+    let (coef, rest) = compact.split_once("pi")?;
+    let coef = coef.strip_suffix('*').unwrap_or(coef);
+    let k: f64 = if coef.is_empty() {
+        1.0
+    } else {
+        coef.parse().ok()?
+    };
+    let d: f64 = match rest {
+        "" => 1.0,
+        r => r.strip_prefix('/')?.parse().ok()?,
+    };
+    (k.is_finite() && d.is_finite() && d != 0.0).then(|| DocValue::Pi(k * std::f64::consts::PI / d))
+}
+
+/// A plain documented default, or why it cannot be read.
+fn parse_plain(cell: &str) -> Result<DocValue, String> {
+    let s = cell.trim();
+    match s {
+        "true" => return Ok(DocValue::Bool(true)),
+        "false" => return Ok(DocValue::Bool(false)),
+        _ => {}
+    }
+    if let Some(inner) = s.strip_prefix('`').and_then(|r| r.strip_suffix('`')) {
+        let ok = !inner.is_empty()
+            && inner
+                .chars()
+                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-' || c == '_');
+        return if ok {
+            Ok(DocValue::Name(inner.to_string()))
+        } else {
+            Err(format!("{s:?} is not a kebab-case or snake_case name"))
+        };
+    }
+    if let Some(inner) = s.strip_prefix('[').and_then(|r| r.strip_suffix(']')) {
+        return inner
+            .split(',')
+            .map(|x| {
+                parse_number(x)
+                    .or_else(|| parse_pi(x))
+                    .ok_or_else(|| format!("{x:?} in {s:?} is not a number"))
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map(DocValue::Array);
+    }
+    parse_number(s)
+        .or_else(|| parse_pi(s))
+        .ok_or_else(|| format!("{s:?} is not a number, pi form, boolean, `name` or array"))
+}
+
+/// Whether `c`, the code's value, has no short decimal form (more than six
+/// decimals, like pi/4), so the doc may give it rounded.
+fn needs_rounding(c: f64) -> bool {
+    let shortest = format!("{c}");
+    shortest
+        .split_once('.')
+        .is_some_and(|(_, frac)| frac.len() > 6)
+}
+
+/// Compares a documented plain default with the serialised value; `Err` says
+/// how they differ. A number matches when equal (relative 1e-12), or when the
+/// code's value has no short decimal form and the doc gives it rounded to its
+/// number of decimals (at least 2), e.g. "0.785" for pi/4.
+fn compare(doc: &DocValue, code: &serde_json::Value) -> Result<(), String> {
+    use serde_json::Value;
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1.0);
+    match (doc, code) {
+        (DocValue::Number(d, decimals), Value::Number(n)) => {
+            let c = n.as_f64().ok_or("not an f64")?;
+            if close(*d, c) {
+                return Ok(());
+            }
+            match decimals {
+                Some(k) if *k >= 2 && needs_rounding(c) => {
+                    let rounded: f64 = format!("{c:.k$}").parse().map_err(|_| "rounding")?;
+                    if close(rounded, *d) {
+                        Ok(())
+                    } else {
+                        Err(format!("code {c} rounds to {rounded}, doc says {d}"))
+                    }
+                }
+                _ => Err(format!("code {c}, doc {d}")),
+            }
+        }
+        (DocValue::Pi(d), Value::Number(n)) => {
+            let c = n.as_f64().ok_or("not an f64")?;
+            if close(*d, c) {
+                Ok(())
+            } else {
+                Err(format!("code {c}, doc {d}"))
+            }
+        }
+        (DocValue::Bool(d), Value::Bool(c)) if d == c => Ok(()),
+        (DocValue::Name(d), Value::String(c)) if d == c => Ok(()),
+        (DocValue::Array(d), Value::Array(c)) => {
+            if d.len() != c.len() {
+                return Err(format!("code has {} elements, doc {}", c.len(), d.len()));
+            }
+            for (i, (d, c)) in d.iter().zip(c).enumerate() {
+                compare(d, c).map_err(|e| format!("[{i}]: {e}"))?;
+            }
+            Ok(())
+        }
+        _ => Err(format!("code {code}, doc {doc:?}")),
+    }
+}
+
+/// One table of docs/parameters.md with a `default` column: its heading and
+/// its rows (key, default cell).
+struct DocTable {
+    heading: String,
+    rows: Vec<(String, String)>,
+}
+
+/// Every table of docs/parameters.md whose header starts
+/// `| parameter | default |` (the command-line table has other columns).
+fn default_tables() -> Vec<DocTable> {
+    let doc =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/parameters.md"))
+            .expect("docs/parameters.md");
+    let mut heading = String::new();
+    let mut tables: Vec<DocTable> = Vec::new();
+    let mut inside = false;
+    for line in doc.lines() {
+        if line.starts_with('#') {
+            heading = line.trim_start_matches('#').trim().to_string();
+            inside = false;
+        } else if line.starts_with("| parameter | default |") {
+            tables.push(DocTable {
+                heading: heading.clone(),
+                rows: Vec::new(),
+            });
+            inside = true;
+        } else if inside && line.starts_with("|---") {
+        } else if inside && line.starts_with('|') {
+            let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+            // "", key, default, ...
+            let key = cells.get(1).copied().unwrap_or("");
+            let key = key
+                .strip_prefix('`')
+                .and_then(|k| k.strip_suffix('`'))
+                .unwrap_or_else(|| panic!("{heading}: row key {key:?} is not `quoted`"));
+            let default = cells
+                .get(2)
+                .unwrap_or_else(|| panic!("{heading}: {key} has no default cell"));
+            if let Some(t) = tables.last_mut() {
+                t.rows.push((key.to_string(), default.to_string()));
+            }
+        } else {
+            inside = false;
+        }
+    }
+    tables
+}
+
+/// The documented default of every parameter-struct row of
+/// docs/parameters.md matches what the code's defaults serialise to (with
+/// serde_json): for the scenario sections both the struct's `Default` (where
+/// it has one) and the section a file gets when it omits the key; for the
+/// library-only structs their `Default`. Every serialised key has a row, every
+/// row with a plain default has a serialised key, and every other row's
+/// default is one of the listed phrases, checked as far as it says anything.
+#[test]
+fn every_documented_default_matches_the_code() {
+    use iaco_qdwa::combos::RefineParams;
+    use serde_json::{Value, json};
+
+    let stem = "defaults";
+    // No `name` and no `description`: the resolved ones are the defaults.
+    let text = "[map]\nrows = [\"....\", \"....\", \"....\", \"....\"]\n\
+        [robot]\nstart = [0.5, 0.5]\n\
+        [goal]\nposition = [3.5, 3.5]\n\
+        [[obstacles]]\nposition = [2.5, 0.5]\n";
+    let sc = parse_scenario(text, Path::new("defaults.toml"), Path::new("."), stem)
+        .unwrap_or_else(|e| panic!("{e}\n{text}"));
+    let spec = &sc.spec;
+    let origin = sc.known.origin();
+    let RefineParams {
+        enabled,
+        margin,
+        corridor,
+        step,
+    } = RefineParams::default();
+    // (heading fragment, the serialised defaults it documents: (what, value)).
+    let sources: Vec<(&str, Vec<(&str, Value)>)> = vec![
+        (
+            "Top level",
+            vec![(
+                "the resolved scenario",
+                json!({"name": sc.name, "description": sc.description}),
+            )],
+        ),
+        (
+            "`[map]`",
+            vec![(
+                "the resolved map",
+                json!({
+                    "resolution": sc.known.resolution(),
+                    "origin": [origin.x, origin.y],
+                    "unknown_is_free": spec.map.unknown_is_free,
+                }),
+            )],
+        ),
+        (
+            "`[robot]`",
+            vec![
+                ("the file's [robot]", to(&spec.robot)),
+                ("RobotSpec::paper", to(&RobotSpec::paper([0.5, 0.5]))),
+            ],
+        ),
+        ("`[goal]`", vec![("the file's [goal]", to(&spec.goal))]),
+        (
+            "`[sensing]`",
+            vec![
+                ("the file's [sensing]", to(&spec.sensing)),
+                (
+                    "SensingSpec::default",
+                    to(&iaco_qdwa::scenario::SensingSpec::default()),
+                ),
+            ],
+        ),
+        (
+            "`[sim]`",
+            vec![
+                ("the file's [sim]", to(&spec.sim)),
+                (
+                    "SimSpec::default",
+                    to(&iaco_qdwa::scenario::SimSpec::default()),
+                ),
+            ],
+        ),
+        (
+            "`[[obstacles]]`",
+            vec![("the file's [[obstacles]]", to(&spec.obstacles[0]))],
+        ),
+        (
+            "`[dwa]`",
+            vec![
+                ("the file's [dwa]", to(&spec.dwa)),
+                ("DwaParams::default", to(&DwaParams::default())),
+            ],
+        ),
+        (
+            "`[qdwa]`",
+            vec![
+                ("the file's [qdwa]", to(&spec.qdwa)),
+                ("QdwaParams::default", to(&QdwaParams::default())),
+            ],
+        ),
+        (
+            "`[aco]`",
+            vec![
+                ("the file's [aco]", to(&spec.aco)),
+                ("AcoParams::default", to(&AcoParams::default())),
+            ],
+        ),
+        (
+            "`[pso]`",
+            vec![
+                ("the file's [pso]", to(&spec.pso)),
+                ("PsoParams::default", to(&PsoParams::default())),
+            ],
+        ),
+        (
+            "`nav::NavParams`",
+            vec![("NavParams::default", to(&NavParams::default()))],
+        ),
+        (
+            "`local::TrackerParams`",
+            vec![
+                ("TrackerParams::default", to(&TrackerParams::default())),
+                (
+                    "NavParams::default().tracker",
+                    to(&NavParams::default().tracker),
+                ),
+            ],
+        ),
+        (
+            "`combos::RefineParams`",
+            // RefineParams is not Serialize; the destructuring above breaks
+            // the build when a field is added.
+            vec![(
+                "RefineParams::default",
+                json!({"enabled": enabled, "margin": margin, "corridor": corridor, "step": step}),
+            )],
+        ),
+        (
+            "`grid::inflate::InflationLayer`",
+            vec![("InflationLayer::default", to(&InflationLayer::default()))],
+        ),
+    ];
+
+    let tables = default_tables();
+    let mut failures: Vec<String> = Vec::new();
+    let mut compared = 0; // (row, source) pairs compared as plain values
+    let mut plain_rows = 0;
+    let mut phrase_rows: Vec<String> = Vec::new();
+    for t in &tables {
+        let matching: Vec<_> = sources
+            .iter()
+            .filter(|(h, _)| t.heading.contains(h))
+            .collect();
+        let [(_, values)] = matching.as_slice() else {
+            failures.push(format!(
+                "table under {:?} matches {} struct sources, expected 1",
+                t.heading,
+                matching.len()
+            ));
+            continue;
+        };
+        for (what, value) in values {
+            let obj = value
+                .as_object()
+                .unwrap_or_else(|| panic!("{what} is not an object"));
+            for key in obj.keys() {
+                if !t.rows.iter().any(|(k, _)| k == key) {
+                    failures.push(format!("{}: {what} has {key}, not documented", t.heading));
+                }
+            }
+        }
+        for (key, cell) in &t.rows {
+            let at = format!("{} {key} (doc default {cell:?})", t.heading);
+            if let Some(&(_, phrase)) = PHRASES.iter().find(|(p, _)| p == cell) {
+                phrase_rows.push(format!("{key}: {cell}"));
+                for (what, value) in values {
+                    let v = value.get(key);
+                    let ok = match phrase {
+                        Phrase::NoDefault => true,
+                        Phrase::Absent | Phrase::FallsBack => v.is_none_or(Value::is_null),
+                        Phrase::Empty => v == Some(&json!("")),
+                        Phrase::Nested => v.is_some_and(Value::is_object),
+                        Phrase::FileStem => v == Some(&json!(stem)),
+                    };
+                    if !ok {
+                        failures.push(format!("{at}: {what} has {v:?}"));
+                    }
+                }
+                continue;
+            }
+            let doc = match parse_plain(cell) {
+                Ok(d) => d,
+                Err(e) => {
+                    failures.push(format!("{at}: not a plain value ({e}) and not in PHRASES"));
+                    continue;
+                }
+            };
+            plain_rows += 1;
+            for (what, value) in values {
+                match value.get(key) {
+                    None => failures.push(format!("{at}: {what} does not serialise {key}")),
+                    Some(v) => {
+                        compared += 1;
+                        if let Err(e) = compare(&doc, v) {
+                            failures.push(format!("{at}: {what}: {e}"));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    for (h, _) in &sources {
+        let n = tables.iter().filter(|t| t.heading.contains(h)).count();
+        if n != 1 {
+            failures.push(format!("{n} tables under a heading with {h}, expected 1"));
+        }
+    }
+    eprintln!(
+        "{} tables; {plain_rows} rows with plain defaults, {compared} comparisons; {} rows \
+         with phrases: {}",
+        tables.len(),
+        phrase_rows.len(),
+        phrase_rows.join(", ")
+    );
+    assert!(
+        failures.is_empty(),
+        "docs/parameters.md defaults:\n{}",
+        failures.join("\n")
+    );
+    assert!(
+        plain_rows >= 100 && compared >= 150,
+        "{plain_rows} rows, {compared} comparisons"
+    );
+}
+
+/// The serde_json value of a parameter struct.
+fn to<T: serde::Serialize>(v: &T) -> serde_json::Value {
+    serde_json::to_value(v).expect("serialisable")
+}
+
+/// The default-value parser reads the forms the doc uses and refuses others,
+/// and the comparison tolerates rounding only of values without a short form.
+#[test]
+fn the_default_parser_and_comparison_can_fail() {
+    use serde_json::json;
+    let quarter_pi = std::f64::consts::FRAC_PI_4;
+    assert_eq!(parse_plain("pi/4"), Ok(DocValue::Pi(quarter_pi)));
+    assert_eq!(parse_plain("10"), Ok(DocValue::Number(10.0, Some(0))));
+    assert_eq!(parse_plain("0.785"), Ok(DocValue::Number(0.785, Some(3))));
+    assert_eq!(
+        parse_plain("`min-max`"),
+        Ok(DocValue::Name("min-max".into()))
+    );
+    assert!(parse_plain("[8, 15, 8]").is_ok());
+    for bad in [
+        "ten",
+        "0.1 m",
+        "`Min Max`",
+        "[1, x]",
+        "pi/0",
+        "nan",
+        "inf",
+        "",
+    ] {
+        assert!(parse_plain(bad).is_err(), "{bad:?} parsed");
+    }
+    let ok = |d: &str, c: serde_json::Value| compare(&parse_plain(d).unwrap(), &c);
+    assert!(ok("pi/4", json!(quarter_pi)).is_ok());
+    assert!(ok("0.785", json!(quarter_pi)).is_ok());
+    assert!(ok("0.79", json!(quarter_pi)).is_ok());
+    assert!(ok("0.786", json!(quarter_pi)).is_err());
+    assert!(
+        ok("0.8", json!(quarter_pi)).is_err(),
+        "one decimal is too coarse"
+    );
+    assert!(ok("pi/4", json!(0.785)).is_err());
+    assert!(ok("10", json!(10.3)).is_err());
+    assert!(ok("0.30", json!(0.304)).is_err(), "0.304 has a short form");
+    assert!(ok("10", json!(10)).is_ok());
+    assert!(ok("1.0", json!(1)).is_ok());
+    assert!(ok("true", json!(false)).is_err());
+    assert!(ok("true", json!(1)).is_err());
+    assert!(ok("`sum`", json!("raw")).is_err());
+    assert!(ok("[8, 15]", json!([8, 16])).is_err());
+    assert!(ok("[8, 15]", json!([8, 15, 1])).is_err());
+    assert!(ok("[0, 0]", json!([0.0, 0.0])).is_ok());
+}
