@@ -7,19 +7,16 @@
 //! `AcoParams` and the figures of docs/algorithms.md; rerun them with
 //! `cargo test --test aco -- --ignored --nocapture`.
 
+mod support;
+
 use std::path::Path;
 use std::time::Instant;
 
 use iaco_qdwa::global::aco_params::{AdaptiveDeposit, Heuristic, StuckRule};
 use iaco_qdwa::global::{Aco, AcoElitist, AcoParams, GlobalPlanner, Iaco, Plan, prune};
-use iaco_qdwa::grid::{Cell, Grid, line_of_sight, path_length, segment_meets_cell};
+use iaco_qdwa::grid::{Cell, Grid, line_of_sight, path_length};
 use iaco_qdwa::io::movingai::{ScenEntry, read_map, read_scen};
-
-fn data(name: &str) -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(name)
-}
+use support::{data, segment_free};
 
 fn random_map() -> (Grid, Vec<ScenEntry>) {
     let g = read_map(&data("random-32-32-20.map")).unwrap();
@@ -35,28 +32,13 @@ fn planners(p: &AcoParams) -> Vec<Box<dyn GlobalPlanner>> {
     ]
 }
 
-/// Brute force: does the segment between two cell centres meet a blocked cell?
-fn segment_is_free(g: &Grid, a: Cell, b: Cell) -> bool {
-    let pa = (2 * i64::from(a.x) + 1, 2 * i64::from(a.y) + 1);
-    let pb = (2 * i64::from(b.x) + 1, 2 * i64::from(b.y) + 1);
-    for y in -1..=g.height() as i32 {
-        for x in -1..=g.width() as i32 {
-            let c = Cell::new(x, y);
-            if g.is_blocked(c) && segment_meets_cell(pa, pb, 2, c) {
-                return false;
-            }
-        }
-    }
-    true
-}
-
 fn assert_valid(g: &Grid, plan: &Plan, start: Cell, goal: Cell, who: &str) {
     assert!(plan.found, "{who}: no path {start} -> {goal}");
     assert_eq!(plan.path.first(), Some(&start), "{who}");
     assert_eq!(plan.path.last(), Some(&goal), "{who}");
     for w in plan.path.windows(2) {
         assert!(
-            segment_is_free(g, w[0], w[1]),
+            segment_free(g, w[0], w[1]),
             "{who}: {} -> {} not free",
             w[0],
             w[1]
@@ -323,7 +305,7 @@ fn pruning_keeps_endpoints_and_never_lengthens() {
         assert_eq!(pruned.last(), raw.path.last());
         assert!(path_length(&pruned) <= raw.length + 1e-9);
         for w in pruned.windows(2) {
-            assert!(segment_is_free(&g, w[0], w[1]));
+            assert!(segment_free(&g, w[0], w[1]));
         }
         // Farthest-in-sight: no kept node sees a node beyond its successor.
         for k in 0..pruned.len().saturating_sub(2) {
@@ -535,15 +517,16 @@ fn experiment_config(runs: usize, jobs: usize) -> iaco_qdwa::experiment::Experim
 }
 
 #[test]
-fn static_experiment_tables_and_determinism() {
+fn static_experiment_tables() {
+    // That the numbers do not depend on `--jobs` is checked byte for byte by
+    // tests/determinism.rs; here one run (on two threads) is checked for shape.
     use iaco_qdwa::experiment::static_planning;
-    let a = static_planning::run(&experiment_config(3, 1)).unwrap();
-    let b = static_planning::run(&experiment_config(3, 2)).unwrap();
+    let a = static_planning::run(&experiment_config(3, 2)).unwrap();
     let r = &a.results;
     assert_eq!(r.experiment, "static");
     assert_eq!(r.runs, 3);
     assert_eq!(r.tables.len(), 2);
-    for (ta, tb) in r.tables.iter().zip(&b.results.tables) {
+    for ta in &r.tables {
         let names: Vec<&str> = ta.rows.iter().map(|r| r.algorithm.as_str()).collect();
         assert_eq!(
             names,
@@ -556,12 +539,8 @@ fn static_experiment_tables_and_determinism() {
                 "any-angle"
             ]
         );
-        for (ra, rb) in ta.rows.iter().zip(&tb.rows) {
+        for ra in &ta.rows {
             assert_eq!(ra.success_rate, 1.0, "{} on {}", ra.algorithm, ta.scenario);
-            // Same numbers whatever the thread count (times aside).
-            for m in ["length", "turns", "iterations"] {
-                assert_eq!(ra.metrics.get(m), rb.metrics.get(m), "{m}");
-            }
         }
         let opt = ta.rows[5].metrics["length"].mean;
         for row in &ta.rows {

@@ -1,10 +1,8 @@
 //! `iaco-qdwa navigate`: the JSON contract of DESIGN.md, `--out`, exit statuses.
 
-use std::process::Command;
+mod support;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_iaco-qdwa"))
-}
+use support::bin;
 
 #[test]
 fn json_has_the_design_fields_and_out_writes_run_json() {

@@ -8,7 +8,7 @@
 //! values ready to paste; update them **only if the behaviour change is
 //! intended**.
 
-use std::path::{Path, PathBuf};
+mod support;
 
 use iaco_qdwa::combos::{
     Combo, ComboRun, LocalKind, QdwaSetup, RefineParams, global_planner, run_combo,
@@ -21,16 +21,7 @@ use iaco_qdwa::io::movingai::{read_map, read_scen};
 use iaco_qdwa::nav::Navigator;
 use iaco_qdwa::sim::Trace;
 use serde_json::Value;
-
-fn load(name: &str) -> iaco_qdwa::scenario::Scenario {
-    iaco_qdwa::scenario::load(name).expect("scenario loads")
-}
-
-fn data(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(rel)
-}
+use support::{data, load};
 
 /// FNV-1a over the cells of a path (x then y, little-endian i32), the path
 /// fingerprint of the pins.
@@ -278,17 +269,22 @@ fn pinned_iaco_qdwa_on_dynamic_state1() {
 // ---------------------------------------------------------------------------
 
 /// results.json as `write_output` serialises it, with the wall-clock fields
-/// (keys ending in `_ms`) and the notes that quote them removed.
+/// (keys ending in `_ms`) removed and the notes that quote them replaced by a
+/// placeholder, so that which notes there are, and in which order, is still
+/// compared.
 fn results_without_timings(r: &Results) -> String {
     fn strip(v: &mut Value) {
         match v {
             Value::Object(map) => {
                 map.retain(|k, _| !k.ends_with("_ms") && !k.contains("wall"));
                 if let Some(Value::Array(notes)) = map.get_mut("notes") {
-                    notes.retain(|n| {
-                        n.as_str()
-                            .is_none_or(|s| !(s.contains(" ms") || s.contains(" time:")))
-                    });
+                    for n in notes.iter_mut() {
+                        if n.as_str()
+                            .is_some_and(|s| s.contains(" ms") || s.contains(" time:"))
+                        {
+                            *n = Value::from("(a note quoting wall-clock times)");
+                        }
+                    }
                 }
                 map.values_mut().for_each(strip);
             }

@@ -4,47 +4,26 @@
 //! an all-pairs visibility graph whose segments are tested cell by cell with
 //! `segment_meets_cell`.
 
+mod support;
+
 use std::collections::BinaryHeap;
-use std::path::Path;
 
 use iaco_qdwa::global::any_angle::AnyAngle;
 use iaco_qdwa::global::astar::{Astar, AstarSearch};
 use iaco_qdwa::global::registry::exact_planner;
 use iaco_qdwa::global::theta_star::ThetaStar;
 use iaco_qdwa::global::{GlobalPlanner, PlannerKind};
-use iaco_qdwa::grid::{Cell, Grid, segment_meets_cell};
+use iaco_qdwa::grid::{Cell, Grid};
 use iaco_qdwa::io::movingai::{check_scen, read_scen};
 use iaco_qdwa::io::{MapLoadOptions, load_map};
 use proptest::prelude::*;
+use support::{data, segment_free};
 
 const SCENARIOS: [(&str, &str); 3] = [
     ("arena.map", "arena.map.scen"),
     ("maze-128-128-10.map", "maze-128-128-10-even-1.scen"),
     ("random-32-32-20.map", "random-32-32-20-random-1.scen"),
 ];
-
-fn data(name: &str) -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(name)
-}
-
-/// True when the segment between the centres of `a` and `b` meets no blocked
-/// closed square: every cell in the bounding box (grown by one, so cells off
-/// the map count) is tested on its own.
-fn segment_free(grid: &Grid, a: Cell, b: Cell) -> bool {
-    let pa = (2 * i64::from(a.x) + 1, 2 * i64::from(a.y) + 1);
-    let pb = (2 * i64::from(b.x) + 1, 2 * i64::from(b.y) + 1);
-    for y in a.y.min(b.y) - 1..=a.y.max(b.y) + 1 {
-        for x in a.x.min(b.x) - 1..=a.x.max(b.x) + 1 {
-            let c = Cell::new(x, y);
-            if grid.is_blocked(c) && segment_meets_cell(pa, pb, 2, c) {
-                return false;
-            }
-        }
-    }
-    true
-}
 
 /// Asserts a path goes from `start` to `goal` through free segments.
 fn assert_valid_path(grid: &Grid, path: &[Cell], start: Cell, goal: Cell, what: &str) {

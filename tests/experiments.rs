@@ -1,16 +1,15 @@
 //! The `experiment` command for the hybrid protocols (`dynamic`, `ablation`,
 //! `paper`) and the default demo, through the binary: results.json follows
-//! DESIGN.md, `--jobs` does not change the results (apart from timings), and
-//! `iaco-qdwa` with no arguments writes its files under `out/`.
+//! DESIGN.md and `iaco-qdwa` with no arguments writes its files under `out/`.
+//! (That `--jobs` does not change the results is checked, byte for byte, by
+//! `tests/determinism.rs`.)
+
+mod support;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use serde_json::Value;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_iaco-qdwa"))
-}
+use support::bin;
 
 fn temp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("iaco-qdwa-exp-{name}-{}", std::process::id()));
@@ -72,32 +71,10 @@ fn check_schema(v: &Value, name: &str, runs: usize) {
     }
 }
 
-/// results.json without the wall-clock metrics.
-fn without_timings(mut v: Value) -> Value {
-    fn strip(v: &mut Value) {
-        match v {
-            Value::Object(map) => {
-                // Wall-clock metrics, and the notes that quote them.
-                for k in ["compute_ms", "train_ms", "time_ms", "notes"] {
-                    map.remove(k);
-                }
-                for (_, x) in map.iter_mut() {
-                    strip(x);
-                }
-            }
-            Value::Array(a) => a.iter_mut().for_each(strip),
-            _ => {}
-        }
-    }
-    strip(&mut v);
-    v
-}
-
 #[test]
-fn dynamic_follows_the_design_and_does_not_depend_on_jobs() {
-    let (a, b) = (temp("dyn1"), temp("dyn2"));
-    let one = experiment("dynamic", 2, 1, &a);
-    let two = experiment("dynamic", 2, 2, &b);
+fn dynamic_follows_the_design() {
+    let a = temp("dyn");
+    let one = experiment("dynamic", 2, 2, &a);
     check_schema(&one, "dynamic", 2);
     let ids: Vec<&str> = one["tables"]
         .as_array()
@@ -129,21 +106,10 @@ fn dynamic_follows_the_design_and_does_not_depend_on_jobs() {
     for f in fails {
         assert!(f["cause"].is_string() && f["position"].is_array() && f["time_s"].is_number());
     }
-    let notes = |v: &Value| -> Vec<usize> {
-        v["tables"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|t| t["notes"].as_array().map_or(0, |n| n.len()))
-            .collect()
-    };
-    assert_eq!(notes(&one), notes(&two));
-    assert_eq!(without_timings(one), without_timings(two));
     let report = std::fs::read_to_string(a.join("report.md")).unwrap();
     assert!(report.contains("Table 7") && report.contains("## Failures"));
     assert!(a.join("fig9-state1-iaco-qdwa.svg").is_file());
     let _ = std::fs::remove_dir_all(&a);
-    let _ = std::fs::remove_dir_all(&b);
 }
 
 #[test]

@@ -1,5 +1,7 @@
 //! The map file formats: MovingAI `.map` / `.scen` and ROS map_server YAML + PGM.
 
+mod support;
+
 use std::path::{Path, PathBuf};
 
 use iaco_qdwa::grid::{Cell, Grid, Point};
@@ -9,12 +11,7 @@ use iaco_qdwa::io::movingai::{
 use iaco_qdwa::io::rosmap::{MapMode, parse_pgm, parse_yaml, read_ros_map};
 use iaco_qdwa::io::{MapLoadOptions, load_map};
 use iaco_qdwa::{Error, ErrorKind};
-
-fn data(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(name)
-}
+use support::data;
 
 /// The benchmark maps with their sizes and scenario files.
 const BENCH: [(&str, usize, usize, &str); 3] = [

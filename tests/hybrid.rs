@@ -4,6 +4,8 @@
 //! training and failure classification. (The navigator's own tests with the
 //! exact planners are in `tests/sim.rs`.)
 
+mod support;
+
 use iaco_qdwa::combos::{
     COMBOS, Combo, FailureCause, LocalKind, QdwaSetup, RefineParams, classify, run_combo, waypoints,
 };
@@ -13,10 +15,7 @@ use iaco_qdwa::nav::{Episode, Navigator};
 use iaco_qdwa::scenario::Scenario;
 use iaco_qdwa::sim::collision::segment_clearance;
 use iaco_qdwa::sim::{Mode, Outcome};
-
-fn load(name: &str) -> Scenario {
-    iaco_qdwa::scenario::load(name).expect("scenario loads")
-}
+use support::load;
 
 fn run(sc: &Scenario, combo: Combo, seed: u64, episodes: usize) -> iaco_qdwa::combos::ComboRun {
     run_combo(

@@ -3,14 +3,13 @@
 //! files, removes the stale ones, keeps foreign files, and refuses any other
 //! non-empty directory (exit status 2, nothing written) unless `--force`.
 
+mod support;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use iaco_qdwa::io::output_dir::{MANIFEST, Manifest};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_iaco-qdwa"))
-}
+use support::bin;
 
 fn temp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("iaco-qdwa-outdir-{name}-{}", std::process::id()));

@@ -2,19 +2,16 @@
 //! scenarios and on small maps written here, its JSON lines, exit statuses
 //! and messages.
 
+mod support;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use iaco_qdwa::grid::{Cell, Grid, segment_meets_cell};
+use iaco_qdwa::grid::{Cell, Grid};
 use iaco_qdwa::io::movingai::read_scen;
 use iaco_qdwa::io::{MapLoadOptions, load_map};
 use serde_json::Value;
-
-fn data(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(name)
-}
+use support::{data, segment_free};
 
 fn plan(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_iaco-qdwa"))
@@ -33,21 +30,6 @@ fn json_lines(out: &Output) -> Vec<Value> {
 
 fn cell(v: &Value) -> Cell {
     Cell::new(v[0].as_i64().unwrap() as i32, v[1].as_i64().unwrap() as i32)
-}
-
-/// Checks one segment against every blocked cell near it, on its own.
-fn segment_free(grid: &Grid, a: Cell, b: Cell) -> bool {
-    let pa = (2 * i64::from(a.x) + 1, 2 * i64::from(a.y) + 1);
-    let pb = (2 * i64::from(b.x) + 1, 2 * i64::from(b.y) + 1);
-    for y in a.y.min(b.y) - 1..=a.y.max(b.y) + 1 {
-        for x in a.x.min(b.x) - 1..=a.x.max(b.x) + 1 {
-            let c = Cell::new(x, y);
-            if grid.is_blocked(c) && segment_meets_cell(pa, pb, 2, c) {
-                return false;
-            }
-        }
-    }
-    true
 }
 
 /// Checks a JSON record's path: from start to goal, free segments, its length.

@@ -5,17 +5,19 @@
 //! colours, and a self-contained replay page. Set `RENDER_SAMPLES=DIR` to keep
 //! the files for a look.
 
+mod support;
+
 #[path = "support/render_sample.rs"]
 mod sample;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use iaco_qdwa::experiment::{Row, Table};
 use iaco_qdwa::render::{self, Band, ConvergenceSeries, Format, RenderInput, RunFile, parse_input};
 use iaco_qdwa::rng::stream_rng;
 use rand::RngExt;
+use support::bin;
 
 /// Keeps a copy under `$RENDER_SAMPLES` when set.
 fn keep(name: &str, bytes: &[u8]) {
@@ -555,10 +557,6 @@ fn replay_is_self_contained_and_embeds_the_run() {
 }
 
 // ---- the command line ----
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_iaco-qdwa"))
-}
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("iaco-qdwa-render-{}", std::process::id()));

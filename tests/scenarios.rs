@@ -7,14 +7,16 @@
 //! every table row of the docs must equal the computed row: the docs cannot
 //! drift from the files. Bad input is tested through `scenarios --check`.
 
+mod support;
+
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use iaco_qdwa::grid::{Cell, Grid, Point, line_of_sight, turning_points};
 use iaco_qdwa::scenario::{self, Scenario, embedded};
 use iaco_qdwa::sim::Motion;
+use support::bin;
 
 // ---------------------------------------------------------------------------
 // Reference searches
@@ -510,10 +512,6 @@ fn pythonrobotics_configuration_is_the_scripts() {
 
 // ---------------------------------------------------------------------------
 // The command line
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_iaco-qdwa"))
-}
 
 fn tmp(name: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("scenarios-tests");

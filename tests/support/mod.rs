@@ -1,0 +1,49 @@
+//! Helpers shared by the integration tests, included with `mod support;`.
+//! Each test crate uses only part of this module, hence the `dead_code`
+//! allowance. (`render_sample.rs` beside it is included on its own by the
+//! render and browser tests.)
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use iaco_qdwa::grid::{Cell, Grid, segment_meets_cell};
+use iaco_qdwa::scenario::Scenario;
+
+/// A file under `tests/data/`.
+pub fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
+}
+
+/// The project's binary, ready for arguments.
+pub fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_iaco-qdwa"))
+}
+
+/// An embedded scenario by name, or a scenario file by path
+/// (`iaco_qdwa::scenario::load`).
+pub fn load(name: &str) -> Scenario {
+    iaco_qdwa::scenario::load(name).expect("scenario loads")
+}
+
+/// Brute force, independent of `line_of_sight`: true when the segment between
+/// the centres of `a` and `b` meets no blocked closed square. Every cell of the
+/// segment's bounding box grown by one (so off-map cells, which are blocked,
+/// count) is tested on its own with `segment_meets_cell`; no cell outside that
+/// box can meet the segment.
+pub fn segment_free(grid: &Grid, a: Cell, b: Cell) -> bool {
+    let pa = (2 * i64::from(a.x) + 1, 2 * i64::from(a.y) + 1);
+    let pb = (2 * i64::from(b.x) + 1, 2 * i64::from(b.y) + 1);
+    for y in a.y.min(b.y) - 1..=a.y.max(b.y) + 1 {
+        for x in a.x.min(b.x) - 1..=a.x.max(b.x) + 1 {
+            let c = Cell::new(x, y);
+            if grid.is_blocked(c) && segment_meets_cell(pa, pb, 2, c) {
+                return false;
+            }
+        }
+    }
+    true
+}
