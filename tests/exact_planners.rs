@@ -17,7 +17,7 @@ use iaco_qdwa::grid::{Cell, Grid};
 use iaco_qdwa::io::movingai::{check_scen, read_scen};
 use iaco_qdwa::io::{MapLoadOptions, load_map};
 use proptest::prelude::*;
-use support::{data, segment_free};
+use support::{MinEntry, data, segment_free};
 
 const SCENARIOS: [(&str, &str); 3] = [
     ("arena.map", "arena.map.scen"),
@@ -74,20 +74,6 @@ fn octile_moves(grid: &Grid, c: Cell) -> Vec<(Cell, f64)> {
     out
 }
 
-#[derive(PartialEq)]
-struct Entry(f64, usize);
-impl Eq for Entry {}
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Entry {
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
-    }
-}
-
 /// Dijkstra over an explicit edge function; returns the distance to `goal`.
 fn dijkstra(
     n: usize,
@@ -98,8 +84,8 @@ fn dijkstra(
     let mut dist = vec![f64::INFINITY; n];
     let mut heap = BinaryHeap::new();
     dist[start] = 0.0;
-    heap.push(Entry(0.0, start));
-    while let Some(Entry(d, u)) = heap.pop() {
+    heap.push(MinEntry(0.0, start));
+    while let Some(MinEntry(d, u)) = heap.pop() {
         if d > dist[u] {
             continue;
         }
@@ -109,7 +95,7 @@ fn dijkstra(
         for (v, w) in edges(u) {
             if d + w < dist[v] {
                 dist[v] = d + w;
-                heap.push(Entry(d + w, v));
+                heap.push(MinEntry(d + w, v));
             }
         }
     }

@@ -9,31 +9,16 @@
 
 mod support;
 
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::path::{Path, PathBuf};
 
 use iaco_qdwa::grid::{Cell, Grid, Point, line_of_sight, turning_points};
 use iaco_qdwa::scenario::{self, Scenario, embedded};
 use iaco_qdwa::sim::Motion;
-use support::bin;
+use support::{MinEntry, bin};
 
 // ---------------------------------------------------------------------------
 // Reference searches
-
-#[derive(PartialEq)]
-struct Item(f64, usize);
-impl Eq for Item {}
-impl Ord for Item {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
-    }
-}
-impl PartialOrd for Item {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
 
 /// Dijkstra over nodes `0..n`; returns the distance and the node path.
 fn dijkstra(
@@ -46,8 +31,8 @@ fn dijkstra(
     let mut prev = vec![usize::MAX; n];
     let mut heap = BinaryHeap::new();
     dist[s] = 0.0;
-    heap.push(Item(0.0, s));
-    while let Some(Item(d, u)) = heap.pop() {
+    heap.push(MinEntry(0.0, s));
+    while let Some(MinEntry(d, u)) = heap.pop() {
         if d > dist[u] {
             continue;
         }
@@ -64,7 +49,7 @@ fn dijkstra(
             if nd < dist[v] - 1e-12 {
                 dist[v] = nd;
                 prev[v] = u;
-                heap.push(Item(nd, v));
+                heap.push(MinEntry(nd, v));
             }
         }
     }

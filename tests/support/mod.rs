@@ -5,6 +5,7 @@
 
 #![allow(dead_code)]
 
+use std::cmp::Ordering;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -46,4 +47,24 @@ pub fn segment_free(grid: &Grid, a: Cell, b: Cell) -> bool {
         }
     }
     true
+}
+
+/// A Dijkstra queue entry (distance, node) for `std::collections::BinaryHeap`,
+/// ordered so that the heap pops the smallest distance first (ties: the
+/// smallest node).
+#[derive(PartialEq)]
+pub struct MinEntry(pub f64, pub usize);
+
+impl Eq for MinEntry {}
+
+impl Ord for MinEntry {
+    fn cmp(&self, other: &Self) -> Ordering {
+        other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
+    }
+}
+
+impl PartialOrd for MinEntry {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
 }
