@@ -4,47 +4,26 @@
 //! an all-pairs visibility graph whose segments are tested cell by cell with
 //! `segment_meets_cell`.
 
+mod support;
+
 use std::collections::BinaryHeap;
-use std::path::Path;
 
 use iaco_qdwa::global::any_angle::AnyAngle;
 use iaco_qdwa::global::astar::{Astar, AstarSearch};
 use iaco_qdwa::global::registry::exact_planner;
 use iaco_qdwa::global::theta_star::ThetaStar;
 use iaco_qdwa::global::{GlobalPlanner, PlannerKind};
-use iaco_qdwa::grid::{Cell, Grid, segment_meets_cell};
+use iaco_qdwa::grid::{Cell, Grid};
 use iaco_qdwa::io::movingai::{check_scen, read_scen};
 use iaco_qdwa::io::{MapLoadOptions, load_map};
 use proptest::prelude::*;
+use support::{MinEntry, data, segment_free};
 
 const SCENARIOS: [(&str, &str); 3] = [
     ("arena.map", "arena.map.scen"),
     ("maze-128-128-10.map", "maze-128-128-10-even-1.scen"),
     ("random-32-32-20.map", "random-32-32-20-random-1.scen"),
 ];
-
-fn data(name: &str) -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(name)
-}
-
-/// True when the segment between the centres of `a` and `b` meets no blocked
-/// closed square: every cell in the bounding box (grown by one, so cells off
-/// the map count) is tested on its own.
-fn segment_free(grid: &Grid, a: Cell, b: Cell) -> bool {
-    let pa = (2 * i64::from(a.x) + 1, 2 * i64::from(a.y) + 1);
-    let pb = (2 * i64::from(b.x) + 1, 2 * i64::from(b.y) + 1);
-    for y in a.y.min(b.y) - 1..=a.y.max(b.y) + 1 {
-        for x in a.x.min(b.x) - 1..=a.x.max(b.x) + 1 {
-            let c = Cell::new(x, y);
-            if grid.is_blocked(c) && segment_meets_cell(pa, pb, 2, c) {
-                return false;
-            }
-        }
-    }
-    true
-}
 
 /// Asserts a path goes from `start` to `goal` through free segments.
 fn assert_valid_path(grid: &Grid, path: &[Cell], start: Cell, goal: Cell, what: &str) {
@@ -95,20 +74,6 @@ fn octile_moves(grid: &Grid, c: Cell) -> Vec<(Cell, f64)> {
     out
 }
 
-#[derive(PartialEq)]
-struct Entry(f64, usize);
-impl Eq for Entry {}
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Entry {
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
-    }
-}
-
 /// Dijkstra over an explicit edge function; returns the distance to `goal`.
 fn dijkstra(
     n: usize,
@@ -119,8 +84,8 @@ fn dijkstra(
     let mut dist = vec![f64::INFINITY; n];
     let mut heap = BinaryHeap::new();
     dist[start] = 0.0;
-    heap.push(Entry(0.0, start));
-    while let Some(Entry(d, u)) = heap.pop() {
+    heap.push(MinEntry(0.0, start));
+    while let Some(MinEntry(d, u)) = heap.pop() {
         if d > dist[u] {
             continue;
         }
@@ -130,7 +95,7 @@ fn dijkstra(
         for (v, w) in edges(u) {
             if d + w < dist[v] {
                 dist[v] = d + w;
-                heap.push(Entry(d + w, v));
+                heap.push(MinEntry(d + w, v));
             }
         }
     }

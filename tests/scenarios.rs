@@ -7,31 +7,18 @@
 //! every table row of the docs must equal the computed row: the docs cannot
 //! drift from the files. Bad input is tested through `scenarios --check`.
 
-use std::cmp::Ordering;
+mod support;
+
 use std::collections::BinaryHeap;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use iaco_qdwa::grid::{Cell, Grid, Point, line_of_sight, turning_points};
 use iaco_qdwa::scenario::{self, Scenario, embedded};
 use iaco_qdwa::sim::Motion;
+use support::{MinEntry, bin};
 
 // ---------------------------------------------------------------------------
 // Reference searches
-
-#[derive(PartialEq)]
-struct Item(f64, usize);
-impl Eq for Item {}
-impl Ord for Item {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
-    }
-}
-impl PartialOrd for Item {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
 
 /// Dijkstra over nodes `0..n`; returns the distance and the node path.
 fn dijkstra(
@@ -44,8 +31,8 @@ fn dijkstra(
     let mut prev = vec![usize::MAX; n];
     let mut heap = BinaryHeap::new();
     dist[s] = 0.0;
-    heap.push(Item(0.0, s));
-    while let Some(Item(d, u)) = heap.pop() {
+    heap.push(MinEntry(0.0, s));
+    while let Some(MinEntry(d, u)) = heap.pop() {
         if d > dist[u] {
             continue;
         }
@@ -62,7 +49,7 @@ fn dijkstra(
             if nd < dist[v] - 1e-12 {
                 dist[v] = nd;
                 prev[v] = u;
-                heap.push(Item(nd, v));
+                heap.push(MinEntry(nd, v));
             }
         }
     }
@@ -510,10 +497,6 @@ fn pythonrobotics_configuration_is_the_scripts() {
 
 // ---------------------------------------------------------------------------
 // The command line
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_iaco-qdwa"))
-}
 
 fn tmp(name: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("scenarios-tests");
