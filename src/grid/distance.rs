@@ -32,12 +32,9 @@ use super::{Cell, Grid, Point};
 /// points are world points (metres, y up) unless a method says otherwise.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DistanceField {
-    width: usize,
-    height: usize,
-    resolution: f64,
-    origin: Point,
-    /// Copy of the grid's blocked flags, row-major from the top row.
-    blocked: Vec<bool>,
+    /// A copy of the grid the field was built from (size, resolution,
+    /// origin and blocked flags), for the exact queries.
+    grid: Grid,
     /// Lattice columns, `2 * width + 1`.
     lw: usize,
     /// Lattice rows, `2 * height + 1`.
@@ -66,11 +63,7 @@ impl DistanceField {
         };
         let sq = squared_edt(marked, lw, lh);
         DistanceField {
-            width: w,
-            height: h,
-            resolution: grid.resolution(),
-            origin: grid.origin(),
-            blocked: grid.blocked_cells().to_vec(),
+            grid: grid.clone(),
             lw,
             lh,
             sq,
@@ -79,26 +72,26 @@ impl DistanceField {
 
     /// Number of columns of the grid the field was built from.
     pub fn width(&self) -> usize {
-        self.width
+        self.grid.width()
     }
 
     /// Number of rows of the grid the field was built from.
     pub fn height(&self) -> usize {
-        self.height
+        self.grid.height()
     }
 
     /// Metres per cell of the grid the field was built from.
     pub fn resolution(&self) -> f64 {
-        self.resolution
+        self.grid.resolution()
     }
 
     /// True when `grid` has the size, resolution and origin of the grid this
     /// field was built from (the blocked cells are not compared).
     pub fn matches(&self, grid: &Grid) -> bool {
-        grid.width() == self.width
-            && grid.height() == self.height
-            && grid.resolution() == self.resolution
-            && grid.origin() == self.origin
+        grid.width() == self.grid.width()
+            && grid.height() == self.grid.height()
+            && grid.resolution() == self.grid.resolution()
+            && grid.origin() == self.grid.origin()
     }
 
     /// Squared distance, in lattice units (half cells), from the doubled lattice
@@ -117,25 +110,22 @@ impl DistanceField {
     /// Exact distance in metres from the centre of cell `c` to the nearest
     /// blocked square or the map edge; 0 for blocked cells and cells off the map.
     pub fn clearance_cell(&self, c: Cell) -> f64 {
-        if c.x < 0 || c.y < 0 || c.x as usize >= self.width || c.y as usize >= self.height {
+        if !self.grid.contains(c) {
             return 0.0;
         }
-        self.lattice_cells(2 * c.x as usize + 1, 2 * c.y as usize + 1) * self.resolution
+        self.lattice_cells(2 * c.x as usize + 1, 2 * c.y as usize + 1) * self.grid.resolution()
     }
 
     /// Grid units (y down) of a world point.
     #[inline]
     fn to_grid(&self, p: Point) -> (f64, f64) {
-        (
-            (p.x - self.origin.x) / self.resolution,
-            self.height as f64 - (p.y - self.origin.y) / self.resolution,
-        )
+        self.grid.world_to_grid(p)
     }
 
     /// True when the grid point lies strictly inside the map rectangle.
     #[inline]
     fn strictly_inside(&self, gx: f64, gy: f64) -> bool {
-        gx > 0.0 && gy > 0.0 && gx < self.width as f64 && gy < self.height as f64
+        gx > 0.0 && gy > 0.0 && gx < self.width() as f64 && gy < self.height() as f64
     }
 
     /// Fast clearance in metres at a world point, for scoring (DWA): bilinear
@@ -165,7 +155,7 @@ impl DistanceField {
         let d11 = self.lattice_cells(i0 + 1, j0 + 1);
         let top = d00 + (d10 - d00) * fu;
         let bottom = d01 + (d11 - d01) * fu;
-        (top + (bottom - top) * fv) * self.resolution
+        (top + (bottom - top) * fv) * self.grid.resolution()
     }
 
     /// Exact clearance in metres at any world point: the distance from `p` to
@@ -180,7 +170,7 @@ impl DistanceField {
     /// it cuts.
     pub fn clearance_exact(&self, p: Point) -> f64 {
         let (gx, gy) = self.to_grid(p);
-        self.clearance_exact_grid(gx, gy) * self.resolution
+        self.clearance_exact_grid(gx, gy) * self.grid.resolution()
     }
 
     /// [`DistanceField::clearance_exact`] for a point in grid units (y down),
@@ -189,7 +179,7 @@ impl DistanceField {
         if !self.strictly_inside(gx, gy) {
             return 0.0;
         }
-        let (w, h) = (self.width as f64, self.height as f64);
+        let (w, h) = (self.width() as f64, self.height() as f64);
         let edge = gx.min(w - gx).min(gy).min(h - gy);
         let i = (2.0 * gx).round().clamp(0.0, (self.lw - 1) as f64);
         let j = (2.0 * gy).round().clamp(0.0, (self.lh - 1) as f64);
@@ -202,7 +192,7 @@ impl DistanceField {
         let inner = d - offset - 1e-9;
         let mut best = edge;
         let row_lo = (gy - outer - 1.0).ceil().max(0.0) as usize;
-        let row_hi = ((gy + outer).floor() as usize).min(self.height - 1);
+        let row_hi = ((gy + outer).floor() as usize).min(self.height() - 1);
         for cy in row_lo..=row_hi {
             let y0 = cy as f64;
             let dy = (y0 - gy).max(gy - (y0 + 1.0)).max(0.0);
@@ -211,7 +201,7 @@ impl DistanceField {
             }
             let hw = (outer * outer - dy * dy).sqrt();
             let x_lo = (gx - hw - 1.0).ceil().max(0.0) as usize;
-            let x_hi = ((gx + hw).floor() as usize).min(self.width - 1);
+            let x_hi = ((gx + hw).floor() as usize).min(self.width() - 1);
             if x_lo > x_hi {
                 continue;
             }
@@ -222,7 +212,8 @@ impl DistanceField {
             } else {
                 (f64::INFINITY, f64::NEG_INFINITY)
             };
-            let row = &self.blocked[cy * self.width..(cy + 1) * self.width];
+            let w = self.width();
+            let row = &self.grid.blocked_cells()[cy * w..(cy + 1) * w];
             let mut visit = |from: usize, to: usize| {
                 for (cx, &b) in row.iter().enumerate().take(to + 1).skip(from) {
                     if b {
