@@ -22,7 +22,7 @@ use serde_json::json;
 use crate::combos::{COMBOS, Combo};
 use crate::error::Result;
 use crate::experiment::dynamic::{
-    Block, cause_counts, failures, figures, mean, report_body, row, run_blocks, run_count,
+    Block, figures, mean, report_body, run_blocks, run_count, state_table,
 };
 use crate::experiment::{ExperimentConfig, ExperimentOutput, Results, Row, Table, fmt_num};
 use crate::scenario::Scenario;
@@ -48,26 +48,17 @@ pub const PAPER_FULL_SUCCESS: f64 = crate::experiment::dynamic::PAPER_IACO_QDWA_
 /// The paper's range of the partial variants' success rates.
 pub const PAPER_PARTIAL_SUCCESS: (f64, f64) = (0.900, 0.933);
 
-/// The rows of Table 8 with the paper's numbers.
-pub fn rows(blocks: &[Block]) -> Vec<Row> {
-    VARIANTS
-        .iter()
-        .filter_map(|&c| {
-            let b = blocks
-                .iter()
-                .find(|b| b.scenario == SCENARIO && b.combo == c)?;
-            let mut r = row(b);
-            for (alg, metric, value) in PAPER {
-                if alg == r.algorithm {
-                    r = r.with_paper(metric, value);
-                }
-            }
-            if r.algorithm == "iaco-qdwa" {
-                r = r.with_paper("success_rate", PAPER_FULL_SUCCESS);
-            }
-            Some(r)
-        })
-        .collect()
+/// A row of Table 8 with the paper's numbers of its algorithm.
+pub fn with_paper(mut r: Row) -> Row {
+    for (alg, metric, value) in PAPER {
+        if alg == r.algorithm {
+            r = r.with_paper(metric, value);
+        }
+    }
+    if r.algorithm == "iaco-qdwa" {
+        r = r.with_paper("success_rate", PAPER_FULL_SUCCESS);
+    }
+    r
 }
 
 /// The notes checking the paper's Table 8 claims.
@@ -135,33 +126,25 @@ pub fn claims(rows: &[Row]) -> Vec<String> {
     notes
 }
 
-/// Table 8 from the blocks of State 1.
+/// Table 8 from the blocks of State 1: [`state_table`] of [`VARIANTS`] with
+/// the paper's numbers in the rows and its claims checked first in the notes.
 pub fn table(scenario: &Scenario, blocks: &[Block]) -> (Table, Vec<crate::combos::Failure>) {
-    let rows = rows(blocks);
-    let mut notes = claims(&rows);
-    let mut fails = Vec::new();
-    for c in VARIANTS {
-        if let Some(b) = blocks
-            .iter()
-            .find(|b| b.scenario == SCENARIO && b.combo == c)
-        {
-            let f = failures(scenario, b);
-            notes.push(format!("`{}` failures: {}.", c.name(), cause_counts(&f)));
-            notes.push(crate::experiment::dynamic::yardstick_note(b));
-            notes.extend(crate::experiment::dynamic::repeat_note(b));
-            fails.extend(f);
-        }
-    }
-    (
-        Table {
-            id: "table8".to_string(),
-            title: "Table 8: ablation on the dense dynamic map, State 1".to_string(),
-            scenario: SCENARIO.to_string(),
-            rows,
-            notes,
-        },
-        fails,
-    )
+    let (mut table, fails) = state_table(
+        scenario,
+        blocks,
+        &VARIANTS,
+        None,
+        "table8".to_string(),
+        "Table 8: ablation on the dense dynamic map, State 1".to_string(),
+    );
+    table.rows = std::mem::take(&mut table.rows)
+        .into_iter()
+        .map(with_paper)
+        .collect();
+    let mut notes = claims(&table.rows);
+    notes.append(&mut table.notes);
+    table.notes = notes;
+    (table, fails)
 }
 
 /// Runs the protocol (see the module documentation).

@@ -292,13 +292,20 @@ pub fn row(block: &Block) -> Row {
     Row::new(&block.combo.name(), block.runs.len(), ok.len(), &metrics)
 }
 
-/// Every failure of a block, in trial order.
-pub fn failures(scenario: &Scenario, block: &Block) -> Vec<Failure> {
+/// Every failure of a block, in trial order, each classified on its run's
+/// world: `variant(scenario, i)` for run `i` when given (only failed runs
+/// build it), else `scenario`.
+pub fn failures(scenario: &Scenario, block: &Block, variant: Option<Variant>) -> Vec<Failure> {
     block
         .runs
         .iter()
         .enumerate()
-        .filter_map(|(i, r)| failure(scenario, i, r).map(|f| with_yardstick(f, block)))
+        .filter(|(_, r)| r.episode.outcome != Outcome::Success)
+        .filter_map(|(i, r)| match variant {
+            Some(f) => failure(&f(scenario, i), i, r),
+            None => failure(scenario, i, r),
+        })
+        .map(|f| with_yardstick(f, block))
         .collect()
 }
 
@@ -546,42 +553,96 @@ pub fn failures_markdown(fails: &[Failure]) -> String {
     md
 }
 
-/// The per-state tables of Table 7 from the blocks of `scenarios` x [`ALGORITHMS`].
-pub fn tables(scenarios: &[Scenario], blocks: &[Block]) -> (Vec<Table>, Vec<Failure>) {
+/// The table of one scenario: a row per combination of `combos` that has a
+/// block in `blocks` (in that order), and per combination the notes on its
+/// failure causes, its known-future yardstick and its repeated runs; with
+/// every failure, classified on its run's world (see [`failures`]).
+pub fn state_table(
+    scenario: &Scenario,
+    blocks: &[Block],
+    combos: &[Combo],
+    variant: Option<Variant>,
+    id: String,
+    title: String,
+) -> (Table, Vec<Failure>) {
+    let mut rows = Vec::new();
+    let mut notes = Vec::new();
+    let mut all_failures = Vec::new();
+    for &combo in combos {
+        let Some(block) = blocks
+            .iter()
+            .find(|b| b.scenario == scenario.name && b.combo == combo)
+        else {
+            continue;
+        };
+        let fails = failures(scenario, block, variant);
+        notes.push(format!(
+            "`{}` failures: {}.",
+            combo.name(),
+            cause_counts(&fails)
+        ));
+        notes.push(yardstick_note(block));
+        notes.extend(repeat_note(block));
+        all_failures.extend(fails);
+        rows.push(row(block));
+    }
+    let table = Table {
+        id,
+        title,
+        scenario: scenario.name.clone(),
+        rows,
+        notes,
+    };
+    (table, all_failures)
+}
+
+/// [`state_table`] of every scenario with [`ALGORITHMS`]; `label(k)` is the
+/// id and title of the table of `scenarios[k]`.
+pub fn state_tables(
+    scenarios: &[Scenario],
+    blocks: &[Block],
+    variant: Option<Variant>,
+    label: impl Fn(usize) -> (String, String),
+) -> (Vec<Table>, Vec<Failure>) {
     let mut tables = Vec::new();
     let mut all_failures = Vec::new();
     for (k, sc) in scenarios.iter().enumerate() {
-        let mut rows = Vec::new();
-        let mut notes = Vec::new();
-        for combo in ALGORITHMS {
-            let Some(block) = blocks
-                .iter()
-                .find(|b| b.scenario == sc.name && b.combo == combo)
-            else {
-                continue;
-            };
-            let mut r = row(block);
-            if combo.name() == "iaco-qdwa" && sc.name == STATES[0] {
-                r = r.with_paper("success_rate", PAPER_IACO_QDWA_SUCCESS);
+        let (id, title) = label(k);
+        let (table, fails) = state_table(sc, blocks, &ALGORITHMS, variant, id, title);
+        tables.push(table);
+        all_failures.extend(fails);
+    }
+    (tables, all_failures)
+}
+
+/// The per-state tables of Table 7 from the blocks of `scenarios` x
+/// [`ALGORITHMS`]: [`state_tables`] with the paper's claims checked first in
+/// the notes, and in State 1 the paper's IACO-QDWA success rate (Table 8).
+pub fn tables(scenarios: &[Scenario], blocks: &[Block]) -> (Vec<Table>, Vec<Failure>) {
+    let (mut tables, fails) = state_tables(scenarios, blocks, None, |k| {
+        (
+            format!("table7-state{}", k + 1),
+            format!(
+                "Table 7: ACO-DWA, PSO-DWA and IACO-QDWA on the dense dynamic map, State {}",
+                k + 1
+            ),
+        )
+    });
+    for t in &mut tables {
+        let state1 = t.scenario == STATES[0];
+        if state1 {
+            for r in t.rows.iter_mut().filter(|r| r.algorithm == "iaco-qdwa") {
+                r.paper
+                    .insert("success_rate".to_string(), PAPER_IACO_QDWA_SUCCESS);
             }
-            let fails = failures(sc, block);
-            notes.push(format!(
-                "`{}` failures: {}.",
-                combo.name(),
-                cause_counts(&fails)
-            ));
-            notes.push(yardstick_note(block));
-            notes.extend(repeat_note(block));
-            all_failures.extend(fails);
-            rows.push(r);
         }
-        let mut all_notes = claims(&rows);
-        all_notes.extend(notes);
-        if sc.name == STATES[0] {
-            all_notes.push(format!(
+        let mut notes = claims(&t.rows);
+        notes.append(&mut t.notes);
+        if state1 {
+            notes.push(format!(
                 "Paper (Table 8, same protocol): IACO-QDWA success {:.1}% in State 1. Ours: {}.",
                 100.0 * PAPER_IACO_QDWA_SUCCESS,
-                rows.iter().find(|r| r.algorithm == "iaco-qdwa").map_or(
+                t.rows.iter().find(|r| r.algorithm == "iaco-qdwa").map_or(
                     "-".to_string(),
                     |r| format!(
                         "{:.1}% [{:.1}, {:.1}]",
@@ -592,18 +653,9 @@ pub fn tables(scenarios: &[Scenario], blocks: &[Block]) -> (Vec<Table>, Vec<Fail
                 )
             ));
         }
-        tables.push(Table {
-            id: format!("table7-state{}", k + 1),
-            title: format!(
-                "Table 7: ACO-DWA, PSO-DWA and IACO-QDWA on the dense dynamic map, State {}",
-                k + 1
-            ),
-            scenario: sc.name.clone(),
-            rows,
-            notes: all_notes,
-        });
+        t.notes = notes;
     }
-    (tables, all_failures)
+    (tables, fails)
 }
 
 /// Figure 9: run 0 of each block.

@@ -19,10 +19,9 @@
 use rand::RngExt;
 use serde_json::json;
 
-use crate::combos::{Failure, failure};
 use crate::error::Result;
-use crate::experiment::dynamic::{self, ALGORITHMS, Block, cause_counts, run_blocks_with};
-use crate::experiment::{ExperimentConfig, ExperimentOutput, Results, Table, derive_seed};
+use crate::experiment::dynamic::{self, Block, run_blocks_with};
+use crate::experiment::{ExperimentConfig, ExperimentOutput, Results, derive_seed};
 use crate::grid::Point;
 use crate::rng::stream_rng;
 use crate::scenario::Scenario;
@@ -90,48 +89,17 @@ pub fn output(
     scenarios: &[Scenario],
     blocks: &[Block],
 ) -> Result<ExperimentOutput> {
-    let mut tables = Vec::new();
-    let mut all_fails: Vec<Failure> = Vec::new();
-    for (k, sc) in scenarios.iter().enumerate() {
-        let mut rows = Vec::new();
-        let mut notes = Vec::new();
-        for combo in ALGORITHMS {
-            let Some(block) = blocks
-                .iter()
-                .find(|b| b.scenario == sc.name && b.combo == combo)
-            else {
-                continue;
-            };
-            // Only a failed run needs its world again (to name what it hit).
-            let fails: Vec<Failure> = block
-                .runs
-                .iter()
-                .enumerate()
-                .filter(|(_, r)| r.episode.outcome != crate::sim::Outcome::Success)
-                .filter_map(|(i, r)| failure(&with_random_phases(sc, phase_seed(cfg, i)), i, r))
-                .map(|f| dynamic::with_yardstick(f, block))
-                .collect();
-            notes.push(format!(
-                "`{}` failures: {}.",
-                combo.name(),
-                cause_counts(&fails)
-            ));
-            notes.push(dynamic::yardstick_note(block));
-            notes.extend(dynamic::repeat_note(block));
-            all_fails.extend(fails);
-            rows.push(dynamic::row(block));
-        }
-        tables.push(Table {
-            id: format!("table7-phases-state{}", k + 1),
-            title: format!(
+    // Each failed run is classified on its own world.
+    let variant = |sc: &Scenario, i: usize| with_random_phases(sc, phase_seed(cfg, i));
+    let (tables, all_fails) = dynamic::state_tables(scenarios, blocks, Some(&variant), |k| {
+        (
+            format!("table7-phases-state{}", k + 1),
+            format!(
                 "Beyond the paper: Table 7 with random mover phases, State {}",
                 k + 1
             ),
-            scenario: sc.name.clone(),
-            rows,
-            notes,
-        });
-    }
+        )
+    });
     let mut md = format!(
         "# Experiment `dynamic-phases`: Table 7 with random mover phases (beyond the paper)\n\n\
          States `dynamic-state1` and `dynamic-state2`, {runs} runs per algorithm and state, base seed {}. \
