@@ -483,10 +483,7 @@ pub fn claims(rows: &[Row]) -> Vec<String> {
 /// record with the known map, unknown cells, sensing range, start, goal and
 /// the collision point.
 pub fn run_file(scenario: &Scenario, episode: &Episode) -> Result<crate::render::RunFile> {
-    let value = serde_json::to_value(episode.record())
-        .map_err(|e| Error::failed(format!("cannot encode the run: {e}")))?;
-    let mut run: crate::render::RunFile = serde_json::from_value(value)
-        .map_err(|e| Error::failed(format!("cannot read the run back: {e}")))?;
+    let mut run = crate::render::RunFile::from_record(episode.record());
     run.map = Some(crate::render::MapData::from_grid(&scenario.known));
     run.unknown_cells = scenario
         .unknown_cells

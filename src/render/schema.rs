@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::grid::{Grid, cell_char};
+use crate::nav::RunRecord;
 
 /// Largest map side (cells) a figure accepts: keeps a hostile file from asking
 /// for an unbounded canvas.
@@ -335,6 +336,52 @@ fn non_negative(field: &str, v: f64) -> Result<()> {
 }
 
 impl RunFile {
+    /// The run file of a `navigate --json` record, field for field (what
+    /// serialising the record and reading it back gives), with the
+    /// extension fields empty.
+    pub fn from_record(record: RunRecord) -> Self {
+        let tr = record.trace;
+        RunFile {
+            scenario: record.scenario,
+            global: record.global,
+            local: record.local,
+            seed: record.seed,
+            outcome: record.outcome.name().to_string(),
+            time_to_goal_s: record.time_to_goal_s,
+            path_length_m: record.path_length_m,
+            global_path_length_m: record.global_path_length_m,
+            compute_ms: record.compute_ms,
+            steps: record.steps,
+            global_path: record.global_path,
+            trace: TraceData {
+                dt: tr.dt,
+                robot_radius: tr.robot_radius,
+                t: tr.t,
+                x: tr.x,
+                y: tr.y,
+                theta: tr.theta,
+                v: tr.v,
+                omega: tr.omega,
+                mode: tr.mode.iter().map(|m| m.name().to_string()).collect(),
+            },
+            obstacles: record
+                .obstacles
+                .into_iter()
+                .map(|o| ObstacleData {
+                    radius: o.radius,
+                    x: o.x,
+                    y: o.y,
+                })
+                .collect(),
+            map: None,
+            unknown_cells: Vec::new(),
+            sensing_range: None,
+            goal: None,
+            start: None,
+            collision: None,
+        }
+    }
+
     /// Checks what the renderers rely on: trace arrays of one length, finite
     /// numbers, obstacle tracks with as many x as y, a well-formed map and
     /// unknown cells inside it. Returns the checked map, if there is one.
@@ -579,4 +626,68 @@ pub struct ConvergenceFile {
     pub band: Band,
     /// One series per algorithm.
     pub series: Vec<ConvergenceSeries>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::{Mode, ObstacleTrack, Outcome, Trace};
+
+    fn record(outcome: Outcome, time_to_goal_s: Option<f64>) -> RunRecord {
+        RunRecord {
+            scenario: "s".to_string(),
+            global: "iaco".to_string(),
+            local: "qdwa".to_string(),
+            seed: u64::MAX - 3,
+            outcome,
+            time_to_goal_s,
+            path_length_m: 0.1 + 0.2,
+            global_path_length_m: 1.0 / 3.0,
+            compute_ms: 12.345_678_9,
+            steps: 2,
+            global_path: vec![[0.5, 0.5], [2.0 / 3.0, 1e-17]],
+            trace: Trace {
+                dt: 0.1,
+                robot_radius: 0.25,
+                t: vec![0.0, 0.1, 0.2],
+                x: vec![0.5, 0.6, std::f64::consts::PI],
+                y: vec![0.5, -0.0, 5e-324],
+                theta: vec![0.0, 1.0, -2.5],
+                v: vec![0.0, 0.3, 0.7],
+                omega: vec![0.0, -0.1, 0.2],
+                mode: vec![Mode::Track, Mode::Avoid, Mode::Track],
+                obstacles: Vec::new(),
+            },
+            obstacles: vec![ObstacleTrack {
+                radius: 0.3,
+                x: vec![1.0, 1.1, 1.2],
+                y: vec![2.0, 2.0, 1.9],
+            }],
+        }
+    }
+
+    /// What `from_record` replaces: the record through JSON and back.
+    fn round_trip(r: &RunRecord) -> RunFile {
+        serde_json::from_value(serde_json::to_value(r).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn from_record_equals_the_json_round_trip() {
+        for r in [
+            record(Outcome::Success, Some(0.2)),
+            record(Outcome::Collision, None),
+            record(Outcome::Timeout, None),
+            record(Outcome::NoPath, None),
+        ] {
+            let direct = RunFile::from_record(r.clone());
+            assert_eq!(direct, round_trip(&r));
+            // Bit for bit, also the signed zero the comparison above ignores.
+            assert_eq!(
+                serde_json::to_string(&direct).unwrap(),
+                serde_json::to_string(&round_trip(&r)).unwrap()
+            );
+            assert_eq!(direct.outcome, r.outcome.name());
+            assert_eq!(direct.trace.mode, ["track", "avoid", "track"]);
+        }
+    }
 }
