@@ -37,10 +37,10 @@ fn yardstick<M: Measurement + 'static>(c: &mut Criterion<M>, prefix: &str) {
         let path = run.episode.global_path;
         eprintln!(
             "{name}: yardstick {:?}",
-            known_future_time(&sc, &path, &nav)
+            known_future_time(&sc, &path, &nav).expect("search")
         );
         group.bench_function(name, |b| {
-            b.iter(|| black_box(known_future_time(&sc, &path, &nav)))
+            b.iter(|| black_box(known_future_time(&sc, &path, &nav).expect("search")))
         });
     }
     group.finish();

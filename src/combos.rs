@@ -262,15 +262,17 @@ pub const YARDSTICK_CELL: f64 = 0.1;
 /// touching one, under the robot's `max_accel`, the reference's speed
 /// profile and the scenario's time limit
 /// ([`crate::local::speed_plan::fastest_time`]); `None` when it finds no
-/// such drive within the limit (or the tracker is the polyline one).
+/// such drive within the limit (or the tracker is the polyline one); an
+/// error when the search would be too large
+/// ([`crate::local::speed_plan::MAX_WORK`]).
 pub fn known_future_time(
     scenario: &Scenario,
     path: &[Point],
     navigator: &Navigator,
-) -> Option<f64> {
+) -> Result<Option<f64>> {
     let tracker_params = &navigator.params.tracker;
     if !tracker_params.smooth || path.len() < 2 {
-        return None;
+        return Ok(None);
     }
     let spec = &scenario.spec;
     let field = DistanceField::new(&scenario.known);

@@ -102,3 +102,29 @@ fn collision_is_a_result_not_a_failure() {
     assert_eq!(v["outcome"], "collision");
     assert!(v["time_to_goal_s"].is_null());
 }
+
+#[test]
+fn the_summary_reports_the_known_future_yardstick() {
+    let line = |scenario: &str| -> String {
+        let out = bin()
+            .args(["navigate", scenario, "--global", "astar", "--local", "dwa"])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(0));
+        let text = String::from_utf8(out.stdout).unwrap();
+        text.lines()
+            .find(|l| l.trim_start().starts_with("known future"))
+            .unwrap_or_else(|| panic!("no yardstick line in:\n{text}"))
+            .to_string()
+    };
+    // State 2 can be driven knowing the movers' futures; State 1 cannot
+    // (tests/yardstick.rs), whatever the planner of this route.
+    let two = line("dynamic-state2");
+    let secs: f64 = two
+        .split_whitespace()
+        .nth(2)
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("{two}"));
+    assert!(secs > 30.0 && secs <= 45.0, "{two}");
+    assert!(line("dynamic-state1").contains("none"));
+}

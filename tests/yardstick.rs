@@ -45,7 +45,9 @@ fn in_an_empty_world_it_is_no_slower_than_the_tracker_that_drives_the_route() {
             Outcome::Success,
             "{name}: the tracker drives the empty route"
         );
-        let bound = known_future_time(&sc, &path, &nav).expect("an empty route is drivable");
+        let bound = known_future_time(&sc, &path, &nav)
+            .unwrap()
+            .expect("an empty route is drivable");
         let time = time.unwrap();
         assert!(
             bound <= time + 1e-9,
@@ -64,12 +66,12 @@ fn movers_only_ever_cost_time() {
     let nav = Navigator::default();
     let empty = without_movers("dynamic-state2");
     let (path, _, _) = route(&empty);
-    let free = known_future_time(&empty, &path, &nav).unwrap();
+    let free = known_future_time(&empty, &path, &nav).unwrap().unwrap();
     let full = scenario::load("dynamic-state2").unwrap();
     for k in 0..full.obstacles.len() {
         let mut one = empty.clone();
         one.obstacles = vec![full.obstacles[k].clone()];
-        if let Some(t) = known_future_time(&one, &path, &nav) {
+        if let Some(t) = known_future_time(&one, &path, &nav).unwrap() {
             assert!(t >= free - 1e-9, "mover {k}: {t} s < {free} s without it");
         }
     }
@@ -80,17 +82,19 @@ fn state_1_as_written_cannot_be_driven_along_its_route_and_its_third_mover_alone
     let nav = Navigator::default();
     let sc = scenario::load("dynamic-state1").unwrap();
     let (path, _, _) = route(&without_movers("dynamic-state1"));
-    assert_eq!(known_future_time(&sc, &path, &nav), None);
+    assert_eq!(known_future_time(&sc, &path, &nav).unwrap(), None);
     let mut third = sc.clone();
     third.obstacles = vec![sc.obstacles[2].clone()];
     assert_eq!(
-        known_future_time(&third, &path, &nav),
+        known_future_time(&third, &path, &nav).unwrap(),
         None,
         "mover 2 alone"
     );
     let mut others = sc.clone();
     others.obstacles.remove(2);
-    let t = known_future_time(&others, &path, &nav).expect("movers 0 and 1 leave it drivable");
+    let t = known_future_time(&others, &path, &nav)
+        .unwrap()
+        .expect("movers 0 and 1 leave it drivable");
     assert!(t <= sc.spec.sim.time_limit);
 }
 
@@ -99,7 +103,9 @@ fn state_2_as_written_can_be_driven_within_the_limit() {
     let nav = Navigator::default();
     let sc = scenario::load("dynamic-state2").unwrap();
     let (path, _, _) = route(&without_movers("dynamic-state2"));
-    let t = known_future_time(&sc, &path, &nav).expect("drivable");
+    let t = known_future_time(&sc, &path, &nav)
+        .unwrap()
+        .expect("drivable");
     assert!(t <= sc.spec.sim.time_limit, "{t}");
     // The routes of the two states are the same (same map, same planner seed).
     let (path1, _, _) = route(&without_movers("dynamic-state1"));

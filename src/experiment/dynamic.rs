@@ -219,6 +219,7 @@ pub fn run_blocks_with(
             &nav,
         )
     });
+    let yardsticks: Vec<Option<f64>> = yardsticks.into_iter().collect::<Result<_>>()?;
     let mut it = results.into_iter().enumerate();
     let mut blocks = Vec::with_capacity(pairs.len());
     for (&(scenario, combo), training) in pairs.iter().zip(trainings) {

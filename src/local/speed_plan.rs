@@ -22,6 +22,7 @@
 //! also at the start), so the time is optimistic for the real robot by the
 //! turns in place at the start and at pivots.
 
+use crate::error::{Error, Result};
 use crate::grid::Point;
 use crate::local::Reference;
 use crate::sim::obstacle::{Motion, Obstacle};
@@ -46,34 +47,64 @@ pub struct SpeedPlanSpec {
     pub cell: f64,
 }
 
-/// Most bins along the route times speed levels kept per period.
-pub const MAX_STATES: usize = 4_000_000;
+/// Most position bins x speed levels a search keeps (memory: four arrays of
+/// that many values).
+pub const MAX_STATES: f64 = 4e6;
+
+/// Most state updates a search may take: position bins x speed levels x
+/// periods (the dense map's 45 s takes about 7 million).
+pub const MAX_WORK: f64 = 2e9;
 
 /// The earliest time, in seconds from the start at standstill, at which the
-/// disc reaches the end of `reference` without touching `obstacles`; `None`
-/// when no state reaches it by `spec.time_limit` (or the search would exceed
-/// [`MAX_STATES`] states per period).
+/// disc reaches the end of `reference` without touching `obstacles`;
+/// `Ok(None)` when no state reaches it by `spec.time_limit`. An error (bad
+/// input, naming `yardstick`) when the settings are unusable (non-positive
+/// `dt`, `accel` or `cell`) or the search would take more than
+/// [`MAX_WORK`] state updates or keep more than [`MAX_STATES`] states (a
+/// long route, a fine bin or a long time limit); an empty reference gives
+/// `Ok(None)`.
 pub fn fastest_time(
     reference: &Reference,
     obstacles: &[Obstacle],
     spec: &SpeedPlanSpec,
-) -> Option<f64> {
+) -> Result<Option<f64>> {
+    if !(spec.dt > 0.0 && spec.accel > 0.0 && spec.cell > 0.0 && spec.time_limit.is_finite()) {
+        return Err(Error::bad_input(format!(
+            "the search needs positive dt, accel and cell and a finite time limit, got dt {}, accel {}, cell {}, time limit {}",
+            spec.dt, spec.accel, spec.cell, spec.time_limit
+        ))
+        .with_field("yardstick"));
+    }
     let n = reference.len();
-    if n == 0 || !(spec.dt > 0.0 && spec.accel > 0.0 && spec.cell > 0.0) {
-        return None;
+    if n == 0 {
+        return Ok(None);
     }
     let length = reference.length();
     let goal_s = (length - spec.goal_tolerance).max(0.0);
     if goal_s <= 0.0 {
-        return Some(0.0);
+        return Ok(Some(0.0));
     }
     let dv = spec.accel * spec.dt;
     let top = (0..n).map(|k| reference.speed_at(k)).fold(0.0, f64::max);
-    let levels = (top / dv).floor() as usize + 1;
-    let bins = (length / spec.cell).ceil() as usize + 1;
-    if bins.saturating_mul(levels) > MAX_STATES {
-        return None;
+    let levels = (top / dv).floor() + 1.0;
+    let bins = (length / spec.cell).ceil() + 1.0;
+    let steps = (spec.time_limit / spec.dt + 1e-9).floor().max(0.0);
+    let work = bins * levels * steps;
+    if work.is_nan() || work > MAX_WORK {
+        return Err(Error::out_of_range(
+            "yardstick",
+            work,
+            &format!("[0, {MAX_WORK:e}] state updates (position bins x speed levels x periods)"),
+        ));
     }
+    if (bins * levels).is_nan() || bins * levels > MAX_STATES {
+        return Err(Error::out_of_range(
+            "yardstick",
+            bins * levels,
+            &format!("[0, {MAX_STATES:e}] states (position bins x speed levels)"),
+        ));
+    }
+    let (levels, bins, steps) = (levels as usize, bins as usize, steps as usize);
     let limit_at = |s: f64| -> f64 {
         let k = ((s / crate::local::reference::SAMPLE_STEP).round() as usize).min(n - 1);
         // The profile between samples: the smaller neighbour, so no sample's
@@ -107,7 +138,7 @@ pub fn fastest_time(
         })
     };
     if !clear(0.0, 0.0) {
-        return None;
+        return Ok(None);
     }
     // layer[bin * levels + j] = farthest position with speed j dv in that
     // bin; `active` lists the slots set.
@@ -116,7 +147,6 @@ pub fn fastest_time(
     let mut active = vec![0usize];
     let mut next_active = Vec::new();
     layer[0] = 0.0;
-    let steps = (spec.time_limit / spec.dt + 1e-9).floor() as usize;
     for step in 1..=steps {
         let t = step as f64 * spec.dt;
         for &slot in &next_active {
@@ -138,7 +168,7 @@ pub fn fastest_time(
                 let fresh = next[slot].is_nan();
                 if (fresh || ns > next[slot]) && clear(ns.min(length), t) {
                     if ns >= goal_s {
-                        return Some(t);
+                        return Ok(Some(t));
                     }
                     if fresh {
                         next_active.push(slot);
@@ -148,7 +178,7 @@ pub fn fastest_time(
             }
         }
         if next_active.is_empty() {
-            return None;
+            return Ok(None);
         }
         for &slot in &active {
             layer[slot] = f64::NAN;
@@ -156,7 +186,7 @@ pub fn fastest_time(
         std::mem::swap(&mut layer, &mut next);
         std::mem::swap(&mut active, &mut next_active);
     }
-    None
+    Ok(None)
 }
 
 /// The least distance from `p` to any position `o` ever takes.
@@ -213,14 +243,14 @@ mod tests {
     fn an_empty_route_takes_the_time_of_its_speed_profile() {
         // 10 m, 1 m/s cruise, 0.5 m/s^2: 2 s to reach cruise (1 m), then 9 m at 1 m/s.
         let r = straight(10.0);
-        let t = fastest_time(&r, &[], &spec()).unwrap();
+        let t = fastest_time(&r, &[], &spec()).unwrap().unwrap();
         assert!((t - 11.0).abs() <= 0.2, "{t}");
     }
 
     #[test]
     fn a_mover_across_the_route_costs_waiting_and_a_parked_one_blocks_it() {
         let r = straight(10.0);
-        let free = fastest_time(&r, &[], &spec()).unwrap();
+        let free = fastest_time(&r, &[], &spec()).unwrap().unwrap();
         // A mover crossing x = 6.5 downwards, reaching the route at about the
         // time the free drive would pass there.
         let crossing = Obstacle {
@@ -232,9 +262,20 @@ mod tests {
                 speed: 0.5,
             },
         };
-        let t = fastest_time(&r, std::slice::from_ref(&crossing), &spec()).unwrap();
+        let t = fastest_time(&r, std::slice::from_ref(&crossing), &spec())
+            .unwrap()
+            .unwrap();
         assert!(t > free + 0.5, "waiting costs time: {t} vs {free}");
         let parked = Obstacle::fixed(Point::new(6.5, 5.0), 0.5);
-        assert_eq!(fastest_time(&r, &[parked], &spec()), None);
+        // A search too large to run is refused, not run for hours.
+        let long = SpeedPlanSpec {
+            time_limit: 1e9,
+            ..spec()
+        };
+        let err = fastest_time(&r, &[], &long).unwrap_err();
+        assert!(err.to_string().contains("yardstick"), "{err}");
+        let bad = SpeedPlanSpec { dt: 0.0, ..spec() };
+        assert!(fastest_time(&r, &[], &bad).is_err());
+        assert_eq!(fastest_time(&r, &[parked], &spec()).unwrap(), None);
     }
 }
