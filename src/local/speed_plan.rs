@@ -53,7 +53,7 @@ pub const MAX_STATES: f64 = 4e6;
 
 /// Most state updates a search may take: position bins x speed levels x
 /// periods (the dense map's 45 s takes about 7 million).
-pub const MAX_WORK: f64 = 2e9;
+pub const MAX_WORK: f64 = 5e8;
 
 /// The earliest time, in seconds from the start at standstill, at which the
 /// disc reaches the end of `reference` without touching `obstacles`;
