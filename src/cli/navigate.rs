@@ -200,7 +200,7 @@ fn known_future_line(scenario: &Scenario, e: &Episode, nav: &Navigator) -> Strin
             "{t:.1} s (a robot keeping to this route and knowing every obstacle's future)"
         ),
         Ok(None) => "none: no drive along this route meets the time limit, even knowing every obstacle's future".to_string(),
-        Err(err) => format!("not computed: {}", err.message()),
+        Err(err) => format!("not computed: {err}"),
     };
     format!("  known future    {what}\n")
 }
