@@ -25,8 +25,6 @@ use crate::experiment::{
     ExperimentConfig, ExperimentOutput, MAX_RUNS, OutputFile, Results, Row, Table, derive_seed,
     run_trials, table_markdown,
 };
-use crate::global::aco::colony_planner;
-use crate::global::registry::exact_planner;
 use crate::global::{Plan, PlannerKind};
 use crate::grid::{Cell, Grid};
 
@@ -412,9 +410,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         let mut curves = Vec::new();
         let mut first_plans = Vec::new();
         for kind in COLONIES {
-            let planner = colony_planner(kind, sc.spec.aco.clone())
-                .map_err(|e| e.in_section("aco"))?
-                .ok_or_else(|| Error::failed(format!("{kind} is not an ant colony planner")))?;
+            let planner = crate::combos::global_planner(kind, &sc)?;
             let outcomes = run_trials(runs, cfg.jobs, cfg.progress(), |i| {
                 let seed = derive_seed(cfg.seed, i as u64);
                 let t0 = Instant::now();
@@ -440,8 +436,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
             curves.push((kind.name(), curve_of(&trials)));
         }
         for kind in EXACT {
-            let planner = exact_planner(kind)
-                .ok_or_else(|| Error::failed(format!("{kind} is not an exact planner")))?;
+            let planner = crate::combos::global_planner(kind, &sc)?;
             let outcomes = run_trials(runs, cfg.jobs, cfg.progress(), |i| {
                 let seed = derive_seed(cfg.seed, i as u64);
                 let t0 = Instant::now();

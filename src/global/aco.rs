@@ -30,7 +30,7 @@ use rand::RngExt;
 use crate::error::Result;
 use crate::global::aco_params::{AcoParams, Heuristic, StuckRule};
 use crate::global::pheromone::{PheromoneMatrix, edge_index};
-use crate::global::{GlobalPlanner, Plan, PlannerKind, check_endpoints, iaco, prune};
+use crate::global::{GlobalPlanner, Plan, check_endpoints, iaco, prune};
 use crate::grid::{Cell, Grid, MOVES8, path_length};
 use crate::rng::{ProjectRng, rng_from_seed};
 
@@ -62,20 +62,6 @@ impl GlobalPlanner for Aco {
     fn plan(&self, grid: &Grid, start: Cell, goal: Cell, seed: u64) -> Result<Plan> {
         run_colony(grid, start, goal, seed, &self.params, &Variant::CLASSIC)
     }
-}
-
-/// The ant colony planner of `kind` with `params` (validated), or `None` for
-/// a kind that is not an ant colony (`pso`, the exact planners).
-pub fn colony_planner(
-    kind: PlannerKind,
-    params: AcoParams,
-) -> Result<Option<Box<dyn GlobalPlanner + Send + Sync>>> {
-    Ok(match kind {
-        PlannerKind::Aco => Some(Box::new(Aco::new(params)?)),
-        PlannerKind::Iaco => Some(Box::new(crate::global::Iaco::new(params)?)),
-        PlannerKind::AcoElitist => Some(Box::new(crate::global::AcoElitist::new(params)?)),
-        _ => None,
-    })
 }
 
 /// How the initial pheromone is laid.

@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 use crate::global::any_angle::AnyAngle;
 use crate::global::astar::Astar;
 use crate::global::theta_star::ThetaStar;
-use crate::global::{AcoParams, GlobalPlanner, PlannerKind, Pso, PsoParams};
+use crate::global::{Aco, AcoElitist, AcoParams, GlobalPlanner, Iaco, PlannerKind, Pso, PsoParams};
 
 /// The parameters of the iterative planners: a scenario's `[aco]` section
 /// (shared by `aco`, `iaco` and `aco-elitist`) and its `[pso]` section.
@@ -30,19 +30,19 @@ pub fn planner(
     kind: PlannerKind,
     params: &PlannerParams,
 ) -> Result<Box<dyn GlobalPlanner + Send + Sync>> {
-    if let Some(p) = exact_planner(kind) {
-        return Ok(p);
-    }
-    if kind == PlannerKind::Pso {
-        return Ok(Box::new(
-            Pso::new(params.pso.clone()).map_err(|e| e.in_section("pso"))?,
-        ));
-    }
-    crate::global::aco::colony_planner(kind, params.aco.clone())
-        .map_err(|e| e.in_section("aco"))?
-        .ok_or_else(|| {
-            Error::failed(format!("planner {kind} is not registered")).with_field("planner")
-        })
+    let aco = || params.aco.clone();
+    let in_aco = |e: Error| e.in_section("aco");
+    Ok(match kind {
+        PlannerKind::Astar => Box::new(Astar),
+        PlannerKind::ThetaStar => Box::new(ThetaStar),
+        PlannerKind::AnyAngle => Box::new(AnyAngle),
+        PlannerKind::Aco => Box::new(Aco::new(aco()).map_err(in_aco)?),
+        PlannerKind::Iaco => Box::new(Iaco::new(aco()).map_err(in_aco)?),
+        PlannerKind::AcoElitist => Box::new(AcoElitist::new(aco()).map_err(in_aco)?),
+        PlannerKind::Pso => {
+            Box::new(Pso::new(params.pso.clone()).map_err(|e| e.in_section("pso"))?)
+        }
+    })
 }
 
 /// The exact planner of `kind`, or `None` for the iterative kinds.
