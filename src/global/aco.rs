@@ -122,8 +122,14 @@ impl Variant {
 #[derive(Debug, Clone, Copy)]
 struct Arc {
     to: u32,
+    /// `edge_index(from, slot)`: the move's slot of `MOVES8` is `edge % 8`.
     edge: u32,
-    slot: u8,
+}
+
+/// The `MOVES8` slot of a directed edge ([`edge_index`] is `8 cell + slot`).
+#[inline]
+fn slot_of(edge: u32) -> usize {
+    (edge % 8) as usize
 }
 
 /// One ant's walk, reused across iterations.
@@ -131,7 +137,6 @@ struct Arc {
 struct Walk {
     cells: Vec<u32>,
     edges: Vec<u32>,
-    slots: Vec<u8>,
     length: f64,
     arrived: bool,
 }
@@ -140,7 +145,6 @@ impl Walk {
     fn reset(&mut self, start: u32) {
         self.cells.clear();
         self.edges.clear();
-        self.slots.clear();
         self.cells.push(start);
         self.length = 0.0;
         self.arrived = false;
@@ -213,7 +217,6 @@ impl<'a> Colony<'a> {
                 arcs.push(Arc {
                     to: grid.index(j) as u32,
                     edge: e as u32,
-                    slot: slot as u8,
                 });
             }
         }
@@ -312,7 +315,7 @@ impl<'a> Colony<'a> {
                 arc_start[cur as usize] as usize,
                 arc_start[cur as usize + 1] as usize,
             );
-            let prev_slot = walk.slots.last().map(|&s| s as usize);
+            let prev_slot = walk.edges.last().map(|&e| slot_of(e));
             let mut n = 0usize;
             let mut total = 0.0;
             let mut chosen = None;
@@ -337,7 +340,7 @@ impl<'a> Colony<'a> {
                 }
                 let mut w = cached.0;
                 if turns && let Some(p) = prev_slot {
-                    w *= turn_factor[8 * p + arc.slot as usize];
+                    w *= turn_factor[8 * p + slot_of(arc.edge)];
                 }
                 total += w;
                 // At most 8 arcs leave a cell.
@@ -357,7 +360,6 @@ impl<'a> Colony<'a> {
                         }
                         walk.cells.pop();
                         walk.edges.pop();
-                        walk.slots.pop();
                         // The cell we stepped back from stays tabu.
                         cur = *walk.cells.last().unwrap_or(&start);
                         continue;
@@ -370,9 +372,8 @@ impl<'a> Colony<'a> {
             seen[cur as usize] = true;
             walk.cells.push(cur);
             walk.edges.push(chosen.edge);
-            walk.slots.push(chosen.slot);
         }
-        walk.length = walk.slots.iter().map(|&s| move_length(s as usize)).sum();
+        walk.length = walk.edges.iter().map(|&e| move_length(slot_of(e))).sum();
         walk.arrived = true;
     }
 }
