@@ -34,12 +34,13 @@ pub fn run(force: bool) -> Result<bool, Error> {
         },
     )?;
     let combo = COMBOS[3];
+    let nav = Navigator::default();
     let run = run_combo(
         &scenario,
         combo,
         SEED,
         &QdwaSetup::default(),
-        &Navigator::default(),
+        &nav,
         &RefineParams::default(),
     )?;
     let e = &run.episode;
@@ -91,6 +92,7 @@ pub fn run(force: bool) -> Result<bool, Error> {
         "  compute         {:.1} ms (QDWA training {} episodes, {:.0} ms)",
         m.compute_ms, run.train_episodes, run.train_ms
     );
+    print!("{}", super::known_future_line(&scenario, e, &nav));
     println!("  wrote out/run.json, out/demo.svg, out/demo-speed.svg, out/demo.html");
     println!("  more: iaco-qdwa --help; iaco-qdwa experiment paper");
     Ok(true)

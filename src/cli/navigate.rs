@@ -156,7 +156,7 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
     let text = if args.json {
         json()? + "\n"
     } else {
-        summary(&episode) + &known_future_line(&scenario, &episode, &nav)
+        summary(&episode) + &super::known_future_line(&scenario, &episode, &nav)
     };
     // A closed pipe (`| head`) is not an error of the run.
     let mut out = std::io::stdout().lock();
@@ -187,22 +187,6 @@ fn manifest_args(args: &NavigateArgs) -> Vec<String> {
         ]),
     }
     v
-}
-
-/// The summary's line on the run's known-future yardstick
-/// ([`iaco_qdwa::combos::known_future_time`]).
-fn known_future_line(scenario: &Scenario, e: &Episode, nav: &Navigator) -> String {
-    if e.global_path.len() < 2 {
-        return String::new();
-    }
-    let what = match iaco_qdwa::combos::known_future_time(scenario, &e.global_path, nav) {
-        Ok(Some(t)) => format!(
-            "{t:.1} s (a robot keeping to this route and knowing every obstacle's future)"
-        ),
-        Ok(None) => "none: no drive along this route meets the time limit, even knowing every obstacle's future".to_string(),
-        Err(err) => format!("not computed: {err}"),
-    };
-    format!("  known future    {what}\n")
 }
 
 fn summary(e: &Episode) -> String {
