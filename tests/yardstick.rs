@@ -111,3 +111,82 @@ fn state_2_as_written_can_be_driven_within_the_limit() {
     let (path1, _, _) = route(&without_movers("dynamic-state1"));
     assert_eq!(path, path1);
 }
+
+mod search {
+    //! The search itself on random open-field routes and movers: it never
+    //! panics, its times are within the limit, and adding an obstacle never
+    //! makes the drive faster.
+
+    use iaco_qdwa::grid::{DistanceField, Grid, Point};
+    use iaco_qdwa::local::Reference;
+    use iaco_qdwa::local::reference::ReferenceSpec;
+    use iaco_qdwa::local::speed_plan::{SpeedPlanSpec, fastest_time};
+    use iaco_qdwa::scenario::RobotSpec;
+    use iaco_qdwa::sim::{Motion, Obstacle};
+    use proptest::prelude::*;
+
+    fn obstacle() -> impl Strategy<Value = Obstacle> {
+        (
+            0.5f64..29.5,
+            0.5f64..19.5,
+            0.0f64..1.0,
+            prop_oneof![
+                Just(None),
+                (0.5f64..29.5, 0.5f64..19.5, 0.1f64..1.5).prop_map(Some)
+            ],
+        )
+            .prop_map(|(x, y, r, motion)| match motion {
+                None => Obstacle::fixed(Point::new(x, y), r),
+                Some((bx, by, speed)) => Obstacle {
+                    position: Point::new(x, y),
+                    radius: r,
+                    motion: Motion::Patrol {
+                        a: Point::new(x, y),
+                        b: Point::new(bx, by),
+                        speed,
+                    },
+                },
+            })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+        #[test]
+        fn bounded_and_monotone(
+            pts in proptest::collection::vec((1.0f64..29.0, 1.0f64..19.0), 2..5),
+            obstacles in proptest::collection::vec(obstacle(), 0..4),
+            cruise in 0.2f64..2.0,
+            limit in 1.0f64..40.0,
+            tolerance in 0.0f64..1.0,
+        ) {
+            let grid = Grid::new(30, 20).unwrap();
+            let field = DistanceField::new(&grid);
+            let robot = RobotSpec::paper([pts[0].0, pts[0].1]);
+            let path: Vec<Point> = pts.iter().map(|&(x, y)| Point::new(x, y)).collect();
+            let reference = Reference::new(
+                &path,
+                &field,
+                &robot,
+                ReferenceSpec { cruise, arc_margin: 0.1, goal_speed: 0.3 },
+            );
+            let spec = SpeedPlanSpec {
+                dt: 0.1,
+                accel: robot.max_accel,
+                radius: robot.radius,
+                margin: 0.0,
+                goal_tolerance: tolerance,
+                time_limit: limit,
+                cell: 0.1,
+            };
+            let free = fastest_time(&reference, &[], &spec).unwrap();
+            let with = fastest_time(&reference, &obstacles, &spec).unwrap();
+            for t in [free, with].into_iter().flatten() {
+                prop_assert!((0.0..=limit + 1e-9).contains(&t), "{t} outside [0, {limit}]");
+            }
+            if let Some(t) = with {
+                let f = free.expect("a drive with obstacles is also one without");
+                prop_assert!(t >= f - 1e-9, "{t} < {f} without obstacles");
+            }
+        }
+    }
+}
