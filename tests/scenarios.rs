@@ -586,6 +586,32 @@ fn check_summarises_a_scenario() {
     assert!(text.contains("blocked cells: 150 of 600"), "{text}");
     assert!(text.contains("3 of them unknown"), "{text}");
     assert!(text.contains("obstacles: 0"), "{text}");
+    assert!(
+        text.contains("A* route (as navigate tracks it): "),
+        "{text}"
+    );
+}
+
+/// `--check` says whether a scenario can be won along its A* route at all
+/// (the known-future yardstick): our State 1 cannot, State 2 can.
+#[test]
+fn check_reports_the_known_future_yardstick() {
+    let known = |name: &str| -> String {
+        let out = bin().args(["scenarios", "--check", name]).output().unwrap();
+        assert!(out.status.success());
+        let text = String::from_utf8(out.stdout).unwrap();
+        text.lines()
+            .find_map(|l| l.trim().strip_prefix("known future: ").map(str::to_string))
+            .unwrap_or_else(|| panic!("no yardstick line in:\n{text}"))
+    };
+    assert!(known("dynamic-state1").starts_with("none"));
+    let two = known("dynamic-state2");
+    let secs: f64 = two
+        .split_whitespace()
+        .next()
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("{two}"));
+    assert!(secs > 30.0 && secs <= 45.0, "{two}");
 }
 
 /// A valid scenario the bad-input cases edit; line numbers below refer to it.

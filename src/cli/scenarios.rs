@@ -35,7 +35,7 @@ pub fn run(args: &ScenariosArgs) -> Result<bool, Error> {
     }
     if let Some(path) = &args.check {
         let sc = scenario::load(&path.to_string_lossy())?;
-        print!("{}", summary(&sc));
+        print!("{}{}", summary(&sc), route_summary(&sc)?);
         return Ok(true);
     }
     let width = embedded::list()
@@ -47,6 +47,40 @@ pub fn run(args: &ScenariosArgs) -> Result<bool, Error> {
         println!("{:width$}  {}", s.name, s.summary);
     }
     Ok(true)
+}
+
+/// Largest map (cells) on which `--check` plans the A* route, so the check
+/// stays quick.
+const ROUTE_CHECK_CELLS: usize = 1_000_000;
+
+/// The `--check` lines on the route `navigate --global astar` would track
+/// and its known-future yardstick: whether the scenario can be won at all
+/// by a robot that keeps to that route (a check for scenario designers).
+fn route_summary(sc: &Scenario) -> Result<String, Error> {
+    use iaco_qdwa::combos::{RefineParams, global_planner, known_future_time, waypoints};
+    let cells = sc.known.width() * sc.known.height();
+    if cells > ROUTE_CHECK_CELLS {
+        return Ok(format!(
+            "  A* route: not computed (the map has {cells} cells, the check plans on at most {ROUTE_CHECK_CELLS})\n"
+        ));
+    }
+    let nav = iaco_qdwa::nav::Navigator::default();
+    let astar = global_planner(iaco_qdwa::global::PlannerKind::Astar, sc)?;
+    let (plan, _) = nav.plan_cells(sc, astar.as_ref(), 0)?;
+    let route = waypoints(sc, &plan, &nav, &RefineParams::default());
+    if !plan.found || route.len() < 2 {
+        return Ok("  A* route: none on the robot's map\n".to_string());
+    }
+    let length: f64 = route.windows(2).map(|w| w[0].distance(w[1])).sum();
+    let known = match known_future_time(sc, &route, &nav) {
+        Ok(Some(t)) => format!("{t:.1} s, by a robot keeping to it and knowing every obstacle's future"),
+        Ok(None) => "none: not even a robot keeping to it and knowing every obstacle's future meets the time limit".to_string(),
+        Err(e) => format!("not computed: {e}"),
+    };
+    Ok(format!(
+        "  A* route (as navigate tracks it): {length:.2} m, {} waypoints\n  known future: {known}\n",
+        route.len()
+    ))
 }
 
 /// The `--check` summary: what was loaded, in a few lines.

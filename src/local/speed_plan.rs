@@ -10,7 +10,8 @@
 //! position, never below zero. The movers follow their true motion
 //! ([`Obstacle::position_at`]); a state is allowed when the disc keeps
 //! `margin` from each of them. The search propagates every reachable
-//! `(position, speed)` state period by period, merging states whose
+//! `(position, speed)` state period by period (a pivot of the reference,
+//! speed 0, is passed at one speed step, `a dt`), merging states whose
 //! positions fall in the same `cell`-metre bin and whose speeds are equal
 //! (keeping the one farthest along), until one is within `goal_tolerance`
 //! of the reference's end.
@@ -20,7 +21,12 @@
 //! only lose plans, so "none found" is not a proof that none exists. Heading
 //! dynamics are ignored (the robot is taken to be aligned with the route,
 //! also at the start), so the time is optimistic for the real robot by the
-//! turns in place at the start and at pivots.
+//! turn in place at the start. A pivot (a corner without an arc, where the
+//! tracker stops and turns in place) is crept through at one speed step,
+//! about 3 s for its 0.1 m of zero speed limit at the paper's a_max: of the
+//! order of a turn in place (2 s for 90 degrees at pi/4 rad/s), so on a
+//! route with pivots the time is an estimate, not a bound. The dense
+//! dynamic maps' routes have none.
 
 use crate::error::{Error, Result};
 use crate::grid::Point;
@@ -108,9 +114,11 @@ pub fn fastest_time(
     let limit_at = |s: f64| -> f64 {
         let k = ((s / crate::local::reference::SAMPLE_STEP).round() as usize).min(n - 1);
         // The profile between samples: the smaller neighbour, so no sample's
-        // limit is exceeded.
+        // limit is exceeded; never below one speed step, so a pivot (limit
+        // 0, where the tracker stops and turns in place) is crept through
+        // rather than a wall (turning is ignored, as everywhere here).
         let k2 = (k + 1).min(n - 1);
-        reference.speed_at(k).min(reference.speed_at(k2))
+        reference.speed_at(k).min(reference.speed_at(k2)).max(dv)
     };
     // The obstacles that can ever come within reach of each bin (every
     // position of a bin is within `cell` of its start point).
