@@ -1,6 +1,6 @@
 //! The known-future yardstick (`combos::known_future_time`): one search per
 //! sample along the route `iaco-dwa` tracks on the dense dynamic map, for
-//! `dynamic-state2` as written (a drive is found, 37.4 s) and
+//! `dynamic-state2` as written (a drive is found, 37.8 s) and
 //! `dynamic-state1` as written (none: the whole 45 s is searched), in wall
 //! time and in the thread's CPU time (`cpu/...`). `docs/experiments.md`
 //! quotes its cost per distinct (world, route).

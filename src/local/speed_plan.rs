@@ -23,7 +23,7 @@
 //! also at the start), so the time is optimistic for the real robot by the
 //! turn in place at the start. A pivot (a corner without an arc, where the
 //! tracker stops and turns in place) is crept through at one speed step,
-//! about 3 s for its 0.1 m of zero speed limit at the paper's a_max: of the
+//! a few seconds for the bins of zero speed limit around it: of the
 //! order of a turn in place (2 s for 90 degrees at pi/4 rad/s), so on a
 //! route with pivots the time is an estimate, not a bound. The dense
 //! dynamic maps' routes have none.
@@ -111,14 +111,26 @@ pub fn fastest_time(
         ));
     }
     let (levels, bins, steps) = (levels as usize, bins as usize, steps as usize);
+    // The speed limit of each bin: the least of the profile over the samples
+    // within one sample spacing of it (so no sample's limit is exceeded
+    // between samples), never below one speed step, so a pivot (limit 0,
+    // where the tracker stops and turns in place) is crept through rather
+    // than a wall (turning is ignored, as everywhere here).
+    let mut bin_limit = vec![f64::INFINITY; bins];
+    for k in 0..n {
+        let (sk, vk) = (reference.s_at(k), reference.speed_at(k));
+        let gap = |j: usize| (reference.s_at(j) - sk).abs();
+        let spread = gap(k.saturating_sub(1)).max(gap((k + 1).min(n - 1)));
+        let lo = ((sk - spread) / spec.cell).floor().max(0.0) as usize;
+        let hi = (((sk + spread) / spec.cell).floor() as usize).min(bins - 1);
+        for limit in &mut bin_limit[lo.min(bins - 1)..=hi] {
+            *limit = limit.min(vk);
+        }
+    }
     let limit_at = |s: f64| -> f64 {
-        let k = ((s / crate::local::reference::SAMPLE_STEP).round() as usize).min(n - 1);
-        // The profile between samples: the smaller neighbour, so no sample's
-        // limit is exceeded; never below one speed step, so a pivot (limit
-        // 0, where the tracker stops and turns in place) is crept through
-        // rather than a wall (turning is ignored, as everywhere here).
-        let k2 = (k + 1).min(n - 1);
-        reference.speed_at(k).min(reference.speed_at(k2)).max(dv)
+        let b = ((s / spec.cell).floor() as usize).min(bins - 1);
+        let v = bin_limit[b];
+        if v.is_finite() { v.max(dv) } else { dv }
     };
     // The obstacles that can ever come within reach of each bin (every
     // position of a bin is within `cell` of its start point).
