@@ -23,7 +23,7 @@
 //! also at the start), so the time is optimistic for the real robot by the
 //! turn in place at the start. A pivot (a corner without an arc, where the
 //! tracker stops and turns in place) is crept through at one speed step,
-//! a few seconds for the bins of zero speed limit around it: of the
+//! about 3 s for its one bin of zero speed limit: of the
 //! order of a turn in place (2 s for 90 degrees at pi/4 rad/s), so on a
 //! route with pivots the time is an estimate, not a bound. The dense
 //! dynamic maps' routes have none.
@@ -115,12 +115,17 @@ pub fn fastest_time(
     // within one sample spacing of it (so no sample's limit is exceeded
     // between samples), never below one speed step, so a pivot (limit 0,
     // where the tracker stops and turns in place) is crept through rather
-    // than a wall (turning is ignored, as everywhere here).
+    // than a wall (turning is ignored, as everywhere here); a pivot's zero
+    // limits only its own bin.
     let mut bin_limit = vec![f64::INFINITY; bins];
     for k in 0..n {
         let (sk, vk) = (reference.s_at(k), reference.speed_at(k));
         let gap = |j: usize| (reference.s_at(j) - sk).abs();
-        let spread = gap(k.saturating_sub(1)).max(gap((k + 1).min(n - 1)));
+        let spread = if vk > 0.0 {
+            gap(k.saturating_sub(1)).max(gap((k + 1).min(n - 1)))
+        } else {
+            0.0
+        };
         let lo = ((sk - spread) / spec.cell).floor().max(0.0) as usize;
         let hi = (((sk + spread) / spec.cell).floor() as usize).min(bins - 1);
         for limit in &mut bin_limit[lo.min(bins - 1)..=hi] {
