@@ -41,7 +41,7 @@ use crate::local::{
     LocalContext, LocalPlanner, RobotState, SensedObstacle, Tracker, TrackerParams,
 };
 use crate::scenario::Scenario;
-use crate::sim::collision::segment_clearance;
+use crate::sim::collision::{disc_sweep_hits_map, segment_clearance};
 use crate::sim::{Mode, Outcome, Simulator, Trace};
 
 /// Largest `prune_window`: how many waypoints ahead pruning may look.
@@ -355,19 +355,21 @@ impl Navigator {
             }
             let local_goal = path[target];
             local_goals.push(target);
+            // This cycle's context: the one after the pending avoid step, and
+            // the local planner's input when avoiding.
+            let ctx = context(
+                state,
+                local_goal,
+                final_goal,
+                &grid,
+                &field,
+                &perception.obstacles,
+                local_robot,
+                dt,
+                sim.time(),
+            );
             if let Some(p) = pending.take() {
-                let after = context(
-                    state,
-                    local_goal,
-                    final_goal,
-                    &grid,
-                    &field,
-                    &perception.obstacles,
-                    local_robot,
-                    dt,
-                    sim.time(),
-                );
-                p.observe(local, &after);
+                p.observe(local, &ctx);
             }
             let clock = Instant::now();
             let command = match mode {
@@ -388,17 +390,6 @@ impl Navigator {
                     c
                 }
                 Mode::Avoid => {
-                    let ctx = context(
-                        state,
-                        local_goal,
-                        final_goal,
-                        &grid,
-                        &field,
-                        &perception.obstacles,
-                        local_robot,
-                        dt,
-                        sim.time(),
-                    );
                     let c = local.control(&ctx);
                     metrics.local_ms += clock.elapsed().as_secs_f64() * 1e3;
                     c
@@ -644,7 +635,7 @@ pub fn ahead_target(grid: &Grid, path: &[Point], target: usize, pos: Point, radi
         if best.is_some_and(|(_, bd)| d >= bd) {
             continue;
         }
-        if segment_clearance(grid, pos, q, radius) >= radius {
+        if !disc_sweep_hits_map(grid, pos, q, radius) {
             best = Some((j, d));
         }
     }

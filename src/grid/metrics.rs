@@ -54,7 +54,10 @@ pub fn min_clearance(path: &[Cell], field: &DistanceField, grid: &Grid) -> f64 {
             return 0.0;
         }
         let (a, b) = (grid.cell_to_world(w[0]), grid.cell_to_world(w[1]));
-        best = best.min(super::clearance::segment_clearance(grid, a, b, best));
+        // A segment is no farther from the blocked set than its end: the
+        // end's clearance bounds the scan.
+        let limit = best.min(field.clearance_cell(w[1]));
+        best = best.min(super::clearance::segment_clearance(grid, a, b, limit));
         if best == 0.0 {
             break;
         }

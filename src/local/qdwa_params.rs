@@ -168,11 +168,11 @@ pub const MAX_STATES: usize = 10_000_000;
 
 /// The largest `average_window`: the most training episodes
 /// (`experiment::training::MAX_EPISODES`).
-pub const MAX_AVERAGE_WINDOW: usize = 100_000;
+pub const MAX_AVERAGE_WINDOW: usize = crate::experiment::training::MAX_EPISODES;
 
 /// The largest `max_steps` of a training episode: the step limit of a
 /// scenario (`scenario::MAX_STEPS`).
-pub const MAX_TRAIN_STEPS: usize = 10_000_000;
+pub const MAX_TRAIN_STEPS: usize = crate::scenario::MAX_STEPS as usize;
 
 impl QdwaParams {
     /// Checks every parameter against its documented range.
@@ -244,7 +244,9 @@ impl QdwaParams {
                 return Err(Error::out_of_range(
                     &format!("bins[{i}]"),
                     0.0,
-                    "an integer in [1, inf), with a product of at most 10000000 states",
+                    &format!(
+                        "an integer in [1, inf), with a product of at most {MAX_STATES} states"
+                    ),
                 ));
             }
             states = states.saturating_mul(b);

@@ -38,7 +38,7 @@ use crate::local::dwa::DynamicWindow;
 use crate::local::reference::{Reference, ReferenceSpec};
 use crate::local::{RobotState, wrap_angle};
 use crate::scenario::RobotSpec;
-use crate::sim::collision::segment_clearance;
+use crate::sim::collision::disc_sweep_hits_map;
 
 /// Tracker parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -257,7 +257,7 @@ impl Tracker {
     /// `kappa = 2 sin(alpha) / d` (`d` the carrot distance), times
     /// `cos(alpha)^2`, clamped to the dynamic window; the yaw rate is
     /// `kappa * max(v, 0.3 m/s)`, limited as in [`Tracker::command`]. More
-    /// than 0.3 m off the reference, the command must pass [`stops_clear`];
+    /// than 0.3 m off the reference, the command must let the robot stop clear of the walls (`stop_margin`);
     /// otherwise the hardest braking with the first yaw rate that does (or
     /// comes least close) is sent.
     #[expect(
@@ -286,7 +286,7 @@ impl Tracker {
         let s_k = reference.s_at(k);
         let mut ahead = lookahead;
         let mut carrot = reference.point_at(s_k + ahead);
-        while ahead > 0.0 && segment_clearance(grid, pos, carrot, robot.radius) < robot.radius {
+        while ahead > 0.0 && disc_sweep_hits_map(grid, pos, carrot, robot.radius) {
             ahead = (ahead - VISIBILITY_STEP).max(0.0);
             carrot = reference.point_at(s_k + ahead);
         }
@@ -319,7 +319,7 @@ impl Tracker {
             return command;
         }
         let need = stop_need(state, robot, field);
-        if stop_margin_for(need, state, command, robot, field, dt) >= 0.0 {
+        if stop_margin(need, state, command, robot, field, dt) >= 0.0 {
             return command;
         }
         // The command would not let the robot stop clear of the known
@@ -337,7 +337,7 @@ impl Tracker {
             -side * robot.max_yaw_rate,
         ] {
             let c = window.clamp(v_lo, w);
-            let margin = stop_margin_for(need, state, c, robot, field, dt);
+            let margin = stop_margin(need, state, c, robot, field, dt);
             if margin >= 0.0 {
                 return c;
             }
@@ -366,40 +366,6 @@ const REJOIN_DISTANCE: f64 = 0.3;
 /// Clearance the braking check keeps beyond the robot radius, metres.
 const STOP_MARGIN: f64 = 0.02;
 
-/// Whether the robot, applying `command` for one period and then braking
-/// at 80 % of `a_max` (yaw rate held) until it stands, keeps its radius plus
-/// 2 cm (`STOP_MARGIN`; or, when it is already closer, its present clearance)
-/// from the known blocked squares at every 0.1 s of the way
-/// (unicycle motion integrated in steps of at most 0.1 s).
-pub fn stops_clear(
-    state: &RobotState,
-    command: (f64, f64),
-    robot: &RobotSpec,
-    field: &DistanceField,
-    dt: f64,
-) -> bool {
-    stop_margin(state, command, robot, field, dt) >= 0.0
-}
-
-/// The smallest clearance less the required one along the braking
-/// manoeuvre of [`stops_clear`] (negative when it comes too close).
-pub fn stop_margin(
-    state: &RobotState,
-    command: (f64, f64),
-    robot: &RobotSpec,
-    field: &DistanceField,
-    dt: f64,
-) -> f64 {
-    stop_margin_for(
-        stop_need(state, robot, field),
-        state,
-        command,
-        robot,
-        field,
-        dt,
-    )
-}
-
 /// The clearance the braking check requires: the radius and
 /// [`STOP_MARGIN`], or what the robot has now if that is less.
 fn stop_need(state: &RobotState, robot: &RobotSpec, field: &DistanceField) -> f64 {
@@ -407,8 +373,10 @@ fn stop_need(state: &RobotState, robot: &RobotSpec, field: &DistanceField) -> f6
     (robot.radius + STOP_MARGIN).min(now - 1e-6)
 }
 
-/// [`stop_margin`] with the required clearance `need` given.
-fn stop_margin_for(
+/// The smallest clearance less the required one `need` along the braking
+/// manoeuvre of the stop check (negative when it comes too close): one period
+/// at `command`, then braking at 80 % of `max_accel` with the yaw rate kept.
+fn stop_margin(
     need: f64,
     state: &RobotState,
     command: (f64, f64),

@@ -13,7 +13,7 @@ use crate::grid::{Grid, Point};
 /// overlaps a blocked square or leaves the map: some point of the sweep is
 /// **closer than** `radius` to one (touching is not a collision).
 pub fn disc_sweep_hits_map(grid: &Grid, a: Point, b: Point, radius: f64) -> bool {
-    segment_clearance(grid, a, b, radius + 1.0) < radius
+    segment_clearance(grid, a, b, radius) < radius
 }
 
 /// Closest distance over `s in [0, 1]` between two points moving linearly:
