@@ -465,16 +465,10 @@ pub const MAX_LATTICE_POINTS: usize = 4_000_000;
 impl RefineParams {
     /// Checks every parameter against its documented range.
     pub fn validate(&self) -> Result<()> {
-        for (name, v, lo, hi, range) in [
-            ("margin", self.margin, 0.0, 10.0, "[0, 10]"),
-            ("corridor", self.corridor, 1e-3, 100.0, "[0.001, 100]"),
-            ("step", self.step, 0.01, 10.0, "[0.01, 10]"),
-        ] {
-            if !(v.is_finite() && v >= lo && v <= hi) {
-                return Err(Error::out_of_range(name, v, range));
-            }
-        }
-        Ok(())
+        use crate::global::aco_params::check_f64;
+        check_f64("margin", self.margin, 0.0, 10.0, "[0, 10]")?;
+        check_f64("corridor", self.corridor, 1e-3, 100.0, "[0.001, 100]")?;
+        check_f64("step", self.step, 0.01, 10.0, "[0.01, 10]")
     }
 }
 

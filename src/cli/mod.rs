@@ -9,8 +9,23 @@ pub mod render;
 pub mod scenarios;
 pub mod train;
 
-/// The summary's line on the run's known-future yardstick
-/// ([`iaco_qdwa::combos::known_future_time`]).
+/// What the known-future yardstick says of `path` on `scenario`
+/// ([`iaco_qdwa::combos::known_future_time`]), in words for a summary.
+pub fn known_future_text(
+    scenario: &iaco_qdwa::scenario::Scenario,
+    path: &[iaco_qdwa::grid::Point],
+    nav: &iaco_qdwa::nav::Navigator,
+) -> String {
+    match iaco_qdwa::combos::known_future_time(scenario, path, nav) {
+        Ok(Some(t)) => {
+            format!("{t:.1} s (a robot keeping to this route and knowing every obstacle's future)")
+        }
+        Ok(None) => "none: no drive along this route meets the time limit, even knowing every obstacle's future".to_string(),
+        Err(err) => format!("not computed: {err}"),
+    }
+}
+
+/// The summary's line on the run's known-future yardstick.
 pub fn known_future_line(
     scenario: &iaco_qdwa::scenario::Scenario,
     e: &iaco_qdwa::nav::Episode,
@@ -19,12 +34,8 @@ pub fn known_future_line(
     if e.global_path.len() < 2 {
         return String::new();
     }
-    let what = match iaco_qdwa::combos::known_future_time(scenario, &e.global_path, nav) {
-        Ok(Some(t)) => format!(
-            "{t:.1} s (a robot keeping to this route and knowing every obstacle's future)"
-        ),
-        Ok(None) => "none: no drive along this route meets the time limit, even knowing every obstacle's future".to_string(),
-        Err(err) => format!("not computed: {err}"),
-    };
-    format!("  known future    {what}\n")
+    format!(
+        "  known future    {}\n",
+        known_future_text(scenario, &e.global_path, nav)
+    )
 }

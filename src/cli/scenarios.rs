@@ -57,7 +57,8 @@ const ROUTE_CHECK_CELLS: usize = 1_000_000;
 /// and its known-future yardstick: whether the scenario can be won at all
 /// by a robot that keeps to that route (a check for scenario designers).
 fn route_summary(sc: &Scenario) -> Result<String, Error> {
-    use iaco_qdwa::combos::{RefineParams, global_planner, known_future_time, waypoints};
+    use iaco_qdwa::combos::{RefineParams, global_planner, waypoints};
+    use iaco_qdwa::grid::polyline_length;
     let cells = sc.known.width() * sc.known.height();
     if cells > ROUTE_CHECK_CELLS {
         return Ok(format!(
@@ -68,18 +69,14 @@ fn route_summary(sc: &Scenario) -> Result<String, Error> {
     let astar = global_planner(iaco_qdwa::global::PlannerKind::Astar, sc)?;
     let (plan, _) = nav.plan_cells(sc, astar.as_ref(), 0)?;
     let route = waypoints(sc, &plan, &nav, &RefineParams::default());
-    if !plan.found || route.len() < 2 {
+    if !plan.found {
         return Ok("  A* route: none on the robot's map\n".to_string());
     }
-    let length: f64 = route.windows(2).map(|w| w[0].distance(w[1])).sum();
-    let known = match known_future_time(sc, &route, &nav) {
-        Ok(Some(t)) => format!("{t:.1} s, by a robot keeping to it and knowing every obstacle's future"),
-        Ok(None) => "none: not even a robot keeping to it and knowing every obstacle's future meets the time limit".to_string(),
-        Err(e) => format!("not computed: {e}"),
-    };
     Ok(format!(
-        "  A* route (as navigate tracks it): {length:.2} m, {} waypoints\n  known future: {known}\n",
-        route.len()
+        "  A* route (as navigate tracks it): {:.2} m, {} waypoints\n  known future: {}\n",
+        polyline_length(&route),
+        route.len(),
+        super::known_future_text(sc, &route, &nav)
     ))
 }
 

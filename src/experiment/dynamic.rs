@@ -738,24 +738,49 @@ pub fn output(
         "# Experiment `dynamic`: the hybrid planners on the dense dynamic map (Section 5.3)\n\n\
          States `dynamic-state1` and `dynamic-state2`, {runs} runs per algorithm and state, base seed {}. \
          Run i of every algorithm uses seed derive_seed(seed, i); QDWA's table is trained once per state inside the experiment (at most {TRAIN_EPISODES} episodes, from the base seed) and every run goes on learning online from it. \
-         Success: goal without collision within 45 s. Lengths and times to goal over successful runs.\n\n",
-        cfg.seed
+         Success: goal without collision within {} s. Lengths and times to goal over successful runs.\n\n",
+        cfg.seed,
+        time_limit_text(scenarios)
     );
     md.push_str(&report_body(&tables, &fails, blocks));
     md.push_str("Figure 9 (run 0 of each algorithm and state): `fig9-*.svg`, with run files `fig9-*.json`.\n");
+    Ok(state_output(
+        "dynamic", cfg, runs, tables, &fails, md, files,
+    ))
+}
+
+/// The output of a hybrid protocol: its tables, its failure list as the
+/// series `failures`, its report and files.
+pub fn state_output(
+    experiment: &str,
+    cfg: &ExperimentConfig,
+    runs: usize,
+    tables: Vec<Table>,
+    fails: &[Failure],
+    markdown: String,
+    files: Vec<OutputFile>,
+) -> ExperimentOutput {
     let mut series = BTreeMap::new();
     series.insert("failures".to_string(), json!(fails));
-    Ok(ExperimentOutput {
+    ExperimentOutput {
         results: Results {
-            experiment: "dynamic".to_string(),
+            experiment: experiment.to_string(),
             seed: cfg.seed,
             runs,
             tables,
             series,
         },
-        markdown: md,
+        markdown,
         files,
-    })
+    }
+}
+
+/// The time limit of the scenarios' runs, for a report's intro (seconds, the
+/// first scenario's; the states share it).
+pub fn time_limit_text(scenarios: &[Scenario]) -> String {
+    scenarios
+        .first()
+        .map_or("-".to_string(), |s| format!("{}", s.spec.sim.time_limit))
 }
 
 /// The tables, the training note and the failure list in markdown.

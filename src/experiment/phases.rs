@@ -17,11 +17,10 @@
 //! as written).
 
 use rand::RngExt;
-use serde_json::json;
 
 use crate::error::Result;
 use crate::experiment::dynamic::{self, Block, run_blocks_with};
-use crate::experiment::{ExperimentConfig, ExperimentOutput, Results, derive_seed};
+use crate::experiment::{ExperimentConfig, ExperimentOutput, derive_seed};
 use crate::grid::Point;
 use crate::rng::stream_rng;
 use crate::scenario::Scenario;
@@ -66,6 +65,12 @@ fn phase_seed(cfg: &ExperimentConfig, i: usize) -> u64 {
     derive_seed(derive_seed(cfg.seed, i as u64), PHASE_STREAM)
 }
 
+/// Run `i`'s world under `cfg`: the block's scenario with its movers'
+/// phases drawn from [`phase_seed`].
+fn world_of(cfg: &ExperimentConfig) -> impl Fn(&Scenario, usize) -> Scenario + Sync + '_ {
+    move |sc: &Scenario, i: usize| with_random_phases(sc, phase_seed(cfg, i))
+}
+
 /// Runs the protocol (see the module documentation).
 pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
     run_reusing(cfg, &[])
@@ -77,8 +82,7 @@ pub fn run_reusing(cfg: &ExperimentConfig, trained: &[Block]) -> Result<Experime
     let runs = dynamic::run_count(cfg)?;
     let scenarios = dynamic::load_states()?;
     let pairs = dynamic::table7_pairs(&scenarios);
-    let variant = |sc: &Scenario, i: usize| with_random_phases(sc, phase_seed(cfg, i));
-    let blocks = run_blocks_with(cfg, &pairs, runs, Some(&variant), trained)?;
+    let blocks = run_blocks_with(cfg, &pairs, runs, Some(&world_of(cfg)), trained)?;
     output(cfg, runs, &scenarios, &blocks)
 }
 
@@ -90,8 +94,7 @@ pub fn output(
     blocks: &[Block],
 ) -> Result<ExperimentOutput> {
     // Each failed run is classified on its own world.
-    let variant = |sc: &Scenario, i: usize| with_random_phases(sc, phase_seed(cfg, i));
-    let (tables, all_fails) = dynamic::state_tables(scenarios, blocks, Some(&variant), |k| {
+    let (tables, all_fails) = dynamic::state_tables(scenarios, blocks, Some(&world_of(cfg)), |k| {
         (
             format!("table7-phases-state{}", k + 1),
             format!(
@@ -105,23 +108,20 @@ pub fn output(
          States `dynamic-state1` and `dynamic-state2`, {runs} runs per algorithm and state, base seed {}. \
          Run i of every algorithm uses seed derive_seed(seed, i) and starts each mover at a point and direction of its patrol \
          drawn from derive_seed(derive_seed(seed, i), PHASE_STREAM): the same draw for every algorithm in run i. \
-         QDWA's table is trained once per state on the scenario as written. Success: goal without collision within 45 s.\n\n",
-        cfg.seed
+         QDWA's table is trained once per state on the scenario as written. Success: goal without collision within {} s.\n\n",
+        cfg.seed,
+        dynamic::time_limit_text(scenarios)
     );
     md.push_str(&dynamic::report_body(&tables, &all_fails, blocks));
-    let mut series = std::collections::BTreeMap::new();
-    series.insert("failures".to_string(), json!(all_fails));
-    Ok(ExperimentOutput {
-        results: Results {
-            experiment: "dynamic-phases".to_string(),
-            seed: cfg.seed,
-            runs,
-            tables,
-            series,
-        },
-        markdown: md,
-        files: Vec::new(),
-    })
+    Ok(dynamic::state_output(
+        "dynamic-phases",
+        cfg,
+        runs,
+        tables,
+        &all_fails,
+        md,
+        Vec::new(),
+    ))
 }
 
 #[cfg(test)]

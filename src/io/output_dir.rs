@@ -164,11 +164,6 @@ impl Prepared {
         Ok(prepared(previous))
     }
 
-    /// The directory.
-    pub fn dir(&self) -> &Path {
-        &self.dir
-    }
-
     /// The one-line notice for stderr when a previous output is replaced:
     /// `replacing the previous output in DIR (iaco-qdwa experiment static, 12 files)`.
     pub fn notice(&self) -> Option<String> {
