@@ -5,7 +5,6 @@
 //! the numeric command-line options.
 
 use std::path::Path;
-use std::process::Command;
 
 use iaco_qdwa::global::{AcoParams, PsoParams};
 use iaco_qdwa::grid::inflate::InflationLayer;
@@ -13,6 +12,9 @@ use iaco_qdwa::local::{DwaParams, QdwaParams, TrackerParams};
 use iaco_qdwa::nav::NavParams;
 use iaco_qdwa::scenario::{RobotSpec, embedded, parse_scenario};
 use iaco_qdwa::{Error, ErrorKind};
+
+mod support;
+use support::bin;
 
 /// What a key holds, which decides the automatic bad values.
 #[derive(Clone, Copy, PartialEq)]
@@ -331,10 +333,6 @@ fn embedded_scenarios_and_every_default_validate() {
     // The base scenario of this file, with every section's defaults.
     let (text, _) = scenario_with("dwa", "# defaults");
     parse(&text).unwrap();
-}
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_iaco-qdwa"))
 }
 
 fn temp_dir(name: &str) -> std::path::PathBuf {

@@ -11,21 +11,37 @@ use iaco_qdwa::grid::Point;
 use iaco_qdwa::nav::Navigator;
 use iaco_qdwa::scenario::{self, Scenario};
 use iaco_qdwa::sim::Outcome;
+use std::sync::OnceLock;
 
-/// The route `iaco-dwa` tracks on `sc` (seed 1) and its episode's outcome and time.
-fn route(sc: &Scenario) -> (Vec<Point>, Outcome, Option<f64>) {
-    let combo: Combo = "iaco-dwa".parse().unwrap();
-    let run = run_combo(
-        sc,
-        combo,
-        1,
-        &QdwaSetup::Train(0),
-        &Navigator::default(),
-        &RefineParams::default(),
-    )
-    .unwrap();
-    let e = run.episode;
-    (e.global_path, e.outcome, e.metrics.time_to_goal_s)
+/// An empty-world run: the route `iaco-dwa` tracks (seed 1) and the
+/// episode's outcome and time to goal.
+type Run = (Vec<Point>, Outcome, Option<f64>);
+
+/// The empty-world run of `name` (`dynamic-state1` or `dynamic-state2`, its
+/// movers removed), computed once for all tests.
+fn route_of(name: &str) -> Run {
+    static RUNS: OnceLock<[Run; 2]> = OnceLock::new();
+    let runs = RUNS.get_or_init(|| {
+        ["dynamic-state1", "dynamic-state2"].map(|n| {
+            let combo: Combo = "iaco-dwa".parse().unwrap();
+            let run = run_combo(
+                &without_movers(n),
+                combo,
+                1,
+                &QdwaSetup::Train(0),
+                &Navigator::default(),
+                &RefineParams::default(),
+            )
+            .unwrap();
+            let e = run.episode;
+            (e.global_path, e.outcome, e.metrics.time_to_goal_s)
+        })
+    });
+    match name {
+        "dynamic-state1" => runs[0].clone(),
+        "dynamic-state2" => runs[1].clone(),
+        _ => panic!("no run for {name}"),
+    }
 }
 
 fn without_movers(name: &str) -> Scenario {
@@ -39,7 +55,7 @@ fn in_an_empty_world_it_is_no_slower_than_the_tracker_that_drives_the_route() {
     let nav = Navigator::default();
     for name in ["dynamic-state1", "dynamic-state2"] {
         let sc = without_movers(name);
-        let (path, outcome, time) = route(&sc);
+        let (path, outcome, time) = route_of(name);
         assert_eq!(
             outcome,
             Outcome::Success,
@@ -65,7 +81,7 @@ fn in_an_empty_world_it_is_no_slower_than_the_tracker_that_drives_the_route() {
 fn movers_only_ever_cost_time() {
     let nav = Navigator::default();
     let empty = without_movers("dynamic-state2");
-    let (path, _, _) = route(&empty);
+    let (path, _, _) = route_of("dynamic-state2");
     let free = known_future_time(&empty, &path, &nav).unwrap().unwrap();
     let full = scenario::load("dynamic-state2").unwrap();
     for k in 0..full.obstacles.len() {
@@ -81,7 +97,7 @@ fn movers_only_ever_cost_time() {
 fn state_1_as_written_cannot_be_driven_along_its_route_and_its_third_mover_alone_blocks_it() {
     let nav = Navigator::default();
     let sc = scenario::load("dynamic-state1").unwrap();
-    let (path, _, _) = route(&without_movers("dynamic-state1"));
+    let (path, _, _) = route_of("dynamic-state1");
     assert_eq!(known_future_time(&sc, &path, &nav).unwrap(), None);
     let mut third = sc.clone();
     third.obstacles = vec![sc.obstacles[2].clone()];
@@ -102,13 +118,13 @@ fn state_1_as_written_cannot_be_driven_along_its_route_and_its_third_mover_alone
 fn state_2_as_written_can_be_driven_within_the_limit() {
     let nav = Navigator::default();
     let sc = scenario::load("dynamic-state2").unwrap();
-    let (path, _, _) = route(&without_movers("dynamic-state2"));
+    let (path, _, _) = route_of("dynamic-state2");
     let t = known_future_time(&sc, &path, &nav)
         .unwrap()
         .expect("drivable");
     assert!(t <= sc.spec.sim.time_limit, "{t}");
     // The routes of the two states are the same (same map, same planner seed).
-    let (path1, _, _) = route(&without_movers("dynamic-state1"));
+    let (path1, _, _) = route_of("dynamic-state1");
     assert_eq!(path, path1);
 }
 
@@ -176,7 +192,7 @@ mod search {
                 margin: 0.0,
                 goal_tolerance: tolerance,
                 time_limit: limit,
-                cell: 0.1,
+                cell: iaco_qdwa::combos::YARDSTICK_CELL,
             };
             let free = fastest_time(&reference, &[], &spec).unwrap();
             let with = fastest_time(&reference, &obstacles, &spec).unwrap();
