@@ -117,8 +117,8 @@ fn the_summary_reports_the_known_future_yardstick() {
             .unwrap_or_else(|| panic!("no yardstick line in:\n{text}"))
             .to_string()
     };
-    // State 2 can be driven knowing the movers' futures; State 1 cannot
-    // (tests/yardstick.rs), whatever the planner of this route.
+    // State 2 can be driven knowing the movers' futures; the centred State 1
+    // cannot (tests/yardstick.rs), whatever the planner of this route.
     let two = line("dynamic-state2");
     let secs: f64 = two
         .split_whitespace()
@@ -126,5 +126,5 @@ fn the_summary_reports_the_known_future_yardstick() {
         .and_then(|t| t.parse().ok())
         .unwrap_or_else(|| panic!("{two}"));
     assert!(secs > 30.0 && secs <= 45.0, "{two}");
-    assert!(line("dynamic-state1").contains("none"));
+    assert!(line("dynamic-state1-centred").contains("none"));
 }

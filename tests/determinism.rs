@@ -125,7 +125,7 @@ fn every_planner_gives_the_same_plan_twice_for_a_seed() {
 }
 
 fn iaco_qdwa_run(seed: u64) -> ComboRun {
-    let sc = load("dynamic-state1");
+    let sc = load("dynamic-state1-centred");
     run_combo(
         &sc,
         Combo::new(PlannerKind::Iaco, LocalKind::Qdwa),
@@ -193,7 +193,7 @@ const ASTAR_RANDOM_32_ENTRY13: (f64, u64, usize) = (40.384776310850235, 0x8783a8
 
 /// Training episodes of the pinned `iaco-qdwa` run (`QdwaSetup::Train`).
 const NAV_PIN_TRAIN_EPISODES: usize = 5;
-/// `iaco-qdwa` on `dynamic-state1`, seed 5: outcome, steps, final x, final y.
+/// `iaco-qdwa` on `dynamic-state1-centred`, seed 5: outcome, steps, final x, final y.
 const NAV_PIN_IACO_QDWA_STATE1_SEED5: (&str, usize, f64, f64) =
     ("timeout", 450, 8.454371737293794, 6.62529174098371);
 // ----- end of the navigation pins --------------------------------------------
@@ -257,7 +257,7 @@ fn pinned_iaco_qdwa_on_dynamic_state1() {
         && (got.3 - pin.3).abs() <= 1e-9;
     assert!(
         ok,
-        "iaco-qdwa on dynamic-state1, seed 5 changed: (outcome, steps, x, y) = {pin:?} \
+        "iaco-qdwa on dynamic-state1-centred, seed 5 changed: (outcome, steps, x, y) = {pin:?} \
          pinned, now\n    const NAV_PIN_IACO_QDWA_STATE1_SEED5: (&str, usize, f64, f64) = \
          ({:?}, {}, {:?}, {:?});\n({UPDATE}; the navigation pins move with the path tracker)",
         got.0, got.1, got.2, got.3

@@ -270,7 +270,7 @@ fn run_map_has_equal_axis_scales() {
 
 #[test]
 fn collision_is_marked() {
-    let r = sample::sample_run("dynamic-state1", true);
+    let r = sample::sample_run("dynamic-state1-centred", true);
     assert_eq!(r.outcome, "collision");
     let svg = render::render_run_map(&r, Format::Svg).unwrap();
     keep("run-map-collision.svg", &svg);

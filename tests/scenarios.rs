@@ -390,24 +390,45 @@ fn mover_rows(sc: &Scenario) -> Vec<String> {
 
 #[test]
 fn movers_cross_the_route_vertically_and_state_2_ranges_further() {
+    let c1 = load("dynamic-state1-centred");
+    let c2 = load("dynamic-state2-centred");
     let s1 = load("dynamic-state1");
     let s2 = load("dynamic-state2");
-    assert_eq!(s1.truth, s2.truth);
-    assert_eq!(s1.obstacles.len(), s2.obstacles.len());
-    assert!(s1.obstacles.len() >= 3);
-    for (o1, o2) in s1.obstacles.iter().zip(&s2.obstacles) {
-        let (Motion::Patrol { a: a1, b: b1, .. }, Motion::Patrol { a: a2, b: b2, .. }) =
-            (&o1.motion, &o2.motion)
-        else {
-            panic!("movers patrol");
-        };
-        // Same lane and crossing (the patrol's middle), twice the range in State 2.
+    for s in [&c2, &s1, &s2] {
+        assert_eq!(c1.truth, s.truth);
+        assert_eq!(c1.spec.robot, s.spec.robot);
+        assert_eq!(c1.spec.goal, s.spec.goal);
+        assert_eq!(c1.spec.sensing, s.spec.sensing);
+        assert_eq!(c1.spec.sim, s.spec.sim);
+        assert_eq!(c1.obstacles.len(), s.obstacles.len());
+    }
+    assert!(c1.obstacles.len() >= 3);
+    let patrol = |o: &iaco_qdwa::sim::Obstacle| match o.motion {
+        Motion::Patrol { a, b, .. } => (a, b),
+        _ => panic!("movers patrol"),
+    };
+    for k in 0..c1.obstacles.len() {
+        let (a1, b1) = patrol(&c1.obstacles[k]);
+        let (a2, b2) = patrol(&c2.obstacles[k]);
+        // Centred: same lane and crossing (the patrol's middle), twice the range in State 2.
         assert_eq!(a1.x, a2.x);
         assert!(((a1.y + b1.y) - (a2.y + b2.y)).abs() < 1e-9);
-        assert!((a2.distance(*b2) - 2.0 * a1.distance(*b1)).abs() < 1e-9);
+        assert!((a2.distance(b2) - 2.0 * a1.distance(b1)).abs() < 1e-9);
+        // The rule's layout: the centred patrol shifted along its lane
+        // (same lane, length and starting end; docs/scenarios.md, rule step 1).
+        for (centred, placed) in [(&c1, &s1), (&c2, &s2)] {
+            let (a, b) = patrol(&centred.obstacles[k]);
+            let (p, q) = patrol(&placed.obstacles[k]);
+            assert_eq!((a.x, b.x), (p.x, q.x));
+            assert!(((b.y - a.y) - (q.y - p.y)).abs() < 1e-9);
+            assert_eq!(placed.obstacles[k].position, p);
+            assert_eq!(centred.obstacles[k].radius, placed.obstacles[k].radius);
+        }
     }
-    let mut rows = mover_rows(&s1);
-    rows.extend(mover_rows(&s2));
+    let mut rows = Vec::new();
+    for sc in [&s1, &s2, &c1, &c2] {
+        rows.extend(mover_rows(sc));
+    }
     for r in &rows {
         println!("{r}");
     }
@@ -593,7 +614,7 @@ fn check_summarises_a_scenario() {
 }
 
 /// `--check` says whether a scenario can be won along its A* route at all
-/// (the known-future yardstick): our State 1 cannot, State 2 can.
+/// (the known-future yardstick): the centred State 1 cannot, the others can.
 #[test]
 fn check_reports_the_known_future_yardstick() {
     let known = |name: &str| -> String {
@@ -604,14 +625,16 @@ fn check_reports_the_known_future_yardstick() {
             .find_map(|l| l.trim().strip_prefix("known future: ").map(str::to_string))
             .unwrap_or_else(|| panic!("no yardstick line in:\n{text}"))
     };
-    assert!(known("dynamic-state1").starts_with("none"));
-    let two = known("dynamic-state2");
-    let secs: f64 = two
-        .split_whitespace()
-        .next()
-        .and_then(|t| t.parse().ok())
-        .unwrap_or_else(|| panic!("{two}"));
-    assert!(secs > 30.0 && secs <= 45.0, "{two}");
+    assert!(known("dynamic-state1-centred").starts_with("none"));
+    for name in ["dynamic-state2-centred", "dynamic-state1", "dynamic-state2"] {
+        let line = known(name);
+        let secs: f64 = line
+            .split_whitespace()
+            .next()
+            .and_then(|t| t.parse().ok())
+            .unwrap_or_else(|| panic!("{name}: {line}"));
+        assert!(secs > 30.0 && secs <= 45.0, "{name}: {line}");
+    }
 }
 
 /// A valid scenario the bad-input cases edit; line numbers below refer to it.

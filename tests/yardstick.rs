@@ -7,6 +7,8 @@
 //! its third mover alone; State 2 as written can.
 
 use iaco_qdwa::combos::{Combo, QdwaSetup, RefineParams, known_future_time, run_combo};
+use iaco_qdwa::experiment::phases::at_phase;
+use iaco_qdwa::experiment::placement::{PlacementRule, place_movers};
 use iaco_qdwa::grid::Point;
 use iaco_qdwa::nav::Navigator;
 use iaco_qdwa::scenario::{self, Scenario};
@@ -94,9 +96,9 @@ fn movers_only_ever_cost_time() {
 }
 
 #[test]
-fn state_1_as_written_cannot_be_driven_along_its_route_and_its_third_mover_alone_blocks_it() {
+fn centred_state_1_cannot_be_driven_along_its_route_and_its_third_mover_alone_blocks_it() {
     let nav = Navigator::default();
-    let sc = scenario::load("dynamic-state1").unwrap();
+    let sc = scenario::load("dynamic-state1-centred").unwrap();
     let (path, _, _) = route_of("dynamic-state1");
     assert_eq!(known_future_time(&sc, &path, &nav).unwrap(), None);
     let mut third = sc.clone();
@@ -115,17 +117,143 @@ fn state_1_as_written_cannot_be_driven_along_its_route_and_its_third_mover_alone
 }
 
 #[test]
-fn state_2_as_written_can_be_driven_within_the_limit() {
+fn centred_state_2_and_the_rule_layouts_can_be_driven_within_the_limit() {
     let nav = Navigator::default();
-    let sc = scenario::load("dynamic-state2").unwrap();
     let (path, _, _) = route_of("dynamic-state2");
-    let t = known_future_time(&sc, &path, &nav)
-        .unwrap()
-        .expect("drivable");
-    assert!(t <= sc.spec.sim.time_limit, "{t}");
+    for name in ["dynamic-state2-centred", "dynamic-state1", "dynamic-state2"] {
+        let sc = scenario::load(name).unwrap();
+        let t = known_future_time(&sc, &path, &nav)
+            .unwrap()
+            .expect("drivable");
+        assert!(t <= sc.spec.sim.time_limit, "{name}: {t}");
+    }
     // The routes of the two states are the same (same map, same planner seed).
     let (path1, _, _) = route_of("dynamic-state1");
     assert_eq!(path, path1);
+}
+
+/// The embedded rule layouts keep to the placement rule of
+/// docs/scenarios.md: each mover alone stays within its budget at a quarter
+/// of the rule's 24 phases (every sixth; `examples/place_movers.rs` checks all
+/// 24), while the centred patrol it replaced exceeds it at some phase.
+#[test]
+fn the_rule_layouts_movers_each_cost_at_most_a_third_of_the_slack() {
+    let nav = Navigator::default();
+    let (path, _, _) = route_of("dynamic-state1");
+    let empty = without_movers("dynamic-state1");
+    let t_empty = known_future_time(&empty, &path, &nav).unwrap().unwrap();
+    let limit = empty.spec.sim.time_limit;
+    let budget = t_empty + (limit - t_empty) / 3.0;
+    let time_alone = |o: &iaco_qdwa::sim::Obstacle, j: usize| {
+        let iaco_qdwa::sim::Motion::Patrol { a, b, .. } = o.motion else {
+            panic!("a patrol");
+        };
+        let mut one = empty.clone();
+        one.obstacles = vec![at_phase(o, j as f64 * 2.0 * a.distance(b) / 24.0)];
+        known_future_time(&one, &path, &nav).unwrap()
+    };
+    for (placed, centred) in [
+        ("dynamic-state1", "dynamic-state1-centred"),
+        ("dynamic-state2", "dynamic-state2-centred"),
+    ] {
+        let placed = scenario::load(placed).unwrap();
+        let centred = scenario::load(centred).unwrap();
+        for (k, (o, c)) in placed.obstacles.iter().zip(&centred.obstacles).enumerate() {
+            for j in (0..24).step_by(6) {
+                let t = time_alone(o, j).unwrap_or(f64::INFINITY);
+                assert!(
+                    t <= budget,
+                    "{} mover {k} phase {j}: {t} > {budget}",
+                    placed.name
+                );
+            }
+            assert!(
+                (0..24).any(|j| time_alone(c, j).is_none_or(|t| t > budget)),
+                "{} mover {k}: the centred patrol is admissible",
+                centred.name
+            );
+        }
+    }
+}
+
+/// The rule itself on a small world: a mover patrolling across a corridor's
+/// route is moved along its lane to the nearest patrol that is admissible;
+/// every nearer candidate is over the budget.
+#[test]
+fn the_placement_rule_moves_a_blocking_mover_to_the_nearest_admissible_patrol() {
+    let text = r#"
+name = "placement"
+[map]
+rows = ["............", "............", "............", "............", "............", "............", "............", "............", "............", "............", "............"]
+[robot]
+start = [0.5, 5.5]
+[goal]
+position = [11.5, 5.5]
+[sensing]
+range = 4.0
+[sim]
+time_limit = 16.0
+[[obstacles]]
+position = [6.0, 4.0]
+patrol = [6.0, 7.0]
+speed = 0.5
+"#;
+    let sc = scenario::parse_scenario(
+        text,
+        std::path::Path::new("placement.toml"),
+        std::path::Path::new("."),
+        "placement",
+    )
+    .unwrap();
+    let placed = place_movers(&sc, &PlacementRule::default()).unwrap();
+    assert_eq!(placed.movers.len(), 1);
+    let m = &placed.movers[0];
+    assert!(m.admissible, "{m:?}");
+    let (last, rest) = m.tried.split_last().unwrap();
+    assert!(last.1.is_some_and(|t| t <= placed.budget), "{m:?}");
+    assert!(rest.iter().all(|c| c.1.is_none()), "{m:?}");
+    // Nearest first, and the centred patrol blocks the corridor.
+    assert_eq!(m.tried[0].0, 0.0);
+    assert!(m.tried.windows(2).all(|w| w[0].0.abs() <= w[1].0.abs()));
+    assert!(last.0.abs() > 0.0);
+    // The chosen patrol is the given one shifted along its lane, and the
+    // returned scenario carries it.
+    assert_eq!(m.chosen.0.x, 6.0);
+    assert!(((m.chosen.1.y - m.chosen.0.y) - 3.0).abs() < 1e-12);
+    assert_eq!(placed.scenario.obstacles[0].position, m.chosen.0);
+    // Independently: the chosen patrol alone at all 24 phases is within
+    // the budget.
+    let nav = Navigator::default();
+    let route = {
+        let astar =
+            iaco_qdwa::combos::global_planner(iaco_qdwa::global::PlannerKind::Astar, &sc).unwrap();
+        let (plan, _) = nav.plan_cells(&sc, astar.as_ref(), 0).unwrap();
+        iaco_qdwa::combos::waypoints(&sc, &plan, &nav, &RefineParams::default())
+    };
+    let mover = &placed.scenario.obstacles[0];
+    let mut one = placed.scenario.clone();
+    for j in 0..24 {
+        one.obstacles = vec![at_phase(mover, j as f64 * 6.0 / 24.0)];
+        let t = known_future_time(&one, &route, &nav).unwrap().unwrap();
+        assert!(t <= placed.budget, "phase {j}: {t}");
+    }
+    // Bad rule settings are bad input.
+    for rule in [
+        PlacementRule {
+            phases: 0,
+            ..PlacementRule::default()
+        },
+        PlacementRule {
+            step: f64::NAN,
+            ..PlacementRule::default()
+        },
+        PlacementRule {
+            share: -1.0,
+            ..PlacementRule::default()
+        },
+    ] {
+        assert!(place_movers(&sc, &rule).is_err());
+    }
 }
 
 mod search {

@@ -11,6 +11,7 @@ pub mod dynamic;
 pub mod local_planning;
 pub mod paper;
 pub mod phases;
+pub mod placement;
 pub mod static_planning;
 pub mod stats;
 pub mod training;

@@ -24,7 +24,7 @@ use crate::experiment::{ExperimentConfig, ExperimentOutput, derive_seed};
 use crate::grid::Point;
 use crate::rng::stream_rng;
 use crate::scenario::Scenario;
-use crate::sim::obstacle::Motion;
+use crate::sim::obstacle::{Motion, Obstacle};
 
 /// The stream of a run's mover phases, under the run seed.
 pub const PHASE_STREAM: u64 = 0x5048_4153_4553; // "PHASES"
@@ -36,31 +36,45 @@ pub const PHASE_STREAM: u64 = 0x5048_4153_4553; // "PHASES"
 pub fn with_random_phases(scenario: &Scenario, seed: u64) -> Scenario {
     let mut out = scenario.clone();
     for (k, o) in out.obstacles.iter_mut().enumerate() {
-        let Motion::Patrol { a, b, speed } = o.motion.clone() else {
+        let Motion::Patrol { a, b, .. } = o.motion else {
             continue;
         };
-        let len = a.distance(b);
-        if len <= 0.0 || speed <= 0.0 {
-            continue;
-        }
         let mut rng = stream_rng(seed, k as u64);
-        let u = rng.random::<f64>() * 2.0 * len;
-        let lerp =
-            |p: Point, q: Point, t: f64| Point::new(p.x + (q.x - p.x) * t, p.y + (q.y - p.y) * t);
-        let (start, points) = if u <= len {
-            let p = lerp(a, b, u / len);
-            (p, vec![p, b, a])
-        } else {
-            let p = lerp(b, a, (u - len) / len);
-            (p, vec![p, a, b])
-        };
-        o.position = start;
-        o.motion = Motion::Loop { points, speed };
+        let u = rng.random::<f64>() * 2.0 * a.distance(b);
+        *o = at_phase(o, u);
     }
     out
 }
 
-/// Run `i`'s world: its seed is the run seed of trial `i`.
+/// `obstacle` started `u` metres along its closed patrol `a -> b -> a`
+/// (`0 <= u <= 2 |ab|`; `u = 0` is the patrol as written) instead of at
+/// `a`: a patrol started at `p` on its way to `b` is the loop
+/// `p -> b -> a -> p`, on its way back to `a` the loop `p -> a -> b -> p`.
+/// Obstacles that do not patrol, or patrol a zero length or at zero
+/// speed, are returned unchanged.
+pub fn at_phase(obstacle: &Obstacle, u: f64) -> Obstacle {
+    let mut o = obstacle.clone();
+    let Motion::Patrol { a, b, speed } = o.motion else {
+        return o;
+    };
+    let len = a.distance(b);
+    if len <= 0.0 || speed <= 0.0 {
+        return o;
+    }
+    let lerp =
+        |p: Point, q: Point, t: f64| Point::new(p.x + (q.x - p.x) * t, p.y + (q.y - p.y) * t);
+    let (start, points) = if u <= len {
+        let p = lerp(a, b, u / len);
+        (p, vec![p, b, a])
+    } else {
+        let p = lerp(b, a, (u - len) / len);
+        (p, vec![p, a, b])
+    };
+    o.position = start;
+    o.motion = Motion::Loop { points, speed };
+    o
+}
+
 fn phase_seed(cfg: &ExperimentConfig, i: usize) -> u64 {
     derive_seed(derive_seed(cfg.seed, i as u64), PHASE_STREAM)
 }

@@ -68,6 +68,14 @@ static SCENARIOS: &[EmbeddedScenario] = &[
         "Sec. 5.3, Fig. 9, State 2: the State 1 map, movers patrol 6 m vertically (hybrids)"
     ),
     embedded!(
+        "dynamic-state1-centred",
+        "Sec. 5.3, Fig. 9, State 1, the centred layout: each 3 m patrol centred on the route (impossible)"
+    ),
+    embedded!(
+        "dynamic-state2-centred",
+        "Sec. 5.3, Fig. 9, State 2, the centred layout: each 6 m patrol centred on the route"
+    ),
+    embedded!(
         "dynamic-unknown-static",
         "Sec. 5.3, Fig. 8a: the dense map with three unknown static blocks on the route"
     ),
