@@ -37,6 +37,7 @@ use crate::error::{Error, Result};
 use crate::global::{GlobalPlanner, Plan};
 use crate::grid::distance::DistanceField;
 use crate::grid::{Grid, Point};
+use crate::local::yielding::YieldParams;
 use crate::local::{
     LocalContext, LocalPlanner, RobotState, SensedObstacle, Tracker, TrackerParams,
 };
@@ -65,6 +66,26 @@ pub struct NavParams {
     /// uninflated map when that has no path or blocks the start or goal;
     /// metres, negative disables inflation (default 0.1).
     pub plan_margin: f64,
+    /// What the robot does while an unknown obstacle is sensed (default
+    /// [`AvoidPolicy::Local`], Algorithm 1).
+    pub avoid: AvoidPolicy,
+    /// The yielding of [`AvoidPolicy::Yield`].
+    pub yielding: YieldParams,
+}
+
+/// Algorithm 1's avoid branch: who commands the robot while an unknown
+/// obstacle is sensed within R_s.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AvoidPolicy {
+    /// The local planner (DWA or QDWA), every cycle: the paper's reading.
+    #[default]
+    Local,
+    /// Beyond the paper: when only moving obstacles are sensed and the robot
+    /// is on its smooth reference, it keeps to the reference and yields by
+    /// speed alone while a passively safe speed exists
+    /// ([`crate::local::yielding`]); otherwise the local planner, as `local`.
+    Yield,
 }
 
 impl Default for NavParams {
@@ -75,6 +96,8 @@ impl Default for NavParams {
             prune_margin: 0.1,
             prune_window: 64,
             plan_margin: 0.1,
+            avoid: AvoidPolicy::Local,
+            yielding: YieldParams::default(),
         }
     }
 }
@@ -99,6 +122,9 @@ impl NavParams {
                 &format!("[1, {MAX_PRUNE_WINDOW}]"),
             ));
         }
+        self.yielding
+            .validate()
+            .map_err(|e| e.in_section("yielding"))?;
         if !self.plan_margin.is_finite() {
             return Err(Error::out_of_range(
                 "plan_margin",
@@ -242,6 +268,46 @@ impl Navigator {
         Ok((plan, clock.elapsed().as_secs_f64() * 1e3))
     }
 
+    /// Under [`AvoidPolicy::Yield`], the yielding command of this cycle, or
+    /// `None` when the local planner decides.
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the robot, its route and what it senses"
+    )]
+    fn yield_command(
+        &self,
+        perception: &crate::sim::Perception,
+        state: &RobotState,
+        reference: &crate::local::Reference,
+        progress: usize,
+        robot: &crate::scenario::RobotSpec,
+        grid: &Grid,
+        field: &DistanceField,
+        dt: f64,
+    ) -> Option<(f64, f64)> {
+        if self.params.avoid != AvoidPolicy::Yield
+            || !self.params.tracker.smooth
+            || !perception.cells.is_empty()
+            || reference.is_empty()
+        {
+            return None;
+        }
+        let offset = reference.points()[progress].distance(state.position());
+        let tracker = Tracker::new(self.params.tracker.clone());
+        let command = tracker.follow(state, reference, progress, robot, grid, field, dt);
+        crate::local::yielding::yield_command(
+            &self.params.yielding,
+            command,
+            state,
+            reference,
+            progress,
+            offset,
+            &perception.obstacles,
+            robot,
+            dt,
+        )
+    }
+
     /// Runs the episode on a given global path (see [`Navigator::plan`]).
     #[expect(clippy::too_many_arguments, reason = "the pieces of a planned episode")]
     pub fn run_planned(
@@ -372,6 +438,7 @@ impl Navigator {
                 p.observe(local, &ctx);
             }
             let clock = Instant::now();
+            let mut local_step = true;
             let command = match mode {
                 Mode::Track => {
                     let c = if self.params.tracker.smooth {
@@ -390,8 +457,25 @@ impl Navigator {
                     c
                 }
                 Mode::Avoid => {
-                    let c = local.control(&ctx);
+                    let yielded = self.yield_command(
+                        &perception,
+                        &state,
+                        &reference,
+                        progress,
+                        robot,
+                        &grid,
+                        &field,
+                        dt,
+                    );
+                    let c = match yielded {
+                        Some(c) => c,
+                        None => local.control(&ctx),
+                    };
                     metrics.local_ms += clock.elapsed().as_secs_f64() * 1e3;
+                    if yielded.is_some() {
+                        // Not the local planner's step: nothing for it to observe.
+                        local_step = false;
+                    }
                     c
                 }
             };
@@ -400,7 +484,7 @@ impl Navigator {
             }
             let t_before = sim.time();
             let result = sim.step(command, mode);
-            if mode == Mode::Avoid {
+            if mode == Mode::Avoid && local_step {
                 pending = Some(Pending {
                     state,
                     goal: local_goal,

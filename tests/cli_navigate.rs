@@ -128,3 +128,35 @@ fn the_summary_reports_the_known_future_yardstick() {
     assert!(secs > 30.0 && secs <= 45.0, "{two}");
     assert!(line("dynamic-state1-centred").contains("none"));
 }
+
+/// `--avoid yield` (beyond the paper) keeps to the route and yields by
+/// speed: on `dynamic-state2` as written it reaches the goal, with avoid
+/// steps (a mover was sensed); a bad value exits with status 2 naming the
+/// flag.
+#[test]
+fn avoid_yield_reaches_the_goal_on_state_2_and_bad_values_exit_2() {
+    let out = bin()
+        .args([
+            "navigate",
+            "dynamic-state2",
+            "--global",
+            "iaco",
+            "--avoid",
+            "yield",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["outcome"], "success");
+    let modes = v["trace"]["mode"].as_array().unwrap();
+    assert!(modes.iter().any(|m| m == "avoid"));
+    let out = bin()
+        .args(["navigate", "dynamic-state2", "--avoid", "swerve"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--avoid") && err.contains("yield"), "{err}");
+}

@@ -349,9 +349,12 @@ fn repeated_runs_are_flagged_and_distinct_runs_are_not() {
     };
     let notes = |name: &str| -> Vec<String> {
         let out = protocol(name).expect("protocol")(&cfg(3)).expect("runs");
+        // The yielding navigator's tables are left out: where the movers
+        // never slow it, its runs are one episode whatever their phases.
         out.results
             .tables
             .iter()
+            .filter(|t| !t.id.contains("yield"))
             .flat_map(|t| t.notes.clone())
             .filter(|n| n.contains("distinct episode"))
             .collect()

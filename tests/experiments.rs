@@ -82,7 +82,17 @@ fn dynamic_follows_the_design() {
         .iter()
         .map(|t| t["id"].as_str().unwrap())
         .collect();
-    assert_eq!(ids, ["table7-state1", "table7-state2"]);
+    assert_eq!(
+        ids,
+        [
+            "table7-state1",
+            "table7-state2",
+            "table7-state1-centred",
+            "table7-state2-centred",
+            "table7-yield-state1",
+            "table7-yield-state2",
+        ]
+    );
     for t in one["tables"].as_array().unwrap() {
         let algs: Vec<&str> = t["rows"]
             .as_array()
@@ -93,22 +103,27 @@ fn dynamic_follows_the_design() {
         assert_eq!(algs, ["aco-dwa", "pso-dwa", "iaco-qdwa"]);
         assert!(t["notes"].as_array().is_some_and(|n| !n.is_empty()));
     }
-    // Every failure is listed with its cause and position.
-    let fails = one["series"]["failures"].as_array().expect("failures");
-    let failed: u64 = one["tables"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .flat_map(|t| t["rows"].as_array().unwrap())
-        .map(|r| r["failures"].as_u64().unwrap())
-        .sum();
-    assert_eq!(fails.len() as u64, failed);
-    for f in fails {
-        assert!(f["cause"].is_string() && f["position"].is_array() && f["time_s"].is_number());
+    // Every failure is listed with its cause and position: those of the
+    // yielding navigator's tables in `yield/failures`.
+    for (series, yielding) in [("failures", false), ("yield/failures", true)] {
+        let fails = one["series"][series].as_array().expect(series);
+        let failed: u64 = one["tables"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|t| t["id"].as_str().unwrap().contains("yield") == yielding)
+            .flat_map(|t| t["rows"].as_array().unwrap())
+            .map(|r| r["failures"].as_u64().unwrap())
+            .sum();
+        assert_eq!(fails.len() as u64, failed, "{series}");
+        for f in fails {
+            assert!(f["cause"].is_string() && f["position"].is_array() && f["time_s"].is_number());
+        }
     }
     let report = std::fs::read_to_string(a.join("report.md")).unwrap();
     assert!(report.contains("Table 7") && report.contains("## Failures"));
     assert!(a.join("fig9-state1-iaco-qdwa.svg").is_file());
+    assert!(a.join("fig9-yield-state1-iaco-qdwa.svg").is_file());
     let _ = std::fs::remove_dir_all(&a);
 }
 

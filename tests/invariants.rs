@@ -38,7 +38,7 @@ use iaco_qdwa::error::ErrorKind;
 use iaco_qdwa::global::registry::{PlannerParams, planner};
 use iaco_qdwa::global::{AcoParams, Plan, PlannerKind, PsoParams};
 use iaco_qdwa::grid::{Cell, Grid, line_of_sight};
-use iaco_qdwa::nav::{Episode, NavParams, Navigator};
+use iaco_qdwa::nav::{AvoidPolicy, Episode, NavParams, Navigator};
 use iaco_qdwa::scenario::parse_scenario;
 use iaco_qdwa::sim::{Mode, Outcome};
 use proptest::prelude::*;
@@ -1509,6 +1509,24 @@ fn check_navigators(world: &World) -> Result<(), TestCaseError> {
         .map_err(|e| TestCaseError::fail(format!("{combo}: error {e}")))?;
         check_episode(world, &run.episode, &combo.name())?;
     }
+    // IACO-QDWA with the yielding navigator (beyond the paper): the same
+    // rules hold, avoid mode included (yielding is recorded as avoid).
+    let yielding = Navigator::new(NavParams {
+        avoid: AvoidPolicy::Yield,
+        ..NavParams::default()
+    })
+    .expect("valid navigator");
+    let combo = Combo::new(PlannerKind::Iaco, LocalKind::Qdwa);
+    let run = run_combo(
+        &sc,
+        combo,
+        world.seed,
+        &QdwaSetup::Train(1),
+        &yielding,
+        &RefineParams::default(),
+    )
+    .map_err(|e| TestCaseError::fail(format!("{combo} (yield): error {e}")))?;
+    check_episode(world, &run.episode, "iaco-qdwa (yield)")?;
     // A* with DWA through the navigator itself, pruning on or off, with
     // any plan margin (negative: no inflation).
     let nav = Navigator::new(NavParams {

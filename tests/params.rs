@@ -8,6 +8,7 @@ use std::path::Path;
 
 use iaco_qdwa::global::{AcoParams, PsoParams};
 use iaco_qdwa::grid::inflate::InflationLayer;
+use iaco_qdwa::local::yielding::YieldParams;
 use iaco_qdwa::local::{DwaParams, QdwaParams, TrackerParams};
 use iaco_qdwa::nav::NavParams;
 use iaco_qdwa::scenario::{RobotSpec, embedded, parse_scenario};
@@ -578,6 +579,36 @@ fn library_only_parameters_are_validated() {
     let mut t = NavParams::default();
     t.tracker.arc_margin = f64::NAN;
     assert!(t.validate().unwrap_err().to_string().contains("arc_margin"));
+    for (name, y) in [
+        (
+            "hold",
+            YieldParams {
+                hold: f64::NAN,
+                ..YieldParams::default()
+            },
+        ),
+        (
+            "hold",
+            YieldParams {
+                hold: 61.0,
+                ..YieldParams::default()
+            },
+        ),
+        (
+            "margin",
+            YieldParams {
+                margin: -0.1,
+                ..YieldParams::default()
+            },
+        ),
+    ] {
+        let t = NavParams {
+            yielding: y,
+            ..NavParams::default()
+        };
+        let e = t.validate().unwrap_err().to_string();
+        assert!(e.contains(name) && e.contains("yielding"), "{name}: {e}");
+    }
     for (name, p) in [
         (
             "margin",
@@ -952,6 +983,16 @@ fn every_documented_default_matches_the_code() {
                 (
                     "NavParams::default().tracker",
                     to(&NavParams::default().tracker),
+                ),
+            ],
+        ),
+        (
+            "`local::yielding::YieldParams`",
+            vec![
+                ("YieldParams::default", to(&YieldParams::default())),
+                (
+                    "NavParams::default().yielding",
+                    to(&NavParams::default().yielding),
                 ),
             ],
         ),

@@ -22,7 +22,7 @@ use iaco_qdwa::global::PlannerKind;
 use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
 use iaco_qdwa::local::qdwa::Mode as QdwaMode;
 use iaco_qdwa::local::qtable::QTable;
-use iaco_qdwa::nav::{Episode, Navigator, StraightLine};
+use iaco_qdwa::nav::{AvoidPolicy, Episode, NavParams, Navigator, StraightLine};
 use iaco_qdwa::render::{Format, render_run_map, render_speed, replay_html};
 use iaco_qdwa::scenario::Scenario;
 
@@ -38,6 +38,12 @@ pub struct NavigateArgs {
     /// The local planner: `dwa` or `qdwa` (the scenario's `[dwa]`/`[qdwa]` sections).
     #[arg(long, value_name = "dwa|qdwa", default_value = "dwa")]
     pub local: String,
+    /// While an unknown obstacle is sensed: `local` hands every cycle to the
+    /// local planner (Algorithm 1); `yield` first keeps to the route and
+    /// yields to moving obstacles by speed (beyond the paper,
+    /// docs/algorithms.md "Yielding to moving obstacles").
+    #[arg(long, value_name = "local|yield", default_value = "local")]
+    pub avoid: String,
     /// The seed of the episode (global planner and learner streams).
     #[arg(long, value_name = "S", default_value_t = 0)]
     pub seed: u64,
@@ -60,6 +66,18 @@ pub struct NavigateArgs {
     /// iaco-qdwa (no `.iaco-qdwa-output.json`); its other files are kept.
     #[arg(long, requires = "out")]
     pub force: bool,
+}
+
+/// The `--avoid` value.
+fn avoid_policy(name: &str) -> Result<AvoidPolicy, Error> {
+    match name {
+        "local" => Ok(AvoidPolicy::Local),
+        "yield" => Ok(AvoidPolicy::Yield),
+        other => Err(Error::bad_input(format!(
+            "unknown avoid policy `{other}`, expected `local` or `yield`"
+        ))
+        .with_field("--avoid")),
+    }
 }
 
 /// Loads a scenario by path or embedded name.
@@ -100,7 +118,10 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         )?),
         None => None,
     };
-    let nav = Navigator::default();
+    let nav = Navigator::new(NavParams {
+        avoid: avoid_policy(&args.avoid)?,
+        ..NavParams::default()
+    })?;
     let episode = if args.global == "straight" {
         let table = args.qtable.as_deref().map(QTable::load).transpose()?;
         let mode = if table.is_some() {
@@ -156,7 +177,7 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
     let text = if args.json {
         json()? + "\n"
     } else {
-        summary(&episode) + &super::known_future_line(&scenario, &episode, &nav)
+        summary(&episode, &args.avoid) + &super::known_future_line(&scenario, &episode, &nav)
     };
     // A closed pipe (`| head`) is not an error of the run.
     let mut out = std::io::stdout().lock();
@@ -176,6 +197,8 @@ fn manifest_args(args: &NavigateArgs) -> Vec<String> {
         args.global.clone(),
         "--local".to_string(),
         args.local.clone(),
+        "--avoid".to_string(),
+        args.avoid.clone(),
         "--seed".to_string(),
         args.seed.to_string(),
     ];
@@ -189,13 +212,13 @@ fn manifest_args(args: &NavigateArgs) -> Vec<String> {
     v
 }
 
-fn summary(e: &Episode) -> String {
+fn summary(e: &Episode, avoid: &str) -> String {
     use std::fmt::Write as _;
     let m = &e.metrics;
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{} with {}+{} (seed {}): {}",
+        "{} with {}+{} (seed {}, avoid {avoid}): {}",
         e.scenario,
         e.global,
         e.local,

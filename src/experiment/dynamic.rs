@@ -50,12 +50,60 @@ use crate::experiment::{
     fmt_num, run_trials, table_markdown,
 };
 use crate::global::PlannerKind;
-use crate::nav::{Episode, Navigator};
+use crate::nav::{AvoidPolicy, Episode, NavParams, Navigator};
 use crate::scenario::Scenario;
 use crate::sim::Outcome;
 
-/// The two states of Section 5.3.
-pub const STATES: [&str; 2] = ["dynamic-state1", "dynamic-state2"];
+/// The two states of Section 5.3 in the default layout, then in the
+/// centred layout (`docs/scenarios.md`: the paper's figure is lost, both
+/// readings of where the movers patrol are measured).
+pub const STATES: [&str; 4] = [
+    "dynamic-state1",
+    "dynamic-state2",
+    "dynamic-state1-centred",
+    "dynamic-state2-centred",
+];
+
+/// The states the yielding navigator is measured on (beyond the paper): the
+/// default layout.
+pub const YIELD_STATES: [&str; 2] = ["dynamic-state1", "dynamic-state2"];
+
+/// The navigator of the yielding tables: the default one with
+/// [`AvoidPolicy::Yield`] (`docs/algorithms.md`, "Yielding").
+pub fn yield_navigator() -> Navigator {
+    Navigator {
+        params: NavParams {
+            avoid: AvoidPolicy::Yield,
+            ..NavParams::default()
+        },
+    }
+}
+
+/// The scenarios of `scenarios` the yielding navigator is measured on.
+pub fn yield_states(scenarios: &[Scenario]) -> Vec<Scenario> {
+    scenarios
+        .iter()
+        .filter(|s| YIELD_STATES.contains(&s.name.as_str()))
+        .cloned()
+        .collect()
+}
+
+/// The id suffix and the title of the table of `scenario` (`state1`,
+/// `State 1`; `state1-centred`, `State 1, centred layout`).
+pub fn state_label(scenario: &str) -> (String, String) {
+    let id = scenario.trim_start_matches("dynamic-").to_string();
+    let state = id.trim_start_matches("state");
+    let title = match state.strip_suffix("-centred") {
+        Some(n) => format!("State {n}, centred layout"),
+        None => format!("State {state}"),
+    };
+    (id, title)
+}
+
+/// Whether `scenario` is State 1 of either layout.
+fn is_state1(scenario: &str) -> bool {
+    scenario == STATES[0] || scenario == STATES[2]
+}
 /// Runs per algorithm and state (the paper's 30).
 pub const DEFAULT_RUNS: usize = 30;
 /// The algorithms of Table 7, in order.
@@ -118,7 +166,7 @@ pub fn run_blocks(
     pairs: &[(&Scenario, Combo)],
     runs: usize,
 ) -> Result<Vec<Block>> {
-    run_blocks_with(cfg, pairs, runs, None, &[])
+    run_blocks_with(cfg, pairs, runs, None, &[], &Navigator::default())
 }
 
 /// A function giving run `i`'s world from a block's scenario.
@@ -127,15 +175,16 @@ pub type Variant<'a> = &'a (dyn Fn(&Scenario, usize) -> Scenario + Sync);
 /// [`run_blocks`], with run `i` of every pair on `variant(scenario, i)`
 /// when given (QDWA still trains once on the scenario itself), reusing the
 /// QDWA training of a block of `trained` with the same scenario and
-/// combination (same config, so the same table) instead of training again.
+/// combination (same config and navigator, so the same table) instead of
+/// training again. Every run, training and yardstick uses `nav`.
 pub fn run_blocks_with(
     cfg: &ExperimentConfig,
     pairs: &[(&Scenario, Combo)],
     runs: usize,
     variant: Option<Variant>,
     trained: &[Block],
+    nav: &Navigator,
 ) -> Result<Vec<Block>> {
-    let nav = Navigator::default();
     let refine = RefineParams::default();
     // QDWA's tables: one per (scenario, combination), from the base seed.
     let trainings: Vec<Result<Option<TrainedTable>>> =
@@ -155,7 +204,7 @@ pub fn run_blocks_with(
                 combo,
                 derive_seed(cfg.seed, TRAINING_RUN),
                 TRAIN_EPISODES,
-                &nav,
+                nav,
                 &refine,
             )
         });
@@ -176,7 +225,7 @@ pub fn run_blocks_with(
             combo,
             derive_seed(cfg.seed, i as u64),
             &setups[p],
-            &nav,
+            nav,
             &refine,
         )
     });
@@ -216,7 +265,7 @@ pub fn run_blocks_with(
         known_future_time(
             varied.as_ref().unwrap_or(pairs[p].0),
             &results[k].episode.global_path,
-            &nav,
+            nav,
         )
     });
     let yardsticks: Vec<Option<f64>> = yardsticks.into_iter().collect::<Result<_>>()?;
@@ -594,18 +643,18 @@ pub fn state_table(
     (table, all_failures)
 }
 
-/// [`state_table`] of every scenario with [`ALGORITHMS`]; `label(k)` is the
-/// id and title of the table of `scenarios[k]`.
+/// [`state_table`] of every scenario with [`ALGORITHMS`]; `label(name)` is
+/// the id and title of the table of the scenario `name`.
 pub fn state_tables(
     scenarios: &[Scenario],
     blocks: &[Block],
     variant: Option<Variant>,
-    label: impl Fn(usize) -> (String, String),
+    label: impl Fn(&str) -> (String, String),
 ) -> (Vec<Table>, Vec<Failure>) {
     let mut tables = Vec::new();
     let mut all_failures = Vec::new();
-    for (k, sc) in scenarios.iter().enumerate() {
-        let (id, title) = label(k);
+    for sc in scenarios {
+        let (id, title) = label(&sc.name);
         let (table, fails) = state_table(sc, blocks, &ALGORITHMS, variant, id, title);
         tables.push(table);
         all_failures.extend(fails);
@@ -617,17 +666,36 @@ pub fn state_tables(
 /// [`ALGORITHMS`]: [`state_tables`] with the paper's claims checked first in
 /// the notes, and in State 1 the paper's IACO-QDWA success rate (Table 8).
 pub fn tables(scenarios: &[Scenario], blocks: &[Block]) -> (Vec<Table>, Vec<Failure>) {
-    let (mut tables, fails) = state_tables(scenarios, blocks, None, |k| {
+    tables_labelled(scenarios, blocks, None, |name| {
+        let (id, title) = state_label(name);
         (
-            format!("table7-state{}", k + 1),
-            format!(
-                "Table 7: ACO-DWA, PSO-DWA and IACO-QDWA on the dense dynamic map, State {}",
-                k + 1
-            ),
+            format!("table7-{id}"),
+            format!("Table 7: ACO-DWA, PSO-DWA and IACO-QDWA on the dense dynamic map, {title}"),
         )
-    });
+    })
+}
+
+/// The tables of the yielding navigator (beyond the paper), like [`tables`].
+pub fn yield_tables(scenarios: &[Scenario], blocks: &[Block]) -> (Vec<Table>, Vec<Failure>) {
+    tables_labelled(scenarios, blocks, None, |name| {
+        let (id, title) = state_label(name);
+        (
+            format!("table7-yield-{id}"),
+            format!("Beyond the paper: Table 7 with the yielding navigator, {title}"),
+        )
+    })
+}
+
+/// [`tables`] with the ids and titles of `label` and runs on `variant`.
+pub fn tables_labelled(
+    scenarios: &[Scenario],
+    blocks: &[Block],
+    variant: Option<Variant>,
+    label: impl Fn(&str) -> (String, String),
+) -> (Vec<Table>, Vec<Failure>) {
+    let (mut tables, fails) = state_tables(scenarios, blocks, variant, label);
     for t in &mut tables {
-        let state1 = t.scenario == STATES[0];
+        let state1 = is_state1(&t.scenario);
         if state1 {
             for r in t.rows.iter_mut().filter(|r| r.algorithm == "iaco-qdwa") {
                 r.paper
@@ -709,7 +777,16 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
     let runs = run_count(cfg)?;
     let scenarios = load_states()?;
     let blocks = run_blocks(cfg, &table7_pairs(&scenarios), runs)?;
-    output(cfg, runs, &scenarios, &blocks)
+    let yielding = yield_states(&scenarios);
+    let yield_blocks = run_blocks_with(
+        cfg,
+        &table7_pairs(&yielding),
+        runs,
+        None,
+        &[],
+        &yield_navigator(),
+    )?;
+    output(cfg, runs, &scenarios, &blocks, &yield_blocks)
 }
 
 /// The scenarios of [`STATES`].
@@ -725,28 +802,69 @@ pub fn table7_pairs(scenarios: &[Scenario]) -> Vec<(&Scenario, Combo)> {
         .collect()
 }
 
-/// The output of the protocol from its blocks.
+/// The output of the protocol from its blocks (`yield_blocks`: those of
+/// the yielding navigator on [`YIELD_STATES`]).
 pub fn output(
     cfg: &ExperimentConfig,
     runs: usize,
     scenarios: &[Scenario],
     blocks: &[Block],
+    yield_blocks: &[Block],
 ) -> Result<ExperimentOutput> {
-    let (tables, fails) = tables(scenarios, blocks);
-    let files = figures(scenarios, blocks, "fig9-")?;
+    let (mut tables, fails) = tables(scenarios, blocks);
+    let mut files = figures(scenarios, blocks, "fig9-")?;
+    let yielding = yield_states(scenarios);
+    let (ytables, yfails) = yield_tables(&yielding, yield_blocks);
+    files.extend(figures(&yielding, yield_blocks, "fig9-yield-")?);
     let mut md = format!(
         "# Experiment `dynamic`: the hybrid planners on the dense dynamic map (Section 5.3)\n\n\
-         States `dynamic-state1` and `dynamic-state2`, {runs} runs per algorithm and state, base seed {}. \
+         {}, {runs} runs per algorithm and state, base seed {}. \
          Run i of every algorithm uses seed derive_seed(seed, i); QDWA's table is trained once per state inside the experiment (at most {TRAIN_EPISODES} episodes, from the base seed) and every run goes on learning online from it. \
          Success: goal without collision within {} s. Lengths and times to goal over successful runs.\n\n",
+        states_text(scenarios),
         cfg.seed,
         time_limit_text(scenarios)
     );
     md.push_str(&report_body(&tables, &fails, blocks));
-    md.push_str("Figure 9 (run 0 of each algorithm and state): `fig9-*.svg`, with run files `fig9-*.json`.\n");
-    Ok(state_output(
-        "dynamic", cfg, runs, tables, &fails, md, files,
-    ))
+    md.push_str("Figure 9 (run 0 of each algorithm and state): `fig9-*.svg`, with run files `fig9-*.json`.\n\n");
+    md.push_str(&yield_section(
+        &ytables,
+        &yfails,
+        yield_blocks,
+        "fig9-yield-",
+    ));
+    tables.extend(ytables);
+    let mut out = state_output("dynamic", cfg, runs, tables, &fails, md, files);
+    out.results
+        .series
+        .insert("yield/failures".to_string(), json!(yfails));
+    Ok(out)
+}
+
+/// The report section of the yielding navigator's tables.
+/// `prefix`: the file prefix of its trajectories, empty when none are written.
+pub fn yield_section(
+    tables: &[Table],
+    fails: &[Failure],
+    blocks: &[Block],
+    prefix: &str,
+) -> String {
+    let mut md = String::from(
+        "## Beyond the paper: the yielding navigator\n\n\
+         The same protocol with `avoid = \"yield\"` (`docs/algorithms.md`, \"Yielding\"): while only moving \
+         obstacles are sensed and the robot is on its route, it keeps to the route and chooses its speed so that it \
+         can always brake to a stop clear of them (predicted at constant velocity), braking hard when it cannot; \
+         the local planner (DWA or QDWA) takes over off the route and for obstacles that stand still. On the default \
+         layout only. Its failures are the series `yield/failures`.\n\n",
+    );
+    md.push_str(&report_body(tables, fails, blocks));
+    if !prefix.is_empty() {
+        let _ = writeln!(
+            md,
+            "Trajectories (run 0 of each algorithm and state): `{prefix}*.svg`, with run files `{prefix}*.json`.\n"
+        );
+    }
+    md
 }
 
 /// The output of a hybrid protocol: its tables, its failure list as the
@@ -773,6 +891,15 @@ pub fn state_output(
         markdown,
         files,
     }
+}
+
+/// The scenarios of a hybrid protocol, for a report's intro.
+pub fn states_text(scenarios: &[Scenario]) -> String {
+    let names: Vec<String> = scenarios.iter().map(|s| format!("`{}`", s.name)).collect();
+    format!(
+        "States {} (the default layout, placed by the rule of docs/scenarios.md, then the centred layout with each route crossing in the middle of its patrol)",
+        names.join(", ")
+    )
 }
 
 /// The time limit of the scenarios' runs, for a report's intro (seconds, the

@@ -113,6 +113,15 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         pairs.extend(combos.into_iter().map(|c| (sc, c)));
     }
     let blocks = dynamic::run_blocks(cfg, &pairs, runs)?;
+    let yielding = dynamic::yield_states(&scenarios);
+    let yield_blocks = dynamic::run_blocks_with(
+        cfg,
+        &dynamic::table7_pairs(&yielding),
+        runs,
+        None,
+        &[],
+        &dynamic::yield_navigator(),
+    )?;
     let dynamic_blocks: Vec<dynamic::Block> = blocks
         .iter()
         .filter(|b| ALGORITHMS.contains(&b.combo))
@@ -120,7 +129,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         .collect();
     let (tb, md) = absorb(
         "dynamic",
-        dynamic::output(cfg, runs, &scenarios, &dynamic_blocks)?,
+        dynamic::output(cfg, runs, &scenarios, &dynamic_blocks, &yield_blocks)?,
         &mut series,
         &mut files,
     );
@@ -155,7 +164,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
     let t = Instant::now();
     let (tb, md) = absorb(
         "phases",
-        phases::run_reusing(cfg, &blocks)?,
+        phases::run_reusing(cfg, &blocks, &yield_blocks)?,
         &mut series,
         &mut files,
     );

@@ -22,6 +22,7 @@ use crate::error::Result;
 use crate::experiment::dynamic::{self, Block, run_blocks_with};
 use crate::experiment::{ExperimentConfig, ExperimentOutput, derive_seed};
 use crate::grid::Point;
+use crate::nav::Navigator;
 use crate::rng::stream_rng;
 use crate::scenario::Scenario;
 use crate::sim::obstacle::{Motion, Obstacle};
@@ -87,17 +88,39 @@ fn world_of(cfg: &ExperimentConfig) -> impl Fn(&Scenario, usize) -> Scenario + S
 
 /// Runs the protocol (see the module documentation).
 pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
-    run_reusing(cfg, &[])
+    run_reusing(cfg, &[], &[])
 }
 
-/// [`run`], reusing the QDWA trainings of `trained` (blocks of Table 7 run
-/// with the same config: the same tables) instead of training again.
-pub fn run_reusing(cfg: &ExperimentConfig, trained: &[Block]) -> Result<ExperimentOutput> {
+/// [`run`], reusing the QDWA trainings of `trained` and `trained_yield`
+/// (blocks of Table 7 run with the same config, with the default and the
+/// yielding navigator: the same tables) instead of training again.
+pub fn run_reusing(
+    cfg: &ExperimentConfig,
+    trained: &[Block],
+    trained_yield: &[Block],
+) -> Result<ExperimentOutput> {
     let runs = dynamic::run_count(cfg)?;
     let scenarios = dynamic::load_states()?;
     let pairs = dynamic::table7_pairs(&scenarios);
-    let blocks = run_blocks_with(cfg, &pairs, runs, Some(&world_of(cfg)), trained)?;
-    output(cfg, runs, &scenarios, &blocks)
+    let world = world_of(cfg);
+    let blocks = run_blocks_with(
+        cfg,
+        &pairs,
+        runs,
+        Some(&world),
+        trained,
+        &Navigator::default(),
+    )?;
+    let yielding = dynamic::yield_states(&scenarios);
+    let yield_blocks = run_blocks_with(
+        cfg,
+        &dynamic::table7_pairs(&yielding),
+        runs,
+        Some(&world),
+        trained_yield,
+        &dynamic::yield_navigator(),
+    )?;
+    output(cfg, runs, &scenarios, &blocks, &yield_blocks)
 }
 
 /// The tables and the report of the protocol from its blocks.
@@ -106,28 +129,48 @@ pub fn output(
     runs: usize,
     scenarios: &[Scenario],
     blocks: &[Block],
+    yield_blocks: &[Block],
 ) -> Result<ExperimentOutput> {
     // Each failed run is classified on its own world.
-    let (tables, all_fails) = dynamic::state_tables(scenarios, blocks, Some(&world_of(cfg)), |k| {
-        (
-            format!("table7-phases-state{}", k + 1),
-            format!(
-                "Beyond the paper: Table 7 with random mover phases, State {}",
-                k + 1
-            ),
-        )
-    });
+    let (tables, all_fails) =
+        dynamic::state_tables(scenarios, blocks, Some(&world_of(cfg)), |name| {
+            let (id, title) = dynamic::state_label(name);
+            (
+                format!("table7-phases-{id}"),
+                format!("Beyond the paper: Table 7 with random mover phases, {title}"),
+            )
+        });
     let mut md = format!(
         "# Experiment `dynamic-phases`: Table 7 with random mover phases (beyond the paper)\n\n\
-         States `dynamic-state1` and `dynamic-state2`, {runs} runs per algorithm and state, base seed {}. \
+         {}, {runs} runs per algorithm and state, base seed {}. \
          Run i of every algorithm uses seed derive_seed(seed, i) and starts each mover at a point and direction of its patrol \
          drawn from derive_seed(derive_seed(seed, i), PHASE_STREAM): the same draw for every algorithm in run i. \
          QDWA's table is trained once per state on the scenario as written. Success: goal without collision within {} s.\n\n",
+        dynamic::states_text(scenarios),
         cfg.seed,
         dynamic::time_limit_text(scenarios)
     );
     md.push_str(&dynamic::report_body(&tables, &all_fails, blocks));
-    Ok(dynamic::state_output(
+    let yielding = dynamic::yield_states(scenarios);
+    let (ytables, yfails) = dynamic::state_tables(
+        &yielding,
+        yield_blocks,
+        Some(&world_of(cfg)),
+        |name| {
+            let (id, title) = dynamic::state_label(name);
+            (
+                format!("table7-phases-yield-{id}"),
+                format!(
+                    "Beyond the paper: Table 7 with random mover phases and the yielding navigator, {title}"
+                ),
+            )
+        },
+    );
+    md.push('\n');
+    md.push_str(&dynamic::yield_section(&ytables, &yfails, yield_blocks, ""));
+    let mut tables = tables;
+    tables.extend(ytables);
+    let mut out = dynamic::state_output(
         "dynamic-phases",
         cfg,
         runs,
@@ -135,7 +178,11 @@ pub fn output(
         &all_fails,
         md,
         Vec::new(),
-    ))
+    );
+    out.results
+        .series
+        .insert("yield/failures".to_string(), serde_json::json!(yfails));
+    Ok(out)
 }
 
 #[cfg(test)]

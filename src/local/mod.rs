@@ -31,6 +31,7 @@ pub mod reward;
 pub mod speed_plan;
 pub mod state;
 pub mod tracker;
+pub mod yielding;
 
 pub use dwa::{Dwa, DynamicWindow, Evaluation, Sample};
 pub use dwa_params::DwaParams;

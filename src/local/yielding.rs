@@ -1,0 +1,353 @@
+//! Yielding to moving obstacles along the route (beyond the paper): the
+//! navigator's `avoid = "yield"` policy ([`crate::nav::AvoidPolicy`]).
+//!
+//! When only moving obstacles are sensed and the robot is within
+//! [`MAX_OFFSET`] of its smooth reference, the robot keeps to the reference
+//! and chooses only its speed: the fastest of [`LEVELS`] + 1 speeds, from the
+//! tracker's down to the hardest braking, from which it stays **passively
+//! safe**: driving at that speed for 0, 1, 2, 3 or 4 s ([`GO_TIMES`]; at least
+//! one period), then braking along the reference at `0.8 a_max` to a stop and
+//! standing there for `hold` seconds, it keeps `robot radius + obstacle
+//! radius + margin` (plus its present offset from the reference; no margin
+//! for the hardest braking) from every sensed obstacle, each predicted to
+//! move on at its present velocity; an obstacle already closer than that may
+//! not come closer. When no speed is, the robot brakes as hard as it can
+//! along the reference (`fallback = "brake"`, the default) or hands the cycle
+//! to the local planner (`fallback = "local"`). When the robot is off the
+//! reference, an obstacle stands still or an unknown cell is sensed, the
+//! local planner (DWA or QDWA) decides, as in Algorithm 1. This is the
+//! path-velocity decomposition of Kant and Zucker (1986) with the
+//! passive-safety test of a braking manoeuvre.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::grid::Point;
+use crate::local::{DynamicWindow, Reference, RobotState, SensedObstacle};
+use crate::scenario::RobotSpec;
+
+/// Braking deceleration as a fraction of `max_accel` (the tracker's).
+const BRAKE_FRACTION: f64 = 0.8;
+/// Speeds tried, from the tracker's down to the hardest braking, less one.
+pub const LEVELS: usize = 8;
+/// Seconds at the chosen speed before braking, of the manoeuvres tried
+/// (the first is one period: brake at once).
+pub const GO_TIMES: [f64; 5] = [0.0, 1.0, 2.0, 3.0, 4.0];
+/// Largest offset from the reference at which the robot yields, metres.
+pub const MAX_OFFSET: f64 = 1.0;
+/// Below this speed an obstacle counts as standing still, m/s.
+pub const STILL_SPEED: f64 = 0.05;
+
+/// What the robot does when no speed is passively safe.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Fallback {
+    /// Brake as hard as it can along the reference (default).
+    #[default]
+    Brake,
+    /// Hand the cycle to the local planner (DWA or QDWA), as Algorithm 1.
+    Local,
+}
+
+/// The yielding parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct YieldParams {
+    /// Seconds the stopped robot must stay clear after braking (default 2.0).
+    pub hold: f64,
+    /// Clearance kept beyond the two radii by any speed but the hardest
+    /// braking, metres (default 0.1).
+    pub margin: f64,
+    /// What happens when no speed is passively safe (default `brake`).
+    pub fallback: Fallback,
+}
+
+impl Default for YieldParams {
+    fn default() -> Self {
+        YieldParams {
+            hold: 2.0,
+            margin: 0.1,
+            fallback: Fallback::Brake,
+        }
+    }
+}
+
+impl YieldParams {
+    /// Checks every parameter against its documented range.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.hold.is_finite() && (0.0..=60.0).contains(&self.hold)) {
+            return Err(Error::out_of_range("hold", self.hold, "[0, 60]"));
+        }
+        if !(self.margin.is_finite() && self.margin >= 0.0) {
+            return Err(Error::out_of_range("margin", self.margin, "[0, inf)"));
+        }
+        Ok(())
+    }
+}
+
+/// Whether the robot may yield: every sensed obstacle moves.
+pub fn all_moving(sensed: &[SensedObstacle]) -> bool {
+    sensed
+        .iter()
+        .all(|o| o.velocity.x.hypot(o.velocity.y) >= STILL_SPEED)
+}
+
+/// Whether driving at `v1` from arc length `s0` for `go` seconds (at least
+/// one period), then braking to a stop and holding, keeps clear of `sensed`.
+#[expect(clippy::too_many_arguments, reason = "the manoeuvre and its world")]
+fn passively_safe(
+    reference: &Reference,
+    s0: f64,
+    v1: f64,
+    go: f64,
+    sensed: &[SensedObstacle],
+    robot: &RobotSpec,
+    dt: f64,
+    clearance: f64,
+    hold: f64,
+) -> bool {
+    let brake = BRAKE_FRACTION * robot.max_accel;
+    let go_steps = ((go / dt).round() as usize).max(1);
+    let t_stop = go_steps as f64 * dt + v1 / brake;
+    let steps = ((t_stop + hold) / dt).ceil() as usize;
+    let mut s = s0;
+    let mut v = v1;
+    // An obstacle already closer than the clearance may not come closer.
+    let p0 = reference.point_at(s0);
+    let need: Vec<f64> = sensed
+        .iter()
+        .map(|o| (clearance + o.radius).min(p0.distance(o.position) - 1e-9))
+        .collect();
+    for k in 0..=steps {
+        let t = k as f64 * dt;
+        let p = reference.point_at(s);
+        for (o, &need) in sensed.iter().zip(&need) {
+            let q = Point::new(
+                o.position.x + o.velocity.x * t,
+                o.position.y + o.velocity.y * t,
+            );
+            if p.distance(q) < need {
+                return false;
+            }
+        }
+        if s >= reference.length() {
+            // At the route's end: the robot stops there.
+            v = 0.0;
+        }
+        // `go` seconds at v1, then braking.
+        if k < go_steps {
+            s += v * dt;
+        } else {
+            let v_next = (v - brake * dt).max(0.0);
+            s += 0.5 * (v + v_next) * dt;
+            v = v_next;
+        }
+    }
+    true
+}
+
+/// The yielding command, or `None` when the local planner must decide
+/// (see the module documentation).
+/// `command` is the tracker's command on the reference at sample `k` (the
+/// robot's progress); `offset` is the robot's distance from that sample.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the robot, its route and what it senses"
+)]
+pub fn yield_command(
+    params: &YieldParams,
+    command: (f64, f64),
+    state: &RobotState,
+    reference: &Reference,
+    k: usize,
+    offset: f64,
+    sensed: &[SensedObstacle],
+    robot: &RobotSpec,
+    dt: f64,
+) -> Option<(f64, f64)> {
+    if offset > MAX_OFFSET || reference.is_empty() || !all_moving(sensed) {
+        return None;
+    }
+    let s0 = reference.s_at(k);
+    let clearance = robot.radius + offset;
+    let lowest = (state.v - robot.max_accel * dt).max(robot.min_speed.max(0.0));
+    let top = command.0.max(lowest);
+    // The tracker's turn, scaled to a slower speed's curvature (the
+    // pursuit's own rule, `omega = kappa max(v, 0.3)`).
+    let turn = |v1: f64| {
+        if command.0 > 0.3 {
+            command.1 * (v1.max(0.3) / command.0).min(1.0)
+        } else {
+            command.1
+        }
+    };
+    for level in 0..=LEVELS {
+        let v1 = top - (top - lowest) * level as f64 / LEVELS as f64;
+        // The hardest braking keeps the two radii; any faster speed also
+        // the margin, so that a speed chosen now still leaves a safe
+        // braking next period.
+        let margin = if level == LEVELS { 0.0 } else { params.margin };
+        let safe = GO_TIMES.iter().any(|&go| {
+            passively_safe(
+                reference,
+                s0,
+                v1,
+                go,
+                sensed,
+                robot,
+                dt,
+                clearance + margin,
+                params.hold,
+            )
+        });
+        if safe {
+            let window = DynamicWindow::of(robot, state.v, state.omega, dt);
+            return Some(window.clamp(v1, turn(v1)));
+        }
+    }
+    match params.fallback {
+        Fallback::Brake => {
+            let window = DynamicWindow::of(robot, state.v, state.omega, dt);
+            Some(window.clamp(lowest, turn(lowest)))
+        }
+        Fallback::Local => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::DistanceField;
+    use crate::grid::Grid;
+    use crate::local::reference::ReferenceSpec;
+
+    /// A straight reference along y = 5 from x = 0 to x = 20 on an open map.
+    fn straight() -> (Reference, RobotSpec) {
+        let grid = Grid::new(22, 10).unwrap();
+        let field = DistanceField::new(&grid);
+        let robot = RobotSpec::paper([0.5, 5.0]);
+        let path = [Point::new(0.5, 5.0), Point::new(20.5, 5.0)];
+        let spec = ReferenceSpec {
+            cruise: 1.2,
+            arc_margin: 0.1,
+            goal_speed: 0.3,
+        };
+        (Reference::new(&path, &field, &robot, spec), robot)
+    }
+
+    fn mover(x: f64, y: f64, vy: f64) -> SensedObstacle {
+        SensedObstacle {
+            position: Point::new(x, y),
+            radius: 0.5,
+            velocity: Point::new(0.0, vy),
+        }
+    }
+
+    fn at(x: f64, v: f64) -> RobotState {
+        RobotState {
+            x,
+            y: 5.0,
+            theta: 0.0,
+            v,
+            omega: 0.0,
+        }
+    }
+
+    fn command(
+        sensed: &[SensedObstacle],
+        x: f64,
+        v: f64,
+        params: &YieldParams,
+    ) -> Option<(f64, f64)> {
+        let (r, robot) = straight();
+        let k = r.nearest(Point::new(x, 5.0), 0.0, r.length());
+        yield_command(params, (v, 0.0), &at(x, v), &r, k, 0.0, sensed, &robot, 0.1)
+    }
+
+    #[test]
+    fn a_mover_moving_away_leaves_the_tracker_speed() {
+        // 3 m ahead and 2.5 m aside, moving away from the route.
+        let c = command(&[mover(5.0, 7.5, 0.5)], 2.0, 1.0, &YieldParams::default()).unwrap();
+        assert_eq!(c.0, 1.0);
+    }
+
+    #[test]
+    fn a_mover_about_to_cross_ahead_makes_the_robot_brake_only_when_it_must() {
+        // It crosses the route at x = 6 within 2 s, so the robot cannot pass
+        // in front of it. From x = 2.5 braking can wait a period; from
+        // x = 2.95 only the hardest braking now stops it 1 m short of the
+        // mover's lane (a speed the level search finds, not the fallback).
+        let local = YieldParams {
+            fallback: Fallback::Local,
+            ..YieldParams::default()
+        };
+        let crossing = [mover(6.0, 3.5, 0.5)];
+        assert_eq!(command(&crossing, 2.5, 1.0, &local).unwrap().0, 1.0);
+        let c = command(&crossing, 2.95, 1.0, &local).unwrap();
+        assert!((c.0 - (1.0 - 0.3 * 0.1)).abs() < 1e-9, "{c:?}");
+        // Too close to stop short of it: no speed is safe.
+        assert_eq!(command(&crossing, 3.2, 1.0, &local), None);
+        // Far away the same crossing does not slow the robot.
+        let far = command(&[mover(18.0, 1.0, 0.5)], 2.0, 1.0, &local).unwrap();
+        assert_eq!(far.0, 1.0);
+    }
+
+    #[test]
+    fn standing_obstacles_and_a_robot_off_the_route_go_to_the_local_planner() {
+        let p = YieldParams::default();
+        assert_eq!(command(&[mover(6.0, 5.0, 0.0)], 2.0, 1.0, &p), None);
+        let (r, robot) = straight();
+        let k = r.nearest(Point::new(2.0, 5.0), 0.0, r.length());
+        let off = yield_command(
+            &p,
+            (1.0, 0.0),
+            &at(2.0, 1.0),
+            &r,
+            k,
+            MAX_OFFSET + 0.01,
+            &[mover(18.0, 1.0, 0.5)],
+            &robot,
+            0.1,
+        );
+        assert_eq!(off, None);
+    }
+
+    #[test]
+    fn with_no_safe_speed_the_fallback_decides() {
+        // A mover head-on along the route, 2 m ahead, closing at 1 m/s:
+        // no speed is safe.
+        let head_on = SensedObstacle {
+            position: Point::new(4.0, 5.0),
+            radius: 0.5,
+            velocity: Point::new(-1.0, 0.0),
+        };
+        let brake = command(&[head_on], 2.0, 1.0, &YieldParams::default()).unwrap();
+        assert!((brake.0 - (1.0 - 0.3 * 0.1)).abs() < 1e-9, "{brake:?}");
+        let local = YieldParams {
+            fallback: Fallback::Local,
+            ..YieldParams::default()
+        };
+        assert_eq!(command(&[head_on], 2.0, 1.0, &local), None);
+    }
+
+    #[test]
+    fn parameters_are_checked() {
+        assert!(YieldParams::default().validate().is_ok());
+        for bad in [
+            YieldParams {
+                hold: -1.0,
+                ..YieldParams::default()
+            },
+            YieldParams {
+                hold: f64::NAN,
+                ..YieldParams::default()
+            },
+            YieldParams {
+                margin: f64::INFINITY,
+                ..YieldParams::default()
+            },
+        ] {
+            assert!(bad.validate().is_err(), "{bad:?}");
+        }
+    }
+}
