@@ -15,7 +15,11 @@
 //!   clearance, speed profile) of the `dynamic-state1` route (13 waypoints,
 //!   38.5 m); `tracker/follow-on` and `tracker/follow-off`: one pure-pursuit
 //!   cycle (given its progress sample) on the reference, and 1 m off it,
-//!   where every command is checked for a clear stop.
+//!   where every command is checked for a clear stop; `tracker/yield-clear`
+//!   and `tracker/yield-none`: one decision of the yielding navigator on the
+//!   reference with a mover moving away aside (the tracker's speed is safe
+//!   at once) and one head-on 2 m ahead (no speed is: all 9 speeds x 5
+//!   manoeuvres are tried).
 //!
 //! Each runs twice: in wall-clock time (criterion's default) and in the
 //! thread's CPU time (`cpu/...`, via `clock_gettime(CLOCK_THREAD_CPUTIME_ID)`),
@@ -365,6 +369,55 @@ fn tracker<M: Measurement + 'static>(c: &mut Criterion<M>, prefix: &str) {
                     &robot,
                     &sc.known,
                     &field,
+                    0.1,
+                ))
+            })
+        });
+    }
+    // One yielding decision on the reference (the tracker's command given):
+    // a mover far aside (the tracker's speed is safe at once), and one
+    // head-on 2 m ahead (no speed is safe: every candidate is tried).
+    use iaco_qdwa::local::yielding::{YieldParams, yield_command};
+    let state = RobotState {
+        x: mid.x,
+        y: mid.y,
+        theta: heading,
+        v: 1.0,
+        omega: 0.0,
+    };
+    let k = reference.progress(mid, 1);
+    let ahead = Point::new(mid.x + 2.0 * heading.cos(), mid.y + 2.0 * heading.sin());
+    for (label, mover) in [
+        (
+            "yield-clear",
+            SensedObstacle {
+                position: Point::new(mid.x - 3.0 * heading.sin(), mid.y + 3.0 * heading.cos()),
+                radius: 0.5,
+                velocity: Point::new(-0.5 * heading.sin(), 0.5 * heading.cos()),
+            },
+        ),
+        (
+            "yield-none",
+            SensedObstacle {
+                position: ahead,
+                radius: 0.5,
+                velocity: Point::new(-heading.cos(), -heading.sin()),
+            },
+        ),
+    ] {
+        let sensed = [mover];
+        let params = YieldParams::default();
+        c.bench_function(&format!("{prefix}tracker/{label}"), |b| {
+            b.iter(|| {
+                black_box(yield_command(
+                    &params,
+                    (1.0, 0.0),
+                    black_box(&state),
+                    &reference,
+                    k,
+                    0.0,
+                    &sensed,
+                    &robot,
                     0.1,
                 ))
             })
