@@ -2,12 +2,11 @@
 //! dense-map layouts and prints, per mover, the candidates tried and the
 //! chosen patrol, then the chosen layout's yardstick with all movers at the
 //! written phases. `cargo run --release --example place_movers [NAME...]`
-//! (default: `dynamic-state1-centred dynamic-state2-centred`; about a
-//! minute per scenario).
+//! (default: `dynamic-state1-centred dynamic-state2-centred`; 3.5 min for
+//! the two on the shared 2-core machine).
 
-use iaco_qdwa::combos::{RefineParams, global_planner, known_future_time, waypoints};
+use iaco_qdwa::combos::known_future_time;
 use iaco_qdwa::experiment::placement::{PlacementRule, place_movers};
-use iaco_qdwa::global::PlannerKind;
 use iaco_qdwa::nav::Navigator;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -55,11 +54,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     .map_or("none".to_string(), |t| format!("{t:.1} s"))
             );
         }
-        let nav = Navigator::default();
-        let s = &placed.scenario;
-        let (plan, _) = nav.plan_cells(s, global_planner(PlannerKind::Astar, s)?.as_ref(), 0)?;
-        let route = waypoints(s, &plan, &nav, &RefineParams::default());
-        let all = known_future_time(s, &route, &nav)?;
+        let all = known_future_time(&placed.scenario, &placed.route, &Navigator::default())?;
         println!(
             "  all movers, written phases: {}",
             all.map_or("none".to_string(), |t| format!("{t:.1} s"))

@@ -635,6 +635,24 @@ pub fn waypoints(
     pts
 }
 
+/// The A* route `navigate --global astar` would track on `scenario` with
+/// `navigator` (planned with seed 0, refined with the default
+/// [`RefineParams`], pruned): the route `scenarios --check` and the mover
+/// placement rule measure. `None` when the robot's map has no path.
+pub fn astar_route(scenario: &Scenario, navigator: &Navigator) -> Result<Option<Vec<Point>>> {
+    let astar = global_planner(PlannerKind::Astar, scenario)?;
+    let (plan, _) = navigator.plan_cells(scenario, astar.as_ref(), 0)?;
+    if !plan.found {
+        return Ok(None);
+    }
+    Ok(Some(waypoints(
+        scenario,
+        &plan,
+        navigator,
+        &RefineParams::default(),
+    )))
+}
+
 /// The episode of a run whose global planner found no path: it ends as
 /// `no_path` before any step.
 fn no_path_episode(

@@ -284,16 +284,21 @@ impl Navigator {
         grid: &Grid,
         field: &DistanceField,
         dt: f64,
+        tracker: &Tracker,
     ) -> Option<(f64, f64)> {
+        use crate::local::yielding::{MAX_OFFSET, all_moving};
         if self.params.avoid != AvoidPolicy::Yield
             || !self.params.tracker.smooth
             || !perception.cells.is_empty()
             || reference.is_empty()
+            || !all_moving(&perception.obstacles)
         {
             return None;
         }
         let offset = reference.points()[progress].distance(state.position());
-        let tracker = Tracker::new(self.params.tracker.clone());
+        if offset > MAX_OFFSET {
+            return None;
+        }
         let command = tracker.follow(state, reference, progress, robot, grid, field, dt);
         crate::local::yielding::yield_command(
             &self.params.yielding,
@@ -466,17 +471,22 @@ impl Navigator {
                         &grid,
                         &field,
                         dt,
+                        &tracker,
                     );
-                    let c = match yielded {
-                        Some(c) => c,
-                        None => local.control(&ctx),
-                    };
-                    metrics.local_ms += clock.elapsed().as_secs_f64() * 1e3;
-                    if yielded.is_some() {
-                        // Not the local planner's step: nothing for it to observe.
-                        local_step = false;
+                    match yielded {
+                        // Not the local planner's step: nothing for it to
+                        // observe, and the tracker's time.
+                        Some(c) => {
+                            local_step = false;
+                            metrics.tracker_ms += clock.elapsed().as_secs_f64() * 1e3;
+                            c
+                        }
+                        None => {
+                            let c = local.control(&ctx);
+                            metrics.local_ms += clock.elapsed().as_secs_f64() * 1e3;
+                            c
+                        }
                     }
-                    c
                 }
             };
             if last_mode.is_none() {

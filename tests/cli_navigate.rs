@@ -131,27 +131,29 @@ fn the_summary_reports_the_known_future_yardstick() {
 
 /// `--avoid yield` (beyond the paper) keeps to the route and yields by
 /// speed: on `dynamic-state2` as written it reaches the goal, with avoid
-/// steps (a mover was sensed); a bad value exits with status 2 naming the
-/// flag.
+/// steps (a mover was sensed), sooner than Algorithm 1's DWA, which leaves
+/// the route to avoid; a bad value exits with status 2 naming the flag.
 #[test]
 fn avoid_yield_reaches_the_goal_on_state_2_and_bad_values_exit_2() {
-    let out = bin()
-        .args([
-            "navigate",
-            "dynamic-state2",
-            "--global",
-            "iaco",
-            "--avoid",
-            "yield",
-            "--json",
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(0));
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let run = |avoid: &str| -> serde_json::Value {
+        let out = bin()
+            .args(["navigate", "dynamic-state2", "--global", "iaco"])
+            .args(["--avoid", avoid, "--json"])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(0));
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let v = run("yield");
     assert_eq!(v["outcome"], "success");
     let modes = v["trace"]["mode"].as_array().unwrap();
     assert!(modes.iter().any(|m| m == "avoid"));
+    let local = run("local");
+    let (t_yield, t_local) = (
+        v["time_to_goal_s"].as_f64().unwrap(),
+        local["time_to_goal_s"].as_f64().unwrap_or(f64::INFINITY),
+    );
+    assert!(t_yield < t_local, "{t_yield} vs {t_local}");
     let out = bin()
         .args(["navigate", "dynamic-state2", "--avoid", "swerve"])
         .output()

@@ -1,12 +1,17 @@
 //! The known-future yardstick (`combos::known_future_time`): the fastest
 //! drive along a run's tracked route by a robot that knows every mover's
 //! future. Checks that it bounds what the navigator does in an empty world,
-//! that movers only ever cost time, and the two facts about the dense
-//! scenarios that `docs/experiments.md` builds on: State 1 as written cannot
-//! be driven along its route within 45 s even knowing the future, because of
-//! its third mover alone; State 2 as written can.
+//! that movers only ever cost time, and the facts about the dense scenarios
+//! that `docs/experiments.md` builds on: the centred State 1
+//! (`dynamic-state1-centred`) cannot be driven along its route within 45 s
+//! even knowing the future, because of its third mover alone; the centred
+//! State 2 and both states of the default layout can. Also the mover
+//! placement rule that gives the default layout (`experiment::placement`),
+//! on the embedded layouts and on a small world.
 
-use iaco_qdwa::combos::{Combo, QdwaSetup, RefineParams, known_future_time, run_combo};
+use iaco_qdwa::combos::{
+    Combo, QdwaSetup, RefineParams, astar_route, known_future_time, run_combo,
+};
 use iaco_qdwa::experiment::phases::at_phase;
 use iaco_qdwa::experiment::placement::{PlacementRule, place_movers};
 use iaco_qdwa::grid::Point;
@@ -139,8 +144,9 @@ fn centred_state_2_and_the_rule_layouts_can_be_driven_within_the_limit() {
 #[test]
 fn the_rule_layouts_movers_each_cost_at_most_a_third_of_the_slack() {
     let nav = Navigator::default();
-    let (path, _, _) = route_of("dynamic-state1");
+    // The rule's route: the A* route of `scenarios --check`.
     let empty = without_movers("dynamic-state1");
+    let path = astar_route(&empty, &nav).unwrap().unwrap();
     let t_empty = known_future_time(&empty, &path, &nav).unwrap().unwrap();
     let limit = empty.spec.sim.time_limit;
     let budget = t_empty + (limit - t_empty) / 3.0;
@@ -224,12 +230,8 @@ speed = 0.5
     // Independently: the chosen patrol alone at all 24 phases is within
     // the budget.
     let nav = Navigator::default();
-    let route = {
-        let astar =
-            iaco_qdwa::combos::global_planner(iaco_qdwa::global::PlannerKind::Astar, &sc).unwrap();
-        let (plan, _) = nav.plan_cells(&sc, astar.as_ref(), 0).unwrap();
-        iaco_qdwa::combos::waypoints(&sc, &plan, &nav, &RefineParams::default())
-    };
+    let route = astar_route(&sc, &nav).unwrap().unwrap();
+    assert_eq!(route, placed.route);
     let mover = &placed.scenario.obstacles[0];
     let mut one = placed.scenario.clone();
     for j in 0..24 {

@@ -57,7 +57,7 @@ const ROUTE_CHECK_CELLS: usize = 1_000_000;
 /// and its known-future yardstick: whether the scenario can be won at all
 /// by a robot that keeps to that route (a check for scenario designers).
 fn route_summary(sc: &Scenario) -> Result<String, Error> {
-    use iaco_qdwa::combos::{RefineParams, global_planner, waypoints};
+    use iaco_qdwa::combos::astar_route;
     use iaco_qdwa::grid::polyline_length;
     let cells = sc.known.width() * sc.known.height();
     if cells > ROUTE_CHECK_CELLS {
@@ -66,12 +66,9 @@ fn route_summary(sc: &Scenario) -> Result<String, Error> {
         ));
     }
     let nav = iaco_qdwa::nav::Navigator::default();
-    let astar = global_planner(iaco_qdwa::global::PlannerKind::Astar, sc)?;
-    let (plan, _) = nav.plan_cells(sc, astar.as_ref(), 0)?;
-    let route = waypoints(sc, &plan, &nav, &RefineParams::default());
-    if !plan.found {
+    let Some(route) = astar_route(sc, &nav)? else {
         return Ok("  A* route: none on the robot's map\n".to_string());
-    }
+    };
     Ok(format!(
         "  A* route (as navigate tracks it): {:.2} m, {} waypoints\n  known future: {}\n",
         polyline_length(&route),

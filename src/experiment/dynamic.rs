@@ -88,6 +88,45 @@ pub fn yield_states(scenarios: &[Scenario]) -> Vec<Scenario> {
         .collect()
 }
 
+/// The blocks of the yielding navigator: every (state of [`YIELD_STATES`]
+/// among `scenarios`, algorithm of [`ALGORITHMS`]) pair, as
+/// [`run_blocks_with`].
+pub fn run_yield_blocks(
+    cfg: &ExperimentConfig,
+    scenarios: &[Scenario],
+    runs: usize,
+    variant: Option<Variant>,
+    trained: &[Block],
+) -> Result<Vec<Block>> {
+    let yielding = yield_states(scenarios);
+    run_blocks_with(
+        cfg,
+        &table7_pairs(&yielding),
+        runs,
+        variant,
+        trained,
+        &yield_navigator(),
+    )
+}
+
+/// Appends the yielding navigator's tables, its report section and its
+/// failure series `yield/failures` to `out`.
+pub fn append_yield(
+    out: &mut ExperimentOutput,
+    tables: Vec<Table>,
+    fails: &[Failure],
+    blocks: &[Block],
+    prefix: &str,
+) {
+    out.markdown.push('\n');
+    out.markdown
+        .push_str(&yield_section(&tables, fails, blocks, prefix));
+    out.results.tables.extend(tables);
+    out.results
+        .series
+        .insert("yield/failures".to_string(), json!(fails));
+}
+
 /// The id suffix and the title of the table of `scenario` (`state1`,
 /// `State 1`; `state1-centred`, `State 1, centred layout`).
 pub fn state_label(scenario: &str) -> (String, String) {
@@ -102,7 +141,7 @@ pub fn state_label(scenario: &str) -> (String, String) {
 
 /// Whether `scenario` is State 1 of either layout.
 fn is_state1(scenario: &str) -> bool {
-    scenario == STATES[0] || scenario == STATES[2]
+    state_label(scenario).0.starts_with("state1")
 }
 /// Runs per algorithm and state (the paper's 30).
 pub const DEFAULT_RUNS: usize = 30;
@@ -666,7 +705,7 @@ pub fn state_tables(
 /// [`ALGORITHMS`]: [`state_tables`] with the paper's claims checked first in
 /// the notes, and in State 1 the paper's IACO-QDWA success rate (Table 8).
 pub fn tables(scenarios: &[Scenario], blocks: &[Block]) -> (Vec<Table>, Vec<Failure>) {
-    tables_labelled(scenarios, blocks, None, |name| {
+    tables_labelled(scenarios, blocks, |name| {
         let (id, title) = state_label(name);
         (
             format!("table7-{id}"),
@@ -677,7 +716,7 @@ pub fn tables(scenarios: &[Scenario], blocks: &[Block]) -> (Vec<Table>, Vec<Fail
 
 /// The tables of the yielding navigator (beyond the paper), like [`tables`].
 pub fn yield_tables(scenarios: &[Scenario], blocks: &[Block]) -> (Vec<Table>, Vec<Failure>) {
-    tables_labelled(scenarios, blocks, None, |name| {
+    tables_labelled(scenarios, blocks, |name| {
         let (id, title) = state_label(name);
         (
             format!("table7-yield-{id}"),
@@ -686,14 +725,13 @@ pub fn yield_tables(scenarios: &[Scenario], blocks: &[Block]) -> (Vec<Table>, Ve
     })
 }
 
-/// [`tables`] with the ids and titles of `label` and runs on `variant`.
-pub fn tables_labelled(
+/// [`tables`] with the ids and titles of `label`.
+fn tables_labelled(
     scenarios: &[Scenario],
     blocks: &[Block],
-    variant: Option<Variant>,
     label: impl Fn(&str) -> (String, String),
 ) -> (Vec<Table>, Vec<Failure>) {
-    let (mut tables, fails) = state_tables(scenarios, blocks, variant, label);
+    let (mut tables, fails) = state_tables(scenarios, blocks, None, label);
     for t in &mut tables {
         let state1 = is_state1(&t.scenario);
         if state1 {
@@ -777,15 +815,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
     let runs = run_count(cfg)?;
     let scenarios = load_states()?;
     let blocks = run_blocks(cfg, &table7_pairs(&scenarios), runs)?;
-    let yielding = yield_states(&scenarios);
-    let yield_blocks = run_blocks_with(
-        cfg,
-        &table7_pairs(&yielding),
-        runs,
-        None,
-        &[],
-        &yield_navigator(),
-    )?;
+    let yield_blocks = run_yield_blocks(cfg, &scenarios, runs, None, &[])?;
     output(cfg, runs, &scenarios, &blocks, &yield_blocks)
 }
 
@@ -811,7 +841,7 @@ pub fn output(
     blocks: &[Block],
     yield_blocks: &[Block],
 ) -> Result<ExperimentOutput> {
-    let (mut tables, fails) = tables(scenarios, blocks);
+    let (tables, fails) = tables(scenarios, blocks);
     let mut files = figures(scenarios, blocks, "fig9-")?;
     let yielding = yield_states(scenarios);
     let (ytables, yfails) = yield_tables(&yielding, yield_blocks);
@@ -826,18 +856,9 @@ pub fn output(
         time_limit_text(scenarios)
     );
     md.push_str(&report_body(&tables, &fails, blocks));
-    md.push_str("Figure 9 (run 0 of each algorithm and state): `fig9-*.svg`, with run files `fig9-*.json`.\n\n");
-    md.push_str(&yield_section(
-        &ytables,
-        &yfails,
-        yield_blocks,
-        "fig9-yield-",
-    ));
-    tables.extend(ytables);
+    md.push_str("Figure 9 (run 0 of each algorithm and state): `fig9-*.svg`, with run files `fig9-*.json`.\n");
     let mut out = state_output("dynamic", cfg, runs, tables, &fails, md, files);
-    out.results
-        .series
-        .insert("yield/failures".to_string(), json!(yfails));
+    append_yield(&mut out, ytables, &yfails, yield_blocks, "fig9-yield-");
     Ok(out)
 }
 

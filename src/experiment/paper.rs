@@ -113,15 +113,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         pairs.extend(combos.into_iter().map(|c| (sc, c)));
     }
     let blocks = dynamic::run_blocks(cfg, &pairs, runs)?;
-    let yielding = dynamic::yield_states(&scenarios);
-    let yield_blocks = dynamic::run_blocks_with(
-        cfg,
-        &dynamic::table7_pairs(&yielding),
-        runs,
-        None,
-        &[],
-        &dynamic::yield_navigator(),
-    )?;
+    let yield_blocks = dynamic::run_yield_blocks(cfg, &scenarios, runs, None, &[])?;
     let dynamic_blocks: Vec<dynamic::Block> = blocks
         .iter()
         .filter(|b| ALGORITHMS.contains(&b.combo))

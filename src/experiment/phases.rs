@@ -111,15 +111,8 @@ pub fn run_reusing(
         trained,
         &Navigator::default(),
     )?;
-    let yielding = dynamic::yield_states(&scenarios);
-    let yield_blocks = run_blocks_with(
-        cfg,
-        &dynamic::table7_pairs(&yielding),
-        runs,
-        Some(&world),
-        trained_yield,
-        &dynamic::yield_navigator(),
-    )?;
+    let yield_blocks =
+        dynamic::run_yield_blocks(cfg, &scenarios, runs, Some(&world), trained_yield)?;
     output(cfg, runs, &scenarios, &blocks, &yield_blocks)
 }
 
@@ -166,10 +159,6 @@ pub fn output(
             )
         },
     );
-    md.push('\n');
-    md.push_str(&dynamic::yield_section(&ytables, &yfails, yield_blocks, ""));
-    let mut tables = tables;
-    tables.extend(ytables);
     let mut out = dynamic::state_output(
         "dynamic-phases",
         cfg,
@@ -179,9 +168,7 @@ pub fn output(
         md,
         Vec::new(),
     );
-    out.results
-        .series
-        .insert("yield/failures".to_string(), serde_json::json!(yfails));
+    dynamic::append_yield(&mut out, ytables, &yfails, yield_blocks, "");
     Ok(out)
 }
 

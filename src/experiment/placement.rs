@@ -10,12 +10,11 @@
 //! it to the centred dense-map layouts and prints the embedded layouts'
 //! patrols.
 
-use crate::combos::{RefineParams, global_planner, known_future_time, waypoints};
+use crate::combos::{astar_route, known_future_time};
 use crate::error::{Error, Result};
 use crate::experiment::phases::at_phase;
-use crate::global::PlannerKind;
 use crate::grid::Point;
-use crate::grid::clearance::{point_segment, segment_clearance};
+use crate::grid::clearance::segment_clearance;
 use crate::nav::Navigator;
 use crate::scenario::Scenario;
 use crate::sim::{Motion, Obstacle};
@@ -74,10 +73,13 @@ pub struct Placement {
     pub movers: Vec<MoverPlacement>,
     /// The scenario with every mover on its chosen patrol.
     pub scenario: Scenario,
+    /// The route the rule measured along (the A* route of `scenarios --check`).
+    pub route: Vec<Point>,
 }
 
 /// Distance between the segments `a b` and `c d`.
 fn segment_distance(a: Point, b: Point, c: Point, d: Point) -> f64 {
+    use crate::sim::point_segment_distance as ps;
     let cross =
         |o: Point, p: Point, q: Point| (p.x - o.x) * (q.y - o.y) - (p.y - o.y) * (q.x - o.x);
     let (d1, d2) = (cross(a, b, c), cross(a, b, d));
@@ -85,11 +87,10 @@ fn segment_distance(a: Point, b: Point, c: Point, d: Point) -> f64 {
     if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
         return 0.0;
     }
-    let t = |p: Point| (p.x, p.y);
-    point_segment(t(a), t(c), t(d))
-        .min(point_segment(t(b), t(c), t(d)))
-        .min(point_segment(t(c), t(a), t(b)))
-        .min(point_segment(t(d), t(a), t(b)))
+    ps(a, c, d)
+        .min(ps(b, c, d))
+        .min(ps(c, a, b))
+        .min(ps(d, a, b))
 }
 
 /// Applies the rule to every patrolling mover of `scenario`.
@@ -110,15 +111,12 @@ pub fn place_movers(scenario: &Scenario, rule: &PlacementRule) -> Result<Placeme
         )));
     }
     let nav = Navigator::default();
-    let astar = global_planner(PlannerKind::Astar, scenario)?;
-    let (plan, _) = nav.plan_cells(scenario, astar.as_ref(), 0)?;
-    if !plan.found {
+    let Some(route) = astar_route(scenario, &nav)? else {
         return Err(Error::bad_input(format!(
             "scenario {}: no A* route on the robot's map",
             scenario.name
         )));
-    }
-    let route = waypoints(scenario, &plan, &nav, &RefineParams::default());
+    };
     let mut empty = scenario.clone();
     empty.obstacles.clear();
     let Some(empty_time) = known_future_time(&empty, &route, &nav)? else {
@@ -154,7 +152,7 @@ pub fn place_movers(scenario: &Scenario, rule: &PlacementRule) -> Result<Placeme
         };
         // Rule step 3: on the map, off the blocks, reaching the route.
         let valid = |(p, q): (Point, Point)| {
-            segment_clearance(&scenario.truth, p, q, o.radius + 1.0) >= o.radius
+            segment_clearance(&scenario.truth, p, q, o.radius) >= o.radius
                 && route
                     .windows(2)
                     .any(|s| segment_distance(p, q, s[0], s[1]) < o.radius + robot)
@@ -239,6 +237,7 @@ pub fn place_movers(scenario: &Scenario, rule: &PlacementRule) -> Result<Placeme
         budget,
         movers,
         scenario: out,
+        route,
     })
 }
 

@@ -308,7 +308,7 @@ impl Tracker {
             let c = alpha.cos().max(0.0);
             v *= c * c;
             let (v, _) = window.clamp(v.max(0.0), 0.0);
-            let omega = limit(kappa * v.max(0.3));
+            let omega = limit(kappa * v.max(MIN_TURN_SPEED));
             (window.clamp(v, omega), omega)
         };
         // On the reference its speed profile already brakes for what is
@@ -363,6 +363,10 @@ const VISIBILITY_STEP: f64 = 0.25;
 /// Distance from the reference beyond which the tracker checks that each
 /// command lets the robot stop clear of the walls, metres.
 const REJOIN_DISTANCE: f64 = 0.3;
+
+/// The pure pursuit turns at `kappa * max(v, MIN_TURN_SPEED)`, so that it
+/// still turns when slow, m/s.
+pub const MIN_TURN_SPEED: f64 = 0.3;
 /// Clearance the braking check keeps beyond the robot radius, metres.
 const STOP_MARGIN: f64 = 0.02;
 

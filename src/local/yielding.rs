@@ -23,6 +23,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::grid::Point;
+use crate::local::tracker::MIN_TURN_SPEED;
 use crate::local::{DynamicWindow, Reference, RobotState, SensedObstacle};
 use crate::scenario::RobotSpec;
 
@@ -93,7 +94,8 @@ pub fn all_moving(sensed: &[SensedObstacle]) -> bool {
 }
 
 /// Whether driving at `v1` from arc length `s0` for `go` seconds (at least
-/// one period), then braking to a stop and holding, keeps clear of `sensed`.
+/// one period), then braking to a stop and holding, keeps `need[i]` from
+/// every `sensed[i]`.
 #[expect(clippy::too_many_arguments, reason = "the manoeuvre and its world")]
 fn passively_safe(
     reference: &Reference,
@@ -101,9 +103,9 @@ fn passively_safe(
     v1: f64,
     go: f64,
     sensed: &[SensedObstacle],
+    need: &[f64],
     robot: &RobotSpec,
     dt: f64,
-    clearance: f64,
     hold: f64,
 ) -> bool {
     let brake = BRAKE_FRACTION * robot.max_accel;
@@ -112,16 +114,10 @@ fn passively_safe(
     let steps = ((t_stop + hold) / dt).ceil() as usize;
     let mut s = s0;
     let mut v = v1;
-    // An obstacle already closer than the clearance may not come closer.
-    let p0 = reference.point_at(s0);
-    let need: Vec<f64> = sensed
-        .iter()
-        .map(|o| (clearance + o.radius).min(p0.distance(o.position) - 1e-9))
-        .collect();
     for k in 0..=steps {
         let t = k as f64 * dt;
         let p = reference.point_at(s);
-        for (o, &need) in sensed.iter().zip(&need) {
+        for (o, &need) in sensed.iter().zip(need) {
             let q = Point::new(
                 o.position.x + o.velocity.x * t,
                 o.position.y + o.velocity.y * t,
@@ -169,47 +165,49 @@ pub fn yield_command(
         return None;
     }
     let s0 = reference.s_at(k);
-    let clearance = robot.radius + offset;
+    let window = DynamicWindow::of(robot, state.v, state.omega, dt);
     let lowest = (state.v - robot.max_accel * dt).max(robot.min_speed.max(0.0));
     let top = command.0.max(lowest);
     // The tracker's turn, scaled to a slower speed's curvature (the
-    // pursuit's own rule, `omega = kappa max(v, 0.3)`).
+    // pursuit's own rule, `omega = kappa max(v, MIN_TURN_SPEED)`).
     let turn = |v1: f64| {
-        if command.0 > 0.3 {
-            command.1 * (v1.max(0.3) / command.0).min(1.0)
+        if command.0 > MIN_TURN_SPEED {
+            command.1 * (v1.max(MIN_TURN_SPEED) / command.0).min(1.0)
         } else {
             command.1
         }
     };
+    // The clearance to keep from each obstacle, with the margin and without;
+    // an obstacle already closer may not come closer.
+    let p0 = reference.point_at(s0);
+    let need = |margin: f64| -> Vec<f64> {
+        sensed
+            .iter()
+            .map(|o| {
+                (robot.radius + offset + margin + o.radius).min(p0.distance(o.position) - 1e-9)
+            })
+            .collect()
+    };
+    let (with_margin, without) = (need(params.margin), need(0.0));
     for level in 0..=LEVELS {
         let v1 = top - (top - lowest) * level as f64 / LEVELS as f64;
         // The hardest braking keeps the two radii; any faster speed also
         // the margin, so that a speed chosen now still leaves a safe
         // braking next period.
-        let margin = if level == LEVELS { 0.0 } else { params.margin };
-        let safe = GO_TIMES.iter().any(|&go| {
-            passively_safe(
-                reference,
-                s0,
-                v1,
-                go,
-                sensed,
-                robot,
-                dt,
-                clearance + margin,
-                params.hold,
-            )
-        });
+        let need = if level == LEVELS {
+            &without
+        } else {
+            &with_margin
+        };
+        let safe = GO_TIMES
+            .iter()
+            .any(|&go| passively_safe(reference, s0, v1, go, sensed, need, robot, dt, params.hold));
         if safe {
-            let window = DynamicWindow::of(robot, state.v, state.omega, dt);
             return Some(window.clamp(v1, turn(v1)));
         }
     }
     match params.fallback {
-        Fallback::Brake => {
-            let window = DynamicWindow::of(robot, state.v, state.omega, dt);
-            Some(window.clamp(lowest, turn(lowest)))
-        }
+        Fallback::Brake => Some(window.clamp(lowest, turn(lowest))),
         Fallback::Local => None,
     }
 }
