@@ -90,3 +90,37 @@ fn the_dense_dynamic_scenarios_use_the_rule() {
         assert_eq!(sc.spec.sensing.range, 4.0, "{name}");
     }
 }
+
+/// The yielding navigator (beyond the paper) with its default fallback
+/// gets past all 13 encounters too: it brakes for the crossing movers and
+/// leaves a head-on mover to DWA, since braking cannot get out of its way.
+/// Always braking (`fallback = "brake"`) meets every head-on mover.
+#[test]
+fn the_yielding_navigator_passes_every_encounter_and_only_braking_does_not() {
+    use iaco_qdwa::local::yielding::{Fallback, YieldParams};
+    use iaco_qdwa::nav::{AvoidPolicy, NavParams};
+    let run = |sc: &Scenario, fallback| {
+        let nav = Navigator::new(NavParams {
+            avoid: AvoidPolicy::Yield,
+            yielding: YieldParams {
+                fallback,
+                ..YieldParams::default()
+            },
+            ..NavParams::default()
+        })
+        .expect("valid");
+        let local = local_planner(LocalKind::Dwa, sc, None, 0).expect("dwa");
+        nav.run(sc, Box::new(StraightLine), local, 0)
+            .expect("runs")
+            .outcome
+    };
+    for (name, sc) in encounters(4.0) {
+        assert_eq!(run(&sc, Fallback::Auto), Outcome::Success, "{name}");
+        let braking = run(&sc, Fallback::Brake);
+        if name.starts_with("head-on") {
+            assert_eq!(braking, Outcome::Collision, "{name}");
+        } else {
+            assert_eq!(braking, Outcome::Success, "{name}");
+        }
+    }
+}

@@ -874,8 +874,9 @@ pub fn yield_section(
         "## Beyond the paper: the yielding navigator\n\n\
          The same protocol with `avoid = \"yield\"` (`docs/algorithms.md`, \"Yielding\"): while only moving \
          obstacles are sensed and the robot is on its route, it keeps to the route and chooses its speed so that it \
-         can always brake to a stop clear of them (predicted at constant velocity), braking hard when it cannot; \
-         the local planner (DWA or QDWA) takes over off the route and for obstacles that stand still. On the default \
+         can always brake to a stop clear of them (predicted at constant velocity), braking hard when it cannot \
+         unless an obstacle comes toward it along the route; the local planner (DWA or QDWA) takes that case, \
+         and takes over off the route and for obstacles that stand still. On the default \
          layout only. Its failures are the series `yield/failures`.\n\n",
     );
     md.push_str(&report_body(tables, fails, blocks));

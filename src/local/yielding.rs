@@ -12,8 +12,10 @@
 //! for the hardest braking) from every sensed obstacle, each predicted to
 //! move on at its present velocity; an obstacle already closer than that may
 //! not come closer. When no speed is, the robot brakes as hard as it can
-//! along the reference (`fallback = "brake"`, the default) or hands the cycle
-//! to the local planner (`fallback = "local"`). When the robot is off the
+//! along the reference, unless an obstacle comes toward it along the route
+//! (braking cannot get out of its way), when the local planner takes the
+//! cycle (`fallback = "auto"`, the default); `"brake"` always brakes,
+//! `"local"` always hands the cycle to the local planner. When the robot is off the
 //! reference, an obstacle stands still or an unknown cell is sensed, the
 //! local planner (DWA or QDWA) decides, as in Algorithm 1. This is the
 //! path-velocity decomposition of Kant and Zucker (1986) with the
@@ -34,6 +36,8 @@ pub const LEVELS: usize = 8;
 /// Seconds at the chosen speed before braking, of the manoeuvres tried
 /// (the first is one period: brake at once).
 pub const GO_TIMES: [f64; 5] = [0.0, 1.0, 2.0, 3.0, 4.0];
+/// Arc length over which the route's direction at the robot is taken, metres.
+const TANGENT_STEP: f64 = 0.5;
 /// Largest offset from the reference at which the robot yields, metres.
 pub const MAX_OFFSET: f64 = 1.0;
 /// Below this speed an obstacle counts as standing still, m/s.
@@ -43,11 +47,30 @@ pub const STILL_SPEED: f64 = 0.05;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Fallback {
-    /// Brake as hard as it can along the reference (default).
+    /// Brake, unless a sensed obstacle comes toward the robot along the
+    /// route (its velocity more along the route's direction than across it,
+    /// and closing in): braking cannot get out of its way, so the local
+    /// planner takes the cycle (default).
     #[default]
+    Auto,
+    /// Brake as hard as it can along the reference.
     Brake,
     /// Hand the cycle to the local planner (DWA or QDWA), as Algorithm 1.
     Local,
+}
+
+/// Whether an obstacle of `sensed` comes toward the robot at `pos` along
+/// the route whose direction there is `tangent` (a unit vector): its
+/// velocity's component along the route exceeds the one across it, and it
+/// closes in on the robot.
+pub fn comes_along(sensed: &[SensedObstacle], pos: Point, tangent: Point) -> bool {
+    sensed.iter().any(|o| {
+        let (vx, vy) = (o.velocity.x, o.velocity.y);
+        let along = (vx * tangent.x + vy * tangent.y).abs();
+        let across = (vx * tangent.y - vy * tangent.x).abs();
+        let closing = (o.position.x - pos.x) * vx + (o.position.y - pos.y) * vy < 0.0;
+        along > across && closing
+    })
 }
 
 /// The yielding parameters.
@@ -59,7 +82,7 @@ pub struct YieldParams {
     /// Clearance kept beyond the two radii by any speed but the hardest
     /// braking, metres (default 0.1).
     pub margin: f64,
-    /// What happens when no speed is passively safe (default `brake`).
+    /// What happens when no speed is passively safe (default `auto`).
     pub fallback: Fallback,
 }
 
@@ -68,7 +91,7 @@ impl Default for YieldParams {
         YieldParams {
             hold: 2.0,
             margin: 0.1,
-            fallback: Fallback::Brake,
+            fallback: Fallback::Auto,
         }
     }
 }
@@ -206,9 +229,27 @@ pub fn yield_command(
             return Some(window.clamp(v1, turn(v1)));
         }
     }
+    let brake = Some(window.clamp(lowest, turn(lowest)));
     match params.fallback {
-        Fallback::Brake => Some(window.clamp(lowest, turn(lowest))),
+        Fallback::Brake => brake,
         Fallback::Local => None,
+        Fallback::Auto => {
+            let (a, b) = (
+                reference.point_at(s0),
+                reference.point_at(s0 + TANGENT_STEP),
+            );
+            let d = a.distance(b);
+            let tangent = if d > 1e-9 {
+                Point::new((b.x - a.x) / d, (b.y - a.y) / d)
+            } else {
+                Point::new(state.theta.cos(), state.theta.sin())
+            };
+            if comes_along(sensed, state.position(), tangent) {
+                None
+            } else {
+                brake
+            }
+        }
     }
 }
 
@@ -312,20 +353,46 @@ mod tests {
 
     #[test]
     fn with_no_safe_speed_the_fallback_decides() {
-        // A mover head-on along the route, 2 m ahead, closing at 1 m/s:
-        // no speed is safe.
+        let with = |fallback| YieldParams {
+            fallback,
+            ..YieldParams::default()
+        };
+        let hardest = 1.0 - 0.3 * 0.1;
+        // A mover head-on along the route, 2 m ahead, closing at 1 m/s: no
+        // speed is safe, and braking cannot get out of its way.
         let head_on = SensedObstacle {
             position: Point::new(4.0, 5.0),
             radius: 0.5,
             velocity: Point::new(-1.0, 0.0),
         };
-        let brake = command(&[head_on], 2.0, 1.0, &YieldParams::default()).unwrap();
-        assert!((brake.0 - (1.0 - 0.3 * 0.1)).abs() < 1e-9, "{brake:?}");
-        let local = YieldParams {
-            fallback: Fallback::Local,
-            ..YieldParams::default()
+        let brake = command(&[head_on], 2.0, 1.0, &with(Fallback::Brake)).unwrap();
+        assert!((brake.0 - hardest).abs() < 1e-9, "{brake:?}");
+        assert_eq!(command(&[head_on], 2.0, 1.0, &with(Fallback::Local)), None);
+        assert_eq!(command(&[head_on], 2.0, 1.0, &with(Fallback::Auto)), None);
+        // A mover crossing just ahead, too close to stop short of or to pass:
+        // `auto` brakes.
+        let crossing = [mover(6.0, 3.5, 0.5)];
+        assert_eq!(command(&crossing, 3.2, 1.0, &with(Fallback::Local)), None);
+        let auto = command(&crossing, 3.2, 1.0, &with(Fallback::Auto)).unwrap();
+        assert!((auto.0 - hardest).abs() < 1e-9, "{auto:?}");
+        assert_eq!(YieldParams::default().fallback, Fallback::Auto);
+    }
+
+    #[test]
+    fn an_obstacle_comes_along_the_route_when_it_moves_more_along_than_across() {
+        let t = Point::new(1.0, 0.0);
+        let at = |x: f64, y: f64, vx: f64, vy: f64| SensedObstacle {
+            position: Point::new(x, y),
+            radius: 0.5,
+            velocity: Point::new(vx, vy),
         };
-        assert_eq!(command(&[head_on], 2.0, 1.0, &local), None);
+        let robot = Point::new(0.0, 0.0);
+        // Head-on, and 40 degrees off head-on: along and closing.
+        assert!(comes_along(&[at(4.0, 0.0, -1.0, 0.0)], robot, t));
+        assert!(comes_along(&[at(4.0, 1.0, -0.77, -0.64)], robot, t));
+        // Moving away ahead, or crossing (50 degrees off the route): no.
+        assert!(!comes_along(&[at(4.0, 0.0, 1.0, 0.0)], robot, t));
+        assert!(!comes_along(&[at(4.0, -2.0, -0.64, 0.77)], robot, t));
     }
 
     #[test]
