@@ -88,6 +88,16 @@ pub enum AvoidPolicy {
     Yield,
 }
 
+impl AvoidPolicy {
+    /// The name in files and on the command line: `local` or `yield`.
+    pub fn name(self) -> &'static str {
+        match self {
+            AvoidPolicy::Local => "local",
+            AvoidPolicy::Yield => "yield",
+        }
+    }
+}
+
 impl Default for NavParams {
     fn default() -> Self {
         NavParams {
@@ -168,6 +178,8 @@ pub struct Episode {
     pub global: String,
     /// Local planner name.
     pub local: String,
+    /// Who commanded the robot while an unknown obstacle was sensed.
+    pub avoid: AvoidPolicy,
     /// The seed.
     pub seed: u64,
     /// How it ended.
@@ -359,6 +371,7 @@ impl Navigator {
                 scenario: scenario.name.clone(),
                 global: global_name.to_string(),
                 local: local_name.clone(),
+                avoid: self.params.avoid,
                 seed,
                 outcome,
                 trace,
@@ -793,6 +806,9 @@ pub struct RunRecord {
     pub global: String,
     /// Local planner name.
     pub local: String,
+    /// Extension: `local` (Algorithm 1) or `yield` ([`AvoidPolicy`]).
+    #[serde(default)]
+    pub avoid: AvoidPolicy,
     /// The seed.
     pub seed: u64,
     /// `success`, `collision`, `timeout` or `no_path`.
@@ -824,6 +840,7 @@ impl Episode {
             scenario: self.scenario.clone(),
             global: self.global.clone(),
             local: self.local.clone(),
+            avoid: self.avoid,
             seed: self.seed,
             outcome: self.outcome,
             time_to_goal_s: self.metrics.time_to_goal_s,

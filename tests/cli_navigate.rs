@@ -146,9 +146,11 @@ fn avoid_yield_reaches_the_goal_on_state_2_and_bad_values_exit_2() {
     };
     let v = run("yield");
     assert_eq!(v["outcome"], "success");
+    assert_eq!(v["avoid"], "yield");
     let modes = v["trace"]["mode"].as_array().unwrap();
     assert!(modes.iter().any(|m| m == "avoid"));
     let local = run("local");
+    assert_eq!(local["avoid"], "local");
     let (t_yield, t_local) = (
         v["time_to_goal_s"].as_f64().unwrap(),
         local["time_to_goal_s"].as_f64().unwrap_or(f64::INFINITY),

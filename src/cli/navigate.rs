@@ -70,14 +70,15 @@ pub struct NavigateArgs {
 
 /// The `--avoid` value.
 fn avoid_policy(name: &str) -> Result<AvoidPolicy, Error> {
-    match name {
-        "local" => Ok(AvoidPolicy::Local),
-        "yield" => Ok(AvoidPolicy::Yield),
-        other => Err(Error::bad_input(format!(
-            "unknown avoid policy `{other}`, expected `local` or `yield`"
-        ))
-        .with_field("--avoid")),
-    }
+    [AvoidPolicy::Local, AvoidPolicy::Yield]
+        .into_iter()
+        .find(|p| p.name() == name)
+        .ok_or_else(|| {
+            Error::bad_input(format!(
+                "unknown avoid policy `{name}`, expected `local` or `yield`"
+            ))
+            .with_field("--avoid")
+        })
 }
 
 /// Loads a scenario by path or embedded name.

@@ -263,6 +263,10 @@ pub struct RunFile {
     /// Local planner name.
     #[serde(default)]
     pub local: String,
+    /// Extension: who commanded the robot while an unknown obstacle was
+    /// sensed, `local` or `yield` (empty in older runs).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub avoid: String,
     /// Seed of the episode.
     #[serde(default)]
     pub seed: u64,
@@ -345,6 +349,7 @@ impl RunFile {
             scenario: record.scenario,
             global: record.global,
             local: record.local,
+            avoid: record.avoid.name().to_string(),
             seed: record.seed,
             outcome: record.outcome.name().to_string(),
             time_to_goal_s: record.time_to_goal_s,
@@ -638,6 +643,7 @@ mod tests {
             scenario: "s".to_string(),
             global: "iaco".to_string(),
             local: "qdwa".to_string(),
+            avoid: crate::nav::AvoidPolicy::Yield,
             seed: u64::MAX - 3,
             outcome,
             time_to_goal_s,

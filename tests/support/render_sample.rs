@@ -127,6 +127,7 @@ pub fn sample_run(name: &str, collide: bool) -> RunFile {
         scenario: sc.name.clone(),
         global: "astar".into(),
         local: "dwa".into(),
+        avoid: "local".into(),
         seed: 7,
         outcome: outcome.into(),
         time_to_goal_s: (outcome == "success").then(|| tr.t[n - 1]),
