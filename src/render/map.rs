@@ -657,6 +657,9 @@ pub(crate) fn run_subtitle(run: &RunFile) -> String {
         s.push_str(&format!(", {t:.1} s to goal"));
     }
     s.push_str(&format!(", travelled {:.2} m", run.path_length_m));
+    if run.avoid == "yield" {
+        s.push_str(" (yielding)");
+    }
     s
 }
 
@@ -853,6 +856,20 @@ mod tests {
         assert_eq!(tick_label(0.5 * 3.0, 0.5), "1.5");
         assert_eq!(tick_label(-0.0, 1.0), "0");
         assert_eq!(tick_label(20.0, 20.0), "20");
+    }
+
+    #[test]
+    fn the_subtitle_says_when_the_robot_yielded() {
+        let mut run: RunFile =
+            serde_json::from_str(r#"{"global": "iaco", "local": "qdwa", "outcome": "success", "trace": {"dt": 0.1, "robot_radius": 0.5, "t": [], "x": [], "y": [], "theta": [], "v": [], "omega": [], "mode": []}}"#)
+                .unwrap();
+        assert!(!run_subtitle(&run).contains("yielding"));
+        run.avoid = "yield".to_string();
+        assert!(
+            run_subtitle(&run).ends_with("(yielding)"),
+            "{}",
+            run_subtitle(&run)
+        );
     }
 
     #[test]
