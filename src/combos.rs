@@ -48,7 +48,7 @@ use crate::local::{Dwa, LocalPlanner};
 use crate::nav::{Episode, Navigator, prune_path};
 use crate::rng::derive_seed;
 use crate::scenario::Scenario;
-use crate::sim::collision::{closest_approach, disc_sweep_hits_map, segment_clearance};
+use crate::sim::collision::{disc_sweep_hits_map, disc_sweep_hits_obstacle, segment_clearance};
 use crate::sim::{Mode, Outcome};
 
 /// The stream of a run's seed that seeds QDWA's training.
@@ -771,11 +771,13 @@ pub fn classify(scenario: &Scenario, episode: &Episode) -> Option<FailureCause> 
             let a = Point::new(tr.x[n - 2], tr.y[n - 2]);
             let b = Point::new(tr.x[n - 1], tr.y[n - 1]);
             let r = scenario.spec.robot.radius;
-            let t0 = tr.t[n - 2];
-            let hit_circle = scenario.obstacles.iter().find(|o| {
-                let (q0, q1) = (o.position_at(t0), o.position_at(tr.t[n - 1]));
-                closest_approach(a, b, q0, q1) < r + o.radius + 1e-6
-            });
+            let (t0, dt) = (tr.t[n - 2], tr.t[n - 1] - tr.t[n - 2]);
+            // The simulator's own test (an obstacle may turn back inside the
+            // step), with a hair of slack for the trace's rounding.
+            let hit_circle = scenario
+                .obstacles
+                .iter()
+                .find(|o| disc_sweep_hits_obstacle(a, b, t0, dt, r + 1e-6, o));
             Some(match hit_circle {
                 Some(o) if !o.is_static() => {
                     if avoiding {

@@ -8,6 +8,7 @@
 
 pub use crate::grid::clearance::segment_clearance;
 use crate::grid::{Grid, Point};
+use crate::sim::{Motion, Obstacle};
 
 /// True when a disc of radius `radius` whose centre sweeps the segment `a b`
 /// overlaps a blocked square or leaves the map: some point of the sweep is
@@ -30,9 +31,66 @@ pub fn closest_approach(p0: Point, p1: Point, q0: Point, q1: Point) -> f64 {
     (rx + s * dx).hypot(ry + s * dy)
 }
 
+/// Whether the robot disc of `radius`, moving straight from `a` to `b`
+/// during `[t0, t0 + dt]`, meets `obstacle`: the step is cut into pieces
+/// in which the obstacle moves at most 5 mm (at most 64), and the closest
+/// approach of the two linear motions is taken in each, so an obstacle that
+/// turns back inside the step is not missed. The simulator's collision test
+/// and the failure classification both use it.
+pub fn disc_sweep_hits_obstacle(
+    a: Point,
+    b: Point,
+    t0: f64,
+    dt: f64,
+    radius: f64,
+    obstacle: &Obstacle,
+) -> bool {
+    let reach = radius + obstacle.radius;
+    if obstacle.is_static() || dt == 0.0 {
+        let c = obstacle.position_at(t0);
+        return closest_approach(a, b, c, c) < reach;
+    }
+    let speed = match &obstacle.motion {
+        Motion::Patrol { speed, .. } | Motion::Loop { speed, .. } => *speed,
+        Motion::Static => 0.0,
+    };
+    let n = ((speed * dt / 0.005).ceil() as usize).clamp(1, 64);
+    let lerp = |s: f64| Point::new(a.x + (b.x - a.x) * s, a.y + (b.y - a.y) * s);
+    (0..n).any(|j| {
+        let (s0, s1) = (j as f64 / n as f64, (j + 1) as f64 / n as f64);
+        let q0 = obstacle.position_at(t0 + s0 * dt);
+        let q1 = obstacle.position_at(t0 + s1 * dt);
+        closest_approach(lerp(s0), lerp(s1), q0, q1) < reach
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_obstacle_turning_back_inside_a_step_is_met() {
+        // A 0.5 m mover patrols (0, 0) -> (0, 1) at 1 m/s; over [0.9, 1.1] s
+        // it goes up to (0, 1) and back to (0, 0.9). The robot stands at
+        // (0, 1.95): 1.05 m away at both ends of the step, 0.95 m at the turn.
+        let mover = Obstacle {
+            position: Point::new(0.0, 0.0),
+            radius: 0.5,
+            motion: Motion::Patrol {
+                a: Point::new(0.0, 0.0),
+                b: Point::new(0.0, 1.0),
+                speed: 1.0,
+            },
+        };
+        let p = Point::new(0.0, 1.95);
+        let (q0, q1) = (mover.position_at(0.9), mover.position_at(1.1));
+        assert!(
+            closest_approach(p, p, q0, q1) > 1.0,
+            "one linear piece misses it"
+        );
+        assert!(disc_sweep_hits_obstacle(p, p, 0.9, 0.2, 0.5, &mover));
+        assert!(!disc_sweep_hits_obstacle(p, p, 0.9, 0.2, 0.44, &mover));
+    }
 
     #[test]
     fn clearance_to_squares_and_the_outside() {

@@ -373,25 +373,10 @@ impl<'a> Simulator<'a> {
     /// Does the robot, moving linearly from `a` (at `t0`) to `b` (at `t0 + dt`), meet a circle?
     fn obstacle_hit(&self, a: Point, b: Point, t0: f64, dt: f64) -> bool {
         let r = self.scenario.spec.robot.radius;
-        self.scenario.obstacles.iter().any(|o| {
-            let reach = r + o.radius;
-            if o.is_static() || dt == 0.0 {
-                let c = o.position_at(t0);
-                return collision::closest_approach(a, b, c, c) < reach;
-            }
-            let speed = match &o.motion {
-                Motion::Patrol { speed, .. } | Motion::Loop { speed, .. } => *speed,
-                Motion::Static => 0.0,
-            };
-            let n = ((speed * dt / 0.005).ceil() as usize).clamp(1, 64);
-            let lerp = |s: f64| Point::new(a.x + (b.x - a.x) * s, a.y + (b.y - a.y) * s);
-            (0..n).any(|j| {
-                let (s0, s1) = (j as f64 / n as f64, (j + 1) as f64 / n as f64);
-                let q0 = o.position_at(t0 + s0 * dt);
-                let q1 = o.position_at(t0 + s1 * dt);
-                collision::closest_approach(lerp(s0), lerp(s1), q0, q1) < reach
-            })
-        })
+        self.scenario
+            .obstacles
+            .iter()
+            .any(|o| collision::disc_sweep_hits_obstacle(a, b, t0, dt, r, o))
     }
 }
 
