@@ -66,7 +66,7 @@ pub const STATES: [&str; 4] = [
 
 /// The states the yielding navigator is measured on (beyond the paper): the
 /// default layout.
-pub const YIELD_STATES: [&str; 2] = ["dynamic-state1", "dynamic-state2"];
+pub const YIELD_STATES: [&str; 2] = [STATES[0], STATES[1]];
 
 /// The navigator of the yielding tables: the default one with
 /// [`AvoidPolicy::Yield`] (`docs/algorithms.md`, "Yielding").
@@ -872,7 +872,7 @@ pub fn yield_section(
 ) -> String {
     let mut md = String::from(
         "## Beyond the paper: the yielding navigator\n\n\
-         The same protocol with `avoid = \"yield\"` (`docs/algorithms.md`, \"Yielding\"): while only moving \
+         The same protocol with `avoid = \"yield\"` (`docs/algorithms.md`, \"Yielding to moving obstacles\"): while only moving \
          obstacles are sensed and the robot is on its route, it keeps to the route and chooses its speed so that it \
          can always brake to a stop clear of them (predicted at constant velocity), braking hard when it cannot \
          unless an obstacle comes toward it along the route; the local planner (DWA or QDWA) takes that case, \
