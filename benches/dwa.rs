@@ -32,6 +32,7 @@ use criterion::measurement::Measurement;
 use criterion::{Criterion, criterion_group, criterion_main};
 use iaco_qdwa::grid::{DistanceField, Grid, Point};
 use iaco_qdwa::local::dwa::{Dwa, DwaScratch, Evaluation};
+use iaco_qdwa::local::dwa_params::BrakingCheck;
 use iaco_qdwa::local::{DwaParams, LocalContext, RobotState, SensedObstacle};
 use iaco_qdwa::nav::{Navigator, StraightLine};
 use iaco_qdwa::scenario::{RobotSpec, parse_scenario};
@@ -117,6 +118,15 @@ fn paper_cycle<M: Measurement + 'static>(c: &mut Criterion<M>, prefix: &str) {
         c,
         &format!("{prefix}dwa_cycle/paper"),
         &Dwa::new(DwaParams::default()),
+        &ctx,
+    );
+    bench_cycle(
+        c,
+        &format!("{prefix}dwa_cycle/paper-braking-check"),
+        &Dwa::new(DwaParams {
+            braking_check: BrakingCheck::Moving,
+            ..DwaParams::default()
+        }),
         &ctx,
     );
 }

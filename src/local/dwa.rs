@@ -27,7 +27,9 @@
 
 use crate::grid::Point;
 use crate::grid::distance::DistanceField;
-use crate::local::dwa_params::{AdmissibleDistance, Normalisation, ObstaclePrediction};
+use crate::local::dwa_params::{
+    AdmissibleDistance, BrakingCheck, Normalisation, ObstaclePrediction,
+};
 use crate::local::{DwaParams, LocalContext, LocalPlanner, wrap_angle};
 use crate::scenario::RobotSpec;
 
@@ -310,6 +312,17 @@ impl Dwa {
         );
         let threshold = start_clear.min(0.0) - 1e-9;
 
+        // The braking check of `BrakingCheck::Moving`, when a sensed
+        // obstacle moves: one control period at the sample, then braking.
+        let check_braking = p.braking_check == BrakingCheck::Moving
+            && scratch
+                .vx
+                .iter()
+                .zip(&scratch.vy)
+                .any(|(&vx, &vy)| vx != 0.0 || vy != 0.0);
+        let first_steps = ((ctx.dt / h).round() as usize).max(1);
+        let max_brake_steps = first_steps + 4 * steps;
+
         let goal = ctx.local_goal;
         let reach2 = p.goal_reach_radius * p.goal_reach_radius;
         let (c0, s0) = (s.theta.cos(), s.theta.sin());
@@ -367,8 +380,20 @@ impl Dwa {
                     AdmissibleDistance::MinClearance => clearance,
                 };
                 // Eq. 14: the robot can stop before dist.
-                let admissible = v.abs() <= (2.0 * dist * robot.max_accel).sqrt()
+                let mut admissible = v.abs() <= (2.0 * dist * robot.max_accel).sqrt()
                     && w.abs() <= (2.0 * dist * robot.max_yaw_accel).sqrt();
+                if admissible && check_braking {
+                    admissible = !braking_meets_mover(
+                        scratch,
+                        (s.x, s.y, c0, s0),
+                        (v, w),
+                        h,
+                        first_steps,
+                        robot.max_accel,
+                        max_brake_steps,
+                        threshold,
+                    );
+                }
                 out.samples.push(Sample {
                     v,
                     omega: w,
@@ -384,6 +409,60 @@ impl Dwa {
         }
         score(p, out);
     }
+}
+
+/// Whether the robot, starting at `start` (x, y, cos, sin of the heading),
+/// driving `first_steps` rollout steps of `h` at the sample `(v, w)` and then
+/// braking at `accel` with the sample's curvature kept, comes closer to a
+/// sensed obstacle (moving at its velocity) than `threshold` before it is at
+/// rest. The known map is not checked: braking with the curvature kept stays
+/// on the sample's arc, which Eq. 14 has already cleared. At most
+/// `max_steps` steps are checked.
+#[expect(clippy::too_many_arguments, reason = "hot loop, kept flat")]
+fn braking_meets_mover(
+    o: &DwaScratch,
+    start: (f64, f64, f64, f64),
+    sample: (f64, f64),
+    h: f64,
+    first_steps: usize,
+    accel: f64,
+    max_steps: usize,
+    threshold: f64,
+) -> bool {
+    let (mut x, mut y, mut c, mut sn) = start;
+    let (v0, w0) = sample;
+    if v0 == 0.0 {
+        // Turning in place: the disc does not move.
+        return false;
+    }
+    let kappa = if v0.abs() > 1e-9 { w0 / v0 } else { 0.0 };
+    let mut v = v0;
+    let mut w = w0;
+    for k in 1..=max_steps {
+        if k > first_steps {
+            v = (v.abs() - accel * h).max(0.0) * v0.signum();
+            w = kappa * v;
+            if v == 0.0 {
+                // At rest: whatever comes now is not the robot's doing.
+                return false;
+            }
+        }
+        x += v * c * h;
+        y += v * sn * h;
+        let (cr, sr) = ((w * h).cos(), (w * h).sin());
+        let nc = c * cr - sn * sr;
+        sn = sn * cr + c * sr;
+        c = nc;
+        let tau = k as f64 * h;
+        for i in 0..o.ox.len() {
+            let dx = x - (o.ox[i] + o.vx[i] * tau);
+            let dy = y - (o.oy[i] + o.vy[i] * tau);
+            if (dx * dx + dy * dy).sqrt() - o.reach[i] < threshold {
+                return true;
+            }
+        }
+    }
+    false
 }
 
 /// Known-map clearance for rollouts. The field's bilinear value can exceed
@@ -794,6 +873,76 @@ mod tests {
         let e = dwa.evaluate(&ctx);
         let best = e.samples[e.best.unwrap()];
         assert!(best.v >= 1.0 && best.omega.abs() < 0.03, "{best:?}");
+    }
+
+    #[test]
+    fn the_braking_check_refuses_to_brake_into_an_oncoming_mover() {
+        let rows: Vec<String> = (0..20).map(|_| ".".repeat(20)).collect();
+        let grid = Grid::from_rows(&rows).unwrap();
+        let field = DistanceField::new(&grid);
+        let r = robot();
+        let state = RobotState {
+            x: 5.0,
+            y: 10.0,
+            theta: 0.0,
+            v: 1.0,
+            omega: 0.0,
+        };
+        // Head-on at 0.5 m/s: the straight rollout at 1 m/s ends 1.4 m from
+        // it, but a robot braking from there meets it before it is at rest.
+        let mover = SensedObstacle {
+            position: Point::new(9.4, 10.0),
+            radius: 0.5,
+            velocity: Point::new(-0.5, 0.0),
+        };
+        let sensed = [mover];
+        let ctx = LocalContext {
+            state,
+            local_goal: Point::new(15.0, 10.0),
+            final_goal: Point::new(15.0, 10.0),
+            grid: &grid,
+            field: &field,
+            sensed: &sensed,
+            robot: &r,
+            dt: 0.1,
+            t: 0.0,
+        };
+        let straight = |e: &Evaluation| {
+            *e.samples
+                .iter()
+                .filter(|s| (s.v - 1.0).abs() < 1e-9)
+                .min_by(|a, b| a.omega.abs().total_cmp(&b.omega.abs()))
+                .unwrap()
+        };
+        let arc = Dwa::default().evaluate(&ctx);
+        let moving = Dwa::new(DwaParams {
+            braking_check: BrakingCheck::Moving,
+            ..DwaParams::default()
+        });
+        let checked = moving.evaluate(&ctx);
+        assert!(straight(&arc).admissible);
+        assert!(!straight(&checked).admissible);
+        // The check only ever removes samples.
+        for (a, b) in arc.samples.iter().zip(&checked.samples) {
+            assert!(a.admissible || !b.admissible);
+        }
+        // A mover that stands still changes nothing.
+        let still = [SensedObstacle {
+            velocity: Point::default(),
+            ..mover
+        }];
+        let ctx = LocalContext {
+            sensed: &still,
+            ..ctx
+        };
+        let (a, b) = (Dwa::default().evaluate(&ctx), moving.evaluate(&ctx));
+        assert_eq!(a.best, b.best);
+        assert!(
+            a.samples
+                .iter()
+                .zip(&b.samples)
+                .all(|(a, b)| a.admissible == b.admissible)
+        );
     }
 
     #[test]

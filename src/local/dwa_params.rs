@@ -46,6 +46,22 @@ pub enum AdmissibleDistance {
     MinClearance,
 }
 
+/// What the admissibility test of Eq. 14 checks beyond `dist`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum BrakingCheck {
+    /// Eq. 14 alone: the robot can stop within `dist` (default).
+    #[default]
+    Arc,
+    /// Also: braking to a stop from the sample (one period at it, then
+    /// `max_accel` with its curvature kept), the robot meets no sensed moving
+    /// obstacle, predicted at its present velocity, before it is at rest.
+    /// `dist` measures where a mover is met by a robot driving on at the
+    /// sample's speed; a mover that comes toward the robot is met sooner by
+    /// one that brakes.
+    Moving,
+}
+
 /// DWA sampling and scoring parameters (Eq. 12-16).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -74,6 +90,8 @@ pub struct DwaParams {
     pub prediction: ObstaclePrediction,
     /// Reading of dist in Eq. 14 (default `arc-to-collision`).
     pub admissible_distance: AdmissibleDistance,
+    /// What Eq. 14 checks beyond `dist` (default `arc`).
+    pub braking_check: BrakingCheck,
     /// The clearance term is capped at this many metres (default 3.0).
     pub clearance_cap: f64,
     /// Extra distance kept from every obstacle in rollouts, metres (default 0.05).
@@ -109,6 +127,7 @@ impl Default for DwaParams {
             normalisation: Normalisation::Sum,
             prediction: ObstaclePrediction::ConstantVelocity,
             admissible_distance: AdmissibleDistance::ArcToCollision,
+            braking_check: BrakingCheck::Arc,
             clearance_cap: 3.0,
             safety_margin: 0.05,
             goal_reach_radius: 0.3,
