@@ -332,6 +332,23 @@ mod tests {
     }
 
     #[test]
+    fn the_hold_decides_whether_a_late_mover_counts() {
+        // The route ends at x = 20.5, inside the sweep of a lane at x = 20;
+        // a mover far down the lane reaches the robot's stopping place 8 s
+        // from now. Braking now, the robot stands in the lane from about 4 s:
+        // safe for a 2 s hold, not for a 10 s one, and no slower speed stops
+        // it short of the lane.
+        let late = [mover(20.0, 0.0, 0.5)];
+        let hold = |hold| YieldParams {
+            hold,
+            fallback: Fallback::Local,
+            ..YieldParams::default()
+        };
+        assert_eq!(command(&late, 17.4, 1.0, &hold(2.0)).unwrap().0, 1.0);
+        assert_eq!(command(&late, 17.4, 1.0, &hold(10.0)), None);
+    }
+
+    #[test]
     fn standing_obstacles_and_a_robot_off_the_route_go_to_the_local_planner() {
         let p = YieldParams::default();
         assert_eq!(command(&[mover(6.0, 5.0, 0.0)], 2.0, 1.0, &p), None);
