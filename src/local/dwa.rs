@@ -30,6 +30,7 @@ use crate::grid::distance::DistanceField;
 use crate::local::dwa_params::{
     AdmissibleDistance, BrakingCheck, Normalisation, ObstaclePrediction,
 };
+use crate::local::tracker::stop_need;
 use crate::local::{DwaParams, LocalContext, LocalPlanner, wrap_angle};
 use crate::scenario::RobotSpec;
 
@@ -411,13 +412,57 @@ impl Dwa {
     }
 }
 
-/// Whether the robot, starting at `start` (x, y, cos, sin of the heading),
-/// driving `first_steps` rollout steps of `h` at the sample `(v, w)` and then
-/// braking at `accel` with the sample's curvature kept, comes closer to a
-/// sensed obstacle (moving at its velocity) than `threshold` before it is at
-/// rest. The known map is not checked: braking with the curvature kept stays
-/// on the sample's arc, which Eq. 14 has already cleared. At most
-/// `max_steps` steps are checked.
+/// Follows a robot braking from the sample `(v, w)`, starting at `start`
+/// (x, y, cos and sin of the heading): `first_steps` steps of `h` at the
+/// sample, then braking at `accel` with the sample's curvature kept (so it
+/// stays on the sample's arc), until it is at rest or `max_steps` steps are
+/// done. Calls `meets(x, y, tau)` at each step's end (`tau` seconds from
+/// now) and returns true at the first call that does.
+#[expect(clippy::too_many_arguments, reason = "hot loop, kept flat")]
+fn braking_path_any(
+    start: (f64, f64, f64, f64),
+    sample: (f64, f64),
+    h: f64,
+    first_steps: usize,
+    accel: f64,
+    max_steps: usize,
+    mut meets: impl FnMut(f64, f64, f64) -> bool,
+) -> bool {
+    let (mut x, mut y, mut c, mut sn) = start;
+    let (v0, w0) = sample;
+    if v0 == 0.0 {
+        // Turning in place: the disc does not move.
+        return false;
+    }
+    let kappa = w0 / v0;
+    let (mut v, mut w) = (v0, w0);
+    for k in 1..=max_steps {
+        if k > first_steps {
+            v = (v.abs() - accel * h).max(0.0) * v0.signum();
+            w = kappa * v;
+            if v == 0.0 {
+                return false;
+            }
+        }
+        // Eq. 9-11: position with the old heading, then the heading.
+        x += v * c * h;
+        y += v * sn * h;
+        let (cr, sr) = ((w * h).cos(), (w * h).sin());
+        let nc = c * cr - sn * sr;
+        sn = sn * cr + c * sr;
+        c = nc;
+        if meets(x, y, k as f64 * h) {
+            return true;
+        }
+    }
+    false
+}
+
+/// [`BrakingCheck::Moving`]: whether the robot braking from the sample (see
+/// [`braking_path_any`]) comes closer to a sensed obstacle, moving at its
+/// velocity, than `threshold` before it is at rest (whatever comes after
+/// is not its doing). The known map is not checked: the braking stays on
+/// the sample's arc, which Eq. 14 has already cleared.
 #[expect(clippy::too_many_arguments, reason = "hot loop, kept flat")]
 fn braking_meets_mover(
     o: &DwaScratch,
@@ -429,40 +474,21 @@ fn braking_meets_mover(
     max_steps: usize,
     threshold: f64,
 ) -> bool {
-    let (mut x, mut y, mut c, mut sn) = start;
-    let (v0, w0) = sample;
-    if v0 == 0.0 {
-        // Turning in place: the disc does not move.
-        return false;
-    }
-    let kappa = if v0.abs() > 1e-9 { w0 / v0 } else { 0.0 };
-    let mut v = v0;
-    let mut w = w0;
-    for k in 1..=max_steps {
-        if k > first_steps {
-            v = (v.abs() - accel * h).max(0.0) * v0.signum();
-            w = kappa * v;
-            if v == 0.0 {
-                // At rest: whatever comes now is not the robot's doing.
-                return false;
-            }
-        }
-        x += v * c * h;
-        y += v * sn * h;
-        let (cr, sr) = ((w * h).cos(), (w * h).sin());
-        let nc = c * cr - sn * sr;
-        sn = sn * cr + c * sr;
-        c = nc;
-        let tau = k as f64 * h;
-        for i in 0..o.ox.len() {
-            let dx = x - (o.ox[i] + o.vx[i] * tau);
-            let dy = y - (o.oy[i] + o.vy[i] * tau);
-            if (dx * dx + dy * dy).sqrt() - o.reach[i] < threshold {
-                return true;
-            }
-        }
-    }
-    false
+    braking_path_any(
+        start,
+        sample,
+        h,
+        first_steps,
+        accel,
+        max_steps,
+        |x, y, tau| {
+            (0..o.ox.len()).any(|i| {
+                let dx = x - (o.ox[i] + o.vx[i] * tau);
+                let dy = y - (o.oy[i] + o.vy[i] * tau);
+                (dx * dx + dy * dy).sqrt() - o.reach[i] < threshold
+            })
+        },
+    )
 }
 
 /// Known-map clearance for rollouts. The field's bilinear value can exceed
@@ -673,22 +699,45 @@ fn score(p: &DwaParams, out: &mut Evaluation) {
 
 /// The command when no sample is admissible: brake at maximum deceleration
 /// (the speed of the window closest to 0) and, among the yaw rates sampled
-/// at that speed, steer along the rollout that meets an obstacle latest
-/// (largest `dist`), then the one that meets it most shallowly (or keeps the
-/// most clearance), then the best heading.
-pub fn brake_command(eval: &Evaluation) -> (f64, f64) {
+/// at that speed, first those from which the robot can brake to a stop clear
+/// of the known map (the tracker's stop check: the walls and the sensed
+/// cells are certain, a mover's predicted path is not), then steer along the
+/// rollout that meets an obstacle latest (largest `dist`), then the one that
+/// meets it most shallowly (or keeps the most clearance), then the best
+/// heading.
+pub fn brake_command(eval: &Evaluation, ctx: &LocalContext) -> (f64, f64) {
     let (v_brake, w_brake) = eval.window.brake();
-    let key = |s: &Sample| (s.dist.min(1e300), s.margin.min(1e300), s.heading);
+    let need = stop_need(&ctx.state, ctx.robot, ctx.field);
+    let st = ctx.state;
+    let start = (st.x, st.y, st.theta.cos(), st.theta.sin());
+    let accel = ctx.robot.max_accel;
+    let max_steps = 2
+        + (ctx.robot.max_speed.abs() / (accel * ctx.dt))
+            .ceil()
+            .min(10_000.0) as usize;
+    let key = |s: &Sample| {
+        let hits_map = braking_path_any(
+            start,
+            (s.v, s.omega),
+            ctx.dt,
+            1,
+            accel,
+            max_steps,
+            |x, y, _| ctx.field.clearance_exact(Point::new(x, y)) < need,
+        );
+        (!hits_map, s.dist.min(1e300), s.margin.min(1e300), s.heading)
+    };
     let best = eval
         .samples
         .iter()
         .filter(|s| (s.v - v_brake).abs() <= 1e-12)
-        .fold(None::<&Sample>, |acc, s| match acc {
-            Some(b) if key(b) >= key(s) => Some(b),
-            _ => Some(s),
+        .map(|s| (key(s), s))
+        .fold(None, |acc, (k, s)| match acc {
+            Some((bk, b)) if bk >= k => Some((bk, b)),
+            _ => Some((k, s)),
         });
     match best {
-        Some(s) => (s.v, s.omega),
+        Some((_, s)) => (s.v, s.omega),
         None => (v_brake, w_brake),
     }
 }
@@ -739,7 +788,7 @@ impl LocalPlanner for Dwa {
             .map(|i| (eval.samples[i].v, eval.samples[i].omega));
         self.scratch = scratch;
         self.eval = eval;
-        let cmd = chosen.unwrap_or_else(|| brake_command(&self.eval));
+        let cmd = chosen.unwrap_or_else(|| brake_command(&self.eval, ctx));
         let stopped = ctx.state.v.abs() < self.params.stuck_speed;
         let speeding_up = cmd.0.abs() > ctx.state.v.abs() + 1e-9;
         if stopped && !speeding_up {
@@ -943,6 +992,66 @@ mod tests {
                 .zip(&b.samples)
                 .all(|(a, b)| a.admissible == b.admissible)
         );
+    }
+
+    #[test]
+    fn braking_with_no_admissible_sample_does_not_steer_into_a_wall() {
+        // In the 3 m passage of `dynamic-state1` (x 21-24 m), heading for
+        // the block corner at (24, 13) with a mover coming down the
+        // passage's middle: no sample is admissible, and the braking turn
+        // whose rollout meets something latest (the mover, found first)
+        // would brake into the block.
+        let sc = crate::scenario::load("dynamic-state1").unwrap();
+        let field = DistanceField::new(&sc.known);
+        let r = sc.spec.robot.clone();
+        let state = RobotState {
+            x: 22.98,
+            y: 12.17,
+            theta: 1.0,
+            v: 0.78,
+            omega: 0.05,
+        };
+        let sensed = [SensedObstacle {
+            position: Point::new(22.5, 13.88),
+            radius: 0.5,
+            velocity: Point::new(0.0, -0.5),
+        }];
+        let ctx = LocalContext {
+            state,
+            local_goal: Point::new(23.25, 13.5),
+            final_goal: Point::new(28.5, 18.5),
+            grid: &sc.known,
+            field: &field,
+            sensed: &sensed,
+            robot: &r,
+            dt: 0.1,
+            t: 0.0,
+        };
+        let e = Dwa::default().evaluate(&ctx);
+        assert!(e.samples.iter().all(|s| !s.admissible));
+        let (v_brake, _) = e.window.brake();
+        let need = stop_need(&state, &r, &field);
+        let stops_clear = |w: f64| {
+            !braking_path_any(
+                (state.x, state.y, state.theta.cos(), state.theta.sin()),
+                (v_brake, w),
+                0.1,
+                1,
+                r.max_accel,
+                1000,
+                |x, y, _| field.clearance_exact(Point::new(x, y)) < need,
+            )
+        };
+        let latest = e
+            .samples
+            .iter()
+            .filter(|s| (s.v - v_brake).abs() < 1e-12)
+            .max_by(|a, b| a.dist.total_cmp(&b.dist))
+            .unwrap();
+        assert!(!stops_clear(latest.omega), "{latest:?}");
+        let (v, w) = brake_command(&e, &ctx);
+        assert_eq!(v, v_brake);
+        assert!(stops_clear(w), "{w}");
     }
 
     #[test]

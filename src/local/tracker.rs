@@ -372,7 +372,7 @@ const STOP_MARGIN: f64 = 0.02;
 
 /// The clearance the braking check requires: the radius and
 /// [`STOP_MARGIN`], or what the robot has now if that is less.
-fn stop_need(state: &RobotState, robot: &RobotSpec, field: &DistanceField) -> f64 {
+pub(crate) fn stop_need(state: &RobotState, robot: &RobotSpec, field: &DistanceField) -> f64 {
     let now = field.clearance_exact(state.position());
     (robot.radius + STOP_MARGIN).min(now - 1e-6)
 }
