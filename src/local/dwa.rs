@@ -418,7 +418,6 @@ impl Dwa {
 /// stays on the sample's arc), until it is at rest or `max_steps` steps are
 /// done. Calls `meets(x, y, tau)` at each step's end (`tau` seconds from
 /// now) and returns true at the first call that does.
-#[expect(clippy::too_many_arguments, reason = "hot loop, kept flat")]
 fn braking_path_any(
     start: (f64, f64, f64, f64),
     sample: (f64, f64),
