@@ -156,27 +156,9 @@ pub fn run(args: &PlanArgs) -> Result<bool> {
         let time_ms = t0.elapsed().as_secs_f64() * 1e3;
         if figure_format.is_some() && figure_plan.is_none() {
             figure_plan = Some(PlanResult {
-                planner: kind.name().to_string(),
-                start: [i64::from(q.start.x), i64::from(q.start.y)],
-                goal: [i64::from(q.goal.x), i64::from(q.goal.y)],
-                found: plan.found,
-                path: plan
-                    .path
-                    .iter()
-                    .map(|c| [f64::from(c.x), f64::from(c.y)])
-                    .collect(),
-                length: plan.found.then_some(plan.length),
-                turns: plan.found.then_some(plan.turns as u64),
-                iterations: plan.iterations.map(|v| v as u64),
-                converged_at: plan.converged_at.map(|v| v as u64),
                 time_ms: Some(time_ms),
                 optimal: q.optimal,
-                explored: plan
-                    .explored
-                    .iter()
-                    .map(|c| [i64::from(c.x), i64::from(c.y)])
-                    .collect(),
-                map: None,
+                ..PlanResult::from_plan(kind.name(), &plan, q.start, q.goal)
             });
         }
         total_ms += time_ms;

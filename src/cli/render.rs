@@ -38,6 +38,9 @@ pub enum BandArg {
     MinMax,
     /// Mean +- one standard deviation.
     Std,
+    /// The 10 % to the 90 % quantile of the run values.
+    #[value(name = "p10-p90")]
+    P10P90,
 }
 
 /// Arguments of `render`.
@@ -253,6 +256,7 @@ fn band_of(b: BandArg) -> Band {
     match b {
         BandArg::MinMax => Band::MinMax,
         BandArg::Std => Band::Std,
+        BandArg::P10P90 => Band::P10P90,
     }
 }
 

@@ -1,6 +1,7 @@
-//! Convergence curves: the best path length found up to each iteration, the
-//! mean over runs as a line and a shaded band (min-max or mean +- one standard
-//! deviation), one colour per algorithm in one figure.
+//! Convergence curves: the best path length found up to each iteration (or
+//! any per-iteration length, with its own axis label), the mean over runs as
+//! a line and a shaded band (min-max, mean +- one standard deviation, or the
+//! 10 % to 90 % quantiles), one colour per algorithm in one figure.
 //!
 //! A run shorter than the longest keeps its last value (a best-so-far curve
 //! stays flat once the run stops); a non-finite value means the run had found
@@ -32,7 +33,21 @@ pub struct CurveStats {
 /// Largest number of iterations drawn.
 pub const MAX_ITERATIONS: usize = 1_000_000;
 
-/// The mean and band of `runs` per iteration.
+/// The y-axis label of [`render_convergence`].
+pub const DEFAULT_Y_LABEL: &str = "best path length so far";
+
+/// Quantile `q` in [0, 1] of `sorted` by nearest rank (the value at index
+/// `round((n - 1) q)`); NaN when empty.
+pub fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let k = ((sorted.len() - 1) as f64 * q).round() as usize;
+    sorted[k.min(sorted.len() - 1)]
+}
+
+/// The mean and band of `runs` per iteration. The mean sums the values in
+/// ascending order.
 pub fn curve_stats(runs: &[Vec<f64>], band: Band) -> CurveStats {
     let n = runs
         .iter()
@@ -62,12 +77,10 @@ pub fn curve_stats(runs: &[Vec<f64>], band: Band) -> CurveStats {
         if vals.is_empty() {
             continue;
         }
+        vals.sort_by(f64::total_cmp);
         let m = vals.iter().sum::<f64>() / vals.len() as f64;
         let (lo, hi) = match band {
-            Band::MinMax => (
-                vals.iter().copied().fold(f64::INFINITY, f64::min),
-                vals.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-            ),
+            Band::MinMax => (vals[0], vals[vals.len() - 1]),
             Band::Std => {
                 let sd = if vals.len() > 1 {
                     (vals.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (vals.len() - 1) as f64)
@@ -77,6 +90,7 @@ pub fn curve_stats(runs: &[Vec<f64>], band: Band) -> CurveStats {
                 };
                 (m - sd, m + sd)
             }
+            Band::P10P90 => (quantile(&vals, 0.1), quantile(&vals, 0.9)),
         };
         s.iteration.push((i + 1) as f64);
         s.mean.push(m);
@@ -88,6 +102,7 @@ pub fn curve_stats(runs: &[Vec<f64>], band: Band) -> CurveStats {
 
 struct ConvergenceFigure<'a> {
     title: String,
+    y_label: &'a str,
     series: &'a [ConvergenceSeries],
     stats: Vec<CurveStats>,
     band: Band,
@@ -115,6 +130,7 @@ impl ConvergenceFigure<'_> {
             match self.band {
                 Band::MinMax => "band: min to max over runs",
                 Band::Std => "band: mean +- 1 std",
+                Band::P10P90 => "band: 10 % to 90 % quantile over runs",
             },
         ));
         e
@@ -178,7 +194,7 @@ impl Figure for ConvergenceFigure<'_> {
             .light_line_style(WHITE)
             .bold_line_style(RGBColor(230, 230, 230))
             .x_desc("iteration")
-            .y_desc("best path length so far")
+            .y_desc(self.y_label)
             .label_style(canvas::font(TICK_PX))
             .axis_desc_style(canvas::font(DESC_PX))
             .x_label_formatter(&fx)
@@ -220,11 +236,25 @@ impl Figure for ConvergenceFigure<'_> {
     }
 }
 
-/// Convergence curves of several algorithms in one figure.
+/// Convergence curves of several algorithms in one figure, the y axis
+/// labelled [`DEFAULT_Y_LABEL`].
 pub fn render_convergence(
     series: &[ConvergenceSeries],
     band: Band,
     title: &str,
+    format: Format,
+) -> Result<Vec<u8>> {
+    render_convergence_labelled(series, band, title, DEFAULT_Y_LABEL, format)
+}
+
+/// Convergence curves of several algorithms in one figure, the y axis
+/// labelled `y_label` (say what the runs' values are, e.g. the best length
+/// of each iteration rather than the best so far).
+pub fn render_convergence_labelled(
+    series: &[ConvergenceSeries],
+    band: Band,
+    title: &str,
+    y_label: &str,
     format: Format,
 ) -> Result<Vec<u8>> {
     if series.is_empty() {
@@ -246,6 +276,11 @@ pub fn render_convergence(
             "convergence: best length per iteration".to_string()
         } else {
             title.to_string()
+        },
+        y_label: if y_label.is_empty() {
+            DEFAULT_Y_LABEL
+        } else {
+            y_label
         },
         series,
         stats: series.iter().map(|s| curve_stats(&s.runs, band)).collect(),
@@ -271,5 +306,18 @@ mod tests {
         assert!((s.upper[1] - (9.5 + sd)).abs() < 1e-12);
         assert!((s.lower[1] - (9.5 - sd)).abs() < 1e-12);
         assert!(curve_stats(&[], Band::Std).mean.is_empty());
+    }
+
+    #[test]
+    fn quantile_band_takes_the_nearest_rank() {
+        // Eleven runs 0..=10 at one iteration, given out of order, one unfound.
+        let mut runs: Vec<Vec<f64>> = (0..=10).rev().map(|v| vec![f64::from(v)]).collect();
+        runs.push(vec![f64::INFINITY]);
+        let s = curve_stats(&runs, Band::P10P90);
+        assert_eq!((s.lower[0], s.mean[0], s.upper[0]), (1.0, 5.0, 9.0));
+        // Four values: ranks round((4 - 1) * 0.1) = 0 and round(2.7) = 3.
+        assert_eq!(quantile(&[1.0, 2.0, 3.0, 4.0], 0.1), 1.0);
+        assert_eq!(quantile(&[1.0, 2.0, 3.0, 4.0], 0.9), 4.0);
+        assert!(quantile(&[], 0.5).is_nan());
     }
 }

@@ -27,7 +27,7 @@ pub mod timeseries;
 
 pub use bars::render_bars;
 pub use canvas::Format;
-pub use convergence::render_convergence;
+pub use convergence::{render_convergence, render_convergence_labelled};
 pub use input::{RenderInput, parse_input};
 pub use map::{render_plan_map, render_run_map};
 pub use replay::replay_html;

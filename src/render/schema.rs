@@ -11,7 +11,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::grid::{Grid, cell_char};
+use crate::global::Plan;
+use crate::grid::{Cell, Grid, cell_char};
 use crate::nav::RunRecord;
 
 /// Largest map side (cells) a figure accepts: keeps a hostile file from asking
@@ -559,6 +560,32 @@ pub struct PlanResult {
 }
 
 impl PlanResult {
+    /// The result of `plan` from `start` to `goal` by `planner`, as `plan
+    /// --json` writes it (length and turns only when a path was found), with
+    /// the explored cells and without `time_ms`, `optimal` or `map`.
+    pub fn from_plan(planner: &str, plan: &Plan, start: Cell, goal: Cell) -> Self {
+        let cell = |c: &Cell| [i64::from(c.x), i64::from(c.y)];
+        PlanResult {
+            planner: planner.to_string(),
+            start: cell(&start),
+            goal: cell(&goal),
+            found: plan.found,
+            path: plan
+                .path
+                .iter()
+                .map(|c| [f64::from(c.x), f64::from(c.y)])
+                .collect(),
+            length: plan.found.then_some(plan.length),
+            turns: plan.found.then_some(plan.turns as u64),
+            iterations: plan.iterations.map(|v| v as u64),
+            converged_at: plan.converged_at.map(|v| v as u64),
+            time_ms: None,
+            optimal: None,
+            explored: plan.explored.iter().map(cell).collect(),
+            map: None,
+        }
+    }
+
     /// Checks the path's numbers and the cells against `map`.
     pub fn validate(&self, index: usize, map: &CheckedMap) -> Result<()> {
         let f = |name: &str| format!("plans[{index}].{name}");
@@ -617,6 +644,11 @@ pub enum Band {
     MinMax,
     /// The mean plus and minus one sample standard deviation.
     Std,
+    /// From the 10 % to the 90 % quantile of the run values at each
+    /// iteration (nearest rank: the value at sorted index
+    /// `round((n - 1) q)`), written `p10-p90`.
+    #[serde(rename = "p10-p90")]
+    P10P90,
 }
 
 /// A convergence figure file: `{"title", "band", "series": [{"algorithm", "runs"}]}`.
