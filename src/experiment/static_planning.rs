@@ -11,11 +11,12 @@
 //! beside ours (`paper`); its percentage claims are notes. The output also
 //! holds, per map, the convergence curves (best grid-walk length per
 //! iteration, before IACO's pruning: mean and 10-90 % band over the runs)
-//! as data and as an SVG figure, and an SVG of each planner's path in trial 0
-//! over the cells its ants explored.
+//! as data and as a figure, and a map figure of every colony planner's path
+//! in trial 0 over the cells the ants explored. Both figures are drawn by
+//! [`crate::render`] (`render_convergence_labelled`, `render_plan_map`) as
+//! `<map>-convergence.svg` and `<map>-paths.svg`.
 
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 use std::time::Instant;
 
 use serde_json::json;
@@ -26,7 +27,11 @@ use crate::experiment::{
     run_trials, table_markdown,
 };
 use crate::global::{Plan, PlannerKind};
-use crate::grid::{Cell, Grid};
+use crate::grid::Grid;
+use crate::render::{
+    self, Band, ConvergenceSeries, Format, MapData, PlanFigure, PlanResult,
+    convergence::curve_stats,
+};
 
 /// The paper's run count per planner and map.
 pub const PAPER_RUNS: usize = 50;
@@ -120,17 +125,11 @@ fn row_of(name: &str, trials: &[Trial]) -> Row {
     Row::new(name, trials.len(), ok.len(), &metrics)
 }
 
-/// Quantile `q` in [0, 1] of sorted values (nearest rank).
-fn quantile(sorted: &[f64], q: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    let k = ((sorted.len() - 1) as f64 * q).round() as usize;
-    sorted[k.min(sorted.len() - 1)]
-}
-
 /// One convergence curve: per iteration the mean and the 10 % / 90 %
-/// quantiles of the best length over the runs where some ant arrived.
+/// quantiles (nearest rank) of the best length over the runs where some ant
+/// arrived, NaN where none did: the statistics the figure draws
+/// ([`render::convergence::curve_stats`] with [`Band::P10P90`]), indexed by
+/// iteration.
 #[derive(Debug, Clone, PartialEq)]
 struct Curve {
     mean: Vec<f64>,
@@ -138,38 +137,29 @@ struct Curve {
     p90: Vec<f64>,
 }
 
-fn curve_of(trials: &[Trial]) -> Curve {
-    let its = trials
-        .iter()
-        .map(|t| t.best_per_iteration.len())
-        .max()
-        .unwrap_or(0);
+fn curve_of(runs: &[Vec<f64>]) -> Curve {
+    let its = runs.iter().map(Vec::len).max().unwrap_or(0);
     let mut c = Curve {
-        mean: Vec::with_capacity(its),
-        p10: Vec::with_capacity(its),
-        p90: Vec::with_capacity(its),
+        mean: vec![f64::NAN; its],
+        p10: vec![f64::NAN; its],
+        p90: vec![f64::NAN; its],
     };
-    let mut col = Vec::with_capacity(trials.len());
-    for i in 0..its {
-        col.clear();
-        col.extend(
-            trials
-                .iter()
-                .filter_map(|t| t.best_per_iteration.get(i).copied())
-                .filter(|v| v.is_finite()),
-        );
-        col.sort_by(f64::total_cmp);
-        let mean = if col.is_empty() {
-            f64::NAN
-        } else {
-            col.iter().sum::<f64>() / col.len() as f64
-        };
-        c.mean.push(mean);
-        c.p10.push(quantile(&col, 0.1));
-        c.p90.push(quantile(&col, 0.9));
+    let s = curve_stats(runs, Band::P10P90);
+    for (k, &it) in s.iteration.iter().enumerate() {
+        // Iterations are 1-based.
+        let i = it as usize - 1;
+        if i < its {
+            c.mean[i] = s.mean[k];
+            c.p10[i] = s.lower[k];
+            c.p90[i] = s.upper[k];
+        }
     }
     c
 }
+
+/// The y axis of the convergence figure: the series are each iteration's
+/// best, not the best so far.
+const CONVERGENCE_Y_LABEL: &str = "best grid walk of the iteration (cells, before pruning)";
 
 /// Finite values as numbers, the rest as null (JSON has no infinity).
 fn json_series(v: &[f64]) -> serde_json::Value {
@@ -186,185 +176,34 @@ fn json_series(v: &[f64]) -> serde_json::Value {
     )
 }
 
-const COLOURS: [&str; 3] = ["#d62728", "#1f77b4", "#2ca02c"];
-
-/// SVG line chart of the convergence curves of one map.
-fn convergence_svg(title: &str, curves: &[(&str, Curve)]) -> String {
-    let (w, h, ml, mr, mt, mb) = (720.0, 420.0, 60.0, 150.0, 40.0, 50.0);
-    let its = curves
-        .iter()
-        .map(|(_, c)| c.mean.len())
-        .max()
-        .unwrap_or(1)
-        .max(2);
-    let vals = curves
-        .iter()
-        .flat_map(|(_, c)| c.p10.iter().chain(&c.p90).chain(&c.mean))
-        .copied()
-        .filter(|v| v.is_finite());
-    let (mut lo, mut hi) = vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-        (a.min(v), b.max(v))
-    });
-    if !lo.is_finite() {
-        (lo, hi) = (0.0, 1.0);
-    }
-    if hi - lo < 1e-9 {
-        hi = lo + 1.0;
-    }
-    let pad = 0.05 * (hi - lo);
-    let (lo, hi) = (lo - pad, hi + pad);
-    let x = |i: usize| ml + (w - ml - mr) * i as f64 / (its - 1) as f64;
-    let y = |v: f64| mt + (h - mt - mb) * (hi - v) / (hi - lo);
-    let mut s = String::new();
-    let _ = write!(
-        s,
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"12\">\n\
-         <rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n\
-         <text x=\"{ml}\" y=\"24\" font-size=\"14\">{title}</text>\n"
-    );
-    let _ = writeln!(
-        s,
-        "<rect x=\"{ml}\" y=\"{mt}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#444\"/>",
-        w - ml - mr,
-        h - mt - mb
-    );
-    for k in 0..=4 {
-        let v = lo + (hi - lo) * k as f64 / 4.0;
-        let _ = writeln!(
-            s,
-            "<text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\">{v:.1}</text>",
-            ml - 6.0,
-            y(v) + 4.0
-        );
-        let i = (its - 1) * k / 4;
-        let _ = writeln!(
-            s,
-            "<text x=\"{:.1}\" y=\"{}\" text-anchor=\"middle\">{}</text>",
-            x(i),
-            h - mb + 16.0,
-            i + 1
-        );
-    }
-    let _ = writeln!(
-        s,
-        "<text x=\"{:.1}\" y=\"{}\" text-anchor=\"middle\">iteration</text>\n\
-         <text x=\"14\" y=\"{:.1}\" transform=\"rotate(-90 14 {:.1})\" text-anchor=\"middle\">best grid walk of the iteration (cells, before pruning)</text>",
-        (ml + w - mr) / 2.0,
-        h - 12.0,
-        (mt + h - mb) / 2.0,
-        (mt + h - mb) / 2.0
-    );
-    for (k, (name, c)) in curves.iter().enumerate() {
-        let colour = COLOURS[k % COLOURS.len()];
-        let mut band = String::new();
-        for (i, v) in c.p90.iter().enumerate().filter(|(_, v)| v.is_finite()) {
-            let _ = write!(band, "{:.1},{:.1} ", x(i), y(*v));
-        }
-        for (i, v) in c
-            .p10
-            .iter()
-            .enumerate()
-            .rev()
-            .filter(|(_, v)| v.is_finite())
-        {
-            let _ = write!(band, "{:.1},{:.1} ", x(i), y(*v));
-        }
-        let _ = writeln!(
-            s,
-            "<polygon points=\"{band}\" fill=\"{colour}\" fill-opacity=\"0.15\" stroke=\"none\"/>"
-        );
-        let mut line = String::new();
-        for (i, v) in c.mean.iter().enumerate().filter(|(_, v)| v.is_finite()) {
-            let _ = write!(line, "{:.1},{:.1} ", x(i), y(*v));
-        }
-        let _ = writeln!(
-            s,
-            "<polyline points=\"{line}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"2\"/>"
-        );
-        let ly = mt + 20.0 + 20.0 * k as f64;
-        let _ = writeln!(
-            s,
-            "<line x1=\"{}\" y1=\"{ly}\" x2=\"{}\" y2=\"{ly}\" stroke=\"{colour}\" stroke-width=\"2\"/>\
-             <text x=\"{}\" y=\"{}\">{name}</text>",
-            w - mr + 10.0,
-            w - mr + 34.0,
-            w - mr + 40.0,
-            ly + 4.0
-        );
-    }
-    s.push_str("</svg>\n");
-    s
+/// The convergence figure of a map (SVG): per colony planner the mean best
+/// length of each iteration over the `runs` runs and its 10-90 % band.
+fn convergence_figure(
+    scenario: &str,
+    runs: usize,
+    series: &[ConvergenceSeries],
+) -> Result<Vec<u8>> {
+    render::render_convergence_labelled(
+        series,
+        Band::P10P90,
+        &format!("{scenario}: best length per iteration (mean, 10-90% band, {runs} runs)"),
+        CONVERGENCE_Y_LABEL,
+        Format::Svg,
+    )
 }
 
-/// SVG of the map (black blocked, grey explored) with each planner's path
-/// (dashed), start yellow and goal green, as in the paper's Figures 4-5.
-fn paths_svg(title: &str, grid: &Grid, start: Cell, goal: Cell, plans: &[(&str, Plan)]) -> String {
-    let cell = 20.0;
-    let (gw, gh) = (grid.width() as f64 * cell, grid.height() as f64 * cell);
-    let panel_w = gw + 20.0;
-    let (w, h) = (panel_w * plans.len().max(1) as f64 + 20.0, gh + 60.0);
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"13\">\n\
-         <rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n<text x=\"20\" y=\"18\">{title}</text>"
-    );
-    for (k, (name, plan)) in plans.iter().enumerate() {
-        let ox = 20.0 + panel_w * k as f64;
-        let oy = 40.0;
-        let _ = writeln!(s, "<g transform=\"translate({ox} {oy})\">");
-        let _ = writeln!(
-            s,
-            "<text x=\"0\" y=\"-6\">{name}: length {:.2}, {} turns</text>",
-            plan.length, plan.turns
-        );
-        for c in &plan.explored {
-            let _ = writeln!(
-                s,
-                "<rect x=\"{}\" y=\"{}\" width=\"{cell}\" height=\"{cell}\" fill=\"#ccc\"/>",
-                f64::from(c.x) * cell,
-                f64::from(c.y) * cell
-            );
-        }
-        for i in 0..grid.width() * grid.height() {
-            let c = grid.cell_of(i);
-            if grid.is_blocked(c) {
-                let _ = writeln!(
-                    s,
-                    "<rect x=\"{}\" y=\"{}\" width=\"{cell}\" height=\"{cell}\" fill=\"black\"/>",
-                    f64::from(c.x) * cell,
-                    f64::from(c.y) * cell
-                );
-            }
-        }
-        for (c, colour) in [(start, "#f2c500"), (goal, "#2ca02c")] {
-            let _ = writeln!(
-                s,
-                "<rect x=\"{}\" y=\"{}\" width=\"{cell}\" height=\"{cell}\" fill=\"{colour}\"/>",
-                f64::from(c.x) * cell,
-                f64::from(c.y) * cell
-            );
-        }
-        let _ = writeln!(
-            s,
-            "<rect width=\"{gw}\" height=\"{gh}\" fill=\"none\" stroke=\"#444\"/>"
-        );
-        let mut pts = String::new();
-        for c in &plan.path {
-            let _ = write!(
-                pts,
-                "{:.1},{:.1} ",
-                (f64::from(c.x) + 0.5) * cell,
-                (f64::from(c.y) + 0.5) * cell
-            );
-        }
-        let _ = writeln!(
-            s,
-            "<polyline points=\"{pts}\" fill=\"none\" stroke=\"red\" stroke-width=\"2.5\" stroke-dasharray=\"6 4\"/>\n</g>"
-        );
-    }
-    s.push_str("</svg>\n");
-    s
+/// The paths figure of a map (SVG, the paper's Figures 4-5 on one map): each
+/// planner's path in its own colour with its length and turns in the legend,
+/// start, goal, and the cells any of the planners explored in grey.
+fn paths_figure(scenario: &str, grid: &Grid, plans: Vec<PlanResult>) -> Result<Vec<u8>> {
+    render::render_plan_map(
+        &PlanFigure {
+            title: format!("{scenario}: planned paths of trial 0 (grey: explored by any planner)"),
+            map: MapData::from_grid(grid),
+            plans,
+        },
+        Format::Svg,
+    )
 }
 
 /// Percentage change from `a` to `b`.
@@ -407,7 +246,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
             .goal_cell()
             .ok_or_else(|| Error::bad_input("goal is off the map").with_field("goal.position"))?;
         let mut rows = Vec::new();
-        let mut curves = Vec::new();
+        let mut convergence = Vec::new();
         let mut first_plans = Vec::new();
         for kind in COLONIES {
             let planner = crate::combos::global_planner(kind, &sc)?;
@@ -422,7 +261,10 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
             for o in outcomes {
                 let (t, first) = o?;
                 if let Some(p) = first {
-                    first_plans.push((kind.name(), p));
+                    first_plans.push(PlanResult {
+                        time_ms: Some(t.time_ms),
+                        ..PlanResult::from_plan(kind.name(), &p, start, goal)
+                    });
                 }
                 trials.push(t);
             }
@@ -433,7 +275,10 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
                 }
             }
             rows.push(row);
-            curves.push((kind.name(), curve_of(&trials)));
+            convergence.push(ConvergenceSeries {
+                algorithm: kind.name().to_string(),
+                runs: trials.into_iter().map(|t| t.best_per_iteration).collect(),
+            });
         }
         for kind in EXACT {
             let planner = crate::combos::global_planner(kind, &sc)?;
@@ -493,9 +338,10 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
             "![convergence]({conv_name})\n\n![paths, trial 0]({paths_name})\n\n"
         ));
         let mut curve_json = serde_json::Map::new();
-        for (name, c) in &curves {
+        for s in &convergence {
+            let c = curve_of(&s.runs);
             curve_json.insert(
-                name.to_string(),
+                s.algorithm.clone(),
                 json!({
                     "best_mean": json_series(&c.mean),
                     "best_p10": json_series(&c.p10),
@@ -509,28 +355,11 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         );
         files.push(OutputFile {
             name: conv_name,
-            contents: convergence_svg(
-                &format!(
-                    "{}: best length per iteration (mean, 10-90% band, {runs} runs)",
-                    spec.scenario
-                ),
-                &curves,
-            )
-            .into_bytes(),
+            contents: convergence_figure(spec.scenario, runs, &convergence)?,
         });
         files.push(OutputFile {
             name: paths_name,
-            contents: paths_svg(
-                &format!(
-                    "{}: planned paths of trial 0 (grey: explored)",
-                    spec.scenario
-                ),
-                grid,
-                start,
-                goal,
-                &first_plans,
-            )
-            .into_bytes(),
+            contents: paths_figure(spec.scenario, grid, first_plans)?,
         });
         tables.push(table);
     }
@@ -575,13 +404,103 @@ mod tests {
         assert!((row.metrics["length"].mean - 11.0).abs() < 1e-12);
         assert!((row.metrics["iterations"].mean - 2.0).abs() < 1e-12);
         assert_eq!(row.metrics["time_ms"].n, 3);
-        let c = curve_of(&t);
+        let runs: Vec<Vec<f64>> = t.iter().map(|t| t.best_per_iteration.clone()).collect();
+        let c = curve_of(&runs);
         assert_eq!(c.mean, vec![12.0, 11.0]);
+        assert_eq!((c.p10[1], c.p90[1]), (10.0, 12.0));
         assert_eq!(
             json_series(&[1.0, f64::INFINITY])[1],
             serde_json::Value::Null
         );
-        let svg = convergence_svg("x", &[("aco", c)]);
-        assert!(svg.starts_with("<svg") && svg.contains("polyline"));
+        // An iteration no run reached is NaN (null in JSON), not dropped.
+        let c = curve_of(&[vec![f64::INFINITY, 9.0], vec![f64::INFINITY, 7.0]]);
+        assert!(c.mean[0].is_nan() && c.p10[0].is_nan());
+        assert_eq!((c.mean[1], c.p10[1], c.p90[1]), (8.0, 7.0, 9.0));
+    }
+
+    /// The `<text>` contents of an SVG, joined.
+    fn svg_text(svg: &[u8]) -> String {
+        let s = std::str::from_utf8(svg).unwrap();
+        s.split("<text")
+            .skip(1)
+            .filter_map(|t| t.split_once('>').and_then(|(_, r)| r.split_once("</text>")))
+            .map(|(text, _)| text.to_string())
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+
+    #[test]
+    fn figures_draw_every_planner() {
+        let sc = crate::scenario::load("static-simple").unwrap();
+        let (start, goal) = (sc.start_cell().unwrap(), sc.goal_cell().unwrap());
+        let mut plans = Vec::new();
+        let mut series = Vec::new();
+        for kind in [PlannerKind::Aco, PlannerKind::Iaco, PlannerKind::ThetaStar] {
+            let planner = crate::combos::global_planner(kind, &sc).unwrap();
+            let plan = planner.plan(&sc.known, start, goal, 7).unwrap();
+            // More than two vertices: a legend line (two points) cannot pass for the path.
+            assert!(plan.found && plan.path.len() > 2);
+            if !plan.best_per_iteration.is_empty() {
+                series.push(ConvergenceSeries {
+                    algorithm: kind.name().to_string(),
+                    runs: vec![plan.best_per_iteration.clone()],
+                });
+            }
+            plans.push(PlanResult::from_plan(kind.name(), &plan, start, goal));
+        }
+        assert_eq!(series.len(), 2, "the colonies have curves");
+
+        let svg = paths_figure("static-simple", &sc.known, plans.clone()).unwrap();
+        let s = std::str::from_utf8(&svg).unwrap();
+        assert!(s.starts_with("<svg"));
+        let text = svg_text(&svg);
+        for want in [
+            "start",
+            "goal",
+            "explored cell",
+            "static-simple: planned paths",
+        ] {
+            assert!(text.contains(want), "lacks {want:?} in {text}");
+        }
+        // One polyline per planner, through all of its path's vertices, and
+        // one legend entry per planner with its length and turns.
+        let lines: Vec<&str> = s.split("<polyline").skip(1).collect();
+        for p in &plans {
+            let label = format!(
+                "{}, length {:.2}, {} turns",
+                p.planner,
+                p.length.unwrap(),
+                p.turns.unwrap()
+            );
+            assert!(text.contains(&label), "lacks {label:?} in {text}");
+            let n = lines
+                .iter()
+                .filter(|l| {
+                    let pts = l.split("points=\"").nth(1).unwrap_or("");
+                    let pts = pts.split('"').next().unwrap_or("");
+                    pts.split_whitespace().count() == p.path.len()
+                })
+                .count();
+            assert!(
+                n >= 1,
+                "no polyline of {} ({} points)",
+                p.planner,
+                p.path.len()
+            );
+        }
+
+        let svg = convergence_figure("static-simple", 1, &series).unwrap();
+        let s = std::str::from_utf8(&svg).unwrap();
+        assert_eq!(s.matches("<polygon").count(), 2, "one band per colony");
+        let text = svg_text(&svg);
+        for want in [
+            "aco (mean of 1 runs)",
+            "iaco (mean of 1 runs)",
+            "10 % to 90 % quantile",
+            "iteration",
+            CONVERGENCE_Y_LABEL,
+        ] {
+            assert!(text.contains(want), "lacks {want:?} in {text}");
+        }
     }
 }
