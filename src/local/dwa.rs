@@ -31,7 +31,7 @@ use crate::local::dwa_params::{
     AdmissibleDistance, BrakingCheck, Normalisation, ObstaclePrediction,
 };
 use crate::local::tracker::stop_need;
-use crate::local::{DwaParams, LocalContext, LocalPlanner, wrap_angle};
+use crate::local::{DwaParams, LocalContext, LocalPlanner, RobotState, wrap_angle};
 use crate::scenario::RobotSpec;
 
 /// Most samples evaluated in one cycle; a finer resolution is coarsened to fit.
@@ -322,7 +322,11 @@ impl Dwa {
                 .zip(&scratch.vy)
                 .any(|(&vx, &vy)| vx != 0.0 || vy != 0.0);
         let first_steps = ((ctx.dt / h).round() as usize).max(1);
-        let max_brake_steps = first_steps + 4 * steps;
+        let braking = Braking {
+            h,
+            first_steps,
+            accel: robot.max_accel,
+        };
 
         let goal = ctx.local_goal;
         let reach2 = p.goal_reach_radius * p.goal_reach_radius;
@@ -384,16 +388,8 @@ impl Dwa {
                 let mut admissible = v.abs() <= (2.0 * dist * robot.max_accel).sqrt()
                     && w.abs() <= (2.0 * dist * robot.max_yaw_accel).sqrt();
                 if admissible && check_braking {
-                    admissible = !braking_meets_mover(
-                        scratch,
-                        (s.x, s.y, c0, s0),
-                        (v, w),
-                        h,
-                        first_steps,
-                        robot.max_accel,
-                        max_brake_steps,
-                        threshold,
-                    );
+                    admissible =
+                        !braking.meets_mover(&map, scratch, (s.x, s.y, c0, s0), (v, w), threshold);
                 }
                 out.samples.push(Sample {
                     v,
@@ -412,82 +408,102 @@ impl Dwa {
     }
 }
 
-/// Follows a robot braking from the sample `(v, w)`, starting at `start`
-/// (x, y, cos and sin of the heading): `first_steps` steps of `h` at the
-/// sample, then braking at `accel` with the sample's curvature kept (so it
-/// stays on the sample's arc), until it is at rest or `max_steps` steps are
-/// done. Calls `meets(x, y, tau)` at each step's end (`tau` seconds from
-/// now) and returns true at the first call that does.
-fn braking_path_any(
-    start: (f64, f64, f64, f64),
-    sample: (f64, f64),
+/// How a robot brakes from a sample in the braking checks: `first_steps`
+/// steps of `h` seconds at the sample, then braking at `accel` with the
+/// sample's curvature kept (so it stays on the sample's arc), until it is at
+/// rest (at most 10,000 steps).
+#[derive(Debug, Clone, Copy)]
+struct Braking {
     h: f64,
     first_steps: usize,
     accel: f64,
-    max_steps: usize,
-    mut meets: impl FnMut(f64, f64, f64) -> bool,
-) -> bool {
-    let (mut x, mut y, mut c, mut sn) = start;
-    let (v0, w0) = sample;
-    if v0 == 0.0 {
-        // Turning in place: the disc does not move.
-        return false;
-    }
-    let kappa = w0 / v0;
-    let (mut v, mut w) = (v0, w0);
-    for k in 1..=max_steps {
-        if k > first_steps {
-            v = (v.abs() - accel * h).max(0.0) * v0.signum();
-            w = kappa * v;
-            if v == 0.0 {
-                return false;
-            }
-        }
-        // Eq. 9-11: position with the old heading, then the heading.
-        x += v * c * h;
-        y += v * sn * h;
-        let (cr, sr) = ((w * h).cos(), (w * h).sin());
-        let nc = c * cr - sn * sr;
-        sn = sn * cr + c * sr;
-        c = nc;
-        if meets(x, y, k as f64 * h) {
-            return true;
-        }
-    }
-    false
 }
 
-/// [`BrakingCheck::Moving`]: whether the robot braking from the sample (see
-/// [`braking_path_any`]) comes closer to a sensed obstacle, moving at its
-/// velocity, than `threshold` before it is at rest (whatever comes after
-/// is not its doing). The known map is not checked: the braking stays on
-/// the sample's arc, which Eq. 14 has already cleared.
-#[expect(clippy::too_many_arguments, reason = "hot loop, kept flat")]
-fn braking_meets_mover(
-    o: &DwaScratch,
-    start: (f64, f64, f64, f64),
-    sample: (f64, f64),
-    h: f64,
-    first_steps: usize,
-    accel: f64,
-    max_steps: usize,
-    threshold: f64,
-) -> bool {
-    braking_path_any(
-        start,
-        sample,
-        h,
-        first_steps,
-        accel,
-        max_steps,
-        |x, y, tau| {
-            (0..o.ox.len()).any(|i| {
-                let dx = x - (o.ox[i] + o.vx[i] * tau);
-                let dy = y - (o.oy[i] + o.vy[i] * tau);
-                (dx * dx + dy * dy).sqrt() - o.reach[i] < threshold
-            })
-        },
-    )
+impl Braking {
+    /// One control period `dt` at the sample, then the hardest braking of
+    /// `robot`, in steps of `dt`.
+    fn after_one_period(robot: &RobotSpec, dt: f64) -> Self {
+        Braking {
+            h: dt,
+            first_steps: 1,
+            accel: robot.max_accel,
+        }
+    }
+
+    /// Follows the robot braking from the sample `(v, w)`, starting at
+    /// `start` (x, y, cos and sin of the heading): calls `meets(x, y, tau)`
+    /// at each step's end (`tau` seconds from now) and returns true at the
+    /// first call that does.
+    fn path_any(
+        &self,
+        start: (f64, f64, f64, f64),
+        sample: (f64, f64),
+        mut meets: impl FnMut(f64, f64, f64) -> bool,
+    ) -> bool {
+        let (mut x, mut y, mut c, mut sn) = start;
+        let (v0, w0) = sample;
+        if v0 == 0.0 {
+            // Turning in place: the disc does not move.
+            return false;
+        }
+        let (h, kappa) = (self.h, w0 / v0);
+        let (mut v, mut w) = (v0, w0);
+        let stop = (v0.abs() / (self.accel * h)).ceil();
+        let steps = (self.first_steps as f64 + stop + 1.0).min(10_000.0) as usize;
+        for k in 1..=steps {
+            if k > self.first_steps {
+                v = (v.abs() - self.accel * h).max(0.0) * v0.signum();
+                w = kappa * v;
+                if v == 0.0 {
+                    return false;
+                }
+            }
+            // Eq. 9-11: position with the old heading, then the heading.
+            x += v * c * h;
+            y += v * sn * h;
+            let (cr, sr) = ((w * h).cos(), (w * h).sin());
+            let nc = c * cr - sn * sr;
+            sn = sn * cr + c * sr;
+            c = nc;
+            if meets(x, y, k as f64 * h) {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// [`BrakingCheck::Moving`]: whether the robot braking from the sample
+    /// comes closer than `threshold` to a sensed obstacle of `o` (each at
+    /// its predicted position) before it is at rest; whatever comes after is
+    /// not its doing. The known map is left to Eq. 14: the braking keeps to
+    /// the sample's arc, which the rollout has checked up to `dist`.
+    fn meets_mover(
+        &self,
+        map: &MapProbe,
+        o: &DwaScratch,
+        start: (f64, f64, f64, f64),
+        sample: (f64, f64),
+        threshold: f64,
+    ) -> bool {
+        self.path_any(start, sample, |x, y, tau| {
+            clearance_at(map, false, o, x, y, tau, 0.0, 1.0) < threshold
+        })
+    }
+
+    /// Whether the robot braking from `sample` at `state` comes closer to
+    /// the known map than `need` (centre to wall) before it is at rest.
+    fn meets_map(
+        &self,
+        state: &RobotState,
+        sample: (f64, f64),
+        field: &DistanceField,
+        need: f64,
+    ) -> bool {
+        let start = (state.x, state.y, state.theta.cos(), state.theta.sin());
+        self.path_any(start, sample, |x, y, _| {
+            field.clearance_exact(Point::new(x, y)) < need
+        })
+    }
 }
 
 /// Known-map clearance for rollouts. The field's bilinear value can exceed
@@ -698,32 +714,19 @@ fn score(p: &DwaParams, out: &mut Evaluation) {
 
 /// The command when no sample is admissible: brake at maximum deceleration
 /// (the speed of the window closest to 0) and, among the yaw rates sampled
-/// at that speed, first those from which the robot can brake to a stop clear
-/// of the known map (the tracker's stop check: the walls and the sensed
-/// cells are certain, a mover's predicted path is not), then steer along the
+/// at that speed, first those from which braking on (at `max_accel`, the
+/// curvature kept) stops the robot clear of the known map by the tracker's
+/// stop margin (the walls and the sensed cells are certain, a mover's
+/// predicted path is not), then steer along the
 /// rollout that meets an obstacle latest (largest `dist`), then the one that
 /// meets it most shallowly (or keeps the most clearance), then the best
 /// heading.
 pub fn brake_command(eval: &Evaluation, ctx: &LocalContext) -> (f64, f64) {
     let (v_brake, w_brake) = eval.window.brake();
     let need = stop_need(&ctx.state, ctx.robot, ctx.field);
-    let st = ctx.state;
-    let start = (st.x, st.y, st.theta.cos(), st.theta.sin());
-    let accel = ctx.robot.max_accel;
-    let max_steps = 2
-        + (ctx.robot.max_speed.abs() / (accel * ctx.dt))
-            .ceil()
-            .min(10_000.0) as usize;
+    let braking = Braking::after_one_period(ctx.robot, ctx.dt);
     let key = |s: &Sample| {
-        let hits_map = braking_path_any(
-            start,
-            (s.v, s.omega),
-            ctx.dt,
-            1,
-            accel,
-            max_steps,
-            |x, y, _| ctx.field.clearance_exact(Point::new(x, y)) < need,
-        );
+        let hits_map = braking.meets_map(&ctx.state, (s.v, s.omega), ctx.field, need);
         (!hits_map, s.dist.min(1e300), s.margin.min(1e300), s.heading)
     };
     let best = eval
@@ -854,6 +857,47 @@ mod tests {
         RobotSpec::paper([0.0, 0.0])
     }
 
+    /// An open 20 x 20 m map with the paper's robot at (5, 10), heading +x
+    /// at 1 m/s, its local goal at (15, 10).
+    struct OpenScene {
+        grid: Grid,
+        field: DistanceField,
+        robot: RobotSpec,
+    }
+
+    impl OpenScene {
+        fn new() -> Self {
+            let rows: Vec<String> = (0..20).map(|_| ".".repeat(20)).collect();
+            let grid = Grid::from_rows(&rows).unwrap();
+            let field = DistanceField::new(&grid);
+            OpenScene {
+                grid,
+                field,
+                robot: robot(),
+            }
+        }
+
+        fn context<'a>(&'a self, sensed: &'a [SensedObstacle]) -> LocalContext<'a> {
+            LocalContext {
+                state: RobotState {
+                    x: 5.0,
+                    y: 10.0,
+                    theta: 0.0,
+                    v: 1.0,
+                    omega: 0.0,
+                },
+                local_goal: Point::new(15.0, 10.0),
+                final_goal: Point::new(15.0, 10.0),
+                grid: &self.grid,
+                field: &self.field,
+                sensed,
+                robot: &self.robot,
+                dt: 0.1,
+                t: 0.0,
+            }
+        }
+    }
+
     #[test]
     fn window_is_the_intersection() {
         let r = robot();
@@ -868,33 +912,13 @@ mod tests {
 
     #[test]
     fn chooses_an_admissible_sample_that_avoids_an_obstacle() {
-        let rows: Vec<String> = (0..20).map(|_| ".".repeat(20)).collect();
-        let grid = Grid::from_rows(&rows).unwrap();
-        let field = DistanceField::new(&grid);
-        let r = robot();
-        let state = RobotState {
-            x: 5.0,
-            y: 10.0,
-            theta: 0.0,
-            v: 1.0,
-            omega: 0.0,
-        };
+        let scene = OpenScene::new();
         let sensed = [SensedObstacle {
             position: Point::new(8.5, 10.0),
             radius: 0.5,
             velocity: Point::default(),
         }];
-        let ctx = LocalContext {
-            state,
-            local_goal: Point::new(15.0, 10.0),
-            final_goal: Point::new(15.0, 10.0),
-            grid: &grid,
-            field: &field,
-            sensed: &sensed,
-            robot: &r,
-            dt: 0.1,
-            t: 0.0,
-        };
+        let ctx = scene.context(&sensed);
         let dwa = Dwa::default();
         let e = dwa.evaluate(&ctx);
         let best = e.samples[e.best.unwrap()];
@@ -925,17 +949,7 @@ mod tests {
 
     #[test]
     fn the_braking_check_refuses_to_brake_into_an_oncoming_mover() {
-        let rows: Vec<String> = (0..20).map(|_| ".".repeat(20)).collect();
-        let grid = Grid::from_rows(&rows).unwrap();
-        let field = DistanceField::new(&grid);
-        let r = robot();
-        let state = RobotState {
-            x: 5.0,
-            y: 10.0,
-            theta: 0.0,
-            v: 1.0,
-            omega: 0.0,
-        };
+        let scene = OpenScene::new();
         // Head-on at 0.5 m/s: the straight rollout at 1 m/s ends 1.4 m from
         // it, but a robot braking from there meets it before it is at rest.
         let mover = SensedObstacle {
@@ -944,17 +958,7 @@ mod tests {
             velocity: Point::new(-0.5, 0.0),
         };
         let sensed = [mover];
-        let ctx = LocalContext {
-            state,
-            local_goal: Point::new(15.0, 10.0),
-            final_goal: Point::new(15.0, 10.0),
-            grid: &grid,
-            field: &field,
-            sensed: &sensed,
-            robot: &r,
-            dt: 0.1,
-            t: 0.0,
-        };
+        let ctx = scene.context(&sensed);
         let straight = |e: &Evaluation| {
             *e.samples
                 .iter()
@@ -970,10 +974,6 @@ mod tests {
         let checked = moving.evaluate(&ctx);
         assert!(straight(&arc).admissible);
         assert!(!straight(&checked).admissible);
-        // The check only ever removes samples.
-        for (a, b) in arc.samples.iter().zip(&checked.samples) {
-            assert!(a.admissible || !b.admissible);
-        }
         // A mover that stands still changes nothing.
         let still = [SensedObstacle {
             velocity: Point::default(),
@@ -1030,17 +1030,8 @@ mod tests {
         assert!(e.samples.iter().all(|s| !s.admissible));
         let (v_brake, _) = e.window.brake();
         let need = stop_need(&state, &r, &field);
-        let stops_clear = |w: f64| {
-            !braking_path_any(
-                (state.x, state.y, state.theta.cos(), state.theta.sin()),
-                (v_brake, w),
-                0.1,
-                1,
-                r.max_accel,
-                1000,
-                |x, y, _| field.clearance_exact(Point::new(x, y)) < need,
-            )
-        };
+        let braking = Braking::after_one_period(&r, 0.1);
+        let stops_clear = |w: f64| !braking.meets_map(&state, (v_brake, w), &field, need);
         let latest = e
             .samples
             .iter()

@@ -53,9 +53,10 @@ pub enum BrakingCheck {
     /// Eq. 14 alone: the robot can stop within `dist` (default).
     #[default]
     Arc,
-    /// Also: braking to a stop from the sample (one period at it, then
-    /// `max_accel` with its curvature kept), the robot meets no sensed moving
-    /// obstacle, predicted at its present velocity, before it is at rest.
+    /// Also, once a sensed obstacle moves: braking to a stop from the sample
+    /// (one period at it, then `max_accel` with its curvature kept), the
+    /// robot meets no sensed obstacle, each predicted at its present
+    /// velocity, before it is at rest. Inert with `prediction = "static"`.
     /// `dist` measures where a mover is met by a robot driving on at the
     /// sample's speed; a mover that comes toward the robot is met sooner by
     /// one that brakes.
