@@ -1,11 +1,13 @@
-//! Convergence curves: the best path length found up to each iteration (or
-//! any per-iteration length, with its own axis label), the mean over runs as
-//! a line and a shaded band (min-max, mean +- one standard deviation, or the
-//! 10 % to 90 % quantiles), one colour per algorithm in one figure.
+//! Convergence curves: the mean over runs as a line and a shaded band
+//! (min-max, mean +- one standard deviation, or the 10 % to 90 % quantiles),
+//! one colour per algorithm in one figure.
 //!
-//! A run shorter than the longest keeps its last value (a best-so-far curve
-//! stays flat once the run stops); a non-finite value means the run had found
-//! no path yet and is left out of that iteration's statistics.
+//! `runs[r][i]` is the best path length run `r` found up to iteration
+//! `i + 1`, or any per-iteration length (e.g. the best of iteration `i + 1`
+//! alone); the y label says which. A run shorter than the longest keeps its
+//! last value (a best-so-far curve stays flat once the run stops); a
+//! non-finite value means the run had no path (yet) and is left out of that
+//! iteration's statistics.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -319,5 +321,30 @@ mod tests {
         assert_eq!(quantile(&[1.0, 2.0, 3.0, 4.0], 0.1), 1.0);
         assert_eq!(quantile(&[1.0, 2.0, 3.0, 4.0], 0.9), 4.0);
         assert!(quantile(&[], 0.5).is_nan());
+    }
+
+    #[test]
+    fn mean_does_not_depend_on_the_order_of_runs() {
+        // Summed in input order the permutations differ: (1e16 + 1) - 1e16
+        // = 0 but (1e16 - 1e16) + 1 = 1.
+        let vals = [1e16, 1.0, -1e16];
+        let perms = [
+            [0, 1, 2],
+            [0, 2, 1],
+            [1, 0, 2],
+            [1, 2, 0],
+            [2, 0, 1],
+            [2, 1, 0],
+        ];
+        let means: Vec<f64> = perms
+            .iter()
+            .map(|p| {
+                let runs: Vec<Vec<f64>> = p.iter().map(|&k| vec![vals[k]]).collect();
+                curve_stats(&runs, Band::P10P90).mean[0]
+            })
+            .collect();
+        for m in &means {
+            assert_eq!(m.to_bits(), means[0].to_bits(), "{means:?}");
+        }
     }
 }

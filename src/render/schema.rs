@@ -560,9 +560,10 @@ pub struct PlanResult {
 }
 
 impl PlanResult {
-    /// The result of `plan` from `start` to `goal` by `planner`, as `plan
-    /// --json` writes it (length and turns only when a path was found), with
-    /// the explored cells and without `time_ms`, `optimal` or `map`.
+    /// The result of `plan` from `start` to `goal` by `planner`: the fields
+    /// of a `plan --json` line (length and turns only when a path was
+    /// found), with the explored cells and without `time_ms`, `optimal` or
+    /// `map`.
     pub fn from_plan(planner: &str, plan: &Plan, start: Cell, goal: Cell) -> Self {
         let cell = |c: &Cell| [i64::from(c.x), i64::from(c.y)];
         PlanResult {
@@ -612,14 +613,16 @@ pub struct PlanFigure {
 }
 
 /// One algorithm's convergence runs: `runs[r][i]` is the best length found by
-/// run `r` up to iteration `i + 1`.
+/// run `r` up to iteration `i + 1`, or any length per iteration (e.g. the
+/// best of iteration `i + 1` alone; the figure's y label says which).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ConvergenceSeries {
     /// Algorithm id.
     pub algorithm: String,
-    /// Best length per iteration, one vector per run. A non-finite value
-    /// (written `null` in JSON) means nothing found yet.
+    /// Best length (so far, or of the iteration) per iteration, one vector
+    /// per run. A non-finite value (written `null` in JSON) means nothing
+    /// found (yet).
     #[serde(deserialize_with = "nullable_runs")]
     pub runs: Vec<Vec<f64>>,
 }
@@ -727,5 +730,18 @@ mod tests {
             assert_eq!(direct.outcome, r.outcome.name());
             assert_eq!(direct.trace.mode, ["track", "avoid", "track"]);
         }
+    }
+
+    #[test]
+    fn bands_are_written_in_kebab_case() {
+        for (text, band) in [
+            ("\"min-max\"", Band::MinMax),
+            ("\"std\"", Band::Std),
+            ("\"p10-p90\"", Band::P10P90),
+        ] {
+            assert_eq!(serde_json::from_str::<Band>(text).unwrap(), band);
+            assert_eq!(serde_json::to_string(&band).unwrap(), text);
+        }
+        assert!(serde_json::from_str::<Band>("\"p-10-p-90\"").is_err());
     }
 }
