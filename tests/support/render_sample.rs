@@ -166,17 +166,8 @@ pub fn sample_plans() -> PlanFigure {
             .plan(&grid, s, g, 1)
             .unwrap();
         plans.push(PlanResult {
-            planner: kind.name().to_string(),
-            start: [s.x as i64, s.y as i64],
-            goal: [g.x as i64, g.y as i64],
-            found: p.found,
-            path: p.path.iter().map(|c| [c.x as f64, c.y as f64]).collect(),
-            length: p.found.then_some(p.length),
-            turns: p.found.then_some(p.turns as u64),
-            iterations: None,
-            converged_at: None,
             time_ms: Some(1.0),
-            optimal: None,
+            // Only A*'s explored cells are drawn.
             explored: if kind == PlannerKind::Astar {
                 p.explored
                     .iter()
@@ -185,7 +176,7 @@ pub fn sample_plans() -> PlanFigure {
             } else {
                 vec![]
             },
-            map: None,
+            ..PlanResult::from_plan(kind.name(), &p, s, g)
         });
     }
     PlanFigure {
