@@ -799,6 +799,28 @@ fn cli_renders_results_bars_and_convergence() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(decode_png(&std::fs::read(&conv).unwrap()).variance() > 100.0);
+    let conv = tmp("conv-p10-p90.svg");
+    let o = bin()
+        .arg("render")
+        .arg(&p)
+        .args(["--figure", "convergence", "--band", "p10-p90", "--out"])
+        .arg(&conv)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = check_svg(&std::fs::read(&conv).unwrap());
+    assert!(
+        s.contains("10 % to 90 % quantile"),
+        "no quantile band legend"
+    );
+    let o = bin()
+        .arg("render")
+        .arg(&p)
+        .args(["--figure", "convergence", "--band", "p10p90", "--out"])
+        .arg(&conv)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "a misspelt band is a usage error");
 }
 
 #[test]
