@@ -14,7 +14,10 @@
 //! as data and as a figure, and a map figure of every colony planner's path
 //! in trial 0 over the cells the ants explored. Both figures are drawn by
 //! [`crate::render`] (`render_convergence_labelled`, `render_plan_map`) as
-//! `<map>-convergence.svg` and `<map>-paths.svg`.
+//! `<map>-convergence.svg` and `<map>-paths.svg`. A colony planner that never
+//! reached the goal in any run has no curve: the convergence figure leaves it
+//! out and says so in its title and a table note (no figure at all when no
+//! colony planner has a curve).
 
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -146,13 +149,11 @@ fn curve_of(runs: &[Vec<f64>]) -> Curve {
     };
     let s = curve_stats(runs, Band::P10P90);
     for (k, &it) in s.iteration.iter().enumerate() {
-        // Iterations are 1-based.
+        // Iterations are 1-based and at most `its`.
         let i = it as usize - 1;
-        if i < its {
-            c.mean[i] = s.mean[k];
-            c.p10[i] = s.lower[k];
-            c.p90[i] = s.upper[k];
-        }
+        c.mean[i] = s.mean[k];
+        c.p10[i] = s.lower[k];
+        c.p90[i] = s.upper[k];
     }
     c
 }
@@ -178,18 +179,36 @@ fn json_series(v: &[f64]) -> serde_json::Value {
 
 /// The convergence figure of a map (SVG): per colony planner the mean best
 /// length of each iteration over the `runs` runs and its 10-90 % band.
+///
+/// A planner none of whose runs ever reached the goal has no curve: it is
+/// left out of the figure and named in its title, and returned in the second
+/// value. When no planner has a curve there is no figure (`None`).
 fn convergence_figure(
     scenario: &str,
     runs: usize,
     series: &[ConvergenceSeries],
-) -> Result<Vec<u8>> {
-    render::render_convergence_labelled(
-        series,
+) -> Result<(Option<Vec<u8>>, Vec<String>)> {
+    let (drawn, left_out): (Vec<&ConvergenceSeries>, Vec<&ConvergenceSeries>) = series
+        .iter()
+        .partition(|s| s.runs.iter().flatten().any(|v| v.is_finite()));
+    let left_out: Vec<String> = left_out.iter().map(|s| s.algorithm.clone()).collect();
+    if drawn.is_empty() {
+        return Ok((None, left_out));
+    }
+    let drawn: Vec<ConvergenceSeries> = drawn.into_iter().cloned().collect();
+    let mut title =
+        format!("{scenario}: best length per iteration (mean, 10-90% band, {runs} runs)");
+    if !left_out.is_empty() {
+        title.push_str(&format!("; no path in any run: {}", left_out.join(", ")));
+    }
+    let svg = render::render_convergence_labelled(
+        &drawn,
         Band::P10P90,
-        &format!("{scenario}: best length per iteration (mean, 10-90% band, {runs} runs)"),
+        &title,
         CONVERGENCE_Y_LABEL,
         Format::Svg,
-    )
+    )?;
+    Ok((Some(svg), left_out))
 }
 
 /// The paths figure of a map (SVG, the paper's Figures 4-5 on one map): each
@@ -293,8 +312,20 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
             rows.push(row_of(kind.name(), &trials));
         }
 
+        let conv_name = format!("{}-convergence.svg", spec.scenario);
+        let (conv_svg, left_out) = convergence_figure(spec.scenario, runs, &convergence)?;
         let find = |name: &str| rows.iter().find(|r| r.algorithm == name);
         let mut notes = Vec::new();
+        if conv_svg.is_none() {
+            notes.push(
+                "no convergence figure: no colony planner found a path in any run".to_string(),
+            );
+        } else if !left_out.is_empty() {
+            notes.push(format!(
+                "left out of the convergence figure (no path in any run): {}",
+                left_out.join(", ")
+            ));
+        }
         if let (Some(aco), Some(iaco)) = (find("aco"), find("iaco")) {
             notes.push(format!(
                 "IACO vs ACO length: {:+.1}% (paper {:+.1}%)",
@@ -332,11 +363,11 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
             &table,
             &["length", "turns", "iterations", "time_ms"],
         ));
-        let conv_name = format!("{}-convergence.svg", spec.scenario);
         let paths_name = format!("{}-paths.svg", spec.scenario);
-        markdown.push_str(&format!(
-            "![convergence]({conv_name})\n\n![paths, trial 0]({paths_name})\n\n"
-        ));
+        if conv_svg.is_some() {
+            markdown.push_str(&format!("![convergence]({conv_name})\n\n"));
+        }
+        markdown.push_str(&format!("![paths, trial 0]({paths_name})\n\n"));
         let mut curve_json = serde_json::Map::new();
         for s in &convergence {
             let c = curve_of(&s.runs);
@@ -353,10 +384,12 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
             format!("{}-convergence", spec.scenario),
             serde_json::Value::Object(curve_json),
         );
-        files.push(OutputFile {
-            name: conv_name,
-            contents: convergence_figure(spec.scenario, runs, &convergence)?,
-        });
+        if let Some(contents) = conv_svg {
+            files.push(OutputFile {
+                name: conv_name,
+                contents,
+            });
+        }
         files.push(OutputFile {
             name: paths_name,
             contents: paths_figure(spec.scenario, grid, first_plans)?,
@@ -462,10 +495,17 @@ mod tests {
         ] {
             assert!(text.contains(want), "lacks {want:?} in {text}");
         }
-        // One polyline per planner, through all of its path's vertices, and
-        // one legend entry per planner with its length and turns.
+        // One polyline per planner in its series colour and the path width,
+        // through all of its path's vertices, and one legend entry per
+        // planner with its length and turns. The colour and width tell the
+        // path from the start and goal markers' outlines (black, width 1)
+        // and the vertex count from its legend sample (two points).
         let lines: Vec<&str> = s.split("<polyline").skip(1).collect();
-        for p in &plans {
+        let attr = |l: &str, name: &str| -> String {
+            let v = l.split(&format!(" {name}=\"")).nth(1).unwrap_or("");
+            v.split('"').next().unwrap_or("").to_string()
+        };
+        for (i, p) in plans.iter().enumerate() {
             let label = format!(
                 "{}, length {:.2}, {} turns",
                 p.planner,
@@ -473,23 +513,28 @@ mod tests {
                 p.turns.unwrap()
             );
             assert!(text.contains(&label), "lacks {label:?} in {text}");
+            let c = render::series_colour(i);
+            let colour = format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2);
             let n = lines
                 .iter()
                 .filter(|l| {
-                    let pts = l.split("points=\"").nth(1).unwrap_or("");
-                    let pts = pts.split('"').next().unwrap_or("");
-                    pts.split_whitespace().count() == p.path.len()
+                    attr(l, "stroke").to_ascii_lowercase() == colour
+                        // Several plans are drawn solid, 3 px wide (render::map).
+                        && attr(l, "stroke-width") == "3"
+                        && attr(l, "points").split_whitespace().count() == p.path.len()
                 })
                 .count();
             assert!(
                 n >= 1,
-                "no polyline of {} ({} points)",
+                "no {colour} polyline of {} ({} points)",
                 p.planner,
                 p.path.len()
             );
         }
 
-        let svg = convergence_figure("static-simple", 1, &series).unwrap();
+        let (svg, left_out) = convergence_figure("static-simple", 1, &series).unwrap();
+        assert!(left_out.is_empty());
+        let svg = svg.expect("a figure");
         let s = std::str::from_utf8(&svg).unwrap();
         assert_eq!(s.matches("<polygon").count(), 2, "one band per colony");
         let text = svg_text(&svg);
@@ -502,5 +547,41 @@ mod tests {
         ] {
             assert!(text.contains(want), "lacks {want:?} in {text}");
         }
+    }
+
+    #[test]
+    fn a_colony_that_never_arrived_is_left_out_of_the_figure() {
+        let series = |name: &str, runs: Vec<Vec<f64>>| ConvergenceSeries {
+            algorithm: name.to_string(),
+            runs,
+        };
+        let never = vec![vec![f64::NAN; 3], vec![f64::INFINITY; 3]];
+        let c = curve_of(&never);
+        assert!(
+            c.mean
+                .iter()
+                .chain(&c.p10)
+                .chain(&c.p90)
+                .all(|v| v.is_nan())
+        );
+        assert_eq!(c.mean.len(), 3);
+
+        let both = [
+            series("aco", never.clone()),
+            series(
+                "iaco",
+                vec![vec![12.0, 10.0, 10.0], vec![f64::NAN, 11.0, 9.0]],
+            ),
+        ];
+        let (svg, left_out) = convergence_figure("m", 2, &both).unwrap();
+        assert_eq!(left_out, ["aco"]);
+        let text = svg_text(&svg.expect("a figure of the colony that arrived"));
+        assert!(text.contains("iaco (mean of 2 runs)"), "{text}");
+        assert!(!text.lines().any(|l| l.starts_with("aco (mean")), "{text}");
+        assert!(text.contains("no path in any run: aco"), "{text}");
+
+        let (svg, left_out) = convergence_figure("m", 2, &both[..1]).unwrap();
+        assert!(svg.is_none());
+        assert_eq!(left_out, ["aco"]);
     }
 }

@@ -27,6 +27,9 @@ pub mod timeseries;
 
 pub use bars::render_bars;
 pub use canvas::Format;
+/// The palette colour of series `i` (for tests that look for a series in an SVG).
+#[cfg(test)]
+pub(crate) use canvas::series_colour;
 pub use convergence::{render_convergence, render_convergence_labelled};
 pub use input::{RenderInput, parse_input};
 pub use map::{render_plan_map, render_run_map};
