@@ -289,6 +289,10 @@ mod tests {
         let p: DwaParams =
             toml::from_str("normalisation = \"raw\"\nprediction = \"constant-velocity\"").unwrap();
         assert_eq!(p.normalisation, Normalisation::Raw);
+        assert_eq!(p.braking_check, BrakingCheck::Arc);
+        let p: DwaParams = toml::from_str("braking_check = \"moving\"").unwrap();
+        assert_eq!(p.braking_check, BrakingCheck::Moving);
+        assert!(toml::from_str::<DwaParams>("braking_check = \"always\"").is_err());
         assert!(toml::from_str::<DwaParams>("colour = 1").is_err());
     }
 }
