@@ -9,6 +9,7 @@
 
 pub mod embedded;
 mod locate;
+pub mod overrides;
 
 use std::path::{Path, PathBuf};
 
@@ -214,6 +215,10 @@ pub struct Scenario {
     pub spec: ScenarioFile,
     /// The file it was read from, if any.
     pub source: Option<PathBuf>,
+    /// The command-line overrides (`--set SECTION.KEY=VALUE`) applied to
+    /// `spec` after loading, in order ([`overrides::apply`]); empty for a
+    /// scenario as its file gives it.
+    pub overrides: Vec<overrides::Override>,
 }
 
 impl Scenario {
@@ -493,6 +498,27 @@ fn build_maps(map: &MapSection, base: &Path) -> Result<(Grid, Grid, Vec<Cell>)> 
 
 fn resolve(spec: ScenarioFile, base: &Path, default_name: &str) -> Result<Scenario> {
     let (truth, known, unknown_cells) = build_maps(&spec.map, base)?;
+    let obstacles = check_spec(&spec, &truth)?;
+    Ok(Scenario {
+        name: spec
+            .name
+            .clone()
+            .unwrap_or_else(|| default_name.to_string()),
+        description: spec.description.clone().unwrap_or_default(),
+        truth,
+        known,
+        unknown_cells,
+        obstacles,
+        spec,
+        source: None,
+        overrides: Vec::new(),
+    })
+}
+
+/// Every check of a parsed file beyond its map (`truth` is the built map):
+/// the robot, goal, sensing, sim and planner sections and the obstacles,
+/// which it returns resolved. The loader and [`overrides::apply`] both run it.
+fn check_spec(spec: &ScenarioFile, truth: &Grid) -> Result<Vec<Obstacle>> {
     let r = &spec.robot;
     check_non_negative("robot.radius", r.radius)?;
     check_positive("robot.max_speed", r.max_speed)?;
@@ -621,19 +647,7 @@ fn resolve(spec: ScenarioFile, base: &Path, default_name: &str) -> Result<Scenar
             motion,
         });
     }
-    Ok(Scenario {
-        name: spec
-            .name
-            .clone()
-            .unwrap_or_else(|| default_name.to_string()),
-        description: spec.description.clone().unwrap_or_default(),
-        truth,
-        known,
-        unknown_cells,
-        obstacles,
-        spec,
-        source: None,
-    })
+    Ok(obstacles)
 }
 
 #[cfg(test)]

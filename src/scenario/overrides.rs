@@ -1,0 +1,338 @@
+//! Command-line overrides of scenario parameters: `--set SECTION.KEY=VALUE`.
+//!
+//! An override changes one key of one parameter section of a loaded scenario
+//! (`dwa`, `qdwa`, `aco`, `pso`, `sensing`, `sim` or `robot`; the map, goal
+//! and obstacles are the scenario itself and are not overridable). The value
+//! is read as a TOML value (`3`, `0.2`, `true`, `[1.5, 2.5]`, `"moving"`); a
+//! bare word that is not a TOML value is taken as a string, so
+//! `dwa.braking_check=moving` needs no quotes.
+//!
+//! [`apply`] serialises the typed section to a TOML table, sets the key,
+//! deserialises it back (so unknown keys and wrong types are refused exactly
+//! as in a file, every section being `deny_unknown_fields`), then runs every
+//! check the scenario loader runs, so ranges are enforced as for a file.
+
+use std::fmt;
+use std::str::FromStr;
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+use super::{Scenario, ScenarioFile, check_spec};
+use crate::error::{Error, Result};
+
+/// The sections an override may change, in the order messages list them.
+pub const SECTIONS: &[&str] = &["dwa", "qdwa", "aco", "pso", "sensing", "sim", "robot"];
+
+/// One `--set SECTION.KEY=VALUE` override, parsed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Override {
+    /// The section: one of [`SECTIONS`].
+    pub section: String,
+    /// The key inside the section (dotted for a nested table).
+    pub key: String,
+    /// The value, as TOML.
+    pub value: toml::Value,
+    /// The option text as given (`SECTION.KEY=VALUE`), for messages and records.
+    pub text: String,
+}
+
+impl Override {
+    /// The `SECTION.KEY` the override sets.
+    pub fn field(&self) -> String {
+        format!("{}.{}", self.section, self.key)
+    }
+}
+
+impl fmt::Display for Override {
+    /// The option text as given: `SECTION.KEY=VALUE`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.text)
+    }
+}
+
+/// A bad-input error about `--set TEXT`.
+fn bad(text: &str, what: impl fmt::Display) -> Error {
+    Error::bad_input(format!("--set {text}: {what}")).with_field("--set")
+}
+
+/// Reads VALUE as a TOML value, or as a string when it is not one.
+fn parse_value(raw: &str) -> toml::Value {
+    let doc = format!("v = {raw}");
+    match toml::from_str::<toml::Table>(&doc) {
+        Ok(mut t) if t.len() == 1 => t
+            .remove("v")
+            .unwrap_or_else(|| toml::Value::String(raw.to_string())),
+        _ => toml::Value::String(raw.to_string()),
+    }
+}
+
+impl FromStr for Override {
+    type Err = Error;
+
+    /// Parses `SECTION.KEY=VALUE`; refuses a missing `=`, an empty key or
+    /// value and a section outside [`SECTIONS`].
+    fn from_str(text: &str) -> Result<Self> {
+        let Some((path, raw)) = text.split_once('=') else {
+            return Err(bad(
+                text,
+                "no `=`, expected SECTION.KEY=VALUE (for example dwa.predict_time=3)",
+            ));
+        };
+        let path = path.trim();
+        let raw = raw.trim();
+        let Some((section, key)) = path.split_once('.') else {
+            return Err(bad(
+                text,
+                format!(
+                    "`{path}` names no key, expected SECTION.KEY=VALUE with SECTION one of {}",
+                    SECTIONS.join(", ")
+                ),
+            ));
+        };
+        if !SECTIONS.contains(&section) {
+            return Err(bad(
+                text,
+                format!(
+                    "unknown section `{section}`, expected one of {} (the map, goal and \
+                     obstacles are the scenario itself and cannot be set)",
+                    SECTIONS.join(", ")
+                ),
+            ));
+        }
+        if key.is_empty() || key.split('.').any(str::is_empty) {
+            return Err(bad(
+                text,
+                format!("empty key in `{path}`, expected SECTION.KEY=VALUE"),
+            ));
+        }
+        if raw.is_empty() {
+            return Err(bad(
+                text,
+                "empty value, expected a TOML value after `=` (a number, true/false, a word or \"a string\")",
+            ));
+        }
+        Ok(Override {
+            section: section.to_string(),
+            key: key.to_string(),
+            value: parse_value(raw),
+            text: format!("{path}={raw}"),
+        })
+    }
+}
+
+/// Parses every `--set` text in order.
+pub fn parse_all<S: AsRef<str>>(texts: &[S]) -> Result<Vec<Override>> {
+    texts.iter().map(|t| t.as_ref().parse()).collect()
+}
+
+/// Sets `o` on one typed section: serialise, set the key, deserialise back.
+fn set_in<T: Serialize + DeserializeOwned>(section: &T, o: &Override) -> Result<T> {
+    let mut table = toml::Table::try_from(section)
+        .map_err(|e| Error::failed(format!("cannot serialise section [{}]: {e}", o.section)))?;
+    let parts: Vec<&str> = o.key.split('.').collect();
+    let (last, inner) = parts
+        .split_last()
+        .ok_or_else(|| bad(&o.text, "empty key, expected SECTION.KEY=VALUE"))?;
+    let unknown = || {
+        Error::bad_input(format!(
+            "unknown key in section [{}] (given as --set {}); the keys of every section \
+             are listed in docs/parameters.md",
+            o.section, o.text
+        ))
+        .with_field(o.field())
+    };
+    let mut at = &mut table;
+    for part in inner {
+        match at.get_mut(*part) {
+            Some(toml::Value::Table(t)) => at = t,
+            _ => return Err(unknown()),
+        }
+    }
+    at.insert((*last).to_string(), o.value.clone());
+    toml::Value::Table(table).try_into::<T>().map_err(|e| {
+        let msg = e.message().trim().to_string();
+        if msg.contains("unknown field") {
+            unknown()
+        } else {
+            // serde names Rust types; a user reads "a non-negative integer".
+            let msg = msg.replace("expected usize", "expected a non-negative integer");
+            Error::bad_input(format!("{msg} (given as --set {})", o.text)).with_field(o.field())
+        }
+    })
+}
+
+/// Applies one override to a parsed scenario file.
+fn set(spec: &mut ScenarioFile, o: &Override) -> Result<()> {
+    match o.section.as_str() {
+        "dwa" => spec.dwa = set_in(&spec.dwa, o)?,
+        "qdwa" => spec.qdwa = set_in(&spec.qdwa, o)?,
+        "aco" => spec.aco = set_in(&spec.aco, o)?,
+        "pso" => spec.pso = set_in(&spec.pso, o)?,
+        "sensing" => spec.sensing = set_in(&spec.sensing, o)?,
+        "sim" => spec.sim = set_in(&spec.sim, o)?,
+        "robot" => spec.robot = set_in(&spec.robot, o)?,
+        other => {
+            return Err(bad(
+                &o.text,
+                format!(
+                    "unknown section `{other}`, expected one of {}",
+                    SECTIONS.join(", ")
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Applies `overrides` in order to `scenario`, then runs every check the
+/// scenario loader runs (ranges, the dynamic window, start and goal on free
+/// cells). On error `scenario` is unchanged; the error names the option text
+/// and the `SECTION.KEY`. The applied overrides are appended to
+/// [`Scenario::overrides`].
+pub fn apply(scenario: &mut Scenario, overrides: &[Override]) -> Result<()> {
+    if overrides.is_empty() {
+        return Ok(());
+    }
+    let mut spec = scenario.spec.clone();
+    for o in overrides {
+        set(&mut spec, o)?;
+    }
+    let obstacles = check_spec(&spec, &scenario.truth).map_err(|e| {
+        let given: Vec<&str> = overrides.iter().map(|o| o.text.as_str()).collect();
+        Error::bad_input(format!(
+            "{} (after --set {})",
+            e.message(),
+            given.join(" --set ")
+        ))
+        .with_field(e.field().unwrap_or("--set").to_string())
+    })?;
+    scenario.spec = spec;
+    scenario.obstacles = obstacles;
+    scenario.overrides.extend(overrides.iter().cloned());
+    Ok(())
+}
+
+/// The option texts of `overrides` (`["dwa.predict_time=3", ...]`), as
+/// results files record them.
+pub fn texts(overrides: &[Override]) -> Vec<String> {
+    overrides.iter().map(|o| o.text.clone()).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::local::dwa_params::BrakingCheck;
+
+    fn scenario() -> Scenario {
+        crate::scenario::load("dynamic-state2").unwrap()
+    }
+
+    #[test]
+    fn parses_values_as_toml_or_bare_words() {
+        let o: Override = "dwa.predict_time=3".parse().unwrap();
+        assert_eq!(
+            (o.section.as_str(), o.key.as_str()),
+            ("dwa", "predict_time")
+        );
+        assert_eq!(o.value, toml::Value::Integer(3));
+        let o: Override = "qdwa.learning_rate=0.2".parse().unwrap();
+        assert_eq!(o.value, toml::Value::Float(0.2));
+        let o: Override = "dwa.include_window_max=false".parse().unwrap();
+        assert_eq!(o.value, toml::Value::Boolean(false));
+        let o: Override = "dwa.braking_check=moving".parse().unwrap();
+        assert_eq!(o.value, toml::Value::String("moving".into()));
+        let o: Override = "dwa.braking_check=\"moving\"".parse().unwrap();
+        assert_eq!(o.value, toml::Value::String("moving".into()));
+        // A value that would smuggle in a second key is one string.
+        let o: Override = "dwa.predict_time=3\nx = 1".parse().unwrap();
+        assert!(matches!(o.value, toml::Value::String(_)));
+        assert_eq!(o.to_string(), "dwa.predict_time=3\nx = 1");
+    }
+
+    #[test]
+    fn syntax_and_section_errors_name_the_option() {
+        for (text, want) in [
+            ("dwa.predict_time", "no `=`"),
+            ("predict_time=3", "names no key"),
+            ("map.rows=1", "unknown section `map`"),
+            (
+                "goal.tolerance=1",
+                "expected one of dwa, qdwa, aco, pso, sensing, sim, robot",
+            ),
+            ("dwa.=3", "empty key"),
+            ("dwa.predict_time=", "empty value"),
+        ] {
+            let e = text.parse::<Override>().unwrap_err();
+            assert_eq!(e.kind(), crate::ErrorKind::BadInput);
+            assert_eq!(e.field(), Some("--set"), "{text}");
+            let s = e.to_string();
+            assert!(s.contains(&format!("--set {text}")), "{s}");
+            assert!(s.contains(want), "{text}: {s}");
+        }
+    }
+
+    #[test]
+    fn apply_changes_the_typed_parameter() {
+        let mut sc = scenario();
+        assert_ne!(sc.spec.dwa.braking_check, BrakingCheck::Moving);
+        let os = parse_all(&[
+            "dwa.braking_check=moving",
+            "dwa.predict_time=3",
+            "sensing.range=2.5",
+            "qdwa.learning_rate=0.2",
+            "aco.alpha=2",
+            "robot.max_speed=1.5",
+        ])
+        .unwrap();
+        apply(&mut sc, &os).unwrap();
+        assert_eq!(sc.spec.dwa.braking_check, BrakingCheck::Moving);
+        assert_eq!(sc.spec.dwa.predict_time, 3.0);
+        assert_eq!(sc.spec.sensing.range, 2.5);
+        assert_eq!(sc.spec.qdwa.learning_rate, 0.2);
+        assert_eq!(sc.spec.aco.alpha, 2.0);
+        assert_eq!(sc.spec.robot.max_speed, 1.5);
+        assert_eq!(texts(&sc.overrides)[0], "dwa.braking_check=moving");
+        // Everything else is as the file gives it.
+        let fresh = scenario();
+        assert_eq!(sc.spec.dwa.heading_weight, fresh.spec.dwa.heading_weight);
+        assert_eq!(sc.spec.pso, fresh.spec.pso);
+        // An optional key absent from the file can be set.
+        apply(&mut sc, &parse_all(&["dwa.rollout_dt=0.05"]).unwrap()).unwrap();
+        assert_eq!(sc.spec.dwa.rollout_dt, Some(0.05));
+    }
+
+    #[test]
+    fn apply_refuses_unknown_keys_bad_values_and_ranges_unchanged() {
+        let before = scenario();
+        let cases = [
+            ("dwa.colour=1", "dwa.colour", "docs/parameters.md"),
+            (
+                "dwa.braking_check=sometimes",
+                "dwa.braking_check",
+                "unknown variant",
+            ),
+            ("dwa.predict_time=-1", "dwa.predict_time", "out of range"),
+            ("sensing.range=nan", "sensing.range", "out of range"),
+            ("sim.dt=0", "sim.dt", "out of range"),
+            (
+                "qdwa.learning_rate=fast",
+                "qdwa.learning_rate",
+                "invalid type",
+            ),
+            ("robot.start=[-5.0, 0.5]", "robot.start", "outside the map"),
+        ];
+        for (text, field, want) in cases {
+            let mut sc = scenario();
+            let os = parse_all(&[text]).unwrap();
+            let e = apply(&mut sc, &os).unwrap_err();
+            assert_eq!(e.kind(), crate::ErrorKind::BadInput, "{text}");
+            assert_eq!(e.field(), Some(field), "{text}: {e}");
+            let s = e.to_string();
+            assert!(s.contains(want), "{text}: {s}");
+            assert!(s.contains(text), "{text}: {s}");
+            assert_eq!(sc.spec, before.spec, "{text}: unchanged on error");
+            assert!(sc.overrides.is_empty());
+        }
+    }
+}
