@@ -513,6 +513,7 @@ fn experiment_config(runs: usize, jobs: usize) -> iaco_qdwa::experiment::Experim
         seed: 7,
         jobs,
         progress: None,
+        overrides: Vec::new(),
     }
 }
 
@@ -575,6 +576,7 @@ fn static_experiment_full() {
         seed: 1,
         jobs: 1,
         progress: None,
+        overrides: Vec::new(),
     };
     let out = static_planning::run(&cfg).unwrap();
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/static-experiment");

@@ -303,6 +303,7 @@ fn experiment(name: &str, runs: usize, jobs: usize) -> String {
         seed: 1000,
         jobs,
         progress: None,
+        overrides: Vec::new(),
     };
     let run = protocol(name).expect("protocol");
     let out = run(&cfg).expect("experiment runs");
@@ -346,6 +347,7 @@ fn repeated_runs_are_flagged_and_distinct_runs_are_not() {
         seed: 1000,
         jobs: 2,
         progress: None,
+        overrides: Vec::new(),
     };
     let notes = |name: &str| -> Vec<String> {
         let out = protocol(name).expect("protocol")(&cfg(3)).expect("runs");

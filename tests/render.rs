@@ -759,6 +759,7 @@ fn cli_renders_results_bars_and_convergence() {
         runs: 20,
         tables: vec![table()],
         series,
+        overrides: Vec::new(),
     };
     let p = tmp("results.json");
     std::fs::write(&p, serde_json::to_string_pretty(&results).unwrap()).unwrap();

@@ -32,6 +32,12 @@ pub struct ExperimentArgs {
     /// Print results.json on stdout instead of the report summary.
     #[arg(long)]
     pub json: bool,
+    /// Change one parameter of every scenario the experiment loads, `SECTION.KEY=VALUE` (repeatable; later
+    /// ones win): SECTION is dwa, qdwa, aco, pso, sensing, sim or robot, KEY a
+    /// row of docs/parameters.md, VALUE a TOML value or a bare word
+    /// (`--set dwa.braking_check=moving --set dwa.predict_time=3`).
+    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+    pub set: Vec<String>,
     /// Write into a non-empty output directory that was not written by
     /// iaco-qdwa (no `.iaco-qdwa-output.json`); its other files are kept.
     #[arg(long)]
@@ -76,6 +82,9 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
             "an integer in [1, 1024]",
         ));
     }
+    // A bad `--set` is refused before anything is created or run.
+    let overrides = iaco_qdwa::scenario::overrides::parse_all(&args.set)?;
+    experiment::check_overrides(&args.name, &overrides)?;
     let out_dir = args
         .out
         .clone()
@@ -87,6 +96,9 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
         manifest_args.extend(["--runs".to_string(), r.to_string()]);
     }
     manifest_args.extend(["--seed".to_string(), args.seed.to_string()]);
+    for s in &overrides {
+        manifest_args.extend(["--set".to_string(), s.to_string()]);
+    }
     let target = Prepared::new(
         &out_dir,
         OutputSpec {
@@ -110,6 +122,7 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
         seed: args.seed,
         jobs,
         progress: bar.clone().map(|b| b as Arc<dyn Progress + Send>),
+        overrides,
     };
     let started = std::time::Instant::now();
     let mut output = protocol(&cfg)?;
@@ -139,6 +152,12 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
             args.seed,
             started.elapsed().as_secs_f64()
         );
+        if !output.results.overrides.is_empty() {
+            println!(
+                "parameters changed from the scenarios' values: {}",
+                output.results.overrides.join(", ")
+            );
+        }
         println!(
             "wrote {}/results.json, report.md and {} figure/data file(s)",
             out_dir.display(),

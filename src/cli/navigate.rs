@@ -50,6 +50,12 @@ pub struct NavigateArgs {
     /// Print the run as one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// Change one scenario parameter, `SECTION.KEY=VALUE` (repeatable; later
+    /// ones win): SECTION is dwa, qdwa, aco, pso, sensing, sim or robot, KEY a
+    /// row of docs/parameters.md, VALUE a TOML value or a bare word
+    /// (`--set dwa.braking_check=moving --set dwa.predict_time=3`).
+    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+    pub set: Vec<String>,
     /// With `--local qdwa`: a Q-table saved by `train`, used frozen (greedy, no
     /// learning). Without it QDWA trains inside the run and learns online.
     #[arg(long, value_name = "FILE")]
@@ -81,14 +87,17 @@ fn avoid_policy(name: &str) -> Result<AvoidPolicy, Error> {
         })
 }
 
-/// Loads a scenario by path or embedded name.
-fn load(name: &str) -> Result<Scenario, Error> {
-    iaco_qdwa::scenario::load(name)
+/// Loads a scenario by path or embedded name and applies the `--set` overrides.
+fn load(name: &str, set: &[String]) -> Result<Scenario, Error> {
+    let overrides = iaco_qdwa::scenario::overrides::parse_all(set)?;
+    let mut scenario = iaco_qdwa::scenario::load(name)?;
+    iaco_qdwa::scenario::overrides::apply(&mut scenario, &overrides)?;
+    Ok(scenario)
 }
 
 /// Runs `navigate`: `Ok(true)` whenever the episode ran.
 pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
-    let scenario = load(&args.scenario)?;
+    let scenario = load(&args.scenario, &args.set)?;
     let local: LocalKind = args
         .local
         .parse()
@@ -203,6 +212,9 @@ fn manifest_args(args: &NavigateArgs) -> Vec<String> {
         "--seed".to_string(),
         args.seed.to_string(),
     ];
+    for s in &args.set {
+        v.extend(["--set".to_string(), s.clone()]);
+    }
     match &args.qtable {
         Some(q) => v.extend(["--qtable".to_string(), q.display().to_string()]),
         None => v.extend([

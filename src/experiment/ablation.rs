@@ -150,7 +150,7 @@ pub fn table(scenario: &Scenario, blocks: &[Block]) -> (Table, Vec<crate::combos
 /// Runs the protocol (see the module documentation).
 pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
     let runs = run_count(cfg)?;
-    let scenario = crate::scenario::load(SCENARIO)?;
+    let scenario = cfg.load(SCENARIO)?;
     let pairs: Vec<(&Scenario, Combo)> = VARIANTS.iter().map(|&c| (&scenario, c)).collect();
     let blocks = run_blocks(cfg, &pairs, runs)?;
     let (table, fails) = table(&scenario, &blocks);
@@ -170,6 +170,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
             runs,
             tables: vec![table],
             series,
+            overrides: cfg.override_texts(),
         },
         markdown: md,
         files,

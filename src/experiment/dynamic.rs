@@ -582,6 +582,7 @@ pub fn run_file(scenario: &Scenario, episode: &Episode) -> Result<crate::render:
     run.sensing_range = Some(scenario.spec.sensing.range);
     run.start = Some(scenario.spec.robot.start);
     run.goal = Some(scenario.spec.goal.position);
+    run.overrides = crate::scenario::overrides::texts(&scenario.overrides);
     if episode.outcome == Outcome::Collision {
         let tr = &episode.trace;
         if let (Some(x), Some(y)) = (tr.x.last(), tr.y.last()) {
@@ -813,15 +814,15 @@ pub fn training_note(blocks: &[Block]) -> Option<String> {
 /// Runs the protocol (see the module documentation).
 pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
     let runs = run_count(cfg)?;
-    let scenarios = load_states()?;
+    let scenarios = load_states(cfg)?;
     let blocks = run_blocks(cfg, &table7_pairs(&scenarios), runs)?;
     let yield_blocks = run_yield_blocks(cfg, &scenarios, runs, None, &[])?;
     output(cfg, runs, &scenarios, &blocks, &yield_blocks)
 }
 
-/// The scenarios of [`STATES`].
-pub fn load_states() -> Result<Vec<Scenario>> {
-    STATES.iter().map(|s| crate::scenario::load(s)).collect()
+/// The scenarios of [`STATES`], with the config's overrides applied.
+pub fn load_states(cfg: &ExperimentConfig) -> Result<Vec<Scenario>> {
+    STATES.iter().map(|s| cfg.load(s)).collect()
 }
 
 /// Every (state, algorithm) pair of Table 7.
@@ -909,6 +910,7 @@ pub fn state_output(
             runs,
             tables,
             series,
+            overrides: cfg.override_texts(),
         },
         markdown,
         files,

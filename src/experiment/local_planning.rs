@@ -286,7 +286,7 @@ fn verdict(dwa: &Row, qdwa: &Row, per_cycle: (Option<f64>, Option<f64>)) -> Stri
 
 /// Runs the protocol (see the module documentation).
 pub fn run(cfg: &ExperimentConfig) -> Result<crate::experiment::ExperimentOutput> {
-    let scenario = crate::scenario::load(SCENARIO)?;
+    let scenario = cfg.load(SCENARIO)?;
     let runs = cfg.runs_or(DEFAULT_RUNS);
     if runs == 0 || runs > MAX_RUNS {
         return Err(Error::out_of_range(
@@ -448,6 +448,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<crate::experiment::ExperimentOutput
         runs,
         tables: vec![table6, coupling],
         series,
+        overrides: cfg.override_texts(),
     };
     // Figures 6 and 7 from run 0 of each planner.
     let dwa_file = crate::experiment::dynamic::run_file(&scenario, &dwa_runs[0].episode)?;

@@ -25,6 +25,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 pub use crate::rng::derive_seed;
+use crate::scenario::Scenario;
+use crate::scenario::overrides::{self, Override};
 pub use stats::{Summary, summarize, wilson95};
 
 /// The base seed of every reported table (`--seed` default). Parameter choices
@@ -33,7 +35,8 @@ pub use stats::{Summary, summarize, wilson95};
 /// stream was fixed before any table was measured with it and never tuned on.
 pub const DEFAULT_SEED: u64 = 2026;
 
-/// How an experiment is run: the command line's `--runs`, `--seed`, `--jobs`, `--out`.
+/// How an experiment is run: the command line's `--runs`, `--seed`, `--jobs`,
+/// `--set`, `--out`.
 #[derive(Clone)]
 pub struct ExperimentConfig {
     /// Runs per algorithm and scenario; `None` uses the protocol's default (the paper's count).
@@ -44,6 +47,9 @@ pub struct ExperimentConfig {
     pub jobs: usize,
     /// Where finished trials are reported (a progress bar on a terminal), if anywhere.
     pub progress: Option<Arc<dyn Progress + Send>>,
+    /// `--set SECTION.KEY=VALUE` overrides applied to every scenario the
+    /// experiment loads ([`ExperimentConfig::load`]), in order.
+    pub overrides: Vec<Override>,
 }
 
 impl std::fmt::Debug for ExperimentConfig {
@@ -53,6 +59,7 @@ impl std::fmt::Debug for ExperimentConfig {
             .field("seed", &self.seed)
             .field("jobs", &self.jobs)
             .field("progress", &self.progress.is_some())
+            .field("overrides", &overrides::texts(&self.overrides))
             .finish()
     }
 }
@@ -64,6 +71,7 @@ impl Default for ExperimentConfig {
             seed: DEFAULT_SEED,
             jobs: default_jobs(),
             progress: None,
+            overrides: Vec::new(),
         }
     }
 }
@@ -77,6 +85,84 @@ impl ExperimentConfig {
     /// The progress reporter to hand to [`run_trials`].
     pub fn progress(&self) -> Option<&dyn Progress> {
         self.progress.as_deref().map(|p| p as &dyn Progress)
+    }
+
+    /// Loads a scenario by path or embedded name ([`crate::scenario::load`])
+    /// with the config's overrides applied: every protocol loads its
+    /// scenarios through this.
+    pub fn load(&self, name: &str) -> Result<Scenario> {
+        let mut sc = crate::scenario::load(name)?;
+        overrides::apply(&mut sc, &self.overrides)?;
+        Ok(sc)
+    }
+
+    /// The option texts of the overrides, as `results.json` records them.
+    pub fn override_texts(&self) -> Vec<String> {
+        overrides::texts(&self.overrides)
+    }
+}
+
+/// The scenarios the protocol `name` loads (the union for `paper`), or
+/// `None` for an unknown name.
+pub fn protocol_scenarios(name: &str) -> Option<Vec<&'static str>> {
+    let statics = || static_planning::scenarios().into_iter();
+    let v: Vec<&'static str> = match name {
+        "static" => statics().collect(),
+        "local" => vec![local_planning::SCENARIO],
+        "dynamic" | "dynamic-phases" => dynamic::STATES.to_vec(),
+        "ablation" => vec![ablation::SCENARIO],
+        "paper" => {
+            let mut v: Vec<&'static str> = statics().collect();
+            v.push(local_planning::SCENARIO);
+            v.extend(dynamic::STATES);
+            if !v.contains(&ablation::SCENARIO) {
+                v.push(ablation::SCENARIO);
+            }
+            v
+        }
+        _ => return None,
+    };
+    Some(v)
+}
+
+/// Checks `overrides` against every scenario the protocol `name` loads, so a
+/// bad `--set` is refused before the run and before anything is written.
+pub fn check_overrides(name: &str, overrides: &[Override]) -> Result<()> {
+    if overrides.is_empty() {
+        return Ok(());
+    }
+    for sc in protocol_scenarios(name).unwrap_or_default() {
+        let mut s = crate::scenario::load(sc)?;
+        overrides::apply(&mut s, overrides)?;
+    }
+    Ok(())
+}
+
+/// The report's notice on overrides, or `None` when there are none: the
+/// paper's numbers printed beside ours are then not a like-for-like comparison.
+pub fn overrides_notice(overrides: &[String]) -> Option<String> {
+    if overrides.is_empty() {
+        return None;
+    }
+    let list: Vec<String> = overrides.iter().map(|o| format!("`{o}`")).collect();
+    Some(format!(
+        "> **Parameters changed from the scenarios' values:** {} (`--set`). \
+         The paper's numbers beside ours are not a like-for-like comparison.\n",
+        list.join(", ")
+    ))
+}
+
+/// The report with the overrides notice of [`overrides_notice`] after its
+/// first heading line (at the very top when it has none).
+pub fn report_with_notice(markdown: &str, overrides: &[String]) -> String {
+    let Some(notice) = overrides_notice(overrides) else {
+        return markdown.to_string();
+    };
+    match markdown.split_once('\n') {
+        Some((first, rest)) if first.starts_with('#') => {
+            format!("{first}\n\n{notice}{}", rest)
+        }
+        _ => format!("{notice}\n{markdown}"),
     }
 }
 
@@ -172,6 +258,10 @@ pub struct Results {
     /// Extra series (convergence curves, velocity profiles) by name.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub series: BTreeMap<String, serde_json::Value>,
+    /// Extension: the `--set SECTION.KEY=VALUE` overrides applied to every
+    /// scenario of the experiment (always written; empty by default).
+    #[serde(default)]
+    pub overrides: Vec<String>,
 }
 
 /// A file an experiment writes besides `results.json` and `report.md` (figures, traces).
@@ -304,9 +394,10 @@ pub fn output_files(output: &ExperimentOutput) -> Result<Vec<OutputFile>> {
     let json = serde_json::to_string_pretty(&output.results)
         .map_err(|e| Error::failed(format!("cannot serialise results: {e}")))?;
     let mut files = output.files.clone();
+    let report = report_with_notice(&output.markdown, &output.results.overrides);
     files.push(OutputFile {
         name: "report.md".to_string(),
-        contents: output.markdown.as_bytes().to_vec(),
+        contents: report.into_bytes(),
     });
     files.push(OutputFile {
         name: "results.json".to_string(),

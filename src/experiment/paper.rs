@@ -96,7 +96,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
     // Dynamic (both states) and ablation (State 1) in one batch of runs.
     let t = Instant::now();
     let runs = dynamic::run_count(cfg)?;
-    let scenarios = dynamic::load_states()?;
+    let scenarios = dynamic::load_states(cfg)?;
     let mut pairs: Vec<(&Scenario, Combo)> = Vec::new();
     for sc in &scenarios {
         let combos: Vec<Combo> = if sc.name == ablation::SCENARIO {
@@ -203,6 +203,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
             runs,
             tables,
             series,
+            overrides: cfg.override_texts(),
         },
         markdown: md,
         files,

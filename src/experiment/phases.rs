@@ -100,7 +100,7 @@ pub fn run_reusing(
     trained_yield: &[Block],
 ) -> Result<ExperimentOutput> {
     let runs = dynamic::run_count(cfg)?;
-    let scenarios = dynamic::load_states()?;
+    let scenarios = dynamic::load_states(cfg)?;
     let pairs = dynamic::table7_pairs(&scenarios);
     let world = world_of(cfg);
     let blocks = run_blocks_with(

@@ -60,6 +60,11 @@ struct MapSpec {
     paper_length_cut: f64,
 }
 
+/// The scenarios of the protocol, in table order.
+pub fn scenarios() -> Vec<&'static str> {
+    MAPS.iter().map(|m| m.scenario).collect()
+}
+
 const MAPS: [MapSpec; 2] = [
     MapSpec {
         scenario: "static-simple",
@@ -256,7 +261,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
          The paper's times are MATLAB 2022a on an i7-11700KF: compare ratios, not values.\n\n",
     );
     for spec in &MAPS {
-        let sc = crate::scenario::load(spec.scenario)?;
+        let sc = cfg.load(spec.scenario)?;
         let grid = &sc.known;
         let start = sc
             .start_cell()
@@ -403,6 +408,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
             runs,
             tables,
             series,
+            overrides: cfg.override_texts(),
         },
         markdown,
         files,

@@ -315,6 +315,10 @@ pub struct RunFile {
     /// Extension: where the collision happened, metres.
     #[serde(default)]
     pub collision: Option<[f64; 2]>,
+    /// Extension: the `--set SECTION.KEY=VALUE` overrides the run's scenario
+    /// was changed by (empty when it ran as its file gives it).
+    #[serde(default)]
+    pub overrides: Vec<String>,
 }
 
 fn finite_all(field: &str, v: &[f64]) -> Result<()> {
@@ -385,6 +389,7 @@ impl RunFile {
             goal: None,
             start: None,
             collision: None,
+            overrides: Vec::new(),
         }
     }
 

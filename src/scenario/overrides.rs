@@ -51,9 +51,9 @@ impl fmt::Display for Override {
     }
 }
 
-/// A bad-input error about `--set TEXT`.
+/// A bad-input error about `--set TEXT`: the field is the option as given.
 fn bad(text: &str, what: impl fmt::Display) -> Error {
-    Error::bad_input(format!("--set {text}: {what}")).with_field("--set")
+    Error::bad_input(what.to_string()).with_field(format!("--set {text}"))
 }
 
 /// Reads VALUE as a TOML value, or as a string when it is not one.
@@ -265,9 +265,10 @@ mod tests {
         ] {
             let e = text.parse::<Override>().unwrap_err();
             assert_eq!(e.kind(), crate::ErrorKind::BadInput);
-            assert_eq!(e.field(), Some("--set"), "{text}");
+            let given = format!("--set {text}");
+            assert_eq!(e.field(), Some(given.as_str()), "{text}");
             let s = e.to_string();
-            assert!(s.contains(&format!("--set {text}")), "{s}");
+            assert!(s.starts_with(&format!("{given}: ")), "{s}");
             assert!(s.contains(want), "{text}: {s}");
         }
     }

@@ -148,6 +148,7 @@ pub fn sample_run(name: &str, collide: bool) -> RunFile {
         goal: Some([sc.goal().x, sc.goal().y]),
         start: Some([sc.start().x, sc.start().y]),
         collision,
+        overrides: Vec::new(),
     }
 }
 
