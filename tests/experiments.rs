@@ -42,6 +42,12 @@ fn check_schema(v: &Value, name: &str, runs: usize) {
     assert_eq!(v["experiment"], name);
     assert_eq!(v["seed"], 1000);
     assert_eq!(v["runs"], runs);
+    // Extension: the `--set` overrides, always present.
+    assert_eq!(
+        v["overrides"],
+        serde_json::json!([]),
+        "no --set, no overrides"
+    );
     let tables = v["tables"].as_array().expect("tables");
     assert!(!tables.is_empty());
     for t in tables {
