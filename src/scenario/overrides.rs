@@ -136,9 +136,9 @@ fn set_in<T: Serialize + DeserializeOwned>(section: &T, o: &Override) -> Result<
         .ok_or_else(|| bad(&o.text, "empty key, expected SECTION.KEY=VALUE"))?;
     let unknown = || {
         Error::bad_input(format!(
-            "unknown key in section [{}] (given as --set {}); the keys of every section \
-             are listed in docs/parameters.md",
-            o.section, o.text
+            "unknown key `{}` in section [{}] (given as --set {}); the keys of every \
+             section are listed in docs/parameters.md",
+            o.key, o.section, o.text
         ))
         .with_field(o.field())
     };
