@@ -513,6 +513,36 @@ mod tests {
     }
 
     #[test]
+    fn overrides_reach_every_scenario_and_the_report_top() {
+        let cfg = ExperimentConfig {
+            overrides: overrides::parse_all(&["dwa.predict_time=3"]).unwrap(),
+            ..ExperimentConfig::default()
+        };
+        for name in protocol_names() {
+            let scenarios = protocol_scenarios(name).unwrap();
+            assert!(!scenarios.is_empty(), "{name}");
+            for sc in scenarios {
+                assert_eq!(cfg.load(sc).unwrap().spec.dwa.predict_time, 3.0, "{sc}");
+            }
+        }
+        assert!(check_overrides("paper", &cfg.overrides).is_ok());
+        let bad = overrides::parse_all(&["sim.dt=-1"]).unwrap();
+        let e = check_overrides("static", &bad).unwrap_err();
+        assert_eq!(e.field(), Some("sim.dt"), "{e}");
+        let texts = cfg.override_texts();
+        assert_eq!(report_with_notice("# T\n\nbody\n", &[]), "# T\n\nbody\n");
+        let md = report_with_notice("# T\n\nbody\n", &texts);
+        assert!(
+            md.starts_with(
+                "# T\n\n> **Parameters changed from the scenarios' values:** `dwa.predict_time=3`"
+            ),
+            "{md}"
+        );
+        assert!(md.ends_with("\nbody\n"), "{md}");
+        assert!(report_with_notice("body", &texts).starts_with("> **Parameters changed"));
+    }
+
+    #[test]
     fn row_and_markdown() {
         let row = Row::new("iaco", 4, 3, &[("length", vec![30.0, 31.0, 32.0])])
             .with_paper("length", 31.537);
