@@ -20,7 +20,6 @@ use iaco_qdwa::grid::{Cell, Grid};
 use iaco_qdwa::io::movingai::{read_map, read_scen};
 use iaco_qdwa::nav::Navigator;
 use iaco_qdwa::sim::Trace;
-use serde_json::Value;
 use support::{data, load};
 
 /// FNV-1a over the cells of a path (x then y, little-endian i32), the path
@@ -268,33 +267,11 @@ fn pinned_iaco_qdwa_on_dynamic_state1() {
 // Experiments across jobs
 // ---------------------------------------------------------------------------
 
-/// results.json as `write_output` serialises it, with the wall-clock fields
-/// (keys ending in `_ms`) removed and the notes that quote them replaced by a
-/// placeholder, so that which notes there are, and in which order, is still
-/// compared.
+/// results.json as `write_output` serialises it, without its wall-clock
+/// fields (`support::without_timings`).
 fn results_without_timings(r: &Results) -> String {
-    fn strip(v: &mut Value) {
-        match v {
-            Value::Object(map) => {
-                map.retain(|k, _| !k.ends_with("_ms") && !k.contains("wall"));
-                if let Some(Value::Array(notes)) = map.get_mut("notes") {
-                    for n in notes.iter_mut() {
-                        if n.as_str()
-                            .is_some_and(|s| s.contains(" ms") || s.contains(" time:"))
-                        {
-                            *n = Value::from("(a note quoting wall-clock times)");
-                        }
-                    }
-                }
-                map.values_mut().for_each(strip);
-            }
-            Value::Array(a) => a.iter_mut().for_each(strip),
-            _ => {}
-        }
-    }
-    let mut v = serde_json::to_value(r).expect("results serialise");
-    strip(&mut v);
-    serde_json::to_string_pretty(&v).expect("json")
+    let v = serde_json::to_value(r).expect("results serialise");
+    serde_json::to_string_pretty(&support::without_timings(v)).expect("json")
 }
 
 fn experiment(name: &str, runs: usize, jobs: usize) -> String {

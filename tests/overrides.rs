@@ -165,31 +165,6 @@ fn train_takes_set_too() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// results.json without the wall-clock fields.
-fn without_timings(mut v: Value) -> Value {
-    fn strip(v: &mut Value) {
-        match v {
-            Value::Object(map) => {
-                map.retain(|k, _| !k.ends_with("_ms") && !k.contains("wall"));
-                if let Some(Value::Array(notes)) = map.get_mut("notes") {
-                    for n in notes.iter_mut() {
-                        if n.as_str()
-                            .is_some_and(|s| s.contains(" ms") || s.contains(" time:"))
-                        {
-                            *n = Value::from("(a note quoting wall-clock times)");
-                        }
-                    }
-                }
-                map.values_mut().for_each(strip);
-            }
-            Value::Array(a) => a.iter_mut().for_each(strip),
-            _ => {}
-        }
-    }
-    strip(&mut v);
-    v
-}
-
 fn dynamic_with_set(jobs: usize) -> (Value, String) {
     let dir = temp(&format!("exp-j{jobs}"));
     let o = bin()
@@ -243,5 +218,5 @@ fn experiment_records_overrides_and_jobs_do_not_change_results() {
     assert!(notice < first_table, "{report}");
     assert!(report.starts_with("# "), "the title stays first");
     let (two, _) = dynamic_with_set(2);
-    assert_eq!(without_timings(one), without_timings(two));
+    assert_eq!(support::without_timings(one), support::without_timings(two));
 }

@@ -24,7 +24,7 @@ use iaco_qdwa::local::qdwa::Mode as QdwaMode;
 use iaco_qdwa::local::qtable::QTable;
 use iaco_qdwa::nav::{AvoidPolicy, Episode, NavParams, Navigator, StraightLine};
 use iaco_qdwa::render::{Format, render_run_map, render_speed, replay_html};
-use iaco_qdwa::scenario::Scenario;
+use iaco_qdwa::scenario::overrides::{self, Override};
 
 /// Arguments of `navigate`.
 #[derive(Debug, clap::Args)]
@@ -87,17 +87,10 @@ fn avoid_policy(name: &str) -> Result<AvoidPolicy, Error> {
         })
 }
 
-/// Loads a scenario by path or embedded name and applies the `--set` overrides.
-fn load(name: &str, set: &[String]) -> Result<Scenario, Error> {
-    let overrides = iaco_qdwa::scenario::overrides::parse_all(set)?;
-    let mut scenario = iaco_qdwa::scenario::load(name)?;
-    iaco_qdwa::scenario::overrides::apply(&mut scenario, &overrides)?;
-    Ok(scenario)
-}
-
 /// Runs `navigate`: `Ok(true)` whenever the episode ran.
 pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
-    let scenario = load(&args.scenario, &args.set)?;
+    let overrides = overrides::parse_all(&args.set)?;
+    let scenario = overrides::load(&args.scenario, &overrides)?;
     let local: LocalKind = args
         .local
         .parse()
@@ -122,7 +115,7 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
             dir,
             OutputSpec {
                 command: "navigate".to_string(),
-                args: manifest_args(args),
+                args: manifest_args(args, &overrides),
                 force: args.force,
             },
         )?),
@@ -200,7 +193,7 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
 }
 
 /// The time-independent arguments recorded in the output manifest.
-fn manifest_args(args: &NavigateArgs) -> Vec<String> {
+fn manifest_args(args: &NavigateArgs, overrides: &[Override]) -> Vec<String> {
     let mut v = vec![
         args.scenario.clone(),
         "--global".to_string(),
@@ -212,8 +205,8 @@ fn manifest_args(args: &NavigateArgs) -> Vec<String> {
         "--seed".to_string(),
         args.seed.to_string(),
     ];
-    for s in &args.set {
-        v.extend(["--set".to_string(), s.clone()]);
+    for o in overrides {
+        v.extend(["--set".to_string(), o.to_string()]);
     }
     match &args.qtable {
         Some(q) => v.extend(["--qtable".to_string(), q.display().to_string()]),

@@ -59,8 +59,7 @@ pub fn run(args: &TrainArgs) -> Result<bool, Error> {
         ));
     }
     let overrides = iaco_qdwa::scenario::overrides::parse_all(&args.set)?;
-    let mut scenario = iaco_qdwa::scenario::load(&args.scenario)?;
-    iaco_qdwa::scenario::overrides::apply(&mut scenario, &overrides)?;
+    let scenario = iaco_qdwa::scenario::overrides::load(&args.scenario, &overrides)?;
     let global = global_planner(&args.global, &scenario)?;
     let training = train(
         &scenario,

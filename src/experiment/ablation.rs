@@ -164,14 +164,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
     let mut series = BTreeMap::new();
     series.insert("failures".to_string(), json!(fails));
     Ok(ExperimentOutput {
-        results: Results {
-            experiment: "ablation".to_string(),
-            seed: cfg.seed,
-            runs,
-            tables: vec![table],
-            series,
-            overrides: cfg.override_texts(),
-        },
+        results: Results::new("ablation", cfg, runs, vec![table], series),
         markdown: md,
         files,
     })

@@ -904,14 +904,7 @@ pub fn state_output(
     let mut series = BTreeMap::new();
     series.insert("failures".to_string(), json!(fails));
     ExperimentOutput {
-        results: Results {
-            experiment: experiment.to_string(),
-            seed: cfg.seed,
-            runs,
-            tables,
-            series,
-            overrides: cfg.override_texts(),
-        },
+        results: Results::new(experiment, cfg, runs, tables, series),
         markdown,
         files,
     }

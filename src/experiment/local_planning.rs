@@ -442,14 +442,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<crate::experiment::ExperimentOutput
     md.push_str(&table_markdown(&coupling, &metrics));
     md.push_str("Figure 6 (trajectories of run 0): `fig6-dwa.svg`, `fig6-qdwa.svg`. Figure 7 (speed and heading over time, run 0 of each): `fig7-speed-heading.svg`, data in `figure7.csv` and `results.json` series `figure7`.\n");
 
-    let results = Results {
-        experiment: "local".to_string(),
-        seed: cfg.seed,
-        runs,
-        tables: vec![table6, coupling],
-        series,
-        overrides: cfg.override_texts(),
-    };
+    let results = Results::new("local", cfg, runs, vec![table6, coupling], series);
     // Figures 6 and 7 from run 0 of each planner.
     let dwa_file = crate::experiment::dynamic::run_file(&scenario, &dwa_runs[0].episode)?;
     let qdwa_file = crate::experiment::dynamic::run_file(&scenario, &qdwa_runs[0].episode)?;

@@ -91,9 +91,7 @@ impl ExperimentConfig {
     /// with the config's overrides applied: every protocol loads its
     /// scenarios through this.
     pub fn load(&self, name: &str) -> Result<Scenario> {
-        let mut sc = crate::scenario::load(name)?;
-        overrides::apply(&mut sc, &self.overrides)?;
-        Ok(sc)
+        overrides::load(name, &self.overrides)
     }
 
     /// The option texts of the overrides, as `results.json` records them.
@@ -132,8 +130,7 @@ pub fn check_overrides(name: &str, overrides: &[Override]) -> Result<()> {
         return Ok(());
     }
     for sc in protocol_scenarios(name).unwrap_or_default() {
-        let mut s = crate::scenario::load(sc)?;
-        overrides::apply(&mut s, overrides)?;
+        overrides::load(sc, overrides)?;
     }
     Ok(())
 }
@@ -262,6 +259,26 @@ pub struct Results {
     /// scenario of the experiment (always written; empty by default).
     #[serde(default)]
     pub overrides: Vec<String>,
+}
+
+impl Results {
+    /// The results of `experiment` run under `cfg` (its seed and overrides).
+    pub fn new(
+        experiment: &str,
+        cfg: &ExperimentConfig,
+        runs: usize,
+        tables: Vec<Table>,
+        series: BTreeMap<String, serde_json::Value>,
+    ) -> Self {
+        Results {
+            experiment: experiment.to_string(),
+            seed: cfg.seed,
+            runs,
+            tables,
+            series,
+            overrides: cfg.override_texts(),
+        }
+    }
 }
 
 /// A file an experiment writes besides `results.json` and `report.md` (figures, traces).
@@ -513,7 +530,7 @@ mod tests {
     }
 
     #[test]
-    fn overrides_reach_every_scenario_and_the_report_top() {
+    fn the_config_loads_each_protocol_scenario_with_its_overrides_and_the_report_says_so() {
         let cfg = ExperimentConfig {
             overrides: overrides::parse_all(&["dwa.predict_time=3"]).unwrap(),
             ..ExperimentConfig::default()

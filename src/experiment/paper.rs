@@ -197,14 +197,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         md.push('\n');
     }
     Ok(ExperimentOutput {
-        results: Results {
-            experiment: "paper".to_string(),
-            seed: cfg.seed,
-            runs,
-            tables,
-            series,
-            overrides: cfg.override_texts(),
-        },
+        results: Results::new("paper", cfg, runs, tables, series),
         markdown: md,
         files,
     })

@@ -402,14 +402,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         tables.push(table);
     }
     Ok(ExperimentOutput {
-        results: Results {
-            experiment: "static".to_string(),
-            seed: cfg.seed,
-            runs,
-            tables,
-            series,
-            overrides: cfg.override_texts(),
-        },
+        results: Results::new("static", cfg, runs, tables, series),
         markdown,
         files,
     })

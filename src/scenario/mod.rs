@@ -284,6 +284,14 @@ pub fn load(name_or_path: &str) -> Result<Scenario> {
     .with_file(path))
 }
 
+/// A TOML/serde error message for a user: trimmed, and "a non-negative
+/// integer" where serde names the Rust type `usize`.
+fn user_message(message: &str) -> String {
+    message
+        .trim()
+        .replace("expected usize", "expected a non-negative integer")
+}
+
 /// Reads and validates a scenario file.
 pub fn load_scenario(path: &Path) -> Result<Scenario> {
     let text = crate::io::read_text(path)?;
@@ -312,12 +320,7 @@ pub fn parse_scenario(
         .with_file(file));
     }
     let spec: ScenarioFile = toml::from_str(text).map_err(|e| {
-        // serde names Rust types; a user reads "a non-negative integer".
-        let message = e
-            .message()
-            .trim()
-            .replace("expected usize", "expected a non-negative integer");
-        let mut err = Error::bad_input(message).with_file(file);
+        let mut err = Error::bad_input(user_message(e.message())).with_file(file);
         if let Some(span) = e.span() {
             err = err.with_line(locate::line_of_offset(text, span.start));
             if let Some(key) = locate::key_at_offset(text, span.start) {

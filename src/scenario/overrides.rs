@@ -24,12 +24,52 @@ use crate::error::{Error, Result};
 /// The sections an override may change, in the order messages list them.
 pub const SECTIONS: &[&str] = &["dwa", "qdwa", "aco", "pso", "sensing", "sim", "robot"];
 
+/// A parameter section of a scenario file that an override may change.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Section {
+    /// `[dwa]`.
+    Dwa,
+    /// `[qdwa]`.
+    Qdwa,
+    /// `[aco]`.
+    Aco,
+    /// `[pso]`.
+    Pso,
+    /// `[sensing]`.
+    Sensing,
+    /// `[sim]`.
+    Sim,
+    /// `[robot]`.
+    Robot,
+}
+
+impl Section {
+    const ALL: [Section; 7] = [
+        Section::Dwa,
+        Section::Qdwa,
+        Section::Aco,
+        Section::Pso,
+        Section::Sensing,
+        Section::Sim,
+        Section::Robot,
+    ];
+
+    /// The section's name in files and options (one of [`SECTIONS`]).
+    pub fn name(self) -> &'static str {
+        SECTIONS[self as usize]
+    }
+
+    fn of(name: &str) -> Option<Section> {
+        Section::ALL.into_iter().find(|s| s.name() == name)
+    }
+}
+
 /// One `--set SECTION.KEY=VALUE` override, parsed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Override {
-    /// The section: one of [`SECTIONS`].
-    pub section: String,
-    /// The key inside the section (dotted for a nested table).
+    /// The section.
+    pub section: Section,
+    /// The key inside the section.
     pub key: String,
     /// The value, as TOML.
     pub value: toml::Value,
@@ -40,7 +80,7 @@ pub struct Override {
 impl Override {
     /// The `SECTION.KEY` the override sets.
     pub fn field(&self) -> String {
-        format!("{}.{}", self.section, self.key)
+        format!("{}.{}", self.section.name(), self.key)
     }
 }
 
@@ -90,7 +130,7 @@ impl FromStr for Override {
                 ),
             ));
         };
-        if !SECTIONS.contains(&section) {
+        let Some(section_of) = Section::of(section) else {
             return Err(bad(
                 text,
                 format!(
@@ -99,8 +139,8 @@ impl FromStr for Override {
                     SECTIONS.join(", ")
                 ),
             ));
-        }
-        if key.is_empty() || key.split('.').any(str::is_empty) {
+        };
+        if key.is_empty() {
             return Err(bad(
                 text,
                 format!("empty key in `{path}`, expected SECTION.KEY=VALUE"),
@@ -113,7 +153,7 @@ impl FromStr for Override {
             ));
         }
         Ok(Override {
-            section: section.to_string(),
+            section: section_of,
             key: key.to_string(),
             value: parse_value(raw),
             text: format!("{path}={raw}"),
@@ -128,59 +168,39 @@ pub fn parse_all<S: AsRef<str>>(texts: &[S]) -> Result<Vec<Override>> {
 
 /// Sets `o` on one typed section: serialise, set the key, deserialise back.
 fn set_in<T: Serialize + DeserializeOwned>(section: &T, o: &Override) -> Result<T> {
-    let mut table = toml::Table::try_from(section)
-        .map_err(|e| Error::failed(format!("cannot serialise section [{}]: {e}", o.section)))?;
-    let parts: Vec<&str> = o.key.split('.').collect();
-    let (last, inner) = parts
-        .split_last()
-        .ok_or_else(|| bad(&o.text, "empty key, expected SECTION.KEY=VALUE"))?;
-    let unknown = || {
+    let mut table = toml::Table::try_from(section).map_err(|e| {
+        Error::failed(format!(
+            "cannot serialise section [{}]: {e}",
+            o.section.name()
+        ))
+    })?;
+    table.insert(o.key.clone(), o.value.clone());
+    toml::Value::Table(table).try_into::<T>().map_err(|e| {
+        let msg = super::user_message(e.message());
+        let keys = if msg.contains("unknown field") {
+            "; the keys of every section are listed in docs/parameters.md"
+        } else {
+            ""
+        };
         Error::bad_input(format!(
-            "unknown key `{}` in section [{}] (given as --set {}); the keys of every \
-             section are listed in docs/parameters.md",
-            o.key, o.section, o.text
+            "{msg} (section [{}], given as --set {}{keys})",
+            o.section.name(),
+            o.text
         ))
         .with_field(o.field())
-    };
-    let mut at = &mut table;
-    for part in inner {
-        match at.get_mut(*part) {
-            Some(toml::Value::Table(t)) => at = t,
-            _ => return Err(unknown()),
-        }
-    }
-    at.insert((*last).to_string(), o.value.clone());
-    toml::Value::Table(table).try_into::<T>().map_err(|e| {
-        let msg = e.message().trim().to_string();
-        if msg.contains("unknown field") {
-            unknown()
-        } else {
-            // serde names Rust types; a user reads "a non-negative integer".
-            let msg = msg.replace("expected usize", "expected a non-negative integer");
-            Error::bad_input(format!("{msg} (given as --set {})", o.text)).with_field(o.field())
-        }
     })
 }
 
 /// Applies one override to a parsed scenario file.
 fn set(spec: &mut ScenarioFile, o: &Override) -> Result<()> {
-    match o.section.as_str() {
-        "dwa" => spec.dwa = set_in(&spec.dwa, o)?,
-        "qdwa" => spec.qdwa = set_in(&spec.qdwa, o)?,
-        "aco" => spec.aco = set_in(&spec.aco, o)?,
-        "pso" => spec.pso = set_in(&spec.pso, o)?,
-        "sensing" => spec.sensing = set_in(&spec.sensing, o)?,
-        "sim" => spec.sim = set_in(&spec.sim, o)?,
-        "robot" => spec.robot = set_in(&spec.robot, o)?,
-        other => {
-            return Err(bad(
-                &o.text,
-                format!(
-                    "unknown section `{other}`, expected one of {}",
-                    SECTIONS.join(", ")
-                ),
-            ));
-        }
+    match o.section {
+        Section::Dwa => spec.dwa = set_in(&spec.dwa, o)?,
+        Section::Qdwa => spec.qdwa = set_in(&spec.qdwa, o)?,
+        Section::Aco => spec.aco = set_in(&spec.aco, o)?,
+        Section::Pso => spec.pso = set_in(&spec.pso, o)?,
+        Section::Sensing => spec.sensing = set_in(&spec.sensing, o)?,
+        Section::Sim => spec.sim = set_in(&spec.sim, o)?,
+        Section::Robot => spec.robot = set_in(&spec.robot, o)?,
     }
     Ok(())
 }
@@ -213,6 +233,14 @@ pub fn apply(scenario: &mut Scenario, overrides: &[Override]) -> Result<()> {
     Ok(())
 }
 
+/// Loads a scenario by path or embedded name ([`crate::scenario::load`])
+/// and applies `overrides` to it.
+pub fn load(name_or_path: &str, overrides: &[Override]) -> Result<Scenario> {
+    let mut scenario = crate::scenario::load(name_or_path)?;
+    apply(&mut scenario, overrides)?;
+    Ok(scenario)
+}
+
 /// The option texts of `overrides` (`["dwa.predict_time=3", ...]`), as
 /// results files record them.
 pub fn texts(overrides: &[Override]) -> Vec<String> {
@@ -231,10 +259,7 @@ mod tests {
     #[test]
     fn parses_values_as_toml_or_bare_words() {
         let o: Override = "dwa.predict_time=3".parse().unwrap();
-        assert_eq!(
-            (o.section.as_str(), o.key.as_str()),
-            ("dwa", "predict_time")
-        );
+        assert_eq!((o.section, o.key.as_str()), (Section::Dwa, "predict_time"));
         assert_eq!(o.value, toml::Value::Integer(3));
         let o: Override = "qdwa.learning_rate=0.2".parse().unwrap();
         assert_eq!(o.value, toml::Value::Float(0.2));

@@ -68,3 +68,32 @@ impl PartialOrd for MinEntry {
         Some(self.cmp(other))
     }
 }
+
+/// A results.json value with the wall-clock fields (keys ending in `_ms` or
+/// naming `wall`) removed and the notes that quote them replaced by a
+/// placeholder, so that which notes there are, and in which order, is still
+/// compared.
+pub fn without_timings(mut v: serde_json::Value) -> serde_json::Value {
+    use serde_json::Value;
+    fn strip(v: &mut Value) {
+        match v {
+            Value::Object(map) => {
+                map.retain(|k, _| !k.ends_with("_ms") && !k.contains("wall"));
+                if let Some(Value::Array(notes)) = map.get_mut("notes") {
+                    for n in notes.iter_mut() {
+                        if n.as_str()
+                            .is_some_and(|s| s.contains(" ms") || s.contains(" time:"))
+                        {
+                            *n = Value::from("(a note quoting wall-clock times)");
+                        }
+                    }
+                }
+                map.values_mut().for_each(strip);
+            }
+            Value::Array(a) => a.iter_mut().for_each(strip),
+            _ => {}
+        }
+    }
+    strip(&mut v);
+    v
+}
