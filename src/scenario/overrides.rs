@@ -56,7 +56,15 @@ impl Section {
 
     /// The section's name in files and options (one of [`SECTIONS`]).
     pub fn name(self) -> &'static str {
-        SECTIONS[self as usize]
+        match self {
+            Section::Dwa => "dwa",
+            Section::Qdwa => "qdwa",
+            Section::Aco => "aco",
+            Section::Pso => "pso",
+            Section::Sensing => "sensing",
+            Section::Sim => "sim",
+            Section::Robot => "robot",
+        }
     }
 
     fn of(name: &str) -> Option<Section> {
@@ -260,6 +268,10 @@ mod tests {
     fn parses_values_as_toml_or_bare_words() {
         let o: Override = "dwa.predict_time=3".parse().unwrap();
         assert_eq!((o.section, o.key.as_str()), (Section::Dwa, "predict_time"));
+        assert_eq!(Section::ALL.map(Section::name), *SECTIONS);
+        for s in Section::ALL {
+            assert_eq!(Section::of(s.name()), Some(s));
+        }
         assert_eq!(o.value, toml::Value::Integer(3));
         let o: Override = "qdwa.learning_rate=0.2".parse().unwrap();
         assert_eq!(o.value, toml::Value::Float(0.2));
