@@ -311,7 +311,16 @@ impl Navigator {
         if offset > MAX_OFFSET {
             return None;
         }
-        let command = tracker.follow(state, reference, progress, robot, grid, field, dt);
+        let command = tracker.pursue(
+            state,
+            reference,
+            progress,
+            robot,
+            grid,
+            field,
+            dt,
+            crate::local::tracker::Rejoin::Position,
+        );
         crate::local::yielding::yield_command(
             &self.params.yielding,
             command,

@@ -272,6 +272,19 @@ impl Reference {
         self.speed.get(k).copied().unwrap_or(0.0)
     }
 
+    /// Heading of the reference's direction at sample `k` (from sample `k`
+    /// to the next; at the last sample from the one before), radians; 0 for
+    /// an empty reference.
+    pub fn direction_at(&self, k: usize) -> f64 {
+        let n = self.pts.len();
+        if n < 2 {
+            return 0.0;
+        }
+        let k = k.min(n - 2);
+        let (a, b) = (self.pts[k], self.pts[k + 1]);
+        (b.y - a.y).atan2(b.x - a.x)
+    }
+
     /// Signed curvature at sample `k`, 1/m.
     pub fn curvature_at(&self, k: usize) -> f64 {
         self.kappa.get(k).copied().unwrap_or(0.0)
@@ -404,6 +417,17 @@ mod tests {
         // Stations increase and the last is the length.
         assert!(r.station(0) < r.station(1) && r.station(1) < r.station(2));
         assert!((r.station(2) - r.length()).abs() < 1e-12);
+        // The direction: east on the first leg, north on the second, turning
+        // through the arc, and defined at the last sample.
+        let pi = std::f64::consts::PI;
+        assert!(r.direction_at(0).abs() < 1e-9);
+        assert!((r.direction_at(r.len() - 1) - pi / 2.0).abs() < 1e-9);
+        let mid = r.direction_at(k);
+        assert!(mid > 0.2 && mid < pi / 2.0 - 0.2, "{mid}");
+        assert_eq!(
+            Reference::new(&path[..1], &field, &robot, spec()).direction_at(0),
+            0.0
+        );
     }
 
     #[test]

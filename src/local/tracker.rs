@@ -257,9 +257,11 @@ impl Tracker {
     /// `kappa = 2 sin(alpha) / d` (`d` the carrot distance), times
     /// `cos(alpha)^2`, clamped to the dynamic window; the yaw rate is
     /// `kappa * max(v, 0.3 m/s)`, limited as in [`Tracker::command`]. More
-    /// than 0.3 m off the reference, the command must let the robot stop clear of the walls (`stop_margin`);
-    /// otherwise the hardest braking with the first yaw rate that does (or
-    /// comes least close) is sent.
+    /// than 0.3 m off the reference, or heading more than 0.3 rad off its
+    /// direction ([`Rejoin::Pose`]), the command must let the robot stop
+    /// clear of the walls (`stop_margin`, braking with its yaw rate kept);
+    /// otherwise the hardest braking that turns toward the first of a few
+    /// yaw rates with which it does (or comes least close) is sent.
     #[expect(
         clippy::too_many_arguments,
         reason = "the robot, its map and its reference"
@@ -273,6 +275,28 @@ impl Tracker {
         grid: &Grid,
         field: &DistanceField,
         dt: f64,
+    ) -> (f64, f64) {
+        self.pursue(state, reference, k, robot, grid, field, dt, Rejoin::Pose)
+    }
+
+    /// [`Tracker::follow`] with the rejoin check chosen: the yielding
+    /// navigator takes the pursuit's command as its first candidate with
+    /// [`Rejoin::Position`], since it tests its own manoeuvres along the
+    /// reference.
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the robot, its map, its reference and the check"
+    )]
+    pub fn pursue(
+        &self,
+        state: &RobotState,
+        reference: &Reference,
+        k: usize,
+        robot: &RobotSpec,
+        grid: &Grid,
+        field: &DistanceField,
+        dt: f64,
+        rejoin: Rejoin,
     ) -> (f64, f64) {
         let window = DynamicWindow::of(robot, state.v, state.omega, dt);
         if reference.is_empty() {
@@ -313,18 +337,29 @@ impl Tracker {
         };
         // On the reference its speed profile already brakes for what is
         // ahead; off it (rejoining after an avoidance) the command must let
-        // the robot stop clear of the walls.
+        // the robot stop clear of the walls. Near it but heading across it,
+        // the pursuit can overshoot the line into a wall before it has
+        // turned: that is off it too.
         let off = pos.distance(reference.points()[k]);
-        if off <= REJOIN_DISTANCE {
+        let across = wrap_angle(reference.direction_at(k) - state.theta).abs();
+        let on = match rejoin {
+            Rejoin::Pose => off <= REJOIN_DISTANCE && across <= REJOIN_HEADING,
+            Rejoin::Position => off <= REJOIN_DISTANCE,
+        };
+        if on {
             return command;
         }
         let need = stop_need(state, robot, field);
-        if stop_margin(need, state, command, robot, field, dt) >= 0.0 {
+        if stop_margin(need, state, command, command.1, robot, field, dt) >= 0.0 {
             return command;
         }
         // The command would not let the robot stop clear of the known
         // walls: brake hardest, keeping the turn (tighter at lower speed),
-        // or turning harder toward the carrot, else away from it.
+        // or turning harder toward the carrot, else away from it. Each
+        // braking turn is checked as the robot would fly it, its yaw rate
+        // moving toward the candidate's within the window: one period
+        // reaches only `max_yaw_accel dt` of it, and a check that held the
+        // clamped rate would see every candidate turn the present way.
         let (v_lo, _) = window.brake();
         let side = if alpha >= 0.0 { 1.0 } else { -1.0 };
         let mut best = (f64::NEG_INFINITY, window.clamp(v_lo, turn));
@@ -337,7 +372,7 @@ impl Tracker {
             -side * robot.max_yaw_rate,
         ] {
             let c = window.clamp(v_lo, w);
-            let margin = stop_margin(need, state, c, robot, field, dt);
+            let margin = stop_margin(need, state, c, w, robot, field, dt);
             if margin >= 0.0 {
                 return c;
             }
@@ -363,6 +398,21 @@ const VISIBILITY_STEP: f64 = 0.25;
 /// Distance from the reference beyond which the tracker checks that each
 /// command lets the robot stop clear of the walls, metres.
 const REJOIN_DISTANCE: f64 = 0.3;
+/// Heading difference from the reference's direction beyond which
+/// [`Rejoin::Pose`] checks each command too, radians.
+const REJOIN_HEADING: f64 = 0.3;
+
+/// When the pure pursuit checks that its command lets the robot stop clear
+/// of the known walls ([`Tracker::pursue`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rejoin {
+    /// More than 0.3 m from the reference, or heading more than 0.3 rad off
+    /// its direction: the tracker driving ([`Tracker::follow`]).
+    Pose,
+    /// More than 0.3 m from the reference only: the yielding navigator's
+    /// first candidate, whose manoeuvres it checks along the reference.
+    Position,
+}
 
 /// The pure pursuit turns at `kappa * max(v, MIN_TURN_SPEED)`, so that it
 /// still turns when slow, m/s.
@@ -379,19 +429,24 @@ pub(crate) fn stop_need(state: &RobotState, robot: &RobotSpec, field: &DistanceF
 
 /// The smallest clearance less the required one `need` along the braking
 /// manoeuvre of the stop check (negative when it comes too close): one period
-/// at `command`, then braking at 80 % of `max_accel` with the yaw rate kept.
+/// at `command`, then braking at 80 % of `max_accel` while the yaw rate moves
+/// toward `turn_to` at 80 % of `max_yaw_accel` (kept when `turn_to` is the
+/// command's).
 fn stop_margin(
     need: f64,
     state: &RobotState,
     command: (f64, f64),
+    turn_to: f64,
     robot: &RobotSpec,
     field: &DistanceField,
     dt: f64,
 ) -> f64 {
     let h = dt.min(0.1);
     let (mut x, mut y, mut th) = (state.x, state.y, state.theta);
-    let (mut v, w) = command;
+    let (mut v, mut w) = command;
     let decel = 0.8 * robot.max_accel * h;
+    let turn_to = turn_to.clamp(-robot.max_yaw_rate, robot.max_yaw_rate);
+    let yaw_step = 0.8 * robot.max_yaw_accel * h;
     let mut first = (dt / h).round().max(1.0) as usize;
     // At most the time to stop from the top speed, plus the first period.
     let max_steps = first + (robot.max_speed.abs() / decel.max(1e-9)).ceil() as usize + 1;
@@ -406,6 +461,7 @@ fn stop_margin(
             } else {
                 (v + decel).min(0.0)
             };
+            w += (turn_to - w).clamp(-yaw_step, yaw_step);
         } else {
             first -= 1;
         }
@@ -581,6 +637,58 @@ mod tests {
             "smooth {smooth} s, polyline {polyline} s"
         );
         assert!(clear_s > 0.5, "{clear_s}");
+    }
+
+    #[test]
+    fn rejoining_near_the_path_but_across_it_never_drives_into_a_wall() {
+        // The dense map's block at x 19..21, y 11..13 and the route's turn
+        // below its corner (19, 11), as a held-out run met them: after an
+        // avoidance the robot was back within 0.3 m of the reference, but
+        // heading east across its 45-degree descent and still turning left,
+        // and the pursuit could not turn it down before the block's corner.
+        let mut rows = vec![".".repeat(30); 20];
+        for row in rows.iter_mut().take(9).skip(7) {
+            row.replace_range(19..21, "##");
+        }
+        let g = Grid::from_rows(&rows).unwrap();
+        let path = [
+            Point::new(8.75, 12.0),
+            Point::new(17.5, 11.25),
+            Point::new(18.75, 10.0),
+            Point::new(26.0, 10.0),
+        ];
+        for (x, y, theta, v, omega) in [
+            (17.52, 10.79, -0.20, 0.87, 0.61),
+            (17.28, 10.88, -0.39, 0.90, 0.53),
+            (17.04, 11.01, -0.54, 0.87, 0.45),
+            (16.83, 11.16, -0.67, 0.90, 0.46),
+            (16.63, 11.35, -0.81, 0.99, 0.47),
+            (16.32, 11.81, -1.08, 0.81, 0.49),
+        ] {
+            let start = RobotState {
+                x,
+                y,
+                theta,
+                v,
+                omega,
+            };
+            let (reached, worst) = drive(&g, &path, true, start);
+            assert!(worst >= 0.5, "from ({x}, {y}): clearance {worst}");
+            assert!(reached.is_some(), "from ({x}, {y})");
+        }
+        // 0.3 s later no rejoin keeps clear (the pursuit alone comes to
+        // 0.45 m of the corner); braking turns that hold the present yaw
+        // rate, toward the block, would come to 0.35 m; the fallback's
+        // braking turns toward their yaw rates and does no worse than 0.45.
+        let start = RobotState {
+            x: 17.78,
+            y: 10.75,
+            theta: -0.07,
+            v: 0.84,
+            omega: 0.37,
+        };
+        let (_, worst) = drive(&g, &path, true, start);
+        assert!(worst >= 0.44, "clearance {worst}");
     }
 
     #[test]
