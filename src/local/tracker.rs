@@ -639,6 +639,21 @@ mod tests {
         assert!(clear_s > 0.5, "{clear_s}");
     }
 
+    /// A `width` x `height` open map with one blocked rectangle: text rows
+    /// `rows` (row 0 is the top), columns `cols`.
+    fn open_with_block(
+        width: usize,
+        height: usize,
+        rows: std::ops::Range<usize>,
+        cols: std::ops::Range<usize>,
+    ) -> Grid {
+        let mut text = vec![".".repeat(width); height];
+        for row in &mut text[rows] {
+            row.replace_range(cols.clone(), &"#".repeat(cols.len()));
+        }
+        Grid::from_rows(&text).unwrap()
+    }
+
     #[test]
     fn rejoining_near_the_path_but_across_it_never_drives_into_a_wall() {
         // The dense map's block at x 19..21, y 11..13 and the route's turn
@@ -646,11 +661,7 @@ mod tests {
         // avoidance the robot was back within 0.3 m of the reference, but
         // heading east across its 45-degree descent and still turning left,
         // and the pursuit could not turn it down before the block's corner.
-        let mut rows = vec![".".repeat(30); 20];
-        for row in rows.iter_mut().take(9).skip(7) {
-            row.replace_range(19..21, "##");
-        }
-        let g = Grid::from_rows(&rows).unwrap();
+        let g = open_with_block(30, 20, 7..9, 19..21);
         let path = [
             Point::new(8.75, 12.0),
             Point::new(17.5, 11.25),
@@ -697,11 +708,7 @@ mod tests {
         // runs above it. The robot starts 1 m off the path at 0.8 m/s heading
         // down toward the block, as it may after an avoidance (braking
         // straight would stop it clear).
-        let mut rows = vec![".".repeat(16); 16];
-        for row in rows.iter_mut().take(11).skip(8) {
-            row.replace_range(9..11, "##");
-        }
-        let g = Grid::from_rows(&rows).unwrap();
+        let g = open_with_block(16, 16, 8..11, 9..11);
         let path = [
             Point::new(2.0, 10.0),
             Point::new(8.0, 10.0),
