@@ -281,8 +281,9 @@ impl Tracker {
 
     /// [`Tracker::follow`] with the rejoin check chosen: the yielding
     /// navigator takes the pursuit's command as its first candidate with
-    /// [`Rejoin::Position`], since it tests its own manoeuvres along the
-    /// reference.
+    /// [`Rejoin::Position`] (measured: with the heading test as well it lost
+    /// held-out runs to timeouts and gained no wall clearance; see
+    /// docs/algorithms.md, "Rejoining safely").
     #[expect(
         clippy::too_many_arguments,
         reason = "the robot, its map, its reference and the check"
@@ -341,11 +342,13 @@ impl Tracker {
         // the pursuit can overshoot the line into a wall before it has
         // turned: that is off it too.
         let off = pos.distance(reference.points()[k]);
-        let across = wrap_angle(reference.direction_at(k) - state.theta).abs();
-        let on = match rejoin {
-            Rejoin::Pose => off <= REJOIN_DISTANCE && across <= REJOIN_HEADING,
-            Rejoin::Position => off <= REJOIN_DISTANCE,
-        };
+        let on = off <= REJOIN_DISTANCE
+            && match rejoin {
+                Rejoin::Pose => {
+                    wrap_angle(reference.direction_at(k) - state.theta).abs() <= REJOIN_HEADING
+                }
+                Rejoin::Position => true,
+            };
         if on {
             return command;
         }
@@ -410,7 +413,7 @@ pub enum Rejoin {
     /// its direction: the tracker driving ([`Tracker::follow`]).
     Pose,
     /// More than 0.3 m from the reference only: the yielding navigator's
-    /// first candidate, whose manoeuvres it checks along the reference.
+    /// first candidate (it tests the sensed movers along the reference).
     Position,
 }
 
@@ -687,10 +690,13 @@ mod tests {
             assert!(worst >= 0.5, "from ({x}, {y}): clearance {worst}");
             assert!(reached.is_some(), "from ({x}, {y})");
         }
-        // 0.3 s later no rejoin keeps clear (the pursuit alone comes to
-        // 0.45 m of the corner); braking turns that hold the present yaw
-        // rate, toward the block, would come to 0.35 m; the fallback's
-        // braking turns toward their yaw rates and does no worse than 0.45.
+        // 0.3 s later no rejoin avoids contact: the pursuit alone (the old
+        // rule, 0.15 m from the reference) brings the robot's centre to 0.45
+        // m of the corner, 5 cm deep. This guards the fallback's braking
+        // turns: with the yaw rate held at the window-clamped value (turning
+        // toward the block) the heading test would bring it to 0.35 m; with
+        // the yaw rate moving toward each candidate's it does no worse than
+        // the pursuit.
         let start = RobotState {
             x: 17.78,
             y: 10.75,
