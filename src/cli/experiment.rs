@@ -32,12 +32,9 @@ pub struct ExperimentArgs {
     /// Print results.json on stdout instead of the report summary.
     #[arg(long)]
     pub json: bool,
-    /// Change one parameter of every scenario the experiment loads, `SECTION.KEY=VALUE` (repeatable; later
-    /// ones win): SECTION is dwa, qdwa, aco, pso, sensing, sim or robot, KEY a
-    /// row of docs/parameters.md, VALUE a TOML value or a bare word
-    /// (`--set dwa.braking_check=moving --set dwa.predict_time=3`).
-    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
-    pub set: Vec<String>,
+    /// `--set SECTION.KEY=VALUE` (repeatable).
+    #[command(flatten)]
+    pub set: super::SetArgs,
     /// Write into a non-empty output directory that was not written by
     /// iaco-qdwa (no `.iaco-qdwa-output.json`); its other files are kept.
     #[arg(long)]
@@ -83,7 +80,7 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
         ));
     }
     // A bad `--set` is refused before anything is created or run.
-    let overrides = iaco_qdwa::scenario::overrides::parse_all(&args.set)?;
+    let overrides = args.set.overrides()?;
     experiment::check_overrides(&args.name, &overrides)?;
     let out_dir = args
         .out

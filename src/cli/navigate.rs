@@ -50,12 +50,9 @@ pub struct NavigateArgs {
     /// Print the run as one JSON object.
     #[arg(long)]
     pub json: bool,
-    /// Change one scenario parameter, `SECTION.KEY=VALUE` (repeatable; later
-    /// ones win): SECTION is dwa, qdwa, aco, pso, sensing, sim or robot, KEY a
-    /// row of docs/parameters.md, VALUE a TOML value or a bare word
-    /// (`--set dwa.braking_check=moving --set dwa.predict_time=3`).
-    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
-    pub set: Vec<String>,
+    /// `--set SECTION.KEY=VALUE` (repeatable).
+    #[command(flatten)]
+    pub set: super::SetArgs,
     /// With `--local qdwa`: a Q-table saved by `train`, used frozen (greedy, no
     /// learning). Without it QDWA trains inside the run and learns online.
     #[arg(long, value_name = "FILE")]
@@ -89,7 +86,7 @@ fn avoid_policy(name: &str) -> Result<AvoidPolicy, Error> {
 
 /// Runs `navigate`: `Ok(true)` whenever the episode ran.
 pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
-    let overrides = overrides::parse_all(&args.set)?;
+    let overrides = args.set.overrides()?;
     let scenario = overrides::load(&args.scenario, &overrides)?;
     let local: LocalKind = args
         .local

@@ -29,12 +29,9 @@ pub struct TrainArgs {
     /// planner name, or `straight` (the start-goal segment, free maps only).
     #[arg(long, default_value = "astar")]
     pub global: String,
-    /// Change one scenario parameter, `SECTION.KEY=VALUE` (repeatable; later
-    /// ones win): SECTION is dwa, qdwa, aco, pso, sensing, sim or robot, KEY a
-    /// row of docs/parameters.md, VALUE a TOML value or a bare word
-    /// (`--set dwa.braking_check=moving --set dwa.predict_time=3`).
-    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
-    pub set: Vec<String>,
+    /// `--set SECTION.KEY=VALUE` (repeatable).
+    #[command(flatten)]
+    pub set: super::SetArgs,
 }
 
 /// The global planner of a name.
@@ -58,7 +55,7 @@ pub fn run(args: &TrainArgs) -> Result<bool, Error> {
             &format!("[1, {MAX_EPISODES}]"),
         ));
     }
-    let overrides = iaco_qdwa::scenario::overrides::parse_all(&args.set)?;
+    let overrides = args.set.overrides()?;
     let scenario = iaco_qdwa::scenario::overrides::load(&args.scenario, &overrides)?;
     let global = global_planner(&args.global, &scenario)?;
     let training = train(
