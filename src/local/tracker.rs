@@ -352,8 +352,10 @@ impl Tracker {
         if on {
             return command;
         }
+        // The command is checked as the robot would go on: its yaw rate
+        // moving toward the pursuit's (the window clamps one period of it).
         let need = stop_need(state, robot, field);
-        if stop_margin(need, state, command, command.1, robot, field, dt) >= 0.0 {
+        if stop_margin(need, state, command, omega, robot, field, dt) >= 0.0 {
             return command;
         }
         // The command would not let the robot stop clear of the known
@@ -539,6 +541,17 @@ mod tests {
         RobotSpec::paper([0.0, 0.0])
     }
 
+    /// The robot at `(x, y)` heading `theta` at speed `v` and yaw rate `omega`.
+    fn pose(x: f64, y: f64, theta: f64, v: f64, omega: f64) -> RobotState {
+        RobotState {
+            x,
+            y,
+            theta,
+            v,
+            omega,
+        }
+    }
+
     #[test]
     fn command_stays_in_window_and_heads_for_the_goal() {
         let t = Tracker::default();
@@ -679,13 +692,7 @@ mod tests {
             (16.63, 11.35, -0.81, 0.99, 0.47),
             (16.32, 11.81, -1.08, 0.81, 0.49),
         ] {
-            let start = RobotState {
-                x,
-                y,
-                theta,
-                v,
-                omega,
-            };
+            let start = pose(x, y, theta, v, omega);
             let (reached, worst) = drive(&g, &path, true, start);
             assert!(worst >= 0.5, "from ({x}, {y}): clearance {worst}");
             assert!(reached.is_some(), "from ({x}, {y})");
@@ -697,15 +704,20 @@ mod tests {
         // toward the block) the heading test would bring it to 0.35 m; with
         // the yaw rate moving toward each candidate's it does no worse than
         // the pursuit.
-        let start = RobotState {
-            x: 17.78,
-            y: 10.75,
-            theta: -0.07,
-            v: 0.84,
-            omega: 0.37,
-        };
+        let start = pose(17.78, 10.75, -0.07, 0.84, 0.37);
         let (_, worst) = drive(&g, &path, true, start);
         assert!(worst >= 0.44, "clearance {worst}");
+    }
+
+    /// A wall block (x 9..11, y 5..8) below a path that runs at y = 10 to
+    /// x = 8 and then rises.
+    fn block_below_path() -> (Grid, [Point; 3]) {
+        let path = [
+            Point::new(2.0, 10.0),
+            Point::new(8.0, 10.0),
+            Point::new(14.0, 12.5),
+        ];
+        (open_with_block(16, 16, 8..11, 9..11), path)
     }
 
     #[test]
@@ -714,22 +726,36 @@ mod tests {
         // runs above it. The robot starts 1 m off the path at 0.8 m/s heading
         // down toward the block, as it may after an avoidance (braking
         // straight would stop it clear).
-        let g = open_with_block(16, 16, 8..11, 9..11);
-        let path = [
-            Point::new(2.0, 10.0),
-            Point::new(8.0, 10.0),
-            Point::new(14.0, 12.5),
-        ];
+        let (g, path) = block_below_path();
         for theta in [-1.3, -1.0, -0.5, 0.0] {
-            let start = RobotState {
-                x: 7.0,
-                y: 9.0,
-                theta,
-                v: 0.8,
-                omega: 0.0,
-            };
+            let start = pose(7.0, 9.0, theta, 0.8, 0.0);
             let (_, worst) = drive(&g, &path, true, start);
             assert!(worst >= 0.5, "heading {theta}: clearance {worst}");
         }
+    }
+
+    #[test]
+    fn a_command_turning_away_from_a_wall_is_checked_turning_on() {
+        // 1.2 m below the path, heading up toward it (0.8 rad) but still
+        // turning right, toward the corner (9, 8) of the block; the pursuit
+        // turns the robot left, toward the path. One period's yaw change
+        // only slows the right turn: braking with that rate held would curve
+        // into the corner, but the robot turns on toward the pursuit's rate,
+        // and braking so stops clear. The check flies the latter, so the
+        // pursuit's command is sent instead of the hardest braking.
+        let (g, path) = block_below_path();
+        let r = robot();
+        let field = DistanceField::new(&g);
+        let t = Tracker::new(TrackerParams::default());
+        let reference = t.reference(&path, &field, &r, 3.0);
+        let s = pose(7.2, 7.8, 0.8, 0.8, -0.57);
+        let (_, k) = crate::nav::advance_on_reference(&reference, path.len(), 1, s.position());
+        let c = t.follow(&s, &reference, k, &r, &g, &field, 0.1);
+        assert!(c.0 > s.v, "braked: {c:?}");
+        assert!(c.1 < 0.0, "{c:?}");
+        let need = stop_need(&s, &r, &field);
+        assert!(stop_margin(need, &s, c, c.1, &r, &field, 0.1) < 0.0);
+        let (reached, worst) = drive(&g, &path, true, s);
+        assert!(reached.is_some() && worst >= 0.5, "{reached:?} {worst}");
     }
 }
