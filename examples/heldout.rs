@@ -1,0 +1,115 @@
+//! The held-out runs behind the design choices and the fresh-seed figures
+//! of `docs/algorithms.md` and `docs/experiments.md`: one combination on a
+//! dense-map scenario, runs `FIRST .. FIRST + COUNT`, run `s` with seed `s`
+//! for the planners and for its mover phases (drawn as `experiment
+//! dynamic-phases` draws them, `experiment::phases::with_random_phases`).
+//! Prints every failure and then the success count with its Wilson 95%
+//! interval, the median time to goal and the failures by cause.
+//!
+//! `cargo run --release --example heldout -- SCENARIO COMBO FIRST COUNT
+//! [--avoid local|yield] [--train N] [--fixed]`
+//!
+//! `--avoid` defaults to `local` (Algorithm 1); `--train N` gives QDWA N
+//! training episodes on the run's world before the measured one (default
+//! 0); `--fixed` keeps the movers' phases as the scenario writes them. For
+//! example the fourth estimate of the yielding navigator's State 1 rate:
+//! `cargo run --release --example heldout -- dynamic-state1 iaco-qdwa 7000
+//! 200 --avoid yield` (192/200; about 5 s).
+
+use std::collections::BTreeMap;
+
+use iaco_qdwa::combos::{Combo, QdwaSetup, RefineParams, classify, run_combo};
+use iaco_qdwa::experiment::phases::with_random_phases;
+use iaco_qdwa::experiment::stats::wilson95;
+use iaco_qdwa::nav::{AvoidPolicy, NavParams, Navigator};
+
+const USAGE: &str =
+    "usage: heldout SCENARIO COMBO FIRST COUNT [--avoid local|yield] [--train N] [--fixed]";
+
+fn main() {
+    if let Err(e) = run() {
+        eprintln!("heldout: {e}");
+        std::process::exit(2);
+    }
+}
+
+fn run() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.len() < 4 {
+        return Err(USAGE.into());
+    }
+    let scenario = iaco_qdwa::scenario::load(&args[0])?;
+    let combo: Combo = args[1].parse()?;
+    let first: u64 = args[2].parse().map_err(|e| format!("FIRST: {e}"))?;
+    let count: u64 = args[3].parse().map_err(|e| format!("COUNT: {e}"))?;
+    let mut params = NavParams::default();
+    let mut train = 0;
+    let mut fixed = false;
+    let mut rest = args[4..].iter();
+    while let Some(flag) = rest.next() {
+        match flag.as_str() {
+            "--avoid" => {
+                params.avoid = match rest.next().map(String::as_str).unwrap_or("") {
+                    "local" => AvoidPolicy::Local,
+                    "yield" => AvoidPolicy::Yield,
+                    other => {
+                        return Err(format!("--avoid: `{other}`, expected local or yield").into());
+                    }
+                }
+            }
+            "--train" => {
+                let n = rest.next().ok_or("--train needs a count")?;
+                train = n.parse().map_err(|e| format!("--train: {e}"))?;
+            }
+            "--fixed" => fixed = true,
+            other => return Err(format!("{other}: unknown option; {USAGE}").into()),
+        }
+    }
+    let nav = Navigator::new(params)?;
+    let refine = RefineParams::default();
+    let mut times = Vec::new();
+    let mut causes: BTreeMap<&str, usize> = BTreeMap::new();
+    for seed in first..first + count {
+        let world = if fixed {
+            scenario.clone()
+        } else {
+            with_random_phases(&scenario, seed)
+        };
+        let run = run_combo(&world, combo, seed, &QdwaSetup::Train(train), &nav, &refine)?;
+        let e = &run.episode;
+        if let Some(t) = e
+            .metrics
+            .time_to_goal_s
+            .filter(|_| e.outcome.name() == "success")
+        {
+            times.push(t);
+            continue;
+        }
+        let cause = classify(&world, e)
+            .map(|c| c.name())
+            .unwrap_or("unclassified");
+        *causes.entry(cause).or_default() += 1;
+        let k = e.trace.t.len().saturating_sub(1);
+        println!(
+            "seed {seed}: {} at {:.1} s at ({:.2}, {:.2}), {:.2} m/s: {cause}",
+            e.outcome.name(),
+            e.trace.t.get(k).copied().unwrap_or(0.0),
+            e.trace.x.get(k).copied().unwrap_or(f64::NAN),
+            e.trace.y.get(k).copied().unwrap_or(f64::NAN),
+            e.trace.v.get(k).copied().unwrap_or(f64::NAN),
+        );
+    }
+    times.sort_by(f64::total_cmp);
+    let n = count as usize;
+    let [lo, hi] = wilson95(times.len(), n);
+    let median = times.get(times.len() / 2).copied().unwrap_or(f64::NAN);
+    println!(
+        "{} {combo} seeds {first}..{}: {}/{n} success, Wilson 95% [{:.1}, {:.1}]%, median time {median:.1} s, failures {causes:?}",
+        args[0],
+        first + count,
+        times.len(),
+        100.0 * lo,
+        100.0 * hi,
+    );
+    Ok(())
+}
