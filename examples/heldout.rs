@@ -7,21 +7,34 @@
 //! interval, the median time to goal and the failures by cause.
 //!
 //! `cargo run --release --example heldout -- SCENARIO COMBO FIRST COUNT
-//! [--avoid local|yield] [--train N] [--fixed]`
+//! [--avoid local|yield] [--train N] [--fixed] [--base B] [--out DIR]`
 //!
 //! `--avoid` defaults to `local` (Algorithm 1); `--train N` gives QDWA N
 //! training episodes on the run's world before the measured one (default
-//! 0); `--fixed` keeps the movers' phases as the scenario writes them. For
+//! 0); `--fixed` keeps the movers' phases as the scenario writes them.
+//! `--base B` runs instead trials `FIRST .. FIRST + COUNT` of `iaco-qdwa
+//! experiment dynamic-phases --seed B` exactly as the experiment does (run
+//! `i` with seed `derive_seed(B, i)`, phases from `derive_seed(derive_seed(B,
+//! i), PHASE_STREAM)`, QDWA's table trained once from `derive_seed(B,
+//! TRAINING_RUN)` on the scenario as written), so that one of its failures
+//! can be looked at alone; `--train` is then ignored. `--out DIR` writes
+//! each failed run's record (the `navigate --json` object) to
+//! `DIR/seed-S.json` or `DIR/trial-I.json`, for `iaco-qdwa render FILE
+//! --out FILE.html` to replay. For
 //! example the fourth estimate of the yielding navigator's State 1 rate:
 //! `cargo run --release --example heldout -- dynamic-state1 iaco-qdwa 7000
 //! 200 --avoid yield` (192/200; about 5 s).
 
 use std::collections::BTreeMap;
 
-use iaco_qdwa::combos::{Combo, QdwaSetup, RefineParams, classify, run_combo};
-use iaco_qdwa::experiment::phases::with_random_phases;
+use iaco_qdwa::combos::{
+    Combo, LocalKind, QdwaSetup, RefineParams, TRAIN_EPISODES, classify, run_combo, train_combo,
+};
+use iaco_qdwa::experiment::dynamic::TRAINING_RUN;
+use iaco_qdwa::experiment::phases::{PHASE_STREAM, with_random_phases};
 use iaco_qdwa::experiment::stats::wilson95;
 use iaco_qdwa::nav::{AvoidPolicy, NavParams, Navigator};
+use iaco_qdwa::rng::derive_seed;
 
 const USAGE: &str =
     "usage: heldout SCENARIO COMBO FIRST COUNT [--avoid local|yield] [--train N] [--fixed]";
@@ -45,6 +58,8 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let mut params = NavParams::default();
     let mut train = 0;
     let mut fixed = false;
+    let mut base: Option<u64> = None;
+    let mut out: Option<std::path::PathBuf> = None;
     let mut rest = args[4..].iter();
     while let Some(flag) = rest.next() {
         match flag.as_str() {
@@ -62,20 +77,49 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
                 train = n.parse().map_err(|e| format!("--train: {e}"))?;
             }
             "--fixed" => fixed = true,
+            "--out" => out = Some(rest.next().ok_or("--out needs a directory")?.into()),
+            "--base" => {
+                let b = rest.next().ok_or("--base needs a seed")?;
+                base = Some(b.parse().map_err(|e| format!("--base: {e}"))?);
+            }
             other => return Err(format!("{other}: unknown option; {USAGE}").into()),
         }
     }
     let nav = Navigator::new(params)?;
     let refine = RefineParams::default();
+    let setup = match base {
+        Some(b) if combo.local == LocalKind::Qdwa => {
+            match train_combo(
+                &scenario,
+                combo,
+                derive_seed(b, TRAINING_RUN),
+                TRAIN_EPISODES,
+                &nav,
+                &refine,
+            )? {
+                Some(t) => QdwaSetup::Table(t.table),
+                None => QdwaSetup::Train(0),
+            }
+        }
+        Some(_) => QdwaSetup::Train(0),
+        None => QdwaSetup::Train(train),
+    };
     let mut times = Vec::new();
     let mut causes: BTreeMap<&str, usize> = BTreeMap::new();
-    for seed in first..first + count {
+    for i in first..first + count {
+        let (seed, phase_seed) = match base {
+            Some(b) => (
+                derive_seed(b, i),
+                derive_seed(derive_seed(b, i), PHASE_STREAM),
+            ),
+            None => (i, i),
+        };
         let world = if fixed {
             scenario.clone()
         } else {
-            with_random_phases(&scenario, seed)
+            with_random_phases(&scenario, phase_seed)
         };
-        let run = run_combo(&world, combo, seed, &QdwaSetup::Train(train), &nav, &refine)?;
+        let run = run_combo(&world, combo, seed, &setup, &nav, &refine)?;
         let e = &run.episode;
         if let Some(t) = e
             .metrics
@@ -90,8 +134,15 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             .unwrap_or("unclassified");
         *causes.entry(cause).or_default() += 1;
         let k = e.trace.t.len().saturating_sub(1);
+        let label = if base.is_some() { "trial" } else { "seed" };
+        if let Some(dir) = &out {
+            std::fs::create_dir_all(dir)?;
+            let file = dir.join(format!("{label}-{i}.json"));
+            std::fs::write(&file, serde_json::to_string(&e.record())? + "\n")
+                .map_err(|err| format!("{}: {err}", file.display()))?;
+        }
         println!(
-            "seed {seed}: {} at {:.1} s at ({:.2}, {:.2}), {:.2} m/s: {cause}",
+            "{label} {i}: {} at {:.1} s at ({:.2}, {:.2}), {:.2} m/s: {cause}",
             e.outcome.name(),
             e.trace.t.get(k).copied().unwrap_or(0.0),
             e.trace.x.get(k).copied().unwrap_or(f64::NAN),
@@ -104,8 +155,12 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let [lo, hi] = wilson95(times.len(), n);
     let median = times.get(times.len() / 2).copied().unwrap_or(f64::NAN);
     println!(
-        "{} {combo} seeds {first}..{}: {}/{n} success, Wilson 95% [{:.1}, {:.1}]%, median time {median:.1} s, failures {causes:?}",
+        "{} {combo} {} {first}..{}: {}/{n} success, Wilson 95% [{:.1}, {:.1}]%, median time {median:.1} s, failures {causes:?}",
         args[0],
+        match base {
+            Some(b) => format!("trials (base seed {b})"),
+            None => "seeds".to_string(),
+        },
         first + count,
         times.len(),
         100.0 * lo,
