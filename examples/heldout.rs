@@ -1,10 +1,10 @@
 //! The held-out runs behind the design choices and the fresh-seed figures
 //! of `docs/algorithms.md` and `docs/experiments.md`: one combination on a
-//! dense-map scenario, runs `FIRST .. FIRST + COUNT`, run `s` with seed `s`
-//! for the planners and for its mover phases (drawn as `experiment
-//! dynamic-phases` draws them, `experiment::phases::with_random_phases`).
-//! Prints every failure and then the success count with its Wilson 95%
-//! interval, the median time to goal and the failures by cause.
+//! dense-map scenario, runs `FIRST` to `FIRST + COUNT - 1`, run `s` with
+//! seed `s` for the planners and for its mover phases
+//! (`experiment::phases::with_random_phases(scenario, s)`). Prints every
+//! failure and then the success count with its Wilson 95% interval, the
+//! median time to goal and the failures by cause.
 //!
 //! `cargo run --release --example heldout -- SCENARIO COMBO FIRST COUNT
 //! [--avoid local|yield] [--train N] [--fixed] [--base B] [--out DIR]`
@@ -12,32 +12,34 @@
 //! `--avoid` defaults to `local` (Algorithm 1); `--train N` gives QDWA N
 //! training episodes on the run's world before the measured one (default
 //! 0); `--fixed` keeps the movers' phases as the scenario writes them.
-//! `--base B` runs instead trials `FIRST .. FIRST + COUNT` of `iaco-qdwa
-//! experiment dynamic-phases --seed B` exactly as the experiment does (run
-//! `i` with seed `derive_seed(B, i)`, phases from `derive_seed(derive_seed(B,
-//! i), PHASE_STREAM)`, QDWA's table trained once from `derive_seed(B,
-//! TRAINING_RUN)` on the scenario as written), so that one of its failures
-//! can be looked at alone; `--train` is then ignored. `--out DIR` writes
-//! each failed run's record (the `navigate --json` object) to
+//! `--base B` runs instead trials `FIRST` to `FIRST + COUNT - 1` of
+//! `iaco-qdwa experiment dynamic-phases --seed B` exactly as the experiment
+//! does (run `i` with seed `derive_seed(B, i)`, phases from
+//! `experiment::phases::phase_seed(B, i)`, QDWA's table trained once from
+//! `derive_seed(B, TRAINING_RUN)` on the scenario as written), so that one
+//! of its failures can be looked at alone; `--train` is then ignored.
+//! `--out DIR` writes each failed run's file (as `navigate --out` writes
+//! `run.json`: the record with its map, start and goal) to
 //! `DIR/seed-S.json` or `DIR/trial-I.json`, for `iaco-qdwa render FILE
-//! --out FILE.html` to replay. For
-//! example the fourth estimate of the yielding navigator's State 1 rate:
-//! `cargo run --release --example heldout -- dynamic-state1 iaco-qdwa 7000
-//! 200 --avoid yield` (192/200; about 5 s).
+//! --out FILE.html` to replay.
+//!
+//! For example the fourth estimate of the yielding navigator's State 1
+//! rate, in about 3 s: `cargo run --release --example heldout --
+//! dynamic-state1 iaco-qdwa 7000 200 --avoid yield` (192/200).
 
 use std::collections::BTreeMap;
 
 use iaco_qdwa::combos::{
-    Combo, LocalKind, QdwaSetup, RefineParams, TRAIN_EPISODES, classify, run_combo, train_combo,
+    Combo, LocalKind, QdwaSetup, RefineParams, TRAIN_EPISODES, failure, run_combo, train_combo,
 };
-use iaco_qdwa::experiment::dynamic::TRAINING_RUN;
-use iaco_qdwa::experiment::phases::{PHASE_STREAM, with_random_phases};
-use iaco_qdwa::experiment::stats::wilson95;
+use iaco_qdwa::experiment::dynamic::{TRAINING_RUN, run_file};
+use iaco_qdwa::experiment::phases::{phase_seed, with_random_phases};
+use iaco_qdwa::experiment::stats::{summarize, wilson95};
 use iaco_qdwa::nav::{AvoidPolicy, NavParams, Navigator};
 use iaco_qdwa::rng::derive_seed;
 
-const USAGE: &str =
-    "usage: heldout SCENARIO COMBO FIRST COUNT [--avoid local|yield] [--train N] [--fixed]";
+const USAGE: &str = "usage: heldout SCENARIO COMBO FIRST COUNT [--avoid local|yield] [--train N] \
+                     [--fixed] [--base B] [--out DIR]";
 
 fn main() {
     if let Err(e) = run() {
@@ -55,6 +57,9 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let combo: Combo = args[1].parse()?;
     let first: u64 = args[2].parse().map_err(|e| format!("FIRST: {e}"))?;
     let count: u64 = args[3].parse().map_err(|e| format!("COUNT: {e}"))?;
+    let last = first
+        .checked_add(count.checked_sub(1).ok_or("COUNT must be at least 1")?)
+        .ok_or("FIRST + COUNT - 1 must fit in 64 bits")?;
     let mut params = NavParams::default();
     let mut train = 0;
     let mut fixed = false;
@@ -77,11 +82,11 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
                 train = n.parse().map_err(|e| format!("--train: {e}"))?;
             }
             "--fixed" => fixed = true,
-            "--out" => out = Some(rest.next().ok_or("--out needs a directory")?.into()),
             "--base" => {
                 let b = rest.next().ok_or("--base needs a seed")?;
                 base = Some(b.parse().map_err(|e| format!("--base: {e}"))?);
             }
+            "--out" => out = Some(rest.next().ok_or("--out needs a directory")?.into()),
             other => return Err(format!("{other}: unknown option; {USAGE}").into()),
         }
     }
@@ -89,14 +94,8 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let refine = RefineParams::default();
     let setup = match base {
         Some(b) if combo.local == LocalKind::Qdwa => {
-            match train_combo(
-                &scenario,
-                combo,
-                derive_seed(b, TRAINING_RUN),
-                TRAIN_EPISODES,
-                &nav,
-                &refine,
-            )? {
+            let seed = derive_seed(b, TRAINING_RUN);
+            match train_combo(&scenario, combo, seed, TRAIN_EPISODES, &nav, &refine)? {
                 Some(t) => QdwaSetup::Table(t.table),
                 None => QdwaSetup::Train(0),
             }
@@ -104,64 +103,46 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         Some(_) => QdwaSetup::Train(0),
         None => QdwaSetup::Train(train),
     };
+    let label = if base.is_some() { "trial" } else { "seed" };
     let mut times = Vec::new();
-    let mut causes: BTreeMap<&str, usize> = BTreeMap::new();
-    for i in first..first + count {
-        let (seed, phase_seed) = match base {
-            Some(b) => (
-                derive_seed(b, i),
-                derive_seed(derive_seed(b, i), PHASE_STREAM),
-            ),
+    let mut causes: BTreeMap<String, usize> = BTreeMap::new();
+    for i in first..=last {
+        let (seed, phases) = match base {
+            Some(b) => (derive_seed(b, i), phase_seed(b, i)),
             None => (i, i),
         };
         let world = if fixed {
             scenario.clone()
         } else {
-            with_random_phases(&scenario, phase_seed)
+            with_random_phases(&scenario, phases)
         };
         let run = run_combo(&world, combo, seed, &setup, &nav, &refine)?;
-        let e = &run.episode;
-        if let Some(t) = e
-            .metrics
-            .time_to_goal_s
-            .filter(|_| e.outcome.name() == "success")
-        {
-            times.push(t);
+        let Some(f) = failure(&world, i as usize, &run) else {
+            times.extend(run.episode.metrics.time_to_goal_s);
             continue;
-        }
-        let cause = classify(&world, e)
-            .map(|c| c.name())
-            .unwrap_or("unclassified");
-        *causes.entry(cause).or_default() += 1;
-        let k = e.trace.t.len().saturating_sub(1);
-        let label = if base.is_some() { "trial" } else { "seed" };
-        if let Some(dir) = &out {
-            std::fs::create_dir_all(dir)?;
-            let file = dir.join(format!("{label}-{i}.json"));
-            std::fs::write(&file, serde_json::to_string(&e.record())? + "\n")
-                .map_err(|err| format!("{}: {err}", file.display()))?;
-        }
+        };
         println!(
-            "{label} {i}: {} at {:.1} s at ({:.2}, {:.2}), {:.2} m/s: {cause}",
-            e.outcome.name(),
-            e.trace.t.get(k).copied().unwrap_or(0.0),
-            e.trace.x.get(k).copied().unwrap_or(f64::NAN),
-            e.trace.y.get(k).copied().unwrap_or(f64::NAN),
-            e.trace.v.get(k).copied().unwrap_or(f64::NAN),
+            "{label} {i}: {} at {:.1} s at ({:.2}, {:.2}), {:.2} m to the goal, {}: {}",
+            f.outcome, f.time_s, f.position[0], f.position[1], f.goal_distance_m, f.mode, f.cause
         );
+        *causes.entry(f.cause).or_default() += 1;
+        if let Some(dir) = &out {
+            std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            let file = dir.join(format!("{label}-{i}.json"));
+            let text = serde_json::to_string(&run_file(&world, &run.episode)?)? + "\n";
+            std::fs::write(&file, text).map_err(|e| format!("{}: {e}", file.display()))?;
+        }
     }
-    times.sort_by(f64::total_cmp);
     let n = count as usize;
     let [lo, hi] = wilson95(times.len(), n);
-    let median = times.get(times.len() / 2).copied().unwrap_or(f64::NAN);
+    let median = summarize(&times).map_or(f64::NAN, |s| s.median);
+    let range = match base {
+        Some(b) => format!("trials {first}-{last} of base seed {b}"),
+        None => format!("seeds {first}-{last}"),
+    };
     println!(
-        "{} {combo} {} {first}..{}: {}/{n} success, Wilson 95% [{:.1}, {:.1}]%, median time {median:.1} s, failures {causes:?}",
+        "{} {combo} {range}: {}/{n} success, Wilson 95% [{:.1}, {:.1}]%, median time {median:.1} s, failures {causes:?}",
         args[0],
-        match base {
-            Some(b) => format!("trials (base seed {b})"),
-            None => "seeds".to_string(),
-        },
-        first + count,
         times.len(),
         100.0 * lo,
         100.0 * hi,

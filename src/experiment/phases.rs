@@ -76,14 +76,16 @@ pub fn at_phase(obstacle: &Obstacle, u: f64) -> Obstacle {
     o
 }
 
-fn phase_seed(cfg: &ExperimentConfig, i: usize) -> u64 {
-    derive_seed(derive_seed(cfg.seed, i as u64), PHASE_STREAM)
+/// The seed of run `i`'s mover phases under base seed `seed`:
+/// `derive_seed(derive_seed(seed, i), PHASE_STREAM)`.
+pub fn phase_seed(seed: u64, i: u64) -> u64 {
+    derive_seed(derive_seed(seed, i), PHASE_STREAM)
 }
 
 /// Run `i`'s world under `cfg`: the block's scenario with its movers'
 /// phases drawn from [`phase_seed`].
 fn world_of(cfg: &ExperimentConfig) -> impl Fn(&Scenario, usize) -> Scenario + Sync + '_ {
-    move |sc: &Scenario, i: usize| with_random_phases(sc, phase_seed(cfg, i))
+    move |sc: &Scenario, i: usize| with_random_phases(sc, phase_seed(cfg.seed, i as u64))
 }
 
 /// Runs the protocol (see the module documentation).

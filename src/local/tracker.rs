@@ -259,7 +259,8 @@ impl Tracker {
     /// `kappa * max(v, 0.3 m/s)`, limited as in [`Tracker::command`]. More
     /// than 0.3 m off the reference, or heading more than 0.3 rad off its
     /// direction ([`Rejoin::Pose`]), the command must let the robot stop
-    /// clear of the walls (`stop_margin`, braking with its yaw rate kept);
+    /// clear of the walls (`stop_margin`, braking with its yaw rate moving
+    /// on toward the pursuit's);
     /// otherwise the hardest braking that turns toward the first of a few
     /// yaw rates with which it does (or comes least close) is sent.
     #[expect(
@@ -735,7 +736,7 @@ mod tests {
     }
 
     #[test]
-    fn a_command_turning_away_from_a_wall_is_checked_turning_on() {
+    fn a_command_still_turning_toward_a_wall_is_checked_turning_on_to_the_pursuits_rate() {
         // 1.2 m below the path, heading up toward it (0.8 rad) but still
         // turning right, toward the corner (9, 8) of the block; the pursuit
         // turns the robot left, toward the path. One period's yaw change
