@@ -24,13 +24,14 @@
 //! --out FILE.html` to replay.
 //!
 //! For example the fourth estimate of the yielding navigator's State 1
-//! rate, in about 3 s: `cargo run --release --example heldout --
+//! rate, in about 4 s: `cargo run --release --example heldout --
 //! dynamic-state1 iaco-qdwa 7000 200 --avoid yield` (192/200).
 
 use std::collections::BTreeMap;
 
 use iaco_qdwa::combos::{
-    Combo, LocalKind, QdwaSetup, RefineParams, TRAIN_EPISODES, failure, run_combo, train_combo,
+    Combo, LocalKind, QdwaSetup, RefineParams, TRAIN_EPISODES, failure, known_future_time,
+    run_combo, train_combo,
 };
 use iaco_qdwa::experiment::dynamic::{TRAINING_RUN, run_file};
 use iaco_qdwa::experiment::phases::{phase_seed, with_random_phases};
@@ -121,8 +122,12 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             times.extend(run.episode.metrics.time_to_goal_s);
             continue;
         };
+        let yardstick = match known_future_time(&world, &run.episode.global_path, &nav)? {
+            Some(t) => format!("{t:.1} s"),
+            None => "none".to_string(),
+        };
         println!(
-            "{label} {i}: {} at {:.1} s at ({:.2}, {:.2}), {:.2} m to the goal, {}: {}",
+            "{label} {i}: {} at {:.1} s at ({:.2}, {:.2}), {:.2} m to the goal, {}: {}; known future {yardstick}",
             f.outcome, f.time_s, f.position[0], f.position[1], f.goal_distance_m, f.mode, f.cause
         );
         *causes.entry(f.cause).or_default() += 1;
