@@ -36,6 +36,7 @@ use iaco_qdwa::combos::{
 use iaco_qdwa::experiment::dynamic::{TRAINING_RUN, run_file};
 use iaco_qdwa::experiment::phases::{phase_seed, with_random_phases};
 use iaco_qdwa::experiment::stats::{summarize, wilson95};
+use iaco_qdwa::experiment::write_atomic;
 use iaco_qdwa::nav::{AvoidPolicy, NavParams, Navigator};
 use iaco_qdwa::rng::derive_seed;
 
@@ -132,10 +133,8 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         );
         *causes.entry(f.cause).or_default() += 1;
         if let Some(dir) = &out {
-            std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-            let file = dir.join(format!("{label}-{i}.json"));
             let text = serde_json::to_string(&run_file(&world, &run.episode)?)? + "\n";
-            std::fs::write(&file, text).map_err(|e| format!("{}: {e}", file.display()))?;
+            write_atomic(&dir.join(format!("{label}-{i}.json")), text.as_bytes())?;
         }
     }
     let n = count as usize;
