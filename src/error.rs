@@ -58,12 +58,16 @@ impl Error {
     /// Very large and very small magnitudes are shown in scientific notation
     /// (`1e-300`, not three hundred digits).
     pub fn out_of_range(field: &str, value: f64, range: &str) -> Self {
-        let shown = if value != 0.0 && value.is_finite() && !(1e-6..1e16).contains(&value.abs()) {
-            format!("{value:e}")
-        } else {
-            format!("{value}")
-        };
-        Error::bad_input(format!("{shown} is out of range, expected {range}")).with_field(field)
+        Error::bad_input(format!(
+            "{} is out of range, expected {range}",
+            number(value)
+        ))
+        .with_field(field)
+    }
+
+    /// [`Error::out_of_range`] for a count or an index, shown exactly.
+    pub fn out_of_range_count(field: &str, value: u64, range: &str) -> Self {
+        Error::bad_input(format!("{value} is out of range, expected {range}")).with_field(field)
     }
 
     /// A file that could not be read (missing, unreadable): bad input.
@@ -153,3 +157,13 @@ impl fmt::Display for Error {
 }
 
 impl std::error::Error for Error {}
+
+/// A number as messages show it: plain digits from 1e-6 to 1e16 in
+/// magnitude, scientific notation beyond (never 300 digits).
+pub fn number(value: f64) -> String {
+    if value != 0.0 && value.is_finite() && !(1e-6..1e16).contains(&value.abs()) {
+        format!("{value:e}")
+    } else {
+        format!("{value}")
+    }
+}

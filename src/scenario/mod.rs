@@ -15,11 +15,50 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, number};
 use crate::global::{AcoParams, PsoParams};
 use crate::grid::{Cell, Grid, Point};
 use crate::local::{DwaParams, QdwaParams};
 use crate::sim::{Motion, Obstacle};
+
+/// Points in a scenario file: exactly two numbers `[x, y]` (serde's
+/// fixed-size arrays let the TOML reader drop extra elements unread).
+mod point2 {
+    use serde::Deserialize;
+    use serde::de::{Deserializer, Error as _};
+
+    fn exact<E: serde::de::Error>(v: Vec<f64>) -> Result<[f64; 2], E> {
+        match v[..] {
+            [x, y] => Ok([x, y]),
+            _ => Err(E::invalid_length(v.len(), &"two numbers [x, y]")),
+        }
+    }
+
+    /// `[x, y]`.
+    pub fn one<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+        exact(Vec::<f64>::deserialize(d)?)
+    }
+
+    /// An optional `[x, y]`.
+    pub fn option<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 2]>, D::Error> {
+        Option::<Vec<f64>>::deserialize(d)?.map(exact).transpose()
+    }
+
+    /// An optional list of `[x, y]`.
+    pub fn option_list<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec<[f64; 2]>>, D::Error> {
+        match Option::<Vec<Vec<f64>>>::deserialize(d)? {
+            None => Ok(None),
+            Some(list) => list
+                .into_iter()
+                .enumerate()
+                .map(|(i, v)| {
+                    exact::<D::Error>(v).map_err(|e| D::Error::custom(format!("waypoint {i}: {e}")))
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .map(Some),
+        }
+    }
+}
 
 /// The `[map]` section: exactly one of `rows` or `file`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -31,7 +70,11 @@ pub struct MapSection {
     pub resolution: Option<f64>,
     /// World position of the map's bottom-left corner, for `rows` and `.map`
     /// files (default [0, 0]; a ROS map gives its own and refuses this key).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "point2::option"
+    )]
     pub origin: Option<[f64; 2]>,
     /// Inline rows, top line first: `# @ O T W` blocked, `. G S` free, `X` a
     /// static obstacle cell unknown to the robot's map.
@@ -68,6 +111,7 @@ pub struct RobotSpec {
     #[serde(default = "quarter_pi")]
     pub max_yaw_accel: f64,
     /// Start position, world metres.
+    #[serde(deserialize_with = "point2::one")]
     pub start: [f64; 2],
     /// Initial heading, radians (default 0 = facing +x).
     #[serde(default)]
@@ -97,6 +141,7 @@ impl RobotSpec {
 #[serde(deny_unknown_fields)]
 pub struct GoalSpec {
     /// Goal position, world metres.
+    #[serde(deserialize_with = "point2::one")]
     pub position: [f64; 2],
     /// Success when the robot centre is this close, metres (default 0.5).
     #[serde(default = "half")]
@@ -142,15 +187,24 @@ impl Default for SimSpec {
 #[serde(deny_unknown_fields)]
 pub struct ObstacleSpec {
     /// Position at t = 0, world metres.
+    #[serde(deserialize_with = "point2::one")]
     pub position: [f64; 2],
     /// Radius, metres (default 0.5; 0 is a point obstacle).
     #[serde(default = "half")]
     pub radius: f64,
     /// Moves back and forth between `position` and `patrol`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "point2::option"
+    )]
     pub patrol: Option<[f64; 2]>,
     /// Or loops `position -> waypoints... -> position`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "point2::option_list"
+    )]
     pub waypoints: Option<Vec<[f64; 2]>>,
     /// Speed along the patrol or loop, m/s (default 0.5).
     #[serde(default = "half")]
@@ -320,6 +374,16 @@ pub fn parse_scenario(
         .with_file(file));
     }
     let spec: ScenarioFile = toml::from_str(text).map_err(|e| {
+        // A missing section is reported against the whole document, where
+        // no key or line applies.
+        for section in ["map", "robot", "goal"] {
+            if e.message().trim() == format!("missing field `{section}`") {
+                return Error::bad_input(format!(
+                    "missing section [{section}], expected a file with [map], [robot] and [goal]"
+                ))
+                .with_file(file);
+            }
+        }
         let mut err = Error::bad_input(user_message(e.message())).with_file(file);
         if let Some(span) = e.span() {
             err = err.with_line(locate::line_of_offset(text, span.start));
@@ -343,18 +407,53 @@ pub fn parse_scenario(
     })
 }
 
+/// The largest magnitude of a world coordinate, a map's far corner or an
+/// obstacle radius, metres: far beyond any map, and small enough that every
+/// difference and distance of such values stays finite.
+pub const MAX_COORDINATE: f64 = 1e9;
+
 fn finite_point(field: &str, p: [f64; 2]) -> Result<Point> {
-    match p.iter().find(|v| !v.is_finite()) {
+    match p
+        .iter()
+        .find(|v| !(v.is_finite() && v.abs() <= MAX_COORDINATE))
+    {
         None => Ok(Point::new(p[0], p[1])),
         Some(&bad) => Err(Error::out_of_range(
             field,
             bad,
             &format!(
-                "a finite coordinate in metres; [{}, {}] is not a finite point",
-                p[0], p[1]
+                "a finite coordinate in metres, at most 1e9 in magnitude; [{}, {}] is not a finite point within 1e9 m",
+                number(p[0]),
+                number(p[1])
             ),
         )),
     }
+}
+
+/// Checks that the map's far corner, `origin + (width, height) resolution`,
+/// stays within [`MAX_COORDINATE`].
+fn check_extent(grid: &Grid) -> Result<()> {
+    let o = grid.origin();
+    let far = [
+        o.x + grid.width() as f64 * grid.resolution(),
+        o.y + grid.height() as f64 * grid.resolution(),
+    ];
+    if far
+        .iter()
+        .all(|v| v.is_finite() && v.abs() <= MAX_COORDINATE)
+    {
+        return Ok(());
+    }
+    Err(Error::bad_input(format!(
+        "the map's far corner ({}, {}) = origin + {} x {} cells x {} m lies beyond 1e9 m, \
+         expected a map within 1e9 m of the world's zero",
+        number(far[0]),
+        number(far[1]),
+        grid.width(),
+        grid.height(),
+        number(grid.resolution())
+    ))
+    .with_field("map.resolution"))
 }
 
 fn check_positive(field: &str, v: f64) -> Result<()> {
@@ -501,6 +600,7 @@ fn build_maps(map: &MapSection, base: &Path) -> Result<(Grid, Grid, Vec<Cell>)> 
 
 fn resolve(spec: ScenarioFile, base: &Path, default_name: &str) -> Result<Scenario> {
     let (truth, known, unknown_cells) = build_maps(&spec.map, base)?;
+    check_extent(&truth)?;
     let obstacles = check_spec(&spec, &truth)?;
     Ok(Scenario {
         name: spec
@@ -565,10 +665,10 @@ fn check_spec(spec: &ScenarioFile, truth: &Grid) -> Result<Vec<Obstacle>> {
             &format!(
                 "[dt, 10,000,000 dt] = [{}, {}] s, from one step to the limit of 10,000,000 steps; \
                  time_limit {} s / dt {} s = {steps} steps",
-                spec.sim.dt,
-                spec.sim.dt * MAX_STEPS as f64,
-                spec.sim.time_limit,
-                spec.sim.dt
+                number(spec.sim.dt),
+                number(spec.sim.dt * MAX_STEPS as f64),
+                number(spec.sim.time_limit),
+                number(spec.sim.dt)
             ),
         ));
     }
@@ -602,6 +702,13 @@ fn check_spec(spec: &ScenarioFile, truth: &Grid) -> Result<Vec<Obstacle>> {
         let field = |f: &str| format!("obstacles[{i}].{f}");
         let position = finite_point(&field("position"), o.position)?;
         check_non_negative(&field("radius"), o.radius)?;
+        if o.radius > MAX_COORDINATE {
+            return Err(Error::out_of_range(
+                &field("radius"),
+                o.radius,
+                "[0, 1e9] m",
+            ));
+        }
         check_non_negative(&field("speed"), o.speed)?;
         let motion = match (&o.patrol, &o.waypoints) {
             (Some(_), Some(_)) => {

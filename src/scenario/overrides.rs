@@ -228,12 +228,18 @@ pub fn apply(scenario: &mut Scenario, overrides: &[Override]) -> Result<()> {
     }
     let obstacles = check_spec(&spec, &scenario.truth).map_err(|e| {
         let given: Vec<&str> = overrides.iter().map(|o| o.text.as_str()).collect();
-        Error::bad_input(format!(
-            "{} (after --set {})",
+        // The scenario is named: an experiment applies the options to several.
+        let err = Error::bad_input(format!(
+            "{} (scenario {}, after --set {})",
             e.message(),
+            scenario.name,
             given.join(" --set ")
         ))
-        .with_field(e.field().unwrap_or("--set").to_string())
+        .with_field(e.field().unwrap_or("--set").to_string());
+        match &scenario.source {
+            Some(path) => err.with_file(path),
+            None => err,
+        }
     })?;
     scenario.spec = spec;
     scenario.obstacles = obstacles;
