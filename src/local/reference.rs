@@ -28,8 +28,12 @@ use crate::grid::Point;
 use crate::grid::distance::DistanceField;
 use crate::scenario::RobotSpec;
 
-/// Spacing of the reference samples, metres.
+/// Spacing of the reference samples, metres (see [`MAX_SAMPLES`]).
 pub const SAMPLE_STEP: f64 = 0.05;
+/// The most samples a reference is built with: a route longer than
+/// `MAX_SAMPLES x SAMPLE_STEP` (50 km) is sampled every `length /
+/// MAX_SAMPLES` instead, so that memory stays bounded (about 40 MB).
+pub const MAX_SAMPLES: usize = 1_000_000;
 /// Smallest corner radius kept; below it the corner is a pivot, metres.
 pub const MIN_ARC_RADIUS: f64 = 0.05;
 /// How far before the station of `P[i-1]` the progress search starts, metres.
@@ -44,6 +48,8 @@ pub struct Reference {
     speed: Vec<f64>,
     stations: Vec<f64>,
     radii: Vec<f64>,
+    /// Spacing of the samples on lines and arcs, metres.
+    step: f64,
 }
 
 /// How a reference is built.
@@ -75,6 +81,8 @@ impl Reference {
         let r_cruise = if yaw > 0.0 { spec.cruise / yaw } else { 0.0 };
         let need = robot.radius + spec.arc_margin;
         let len: Vec<f64> = path.windows(2).map(|w| w[0].distance(w[1])).collect();
+        // Rounding corners only shortens the polyline.
+        r.step = SAMPLE_STEP.max(len.iter().sum::<f64>() / MAX_SAMPLES as f64);
         // Corner arcs: (tangent in, tangent out, centre, radius, signed turn), per interior waypoint.
         let mut corners: Vec<Option<Corner>> = vec![None; n];
         // Whether the path goes straight on at each waypoint (no turn to make).
@@ -167,7 +175,7 @@ impl Reference {
 
     fn line_to(&mut self, from: Point, to: Point, v: f64) {
         let d = from.distance(to);
-        let steps = (d / SAMPLE_STEP).ceil().max(1.0) as usize;
+        let steps = (d / self.step).ceil().max(1.0) as usize;
         if d < 1e-12 {
             return;
         }
@@ -333,10 +341,9 @@ impl Corner {
         }
     }
 
-    fn steps(&self) -> usize {
-        ((self.radius * self.phi.abs()) / SAMPLE_STEP)
-            .ceil()
-            .max(1.0) as usize
+    /// Pieces of at most `step` metres along the arc.
+    fn steps(&self, step: f64) -> usize {
+        ((self.radius * self.phi.abs()) / step).ceil().max(1.0) as usize
     }
 
     fn at(&self, u: f64) -> Point {
@@ -347,14 +354,15 @@ impl Corner {
         )
     }
 
+    /// Points every [`SAMPLE_STEP`] at most, for the clearance check.
     fn samples(&self) -> Vec<Point> {
-        let n = self.steps();
+        let n = self.steps(SAMPLE_STEP);
         (0..=n).map(|k| self.at(k as f64 / n as f64)).collect()
     }
 
     /// Appends the arc's samples (after `t_in`) and returns the arc length of its midpoint.
     fn sample_into(&self, r: &mut Reference, yaw: f64) -> f64 {
-        let n = self.steps();
+        let n = self.steps(r.step);
         let kappa = self.phi.signum() / self.radius;
         let v = (yaw * self.radius).min(r.speed.last().copied().unwrap_or(f64::INFINITY));
         // The tangent-in sample itself takes the arc's limit.
@@ -380,6 +388,38 @@ mod tests {
             arc_margin: 0.1,
             goal_speed: 0.3,
         }
+    }
+
+    #[test]
+    fn a_very_long_route_is_sampled_more_coarsely_within_the_sample_cap() {
+        // A 3 x 3 map at 100 km per cell: a 200 km route with one corner.
+        let g = Grid::from_rows(&["...", "...", "..."])
+            .unwrap()
+            .with_resolution(1e5)
+            .unwrap();
+        let field = DistanceField::new(&g);
+        let robot = RobotSpec::paper([5e4, 5e4]);
+        let path = [
+            Point::new(5e4, 5e4),
+            Point::new(2.5e5, 5e4),
+            Point::new(2.5e5, 2.5e5),
+        ];
+        let r = Reference::new(&path, &field, &robot, spec());
+        assert!(r.len() <= MAX_SAMPLES + 10, "{} samples", r.len());
+        assert!(r.len() > MAX_SAMPLES / 2, "{} samples", r.len());
+        assert!((r.length() - 4e5).abs() < 5.0, "{}", r.length());
+        // A short route keeps the 5 cm spacing.
+        let short = Reference::new(
+            &path.map(|p| Point::new(p.x / 1e4, p.y / 1e4)),
+            &field,
+            &robot,
+            spec(),
+        );
+        let first = short.s_at(1);
+        assert!(
+            first <= SAMPLE_STEP + 1e-12 && first > 0.9 * SAMPLE_STEP,
+            "{first}"
+        );
     }
 
     #[test]
