@@ -369,6 +369,8 @@ pub fn run_combo(
         local.as_mut(),
         measured,
     ));
+    // The record names the run seed, which reproduces it, not its streams.
+    run.episode.seed = seed;
     if let Some((ms, episodes, successes, settled)) = training_of_run {
         run.train_ms = ms;
         run.train_episodes = episodes;

@@ -126,9 +126,9 @@ impl NavParams {
             ));
         }
         if self.prune_window == 0 || self.prune_window > MAX_PRUNE_WINDOW {
-            return Err(Error::out_of_range(
+            return Err(Error::out_of_range_count(
                 "prune_window",
-                self.prune_window as f64,
+                self.prune_window as u64,
                 &format!("[1, {MAX_PRUNE_WINDOW}]"),
             ));
         }
@@ -180,7 +180,8 @@ pub struct Episode {
     pub local: String,
     /// Who commanded the robot while an unknown obstacle was sensed.
     pub avoid: AvoidPolicy,
-    /// The seed.
+    /// The seed it was run with ([`crate::combos::run_combo`] records its
+    /// run seed, from which the episode's streams are derived).
     pub seed: u64,
     /// How it ended.
     pub outcome: Outcome,
@@ -818,7 +819,7 @@ pub struct RunRecord {
     /// Extension: `local` (Algorithm 1) or `yield` ([`AvoidPolicy`]).
     #[serde(default)]
     pub avoid: AvoidPolicy,
-    /// The seed.
+    /// The run seed (see [`Episode::seed`]).
     pub seed: u64,
     /// `success`, `collision`, `timeout` or `no_path`.
     pub outcome: Outcome,

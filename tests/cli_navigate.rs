@@ -103,6 +103,78 @@ fn collision_is_a_result_not_a_failure() {
     assert!(v["time_to_goal_s"].is_null());
 }
 
+/// With a named planner the record's `seed` is the `--seed` given (which
+/// reproduces the run, not a stream derived from it) and it carries the
+/// planner's own path; `collision` is absent unless the run collided.
+#[test]
+fn the_record_names_the_given_seed_and_the_planners_own_path() {
+    let run = |seed: &str| -> serde_json::Value {
+        let out = bin()
+            .args(["navigate", "static-simple", "--global", "iaco", "--json"])
+            .args(["--seed", seed])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(0));
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let v = run("3");
+    assert_eq!(v["seed"], 3);
+    assert!(v.get("collision").is_none(), "{}", v["outcome"]);
+    let plan = v["plan_path"].as_array().unwrap();
+    assert!(plan.len() >= 2);
+    let length: f64 = plan
+        .windows(2)
+        .map(|w| {
+            let (a, b) = (&w[0], &w[1]);
+            (a[0].as_f64().unwrap() - b[0].as_f64().unwrap())
+                .hypot(a[1].as_f64().unwrap() - b[1].as_f64().unwrap())
+        })
+        .sum();
+    assert!((length - v["plan_length_m"].as_f64().unwrap()).abs() < 1e-9);
+    // Run again with the reported seed: the same run.
+    let again = run(&v["seed"].to_string());
+    assert_eq!(again["trace"], v["trace"]);
+}
+
+/// No path is a failed run, as for `plan` (exit 1), its record still
+/// printed; a route narrower than the robot is called so in the summary.
+#[test]
+fn no_path_exits_1_and_a_too_narrow_route_is_named() {
+    let dir = std::env::temp_dir().join(format!("iaco-qdwa-nopath-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("walled.toml");
+    std::fs::write(
+        &file,
+        "[map]\nrows = [\"..#..\", \"..#..\", \"..#..\"]\n[robot]\nstart = [0.5, 0.5]\n\
+         [goal]\nposition = [4.5, 2.5]\n",
+    )
+    .unwrap();
+    let out = bin()
+        .args(["navigate", "--global", "astar", "--json"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["outcome"], "no_path");
+    let _ = std::fs::remove_dir_all(&dir);
+
+    let out = bin().args(["navigate", "static-complex"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("not more than the robot radius 0.5 m: the disc cannot follow this route"),
+        "{text}"
+    );
+    let out = bin().args(["navigate", "static-simple"]).output().unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    let line = text
+        .lines()
+        .find(|l| l.contains("route clearance"))
+        .unwrap();
+    assert!(!line.contains("cannot"), "{line}");
+}
+
 #[test]
 fn the_summary_reports_the_known_future_yardstick() {
     let line = |scenario: &str| -> String {

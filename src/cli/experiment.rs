@@ -65,17 +65,17 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
     if let Some(r) = args.runs
         && !(1..=MAX_RUNS).contains(&r)
     {
-        return Err(Error::out_of_range(
+        return Err(Error::out_of_range_count(
             "--runs",
-            r as f64,
+            r as u64,
             &format!("an integer in [1, {MAX_RUNS}]"),
         ));
     }
     let jobs = args.jobs.unwrap_or_else(experiment::default_jobs);
     if !(1..=1024).contains(&jobs) {
-        return Err(Error::out_of_range(
+        return Err(Error::out_of_range_count(
             "--jobs",
-            jobs as f64,
+            jobs as u64,
             "an integer in [1, 1024]",
         ));
     }

@@ -9,8 +9,10 @@
 //! without it QDWA is trained inside the run (`--train-episodes`, default 60;
 //! 0 = none, the biased table learning online) on the run's global path.
 //!
-//! Collision, timeout and no-path outcomes are results: the exit status is 0
-//! whenever the episode ran, 2 on bad input, 1 when output cannot be written.
+//! Collision and timeout outcomes are results: the exit status is 0 whenever
+//! the episode ran, 1 when the global planner found no path (the run, its
+//! files and its summary are still written, as `plan` does) or output cannot
+//! be written, 2 on bad input.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -25,6 +27,7 @@ use iaco_qdwa::local::qtable::QTable;
 use iaco_qdwa::nav::{AvoidPolicy, Episode, NavParams, Navigator, StraightLine};
 use iaco_qdwa::render::{Format, render_run_map, render_speed, replay_html};
 use iaco_qdwa::scenario::overrides::{self, Override};
+use iaco_qdwa::sim::Outcome;
 
 /// Arguments of `navigate`.
 #[derive(Debug, clap::Args)]
@@ -100,9 +103,9 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         .with_field("--qtable"));
     }
     if args.train_episodes > MAX_EPISODES {
-        return Err(Error::out_of_range(
+        return Err(Error::out_of_range_count(
             "--train-episodes",
-            args.train_episodes as f64,
+            args.train_episodes as u64,
             &format!("[0, {MAX_EPISODES}]"),
         ));
     }
@@ -177,7 +180,9 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
     let text = if args.json {
         json()? + "\n"
     } else {
-        summary(&episode, &args.avoid) + &super::known_future_line(&scenario, &episode, &nav)
+        summary(&episode, &args.avoid)
+            + &route_clearance_line(&scenario, &episode)
+            + &super::known_future_line(&scenario, &episode, &nav)
     };
     // A closed pipe (`| head`) is not an error of the run.
     let mut out = std::io::stdout().lock();
@@ -186,7 +191,39 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
     {
         return Err(Error::failed(format!("cannot write to stdout: {e}")));
     }
-    Ok(true)
+    Ok(episode.outcome != Outcome::NoPath)
+}
+
+/// The tracked route's least clearance from the known walls, with a warning
+/// when it is not more than the robot radius: the disc cannot follow such a
+/// route without touching (a map drawn for grid planners, with passages one
+/// cell wide, as `static-complex`). Empty without a route.
+fn route_clearance_line(scenario: &iaco_qdwa::scenario::Scenario, e: &Episode) -> String {
+    if e.global_path.len() < 2 {
+        return String::new();
+    }
+    let radius = scenario.spec.robot.radius;
+    let limit = radius + 1.0;
+    let least = e
+        .global_path
+        .windows(2)
+        .map(|w| iaco_qdwa::grid::clearance::segment_clearance(&scenario.known, w[0], w[1], limit))
+        .fold(limit, f64::min);
+    let shown = if least >= limit {
+        format!("more than {limit:.2} m")
+    } else {
+        format!("{least:.2} m")
+    };
+    // Touching a blocked square is a collision (cells are closed squares).
+    let warning = if least <= radius + 1e-9 {
+        format!(
+            "; not more than the robot radius {radius} m: the disc cannot follow this route \
+             without touching a wall"
+        )
+    } else {
+        String::new()
+    };
+    format!("  route clearance {shown} from the known walls{warning}\n")
 }
 
 /// The time-independent arguments recorded in the output manifest.

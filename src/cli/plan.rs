@@ -65,14 +65,18 @@ fn parse_cell(s: &str) -> std::result::Result<Cell, String> {
     let (x, y) = s
         .split_once(',')
         .ok_or_else(|| format!("{s:?} has no comma, {expected}"))?;
-    let x: i32 = x
-        .trim()
-        .parse()
-        .map_err(|_| format!("column {x:?} is not an integer, {expected}"))?;
-    let y: i32 = y
-        .trim()
-        .parse()
-        .map_err(|_| format!("row {y:?} is not an integer, {expected}"))?;
+    let x: i32 = x.trim().parse().map_err(|_| {
+        format!(
+            "column {x:?} is not an integer in [0, {}], {expected}",
+            i32::MAX
+        )
+    })?;
+    let y: i32 = y.trim().parse().map_err(|_| {
+        format!(
+            "row {y:?} is not an integer in [0, {}], {expected}",
+            i32::MAX
+        )
+    })?;
     Ok(Cell::new(x, y))
 }
 

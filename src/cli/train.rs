@@ -49,9 +49,9 @@ fn global_planner(
 /// Runs `train`: `Ok(true)` when the table was written.
 pub fn run(args: &TrainArgs) -> Result<bool, Error> {
     if args.episodes == 0 || args.episodes > MAX_EPISODES {
-        return Err(Error::out_of_range(
+        return Err(Error::out_of_range_count(
             "--episodes",
-            args.episodes as f64,
+            args.episodes as u64,
             &format!("[1, {MAX_EPISODES}]"),
         ));
     }

@@ -188,9 +188,9 @@ pub struct Block {
 pub fn run_count(cfg: &ExperimentConfig) -> Result<usize> {
     let runs = cfg.runs_or(DEFAULT_RUNS);
     if runs == 0 || runs > MAX_RUNS {
-        return Err(Error::out_of_range(
+        return Err(Error::out_of_range_count(
             "runs",
-            runs as f64,
+            runs as u64,
             &format!("[1, {MAX_RUNS}]"),
         ));
     }
@@ -583,6 +583,18 @@ pub fn run_file(scenario: &Scenario, episode: &Episode) -> Result<crate::render:
     run.start = Some(scenario.spec.robot.start);
     run.goal = Some(scenario.spec.goal.position);
     run.overrides = crate::scenario::overrides::texts(&scenario.overrides);
+    let plan = &episode.plan;
+    if plan.found {
+        run.plan_path = plan
+            .path
+            .iter()
+            .map(|&c| {
+                let p = scenario.known.cell_to_world(c);
+                [p.x, p.y]
+            })
+            .collect();
+        run.plan_length_m = Some(plan.length * scenario.known.resolution());
+    }
     if episode.outcome == Outcome::Collision {
         let tr = &episode.trace;
         if let (Some(x), Some(y)) = (tr.x.last(), tr.y.last()) {

@@ -205,7 +205,10 @@ fn comparison(metric: &str, lower_is_better: bool, dwa: &Row, qdwa: &Row) -> Opt
     } else {
         String::new()
     };
-    let verdict = if better {
+    let verdict = if a.n < 2 || b.n < 2 {
+        // One value has no interval to compare (its `ci95` is the value).
+        "too few values to compare (a 95% interval needs two)"
+    } else if better {
         "QDWA is better (95% intervals apart)"
     } else if worse {
         "QDWA is worse (95% intervals apart)"
@@ -289,9 +292,9 @@ pub fn run(cfg: &ExperimentConfig) -> Result<crate::experiment::ExperimentOutput
     let scenario = cfg.load(SCENARIO)?;
     let runs = cfg.runs_or(DEFAULT_RUNS);
     if runs == 0 || runs > MAX_RUNS {
-        return Err(Error::out_of_range(
+        return Err(Error::out_of_range_count(
             "runs",
-            runs as f64,
+            runs as u64,
             &format!("[1, {MAX_RUNS}]"),
         ));
     }

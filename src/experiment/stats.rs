@@ -10,7 +10,8 @@ pub struct Summary {
     pub mean: f64,
     /// Sample standard deviation (n - 1 in the denominator; 0 for one value).
     pub std: f64,
-    /// Two-sided 95% Student-t confidence interval of the mean.
+    /// Two-sided 95% Student-t confidence interval of the mean; for a single
+    /// value, where no interval can be estimated, `[value, value]` (check `n`).
     pub ci95: [f64; 2],
     /// Median.
     pub median: f64,

@@ -113,9 +113,9 @@ pub fn train(
     seed: u64,
 ) -> Result<Training> {
     if episodes == 0 || episodes > MAX_EPISODES {
-        return Err(Error::out_of_range(
+        return Err(Error::out_of_range_count(
             "episodes",
-            episodes as f64,
+            episodes as u64,
             &format!("[1, {MAX_EPISODES}]"),
         ));
     }
@@ -148,9 +148,9 @@ pub fn train_on_path(
 ) -> Result<Training> {
     let (global_name, plan, path, global_ms) = planned;
     if episodes == 0 || episodes > MAX_EPISODES {
-        return Err(Error::out_of_range(
+        return Err(Error::out_of_range_count(
             "episodes",
-            episodes as f64,
+            episodes as u64,
             &format!("[1, {MAX_EPISODES}]"),
         ));
     }

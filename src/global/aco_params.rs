@@ -158,9 +158,9 @@ pub const MAX_WORK: usize = 100_000_000;
 /// Checks `count x per <= MAX_WORK`, naming `name` (the count) in the error.
 pub(crate) fn check_work(name: &str, count: usize, per_name: &str, per: usize) -> Result<()> {
     if count.saturating_mul(per) > MAX_WORK {
-        return Err(Error::out_of_range(
+        return Err(Error::out_of_range_count(
             name,
-            count as f64,
+            count as u64,
             &format!(
                 "an integer with {per_name} x {name} <= {MAX_WORK} ({per_name} = {per}, so at most {})",
                 MAX_WORK / per.max(1)
@@ -181,9 +181,9 @@ fn check_positive(name: &str, v: f64) -> Result<()> {
 /// Checks an integer count against `[lo, hi]`.
 pub(crate) fn check_count(name: &str, v: usize, lo: usize, hi: usize) -> Result<()> {
     if v < lo || v > hi {
-        return Err(Error::out_of_range(
+        return Err(Error::out_of_range_count(
             name,
-            v as f64,
+            v as u64,
             &format!("an integer in [{lo}, {hi}]"),
         ));
     }

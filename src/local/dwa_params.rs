@@ -206,9 +206,9 @@ impl DwaParams {
             ));
         }
         if self.stuck_cycles == 0 || self.stuck_cycles > 1_000_000 {
-            return Err(Error::out_of_range(
+            return Err(Error::out_of_range_count(
                 "stuck_cycles",
-                self.stuck_cycles as f64,
+                self.stuck_cycles as u64,
                 "[1, 1000000]",
             ));
         }
@@ -217,7 +217,7 @@ impl DwaParams {
             ("escape_cycles", self.escape_cycles),
         ] {
             if v > 1_000_000 {
-                return Err(Error::out_of_range(name, v as f64, "[0, 1000000]"));
+                return Err(Error::out_of_range_count(name, v as u64, "[0, 1000000]"));
             }
         }
         Ok(())

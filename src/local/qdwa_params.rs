@@ -252,23 +252,23 @@ impl QdwaParams {
             states = states.saturating_mul(b);
         }
         if states > MAX_STATES {
-            return Err(Error::out_of_range(
+            return Err(Error::out_of_range_count(
                 "bins",
-                states as f64,
+                states as u64,
                 &format!("a product of at most {MAX_STATES} states"),
             ));
         }
         if !(1..=MAX_AVERAGE_WINDOW).contains(&self.average_window) {
-            return Err(Error::out_of_range(
+            return Err(Error::out_of_range_count(
                 "average_window",
-                self.average_window as f64,
+                self.average_window as u64,
                 &format!("an integer in [1, {MAX_AVERAGE_WINDOW}]"),
             ));
         }
         if self.max_steps > MAX_TRAIN_STEPS {
-            return Err(Error::out_of_range(
+            return Err(Error::out_of_range_count(
                 "max_steps",
-                self.max_steps as f64,
+                self.max_steps as u64,
                 &format!("an integer in [0, {MAX_TRAIN_STEPS}] (0 = time_limit / dt)"),
             ));
         }

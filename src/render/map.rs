@@ -693,15 +693,22 @@ fn run_scene(run: &RunFile) -> Result<Scene> {
             points: global,
             colour: GLOBAL,
             dashed: true,
-            label: format!(
-                "global path{} ({:.2} m)",
-                if run.global.is_empty() {
-                    String::new()
-                } else {
-                    format!(", {}", run.global)
-                },
-                run.global_path_length_m
-            ),
+            label: if run.plan_path.is_empty() || run.global.is_empty() {
+                format!(
+                    "global path{} ({:.2} m)",
+                    if run.global.is_empty() {
+                        String::new()
+                    } else {
+                        format!(", {}", run.global)
+                    },
+                    run.global_path_length_m
+                )
+            } else {
+                format!(
+                    "global path, route from {}'s plan ({:.2} m)",
+                    run.global, run.global_path_length_m
+                )
+            },
         });
     }
     paths.push(PathLayer {

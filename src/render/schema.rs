@@ -268,7 +268,7 @@ pub struct RunFile {
     /// sensed, `local` or `yield` (empty in older runs).
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub avoid: String,
-    /// Seed of the episode.
+    /// The run seed (`navigate --seed`), which reproduces the run.
     #[serde(default)]
     pub seed: u64,
     /// `success`, `collision`, `timeout` or `no_path`.
@@ -289,9 +289,18 @@ pub struct RunFile {
     /// Simulation steps.
     #[serde(default)]
     pub steps: usize,
-    /// The global path, world metres.
+    /// The global path, world metres: the route the robot tracks (for a
+    /// navigation run, the planner's path pruned and refined for the disc).
     #[serde(default)]
     pub global_path: Vec<[f64; 2]>,
+    /// Extension: the global planner's own path on the known map, cell
+    /// centres in world metres, before pruning and refinement (absent when
+    /// it found none, and in older runs).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub plan_path: Vec<[f64; 2]>,
+    /// Extension: the length of `plan_path`, metres.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plan_length_m: Option<f64>,
     /// The trace.
     pub trace: TraceData,
     /// Unknown circles: radius and positions at every trace step.
@@ -312,8 +321,9 @@ pub struct RunFile {
     /// Extension: the start position, metres.
     #[serde(default)]
     pub start: Option<[f64; 2]>,
-    /// Extension: where the collision happened, metres.
-    #[serde(default)]
+    /// Extension: where the collision happened, metres (absent unless the
+    /// run ended in a collision).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub collision: Option<[f64; 2]>,
     /// Extension: the `--set SECTION.KEY=VALUE` overrides the run's scenario
     /// was changed by (empty when it ran as its file gives it).
@@ -363,6 +373,8 @@ impl RunFile {
             compute_ms: record.compute_ms,
             steps: record.steps,
             global_path: record.global_path,
+            plan_path: Vec::new(),
+            plan_length_m: None,
             trace: TraceData {
                 dt: tr.dt,
                 robot_radius: tr.robot_radius,

@@ -136,6 +136,8 @@ pub fn sample_run(name: &str, collide: bool) -> RunFile {
         compute_ms: 3.5,
         steps: n - 1,
         global_path: path.iter().map(|p| [p.x, p.y]).collect(),
+        plan_path: Vec::new(),
+        plan_length_m: None,
         trace: tr,
         obstacles,
         map: Some(MapData::from_grid(&sc.known)),
