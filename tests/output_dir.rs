@@ -1,7 +1,8 @@
 //! The output-directory rule (docs/cli.md, "Output directories"): a command
 //! writes into a new, empty or previously-ours directory, replaces its listed
 //! files, removes the stale ones, keeps foreign files, and refuses any other
-//! non-empty directory (exit status 2, nothing written) unless `--force`.
+//! non-empty directory (exit status 2, nothing written) unless `--force`;
+//! it never removes or writes through a symbolic link below the directory.
 
 mod support;
 
@@ -253,4 +254,144 @@ fn an_experiment_replaces_its_previous_output() {
     );
     assert!(stderr(&o).contains(&notice), "{}", stderr(&o));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Every file below `dir` (links not followed), relative, with its contents
+/// (`-> TARGET` for a link): the state a refused run must leave unchanged.
+#[cfg(unix)]
+fn snapshot(dir: &Path) -> Vec<(String, String)> {
+    fn walk(root: &Path, dir: &Path, out: &mut Vec<(String, String)>) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let path = e.unwrap().path();
+            let rel = path.strip_prefix(root).unwrap().display().to_string();
+            let meta = std::fs::symlink_metadata(&path).unwrap();
+            if meta.file_type().is_symlink() {
+                let target = std::fs::read_link(&path).unwrap();
+                out.push((rel, format!("-> {}", target.display())));
+            } else if meta.is_dir() {
+                walk(root, &path, out);
+            } else {
+                let bytes = std::fs::read(&path).unwrap();
+                out.push((rel, String::from_utf8_lossy(&bytes).into_owned()));
+            }
+        }
+    }
+    let mut v = Vec::new();
+    walk(dir, dir, &mut v);
+    v.sort();
+    v
+}
+
+#[cfg(unix)]
+fn assert_refused_for_link(o: &Output, link: &Path) {
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(o));
+    let e = stderr(o);
+    assert!(
+        e.contains(&format!("{}: is a symbolic link", link.display())),
+        "{e}"
+    );
+    assert!(e.contains("does not follow links"), "{e}");
+    assert!(!e.contains("panicked"), "{e}");
+}
+
+#[cfg(unix)]
+#[test]
+fn a_listed_path_through_a_link_to_the_parent_is_refused_and_nothing_outside_is_lost() {
+    use std::os::unix::fs::symlink;
+    let root = temp("link-up");
+    let out = root.join("out");
+    assert_eq!(navigate(&out, &[]).status.code(), Some(0));
+    std::fs::write(root.join("precious.txt"), "keep me").unwrap();
+    symlink("..", out.join("up")).unwrap();
+    let mut m = Manifest::read(&out).unwrap().unwrap();
+    m.files.push("up/precious.txt".to_string());
+    m.files.sort();
+    std::fs::write(out.join(MANIFEST), serde_json::to_string(&m).unwrap()).unwrap();
+    let before = snapshot(&out);
+
+    let o = navigate(&out, &[]);
+    assert_refused_for_link(&o, &out.join("up"));
+    assert!(stderr(&o).contains("\"up/precious.txt\""), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(root.join("precious.txt")).unwrap(),
+        "keep me"
+    );
+    assert_eq!(snapshot(&out), before, "nothing written or removed");
+    // --force does not make the tool follow the link either.
+    let o = navigate(&out, &["--force"]);
+    assert_refused_for_link(&o, &out.join("up"));
+    assert_eq!(
+        std::fs::read_to_string(root.join("precious.txt")).unwrap(),
+        "keep me"
+    );
+    assert_eq!(snapshot(&out), before);
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[cfg(unix)]
+#[test]
+fn a_subdirectory_replaced_by_a_link_to_another_directory_is_neither_emptied_nor_written() {
+    use std::os::unix::fs::symlink;
+    let root = temp("link-bars");
+    let out = root.join("out");
+    let experiment = |dir: &Path| {
+        bin()
+            .args([
+                "experiment",
+                "static",
+                "--runs",
+                "1",
+                "--jobs",
+                "1",
+                "--out",
+            ])
+            .arg(dir)
+            .output()
+            .unwrap()
+    };
+    let o = experiment(&out);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        Manifest::read(&out)
+            .unwrap()
+            .unwrap()
+            .files
+            .iter()
+            .any(|f| f.starts_with("bars/")),
+        "the experiment writes bars/"
+    );
+    // The user moves the charts elsewhere, adds notes, and links them back.
+    let elsewhere = root.join("elsewhere");
+    std::fs::rename(out.join("bars"), &elsewhere).unwrap();
+    std::fs::write(elsewhere.join("notes.txt"), "user notes").unwrap();
+    symlink("../elsewhere", out.join("bars")).unwrap();
+    let kept = snapshot(&elsewhere);
+    assert!(kept.len() > 1, "{kept:?}");
+    let before = snapshot(&out);
+
+    // A navigate over it would remove the listed bars/*.svg: refused.
+    let o = navigate(&out, &[]);
+    assert_refused_for_link(&o, &out.join("bars"));
+    assert_eq!(snapshot(&elsewhere), kept, "the other directory is intact");
+    assert_eq!(snapshot(&out), before, "nothing written");
+    // The experiment again would write through the link: refused before its run.
+    let o = experiment(&out);
+    assert_refused_for_link(&o, &out.join("bars"));
+    assert_eq!(snapshot(&elsewhere), kept);
+    assert_eq!(snapshot(&out), before);
+
+    // A previous output that does not list bars/ (a navigate run), with the
+    // link beside it: the experiment is refused when it would write through
+    // it, before its first file.
+    let nav = root.join("nav");
+    assert_eq!(navigate(&nav, &[]).status.code(), Some(0));
+    symlink("../elsewhere", nav.join("bars")).unwrap();
+    let before = snapshot(&nav);
+    let o = experiment(&nav);
+    assert_refused_for_link(&o, &nav.join("bars"));
+    assert!(stderr(&o).contains("would write \"bars/"), "{}", stderr(&o));
+    assert_eq!(snapshot(&elsewhere), kept);
+    assert_eq!(snapshot(&nav), before, "nothing written");
+    assert_eq!(Manifest::read(&nav).unwrap().unwrap().command, "navigate");
+    let _ = std::fs::remove_dir_all(&root);
 }

@@ -19,6 +19,16 @@
 //! `--out`; nothing is written. With `force` such a directory is written into
 //! as if it were ours: its other files stay untouched.
 //!
+//! Symbolic links below the directory are never followed. When a path the
+//! tool would remove, replace or write (a file the old manifest lists, a file
+//! of this run, the manifest itself) has a symbolic link as a component below
+//! the directory, the file itself included, the run is refused with a
+//! bad-input error naming the link, `--force` or not, and nothing is written
+//! or removed. The manifest and the files it lists are checked when the
+//! directory is prepared (before the work), all of them again with the files
+//! of this run just before the first write. The directory itself may be a
+//! link.
+//!
 //! Every file, the manifest included, is written to a temporary name and
 //! renamed ([`crate::io::write_file_atomic`]). Before the first file is
 //! written the manifest is rewritten to list the old files and the new ones,
@@ -143,11 +153,16 @@ impl Prepared {
             }
             Ok(_) => {}
         }
+        // A link in place of the manifest would be read through and replaced.
+        refuse_links(dir, [MANIFEST], Role::Manifest, &spec)?;
         let previous = match Manifest::read(dir) {
             Ok(m) => m,
             Err(_) if spec.force => None,
             Err(e) => return Err(e),
         };
+        if let Some(m) = &previous {
+            refuse_links(dir, m.files.iter().map(String::as_str), Role::Listed, &spec)?;
+        }
         if previous.is_none() && !spec.force && !is_empty_for_output(dir)? {
             // The demo has no --out: its way out is to move the directory.
             let remedy = if spec.command == "demo" {
@@ -202,6 +217,21 @@ impl Prepared {
             .as_ref()
             .map(|m| m.files.iter().cloned().collect())
             .unwrap_or_default();
+        // Checked again, and this run's files too, before anything is written:
+        // a link may have appeared while the command worked.
+        refuse_links(&self.dir, [MANIFEST], Role::Manifest, &self.spec)?;
+        refuse_links(
+            &self.dir,
+            old.iter().map(String::as_str),
+            Role::Listed,
+            &self.spec,
+        )?;
+        refuse_links(
+            &self.dir,
+            names.iter().map(String::as_str),
+            Role::Written,
+            &self.spec,
+        )?;
         // While writing, the manifest lists every file that may be present.
         let during: Vec<String> = old.union(&names).cloned().collect();
         self.write_manifest(during)?;
@@ -242,6 +272,87 @@ impl Prepared {
         write_file_atomic(&self.dir.join(MANIFEST), format!("{json}\n").as_bytes())?;
         Ok(m)
     }
+}
+
+/// Why a path below the output directory is about to be touched.
+#[derive(Debug, Clone, Copy)]
+enum Role {
+    /// The manifest itself (read, then replaced).
+    Manifest,
+    /// Listed in the previous manifest (replaced or removed).
+    Listed,
+    /// A file of this run (written).
+    Written,
+}
+
+/// Refuses (bad input) when one of `names` (relative to `dir`) has a symbolic
+/// link as a component below `dir`, its last component included: removing,
+/// replacing or writing it would reach outside the directory or destroy the
+/// link's target. `dir` itself is not looked at (it may be a link).
+fn refuse_links<'a>(
+    dir: &Path,
+    names: impl IntoIterator<Item = &'a str>,
+    role: Role,
+    spec: &OutputSpec,
+) -> Result<()> {
+    for name in names {
+        let Some(link) = first_link(dir, name)? else {
+            continue;
+        };
+        let whole = link == dir.join(name);
+        let what = match (role, whole) {
+            (Role::Manifest, _) => "it is the output manifest".to_string(),
+            (Role::Listed, true) => {
+                format!("the previous output lists it as {name:?}")
+            }
+            (Role::Listed, false) => {
+                format!("the previous output lists {name:?} below it")
+            }
+            (Role::Written, true) => format!("this run would replace it ({name:?})"),
+            (Role::Written, false) => format!("this run would write {name:?} through it"),
+        };
+        let remedy = if spec.command == "demo" {
+            "remove the link or move the directory away"
+        } else {
+            "remove the link or choose another --out"
+        };
+        return Err(Error::bad_input(format!(
+            "is a symbolic link inside the output directory and {what}; iaco-qdwa does \
+             not follow links inside its output directory, nothing was written or \
+             removed; {remedy}"
+        ))
+        .with_file(link));
+    }
+    Ok(())
+}
+
+/// The first path from `dir/c1`, `dir/c1/c2`, ... to `dir/name` that is a
+/// symbolic link (by [`std::fs::symlink_metadata`], which does not follow
+/// it). `None` when there is none, or when the walk meets a component that
+/// does not exist or is not a directory (nothing below it exists).
+fn first_link(dir: &Path, name: &str) -> Result<Option<PathBuf>> {
+    let components: Vec<Component> = Path::new(name).components().collect();
+    let mut path = dir.to_path_buf();
+    for (i, c) in components.iter().enumerate() {
+        path.push(c);
+        let meta = match std::fs::symlink_metadata(&path) {
+            Ok(m) => m,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => {
+                return Err(Error::failed(format!(
+                    "cannot inspect a path in the output directory: {e}"
+                ))
+                .with_file(&path));
+            }
+        };
+        if meta.file_type().is_symlink() {
+            return Ok(Some(path));
+        }
+        if !meta.is_dir() && i + 1 < components.len() {
+            return Ok(None);
+        }
+    }
+    Ok(None)
 }
 
 /// Empty, or holding nothing but subdirectories that are output directories
@@ -351,6 +462,88 @@ mod tests {
         let e = Prepared::new(&d, spec(false)).unwrap_err();
         assert!(e.to_string().contains("../victim"), "{e}");
         let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn links_below_the_directory_are_refused_before_anything_is_touched() {
+        use std::os::unix::fs::symlink;
+        let root = temp("links");
+        let d = root.join("out");
+        let outside = root.join("outside");
+        std::fs::create_dir_all(&outside).unwrap();
+        std::fs::write(outside.join("keep.txt"), "precious").unwrap();
+        Prepared::new(&d, spec(false))
+            .unwrap()
+            .write([("a.txt", &b"1"[..]), ("sub/keep.txt", &b"2"[..])])
+            .unwrap();
+        let before = std::fs::read_to_string(d.join(MANIFEST)).unwrap();
+        let refused = |e: Error, link: &Path| {
+            assert_eq!(e.kind(), crate::ErrorKind::BadInput, "{e}");
+            let text = e.to_string();
+            assert!(text.starts_with(&format!("{}: ", link.display())), "{text}");
+            assert!(text.contains("does not follow links"), "{text}");
+            assert_eq!(std::fs::read_to_string(d.join(MANIFEST)).unwrap(), before);
+            assert_eq!(
+                std::fs::read_to_string(outside.join("keep.txt")).unwrap(),
+                "precious"
+            );
+        };
+        // A listed directory replaced by a link: refused when prepared.
+        std::fs::remove_dir_all(d.join("sub")).unwrap();
+        symlink(&outside, d.join("sub")).unwrap();
+        refused(Prepared::new(&d, spec(true)).unwrap_err(), &d.join("sub"));
+        // A listed file that is itself a link.
+        std::fs::remove_file(d.join("sub")).unwrap();
+        std::fs::create_dir_all(d.join("sub")).unwrap();
+        symlink(outside.join("keep.txt"), d.join("sub/keep.txt")).unwrap();
+        let e = Prepared::new(&d, spec(false)).unwrap_err();
+        assert!(
+            e.to_string().contains("lists it as \"sub/keep.txt\""),
+            "{e}"
+        );
+        refused(e, &d.join("sub/keep.txt"));
+        std::fs::remove_file(d.join("sub/keep.txt")).unwrap();
+        std::fs::write(d.join("sub/keep.txt"), "2").unwrap();
+        // A file of this run through a link that is not listed: refused by
+        // write, before the manifest is rewritten.
+        symlink(&outside, d.join("new")).unwrap();
+        let p = Prepared::new(&d, spec(false)).unwrap();
+        let e = p
+            .write([("a.txt", &b"3"[..]), ("new/keep.txt", &b"x"[..])])
+            .unwrap_err();
+        assert!(
+            e.to_string().contains("would write \"new/keep.txt\""),
+            "{e}"
+        );
+        refused(e, &d.join("new"));
+        assert_eq!(std::fs::read_to_string(d.join("a.txt")).unwrap(), "1");
+        std::fs::remove_file(d.join("new")).unwrap();
+        // A link in place of the manifest.
+        std::fs::rename(d.join(MANIFEST), outside.join("m.json")).unwrap();
+        symlink(outside.join("m.json"), d.join(MANIFEST)).unwrap();
+        let e = Prepared::new(&d, spec(true)).unwrap_err();
+        assert_eq!(e.kind(), crate::ErrorKind::BadInput, "{e}");
+        assert!(e.to_string().contains("output manifest"), "{e}");
+        std::fs::remove_file(d.join(MANIFEST)).unwrap();
+        std::fs::rename(outside.join("m.json"), d.join(MANIFEST)).unwrap();
+        // The directory itself may be a link; below it, plain directories.
+        let via = root.join("via");
+        symlink(&d, &via).unwrap();
+        Prepared::new(&via, spec(false))
+            .unwrap()
+            .write([("a.txt", &b"4"[..])])
+            .unwrap();
+        assert_eq!(std::fs::read_to_string(d.join("a.txt")).unwrap(), "4");
+        assert!(
+            !d.join("sub").exists(),
+            "the stale file and its dir removed"
+        );
+        assert_eq!(
+            std::fs::read_to_string(outside.join("keep.txt")).unwrap(),
+            "precious"
+        );
+        let _ = std::fs::remove_dir_all(&root);
     }
 
     #[test]
