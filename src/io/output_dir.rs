@@ -64,22 +64,23 @@ impl Manifest {
     /// when it exists but is not one of ours (malformed, or listing a path
     /// outside the directory).
     pub fn read(dir: &Path) -> Result<Option<Manifest>> {
+        Manifest::read_for(dir, REMEDY)
+    }
+
+    /// [`Manifest::read`], its errors ending in `remedy` (what to do instead).
+    fn read_for(dir: &Path, remedy: &str) -> Result<Option<Manifest>> {
         let path = dir.join(MANIFEST);
         if !path.is_file() {
             return Ok(None);
         }
         let text = crate::io::read_text(&path)?;
         let m: Manifest = serde_json::from_str(&text).map_err(|e| {
-            Error::bad_input(format!(
-                "not an iaco-qdwa output manifest ({e}); pass --force to write here anyway \
-                 or choose another --out"
-            ))
-            .with_file(&path)
+            Error::bad_input(format!("not an iaco-qdwa output manifest ({e}); {remedy}"))
+                .with_file(&path)
         })?;
         if m.tool != TOOL {
             return Err(Error::bad_input(format!(
-                "written by {:?}, not iaco-qdwa; pass --force to write here anyway or choose \
-                 another --out",
+                "written by {:?}, not iaco-qdwa; {remedy}",
                 m.tool
             ))
             .with_file(&path));
@@ -87,7 +88,7 @@ impl Manifest {
         if let Some(bad) = m.files.iter().find(|f| !is_relative_name(f)) {
             return Err(Error::bad_input(format!(
                 "lists {bad:?}, which is not a plain relative path inside the directory; \
-                 pass --force to write here anyway or choose another --out"
+                 {remedy}"
             ))
             .with_file(&path));
         }
@@ -96,6 +97,13 @@ impl Manifest {
 }
 
 const TOOL: &str = "iaco-qdwa";
+
+/// What to do about a directory that is not ours, for a command with `--out`.
+const REMEDY: &str = "pass --force to write into it anyway, or choose another --out";
+
+/// The same for the demo, which has no `--out`: its way out is to move the
+/// directory.
+const DEMO_REMEDY: &str = "run `iaco-qdwa --force` to write into it anyway, or move it away";
 
 /// `a/b.svg`: relative, no `..`, no root, not the manifest itself.
 fn is_relative_name(name: &str) -> bool {
@@ -155,7 +163,12 @@ impl Prepared {
         }
         // A link in place of the manifest would be read through and replaced.
         refuse_links(dir, [MANIFEST], Role::Manifest, &spec)?;
-        let previous = match Manifest::read(dir) {
+        let remedy = if spec.command == "demo" {
+            DEMO_REMEDY
+        } else {
+            REMEDY
+        };
+        let previous = match Manifest::read_for(dir, remedy) {
             Ok(m) => m,
             Err(_) if spec.force => None,
             Err(e) => return Err(e),
@@ -164,12 +177,6 @@ impl Prepared {
             refuse_links(dir, m.files.iter().map(String::as_str), Role::Listed, &spec)?;
         }
         if previous.is_none() && !spec.force && !is_empty_for_output(dir)? {
-            // The demo has no --out: its way out is to move the directory.
-            let remedy = if spec.command == "demo" {
-                "run `iaco-qdwa --force` to write into it anyway, or move it away"
-            } else {
-                "pass --force to write into it anyway, or choose another --out"
-            };
             return Err(Error::bad_input(format!(
                 "output directory is not empty and holds no {MANIFEST} (it was not \
                  written by iaco-qdwa); {remedy}"
@@ -447,6 +454,27 @@ mod tests {
             .unwrap();
         assert!(d.join(MANIFEST).exists());
         assert_eq!(std::fs::read_to_string(d.join("thesis.tex")).unwrap(), "x");
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn the_demo_is_told_what_it_can_do_about_a_manifest_not_ours() {
+        let d = temp("demo-evil");
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::write(
+            d.join(MANIFEST),
+            r#"{"tool":"other","command":"x","args":[],"files":[]}"#,
+        )
+        .unwrap();
+        let demo = OutputSpec {
+            command: "demo".to_string(),
+            ..spec(false)
+        };
+        let e = Prepared::new(&d, demo).unwrap_err().to_string();
+        assert!(e.contains("not iaco-qdwa; run `iaco-qdwa --force`"), "{e}");
+        assert!(!e.contains("--out"), "{e}");
+        let e = Prepared::new(&d, spec(false)).unwrap_err().to_string();
+        assert!(e.contains("or choose another --out"), "{e}");
         let _ = std::fs::remove_dir_all(&d);
     }
 
