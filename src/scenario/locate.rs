@@ -67,6 +67,9 @@ fn lines_with_offsets(text: &str) -> impl Iterator<Item = (usize, &str)> {
 /// the section's header line when the key is not written there; `None` when
 /// the section is not written either.
 pub fn line_of_key(text: &str, dotted: &str) -> Option<usize> {
+    if let Some(at) = offset_of_value(text, dotted) {
+        return Some(line_of_offset(text, at));
+    }
     let (section, index, key, element) = split(dotted)?;
     let mut current: Option<(String, usize)> = None;
     let mut counts: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
@@ -107,6 +110,38 @@ pub fn line_of_key(text: &str, dotted: &str) -> Option<usize> {
             .map(|i| i + 1);
     }
     section_line
+}
+
+/// The byte offset of the value a dotted key such as `obstacles[2].radius`
+/// or `map.rows[4]` names, from the TOML parser's spans: exact however the
+/// file is laid out (inline tables, dotted keys, arrays of tables). `None`
+/// when the text does not parse or the key is not written.
+fn offset_of_value(text: &str, dotted: &str) -> Option<usize> {
+    use toml::de::{DeTable, DeValue};
+    let root = DeTable::parse(text).ok()?;
+    let mut value: Option<&toml::Spanned<DeValue<'_>>> = None;
+    for segment in dotted.split('.') {
+        let (name, rest) = match segment.find('[') {
+            Some(i) => (&segment[..i], &segment[i..]),
+            None => (segment, ""),
+        };
+        let table = match value.map(toml::Spanned::get_ref) {
+            None => root.get_ref(),
+            Some(DeValue::Table(t)) => t,
+            Some(_) => return None,
+        };
+        let mut here = table.get(name)?;
+        // `[i]` indices, possibly several.
+        for index in rest.split(']').filter(|p| !p.is_empty()) {
+            let i: usize = index.strip_prefix('[')?.parse().ok()?;
+            match here.get_ref() {
+                DeValue::Array(a) => here = a.get(i)?,
+                _ => return None,
+            }
+        }
+        value = Some(here);
+    }
+    value.map(|v| v.span().start)
 }
 
 /// The byte offset where the `k`-th element (0-based) of the array value
