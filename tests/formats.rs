@@ -658,6 +658,44 @@ fn yaml_image_errors_name_the_files() {
 }
 
 #[test]
+fn pgm_header_errors_point_at_the_wrong_token() {
+    let f = Path::new("h.pgm");
+    // (bytes, line, field, message): the line is the one the offending token
+    // stands on, not the line the reader reached after maxval.
+    let cases: [(&[u8], usize, &str, &str); 8] = [
+        (b"P5\n0 4\n255\n", 2, "width", "image size 0 x 4 is empty"),
+        (b"P5\n4\n0\n255\n", 3, "height", "image size 4 x 0 is empty"),
+        (b"P2\n# c\n0 4\n# d\n255\n", 3, "width", "is empty"),
+        (b"P5\n4\n# c\n0\n255\n", 4, "height", "is empty"),
+        (b"P5 0\n4\n255\n", 1, "width", "is empty"),
+        (
+            b"P2\n2 1\n\n\n0\n0 0\n",
+            5,
+            "maxval",
+            "maxval 0 is out of range",
+        ),
+        // Too many cells in all: the line of the height token.
+        (
+            b"P5\n100000\n100000\n255\n",
+            3,
+            "height",
+            "more than the limit",
+        ),
+        (
+            b"P5\n100000\n\n100000 255\n",
+            4,
+            "height",
+            "more than the limit",
+        ),
+    ];
+    for (bytes, line, field, needle) in cases {
+        let e = parse_pgm(bytes, f).unwrap_err();
+        assert_bad(&e, f, Some(line), needle);
+        assert_eq!(e.field(), Some(field), "{e}");
+    }
+}
+
+#[test]
 fn load_map_refuses_other_extensions() {
     let e = load_map(Path::new("map.png"), &MapLoadOptions::default()).unwrap_err();
     assert_bad(

@@ -495,25 +495,64 @@ pub fn parse_pgm(bytes: &[u8], file: &Path) -> Result<Pgm> {
     if !bytes.get(2).is_some_and(|&b| is_pnm_space(b) || b == b'#') {
         return Err(r.err("not a PGM image: expected whitespace after the magic number".into()));
     }
+    // Each header error is reported on the line of the token that is wrong
+    // (the header may spread its numbers over several lines and comments).
     let width = r.number("width")?;
+    let width_line = r.token_line;
     let height = r.number("height")?;
+    let height_line = r.token_line;
     let maxval = r.number("maxval")?;
-    if width == 0 || height == 0 {
-        return Err(r.err(format!(
-            "image size {width} x {height} is empty, expected at least 1 x 1"
-        )));
+    let maxval_line = r.token_line;
+    let at = |line: usize, field: &str, msg: String| {
+        Error::bad_input(msg)
+            .with_file(file)
+            .with_line(line)
+            .with_field(field)
+    };
+    for (value, line, field) in [
+        (width, width_line, "width"),
+        (height, height_line, "height"),
+    ] {
+        if value == 0 {
+            return Err(at(
+                line,
+                field,
+                format!("image size {width} x {height} is empty, expected at least 1 x 1"),
+            ));
+        }
     }
     if !(1..=65535).contains(&maxval) {
-        return Err(r.err(format!(
-            "maxval {maxval} is out of range, expected 1..=65535"
-        )));
+        return Err(at(
+            maxval_line,
+            "maxval",
+            format!("maxval {maxval} is out of range, expected 1..=65535"),
+        ));
     }
     let maxval = maxval as u16;
     let (width, height) = match (usize::try_from(width), usize::try_from(height)) {
         (Ok(w), Ok(h)) => (w, h),
-        _ => return Err(r.err(format!("image size {width} x {height} is too large"))),
+        (Err(_), _) => {
+            return Err(at(
+                width_line,
+                "width",
+                format!("image size {width} x {height} is too large"),
+            ));
+        }
+        (_, Err(_)) => {
+            return Err(at(
+                height_line,
+                "height",
+                format!("image size {width} x {height} is too large"),
+            ));
+        }
     };
-    crate::grid::check_size(width, height).map_err(|e| e.with_file(file).with_line(r.line))?;
+    // Too many cells in all: reported on the line of the height, the token
+    // that completes the size.
+    crate::grid::check_size(width, height).map_err(|e| {
+        e.with_file(file)
+            .with_line(height_line)
+            .with_field("height")
+    })?;
     let n = width * height;
     let samples = if plain {
         let mut samples = Vec::with_capacity(n.min(bytes.len() / 2 + 1));
