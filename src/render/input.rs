@@ -79,6 +79,74 @@ fn typed<T: DeserializeOwned>(
     })
 }
 
+/// Whether `v` is a `plan --json` object (it has the key `planner`).
+fn is_plan(v: &Value) -> bool {
+    v.get("planner").is_some()
+}
+
+/// The error `e` of reading the value that begins at or after byte `from`
+/// (after blanks), placed on the right line.
+///
+/// - `plan --json` output is one object per line. JSON itself does not care
+///   about line ends, so an object cut short at the end of its line N runs on
+///   into the object of line N + 1, and the parser fails there. When the
+///   file is plan lines (an earlier value or the next line is a plan object)
+///   and line N alone is an unfinished value, the error is reported on line N.
+/// - The end of the file is reported on the last line that has any text, not
+///   on the empty line after the final line end.
+fn stream_error(
+    e: &serde_json::Error,
+    text: &str,
+    from: usize,
+    first_is_plan: bool,
+    path: &Path,
+) -> Error {
+    let rest = &text[from.min(text.len())..];
+    let value_start = from + (rest.len() - rest.trim_start().len());
+    let (line0, col0) = position(text, value_start);
+    if e.line() > line0 + 1 {
+        let line_end = text[value_start..]
+            .find('\n')
+            .map_or(text.len(), |i| value_start + i);
+        let own_line = &text[value_start..line_end];
+        let own_line = own_line.strip_suffix('\r').unwrap_or(own_line);
+        let next_is_plan = || {
+            text[line_end..]
+                .lines()
+                .find(|l| !l.trim().is_empty())
+                .and_then(|l| serde_json::from_str::<Value>(l).ok())
+                .is_some_and(|v| is_plan(&v))
+        };
+        if (first_is_plan || next_is_plan())
+            && let Err(alone) = serde_json::from_str::<Value>(own_line)
+            && alone.is_eof()
+        {
+            let column = col0 + own_line.trim_end().len();
+            return Error::bad_input(format!(
+                "the JSON object on this line is cut short: it is still open at the end of the line (column {column}), expected one complete `plan --json` object per line"
+            ))
+            .with_file(path)
+            .with_line(line0 + 1);
+        }
+    }
+    if e.is_eof() {
+        let content = text.trim_end();
+        if !content.is_empty() {
+            let (line, col) = position(text, content.len());
+            let full = e.to_string();
+            let inner = full
+                .rfind(" at line ")
+                .map_or(full.as_str(), |i| &full[..i]);
+            return Error::bad_input(format!(
+                "{inner}: the file ends at column {col} of this line, expected {ANY}"
+            ))
+            .with_file(path)
+            .with_line(line + 1);
+        }
+    }
+    json_error(e, path, 0, 0, ANY)
+}
+
 const ANY: &str = "a `navigate --json` run, `plan --json` lines, an experiment results.json \
                    or a convergence file";
 
@@ -88,7 +156,8 @@ pub fn parse_input(text: &str, path: &Path) -> Result<RenderInput> {
     let mut stream = serde_json::Deserializer::from_str(text).into_iter::<Value>();
     let mut start = 0;
     while let Some(item) = stream.next() {
-        let v = item.map_err(|e| json_error(&e, path, 0, 0, ANY))?;
+        let first_is_plan = values.first().is_some_and(|(_, _, v)| is_plan(v));
+        let v = item.map_err(|e| stream_error(&e, text, start, first_is_plan, path))?;
         let end = stream.byte_offset();
         let lead = text[start..end].len() - text[start..end].trim_start().len();
         values.push((start + lead, end, v));
@@ -169,5 +238,43 @@ mod tests {
         assert!(e.message().contains("not an object"));
         let e = parse_input("{\"trace\":{\"t\":[]}}{\"trace\":{}}", p).unwrap_err();
         assert!(e.message().contains("second JSON value"), "{e}");
+    }
+
+    /// A plan line cut short at the end of line N is reported on line N, not
+    /// on line N + 1 where the parser notices; the end of the file on the
+    /// last line with text.
+    #[test]
+    fn a_cut_plan_line_is_reported_on_its_own_line() {
+        let p = Path::new("p.jsonl");
+        let good = "{\"planner\":\"astar\",\"start\":[0,0],\"goal\":[1,1]}";
+        let cut = "{\"planner\": \"astar\", \"start\": [0,0]";
+        // Third of four lines cut short (the tester's p3.jsonl).
+        let text = format!("{good}\n{good}\n{cut}\n{good}\n");
+        let e = parse_input(&text, p).unwrap_err();
+        assert_eq!(e.line(), Some(3), "{e}");
+        assert!(e.message().contains("cut short"), "{e}");
+        assert!(e.message().contains("column 35"), "{e}");
+        // The first line cut short, the next line a plan.
+        let e = parse_input(&format!("{cut}\n\n{good}\n"), p).unwrap_err();
+        assert_eq!(e.line(), Some(1), "{e}");
+        // Cut inside a string.
+        let e = parse_input(&format!("{good}\n{{\"planner\": \"ast\n{good}\n"), p).unwrap_err();
+        assert_eq!(e.line(), Some(2), "{e}");
+        // The last line cut short, followed by line ends: its own line.
+        for tail in ["", "\n", "\n\n\r\n"] {
+            let e = parse_input(&format!("{good}\n{cut}{tail}"), p).unwrap_err();
+            assert_eq!(e.line(), Some(2), "{tail:?}: {e}");
+            assert!(e.message().contains("column 35"), "{e}");
+        }
+        // A pretty-printed run with an error on line 3 still says line 3.
+        let e = parse_input("{\n  \"trace\": {\n    \"t\": [0.0,,]\n  }\n}\n", p).unwrap_err();
+        assert_eq!(e.line(), Some(3), "{e}");
+        // A pretty-printed run cut short: the last line with text.
+        let e = parse_input("{\n  \"trace\": {\n    \"t\": [0.0\n\n", p).unwrap_err();
+        assert_eq!(e.line(), Some(3), "{e}");
+        // A syntax error inside a complete plan line stays on its line and column.
+        let e = parse_input(&format!("{good}\n{{\"planner\":,}}\n{good}\n"), p).unwrap_err();
+        assert_eq!(e.line(), Some(2), "{e}");
+        assert!(!e.message().contains("cut short"), "{e}");
     }
 }
