@@ -361,6 +361,15 @@ fn scen_errors() {
     assert_bad(&e, f, Some(2), "expected a finite number >= 0");
     let e = scen_err("version 1\nversion 1\n");
     assert_bad(&e, f, Some(2), "may only be the first line");
+    // Only the version line (and blank lines): no query, refused like an empty file.
+    for text in ["version 1\n", "version 1", "version 1.0\r\n\r\n\n"] {
+        let e = scen_err(text);
+        assert_bad(&e, f, Some(1), "the file has no queries");
+        assert!(
+            e.message().contains("expected at least one query line"),
+            "{e}"
+        );
+    }
 }
 
 #[test]

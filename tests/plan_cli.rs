@@ -390,3 +390,33 @@ fn bad_input_exits_2_with_a_message() {
         "nothing runs before the input is checked"
     );
 }
+
+#[test]
+fn a_scen_without_queries_is_refused_like_an_empty_one() {
+    let small = write_map("plan-cli-noq.map", &["....", ".@..", "...."]);
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let out_svg = dir.join("plan-cli-noq.svg");
+    let _ = std::fs::remove_file(&out_svg);
+    for (name, text) in [
+        ("plan-cli-onlyver.scen", "version 1\n"),
+        ("plan-cli-empty.scen", ""),
+    ] {
+        let scen = dir.join(name);
+        std::fs::write(&scen, text).unwrap();
+        let out = plan(&[
+            "--map",
+            small.to_str().unwrap(),
+            "--planner",
+            "astar",
+            "--scen",
+            scen.to_str().unwrap(),
+            "--out",
+            out_svg.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains(&format!("{name}:1:")), "{err}");
+        assert!(out.stdout.is_empty(), "{name}");
+        assert!(!out_svg.exists(), "{name}: no figure is written");
+    }
+}

@@ -257,6 +257,8 @@ fn scen_fields(line: &str) -> Vec<&str> {
 /// without a version line (older benchmark files) is read as the same nine
 /// columns. Blank lines are skipped. Coordinates must lie inside the width and
 /// height given on their line; compare with the map using [`check_scen`].
+/// A file without a single query (empty, or only the `version` line) is
+/// refused.
 pub fn parse_scen(text: &str, file: &Path) -> Result<Vec<ScenEntry>> {
     if text.trim().is_empty() {
         return Err(Error::bad_input(
@@ -306,6 +308,16 @@ pub fn parse_scen(text: &str, file: &Path) -> Result<Vec<ScenEntry>> {
             .with_line(line));
         }
         entries.push(parse_scen_line(&fields, file, line)?);
+    }
+    if entries.is_empty() {
+        // Only a `version` line (and blank lines): a scenario without a
+        // query is refused like an empty file, not run as zero queries.
+        return Err(Error::bad_input(format!(
+            "the file has no queries (only the `version` line), expected at least one query line after it: {}",
+            SCEN_COLUMNS.join(", ")
+        ))
+        .with_file(file)
+        .with_line(1));
     }
     Ok(entries)
 }
