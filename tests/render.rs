@@ -388,6 +388,44 @@ fn plan_figure_rejects_cells_off_the_map() {
     assert!(e.message().contains("off the 32 x 32 map"), "{e}");
 }
 
+#[test]
+fn plan_figure_rejects_path_points_off_the_map_and_found_without_path() {
+    // The tester's cases: a negative column, a point far off a 32 x 32 map,
+    // one just past the last column; each names its path index.
+    for (point, i) in [([-1.0, 2.0], 1), ([100.0, 200.0], 1), ([32.0, 0.0], 1)] {
+        let mut fig = sample::sample_plans();
+        let path = &mut fig.plans[0].path;
+        assert!(path.len() > 2);
+        path[i] = point;
+        let e = render::render_plan_map(&fig, Format::Svg).unwrap_err();
+        assert_eq!(e.kind(), iaco_qdwa::ErrorKind::BadInput, "{e}");
+        assert_eq!(
+            e.field(),
+            Some(format!("plans[0].path[{i}]").as_str()),
+            "{e}"
+        );
+        assert!(e.message().contains("off the 32 x 32 map"), "{e}");
+        assert!(e.message().contains("expected x in [0, 31]"), "{e}");
+    }
+    // The last cell and a point between centres are on the map.
+    let mut fig = sample::sample_plans();
+    fig.plans[0].path.insert(1, [31.0, 31.0]);
+    fig.plans[0].path.insert(1, [0.5, 30.5]);
+    render::render_plan_map(&fig, Format::Svg).unwrap();
+    // `found: true` needs a path; `found: false` may have none.
+    let mut fig = sample::sample_plans();
+    fig.plans[1].path.clear();
+    let e = render::render_plan_map(&fig, Format::Svg).unwrap_err();
+    assert_eq!(e.field(), Some("plans[1].path"), "{e}");
+    assert!(
+        e.message()
+            .contains("`found` is true but the path is empty"),
+        "{e}"
+    );
+    fig.plans[1].found = false;
+    render::render_plan_map(&fig, Format::Svg).unwrap();
+}
+
 /// Best-so-far curves of a noisy decreasing search, per run.
 fn fake_runs(seed: u64, runs: usize, iters: usize, start: f64, end: f64) -> Vec<Vec<f64>> {
     (0..runs)

@@ -512,8 +512,8 @@ pub(crate) fn check_cells(field: &str, cells: &[[i64; 2]], map: &CheckedMap) -> 
     for (i, c) in cells.iter().enumerate() {
         if c[0] < 0 || c[1] < 0 || c[0] >= map.width as i64 || c[1] >= map.height as i64 {
             return Err(Error::bad_input(format!(
-                "cell [{}, {}] is off the {} x {} map",
-                c[0], c[1], map.width, map.height
+                "cell [{}, {}] is off the {} x {} map, expected x in 0..{} and y in 0..{}",
+                c[0], c[1], map.width, map.height, map.width, map.height
             ))
             .with_field(format!("{field}[{i}]")));
         }
@@ -592,11 +592,30 @@ impl PlanResult {
         }
     }
 
-    /// Checks the path's numbers and the cells against `map`.
+    /// Checks the path's numbers and the cells against `map`: every path
+    /// point, explored cell, start and goal on the map, and a path when
+    /// `found` is true.
     pub fn validate(&self, index: usize, map: &CheckedMap) -> Result<()> {
         let f = |name: &str| format!("plans[{index}].{name}");
+        if self.found && self.path.is_empty() {
+            return Err(Error::bad_input(
+                "`found` is true but the path is empty, expected the path's cells from start to goal (or `found: false`)",
+            )
+            .with_field(f("path")));
+        }
+        // Path points are cell coordinates (cell centres for a planner's
+        // path); fractional points are allowed between the centres.
+        let (xmax, ymax) = (map.width as f64 - 1.0, map.height as f64 - 1.0);
         for (i, p) in self.path.iter().enumerate() {
-            finite_point(&f(&format!("path[{i}]")), p)?;
+            let field = f(&format!("path[{i}]"));
+            finite_point(&field, p)?;
+            if !(0.0..=xmax).contains(&p[0]) || !(0.0..=ymax).contains(&p[1]) {
+                return Err(Error::bad_input(format!(
+                    "point [{}, {}] is off the {} x {} map, expected x in [0, {xmax}] and y in [0, {ymax}]",
+                    p[0], p[1], map.width, map.height
+                ))
+                .with_field(field));
+            }
         }
         check_cells(&f("explored"), &self.explored, map)?;
         check_cells(&f("start"), &[self.start], map)?;
