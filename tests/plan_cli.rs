@@ -392,6 +392,36 @@ fn bad_input_exits_2_with_a_message() {
 }
 
 #[test]
+fn start_equal_to_goal_has_length_positive_zero() {
+    let map = write_map("plan-cli-same.map", &["....", ".@..", "...."]);
+    for planner in [
+        "aco",
+        "iaco",
+        "aco-elitist",
+        "pso",
+        "astar",
+        "theta-star",
+        "any-angle",
+    ] {
+        let out = plan(&[
+            "--map",
+            map.to_str().unwrap(),
+            "--planner",
+            planner,
+            "--start",
+            "2,2",
+            "--goal",
+            "2,2",
+            "--json",
+        ]);
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert_eq!(out.status.code(), Some(0), "{planner}: {text}");
+        assert!(text.contains("\"length\":0.0,"), "{planner}: {text}");
+        assert!(!text.contains("-0.0"), "{planner}: {text}");
+    }
+}
+
+#[test]
 fn a_scen_without_queries_is_refused_like_an_empty_one() {
     let small = write_map("plan-cli-noq.map", &["....", ".@..", "...."]);
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));

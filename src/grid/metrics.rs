@@ -4,8 +4,19 @@
 use super::{Cell, DistanceField, Grid, Point};
 
 /// Sum of Euclidean segment lengths between consecutive cell centres, in cells.
+/// A path of one cell (start = goal) or none has length `+0.0`.
 pub fn path_length(path: &[Cell]) -> f64 {
-    path.windows(2).map(|w| w[0].distance(w[1])).sum()
+    sum_lengths(path.windows(2).map(|w| w[0].distance(w[1])))
+}
+
+/// The sum of non-negative segment lengths, starting from `+0.0`.
+///
+/// `Iterator::sum` of `f64` starts from `-0.0` (the IEEE additive identity),
+/// so an empty sum is `-0.0`, which JSON prints as `-0.0`. Starting from
+/// `+0.0` gives `+0.0` for no segments and the same bits as `sum` otherwise:
+/// the first term `d >= +0.0` gives `-0.0 + d = +0.0 + d = d` exactly.
+fn sum_lengths(lengths: impl Iterator<Item = f64>) -> f64 {
+    lengths.fold(0.0, |acc, d| acc + d)
 }
 
 /// Interior vertices where the direction of travel changes. Repeated vertices
@@ -98,8 +109,9 @@ pub fn total_heading_change(path: &[Cell]) -> f64 {
 }
 
 /// Length of a world-frame polyline (a trajectory), metres.
+/// A polyline of one point or none has length `+0.0`.
 pub fn polyline_length(points: &[Point]) -> f64 {
-    points.windows(2).map(|w| w[0].distance(w[1])).sum()
+    sum_lengths(points.windows(2).map(|w| w[0].distance(w[1])))
 }
 
 /// Sum of the absolute turning angles (radians) of a world-frame polyline.
@@ -156,6 +168,34 @@ mod tests {
             Cell::new(3, 1),
         ];
         assert!((total_heading_change(&z) - 2.0 * FRAC_PI_4).abs() < 1e-12);
+    }
+
+    /// No segment: `+0.0`, not the `-0.0` of an empty `Iterator::sum`
+    /// (`plan` printed `"length":-0.0` for start = goal); with segments the
+    /// same bits as `sum`.
+    #[test]
+    fn empty_lengths_are_positive_zero() {
+        let zero = 0.0f64.to_bits();
+        assert_eq!(path_length(&[]).to_bits(), zero);
+        assert_eq!(path_length(&[Cell::new(2, 3)]).to_bits(), zero);
+        assert_eq!(polyline_length(&[]).to_bits(), zero);
+        assert_eq!(polyline_length(&[Point::new(1.0, 2.0)]).to_bits(), zero);
+        let c = Cell::new(4, 4);
+        assert_eq!(path_length(&[c, c]).to_bits(), zero);
+        let paths: [&[Cell]; 3] = [
+            &[
+                Cell::new(0, 0),
+                Cell::new(1, 1),
+                Cell::new(1, 1),
+                Cell::new(4, 3),
+            ],
+            &[c, c, Cell::new(5, 4)],
+            &[Cell::new(0, 0), Cell::new(7, 2), Cell::new(3, 9)],
+        ];
+        for p in paths {
+            let std_sum: f64 = p.windows(2).map(|w| w[0].distance(w[1])).sum();
+            assert_eq!(path_length(p).to_bits(), std_sum.to_bits(), "{p:?}");
+        }
     }
 
     #[test]
