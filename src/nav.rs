@@ -354,7 +354,7 @@ impl Navigator {
         let final_goal = scenario.goal();
         let mut metrics = EpisodeMetrics {
             global_ms,
-            global_path_length_m: crate::grid::polyline_length(&path) + 0.0,
+            global_path_length_m: crate::grid::polyline_length(&path),
             ..EpisodeMetrics::default()
         };
         let local_name = local.name().to_string();

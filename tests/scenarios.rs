@@ -794,6 +794,41 @@ fn points_extents_and_sections_are_checked_at_load() {
     );
 }
 
+/// The line of a bad value is found however the file writes it: in an
+/// inline table inside an array, as a dotted key, or in an inline table
+/// spread over lines.
+#[test]
+fn lines_are_found_in_inline_tables_and_dotted_keys() {
+    let cases = [
+        (
+            "inline.toml",
+            "obstacles = [\n  { position = [3.0, 1.5] },\n  { position = [3.0, 1.5], radius = -1 },\n]\n\
+             [map]\nrows = [\"......\", \"......\", \"......\"]\n[robot]\nstart = [0.5, 0.5]\n\
+             [goal]\nposition = [5.5, 2.5]\n",
+            3,
+            "obstacles[1].radius",
+        ),
+        (
+            "dotted.toml",
+            "map.rows = [\"......\", \"......\", \"......\"]\nrobot.start = [0.5, 0.5]\n\
+             goal.position = [5.5, 2.5]\nrobot.radius = -1\n",
+            4,
+            "robot.radius",
+        ),
+        (
+            "spread.toml",
+            "map = { rows = [\"......\", \"......\", \"......\"] }\nrobot = { start = [0.5, 0.5],\n  \
+             radius = 0.5 }\ngoal = { position = [5.5, 2.5],\n  tolerance = -1 }\n",
+            5,
+            "goal.tolerance",
+        ),
+    ];
+    for (file, text, line, field) in cases {
+        let err = check_fails(file, Some(text));
+        assert_names(&err, file, line, field, "-1 is out of range");
+    }
+}
+
 #[test]
 fn bad_input_names_file_line_and_field() {
     // Missing and empty files.
