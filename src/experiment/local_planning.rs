@@ -496,6 +496,20 @@ mod tests {
     }
 
     #[test]
+    fn one_value_is_not_compared_as_an_interval() {
+        let dwa = Row::new("dwa", 3, 3, &[("time_to_goal_s", vec![40.0, 40.1, 39.9])]);
+        let one = Row::new("qdwa", 3, 1, &[("time_to_goal_s", vec![30.0])]);
+        let text = comparison("time_to_goal_s", true, &dwa, &one).unwrap();
+        assert!(text.contains("too few values to compare"), "{text}");
+        let two = Row::new("qdwa", 3, 2, &[("time_to_goal_s", vec![30.0, 30.2])]);
+        let text = comparison("time_to_goal_s", true, &dwa, &two).unwrap();
+        assert!(
+            text.contains("QDWA is better (95% intervals apart)"),
+            "{text}"
+        );
+    }
+
+    #[test]
     fn rows_carry_the_paper_numbers_and_success_counts() {
         let mut sc = crate::scenario::load(SCENARIO).unwrap();
         sc.spec.sim.time_limit = 3.0;
