@@ -829,6 +829,28 @@ fn lines_are_found_in_inline_tables_and_dotted_keys() {
     }
 }
 
+/// A scenario file whose name is not UTF-8 is read by its path as given.
+#[cfg(unix)]
+#[test]
+fn a_file_name_that_is_not_utf8_is_checked() {
+    use std::os::unix::ffi::OsStrExt;
+    let dir = tmp("not-utf8");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(std::ffi::OsStr::from_bytes(b"\xff.toml"));
+    std::fs::write(&path, BASE).unwrap();
+    let out = bin()
+        .args(["scenarios", "--check"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("ok: base"));
+}
+
 #[test]
 fn bad_input_names_file_line_and_field() {
     // Missing and empty files.
