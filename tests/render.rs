@@ -163,6 +163,15 @@ fn run() -> RunFile {
 
 #[test]
 fn run_map_svg_has_map_paths_and_legend() {
+    // With the planner's own path recorded, the route is named as made from it.
+    let mut planned = run();
+    planned.plan_path = planned.global_path.clone();
+    planned.plan_length_m = Some(planned.global_path_length_m);
+    let svg = render::render_run_map(&planned, Format::Svg).unwrap();
+    assert!(
+        check_svg(&svg).contains("global path, route from the astar plan"),
+        "the legend names the route as made from the plan"
+    );
     let r = run();
     assert_eq!(r.outcome, "success", "the sample run reaches the goal");
     assert!(

@@ -708,7 +708,7 @@ fn base_scenario_is_valid() {
     );
 }
 
-/// Points are exactly two numbers; coordinates, the map's far corner and
+/// Points are exactly two numbers; coordinates, the map's corners and
 /// obstacle radii stay within 1e9 m (so no difference overflows); a missing
 /// section is named as a section.
 #[test]
@@ -782,7 +782,7 @@ fn points_extents_and_sections_are_checked_at_load() {
         "huge_map.toml",
         4,
         "map.resolution",
-        "the map's far corner (4e300, 3e300)",
+        "the map spans (0, 0) to (4e300, 3e300)",
     );
     // A missing section, with no key or line that does not apply.
     let no_goal = BASE.replace("[goal]\nposition = [3.5, 2.5]\n", "");

@@ -87,7 +87,8 @@ fn avoid_policy(name: &str) -> Result<AvoidPolicy, Error> {
         })
 }
 
-/// Runs `navigate`: `Ok(true)` whenever the episode ran.
+/// Runs `navigate`: `Ok(true)` whenever the episode ran, `Ok(false)` (exit 1)
+/// when the global planner found no path.
 pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
     let overrides = args.set.overrides()?;
     let scenario = overrides::load(&args.scenario, &overrides)?;

@@ -34,13 +34,7 @@ pub fn run(args: &ScenariosArgs) -> Result<bool, Error> {
         return Ok(true);
     }
     if let Some(path) = &args.check {
-        // A file is read by its path as given (it need not be UTF-8); only
-        // an embedded name goes through the name lookup.
-        let sc = if path.exists() {
-            scenario::load_scenario(path)?
-        } else {
-            scenario::load(&path.to_string_lossy())?
-        };
+        let sc = scenario::load(path)?;
         print!("{}{}", summary(&sc), route_summary(&sc)?);
         return Ok(true);
     }

@@ -101,9 +101,21 @@ const TOOL: &str = "iaco-qdwa";
 /// What to do about a directory that is not ours, for a command with `--out`.
 const REMEDY: &str = "pass --force to write into it anyway, or choose another --out";
 
-/// The same for the demo, which has no `--out`: its way out is to move the
-/// directory.
-const DEMO_REMEDY: &str = "run `iaco-qdwa --force` to write into it anyway, or move it away";
+impl OutputSpec {
+    /// What the user can do about a directory this command may not write:
+    /// one not ours, and one with a link inside. The demo has no `--out`:
+    /// its way out is to move the directory.
+    fn remedies(&self) -> (&'static str, &'static str) {
+        if self.command == "demo" {
+            (
+                "run `iaco-qdwa --force` to write into it anyway, or move it away",
+                "remove the link or move the directory away",
+            )
+        } else {
+            (REMEDY, "remove the link or choose another --out")
+        }
+    }
+}
 
 /// `a/b.svg`: relative, no `..`, no root, not the manifest itself.
 fn is_relative_name(name: &str) -> bool {
@@ -163,11 +175,7 @@ impl Prepared {
         }
         // A link in place of the manifest would be read through and replaced.
         refuse_links(dir, [MANIFEST], Role::Manifest, &spec)?;
-        let remedy = if spec.command == "demo" {
-            DEMO_REMEDY
-        } else {
-            REMEDY
-        };
+        let remedy = spec.remedies().0;
         let previous = match Manifest::read_for(dir, remedy) {
             Ok(m) => m,
             Err(_) if spec.force => None,
@@ -293,9 +301,11 @@ enum Role {
 }
 
 /// Refuses (bad input) when one of `names` (relative to `dir`) has a symbolic
-/// link as a component below `dir`, its last component included: removing,
-/// replacing or writing it would reach outside the directory or destroy the
-/// link's target. `dir` itself is not looked at (it may be a link).
+/// link as a component below `dir`: writing or removing through a link in
+/// the middle would reach outside the directory. A link as the last
+/// component is refused as well, deliberately strictly (replacing or
+/// removing it would touch only the link, but a link there is not a file
+/// this tool wrote). `dir` itself is not looked at (it may be a link).
 fn refuse_links<'a>(
     dir: &Path,
     names: impl IntoIterator<Item = &'a str>,
@@ -318,11 +328,7 @@ fn refuse_links<'a>(
             (Role::Written, true) => format!("this run would replace it ({name:?})"),
             (Role::Written, false) => format!("this run would write {name:?} through it"),
         };
-        let remedy = if spec.command == "demo" {
-            "remove the link or move the directory away"
-        } else {
-            "remove the link or choose another --out"
-        };
+        let remedy = spec.remedies().1;
         return Err(Error::bad_input(format!(
             "is a symbolic link inside the output directory and {what}; iaco-qdwa does \
              not follow links inside its output directory, nothing was written or \

@@ -693,22 +693,16 @@ fn run_scene(run: &RunFile) -> Result<Scene> {
             points: global,
             colour: GLOBAL,
             dashed: true,
-            label: if run.plan_path.is_empty() || run.global.is_empty() {
-                format!(
-                    "global path{} ({:.2} m)",
-                    if run.global.is_empty() {
-                        String::new()
-                    } else {
-                        format!(", {}", run.global)
-                    },
-                    run.global_path_length_m
-                )
-            } else {
-                format!(
-                    "global path, route from {}'s plan ({:.2} m)",
-                    run.global, run.global_path_length_m
-                )
-            },
+            label: format!(
+                "global path{} ({:.2} m)",
+                match (run.global.is_empty(), run.plan_path.is_empty()) {
+                    (true, _) => String::new(),
+                    (false, true) => format!(", {}", run.global),
+                    // The route tracked is made from the planner's path.
+                    (false, false) => format!(", route from the {} plan", run.global),
+                },
+                run.global_path_length_m
+            ),
         });
     }
     paths.push(PathLayer {

@@ -624,7 +624,10 @@ impl PlanResult {
             if !(0.0..=xmax).contains(&p[0]) || !(0.0..=ymax).contains(&p[1]) {
                 return Err(Error::bad_input(format!(
                     "point [{}, {}] is off the {} x {} map, expected x in [0, {xmax}] and y in [0, {ymax}]",
-                    p[0], p[1], map.width, map.height
+                    crate::error::number(p[0]),
+                    crate::error::number(p[1]),
+                    map.width,
+                    map.height
                 ))
                 .with_field(field));
             }

@@ -3,10 +3,12 @@
 //! `map.rows[4]` for the fifth element of an array), and the dotted key written
 //! at a byte offset the TOML parser reported.
 //!
-//! This is a line scanner for the layout people write by hand (one key per
-//! line, `[section]` and `[[array]]` headers, arrays of strings spread over
-//! lines), not a TOML parser: anything it cannot place falls back to the
-//! section's header line, or to no line at all.
+//! A key's line comes from the TOML parser's spans, exact however the file
+//! is laid out. Where the key is not written (a default that failed a check),
+//! a line scanner for the layout people write by hand (one key per line,
+//! `[section]` and `[[array]]` headers) falls back to the section's header
+//! line, or to no line at all; the same scanner names the key at an offset
+//! the parser reported.
 
 /// 1-based line of a byte offset.
 pub fn line_of_offset(text: &str, offset: usize) -> usize {

@@ -317,15 +317,17 @@ fn max_accel() -> f64 {
 /// scenario file, otherwise `name_or_path` must name an embedded scenario
 /// ([`embedded::list`]). Anything else is a bad-input error that lists the
 /// embedded names.
-pub fn load(name_or_path: &str) -> Result<Scenario> {
-    let path = Path::new(name_or_path);
+/// A path is read as given, whether or not it is UTF-8.
+pub fn load(name_or_path: impl AsRef<Path>) -> Result<Scenario> {
+    let path = name_or_path.as_ref();
     if path.exists() {
         return load_scenario(path);
     }
-    if let Some(e) = embedded::get(name_or_path) {
+    if let Some(e) = path.to_str().and_then(embedded::get) {
         return e.load();
     }
-    let looks_like_path = name_or_path.contains(['/', '\\']) || path.extension().is_some();
+    let looks_like_path =
+        path.to_string_lossy().contains(['/', '\\']) || path.extension().is_some();
     let what = if looks_like_path {
         "no such scenario file"
     } else {
@@ -422,7 +424,8 @@ fn finite_point(field: &str, p: [f64; 2]) -> Result<Point> {
             field,
             bad,
             &format!(
-                "a finite coordinate in metres, at most 1e9 in magnitude; [{}, {}] is not a finite point within 1e9 m",
+                "a finite coordinate in metres, at most {MAX_COORDINATE:e} in magnitude; [{}, {}] is \
+                 not a finite point within {MAX_COORDINATE:e} m",
                 number(p[0]),
                 number(p[1])
             ),
@@ -430,30 +433,34 @@ fn finite_point(field: &str, p: [f64; 2]) -> Result<Point> {
     }
 }
 
-/// Checks that the map's far corner, `origin + (width, height) resolution`,
-/// stays within [`MAX_COORDINATE`].
-fn check_extent(grid: &Grid) -> Result<()> {
+/// Checks that the map's corners, `origin` and `origin + (width, height)
+/// resolution`, stay within [`MAX_COORDINATE`]. `field` names what set them
+/// (`map.resolution` for inline rows and `.map` files, `map.file` for a ROS
+/// map, whose YAML gives its own).
+fn check_extent(grid: &Grid, field: &str) -> Result<()> {
     let o = grid.origin();
     let far = [
         o.x + grid.width() as f64 * grid.resolution(),
         o.y + grid.height() as f64 * grid.resolution(),
     ];
-    if far
+    if [o.x, o.y, far[0], far[1]]
         .iter()
         .all(|v| v.is_finite() && v.abs() <= MAX_COORDINATE)
     {
         return Ok(());
     }
     Err(Error::bad_input(format!(
-        "the map's far corner ({}, {}) = origin + {} x {} cells x {} m lies beyond 1e9 m, \
-         expected a map within 1e9 m of the world's zero",
+        "the map spans ({}, {}) to ({}, {}) = origin + {} x {} cells x {} m, beyond \
+         {MAX_COORDINATE:e} m, expected a map within {MAX_COORDINATE:e} m of the world's zero",
+        number(o.x),
+        number(o.y),
         number(far[0]),
         number(far[1]),
         grid.width(),
         grid.height(),
         number(grid.resolution())
     ))
-    .with_field("map.resolution"))
+    .with_field(field))
 }
 
 fn check_positive(field: &str, v: f64) -> Result<()> {
@@ -600,7 +607,8 @@ fn build_maps(map: &MapSection, base: &Path) -> Result<(Grid, Grid, Vec<Cell>)> 
 
 fn resolve(spec: ScenarioFile, base: &Path, default_name: &str) -> Result<Scenario> {
     let (truth, known, unknown_cells) = build_maps(&spec.map, base)?;
-    check_extent(&truth)?;
+    let ros = spec.map.file.is_some() && spec.map.resolution.is_none() && spec.map.origin.is_none();
+    check_extent(&truth, if ros { "map.file" } else { "map.resolution" })?;
     let obstacles = check_spec(&spec, &truth)?;
     Ok(Scenario {
         name: spec
@@ -706,7 +714,7 @@ fn check_spec(spec: &ScenarioFile, truth: &Grid) -> Result<Vec<Obstacle>> {
             return Err(Error::out_of_range(
                 &field("radius"),
                 o.radius,
-                "[0, 1e9] m",
+                &format!("[0, {MAX_COORDINATE:e}] m"),
             ));
         }
         check_non_negative(&field("speed"), o.speed)?;
