@@ -59,11 +59,15 @@ pub fn replay_html(run: &RunFile) -> Result<String> {
     };
     let broken = || Error::failed("the replay template lost a placeholder");
     let (head, rest) = TEMPLATE.split_once("__TITLE__").ok_or_else(broken)?;
-    let (middle, tail) = rest.split_once("__RUN_JSON__").ok_or_else(broken)?;
+    let (middle, rest) = rest.split_once("__SEED__").ok_or_else(broken)?;
+    let (middle2, tail) = rest.split_once("__RUN_JSON__").ok_or_else(broken)?;
     let mut out = String::with_capacity(TEMPLATE.len() + json.len() + title.len());
     out.push_str(head);
     out.push_str(&escape_html(&title));
     out.push_str(middle);
+    // The seed as text as well: the page's JSON.parse would round it to 53 bits.
+    out.push_str(&run.seed.to_string());
+    out.push_str(middle2);
     out.push_str(&script_safe_json(&json));
     out.push_str(tail);
     Ok(out)
@@ -72,6 +76,19 @@ pub fn replay_html(run: &RunFile) -> Result<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_seed_is_given_exactly_beside_the_json() {
+        let run: RunFile = serde_json::from_str(
+            r#"{"seed": 18446744073709551615, "trace": {"dt": 0.1, "robot_radius": 0.5,
+               "t": [0.0], "x": [1.0], "y": [1.0], "theta": [0.0], "v": [0.0], "omega": [0.0]}}"#,
+        )
+        .unwrap();
+        assert_eq!(run.seed, u64::MAX);
+        let html = replay_html(&run).unwrap();
+        assert!(html.contains(r#"data-seed="18446744073709551615""#));
+        assert!(!html.contains("__"), "every placeholder filled");
+    }
 
     #[test]
     fn json_cannot_close_the_script() {
