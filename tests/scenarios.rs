@@ -713,77 +713,63 @@ fn base_scenario_is_valid() {
 /// section is named as a section.
 #[test]
 fn points_extents_and_sections_are_checked_at_load() {
-    let err = check_fails(
-        "start3.toml",
-        Some(&edit("start = [0.5, 0.5]", "start = [0.5, 0.5, 9.0]")),
-    );
-    assert_names(
-        &err,
-        "start3.toml",
-        12,
-        "robot.start",
-        "invalid length 3, expected two numbers [x, y]",
-    );
-    let err = check_fails(
-        "junk.toml",
-        Some(&edit(
+    // (file, edit from, edit to, line, field, what the message says)
+    let cases = [
+        (
+            "start3.toml",
+            "start = [0.5, 0.5]",
+            "start = [0.5, 0.5, 9.0]",
+            12,
+            "robot.start",
+            "invalid length 3, expected two numbers [x, y]",
+        ),
+        (
+            "junk.toml",
             "position = [3.5, 2.5]",
             "position = [3.5, 2.5, \"junk\"]",
-        )),
-    );
-    assert_names(&err, "junk.toml", 15, "goal.position", "invalid type");
-    let err = check_fails(
-        "waypoint3.toml",
-        Some(&edit(
+            15,
+            "goal.position",
+            "invalid type",
+        ),
+        (
+            "waypoint3.toml",
             "patrol = [2.0, 2.5]",
             "waypoints = [[2.0, 2.5], [3.0, 2.5, 1.0]]",
-        )),
-    );
-    assert_names(
-        &err,
-        "waypoint3.toml",
-        19,
-        "obstacles[0].waypoints",
-        "waypoint 1: invalid length 3",
-    );
-    // Finite but far: the patrol's length would overflow.
-    let err = check_fails(
-        "far.toml",
-        Some(&edit("patrol = [2.0, 2.5]", "patrol = [-1e308, 2.5]")),
-    );
-    assert_names(
-        &err,
-        "far.toml",
-        19,
-        "obstacles[0].patrol",
-        "-1e308 is out of range, expected a finite coordinate in metres, at most 1e9",
-    );
-    assert!(err.len() < 400, "numbers in scientific notation: {err}");
-    let err = check_fails(
-        "huge_radius.toml",
-        Some(&edit(
+            19,
+            "obstacles[0].waypoints",
+            "waypoint 1: invalid length 3",
+        ),
+        // Finite but far: the patrol's length would overflow.
+        (
+            "far.toml",
+            "patrol = [2.0, 2.5]",
+            "patrol = [-1e308, 2.5]",
+            19,
+            "obstacles[0].patrol",
+            "-1e308 is out of range, expected a finite coordinate in metres, at most 1e9",
+        ),
+        (
+            "huge_radius.toml",
             "patrol = [2.0, 2.5]",
             "patrol = [2.0, 2.5]\nradius = 1e300",
-        )),
-    );
-    assert_names(
-        &err,
-        "huge_radius.toml",
-        20,
-        "obstacles[0].radius",
-        "1e300 is out of range",
-    );
-    let err = check_fails(
-        "huge_map.toml",
-        Some(&edit("[map]\n", "[map]\nresolution = 1e300\n")),
-    );
-    assert_names(
-        &err,
-        "huge_map.toml",
-        4,
-        "map.resolution",
-        "the map spans (0, 0) to (4e300, 3e300)",
-    );
+            20,
+            "obstacles[0].radius",
+            "1e300 is out of range",
+        ),
+        (
+            "huge_map.toml",
+            "[map]\n",
+            "[map]\nresolution = 1e300\n",
+            4,
+            "map.resolution",
+            "the map spans (0, 0) to (4e300, 3e300)",
+        ),
+    ];
+    for (file, from, to, line, field, what) in cases {
+        let err = check_fails(file, Some(&edit(from, to)));
+        assert_names(&err, file, line, field, what);
+        assert!(err.len() < 400, "numbers in scientific notation: {err}");
+    }
     // A missing section, with no key or line that does not apply.
     let no_goal = BASE.replace("[goal]\nposition = [3.5, 2.5]\n", "");
     let err = check_fails("no_goal.toml", Some(&no_goal));
