@@ -68,7 +68,7 @@ fn main() -> ExitCode {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::from(1),
         Err(e) => {
-            eprintln!("iaco-qdwa: error: {e}");
+            cli::note(&format!("iaco-qdwa: error: {e}"));
             ExitCode::from(match e.kind() {
                 ErrorKind::BadInput => 2,
                 ErrorKind::Failed => 1,

@@ -5,6 +5,7 @@
 use std::path::PathBuf;
 
 use iaco_qdwa::Error;
+use iaco_qdwa::error::number;
 use iaco_qdwa::io::movingai::write_map;
 use iaco_qdwa::io::{MapLoadOptions, load_map, write_file_atomic};
 
@@ -40,21 +41,21 @@ pub fn run(args: &ConvertArgs) -> Result<bool, Error> {
     };
     let grid = load_map(&args.input, &opts)?;
     write_file_atomic(&args.out, write_map(&grid).as_bytes())?;
-    println!(
-        "wrote {}: {} x {} cells, {} blocked",
+    super::out(&format!(
+        "wrote {}: {} x {} cells, {} blocked\n",
         args.out.display(),
         grid.width(),
         grid.height(),
         grid.count_blocked()
-    );
+    ))?;
     let o = grid.origin();
     if grid.resolution() != 1.0 || o.x != 0.0 || o.y != 0.0 {
-        eprintln!(
+        super::note(&format!(
             "note: the .map format has no resolution or origin; {} m per cell and origin ({}, {}) are not kept",
-            grid.resolution(),
-            o.x,
-            o.y
-        );
+            number(grid.resolution()),
+            number(o.x),
+            number(o.y)
+        ));
     }
     Ok(true)
 }

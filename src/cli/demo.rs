@@ -52,7 +52,7 @@ pub fn run(force: bool) -> Result<bool, Error> {
     let speed_svg = render_speed(&file, Format::Svg)?;
     let replay = replay_html(&file)?;
     if let Some(notice) = target.notice() {
-        eprintln!("{notice}");
+        super::note(&notice);
     }
     target.write([
         ("run.json", record.as_bytes()),
@@ -61,39 +61,40 @@ pub fn run(force: bool) -> Result<bool, Error> {
         ("demo.html", replay.as_bytes()),
     ])?;
     let m = &e.metrics;
-    println!(
-        "iaco-qdwa demo: {} on {} (Section 5.3, State 1), seed {SEED}",
+    let mut text = format!(
+        "iaco-qdwa demo: {} on {} (Section 5.3, State 1), seed {SEED}\n",
         combo.name(),
         scenario.name
     );
-    print!("  outcome         {}", e.outcome.name());
-    match classify(&scenario, e) {
-        Some(cause) => println!(" ({})", cause.name()),
-        None => println!(),
+    text += &format!("  outcome         {}", e.outcome.name());
+    if let Some(cause) = classify(&scenario, e) {
+        text += &format!(" ({})", cause.name());
     }
-    match m.time_to_goal_s {
-        Some(t) => println!("  time to goal    {t:.1} s"),
-        None => println!(
-            "  time            {:.1} s",
+    text += "\n";
+    text += &match m.time_to_goal_s {
+        Some(t) => format!("  time to goal    {t:.1} s\n"),
+        None => format!(
+            "  time            {:.1} s\n",
             e.trace.t.last().copied().unwrap_or(0.0)
         ),
-    }
-    println!("  path travelled  {:.2} m", m.path_length_m);
-    println!(
-        "  global path     {:.2} m, {} waypoints",
+    };
+    text += &format!("  path travelled  {:.2} m\n", m.path_length_m);
+    text += &format!(
+        "  global path     {:.2} m, {} waypoints\n",
         m.global_path_length_m,
         e.global_path.len()
     );
-    println!(
-        "  steps           {} ({} avoiding unknown obstacles)",
+    text += &format!(
+        "  steps           {} ({} avoiding unknown obstacles)\n",
         m.steps, m.avoid_steps
     );
-    println!(
-        "  compute         {:.1} ms (QDWA training {} episodes, {:.0} ms)",
+    text += &format!(
+        "  compute         {:.1} ms (QDWA training {} episodes, {:.0} ms)\n",
         m.compute_ms, run.train_episodes, run.train_ms
     );
-    print!("{}", super::known_future_line(&scenario, e, &nav));
-    println!("  wrote out/run.json, out/demo.svg, out/demo-speed.svg, out/demo.html");
-    println!("  more: iaco-qdwa --help; iaco-qdwa experiment paper");
+    text += &super::known_future_line(&scenario, e, &nav);
+    text += "  wrote out/run.json, out/demo.svg, out/demo-speed.svg, out/demo.html\n";
+    text += "  more: iaco-qdwa --help; iaco-qdwa experiment paper\n";
+    super::out(&text)?;
     Ok(true)
 }

@@ -128,7 +128,7 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
     }
     output.files.extend(bar_charts(&output.results)?);
     if let Some(notice) = target.notice() {
-        eprintln!("{notice}");
+        super::note(&notice);
     }
     let files = experiment::output_files(&output)?;
     target.write(
@@ -139,10 +139,10 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
     if args.json {
         let json =
             serde_json::to_string(&output.results).map_err(|e| Error::failed(e.to_string()))?;
-        println!("{json}");
+        super::out(&format!("{json}\n"))?;
     } else {
-        println!(
-            "experiment {}: {} table(s), {} run(s) each, seed {}, {:.1} s wall time",
+        let mut text = format!(
+            "experiment {}: {} table(s), {} run(s) each, seed {}, {:.1} s wall time\n",
             args.name,
             output.results.tables.len(),
             output.results.runs,
@@ -150,16 +150,17 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
             started.elapsed().as_secs_f64()
         );
         if !output.results.overrides.is_empty() {
-            println!(
-                "parameters changed from the scenarios' values: {}",
+            text += &format!(
+                "parameters changed from the scenarios' values: {}\n",
                 output.results.overrides.join(", ")
             );
         }
-        println!(
-            "wrote {}/results.json, report.md and {} figure/data file(s)",
+        text += &format!(
+            "wrote {}/results.json, report.md and {} figure/data file(s)\n",
             out_dir.display(),
             output.files.len()
         );
+        super::out(&text)?;
     }
     Ok(true)
 }

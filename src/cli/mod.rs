@@ -9,6 +9,83 @@ pub mod render;
 pub mod scenarios;
 pub mod train;
 
+/// Writes `text` to standard output and flushes it. A closed pipe
+/// (`| head -1`) is not an error of the run: the rest is dropped quietly and
+/// the command exits as it would have. Any other failure (a full disk) is a
+/// run failure: `cannot write to standard output: ...`, exit status 1.
+pub fn out(text: &str) -> Result<(), iaco_qdwa::error::Error> {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    match stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush())
+    {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(
+            iaco_qdwa::error::Error::failed(format!("cannot write to standard output: {e}")),
+        ),
+        _ => Ok(()),
+    }
+}
+
+/// Standard output written line by line as a command goes on, with the
+/// rule of [`out`]: after a closed pipe the remaining lines are dropped and
+/// the command carries on (its files are still written).
+pub struct Lines {
+    out: std::io::BufWriter<std::io::StdoutLock<'static>>,
+    closed: bool,
+}
+
+impl Default for Lines {
+    fn default() -> Lines {
+        Lines::new()
+    }
+}
+
+impl Lines {
+    /// Standard output, buffered.
+    pub fn new() -> Lines {
+        Lines {
+            out: std::io::BufWriter::new(std::io::stdout().lock()),
+            closed: false,
+        }
+    }
+
+    /// Writes `line` and a newline.
+    pub fn line(&mut self, line: &str) -> Result<(), iaco_qdwa::error::Error> {
+        use std::io::Write;
+        let r = writeln!(self.out, "{line}");
+        self.check(r)
+    }
+
+    /// Flushes what is buffered.
+    pub fn flush(&mut self) -> Result<(), iaco_qdwa::error::Error> {
+        use std::io::Write;
+        let r = self.out.flush();
+        self.check(r)
+    }
+
+    fn check(&mut self, r: std::io::Result<()>) -> Result<(), iaco_qdwa::error::Error> {
+        match r {
+            _ if self.closed => Ok(()),
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+                self.closed = true;
+                Ok(())
+            }
+            Err(e) => Err(iaco_qdwa::error::Error::failed(format!(
+                "cannot write to standard output: {e}"
+            ))),
+            Ok(()) => Ok(()),
+        }
+    }
+}
+
+/// Writes one line to standard error. Where stderr cannot be written there
+/// is nobody to tell, so a failure is ignored (never a panic).
+pub fn note(line: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr().lock(), "{line}");
+}
+
 /// `--set SECTION.KEY=VALUE`, shared by `navigate`, `experiment` and `train`.
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct SetArgs {

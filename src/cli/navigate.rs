@@ -14,7 +14,6 @@
 //! files and its summary are still written, as `plan` does) or output cannot
 //! be written, 2 on bad input.
 
-use std::io::Write;
 use std::path::PathBuf;
 
 use iaco_qdwa::Error;
@@ -163,7 +162,7 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
     };
     if let Some(target) = target {
         if let Some(notice) = target.notice() {
-            eprintln!("{notice}");
+            super::note(&notice);
         }
         let run_json = json()? + "\n";
         let map_svg = render_run_map(&run_file, Format::Svg)?;
@@ -185,13 +184,7 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
             + &route_clearance_line(&scenario, &episode)
             + &super::known_future_line(&scenario, &episode, &nav)
     };
-    // A closed pipe (`| head`) is not an error of the run.
-    let mut out = std::io::stdout().lock();
-    if let Err(e) = out.write_all(text.as_bytes()).and_then(|()| out.flush())
-        && e.kind() != std::io::ErrorKind::BrokenPipe
-    {
-        return Err(Error::failed(format!("cannot write to stdout: {e}")));
-    }
+    super::out(&text)?;
     Ok(episode.outcome != Outcome::NoPath)
 }
 

@@ -10,7 +10,6 @@
 //! summary. Exit status 0 when every query found a path, 1 when one did not
 //! (still printed), 2 on bad input (checked before any query runs).
 
-use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -143,10 +142,7 @@ pub fn run(args: &PlanArgs) -> Result<bool> {
         ));
     }
 
-    let stdout = std::io::stdout();
-    let mut out = std::io::BufWriter::new(stdout.lock());
-    let write_err =
-        |e: std::io::Error| Error::failed(format!("cannot write to standard output: {e}"));
+    let mut out = super::Lines::new();
     let figure_format = match &args.out {
         None => None,
         Some(path) => Some(figure_format(path)?),
@@ -189,15 +185,14 @@ pub fn run(args: &PlanArgs) -> Result<bool> {
             };
             let line = serde_json::to_string(&record)
                 .map_err(|e| Error::failed(format!("cannot encode the result as JSON: {e}")))?;
-            writeln!(out, "{line}").map_err(write_err)?;
+            out.line(&line)?;
         } else {
             let opt = q
                 .optimal
                 .map(|o| format!(" (optimal {o:.6})"))
                 .unwrap_or_default();
             if plan.found {
-                writeln!(
-                    out,
+                out.line(&format!(
                     "{kind} {} -> {}: length {:.6}{opt}, {} turns, {} waypoints, {} cells explored, {time_ms:.3} ms",
                     q.start,
                     q.goal,
@@ -205,29 +200,24 @@ pub fn run(args: &PlanArgs) -> Result<bool> {
                     plan.turns,
                     plan.path.len(),
                     plan.explored.len()
-                )
-                .map_err(write_err)?;
+                ))?;
             } else {
-                writeln!(
-                    out,
+                out.line(&format!(
                     "{kind} {} -> {}: no path{opt}, {} cells explored, {time_ms:.3} ms",
                     q.start,
                     q.goal,
                     plan.explored.len()
-                )
-                .map_err(write_err)?;
+                ))?;
             }
         }
     }
     if !args.json && args.scen.is_some() {
-        writeln!(
-            out,
+        out.line(&format!(
             "{} queries, {found} found, largest |length - optimal| {worst_gap:.2e}, total {total_ms:.1} ms",
             queries.len()
-        )
-        .map_err(write_err)?;
+        ))?;
     }
-    out.flush().map_err(write_err)?;
+    out.flush()?;
     if let (Some(path), Some(format), Some(plan)) = (&args.out, figure_format, figure_plan) {
         let figure = PlanFigure {
             title: String::new(),

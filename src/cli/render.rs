@@ -238,13 +238,13 @@ pub fn run(args: &RenderArgs) -> Result<bool, Error> {
         }
     };
     write_atomic(&args.out, &bytes)?;
-    println!(
-        "wrote {} ({} of {}, {} bytes)",
+    super::out(&format!(
+        "wrote {} ({} of {}, {} bytes)\n",
         args.out.display(),
         format!("{figure:?}").to_lowercase(),
         input.kind(),
         bytes.len()
-    );
+    ))?;
     Ok(true)
 }
 

@@ -30,12 +30,12 @@ pub fn run(args: &ScenariosArgs) -> Result<bool, Error> {
             ))
             .with_field("--show"));
         };
-        print!("{}", s.toml);
+        super::out(s.toml)?;
         return Ok(true);
     }
     if let Some(path) = &args.check {
         let sc = scenario::load(path)?;
-        print!("{}{}", summary(&sc), route_summary(&sc)?);
+        super::out(&(summary(&sc) + &route_summary(&sc)?))?;
         return Ok(true);
     }
     let width = embedded::list()
@@ -43,9 +43,11 @@ pub fn run(args: &ScenariosArgs) -> Result<bool, Error> {
         .map(|s| s.name.len())
         .max()
         .unwrap_or(0);
+    let mut text = String::new();
     for s in embedded::list() {
-        println!("{:width$}  {}", s.name, s.summary);
+        text += &format!("{:width$}  {}\n", s.name, s.summary);
     }
+    super::out(&text)?;
     Ok(true)
 }
 

@@ -2,7 +2,6 @@
 //! episodic online training of QDWA (Section 3.2.5) on a scenario; writes the
 //! learned Q-table atomically and prints the reward curve.
 
-use std::io::Write;
 use std::path::PathBuf;
 use std::str::FromStr;
 
@@ -67,9 +66,10 @@ pub fn run(args: &TrainArgs) -> Result<bool, Error> {
         args.seed,
     )?;
     training.table.save(&args.out)?;
-    // A closed pipe (`| head`) is not an error of the run: stop printing quietly.
-    let mut out = std::io::stdout().lock();
-    let _ = write!(out, "{}", training.summary())
-        .and_then(|()| writeln!(out, "Q-table written to {}", args.out.display()));
+    super::out(&format!(
+        "{}Q-table written to {}\n",
+        training.summary(),
+        args.out.display()
+    ))?;
     Ok(true)
 }
