@@ -395,3 +395,109 @@ fn a_subdirectory_replaced_by_a_link_to_another_directory_is_neither_emptied_nor
     assert_eq!(Manifest::read(&nav).unwrap().unwrap().command, "navigate");
     let _ = std::fs::remove_dir_all(&root);
 }
+
+/// A command writing one file (`--out FILE`) refuses a symbolic link, a
+/// device or a directory there, before any work, and leaves it as it was;
+/// a missing directory is created.
+#[test]
+fn single_file_outputs_refuse_what_is_not_a_regular_file() {
+    use std::os::unix::fs::{FileTypeExt, symlink};
+    let d = temp("single");
+    let target = d.join("target.bin");
+    std::fs::write(&target, "keep").unwrap();
+    symlink(&target, d.join("link.svg")).unwrap();
+    symlink(&target, d.join("link.map")).unwrap();
+    symlink(&target, d.join("link.bin")).unwrap();
+    std::fs::create_dir(d.join("dir.svg")).unwrap();
+    let map = d.join("small.map");
+    std::fs::write(&map, "type octile\nheight 2\nwidth 3\nmap\n...\n...\n").unwrap();
+    let run = navigate(&d.join("run"), &[]);
+    assert!(run.status.success(), "{}", stderr(&run));
+    let run_json = d.join("run/run.json");
+    let cases: Vec<(&str, Vec<String>)> = vec![
+        (
+            "link.svg",
+            vec!["render".into(), run_json.display().to_string()],
+        ),
+        (
+            "dir.svg",
+            vec!["render".into(), run_json.display().to_string()],
+        ),
+        (
+            "link.map",
+            vec!["convert".into(), map.display().to_string()],
+        ),
+        (
+            "link.bin",
+            vec![
+                "train".into(),
+                crossing().display().to_string(),
+                "--global".into(),
+                "straight".into(),
+                "--episodes".into(),
+                "1".into(),
+            ],
+        ),
+        (
+            "link.svg",
+            vec![
+                "plan".into(),
+                "--map".into(),
+                map.display().to_string(),
+                "--planner".into(),
+                "astar".into(),
+                "--start".into(),
+                "0,0".into(),
+                "--goal".into(),
+                "2,1".into(),
+            ],
+        ),
+    ];
+    for (out, args) in cases {
+        let o = bin()
+            .args(&args)
+            .arg("--out")
+            .arg(d.join(out))
+            .output()
+            .unwrap();
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?} --out {out}: {err}");
+        assert!(
+            err.contains("expected a regular file (replaced) or a new name to write"),
+            "{err}"
+        );
+    }
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "keep");
+    assert!(
+        std::fs::symlink_metadata(d.join("link.svg"))
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    // A device: only where one can be made (as root); /dev/null is never touched.
+    let dev = d.join("null.svg");
+    let made = std::process::Command::new("mknod")
+        .arg(&dev)
+        .args(["c", "1", "3"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if made {
+        let o = bin()
+            .args(["render", run_json.to_str().unwrap(), "--out"])
+            .arg(&dev)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains("exists and is a device"));
+        let ft = std::fs::symlink_metadata(&dev).unwrap().file_type();
+        assert!(ft.is_char_device());
+    }
+    // A missing directory is created, for every one-file command alike.
+    let o = bin()
+        .args(["convert", map.to_str().unwrap(), "--out"])
+        .arg(d.join("new/dir/c.map"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(d.join("new/dir/c.map").is_file());
+}

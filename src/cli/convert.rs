@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use iaco_qdwa::Error;
 use iaco_qdwa::error::number;
 use iaco_qdwa::io::movingai::write_map;
-use iaco_qdwa::io::{MapLoadOptions, load_map, write_file_atomic};
+use iaco_qdwa::io::{MapLoadOptions, check_output_file, load_map, write_output_file};
 
 /// Arguments of `convert`.
 #[derive(Debug, clap::Args)]
@@ -39,8 +39,9 @@ pub fn run(args: &ConvertArgs) -> Result<bool, Error> {
     let opts = MapLoadOptions {
         unknown_is_free: args.unknown_free,
     };
+    check_output_file(&args.out)?;
     let grid = load_map(&args.input, &opts)?;
-    write_file_atomic(&args.out, write_map(&grid).as_bytes())?;
+    write_output_file(&args.out, write_map(&grid).as_bytes())?;
     super::out(&format!(
         "wrote {}: {} x {} cells, {} blocked\n",
         args.out.display(),

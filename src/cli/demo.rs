@@ -54,11 +54,12 @@ pub fn run(force: bool) -> Result<bool, Error> {
     if let Some(notice) = target.notice() {
         super::note(&notice);
     }
+    // The record last: it marks a complete output.
     target.write([
-        ("run.json", record.as_bytes()),
         ("demo.svg", map_svg.as_slice()),
         ("demo-speed.svg", speed_svg.as_slice()),
         ("demo.html", replay.as_bytes()),
+        ("run.json", record.as_bytes()),
     ])?;
     let m = &e.metrics;
     let mut text = format!(

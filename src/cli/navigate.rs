@@ -169,12 +169,13 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         let map_png = render_run_map(&run_file, Format::Png)?;
         let speed_svg = render_speed(&run_file, Format::Svg)?;
         let replay = replay_html(&run_file)?;
+        // The record last: it marks a complete output.
         target.write([
-            ("run.json", run_json.as_bytes()),
             ("map.svg", map_svg.as_slice()),
             ("map.png", map_png.as_slice()),
             ("speed.svg", speed_svg.as_slice()),
             ("replay.html", replay.as_bytes()),
+            ("run.json", run_json.as_bytes()),
         ])?;
     }
     let text = if args.json {

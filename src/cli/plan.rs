@@ -145,7 +145,11 @@ pub fn run(args: &PlanArgs) -> Result<bool> {
     let mut out = super::Lines::new();
     let figure_format = match &args.out {
         None => None,
-        Some(path) => Some(figure_format(path)?),
+        Some(path) => {
+            let format = figure_format(path)?;
+            iaco_qdwa::io::check_output_file(path)?;
+            Some(format)
+        }
     };
     let mut figure_plan = None;
     let mut all_found = true;

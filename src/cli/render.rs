@@ -109,6 +109,7 @@ fn figure_mismatch(figure: FigureKind, input: &RenderInput, expected: &str) -> E
 /// Runs `render`: `Ok(true)` when the file was written.
 pub fn run(args: &RenderArgs) -> Result<bool, Error> {
     let out = output_kind(args)?;
+    iaco_qdwa::io::check_output_file(&args.out)?;
     let text = iaco_qdwa::io::read_text(&args.input)?;
     let input = parse_input(&text, &args.input)?;
     let at_input = |e: Error| e.with_file(&args.input);

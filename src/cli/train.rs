@@ -2,7 +2,7 @@
 //! episodic online training of QDWA (Section 3.2.5) on a scenario; writes the
 //! learned Q-table atomically and prints the reward curve.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
 use iaco_qdwa::Error;
@@ -41,7 +41,9 @@ fn global_planner(
     if name == "straight" {
         return Ok(Box::new(StraightLine));
     }
-    let kind = PlannerKind::from_str(name).map_err(|e| e.with_field("--global"))?;
+    let kind = PlannerKind::from_str(name).map_err(|e| {
+        Error::bad_input(format!("{}, or straight", e.message())).with_field("--global")
+    })?;
     registry::planner(kind, &iaco_qdwa::combos::planner_params(scenario))
 }
 
@@ -53,6 +55,15 @@ pub fn run(args: &TrainArgs) -> Result<bool, Error> {
             args.episodes as u64,
             &format!("[1, {MAX_EPISODES}]"),
         ));
+    }
+    // The output is checked before the training, which may take minutes.
+    iaco_qdwa::io::check_output_file(&args.out)?;
+    if same_file(&args.out, Path::new(&args.scenario)) {
+        return Err(Error::bad_input(
+            "is the scenario file itself, expected another file for the Q-table",
+        )
+        .with_file(&args.out)
+        .with_field("--out"));
     }
     let overrides = args.set.overrides()?;
     let scenario = iaco_qdwa::scenario::overrides::load(&args.scenario, &overrides)?;
@@ -72,4 +83,13 @@ pub fn run(args: &TrainArgs) -> Result<bool, Error> {
         args.out.display()
     ))?;
     Ok(true)
+}
+
+/// True when `a` and `b` name one existing file (after resolving links and
+/// `..`); false when either does not exist.
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
 }

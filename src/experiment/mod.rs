@@ -383,17 +383,12 @@ where
         .collect()
 }
 
-/// Writes a file atomically ([`crate::io::write_file_atomic`]: a temporary name
-/// in the same directory, then renamed over the target, so an interrupted run
-/// never leaves it half written), creating its directory first.
+/// Writes one output file ([`crate::io::write_output_file`]: refused when
+/// something other than a regular file is there, its directory created,
+/// then written atomically through a temporary name in the same directory,
+/// so an interrupted run never leaves it half written).
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir)
-        .map_err(|e| Error::failed(format!("cannot create directory {}: {e}", dir.display())))?;
-    crate::io::write_file_atomic(path, contents)
+    crate::io::write_output_file(path, contents)
 }
 
 /// Writes `results.json`, `report.md` and the other files into `dir`, each atomically.

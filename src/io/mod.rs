@@ -127,6 +127,64 @@ pub(crate) fn grid_from_cells(width: usize, height: usize, blocked: &[bool]) -> 
     Ok(grid)
 }
 
+/// Checks a path a command is about to write one file to (`--out FILE`):
+/// a new name, or a regular file that will be replaced. Anything else that
+/// exists there (a directory, a symbolic link, a device such as `/dev/null`,
+/// a FIFO or a socket) is refused as bad input, before any work is done,
+/// since replacing it by rename would put a regular file in its place (a
+/// link would not be written through; a device would be destroyed).
+pub fn check_output_file(path: &Path) -> Result<()> {
+    if path.file_name().is_none() {
+        return Err(
+            Error::bad_input("is not a file name, expected a file to write").with_file(path),
+        );
+    }
+    let meta = match std::fs::symlink_metadata(path) {
+        Ok(m) => m,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => {
+            return Err(Error::failed(format!("cannot read the output path: {e}")).with_file(path));
+        }
+    };
+    let ft = meta.file_type();
+    let what = if ft.is_file() {
+        return Ok(());
+    } else if ft.is_dir() {
+        "a directory"
+    } else if ft.is_symlink() {
+        "a symbolic link"
+    } else {
+        use std::os::unix::fs::FileTypeExt;
+        if ft.is_char_device() || ft.is_block_device() {
+            "a device"
+        } else if ft.is_fifo() {
+            "a FIFO"
+        } else if ft.is_socket() {
+            "a socket"
+        } else {
+            "not a regular file"
+        }
+    };
+    Err(Error::bad_input(format!(
+        "exists and is {what}, expected a regular file (replaced) or a new name to write"
+    ))
+    .with_file(path))
+}
+
+/// Writes one output file of a command: [`check_output_file`], then its
+/// directory created when missing, then [`write_file_atomic`].
+pub fn write_output_file(path: &Path, contents: &[u8]) -> Result<()> {
+    check_output_file(path)?;
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(|e| {
+        Error::failed(format!("cannot create the output file's directory: {e}")).with_file(dir)
+    })?;
+    write_file_atomic(path, contents)
+}
+
 /// Writes a file so that it is never left half-written: the contents go to a
 /// temporary file in the same directory, which is then renamed over `path`.
 /// A failure to write is [`ErrorKind::Failed`](crate::ErrorKind::Failed).

@@ -137,28 +137,35 @@ pub struct OutputSpec {
 }
 
 /// A directory checked against the rule and ready to be written.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct Prepared {
     dir: PathBuf,
     spec: OutputSpec,
     previous: Option<Manifest>,
+    /// The directory, opened and locked (`flock`) for as long as this run
+    /// may write into it: a second run given the same directory is refused.
+    /// The lock goes with the process, however it ends.
+    _lock: std::fs::File,
 }
 
 impl Prepared {
     /// Checks `dir` against the rule (see the module documentation) and
     /// creates it when missing. Nothing is written yet.
     pub fn new(dir: &Path, spec: OutputSpec) -> Result<Prepared> {
-        let prepared = |previous| Prepared {
-            dir: dir.to_path_buf(),
-            spec: spec.clone(),
-            previous,
+        let prepared = |previous| -> Result<Prepared> {
+            Ok(Prepared {
+                dir: dir.to_path_buf(),
+                spec: spec.clone(),
+                previous,
+                _lock: lock(dir)?,
+            })
         };
         match std::fs::metadata(dir) {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
                 std::fs::create_dir_all(dir).map_err(|e| {
                     Error::failed(format!("cannot create the output directory: {e}")).with_file(dir)
                 })?;
-                return Ok(prepared(None));
+                return prepared(None);
             }
             Err(e) => {
                 return Err(
@@ -173,6 +180,8 @@ impl Prepared {
             }
             Ok(_) => {}
         }
+        // Held from here: the checks below hold until this run has written.
+        let lock = lock(dir)?;
         // A link in place of the manifest would be read through and replaced.
         refuse_links(dir, [MANIFEST], Role::Manifest, &spec)?;
         let remedy = spec.remedies().0;
@@ -183,6 +192,11 @@ impl Prepared {
         };
         if let Some(m) = &previous {
             refuse_links(dir, m.files.iter().map(String::as_str), Role::Listed, &spec)?;
+            // Under the lock no other run writes here: temporaries left
+            // beside the listed files are an interrupted run's.
+            for name in m.files.iter().map(String::as_str).chain([MANIFEST]) {
+                remove_stale_temporaries(&dir.join(name));
+            }
         }
         if previous.is_none() && !spec.force && !is_empty_for_output(dir)? {
             return Err(Error::bad_input(format!(
@@ -191,7 +205,12 @@ impl Prepared {
             ))
             .with_file(dir));
         }
-        Ok(prepared(previous))
+        Ok(Prepared {
+            dir: dir.to_path_buf(),
+            spec,
+            previous,
+            _lock: lock,
+        })
     }
 
     /// The one-line notice for stderr when a previous output is replaced:
@@ -212,6 +231,10 @@ impl Prepared {
     /// each atomically, then removes the files the previous manifest listed
     /// and this run did not write, then writes the final manifest. Returns
     /// the manifest written.
+    ///
+    /// The last file marks a complete output (`results.json`, `run.json`):
+    /// its previous copy is removed before the first file is written, so an
+    /// interrupted run never leaves an old marker beside new files.
     pub fn write<'a>(
         self,
         files: impl IntoIterator<Item = (&'a str, &'a [u8])>,
@@ -250,6 +273,18 @@ impl Prepared {
         // While writing, the manifest lists every file that may be present.
         let during: Vec<String> = old.union(&names).cloned().collect();
         self.write_manifest(during)?;
+        if let Some((marker, _)) = files.last().filter(|(name, _)| old.contains(*name)) {
+            let path = self.dir.join(marker);
+            match std::fs::remove_file(&path) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(Error::failed(format!(
+                        "cannot remove the previous output's {marker}: {e}"
+                    ))
+                    .with_file(&path));
+                }
+                _ => {}
+            }
+        }
         for (name, contents) in &files {
             let path = self.dir.join(name);
             if let Some(parent) = path.parent() {
@@ -386,6 +421,51 @@ fn is_empty_for_output(dir: &Path) -> Result<bool> {
     Ok(true)
 }
 
+/// Removes the temporaries of [`write_file_atomic`] for `path`
+/// (`.NAME.tmp-PID-N` beside it) that an interrupted run left behind.
+fn remove_stale_temporaries(path: &Path) {
+    let (Some(dir), Some(name)) = (path.parent(), path.file_name().and_then(|n| n.to_str())) else {
+        return;
+    };
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let prefix = format!(".{name}.tmp-");
+    for entry in entries.flatten() {
+        let file_name = entry.file_name();
+        let Some(rest) = file_name.to_str().and_then(|n| n.strip_prefix(&prefix)) else {
+            continue;
+        };
+        let is_temporary = rest.split_once('-').is_some_and(|(pid, n)| {
+            [pid, n]
+                .iter()
+                .all(|s| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()))
+        });
+        if is_temporary && entry.file_type().is_ok_and(|t| t.is_file()) {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+/// Opens `dir` and takes its exclusive lock without waiting; a directory
+/// another run holds is refused (exit status 2, nothing written).
+fn lock(dir: &Path) -> Result<std::fs::File> {
+    let f = std::fs::File::open(dir).map_err(|e| {
+        Error::failed(format!("cannot open the output directory: {e}")).with_file(dir)
+    })?;
+    match f.try_lock() {
+        Ok(()) => Ok(f),
+        Err(std::fs::TryLockError::WouldBlock) => Err(Error::bad_input(
+            "another iaco-qdwa run is writing to this output directory, expected it to \
+             finish first (or another --out)",
+        )
+        .with_file(dir)),
+        Err(std::fs::TryLockError::Error(e)) => {
+            Err(Error::failed(format!("cannot lock the output directory: {e}")).with_file(dir))
+        }
+    }
+}
+
 /// Removes the now-empty directories between `file` and `root` (exclusive).
 fn remove_empty_parents(root: &Path, file: &Path) {
     let mut dir = file.parent();
@@ -418,6 +498,57 @@ mod tests {
             args: vec!["--runs".into(), "2".into()],
             force,
         }
+    }
+
+    #[test]
+    fn an_interrupted_replacement_leaves_no_old_marker() {
+        let d = temp("marker");
+        let p = Prepared::new(&d, spec(false)).unwrap();
+        p.write([("sub", &b"old"[..]), ("results.json", &b"old"[..])])
+            .unwrap();
+        // The first file of the new run cannot be written (`sub` is a file).
+        let p = Prepared::new(&d, spec(false)).unwrap();
+        assert!(
+            p.write([("sub/a.txt", &b"new"[..]), ("results.json", &b"new"[..])])
+                .is_err()
+        );
+        assert!(!d.join("results.json").exists(), "old marker removed first");
+        assert_eq!(std::fs::read(d.join("sub")).unwrap(), b"old");
+        // The directory is still recognised as ours.
+        assert!(Prepared::new(&d, spec(false)).unwrap().notice().is_some());
+    }
+
+    #[test]
+    fn an_interrupted_runs_temporaries_are_removed() {
+        let d = temp("stale");
+        Prepared::new(&d, spec(false))
+            .unwrap()
+            .write([("sub/a.svg", &b"1"[..])])
+            .unwrap();
+        let stale = [
+            d.join("sub/.a.svg.tmp-123-0"),
+            d.join("..iaco-qdwa-output.json.tmp-9-1"),
+        ];
+        let kept = [d.join("sub/.a.svg.tmp-x-0"), d.join("sub/.b.svg.tmp-1-0")];
+        for f in stale.iter().chain(&kept) {
+            std::fs::write(f, "x").unwrap();
+        }
+        let p = Prepared::new(&d, spec(true)).unwrap();
+        assert!(stale.iter().all(|f| !f.exists()));
+        assert!(kept.iter().all(|f| f.exists()), "not ours: kept");
+        drop(p);
+    }
+
+    #[test]
+    fn a_directory_another_run_writes_is_refused() {
+        let d = temp("lock");
+        let first = Prepared::new(&d, spec(false)).unwrap();
+        let err = Prepared::new(&d, spec(false)).unwrap_err();
+        assert_eq!(err.kind(), crate::ErrorKind::BadInput);
+        assert!(err.to_string().contains("another iaco-qdwa run"), "{err}");
+        first.write([("a.txt", &b"1"[..])]).unwrap();
+        // Released once the first run has written (or has ended).
+        Prepared::new(&d, spec(false)).unwrap();
     }
 
     #[test]

@@ -23,7 +23,6 @@
 //! parse or has another action set, a body of the wrong size, a bad checksum,
 //! a non-finite value.
 
-use std::io::Write;
 use std::path::Path;
 
 use rand::RngExt;
@@ -347,25 +346,10 @@ impl QTable {
         QTable::from_bytes(&bytes).map_err(|e| e.with_file(path))
     }
 
-    /// Writes the table atomically: to a temporary file beside `path`, then renamed.
+    /// Writes the table to `path` ([`crate::io::write_output_file`]: a
+    /// regular file or a new name, written atomically).
     pub fn save(&self, path: &Path) -> Result<()> {
-        let fail =
-            |e: std::io::Error| Error::failed(format!("cannot write Q-table: {e}")).with_file(path);
-        let name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "qtable".to_string());
-        let tmp = path.with_file_name(format!(".{name}.tmp{}", std::process::id()));
-        let result = (|| {
-            let mut f = std::fs::File::create(&tmp)?;
-            f.write_all(&self.to_bytes())?;
-            f.sync_all()?;
-            std::fs::rename(&tmp, path)
-        })();
-        if result.is_err() {
-            let _ = std::fs::remove_file(&tmp);
-        }
-        result.map_err(fail)
+        crate::io::write_output_file(path, &self.to_bytes())
     }
 }
 
