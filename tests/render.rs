@@ -988,3 +988,49 @@ fn cli_renders_a_real_navigate_run() {
         }
     }
 }
+
+/// `render results.json --figure convergence` draws the curves an
+/// `experiment static` keeps per map (`series.MAP-convergence`).
+#[test]
+fn the_convergence_curves_of_an_experiment_are_drawn() {
+    let dir = tmp("conv-exp");
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = bin()
+        .args([
+            "experiment",
+            "static",
+            "--runs",
+            "2",
+            "--jobs",
+            "1",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let results = dir.join("results.json");
+    let render = |extra: &[&str], out: &str| {
+        bin()
+            .arg("render")
+            .arg(&results)
+            .args(["--figure", "convergence"])
+            .args(extra)
+            .arg("--out")
+            .arg(dir.join(out))
+            .output()
+            .unwrap()
+    };
+    let o = render(&["--table", "static-simple"], "simple.svg");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let svg = std::fs::read_to_string(dir.join("simple.svg")).unwrap();
+    assert!(svg.contains("static-simple: best length per iteration"));
+    assert!(svg.contains("iaco (mean of 2 runs)"), "legend");
+    let o = render(&["--table", "table9"], "none.svg");
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("expected one of: static-complex, static-simple"),
+        "{err}"
+    );
+}

@@ -25,7 +25,8 @@ pub enum FigureKind {
     Speed,
     /// The animated HTML replay (runs; `.html` output).
     Replay,
-    /// Convergence curves (a convergence file, or `series.convergence` of results.json).
+    /// Convergence curves (a convergence file; or results.json: its `series.convergence`, else
+    /// the curves `experiment static` keeps per map, `series.MAP-convergence`, `--table MAP`).
     Convergence,
     /// A bar chart of one metric of a results table.
     Bars,
@@ -60,7 +61,8 @@ pub struct RenderArgs {
     /// Bars: the metric (default `length` when present, else the first one).
     #[arg(long, value_name = "NAME")]
     pub metric: Option<String>,
-    /// Bars: the table id of results.json (default: the first table).
+    /// Bars: the table id of results.json (default: the first table). Convergence of
+    /// results.json: the map whose curves to draw (`static-simple`; default: the first).
     #[arg(long, value_name = "ID")]
     pub table: Option<String>,
     /// Speed: more runs to draw on the same axes (repeatable), one colour each.
@@ -203,14 +205,27 @@ pub fn run(args: &RenderArgs) -> Result<bool, Error> {
             let band = args.band.map_or(c.band, band_of);
             render::render_convergence(&c.series, band, &c.title, fmt(format)).map_err(at_input)?
         }
-        (FigureKind::Convergence, RenderInput::Results(results)) => {
-            let value = results.series.get("convergence").ok_or_else(|| {
-                Error::bad_input(
-                    "the results hold no `series.convergence`, expected [{\"algorithm\", \"runs\"}]",
+        (FigureKind::Convergence, RenderInput::Results(results))
+            if !results.series.contains_key("convergence") =>
+        {
+            let (title, curves) = curve_summaries(results, args.table.as_deref())?;
+            if args.band.is_some_and(|b| b != BandArg::P10P90) {
+                return Err(Error::bad_input(
+                    "the results keep the 10-90 % band only, expected --band p10-p90 or none",
                 )
-                .with_file(&args.input)
-                .with_field("series.convergence")
-            })?;
+                .with_field("--band"));
+            }
+            render::convergence::render_curve_stats(
+                &curves,
+                Band::P10P90,
+                &title,
+                iaco_qdwa::experiment::static_planning::CONVERGENCE_Y_LABEL,
+                fmt(format),
+            )
+            .map_err(at_input)?
+        }
+        (FigureKind::Convergence, RenderInput::Results(results)) => {
+            let value = &results.series["convergence"];
             let series: Vec<ConvergenceSeries> = serde_json::from_value(value.clone())
                 .map_err(|e| {
                     Error::bad_input(format!(
@@ -233,7 +248,7 @@ pub fn run(args: &RenderArgs) -> Result<bool, Error> {
                 FigureKind::Map => "a navigation run or plan results",
                 FigureKind::Speed | FigureKind::Replay => "a navigation run",
                 FigureKind::Bars => "experiment results",
-                FigureKind::Convergence => "a convergence file or results with series.convergence",
+                FigureKind::Convergence => "a convergence file or experiment results",
             };
             return Err(figure_mismatch(f, input, expected));
         }
@@ -291,4 +306,117 @@ fn plan_figure(args: &RenderArgs, plans: &[render::PlanResult]) -> Result<PlanFi
         map,
         plans: plans.to_vec(),
     })
+}
+
+/// The convergence curves `experiment static` keeps in `results.json`:
+/// `series["MAP-convergence"]` = `{ALGORITHM: {"best_mean": [...],
+/// "best_p10": [...], "best_p90": [...]}}`, one value per iteration, `null`
+/// where no run had a path. Returns the figure's title and the curves.
+fn curve_summaries(
+    results: &iaco_qdwa::experiment::Results,
+    map: Option<&str>,
+) -> Result<
+    (
+        String,
+        Vec<(String, usize, render::convergence::CurveStats)>,
+    ),
+    Error,
+> {
+    let available: Vec<&str> = results
+        .series
+        .keys()
+        .filter_map(|k| k.strip_suffix("-convergence"))
+        .collect();
+    let field = |map: &str| format!("series.{map}-convergence");
+    let map = match map {
+        Some(m) if available.contains(&m) => m,
+        Some(m) => {
+            return Err(Error::bad_input(format!(
+                "the results hold no convergence curves of {m:?}, expected one of: {}",
+                if available.is_empty() {
+                    "(none)".to_string()
+                } else {
+                    available.join(", ")
+                }
+            ))
+            .with_field("--table"));
+        }
+        None => available.first().copied().ok_or_else(|| {
+            Error::bad_input(
+                "the results hold no convergence curves (`series.convergence` or \
+                 `series.MAP-convergence`), expected the results of `experiment static` or \
+                 `experiment paper`",
+            )
+            .with_field("series")
+        })?,
+    };
+    let bad = |what: String| Error::bad_input(what).with_field(field(map));
+    let serde_json::Value::Object(algorithms) = &results.series[&format!("{map}-convergence")]
+    else {
+        return Err(bad(
+            "is not an object, expected {ALGORITHM: {best_mean, best_p10, best_p90}}".into(),
+        ));
+    };
+    let mut curves = Vec::new();
+    for (algorithm, curve) in algorithms {
+        let column = |key: &str| -> Result<Vec<f64>, Error> {
+            let values = curve.get(key).and_then(|v| v.as_array()).ok_or_else(|| {
+                bad(format!(
+                    "{algorithm}: no array {key:?}, expected best_mean, best_p10, best_p90"
+                ))
+            })?;
+            values
+                .iter()
+                .map(|v| match v {
+                    serde_json::Value::Null => Ok(f64::NAN),
+                    v => v.as_f64().ok_or_else(|| {
+                        bad(format!("{algorithm}.{key}: {v} is not a number or null"))
+                    }),
+                })
+                .collect()
+        };
+        let (mean, p10, p90) = (
+            column("best_mean")?,
+            column("best_p10")?,
+            column("best_p90")?,
+        );
+        if mean.len() != p10.len() || mean.len() != p90.len() {
+            return Err(bad(format!(
+                "{algorithm}: best_mean, best_p10 and best_p90 have {}, {} and {} values, expected \
+                 one per iteration each",
+                mean.len(),
+                p10.len(),
+                p90.len()
+            )));
+        }
+        let mut stats = render::convergence::CurveStats {
+            iteration: Vec::new(),
+            mean: Vec::new(),
+            lower: Vec::new(),
+            upper: Vec::new(),
+        };
+        for (i, ((&m, &lo), &hi)) in mean.iter().zip(&p10).zip(&p90).enumerate() {
+            if m.is_finite() && lo.is_finite() && hi.is_finite() {
+                stats.iteration.push((i + 1) as f64);
+                stats.mean.push(m);
+                stats.lower.push(lo);
+                stats.upper.push(hi);
+            }
+        }
+        // A planner that never reached the goal has no curve (as in the
+        // experiment's own figure).
+        if !stats.iteration.is_empty() {
+            // The runs behind it: the row of the map's table.
+            let runs = results
+                .tables
+                .iter()
+                .filter(|t| t.scenario == map)
+                .flat_map(|t| &t.rows)
+                .find(|r| &r.algorithm == algorithm)
+                .map_or(results.runs, |r| r.n);
+            curves.push((algorithm.clone(), runs, stats));
+        }
+    }
+    let title = format!("{map}: best length per iteration (mean, 10-90% band)");
+    Ok((title, curves))
 }

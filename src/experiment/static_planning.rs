@@ -165,7 +165,7 @@ fn curve_of(runs: &[Vec<f64>]) -> Curve {
 
 /// The y axis of the convergence figure: the series are each iteration's
 /// best, not the best so far.
-const CONVERGENCE_Y_LABEL: &str = "best grid walk of the iteration (cells, before pruning)";
+pub const CONVERGENCE_Y_LABEL: &str = "best grid walk of the iteration (cells, before pruning)";
 
 /// Finite values as numbers, the rest as null (JSON has no infinity).
 fn json_series(v: &[f64]) -> serde_json::Value {

@@ -105,7 +105,8 @@ pub fn curve_stats(runs: &[Vec<f64>], band: Band) -> CurveStats {
 struct ConvergenceFigure<'a> {
     title: String,
     y_label: &'a str,
-    series: &'a [ConvergenceSeries],
+    /// Per curve: the algorithm and the number of runs behind it.
+    names: Vec<(String, usize)>,
     stats: Vec<CurveStats>,
     band: Band,
 }
@@ -117,13 +118,13 @@ const TITLE_H: u32 = 44;
 impl ConvergenceFigure<'_> {
     fn legend(&self) -> Vec<LegendEntry> {
         let mut e: Vec<LegendEntry> = self
-            .series
+            .names
             .iter()
             .enumerate()
-            .map(|(i, s)| {
+            .map(|(i, (algorithm, runs))| {
                 LegendEntry::new(
                     Symbol::Line(canvas::series_colour(i), 3, false),
-                    format!("{} (mean of {} runs)", s.algorithm, s.runs.len()),
+                    format!("{algorithm} (mean of {runs} runs)"),
                 )
             })
             .collect();
@@ -273,6 +274,60 @@ pub fn render_convergence_labelled(
             .with_field(format!("series[{i}].runs")));
         }
     }
+    let curves: Vec<(String, usize, CurveStats)> = series
+        .iter()
+        .map(|s| {
+            (
+                s.algorithm.clone(),
+                s.runs.len(),
+                curve_stats(&s.runs, band),
+            )
+        })
+        .collect();
+    render_curve_stats(&curves, band, title, y_label, format)
+}
+
+/// Convergence curves already reduced to their statistics (per curve: the
+/// algorithm, the number of runs, and [`CurveStats`] with the band `band`),
+/// as an experiment's `results.json` keeps them.
+pub fn render_curve_stats(
+    curves: &[(String, usize, CurveStats)],
+    band: Band,
+    title: &str,
+    y_label: &str,
+    format: Format,
+) -> Result<Vec<u8>> {
+    if curves.is_empty() {
+        return Err(
+            Error::bad_input("no convergence series, expected at least one").with_field("series"),
+        );
+    }
+    for (name, _, s) in curves {
+        let lens = [s.mean.len(), s.lower.len(), s.upper.len()];
+        if s.iteration.is_empty()
+            || lens.iter().any(|&n| n != s.iteration.len())
+            || s.iteration.len() > MAX_ITERATIONS
+        {
+            return Err(Error::bad_input(format!(
+                "algorithm {name:?} has no finite value or curves of unequal length, expected \
+                 best lengths"
+            ))
+            .with_field("series"));
+        }
+        let all = s
+            .iteration
+            .iter()
+            .chain(&s.mean)
+            .chain(&s.lower)
+            .chain(&s.upper);
+        if let Some(v) = all.copied().find(|v| !v.is_finite() || v.abs() > 1e12) {
+            return Err(Error::bad_input(format!(
+                "algorithm {name:?} has the value {}, expected finite lengths of at most 1e12",
+                crate::error::number(v)
+            ))
+            .with_field("series"));
+        }
+    }
     let fig = ConvergenceFigure {
         title: if title.is_empty() {
             "convergence: best length per iteration".to_string()
@@ -284,8 +339,8 @@ pub fn render_convergence_labelled(
         } else {
             y_label
         },
-        series,
-        stats: series.iter().map(|s| curve_stats(&s.runs, band)).collect(),
+        names: curves.iter().map(|(n, r, _)| (n.clone(), *r)).collect(),
+        stats: curves.iter().map(|(_, _, s)| s.clone()).collect(),
         band,
     };
     canvas::render(&fig, format)
