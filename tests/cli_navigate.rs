@@ -236,3 +236,41 @@ fn avoid_yield_reaches_the_goal_on_state_2_and_bad_values_exit_2() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--avoid") && err.contains("yield"), "{err}");
 }
+
+/// A Q-table trained with other bins is used as it is, with a note naming
+/// the axis that differs from the scenario's; one of the scenario's gets none.
+#[test]
+fn a_q_table_of_another_state_space_is_noted() {
+    let dir = std::env::temp_dir().join(format!("iaco-qdwa-qnote-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let train = |out: &str, extra: &[&str]| {
+        let o = bin()
+            .args(["train", "local-20x20", "--episodes", "1", "--out"])
+            .arg(dir.join(out))
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    train("own.bin", &[]);
+    train("other.bin", &["--set", "qdwa.bins=[4, 15, 8, 5, 5]"]);
+    let navigate = |table: &str| {
+        let o = bin()
+            .args(["navigate", "local-20x20", "--local", "qdwa", "--qtable"])
+            .arg(dir.join(table))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8(o.stderr).unwrap()
+    };
+    assert_eq!(navigate("own.bin"), "");
+    let note = navigate("other.bin");
+    assert!(
+        note.contains("the Q-table's state space is not the scenario's; the table's is used: goal distance 4 bins over [0, 8] (scenario: 8 over [0, 8])"),
+        "{note}"
+    );
+    assert!(
+        !note.contains("omega"),
+        "only the axis that differs: {note}"
+    );
+}

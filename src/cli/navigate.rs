@@ -125,8 +125,11 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         avoid: avoid_policy(&args.avoid)?,
         ..NavParams::default()
     })?;
+    let table = match &args.qtable {
+        Some(path) => Some(load_table(path, &scenario)?),
+        None => None,
+    };
     let episode = if args.global == "straight" {
-        let table = args.qtable.as_deref().map(QTable::load).transpose()?;
         let mode = if table.is_some() {
             QdwaMode::Frozen
         } else {
@@ -138,8 +141,8 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         let kind: PlannerKind = args.global.parse().map_err(|e: Error| {
             Error::bad_input(format!("{}, or straight", e.message())).with_field("--global")
         })?;
-        let setup = match &args.qtable {
-            Some(path) => QdwaSetup::Frozen(QTable::load(path)?),
+        let setup = match table {
+            Some(table) => QdwaSetup::Frozen(table),
             None => QdwaSetup::Train(args.train_episodes),
         };
         run_combo(
@@ -278,4 +281,47 @@ fn summary(e: &Episode, avoid: &str) -> String {
     );
     let _ = writeln!(s, "  compute         {:.2} ms", m.compute_ms);
     s
+}
+
+/// Loads `--qtable`. The file carries its own state space, which QDWA then
+/// uses; when it is not the one the scenario's `[qdwa]` and `[robot]`
+/// sections give (a table trained with other bins, ranges or robot speeds)
+/// a note on stderr says so, axis by axis.
+fn load_table(
+    path: &std::path::Path,
+    scenario: &iaco_qdwa::scenario::Scenario,
+) -> Result<QTable, Error> {
+    let table = QTable::load(path)?;
+    let robot = &scenario.spec.robot;
+    let own = iaco_qdwa::local::state::StateSpace::new(
+        &scenario.spec.qdwa,
+        robot.min_speed,
+        robot.max_speed,
+        robot.max_yaw_rate,
+    )?;
+    let names = ["goal distance", "heading error", "clearance", "v", "omega"];
+    let differ: Vec<String> = names
+        .iter()
+        .zip(table.space().axes().iter().zip(own.axes()))
+        .filter(|(_, (a, b))| *a != b)
+        .map(|(name, (a, b))| {
+            format!(
+                "{name} {} bins over [{}, {}] (scenario: {} over [{}, {}])",
+                a.bins,
+                iaco_qdwa::error::number(a.min),
+                iaco_qdwa::error::number(a.max),
+                b.bins,
+                iaco_qdwa::error::number(b.min),
+                iaco_qdwa::error::number(b.max)
+            )
+        })
+        .collect();
+    if !differ.is_empty() {
+        super::note(&format!(
+            "note: {}: the Q-table's state space is not the scenario's; the table's is used: {}",
+            path.display(),
+            differ.join("; ")
+        ));
+    }
+    Ok(table)
 }
