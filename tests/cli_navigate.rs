@@ -274,3 +274,40 @@ fn a_q_table_of_another_state_space_is_noted() {
         "only the axis that differs: {note}"
     );
 }
+
+/// The demo says which `navigate` command is the same run, and it is: the
+/// records agree in everything but the compute time.
+#[test]
+fn the_demo_is_the_navigate_run_it_names() {
+    let dir = std::env::temp_dir().join(format!("iaco-qdwa-demo-same-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let demo = bin().current_dir(&dir).output().unwrap();
+    assert!(
+        demo.status.success(),
+        "{}",
+        String::from_utf8_lossy(&demo.stderr)
+    );
+    let text = String::from_utf8(demo.stdout).unwrap();
+    let command = text
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("the same run: iaco-qdwa "))
+        .unwrap_or_else(|| panic!("no 'the same run' line in {text}"));
+    let nav = bin()
+        .args(command.split_whitespace())
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(
+        nav.status.success(),
+        "{}",
+        String::from_utf8_lossy(&nav.stderr)
+    );
+    let strip = |bytes: &[u8]| {
+        let mut v: serde_json::Value = serde_json::from_slice(bytes).unwrap();
+        v.as_object_mut().unwrap().remove("compute_ms");
+        v
+    };
+    let recorded = std::fs::read(dir.join("out/run.json")).unwrap();
+    assert_eq!(strip(&recorded), strip(&nav.stdout));
+}

@@ -584,7 +584,7 @@ fn replay_is_self_contained_and_embeds_the_run() {
     }
     // The embedded JSON is the run.
     let start = html
-        .find("<script type=\"application/json\" id=\"run-data\">")
+        .find("<script type=\"application/json\" id=\"run-data\"")
         .unwrap();
     let body = &html[start..];
     let json = &body[body.find('>').unwrap() + 1..body.find("</script>").unwrap()];

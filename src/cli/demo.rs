@@ -10,7 +10,7 @@
 use std::path::Path;
 
 use iaco_qdwa::Error;
-use iaco_qdwa::combos::{COMBOS, QdwaSetup, RefineParams, classify, run_combo};
+use iaco_qdwa::combos::{COMBOS, QdwaSetup, RefineParams, run_combo};
 use iaco_qdwa::experiment::dynamic::run_file;
 use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
 use iaco_qdwa::nav::Navigator;
@@ -61,40 +61,19 @@ pub fn run(force: bool) -> Result<bool, Error> {
         ("demo.html", replay.as_bytes()),
         ("run.json", record.as_bytes()),
     ])?;
-    let m = &e.metrics;
     let mut text = format!(
         "iaco-qdwa demo: {} on {} (Section 5.3, State 1), seed {SEED}\n",
         combo.name(),
         scenario.name
     );
-    text += &format!("  outcome         {}", e.outcome.name());
-    if let Some(cause) = classify(&scenario, e) {
-        text += &format!(" ({})", cause.name());
-    }
-    text += "\n";
-    text += &match m.time_to_goal_s {
-        Some(t) => format!("  time to goal    {t:.1} s\n"),
-        None => format!(
-            "  time            {:.1} s\n",
-            e.trace.t.last().copied().unwrap_or(0.0)
-        ),
-    };
-    text += &format!("  path travelled  {:.2} m\n", m.path_length_m);
-    text += &format!(
-        "  global path     {:.2} m, {} waypoints\n",
-        m.global_path_length_m,
-        e.global_path.len()
-    );
-    text += &format!(
-        "  steps           {} ({} avoiding unknown obstacles)\n",
-        m.steps, m.avoid_steps
-    );
-    text += &format!(
-        "  compute         {:.1} ms (QDWA training {} episodes, {:.0} ms)\n",
-        m.compute_ms, run.train_episodes, run.train_ms
-    );
-    text += &super::known_future_line(&scenario, e, &nav);
+    let training = (run.train_episodes > 0).then_some((run.train_episodes, run.train_ms));
+    text += &super::episode_summary(&scenario, e, &nav, training);
     text += "  wrote out/run.json, out/demo.svg, out/demo-speed.svg, out/demo.html\n";
+    text += &format!(
+        "  the same run: iaco-qdwa navigate {SCENARIO} --global {} --local {} --seed {SEED}\n",
+        combo.global.name(),
+        combo.local.name()
+    );
     text += "  more: iaco-qdwa --help; iaco-qdwa experiment paper\n";
     super::out(&text)?;
     Ok(true)

@@ -142,10 +142,10 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
         super::out(&format!("{json}\n"))?;
     } else {
         let mut text = format!(
-            "experiment {}: {} table(s), {} run(s) each, seed {}, {:.1} s wall time\n",
+            "experiment {}: {} table(s), {}, seed {}, {:.1} s wall time\n",
             args.name,
             output.results.tables.len(),
-            output.results.runs,
+            runs_text(&output.results),
             args.seed,
             started.elapsed().as_secs_f64()
         );
@@ -155,14 +155,89 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
                 output.results.overrides.join(", ")
             );
         }
+        text += &headlines(&output.results);
         text += &format!(
-            "wrote {}/results.json, report.md and {} figure/data file(s)\n",
+            "wrote {}/results.json, report.md (the claims of the paper checked, every table \
+             beside the paper's numbers) and {} figure/data file(s)\n",
             out_dir.display(),
             output.files.len()
         );
         super::out(&text)?;
     }
     Ok(true)
+}
+
+/// How many runs the rows hold: `30 runs per row`, or per count the tables
+/// (`50 runs per row in table3, table4; 30 in the others`).
+fn runs_text(results: &experiment::Results) -> String {
+    let mut by_n: std::collections::BTreeMap<usize, Vec<&str>> = Default::default();
+    for t in &results.tables {
+        for n in t
+            .rows
+            .iter()
+            .map(|r| r.n)
+            .collect::<std::collections::BTreeSet<_>>()
+        {
+            by_n.entry(n).or_default().push(&t.id);
+        }
+    }
+    let plural = |n: usize| if n == 1 { "run" } else { "runs" };
+    match by_n.len() {
+        0 => "no rows".to_string(),
+        1 => {
+            let n = *by_n.keys().next().unwrap_or(&0);
+            format!("{n} {} per row", plural(n))
+        }
+        _ => {
+            // The most common count last, as "the others".
+            let mut counts: Vec<(usize, Vec<&str>)> = by_n.into_iter().collect();
+            counts.sort_by_key(|(n, ids)| (ids.len(), std::cmp::Reverse(*n)));
+            let (common, _) = counts.pop().unwrap_or((0, Vec::new()));
+            let named: Vec<String> = counts
+                .iter()
+                .map(|(n, ids)| format!("{n} {} per row in {}", plural(*n), ids.join(", ")))
+                .collect();
+            format!("{}; {common} in the others", named.join("; "))
+        }
+    }
+}
+
+/// One line per table: each row's successes out of its runs and, where the
+/// row has it, the mean path length or time to goal.
+fn headlines(results: &experiment::Results) -> String {
+    let width = results.tables.iter().map(|t| t.id.len()).max().unwrap_or(0);
+    let mut text = String::new();
+    for t in &results.tables {
+        let rows: Vec<String> = t
+            .rows
+            .iter()
+            .map(|r| {
+                let ok = (r.success_rate * r.n as f64).round() as usize;
+                let metric = ["length", "time_to_goal_s"]
+                    .iter()
+                    .find_map(|m| r.metrics.get(*m).map(|s| (m, s.mean)));
+                match metric {
+                    Some((&"length", mean)) => {
+                        format!(
+                            "{} {ok}/{} (length {})",
+                            r.algorithm,
+                            r.n,
+                            experiment::fmt_num(mean)
+                        )
+                    }
+                    Some((_, mean)) => format!(
+                        "{} {ok}/{} (time to goal {} s)",
+                        r.algorithm,
+                        r.n,
+                        experiment::fmt_num(mean)
+                    ),
+                    None => format!("{} {ok}/{}", r.algorithm, r.n),
+                }
+            })
+            .collect();
+        text += &format!("  {:width$}  {}\n", t.id, rows.join(", "));
+    }
+    text
 }
 
 /// A bar chart with 95% CI error bars for every metric of every table, as
@@ -183,4 +258,47 @@ fn bar_charts(results: &experiment::Results) -> Result<Vec<experiment::OutputFil
         }
     }
     Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn results(counts: &[(&str, usize)]) -> experiment::Results {
+        let tables: Vec<serde_json::Value> = counts
+            .iter()
+            .map(|(id, n)| {
+                serde_json::json!({"id": id, "title": id, "scenario": "s", "notes": [],
+                    "rows": [{"algorithm": "iaco", "n": n, "metrics": {
+                        "length": {"mean": 31.25, "std": 0.1, "ci95": [31.2, 31.3], "median": 31.25, "n": n}},
+                        "success_rate": 1.0, "success_ci95": [0.9, 1.0], "failures": 0, "paper": {}}]})
+            })
+            .collect();
+        serde_json::from_value(
+            serde_json::json!({"experiment": "paper", "seed": 1, "runs": 30,
+            "tables": tables, "series": {}, "overrides": []}),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn the_run_counts_are_said_per_table_when_they_differ() {
+        assert_eq!(
+            runs_text(&results(&[("a", 30), ("b", 30)])),
+            "30 runs per row"
+        );
+        assert_eq!(
+            runs_text(&results(&[
+                ("table3", 50),
+                ("table4", 50),
+                ("t6", 30),
+                ("t7", 30),
+                ("t8", 30)
+            ])),
+            "50 runs per row in table3, table4; 30 in the others"
+        );
+        assert!(
+            headlines(&results(&[("table3", 50)])).contains("table3  iaco 50/50 (length 31.250)")
+        );
+    }
 }

@@ -137,3 +137,83 @@ pub fn known_future_line(
         known_future_text(scenario, &e.global_path, nav)
     )
 }
+
+/// The summary of one episode that `navigate` and the demo print below
+/// their first line: outcome (with the failure's cause), time, path
+/// lengths, steps, compute time (and QDWA's training, `(episodes, ms)`,
+/// when it ran), the route's clearance and the known-future yardstick.
+pub fn episode_summary(
+    scenario: &iaco_qdwa::scenario::Scenario,
+    e: &iaco_qdwa::nav::Episode,
+    nav: &iaco_qdwa::nav::Navigator,
+    training: Option<(usize, f64)>,
+) -> String {
+    let m = &e.metrics;
+    let mut s = format!("  outcome         {}", e.outcome.name());
+    if let Some(cause) = iaco_qdwa::combos::classify(scenario, e) {
+        s += &format!(" ({})", cause.name());
+    }
+    s += "\n";
+    s += &match m.time_to_goal_s {
+        Some(t) => format!("  time to goal    {t:.1} s\n"),
+        None => format!(
+            "  time to goal    - (ended at {:.1} s)\n",
+            e.trace.t.last().copied().unwrap_or(0.0)
+        ),
+    };
+    s += &format!("  path travelled  {:.2} m\n", m.path_length_m);
+    s += &format!(
+        "  global path     {:.2} m, {} waypoints\n",
+        m.global_path_length_m,
+        e.global_path.len()
+    );
+    s += &format!(
+        "  steps           {} ({} in avoid mode)\n",
+        m.steps, m.avoid_steps
+    );
+    s += &match training {
+        Some((episodes, ms)) => format!(
+            "  compute         {:.1} ms (and QDWA training before the run: {episodes} episodes, {ms:.0} ms)\n",
+            m.compute_ms
+        ),
+        None => format!("  compute         {:.1} ms\n", m.compute_ms),
+    };
+    s += &route_clearance_line(scenario, e);
+    s += &known_future_line(scenario, e, nav);
+    s
+}
+
+/// The tracked route's least clearance from the known walls, with a warning
+/// when it is not more than the robot radius: the disc cannot follow such a
+/// route without touching (a map drawn for grid planners, with passages one
+/// cell wide, as `static-complex`). Empty without a route.
+fn route_clearance_line(
+    scenario: &iaco_qdwa::scenario::Scenario,
+    e: &iaco_qdwa::nav::Episode,
+) -> String {
+    if e.global_path.len() < 2 {
+        return String::new();
+    }
+    let radius = scenario.spec.robot.radius;
+    let limit = radius + 1.0;
+    let least = e
+        .global_path
+        .windows(2)
+        .map(|w| iaco_qdwa::grid::clearance::segment_clearance(&scenario.known, w[0], w[1], limit))
+        .fold(limit, f64::min);
+    let shown = if least >= limit {
+        format!("more than {limit:.2} m")
+    } else {
+        format!("{least:.2} m")
+    };
+    // Touching a blocked square is a collision (cells are closed squares).
+    let warning = if least <= radius + 1e-9 {
+        format!(
+            "; not more than the robot radius {radius} m: the disc cannot follow this route \
+             without touching a wall"
+        )
+    } else {
+        String::new()
+    };
+    format!("  route clearance {shown} from the known walls{warning}\n")
+}

@@ -23,7 +23,7 @@ use iaco_qdwa::global::PlannerKind;
 use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
 use iaco_qdwa::local::qdwa::Mode as QdwaMode;
 use iaco_qdwa::local::qtable::QTable;
-use iaco_qdwa::nav::{AvoidPolicy, Episode, NavParams, Navigator, StraightLine};
+use iaco_qdwa::nav::{AvoidPolicy, NavParams, Navigator, StraightLine};
 use iaco_qdwa::render::{Format, render_run_map, render_speed, replay_html};
 use iaco_qdwa::scenario::overrides::{self, Override};
 use iaco_qdwa::sim::Outcome;
@@ -129,14 +129,17 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         Some(path) => Some(load_table(path, &scenario)?),
         None => None,
     };
-    let episode = if args.global == "straight" {
+    let (episode, training) = if args.global == "straight" {
         let mode = if table.is_some() {
             QdwaMode::Frozen
         } else {
             QdwaMode::Learning
         };
         let local = local_planner_in(local, &scenario, table, mode, args.seed)?;
-        nav.run(&scenario, Box::new(StraightLine), local, args.seed)?
+        (
+            nav.run(&scenario, Box::new(StraightLine), local, args.seed)?,
+            None,
+        )
     } else {
         let kind: PlannerKind = args.global.parse().map_err(|e: Error| {
             Error::bad_input(format!("{}, or straight", e.message())).with_field("--global")
@@ -145,15 +148,16 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
             Some(table) => QdwaSetup::Frozen(table),
             None => QdwaSetup::Train(args.train_episodes),
         };
-        run_combo(
+        let run = run_combo(
             &scenario,
             Combo::new(kind, local),
             args.seed,
             &setup,
             &nav,
             &RefineParams::default(),
-        )?
-        .episode
+        )?;
+        let training = (run.train_episodes > 0).then_some((run.train_episodes, run.train_ms));
+        (run.episode, training)
     };
     // The run file: every field of DESIGN.md's `navigate --json` object plus the
     // map, unknown cells, sensing range, start, goal and collision point, so a
@@ -184,44 +188,24 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
     let text = if args.json {
         json()? + "\n"
     } else {
-        summary(&episode, &args.avoid)
-            + &route_clearance_line(&scenario, &episode)
-            + &super::known_future_line(&scenario, &episode, &nav)
+        format!(
+            "{} with {}+{} (seed {}, avoid {}): {}\n",
+            episode.scenario,
+            episode.global,
+            episode.local,
+            episode.seed,
+            args.avoid,
+            episode.outcome.name()
+        ) + &super::episode_summary(&scenario, &episode, &nav, training)
+            + &args.out.as_ref().map_or(String::new(), |dir| {
+                format!(
+                    "  wrote {}/run.json, map.svg, map.png, speed.svg, replay.html\n",
+                    dir.display()
+                )
+            })
     };
     super::out(&text)?;
     Ok(episode.outcome != Outcome::NoPath)
-}
-
-/// The tracked route's least clearance from the known walls, with a warning
-/// when it is not more than the robot radius: the disc cannot follow such a
-/// route without touching (a map drawn for grid planners, with passages one
-/// cell wide, as `static-complex`). Empty without a route.
-fn route_clearance_line(scenario: &iaco_qdwa::scenario::Scenario, e: &Episode) -> String {
-    if e.global_path.len() < 2 {
-        return String::new();
-    }
-    let radius = scenario.spec.robot.radius;
-    let limit = radius + 1.0;
-    let least = e
-        .global_path
-        .windows(2)
-        .map(|w| iaco_qdwa::grid::clearance::segment_clearance(&scenario.known, w[0], w[1], limit))
-        .fold(limit, f64::min);
-    let shown = if least >= limit {
-        format!("more than {limit:.2} m")
-    } else {
-        format!("{least:.2} m")
-    };
-    // Touching a blocked square is a collision (cells are closed squares).
-    let warning = if least <= radius + 1e-9 {
-        format!(
-            "; not more than the robot radius {radius} m: the disc cannot follow this route \
-             without touching a wall"
-        )
-    } else {
-        String::new()
-    };
-    format!("  route clearance {shown} from the known walls{warning}\n")
 }
 
 /// The time-independent arguments recorded in the output manifest.
@@ -248,39 +232,6 @@ fn manifest_args(args: &NavigateArgs, overrides: &[Override]) -> Vec<String> {
         ]),
     }
     v
-}
-
-fn summary(e: &Episode, avoid: &str) -> String {
-    use std::fmt::Write as _;
-    let m = &e.metrics;
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "{} with {}+{} (seed {}, avoid {avoid}): {}",
-        e.scenario,
-        e.global,
-        e.local,
-        e.seed,
-        e.outcome.name()
-    );
-    let _ = match m.time_to_goal_s {
-        Some(t) => writeln!(s, "  time to goal    {t:.1} s"),
-        None => writeln!(s, "  time to goal    -"),
-    };
-    let _ = writeln!(s, "  path length     {:.2} m", m.path_length_m);
-    let _ = writeln!(
-        s,
-        "  global path     {:.2} m, {} waypoints",
-        m.global_path_length_m,
-        e.global_path.len()
-    );
-    let _ = writeln!(
-        s,
-        "  steps           {} ({} in avoid mode)",
-        m.steps, m.avoid_steps
-    );
-    let _ = writeln!(s, "  compute         {:.2} ms", m.compute_ms);
-    s
 }
 
 /// Loads `--qtable`. The file carries its own state space, which QDWA then

@@ -508,8 +508,15 @@ pub fn claims(rows: &[Row]) -> Vec<String> {
                     } else {
                         "does not hold (not shorter)"
                     };
+                    let change = if pct > 0.0 {
+                        format!("{pct:.1}% shorter")
+                    } else if pct < 0.0 {
+                        format!("{:.1}% longer", -pct)
+                    } else {
+                        "the same length".to_string()
+                    };
                     notes.push(format!(
-                        "Paper: IACO-QDWA path {lo}-{hi}% shorter than {}. Ours, {what}: {} vs {} m, {pct:+.1}% shorter: {verdict}.",
+                        "Paper: IACO-QDWA path {lo}-{hi}% shorter than {}. Ours, {what}: {} vs {} m, {change}: {verdict}.",
                         other.algorithm.to_uppercase(),
                         fmt_num(b),
                         fmt_num(a)

@@ -441,21 +441,30 @@ pub fn fmt_num(v: f64) -> String {
 }
 
 /// A markdown table of `table` with the given metrics: mean ± std [95% CI], the
-/// paper's value beside each where one survives, and the success rate.
+/// paper's value beside each where one survives (a column only for the
+/// metrics the paper gives for some row), and the success rate.
 pub fn table_markdown(table: &Table, metrics: &[&str]) -> String {
     let mut out = String::new();
     out.push_str(&format!(
-        "### {}\n\nScenario `{}`.\n\n",
+        "### {}\n\nScenario `{}`. Success: rate [Wilson 95% interval]; each metric: \
+         mean ± std [Student's t 95% interval of the mean], over the runs that define it.\n\n",
         table.title, table.scenario
     ));
+    let has_paper: Vec<bool> = metrics
+        .iter()
+        .map(|m| table.rows.iter().any(|r| r.paper.contains_key(*m)))
+        .collect();
     out.push_str("| algorithm | n | success |");
-    for m in metrics {
-        out.push_str(&format!(" {m} (ours) | {m} (paper) |"));
+    for (m, &p) in metrics.iter().zip(&has_paper) {
+        out.push_str(&format!(" {m} (ours) |"));
+        if p {
+            out.push_str(&format!(" {m} (paper) |"));
+        }
     }
     out.push('\n');
     out.push_str("|---|---|---|");
-    for _ in metrics {
-        out.push_str("---|---|");
+    for &p in &has_paper {
+        out.push_str(if p { "---|---|" } else { "---|" });
     }
     out.push('\n');
     for row in &table.rows {
@@ -467,7 +476,7 @@ pub fn table_markdown(table: &Table, metrics: &[&str]) -> String {
             100.0 * row.success_ci95[0],
             100.0 * row.success_ci95[1]
         ));
-        for m in metrics {
+        for (m, &p) in metrics.iter().zip(&has_paper) {
             match row.metrics.get(*m) {
                 Some(s) => out.push_str(&format!(
                     " {} ± {} [{}, {}] |",
@@ -480,7 +489,8 @@ pub fn table_markdown(table: &Table, metrics: &[&str]) -> String {
             }
             match row.paper.get(*m) {
                 Some(v) => out.push_str(&format!(" {} |", fmt_num(*v))),
-                None => out.push_str(" |"),
+                None if p => out.push_str(" |"),
+                None => {}
             }
         }
         out.push('\n');

@@ -27,6 +27,22 @@ pub fn metric_unit(metric: &str) -> &'static str {
     }
 }
 
+/// The axis label of a metric: its name in words with its unit
+/// (`time_to_goal_s` is "time to goal (s)"); an unknown metric as named.
+pub fn metric_label(metric: &str) -> String {
+    let words = match metric {
+        "time_to_goal_s" => "time to goal",
+        "path_length_m" => "path length",
+        "compute_ms" => "compute time",
+        "time_ms" => "planning time",
+        "iterations" => "iterations to converge",
+        "turns" => "turns",
+        "length" => "length",
+        other => return other.to_string(),
+    };
+    format!("{words} ({})", metric_unit(metric))
+}
+
 /// One bar.
 #[derive(Debug, Clone, PartialEq)]
 struct Bar {
@@ -42,6 +58,9 @@ struct BarFigure {
     subtitle: String,
     metric: String,
     bars: Vec<Bar>,
+    /// Each bar's label says its `n` (the bars' counts differ); otherwise
+    /// the subtitle says it once.
+    label_n: bool,
 }
 
 const SLOT: u32 = 110;
@@ -132,12 +151,7 @@ impl Figure for BarFigure {
             }
         };
         let fy = move |v: &f64| tick_label(*v, ystep);
-        let unit = metric_unit(&self.metric);
-        let ydesc = if unit.is_empty() {
-            self.metric.clone()
-        } else {
-            format!("{} ({unit})", self.metric)
-        };
+        let ydesc = metric_label(&self.metric);
         chart
             .configure_mesh()
             .disable_x_mesh()
@@ -165,12 +179,22 @@ impl Figure for BarFigure {
                         PathElement::new(vec![(x + 0.4, l), (x + 0.6, l)], s),
                         PathElement::new(vec![(x + 0.4, h), (x + 0.6, h)], s),
                     ])?;
-                    let (px, py) = chart.backend_coord(&(x + 0.5, h.max(m)));
-                    root.draw(&Text::new(
-                        format!("{} (n={})", short(m), b.n),
-                        (px, py - 6),
-                        canvas::font(TICK_PX - 2.0).pos(Pos::new(HPos::Center, VPos::Bottom)),
-                    ))?;
+                    // Above the error bar and the paper's diamond, whichever is higher.
+                    let top = b.paper.map_or(h.max(m), |p| p.max(h).max(m));
+                    let (px, py) = chart.backend_coord(&(x + 0.5, top));
+                    let lift = if b.paper.is_some_and(|p| p >= h.max(m)) {
+                        10
+                    } else {
+                        0
+                    };
+                    let style =
+                        canvas::font(TICK_PX - 2.0).pos(Pos::new(HPos::Center, VPos::Bottom));
+                    let mut y = py - 6 - lift;
+                    if self.label_n {
+                        root.draw(&Text::new(format!("n={}", b.n), (px, y), style.clone()))?;
+                        y -= (TICK_PX - 2.0) as i32 + 2;
+                    }
+                    root.draw(&Text::new(short(m), (px, y), style))?;
                 }
                 None => {
                     let (px, py) = chart.backend_coord(&(x + 0.5, 0.0f64.max(lo)));
@@ -251,6 +275,17 @@ pub fn render_bars(table: &Table, metric: &str, format: Format) -> Result<Vec<u8
             n: r.metrics.get(metric).map_or(0, |s| s.n),
         })
         .collect();
+    let bars: Vec<Bar> = bars;
+    let counts: std::collections::BTreeSet<usize> = bars
+        .iter()
+        .filter(|b| b.value.is_some())
+        .map(|b| b.n)
+        .collect();
+    let label_n = counts.len() > 1;
+    let runs = match counts.iter().next() {
+        Some(n) if !label_n => format!(" ({n} per bar)"),
+        _ => String::new(),
+    };
     let fig = BarFigure {
         title: if table.title.is_empty() {
             table.id.clone()
@@ -258,11 +293,12 @@ pub fn render_bars(table: &Table, metric: &str, format: Format) -> Result<Vec<u8
             table.title.clone()
         },
         subtitle: format!(
-            "{metric} on scenario {}: mean and 95% CI over runs",
+            "{metric} on scenario {}: mean and 95% CI over runs{runs}",
             table.scenario
         ),
         metric: metric.to_string(),
         bars,
+        label_n,
     };
     canvas::render(&fig, format)
 }
