@@ -11,7 +11,18 @@ use iaco_qdwa::{Error, ErrorKind};
 
 /// Mobile-robot navigation on occupancy grids: ACO/IACO, DWA/QDWA and their hybrid.
 #[derive(Debug, Parser)]
-#[command(name = "iaco-qdwa", version, about, long_about = None, args_conflicts_with_subcommands = true)]
+#[command(
+    name = "iaco-qdwa",
+    version,
+    about,
+    long_about = None,
+    args_conflicts_with_subcommands = true,
+    after_help = "With no command: the demo, IACO-QDWA on dynamic-state1 (State 1), its summary on \
+                  stdout and its files under out/.\n\
+                  Exit status: 0 done (a collision or timeout is a result), 1 the run failed (no \
+                  path, an output not written), 2 bad input.\n\
+                  Docs: README.md and docs/cli.md in the repository."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,

@@ -29,7 +29,7 @@ pub struct ExperimentArgs {
     /// Output directory (default out/NAME).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Print results.json on stdout instead of the report summary.
+    /// Print results.json on stdout (one line) instead of the per-table summary.
     #[arg(long)]
     pub json: bool,
     /// `--set SECTION.KEY=VALUE` (repeatable).
