@@ -1034,3 +1034,41 @@ fn the_convergence_curves_of_an_experiment_are_drawn() {
         "{err}"
     );
 }
+
+/// Options a figure does not read are refused, naming the option; a
+/// byte-order mark at the start of an input is not content.
+#[test]
+fn options_the_figure_does_not_read_are_refused_and_a_bom_is_skipped() {
+    let run_path = tmp("opts-run.json");
+    let json = serde_json::to_string(&run()).unwrap();
+    std::fs::write(&run_path, format!("\u{feff}{json}")).unwrap();
+    let out = tmp("opts.svg");
+    let o = bin()
+        .arg("render")
+        .arg(&run_path)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for (option, value) in [
+        ("--metric", "length"),
+        ("--table", "table3"),
+        ("--band", "std"),
+        ("--map", "x.map"),
+    ] {
+        let o = bin()
+            .arg("render")
+            .arg(&run_path)
+            .args([option, value, "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{option}: {err}");
+        assert!(
+            err.contains(&format!("{option}: applies to")) && err.contains("not to figure map"),
+            "{err}"
+        );
+    }
+}

@@ -128,18 +128,49 @@ pub fn run(args: &RenderArgs) -> Result<bool, Error> {
         (None, _, RenderInput::Results(_)) => FigureKind::Bars,
         (None, _, RenderInput::Convergence(_)) => FigureKind::Convergence,
     };
+    // An option the figure does not read is a mistake worth saying.
+    let figure_name = format!("{figure:?}").to_lowercase();
+    let unused = |given: bool, option: &str, applies: &str| -> Result<(), Error> {
+        if given {
+            return Err(Error::bad_input(format!(
+                "applies to {applies} only, not to figure {figure_name}"
+            ))
+            .with_field(option.to_string()));
+        }
+        Ok(())
+    };
+    unused(
+        args.metric.is_some() && figure != FigureKind::Bars,
+        "--metric",
+        "the bars of results",
+    )?;
+    unused(
+        args.table.is_some() && !matches!(figure, FigureKind::Bars | FigureKind::Convergence),
+        "--table",
+        "the bars and convergence curves of results",
+    )?;
+    unused(
+        args.band.is_some() && figure != FigureKind::Convergence,
+        "--band",
+        "convergence curves",
+    )?;
+    unused(
+        args.map.is_some() && !matches!(input, RenderInput::Plans(_)),
+        "--map",
+        "plan results (plan --json lines)",
+    )?;
     let format = match (&out, figure) {
         (Output::Html, FigureKind::Replay) => None,
         (Output::Figure(f), FigureKind::Replay) => {
             return Err(Error::bad_input(format!(
-                "the replay is an HTML page, but --out is a .{} file; expected --out FILE.html",
+                "the replay is an HTML page, not a .{} file; expected --out FILE.html",
                 if *f == Format::Svg { "svg" } else { "png" }
             ))
             .with_field("--out"));
         }
         (Output::Html, other) => {
             return Err(Error::bad_input(format!(
-                "--out is .html, which only the replay is; expected .svg or .png for figure {}",
+                "an .html file is the replay only; expected .svg or .png for figure {}",
                 format!("{other:?}").to_lowercase()
             ))
             .with_field("--out"));

@@ -46,10 +46,15 @@ pub fn load_map(path: &Path, opts: &MapLoadOptions) -> Result<Grid> {
     }
 }
 
-/// Reads a whole text file; a missing file, one that is not UTF-8, a
-/// directory, device, FIFO or socket, or a file over [`MAX_FILE_BYTES`] is bad input.
+/// Reads a whole text file, without a leading UTF-8 byte-order mark; a
+/// missing file, one that is not UTF-8, a directory, device, FIFO or socket,
+/// or a file over [`MAX_FILE_BYTES`] is bad input.
 pub fn read_text(path: &Path) -> Result<String> {
-    let bytes = read_bytes(path)?;
+    let mut bytes = read_bytes(path)?;
+    // A byte-order mark (some Windows editors write one) is not content.
+    if bytes.starts_with(b"\xEF\xBB\xBF") {
+        bytes.drain(..3);
+    }
     String::from_utf8(bytes).map_err(|e| {
         let at = e.utf8_error().valid_up_to();
         let line = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;

@@ -830,19 +830,71 @@ fn plan_scene(fig: &PlanFigure) -> Result<Scene> {
     })
 }
 
+/// Most rectangles of blocked cells an SVG map figure draws (about 80 bytes
+/// each in the file): a larger map (a big random one; runs of cells in a row
+/// are merged) is refused for SVG, and drawn as PNG instead.
+pub const MAX_SVG_CELL_RUNS: usize = 1_000_000;
+
+/// Refuses an SVG of a map whose blocked cells need more than
+/// [`MAX_SVG_CELL_RUNS`] rectangles.
+fn check_svg_size(scene: &Scene, format: Format) -> Result<()> {
+    let Some(map) = &scene.map else {
+        return Ok(());
+    };
+    if format != Format::Svg {
+        return Ok(());
+    }
+    let runs = cell_runs(map, |x, y| map.is_blocked(x, y)).len();
+    if runs > MAX_SVG_CELL_RUNS {
+        return Err(crate::Error::bad_input(format!(
+            "the map's blocked cells need {runs} rectangles in an SVG (about {} MB), expected at \
+             most {MAX_SVG_CELL_RUNS}: draw it as .png instead",
+            runs * 80 / 1_000_000
+        ))
+        .with_field("map"));
+    }
+    Ok(())
+}
+
 /// The map figure of a navigation run (axes in metres).
 pub fn render_run_map(run: &RunFile, format: Format) -> Result<Vec<u8>> {
-    canvas::render(&run_scene(run)?, format)
+    let scene = run_scene(run)?;
+    check_svg_size(&scene, format)?;
+    canvas::render(&scene, format)
 }
 
 /// The map figure of one or more plan results on their map (axes in cells).
 pub fn render_plan_map(fig: &PlanFigure, format: Format) -> Result<Vec<u8>> {
-    canvas::render(&plan_scene(fig)?, format)
+    let scene = plan_scene(fig)?;
+    check_svg_size(&scene, format)?;
+    canvas::render(&scene, format)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_svg_of_too_many_cells_is_refused_a_png_is_not() {
+        // A checkerboard: every blocked cell its own rectangle.
+        let side = 1500;
+        let mut grid = crate::grid::Grid::new(side, side).unwrap();
+        for y in 0..side as i32 {
+            for x in (y % 2..side as i32).step_by(2) {
+                grid.set_blocked(crate::grid::Cell::new(x, y), true);
+            }
+        }
+        let fig = PlanFigure {
+            title: String::new(),
+            map: crate::render::MapData::from_grid(&grid),
+            plans: Vec::new(),
+        };
+        let scene = plan_scene(&fig).unwrap();
+        let err = check_svg_size(&scene, Format::Svg).unwrap_err();
+        assert!(err.to_string().contains("1125000 rectangles"), "{err}");
+        assert!(err.to_string().contains("draw it as .png instead"), "{err}");
+        check_svg_size(&scene, Format::Png).unwrap();
+    }
 
     #[test]
     fn nice_steps_and_ticks() {
