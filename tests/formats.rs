@@ -832,14 +832,20 @@ fn cli_convert_bad_input_exits_2() {
 #[test]
 fn cli_convert_unwritable_output_exits_1() {
     let dir = scratch("cli_convert_unwritable");
-    let out = dir.join("no/such/dir/out.map");
+    // A missing directory is created; one that cannot be (a file is in the
+    // way) is a failure to write, exit 1, and nothing is written.
+    std::fs::write(dir.join("file"), "keep").unwrap();
+    let out = dir.join("file/sub/out.map");
     let (code, _, stderr) = convert(&data("arena.map"), &out, &[]);
     assert_eq!(code, 1, "{stderr}");
     assert!(
-        stderr.contains("cannot create a temporary file"),
+        stderr.contains("cannot create the output file's directory"),
         "{stderr}"
     );
-    assert!(listing(&dir).is_empty());
+    assert_eq!(listing(&dir), vec!["file"]);
+    let (code, _, stderr) = convert(&data("arena.map"), &dir.join("new/dir/out.map"), &[]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(dir.join("new/dir/out.map").is_file());
 }
 
 mod never_panic {

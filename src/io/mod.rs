@@ -146,7 +146,16 @@ pub fn check_output_file(path: &Path) -> Result<()> {
     }
     let meta = match std::fs::symlink_metadata(path) {
         Ok(m) => m,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        // Nothing there yet (a file in place of a directory on the way is
+        // reported when the directory is created).
+        Err(e)
+            if matches!(
+                e.kind(),
+                std::io::ErrorKind::NotFound | std::io::ErrorKind::NotADirectory
+            ) =>
+        {
+            return Ok(());
+        }
         Err(e) => {
             return Err(Error::failed(format!("cannot read the output path: {e}")).with_file(path));
         }

@@ -71,12 +71,27 @@ fn typed<T: DeserializeOwned>(
     path: &Path,
     what: &str,
 ) -> Result<T> {
-    serde_json::from_str(&text[start..end]).map_err(|e| {
-        // Located only on failure: scanning from the start of the text for
-        // every value made reading N plan lines take N^2 time.
+    // Located only on failure: scanning from the start of the text for
+    // every value made reading N plan lines take N^2 time.
+    let fail = |e: &serde_json::Error, field: Option<String>| {
         let (line0, col0) = position(text, start);
-        json_error(&e, path, line0, col0, what)
-    })
+        let err = json_error(e, path, line0, col0, what);
+        match field {
+            Some(f) => err.with_field(f),
+            None => err,
+        }
+    };
+    let mut de = serde_json::Deserializer::from_str(&text[start..end]);
+    let value: T = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        // The field that is wrong, as a path (`trace.x[3]`, `tables[2].rows`).
+        let field = e.path().to_string();
+        fail(
+            e.inner(),
+            (!field.is_empty() && field != ".").then_some(field),
+        )
+    })?;
+    de.end().map_err(|e| fail(&e, None))?;
+    Ok(value)
 }
 
 /// Whether `v` is a `plan --json` object (it has the key `planner`).
