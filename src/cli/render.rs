@@ -339,6 +339,9 @@ fn plan_figure(args: &RenderArgs, plans: &[render::PlanResult]) -> Result<PlanFi
     })
 }
 
+/// A convergence curve as results keep it: the algorithm, its runs, its statistics.
+type Curve = (String, usize, render::convergence::CurveStats);
+
 /// The convergence curves `experiment static` keeps in `results.json`:
 /// `series["MAP-convergence"]` = `{ALGORITHM: {"best_mean": [...],
 /// "best_p10": [...], "best_p90": [...]}}`, one value per iteration, `null`
@@ -346,13 +349,7 @@ fn plan_figure(args: &RenderArgs, plans: &[render::PlanResult]) -> Result<PlanFi
 fn curve_summaries(
     results: &iaco_qdwa::experiment::Results,
     map: Option<&str>,
-) -> Result<
-    (
-        String,
-        Vec<(String, usize, render::convergence::CurveStats)>,
-    ),
-    Error,
-> {
+) -> Result<(String, Vec<Curve>), Error> {
     let available: Vec<&str> = results
         .series
         .keys()
