@@ -144,28 +144,23 @@ pub struct Prepared {
     previous: Option<Manifest>,
     /// The directory, opened and locked (`flock`) for as long as this run
     /// may write into it: a second run given the same directory is refused.
-    /// The lock goes with the process, however it ends.
-    _lock: std::fs::File,
+    /// The lock goes with the process, however it ends. Best effort: where
+    /// the file system has no such locks (some NFS mounts) it is why not,
+    /// which [`Prepared::notice`] says.
+    lock: std::result::Result<std::fs::File, String>,
 }
 
 impl Prepared {
     /// Checks `dir` against the rule (see the module documentation) and
     /// creates it when missing. Nothing is written yet.
     pub fn new(dir: &Path, spec: OutputSpec) -> Result<Prepared> {
-        let prepared = |previous| -> Result<Prepared> {
-            Ok(Prepared {
-                dir: dir.to_path_buf(),
-                spec: spec.clone(),
-                previous,
-                _lock: lock(dir)?,
-            })
-        };
         match std::fs::metadata(dir) {
+            // Created, then checked as any other: another run may have
+            // created and written it meanwhile.
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
                 std::fs::create_dir_all(dir).map_err(|e| {
                     Error::failed(format!("cannot create the output directory: {e}")).with_file(dir)
                 })?;
-                return prepared(None);
             }
             Err(e) => {
                 return Err(
@@ -209,14 +204,15 @@ impl Prepared {
             dir: dir.to_path_buf(),
             spec,
             previous,
-            _lock: lock,
+            lock,
         })
     }
 
-    /// The one-line notice for stderr when a previous output is replaced:
-    /// `replacing the previous output in DIR (iaco-qdwa experiment static, 12 files)`.
+    /// The notice for stderr, one line each: when a previous output is
+    /// replaced, `replacing the previous output in DIR (iaco-qdwa experiment
+    /// static, 12 files)`; when the directory could not be locked, why.
     pub fn notice(&self) -> Option<String> {
-        self.previous.as_ref().map(|m| {
+        let replacing = self.previous.as_ref().map(|m| {
             format!(
                 "replacing the previous output in {} (iaco-qdwa {}, {} file{})",
                 self.dir.display(),
@@ -224,17 +220,29 @@ impl Prepared {
                 m.files.len(),
                 if m.files.len() == 1 { "" } else { "s" }
             )
-        })
+        });
+        let unlocked = self.lock.as_ref().err().map(|why| {
+            format!(
+                "note: {}: {why}; writing without a lock (two runs into it at once would mix \
+                 their files)",
+                self.dir.display()
+            )
+        });
+        match (replacing, unlocked) {
+            (Some(a), Some(b)) => Some(format!("{a}\n{b}")),
+            (a, b) => a.or(b),
+        }
     }
 
     /// Writes `files` (name relative to the directory, contents) in order,
-    /// each atomically, then removes the files the previous manifest listed
-    /// and this run did not write, then writes the final manifest. Returns
-    /// the manifest written.
+    /// each atomically, then the final manifest. Returns the manifest
+    /// written.
     ///
-    /// The last file marks a complete output (`results.json`, `run.json`):
-    /// its previous copy is removed before the first file is written, so an
-    /// interrupted run never leaves an old marker beside new files.
+    /// The last file marks a complete output (`results.json`, `run.json`).
+    /// Before the first file is written, its previous copy and every file
+    /// the previous manifest listed that this run does not write are
+    /// removed, so an interrupted run never leaves an old marker (its own or
+    /// another command's) beside new files.
     pub fn write<'a>(
         self,
         files: impl IntoIterator<Item = (&'a str, &'a [u8])>,
@@ -273,29 +281,17 @@ impl Prepared {
         // While writing, the manifest lists every file that may be present.
         let during: Vec<String> = old.union(&names).cloned().collect();
         self.write_manifest(during)?;
-        if let Some((marker, _)) = files.last().filter(|(name, _)| old.contains(*name)) {
-            let path = self.dir.join(marker);
-            match std::fs::remove_file(&path) {
-                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                    return Err(Error::failed(format!(
-                        "cannot remove the previous output's {marker}: {e}"
-                    ))
-                    .with_file(&path));
-                }
-                _ => {}
-            }
-        }
-        for (name, contents) in &files {
+        // Before the first new file: the previous copy of this run's marker
+        // and the previous files this run does not write (a `results.json`
+        // of another command among them), so that an interrupted run never
+        // leaves an old marker beside new files. The manifest just written
+        // still lists them all.
+        let marker = files.last().map(|(name, _)| name.to_string());
+        for name in old
+            .iter()
+            .filter(|n| !names.contains(*n) || Some(*n) == marker.as_ref())
+        {
             let path = self.dir.join(name);
-            if let Some(parent) = path.parent() {
-                std::fs::create_dir_all(parent).map_err(|e| {
-                    Error::failed(format!("cannot create directory: {e}")).with_file(parent)
-                })?;
-            }
-            write_file_atomic(&path, contents)?;
-        }
-        for stale in old.difference(&names) {
-            let path = self.dir.join(stale);
             match std::fs::remove_file(&path) {
                 Ok(()) => remove_empty_parents(&self.dir, &path),
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
@@ -306,6 +302,15 @@ impl Prepared {
                     .with_file(&path));
                 }
             }
+        }
+        for (name, contents) in &files {
+            let path = self.dir.join(name);
+            if let Some(parent) = path.parent() {
+                std::fs::create_dir_all(parent).map_err(|e| {
+                    Error::failed(format!("cannot create directory: {e}")).with_file(parent)
+                })?;
+            }
+            write_file_atomic(&path, contents)?;
         }
         self.write_manifest(names.into_iter().collect())
     }
@@ -436,33 +441,41 @@ fn remove_stale_temporaries(path: &Path) {
         let Some(rest) = file_name.to_str().and_then(|n| n.strip_prefix(&prefix)) else {
             continue;
         };
-        let is_temporary = rest.split_once('-').is_some_and(|(pid, n)| {
-            [pid, n]
-                .iter()
-                .all(|s| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()))
-        });
-        if is_temporary && entry.file_type().is_ok_and(|t| t.is_file()) {
+        let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+        let Some((pid, _)) = rest.split_once('-').filter(|(p, n)| digits(p) && digits(n)) else {
+            continue;
+        };
+        // A one-file writer (`render --out DIR/x.svg`) takes no lock: a
+        // temporary is left alone while its process may still be writing it
+        // (where `/proc` cannot tell, always).
+        let proc = Path::new("/proc");
+        let writer_gone = proc.is_dir() && !proc.join(pid).exists();
+        if writer_gone && entry.file_type().is_ok_and(|t| t.is_file()) {
             let _ = std::fs::remove_file(entry.path());
         }
     }
 }
 
 /// Opens `dir` and takes its exclusive lock without waiting; a directory
-/// another run holds is refused (exit status 2, nothing written).
-fn lock(dir: &Path) -> Result<std::fs::File> {
-    let f = std::fs::File::open(dir).map_err(|e| {
-        Error::failed(format!("cannot open the output directory: {e}")).with_file(dir)
-    })?;
+/// another run holds is refused (exit status 2, nothing written, as for a
+/// directory that is not ours: the command as given cannot go on, and run
+/// again later it will). Where the file system cannot lock a directory
+/// (NFS emulates `flock` with byte-range locks, which a directory opened
+/// read-only cannot take) the run goes on unlocked: `Err` of the inner
+/// result says why, for a note.
+fn lock(dir: &Path) -> Result<std::result::Result<std::fs::File, String>> {
+    let f = match std::fs::File::open(dir) {
+        Ok(f) => f,
+        Err(e) => return Ok(Err(format!("cannot open the directory to lock it: {e}"))),
+    };
     match f.try_lock() {
-        Ok(()) => Ok(f),
+        Ok(()) => Ok(Ok(f)),
         Err(std::fs::TryLockError::WouldBlock) => Err(Error::bad_input(
             "another iaco-qdwa run is writing to this output directory, expected it to \
              finish first (or another --out)",
         )
         .with_file(dir)),
-        Err(std::fs::TryLockError::Error(e)) => {
-            Err(Error::failed(format!("cannot lock the output directory: {e}")).with_file(dir))
-        }
+        Err(std::fs::TryLockError::Error(e)) => Ok(Err(format!("cannot lock it: {e}"))),
     }
 }
 
@@ -504,18 +517,27 @@ mod tests {
     fn an_interrupted_replacement_leaves_no_old_marker() {
         let d = temp("marker");
         let p = Prepared::new(&d, spec(false)).unwrap();
-        p.write([("sub", &b"old"[..]), ("results.json", &b"old"[..])])
+        p.write([("x.txt", &b"old"[..]), ("results.json", &b"old"[..])])
             .unwrap();
-        // The first file of the new run cannot be written (`sub` is a file).
+        // A file of the user's is in the way of the new run's first file.
+        std::fs::write(d.join("blocker"), "user").unwrap();
         let p = Prepared::new(&d, spec(false)).unwrap();
         assert!(
-            p.write([("sub/a.txt", &b"new"[..]), ("results.json", &b"new"[..])])
-                .is_err()
+            p.write([
+                ("blocker/a.txt", &b"new"[..]),
+                ("results.json", &b"new"[..])
+            ])
+            .is_err()
         );
         assert!(!d.join("results.json").exists(), "old marker removed first");
-        assert_eq!(std::fs::read(d.join("sub")).unwrap(), b"old");
+        assert!(
+            !d.join("x.txt").exists(),
+            "a file this run does not write, too"
+        );
+        assert_eq!(std::fs::read(d.join("blocker")).unwrap(), b"user");
         // The directory is still recognised as ours.
         assert!(Prepared::new(&d, spec(false)).unwrap().notice().is_some());
+        let _ = std::fs::remove_dir_all(&d);
     }
 
     #[test]
@@ -525,18 +547,30 @@ mod tests {
             .unwrap()
             .write([("sub/a.svg", &b"1"[..])])
             .unwrap();
+        // Process ids above Linux's largest (2^22) are no running process.
         let stale = [
-            d.join("sub/.a.svg.tmp-123-0"),
-            d.join("..iaco-qdwa-output.json.tmp-9-1"),
+            d.join("sub/.a.svg.tmp-4999999-0"),
+            d.join("..iaco-qdwa-output.json.tmp-5000000-1"),
         ];
-        let kept = [d.join("sub/.a.svg.tmp-x-0"), d.join("sub/.b.svg.tmp-1-0")];
+        let alive = d.join(format!("sub/.a.svg.tmp-{}-0", std::process::id()));
+        let kept = [
+            d.join("sub/.a.svg.tmp-x-0"),
+            d.join("sub/.b.svg.tmp-4999999-0"),
+            alive,
+        ];
         for f in stale.iter().chain(&kept) {
             std::fs::write(f, "x").unwrap();
         }
         let p = Prepared::new(&d, spec(true)).unwrap();
-        assert!(stale.iter().all(|f| !f.exists()));
-        assert!(kept.iter().all(|f| f.exists()), "not ours: kept");
+        if Path::new("/proc").is_dir() {
+            assert!(stale.iter().all(|f| !f.exists()));
+        }
+        assert!(
+            kept.iter().all(|f| f.exists()),
+            "not ours, or its writer alive: kept"
+        );
         drop(p);
+        let _ = std::fs::remove_dir_all(&d);
     }
 
     #[test]
