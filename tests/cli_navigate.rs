@@ -311,3 +311,80 @@ fn the_demo_is_the_navigate_run_it_names() {
     let recorded = std::fs::read(dir.join("out/run.json")).unwrap();
     assert_eq!(strip(&recorded), strip(&nav.stdout));
 }
+
+/// A map too large for an SVG figure (more than a million rectangles of
+/// blocked cells): `navigate --out` says so before the run and writes the
+/// rest, `plan --out x.svg` refuses before planning.
+#[test]
+fn a_map_too_large_for_svg_gets_its_png_only() {
+    let dir = std::env::temp_dir().join(format!("iaco-qdwa-bigsvg-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let side = 1500;
+    let mut rows: Vec<String> = (0..4).map(|_| ".".repeat(side)).collect();
+    for y in 4..side {
+        rows.push(
+            (0..side)
+                .map(|x| if (x + y) % 2 == 0 { '@' } else { '.' })
+                .collect(),
+        );
+    }
+    let toml = format!(
+        "name = \"big\"\n[map]\nrows = [\n{}\n]\n[robot]\nstart = [0.5, 1499.5]\n[goal]\nposition = [4.5, 1499.5]\n",
+        rows.iter()
+            .map(|r| format!("\"{r}\""))
+            .collect::<Vec<_>>()
+            .join(",\n")
+    );
+    let scenario = dir.join("big.toml");
+    std::fs::write(&scenario, toml).unwrap();
+    let o = bin()
+        .arg("navigate")
+        .arg(&scenario)
+        .args(["--global", "straight", "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("no map.svg: the map's blocked cells need 1122000 rectangles"),
+        "{err}"
+    );
+    for f in ["run.json", "map.png", "speed.svg", "replay.html"] {
+        assert!(dir.join("out").join(f).is_file(), "{f}");
+    }
+    assert!(!dir.join("out/map.svg").exists());
+    let map = dir.join("big.map");
+    std::fs::write(
+        &map,
+        format!(
+            "type octile\nheight {side}\nwidth {side}\nmap\n{}\n",
+            rows.join("\n")
+        ),
+    )
+    .unwrap();
+    let o = bin()
+        .args(["plan", "--map"])
+        .arg(&map)
+        .args([
+            "--planner",
+            "astar",
+            "--start",
+            "0,0",
+            "--goal",
+            "3,0",
+            "--out",
+        ])
+        .arg(dir.join("plan.svg"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--out: the map's blocked cells need 1122000 rectangles"),
+        "{err}"
+    );
+    assert!(o.stdout.is_empty(), "refused before planning");
+    let _ = std::fs::remove_dir_all(&dir);
+}

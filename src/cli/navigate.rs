@@ -125,6 +125,17 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         avoid: avoid_policy(&args.avoid)?,
         ..NavParams::default()
     })?;
+    // A map too large for an SVG figure (a big random one) gets its PNG only,
+    // said before the run.
+    let rects = iaco_qdwa::render::map::svg_cell_rects(&scenario.known);
+    let svg_skipped = target.is_some() && rects > iaco_qdwa::render::map::MAX_SVG_CELL_RUNS;
+    if svg_skipped {
+        super::note(&format!(
+            "note: no map.svg: the map's blocked cells need {rects} rectangles, more than {}; \
+             map.png has the figure",
+            iaco_qdwa::render::map::MAX_SVG_CELL_RUNS
+        ));
+    }
     let table = match &args.qtable {
         Some(path) => Some(load_table(path, &scenario)?),
         None => None,
@@ -172,18 +183,25 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
             super::note(&notice);
         }
         let run_json = json()? + "\n";
-        let map_svg = render_run_map(&run_file, Format::Svg)?;
+        let map_svg = match svg_skipped {
+            false => Some(render_run_map(&run_file, Format::Svg)?),
+            true => None,
+        };
         let map_png = render_run_map(&run_file, Format::Png)?;
         let speed_svg = render_speed(&run_file, Format::Svg)?;
         let replay = replay_html(&run_file)?;
         // The record last: it marks a complete output.
-        target.write([
-            ("map.svg", map_svg.as_slice()),
+        let mut files = Vec::new();
+        if let Some(svg) = &map_svg {
+            files.push(("map.svg", svg.as_slice()));
+        }
+        files.extend([
             ("map.png", map_png.as_slice()),
             ("speed.svg", speed_svg.as_slice()),
             ("replay.html", replay.as_bytes()),
             ("run.json", run_json.as_bytes()),
-        ])?;
+        ]);
+        target.write(files)?;
     }
     let text = if args.json {
         json()? + "\n"
@@ -199,8 +217,9 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         ) + &super::episode_summary(&scenario, &episode, &nav, training)
             + &args.out.as_ref().map_or(String::new(), |dir| {
                 format!(
-                    "  wrote {}/run.json, map.svg, map.png, speed.svg, replay.html\n",
-                    dir.display()
+                    "  wrote {}/run.json, {}map.png, speed.svg, replay.html\n",
+                    dir.display(),
+                    if svg_skipped { "" } else { "map.svg, " }
                 )
             })
     };

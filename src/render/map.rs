@@ -835,6 +835,24 @@ fn plan_scene(fig: &PlanFigure) -> Result<Scene> {
 /// are merged) is refused for SVG, and drawn as PNG instead.
 pub const MAX_SVG_CELL_RUNS: usize = 1_000_000;
 
+/// The rectangles an SVG map figure of `grid` draws for its blocked cells
+/// (runs of blocked cells in a row), to compare with [`MAX_SVG_CELL_RUNS`]
+/// before any work.
+pub fn svg_cell_rects(grid: &crate::grid::Grid) -> usize {
+    let mut runs = 0;
+    for y in 0..grid.height() as i32 {
+        let mut inside = false;
+        for x in 0..grid.width() as i32 {
+            let blocked = grid.is_blocked(crate::grid::Cell::new(x, y));
+            if blocked && !inside {
+                runs += 1;
+            }
+            inside = blocked;
+        }
+    }
+    runs
+}
+
 /// Refuses an SVG of a map whose blocked cells need more than
 /// [`MAX_SVG_CELL_RUNS`] rectangles.
 fn check_svg_size(scene: &Scene, format: Format) -> Result<()> {
