@@ -201,7 +201,19 @@ fn map_missing_and_empty_files() {
         &read_map(&binary).unwrap_err(),
         &binary,
         Some(5),
-        "not UTF-8",
+        "not UTF-8 text (invalid byte at offset 33)",
+    );
+    // A byte-order mark is skipped, and still counted in the offset.
+    let bom = put(
+        &dir,
+        "bom.map",
+        b"\xEF\xBB\xBFtype octile\nheight 1\nwidth 1\nmap\n\xff\n",
+    );
+    assert_bad(
+        &read_map(&bom).unwrap_err(),
+        &bom,
+        Some(5),
+        "not UTF-8 text (invalid byte at offset 36)",
     );
     assert_bad(&read_map(&dir).unwrap_err(), &dir, None, "is a directory");
 }
@@ -830,16 +842,16 @@ fn cli_convert_bad_input_exits_2() {
 }
 
 #[test]
-fn cli_convert_unwritable_output_exits_1() {
+fn cli_convert_output_path_through_a_file_exits_2() {
     let dir = scratch("cli_convert_unwritable");
-    // A missing directory is created; one that cannot be (a file is in the
-    // way) is a failure to write, exit 1, and nothing is written.
+    // A missing directory is created; a file where a directory must be is
+    // bad input, and nothing is written.
     std::fs::write(dir.join("file"), "keep").unwrap();
     let out = dir.join("file/sub/out.map");
     let (code, _, stderr) = convert(&data("arena.map"), &out, &[]);
-    assert_eq!(code, 1, "{stderr}");
+    assert_eq!(code, 2, "{stderr}");
     assert!(
-        stderr.contains("cannot create the output file's directory"),
+        stderr.contains("a file stands where the path needs a directory"),
         "{stderr}"
     );
     assert_eq!(listing(&dir), vec!["file"]);

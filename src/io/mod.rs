@@ -51,15 +51,24 @@ pub fn load_map(path: &Path, opts: &MapLoadOptions) -> Result<Grid> {
 /// or a file over [`MAX_FILE_BYTES`] is bad input.
 pub fn read_text(path: &Path) -> Result<String> {
     let mut bytes = read_bytes(path)?;
-    // A byte-order mark (some Windows editors write one) is not content.
-    if bytes.starts_with(b"\xEF\xBB\xBF") {
+    // A byte-order mark (some Windows editors write one) is not content;
+    // offsets below still count it.
+    let skipped = if bytes.starts_with(b"\xEF\xBB\xBF") {
         bytes.drain(..3);
-    }
+        3
+    } else {
+        0
+    };
     String::from_utf8(bytes).map_err(|e| {
-        let at = e.utf8_error().valid_up_to();
-        let line = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
+        let valid = e.utf8_error().valid_up_to();
+        let line = e.as_bytes()[..valid]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
+            + 1;
         Error::bad_input(format!(
-            "not UTF-8 text (invalid byte at offset {at}), expected a text file"
+            "not UTF-8 text (invalid byte at offset {}), expected a text file",
+            valid + skipped
         ))
         .with_file(path)
         .with_line(line)
@@ -146,18 +155,18 @@ pub fn check_output_file(path: &Path) -> Result<()> {
     }
     let meta = match std::fs::symlink_metadata(path) {
         Ok(m) => m,
-        // Nothing there yet (a file in place of a directory on the way is
-        // reported when the directory is created).
-        Err(e)
-            if matches!(
-                e.kind(),
-                std::io::ErrorKind::NotFound | std::io::ErrorKind::NotADirectory
-            ) =>
-        {
-            return Ok(());
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotADirectory => {
+            return Err(Error::bad_input(
+                "a file stands where the path needs a directory, expected directories (or new \
+                 names) up to the file name",
+            )
+            .with_file(path));
         }
         Err(e) => {
-            return Err(Error::failed(format!("cannot read the output path: {e}")).with_file(path));
+            return Err(
+                Error::failed(format!("cannot inspect the output path: {e}")).with_file(path),
+            );
         }
     };
     let ft = meta.file_type();
