@@ -36,7 +36,7 @@ use iaco_qdwa::combos::{
 use iaco_qdwa::experiment::dynamic::{TRAINING_RUN, run_file};
 use iaco_qdwa::experiment::phases::{phase_seed, with_random_phases};
 use iaco_qdwa::experiment::stats::{summarize, wilson95};
-use iaco_qdwa::experiment::write_atomic;
+use iaco_qdwa::io::write_output_file;
 use iaco_qdwa::nav::{AvoidPolicy, NavParams, Navigator};
 use iaco_qdwa::rng::derive_seed;
 
@@ -134,7 +134,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         *causes.entry(f.cause).or_default() += 1;
         if let Some(dir) = &out {
             let text = serde_json::to_string(&run_file(&world, &run.episode)?)? + "\n";
-            write_atomic(&dir.join(format!("{label}-{i}.json")), text.as_bytes())?;
+            write_output_file(&dir.join(format!("{label}-{i}.json")), text.as_bytes())?;
         }
     }
     let n = count as usize;

@@ -474,6 +474,31 @@ fn single_file_outputs_refuse_what_is_not_a_regular_file() {
             .file_type()
             .is_symlink()
     );
+    // A FIFO (any user can make one): refused, not written into or replaced.
+    let fifo = d.join("fifo.svg");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success());
+    if made {
+        let o = bin()
+            .args(["render", run_json.to_str().unwrap(), "--out"])
+            .arg(&fifo)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(
+            stderr(&o).contains("exists and is a FIFO"),
+            "{}",
+            stderr(&o)
+        );
+        assert!(
+            std::fs::symlink_metadata(&fifo)
+                .unwrap()
+                .file_type()
+                .is_fifo()
+        );
+    }
     // A device: only where one can be made (as root); /dev/null is never touched.
     let dev = d.join("null.svg");
     let made = std::process::Command::new("mknod")

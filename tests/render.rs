@@ -1026,12 +1026,23 @@ fn the_convergence_curves_of_an_experiment_are_drawn() {
     let svg = std::fs::read_to_string(dir.join("simple.svg")).unwrap();
     assert!(svg.contains("static-simple: best length per iteration"));
     assert!(svg.contains("iaco (mean of 2 runs)"), "legend");
+    // A table's id picks its map.
+    let o = render(&["--table", "table3"], "by-id.svg");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        std::fs::read(dir.join("by-id.svg")).unwrap(),
+        std::fs::read(dir.join("simple.svg")).unwrap()
+    );
     let o = render(&["--table", "table9"], "none.svg");
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("expected one of: static-complex, static-simple"),
+        err.contains("a table measured on it: static-complex, static-simple"),
         "{err}"
+    );
+    assert!(
+        err.contains("results.json: --table: "),
+        "names the file: {err}"
     );
 }
 

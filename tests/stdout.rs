@@ -18,8 +18,19 @@ fn dir(name: &str) -> PathBuf {
     d
 }
 
-/// Every command that prints, with a working directory of its own.
-fn commands(name: &str) -> Vec<(String, Command)> {
+/// The files the commands of [`commands`] write, relative to their directory.
+const WRITTEN: [&str; 6] = [
+    "out/run.json",
+    "exp/results.json",
+    "q.bin",
+    "c.map",
+    "r.svg",
+    "out/demo.html",
+];
+
+/// Every command that prints, with a working directory of its own, and that
+/// directory.
+fn commands(name: &str) -> (PathBuf, Vec<(String, Command)>) {
     let d = dir(name);
     let run = d.join("run.json");
     let map = d.join("small.map");
@@ -107,18 +118,21 @@ fn commands(name: &str) -> Vec<(String, Command)> {
             d.join("r.svg").display().to_string(),
         ],
     ));
-    list.into_iter()
+    let list = list
+        .into_iter()
         .map(|(what, args)| {
             let mut c = bin();
             c.args(args).current_dir(&d);
             (what.to_string(), c)
         })
-        .collect()
+        .collect();
+    (d, list)
 }
 
 #[test]
 fn a_closed_pipe_is_quiet_and_keeps_the_status() {
-    for (what, mut c) in commands("pipe") {
+    let (dir, list) = commands("pipe");
+    for (what, mut c) in list {
         let (reader, writer) = std::io::pipe().unwrap();
         drop(reader);
         let out = c.stdout(writer).stderr(Stdio::piped()).output().unwrap();
@@ -126,6 +140,11 @@ fn a_closed_pipe_is_quiet_and_keeps_the_status() {
         assert_eq!(out.status.code(), Some(0), "{what}: {err}");
         assert!(!err.contains("panicked"), "{what}: {err}");
     }
+    // The runs went on to write their files.
+    for f in WRITTEN {
+        assert!(dir.join(f).is_file(), "{f}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -133,7 +152,8 @@ fn a_full_stdout_is_a_run_failure_with_one_line() {
     let Ok(full) = std::fs::OpenOptions::new().write(true).open("/dev/full") else {
         return; // not Linux
     };
-    for (what, mut c) in commands("full") {
+    let (dir, list) = commands("full");
+    for (what, mut c) in list {
         let out = c
             .stdout(full.try_clone().unwrap())
             .stderr(Stdio::piped())
@@ -147,6 +167,7 @@ fn a_full_stdout_is_a_run_failure_with_one_line() {
         );
         assert!(!err.contains("panicked"), "{what}: {err}");
     }
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -156,7 +177,7 @@ fn a_full_stderr_does_not_change_the_status() {
     };
     let out = bin()
         .args(["convert", "no-such.map", "--out", "never.map"])
-        .current_dir(dir("stderr"))
+        .current_dir(std::env::temp_dir())
         .stderr(full)
         .output()
         .unwrap();

@@ -14,11 +14,11 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::{ArgGroup, Args};
-use iaco_qdwa::experiment::write_atomic;
 use iaco_qdwa::global::registry::{PlannerParams, planner};
 use iaco_qdwa::global::{PlannerKind, check_endpoints};
 use iaco_qdwa::grid::Cell;
 use iaco_qdwa::io::movingai::{check_scen, read_scen};
+use iaco_qdwa::io::write_output_file;
 use iaco_qdwa::io::{MapLoadOptions, load_map};
 use iaco_qdwa::render::{Format, MapData, PlanFigure, PlanResult, render_plan_map};
 use iaco_qdwa::{Error, Result};
@@ -237,7 +237,7 @@ pub fn run(args: &PlanArgs) -> Result<bool> {
             map: MapData::from_grid(&grid),
             plans: vec![plan],
         };
-        write_atomic(path, &render_plan_map(&figure, format)?)?;
+        write_output_file(path, &render_plan_map(&figure, format)?)?;
     }
     Ok(all_found)
 }

@@ -10,7 +10,7 @@
 use std::path::PathBuf;
 
 use iaco_qdwa::Error;
-use iaco_qdwa::experiment::write_atomic;
+use iaco_qdwa::io::write_output_file;
 use iaco_qdwa::io::{MapLoadOptions, load_map};
 use iaco_qdwa::render::{
     self, Band, ConvergenceSeries, Format, MapData, PlanFigure, RenderInput, parse_input,
@@ -115,12 +115,6 @@ pub fn run(args: &RenderArgs) -> Result<bool, Error> {
     let text = iaco_qdwa::io::read_text(&args.input)?;
     let input = parse_input(&text, &args.input)?;
     let at_input = |e: Error| e.with_file(&args.input);
-    if !args.with.is_empty() && args.figure != Some(FigureKind::Speed) {
-        return Err(Error::bad_input(
-            "--with adds runs to the speed figure only, expected --figure speed",
-        )
-        .with_field("--with"));
-    }
     let figure = match (args.figure, &out, &input) {
         (Some(f), _, _) => f,
         (None, Output::Html, _) => FigureKind::Replay,
@@ -144,10 +138,19 @@ pub fn run(args: &RenderArgs) -> Result<bool, Error> {
         "--metric",
         "the bars of results",
     )?;
+    // Convergence reads --table only from the curves an experiment keeps.
+    let kept_curves =
+        matches!(&input, RenderInput::Results(r) if !r.series.contains_key("convergence"));
     unused(
-        args.table.is_some() && !matches!(figure, FigureKind::Bars | FigureKind::Convergence),
+        args.table.is_some()
+            && !(figure == FigureKind::Bars || figure == FigureKind::Convergence && kept_curves),
         "--table",
-        "the bars and convergence curves of results",
+        "the bars of results and the convergence curves an experiment keeps",
+    )?;
+    unused(
+        !args.with.is_empty() && figure != FigureKind::Speed,
+        "--with",
+        "the speed figure (--figure speed)",
     )?;
     unused(
         args.band.is_some() && figure != FigureKind::Convergence,
@@ -239,7 +242,8 @@ pub fn run(args: &RenderArgs) -> Result<bool, Error> {
         (FigureKind::Convergence, RenderInput::Results(results))
             if !results.series.contains_key("convergence") =>
         {
-            let (title, curves) = curve_summaries(results, args.table.as_deref())?;
+            let (title, curves) =
+                curve_summaries(results, args.table.as_deref()).map_err(at_input)?;
             if args.band.is_some_and(|b| b != BandArg::P10P90) {
                 return Err(Error::bad_input(
                     "the results keep the 10-90 % band only, expected --band p10-p90 or none",
@@ -284,7 +288,7 @@ pub fn run(args: &RenderArgs) -> Result<bool, Error> {
             return Err(figure_mismatch(f, input, expected));
         }
     };
-    write_atomic(&args.out, &bytes)?;
+    write_output_file(&args.out, &bytes)?;
     super::out(&format!(
         "wrote {} ({} of {}, {} bytes)\n",
         args.out.display(),
@@ -339,9 +343,6 @@ fn plan_figure(args: &RenderArgs, plans: &[render::PlanResult]) -> Result<PlanFi
     })
 }
 
-/// A convergence curve as results keep it: the algorithm, its runs, its statistics.
-type Curve = (String, usize, render::convergence::CurveStats);
-
 /// The convergence curves `experiment static` keeps in `results.json`:
 /// `series["MAP-convergence"]` = `{ALGORITHM: {"best_mean": [...],
 /// "best_p10": [...], "best_p90": [...]}}`, one value per iteration, `null`
@@ -349,18 +350,29 @@ type Curve = (String, usize, render::convergence::CurveStats);
 fn curve_summaries(
     results: &iaco_qdwa::experiment::Results,
     map: Option<&str>,
-) -> Result<(String, Vec<Curve>), Error> {
+) -> Result<(String, Vec<render::convergence::Curve>), Error> {
     let available: Vec<&str> = results
         .series
         .keys()
         .filter_map(|k| k.strip_suffix("-convergence"))
         .collect();
     let field = |map: &str| format!("series.{map}-convergence");
+    // A map name, or the id of a table measured on that map (`table3`).
+    let of_table = |id: &str| {
+        results
+            .tables
+            .iter()
+            .find(|t| t.id == id)
+            .map(|t| t.scenario.as_str())
+            .filter(|s| available.contains(s))
+    };
     let map = match map {
         Some(m) if available.contains(&m) => m,
+        Some(m) if of_table(m).is_some() => of_table(m).unwrap_or(m),
         Some(m) => {
             return Err(Error::bad_input(format!(
-                "the results hold no convergence curves of {m:?}, expected one of: {}",
+                "the results hold no convergence curves of {m:?}, expected a map or the id of \
+                 a table measured on it: {}",
                 if available.is_empty() {
                     "(none)".to_string()
                 } else {
@@ -378,10 +390,12 @@ fn curve_summaries(
             .with_field("series")
         })?,
     };
-    let bad = |what: String| Error::bad_input(what).with_field(field(map));
+    let bad =
+        |at: String, what: String| Error::bad_input(what).with_field(format!("{}{at}", field(map)));
     let serde_json::Value::Object(algorithms) = &results.series[&format!("{map}-convergence")]
     else {
         return Err(bad(
+            String::new(),
             "is not an object, expected {ALGORITHM: {best_mean, best_p10, best_p90}}".into(),
         ));
     };
@@ -389,16 +403,21 @@ fn curve_summaries(
     for (algorithm, curve) in algorithms {
         let column = |key: &str| -> Result<Vec<f64>, Error> {
             let values = curve.get(key).and_then(|v| v.as_array()).ok_or_else(|| {
-                bad(format!(
-                    "{algorithm}: no array {key:?}, expected best_mean, best_p10, best_p90"
-                ))
+                bad(
+                    format!(".{algorithm}"),
+                    format!("no array {key:?}, expected best_mean, best_p10 and best_p90"),
+                )
             })?;
             values
                 .iter()
-                .map(|v| match v {
+                .enumerate()
+                .map(|(i, v)| match v {
                     serde_json::Value::Null => Ok(f64::NAN),
                     v => v.as_f64().ok_or_else(|| {
-                        bad(format!("{algorithm}.{key}: {v} is not a number or null"))
+                        bad(
+                            format!(".{algorithm}.{key}[{i}]"),
+                            format!("{v} is not a number, expected a length or null"),
+                        )
                     }),
                 })
                 .collect()
@@ -409,13 +428,16 @@ fn curve_summaries(
             column("best_p90")?,
         );
         if mean.len() != p10.len() || mean.len() != p90.len() {
-            return Err(bad(format!(
-                "{algorithm}: best_mean, best_p10 and best_p90 have {}, {} and {} values, expected \
-                 one per iteration each",
-                mean.len(),
-                p10.len(),
-                p90.len()
-            )));
+            return Err(bad(
+                format!(".{algorithm}"),
+                format!(
+                    "best_mean, best_p10 and best_p90 have {}, {} and {} values, expected one \
+                     per iteration each",
+                    mean.len(),
+                    p10.len(),
+                    p90.len()
+                ),
+            ));
         }
         let mut stats = render::convergence::CurveStats {
             iteration: Vec::new(),
@@ -442,7 +464,11 @@ fn curve_summaries(
                 .flat_map(|t| &t.rows)
                 .find(|r| &r.algorithm == algorithm)
                 .map_or(results.runs, |r| r.n);
-            curves.push((algorithm.clone(), runs, stats));
+            curves.push(render::convergence::Curve {
+                algorithm: algorithm.clone(),
+                runs,
+                stats,
+            });
         }
     }
     let title = format!("{map}: best length per iteration (mean, 10-90% band)");

@@ -383,18 +383,10 @@ where
         .collect()
 }
 
-/// Writes one output file ([`crate::io::write_output_file`]: refused when
-/// something other than a regular file is there, its directory created,
-/// then written atomically through a temporary name in the same directory,
-/// so an interrupted run never leaves it half written).
-pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
-    crate::io::write_output_file(path, contents)
-}
-
 /// Writes `results.json`, `report.md` and the other files into `dir`, each atomically.
 pub fn write_output(dir: &Path, output: &ExperimentOutput) -> Result<()> {
     for f in output_files(output)? {
-        write_atomic(&dir.join(&f.name), &f.contents)?;
+        crate::io::write_output_file(&dir.join(&f.name), &f.contents)?;
     }
     Ok(())
 }
@@ -523,8 +515,8 @@ mod tests {
     fn atomic_write_replaces_whole_file() {
         let dir = std::env::temp_dir().join(format!("iaco-qdwa-atomic-{}", std::process::id()));
         let p = dir.join("a.txt");
-        write_atomic(&p, b"first").unwrap();
-        write_atomic(&p, b"second").unwrap();
+        crate::io::write_output_file(&p, b"first").unwrap();
+        crate::io::write_output_file(&p, b"second").unwrap();
         assert_eq!(std::fs::read(&p).unwrap(), b"second");
         let leftovers: Vec<_> = std::fs::read_dir(&dir)
             .unwrap()

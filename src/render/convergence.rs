@@ -32,6 +32,18 @@ pub struct CurveStats {
     pub upper: Vec<f64>,
 }
 
+/// One algorithm's convergence curve already reduced to its statistics, as
+/// an experiment's `results.json` keeps it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Curve {
+    /// Algorithm id.
+    pub algorithm: String,
+    /// The number of runs behind the statistics (for the legend).
+    pub runs: usize,
+    /// Per iteration: mean and band.
+    pub stats: CurveStats,
+}
+
 /// Largest number of iterations drawn.
 pub const MAX_ITERATIONS: usize = 1_000_000;
 
@@ -274,24 +286,21 @@ pub fn render_convergence_labelled(
             .with_field(format!("series[{i}].runs")));
         }
     }
-    let curves: Vec<(String, usize, CurveStats)> = series
+    let curves: Vec<Curve> = series
         .iter()
-        .map(|s| {
-            (
-                s.algorithm.clone(),
-                s.runs.len(),
-                curve_stats(&s.runs, band),
-            )
+        .map(|s| Curve {
+            algorithm: s.algorithm.clone(),
+            runs: s.runs.len(),
+            stats: curve_stats(&s.runs, band),
         })
         .collect();
     render_curve_stats(&curves, band, title, y_label, format)
 }
 
-/// Convergence curves already reduced to their statistics (per curve: the
-/// algorithm, the number of runs, and [`CurveStats`] with the band `band`),
-/// as an experiment's `results.json` keeps them.
+/// Convergence curves already reduced to their statistics, each with the
+/// band `band`.
 pub fn render_curve_stats(
-    curves: &[(String, usize, CurveStats)],
+    curves: &[Curve],
     band: Band,
     title: &str,
     y_label: &str,
@@ -302,17 +311,32 @@ pub fn render_curve_stats(
             Error::bad_input("no convergence series, expected at least one").with_field("series"),
         );
     }
-    for (name, _, s) in curves {
-        let lens = [s.mean.len(), s.lower.len(), s.upper.len()];
-        if s.iteration.is_empty()
-            || lens.iter().any(|&n| n != s.iteration.len())
-            || s.iteration.len() > MAX_ITERATIONS
-        {
+    for c in curves {
+        let (name, s) = (&c.algorithm, &c.stats);
+        let field = || format!("series.{name}");
+        if s.iteration.is_empty() {
             return Err(Error::bad_input(format!(
-                "algorithm {name:?} has no finite value or curves of unequal length, expected \
-                 best lengths"
+                "algorithm {name:?} has no finite value, expected best lengths"
             ))
-            .with_field("series"));
+            .with_field(field()));
+        }
+        if [s.mean.len(), s.lower.len(), s.upper.len()] != [s.iteration.len(); 3] {
+            return Err(Error::bad_input(format!(
+                "algorithm {name:?} has {} iterations, {} means, {} lower and {} upper band \
+                 values, expected as many of each",
+                s.iteration.len(),
+                s.mean.len(),
+                s.lower.len(),
+                s.upper.len()
+            ))
+            .with_field(field()));
+        }
+        if s.iteration.len() > MAX_ITERATIONS {
+            return Err(Error::bad_input(format!(
+                "algorithm {name:?} has {} iterations, expected at most {MAX_ITERATIONS}",
+                s.iteration.len()
+            ))
+            .with_field(field()));
         }
         let all = s
             .iteration
@@ -325,7 +349,7 @@ pub fn render_curve_stats(
                 "algorithm {name:?} has the value {}, expected finite lengths of at most 1e12",
                 crate::error::number(v)
             ))
-            .with_field("series"));
+            .with_field(field()));
         }
     }
     let fig = ConvergenceFigure {
@@ -339,8 +363,11 @@ pub fn render_curve_stats(
         } else {
             y_label
         },
-        names: curves.iter().map(|(n, r, _)| (n.clone(), *r)).collect(),
-        stats: curves.iter().map(|(_, _, s)| s.clone()).collect(),
+        names: curves
+            .iter()
+            .map(|c| (c.algorithm.clone(), c.runs))
+            .collect(),
+        stats: curves.iter().map(|c| c.stats.clone()).collect(),
         band,
     };
     canvas::render(&fig, format)
