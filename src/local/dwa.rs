@@ -544,7 +544,8 @@ impl<'a> MapProbe<'a> {
         if !(u > 0.0 && v > 0.0 && u < (self.lw - 1) as f64 && v < (self.lh - 1) as f64) {
             return -inflate;
         }
-        let (i0, j0) = (u.floor() as usize, v.floor() as usize);
+        // u, v > 0 here: truncation is the floor (and needs no libm call).
+        let (i0, j0) = (u as usize, v as usize);
         let (fu, fv) = (u - i0 as f64, v - j0 as f64);
         let sq = [
             self.field.lattice_squared(i0, j0).unwrap_or(0),
