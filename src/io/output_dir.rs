@@ -120,8 +120,14 @@ impl OutputSpec {
 /// `a/b.svg`: relative, no `..`, no root, not the manifest itself.
 fn is_relative_name(name: &str) -> bool {
     let p = Path::new(name);
+    // `Path::components` forgets a trailing `/` and inner `.`: the text is
+    // checked segment by segment as well.
     !name.is_empty()
         && name != MANIFEST
+        && !name.contains('\0')
+        && name
+            .split('/')
+            .all(|seg| !seg.is_empty() && seg != "." && seg != "..")
         && p.components().all(|c| matches!(c, Component::Normal(_)))
 }
 
@@ -177,6 +183,17 @@ impl Prepared {
         }
         // Held from here: the checks below hold until this run has written.
         let lock = lock(dir)?;
+        // Writable at all? Found out now rather than after the work.
+        // (Named as a temporary, so that one a killed run leaves is removed.)
+        let probe = dir.join(format!("..iaco-qdwa-probe.tmp-{}-0", std::process::id()));
+        std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&probe)
+            .and_then(|_| std::fs::remove_file(&probe))
+            .map_err(|e| {
+                Error::failed(format!("cannot write into the output directory: {e}")).with_file(dir)
+            })?;
         // A link in place of the manifest would be read through and replaced.
         refuse_links(dir, [MANIFEST], Role::Manifest, &spec)?;
         let remedy = spec.remedies().0;
@@ -278,6 +295,42 @@ impl Prepared {
             Role::Written,
             &self.spec,
         )?;
+        // Nothing of anyone else's is replaced or removed: a file this run
+        // writes that the previous output did not list (a user's `report.md`
+        // beside it) is refused unless `--force`, and so is a file inside
+        // another output (a subdirectory with its own manifest); a listed
+        // path that is not a file (a directory) makes the manifest not ours.
+        for name in &names {
+            let path = self.dir.join(name);
+            if let Some(inner) = nested_output(&self.dir, &path) {
+                return Err(Error::bad_input(format!(
+                    "{name}: is inside another output directory ({} holds its own {MANIFEST}), \
+                     expected this run's files outside it; choose another --out",
+                    inner.display()
+                ))
+                .with_file(&self.dir));
+            }
+            if !self.spec.force && !old.contains(name) && std::fs::symlink_metadata(&path).is_ok() {
+                return Err(Error::bad_input(format!(
+                    "{name}: exists and is not a file of a previous iaco-qdwa output here (the \
+                     manifest does not list it), expected it moved away first; {}",
+                    self.spec.remedies().0
+                ))
+                .with_file(&self.dir));
+            }
+            remove_stale_temporaries(&path);
+        }
+        for name in &old {
+            let path = self.dir.join(name);
+            if std::fs::symlink_metadata(&path).is_ok_and(|m| !m.is_file()) {
+                return Err(Error::bad_input(format!(
+                    "{name}: the previous output's manifest lists it but it is not a file, \
+                     expected the manifest of an iaco-qdwa output; {}",
+                    self.spec.remedies().0
+                ))
+                .with_file(&self.dir));
+            }
+        }
         // While writing, the manifest lists every file that may be present.
         let during: Vec<String> = old.union(&names).cloned().collect();
         self.write_manifest(during)?;
@@ -419,11 +472,54 @@ fn is_empty_for_output(dir: &Path) -> Result<bool> {
             Error::failed(format!("cannot list the output directory: {e}")).with_file(dir)
         })?;
         let path = entry.path();
+        // A killed run's temporary (it may have died writing its first
+        // manifest) is not content: removed, and the directory still empty.
+        let name = entry.file_name();
+        if name.to_str().is_some_and(is_stale_temporary)
+            && entry.file_type().is_ok_and(|t| t.is_file())
+        {
+            let _ = std::fs::remove_file(&path);
+            continue;
+        }
         if !(path.is_dir() && path.join(MANIFEST).is_file()) {
             return Ok(false);
         }
     }
     Ok(true)
+}
+
+/// The subdirectory between `root` (exclusive) and `file` that holds a
+/// manifest of its own (another output), if any.
+fn nested_output(root: &Path, file: &Path) -> Option<PathBuf> {
+    let mut dir = file.parent();
+    while let Some(d) = dir {
+        if d == root || !d.starts_with(root) {
+            return None;
+        }
+        if d.join(MANIFEST).exists() {
+            return Some(d.to_path_buf());
+        }
+        dir = d.parent();
+    }
+    None
+}
+
+/// Whether `name` is a temporary of [`write_file_atomic`]
+/// (`.NAME.tmp-PID-N`) whose process is no longer running.
+fn is_stale_temporary(name: &str) -> bool {
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    let Some(rest) = name.strip_prefix('.').and_then(|n| n.rsplit_once(".tmp-")) else {
+        return false;
+    };
+    let Some((pid, _)) = rest
+        .1
+        .split_once('-')
+        .filter(|(p, n)| digits(p) && digits(n))
+    else {
+        return false;
+    };
+    let proc = Path::new("/proc");
+    !rest.0.is_empty() && proc.is_dir() && !proc.join(pid).exists()
 }
 
 /// Removes the temporaries of [`write_file_atomic`] for `path`
@@ -583,6 +679,98 @@ mod tests {
         first.write([("a.txt", &b"1"[..])]).unwrap();
         // Released once the first run has written (or has ended).
         Prepared::new(&d, spec(false)).unwrap();
+    }
+
+    #[test]
+    fn a_users_file_in_the_way_is_refused_unless_forced() {
+        let d = temp("inway");
+        Prepared::new(&d, spec(false))
+            .unwrap()
+            .write([("run.json", &b"1"[..])])
+            .unwrap();
+        std::fs::write(d.join("report.md"), "my notes").unwrap();
+        let err = Prepared::new(&d, spec(false))
+            .unwrap()
+            .write([("report.md", &b"new"[..]), ("results.json", &b"new"[..])])
+            .unwrap_err();
+        assert_eq!(err.kind(), crate::ErrorKind::BadInput);
+        assert!(
+            err.to_string()
+                .contains("report.md: exists and is not a file of a previous")
+        );
+        assert_eq!(std::fs::read(d.join("report.md")).unwrap(), b"my notes");
+        assert_eq!(
+            std::fs::read(d.join("run.json")).unwrap(),
+            b"1",
+            "nothing touched"
+        );
+        Prepared::new(&d, spec(true))
+            .unwrap()
+            .write([("report.md", &b"new"[..])])
+            .unwrap();
+        assert_eq!(std::fs::read(d.join("report.md")).unwrap(), b"new");
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn another_output_inside_is_not_written_into() {
+        let d = temp("nested");
+        Prepared::new(&d.join("static"), spec(false))
+            .unwrap()
+            .write([("a.svg", &b"inner"[..])])
+            .unwrap();
+        // The outer directory holds only another output: empty for the rule,
+        // but that output's files are not this run's.
+        let err = Prepared::new(&d, spec(false))
+            .unwrap()
+            .write([("static/b.svg", &b"outer"[..])])
+            .unwrap_err();
+        assert!(
+            err.to_string()
+                .contains("is inside another output directory"),
+            "{err}"
+        );
+        assert!(!d.join("static/b.svg").exists());
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn a_dir_holding_only_a_dead_runs_temporary_is_empty() {
+        let d = temp("deadtmp");
+        std::fs::create_dir_all(&d).unwrap();
+        let t = d.join("..iaco-qdwa-output.json.tmp-4999999-0");
+        std::fs::write(&t, "{").unwrap();
+        if Path::new("/proc").is_dir() {
+            Prepared::new(&d, spec(false)).unwrap();
+            assert!(!t.exists());
+        }
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn odd_names_make_a_manifest_not_ours_before_anything_is_removed() {
+        for name in ["a.txt/", "a.txt//b", "bars/.", "x\0y"] {
+            assert!(!is_relative_name(name), "{name:?}");
+        }
+        let d = temp("oddnames");
+        Prepared::new(&d, spec(false))
+            .unwrap()
+            .write([("a.txt", &b"1"[..]), ("bars/x.svg", &b"2"[..])])
+            .unwrap();
+        // A listed name that is a directory on disk.
+        let m = std::fs::read_to_string(d.join(MANIFEST)).unwrap();
+        std::fs::write(d.join(MANIFEST), m.replace("bars/x.svg", "bars")).unwrap();
+        let err = Prepared::new(&d, spec(false))
+            .unwrap()
+            .write([("b.txt", &b"3"[..])])
+            .unwrap_err();
+        assert!(
+            err.to_string()
+                .contains("bars: the previous output's manifest lists it but it is not a file"),
+            "{err}"
+        );
+        assert!(d.join("a.txt").exists(), "nothing removed");
+        let _ = std::fs::remove_dir_all(&d);
     }
 
     #[test]
