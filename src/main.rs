@@ -70,9 +70,19 @@ fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
-            let code = if e.use_stderr() { 2 } else { 0 };
+            // `--help` and `--version` print to stdout, under the rule of
+            // `cli::out`: a closed pipe is quiet, a full device a failure.
+            if !e.use_stderr() {
+                return match cli::out(&e.render().to_string()) {
+                    Ok(()) => ExitCode::SUCCESS,
+                    Err(err) => {
+                        cli::note(&format!("iaco-qdwa: error: {err}"));
+                        ExitCode::from(1)
+                    }
+                };
+            }
             let _ = e.print();
-            return ExitCode::from(code);
+            return ExitCode::from(2);
         }
     };
     match try_main(cli) {

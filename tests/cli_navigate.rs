@@ -348,7 +348,7 @@ fn a_map_too_large_for_svg_gets_its_png_only() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
     assert!(
-        err.contains("no map.svg: the map's blocked cells need 1122000 rectangles"),
+        err.contains("no map.svg: the map's cells need 1122000 rectangles"),
         "{err}"
     );
     for f in ["run.json", "map.png", "speed.svg", "replay.html"] {
@@ -382,7 +382,7 @@ fn a_map_too_large_for_svg_gets_its_png_only() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(
-        err.contains("--out: the map's blocked cells need 1122000 rectangles"),
+        err.contains("--out: the map's cells need 1122000 rectangles"),
         "{err}"
     );
     assert!(o.stdout.is_empty(), "refused before planning");

@@ -467,6 +467,14 @@ fn single_file_outputs_refuse_what_is_not_a_regular_file() {
             "{err}"
         );
     }
+    // A trailing slash names a directory, not a file to write.
+    let o = bin()
+        .args(["render", run_json.to_str().unwrap(), "--out"])
+        .arg(format!("{}/", d.join("new.svg").display()))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is not a file name"), "{}", stderr(&o));
     assert_eq!(std::fs::read_to_string(&target).unwrap(), "keep");
     assert!(
         std::fs::symlink_metadata(d.join("link.svg"))

@@ -168,6 +168,18 @@ fn a_full_stdout_is_a_run_failure_with_one_line() {
         assert!(!err.contains("panicked"), "{what}: {err}");
     }
     let _ = std::fs::remove_dir_all(&dir);
+    // `--help` and `--version` too.
+    for args in [&["--help"][..], &["--version"], &["plan", "--help"]] {
+        let out = bin()
+            .args(args)
+            .stdout(full.try_clone().unwrap())
+            .stderr(Stdio::piped())
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains("cannot write to standard output"), "{err}");
+    }
 }
 
 #[test]

@@ -127,11 +127,11 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
     })?;
     // A map too large for an SVG figure (a big random one) gets its PNG only,
     // said before the run.
-    let rects = iaco_qdwa::render::map::svg_cell_rects(&scenario.known);
+    let rects = iaco_qdwa::render::map::svg_cell_rects(&scenario.known, &scenario.unknown_cells);
     let svg_skipped = target.is_some() && rects > iaco_qdwa::render::map::MAX_SVG_CELL_RUNS;
     if svg_skipped {
         super::note(&format!(
-            "note: no map.svg: the map's blocked cells need {rects} rectangles, more than {}; \
+            "note: no map.svg: the map's cells need {rects} rectangles, more than {}; \
              map.png has the figure",
             iaco_qdwa::render::map::MAX_SVG_CELL_RUNS
         ));

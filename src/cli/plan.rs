@@ -148,11 +148,11 @@ pub fn run(args: &PlanArgs) -> Result<bool> {
         Some(path) => {
             let format = figure_format(path)?;
             iaco_qdwa::io::check_output_file(path)?;
-            let rects = iaco_qdwa::render::map::svg_cell_rects(&grid);
+            let rects = iaco_qdwa::render::map::svg_cell_rects(&grid, &[]);
             let most = iaco_qdwa::render::map::MAX_SVG_CELL_RUNS;
             if format == Format::Svg && rects > most {
                 return Err(Error::bad_input(format!(
-                    "the map's blocked cells need {rects} rectangles in an SVG, more than {most}; \
+                    "the map's cells need {rects} rectangles in an SVG, more than {most}; \
                      expected a .png for this map"
                 ))
                 .with_field("--out"));

@@ -413,10 +413,12 @@ fn curve_summaries(
                 .enumerate()
                 .map(|(i, v)| match v {
                     serde_json::Value::Null => Ok(f64::NAN),
-                    v => v.as_f64().ok_or_else(|| {
+                    v => v.as_f64().filter(|x| x.abs() <= 1e12).ok_or_else(|| {
                         bad(
                             format!(".{algorithm}.{key}[{i}]"),
-                            format!("{v} is not a number, expected a length or null"),
+                            format!(
+                                "{v} is not a length, expected a number of at most 1e12 or null"
+                            ),
                         )
                     }),
                 })

@@ -148,7 +148,9 @@ pub(crate) fn grid_from_cells(width: usize, height: usize, blocked: &[bool]) -> 
 /// since replacing it by rename would put a regular file in its place (a
 /// link would not be written through; a device would be destroyed).
 pub fn check_output_file(path: &Path) -> Result<()> {
-    if path.file_name().is_none() {
+    // `Path::file_name` forgets a trailing slash, which names a directory.
+    let slash = path.as_os_str().as_encoded_bytes().last() == Some(&b'/');
+    if path.file_name().is_none() || slash {
         return Err(
             Error::bad_input("is not a file name, expected a file to write").with_file(path),
         );

@@ -830,30 +830,44 @@ fn plan_scene(fig: &PlanFigure) -> Result<Scene> {
     })
 }
 
-/// Most rectangles of blocked cells an SVG map figure draws (about 80 bytes
-/// each in the file): a larger map (a big random one; runs of cells in a row
-/// are merged) is refused for SVG, and drawn as PNG instead.
+/// Most rectangles of cells (explored, blocked, unknown) an SVG map figure
+/// draws (about 80 bytes each in the file): a larger map (a big random one;
+/// runs of cells in a row are merged) is refused for SVG, and drawn as PNG
+/// instead.
 pub const MAX_SVG_CELL_RUNS: usize = 1_000_000;
 
-/// The rectangles an SVG map figure of `grid` draws for its blocked cells
-/// (runs of blocked cells in a row), to compare with [`MAX_SVG_CELL_RUNS`]
-/// before any work.
-pub fn svg_cell_rects(grid: &crate::grid::Grid) -> usize {
+/// The rectangles an SVG map figure draws for the blocked cells of `grid`
+/// (the known map) and for `unknown` cells (runs of cells in a row, each
+/// layer apart), to compare with [`MAX_SVG_CELL_RUNS`] before any work.
+pub fn svg_cell_rects(grid: &crate::grid::Grid, unknown: &[crate::grid::Cell]) -> usize {
+    let (w, h) = (grid.width(), grid.height());
+    let mut marked = vec![false; w * h];
+    for c in unknown {
+        if c.x >= 0 && c.y >= 0 && (c.x as usize) < w && (c.y as usize) < h {
+            marked[c.y as usize * w + c.x as usize] = true;
+        }
+    }
+    let blocked = |x: usize, y: usize| grid.is_blocked(crate::grid::Cell::new(x as i32, y as i32));
+    row_runs(w, h, blocked) + row_runs(w, h, |x, y| marked[y * w + x])
+}
+
+/// Runs of cells in a row for which `pred` holds, over a `w` x `h` grid.
+fn row_runs(w: usize, h: usize, pred: impl Fn(usize, usize) -> bool) -> usize {
     let mut runs = 0;
-    for y in 0..grid.height() as i32 {
+    for y in 0..h {
         let mut inside = false;
-        for x in 0..grid.width() as i32 {
-            let blocked = grid.is_blocked(crate::grid::Cell::new(x, y));
-            if blocked && !inside {
+        for x in 0..w {
+            let on = pred(x, y);
+            if on && !inside {
                 runs += 1;
             }
-            inside = blocked;
+            inside = on;
         }
     }
     runs
 }
 
-/// Refuses an SVG of a map whose blocked cells need more than
+/// Refuses an SVG of a map whose cells (explored, blocked, unknown) need more than
 /// [`MAX_SVG_CELL_RUNS`] rectangles.
 fn check_svg_size(scene: &Scene, format: Format) -> Result<()> {
     let Some(map) = &scene.map else {
@@ -862,10 +876,16 @@ fn check_svg_size(scene: &Scene, format: Format) -> Result<()> {
     if format != Format::Svg {
         return Ok(());
     }
-    let runs = cell_runs(map, |x, y| map.is_blocked(x, y)).len();
+    // Every layer the figure draws cell by cell: explored, blocked, unknown.
+    let explored = cell_set(map, &scene.explored);
+    let unknown = cell_set(map, &scene.unknown);
+    let (w, h) = (map.width, map.height);
+    let runs = row_runs(w, h, |x, y| explored[y * w + x] && !map.is_blocked(x, y))
+        + row_runs(w, h, |x, y| map.is_blocked(x, y))
+        + row_runs(w, h, |x, y| unknown[y * w + x]);
     if runs > MAX_SVG_CELL_RUNS {
         return Err(crate::Error::bad_input(format!(
-            "the map's blocked cells need {runs} rectangles in an SVG (about {} MB), expected at \
+            "the map's cells need {runs} rectangles in an SVG (about {} MB), expected at \
              most {MAX_SVG_CELL_RUNS}: draw it as .png instead",
             runs * 80 / 1_000_000
         ))
@@ -912,6 +932,18 @@ mod tests {
         assert!(err.to_string().contains("1125000 rectangles"), "{err}");
         assert!(err.to_string().contains("draw it as .png instead"), "{err}");
         check_svg_size(&scene, Format::Png).unwrap();
+        assert_eq!(svg_cell_rects(&grid, &[]), 1_125_000);
+        // Unknown cells are drawn cell by cell too, and counted.
+        let free = crate::grid::Grid::new(side, side).unwrap();
+        let unknown: Vec<crate::grid::Cell> = (0..side as i32)
+            .flat_map(|y| {
+                (y % 2..side as i32)
+                    .step_by(2)
+                    .map(move |x| crate::grid::Cell::new(x, y))
+            })
+            .collect();
+        assert_eq!(svg_cell_rects(&free, &unknown), 1_125_000);
+        assert_eq!(svg_cell_rects(&free, &[]), 0);
     }
 
     #[test]
