@@ -183,17 +183,6 @@ impl Prepared {
         }
         // Held from here: the checks below hold until this run has written.
         let lock = lock(dir)?;
-        // Writable at all? Found out now rather than after the work.
-        // (Named as a temporary, so that one a killed run leaves is removed.)
-        let probe = dir.join(format!("..iaco-qdwa-probe.tmp-{}-0", std::process::id()));
-        std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&probe)
-            .and_then(|_| std::fs::remove_file(&probe))
-            .map_err(|e| {
-                Error::failed(format!("cannot write into the output directory: {e}")).with_file(dir)
-            })?;
         // A link in place of the manifest would be read through and replaced.
         refuse_links(dir, [MANIFEST], Role::Manifest, &spec)?;
         let remedy = spec.remedies().0;
@@ -217,6 +206,18 @@ impl Prepared {
             ))
             .with_file(dir));
         }
+        // Writable at all? Found out now rather than after the work (and
+        // after the checks, which decide what a refusal says).
+        // (Named as a temporary, so that one a killed run leaves is removed.)
+        let probe = dir.join(format!("..iaco-qdwa-probe.tmp-{}-0", std::process::id()));
+        std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&probe)
+            .and_then(|_| std::fs::remove_file(&probe))
+            .map_err(|e| {
+                Error::failed(format!("cannot write into the output directory: {e}")).with_file(dir)
+            })?;
         Ok(Prepared {
             dir: dir.to_path_buf(),
             spec,

@@ -272,11 +272,7 @@ pub fn render_convergence_labelled(
     y_label: &str,
     format: Format,
 ) -> Result<Vec<u8>> {
-    if series.is_empty() {
-        return Err(
-            Error::bad_input("no convergence series, expected at least one").with_field("series"),
-        );
-    }
+    // (An empty list is refused by `render_curve_stats`.)
     for (i, s) in series.iter().enumerate() {
         if s.runs.iter().all(|r| r.iter().all(|v| !v.is_finite())) {
             return Err(Error::bad_input(format!(
