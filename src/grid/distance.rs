@@ -145,8 +145,10 @@ impl DistanceField {
         }
         let (u, v) = (2.0 * gx, 2.0 * gy);
         // Strictly inside: u in (0, 2W), so the lower corner is in 0..2W.
-        let i0 = (u.floor() as usize).min(self.lw - 2);
-        let j0 = (v.floor() as usize).min(self.lh - 2);
+        // `x as usize` is `x.floor() as usize` for every f64 (the cast
+        // truncates and takes negatives to 0) without a libm call.
+        let i0 = (u as usize).min(self.lw - 2);
+        let j0 = (v as usize).min(self.lh - 2);
         let fu = u - i0 as f64;
         let fv = v - j0 as f64;
         let d00 = self.lattice_cells(i0, j0);
@@ -192,7 +194,7 @@ impl DistanceField {
         let inner = d - offset - 1e-9;
         let mut best = edge;
         let row_lo = (gy - outer - 1.0).ceil().max(0.0) as usize;
-        let row_hi = ((gy + outer).floor() as usize).min(self.height() - 1);
+        let row_hi = ((gy + outer) as usize).min(self.height() - 1);
         for cy in row_lo..=row_hi {
             let y0 = cy as f64;
             let dy = (y0 - gy).max(gy - (y0 + 1.0)).max(0.0);
@@ -201,7 +203,7 @@ impl DistanceField {
             }
             let hw = (outer * outer - dy * dy).sqrt();
             let x_lo = (gx - hw - 1.0).ceil().max(0.0) as usize;
-            let x_hi = ((gx + hw).floor() as usize).min(self.width() - 1);
+            let x_hi = ((gx + hw) as usize).min(self.width() - 1);
             if x_lo > x_hi {
                 continue;
             }
@@ -271,9 +273,9 @@ impl DistanceField {
             }
         }
         let row_lo = (gy - r - 1.0).ceil().max(0.0) as usize;
-        let row_hi = ((gy + r).floor() as usize).min(grid.height() - 1);
+        let row_hi = ((gy + r) as usize).min(grid.height() - 1);
         let col_lo = (gx - r - 1.0).ceil().max(0.0) as usize;
-        let col_hi = ((gx + r).floor() as usize).min(grid.width() - 1);
+        let col_hi = ((gx + r) as usize).min(grid.width() - 1);
         let cells = grid.blocked_cells();
         for cy in row_lo..=row_hi {
             for cx in col_lo..=col_hi {

@@ -126,14 +126,16 @@ pub fn fastest_time(
         } else {
             0.0
         };
-        let lo = ((sk - spread) / spec.cell).floor().max(0.0) as usize;
-        let hi = (((sk + spread) / spec.cell).floor() as usize).min(bins - 1);
+        // `x as usize` is `x.floor() as usize` for every f64 (the cast
+        // truncates and takes negatives to 0) without a libm call.
+        let lo = ((sk - spread) / spec.cell) as usize;
+        let hi = (((sk + spread) / spec.cell) as usize).min(bins - 1);
         for limit in &mut bin_limit[lo.min(bins - 1)..=hi] {
             *limit = limit.min(vk);
         }
     }
     let limit_at = |s: f64| -> f64 {
-        let b = ((s / spec.cell).floor() as usize).min(bins - 1);
+        let b = ((s / spec.cell) as usize).min(bins - 1);
         let v = bin_limit[b];
         if v.is_finite() { v.max(dv) } else { dv }
     };
@@ -151,7 +153,7 @@ pub fn fastest_time(
         })
         .collect();
     let clear = |s: f64, t: f64| -> bool {
-        let b = ((s / spec.cell).floor() as usize).min(bins - 1);
+        let b = ((s / spec.cell) as usize).min(bins - 1);
         if near[b].is_empty() {
             return true;
         }
@@ -188,7 +190,7 @@ pub fn fastest_time(
                 if nv > limit_at(ns.min(length)) + 1e-9 {
                     continue;
                 }
-                let b = ((ns / spec.cell).floor() as usize).min(bins - 1);
+                let b = ((ns / spec.cell) as usize).min(bins - 1);
                 let slot = b * levels + nj;
                 let fresh = next[slot].is_nan();
                 if (fresh || ns > next[slot]) && clear(ns.min(length), t) {
