@@ -16,14 +16,20 @@ pub mod train;
 pub fn out(text: &str) -> Result<(), iaco_qdwa::error::Error> {
     use std::io::Write;
     let mut stdout = std::io::stdout().lock();
-    match stdout
+    let written = stdout
         .write_all(text.as_bytes())
-        .and_then(|()| stdout.flush())
-    {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(
-            iaco_qdwa::error::Error::failed(format!("cannot write to standard output: {e}")),
-        ),
-        _ => Ok(()),
+        .and_then(|()| stdout.flush());
+    stdout_result(written).map(|_closed| ())
+}
+
+/// The rule of [`out`] for one write: `Ok(true)` when the pipe was closed.
+fn stdout_result(r: std::io::Result<()>) -> Result<bool, iaco_qdwa::error::Error> {
+    match r {
+        Ok(()) => Ok(false),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(true),
+        Err(e) => Err(iaco_qdwa::error::Error::failed(format!(
+            "cannot write to standard output: {e}"
+        ))),
     }
 }
 
@@ -65,17 +71,10 @@ impl Lines {
     }
 
     fn check(&mut self, r: std::io::Result<()>) -> Result<(), iaco_qdwa::error::Error> {
-        match r {
-            _ if self.closed => Ok(()),
-            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
-                self.closed = true;
-                Ok(())
-            }
-            Err(e) => Err(iaco_qdwa::error::Error::failed(format!(
-                "cannot write to standard output: {e}"
-            ))),
-            Ok(()) => Ok(()),
+        if !self.closed {
+            self.closed = stdout_result(r)?;
         }
+        Ok(())
     }
 }
 

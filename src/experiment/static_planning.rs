@@ -386,7 +386,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
             );
         }
         series.insert(
-            format!("{}-convergence", spec.scenario),
+            curves_key(spec.scenario),
             serde_json::Value::Object(curve_json),
         );
         if let Some(contents) = conv_svg {
@@ -406,6 +406,149 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         markdown,
         files,
     })
+}
+
+/// The key of a map's convergence curves in `results.json`'s `series`
+/// (`static-simple-convergence`), written by [`run`] and read by
+/// [`kept_curves`].
+fn curves_key(map: &str) -> String {
+    format!("{map}{CURVES_SUFFIX}")
+}
+
+/// See [`curves_key`].
+const CURVES_SUFFIX: &str = "-convergence";
+
+/// The convergence curves `experiment static` keeps in `results.json`:
+/// `series["MAP-convergence"]` = `{ALGORITHM: {"best_mean": [...],
+/// "best_p10": [...], "best_p90": [...]}}`, one value per iteration, `null`
+/// where no run had a path. Returns the figure's title and the curves.
+pub fn kept_curves(
+    results: &crate::experiment::Results,
+    map: Option<&str>,
+) -> Result<(String, Vec<crate::render::convergence::Curve>)> {
+    let available: Vec<&str> = results
+        .series
+        .keys()
+        .filter_map(|k| k.strip_suffix(CURVES_SUFFIX))
+        .collect();
+    let field = |map: &str| format!("series.{}", curves_key(map));
+    // A map name, or the id of a table measured on that map (`table3`).
+    let of_table = |id: &str| {
+        results
+            .tables
+            .iter()
+            .find(|t| t.id == id)
+            .map(|t| t.scenario.as_str())
+            .filter(|s| available.contains(s))
+    };
+    let map = match map {
+        Some(m) if available.contains(&m) => m,
+        Some(m) if of_table(m).is_some() => of_table(m).unwrap_or(m),
+        Some(m) => {
+            return Err(Error::bad_input(format!(
+                "the results hold no convergence curves of {m:?}, expected a map or the id of \
+                 a table measured on it: {}",
+                if available.is_empty() {
+                    "(none)".to_string()
+                } else {
+                    available.join(", ")
+                }
+            ))
+            .with_field("--table"));
+        }
+        None => available.first().copied().ok_or_else(|| {
+            Error::bad_input(
+                "the results hold no convergence curves (`series.convergence` or \
+                 `series.MAP-convergence`), expected the results of `experiment static` or \
+                 `experiment paper`",
+            )
+            .with_field("series")
+        })?,
+    };
+    let bad =
+        |at: String, what: String| Error::bad_input(what).with_field(format!("{}{at}", field(map)));
+    let serde_json::Value::Object(algorithms) = &results.series[&curves_key(map)] else {
+        return Err(bad(
+            String::new(),
+            "is not an object, expected {ALGORITHM: {best_mean, best_p10, best_p90}}".into(),
+        ));
+    };
+    let mut curves = Vec::new();
+    for (algorithm, curve) in algorithms {
+        let column = |key: &str| -> Result<Vec<f64>> {
+            let values = curve.get(key).and_then(|v| v.as_array()).ok_or_else(|| {
+                bad(
+                    format!(".{algorithm}"),
+                    format!("no array {key:?}, expected best_mean, best_p10 and best_p90"),
+                )
+            })?;
+            values
+                .iter()
+                .enumerate()
+                .map(|(i, v)| match v {
+                    serde_json::Value::Null => Ok(f64::NAN),
+                    v => v.as_f64().filter(|x| x.abs() <= 1e12).ok_or_else(|| {
+                        bad(
+                            format!(".{algorithm}.{key}[{i}]"),
+                            format!(
+                                "{v} is not a length, expected a number of at most 1e12 or null"
+                            ),
+                        )
+                    }),
+                })
+                .collect()
+        };
+        let (mean, p10, p90) = (
+            column("best_mean")?,
+            column("best_p10")?,
+            column("best_p90")?,
+        );
+        if mean.len() != p10.len() || mean.len() != p90.len() {
+            return Err(bad(
+                format!(".{algorithm}"),
+                format!(
+                    "best_mean, best_p10 and best_p90 have {}, {} and {} values, expected one \
+                     per iteration each",
+                    mean.len(),
+                    p10.len(),
+                    p90.len()
+                ),
+            ));
+        }
+        let mut stats = crate::render::convergence::CurveStats {
+            iteration: Vec::new(),
+            mean: Vec::new(),
+            lower: Vec::new(),
+            upper: Vec::new(),
+        };
+        for (i, ((&m, &lo), &hi)) in mean.iter().zip(&p10).zip(&p90).enumerate() {
+            if m.is_finite() && lo.is_finite() && hi.is_finite() {
+                stats.iteration.push((i + 1) as f64);
+                stats.mean.push(m);
+                stats.lower.push(lo);
+                stats.upper.push(hi);
+            }
+        }
+        // A planner that never reached the goal has no curve (as in the
+        // experiment's own figure).
+        if !stats.iteration.is_empty() {
+            // The runs behind it: the row of the map's table.
+            let runs = results
+                .tables
+                .iter()
+                .filter(|t| t.scenario == map)
+                .flat_map(|t| &t.rows)
+                .find(|r| &r.algorithm == algorithm)
+                .map_or(results.runs, |r| r.n);
+            curves.push(crate::render::convergence::Curve {
+                algorithm: algorithm.clone(),
+                runs,
+                stats,
+            });
+        }
+    }
+    let title = format!("{map}: best length per iteration (mean, 10-90% band)");
+    Ok((title, curves))
 }
 
 #[cfg(test)]

@@ -535,19 +535,10 @@ fn remove_stale_temporaries(path: &Path) {
     let prefix = format!(".{name}.tmp-");
     for entry in entries.flatten() {
         let file_name = entry.file_name();
-        let Some(rest) = file_name.to_str().and_then(|n| n.strip_prefix(&prefix)) else {
-            continue;
-        };
-        let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
-        let Some((pid, _)) = rest.split_once('-').filter(|(p, n)| digits(p) && digits(n)) else {
-            continue;
-        };
-        // A one-file writer (`render --out DIR/x.svg`) takes no lock: a
-        // temporary is left alone while its process may still be writing it
-        // (where `/proc` cannot tell, always).
-        let proc = Path::new("/proc");
-        let writer_gone = proc.is_dir() && !proc.join(pid).exists();
-        if writer_gone && entry.file_type().is_ok_and(|t| t.is_file()) {
+        let ours = file_name
+            .to_str()
+            .is_some_and(|n| n.starts_with(&prefix) && is_stale_temporary(n));
+        if ours && entry.file_type().is_ok_and(|t| t.is_file()) {
             let _ = std::fs::remove_file(entry.path());
         }
     }
