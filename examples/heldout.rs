@@ -7,7 +7,8 @@
 //! median time to goal and the failures by cause.
 //!
 //! `cargo run --release --example heldout -- SCENARIO COMBO FIRST COUNT
-//! [--avoid local|yield] [--train N] [--fixed] [--base B] [--out DIR]`
+//! [--avoid local|yield] [--train N] [--fixed] [--base B] [--out DIR]
+//! [--set SECTION.KEY=VALUE]...`
 //!
 //! `--avoid` defaults to `local` (Algorithm 1); `--train N` gives QDWA N
 //! training episodes on the run's world before the measured one (default
@@ -21,7 +22,8 @@
 //! `--out DIR` writes each failed run's file (as `navigate --out` writes
 //! `run.json`: the record with its map, start and goal) to
 //! `DIR/seed-S.json` or `DIR/trial-I.json`, for `iaco-qdwa render FILE
-//! --out FILE.html` to replay.
+//! --out FILE.html` to replay. `--set` changes a scenario parameter as the
+//! command line's `--set` does (for example `--set sensing.range=5`).
 //!
 //! For example the fourth estimate of the yielding navigator's State 1
 //! rate, in about 4 s: `cargo run --release --example heldout --
@@ -41,7 +43,7 @@ use iaco_qdwa::nav::{AvoidPolicy, NavParams, Navigator};
 use iaco_qdwa::rng::derive_seed;
 
 const USAGE: &str = "usage: heldout SCENARIO COMBO FIRST COUNT [--avoid local|yield] [--train N] \
-                     [--fixed] [--base B] [--out DIR]";
+                     [--fixed] [--base B] [--out DIR] [--set SECTION.KEY=VALUE]...";
 
 fn main() {
     if let Err(e) = run() {
@@ -55,7 +57,8 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     if args.len() < 4 {
         return Err(USAGE.into());
     }
-    let scenario = iaco_qdwa::scenario::load(&args[0])?;
+    let mut scenario = iaco_qdwa::scenario::load(&args[0])?;
+    let mut sets: Vec<String> = Vec::new();
     let combo: Combo = args[1].parse()?;
     let first: u64 = args[2].parse().map_err(|e| format!("FIRST: {e}"))?;
     let count: u64 = args[3].parse().map_err(|e| format!("COUNT: {e}"))?;
@@ -89,9 +92,14 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
                 base = Some(b.parse().map_err(|e| format!("--base: {e}"))?);
             }
             "--out" => out = Some(rest.next().ok_or("--out needs a directory")?.into()),
+            "--set" => sets.push(rest.next().ok_or("--set needs SECTION.KEY=VALUE")?.clone()),
             other => return Err(format!("{other}: unknown option; {USAGE}").into()),
         }
     }
+    iaco_qdwa::scenario::overrides::apply(
+        &mut scenario,
+        &iaco_qdwa::scenario::overrides::parse_all(&sets)?,
+    )?;
     let nav = Navigator::new(params)?;
     let refine = RefineParams::default();
     let setup = match base {
