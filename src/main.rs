@@ -46,7 +46,7 @@ enum Command {
     Train(cli::train::TrainArgs),
     /// Run one navigation episode (Algorithm 1) on a scenario.
     Navigate(cli::navigate::NavigateArgs),
-    /// Run one of the paper's experiments (static, local, dynamic, ablation, paper) or dynamic-phases.
+    /// Run one of the paper's experiments (static, local, dynamic, ablation, paper), dynamic-phases or sensing.
     Experiment(cli::experiment::ExperimentArgs),
 }
 

@@ -1,5 +1,5 @@
 //! The `experiment` command for the hybrid protocols (`dynamic`, `ablation`,
-//! `paper`) and the default demo, through the binary: results.json follows
+//! `sensing`, `paper`) and the default demo, through the binary: results.json follows
 //! DESIGN.md and `iaco-qdwa` with no arguments writes its files under `out/`.
 //! (That `--jobs` does not change the results is checked, byte for byte, by
 //! `tests/determinism.rs`.)
@@ -156,6 +156,74 @@ fn ablation_runs_and_carries_the_papers_numbers() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
+/// `experiment sensing` (beyond the paper): a table per sensing range,
+/// navigator and state, the summary first in the report, and a `--set` of
+/// the range it sets itself refused before anything is written.
+#[test]
+fn sensing_sweeps_the_range_with_both_navigators() {
+    let d = temp("sensing");
+    let v = experiment("sensing", 1, 2, &d.join("out"));
+    check_schema(&v, "sensing", 1);
+    let tables = v["tables"].as_array().unwrap();
+    let ids: Vec<&str> = tables.iter().map(|t| t["id"].as_str().unwrap()).collect();
+    assert_eq!(ids.len(), 16, "{ids:?}");
+    for r in ["3m", "4m", "5m", "6m"] {
+        for nav in ["", "-yield"] {
+            for state in ["state1", "state2"] {
+                let id = format!("sensing-{r}{nav}-{state}");
+                assert!(ids.contains(&id.as_str()), "{id} in {ids:?}");
+            }
+        }
+    }
+    for t in tables {
+        let algorithms: Vec<&str> = t["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["algorithm"].as_str().unwrap())
+            .collect();
+        assert_eq!(
+            algorithms,
+            ["aco-dwa", "pso-dwa", "iaco-qdwa"],
+            "{}",
+            t["id"]
+        );
+    }
+    let md = std::fs::read_to_string(d.join("out/report.md")).unwrap();
+    let summary = md.find("## Successes by sensing range").expect("summary");
+    let first_table = md.find("R_s = 3 m, Algorithm 1").expect("sections");
+    assert!(summary < first_table);
+    // The cruise speed under the sensing speed limit, per range.
+    for line in [
+        "| 3 m | 0.98 m/s | Algorithm 1 |",
+        "| 5 m | 1.39 m/s | yielding |",
+    ] {
+        assert!(md.contains(line), "{line} in {md}");
+    }
+    let refused = d.join("refused");
+    let o = bin()
+        .args([
+            "experiment",
+            "sensing",
+            "--runs",
+            "1",
+            "--set",
+            "sensing.range=5",
+            "--out",
+        ])
+        .arg(&refused)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("sensing.range") && err.contains("3, 4, 5 and 6 m"),
+        "{err}"
+    );
+    assert!(!refused.exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
 #[test]
 fn an_unknown_experiment_is_bad_input() {
     let o = bin().args(["experiment", "nope"]).output().unwrap();
@@ -167,6 +235,7 @@ fn an_unknown_experiment_is_bad_input() {
         "dynamic",
         "ablation",
         "dynamic-phases",
+        "sensing",
         "paper",
     ] {
         assert!(err.contains(name), "{err}");

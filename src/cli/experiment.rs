@@ -15,7 +15,7 @@ use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
 /// Arguments of `experiment`.
 #[derive(Debug, Args)]
 pub struct ExperimentArgs {
-    /// The protocol: static, local, dynamic, ablation, dynamic-phases (beyond the paper) or paper (all of them).
+    /// The protocol: static, local, dynamic, ablation, paper (all of them), or beyond the paper dynamic-phases (random mover phases) or sensing (the sensing range swept).
     pub name: String,
     /// Runs per algorithm and scenario (default: the paper's count).
     #[arg(long)]

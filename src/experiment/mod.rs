@@ -12,6 +12,7 @@ pub mod local_planning;
 pub mod paper;
 pub mod phases;
 pub mod placement;
+pub mod sensing;
 pub mod static_planning;
 pub mod stats;
 pub mod training;
@@ -108,6 +109,7 @@ pub fn protocol_scenarios(name: &str) -> Option<Vec<&'static str>> {
         "static" => statics().collect(),
         "local" => vec![local_planning::SCENARIO],
         "dynamic" | "dynamic-phases" => dynamic::STATES.to_vec(),
+        "sensing" => dynamic::YIELD_STATES.to_vec(),
         "ablation" => vec![ablation::SCENARIO],
         "paper" => {
             let mut v: Vec<&'static str> = statics().collect();
@@ -128,6 +130,9 @@ pub fn protocol_scenarios(name: &str) -> Option<Vec<&'static str>> {
 pub fn check_overrides(name: &str, overrides: &[Override]) -> Result<()> {
     if overrides.is_empty() {
         return Ok(());
+    }
+    if name == "sensing" {
+        sensing::check_overrides(overrides)?;
     }
     for sc in protocol_scenarios(name).unwrap_or_default() {
         overrides::load(sc, overrides)?;
@@ -244,7 +249,8 @@ pub struct Table {
 /// The contents of `results.json` (DESIGN.md).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Results {
-    /// Experiment name (`static`, `local`, `dynamic`, `ablation`, `paper`).
+    /// Experiment name (`static`, `local`, `dynamic`, `ablation`, `paper`,
+    /// and beyond the paper `dynamic-phases`, `sensing`).
     pub experiment: String,
     /// Base seed.
     pub seed: u64,
@@ -319,6 +325,7 @@ pub const PROTOCOLS: &[(&str, Protocol)] = &[
     ("dynamic", dynamic::run),
     ("dynamic-phases", phases::run),
     ("ablation", ablation::run),
+    ("sensing", sensing::run),
     ("paper", paper::run),
 ];
 
