@@ -166,11 +166,11 @@ fn sensing_sweeps_the_range_with_both_navigators() {
     check_schema(&v, "sensing", 1);
     let tables = v["tables"].as_array().unwrap();
     let ids: Vec<&str> = tables.iter().map(|t| t["id"].as_str().unwrap()).collect();
-    assert_eq!(ids.len(), 16, "{ids:?}");
+    assert_eq!(ids.len(), 32, "{ids:?}");
     for r in ["3m", "4m", "5m", "6m"] {
-        for nav in ["", "-yield"] {
+        for variant in ["", "-yield", "-fixed", "-fixed-yield"] {
             for state in ["state1", "state2"] {
-                let id = format!("sensing-{r}{nav}-{state}");
+                let id = format!("sensing-{r}{variant}-{state}");
                 assert!(ids.contains(&id.as_str()), "{id} in {ids:?}");
             }
         }
@@ -191,12 +191,14 @@ fn sensing_sweeps_the_range_with_both_navigators() {
     }
     let md = std::fs::read_to_string(d.join("out/report.md")).unwrap();
     let summary = md.find("## Successes by sensing range").expect("summary");
-    let first_table = md.find("R_s = 3 m, Algorithm 1").expect("sections");
+    let first_table = md
+        .find("## R_s = 3 m, with random mover phases, Algorithm 1")
+        .expect("sections");
     assert!(summary < first_table);
     // The cruise speed under the sensing speed limit, per range.
     for line in [
-        "| 3 m | 0.98 m/s | Algorithm 1 |",
-        "| 5 m | 1.39 m/s | yielding |",
+        "| 3 m | 0.98 m/s | random | Algorithm 1 |",
+        "| 5 m | 1.39 m/s | as written | yielding |",
     ] {
         assert!(md.contains(line), "{line} in {md}");
     }
@@ -221,6 +223,37 @@ fn sensing_sweeps_the_range_with_both_navigators() {
         "{err}"
     );
     assert!(!refused.exists());
+    // At the scenarios' own range with the movers as written it is Table 7:
+    // the same successes and lengths as `experiment dynamic`.
+    let table7 = experiment("dynamic", 1, 2, &d.join("dynamic"));
+    let table = |v: &Value, id: &str| -> Vec<(Value, Value)> {
+        let t = v["tables"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|t| t["id"] == id)
+            .unwrap_or_else(|| panic!("{id}"))
+            .clone();
+        t["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| {
+                (
+                    r["success_rate"].clone(),
+                    r["metrics"]["path_length_m"].clone(),
+                )
+            })
+            .collect()
+    };
+    for (ours, theirs) in [
+        ("sensing-4m-fixed-state1", "table7-state1"),
+        ("sensing-4m-fixed-state2", "table7-state2"),
+        ("sensing-4m-fixed-yield-state1", "table7-yield-state1"),
+        ("sensing-4m-fixed-yield-state2", "table7-yield-state2"),
+    ] {
+        assert_eq!(table(&v, ours), table(&table7, theirs), "{ours}");
+    }
     let _ = std::fs::remove_dir_all(&d);
 }
 

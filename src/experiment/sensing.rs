@@ -1,18 +1,20 @@
-//! `experiment sensing`, beyond the paper: Table 7 with random mover phases
-//! at each sensing range R_s of [`RANGES`], with Algorithm 1 and with the
-//! yielding navigator.
+//! `experiment sensing`, beyond the paper: Table 7 at each sensing range
+//! R_s of [`RANGES`], with Algorithm 1 and with the yielding navigator, with
+//! random mover phases and with the movers as written.
 //!
 //! The paper gives no R_s; the dense maps use 4 m (`docs/scenarios.md`,
 //! "Sensing range"). This protocol measures what the choice costs or buys:
-//! the protocol of `dynamic-phases` (run `i` of every algorithm and range
-//! has seed `derive_seed(seed, i)` and the same mover phases,
-//! [`phase_seed`]) on the default layout's two states, with `sensing.range`
-//! set to each value of [`RANGES`] and every other parameter at the
-//! scenario's value (or the command line's `--set`). Under the sensing speed
-//! limit (on by default) the cruise speed grows with the range
-//! ([`crate::local::tracker::sensing_safe_speed`]), so a longer range is also a faster robot that can
-//! still stop the same distance inside what it senses. QDWA's table is trained
-//! once per state and range, on the scenario as written.
+//! on the default layout's two states, with `sensing.range` set to each
+//! value of [`RANGES`] and every other parameter at the scenario's value (or
+//! the command line's `--set`), the protocol of `dynamic-phases` (run `i` of
+//! every algorithm and range has seed `derive_seed(seed, i)` and the same
+//! mover phases, [`phase_seed`]) and the paper's (`dynamic`: the movers start
+//! where the scenario has them). Under the sensing speed limit (on by
+//! default) the cruise speed grows with the range
+//! ([`crate::local::tracker::sensing_safe_speed`]), so a longer range is also
+//! a faster robot that can still stop the same distance inside what it
+//! senses. QDWA's table is trained once per state, range and navigator, on
+//! the scenario as written.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -21,8 +23,8 @@ use serde_json::json;
 
 use crate::error::{Error, Result};
 use crate::experiment::dynamic::{
-    self, ALGORITHMS, Block, PAPER_IACO_QDWA_SUCCESS, YIELD_STATES, run_blocks_with, state_label,
-    table7_pairs, yield_navigator,
+    self, Block, PAPER_IACO_QDWA_SUCCESS, YIELD_STATES, run_blocks_with, state_label, table7_pairs,
+    yield_navigator,
 };
 use crate::experiment::phases::{phase_seed, with_random_phases};
 use crate::experiment::{ExperimentConfig, ExperimentOutput, Results, Table};
@@ -33,6 +35,72 @@ use crate::scenario::overrides;
 
 /// The sensing ranges measured, metres (the dense maps' own is 4 m).
 pub const RANGES: [f64; 4] = [3.0, 4.0, 5.0, 6.0];
+
+/// One measured combination of mover phases and navigator at each range.
+#[derive(Debug, Clone, Copy)]
+struct MeasuredVariant {
+    /// Random mover phases (`dynamic-phases`), else the movers as written
+    /// (the paper's protocol).
+    random_phases: bool,
+    /// The yielding navigator, else Algorithm 1.
+    yielding: bool,
+}
+
+impl MeasuredVariant {
+    /// The id stem of its tables at range `r`: `sensing-4m`,
+    /// `sensing-4m-yield`, `sensing-4m-fixed`, `sensing-4m-fixed-yield`.
+    fn stem(self, r: f64) -> String {
+        let mut s = range_id(r);
+        if !self.random_phases {
+            s.push_str("-fixed");
+        }
+        if self.yielding {
+            s.push_str("-yield");
+        }
+        s
+    }
+
+    fn protocol_text(self) -> &'static str {
+        if self.random_phases {
+            "with random mover phases"
+        } else {
+            "with the movers as written (the paper's protocol)"
+        }
+    }
+
+    fn navigator_text(self) -> &'static str {
+        if self.yielding {
+            "the yielding navigator"
+        } else {
+            "Algorithm 1"
+        }
+    }
+}
+
+/// The variants measured at each range, in the report's order; the
+/// fixed-phase ones come after the random-phase ones whose QDWA training
+/// they reuse (the same index modulo 2).
+const VARIANTS: [MeasuredVariant; 4] = [
+    MeasuredVariant {
+        random_phases: true,
+        yielding: false,
+    },
+    MeasuredVariant {
+        random_phases: true,
+        yielding: true,
+    },
+    MeasuredVariant {
+        random_phases: false,
+        yielding: false,
+    },
+    MeasuredVariant {
+        random_phases: false,
+        yielding: true,
+    },
+];
+
+/// A line of the report's summary: range, variant, its two state tables.
+type SummaryRow = (f64, MeasuredVariant, Vec<Table>);
 
 /// The key this protocol sets; a `--set` of it is refused.
 const RANGE_KEY: &str = "sensing.range";
@@ -76,37 +144,44 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         .iter()
         .map(|&r| states_at(cfg, r))
         .collect::<Result<_>>()?;
-    let all: Vec<Scenario> = worlds.iter().flatten().cloned().collect();
-    let pairs = table7_pairs(&all);
     let world = |sc: &Scenario, i: usize| with_random_phases(sc, phase_seed(cfg.seed, i as u64));
-    let navigators = [Navigator::default(), yield_navigator()];
-    let mut per_nav: Vec<Vec<Block>> = Vec::with_capacity(navigators.len());
-    for nav in &navigators {
-        per_nav.push(run_blocks_with(cfg, &pairs, runs, Some(&world), &[], nav)?);
-    }
-    // Blocks come in pair order: range, then state, then algorithm.
-    let per_range = YIELD_STATES.len() * ALGORITHMS.len();
     let mut tables = Vec::new();
     let mut series = BTreeMap::new();
     let mut sections = String::new();
-    let mut summary: Vec<(f64, &str, Vec<Table>)> = Vec::new();
-    for (k, (&r, states)) in RANGES.iter().zip(&worlds).enumerate() {
-        for (nav, blocks) in ["local", "yield"].iter().zip(&per_nav) {
-            let blocks = &blocks[k * per_range..(k + 1) * per_range];
-            let stem = match *nav {
-                "local" => range_id(r),
-                _ => format!("{}-yield", range_id(r)),
+    let mut summary: Vec<SummaryRow> = Vec::new();
+    for (&r, states) in RANGES.iter().zip(&worlds) {
+        let pairs = table7_pairs(states);
+        // Random phases first; the movers as written reuse their QDWA
+        // training (the same scenario, seed and navigator: the same table).
+        let mut random: Vec<Vec<Block>> = Vec::new();
+        for (k, variant) in VARIANTS.iter().enumerate() {
+            let nav = if variant.yielding {
+                yield_navigator()
+            } else {
+                Navigator::default()
             };
-            let navigator = match *nav {
-                "local" => "Algorithm 1",
-                _ => "the yielding navigator",
+            let blocks = if variant.random_phases {
+                let b = run_blocks_with(cfg, &pairs, runs, Some(&world), &[], &nav)?;
+                random.push(b.clone());
+                b
+            } else {
+                let trained = &random[k % random.len().max(1)];
+                run_blocks_with(cfg, &pairs, runs, None, trained, &nav)?
             };
-            let (mut ts, fails) = dynamic::state_tables(states, blocks, Some(&world), |name| {
+            let stem = variant.stem(r);
+            let phases: Option<dynamic::Variant> = if variant.random_phases {
+                Some(&world)
+            } else {
+                None
+            };
+            let (mut ts, fails) = dynamic::state_tables(states, &blocks, phases, |name| {
                 let (id, title) = state_label(name);
                 (
                     format!("{stem}-{id}"),
                     format!(
-                        "Beyond the paper: Table 7 with random mover phases, R_s = {r} m, {navigator}, {title}"
+                        "Beyond the paper: Table 7 {}, R_s = {r} m, {}, {title}",
+                        variant.protocol_text(),
+                        variant.navigator_text()
                     ),
                 )
             });
@@ -118,22 +193,27 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
                     }
                 }
             }
-            let _ = writeln!(sections, "## R_s = {r} m, {navigator}\n");
-            sections.push_str(&dynamic::report_body(&ts, &fails, blocks));
+            let _ = writeln!(
+                sections,
+                "## R_s = {r} m, {}, {}\n",
+                variant.protocol_text(),
+                variant.navigator_text()
+            );
+            sections.push_str(&dynamic::report_body(&ts, &fails, &blocks));
             series.insert(format!("{stem}/failures"), json!(fails));
-            summary.push((r, nav, ts.clone()));
+            summary.push((r, *variant, ts.clone()));
             tables.extend(ts);
         }
     }
     let robot = &worlds[0][0].spec.robot;
     let mut md = format!(
         "# Experiment `sensing`: the sensing range R_s (beyond the paper)\n\n\
-         The protocol of `dynamic-phases` (Table 7 with random mover phases: run i of every algorithm and range uses seed \
-         derive_seed(seed, i) and the same mover phases) on the default layout's States 1 and 2, with `{RANGE_KEY}` set to \
-         each of {} (the scenarios' own value is 4 m), under Algorithm 1 (`avoid = \"local\"`) and the yielding navigator \
-         (`avoid = \"yield\"`). {runs} runs per row, base seed {}. With the sensing speed limit the cruise speed is \
+         Table 7 on the default layout's States 1 and 2 with `{RANGE_KEY}` set to each of {} (the scenarios' own value \
+         is 4 m), under Algorithm 1 (`avoid = \"local\"`) and the yielding navigator (`avoid = \"yield\"`), with random \
+         mover phases (the protocol of `dynamic-phases`: run i of every algorithm and range uses seed derive_seed(seed, i) \
+         and the same mover phases) and with the movers as written (the paper's protocol, as `dynamic`). {runs} runs per row, base seed {}. With the sensing speed limit the cruise speed is \
          sqrt(2 * 0.8 a_max (R_s - r - 0.5)): a longer range is also a faster robot. QDWA's table is trained once per \
-         state and range. Success: goal without collision within {} s.\n\n",
+         state, range and navigator, on the scenario as written. Success: goal without collision within {} s.\n\n",
         range_list(),
         cfg.seed,
         dynamic::time_limit_text(&worlds[0])
@@ -155,12 +235,11 @@ fn range_list() -> String {
 
 /// The report's first table: successes by range, navigator, state and
 /// algorithm.
-fn summary_markdown(
-    summary: &[(f64, &str, Vec<Table>)],
-    robot: &crate::scenario::RobotSpec,
-) -> String {
-    let mut md = String::from("## Successes by sensing range\n\n| R_s | cruise | navigator |");
-    let mut sep = String::from("| --- | --- | --- |");
+fn summary_markdown(summary: &[SummaryRow], robot: &crate::scenario::RobotSpec) -> String {
+    let mut md = String::from(
+        "## Successes by sensing range\n\n| R_s | cruise | mover phases | navigator |",
+    );
+    let mut sep = String::from("| --- | --- | --- | --- |");
     if let Some((_, _, tables)) = summary.first() {
         for t in tables {
             let (_, state) = state_label(&t.scenario);
@@ -171,14 +250,19 @@ fn summary_markdown(
         }
     }
     let _ = writeln!(md, "\n{sep}");
-    for (r, nav, tables) in summary {
+    for (r, variant, tables) in summary {
         let cruise = Tracker::new(NavParams::default().tracker).cruise_speed(robot, *r);
-        let navigator = if *nav == "local" {
-            "Algorithm 1"
+        let phases = if variant.random_phases {
+            "random"
         } else {
-            "yielding"
+            "as written"
         };
-        let _ = write!(md, "| {r} m | {cruise:.2} m/s | {navigator} |");
+        let navigator = if variant.yielding {
+            "yielding"
+        } else {
+            "Algorithm 1"
+        };
+        let _ = write!(md, "| {r} m | {cruise:.2} m/s | {phases} | {navigator} |");
         for t in tables {
             for row in &t.rows {
                 let k = row.n - row.failures;
@@ -195,7 +279,9 @@ fn summary_markdown(
     }
     let _ = writeln!(
         md,
-        "\nSuccesses of the runs, with the Wilson 95% interval. The paper's IACO-QDWA: {:.1}% in State 1 (Table 8, at an R_s it does not give). \
+        "\nSuccesses of the runs, with the Wilson 95% interval. Mover phases \"as written\" is the paper's protocol: every run \
+         starts the movers where the scenario does, so a DWA row is one episode repeated (`docs/experiments.md`). \
+         The paper's IACO-QDWA: {:.1}% in State 1 (Table 8, at an R_s it does not give). \
          The cruise speed is the tracker's under the sensing speed limit (`docs/algorithms.md`, \"Sensing speed limit\").\n",
         100.0 * PAPER_IACO_QDWA_SUCCESS
     );
