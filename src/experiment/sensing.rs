@@ -78,8 +78,8 @@ impl MeasuredVariant {
 }
 
 /// The variants measured at each range, in the report's order; the
-/// fixed-phase ones come after the random-phase ones whose QDWA training
-/// they reuse (the same index modulo 2).
+/// fixed-phase ones come after the random-phase ones of the same navigator,
+/// whose QDWA training they reuse.
 const VARIANTS: [MeasuredVariant; 4] = [
     MeasuredVariant {
         random_phases: true,
@@ -153,20 +153,21 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         let pairs = table7_pairs(states);
         // Random phases first; the movers as written reuse their QDWA
         // training (the same scenario, seed and navigator: the same table).
-        let mut random: Vec<Vec<Block>> = Vec::new();
-        for (k, variant) in VARIANTS.iter().enumerate() {
+        // The random-phase blocks of each navigator (Algorithm 1, yielding).
+        let mut trained: [Vec<Block>; 2] = [Vec::new(), Vec::new()];
+        for variant in &VARIANTS {
             let nav = if variant.yielding {
                 yield_navigator()
             } else {
                 Navigator::default()
             };
+            let same_nav = &mut trained[usize::from(variant.yielding)];
             let blocks = if variant.random_phases {
                 let b = run_blocks_with(cfg, &pairs, runs, Some(&world), &[], &nav)?;
-                random.push(b.clone());
+                *same_nav = b.clone();
                 b
             } else {
-                let trained = &random[k % random.len().max(1)];
-                run_blocks_with(cfg, &pairs, runs, None, trained, &nav)?
+                run_blocks_with(cfg, &pairs, runs, None, same_nav, &nav)?
             };
             let stem = variant.stem(r);
             let phases: Option<dynamic::Variant> = if variant.random_phases {
