@@ -190,6 +190,9 @@ fn sensing_sweeps_the_range_with_both_navigators() {
         );
     }
     let md = std::fs::read_to_string(d.join("out/report.md")).unwrap();
+    let svg = std::fs::read_to_string(d.join("out/sensing-success.svg")).unwrap();
+    assert!(svg.contains("sensing range R_s, m") && svg.contains("yielding navigator, State 2"));
+    assert!(md.contains("`sensing-success.svg`"));
     let summary = md.find("## Successes by sensing range").expect("summary");
     let first_table = md
         .find("## R_s = 3 m, with random mover phases, Algorithm 1")

@@ -27,9 +27,11 @@ use crate::experiment::dynamic::{
     yield_navigator,
 };
 use crate::experiment::phases::{phase_seed, with_random_phases};
-use crate::experiment::{ExperimentConfig, ExperimentOutput, Results, Table};
+use crate::experiment::{ExperimentConfig, ExperimentOutput, OutputFile, Results, Table};
 use crate::local::tracker::Tracker;
 use crate::nav::{NavParams, Navigator};
+use crate::render::Format;
+use crate::render::convergence::{CurveStats, Line, render_lines};
 use crate::scenario::Scenario;
 use crate::scenario::overrides;
 
@@ -220,12 +222,69 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         dynamic::time_limit_text(&worlds[0])
     );
     md.push_str(&summary_markdown(&summary, robot));
+    let figure = success_figure(&summary, runs)?;
+    let _ = writeln!(
+        md,
+        "Figure: `{FIGURE}`, the IACO-QDWA success rate by sensing range with random mover phases, with its Wilson 95% interval.\n"
+    );
     md.push_str(&sections);
     Ok(ExperimentOutput {
         results: Results::new("sensing", cfg, runs, tables, series),
         markdown: md,
-        files: Vec::new(),
+        files: vec![OutputFile {
+            name: FIGURE.to_string(),
+            contents: figure,
+        }],
     })
+}
+
+/// The file of [`success_figure`].
+pub const FIGURE: &str = "sensing-success.svg";
+
+/// The success rate of IACO-QDWA by range, one line per navigator and
+/// state, with random mover phases, its Wilson 95% interval as the band.
+fn success_figure(summary: &[SummaryRow], runs: usize) -> Result<Vec<u8>> {
+    let mut lines: Vec<Line> = Vec::new();
+    for variant in VARIANTS.iter().filter(|v| v.random_phases) {
+        for state in 0..YIELD_STATES.len() {
+            let mut stats = CurveStats {
+                iteration: Vec::new(),
+                mean: Vec::new(),
+                lower: Vec::new(),
+                upper: Vec::new(),
+            };
+            let mut label = String::new();
+            for (r, v, tables) in summary {
+                if (v.random_phases, v.yielding) != (variant.random_phases, variant.yielding) {
+                    continue;
+                }
+                let Some(t) = tables.get(state) else { continue };
+                let Some(row) = t.rows.iter().find(|row| row.algorithm == "iaco-qdwa") else {
+                    continue;
+                };
+                label = format!(
+                    "iaco-qdwa, {}, {}",
+                    variant.navigator_text().trim_start_matches("the "),
+                    state_label(&t.scenario).1
+                );
+                stats.iteration.push(*r);
+                stats.mean.push(100.0 * row.success_rate);
+                stats.lower.push(100.0 * row.success_ci95[0]);
+                stats.upper.push(100.0 * row.success_ci95[1]);
+            }
+            if !stats.iteration.is_empty() {
+                lines.push(Line { label, stats });
+            }
+        }
+    }
+    render_lines(
+        &lines,
+        &format!("IACO-QDWA by sensing range, random mover phases ({runs} runs per point)"),
+        "sensing range R_s, m",
+        "success rate, %",
+        "band: Wilson 95% interval",
+        Format::Svg,
+    )
 }
 
 /// `3, 4, 5 and 6 m`.

@@ -116,11 +116,15 @@ pub fn curve_stats(runs: &[Vec<f64>], band: Band) -> CurveStats {
 
 struct ConvergenceFigure<'a> {
     title: String,
+    x_label: &'a str,
+    /// Where the x axis starts; `None`: at the smallest x.
+    x_from: Option<f64>,
     y_label: &'a str,
-    /// Per curve: the algorithm and the number of runs behind it.
-    names: Vec<(String, usize)>,
+    /// Per curve: its legend text.
+    names: Vec<String>,
     stats: Vec<CurveStats>,
-    band: Band,
+    /// The legend text of the bands.
+    band_label: String,
 }
 
 const PLOT_W: u32 = 700;
@@ -133,22 +137,27 @@ impl ConvergenceFigure<'_> {
             .names
             .iter()
             .enumerate()
-            .map(|(i, (algorithm, runs))| {
+            .map(|(i, name)| {
                 LegendEntry::new(
                     Symbol::Line(canvas::series_colour(i), 3, false),
-                    format!("{algorithm} (mean of {runs} runs)"),
+                    name.clone(),
                 )
             })
             .collect();
         e.push(LegendEntry::new(
             Symbol::Patch(RGBColor(200, 200, 200)),
-            match self.band {
-                Band::MinMax => "band: min to max over runs",
-                Band::Std => "band: mean +- 1 std",
-                Band::P10P90 => "band: 10 % to 90 % quantile over runs",
-            },
+            self.band_label.clone(),
         ));
         e
+    }
+}
+
+/// The legend text of a band of runs.
+fn band_label(band: Band) -> &'static str {
+    match band {
+        Band::MinMax => "band: min to max over runs",
+        Band::Std => "band: mean +- 1 std",
+        Band::P10P90 => "band: 10 % to 90 % quantile over runs",
     }
 }
 
@@ -170,11 +179,21 @@ impl Figure for ConvergenceFigure<'_> {
         let (_, body) = root.split_vertically(TITLE_H);
         let (area, _) = body.split_horizontally(PLOT_W + 110);
         let (area, _) = area.split_vertically(PLOT_H + 80);
+        let x0 = self
+            .stats
+            .iter()
+            .filter_map(|s| s.iteration.first().copied())
+            .fold(f64::INFINITY, f64::min);
+        let x0 = match self.x_from {
+            Some(x) => x,
+            None if x0.is_finite() => x0,
+            None => 1.0,
+        };
         let x1 = self
             .stats
             .iter()
             .filter_map(|s| s.iteration.last().copied())
-            .fold(1.0, f64::max);
+            .fold(x0, f64::max);
         let lo = self
             .stats
             .iter()
@@ -191,7 +210,7 @@ impl Figure for ConvergenceFigure<'_> {
         } else {
             (0.0, 1.0)
         };
-        let (x0, x1) = (1.0, x1.max(2.0));
+        let x1 = x1.max(x0 + 1.0);
         let xstep = nice_step(x1 - x0, 10.0).max(1.0);
         let ystep = nice_step(hi - lo, 8.0);
         let mut chart = ChartBuilder::on(&area)
@@ -208,7 +227,7 @@ impl Figure for ConvergenceFigure<'_> {
             .configure_mesh()
             .light_line_style(WHITE)
             .bold_line_style(RGBColor(230, 230, 230))
-            .x_desc("iteration")
+            .x_desc(self.x_label)
             .y_desc(self.y_label)
             .label_style(canvas::font(TICK_PX))
             .axis_desc_style(canvas::font(DESC_PX))
@@ -359,12 +378,77 @@ pub fn render_curve_stats(
         } else {
             y_label
         },
+        x_label: "iteration",
+        x_from: Some(1.0),
         names: curves
             .iter()
-            .map(|c| (c.algorithm.clone(), c.runs))
+            .map(|c| format!("{} (mean of {} runs)", c.algorithm, c.runs))
             .collect(),
         stats: curves.iter().map(|c| c.stats.clone()).collect(),
-        band,
+        band_label: band_label(band).to_string(),
+    };
+    canvas::render(&fig, format)
+}
+
+/// One labelled line of [`render_lines`]; `stats.iteration` holds its x
+/// values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Line {
+    /// The legend text.
+    pub label: String,
+    /// Per x: the value and its band.
+    pub stats: CurveStats,
+}
+
+/// Lines with shaded bands in one figure, drawn as the convergence curves
+/// are but over any x: the x axis labelled `x_label` from the smallest x,
+/// the bands' legend `band_label` (say what they are, for example a
+/// confidence interval).
+pub fn render_lines(
+    lines: &[Line],
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    band_label: &str,
+    format: Format,
+) -> Result<Vec<u8>> {
+    if lines.is_empty() {
+        return Err(Error::bad_input("no lines, expected at least one").with_field("lines"));
+    }
+    for l in lines {
+        let s = &l.stats;
+        let n = s.iteration.len();
+        let all = || {
+            s.iteration
+                .iter()
+                .chain(&s.mean)
+                .chain(&s.lower)
+                .chain(&s.upper)
+        };
+        if n == 0
+            || [s.mean.len(), s.lower.len(), s.upper.len()] != [n; 3]
+            || n > MAX_ITERATIONS
+            || all().any(|v| !v.is_finite() || v.abs() > 1e12)
+        {
+            return Err(Error::bad_input(format!(
+                "line {:?} has {n} x values, {} values, {} lower and {} upper band values, \
+                 expected as many of each (1 to {MAX_ITERATIONS}), finite and at most 1e12",
+                l.label,
+                s.mean.len(),
+                s.lower.len(),
+                s.upper.len()
+            ))
+            .with_field(format!("lines.{}", l.label)));
+        }
+    }
+    let fig = ConvergenceFigure {
+        title: title.to_string(),
+        x_label,
+        x_from: None,
+        y_label,
+        names: lines.iter().map(|l| l.label.clone()).collect(),
+        stats: lines.iter().map(|l| l.stats.clone()).collect(),
+        band_label: band_label.to_string(),
     };
     canvas::render(&fig, format)
 }
@@ -372,6 +456,35 @@ pub fn render_curve_stats(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lines_take_any_x_and_refuse_what_they_cannot_draw() {
+        let line = |x: Vec<f64>, y: Vec<f64>| Line {
+            label: "a".to_string(),
+            stats: CurveStats {
+                iteration: x,
+                lower: y.iter().map(|v| v - 1.0).collect(),
+                upper: y.iter().map(|v| v + 1.0).collect(),
+                mean: y,
+            },
+        };
+        let svg = render_lines(
+            &[line(vec![3.0, 4.0, 5.0], vec![10.0, 50.0, 90.0])],
+            "t",
+            "range, m",
+            "rate, %",
+            "band: interval",
+            Format::Svg,
+        )
+        .unwrap();
+        let svg = String::from_utf8(svg).unwrap();
+        assert!(svg.contains("range, m") && svg.contains("band: interval"));
+        let draw = |lines: &[Line]| render_lines(lines, "t", "x", "y", "b", Format::Svg);
+        assert!(draw(&[]).is_err());
+        assert!(draw(&[line(vec![], vec![])]).is_err());
+        assert!(draw(&[line(vec![1.0, 2.0], vec![1.0])]).is_err());
+        assert!(draw(&[line(vec![1.0], vec![f64::NAN])]).is_err());
+    }
 
     #[test]
     fn stats_carry_forward_and_skip_unfound() {
