@@ -517,6 +517,8 @@ struct MapProbe<'a> {
     ox: f64,
     oy: f64,
     res: f64,
+    /// `2 / res`: lattice units per metre.
+    inv_half: f64,
     height: f64,
     lw: usize,
     lh: usize,
@@ -529,6 +531,7 @@ impl<'a> MapProbe<'a> {
             ox: grid.origin().x,
             oy: grid.origin().y,
             res: grid.resolution(),
+            inv_half: 2.0 / grid.resolution(),
             height: grid.height() as f64,
             lw: 2 * grid.width() + 1,
             lh: 2 * grid.height() + 1,
@@ -558,7 +561,14 @@ impl<'a> MapProbe<'a> {
         // truth from below: a quick exit far from the walls.
         let half = 0.5 * self.res;
         let least = sq[0].min(sq[1]).min(sq[2]).min(sq[3]);
-        if (f64::from(least).sqrt() - std::f64::consts::SQRT_2) * half - inflate >= cap {
+        // The same exit without a square root first: `least` at or above
+        // the square of the distance it needs (with a margin far above
+        // rounding) implies the test below, which alone decides otherwise.
+        let need = (cap + inflate) * self.inv_half + std::f64::consts::SQRT_2;
+        if need <= 0.0 || f64::from(least) >= need * need * (1.0 + 1e-9) + 1e-9 {
+            return cap;
+        }
+        if (root(least) - std::f64::consts::SQRT_2) * half - inflate >= cap {
             return cap;
         }
         let mut lower = f64::NEG_INFINITY;
@@ -567,7 +577,7 @@ impl<'a> MapProbe<'a> {
             .enumerate()
         {
             let (du, dv) = (fu - di, fv - dj);
-            let b = f64::from(sq[k]).sqrt() - (du * du + dv * dv).sqrt();
+            let b = root(sq[k]) - (du * du + dv * dv).sqrt();
             if b > lower {
                 lower = b;
             }
@@ -578,6 +588,25 @@ impl<'a> MapProbe<'a> {
         } else {
             c
         }
+    }
+}
+
+/// Squared lattice distances below this have their square roots in
+/// [`ROOTS`].
+const ROOT_TABLE: u32 = 4096;
+
+/// `sqrt(i)` for `i < ROOT_TABLE`, computed once.
+static ROOTS: std::sync::LazyLock<Vec<f64>> =
+    std::sync::LazyLock::new(|| (0..ROOT_TABLE).map(|i| f64::from(i).sqrt()).collect());
+
+/// `sqrt(sq)`, the same value as `f64::from(sq).sqrt()`, from [`ROOTS`] when
+/// it is there.
+#[inline]
+fn root(sq: u32) -> f64 {
+    if sq < ROOT_TABLE {
+        ROOTS[sq as usize]
+    } else {
+        f64::from(sq).sqrt()
     }
 }
 
@@ -1107,6 +1136,73 @@ mod tests {
                     assert!(got >= truth - 0.75, "({x}, {y}): {got} vs {truth}");
                 }
             }
+        }
+    }
+
+    /// The map probe's quick exits (the squared test, the table of square
+    /// roots) give the value of the plain rule bit for bit: the bound from
+    /// the nearest lattice corner, else the best corner bound, exact near
+    /// contact.
+    #[test]
+    fn the_map_probe_shortcuts_change_no_value() {
+        let g = Grid::from_rows(&[
+            "..........",
+            "...##.....",
+            "...#......",
+            "......#...",
+            "..........",
+        ])
+        .unwrap();
+        let field = DistanceField::new(&g);
+        let map = MapProbe::new(&field, &g);
+        let plain = |x: f64, y: f64, inflate: f64, cap: f64| -> f64 {
+            let u = 2.0 * (x - map.ox) / map.res;
+            let v = 2.0 * (map.height - (y - map.oy) / map.res);
+            let (i0, j0) = (u.floor() as usize, v.floor() as usize);
+            let (fu, fv) = (u - i0 as f64, v - j0 as f64);
+            let corners = [(0, 0), (1, 0), (0, 1), (1, 1)];
+            let sq: Vec<f64> = corners
+                .iter()
+                .map(|&(di, dj)| f64::from(field.lattice_squared(i0 + di, j0 + dj).unwrap()))
+                .collect();
+            let half = 0.5 * map.res;
+            let least = sq.iter().copied().fold(f64::INFINITY, f64::min);
+            if (least.sqrt() - std::f64::consts::SQRT_2) * half - inflate >= cap {
+                return cap;
+            }
+            let lower = corners
+                .iter()
+                .zip(&sq)
+                .map(|(&(di, dj), s)| {
+                    let (du, dv) = (fu - di as f64, fv - dj as f64);
+                    s.sqrt() - (du * du + dv * dv).sqrt()
+                })
+                .fold(f64::NEG_INFINITY, f64::max);
+            let c = lower * half - inflate;
+            if c < 0.1 * map.res {
+                field.clearance_exact(Point::new(x, y)) - inflate
+            } else {
+                c
+            }
+        };
+        for cap in [0.05, 0.5, 1.0, 3.0] {
+            for inflate in [0.0, 0.3, 0.8] {
+                for i in 1..770 {
+                    for j in 1..385 {
+                        let (x, y) = (i as f64 * 0.013, j as f64 * 0.013);
+                        let (got, want) =
+                            (map.clearance(x, y, inflate, cap), plain(x, y, inflate, cap));
+                        assert_eq!(
+                            got.to_bits(),
+                            want.to_bits(),
+                            "({x}, {y}, {inflate}, {cap})"
+                        );
+                    }
+                }
+            }
+        }
+        for i in 0..ROOT_TABLE + 10 {
+            assert_eq!(root(i).to_bits(), f64::from(i).sqrt().to_bits());
         }
     }
 }
