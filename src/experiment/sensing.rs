@@ -238,7 +238,8 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
     })
 }
 
-/// The file of [`success_figure`].
+/// The file of the success figure: IACO-QDWA's random-phase success rate by
+/// range, one line per navigator and state, the Wilson 95% interval as the band.
 pub const FIGURE: &str = "sensing-success.svg";
 
 /// The success rate of IACO-QDWA by range, one line per navigator and
