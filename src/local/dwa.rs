@@ -1094,16 +1094,21 @@ mod tests {
         assert_eq!(out, vec![0.5]);
     }
 
-    #[test]
-    fn rollout_clearance_never_exceeds_the_truth() {
-        let g = Grid::from_rows(&[
+    /// A 10 x 5 map with three small blocks, for the clearance probes.
+    fn probe_grid() -> Grid {
+        Grid::from_rows(&[
             "..........",
             "...##.....",
             "...#......",
             "......#...",
             "..........",
         ])
-        .unwrap();
+        .unwrap()
+    }
+
+    #[test]
+    fn rollout_clearance_never_exceeds_the_truth() {
+        let g = probe_grid();
         let field = DistanceField::new(&g);
         let map = MapProbe::new(&field, &g);
         let mut o = DwaScratch::default();
@@ -1145,14 +1150,7 @@ mod tests {
     /// contact.
     #[test]
     fn the_map_probe_shortcuts_change_no_value() {
-        let g = Grid::from_rows(&[
-            "..........",
-            "...##.....",
-            "...#......",
-            "......#...",
-            "..........",
-        ])
-        .unwrap();
+        let g = probe_grid();
         let field = DistanceField::new(&g);
         let map = MapProbe::new(&field, &g);
         let plain = |x: f64, y: f64, inflate: f64, cap: f64| -> f64 {
