@@ -155,21 +155,22 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         let pairs = table7_pairs(states);
         // Random phases first; the movers as written reuse their QDWA
         // training (the same scenario, seed and navigator: the same table).
-        // The random-phase blocks of each navigator (Algorithm 1, yielding).
-        let mut trained: [Vec<Block>; 2] = [Vec::new(), Vec::new()];
+        // The blocks run so far at this range, by variant.
+        let mut done: Vec<(MeasuredVariant, Vec<Block>)> = Vec::new();
         for variant in &VARIANTS {
             let nav = if variant.yielding {
                 yield_navigator()
             } else {
                 Navigator::default()
             };
-            let same_nav = &mut trained[usize::from(variant.yielding)];
             let blocks = if variant.random_phases {
-                let b = run_blocks_with(cfg, &pairs, runs, Some(&world), &[], &nav)?;
-                *same_nav = b.clone();
-                b
+                run_blocks_with(cfg, &pairs, runs, Some(&world), &[], &nav)?
             } else {
-                run_blocks_with(cfg, &pairs, runs, None, same_nav, &nav)?
+                let trained = done
+                    .iter()
+                    .find(|(v, _)| v.random_phases && v.yielding == variant.yielding)
+                    .map_or(&[][..], |(_, b)| b.as_slice());
+                run_blocks_with(cfg, &pairs, runs, None, trained, &nav)?
             };
             let stem = variant.stem(r);
             let phases: Option<dynamic::Variant> = if variant.random_phases {
@@ -206,6 +207,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
             series.insert(format!("{stem}/failures"), json!(fails));
             summary.push((r, *variant, ts.clone()));
             tables.extend(ts);
+            done.push((*variant, blocks));
         }
     }
     let robot = &worlds[0][0].spec.robot;

@@ -443,9 +443,8 @@ pub fn kept_curves(
     };
     let map = match map {
         Some(m) if available.contains(&m) => m,
-        Some(m) if of_table(m).is_some() => of_table(m).unwrap_or(m),
-        Some(m) => {
-            return Err(Error::bad_input(format!(
+        Some(m) => of_table(m).ok_or_else(|| {
+            Error::bad_input(format!(
                 "the results hold no convergence curves of {m:?}, expected a map or the id of \
                  a table measured on it: {}",
                 if available.is_empty() {
@@ -454,8 +453,8 @@ pub fn kept_curves(
                     available.join(", ")
                 }
             ))
-            .with_field("--table"));
-        }
+            .with_field("--table")
+        })?,
         None => available.first().copied().ok_or_else(|| {
             Error::bad_input(
                 "the results hold no convergence curves (`series.convergence` or \

@@ -562,10 +562,16 @@ impl Figure for Scene {
 
 /// A membership table of `cells` on `map` (cells off the map are ignored).
 fn cell_set(map: &CheckedMap, cells: &[[i64; 2]]) -> Vec<bool> {
-    let mut set = vec![false; map.width * map.height];
-    for c in cells {
-        if c[0] >= 0 && c[1] >= 0 && (c[0] as usize) < map.width && (c[1] as usize) < map.height {
-            set[c[1] as usize * map.width + c[0] as usize] = true;
+    marked_cells(map.width, map.height, cells.iter().map(|c| (c[0], c[1])))
+}
+
+/// A `w` x `h` row-major mask with the cells `(x, y)` of `cells` set
+/// (those off the grid ignored).
+fn marked_cells(w: usize, h: usize, cells: impl Iterator<Item = (i64, i64)>) -> Vec<bool> {
+    let mut set = vec![false; w * h];
+    for (x, y) in cells {
+        if x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h {
+            set[y as usize * w + x as usize] = true;
         }
     }
     set
@@ -841,12 +847,11 @@ pub const MAX_SVG_CELL_RUNS: usize = 1_000_000;
 /// layer apart), to compare with [`MAX_SVG_CELL_RUNS`] before any work.
 pub fn svg_cell_rects(grid: &crate::grid::Grid, unknown: &[crate::grid::Cell]) -> usize {
     let (w, h) = (grid.width(), grid.height());
-    let mut marked = vec![false; w * h];
-    for c in unknown {
-        if c.x >= 0 && c.y >= 0 && (c.x as usize) < w && (c.y as usize) < h {
-            marked[c.y as usize * w + c.x as usize] = true;
-        }
-    }
+    let marked = marked_cells(
+        w,
+        h,
+        unknown.iter().map(|c| (i64::from(c.x), i64::from(c.y))),
+    );
     let blocked = |x: usize, y: usize| grid.is_blocked(crate::grid::Cell::new(x as i32, y as i32));
     row_runs(w, h, blocked) + row_runs(w, h, |x, y| marked[y * w + x])
 }
