@@ -743,6 +743,10 @@ pub struct Failure {
     /// The run's known-future yardstick ([`known_future_time`]), seconds;
     /// null when no drive along the route meets the limit (or not computed).
     pub known_future_s: Option<f64>,
+    /// The yardstick was not computed for this run (too large a search;
+    /// the field is written only when true).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub known_future_skipped: bool,
 }
 
 /// Classifies the end of an episode; `None` on success.
@@ -819,6 +823,7 @@ pub fn failure(scenario: &Scenario, trial: usize, run: &ComboRun) -> Option<Fail
         cause: cause.name().to_string(),
         mode: tr.mode.last().map_or("track", |m| m.name()).to_string(),
         known_future_s: None,
+        known_future_skipped: false,
     })
 }
 

@@ -514,6 +514,7 @@ fn experiment_config(runs: usize, jobs: usize) -> iaco_qdwa::experiment::Experim
         jobs,
         progress: None,
         overrides: Vec::new(),
+        compare: Default::default(),
     }
 }
 
@@ -577,6 +578,7 @@ fn static_experiment_full() {
         jobs: 1,
         progress: None,
         overrides: Vec::new(),
+        compare: Default::default(),
     };
     let out = static_planning::run(&cfg).unwrap();
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/static-experiment");

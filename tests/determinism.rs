@@ -281,6 +281,7 @@ fn experiment(name: &str, runs: usize, jobs: usize) -> String {
         jobs,
         progress: None,
         overrides: Vec::new(),
+        compare: Default::default(),
     };
     let run = protocol(name).expect("protocol");
     let out = run(&cfg).expect("experiment runs");
@@ -309,6 +310,37 @@ fn static_results_are_byte_identical_for_one_and_two_jobs() {
 }
 
 #[test]
+fn compare_results_are_byte_identical_for_one_and_two_jobs() {
+    use iaco_qdwa::experiment::compare::{CompareSpec, Phases};
+    let run = |jobs| {
+        let cfg = ExperimentConfig {
+            runs: Some(3),
+            seed: 1000,
+            jobs,
+            progress: None,
+            overrides: Vec::new(),
+            compare: CompareSpec {
+                scenarios: vec!["dynamic-state2".to_string()],
+                algorithms: vec!["astar-qdwa".parse().unwrap(), "iaco-dwa".parse().unwrap()],
+                avoid: Default::default(),
+                phases: Phases::Random,
+            },
+        };
+        results_without_timings(
+            &protocol("compare").expect("protocol")(&cfg)
+                .expect("runs")
+                .results,
+        )
+    };
+    let (one, two) = (run(1), run(2));
+    assert!(
+        one.contains("astar-qdwa") && one.contains("mcnemar_p"),
+        "{one}"
+    );
+    assert!(one == two, "{}", first_difference(&one, &two));
+}
+
+#[test]
 fn dynamic_results_are_byte_identical_for_one_and_two_jobs() {
     let (one, two) = (experiment("dynamic", 2, 1), experiment("dynamic", 2, 2));
     assert!(one.contains("iaco-qdwa"), "{one}");
@@ -325,6 +357,7 @@ fn repeated_runs_are_flagged_and_distinct_runs_are_not() {
         jobs: 2,
         progress: None,
         overrides: Vec::new(),
+        compare: Default::default(),
     };
     let notes = |name: &str| -> Vec<String> {
         let out = protocol(name).expect("protocol")(&cfg(3)).expect("runs");

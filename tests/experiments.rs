@@ -272,6 +272,7 @@ fn an_unknown_experiment_is_bad_input() {
         "ablation",
         "dynamic-phases",
         "sensing",
+        "compare",
         "paper",
     ] {
         assert!(err.contains(name), "{err}");
@@ -301,6 +302,175 @@ fn the_demo_runs_with_no_arguments() {
     assert!(run["trace"]["t"].as_array().is_some_and(|t| t.len() > 1));
     for f in ["demo.svg", "demo-speed.svg", "demo.html"] {
         assert!(d.join("out").join(f).is_file(), "{f}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// `experiment compare` on an embedded scenario and a user's file: the
+/// DESIGN.md results, a table per scenario, rows equal to the dynamic
+/// protocol's for the same settings (it is that protocol on any scenario),
+/// the paired comparison adding up, and its options refused elsewhere.
+#[test]
+fn compare_runs_the_hybrid_protocol_on_any_scenario() {
+    let d = temp("compare");
+    let user = d.join("room.toml");
+    std::fs::write(
+        &user,
+        r#"name = "my room"
+[map]
+rows = [
+  "..........",
+  "..........",
+  "....##....",
+  "....##....",
+  "..........",
+  "..........",
+]
+[robot]
+start = [0.5, 0.5]
+[goal]
+position = [9.5, 5.5]
+[sensing]
+range = 3.0
+[sim]
+time_limit = 40.0
+[[obstacles]]
+position = [7.0, 0.5]
+radius = 0.3
+patrol = [7.0, 5.5]
+"#,
+    )
+    .unwrap();
+    let out = d.join("out");
+    let o = bin()
+        .args([
+            "experiment",
+            "compare",
+            "--scenario",
+            "dynamic-state1",
+            "--scenario",
+        ])
+        .arg(&user)
+        .args([
+            "--algorithms",
+            "aco-dwa,pso-dwa,iaco-qdwa",
+            "--avoid",
+            "yield",
+            "--phases",
+            "random",
+            "--runs",
+            "2",
+            "--jobs",
+            "2",
+            "--seed",
+            "1000",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    check_schema(&v, "compare", 2);
+    let tables = v["tables"].as_array().unwrap();
+    let ids: Vec<&str> = tables.iter().map(|t| t["id"].as_str().unwrap()).collect();
+    assert_eq!(ids, ["compare-dynamic-state1", "compare-my_room"]);
+    assert_eq!(tables[1]["scenario"], "my room");
+    for t in tables {
+        let algorithms: Vec<&str> = t["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["algorithm"].as_str().unwrap())
+            .collect();
+        assert_eq!(algorithms, ["aco-dwa", "pso-dwa", "iaco-qdwa"]);
+    }
+    for f in [
+        "compare-my_room-iaco-qdwa.svg",
+        "compare-my_room-iaco-qdwa.json",
+        "compare-dynamic-state1-aco-dwa.svg",
+        "report.md",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    // Three pairs per scenario, each adding up to the runs.
+    let paired = v["series"]["compare/paired"].as_array().unwrap();
+    assert_eq!(paired.len(), 6);
+    for p in paired {
+        let n: u64 = ["both", "only_a", "only_b", "neither"]
+            .iter()
+            .map(|k| p[*k].as_u64().unwrap())
+            .sum();
+        assert_eq!(n, 2, "{p}");
+        let pv = p["mcnemar_p"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&pv));
+    }
+    assert_eq!(v["series"]["compare/spec"]["phases"], "random");
+    // The same settings as `experiment dynamic-phases`' yielding table give
+    // its rows.
+    let phases = experiment("dynamic-phases", 2, 2, &d.join("phases"));
+    let rows = |v: &Value, id: &str| -> Vec<(Value, Value, Value)> {
+        let t = v["tables"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|t| t["id"] == id)
+            .unwrap_or_else(|| panic!("{id}"))
+            .clone();
+        t["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| {
+                (
+                    r["success_rate"].clone(),
+                    r["metrics"]["path_length_m"].clone(),
+                    r["metrics"]["time_to_goal_s"].clone(),
+                )
+            })
+            .collect()
+    };
+    assert_eq!(
+        rows(&v, "compare-dynamic-state1"),
+        rows(&phases, "table7-phases-yield-state1")
+    );
+    // Its options belong to `compare`, which needs a scenario; refused
+    // before anything is written.
+    for args in [
+        vec!["experiment", "dynamic", "--scenario", "dynamic-state1"],
+        vec!["experiment", "compare"],
+        vec![
+            "experiment",
+            "compare",
+            "--scenario",
+            "dynamic-state1",
+            "--algorithms",
+            "iaco-foo",
+        ],
+        vec![
+            "experiment",
+            "compare",
+            "--scenario",
+            "dynamic-state1",
+            "--phases",
+            "sometimes",
+        ],
+    ] {
+        let refused = d.join("refused");
+        let o = bin()
+            .args(&args)
+            .arg("--out")
+            .arg(&refused)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("--scenario") || err.contains("--algorithms") || err.contains("--phases"),
+            "{err}"
+        );
+        assert!(!refused.exists(), "{args:?}");
     }
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -15,7 +15,7 @@ use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
 /// Arguments of `experiment`.
 #[derive(Debug, Args)]
 pub struct ExperimentArgs {
-    /// The protocol: static, local, dynamic, ablation, paper (all of them), or beyond the paper dynamic-phases (random mover phases) or sensing (the sensing range swept).
+    /// The protocol: static, local, dynamic, ablation, paper (all of them), or beyond the paper dynamic-phases (random mover phases), sensing (the sensing range swept) or compare (your scenarios and combinations, with --scenario).
     pub name: String,
     /// Runs per algorithm and scenario (default: the paper's count).
     #[arg(long)]
@@ -39,6 +39,68 @@ pub struct ExperimentArgs {
     /// iaco-qdwa (no `.iaco-qdwa-output.json`); its other files are kept.
     #[arg(long)]
     pub force: bool,
+    /// `compare` only: a scenario to compare on, a TOML file or an embedded
+    /// name (repeatable; a table each).
+    #[arg(long, value_name = "SCENARIO")]
+    pub scenario: Vec<String>,
+    /// `compare` only: the combinations, GLOBAL-LOCAL, comma-separated
+    /// (default aco-dwa,iaco-dwa,aco-qdwa,iaco-qdwa,pso-dwa; any planner of
+    /// `plan` with dwa or qdwa, such as astar-dwa).
+    #[arg(long, value_name = "LIST", value_delimiter = ',')]
+    pub algorithms: Vec<String>,
+    /// `compare` only: the avoid branch, `local` (Algorithm 1, default) or
+    /// `yield` (the yielding navigator).
+    #[arg(long, value_name = "local|yield")]
+    pub avoid: Option<String>,
+    /// `compare` only: the movers' phases, `fixed` (as the scenario writes
+    /// them, default) or `random` (drawn per run, the same for every
+    /// combination).
+    #[arg(long, value_name = "fixed|random")]
+    pub phases: Option<String>,
+}
+
+/// The `compare` options of `args`, parsed; an error when another protocol
+/// is given one.
+fn compare_spec(args: &ExperimentArgs) -> Result<experiment::compare::CompareSpec, Error> {
+    let given = [
+        ("--scenario", !args.scenario.is_empty()),
+        ("--algorithms", !args.algorithms.is_empty()),
+        ("--avoid", args.avoid.is_some()),
+        ("--phases", args.phases.is_some()),
+    ];
+    if args.name != "compare" {
+        if let Some((flag, _)) = given.iter().find(|(_, g)| *g) {
+            return Err(Error::bad_input(format!(
+                "{flag} is an option of `experiment compare`, not of `experiment {}`",
+                args.name
+            ))
+            .with_field(*flag));
+        }
+        return Ok(Default::default());
+    }
+    let algorithms = args
+        .algorithms
+        .iter()
+        .map(|a| {
+            a.trim()
+                .parse()
+                .map_err(|e: Error| Error::bad_input(e.message()).with_field("--algorithms"))
+        })
+        .collect::<Result<Vec<_>, Error>>()?;
+    let avoid = match args.avoid.as_deref() {
+        None => Default::default(),
+        Some(a) => super::navigate::avoid_policy(a)?,
+    };
+    let phases = match args.phases.as_deref() {
+        None => Default::default(),
+        Some(p) => p.parse()?,
+    };
+    Ok(experiment::compare::CompareSpec {
+        scenarios: args.scenario.clone(),
+        algorithms,
+        avoid,
+        phases,
+    })
 }
 
 struct Bar(indicatif::ProgressBar);
@@ -79,9 +141,14 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
             "an integer in [1, 1024]",
         ));
     }
-    // A bad `--set` is refused before anything is created or run.
+    // A bad `--set` or `compare` option is refused before anything is
+    // created or run.
     let overrides = args.set.overrides()?;
     experiment::check_overrides(&args.name, &overrides)?;
+    let compare = compare_spec(&args)?;
+    if args.name == "compare" {
+        experiment::compare::check(&compare, &overrides)?;
+    }
     let out_dir = args
         .out
         .clone()
@@ -95,6 +162,19 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
     manifest_args.extend(["--seed".to_string(), args.seed.to_string()]);
     for s in &overrides {
         manifest_args.extend(["--set".to_string(), s.to_string()]);
+    }
+    for s in &args.scenario {
+        manifest_args.extend(["--scenario".to_string(), s.clone()]);
+    }
+    if !compare.algorithms.is_empty() {
+        let names: Vec<String> = compare.algorithms.iter().map(|c| c.name()).collect();
+        manifest_args.extend(["--algorithms".to_string(), names.join(",")]);
+    }
+    if let Some(a) = &args.avoid {
+        manifest_args.extend(["--avoid".to_string(), a.clone()]);
+    }
+    if let Some(p) = &args.phases {
+        manifest_args.extend(["--phases".to_string(), p.clone()]);
     }
     let target = Prepared::new(
         &out_dir,
@@ -120,6 +200,7 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
         jobs,
         progress: bar.clone().map(|b| b as Arc<dyn Progress + Send>),
         overrides,
+        compare,
     };
     let started = std::time::Instant::now();
     let mut output = protocol(&cfg)?;
@@ -156,9 +237,13 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
             );
         }
         text += &headlines(&output.results);
+        let report = if args.name == "compare" {
+            "report.md"
+        } else {
+            "report.md (the claims of the paper checked, every table beside the paper's numbers)"
+        };
         text += &format!(
-            "wrote {}/results.json, report.md (the claims of the paper checked, every table \
-             beside the paper's numbers) and {} figure/data file(s)\n",
+            "wrote {}/results.json, {report} and {} figure/data file(s)\n",
             out_dir.display(),
             output.files.len()
         );

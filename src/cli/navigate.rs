@@ -74,7 +74,7 @@ pub struct NavigateArgs {
 }
 
 /// The `--avoid` value.
-fn avoid_policy(name: &str) -> Result<AvoidPolicy, Error> {
+pub(super) fn avoid_policy(name: &str) -> Result<AvoidPolicy, Error> {
     [AvoidPolicy::Local, AvoidPolicy::Yield]
         .into_iter()
         .find(|p| p.name() == name)

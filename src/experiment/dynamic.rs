@@ -182,6 +182,10 @@ pub struct Block {
     /// Run `i`'s known-future yardstick on its own world and tracked route
     /// ([`crate::combos::known_future_time`]).
     pub known_future_s: Vec<Option<f64>>,
+    /// Why the yardstick was not computed for some of the block's runs (the
+    /// search would be too large: a long route or time limit), if so; those
+    /// runs' entries of `known_future_s` are `None`.
+    pub yardstick_skipped: Option<String>,
 }
 
 /// The run count of `cfg` (default [`DEFAULT_RUNS`]), checked.
@@ -301,19 +305,33 @@ pub fn run_blocks_with(
         let k = firsts[u];
         let (p, i) = (k / runs, k % runs);
         let varied = variant.map(|f| f(pairs[p].0, i));
-        known_future_time(
+        match known_future_time(
             varied.as_ref().unwrap_or(pairs[p].0),
             &results[k].episode.global_path,
             nav,
-        )
+        ) {
+            Ok(t) => Ok(Ok(t)),
+            // Too large a search (a long route or time limit on a user's
+            // scenario) leaves the yardstick out rather than the experiment.
+            Err(e) if e.field() == Some("yardstick") => Ok(Err(e.message().to_string())),
+            Err(e) => Err(e),
+        }
     });
-    let yardsticks: Vec<Option<f64>> = yardsticks.into_iter().collect::<Result<_>>()?;
+    let yardsticks: Vec<std::result::Result<Option<f64>, String>> =
+        yardsticks.into_iter().collect::<Result<_>>()?;
     let mut it = results.into_iter().enumerate();
     let mut blocks = Vec::with_capacity(pairs.len());
     for (&(scenario, combo), training) in pairs.iter().zip(trainings) {
         let (mut block_runs, mut known) = (Vec::with_capacity(runs), Vec::with_capacity(runs));
+        let mut skipped = None;
         for (k, run) in it.by_ref().take(runs) {
-            known.push(yardsticks[slot[k]]);
+            match &yardsticks[slot[k]] {
+                Ok(t) => known.push(*t),
+                Err(why) => {
+                    known.push(None);
+                    skipped.get_or_insert_with(|| why.clone());
+                }
+            }
             block_runs.push(run);
         }
         blocks.push(Block {
@@ -322,6 +340,7 @@ pub fn run_blocks_with(
             runs: block_runs,
             training,
             known_future_s: known,
+            yardstick_skipped: skipped,
         });
     }
     Ok(blocks)
@@ -401,6 +420,7 @@ pub fn failures(scenario: &Scenario, block: &Block, variant: Option<Variant>) ->
 /// `f` with its run's known-future yardstick from `block`.
 pub fn with_yardstick(mut f: Failure, block: &Block) -> Failure {
     f.known_future_s = block.known_future_s.get(f.trial).copied().flatten();
+    f.known_future_skipped = f.known_future_s.is_none() && block.yardstick_skipped.is_some();
     f
 }
 
@@ -429,7 +449,7 @@ pub fn repeat_note(block: &Block) -> Option<String> {
     );
     (n > 1 && d < n).then(|| {
         format!(
-            "`{}`: its {n} runs are {d} distinct episode(s) (same tracked route, deterministic DWA and movers; the seeds reach only the global planner and Q-learning): its interval treats {n} runs as independent, in effect n = {d}.",
+            "`{}`: its {n} runs are {d} distinct episode(s) (runs with bit-identical traces count once; with the movers as written the seeds reach only the global planner and Q-learning): its interval treats {n} runs as independent, in effect n = {d}.",
             block.combo.name()
         )
     })
@@ -439,6 +459,12 @@ pub fn repeat_note(block: &Block) -> Option<String> {
 /// keeping to the run's tracked route and knowing the movers' futures could
 /// reach the goal within the time limit, against the successes.
 pub fn yardstick_note(block: &Block) -> String {
+    if let Some(why) = &block.yardstick_skipped {
+        return format!(
+            "`{}`: known-future yardstick not computed for some runs (too large a search: a long route or time limit; {why}).",
+            block.combo.name()
+        );
+    }
     let n = block.known_future_s.len();
     let winnable = block.known_future_s.iter().flatten().count();
     let ok = block
@@ -651,8 +677,11 @@ pub fn failures_markdown(fails: &[Failure]) -> String {
             f.goal_distance_m,
             f.mode,
             f.cause,
-            f.known_future_s
-                .map_or("none in the limit".to_string(), |t| format!("{t:.1}"))
+            match f.known_future_s {
+                Some(t) => format!("{t:.1}"),
+                None if f.known_future_skipped => "not computed".to_string(),
+                None => "none in the limit".to_string(),
+            }
         );
     }
     md.push('\n');

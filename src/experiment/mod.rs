@@ -7,6 +7,7 @@
 //! measured times differ).
 
 pub mod ablation;
+pub mod compare;
 pub mod dynamic;
 pub mod local_planning;
 pub mod paper;
@@ -51,6 +52,9 @@ pub struct ExperimentConfig {
     /// `--set SECTION.KEY=VALUE` overrides applied to every scenario the
     /// experiment loads ([`ExperimentConfig::load`]), in order.
     pub overrides: Vec<Override>,
+    /// What `experiment compare` compares (its scenarios, combinations,
+    /// avoid branch and mover phases); the other protocols ignore it.
+    pub compare: compare::CompareSpec,
 }
 
 impl std::fmt::Debug for ExperimentConfig {
@@ -61,6 +65,7 @@ impl std::fmt::Debug for ExperimentConfig {
             .field("jobs", &self.jobs)
             .field("progress", &self.progress.is_some())
             .field("overrides", &overrides::texts(&self.overrides))
+            .field("compare", &self.compare)
             .finish()
     }
 }
@@ -73,6 +78,7 @@ impl Default for ExperimentConfig {
             jobs: default_jobs(),
             progress: None,
             overrides: Vec::new(),
+            compare: compare::CompareSpec::default(),
         }
     }
 }
@@ -120,6 +126,8 @@ pub fn protocol_scenarios(name: &str) -> Option<Vec<&'static str>> {
             }
             v
         }
+        // The user's scenarios (`--scenario`), checked by `compare::load_scenarios`.
+        "compare" => Vec::new(),
         _ => return None,
     };
     Some(v)
@@ -134,6 +142,8 @@ pub fn check_overrides(name: &str, overrides: &[Override]) -> Result<()> {
     if name == "sensing" {
         sensing::check_overrides(overrides)?;
     }
+    // `compare` loads the user's scenarios: `compare::load_scenarios` checks
+    // the overrides on them.
     for sc in protocol_scenarios(name).unwrap_or_default() {
         overrides::load(sc, overrides)?;
     }
@@ -326,6 +336,7 @@ pub const PROTOCOLS: &[(&str, Protocol)] = &[
     ("dynamic-phases", phases::run),
     ("ablation", ablation::run),
     ("sensing", sensing::run),
+    ("compare", compare::run),
     ("paper", paper::run),
 ];
 
@@ -539,7 +550,7 @@ mod tests {
             overrides: overrides::parse_all(&["dwa.predict_time=3"]).unwrap(),
             ..ExperimentConfig::default()
         };
-        for name in protocol_names() {
+        for name in protocol_names().into_iter().filter(|n| *n != "compare") {
             let scenarios = protocol_scenarios(name).unwrap();
             assert!(!scenarios.is_empty(), "{name}");
             for sc in scenarios {

@@ -1,0 +1,510 @@
+//! `experiment compare`, beyond the paper: the hybrid protocol of Table 7 on
+//! any scenarios and combinations a user names.
+//!
+//! `iaco-qdwa experiment compare --scenario S [--scenario S2 ...]
+//! [--algorithms a,b,...] [--avoid local|yield] [--phases fixed|random]`
+//! runs every (scenario, combination) pair `runs` times (30 by default)
+//! exactly as `experiment dynamic` runs Table 7: run `i` of every pair has
+//! seed `derive_seed(seed, i)`; QDWA's table is trained once per scenario
+//! and combination from `derive_seed(seed, TRAINING_RUN)` on the scenario
+//! as written and every run goes on learning online from it; with
+//! `--phases random` run `i` starts every patrolling obstacle at the phase
+//! `experiment dynamic-phases` draws for it (the same draw for every
+//! combination in run `i`). A scenario is a TOML path or an embedded name
+//! (`iaco-qdwa scenarios`); `--set` applies to every one.
+//!
+//! Per scenario it writes the table `compare-NAME` (a row per combination:
+//! success with its Wilson interval, the metrics of Table 7 with Student's
+//! t intervals, the failure causes, the known-future yardstick and a note
+//! when the runs repeat one another), every failure (series `failures`),
+//! and, since run `i` of every combination meets the same world, a paired
+//! comparison of every two combinations (series `compare/paired`): the runs
+//! only one of them finished, the exact two-sided McNemar test on those, and
+//! the mean difference in time to goal over the runs both finished.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::str::FromStr;
+
+use serde::Serialize;
+use serde_json::json;
+
+use crate::combos::{COMBOS, Combo};
+use crate::error::{Error, Result};
+use crate::experiment::dynamic::{self, Block, METRICS, Variant, run_blocks_with};
+use crate::experiment::phases::{phase_seed, with_random_phases};
+use crate::experiment::stats::{Summary, summarize};
+use crate::experiment::{ExperimentConfig, ExperimentOutput, Results, table_markdown};
+use crate::nav::{AvoidPolicy, NavParams, Navigator};
+use crate::scenario::Scenario;
+use crate::sim::Outcome;
+
+/// Runs per combination and scenario by default.
+pub const DEFAULT_RUNS: usize = 30;
+
+/// Most combinations one comparison takes (the pairs of its paired
+/// comparison grow as the square).
+pub const MAX_ALGORITHMS: usize = 16;
+
+/// Most scenarios one comparison takes.
+pub const MAX_SCENARIOS: usize = 64;
+
+/// Where the moving obstacles start in each run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Phases {
+    /// As the scenario writes them, in every run (the paper's protocol).
+    #[default]
+    Fixed,
+    /// Every patrolling obstacle at a random point and direction of its
+    /// patrol, drawn per run ([`phase_seed`]).
+    Random,
+}
+
+impl Phases {
+    /// The command-line name: `fixed` or `random`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phases::Fixed => "fixed",
+            Phases::Random => "random",
+        }
+    }
+}
+
+impl FromStr for Phases {
+    type Err = Error;
+
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "fixed" => Ok(Phases::Fixed),
+            "random" => Ok(Phases::Random),
+            _ => Err(
+                Error::bad_input(format!("unknown phases {s:?}, expected fixed or random"))
+                    .with_field("--phases"),
+            ),
+        }
+    }
+}
+
+/// What `experiment compare` compares (its command-line options).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CompareSpec {
+    /// The scenarios: TOML paths or embedded names, in table order.
+    pub scenarios: Vec<String>,
+    /// The combinations, in row order; empty means [`COMBOS`].
+    pub algorithms: Vec<Combo>,
+    /// The navigator's avoid branch.
+    pub avoid: AvoidPolicy,
+    /// Where the movers start.
+    pub phases: Phases,
+}
+
+impl CompareSpec {
+    /// The combinations compared: the given ones, or [`COMBOS`].
+    pub fn combos(&self) -> Vec<Combo> {
+        if self.algorithms.is_empty() {
+            COMBOS.to_vec()
+        } else {
+            self.algorithms.clone()
+        }
+    }
+
+    /// Whether any option was given (the other protocols refuse them).
+    pub fn is_given(&self) -> bool {
+        *self != CompareSpec::default()
+    }
+}
+
+/// The table id of a scenario name: `compare-` and the name with every
+/// character other than an ASCII letter, digit, `-`, `_` or `.` made `_`
+/// (the id names files: `bars/ID-METRIC.svg`).
+pub fn table_id(name: &str) -> String {
+    let safe: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    format!("compare-{safe}")
+}
+
+/// Loads the scenarios of `cfg.compare` with the config's overrides and
+/// checks the comparison: at least one scenario, at most [`MAX_SCENARIOS`],
+/// distinct table ids, at most [`MAX_ALGORITHMS`] distinct combinations.
+/// Bad input names the option.
+pub fn load_scenarios(cfg: &ExperimentConfig) -> Result<Vec<Scenario>> {
+    let spec = &cfg.compare;
+    if spec.scenarios.is_empty() {
+        return Err(Error::bad_input(
+            "experiment compare needs at least one scenario, expected --scenario FILE.toml or an embedded name (iaco-qdwa scenarios lists them)",
+        )
+        .with_field("--scenario"));
+    }
+    if spec.scenarios.len() > MAX_SCENARIOS {
+        return Err(Error::out_of_range_count(
+            "--scenario",
+            spec.scenarios.len() as u64,
+            &format!("at most {MAX_SCENARIOS} scenarios"),
+        ));
+    }
+    let combos = spec.combos();
+    if combos.len() > MAX_ALGORITHMS {
+        return Err(Error::out_of_range_count(
+            "--algorithms",
+            combos.len() as u64,
+            &format!("at most {MAX_ALGORITHMS} combinations"),
+        ));
+    }
+    for (i, c) in combos.iter().enumerate() {
+        if combos[..i].contains(c) {
+            return Err(Error::bad_input(format!(
+                "{} is given twice, expected each combination once",
+                c.name()
+            ))
+            .with_field("--algorithms"));
+        }
+    }
+    let scenarios: Vec<Scenario> = spec
+        .scenarios
+        .iter()
+        .map(|s| cfg.load(s))
+        .collect::<Result<_>>()?;
+    for (i, sc) in scenarios.iter().enumerate() {
+        if let Some(j) = (0..i).find(|&j| table_id(&scenarios[j].name) == table_id(&sc.name)) {
+            if spec.scenarios[j] == spec.scenarios[i] {
+                return Err(Error::bad_input(format!(
+                    "{} is given twice, expected each scenario once",
+                    spec.scenarios[i]
+                ))
+                .with_field("--scenario"));
+            }
+            return Err(Error::bad_input(format!(
+                "{} and {} are both named {:?} (table {}), expected distinct names: give one a `name = ...` of its own",
+                spec.scenarios[j],
+                spec.scenarios[i],
+                sc.name,
+                table_id(&sc.name)
+            ))
+            .with_field("--scenario"));
+        }
+    }
+    Ok(scenarios)
+}
+
+/// [`load_scenarios`] for a comparison not yet run: the command line
+/// calls it before it creates the output directory.
+pub fn check(spec: &CompareSpec, overrides: &[crate::scenario::overrides::Override]) -> Result<()> {
+    let cfg = ExperimentConfig {
+        overrides: overrides.to_vec(),
+        compare: spec.clone(),
+        ..ExperimentConfig::default()
+    };
+    load_scenarios(&cfg).map(|_| ())
+}
+
+/// Run `i`'s world under `cfg`: as written, or with random phases.
+fn world_of(cfg: &ExperimentConfig) -> impl Fn(&Scenario, usize) -> Scenario + Sync + '_ {
+    move |sc: &Scenario, i: usize| with_random_phases(sc, phase_seed(cfg.seed, i as u64))
+}
+
+/// The paired comparison of two combinations on one scenario: run `i` of
+/// both met the same world with the same seed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Paired {
+    /// The scenario.
+    pub scenario: String,
+    /// The first combination.
+    pub a: String,
+    /// The second combination.
+    pub b: String,
+    /// Runs both finished.
+    pub both: usize,
+    /// Runs only `a` finished.
+    pub only_a: usize,
+    /// Runs only `b` finished.
+    pub only_b: usize,
+    /// Runs neither finished.
+    pub neither: usize,
+    /// The exact two-sided McNemar p-value of `only_a` against `only_b`
+    /// (1 when both are 0).
+    pub mcnemar_p: f64,
+    /// `a`'s time to goal minus `b`'s over the runs both finished, seconds
+    /// (mean, std, Student's t interval); absent when none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_to_goal_diff_s: Option<Summary>,
+}
+
+/// The exact two-sided McNemar test: the probability, with `k = b + c`
+/// discordant runs each going either way with probability 1/2, of a split
+/// at least as uneven as `b` : `c` (`min(1, 2 P[X <= min(b, c)])`, X
+/// binomial(k, 1/2)).
+pub fn mcnemar_exact(b: usize, c: usize) -> f64 {
+    let n = b + c;
+    if n == 0 {
+        return 1.0;
+    }
+    let m = b.min(c);
+    let ln2 = std::f64::consts::LN_2;
+    // ln C(n, k) - n ln 2, summed in a numerically safe order.
+    let mut ln_choose = 0.0f64;
+    let mut terms = Vec::with_capacity(m + 1);
+    for k in 0..=m {
+        if k > 0 {
+            ln_choose += ((n - k + 1) as f64).ln() - (k as f64).ln();
+        }
+        terms.push(ln_choose - n as f64 * ln2);
+    }
+    let top = terms.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let sum: f64 = terms.iter().map(|t| (t - top).exp()).sum();
+    (2.0 * (top + sum.ln()).exp()).min(1.0)
+}
+
+/// The paired comparison of blocks `a` and `b` (the same scenario and runs).
+pub fn paired(a: &Block, b: &Block) -> Paired {
+    let ok = |r: &crate::combos::ComboRun| r.episode.outcome == Outcome::Success;
+    let (mut both, mut only_a, mut only_b, mut neither) = (0, 0, 0, 0);
+    let mut diffs = Vec::new();
+    for (ra, rb) in a.runs.iter().zip(&b.runs) {
+        match (ok(ra), ok(rb)) {
+            (true, true) => {
+                both += 1;
+                if let (Some(ta), Some(tb)) = (
+                    ra.episode.metrics.time_to_goal_s,
+                    rb.episode.metrics.time_to_goal_s,
+                ) {
+                    diffs.push(ta - tb);
+                }
+            }
+            (true, false) => only_a += 1,
+            (false, true) => only_b += 1,
+            (false, false) => neither += 1,
+        }
+    }
+    Paired {
+        scenario: a.scenario.clone(),
+        a: a.combo.name(),
+        b: b.combo.name(),
+        both,
+        only_a,
+        only_b,
+        neither,
+        mcnemar_p: mcnemar_exact(only_a, only_b),
+        time_to_goal_diff_s: summarize(&diffs),
+    }
+}
+
+/// Every paired comparison of the blocks of one scenario, in row order.
+fn pairs_of(scenario: &Scenario, blocks: &[Block], combos: &[Combo]) -> Vec<Paired> {
+    let mine: Vec<&Block> = combos
+        .iter()
+        .filter_map(|c| {
+            blocks
+                .iter()
+                .find(|b| b.scenario == scenario.name && b.combo == *c)
+        })
+        .collect();
+    let mut out = Vec::new();
+    for (i, a) in mine.iter().enumerate() {
+        for b in &mine[i + 1..] {
+            out.push(paired(a, b));
+        }
+    }
+    out
+}
+
+/// The markdown table of paired comparisons.
+fn paired_markdown(pairs: &[Paired]) -> String {
+    if pairs.is_empty() {
+        return String::new();
+    }
+    let mut md = String::from(
+        "Paired comparison (run i of both met the same world and seed): runs only one finished, the exact two-sided McNemar p-value on those, and the time to goal of the first minus the second over the runs both finished (mean [Student's t 95% interval]).\n\n\
+         | first | second | both | only first | only second | neither | McNemar p | time to goal, first - second (s) |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for p in pairs {
+        let diff = p.time_to_goal_diff_s.as_ref().map_or("-".to_string(), |s| {
+            format!(
+                "{} [{}, {}] (n = {})",
+                super::fmt_num(s.mean),
+                super::fmt_num(s.ci95[0]),
+                super::fmt_num(s.ci95[1]),
+                s.n
+            )
+        });
+        let _ = writeln!(
+            md,
+            "| `{}` | `{}` | {} | {} | {} | {} | {} | {diff} |",
+            p.a,
+            p.b,
+            p.both,
+            p.only_a,
+            p.only_b,
+            p.neither,
+            fmt_p(p.mcnemar_p)
+        );
+    }
+    md.push('\n');
+    md
+}
+
+/// A p-value for a report: four significant digits, or `< 1e-6`.
+fn fmt_p(p: f64) -> String {
+    if p < 1e-6 {
+        "< 1e-6".to_string()
+    } else {
+        format!("{p:.4}")
+    }
+}
+
+/// Runs the protocol (see the module documentation).
+pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
+    let runs = dynamic::run_count(cfg)?;
+    let scenarios = load_scenarios(cfg)?;
+    let spec = &cfg.compare;
+    let combos = spec.combos();
+    let pairs: Vec<(&Scenario, Combo)> = scenarios
+        .iter()
+        .flat_map(|s| combos.iter().map(move |&c| (s, c)))
+        .collect();
+    let nav = Navigator {
+        params: NavParams {
+            avoid: spec.avoid,
+            ..NavParams::default()
+        },
+    };
+    let world = world_of(cfg);
+    let variant: Option<Variant> = match spec.phases {
+        Phases::Fixed => None,
+        Phases::Random => Some(&world),
+    };
+    let blocks = run_blocks_with(cfg, &pairs, runs, variant, &[], &nav)?;
+
+    let mut tables = Vec::new();
+    let mut fails = Vec::new();
+    let mut paired_all = Vec::new();
+    let mut sections = String::new();
+    let mut files = Vec::new();
+    for sc in &scenarios {
+        let id = table_id(&sc.name);
+        let title = format!(
+            "Comparison on `{}` (avoid `{}`, mover phases {})",
+            sc.name,
+            spec.avoid.name(),
+            spec.phases.name()
+        );
+        let (table, f) = dynamic::state_table(sc, &blocks, &combos, variant, id.clone(), title);
+        let pairs = pairs_of(sc, &blocks, &combos);
+        sections.push_str(&table_markdown(&table, &METRICS));
+        sections.push_str(&paired_markdown(&pairs));
+        for b in blocks.iter().filter(|b| b.scenario == sc.name) {
+            if let Some(r) = b.runs.first() {
+                files.extend(dynamic::figure_files(
+                    sc,
+                    &r.episode,
+                    &format!("{id}-{}", b.combo.name()),
+                )?);
+            }
+        }
+        tables.push(table);
+        fails.extend(f);
+        paired_all.extend(pairs);
+    }
+    if let Some(n) = dynamic::training_note(&blocks) {
+        let _ = writeln!(sections, "{n}\n");
+    }
+    sections.push_str("## Failures\n\n");
+    sections.push_str(&dynamic::failures_markdown(&fails));
+    sections.push_str(
+        "Trajectories (run 0 of each combination and scenario): `compare-*.svg`, with run files `compare-*.json` for `iaco-qdwa render FILE.json --out FILE.html`.\n",
+    );
+
+    let names: Vec<String> = scenarios
+        .iter()
+        .zip(&spec.scenarios)
+        .map(|(s, given)| {
+            if s.name == *given {
+                format!("`{}`", s.name)
+            } else {
+                format!("`{}` ({given})", s.name)
+            }
+        })
+        .collect();
+    let limits: Vec<String> = scenarios
+        .iter()
+        .map(|s| format!("{} s", s.spec.sim.time_limit))
+        .collect();
+    let mut md = format!(
+        "# Experiment `compare`: {} on {}\n\n\
+         {runs} runs per combination and scenario, base seed {}, avoid branch `{}`, mover phases {}. \
+         Run i of every combination uses seed derive_seed(seed, i){}; QDWA's table is trained once per scenario and combination on the scenario as written (at most {} episodes, from the base seed) and every run goes on learning online from it. \
+         Success: goal without collision within the scenario's time limit ({}). Lengths and times to goal over successful runs.\n\n",
+        combos.iter().map(|c| format!("`{}`", c.name())).collect::<Vec<_>>().join(", "),
+        names.join(", "),
+        cfg.seed,
+        spec.avoid.name(),
+        spec.phases.name(),
+        match spec.phases {
+            Phases::Fixed => "; the movers start as the scenario writes them".to_string(),
+            Phases::Random => " and starts each patrolling obstacle at a point and direction of its patrol drawn from derive_seed(derive_seed(seed, i), PHASE_STREAM), the same draw for every combination".to_string(),
+        },
+        crate::combos::TRAIN_EPISODES,
+        limits.join(", "),
+    );
+    md.push_str(&sections);
+
+    let mut series = BTreeMap::new();
+    series.insert("failures".to_string(), json!(fails));
+    series.insert("compare/paired".to_string(), json!(paired_all));
+    series.insert(
+        "compare/spec".to_string(),
+        json!({
+            "scenarios": spec.scenarios,
+            "algorithms": combos.iter().map(|c| c.name()).collect::<Vec<_>>(),
+            "avoid": spec.avoid.name(),
+            "phases": spec.phases.name(),
+        }),
+    );
+    Ok(ExperimentOutput {
+        results: Results::new("compare", cfg, runs, tables, series),
+        markdown: md,
+        files,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_exact_mcnemar_test_matches_the_binomial_tails() {
+        assert_eq!(mcnemar_exact(0, 0), 1.0);
+        // 0 : 5 -> 2 / 32.
+        assert!((mcnemar_exact(0, 5) - 0.0625).abs() < 1e-12);
+        assert!((mcnemar_exact(5, 0) - 0.0625).abs() < 1e-12);
+        // 1 : 9 -> 2 (1 + 10) / 1024.
+        assert!((mcnemar_exact(1, 9) - 22.0 / 1024.0).abs() < 1e-12);
+        // An even split is no evidence.
+        assert_eq!(mcnemar_exact(4, 4), 1.0);
+        // Large counts: 2^-999, far below the naive product's underflow.
+        let p = mcnemar_exact(0, 1000);
+        assert!((p / 2f64.powi(-999) - 1.0).abs() < 1e-9, "{p}");
+        assert!(mcnemar_exact(20_000, 20_100) > 0.5);
+    }
+
+    #[test]
+    fn table_ids_are_file_names() {
+        assert_eq!(table_id("dynamic-state1"), "compare-dynamic-state1");
+        assert_eq!(table_id("my map/v2 (b)"), "compare-my_map_v2__b_");
+    }
+
+    #[test]
+    fn phases_parse() {
+        assert_eq!("random".parse::<Phases>().unwrap(), Phases::Random);
+        assert_eq!("fixed".parse::<Phases>().unwrap(), Phases::Fixed);
+        let e = "sometimes".parse::<Phases>().unwrap_err();
+        assert_eq!(e.field(), Some("--phases"));
+    }
+}
