@@ -310,6 +310,7 @@ pub fn run_combo(
     let global = global_planner(combo.global, scenario)?;
     let (plan, global_ms) = navigator.plan_cells(scenario, global.as_ref(), seed)?;
     let path = waypoints(scenario, &plan, navigator, refine);
+    let replanner = replanner_of(global.as_ref(), navigator, refine);
     let run_of = |episode| ComboRun {
         algorithm: combo.name(),
         seed,
@@ -343,6 +344,7 @@ pub fn run_combo(
                 None,
                 *episodes,
                 derive_seed(seed, TRAIN_STREAM),
+                Some(&replanner),
             )?;
             let successes = training
                 .episodes
@@ -360,7 +362,7 @@ pub fn run_combo(
     };
     let measured = derive_seed(seed, MEASURED_STREAM);
     let mut local = local_planner_in(combo.local, scenario, table, mode, measured)?;
-    let mut run = run_of(navigator.run_planned(
+    let mut run = run_of(navigator.run_planned_with(
         scenario,
         global.name(),
         plan,
@@ -368,6 +370,7 @@ pub fn run_combo(
         global_ms,
         local.as_mut(),
         measured,
+        Some(&replanner),
     ));
     // The record names the run seed, which reproduces it, not its streams.
     run.episode.seed = seed;
@@ -414,6 +417,7 @@ pub fn train_combo(
     if path.len() < 2 {
         return Ok(None);
     }
+    let replanner = replanner_of(global.as_ref(), navigator, refine);
     let training = train_on_path(
         scenario,
         (global.name(), &plan, &path, global_ms),
@@ -421,6 +425,7 @@ pub fn train_combo(
         None,
         episodes,
         derive_seed(seed, TRAIN_STREAM),
+        Some(&replanner),
     )?;
     Ok(Some(TrainedTable {
         train_ms: clock.elapsed().as_secs_f64() * 1e3,
@@ -635,6 +640,20 @@ pub fn waypoints(
         pts = vec![scenario.start(), scenario.goal()];
     }
     pts
+}
+
+/// The replanner of a combination's runs ([`crate::nav::Replan::Blocked`]):
+/// `global` plans on the robot's present map from its position, and the
+/// route is made as the first one is ([`waypoints`]).
+pub fn replanner_of<'a>(
+    global: &'a dyn GlobalPlanner,
+    navigator: &'a Navigator,
+    refine: &'a RefineParams,
+) -> impl Fn(&Scenario, u64) -> Result<(Vec<Point>, f64)> + 'a {
+    move |sc: &Scenario, s: u64| {
+        let (plan, ms) = navigator.plan_cells(sc, global, s)?;
+        Ok((waypoints(sc, &plan, navigator, refine), ms))
+    }
 }
 
 /// The A* route `navigate --global astar` would track on `scenario` with

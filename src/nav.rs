@@ -36,7 +36,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::global::{GlobalPlanner, Plan};
 use crate::grid::distance::DistanceField;
-use crate::grid::{Grid, Point};
+use crate::grid::{Cell, Grid, Point};
 use crate::local::yielding::YieldParams;
 use crate::local::{
     LocalContext, LocalPlanner, RobotState, SensedObstacle, Tracker, TrackerParams,
@@ -71,6 +71,56 @@ pub struct NavParams {
     pub avoid: AvoidPolicy,
     /// The yielding of [`AvoidPolicy::Yield`].
     pub yielding: YieldParams,
+    /// When the navigator plans again (default [`Replan::Never`], Algorithm 1).
+    pub replan: Replan,
+}
+
+/// When the navigator plans its route again: beyond the paper, whose
+/// Algorithm 1 plans once.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Replan {
+    /// Never: the route of the first plan is kept (Algorithm 1).
+    #[default]
+    Never,
+    /// When newly sensed unknown cells block the rest of the route (the
+    /// robot disc would meet one along it), the global planner plans again
+    /// from the robot's position on the robot's map as it now is. While the
+    /// route is clear of them, sensed cells are obstacles of that map like
+    /// any other and do not hand the cycle to the local planner; unknown
+    /// circles still do. When no new route is found the old one is kept and
+    /// sensed cells count as in Algorithm 1.
+    Blocked,
+}
+
+impl Replan {
+    /// The name in files and on the command line: `never` or `blocked`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Replan::Never => "never",
+            Replan::Blocked => "blocked",
+        }
+    }
+}
+
+/// Replanning: the route of a scenario whose known map and start are the
+/// robot's present ones (pruned world waypoints, empty when there is no
+/// path) and the milliseconds it took, planned with the given seed.
+pub type Replanner<'a> = dyn Fn(&Scenario, u64) -> Result<(Vec<Point>, f64)> + 'a;
+
+/// The stream of replan `k`'s seed under an episode's seed:
+/// `derive_seed(seed, REPLAN_STREAM + k)`.
+pub const REPLAN_STREAM: u64 = 0x5245_504C_0000; // "REPL"
+
+/// A route planned again during an episode ([`Replan::Blocked`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Replanned {
+    /// Simulation time of the decision, seconds.
+    pub t: f64,
+    /// The trace step it was made at (the entry whose state it started from).
+    pub step: usize,
+    /// The new route, world metres, from the robot's position to the goal.
+    pub path: Vec<[f64; 2]>,
 }
 
 /// Algorithm 1's avoid branch: who commands the robot while an unknown
@@ -108,6 +158,7 @@ impl Default for NavParams {
             plan_margin: 0.1,
             avoid: AvoidPolicy::Local,
             yielding: YieldParams::default(),
+            replan: Replan::Never,
         }
     }
 }
@@ -167,6 +218,9 @@ pub struct EpisodeMetrics {
     pub steps: usize,
     /// Steps in `avoid` mode.
     pub avoid_steps: usize,
+    /// Routes planned again ([`Replan::Blocked`]); 0 under Algorithm 1.
+    #[serde(default)]
+    pub replans: usize,
 }
 
 /// One navigation episode.
@@ -193,9 +247,13 @@ pub struct Episode {
     pub plan: Plan,
     /// The numbers.
     pub metrics: EpisodeMetrics,
-    /// Index into `global_path` of the local goal at each decision (one per
-    /// step after the first trace entry); never decreases.
+    /// Index into the route in force (`global_path`, or the last of
+    /// `replans` made by then) of the local goal at each decision (one per
+    /// step after the first trace entry); never decreases between replans.
     pub local_goals: Vec<usize>,
+    /// The routes planned again, in order ([`Replan::Blocked`]; empty under
+    /// Algorithm 1).
+    pub replans: Vec<Replanned>,
 }
 
 /// The hybrid navigator of Algorithm 1.
@@ -232,7 +290,20 @@ impl Navigator {
         seed: u64,
     ) -> Result<Episode> {
         let (plan, path, global_ms) = self.plan(scenario, global, seed)?;
-        Ok(self.run_planned(scenario, global.name(), plan, path, global_ms, local, seed))
+        let replanner = |sc: &Scenario, s: u64| -> Result<(Vec<Point>, f64)> {
+            let (_, pts, ms) = self.plan(sc, global, s)?;
+            Ok((pts, ms))
+        };
+        Ok(self.run_planned_with(
+            scenario,
+            global.name(),
+            plan,
+            path,
+            global_ms,
+            local,
+            seed,
+            Some(&replanner),
+        ))
     }
 
     /// Plans on the known map: the plan, its pruned world waypoints (empty when
@@ -335,7 +406,8 @@ impl Navigator {
         )
     }
 
-    /// Runs the episode on a given global path (see [`Navigator::plan`]).
+    /// Runs the episode on a given global path (see [`Navigator::plan`]),
+    /// without replanning.
     #[expect(clippy::too_many_arguments, reason = "the pieces of a planned episode")]
     pub fn run_planned(
         &self,
@@ -347,6 +419,35 @@ impl Navigator {
         local: &mut dyn LocalPlanner,
         seed: u64,
     ) -> Episode {
+        self.run_planned_with(
+            scenario,
+            global_name,
+            plan,
+            path,
+            global_ms,
+            local,
+            seed,
+            None,
+        )
+    }
+
+    /// [`Navigator::run_planned`] that, under [`Replan::Blocked`], plans
+    /// again with `replanner` (replan `k` with seed
+    /// `derive_seed(seed, REPLAN_STREAM + k)`); without a replanner it never
+    /// replans.
+    #[expect(clippy::too_many_arguments, reason = "the pieces of a planned episode")]
+    pub fn run_planned_with(
+        &self,
+        scenario: &Scenario,
+        global_name: &str,
+        plan: Plan,
+        path: Vec<Point>,
+        global_ms: f64,
+        local: &mut dyn LocalPlanner,
+        seed: u64,
+        replanner: Option<&Replanner>,
+    ) -> Episode {
+        let replanner = replanner.filter(|_| self.params.replan == Replan::Blocked);
         let mut sim = Simulator::new(scenario);
         let robot = &scenario.spec.robot;
         let dt = scenario.spec.sim.dt;
@@ -363,7 +464,8 @@ impl Navigator {
                       mut metrics: EpisodeMetrics,
                       local_goals: Vec<usize>,
                       global_path: Vec<Point>,
-                      plan: Plan| {
+                      plan: Plan,
+                      replans: Vec<Replanned>| {
             let trace = sim.into_trace();
             metrics.steps = trace.len().saturating_sub(1);
             metrics.path_length_m = trace.path_length();
@@ -374,6 +476,7 @@ impl Navigator {
                 .filter(|m| **m == Mode::Avoid)
                 .count();
             metrics.compute_ms = metrics.global_ms + metrics.local_ms + metrics.tracker_ms;
+            metrics.replans = replans.len();
             if outcome == Outcome::Success {
                 metrics.time_to_goal_s = trace.t.last().copied();
             }
@@ -389,10 +492,19 @@ impl Navigator {
                 plan,
                 metrics,
                 local_goals,
+                replans,
             }
         };
         if path.len() < 2 {
-            return finish(sim, Outcome::NoPath, metrics, Vec::new(), path, plan);
+            return finish(
+                sim,
+                Outcome::NoPath,
+                metrics,
+                Vec::new(),
+                path,
+                plan,
+                Vec::new(),
+            );
         }
         // Under `sensing_speed_limit` the local planner sees the robot with its
         // top speed capped at the sensing-safe speed (the tracker's cap, less
@@ -407,11 +519,22 @@ impl Navigator {
         local.begin_episode(seed);
         let mut grid = scenario.known.clone();
         let mut field = DistanceField::new(&grid);
-        let reference = if self.params.tracker.smooth {
-            tracker.reference(&path, &field, robot, scenario.spec.sensing.range)
-        } else {
-            crate::local::Reference::default()
+        let reference_of = |path: &[Point], field: &DistanceField| {
+            if self.params.tracker.smooth {
+                tracker.reference(path, field, robot, scenario.spec.sensing.range)
+            } else {
+                crate::local::Reference::default()
+            }
         };
+        let first_path = path.clone();
+        let mut path = path;
+        let mut reference = reference_of(&path, &field);
+        let mut replans: Vec<Replanned> = Vec::new();
+        // The sensed unknown cells put on the robot's map so far.
+        let mut mapped: Vec<Cell> = Vec::new();
+        // Whether the route in force is clear of every sensed cell (always,
+        // without replanning: the cells then count as in Algorithm 1).
+        let mut route_clear = false;
         let mut target = 1usize;
         let mut last_mode: Option<Mode> = None;
         let mut local_goals = Vec::new();
@@ -421,11 +544,12 @@ impl Navigator {
             if let Some(o) = sim.outcome() {
                 break o;
             }
-            let perception = sim.sense();
+            let mut perception = sim.sense();
             let mut changed = false;
             for &c in &perception.cells {
                 if grid.is_free(c) {
                     grid.set_blocked(c, true);
+                    mapped.push(c);
                     changed = true;
                 }
             }
@@ -434,6 +558,52 @@ impl Navigator {
             }
             let state = sim.state();
             let pos = state.position();
+            if let Some(replanner) = replanner {
+                if changed {
+                    let mut progress = 0;
+                    if self.params.tracker.smooth {
+                        (_, progress) = advance_on_reference(&reference, path.len(), target, pos);
+                    }
+                    route_clear = !route_blocked(
+                        &grid,
+                        &mapped,
+                        &path,
+                        target,
+                        &reference,
+                        progress,
+                        pos,
+                        robot.radius,
+                    );
+                }
+                if changed && !route_clear {
+                    let mut now = scenario.clone();
+                    now.known = grid.clone();
+                    now.spec.robot.start = [pos.x, pos.y];
+                    now.spec.robot.heading = state.theta;
+                    let k = replans.len() as u64;
+                    let seed_k = crate::rng::derive_seed(seed, REPLAN_STREAM.wrapping_add(k));
+                    // A planner error leaves the old route, as no path does.
+                    if let Ok((pts, ms)) = replanner(&now, seed_k) {
+                        metrics.global_ms += ms;
+                        if pts.len() >= 2 {
+                            path = pts;
+                            reference = reference_of(&path, &field);
+                            target = 1;
+                            route_clear = true;
+                            replans.push(Replanned {
+                                t: sim.time(),
+                                step: (sim.time() / dt).round() as usize,
+                                path: path.iter().map(|p| [p.x, p.y]).collect(),
+                            });
+                        }
+                    }
+                }
+                if route_clear {
+                    // Cells on the robot's map, with a route clear of them:
+                    // obstacles of the known map, for the tracker.
+                    perception.cells.clear();
+                }
+            }
             let mode = if perception.any() {
                 Mode::Avoid
             } else {
@@ -547,7 +717,15 @@ impl Navigator {
             }
         };
         local.end_episode(outcome);
-        finish(sim, outcome, metrics, local_goals, path, plan)
+        finish(
+            sim,
+            outcome,
+            metrics,
+            local_goals,
+            first_path,
+            plan,
+            replans,
+        )
     }
 }
 
@@ -759,6 +937,50 @@ pub fn ahead_target(grid: &Grid, path: &[Point], target: usize, pos: Point, radi
     best.map_or(target, |(j, _)| j.max(target))
 }
 
+/// Whether the disc of `radius` would meet one of the `mapped` cells (the
+/// sensed unknown cells now on the robot's map) along the rest of the
+/// route: with the smooth tracker its reference from point `progress` on,
+/// else the polyline from `pos` through `path[target..]`. Only the new
+/// cells count: the route was planned clear of the rest of the map.
+#[expect(clippy::too_many_arguments, reason = "the route in both forms")]
+fn route_blocked(
+    grid: &Grid,
+    mapped: &[Cell],
+    path: &[Point],
+    target: usize,
+    reference: &crate::local::Reference,
+    progress: usize,
+    pos: Point,
+    radius: f64,
+) -> bool {
+    use crate::grid::clearance::{point_square, segment_square};
+    let r = radius / grid.resolution();
+    let near_point = |p: Point| {
+        let (gx, gy) = grid.world_to_grid(p);
+        mapped
+            .iter()
+            .any(|c| point_square(gx, gy, f64::from(c.x), f64::from(c.y)) < r)
+    };
+    if !reference.is_empty() {
+        return reference.points()[progress.min(reference.len() - 1)..]
+            .iter()
+            .any(|&p| near_point(p));
+    }
+    let rest = &path[target.min(path.len())..];
+    let mut a = grid.world_to_grid(pos);
+    for &q in rest {
+        let b = grid.world_to_grid(q);
+        if mapped
+            .iter()
+            .any(|c| segment_square(a, b, f64::from(c.x), f64::from(c.y)) < r)
+        {
+            return true;
+        }
+        a = b;
+    }
+    false
+}
+
 fn nearest_on_segment(p: Point, a: Point, b: Point) -> Point {
     let (dx, dy) = (b.x - a.x, b.y - a.y);
     let l2 = dx * dx + dy * dy;
@@ -839,6 +1061,10 @@ pub struct RunRecord {
     pub trace: Trace,
     /// Every unknown circle's radius and positions at every trace step.
     pub obstacles: Vec<crate::sim::ObstacleTrack>,
+    /// Extension: the routes planned again ([`Replan::Blocked`]), in order;
+    /// absent when none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub replans: Vec<Replanned>,
 }
 
 impl Episode {
@@ -861,6 +1087,7 @@ impl Episode {
             global_path: self.global_path.iter().map(|p| [p.x, p.y]).collect(),
             trace,
             obstacles,
+            replans: self.replans.clone(),
         }
     }
 }

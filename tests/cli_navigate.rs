@@ -237,6 +237,53 @@ fn avoid_yield_reaches_the_goal_on_state_2_and_bad_values_exit_2() {
     assert!(err.contains("--avoid") && err.contains("yield"), "{err}");
 }
 
+/// `--replan blocked` plans round the unknown blocks of
+/// `dynamic-unknown-static`: the record lists the routes planned again, the
+/// figure draws them, and a bad value exits 2.
+#[test]
+fn replan_blocked_routes_round_unknown_blocks_and_the_figure_draws_the_new_routes() {
+    let dir = std::env::temp_dir().join(format!("iaco-qdwa-nav-replan-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = bin()
+        .args(["navigate", "dynamic-unknown-static", "--replan", "blocked"])
+        .args(["--json", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["outcome"], "success");
+    let replans = v["replans"].as_array().expect("replans");
+    assert!(!replans.is_empty());
+    for r in replans {
+        assert!(r["t"].as_f64().is_some() && r["step"].as_u64().is_some());
+        assert!(r["path"].as_array().unwrap().len() >= 2);
+    }
+    let svg = std::fs::read_to_string(dir.join("map.svg")).unwrap();
+    assert!(svg.contains("route planned again at"), "legend");
+    // Planning once, the record has no `replans` and the run fails.
+    let once = bin()
+        .args(["navigate", "dynamic-unknown-static", "--json"])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&once.stdout).unwrap();
+    assert!(v.get("replans").is_none());
+    assert_ne!(v["outcome"], "success");
+    let out = bin()
+        .args(["navigate", "dynamic-unknown-static", "--replan", "often"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--replan") && err.contains("blocked"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// A Q-table trained with other bins is used as it is, with a note naming
 /// the axis that differs from the scenario's; one of the scenario's gets none.
 #[test]

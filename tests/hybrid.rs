@@ -252,3 +252,127 @@ fn failures_are_classified() {
     assert_eq!(r.episode.outcome, Outcome::NoPath);
     assert_eq!(classify(&blocked, &r.episode), Some(FailureCause::NoPath));
 }
+
+fn replanning() -> Navigator {
+    Navigator::new(iaco_qdwa::nav::NavParams {
+        replan: iaco_qdwa::nav::Replan::Blocked,
+        ..Default::default()
+    })
+    .expect("valid")
+}
+
+/// Beyond the paper: with `replan = "blocked"` the unknown blocks of
+/// `dynamic-unknown-static` are mapped and planned round, every route
+/// planned again starts where the robot was and keeps its disc off every
+/// cell mapped by then, the run only tracks (cells on the map do not hand
+/// the cycle to the local planner) and reaches the goal; planning once
+/// (Algorithm 1) the same combination does not.
+#[test]
+fn replanning_routes_round_the_unknown_blocks_that_planning_once_cannot_pass() {
+    let sc = load("dynamic-unknown-static");
+    let combos = [
+        Combo::new(PlannerKind::Astar, LocalKind::Dwa),
+        Combo::new(PlannerKind::Iaco, LocalKind::Qdwa),
+    ];
+    for combo in combos {
+        let once = run(&sc, combo, 3, 0);
+        assert_ne!(once.episode.outcome, Outcome::Success, "{combo}");
+        assert!(once.episode.replans.is_empty());
+        let r = run_combo(
+            &sc,
+            combo,
+            3,
+            &QdwaSetup::Train(0),
+            &replanning(),
+            &RefineParams::default(),
+        )
+        .expect("run");
+        let e = &r.episode;
+        assert_eq!(e.outcome, Outcome::Success, "{combo}");
+        assert!(!e.replans.is_empty(), "{combo}");
+        assert_eq!(e.metrics.replans, e.replans.len());
+        assert!(e.trace.mode.iter().all(|m| *m == Mode::Track), "{combo}");
+        let truth = &sc.truth;
+        let mut last_step = 0;
+        for p in &e.replans {
+            assert!(p.step >= last_step);
+            last_step = p.step;
+            let at = Point::new(e.trace.x[p.step], e.trace.y[p.step]);
+            let first = Point::new(p.path[0][0], p.path[0][1]);
+            assert!(
+                first.distance(at) < 1e-9,
+                "{combo}: starts at {first:?}, robot at {at:?}"
+            );
+            let last = p.path.last().unwrap();
+            assert!(Point::new(last[0], last[1]).distance(sc.goal()) < 1e-9);
+            // The mapped cells are those within R_s of the robot so far.
+            let mapped: Vec<_> = sc
+                .unknown_cells
+                .iter()
+                .filter(|c| {
+                    (0..=p.step).any(|k| {
+                        let q = Point::new(e.trace.x[k], e.trace.y[k]);
+                        let centre = truth.cell_to_world(**c);
+                        let dx = ((q.x - centre.x).abs() - 0.5).max(0.0);
+                        let dy = ((q.y - centre.y).abs() - 0.5).max(0.0);
+                        dx.hypot(dy) <= sc.spec.sensing.range
+                    })
+                })
+                .copied()
+                .collect();
+            assert!(!mapped.is_empty());
+            let mut grid = sc.known.clone();
+            for c in &mapped {
+                grid.set_blocked(*c, true);
+            }
+            for w in p.path.windows(2) {
+                let (a, b) = (Point::new(w[0][0], w[0][1]), Point::new(w[1][0], w[1][1]));
+                assert!(
+                    segment_clearance(&grid, a, b, 10.0) >= sc.spec.robot.radius - 1e-9,
+                    "{combo}: replanned segment {a:?}-{b:?} meets a mapped cell"
+                );
+            }
+        }
+        check_local_goals_between_replans(e);
+    }
+}
+
+/// Local goals never go back between two replans.
+fn check_local_goals_between_replans(e: &Episode) {
+    let mut cuts: Vec<usize> = e.replans.iter().map(|p| p.step).collect();
+    cuts.push(usize::MAX);
+    let mut from = 0;
+    for &cut in &cuts {
+        let part = &e.local_goals[from.min(e.local_goals.len())..cut.min(e.local_goals.len())];
+        assert!(part.windows(2).all(|w| w[0] <= w[1]), "{part:?}");
+        from = cut;
+    }
+}
+
+/// Where no unknown cell is ever sensed, replanning changes nothing: the
+/// runs are bit-identical to Algorithm 1's.
+#[test]
+fn replanning_changes_nothing_without_unknown_cells() {
+    let sc = load("dynamic-state2");
+    for combo in [
+        Combo::new(PlannerKind::Aco, LocalKind::Dwa),
+        Combo::new(PlannerKind::Iaco, LocalKind::Qdwa),
+    ] {
+        let once = run(&sc, combo, 5, 0).episode;
+        let again = run_combo(
+            &sc,
+            combo,
+            5,
+            &QdwaSetup::Train(0),
+            &replanning(),
+            &RefineParams::default(),
+        )
+        .expect("run")
+        .episode;
+        assert!(again.replans.is_empty());
+        assert_eq!(once.outcome, again.outcome);
+        assert_eq!(once.trace.x, again.trace.x, "{combo}");
+        assert_eq!(once.trace.y, again.trace.y);
+        assert_eq!(once.trace.mode, again.trace.mode);
+    }
+}

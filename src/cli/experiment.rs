@@ -52,6 +52,10 @@ pub struct ExperimentArgs {
     /// `yield` (the yielding navigator).
     #[arg(long, value_name = "local|yield")]
     pub avoid: Option<String>,
+    /// `compare` only: when to plan again, `never` (Algorithm 1, default) or
+    /// `blocked` (when sensed unknown cells block the route).
+    #[arg(long, value_name = "never|blocked")]
+    pub replan: Option<String>,
     /// `compare` only: the movers' phases, `fixed` (as the scenario writes
     /// them, default) or `random` (drawn per run, the same for every
     /// combination).
@@ -66,6 +70,7 @@ fn compare_spec(args: &ExperimentArgs) -> Result<experiment::compare::CompareSpe
         ("--scenario", !args.scenario.is_empty()),
         ("--algorithms", !args.algorithms.is_empty()),
         ("--avoid", args.avoid.is_some()),
+        ("--replan", args.replan.is_some()),
         ("--phases", args.phases.is_some()),
     ];
     if args.name != "compare" {
@@ -91,6 +96,10 @@ fn compare_spec(args: &ExperimentArgs) -> Result<experiment::compare::CompareSpe
         None => Default::default(),
         Some(a) => super::navigate::avoid_policy(a)?,
     };
+    let replan = match args.replan.as_deref() {
+        None => Default::default(),
+        Some(r) => super::navigate::replan_policy(r)?,
+    };
     let phases = match args.phases.as_deref() {
         None => Default::default(),
         Some(p) => p.parse()?,
@@ -99,6 +108,7 @@ fn compare_spec(args: &ExperimentArgs) -> Result<experiment::compare::CompareSpe
         scenarios: args.scenario.clone(),
         algorithms,
         avoid,
+        replan,
         phases,
     })
 }
@@ -172,6 +182,9 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
     }
     if let Some(a) = &args.avoid {
         manifest_args.extend(["--avoid".to_string(), a.clone()]);
+    }
+    if let Some(r) = &args.replan {
+        manifest_args.extend(["--replan".to_string(), r.clone()]);
     }
     if let Some(p) = &args.phases {
         manifest_args.extend(["--phases".to_string(), p.clone()]);

@@ -23,7 +23,7 @@ use iaco_qdwa::global::PlannerKind;
 use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
 use iaco_qdwa::local::qdwa::Mode as QdwaMode;
 use iaco_qdwa::local::qtable::QTable;
-use iaco_qdwa::nav::{AvoidPolicy, NavParams, Navigator, StraightLine};
+use iaco_qdwa::nav::{AvoidPolicy, NavParams, Navigator, Replan, StraightLine};
 use iaco_qdwa::render::{Format, render_run_map, render_speed, replay_html};
 use iaco_qdwa::scenario::overrides::{self, Override};
 use iaco_qdwa::sim::Outcome;
@@ -46,6 +46,12 @@ pub struct NavigateArgs {
     /// docs/algorithms.md "Yielding to moving obstacles").
     #[arg(long, value_name = "local|yield", default_value = "local")]
     pub avoid: String,
+    /// When to plan the route again: `never` (Algorithm 1 plans once) or
+    /// `blocked` (beyond the paper: when sensed unknown cells block the rest
+    /// of the route, plan again from where the robot is; docs/algorithms.md
+    /// "Replanning").
+    #[arg(long, value_name = "never|blocked", default_value = "never")]
+    pub replan: String,
     /// The seed of the episode (global planner and learner streams).
     #[arg(long, value_name = "S", default_value_t = 0)]
     pub seed: u64,
@@ -86,6 +92,19 @@ pub(super) fn avoid_policy(name: &str) -> Result<AvoidPolicy, Error> {
         })
 }
 
+/// The `--replan` value.
+pub(super) fn replan_policy(name: &str) -> Result<Replan, Error> {
+    [Replan::Never, Replan::Blocked]
+        .into_iter()
+        .find(|p| p.name() == name)
+        .ok_or_else(|| {
+            Error::bad_input(format!(
+                "unknown replan policy `{name}`, expected `never` or `blocked`"
+            ))
+            .with_field("--replan")
+        })
+}
+
 /// Runs `navigate`: `Ok(true)` whenever the episode ran, `Ok(false)` (exit 1)
 /// when the global planner found no path.
 pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
@@ -123,6 +142,7 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
     };
     let nav = Navigator::new(NavParams {
         avoid: avoid_policy(&args.avoid)?,
+        replan: replan_policy(&args.replan)?,
         ..NavParams::default()
     })?;
     // A map too large for an SVG figure (a big random one) gets its PNG only,
@@ -207,12 +227,16 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         json()? + "\n"
     } else {
         format!(
-            "{} with {}+{} (seed {}, avoid {}): {}\n",
+            "{} with {}+{} (seed {}, avoid {}{}): {}\n",
             episode.scenario,
             episode.global,
             episode.local,
             episode.seed,
             args.avoid,
+            match nav.params.replan {
+                Replan::Never => String::new(),
+                Replan::Blocked => format!(", replan blocked: {} replan(s)", episode.replans.len()),
+            },
             episode.outcome.name()
         ) + &super::episode_summary(&scenario, &episode, &nav, training)
             + &args.out.as_ref().map_or(String::new(), |dir| {
@@ -237,6 +261,8 @@ fn manifest_args(args: &NavigateArgs, overrides: &[Override]) -> Vec<String> {
         args.local.clone(),
         "--avoid".to_string(),
         args.avoid.clone(),
+        "--replan".to_string(),
+        args.replan.clone(),
         "--seed".to_string(),
         args.seed.to_string(),
     ];

@@ -35,7 +35,7 @@ use crate::experiment::dynamic::{self, Block, METRICS, Variant, run_blocks_with}
 use crate::experiment::phases::{phase_seed, with_random_phases};
 use crate::experiment::stats::{Summary, summarize};
 use crate::experiment::{ExperimentConfig, ExperimentOutput, Results, table_markdown};
-use crate::nav::{AvoidPolicy, NavParams, Navigator};
+use crate::nav::{AvoidPolicy, NavParams, Navigator, Replan};
 use crate::scenario::Scenario;
 use crate::sim::Outcome;
 
@@ -94,6 +94,8 @@ pub struct CompareSpec {
     pub algorithms: Vec<Combo>,
     /// The navigator's avoid branch.
     pub avoid: AvoidPolicy,
+    /// When the navigator plans again.
+    pub replan: Replan,
     /// Where the movers start.
     pub phases: Phases,
 }
@@ -372,6 +374,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
     let nav = Navigator {
         params: NavParams {
             avoid: spec.avoid,
+            replan: spec.replan,
             ..NavParams::default()
         },
     };
@@ -390,14 +393,19 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
     for sc in &scenarios {
         let id = table_id(&sc.name);
         let title = format!(
-            "Comparison on `{}` (avoid `{}`, mover phases {})",
+            "Comparison on `{}` (avoid `{}`, replan `{}`, mover phases {})",
             sc.name,
             spec.avoid.name(),
+            spec.replan.name(),
             spec.phases.name()
         );
         let (table, f) = dynamic::state_table(sc, &blocks, &combos, variant, id.clone(), title);
         let pairs = pairs_of(sc, &blocks, &combos);
-        sections.push_str(&table_markdown(&table, &METRICS));
+        let mut metrics = METRICS.to_vec();
+        if spec.replan != Replan::Never {
+            metrics.push("replans");
+        }
+        sections.push_str(&table_markdown(&table, &metrics));
         sections.push_str(&paired_markdown(&pairs));
         for b in blocks.iter().filter(|b| b.scenario == sc.name) {
             if let Some(r) = b.runs.first() {
@@ -438,13 +446,14 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         .collect();
     let mut md = format!(
         "# Experiment `compare`: {} on {}\n\n\
-         {runs} runs per combination and scenario, base seed {}, avoid branch `{}`, mover phases {}. \
+         {runs} runs per combination and scenario, base seed {}, avoid branch `{}`, replanning `{}`, mover phases {}. \
          Run i of every combination uses seed derive_seed(seed, i){}; QDWA's table is trained once per scenario and combination on the scenario as written (at most {} episodes, from the base seed) and every run goes on learning online from it. \
          Success: goal without collision within the scenario's time limit ({}). Lengths and times to goal over successful runs.\n\n",
         combos.iter().map(|c| format!("`{}`", c.name())).collect::<Vec<_>>().join(", "),
         names.join(", "),
         cfg.seed,
         spec.avoid.name(),
+        spec.replan.name(),
         spec.phases.name(),
         match spec.phases {
             Phases::Fixed => "; the movers start as the scenario writes them".to_string(),
@@ -464,6 +473,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
             "scenarios": spec.scenarios,
             "algorithms": combos.iter().map(|c| c.name()).collect::<Vec<_>>(),
             "avoid": spec.avoid.name(),
+            "replan": spec.replan.name(),
             "phases": spec.phases.name(),
         }),
     );

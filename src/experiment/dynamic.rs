@@ -397,6 +397,18 @@ pub fn row(block: &Block) -> Row {
     if let Some(t) = &block.training {
         metrics.push(("train_ms", vec![t.train_ms]));
     }
+    // Routes planned again per run, where the navigator replanned at all
+    // (never under Algorithm 1, so no table of the paper has the column).
+    if block.runs.iter().any(|r| r.episode.metrics.replans > 0) {
+        metrics.push((
+            "replans",
+            block
+                .runs
+                .iter()
+                .map(|r| r.episode.metrics.replans as f64)
+                .collect(),
+        ));
+    }
     Row::new(&block.combo.name(), block.runs.len(), ok.len(), &metrics)
 }
 

@@ -20,7 +20,7 @@ use crate::grid::Point;
 use crate::local::qdwa::{Mode, QdwaPlanner};
 use crate::local::qtable::QTable;
 use crate::local::{Dwa, QdwaParams};
-use crate::nav::Navigator;
+use crate::nav::{Navigator, Replanner};
 use crate::rng::derive_seed;
 use crate::scenario::Scenario;
 
@@ -126,6 +126,10 @@ pub fn train(
             scenario.name
         )));
     }
+    let replanner = |sc: &Scenario, s: u64| -> Result<(Vec<Point>, f64)> {
+        let (_, pts, ms) = navigator.plan(sc, global, s)?;
+        Ok((pts, ms))
+    };
     train_on_path(
         scenario,
         (global.name(), &plan, &path, global_ms),
@@ -133,11 +137,14 @@ pub fn train(
         initial,
         episodes,
         seed,
+        Some(&replanner),
     )
 }
 
 /// [`train`] on a global path planned beforehand: `planned` is the planner's
 /// name, its plan, the world waypoints the robot tracks and the planning time.
+/// Under [`crate::nav::Replan::Blocked`] each episode plans again with
+/// `replanner` when sensed cells block its route.
 pub fn train_on_path(
     scenario: &Scenario,
     planned: (&str, &Plan, &[Point], f64),
@@ -145,6 +152,7 @@ pub fn train_on_path(
     initial: Option<QTable>,
     episodes: usize,
     seed: u64,
+    replanner: Option<&Replanner>,
 ) -> Result<Training> {
     let (global_name, plan, path, global_ms) = planned;
     if episodes == 0 || episodes > MAX_EPISODES {
@@ -176,7 +184,7 @@ pub fn train_on_path(
     let mut averages = Vec::new();
     let mut settled_at = None;
     for e in 0..episodes {
-        let ep = navigator.run_planned(
+        let ep = navigator.run_planned_with(
             &scenario,
             global_name,
             plan.clone(),
@@ -184,6 +192,7 @@ pub fn train_on_path(
             global_ms,
             &mut planner,
             derive_seed(seed, e as u64),
+            replanner,
         );
         let total = planner.stats().total_reward;
         let w = params.average_window.min(records.len() + 1);

@@ -26,6 +26,8 @@ pub(crate) const EXPLORED: RGBColor = RGBColor(205, 205, 205);
 pub(crate) const GLOBAL: RGBColor = RGBColor(220, 20, 20);
 /// Colour of the executed trajectory.
 pub(crate) const TRAJECTORY: RGBColor = RGBColor(0, 90, 200);
+/// Colour of the routes planned again during a run.
+pub(crate) const REPLANNED: RGBColor = RGBColor(230, 130, 0);
 /// Colour of moving obstacles and their tracks.
 pub(crate) const OBSTACLE: RGBColor = RGBColor(140, 40, 160);
 /// Colour of unknown static circles.
@@ -711,6 +713,26 @@ fn run_scene(run: &RunFile) -> Result<Scene> {
             ),
         });
     }
+    for (k, r) in run.replans.iter().enumerate() {
+        let points: Vec<(f64, f64)> = r.path.iter().map(|p| (p[0], p[1])).collect();
+        all.extend(points.iter().copied());
+        paths.push(PathLayer {
+            points,
+            colour: REPLANNED,
+            dashed: true,
+            label: format!(
+                "route planned again at {:.1} s ({:.2} m)",
+                r.t,
+                r.path
+                    .windows(2)
+                    .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+                    .sum::<f64>()
+            ),
+        });
+        if k + 1 == MAX_REPLAN_LAYERS && run.replans.len() > MAX_REPLAN_LAYERS {
+            break;
+        }
+    }
     paths.push(PathLayer {
         points: traj,
         colour: TRAJECTORY,
@@ -841,6 +863,10 @@ fn plan_scene(fig: &PlanFigure) -> Result<Scene> {
 /// runs of cells in a row are merged) is refused for SVG, and drawn as PNG
 /// instead.
 pub const MAX_SVG_CELL_RUNS: usize = 1_000_000;
+
+/// Most replanned routes a run figure draws (the first ones; the legend
+/// has a line each).
+pub const MAX_REPLAN_LAYERS: usize = 6;
 
 /// The rectangles an SVG map figure draws for the blocked cells of `grid`
 /// (the known map) and for `unknown` cells (runs of cells in a row, each

@@ -329,6 +329,10 @@ pub struct RunFile {
     /// was changed by (empty when it ran as its file gives it).
     #[serde(default)]
     pub overrides: Vec<String>,
+    /// Extension: the routes planned again during the run (`navigate
+    /// --replan blocked`), in order; absent when none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub replans: Vec<crate::nav::Replanned>,
 }
 
 fn finite_all(field: &str, v: &[f64]) -> Result<()> {
@@ -402,6 +406,7 @@ impl RunFile {
             start: None,
             collision: None,
             overrides: Vec::new(),
+            replans: record.replans,
         }
     }
 
@@ -456,6 +461,12 @@ impl RunFile {
         non_negative("trace.robot_radius", tr.robot_radius)?;
         for (i, p) in self.global_path.iter().enumerate() {
             finite_point(&format!("global_path[{i}]"), p)?;
+        }
+        for (k, r) in self.replans.iter().enumerate() {
+            finite_all(&format!("replans[{k}].t"), &[r.t])?;
+            for (i, p) in r.path.iter().enumerate() {
+                finite_point(&format!("replans[{k}].path[{i}]"), p)?;
+            }
         }
         for (i, o) in self.obstacles.iter().enumerate() {
             non_negative(&format!("obstacles[{i}].radius"), o.radius)?;
@@ -742,6 +753,11 @@ mod tests {
                 radius: 0.3,
                 x: vec![1.0, 1.1, 1.2],
                 y: vec![2.0, 2.0, 1.9],
+            }],
+            replans: vec![crate::nav::Replanned {
+                t: 0.1,
+                step: 1,
+                path: vec![[0.6, -0.0], [2.0 / 3.0, 1e-17]],
             }],
         }
     }

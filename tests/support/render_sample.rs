@@ -151,6 +151,7 @@ pub fn sample_run(name: &str, collide: bool) -> RunFile {
         start: Some([sc.start().x, sc.start().y]),
         collision,
         overrides: Vec::new(),
+        replans: Vec::new(),
     }
 }
 
