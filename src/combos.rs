@@ -262,7 +262,9 @@ pub const YARDSTICK_CELL: f64 = 0.1;
 /// touching one, under the robot's `max_accel`, the reference's speed
 /// profile and the scenario's time limit
 /// ([`crate::local::speed_plan::fastest_time`]); `None` when it finds no
-/// such drive within the limit (or the tracker is the polyline one); an
+/// such drive within the limit, when the reference meets an unknown static
+/// cell (no robot keeping to it can pass), or when the tracker is the
+/// polyline one; an
 /// error when the search would be too large
 /// ([`crate::local::speed_plan::MAX_WORK`]).
 pub fn known_future_time(
@@ -275,13 +277,12 @@ pub fn known_future_time(
         return Ok(None);
     }
     let spec = &scenario.spec;
-    let field = DistanceField::new(&scenario.known);
-    let reference = crate::local::Tracker::new(tracker_params.clone()).reference(
-        path,
-        &field,
-        &spec.robot,
-        spec.sensing.range,
-    );
+    let reference = tracked_reference(scenario, path, navigator);
+    // An unknown static cell on the route: a robot keeping to it cannot pass,
+    // whatever it knows of the movers.
+    if reference_crosses_unknown(scenario, &reference) {
+        return Ok(None);
+    }
     crate::local::speed_plan::fastest_time(
         &reference,
         &scenario.obstacles,
@@ -295,6 +296,43 @@ pub fn known_future_time(
             cell: YARDSTICK_CELL,
         },
     )
+}
+
+/// The smooth reference `navigator`'s tracker follows along `path` on
+/// `scenario`'s known map.
+fn tracked_reference(
+    scenario: &Scenario,
+    path: &[Point],
+    navigator: &Navigator,
+) -> crate::local::Reference {
+    let spec = &scenario.spec;
+    let field = DistanceField::new(&scenario.known);
+    crate::local::Tracker::new(navigator.params.tracker.clone()).reference(
+        path,
+        &field,
+        &spec.robot,
+        spec.sensing.range,
+    )
+}
+
+/// Whether the robot disc along `reference` overlaps an unknown static cell.
+fn reference_crosses_unknown(scenario: &Scenario, reference: &crate::local::Reference) -> bool {
+    crate::grid::clearance::discs_meet_cells(
+        &scenario.truth,
+        &scenario.unknown_cells,
+        reference.points(),
+        scenario.spec.robot.radius,
+    )
+}
+
+/// Whether the route the tracker follows along `path` (smooth tracker)
+/// crosses one of `scenario`'s unknown static cells: a robot keeping to it
+/// cannot pass, which makes [`known_future_time`] `None`.
+pub fn route_crosses_unknown(scenario: &Scenario, path: &[Point], navigator: &Navigator) -> bool {
+    navigator.params.tracker.smooth
+        && path.len() >= 2
+        && !scenario.unknown_cells.is_empty()
+        && reference_crosses_unknown(scenario, &tracked_reference(scenario, path, navigator))
 }
 
 /// Runs `combo` on `scenario` with run seed `seed` (see the module docs).

@@ -953,19 +953,12 @@ fn route_blocked(
     pos: Point,
     radius: f64,
 ) -> bool {
-    use crate::grid::clearance::{point_square, segment_square};
-    let r = radius / grid.resolution();
-    let near_point = |p: Point| {
-        let (gx, gy) = grid.world_to_grid(p);
-        mapped
-            .iter()
-            .any(|c| point_square(gx, gy, f64::from(c.x), f64::from(c.y)) < r)
-    };
+    use crate::grid::clearance::{discs_meet_cells, segment_square};
     if !reference.is_empty() {
-        return reference.points()[progress.min(reference.len() - 1)..]
-            .iter()
-            .any(|&p| near_point(p));
+        let rest = &reference.points()[progress.min(reference.len() - 1)..];
+        return discs_meet_cells(grid, mapped, rest, radius);
     }
+    let r = radius / grid.resolution();
     let rest = &path[target.min(path.len())..];
     let mut a = grid.world_to_grid(pos);
     for &q in rest {

@@ -117,6 +117,9 @@ pub fn known_future_text(
         Ok(Some(t)) => {
             format!("{t:.1} s (a robot keeping to this route and knowing every obstacle's future)")
         }
+        Ok(None) if iaco_qdwa::combos::route_crosses_unknown(scenario, path, nav) => {
+            "none: this route crosses an unknown static obstacle, which no robot keeping to it can pass".to_string()
+        }
         Ok(None) => "none: no drive along this route meets the time limit, even knowing every obstacle's future".to_string(),
         Err(err) => format!("not computed: {err}"),
     }

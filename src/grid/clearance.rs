@@ -14,6 +14,22 @@ pub fn point_square(px: f64, py: f64, x0: f64, y0: f64) -> f64 {
     dx.hypot(dy)
 }
 
+/// Whether a disc of `radius` (world metres) centred on one of `points`
+/// overlaps one of `cells` of `grid`, closed squares (touching is not
+/// overlapping, as for a collision).
+pub fn discs_meet_cells(grid: &Grid, cells: &[Cell], points: &[Point], radius: f64) -> bool {
+    if cells.is_empty() {
+        return false;
+    }
+    let r = radius / grid.resolution();
+    points.iter().any(|&p| {
+        let (gx, gy) = grid.world_to_grid(p);
+        cells
+            .iter()
+            .any(|c| point_square(gx, gy, f64::from(c.x), f64::from(c.y)) < r)
+    })
+}
+
 /// Distance from point `q` to the segment `a b`.
 #[inline]
 pub fn point_segment(q: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
