@@ -643,8 +643,9 @@ pub fn corridor_route(
 /// and last replaced by the exact start and goal), replaced by the shortest
 /// route within the corridor around them that keeps the robot radius +
 /// `margin` from the walls ([`corridor_route`]; else half the margin, else
-/// 0.02 m; else the path as planned), then pruned by line of sight with that
-/// clearance ([`prune_path`]).
+/// 0.02 m; else the same three anywhere on the map; else the path as
+/// planned), then pruned by line of sight with that clearance
+/// ([`prune_path`]).
 pub fn waypoints(
     scenario: &Scenario,
     plan: &Plan,
@@ -660,12 +661,22 @@ pub fn waypoints(
     let mut required = radius + navigator.params.prune_margin;
     if refine.enabled {
         let field = DistanceField::new(known);
-        // The full margin, else half of it, else just the radius and a hair.
-        for m in [refine.margin, 0.5 * refine.margin, 0.02] {
-            if let Some(route) = corridor_route(known, &field, &pts, radius + m, radius, refine) {
-                pts = route;
-                required = radius + m;
-                break;
+        // The full margin, else half of it, else just the radius and a hair;
+        // and when the planner's corridor holds none (its path squeezes the
+        // disc through a gap as wide as the robot), the same over the whole
+        // map before the path as planned.
+        let anywhere = RefineParams {
+            corridor: f64::INFINITY,
+            ..refine.clone()
+        };
+        'corridors: for params in [refine, &anywhere] {
+            for m in [refine.margin, 0.5 * refine.margin, 0.02] {
+                if let Some(route) = corridor_route(known, &field, &pts, radius + m, radius, params)
+                {
+                    pts = route;
+                    required = radius + m;
+                    break 'corridors;
+                }
             }
         }
     }

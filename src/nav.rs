@@ -4,9 +4,10 @@
 //! 1. **Plan once** on the robot's known map (`Scenario::known`) with the
 //!    global planner, from the start cell to the goal cell: first on the map
 //!    inflated by the robot radius plus `plan_margin` (a cell is blocked when
-//!    its centre is closer than that to a blocked square or the map edge), so
-//!    the path keeps the robot off the walls where the map allows; when that
-//!    map has no path (or blocks the start or goal cell), on the map itself.
+//!    its centre is closer than that to a blocked square or the map edge;
+//!    the start and goal cells are kept open when only the inflation blocks
+//!    them), so the path keeps the robot off the walls where the map allows;
+//!    when that map has no path, on the map itself.
 //!    No path on either: the episode ends as [`Outcome::NoPath`].
 //! 2. **Waypoints.** The cells become world points (cell centres; the first
 //!    and last replaced by the exact start and goal) and are pruned greedily
@@ -341,7 +342,15 @@ impl Navigator {
         let mut plan = Plan::not_found();
         if self.params.plan_margin >= 0.0 {
             let radius = scenario.spec.robot.radius + self.params.plan_margin;
-            let inflated = crate::grid::inflate::inflate(known, radius)?;
+            let mut inflated = crate::grid::inflate::inflate(known, radius)?;
+            // A start or goal cell that only the inflation blocks (a robot
+            // replanning beside a wall) is opened, so the rest of the route
+            // still keeps the margin.
+            for c in [start, goal] {
+                if !inflated.is_free(c) && known.is_free(c) {
+                    inflated.set_blocked(c, false);
+                }
+            }
             if inflated.is_free(start) && inflated.is_free(goal) {
                 plan = global.plan(&inflated, start, goal, seed)?;
             }
@@ -812,19 +821,40 @@ fn context<'a>(
 /// The world points of a plan's cells (cell centres), the first and last
 /// replaced by the scenario's exact start and goal, repeated points dropped,
 /// at least two points; empty when the plan has no path (step 2 of the
-/// module docs, before pruning).
+/// module docs, before pruning). A start or goal off its cell's centre
+/// replaces the centre only when the segment to the next (previous) point
+/// then keeps at least the clearance from the known map that the planner's
+/// segment had; otherwise it is joined to the centre (a planner's long
+/// line-of-sight segment moved to an off-centre start can cut a corner the
+/// planner's did not).
 pub fn world_waypoints(scenario: &Scenario, plan: &Plan) -> Vec<Point> {
     if !plan.found || plan.path.is_empty() {
         return Vec::new();
     }
     let known = &scenario.known;
     let mut pts: Vec<Point> = plan.path.iter().map(|&c| known.cell_to_world(c)).collect();
-    pts[0] = scenario.start();
-    let goal = scenario.goal();
+    let (start, goal) = (scenario.start(), scenario.goal());
     if pts.len() == 1 {
-        pts.push(goal);
-    } else if let Some(last) = pts.last_mut() {
-        *last = goal;
+        pts = vec![start, goal];
+    } else {
+        // Whether `end` may stand in for `pts[at]`, whose neighbour on the
+        // path is `pts[next]`.
+        let may_replace = |pts: &[Point], at: usize, next: usize, end: Point| {
+            let limit = 10.0 * known.resolution();
+            segment_clearance(known, end, pts[next], limit)
+                >= segment_clearance(known, pts[at], pts[next], limit) - 1e-9
+        };
+        let n = pts.len();
+        if may_replace(&pts, n - 1, n - 2, goal) {
+            pts[n - 1] = goal;
+        } else {
+            pts.push(goal);
+        }
+        if may_replace(&pts, 0, 1, start) {
+            pts[0] = start;
+        } else {
+            pts.insert(0, start);
+        }
     }
     pts.dedup_by(|a, b| a.distance(*b) < 1e-12);
     if pts.len() == 1 {

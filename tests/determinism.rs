@@ -323,8 +323,9 @@ fn compare_results_are_byte_identical_for_one_and_two_jobs() {
                 scenarios: vec!["dynamic-state2".to_string()],
                 algorithms: vec!["astar-qdwa".parse().unwrap(), "iaco-dwa".parse().unwrap()],
                 avoid: Default::default(),
-                replan: Default::default(),
+                replan: iaco_qdwa::nav::Replan::Blocked,
                 phases: Phases::Random,
+                blocks: 2,
             },
         };
         results_without_timings(

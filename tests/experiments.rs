@@ -435,6 +435,43 @@ patrol = [7.0, 5.5]
         rows(&v, "compare-dynamic-state1"),
         rows(&phases, "table7-phases-yield-state1")
     );
+    // Random unknown blocks with replanning: every run's blocks recorded,
+    // the rows count the replans.
+    let blocks = d.join("blocks");
+    let o = bin()
+        .args([
+            "experiment",
+            "compare",
+            "--scenario",
+            "dynamic-unknown-static",
+            "--algorithms",
+            "astar-dwa",
+            "--unknown-blocks",
+            "2",
+            "--replan",
+            "blocked",
+            "--runs",
+            "2",
+            "--out",
+        ])
+        .arg(&blocks)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let b: Value =
+        serde_json::from_str(&std::fs::read_to_string(blocks.join("results.json")).unwrap())
+            .unwrap();
+    let per_run = b["series"]["compare/unknown_blocks"]["dynamic-unknown-static"]
+        .as_array()
+        .unwrap();
+    assert_eq!(per_run.len(), 2);
+    assert!(per_run.iter().all(|r| r.as_array().unwrap().len() == 2));
+    assert!(
+        b["tables"][0]["rows"][0]["metrics"]["replans"]["mean"]
+            .as_f64()
+            .unwrap()
+            >= 3.0
+    );
     // Its options belong to `compare`, which needs a scenario; refused
     // before anything is written.
     for args in [
@@ -456,6 +493,16 @@ patrol = [7.0, 5.5]
             "--phases",
             "sometimes",
         ],
+        vec![
+            "experiment",
+            "compare",
+            "--scenario",
+            "dynamic-state1",
+            "--unknown-blocks",
+            "65",
+        ],
+        vec!["experiment", "static", "--unknown-blocks", "1"],
+        vec!["experiment", "static", "--replan", "blocked"],
     ] {
         let refused = d.join("refused");
         let o = bin()
@@ -467,7 +514,15 @@ patrol = [7.0, 5.5]
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(
-            err.contains("--scenario") || err.contains("--algorithms") || err.contains("--phases"),
+            [
+                "--scenario",
+                "--algorithms",
+                "--phases",
+                "--unknown-blocks",
+                "--replan"
+            ]
+            .iter()
+            .any(|f| err.contains(f)),
             "{err}"
         );
         assert!(!refused.exists(), "{args:?}");

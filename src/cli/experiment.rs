@@ -61,6 +61,10 @@ pub struct ExperimentArgs {
     /// combination).
     #[arg(long, value_name = "fixed|random")]
     pub phases: Option<String>,
+    /// `compare` only: K unknown static blocks (one cell each) added in each
+    /// run at random on the route, the same for every combination (default 0).
+    #[arg(long, value_name = "K")]
+    pub unknown_blocks: Option<usize>,
 }
 
 /// The `compare` options of `args`, parsed; an error when another protocol
@@ -72,6 +76,7 @@ fn compare_spec(args: &ExperimentArgs) -> Result<experiment::compare::CompareSpe
         ("--avoid", args.avoid.is_some()),
         ("--replan", args.replan.is_some()),
         ("--phases", args.phases.is_some()),
+        ("--unknown-blocks", args.unknown_blocks.is_some()),
     ];
     if args.name != "compare" {
         if let Some((flag, _)) = given.iter().find(|(_, g)| *g) {
@@ -110,6 +115,7 @@ fn compare_spec(args: &ExperimentArgs) -> Result<experiment::compare::CompareSpe
         avoid,
         replan,
         phases,
+        blocks: args.unknown_blocks.unwrap_or(0),
     })
 }
 
@@ -188,6 +194,9 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
     }
     if let Some(p) = &args.phases {
         manifest_args.extend(["--phases".to_string(), p.clone()]);
+    }
+    if let Some(k) = args.unknown_blocks {
+        manifest_args.extend(["--unknown-blocks".to_string(), k.to_string()]);
     }
     let target = Prepared::new(
         &out_dir,

@@ -35,9 +35,11 @@ use crate::experiment::dynamic::{self, Block, METRICS, Variant, run_blocks_with}
 use crate::experiment::phases::{phase_seed, with_random_phases};
 use crate::experiment::stats::{Summary, summarize};
 use crate::experiment::{ExperimentConfig, ExperimentOutput, Results, table_markdown};
+use crate::grid::{Cell, Point};
 use crate::nav::{AvoidPolicy, NavParams, Navigator, Replan};
 use crate::scenario::Scenario;
 use crate::sim::Outcome;
+use crate::sim::obstacle::Motion;
 
 /// Runs per combination and scenario by default.
 pub const DEFAULT_RUNS: usize = 30;
@@ -48,6 +50,19 @@ pub const MAX_ALGORITHMS: usize = 16;
 
 /// Most scenarios one comparison takes.
 pub const MAX_SCENARIOS: usize = 64;
+
+/// Most random unknown blocks per run.
+pub const MAX_BLOCKS: usize = 64;
+
+/// The stream of run `i`'s random blocks under the run seed.
+pub const BLOCK_STREAM: u64 = 0x424C_4F43_4B53; // "BLOCKS"
+
+/// The clearance beyond the robot radius the world with random blocks must
+/// leave along some route, metres (the corridor refinement's least margin).
+pub const MIN_BLOCK_MARGIN: f64 = 0.02;
+
+/// Draws tried per run before the blocks are given up as unplaceable.
+pub const BLOCK_DRAWS: usize = 200;
 
 /// Where the moving obstacles start in each run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -98,6 +113,9 @@ pub struct CompareSpec {
     pub replan: Replan,
     /// Where the movers start.
     pub phases: Phases,
+    /// Unknown static blocks added in each run at random on the route
+    /// ([`random_blocks`]); 0 adds none.
+    pub blocks: usize,
 }
 
 impl CompareSpec {
@@ -150,6 +168,13 @@ pub fn load_scenarios(cfg: &ExperimentConfig) -> Result<Vec<Scenario>> {
             "--scenario",
             spec.scenarios.len() as u64,
             &format!("at most {MAX_SCENARIOS} scenarios"),
+        ));
+    }
+    if spec.blocks > MAX_BLOCKS {
+        return Err(Error::out_of_range_count(
+            "--unknown-blocks",
+            spec.blocks as u64,
+            &format!("an integer in [0, {MAX_BLOCKS}]"),
         ));
     }
     let combos = spec.combos();
@@ -207,9 +232,186 @@ pub fn check(spec: &CompareSpec, overrides: &[crate::scenario::overrides::Overri
     load_scenarios(&cfg).map(|_| ())
 }
 
-/// Run `i`'s world under `cfg`: as written, or with random phases.
-fn world_of(cfg: &ExperimentConfig) -> impl Fn(&Scenario, usize) -> Scenario + Sync + '_ {
-    move |sc: &Scenario, i: usize| with_random_phases(sc, phase_seed(cfg.seed, i as u64))
+/// The cells a random unknown block may take on `scenario`: free in the
+/// world, overlapped by the robot disc along the A* route `navigate` would
+/// track ([`crate::combos::astar_route`], planned on the robot's map), more
+/// than the robot radius + 1 m from the start and the goal, and clear by
+/// the robot's diameter of every unknown circle's sweep (a block never
+/// stands where a mover passes or a static circle stands). In row-major
+/// order. Empty when the robot's map has no route.
+pub fn block_candidates(scenario: &Scenario) -> Result<Vec<Cell>> {
+    use crate::grid::clearance::{point_square, segment_square};
+    let nav = Navigator::default();
+    let Some(route) = crate::combos::astar_route(scenario, &nav)? else {
+        return Ok(Vec::new());
+    };
+    let truth = &scenario.truth;
+    let res = truth.resolution();
+    let r = scenario.spec.robot.radius / res;
+    let g = |p: Point| truth.world_to_grid(p);
+    let pts: Vec<(f64, f64)> = route.iter().map(|&p| g(p)).collect();
+    let ends = [g(scenario.start()), g(scenario.goal())];
+    let sweeps: Vec<(Vec<(f64, f64)>, f64)> = scenario
+        .obstacles
+        .iter()
+        .map(|o| {
+            let mut path = vec![g(o.position)];
+            match &o.motion {
+                Motion::Static => {}
+                Motion::Patrol { b, .. } => path.push(g(*b)),
+                Motion::Loop { points, .. } => {
+                    path.extend(points.iter().map(|&p| g(p)));
+                    path.push(g(o.position));
+                }
+            }
+            (path, (o.radius + 2.0 * scenario.spec.robot.radius) / res)
+        })
+        .collect();
+    let mut out = Vec::new();
+    for y in 0..truth.height() {
+        for x in 0..truth.width() {
+            let c = Cell::new(x as i32, y as i32);
+            let (fx, fy) = (f64::from(c.x), f64::from(c.y));
+            if !truth.is_free(c) {
+                continue;
+            }
+            let on_route = pts
+                .windows(2)
+                .any(|w| segment_square(w[0], w[1], fx, fy) < r);
+            let near_end = ends
+                .iter()
+                .any(|e| point_square(e.0, e.1, fx, fy) <= r + 1.0 / res);
+            let in_sweep = sweeps.iter().any(|(path, reach)| {
+                if path.len() == 1 {
+                    point_square(path[0].0, path[0].1, fx, fy) < *reach
+                } else {
+                    path.windows(2)
+                        .any(|w| segment_square(w[0], w[1], fx, fy) < *reach)
+                }
+            });
+            if on_route && !near_end && !in_sweep {
+                out.push(c);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// `k` unknown blocks for run `seed` (the run's stream `BLOCK_STREAM`):
+/// distinct cells of `candidates` drawn uniformly, such that the world
+/// still has a route for the robot (the A* route `navigate` would track on
+/// the world with the blocks known keeps the disc [`MIN_BLOCK_MARGIN`]
+/// clear of every blocked cell); up to [`BLOCK_DRAWS`] draws, else an
+/// error.
+pub fn random_blocks(
+    scenario: &Scenario,
+    candidates: &[Cell],
+    k: usize,
+    seed: u64,
+) -> Result<Vec<Cell>> {
+    use rand::RngExt;
+    if k == 0 {
+        return Ok(Vec::new());
+    }
+    let bad = |why: String| {
+        Error::bad_input(format!(
+            "cannot place {k} unknown block(s) on the route of {}: {why}",
+            scenario.name
+        ))
+        .with_field("--unknown-blocks")
+    };
+    if candidates.len() < k {
+        return Err(bad(format!(
+            "{} cell(s) of the route can take one, expected at least {k}",
+            candidates.len()
+        )));
+    }
+    let nav = Navigator::default();
+    let radius = scenario.spec.robot.radius;
+    let mut rng = crate::rng::stream_rng(seed, BLOCK_STREAM);
+    for _ in 0..BLOCK_DRAWS {
+        let mut pool = candidates.to_vec();
+        let mut cells = Vec::with_capacity(k);
+        for _ in 0..k {
+            let j = rng.random_range(0..pool.len());
+            cells.push(pool.swap_remove(j));
+        }
+        // The route `navigate` would track if the robot knew the blocks
+        // must keep its disc clear of the world by the corridor
+        // refinement's least margin (a gap as wide as the robot is not a
+        // way through).
+        let mut known = with_blocks(scenario, &cells);
+        known.known = known.truth.clone();
+        let need = radius + MIN_BLOCK_MARGIN;
+        let drivable = crate::combos::astar_route(&known, &nav)?.is_some_and(|route| {
+            route.windows(2).all(|w| {
+                crate::grid::clearance::segment_clearance(&known.truth, w[0], w[1], need)
+                    >= need - 1e-9
+            })
+        });
+        if drivable {
+            cells.sort_by_key(|c| (c.y, c.x));
+            return Ok(cells);
+        }
+    }
+    Err(bad(format!(
+        "none of {BLOCK_DRAWS} draws left the robot a route to the goal"
+    )))
+}
+
+/// `scenario` with `cells` blocked in the world and unknown to the robot.
+pub fn with_blocks(scenario: &Scenario, cells: &[Cell]) -> Scenario {
+    let mut out = scenario.clone();
+    for &c in cells {
+        if out.truth.is_free(c) {
+            out.truth.set_blocked(c, true);
+            out.unknown_cells.push(c);
+        }
+    }
+    out
+}
+
+/// Every run's random blocks, per scenario (by name), drawn before the
+/// runs so that a scenario that cannot take them is refused up front.
+fn all_blocks(
+    cfg: &ExperimentConfig,
+    scenarios: &[Scenario],
+    runs: usize,
+) -> Result<BTreeMap<String, Vec<Vec<Cell>>>> {
+    let k = cfg.compare.blocks;
+    let mut out = BTreeMap::new();
+    if k == 0 {
+        return Ok(out);
+    }
+    for sc in scenarios {
+        let candidates = block_candidates(sc)?;
+        let per_run: Vec<Result<Vec<Cell>>> = super::run_trials(runs, cfg.jobs, None, |i| {
+            random_blocks(sc, &candidates, k, super::derive_seed(cfg.seed, i as u64))
+        });
+        out.insert(
+            sc.name.clone(),
+            per_run.into_iter().collect::<Result<Vec<_>>>()?,
+        );
+    }
+    Ok(out)
+}
+
+/// Run `i`'s world under `cfg`: as written or with random phases, then
+/// with the run's random blocks, if any.
+fn world_of<'a>(
+    cfg: &'a ExperimentConfig,
+    blocks: &'a BTreeMap<String, Vec<Vec<Cell>>>,
+) -> impl Fn(&Scenario, usize) -> Scenario + Sync + 'a {
+    move |sc: &Scenario, i: usize| {
+        let phased = match cfg.compare.phases {
+            Phases::Fixed => sc.clone(),
+            Phases::Random => with_random_phases(sc, phase_seed(cfg.seed, i as u64)),
+        };
+        match blocks.get(&sc.name).and_then(|b| b.get(i)) {
+            Some(cells) => with_blocks(&phased, cells),
+            None => phased,
+        }
+    }
 }
 
 /// The paired comparison of two combinations on one scenario: run `i` of
@@ -378,12 +580,11 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
             ..NavParams::default()
         },
     };
-    let world = world_of(cfg);
-    let variant: Option<Variant> = match spec.phases {
-        Phases::Fixed => None,
-        Phases::Random => Some(&world),
-    };
-    let blocks = run_blocks_with(cfg, &pairs, runs, variant, &[], &nav)?;
+    let blocks = all_blocks(cfg, &scenarios, runs)?;
+    let world = world_of(cfg, &blocks);
+    let variant: Option<Variant> =
+        (spec.phases == Phases::Random || spec.blocks > 0).then_some(&world as Variant);
+    let runs_of = run_blocks_with(cfg, &pairs, runs, variant, &[], &nav)?;
 
     let mut tables = Vec::new();
     let mut fails = Vec::new();
@@ -393,24 +594,30 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
     for sc in &scenarios {
         let id = table_id(&sc.name);
         let title = format!(
-            "Comparison on `{}` (avoid `{}`, replan `{}`, mover phases {})",
+            "Comparison on `{}` (avoid `{}`, replan `{}`, mover phases {}{})",
             sc.name,
             spec.avoid.name(),
             spec.replan.name(),
-            spec.phases.name()
+            spec.phases.name(),
+            match spec.blocks {
+                0 => String::new(),
+                k => format!(", {k} random unknown block(s) per run"),
+            }
         );
-        let (table, f) = dynamic::state_table(sc, &blocks, &combos, variant, id.clone(), title);
-        let pairs = pairs_of(sc, &blocks, &combos);
+        let (table, f) = dynamic::state_table(sc, &runs_of, &combos, variant, id.clone(), title);
+        let pairs = pairs_of(sc, &runs_of, &combos);
         let mut metrics = METRICS.to_vec();
         if spec.replan != Replan::Never {
             metrics.push("replans");
         }
         sections.push_str(&table_markdown(&table, &metrics));
         sections.push_str(&paired_markdown(&pairs));
-        for b in blocks.iter().filter(|b| b.scenario == sc.name) {
+        // Run 0's world: its movers are in the record, its blocks are not.
+        let world0 = variant.map(|f| f(sc, 0));
+        for b in runs_of.iter().filter(|b| b.scenario == sc.name) {
             if let Some(r) = b.runs.first() {
                 files.extend(dynamic::figure_files(
-                    sc,
+                    world0.as_ref().unwrap_or(sc),
                     &r.episode,
                     &format!("{id}-{}", b.combo.name()),
                 )?);
@@ -420,7 +627,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         fails.extend(f);
         paired_all.extend(pairs);
     }
-    if let Some(n) = dynamic::training_note(&blocks) {
+    if let Some(n) = dynamic::training_note(&runs_of) {
         let _ = writeln!(sections, "{n}\n");
     }
     sections.push_str("## Failures\n\n");
@@ -462,11 +669,33 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         crate::combos::TRAIN_EPISODES,
         limits.join(", "),
     );
+    if spec.blocks > 0 {
+        let _ = write!(
+            md,
+            "Each run also adds {} unknown static block(s), one cell each, blocked in the world and free on the robot's map: distinct cells drawn uniformly from the stream derive_seed(derive_seed(seed, i), BLOCK_STREAM) among those the robot disc overlaps along the scenario's A* route, away from the start, the goal and every unknown circle's sweep, redrawn until the world still has a route for the robot (the same blocks for every combination in run i; series `compare/unknown_blocks`). QDWA trains on the scenario as written.\n\n",
+            spec.blocks
+        );
+    }
     md.push_str(&sections);
 
     let mut series = BTreeMap::new();
     series.insert("failures".to_string(), json!(fails));
     series.insert("compare/paired".to_string(), json!(paired_all));
+    if !blocks.is_empty() {
+        // Run i's blocks per scenario: `[x, y]` cells, rows from the top.
+        let cells: BTreeMap<&String, Vec<Vec<[i32; 2]>>> = blocks
+            .iter()
+            .map(|(name, runs)| {
+                (
+                    name,
+                    runs.iter()
+                        .map(|cs| cs.iter().map(|c| [c.x, c.y]).collect())
+                        .collect(),
+                )
+            })
+            .collect();
+        series.insert("compare/unknown_blocks".to_string(), json!(cells));
+    }
     series.insert(
         "compare/spec".to_string(),
         json!({
@@ -475,6 +704,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
             "avoid": spec.avoid.name(),
             "replan": spec.replan.name(),
             "phases": spec.phases.name(),
+            "unknown_blocks": spec.blocks,
         }),
     );
     Ok(ExperimentOutput {
@@ -508,6 +738,52 @@ mod tests {
     fn table_ids_are_file_names() {
         assert_eq!(table_id("dynamic-state1"), "compare-dynamic-state1");
         assert_eq!(table_id("my map/v2 (b)"), "compare-my_map_v2__b_");
+    }
+
+    #[test]
+    fn random_blocks_stand_on_the_route_away_from_the_ends_and_the_movers() {
+        let sc = crate::scenario::load("dynamic-state2").unwrap();
+        let cands = block_candidates(&sc).unwrap();
+        assert!(cands.len() > 10, "{}", cands.len());
+        let route = crate::combos::astar_route(&sc, &Navigator::default())
+            .unwrap()
+            .unwrap();
+        let r = sc.spec.robot.radius;
+        for c in &cands {
+            assert!(sc.truth.is_free(*c));
+            let centre = sc.truth.cell_to_world(*c);
+            // The disc along the route overlaps the cell: its centre is
+            // within r + half a diagonal of the route.
+            let d = route
+                .windows(2)
+                .map(|w| crate::sim::point_segment_distance(centre, w[0], w[1]))
+                .fold(f64::INFINITY, f64::min);
+            assert!(d < r + 0.5 * std::f64::consts::SQRT_2, "{c:?} {d}");
+            assert!(centre.distance(sc.start()) > r + 1.0 && centre.distance(sc.goal()) > r + 1.0);
+            // Never where a mover passes.
+            for o in &sc.obstacles {
+                let Motion::Patrol { a, b, .. } = o.motion else {
+                    panic!("movers patrol");
+                };
+                let d = crate::sim::point_segment_distance(centre, a, b);
+                assert!(d > o.radius + 2.0 * r, "{c:?} in a sweep");
+            }
+        }
+        let a = random_blocks(&sc, &cands, 3, 7).unwrap();
+        assert_eq!(a, random_blocks(&sc, &cands, 3, 7).unwrap());
+        assert_ne!(a, random_blocks(&sc, &cands, 3, 8).unwrap());
+        assert_eq!(a.len(), 3);
+        assert!(a.iter().all(|c| cands.contains(c)));
+        let world = with_blocks(&sc, &a);
+        assert_eq!(world.unknown_cells.len(), sc.unknown_cells.len() + 3);
+        assert!(
+            a.iter()
+                .all(|c| !world.truth.is_free(*c) && world.known.is_free(*c))
+        );
+        // More blocks than cells to take them: refused, naming the option.
+        let e = random_blocks(&sc, &cands[..2], 3, 7).unwrap_err();
+        assert_eq!(e.field(), Some("--unknown-blocks"));
+        assert!(random_blocks(&sc, &cands, 0, 7).unwrap().is_empty());
     }
 
     #[test]
