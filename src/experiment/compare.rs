@@ -62,7 +62,7 @@ pub const BLOCK_STREAM: u64 = 0x424C_4F43_4B53; // "BLOCKS"
 pub const MIN_BLOCK_MARGIN: f64 = 0.02;
 
 /// Draws tried per run before the blocks are given up as unplaceable.
-pub const BLOCK_DRAWS: usize = 200;
+pub const BLOCK_DRAWS: usize = 50;
 
 /// Where the moving obstacles start in each run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -240,6 +240,53 @@ pub fn check(spec: &CompareSpec, overrides: &[crate::scenario::overrides::Overri
 /// stands where a mover passes or a static circle stands). In row-major
 /// order. Empty when the robot's map has no route.
 pub fn block_candidates(scenario: &Scenario) -> Result<Vec<Cell>> {
+    Ok(block_sites(scenario)?.cells)
+}
+
+/// Where and how random unknown blocks may be placed on a scenario
+/// ([`block_sites`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BlockSites {
+    /// The cells a block may take ([`block_candidates`]).
+    pub cells: Vec<Cell>,
+    /// The clearance a world with blocks must leave along the route the
+    /// robot would track knowing them: the robot radius +
+    /// [`MIN_BLOCK_MARGIN`], or less where the world without random blocks
+    /// already leaves less (a start beside a wall), metres.
+    pub clearance: f64,
+}
+
+/// [`block_candidates`] and the clearance a world with blocks must keep
+/// ([`BlockSites::clearance`]).
+pub fn block_sites(scenario: &Scenario) -> Result<BlockSites> {
+    let radius = scenario.spec.robot.radius;
+    let cells = candidate_cells(scenario)?;
+    let base = world_route_clearance(scenario, &[], radius + MIN_BLOCK_MARGIN)?;
+    Ok(BlockSites {
+        cells,
+        clearance: base.map_or(radius + MIN_BLOCK_MARGIN, |c| {
+            c.min(radius + MIN_BLOCK_MARGIN)
+        }),
+    })
+}
+
+/// The least clearance, capped at `cap`, of the route `navigate` would track
+/// on `scenario`'s world with `cells` blocked and everything known; `None`
+/// when there is no route.
+fn world_route_clearance(scenario: &Scenario, cells: &[Cell], cap: f64) -> Result<Option<f64>> {
+    let mut known = with_blocks(scenario, cells);
+    known.known = known.truth.clone();
+    let route = crate::combos::astar_route(&known, &Navigator::default())?;
+    Ok(route.map(|route| {
+        route
+            .windows(2)
+            .map(|w| crate::grid::clearance::segment_clearance(&known.truth, w[0], w[1], cap))
+            .fold(cap, f64::min)
+    }))
+}
+
+/// The cells of [`block_candidates`].
+fn candidate_cells(scenario: &Scenario) -> Result<Vec<Cell>> {
     use crate::grid::clearance::{point_square, segment_square};
     let nav = Navigator::default();
     let Some(route) = crate::combos::astar_route(scenario, &nav)? else {
@@ -300,15 +347,15 @@ pub fn block_candidates(scenario: &Scenario) -> Result<Vec<Cell>> {
 /// `k` unknown blocks for run `seed` (the run's stream `BLOCK_STREAM`):
 /// distinct cells of `candidates` drawn uniformly, such that the world
 /// still has a route for the robot (the A* route `navigate` would track on
-/// the world with the blocks known keeps the disc [`MIN_BLOCK_MARGIN`]
-/// clear of every blocked cell); up to [`BLOCK_DRAWS`] draws, else an
-/// error.
+/// the world with the blocks known keeps [`BlockSites::clearance`] from
+/// every blocked cell); up to [`BLOCK_DRAWS`] draws, else an error.
 pub fn random_blocks(
     scenario: &Scenario,
-    candidates: &[Cell],
+    sites: &BlockSites,
     k: usize,
     seed: u64,
 ) -> Result<Vec<Cell>> {
+    let candidates = &sites.cells;
     use rand::RngExt;
     if k == 0 {
         return Ok(Vec::new());
@@ -326,8 +373,6 @@ pub fn random_blocks(
             candidates.len()
         )));
     }
-    let nav = Navigator::default();
-    let radius = scenario.spec.robot.radius;
     let mut rng = crate::rng::stream_rng(seed, BLOCK_STREAM);
     for _ in 0..BLOCK_DRAWS {
         let mut pool = candidates.to_vec();
@@ -339,16 +384,10 @@ pub fn random_blocks(
         // The route `navigate` would track if the robot knew the blocks
         // must keep its disc clear of the world by the corridor
         // refinement's least margin (a gap as wide as the robot is not a
-        // way through).
-        let mut known = with_blocks(scenario, &cells);
-        known.known = known.truth.clone();
-        let need = radius + MIN_BLOCK_MARGIN;
-        let drivable = crate::combos::astar_route(&known, &nav)?.is_some_and(|route| {
-            route.windows(2).all(|w| {
-                crate::grid::clearance::segment_clearance(&known.truth, w[0], w[1], need)
-                    >= need - 1e-9
-            })
-        });
+        // way through), or as clear as the world without them.
+        let need = sites.clearance;
+        let drivable =
+            world_route_clearance(scenario, &cells, need)?.is_some_and(|c| c >= need - 1e-9);
         if drivable {
             cells.sort_by_key(|c| (c.y, c.x));
             return Ok(cells);
@@ -384,9 +423,9 @@ fn all_blocks(
         return Ok(out);
     }
     for sc in scenarios {
-        let candidates = block_candidates(sc)?;
+        let sites = block_sites(sc)?;
         let per_run: Vec<Result<Vec<Cell>>> = super::run_trials(runs, cfg.jobs, None, |i| {
-            random_blocks(sc, &candidates, k, super::derive_seed(cfg.seed, i as u64))
+            random_blocks(sc, &sites, k, super::derive_seed(cfg.seed, i as u64))
         });
         out.insert(
             sc.name.clone(),
@@ -769,9 +808,12 @@ mod tests {
                 assert!(d > o.radius + 2.0 * r, "{c:?} in a sweep");
             }
         }
-        let a = random_blocks(&sc, &cands, 3, 7).unwrap();
-        assert_eq!(a, random_blocks(&sc, &cands, 3, 7).unwrap());
-        assert_ne!(a, random_blocks(&sc, &cands, 3, 8).unwrap());
+        let sites = block_sites(&sc).unwrap();
+        assert_eq!(sites.cells, cands);
+        assert!((sites.clearance - (r + MIN_BLOCK_MARGIN)).abs() < 1e-12);
+        let a = random_blocks(&sc, &sites, 3, 7).unwrap();
+        assert_eq!(a, random_blocks(&sc, &sites, 3, 7).unwrap());
+        assert_ne!(a, random_blocks(&sc, &sites, 3, 8).unwrap());
         assert_eq!(a.len(), 3);
         assert!(a.iter().all(|c| cands.contains(c)));
         let world = with_blocks(&sc, &a);
@@ -781,9 +823,13 @@ mod tests {
                 .all(|c| !world.truth.is_free(*c) && world.known.is_free(*c))
         );
         // More blocks than cells to take them: refused, naming the option.
-        let e = random_blocks(&sc, &cands[..2], 3, 7).unwrap_err();
+        let few = BlockSites {
+            cells: cands[..2].to_vec(),
+            ..sites.clone()
+        };
+        let e = random_blocks(&sc, &few, 3, 7).unwrap_err();
         assert_eq!(e.field(), Some("--unknown-blocks"));
-        assert!(random_blocks(&sc, &cands, 0, 7).unwrap().is_empty());
+        assert!(random_blocks(&sc, &sites, 0, 7).unwrap().is_empty());
     }
 
     #[test]
