@@ -37,6 +37,27 @@ fn experiment(name: &str, runs: usize, jobs: usize, out: &Path) -> Value {
     serde_json::from_str(&text).expect("results.json is JSON")
 }
 
+/// Each row of table `id` of `v`: its success rate and its summaries of
+/// `metrics` (null where undefined).
+fn rows_of(v: &Value, id: &str, metrics: &[&str]) -> Vec<Vec<Value>> {
+    let t = v["tables"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|t| t["id"] == id)
+        .unwrap_or_else(|| panic!("{id}"));
+    t["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            std::iter::once(r["success_rate"].clone())
+                .chain(metrics.iter().map(|m| r["metrics"][*m].clone()))
+                .collect()
+        })
+        .collect()
+}
+
 /// The DESIGN.md shape of results.json.
 fn check_schema(v: &Value, name: &str, runs: usize) {
     assert_eq!(v["experiment"], name);
@@ -229,26 +250,7 @@ fn sensing_sweeps_the_range_with_both_navigators() {
     // At the scenarios' own range with the movers as written it is Table 7:
     // the same successes and lengths as `experiment dynamic`.
     let table7 = experiment("dynamic", 1, 2, &d.join("dynamic"));
-    let table = |v: &Value, id: &str| -> Vec<(Value, Value)> {
-        let t = v["tables"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|t| t["id"] == id)
-            .unwrap_or_else(|| panic!("{id}"))
-            .clone();
-        t["rows"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|r| {
-                (
-                    r["success_rate"].clone(),
-                    r["metrics"]["path_length_m"].clone(),
-                )
-            })
-            .collect()
-    };
+    let table = |v: &Value, id: &str| rows_of(v, id, &["path_length_m"]);
     for (ours, theirs) in [
         ("sensing-4m-fixed-state1", "table7-state1"),
         ("sensing-4m-fixed-state2", "table7-state2"),
@@ -410,27 +412,7 @@ patrol = [7.0, 5.5]
     // The same settings as `experiment dynamic-phases`' yielding table give
     // its rows.
     let phases = experiment("dynamic-phases", 2, 2, &d.join("phases"));
-    let rows = |v: &Value, id: &str| -> Vec<(Value, Value, Value)> {
-        let t = v["tables"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|t| t["id"] == id)
-            .unwrap_or_else(|| panic!("{id}"))
-            .clone();
-        t["rows"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|r| {
-                (
-                    r["success_rate"].clone(),
-                    r["metrics"]["path_length_m"].clone(),
-                    r["metrics"]["time_to_goal_s"].clone(),
-                )
-            })
-            .collect()
-    };
+    let rows = |v: &Value, id: &str| rows_of(v, id, &["path_length_m", "time_to_goal_s"]);
     assert_eq!(
         rows(&v, "compare-dynamic-state1"),
         rows(&phases, "table7-phases-yield-state1")
