@@ -200,3 +200,49 @@ fn a_script_error_is_seen_in_the_dom() {
     assert!(errors.contains("missingCanvas"), "{errors}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A run that planned its route again shows the route in force in orange,
+/// with its legend entry, and no script error.
+#[test]
+fn the_replay_draws_the_route_planned_again() {
+    let Some(browser) = browser_or_skip() else {
+        return;
+    };
+    let dir = work_dir("replan");
+    let page = dir.join("replay.html");
+    let mut run = sample::sample_run("dynamic-unknown-static", false);
+    run.replans = vec![iaco_qdwa::nav::Replanned {
+        t: 0.0,
+        step: 0,
+        path: vec![[1.5, 1.5], [15.0, 3.0], [28.5, 18.5]],
+    }];
+    let html = iaco_qdwa::render::replay_html(&run).unwrap();
+    assert!(html.contains("lg-replan"));
+    std::fs::write(&page, html).unwrap();
+    let dom = run_chromium(&browser, &page, &["--dump-dom".to_string()], &dir);
+    let (status, errors) = status_and_errors(&dom);
+    assert_eq!(errors, "", "the page reported script errors");
+    assert_eq!(status, "ok");
+    let shot = dir.join("shot.png");
+    run_chromium(
+        &browser,
+        &page,
+        &[
+            format!("--screenshot={}", shot.display()),
+            "--window-size=1000,800".to_string(),
+        ],
+        &dir,
+    );
+    let bytes = std::fs::read(&shot).expect("a screenshot was written");
+    let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let ch = info.color_type.samples();
+    let orange = buf[..info.buffer_size()]
+        .chunks(ch)
+        .filter(|p| p[0] > 200 && (100..170).contains(&p[1]) && p[2] < 60)
+        .count();
+    assert!(orange > 200, "the orange route in force: {orange} pixels");
+    let _ = std::fs::remove_dir_all(&dir);
+}
