@@ -611,6 +611,26 @@ fn check_summarises_a_scenario() {
         text.contains("A* route (as navigate tracks it): "),
         "{text}"
     );
+    // Its route crosses the unknown blocks; knowing them, a route exists
+    // and can be driven within the limit.
+    assert!(
+        text.contains("crosses an unknown static obstacle"),
+        "{text}"
+    );
+    let known = text
+        .lines()
+        .find_map(|l| {
+            l.trim()
+                .strip_prefix("with the unknown cells known: A* route ")
+        })
+        .unwrap_or_else(|| panic!("{text}"));
+    let secs: f64 = known
+        .split("known future: ")
+        .nth(1)
+        .and_then(|t| t.split_whitespace().next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("{known}"));
+    assert!(secs > 35.0 && secs <= 45.0, "{known}");
 }
 
 /// `--check` says whether a scenario can be won along its A* route at all

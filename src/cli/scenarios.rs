@@ -71,12 +71,30 @@ fn route_summary(sc: &Scenario) -> Result<String, Error> {
     let Some(route) = astar_route(sc, &nav)? else {
         return Ok("  A* route: none on the robot's map\n".to_string());
     };
-    Ok(format!(
+    let mut out = format!(
         "  A* route (as navigate tracks it): {:.2} m, {} waypoints\n  known future: {}\n",
         polyline_length(&route),
         route.len(),
         super::known_future_text(sc, &route, &nav)
-    ))
+    );
+    // With unknown cells: what a robot that knew them could do, the
+    // yardstick of replanning (`navigate --replan blocked`).
+    if !sc.unknown_cells.is_empty() {
+        let mut world = sc.clone();
+        world.known = world.truth.clone();
+        match astar_route(&world, &nav)? {
+            Some(r) => {
+                let _ = writeln!(
+                    out,
+                    "  with the unknown cells known: A* route {:.2} m, known future: {}",
+                    polyline_length(&r),
+                    super::known_future_text(&world, &r, &nav)
+                );
+            }
+            None => out.push_str("  with the unknown cells known: no route (they close the way)\n"),
+        }
+    }
+    Ok(out)
 }
 
 /// The `--check` summary: what was loaded, in a few lines.
