@@ -21,6 +21,12 @@
 //!   at once) and one head-on 2 m ahead (no speed is: all 9 speeds x 5
 //!   manoeuvres are tried).
 //!
+//! * `replan/episode-never` and `replan/episode-blocked`: the whole
+//!   `dynamic-unknown-static` episode with A* and DWA planning once (it
+//!   times out at 45 s in front of the first block) and replanning (three
+//!   replans, the goal in 44.5 s); `replan/plan`: one replan, A* and the
+//!   route making from beside the first block with it on the map.
+//!
 //! Each runs twice: in wall-clock time (criterion's default) and in the
 //! thread's CPU time (`cpu/...`, via `clock_gettime(CLOCK_THREAD_CPUTIME_ID)`),
 //! which stays meaningful on a loaded machine where wall time counts the
@@ -435,11 +441,60 @@ fn tracker<M: Measurement + 'static>(c: &mut Criterion<M>, prefix: &str) {
     }
 }
 
+fn replan<M: Measurement + 'static>(c: &mut Criterion<M>, prefix: &str) {
+    use iaco_qdwa::combos::{Combo, LocalKind, QdwaSetup, RefineParams, replanner_of, run_combo};
+    use iaco_qdwa::global::PlannerKind;
+    use iaco_qdwa::nav::{NavParams, Replan};
+    let sc = iaco_qdwa::scenario::load("dynamic-unknown-static").unwrap();
+    let combo = Combo::new(PlannerKind::Astar, LocalKind::Dwa);
+    let refine = RefineParams::default();
+    let navs = [
+        ("never", Navigator::default()),
+        (
+            "blocked",
+            Navigator {
+                params: NavParams {
+                    replan: Replan::Blocked,
+                    ..NavParams::default()
+                },
+            },
+        ),
+    ];
+    for (label, nav) in &navs {
+        let run = |sc| run_combo(sc, combo, 3, &QdwaSetup::Train(0), nav, &refine).unwrap();
+        let e = run(&sc).episode;
+        eprintln!(
+            "replan {label}: {} after {} steps, {} replans",
+            e.outcome.name(),
+            e.metrics.steps,
+            e.replans.len()
+        );
+        c.bench_function(&format!("{prefix}replan/episode-{label}"), |b| {
+            b.iter(|| black_box(run(black_box(&sc)).episode.metrics.steps))
+        });
+    }
+    // One replan from beside the first block, with it on the robot's map.
+    let mut now = sc.clone();
+    let block = sc.unknown_cells[0];
+    let centre = sc.known.cell_to_world(block);
+    now.known.set_blocked(block, true);
+    now.spec.robot.start = [centre.x + 1.0, centre.y - 1.5];
+    let astar = iaco_qdwa::combos::global_planner(PlannerKind::Astar, &sc).unwrap();
+    let nav = &navs[1].1;
+    let replanner = replanner_of(astar.as_ref(), nav, &refine);
+    let (route, _) = replanner(&now, 0).unwrap();
+    assert!(route.len() >= 2, "a route from beside the block");
+    c.bench_function(&format!("{prefix}replan/plan"), |b| {
+        b.iter(|| black_box(replanner(black_box(&now), 0).unwrap().0.len()))
+    });
+}
+
 fn wall(c: &mut Criterion) {
     paper_cycle(c, "");
     pythonrobotics_cycle(c, "");
     episode(c, "");
     tracker(c, "");
+    replan(c, "");
 }
 
 fn cpu(c: &mut Criterion<ThreadCpu>) {
@@ -447,6 +502,7 @@ fn cpu(c: &mut Criterion<ThreadCpu>) {
     pythonrobotics_cycle(c, "cpu/");
     episode(c, "cpu/");
     tracker(c, "cpu/");
+    replan(c, "cpu/");
 }
 
 criterion_group!(wall_clock, wall);
