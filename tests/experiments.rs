@@ -118,6 +118,8 @@ fn dynamic_follows_the_design() {
             "table7-state2-centred",
             "table7-yield-state1",
             "table7-yield-state2",
+            "fig8a",
+            "fig8a-replan",
         ]
     );
     for t in one["tables"].as_array().unwrap() {
@@ -127,9 +129,43 @@ fn dynamic_follows_the_design() {
             .iter()
             .map(|r| r["algorithm"].as_str().unwrap())
             .collect();
-        assert_eq!(algs, ["aco-dwa", "pso-dwa", "iaco-qdwa"]);
+        if t["id"].as_str().unwrap().starts_with("fig8a") {
+            assert_eq!(algs, ["iaco-qdwa"]);
+            assert_eq!(t["scenario"], "dynamic-unknown-static");
+            assert!(
+                t["notes"][0]
+                    .as_str()
+                    .unwrap()
+                    .starts_with("Paper (Section 5.3, Figure 8a)")
+            );
+        } else {
+            assert_eq!(algs, ["aco-dwa", "pso-dwa", "iaco-qdwa"]);
+        }
         assert!(t["notes"].as_array().is_some_and(|n| !n.is_empty()));
     }
+    // Figure 8a: planning once the robot never passes the unknown blocks;
+    // replanning it does.
+    let rate = |id: &str| {
+        one["tables"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|t| t["id"] == id)
+            .unwrap()["rows"][0]["success_rate"]
+            .as_f64()
+            .unwrap()
+    };
+    assert_eq!(rate("fig8a"), 0.0);
+    assert_eq!(rate("fig8a-replan"), 1.0);
+    assert!(
+        one["series"]["fig8a/failures"]
+            .as_array()
+            .is_some_and(|f| f.len() == 2)
+    );
+    assert!(
+        a.join("fig8a-replan-unknown-static-iaco-qdwa.svg")
+            .is_file()
+    );
     // Every failure is listed with its cause and position: those of the
     // yielding navigator's tables in `yield/failures`.
     for (series, yielding) in [("failures", false), ("yield/failures", true)] {
@@ -138,6 +174,7 @@ fn dynamic_follows_the_design() {
             .as_array()
             .unwrap()
             .iter()
+            .filter(|t| !t["id"].as_str().unwrap().starts_with("fig8a"))
             .filter(|t| t["id"].as_str().unwrap().contains("yield") == yielding)
             .flat_map(|t| t["rows"].as_array().unwrap())
             .map(|r| r["failures"].as_u64().unwrap())

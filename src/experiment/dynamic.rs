@@ -489,9 +489,15 @@ pub fn yardstick_note(block: &Block) -> String {
     let median = times
         .get(times.len() / 2)
         .map_or(String::new(), |t| format!(", median {t:.1} s"));
+    let replanned = block.runs.iter().any(|r| r.episode.metrics.replans > 0);
     format!(
-        "`{}`: known-future yardstick: a robot keeping to the run's tracked route and knowing every mover's future reaches the goal within the limit in {winnable} of {n} runs{median}; the combination succeeded in {ok}.",
-        block.combo.name()
+        "`{}`: known-future yardstick: a robot keeping to the run's tracked route and knowing every mover's future reaches the goal within the limit in {winnable} of {n} runs{median}; the combination succeeded in {ok}{}.",
+        block.combo.name(),
+        if replanned {
+            " (the yardstick is of each run's first route, which the runs planned again)"
+        } else {
+            ""
+        }
     )
 }
 
@@ -877,7 +883,95 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
     let scenarios = load_states(cfg)?;
     let blocks = run_blocks(cfg, &table7_pairs(&scenarios), runs)?;
     let yield_blocks = run_yield_blocks(cfg, &scenarios, runs, None, &[])?;
-    output(cfg, runs, &scenarios, &blocks, &yield_blocks)
+    let mut out = output(cfg, runs, &scenarios, &blocks, &yield_blocks)?;
+    append_fig8a(cfg, runs, &mut out)?;
+    Ok(out)
+}
+
+/// The scenario of Figure 8a: the dense map with unknown static blocks on
+/// the route and no movers.
+pub const FIG8A_SCENARIO: &str = "dynamic-unknown-static";
+
+/// The combination Figure 8a shows.
+pub const FIG8A_COMBO: Combo = Combo::new(PlannerKind::Iaco, LocalKind::Qdwa);
+
+/// The paper's Figure 8a, as runs: `iaco-qdwa` on [`FIG8A_SCENARIO`], `runs`
+/// runs with the protocol of Table 7, under Algorithm 1 (table `fig8a`)
+/// and, beyond the paper, replanning when sensed cells block the route
+/// (table `fig8a-replan`, `docs/algorithms.md` "Replanning"); failures in
+/// the series `fig8a/failures`, run 0's trajectories as `fig8a-*.svg`.
+/// Appended to `out`'s tables, series, report and files.
+pub fn append_fig8a(cfg: &ExperimentConfig, runs: usize, out: &mut ExperimentOutput) -> Result<()> {
+    let sc = cfg.load(FIG8A_SCENARIO)?;
+    let replanning = Navigator {
+        params: NavParams {
+            replan: crate::nav::Replan::Blocked,
+            ..NavParams::default()
+        },
+    };
+    let pairs = [(&sc, FIG8A_COMBO)];
+    let mut md = String::from(concat!(
+        "## Figure 8a: unknown static obstacles\n\n",
+        "The paper shows IACO-QDWA avoiding unknown static obstacles on the dense map and reaching the goal ",
+        "(Section 5.3, Figure 8a; no number is given, and the layout is lost: ours places three one-cell blocks ",
+        "on the route, docs/scenarios.md). The protocol of Table 7, under Algorithm 1 and, beyond the paper, ",
+        "with the route planned again when sensed cells block it.\n\n",
+    ));
+    let mut fails = Vec::new();
+    for (nav, id, stem) in [
+        (&Navigator::default(), "fig8a", "fig8a-"),
+        (&replanning, "fig8a-replan", "fig8a-replan-"),
+    ] {
+        let blocks = run_blocks_with(cfg, &pairs, runs, None, &[], nav)?;
+        let title = if nav.params.replan == crate::nav::Replan::Never {
+            "Figure 8a: IACO-QDWA among unknown static obstacles (Algorithm 1)".to_string()
+        } else {
+            "Beyond the paper: Figure 8a with replanning".to_string()
+        };
+        let (mut table, f) = state_table(&sc, &blocks, &[FIG8A_COMBO], None, id.to_string(), title);
+        if let Some(r) = table.rows.first() {
+            let ok = (r.success_rate * r.n as f64).round() as usize;
+            let verdict = if ok == r.n {
+                "holds"
+            } else if ok > 0 {
+                "holds in part"
+            } else {
+                "does not hold"
+            };
+            table.notes.insert(
+                0,
+                format!(
+                    "Paper (Section 5.3, Figure 8a): IACO-QDWA avoids the unknown static obstacles and reaches the goal. Ours{}: {ok}/{} = {:.1}% [{:.1}, {:.1}]: {verdict}.",
+                    if nav.params.replan == crate::nav::Replan::Never {
+                        ", under Algorithm 1"
+                    } else {
+                        ", replanning (beyond the paper)"
+                    },
+                    r.n,
+                    100.0 * r.success_rate,
+                    100.0 * r.success_ci95[0],
+                    100.0 * r.success_ci95[1]
+                ),
+            );
+        }
+        md.push_str(&table_markdown(&table, &METRICS));
+        out.files
+            .extend(figures(std::slice::from_ref(&sc), &blocks, stem)?);
+        out.results.tables.push(table);
+        fails.extend(f);
+        if let Some(n) = training_note(&blocks) {
+            let _ = writeln!(md, "{n}\n");
+        }
+    }
+    md.push_str("### Failures\n\n");
+    md.push_str(&failures_markdown(&fails));
+    md.push_str("Trajectories (run 0): `fig8a-unknown-static-iaco-qdwa.svg` and `fig8a-replan-unknown-static-iaco-qdwa.svg`, with run files beside them.\n");
+    out.markdown.push('\n');
+    out.markdown.push_str(&md);
+    out.results
+        .series
+        .insert("fig8a/failures".to_string(), json!(fails));
+    Ok(())
 }
 
 /// The scenarios of [`STATES`], with the config's overrides applied.

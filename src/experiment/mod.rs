@@ -114,13 +114,19 @@ pub fn protocol_scenarios(name: &str) -> Option<Vec<&'static str>> {
     let v: Vec<&'static str> = match name {
         "static" => statics().collect(),
         "local" => vec![local_planning::SCENARIO],
-        "dynamic" | "dynamic-phases" => dynamic::STATES.to_vec(),
+        "dynamic" => {
+            let mut v = dynamic::STATES.to_vec();
+            v.push(dynamic::FIG8A_SCENARIO);
+            v
+        }
+        "dynamic-phases" => dynamic::STATES.to_vec(),
         "sensing" => dynamic::YIELD_STATES.to_vec(),
         "ablation" => vec![ablation::SCENARIO],
         "paper" => {
             let mut v: Vec<&'static str> = statics().collect();
             v.push(local_planning::SCENARIO);
             v.extend(dynamic::STATES);
+            v.push(dynamic::FIG8A_SCENARIO);
             if !v.contains(&ablation::SCENARIO) {
                 v.push(ablation::SCENARIO);
             }

@@ -119,12 +119,9 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         .filter(|b| ALGORITHMS.contains(&b.combo))
         .cloned()
         .collect();
-    let (tb, md) = absorb(
-        "dynamic",
-        dynamic::output(cfg, runs, &scenarios, &dynamic_blocks, &yield_blocks)?,
-        &mut series,
-        &mut files,
-    );
+    let mut dynamic_out = dynamic::output(cfg, runs, &scenarios, &dynamic_blocks, &yield_blocks)?;
+    dynamic::append_fig8a(cfg, runs, &mut dynamic_out)?;
+    let (tb, md) = absorb("dynamic", dynamic_out, &mut series, &mut files);
     tables.extend(tb);
     parts.push(md);
     let state1 = scenarios
