@@ -491,6 +491,31 @@ patrol = [7.0, 5.5]
             .unwrap()
             >= 3.0
     );
+    // A scenario whose goal the robot's map walls off cannot take random
+    // blocks: refused once the run starts, and the output directory it had
+    // created is removed again.
+    let walled = d.join("walled.toml");
+    std::fs::write(
+        &walled,
+        "[map]\nrows = [\n  \"......####\",\n  \"......#...\",\n  \"......#...\",\n  \"......####\",\n]\n\
+         [robot]\nstart = [0.5, 0.5]\n[goal]\nposition = [8.5, 2.5]\n",
+    )
+    .unwrap();
+    let refused = d.join("walled-out");
+    let o = bin()
+        .args(["experiment", "compare", "--scenario"])
+        .arg(&walled)
+        .args(["--unknown-blocks", "1", "--runs", "1", "--out"])
+        .arg(&refused)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("--unknown-blocks") && err.contains("no route"),
+        "{err}"
+    );
+    assert!(!refused.exists(), "the created directory is left behind");
     // Its options belong to `compare`, which needs a scenario; refused
     // before anything is written.
     for args in [

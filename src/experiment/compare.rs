@@ -258,8 +258,17 @@ pub struct BlockSites {
 
 /// [`block_candidates`] and the clearance a world with blocks must keep
 /// ([`BlockSites::clearance`]).
+/// No route on the robot's map is bad input for `--unknown-blocks`: there
+/// is no route to put a block on.
 pub fn block_sites(scenario: &Scenario) -> Result<BlockSites> {
     let radius = scenario.spec.robot.radius;
+    if crate::combos::astar_route(scenario, &Navigator::default())?.is_none() {
+        return Err(Error::bad_input(format!(
+            "cannot place unknown blocks on the route of {}: the robot's map has no route from the start to the goal",
+            scenario.name
+        ))
+        .with_field("--unknown-blocks"));
+    }
     let cells = candidate_cells(scenario)?;
     let base = world_route_clearance(scenario, &[], radius + MIN_BLOCK_MARGIN)?;
     Ok(BlockSites {

@@ -5,7 +5,8 @@
 //! the command, its time-independent arguments and the list of files it
 //! wrote. Writing into a directory is allowed when
 //!
-//! * it does not exist (it is created),
+//! * it does not exist (it is created, and removed again when the run ends
+//!   without writing into it),
 //! * it is empty, or holds nothing but other output directories of this tool
 //!   (subdirectories with a manifest, such as `out/static` beside the demo's
 //!   files in `out/`),
@@ -154,12 +155,26 @@ pub struct Prepared {
     /// the file system has no such locks (some NFS mounts) it is why not,
     /// which [`Prepared::notice`] says.
     lock: std::result::Result<std::fs::File, String>,
+    /// Whether [`Prepared::new`] created the directory: a run that ends
+    /// without writing into it (refused or failed after the check) removes
+    /// it again, when it is still empty.
+    created: bool,
+}
+
+impl Drop for Prepared {
+    fn drop(&mut self) {
+        if self.created {
+            // Only an empty directory is removed; after a write it is not.
+            let _ = std::fs::remove_dir(&self.dir);
+        }
+    }
 }
 
 impl Prepared {
     /// Checks `dir` against the rule (see the module documentation) and
     /// creates it when missing. Nothing is written yet.
     pub fn new(dir: &Path, spec: OutputSpec) -> Result<Prepared> {
+        let mut created = false;
         match std::fs::metadata(dir) {
             // Created, then checked as any other: another run may have
             // created and written it meanwhile.
@@ -167,6 +182,7 @@ impl Prepared {
                 std::fs::create_dir_all(dir).map_err(|e| {
                     Error::failed(format!("cannot create the output directory: {e}")).with_file(dir)
                 })?;
+                created = true;
             }
             Err(e) => {
                 return Err(
@@ -223,6 +239,7 @@ impl Prepared {
             spec,
             previous,
             lock,
+            created,
         })
     }
 
