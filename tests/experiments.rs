@@ -58,6 +58,21 @@ fn rows_of(v: &Value, id: &str, metrics: &[&str]) -> Vec<Vec<Value>> {
         .collect()
 }
 
+/// Runs the binary with `args` and `--out dir`: it must exit with status 2,
+/// write nothing at `dir`, and return its message for the caller's checks.
+fn refused(args: &[&std::ffi::OsStr], dir: &Path) -> String {
+    let o = bin().args(args).arg("--out").arg(dir).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{args:?}");
+    assert!(!dir.exists(), "{args:?}: {} is left behind", dir.display());
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// `refused` with plain string arguments.
+fn refused_str(args: &[&str], dir: &Path) -> String {
+    let args: Vec<&std::ffi::OsStr> = args.iter().map(std::ffi::OsStr::new).collect();
+    refused(&args, dir)
+}
+
 /// The DESIGN.md shape of results.json.
 fn check_schema(v: &Value, name: &str, runs: usize) {
     assert_eq!(v["experiment"], name);
@@ -263,27 +278,21 @@ fn sensing_sweeps_the_range_with_both_navigators() {
     ] {
         assert!(md.contains(line), "{line} in {md}");
     }
-    let refused = d.join("refused");
-    let o = bin()
-        .args([
+    let err = refused_str(
+        &[
             "experiment",
             "sensing",
             "--runs",
             "1",
             "--set",
             "sensing.range=5",
-            "--out",
-        ])
-        .arg(&refused)
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&o.stderr);
+        ],
+        &d.join("refused"),
+    );
     assert!(
         err.contains("sensing.range") && err.contains("3, 4, 5 and 6 m"),
         "{err}"
     );
-    assert!(!refused.exists());
     // At the scenarios' own range with the movers as written it is Table 7:
     // the same successes and lengths as `experiment dynamic`.
     let table7 = experiment("dynamic", 1, 2, &d.join("dynamic"));
@@ -501,21 +510,23 @@ patrol = [7.0, 5.5]
          [robot]\nstart = [0.5, 0.5]\n[goal]\nposition = [8.5, 2.5]\n",
     )
     .unwrap();
-    let refused = d.join("walled-out");
-    let o = bin()
-        .args(["experiment", "compare", "--scenario"])
-        .arg(&walled)
-        .args(["--unknown-blocks", "1", "--runs", "1", "--out"])
-        .arg(&refused)
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = refused(
+        &[
+            "experiment".as_ref(),
+            "compare".as_ref(),
+            "--scenario".as_ref(),
+            walled.as_os_str(),
+            "--unknown-blocks".as_ref(),
+            "1".as_ref(),
+            "--runs".as_ref(),
+            "1".as_ref(),
+        ],
+        &d.join("walled-out"),
+    );
     assert!(
         err.contains("--unknown-blocks") && err.contains("no route"),
         "{err}"
     );
-    assert!(!refused.exists(), "the created directory is left behind");
     // Its options belong to `compare`, which needs a scenario; refused
     // before anything is written.
     for args in [
@@ -548,15 +559,7 @@ patrol = [7.0, 5.5]
         vec!["experiment", "static", "--unknown-blocks", "1"],
         vec!["experiment", "static", "--replan", "blocked"],
     ] {
-        let refused = d.join("refused");
-        let o = bin()
-            .args(&args)
-            .arg("--out")
-            .arg(&refused)
-            .output()
-            .unwrap();
-        assert_eq!(o.status.code(), Some(2), "{args:?}");
-        let err = String::from_utf8_lossy(&o.stderr);
+        let err = refused_str(&args, &d.join("refused"));
         assert!(
             [
                 "--scenario",
@@ -569,7 +572,6 @@ patrol = [7.0, 5.5]
             .any(|f| err.contains(f)),
             "{err}"
         );
-        assert!(!refused.exists(), "{args:?}");
     }
     let _ = std::fs::remove_dir_all(&d);
 }
