@@ -376,3 +376,39 @@ fn replanning_changes_nothing_without_unknown_cells() {
         assert_eq!(once.trace.mode, again.trace.mode);
     }
 }
+
+/// Replanning round random unknown blocks (`experiment compare
+/// --unknown-blocks`) never drives the robot into a wall or a block: the
+/// three route-making defects replanning exposed (an off-centre start
+/// moving a long segment through a block, a start beside a wall refused by
+/// the inflated map, no margin in the planner's corridor) showed as such
+/// collisions on these worlds (with all three back, a run here collides
+/// with a wall while tracking).
+#[test]
+fn replanning_round_random_blocks_never_collides() {
+    use iaco_qdwa::experiment::compare::{block_sites, random_blocks, with_blocks};
+    for name in ["static-simple", "dynamic-unknown-static"] {
+        let sc = load(name);
+        let sites = block_sites(&sc).expect("sites");
+        for i in 0..8u64 {
+            let cells = random_blocks(&sc, &sites, 3, 1000 + i).expect("blocks");
+            let world = with_blocks(&sc, &cells);
+            let e = run_combo(
+                &world,
+                Combo::new(PlannerKind::Astar, LocalKind::Dwa),
+                i,
+                &QdwaSetup::Train(0),
+                &replanning(),
+                &RefineParams::default(),
+            )
+            .expect("run")
+            .episode;
+            assert_ne!(
+                e.outcome,
+                Outcome::Collision,
+                "{name}, blocks {cells:?}: {:?}",
+                classify(&world, &e)
+            );
+        }
+    }
+}
