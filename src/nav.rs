@@ -282,7 +282,11 @@ impl Navigator {
         self.run_with(scenario, global.as_ref(), local.as_mut(), seed)
     }
 
-    /// [`Navigator::run`] with borrowed planners (a learner keeps its table across episodes).
+    /// [`Navigator::run`] with borrowed planners (a learner keeps its table
+    /// across episodes). Under [`Replan::Blocked`] it replans with
+    /// [`Navigator::plan`] (pruned, not refined for the disc as
+    /// [`crate::combos::run_combo`]'s routes are: a route that grazes a
+    /// corner stays one).
     pub fn run_with(
         &self,
         scenario: &Scenario,
