@@ -114,6 +114,29 @@ fn status_and_errors(dom: &str) -> (String, String) {
     (status, errors)
 }
 
+/// A 1000 x 800 screenshot of `page`: its pixels, the bytes per pixel and
+/// its size.
+fn screenshot(browser: &Path, page: &Path, dir: &Path) -> (Vec<u8>, usize, (u32, u32)) {
+    let shot = dir.join("shot.png");
+    run_chromium(
+        browser,
+        page,
+        &[
+            format!("--screenshot={}", shot.display()),
+            "--window-size=1000,800".to_string(),
+        ],
+        dir,
+    );
+    let bytes = std::fs::read(&shot).expect("a screenshot was written");
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    (buf, info.color_type.samples(), (info.width, info.height))
+}
+
 #[test]
 fn replay_runs_in_headless_chromium() {
     let Some(browser) = browser_or_skip() else {
@@ -138,25 +161,9 @@ fn replay_runs_in_headless_chromium() {
         "step count shown"
     );
 
-    let shot = dir.join("shot.png");
-    run_chromium(
-        &browser,
-        &page,
-        &[
-            format!("--screenshot={}", shot.display()),
-            "--window-size=1000,800".to_string(),
-        ],
-        &dir,
-    );
-    let bytes = std::fs::read(&shot).expect("a screenshot was written");
-    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
-    let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    assert_eq!((info.width, info.height), (1000, 800));
-    let ch = info.color_type.samples();
-    let px: Vec<&[u8]> = buf[..info.buffer_size()].chunks(ch).collect();
+    let (buf, ch, size) = screenshot(&browser, &page, &dir);
+    assert_eq!(size, (1000, 800));
+    let px: Vec<&[u8]> = buf.chunks(ch).collect();
     let grey: Vec<f64> = px
         .iter()
         .map(|p| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0)
@@ -223,23 +230,8 @@ fn the_replay_draws_the_route_planned_again() {
     let (status, errors) = status_and_errors(&dom);
     assert_eq!(errors, "", "the page reported script errors");
     assert_eq!(status, "ok");
-    let shot = dir.join("shot.png");
-    run_chromium(
-        &browser,
-        &page,
-        &[
-            format!("--screenshot={}", shot.display()),
-            "--window-size=1000,800".to_string(),
-        ],
-        &dir,
-    );
-    let bytes = std::fs::read(&shot).expect("a screenshot was written");
-    let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    let ch = info.color_type.samples();
-    let orange = buf[..info.buffer_size()]
+    let (buf, ch, _) = screenshot(&browser, &page, &dir);
+    let orange = buf
         .chunks(ch)
         .filter(|p| p[0] > 200 && (100..170).contains(&p[1]) && p[2] < 60)
         .count();
