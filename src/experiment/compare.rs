@@ -2,7 +2,8 @@
 //! any scenarios and combinations a user names.
 //!
 //! `iaco-qdwa experiment compare --scenario S [--scenario S2 ...]
-//! [--algorithms a,b,...] [--avoid local|yield] [--phases fixed|random]`
+//! [--algorithms a,b,...] [--avoid local|yield] [--replan never|blocked]
+//! [--phases fixed|random] [--unknown-blocks K]`
 //! runs every (scenario, combination) pair `runs` times (30 by default)
 //! exactly as `experiment dynamic` runs Table 7: run `i` of every pair has
 //! seed `derive_seed(seed, i)`; QDWA's table is trained once per scenario
@@ -10,8 +11,10 @@
 //! as written and every run goes on learning online from it; with
 //! `--phases random` run `i` starts every patrolling obstacle at the phase
 //! `experiment dynamic-phases` draws for it (the same draw for every
-//! combination in run `i`). A scenario is a TOML path or an embedded name
-//! (`iaco-qdwa scenarios`); `--set` applies to every one.
+//! combination in run `i`); with `--unknown-blocks K` run `i`'s world also
+//! has K unknown one-cell blocks on the route (see `random_blocks`, the
+//! same for every combination). A scenario is a TOML path or an embedded
+//! name (`iaco-qdwa scenarios`); `--set` applies to every one.
 //!
 //! Per scenario it writes the table `compare-NAME` (a row per combination:
 //! success with its Wilson interval, the metrics of Table 7 with Student's
@@ -126,11 +129,6 @@ impl CompareSpec {
         } else {
             self.algorithms.clone()
         }
-    }
-
-    /// Whether any option was given (the other protocols refuse them).
-    pub fn is_given(&self) -> bool {
-        *self != CompareSpec::default()
     }
 }
 
