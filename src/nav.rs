@@ -295,10 +295,7 @@ impl Navigator {
         seed: u64,
     ) -> Result<Episode> {
         let (plan, path, global_ms) = self.plan(scenario, global, seed)?;
-        let replanner = |sc: &Scenario, s: u64| -> Result<(Vec<Point>, f64)> {
-            let (_, pts, ms) = self.plan(sc, global, s)?;
-            Ok((pts, ms))
-        };
+        let replanner = self.replanner(global);
         Ok(self.run_planned_with(
             scenario,
             global.name(),
@@ -309,6 +306,18 @@ impl Navigator {
             seed,
             Some(&replanner),
         ))
+    }
+
+    /// The replanner that plans with `global` as [`Navigator::plan`] does
+    /// (pruned world waypoints, not refined for the disc).
+    pub fn replanner<'a>(
+        &'a self,
+        global: &'a dyn GlobalPlanner,
+    ) -> impl Fn(&Scenario, u64) -> Result<(Vec<Point>, f64)> + 'a {
+        move |sc: &Scenario, s: u64| {
+            let (_, pts, ms) = self.plan(sc, global, s)?;
+            Ok((pts, ms))
+        }
     }
 
     /// Plans on the known map: the plan, its pruned world waypoints (empty when
@@ -545,8 +554,9 @@ impl Navigator {
         let mut replans: Vec<Replanned> = Vec::new();
         // The sensed unknown cells put on the robot's map so far.
         let mut mapped: Vec<Cell> = Vec::new();
-        // Whether the route in force is clear of every sensed cell (always,
-        // without replanning: the cells then count as in Algorithm 1).
+        // Whether the route in force is known to be clear of the mapped
+        // cells: false until a cell is sensed, and always without a
+        // replanner (the cells then count as in Algorithm 1).
         let mut route_clear = false;
         let mut target = 1usize;
         let mut last_mode: Option<Mode> = None;

@@ -79,30 +79,48 @@ pub struct NavigateArgs {
     pub force: bool,
 }
 
+/// The value of `flag` among `all`, by each one's `name`; else bad input
+/// listing them.
+fn by_name<T: Copy>(
+    value: &str,
+    all: &[T],
+    name: fn(T) -> &'static str,
+    flag: &str,
+    what: &str,
+) -> Result<T, Error> {
+    all.iter()
+        .copied()
+        .find(|&p| name(p) == value)
+        .ok_or_else(|| {
+            let names: Vec<String> = all.iter().map(|&p| format!("`{}`", name(p))).collect();
+            Error::bad_input(format!(
+                "unknown {what} `{value}`, expected {}",
+                names.join(" or ")
+            ))
+            .with_field(flag)
+        })
+}
+
 /// The `--avoid` value.
 pub(super) fn avoid_policy(name: &str) -> Result<AvoidPolicy, Error> {
-    [AvoidPolicy::Local, AvoidPolicy::Yield]
-        .into_iter()
-        .find(|p| p.name() == name)
-        .ok_or_else(|| {
-            Error::bad_input(format!(
-                "unknown avoid policy `{name}`, expected `local` or `yield`"
-            ))
-            .with_field("--avoid")
-        })
+    by_name(
+        name,
+        &[AvoidPolicy::Local, AvoidPolicy::Yield],
+        AvoidPolicy::name,
+        "--avoid",
+        "avoid policy",
+    )
 }
 
 /// The `--replan` value.
 pub(super) fn replan_policy(name: &str) -> Result<Replan, Error> {
-    [Replan::Never, Replan::Blocked]
-        .into_iter()
-        .find(|p| p.name() == name)
-        .ok_or_else(|| {
-            Error::bad_input(format!(
-                "unknown replan policy `{name}`, expected `never` or `blocked`"
-            ))
-            .with_field("--replan")
-        })
+    by_name(
+        name,
+        &[Replan::Never, Replan::Blocked],
+        Replan::name,
+        "--replan",
+        "replan policy",
+    )
 }
 
 /// Runs `navigate`: `Ok(true)` whenever the episode ran, `Ok(false)` (exit 1)

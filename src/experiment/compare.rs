@@ -238,7 +238,12 @@ pub fn check(spec: &CompareSpec, overrides: &[crate::scenario::overrides::Overri
 /// stands where a mover passes or a static circle stands). In row-major
 /// order. Empty when the robot's map has no route.
 pub fn block_candidates(scenario: &Scenario) -> Result<Vec<Cell>> {
-    Ok(block_sites(scenario)?.cells)
+    Ok(
+        match crate::combos::astar_route(scenario, &Navigator::default())? {
+            Some(route) => candidate_cells(scenario, &route),
+            None => Vec::new(),
+        },
+    )
 }
 
 /// Where and how random unknown blocks may be placed on a scenario
@@ -260,14 +265,14 @@ pub struct BlockSites {
 /// is no route to put a block on.
 pub fn block_sites(scenario: &Scenario) -> Result<BlockSites> {
     let radius = scenario.spec.robot.radius;
-    if crate::combos::astar_route(scenario, &Navigator::default())?.is_none() {
+    let Some(route) = crate::combos::astar_route(scenario, &Navigator::default())? else {
         return Err(Error::bad_input(format!(
             "cannot place unknown blocks on the route of {}: the robot's map has no route from the start to the goal",
             scenario.name
         ))
         .with_field("--unknown-blocks"));
-    }
-    let cells = candidate_cells(scenario)?;
+    };
+    let cells = candidate_cells(scenario, &route);
     let base = world_route_clearance(scenario, &[], radius + MIN_BLOCK_MARGIN)?;
     Ok(BlockSites {
         cells,
@@ -292,13 +297,9 @@ fn world_route_clearance(scenario: &Scenario, cells: &[Cell], cap: f64) -> Resul
     }))
 }
 
-/// The cells of [`block_candidates`].
-fn candidate_cells(scenario: &Scenario) -> Result<Vec<Cell>> {
+/// The cells of [`block_candidates`] along `route`, the scenario's A* route.
+fn candidate_cells(scenario: &Scenario, route: &[Point]) -> Vec<Cell> {
     use crate::grid::clearance::{point_square, segment_square};
-    let nav = Navigator::default();
-    let Some(route) = crate::combos::astar_route(scenario, &nav)? else {
-        return Ok(Vec::new());
-    };
     let truth = &scenario.truth;
     let res = truth.resolution();
     let r = scenario.spec.robot.radius / res;
@@ -348,7 +349,7 @@ fn candidate_cells(scenario: &Scenario) -> Result<Vec<Cell>> {
             }
         }
     }
-    Ok(out)
+    out
 }
 
 /// `k` unknown blocks for run `seed` (the run's stream `BLOCK_STREAM`):
@@ -362,8 +363,8 @@ pub fn random_blocks(
     k: usize,
     seed: u64,
 ) -> Result<Vec<Cell>> {
-    let candidates = &sites.cells;
     use rand::RngExt;
+    let candidates = &sites.cells;
     if k == 0 {
         return Ok(Vec::new());
     }
@@ -449,13 +450,17 @@ fn world_of<'a>(
     blocks: &'a BTreeMap<String, Vec<Vec<Cell>>>,
 ) -> impl Fn(&Scenario, usize) -> Scenario + Sync + 'a {
     move |sc: &Scenario, i: usize| {
-        let phased = match cfg.compare.phases {
-            Phases::Fixed => sc.clone(),
-            Phases::Random => with_random_phases(sc, phase_seed(cfg.seed, i as u64)),
-        };
-        match blocks.get(&sc.name).and_then(|b| b.get(i)) {
-            Some(cells) => with_blocks(&phased, cells),
-            None => phased,
+        let cells = blocks.get(&sc.name).and_then(|b| b.get(i));
+        match (cfg.compare.phases, cells) {
+            (Phases::Fixed, None) => sc.clone(),
+            (Phases::Fixed, Some(cells)) => with_blocks(sc, cells),
+            (Phases::Random, cells) => {
+                let phased = with_random_phases(sc, phase_seed(cfg.seed, i as u64));
+                match cells {
+                    Some(c) => with_blocks(&phased, c),
+                    None => phased,
+                }
+            }
         }
     }
 }
@@ -600,7 +605,7 @@ fn paired_markdown(pairs: &[Paired]) -> String {
     md
 }
 
-/// A p-value for a report: four significant digits, or `< 1e-6`.
+/// A p-value for a report: four decimals, or `< 1e-6`.
 fn fmt_p(p: f64) -> String {
     if p < 1e-6 {
         "< 1e-6".to_string()

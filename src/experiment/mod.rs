@@ -53,7 +53,8 @@ pub struct ExperimentConfig {
     /// experiment loads ([`ExperimentConfig::load`]), in order.
     pub overrides: Vec<Override>,
     /// What `experiment compare` compares (its scenarios, combinations,
-    /// avoid branch and mover phases); the other protocols ignore it.
+    /// avoid branch, replanning, mover phases and random blocks); the other
+    /// protocols ignore it.
     pub compare: compare::CompareSpec,
 }
 

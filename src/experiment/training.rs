@@ -126,10 +126,7 @@ pub fn train(
             scenario.name
         )));
     }
-    let replanner = |sc: &Scenario, s: u64| -> Result<(Vec<Point>, f64)> {
-        let (_, pts, ms) = navigator.plan(sc, global, s)?;
-        Ok((pts, ms))
-    };
+    let replanner = navigator.replanner(global);
     train_on_path(
         scenario,
         (global.name(), &plan, &path, global_ms),

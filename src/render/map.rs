@@ -713,8 +713,13 @@ fn run_scene(run: &RunFile) -> Result<Scene> {
             ),
         });
     }
-    for (k, r) in run.replans.iter().enumerate() {
-        let points: Vec<(f64, f64)> = r.path.iter().map(|p| (p[0], p[1])).collect();
+    for r in run.replans.iter().take(MAX_REPLAN_LAYERS) {
+        let pts: Vec<crate::grid::Point> = r
+            .path
+            .iter()
+            .map(|p| crate::grid::Point::new(p[0], p[1]))
+            .collect();
+        let points: Vec<(f64, f64)> = pts.iter().map(|p| (p.x, p.y)).collect();
         all.extend(points.iter().copied());
         paths.push(PathLayer {
             points,
@@ -723,15 +728,9 @@ fn run_scene(run: &RunFile) -> Result<Scene> {
             label: format!(
                 "route planned again at {:.1} s ({:.2} m)",
                 r.t,
-                r.path
-                    .windows(2)
-                    .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
-                    .sum::<f64>()
+                crate::grid::polyline_length(&pts)
             ),
         });
-        if k + 1 == MAX_REPLAN_LAYERS && run.replans.len() > MAX_REPLAN_LAYERS {
-            break;
-        }
     }
     paths.push(PathLayer {
         points: traj,
