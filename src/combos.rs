@@ -37,7 +37,7 @@ use std::str::FromStr;
 use std::time::Instant;
 
 use crate::error::{Error, Result};
-use crate::experiment::training::train_on_path;
+use crate::experiment::training::{Training, train_on_path};
 use crate::global::registry::{PlannerParams, planner};
 use crate::global::{GlobalPlanner, Plan, PlannerKind};
 use crate::grid::distance::DistanceField;
@@ -448,23 +448,18 @@ pub fn train_combo(
     refine: &RefineParams,
 ) -> Result<Option<TrainedTable>> {
     let clock = Instant::now();
-    refine.validate().map_err(|e| e.in_section("refine"))?;
     let global = global_planner(combo.global, scenario)?;
-    let (plan, global_ms) = navigator.plan_cells(scenario, global.as_ref(), seed)?;
-    let path = waypoints(scenario, &plan, navigator, refine);
-    if path.len() < 2 {
-        return Ok(None);
-    }
-    let replanner = replanner_of(global.as_ref(), navigator, refine);
-    let training = train_on_path(
+    let Some(training) = train_route(
         scenario,
-        (global.name(), &plan, &path, global_ms),
-        navigator,
-        None,
+        global.as_ref(),
+        seed,
         episodes,
-        derive_seed(seed, TRAIN_STREAM),
-        Some(&replanner),
-    )?;
+        navigator,
+        refine,
+    )?
+    else {
+        return Ok(None);
+    };
     Ok(Some(TrainedTable {
         train_ms: clock.elapsed().as_secs_f64() * 1e3,
         episodes: training.episodes.len(),
@@ -476,6 +471,40 @@ pub fn train_combo(
         settled_at: training.settled_at,
         table: training.table,
     }))
+}
+
+/// QDWA's training on the route a run of `global` with run seed `seed`
+/// tracks ([`run_combo`]'s step 2): `global` plans with `seed`, the route is
+/// made by [`waypoints`], and QDWA trains on it from the biased initial table
+/// (at most `episodes` episodes, seed `derive_seed(seed, TRAIN_STREAM)`),
+/// replanning as `navigator` says. The table equals the one a
+/// [`QdwaSetup::Train`] run with the same seed learns before its measured
+/// episode. `None` when there is no path.
+pub fn train_route(
+    scenario: &Scenario,
+    global: &dyn GlobalPlanner,
+    seed: u64,
+    episodes: usize,
+    navigator: &Navigator,
+    refine: &RefineParams,
+) -> Result<Option<Training>> {
+    refine.validate().map_err(|e| e.in_section("refine"))?;
+    let (plan, global_ms) = navigator.plan_cells(scenario, global, seed)?;
+    let path = waypoints(scenario, &plan, navigator, refine);
+    if path.len() < 2 {
+        return Ok(None);
+    }
+    let replanner = replanner_of(global, navigator, refine);
+    train_on_path(
+        scenario,
+        (global.name(), &plan, &path, global_ms),
+        navigator,
+        None,
+        episodes,
+        derive_seed(seed, TRAIN_STREAM),
+        Some(&replanner),
+    )
+    .map(Some)
 }
 
 /// How the global path is made fit for the robot disc before it is tracked

@@ -292,3 +292,60 @@ fn train_cli_writes_a_loadable_table_and_rejects_bad_input() {
     assert_eq!(missing.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `train` learns on the route `navigate` tracks: its table is the one a
+/// run of `astar-qdwa` with the same seed learns before its measured episode
+/// (the planner's path refined and pruned, the training stream's seed).
+#[test]
+fn train_cli_learns_on_the_route_navigate_tracks() {
+    use iaco_qdwa::combos::{Combo, LocalKind, RefineParams, train_combo};
+    use iaco_qdwa::global::PlannerKind;
+    use iaco_qdwa::nav::Navigator;
+    let exe = env!("CARGO_BIN_EXE_iaco-qdwa");
+    let dir = std::env::temp_dir().join(format!("iaco-qdwa-train-route-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("q.qtable");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "train",
+            "dynamic-state1",
+            "--episodes",
+            "2",
+            "--seed",
+            "3",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        std::process::Command::new(exe).args(&args).output().unwrap()
+    };
+    let ok = run(&[]);
+    assert_eq!(ok.status.code(), Some(0), "{}", String::from_utf8_lossy(&ok.stderr));
+    let written = QTable::load(&out).unwrap();
+    let scenario = iaco_qdwa::scenario::load("dynamic-state1").unwrap();
+    let learnt = train_combo(
+        &scenario,
+        Combo::new(PlannerKind::Astar, LocalKind::Qdwa),
+        3,
+        2,
+        &Navigator::default(),
+        &RefineParams::default(),
+    )
+    .unwrap()
+    .unwrap();
+    assert_eq!(written, learnt.table);
+    // The yielding navigator trains otherwise (its yielding steps are not
+    // QDWA's), and a bad policy is refused before anything is written.
+    std::fs::remove_file(&out).unwrap();
+    let yielding = run(&["--avoid", "yield"]);
+    assert_eq!(yielding.status.code(), Some(0));
+    assert_ne!(QTable::load(&out).unwrap(), written);
+    std::fs::remove_file(&out).unwrap();
+    for bad in [["--avoid", "dodge"], ["--replan", "always"]] {
+        let refused = run(&bad);
+        assert_eq!(refused.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&refused.stderr).contains(bad[0]));
+        assert!(!out.exists());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,14 +1,21 @@
-//! `iaco-qdwa train SCENARIO --episodes N --out FILE [--seed S] [--global NAME]`:
-//! episodic online training of QDWA (Section 3.2.5) on a scenario; writes the
-//! learned Q-table atomically and prints the reward curve.
+//! `iaco-qdwa train SCENARIO --episodes N --out FILE [--seed S] [--global NAME]
+//! [--avoid local|yield] [--replan never|blocked]`: episodic online training of
+//! QDWA (Section 3.2.5) on a scenario; writes the learned Q-table atomically
+//! and prints the reward curve.
+//!
+//! QDWA trains on the route `navigate` tracks with the same `--global`,
+//! `--seed`, `--avoid` and `--replan` (the planner's path refined and pruned,
+//! [`iaco_qdwa::combos::train_route`]): the table is the one `navigate
+//! --local qdwa` learns before its measured episode with those options.
 
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
 use iaco_qdwa::Error;
+use iaco_qdwa::combos::{RefineParams, train_route};
 use iaco_qdwa::experiment::training::{MAX_EPISODES, train};
 use iaco_qdwa::global::{GlobalPlanner, PlannerKind, registry};
-use iaco_qdwa::nav::{Navigator, StraightLine};
+use iaco_qdwa::nav::{NavParams, Navigator, StraightLine};
 
 /// Arguments of `train`.
 #[derive(Debug, clap::Args)]
@@ -28,19 +35,22 @@ pub struct TrainArgs {
     /// planner name, or `straight` (the start-goal segment, free maps only).
     #[arg(long, default_value = "astar")]
     pub global: String,
+    /// As `navigate --avoid`: `local` (Algorithm 1) or `yield`.
+    #[arg(long, value_name = "local|yield", default_value = "local")]
+    pub avoid: String,
+    /// As `navigate --replan`: `never` (Algorithm 1) or `blocked`.
+    #[arg(long, value_name = "never|blocked", default_value = "never")]
+    pub replan: String,
     /// `--set SECTION.KEY=VALUE` (repeatable).
     #[command(flatten)]
     pub set: super::SetArgs,
 }
 
-/// The global planner of a name.
+/// The global planner of a name other than `straight`.
 fn global_planner(
     name: &str,
     scenario: &iaco_qdwa::scenario::Scenario,
 ) -> Result<Box<dyn GlobalPlanner + Send + Sync>, Error> {
-    if name == "straight" {
-        return Ok(Box::new(StraightLine));
-    }
     let kind = PlannerKind::from_str(name).map_err(|e| {
         Error::bad_input(format!("{}, or straight", e.message())).with_field("--global")
     })?;
@@ -67,15 +77,37 @@ pub fn run(args: &TrainArgs) -> Result<bool, Error> {
     }
     let overrides = args.set.overrides()?;
     let scenario = iaco_qdwa::scenario::overrides::load(&args.scenario, &overrides)?;
-    let global = global_planner(&args.global, &scenario)?;
-    let training = train(
-        &scenario,
-        global.as_ref(),
-        &Navigator::default(),
-        None,
-        args.episodes,
-        args.seed,
-    )?;
+    let navigator = Navigator::new(NavParams {
+        avoid: super::navigate::avoid_policy(&args.avoid)?,
+        replan: super::navigate::replan_policy(&args.replan)?,
+        ..NavParams::default()
+    })?;
+    let training = if args.global == "straight" {
+        train(
+            &scenario,
+            &StraightLine,
+            &navigator,
+            None,
+            args.episodes,
+            args.seed,
+        )?
+    } else {
+        let global = global_planner(&args.global, &scenario)?;
+        train_route(
+            &scenario,
+            global.as_ref(),
+            args.seed,
+            args.episodes,
+            &navigator,
+            &RefineParams::default(),
+        )?
+        .ok_or_else(|| {
+            Error::failed(format!(
+                "{}: the global planner found no path from start to goal; nothing to train on",
+                scenario.name
+            ))
+        })?
+    };
     training.table.save(&args.out)?;
     super::out(&format!(
         "{}Q-table written to {}\n",
