@@ -50,7 +50,14 @@ fn names(dir: &Path) -> Vec<String> {
     v
 }
 
-const NAV_FILES: [&str; 5] = ["map.png", "map.svg", "replay.html", "run.json", "speed.svg"];
+const NAV_FILES: [&str; 6] = [
+    "map.png",
+    "map.svg",
+    "replay.html",
+    "run.json",
+    "speed.svg",
+    "trace.csv",
+];
 
 #[test]
 fn a_new_directory_is_created_with_a_manifest() {
@@ -97,7 +104,7 @@ fn a_previous_output_is_replaced_stale_files_removed_foreign_files_kept() {
     let o = navigate(&dir, &[]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let notice = format!(
-        "replacing the previous output in {} (iaco-qdwa navigate, 6 files)",
+        "replacing the previous output in {} (iaco-qdwa navigate, 7 files)",
         dir.display()
     );
     assert!(

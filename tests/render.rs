@@ -734,7 +734,7 @@ fn cli_bad_json_names_file_line_and_column() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains(".svg, .png or .html"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains(".svg, .png, .html or .csv"));
 }
 
 #[test]
@@ -1082,4 +1082,140 @@ fn options_the_figure_does_not_read_are_refused_and_a_bom_is_skipped() {
             "{err}"
         );
     }
+}
+
+/// The lines of a CSV file written by `render`, split at commas (the data
+/// these tests write holds no quoted field), after checking the CRLF ends.
+fn csv_lines(path: &Path) -> Vec<Vec<String>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    assert!(text.ends_with("\r\n"), "RFC 4180 line ends");
+    text.split("\r\n")
+        .filter(|l| !l.is_empty())
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect()
+}
+
+/// `render INPUT --out FILE.csv` writes the input's data: a run's trace with
+/// the obstacles' positions, plan paths, convergence curves and result tables,
+/// every value read back equal to the one in the input; a figure option is
+/// refused (exit 2) and nothing is written.
+#[test]
+fn cli_writes_the_data_of_every_input_as_csv() {
+    let render_csv = |input: &Path, out: &Path, extra: &[&str]| {
+        bin()
+            .arg("render")
+            .arg(input)
+            .arg("--out")
+            .arg(out)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    // A run: a line per trace step.
+    let r = run();
+    let run_path = tmp("csv-run.json");
+    std::fs::write(&run_path, serde_json::to_string(&r).unwrap()).unwrap();
+    let out = tmp("trace.csv");
+    let o = render_csv(&run_path, &out, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let lines = csv_lines(&out);
+    let mut header = vec!["t", "x", "y", "theta", "v", "omega", "mode"];
+    let names: Vec<String> = (0..r.obstacles.len())
+        .flat_map(|i| [format!("obstacle{i}_x"), format!("obstacle{i}_y")])
+        .collect();
+    header.extend(names.iter().map(String::as_str));
+    assert_eq!(lines[0], header);
+    assert_eq!(lines.len(), r.trace.len() + 1);
+    assert!(!r.obstacles.is_empty());
+    for k in [0, r.trace.len() / 2, r.trace.len() - 1] {
+        let l = &lines[k + 1];
+        let val = |i: usize| l[i].parse::<f64>().unwrap();
+        assert_eq!(val(0), r.trace.t[k]);
+        assert_eq!(val(1), r.trace.x[k]);
+        assert_eq!(val(2), r.trace.y[k]);
+        assert_eq!(val(5), r.trace.omega[k]);
+        assert_eq!(l[6], r.trace.mode[k]);
+        let last = r.obstacles.len() - 1;
+        let [ox, oy] = r.obstacles[last].at(k).unwrap();
+        assert_eq!((val(7 + 2 * last), val(8 + 2 * last)), (ox, oy));
+    }
+    // Results: a line per metric of each row, the paper's value beside it.
+    let mut results = iaco_qdwa::experiment::Results {
+        experiment: "static".into(),
+        seed: 1,
+        runs: 20,
+        tables: vec![table()],
+        series: BTreeMap::new(),
+        overrides: vec![],
+    };
+    results.tables[0].scenario = "static-simple".into();
+    let res_path = tmp("csv-results.json");
+    std::fs::write(&res_path, serde_json::to_string(&results).unwrap()).unwrap();
+    let out = tmp("results.csv");
+    assert!(render_csv(&res_path, &out, &[]).status.success());
+    let lines = csv_lines(&out);
+    assert_eq!(lines[0][..3], ["table", "scenario", "algorithm"]);
+    // aco and iaco: length, turns; astar: length; pso: no metric.
+    assert_eq!(lines.len(), 1 + 2 + 2 + 1 + 1);
+    let aco_length = lines
+        .iter()
+        .find(|l| l[2] == "aco" && l[8] == "length")
+        .unwrap();
+    let row = &results.tables[0].rows[0];
+    assert_eq!(
+        aco_length[9].parse::<f64>().unwrap(),
+        row.metrics["length"].mean
+    );
+    assert_eq!(aco_length[15], "37.8");
+    let pso = lines.iter().find(|l| l[2] == "pso").unwrap();
+    assert_eq!((pso[4].as_str(), pso[8].as_str()), ("0", ""));
+    // Convergence curves: a line per iteration of each run, null as empty.
+    let conv = serde_json::json!({
+        "title": "t",
+        "series": [{"algorithm": "iaco", "runs": [[40.0, 36.0, null], [null, 38.0]]}]
+    });
+    let conv_path = tmp("csv-conv.json");
+    std::fs::write(&conv_path, conv.to_string()).unwrap();
+    let out = tmp("conv.csv");
+    assert!(render_csv(&conv_path, &out, &[]).status.success());
+    let lines = csv_lines(&out);
+    assert_eq!(lines[0], ["algorithm", "run", "iteration", "best"]);
+    assert_eq!(lines[3], ["iaco", "0", "2", ""]);
+    assert_eq!(lines[5], ["iaco", "1", "1", "38"]);
+    // Plans: a line per path point.
+    let map = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/random-32-32-20.map");
+    let o = bin()
+        .args([
+            "plan",
+            "--planner",
+            "astar",
+            "--start",
+            "1,1",
+            "--goal",
+            "30,30",
+            "--json",
+            "--map",
+        ])
+        .arg(&map)
+        .output()
+        .unwrap();
+    let plan: render::PlanResult = serde_json::from_slice(&o.stdout).unwrap();
+    let plan_path = tmp("csv-plan.jsonl");
+    std::fs::write(&plan_path, &o.stdout).unwrap();
+    let out = tmp("plan.csv");
+    assert!(render_csv(&plan_path, &out, &[]).status.success());
+    let lines = csv_lines(&out);
+    assert_eq!(lines.len(), plan.path.len() + 1);
+    assert_eq!(lines[1][..7], ["0", "astar", "1", "1", "30", "30", "true"]);
+    let last = lines.last().unwrap();
+    assert_eq!(
+        last[10].parse::<f64>().unwrap(),
+        plan.path.last().unwrap()[0]
+    );
+    // A figure option with a CSV output: refused, nothing written.
+    let out = tmp("refused.csv");
+    let o = render_csv(&run_path, &out, &["--figure", "map"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--figure"));
+    assert!(!out.exists());
 }

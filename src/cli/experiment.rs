@@ -265,7 +265,7 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
             "report.md (the claims of the paper checked, every table beside the paper's numbers)"
         };
         text += &format!(
-            "wrote {}/results.json, {report} and {} figure/data file(s)\n",
+            "wrote {}/results.json, results.csv, {report} and {} figure/data file(s)\n",
             out_dir.display(),
             output.files.len()
         );

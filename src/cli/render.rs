@@ -1,5 +1,6 @@
-//! `iaco-qdwa render INPUT.json --out FILE.(svg|png|html) [--figure NAME]`:
-//! a figure or the HTML replay of a saved run.
+//! `iaco-qdwa render INPUT.json --out FILE.(svg|png|html|csv) [--figure NAME]`:
+//! a figure or the HTML replay of a saved run, or its data as CSV
+//! ([`iaco_qdwa::render::csv`]).
 //!
 //! INPUT is told apart by its keys: a `navigate --json` run (`trace`), one or
 //! more `plan --json` lines (`planner`), an experiment's `results.json`
@@ -49,7 +50,8 @@ pub enum BandArg {
 pub struct RenderArgs {
     /// The input: navigate --json run, plan --json lines, results.json or a convergence file.
     pub input: PathBuf,
-    /// The file to write (replaced atomically): .svg, .png or .html.
+    /// The file to write (replaced atomically): .svg, .png, .html, or .csv for
+    /// the input's data (a run's trace, plan paths, convergence curves, result tables).
     #[arg(long, value_name = "FILE")]
     pub out: PathBuf,
     /// Which figure (default: map for runs and plans, replay for .html, bars for results).
@@ -79,20 +81,25 @@ enum Output {
     Html,
 }
 
+/// Whether `--out` names a CSV file.
+fn is_csv(args: &RenderArgs) -> bool {
+    args.out
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+}
+
 fn output_kind(args: &RenderArgs) -> Result<Output, Error> {
     if let Some(f) = Format::from_path(&args.out) {
         return Ok(Output::Figure(f));
     }
-    let html = args
-        .out
-        .extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("html") || e.eq_ignore_ascii_case("htm"));
-    if html {
+    let ext = args.out.extension().and_then(|e| e.to_str());
+    let is = |name: &str| ext.is_some_and(|e| e.eq_ignore_ascii_case(name));
+    if is("html") || is("htm") {
         Ok(Output::Html)
     } else {
         Err(Error::bad_input(format!(
-            "{} has no known extension, expected .svg, .png or .html",
+            "{} has no known extension, expected .svg, .png, .html or .csv",
             args.out.display()
         ))
         .with_field("--out"))
@@ -110,11 +117,17 @@ fn figure_mismatch(figure: FigureKind, input: &RenderInput, expected: &str) -> E
 
 /// Runs `render`: `Ok(true)` when the file was written.
 pub fn run(args: &RenderArgs) -> Result<bool, Error> {
-    let out = output_kind(args)?;
+    let out = match is_csv(args) {
+        true => None,
+        false => Some(output_kind(args)?),
+    };
     iaco_qdwa::io::check_output_file(&args.out)?;
     let text = iaco_qdwa::io::read_text(&args.input)?;
     let input = parse_input(&text, &args.input)?;
     let at_input = |e: Error| e.with_file(&args.input);
+    let Some(out) = out else {
+        return write_csv(args, &input);
+    };
     let figure = match (args.figure, &out, &input) {
         (Some(f), _, _) => f,
         (None, Output::Html, _) => FigureKind::Replay,
@@ -296,6 +309,39 @@ pub fn run(args: &RenderArgs) -> Result<bool, Error> {
         format!("{figure:?}").to_lowercase(),
         input.kind(),
         bytes.len()
+    ))?;
+    Ok(true)
+}
+
+/// `--out FILE.csv`: the input's data as CSV; the figure options do not apply.
+fn write_csv(args: &RenderArgs, input: &RenderInput) -> Result<bool, Error> {
+    for (given, option) in [
+        (args.figure.is_some(), "--figure"),
+        (args.metric.is_some(), "--metric"),
+        (args.table.is_some(), "--table"),
+        (!args.with.is_empty(), "--with"),
+        (args.band.is_some(), "--band"),
+        (args.map.is_some(), "--map"),
+    ] {
+        if given {
+            return Err(Error::bad_input(
+                "applies to figures only; a .csv output is the input's data, expected no figure option",
+            )
+            .with_field(option));
+        }
+    }
+    let text = match input {
+        RenderInput::Run(run) => render::csv::run_csv(run).map_err(|e| e.with_file(&args.input))?,
+        RenderInput::Plans(plans) => render::csv::plans_csv(plans),
+        RenderInput::Results(results) => render::csv::results_csv(results),
+        RenderInput::Convergence(c) => render::csv::convergence_csv(&c.series),
+    };
+    write_output_file(&args.out, text.as_bytes())?;
+    super::out(&format!(
+        "wrote {} (CSV of {}, {} lines)\n",
+        args.out.display(),
+        input.kind(),
+        text.lines().count()
     ))?;
     Ok(true)
 }

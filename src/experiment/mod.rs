@@ -417,8 +417,9 @@ pub fn write_output(dir: &Path, output: &ExperimentOutput) -> Result<()> {
 }
 
 /// Every file of an experiment's output directory in the order they are
-/// written: the figures and data files, `report.md`, then `results.json`
-/// last (its presence marks a complete run).
+/// written: the figures and data files, `report.md`, `results.csv` (every
+/// table in long form, [`crate::render::csv::results_csv`]), then
+/// `results.json` last (its presence marks a complete run).
 pub fn output_files(output: &ExperimentOutput) -> Result<Vec<OutputFile>> {
     let json = serde_json::to_string_pretty(&output.results)
         .map_err(|e| Error::failed(format!("cannot serialise results: {e}")))?;
@@ -427,6 +428,10 @@ pub fn output_files(output: &ExperimentOutput) -> Result<Vec<OutputFile>> {
     files.push(OutputFile {
         name: "report.md".to_string(),
         contents: report.into_bytes(),
+    });
+    files.push(OutputFile {
+        name: "results.csv".to_string(),
+        contents: crate::render::csv::results_csv(&output.results).into_bytes(),
     });
     files.push(OutputFile {
         name: "results.json".to_string(),

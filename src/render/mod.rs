@@ -18,6 +18,7 @@
 pub mod bars;
 mod canvas;
 pub mod convergence;
+pub mod csv;
 pub mod input;
 pub mod map;
 pub mod replay;
