@@ -449,14 +449,7 @@ pub fn train_combo(
 ) -> Result<Option<TrainedTable>> {
     let clock = Instant::now();
     let global = global_planner(combo.global, scenario)?;
-    let Some(training) = train_route(
-        scenario,
-        global.as_ref(),
-        seed,
-        episodes,
-        navigator,
-        refine,
-    )?
+    let Some(training) = train_route(scenario, global.as_ref(), seed, episodes, navigator, refine)?
     else {
         return Ok(None);
     };

@@ -435,3 +435,46 @@ fn a_map_too_large_for_svg_gets_its_png_only() {
     assert!(o.stdout.is_empty(), "refused before planning");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `navigate --global straight --local qdwa` trains QDWA before the run as
+/// `experiment local` does (the run seed for the training, the measured
+/// episode's seed after it), so `--seed derive_seed(base, i)` replays run `i`
+/// of Table 6; `--train-episodes 0` learns online only.
+#[test]
+fn straight_qdwa_trains_before_the_run_as_experiment_local_does() {
+    let navigate = |episodes: &str| {
+        let out = bin()
+            .args([
+                "navigate",
+                "local-20x20",
+                "--global",
+                "straight",
+                "--local",
+                "qdwa",
+            ])
+            .args(["--seed", "9", "--train-episodes", episodes, "--json"])
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let trained = navigate("2");
+    let scenario = iaco_qdwa::scenario::load("local-20x20").unwrap();
+    let want = iaco_qdwa::experiment::local_planning::run_qdwa(&scenario, 9, 2).unwrap();
+    assert_eq!(want.training.len(), 2);
+    let xs: Vec<f64> = trained["trace"]["x"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(xs, want.episode.trace.x);
+    assert_eq!(trained["outcome"], want.episode.outcome.name());
+    let online = navigate("0");
+    assert_ne!(online["trace"]["x"], trained["trace"]["x"]);
+}

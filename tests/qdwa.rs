@@ -317,10 +317,18 @@ fn train_cli_learns_on_the_route_navigate_tracks() {
             out.to_str().unwrap(),
         ];
         args.extend_from_slice(extra);
-        std::process::Command::new(exe).args(&args).output().unwrap()
+        std::process::Command::new(exe)
+            .args(&args)
+            .output()
+            .unwrap()
     };
     let ok = run(&[]);
-    assert_eq!(ok.status.code(), Some(0), "{}", String::from_utf8_lossy(&ok.stderr));
+    assert_eq!(
+        ok.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
     let written = QTable::load(&out).unwrap();
     let scenario = iaco_qdwa::scenario::load("dynamic-state1").unwrap();
     let learnt = train_combo(

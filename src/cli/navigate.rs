@@ -69,8 +69,8 @@ pub struct NavigateArgs {
     #[arg(long, value_name = "N", default_value_t = iaco_qdwa::combos::TRAIN_EPISODES)]
     pub train_episodes: usize,
     /// Write `DIR/run.json` (the `--json` object), the map figure (`map.svg`,
-    /// `map.png`), speed and heading (`speed.svg`) and the HTML replay
-    /// (`replay.html`), each atomically.
+    /// `map.png`), speed and heading (`speed.svg`), the HTML replay
+    /// (`replay.html`) and the trace as CSV (`trace.csv`), each atomically.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// With `--out`: write into a non-empty directory that was not written by
@@ -178,7 +178,21 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         Some(path) => Some(load_table(path, &scenario)?),
         None => None,
     };
-    let (episode, training) = if args.global == "straight" {
+    let train_straight = args.global == "straight"
+        && local == LocalKind::Qdwa
+        && table.is_none()
+        && args.train_episodes > 0;
+    let (episode, training) = if train_straight {
+        // As a run of `experiment local`: trained on the segment with the
+        // run seed, then measured with the measured episode's seed.
+        let run = iaco_qdwa::experiment::local_planning::run_qdwa_with(
+            &scenario,
+            &nav,
+            args.seed,
+            args.train_episodes,
+        )?;
+        (run.episode, Some((run.training.len(), run.train_ms)))
+    } else if args.global == "straight" {
         let mode = if table.is_some() {
             QdwaMode::Frozen
         } else {
@@ -228,6 +242,7 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         let map_png = render_run_map(&run_file, Format::Png)?;
         let speed_svg = render_speed(&run_file, Format::Svg)?;
         let replay = replay_html(&run_file)?;
+        let trace_csv = iaco_qdwa::render::csv::run_csv(&run_file)?;
         // The record last: it marks a complete output.
         let mut files = Vec::new();
         if let Some(svg) = &map_svg {
@@ -237,6 +252,7 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
             ("map.png", map_png.as_slice()),
             ("speed.svg", speed_svg.as_slice()),
             ("replay.html", replay.as_bytes()),
+            ("trace.csv", trace_csv.as_bytes()),
             ("run.json", run_json.as_bytes()),
         ]);
         target.write(files)?;
@@ -259,7 +275,7 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         ) + &super::episode_summary(&scenario, &episode, &nav, training)
             + &args.out.as_ref().map_or(String::new(), |dir| {
                 format!(
-                    "  wrote {}/run.json, {}map.png, speed.svg, replay.html\n",
+                    "  wrote {}/run.json, {}map.png, speed.svg, replay.html, trace.csv\n",
                     dir.display(),
                     if svg_skipped { "" } else { "map.svg, " }
                 )

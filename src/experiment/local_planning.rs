@@ -77,6 +77,8 @@ pub struct RunResult {
     pub training: Vec<EpisodeRecord>,
     /// Episode at which training settled (QDWA only).
     pub settled_at: Option<usize>,
+    /// Wall-clock milliseconds of the training (0 for DWA).
+    pub train_ms: f64,
 }
 
 /// One DWA run on `scenario` with seed `seed`.
@@ -88,6 +90,7 @@ pub fn run_dwa(scenario: &Scenario, seed: u64) -> Result<RunResult> {
         episode,
         training: Vec::new(),
         settled_at: None,
+        train_ms: 0.0,
     })
 }
 
@@ -95,8 +98,21 @@ pub fn run_dwa(scenario: &Scenario, seed: u64) -> Result<RunResult> {
 /// episodes), then one measured episode that goes on learning online (the
 /// paper's QDWA is "trained online during navigation").
 pub fn run_qdwa(scenario: &Scenario, seed: u64, episodes: usize) -> Result<RunResult> {
-    let nav = Navigator::default();
-    let training = train(scenario, &StraightLine, &nav, None, episodes, seed)?;
+    run_qdwa_with(scenario, &Navigator::default(), seed, episodes)
+}
+
+/// [`run_qdwa`] under `nav` (`navigate --global straight --local qdwa`,
+/// which with the default navigator and seed `derive_seed(base, i)` is run
+/// `i` of Table 6).
+pub fn run_qdwa_with(
+    scenario: &Scenario,
+    nav: &Navigator,
+    seed: u64,
+    episodes: usize,
+) -> Result<RunResult> {
+    let clock = std::time::Instant::now();
+    let training = train(scenario, &StraightLine, nav, None, episodes, seed)?;
+    let train_ms = clock.elapsed().as_secs_f64() * 1e3;
     let mut planner = QdwaPlanner::new(
         Dwa::new(scenario.spec.dwa.clone()),
         scenario.spec.qdwa.clone(),
@@ -114,6 +130,7 @@ pub fn run_qdwa(scenario: &Scenario, seed: u64, episodes: usize) -> Result<RunRe
         episode,
         training: training.episodes,
         settled_at: training.settled_at,
+        train_ms,
     })
 }
 
