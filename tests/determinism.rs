@@ -194,7 +194,7 @@ const ASTAR_RANDOM_32_ENTRY13: (f64, u64, usize) = (40.384776310850235, 0x8783a8
 const NAV_PIN_TRAIN_EPISODES: usize = 5;
 /// `iaco-qdwa` on `dynamic-state1-centred`, seed 5: outcome, steps, final x, final y.
 const NAV_PIN_IACO_QDWA_STATE1_SEED5: (&str, usize, f64, f64) =
-    ("timeout", 450, 8.454371737293794, 6.62529174098371);
+    ("timeout", 450, 18.01047159415347, 11.899175373280885);
 // ----- end of the navigation pins --------------------------------------------
 
 const UPDATE: &str = "update these constants only if the behaviour change is intended";

@@ -385,8 +385,12 @@ impl Dwa {
                     AdmissibleDistance::MinClearance => clearance,
                 };
                 // Eq. 14: the robot can stop before dist.
+                // A disc turning in place does not move: the yaw half of
+                // Eq. 14 (stop turning before `dist`) does not apply to it,
+                // only that nothing comes to meet it.
+                let in_place = v == 0.0 && hit_arc.is_infinite();
                 let mut admissible = v.abs() <= (2.0 * dist * robot.max_accel).sqrt()
-                    && w.abs() <= (2.0 * dist * robot.max_yaw_accel).sqrt();
+                    && (in_place || w.abs() <= (2.0 * dist * robot.max_yaw_accel).sqrt());
                 if admissible && check_braking {
                     admissible =
                         !braking.meets_mover(&map, scratch, (s.x, s.y, c0, s0), (v, w), threshold);
@@ -846,15 +850,23 @@ impl LocalPlanner for Dwa {
 impl Dwa {
     /// The stuck rule: the robot has been stopped for `stuck_cycles` cycles and
     /// the best sample does not speed it up (typically it faces an obstacle
-    /// with the goal behind it). It then turns in place toward the side of the
-    /// local goal (the sign of the heading error; when it already faces the
-    /// goal, the side it last turned to, else left) at the fastest yaw rate of
-    /// the window, with the speed of the window closest to 0. Turning in place
+    /// with the goal behind it). It then turns in place toward a target
+    /// heading (the sign of the heading error; when it already faces the
+    /// target, the side it last turned to, else left) at the fastest yaw rate
+    /// of the window, with the speed of the window closest to 0. The target
+    /// is the local goal's bearing when a short step that way does not bring
+    /// the robot closer to what it is near, else the heading nearest that
+    /// bearing which does (`open_heading`): a robot inside the safety
+    /// margin of an obstacle lying toward its goal would otherwise turn back
+    /// to face it, where no forward sample is admissible. Turning in place
     /// does not change the space a disc robot occupies.
     pub fn stuck_command(&mut self, ctx: &LocalContext, window: &DynamicWindow) -> (f64, f64) {
         let s = ctx.state;
         let bearing = (ctx.local_goal.y - s.y).atan2(ctx.local_goal.x - s.x);
-        let err = wrap_angle(bearing - s.theta);
+        // Toward the goal's bearing when it leads away from what the robot
+        // is close to, else toward the nearest heading that does.
+        let target = self.open_heading(ctx, bearing).unwrap_or(bearing);
+        let err = wrap_angle(target - s.theta);
         let sign = if err.abs() > 0.1 {
             err.signum()
         } else if self.turn_sign != 0.0 {
@@ -869,6 +881,38 @@ impl Dwa {
             window.omega_min
         };
         window.clamp(0.0, omega)
+    }
+
+    /// The heading nearest `bearing` (5-degree steps, nearest first) along
+    /// which a short step (0.05 m) does not bring the robot closer to the
+    /// known map or to a sensed obstacle than it is now: the way out for a
+    /// robot inside the safety margin whose goal lies behind what it is
+    /// close to. `None` when nothing is within the clearance cap, or when no
+    /// heading opens.
+    fn open_heading(&self, ctx: &LocalContext, bearing: f64) -> Option<f64> {
+        const STEP: f64 = 0.05;
+        let inflate = ctx.robot.radius + self.params.safety_margin;
+        let cap = self.params.clearance_cap;
+        let map = MapProbe::new(ctx.field, ctx.grid);
+        // Clearance of the inflated disc at (x, y) now: the known map and
+        // every sensed obstacle where it is.
+        let clearance = |x: f64, y: f64| {
+            ctx.sensed
+                .iter()
+                .map(|o| o.position.distance(Point::new(x, y)) - o.radius - inflate)
+                .fold(map.clearance(x, y, inflate, cap), f64::min)
+                .min(cap)
+        };
+        let (x, y) = (ctx.state.x, ctx.state.y);
+        let here = clearance(x, y);
+        if here >= cap {
+            return None;
+        }
+        let unit = 5.0_f64.to_radians();
+        (0..=36)
+            .flat_map(|k| [k as f64 * unit, -(k as f64) * unit])
+            .map(|d| bearing + d)
+            .find(|th| clearance(x + STEP * th.cos(), y + STEP * th.sin()) >= here)
     }
 
     /// The evaluation of the last [`LocalPlanner::control`] call.
@@ -926,6 +970,87 @@ mod tests {
                 t: 0.0,
             }
         }
+    }
+
+    /// The robot stopped just inside the safety margin of an obstacle at
+    /// (11, 10.6), 1.043 m from it (contact at 1 m), facing `theta`, its
+    /// local goal beyond the obstacle.
+    fn stopped_in_the_margin(theta: f64) -> (OpenScene, [SensedObstacle; 1], RobotState) {
+        let mut scene = OpenScene::new();
+        scene.robot.radius = 0.5;
+        let sensed = [SensedObstacle {
+            position: Point::new(10.139 + 0.861, 9.412 + 0.588),
+            radius: 0.5,
+            velocity: Point::default(),
+        }];
+        let state = RobotState {
+            x: 10.139,
+            y: 9.412,
+            theta,
+            v: 0.0,
+            omega: 0.0,
+        };
+        (scene, sensed, state)
+    }
+
+    /// A disc turning in place does not move: Eq. 14's yaw check does not
+    /// hold it still inside the safety margin, where `dist` is 0.
+    #[test]
+    fn an_in_place_turn_inside_the_margin_is_admissible() {
+        let (scene, sensed, state) = stopped_in_the_margin(0.78);
+        let ctx = LocalContext {
+            state,
+            local_goal: Point::new(25.5, 24.5),
+            ..scene.context(&sensed)
+        };
+        let e = Dwa::default().evaluate(&ctx);
+        let turns: Vec<&Sample> = e.samples.iter().filter(|s| s.v == 0.0).collect();
+        assert!(turns.iter().any(|s| s.omega.abs() > 0.05));
+        assert!(
+            turns.iter().all(|s| s.admissible && s.dist == 0.0),
+            "{turns:?}"
+        );
+        // Forward, toward the obstacle, stays refused.
+        assert!(
+            e.samples
+                .iter()
+                .filter(|s| s.v > 0.0)
+                .all(|s| !s.admissible)
+        );
+    }
+
+    /// Stuck with its goal behind the obstacle, the robot turns toward the
+    /// nearest heading that leads away from it (left here, about 90 degrees
+    /// from the obstacle's bearing of 0.6 rad), not toward the goal's bearing
+    /// (0.78 rad, to its right), which would face it into the obstacle again.
+    #[test]
+    fn the_stuck_rule_turns_toward_the_side_that_opens() {
+        let (scene, sensed, state) = stopped_in_the_margin(0.9);
+        let ctx = LocalContext {
+            state,
+            local_goal: Point::new(25.5, 24.5),
+            ..scene.context(&sensed)
+        };
+        let mut dwa = Dwa::default();
+        let e = dwa.evaluate(&ctx);
+        let (_, omega) = dwa.stuck_command(&ctx, &e.window);
+        assert!(omega > 0.0, "{omega}");
+        // With the goal's bearing open, the rule turns toward the goal's side.
+        let ctx = LocalContext {
+            local_goal: Point::new(0.5, 9.0),
+            ..ctx
+        };
+        let (_, omega) = dwa.stuck_command(&ctx, &e.window);
+        assert!(omega > 0.0);
+        let ctx = LocalContext {
+            state: RobotState {
+                theta: 3.6,
+                ..state
+            },
+            ..ctx
+        };
+        let (_, omega) = dwa.stuck_command(&ctx, &e.window);
+        assert!(omega < 0.0);
     }
 
     #[test]
