@@ -973,7 +973,7 @@ mod tests {
     }
 
     /// The robot stopped just inside the safety margin of an obstacle at
-    /// (11, 10.6), 1.043 m from it (contact at 1 m), facing `theta`, its
+    /// (11, 10), 1.043 m from it (contact at 1 m), facing `theta`, its
     /// local goal beyond the obstacle.
     fn stopped_in_the_margin(theta: f64) -> (OpenScene, [SensedObstacle; 1], RobotState) {
         let mut scene = OpenScene::new();
