@@ -475,6 +475,8 @@ fn straight_qdwa_trains_before_the_run_as_experiment_local_does() {
         .collect();
     assert_eq!(xs, want.episode.trace.x);
     assert_eq!(trained["outcome"], want.episode.outcome.name());
+    // The record names the seed given, which replays the run.
+    assert_eq!(trained["seed"], 9);
     let online = navigate("0");
     assert_ne!(online["trace"]["x"], trained["trace"]["x"]);
 }

@@ -185,12 +185,14 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
     let (episode, training) = if train_straight {
         // As a run of `experiment local`: trained on the segment with the
         // run seed, then measured with the measured episode's seed.
-        let run = iaco_qdwa::experiment::local_planning::run_qdwa_with(
+        let mut run = iaco_qdwa::experiment::local_planning::run_qdwa_with(
             &scenario,
             &nav,
             args.seed,
             args.train_episodes,
         )?;
+        // The record names the run seed, which reproduces it, not its streams.
+        run.episode.seed = args.seed;
         (run.episode, Some((run.training.len(), run.train_ms)))
     } else if args.global == "straight" {
         let mode = if table.is_some() {
