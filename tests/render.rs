@@ -737,28 +737,32 @@ fn cli_bad_json_names_file_line_and_column() {
     assert!(String::from_utf8_lossy(&o.stderr).contains(".svg, .png, .html or .csv"));
 }
 
+/// The `plan --json` line of `planner` from (1, 1) to (30, 30) on `map`.
+fn plan_line(map: &Path, planner: &str) -> String {
+    let o = bin()
+        .args([
+            "plan",
+            "--planner",
+            planner,
+            "--start",
+            "1,1",
+            "--goal",
+            "30,30",
+        ])
+        .args(["--json", "--map"])
+        .arg(map)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout).unwrap()
+}
+
 #[test]
 fn cli_renders_real_plan_output_on_its_map() {
     let map = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/random-32-32-20.map");
     let mut lines = String::new();
     for planner in ["astar", "theta-star", "any-angle"] {
-        let o = bin()
-            .args([
-                "plan",
-                "--planner",
-                planner,
-                "--start",
-                "1,1",
-                "--goal",
-                "30,30",
-                "--json",
-                "--map",
-            ])
-            .arg(&map)
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        lines.push_str(&String::from_utf8(o.stdout).unwrap());
+        lines.push_str(&plan_line(&map, planner));
     }
     let p = tmp("plans.jsonl");
     std::fs::write(&p, &lines).unwrap();
@@ -1184,24 +1188,10 @@ fn cli_writes_the_data_of_every_input_as_csv() {
     assert_eq!(lines[5], ["iaco", "1", "1", "38"]);
     // Plans: a line per path point.
     let map = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/random-32-32-20.map");
-    let o = bin()
-        .args([
-            "plan",
-            "--planner",
-            "astar",
-            "--start",
-            "1,1",
-            "--goal",
-            "30,30",
-            "--json",
-            "--map",
-        ])
-        .arg(&map)
-        .output()
-        .unwrap();
-    let plan: render::PlanResult = serde_json::from_slice(&o.stdout).unwrap();
+    let line = plan_line(&map, "astar");
+    let plan: render::PlanResult = serde_json::from_str(&line).unwrap();
     let plan_path = tmp("csv-plan.jsonl");
-    std::fs::write(&plan_path, &o.stdout).unwrap();
+    std::fs::write(&plan_path, &line).unwrap();
     let out = tmp("plan.csv");
     assert!(render_csv(&plan_path, &out, &[]).status.success());
     let lines = csv_lines(&out);

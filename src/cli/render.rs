@@ -117,10 +117,8 @@ fn figure_mismatch(figure: FigureKind, input: &RenderInput, expected: &str) -> E
 
 /// Runs `render`: `Ok(true)` when the file was written.
 pub fn run(args: &RenderArgs) -> Result<bool, Error> {
-    let out = match is_csv(args) {
-        true => None,
-        false => Some(output_kind(args)?),
-    };
+    // None: a CSV of the input's data, not a figure.
+    let out = (!is_csv(args)).then(|| output_kind(args)).transpose()?;
     iaco_qdwa::io::check_output_file(&args.out)?;
     let text = iaco_qdwa::io::read_text(&args.input)?;
     let input = parse_input(&text, &args.input)?;

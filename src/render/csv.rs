@@ -261,14 +261,17 @@ mod tests {
         assert_eq!(field("a,b"), "\"a,b\"");
         assert_eq!(field("say \"hi\""), "\"say \"\"hi\"\"\"");
         assert_eq!(field("two\nlines"), "\"two\nlines\"");
-        let rec = parse("a,\"b,c\",\"d\"\"e\"\r\n1,,\"x\ny\"\r\n");
-        assert_eq!(
-            rec,
-            vec![
-                vec!["a".to_string(), "b,c".into(), "d\"e".into()],
-                vec!["1".to_string(), String::new(), "x\ny".into()],
-            ]
-        );
+        // What `line` writes, a reader gives back field for field.
+        let records = [
+            vec!["a".to_string(), "b,c".into(), "d\"e".into()],
+            vec!["1".to_string(), String::new(), "x\ny\r".into()],
+        ];
+        let mut out = String::new();
+        for r in &records {
+            line(&mut out, &r.iter().map(|f| field(f)).collect::<Vec<_>>());
+        }
+        assert_eq!(out.matches(EOL).count(), 2);
+        assert_eq!(parse(&out), records);
     }
 
     #[test]
