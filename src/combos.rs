@@ -861,13 +861,17 @@ pub fn classify(scenario: &Scenario, episode: &Episode) -> Option<FailureCause> 
         Outcome::Collision => {
             let n = tr.len();
             let avoiding = tr.mode.last() == Some(&Mode::Avoid);
-            if n < 2 {
+            if n == 0 {
                 return Some(FailureCause::WallWhileTracking);
             }
-            let a = Point::new(tr.x[n - 2], tr.y[n - 2]);
+            // A collision at step 0 (one entry) is tested at the start point.
+            let a = Point::new(tr.x[n.saturating_sub(2)], tr.y[n.saturating_sub(2)]);
             let b = Point::new(tr.x[n - 1], tr.y[n - 1]);
             let r = scenario.spec.robot.radius;
-            let (t0, dt) = (tr.t[n - 2], tr.t[n - 1] - tr.t[n - 2]);
+            let (t0, dt) = (
+                tr.t[n.saturating_sub(2)],
+                tr.t[n - 1] - tr.t[n.saturating_sub(2)],
+            );
             // The simulator's own test (an obstacle may turn back inside the
             // step), with a hair of slack for the trace's rounding.
             let hit_circle = scenario

@@ -661,9 +661,11 @@ fn check_spec(spec: &ScenarioFile, truth: &Grid) -> Result<Vec<Obstacle>> {
     check_positive("sim.time_limit", spec.sim.time_limit)?;
     let steps = spec.sim.time_limit / spec.sim.dt;
     if !(spec.sim.time_limit >= spec.sim.dt && steps <= MAX_STEPS as f64) {
-        // Plain digits up to 10^15 steps, scientific notation beyond.
+        // Plain digits up to 10^15 steps (six decimals at most, trailing
+        // zeros dropped, so 0.6 s / 1 s reads 0.6), scientific notation beyond.
         let steps = if steps <= 1e15 {
-            format!("{steps:.0}")
+            let s = format!("{steps:.6}");
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
         } else {
             format!("{steps:e}")
         };
@@ -765,7 +767,59 @@ fn check_spec(spec: &ScenarioFile, truth: &Grid) -> Result<Vec<Obstacle>> {
             motion,
         });
     }
+    check_start_clear(start, r.radius, truth, &obstacles)?;
     Ok(obstacles)
+}
+
+/// The robot disc at its start (t = 0) overlaps nothing: no blocked square of
+/// `truth` (known or unknown cells), not the outside of the map, no obstacle
+/// disc. Touching is allowed, as in the simulator's collision test
+/// ([`crate::sim::collision`]); otherwise the episode would end in a
+/// collision at step 0.
+fn check_start_clear(
+    start: Point,
+    radius: f64,
+    truth: &Grid,
+    obstacles: &[Obstacle],
+) -> Result<()> {
+    let at = format!("({}, {})", number(start.x), number(start.y));
+    // Distances to 9 decimals (a nanometre), trailing zeros dropped: the
+    // clearance is computed in grid units and carries their rounding.
+    let metres = |d: f64| {
+        let s = format!("{d:.9}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    };
+    let wall = crate::grid::clearance::segment_clearance(truth, start, start, radius);
+    if wall < radius {
+        return Err(Error::bad_input(format!(
+            "the robot disc (robot.radius {} m) at {at} overlaps a blocked cell or the map's edge: \
+             its centre is {} m from the nearest, expected at least {} m (the radius)",
+            number(radius),
+            metres(wall),
+            number(radius)
+        ))
+        .with_field("robot.start"));
+    }
+    for (i, o) in obstacles.iter().enumerate() {
+        let c = o.position_at(0.0);
+        let d = start.distance(c);
+        let reach = radius + o.radius;
+        if d < reach {
+            return Err(Error::bad_input(format!(
+                "the robot disc (robot.radius {} m) at {at} overlaps obstacles[{i}] (radius {} m) \
+                 at ({}, {}) at t = 0: the centres are {} m apart, expected at least {} m \
+                 (robot.radius + obstacles[{i}].radius)",
+                number(radius),
+                number(o.radius),
+                number(c.x),
+                number(c.y),
+                metres(d),
+                metres(reach)
+            ))
+            .with_field("robot.start"));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
