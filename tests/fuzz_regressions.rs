@@ -10,18 +10,19 @@ use std::time::{Duration, Instant};
 #[path = "../fuzz/fuzz_targets/checks.rs"]
 mod checks;
 
-/// The kept inputs of one target, sorted by name.
+/// The kept inputs of one target, sorted by name. A missing or empty folder
+/// is a failure: a replay test that replays nothing guards nothing.
 fn inputs(target: &str) -> Vec<(PathBuf, Vec<u8>)> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/data/fuzz")
         .join(target);
-    let mut files: Vec<PathBuf> = match std::fs::read_dir(&dir) {
-        Ok(rd) => rd
-            .map(|e| e.expect("read a directory entry").path())
-            .collect(),
-        Err(_) => Vec::new(),
-    };
+    let rd = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("the kept inputs of {target}, {}: {e}", dir.display()));
+    let mut files: Vec<PathBuf> = rd
+        .map(|e| e.expect("read a directory entry").path())
+        .collect();
     files.sort();
+    assert!(!files.is_empty(), "{} holds no input", dir.display());
     files
         .into_iter()
         .map(|p| {
@@ -31,11 +32,27 @@ fn inputs(target: &str) -> Vec<(PathBuf, Vec<u8>)> {
         .collect()
 }
 
+/// How many kept inputs a replay ran, by kind of name: `ok-*` inputs the
+/// parser must accept, `bad-*` inputs it must refuse (with the bad-input
+/// error the check asserts), and the rest (inputs the fuzzers found, which
+/// only have to pass the check).
+#[derive(Debug, PartialEq, Eq)]
+struct Replayed {
+    ok: usize,
+    bad: usize,
+    other: usize,
+}
+
 /// Runs every kept input of `target` through `check`, each well within the
-/// fuzzers' 5 s timeout; returns how many ran.
-fn replay(target: &str, check: fn(&[u8])) -> usize {
-    let kept = inputs(target);
-    for (path, bytes) in &kept {
+/// fuzzers' 5 s timeout, and checks that `accepts` takes the `ok-*` inputs
+/// and refuses the `bad-*` ones; returns how many of each ran.
+fn replay(target: &str, check: fn(&[u8]), accepts: fn(&[u8]) -> bool) -> Replayed {
+    let mut n = Replayed {
+        ok: 0,
+        bad: 0,
+        other: 0,
+    };
+    for (path, bytes) in &inputs(target) {
         let t0 = Instant::now();
         let run = std::panic::catch_unwind(|| check(bytes));
         assert!(run.is_ok(), "{} panicked", path.display());
@@ -45,38 +62,116 @@ fn replay(target: &str, check: fn(&[u8])) -> usize {
             path.display(),
             t0.elapsed()
         );
+        let name = path.file_name().and_then(|f| f.to_str()).unwrap_or("");
+        if name.starts_with("ok-") {
+            assert!(accepts(bytes), "{} is refused", path.display());
+            n.ok += 1;
+        } else if name.starts_with("bad-") {
+            assert!(!accepts(bytes), "{} is accepted", path.display());
+            n.bad += 1;
+        } else {
+            n.other += 1;
+        }
     }
-    kept.len()
+    n
+}
+
+/// No expectation on acceptance (targets whose kept inputs are all found
+/// by the fuzzers).
+fn any(_: &[u8]) -> bool {
+    true
 }
 
 #[test]
 fn movingai_map_inputs() {
-    replay("movingai_map", checks::movingai_map);
+    let accepts = |b: &[u8]| {
+        iaco_qdwa::io::movingai::parse_map(&String::from_utf8_lossy(b), Path::new("k.map")).is_ok()
+    };
+    let n = replay("movingai_map", checks::movingai_map, accepts);
+    assert_eq!(
+        n,
+        Replayed {
+            ok: 3,
+            bad: 5,
+            other: 0
+        }
+    );
 }
 
 #[test]
 fn movingai_scen_inputs() {
-    replay("movingai_scen", checks::movingai_scen);
+    let accepts = |b: &[u8]| {
+        use iaco_qdwa::io::movingai::{check_scen, parse_scen};
+        let file = Path::new("k.scen");
+        parse_scen(&String::from_utf8_lossy(b), file)
+            .and_then(|entries| check_scen(&entries, checks::scen_grid(), file))
+            .is_ok()
+    };
+    let n = replay("movingai_scen", checks::movingai_scen, accepts);
+    assert_eq!(
+        n,
+        Replayed {
+            ok: 2,
+            bad: 6,
+            other: 0
+        }
+    );
 }
 
 #[test]
 fn pgm_inputs() {
-    replay("pgm", checks::pgm);
+    let accepts = |b: &[u8]| iaco_qdwa::io::rosmap::parse_pgm(b, Path::new("k.pgm")).is_ok();
+    let n = replay("pgm", checks::pgm, accepts);
+    assert_eq!(
+        n,
+        Replayed {
+            ok: 3,
+            bad: 6,
+            other: 0
+        }
+    );
 }
 
 #[test]
 fn ros_yaml_inputs() {
-    replay("ros_yaml", checks::ros_yaml);
+    let accepts = |b: &[u8]| {
+        iaco_qdwa::io::rosmap::parse_yaml(&String::from_utf8_lossy(b), Path::new("k.yaml")).is_ok()
+    };
+    let n = replay("ros_yaml", checks::ros_yaml, accepts);
+    assert_eq!(
+        n,
+        Replayed {
+            ok: 3,
+            bad: 6,
+            other: 0
+        }
+    );
 }
 
 #[test]
 fn scenario_toml_inputs() {
-    replay("scenario_toml", checks::scenario_toml);
+    let n = replay("scenario_toml", checks::scenario_toml, any);
+    assert_eq!(
+        n,
+        Replayed {
+            ok: 0,
+            bad: 0,
+            other: 2
+        }
+    );
 }
 
 #[test]
 fn run_json_inputs() {
-    replay("run_json", checks::run_json);
+    let n = replay("run_json", checks::run_json, any);
+    assert_eq!(
+        n,
+        Replayed {
+            ok: 0,
+            bad: 0,
+            other: 1
+        }
+    );
 }
 
 /// Found by `run_json`: a number with more digits than an `f64` holds read
@@ -121,7 +216,16 @@ fn run_json_seeds_parse() {
 
 #[test]
 fn qtable_inputs() {
-    replay("qtable", checks::qtable);
+    let accepts = |b: &[u8]| iaco_qdwa::local::qtable::QTable::from_bytes(b).is_ok();
+    let n = replay("qtable", checks::qtable, accepts);
+    assert_eq!(
+        n,
+        Replayed {
+            ok: 1,
+            bad: 4,
+            other: 0
+        }
+    );
 }
 
 /// The committed seed of the `qtable` target is the table `checks::qtable_seed`
@@ -169,16 +273,31 @@ fn kept_inputs_fit_in_256_mb() {
         out.status,
         String::from_utf8_lossy(&out.stderr)
     );
-    // The child ran the replays (and the hand-made inputs) with no failure.
+    // The child ran every target's replay with no failure (each replay
+    // asserts its own count of inputs).
+    for target in [
+        "movingai_map",
+        "movingai_scen",
+        "pgm",
+        "ros_yaml",
+        "scenario_toml",
+        "run_json",
+        "qtable",
+    ] {
+        assert!(
+            stdout.contains(&format!("test {target}_inputs ... ok")),
+            "{target}: {stdout}"
+        );
+    }
+    // The seven replays and the hand-made inputs, nothing else.
     assert!(
-        stdout.contains("test movingai_map_inputs ... ok"),
+        stdout.contains("test deep_long_and_repeated_inputs ... ok"),
         "{stdout}"
     );
     assert!(
-        stdout.contains("test scenario_toml_inputs ... ok"),
+        stdout.contains("test result: ok. 8 passed; 0 failed"),
         "{stdout}"
     );
-    assert!(stdout.contains(" passed; 0 failed"), "{stdout}");
 }
 
 /// Found by `scenario_toml`: a `map.file` that does not exist was reported

@@ -50,7 +50,7 @@ pub fn movingai_map(data: &[u8]) {
 }
 
 /// The small fixed map (5 x 3) `.scen` entries are checked against.
-fn scen_grid() -> &'static Grid {
+pub fn scen_grid() -> &'static Grid {
     static GRID: OnceLock<Grid> = OnceLock::new();
     GRID.get_or_init(|| Grid::from_rows(&[".....", ".@@..", "....."]).expect("valid rows"))
 }
