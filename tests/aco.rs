@@ -504,6 +504,12 @@ fn measure_quality_on_random_map() {
             m.turns,
             m.ms
         );
+        // Every query of a connected benchmark map is solved; IACO meets
+        // the target.
+        assert_eq!(m.success, 1.0, "{}", planner.name());
+        if planner.name() == "iaco" {
+            assert!(m.ratio <= 1.02, "iaco: {:.4} of the optimum", m.ratio);
+        }
     }
 }
 

@@ -81,13 +81,15 @@ fn four_metres_is_the_smallest_sensing_range_that_passes_every_encounter() {
         failed.iter().any(|n| n == "head-on, 0 m off"),
         "R_s 3 m failures: {failed:?}"
     );
-}
-
-#[test]
-fn the_dense_dynamic_scenarios_use_the_rule() {
+    // The dense dynamic scenarios use the rule: their range is the smallest
+    // whole number of metres measured above (4 m passes, 3 m does not), so
+    // a scenario whose range drifts from it, either way, fails here.
     for name in ["dynamic-state1", "dynamic-state2", "dynamic-unknown-static"] {
         let sc = iaco_qdwa::scenario::load(name).expect("embedded");
-        assert_eq!(sc.spec.sensing.range, 4.0, "{name}");
+        assert_eq!(
+            sc.spec.sensing.range, 4.0,
+            "{name}: R_s is not the smallest range passing every encounter"
+        );
     }
 }
 

@@ -529,49 +529,72 @@ patrol = [7.0, 5.5]
     );
     // Its options belong to `compare`, which needs a scenario; refused
     // before anything is written.
-    for args in [
-        vec!["experiment", "dynamic", "--scenario", "dynamic-state1"],
-        vec!["experiment", "compare"],
-        vec![
-            "experiment",
-            "compare",
+    // Each case names the option it refuses.
+    for (args, option, what) in [
+        (
+            vec!["experiment", "dynamic", "--scenario", "dynamic-state1"],
             "--scenario",
-            "dynamic-state1",
+            "not of `experiment dynamic`",
+        ),
+        (
+            vec!["experiment", "compare"],
+            "--scenario",
+            "needs at least one scenario",
+        ),
+        (
+            vec![
+                "experiment",
+                "compare",
+                "--scenario",
+                "dynamic-state1",
+                "--algorithms",
+                "iaco-foo",
+            ],
             "--algorithms",
-            "iaco-foo",
-        ],
-        vec![
-            "experiment",
-            "compare",
-            "--scenario",
-            "dynamic-state1",
+            "unknown algorithm \"iaco-foo\"",
+        ),
+        (
+            vec![
+                "experiment",
+                "compare",
+                "--scenario",
+                "dynamic-state1",
+                "--phases",
+                "sometimes",
+            ],
             "--phases",
-            "sometimes",
-        ],
-        vec![
-            "experiment",
-            "compare",
-            "--scenario",
-            "dynamic-state1",
+            "unknown phases \"sometimes\"",
+        ),
+        (
+            vec![
+                "experiment",
+                "compare",
+                "--scenario",
+                "dynamic-state1",
+                "--unknown-blocks",
+                "65",
+            ],
             "--unknown-blocks",
-            "65",
-        ],
-        vec!["experiment", "static", "--unknown-blocks", "1"],
-        vec!["experiment", "static", "--replan", "blocked"],
+            "65 is out of range",
+        ),
+        (
+            vec!["experiment", "static", "--unknown-blocks", "1"],
+            "--unknown-blocks",
+            "not of `experiment static`",
+        ),
+        (
+            vec!["experiment", "static", "--replan", "blocked"],
+            "--replan",
+            "not of `experiment static`",
+        ),
     ] {
         let err = refused_str(&args, &d.join("refused"));
+        let named = format!("error: {option}: ");
         assert!(
-            [
-                "--scenario",
-                "--algorithms",
-                "--phases",
-                "--unknown-blocks",
-                "--replan"
-            ]
-            .iter()
-            .any(|f| err.contains(f)),
-            "{err}"
+            err.contains(&named),
+            "{args:?}: expected {named:?} in {err}"
         );
+        assert!(err.contains(what), "{args:?}: expected {what:?} in {err}");
     }
     let _ = std::fs::remove_dir_all(&d);
 }

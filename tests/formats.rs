@@ -2,6 +2,12 @@
 
 mod support;
 
+/// The fuzz targets' checks (`fuzz/fuzz_targets/checks.rs`), run on the
+/// property tests' inputs too.
+#[allow(dead_code)]
+#[path = "../fuzz/fuzz_targets/checks.rs"]
+mod checks;
+
 use std::path::{Path, PathBuf};
 
 use iaco_qdwa::grid::{Cell, Grid, Point};
@@ -911,12 +917,32 @@ mod never_panic {
 
         #[test]
         fn text_parsers(text in pieces(), h in 1usize..5, w in 1usize..5) {
-            let f = Path::new("f");
-            let _ = parse_map(&text, f);
-            let _ = parse_map(&format!("type octile\nheight {h}\nwidth {w}\nmap\n{text}"), f);
-            let _ = parse_scen(&text, f);
-            let _ = parse_scen(&format!("version 1\n0\tm.map\t{w}\t{h}\t{text}"), f);
-            let _ = parse_yaml(&text, f);
+            // The fuzz targets' checks: an accepted map round-trips through
+            // write_map, accepted .scen entries lie on their line's size, an
+            // accepted YAML has valid fields, every error is bad input naming
+            // its file.
+            let map = format!("type octile\nheight {h}\nwidth {w}\nmap\n{text}");
+            let scen = format!("version 1\n0\tm.map\t{w}\t{h}\t{text}");
+            for input in [&text, &map] {
+                checks::movingai_map(input.as_bytes());
+            }
+            for input in [&text, &scen] {
+                checks::movingai_scen(input.as_bytes());
+            }
+            checks::ros_yaml(text.as_bytes());
+            // The header followed by h rows of w cells drawn from the text's
+            // '.' and '@' is a valid map with those cells.
+            let cells: Vec<bool> = text.chars().filter(|c| *c == '.' || *c == '@').map(|c| c == '@').collect();
+            if cells.len() >= w * h {
+                let rows: Vec<String> = cells[..w * h]
+                    .chunks(w)
+                    .map(|r| r.iter().map(|&b| if b { '@' } else { '.' }).collect())
+                    .collect();
+                let text = format!("type octile\nheight {h}\nwidth {w}\nmap\n{}\n", rows.join("\n"));
+                let g = parse_map(&text, Path::new("f")).expect("a well-formed map");
+                prop_assert_eq!((g.width(), g.height()), (w, h));
+                prop_assert_eq!(g.count_blocked(), cells[..w * h].iter().filter(|&&b| b).count());
+            }
         }
 
         #[test]
@@ -927,13 +953,29 @@ mod never_panic {
             h in 0u32..5,
             maxval in prop::sample::select(vec![0u32, 1, 9, 255, 256, 65535, 65536]),
         ) {
-            let f = Path::new("f");
-            let _ = parse_pgm(&bytes, f);
+            // The fuzz target's checks: an accepted image fills width x height
+            // with samples within maxval and makes a grid in every mode; every
+            // error is bad input naming its file.
             let mut p5 = format!("P5\n{w} {h}\n{maxval}\n").into_bytes();
             p5.extend_from_slice(&bytes);
-            let _ = parse_pgm(&p5, f);
             let p2 = format!("P2 {w} {h} {maxval}\n{text}");
-            let _ = parse_pgm(p2.as_bytes(), f);
+            for input in [&bytes[..], &p5, p2.as_bytes()] {
+                checks::pgm(input);
+            }
+            // An 8-bit P5 with exactly w x h samples within maxval reads back
+            // those samples; one sample short is refused.
+            let (w, h) = (w as usize, h as usize);
+            if w * h > 0 && bytes.len() >= w * h && (1..=255).contains(&maxval) {
+                let samples: Vec<u8> = bytes[..w * h].iter().map(|&b| (u32::from(b) % (maxval + 1)) as u8).collect();
+                let mut p5 = format!("P5\n{w} {h}\n{maxval}\n").into_bytes();
+                p5.extend_from_slice(&samples);
+                let pgm = parse_pgm(&p5, Path::new("f")).expect("a well-formed P5");
+                prop_assert_eq!((pgm.width, pgm.height, u32::from(pgm.maxval)), (w, h, maxval));
+                let read: Vec<u16> = samples.iter().map(|&b| u16::from(b)).collect();
+                prop_assert_eq!(&pgm.samples, &read);
+                let e = parse_pgm(&p5[..p5.len() - 1], Path::new("f")).expect_err("one sample short");
+                prop_assert_eq!(e.kind(), ErrorKind::BadInput);
+            }
         }
 
         #[test]
