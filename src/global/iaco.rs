@@ -192,3 +192,78 @@ mod tests {
         );
     }
 }
+
+/// Eq. 3 and Eq. 7-8 inside the planner, not only their formulas: each is
+/// switched off in turn (Eq. 7-8 by the variant's flag, Eq. 3 by a
+/// negligible `rho`) and must change what the colony does in the direction
+/// of Section 2.1.3: the colony settles (a small spread between the
+/// iteration's mean and best walk late in the run) and converges earlier.
+/// Six seeds on random-32-32-20, corner to corner; measured means (spread
+/// over the last 20 iterations, iteration of the last improvement): IACO
+/// 2.3 m at 20.8, without Eq. 7-8 9.3 m at 25.7, without evaporation
+/// 18.5 m at 45.2.
+#[cfg(test)]
+mod behaviour {
+    use super::*;
+    use crate::io::movingai::parse_map;
+    use std::path::Path;
+
+    /// Means over `seeds` runs: (spread late in the run, convergence iteration).
+    fn colony(params: &AcoParams, variant: &Variant, seeds: u64) -> (f64, f64) {
+        let g = parse_map(
+            include_str!("../../tests/data/random-32-32-20.map"),
+            Path::new("random-32-32-20.map"),
+        )
+        .expect("the committed map");
+        let (start, goal) = (Cell::new(1, 1), Cell::new(30, 30));
+        let (mut spread, mut converged) = (0.0, 0.0);
+        for seed in 0..seeds {
+            let p = run_colony(&g, start, goal, seed, params, variant).expect("plans");
+            assert!(p.found);
+            let n = p.best_per_iteration.len();
+            let late: Vec<f64> = (n - 20..n)
+                .filter(|&k| p.mean_per_iteration[k].is_finite())
+                .map(|k| p.mean_per_iteration[k] - p.best_per_iteration[k])
+                .collect();
+            assert!(!late.is_empty(), "no ant arrived late in the run");
+            spread += late.iter().sum::<f64>() / late.len() as f64;
+            converged += p.converged_at.expect("converged") as f64;
+        }
+        (spread / seeds as f64, converged / seeds as f64)
+    }
+
+    #[test]
+    fn adaptive_factors_settle_the_colony_and_speed_convergence() {
+        let p = AcoParams::default();
+        let (spread, converged) = colony(&p, &IACO, 6);
+        let fixed = Variant {
+            adaptive_factors: false,
+            ..IACO
+        };
+        let (spread_fixed, converged_fixed) = colony(&p, &fixed, 6);
+        assert!(
+            spread < 0.5 * spread_fixed,
+            "late spread {spread:.3} with Eq. 7-8, {spread_fixed:.3} without"
+        );
+        assert!(
+            converged < converged_fixed,
+            "converged at {converged:.1} with Eq. 7-8, {converged_fixed:.1} without"
+        );
+    }
+
+    #[test]
+    fn evaporation_settles_the_colony_and_speeds_convergence() {
+        let p = AcoParams::default();
+        let (spread, converged) = colony(&p, &IACO, 6);
+        let none = AcoParams { rho: 1e-9, ..p };
+        let (spread_none, converged_none) = colony(&none, &IACO, 6);
+        assert!(
+            spread < 0.5 * spread_none,
+            "late spread {spread:.3} with evaporation, {spread_none:.3} without"
+        );
+        assert!(
+            converged < converged_none,
+            "converged at {converged:.1} with evaporation, {converged_none:.1} without"
+        );
+    }
+}

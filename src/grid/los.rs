@@ -200,4 +200,88 @@ mod tests {
             }
         }
     }
+
+    /// Both walks against the exact per-cell test on random small grids
+    /// (every pair of cells, both directions), so a wrong bound or sign in
+    /// either walk fails here, next to it, and not only in the property
+    /// tests of `tests/geometry.rs`.
+    #[test]
+    fn both_walks_agree_with_the_exact_cell_test_on_random_grids() {
+        let mut state: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 33) as u32
+        };
+        let (mut free, mut blocked) = (0usize, 0usize);
+        for _ in 0..60 {
+            let (w, h) = (1 + next() % 6, 1 + next() % 6);
+            let mut g = Grid::new(w as usize, h as usize).unwrap();
+            for y in 0..h as i32 {
+                for x in 0..w as i32 {
+                    g.set_blocked(Cell::new(x, y), next() % 4 == 0);
+                }
+            }
+            let n = (w * h) as usize;
+            for i in 0..n {
+                for j in 0..n {
+                    let (a, b) = (g.cell_of(i), g.cell_of(j));
+                    let (pa, pb) = (
+                        (2 * i64::from(a.x) + 1, 2 * i64::from(a.y) + 1),
+                        (2 * i64::from(b.x) + 1, 2 * i64::from(b.y) + 1),
+                    );
+                    let expected = (0..n).all(|k| {
+                        let c = g.cell_of(k);
+                        !(g.is_blocked(c) && segment_meets_cell(pa, pb, 2, c))
+                    });
+                    assert_eq!(line_of_sight(&g, a, b), expected, "{a} -> {b}");
+                    let float = line_of_sight_points(&g, a.centre(), b.centre());
+                    assert_eq!(float, expected, "points {a} -> {b}");
+                    if expected {
+                        free += 1;
+                    } else {
+                        blocked += 1;
+                    }
+                }
+            }
+        }
+        // Both answers occur often.
+        assert!(
+            free > 500 && blocked > 500,
+            "{free} free, {blocked} blocked"
+        );
+    }
+
+    #[test]
+    fn divisions_round_towards_their_side() {
+        assert_eq!(floor_div(7, 2), 3);
+        assert_eq!(floor_div(-7, 2), -4);
+        assert_eq!(floor_div(-8, 2), -4);
+        assert_eq!(ceil_div(7, 2), 4);
+        assert_eq!(ceil_div(-7, 2), -3);
+        assert_eq!(ceil_div(8, 2), 4);
+    }
+
+    #[test]
+    fn off_map_and_blocked_ends_and_non_finite_points_are_blocked() {
+        let g = Grid::from_rows(&["...", ".#.", "..."]).unwrap();
+        assert!(!line_of_sight(&g, Cell::new(0, 0), Cell::new(1, 1)));
+        assert!(!line_of_sight(&g, Cell::new(1, 1), Cell::new(0, 0)));
+        assert!(!line_of_sight(&g, Cell::new(0, 0), Cell::new(-1, 0)));
+        assert!(!line_of_sight(&g, Cell::new(0, 0), Cell::new(0, 3)));
+        // Vertical segments: along a free column, and through the block.
+        assert!(line_of_sight(&g, Cell::new(0, 0), Cell::new(0, 2)));
+        assert!(line_of_sight(&g, Cell::new(0, 2), Cell::new(0, 0)));
+        assert!(!line_of_sight(&g, Cell::new(1, 0), Cell::new(1, 2)));
+        assert!(!line_of_sight(&g, Cell::new(1, 2), Cell::new(1, 0)));
+        assert!(!line_of_sight_points(&g, (0.5, 0.5), (f64::NAN, 0.5)));
+        assert!(!line_of_sight_points(&g, (0.5, 0.5), (0.5, f64::INFINITY)));
+        assert!(
+            !line_of_sight_points(&g, (0.5, 0.5), (-0.5, 0.5)),
+            "off the map"
+        );
+        assert!(line_of_sight_points(&g, (0.5, 0.5), (0.5, 2.5)));
+        assert!(!line_of_sight_points(&g, (1.5, 0.5), (1.5, 2.5)));
+    }
 }

@@ -137,4 +137,88 @@ mod tests {
         );
         assert!((d - 5.0).abs() < 1e-12);
     }
+
+    #[test]
+    fn a_segment_that_meets_a_square_only_in_its_middle_hits() {
+        let g = Grid::from_rows(&[".....", "..#..", ".....", ".....", "....."]).unwrap();
+        // The square spans x [2, 3], y [3, 4]; the segment y = 2.85 passes
+        // 0.15 m below it, its ends 1.5 m and 0.5 m to the side.
+        let (a, b) = (Point::new(0.5, 2.85), Point::new(3.5, 2.85));
+        assert!(!disc_sweep_hits_map(&g, a, a, 0.2));
+        assert!(!disc_sweep_hits_map(&g, b, b, 0.2));
+        assert!(disc_sweep_hits_map(&g, a, b, 0.2));
+        assert!(disc_sweep_hits_map(&g, b, a, 0.2), "either direction");
+        assert!((segment_clearance(&g, a, b, 10.0) - 0.15).abs() < 1e-12);
+        // 0.25 m below the square, a disc of radius 0.25 touches it: no hit.
+        let (a, b) = (Point::new(0.5, 2.75), Point::new(3.5, 2.75));
+        assert!(
+            !disc_sweep_hits_map(&g, a, b, 0.25),
+            "touching is not a hit"
+        );
+        assert!(disc_sweep_hits_map(&g, a, b, 0.2500001));
+    }
+
+    #[test]
+    fn a_segment_that_meets_a_circle_only_in_its_middle_hits() {
+        let rock = Obstacle {
+            position: Point::new(2.0, 1.3),
+            radius: 0.3,
+            motion: Motion::Static,
+        };
+        let (a, b) = (Point::new(0.5, 0.85), Point::new(3.5, 0.85));
+        assert!(!disc_sweep_hits_obstacle(a, a, 0.0, 1.0, 0.2, &rock));
+        assert!(!disc_sweep_hits_obstacle(b, b, 0.0, 1.0, 0.2, &rock));
+        assert!(disc_sweep_hits_obstacle(a, b, 0.0, 1.0, 0.2, &rock));
+        assert!(disc_sweep_hits_obstacle(a, b, 0.0, 0.0, 0.2, &rock));
+        // 0.45 m from the segment: a hit for reach 0.5, not for 0.45.
+        assert!(!disc_sweep_hits_obstacle(a, b, 0.0, 1.0, 0.15, &rock));
+        // A mover that crosses the segment's middle half-way through the
+        // step, 2 m away at both ends of it.
+        let mover = Obstacle {
+            position: Point::new(2.0, 2.85),
+            radius: 0.1,
+            motion: Motion::Patrol {
+                a: Point::new(2.0, 2.85),
+                b: Point::new(2.0, -1.15),
+                speed: 4.0,
+            },
+        };
+        assert!(disc_sweep_hits_obstacle(a, b, 0.0, 1.0, 0.2, &mover));
+        assert!(
+            !disc_sweep_hits_obstacle(a, a, 0.0, 1.0, 0.2, &mover),
+            "standing still"
+        );
+        assert!(
+            !disc_sweep_hits_obstacle(a, b, 0.25, 1.0, 0.2, &mover),
+            "a quarter second later"
+        );
+    }
+
+    #[test]
+    fn closest_approach_is_taken_inside_the_interval() {
+        // Parallel motion, same velocity: constant distance.
+        let d = closest_approach(
+            Point::new(0.0, 0.0),
+            Point::new(1.0, 0.0),
+            Point::new(0.0, 2.0),
+            Point::new(1.0, 2.0),
+        );
+        assert!((d - 2.0).abs() < 1e-12);
+        // The closest point would lie before s = 0: the distance at s = 0.
+        let d = closest_approach(
+            Point::new(1.0, 0.0),
+            Point::new(2.0, 0.0),
+            Point::new(0.0, 1.0),
+            Point::new(0.0, 1.0),
+        );
+        assert!((d - 2f64.sqrt()).abs() < 1e-12, "{d}");
+        // And after s = 1: the distance at s = 1.
+        let d = closest_approach(
+            Point::new(-2.0, 0.0),
+            Point::new(-1.0, 0.0),
+            Point::new(0.0, 1.0),
+            Point::new(0.0, 1.0),
+        );
+        assert!((d - 2f64.sqrt()).abs() < 1e-12, "{d}");
+    }
 }
