@@ -28,7 +28,7 @@
 use rand::RngExt;
 
 use crate::error::Result;
-use crate::global::aco_params::{AcoParams, Heuristic, StuckRule};
+use crate::global::aco_params::{AcoParams, ColonyGraph, Heuristic, StuckRule};
 use crate::global::pheromone::{PheromoneMatrix, edge_index};
 use crate::global::{GlobalPlanner, Plan, check_endpoints, iaco, prune};
 use crate::grid::{Cell, Grid, MOVES8, path_length};
@@ -461,6 +461,12 @@ pub(crate) fn run_colony(
         plan.iterations = Some(0);
         plan.explored = vec![start];
         return Ok(plan);
+    }
+    if params.graph.resolve(grid.width() * grid.height()) == ColonyGraph::Field {
+        // Reachability is the distance field's.
+        return crate::global::aco_field::run_field_colony(
+            grid, start, goal, seed, params, variant,
+        );
     }
     if !crate::global::component(grid, start)[grid.index(goal)] {
         let mut plan = Plan::not_found();

@@ -49,6 +49,40 @@ pub enum AdaptiveDeposit {
     RankConsistent,
 }
 
+/// The graph the ants walk (`graph` of `[aco]`); see
+/// [`aco_field`](crate::global::aco_field) and `docs/performance.md`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ColonyGraph {
+    /// [`ColonyGraph::Cells`] on maps of at most [`AUTO_CELLS_LIMIT`] cells
+    /// (every map of the paper), [`ColonyGraph::Field`] on larger ones.
+    #[default]
+    Auto,
+    /// The paper's reading: every free cell a node, pheromone on every edge,
+    /// Eq. 2 on the straight-line distance to the goal.
+    Cells,
+    /// The same rules with Eq. 2 on the exact geodesic distance to the goal
+    /// (a distance field computed once per plan) and pheromone stored only
+    /// where ants walk.
+    Field,
+}
+
+/// The largest map (in cells, width x height) on which `graph = "auto"`
+/// walks the cell graph: 64 x 64. The paper's maps (20 x 20 to 30 x 30) and
+/// the 32 x 32 benchmark map stay on the paper's reading.
+pub const AUTO_CELLS_LIMIT: usize = 64 * 64;
+
+impl ColonyGraph {
+    /// The graph used on a map of `cells` cells (`Auto` resolved).
+    pub fn resolve(self, cells: usize) -> ColonyGraph {
+        match self {
+            ColonyGraph::Auto if cells <= AUTO_CELLS_LIMIT => ColonyGraph::Cells,
+            ColonyGraph::Auto => ColonyGraph::Field,
+            other => other,
+        }
+    }
+}
+
 /// Parameters of the ant colony planners (the `[aco]` section of a scenario).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -93,6 +127,8 @@ pub struct AcoParams {
     /// and compared by pruned length; the shortest pruned path is returned.
     /// 0 prunes only the final best walk (Algorithm 2 read literally).
     pub prune_candidates: usize,
+    /// The graph the ants walk: `auto` (the default), `cells` or `field`.
+    pub graph: ColonyGraph,
 }
 
 impl Default for AcoParams {
@@ -115,6 +151,7 @@ impl Default for AcoParams {
             elite_weight: 10.0,
             turn_penalty: 0.5,
             prune_candidates: 3,
+            graph: ColonyGraph::Auto,
         }
     }
 }
@@ -239,6 +276,13 @@ mod tests {
         assert_eq!(p.stuck, StuckRule::Die);
         assert_eq!(p.adaptive_deposit, AdaptiveDeposit::Literal);
         assert_eq!(p.ants, 7);
+        assert_eq!(p.graph, ColonyGraph::Auto);
+        let p: AcoParams = toml::from_str("graph = \"field\"").unwrap();
+        assert_eq!(p.graph, ColonyGraph::Field);
+        assert!(toml::from_str::<AcoParams>("graph = \"sparse\"").is_err());
+        assert_eq!(ColonyGraph::Auto.resolve(30 * 30), ColonyGraph::Cells);
+        assert_eq!(ColonyGraph::Auto.resolve(128 * 128), ColonyGraph::Field);
+        assert_eq!(ColonyGraph::Cells.resolve(1 << 20), ColonyGraph::Cells);
         assert!(toml::from_str::<AcoParams>("antz = 3").is_err());
     }
 }

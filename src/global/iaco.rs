@@ -49,7 +49,7 @@ impl Iaco {
 }
 
 /// The IACO variant of the colony engine.
-const IACO: Variant = Variant {
+pub(crate) const IACO: Variant = Variant {
     initial: InitialPheromone::GoalOriented,
     adaptive_factors: true,
     deposit: DepositRule::Adaptive,

@@ -19,6 +19,7 @@ use crate::grid::{Cell, Grid};
 
 pub mod aco;
 pub mod aco_elitist;
+pub mod aco_field;
 pub mod aco_params;
 pub mod iaco;
 pub mod pheromone;
@@ -28,7 +29,7 @@ pub mod pso_params;
 
 pub use aco::Aco;
 pub use aco_elitist::AcoElitist;
-pub use aco_params::AcoParams;
+pub use aco_params::{AcoParams, ColonyGraph};
 pub use iaco::Iaco;
 pub use pso::Pso;
 pub use pso_params::PsoParams;

@@ -40,6 +40,62 @@ pub fn greedy_los_into(grid: &Grid, path: &[Cell], out: &mut Vec<Cell>) {
     }
 }
 
+/// Line-of-sight pruning by galloping search, into a reused buffer (cleared
+/// first): from each kept node, the later nodes `i + 2, i + 4, i + 8, ...` are
+/// tested while in line of sight, then the gap to the first failure is
+/// bisected. Each kept segment is in line of sight (or is a step of the input
+/// path), the result is never longer than the input, and it costs
+/// `O(log m)` line-of-sight tests per kept segment of `m` nodes instead of
+/// [`greedy_los`]'s `O(m)` to `O(n)`; on long walks (the field colony's,
+/// hundreds to thousands of cells) that is the difference between
+/// microseconds and milliseconds. A node between two visible ones that is
+/// not itself visible may end the gallop early, so the result can keep a
+/// node that [`greedy_los`] would drop.
+pub fn forward_los_into(grid: &Grid, path: &[Cell], out: &mut Vec<Cell>) {
+    out.clear();
+    let Some(&first) = path.first() else {
+        return;
+    };
+    let last = path.len() - 1;
+    out.push(first);
+    let mut i = 0;
+    while i < last {
+        // Largest offset known visible, smallest known not visible.
+        let mut good = 1;
+        let mut step = 2;
+        let mut bad = loop {
+            let j = i + step;
+            if j > last {
+                let span = last - i;
+                if good == span || line_of_sight(grid, path[i], path[last]) {
+                    good = span;
+                    break None;
+                }
+                break Some(span);
+            }
+            if line_of_sight(grid, path[i], path[j]) {
+                good = step;
+                step *= 2;
+            } else {
+                break Some(step);
+            }
+        };
+        while let Some(b) = bad {
+            if b - good <= 1 {
+                break;
+            }
+            let mid = good + (b - good) / 2;
+            if line_of_sight(grid, path[i], path[i + mid]) {
+                good = mid;
+            } else {
+                bad = Some(mid);
+            }
+        }
+        i += good;
+        out.push(path[i]);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -74,5 +130,17 @@ mod tests {
         assert!(p.len() >= 3);
         assert!(greedy_los(&g, &[]).is_empty());
         assert_eq!(greedy_los(&g, &[Cell::new(0, 0)]), vec![Cell::new(0, 0)]);
+        let mut out = Vec::new();
+        forward_los_into(&g, &path, &mut out);
+        assert_eq!(out.first(), Some(&Cell::new(0, 4)));
+        assert_eq!(out.last(), Some(&Cell::new(4, 0)));
+        assert!(path_length(&out) < path_length(&path));
+        for w in out.windows(2) {
+            assert!(line_of_sight(&g, w[0], w[1]));
+        }
+        forward_los_into(&g, &[Cell::new(0, 0)], &mut out);
+        assert_eq!(out, vec![Cell::new(0, 0)]);
+        forward_los_into(&g, &[], &mut out);
+        assert!(out.is_empty());
     }
 }
