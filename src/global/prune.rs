@@ -40,6 +40,25 @@ pub fn greedy_los_into(grid: &Grid, path: &[Cell], out: &mut Vec<Cell>) {
     }
 }
 
+/// Longest path (in nodes) that [`los_prune`] prunes with [`greedy_los`];
+/// longer paths are pruned by [`forward_los_into`]. Greedy pruning tests up
+/// to `n^2 / 2` segments on an `n`-node path, each up to `n` cells long: on
+/// the 27,000-cell route of a 512 x 512 maze that is minutes. Every path of
+/// the paper's maps is far shorter, so their results do not change.
+pub const GREEDY_MAX_NODES: usize = 1024;
+
+/// Pruning whose cost stays bounded on long paths: [`greedy_los`] up to
+/// [`GREEDY_MAX_NODES`] nodes, [`forward_los_into`] beyond.
+pub fn los_prune(grid: &Grid, path: &[Cell]) -> Vec<Cell> {
+    if path.len() <= GREEDY_MAX_NODES {
+        greedy_los(grid, path)
+    } else {
+        let mut out = Vec::new();
+        forward_los_into(grid, path, &mut out);
+        out
+    }
+}
+
 /// Line-of-sight pruning by galloping search, into a reused buffer (cleared
 /// first): from each kept node, the later nodes `i + 2, i + 4, i + 8, ...` are
 /// tested while in line of sight, then the gap to the first failure is

@@ -31,7 +31,9 @@
 //!   decoding seen, and the `finalists` best personal bests. In each, a segment
 //!   that is not in line of sight is replaced by an 8-connected shortest path (A*,
 //!   no corner cutting), which always exists because every vertex lies in the
-//!   start's component; each is pruned by greedy line of sight; the shortest wins.
+//!   start's component; each is pruned by greedy line of sight (by galloping
+//!   line of sight beyond [`GREEDY_MAX_NODES`](crate::global::prune::GREEDY_MAX_NODES)
+//!   nodes, [`los_prune`]); the shortest wins.
 //!   So `found` is true exactly when the goal is reachable, which a flood fill
 //!   decides before the swarm starts.
 
@@ -41,7 +43,7 @@ use std::collections::{BinaryHeap, HashMap, VecDeque};
 use rand::RngExt;
 
 use crate::error::Result;
-use crate::global::prune::greedy_los;
+use crate::global::prune::los_prune;
 use crate::global::{GlobalPlanner, Plan, PsoParams, check_endpoints};
 use crate::grid::{Cell, Grid, line_of_sight};
 use crate::rng::{ProjectRng, rng_from_seed};
@@ -555,7 +557,7 @@ impl<'a> Swarm<'a> {
         // shortest feasible decoding seen, and the finalists below, all pruned;
         // the shortest wins.
         let mut path = match self.repaired(&gbest) {
-            Some(path) => greedy_los(self.grid, &path),
+            Some(path) => los_prune(self.grid, &path),
             None => {
                 // Unreachable by construction (every vertex is in the start's
                 // component); kept as a guard so an impossible case is "not found".
@@ -568,7 +570,7 @@ impl<'a> Swarm<'a> {
         if let Some((_, x)) = &best_feasible {
             let mut cand = Vec::new();
             self.decode(x, &mut cand);
-            let cand = greedy_los(self.grid, &cand);
+            let cand = los_prune(self.grid, &cand);
             if crate::grid::path_length(&cand) < crate::grid::path_length(&path) - 1e-12 {
                 path = cand;
             }
@@ -581,7 +583,7 @@ impl<'a> Swarm<'a> {
         for &i in order.iter().take(p.finalists) {
             let x = pbest[i * dims..(i + 1) * dims].to_vec();
             if let Some(cand) = self.repaired(&x) {
-                let cand = greedy_los(self.grid, &cand);
+                let cand = los_prune(self.grid, &cand);
                 if crate::grid::path_length(&cand) < crate::grid::path_length(&path) - 1e-12 {
                     path = cand;
                 }
@@ -641,7 +643,7 @@ mod tests {
         // No corner cutting: up, five along the top row, down.
         let expected = 7.0;
         assert!((crate::grid::path_length(&p) - expected).abs() < 1e-9);
-        let q = greedy_los(&g, &p);
+        let q = crate::global::prune::greedy_los(&g, &p);
         assert!(q.windows(2).all(|w| line_of_sight(&g, w[0], w[1])));
         assert_eq!(q.first(), Some(&Cell::new(0, 1)));
         assert_eq!(q.last(), Some(&Cell::new(5, 1)));

@@ -1,0 +1,121 @@
+//! The ant colonies on the field graph (`[aco] graph = "field"`, the default
+//! `auto` on maps larger than 64 x 64): valid paths checked by brute force,
+//! near the octile optimum on the 128 x 128 maze, determinism, and `auto`
+//! keeping the paper's cell graph on the paper's map sizes.
+
+mod support;
+
+use iaco_qdwa::global::aco_params::{AUTO_CELLS_LIMIT, ColonyGraph};
+use iaco_qdwa::global::{Aco, AcoElitist, AcoParams, GlobalPlanner, Iaco, Plan};
+use iaco_qdwa::grid::{Cell, Grid};
+use iaco_qdwa::io::movingai::{read_map, read_scen};
+use support::{data, segment_free};
+
+fn small(graph: ColonyGraph) -> AcoParams {
+    AcoParams {
+        ants: 10,
+        iterations: 10,
+        graph,
+        ..AcoParams::default()
+    }
+}
+
+fn planners(p: &AcoParams) -> Vec<Box<dyn GlobalPlanner>> {
+    vec![
+        Box::new(Aco::new(p.clone()).unwrap()),
+        Box::new(AcoElitist::new(p.clone()).unwrap()),
+        Box::new(Iaco::new(p.clone()).unwrap()),
+    ]
+}
+
+fn assert_valid(g: &Grid, plan: &Plan, start: Cell, goal: Cell, who: &str) {
+    assert!(plan.found, "{who}: no path {start} -> {goal}");
+    assert_eq!(plan.path.first(), Some(&start), "{who}");
+    assert_eq!(plan.path.last(), Some(&goal), "{who}");
+    for w in plan.path.windows(2) {
+        assert!(segment_free(g, w[0], w[1]), "{who}: {} -> {}", w[0], w[1]);
+    }
+    assert_eq!(plan.iterations, Some(10), "{who}");
+    assert_eq!(plan.best_per_iteration.len(), 10, "{who}");
+}
+
+#[test]
+fn maze_routes_are_valid_and_near_the_octile_optimum() {
+    let g = read_map(&data("maze-128-128-10.map")).unwrap();
+    let scen = read_scen(&data("maze-128-128-10-even-1.scen")).unwrap();
+    assert!(g.width() * g.height() > AUTO_CELLS_LIMIT);
+    // `auto` resolves to the field graph on this map.
+    let p = small(ColonyGraph::Auto);
+    for e in scen.iter().rev().step_by(97).take(4) {
+        for planner in planners(&p) {
+            let plan = planner.plan(&g, e.start, e.goal, 7).unwrap();
+            assert_valid(&g, &plan, e.start, e.goal, planner.name());
+            // Ten colony iterations on ten-cell corridors: within 5 % of the
+            // octile optimum, and IACO's pruned route within it.
+            let bound = if planner.name() == "iaco" { 1.0 } else { 1.05 };
+            assert!(
+                plan.length <= bound * e.optimal + 1e-6,
+                "{} line {}: {} > {bound} x optimum {}",
+                planner.name(),
+                e.line,
+                plan.length,
+                e.optimal
+            );
+        }
+    }
+}
+
+#[test]
+fn field_plans_are_deterministic_and_seeded() {
+    let g = read_map(&data("arena.map")).unwrap();
+    let scen = read_scen(&data("arena.map.scen")).unwrap();
+    let e = scen.last().unwrap();
+    let p = small(ColonyGraph::Field);
+    for planner in planners(&p) {
+        let a = planner.plan(&g, e.start, e.goal, 3).unwrap();
+        let b = planner.plan(&g, e.start, e.goal, 3).unwrap();
+        assert_eq!(a, b, "{}", planner.name());
+        assert_valid(&g, &a, e.start, e.goal, planner.name());
+        assert!(a.length >= e.start.distance(e.goal) - 1e-9);
+        assert!(!a.explored.is_empty());
+    }
+}
+
+#[test]
+fn auto_keeps_the_cell_graph_on_the_papers_sizes() {
+    let g = read_map(&data("random-32-32-20.map")).unwrap();
+    let scen = read_scen(&data("random-32-32-20-random-1.scen")).unwrap();
+    let e = &scen[scen.len() / 2];
+    let auto = Iaco::new(small(ColonyGraph::Auto)).unwrap();
+    let cells = Iaco::new(small(ColonyGraph::Cells)).unwrap();
+    assert_eq!(
+        auto.plan(&g, e.start, e.goal, 5).unwrap(),
+        cells.plan(&g, e.start, e.goal, 5).unwrap()
+    );
+    let field = Iaco::new(small(ColonyGraph::Field))
+        .unwrap()
+        .plan(&g, e.start, e.goal, 5)
+        .unwrap();
+    assert_valid(&g, &field, e.start, e.goal, "iaco field");
+}
+
+#[test]
+fn unreachable_goals_and_bad_endpoints() {
+    let g = Grid::from_rows(&["..#..", "..#..", "..#.."]).unwrap();
+    let p = small(ColonyGraph::Field);
+    for planner in planners(&p) {
+        let plan = planner
+            .plan(&g, Cell::new(0, 0), Cell::new(4, 2), 1)
+            .unwrap();
+        assert!(!plan.found, "{}", planner.name());
+        assert!(plan.path.is_empty());
+        let e = planner
+            .plan(&g, Cell::new(2, 0), Cell::new(4, 2), 1)
+            .unwrap_err();
+        assert_eq!(e.field(), Some("start"), "{e}");
+        let same = planner
+            .plan(&g, Cell::new(1, 1), Cell::new(1, 1), 1)
+            .unwrap();
+        assert_eq!(same.path, vec![Cell::new(1, 1)]);
+    }
+}
