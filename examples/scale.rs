@@ -10,10 +10,11 @@
 //!   goal (W-2, W-2), both kept free; **maze**: a perfect maze of one-cell
 //!   corridors (seeded depth-first carving), start (1, 1), goal (W-2, W-2)
 //!   (W odd: a size `W` is carved as `W - 1` plus a blocked border column).
-//! * Each cell of a table is the median of `--reps` plans (seeds 1..=reps) of
+//! * Each cell of a table is the median of `--reps` plans (seeds 1..=reps; one
+//!   plan when it takes over 10 s) of
 //!   the time inside `GlobalPlanner::plan`, and the length divided by the
-//!   exact any-angle optimum's on the same query (when `any-angle` is among
-//!   the planners). `growth` is the least-squares slope of log time against
+//!   exact any-angle optimum's on the same query (Theta*'s when `any-angle`
+//!   is not among the planners). `growth` is the least-squares slope of log time against
 //!   log cells over the sizes of the row (time ~ cells^k).
 //! * `--movingai DIR` runs every planner on the first `--queries` lines of
 //!   each `*.map.scen` of DIR (default: `../shared/benchmarks/movingai-large`,
@@ -100,6 +101,10 @@ fn maze_map(w: usize, seed: u64) -> Grid {
     }
     g
 }
+
+/// A planner whose plan takes longer than this (ms) is run once per cell of
+/// the table instead of `--reps` times.
+const SLOW_MS: f64 = 10_000.0;
 
 fn timed(p: &dyn GlobalPlanner, g: &Grid, s: Cell, t: Cell, seed: u64) -> (Plan, f64) {
     let t0 = Instant::now();
@@ -239,8 +244,13 @@ fn main() {
         }
         println!("\n### {kind} maps (median of {} plans)\n", args.reps);
         let header: Vec<String> = args.sizes.iter().map(|w| format!("{w}")).collect();
+        let reference = if args.planners.contains(&PlannerKind::AnyAngle) {
+            "any-angle"
+        } else {
+            "theta-star"
+        };
         println!(
-            "| planner | {} | growth k | length / any-angle at {} |",
+            "| planner | {} | growth k | length / {reference} at {} |",
             header.join(" | "),
             args.sizes.last().unwrap()
         );
@@ -266,11 +276,16 @@ fn main() {
                         "  {kind} {w} {pk} seed {seed}: {ms:.1} ms, length {:.3}",
                         plan.length
                     );
+                    if ms > SLOW_MS {
+                        break;
+                    }
                 }
                 times.push(median(&mut ts));
                 lengths.push(median(&mut ls));
             }
-            if pk == PlannerKind::AnyAngle {
+            if pk == PlannerKind::AnyAngle
+                || (pk == PlannerKind::ThetaStar && !args.planners.contains(&PlannerKind::AnyAngle))
+            {
                 optimum.clone_from(&lengths);
             }
             rows.push((pk, times, lengths));

@@ -109,6 +109,8 @@ struct FieldColony<'a> {
     params: &'a AcoParams,
     variant: &'a Variant,
     masks: MoveMasks,
+    /// Index offset of each move of [`MOVES8`].
+    offsets: [isize; 8],
     start: usize,
     goal: usize,
     start_cell: Cell,
@@ -172,10 +174,12 @@ impl<'a> FieldColony<'a> {
         } else {
             budget_f as usize
         };
+        let offsets = std::array::from_fn(|k| masks.offset(k));
         FieldColony {
             params,
             variant,
             masks,
+            offsets,
             start: si,
             goal: gi,
             start_cell: start,
@@ -261,11 +265,19 @@ impl<'a> FieldColony<'a> {
     }
 
     /// The Eq. 1 weights out of cell `i` in iteration `t`.
-    fn weights(&mut self, i: usize, t: u32, alpha: f64, beta: f64) -> usize {
-        let r = self.row(i);
-        if self.rows[r].weight_stamp == t {
-            return r;
+    #[inline]
+    fn weights(&mut self, i: usize, t: u32, alpha: f64, beta: f64) -> [f64; 8] {
+        let r = self.row_of[i];
+        if r != NO_ROW && self.rows[r as usize].weight_stamp == t {
+            return self.rows[r as usize].weight;
         }
+        self.compute_weights(i, t, alpha, beta)
+    }
+
+    /// [`FieldColony::weights`] when they are not cached for iteration `t`.
+    #[inline(never)]
+    fn compute_weights(&mut self, i: usize, t: u32, alpha: f64, beta: f64) -> [f64; 8] {
+        let r = self.row(i);
         self.bring_up_to_date(r, t - 1);
         let di = self.field[i];
         let mut w = [0.0; 8];
@@ -295,7 +307,7 @@ impl<'a> FieldColony<'a> {
         let row = &mut self.rows[r];
         row.weight = w;
         row.weight_stamp = t;
-        r
+        w
     }
 
     /// One ant's walk from start to goal (Eq. 1, tabu list, stuck rule, budget).
@@ -319,7 +331,10 @@ impl<'a> FieldColony<'a> {
                 return;
             }
             steps += 1;
-            let r = self.weights(cur, t, alpha, beta);
+            let weights = self.weights(cur, t, alpha, beta);
+            // Split borrows: the loop below keeps these in registers.
+            let (tabu, offsets, goal) = (&self.tabu[..], &self.offsets, self.goal);
+            let turns = self.variant.turn_penalty;
             let prev_slot = walk.edges.last().map(|&e| (e % 8) as usize);
             let mut cand = [0u8; 8];
             let mut cw = [0.0f64; 8];
@@ -329,21 +344,19 @@ impl<'a> FieldColony<'a> {
             while m != 0 {
                 let s = m.trailing_zeros() as usize;
                 m &= m - 1;
-                let mut w = self.rows[r].weight[s];
+                let mut w = weights[s];
                 if w == 0.0 {
                     continue;
                 }
-                let j = (cur as isize + self.masks.offset(s)) as usize;
-                if self.tabu[j] == ts {
+                let j = (cur as isize + offsets[s]) as usize;
+                if tabu[j] == ts {
                     continue;
                 }
-                if j == self.goal {
+                if j == goal {
                     into_goal = Some(s);
                     break;
                 }
-                if self.variant.turn_penalty
-                    && let Some(p) = prev_slot
-                {
+                if turns && let Some(p) = prev_slot {
                     w *= self.turn_factor[8 * p + s];
                 }
                 cand[n] = s as u8;
