@@ -4,6 +4,7 @@
 //! cargo run --release --example scale -- [--sizes 32,128,256,512,1024,2048]
 //!     [--planners astar,theta-star,any-angle,aco,iaco,pso] [--reps 3]
 //!     [--kinds random,maze] [--movingai DIR] [--queries N] [--memory PLANNER,KIND,SIZE]
+//!     [--graph auto|cells|field] [--no-grid]
 //! ```
 //!
 //! * **random**: `W x W` with 20 % of the cells blocked (seeded), start (1, 1),
@@ -20,6 +21,8 @@
 //!   each `*.map.scen` of DIR (default: `../shared/benchmarks/movingai-large`,
 //!   skipped with a message when absent): worst and median time, worst ratio
 //!   to the any-angle optimum and to the scenario's octile optimum.
+//! * `--graph` sets the colonies' `[aco] graph` (default `auto`); `--no-grid`
+//!   skips the generated maps.
 //! * `--memory PLANNER,KIND,SIZE` plans once and prints the process's peak
 //!   resident set (`VmHWM` of `/proc/self/status`) before and after, so the
 //!   planner's share of the peak can be read off (Linux only).
@@ -28,7 +31,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use iaco_qdwa::global::registry::{PlannerParams, planner};
-use iaco_qdwa::global::{GlobalPlanner, Plan, PlannerKind};
+use iaco_qdwa::global::{ColonyGraph, GlobalPlanner, Plan, PlannerKind};
 use iaco_qdwa::grid::{Cell, Grid};
 use iaco_qdwa::io::movingai::read_scen;
 use iaco_qdwa::io::{MapLoadOptions, load_map};
@@ -156,6 +159,7 @@ struct Args {
     movingai: Option<PathBuf>,
     queries: usize,
     memory: Option<(PlannerKind, String, usize)>,
+    graph: ColonyGraph,
 }
 
 fn parse_args() -> Args {
@@ -170,6 +174,7 @@ fn parse_args() -> Args {
         movingai: None,
         queries: 40,
         memory: None,
+        graph: ColonyGraph::Auto,
     };
     let mut it = std::env::args().skip(1);
     let mut movingai_flag = false;
@@ -200,6 +205,11 @@ fn parse_args() -> Args {
                 ));
             }
             "--no-grid" => a.sizes.clear(),
+            "--graph" => {
+                a.graph = toml::Value::String(val())
+                    .try_into()
+                    .expect("--graph auto, cells or field")
+            }
             other => panic!("unknown flag {other}"),
         }
     }
@@ -220,7 +230,8 @@ fn map_of(kind: &str, w: usize) -> Grid {
 
 fn main() {
     let args = parse_args();
-    let params = PlannerParams::default();
+    let mut params = PlannerParams::default();
+    params.aco.graph = args.graph;
     if let Some((kind, map, w)) = &args.memory {
         let g = map_of(map, *w);
         let before = vm_hwm_kb();

@@ -474,7 +474,7 @@ fn in_range(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
 /// Random parameters anywhere in the ranges `AcoParams::validate` and
 /// `PsoParams::validate` accept (small counts, to stay quick).
 fn any_params() -> impl Strategy<Value = PlannerParams> {
-    use iaco_qdwa::global::aco_params::{AdaptiveDeposit, Heuristic, StuckRule};
+    use iaco_qdwa::global::aco_params::{AdaptiveDeposit, ColonyGraph, Heuristic, StuckRule};
     let aco = (
         (
             1usize..=6,
@@ -498,7 +498,16 @@ fn any_params() -> impl Strategy<Value = PlannerParams> {
             ]),
             in_range(1.0, 8.0),
         ),
-        (in_range(0.0, 1e6), in_range(0.0, 1e6), 0usize..=4),
+        (
+            in_range(0.0, 1e6),
+            in_range(0.0, 1e6),
+            0usize..=4,
+            prop::sample::select(vec![
+                ColonyGraph::Auto,
+                ColonyGraph::Cells,
+                ColonyGraph::Field,
+            ]),
+        ),
     )
         .prop_map(
             |(
@@ -506,7 +515,7 @@ fn any_params() -> impl Strategy<Value = PlannerParams> {
                 (rho, q, tau0, phi),
                 (tau_min, tau_span),
                 (heuristic, stuck, adaptive_deposit, step_budget),
-                (elite_weight, turn_penalty, prune_candidates),
+                (elite_weight, turn_penalty, prune_candidates, graph),
             )| AcoParams {
                 ants,
                 iterations,
@@ -525,6 +534,7 @@ fn any_params() -> impl Strategy<Value = PlannerParams> {
                 elite_weight,
                 turn_penalty,
                 prune_candidates,
+                graph,
             },
         );
     let pso = (

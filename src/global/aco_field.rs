@@ -52,7 +52,8 @@ use crate::rng::{ProjectRng, rng_from_seed};
 /// blocked cells and cells the goal is not reachable from.
 ///
 /// Dijkstra's algorithm from the goal (the moves of [`MoveMasks`] are
-/// symmetric). The heap orders by the distance rounded to 2^-20 cells; a cell
+/// symmetric). The heap orders by the distance rounded down to a power-of-two
+/// fraction of a cell (2^-17 on a 512 x 512 map, 2^-13 at 2048 x 2048); a cell
 /// whose label improves after it was taken is taken again, so the labels are
 /// exact whatever the rounding.
 pub fn goal_distance_field(masks: &MoveMasks, goal: usize) -> Vec<f64> {
@@ -61,9 +62,14 @@ pub fn goal_distance_field(masks: &MoveMasks, goal: usize) -> Vec<f64> {
     if goal >= n || !masks.is_free(goal) {
         return d;
     }
-    // Key: the largest key is the smallest distance (then the largest index).
-    let key = |dist: f64, i: usize| -> u64 { !(((dist * 1_048_576.0) as u64) << 28 | i as u64) };
-    let quant = |dist: f64| -> u64 { (dist * 1_048_576.0) as u64 };
+    // Key: the distance in units of 2^-scale cells above the 28 index bits
+    // (a grid has at most 2^28 cells); the scale is the finest that fits any
+    // distance on this map (at most sqrt 2 per cell) into the other 36 bits.
+    // The largest key is the smallest distance (then the largest index).
+    let most = (n as f64 * std::f64::consts::SQRT_2).max(1.0);
+    let scale = (36.0 - most.log2().ceil()).clamp(0.0, 30.0).exp2();
+    let quant = move |dist: f64| -> u64 { (dist * scale) as u64 };
+    let key = move |dist: f64, i: usize| -> u64 { !((quant(dist) << 28) | i as u64) };
     let mut heap = BinaryHeap::with_capacity(1024);
     d[goal] = 0.0;
     heap.push(key(0.0, goal));
@@ -568,11 +574,7 @@ pub(crate) fn run_field_colony(
         }
 
         // Eq. 3 (lazily) and the deposits of Eq. 4 / Eq. 6.
-        for k in 0..walks.len() {
-            if !walks[k].arrived {
-                continue;
-            }
-            let w = &walks[k];
+        for w in walks.iter().filter(|w| w.arrived) {
             let amount = match variant.deposit {
                 DepositRule::AntCycle => params.q / w.length,
                 DepositRule::Adaptive => iaco::adaptive_deposit(
@@ -584,9 +586,7 @@ pub(crate) fn run_field_colony(
                     params.adaptive_deposit,
                 ),
             };
-            let edges = std::mem::take(&mut walks[k].edges);
-            colony.deposit(&edges, amount, stamp);
-            walks[k].edges = edges;
+            colony.deposit(&w.edges, amount, stamp);
         }
         if variant.elitist
             && let Some(b) = &best
@@ -643,6 +643,16 @@ mod tests {
         assert!(d[m.index(Cell::new(0, 3))].is_infinite());
         // (1, 3): (0,2) -> (1,3) cuts the blocked (0,3): 2 + 1 + 1.
         assert_eq!(d[m.index(Cell::new(1, 3))], 4.0);
+    }
+
+    #[test]
+    fn field_is_exact_on_long_routes() {
+        // A 70,000-cell corridor: distances far beyond 2^16 cells stay exact.
+        let g = Grid::new(70_000, 1).unwrap();
+        let m = MoveMasks::new(&g);
+        let d = goal_distance_field(&m, 0);
+        assert_eq!(d[69_999], 69_999.0);
+        assert!(d.iter().enumerate().all(|(i, &v)| v == i as f64));
     }
 
     #[test]
