@@ -23,6 +23,7 @@ pub mod render;
 pub mod rng;
 pub mod scenario;
 pub mod sim;
+pub mod worlds;
 
 pub use error::{Error, ErrorKind, Result};
 

@@ -3,6 +3,7 @@
 pub mod convert;
 pub mod demo;
 pub mod experiment;
+pub mod generate;
 pub mod navigate;
 pub mod plan;
 pub mod render;

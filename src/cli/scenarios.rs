@@ -1,5 +1,6 @@
 //! `iaco-qdwa scenarios`: list the embedded scenarios, print one's TOML
-//! (`--show NAME`) or check a scenario file (`--check FILE`).
+//! (`--show NAME`), check a scenario file (`--check FILE`) or generate
+//! worlds (`scenarios generate`, [`super::generate`]).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -18,10 +19,23 @@ pub struct ScenariosArgs {
     /// Load and validate a scenario file (or an embedded name) and print a summary.
     #[arg(long, value_name = "FILE")]
     pub check: Option<PathBuf>,
+    /// `generate`: write generated worlds (docs/worlds.md).
+    #[command(subcommand)]
+    pub action: Option<ScenariosCommand>,
+}
+
+/// Subcommands of `iaco-qdwa scenarios`.
+#[derive(Debug, clap::Subcommand)]
+pub enum ScenariosCommand {
+    /// Write N generated worlds of a family as scenario files.
+    Generate(super::generate::GenerateArgs),
 }
 
 /// Runs the command: `Ok(true)` on success; bad input is an error (exit 2).
 pub fn run(args: &ScenariosArgs) -> Result<bool, Error> {
+    if let Some(ScenariosCommand::Generate(g)) = &args.action {
+        return super::generate::run(g);
+    }
     if let Some(name) = &args.show {
         let Some(s) = embedded::get(name) else {
             return Err(Error::bad_input(format!(

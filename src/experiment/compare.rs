@@ -318,6 +318,7 @@ fn candidate_cells(scenario: &Scenario, route: &[Point]) -> Vec<Cell> {
                     path.extend(points.iter().map(|&p| g(p)));
                     path.push(g(o.position));
                 }
+                Motion::Track { points, .. } => path.extend(points.iter().map(|&p| g(p))),
             }
             (path, (o.radius + 2.0 * scenario.spec.robot.radius) / res)
         })

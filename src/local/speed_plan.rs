@@ -227,6 +227,14 @@ fn track_distance(o: &Obstacle, p: Point) -> f64 {
             .zip(points.iter().cycle().skip(1))
             .map(|(a, b)| point_segment_distance(p, *a, *b))
             .fold(f64::INFINITY, f64::min),
+        Motion::Track { points, .. } => match points[..] {
+            [] => p.distance(o.position),
+            [q] => p.distance(q),
+            _ => points
+                .windows(2)
+                .map(|w| point_segment_distance(p, w[0], w[1]))
+                .fold(f64::INFINITY, f64::min),
+        },
     }
 }
 

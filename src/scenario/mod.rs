@@ -44,6 +44,27 @@ mod point2 {
         Option::<Vec<f64>>::deserialize(d)?.map(exact).transpose()
     }
 
+    /// An optional list of keyframes `[t, x, y]`.
+    pub fn option_track<'de, D: Deserializer<'de>>(
+        d: D,
+    ) -> Result<Option<Vec<[f64; 3]>>, D::Error> {
+        match Option::<Vec<Vec<f64>>>::deserialize(d)? {
+            None => Ok(None),
+            Some(list) => list
+                .into_iter()
+                .enumerate()
+                .map(|(i, v)| match v[..] {
+                    [t, x, y] => Ok([t, x, y]),
+                    _ => Err(D::Error::custom(format!(
+                        "keyframe {i}: {}",
+                        D::Error::invalid_length(v.len(), &"three numbers [t, x, y]")
+                    ))),
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .map(Some),
+        }
+    }
+
     /// An optional list of `[x, y]`.
     pub fn option_list<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec<[f64; 2]>>, D::Error> {
         match Option::<Vec<Vec<f64>>>::deserialize(d)? {
@@ -206,6 +227,15 @@ pub struct ObstacleSpec {
         deserialize_with = "point2::option_list"
     )]
     pub waypoints: Option<Vec<[f64; 2]>>,
+    /// Or moves through timed keyframes `[t, x, y]` after `position` at
+    /// t = 0 (times in seconds, positive and strictly increasing), straight
+    /// between two, standing at the last after it; `speed` is unused.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "point2::option_track"
+    )]
+    pub track: Option<Vec<[f64; 3]>>,
     /// Speed along the patrol or loop, m/s (default 0.5).
     #[serde(default = "half")]
     pub speed: f64,
@@ -718,6 +748,20 @@ fn check_spec(spec: &ScenarioFile, truth: &Grid) -> Result<Vec<Obstacle>> {
             ));
         }
         check_non_negative(&field("speed"), o.speed)?;
+        if let Some(track) = &o.track {
+            if o.patrol.is_some() || o.waypoints.is_some() {
+                return Err(Error::bad_input(
+                    "give one of `patrol`, `waypoints` or `track`, not several",
+                )
+                .with_field(field("track")));
+            }
+            obstacles.push(Obstacle {
+                position,
+                radius: o.radius,
+                motion: track_motion(position, track).map_err(|e| e.with_field(field("track")))?,
+            });
+            continue;
+        }
         let motion = match (&o.patrol, &o.waypoints) {
             (Some(_), Some(_)) => {
                 return Err(Error::bad_input("give `patrol` or `waypoints`, not both")
@@ -766,6 +810,29 @@ fn check_spec(spec: &ScenarioFile, truth: &Grid) -> Result<Vec<Obstacle>> {
         });
     }
     Ok(obstacles)
+}
+
+/// The motion of a `track = [[t, x, y], ...]` obstacle starting at `position`.
+fn track_motion(position: Point, track: &[[f64; 3]]) -> Result<Motion> {
+    if track.is_empty() {
+        return Err(Error::bad_input(
+            "the track is empty, expected at least one keyframe [t, x, y]",
+        ));
+    }
+    let (mut points, mut times) = (vec![position], vec![0.0]);
+    for (k, &[t, x, y]) in track.iter().enumerate() {
+        let last = times[times.len() - 1];
+        if !(t.is_finite() && t > last && t <= MAX_COORDINATE) {
+            return Err(Error::bad_input(format!(
+                "keyframe {k}: time {} s, expected a finite time after the previous keyframe's {} s",
+                number(t),
+                number(last)
+            )));
+        }
+        points.push(finite_point("track", [x, y])?);
+        times.push(t);
+    }
+    Ok(Motion::Track { points, times })
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@
 
 pub use crate::grid::clearance::segment_clearance;
 use crate::grid::{Grid, Point};
-use crate::sim::{Motion, Obstacle};
+use crate::sim::Obstacle;
 
 /// True when a disc of radius `radius` whose centre sweeps the segment `a b`
 /// overlaps a blocked square or leaves the map: some point of the sweep is
@@ -50,10 +50,7 @@ pub fn disc_sweep_hits_obstacle(
         let c = obstacle.position_at(t0);
         return closest_approach(a, b, c, c) < reach;
     }
-    let speed = match &obstacle.motion {
-        Motion::Patrol { speed, .. } | Motion::Loop { speed, .. } => *speed,
-        Motion::Static => 0.0,
-    };
+    let speed = obstacle.max_speed();
     let n = ((speed * dt / 0.005).ceil() as usize).clamp(1, 64);
     let lerp = |s: f64| Point::new(a.x + (b.x - a.x) * s, a.y + (b.y - a.y) * s);
     (0..n).any(|j| {
@@ -67,6 +64,7 @@ pub fn disc_sweep_hits_obstacle(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::Motion;
 
     #[test]
     fn an_obstacle_turning_back_inside_a_step_is_met() {

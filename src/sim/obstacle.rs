@@ -26,6 +26,17 @@ pub enum Motion {
         /// Speed along the loop, m/s.
         speed: f64,
     },
+    /// Through timed keyframes: at `times[k]` seconds at `points[k]`,
+    /// straight and at constant speed between two keyframes, standing at
+    /// the last one after it. `times[0]` is 0 and the times increase
+    /// strictly. Random waypoints, stop-and-go (a keyframe repeated) and
+    /// reversing at random are written this way.
+    Track {
+        /// The keyframes' positions; `points[0]` is the position at t = 0.
+        points: Vec<Point>,
+        /// The keyframes' times, seconds.
+        times: Vec<f64>,
+    },
 }
 
 /// A circular obstacle unknown to the robot's map.
@@ -54,6 +65,35 @@ impl Obstacle {
         match &self.motion {
             Motion::Static => true,
             Motion::Patrol { speed, .. } | Motion::Loop { speed, .. } => *speed == 0.0,
+            Motion::Track { .. } => self.max_speed() == 0.0,
+        }
+    }
+
+    /// The fastest the obstacle ever moves, m/s.
+    pub fn max_speed(&self) -> f64 {
+        match &self.motion {
+            Motion::Static => 0.0,
+            Motion::Patrol { speed, .. } | Motion::Loop { speed, .. } => *speed,
+            Motion::Track { points, times } => points
+                .windows(2)
+                .zip(times.windows(2))
+                .map(|(p, t)| p[0].distance(p[1]) / (t[1] - t[0]))
+                .fold(0.0, f64::max),
+        }
+    }
+
+    /// The polyline the obstacle's centre sweeps: every position it ever
+    /// takes lies on it (one point for a static obstacle; a loop is closed).
+    pub fn sweep(&self) -> Vec<Point> {
+        match &self.motion {
+            Motion::Static => vec![self.position],
+            Motion::Patrol { a, b, .. } => vec![*a, *b],
+            Motion::Loop { points, .. } => {
+                let mut out = points.clone();
+                out.extend(points.first().copied());
+                out
+            }
+            Motion::Track { points, .. } => points.clone(),
         }
     }
 
@@ -92,6 +132,16 @@ impl Obstacle {
                     s -= l;
                 }
                 points[0]
+            }
+            Motion::Track { points, times } => {
+                let Some(k) = times.iter().rposition(|&tk| tk <= t) else {
+                    return points.first().copied().unwrap_or(self.position);
+                };
+                if k + 1 >= points.len() {
+                    return points[k];
+                }
+                let span = times[k + 1] - times[k];
+                lerp(points[k], points[k + 1], (t - times[k]) / span)
             }
         }
     }
@@ -149,5 +199,30 @@ mod tests {
         assert!(o.position_at(3.0).distance(Point::new(2.0, 1.0)) < 1e-12);
         let perimeter = 4.0 + 8f64.sqrt();
         assert!(o.position_at(perimeter).distance(Point::new(0.0, 0.0)) < 1e-9);
+    }
+
+    #[test]
+    fn a_track_passes_its_keyframes_and_stands_after_the_last() {
+        let o = Obstacle {
+            position: Point::new(0.0, 0.0),
+            radius: 0.2,
+            motion: Motion::Track {
+                points: vec![
+                    Point::new(0.0, 0.0),
+                    Point::new(2.0, 0.0),
+                    Point::new(2.0, 0.0),
+                    Point::new(0.0, 0.0),
+                ],
+                times: vec![0.0, 2.0, 5.0, 6.0],
+            },
+        };
+        assert!(o.position_at(1.0).distance(Point::new(1.0, 0.0)) < 1e-12);
+        // Stopped from 2 s to 5 s, then back twice as fast.
+        assert!(o.position_at(4.0).distance(Point::new(2.0, 0.0)) < 1e-12);
+        assert!(o.position_at(5.5).distance(Point::new(1.0, 0.0)) < 1e-12);
+        assert!(o.position_at(60.0).distance(Point::new(0.0, 0.0)) < 1e-12);
+        assert_eq!(o.max_speed(), 2.0);
+        assert!(!o.is_static());
+        assert_eq!(o.sweep().len(), 4);
     }
 }
