@@ -15,7 +15,7 @@ use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
 /// Arguments of `experiment`.
 #[derive(Debug, Args)]
 pub struct ExperimentArgs {
-    /// The protocol: static, local, dynamic, ablation, paper (all of them), or beyond the paper dynamic-phases (random mover phases), sensing (the sensing range swept) or compare (your scenarios and combinations, with --scenario).
+    /// The protocol: static, local, dynamic, ablation, paper (all of them), or beyond the paper dynamic-phases (random mover phases), sensing (the sensing range swept), compare (your scenarios and combinations, with --scenario), benchmark (a suite of generated worlds) or merge (shards of a benchmark).
     pub name: String,
     /// Runs per algorithm and scenario (default: the paper's count).
     #[arg(long)]
@@ -65,6 +65,22 @@ pub struct ExperimentArgs {
     /// run at random on the route, the same for every combination (default 0).
     #[arg(long, value_name = "K")]
     pub unknown_blocks: Option<usize>,
+    /// `benchmark` only: the suite of generated worlds (default v1; docs/worlds.md).
+    #[arg(long)]
+    pub suite: Option<String>,
+    /// `benchmark` only: only the worlds of this family.
+    #[arg(long)]
+    pub family: Option<String>,
+    /// `benchmark` only: only the first N worlds of each family.
+    #[arg(long, value_name = "N")]
+    pub limit: Option<usize>,
+    /// `benchmark` only: run the K-th of N disjoint slices of the worlds
+    /// (`experiment merge` combines the N outputs).
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// `merge` only: the output directories of the shards.
+    #[arg(value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
 }
 
 /// The `compare` options of `args`, parsed; an error when another protocol
@@ -132,6 +148,10 @@ impl Progress for Bar {
 
 /// Runs the command.
 pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
+    if matches!(args.name.as_str(), "benchmark" | "merge") {
+        return super::benchmark::run(args);
+    }
+    super::benchmark::reject_options(&args)?;
     let Some(protocol) = experiment::protocol(&args.name) else {
         return Err(Error::bad_input(format!(
             "unknown experiment {:?}, expected one of {}",

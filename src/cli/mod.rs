@@ -1,5 +1,6 @@
 //! Handlers of the subcommands, one file each.
 
+pub mod benchmark;
 pub mod convert;
 pub mod demo;
 pub mod experiment;

@@ -572,7 +572,7 @@ fn pairs_of(scenario: &Scenario, blocks: &[Block], combos: &[Combo]) -> Vec<Pair
 }
 
 /// The markdown table of paired comparisons.
-fn paired_markdown(pairs: &[Paired]) -> String {
+pub fn paired_markdown(pairs: &[Paired]) -> String {
     if pairs.is_empty() {
         return String::new();
     }

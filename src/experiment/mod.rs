@@ -7,6 +7,7 @@
 //! measured times differ).
 
 pub mod ablation;
+pub mod benchmark;
 pub mod compare;
 pub mod dynamic;
 pub mod local_planning;

@@ -155,6 +155,35 @@ impl Lattice {
         )
     }
 
+    /// Static ticks from every node to the goal disc (Dijkstra from the
+    /// goal nodes; the moves are symmetric), `u32::MAX` where none.
+    fn cost_to_goal(&self) -> Vec<u32> {
+        let mut dist = vec![u32::MAX; self.free.len()];
+        let mut heap = BinaryHeap::new();
+        for n in 0..self.free.len() {
+            if self.goal[n] && self.free[n] {
+                dist[n] = 0;
+                heap.push(Reverse((0u32, n)));
+            }
+        }
+        while let Some(Reverse((d, n))) = heap.pop() {
+            if d > dist[n] {
+                continue;
+            }
+            for (k, &(_, _, ticks)) in MOVES.iter().enumerate() {
+                if self.edges[n] & (1 << k) == 0 {
+                    continue;
+                }
+                let m = self.step(n, k);
+                if d + ticks < dist[m] {
+                    dist[m] = d + ticks;
+                    heap.push(Reverse((d + ticks, m)));
+                }
+            }
+        }
+        dist
+    }
+
     fn step(&self, n: usize, k: usize) -> usize {
         let (dx, dy, _) = MOVES[k];
         let i = (n % self.nx) as i64 + i64::from(dx);
@@ -279,14 +308,13 @@ pub fn oracle_time(sc: &Scenario) -> Result<(Option<f64>, u64)> {
     if taken.get(0, lat.start) {
         return Ok((None, 0));
     }
-    // The least ticks from a node to the goal disc at the top speed (a
-    // diagonal move's), rounded down: an admissible heuristic.
-    let goal = sc.goal();
-    let fastest = std::f64::consts::SQRT_2 * lat.h / f64::from(DIAGONAL);
-    let tol = sc.spec.goal.tolerance;
-    let heuristic: Vec<u32> = (0..nodes)
-        .map(|n| ((lat.point(n).distance(goal) - tol).max(0.0) / fastest).floor() as u32)
-        .collect();
+    // The static lattice distance to the goal disc in ticks: movers only
+    // add to it, so it is an admissible heuristic (and unreachable nodes
+    // are never entered).
+    let heuristic = lat.cost_to_goal();
+    if heuristic[lat.start] == u32::MAX {
+        return Ok((None, 0));
+    }
     let mut seen = Bits::new(last + 1, nodes);
     let mut heap = BinaryHeap::new();
     heap.push(Reverse((heuristic[lat.start], 0u32, lat.start)));
@@ -314,7 +342,10 @@ pub fn oracle_time(sc: &Scenario) -> Result<(Option<f64>, u64)> {
                 None => n,
             };
             let arrive = gt + ticks as usize;
-            if arrive > last || arrive + heuristic[m] as usize > last || seen.get(arrive, m) {
+            if heuristic[m] == u32::MAX
+                || arrive + heuristic[m] as usize > last
+                || seen.get(arrive, m)
+            {
                 continue;
             }
             let half = ticks as usize / 2;
