@@ -65,10 +65,18 @@ fn shards_merged_give_the_unsharded_result() {
     ok(&benchmark(&whole, &["--jobs", "2"]));
     let shards: Vec<PathBuf> = (1..=2).map(|k| temp(&format!("shard{k}"))).collect();
     for (k, dir) in shards.iter().enumerate() {
-        ok(&benchmark(dir, &["--shard", &format!("{}/2", k + 1), "--jobs", "1"]));
+        ok(&benchmark(
+            dir,
+            &["--shard", &format!("{}/2", k + 1), "--jobs", "1"],
+        ));
     }
     // Shard 1 holds worlds 0 and 2, shard 2 world 1.
-    let worlds = |d: &Path| results(d)["series"]["benchmark/worlds"].as_array().unwrap().len();
+    let worlds = |d: &Path| {
+        results(d)["series"]["benchmark/worlds"]
+            .as_array()
+            .unwrap()
+            .len()
+    };
     assert_eq!((worlds(&shards[0]), worlds(&shards[1])), (2, 1));
     let merged = temp("merged");
     let o = bin()
@@ -79,13 +87,26 @@ fn shards_merged_give_the_unsharded_result() {
         .output()
         .unwrap();
     ok(&o);
-    let (a, b) = (without_timings(results(&whole)), without_timings(results(&merged)));
+    let (a, b) = (
+        without_timings(results(&whole)),
+        without_timings(results(&merged)),
+    );
     assert_eq!(a, b);
     // Something was measured: three worlds, labelled and run.
     let eps = a["series"]["benchmark/episodes"].as_array().unwrap();
     assert_eq!(eps.len(), 3);
-    assert!(a["series"]["benchmark/worlds"][0]["labels"]["oracle_s"].as_f64().unwrap() > 1.0);
-    for f in ["report.md", "results.csv", "scatter-time-vs-oracle.svg", "bars/benchmark-movingai-success_pct.svg"] {
+    assert!(
+        a["series"]["benchmark/worlds"][0]["labels"]["oracle_s"]
+            .as_f64()
+            .unwrap()
+            > 1.0
+    );
+    for f in [
+        "report.md",
+        "results.csv",
+        "scatter-time-vs-oracle.svg",
+        "bars/benchmark-movingai-success_pct.svg",
+    ] {
         assert!(merged.join(f).is_file(), "{f}");
     }
 
@@ -94,7 +115,11 @@ fn shards_merged_give_the_unsharded_result() {
     std::fs::create_dir_all(&other).unwrap();
     let mut r = results(&shards[1]);
     r["series"]["benchmark/spec"]["seed"] = serde_json::json!(6);
-    std::fs::write(other.join("results.json"), serde_json::to_string(&r).unwrap()).unwrap();
+    std::fs::write(
+        other.join("results.json"),
+        serde_json::to_string(&r).unwrap(),
+    )
+    .unwrap();
     for (dirs, want) in [
         (vec![&shards[0], &other], "seed 5 against 6"),
         (vec![&shards[0], &shards[0]], "given twice"),

@@ -462,6 +462,7 @@ fn every_parameter_is_documented_and_has_cases() {
         radius: 0.5,
         patrol: Some([2.0, 2.0]),
         waypoints: None,
+        track: None,
         speed: 0.5,
     };
     let sections: Vec<(&str, toml::Value)> = vec![

@@ -160,9 +160,9 @@ impl Lattice {
     fn cost_to_goal(&self) -> Vec<u32> {
         let mut dist = vec![u32::MAX; self.free.len()];
         let mut heap = BinaryHeap::new();
-        for n in 0..self.free.len() {
+        for (n, d) in dist.iter_mut().enumerate() {
             if self.goal[n] && self.free[n] {
-                dist[n] = 0;
+                *d = 0;
                 heap.push(Reverse((0u32, n)));
             }
         }
