@@ -154,7 +154,7 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
     super::benchmark::reject_options(&args)?;
     let Some(protocol) = experiment::protocol(&args.name) else {
         return Err(Error::bad_input(format!(
-            "unknown experiment {:?}, expected one of {}",
+            "unknown experiment {:?}, expected one of {}, benchmark, merge",
             args.name,
             experiment::protocol_names().join(", ")
         ))
