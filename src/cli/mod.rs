@@ -1,8 +1,10 @@
 //! Handlers of the subcommands, one file each.
 
+pub mod benchmark;
 pub mod convert;
 pub mod demo;
 pub mod experiment;
+pub mod generate;
 pub mod navigate;
 pub mod plan;
 pub mod render;

@@ -318,6 +318,7 @@ fn candidate_cells(scenario: &Scenario, route: &[Point]) -> Vec<Cell> {
                     path.extend(points.iter().map(|&p| g(p)));
                     path.push(g(o.position));
                 }
+                Motion::Track { points, .. } => path.extend(points.iter().map(|&p| g(p))),
             }
             (path, (o.radius + 2.0 * scenario.spec.robot.radius) / res)
         })
@@ -571,7 +572,7 @@ fn pairs_of(scenario: &Scenario, blocks: &[Block], combos: &[Combo]) -> Vec<Pair
 }
 
 /// The markdown table of paired comparisons.
-fn paired_markdown(pairs: &[Paired]) -> String {
+pub fn paired_markdown(pairs: &[Paired]) -> String {
     if pairs.is_empty() {
         return String::new();
     }
