@@ -11,6 +11,7 @@
 //! [`io`] (file formats), [`global`] (global planners), and so on. The
 //! coordinate conventions are documented on [`grid`].
 
+pub mod api;
 pub mod combos;
 pub mod error;
 pub mod experiment;
