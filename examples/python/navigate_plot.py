@@ -46,5 +46,5 @@ ax_v.set_xlabel("t (s)")
 ax_v.legend(fontsize=8)
 out = sys.argv[1] if len(sys.argv) > 1 else "navigate.png"
 fig.tight_layout()
-fig.savefig(out, dpi=120)
+fig.savefig(out, dpi=120, bbox_inches="tight")
 print("wrote", out)

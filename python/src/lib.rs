@@ -65,6 +65,52 @@ where
         })
 }
 
+/// `repr(v)`, for messages.
+fn repr(v: &Bound<'_, PyAny>) -> String {
+    v.repr().map(|r| r.to_string()).unwrap_or_default()
+}
+
+/// Argument `name` as a `T`; else `ValueError` naming it and what is expected
+/// (not pyo3's `TypeError`/`OverflowError`: every bad argument is bad input).
+fn arg<'py, T: pyo3::conversion::FromPyObjectOwned<'py>>(
+    name: &str,
+    v: &Bound<'py, PyAny>,
+    expected: &str,
+) -> PyResult<T> {
+    v.extract::<T>()
+        .map_err(|_| PyValueError::new_err(format!("{name}: expected {expected}, got {}", repr(v))))
+}
+
+/// Extractors of the arguments, for `#[pyo3(from_py_with = ...)]`.
+macro_rules! args {
+    ($($fn:ident: $ty:ty, $name:literal, $expected:literal;)*) => {$(
+        fn $fn<'py>(v: &Bound<'py, PyAny>) -> PyResult<$ty> {
+            arg::<$ty>($name, v, $expected)
+        }
+    )*};
+}
+
+args! {
+    seed_arg: u64, "seed", "an integer in [0, 2^64)";
+    planner_arg: String, "planner", "a planner name (str)";
+    global_arg: String, "global_planner", "a planner name or \"straight\" (str)";
+    local_arg: String, "local_planner", "\"dwa\" or \"qdwa\"";
+    avoid_arg: String, "avoid", "\"local\" or \"yield\"";
+    replan_arg: String, "replan", "\"never\" or \"blocked\"";
+    episodes_arg: usize, "train_episodes", "a non-negative integer";
+    repeats_arg: usize, "repeats", "a non-negative integer";
+    qtable_arg: Option<PathBuf>, "qtable", "a path (str or os.PathLike) or None";
+    path_arg: PathBuf, "path", "a path (str or os.PathLike)";
+    base_arg: Option<PathBuf>, "base_dir", "a path (str or os.PathLike) or None";
+    text_arg: String, "text", "scenario TOML text (str)";
+    name_arg: String, "name", "a name (str)";
+    runs_arg: Option<usize>, "runs", "a positive integer or None";
+    jobs_arg: Option<usize>, "jobs", "a positive integer or None";
+    resolution_arg: f64, "resolution", "a number, metres per cell";
+    grid_arg: Py<Grid>, "grid", "an iaco_qdwa.Grid";
+    scenario_arg: Py<Scenario>, "scenario", "an iaco_qdwa.Scenario";
+}
+
 /// A Python value as a TOML value, as a scenario file would give it: bool,
 /// int, float, str, or a list or tuple of those.
 fn toml_value(field: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
@@ -172,7 +218,7 @@ fn pairs_f64<'py>(
     rows: impl ExactSizeIterator<Item = [f64; 2]>,
 ) -> Bound<'py, PyArray2<f64>> {
     let n = rows.len();
-    let flat: Vec<f64> = rows.flat_map(|r| r).collect();
+    let flat: Vec<f64> = rows.flatten().collect();
     Array2::from_shape_vec((n, 2), flat)
         .unwrap_or_else(|_| Array2::zeros((0, 2)))
         .into_pyarray(py)
@@ -184,7 +230,7 @@ fn cells_i64<'py>(
     cells: impl ExactSizeIterator<Item = [i64; 2]>,
 ) -> Bound<'py, PyArray2<i64>> {
     let n = cells.len();
-    let flat: Vec<i64> = cells.flat_map(|r| r).collect();
+    let flat: Vec<i64> = cells.flatten().collect();
     Array2::from_shape_vec((n, 2), flat)
         .unwrap_or_else(|_| Array2::zeros((0, 2)))
         .into_pyarray(py)
@@ -230,7 +276,7 @@ impl Grid {
     fn from_array(
         py: Python<'_>,
         occupied: &Bound<'_, PyAny>,
-        resolution: f64,
+        #[pyo3(from_py_with = resolution_arg)] resolution: f64,
         origin: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Grid> {
         let array = py.import("numpy")?.call_method1("asarray", (occupied,))?;
@@ -254,7 +300,7 @@ impl Grid {
 
     /// Reads a map: a MovingAI `.map`, or a ROS map_server `.yaml` with its image.
     #[staticmethod]
-    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Grid> {
+    fn load(py: Python<'_>, #[pyo3(from_py_with = path_arg)] path: PathBuf) -> PyResult<Grid> {
         let p = path.clone();
         let grid = run_detached(py, move || load_map(&p, &MapLoadOptions::default()))?
             .map_err(|e| path_err(&path, e))?;
@@ -442,16 +488,23 @@ impl PlanResult {
     }
 }
 
-/// `plan(grid, start, goal, planner="iaco", seed=0, **params)`.
+/// One query of `iaco-qdwa plan`: the planner `planner` (aco, iaco,
+/// aco-elitist, pso, astar, theta-star, any-angle) from cell `start` to cell
+/// `goal` (column, row from the top) on `grid`, seeded by `seed`. `params` are
+/// keys of the `[aco]` section (aco, iaco, aco-elitist) or of `[pso]` (pso),
+/// for example `ants=20, iterations=50`. Returns a `PlanResult`; a goal that
+/// cannot be reached is `found == False`, bad input a `ValueError` with the
+/// command line's message.
 #[pyfunction]
-#[pyo3(signature = (grid, start, goal, planner = "iaco", seed = 0, **params))]
+#[pyo3(text_signature = "(grid, start, goal, planner='iaco', seed=0, **params)")]
+#[pyo3(signature = (grid, start, goal, planner = "iaco".to_string(), seed = 0, **params))]
 fn plan(
     py: Python<'_>,
-    grid: &Bound<'_, Grid>,
+    #[pyo3(from_py_with = grid_arg)] grid: Py<Grid>,
     start: &Bound<'_, PyAny>,
     goal: &Bound<'_, PyAny>,
-    planner: &str,
-    seed: u64,
+    #[pyo3(from_py_with = planner_arg)] planner: String,
+    #[pyo3(from_py_with = seed_arg)] seed: u64,
     params: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PlanResult> {
     let start = cell_arg("start", start)?;
@@ -466,7 +519,6 @@ fn plan(
     }
     let g = grid.get();
     let rs = &g.grid;
-    let planner = planner.to_string();
     let out = run_detached(py, move || {
         api::plan(rs, &planner, &settings, start, goal, seed)
     })?
@@ -493,20 +545,20 @@ fn plan(
 /// The Rust side of the overhead measurement (docs/python.md): `repeats`
 /// calls of the library's `api::plan`, each timed in Rust, seconds.
 #[pyfunction]
-#[pyo3(signature = (grid, start, goal, planner = "iaco", seed = 0, repeats = 100))]
+#[pyo3(signature = (grid, start, goal, planner = "iaco".to_string(), seed = 0, repeats = 100))]
+#[pyo3(text_signature = "(grid, start, goal, planner='iaco', seed=0, repeats=100)")]
 fn _time_plan(
     py: Python<'_>,
-    grid: &Bound<'_, Grid>,
+    #[pyo3(from_py_with = grid_arg)] grid: Py<Grid>,
     start: &Bound<'_, PyAny>,
     goal: &Bound<'_, PyAny>,
-    planner: &str,
-    seed: u64,
-    repeats: usize,
+    #[pyo3(from_py_with = planner_arg)] planner: String,
+    #[pyo3(from_py_with = seed_arg)] seed: u64,
+    #[pyo3(from_py_with = repeats_arg)] repeats: usize,
 ) -> PyResult<Vec<f64>> {
     let start = cell_arg("start", start)?;
     let goal = cell_arg("goal", goal)?;
     let rs = &grid.get().grid;
-    let planner = planner.to_string();
     run_detached(py, move || {
         let mut times = Vec::with_capacity(repeats);
         for _ in 0..repeats {
@@ -533,7 +585,7 @@ impl Scenario {
     /// As the command line's `navigate SCENARIO`, a name of an embedded
     /// scenario that is not a file loads that scenario.
     #[staticmethod]
-    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Scenario> {
+    fn load(py: Python<'_>, #[pyo3(from_py_with = path_arg)] path: PathBuf) -> PyResult<Scenario> {
         let p = path.clone();
         let sc = run_detached(py, move || scenario::load(&p))?.map_err(|e| path_err(&path, e))?;
         Ok(Scenario { sc })
@@ -543,14 +595,14 @@ impl Scenario {
     /// relative `map.file` is found under `base_dir` (default: the current
     /// directory). Messages name the source `<string>`.
     #[staticmethod]
-    #[pyo3(signature = (text, name = "scenario", base_dir = None))]
+    #[pyo3(signature = (text, name = "scenario".to_string(), base_dir = None))]
+    #[pyo3(text_signature = "(text, name='scenario', base_dir=None)")]
     fn from_toml(
         py: Python<'_>,
-        text: String,
-        name: &str,
-        base_dir: Option<PathBuf>,
+        #[pyo3(from_py_with = text_arg)] text: String,
+        #[pyo3(from_py_with = name_arg)] name: String,
+        #[pyo3(from_py_with = base_arg)] base_dir: Option<PathBuf>,
     ) -> PyResult<Scenario> {
-        let name = name.to_string();
         let base = base_dir.unwrap_or_else(|| PathBuf::from("."));
         let sc = run_detached(py, move || {
             scenario::parse_scenario(&text, Path::new("<string>"), &base, &name)
@@ -561,14 +613,14 @@ impl Scenario {
 
     /// One of the embedded scenarios (`Scenario.names()`).
     #[staticmethod]
-    fn embedded(name: &str) -> PyResult<Scenario> {
-        let Some(e) = embedded::get(name) else {
+    fn embedded(#[pyo3(from_py_with = name_arg)] name: String) -> PyResult<Scenario> {
+        let Some(e) = embedded::get(&name) else {
             return Err(py_err(
                 Error::bad_input(format!(
                     "no such embedded scenario; give one of the embedded scenarios: {}",
                     embedded::names()
                 ))
-                .with_file(name),
+                .with_file(&name),
             ));
         };
         Ok(Scenario {
@@ -812,31 +864,40 @@ impl Run {
     }
 }
 
-/// `navigate(scenario, global_planner="astar", local_planner="dwa", seed=0, ...)`.
+/// One episode of `iaco-qdwa navigate` on `scenario`: `global_planner` is
+/// `--global` (a planner of `plan`, or `straight`), `local_planner` `--local`
+/// (`dwa`, `qdwa`), and `seed`, `avoid`, `replan`, `train_episodes`, `qtable`
+/// the flags of those names. `settings` are `--set` overrides, by their
+/// dotted names (`**{"dwa.predict_time": 3}`) or a section at a time
+/// (`dwa={"predict_time": 3}`). Returns a `Run`, whose `to_json()` is the
+/// object `navigate --json` prints.
 #[pyfunction]
+#[pyo3(
+    text_signature = "(scenario, global_planner='astar', local_planner='dwa', seed=0, avoid='local', replan='never', train_episodes=60, qtable=None, **settings)"
+)]
 #[pyo3(signature = (
-    scenario, global_planner = "astar", local_planner = "dwa", seed = 0, avoid = "local",
-    replan = "never", train_episodes = iaco_qdwa::combos::TRAIN_EPISODES, qtable = None,
+    scenario, global_planner = "astar".to_string(), local_planner = "dwa".to_string(), seed = 0,
+    avoid = "local".to_string(), replan = "never".to_string(), train_episodes = iaco_qdwa::combos::TRAIN_EPISODES, qtable = None,
     **settings
 ))]
 #[allow(clippy::too_many_arguments)]
 fn navigate(
     py: Python<'_>,
-    scenario: &Bound<'_, Scenario>,
-    global_planner: &str,
-    local_planner: &str,
-    seed: u64,
-    avoid: &str,
-    replan: &str,
-    train_episodes: usize,
-    qtable: Option<PathBuf>,
+    #[pyo3(from_py_with = scenario_arg)] scenario: Py<Scenario>,
+    #[pyo3(from_py_with = global_arg)] global_planner: String,
+    #[pyo3(from_py_with = local_arg)] local_planner: String,
+    #[pyo3(from_py_with = seed_arg)] seed: u64,
+    #[pyo3(from_py_with = avoid_arg)] avoid: String,
+    #[pyo3(from_py_with = replan_arg)] replan: String,
+    #[pyo3(from_py_with = episodes_arg)] train_episodes: usize,
+    #[pyo3(from_py_with = qtable_arg)] qtable: Option<PathBuf>,
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Run> {
     let request = NavigateRequest {
-        global: global_planner.to_string(),
-        local: local_planner.to_string(),
-        avoid: avoid.to_string(),
-        replan: replan.to_string(),
+        global: global_planner,
+        local: local_planner,
+        avoid,
+        replan,
         seed,
         train_episodes,
         qtable: qtable.clone(),
@@ -854,20 +915,23 @@ fn navigate(
     })
 }
 
-/// `experiment(name, runs=None, seed=2026, jobs=None, **settings)`: the
-/// `results.json` document as a dict.
+/// One protocol of `iaco-qdwa experiment` (static, local, dynamic, ablation,
+/// paper, dynamic-phases, sensing) with `runs` per row (default: the paper's
+/// counts), base seed `seed`, `jobs` worker threads (default: every core;
+/// the results do not depend on it) and `--set` overrides `settings` (as for
+/// `navigate`). Returns the `results.json` document as a dict; nothing is
+/// written.
 #[pyfunction]
 #[pyo3(signature = (name, runs = None, seed = iaco_qdwa::experiment::DEFAULT_SEED, jobs = None, **settings))]
 fn experiment<'py>(
     py: Python<'py>,
-    name: &str,
-    runs: Option<usize>,
-    seed: u64,
-    jobs: Option<usize>,
+    #[pyo3(from_py_with = name_arg)] name: String,
+    #[pyo3(from_py_with = runs_arg)] runs: Option<usize>,
+    #[pyo3(from_py_with = seed_arg)] seed: u64,
+    #[pyo3(from_py_with = jobs_arg)] jobs: Option<usize>,
     settings: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let set = set_texts(settings)?;
-    let name = name.to_string();
     let json = run_detached(py, move || {
         let results = api::experiment(&name, runs, seed, jobs, &set)?;
         serde_json::to_string(&results)

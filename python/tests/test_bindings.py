@@ -227,6 +227,19 @@ def test_wrong_argument_values_are_value_errors(simple):
             plan(simple.grid, start, simple.goal_cell, planner="astar")
     with pytest.raises(ValueError, match="cannot be a parameter"):
         navigate(simple, **{"dwa.predict_time": object()})
+    # Arguments of the wrong type or sign are bad input too, not TypeError/OverflowError.
+    for call, message in [
+        (lambda: plan("grid", (0, 0), (1, 1)), "grid: expected an iaco_qdwa.Grid"),
+        (lambda: plan(simple.grid, (0, 0), (1, 1), seed=-1), "seed: expected an integer"),
+        (lambda: plan(simple.grid, (0, 0), (1, 1), planner=3), "planner: expected"),
+        (lambda: navigate(3), "scenario: expected an iaco_qdwa.Scenario"),
+        (lambda: navigate(simple, train_episodes=-1), "train_episodes: expected"),
+        (lambda: experiment("static", runs="x"), "runs: expected"),
+        (lambda: Grid.from_array([[0]], resolution="a"), "resolution: expected a number"),
+        (lambda: Scenario.load(None), "path: expected a path"),
+    ]:
+        with pytest.raises(ValueError, match=message):
+            call()
 
 
 # --- navigate and experiment --------------------------------------------
