@@ -7,7 +7,7 @@
 //!   on a grid already in memory, with the `[aco]`/`[pso]` parameters settable;
 //! * [`navigate`]: `navigate SCENARIO --global ... --local ... --json` on a
 //!   scenario already loaded;
-//! * [`experiment`]: `experiment NAME --runs N --seed S --jobs J --json`,
+//! * [`experiment()`]: `experiment NAME --runs N --seed S --jobs J --json`,
 //!   without the output directory.
 //!
 //! These functions only call the library's public API; they are the one place

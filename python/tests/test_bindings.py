@@ -328,3 +328,23 @@ def test_module_surface():
     assert sc.unknown_cells.dtype == np.int64 and sc.unknown_cells.shape[1] == 2
     assert sc.truth.count_blocked() == sc.grid.count_blocked() + len(sc.unknown_cells)
     assert "Grid(width=30" in repr(Scenario.embedded("static-simple").grid)
+
+
+@pytest.mark.parametrize("map_file", ["tests/data/ros/tiny.yaml", "tests/data/arena.map"])
+def test_map_files_load_as_the_cli_reads_them(cli, map_file):
+    """A ROS map_server and a MovingAI file: the grid `plan` reads, shown by
+    an A* query between the first and the last free cell."""
+    from conftest import ROOT
+
+    grid = Grid.load(ROOT / map_file)
+    free = np.argwhere(~grid.to_array())  # (row, column)
+    start = (int(free[0][1]), int(free[0][0]))
+    goal = (int(free[-1][1]), int(free[-1][0]))
+    (expected,) = cli.json(
+        "plan", "--map", map_file, "--planner", "astar",
+        "--start", f"{start[0]},{start[1]}", "--goal", f"{goal[0]},{goal[1]}",
+    )
+    got = json.loads(plan(grid, start, goal, planner="astar").to_json())
+    assert without_timings(got) == without_timings(expected)
+    if map_file.endswith(".yaml"):
+        assert grid.resolution != 1.0 or grid.origin != (0.0, 0.0)
