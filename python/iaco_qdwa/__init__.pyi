@@ -22,7 +22,7 @@ class Grid:
         resolution: float = 1.0,
         origin: Optional[Tuple[float, float]] = None,
     ) -> Grid:
-        """From a 2-D bool or uint8 array, ``occupied[row, column]``, row 0
+        """From a 2-D bool or integer array, ``occupied[row, column]``, row 0
         the top line (true or non-zero: blocked); any order or strides."""
     @staticmethod
     def load(path: _Path) -> Grid:

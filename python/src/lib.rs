@@ -20,7 +20,9 @@ use iaco_qdwa::render::RunFile;
 use iaco_qdwa::scenario::{self, Scenario as RsScenario, embedded};
 use iaco_qdwa::{Error, ErrorKind};
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyReadonlyArray2, PyUntypedArrayMethods,
+};
 use pyo3::exceptions::{PyFileNotFoundError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyList, PyString, PyTuple};
@@ -256,19 +258,29 @@ fn mask_of(array: &Bound<'_, PyAny>) -> PyResult<(usize, usize, Vec<bool>)> {
         let (h, w) = v.dim();
         return Ok((h, w, v.iter().map(|&c| c != 0).collect()));
     }
-    let (ndim, dtype) = match array.cast::<numpy::PyUntypedArray>() {
-        Ok(a) => (a.ndim().to_string(), a.dtype().str()?.to_string()),
-        Err(_) => ("?".to_string(), "?".to_string()),
+    let (ndim, dtype, kind) = match array.cast::<numpy::PyUntypedArray>() {
+        Ok(a) => (a.ndim(), a.dtype().str()?.to_string(), a.dtype().kind()),
+        Err(_) => (0, "?".to_string(), b'?'),
     };
+    // Any other integer type (a list of 0/1 ints is int64): non-zero blocked.
+    if ndim == 2 && matches!(kind, b'i' | b'u') {
+        let mask = array.call_method1("astype", ("bool",))?;
+        if let Ok(a) = mask.extract::<PyReadonlyArray2<'_, bool>>() {
+            let v = a.as_array();
+            let (h, w) = v.dim();
+            return Ok((h, w, v.iter().copied().collect()));
+        }
+    }
     Err(PyValueError::new_err(format!(
-        "occupied: expected a 2-D array of bool or uint8 (rows from the top, true or non-zero \
-         blocked), got {ndim} dimension(s) of dtype {dtype}"
+        "occupied: expected a 2-D array of bool or integers (rows from the top, true or \
+         non-zero blocked), got {ndim} dimension(s) of dtype {dtype}"
     )))
 }
 
 #[pymethods]
 impl Grid {
-    /// A grid from a 2-D array of bool or uint8 (true or non-zero: blocked),
+    /// A grid from a 2-D array of bool, uint8 or another integer type (true or
+    /// non-zero: blocked),
     /// `occupied[row, column]` with row 0 the top line of the map, as in a
     /// MovingAI file; any memory order or strides.
     #[staticmethod]

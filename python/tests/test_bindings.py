@@ -119,14 +119,16 @@ def test_fortran_ordered_and_strided_arrays_are_read_by_index(simple):
         g = Grid.from_array(layout)
         assert np.array_equal(g.to_array(), a)
         assert np.array_equal(plan(g, start, goal, planner="astar").path, expected)
-    # A list of lists is an array too.
+    # A list of lists is an array too, of bools or of ints (int64); any integer type.
     assert np.array_equal(Grid.from_array(a.tolist()).to_array(), a)
+    assert np.array_equal(Grid.from_array(a.astype(int).tolist()).to_array(), a)
+    assert np.array_equal(Grid.from_array(np.asfortranarray(a.astype(np.int32))[::-1][::-1]).to_array(), a)
 
 
 def test_bad_arrays_are_value_errors():
-    with pytest.raises(ValueError, match="expected a 2-D array of bool or uint8"):
+    with pytest.raises(ValueError, match="expected a 2-D array of bool or integers"):
         Grid.from_array(np.zeros((3, 3, 3), dtype=bool))
-    with pytest.raises(ValueError, match="expected a 2-D array of bool or uint8"):
+    with pytest.raises(ValueError, match="expected a 2-D array of bool or integers"):
         Grid.from_array(np.zeros((3, 3), dtype=np.float64))
     with pytest.raises(ValueError, match="map size 0 x 3 is empty"):
         Grid.from_array(np.zeros((3, 0), dtype=bool))
