@@ -157,10 +157,10 @@ fn set_texts(settings: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<String>> {
         return Ok(texts);
     };
     for (key, value) in settings.iter() {
-        let key: String = key.extract()?;
+        let key: String = arg("settings", &key, "str keys")?;
         if let Ok(section) = value.cast::<PyDict>() {
             for (k, v) in section.iter() {
-                let k: String = k.extract()?;
+                let k: String = arg(&key, &k, "str keys")?;
                 let field = format!("{key}.{k}");
                 texts.push(format!("{field}={}", toml_value(&field, &v)?));
             }
@@ -246,17 +246,29 @@ struct Grid {
     source: Option<PathBuf>,
 }
 
-/// The mask of an array of bool or uint8 (non-zero blocked), any strides.
-fn mask_of(array: &Bound<'_, PyAny>) -> PyResult<(usize, usize, Vec<bool>)> {
+/// A grid of the size of a 2-D view, its size checked before anything is
+/// allocated, with the cells `blocked` says are blocked.
+fn grid_of<T>(
+    v: numpy::ndarray::ArrayView2<'_, T>,
+    blocked: impl Fn(&T) -> bool,
+) -> PyResult<RsGrid> {
+    let (h, w) = v.dim();
+    let mut grid = RsGrid::new(w, h).map_err(py_err)?;
+    for ((row, col), c) in v.indexed_iter() {
+        if blocked(c) {
+            grid.set_blocked(Cell::new(col as i32, row as i32), true);
+        }
+    }
+    Ok(grid)
+}
+
+/// The grid of an array of bool or integers (non-zero blocked), any strides.
+fn grid_of_array(array: &Bound<'_, PyAny>) -> PyResult<RsGrid> {
     if let Ok(a) = array.extract::<PyReadonlyArray2<'_, bool>>() {
-        let v = a.as_array();
-        let (h, w) = v.dim();
-        return Ok((h, w, v.iter().copied().collect()));
+        return grid_of(a.as_array(), |&b| b);
     }
     if let Ok(a) = array.extract::<PyReadonlyArray2<'_, u8>>() {
-        let v = a.as_array();
-        let (h, w) = v.dim();
-        return Ok((h, w, v.iter().map(|&c| c != 0).collect()));
+        return grid_of(a.as_array(), |&c| c != 0);
     }
     let (ndim, dtype, kind) = match array.cast::<numpy::PyUntypedArray>() {
         Ok(a) => (a.ndim(), a.dtype().str()?.to_string(), a.dtype().kind()),
@@ -266,9 +278,7 @@ fn mask_of(array: &Bound<'_, PyAny>) -> PyResult<(usize, usize, Vec<bool>)> {
     if ndim == 2 && matches!(kind, b'i' | b'u') {
         let mask = array.call_method1("astype", ("bool",))?;
         if let Ok(a) = mask.extract::<PyReadonlyArray2<'_, bool>>() {
-            let v = a.as_array();
-            let (h, w) = v.dim();
-            return Ok((h, w, v.iter().copied().collect()));
+            return grid_of(a.as_array(), |&b| b);
         }
     }
     Err(PyValueError::new_err(format!(
@@ -292,21 +302,14 @@ impl Grid {
         origin: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Grid> {
         let array = py.import("numpy")?.call_method1("asarray", (occupied,))?;
-        let (h, w, mask) = mask_of(&array)?;
         let origin = match origin {
             Some(o) => point_arg("origin", o)?,
             None => Point::new(0.0, 0.0),
         };
-        let grid = RsGrid::new(w, h)
-            .and_then(|g| g.with_resolution(resolution))
+        let grid = grid_of_array(&array)?
+            .with_resolution(resolution)
             .and_then(|g| g.with_origin(origin))
             .map_err(py_err)?;
-        let mut grid = grid;
-        for (i, &b) in mask.iter().enumerate() {
-            if b {
-                grid.set_blocked(Cell::new((i % w) as i32, (i / w) as i32), true);
-            }
-        }
         Ok(Grid { grid, source: None })
     }
 

@@ -130,6 +130,9 @@ def test_bad_arrays_are_value_errors():
         Grid.from_array(np.zeros((3, 3, 3), dtype=bool))
     with pytest.raises(ValueError, match="expected a 2-D array of bool or integers"):
         Grid.from_array(np.zeros((3, 3), dtype=np.float64))
+    # Too many cells: refused before anything the size of the map is allocated.
+    with pytest.raises(ValueError, match="more than the limit"):
+        Grid.from_array(np.zeros((1 << 15, 1 << 14), dtype=bool))
     with pytest.raises(ValueError, match="map size 0 x 3 is empty"):
         Grid.from_array(np.zeros((3, 0), dtype=bool))
     with pytest.raises(ValueError, match=r"resolution: -1 is out of range, expected \(0, inf\)"):
