@@ -132,7 +132,7 @@ def test_bad_arrays_are_value_errors():
         Grid.from_array(np.zeros((3, 3), dtype=np.float64))
     # Too many cells: refused before anything the size of the map is allocated.
     with pytest.raises(ValueError, match="more than the limit"):
-        Grid.from_array(np.zeros((1 << 15, 1 << 14), dtype=bool))
+        Grid.from_array(np.broadcast_to(np.False_, (1 << 15, 1 << 14)))  # zero strides, no memory
     with pytest.raises(ValueError, match="map size 0 x 3 is empty"):
         Grid.from_array(np.zeros((3, 0), dtype=bool))
     with pytest.raises(ValueError, match=r"resolution: -1 is out of range, expected \(0, inf\)"):
