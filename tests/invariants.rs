@@ -866,7 +866,7 @@ fn world() -> impl Strategy<Value = World> {
                         ..m
                     })
                     .collect();
-                World {
+                let mut world = World {
                     width: w,
                     height: h,
                     cells,
@@ -880,7 +880,15 @@ fn world() -> impl Strategy<Value = World> {
                     nav,
                     time_limit: limit,
                     seed,
-                }
+                };
+                // A mover that overlaps the robot disc at t = 0 makes the
+                // start bad input (`tests/collision.rs`); such movers are
+                // left out.
+                let (sx, sy) = world.centre(start);
+                world
+                    .movers
+                    .retain(|m| (m.from.0 - sx).hypot(m.from.1 - sy) >= setup.radius + m.radius);
+                world
             },
         )
 }

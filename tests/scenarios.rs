@@ -1017,7 +1017,7 @@ fn map_files_load_relative_to_the_scenario_file() {
     )
     .unwrap();
     let movingai = "[map]\nfile = \"maps/small.map\"\nresolution = 0.5\norigin = [10.0, 20.0]\n\
-                    [robot]\nstart = [10.25, 20.25]\n[goal]\nposition = [11.75, 21.25]\n";
+                    [robot]\nradius = 0.25\nstart = [10.25, 20.25]\n[goal]\nposition = [11.75, 21.25]\n";
     std::fs::write(dir.join("a.toml"), movingai).unwrap();
     let sc = scenario::load(dir.join("a.toml").to_str().unwrap()).unwrap();
     assert_eq!(sc.name, "a");
