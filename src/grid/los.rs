@@ -168,6 +168,17 @@ mod tests {
         assert!(segment_meets_cell((0, 0), (2, 2), 1, Cell::new(1, 0)));
         assert!(!segment_meets_cell((0, 0), (2, 2), 1, Cell::new(2, 0)));
         assert!(segment_meets_cell((0, 2), (2, 0), 1, Cell::new(1, 1)));
+        // Touching a side from outside, at an end of the segment: each of
+        // the four sides of the square [1, 2] x [1, 2].
+        for (a, b) in [
+            ((2, 1), (4, 1)),
+            ((-1, 2), (1, 2)),
+            ((1, 2), (1, 4)),
+            ((2, -1), (2, 1)),
+        ] {
+            assert!(segment_meets_cell(a, b, 1, Cell::new(1, 1)), "{a:?} {b:?}");
+        }
+        assert!(!segment_meets_cell((3, 1), (4, 1), 1, Cell::new(1, 1)));
     }
 
     #[test]

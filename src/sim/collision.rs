@@ -172,6 +172,15 @@ mod tests {
         assert!(disc_sweep_hits_obstacle(a, b, 0.0, 0.0, 0.2, &rock));
         // 0.45 m from the segment: a hit for reach 0.5, not for 0.45.
         assert!(!disc_sweep_hits_obstacle(a, b, 0.0, 1.0, 0.15, &rock));
+        // Touching (centres exactly the sum of the radii apart) is not a hit.
+        let o = Obstacle {
+            position: Point::new(1.0, 0.0),
+            radius: 0.5,
+            motion: Motion::Static,
+        };
+        let p = Point::new(0.0, 0.0);
+        assert!(!disc_sweep_hits_obstacle(p, p, 0.0, 0.1, 0.5, &o));
+        assert!(disc_sweep_hits_obstacle(p, p, 0.0, 0.1, 0.5 + 1e-9, &o));
         // A mover that crosses the segment's middle half-way through the
         // step, 2 m away at both ends of it.
         let mover = Obstacle {
@@ -220,5 +229,11 @@ mod tests {
             Point::new(0.0, 1.0),
         );
         assert!((d - 2f64.sqrt()).abs() < 1e-12, "{d}");
+        // Relative motion with both components (the squared length of the
+        // relative velocity sums dx^2 and dy^2): q from (3, 1) to (-1, 5)
+        // passes the still point (0, 0) closest at s = 1/4, at (2, 2).
+        let o = Point::new(0.0, 0.0);
+        let d = closest_approach(o, o, Point::new(3.0, 1.0), Point::new(-1.0, 5.0));
+        assert!((d - 8f64.sqrt()).abs() < 1e-12, "{d}");
     }
 }
