@@ -45,10 +45,10 @@ use crate::grid::{Grid, Point};
 use crate::local::qdwa::{Mode as QdwaMode, QdwaPlanner};
 use crate::local::qtable::QTable;
 use crate::local::{Dwa, LocalPlanner};
+use crate::model::collision::{disc_sweep_hits_map, disc_sweep_hits_obstacle, segment_clearance};
 use crate::nav::{Episode, Navigator, prune_path};
 use crate::rng::derive_seed;
 use crate::scenario::Scenario;
-use crate::sim::collision::{disc_sweep_hits_map, disc_sweep_hits_obstacle, segment_clearance};
 use crate::sim::{Mode, Outcome};
 
 /// The stream of a run's seed that seeds QDWA's training.

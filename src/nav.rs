@@ -38,12 +38,13 @@ use crate::error::{Error, Result};
 use crate::global::{GlobalPlanner, Plan};
 use crate::grid::distance::DistanceField;
 use crate::grid::{Cell, Grid, Point};
+pub use crate::local::progress::{advance_on_reference, advance_target};
 use crate::local::yielding::YieldParams;
 use crate::local::{
     LocalContext, LocalPlanner, RobotState, SensedObstacle, Tracker, TrackerParams,
 };
+use crate::model::collision::{disc_sweep_hits_map, segment_clearance};
 use crate::scenario::Scenario;
-use crate::sim::collision::{disc_sweep_hits_map, segment_clearance};
 use crate::sim::{Mode, Outcome, Simulator, Trace};
 
 /// Largest `prune_window`: how many waypoints ahead pruning may look.
@@ -386,7 +387,7 @@ impl Navigator {
         state: &RobotState,
         reference: &crate::local::Reference,
         progress: usize,
-        robot: &crate::scenario::RobotSpec,
+        robot: &crate::model::RobotSpec,
         grid: &Grid,
         field: &DistanceField,
         dt: f64,
@@ -815,7 +816,7 @@ fn context<'a>(
     grid: &'a Grid,
     field: &'a DistanceField,
     sensed: &'a [SensedObstacle],
-    robot: &'a crate::scenario::RobotSpec,
+    robot: &'a crate::model::RobotSpec,
     dt: f64,
     t: f64,
 ) -> LocalContext<'a> {
@@ -909,51 +910,6 @@ pub fn prune_path(grid: &Grid, pts: &[Point], required: f64, window: usize) -> V
         i = next;
     }
     out
-}
-
-/// Advances the local goal index `target` (never backwards) while the robot at
-/// `pos` is within `radius` of `path[target]` or beyond the line through it
-/// perpendicular to the segment that ends there; stops at the last waypoint.
-pub fn advance_target(path: &[Point], mut target: usize, pos: Point, radius: f64) -> usize {
-    let last = path.len().saturating_sub(1);
-    target = target.clamp(1.min(last), last);
-    while target < last {
-        let (a, b) = (path[target - 1], path[target]);
-        let beyond = (pos.x - b.x) * (b.x - a.x) + (pos.y - b.y) * (b.y - a.y) > 0.0;
-        if pos.distance(b) <= radius || beyond {
-            target += 1;
-        } else {
-            break;
-        }
-    }
-    target
-}
-
-/// Advances the local goal index `target` (never backwards, at most to the
-/// last of `n` waypoints) while the robot's progress on the smooth
-/// `reference` ([`Reference::progress`](crate::local::Reference::progress))
-/// has reached the station of `path[target]`: at a rounded corner the robot
-/// passes inside `P[i]` and never comes near it, so the polyline rule of
-/// [`advance_target`] alone could wait forever. Returns the new target and
-/// the progress sample for it (0 for an empty reference).
-pub fn advance_on_reference(
-    reference: &crate::local::Reference,
-    n: usize,
-    mut target: usize,
-    pos: Point,
-) -> (usize, usize) {
-    if reference.is_empty() {
-        return (target, 0);
-    }
-    let last = n.saturating_sub(1);
-    loop {
-        let k = reference.progress(pos, target);
-        if target < last && reference.s_at(k) >= reference.station(target) {
-            target += 1;
-        } else {
-            return (target, k);
-        }
-    }
 }
 
 /// The local goal after an avoidance manoeuvre: among the path segments from

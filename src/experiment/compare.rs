@@ -39,10 +39,10 @@ use crate::experiment::phases::{phase_seed, with_random_phases};
 use crate::experiment::stats::{Summary, summarize};
 use crate::experiment::{ExperimentConfig, ExperimentOutput, Results, table_markdown};
 use crate::grid::{Cell, Point};
+use crate::model::obstacle::Motion;
 use crate::nav::{AvoidPolicy, NavParams, Navigator, Replan};
 use crate::scenario::Scenario;
 use crate::sim::Outcome;
-use crate::sim::obstacle::Motion;
 
 /// Runs per combination and scenario by default.
 pub const DEFAULT_RUNS: usize = 30;

@@ -22,10 +22,10 @@ use crate::error::Result;
 use crate::experiment::dynamic::{self, Block, run_blocks_with};
 use crate::experiment::{ExperimentConfig, ExperimentOutput, derive_seed};
 use crate::grid::Point;
+use crate::model::obstacle::{Motion, Obstacle};
 use crate::nav::Navigator;
 use crate::rng::stream_rng;
 use crate::scenario::Scenario;
-use crate::sim::obstacle::{Motion, Obstacle};
 
 /// The stream of a run's mover phases, under the run seed.
 pub const PHASE_STREAM: u64 = 0x5048_4153_4553; // "PHASES"

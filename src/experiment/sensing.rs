@@ -298,7 +298,7 @@ fn range_list() -> String {
 
 /// The report's first table: successes by range, navigator, state and
 /// algorithm.
-fn summary_markdown(summary: &[SummaryRow], robot: &crate::scenario::RobotSpec) -> String {
+fn summary_markdown(summary: &[SummaryRow], robot: &crate::model::RobotSpec) -> String {
     let mut md = String::from(
         "## Successes by sensing range\n\n| R_s | cruise | mover phases | navigator |",
     );

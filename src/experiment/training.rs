@@ -24,8 +24,7 @@ use crate::nav::{Navigator, Replanner};
 use crate::rng::derive_seed;
 use crate::scenario::Scenario;
 
-/// The most training episodes a run accepts.
-pub const MAX_EPISODES: usize = 100_000;
+pub use crate::local::qdwa_params::MAX_EPISODES;
 
 /// One training episode.
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -1,6 +1,6 @@
 //! Exact distances from points and segments to blocked closed squares and to
 //! the outside of the map: the one implementation behind the simulator's
-//! collision test ([`crate::sim::collision`]), the path metrics
+//! collision test ([`crate::model::collision`]), the path metrics
 //! ([`crate::grid::metrics::min_clearance`]) and the distance field's exact
 //! values.
 

@@ -32,89 +32,11 @@ use crate::local::dwa_params::{
 };
 use crate::local::tracker::stop_need;
 use crate::local::{DwaParams, LocalContext, LocalPlanner, RobotState, wrap_angle};
-use crate::scenario::RobotSpec;
+pub use crate::model::DynamicWindow;
+use crate::model::RobotSpec;
 
 /// Most samples evaluated in one cycle; a finer resolution is coarsened to fit.
 pub const MAX_SAMPLES: usize = 250_000;
-
-/// The dynamic window `V_s ∩ V_d` (Eq. 12-13): the commands reachable within
-/// one control period from the current `(v0, omega0)` within the robot's limits.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct DynamicWindow {
-    /// Lowest linear speed, m/s.
-    pub v_min: f64,
-    /// Highest linear speed, m/s.
-    pub v_max: f64,
-    /// Lowest yaw rate, rad/s.
-    pub omega_min: f64,
-    /// Highest yaw rate, rad/s.
-    pub omega_max: f64,
-}
-
-impl DynamicWindow {
-    /// `V_s ∩ V_d` for a robot moving at `(v0, omega0)` with control period `dt`:
-    /// `V_s` (Eq. 12) is `[min_speed, max_speed] x [-max_yaw_rate, max_yaw_rate]`,
-    /// `V_d` (Eq. 13) is `[v0 - a dt, v0 + a dt] x [omega0 - b dt, omega0 + b dt]`.
-    /// When the current state lies outside `V_s` (it cannot, after a simulator
-    /// step) the window collapses onto the nearest reachable edge of `V_s`.
-    pub fn of(robot: &RobotSpec, v0: f64, omega0: f64, dt: f64) -> Self {
-        let (v_min, v_max) = intersect(
-            robot.min_speed,
-            robot.max_speed,
-            v0 - robot.max_accel * dt,
-            v0 + robot.max_accel * dt,
-        );
-        let (omega_min, omega_max) = intersect(
-            -robot.max_yaw_rate,
-            robot.max_yaw_rate,
-            omega0 - robot.max_yaw_accel * dt,
-            omega0 + robot.max_yaw_accel * dt,
-        );
-        DynamicWindow {
-            v_min,
-            v_max,
-            omega_min,
-            omega_max,
-        }
-    }
-
-    /// The command clamped into the window.
-    pub fn clamp(&self, v: f64, omega: f64) -> (f64, f64) {
-        let v = if v.is_finite() { v } else { 0.0 };
-        let omega = if omega.is_finite() { omega } else { 0.0 };
-        (
-            v.clamp(self.v_min, self.v_max),
-            omega.clamp(self.omega_min, self.omega_max),
-        )
-    }
-
-    /// True when the command lies in the window (with a tolerance of `1e-9`).
-    pub fn contains(&self, v: f64, omega: f64) -> bool {
-        const EPS: f64 = 1e-9;
-        v >= self.v_min - EPS
-            && v <= self.v_max + EPS
-            && omega >= self.omega_min - EPS
-            && omega <= self.omega_max + EPS
-    }
-
-    /// The braking command: the speeds of the window closest to standstill.
-    pub fn brake(&self) -> (f64, f64) {
-        self.clamp(0.0, 0.0)
-    }
-}
-
-/// `[a, b] ∩ [c, d]`, or the point of `[a, b]` nearest `[c, d]` when they are disjoint.
-fn intersect(a: f64, b: f64, c: f64, d: f64) -> (f64, f64) {
-    let lo = a.max(c);
-    let hi = b.min(d);
-    if lo <= hi {
-        (lo, hi)
-    } else if d < a {
-        (a, a)
-    } else {
-        (b, b)
-    }
-}
 
 /// One sampled command and its rollout's terms.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::scenario::RobotSpec;
+use crate::model::RobotSpec;
 
 /// How the three terms of J (Eq. 16) are scaled before weighting: the
 /// **choice** of equations.md.

@@ -23,6 +23,7 @@
 
 pub mod dwa;
 pub mod dwa_params;
+pub mod progress;
 pub mod qdwa;
 pub mod qdwa_params;
 pub mod qtable;
@@ -41,45 +42,7 @@ pub use tracker::{Tracker, TrackerParams};
 
 use crate::grid::distance::DistanceField;
 use crate::grid::{Grid, Point};
-use crate::scenario::RobotSpec;
-
-/// The robot's state in the world frame: position (m), heading (rad, from +x,
-/// counter-clockwise, not wrapped), linear speed (m/s) and yaw rate (rad/s).
-/// `v` and `omega` are the command executed during the last step.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct RobotState {
-    /// x, metres.
-    pub x: f64,
-    /// y, metres (up).
-    pub y: f64,
-    /// Heading, radians.
-    pub theta: f64,
-    /// Linear speed, m/s.
-    pub v: f64,
-    /// Yaw rate, rad/s.
-    pub omega: f64,
-}
-
-impl RobotState {
-    /// The robot centre.
-    pub fn position(&self) -> Point {
-        Point::new(self.x, self.y)
-    }
-}
-
-/// An obstacle unknown to the map, as sensed now: a circle with its current
-/// centre, radius (0 for a point) and velocity (exact; zero for static ones).
-/// A sensed unknown *cell* is not listed here: it is added to the robot's known
-/// map ([`LocalContext::grid`]) the first time it is sensed.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct SensedObstacle {
-    /// Centre, world metres.
-    pub position: Point,
-    /// Radius, metres.
-    pub radius: f64,
-    /// Velocity, m/s.
-    pub velocity: Point,
-}
+pub use crate::model::{RobotSpec, RobotState, SensedObstacle};
 
 /// Everything a local planner sees in one control cycle.
 #[derive(Debug, Clone, Copy)]
@@ -127,7 +90,7 @@ pub trait LocalPlanner {
 
     /// Called once when the episode ends, with its outcome (after the last
     /// [`LocalPlanner::observe`]); for a learner's terminal update. Default no-op.
-    fn end_episode(&mut self, outcome: crate::sim::Outcome) {
+    fn end_episode(&mut self, outcome: crate::model::Outcome) {
         let _ = outcome;
     }
 }

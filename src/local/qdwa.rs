@@ -24,8 +24,8 @@ use crate::local::qtable::QTable;
 use crate::local::reward::{Reward, Transition, reward};
 use crate::local::state::{ACTIONS, Features, StateSpace};
 use crate::local::{LocalContext, LocalPlanner, QdwaParams, wrap_angle};
+use crate::model::Outcome;
 use crate::rng::{ProjectRng, rng_from_seed, stream_rng};
-use crate::sim::Outcome;
 use rand::RngExt;
 
 /// The stream of an episode's seed that drives exploration.
@@ -104,10 +104,7 @@ impl QdwaPlanner {
     }
 
     /// The initial (biased) table for a robot and these parameters (Section 3.2.5).
-    pub fn initial_table(
-        params: &QdwaParams,
-        robot: &crate::scenario::RobotSpec,
-    ) -> Result<QTable> {
+    pub fn initial_table(params: &QdwaParams, robot: &crate::model::RobotSpec) -> Result<QTable> {
         let space = StateSpace::new(params, robot.min_speed, robot.max_speed, robot.max_yaw_rate)?;
         Ok(QTable::biased(space, params.initial_bias, robot.max_accel))
     }

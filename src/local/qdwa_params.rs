@@ -166,13 +166,15 @@ impl Default for QdwaParams {
 /// The largest state count a table may have (keeps a table file below ~1 GB).
 pub const MAX_STATES: usize = 10_000_000;
 
-/// The largest `average_window`: the most training episodes
-/// (`experiment::training::MAX_EPISODES`).
-pub const MAX_AVERAGE_WINDOW: usize = crate::experiment::training::MAX_EPISODES;
+/// The most training episodes a run accepts.
+pub const MAX_EPISODES: usize = 100_000;
+
+/// The largest `average_window`: the most training episodes ([`MAX_EPISODES`]).
+pub const MAX_AVERAGE_WINDOW: usize = MAX_EPISODES;
 
 /// The largest `max_steps` of a training episode: the step limit of a
 /// scenario (`scenario::MAX_STEPS`).
-pub const MAX_TRAIN_STEPS: usize = crate::scenario::MAX_STEPS as usize;
+pub const MAX_TRAIN_STEPS: usize = crate::model::MAX_STEPS as usize;
 
 impl QdwaParams {
     /// Checks every parameter against its documented range.

@@ -26,7 +26,7 @@
 
 use crate::grid::Point;
 use crate::grid::distance::DistanceField;
-use crate::scenario::RobotSpec;
+use crate::model::RobotSpec;
 
 /// Spacing of the reference samples, metres (see [`MAX_SAMPLES`]).
 pub const SAMPLE_STEP: f64 = 0.05;

@@ -31,8 +31,8 @@
 use crate::error::{Error, Result};
 use crate::grid::Point;
 use crate::local::Reference;
-use crate::sim::obstacle::{Motion, Obstacle};
-use crate::sim::point_segment_distance;
+use crate::model::collision::point_segment_distance;
+use crate::model::obstacle::{Motion, Obstacle};
 
 /// The search's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -236,7 +236,7 @@ mod tests {
     use crate::grid::Grid;
     use crate::grid::distance::DistanceField;
     use crate::local::reference::ReferenceSpec;
-    use crate::scenario::RobotSpec;
+    use crate::model::RobotSpec;
 
     fn straight(len: f64) -> Reference {
         let grid = Grid::new(40, 10).unwrap();

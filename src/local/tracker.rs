@@ -37,8 +37,8 @@ use crate::grid::{Grid, Point};
 use crate::local::dwa::DynamicWindow;
 use crate::local::reference::{Reference, ReferenceSpec};
 use crate::local::{RobotState, wrap_angle};
-use crate::scenario::RobotSpec;
-use crate::sim::collision::disc_sweep_hits_map;
+use crate::model::RobotSpec;
+use crate::model::collision::disc_sweep_hits_map;
 
 /// Tracker parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -247,7 +247,7 @@ impl Tracker {
 
     /// Pure pursuit on the smooth reference from the robot's progress sample
     /// `k` ([`Reference::progress`] for the local goal, as the navigator's
-    /// [`advance_on_reference`](crate::nav::advance_on_reference) returns it):
+    /// [`advance_on_reference`](crate::local::progress::advance_on_reference) returns it):
     /// the carrot is `lookahead + lookahead_time * |v|` further along the
     /// reference (clipped at its end), pulled back in 0.25 m steps until the
     /// robot disc reaches it in a straight line. Beyond `rotate_threshold` of
@@ -611,11 +611,16 @@ mod tests {
         let mut worst = f64::INFINITY;
         for k in 0..1200 {
             let pos = s.position();
-            target = crate::nav::advance_target(path, target, pos, t.params.waypoint_radius);
+            target =
+                crate::local::progress::advance_target(path, target, pos, t.params.waypoint_radius);
             let mut progress = 0;
             if smooth {
-                (target, progress) =
-                    crate::nav::advance_on_reference(&reference, path.len(), target, pos);
+                (target, progress) = crate::local::progress::advance_on_reference(
+                    &reference,
+                    path.len(),
+                    target,
+                    pos,
+                );
             }
             if pos.distance(path[path.len() - 1]) < 0.3 {
                 return (Some(k as f64 * 0.1), worst);
@@ -750,7 +755,8 @@ mod tests {
         let t = Tracker::new(TrackerParams::default());
         let reference = t.reference(&path, &field, &r, 3.0);
         let s = pose(7.2, 7.8, 0.8, 0.8, -0.57);
-        let (_, k) = crate::nav::advance_on_reference(&reference, path.len(), 1, s.position());
+        let (_, k) =
+            crate::local::progress::advance_on_reference(&reference, path.len(), 1, s.position());
         let c = t.follow(&s, &reference, k, &r, &g, &field, 0.1);
         assert!(c.0 > s.v, "braked: {c:?}");
         assert!(c.1 < 0.0, "{c:?}");

@@ -27,7 +27,7 @@ use crate::error::{Error, Result};
 use crate::grid::Point;
 use crate::local::tracker::MIN_TURN_SPEED;
 use crate::local::{DynamicWindow, Reference, RobotState, SensedObstacle};
-use crate::scenario::RobotSpec;
+use crate::model::RobotSpec;
 
 /// Braking deceleration as a fraction of `max_accel` (the tracker's).
 const BRAKE_FRACTION: f64 = 0.8;

@@ -12,7 +12,7 @@ use super::canvas::{
 };
 use super::map::{nice_step, tick_label, ticks};
 use crate::error::{Error, Result};
-use crate::experiment::Table;
+use crate::results::Table;
 
 /// The unit of a metric named in DESIGN.md, for the axis label.
 pub fn metric_unit(metric: &str) -> &'static str {

@@ -16,8 +16,8 @@
 //! | experiment results | metric of a table row | `table, scenario, algorithm, n, success_rate, success_ci95_lo, success_ci95_hi, failures, metric, mean, std, median, ci95_lo, ci95_hi, metric_n, paper` (a row without metrics: one line, `metric` empty) |
 
 use crate::error::Result;
-use crate::experiment::Results;
 use crate::render::schema::{ConvergenceSeries, PlanResult, RunFile};
+use crate::results::Results;
 
 /// The end of a CSV line (RFC 4180).
 const EOL: &str = "\r\n";

@@ -9,7 +9,7 @@ use serde_json::Value;
 
 use super::schema::{ConvergenceFile, PlanResult, RunFile};
 use crate::error::{Error, Result};
-use crate::experiment::Results;
+use crate::results::Results;
 
 /// What a render input file holds.
 #[derive(Debug, Clone, PartialEq)]

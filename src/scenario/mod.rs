@@ -19,46 +19,9 @@ use crate::error::{Error, Result, number};
 use crate::global::{AcoParams, PsoParams};
 use crate::grid::{Cell, Grid, Point};
 use crate::local::{DwaParams, QdwaParams};
-use crate::sim::{Motion, Obstacle};
-
-/// Points in a scenario file: exactly two numbers `[x, y]` (serde's
-/// fixed-size arrays let the TOML reader drop extra elements unread).
-mod point2 {
-    use serde::Deserialize;
-    use serde::de::{Deserializer, Error as _};
-
-    fn exact<E: serde::de::Error>(v: Vec<f64>) -> Result<[f64; 2], E> {
-        match v[..] {
-            [x, y] => Ok([x, y]),
-            _ => Err(E::invalid_length(v.len(), &"two numbers [x, y]")),
-        }
-    }
-
-    /// `[x, y]`.
-    pub fn one<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
-        exact(Vec::<f64>::deserialize(d)?)
-    }
-
-    /// An optional `[x, y]`.
-    pub fn option<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 2]>, D::Error> {
-        Option::<Vec<f64>>::deserialize(d)?.map(exact).transpose()
-    }
-
-    /// An optional list of `[x, y]`.
-    pub fn option_list<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec<[f64; 2]>>, D::Error> {
-        match Option::<Vec<Vec<f64>>>::deserialize(d)? {
-            None => Ok(None),
-            Some(list) => list
-                .into_iter()
-                .enumerate()
-                .map(|(i, v)| {
-                    exact::<D::Error>(v).map_err(|e| D::Error::custom(format!("waypoint {i}: {e}")))
-                })
-                .collect::<Result<Vec<_>, _>>()
-                .map(Some),
-        }
-    }
-}
+use crate::model::obstacle::{Motion, Obstacle};
+pub use crate::model::{MAX_STEPS, RobotSpec};
+use crate::model::{half, point2};
 
 /// The `[map]` section: exactly one of `rows` or `file`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -86,54 +49,6 @@ pub struct MapSection {
     /// For ROS maps: treat unknown cells as free instead of blocked (default false).
     #[serde(default)]
     pub unknown_is_free: bool,
-}
-
-/// The `[robot]` section: shape, limits and initial pose.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RobotSpec {
-    /// Radius of the robot disc, metres (default 0.5).
-    #[serde(default = "half")]
-    pub radius: f64,
-    /// Minimum linear speed, m/s (default 0; negative allows reversing).
-    #[serde(default)]
-    pub min_speed: f64,
-    /// Maximum linear speed, m/s (default 2.0).
-    #[serde(default = "two")]
-    pub max_speed: f64,
-    /// Maximum yaw rate, rad/s, symmetric (default pi/4).
-    #[serde(default = "quarter_pi")]
-    pub max_yaw_rate: f64,
-    /// Maximum linear acceleration, m/s^2 (default 0.3).
-    #[serde(default = "max_accel")]
-    pub max_accel: f64,
-    /// Maximum yaw acceleration, rad/s^2 (default pi/4).
-    #[serde(default = "quarter_pi")]
-    pub max_yaw_accel: f64,
-    /// Start position, world metres.
-    #[serde(deserialize_with = "point2::one")]
-    pub start: [f64; 2],
-    /// Initial heading, radians (default 0 = facing +x).
-    #[serde(default)]
-    pub heading: f64,
-}
-
-impl RobotSpec {
-    /// The robot of the paper's Section 5.2 with the `[robot]` defaults (radius
-    /// 0.5 m, v in [0, 2] m/s, |omega| <= pi/4 rad/s, a_max 0.3 m/s^2, yaw
-    /// acceleration pi/4 rad/s^2), starting at `start` facing +x.
-    pub fn paper(start: [f64; 2]) -> Self {
-        RobotSpec {
-            radius: half(),
-            min_speed: 0.0,
-            max_speed: two(),
-            max_yaw_rate: quarter_pi(),
-            max_accel: max_accel(),
-            max_yaw_accel: quarter_pi(),
-            start,
-            heading: 0.0,
-        }
-    }
 }
 
 /// The `[goal]` section.
@@ -295,22 +210,6 @@ impl Scenario {
     pub fn goal_cell(&self) -> Option<Cell> {
         self.known.world_to_cell(self.goal())
     }
-}
-
-/// Largest number of simulation steps (`time_limit / dt`) a scenario may ask for.
-pub const MAX_STEPS: u64 = 10_000_000;
-
-fn half() -> f64 {
-    0.5
-}
-fn two() -> f64 {
-    2.0
-}
-fn quarter_pi() -> f64 {
-    std::f64::consts::FRAC_PI_4
-}
-fn max_accel() -> f64 {
-    0.3
 }
 
 /// Loads a scenario by path or by embedded name: an existing file is read as a

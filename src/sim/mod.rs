@@ -33,63 +33,16 @@
 //!
 //! Nothing here reads the wall clock.
 
-pub mod collision;
-pub mod obstacle;
-
+pub use crate::model::collision::point_segment_distance;
+pub use crate::model::{Mode, Outcome};
+pub use crate::model::{collision, obstacle};
 pub use obstacle::{Motion, Obstacle};
 
 use serde::{Deserialize, Serialize};
 
 use crate::grid::{Cell, Point};
-use crate::local::dwa::DynamicWindow;
-use crate::local::{RobotState, SensedObstacle};
+use crate::model::{DynamicWindow, RobotState, SensedObstacle};
 use crate::scenario::Scenario;
-
-/// How an episode ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Outcome {
-    /// The robot centre came within `goal.tolerance` of the goal without a collision.
-    Success,
-    /// The robot disc met a blocked cell, the outside of the map or an obstacle disc.
-    Collision,
-    /// The time limit passed first.
-    Timeout,
-    /// The global planner found no path on the known map.
-    NoPath,
-}
-
-impl Outcome {
-    /// The name used in JSON and tables.
-    pub fn name(self) -> &'static str {
-        match self {
-            Outcome::Success => "success",
-            Outcome::Collision => "collision",
-            Outcome::Timeout => "timeout",
-            Outcome::NoPath => "no_path",
-        }
-    }
-}
-
-/// Who chose the command of a step (Algorithm 1).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Mode {
-    /// The path tracker: no unknown obstacle sensed.
-    Track,
-    /// The local planner: an unknown obstacle within R_s.
-    Avoid,
-}
-
-impl Mode {
-    /// The name used in JSON (`track`, `avoid`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Mode::Track => "track",
-            Mode::Avoid => "avoid",
-        }
-    }
-}
 
 /// One obstacle's positions at every trace step.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -378,9 +331,4 @@ impl<'a> Simulator<'a> {
             .iter()
             .any(|o| collision::disc_sweep_hits_obstacle(a, b, t0, dt, r, o))
     }
-}
-
-/// Distance from `q` to the segment `a b`.
-pub fn point_segment_distance(q: Point, a: Point, b: Point) -> f64 {
-    collision::closest_approach(a, b, q, q)
 }

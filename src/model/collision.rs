@@ -8,7 +8,7 @@
 
 pub use crate::grid::clearance::segment_clearance;
 use crate::grid::{Grid, Point};
-use crate::sim::{Motion, Obstacle};
+use crate::model::obstacle::{Motion, Obstacle};
 
 /// True when a disc of radius `radius` whose centre sweeps the segment `a b`
 /// overlaps a blocked square or leaves the map: some point of the sweep is
@@ -62,6 +62,11 @@ pub fn disc_sweep_hits_obstacle(
         let q1 = obstacle.position_at(t0 + s1 * dt);
         closest_approach(lerp(s0), lerp(s1), q0, q1) < reach
     })
+}
+
+/// Distance from `q` to the segment `a b`.
+pub fn point_segment_distance(q: Point, a: Point, b: Point) -> f64 {
+    closest_approach(a, b, q, q)
 }
 
 #[cfg(test)]
