@@ -39,6 +39,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use iaco_qdwa::grid::{DistanceField, Grid, Point};
 use iaco_qdwa::local::dwa::{Dwa, DwaScratch, Evaluation};
 use iaco_qdwa::local::dwa_params::BrakingCheck;
+use iaco_qdwa::local::tracker::TrackerWorld;
 use iaco_qdwa::local::{DwaParams, LocalContext, RobotState, SensedObstacle};
 use iaco_qdwa::nav::{Navigator, StraightLine};
 use iaco_qdwa::scenario::{RobotSpec, parse_scenario};
@@ -382,10 +383,12 @@ fn tracker<M: Measurement + 'static>(c: &mut Criterion<M>, prefix: &str) {
                     black_box(&state),
                     &reference,
                     k,
-                    &robot,
-                    &sc.known,
-                    &field,
-                    0.1,
+                    &TrackerWorld {
+                        robot: &robot,
+                        grid: &sc.known,
+                        field: &field,
+                        dt: 0.1,
+                    },
                 ))
             })
         });
@@ -393,7 +396,7 @@ fn tracker<M: Measurement + 'static>(c: &mut Criterion<M>, prefix: &str) {
     // One yielding decision on the reference (the tracker's command given):
     // a mover far aside (the tracker's speed is safe at once), and one
     // head-on 2 m ahead (no speed is safe: every candidate is tried).
-    use iaco_qdwa::local::yielding::{YieldParams, yield_command};
+    use iaco_qdwa::local::yielding::{OnReference, YieldParams, yield_command};
     let state = RobotState {
         x: mid.x,
         y: mid.y,
@@ -429,9 +432,11 @@ fn tracker<M: Measurement + 'static>(c: &mut Criterion<M>, prefix: &str) {
                     &params,
                     (1.0, 0.0),
                     black_box(&state),
-                    &reference,
-                    k,
-                    0.0,
+                    OnReference {
+                        reference: &reference,
+                        k,
+                        offset: 0.0,
+                    },
                     &sensed,
                     &robot,
                     0.1,

@@ -11,7 +11,6 @@
 //! [`io`] (file formats), [`global`] (global planners), and so on. The
 //! coordinate conventions are documented on [`grid`].
 
-pub mod combos;
 pub mod error;
 pub mod experiment;
 pub mod global;
@@ -20,6 +19,7 @@ pub mod io;
 pub mod local;
 pub mod model;
 pub mod nav;
+pub mod pipeline;
 pub mod render;
 pub mod results;
 pub mod rng;
@@ -27,6 +27,8 @@ pub mod scenario;
 pub mod sim;
 
 pub use error::{Error, ErrorKind, Result};
+/// The former name of [`pipeline`].
+pub use pipeline as combos;
 
 /// The names most programs need.
 pub mod prelude {

@@ -81,7 +81,11 @@ fn main() -> ExitCode {
                     }
                 };
             }
-            let _ = e.print();
+            // A usage error (an unknown flag, a value outside a flag's
+            // set) is bad input like any other: one message, the
+            // program's prefix, exit status 2.
+            let rendered = e.render().to_string();
+            cli::note(&format!("iaco-qdwa: {}", rendered.trim_end()));
             return ExitCode::from(2);
         }
     };

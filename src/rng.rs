@@ -23,6 +23,32 @@ pub const fn derive_seed(seed: u64, stream: u64) -> u64 {
     splitmix64(splitmix64(seed) ^ splitmix64(stream.wrapping_add(0xD1B5_4A32_D192_ED03)))
 }
 
+/// The table of seed streams: each named stream that a run derives from a
+/// seed with [`derive_seed`]`(seed, STREAM)`, so that no two uses share a
+/// stream. A run's seed is `derive_seed(base, i)` for trial `i`.
+///
+/// | stream | under | seeds |
+/// |---|---|---|
+/// | [`TRAIN_STREAM`] | a run's seed | QDWA's training episodes |
+/// | [`MEASURED_STREAM`] | a run's seed | the measured episode (global planner, learner) |
+/// | [`EXPLORATION_STREAM`] | an episode's seed | QDWA's exploration draws |
+/// | [`REPLAN_STREAM`]` + k` | an episode's seed | replan `k`'s global planner |
+/// | [`PHASE_STREAM`] | a run's seed | the movers' random phases |
+/// | [`BLOCK_STREAM`] | a run's seed | `compare --unknown-blocks`' random blocks |
+pub const TRAIN_STREAM: u64 = 0x7EA1_0000;
+/// The measured episode's stream under a run's seed (after the training
+/// episodes; see the table at [`TRAIN_STREAM`]).
+pub const MEASURED_STREAM: u64 = 1 << 32;
+/// QDWA's exploration stream under an episode's seed.
+pub const EXPLORATION_STREAM: u64 = 0x51_D3A;
+/// The first replan's stream under an episode's seed; replan `k` uses
+/// `REPLAN_STREAM + k` (wrapping).
+pub const REPLAN_STREAM: u64 = 0x5245_504C_0000; // "REPL"
+/// The movers' random phases' stream under a run's seed.
+pub const PHASE_STREAM: u64 = 0x5048_4153_4553; // "PHASES"
+/// The random unknown blocks' stream under a run's seed.
+pub const BLOCK_STREAM: u64 = 0x424C_4F43_4B53; // "BLOCKS"
+
 /// A generator seeded from a single seed.
 pub fn rng_from_seed(seed: u64) -> ProjectRng {
     ProjectRng::seed_from_u64(seed)
@@ -44,5 +70,19 @@ mod tests {
         assert_eq!(a, stream_rng(7, 3).next_u64());
         assert_ne!(a, stream_rng(7, 4).next_u64());
         assert_ne!(a, stream_rng(8, 3).next_u64());
+    }
+
+    #[test]
+    fn the_named_streams_are_distinct() {
+        let mut s = [
+            TRAIN_STREAM,
+            MEASURED_STREAM,
+            EXPLORATION_STREAM,
+            REPLAN_STREAM,
+            PHASE_STREAM,
+            BLOCK_STREAM,
+        ];
+        s.sort_unstable();
+        assert!(s.windows(2).all(|w| w[0] != w[1]), "{s:?}");
     }
 }

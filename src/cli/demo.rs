@@ -10,10 +10,10 @@
 use std::path::Path;
 
 use iaco_qdwa::Error;
-use iaco_qdwa::combos::{COMBOS, QdwaSetup, RefineParams, run_combo};
-use iaco_qdwa::experiment::dynamic::run_file;
 use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
 use iaco_qdwa::nav::Navigator;
+use iaco_qdwa::pipeline::record::run_file;
+use iaco_qdwa::pipeline::{COMBOS, QdwaSetup, RefineParams, run_combo};
 use iaco_qdwa::render::{Format, render_run_map, render_speed, replay_html};
 
 /// The demo's scenario.

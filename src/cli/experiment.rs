@@ -6,17 +6,40 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use clap::Args;
+use clap::{Args, Subcommand};
 use iaco_qdwa::Error;
 use iaco_qdwa::experiment::DEFAULT_SEED;
+use iaco_qdwa::experiment::compare::Phases;
 use iaco_qdwa::experiment::{self, ExperimentConfig, MAX_RUNS, Progress};
 use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
+use iaco_qdwa::nav::{AvoidPolicy, Replan};
 
-/// Arguments of `experiment`.
+/// Arguments of `experiment`: a protocol by name, or the `compare`
+/// subcommand with its own options.
 #[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct ExperimentArgs {
-    /// The protocol: static, local, dynamic, ablation, paper (all of them), or beyond the paper dynamic-phases (random mover phases), sensing (the sensing range swept) or compare (your scenarios and combinations, with --scenario).
-    pub name: String,
+    /// `experiment compare`: your scenarios and combinations.
+    #[command(subcommand)]
+    pub command: Option<ExperimentCommand>,
+    /// The protocol: static, local, dynamic, ablation, paper (all of them), or beyond the paper dynamic-phases (random mover phases), sensing (the sensing range swept) or compare (your scenarios and combinations, with --scenario; `experiment compare --help`).
+    #[arg(required = true)]
+    pub name: Option<String>,
+    /// The options every protocol takes.
+    #[command(flatten)]
+    pub common: CommonArgs,
+}
+
+/// The subcommands of `experiment`.
+#[derive(Debug, Subcommand)]
+pub enum ExperimentCommand {
+    /// Your scenarios and combinations, a table each (beyond the paper).
+    Compare(CompareArgs),
+}
+
+/// The options of every protocol.
+#[derive(Debug, Args)]
+pub struct CommonArgs {
     /// Runs per algorithm and scenario (default: the paper's count).
     #[arg(long)]
     pub runs: Option<usize>,
@@ -39,55 +62,43 @@ pub struct ExperimentArgs {
     /// iaco-qdwa (no `.iaco-qdwa-output.json`); its other files are kept.
     #[arg(long)]
     pub force: bool,
-    /// `compare` only: a scenario to compare on, a TOML file or an embedded
-    /// name (repeatable; a table each).
+}
+
+/// Arguments of `experiment compare`.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// The options every protocol takes.
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// A scenario to compare on, a TOML file or an embedded name
+    /// (repeatable; a table each).
     #[arg(long, value_name = "SCENARIO")]
     pub scenario: Vec<String>,
-    /// `compare` only: the combinations, GLOBAL-LOCAL, comma-separated
+    /// The combinations, GLOBAL-LOCAL, comma-separated
     /// (default aco-dwa,iaco-dwa,aco-qdwa,iaco-qdwa,pso-dwa; any planner of
     /// `plan` with dwa or qdwa, such as astar-dwa).
     #[arg(long, value_name = "LIST", value_delimiter = ',')]
     pub algorithms: Vec<String>,
-    /// `compare` only: the avoid branch, `local` (Algorithm 1, default) or
-    /// `yield` (the yielding navigator).
+    /// The avoid branch, `local` (Algorithm 1, default) or `yield` (the
+    /// yielding navigator).
     #[arg(long, value_name = "local|yield")]
-    pub avoid: Option<String>,
-    /// `compare` only: when to plan again, `never` (Algorithm 1, default) or
-    /// `blocked` (when sensed unknown cells block the route).
+    pub avoid: Option<AvoidPolicy>,
+    /// When to plan again, `never` (Algorithm 1, default) or `blocked`
+    /// (when sensed unknown cells block the route).
     #[arg(long, value_name = "never|blocked")]
-    pub replan: Option<String>,
-    /// `compare` only: the movers' phases, `fixed` (as the scenario writes
-    /// them, default) or `random` (drawn per run, the same for every
-    /// combination).
+    pub replan: Option<Replan>,
+    /// The movers' phases, `fixed` (as the scenario writes them, default)
+    /// or `random` (drawn per run, the same for every combination).
     #[arg(long, value_name = "fixed|random")]
-    pub phases: Option<String>,
-    /// `compare` only: K unknown static blocks (one cell each) added in each
-    /// run at random on the route, the same for every combination (default 0).
+    pub phases: Option<Phases>,
+    /// K unknown static blocks (one cell each) added in each run at random
+    /// on the route, the same for every combination (default 0).
     #[arg(long, value_name = "K")]
     pub unknown_blocks: Option<usize>,
 }
 
-/// The `compare` options of `args`, parsed; an error when another protocol
-/// is given one.
-fn compare_spec(args: &ExperimentArgs) -> Result<experiment::compare::CompareSpec, Error> {
-    let given = [
-        ("--scenario", !args.scenario.is_empty()),
-        ("--algorithms", !args.algorithms.is_empty()),
-        ("--avoid", args.avoid.is_some()),
-        ("--replan", args.replan.is_some()),
-        ("--phases", args.phases.is_some()),
-        ("--unknown-blocks", args.unknown_blocks.is_some()),
-    ];
-    if args.name != "compare" {
-        if let Some((flag, _)) = given.iter().find(|(_, g)| *g) {
-            return Err(Error::bad_input(format!(
-                "{flag} is an option of `experiment compare`, not of `experiment {}`",
-                args.name
-            ))
-            .with_field(*flag));
-        }
-        return Ok(Default::default());
-    }
+/// The `compare` options, parsed.
+fn compare_spec(args: &CompareArgs) -> Result<experiment::compare::CompareSpec, Error> {
     let algorithms = args
         .algorithms
         .iter()
@@ -97,26 +108,42 @@ fn compare_spec(args: &ExperimentArgs) -> Result<experiment::compare::CompareSpe
                 .map_err(|e: Error| Error::bad_input(e.message()).with_field("--algorithms"))
         })
         .collect::<Result<Vec<_>, Error>>()?;
-    let avoid = match args.avoid.as_deref() {
-        None => Default::default(),
-        Some(a) => super::navigate::avoid_policy(a)?,
-    };
-    let replan = match args.replan.as_deref() {
-        None => Default::default(),
-        Some(r) => super::navigate::replan_policy(r)?,
-    };
-    let phases = match args.phases.as_deref() {
-        None => Default::default(),
-        Some(p) => p.parse()?,
-    };
     Ok(experiment::compare::CompareSpec {
         scenarios: args.scenario.clone(),
         algorithms,
-        avoid,
-        replan,
-        phases,
+        avoid: args.avoid.unwrap_or_default(),
+        replan: args.replan.unwrap_or_default(),
+        phases: args.phases.unwrap_or_default(),
         blocks: args.unknown_blocks.unwrap_or(0),
     })
+}
+
+/// The `compare` options recorded in the output manifest, as given.
+fn compare_manifest_args(
+    args: &CompareArgs,
+    spec: &experiment::compare::CompareSpec,
+) -> Vec<String> {
+    let mut v = Vec::new();
+    for s in &args.scenario {
+        v.extend(["--scenario".to_string(), s.clone()]);
+    }
+    if !spec.algorithms.is_empty() {
+        let names: Vec<String> = spec.algorithms.iter().map(|c| c.name()).collect();
+        v.extend(["--algorithms".to_string(), names.join(",")]);
+    }
+    if let Some(a) = args.avoid {
+        v.extend(["--avoid".to_string(), a.name().to_string()]);
+    }
+    if let Some(r) = args.replan {
+        v.extend(["--replan".to_string(), r.name().to_string()]);
+    }
+    if let Some(p) = args.phases {
+        v.extend(["--phases".to_string(), p.name().to_string()]);
+    }
+    if let Some(k) = args.unknown_blocks {
+        v.extend(["--unknown-blocks".to_string(), k.to_string()]);
+    }
+    v
 }
 
 struct Bar(indicatif::ProgressBar);
@@ -132,97 +159,63 @@ impl Progress for Bar {
 
 /// Runs the command.
 pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
-    let Some(protocol) = experiment::protocol(&args.name) else {
+    let (name, common, compare) = match &args.command {
+        Some(ExperimentCommand::Compare(c)) => ("compare".to_string(), &c.common, Some(c)),
+        None => (args.name.clone().unwrap_or_default(), &args.common, None),
+    };
+    let Some(protocol) = experiment::protocol(&name) else {
         return Err(Error::bad_input(format!(
             "unknown experiment {:?}, expected one of {}",
-            args.name,
+            name,
             experiment::protocol_names().join(", ")
         ))
         .with_field("NAME"));
     };
-    if let Some(r) = args.runs
-        && !(1..=MAX_RUNS).contains(&r)
-    {
-        return Err(Error::out_of_range_count(
-            "--runs",
-            r as u64,
-            &format!("an integer in [1, {MAX_RUNS}]"),
-        ));
-    }
-    let jobs = args.jobs.unwrap_or_else(experiment::default_jobs);
-    if !(1..=1024).contains(&jobs) {
-        return Err(Error::out_of_range_count(
-            "--jobs",
-            jobs as u64,
-            "an integer in [1, 1024]",
-        ));
-    }
+    let jobs = check_counts(common)?;
     // A bad `--set` or `compare` option is refused before anything is
     // created or run.
-    let overrides = args.set.overrides()?;
-    experiment::check_overrides(&args.name, &overrides)?;
-    let compare = compare_spec(&args)?;
-    if args.name == "compare" {
-        experiment::compare::check(&compare, &overrides)?;
+    let overrides = common.set.overrides()?;
+    experiment::check_overrides(&name, &overrides)?;
+    let spec = match compare {
+        Some(c) => compare_spec(c)?,
+        None => Default::default(),
+    };
+    if compare.is_some() {
+        experiment::compare::check(&spec, &overrides)?;
     }
-    let out_dir = args
+    let out_dir = common
         .out
         .clone()
-        .unwrap_or_else(|| PathBuf::from("out").join(&args.name));
+        .unwrap_or_else(|| PathBuf::from("out").join(&name));
     // The output directory is checked before the (long) run: a refused
     // directory costs nothing and gets nothing written.
     let mut manifest_args = Vec::new();
-    if let Some(r) = args.runs {
+    if let Some(r) = common.runs {
         manifest_args.extend(["--runs".to_string(), r.to_string()]);
     }
-    manifest_args.extend(["--seed".to_string(), args.seed.to_string()]);
+    manifest_args.extend(["--seed".to_string(), common.seed.to_string()]);
     for s in &overrides {
         manifest_args.extend(["--set".to_string(), s.to_string()]);
     }
-    for s in &args.scenario {
-        manifest_args.extend(["--scenario".to_string(), s.clone()]);
-    }
-    if !compare.algorithms.is_empty() {
-        let names: Vec<String> = compare.algorithms.iter().map(|c| c.name()).collect();
-        manifest_args.extend(["--algorithms".to_string(), names.join(",")]);
-    }
-    if let Some(a) = &args.avoid {
-        manifest_args.extend(["--avoid".to_string(), a.clone()]);
-    }
-    if let Some(r) = &args.replan {
-        manifest_args.extend(["--replan".to_string(), r.clone()]);
-    }
-    if let Some(p) = &args.phases {
-        manifest_args.extend(["--phases".to_string(), p.clone()]);
-    }
-    if let Some(k) = args.unknown_blocks {
-        manifest_args.extend(["--unknown-blocks".to_string(), k.to_string()]);
+    if let Some(c) = compare {
+        manifest_args.extend(compare_manifest_args(c, &spec));
     }
     let target = Prepared::new(
         &out_dir,
         OutputSpec {
-            command: format!("experiment {}", args.name),
+            command: format!("experiment {name}"),
             args: manifest_args,
-            force: args.force,
+            force: common.force,
         },
     )?;
-    let bar = (std::io::stderr().is_terminal() && !args.json).then(|| {
-        let bar = indicatif::ProgressBar::new(0);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "[{elapsed_precise}] [{bar:40}] {pos}/{len} trials",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        Arc::new(Bar(bar))
-    });
+    let bar = progress_bar(common.json);
     let cfg = ExperimentConfig {
-        runs: args.runs,
-        seed: args.seed,
+        runs: common.runs,
+        seed: common.seed,
         jobs,
         progress: bar.clone().map(|b| b as Arc<dyn Progress + Send>),
         overrides,
-        compare,
+        compare: spec,
     };
     let started = std::time::Instant::now();
     let mut output = protocol(&cfg)?;
@@ -239,39 +232,87 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
             .iter()
             .map(|f| (f.name.as_str(), f.contents.as_slice())),
     )?;
-    if args.json {
+    if common.json {
         let json =
             serde_json::to_string(&output.results).map_err(|e| Error::failed(e.to_string()))?;
         super::out(&format!("{json}\n"))?;
     } else {
-        let mut text = format!(
-            "experiment {}: {} table(s), {}, seed {}, {:.1} s wall time\n",
-            args.name,
-            output.results.tables.len(),
-            runs_text(&output.results),
-            args.seed,
-            started.elapsed().as_secs_f64()
-        );
-        if !output.results.overrides.is_empty() {
-            text += &format!(
-                "parameters changed from the scenarios' values: {}\n",
-                output.results.overrides.join(", ")
-            );
-        }
-        text += &headlines(&output.results);
-        let report = if args.name == "compare" {
-            "report.md"
-        } else {
-            "report.md (the claims of the paper checked, every table beside the paper's numbers)"
-        };
-        text += &format!(
-            "wrote {}/results.json, results.csv, {report} and {} figure/data file(s)\n",
-            out_dir.display(),
-            output.files.len()
-        );
-        super::out(&text)?;
+        let elapsed = started.elapsed().as_secs_f64();
+        super::out(&summary(&name, common.seed, &output, &out_dir, elapsed))?;
     }
     Ok(true)
+}
+
+/// `--runs` and `--jobs` checked; the thread count.
+fn check_counts(common: &CommonArgs) -> Result<usize, Error> {
+    if let Some(r) = common.runs
+        && !(1..=MAX_RUNS).contains(&r)
+    {
+        return Err(Error::out_of_range_count(
+            "--runs",
+            r as u64,
+            &format!("an integer in [1, {MAX_RUNS}]"),
+        ));
+    }
+    let jobs = common.jobs.unwrap_or_else(experiment::default_jobs);
+    if !(1..=1024).contains(&jobs) {
+        return Err(Error::out_of_range_count(
+            "--jobs",
+            jobs as u64,
+            "an integer in [1, 1024]",
+        ));
+    }
+    Ok(jobs)
+}
+
+/// The progress bar, on a terminal and without `--json`.
+fn progress_bar(json: bool) -> Option<Arc<Bar>> {
+    (std::io::stderr().is_terminal() && !json).then(|| {
+        let bar = indicatif::ProgressBar::new(0);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "[{elapsed_precise}] [{bar:40}] {pos}/{len} trials",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        Arc::new(Bar(bar))
+    })
+}
+
+/// The per-table summary printed without `--json`.
+fn summary(
+    name: &str,
+    seed: u64,
+    output: &experiment::ExperimentOutput,
+    out_dir: &std::path::Path,
+    elapsed: f64,
+) -> String {
+    let mut text = format!(
+        "experiment {}: {} table(s), {}, seed {}, {:.1} s wall time\n",
+        name,
+        output.results.tables.len(),
+        runs_text(&output.results),
+        seed,
+        elapsed
+    );
+    if !output.results.overrides.is_empty() {
+        text += &format!(
+            "parameters changed from the scenarios' values: {}\n",
+            output.results.overrides.join(", ")
+        );
+    }
+    text += &headlines(&output.results);
+    let report = if name == "compare" {
+        "report.md"
+    } else {
+        "report.md (the claims of the paper checked, every table beside the paper's numbers)"
+    };
+    text += &format!(
+        "wrote {}/results.json, results.csv, {report} and {} figure/data file(s)\n",
+        out_dir.display(),
+        output.files.len()
+    );
+    text
 }
 
 /// How many runs the rows hold: `30 runs per row`, or per count the tables

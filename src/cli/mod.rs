@@ -107,17 +107,17 @@ impl SetArgs {
 }
 
 /// What the known-future yardstick says of `path` on `scenario`
-/// ([`iaco_qdwa::combos::known_future_time`]), in words for a summary.
+/// ([`iaco_qdwa::pipeline::known_future_time`]), in words for a summary.
 pub fn known_future_text(
     scenario: &iaco_qdwa::scenario::Scenario,
     path: &[iaco_qdwa::grid::Point],
     nav: &iaco_qdwa::nav::Navigator,
 ) -> String {
-    match iaco_qdwa::combos::known_future_time(scenario, path, nav) {
+    match iaco_qdwa::pipeline::known_future_time(scenario, path, nav) {
         Ok(Some(t)) => {
             format!("{t:.1} s (a robot keeping to this route and knowing every obstacle's future)")
         }
-        Ok(None) if iaco_qdwa::combos::route_crosses_unknown(scenario, path, nav) => {
+        Ok(None) if iaco_qdwa::pipeline::route_crosses_unknown(scenario, path, nav) => {
             "none: this route crosses an unknown static obstacle, which no robot keeping to it can pass".to_string()
         }
         Ok(None) => "none: no drive along this route meets the time limit, even knowing every obstacle's future".to_string(),
@@ -152,7 +152,7 @@ pub fn episode_summary(
 ) -> String {
     let m = &e.metrics;
     let mut s = format!("  outcome         {}", e.outcome.name());
-    if let Some(cause) = iaco_qdwa::combos::classify(scenario, e) {
+    if let Some(cause) = iaco_qdwa::pipeline::classify(scenario, e) {
         s += &format!(" ({})", cause.name());
     }
     s += "\n";
@@ -218,4 +218,50 @@ fn route_clearance_line(
         String::new()
     };
     format!("  route clearance {shown} from the known walls{warning}\n")
+}
+
+/// A `--global` value of `navigate` and `train`: a global planner of `plan`,
+/// or `straight` (the start-goal segment, no planning).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum GlobalArg {
+    /// A* with the octile heuristic.
+    Astar,
+    /// Theta*.
+    ThetaStar,
+    /// The exact any-angle shortest path.
+    AnyAngle,
+    /// Classic ACO.
+    Aco,
+    /// The improved ACO.
+    Iaco,
+    /// The elitist improved ACO.
+    AcoElitist,
+    /// Particle swarm optimisation.
+    Pso,
+    /// The start-goal segment.
+    Straight,
+}
+
+impl GlobalArg {
+    /// The planner, `None` for `straight`.
+    pub fn planner(self) -> Option<iaco_qdwa::global::PlannerKind> {
+        use iaco_qdwa::global::PlannerKind;
+        Some(match self {
+            GlobalArg::Astar => PlannerKind::Astar,
+            GlobalArg::ThetaStar => PlannerKind::ThetaStar,
+            GlobalArg::AnyAngle => PlannerKind::AnyAngle,
+            GlobalArg::Aco => PlannerKind::Aco,
+            GlobalArg::Iaco => PlannerKind::Iaco,
+            GlobalArg::AcoElitist => PlannerKind::AcoElitist,
+            GlobalArg::Pso => PlannerKind::Pso,
+            GlobalArg::Straight => return None,
+        })
+    }
+}
+
+/// The command-line name of a `ValueEnum` value (what was typed).
+pub fn value_name<T: clap::ValueEnum>(v: &T) -> String {
+    v.to_possible_value()
+        .map(|p| p.get_name().to_string())
+        .unwrap_or_default()
 }

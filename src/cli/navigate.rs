@@ -3,7 +3,7 @@
 //! one episode of Algorithm 1 on a scenario file (or embedded scenario name).
 //!
 //! A named global planner with a local planner is one run of that combination
-//! ([`iaco_qdwa::combos::run_combo`]): `--global iaco --local qdwa` is the
+//! ([`iaco_qdwa::pipeline::run_combo`]): `--global iaco --local qdwa` is the
 //! run `iaco-qdwa` of `experiment dynamic` with the same seed. With
 //! `--qtable FILE` QDWA uses that saved table frozen (greedy, no learning);
 //! without it QDWA is trained inside the run (`--train-episodes`, default 60;
@@ -17,13 +17,12 @@
 use std::path::PathBuf;
 
 use iaco_qdwa::Error;
-use iaco_qdwa::combos::{Combo, LocalKind, QdwaSetup, RefineParams, local_planner_in, run_combo};
-use iaco_qdwa::experiment::training::MAX_EPISODES;
-use iaco_qdwa::global::PlannerKind;
 use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
 use iaco_qdwa::local::qdwa::Mode as QdwaMode;
 use iaco_qdwa::local::qtable::QTable;
 use iaco_qdwa::nav::{AvoidPolicy, NavParams, Navigator, Replan, StraightLine};
+use iaco_qdwa::pipeline::learning::MAX_EPISODES;
+use iaco_qdwa::pipeline::{Combo, LocalKind, QdwaSetup, RefineParams, local_planner_in, run_combo};
 use iaco_qdwa::render::{Format, render_run_map, render_speed, replay_html};
 use iaco_qdwa::scenario::overrides::{self, Override};
 use iaco_qdwa::sim::Outcome;
@@ -36,22 +35,22 @@ pub struct NavigateArgs {
     /// The global planner (`astar`, `theta-star`, `any-angle`, `aco`, `iaco`,
     /// `aco-elitist`, `pso`, or `straight`).
     #[arg(long, value_name = "NAME", default_value = "astar")]
-    pub global: String,
+    pub global: super::GlobalArg,
     /// The local planner: `dwa` or `qdwa` (the scenario's `[dwa]`/`[qdwa]` sections).
     #[arg(long, value_name = "dwa|qdwa", default_value = "dwa")]
-    pub local: String,
+    pub local: LocalKind,
     /// While an unknown obstacle is sensed: `local` hands every cycle to the
     /// local planner (Algorithm 1); `yield` first keeps to the route and
     /// yields to moving obstacles by speed (beyond the paper,
     /// docs/algorithms.md "Yielding to moving obstacles").
     #[arg(long, value_name = "local|yield", default_value = "local")]
-    pub avoid: String,
+    pub avoid: AvoidPolicy,
     /// When to plan the route again: `never` (Algorithm 1 plans once) or
     /// `blocked` (beyond the paper: when sensed unknown cells block the rest
     /// of the route, plan again from where the robot is; docs/algorithms.md
     /// "Replanning").
     #[arg(long, value_name = "never|blocked", default_value = "never")]
-    pub replan: String,
+    pub replan: Replan,
     /// The seed of the episode (global planner and learner streams).
     #[arg(long, value_name = "S", default_value_t = 0)]
     pub seed: u64,
@@ -66,7 +65,7 @@ pub struct NavigateArgs {
     #[arg(long, value_name = "FILE")]
     pub qtable: Option<PathBuf>,
     /// Most training episodes of QDWA inside the run (without `--qtable`; 0 = none).
-    #[arg(long, value_name = "N", default_value_t = iaco_qdwa::combos::TRAIN_EPISODES)]
+    #[arg(long, value_name = "N", default_value_t = iaco_qdwa::pipeline::TRAIN_EPISODES)]
     pub train_episodes: usize,
     /// Write `DIR/run.json` (the `--json` object), the map figure (`map.svg`,
     /// `map.png`), speed and heading (`speed.svg`), the HTML replay
@@ -79,63 +78,16 @@ pub struct NavigateArgs {
     pub force: bool,
 }
 
-/// The value of `flag` among `all`, by each one's `name`; else bad input
-/// listing them.
-fn by_name<T: Copy>(
-    value: &str,
-    all: &[T],
-    name: fn(T) -> &'static str,
-    flag: &str,
-    what: &str,
-) -> Result<T, Error> {
-    all.iter()
-        .copied()
-        .find(|&p| name(p) == value)
-        .ok_or_else(|| {
-            let names: Vec<String> = all.iter().map(|&p| format!("`{}`", name(p))).collect();
-            Error::bad_input(format!(
-                "unknown {what} `{value}`, expected {}",
-                names.join(" or ")
-            ))
-            .with_field(flag)
-        })
-}
-
-/// The `--avoid` value.
-pub(super) fn avoid_policy(name: &str) -> Result<AvoidPolicy, Error> {
-    by_name(
-        name,
-        &[AvoidPolicy::Local, AvoidPolicy::Yield],
-        AvoidPolicy::name,
-        "--avoid",
-        "avoid policy",
-    )
-}
-
-/// The `--replan` value.
-pub(super) fn replan_policy(name: &str) -> Result<Replan, Error> {
-    by_name(
-        name,
-        &[Replan::Never, Replan::Blocked],
-        Replan::name,
-        "--replan",
-        "replan policy",
-    )
-}
-
 /// Runs `navigate`: `Ok(true)` whenever the episode ran, `Ok(false)` (exit 1)
 /// when the global planner found no path.
 pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
     let overrides = args.set.overrides()?;
     let scenario = overrides::load(&args.scenario, &overrides)?;
-    let local: LocalKind = args
-        .local
-        .parse()
-        .map_err(|e: Error| Error::bad_input(e.message().to_string()).with_field("--local"))?;
+    let local = args.local;
     if args.qtable.is_some() && local != LocalKind::Qdwa {
         return Err(Error::bad_input(format!(
             "--qtable needs --local qdwa, got --local {}",
-            args.local
+            args.local.name()
         ))
         .with_field("--qtable"));
     }
@@ -159,8 +111,8 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         None => None,
     };
     let nav = Navigator::new(NavParams {
-        avoid: avoid_policy(&args.avoid)?,
-        replan: replan_policy(&args.replan)?,
+        avoid: args.avoid,
+        replan: args.replan,
         ..NavParams::default()
     })?;
     // A map too large for an SVG figure (a big random one) gets its PNG only,
@@ -178,23 +130,19 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         Some(path) => Some(load_table(path, &scenario)?),
         None => None,
     };
-    let train_straight = args.global == "straight"
+    let train_straight = args.global == super::GlobalArg::Straight
         && local == LocalKind::Qdwa
         && table.is_none()
         && args.train_episodes > 0;
     let (episode, training) = if train_straight {
         // As a run of `experiment local`: trained on the segment with the
         // run seed, then measured with the measured episode's seed.
-        let mut run = iaco_qdwa::experiment::local_planning::run_qdwa_with(
-            &scenario,
-            &nav,
-            args.seed,
-            args.train_episodes,
-        )?;
+        let mut run =
+            iaco_qdwa::pipeline::run_qdwa_with(&scenario, &nav, args.seed, args.train_episodes)?;
         // The record names the run seed, which reproduces it, not its streams.
         run.episode.seed = args.seed;
         (run.episode, Some((run.training.len(), run.train_ms)))
-    } else if args.global == "straight" {
+    } else if args.global == super::GlobalArg::Straight {
         let mode = if table.is_some() {
             QdwaMode::Frozen
         } else {
@@ -206,9 +154,10 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
             None,
         )
     } else {
-        let kind: PlannerKind = args.global.parse().map_err(|e: Error| {
-            Error::bad_input(format!("{}, or straight", e.message())).with_field("--global")
-        })?;
+        let kind = args
+            .global
+            .planner()
+            .expect("`straight` is the branch above");
         let setup = match table {
             Some(table) => QdwaSetup::Frozen(table),
             None => QdwaSetup::Train(args.train_episodes),
@@ -227,7 +176,7 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
     // The run file: every field of DESIGN.md's `navigate --json` object plus the
     // map, unknown cells, sensing range, start, goal and collision point, so a
     // saved run renders on its own.
-    let run_file = iaco_qdwa::experiment::dynamic::run_file(&scenario, &episode)?;
+    let run_file = iaco_qdwa::pipeline::record::run_file(&scenario, &episode)?;
     let json = || {
         serde_json::to_string(&run_file)
             .map_err(|e| Error::failed(format!("cannot encode the run as JSON: {e}")))
@@ -268,7 +217,7 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
             episode.global,
             episode.local,
             episode.seed,
-            args.avoid,
+            args.avoid.name(),
             match nav.params.replan {
                 Replan::Never => String::new(),
                 Replan::Blocked => format!(", replan blocked: {} replan(s)", episode.replans.len()),
@@ -292,13 +241,13 @@ fn manifest_args(args: &NavigateArgs, overrides: &[Override]) -> Vec<String> {
     let mut v = vec![
         args.scenario.clone(),
         "--global".to_string(),
-        args.global.clone(),
+        super::value_name(&args.global),
         "--local".to_string(),
-        args.local.clone(),
+        args.local.name().to_string(),
         "--avoid".to_string(),
-        args.avoid.clone(),
+        args.avoid.name().to_string(),
         "--replan".to_string(),
-        args.replan.clone(),
+        args.replan.name().to_string(),
         "--seed".to_string(),
         args.seed.to_string(),
     ];

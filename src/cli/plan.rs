@@ -33,7 +33,7 @@ pub struct PlanArgs {
     pub map: PathBuf,
     /// The planner: aco, iaco, aco-elitist, pso, astar, theta-star, any-angle.
     #[arg(long, value_name = "NAME")]
-    pub planner: String,
+    pub planner: PlannerKind,
     /// Start cell, column then row from the top (MovingAI convention).
     #[arg(long, value_name = "X,Y", value_parser = parse_cell, allow_hyphen_values = true, requires = "goal", conflicts_with = "scen")]
     pub start: Option<Cell>,
@@ -105,7 +105,7 @@ struct Record<'a> {
 
 /// Runs `plan`: `Ok(true)` when every query found a path.
 pub fn run(args: &PlanArgs) -> Result<bool> {
-    let kind: PlannerKind = args.planner.parse()?;
+    let kind = args.planner;
     let planner = planner(kind, &PlannerParams::default())?;
     let grid = load_map(&args.map, &MapLoadOptions::default())?;
 

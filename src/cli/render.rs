@@ -357,7 +357,7 @@ fn band_of(b: BandArg) -> Band {
 }
 
 /// `length` when a row has it, else the first metric of any row.
-fn default_metric(table: &iaco_qdwa::experiment::Table) -> String {
+fn default_metric(table: &iaco_qdwa::results::Table) -> String {
     if table.rows.iter().any(|r| r.metrics.contains_key("length")) {
         return "length".to_string();
     }

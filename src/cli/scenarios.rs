@@ -59,8 +59,8 @@ const ROUTE_CHECK_CELLS: usize = 1_000_000;
 /// and its known-future yardstick: whether the scenario can be won at all
 /// by a robot that keeps to that route (a check for scenario designers).
 fn route_summary(sc: &Scenario) -> Result<String, Error> {
-    use iaco_qdwa::combos::astar_route;
     use iaco_qdwa::grid::polyline_length;
+    use iaco_qdwa::pipeline::astar_route;
     let cells = sc.known.width() * sc.known.height();
     if cells > ROUTE_CHECK_CELLS {
         return Ok(format!(

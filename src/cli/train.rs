@@ -5,17 +5,16 @@
 //!
 //! QDWA trains on the route `navigate` tracks with the same `--global`,
 //! `--seed`, `--avoid` and `--replan` (the planner's path refined and pruned,
-//! [`iaco_qdwa::combos::train_route`]): the table is the one `navigate
+//! [`iaco_qdwa::pipeline::train_route`]): the table is the one `navigate
 //! --local qdwa` learns before its measured episode with those options.
 
 use std::path::{Path, PathBuf};
-use std::str::FromStr;
 
 use iaco_qdwa::Error;
-use iaco_qdwa::combos::{RefineParams, train_route};
-use iaco_qdwa::experiment::training::{MAX_EPISODES, train};
-use iaco_qdwa::global::{GlobalPlanner, PlannerKind, registry};
-use iaco_qdwa::nav::{NavParams, Navigator, StraightLine};
+use iaco_qdwa::global::registry;
+use iaco_qdwa::nav::{AvoidPolicy, NavParams, Navigator, Replan, StraightLine};
+use iaco_qdwa::pipeline::learning::{MAX_EPISODES, train};
+use iaco_qdwa::pipeline::{RefineParams, train_route};
 
 /// Arguments of `train`.
 #[derive(Debug, clap::Args)]
@@ -34,27 +33,16 @@ pub struct TrainArgs {
     /// Global planner for the path QDWA's local goals come from: a `plan`
     /// planner name, or `straight` (the start-goal segment, free maps only).
     #[arg(long, default_value = "astar")]
-    pub global: String,
+    pub global: super::GlobalArg,
     /// As `navigate --avoid`: `local` (Algorithm 1) or `yield`.
     #[arg(long, value_name = "local|yield", default_value = "local")]
-    pub avoid: String,
+    pub avoid: AvoidPolicy,
     /// As `navigate --replan`: `never` (Algorithm 1) or `blocked`.
     #[arg(long, value_name = "never|blocked", default_value = "never")]
-    pub replan: String,
+    pub replan: Replan,
     /// `--set SECTION.KEY=VALUE` (repeatable).
     #[command(flatten)]
     pub set: super::SetArgs,
-}
-
-/// The global planner of a name other than `straight`.
-fn global_planner(
-    name: &str,
-    scenario: &iaco_qdwa::scenario::Scenario,
-) -> Result<Box<dyn GlobalPlanner + Send + Sync>, Error> {
-    let kind = PlannerKind::from_str(name).map_err(|e| {
-        Error::bad_input(format!("{}, or straight", e.message())).with_field("--global")
-    })?;
-    registry::planner(kind, &iaco_qdwa::combos::planner_params(scenario))
 }
 
 /// Runs `train`: `Ok(true)` when the table was written.
@@ -78,21 +66,12 @@ pub fn run(args: &TrainArgs) -> Result<bool, Error> {
     let overrides = args.set.overrides()?;
     let scenario = iaco_qdwa::scenario::overrides::load(&args.scenario, &overrides)?;
     let navigator = Navigator::new(NavParams {
-        avoid: super::navigate::avoid_policy(&args.avoid)?,
-        replan: super::navigate::replan_policy(&args.replan)?,
+        avoid: args.avoid,
+        replan: args.replan,
         ..NavParams::default()
     })?;
-    let training = if args.global == "straight" {
-        train(
-            &scenario,
-            &StraightLine,
-            &navigator,
-            None,
-            args.episodes,
-            args.seed,
-        )?
-    } else {
-        let global = global_planner(&args.global, &scenario)?;
+    let training = if let Some(kind) = args.global.planner() {
+        let global = registry::planner(kind, &iaco_qdwa::pipeline::planner_params(&scenario))?;
         train_route(
             &scenario,
             global.as_ref(),
@@ -107,6 +86,15 @@ pub fn run(args: &TrainArgs) -> Result<bool, Error> {
                 scenario.name
             ))
         })?
+    } else {
+        train(
+            &scenario,
+            &StraightLine,
+            &navigator,
+            None,
+            args.episodes,
+            args.seed,
+        )?
     };
     training.table.save(&args.out)?;
     super::out(&format!(

@@ -19,12 +19,12 @@ use std::collections::BTreeMap;
 
 use serde_json::json;
 
-use crate::combos::{COMBOS, Combo};
 use crate::error::Result;
 use crate::experiment::dynamic::{
     Block, figures, mean, report_body, run_blocks, run_count, state_table,
 };
 use crate::experiment::{ExperimentConfig, ExperimentOutput, Results, Row, Table, fmt_num};
+use crate::pipeline::{COMBOS, Combo};
 use crate::scenario::Scenario;
 
 /// The scenario of the ablation (State 1).
@@ -128,7 +128,7 @@ pub fn claims(rows: &[Row]) -> Vec<String> {
 
 /// Table 8 from the blocks of State 1: [`state_table`] of [`VARIANTS`] with
 /// the paper's numbers in the rows and its claims checked first in the notes.
-pub fn table(scenario: &Scenario, blocks: &[Block]) -> (Table, Vec<crate::combos::Failure>) {
+pub fn table(scenario: &Scenario, blocks: &[Block]) -> (Table, Vec<crate::pipeline::Failure>) {
     let (mut table, fails) = state_table(
         scenario,
         blocks,

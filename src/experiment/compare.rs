@@ -32,7 +32,6 @@ use std::str::FromStr;
 use serde::Serialize;
 use serde_json::json;
 
-use crate::combos::{COMBOS, Combo};
 use crate::error::{Error, Result};
 use crate::experiment::dynamic::{self, Block, METRICS, Variant, run_blocks_with};
 use crate::experiment::phases::{phase_seed, with_random_phases};
@@ -41,6 +40,7 @@ use crate::experiment::{ExperimentConfig, ExperimentOutput, Results, table_markd
 use crate::grid::{Cell, Point};
 use crate::model::obstacle::Motion;
 use crate::nav::{AvoidPolicy, NavParams, Navigator, Replan};
+use crate::pipeline::{COMBOS, Combo};
 use crate::scenario::Scenario;
 use crate::sim::Outcome;
 
@@ -57,8 +57,7 @@ pub const MAX_SCENARIOS: usize = 64;
 /// Most random unknown blocks per run.
 pub const MAX_BLOCKS: usize = 64;
 
-/// The stream of run `i`'s random blocks under the run seed.
-pub const BLOCK_STREAM: u64 = 0x424C_4F43_4B53; // "BLOCKS"
+pub use crate::rng::BLOCK_STREAM;
 
 /// The clearance beyond the robot radius the world with random blocks must
 /// leave along some route, metres (the corridor refinement's least margin).
@@ -68,7 +67,7 @@ pub const MIN_BLOCK_MARGIN: f64 = 0.02;
 pub const BLOCK_DRAWS: usize = 50;
 
 /// Where the moving obstacles start in each run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum Phases {
     /// As the scenario writes them, in every run (the paper's protocol).
     #[default]
@@ -232,14 +231,14 @@ pub fn check(spec: &CompareSpec, overrides: &[crate::scenario::overrides::Overri
 
 /// The cells a random unknown block may take on `scenario`: free in the
 /// world, overlapped by the robot disc along the A* route `navigate` would
-/// track ([`crate::combos::astar_route`], planned on the robot's map), more
+/// track ([`crate::pipeline::astar_route`], planned on the robot's map), more
 /// than the robot radius + 1 m from the start and the goal, and clear by
 /// the robot's diameter of every unknown circle's sweep (a block never
 /// stands where a mover passes or a static circle stands). In row-major
 /// order. Empty when the robot's map has no route.
 pub fn block_candidates(scenario: &Scenario) -> Result<Vec<Cell>> {
     Ok(
-        match crate::combos::astar_route(scenario, &Navigator::default())? {
+        match crate::pipeline::astar_route(scenario, &Navigator::default())? {
             Some(route) => candidate_cells(scenario, &route),
             None => Vec::new(),
         },
@@ -265,7 +264,7 @@ pub struct BlockSites {
 /// is no route to put a block on.
 pub fn block_sites(scenario: &Scenario) -> Result<BlockSites> {
     let radius = scenario.spec.robot.radius;
-    let Some(route) = crate::combos::astar_route(scenario, &Navigator::default())? else {
+    let Some(route) = crate::pipeline::astar_route(scenario, &Navigator::default())? else {
         return Err(Error::bad_input(format!(
             "cannot place unknown blocks on the route of {}: the robot's map has no route from the start to the goal",
             scenario.name
@@ -288,7 +287,7 @@ pub fn block_sites(scenario: &Scenario) -> Result<BlockSites> {
 fn world_route_clearance(scenario: &Scenario, cells: &[Cell], cap: f64) -> Result<Option<f64>> {
     let mut known = with_blocks(scenario, cells);
     known.known = known.truth.clone();
-    let route = crate::combos::astar_route(&known, &Navigator::default())?;
+    let route = crate::pipeline::astar_route(&known, &Navigator::default())?;
     Ok(route.map(|route| {
         route
             .windows(2)
@@ -519,7 +518,7 @@ pub fn mcnemar_exact(b: usize, c: usize) -> f64 {
 
 /// The paired comparison of blocks `a` and `b` (the same scenario and runs).
 pub fn paired(a: &Block, b: &Block) -> Paired {
-    let ok = |r: &crate::combos::ComboRun| r.episode.outcome == Outcome::Success;
+    let ok = |r: &crate::pipeline::ComboRun| r.episode.outcome == Outcome::Success;
     let (mut both, mut only_a, mut only_b, mut neither) = (0, 0, 0, 0);
     let mut diffs = Vec::new();
     for (ra, rb) in a.runs.iter().zip(&b.runs) {
@@ -717,7 +716,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
             Phases::Fixed => "; the movers start as the scenario writes them".to_string(),
             Phases::Random => " and starts each patrolling obstacle at a point and direction of its patrol drawn from derive_seed(derive_seed(seed, i), PHASE_STREAM), the same draw for every combination".to_string(),
         },
-        crate::combos::TRAIN_EPISODES,
+        crate::pipeline::TRAIN_EPISODES,
         limits.join(", "),
     );
     if spec.blocks > 0 {
@@ -796,7 +795,7 @@ mod tests {
         let sc = crate::scenario::load("dynamic-state2").unwrap();
         let cands = block_candidates(&sc).unwrap();
         assert!(cands.len() > 10, "{}", cands.len());
-        let route = crate::combos::astar_route(&sc, &Navigator::default())
+        let route = crate::pipeline::astar_route(&sc, &Navigator::default())
             .unwrap()
             .unwrap();
         let r = sc.spec.robot.radius;

@@ -5,7 +5,7 @@
 //!
 //! - Scenarios `dynamic-state1` (movers patrol 3 m) and `dynamic-state2`
 //!   (6 m); algorithms `aco-dwa`, `pso-dwa` and `iaco-qdwa`
-//!   ([`crate::combos`]), each with the scenario's shared `[aco]`, `[pso]`,
+//!   ([`crate::pipeline`]), each with the scenario's shared `[aco]`, `[pso]`,
 //!   `[dwa]` and `[qdwa]` parameters.
 //! - Run `i` (30 by default) of every algorithm and state has run seed
 //!   `derive_seed(seed, i)`: the global planner plans with it and the
@@ -13,7 +13,7 @@
 //! - QDWA's Q-table is **trained once per state** (and combination) inside
 //!   the experiment, from the base seed (`derive_seed(seed, TRAINING_RUN)`:
 //!   the global planner plans with it, then at most [`TRAIN_EPISODES`]
-//!   episodes on that route, [`crate::combos::train_combo`]); every measured
+//!   episodes on that route, [`crate::pipeline::train_combo`]); every measured
 //!   run starts from that table and goes on learning online with its own
 //!   seed. The training is part of the measured pipeline (it runs in the
 //!   experiment's wall time) and its wall-clock time is the row's `train_ms`
@@ -22,10 +22,10 @@
 //! - Metrics: `path_length_m` (distance travelled) and `time_to_goal_s` over
 //!   the successful runs; `plan_length_m` (the global planner's path, in
 //!   metres) and `global_path_length_m` (the route the robot tracks, see
-//!   [`crate::combos::waypoints`]) over runs with a path; `compute_ms` and, for QDWA, `train_ms` over all
+//!   [`crate::pipeline::waypoints`]) over runs with a path; `compute_ms` and, for QDWA, `train_ms` over all
 //!   runs; the success rate with its Wilson 95% interval and the failures.
 //! - Every failure is listed with its outcome, time, position and cause
-//!   ([`crate::combos::FailureCause`]) in `results.json` (series
+//!   ([`crate::pipeline::FailureCause`]) in `results.json` (series
 //!   `failures`) and in the report.
 //! - The paper's Table 7 numbers are lost; its relative claims are checked in
 //!   the notes: IACO-QDWA's path 16.9-20.0% shorter than ACO-DWA's and
@@ -40,10 +40,6 @@ use std::fmt::Write as _;
 
 use serde_json::json;
 
-use crate::combos::{
-    Combo, ComboRun, Failure, LocalKind, QdwaSetup, RefineParams, TRAIN_EPISODES, TrainedTable,
-    failure, known_future_time, run_combo, train_combo,
-};
 use crate::error::{Error, Result};
 use crate::experiment::{
     ExperimentConfig, ExperimentOutput, MAX_RUNS, OutputFile, Results, Row, Table, derive_seed,
@@ -51,6 +47,10 @@ use crate::experiment::{
 };
 use crate::global::PlannerKind;
 use crate::nav::{AvoidPolicy, Episode, NavParams, Navigator};
+use crate::pipeline::{
+    Combo, ComboRun, Failure, LocalKind, QdwaSetup, RefineParams, TRAIN_EPISODES, TrainedTable,
+    failure, known_future_time, run_combo, train_combo,
+};
 use crate::scenario::Scenario;
 use crate::sim::Outcome;
 
@@ -180,7 +180,7 @@ pub struct Block {
     /// QDWA's table for this scenario, trained once from the base seed.
     pub training: Option<TrainedTable>,
     /// Run `i`'s known-future yardstick on its own world and tracked route
-    /// ([`crate::combos::known_future_time`]).
+    /// ([`crate::pipeline::known_future_time`]).
     pub known_future_s: Vec<Option<f64>>,
     /// Why the yardstick was not computed for some of the block's runs (the
     /// search would be too large: a long route or time limit), if so; those
@@ -619,41 +619,7 @@ pub fn claims(rows: &[Row]) -> Vec<String> {
     notes
 }
 
-/// The run file of an episode for the renderers: the `navigate --json`
-/// record with the known map, unknown cells, sensing range, start, goal and
-/// the collision point.
-pub fn run_file(scenario: &Scenario, episode: &Episode) -> Result<crate::render::RunFile> {
-    let mut run = crate::render::RunFile::from_record(episode.record());
-    run.map = Some(crate::render::MapData::from_grid(&scenario.known));
-    run.unknown_cells = scenario
-        .unknown_cells
-        .iter()
-        .map(|c| [i64::from(c.x), i64::from(c.y)])
-        .collect();
-    run.sensing_range = Some(scenario.spec.sensing.range);
-    run.start = Some(scenario.spec.robot.start);
-    run.goal = Some(scenario.spec.goal.position);
-    run.overrides = crate::scenario::overrides::texts(&scenario.overrides);
-    let plan = &episode.plan;
-    if plan.found {
-        run.plan_path = plan
-            .path
-            .iter()
-            .map(|&c| {
-                let p = scenario.known.cell_to_world(c);
-                [p.x, p.y]
-            })
-            .collect();
-        run.plan_length_m = Some(plan.length * scenario.known.resolution());
-    }
-    if episode.outcome == Outcome::Collision {
-        let tr = &episode.trace;
-        if let (Some(x), Some(y)) = (tr.x.last(), tr.y.last()) {
-            run.collision = Some([*x, *y]);
-        }
-    }
-    Ok(run)
-}
+pub use crate::pipeline::record::run_file;
 
 /// The map figure (SVG) and run file (JSON) of an episode, named `stem.svg`/`stem.json`.
 pub fn figure_files(scenario: &Scenario, episode: &Episode, stem: &str) -> Result<Vec<OutputFile>> {

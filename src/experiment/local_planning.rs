@@ -33,12 +33,10 @@ use std::fmt::Write as _;
 use serde_json::json;
 
 use crate::error::Result;
-use crate::experiment::training::{EpisodeRecord, train};
 use crate::experiment::{
     ExperimentConfig, ExperimentOutput, MAX_RUNS, OutputFile, Results, Row, Table, derive_seed,
     fmt_num, run_trials, table_markdown,
 };
-use crate::local::qdwa::{Mode, QdwaPlanner};
 
 use crate::local::Dwa;
 use crate::local::qdwa_params::Coupling;
@@ -51,8 +49,6 @@ use crate::{Error, error};
 pub const SCENARIO: &str = "local-20x20";
 /// Runs per planner (the paper's 30).
 pub const DEFAULT_RUNS: usize = 30;
-/// The episode index whose seed the measured QDWA episode uses (after the training episodes).
-pub const MEASURED_EPISODE: u64 = 1 << 32;
 /// Most training episodes per QDWA run.
 pub const TRAIN_EPISODES: usize = 60;
 
@@ -68,18 +64,7 @@ pub const PAPER: [(&str, &str, f64); 4] = [
     ("qdwa", "compute_ms", 4_622.0),
 ];
 
-/// One measured episode and, for QDWA, its training.
-#[derive(Debug, Clone)]
-pub struct RunResult {
-    /// The measured episode.
-    pub episode: Episode,
-    /// The training curve (QDWA only).
-    pub training: Vec<EpisodeRecord>,
-    /// Episode at which training settled (QDWA only).
-    pub settled_at: Option<usize>,
-    /// Wall-clock milliseconds of the training (0 for DWA).
-    pub train_ms: f64,
-}
+pub use crate::pipeline::{RunResult, run_qdwa_with};
 
 /// One DWA run on `scenario` with seed `seed`.
 pub fn run_dwa(scenario: &Scenario, seed: u64) -> Result<RunResult> {
@@ -99,39 +84,6 @@ pub fn run_dwa(scenario: &Scenario, seed: u64) -> Result<RunResult> {
 /// paper's QDWA is "trained online during navigation").
 pub fn run_qdwa(scenario: &Scenario, seed: u64, episodes: usize) -> Result<RunResult> {
     run_qdwa_with(scenario, &Navigator::default(), seed, episodes)
-}
-
-/// [`run_qdwa`] under `nav` (`navigate --global straight --local qdwa`,
-/// which with the default navigator and seed `derive_seed(base, i)` is run
-/// `i` of Table 6).
-pub fn run_qdwa_with(
-    scenario: &Scenario,
-    nav: &Navigator,
-    seed: u64,
-    episodes: usize,
-) -> Result<RunResult> {
-    let clock = std::time::Instant::now();
-    let training = train(scenario, &StraightLine, nav, None, episodes, seed)?;
-    let train_ms = clock.elapsed().as_secs_f64() * 1e3;
-    let mut planner = QdwaPlanner::new(
-        Dwa::new(scenario.spec.dwa.clone()),
-        scenario.spec.qdwa.clone(),
-        training.table,
-        Mode::Learning,
-        seed,
-    )?;
-    let episode = nav.run_with(
-        scenario,
-        &StraightLine,
-        &mut planner,
-        derive_seed(seed, MEASURED_EPISODE),
-    )?;
-    Ok(RunResult {
-        episode,
-        training: training.episodes,
-        settled_at: training.settled_at,
-        train_ms,
-    })
 }
 
 fn row(algorithm: &str, runs: &[RunResult]) -> Row {

@@ -15,7 +15,6 @@ pub mod phases;
 pub mod placement;
 pub mod sensing;
 pub mod static_planning;
-pub mod training;
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -23,6 +22,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 use crate::error::{Error, Result};
+/// QDWA's episodic training, now [`crate::pipeline::learning`].
+pub use crate::pipeline::learning as training;
 pub use crate::results::stats::{self, Summary, summarize, wilson95};
 pub use crate::results::{MetricSummary, Results, Row, Table};
 pub use crate::rng::derive_seed;

@@ -24,13 +24,13 @@ use std::time::Instant;
 
 use serde_json::json;
 
-use crate::combos::Combo;
 use crate::error::Result;
 use crate::experiment::dynamic::{self, ALGORITHMS};
 use crate::experiment::{
     ExperimentConfig, ExperimentOutput, OutputFile, Results, ablation, local_planning, phases,
     static_planning,
 };
+use crate::pipeline::Combo;
 use crate::scenario::Scenario;
 
 /// Prefixes a sub-experiment's series keys and file names with `name/`.

@@ -27,8 +27,7 @@ use crate::nav::Navigator;
 use crate::rng::stream_rng;
 use crate::scenario::Scenario;
 
-/// The stream of a run's mover phases, under the run seed.
-pub const PHASE_STREAM: u64 = 0x5048_4153_4553; // "PHASES"
+pub use crate::rng::PHASE_STREAM;
 
 /// `scenario` with every patrolling mover started at a uniformly drawn
 /// point of its patrol, going either way (a patrol `a <-> b` started at `p`

@@ -4,18 +4,18 @@
 //! the future at most a share of the time limit's slack.
 //!
 //! The rule uses only the known-future yardstick
-//! ([`crate::combos::known_future_time`]) along the A* route that
+//! ([`crate::pipeline::known_future_time`]) along the A* route that
 //! `scenarios --check` plans, never a planner's success, so a layout it
 //! gives was not tuned to any planner. `examples/place_movers.rs` applies
 //! it to the centred dense-map layouts and prints the embedded layouts'
 //! patrols.
 
-use crate::combos::{astar_route, known_future_time};
 use crate::error::{Error, Result};
 use crate::experiment::phases::at_phase;
 use crate::grid::Point;
 use crate::grid::clearance::segment_clearance;
 use crate::nav::Navigator;
+use crate::pipeline::{astar_route, known_future_time};
 use crate::scenario::Scenario;
 use crate::sim::{Motion, Obstacle};
 

@@ -273,7 +273,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         let mut convergence = Vec::new();
         let mut first_plans = Vec::new();
         for kind in COLONIES {
-            let planner = crate::combos::global_planner(kind, &sc)?;
+            let planner = crate::pipeline::global_planner(kind, &sc)?;
             let outcomes = run_trials(runs, cfg.jobs, cfg.progress(), |i| {
                 let seed = derive_seed(cfg.seed, i as u64);
                 let t0 = Instant::now();
@@ -305,7 +305,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
             });
         }
         for kind in EXACT {
-            let planner = crate::combos::global_planner(kind, &sc)?;
+            let planner = crate::pipeline::global_planner(kind, &sc)?;
             let outcomes = run_trials(runs, cfg.jobs, cfg.progress(), |i| {
                 let seed = derive_seed(cfg.seed, i as u64);
                 let t0 = Instant::now();
@@ -610,7 +610,7 @@ mod tests {
         let mut plans = Vec::new();
         let mut series = Vec::new();
         for kind in [PlannerKind::Aco, PlannerKind::Iaco, PlannerKind::ThetaStar] {
-            let planner = crate::combos::global_planner(kind, &sc).unwrap();
+            let planner = crate::pipeline::global_planner(kind, &sc).unwrap();
             let plan = planner.plan(&sc.known, start, goal, 7).unwrap();
             // More than two vertices: a legend line (two points) cannot pass for the path.
             assert!(plan.found && plan.path.len() > 2);

@@ -126,7 +126,7 @@ pub fn check_endpoints(grid: &Grid, start: Cell, goal: Cell) -> Result<()> {
 }
 
 /// The planners of the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, clap::ValueEnum)]
 pub enum PlannerKind {
     /// Classic ant colony optimisation (Eq. 1-4).
     Aco,

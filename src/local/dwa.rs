@@ -227,12 +227,11 @@ impl Dwa {
         let map = MapProbe::new(field, ctx.grid);
         let spare = field.clearance(origin) - 0.36 * ctx.grid.resolution() - reach_len - inflate;
         let use_map = spare.is_nan() || spare <= p.clearance_cap;
+        let probe = use_map.then_some(&map);
 
         // A robot already inside the margin may still move away: a point only
         // "meets" an obstacle when it is worse than where the robot starts.
-        let start_clear = clearance_at(
-            &map, use_map, scratch, origin.x, origin.y, 0.0, inflate, cap,
-        );
+        let start_clear = clearance_at(probe, scratch, origin.x, origin.y, 0.0, inflate, cap);
         let threshold = start_clear.min(0.0) - 1e-9;
 
         // The braking check of `BrakingCheck::Moving`, when a sensed
@@ -271,7 +270,7 @@ impl Dwa {
                     let nc = c * cr - sn * sr;
                     sn = sn * cr + c * sr;
                     c = nc;
-                    let cl = clearance_at(&map, use_map, scratch, x, y, k as f64 * h, inflate, cap);
+                    let cl = clearance_at(probe, scratch, x, y, k as f64 * h, inflate, cap);
                     if cl < threshold {
                         hit_arc = arc;
                         margin = cl;
@@ -315,7 +314,7 @@ impl Dwa {
                     && (in_place || w.abs() <= (2.0 * dist * robot.max_yaw_accel).sqrt());
                 if admissible && check_braking {
                     admissible =
-                        !braking.meets_mover(&map, scratch, (s.x, s.y, c0, s0), (v, w), threshold);
+                        !braking.meets_mover(scratch, (s.x, s.y, c0, s0), (v, w), threshold);
                 }
                 out.samples.push(Sample {
                     v,
@@ -405,14 +404,13 @@ impl Braking {
     /// the sample's arc, which the rollout has checked up to `dist`.
     fn meets_mover(
         &self,
-        map: &MapProbe,
         o: &DwaScratch,
         start: (f64, f64, f64, f64),
         sample: (f64, f64),
         threshold: f64,
     ) -> bool {
         self.path_any(start, sample, |x, y, tau| {
-            clearance_at(map, false, o, x, y, tau, 0.0, 1.0) < threshold
+            clearance_at(None, o, x, y, tau, 0.0, 1.0) < threshold
         })
     }
 
@@ -538,12 +536,11 @@ fn root(sq: u32) -> f64 {
 
 /// Clearance of the inflated robot disc at `(x, y)` at rollout time `tau`:
 /// the smaller of the map's and the nearest sensed obstacle's, or `cap` when
-/// both are farther (values above the cap are never used).
+/// both are farther (values above the cap are never used). `map` is `None`
+/// where the map is known to be farther than the cap.
 #[inline]
-#[expect(clippy::too_many_arguments, reason = "hot loop, kept flat")]
 fn clearance_at(
-    map: &MapProbe,
-    use_map: bool,
+    map: Option<&MapProbe>,
     o: &DwaScratch,
     x: f64,
     y: f64,
@@ -552,7 +549,7 @@ fn clearance_at(
     cap: f64,
 ) -> f64 {
     let mut best = cap;
-    if use_map {
+    if let Some(map) = map {
         best = best.min(map.clearance(x, y, inflate, cap));
     }
     let n = o.ox.len();
@@ -1174,7 +1171,7 @@ mod tests {
             for i in 0..100 {
                 for j in 0..50 {
                     let (x, y) = (0.05 + i as f64 * 0.1, 0.05 + j as f64 * 0.1);
-                    let got = clearance_at(&map, true, &o, x, y, 0.0, 0.3, 3.0);
+                    let got = clearance_at(Some(&map), &o, x, y, 0.0, 0.3, 3.0);
                     let exact_map = field.clearance_exact(Point::new(x, y)) - 0.3;
                     let exact_obs = (0..2)
                         .map(|k| (x - o.ox[k]).hypot(y - o.oy[k]) - o.reach[k])

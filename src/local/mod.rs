@@ -34,7 +34,8 @@ pub mod state;
 pub mod tracker;
 pub mod yielding;
 
-pub use dwa::{Dwa, DynamicWindow, Evaluation, Sample};
+pub use crate::model::DynamicWindow;
+pub use dwa::{Dwa, Evaluation, Sample};
 pub use dwa_params::DwaParams;
 pub use qdwa_params::QdwaParams;
 pub use reference::Reference;

@@ -28,8 +28,7 @@ use crate::model::Outcome;
 use crate::rng::{ProjectRng, rng_from_seed, stream_rng};
 use rand::RngExt;
 
-/// The stream of an episode's seed that drives exploration.
-const EXPLORATION_STREAM: u64 = 0x51_D3A;
+use crate::rng::EXPLORATION_STREAM;
 
 /// Whether the planner learns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -168,20 +167,26 @@ impl QdwaPlanner {
     }
 }
 
+/// The learner's exploration state a decision reads and updates: its mode,
+/// its adaptive epsilon and its random stream.
+struct Explorer<'a> {
+    mode: Mode,
+    epsilon: &'a mut f64,
+    rng: &'a mut ProjectRng,
+}
+
 /// One decision (Section 3.2.4 and the coupling): the action index, the index
 /// of the executed sample (`None`: use DWA's own command), whether that is a
 /// fallback to DWA, and whether the action was a random one.
-#[allow(clippy::too_many_arguments)]
 fn decide(
     p: &QdwaParams,
     table: &QTable,
-    mode: Mode,
-    epsilon: &mut f64,
-    rng: &mut ProjectRng,
+    explorer: Explorer,
     ctx: &LocalContext,
     eval: &Evaluation,
     state: usize,
 ) -> (usize, Option<usize>, bool, bool) {
+    let Explorer { mode, epsilon, rng } = explorer;
     let mut explored = false;
     let action = match mode {
         Mode::Learning => {
@@ -335,9 +340,11 @@ impl LocalPlanner for QdwaPlanner {
         let (action, chosen, fallback, explored) = decide(
             &self.params,
             &self.table,
-            self.mode,
-            &mut self.epsilon,
-            &mut self.rng,
+            Explorer {
+                mode: self.mode,
+                epsilon: &mut self.epsilon,
+                rng: &mut self.rng,
+            },
             ctx,
             eval,
             state,

@@ -34,9 +34,9 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::grid::distance::DistanceField;
 use crate::grid::{Grid, Point};
-use crate::local::dwa::DynamicWindow;
 use crate::local::reference::{Reference, ReferenceSpec};
 use crate::local::{RobotState, wrap_angle};
+use crate::model::DynamicWindow;
 use crate::model::RobotSpec;
 use crate::model::collision::disc_sweep_hits_map;
 
@@ -140,6 +140,20 @@ impl TrackerParams {
 pub struct Tracker {
     /// Its parameters.
     pub params: TrackerParams,
+}
+
+/// The robot's world as the tracker sees it in one cycle: the robot's
+/// shape and limits, its map with the distance field, the control period.
+#[derive(Debug, Clone, Copy)]
+pub struct TrackerWorld<'a> {
+    /// The robot.
+    pub robot: &'a RobotSpec,
+    /// The robot's map.
+    pub grid: &'a Grid,
+    /// Its distance field.
+    pub field: &'a DistanceField,
+    /// Control period, seconds.
+    pub dt: f64,
 }
 
 impl Tracker {
@@ -263,21 +277,14 @@ impl Tracker {
     /// on toward the pursuit's);
     /// otherwise the hardest braking that turns toward the first of a few
     /// yaw rates with which it does (or comes least close) is sent.
-    #[expect(
-        clippy::too_many_arguments,
-        reason = "the robot, its map and its reference"
-    )]
     pub fn follow(
         &self,
         state: &RobotState,
         reference: &Reference,
         k: usize,
-        robot: &RobotSpec,
-        grid: &Grid,
-        field: &DistanceField,
-        dt: f64,
+        world: &TrackerWorld,
     ) -> (f64, f64) {
-        self.pursue(state, reference, k, robot, grid, field, dt, Rejoin::Pose)
+        self.pursue(state, reference, k, world, Rejoin::Pose)
     }
 
     /// [`Tracker::follow`] with the rejoin check chosen: the yielding
@@ -285,21 +292,20 @@ impl Tracker {
     /// [`Rejoin::Position`] (measured: with the heading test as well it lost
     /// held-out runs to timeouts and gained no wall clearance; see
     /// docs/algorithms.md, "Rejoining safely").
-    #[expect(
-        clippy::too_many_arguments,
-        reason = "the robot, its map, its reference and the check"
-    )]
     pub fn pursue(
         &self,
         state: &RobotState,
         reference: &Reference,
         k: usize,
-        robot: &RobotSpec,
-        grid: &Grid,
-        field: &DistanceField,
-        dt: f64,
+        world: &TrackerWorld,
         rejoin: Rejoin,
     ) -> (f64, f64) {
+        let TrackerWorld {
+            robot,
+            grid,
+            field,
+            dt,
+        } = *world;
         let window = DynamicWindow::of(robot, state.v, state.omega, dt);
         if reference.is_empty() {
             return window.brake();
@@ -542,6 +548,16 @@ mod tests {
         RobotSpec::paper([0.0, 0.0])
     }
 
+    /// The tracker's world of the tests: `r` on `grid`, a 0.1 s period.
+    fn world<'a>(r: &'a RobotSpec, grid: &'a Grid, field: &'a DistanceField) -> TrackerWorld<'a> {
+        TrackerWorld {
+            robot: r,
+            grid,
+            field,
+            dt: 0.1,
+        }
+    }
+
     /// The robot at `(x, y)` heading `theta` at speed `v` and yaw rate `omega`.
     fn pose(x: f64, y: f64, theta: f64, v: f64, omega: f64) -> RobotState {
         RobotState {
@@ -626,7 +642,7 @@ mod tests {
                 return (Some(k as f64 * 0.1), worst);
             }
             let c = if smooth {
-                t.follow(&s, &reference, progress, &r, grid, &field, 0.1)
+                t.follow(&s, &reference, progress, &world(&r, grid, &field))
             } else {
                 t.command(&s, path, target, &r, 3.0, 0.1)
             };
@@ -757,7 +773,7 @@ mod tests {
         let s = pose(7.2, 7.8, 0.8, 0.8, -0.57);
         let (_, k) =
             crate::local::progress::advance_on_reference(&reference, path.len(), 1, s.position());
-        let c = t.follow(&s, &reference, k, &r, &g, &field, 0.1);
+        let c = t.follow(&s, &reference, k, &world(&r, &g, &field));
         assert!(c.0 > s.v, "braked: {c:?}");
         assert!(c.1 < 0.0, "{c:?}");
         let need = stop_need(&s, &r, &field);

@@ -25,9 +25,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::grid::Point;
+use crate::local::Reference;
 use crate::local::tracker::MIN_TURN_SPEED;
-use crate::local::{DynamicWindow, Reference, RobotState, SensedObstacle};
 use crate::model::RobotSpec;
+use crate::model::{DynamicWindow, RobotState, SensedObstacle};
 
 /// Braking deceleration as a fraction of `max_accel` (the tracker's).
 const BRAKE_FRACTION: f64 = 0.8;
@@ -116,21 +117,40 @@ pub fn all_moving(sensed: &[SensedObstacle]) -> bool {
         .all(|o| o.velocity.x.hypot(o.velocity.y) >= STILL_SPEED)
 }
 
-/// Whether driving at `v1` from arc length `s0` for `go` seconds (at least
-/// one period), then braking to a stop and holding, keeps `need[i]` from
-/// every `sensed[i]`.
-#[expect(clippy::too_many_arguments, reason = "the manoeuvre and its world")]
-fn passively_safe(
-    reference: &Reference,
+/// A yielding manoeuvre on the reference: from arc length `s0`, `go`
+/// seconds at `v1`, then braking to a stop and holding `hold` seconds.
+#[derive(Debug, Clone, Copy)]
+struct Manoeuvre {
     s0: f64,
     v1: f64,
     go: f64,
+    hold: f64,
+}
+
+/// Where the robot is on its reference: the progress sample `k` and its
+/// distance `offset` from it.
+#[derive(Debug, Clone, Copy)]
+pub struct OnReference<'a> {
+    /// The smooth reference.
+    pub reference: &'a Reference,
+    /// The robot's progress sample on it.
+    pub k: usize,
+    /// The robot's distance from that sample, metres.
+    pub offset: f64,
+}
+
+/// Whether driving at `v1` from arc length `s0` for `go` seconds (at least
+/// one period), then braking to a stop and holding, keeps `need[i]` from
+/// every `sensed[i]`.
+fn passively_safe(
+    reference: &Reference,
+    manoeuvre: Manoeuvre,
     sensed: &[SensedObstacle],
     need: &[f64],
     robot: &RobotSpec,
     dt: f64,
-    hold: f64,
 ) -> bool {
+    let Manoeuvre { s0, v1, go, hold } = manoeuvre;
     let brake = BRAKE_FRACTION * robot.max_accel;
     let go_steps = ((go / dt).round() as usize).max(1);
     let t_stop = go_steps as f64 * dt + v1 / brake;
@@ -169,21 +189,20 @@ fn passively_safe(
 /// (see the module documentation).
 /// `command` is the tracker's command on the reference at sample `k` (the
 /// robot's progress); `offset` is the robot's distance from that sample.
-#[expect(
-    clippy::too_many_arguments,
-    reason = "the robot, its route and what it senses"
-)]
 pub fn yield_command(
     params: &YieldParams,
     command: (f64, f64),
     state: &RobotState,
-    reference: &Reference,
-    k: usize,
-    offset: f64,
+    on: OnReference,
     sensed: &[SensedObstacle],
     robot: &RobotSpec,
     dt: f64,
 ) -> Option<(f64, f64)> {
+    let OnReference {
+        reference,
+        k,
+        offset,
+    } = on;
     if offset > MAX_OFFSET || reference.is_empty() || !all_moving(sensed) {
         return None;
     }
@@ -222,9 +241,15 @@ pub fn yield_command(
         } else {
             &with_margin
         };
-        let safe = GO_TIMES
-            .iter()
-            .any(|&go| passively_safe(reference, s0, v1, go, sensed, need, robot, dt, params.hold));
+        let safe = GO_TIMES.iter().any(|&go| {
+            let manoeuvre = Manoeuvre {
+                s0,
+                v1,
+                go,
+                hold: params.hold,
+            };
+            passively_safe(reference, manoeuvre, sensed, need, robot, dt)
+        });
         if safe {
             return Some(window.clamp(v1, turn(v1)));
         }
@@ -300,7 +325,12 @@ mod tests {
     ) -> Option<(f64, f64)> {
         let (r, robot) = straight();
         let k = r.nearest(Point::new(x, 5.0), 0.0, r.length());
-        yield_command(params, (v, 0.0), &at(x, v), &r, k, 0.0, sensed, &robot, 0.1)
+        let on = OnReference {
+            reference: &r,
+            k,
+            offset: 0.0,
+        };
+        yield_command(params, (v, 0.0), &at(x, v), on, sensed, &robot, 0.1)
     }
 
     #[test]
@@ -358,9 +388,11 @@ mod tests {
             &p,
             (1.0, 0.0),
             &at(2.0, 1.0),
-            &r,
-            k,
-            MAX_OFFSET + 0.01,
+            OnReference {
+                reference: &r,
+                k,
+                offset: MAX_OFFSET + 0.01,
+            },
             &[mover(18.0, 1.0, 0.5)],
             &robot,
             0.1,

@@ -35,8 +35,11 @@
 
 pub use crate::model::collision::point_segment_distance;
 pub use crate::model::{Mode, Outcome};
+pub mod sensor;
+
 pub use crate::model::{collision, obstacle};
 pub use obstacle::{Motion, Obstacle};
+pub use sensor::{ExactSensor, Sensor};
 
 use serde::{Deserialize, Serialize};
 

@@ -20,7 +20,7 @@ use crate::grid::Point;
 use crate::local::qdwa::{Mode, QdwaPlanner};
 use crate::local::qtable::QTable;
 use crate::local::{Dwa, QdwaParams};
-use crate::nav::{Navigator, Replanner};
+use crate::nav::{Navigator, PlannedRoute, Replanner};
 use crate::rng::derive_seed;
 use crate::scenario::Scenario;
 
@@ -180,12 +180,15 @@ pub fn train_on_path(
     let mut averages = Vec::new();
     let mut settled_at = None;
     for e in 0..episodes {
+        let route = PlannedRoute {
+            global: global_name,
+            plan: plan.clone(),
+            path: path.to_vec(),
+            global_ms,
+        };
         let ep = navigator.run_planned_with(
             &scenario,
-            global_name,
-            plan.clone(),
-            path.to_vec(),
-            global_ms,
+            route,
             &mut planner,
             derive_seed(seed, e as u64),
             replanner,

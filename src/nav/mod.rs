@@ -34,18 +34,19 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+pub mod cycle;
+
+pub use cycle::choose_mode;
+
 use crate::error::{Error, Result};
 use crate::global::{GlobalPlanner, Plan};
-use crate::grid::distance::DistanceField;
 use crate::grid::{Cell, Grid, Point};
 pub use crate::local::progress::{advance_on_reference, advance_target};
 use crate::local::yielding::YieldParams;
-use crate::local::{
-    LocalContext, LocalPlanner, RobotState, SensedObstacle, Tracker, TrackerParams,
-};
+use crate::local::{LocalPlanner, TrackerParams};
 use crate::model::collision::{disc_sweep_hits_map, segment_clearance};
 use crate::scenario::Scenario;
-use crate::sim::{Mode, Outcome, Simulator, Trace};
+use crate::sim::{Outcome, Trace};
 
 /// Largest `prune_window`: how many waypoints ahead pruning may look.
 pub const MAX_PRUNE_WINDOW: usize = 100_000;
@@ -79,7 +80,7 @@ pub struct NavParams {
 
 /// When the navigator plans its route again: beyond the paper, whose
 /// Algorithm 1 plans once.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Replan {
     /// Never: the route of the first plan is kept (Algorithm 1).
@@ -110,9 +111,7 @@ impl Replan {
 /// path) and the milliseconds it took, planned with the given seed.
 pub type Replanner<'a> = dyn Fn(&Scenario, u64) -> Result<(Vec<Point>, f64)> + 'a;
 
-/// The stream of replan `k`'s seed under an episode's seed:
-/// `derive_seed(seed, REPLAN_STREAM + k)`.
-pub const REPLAN_STREAM: u64 = 0x5245_504C_0000; // "REPL"
+pub use crate::rng::REPLAN_STREAM;
 
 /// A route planned again during an episode ([`Replan::Blocked`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -127,7 +126,7 @@ pub struct Replanned {
 
 /// Algorithm 1's avoid branch: who commands the robot while an unknown
 /// obstacle is sensed within R_s.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum AvoidPolicy {
     /// The local planner (DWA or QDWA), every cycle: the paper's reading.
@@ -236,7 +235,7 @@ pub struct Episode {
     pub local: String,
     /// Who commanded the robot while an unknown obstacle was sensed.
     pub avoid: AvoidPolicy,
-    /// The seed it was run with ([`crate::combos::run_combo`] records its
+    /// The seed it was run with ([`crate::pipeline::run_combo`] records its
     /// run seed, from which the episode's streams are derived).
     pub seed: u64,
     /// How it ended.
@@ -286,7 +285,7 @@ impl Navigator {
     /// [`Navigator::run`] with borrowed planners (a learner keeps its table
     /// across episodes). Under [`Replan::Blocked`] it replans with
     /// [`Navigator::plan`] (pruned, not refined for the disc as
-    /// [`crate::combos::run_combo`]'s routes are: a route that grazes a
+    /// [`crate::pipeline::run_combo`]'s routes are: a route that grazes a
     /// corner stays one).
     pub fn run_with(
         &self,
@@ -297,16 +296,13 @@ impl Navigator {
     ) -> Result<Episode> {
         let (plan, path, global_ms) = self.plan(scenario, global, seed)?;
         let replanner = self.replanner(global);
-        Ok(self.run_planned_with(
-            scenario,
-            global.name(),
+        let route = PlannedRoute {
+            global: global.name(),
             plan,
             path,
             global_ms,
-            local,
-            seed,
-            Some(&replanner),
-        ))
+        };
+        Ok(self.run_planned_with(scenario, route, local, seed, Some(&replanner)))
     }
 
     /// The replanner that plans with `global` as [`Navigator::plan`] does
@@ -375,406 +371,48 @@ impl Navigator {
         Ok((plan, clock.elapsed().as_secs_f64() * 1e3))
     }
 
-    /// Under [`AvoidPolicy::Yield`], the yielding command of this cycle, or
-    /// `None` when the local planner decides.
-    #[expect(
-        clippy::too_many_arguments,
-        reason = "the robot, its route and what it senses"
-    )]
-    fn yield_command(
-        &self,
-        perception: &crate::sim::Perception,
-        state: &RobotState,
-        reference: &crate::local::Reference,
-        progress: usize,
-        robot: &crate::model::RobotSpec,
-        grid: &Grid,
-        field: &DistanceField,
-        dt: f64,
-        tracker: &Tracker,
-    ) -> Option<(f64, f64)> {
-        use crate::local::yielding::{MAX_OFFSET, all_moving};
-        if self.params.avoid != AvoidPolicy::Yield
-            || !self.params.tracker.smooth
-            || !perception.cells.is_empty()
-            || reference.is_empty()
-            || !all_moving(&perception.obstacles)
-        {
-            return None;
-        }
-        let offset = reference.points()[progress].distance(state.position());
-        if offset > MAX_OFFSET {
-            return None;
-        }
-        let command = tracker.pursue(
-            state,
-            reference,
-            progress,
-            robot,
-            grid,
-            field,
-            dt,
-            crate::local::tracker::Rejoin::Position,
-        );
-        crate::local::yielding::yield_command(
-            &self.params.yielding,
-            command,
-            state,
-            reference,
-            progress,
-            offset,
-            &perception.obstacles,
-            robot,
-            dt,
-        )
-    }
-
-    /// Runs the episode on a given global path (see [`Navigator::plan`]),
+    /// Runs the episode on a given global route (see [`Navigator::plan`]),
     /// without replanning.
-    #[expect(clippy::too_many_arguments, reason = "the pieces of a planned episode")]
     pub fn run_planned(
         &self,
         scenario: &Scenario,
-        global_name: &str,
-        plan: Plan,
-        path: Vec<Point>,
-        global_ms: f64,
+        route: PlannedRoute,
         local: &mut dyn LocalPlanner,
         seed: u64,
     ) -> Episode {
-        self.run_planned_with(
-            scenario,
-            global_name,
-            plan,
-            path,
-            global_ms,
-            local,
-            seed,
-            None,
-        )
+        self.run_planned_with(scenario, route, local, seed, None)
     }
 
     /// [`Navigator::run_planned`] that, under [`Replan::Blocked`], plans
     /// again with `replanner` (replan `k` with seed
     /// `derive_seed(seed, REPLAN_STREAM + k)`); without a replanner it never
-    /// replans.
-    #[expect(clippy::too_many_arguments, reason = "the pieces of a planned episode")]
+    /// replans. The episode is the cycle of [`cycle`], run to its end.
     pub fn run_planned_with(
         &self,
         scenario: &Scenario,
-        global_name: &str,
-        plan: Plan,
-        path: Vec<Point>,
-        global_ms: f64,
+        route: PlannedRoute,
         local: &mut dyn LocalPlanner,
         seed: u64,
         replanner: Option<&Replanner>,
     ) -> Episode {
-        let replanner = replanner.filter(|_| self.params.replan == Replan::Blocked);
-        let mut sim = Simulator::new(scenario);
-        let robot = &scenario.spec.robot;
-        let dt = scenario.spec.sim.dt;
-        let tracker = Tracker::new(self.params.tracker.clone());
-        let final_goal = scenario.goal();
-        let mut metrics = EpisodeMetrics {
-            global_ms,
-            global_path_length_m: crate::grid::polyline_length(&path),
-            ..EpisodeMetrics::default()
-        };
-        let local_name = local.name().to_string();
-        let finish = |sim: Simulator,
-                      outcome: Outcome,
-                      mut metrics: EpisodeMetrics,
-                      local_goals: Vec<usize>,
-                      global_path: Vec<Point>,
-                      plan: Plan,
-                      replans: Vec<Replanned>| {
-            let trace = sim.into_trace();
-            metrics.steps = trace.len().saturating_sub(1);
-            metrics.path_length_m = trace.path_length();
-            metrics.avoid_steps = trace
-                .mode
-                .iter()
-                .skip(1)
-                .filter(|m| **m == Mode::Avoid)
-                .count();
-            metrics.compute_ms = metrics.global_ms + metrics.local_ms + metrics.tracker_ms;
-            metrics.replans = replans.len();
-            if outcome == Outcome::Success {
-                metrics.time_to_goal_s = trace.t.last().copied();
-            }
-            Episode {
-                scenario: scenario.name.clone(),
-                global: global_name.to_string(),
-                local: local_name.clone(),
-                avoid: self.params.avoid,
-                seed,
-                outcome,
-                trace,
-                global_path,
-                plan,
-                metrics,
-                local_goals,
-                replans,
-            }
-        };
-        if path.len() < 2 {
-            return finish(
-                sim,
-                Outcome::NoPath,
-                metrics,
-                Vec::new(),
-                path,
-                plan,
-                Vec::new(),
-            );
-        }
-        // Under `sensing_speed_limit` the local planner sees the robot with its
-        // top speed capped at the sensing-safe speed (the tracker's cap, less
-        // its `speed_fraction`), so neither outruns its sensing.
-        let mut local_robot = robot.clone();
-        if self.params.tracker.sensing_speed_limit {
-            local_robot.max_speed =
-                crate::local::tracker::sensing_safe_speed(robot, scenario.spec.sensing.range)
-                    .max(robot.min_speed);
-        }
-        let local_robot = &local_robot;
-        local.begin_episode(seed);
-        let mut grid = scenario.known.clone();
-        let mut field = DistanceField::new(&grid);
-        let reference_of = |path: &[Point], field: &DistanceField| {
-            if self.params.tracker.smooth {
-                tracker.reference(path, field, robot, scenario.spec.sensing.range)
-            } else {
-                crate::local::Reference::default()
-            }
-        };
-        let first_path = path.clone();
-        let mut path = path;
-        let mut reference = reference_of(&path, &field);
-        let mut replans: Vec<Replanned> = Vec::new();
-        // The sensed unknown cells put on the robot's map so far.
-        let mut mapped: Vec<Cell> = Vec::new();
-        // Whether the route in force is known to be clear of the mapped
-        // cells: false until a cell is sensed, and always without a
-        // replanner (the cells then count as in Algorithm 1).
-        let mut route_clear = false;
-        let mut target = 1usize;
-        let mut last_mode: Option<Mode> = None;
-        let mut local_goals = Vec::new();
-        // The last avoid step, for `observe`.
-        let mut pending: Option<Pending> = None;
-        let outcome = loop {
-            if let Some(o) = sim.outcome() {
-                break o;
-            }
-            let mut perception = sim.sense();
-            let mut changed = false;
-            for &c in &perception.cells {
-                if grid.is_free(c) {
-                    grid.set_blocked(c, true);
-                    mapped.push(c);
-                    changed = true;
-                }
-            }
-            if changed {
-                field = DistanceField::new(&grid);
-            }
-            let state = sim.state();
-            let pos = state.position();
-            if let Some(replanner) = replanner {
-                if changed {
-                    let mut progress = 0;
-                    if self.params.tracker.smooth {
-                        (_, progress) = advance_on_reference(&reference, path.len(), target, pos);
-                    }
-                    route_clear = !route_blocked(
-                        &grid,
-                        &mapped,
-                        &path,
-                        target,
-                        &reference,
-                        progress,
-                        pos,
-                        robot.radius,
-                    );
-                }
-                if changed && !route_clear {
-                    let mut now = scenario.clone();
-                    now.known = grid.clone();
-                    now.spec.robot.start = [pos.x, pos.y];
-                    now.spec.robot.heading = state.theta;
-                    let k = replans.len() as u64;
-                    let seed_k = crate::rng::derive_seed(seed, REPLAN_STREAM.wrapping_add(k));
-                    // A planner error leaves the old route, as no path does.
-                    if let Ok((pts, ms)) = replanner(&now, seed_k) {
-                        metrics.global_ms += ms;
-                        if pts.len() >= 2 {
-                            path = pts;
-                            reference = reference_of(&path, &field);
-                            target = 1;
-                            route_clear = true;
-                            replans.push(Replanned {
-                                t: sim.time(),
-                                step: (sim.time() / dt).round() as usize,
-                                path: path.iter().map(|p| [p.x, p.y]).collect(),
-                            });
-                        }
-                    }
-                }
-                if route_clear {
-                    // Cells on the robot's map, with a route clear of them:
-                    // obstacles of the known map, for the tracker.
-                    perception.cells.clear();
-                }
-            }
-            let mode = if perception.any() {
-                Mode::Avoid
-            } else {
-                Mode::Track
-            };
-            if mode == Mode::Track && last_mode == Some(Mode::Avoid) {
-                target = ahead_target(&grid, &path, target, pos, robot.radius);
-            }
-            target = advance_target(&path, target, pos, self.params.tracker.waypoint_radius);
-            let mut progress = 0;
-            if self.params.tracker.smooth {
-                (target, progress) = advance_on_reference(&reference, path.len(), target, pos);
-            }
-            let local_goal = path[target];
-            local_goals.push(target);
-            // This cycle's context: the one after the pending avoid step, and
-            // the local planner's input when avoiding.
-            let ctx = context(
-                state,
-                local_goal,
-                final_goal,
-                &grid,
-                &field,
-                &perception.obstacles,
-                local_robot,
-                dt,
-                sim.time(),
-            );
-            if let Some(p) = pending.take() {
-                p.observe(local, &ctx);
-            }
-            let clock = Instant::now();
-            let mut local_step = true;
-            let command = match mode {
-                Mode::Track => {
-                    let c = if self.params.tracker.smooth {
-                        tracker.follow(&state, &reference, progress, robot, &grid, &field, dt)
-                    } else {
-                        tracker.command(
-                            &state,
-                            &path,
-                            target,
-                            robot,
-                            scenario.spec.sensing.range,
-                            dt,
-                        )
-                    };
-                    metrics.tracker_ms += clock.elapsed().as_secs_f64() * 1e3;
-                    c
-                }
-                Mode::Avoid => {
-                    let yielded = self.yield_command(
-                        &perception,
-                        &state,
-                        &reference,
-                        progress,
-                        robot,
-                        &grid,
-                        &field,
-                        dt,
-                        &tracker,
-                    );
-                    match yielded {
-                        // Not the local planner's step: nothing for it to
-                        // observe, and the tracker's time.
-                        Some(c) => {
-                            local_step = false;
-                            metrics.tracker_ms += clock.elapsed().as_secs_f64() * 1e3;
-                            c
-                        }
-                        None => {
-                            let c = local.control(&ctx);
-                            metrics.local_ms += clock.elapsed().as_secs_f64() * 1e3;
-                            c
-                        }
-                    }
-                }
-            };
-            if last_mode.is_none() {
-                sim.set_last_mode(mode);
-            }
-            let t_before = sim.time();
-            let result = sim.step(command, mode);
-            if mode == Mode::Avoid && local_step {
-                pending = Some(Pending {
-                    state,
-                    goal: local_goal,
-                    t: t_before,
-                    sensed: perception.obstacles,
-                    command: result.command,
-                });
-            }
-            last_mode = Some(mode);
-            if let Some(o) = result.outcome {
-                if let Some(p) = pending.take() {
-                    let sensed = sim.sense().obstacles;
-                    let after = context(
-                        sim.state(),
-                        local_goal,
-                        final_goal,
-                        &grid,
-                        &field,
-                        &sensed,
-                        local_robot,
-                        dt,
-                        sim.time(),
-                    );
-                    p.observe(local, &after);
-                }
-                break o;
-            }
-        };
-        local.end_episode(outcome);
-        finish(
-            sim,
-            outcome,
-            metrics,
-            local_goals,
-            first_path,
-            plan,
-            replans,
-        )
+        cycle::run_episode(self, scenario, route, local, seed, replanner)
     }
 }
 
-/// An avoid step waiting for its `observe` call.
-struct Pending {
-    state: RobotState,
-    goal: Point,
-    t: f64,
-    sensed: Vec<SensedObstacle>,
-    command: (f64, f64),
-}
-
-impl Pending {
-    /// Hands this step to `local.observe` with `after`, the context that
-    /// followed it; the step's own context is rebuilt on `after`'s map.
-    fn observe(self, local: &mut dyn LocalPlanner, after: &LocalContext) {
-        let before = LocalContext {
-            state: self.state,
-            local_goal: self.goal,
-            sensed: &self.sensed,
-            t: self.t,
-            ..*after
-        };
-        local.observe(&before, self.command, after);
-    }
+/// The global route an episode starts with: the planner's name, its answer
+/// on the known map, the route the robot tracks (world waypoints; fewer
+/// than two when there is no path) and the wall-clock milliseconds of the
+/// planning.
+#[derive(Debug, Clone)]
+pub struct PlannedRoute<'a> {
+    /// The global planner's name.
+    pub global: &'a str,
+    /// Its answer on the known map (cells).
+    pub plan: Plan,
+    /// The route the robot tracks, world metres.
+    pub path: Vec<Point>,
+    /// Milliseconds of global planning.
+    pub global_ms: f64,
 }
 
 /// A straight-line global planner: the segment from start to goal when it is
@@ -805,31 +443,6 @@ impl GlobalPlanner for StraightLine {
         } else {
             Ok(Plan::not_found())
         }
-    }
-}
-
-#[expect(clippy::too_many_arguments, reason = "the fields of a context")]
-fn context<'a>(
-    state: RobotState,
-    local_goal: Point,
-    final_goal: Point,
-    grid: &'a Grid,
-    field: &'a DistanceField,
-    sensed: &'a [SensedObstacle],
-    robot: &'a crate::model::RobotSpec,
-    dt: f64,
-    t: f64,
-) -> LocalContext<'a> {
-    LocalContext {
-        state,
-        local_goal,
-        final_goal,
-        grid,
-        field,
-        sensed,
-        robot,
-        dt,
-        t,
     }
 }
 
@@ -942,14 +555,11 @@ pub fn ahead_target(grid: &Grid, path: &[Point], target: usize, pos: Point, radi
 /// route: with the smooth tracker its reference from point `progress` on,
 /// else the polyline from `pos` through `path[target..]`. Only the new
 /// cells count: the route was planned clear of the rest of the map.
-#[expect(clippy::too_many_arguments, reason = "the route in both forms")]
 fn route_blocked(
     grid: &Grid,
     mapped: &[Cell],
-    path: &[Point],
-    target: usize,
-    reference: &crate::local::Reference,
-    progress: usize,
+    (path, target): (&[Point], usize),
+    (reference, progress): (&crate::local::Reference, usize),
     pos: Point,
     radius: f64,
 ) -> bool {

@@ -1,0 +1,558 @@
+//! Algorithm 1 as an explicit cycle. Every control period the navigator
+//! runs these stages, each a short method of [`Cycle`]:
+//!
+//! 1. **sense** ([`Sensor::sense`], the exact sensor by default);
+//! 2. **update the robot's map** with newly sensed unknown cells
+//!    ([`Cycle::update_map`]);
+//! 3. **replan if needed** ([`Cycle::replan_if_needed`], under
+//!    [`Replan::Blocked`] with a replanner);
+//! 4. **choose the mode**: `avoid` when an unknown obstacle is perceived,
+//!    else `track` ([`choose_mode`]);
+//! 5. **advance the local goal** along the route ([`Cycle::advance_goal`]);
+//! 6. **command**: the tracker, the yielding rule or the local planner
+//!    ([`Cycle::command`]);
+//! 7. **step the world and record** ([`Cycle::step`]): the simulator steps,
+//!    the local planner observes its step, the trace records the mode.
+//!
+//! The stages keep the order of every floating-point operation of the
+//! single loop they replace, so every episode is bit-identical to it
+//! (`tests/digests.rs`).
+
+use std::time::Instant;
+
+use super::{
+    AvoidPolicy, Episode, EpisodeMetrics, Navigator, PlannedRoute, Replan, Replanned, Replanner,
+    ahead_target, route_blocked,
+};
+use crate::global::Plan;
+use crate::grid::distance::DistanceField;
+use crate::grid::{Cell, Grid, Point};
+use crate::local::progress::{advance_on_reference, advance_target};
+use crate::local::tracker::TrackerWorld;
+use crate::local::{LocalContext, LocalPlanner, Reference, Tracker};
+use crate::model::{Mode, Outcome, RobotSpec, RobotState, SensedObstacle};
+use crate::rng::REPLAN_STREAM;
+use crate::scenario::Scenario;
+use crate::sim::{ExactSensor, Perception, Sensor, Simulator};
+
+/// Runs one episode of `nav` on `route` (see [`Navigator::run_planned_with`]).
+pub(super) fn run_episode(
+    nav: &Navigator,
+    scenario: &Scenario,
+    route: PlannedRoute,
+    local: &mut dyn LocalPlanner,
+    seed: u64,
+    replanner: Option<&Replanner>,
+) -> Episode {
+    let replanner = replanner.filter(|_| nav.params.replan == Replan::Blocked);
+    let sim = Simulator::new(scenario);
+    let metrics = EpisodeMetrics {
+        global_ms: route.global_ms,
+        global_path_length_m: crate::grid::polyline_length(&route.path),
+        ..EpisodeMetrics::default()
+    };
+    let ends = Ends {
+        global: route.global,
+        local: local.name(),
+        plan: route.plan,
+        first_path: route.path.clone(),
+    };
+    if route.path.len() < 2 {
+        let record = Record {
+            metrics,
+            ..Record::default()
+        };
+        return finish(nav, scenario, seed, sim, Outcome::NoPath, record, ends);
+    }
+    let mut cycle = Cycle::new(nav, scenario, route.path, local, seed, replanner);
+    cycle.record.metrics = metrics;
+    let mut sim = sim;
+    let outcome = loop {
+        if let Some(o) = cycle.cycle(&mut sim, local) {
+            break o;
+        }
+    };
+    local.end_episode(outcome);
+    finish(nav, scenario, seed, sim, outcome, cycle.record, ends)
+}
+
+/// What the episode record takes from the route it started with.
+struct Ends<'a> {
+    global: &'a str,
+    local: &'static str,
+    plan: Plan,
+    first_path: Vec<Point>,
+}
+
+/// What the cycle records as it goes.
+#[derive(Default)]
+struct Record {
+    metrics: EpisodeMetrics,
+    last_mode: Option<Mode>,
+    local_goals: Vec<usize>,
+    replans: Vec<Replanned>,
+    /// The last avoid step, for `observe`.
+    pending: Option<Pending>,
+}
+
+/// The episode from its end state.
+fn finish(
+    nav: &Navigator,
+    scenario: &Scenario,
+    seed: u64,
+    sim: Simulator,
+    outcome: Outcome,
+    record: Record,
+    ends: Ends,
+) -> Episode {
+    let trace = sim.into_trace();
+    let mut metrics = record.metrics;
+    metrics.steps = trace.len().saturating_sub(1);
+    metrics.path_length_m = trace.path_length();
+    metrics.avoid_steps = trace
+        .mode
+        .iter()
+        .skip(1)
+        .filter(|m| **m == Mode::Avoid)
+        .count();
+    metrics.compute_ms = metrics.global_ms + metrics.local_ms + metrics.tracker_ms;
+    metrics.replans = record.replans.len();
+    if outcome == Outcome::Success {
+        metrics.time_to_goal_s = trace.t.last().copied();
+    }
+    Episode {
+        scenario: scenario.name.clone(),
+        global: ends.global.to_string(),
+        local: ends.local.to_string(),
+        avoid: nav.params.avoid,
+        seed,
+        outcome,
+        trace,
+        global_path: ends.first_path,
+        plan: ends.plan,
+        metrics,
+        local_goals: record.local_goals,
+        replans: record.replans,
+    }
+}
+
+/// The mode of a cycle (Algorithm 1): the local planner's when any unknown
+/// obstacle is perceived, else the tracker's.
+pub fn choose_mode(perception: &Perception) -> Mode {
+    if perception.any() {
+        Mode::Avoid
+    } else {
+        Mode::Track
+    }
+}
+
+/// What a cycle decided before it commands: the state it saw, its mode and
+/// local goal, and the progress sample on the reference.
+struct Decision {
+    state: RobotState,
+    mode: Mode,
+    local_goal: Point,
+    progress: usize,
+}
+
+/// The state of the navigator between cycles: the robot's map, the route in
+/// force and the record.
+struct Cycle<'a> {
+    nav: &'a Navigator,
+    scenario: &'a Scenario,
+    replanner: Option<&'a Replanner<'a>>,
+    sensor: &'a dyn Sensor,
+    tracker: Tracker,
+    /// The robot the local planner sees (its top speed capped under
+    /// `sensing_speed_limit`).
+    local_robot: RobotSpec,
+    seed: u64,
+    /// The robot's map: the known cells plus the sensed unknown ones.
+    grid: Grid,
+    field: DistanceField,
+    /// The sensed unknown cells put on the robot's map so far.
+    mapped: Vec<Cell>,
+    /// The route in force and its smooth reference.
+    path: Vec<Point>,
+    reference: Reference,
+    /// Whether the route in force is known to be clear of the mapped
+    /// cells: false until a cell is sensed, and always without a
+    /// replanner (the cells then count as in Algorithm 1).
+    route_clear: bool,
+    /// The local goal's index into `path`.
+    target: usize,
+    record: Record,
+}
+
+impl<'a> Cycle<'a> {
+    fn new(
+        nav: &'a Navigator,
+        scenario: &'a Scenario,
+        path: Vec<Point>,
+        local: &mut dyn LocalPlanner,
+        seed: u64,
+        replanner: Option<&'a Replanner<'a>>,
+    ) -> Self {
+        let robot = &scenario.spec.robot;
+        let tracker = Tracker::new(nav.params.tracker.clone());
+        // Under `sensing_speed_limit` the local planner sees the robot with its
+        // top speed capped at the sensing-safe speed (the tracker's cap, less
+        // its `speed_fraction`), so neither outruns its sensing.
+        let mut local_robot = robot.clone();
+        if nav.params.tracker.sensing_speed_limit {
+            local_robot.max_speed =
+                crate::local::tracker::sensing_safe_speed(robot, scenario.spec.sensing.range)
+                    .max(robot.min_speed);
+        }
+        local.begin_episode(seed);
+        let grid = scenario.known.clone();
+        let field = DistanceField::new(&grid);
+        let mut cycle = Cycle {
+            nav,
+            scenario,
+            replanner,
+            sensor: &ExactSensor,
+            tracker,
+            local_robot,
+            seed,
+            grid,
+            field,
+            mapped: Vec::new(),
+            path,
+            reference: Reference::default(),
+            route_clear: false,
+            target: 1,
+            record: Record::default(),
+        };
+        cycle.reference = cycle.reference_of();
+        cycle
+    }
+
+    /// The smooth reference along the route in force (empty with the
+    /// polyline tracker).
+    fn reference_of(&self) -> Reference {
+        if self.nav.params.tracker.smooth {
+            self.tracker.reference(
+                &self.path,
+                &self.field,
+                &self.scenario.spec.robot,
+                self.scenario.spec.sensing.range,
+            )
+        } else {
+            Reference::default()
+        }
+    }
+
+    /// One control cycle; the outcome when the episode has ended.
+    fn cycle(&mut self, sim: &mut Simulator, local: &mut dyn LocalPlanner) -> Option<Outcome> {
+        if let Some(o) = sim.outcome() {
+            return Some(o);
+        }
+        let mut perception = self.sensor.sense(sim);
+        let changed = self.update_map(&perception);
+        let state = sim.state();
+        self.replan_if_needed(sim, &mut perception, changed, &state);
+        let mode = choose_mode(&perception);
+        let (local_goal, progress) = self.advance_goal(mode, state.position());
+        let decision = Decision {
+            state,
+            mode,
+            local_goal,
+            progress,
+        };
+        let (command, local_step) = self.command(sim, local, &perception, &decision);
+        self.step(sim, local, command, local_step, perception, &decision)
+    }
+
+    /// Puts the newly sensed unknown cells on the robot's map (and rebuilds
+    /// its distance field); true when the map changed.
+    fn update_map(&mut self, perception: &Perception) -> bool {
+        let mut changed = false;
+        for &c in &perception.cells {
+            if self.grid.is_free(c) {
+                self.grid.set_blocked(c, true);
+                self.mapped.push(c);
+                changed = true;
+            }
+        }
+        if changed {
+            self.field = DistanceField::new(&self.grid);
+        }
+        changed
+    }
+
+    /// Under a replanner: when the map changed, whether the route is still
+    /// clear of the mapped cells, else a new route from the robot's
+    /// position; with a clear route the mapped cells are obstacles of the
+    /// known map and leave the perception.
+    fn replan_if_needed(
+        &mut self,
+        sim: &Simulator,
+        perception: &mut Perception,
+        changed: bool,
+        state: &RobotState,
+    ) {
+        let Some(replanner) = self.replanner else {
+            return;
+        };
+        let pos = state.position();
+        if changed {
+            let mut progress = 0;
+            if self.nav.params.tracker.smooth {
+                (_, progress) =
+                    advance_on_reference(&self.reference, self.path.len(), self.target, pos);
+            }
+            self.route_clear = !route_blocked(
+                &self.grid,
+                &self.mapped,
+                (&self.path, self.target),
+                (&self.reference, progress),
+                pos,
+                self.scenario.spec.robot.radius,
+            );
+        }
+        if changed && !self.route_clear {
+            self.replan(sim, state, replanner);
+        }
+        if self.route_clear {
+            // Cells on the robot's map, with a route clear of them:
+            // obstacles of the known map, for the tracker.
+            perception.cells.clear();
+        }
+    }
+
+    /// Plans again from the robot's state on its present map; a planner
+    /// error or no path leaves the old route.
+    fn replan(&mut self, sim: &Simulator, state: &RobotState, replanner: &Replanner) {
+        let pos = state.position();
+        let mut now = self.scenario.clone();
+        now.known = self.grid.clone();
+        now.spec.robot.start = [pos.x, pos.y];
+        now.spec.robot.heading = state.theta;
+        let k = self.record.replans.len() as u64;
+        let seed_k = crate::rng::derive_seed(self.seed, REPLAN_STREAM.wrapping_add(k));
+        // A planner error leaves the old route, as no path does.
+        if let Ok((pts, ms)) = replanner(&now, seed_k) {
+            self.record.metrics.global_ms += ms;
+            if pts.len() >= 2 {
+                self.path = pts;
+                self.reference = self.reference_of();
+                self.target = 1;
+                self.route_clear = true;
+                let dt = self.scenario.spec.sim.dt;
+                self.record.replans.push(Replanned {
+                    t: sim.time(),
+                    step: (sim.time() / dt).round() as usize,
+                    path: self.path.iter().map(|p| [p.x, p.y]).collect(),
+                });
+            }
+        }
+    }
+
+    /// Advances the local goal (never backwards; after an avoid stretch to
+    /// the segment ahead the robot can reach) and records it; the goal and
+    /// the progress sample on the reference.
+    fn advance_goal(&mut self, mode: Mode, pos: Point) -> (Point, usize) {
+        let radius = self.scenario.spec.robot.radius;
+        if mode == Mode::Track && self.record.last_mode == Some(Mode::Avoid) {
+            self.target = ahead_target(&self.grid, &self.path, self.target, pos, radius);
+        }
+        let params = &self.nav.params.tracker;
+        self.target = advance_target(&self.path, self.target, pos, params.waypoint_radius);
+        let mut progress = 0;
+        if params.smooth {
+            (self.target, progress) =
+                advance_on_reference(&self.reference, self.path.len(), self.target, pos);
+        }
+        self.record.local_goals.push(self.target);
+        (self.path[self.target], progress)
+    }
+
+    /// The tracker's view of the robot's world.
+    fn tracker_world(&self) -> TrackerWorld<'_> {
+        TrackerWorld {
+            robot: &self.scenario.spec.robot,
+            grid: &self.grid,
+            field: &self.field,
+            dt: self.scenario.spec.sim.dt,
+        }
+    }
+
+    /// The local planner's context of this cycle on the robot's map.
+    fn context<'c>(
+        &'c self,
+        state: RobotState,
+        local_goal: Point,
+        sensed: &'c [SensedObstacle],
+        t: f64,
+    ) -> LocalContext<'c> {
+        LocalContext {
+            state,
+            local_goal,
+            final_goal: self.scenario.goal(),
+            grid: &self.grid,
+            field: &self.field,
+            sensed,
+            robot: &self.local_robot,
+            dt: self.scenario.spec.sim.dt,
+            t,
+        }
+    }
+
+    /// This cycle's command and whether the local planner chose it. The
+    /// pending avoid step is observed first, with this cycle's context.
+    fn command(
+        &mut self,
+        sim: &Simulator,
+        local: &mut dyn LocalPlanner,
+        perception: &Perception,
+        d: &Decision,
+    ) -> ((f64, f64), bool) {
+        let pending = self.record.pending.take();
+        let ctx = self.context(d.state, d.local_goal, &perception.obstacles, sim.time());
+        if let Some(p) = pending {
+            p.observe(local, &ctx);
+        }
+        let robot = &self.scenario.spec.robot;
+        let dt = self.scenario.spec.sim.dt;
+        let clock = Instant::now();
+        let (command, local_step, tracker_time) = match d.mode {
+            Mode::Track => {
+                let c = if self.nav.params.tracker.smooth {
+                    let world = self.tracker_world();
+                    self.tracker
+                        .follow(&d.state, &self.reference, d.progress, &world)
+                } else {
+                    self.tracker.command(
+                        &d.state,
+                        &self.path,
+                        self.target,
+                        robot,
+                        self.scenario.spec.sensing.range,
+                        dt,
+                    )
+                };
+                (c, false, true)
+            }
+            Mode::Avoid => match self.yield_command(perception, &d.state, d.progress) {
+                // Not the local planner's step: nothing for it to
+                // observe, and the tracker's time.
+                Some(c) => (c, false, true),
+                None => (local.control(&ctx), true, false),
+            },
+        };
+        let ms = clock.elapsed().as_secs_f64() * 1e3;
+        if tracker_time {
+            self.record.metrics.tracker_ms += ms;
+        } else {
+            self.record.metrics.local_ms += ms;
+        }
+        (command, local_step)
+    }
+
+    /// Under [`AvoidPolicy::Yield`], the yielding command of this cycle, or
+    /// `None` when the local planner decides.
+    fn yield_command(
+        &self,
+        perception: &Perception,
+        state: &RobotState,
+        progress: usize,
+    ) -> Option<(f64, f64)> {
+        use crate::local::yielding::{MAX_OFFSET, all_moving};
+        let params = &self.nav.params;
+        if params.avoid != AvoidPolicy::Yield
+            || !params.tracker.smooth
+            || !perception.cells.is_empty()
+            || self.reference.is_empty()
+            || !all_moving(&perception.obstacles)
+        {
+            return None;
+        }
+        let offset = self.reference.points()[progress].distance(state.position());
+        if offset > MAX_OFFSET {
+            return None;
+        }
+        let robot = &self.scenario.spec.robot;
+        let dt = self.scenario.spec.sim.dt;
+        let command = self.tracker.pursue(
+            state,
+            &self.reference,
+            progress,
+            &self.tracker_world(),
+            crate::local::tracker::Rejoin::Position,
+        );
+        crate::local::yielding::yield_command(
+            &params.yielding,
+            command,
+            state,
+            crate::local::yielding::OnReference {
+                reference: &self.reference,
+                k: progress,
+                offset,
+            },
+            &perception.obstacles,
+            robot,
+            dt,
+        )
+    }
+
+    /// Steps the world with `command` and records it: the trace's mode, the
+    /// avoid step the local planner observes next cycle (or now, when the
+    /// episode ended); the outcome when it ended.
+    fn step(
+        &mut self,
+        sim: &mut Simulator,
+        local: &mut dyn LocalPlanner,
+        command: (f64, f64),
+        local_step: bool,
+        perception: Perception,
+        d: &Decision,
+    ) -> Option<Outcome> {
+        if self.record.last_mode.is_none() {
+            sim.set_last_mode(d.mode);
+        }
+        let t_before = sim.time();
+        let result = sim.step(command, d.mode);
+        if d.mode == Mode::Avoid && local_step {
+            self.record.pending = Some(Pending {
+                state: d.state,
+                goal: d.local_goal,
+                t: t_before,
+                sensed: perception.obstacles,
+                command: result.command,
+            });
+        }
+        self.record.last_mode = Some(d.mode);
+        let outcome = result.outcome?;
+        if let Some(p) = self.record.pending.take() {
+            let sensed = self.sensor.sense(sim).obstacles;
+            let after = self.context(sim.state(), d.local_goal, &sensed, sim.time());
+            p.observe(local, &after);
+        }
+        Some(outcome)
+    }
+}
+
+/// An avoid step waiting for its `observe` call.
+struct Pending {
+    state: RobotState,
+    goal: Point,
+    t: f64,
+    sensed: Vec<SensedObstacle>,
+    command: (f64, f64),
+}
+
+impl Pending {
+    /// Hands this step to `local.observe` with `after`, the context that
+    /// followed it; the step's own context is rebuilt on `after`'s map.
+    fn observe(self, local: &mut dyn LocalPlanner, after: &LocalContext) {
+        let before = LocalContext {
+            state: self.state,
+            local_goal: self.goal,
+            sensed: &self.sensed,
+            t: self.t,
+            ..*after
+        };
+        local.observe(&before, self.command, after);
+    }
+}

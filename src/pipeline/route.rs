@@ -1,0 +1,259 @@
+//! Route making: the one route maker ([`waypoints`]) that turns a global
+//! plan into the route the robot tracks (refined in the corridor of the
+//! plan, [`RefineParams`], then pruned), for the first plan of a run and for
+//! every replan ([`replanner_of`]).
+
+use crate::error::Result;
+use crate::global::{GlobalPlanner, Plan, PlannerKind};
+use crate::grid::distance::DistanceField;
+use crate::grid::{Grid, Point};
+use crate::model::collision::segment_clearance;
+use crate::nav::{Navigator, prune_path};
+use crate::scenario::Scenario;
+
+use super::registry::*;
+
+/// How the global path is made fit for the robot disc before it is tracked
+/// (see [`corridor_route`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RefineParams {
+    /// Refine at all (default true).
+    pub enabled: bool,
+    /// Clearance sought beyond the robot radius, metres (default 0.3).
+    pub margin: f64,
+    /// How far the route may leave the planner's path, metres (default 1.0).
+    pub corridor: f64,
+    /// Lattice step of the route search, metres (default 0.25).
+    pub step: f64,
+}
+
+impl Default for RefineParams {
+    fn default() -> Self {
+        RefineParams {
+            enabled: true,
+            margin: 0.3,
+            corridor: 1.0,
+            step: 0.25,
+        }
+    }
+}
+
+/// Most lattice points [`corridor_route`] searches; a larger lattice (a huge
+/// map or a tiny `step`) leaves the path unrefined.
+pub const MAX_LATTICE_POINTS: usize = 4_000_000;
+
+impl RefineParams {
+    /// Checks every parameter against its documented range.
+    pub fn validate(&self) -> Result<()> {
+        use crate::global::aco_params::check_f64;
+        check_f64("margin", self.margin, 0.0, 10.0, "[0, 10]")?;
+        check_f64("corridor", self.corridor, 1e-3, 100.0, "[0.001, 100]")?;
+        check_f64("step", self.step, 0.01, 10.0, "[0.01, 10]")
+    }
+}
+
+/// Distance from `p` to the polyline `pts`.
+fn polyline_distance(p: Point, pts: &[Point]) -> f64 {
+    pts.windows(2)
+        .map(|w| crate::sim::point_segment_distance(p, w[0], w[1]))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The shortest route for the robot centre that follows the planner's path
+/// `pts` within `corridor` metres and keeps at least `required` metres from
+/// every blocked square of the known map: A* over a lattice of robot centres
+/// `step` metres apart (8-connected; a move is allowed when its segment keeps
+/// `required`), from the start to the goal, each snapped to its nearest
+/// lattice point with the clearance (joined by a straight segment that must
+/// keep the robot radius). `None` when the corridor holds no such route.
+pub fn corridor_route(
+    grid: &Grid,
+    field: &DistanceField,
+    pts: &[Point],
+    required: f64,
+    radius: f64,
+    params: &RefineParams,
+) -> Option<Vec<Point>> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    let (first, last) = (*pts.first()?, *pts.last()?);
+    let h = params.step;
+    let o = grid.origin();
+    let w = grid.width() as f64 * grid.resolution();
+    let ht = grid.height() as f64 * grid.resolution();
+    let nx = (w / h).floor() as usize + 1;
+    let ny = (ht / h).floor() as usize + 1;
+    if h.is_nan() || h <= 0.0 || nx.saturating_mul(ny) > MAX_LATTICE_POINTS {
+        return None;
+    }
+    let at = |i: usize, j: usize| Point::new(o.x + i as f64 * h, o.y + j as f64 * h);
+    let valid: Vec<bool> = (0..nx * ny)
+        .map(|k| {
+            let p = at(k % nx, k / nx);
+            polyline_distance(p, pts) <= params.corridor && field.clearance_exact(p) >= required
+        })
+        .collect();
+    let snap = |q: Point| -> Option<usize> {
+        let mut best: Option<(usize, f64)> = None;
+        let ci = ((q.x - o.x) / h).round() as i64;
+        let cj = ((q.y - o.y) / h).round() as i64;
+        for dj in -4..=4i64 {
+            for di in -4..=4i64 {
+                let (i, j) = (ci + di, cj + dj);
+                if i < 0 || j < 0 || i >= nx as i64 || j >= ny as i64 {
+                    continue;
+                }
+                let k = j as usize * nx + i as usize;
+                let d = at(i as usize, j as usize).distance(q);
+                if valid[k]
+                    && best.is_none_or(|(_, bd)| d < bd)
+                    && segment_clearance(grid, q, at(i as usize, j as usize), radius) >= radius
+                {
+                    best = Some((k, d));
+                }
+            }
+        }
+        best.map(|(k, _)| k)
+    };
+    let (s, g) = (snap(first)?, snap(last)?);
+    let goal_pt = at(g % nx, g / nx);
+    let mut dist = vec![f64::INFINITY; nx * ny];
+    let mut prev = vec![usize::MAX; nx * ny];
+    let mut heap = BinaryHeap::new();
+    let key = |f: f64| Reverse((f * 1e6) as u64);
+    dist[s] = 0.0;
+    heap.push((key(at(s % nx, s / nx).distance(goal_pt)), s));
+    while let Some((_, k)) = heap.pop() {
+        if k == g {
+            break;
+        }
+        let (i, j) = ((k % nx) as i64, (k / nx) as i64);
+        let p = at(i as usize, j as usize);
+        for (di, dj) in [
+            (1, 0),
+            (-1, 0),
+            (0, 1),
+            (0, -1),
+            (1, 1),
+            (1, -1),
+            (-1, 1),
+            (-1, -1),
+        ] {
+            let (a, b) = (i + di, j + dj);
+            if a < 0 || b < 0 || a >= nx as i64 || b >= ny as i64 {
+                continue;
+            }
+            let n = b as usize * nx + a as usize;
+            if !valid[n] {
+                continue;
+            }
+            let q = at(a as usize, b as usize);
+            let nd = dist[k] + p.distance(q);
+            if nd + 1e-12 < dist[n] && segment_clearance(grid, p, q, required) >= required - 1e-9 {
+                dist[n] = nd;
+                prev[n] = k;
+                heap.push((key(nd + q.distance(goal_pt)), n));
+            }
+        }
+    }
+    if !dist[g].is_finite() {
+        return None;
+    }
+    let mut route = vec![last];
+    let mut k = g;
+    loop {
+        route.push(at(k % nx, k / nx));
+        if k == s {
+            break;
+        }
+        k = prev[k];
+    }
+    route.push(first);
+    route.reverse();
+    route.dedup_by(|a, b| a.distance(*b) < 1e-9);
+    Some(route)
+}
+
+/// The world waypoints the robot tracks for a plan: cell centres (the first
+/// and last replaced by the exact start and goal), replaced by the shortest
+/// route within the corridor around them that keeps the robot radius +
+/// `margin` from the walls ([`corridor_route`]; else half the margin, else
+/// 0.02 m; else the same three anywhere on the map; else the path as
+/// planned), then pruned by line of sight with that clearance
+/// ([`prune_path`]).
+pub fn waypoints(
+    scenario: &Scenario,
+    plan: &Plan,
+    navigator: &Navigator,
+    refine: &RefineParams,
+) -> Vec<Point> {
+    let mut pts = crate::nav::world_waypoints(scenario, plan);
+    if pts.is_empty() {
+        return pts;
+    }
+    let known = &scenario.known;
+    let radius = scenario.spec.robot.radius;
+    let mut required = radius + navigator.params.prune_margin;
+    if refine.enabled {
+        let field = DistanceField::new(known);
+        // The full margin, else half of it, else just the radius and a hair;
+        // and when the planner's corridor holds none (its path squeezes the
+        // disc through a gap as wide as the robot), the same over the whole
+        // map before the path as planned.
+        let anywhere = RefineParams {
+            corridor: f64::INFINITY,
+            ..refine.clone()
+        };
+        'corridors: for params in [refine, &anywhere] {
+            for m in [refine.margin, 0.5 * refine.margin, 0.02] {
+                if let Some(route) = corridor_route(known, &field, &pts, radius + m, radius, params)
+                {
+                    pts = route;
+                    required = radius + m;
+                    break 'corridors;
+                }
+            }
+        }
+    }
+    if navigator.params.prune {
+        pts = prune_path(known, &pts, required, navigator.params.prune_window);
+    }
+    // A start on the goal: refinement may collapse the route to one point;
+    // the robot's path is still the start and the goal.
+    if pts.len() < 2 {
+        pts = vec![scenario.start(), scenario.goal()];
+    }
+    pts
+}
+
+/// The replanner of a combination's runs ([`crate::nav::Replan::Blocked`]):
+/// `global` plans on the robot's present map from its position, and the
+/// route is made as the first one is ([`waypoints`]).
+pub fn replanner_of<'a>(
+    global: &'a dyn GlobalPlanner,
+    navigator: &'a Navigator,
+    refine: &'a RefineParams,
+) -> impl Fn(&Scenario, u64) -> Result<(Vec<Point>, f64)> + 'a {
+    move |sc: &Scenario, s: u64| {
+        let (plan, ms) = navigator.plan_cells(sc, global, s)?;
+        Ok((waypoints(sc, &plan, navigator, refine), ms))
+    }
+}
+
+/// The A* route `navigate --global astar` would track on `scenario` with
+/// `navigator` (planned with seed 0, refined with the default
+/// [`RefineParams`], pruned): the route `scenarios --check` and the mover
+/// placement rule measure. `None` when the robot's map has no path.
+pub fn astar_route(scenario: &Scenario, navigator: &Navigator) -> Result<Option<Vec<Point>>> {
+    let astar = global_planner(PlannerKind::Astar, scenario)?;
+    let (plan, _) = navigator.plan_cells(scenario, astar.as_ref(), 0)?;
+    if !plan.found {
+        return Ok(None);
+    }
+    Ok(Some(waypoints(
+        scenario,
+        &plan,
+        navigator,
+        &RefineParams::default(),
+    )))
+}
