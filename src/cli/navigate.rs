@@ -20,10 +20,13 @@ use iaco_qdwa::Error;
 use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
 use iaco_qdwa::local::qdwa::Mode as QdwaMode;
 use iaco_qdwa::local::qtable::QTable;
+use iaco_qdwa::nav::Episode;
 use iaco_qdwa::nav::{AvoidPolicy, NavParams, Navigator, Replan, StraightLine};
 use iaco_qdwa::pipeline::learning::MAX_EPISODES;
 use iaco_qdwa::pipeline::{Combo, LocalKind, QdwaSetup, RefineParams, local_planner_in, run_combo};
+use iaco_qdwa::render::RunFile;
 use iaco_qdwa::render::{Format, render_run_map, render_speed, replay_html};
+use iaco_qdwa::scenario::Scenario;
 use iaco_qdwa::scenario::overrides::{self, Override};
 use iaco_qdwa::sim::Outcome;
 
@@ -130,86 +133,16 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         Some(path) => Some(load_table(path, &scenario)?),
         None => None,
     };
-    let train_straight = args.global == super::GlobalArg::Straight
-        && local == LocalKind::Qdwa
-        && table.is_none()
-        && args.train_episodes > 0;
-    let (episode, training) = if train_straight {
-        // As a run of `experiment local`: trained on the segment with the
-        // run seed, then measured with the measured episode's seed.
-        let mut run =
-            iaco_qdwa::pipeline::run_qdwa_with(&scenario, &nav, args.seed, args.train_episodes)?;
-        // The record names the run seed, which reproduces it, not its streams.
-        run.episode.seed = args.seed;
-        (run.episode, Some((run.training.len(), run.train_ms)))
-    } else if args.global == super::GlobalArg::Straight {
-        let mode = if table.is_some() {
-            QdwaMode::Frozen
-        } else {
-            QdwaMode::Learning
-        };
-        let local = local_planner_in(local, &scenario, table, mode, args.seed)?;
-        (
-            nav.run(&scenario, Box::new(StraightLine), local, args.seed)?,
-            None,
-        )
-    } else {
-        let kind = args
-            .global
-            .planner()
-            .expect("`straight` is the branch above");
-        let setup = match table {
-            Some(table) => QdwaSetup::Frozen(table),
-            None => QdwaSetup::Train(args.train_episodes),
-        };
-        let run = run_combo(
-            &scenario,
-            Combo::new(kind, local),
-            args.seed,
-            &setup,
-            &nav,
-            &RefineParams::default(),
-        )?;
-        let training = (run.train_episodes > 0).then_some((run.train_episodes, run.train_ms));
-        (run.episode, training)
-    };
+    let (episode, training) = episode_of(args, &scenario, &nav, table)?;
     // The run file: every field of DESIGN.md's `navigate --json` object plus the
     // map, unknown cells, sensing range, start, goal and collision point, so a
     // saved run renders on its own.
     let run_file = iaco_qdwa::pipeline::record::run_file(&scenario, &episode)?;
-    let json = || {
-        serde_json::to_string(&run_file)
-            .map_err(|e| Error::failed(format!("cannot encode the run as JSON: {e}")))
-    };
     if let Some(target) = target {
-        if let Some(notice) = target.notice() {
-            super::note(&notice);
-        }
-        let run_json = json()? + "\n";
-        let map_svg = match svg_skipped {
-            false => Some(render_run_map(&run_file, Format::Svg)?),
-            true => None,
-        };
-        let map_png = render_run_map(&run_file, Format::Png)?;
-        let speed_svg = render_speed(&run_file, Format::Svg)?;
-        let replay = replay_html(&run_file)?;
-        let trace_csv = iaco_qdwa::render::csv::run_csv(&run_file)?;
-        // The record last: it marks a complete output.
-        let mut files = Vec::new();
-        if let Some(svg) = &map_svg {
-            files.push(("map.svg", svg.as_slice()));
-        }
-        files.extend([
-            ("map.png", map_png.as_slice()),
-            ("speed.svg", speed_svg.as_slice()),
-            ("replay.html", replay.as_bytes()),
-            ("trace.csv", trace_csv.as_bytes()),
-            ("run.json", run_json.as_bytes()),
-        ]);
-        target.write(files)?;
+        write_outputs(target, &run_file, svg_skipped)?;
     }
     let text = if args.json {
-        json()? + "\n"
+        run_json(&run_file)? + "\n"
     } else {
         format!(
             "{} with {}+{} (seed {}, avoid {}{}): {}\n",
@@ -234,6 +167,97 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
     };
     super::out(&text)?;
     Ok(episode.outcome != Outcome::NoPath)
+}
+
+/// The episode `navigate` runs, and its training (episodes, milliseconds)
+/// when QDWA trained inside the run.
+fn episode_of(
+    args: &NavigateArgs,
+    scenario: &Scenario,
+    nav: &Navigator,
+    table: Option<QTable>,
+) -> Result<(Episode, Option<(usize, f64)>), Error> {
+    let local = args.local;
+    let train_straight = args.global == super::GlobalArg::Straight
+        && local == LocalKind::Qdwa
+        && table.is_none()
+        && args.train_episodes > 0;
+    let run = if train_straight {
+        // As a run of `experiment local`: trained on the segment with the
+        // run seed, then measured with the measured episode's seed.
+        let mut run =
+            iaco_qdwa::pipeline::run_qdwa_with(scenario, nav, args.seed, args.train_episodes)?;
+        // The record names the run seed, which reproduces it, not its streams.
+        run.episode.seed = args.seed;
+        (run.episode, Some((run.training.len(), run.train_ms)))
+    } else if args.global == super::GlobalArg::Straight {
+        let mode = if table.is_some() {
+            QdwaMode::Frozen
+        } else {
+            QdwaMode::Learning
+        };
+        let local = local_planner_in(local, scenario, table, mode, args.seed)?;
+        (
+            nav.run(scenario, Box::new(StraightLine), local, args.seed)?,
+            None,
+        )
+    } else {
+        let kind = args
+            .global
+            .planner()
+            .expect("`straight` is the branch above");
+        let setup = match table {
+            Some(table) => QdwaSetup::Frozen(table),
+            None => QdwaSetup::Train(args.train_episodes),
+        };
+        let run = run_combo(
+            scenario,
+            Combo::new(kind, local),
+            args.seed,
+            &setup,
+            nav,
+            &RefineParams::default(),
+        )?;
+        let training = (run.train_episodes > 0).then_some((run.train_episodes, run.train_ms));
+        (run.episode, training)
+    };
+    Ok(run)
+}
+
+/// Writes `navigate --out`'s files into `target`, the record last.
+fn write_outputs(target: Prepared, run_file: &RunFile, svg_skipped: bool) -> Result<(), Error> {
+    if let Some(notice) = target.notice() {
+        super::note(&notice);
+    }
+    let run_json = run_json(run_file)? + "\n";
+    let map_svg = match svg_skipped {
+        false => Some(render_run_map(run_file, Format::Svg)?),
+        true => None,
+    };
+    let map_png = render_run_map(run_file, Format::Png)?;
+    let speed_svg = render_speed(run_file, Format::Svg)?;
+    let replay = replay_html(run_file)?;
+    let trace_csv = iaco_qdwa::render::csv::run_csv(run_file)?;
+    // The record last: it marks a complete output.
+    let mut files = Vec::new();
+    if let Some(svg) = &map_svg {
+        files.push(("map.svg", svg.as_slice()));
+    }
+    files.extend([
+        ("map.png", map_png.as_slice()),
+        ("speed.svg", speed_svg.as_slice()),
+        ("replay.html", replay.as_bytes()),
+        ("trace.csv", trace_csv.as_bytes()),
+        ("run.json", run_json.as_bytes()),
+    ]);
+    target.write(files)?;
+    Ok(())
+}
+
+/// The run record as one line of JSON.
+fn run_json(run_file: &RunFile) -> Result<String, Error> {
+    serde_json::to_string(run_file)
+        .map_err(|e| Error::failed(format!("cannot encode the run as JSON: {e}")))
 }
 
 /// The time-independent arguments recorded in the output manifest.

@@ -16,7 +16,7 @@ use std::time::Instant;
 use clap::{ArgGroup, Args};
 use iaco_qdwa::global::registry::{PlannerParams, planner};
 use iaco_qdwa::global::{PlannerKind, check_endpoints};
-use iaco_qdwa::grid::Cell;
+use iaco_qdwa::grid::{Cell, Grid};
 use iaco_qdwa::io::movingai::{check_scen, read_scen};
 use iaco_qdwa::io::write_output_file;
 use iaco_qdwa::io::{MapLoadOptions, load_map};
@@ -109,57 +109,10 @@ pub fn run(args: &PlanArgs) -> Result<bool> {
     let planner = planner(kind, &PlannerParams::default())?;
     let grid = load_map(&args.map, &MapLoadOptions::default())?;
 
-    let mut queries = Vec::new();
-    if let Some(scen) = &args.scen {
-        if args.limit == Some(0) {
-            return Err(Error::out_of_range(
-                "--limit",
-                0.0,
-                "an integer in [1, inf): the number of queries to run",
-            ));
-        }
-        let entries = read_scen(scen)?;
-        check_scen(&entries, &grid, scen)?;
-        for e in entries.iter().take(args.limit.unwrap_or(usize::MAX)) {
-            check_endpoints(&grid, e.start, e.goal)
-                .map_err(|err| err.with_file(scen).with_line(e.line))?;
-            queries.push(Query {
-                start: e.start,
-                goal: e.goal,
-                optimal: Some(e.optimal),
-            });
-        }
-    } else if let (Some(start), Some(goal)) = (args.start, args.goal) {
-        check_endpoints(&grid, start, goal).map_err(|err| err.with_file(&args.map))?;
-        queries.push(Query {
-            start,
-            goal,
-            optimal: None,
-        });
-    } else {
-        return Err(Error::bad_input(
-            "expected --start X,Y --goal X,Y or --scen FILE",
-        ));
-    }
+    let queries = queries_of(args, &grid)?;
 
     let mut out = super::Lines::new();
-    let figure_format = match &args.out {
-        None => None,
-        Some(path) => {
-            let format = figure_format(path)?;
-            iaco_qdwa::io::check_output_file(path)?;
-            let rects = iaco_qdwa::render::map::svg_cell_rects(&grid, &[]);
-            let most = iaco_qdwa::render::map::MAX_SVG_CELL_RUNS;
-            if format == Format::Svg && rects > most {
-                return Err(Error::bad_input(format!(
-                    "the map's cells need {rects} rectangles in an SVG, more than {most}; \
-                     expected a .png for this map"
-                ))
-                .with_field("--out"));
-            }
-            Some(format)
-        }
-    };
+    let figure_format = figure_format_of(args, &grid)?;
     let mut figure_plan = None;
     let mut all_found = true;
     let (mut found, mut total_ms, mut worst_gap) = (0usize, 0.0f64, 0.0f64);
@@ -182,47 +135,7 @@ pub fn run(args: &PlanArgs) -> Result<bool> {
                 worst_gap = worst_gap.max((plan.length - opt).abs());
             }
         }
-        if args.json {
-            let record = Record {
-                planner: kind.name(),
-                start: [q.start.x, q.start.y],
-                goal: [q.goal.x, q.goal.y],
-                found: plan.found,
-                path: plan.path.iter().map(|c| [c.x, c.y]).collect(),
-                length: plan.found.then_some(plan.length),
-                turns: plan.found.then_some(plan.turns),
-                iterations: plan.iterations,
-                converged_at: plan.converged_at,
-                time_ms,
-                optimal: q.optimal,
-            };
-            let line = serde_json::to_string(&record)
-                .map_err(|e| Error::failed(format!("cannot encode the result as JSON: {e}")))?;
-            out.line(&line)?;
-        } else {
-            let opt = q
-                .optimal
-                .map(|o| format!(" (optimal {o:.6})"))
-                .unwrap_or_default();
-            if plan.found {
-                out.line(&format!(
-                    "{kind} {} -> {}: length {:.6}{opt}, {} turns, {} waypoints, {} cells explored, {time_ms:.3} ms",
-                    q.start,
-                    q.goal,
-                    plan.length,
-                    plan.turns,
-                    plan.path.len(),
-                    plan.explored.len()
-                ))?;
-            } else {
-                out.line(&format!(
-                    "{kind} {} -> {}: no path{opt}, {} cells explored, {time_ms:.3} ms",
-                    q.start,
-                    q.goal,
-                    plan.explored.len()
-                ))?;
-            }
-        }
+        out.line(&query_line(args.json, kind, q, &plan, time_ms)?)?;
     }
     if !args.json && args.scen.is_some() {
         out.line(&format!(
@@ -240,6 +153,116 @@ pub fn run(args: &PlanArgs) -> Result<bool> {
         write_output_file(path, &render_plan_map(&figure, format)?)?;
     }
     Ok(all_found)
+}
+
+/// The queries of `plan`: the `.scen` file's (its first `--limit`), or
+/// `--start`/`--goal`; each checked on `grid`.
+fn queries_of(args: &PlanArgs, grid: &Grid) -> Result<Vec<Query>> {
+    let mut queries = Vec::new();
+    if let Some(scen) = &args.scen {
+        if args.limit == Some(0) {
+            return Err(Error::out_of_range(
+                "--limit",
+                0.0,
+                "an integer in [1, inf): the number of queries to run",
+            ));
+        }
+        let entries = read_scen(scen)?;
+        check_scen(&entries, grid, scen)?;
+        for e in entries.iter().take(args.limit.unwrap_or(usize::MAX)) {
+            check_endpoints(grid, e.start, e.goal)
+                .map_err(|err| err.with_file(scen).with_line(e.line))?;
+            queries.push(Query {
+                start: e.start,
+                goal: e.goal,
+                optimal: Some(e.optimal),
+            });
+        }
+    } else if let (Some(start), Some(goal)) = (args.start, args.goal) {
+        check_endpoints(grid, start, goal).map_err(|err| err.with_file(&args.map))?;
+        queries.push(Query {
+            start,
+            goal,
+            optimal: None,
+        });
+    } else {
+        return Err(Error::bad_input(
+            "expected --start X,Y --goal X,Y or --scen FILE",
+        ));
+    }
+    Ok(queries)
+}
+
+/// The figure format of `--out` (checked: writable, an SVG only for a map
+/// small enough), `None` without `--out`.
+fn figure_format_of(args: &PlanArgs, grid: &Grid) -> Result<Option<Format>> {
+    Ok(match &args.out {
+        None => None,
+        Some(path) => {
+            let format = figure_format(path)?;
+            iaco_qdwa::io::check_output_file(path)?;
+            let rects = iaco_qdwa::render::map::svg_cell_rects(grid, &[]);
+            let most = iaco_qdwa::render::map::MAX_SVG_CELL_RUNS;
+            if format == Format::Svg && rects > most {
+                return Err(Error::bad_input(format!(
+                    "the map's cells need {rects} rectangles in an SVG, more than {most}; \
+                     expected a .png for this map"
+                ))
+                .with_field("--out"));
+            }
+            Some(format)
+        }
+    })
+}
+
+/// The output line of one query: its JSON record, or a line of text.
+fn query_line(
+    json: bool,
+    kind: PlannerKind,
+    q: &Query,
+    plan: &iaco_qdwa::global::Plan,
+    time_ms: f64,
+) -> Result<String> {
+    if json {
+        let record = Record {
+            planner: kind.name(),
+            start: [q.start.x, q.start.y],
+            goal: [q.goal.x, q.goal.y],
+            found: plan.found,
+            path: plan.path.iter().map(|c| [c.x, c.y]).collect(),
+            length: plan.found.then_some(plan.length),
+            turns: plan.found.then_some(plan.turns),
+            iterations: plan.iterations,
+            converged_at: plan.converged_at,
+            time_ms,
+            optimal: q.optimal,
+        };
+        serde_json::to_string(&record)
+            .map_err(|e| Error::failed(format!("cannot encode the result as JSON: {e}")))
+    } else {
+        let opt = q
+            .optimal
+            .map(|o| format!(" (optimal {o:.6})"))
+            .unwrap_or_default();
+        Ok(if plan.found {
+            format!(
+                "{kind} {} -> {}: length {:.6}{opt}, {} turns, {} waypoints, {} cells explored, {time_ms:.3} ms",
+                q.start,
+                q.goal,
+                plan.length,
+                plan.turns,
+                plan.path.len(),
+                plan.explored.len()
+            )
+        } else {
+            format!(
+                "{kind} {} -> {}: no path{opt}, {} cells explored, {time_ms:.3} ms",
+                q.start,
+                q.goal,
+                plan.explored.len()
+            )
+        })
+    }
 }
 
 /// The figure format of `--out`, from its extension.

@@ -1,18 +1,18 @@
 //! Algorithm 1 as an explicit cycle. Every control period the navigator
-//! runs these stages, each a short method of [`Cycle`]:
+//! runs these stages, each a short method of the private `Cycle`:
 //!
 //! 1. **sense** ([`Sensor::sense`], the exact sensor by default);
 //! 2. **update the robot's map** with newly sensed unknown cells
-//!    ([`Cycle::update_map`]);
-//! 3. **replan if needed** ([`Cycle::replan_if_needed`], under
-//!    [`Replan::Blocked`] with a replanner);
+//!    (`update_map`);
+//! 3. **replan if needed** (`replan_if_needed`, under [`Replan::Blocked`]
+//!    with a replanner);
 //! 4. **choose the mode**: `avoid` when an unknown obstacle is perceived,
 //!    else `track` ([`choose_mode`]);
-//! 5. **advance the local goal** along the route ([`Cycle::advance_goal`]);
+//! 5. **advance the local goal** along the route (`advance_goal`);
 //! 6. **command**: the tracker, the yielding rule or the local planner
-//!    ([`Cycle::command`]);
-//! 7. **step the world and record** ([`Cycle::step`]): the simulator steps,
-//!    the local planner observes its step, the trace records the mode.
+//!    (`command`);
+//! 7. **step the world and record** (`step`): the simulator steps, the
+//!    local planner observes its step, the trace records the mode.
 //!
 //! The stages keep the order of every floating-point operation of the
 //! single loop they replace, so every episode is bit-identical to it
