@@ -12,7 +12,7 @@
 //! - Run `i` (of 30 by default) has seed `derive_seed(seed, i)`.
 //! - `dwa`: one navigation episode with DWA.
 //! - `qdwa`: QDWA **trained per run** from that run's seed (Section 3.2.5,
-//!   [`train`], at most [`TRAIN_EPISODES`] episodes, stopping early when the
+//!   [`crate::pipeline::learning::train`], at most [`TRAIN_EPISODES`] episodes, stopping early when the
 //!   moving-average reward settles), then one measured episode that goes on
 //!   learning online (epsilon-greedy with the Eq. 23 update), as the paper's
 //!   QDWA is "trained online during navigation". The paper's "different random

@@ -137,7 +137,7 @@ impl RobotState {
 /// An obstacle unknown to the map, as sensed now: a circle with its current
 /// centre, radius (0 for a point) and velocity (exact; zero for static ones).
 /// A sensed unknown *cell* is not listed here: it is added to the robot's known
-/// map ([`LocalContext::grid`]) the first time it is sensed.
+/// map ([`crate::local::LocalContext::grid`]) the first time it is sensed.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SensedObstacle {
     /// Centre, world metres.

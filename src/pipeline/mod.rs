@@ -4,7 +4,7 @@
 //!
 //! The paper's combinations are `aco-dwa`, `iaco-dwa`, `aco-qdwa`,
 //! `iaco-qdwa` and `pso-dwa` ([`COMBOS`]); any global planner of
-//! [`PlannerKind`] pairs with either local planner (`astar-qdwa`, ...).
+//! [`crate::global::PlannerKind`] pairs with either local planner (`astar-qdwa`, ...).
 //!
 //! Parameters are shared: every combination reads the scenario's `[aco]`
 //! (ACO, IACO and the elitist ACO), `[pso]`, `[dwa]` and `[qdwa]` sections,

@@ -16,7 +16,7 @@ use super::registry::*;
 use super::route::*;
 use crate::rng::TRAIN_STREAM;
 
-/// Most training episodes of a QDWA run (the default of [`QdwaSetup::Train`]).
+/// Most training episodes of a QDWA run (the default of [`super::QdwaSetup::Train`]).
 pub const TRAIN_EPISODES: usize = 60;
 
 /// A Q-table learned for a combination on a scenario ([`train_combo`]).
@@ -65,11 +65,11 @@ pub fn train_combo(
 }
 
 /// QDWA's training on the route a run of `global` with run seed `seed`
-/// tracks ([`run_combo`]'s step 2): `global` plans with `seed`, the route is
+/// tracks ([`super::run_combo`]'s step 2): `global` plans with `seed`, the route is
 /// made by [`waypoints`], and QDWA trains on it from the biased initial table
 /// (at most `episodes` episodes, seed `derive_seed(seed, TRAIN_STREAM)`),
 /// replanning as `navigator` says. The table equals the one a
-/// [`QdwaSetup::Train`] run with the same seed learns before its measured
+/// [`super::QdwaSetup::Train`] run with the same seed learns before its measured
 /// episode. `None` when there is no path.
 pub fn train_route(
     scenario: &Scenario,
