@@ -531,7 +531,7 @@ fn every_parameter_is_documented_and_has_cases() {
 /// outside their documented ranges, naming the parameter.
 #[test]
 fn library_only_parameters_are_validated() {
-    use iaco_qdwa::combos::RefineParams;
+    use iaco_qdwa::pipeline::RefineParams;
     use iaco_qdwa::nav::NavParams;
     assert!(NavParams::default().validate().is_ok());
     assert!(RefineParams::default().validate().is_ok());
@@ -873,7 +873,7 @@ fn default_tables() -> Vec<DocTable> {
 /// default is one of the listed phrases, checked as far as it says anything.
 #[test]
 fn every_documented_default_matches_the_code() {
-    use iaco_qdwa::combos::RefineParams;
+    use iaco_qdwa::pipeline::RefineParams;
     use serde_json::{Value, json};
 
     let stem = "defaults";
@@ -997,7 +997,7 @@ fn every_documented_default_matches_the_code() {
             ],
         ),
         (
-            "`combos::RefineParams`",
+            "`pipeline::RefineParams`",
             // RefineParams is not Serialize; the destructuring above breaks
             // the build when a field is added.
             vec![(
