@@ -12,21 +12,25 @@
 //! coordinate conventions are documented on [`grid`].
 
 pub mod api;
-pub mod combos;
 pub mod error;
 pub mod experiment;
 pub mod global;
 pub mod grid;
 pub mod io;
 pub mod local;
+pub mod model;
 pub mod nav;
+pub mod pipeline;
 pub mod render;
+pub mod results;
 pub mod rng;
 pub mod scenario;
 pub mod sim;
 pub mod worlds;
 
 pub use error::{Error, ErrorKind, Result};
+/// The former name of [`pipeline`].
+pub use pipeline as combos;
 
 /// The names most programs need.
 pub mod prelude {

@@ -13,7 +13,7 @@ use iaco_qdwa::experiment::{self, ExperimentConfig, Progress, Results};
 use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
 use iaco_qdwa::worlds::Family;
 
-use super::experiment::ExperimentArgs;
+use super::experiment::{BenchmarkArgs, MergeArgs};
 
 struct Bar(indicatif::ProgressBar);
 
@@ -26,38 +26,8 @@ impl Progress for Bar {
     }
 }
 
-/// Refuses the options of `benchmark` and `merge` for another protocol.
-pub fn reject_options(args: &ExperimentArgs) -> Result<(), Error> {
-    let given = [
-        ("--suite", args.suite.is_some()),
-        ("--family", args.family.is_some()),
-        ("--limit", args.limit.is_some()),
-        ("--shard", args.shard.is_some()),
-        ("DIR", !args.dirs.is_empty()),
-    ];
-    match given.iter().find(|(_, g)| *g) {
-        Some((flag, _)) => Err(Error::bad_input(format!(
-            "{flag} is an option of `experiment benchmark` or `experiment merge`, not of `experiment {}`",
-            args.name
-        ))
-        .with_field(*flag)),
-        None => Ok(()),
-    }
-}
-
-/// Refuses each given option of `flags` for `experiment NAME`.
-fn refuse(name: &str, flags: &[(&str, bool)]) -> Result<(), Error> {
-    match flags.iter().find(|(_, g)| *g) {
-        Some((flag, _)) => Err(Error::bad_input(format!(
-            "{flag} is not an option of `experiment {name}`"
-        ))
-        .with_field(*flag)),
-        None => Ok(()),
-    }
-}
-
 /// The benchmark's spec from the command line, checked.
-fn spec(args: &ExperimentArgs) -> Result<BenchSpec, Error> {
+fn spec(args: &BenchmarkArgs) -> Result<BenchSpec, Error> {
     let algorithms = if args.algorithms.is_empty() {
         COMBOS.to_vec()
     } else {
@@ -93,20 +63,14 @@ fn spec(args: &ExperimentArgs) -> Result<BenchSpec, Error> {
             .map(benchmark::parse_shard)
             .transpose()?,
         algorithms,
-        avoid: match args.avoid.as_deref() {
-            None => Default::default(),
-            Some(a) => super::navigate::avoid_policy(a)?,
-        },
-        replan: match args.replan.as_deref() {
-            None => Default::default(),
-            Some(r) => super::navigate::replan_policy(r)?,
-        },
+        avoid: args.avoid.unwrap_or_default(),
+        replan: args.replan.unwrap_or_default(),
     })
 }
 
 /// The manifest arguments of a benchmark.
 fn manifest_args(
-    args: &ExperimentArgs,
+    args: &BenchmarkArgs,
     spec: &BenchSpec,
     overrides: &[iaco_qdwa::scenario::overrides::Override],
 ) -> Vec<String> {
@@ -114,14 +78,14 @@ fn manifest_args(
         "--suite".to_string(),
         spec.suite.clone(),
         "--seed".to_string(),
-        args.seed.to_string(),
+        args.common.seed.to_string(),
     ];
     for (flag, v) in [
         ("--family", args.family.clone()),
         ("--limit", args.limit.map(|l| l.to_string())),
         ("--shard", args.shard.clone()),
-        ("--avoid", args.avoid.clone()),
-        ("--replan", args.replan.clone()),
+        ("--avoid", args.avoid.map(|a| a.name().to_string())),
+        ("--replan", args.replan.map(|r| r.name().to_string())),
     ] {
         if let Some(v) = v {
             manifest.extend([flag.to_string(), v]);
@@ -135,24 +99,11 @@ fn manifest_args(
     manifest
 }
 
-/// Runs `experiment benchmark` or `experiment merge`.
-pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
-    if args.name == "merge" {
-        return merge(args);
-    }
-    refuse(
-        "benchmark",
-        &[
-            ("--runs", args.runs.is_some()),
-            ("--scenario", !args.scenario.is_empty()),
-            ("--phases", args.phases.is_some()),
-            ("--unknown-blocks", args.unknown_blocks.is_some()),
-            ("DIR", !args.dirs.is_empty()),
-        ],
-    )?;
-    let jobs = jobs(&args)?;
-    let spec = spec(&args)?;
-    let overrides = args.set.overrides()?;
+/// Runs `experiment benchmark`.
+pub fn run(args: &BenchmarkArgs) -> Result<bool, Error> {
+    let jobs = jobs(args.common.jobs)?;
+    let spec = spec(args)?;
+    let overrides = args.common.set.overrides()?;
     // Every check before the output directory is made: the selection
     // generates, and the overrides apply to its first world.
     let (_, worlds) = benchmark::selection(&spec)?;
@@ -160,7 +111,7 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
         let mut sc = w.scenario()?;
         iaco_qdwa::scenario::overrides::apply(&mut sc, &overrides)?;
     }
-    let out_dir = args.out.clone().unwrap_or_else(|| match spec.shard {
+    let out_dir = args.common.out.clone().unwrap_or_else(|| match spec.shard {
         Some((k, n)) => PathBuf::from("out").join(format!("benchmark-{k}-of-{n}")),
         None => PathBuf::from("out").join("benchmark"),
     });
@@ -168,11 +119,11 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
         &out_dir,
         OutputSpec {
             command: "experiment benchmark".to_string(),
-            args: manifest_args(&args, &spec, &overrides),
-            force: args.force,
+            args: manifest_args(args, &spec, &overrides),
+            force: args.common.force,
         },
     )?;
-    let bar = (std::io::stderr().is_terminal() && !args.json).then(|| {
+    let bar = (std::io::stderr().is_terminal() && !args.common.json).then(|| {
         let bar = indicatif::ProgressBar::new(0);
         bar.set_style(
             indicatif::ProgressStyle::with_template(
@@ -184,7 +135,7 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
     });
     let cfg = ExperimentConfig {
         runs: Some(1),
-        seed: args.seed,
+        seed: args.common.seed,
         jobs,
         progress: bar.clone().map(|b| b as Arc<dyn Progress + Send>),
         overrides,
@@ -196,11 +147,11 @@ pub fn run(args: ExperimentArgs) -> Result<bool, Error> {
         b.0.finish_and_clear();
     }
     let wall = started.elapsed().as_secs_f64();
-    finish(&args, &out_dir, target, &output, Some(wall))
+    finish("benchmark", args.common.json, &out_dir, target, &output, Some(wall))
 }
 
-fn jobs(args: &ExperimentArgs) -> Result<usize, Error> {
-    let jobs = args.jobs.unwrap_or_else(experiment::default_jobs);
+fn jobs(jobs: Option<usize>) -> Result<usize, Error> {
+    let jobs = jobs.unwrap_or_else(experiment::default_jobs);
     if !(1..=1024).contains(&jobs) {
         return Err(Error::out_of_range_count(
             "--jobs",
@@ -213,7 +164,8 @@ fn jobs(args: &ExperimentArgs) -> Result<usize, Error> {
 
 /// Writes the output and prints its summary.
 fn finish(
-    args: &ExperimentArgs,
+    name: &str,
+    json: bool,
     out_dir: &Path,
     target: Prepared,
     output: &experiment::ExperimentOutput,
@@ -228,7 +180,7 @@ fn finish(
             .iter()
             .map(|f| (f.name.as_str(), f.contents.as_slice())),
     )?;
-    if args.json {
+    if json {
         let json =
             serde_json::to_string(&output.results).map_err(|e| Error::failed(e.to_string()))?;
         return super::out(&format!("{json}\n")).map(|()| true);
@@ -239,7 +191,7 @@ fn finish(
         .get("benchmark/episodes")
         .and_then(|v| v.as_array())
         .map_or(0, Vec::len);
-    let mut text = format!("experiment {}: {runs} run(s)", args.name);
+    let mut text = format!("experiment {name}: {runs} run(s)");
     if let Some(w) = wall {
         text += &format!(
             ", {w:.1} s wall time ({:.1} ms per run, labels and training included)",
@@ -268,24 +220,7 @@ fn finish(
 }
 
 /// `experiment merge DIR...`.
-fn merge(args: ExperimentArgs) -> Result<bool, Error> {
-    refuse(
-        "merge",
-        &[
-            ("--runs", args.runs.is_some()),
-            ("--scenario", !args.scenario.is_empty()),
-            ("--algorithms", !args.algorithms.is_empty()),
-            ("--avoid", args.avoid.is_some()),
-            ("--replan", args.replan.is_some()),
-            ("--phases", args.phases.is_some()),
-            ("--unknown-blocks", args.unknown_blocks.is_some()),
-            ("--suite", args.suite.is_some()),
-            ("--family", args.family.is_some()),
-            ("--limit", args.limit.is_some()),
-            ("--shard", args.shard.is_some()),
-            ("--set", !args.set.set.is_empty()),
-        ],
-    )?;
+pub fn merge(args: &MergeArgs) -> Result<bool, Error> {
     if args.dirs.is_empty() {
         return Err(Error::bad_input(
             "experiment merge needs the shards' output directories, expected DIR...",
@@ -317,5 +252,5 @@ fn merge(args: ExperimentArgs) -> Result<bool, Error> {
             force: args.force,
         },
     )?;
-    finish(&args, &out_dir, target, &output, None)
+    finish("merge", args.json, &out_dir, target, &output, None)
 }

@@ -32,89 +32,11 @@ use crate::local::dwa_params::{
 };
 use crate::local::tracker::stop_need;
 use crate::local::{DwaParams, LocalContext, LocalPlanner, RobotState, wrap_angle};
-use crate::scenario::RobotSpec;
+pub use crate::model::DynamicWindow;
+use crate::model::RobotSpec;
 
 /// Most samples evaluated in one cycle; a finer resolution is coarsened to fit.
 pub const MAX_SAMPLES: usize = 250_000;
-
-/// The dynamic window `V_s ∩ V_d` (Eq. 12-13): the commands reachable within
-/// one control period from the current `(v0, omega0)` within the robot's limits.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct DynamicWindow {
-    /// Lowest linear speed, m/s.
-    pub v_min: f64,
-    /// Highest linear speed, m/s.
-    pub v_max: f64,
-    /// Lowest yaw rate, rad/s.
-    pub omega_min: f64,
-    /// Highest yaw rate, rad/s.
-    pub omega_max: f64,
-}
-
-impl DynamicWindow {
-    /// `V_s ∩ V_d` for a robot moving at `(v0, omega0)` with control period `dt`:
-    /// `V_s` (Eq. 12) is `[min_speed, max_speed] x [-max_yaw_rate, max_yaw_rate]`,
-    /// `V_d` (Eq. 13) is `[v0 - a dt, v0 + a dt] x [omega0 - b dt, omega0 + b dt]`.
-    /// When the current state lies outside `V_s` (it cannot, after a simulator
-    /// step) the window collapses onto the nearest reachable edge of `V_s`.
-    pub fn of(robot: &RobotSpec, v0: f64, omega0: f64, dt: f64) -> Self {
-        let (v_min, v_max) = intersect(
-            robot.min_speed,
-            robot.max_speed,
-            v0 - robot.max_accel * dt,
-            v0 + robot.max_accel * dt,
-        );
-        let (omega_min, omega_max) = intersect(
-            -robot.max_yaw_rate,
-            robot.max_yaw_rate,
-            omega0 - robot.max_yaw_accel * dt,
-            omega0 + robot.max_yaw_accel * dt,
-        );
-        DynamicWindow {
-            v_min,
-            v_max,
-            omega_min,
-            omega_max,
-        }
-    }
-
-    /// The command clamped into the window.
-    pub fn clamp(&self, v: f64, omega: f64) -> (f64, f64) {
-        let v = if v.is_finite() { v } else { 0.0 };
-        let omega = if omega.is_finite() { omega } else { 0.0 };
-        (
-            v.clamp(self.v_min, self.v_max),
-            omega.clamp(self.omega_min, self.omega_max),
-        )
-    }
-
-    /// True when the command lies in the window (with a tolerance of `1e-9`).
-    pub fn contains(&self, v: f64, omega: f64) -> bool {
-        const EPS: f64 = 1e-9;
-        v >= self.v_min - EPS
-            && v <= self.v_max + EPS
-            && omega >= self.omega_min - EPS
-            && omega <= self.omega_max + EPS
-    }
-
-    /// The braking command: the speeds of the window closest to standstill.
-    pub fn brake(&self) -> (f64, f64) {
-        self.clamp(0.0, 0.0)
-    }
-}
-
-/// `[a, b] ∩ [c, d]`, or the point of `[a, b]` nearest `[c, d]` when they are disjoint.
-fn intersect(a: f64, b: f64, c: f64, d: f64) -> (f64, f64) {
-    let lo = a.max(c);
-    let hi = b.min(d);
-    if lo <= hi {
-        (lo, hi)
-    } else if d < a {
-        (a, a)
-    } else {
-        (b, b)
-    }
-}
 
 /// One sampled command and its rollout's terms.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -305,12 +227,11 @@ impl Dwa {
         let map = MapProbe::new(field, ctx.grid);
         let spare = field.clearance(origin) - 0.36 * ctx.grid.resolution() - reach_len - inflate;
         let use_map = spare.is_nan() || spare <= p.clearance_cap;
+        let probe = use_map.then_some(&map);
 
         // A robot already inside the margin may still move away: a point only
         // "meets" an obstacle when it is worse than where the robot starts.
-        let start_clear = clearance_at(
-            &map, use_map, scratch, origin.x, origin.y, 0.0, inflate, cap,
-        );
+        let start_clear = clearance_at(probe, scratch, origin.x, origin.y, 0.0, inflate, cap);
         let threshold = start_clear.min(0.0) - 1e-9;
 
         // The braking check of `BrakingCheck::Moving`, when a sensed
@@ -349,7 +270,7 @@ impl Dwa {
                     let nc = c * cr - sn * sr;
                     sn = sn * cr + c * sr;
                     c = nc;
-                    let cl = clearance_at(&map, use_map, scratch, x, y, k as f64 * h, inflate, cap);
+                    let cl = clearance_at(probe, scratch, x, y, k as f64 * h, inflate, cap);
                     if cl < threshold {
                         hit_arc = arc;
                         margin = cl;
@@ -393,7 +314,7 @@ impl Dwa {
                     && (in_place || w.abs() <= (2.0 * dist * robot.max_yaw_accel).sqrt());
                 if admissible && check_braking {
                     admissible =
-                        !braking.meets_mover(&map, scratch, (s.x, s.y, c0, s0), (v, w), threshold);
+                        !braking.meets_mover(scratch, (s.x, s.y, c0, s0), (v, w), threshold);
                 }
                 out.samples.push(Sample {
                     v,
@@ -483,14 +404,13 @@ impl Braking {
     /// the sample's arc, which the rollout has checked up to `dist`.
     fn meets_mover(
         &self,
-        map: &MapProbe,
         o: &DwaScratch,
         start: (f64, f64, f64, f64),
         sample: (f64, f64),
         threshold: f64,
     ) -> bool {
         self.path_any(start, sample, |x, y, tau| {
-            clearance_at(map, false, o, x, y, tau, 0.0, 1.0) < threshold
+            clearance_at(None, o, x, y, tau, 0.0, 1.0) < threshold
         })
     }
 
@@ -616,12 +536,11 @@ fn root(sq: u32) -> f64 {
 
 /// Clearance of the inflated robot disc at `(x, y)` at rollout time `tau`:
 /// the smaller of the map's and the nearest sensed obstacle's, or `cap` when
-/// both are farther (values above the cap are never used).
+/// both are farther (values above the cap are never used). `map` is `None`
+/// where the map is known to be farther than the cap.
 #[inline]
-#[expect(clippy::too_many_arguments, reason = "hot loop, kept flat")]
 fn clearance_at(
-    map: &MapProbe,
-    use_map: bool,
+    map: Option<&MapProbe>,
     o: &DwaScratch,
     x: f64,
     y: f64,
@@ -630,7 +549,7 @@ fn clearance_at(
     cap: f64,
 ) -> f64 {
     let mut best = cap;
-    if use_map {
+    if let Some(map) = map {
         best = best.min(map.clearance(x, y, inflate, cap));
     }
     let n = o.ox.len();
@@ -1252,7 +1171,7 @@ mod tests {
             for i in 0..100 {
                 for j in 0..50 {
                     let (x, y) = (0.05 + i as f64 * 0.1, 0.05 + j as f64 * 0.1);
-                    let got = clearance_at(&map, true, &o, x, y, 0.0, 0.3, 3.0);
+                    let got = clearance_at(Some(&map), &o, x, y, 0.0, 0.3, 3.0);
                     let exact_map = field.clearance_exact(Point::new(x, y)) - 0.3;
                     let exact_obs = (0..2)
                         .map(|k| (x - o.ox[k]).hypot(y - o.oy[k]) - o.reach[k])

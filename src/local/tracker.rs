@@ -34,11 +34,11 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::grid::distance::DistanceField;
 use crate::grid::{Grid, Point};
-use crate::local::dwa::DynamicWindow;
 use crate::local::reference::{Reference, ReferenceSpec};
 use crate::local::{RobotState, wrap_angle};
-use crate::scenario::RobotSpec;
-use crate::sim::collision::disc_sweep_hits_map;
+use crate::model::DynamicWindow;
+use crate::model::RobotSpec;
+use crate::model::collision::disc_sweep_hits_map;
 
 /// Tracker parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -140,6 +140,20 @@ impl TrackerParams {
 pub struct Tracker {
     /// Its parameters.
     pub params: TrackerParams,
+}
+
+/// The robot's world as the tracker sees it in one cycle: the robot's
+/// shape and limits, its map with the distance field, the control period.
+#[derive(Debug, Clone, Copy)]
+pub struct TrackerWorld<'a> {
+    /// The robot.
+    pub robot: &'a RobotSpec,
+    /// The robot's map.
+    pub grid: &'a Grid,
+    /// Its distance field.
+    pub field: &'a DistanceField,
+    /// Control period, seconds.
+    pub dt: f64,
 }
 
 impl Tracker {
@@ -247,7 +261,7 @@ impl Tracker {
 
     /// Pure pursuit on the smooth reference from the robot's progress sample
     /// `k` ([`Reference::progress`] for the local goal, as the navigator's
-    /// [`advance_on_reference`](crate::nav::advance_on_reference) returns it):
+    /// [`advance_on_reference`](crate::local::progress::advance_on_reference) returns it):
     /// the carrot is `lookahead + lookahead_time * |v|` further along the
     /// reference (clipped at its end), pulled back in 0.25 m steps until the
     /// robot disc reaches it in a straight line. Beyond `rotate_threshold` of
@@ -263,21 +277,14 @@ impl Tracker {
     /// on toward the pursuit's);
     /// otherwise the hardest braking that turns toward the first of a few
     /// yaw rates with which it does (or comes least close) is sent.
-    #[expect(
-        clippy::too_many_arguments,
-        reason = "the robot, its map and its reference"
-    )]
     pub fn follow(
         &self,
         state: &RobotState,
         reference: &Reference,
         k: usize,
-        robot: &RobotSpec,
-        grid: &Grid,
-        field: &DistanceField,
-        dt: f64,
+        world: &TrackerWorld,
     ) -> (f64, f64) {
-        self.pursue(state, reference, k, robot, grid, field, dt, Rejoin::Pose)
+        self.pursue(state, reference, k, world, Rejoin::Pose)
     }
 
     /// [`Tracker::follow`] with the rejoin check chosen: the yielding
@@ -285,21 +292,20 @@ impl Tracker {
     /// [`Rejoin::Position`] (measured: with the heading test as well it lost
     /// held-out runs to timeouts and gained no wall clearance; see
     /// docs/algorithms.md, "Rejoining safely").
-    #[expect(
-        clippy::too_many_arguments,
-        reason = "the robot, its map, its reference and the check"
-    )]
     pub fn pursue(
         &self,
         state: &RobotState,
         reference: &Reference,
         k: usize,
-        robot: &RobotSpec,
-        grid: &Grid,
-        field: &DistanceField,
-        dt: f64,
+        world: &TrackerWorld,
         rejoin: Rejoin,
     ) -> (f64, f64) {
+        let TrackerWorld {
+            robot,
+            grid,
+            field,
+            dt,
+        } = *world;
         let window = DynamicWindow::of(robot, state.v, state.omega, dt);
         if reference.is_empty() {
             return window.brake();
@@ -542,6 +548,16 @@ mod tests {
         RobotSpec::paper([0.0, 0.0])
     }
 
+    /// The tracker's world of the tests: `r` on `grid`, a 0.1 s period.
+    fn world<'a>(r: &'a RobotSpec, grid: &'a Grid, field: &'a DistanceField) -> TrackerWorld<'a> {
+        TrackerWorld {
+            robot: r,
+            grid,
+            field,
+            dt: 0.1,
+        }
+    }
+
     /// The robot at `(x, y)` heading `theta` at speed `v` and yaw rate `omega`.
     fn pose(x: f64, y: f64, theta: f64, v: f64, omega: f64) -> RobotState {
         RobotState {
@@ -611,17 +627,22 @@ mod tests {
         let mut worst = f64::INFINITY;
         for k in 0..1200 {
             let pos = s.position();
-            target = crate::nav::advance_target(path, target, pos, t.params.waypoint_radius);
+            target =
+                crate::local::progress::advance_target(path, target, pos, t.params.waypoint_radius);
             let mut progress = 0;
             if smooth {
-                (target, progress) =
-                    crate::nav::advance_on_reference(&reference, path.len(), target, pos);
+                (target, progress) = crate::local::progress::advance_on_reference(
+                    &reference,
+                    path.len(),
+                    target,
+                    pos,
+                );
             }
             if pos.distance(path[path.len() - 1]) < 0.3 {
                 return (Some(k as f64 * 0.1), worst);
             }
             let c = if smooth {
-                t.follow(&s, &reference, progress, &r, grid, &field, 0.1)
+                t.follow(&s, &reference, progress, &world(&r, grid, &field))
             } else {
                 t.command(&s, path, target, &r, 3.0, 0.1)
             };
@@ -750,8 +771,9 @@ mod tests {
         let t = Tracker::new(TrackerParams::default());
         let reference = t.reference(&path, &field, &r, 3.0);
         let s = pose(7.2, 7.8, 0.8, 0.8, -0.57);
-        let (_, k) = crate::nav::advance_on_reference(&reference, path.len(), 1, s.position());
-        let c = t.follow(&s, &reference, k, &r, &g, &field, 0.1);
+        let (_, k) =
+            crate::local::progress::advance_on_reference(&reference, path.len(), 1, s.position());
+        let c = t.follow(&s, &reference, k, &world(&r, &g, &field));
         assert!(c.0 > s.v, "braked: {c:?}");
         assert!(c.1 < 0.0, "{c:?}");
         let need = stop_need(&s, &r, &field);

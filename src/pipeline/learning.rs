@@ -20,12 +20,11 @@ use crate::grid::Point;
 use crate::local::qdwa::{Mode, QdwaPlanner};
 use crate::local::qtable::QTable;
 use crate::local::{Dwa, QdwaParams};
-use crate::nav::{Navigator, Replanner};
+use crate::nav::{Navigator, PlannedRoute, Replanner};
 use crate::rng::derive_seed;
 use crate::scenario::Scenario;
 
-/// The most training episodes a run accepts.
-pub const MAX_EPISODES: usize = 100_000;
+pub use crate::local::qdwa_params::MAX_EPISODES;
 
 /// One training episode.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -181,12 +180,15 @@ pub fn train_on_path(
     let mut averages = Vec::new();
     let mut settled_at = None;
     for e in 0..episodes {
+        let route = PlannedRoute {
+            global: global_name,
+            plan: plan.clone(),
+            path: path.to_vec(),
+            global_ms,
+        };
         let ep = navigator.run_planned_with(
             &scenario,
-            global_name,
-            plan.clone(),
-            path.to_vec(),
-            global_ms,
+            route,
             &mut planner,
             derive_seed(seed, e as u64),
             replanner,
