@@ -1,4 +1,4 @@
-//! `iaco-qdwa navigate`: the JSON contract of DESIGN.md, `--out`, exit statuses.
+//! `iaco-qdwa navigate`: the JSON contract of docs/design.md, `--out`, exit statuses.
 
 mod support;
 

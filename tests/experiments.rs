@@ -1,6 +1,6 @@
 //! The `experiment` command for the hybrid protocols (`dynamic`, `ablation`,
 //! `sensing`, `paper`) and the default demo, through the binary: results.json follows
-//! DESIGN.md and `iaco-qdwa` with no arguments writes its files under `out/`.
+//! docs/design.md and `iaco-qdwa` with no arguments writes its files under `out/`.
 //! (That `--jobs` does not change the results is checked, byte for byte, by
 //! `tests/determinism.rs`.)
 
@@ -73,7 +73,7 @@ fn refused_str(args: &[&str], dir: &Path) -> String {
     refused(&args, dir)
 }
 
-/// The DESIGN.md shape of results.json.
+/// The docs/design.md shape of results.json.
 fn check_schema(v: &Value, name: &str, runs: usize) {
     assert_eq!(v["experiment"], name);
     assert_eq!(v["seed"], 1000);
@@ -355,7 +355,7 @@ fn the_demo_runs_with_no_arguments() {
 }
 
 /// `experiment compare` on an embedded scenario and a user's file: the
-/// DESIGN.md results, a table per scenario, rows equal to the dynamic
+/// docs/design.md results, a table per scenario, rows equal to the dynamic
 /// protocol's for the same settings (it is that protocol on any scenario),
 /// the paired comparison adding up, and its options refused elsewhere.
 #[test]

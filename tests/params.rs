@@ -532,8 +532,8 @@ fn every_parameter_is_documented_and_has_cases() {
 /// outside their documented ranges, naming the parameter.
 #[test]
 fn library_only_parameters_are_validated() {
-    use iaco_qdwa::pipeline::RefineParams;
     use iaco_qdwa::nav::NavParams;
+    use iaco_qdwa::pipeline::RefineParams;
     assert!(NavParams::default().validate().is_ok());
     assert!(RefineParams::default().validate().is_ok());
     let nav_cases: Vec<(&str, NavParams)> = vec![

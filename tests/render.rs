@@ -292,7 +292,7 @@ fn collision_is_marked() {
 
 #[test]
 fn old_runs_without_extension_fields_render() {
-    // Only DESIGN.md's fields: no map, start, goal, sensing range.
+    // Only docs/design.md's fields: no map, start, goal, sensing range.
     let mut v = serde_json::to_value(run()).unwrap();
     for k in [
         "map",

@@ -67,7 +67,7 @@ fn octile_optimum(g: &Grid, s: Cell, t: Cell) -> Option<(f64, Vec<Cell>)> {
 }
 
 /// Shortest path between cell centres whose segments have line of sight (the
-/// any-angle optimum of DESIGN.md), in cells: Dijkstra on the visibility graph.
+/// any-angle optimum of docs/design.md), in cells: Dijkstra on the visibility graph.
 fn any_angle_optimum(g: &Grid, s: Cell, t: Cell) -> Option<(f64, Vec<Cell>)> {
     let free: Vec<Cell> = (0..g.width() * g.height())
         .map(|i| g.cell_of(i))

@@ -147,7 +147,14 @@ pub fn run(args: &BenchmarkArgs) -> Result<bool, Error> {
         b.0.finish_and_clear();
     }
     let wall = started.elapsed().as_secs_f64();
-    finish("benchmark", args.common.json, &out_dir, target, &output, Some(wall))
+    finish(
+        "benchmark",
+        args.common.json,
+        &out_dir,
+        target,
+        &output,
+        Some(wall),
+    )
 }
 
 fn jobs(jobs: Option<usize>) -> Result<usize, Error> {

@@ -1,4 +1,4 @@
-//! `iaco-qdwa` with no arguments: the default demo of DESIGN.md. One run of
+//! `iaco-qdwa` with no arguments: the default demo of docs/design.md. One run of
 //! IACO-QDWA on the dense dynamic map of the paper (State 1, `dynamic-state1`)
 //! with seed 1: a short summary on stdout, and under `out/` the run file
 //! (`run.json`, the `navigate --json` record), its map figure (`demo.svg`),

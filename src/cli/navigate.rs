@@ -134,7 +134,7 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         None => None,
     };
     let (episode, training) = episode_of(args, &scenario, &nav, table)?;
-    // The run file: every field of DESIGN.md's `navigate --json` object plus the
+    // The run file: every field of docs/design.md's `navigate --json` object plus the
     // map, unknown cells, sensing range, start, goal and collision point, so a
     // saved run renders on its own.
     let run_file = iaco_qdwa::pipeline::record::run_file(&scenario, &episode)?;

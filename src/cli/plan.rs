@@ -6,7 +6,7 @@
 //! ```
 //!
 //! With `--json` every query prints one JSON object on its own line (see
-//! DESIGN.md); otherwise one short line per query and, for a `.scen` file, a
+//! docs/design.md); otherwise one short line per query and, for a `.scen` file, a
 //! summary. Exit status 0 when every query found a path, 1 when one did not
 //! (still printed), 2 on bad input (checked before any query runs).
 
@@ -86,7 +86,7 @@ struct Query {
     optimal: Option<f64>,
 }
 
-/// The JSON line of one query (DESIGN.md). `length` and `turns` are null when
+/// The JSON line of one query (docs/design.md). `length` and `turns` are null when
 /// no path was found.
 #[derive(Serialize)]
 struct Record<'a> {

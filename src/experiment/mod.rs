@@ -1,5 +1,5 @@
 //! The seeded experiment runner: trial scheduling, statistics, the results
-//! file of DESIGN.md and the markdown report.
+//! file of docs/design.md and the markdown report.
 //!
 //! Trial `i` of an experiment with base seed `s` draws only from
 //! [`derive_seed`]`(s, i)`, and [`run_trials`] returns results in trial order,

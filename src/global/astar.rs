@@ -2,7 +2,7 @@
 //! (Hart, Nilsson and Raphael 1968).
 //!
 //! A move goes to one of the eight neighbours; a diagonal move needs both
-//! cells beside it free, which is the closed-square rule of DESIGN.md for unit
+//! cells beside it free, which is the closed-square rule of docs/design.md for unit
 //! moves (see [`Grid::neighbours`]). Straight moves cost 1, diagonal moves
 //! `sqrt 2`; the octile distance is an exact, consistent heuristic for this
 //! graph, so the first time the goal is expanded its cost is optimal.

@@ -1,4 +1,4 @@
-//! Line of sight under the closed-square rule of DESIGN.md: a straight segment is
+//! Line of sight under the closed-square rule of docs/design.md: a straight segment is
 //! free when it meets no blocked cell's closed square; touching an edge or a
 //! corner counts as meeting. For unit moves this is octile movement without
 //! corner cutting.

@@ -283,7 +283,7 @@ impl Grid {
     }
 
     /// The free 8-connected neighbours of a cell, without corner cutting: a
-    /// diagonal move needs both cells beside it free (DESIGN.md's closed-square
+    /// diagonal move needs both cells beside it free (docs/design.md's closed-square
     /// rule for unit moves). Yields each neighbour with the move's length.
     pub fn neighbours(&self, c: Cell) -> impl Iterator<Item = (Cell, f64)> + '_ {
         MOVES8.iter().filter_map(move |&(dx, dy)| {

@@ -632,7 +632,7 @@ mod tests {
 }
 
 /// The JSON object of `navigate --json` (and `run.json` of `--out`), field
-/// for field as DESIGN.md specifies; obstacle positions at every trace step.
+/// for field as docs/design.md specifies; obstacle positions at every trace step.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
     /// Scenario name.

@@ -1,5 +1,5 @@
 //! The run record of an episode (`run.json`, the `navigate --json` object of
-//! DESIGN.md), built in one place from the scenario and the episode: what
+//! docs/design.md), built in one place from the scenario and the episode: what
 //! `navigate --out`, the demo and the experiments' figures write and the
 //! renderers read.
 

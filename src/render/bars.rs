@@ -14,7 +14,7 @@ use super::map::{nice_step, tick_label, ticks};
 use crate::error::{Error, Result};
 use crate::results::Table;
 
-/// The unit of a metric named in DESIGN.md, for the axis label.
+/// The unit of a metric named in docs/design.md, for the axis label.
 pub fn metric_unit(metric: &str) -> &'static str {
     match metric {
         "length" => "cells",

@@ -4,7 +4,7 @@
 //! simulator or a planner.
 //!
 //! [`RunFile`] is the canonical schema of a saved navigation run: every field
-//! of DESIGN.md's `navigate --json` object plus the extension fields the
+//! of docs/design.md's `navigate --json` object plus the extension fields the
 //! pictures need (`map`, `unknown_cells`, `sensing_range`, `start`, `goal`,
 //! `collision`), all `#[serde(default)]` so an older run still renders.
 
@@ -250,7 +250,7 @@ impl ObstacleData {
     }
 }
 
-/// A saved navigation run: `navigate --json` of DESIGN.md plus the extension
+/// A saved navigation run: `navigate --json` of docs/design.md plus the extension
 /// fields the figures and the replay use. This is the canonical schema of
 /// `run.json`; the extension fields default so that older runs still load.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -544,7 +544,7 @@ pub(crate) fn check_cells(field: &str, cells: &[[i64; 2]], map: &CheckedMap) -> 
     Ok(())
 }
 
-/// One `plan --json` object of DESIGN.md, plus the extension fields
+/// One `plan --json` object of docs/design.md, plus the extension fields
 /// `explored` (cells the planner expanded or ants visited) and `map`.
 /// Positions are cells `[x, y]`, rows counted from the top.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -1,4 +1,4 @@
-//! The results of an experiment, the contents of `results.json` (DESIGN.md):
+//! The results of an experiment, the contents of `results.json` (docs/design.md):
 //! its tables, their rows and the summaries of their metrics. The
 //! experiments ([`crate::experiment`]) build these; the renderers
 //! ([`crate::render`]) and the CSV writer read them, and depend on this
@@ -80,7 +80,7 @@ pub struct Table {
     pub notes: Vec<String>,
 }
 
-/// The contents of `results.json` (DESIGN.md).
+/// The contents of `results.json` (docs/design.md).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Results {
     /// Experiment name (`static`, `local`, `dynamic`, `ablation`, `paper`,

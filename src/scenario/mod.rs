@@ -1,7 +1,7 @@
 //! Scenario files (TOML): the map, the robot, the goal, sensing, simulation
 //! settings, obstacles unknown to the map, and a section per planner.
 //!
-//! The keys of DESIGN.md are a contract: scenarios written outside the project
+//! The keys of docs/design.md are a contract: scenarios written outside the project
 //! must load. Every section has documented defaults and rejects unknown keys.
 //! Parsing goes in two steps, as ripgrep does with its flags: [`ScenarioFile`]
 //! is what the file says; [`Scenario`] is the validated, resolved model the

@@ -83,7 +83,7 @@ pub struct Trace {
     /// Who chose the command.
     pub mode: Vec<Mode>,
     /// Every unknown circle's position at every step. Not serialised with
-    /// the trace: `navigate --json` writes them beside it (DESIGN.md).
+    /// the trace: `navigate --json` writes them beside it (docs/design.md).
     #[serde(skip)]
     pub obstacles: Vec<ObstacleTrack>,
 }
