@@ -66,6 +66,18 @@ fn try_main(cli: Cli) -> Outcome {
     }
 }
 
+/// Clap's usage error as one line: its first paragraph (the error, the
+/// arguments it names, the possible values), without the tip and the usage
+/// block that follow; `--help` gives those.
+fn usage_line(rendered: &str) -> String {
+    let first: Vec<&str> = rendered
+        .lines()
+        .map(str::trim)
+        .take_while(|l| !l.is_empty())
+        .collect();
+    format!("{} (see --help)", first.join(" "))
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -84,8 +96,10 @@ fn main() -> ExitCode {
             // A usage error (an unknown flag, a value outside a flag's
             // set) is bad input like any other: one message, the
             // program's prefix, exit status 2.
-            let rendered = e.render().to_string();
-            cli::note(&format!("iaco-qdwa: {}", rendered.trim_end()));
+            cli::note(&format!(
+                "iaco-qdwa: {}",
+                usage_line(&e.render().to_string())
+            ));
             return ExitCode::from(2);
         }
     };

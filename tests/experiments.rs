@@ -530,16 +530,14 @@ patrol = [7.0, 5.5]
     // Its options belong to `compare`, which needs a scenario; refused
     // before anything is written.
     // Each case names the option it refuses.
-    for (args, option, what) in [
+    for (args, needles) in [
         (
             vec!["experiment", "dynamic", "--scenario", "dynamic-state1"],
-            "--scenario",
-            "not of `experiment dynamic`",
+            vec!["unexpected argument '--scenario'"],
         ),
         (
             vec!["experiment", "compare"],
-            "--scenario",
-            "needs at least one scenario",
+            vec!["error: --scenario: ", "needs at least one scenario"],
         ),
         (
             vec![
@@ -550,8 +548,7 @@ patrol = [7.0, 5.5]
                 "--algorithms",
                 "iaco-foo",
             ],
-            "--algorithms",
-            "unknown algorithm \"iaco-foo\"",
+            vec!["error: --algorithms: ", "unknown algorithm \"iaco-foo\""],
         ),
         (
             vec![
@@ -562,8 +559,7 @@ patrol = [7.0, 5.5]
                 "--phases",
                 "sometimes",
             ],
-            "--phases",
-            "unknown phases \"sometimes\"",
+            vec!["invalid value 'sometimes' for '--phases", "possible values: fixed, random"],
         ),
         (
             vec![
@@ -574,27 +570,21 @@ patrol = [7.0, 5.5]
                 "--unknown-blocks",
                 "65",
             ],
-            "--unknown-blocks",
-            "65 is out of range",
+            vec!["error: --unknown-blocks: ", "65 is out of range"],
         ),
         (
             vec!["experiment", "static", "--unknown-blocks", "1"],
-            "--unknown-blocks",
-            "not of `experiment static`",
+            vec!["unexpected argument '--unknown-blocks'"],
         ),
         (
             vec!["experiment", "static", "--replan", "blocked"],
-            "--replan",
-            "not of `experiment static`",
+            vec!["unexpected argument '--replan'"],
         ),
     ] {
         let err = refused_str(&args, &d.join("refused"));
-        let named = format!("error: {option}: ");
-        assert!(
-            err.contains(&named),
-            "{args:?}: expected {named:?} in {err}"
-        );
-        assert!(err.contains(what), "{args:?}: expected {what:?} in {err}");
+        for want in needles {
+            assert!(err.contains(want), "{args:?}: expected {want:?} in {err}");
+        }
     }
     let _ = std::fs::remove_dir_all(&d);
 }

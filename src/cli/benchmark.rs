@@ -101,6 +101,12 @@ fn manifest_args(
 
 /// Runs `experiment benchmark`.
 pub fn run(args: &BenchmarkArgs) -> Result<bool, Error> {
+    if args.common.runs.is_some() {
+        return Err(Error::bad_input(
+            "not an option of `experiment benchmark`: every combination runs once on every world",
+        )
+        .with_field("--runs"));
+    }
     let jobs = jobs(args.common.jobs)?;
     let spec = spec(args)?;
     let overrides = args.common.set.overrides()?;
