@@ -559,7 +559,10 @@ patrol = [7.0, 5.5]
                 "--phases",
                 "sometimes",
             ],
-            vec!["invalid value 'sometimes' for '--phases", "possible values: fixed, random"],
+            vec![
+                "invalid value 'sometimes' for '--phases",
+                "possible values: fixed, random",
+            ],
         ),
         (
             vec![

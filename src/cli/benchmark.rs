@@ -2,7 +2,6 @@
 //! worlds, optionally one shard of it) and `iaco-qdwa experiment merge
 //! DIR...` (the shards' outputs combined), [`iaco_qdwa::experiment::benchmark`].
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -14,17 +13,6 @@ use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
 use iaco_qdwa::worlds::Family;
 
 use super::experiment::{BenchmarkArgs, MergeArgs};
-
-struct Bar(indicatif::ProgressBar);
-
-impl Progress for Bar {
-    fn add_total(&self, n: usize) {
-        self.0.inc_length(n as u64);
-    }
-    fn tick(&self) {
-        self.0.inc(1);
-    }
-}
 
 /// The benchmark's spec from the command line, checked.
 fn spec(args: &BenchmarkArgs) -> Result<BenchSpec, Error> {
@@ -129,16 +117,10 @@ pub fn run(args: &BenchmarkArgs) -> Result<bool, Error> {
             force: args.common.force,
         },
     )?;
-    let bar = (std::io::stderr().is_terminal() && !args.common.json).then(|| {
-        let bar = indicatif::ProgressBar::new(0);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "[{elapsed_precise}] [{bar:40}] {pos}/{len} labels, trainings, runs and yardsticks",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        Arc::new(Bar(bar))
-    });
+    let bar = super::experiment::progress_bar_of(
+        args.common.json,
+        "labels, trainings, runs and yardsticks",
+    );
     let cfg = ExperimentConfig {
         runs: Some(1),
         seed: args.common.seed,

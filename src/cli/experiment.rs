@@ -201,7 +201,8 @@ fn compare_manifest_args(
     v
 }
 
-struct Bar(indicatif::ProgressBar);
+/// A terminal progress bar that experiments tick.
+pub(super) struct Bar(pub(super) indicatif::ProgressBar);
 
 impl Progress for Bar {
     fn add_total(&self, n: usize) {
@@ -324,12 +325,18 @@ fn check_counts(common: &CommonArgs) -> Result<usize, Error> {
 
 /// The progress bar, on a terminal and without `--json`.
 fn progress_bar(json: bool) -> Option<Arc<Bar>> {
+    progress_bar_of(json, "trials")
+}
+
+/// A progress bar counting `what` on a terminal, none with `--json` or
+/// when stderr is not a terminal.
+pub(super) fn progress_bar_of(json: bool, what: &str) -> Option<Arc<Bar>> {
     (std::io::stderr().is_terminal() && !json).then(|| {
         let bar = indicatif::ProgressBar::new(0);
         bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "[{elapsed_precise}] [{bar:40}] {pos}/{len} trials",
-            )
+            indicatif::ProgressStyle::with_template(&format!(
+                "[{{elapsed_precise}}] [{{bar:40}}] {{pos}}/{{len}} {what}"
+            ))
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         Arc::new(Bar(bar))
