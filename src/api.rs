@@ -56,8 +56,35 @@ pub struct PlanRecord {
     pub converged_at: Option<usize>,
     /// Wall time of the query, milliseconds.
     pub time_ms: f64,
-    /// The optimal length of a `.scen` query (always null here).
+    /// The optimal length of a `.scen` query (null without one).
     pub optimal: Option<f64>,
+}
+
+impl PlanRecord {
+    /// The record of `plan` found by `kind` from `start` to `goal` in
+    /// `time_ms`; `optimal` is the `.scen` column when there is one.
+    pub fn of(
+        kind: PlannerKind,
+        start: Cell,
+        goal: Cell,
+        plan: &crate::global::Plan,
+        time_ms: f64,
+        optimal: Option<f64>,
+    ) -> PlanRecord {
+        PlanRecord {
+            planner: kind.name().to_string(),
+            start: [start.x, start.y],
+            goal: [goal.x, goal.y],
+            found: plan.found,
+            path: plan.path.iter().map(|c| [c.x, c.y]).collect(),
+            length: plan.found.then_some(plan.length),
+            turns: plan.found.then_some(plan.turns),
+            iterations: plan.iterations,
+            converged_at: plan.converged_at,
+            time_ms,
+            optimal,
+        }
+    }
 }
 
 /// What [`plan`] returns: the `plan --json` record and the plan's curves.
@@ -146,19 +173,7 @@ pub fn plan(
     let t0 = Instant::now();
     let plan = planner.plan(grid, start, goal, seed)?;
     let time_ms = t0.elapsed().as_secs_f64() * 1e3;
-    let record = PlanRecord {
-        planner: kind.name().to_string(),
-        start: [start.x, start.y],
-        goal: [goal.x, goal.y],
-        found: plan.found,
-        path: plan.path.iter().map(|c| [c.x, c.y]).collect(),
-        length: plan.found.then_some(plan.length),
-        turns: plan.found.then_some(plan.turns),
-        iterations: plan.iterations,
-        converged_at: plan.converged_at,
-        time_ms,
-        optimal: None,
-    };
+    let record = PlanRecord::of(kind, start, goal, &plan, time_ms, None);
     Ok(PlanOutput {
         record,
         best_per_iteration: plan.best_per_iteration,

@@ -14,6 +14,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::{ArgGroup, Args};
+use iaco_qdwa::api::PlanRecord;
 use iaco_qdwa::global::registry::{PlannerParams, planner};
 use iaco_qdwa::global::{PlannerKind, check_endpoints};
 use iaco_qdwa::grid::{Cell, Grid};
@@ -22,7 +23,6 @@ use iaco_qdwa::io::write_output_file;
 use iaco_qdwa::io::{MapLoadOptions, load_map};
 use iaco_qdwa::render::{Format, MapData, PlanFigure, PlanResult, render_plan_map};
 use iaco_qdwa::{Error, Result};
-use serde::Serialize;
 
 /// Flags of `plan`.
 #[derive(Debug, Args)]
@@ -83,23 +83,6 @@ fn parse_cell(s: &str) -> std::result::Result<Cell, String> {
 struct Query {
     start: Cell,
     goal: Cell,
-    optimal: Option<f64>,
-}
-
-/// The JSON line of one query (docs/design.md). `length` and `turns` are null when
-/// no path was found.
-#[derive(Serialize)]
-struct Record<'a> {
-    planner: &'a str,
-    start: [i32; 2],
-    goal: [i32; 2],
-    found: bool,
-    path: Vec<[i32; 2]>,
-    length: Option<f64>,
-    turns: Option<usize>,
-    iterations: Option<usize>,
-    converged_at: Option<usize>,
-    time_ms: f64,
     optimal: Option<f64>,
 }
 
@@ -224,19 +207,7 @@ fn query_line(
     time_ms: f64,
 ) -> Result<String> {
     if json {
-        let record = Record {
-            planner: kind.name(),
-            start: [q.start.x, q.start.y],
-            goal: [q.goal.x, q.goal.y],
-            found: plan.found,
-            path: plan.path.iter().map(|c| [c.x, c.y]).collect(),
-            length: plan.found.then_some(plan.length),
-            turns: plan.found.then_some(plan.turns),
-            iterations: plan.iterations,
-            converged_at: plan.converged_at,
-            time_ms,
-            optimal: q.optimal,
-        };
+        let record = PlanRecord::of(kind, q.start, q.goal, plan, time_ms, q.optimal);
         serde_json::to_string(&record)
             .map_err(|e| Error::failed(format!("cannot encode the result as JSON: {e}")))
     } else {
