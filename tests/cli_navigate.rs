@@ -209,8 +209,8 @@ fn the_summary_reports_the_known_future_yardstick() {
 fn avoid_yield_reaches_the_goal_on_state_2_and_bad_values_exit_2() {
     let run = |avoid: &str| -> serde_json::Value {
         let out = bin()
-            .args(["navigate", "dynamic-state2", "--global", "iaco"])
-            .args(["--avoid", avoid, "--json"])
+            .args(["navigate", "dynamic-state2", "--preset", "paper"])
+            .args(["--local", "dwa", "--avoid", avoid, "--json"])
             .output()
             .unwrap();
         assert_eq!(out.status.code(), Some(0));
@@ -245,7 +245,8 @@ fn replan_blocked_routes_round_unknown_blocks_and_the_figure_draws_the_new_route
     let dir = std::env::temp_dir().join(format!("iaco-qdwa-nav-replan-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let out = bin()
-        .args(["navigate", "dynamic-unknown-static", "--replan", "blocked"])
+        .args(["navigate", "dynamic-unknown-static", "--preset", "paper"])
+        .args(["--global", "astar", "--local", "dwa", "--replan", "blocked"])
         .args(["--json", "--out"])
         .arg(&dir)
         .output()
@@ -268,7 +269,8 @@ fn replan_blocked_routes_round_unknown_blocks_and_the_figure_draws_the_new_route
     assert!(svg.contains("route planned again at"), "legend");
     // Planning once, the record has no `replans` and the run fails.
     let once = bin()
-        .args(["navigate", "dynamic-unknown-static", "--json"])
+        .args(["navigate", "dynamic-unknown-static", "--preset", "paper"])
+        .args(["--global", "astar", "--local", "dwa", "--json"])
         .output()
         .unwrap();
     let v: serde_json::Value = serde_json::from_slice(&once.stdout).unwrap();
@@ -338,8 +340,9 @@ fn the_demo_is_the_navigate_run_it_names() {
     let text = String::from_utf8(demo.stdout).unwrap();
     let command = text
         .lines()
-        .find_map(|l| l.trim().strip_prefix("the same run: iaco-qdwa "))
-        .unwrap_or_else(|| panic!("no 'the same run' line in {text}"));
+        .find_map(|l| l.trim().strip_prefix("the same runs: iaco-qdwa "))
+        .and_then(|l| l.split(';').next())
+        .unwrap_or_else(|| panic!("no 'the same runs' line in {text}"));
     let nav = bin()
         .args(command.split_whitespace())
         .arg("--json")
@@ -447,6 +450,8 @@ fn straight_qdwa_trains_before_the_run_as_experiment_local_does() {
             .args([
                 "navigate",
                 "local-20x20",
+                "--preset",
+                "paper",
                 "--global",
                 "straight",
                 "--local",

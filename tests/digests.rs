@@ -215,10 +215,37 @@ fn compare_digest() {
 
 #[test]
 fn navigate_digests() {
+    // Algorithm 1 (`--preset paper`) with the planners each case names.
     let cases: &[&[&str]] = &[
-        &["dynamic-state1", "--global", "iaco", "--seed", "3"],
-        &["dynamic-unknown-static", "--replan", "blocked"],
-        &["dynamic-state2", "--avoid", "yield", "--seed", "11"],
+        &[
+            "dynamic-state1",
+            "--global",
+            "iaco",
+            "--local",
+            "dwa",
+            "--seed",
+            "3",
+        ],
+        &[
+            "dynamic-unknown-static",
+            "--global",
+            "astar",
+            "--local",
+            "dwa",
+            "--replan",
+            "blocked",
+        ],
+        &[
+            "dynamic-state2",
+            "--global",
+            "astar",
+            "--local",
+            "dwa",
+            "--avoid",
+            "yield",
+            "--seed",
+            "11",
+        ],
         &[
             "local-20x20",
             "--local",
@@ -228,8 +255,18 @@ fn navigate_digests() {
             "--train-episodes",
             "4",
         ],
-        &["pythonrobotics-dwa", "--global", "theta-star"],
+        &[
+            "pythonrobotics-dwa",
+            "--global",
+            "theta-star",
+            "--local",
+            "dwa",
+        ],
     ];
+    let cases: Vec<Vec<&str>> = cases
+        .iter()
+        .map(|c| [&["--preset", "paper"], *c].concat())
+        .collect();
     let got: Vec<String> = cases.iter().map(|c| navigate_digest(c)).collect();
     assert_eq!(
         got,

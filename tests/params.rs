@@ -988,6 +988,29 @@ fn every_documented_default_matches_the_code() {
             ],
         ),
         (
+            "`nav::map::MapParams`",
+            vec![
+                (
+                    "MapParams::default",
+                    to(&iaco_qdwa::nav::map::MapParams::default()),
+                ),
+                ("NavParams::default().map", to(&NavParams::default().map)),
+            ],
+        ),
+        (
+            "`nav::recovery::RecoveryParams`",
+            vec![
+                (
+                    "RecoveryParams::default",
+                    to(&iaco_qdwa::nav::recovery::RecoveryParams::default()),
+                ),
+                (
+                    "NavParams::default().recovery",
+                    to(&NavParams::default().recovery),
+                ),
+            ],
+        ),
+        (
             "`local::yielding::YieldParams`",
             vec![
                 ("YieldParams::default", to(&YieldParams::default())),

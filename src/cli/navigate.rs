@@ -23,7 +23,9 @@ use iaco_qdwa::local::qtable::QTable;
 use iaco_qdwa::nav::Episode;
 use iaco_qdwa::nav::{AvoidPolicy, NavParams, Navigator, Replan, StraightLine};
 use iaco_qdwa::pipeline::learning::MAX_EPISODES;
-use iaco_qdwa::pipeline::{Combo, LocalKind, QdwaSetup, RefineParams, local_planner_in, run_combo};
+use iaco_qdwa::pipeline::{
+    Combo, LocalKind, Preset, QdwaSetup, RefineParams, local_planner_in, run_combo,
+};
 use iaco_qdwa::render::RunFile;
 use iaco_qdwa::render::{Format, render_run_map, render_speed, replay_html};
 use iaco_qdwa::scenario::Scenario;
@@ -35,25 +37,34 @@ use iaco_qdwa::sim::Outcome;
 pub struct NavigateArgs {
     /// A scenario TOML file, or the name of an embedded scenario.
     pub scenario: String,
+    /// The navigator: `default` (the project's best: IACO and QDWA with
+    /// yielding, replanning, the robot's map of what stands still and
+    /// recoveries) or `paper` (Algorithm 1 as the paper states it, IACO-QDWA);
+    /// the flags below change a preset's choice (docs/navigator.md).
+    #[arg(long, value_name = "default|paper", default_value = "default")]
+    pub preset: Preset,
     /// The global planner (`astar`, `theta-star`, `any-angle`, `aco`, `iaco`,
-    /// `aco-elitist`, `pso`, or `straight`).
-    #[arg(long, value_name = "NAME", default_value = "astar")]
-    pub global: super::GlobalArg,
-    /// The local planner: `dwa` or `qdwa` (the scenario's `[dwa]`/`[qdwa]` sections).
-    #[arg(long, value_name = "dwa|qdwa", default_value = "dwa")]
-    pub local: LocalKind,
+    /// `aco-elitist`, `pso`, or `straight`); default the preset's (`iaco`).
+    #[arg(long, value_name = "NAME")]
+    pub global: Option<super::GlobalArg>,
+    /// The local planner: `dwa` or `qdwa` (the scenario's `[dwa]`/`[qdwa]`
+    /// sections); default the preset's (`qdwa`).
+    #[arg(long, value_name = "dwa|qdwa")]
+    pub local: Option<LocalKind>,
     /// While an unknown obstacle is sensed: `local` hands every cycle to the
     /// local planner (Algorithm 1); `yield` first keeps to the route and
     /// yields to moving obstacles by speed (beyond the paper,
-    /// docs/algorithms.md "Yielding to moving obstacles").
-    #[arg(long, value_name = "local|yield", default_value = "local")]
-    pub avoid: AvoidPolicy,
+    /// docs/algorithms.md "Yielding to moving obstacles"); default the
+    /// preset's (`yield` for `default`, `local` for `paper`).
+    #[arg(long, value_name = "local|yield")]
+    pub avoid: Option<AvoidPolicy>,
     /// When to plan the route again: `never` (Algorithm 1 plans once) or
     /// `blocked` (beyond the paper: when sensed unknown cells block the rest
     /// of the route, plan again from where the robot is; docs/algorithms.md
-    /// "Replanning").
-    #[arg(long, value_name = "never|blocked", default_value = "never")]
-    pub replan: Replan,
+    /// "Replanning"); default the preset's (`blocked` for `default`,
+    /// `never` for `paper`).
+    #[arg(long, value_name = "never|blocked")]
+    pub replan: Option<Replan>,
     /// The seed of the episode (global planner and learner streams).
     #[arg(long, value_name = "S", default_value_t = 0)]
     pub seed: u64,
@@ -81,16 +92,41 @@ pub struct NavigateArgs {
     pub force: bool,
 }
 
+/// What `navigate` runs: the preset with the flags that change it.
+struct Choice {
+    global: super::GlobalArg,
+    local: LocalKind,
+    params: NavParams,
+}
+
+impl Choice {
+    fn of(args: &NavigateArgs) -> Choice {
+        let mut params = args.preset.nav_params();
+        if let Some(a) = args.avoid {
+            params.avoid = a;
+        }
+        if let Some(r) = args.replan {
+            params.replan = r;
+        }
+        Choice {
+            global: args.global.unwrap_or(super::GlobalArg::Iaco),
+            local: args.local.unwrap_or(args.preset.combo().local),
+            params,
+        }
+    }
+}
+
 /// Runs `navigate`: `Ok(true)` whenever the episode ran, `Ok(false)` (exit 1)
 /// when the global planner found no path.
 pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
     let overrides = args.set.overrides()?;
     let scenario = overrides::load(&args.scenario, &overrides)?;
-    let local = args.local;
+    let choice = Choice::of(args);
+    let local = choice.local;
     if args.qtable.is_some() && local != LocalKind::Qdwa {
         return Err(Error::bad_input(format!(
             "--qtable needs --local qdwa, got --local {}",
-            args.local.name()
+            local.name()
         ))
         .with_field("--qtable"));
     }
@@ -113,11 +149,7 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         )?),
         None => None,
     };
-    let nav = Navigator::new(NavParams {
-        avoid: args.avoid,
-        replan: args.replan,
-        ..NavParams::default()
-    })?;
+    let nav = Navigator::new(choice.params.clone())?;
     // A map too large for an SVG figure (a big random one) gets its PNG only,
     // said before the run.
     let rects = iaco_qdwa::render::map::svg_cell_rects(&scenario.known, &scenario.unknown_cells);
@@ -133,7 +165,7 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         Some(path) => Some(load_table(path, &scenario)?),
         None => None,
     };
-    let (episode, training) = episode_of(args, &scenario, &nav, table)?;
+    let (episode, training) = episode_of(args, &choice, &scenario, &nav, table)?;
     // The run file: every field of docs/design.md's `navigate --json` object plus the
     // map, unknown cells, sensing range, start, goal and collision point, so a
     // saved run renders on its own.
@@ -150,7 +182,7 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
             episode.global,
             episode.local,
             episode.seed,
-            args.avoid.name(),
+            nav.params.avoid.name(),
             match nav.params.replan {
                 Replan::Never => String::new(),
                 Replan::Blocked => format!(", replan blocked: {} replan(s)", episode.replans.len()),
@@ -173,12 +205,13 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
 /// when QDWA trained inside the run.
 fn episode_of(
     args: &NavigateArgs,
+    choice: &Choice,
     scenario: &Scenario,
     nav: &Navigator,
     table: Option<QTable>,
 ) -> Result<(Episode, Option<(usize, f64)>), Error> {
-    let local = args.local;
-    let train_straight = args.global == super::GlobalArg::Straight
+    let local = choice.local;
+    let train_straight = choice.global == super::GlobalArg::Straight
         && local == LocalKind::Qdwa
         && table.is_none()
         && args.train_episodes > 0;
@@ -190,7 +223,7 @@ fn episode_of(
         // The record names the run seed, which reproduces it, not its streams.
         run.episode.seed = args.seed;
         (run.episode, Some((run.training.len(), run.train_ms)))
-    } else if args.global == super::GlobalArg::Straight {
+    } else if choice.global == super::GlobalArg::Straight {
         let mode = if table.is_some() {
             QdwaMode::Frozen
         } else {
@@ -202,7 +235,7 @@ fn episode_of(
             None,
         )
     } else {
-        let kind = args
+        let kind = choice
             .global
             .planner()
             .expect("`straight` is the branch above");
@@ -262,16 +295,19 @@ fn run_json(run_file: &RunFile) -> Result<String, Error> {
 
 /// The time-independent arguments recorded in the output manifest.
 fn manifest_args(args: &NavigateArgs, overrides: &[Override]) -> Vec<String> {
+    let c = Choice::of(args);
     let mut v = vec![
         args.scenario.clone(),
+        "--preset".to_string(),
+        args.preset.name().to_string(),
         "--global".to_string(),
-        super::value_name(&args.global),
+        super::value_name(&c.global),
         "--local".to_string(),
-        args.local.name().to_string(),
+        c.local.name().to_string(),
         "--avoid".to_string(),
-        args.avoid.name().to_string(),
+        c.params.avoid.name().to_string(),
         "--replan".to_string(),
-        args.replan.name().to_string(),
+        c.params.replan.name().to_string(),
         "--seed".to_string(),
         args.seed.to_string(),
     ];

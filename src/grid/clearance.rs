@@ -74,6 +74,36 @@ pub fn segment_square(a: (f64, f64), b: (f64, f64), x0: f64, y0: f64) -> f64 {
     d
 }
 
+/// Clearance of the world segment `a b` from the blocked squares of `grid`
+/// ([`segment_clearance`]) and from `discs` (centre, radius; metres): the
+/// smaller of the two, capped at `limit`. With no discs it is
+/// [`segment_clearance`].
+pub fn segment_clearance_discs(
+    grid: &Grid,
+    discs: &[(Point, f64)],
+    a: Point,
+    b: Point,
+    limit: f64,
+) -> f64 {
+    let d = segment_clearance(grid, a, b, limit);
+    discs
+        .iter()
+        .map(|&(c, r)| (world_point_segment(c, a, b) - r).max(0.0))
+        .fold(d, f64::min)
+}
+
+/// Distance in metres from the world point `p` to the segment `a b`.
+fn world_point_segment(p: Point, a: Point, b: Point) -> f64 {
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    let l2 = dx * dx + dy * dy;
+    let u = if l2 > 0.0 {
+        (((p.x - a.x) * dx + (p.y - a.y) * dy) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    p.distance(Point::new(a.x + u * dx, a.y + u * dy))
+}
+
 /// Smallest distance in **metres** from the world segment `a b` to a blocked
 /// closed square of `grid` or to the outside of the map, looking no further
 /// than `limit` metres (the result is `min(distance, limit)`). A point is

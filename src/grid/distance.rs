@@ -42,6 +42,9 @@ pub struct DistanceField {
     /// Squared distance to the nearest blocked lattice point, in lattice units
     /// (half cells), row-major: index `j * lw + i` for doubled point `(i, j)`.
     sq: Vec<u32>,
+    /// Discs laid over the grid ([`DistanceField::with_discs`]): centre and
+    /// radius in grid units (y down, cells).
+    discs: Vec<[f64; 3]>,
 }
 
 impl DistanceField {
@@ -67,7 +70,36 @@ impl DistanceField {
             lw,
             lh,
             sq,
+            discs: Vec::new(),
         }
+    }
+
+    /// The field with `discs` (world centre, radius in metres) added to the
+    /// blocked set, exactly, for [`DistanceField::clearance`],
+    /// [`DistanceField::clearance_exact`], [`DistanceField::clearance_cell`]
+    /// and [`DistanceField::disc_is_free`] (the robot's map of discs that
+    /// stand still, [`crate::nav::map`]). The lattice values
+    /// ([`DistanceField::lattice_squared`]) are the grid's alone.
+    pub fn with_discs(mut self, discs: &[(Point, f64)]) -> DistanceField {
+        let res = self.grid.resolution();
+        self.discs = discs
+            .iter()
+            .map(|&(c, r)| {
+                let (gx, gy) = self.grid.world_to_grid(c);
+                [gx, gy, r.max(0.0) / res]
+            })
+            .collect();
+        self
+    }
+
+    /// Distance in grid units from `(gx, gy)` to the nearest overlaid disc
+    /// (0 inside one; infinite without discs).
+    #[inline]
+    fn disc_distance(&self, gx: f64, gy: f64) -> f64 {
+        self.discs
+            .iter()
+            .map(|d| ((gx - d[0]).hypot(gy - d[1]) - d[2]).max(0.0))
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// Number of columns of the grid the field was built from.
@@ -113,7 +145,12 @@ impl DistanceField {
         if !self.grid.contains(c) {
             return 0.0;
         }
-        self.lattice_cells(2 * c.x as usize + 1, 2 * c.y as usize + 1) * self.grid.resolution()
+        let d = self.lattice_cells(2 * c.x as usize + 1, 2 * c.y as usize + 1);
+        if self.discs.is_empty() {
+            return d * self.grid.resolution();
+        }
+        let (gx, gy) = c.centre();
+        d.min(self.disc_distance(gx, gy)) * self.grid.resolution()
     }
 
     /// Grid units (y down) of a world point.
@@ -157,7 +194,11 @@ impl DistanceField {
         let d11 = self.lattice_cells(i0 + 1, j0 + 1);
         let top = d00 + (d10 - d00) * fu;
         let bottom = d01 + (d11 - d01) * fu;
-        (top + (bottom - top) * fv) * self.grid.resolution()
+        let d = top + (bottom - top) * fv;
+        if self.discs.is_empty() {
+            return d * self.grid.resolution();
+        }
+        d.min(self.disc_distance(gx, gy)) * self.grid.resolution()
     }
 
     /// Exact clearance in metres at any world point: the distance from `p` to
@@ -178,6 +219,15 @@ impl DistanceField {
     /// [`DistanceField::clearance_exact`] for a point in grid units (y down),
     /// returning cells.
     pub fn clearance_exact_grid(&self, gx: f64, gy: f64) -> f64 {
+        let d = self.clearance_exact_cells(gx, gy);
+        if self.discs.is_empty() || d == 0.0 {
+            return d;
+        }
+        d.min(self.disc_distance(gx, gy))
+    }
+
+    /// [`DistanceField::clearance_exact_grid`] of the grid alone.
+    fn clearance_exact_cells(&self, gx: f64, gy: f64) -> f64 {
         if !self.strictly_inside(gx, gy) {
             return 0.0;
         }
@@ -262,6 +312,13 @@ impl DistanceField {
         let edge = gx.min(w - gx).min(gy).min(h - gy);
         if edge.is_nan() || edge <= 0.0 || edge < r {
             return false;
+        }
+        if !self.discs.is_empty() && self.matches(grid) {
+            // Overlaid discs: touching is not a collision, as for squares.
+            let meets = |d: &[f64; 3]| (gx - d[0]).hypot(gy - d[1]) < r + d[2];
+            if self.discs.iter().any(meets) {
+                return false;
+            }
         }
         if self.matches(grid) {
             let i = (2.0 * gx).round().clamp(0.0, (self.lw - 1) as f64);

@@ -282,6 +282,9 @@ pub enum Mode {
     Track,
     /// The local planner: an unknown obstacle within R_s.
     Avoid,
+    /// Beyond the paper: a recovery step (back up, rotate, wait;
+    /// [`crate::nav::recovery`]).
+    Recover,
 }
 
 impl Mode {
@@ -290,6 +293,7 @@ impl Mode {
         match self {
             Mode::Track => "track",
             Mode::Avoid => "avoid",
+            Mode::Recover => "recover",
         }
     }
 }

@@ -35,6 +35,9 @@ use crate::rng::REPLAN_STREAM;
 use crate::scenario::Scenario;
 use crate::sim::{ExactSensor, Perception, Sensor, Simulator};
 
+use super::map::StaticLayer;
+use super::recovery::{Recovery, RecoveryStep};
+
 /// Runs one episode of `nav` on `route` (see [`Navigator::run_planned_with`]).
 pub(super) fn run_episode(
     nav: &Navigator,
@@ -72,6 +75,9 @@ pub(super) fn run_episode(
             break o;
         }
     };
+    if let Some(r) = cycle.recovery.take() {
+        cycle.record.recoveries = r.close(sim.time());
+    }
     local.end_episode(outcome);
     finish(nav, scenario, seed, sim, outcome, cycle.record, ends)
 }
@@ -91,6 +97,11 @@ struct Record {
     last_mode: Option<Mode>,
     local_goals: Vec<usize>,
     replans: Vec<Replanned>,
+    /// The recovery steps run.
+    recoveries: Vec<super::recovery::RecoveryEvent>,
+    /// Replans planned but not taken (a new route not short enough), so
+    /// every plan gets its own seed.
+    replan_attempts: u64,
     /// The last avoid step, for `observe`.
     pending: Option<Pending>,
 }
@@ -133,6 +144,7 @@ fn finish(
         metrics,
         local_goals: record.local_goals,
         replans: record.replans,
+        recoveries: record.recoveries,
     }
 }
 
@@ -172,6 +184,15 @@ struct Cycle<'a> {
     field: DistanceField,
     /// The sensed unknown cells put on the robot's map so far.
     mapped: Vec<Cell>,
+    /// The beliefs of the static layer taken out of this cycle's
+    /// perception (the route is clear of them): the local planner still
+    /// sees them.
+    held: Vec<SensedObstacle>,
+    /// With the static layer: the layer, the known map with the sensed
+    /// unknown cells, and those cells. The robot's map (`grid`) is then the
+    /// base and its distance field has the beliefs' discs laid over it
+    /// exactly; the planner plans on the base with the beliefs' cells.
+    statics: Option<Statics>,
     /// The route in force and its smooth reference.
     path: Vec<Point>,
     reference: Reference,
@@ -181,7 +202,20 @@ struct Cycle<'a> {
     route_clear: bool,
     /// The local goal's index into `path`.
     target: usize,
+    /// The last map update cleared a belief.
+    cleared: bool,
+    /// The recovery layer, when enabled.
+    recovery: Option<Recovery>,
     record: Record,
+}
+
+/// The static layer of the robot's map and what it is laid over.
+struct Statics {
+    layer: StaticLayer,
+    /// The known map with the sensed unknown cells.
+    base: Grid,
+    /// The sensed unknown cells.
+    sensed: Vec<Cell>,
 }
 
 impl<'a> Cycle<'a> {
@@ -218,10 +252,22 @@ impl<'a> Cycle<'a> {
             grid,
             field,
             mapped: Vec::new(),
+            held: Vec::new(),
+            statics: (nav.params.map.static_discs && replanner.is_some()).then(|| Statics {
+                layer: StaticLayer::new(nav.params.map.clone()),
+                base: scenario.known.clone(),
+                sensed: Vec::new(),
+            }),
             path,
             reference: Reference::default(),
             route_clear: false,
             target: 1,
+            cleared: false,
+            recovery: nav
+                .params
+                .recovery
+                .enabled
+                .then(|| Recovery::new(nav.params.recovery.clone())),
             record: Record::default(),
         };
         cycle.reference = cycle.reference_of();
@@ -249,18 +295,29 @@ impl<'a> Cycle<'a> {
             return Some(o);
         }
         let mut perception = self.sensor.sense(sim);
-        let changed = self.update_map(&perception);
         let state = sim.state();
+        let changed = match self.statics.is_some() {
+            false => self.update_map(&perception),
+            true => self.update_layers(&perception, state.position(), sim.time()),
+        };
         self.replan_if_needed(sim, &mut perception, changed, &state);
         let mode = choose_mode(&perception);
         let (local_goal, progress) = self.advance_goal(mode, state.position());
+        let recovery = self.recover(sim, &state, local_goal, &perception);
         let decision = Decision {
             state,
-            mode,
+            mode: if recovery.is_some() {
+                Mode::Recover
+            } else {
+                mode
+            },
             local_goal,
             progress,
         };
-        let (command, local_step) = self.command(sim, local, &perception, &decision);
+        let (command, local_step) = match recovery {
+            Some(c) => (c, false),
+            None => self.command(sim, local, &perception, &decision),
+        };
         self.step(sim, local, command, local_step, perception, &decision)
     }
 
@@ -279,6 +336,37 @@ impl<'a> Cycle<'a> {
             self.field = DistanceField::new(&self.grid);
         }
         changed
+    }
+
+    /// With the static layer: puts the newly sensed unknown cells on the
+    /// base map and updates the layer's beliefs; when either changed, the
+    /// robot's map is the base with the beliefs' cells. True when the map
+    /// changed. A belief cleared with the route clear tries a shorter route
+    /// (`replan_if_shorter`).
+    fn update_layers(&mut self, perception: &Perception, pos: Point, t: f64) -> bool {
+        let range = self.scenario.spec.sensing.range;
+        let Some(st) = self.statics.as_mut() else {
+            return false;
+        };
+        let mut cells_changed = false;
+        for &c in &perception.cells {
+            if st.base.is_free(c) {
+                st.base.set_blocked(c, true);
+                st.sensed.push(c);
+                cells_changed = true;
+            }
+        }
+        let change = st.layer.update(&perception.obstacles, pos, range, t);
+        if !(cells_changed || change.any()) {
+            return false;
+        }
+        if cells_changed {
+            self.grid = st.base.clone();
+            self.mapped = st.sensed.clone();
+        }
+        self.field = DistanceField::new(&self.grid).with_discs(&st.layer.discs());
+        self.cleared = change.cleared;
+        true
     }
 
     /// Under a replanner: when the map changed, whether the route is still
@@ -310,43 +398,166 @@ impl<'a> Cycle<'a> {
                 pos,
                 self.scenario.spec.robot.radius,
             );
+            if let Some(st) = &self.statics {
+                self.route_clear &= !super::map::route_meets(
+                    st.layer.beliefs(),
+                    (&self.path, self.target),
+                    (&self.reference, progress),
+                    pos,
+                    self.scenario.spec.robot.radius,
+                );
+            }
         }
         if changed && !self.route_clear {
             self.replan(sim, state, replanner);
+        } else if changed && std::mem::take(&mut self.cleared) {
+            self.replan_if_shorter(sim, state, replanner);
         }
         if self.route_clear {
             // Cells on the robot's map, with a route clear of them:
             // obstacles of the known map, for the tracker.
             perception.cells.clear();
+            if let Some(st) = &self.statics {
+                let (held, rest) = std::mem::take(&mut perception.obstacles)
+                    .into_iter()
+                    .partition(|o| st.layer.holds(o));
+                self.held = held;
+                perception.obstacles = rest;
+            }
+        } else {
+            self.held.clear();
         }
     }
 
     /// Plans again from the robot's state on its present map; a planner
     /// error or no path leaves the old route.
     fn replan(&mut self, sim: &Simulator, state: &RobotState, replanner: &Replanner) {
+        if let Some(pts) = self.plan_now(state, replanner) {
+            self.adopt(sim, pts);
+        }
+    }
+
+    /// Plans from the robot's state on its present map: the new route (two
+    /// points or more), or `None` on a planner error or no path. With the
+    /// static layer, the robot's and the goal's cells are open when only a
+    /// belief blocks them (a coarse cell may touch a disc the robot is
+    /// beside).
+    fn plan_now(&mut self, state: &RobotState, replanner: &Replanner) -> Option<Vec<Point>> {
         let pos = state.position();
         let mut now = self.scenario.clone();
         now.known = self.grid.clone();
+        if let Some(st) = &self.statics {
+            now.map_discs = st.layer.discs();
+        }
         now.spec.robot.start = [pos.x, pos.y];
         now.spec.robot.heading = state.theta;
-        let k = self.record.replans.len() as u64;
+        let k = self.record.replans.len() as u64 + self.record.replan_attempts;
         let seed_k = crate::rng::derive_seed(self.seed, REPLAN_STREAM.wrapping_add(k));
         // A planner error leaves the old route, as no path does.
-        if let Ok((pts, ms)) = replanner(&now, seed_k) {
-            self.record.metrics.global_ms += ms;
-            if pts.len() >= 2 {
-                self.path = pts;
-                self.reference = self.reference_of();
-                self.target = 1;
-                self.route_clear = true;
-                let dt = self.scenario.spec.sim.dt;
-                self.record.replans.push(Replanned {
-                    t: sim.time(),
-                    step: (sim.time() / dt).round() as usize,
-                    path: self.path.iter().map(|p| [p.x, p.y]).collect(),
-                });
+        let (pts, ms) = replanner(&now, seed_k).ok()?;
+        self.record.metrics.global_ms += ms;
+        (pts.len() >= 2).then_some(pts)
+    }
+
+    /// A belief was cleared: plans again and takes the new route when it is
+    /// shorter than `shorter_fraction` of what is left of the route in force.
+    fn replan_if_shorter(&mut self, sim: &Simulator, state: &RobotState, replanner: &Replanner) {
+        let pos = state.position();
+        let left = |path: &[Point], from: usize| {
+            let from = from.min(path.len() - 1);
+            pos.distance(path[from]) + crate::grid::polyline_length(&path[from..])
+        };
+        let now = left(&self.path, self.target);
+        if let Some(pts) = self.plan_now(state, replanner) {
+            if left(&pts, 1) < self.nav.params.map.shorter_fraction * now {
+                self.adopt(sim, pts);
+                return;
             }
+            self.record.replan_attempts += 1;
         }
+    }
+
+    /// Takes `pts` as the route in force and records the replan.
+    fn adopt(&mut self, sim: &Simulator, pts: Vec<Point>) {
+        self.path = pts;
+        self.reference = self.reference_of();
+        self.target = 1;
+        self.route_clear = true;
+        let dt = self.scenario.spec.sim.dt;
+        self.record.replans.push(Replanned {
+            t: sim.time(),
+            step: (sim.time() / dt).round() as usize,
+            path: self.path.iter().map(|p| [p.x, p.y]).collect(),
+        });
+    }
+
+    /// The recovery layer's command this cycle, if a recovery step runs
+    /// (a replan step plans again and lets the cycle command as usual).
+    fn recover(
+        &mut self,
+        sim: &Simulator,
+        state: &RobotState,
+        local_goal: Point,
+        perception: &Perception,
+    ) -> Option<(f64, f64)> {
+        let mut r = self.recovery.take()?;
+        let pos = state.position();
+        let rest = &self.path[self.target.min(self.path.len() - 1)..];
+        let left = pos.distance(local_goal) + crate::grid::polyline_length(rest);
+        let t = sim.time();
+        let k = (t / self.scenario.spec.sim.dt).round() as usize;
+        let robot = &self.scenario.spec.robot;
+        let params = &self.nav.params.recovery;
+        let command = match r.step(t, k, left) {
+            None => None,
+            Some(RecoveryStep::Replan) => {
+                if let Some(replanner) = self.replanner {
+                    self.replan(sim, state, replanner);
+                }
+                None
+            }
+            Some(RecoveryStep::BackUp) => {
+                let speed = params.backup_speed.min(-robot.min_speed);
+                let room = speed * (params.backup_time + 0.5);
+                if speed > 0.0 && self.clear_behind(state, room, perception) {
+                    Some((-speed, 0.0))
+                } else {
+                    r.cut(t);
+                    Some((0.0, 0.0))
+                }
+            }
+            Some(RecoveryStep::Rotate) => {
+                let bearing = (local_goal.y - state.y).atan2(local_goal.x - state.x);
+                let err = crate::local::wrap_angle(bearing - state.theta);
+                if err.abs() < 0.1 {
+                    r.cut(t);
+                }
+                Some((0.0, err.signum() * robot.max_yaw_rate))
+            }
+            Some(RecoveryStep::Wait) => Some((0.0, 0.0)),
+        };
+        self.recovery = Some(r);
+        command
+    }
+
+    /// Whether the robot disc can drive `room` metres straight back clear
+    /// of its map and of every sensed obstacle where it is now.
+    fn clear_behind(&self, state: &RobotState, room: f64, perception: &Perception) -> bool {
+        let radius = self.scenario.spec.robot.radius;
+        let steps = (room / 0.05).ceil().max(1.0) as usize;
+        (1..=steps).all(|i| {
+            let d = room * i as f64 / steps as f64;
+            let p = Point::new(
+                state.x - d * state.theta.cos(),
+                state.y - d * state.theta.sin(),
+            );
+            self.field.clearance_exact(p) > radius + 0.05
+                && perception
+                    .obstacles
+                    .iter()
+                    .chain(&self.held)
+                    .all(|o| o.position.distance(p) > o.radius + radius + 0.05)
+        })
     }
 
     /// Advances the local goal (never backwards; after an avoid stretch to
@@ -354,7 +565,8 @@ impl<'a> Cycle<'a> {
     /// the progress sample on the reference.
     fn advance_goal(&mut self, mode: Mode, pos: Point) -> (Point, usize) {
         let radius = self.scenario.spec.robot.radius;
-        if mode == Mode::Track && self.record.last_mode == Some(Mode::Avoid) {
+        if mode == Mode::Track && matches!(self.record.last_mode, Some(Mode::Avoid | Mode::Recover))
+        {
             self.target = ahead_target(&self.grid, &self.path, self.target, pos, radius);
         }
         let params = &self.nav.params.tracker;
@@ -409,7 +621,19 @@ impl<'a> Cycle<'a> {
         d: &Decision,
     ) -> ((f64, f64), bool) {
         let pending = self.record.pending.take();
-        let ctx = self.context(d.state, d.local_goal, &perception.obstacles, sim.time());
+        let with_held: Vec<SensedObstacle>;
+        let sensed = if self.held.is_empty() {
+            &perception.obstacles[..]
+        } else {
+            with_held = perception
+                .obstacles
+                .iter()
+                .chain(&self.held)
+                .copied()
+                .collect();
+            &with_held[..]
+        };
+        let ctx = self.context(d.state, d.local_goal, sensed, sim.time());
         if let Some(p) = pending {
             p.observe(local, &ctx);
         }
@@ -434,12 +658,14 @@ impl<'a> Cycle<'a> {
                 };
                 (c, false, true)
             }
-            Mode::Avoid => match self.yield_command(perception, &d.state, d.progress) {
-                // Not the local planner's step: nothing for it to
-                // observe, and the tracker's time.
-                Some(c) => (c, false, true),
-                None => (local.control(&ctx), true, false),
-            },
+            Mode::Avoid | Mode::Recover => {
+                match self.yield_command(perception, &d.state, d.progress) {
+                    // Not the local planner's step: nothing for it to
+                    // observe, and the tracker's time.
+                    Some(c) => (c, false, true),
+                    None => (local.control(&ctx), true, false),
+                }
+            }
         };
         let ms = clock.elapsed().as_secs_f64() * 1e3;
         if tracker_time {

@@ -35,6 +35,8 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 pub mod cycle;
+pub mod map;
+pub mod recovery;
 
 pub use cycle::choose_mode;
 
@@ -76,6 +78,11 @@ pub struct NavParams {
     pub yielding: YieldParams,
     /// When the navigator plans again (default [`Replan::Never`], Algorithm 1).
     pub replan: Replan,
+    /// The static layer of the robot's map (sensed discs that stand still;
+    /// [`map`]), used under [`Replan::Blocked`] with a replanner.
+    pub map: map::MapParams,
+    /// The recovery layer ([`recovery`]).
+    pub recovery: recovery::RecoveryParams,
 }
 
 /// When the navigator plans its route again: beyond the paper, whose
@@ -160,6 +167,8 @@ impl Default for NavParams {
             avoid: AvoidPolicy::Local,
             yielding: YieldParams::default(),
             replan: Replan::Never,
+            map: map::MapParams::default(),
+            recovery: recovery::RecoveryParams::default(),
         }
     }
 }
@@ -187,6 +196,10 @@ impl NavParams {
         self.yielding
             .validate()
             .map_err(|e| e.in_section("yielding"))?;
+        self.map.validate().map_err(|e| e.in_section("map"))?;
+        self.recovery
+            .validate()
+            .map_err(|e| e.in_section("recovery"))?;
         if !self.plan_margin.is_finite() {
             return Err(Error::out_of_range(
                 "plan_margin",
@@ -255,6 +268,8 @@ pub struct Episode {
     /// The routes planned again, in order ([`Replan::Blocked`]; empty under
     /// Algorithm 1).
     pub replans: Vec<Replanned>,
+    /// The recovery steps run, in order (empty without the recovery layer).
+    pub recoveries: Vec<recovery::RecoveryEvent>,
 }
 
 /// The hybrid navigator of Algorithm 1.
@@ -329,7 +344,13 @@ impl Navigator {
         let mut pts = world_waypoints(scenario, &plan);
         if self.params.prune && !pts.is_empty() {
             let required = scenario.spec.robot.radius + self.params.prune_margin;
-            pts = prune_path(&scenario.known, &pts, required, self.params.prune_window);
+            pts = prune_path_discs(
+                &scenario.known,
+                &scenario.map_discs,
+                &pts,
+                required,
+                self.params.prune_window,
+            );
         }
         Ok((plan, pts, ms))
     }
@@ -342,7 +363,17 @@ impl Navigator {
         global: &dyn GlobalPlanner,
         seed: u64,
     ) -> Result<(Plan, f64)> {
-        let known = &scenario.known;
+        let with_discs;
+        let known = if scenario.map_discs.is_empty() {
+            &scenario.known
+        } else {
+            with_discs = map::planning_grid(
+                &scenario.known,
+                &scenario.map_discs,
+                [scenario.start(), scenario.goal()],
+            );
+            &with_discs
+        };
         let (Some(start), Some(goal)) = (scenario.start_cell(), scenario.goal_cell()) else {
             return Err(
                 Error::bad_input("start or goal is outside the map").with_field("robot.start")
@@ -499,6 +530,20 @@ pub fn world_waypoints(scenario: &Scenario, plan: &Plan) -> Vec<Point> {
 /// So pruning never brings the path closer to the walls than `required` or
 /// than the unpruned path already was; `j = i + 1` always qualifies.
 pub fn prune_path(grid: &Grid, pts: &[Point], required: f64, window: usize) -> Vec<Point> {
+    prune_path_discs(grid, &[], pts, required, window)
+}
+
+/// [`prune_path`] that keeps the clearance from `discs` (centre, radius;
+/// metres) as well as from the blocked squares of `grid`.
+pub fn prune_path_discs(
+    grid: &Grid,
+    discs: &[(Point, f64)],
+    pts: &[Point],
+    required: f64,
+    window: usize,
+) -> Vec<Point> {
+    use crate::grid::clearance::segment_clearance_discs;
+    let segment_clearance = |g: &Grid, a, b, limit| segment_clearance_discs(g, discs, a, b, limit);
     if pts.len() <= 2 {
         return pts.to_vec();
     }
@@ -668,6 +713,10 @@ pub struct RunRecord {
     /// absent when none.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub replans: Vec<Replanned>,
+    /// Extension: the recovery steps run ([`recovery`]), in order; absent
+    /// when none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub recoveries: Vec<recovery::RecoveryEvent>,
 }
 
 impl Episode {
@@ -691,6 +740,7 @@ impl Episode {
             trace,
             obstacles,
             replans: self.replans.clone(),
+            recoveries: self.recoveries.clone(),
         }
     }
 }

@@ -46,12 +46,14 @@
 
 pub mod diagnosis;
 pub mod learning;
+pub mod preset;
 pub mod record;
 pub mod registry;
 pub mod route;
 pub mod training;
 
 pub use diagnosis::*;
+pub use preset::Preset;
 pub use registry::*;
 pub use route::*;
 pub use training::*;
@@ -120,6 +122,15 @@ pub fn run_combo(
     refine: &RefineParams,
 ) -> Result<ComboRun> {
     refine.validate().map_err(|e| e.in_section("refine"))?;
+    // A preset combination (`default`) runs with its own navigator.
+    let preset_navigator;
+    let navigator = match combo.preset {
+        Some(p) => {
+            preset_navigator = Navigator::new(p.nav_params())?;
+            &preset_navigator
+        }
+        None => navigator,
+    };
     let global = global_planner(combo.global, scenario)?;
     let (plan, global_ms) = navigator.plan_cells(scenario, global.as_ref(), seed)?;
     let path = waypoints(scenario, &plan, navigator, refine);

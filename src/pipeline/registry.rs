@@ -62,6 +62,9 @@ pub struct Combo {
     pub global: PlannerKind,
     /// The local planner.
     pub local: LocalKind,
+    /// The navigator preset the combination runs with, when it is one
+    /// (`default`); `None` runs it with the navigator it is given.
+    pub preset: Option<super::preset::Preset>,
 }
 
 /// The paper's combinations, in the order of Tables 7 and 8.
@@ -76,38 +79,60 @@ pub const COMBOS: [Combo; 5] = [
 impl Combo {
     /// A combination.
     pub const fn new(global: PlannerKind, local: LocalKind) -> Self {
-        Combo { global, local }
+        Combo {
+            global,
+            local,
+            preset: None,
+        }
     }
 
-    /// The algorithm id: `GLOBAL-LOCAL` (`iaco-qdwa`, ...).
+    /// The default navigator ([`super::preset::Preset::Default`]) as a
+    /// combination: `default` in `--algorithms`.
+    pub const fn default_navigator() -> Self {
+        Combo {
+            global: PlannerKind::Iaco,
+            local: LocalKind::Qdwa,
+            preset: Some(super::preset::Preset::Default),
+        }
+    }
+
+    /// The algorithm id: `GLOBAL-LOCAL` (`iaco-qdwa`, ...), or the preset's
+    /// name (`default`).
     pub fn name(&self) -> String {
-        format!("{}-{}", self.global.name(), self.local.name())
+        match self.preset {
+            Some(p) => p.name().to_string(),
+            None => format!("{}-{}", self.global.name(), self.local.name()),
+        }
     }
 }
 
 impl fmt::Display for Combo {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}-{}", self.global, self.local)
+        f.write_str(&self.name())
     }
 }
 
 impl FromStr for Combo {
     type Err = Error;
 
-    /// Parses `GLOBAL-LOCAL`, the local planner after the last `-`.
+    /// Parses `GLOBAL-LOCAL`, the local planner after the last `-`, or
+    /// `default` (the default navigator).
     fn from_str(s: &str) -> Result<Self> {
+        if s == "default" {
+            return Ok(Combo::default_navigator());
+        }
         let bad = || {
             Error::bad_input(format!(
-                "unknown algorithm {s:?}, expected GLOBAL-LOCAL such as {}",
+                "unknown algorithm {s:?}, expected default or GLOBAL-LOCAL such as {}",
                 COMBOS.map(|c| c.name()).join(", ")
             ))
             .with_field("algorithm")
         };
         let (g, l) = s.rsplit_once('-').ok_or_else(bad)?;
-        Ok(Combo {
-            global: g.parse().map_err(|_| bad())?,
-            local: l.parse().map_err(|_| bad())?,
-        })
+        Ok(Combo::new(
+            g.parse().map_err(|_| bad())?,
+            l.parse().map_err(|_| bad())?,
+        ))
     }
 }
 

@@ -5,10 +5,10 @@
 
 use crate::error::Result;
 use crate::global::{GlobalPlanner, Plan, PlannerKind};
+use crate::grid::clearance::segment_clearance_discs;
 use crate::grid::distance::DistanceField;
 use crate::grid::{Grid, Point};
-use crate::model::collision::segment_clearance;
-use crate::nav::{Navigator, prune_path};
+use crate::nav::Navigator;
 use crate::scenario::Scenario;
 
 use super::registry::*;
@@ -68,7 +68,7 @@ fn polyline_distance(p: Point, pts: &[Point]) -> f64 {
 /// keep the robot radius). `None` when the corridor holds no such route.
 pub fn corridor_route(
     grid: &Grid,
-    field: &DistanceField,
+    (field, discs): (&DistanceField, &[(Point, f64)]),
     pts: &[Point],
     required: f64,
     radius: f64,
@@ -107,7 +107,8 @@ pub fn corridor_route(
                 let d = at(i as usize, j as usize).distance(q);
                 if valid[k]
                     && best.is_none_or(|(_, bd)| d < bd)
-                    && segment_clearance(grid, q, at(i as usize, j as usize), radius) >= radius
+                    && segment_clearance_discs(grid, discs, q, at(i as usize, j as usize), radius)
+                        >= radius
                 {
                     best = Some((k, d));
                 }
@@ -149,7 +150,9 @@ pub fn corridor_route(
             }
             let q = at(a as usize, b as usize);
             let nd = dist[k] + p.distance(q);
-            if nd + 1e-12 < dist[n] && segment_clearance(grid, p, q, required) >= required - 1e-9 {
+            if nd + 1e-12 < dist[n]
+                && segment_clearance_discs(grid, discs, p, q, required) >= required - 1e-9
+            {
                 dist[n] = nd;
                 prev[n] = k;
                 heap.push((key(nd + q.distance(goal_pt)), n));
@@ -192,10 +195,11 @@ pub fn waypoints(
         return pts;
     }
     let known = &scenario.known;
+    let discs = &scenario.map_discs;
     let radius = scenario.spec.robot.radius;
     let mut required = radius + navigator.params.prune_margin;
     if refine.enabled {
-        let field = DistanceField::new(known);
+        let field = DistanceField::new(known).with_discs(discs);
         // The full margin, else half of it, else just the radius and a hair;
         // and when the planner's corridor holds none (its path squeezes the
         // disc through a gap as wide as the robot), the same over the whole
@@ -206,8 +210,9 @@ pub fn waypoints(
         };
         'corridors: for params in [refine, &anywhere] {
             for m in [refine.margin, 0.5 * refine.margin, 0.02] {
-                if let Some(route) = corridor_route(known, &field, &pts, radius + m, radius, params)
-                {
+                let route =
+                    corridor_route(known, (&field, discs), &pts, radius + m, radius, params);
+                if let Some(route) = route {
                     pts = route;
                     required = radius + m;
                     break 'corridors;
@@ -216,7 +221,13 @@ pub fn waypoints(
         }
     }
     if navigator.params.prune {
-        pts = prune_path(known, &pts, required, navigator.params.prune_window);
+        pts = crate::nav::prune_path_discs(
+            known,
+            discs,
+            &pts,
+            required,
+            navigator.params.prune_window,
+        );
     }
     // A start on the goal: refinement may collapse the route to one point;
     // the robot's path is still the start and the goal.

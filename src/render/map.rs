@@ -78,7 +78,12 @@ struct Scene {
     starts: Vec<(f64, f64)>,
     goals: Vec<(f64, f64)>,
     collision: Option<(f64, f64)>,
+    /// Where recovery steps started (`recoveries` of a run).
+    recoveries: Vec<(f64, f64)>,
 }
+
+/// Colour of the recovery markers.
+const RECOVERY: RGBColor = RGBColor(122, 31, 162);
 
 /// Longest side of the map's plotting area, pixels.
 const LONG_SIDE: f64 = 720.0;
@@ -174,6 +179,12 @@ impl Scene {
             e.push(LegendEntry::new(
                 Symbol::Mark(Marker::Cross, RGBColor(200, 0, 0)),
                 "collision",
+            ));
+        }
+        if !self.recoveries.is_empty() {
+            e.push(LegendEntry::new(
+                Symbol::Mark(Marker::Diamond, RECOVERY),
+                format!("recovery ({} steps)", self.recoveries.len()),
             ));
         }
         e
@@ -553,6 +564,9 @@ impl Figure for Scene {
         if let Some(c) = self.collision {
             canvas::draw_marker(root, to_px(c), Marker::Cross, 9, RGBColor(200, 0, 0))?;
         }
+        for &r in &self.recoveries {
+            canvas::draw_marker(root, to_px(r), Marker::Diamond, 7, RECOVERY)?;
+        }
         canvas::draw_legend(
             root,
             (chart_w as i32 + 4, TITLE_H as i32 + MARGIN as i32),
@@ -760,6 +774,12 @@ fn run_scene(run: &RunFile) -> Result<Scene> {
         starts: start.into_iter().collect(),
         goals: goal.into_iter().collect(),
         collision,
+        recoveries: run
+            .recoveries
+            .iter()
+            .filter(|r| r.step < n)
+            .map(|r| (run.trace.x[r.step], run.trace.y[r.step]))
+            .collect(),
     })
 }
 
@@ -854,6 +874,7 @@ fn plan_scene(fig: &PlanFigure) -> Result<Scene> {
         starts,
         goals,
         collision: None,
+        recoveries: Vec::new(),
     })
 }
 

@@ -333,6 +333,10 @@ pub struct RunFile {
     /// --replan blocked`), in order; absent when none.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub replans: Vec<crate::nav::Replanned>,
+    /// Extension: the recovery steps run (`crate::nav::recovery`), in
+    /// order; absent when none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub recoveries: Vec<crate::nav::recovery::RecoveryEvent>,
 }
 
 fn finite_all(field: &str, v: &[f64]) -> Result<()> {
@@ -407,6 +411,7 @@ impl RunFile {
             collision: None,
             overrides: Vec::new(),
             replans: record.replans,
+            recoveries: record.recoveries,
         }
     }
 
@@ -450,12 +455,12 @@ impl RunFile {
             .mode
             .iter()
             .enumerate()
-            .find(|(_, m)| *m != "track" && *m != "avoid")
+            .find(|(_, m)| !matches!(m.as_str(), "track" | "avoid" | "recover"))
         {
-            return Err(
-                Error::bad_input(format!("mode {m:?}, expected \"track\" or \"avoid\""))
-                    .with_field(format!("trace.mode[{i}]")),
-            );
+            return Err(Error::bad_input(format!(
+                "mode {m:?}, expected \"track\", \"avoid\" or \"recover\""
+            ))
+            .with_field(format!("trace.mode[{i}]")));
         }
         non_negative("trace.dt", tr.dt)?;
         non_negative("trace.robot_radius", tr.robot_radius)?;
@@ -759,6 +764,7 @@ mod tests {
                 step: 1,
                 path: vec![[0.6, -0.0], [2.0 / 3.0, 1e-17]],
             }],
+            recoveries: Vec::new(),
         }
     }
 

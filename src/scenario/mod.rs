@@ -197,6 +197,12 @@ pub struct Scenario {
     /// `spec` after loading, in order ([`overrides::apply`]); empty for a
     /// scenario as its file gives it.
     pub overrides: Vec<overrides::Override>,
+    /// Discs the robot believes stand still (centre, radius; metres): the
+    /// static layer of its map ([`crate::nav::map`]) when it replans. Never
+    /// read from a file; empty for a loaded scenario. Planners plan with
+    /// their cells blocked, route making keeps the robot clear of the discs
+    /// themselves.
+    pub map_discs: Vec<(crate::grid::Point, f64)>,
 }
 
 impl Scenario {
@@ -531,6 +537,7 @@ fn resolve(spec: ScenarioFile, base: &Path, default_name: &str) -> Result<Scenar
         spec,
         source: None,
         overrides: Vec::new(),
+        map_discs: Vec::new(),
     })
 }
 

@@ -1,0 +1,103 @@
+//! The default navigator's layers beyond the paper (docs/navigator.md): the
+//! robot's map of discs that stand still, replanning round them, and the
+//! bounded recoveries recorded in `run.json`.
+
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_iaco-qdwa"))
+}
+
+fn navigate(args: &[&str]) -> serde_json::Value {
+    let out = bin()
+        .arg("navigate")
+        .args(args)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(
+        matches!(out.status.code(), Some(0 | 1)),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// An unknown U wall of static discs across the route, its mouth toward the
+/// robot: the default navigator maps the sensed discs, plans round them and
+/// reaches the goal; Algorithm 1, which never maps a disc, does not.
+#[test]
+fn sensed_static_discs_enter_the_map_and_the_route_goes_round_a_u_wall() {
+    let v = navigate(&["tests/data/nav/u-wall.toml"]);
+    assert_eq!(v["outcome"], "success", "{}", v["outcome"]);
+    let replans = v["replans"].as_array().expect("replans");
+    assert!(!replans.is_empty());
+    // The last route keeps the robot disc clear of every disc of the wall.
+    let last = replans.last().unwrap()["path"].as_array().unwrap();
+    let pts: Vec<(f64, f64)> = last
+        .iter()
+        .map(|p| (p[0].as_f64().unwrap(), p[1].as_f64().unwrap()))
+        .collect();
+    let radius = v["trace"]["robot_radius"].as_f64().unwrap();
+    let scenario = std::fs::read_to_string("tests/data/nav/u-wall.toml").unwrap();
+    let doc: toml::Value = toml::from_str(&scenario).unwrap();
+    for o in doc["obstacles"].as_array().unwrap() {
+        let c = o["position"].as_array().unwrap();
+        let (cx, cy) = (c[0].as_float().unwrap(), c[1].as_float().unwrap());
+        let r = o["radius"].as_float().unwrap();
+        for w in pts.windows(2) {
+            let d = segment_distance((cx, cy), w[0], w[1]);
+            assert!(
+                d >= r + radius - 1e-9,
+                "route {d} m from a disc at ({cx}, {cy})"
+            );
+        }
+    }
+    let paper = navigate(&["tests/data/nav/u-wall.toml", "--preset", "paper"]);
+    assert_ne!(paper["outcome"], "success");
+    assert!(paper.get("replans").is_none());
+}
+
+fn segment_distance(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let l2 = dx * dx + dy * dy;
+    let u = if l2 > 0.0 {
+        (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p.0 - a.0 - u * dx).hypot(p.1 - a.1 - u * dy)
+}
+
+/// A goal inside a closed ring of discs: no route exists once the ring is
+/// mapped. The recoveries run in their order (replan, back up, rotate,
+/// wait), at most `max_sequences` (4) times, each step bounded, and the
+/// episode ends at its time limit; `run.json` and the trace record them.
+#[test]
+fn recoveries_run_in_order_are_bounded_and_recorded() {
+    let v = navigate(&["tests/data/nav/enclosed-goal.toml"]);
+    assert_eq!(v["outcome"], "timeout");
+    let events = v["recoveries"].as_array().expect("recoveries");
+    assert!(!events.is_empty());
+    let kinds: Vec<&str> = events.iter().map(|e| e["kind"].as_str().unwrap()).collect();
+    let order = ["replan", "back_up", "rotate", "wait"];
+    for (i, k) in kinds.iter().enumerate() {
+        assert_eq!(*k, order[i % 4], "{kinds:?}");
+    }
+    assert!(kinds.iter().filter(|k| **k == "replan").count() <= 4);
+    for e in events {
+        let d = e["duration"].as_f64().unwrap();
+        let limit = match e["kind"].as_str().unwrap() {
+            "replan" => 0.0,
+            "back_up" => 1.5,
+            "rotate" => 3.0,
+            _ => 2.0,
+        };
+        assert!(d <= limit + 0.1 + 1e-9, "{e}");
+    }
+    let modes = v["trace"]["mode"].as_array().unwrap();
+    assert!(modes.iter().any(|m| m == "recover"));
+    // Without the layer (Algorithm 1) there is no record of recoveries.
+    let paper = navigate(&["tests/data/nav/enclosed-goal.toml", "--preset", "paper"]);
+    assert!(paper.get("recoveries").is_none());
+}
