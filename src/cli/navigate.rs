@@ -23,9 +23,7 @@ use iaco_qdwa::local::qtable::QTable;
 use iaco_qdwa::nav::Episode;
 use iaco_qdwa::nav::{AvoidPolicy, NavParams, Navigator, Replan, StraightLine};
 use iaco_qdwa::pipeline::learning::MAX_EPISODES;
-use iaco_qdwa::pipeline::{
-    Combo, LocalKind, Preset, QdwaSetup, RefineParams, local_planner_in, run_combo,
-};
+use iaco_qdwa::pipeline::{Combo, LocalKind, Preset, QdwaSetup, local_planner_in, run_combo};
 use iaco_qdwa::render::RunFile;
 use iaco_qdwa::render::{Format, render_run_map, render_speed, replay_html};
 use iaco_qdwa::scenario::Scenario;
@@ -249,7 +247,7 @@ fn episode_of(
             args.seed,
             &setup,
             nav,
-            &RefineParams::default(),
+            &args.preset.refine_params(),
         )?;
         let training = (run.train_episodes > 0).then_some((run.train_episodes, run.train_ms));
         (run.episode, training)

@@ -122,14 +122,16 @@ pub fn run_combo(
     refine: &RefineParams,
 ) -> Result<ComboRun> {
     refine.validate().map_err(|e| e.in_section("refine"))?;
-    // A preset combination (`default`) runs with its own navigator.
-    let preset_navigator;
-    let navigator = match combo.preset {
+    // A preset combination (`default`) runs with its own navigator and
+    // route refinement.
+    let (preset_navigator, preset_refine);
+    let (navigator, refine) = match combo.preset {
         Some(p) => {
             preset_navigator = Navigator::new(p.nav_params())?;
-            &preset_navigator
+            preset_refine = p.refine_params();
+            (&preset_navigator, &preset_refine)
         }
-        None => navigator,
+        None => (navigator, refine),
     };
     let global = global_planner(combo.global, scenario)?;
     let (plan, global_ms) = navigator.plan_cells(scenario, global.as_ref(), seed)?;

@@ -18,6 +18,7 @@ use crate::global::PlannerKind;
 use crate::nav::{AvoidPolicy, NavParams, Replan};
 
 use super::registry::{Combo, LocalKind};
+use super::route::RefineParams;
 
 /// A navigator preset.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, clap::ValueEnum)]
@@ -43,6 +44,19 @@ impl Preset {
         match self {
             Preset::Default => Combo::default_navigator(),
             Preset::Paper => Combo::new(PlannerKind::Iaco, LocalKind::Qdwa),
+        }
+    }
+
+    /// Its route refinement: the paper's keeps [`RefineParams::default`];
+    /// the default navigator searches finer lattices when the first finds
+    /// no route ([`RefineParams::finer`] = 2).
+    pub fn refine_params(self) -> RefineParams {
+        match self {
+            Preset::Paper => RefineParams::default(),
+            Preset::Default => RefineParams {
+                finer: 2,
+                ..RefineParams::default()
+            },
         }
     }
 

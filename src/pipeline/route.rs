@@ -25,6 +25,11 @@ pub struct RefineParams {
     pub corridor: f64,
     /// Lattice step of the route search, metres (default 0.25).
     pub step: f64,
+    /// When no route is found at `step`, how many times the search is run
+    /// again with the step halved (default 0: the path as planned; the
+    /// default navigator sets 2, so a door a few centimetres wider than the
+    /// robot, which a 0.25 m lattice can miss, is still found).
+    pub finer: usize,
 }
 
 impl Default for RefineParams {
@@ -34,9 +39,13 @@ impl Default for RefineParams {
             margin: 0.3,
             corridor: 1.0,
             step: 0.25,
+            finer: 0,
         }
     }
 }
+
+/// Most halvings of the lattice step ([`RefineParams::finer`]).
+pub const MAX_FINER: usize = 4;
 
 /// Most lattice points [`corridor_route`] searches; a larger lattice (a huge
 /// map or a tiny `step`) leaves the path unrefined.
@@ -48,7 +57,15 @@ impl RefineParams {
         use crate::global::aco_params::check_f64;
         check_f64("margin", self.margin, 0.0, 10.0, "[0, 10]")?;
         check_f64("corridor", self.corridor, 1e-3, 100.0, "[0.001, 100]")?;
-        check_f64("step", self.step, 0.01, 10.0, "[0.01, 10]")
+        check_f64("step", self.step, 0.01, 10.0, "[0.01, 10]")?;
+        if self.finer > MAX_FINER {
+            return Err(crate::error::Error::out_of_range_count(
+                "finer",
+                self.finer as u64,
+                &format!("[0, {MAX_FINER}]"),
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -204,18 +221,25 @@ pub fn waypoints(
         // and when the planner's corridor holds none (its path squeezes the
         // disc through a gap as wide as the robot), the same over the whole
         // map before the path as planned.
-        let anywhere = RefineParams {
-            corridor: f64::INFINITY,
-            ..refine.clone()
-        };
-        'corridors: for params in [refine, &anywhere] {
-            for m in [refine.margin, 0.5 * refine.margin, 0.02] {
-                let route =
-                    corridor_route(known, (&field, discs), &pts, radius + m, radius, params);
-                if let Some(route) = route {
-                    pts = route;
-                    required = radius + m;
-                    break 'corridors;
+        // Then, when asked (`finer`), the same with the lattice step halved.
+        'corridors: for halvings in 0..=refine.finer {
+            let here = RefineParams {
+                step: refine.step / f64::from(1u32 << halvings),
+                ..refine.clone()
+            };
+            let anywhere = RefineParams {
+                corridor: f64::INFINITY,
+                ..here.clone()
+            };
+            for params in [&here, &anywhere] {
+                for m in [refine.margin, 0.5 * refine.margin, 0.02] {
+                    let route =
+                        corridor_route(known, (&field, discs), &pts, radius + m, radius, params);
+                    if let Some(route) = route {
+                        pts = route;
+                        required = radius + m;
+                        break 'corridors;
+                    }
                 }
             }
         }
