@@ -20,6 +20,7 @@ pub mod io;
 pub mod local;
 pub mod model;
 pub mod nav;
+pub mod perception;
 pub mod pipeline;
 pub mod render;
 pub mod results;

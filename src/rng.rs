@@ -35,6 +35,7 @@ pub const fn derive_seed(seed: u64, stream: u64) -> u64 {
 /// | [`REPLAN_STREAM`]` + k` | an episode's seed | replan `k`'s global planner |
 /// | [`PHASE_STREAM`] | a run's seed | the movers' random phases |
 /// | [`BLOCK_STREAM`] | a run's seed | `compare --unknown-blocks`' random blocks |
+/// | [`LIDAR_STREAM`] | an episode's seed | the lidar's range noise and dropout |
 pub const TRAIN_STREAM: u64 = 0x7EA1_0000;
 /// The measured episode's stream under a run's seed (after the training
 /// episodes; see the table at [`TRAIN_STREAM`]).
@@ -48,6 +49,8 @@ pub const REPLAN_STREAM: u64 = 0x5245_504C_0000; // "REPL"
 pub const PHASE_STREAM: u64 = 0x5048_4153_4553; // "PHASES"
 /// The random unknown blocks' stream under a run's seed.
 pub const BLOCK_STREAM: u64 = 0x424C_4F43_4B53; // "BLOCKS"
+/// The lidar's noise and dropout stream under an episode's seed.
+pub const LIDAR_STREAM: u64 = 0x4C49_4441_52; // "LIDAR"
 
 /// A generator seeded from a single seed.
 pub fn rng_from_seed(seed: u64) -> ProjectRng {
@@ -81,6 +84,7 @@ mod tests {
             REPLAN_STREAM,
             PHASE_STREAM,
             BLOCK_STREAM,
+            LIDAR_STREAM,
         ];
         s.sort_unstable();
         assert!(s.windows(2).all(|w| w[0] != w[1]), "{s:?}");

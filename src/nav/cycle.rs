@@ -33,7 +33,7 @@ use crate::local::{LocalContext, LocalPlanner, Reference, Tracker};
 use crate::model::{Mode, Outcome, RobotSpec, RobotState, SensedObstacle};
 use crate::rng::REPLAN_STREAM;
 use crate::scenario::Scenario;
-use crate::sim::{ExactSensor, Perception, Sensor, Simulator};
+use crate::sim::{Perception, Sensor, Simulator};
 
 /// Runs one episode of `nav` on `route` (see [`Navigator::run_planned_with`]).
 pub(super) fn run_episode(
@@ -73,6 +73,7 @@ pub(super) fn run_episode(
         }
     };
     local.end_episode(outcome);
+    cycle.record.perception = cycle.sensor.take_record();
     finish(nav, scenario, seed, sim, outcome, cycle.record, ends)
 }
 
@@ -93,6 +94,8 @@ struct Record {
     replans: Vec<Replanned>,
     /// The last avoid step, for `observe`.
     pending: Option<Pending>,
+    /// The sensor's record (the lidar's tracks and scans).
+    perception: Vec<crate::perception::metrics::PerceptionStep>,
 }
 
 /// The episode from its end state.
@@ -133,6 +136,7 @@ fn finish(
         metrics,
         local_goals: record.local_goals,
         replans: record.replans,
+        perception: record.perception,
     }
 }
 
@@ -161,7 +165,7 @@ struct Cycle<'a> {
     nav: &'a Navigator,
     scenario: &'a Scenario,
     replanner: Option<&'a Replanner<'a>>,
-    sensor: &'a dyn Sensor,
+    sensor: Box<dyn Sensor>,
     tracker: Tracker,
     /// The robot the local planner sees (its top speed capped under
     /// `sensing_speed_limit`).
@@ -211,7 +215,7 @@ impl<'a> Cycle<'a> {
             nav,
             scenario,
             replanner,
-            sensor: &ExactSensor,
+            sensor: crate::sim::sensor_for(scenario, seed),
             tracker,
             local_robot,
             seed,

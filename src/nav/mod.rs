@@ -255,6 +255,9 @@ pub struct Episode {
     /// The routes planned again, in order ([`Replan::Blocked`]; empty under
     /// Algorithm 1).
     pub replans: Vec<Replanned>,
+    /// What the lidar perceived at every decision (`[sensing] model =
+    /// "lidar"`, docs/perception.md); empty for the exact sensor.
+    pub perception: Vec<crate::perception::metrics::PerceptionStep>,
 }
 
 /// The hybrid navigator of Algorithm 1.

@@ -23,6 +23,7 @@ pub fn run_file(scenario: &Scenario, episode: &Episode) -> Result<crate::render:
     run.start = Some(scenario.spec.robot.start);
     run.goal = Some(scenario.spec.goal.position);
     run.overrides = crate::scenario::overrides::texts(&scenario.overrides);
+    run.perception = crate::perception::metrics::PerceptionRun::of(scenario, episode);
     let plan = &episode.plan;
     if plan.found {
         run.plan_path = plan

@@ -333,6 +333,11 @@ pub struct RunFile {
     /// --replan blocked`), in order; absent when none.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub replans: Vec<crate::nav::Replanned>,
+    /// Extension: the lidar's perception (`[sensing] model = "lidar"`):
+    /// its parameters, the tracking figures and the tracks and scans at
+    /// every decision; absent with the exact sensor.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub perception: Option<crate::perception::metrics::PerceptionRun>,
 }
 
 fn finite_all(field: &str, v: &[f64]) -> Result<()> {
@@ -407,6 +412,7 @@ impl RunFile {
             collision: None,
             overrides: Vec::new(),
             replans: record.replans,
+            perception: None,
         }
     }
 

@@ -70,11 +70,56 @@ pub struct SensingSpec {
     /// Sensing range R_s, metres (default 3.0): an unknown obstacle is seen
     /// while the distance from the robot centre to its boundary is at most this.
     pub range: f64,
+    /// The sensor: `"exact"` (the default, the paper's) or `"lidar"`
+    /// (docs/perception.md). The keys below are the lidar's; each
+    /// overrides the preset's figure.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model: Option<String>,
+    /// The lidar's datasheet preset: `"lds-01"` (default), `"rplidar-a1"`
+    /// or `"hokuyo-ust-10lx"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub preset: Option<String>,
+    /// Beams per scan, in [1, 100000].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub beams: Option<usize>,
+    /// Field of view, degrees in (0, 360].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fov_deg: Option<f64>,
+    /// Shortest range, metres in [0, range_max).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub range_min: Option<f64>,
+    /// Longest range, metres in (0, inf).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub range_max: Option<f64>,
+    /// Range noise standard deviation, metres in [0, inf).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise_std: Option<f64>,
+    /// Range noise standard deviation per metre of range, in [0, inf).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise_rel: Option<f64>,
+    /// Probability that a beam returns nothing, in [0, 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dropout: Option<f64>,
+    /// Scans per second, in (0, inf).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rate_hz: Option<f64>,
 }
 
 impl Default for SensingSpec {
     fn default() -> Self {
-        SensingSpec { range: 3.0 }
+        SensingSpec {
+            range: 3.0,
+            model: None,
+            preset: None,
+            beams: None,
+            fov_deg: None,
+            range_min: None,
+            range_max: None,
+            noise_std: None,
+            noise_rel: None,
+            dropout: None,
+            rate_hz: None,
+        }
     }
 }
 
@@ -565,6 +610,7 @@ fn check_spec(spec: &ScenarioFile, truth: &Grid) -> Result<Vec<Obstacle>> {
     let goal = finite_point("goal.position", spec.goal.position)?;
     check_non_negative("goal.tolerance", spec.goal.tolerance)?;
     check_non_negative("sensing.range", spec.sensing.range)?;
+    crate::perception::LidarParams::from_spec(&spec.sensing)?;
     check_positive("sim.dt", spec.sim.dt)?;
     check_positive("sim.time_limit", spec.sim.time_limit)?;
     let steps = spec.sim.time_limit / spec.sim.dt;

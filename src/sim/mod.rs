@@ -39,7 +39,7 @@ pub mod sensor;
 
 pub use crate::model::{collision, obstacle};
 pub use obstacle::{Motion, Obstacle};
-pub use sensor::{ExactSensor, Sensor};
+pub use sensor::{ExactSensor, LidarSensor, Sensor, sensor_for};
 
 use serde::{Deserialize, Serialize};
 
@@ -113,8 +113,15 @@ impl Trace {
 pub struct Perception {
     /// Unknown circles within R_s.
     pub obstacles: Vec<SensedObstacle>,
-    /// Unknown cells within R_s.
+    /// Unknown cells within R_s (the lidar: cells of unexplained structure
+    /// it has seen, within R_s).
     pub cells: Vec<Cell>,
+    /// Cells a ray crossed entirely before its return this cycle, for a
+    /// map layer to clear; empty for the exact sensor and between scans.
+    pub free: Vec<Cell>,
+    /// Every confirmed track with its covariance (the lidar only; empty for
+    /// the exact sensor). [`Perception::obstacles`] are those within R_s.
+    pub tracks: Vec<crate::perception::tracking::TrackEstimate>,
 }
 
 impl Perception {
@@ -189,6 +196,11 @@ impl<'a> Simulator<'a> {
         sim
     }
 
+    /// The scenario it runs.
+    pub fn scenario(&self) -> &'a Scenario {
+        self.scenario
+    }
+
     /// The robot's state now.
     pub fn state(&self) -> RobotState {
         self.state
@@ -259,7 +271,11 @@ impl<'a> Simulator<'a> {
                 dx.hypot(dy) <= range_g
             })
             .collect();
-        Perception { obstacles, cells }
+        Perception {
+            obstacles,
+            cells,
+            ..Perception::default()
+        }
     }
 
     /// Executes `command` for one step (clamped to the dynamic window) and

@@ -1,19 +1,34 @@
 //! Sensing behind a trait: what the robot perceives of the world each
 //! control cycle. [`ExactSensor`] is the simulator's exact sensing
 //! ([`Simulator::sense`]: every unknown circle and cell within R_s, exact
-//! positions and velocities, no noise, no delay); another sensor (a lidar, a
-//! noisy or delayed one) is another implementation the navigator's cycle
-//! calls the same way.
+//! positions and velocities, no noise, no delay); [`LidarSensor`] is the
+//! simulated lidar and its tracker (docs/perception.md). The navigator's
+//! cycle calls either the same way; [`sensor_for`] picks the one of the
+//! scenario's `[sensing] model`.
 
 use super::{Perception, Simulator};
+use crate::grid::{Cell, Grid, Point};
+use crate::model::SensedObstacle;
+use crate::perception::LidarParams;
+use crate::perception::lidar::{Disc, Lidar, Return};
+use crate::perception::metrics::PerceptionStep;
+use crate::perception::tracking::{MultiTracker, TrackerParams, cluster};
+use crate::scenario::Scenario;
 
 /// A sensor: the perception of `world` at its present time and state.
+/// A sensor may keep state between calls (a tracker does).
 pub trait Sensor {
     /// Its name, for records and messages.
     fn name(&self) -> &'static str;
 
     /// What the robot senses now.
-    fn sense(&self, world: &Simulator) -> Perception;
+    fn sense(&mut self, world: &Simulator) -> Perception;
+
+    /// The record of what it perceived, one entry per call (empty for a
+    /// sensor that keeps none, as the exact one).
+    fn take_record(&mut self) -> Vec<PerceptionStep> {
+        Vec::new()
+    }
 }
 
 /// The exact sensor of the paper's setting ([`Simulator::sense`]).
@@ -25,7 +40,238 @@ impl Sensor for ExactSensor {
         "exact"
     }
 
-    fn sense(&self, world: &Simulator) -> Perception {
+    fn sense(&mut self, world: &Simulator) -> Perception {
         world.sense()
+    }
+}
+
+/// The sensor of `scenario`'s `[sensing] model` for an episode with seed
+/// `seed` (the lidar's noise stream is [`crate::rng::LIDAR_STREAM`] under it).
+pub fn sensor_for(scenario: &Scenario, seed: u64) -> Box<dyn Sensor> {
+    match LidarParams::from_spec(&scenario.spec.sensing) {
+        Ok(Some(params)) => Box::new(LidarSensor::new(scenario, params, seed)),
+        // A scenario is validated on loading: an error cannot reach here,
+        // and the exact sensor is the default.
+        _ => Box::new(ExactSensor),
+    }
+}
+
+/// The simulated lidar and the pipeline from its scans to the robot's
+/// beliefs:
+///
+/// 1. a scan is due every `1 / rate_hz` seconds (at most one per control
+///    cycle); between scans the tracks are predicted to the present;
+/// 2. a return is explained by the robot's map when its point lies within
+///    three noise deviations at its range (at least 1 cm, at most half a
+///    cell) of a blocked square of that map or of the map's outside;
+/// 3. the other returns are clustered; a cluster wider than two maximum
+///    radii is structure: the cells at its points (pushed in along the ray
+///    as above) that are free on the map become sensed cells
+///    ([`Perception::cells`], and explained from then on); the others are
+///    circle-fitted and tracked ([`MultiTracker`]);
+/// 4. the confirmed tracks whose grown disc (radius plus two position
+///    deviations) comes within R_s are [`Perception::obstacles`], with
+///    their estimated velocity; [`Perception::tracks`] has every
+///    confirmed track and [`Perception::free`] the cells the scan's rays
+///    crossed.
+#[derive(Debug, Clone)]
+pub struct LidarSensor {
+    lidar: Lidar,
+    tracker: MultiTracker,
+    /// The robot's map as the sensor knows it: the known cells and those
+    /// it has sensed.
+    known: Grid,
+    sensed: Vec<Cell>,
+    scans: u64,
+    record: Vec<PerceptionStep>,
+}
+
+impl LidarSensor {
+    /// The lidar of `scenario` with `params`, its noise seeded from `seed`.
+    pub fn new(scenario: &Scenario, params: LidarParams, seed: u64) -> Self {
+        LidarSensor {
+            lidar: Lidar::new(
+                params,
+                crate::rng::stream_rng(seed, crate::rng::LIDAR_STREAM),
+            ),
+            tracker: MultiTracker::new(TrackerParams::default()),
+            known: scenario.known.clone(),
+            sensed: Vec::new(),
+            scans: 0,
+            record: Vec::new(),
+        }
+    }
+
+    /// Its parameters.
+    pub fn params(&self) -> &LidarParams {
+        &self.lidar.params
+    }
+
+    /// Whether `p` lies within `tol` of a blocked closed square of the
+    /// sensor's map or of the map's outside.
+    fn near_blocked(&self, p: Point, tol: f64) -> bool {
+        let g = &self.known;
+        let (gx, gy) = g.world_to_grid(p);
+        let t = tol / g.resolution();
+        if gx - t < 0.0 || gy - t < 0.0 || gx + t > g.width() as f64 || gy + t > g.height() as f64 {
+            return true;
+        }
+        let (x0, x1) = ((gx - t).floor() as i32, (gx + t).floor() as i32);
+        let (y0, y1) = ((gy - t).floor() as i32, (gy + t).floor() as i32);
+        (y0..=y1).any(|y| {
+            (x0..=x1).any(|x| {
+                let c = Cell { x, y };
+                if !g.contains(c) || !g.is_blocked(c) {
+                    return false;
+                }
+                let dx = (f64::from(x) - gx).max(gx - f64::from(x + 1)).max(0.0);
+                let dy = (f64::from(y) - gy).max(gy - f64::from(y + 1)).max(0.0);
+                dx.hypot(dy) <= t
+            })
+        })
+    }
+
+    /// The tolerance of a return's test against the map: three noise
+    /// deviations at its range (at least 1 cm, at most half a cell).
+    fn tolerance(&self, r: &Return) -> f64 {
+        (3.0 * self.lidar.params.sigma(r.range)).clamp(0.01, 0.5 * self.known.resolution())
+    }
+
+    /// The point `r.point` pushed along its ray by two noise deviations, at
+    /// most half a cell.
+    fn beyond(&self, r: &Return) -> Point {
+        let d = (2.0 * self.lidar.params.sigma(r.range)).min(0.45 * self.known.resolution());
+        Point::new(r.point.x + d * r.angle.cos(), r.point.y + d * r.angle.sin())
+    }
+
+    /// One scan at the world's present and its processing; the scan's
+    /// points and free cells.
+    fn scan(&mut self, world: &Simulator) -> (Vec<[f64; 2]>, Vec<Cell>) {
+        let scenario = world.scenario();
+        let t = world.time();
+        let s = world.state();
+        let discs: Vec<Disc> = scenario
+            .obstacles
+            .iter()
+            .map(|o| Disc {
+                centre: o.position_at(t),
+                radius: o.radius,
+            })
+            .collect();
+        let scan = self
+            .lidar
+            .scan(&scenario.truth, &discs, s.position(), s.theta);
+        let unexplained: Vec<Return> = scan
+            .returns
+            .iter()
+            .filter(|r| !self.near_blocked(r.point, self.tolerance(r)))
+            .copied()
+            .collect();
+        let params = self.lidar.params;
+        let tp = self.tracker.params;
+        let clusters = cluster(
+            &unexplained,
+            &scan.returns,
+            params.full_circle(),
+            tp.gap,
+            params.range_max,
+        );
+        let (objects, structure): (Vec<_>, Vec<_>) = clusters.into_iter().partition(|c| {
+            c.returns
+                .first()
+                .zip(c.returns.last())
+                .is_some_and(|(a, b)| a.point.distance(b.point) <= 2.0 * tp.max_radius)
+        });
+        for c in &structure {
+            for r in &c.returns {
+                if let Some(cell) = self.known.world_to_cell(self.beyond(r))
+                    && self.known.is_free(cell)
+                {
+                    self.known.set_blocked(cell, true);
+                    self.sensed.push(cell);
+                }
+            }
+        }
+        let spacing = if params.full_circle() {
+            params.fov_deg.to_radians() / params.beams as f64
+        } else {
+            params.fov_deg.to_radians() / (params.beams.max(2) - 1) as f64
+        };
+        self.tracker.update(t, s.position(), spacing, &objects);
+        let points = scan
+            .returns
+            .iter()
+            .map(|r| [round3(r.point.x), round3(r.point.y)])
+            .collect();
+        (points, scan.free)
+    }
+}
+
+fn round3(v: f64) -> f64 {
+    (v * 1000.0).round() / 1000.0
+}
+
+impl Sensor for LidarSensor {
+    fn name(&self) -> &'static str {
+        "lidar"
+    }
+
+    fn sense(&mut self, world: &Simulator) -> Perception {
+        let t = world.time();
+        let rate = self.lidar.params.rate_hz;
+        // Scan k is due at k / rate; at most one per call.
+        let due = self.scans as f64 / rate <= t + 1e-9;
+        let (points, free) = if due {
+            let out = self.scan(world);
+            while self.scans as f64 / rate <= t + 1e-9 {
+                self.scans += 1;
+            }
+            out
+        } else {
+            (Vec::new(), Vec::new())
+        };
+        let tracks = self.tracker.estimates(t);
+        let range = world.scenario().spec.sensing.range;
+        let p = world.state().position();
+        let obstacles = tracks
+            .iter()
+            .filter_map(|e| {
+                let c = Point::new(e.position[0], e.position[1]);
+                let radius = e.radius + 2.0 * e.sigma();
+                (c.distance(p) - radius <= range).then_some(SensedObstacle {
+                    position: c,
+                    radius,
+                    velocity: Point::new(e.velocity[0], e.velocity[1]),
+                })
+            })
+            .collect();
+        let grid = &self.known;
+        let (gx, gy) = grid.world_to_grid(p);
+        let range_g = range / grid.resolution();
+        let cells = self
+            .sensed
+            .iter()
+            .copied()
+            .filter(|c| {
+                let dx = (f64::from(c.x) - gx).max(gx - f64::from(c.x + 1)).max(0.0);
+                let dy = (f64::from(c.y) - gy).max(gy - f64::from(c.y + 1)).max(0.0);
+                dx.hypot(dy) <= range_g
+            })
+            .collect();
+        self.record.push(PerceptionStep {
+            t,
+            tracks: tracks.clone(),
+            scan: points,
+        });
+        Perception {
+            obstacles,
+            cells,
+            free,
+            tracks,
+        }
+    }
+
+    fn take_record(&mut self) -> Vec<PerceptionStep> {
+        std::mem::take(&mut self.record)
     }
 }

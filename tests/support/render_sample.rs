@@ -152,6 +152,7 @@ pub fn sample_run(name: &str, collide: bool) -> RunFile {
         collision,
         overrides: Vec::new(),
         replans: Vec::new(),
+        perception: None,
     }
 }
 

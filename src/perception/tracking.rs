@@ -1,0 +1,797 @@
+//! From scan returns to tracks: clustering, circle fits, association and
+//! constant-velocity Kalman filters.
+//!
+//! * **Clustering** ([`cluster`]): the returns not explained by the robot's
+//!   known map, in beam order, split where two neighbours are farther apart
+//!   than `gap` (and, for a full circle, the last joined to the first).
+//! * **Circle fit** ([`fit_circle`], clusters of at least `min_points`): the radius from the cluster's angular
+//!   extent and nearest range (exact beam angles, so robust to range noise),
+//!   then the centre by geometric least squares with that radius
+//!   (Gauss-Newton on `sum (|p_i - c| - r)^2`). A cluster wider than
+//!   `2 max_radius` is structure (a wall of unknown cells), not an object.
+//! * **Association**: gated global nearest neighbour: every (track,
+//!   measurement) pair whose Mahalanobis distance under the innovation
+//!   covariance is within the gate, taken in increasing order, each track and
+//!   measurement once.
+//! * **Kalman filter**: state `(x, y, vx, vy)`, constant velocity with white
+//!   acceleration noise (`accel_std`), position measurements.
+//! * **Track life**: a measurement no track takes starts a tentative track
+//!   (velocity 0, its standard deviation `birth_speed_std`); a track is
+//!   confirmed once `confirm_m` of its last `confirm_n` scans updated it,
+//!   and deleted when tentative and it can no longer be confirmed, or
+//!   confirmed and not updated for `coast_s` seconds.
+//! * **Reversal hypothesis**: a track whose velocity along its principal
+//!   axis has been seen with both signs (each faster than
+//!   `reversal_speed`) carries the extent it was seen to cover: it may turn
+//!   back at either end.
+
+use serde::{Deserialize, Serialize};
+
+use super::lidar::Return;
+use crate::grid::Point;
+
+/// The tracker's parameters (docs/perception.md gives the reasons).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackerParams {
+    /// Two neighbouring returns farther apart than this start a new cluster, metres.
+    pub gap: f64,
+    /// The largest object radius, metres; a wider cluster is structure.
+    pub max_radius: f64,
+    /// The smallest radius a fit returns, metres.
+    pub min_radius: f64,
+    /// The fewest returns a cluster needs to be measured.
+    pub min_points: usize,
+    /// White acceleration noise of the constant-velocity model, m/s^2.
+    pub accel_std: f64,
+    /// The velocity standard deviation of a new track, m/s.
+    pub birth_speed_std: f64,
+    /// An innovation beyond this squared Mahalanobis distance is a
+    /// manoeuvre (a patrol turning): the velocity's variance grows by
+    /// `birth_speed_std^2` before the update.
+    pub manoeuvre: f64,
+    /// The association gate: squared Mahalanobis distance (chi-square, 2
+    /// degrees of freedom, 99.9 %).
+    pub gate: f64,
+    /// Confirmation: `confirm_m` updates within the last `confirm_n` scans.
+    pub confirm_m: u32,
+    /// See `confirm_m`.
+    pub confirm_n: u32,
+    /// A confirmed track not updated for this long is deleted, seconds.
+    pub coast_s: f64,
+    /// A speed below `still_sigmas` of its standard deviation and below
+    /// `still_speed` is reported as 0 (a static obstacle stays static).
+    pub still_sigmas: f64,
+    /// See `still_sigmas`, m/s.
+    pub still_speed: f64,
+    /// Along-axis speeds of both signs above this make a reversal, m/s.
+    pub reversal_speed: f64,
+}
+
+impl Default for TrackerParams {
+    fn default() -> Self {
+        TrackerParams {
+            gap: 0.35,
+            max_radius: 1.0,
+            min_radius: 0.05,
+            min_points: 3,
+            accel_std: 0.5,
+            birth_speed_std: 1.0,
+            gate: 13.8,
+            manoeuvre: 6.0,
+            confirm_m: 3,
+            confirm_n: 4,
+            coast_s: 0.6,
+            still_sigmas: 2.0,
+            still_speed: 0.1,
+            reversal_speed: 0.15,
+        }
+    }
+}
+
+/// A cluster of returns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cluster {
+    /// Its returns, in beam order.
+    pub returns: Vec<Return>,
+    /// A neighbouring beam beyond one of its ends returned nearer: the
+    /// object may be partly hidden, and its extent says little of its radius.
+    pub occluded: bool,
+}
+
+/// Splits `returns` (in beam order) into clusters; `all` is the whole scan
+/// in beam order (for the occlusion test), `full_circle` joins the last
+/// cluster to the first.
+pub fn cluster(
+    returns: &[Return],
+    all: &[Return],
+    full_circle: bool,
+    gap: f64,
+    range_max: f64,
+) -> Vec<Cluster> {
+    let mut out: Vec<Vec<Return>> = Vec::new();
+    for r in returns {
+        match out.last_mut() {
+            Some(c) if c.last().is_some_and(|l| l.point.distance(r.point) <= gap) => c.push(*r),
+            _ => out.push(vec![*r]),
+        }
+    }
+    if full_circle && out.len() > 1 {
+        let first = out[0][0].point;
+        let last = out[out.len() - 1].last().map(|r| r.point);
+        if last.is_some_and(|l| l.distance(first) <= gap) {
+            let mut tail = out.pop().unwrap_or_default();
+            tail.append(&mut out[0]);
+            out[0] = tail;
+        }
+    }
+    out.into_iter()
+        .map(|returns| {
+            let occluded = occluded(&returns, all, range_max);
+            Cluster { returns, occluded }
+        })
+        .collect()
+}
+
+/// Whether the beam just outside either end of `c` returned nearer than
+/// it, or returned nothing while that end is near the maximum range (the
+/// object may reach beyond it).
+fn occluded(c: &[Return], all: &[Return], range_max: f64) -> bool {
+    let (Some(first), Some(last)) = (c.first(), c.last()) else {
+        return false;
+    };
+    let near = c.iter().map(|r| r.range).fold(f64::INFINITY, f64::min);
+    let beside = |end: &Return, step: isize| {
+        let want = end.beam as isize + step;
+        match all.iter().find(|r| r.beam as isize == want) {
+            Some(r) => r.range < near - 0.1,
+            None => end.range > range_max - 0.3,
+        }
+    };
+    beside(first, -1) || beside(last, 1)
+}
+
+/// A circle fitted to a cluster seen from `origin` with beam spacing
+/// `spacing` (radians): its centre and radius, or `None` when the cluster
+/// is wider than `2 max_radius` (structure). With `radius`, that radius is
+/// used instead of the cluster's extent.
+pub fn fit_circle(
+    c: &[Return],
+    origin: Point,
+    spacing: f64,
+    radius: Option<f64>,
+    p: &TrackerParams,
+) -> Option<(Point, f64)> {
+    let first = c.first()?;
+    let last = c.last()?;
+    if first.point.distance(last.point) > 2.0 * p.max_radius {
+        return None;
+    }
+    // The bearing span, each end widened by half a beam (the edge lies
+    // between the last beam that hits and the first that misses).
+    let span = angle_diff(last.angle, first.angle).abs() + spacing;
+    let half = (span / 2.0).min(1.4);
+    let mid = first.angle + angle_diff(last.angle, first.angle) / 2.0;
+    let u = Point::new(mid.cos(), mid.sin());
+    // The nearest range: the mean of the returns within the middle third
+    // of the span (at least one).
+    let middle: Vec<f64> = c
+        .iter()
+        .filter(|r| angle_diff(r.angle, mid).abs() <= span / 6.0)
+        .map(|r| r.range)
+        .collect();
+    let near = if middle.is_empty() {
+        c.iter().map(|r| r.range).sum::<f64>() / c.len() as f64
+    } else {
+        middle.iter().sum::<f64>() / middle.len() as f64
+    };
+    let r = radius.unwrap_or_else(|| {
+        let s = half.sin();
+        (near * s / (1.0 - s).max(1e-6)).clamp(p.min_radius, p.max_radius)
+    });
+    let mut centre = Point::new(origin.x + (near + r) * u.x, origin.y + (near + r) * u.y);
+    if c.len() >= 3 {
+        centre = refine_centre(c, centre, r);
+    }
+    Some((centre, r))
+}
+
+/// Gauss-Newton on `sum (|p_i - c| - r)^2` over the centre, from `c0`.
+fn refine_centre(c: &[Return], c0: Point, r: f64) -> Point {
+    let mut cx = c0.x;
+    let mut cy = c0.y;
+    for _ in 0..8 {
+        let (mut a11, mut a12, mut a22, mut b1, mut b2) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for q in c {
+            let dx = q.point.x - cx;
+            let dy = q.point.y - cy;
+            let d = dx.hypot(dy).max(1e-9);
+            let e = d - r;
+            // d e / d c = -(p - c) / |p - c|
+            let jx = -dx / d;
+            let jy = -dy / d;
+            a11 += jx * jx;
+            a12 += jx * jy;
+            a22 += jy * jy;
+            b1 += jx * e;
+            b2 += jy * e;
+        }
+        let det = a11 * a22 - a12 * a12;
+        if det.abs() < 1e-12 {
+            break;
+        }
+        let sx = -(a22 * b1 - a12 * b2) / det;
+        let sy = -(-a12 * b1 + a11 * b2) / det;
+        cx += sx;
+        cy += sy;
+        if sx.hypot(sy) < 1e-6 {
+            break;
+        }
+    }
+    let out = Point::new(cx, cy);
+    // A fit that ran away (a nearly straight cluster) keeps the start.
+    if out.distance(c0) > r.max(0.25) {
+        c0
+    } else {
+        out
+    }
+}
+
+/// `a - b` wrapped to (-pi, pi].
+fn angle_diff(a: f64, b: f64) -> f64 {
+    let mut d = (a - b) % std::f64::consts::TAU;
+    if d > std::f64::consts::PI {
+        d -= std::f64::consts::TAU;
+    } else if d <= -std::f64::consts::PI {
+        d += std::f64::consts::TAU;
+    }
+    d
+}
+
+/// A measurement: a fitted circle and the standard deviation of its centre.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    /// The centre, world metres.
+    pub centre: Point,
+    /// The radius, metres.
+    pub radius: f64,
+    /// The centre's standard deviation (each axis), metres.
+    pub sigma: f64,
+    /// The radius says little (the object is partly hidden).
+    pub occluded: bool,
+    /// The index of its cluster.
+    pub cluster: usize,
+}
+
+/// A track's estimate at some time: what the navigator and the records see.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrackEstimate {
+    /// The track's number (unique within an episode).
+    pub id: u64,
+    /// Centre, world metres.
+    pub position: [f64; 2],
+    /// Velocity, m/s (0 when the speed is below `still_sigmas` of its
+    /// standard deviation and below `still_speed`).
+    pub velocity: [f64; 2],
+    /// The fitted radius, metres.
+    pub radius: f64,
+    /// The position covariance `[xx, xy, yy]`, m^2.
+    pub cov: [f64; 3],
+    /// The velocity covariance `[xx, xy, yy]`, (m/s)^2.
+    pub vel_cov: [f64; 3],
+    /// The reversal hypothesis: the two ends of the extent the track was
+    /// seen to cover moving both ways along it (it may turn back at either).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub turn_back: Option<[[f64; 2]; 2]>,
+}
+
+impl TrackEstimate {
+    /// The largest position standard deviation (the covariance's largest
+    /// eigenvalue's root), metres.
+    pub fn sigma(&self) -> f64 {
+        let [a, b, c] = self.cov;
+        let m = (a + c) / 2.0;
+        let d = ((a - c) / 2.0).hypot(b);
+        (m + d).max(0.0).sqrt()
+    }
+}
+
+type M4 = [[f64; 4]; 4];
+
+#[derive(Debug, Clone)]
+struct Track {
+    id: u64,
+    x: [f64; 4],
+    p: M4,
+    /// Time of the state.
+    t: f64,
+    radius: f64,
+    radius_n: u32,
+    /// Bit k: updated `k` scans ago.
+    history: u32,
+    scans: u32,
+    confirmed: bool,
+    last_update: f64,
+    /// Updated positions (for the reversal hypothesis), the most recent last.
+    seen: Vec<Point>,
+    /// The principal axis of `seen`, oriented as when first found.
+    axis: Option<Point>,
+    signs: (bool, bool),
+}
+
+impl Track {
+    fn predict(&mut self, t: f64, q: f64) {
+        let dt = t - self.t;
+        if dt <= 0.0 {
+            return;
+        }
+        let x = &mut self.x;
+        x[0] += dt * x[2];
+        x[1] += dt * x[3];
+        // P = F P F^T + Q, F = [[I, dt I], [0, I]].
+        let p = self.p;
+        let mut n = p;
+        // (F P): rows 0 and 1 gain dt times rows 2 and 3.
+        for i in 0..2 {
+            for j in 0..4 {
+                n[i][j] = p[i][j] + dt * p[i + 2][j];
+            }
+        }
+        // (F P) F^T: columns 0 and 1 gain dt times columns 2 and 3.
+        let fp = n;
+        for row in n.iter_mut().zip(fp.iter()) {
+            let (out, inp) = row;
+            for j in 0..2 {
+                out[j] = inp[j] + dt * inp[j + 2];
+            }
+        }
+        let (d3, d2, d1) = (dt * dt * dt / 3.0, dt * dt / 2.0, dt);
+        for k in 0..2 {
+            n[k][k] += q * d3;
+            n[k][k + 2] += q * d2;
+            n[k + 2][k] += q * d2;
+            n[k + 2][k + 2] += q * d1;
+        }
+        self.p = n;
+        self.t = t;
+    }
+
+    /// The innovation of `z` and its covariance's inverse.
+    fn innovation(&self, z: Point, r: f64) -> ([f64; 2], [[f64; 2]; 2]) {
+        let y = [z.x - self.x[0], z.y - self.x[1]];
+        let s = [
+            [self.p[0][0] + r, self.p[0][1]],
+            [self.p[1][0], self.p[1][1] + r],
+        ];
+        let det = s[0][0] * s[1][1] - s[0][1] * s[1][0];
+        let inv = [
+            [s[1][1] / det, -s[0][1] / det],
+            [-s[1][0] / det, s[0][0] / det],
+        ];
+        (y, inv)
+    }
+
+    fn mahalanobis(&self, z: Point, r: f64) -> f64 {
+        let (y, si) = self.innovation(z, r);
+        y[0] * (si[0][0] * y[0] + si[0][1] * y[1]) + y[1] * (si[1][0] * y[0] + si[1][1] * y[1])
+    }
+
+    fn update(&mut self, z: Point, r: f64) {
+        let (y, si) = self.innovation(z, r);
+        // K = P H^T S^-1 (4 x 2).
+        let mut k = [[0.0; 2]; 4];
+        for (i, row) in k.iter_mut().enumerate() {
+            for (j, kij) in row.iter_mut().enumerate() {
+                *kij = self.p[i][0] * si[0][j] + self.p[i][1] * si[1][j];
+            }
+        }
+        for (i, row) in k.iter().enumerate() {
+            self.x[i] += row[0] * y[0] + row[1] * y[1];
+        }
+        // P = (I - K H) P.
+        let p = self.p;
+        for i in 0..4 {
+            for j in 0..4 {
+                self.p[i][j] = p[i][j] - k[i][0] * p[0][j] - k[i][1] * p[1][j];
+            }
+        }
+        for i in 0..4 {
+            for j in 0..i {
+                let m = (self.p[i][j] + self.p[j][i]) / 2.0;
+                self.p[i][j] = m;
+                self.p[j][i] = m;
+            }
+        }
+    }
+
+    fn estimate(&self, t: f64, q: f64, params: &TrackerParams) -> TrackEstimate {
+        let mut tr = self.clone();
+        tr.predict(t, q);
+        let (vx, vy) = (tr.x[2], tr.x[3]);
+        let vel_cov = [tr.p[2][2], tr.p[2][3], tr.p[3][3]];
+        let speed = vx.hypot(vy);
+        let var_along = if speed > 0.0 {
+            (vx * vx * vel_cov[0] + 2.0 * vx * vy * vel_cov[1] + vy * vy * vel_cov[2])
+                / (speed * speed)
+        } else {
+            vel_cov[0].max(vel_cov[2])
+        };
+        let still = speed < params.still_speed.min(params.still_sigmas * var_along.max(0.0).sqrt());
+        TrackEstimate {
+            id: self.id,
+            position: [tr.x[0], tr.x[1]],
+            velocity: if still { [0.0, 0.0] } else { [vx, vy] },
+            radius: self.radius,
+            cov: [tr.p[0][0], tr.p[0][1], tr.p[1][1]],
+            vel_cov,
+            turn_back: self.turn_back(),
+        }
+    }
+
+    /// The extent seen, along the principal axis of the updated positions,
+    /// once the track was seen moving both ways along it.
+    fn turn_back(&self) -> Option<[[f64; 2]; 2]> {
+        if !(self.signs.0 && self.signs.1) {
+            return None;
+        }
+        let (axis, mean) = principal_axis(&self.seen)?;
+        let proj = |p: &Point| (p.x - mean.x) * axis.x + (p.y - mean.y) * axis.y;
+        let lo = self.seen.iter().map(proj).fold(f64::INFINITY, f64::min);
+        let hi = self.seen.iter().map(proj).fold(f64::NEG_INFINITY, f64::max);
+        Some([
+            [mean.x + lo * axis.x, mean.y + lo * axis.y],
+            [mean.x + hi * axis.x, mean.y + hi * axis.y],
+        ])
+    }
+
+    fn note_motion(&mut self, params: &TrackerParams) {
+        self.seen.push(Point::new(self.x[0], self.x[1]));
+        if self.seen.len() > MAX_SEEN {
+            self.seen.remove(0);
+        }
+        let Some((mut axis, _)) = principal_axis(&self.seen) else {
+            return;
+        };
+        // The axis's sign is arbitrary: keep it pointing as it first did.
+        match self.axis {
+            Some(a) if a.x * axis.x + a.y * axis.y < 0.0 => {
+                axis = Point::new(-axis.x, -axis.y);
+            }
+            Some(_) => {}
+            None => self.axis = Some(axis),
+        }
+        self.axis = Some(axis);
+        let along = self.x[2] * axis.x + self.x[3] * axis.y;
+        // Only a velocity known well enough counts.
+        let var = self.p[2][2].max(self.p[3][3]);
+        if along.abs() > params.reversal_speed && along.abs() > 2.0 * var.sqrt() {
+            if along > 0.0 {
+                self.signs.0 = true;
+            } else {
+                self.signs.1 = true;
+            }
+        }
+    }
+}
+
+/// The updated positions a track keeps for its reversal hypothesis.
+const MAX_SEEN: usize = 200;
+
+/// The principal axis (unit) and mean of `pts`, when they spread over at
+/// least 0.3 m along it.
+fn principal_axis(pts: &[Point]) -> Option<(Point, Point)> {
+    if pts.len() < 3 {
+        return None;
+    }
+    let n = pts.len() as f64;
+    let mx = pts.iter().map(|p| p.x).sum::<f64>() / n;
+    let my = pts.iter().map(|p| p.y).sum::<f64>() / n;
+    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
+    for p in pts {
+        sxx += (p.x - mx) * (p.x - mx);
+        sxy += (p.x - mx) * (p.y - my);
+        syy += (p.y - my) * (p.y - my);
+    }
+    let theta = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+    let axis = Point::new(theta.cos(), theta.sin());
+    let spread = pts
+        .iter()
+        .map(|p| (p.x - mx) * axis.x + (p.y - my) * axis.y)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    (spread.1 - spread.0 >= 0.3).then_some((axis, Point::new(mx, my)))
+}
+
+/// The multi-target tracker.
+#[derive(Debug, Clone, Default)]
+pub struct MultiTracker {
+    /// Its parameters.
+    pub params: TrackerParams,
+    tracks: Vec<Track>,
+    next_id: u64,
+}
+
+impl MultiTracker {
+    /// A tracker with `params` and no tracks.
+    pub fn new(params: TrackerParams) -> Self {
+        MultiTracker {
+            params,
+            tracks: Vec::new(),
+            next_id: 1,
+        }
+    }
+
+    /// The number of tracks, tentative ones included.
+    pub fn len(&self) -> usize {
+        self.tracks.len()
+    }
+
+    /// True without tracks.
+    pub fn is_empty(&self) -> bool {
+        self.tracks.is_empty()
+    }
+
+    /// One scan's clusters at time `t` from `origin` (beam spacing
+    /// `spacing`): predict, fit, associate, update, start, confirm and
+    /// delete tracks.
+    pub fn update(&mut self, t: f64, origin: Point, spacing: f64, clusters: &[Cluster]) {
+        let p = self.params;
+        let q = p.accel_std * p.accel_std;
+        for tr in &mut self.tracks {
+            tr.predict(t, q);
+        }
+        let measurements: Vec<Measurement> = clusters
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.returns.len() >= p.min_points)
+            .filter_map(|(k, c)| {
+                let (centre, radius) = fit_circle(&c.returns, origin, spacing, None, &p)?;
+                // A partial view places the centre worse: half its radius.
+                let mut sigma = measurement_sigma(c);
+                if c.occluded {
+                    sigma = sigma.max(0.5 * radius);
+                }
+                Some(Measurement {
+                    centre,
+                    radius,
+                    sigma,
+                    occluded: c.occluded,
+                    cluster: k,
+                })
+            })
+            .collect();
+        // Gated global nearest neighbour.
+        let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+        for (i, tr) in self.tracks.iter().enumerate() {
+            for (j, m) in measurements.iter().enumerate() {
+                let d2 = tr.mahalanobis(m.centre, m.sigma * m.sigma);
+                if d2 <= p.gate {
+                    pairs.push((d2, i, j));
+                }
+            }
+        }
+        pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        let mut track_used = vec![false; self.tracks.len()];
+        let mut meas_used = vec![false; measurements.len()];
+        for &(d2, i, j) in &pairs {
+            if track_used[i] || meas_used[j] {
+                continue;
+            }
+            track_used[i] = true;
+            meas_used[j] = true;
+            let m = measurements[j];
+            // The centre again with the track's radius when the cluster is
+            // partly hidden (its extent underestimates the radius).
+            let mut z = m.centre;
+            if m.occluded && self.tracks[i].radius_n > 0 {
+                let r = self.tracks[i].radius;
+                if let Some((c, _)) =
+                    fit_circle(&clusters[m.cluster].returns, origin, spacing, Some(r), &p)
+                {
+                    z = c;
+                }
+            }
+            let tr = &mut self.tracks[i];
+            if d2 > p.manoeuvre {
+                let v2 = p.birth_speed_std * p.birth_speed_std;
+                tr.p[2][2] += v2;
+                tr.p[3][3] += v2;
+            }
+            tr.update(z, m.sigma * m.sigma);
+            if !m.occluded || tr.radius_n == 0 {
+                tr.radius_n += 1;
+                tr.radius += (m.radius - tr.radius) / f64::from(tr.radius_n.min(20));
+            }
+            tr.last_update = t;
+            tr.history |= 1;
+            tr.note_motion(&p);
+        }
+        for (j, m) in measurements.iter().enumerate() {
+            if meas_used[j] {
+                continue;
+            }
+            let s2 = m.sigma * m.sigma;
+            let v2 = p.birth_speed_std * p.birth_speed_std;
+            let mut pm = [[0.0; 4]; 4];
+            pm[0][0] = s2;
+            pm[1][1] = s2;
+            pm[2][2] = v2;
+            pm[3][3] = v2;
+            self.tracks.push(Track {
+                id: self.next_id,
+                x: [m.centre.x, m.centre.y, 0.0, 0.0],
+                p: pm,
+                t,
+                radius: m.radius,
+                radius_n: u32::from(!m.occluded),
+                history: 1,
+                scans: 0,
+                confirmed: false,
+                last_update: t,
+                seen: vec![m.centre],
+                axis: None,
+                signs: (false, false),
+            });
+            self.next_id += 1;
+        }
+        let window = (1u32 << p.confirm_n) - 1;
+        self.tracks.retain_mut(|tr| {
+            tr.scans += 1;
+            let hits = (tr.history & window).count_ones();
+            if !tr.confirmed && hits >= p.confirm_m {
+                tr.confirmed = true;
+            }
+            let keep = if tr.confirmed {
+                t - tr.last_update <= p.coast_s
+            } else {
+                // Can it still reach M of the last N?
+                let seen = tr.scans.min(p.confirm_n);
+                hits + (p.confirm_n - seen) >= p.confirm_m
+            };
+            tr.history <<= 1;
+            keep
+        });
+    }
+
+    /// The confirmed tracks predicted to time `t`.
+    pub fn estimates(&self, t: f64) -> Vec<TrackEstimate> {
+        let q = self.params.accel_std * self.params.accel_std;
+        self.tracks
+            .iter()
+            .filter(|tr| tr.confirmed)
+            .map(|tr| tr.estimate(t, q, &self.params))
+            .collect()
+    }
+}
+
+/// The standard deviation of a cluster's fitted centre: the range noise
+/// seen in the cluster over the square root of its size, with a floor for
+/// the fit's bias (beam quantisation).
+fn measurement_sigma(c: &Cluster) -> f64 {
+    let n = c.returns.len() as f64;
+    let mean = c.returns.iter().map(|r| r.range).sum::<f64>() / n;
+    // The spread of the ranges overstates the noise (the arc's own depth),
+    // which keeps the estimate on the safe side.
+    let var = c.returns.iter().map(|r| (r.range - mean).powi(2)).sum::<f64>() / n;
+    (var / n + 0.03f64.powi(2)).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The returns of a disc seen from `origin` with 1-degree beams, exact.
+    fn arc(origin: Point, centre: Point, r: f64) -> Vec<Return> {
+        let disc = super::super::lidar::Disc { centre, radius: r };
+        (0..360)
+            .filter_map(|i| {
+                let angle = -std::f64::consts::PI + (i as f64).to_radians();
+                let dir = Point::new(angle.cos(), angle.sin());
+                let t = super::super::lidar::cast_disc(origin, dir, &disc)?;
+                Some(Return {
+                    beam: i,
+                    angle,
+                    range: t,
+                    point: Point::new(origin.x + t * dir.x, origin.y + t * dir.y),
+                })
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_disc_is_fitted_within_centimetres() {
+        let o = Point::new(0.0, 0.0);
+        for (c, r) in [
+            (Point::new(2.0, 0.3), 0.5),
+            (Point::new(-1.0, 2.5), 0.3),
+            (Point::new(3.0, -1.0), 0.5),
+        ] {
+            let ret = arc(o, c, r);
+            let cl = cluster(&ret, &ret, true, 0.35, 10.0);
+            assert_eq!(cl.len(), 1);
+            let (fc, fr) = fit_circle(
+                &cl[0].returns,
+                o,
+                1f64.to_radians(),
+                None,
+                &TrackerParams::default(),
+            )
+            .unwrap();
+            assert!(fc.distance(c) < 0.06, "{fc:?} vs {c:?}");
+            assert!((fr - r).abs() < 0.06, "{fr} vs {r}");
+        }
+    }
+
+    #[test]
+    fn a_mover_is_confirmed_and_its_velocity_estimated() {
+        let o = Point::new(0.0, 0.0);
+        let mut mt = MultiTracker::new(TrackerParams::default());
+        let v = Point::new(0.0, 0.5);
+        for k in 0..25 {
+            let t = k as f64 * 0.2;
+            let c = Point::new(2.0, -1.0 + v.y * t);
+            let ret = arc(o, c, 0.5);
+            let cl = cluster(&ret, &ret, true, 0.35, 10.0);
+            mt.update(t, o, 1f64.to_radians(), &cl);
+            let est = mt.estimates(t);
+            if k < 2 {
+                assert!(est.is_empty(), "confirmed after {} scans", k + 1);
+            }
+            if k >= 15 {
+                assert_eq!(est.len(), 1);
+                let e = est[0];
+                assert!(Point::new(e.position[0], e.position[1]).distance(c) < 0.08, "{e:?}");
+                assert!((e.velocity[1] - 0.5).abs() < 0.1, "{e:?}");
+                assert!(e.velocity[0].abs() < 0.1, "{e:?}");
+            }
+        }
+        // Gone from view: deleted after the coast time.
+        for k in 25..40 {
+            mt.update(k as f64 * 0.2, o, 1f64.to_radians(), &[]);
+        }
+        assert!(mt.estimates(8.0).is_empty());
+        assert!(mt.is_empty());
+    }
+
+    #[test]
+    fn a_patrol_gets_a_reversal_hypothesis() {
+        let o = Point::new(0.0, 0.0);
+        let mut mt = MultiTracker::new(TrackerParams::default());
+        let mut last = None;
+        for k in 0..80 {
+            let t = k as f64 * 0.2;
+            // Patrol y in [-1, 1] at 0.5 m/s: a turn every 4 s.
+            let s = (0.5 * t) % 4.0;
+            let y = if s <= 2.0 { -1.0 + s } else { 3.0 - s };
+            let ret = arc(o, Point::new(2.5, y), 0.4);
+            mt.update(t, o, 1f64.to_radians(), &cluster(&ret, &ret, true, 0.35, 10.0));
+            last = mt.estimates(t).first().copied();
+            if k == 15 {
+                assert!(last.is_some_and(|e| e.turn_back.is_none()), "{last:?}");
+            }
+        }
+        let ends = last.and_then(|e| e.turn_back).expect("a reversal hypothesis");
+        let ys = [ends[0][1].min(ends[1][1]), ends[0][1].max(ends[1][1])];
+        assert!((ys[0] + 1.0).abs() < 0.3 && (ys[1] - 1.0).abs() < 0.3, "{ends:?}");
+    }
+
+    #[test]
+    fn a_wide_cluster_is_structure() {
+        let pts: Vec<Return> = (0..30)
+            .map(|i| {
+                let y = -1.5 + 0.1 * i as f64;
+                let p = Point::new(2.0, y);
+                Return {
+                    beam: i,
+                    angle: y.atan2(2.0),
+                    range: p.x.hypot(p.y),
+                    point: p,
+                }
+            })
+            .collect();
+        let cl = cluster(&pts, &pts, false, 0.35, 10.0);
+        assert_eq!(cl.len(), 1);
+        let fit = fit_circle(&cl[0].returns, Point::new(0.0, 0.0), 0.05, None, &TrackerParams::default());
+        assert!(fit.is_none());
+    }
+}
