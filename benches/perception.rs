@@ -1,0 +1,66 @@
+//! Speed of the lidar and its tracker on the paper's dense map
+//! (dynamic-state1, its three movers): one 360-beam scan (target <= 50 us),
+//! and one whole lidar perception (scan, map test, clustering, circle fits,
+//! association and the Kalman updates; the difference of the two is the
+//! pipeline after the scan).
+
+use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
+use iaco_qdwa::grid::Point;
+use iaco_qdwa::model::Mode;
+use iaco_qdwa::perception::LidarParams;
+use iaco_qdwa::perception::lidar::{Disc, Lidar};
+use iaco_qdwa::sim::{LidarSensor, Sensor, Simulator};
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let mut sc = iaco_qdwa::scenario::load("dynamic-state1").expect("embedded scenario");
+    sc.spec.sensing.model = Some("lidar".into());
+    // A free spot between the second and third movers' lanes, both in view.
+    let at = Point::new(20.0, 11.5);
+    assert!(
+        sc.truth
+            .world_to_cell(at)
+            .is_some_and(|cell| sc.truth.is_free(cell))
+    );
+    sc.spec.robot.start = [at.x, at.y];
+    let params = LidarParams::from_spec(&sc.spec.sensing).unwrap().unwrap();
+    let t = 2.0;
+    let discs: Vec<Disc> = sc
+        .obstacles
+        .iter()
+        .map(|o| Disc {
+            centre: o.position_at(t),
+            radius: o.radius,
+        })
+        .collect();
+    let mut lidar = Lidar::new(params, iaco_qdwa::rng::rng_from_seed(1));
+    let probe = lidar.scan(&sc.truth, &discs, at, 0.0);
+    eprintln!(
+        "scan from {at:?}: {} returns, {} free cells",
+        probe.returns.len(),
+        probe.free.len()
+    );
+    c.bench_function("lidar/scan_360_dynamic_state1", |b| {
+        b.iter(|| lidar.scan(black_box(&sc.truth), black_box(&discs), at, 0.0))
+    });
+    // The sensor after ten scans (2 s) of the standing robot, at a scan.
+    let mut sensor = LidarSensor::new(&sc, params, 1);
+    let mut sim = Simulator::new(&sc);
+    while sim.time() < t - 1e-9 {
+        sensor.sense(&sim);
+        sim.step((0.0, 0.0), Mode::Track);
+    }
+    let _ = sensor.take_record();
+    let tracks = sensor.clone().sense(&sim).tracks.len();
+    eprintln!("confirmed tracks at t = {t}: {tracks}");
+    c.bench_function("lidar/perceive_one_scan_dynamic_state1", |b| {
+        b.iter_batched(
+            || sensor.clone(),
+            |mut s| s.sense(black_box(&sim)),
+            BatchSize::SmallInput,
+        )
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
