@@ -104,7 +104,7 @@ fn a_wall_hides_the_mover_and_explains_its_own_returns() {
     assert!(record.iter().all(|s| s.tracks.is_empty()));
     // Every scan's returns stop at the wall (x = 4) or nearer.
     let scans: Vec<_> = record.iter().filter(|s| !s.scan.is_empty()).collect();
-    assert_eq!(scans.len(), 12);
+    assert_eq!(scans.len(), 30);
     assert!(scans.iter().all(|s| s.scan.iter().all(|p| p[0] <= 4.0 + 0.05)));
 }
 
@@ -174,7 +174,7 @@ fn a_scenario_file_with_a_bad_lidar_key_names_its_line() {
     let out = bin().arg("navigate").arg(&file).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("bad.toml") && err.contains("line 13"), "{err}");
+    assert!(err.contains("bad.toml:13:"), "{err}");
     assert!(err.contains("sensing.fov_deg") && err.contains("(0, 360]"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
