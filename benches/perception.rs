@@ -15,8 +15,8 @@ use std::hint::black_box;
 fn bench(c: &mut Criterion) {
     let mut sc = iaco_qdwa::scenario::load("dynamic-state1").expect("embedded scenario");
     sc.spec.sensing.model = Some("lidar".into());
-    // A free spot between the second and third movers' lanes, both in view.
-    let at = Point::new(20.0, 11.5);
+    // A free spot between the second and third movers, both in view.
+    let at = Point::new(22.5, 11.5);
     assert!(
         sc.truth
             .world_to_cell(at)

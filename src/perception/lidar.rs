@@ -56,7 +56,8 @@ pub struct Scan {
     /// The returns, in beam order.
     pub returns: Vec<Return>,
     /// The cells crossed entirely by some ray before its return or its
-    /// maximum range (sorted, without repeats).
+    /// maximum range (without repeats, in the order the rays first cross
+    /// them).
     pub free: Vec<Cell>,
 }
 
@@ -191,15 +192,30 @@ pub struct Lidar {
     pub params: LidarParams,
     rng: ProjectRng,
     visited: Vec<(Cell, f64)>,
+    /// The beams' directions relative to the heading, `(cos, sin)`.
+    offsets: Vec<(f64, f64)>,
+    /// Per grid cell, the scan that last listed it free (deduplication
+    /// without sorting); resized to the grid.
+    stamp: Vec<u32>,
+    scans: u32,
 }
 
 impl Lidar {
     /// A lidar drawing its noise from `rng`.
     pub fn new(params: LidarParams, rng: ProjectRng) -> Self {
+        let offsets = (0..params.beams)
+            .map(|i| {
+                let a = params.beam_angle(i);
+                (a.cos(), a.sin())
+            })
+            .collect();
         Lidar {
             params,
             rng,
             visited: Vec::new(),
+            offsets,
+            stamp: Vec::new(),
+            scans: 0,
         }
     }
 
@@ -215,9 +231,22 @@ impl Lidar {
             .collect();
         let mut returns = Vec::with_capacity(p.beams);
         let mut free = Vec::new();
+        let n_cells = grid.width() * grid.height();
+        if self.stamp.len() != n_cells {
+            self.stamp = vec![0; n_cells];
+            self.scans = 0;
+        }
+        self.scans = self.scans.wrapping_add(1);
+        if self.scans == 0 {
+            self.stamp.iter_mut().for_each(|s| *s = 0);
+            self.scans = 1;
+        }
+        let stamp = self.scans;
+        let (hc, hs) = (heading.cos(), heading.sin());
         for i in 0..p.beams {
+            let (oc, os) = self.offsets[i];
+            let dir = Point::new(hc * oc - hs * os, hs * oc + hc * os);
             let angle = heading + p.beam_angle(i);
-            let dir = Point::new(angle.cos(), angle.sin());
             // Three draws per beam, whatever it hits.
             let u_drop: f64 = self.rng.random();
             let u1: f64 = self.rng.random();
@@ -254,15 +283,17 @@ impl Lidar {
                     m.min(r)
                 }
             };
-            free.extend(
-                self.visited
-                    .iter()
-                    .filter(|(_, exit)| *exit <= clear_to)
-                    .map(|(c, _)| *c),
-            );
+            for &(c, exit) in &self.visited {
+                if exit > clear_to {
+                    break;
+                }
+                let k = grid.index(c);
+                if self.stamp[k] != stamp {
+                    self.stamp[k] = stamp;
+                    free.push(c);
+                }
+            }
         }
-        free.sort_unstable_by_key(|c| (c.y, c.x));
-        free.dedup();
         Scan {
             origin,
             heading,
