@@ -105,7 +105,11 @@ fn a_wall_hides_the_mover_and_explains_its_own_returns() {
     // Every scan's returns stop at the wall (x = 4) or nearer.
     let scans: Vec<_> = record.iter().filter(|s| !s.scan.is_empty()).collect();
     assert_eq!(scans.len(), 30);
-    assert!(scans.iter().all(|s| s.scan.iter().all(|p| p[0] <= 4.0 + 0.05)));
+    assert!(
+        scans
+            .iter()
+            .all(|s| s.scan.iter().all(|p| p[0] <= 4.0 + 0.05))
+    );
 }
 
 #[test]
@@ -121,7 +125,14 @@ fn the_same_seed_gives_the_same_record() {
 /// `navigate` on `args` with `--set` overrides: its exit status and stderr.
 fn navigate(sets: &[&str]) -> (Option<i32>, String, String) {
     let mut cmd = bin();
-    cmd.args(["navigate", "dynamic-state1", "--global", "astar", "--local", "dwa"]);
+    cmd.args([
+        "navigate",
+        "dynamic-state1",
+        "--global",
+        "astar",
+        "--local",
+        "dwa",
+    ]);
     for s in sets {
         cmd.args(["--set", s]);
     }
@@ -143,7 +154,11 @@ fn bad_lidar_keys_exit_2_naming_the_field_and_the_range() {
         ("sensing.noise_std=nan", "sensing.noise_std", "[0, inf)"),
         ("sensing.dropout=1", "sensing.dropout", "[0, 1)"),
         ("sensing.dropout=-0.5", "sensing.dropout", "[0, 1)"),
-        ("sensing.preset=lds-99", "sensing.preset", "\"hokuyo-ust-10lx\""),
+        (
+            "sensing.preset=lds-99",
+            "sensing.preset",
+            "\"hokuyo-ust-10lx\"",
+        ),
         ("sensing.range_max=0.1", "sensing.range_max", "range_min"),
     ] {
         let (code, _, err) = navigate(&["sensing.model=lidar", set]);
@@ -153,11 +168,17 @@ fn bad_lidar_keys_exit_2_naming_the_field_and_the_range() {
     }
     let (code, _, err) = navigate(&["sensing.model=sonar"]);
     assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("sensing.model") && err.contains("\"lidar\""), "{err}");
+    assert!(
+        err.contains("sensing.model") && err.contains("\"lidar\""),
+        "{err}"
+    );
     // A lidar key without the lidar.
     let (code, _, err) = navigate(&["sensing.beams=90"]);
     assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("sensing.beams") && err.contains("model"), "{err}");
+    assert!(
+        err.contains("sensing.beams") && err.contains("model"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -175,7 +196,10 @@ fn a_scenario_file_with_a_bad_lidar_key_names_its_line() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("bad.toml:13:"), "{err}");
-    assert!(err.contains("sensing.fov_deg") && err.contains("(0, 360]"), "{err}");
+    assert!(
+        err.contains("sensing.fov_deg") && err.contains("(0, 360]"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -185,8 +209,15 @@ fn navigate_reports_perception_with_the_lidar_only() {
     assert_eq!(code, Some(0));
     assert!(!exact.contains("perception"), "{exact}");
     let mut cmd = bin();
-    cmd.args(["navigate", "dynamic-state2", "--global", "astar", "--local", "dwa"])
-        .args(["--set", "sensing.model=lidar", "--json"]);
+    cmd.args([
+        "navigate",
+        "dynamic-state2",
+        "--global",
+        "astar",
+        "--local",
+        "dwa",
+    ])
+    .args(["--set", "sensing.model=lidar", "--json"]);
     let out = cmd.output().unwrap();
     assert_eq!(out.status.code(), Some(0));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -198,12 +229,28 @@ fn navigate_reports_perception_with_the_lidar_only() {
     // One entry per decision (and one more when the local planner
     // observes the last step).
     let n = v["steps"].as_u64().unwrap() as usize;
-    assert!(steps.len() == n || steps.len() == n + 1, "{} vs {n}", steps.len());
-    assert!(steps.iter().any(|s| !s["tracks"].as_array().unwrap().is_empty()));
-    for key in ["position_rmse_m", "velocity_rmse_mps", "max_untracked_s", "scans"] {
+    assert!(
+        steps.len() == n || steps.len() == n + 1,
+        "{} vs {n}",
+        steps.len()
+    );
+    assert!(
+        steps
+            .iter()
+            .any(|s| !s["tracks"].as_array().unwrap().is_empty())
+    );
+    for key in [
+        "position_rmse_m",
+        "velocity_rmse_mps",
+        "max_untracked_s",
+        "scans",
+    ] {
         assert!(p["metrics"].get(key).is_some(), "{key}");
     }
     let (code, text, _) = navigate(&["sensing.model=lidar"]);
     assert_eq!(code, Some(0));
-    assert!(text.contains("  perception      lidar lds-01: position RMSE"), "{text}");
+    assert!(
+        text.contains("  perception      lidar lds-01: position RMSE"),
+        "{text}"
+    );
 }

@@ -108,8 +108,16 @@ pub fn cast_grid(
     } else {
         f64::INFINITY
     };
-    let t_dx = if dx != 0.0 { 1.0 / dx.abs() } else { f64::INFINITY };
-    let t_dy = if dy != 0.0 { 1.0 / dy.abs() } else { f64::INFINITY };
+    let t_dx = if dx != 0.0 {
+        1.0 / dx.abs()
+    } else {
+        f64::INFINITY
+    };
+    let t_dy = if dy != 0.0 {
+        1.0 / dy.abs()
+    } else {
+        f64::INFINITY
+    };
     const TIE: f64 = 1e-12;
     loop {
         let t = t_max_x.min(t_max_y);
@@ -410,7 +418,8 @@ mod tests {
         p.noise_std = 0.0;
         p.beams = 1;
         p.fov_deg = 1.0;
-        let s = Lidar::new(p, crate::rng::rng_from_seed(1)).scan(&g, &[], Point::new(3.5, 0.5), 0.0);
+        let s =
+            Lidar::new(p, crate::rng::rng_from_seed(1)).scan(&g, &[], Point::new(3.5, 0.5), 0.0);
         // Range 2.5 m; cells 3, 4, 5 crossed (3 from its inside), 6 is the wall.
         assert_eq!(s.returns.len(), 1);
         let xs: Vec<i32> = s.free.iter().map(|c| c.x).collect();

@@ -415,7 +415,10 @@ impl Track {
         } else {
             vel_cov[0].max(vel_cov[2])
         };
-        let still = speed < params.still_speed.min(params.still_sigmas * var_along.max(0.0).sqrt());
+        let still = speed
+            < params
+                .still_speed
+                .min(params.still_sigmas * var_along.max(0.0).sqrt());
         TrackEstimate {
             id: self.id,
             position: [tr.x[0], tr.x[1]],
@@ -672,7 +675,12 @@ fn measurement_sigma(c: &Cluster) -> f64 {
     let mean = c.returns.iter().map(|r| r.range).sum::<f64>() / n;
     // The spread of the ranges overstates the noise (the arc's own depth),
     // which keeps the estimate on the safe side.
-    let var = c.returns.iter().map(|r| (r.range - mean).powi(2)).sum::<f64>() / n;
+    let var = c
+        .returns
+        .iter()
+        .map(|r| (r.range - mean).powi(2))
+        .sum::<f64>()
+        / n;
     (var / n + 0.03f64.powi(2)).sqrt()
 }
 
@@ -740,7 +748,10 @@ mod tests {
             if k >= 15 {
                 assert_eq!(est.len(), 1);
                 let e = est[0];
-                assert!(Point::new(e.position[0], e.position[1]).distance(c) < 0.08, "{e:?}");
+                assert!(
+                    Point::new(e.position[0], e.position[1]).distance(c) < 0.08,
+                    "{e:?}"
+                );
                 assert!((e.velocity[1] - 0.5).abs() < 0.1, "{e:?}");
                 assert!(e.velocity[0].abs() < 0.1, "{e:?}");
             }
@@ -764,15 +775,25 @@ mod tests {
             let s = (0.5 * t) % 4.0;
             let y = if s <= 2.0 { -1.0 + s } else { 3.0 - s };
             let ret = arc(o, Point::new(2.5, y), 0.4);
-            mt.update(t, o, 1f64.to_radians(), &cluster(&ret, &ret, true, 0.35, 10.0));
+            mt.update(
+                t,
+                o,
+                1f64.to_radians(),
+                &cluster(&ret, &ret, true, 0.35, 10.0),
+            );
             last = mt.estimates(t).first().copied();
             if k == 15 {
                 assert!(last.is_some_and(|e| e.turn_back.is_none()), "{last:?}");
             }
         }
-        let ends = last.and_then(|e| e.turn_back).expect("a reversal hypothesis");
+        let ends = last
+            .and_then(|e| e.turn_back)
+            .expect("a reversal hypothesis");
         let ys = [ends[0][1].min(ends[1][1]), ends[0][1].max(ends[1][1])];
-        assert!((ys[0] + 1.0).abs() < 0.3 && (ys[1] - 1.0).abs() < 0.3, "{ends:?}");
+        assert!(
+            (ys[0] + 1.0).abs() < 0.3 && (ys[1] - 1.0).abs() < 0.3,
+            "{ends:?}"
+        );
     }
 
     #[test]
@@ -791,7 +812,13 @@ mod tests {
             .collect();
         let cl = cluster(&pts, &pts, false, 0.35, 10.0);
         assert_eq!(cl.len(), 1);
-        let fit = fit_circle(&cl[0].returns, Point::new(0.0, 0.0), 0.05, None, &TrackerParams::default());
+        let fit = fit_circle(
+            &cl[0].returns,
+            Point::new(0.0, 0.0),
+            0.05,
+            None,
+            &TrackerParams::default(),
+        );
         assert!(fit.is_none());
     }
 }
