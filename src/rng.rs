@@ -50,7 +50,7 @@ pub const PHASE_STREAM: u64 = 0x5048_4153_4553; // "PHASES"
 /// The random unknown blocks' stream under a run's seed.
 pub const BLOCK_STREAM: u64 = 0x424C_4F43_4B53; // "BLOCKS"
 /// The lidar's noise and dropout stream under an episode's seed.
-pub const LIDAR_STREAM: u64 = 0x4C49_4441_52; // "LIDAR"
+pub const LIDAR_STREAM: u64 = 0x004C_4944_4152; // "LIDAR"
 
 /// A generator seeded from a single seed.
 pub fn rng_from_seed(seed: u64) -> ProjectRng {

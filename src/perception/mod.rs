@@ -204,7 +204,7 @@ impl LidarParams {
                     "a lidar key needs model = \"lidar\" (the model is \"exact\"); \
                      expected sensing.{key} only with sensing.model = \"lidar\""
                 ))
-                .with_field(&format!("sensing.{key}")));
+                .with_field(format!("sensing.{key}")));
             }
             return Ok(None);
         }

@@ -389,9 +389,9 @@ impl Track {
         }
         // P = (I - K H) P.
         let p = self.p;
-        for i in 0..4 {
-            for j in 0..4 {
-                self.p[i][j] = p[i][j] - k[i][0] * p[0][j] - k[i][1] * p[1][j];
+        for (out, (row, ki)) in self.p.iter_mut().zip(p.iter().zip(k.iter())) {
+            for (j, v) in out.iter_mut().enumerate() {
+                *v = row[j] - ki[0] * p[0][j] - ki[1] * p[1][j];
             }
         }
         for i in 0..4 {
