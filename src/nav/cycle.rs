@@ -33,7 +33,7 @@ use crate::local::{LocalContext, LocalPlanner, Reference, Tracker};
 use crate::model::{Mode, Outcome, RobotSpec, RobotState, SensedObstacle};
 use crate::rng::REPLAN_STREAM;
 use crate::scenario::Scenario;
-use crate::sim::{ExactSensor, Perception, Sensor, Simulator};
+use crate::sim::{Perception, Sensor, Simulator};
 
 use super::map::StaticLayer;
 use super::recovery::{Recovery, RecoveryStep};
@@ -79,6 +79,7 @@ pub(super) fn run_episode(
         cycle.record.recoveries = r.close(sim.time());
     }
     local.end_episode(outcome);
+    cycle.record.perception = cycle.sensor.take_record();
     finish(nav, scenario, seed, sim, outcome, cycle.record, ends)
 }
 
@@ -104,6 +105,8 @@ struct Record {
     replan_attempts: u64,
     /// The last avoid step, for `observe`.
     pending: Option<Pending>,
+    /// The sensor's record (the lidar's tracks and scans).
+    perception: Vec<crate::perception::metrics::PerceptionStep>,
 }
 
 /// The episode from its end state.
@@ -145,6 +148,7 @@ fn finish(
         local_goals: record.local_goals,
         replans: record.replans,
         recoveries: record.recoveries,
+        perception: record.perception,
     }
 }
 
@@ -173,7 +177,7 @@ struct Cycle<'a> {
     nav: &'a Navigator,
     scenario: &'a Scenario,
     replanner: Option<&'a Replanner<'a>>,
-    sensor: &'a dyn Sensor,
+    sensor: Box<dyn Sensor>,
     tracker: Tracker,
     /// The robot the local planner sees (its top speed capped under
     /// `sensing_speed_limit`).
@@ -245,7 +249,7 @@ impl<'a> Cycle<'a> {
             nav,
             scenario,
             replanner,
-            sensor: &ExactSensor,
+            sensor: crate::sim::sensor_for(scenario, seed),
             tracker,
             local_robot,
             seed,

@@ -270,6 +270,9 @@ pub struct Episode {
     pub replans: Vec<Replanned>,
     /// The recovery steps run, in order (empty without the recovery layer).
     pub recoveries: Vec<recovery::RecoveryEvent>,
+    /// What the lidar perceived at every decision (`[sensing] model =
+    /// "lidar"`, docs/perception.md); empty for the exact sensor.
+    pub perception: Vec<crate::perception::metrics::PerceptionStep>,
 }
 
 /// The hybrid navigator of Algorithm 1.

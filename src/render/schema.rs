@@ -337,6 +337,11 @@ pub struct RunFile {
     /// order; absent when none.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub recoveries: Vec<crate::nav::recovery::RecoveryEvent>,
+    /// Extension: the lidar's perception (`[sensing] model = "lidar"`):
+    /// its parameters, the tracking figures and the tracks and scans at
+    /// every decision; absent with the exact sensor.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub perception: Option<crate::perception::metrics::PerceptionRun>,
 }
 
 fn finite_all(field: &str, v: &[f64]) -> Result<()> {
@@ -412,6 +417,7 @@ impl RunFile {
             overrides: Vec::new(),
             replans: record.replans,
             recoveries: record.recoveries,
+            perception: None,
         }
     }
 

@@ -153,6 +153,7 @@ pub fn sample_run(name: &str, collide: bool) -> RunFile {
         overrides: Vec::new(),
         replans: Vec::new(),
         recoveries: Vec::new(),
+        perception: None,
     }
 }
 
