@@ -58,6 +58,12 @@ pub enum Fallback {
     Brake,
     /// Hand the cycle to the local planner (DWA or QDWA), as Algorithm 1.
     Local,
+    /// As `auto`, but instead of braking hard, the speed whose manoeuvre
+    /// comes least close to the predicted obstacles (the largest smallest
+    /// slack over the manoeuvres tried): braking along a route that a
+    /// mover is about to cross can be the worst choice (the default
+    /// navigator's; beyond the paper).
+    Least,
 }
 
 /// Whether an obstacle of `sensed` comes toward the robot at `pos` along
@@ -150,6 +156,22 @@ fn passively_safe(
     robot: &RobotSpec,
     dt: f64,
 ) -> bool {
+    slack(reference, manoeuvre, sensed, need, robot, dt, true) >= 0.0
+}
+
+/// The smallest `distance - need[i]` over the manoeuvre and the obstacles
+/// (negative when it comes closer than `need`); with `stop_early`, the
+/// first negative value found.
+fn slack(
+    reference: &Reference,
+    manoeuvre: Manoeuvre,
+    sensed: &[SensedObstacle],
+    need: &[f64],
+    robot: &RobotSpec,
+    dt: f64,
+    stop_early: bool,
+) -> f64 {
+    let mut worst = f64::INFINITY;
     let Manoeuvre { s0, v1, go, hold } = manoeuvre;
     let brake = BRAKE_FRACTION * robot.max_accel;
     let go_steps = ((go / dt).round() as usize).max(1);
@@ -165,9 +187,11 @@ fn passively_safe(
                 o.position.x + o.velocity.x * t,
                 o.position.y + o.velocity.y * t,
             );
-            if p.distance(q) < need {
-                return false;
+            let d = p.distance(q) - need;
+            if d < 0.0 && stop_early {
+                return d;
             }
+            worst = worst.min(d);
         }
         if s >= reference.length() {
             // At the route's end: the robot stops there.
@@ -182,7 +206,7 @@ fn passively_safe(
             v = v_next;
         }
     }
-    true
+    worst
 }
 
 /// The yielding command, or `None` when the local planner must decide
@@ -254,11 +278,31 @@ pub fn yield_command(
             return Some(window.clamp(v1, turn(v1)));
         }
     }
-    let brake = Some(window.clamp(lowest, turn(lowest)));
+    let mut brake = Some(window.clamp(lowest, turn(lowest)));
+    if params.fallback == Fallback::Least {
+        // The speed whose best manoeuvre keeps the largest smallest slack.
+        let mut best = (f64::NEG_INFINITY, lowest);
+        for level in 0..=LEVELS {
+            let v1 = top - (top - lowest) * level as f64 / LEVELS as f64;
+            for &go in &GO_TIMES {
+                let manoeuvre = Manoeuvre {
+                    s0,
+                    v1,
+                    go,
+                    hold: params.hold,
+                };
+                let s = slack(reference, manoeuvre, sensed, &without, robot, dt, false);
+                if s > best.0 {
+                    best = (s, v1);
+                }
+            }
+        }
+        brake = Some(window.clamp(best.1, turn(best.1)));
+    }
     match params.fallback {
         Fallback::Brake => brake,
         Fallback::Local => None,
-        Fallback::Auto => {
+        Fallback::Auto | Fallback::Least => {
             let (a, b) = (
                 reference.point_at(s0),
                 reference.point_at(s0 + TANGENT_STEP),
@@ -331,6 +375,60 @@ mod tests {
             offset: 0.0,
         };
         yield_command(params, (v, 0.0), &at(x, v), on, sensed, &robot, 0.1)
+    }
+
+    /// With no passively safe speed, `least` takes the speed whose best
+    /// manoeuvre keeps the most slack: never less than braking's, and in
+    /// some crossings a faster one (braking along the route would stop the
+    /// robot where the mover crosses).
+    #[test]
+    fn least_keeps_at_least_the_slack_of_braking_and_sometimes_drives_on() {
+        let (r, robot) = straight();
+        let best_slack = |sensed: &[SensedObstacle], x: f64, v1: f64| {
+            let s0 = r.s_at(r.nearest(Point::new(x, 5.0), 0.0, r.length()));
+            let need: Vec<f64> = sensed.iter().map(|o| robot.radius + o.radius).collect();
+            GO_TIMES
+                .iter()
+                .map(|&go| {
+                    let m = Manoeuvre {
+                        s0,
+                        v1,
+                        go,
+                        hold: 2.0,
+                    };
+                    slack(&r, m, sensed, &need, &robot, 0.1, false)
+                })
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        let least = YieldParams {
+            fallback: Fallback::Least,
+            ..YieldParams::default()
+        };
+        let brake = YieldParams {
+            fallback: Fallback::Brake,
+            ..YieldParams::default()
+        };
+        let mut faster = 0;
+        for i in 0..12 {
+            for j in 0..8 {
+                let o = [mover(4.0 + 0.25 * i as f64, 2.0 + 0.25 * j as f64, 0.5)];
+                let (Some(l), Some(b)) =
+                    (command(&o, 2.0, 1.2, &least), command(&o, 2.0, 1.2, &brake))
+                else {
+                    continue;
+                };
+                if l.0 == b.0 {
+                    continue;
+                }
+                // Not the same: no speed was passively safe (else both
+                // would have taken it) and `least` chose another.
+                assert!(best_slack(&o, 2.0, l.0) >= best_slack(&o, 2.0, b.0) - 1e-12);
+                if l.0 > b.0 {
+                    faster += 1;
+                }
+            }
+        }
+        assert!(faster > 0, "no crossing where least drives on");
     }
 
     #[test]

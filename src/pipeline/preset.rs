@@ -71,6 +71,7 @@ impl Preset {
                 p.replan = Replan::Blocked;
                 p.map.static_discs = true;
                 p.recovery.enabled = true;
+                p.yielding.fallback = crate::local::yielding::Fallback::Least;
                 p
             }
         }
