@@ -173,9 +173,9 @@ fn run_map_svg_has_map_paths_and_legend() {
         "the legend names the route as made from the plan"
     );
     let r = run();
-    assert_eq!(r.outcome, "success", "the sample run reaches the goal");
+    assert_eq!(r.outcome.name(), "success", "the sample run reaches the goal");
     assert!(
-        r.trace.mode.iter().any(|m| m == "avoid"),
+        r.trace.mode.iter().any(|m| m.name() == "avoid"),
         "the sample meets obstacles"
     );
     let svg = render::render_run_map(&r, Format::Svg).unwrap();
@@ -280,7 +280,7 @@ fn run_map_has_equal_axis_scales() {
 #[test]
 fn collision_is_marked() {
     let r = sample::sample_run("dynamic-state1-centred", true);
-    assert_eq!(r.outcome, "collision");
+    assert_eq!(r.outcome.name(), "collision");
     let svg = render::render_run_map(&r, Format::Svg).unwrap();
     keep("run-map-collision.svg", &svg);
     assert!(check_svg(&svg).contains("collision"));
@@ -917,14 +917,20 @@ fn truncated_or_odd_inputs_are_errors_not_panics() {
         png.height
     );
     render::replay_html(&strip).unwrap();
-    // Unknown cells off the map, a bad mode, unequal obstacle arrays: bad input naming the field.
+    // A mode that is neither `track` nor `avoid` is refused when the run is
+    // read (the trace's modes are typed), naming the entry.
+    let mut w = v.clone();
+    *w.pointer_mut("/trace/mode").unwrap() = serde_json::json!(["fly"]);
+    let e = parse_input(&w.to_string(), p).unwrap_err();
+    assert_eq!(e.field(), Some("trace.mode[0]"), "{e}");
+    assert!(e.to_string().contains("`track`"), "{e}");
+    // Unknown cells off the map, unequal obstacle arrays: bad input naming the field.
     for (path, value, field) in [
         (
             "/unknown_cells",
             serde_json::json!([[40, 0]]),
             "unknown_cells[0]",
         ),
-        ("/trace/mode", serde_json::json!(["fly"]), "trace.mode[0]"),
         (
             "/obstacles",
             serde_json::json!([{"radius": 1.0, "x": [1.0], "y": []}]),
@@ -1138,7 +1144,7 @@ fn cli_writes_the_data_of_every_input_as_csv() {
         assert_eq!(val(1), r.trace.x[k]);
         assert_eq!(val(2), r.trace.y[k]);
         assert_eq!(val(5), r.trace.omega[k]);
-        assert_eq!(l[6], r.trace.mode[k]);
+        assert_eq!(l[6], r.trace.mode[k].name());
         let last = r.obstacles.len() - 1;
         let [ox, oy] = r.obstacles[last].at(k).unwrap();
         assert_eq!((val(7 + 2 * last), val(8 + 2 * last)), (ox, oy));

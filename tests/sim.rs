@@ -198,8 +198,9 @@ fn a_moving_obstacle_driven_into_is_a_collision() {
 #[test]
 fn same_seed_same_trace() {
     let sc = scenario("patrol.toml");
-    let a = run(&sc, Box::new(Dijkstra), 7).record();
-    let b = run(&sc, Box::new(Dijkstra), 7).record();
+    let record = |e| iaco_qdwa::pipeline::record::run_file(&sc, &e).unwrap();
+    let a = record(run(&sc, Box::new(Dijkstra), 7));
+    let b = record(run(&sc, Box::new(Dijkstra), 7));
     assert_eq!(a.trace, b.trace);
     assert_eq!(a.obstacles, b.obstacles);
     assert_eq!(a.global_path, b.global_path);

@@ -738,7 +738,7 @@ impl Run {
     /// `success`, `collision`, `timeout` or `no_path`.
     #[getter]
     fn outcome(&self) -> &str {
-        &self.run.outcome
+        self.run.outcome.name()
     }
 
     /// The scenario's name.
@@ -789,7 +789,7 @@ impl Run {
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        d.set_item("outcome", &self.run.outcome)?;
+        d.set_item("outcome", self.run.outcome.name())?;
         d.set_item("time_to_goal_s", self.run.time_to_goal_s)?;
         d.set_item("path_length_m", self.run.path_length_m)?;
         d.set_item("global_path_length_m", self.run.global_path_length_m)?;
@@ -813,7 +813,8 @@ impl Run {
         d.set_item("v", PyArray1::from_slice(py, &tr.v))?;
         d.set_item("omega", PyArray1::from_slice(py, &tr.omega))?;
         let np = py.import("numpy")?;
-        let mode = np.call_method1("array", (tr.mode.clone(), "U5"))?;
+        let mode: Vec<&str> = tr.mode.iter().map(|m| m.name()).collect();
+        let mode = np.call_method1("array", (mode, "U5"))?;
         d.set_item("mode", mode)?;
         Ok(d)
     }
@@ -873,7 +874,7 @@ impl Run {
             self.run.global,
             self.run.local,
             self.run.seed,
-            self.run.outcome,
+            self.run.outcome.name(),
             self.run.steps
         )
     }

@@ -42,69 +42,12 @@ use crate::error::{Error, Result};
 use crate::global::{GlobalPlanner, Plan};
 use crate::grid::{Cell, Grid, Point};
 pub use crate::local::progress::{advance_on_reference, advance_target};
-use crate::local::yielding::YieldParams;
-use crate::local::{LocalPlanner, TrackerParams};
+use crate::local::LocalPlanner;
 use crate::model::collision::{disc_sweep_hits_map, segment_clearance};
 use crate::scenario::Scenario;
 use crate::sim::{Outcome, Trace};
 
-/// Largest `prune_window`: how many waypoints ahead pruning may look.
-pub const MAX_PRUNE_WINDOW: usize = 100_000;
-
-/// Navigator parameters.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct NavParams {
-    /// The path tracker.
-    pub tracker: TrackerParams,
-    /// Prune the global path with line of sight (default true).
-    pub prune: bool,
-    /// Clearance beyond the robot radius a pruned segment keeps from known
-    /// blocked cells where the unpruned path had it, metres (default 0.1).
-    pub prune_margin: f64,
-    /// How many waypoints ahead pruning looks for a shortcut (default 64).
-    pub prune_window: usize,
-    /// Plan on the known map inflated by the robot radius plus this margin
-    /// (cells whose centre is closer are blocked), falling back to the
-    /// uninflated map when that has no path or blocks the start or goal;
-    /// metres, negative disables inflation (default 0.1).
-    pub plan_margin: f64,
-    /// What the robot does while an unknown obstacle is sensed (default
-    /// [`AvoidPolicy::Local`], Algorithm 1).
-    pub avoid: AvoidPolicy,
-    /// The yielding of [`AvoidPolicy::Yield`].
-    pub yielding: YieldParams,
-    /// When the navigator plans again (default [`Replan::Never`], Algorithm 1).
-    pub replan: Replan,
-}
-
-/// When the navigator plans its route again: beyond the paper, whose
-/// Algorithm 1 plans once.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum Replan {
-    /// Never: the route of the first plan is kept (Algorithm 1).
-    #[default]
-    Never,
-    /// When newly sensed unknown cells block the rest of the route (the
-    /// robot disc would meet one along it), the global planner plans again
-    /// from the robot's position on the robot's map as it now is. While the
-    /// route is clear of them, sensed cells are obstacles of that map like
-    /// any other and do not hand the cycle to the local planner; unknown
-    /// circles still do. When no new route is found the old one is kept and
-    /// sensed cells count as in Algorithm 1.
-    Blocked,
-}
-
-impl Replan {
-    /// The name in files and on the command line: `never` or `blocked`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Replan::Never => "never",
-            Replan::Blocked => "blocked",
-        }
-    }
-}
+pub use crate::scenario::nav::{AvoidPolicy, MAX_PRUNE_WINDOW, NavParams, Replan};
 
 /// Replanning: the route of a scenario whose known map and start are the
 /// robot's present ones (pruned world waypoints, empty when there is no
@@ -122,80 +65,6 @@ pub struct Replanned {
     pub step: usize,
     /// The new route, world metres, from the robot's position to the goal.
     pub path: Vec<[f64; 2]>,
-}
-
-/// Algorithm 1's avoid branch: who commands the robot while an unknown
-/// obstacle is sensed within R_s.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum AvoidPolicy {
-    /// The local planner (DWA or QDWA), every cycle: the paper's reading.
-    #[default]
-    Local,
-    /// Beyond the paper: when only moving obstacles are sensed and the robot
-    /// is on its smooth reference, it keeps to the reference and yields by
-    /// speed alone while a passively safe speed exists
-    /// ([`crate::local::yielding`]); otherwise the local planner, as `local`.
-    Yield,
-}
-
-impl AvoidPolicy {
-    /// The name in files and on the command line: `local` or `yield`.
-    pub fn name(self) -> &'static str {
-        match self {
-            AvoidPolicy::Local => "local",
-            AvoidPolicy::Yield => "yield",
-        }
-    }
-}
-
-impl Default for NavParams {
-    fn default() -> Self {
-        NavParams {
-            tracker: TrackerParams::default(),
-            prune: true,
-            prune_margin: 0.1,
-            prune_window: 64,
-            plan_margin: 0.1,
-            avoid: AvoidPolicy::Local,
-            yielding: YieldParams::default(),
-            replan: Replan::Never,
-        }
-    }
-}
-
-impl NavParams {
-    /// Checks every parameter against its documented range.
-    pub fn validate(&self) -> Result<()> {
-        self.tracker
-            .validate()
-            .map_err(|e| e.in_section("tracker"))?;
-        if !(self.prune_margin.is_finite() && self.prune_margin >= 0.0) {
-            return Err(Error::out_of_range(
-                "prune_margin",
-                self.prune_margin,
-                "[0, inf)",
-            ));
-        }
-        if self.prune_window == 0 || self.prune_window > MAX_PRUNE_WINDOW {
-            return Err(Error::out_of_range_count(
-                "prune_window",
-                self.prune_window as u64,
-                &format!("[1, {MAX_PRUNE_WINDOW}]"),
-            ));
-        }
-        self.yielding
-            .validate()
-            .map_err(|e| e.in_section("yielding"))?;
-        if !self.plan_margin.is_finite() {
-            return Err(Error::out_of_range(
-                "plan_margin",
-                self.plan_margin,
-                "(-inf, inf), finite (negative disables inflation)",
-            ));
-        }
-        Ok(())
-    }
 }
 
 /// The numbers of an episode.
@@ -628,69 +497,5 @@ mod tests {
             assert!(segment_clearance(&g, w[0], w[1], 0.6) >= 0.5 - 1e-9);
         }
         assert!(out.len() < pts.len());
-    }
-}
-
-/// The JSON object of `navigate --json` (and `run.json` of `--out`), field
-/// for field as docs/design.md specifies; obstacle positions at every trace step.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RunRecord {
-    /// Scenario name.
-    pub scenario: String,
-    /// Global planner name.
-    pub global: String,
-    /// Local planner name.
-    pub local: String,
-    /// Extension: `local` (Algorithm 1) or `yield` ([`AvoidPolicy`]).
-    #[serde(default)]
-    pub avoid: AvoidPolicy,
-    /// The run seed (see [`Episode::seed`]).
-    pub seed: u64,
-    /// `success`, `collision`, `timeout` or `no_path`.
-    pub outcome: Outcome,
-    /// Seconds to the goal (null unless success).
-    pub time_to_goal_s: Option<f64>,
-    /// Distance travelled, metres.
-    pub path_length_m: f64,
-    /// Length of the global path, metres.
-    pub global_path_length_m: f64,
-    /// Planner compute time, milliseconds.
-    pub compute_ms: f64,
-    /// Simulation steps.
-    pub steps: usize,
-    /// The global path, world metres.
-    pub global_path: Vec<[f64; 2]>,
-    /// The trace (its obstacle tracks are the separate `obstacles`).
-    pub trace: Trace,
-    /// Every unknown circle's radius and positions at every trace step.
-    pub obstacles: Vec<crate::sim::ObstacleTrack>,
-    /// Extension: the routes planned again ([`Replan::Blocked`]), in order;
-    /// absent when none.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub replans: Vec<Replanned>,
-}
-
-impl Episode {
-    /// The record of `navigate --json`.
-    pub fn record(&self) -> RunRecord {
-        let mut trace = self.trace.clone();
-        let obstacles = std::mem::take(&mut trace.obstacles);
-        RunRecord {
-            scenario: self.scenario.clone(),
-            global: self.global.clone(),
-            local: self.local.clone(),
-            avoid: self.avoid,
-            seed: self.seed,
-            outcome: self.outcome,
-            time_to_goal_s: self.metrics.time_to_goal_s,
-            path_length_m: self.metrics.path_length_m,
-            global_path_length_m: self.metrics.global_path_length_m,
-            compute_ms: self.metrics.compute_ms,
-            steps: self.metrics.steps,
-            global_path: self.global_path.iter().map(|p| [p.x, p.y]).collect(),
-            trace,
-            obstacles,
-            replans: self.replans.clone(),
-        }
     }
 }

@@ -13,44 +13,11 @@ use crate::scenario::Scenario;
 
 use super::registry::*;
 
-/// How the global path is made fit for the robot disc before it is tracked
-/// (see [`corridor_route`]).
-#[derive(Debug, Clone, PartialEq)]
-pub struct RefineParams {
-    /// Refine at all (default true).
-    pub enabled: bool,
-    /// Clearance sought beyond the robot radius, metres (default 0.3).
-    pub margin: f64,
-    /// How far the route may leave the planner's path, metres (default 1.0).
-    pub corridor: f64,
-    /// Lattice step of the route search, metres (default 0.25).
-    pub step: f64,
-}
-
-impl Default for RefineParams {
-    fn default() -> Self {
-        RefineParams {
-            enabled: true,
-            margin: 0.3,
-            corridor: 1.0,
-            step: 0.25,
-        }
-    }
-}
+pub use crate::scenario::nav::RefineParams;
 
 /// Most lattice points [`corridor_route`] searches; a larger lattice (a huge
 /// map or a tiny `step`) leaves the path unrefined.
 pub const MAX_LATTICE_POINTS: usize = 4_000_000;
-
-impl RefineParams {
-    /// Checks every parameter against its documented range.
-    pub fn validate(&self) -> Result<()> {
-        use crate::global::aco_params::check_f64;
-        check_f64("margin", self.margin, 0.0, 10.0, "[0, 10]")?;
-        check_f64("corridor", self.corridor, 1e-3, 100.0, "[0.001, 100]")?;
-        check_f64("step", self.step, 0.01, 10.0, "[0.01, 10]")
-    }
-}
 
 /// Distance from `p` to the polyline `pts`.
 fn polyline_distance(p: Point, pts: &[Point]) -> f64 {

@@ -78,7 +78,7 @@ pub fn run_csv(run: &RunFile) -> Result<String> {
             num(tr.theta[k]),
             num(tr.v[k]),
             num(tr.omega[k]),
-            field(tr.mode.get(k).map_or("", String::as_str)),
+            field(tr.mode.get(k).map_or("", |m| m.name())),
         ];
         for o in &run.obstacles {
             match o.at(k) {

@@ -655,17 +655,13 @@ pub(crate) fn run_subtitle(run: &RunFile) -> String {
             &run.local
         },
         run.seed,
-        if run.outcome.is_empty() {
-            "unknown outcome"
-        } else {
-            &run.outcome
-        }
+        run.outcome.name()
     );
     if let Some(t) = run.time_to_goal_s {
         s.push_str(&format!(", {t:.1} s to goal"));
     }
     s.push_str(&format!(", travelled {:.2} m", run.path_length_m));
-    if run.avoid == "yield" {
+    if run.avoid == Some(crate::nav::AvoidPolicy::Yield) {
         s.push_str(" (yielding)");
     }
     s
@@ -694,7 +690,7 @@ fn run_scene(run: &RunFile) -> Result<Scene> {
     let collision = run
         .collision
         .map(|p| (p[0], p[1]))
-        .or_else(|| (run.outcome == "collision").then_some(end));
+        .or_else(|| (run.outcome == crate::sim::Outcome::Collision).then_some(end));
     let mut paths = Vec::new();
     if global.len() >= 2 {
         paths.push(PathLayer {
@@ -997,7 +993,7 @@ mod tests {
             serde_json::from_str(r#"{"global": "iaco", "local": "qdwa", "outcome": "success", "trace": {"dt": 0.1, "robot_radius": 0.5, "t": [], "x": [], "y": [], "theta": [], "v": [], "omega": [], "mode": []}}"#)
                 .unwrap();
         assert!(!run_subtitle(&run).contains("yielding"));
-        run.avoid = "yield".to_string();
+        run.avoid = Some(crate::nav::AvoidPolicy::Yield);
         assert!(
             run_subtitle(&run).ends_with("(yielding)"),
             "{}",

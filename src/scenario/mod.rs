@@ -9,6 +9,7 @@
 
 pub mod embedded;
 mod locate;
+pub mod nav;
 pub mod overrides;
 
 use std::path::{Path, PathBuf};
@@ -172,6 +173,10 @@ pub struct ScenarioFile {
     /// PSO parameters.
     #[serde(default)]
     pub pso: PsoParams,
+    /// The navigator's and the route refinement's parameters (`[nav]`,
+    /// written only when not the defaults).
+    #[serde(default, skip_serializing_if = "nav::NavParams::is_default")]
+    pub nav: nav::NavParams,
 }
 
 /// A validated scenario, ready to run.
@@ -615,6 +620,7 @@ fn check_spec(spec: &ScenarioFile, truth: &Grid) -> Result<Vec<Obstacle>> {
     spec.qdwa.validate().map_err(|e| e.in_section("qdwa"))?;
     spec.aco.validate().map_err(|e| e.in_section("aco"))?;
     spec.pso.validate().map_err(|e| e.in_section("pso"))?;
+    spec.nav.validate().map_err(|e| e.in_section("nav"))?;
     let mut obstacles = Vec::with_capacity(spec.obstacles.len());
     for (i, o) in spec.obstacles.iter().enumerate() {
         let field = |f: &str| format!("obstacles[{i}].{f}");

@@ -50,7 +50,8 @@ use crate::scenario::Scenario;
 /// One obstacle's positions at every trace step.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct ObstacleTrack {
-    /// Radius, metres.
+    /// Radius, metres (0: a point obstacle).
+    #[serde(default)]
     pub radius: f64,
     /// x at each step, metres.
     pub x: Vec<f64>,
@@ -65,8 +66,10 @@ pub struct ObstacleTrack {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Trace {
     /// The step, seconds.
+    #[serde(default)]
     pub dt: f64,
     /// The robot's radius, metres.
+    #[serde(default)]
     pub robot_radius: f64,
     /// Time, seconds.
     pub t: Vec<f64>,
@@ -80,7 +83,8 @@ pub struct Trace {
     pub v: Vec<f64>,
     /// Yaw rate, rad/s.
     pub omega: Vec<f64>,
-    /// Who chose the command.
+    /// Who chose the command: `track` (path tracker) or `avoid` (local planner).
+    #[serde(default)]
     pub mode: Vec<Mode>,
     /// Every unknown circle's position at every step. Not serialised with
     /// the trace: `navigate --json` writes them beside it (docs/design.md).

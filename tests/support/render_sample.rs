@@ -10,6 +10,8 @@ use std::path::Path;
 use iaco_qdwa::global::PlannerKind;
 use iaco_qdwa::global::registry::planner;
 use iaco_qdwa::grid::Point;
+use iaco_qdwa::model::{Mode, Outcome};
+use iaco_qdwa::nav::AvoidPolicy;
 use iaco_qdwa::render::{MapData, ObstacleData, PlanFigure, PlanResult, RunFile, TraceData};
 use iaco_qdwa::scenario::{Scenario, load_scenario};
 
@@ -59,7 +61,7 @@ pub fn sample_run(name: &str, collide: bool) -> RunFile {
         .collect();
     let mut target = 1;
     let mut collision = None;
-    let mut outcome = "timeout";
+    let mut outcome = Outcome::Timeout;
     let steps = (2.0 * sc.spec.sim.time_limit / dt) as usize;
     for k in 0..=steps {
         let t = k as f64 * dt;
@@ -80,18 +82,18 @@ pub fn sample_run(name: &str, collide: bool) -> RunFile {
         tr.v.push(v);
         tr.omega.push(w);
         tr.mode
-            .push(if avoid { "avoid" } else { "track" }.to_string());
+            .push(if avoid { Mode::Avoid } else { Mode::Track });
         for (o, p) in obstacles.iter_mut().zip(&obs) {
             o.x.push(p.x);
             o.y.push(p.y);
         }
         if collide && near.0 <= 0.0 {
             collision = Some([x, y]);
-            outcome = "collision";
+            outcome = Outcome::Collision;
             break;
         }
         if (sc.goal().x - x).hypot(sc.goal().y - y) <= sc.spec.goal.tolerance {
-            outcome = "success";
+            outcome = Outcome::Success;
             break;
         }
         while target + 1 < path.len() && (path[target].x - x).hypot(path[target].y - y) < 0.8 {
@@ -127,10 +129,10 @@ pub fn sample_run(name: &str, collide: bool) -> RunFile {
         scenario: sc.name.clone(),
         global: "astar".into(),
         local: "dwa".into(),
-        avoid: "local".into(),
+        avoid: Some(AvoidPolicy::Local),
         seed: 7,
-        outcome: outcome.into(),
-        time_to_goal_s: (outcome == "success").then(|| tr.t[n - 1]),
+        outcome,
+        time_to_goal_s: (outcome == Outcome::Success).then(|| tr.t[n - 1]),
         path_length_m: len,
         global_path_length_m: plan.length * sc.known.resolution(),
         compute_ms: 3.5,
