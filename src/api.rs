@@ -18,16 +18,14 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::combos::{Combo, LocalKind, QdwaSetup, RefineParams, local_planner_in, run_combo};
+use crate::combos::{LocalKind, navigate};
 use crate::error::{Error, Result};
-use crate::experiment::training::MAX_EPISODES;
 use crate::experiment::{self, ExperimentConfig, MAX_RUNS, Results};
 use crate::global::registry::{PlannerParams, planner};
 use crate::global::{AcoParams, PlannerKind, PsoParams, check_endpoints};
 use crate::grid::{Cell, Grid};
-use crate::local::qdwa::Mode as QdwaMode;
 use crate::local::qtable::QTable;
-use crate::nav::{AvoidPolicy, NavParams, Navigator, Replan, StraightLine};
+use crate::nav::{AvoidPolicy, Replan};
 use crate::render::RunFile;
 use crate::scenario::Scenario;
 use crate::scenario::overrides;
@@ -260,20 +258,7 @@ pub fn navigate(scenario: &Scenario, request: &NavigateRequest) -> Result<Naviga
         .local
         .parse()
         .map_err(|e: Error| Error::bad_input(e.message().to_string()).with_field("--local"))?;
-    if request.qtable.is_some() && local != LocalKind::Qdwa {
-        return Err(Error::bad_input(format!(
-            "--qtable needs --local qdwa, got --local {}",
-            request.local
-        ))
-        .with_field("--qtable"));
-    }
-    if request.train_episodes > MAX_EPISODES {
-        return Err(Error::out_of_range_count(
-            "--train-episodes",
-            request.train_episodes as u64,
-            &format!("[0, {MAX_EPISODES}]"),
-        ));
-    }
+    navigate::check_request(local, request.qtable.is_some(), request.train_episodes)?;
     let avoid = by_name(
         &request.avoid,
         &[AvoidPolicy::Local, AvoidPolicy::Yield],
@@ -288,59 +273,27 @@ pub fn navigate(scenario: &Scenario, request: &NavigateRequest) -> Result<Naviga
         "--replan",
         "replan policy",
     )?;
-    let nav = Navigator::new(NavParams {
-        avoid,
-        replan,
-        ..NavParams::default()
-    })?;
+    navigate::set_policies(&mut scenario, Some(avoid), Some(replan));
+    let nav = navigate::navigator(&scenario)?;
     let table = match &request.qtable {
         Some(path) => Some(QTable::load(path)?),
         None => None,
     };
-    let seed = request.seed;
-    let (episode, training) = if request.global == "straight" {
-        if local == LocalKind::Qdwa && table.is_none() && request.train_episodes > 0 {
-            // As a run of `experiment local`: trained on the segment with the
-            // run seed, then measured with the measured episode's seed.
-            let mut run = crate::experiment::local_planning::run_qdwa_with(
-                &scenario,
-                &nav,
-                seed,
-                request.train_episodes,
-            )?;
-            run.episode.seed = seed;
-            (run.episode, Some((run.training.len(), run.train_ms)))
-        } else {
-            let mode = match table {
-                Some(_) => QdwaMode::Frozen,
-                None => QdwaMode::Learning,
-            };
-            let local = local_planner_in(local, &scenario, table, mode, seed)?;
-            (
-                nav.run(&scenario, Box::new(StraightLine), local, seed)?,
-                None,
-            )
-        }
-    } else {
-        let kind: PlannerKind = request.global.parse().map_err(|e: Error| {
+    let global = match request.global.as_str() {
+        "straight" => None,
+        name => Some(name.parse::<PlannerKind>().map_err(|e: Error| {
             Error::bad_input(format!("{}, or straight", e.message())).with_field("--global")
-        })?;
-        let setup = match table {
-            Some(table) => QdwaSetup::Frozen(table),
-            None => QdwaSetup::Train(request.train_episodes),
-        };
-        let run = run_combo(
-            &scenario,
-            Combo::new(kind, local),
-            seed,
-            &setup,
-            &nav,
-            &RefineParams::default(),
-        )?;
-        let training = (run.train_episodes > 0).then_some((run.train_episodes, run.train_ms));
-        (run.episode, training)
+        })?),
     };
-    let run = crate::experiment::dynamic::run_file(&scenario, &episode)?;
+    let episode_request = navigate::EpisodeRequest {
+        global,
+        local,
+        seed: request.seed,
+        train_episodes: request.train_episodes,
+        table,
+    };
+    let (episode, training) = navigate::episode(&scenario, &nav, episode_request)?;
+    let run = crate::pipeline::record::run_file(&scenario, &episode)?;
     Ok(NavigateOutput { run, training })
 }
 

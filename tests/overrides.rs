@@ -220,3 +220,43 @@ fn experiment_records_overrides_and_jobs_do_not_change_results() {
     let (two, _) = dynamic_with_set(2);
     assert_eq!(support::without_timings(one), support::without_timings(two));
 }
+
+/// `[nav]` keys are set with `--set nav.KEY=VALUE` (a sub-table's with
+/// dots); `--avoid` and `--replan` are shorthands for `nav.avoid` and
+/// `nav.replan` that beat `--set` and are not recorded as overrides.
+#[test]
+fn nav_keys_are_set_and_the_policy_flags_beat_them() {
+    let run = |args: &[&str]| -> Value {
+        let o = bin()
+            .args(["navigate", "dynamic-state1", "--json"])
+            .args(args)
+            .output()
+            .expect("run the binary");
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        serde_json::from_slice(&o.stdout).expect("navigate --json is JSON")
+    };
+    let plain = run(&[]);
+    assert_eq!(plain["avoid"], "local");
+    let set = run(&["--set", "nav.avoid=yield"]);
+    assert_eq!(set["avoid"], "yield");
+    assert_eq!(set["overrides"], serde_json::json!(["nav.avoid=yield"]));
+    let flag = run(&["--avoid", "yield"]);
+    assert_eq!(flag["avoid"], "yield");
+    assert_eq!(flag["overrides"], serde_json::json!([]));
+    assert_eq!(flag["trace"], set["trace"], "the flag is the same setting");
+    let beaten = run(&["--set", "nav.avoid=yield", "--avoid", "local"]);
+    assert_eq!(beaten["avoid"], "local");
+    assert_eq!(beaten["trace"], plain["trace"]);
+    // Without refinement the route is the pruned plan, another route here.
+    let raw = run(&["--set", "nav.refine.enabled=false"]);
+    assert_ne!(raw["global_path"], plain["global_path"]);
+    refused(
+        &["navigate", "dynamic-state1", "--set", "nav.refine.step=0"],
+        &["nav.refine.step", "out of range", "[0.01, 10]"],
+    );
+}

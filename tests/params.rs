@@ -127,6 +127,12 @@ const CASES: &[Case] = &[
     ("pso", "stagnation", Int, "", &[("0", "0", "[1, 1000000]"), ("1000001", "1000001", "[1, 1000000]")]),
     ("pso", "reinit_fraction", Float, "[0, 1]", &[("-0.1", "-0.1", "[0, 1]"), ("1.5", "1.5", "[0, 1]")]),
     ("pso", "finalists", Int, "", &[("100001", "100001", "[0, 100000]")]),
+    ("nav", "prune_margin", Float, NON_NEG, &[("-0.1", "-0.1", NON_NEG)]),
+    ("nav", "prune_window", Int, "", &[("0", "0", "[1, 100000]"), ("100001", "100001", "[1, 100000]")]),
+    ("nav", "plan_margin", Float, "finite (negative disables inflation)", &[]),
+    ("nav.refine", "margin", Float, "[0, 10]", &[("-0.1", "-0.1", "[0, 10]"), ("11.0", "11", "[0, 10]")]),
+    ("nav.refine", "corridor", Float, "[0.001, 100]", &[("0.0", "0", "[0.001, 100]"), ("101.0", "101", "[0.001, 100]")]),
+    ("nav.refine", "step", Float, "[0.01, 10]", &[("0.001", "0.001", "[0.01, 10]"), ("11.0", "11", "[0.01, 10]")]),
 ];
 
 /// Keys whose ranges are checked beyond the table: arrays of counts or points.
@@ -157,6 +163,8 @@ const SECTIONS: &[(&str, &[&str])] = &[
     ("qdwa", &[]),
     ("aco", &[]),
     ("pso", &[]),
+    ("nav", &[]),
+    ("nav.refine", &[]),
     (
         "[obstacles]",
         &["position = [5.0, 5.0]", "patrol = [5.0, 7.0]"],
@@ -328,8 +336,8 @@ fn embedded_scenarios_and_every_default_validate() {
     QdwaParams::default().validate().unwrap();
     AcoParams::default().validate().unwrap();
     PsoParams::default().validate().unwrap();
-    TrackerParams::default().validate().unwrap();
     NavParams::default().validate().unwrap();
+    TrackerParams::default().validate().unwrap();
     InflationLayer::default().validate().unwrap();
     // The base scenario of this file, with every section's defaults.
     let (text, _) = scenario_with("dwa", "# defaults");
@@ -498,6 +506,11 @@ fn every_parameter_is_documented_and_has_cases() {
         ),
         ("aco", toml::Value::try_from(AcoParams::default()).unwrap()),
         ("pso", toml::Value::try_from(PsoParams::default()).unwrap()),
+        ("nav", toml::Value::try_from(NavParams::default()).unwrap()),
+        (
+            "nav.refine",
+            toml::Value::try_from(NavParams::default().refine).unwrap(),
+        ),
     ];
     let mut keys = 0;
     for (section, value) in sections {
@@ -999,8 +1012,7 @@ fn every_documented_default_matches_the_code() {
         ),
         (
             "`pipeline::RefineParams`",
-            // RefineParams is not Serialize; the destructuring above breaks
-            // the build when a field is added.
+            // The destructuring above breaks the build when a field is added.
             vec![(
                 "RefineParams::default",
                 json!({"enabled": enabled, "margin": margin, "corridor": corridor, "step": step}),

@@ -173,7 +173,11 @@ fn run_map_svg_has_map_paths_and_legend() {
         "the legend names the route as made from the plan"
     );
     let r = run();
-    assert_eq!(r.outcome.name(), "success", "the sample run reaches the goal");
+    assert_eq!(
+        r.outcome.name(),
+        "success",
+        "the sample run reaches the goal"
+    );
     assert!(
         r.trace.mode.iter().any(|m| m.name() == "avoid"),
         "the sample meets obstacles"

@@ -51,8 +51,8 @@ fn spec(args: &BenchmarkArgs) -> Result<BenchSpec, Error> {
             .map(benchmark::parse_shard)
             .transpose()?,
         algorithms,
-        avoid: args.avoid.unwrap_or_default(),
-        replan: args.replan.unwrap_or_default(),
+        avoid: args.policy.avoid.unwrap_or_default(),
+        replan: args.policy.replan.unwrap_or_default(),
     })
 }
 
@@ -72,8 +72,8 @@ fn manifest_args(
         ("--family", args.family.clone()),
         ("--limit", args.limit.map(|l| l.to_string())),
         ("--shard", args.shard.clone()),
-        ("--avoid", args.avoid.map(|a| a.name().to_string())),
-        ("--replan", args.replan.map(|r| r.name().to_string())),
+        ("--avoid", args.policy.avoid.map(|a| a.name().to_string())),
+        ("--replan", args.policy.replan.map(|r| r.name().to_string())),
     ] {
         if let Some(v) = v {
             manifest.extend([flag.to_string(), v]);

@@ -11,9 +11,8 @@ use std::path::Path;
 
 use iaco_qdwa::Error;
 use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
-use iaco_qdwa::nav::Navigator;
 use iaco_qdwa::pipeline::record::run_file;
-use iaco_qdwa::pipeline::{COMBOS, QdwaSetup, RefineParams, run_combo};
+use iaco_qdwa::pipeline::{COMBOS, QdwaSetup, run_combo};
 use iaco_qdwa::render::{Format, render_run_map, render_speed, replay_html};
 
 /// The demo's scenario.
@@ -34,14 +33,14 @@ pub fn run(force: bool) -> Result<bool, Error> {
         },
     )?;
     let combo = COMBOS[3];
-    let nav = Navigator::default();
+    let nav = iaco_qdwa::pipeline::navigate::navigator(&scenario)?;
     let run = run_combo(
         &scenario,
         combo,
         SEED,
         &QdwaSetup::default(),
         &nav,
-        &RefineParams::default(),
+        &nav.params.refine,
     )?;
     let e = &run.episode;
     let file = run_file(&scenario, e)?;

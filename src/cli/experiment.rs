@@ -12,7 +12,6 @@ use iaco_qdwa::experiment::DEFAULT_SEED;
 use iaco_qdwa::experiment::compare::Phases;
 use iaco_qdwa::experiment::{self, ExperimentConfig, MAX_RUNS, Progress};
 use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
-use iaco_qdwa::nav::{AvoidPolicy, Replan};
 
 /// Arguments of `experiment`: a protocol by name, or the `compare`
 /// subcommand with its own options.
@@ -53,12 +52,9 @@ pub struct BenchmarkArgs {
     /// aco-dwa,iaco-dwa,aco-qdwa,iaco-qdwa,pso-dwa).
     #[arg(long, value_name = "LIST", value_delimiter = ',')]
     pub algorithms: Vec<String>,
-    /// The avoid branch, `local` (Algorithm 1, default) or `yield`.
-    #[arg(long, value_name = "local|yield")]
-    pub avoid: Option<AvoidPolicy>,
-    /// When to plan again, `never` (Algorithm 1, default) or `blocked`.
-    #[arg(long, value_name = "never|blocked")]
-    pub replan: Option<Replan>,
+    /// `--avoid local|yield`, `--replan never|blocked` (as `navigate`).
+    #[command(flatten)]
+    pub policy: super::PolicyArgs,
     /// The suite of generated worlds (default v1; docs/worlds.md).
     #[arg(long)]
     pub suite: Option<String>,
@@ -134,14 +130,9 @@ pub struct CompareArgs {
     /// `plan` with dwa or qdwa, such as astar-dwa).
     #[arg(long, value_name = "LIST", value_delimiter = ',')]
     pub algorithms: Vec<String>,
-    /// The avoid branch, `local` (Algorithm 1, default) or `yield` (the
-    /// yielding navigator).
-    #[arg(long, value_name = "local|yield")]
-    pub avoid: Option<AvoidPolicy>,
-    /// When to plan again, `never` (Algorithm 1, default) or `blocked`
-    /// (when sensed unknown cells block the route).
-    #[arg(long, value_name = "never|blocked")]
-    pub replan: Option<Replan>,
+    /// `--avoid local|yield`, `--replan never|blocked` (as `navigate`).
+    #[command(flatten)]
+    pub policy: super::PolicyArgs,
     /// The movers' phases, `fixed` (as the scenario writes them, default)
     /// or `random` (drawn per run, the same for every combination).
     #[arg(long, value_name = "fixed|random")]
@@ -166,8 +157,8 @@ fn compare_spec(args: &CompareArgs) -> Result<experiment::compare::CompareSpec, 
     Ok(experiment::compare::CompareSpec {
         scenarios: args.scenario.clone(),
         algorithms,
-        avoid: args.avoid.unwrap_or_default(),
-        replan: args.replan.unwrap_or_default(),
+        avoid: args.policy.avoid.unwrap_or_default(),
+        replan: args.policy.replan.unwrap_or_default(),
         phases: args.phases.unwrap_or_default(),
         blocks: args.unknown_blocks.unwrap_or(0),
     })
@@ -186,10 +177,10 @@ fn compare_manifest_args(
         let names: Vec<String> = spec.algorithms.iter().map(|c| c.name()).collect();
         v.extend(["--algorithms".to_string(), names.join(",")]);
     }
-    if let Some(a) = args.avoid {
+    if let Some(a) = args.policy.avoid {
         v.extend(["--avoid".to_string(), a.name().to_string()]);
     }
-    if let Some(r) = args.replan {
+    if let Some(r) = args.policy.replan {
         v.extend(["--replan".to_string(), r.name().to_string()]);
     }
     if let Some(p) = args.phases {

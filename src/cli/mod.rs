@@ -92,8 +92,9 @@ pub fn note(line: &str) {
 pub struct SetArgs {
     /// Change one scenario parameter (for `experiment`, of every scenario it
     /// loads), `SECTION.KEY=VALUE` (repeatable; later ones win): SECTION is
-    /// dwa, qdwa, aco, pso, sensing, sim or robot, KEY a row of
-    /// docs/parameters.md, VALUE a TOML value or a bare word
+    /// dwa, qdwa, aco, pso, sensing, sim, robot or nav, KEY a row of
+    /// docs/parameters.md (a sub-table's key with dots: nav.refine.margin),
+    /// VALUE a TOML value or a bare word
     /// (`--set dwa.braking_check=moving --set dwa.predict_time=3`).
     #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
     pub set: Vec<String>,
@@ -106,6 +107,26 @@ impl SetArgs {
     ) -> Result<Vec<iaco_qdwa::scenario::overrides::Override>, iaco_qdwa::error::Error> {
         iaco_qdwa::scenario::overrides::parse_all(&self.set)
     }
+}
+
+/// `--avoid` and `--replan`, shared by `navigate`, `train`, `experiment
+/// compare` and `experiment benchmark`: shorthands for `--set nav.avoid=X`
+/// and `--set nav.replan=X` that beat the scenario file and `--set`.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct PolicyArgs {
+    /// While an unknown obstacle is sensed: `local` hands every cycle to the
+    /// local planner (Algorithm 1, the default); `yield` first keeps to the
+    /// route and yields to moving obstacles by speed (beyond the paper,
+    /// docs/algorithms.md "Yielding to moving obstacles"). Beats the
+    /// scenario's `nav.avoid`.
+    #[arg(long, value_name = "local|yield")]
+    pub avoid: Option<iaco_qdwa::nav::AvoidPolicy>,
+    /// When to plan the route again: `never` (Algorithm 1 plans once, the
+    /// default) or `blocked` (beyond the paper: when sensed unknown cells
+    /// block the rest of the route, plan again from where the robot is;
+    /// docs/algorithms.md "Replanning"). Beats the scenario's `nav.replan`.
+    #[arg(long, value_name = "never|blocked")]
+    pub replan: Option<iaco_qdwa::nav::Replan>,
 }
 
 /// What the known-future yardstick says of `path` on `scenario`

@@ -18,12 +18,10 @@ use std::path::PathBuf;
 
 use iaco_qdwa::Error;
 use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
-use iaco_qdwa::local::qdwa::Mode as QdwaMode;
 use iaco_qdwa::local::qtable::QTable;
-use iaco_qdwa::nav::Episode;
-use iaco_qdwa::nav::{AvoidPolicy, NavParams, Navigator, Replan, StraightLine};
-use iaco_qdwa::pipeline::learning::MAX_EPISODES;
-use iaco_qdwa::pipeline::{Combo, LocalKind, QdwaSetup, RefineParams, local_planner_in, run_combo};
+use iaco_qdwa::nav::{Episode, Navigator, Replan};
+use iaco_qdwa::pipeline::LocalKind;
+use iaco_qdwa::pipeline::navigate;
 use iaco_qdwa::render::RunFile;
 use iaco_qdwa::render::{Format, render_run_map, render_speed, replay_html};
 use iaco_qdwa::scenario::Scenario;
@@ -42,18 +40,9 @@ pub struct NavigateArgs {
     /// The local planner: `dwa` or `qdwa` (the scenario's `[dwa]`/`[qdwa]` sections).
     #[arg(long, value_name = "dwa|qdwa", default_value = "dwa")]
     pub local: LocalKind,
-    /// While an unknown obstacle is sensed: `local` hands every cycle to the
-    /// local planner (Algorithm 1); `yield` first keeps to the route and
-    /// yields to moving obstacles by speed (beyond the paper,
-    /// docs/algorithms.md "Yielding to moving obstacles").
-    #[arg(long, value_name = "local|yield", default_value = "local")]
-    pub avoid: AvoidPolicy,
-    /// When to plan the route again: `never` (Algorithm 1 plans once) or
-    /// `blocked` (beyond the paper: when sensed unknown cells block the rest
-    /// of the route, plan again from where the robot is; docs/algorithms.md
-    /// "Replanning").
-    #[arg(long, value_name = "never|blocked", default_value = "never")]
-    pub replan: Replan,
+    /// `--avoid local|yield`, `--replan never|blocked`.
+    #[command(flatten)]
+    pub policy: super::PolicyArgs,
     /// The seed of the episode (global planner and learner streams).
     #[arg(long, value_name = "S", default_value_t = 0)]
     pub seed: u64,
@@ -85,39 +74,22 @@ pub struct NavigateArgs {
 /// when the global planner found no path.
 pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
     let overrides = args.set.overrides()?;
-    let scenario = overrides::load(&args.scenario, &overrides)?;
-    let local = args.local;
-    if args.qtable.is_some() && local != LocalKind::Qdwa {
-        return Err(Error::bad_input(format!(
-            "--qtable needs --local qdwa, got --local {}",
-            args.local.name()
-        ))
-        .with_field("--qtable"));
-    }
-    if args.train_episodes > MAX_EPISODES {
-        return Err(Error::out_of_range_count(
-            "--train-episodes",
-            args.train_episodes as u64,
-            &format!("[0, {MAX_EPISODES}]"),
-        ));
-    }
+    let mut scenario = overrides::load(&args.scenario, &overrides)?;
+    navigate::set_policies(&mut scenario, args.policy.avoid, args.policy.replan);
+    navigate::check_request(args.local, args.qtable.is_some(), args.train_episodes)?;
     // The output directory is checked before the run.
     let target = match &args.out {
         Some(dir) => Some(Prepared::new(
             dir,
             OutputSpec {
                 command: "navigate".to_string(),
-                args: manifest_args(args, &overrides),
+                args: manifest_args(args, &scenario, &overrides),
                 force: args.force,
             },
         )?),
         None => None,
     };
-    let nav = Navigator::new(NavParams {
-        avoid: args.avoid,
-        replan: args.replan,
-        ..NavParams::default()
-    })?;
+    let nav = navigate::navigator(&scenario)?;
     // A map too large for an SVG figure (a big random one) gets its PNG only,
     // said before the run.
     let rects = iaco_qdwa::render::map::svg_cell_rects(&scenario.known, &scenario.unknown_cells);
@@ -133,7 +105,14 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         Some(path) => Some(load_table(path, &scenario)?),
         None => None,
     };
-    let (episode, training) = episode_of(args, &scenario, &nav, table)?;
+    let request = navigate::EpisodeRequest {
+        global: args.global.planner(),
+        local: args.local,
+        seed: args.seed,
+        train_episodes: args.train_episodes,
+        table,
+    };
+    let (episode, training) = navigate::episode(&scenario, &nav, request)?;
     // The run file: every field of docs/design.md's `navigate --json` object plus the
     // map, unknown cells, sensing range, start, goal and collision point, so a
     // saved run renders on its own.
@@ -144,84 +123,41 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
     let text = if args.json {
         run_json(&run_file)? + "\n"
     } else {
-        format!(
-            "{} with {}+{} (seed {}, avoid {}{}): {}\n",
-            episode.scenario,
-            episode.global,
-            episode.local,
-            episode.seed,
-            args.avoid.name(),
-            match nav.params.replan {
-                Replan::Never => String::new(),
-                Replan::Blocked => format!(", replan blocked: {} replan(s)", episode.replans.len()),
-            },
-            episode.outcome.name()
-        ) + &super::episode_summary(&scenario, &episode, &nav, training)
-            + &args.out.as_ref().map_or(String::new(), |dir| {
-                format!(
-                    "  wrote {}/run.json, {}map.png, speed.svg, replay.html, trace.csv\n",
-                    dir.display(),
-                    if svg_skipped { "" } else { "map.svg, " }
-                )
-            })
+        summary(args, &scenario, &episode, &nav, training, svg_skipped)
     };
     super::out(&text)?;
     Ok(episode.outcome != Outcome::NoPath)
 }
 
-/// The episode `navigate` runs, and its training (episodes, milliseconds)
-/// when QDWA trained inside the run.
-fn episode_of(
+/// The summary `navigate` prints without `--json`.
+fn summary(
     args: &NavigateArgs,
     scenario: &Scenario,
+    episode: &Episode,
     nav: &Navigator,
-    table: Option<QTable>,
-) -> Result<(Episode, Option<(usize, f64)>), Error> {
-    let local = args.local;
-    let train_straight = args.global == super::GlobalArg::Straight
-        && local == LocalKind::Qdwa
-        && table.is_none()
-        && args.train_episodes > 0;
-    let run = if train_straight {
-        // As a run of `experiment local`: trained on the segment with the
-        // run seed, then measured with the measured episode's seed.
-        let mut run =
-            iaco_qdwa::pipeline::run_qdwa_with(scenario, nav, args.seed, args.train_episodes)?;
-        // The record names the run seed, which reproduces it, not its streams.
-        run.episode.seed = args.seed;
-        (run.episode, Some((run.training.len(), run.train_ms)))
-    } else if args.global == super::GlobalArg::Straight {
-        let mode = if table.is_some() {
-            QdwaMode::Frozen
-        } else {
-            QdwaMode::Learning
-        };
-        let local = local_planner_in(local, scenario, table, mode, args.seed)?;
-        (
-            nav.run(scenario, Box::new(StraightLine), local, args.seed)?,
-            None,
-        )
-    } else {
-        let kind = args
-            .global
-            .planner()
-            .expect("`straight` is the branch above");
-        let setup = match table {
-            Some(table) => QdwaSetup::Frozen(table),
-            None => QdwaSetup::Train(args.train_episodes),
-        };
-        let run = run_combo(
-            scenario,
-            Combo::new(kind, local),
-            args.seed,
-            &setup,
-            nav,
-            &RefineParams::default(),
-        )?;
-        let training = (run.train_episodes > 0).then_some((run.train_episodes, run.train_ms));
-        (run.episode, training)
-    };
-    Ok(run)
+    training: Option<(usize, f64)>,
+    svg_skipped: bool,
+) -> String {
+    format!(
+        "{} with {}+{} (seed {}, avoid {}{}): {}\n",
+        episode.scenario,
+        episode.global,
+        episode.local,
+        episode.seed,
+        nav.params.avoid.name(),
+        match nav.params.replan {
+            Replan::Never => String::new(),
+            Replan::Blocked => format!(", replan blocked: {} replan(s)", episode.replans.len()),
+        },
+        episode.outcome.name()
+    ) + &super::episode_summary(scenario, episode, nav, training)
+        + &args.out.as_ref().map_or(String::new(), |dir| {
+            format!(
+                "  wrote {}/run.json, {}map.png, speed.svg, replay.html, trace.csv\n",
+                dir.display(),
+                if svg_skipped { "" } else { "map.svg, " }
+            )
+        })
 }
 
 /// Writes `navigate --out`'s files into `target`, the record last.
@@ -261,7 +197,7 @@ fn run_json(run_file: &RunFile) -> Result<String, Error> {
 }
 
 /// The time-independent arguments recorded in the output manifest.
-fn manifest_args(args: &NavigateArgs, overrides: &[Override]) -> Vec<String> {
+fn manifest_args(args: &NavigateArgs, scenario: &Scenario, overrides: &[Override]) -> Vec<String> {
     let mut v = vec![
         args.scenario.clone(),
         "--global".to_string(),
@@ -269,9 +205,9 @@ fn manifest_args(args: &NavigateArgs, overrides: &[Override]) -> Vec<String> {
         "--local".to_string(),
         args.local.name().to_string(),
         "--avoid".to_string(),
-        args.avoid.name().to_string(),
+        scenario.spec.nav.avoid.name().to_string(),
         "--replan".to_string(),
-        args.replan.name().to_string(),
+        scenario.spec.nav.replan.name().to_string(),
         "--seed".to_string(),
         args.seed.to_string(),
     ];

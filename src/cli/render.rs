@@ -122,7 +122,6 @@ pub fn run(args: &RenderArgs) -> Result<bool, Error> {
     iaco_qdwa::io::check_output_file(&args.out)?;
     let text = iaco_qdwa::io::read_text(&args.input)?;
     let input = parse_input(&text, &args.input)?;
-    let at_input = |e: Error| e.with_file(&args.input);
     let Some(out) = out else {
         return write_csv(args, &input);
     };
@@ -133,7 +132,22 @@ pub fn run(args: &RenderArgs) -> Result<bool, Error> {
         (None, _, RenderInput::Results(_)) => FigureKind::Bars,
         (None, _, RenderInput::Convergence(_)) => FigureKind::Convergence,
     };
-    // An option the figure does not read is a mistake worth saying.
+    check_options(args, figure, &input)?;
+    let format = format_of(&out, figure)?;
+    let bytes = draw(args, figure, format, &input)?;
+    write_output_file(&args.out, &bytes)?;
+    super::out(&format!(
+        "wrote {} ({} of {}, {} bytes)\n",
+        args.out.display(),
+        format!("{figure:?}").to_lowercase(),
+        input.kind(),
+        bytes.len()
+    ))?;
+    Ok(true)
+}
+
+/// Refuses an option the figure does not read: a mistake worth saying.
+fn check_options(args: &RenderArgs, figure: FigureKind, input: &RenderInput) -> Result<(), Error> {
     let figure_name = format!("{figure:?}").to_lowercase();
     let unused = |given: bool, option: &str, applies: &str| -> Result<(), Error> {
         if given {
@@ -151,7 +165,7 @@ pub fn run(args: &RenderArgs) -> Result<bool, Error> {
     )?;
     // Convergence reads --table only from the curves an experiment keeps.
     let kept_curves =
-        matches!(&input, RenderInput::Results(r) if !r.series.contains_key("convergence"));
+        matches!(input, RenderInput::Results(r) if !r.series.contains_key("convergence"));
     unused(
         args.table.is_some()
             && !(figure == FigureKind::Bars || figure == FigureKind::Convergence && kept_curves),
@@ -172,26 +186,36 @@ pub fn run(args: &RenderArgs) -> Result<bool, Error> {
         args.map.is_some() && !matches!(input, RenderInput::Plans(_)),
         "--map",
         "plan results (plan --json lines)",
-    )?;
-    let format = match (&out, figure) {
-        (Output::Html, FigureKind::Replay) => None,
-        (Output::Figure(f), FigureKind::Replay) => {
-            return Err(Error::bad_input(format!(
-                "the replay is an HTML page, not a .{} file; expected --out FILE.html",
-                if *f == Format::Svg { "svg" } else { "png" }
-            ))
-            .with_field("--out"));
-        }
-        (Output::Html, other) => {
-            return Err(Error::bad_input(format!(
-                "an .html file is the replay only; expected .svg or .png for figure {}",
-                format!("{other:?}").to_lowercase()
-            ))
-            .with_field("--out"));
-        }
-        (Output::Figure(f), _) => Some(*f),
-    };
-    let bytes = match (figure, &input) {
+    )
+}
+
+/// The image format of `out` for `figure` (`None`: the HTML replay).
+fn format_of(out: &Output, figure: FigureKind) -> Result<Option<Format>, Error> {
+    match (out, figure) {
+        (Output::Html, FigureKind::Replay) => Ok(None),
+        (Output::Figure(f), FigureKind::Replay) => Err(Error::bad_input(format!(
+            "the replay is an HTML page, not a .{} file; expected --out FILE.html",
+            if *f == Format::Svg { "svg" } else { "png" }
+        ))
+        .with_field("--out")),
+        (Output::Html, other) => Err(Error::bad_input(format!(
+            "an .html file is the replay only; expected .svg or .png for figure {}",
+            format!("{other:?}").to_lowercase()
+        ))
+        .with_field("--out")),
+        (Output::Figure(f), _) => Ok(Some(*f)),
+    }
+}
+
+/// The bytes of `figure` drawn from `input`.
+fn draw(
+    args: &RenderArgs,
+    figure: FigureKind,
+    format: Option<Format>,
+    input: &RenderInput,
+) -> Result<Vec<u8>, Error> {
+    let at_input = |e: Error| e.with_file(&args.input);
+    Ok(match (figure, input) {
         (FigureKind::Replay, RenderInput::Run(run)) => {
             render::replay_html(run).map_err(at_input)?.into_bytes()
         }
@@ -200,24 +224,7 @@ pub fn run(args: &RenderArgs) -> Result<bool, Error> {
         }
         (FigureKind::Speed, RenderInput::Run(run)) => {
             run.validate().map_err(at_input)?;
-            let mut runs = vec![run.as_ref().clone()];
-            for path in &args.with {
-                let text = iaco_qdwa::io::read_text(path)?;
-                match parse_input(&text, path)? {
-                    RenderInput::Run(r) => {
-                        r.validate().map_err(|e| e.with_file(path))?;
-                        runs.push(*r);
-                    }
-                    other => {
-                        return Err(Error::bad_input(format!(
-                            "{} given to --with, expected a navigation run",
-                            other.kind()
-                        ))
-                        .with_file(path)
-                        .with_field("--with"));
-                    }
-                }
-            }
+            let runs = speed_runs(args, run)?;
             render::render_speed_compare(&runs, fmt(format)).map_err(at_input)?
         }
         (FigureKind::Map, RenderInput::Plans(plans)) => {
@@ -225,21 +232,7 @@ pub fn run(args: &RenderArgs) -> Result<bool, Error> {
             render::render_plan_map(&fig, fmt(format)).map_err(at_input)?
         }
         (FigureKind::Bars, RenderInput::Results(results)) => {
-            let table = match &args.table {
-                Some(id) => results.tables.iter().find(|t| &t.id == id).ok_or_else(|| {
-                    let ids: Vec<&str> = results.tables.iter().map(|t| t.id.as_str()).collect();
-                    Error::bad_input(format!(
-                        "no table {id:?} in the results, expected one of: {}",
-                        ids.join(", ")
-                    ))
-                    .with_field("--table")
-                })?,
-                None => results.tables.first().ok_or_else(|| {
-                    Error::bad_input("the results hold no table, expected at least one")
-                        .with_file(&args.input)
-                        .with_field("tables")
-                })?,
-            };
+            let table = bars_table(args, results)?;
             let metric = match &args.metric {
                 Some(m) => m.clone(),
                 None => default_metric(table),
@@ -253,42 +246,10 @@ pub fn run(args: &RenderArgs) -> Result<bool, Error> {
         (FigureKind::Convergence, RenderInput::Results(results))
             if !results.series.contains_key("convergence") =>
         {
-            let (title, curves) =
-                iaco_qdwa::experiment::static_planning::kept_curves(results, args.table.as_deref())
-                    .map_err(at_input)?;
-            if args.band.is_some_and(|b| b != BandArg::P10P90) {
-                return Err(Error::bad_input(
-                    "the results keep the 10-90 % band only, expected --band p10-p90 or none",
-                )
-                .with_field("--band"));
-            }
-            render::convergence::render_curve_stats(
-                &curves,
-                Band::P10P90,
-                &title,
-                iaco_qdwa::experiment::static_planning::CONVERGENCE_Y_LABEL,
-                fmt(format),
-            )
-            .map_err(at_input)?
+            kept_convergence(args, results, fmt(format))?
         }
         (FigureKind::Convergence, RenderInput::Results(results)) => {
-            let value = &results.series["convergence"];
-            let series: Vec<ConvergenceSeries> = serde_json::from_value(value.clone())
-                .map_err(|e| {
-                    Error::bad_input(format!(
-                        "{e}, expected [{{\"algorithm\": NAME, \"runs\": [[best length per iteration]]}}]"
-                    ))
-                    .with_file(&args.input)
-                    .with_field("series.convergence")
-                })?;
-            let title = format!("{} experiment: convergence", results.experiment);
-            render::render_convergence(
-                &series,
-                args.band.map_or(Band::MinMax, band_of),
-                &title,
-                fmt(format),
-            )
-            .map_err(at_input)?
+            series_convergence(args, results, fmt(format))?
         }
         (f, input) => {
             let expected = match f {
@@ -299,16 +260,102 @@ pub fn run(args: &RenderArgs) -> Result<bool, Error> {
             };
             return Err(figure_mismatch(f, input, expected));
         }
-    };
-    write_output_file(&args.out, &bytes)?;
-    super::out(&format!(
-        "wrote {} ({} of {}, {} bytes)\n",
-        args.out.display(),
-        format!("{figure:?}").to_lowercase(),
-        input.kind(),
-        bytes.len()
-    ))?;
-    Ok(true)
+    })
+}
+
+/// The runs of the speed figure: `run`, then every `--with` run, each checked.
+fn speed_runs(args: &RenderArgs, run: &render::RunFile) -> Result<Vec<render::RunFile>, Error> {
+    let mut runs = vec![run.clone()];
+    for path in &args.with {
+        let text = iaco_qdwa::io::read_text(path)?;
+        match parse_input(&text, path)? {
+            RenderInput::Run(r) => {
+                r.validate().map_err(|e| e.with_file(path))?;
+                runs.push(*r);
+            }
+            other => {
+                return Err(Error::bad_input(format!(
+                    "{} given to --with, expected a navigation run",
+                    other.kind()
+                ))
+                .with_file(path)
+                .with_field("--with"));
+            }
+        }
+    }
+    Ok(runs)
+}
+
+/// The table of the bars: `--table`, else the first.
+fn bars_table<'a>(
+    args: &RenderArgs,
+    results: &'a iaco_qdwa::results::Results,
+) -> Result<&'a iaco_qdwa::results::Table, Error> {
+    match &args.table {
+        Some(id) => results.tables.iter().find(|t| &t.id == id).ok_or_else(|| {
+            let ids: Vec<&str> = results.tables.iter().map(|t| t.id.as_str()).collect();
+            Error::bad_input(format!(
+                "no table {id:?} in the results, expected one of: {}",
+                ids.join(", ")
+            ))
+            .with_field("--table")
+        }),
+        None => results.tables.first().ok_or_else(|| {
+            Error::bad_input("the results hold no table, expected at least one")
+                .with_file(&args.input)
+                .with_field("tables")
+        }),
+    }
+}
+
+/// The convergence curves an experiment keeps (`series.MAP-convergence`,
+/// [`iaco_qdwa::results::curves::kept_curves`]), with their 10-90 % band.
+fn kept_convergence(
+    args: &RenderArgs,
+    results: &iaco_qdwa::results::Results,
+    format: Format,
+) -> Result<Vec<u8>, Error> {
+    use iaco_qdwa::results::curves::{CONVERGENCE_Y_LABEL, kept_curves};
+    let at_input = |e: Error| e.with_file(&args.input);
+    let (title, curves) = kept_curves(results, args.table.as_deref()).map_err(at_input)?;
+    if args.band.is_some_and(|b| b != BandArg::P10P90) {
+        return Err(Error::bad_input(
+            "the results keep the 10-90 % band only, expected --band p10-p90 or none",
+        )
+        .with_field("--band"));
+    }
+    render::convergence::render_curve_stats(
+        &curves,
+        Band::P10P90,
+        &title,
+        CONVERGENCE_Y_LABEL,
+        format,
+    )
+    .map_err(at_input)
+}
+
+/// The convergence runs of `series.convergence`, with the band of `--band`.
+fn series_convergence(
+    args: &RenderArgs,
+    results: &iaco_qdwa::results::Results,
+    format: Format,
+) -> Result<Vec<u8>, Error> {
+    let value = &results.series["convergence"];
+    let series: Vec<ConvergenceSeries> = serde_json::from_value(value.clone()).map_err(|e| {
+        Error::bad_input(format!(
+            "{e}, expected [{{\"algorithm\": NAME, \"runs\": [[best length per iteration]]}}]"
+        ))
+        .with_file(&args.input)
+        .with_field("series.convergence")
+    })?;
+    let title = format!("{} experiment: convergence", results.experiment);
+    render::render_convergence(
+        &series,
+        args.band.map_or(Band::MinMax, band_of),
+        &title,
+        format,
+    )
+    .map_err(|e| e.with_file(&args.input))
 }
 
 /// `--out FILE.csv`: the input's data as CSV; the figure options do not apply.

@@ -12,9 +12,9 @@ use std::path::{Path, PathBuf};
 
 use iaco_qdwa::Error;
 use iaco_qdwa::global::registry;
-use iaco_qdwa::nav::{AvoidPolicy, NavParams, Navigator, Replan, StraightLine};
+use iaco_qdwa::nav::StraightLine;
 use iaco_qdwa::pipeline::learning::{MAX_EPISODES, train};
-use iaco_qdwa::pipeline::{RefineParams, train_route};
+use iaco_qdwa::pipeline::{navigate, train_route};
 
 /// Arguments of `train`.
 #[derive(Debug, clap::Args)]
@@ -34,12 +34,9 @@ pub struct TrainArgs {
     /// planner name, or `straight` (the start-goal segment, free maps only).
     #[arg(long, default_value = "astar")]
     pub global: super::GlobalArg,
-    /// As `navigate --avoid`: `local` (Algorithm 1) or `yield`.
-    #[arg(long, value_name = "local|yield", default_value = "local")]
-    pub avoid: AvoidPolicy,
-    /// As `navigate --replan`: `never` (Algorithm 1) or `blocked`.
-    #[arg(long, value_name = "never|blocked", default_value = "never")]
-    pub replan: Replan,
+    /// As `navigate`: `--avoid local|yield`, `--replan never|blocked`.
+    #[command(flatten)]
+    pub policy: super::PolicyArgs,
     /// `--set SECTION.KEY=VALUE` (repeatable).
     #[command(flatten)]
     pub set: super::SetArgs,
@@ -64,12 +61,9 @@ pub fn run(args: &TrainArgs) -> Result<bool, Error> {
         .with_field("--out"));
     }
     let overrides = args.set.overrides()?;
-    let scenario = iaco_qdwa::scenario::overrides::load(&args.scenario, &overrides)?;
-    let navigator = Navigator::new(NavParams {
-        avoid: args.avoid,
-        replan: args.replan,
-        ..NavParams::default()
-    })?;
+    let mut scenario = iaco_qdwa::scenario::overrides::load(&args.scenario, &overrides)?;
+    navigate::set_policies(&mut scenario, args.policy.avoid, args.policy.replan);
+    let navigator = navigate::navigator(&scenario)?;
     let training = if let Some(kind) = args.global.planner() {
         let global = registry::planner(kind, &iaco_qdwa::pipeline::planner_params(&scenario))?;
         train_route(
@@ -78,7 +72,7 @@ pub fn run(args: &TrainArgs) -> Result<bool, Error> {
             args.seed,
             args.episodes,
             &navigator,
-            &RefineParams::default(),
+            &navigator.params.refine,
         )?
         .ok_or_else(|| {
             Error::failed(format!(

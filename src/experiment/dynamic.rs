@@ -48,8 +48,8 @@ use crate::experiment::{
 use crate::global::PlannerKind;
 use crate::nav::{AvoidPolicy, Episode, NavParams, Navigator};
 use crate::pipeline::{
-    Combo, ComboRun, Failure, LocalKind, QdwaSetup, RefineParams, TRAIN_EPISODES, TrainedTable,
-    failure, known_future_time, run_combo, train_combo,
+    Combo, ComboRun, Failure, LocalKind, QdwaSetup, TRAIN_EPISODES, TrainedTable, failure,
+    known_future_time, run_combo, train_combo,
 };
 use crate::scenario::Scenario;
 use crate::sim::Outcome;
@@ -228,7 +228,11 @@ pub fn run_blocks_with(
     trained: &[Block],
     nav: &Navigator,
 ) -> Result<Vec<Block>> {
-    let refine = RefineParams::default();
+    // Each scenario's `[nav]` with the experiment's avoid and replan policies.
+    let navs: Vec<Navigator> = pairs
+        .iter()
+        .map(|(scenario, _)| crate::pipeline::navigate::navigator_on(nav, scenario))
+        .collect();
     // QDWA's tables: one per (scenario, combination), from the base seed.
     let trainings: Vec<Result<Option<TrainedTable>>> =
         run_trials(pairs.len(), cfg.jobs, cfg.progress(), |p| {
@@ -247,8 +251,8 @@ pub fn run_blocks_with(
                 combo,
                 derive_seed(cfg.seed, TRAINING_RUN),
                 TRAIN_EPISODES,
-                nav,
-                &refine,
+                &navs[p],
+                &navs[p].params.refine,
             )
         });
     let trainings: Vec<Option<TrainedTable>> = trainings.into_iter().collect::<Result<_>>()?;
@@ -268,8 +272,8 @@ pub fn run_blocks_with(
             combo,
             derive_seed(cfg.seed, i as u64),
             &setups[p],
-            nav,
-            &refine,
+            &navs[p],
+            &navs[p].params.refine,
         )
     });
     let results: Vec<ComboRun> = results.into_iter().collect::<Result<_>>()?;
@@ -308,7 +312,7 @@ pub fn run_blocks_with(
         match known_future_time(
             varied.as_ref().unwrap_or(pairs[p].0),
             &results[k].episode.global_path,
-            nav,
+            &navs[p],
         ) {
             Ok(t) => Ok(Ok(t)),
             // Too large a search (a long route or time limit on a user's

@@ -40,7 +40,7 @@ use crate::experiment::{
 
 use crate::local::Dwa;
 use crate::local::qdwa_params::Coupling;
-use crate::nav::{Episode, Navigator, StraightLine};
+use crate::nav::{Episode, StraightLine};
 use crate::scenario::Scenario;
 use crate::sim::Outcome;
 use crate::{Error, error};
@@ -66,9 +66,9 @@ pub const PAPER: [(&str, &str, f64); 4] = [
 
 pub use crate::pipeline::{RunResult, run_qdwa_with};
 
-/// One DWA run on `scenario` with seed `seed`.
+/// One DWA run on `scenario` with seed `seed` (its navigator the scenario's `[nav]`).
 pub fn run_dwa(scenario: &Scenario, seed: u64) -> Result<RunResult> {
-    let nav = Navigator::default();
+    let nav = crate::pipeline::navigate::navigator(scenario)?;
     let mut dwa = Dwa::new(scenario.spec.dwa.clone());
     let episode = nav.run_with(scenario, &StraightLine, &mut dwa, seed)?;
     Ok(RunResult {
@@ -83,7 +83,8 @@ pub fn run_dwa(scenario: &Scenario, seed: u64) -> Result<RunResult> {
 /// episodes), then one measured episode that goes on learning online (the
 /// paper's QDWA is "trained online during navigation").
 pub fn run_qdwa(scenario: &Scenario, seed: u64, episodes: usize) -> Result<RunResult> {
-    run_qdwa_with(scenario, &Navigator::default(), seed, episodes)
+    let nav = crate::pipeline::navigate::navigator(scenario)?;
+    run_qdwa_with(scenario, &nav, seed, episodes)
 }
 
 fn row(algorithm: &str, runs: &[RunResult]) -> Row {
@@ -267,38 +268,114 @@ pub fn run(cfg: &ExperimentConfig) -> Result<crate::experiment::ExperimentOutput
             &format!("[1, {MAX_RUNS}]"),
         ));
     }
-    let variant = |c: Coupling| {
-        let mut s = scenario.clone();
-        s.spec.qdwa.coupling = c;
-        s
-    };
     let default_coupling = scenario.spec.qdwa.coupling;
     let others: Vec<Coupling> = COUPLINGS
         .into_iter()
         .filter(|&c| c != default_coupling)
         .collect();
-    let variants: Vec<Scenario> = others.iter().map(|&c| variant(c)).collect();
-    // Trial k: block 0 DWA, block 1 QDWA (the scenario's coupling), then one
-    // block per other coupling; run i of every block has the same seed.
-    let results: Vec<error::Result<RunResult>> =
-        run_trials((2 + variants.len()) * runs, cfg.jobs, cfg.progress(), |k| {
-            let (which, i) = (k / runs, k % runs);
-            let seed = derive_seed(cfg.seed, i as u64);
-            match which {
-                0 => run_dwa(&scenario, seed),
-                1 => run_qdwa(&scenario, seed, TRAIN_EPISODES),
-                w => run_qdwa(&variants[w - 2], seed, TRAIN_EPISODES),
-            }
-        });
-    let results: Vec<RunResult> = results.into_iter().collect::<Result<_>>()?;
+    let results = run_all(cfg, &scenario, &others, runs)?;
     let blocks: Vec<&[RunResult]> = results.chunks(runs).collect();
     let (dwa_runs, qdwa_runs) = (blocks[0], blocks[1]);
 
     let dwa_row = row("dwa", dwa_runs);
     let qdwa_row = row("qdwa", qdwa_runs);
+    let notes = table6_notes(runs, (dwa_runs, qdwa_runs), (&dwa_row, &qdwa_row));
+    let table6 = Table {
+        id: "table6-local".to_string(),
+        title: "Table 6: DWA vs QDWA (Section 5.2)".to_string(),
+        scenario: scenario.name.clone(),
+        rows: vec![dwa_row.clone(), qdwa_row.clone()],
+        notes,
+    };
+    let coupling = coupling_table(
+        &scenario,
+        default_coupling,
+        &others,
+        &qdwa_row,
+        &blocks[2..],
+    );
+
+    let mut series = BTreeMap::new();
+    series.insert(
+        "figure7".to_string(),
+        json!({
+            "dwa": profile(&dwa_runs[0].episode),
+            "qdwa": profile(&qdwa_runs[0].episode),
+        }),
+    );
+    series.insert(
+        "qdwa_training_run0".to_string(),
+        json!(qdwa_runs[0].training),
+    );
+    let csv = figure7_csv(&dwa_runs[0], &qdwa_runs[0]);
+
+    let metrics = ["time_to_goal_s", "path_length_m", "compute_ms"];
+    let mut md = format!(
+        "# Experiment `local`: DWA vs QDWA (Section 5.2)\n\nScenario `{}`, {runs} runs per planner, base seed {}. QDWA is trained per run (at most {TRAIN_EPISODES} episodes) and measured on one more episode, still learning online. Global path: the straight start-goal segment.\n\n",
+        scenario.name, cfg.seed
+    );
+    md.push_str(&table_markdown(&table6, &metrics));
+    md.push_str("## Where QDWA beats DWA, and where not\n\n");
+    let finite = |x: f64| x.is_finite().then_some(x);
+    md.push_str(&verdict(
+        &dwa_row,
+        &qdwa_row,
+        (
+            finite(per_cycle_ms(dwa_runs)),
+            finite(per_cycle_ms(qdwa_runs)),
+        ),
+    ));
+    md.push('\n');
+    md.push_str(&table_markdown(&coupling, &metrics));
+    md.push_str("Figure 6 (trajectories of run 0): `fig6-dwa.svg`, `fig6-qdwa.svg`. Figure 7 (speed and heading over time, run 0 of each): `fig7-speed-heading.svg`, data in `figure7.csv` and `results.json` series `figure7`.\n");
+
+    let results = Results::new("local", cfg, runs, vec![table6, coupling], series);
+    let files = figure_files(&scenario, csv, &dwa_runs[0], &qdwa_runs[0])?;
+    Ok(ExperimentOutput {
+        results,
+        markdown: md,
+        files,
+    })
+}
+
+/// Every run of the protocol, in blocks of `runs`: block 0 DWA, block 1
+/// QDWA (the scenario's coupling), then one block per coupling of
+/// `others`; run i of every block has the same seed.
+fn run_all(
+    cfg: &ExperimentConfig,
+    scenario: &Scenario,
+    others: &[Coupling],
+    runs: usize,
+) -> Result<Vec<RunResult>> {
+    let variant = |c: Coupling| {
+        let mut s = scenario.clone();
+        s.spec.qdwa.coupling = c;
+        s
+    };
+    let variants: Vec<Scenario> = others.iter().map(|&c| variant(c)).collect();
+    let results: Vec<error::Result<RunResult>> =
+        run_trials((2 + variants.len()) * runs, cfg.jobs, cfg.progress(), |k| {
+            let (which, i) = (k / runs, k % runs);
+            let seed = derive_seed(cfg.seed, i as u64);
+            match which {
+                0 => run_dwa(scenario, seed),
+                1 => run_qdwa(scenario, seed, TRAIN_EPISODES),
+                w => run_qdwa(&variants[w - 2], seed, TRAIN_EPISODES),
+            }
+        });
+    results.into_iter().collect()
+}
+
+/// The notes of Table 6: the comparisons, outcomes, per-cycle times and
+/// QDWA's training.
+fn table6_notes(
+    runs: usize,
+    (dwa_runs, qdwa_runs): (&[RunResult], &[RunResult]),
+    (dwa_row, qdwa_row): (&Row, &Row),
+) -> Vec<String> {
     let mut notes: Vec<String> = ["time_to_goal_s", "path_length_m", "compute_ms"]
         .iter()
-        .filter_map(|m| comparison(m, true, &dwa_row, &qdwa_row))
+        .filter_map(|m| comparison(m, true, dwa_row, qdwa_row))
         .collect();
     if !dwa_row.metrics.contains_key("time_to_goal_s")
         || !qdwa_row.metrics.contains_key("time_to_goal_s")
@@ -340,23 +417,28 @@ pub fn run(cfg: &ExperimentConfig) -> Result<crate::experiment::ExperimentOutput
         "The paper's compute figures (11.212 s vs 4.622 s, MATLAB) are whole-run times on other hardware; only the direction of the change is comparable."
             .to_string(),
     );
-    let table6 = Table {
-        id: "table6-local".to_string(),
-        title: "Table 6: DWA vs QDWA (Section 5.2)".to_string(),
-        scenario: scenario.name.clone(),
-        rows: vec![dwa_row.clone(), qdwa_row.clone()],
-        notes,
-    };
+    notes
+}
+
+/// The table of QDWA's couplings: the scenario's (Table 6's `qdwa` row)
+/// and each of `others` on the same seeds.
+fn coupling_table(
+    scenario: &Scenario,
+    default_coupling: Coupling,
+    others: &[Coupling],
+    qdwa_row: &Row,
+    blocks: &[&[RunResult]],
+) -> Table {
     let mut coupling_rows = vec![{
         let mut r = qdwa_row.clone();
         r.algorithm = format!("qdwa-{}", default_coupling.name());
         r.paper.clear();
         r
     }];
-    for (c, runs) in others.iter().zip(&blocks[2..]) {
+    for (c, runs) in others.iter().zip(blocks) {
         coupling_rows.push(row(&format!("qdwa-{}", c.name()), runs));
     }
-    let coupling = Table {
+    Table {
         id: "local-coupling".to_string(),
         title: "QDWA coupling choice (same seeds)".to_string(),
         scenario: scenario.name.clone(),
@@ -365,22 +447,13 @@ pub fn run(cfg: &ExperimentConfig) -> Result<crate::experiment::ExperimentOutput
             "`projected`: the admissible sample nearest to (v + dv, omega + domega); `gated`: the sample nearest to it if admissible, else DWA's command; `scored`: the admissible sample maximising J + q_weight Q(S, region). The table's `qdwa` row uses `{}`.",
             default_coupling.name()
         )],
-    };
+    }
+}
 
-    let mut series = BTreeMap::new();
-    series.insert(
-        "figure7".to_string(),
-        json!({
-            "dwa": profile(&dwa_runs[0].episode),
-            "qdwa": profile(&qdwa_runs[0].episode),
-        }),
-    );
-    series.insert(
-        "qdwa_training_run0".to_string(),
-        json!(qdwa_runs[0].training),
-    );
+/// `figure7.csv`: run 0's speed and heading of each planner.
+fn figure7_csv(dwa: &RunResult, qdwa: &RunResult) -> String {
     let mut csv = String::from("planner,t,v,theta,mode\n");
-    for (name, r) in [("dwa", &dwa_runs[0]), ("qdwa", &qdwa_runs[0])] {
+    for (name, r) in [("dwa", dwa), ("qdwa", qdwa)] {
         let tr = &r.episode.trace;
         for k in 0..tr.len() {
             let _ = writeln!(
@@ -393,33 +466,21 @@ pub fn run(cfg: &ExperimentConfig) -> Result<crate::experiment::ExperimentOutput
             );
         }
     }
+    csv
+}
 
-    let metrics = ["time_to_goal_s", "path_length_m", "compute_ms"];
-    let mut md = format!(
-        "# Experiment `local`: DWA vs QDWA (Section 5.2)\n\nScenario `{}`, {runs} runs per planner, base seed {}. QDWA is trained per run (at most {TRAIN_EPISODES} episodes) and measured on one more episode, still learning online. Global path: the straight start-goal segment.\n\n",
-        scenario.name, cfg.seed
-    );
-    md.push_str(&table_markdown(&table6, &metrics));
-    md.push_str("## Where QDWA beats DWA, and where not\n\n");
-    let finite = |x: f64| x.is_finite().then_some(x);
-    md.push_str(&verdict(
-        &dwa_row,
-        &qdwa_row,
-        (
-            finite(per_cycle_ms(dwa_runs)),
-            finite(per_cycle_ms(qdwa_runs)),
-        ),
-    ));
-    md.push('\n');
-    md.push_str(&table_markdown(&coupling, &metrics));
-    md.push_str("Figure 6 (trajectories of run 0): `fig6-dwa.svg`, `fig6-qdwa.svg`. Figure 7 (speed and heading over time, run 0 of each): `fig7-speed-heading.svg`, data in `figure7.csv` and `results.json` series `figure7`.\n");
-
-    let results = Results::new("local", cfg, runs, vec![table6, coupling], series);
+/// The files of Figures 6 and 7 (run 0 of each planner) and `figure7.csv`.
+fn figure_files(
+    scenario: &Scenario,
+    csv: String,
+    dwa: &RunResult,
+    qdwa: &RunResult,
+) -> Result<Vec<OutputFile>> {
     // Figures 6 and 7 from run 0 of each planner.
-    let dwa_file = crate::experiment::dynamic::run_file(&scenario, &dwa_runs[0].episode)?;
-    let qdwa_file = crate::experiment::dynamic::run_file(&scenario, &qdwa_runs[0].episode)?;
+    let dwa_file = crate::experiment::dynamic::run_file(scenario, &dwa.episode)?;
+    let qdwa_file = crate::experiment::dynamic::run_file(scenario, &qdwa.episode)?;
     let svg = crate::render::Format::Svg;
-    let files = vec![
+    Ok(vec![
         OutputFile {
             name: "figure7.csv".to_string(),
             contents: csv.into_bytes(),
@@ -436,12 +497,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<crate::experiment::ExperimentOutput
             name: "fig7-speed-heading.svg".to_string(),
             contents: crate::render::render_speed_compare(&[dwa_file, qdwa_file], svg)?,
         },
-    ];
-    Ok(ExperimentOutput {
-        results,
-        markdown: md,
-        files,
-    })
+    ])
 }
 
 #[cfg(test)]

@@ -46,6 +46,7 @@
 
 pub mod diagnosis;
 pub mod learning;
+pub mod navigate;
 pub mod record;
 pub mod registry;
 pub mod route;

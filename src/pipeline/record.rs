@@ -81,7 +81,8 @@ mod tests {
     fn the_run_file_round_trips_through_json() {
         let sc = crate::scenario::load("dynamic-state1").unwrap();
         let nav = crate::nav::Navigator::default();
-        let global = crate::pipeline::global_planner(crate::global::PlannerKind::Astar, &sc).unwrap();
+        let global =
+            crate::pipeline::global_planner(crate::global::PlannerKind::Astar, &sc).unwrap();
         let local =
             crate::pipeline::local_planner(crate::pipeline::LocalKind::Dwa, &sc, None, 1).unwrap();
         let ep = nav.run(&sc, global, local, 1).unwrap();
@@ -93,7 +94,13 @@ mod tests {
         let v: serde_json::Value = serde_json::from_str(&text).unwrap();
         assert_eq!(v["outcome"], ep.outcome.name());
         assert_eq!(v["avoid"], "local");
-        assert!(v["trace"]["mode"].as_array().unwrap().iter().all(|m| m == "track" || m == "avoid"));
+        assert!(
+            v["trace"]["mode"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .all(|m| m == "track" || m == "avoid")
+        );
         assert!(v["trace"].get("obstacles").is_none());
         assert_eq!(v["obstacles"].as_array().unwrap().len(), sc.obstacles.len());
     }

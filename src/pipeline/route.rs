@@ -221,6 +221,6 @@ pub fn astar_route(scenario: &Scenario, navigator: &Navigator) -> Result<Option<
         scenario,
         &plan,
         navigator,
-        &RefineParams::default(),
+        &scenario.spec.nav.refine,
     )))
 }

@@ -19,30 +19,7 @@ use super::map::{nice_step, tick_label, ticks};
 use super::schema::{Band, ConvergenceSeries};
 use crate::error::{Error, Result};
 
-/// Per-iteration statistics of one algorithm's runs.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CurveStats {
-    /// Iteration numbers (1-based) with at least one finite value.
-    pub iteration: Vec<f64>,
-    /// Mean over runs.
-    pub mean: Vec<f64>,
-    /// Lower edge of the band.
-    pub lower: Vec<f64>,
-    /// Upper edge of the band.
-    pub upper: Vec<f64>,
-}
-
-/// One algorithm's convergence curve already reduced to its statistics, as
-/// an experiment's `results.json` keeps it.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Curve {
-    /// Algorithm id.
-    pub algorithm: String,
-    /// The number of runs behind the statistics (for the legend).
-    pub runs: usize,
-    /// Per iteration: mean and band.
-    pub stats: CurveStats,
-}
+pub use crate::results::curves::{Curve, CurveStats};
 
 /// Largest number of iterations drawn.
 pub const MAX_ITERATIONS: usize = 1_000_000;

@@ -435,6 +435,39 @@ impl Figure for Scene {
             .y_label_formatter(&fy)
             .draw()?;
 
+        self.draw_cells(&mut chart)?;
+        self.draw_obstacles(&mut chart, l.scale)?;
+        self.draw_sensing(&mut chart, l.bounds, l.scale)?;
+        self.draw_paths(&mut chart, l.scale)?;
+        self.draw_robot(&mut chart, l.scale)?;
+        let to_px = |p: (f64, f64)| chart.backend_coord(&p);
+        for s in &self.starts {
+            canvas::draw_marker(root, to_px(*s), Marker::Triangle, 9, START)?;
+        }
+        for g in &self.goals {
+            canvas::draw_marker(root, to_px(*g), Marker::Star, 11, GOAL)?;
+        }
+        if let Some(c) = self.collision {
+            canvas::draw_marker(root, to_px(c), Marker::Cross, 9, RGBColor(200, 0, 0))?;
+        }
+        canvas::draw_legend(
+            root,
+            (chart_w as i32 + 4, TITLE_H as i32 + MARGIN as i32),
+            &self.legend(),
+        )?;
+        Ok(())
+    }
+}
+
+/// The chart a map figure draws on: metres or cells on both axes.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<TickAxis, TickAxis>>;
+
+impl Scene {
+    /// Cells: explored, blocked, unknown, and the map's frame.
+    fn draw_cells<DB: DrawingBackend>(&self, chart: &mut Chart<'_, DB>) -> Result<(), DrawError>
+    where
+        DB::ErrorType: 'static,
+    {
         // Cells: explored, blocked, unknown.
         if let Some(map) = &self.map {
             let explored = cell_set(map, &self.explored);
@@ -467,6 +500,18 @@ impl Figure for Scene {
                 RGBColor(90, 90, 90).stroke_width(1),
             )))?;
         }
+        Ok(())
+    }
+
+    /// Obstacles: track, start ring, end disc (`scale`: pixels per unit).
+    fn draw_obstacles<DB: DrawingBackend>(
+        &self,
+        chart: &mut Chart<'_, DB>,
+        scale: f64,
+    ) -> Result<(), DrawError>
+    where
+        DB::ErrorType: 'static,
+    {
         // Obstacles: track, start ring, end disc.
         for o in &self.obstacles {
             let n = o.x.len().min(o.y.len());
@@ -476,7 +521,7 @@ impl Figure for Scene {
             let pts: Vec<(f64, f64)> = (0..n).map(|k| (o.x[k], o.y[k])).collect();
             let first = pts[0];
             let last = pts[n - 1];
-            let radius = o.radius.max(2.5 / l.scale);
+            let radius = o.radius.max(2.5 / scale);
             if o.moves() {
                 chart.draw_series(std::iter::once(PathElement::new(
                     pts,
@@ -497,14 +542,27 @@ impl Figure for Scene {
                 )))?;
             }
         }
+        Ok(())
+    }
+
+    /// The sensing range at a few instants, cut at the plot's `bounds`.
+    fn draw_sensing<DB: DrawingBackend>(
+        &self,
+        chart: &mut Chart<'_, DB>,
+        bounds: (f64, f64, f64, f64),
+        scale: f64,
+    ) -> Result<(), DrawError>
+    where
+        DB::ErrorType: 'static,
+    {
         // Sensing range at a few instants, cut at the plot's edge.
         if self.sensing_range > 0.0 {
             for c in &self.sensing_at {
                 let circle = circle_points(*c, self.sensing_range, 96);
-                let inside = clip_polyline(&circle, l.bounds);
+                let inside = clip_polyline(&circle, bounds);
                 for d in inside
                     .iter()
-                    .flat_map(|p| canvas::dashes(p, 6.0 / l.scale, 4.0 / l.scale))
+                    .flat_map(|p| canvas::dashes(p, 6.0 / scale, 4.0 / scale))
                 {
                     chart.draw_series(std::iter::once(PathElement::new(
                         d,
@@ -513,9 +571,21 @@ impl Figure for Scene {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// The paths: dashed ones under solid ones.
+    fn draw_paths<DB: DrawingBackend>(
+        &self,
+        chart: &mut Chart<'_, DB>,
+        scale: f64,
+    ) -> Result<(), DrawError>
+    where
+        DB::ErrorType: 'static,
+    {
         // Paths: dashed ones under solid ones.
         for p in self.paths.iter().filter(|p| p.dashed) {
-            for d in canvas::dashes(&p.points, 10.0 / l.scale, 6.0 / l.scale) {
+            for d in canvas::dashes(&p.points, 10.0 / scale, 6.0 / scale) {
                 chart.draw_series(std::iter::once(PathElement::new(
                     d,
                     p.colour.stroke_width(2),
@@ -528,9 +598,21 @@ impl Figure for Scene {
                 p.colour.stroke_width(3),
             )))?;
         }
+        Ok(())
+    }
+
+    /// The robot at the end, with its heading.
+    fn draw_robot<DB: DrawingBackend>(
+        &self,
+        chart: &mut Chart<'_, DB>,
+        scale: f64,
+    ) -> Result<(), DrawError>
+    where
+        DB::ErrorType: 'static,
+    {
         // The robot at the end, with its heading.
         if let Some((c, r, theta)) = self.robot {
-            let r = r.max(3.0 / l.scale);
+            let r = r.max(3.0 / scale);
             chart.draw_series(std::iter::once(PathElement::new(
                 circle_points(c, r, 48),
                 TRAJECTORY.stroke_width(2),
@@ -543,21 +625,6 @@ impl Figure for Scene {
                 TRAJECTORY.stroke_width(2),
             )))?;
         }
-        let to_px = |p: (f64, f64)| chart.backend_coord(&p);
-        for s in &self.starts {
-            canvas::draw_marker(root, to_px(*s), Marker::Triangle, 9, START)?;
-        }
-        for g in &self.goals {
-            canvas::draw_marker(root, to_px(*g), Marker::Star, 11, GOAL)?;
-        }
-        if let Some(c) = self.collision {
-            canvas::draw_marker(root, to_px(c), Marker::Cross, 9, RGBColor(200, 0, 0))?;
-        }
-        canvas::draw_legend(
-            root,
-            (chart_w as i32 + 4, TITLE_H as i32 + MARGIN as i32),
-            &self.legend(),
-        )?;
         Ok(())
     }
 }

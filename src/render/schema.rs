@@ -8,10 +8,10 @@
 
 use serde::{Deserialize, Serialize};
 
-pub(crate) use crate::results::run::{check_cells, finite_point};
 pub use crate::results::run::{
     CheckedMap, MAX_MAP_SIDE, MapData, ObstacleData, RunFile, TraceData,
 };
+pub(crate) use crate::results::run::{check_cells, finite_point};
 
 use crate::error::{Error, Result};
 use crate::global::Plan;

@@ -4,6 +4,7 @@
 //! ([`crate::render`]) and the CSV writer read them, and depend on this
 //! module, not on the experiments.
 
+pub mod curves;
 pub mod run;
 pub mod stats;
 

@@ -441,4 +441,3 @@ pub(crate) fn check_cells(field: &str, cells: &[[i64; 2]], map: &CheckedMap) -> 
     }
     Ok(())
 }
-

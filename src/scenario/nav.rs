@@ -190,4 +190,3 @@ impl RefineParams {
         check_f64("step", self.step, 0.01, 10.0, "[0.01, 10]")
     }
 }
-

@@ -1,8 +1,10 @@
 //! Command-line overrides of scenario parameters: `--set SECTION.KEY=VALUE`.
 //!
 //! An override changes one key of one parameter section of a loaded scenario
-//! (`dwa`, `qdwa`, `aco`, `pso`, `sensing`, `sim` or `robot`; the map, goal
-//! and obstacles are the scenario itself and are not overridable). The value
+//! (`dwa`, `qdwa`, `aco`, `pso`, `sensing`, `sim`, `robot` or `nav`; the map,
+//! goal and obstacles are the scenario itself and are not overridable). A key
+//! of a sub-table is written with dots: `nav.tracker.lookahead=1.5`,
+//! `nav.refine.margin=0.2`. The value
 //! is read as a TOML value (`3`, `0.2`, `true`, `[1.5, 2.5]`, `"moving"`); a
 //! bare word that is not a TOML value is taken as a string, so
 //! `dwa.braking_check=moving` needs no quotes.
@@ -22,7 +24,9 @@ use super::{Scenario, ScenarioFile, check_spec};
 use crate::error::{Error, Result};
 
 /// The sections an override may change, in the order messages list them.
-pub const SECTIONS: &[&str] = &["dwa", "qdwa", "aco", "pso", "sensing", "sim", "robot"];
+pub const SECTIONS: &[&str] = &[
+    "dwa", "qdwa", "aco", "pso", "sensing", "sim", "robot", "nav",
+];
 
 /// A parameter section of a scenario file that an override may change.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -41,10 +45,12 @@ pub enum Section {
     Sim,
     /// `[robot]`.
     Robot,
+    /// `[nav]`: the navigator's and the route refinement's parameters.
+    Nav,
 }
 
 impl Section {
-    const ALL: [Section; 7] = [
+    const ALL: [Section; 8] = [
         Section::Dwa,
         Section::Qdwa,
         Section::Aco,
@@ -52,6 +58,7 @@ impl Section {
         Section::Sensing,
         Section::Sim,
         Section::Robot,
+        Section::Nav,
     ];
 
     /// The section's name in files and options (one of [`SECTIONS`]).
@@ -64,6 +71,7 @@ impl Section {
             Section::Sensing => "sensing",
             Section::Sim => "sim",
             Section::Robot => "robot",
+            Section::Nav => "nav",
         }
     }
 
@@ -182,7 +190,7 @@ fn set_in<T: Serialize + DeserializeOwned>(section: &T, o: &Override) -> Result<
             o.section.name()
         ))
     })?;
-    table.insert(o.key.clone(), o.value.clone());
+    insert_path(&mut table, o)?;
     toml::Value::Table(table).try_into::<T>().map_err(|e| {
         let msg = super::user_message(e.message());
         let keys = if msg.contains("unknown field") {
@@ -199,6 +207,43 @@ fn set_in<T: Serialize + DeserializeOwned>(section: &T, o: &Override) -> Result<
     })
 }
 
+/// Sets `o`'s value at its key in `table`; a dotted key (`tracker.lookahead`)
+/// walks into the sub-tables, each of which must exist (a section's
+/// sub-tables are serialised with all their keys).
+fn insert_path(table: &mut toml::Table, o: &Override) -> Result<()> {
+    let mut parts: Vec<&str> = o.key.split('.').collect();
+    let leaf = parts.pop().unwrap_or_default();
+    let mut at = table;
+    let mut walked = o.section.name().to_string();
+    for part in parts {
+        walked = format!("{walked}.{part}");
+        at = match at.get_mut(part) {
+            Some(toml::Value::Table(t)) => t,
+            Some(_) => {
+                return Err(Error::bad_input(format!(
+                    "`{walked}` is a value, not a table with keys (given as --set {}); \
+                     the keys of every section are listed in docs/parameters.md",
+                    o.text
+                ))
+                .with_field(o.field()));
+            }
+            None => {
+                return Err(Error::bad_input(format!(
+                    "unknown table `{walked}` (given as --set {}); the keys of every section \
+                     are listed in docs/parameters.md",
+                    o.text
+                ))
+                .with_field(o.field()));
+            }
+        };
+    }
+    if leaf.is_empty() {
+        return Err(bad(&o.text, format!("empty key in `{}`", o.field())));
+    }
+    at.insert(leaf.to_string(), o.value.clone());
+    Ok(())
+}
+
 /// Applies one override to a parsed scenario file.
 fn set(spec: &mut ScenarioFile, o: &Override) -> Result<()> {
     match o.section {
@@ -209,6 +254,7 @@ fn set(spec: &mut ScenarioFile, o: &Override) -> Result<()> {
         Section::Sensing => spec.sensing = set_in(&spec.sensing, o)?,
         Section::Sim => spec.sim = set_in(&spec.sim, o)?,
         Section::Robot => spec.robot = set_in(&spec.robot, o)?,
+        Section::Nav => spec.nav = set_in(&spec.nav, o)?,
     }
     Ok(())
 }
@@ -377,6 +423,68 @@ mod tests {
             assert!(s.contains(text), "{text}: {s}");
             assert_eq!(sc.spec, before.spec, "{text}: unchanged on error");
             assert!(sc.overrides.is_empty());
+        }
+    }
+
+    #[test]
+    fn nav_keys_and_sub_tables_are_set_and_checked() {
+        use crate::scenario::nav::{AvoidPolicy, NavParams, Replan};
+        let mut sc = scenario();
+        assert_eq!(sc.spec.nav, NavParams::default());
+        let os = parse_all(&[
+            "nav.avoid=yield",
+            "nav.replan=blocked",
+            "nav.prune_window=8",
+            "nav.plan_margin=-1",
+            "nav.tracker.lookahead=0.75",
+            "nav.yielding.hold=1.5",
+            "nav.refine.margin=0.2",
+            "nav.refine.enabled=false",
+        ])
+        .unwrap();
+        apply(&mut sc, &os).unwrap();
+        let nav = &sc.spec.nav;
+        assert_eq!(
+            (nav.avoid, nav.replan),
+            (AvoidPolicy::Yield, Replan::Blocked)
+        );
+        assert_eq!((nav.prune_window, nav.plan_margin), (8, -1.0));
+        assert_eq!(nav.tracker.lookahead, 0.75);
+        assert_eq!(nav.yielding.hold, 1.5);
+        assert_eq!((nav.refine.margin, nav.refine.enabled), (0.2, false));
+        assert_eq!(nav.refine.step, NavParams::default().refine.step);
+        for (text, field, want) in [
+            ("nav.refine.margin=-1", "nav.refine.margin", "out of range"),
+            ("nav.refine.step=100", "nav.refine.step", "[0.01, 10]"),
+            ("nav.prune_window=0", "nav.prune_window", "out of range"),
+            (
+                "nav.tracker.speed_fraction=2",
+                "nav.tracker.speed_fraction",
+                "out of range",
+            ),
+            ("nav.avoid=sideways", "nav.avoid", "unknown variant"),
+            (
+                "nav.refine.colour=1",
+                "nav.refine.colour",
+                "docs/parameters.md",
+            ),
+            ("nav.prune.deep=1", "nav.prune.deep", "not a table"),
+            (
+                "nav.brakes.hard=1",
+                "nav.brakes.hard",
+                "unknown table `nav.brakes`",
+            ),
+        ] {
+            let mut sc = scenario();
+            let e = apply(&mut sc, &parse_all(&[text]).unwrap()).unwrap_err();
+            assert_eq!(e.kind(), crate::ErrorKind::BadInput, "{text}");
+            assert_eq!(e.field(), Some(field), "{text}: {e}");
+            assert!(e.to_string().contains(want), "{text}: {e}");
+            assert_eq!(
+                sc.spec.nav,
+                NavParams::default(),
+                "{text}: unchanged on error"
+            );
         }
     }
 }

@@ -81,8 +81,7 @@ pub fn sample_run(name: &str, collide: bool) -> RunFile {
         tr.theta.push(th);
         tr.v.push(v);
         tr.omega.push(w);
-        tr.mode
-            .push(if avoid { Mode::Avoid } else { Mode::Track });
+        tr.mode.push(if avoid { Mode::Avoid } else { Mode::Track });
         for (o, p) in obstacles.iter_mut().zip(&obs) {
             o.x.push(p.x);
             o.y.push(p.y);
