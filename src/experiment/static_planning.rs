@@ -237,6 +237,67 @@ fn mean_of(row: &Row, metric: &str) -> f64 {
     row.metrics.get(metric).map_or(f64::NAN, |s| s.mean)
 }
 
+/// The notes of a map's table: the convergence figure's gaps and IACO
+/// against ACO and the any-angle optimum.
+fn map_notes(spec: &MapSpec, rows: &[Row], no_figure: bool, left_out: &[String]) -> Vec<String> {
+    let find = |name: &str| rows.iter().find(|r| r.algorithm == name);
+    let mut notes = Vec::new();
+    if no_figure {
+        notes.push("no convergence figure: no colony planner found a path in any run".to_string());
+    } else if !left_out.is_empty() {
+        notes.push(format!(
+            "left out of the convergence figure (no path in any run): {}",
+            left_out.join(", ")
+        ));
+    }
+    if let (Some(aco), Some(iaco)) = (find("aco"), find("iaco")) {
+        notes.push(format!(
+            "IACO vs ACO length: {:+.1}% (paper {:+.1}%)",
+            change(mean_of(aco, "length"), mean_of(iaco, "length")),
+            -spec.paper_length_cut
+        ));
+        notes.push(format!(
+            "IACO vs ACO iterations to converge: {:+.1}% (paper: about -80%)",
+            change(mean_of(aco, "iterations"), mean_of(iaco, "iterations"))
+        ));
+        notes.push(format!(
+            "IACO vs ACO time: {:+.1}% (paper {:+.1}%)",
+            change(mean_of(aco, "time_ms"), mean_of(iaco, "time_ms")),
+            if spec.scenario == "static-simple" {
+                change(3642.0, 1754.0)
+            } else {
+                change(7256.0, 3892.0)
+            }
+        ));
+        if let Some(opt) = find("any-angle") {
+            notes.push(format!(
+                "IACO mean length / any-angle optimum: {:.4}",
+                mean_of(iaco, "length") / mean_of(opt, "length")
+            ));
+        }
+    }
+    notes
+}
+
+/// The convergence curves kept in `results.json` (`series.MAP-convergence`,
+/// [`kept_curves`]): per algorithm, the mean and 10-90 % band of each
+/// iteration's best.
+fn kept_curve_json(convergence: &[ConvergenceSeries]) -> serde_json::Value {
+    let mut curve_json = serde_json::Map::new();
+    for s in convergence {
+        let c = curve_of(&s.runs);
+        curve_json.insert(
+            s.algorithm.clone(),
+            json!({
+                "best_mean": json_series(&c.mean),
+                "best_p10": json_series(&c.p10),
+                "best_p90": json_series(&c.p90),
+            }),
+        );
+    }
+    serde_json::Value::Object(curve_json)
+}
+
 /// Runs the static experiment (Section 5.1): `cfg.runs` (default 50) runs per
 /// planner and map.
 pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
@@ -317,44 +378,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
 
         let conv_name = format!("{}-convergence.svg", spec.scenario);
         let (conv_svg, left_out) = convergence_figure(spec.scenario, runs, &convergence)?;
-        let find = |name: &str| rows.iter().find(|r| r.algorithm == name);
-        let mut notes = Vec::new();
-        if conv_svg.is_none() {
-            notes.push(
-                "no convergence figure: no colony planner found a path in any run".to_string(),
-            );
-        } else if !left_out.is_empty() {
-            notes.push(format!(
-                "left out of the convergence figure (no path in any run): {}",
-                left_out.join(", ")
-            ));
-        }
-        if let (Some(aco), Some(iaco)) = (find("aco"), find("iaco")) {
-            notes.push(format!(
-                "IACO vs ACO length: {:+.1}% (paper {:+.1}%)",
-                change(mean_of(aco, "length"), mean_of(iaco, "length")),
-                -spec.paper_length_cut
-            ));
-            notes.push(format!(
-                "IACO vs ACO iterations to converge: {:+.1}% (paper: about -80%)",
-                change(mean_of(aco, "iterations"), mean_of(iaco, "iterations"))
-            ));
-            notes.push(format!(
-                "IACO vs ACO time: {:+.1}% (paper {:+.1}%)",
-                change(mean_of(aco, "time_ms"), mean_of(iaco, "time_ms")),
-                if spec.scenario == "static-simple" {
-                    change(3642.0, 1754.0)
-                } else {
-                    change(7256.0, 3892.0)
-                }
-            ));
-            if let Some(opt) = find("any-angle") {
-                notes.push(format!(
-                    "IACO mean length / any-angle optimum: {:.4}",
-                    mean_of(iaco, "length") / mean_of(opt, "length")
-                ));
-            }
-        }
+        let notes = map_notes(spec, &rows, conv_svg.is_none(), &left_out);
         let table = Table {
             id: spec.table.to_string(),
             title: spec.title.to_string(),
@@ -371,22 +395,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
             markdown.push_str(&format!("![convergence]({conv_name})\n\n"));
         }
         markdown.push_str(&format!("![paths, trial 0]({paths_name})\n\n"));
-        let mut curve_json = serde_json::Map::new();
-        for s in &convergence {
-            let c = curve_of(&s.runs);
-            curve_json.insert(
-                s.algorithm.clone(),
-                json!({
-                    "best_mean": json_series(&c.mean),
-                    "best_p10": json_series(&c.p10),
-                    "best_p90": json_series(&c.p90),
-                }),
-            );
-        }
-        series.insert(
-            curves_key(spec.scenario),
-            serde_json::Value::Object(curve_json),
-        );
+        series.insert(curves_key(spec.scenario), kept_curve_json(&convergence));
         if let Some(contents) = conv_svg {
             files.push(OutputFile {
                 name: conv_name,

@@ -80,7 +80,7 @@ mod tests {
     #[test]
     fn the_seed_is_given_exactly_beside_the_json() {
         let run: RunFile = serde_json::from_str(
-            r#"{"seed": 18446744073709551615, "trace": {"dt": 0.1, "robot_radius": 0.5,
+            r#"{"seed": 18446744073709551615, "outcome": "success", "trace": {"dt": 0.1, "robot_radius": 0.5,
                "t": [0.0], "x": [1.0], "y": [1.0], "theta": [0.0], "v": [0.0], "omega": [0.0]}}"#,
         )
         .unwrap();

@@ -621,82 +621,89 @@ fn check_spec(spec: &ScenarioFile, truth: &Grid) -> Result<Vec<Obstacle>> {
     spec.aco.validate().map_err(|e| e.in_section("aco"))?;
     spec.pso.validate().map_err(|e| e.in_section("pso"))?;
     spec.nav.validate().map_err(|e| e.in_section("nav"))?;
-    let mut obstacles = Vec::with_capacity(spec.obstacles.len());
-    for (i, o) in spec.obstacles.iter().enumerate() {
-        let field = |f: &str| format!("obstacles[{i}].{f}");
-        let position = finite_point(&field("position"), o.position)?;
-        check_non_negative(&field("radius"), o.radius)?;
-        if o.radius > MAX_COORDINATE {
-            return Err(Error::out_of_range(
-                &field("radius"),
-                o.radius,
-                &format!("[0, {MAX_COORDINATE:e}] m"),
-            ));
-        }
-        check_non_negative(&field("speed"), o.speed)?;
-        if let Some(track) = &o.track {
-            if o.patrol.is_some() || o.waypoints.is_some() {
-                return Err(Error::bad_input(
-                    "give one of `patrol`, `waypoints` or `track`, not several",
-                )
-                .with_field(field("track")));
-            }
-            obstacles.push(Obstacle {
-                position,
-                radius: o.radius,
-                motion: track_motion(position, track).map_err(|e| e.with_field(field("track")))?,
-            });
-            continue;
-        }
-        let motion = match (&o.patrol, &o.waypoints) {
-            (Some(_), Some(_)) => {
-                return Err(Error::bad_input("give `patrol` or `waypoints`, not both")
-                    .with_field(field("patrol")));
-            }
-            (None, None) => Motion::Static,
-            (Some(p), None) => {
-                let b = finite_point(&field("patrol"), *p)?;
-                if b.distance(position) == 0.0 {
-                    return Err(Error::bad_input(
-                        "patrol has zero length: its end equals `position`, expected a different point",
-                    )
-                    .with_field(field("patrol")));
-                }
-                Motion::Patrol {
-                    a: position,
-                    b,
-                    speed: o.speed,
-                }
-            }
-            (None, Some(ws)) => {
-                let mut points = vec![position];
-                for w in ws {
-                    points.push(finite_point(&field("waypoints"), *w)?);
-                }
-                let n = points.len();
-                let perimeter: f64 = (0..n)
-                    .map(|k| points[k].distance(points[(k + 1) % n]))
-                    .sum();
-                if ws.is_empty() || perimeter == 0.0 {
-                    return Err(Error::bad_input(
-                        "waypoint loop has zero length, expected at least one waypoint away from `position`",
-                    )
-                    .with_field(field("waypoints")));
-                }
-                Motion::Loop {
-                    points,
-                    speed: o.speed,
-                }
-            }
-        };
-        obstacles.push(Obstacle {
-            position,
-            radius: o.radius,
-            motion,
-        });
-    }
+    let obstacles = spec
+        .obstacles
+        .iter()
+        .enumerate()
+        .map(|(i, o)| check_obstacle(i, o))
+        .collect::<Result<Vec<_>>>()?;
     check_start_clear(start, r.radius, truth, &obstacles)?;
     Ok(obstacles)
+}
+
+/// Obstacle `i` of a file checked and resolved: a finite position, radius
+/// and speed, and one motion (static, a patrol, a waypoint loop or a track).
+fn check_obstacle(i: usize, o: &ObstacleSpec) -> Result<Obstacle> {
+    let field = |f: &str| format!("obstacles[{i}].{f}");
+    let position = finite_point(&field("position"), o.position)?;
+    check_non_negative(&field("radius"), o.radius)?;
+    if o.radius > MAX_COORDINATE {
+        return Err(Error::out_of_range(
+            &field("radius"),
+            o.radius,
+            &format!("[0, {MAX_COORDINATE:e}] m"),
+        ));
+    }
+    check_non_negative(&field("speed"), o.speed)?;
+    if let Some(track) = &o.track {
+        if o.patrol.is_some() || o.waypoints.is_some() {
+            return Err(Error::bad_input(
+                "give one of `patrol`, `waypoints` or `track`, not several",
+            )
+            .with_field(field("track")));
+        }
+        return Ok(Obstacle {
+            position,
+            radius: o.radius,
+            motion: track_motion(position, track).map_err(|e| e.with_field(field("track")))?,
+        });
+    }
+    let motion = match (&o.patrol, &o.waypoints) {
+        (Some(_), Some(_)) => {
+            return Err(Error::bad_input("give `patrol` or `waypoints`, not both")
+                .with_field(field("patrol")));
+        }
+        (None, None) => Motion::Static,
+        (Some(p), None) => {
+            let b = finite_point(&field("patrol"), *p)?;
+            if b.distance(position) == 0.0 {
+                return Err(Error::bad_input(
+                    "patrol has zero length: its end equals `position`, expected a different point",
+                )
+                .with_field(field("patrol")));
+            }
+            Motion::Patrol {
+                a: position,
+                b,
+                speed: o.speed,
+            }
+        }
+        (None, Some(ws)) => {
+            let mut points = vec![position];
+            for w in ws {
+                points.push(finite_point(&field("waypoints"), *w)?);
+            }
+            let n = points.len();
+            let perimeter: f64 = (0..n)
+                .map(|k| points[k].distance(points[(k + 1) % n]))
+                .sum();
+            if ws.is_empty() || perimeter == 0.0 {
+                return Err(Error::bad_input(
+                    "waypoint loop has zero length, expected at least one waypoint away from `position`",
+                )
+                .with_field(field("waypoints")));
+            }
+            Motion::Loop {
+                points,
+                speed: o.speed,
+            }
+        }
+    };
+    Ok(Obstacle {
+        position,
+        radius: o.radius,
+        motion,
+    })
 }
 
 /// The robot disc at its start (t = 0) overlaps nothing: no blocked square of
