@@ -18,7 +18,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::combos::{LocalKind, navigate};
+use crate::combos::LocalKind;
 use crate::error::{Error, Result};
 use crate::experiment::{self, ExperimentConfig, MAX_RUNS, Results};
 use crate::global::registry::{PlannerParams, planner};
@@ -26,6 +26,7 @@ use crate::global::{AcoParams, PlannerKind, PsoParams, check_endpoints};
 use crate::grid::{Cell, Grid};
 use crate::local::qtable::QTable;
 use crate::nav::{AvoidPolicy, Replan};
+use crate::pipeline::navigate as episode;
 use crate::render::RunFile;
 use crate::scenario::Scenario;
 use crate::scenario::overrides;
@@ -258,7 +259,7 @@ pub fn navigate(scenario: &Scenario, request: &NavigateRequest) -> Result<Naviga
         .local
         .parse()
         .map_err(|e: Error| Error::bad_input(e.message().to_string()).with_field("--local"))?;
-    navigate::check_request(local, request.qtable.is_some(), request.train_episodes)?;
+    episode::check_request(local, request.qtable.is_some(), request.train_episodes)?;
     let avoid = by_name(
         &request.avoid,
         &[AvoidPolicy::Local, AvoidPolicy::Yield],
@@ -273,8 +274,8 @@ pub fn navigate(scenario: &Scenario, request: &NavigateRequest) -> Result<Naviga
         "--replan",
         "replan policy",
     )?;
-    navigate::set_policies(&mut scenario, Some(avoid), Some(replan));
-    let nav = navigate::navigator(&scenario)?;
+    episode::set_policies(&mut scenario, Some(avoid), Some(replan));
+    let nav = episode::navigator(&scenario)?;
     let table = match &request.qtable {
         Some(path) => Some(QTable::load(path)?),
         None => None,
@@ -285,14 +286,14 @@ pub fn navigate(scenario: &Scenario, request: &NavigateRequest) -> Result<Naviga
             Error::bad_input(format!("{}, or straight", e.message())).with_field("--global")
         })?),
     };
-    let episode_request = navigate::EpisodeRequest {
+    let episode_request = episode::EpisodeRequest {
         global,
         local,
         seed: request.seed,
         train_episodes: request.train_episodes,
         table,
     };
-    let (episode, training) = navigate::episode(&scenario, &nav, episode_request)?;
+    let (episode, training) = episode::episode(&scenario, &nav, episode_request)?;
     let run = crate::pipeline::record::run_file(&scenario, &episode)?;
     Ok(NavigateOutput { run, training })
 }
