@@ -14,9 +14,8 @@ use std::path::Path;
 
 use iaco_qdwa::Error;
 use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
-use iaco_qdwa::nav::Navigator;
 use iaco_qdwa::pipeline::record::run_file;
-use iaco_qdwa::pipeline::{Preset, QdwaSetup, RefineParams, run_combo};
+use iaco_qdwa::pipeline::{Preset, QdwaSetup, run_combo};
 use iaco_qdwa::render::{Format, render_run_map, render_speed, replay_html};
 
 /// The demo's scenario.
@@ -37,14 +36,16 @@ pub fn run(force: bool) -> Result<bool, Error> {
         },
     )?;
     let run_of = |preset: Preset| -> Result<_, Error> {
-        let nav = Navigator::new(preset.nav_params())?;
+        let mut params = scenario.spec.nav.clone();
+        preset.apply(&mut params);
+        let nav = iaco_qdwa::nav::Navigator::new(params)?;
         let run = run_combo(
             &scenario,
             preset.combo(),
             SEED,
             &QdwaSetup::default(),
             &nav,
-            &RefineParams::default(),
+            &nav.params.refine,
         )?;
         Ok((run, nav))
     };

@@ -18,12 +18,10 @@ use std::path::PathBuf;
 
 use iaco_qdwa::Error;
 use iaco_qdwa::io::output_dir::{OutputSpec, Prepared};
-use iaco_qdwa::local::qdwa::Mode as QdwaMode;
 use iaco_qdwa::local::qtable::QTable;
-use iaco_qdwa::nav::Episode;
-use iaco_qdwa::nav::{AvoidPolicy, NavParams, Navigator, Replan, StraightLine};
-use iaco_qdwa::pipeline::learning::MAX_EPISODES;
-use iaco_qdwa::pipeline::{Combo, LocalKind, Preset, QdwaSetup, local_planner_in, run_combo};
+use iaco_qdwa::nav::{Episode, Navigator, Replan};
+use iaco_qdwa::pipeline::navigate;
+use iaco_qdwa::pipeline::{LocalKind, Preset};
 use iaco_qdwa::render::RunFile;
 use iaco_qdwa::render::{Format, render_run_map, render_speed, replay_html};
 use iaco_qdwa::scenario::Scenario;
@@ -37,32 +35,21 @@ pub struct NavigateArgs {
     pub scenario: String,
     /// The navigator: `default` (the project's best: IACO and QDWA with
     /// yielding, replanning, the robot's map of what stands still and
-    /// recoveries) or `paper` (Algorithm 1 as the paper states it, IACO-QDWA);
-    /// the flags below change a preset's choice (docs/navigator.md).
+    /// recoveries) or `paper` (Algorithm 1 as the paper states it,
+    /// IACO-QDWA). It sets its choices in the scenario's `[nav]` before
+    /// `--set`; the flags below change it again (docs/navigator.md).
     #[arg(long, value_name = "default|paper", default_value = "default")]
     pub preset: Preset,
     /// The global planner (`astar`, `theta-star`, `any-angle`, `aco`, `iaco`,
-    /// `aco-elitist`, `pso`, or `straight`); default the preset's (`iaco`).
+    /// `aco-elitist`, `pso`, or `straight`).
     #[arg(long, value_name = "NAME")]
     pub global: Option<super::GlobalArg>,
-    /// The local planner: `dwa` or `qdwa` (the scenario's `[dwa]`/`[qdwa]`
-    /// sections); default the preset's (`qdwa`).
+    /// The local planner: `dwa` or `qdwa` (the scenario's `[dwa]`/`[qdwa]` sections).
     #[arg(long, value_name = "dwa|qdwa")]
     pub local: Option<LocalKind>,
-    /// While an unknown obstacle is sensed: `local` hands every cycle to the
-    /// local planner (Algorithm 1); `yield` first keeps to the route and
-    /// yields to moving obstacles by speed (beyond the paper,
-    /// docs/algorithms.md "Yielding to moving obstacles"); default the
-    /// preset's (`yield` for `default`, `local` for `paper`).
-    #[arg(long, value_name = "local|yield")]
-    pub avoid: Option<AvoidPolicy>,
-    /// When to plan the route again: `never` (Algorithm 1 plans once) or
-    /// `blocked` (beyond the paper: when sensed unknown cells block the rest
-    /// of the route, plan again from where the robot is; docs/algorithms.md
-    /// "Replanning"); default the preset's (`blocked` for `default`,
-    /// `never` for `paper`).
-    #[arg(long, value_name = "never|blocked")]
-    pub replan: Option<Replan>,
+    /// `--avoid local|yield`, `--replan never|blocked`.
+    #[command(flatten)]
+    pub policy: super::PolicyArgs,
     /// The seed of the episode (global planner and learner streams).
     #[arg(long, value_name = "S", default_value_t = 0)]
     pub seed: u64,
@@ -90,64 +77,28 @@ pub struct NavigateArgs {
     pub force: bool,
 }
 
-/// What `navigate` runs: the preset with the flags that change it.
-struct Choice {
-    global: super::GlobalArg,
-    local: LocalKind,
-    params: NavParams,
-}
-
-impl Choice {
-    fn of(args: &NavigateArgs) -> Choice {
-        let mut params = args.preset.nav_params();
-        if let Some(a) = args.avoid {
-            params.avoid = a;
-        }
-        if let Some(r) = args.replan {
-            params.replan = r;
-        }
-        Choice {
-            global: args.global.unwrap_or(super::GlobalArg::Iaco),
-            local: args.local.unwrap_or(args.preset.combo().local),
-            params,
-        }
-    }
-}
-
 /// Runs `navigate`: `Ok(true)` whenever the episode ran, `Ok(false)` (exit 1)
 /// when the global planner found no path.
 pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
     let overrides = args.set.overrides()?;
-    let scenario = overrides::load(&args.scenario, &overrides)?;
-    let choice = Choice::of(args);
-    let local = choice.local;
-    if args.qtable.is_some() && local != LocalKind::Qdwa {
-        return Err(Error::bad_input(format!(
-            "--qtable needs --local qdwa, got --local {}",
-            local.name()
-        ))
-        .with_field("--qtable"));
-    }
-    if args.train_episodes > MAX_EPISODES {
-        return Err(Error::out_of_range_count(
-            "--train-episodes",
-            args.train_episodes as u64,
-            &format!("[0, {MAX_EPISODES}]"),
-        ));
-    }
+    let mut scenario = iaco_qdwa::scenario::load(&args.scenario)?;
+    args.preset.apply(&mut scenario.spec.nav);
+    overrides::apply(&mut scenario, &overrides)?;
+    navigate::set_policies(&mut scenario, args.policy.avoid, args.policy.replan);
+    navigate::check_request(local_of(args), args.qtable.is_some(), args.train_episodes)?;
     // The output directory is checked before the run.
     let target = match &args.out {
         Some(dir) => Some(Prepared::new(
             dir,
             OutputSpec {
                 command: "navigate".to_string(),
-                args: manifest_args(args, &overrides),
+                args: manifest_args(args, &scenario, &overrides),
                 force: args.force,
             },
         )?),
         None => None,
     };
-    let nav = Navigator::new(choice.params.clone())?;
+    let nav = navigate::navigator(&scenario)?;
     // A map too large for an SVG figure (a big random one) gets its PNG only,
     // said before the run.
     let rects = iaco_qdwa::render::map::svg_cell_rects(&scenario.known, &scenario.unknown_cells);
@@ -163,7 +114,14 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
         Some(path) => Some(load_table(path, &scenario)?),
         None => None,
     };
-    let (episode, training) = episode_of(args, &choice, &scenario, &nav, table)?;
+    let request = navigate::EpisodeRequest {
+        global: global_of(args).planner(),
+        local: local_of(args),
+        seed: args.seed,
+        train_episodes: args.train_episodes,
+        table,
+    };
+    let (episode, training) = navigate::episode(&scenario, &nav, request)?;
     // The run file: every field of docs/design.md's `navigate --json` object plus the
     // map, unknown cells, sensing range, start, goal and collision point, so a
     // saved run renders on its own.
@@ -174,85 +132,41 @@ pub fn run(args: &NavigateArgs) -> Result<bool, Error> {
     let text = if args.json {
         run_json(&run_file)? + "\n"
     } else {
-        format!(
-            "{} with {}+{} (seed {}, avoid {}{}): {}\n",
-            episode.scenario,
-            episode.global,
-            episode.local,
-            episode.seed,
-            nav.params.avoid.name(),
-            match nav.params.replan {
-                Replan::Never => String::new(),
-                Replan::Blocked => format!(", replan blocked: {} replan(s)", episode.replans.len()),
-            },
-            episode.outcome.name()
-        ) + &super::episode_summary(&scenario, &episode, &nav, training)
-            + &args.out.as_ref().map_or(String::new(), |dir| {
-                format!(
-                    "  wrote {}/run.json, {}map.png, speed.svg, replay.html, trace.csv\n",
-                    dir.display(),
-                    if svg_skipped { "" } else { "map.svg, " }
-                )
-            })
+        summary(args, &scenario, &episode, &nav, training, svg_skipped)
     };
     super::out(&text)?;
     Ok(episode.outcome != Outcome::NoPath)
 }
 
-/// The episode `navigate` runs, and its training (episodes, milliseconds)
-/// when QDWA trained inside the run.
-fn episode_of(
+/// The summary `navigate` prints without `--json`.
+fn summary(
     args: &NavigateArgs,
-    choice: &Choice,
     scenario: &Scenario,
+    episode: &Episode,
     nav: &Navigator,
-    table: Option<QTable>,
-) -> Result<(Episode, Option<(usize, f64)>), Error> {
-    let local = choice.local;
-    let train_straight = choice.global == super::GlobalArg::Straight
-        && local == LocalKind::Qdwa
-        && table.is_none()
-        && args.train_episodes > 0;
-    let run = if train_straight {
-        // As a run of `experiment local`: trained on the segment with the
-        // run seed, then measured with the measured episode's seed.
-        let mut run =
-            iaco_qdwa::pipeline::run_qdwa_with(scenario, nav, args.seed, args.train_episodes)?;
-        // The record names the run seed, which reproduces it, not its streams.
-        run.episode.seed = args.seed;
-        (run.episode, Some((run.training.len(), run.train_ms)))
-    } else if choice.global == super::GlobalArg::Straight {
-        let mode = if table.is_some() {
-            QdwaMode::Frozen
-        } else {
-            QdwaMode::Learning
-        };
-        let local = local_planner_in(local, scenario, table, mode, args.seed)?;
-        (
-            nav.run(scenario, Box::new(StraightLine), local, args.seed)?,
-            None,
-        )
-    } else {
-        let kind = choice
-            .global
-            .planner()
-            .expect("`straight` is the branch above");
-        let setup = match table {
-            Some(table) => QdwaSetup::Frozen(table),
-            None => QdwaSetup::Train(args.train_episodes),
-        };
-        let run = run_combo(
-            scenario,
-            Combo::new(kind, local),
-            args.seed,
-            &setup,
-            nav,
-            &args.preset.refine_params(),
-        )?;
-        let training = (run.train_episodes > 0).then_some((run.train_episodes, run.train_ms));
-        (run.episode, training)
-    };
-    Ok(run)
+    training: Option<(usize, f64)>,
+    svg_skipped: bool,
+) -> String {
+    format!(
+        "{} with {}+{} (seed {}, avoid {}{}): {}\n",
+        episode.scenario,
+        episode.global,
+        episode.local,
+        episode.seed,
+        nav.params.avoid.name(),
+        match nav.params.replan {
+            Replan::Never => String::new(),
+            Replan::Blocked => format!(", replan blocked: {} replan(s)", episode.replans.len()),
+        },
+        episode.outcome.name()
+    ) + &super::episode_summary(scenario, episode, nav, training)
+        + &args.out.as_ref().map_or(String::new(), |dir| {
+            format!(
+                "  wrote {}/run.json, {}map.png, speed.svg, replay.html, trace.csv\n",
+                dir.display(),
+                if svg_skipped { "" } else { "map.svg, " }
+            )
+        })
 }
 
 /// Writes `navigate --out`'s files into `target`, the record last.
@@ -292,20 +206,29 @@ fn run_json(run_file: &RunFile) -> Result<String, Error> {
 }
 
 /// The time-independent arguments recorded in the output manifest.
-fn manifest_args(args: &NavigateArgs, overrides: &[Override]) -> Vec<String> {
-    let c = Choice::of(args);
+/// The global planner: `--global`, else the preset's (IACO).
+fn global_of(args: &NavigateArgs) -> super::GlobalArg {
+    args.global.unwrap_or(super::GlobalArg::Iaco)
+}
+
+/// The local planner: `--local`, else the preset's (QDWA).
+fn local_of(args: &NavigateArgs) -> LocalKind {
+    args.local.unwrap_or(args.preset.combo().local)
+}
+
+fn manifest_args(args: &NavigateArgs, scenario: &Scenario, overrides: &[Override]) -> Vec<String> {
     let mut v = vec![
         args.scenario.clone(),
         "--preset".to_string(),
         args.preset.name().to_string(),
         "--global".to_string(),
-        super::value_name(&c.global),
+        super::value_name(&global_of(args)),
         "--local".to_string(),
-        c.local.name().to_string(),
+        local_of(args).name().to_string(),
         "--avoid".to_string(),
-        c.params.avoid.name().to_string(),
+        scenario.spec.nav.avoid.name().to_string(),
         "--replan".to_string(),
-        c.params.replan.name().to_string(),
+        scenario.spec.nav.replan.name().to_string(),
         "--seed".to_string(),
         args.seed.to_string(),
     ];

@@ -163,9 +163,7 @@ fn curve_of(runs: &[Vec<f64>]) -> Curve {
     c
 }
 
-/// The y axis of the convergence figure: the series are each iteration's
-/// best, not the best so far.
-pub const CONVERGENCE_Y_LABEL: &str = "best grid walk of the iteration (cells, before pruning)";
+pub use crate::results::curves::{CONVERGENCE_Y_LABEL, curves_key, kept_curves};
 
 /// Finite values as numbers, the rest as null (JSON has no infinity).
 fn json_series(v: &[f64]) -> serde_json::Value {
@@ -237,6 +235,67 @@ fn change(a: f64, b: f64) -> f64 {
 
 fn mean_of(row: &Row, metric: &str) -> f64 {
     row.metrics.get(metric).map_or(f64::NAN, |s| s.mean)
+}
+
+/// The notes of a map's table: the convergence figure's gaps and IACO
+/// against ACO and the any-angle optimum.
+fn map_notes(spec: &MapSpec, rows: &[Row], no_figure: bool, left_out: &[String]) -> Vec<String> {
+    let find = |name: &str| rows.iter().find(|r| r.algorithm == name);
+    let mut notes = Vec::new();
+    if no_figure {
+        notes.push("no convergence figure: no colony planner found a path in any run".to_string());
+    } else if !left_out.is_empty() {
+        notes.push(format!(
+            "left out of the convergence figure (no path in any run): {}",
+            left_out.join(", ")
+        ));
+    }
+    if let (Some(aco), Some(iaco)) = (find("aco"), find("iaco")) {
+        notes.push(format!(
+            "IACO vs ACO length: {:+.1}% (paper {:+.1}%)",
+            change(mean_of(aco, "length"), mean_of(iaco, "length")),
+            -spec.paper_length_cut
+        ));
+        notes.push(format!(
+            "IACO vs ACO iterations to converge: {:+.1}% (paper: about -80%)",
+            change(mean_of(aco, "iterations"), mean_of(iaco, "iterations"))
+        ));
+        notes.push(format!(
+            "IACO vs ACO time: {:+.1}% (paper {:+.1}%)",
+            change(mean_of(aco, "time_ms"), mean_of(iaco, "time_ms")),
+            if spec.scenario == "static-simple" {
+                change(3642.0, 1754.0)
+            } else {
+                change(7256.0, 3892.0)
+            }
+        ));
+        if let Some(opt) = find("any-angle") {
+            notes.push(format!(
+                "IACO mean length / any-angle optimum: {:.4}",
+                mean_of(iaco, "length") / mean_of(opt, "length")
+            ));
+        }
+    }
+    notes
+}
+
+/// The convergence curves kept in `results.json` (`series.MAP-convergence`,
+/// [`kept_curves`]): per algorithm, the mean and 10-90 % band of each
+/// iteration's best.
+fn kept_curve_json(convergence: &[ConvergenceSeries]) -> serde_json::Value {
+    let mut curve_json = serde_json::Map::new();
+    for s in convergence {
+        let c = curve_of(&s.runs);
+        curve_json.insert(
+            s.algorithm.clone(),
+            json!({
+                "best_mean": json_series(&c.mean),
+                "best_p10": json_series(&c.p10),
+                "best_p90": json_series(&c.p90),
+            }),
+        );
+    }
+    serde_json::Value::Object(curve_json)
 }
 
 /// Runs the static experiment (Section 5.1): `cfg.runs` (default 50) runs per
@@ -319,44 +378,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
 
         let conv_name = format!("{}-convergence.svg", spec.scenario);
         let (conv_svg, left_out) = convergence_figure(spec.scenario, runs, &convergence)?;
-        let find = |name: &str| rows.iter().find(|r| r.algorithm == name);
-        let mut notes = Vec::new();
-        if conv_svg.is_none() {
-            notes.push(
-                "no convergence figure: no colony planner found a path in any run".to_string(),
-            );
-        } else if !left_out.is_empty() {
-            notes.push(format!(
-                "left out of the convergence figure (no path in any run): {}",
-                left_out.join(", ")
-            ));
-        }
-        if let (Some(aco), Some(iaco)) = (find("aco"), find("iaco")) {
-            notes.push(format!(
-                "IACO vs ACO length: {:+.1}% (paper {:+.1}%)",
-                change(mean_of(aco, "length"), mean_of(iaco, "length")),
-                -spec.paper_length_cut
-            ));
-            notes.push(format!(
-                "IACO vs ACO iterations to converge: {:+.1}% (paper: about -80%)",
-                change(mean_of(aco, "iterations"), mean_of(iaco, "iterations"))
-            ));
-            notes.push(format!(
-                "IACO vs ACO time: {:+.1}% (paper {:+.1}%)",
-                change(mean_of(aco, "time_ms"), mean_of(iaco, "time_ms")),
-                if spec.scenario == "static-simple" {
-                    change(3642.0, 1754.0)
-                } else {
-                    change(7256.0, 3892.0)
-                }
-            ));
-            if let Some(opt) = find("any-angle") {
-                notes.push(format!(
-                    "IACO mean length / any-angle optimum: {:.4}",
-                    mean_of(iaco, "length") / mean_of(opt, "length")
-                ));
-            }
-        }
+        let notes = map_notes(spec, &rows, conv_svg.is_none(), &left_out);
         let table = Table {
             id: spec.table.to_string(),
             title: spec.title.to_string(),
@@ -373,22 +395,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
             markdown.push_str(&format!("![convergence]({conv_name})\n\n"));
         }
         markdown.push_str(&format!("![paths, trial 0]({paths_name})\n\n"));
-        let mut curve_json = serde_json::Map::new();
-        for s in &convergence {
-            let c = curve_of(&s.runs);
-            curve_json.insert(
-                s.algorithm.clone(),
-                json!({
-                    "best_mean": json_series(&c.mean),
-                    "best_p10": json_series(&c.p10),
-                    "best_p90": json_series(&c.p90),
-                }),
-            );
-        }
-        series.insert(
-            curves_key(spec.scenario),
-            serde_json::Value::Object(curve_json),
-        );
+        series.insert(curves_key(spec.scenario), kept_curve_json(&convergence));
         if let Some(contents) = conv_svg {
             files.push(OutputFile {
                 name: conv_name,
@@ -406,148 +413,6 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         markdown,
         files,
     })
-}
-
-/// The key of a map's convergence curves in `results.json`'s `series`
-/// (`static-simple-convergence`), written by [`run`] and read by
-/// [`kept_curves`].
-fn curves_key(map: &str) -> String {
-    format!("{map}{CURVES_SUFFIX}")
-}
-
-/// See [`curves_key`].
-const CURVES_SUFFIX: &str = "-convergence";
-
-/// The convergence curves `experiment static` keeps in `results.json`:
-/// `series["MAP-convergence"]` = `{ALGORITHM: {"best_mean": [...],
-/// "best_p10": [...], "best_p90": [...]}}`, one value per iteration, `null`
-/// where no run had a path. Returns the figure's title and the curves.
-pub fn kept_curves(
-    results: &crate::experiment::Results,
-    map: Option<&str>,
-) -> Result<(String, Vec<crate::render::convergence::Curve>)> {
-    let available: Vec<&str> = results
-        .series
-        .keys()
-        .filter_map(|k| k.strip_suffix(CURVES_SUFFIX))
-        .collect();
-    let field = |map: &str| format!("series.{}", curves_key(map));
-    // A map name, or the id of a table measured on that map (`table3`).
-    let of_table = |id: &str| {
-        results
-            .tables
-            .iter()
-            .find(|t| t.id == id)
-            .map(|t| t.scenario.as_str())
-            .filter(|s| available.contains(s))
-    };
-    let map = match map {
-        Some(m) if available.contains(&m) => m,
-        Some(m) => of_table(m).ok_or_else(|| {
-            Error::bad_input(format!(
-                "the results hold no convergence curves of {m:?}, expected a map or the id of \
-                 a table measured on it: {}",
-                if available.is_empty() {
-                    "(none)".to_string()
-                } else {
-                    available.join(", ")
-                }
-            ))
-            .with_field("--table")
-        })?,
-        None => available.first().copied().ok_or_else(|| {
-            Error::bad_input(
-                "the results hold no convergence curves (`series.convergence` or \
-                 `series.MAP-convergence`), expected the results of `experiment static` or \
-                 `experiment paper`",
-            )
-            .with_field("series")
-        })?,
-    };
-    let bad =
-        |at: String, what: String| Error::bad_input(what).with_field(format!("{}{at}", field(map)));
-    let serde_json::Value::Object(algorithms) = &results.series[&curves_key(map)] else {
-        return Err(bad(
-            String::new(),
-            "is not an object, expected {ALGORITHM: {best_mean, best_p10, best_p90}}".into(),
-        ));
-    };
-    let mut curves = Vec::new();
-    for (algorithm, curve) in algorithms {
-        let column = |key: &str| -> Result<Vec<f64>> {
-            let values = curve.get(key).and_then(|v| v.as_array()).ok_or_else(|| {
-                bad(
-                    format!(".{algorithm}"),
-                    format!("no array {key:?}, expected best_mean, best_p10 and best_p90"),
-                )
-            })?;
-            values
-                .iter()
-                .enumerate()
-                .map(|(i, v)| match v {
-                    serde_json::Value::Null => Ok(f64::NAN),
-                    v => v.as_f64().filter(|x| x.abs() <= 1e12).ok_or_else(|| {
-                        bad(
-                            format!(".{algorithm}.{key}[{i}]"),
-                            format!(
-                                "{v} is not a length, expected a number of at most 1e12 or null"
-                            ),
-                        )
-                    }),
-                })
-                .collect()
-        };
-        let (mean, p10, p90) = (
-            column("best_mean")?,
-            column("best_p10")?,
-            column("best_p90")?,
-        );
-        if mean.len() != p10.len() || mean.len() != p90.len() {
-            return Err(bad(
-                format!(".{algorithm}"),
-                format!(
-                    "best_mean, best_p10 and best_p90 have {}, {} and {} values, expected one \
-                     per iteration each",
-                    mean.len(),
-                    p10.len(),
-                    p90.len()
-                ),
-            ));
-        }
-        let mut stats = crate::render::convergence::CurveStats {
-            iteration: Vec::new(),
-            mean: Vec::new(),
-            lower: Vec::new(),
-            upper: Vec::new(),
-        };
-        for (i, ((&m, &lo), &hi)) in mean.iter().zip(&p10).zip(&p90).enumerate() {
-            if m.is_finite() && lo.is_finite() && hi.is_finite() {
-                stats.iteration.push((i + 1) as f64);
-                stats.mean.push(m);
-                stats.lower.push(lo);
-                stats.upper.push(hi);
-            }
-        }
-        // A planner that never reached the goal has no curve (as in the
-        // experiment's own figure).
-        if !stats.iteration.is_empty() {
-            // The runs behind it: the row of the map's table.
-            let runs = results
-                .tables
-                .iter()
-                .filter(|t| t.scenario == map)
-                .flat_map(|t| &t.rows)
-                .find(|r| &r.algorithm == algorithm)
-                .map_or(results.runs, |r| r.n);
-            curves.push(crate::render::convergence::Curve {
-                algorithm: algorithm.clone(),
-                runs,
-                stats,
-            });
-        }
-    }
-    let title = format!("{map}: best length per iteration (mean, 10-90% band)");
-    Ok((title, curves))
 }
 
 #[cfg(test)]

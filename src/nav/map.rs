@@ -21,75 +21,10 @@
 //! does for sensed cells); the discs it believes static leave the perception
 //! the local planner sees while the route is clear of them.
 
-use serde::{Deserialize, Serialize};
+pub use crate::scenario::nav::MapParams;
 
-use crate::error::{Error, Result};
 use crate::grid::{Cell, Grid, Point};
 use crate::model::SensedObstacle;
-
-/// Parameters of the static layer (`[nav.map]`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct MapParams {
-    /// Put sensed discs that stand still on the robot's map (default false:
-    /// Algorithm 1 maps sensed cells only; the default navigator sets it).
-    pub static_discs: bool,
-    /// Highest speed of a disc that stands still, m/s (default 0.02).
-    pub still_speed: f64,
-    /// Seconds a disc must stand still before it enters the map (default 0.5).
-    pub still_time: f64,
-    /// Largest distance between a belief and the sensed disc that matches it,
-    /// metres (default 0.1).
-    pub match_distance: f64,
-    /// Plan again when a belief is cleared and the new route is shorter than
-    /// this fraction of what is left of the route in force (default 0.8).
-    pub shorter_fraction: f64,
-}
-
-impl Default for MapParams {
-    fn default() -> Self {
-        MapParams {
-            static_discs: false,
-            still_speed: 0.02,
-            still_time: 0.5,
-            match_distance: 0.1,
-            shorter_fraction: 0.8,
-        }
-    }
-}
-
-impl MapParams {
-    /// Checks every parameter against its documented range.
-    pub fn validate(&self) -> Result<()> {
-        let nonneg = |name: &str, v: f64| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(Error::out_of_range(name, v, "[0, inf)"))
-            }
-        };
-        nonneg("still_speed", self.still_speed)?;
-        nonneg("still_time", self.still_time)?;
-        if !(self.match_distance.is_finite() && self.match_distance > 0.0) {
-            return Err(Error::out_of_range(
-                "match_distance",
-                self.match_distance,
-                "(0, inf)",
-            ));
-        }
-        if !(self.shorter_fraction.is_finite()
-            && self.shorter_fraction > 0.0
-            && self.shorter_fraction <= 1.0)
-        {
-            return Err(Error::out_of_range(
-                "shorter_fraction",
-                self.shorter_fraction,
-                "(0, 1]",
-            ));
-        }
-        Ok(())
-    }
-}
 
 /// A disc believed to stand still.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -46,6 +46,7 @@
 
 pub mod diagnosis;
 pub mod learning;
+pub mod navigate;
 pub mod preset;
 pub mod record;
 pub mod registry;
@@ -122,14 +123,15 @@ pub fn run_combo(
     refine: &RefineParams,
 ) -> Result<ComboRun> {
     refine.validate().map_err(|e| e.in_section("refine"))?;
-    // A preset combination (`default`) runs with its own navigator and
-    // route refinement.
-    let (preset_navigator, preset_refine);
+    // A preset combination (`default`) runs with the navigator it is
+    // given, the preset's choices set ([`preset::Preset::apply`]).
+    let preset_navigator;
     let (navigator, refine) = match combo.preset {
         Some(p) => {
-            preset_navigator = Navigator::new(p.nav_params())?;
-            preset_refine = p.refine_params();
-            (&preset_navigator, &preset_refine)
+            let mut params = navigator.params.clone();
+            p.apply(&mut params);
+            preset_navigator = Navigator::new(params)?;
+            (&preset_navigator, &preset_navigator.params.refine)
         }
         None => (navigator, refine),
     };

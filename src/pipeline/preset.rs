@@ -18,7 +18,6 @@ use crate::global::PlannerKind;
 use crate::nav::{AvoidPolicy, NavParams, Replan};
 
 use super::registry::{Combo, LocalKind};
-use super::route::RefineParams;
 
 /// A navigator preset.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, clap::ValueEnum)]
@@ -47,33 +46,26 @@ impl Preset {
         }
     }
 
-    /// Its route refinement: the paper's keeps [`RefineParams::default`];
-    /// the default navigator searches finer lattices when the first finds
-    /// no route ([`RefineParams::finer`] = 2).
-    pub fn refine_params(self) -> RefineParams {
-        match self {
-            Preset::Paper => RefineParams::default(),
-            Preset::Default => RefineParams {
-                finer: 2,
-                ..RefineParams::default()
-            },
-        }
+    /// Its navigator parameters: [`Preset::apply`] on the code defaults.
+    pub fn nav_params(self) -> NavParams {
+        let mut p = NavParams::default();
+        self.apply(&mut p);
+        p
     }
 
-    /// Its navigator parameters.
-    pub fn nav_params(self) -> NavParams {
-        let paper = NavParams::default();
-        match self {
-            Preset::Paper => paper,
-            Preset::Default => {
-                let mut p = paper;
-                p.avoid = AvoidPolicy::Yield;
-                p.replan = Replan::Blocked;
-                p.map.static_discs = true;
-                p.recovery.enabled = true;
-                p.yielding.fallback = crate::local::yielding::Fallback::Least;
-                p
-            }
+    /// Sets the preset's choices in `params` (a scenario's `[nav]`): the
+    /// paper's changes nothing (the code defaults are Algorithm 1); the
+    /// default navigator's yields, replans, maps what stands still,
+    /// recovers, falls back to the least close manoeuvre when yielding, and
+    /// refines routes on finer lattices when needed.
+    pub fn apply(self, params: &mut NavParams) {
+        if self == Preset::Default {
+            params.avoid = AvoidPolicy::Yield;
+            params.replan = Replan::Blocked;
+            params.map.static_discs = true;
+            params.recovery.enabled = true;
+            params.yielding.fallback = crate::local::yielding::Fallback::Least;
+            params.refine.finer = 2;
         }
     }
 }

@@ -13,61 +13,11 @@ use crate::scenario::Scenario;
 
 use super::registry::*;
 
-/// How the global path is made fit for the robot disc before it is tracked
-/// (see [`corridor_route`]).
-#[derive(Debug, Clone, PartialEq)]
-pub struct RefineParams {
-    /// Refine at all (default true).
-    pub enabled: bool,
-    /// Clearance sought beyond the robot radius, metres (default 0.3).
-    pub margin: f64,
-    /// How far the route may leave the planner's path, metres (default 1.0).
-    pub corridor: f64,
-    /// Lattice step of the route search, metres (default 0.25).
-    pub step: f64,
-    /// When no route is found at `step`, how many times the search is run
-    /// again with the step halved (default 0: the path as planned; the
-    /// default navigator sets 2, so a door a few centimetres wider than the
-    /// robot, which a 0.25 m lattice can miss, is still found).
-    pub finer: usize,
-}
-
-impl Default for RefineParams {
-    fn default() -> Self {
-        RefineParams {
-            enabled: true,
-            margin: 0.3,
-            corridor: 1.0,
-            step: 0.25,
-            finer: 0,
-        }
-    }
-}
-
-/// Most halvings of the lattice step ([`RefineParams::finer`]).
-pub const MAX_FINER: usize = 4;
+pub use crate::scenario::nav::{MAX_FINER, RefineParams};
 
 /// Most lattice points [`corridor_route`] searches; a larger lattice (a huge
 /// map or a tiny `step`) leaves the path unrefined.
 pub const MAX_LATTICE_POINTS: usize = 4_000_000;
-
-impl RefineParams {
-    /// Checks every parameter against its documented range.
-    pub fn validate(&self) -> Result<()> {
-        use crate::global::aco_params::check_f64;
-        check_f64("margin", self.margin, 0.0, 10.0, "[0, 10]")?;
-        check_f64("corridor", self.corridor, 1e-3, 100.0, "[0.001, 100]")?;
-        check_f64("step", self.step, 0.01, 10.0, "[0.01, 10]")?;
-        if self.finer > MAX_FINER {
-            return Err(crate::error::Error::out_of_range_count(
-                "finer",
-                self.finer as u64,
-                &format!("[0, {MAX_FINER}]"),
-            ));
-        }
-        Ok(())
-    }
-}
 
 /// Distance from `p` to the polyline `pts`.
 fn polyline_distance(p: Point, pts: &[Point]) -> f64 {
@@ -289,6 +239,6 @@ pub fn astar_route(scenario: &Scenario, navigator: &Navigator) -> Result<Option<
         scenario,
         &plan,
         navigator,
-        &RefineParams::default(),
+        &scenario.spec.nav.refine,
     )))
 }
