@@ -56,9 +56,37 @@ pub struct AnyAngleResult {
 /// The four quadrants of the monotone reach: (x step, y step).
 const QUADRANTS: [(i32, i32); 4] = [(1, 1), (-1, 1), (-1, -1), (1, -1)];
 
+/// How an expansion finds the candidate successors of a vertex.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Candidates {
+    /// The monotone reach (every free cell a monotone chain of free cells
+    /// joins to `u`), each candidate then tested by `line_of_sight`.
+    Reach,
+    /// The visible cells found by an octant sweep of shadow cones, each
+    /// candidate then tested by `line_of_sight`.
+    Sweep,
+}
+
 /// Finds the exact shortest path between cell centres with free segments.
 /// `start` and `goal` must be free cells of `grid` (otherwise the path is empty).
+///
+/// The candidates of an expansion are found by the shadow sweep
+/// (`docs/performance.md`, "The exact any-angle optimum"); the result is
+/// the one of [`any_angle_reach`], path and expansions alike.
 pub fn any_angle(grid: &Grid, start: Cell, goal: Cell) -> AnyAngleResult {
+    search(grid, start, goal, Candidates::Sweep)
+}
+
+/// [`any_angle`] with the candidates of an expansion taken from the
+/// monotone reach (the method of `docs/planners-exact.md`, step 3). It
+/// relaxes the same edges in the same order, so it returns the same path
+/// and expansions; it is kept as the reference the sweep is tested against
+/// (`tests/any_angle_sweep.rs`) and timed against (`benches/scale.rs`).
+pub fn any_angle_reach(grid: &Grid, start: Cell, goal: Cell) -> AnyAngleResult {
+    search(grid, start, goal, Candidates::Reach)
+}
+
+fn search(grid: &Grid, start: Cell, goal: Cell, method: Candidates) -> AnyAngleResult {
     if grid.is_blocked(start) || grid.is_blocked(goal) {
         return AnyAngleResult::default();
     }
@@ -110,6 +138,7 @@ pub fn any_angle(grid: &Grid, start: Cell, goal: Cell) -> AnyAngleResult {
 
     let mut prev: Vec<bool> = Vec::with_capacity(width);
     let mut cur: Vec<bool> = Vec::with_capacity(width);
+    let mut sweep = Sweep::default();
     let mut found = false;
     while let Some(key) = s.heap.pop() {
         let i = key_index(key);
@@ -126,6 +155,27 @@ pub fn any_angle(grid: &Grid, start: Cell, goal: Cell) -> AnyAngleResult {
         let gu = s.g[i];
         let radius = limit - gu;
         if radius <= 0.0 {
+            continue;
+        }
+        if method == Candidates::Sweep {
+            sweep.visible(&m, u, radius, |v, j, d2| {
+                // The same tests, in the same order, as the reach below.
+                let ng = gu + (d2 as f64).sqrt();
+                let hv = centre_distance(v, goal);
+                if ng + hv > limit || s.is_closed(j) {
+                    return;
+                }
+                if s.is_open(j) && ng >= s.g[j] {
+                    return;
+                }
+                if !line_of_sight(grid, u, v) {
+                    return;
+                }
+                s.g[j] = ng;
+                s.parent[j] = i as u32;
+                s.stamp[j] = s.open;
+                s.heap.push(heap_key(ng + hv, ng, j));
+            });
             continue;
         }
         for (sx, sy) in QUADRANTS {
@@ -216,6 +266,172 @@ pub fn any_angle(grid: &Grid, start: Cell, goal: Cell) -> AnyAngleResult {
         path,
         expanded,
         theta_length: bound,
+    }
+}
+
+/// Slack of the shadow sweep's slope arithmetic: a shadow cone is removed
+/// shrunk by it and a slope is kept when it is within it of a lit span, so
+/// rounding can only keep a cell (for `line_of_sight` to decide), never drop
+/// one.
+const SLOPE_SLACK: f64 = 1e-12;
+/// The eight octants of the sweep: (x sign, y sign, major axis is y).
+const OCTANTS: [(i32, i32, bool); 8] = [
+    (1, 1, false),
+    (1, 1, true),
+    (-1, 1, false),
+    (-1, 1, true),
+    (-1, -1, false),
+    (-1, -1, true),
+    (1, -1, false),
+    (1, -1, true),
+];
+
+/// The shadow sweep: the free cells visible from a cell centre, found
+/// octant by octant and column by column (recursive shadow casting, without
+/// the recursion).
+///
+/// In an octant a cell is `(a, b)` steps from `u` along the major and the
+/// minor axis, `0 <= b <= a`, its slope `b / a`. Seen from `u`'s centre, a
+/// blocked square `(c, r)` (or a square off the map, which is blocked) with
+/// `c >= 1` covers the closed slope interval `[(2r - 1) / (2c + 1),
+/// (2r + 1) / (2c - 1)]` (`[-1 / (2c - 1), ...]` for `r = 0`), and a segment
+/// from `u` to a cell of column `a > c` whose slope lies in it meets the
+/// square (the ray enters the square at `x <= c + 1/2 < a`). So the cells of
+/// column `a` whose slope lies outside the shadows of columns `1 .. a - 1` are
+/// a superset of the visible ones; the sweep keeps the lit spans of slope
+/// (closed, [`SLOPE_SLACK`] wider than exact), scans in each column only the
+/// rows whose square can shade a lit span, reports the free cells whose
+/// slope is lit, and then removes the shadows of that column's blocked
+/// squares. A reported cell can still be hidden (by a square of its own
+/// column on the diagonal, or at the very edge of a shadow): the caller
+/// tests it by `line_of_sight`. The work per expansion is the number of
+/// cells in or at the edge of the lit region, not of the reach.
+#[derive(Debug, Default)]
+struct Sweep {
+    spans: Vec<(f64, f64)>,
+    next: Vec<(f64, f64)>,
+    shadows: Vec<(f64, f64)>,
+}
+
+impl Sweep {
+    /// Calls `visit(cell, index, squared distance)` for every free cell
+    /// other than `u`, at most `radius` from `u` along its major axis, that
+    /// may be visible from `u` (every visible one among them), each once.
+    fn visible(
+        &mut self,
+        m: &MoveMasks,
+        u: Cell,
+        radius: f64,
+        mut visit: impl FnMut(Cell, usize, i64),
+    ) {
+        let (w, h) = (m.width() as i32, m.height() as i32);
+        // Lit spans narrower than `min_span` are dropped. A free segment
+        // between cell centres `L` apart passes every corner of a square it
+        // does not meet at a distance of at least `1 / (2 L)` (in doubled
+        // coordinates the corners are even lattice points, the line's
+        // equation has even integer values there), so the slopes lit around a
+        // visible cell of column `a` (`L <= sqrt 2 a`) span at least
+        // `1 / (4 a^2)` on each side;
+        // no column beyond `radius` (or the map) is swept.
+        let far = radius.min(f64::from(w.max(h))).max(1.0);
+        let min_span = 0.25 / (far * far);
+        for (sx, sy, swap) in OCTANTS {
+            // Cells on the axis (b = 0) and on the diagonal (b = a) lie in
+            // two octants: each is reported by one.
+            let own_axis = if swap { sx == 1 } else { sy == 1 };
+            let own_diagonal = !swap;
+            self.spans.clear();
+            self.spans.push((0.0, 1.0));
+            let mut a: i32 = 1;
+            while !self.spans.is_empty() && f64::from(a) <= radius {
+                self.shadows.clear();
+                let (below, above) = (f64::from(2 * a - 1), f64::from(2 * a + 1));
+                let fa = f64::from(a);
+                let mut next_row = 0;
+                let mut last_blocked = -2;
+                for si in 0..self.spans.len() {
+                    let (lo, hi) = self.spans[si];
+                    // Rows whose square's shadow meets [lo, hi].
+                    let r0 = (((lo * below - 1.0) * 0.5 - 1e-9).floor() as i32)
+                        .max(0)
+                        .max(next_row);
+                    let r1 = ((((hi * above + 1.0) * 0.5) + 1e-9).floor() as i32).min(a);
+                    for r in r0..=r1 {
+                        let (x, y) = if swap {
+                            (u.x + sx * r, u.y + sy * a)
+                        } else {
+                            (u.x + sx * a, u.y + sy * r)
+                        };
+                        let j = if x >= 0 && y >= 0 && x < w && y < h {
+                            (y * w + x) as usize
+                        } else {
+                            usize::MAX
+                        };
+                        if j == usize::MAX || !m.is_free(j) {
+                            let lo_r = if r == 0 {
+                                -1.0 / below
+                            } else {
+                                f64::from(2 * r - 1) / above
+                            };
+                            let hi_r = f64::from(2 * r + 1) / below;
+                            match self.shadows.last_mut() {
+                                Some(last) if last_blocked == r - 1 => last.1 = hi_r,
+                                _ => self.shadows.push((lo_r, hi_r)),
+                            }
+                            last_blocked = r;
+                            continue;
+                        }
+                        let t = f64::from(r) / fa;
+                        if t >= lo - SLOPE_SLACK
+                            && t <= hi + SLOPE_SLACK
+                            && (r != 0 || own_axis)
+                            && (r != a || own_diagonal)
+                        {
+                            visit(Cell::new(x, y), j, i64::from(a * a) + i64::from(r * r));
+                        }
+                    }
+                    next_row = next_row.max(r1 + 1);
+                }
+                self.cast(min_span);
+                a += 1;
+            }
+        }
+    }
+
+    /// Removes the shadows (sorted, as the rows were scanned) from the lit
+    /// spans (sorted, disjoint), dropping spans narrower than `min_span`.
+    fn cast(&mut self, min_span: f64) {
+        self.next.clear();
+        let mut k0 = 0;
+        for &(lo, hi) in &self.spans {
+            let mut cur = lo;
+            let mut k = k0;
+            while k < self.shadows.len() {
+                let (cl, ch) = (
+                    self.shadows[k].0 + SLOPE_SLACK,
+                    self.shadows[k].1 - SLOPE_SLACK,
+                );
+                if cl >= hi {
+                    break;
+                }
+                if cl < ch && ch > cur {
+                    if cl > cur && cl - cur >= min_span {
+                        self.next.push((cur, cl));
+                    }
+                    cur = ch;
+                }
+                if ch >= hi {
+                    // This shadow may shade the next span too.
+                    break;
+                }
+                k += 1;
+            }
+            k0 = k;
+            if hi - cur >= min_span {
+                self.next.push((cur, hi));
+            }
+        }
+        std::mem::swap(&mut self.spans, &mut self.next);
     }
 }
 
