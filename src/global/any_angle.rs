@@ -158,7 +158,7 @@ fn search(grid: &Grid, start: Cell, goal: Cell, method: Candidates) -> AnyAngleR
             continue;
         }
         if method == Candidates::Sweep {
-            sweep.visible(&m, u, radius, |v, j, d2| {
+            sweep.visible(&m, u, radius, |v, j, d2, lit| {
                 // The same tests, in the same order, as the reach below.
                 let ng = gu + (d2 as f64).sqrt();
                 let hv = centre_distance(v, goal);
@@ -168,7 +168,9 @@ fn search(grid: &Grid, start: Cell, goal: Cell, method: Candidates) -> AnyAngleR
                 if s.is_open(j) && ng >= s.g[j] {
                     return;
                 }
-                if !line_of_sight(grid, u, v) {
+                // A cell well inside a lit span is visible (see `Sweep`).
+                debug_assert!(!lit || line_of_sight(grid, u, v), "{u} -> {v}");
+                if !lit && !line_of_sight(grid, u, v) {
                     return;
                 }
                 s.g[j] = ng;
@@ -274,6 +276,19 @@ fn search(grid: &Grid, start: Cell, goal: Cell, method: Candidates) -> AnyAngleR
 /// rounding can only keep a cell (for `line_of_sight` to decide), never drop
 /// one.
 const SLOPE_SLACK: f64 = 1e-12;
+/// A cell whose slope lies more than this inside a lit span, off the
+/// diagonal, is visible without a `line_of_sight` test. The squares that can
+/// meet a segment from `u` to a cell `(a, b)` with `b < a` are exactly those of
+/// columns `1 .. a - 1` and rows `0 ..= c` of their column `c` (the segment
+/// stays inside `u`'s square over column 0 and inside its end's square over
+/// column `a`, below the diagonal and above the axis), the squares whose
+/// shadows the sweep removes; the segment meets such a square exactly when
+/// its slope lies in the square's shadow. A lit span's ends are shadow edges
+/// moved by [`SLOPE_SLACK`] into the shadow, shadows are at least `2 / (2c + 1)`
+/// wide and the slopes are rounded by about `1e-16`, so a slope more than this
+/// inside a span is in no shadow.
+const LIT_MARGIN: f64 = 1e-9;
+
 /// The eight octants of the sweep: (x sign, y sign, major axis is y).
 const OCTANTS: [(i32, i32, bool); 8] = [
     (1, 1, false),
@@ -303,8 +318,9 @@ const OCTANTS: [(i32, i32, bool); 8] = [
 /// rows whose square can shade a lit span, reports the free cells whose
 /// slope is lit, and then removes the shadows of that column's blocked
 /// squares. A reported cell can still be hidden (by a square of its own
-/// column on the diagonal, or at the very edge of a shadow): the caller
-/// tests it by `line_of_sight`. The work per expansion is the number of
+/// column on the diagonal, or at the very edge of a shadow): unless it is
+/// well inside a lit span ([`LIT_MARGIN`]) the caller tests it by
+/// `line_of_sight`. The work per expansion is the number of
 /// cells in or at the edge of the lit region, not of the reach.
 #[derive(Debug, Default)]
 struct Sweep {
@@ -314,15 +330,17 @@ struct Sweep {
 }
 
 impl Sweep {
-    /// Calls `visit(cell, index, squared distance)` for every free cell
-    /// other than `u`, at most `radius` from `u` along its major axis, that
-    /// may be visible from `u` (every visible one among them), each once.
+    /// Calls `visit(cell, index, squared distance, lit)` for every free
+    /// cell other than `u`, at most `radius` from `u` along its major axis,
+    /// that may be visible from `u` (every visible one among them), each
+    /// once; `lit` is true when the cell is certainly visible: off the
+    /// diagonal and more than [`LIT_MARGIN`] inside a lit span.
     fn visible(
         &mut self,
         m: &MoveMasks,
         u: Cell,
         radius: f64,
-        mut visit: impl FnMut(Cell, usize, i64),
+        mut visit: impl FnMut(Cell, usize, i64, bool),
     ) {
         let (w, h) = (m.width() as i32, m.height() as i32);
         // Lit spans narrower than `min_span` are dropped. A free segment
@@ -387,7 +405,13 @@ impl Sweep {
                             && (r != 0 || own_axis)
                             && (r != a || own_diagonal)
                         {
-                            visit(Cell::new(x, y), j, i64::from(a * a) + i64::from(r * r));
+                            let lit = r != a && t >= lo + LIT_MARGIN && t <= hi - LIT_MARGIN;
+                            visit(
+                                Cell::new(x, y),
+                                j,
+                                i64::from(a * a) + i64::from(r * r),
+                                lit,
+                            );
                         }
                     }
                     next_row = next_row.max(r1 + 1);
