@@ -370,10 +370,12 @@ impl Sweep {
                 for si in 0..self.spans.len() {
                     let (lo, hi) = self.spans[si];
                     // Rows whose square's shadow meets [lo, hi].
-                    let r0 = (((lo * below - 1.0) * 0.5 - 1e-9).floor() as i32)
+                    // Truncation is the floor here: r0's value is above -1
+                    // (and clamped at 0), r1's positive.
+                    let r0 = (((lo * below - 1.0) * 0.5 - 1e-9) as i32)
                         .max(0)
                         .max(next_row);
-                    let r1 = ((((hi * above + 1.0) * 0.5) + 1e-9).floor() as i32).min(a);
+                    let r1 = ((((hi * above + 1.0) * 0.5) + 1e-9) as i32).min(a);
                     for r in r0..=r1 {
                         let (x, y) = if swap {
                             (u.x + sx * r, u.y + sy * a)
@@ -509,3 +511,4 @@ mod tests {
         }
     }
 }
+

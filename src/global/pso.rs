@@ -36,6 +36,9 @@
 //!   nodes, [`los_prune`]); the shortest wins.
 //!   So `found` is true exactly when the goal is reachable, which a flood fill
 //!   decides before the swarm starts.
+//! * **Size limit.** A map of more than [`PSO_MAX_CELLS`] cells is refused with
+//!   a bad-input error naming its size and the limit (exit status 2 on the
+//!   command line): see there.
 
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap, VecDeque};
@@ -47,6 +50,14 @@ use crate::global::prune::los_prune;
 use crate::global::{GlobalPlanner, Plan, PsoParams, check_endpoints};
 use crate::grid::{Cell, Grid, line_of_sight};
 use crate::rng::{ProjectRng, rng_from_seed};
+
+/// The largest map, in cells, the PSO planner plans on: 1,048,576
+/// (1,024 x 1,024). Its cost grows faster than the map (`docs/performance.md`:
+/// 4.3 s on a 1,024 x 1,024 random map, 31 s at 2,048 x 2,048; 13 s on a
+/// 1,025 maze, 58 s and 292 MB at 2,049, with a route twice the optimum,
+/// since 4 waypoints cannot follow a maze); on larger maps `plan` refuses
+/// rather than run for a minute into a poor answer.
+pub const PSO_MAX_CELLS: usize = 1 << 20;
 
 /// The particle swarm planner (`pso`).
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -70,6 +81,14 @@ impl GlobalPlanner for Pso {
 
     fn plan(&self, grid: &Grid, start: Cell, goal: Cell, seed: u64) -> Result<Plan> {
         self.params.validate()?;
+        let cells = grid.width() * grid.height();
+        if cells > PSO_MAX_CELLS {
+            return Err(crate::error::Error::bad_input(format!(
+                "pso plans on maps of at most {PSO_MAX_CELLS} cells (1024 x 1024); this map is {} x {} = {cells} cells: use astar, theta-star, aco or iaco",
+                grid.width(),
+                grid.height()
+            )));
+        }
         check_endpoints(grid, start, goal)?;
         let component = crate::global::component(grid, start);
         if !component[grid.index(goal)] {
