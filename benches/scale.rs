@@ -25,7 +25,7 @@ use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main};
 use iaco_qdwa::global::any_angle::{any_angle, any_angle_reach};
 use iaco_qdwa::global::astar::AstarSearch;
 use iaco_qdwa::global::registry::{PlannerParams, planner};
-use iaco_qdwa::global::{GlobalPlanner, PlannerKind};
+use iaco_qdwa::global::PlannerKind;
 use iaco_qdwa::grid::{Cell, Grid, path_length};
 use iaco_qdwa::io::movingai::{ScenEntry, read_scen};
 use iaco_qdwa::io::{MapLoadOptions, load_map};

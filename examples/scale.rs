@@ -45,9 +45,20 @@ use scale_maps::{maze_map, random_map};
 const SLOW_MS: f64 = 10_000.0;
 
 fn timed(p: &dyn GlobalPlanner, g: &Grid, s: Cell, t: Cell, seed: u64) -> (Plan, f64) {
+    try_timed(p, g, s, t, seed).expect("plan")
+}
+
+/// A timed plan, or the planner's refusal (PSO over `PSO_MAX_CELLS`).
+fn try_timed(
+    p: &dyn GlobalPlanner,
+    g: &Grid,
+    s: Cell,
+    t: Cell,
+    seed: u64,
+) -> Result<(Plan, f64), iaco_qdwa::Error> {
     let t0 = Instant::now();
-    let plan = p.plan(g, s, t, seed).expect("plan");
-    (plan, t0.elapsed().as_secs_f64() * 1e3)
+    let plan = p.plan(g, s, t, seed)?;
+    Ok((plan, t0.elapsed().as_secs_f64() * 1e3))
 }
 
 fn median(v: &mut [f64]) -> f64 {
@@ -173,7 +184,13 @@ fn main() {
         let p = planner(*kind, &params).expect("planner");
         let s = Cell::new(1, 1);
         let t = Cell::new(*w as i32 - 2, *w as i32 - 2);
-        let (plan, ms) = timed(p.as_ref(), &g, s, t, 1);
+        let (plan, ms) = match try_timed(p.as_ref(), &g, s, t, 1) {
+            Ok(r) => r,
+            Err(e) => {
+                println!("memory {kind} {map} {w}: refused: {e}");
+                return;
+            }
+        };
         let after = vm_hwm_kb();
         println!(
             "memory {kind} {map} {w}: found {} length {:.3} time {ms:.1} ms; peak RSS {} kB before the plan, {} kB after",
@@ -215,7 +232,12 @@ fn main() {
                 let mut ts = Vec::new();
                 let mut ls = Vec::new();
                 for seed in 1..=args.reps {
-                    let (plan, ms) = timed(p.as_ref(), g, s, t, seed);
+                    let Ok((plan, ms)) = try_timed(p.as_ref(), g, s, t, seed) else {
+                        eprintln!("  {kind} {w} {pk}: refused (map too large)");
+                        ts.push(f64::NAN);
+                        ls.push(f64::NAN);
+                        break;
+                    };
                     ts.push(ms);
                     ls.push(if plan.found { plan.length } else { f64::NAN });
                     eprintln!(
@@ -259,7 +281,9 @@ fn main() {
 }
 
 fn fmt_ms(ms: f64) -> String {
-    if ms >= 1000.0 {
+    if ms.is_nan() {
+        "refused".to_string()
+    } else if ms >= 1000.0 {
         format!("{:.2} s", ms / 1000.0)
     } else if ms >= 10.0 {
         format!("{ms:.0} ms")
