@@ -22,10 +22,10 @@ use std::time::Duration;
 
 use criterion::measurement::Measurement;
 use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main};
+use iaco_qdwa::global::PlannerKind;
 use iaco_qdwa::global::any_angle::{any_angle, any_angle_reach};
 use iaco_qdwa::global::astar::AstarSearch;
 use iaco_qdwa::global::registry::{PlannerParams, planner};
-use iaco_qdwa::global::PlannerKind;
 use iaco_qdwa::grid::{Cell, Grid, path_length};
 use iaco_qdwa::io::movingai::{ScenEntry, read_scen};
 use iaco_qdwa::io::{MapLoadOptions, load_map};
@@ -101,7 +101,10 @@ fn scale<M: Measurement + 'static>(c: &mut Criterion<M>, prefix: &str) {
         planners(&mut group, &[Astar, ThetaStar, AnyAngle, Iaco], &grid, s, t);
         if w <= 128 {
             // The previous candidate search of the exact optimum, same answer.
-            assert_eq!(any_angle(&grid, s, t).path, any_angle_reach(&grid, s, t).path);
+            assert_eq!(
+                any_angle(&grid, s, t).path,
+                any_angle_reach(&grid, s, t).path
+            );
             group.bench_function("any-angle-reach", |b| {
                 b.iter(|| black_box(any_angle_reach(&grid, s, t)))
             });

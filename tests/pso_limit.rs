@@ -46,7 +46,15 @@ fn plan_command_refuses_pso_on_a_large_map() {
     }
     std::fs::write(&map, text).expect("write the map");
     let out = support::bin()
-        .args(["plan", "--planner", "pso", "--start", "1,1", "--goal", "900,900"])
+        .args([
+            "plan",
+            "--planner",
+            "pso",
+            "--start",
+            "1,1",
+            "--goal",
+            "900,900",
+        ])
         .arg("--map")
         .arg(&map)
         .output()
@@ -54,7 +62,11 @@ fn plan_command_refuses_pso_on_a_large_map() {
     let _ = std::fs::remove_dir_all(&dir);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "stderr: {stderr}");
-    assert!(out.stdout.is_empty(), "stdout: {}", String::from_utf8_lossy(&out.stdout));
+    assert!(
+        out.stdout.is_empty(),
+        "stdout: {}",
+        String::from_utf8_lossy(&out.stdout)
+    );
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
     for needle in ["1100 x 1000", "1048576"] {
         assert!(stderr.contains(needle), "{stderr:?} lacks {needle:?}");

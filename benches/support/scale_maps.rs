@@ -72,4 +72,3 @@ pub fn maze_map(w: usize, seed: u64) -> Grid {
     }
     g
 }
-

@@ -408,12 +408,7 @@ impl Sweep {
                             && (r != a || own_diagonal)
                         {
                             let lit = r != a && t >= lo + LIT_MARGIN && t <= hi - LIT_MARGIN;
-                            visit(
-                                Cell::new(x, y),
-                                j,
-                                i64::from(a * a) + i64::from(r * r),
-                                lit,
-                            );
+                            visit(Cell::new(x, y), j, i64::from(a * a) + i64::from(r * r), lit);
                         }
                     }
                     next_row = next_row.max(r1 + 1);
@@ -511,4 +506,3 @@ mod tests {
         }
     }
 }
-
