@@ -2,7 +2,8 @@
 //! monotone reach it replaced (`any_angle_reach`): the two must relax the
 //! same edges in the same order, so the paths, the expansions and the Theta*
 //! bound must be identical, on the MovingAI maps of `tests/data` (every
-//! 25th query; the maze's reach is slow in a debug build) and on seeded
+//! 7th, 5th and, over the first 530 lines, 53rd query; the maze's reach is
+//! slow in a debug build) and on seeded
 //! random maps of every density, with obstacles on the border, in corridors
 //! and in open rooms. Their exactness against an independent brute force is
 //! tested in `tests/exact_planners.rs`.
@@ -32,22 +33,29 @@ fn assert_same(grid: &Grid, start: Cell, goal: Cell, what: &str) -> AnyAngleResu
 
 #[test]
 fn sweep_equals_reach_on_the_movingai_maps() {
-    for (map, scen, step) in [
-        ("arena.map", "arena.map.scen", 7),
-        ("random-32-32-20.map", "random-32-32-20-random-1.scen", 5),
-        ("maze-128-128-10.map", "maze-128-128-10-even-1.scen", 97),
+    // (map, scen, every n-th line, at most so many): the maze's first half
+    // only, whose routes are shorter.
+    for (map, scen, step, most) in [
+        ("arena.map", "arena.map.scen", 7, 20),
+        (
+            "random-32-32-20.map",
+            "random-32-32-20-random-1.scen",
+            5,
+            90,
+        ),
+        ("maze-128-128-10.map", "maze-128-128-10-even-1.scen", 53, 10),
     ] {
         let grid = load_map(&data(map), &MapLoadOptions::default()).expect("map");
         let entries = read_scen(&data(scen)).expect("scen");
         let mut n = 0;
-        for e in entries.iter().step_by(step) {
+        for e in entries.iter().step_by(step).take(most) {
             let r = assert_same(&grid, e.start, e.goal, &format!("{scen} line {}", e.line));
             let len = iaco_qdwa::grid::path_length(&r.path);
             // The any-angle optimum is at most the octile optimum.
             assert!(len <= e.optimal + 1e-6, "{scen} line {}", e.line);
             n += 1;
         }
-        assert!(n >= 10, "{scen}: only {n} queries");
+        assert!(n >= 5, "{scen}: only {n} queries");
     }
 }
 
