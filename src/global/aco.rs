@@ -29,10 +29,11 @@ use rand::RngExt;
 
 use crate::error::Result;
 use crate::global::aco_params::{AcoParams, ColonyGraph, Heuristic, StuckRule};
+use crate::global::colony::{AntGraph, Walk, run_iterations};
 use crate::global::pheromone::{PheromoneMatrix, edge_index};
 use crate::global::{GlobalPlanner, Plan, check_endpoints, iaco, prune};
-use crate::grid::{Cell, Grid, MOVES8, path_length};
-use crate::rng::{ProjectRng, rng_from_seed};
+use crate::grid::{Cell, Grid, MOVES8};
+use crate::rng::ProjectRng;
 
 /// Classic ACO (Eq. 1-4): uniform initial pheromone `tau0`, fixed alpha and
 /// beta, ant-cycle deposit, no post-processing.
@@ -132,25 +133,6 @@ fn slot_of(edge: u32) -> usize {
     (edge % 8) as usize
 }
 
-/// One ant's walk, reused across iterations.
-#[derive(Debug, Clone, Default)]
-struct Walk {
-    cells: Vec<u32>,
-    edges: Vec<u32>,
-    length: f64,
-    arrived: bool,
-}
-
-impl Walk {
-    fn reset(&mut self, start: u32) {
-        self.cells.clear();
-        self.edges.clear();
-        self.cells.push(start);
-        self.length = 0.0;
-        self.arrived = false;
-    }
-}
-
 /// Turn class (0..=4, in 45 degree steps) between two moves of `MOVES8`.
 fn turn_class(a: usize, b: usize) -> usize {
     let ang = |s: usize| f64::from(MOVES8[s].1).atan2(f64::from(MOVES8[s].0));
@@ -180,6 +162,8 @@ struct Colony<'a> {
     turn_factor: [f64; 64],
     /// True when the turn factor applies (aco-elitist).
     turn_penalty: bool,
+    /// True for the variants whose pheromone is kept in `[tau_min, tau_max]`.
+    bounded: bool,
     budget: usize,
 }
 
@@ -270,6 +254,7 @@ impl<'a> Colony<'a> {
             seen: vec![false; n],
             turn_factor,
             turn_penalty: variant.turn_penalty,
+            bounded: variant.bounded,
             budget,
         }
     }
@@ -430,21 +415,6 @@ fn roulette(items: &[u32], weights: &[f64], total: f64, rng: &mut ProjectRng) ->
     items[items.len() - 1]
 }
 
-/// How many recently pruned walks are remembered (by hash) and not pruned again.
-const PRUNED_MEMORY: usize = 64;
-
-/// FNV-1a hash of a walk's cell sequence.
-fn walk_hash(cells: &[u32]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &c in cells {
-        for b in c.to_le_bytes() {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0100_0000_01b3);
-        }
-    }
-    h ^ cells.len() as u64
-}
-
 /// Runs a colony of `variant` with `params` and returns its plan.
 pub(crate) fn run_colony(
     grid: &Grid,
@@ -474,151 +444,46 @@ pub(crate) fn run_colony(
         return Ok(plan);
     }
     let mut colony = Colony::new(grid, start, goal, params, variant);
-    let mut rng = rng_from_seed(seed);
-    let t_max = params.iterations;
-    let mut walks = vec![Walk::default(); params.ants];
-    let mut best: Option<Walk> = None;
-    let mut converged_at = None;
-    let mut best_per_iteration = Vec::with_capacity(t_max);
-    let prune_each = variant.prune && params.prune_candidates > 0;
-    let mut order: Vec<usize> = Vec::with_capacity(params.ants);
-    let (mut raw, mut pruned, mut best_pruned) = (Vec::new(), Vec::new(), Vec::new());
-    let mut best_pruned_length = f64::INFINITY;
-    let mut pruned_hashes: Vec<u64> = Vec::with_capacity(PRUNED_MEMORY);
-    let mut mean_per_iteration = Vec::with_capacity(t_max);
-    for t in 1..=t_max {
-        let (alpha, beta) = if variant.adaptive_factors {
-            (
-                iaco::adaptive_alpha(t, t_max, params.alpha),
-                iaco::adaptive_beta(t, t_max, params.beta),
-            )
-        } else {
-            (params.alpha, params.beta)
-        };
-        let stamp = t as u32;
-        for w in &mut walks {
-            colony.walk(w, &mut rng, stamp, alpha, beta);
-        }
-        let (mut l_opt, mut sum, mut arrived) = (f64::INFINITY, 0.0, 0usize);
-        let mut best_k = None;
-        for (k, w) in walks.iter().enumerate() {
-            if w.arrived {
-                arrived += 1;
-                sum += w.length;
-                if w.length < l_opt {
-                    l_opt = w.length;
-                    best_k = Some(k);
-                }
-            }
-        }
-        let l_ave = if arrived > 0 {
-            sum / arrived as f64
-        } else {
-            f64::INFINITY
-        };
-        best_per_iteration.push(l_opt);
-        mean_per_iteration.push(l_ave);
-        if let Some(k) = best_k {
-            let improved = best.as_ref().is_none_or(|b| l_opt < b.length - 1e-9);
-            if improved {
-                match &mut best {
-                    Some(b) => b.clone_from(&walks[k]),
-                    None => best = Some(walks[k].clone()),
-                }
-                if !prune_each {
-                    converged_at = Some(t);
-                }
-            }
-        }
-        if prune_each {
-            // The iteration's shortest walks, pruned and compared by pruned length.
-            order.clear();
-            order.extend((0..walks.len()).filter(|&k| walks[k].arrived));
-            order.sort_unstable_by(|&x, &y| {
-                walks[x].length.total_cmp(&walks[y].length).then(x.cmp(&y))
-            });
-            for &k in order.iter().take(params.prune_candidates) {
-                // Once the colony has settled, the same walks come back every
-                // iteration: prune each distinct walk once.
-                let h = walk_hash(&walks[k].cells);
-                if pruned_hashes.contains(&h) {
-                    continue;
-                }
-                if pruned_hashes.len() == PRUNED_MEMORY {
-                    pruned_hashes.remove(0);
-                }
-                pruned_hashes.push(h);
-                raw.clear();
-                raw.extend(walks[k].cells.iter().map(|&i| grid.cell_of(i as usize)));
-                prune::greedy_los_into(grid, &raw, &mut pruned);
-                let l = path_length(&pruned);
-                if l < best_pruned_length - 1e-9 {
-                    best_pruned_length = l;
-                    best_pruned.clone_from(&pruned);
-                    converged_at = Some(t);
-                }
-            }
-        }
+    Ok(run_iterations(&mut colony, grid, seed, params, variant))
+}
 
-        // Eq. 3: evaporation, then the deposits of Eq. 4 / Eq. 6.
-        colony.tau.evaporate(params.rho);
-        for w in walks.iter().filter(|w| w.arrived) {
-            let amount = match variant.deposit {
-                DepositRule::AntCycle => params.q / w.length,
-                DepositRule::Adaptive => iaco::adaptive_deposit(
-                    w.length,
-                    l_opt,
-                    l_ave,
-                    params.q,
-                    params.phi,
-                    params.adaptive_deposit,
-                ),
-            };
-            colony.tau.deposit(&w.edges, amount);
-        }
-        if variant.elitist
-            && let Some(b) = &best
-        {
-            colony
-                .tau
-                .deposit(&b.edges, params.elite_weight * params.q / b.length);
-        }
-        if variant.bounded {
-            colony.tau.clamp(params.tau_min, params.tau_max);
+impl AntGraph for Colony<'_> {
+    fn walk(&mut self, walk: &mut Walk, rng: &mut ProjectRng, stamp: u32, alpha: f64, beta: f64) {
+        Colony::walk(self, walk, rng, stamp, alpha, beta);
+    }
+
+    fn begin_update(&mut self, _stamp: u32) {
+        self.tau.evaporate(self.params.rho);
+    }
+
+    fn deposit(&mut self, edges: &[u32], amount: f64, _stamp: u32) {
+        self.tau.deposit(edges, amount);
+    }
+
+    fn finish_update(&mut self, _stamp: u32) {
+        if self.bounded {
+            self.tau.clamp(self.params.tau_min, self.params.tau_max);
         }
     }
 
-    let explored: Vec<Cell> = colony
-        .seen
-        .iter()
-        .enumerate()
-        .filter(|&(_, &s)| s)
-        .map(|(i, _)| grid.cell_of(i))
-        .collect();
-    let mut plan = match best {
-        Some(_) if prune_each => Plan::from_path(best_pruned),
-        Some(b) => {
-            let cells: Vec<Cell> = b.cells.iter().map(|&i| grid.cell_of(i as usize)).collect();
-            let path = if variant.prune {
-                prune::greedy_los(grid, &cells)
-            } else {
-                cells
-            };
-            Plan::from_path(path)
-        }
-        None => Plan::not_found(),
-    };
-    plan.iterations = Some(t_max);
-    plan.converged_at = converged_at;
-    plan.best_per_iteration = best_per_iteration;
-    plan.mean_per_iteration = mean_per_iteration;
-    plan.explored = explored;
-    Ok(plan)
+    fn prune_into(&self, grid: &Grid, cells: &[Cell], out: &mut Vec<Cell>) {
+        prune::greedy_los_into(grid, cells, out);
+    }
+
+    fn explored(&self, grid: &Grid) -> Vec<Cell> {
+        self.seen
+            .iter()
+            .enumerate()
+            .filter(|&(_, &s)| s)
+            .map(|(i, _)| grid.cell_of(i))
+            .collect()
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rng::rng_from_seed;
 
     #[test]
     fn turn_classes() {

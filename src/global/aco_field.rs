@@ -39,13 +39,14 @@ use std::collections::BinaryHeap;
 use rand::RngExt;
 
 use crate::error::Result;
-use crate::global::aco::{DepositRule, InitialPheromone, Variant};
+use crate::global::aco::{InitialPheromone, Variant};
 use crate::global::aco_elitist::corridor_value;
 use crate::global::aco_params::{AcoParams, StuckRule};
 use crate::global::astar::{MOVE_COST, MoveMasks};
+use crate::global::colony::{AntGraph, Walk, run_iterations};
 use crate::global::{Plan, iaco, prune};
-use crate::grid::{Cell, Grid, MOVES8, path_length};
-use crate::rng::{ProjectRng, rng_from_seed};
+use crate::grid::{Cell, Grid, MOVES8};
+use crate::rng::ProjectRng;
 
 /// The exact shortest 8-connected distance (straight 1, diagonal sqrt 2, no
 /// corner cutting) from every cell to `goal`, row-major; `f64::INFINITY` for
@@ -132,15 +133,6 @@ struct FieldColony<'a> {
     touched: Vec<u32>,
     turn_factor: [f64; 64],
     budget: usize,
-}
-
-/// One ant's walk: cell indices and edges (`8 cell + slot`).
-#[derive(Debug, Clone, Default)]
-struct Walk {
-    cells: Vec<u32>,
-    edges: Vec<u32>,
-    length: f64,
-    arrived: bool,
 }
 
 impl<'a> FieldColony<'a> {
@@ -459,21 +451,6 @@ fn roulette(items: &[u8], weights: &[f64], total: f64, rng: &mut ProjectRng) -> 
     items[items.len() - 1]
 }
 
-/// FNV-1a hash of a walk's cell sequence.
-fn walk_hash(cells: &[u32]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &c in cells {
-        for b in c.to_le_bytes() {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0100_0000_01b3);
-        }
-    }
-    h ^ cells.len() as u64
-}
-
-/// How many recently pruned walks are remembered (by hash) and not pruned again.
-const PRUNED_MEMORY: usize = 64;
-
 /// Runs a colony of `variant` on the field graph. The caller has checked the
 /// endpoints and the parameters, and that start and goal differ.
 pub(crate) fn run_field_colony(
@@ -490,137 +467,39 @@ pub(crate) fn run_field_colony(
         plan.iterations = Some(0);
         return Ok(plan);
     }
-    let mut rng = rng_from_seed(seed);
-    let t_max = params.iterations;
-    let mut walks = vec![Walk::default(); params.ants];
-    let mut best: Option<Walk> = None;
-    let mut converged_at = None;
-    let mut best_per_iteration = Vec::with_capacity(t_max);
-    let mut mean_per_iteration = Vec::with_capacity(t_max);
-    let prune_each = variant.prune && params.prune_candidates > 0;
-    let mut order: Vec<usize> = Vec::with_capacity(params.ants);
-    let (mut raw, mut pruned, mut best_pruned) = (Vec::new(), Vec::new(), Vec::new());
-    let mut best_pruned_length = f64::INFINITY;
-    let mut pruned_hashes: Vec<u64> = Vec::with_capacity(PRUNED_MEMORY);
-    let cell = |i: u32| grid.cell_of(i as usize);
-    for t in 1..=t_max {
-        let (alpha, beta) = if variant.adaptive_factors {
-            (
-                iaco::adaptive_alpha(t, t_max, params.alpha),
-                iaco::adaptive_beta(t, t_max, params.beta),
-            )
-        } else {
-            (params.alpha, params.beta)
-        };
-        let stamp = t as u32;
-        for w in &mut walks {
-            colony.walk(w, &mut rng, stamp, alpha, beta);
-        }
-        let (mut l_opt, mut sum, mut arrived) = (f64::INFINITY, 0.0, 0usize);
-        let mut best_k = None;
-        for (k, w) in walks.iter().enumerate() {
-            if w.arrived {
-                arrived += 1;
-                sum += w.length;
-                if w.length < l_opt {
-                    l_opt = w.length;
-                    best_k = Some(k);
-                }
-            }
-        }
-        let l_ave = if arrived > 0 {
-            sum / arrived as f64
-        } else {
-            f64::INFINITY
-        };
-        best_per_iteration.push(l_opt);
-        mean_per_iteration.push(l_ave);
-        if let Some(k) = best_k
-            && best.as_ref().is_none_or(|b| l_opt < b.length - 1e-9)
-        {
-            match &mut best {
-                Some(b) => b.clone_from(&walks[k]),
-                None => best = Some(walks[k].clone()),
-            }
-            if !prune_each {
-                converged_at = Some(t);
-            }
-        }
-        if prune_each {
-            order.clear();
-            order.extend((0..walks.len()).filter(|&k| walks[k].arrived));
-            order.sort_unstable_by(|&x, &y| {
-                walks[x].length.total_cmp(&walks[y].length).then(x.cmp(&y))
-            });
-            for &k in order.iter().take(params.prune_candidates) {
-                let h = walk_hash(&walks[k].cells);
-                if pruned_hashes.contains(&h) {
-                    continue;
-                }
-                if pruned_hashes.len() == PRUNED_MEMORY {
-                    pruned_hashes.remove(0);
-                }
-                pruned_hashes.push(h);
-                raw.clear();
-                raw.extend(walks[k].cells.iter().map(|&i| cell(i)));
-                prune::forward_los_into(grid, &raw, &mut pruned);
-                let l = path_length(&pruned);
-                if l < best_pruned_length - 1e-9 {
-                    best_pruned_length = l;
-                    best_pruned.clone_from(&pruned);
-                    converged_at = Some(t);
-                }
-            }
-        }
+    Ok(run_iterations(&mut colony, grid, seed, params, variant))
+}
 
-        // Eq. 3 (lazily) and the deposits of Eq. 4 / Eq. 6.
-        for w in walks.iter().filter(|w| w.arrived) {
-            let amount = match variant.deposit {
-                DepositRule::AntCycle => params.q / w.length,
-                DepositRule::Adaptive => iaco::adaptive_deposit(
-                    w.length,
-                    l_opt,
-                    l_ave,
-                    params.q,
-                    params.phi,
-                    params.adaptive_deposit,
-                ),
-            };
-            colony.deposit(&w.edges, amount, stamp);
-        }
-        if variant.elitist
-            && let Some(b) = &best
-        {
-            colony.deposit(&b.edges, params.elite_weight * params.q / b.length, stamp);
-        }
-        colony.finish_update();
+impl AntGraph for FieldColony<'_> {
+    fn walk(&mut self, walk: &mut Walk, rng: &mut ProjectRng, stamp: u32, alpha: f64, beta: f64) {
+        FieldColony::walk(self, walk, rng, stamp, alpha, beta);
     }
 
-    let mut explored: Vec<usize> = (0..colony.row_of.len())
-        .filter(|&i| colony.row_of[i] != NO_ROW)
-        .collect();
-    explored.push(colony.goal);
-    explored.sort_unstable();
-    explored.dedup();
-    let mut plan = match best {
-        Some(_) if prune_each => Plan::from_path(best_pruned),
-        Some(b) => {
-            let cells: Vec<Cell> = b.cells.iter().map(|&i| cell(i)).collect();
-            if variant.prune {
-                prune::forward_los_into(grid, &cells, &mut pruned);
-                Plan::from_path(pruned)
-            } else {
-                Plan::from_path(cells)
-            }
-        }
-        None => Plan::not_found(),
-    };
-    plan.iterations = Some(t_max);
-    plan.converged_at = converged_at;
-    plan.best_per_iteration = best_per_iteration;
-    plan.mean_per_iteration = mean_per_iteration;
-    plan.explored = explored.into_iter().map(|i| grid.cell_of(i)).collect();
-    Ok(plan)
+    fn begin_update(&mut self, _stamp: u32) {
+        // Eq. 3 is applied lazily, when a row is read or deposited on.
+    }
+
+    fn deposit(&mut self, edges: &[u32], amount: f64, stamp: u32) {
+        FieldColony::deposit(self, edges, amount, stamp);
+    }
+
+    fn finish_update(&mut self, _stamp: u32) {
+        FieldColony::finish_update(self);
+    }
+
+    fn prune_into(&self, grid: &Grid, cells: &[Cell], out: &mut Vec<Cell>) {
+        prune::forward_los_into(grid, cells, out);
+    }
+
+    fn explored(&self, grid: &Grid) -> Vec<Cell> {
+        let mut explored: Vec<usize> = (0..self.row_of.len())
+            .filter(|&i| self.row_of[i] != NO_ROW)
+            .collect();
+        explored.push(self.goal);
+        explored.sort_unstable();
+        explored.dedup();
+        explored.into_iter().map(|i| grid.cell_of(i)).collect()
+    }
 }
 
 #[cfg(test)]

@@ -8,6 +8,7 @@
 
 pub mod any_angle;
 pub mod astar;
+pub(crate) mod colony;
 pub mod registry;
 pub mod theta_star;
 
