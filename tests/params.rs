@@ -133,6 +133,18 @@ const CASES: &[Case] = &[
     ("nav.refine", "margin", Float, "[0, 10]", &[("-0.1", "-0.1", "[0, 10]"), ("11.0", "11", "[0, 10]")]),
     ("nav.refine", "corridor", Float, "[0.001, 100]", &[("0.0", "0", "[0.001, 100]"), ("101.0", "101", "[0.001, 100]")]),
     ("nav.refine", "step", Float, "[0.01, 10]", &[("0.001", "0.001", "[0.01, 10]"), ("11.0", "11", "[0.01, 10]")]),
+    ("nav.refine", "finer", Int, "", &[("5", "5", "[0, 4]")]),
+    ("nav.map", "still_speed", Float, NON_NEG, &[("-0.1", "-0.1", NON_NEG)]),
+    ("nav.map", "still_time", Float, NON_NEG, &[("-0.1", "-0.1", NON_NEG)]),
+    ("nav.map", "match_distance", Float, POS, &[("0.0", "0", POS)]),
+    ("nav.map", "shorter_fraction", Float, "(0, 1]", &[("0.0", "0", "(0, 1]"), ("1.5", "1.5", "(0, 1]")]),
+    ("nav.recovery", "window", Float, POS, &[("0.0", "0", POS)]),
+    ("nav.recovery", "progress", Float, NON_NEG, &[("-0.1", "-0.1", NON_NEG)]),
+    ("nav.recovery", "backup_time", Float, NON_NEG, &[("-0.1", "-0.1", NON_NEG)]),
+    ("nav.recovery", "backup_speed", Float, NON_NEG, &[("-0.1", "-0.1", NON_NEG)]),
+    ("nav.recovery", "rotate_time", Float, NON_NEG, &[("-0.1", "-0.1", NON_NEG)]),
+    ("nav.recovery", "wait_time", Float, NON_NEG, &[("-0.1", "-0.1", NON_NEG)]),
+    ("nav.recovery", "max_sequences", Int, "", &[("1001", "1001", "[0, 1000]")]),
 ];
 
 /// Keys whose ranges are checked beyond the table: arrays of counts or points.
@@ -165,6 +177,8 @@ const SECTIONS: &[(&str, &[&str])] = &[
     ("pso", &[]),
     ("nav", &[]),
     ("nav.refine", &[]),
+    ("nav.map", &[]),
+    ("nav.recovery", &[]),
     (
         "[obstacles]",
         &["position = [5.0, 5.0]", "patrol = [5.0, 7.0]"],
@@ -510,6 +524,14 @@ fn every_parameter_is_documented_and_has_cases() {
         (
             "nav.refine",
             toml::Value::try_from(NavParams::default().refine).unwrap(),
+        ),
+        (
+            "nav.map",
+            toml::Value::try_from(NavParams::default().map).unwrap(),
+        ),
+        (
+            "nav.recovery",
+            toml::Value::try_from(NavParams::default().recovery).unwrap(),
         ),
     ];
     let mut keys = 0;
@@ -905,6 +927,7 @@ fn every_documented_default_matches_the_code() {
         margin,
         corridor,
         step,
+        finer,
     } = RefineParams::default();
     // (heading fragment, the serialised defaults it documents: (what, value)).
     let sources: Vec<(&str, Vec<(&str, Value)>)> = vec![
@@ -1038,7 +1061,7 @@ fn every_documented_default_matches_the_code() {
             // The destructuring above breaks the build when a field is added.
             vec![(
                 "RefineParams::default",
-                json!({"enabled": enabled, "margin": margin, "corridor": corridor, "step": step}),
+                json!({"enabled": enabled, "margin": margin, "corridor": corridor, "step": step, "finer": finer}),
             )],
         ),
         (

@@ -152,10 +152,10 @@ pub fn planning_grid(known: &Grid, discs: &[(Point, f64)], open: [Point; 2]) -> 
         }
     }
     for p in open {
-        if let Some(c) = known.world_to_cell(p) {
-            if known.is_free(c) {
-                g.set_blocked(c, false);
-            }
+        if let Some(c) = known.world_to_cell(p)
+            && known.is_free(c)
+        {
+            g.set_blocked(c, false);
         }
     }
     g
@@ -220,10 +220,10 @@ pub fn disc_cells(grid: &Grid, centre: Point, radius: f64) -> Vec<Cell> {
             }
         }
     }
-    if let Some(c) = grid.world_to_cell(centre) {
-        if !out.contains(&c) {
-            out.push(c);
-        }
+    if let Some(c) = grid.world_to_cell(centre)
+        && !out.contains(&c)
+    {
+        out.push(c);
     }
     out
 }

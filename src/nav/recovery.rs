@@ -158,10 +158,10 @@ impl Recovery {
     }
 
     fn finish(&mut self, t: f64) {
-        if let Some(e) = self.events.last_mut() {
-            if e.kind != RecoveryStep::Replan {
-                e.duration = (t - e.t).max(0.0);
-            }
+        if let Some(e) = self.events.last_mut()
+            && e.kind != RecoveryStep::Replan
+        {
+            e.duration = (t - e.t).max(0.0);
         }
     }
 }
@@ -184,10 +184,10 @@ mod tests {
         let mut seen = Vec::new();
         for k in 0..400 {
             let t = k as f64 * dt;
-            if let Some(s) = r.step(t, k, 10.0) {
-                if seen.last() != Some(&s) {
-                    seen.push(s);
-                }
+            if let Some(s) = r.step(t, k, 10.0)
+                && seen.last() != Some(&s)
+            {
+                seen.push(s);
             }
             if r.sequences == 1 && r.active.is_none() {
                 break;
