@@ -101,3 +101,16 @@ fn recoveries_run_in_order_are_bounded_and_recorded() {
     let paper = navigate(&["tests/data/nav/enclosed-goal.toml", "--preset", "paper"]);
     assert!(paper.get("recoveries").is_none());
 }
+
+/// A recovery's replan changes the route in the middle of a cycle: the
+/// local goal and the progress sample are taken again on the new route
+/// (an index into the old reference once panicked here).
+#[test]
+fn a_recovery_replan_mid_cycle_tracks_the_new_route() {
+    let v = navigate(&["dynamic-state1", "--set", "nav.avoid=local"]);
+    let events = v["recoveries"].as_array().expect("recoveries");
+    assert!(events.iter().any(|e| e["kind"] == "replan"));
+    assert!(v["replans"].as_array().is_some_and(|r| !r.is_empty()));
+    let steps = v["steps"].as_u64().unwrap() as usize;
+    assert_eq!(v["trace"]["t"].as_array().unwrap().len(), steps + 1);
+}

@@ -223,12 +223,26 @@ fn experiment_records_overrides_and_jobs_do_not_change_results() {
 
 /// `[nav]` keys are set with `--set nav.KEY=VALUE` (a sub-table's with
 /// dots); `--avoid` and `--replan` are shorthands for `nav.avoid` and
-/// `nav.replan` that beat `--set` and are not recorded as overrides.
+/// `nav.replan` that beat `--set` and are not recorded as overrides. On
+/// Algorithm 1 (`--preset paper`, whose `avoid` is `local`); the default
+/// preset's choices are set before `--set`, which changes them again.
 #[test]
 fn nav_keys_are_set_and_the_policy_flags_beat_them() {
+    let default = bin()
+        .args([
+            "navigate",
+            "dynamic-state1",
+            "--json",
+            "--set",
+            "nav.avoid=local",
+        ])
+        .output()
+        .expect("run the binary");
+    let v: Value = serde_json::from_slice(&default.stdout).expect("JSON");
+    assert_eq!(v["avoid"], "local", "--set beats the default preset");
     let run = |args: &[&str]| -> Value {
         let o = bin()
-            .args(["navigate", "dynamic-state1", "--json"])
+            .args(["navigate", "dynamic-state1", "--preset", "paper", "--json"])
             .args(args)
             .output()
             .expect("run the binary");

@@ -306,8 +306,14 @@ impl<'a> Cycle<'a> {
         };
         self.replan_if_needed(sim, &mut perception, changed, &state);
         let mode = choose_mode(&perception);
-        let (local_goal, progress) = self.advance_goal(mode, state.position());
+        let (mut local_goal, mut progress) = self.advance_goal(mode, state.position());
+        let routes = self.record.replans.len();
         let recovery = self.recover(sim, &state, local_goal, &perception);
+        if self.record.replans.len() != routes {
+            // The recovery planned a new route: the goal on it.
+            self.record.local_goals.pop();
+            (local_goal, progress) = self.advance_goal(mode, state.position());
+        }
         let decision = Decision {
             state,
             mode: if recovery.is_some() {
