@@ -93,7 +93,7 @@ pub fn segment_clearance_discs(
 }
 
 /// Distance in metres from the world point `p` to the segment `a b`.
-fn world_point_segment(p: Point, a: Point, b: Point) -> f64 {
+pub fn world_point_segment(p: Point, a: Point, b: Point) -> f64 {
     let (dx, dy) = (b.x - a.x, b.y - a.y);
     let l2 = dx * dx + dy * dy;
     let u = if l2 > 0.0 {

@@ -172,9 +172,9 @@ pub fn route_meets(
     radius: f64,
 ) -> bool {
     let meets = |a: Point, b: Point| {
-        beliefs
-            .iter()
-            .any(|d| point_segment(d.position, a, b) < radius + d.radius)
+        beliefs.iter().any(|d| {
+            crate::grid::clearance::world_point_segment(d.position, a, b) < radius + d.radius
+        })
     };
     if !reference.is_empty() {
         let rest = &reference.points()[progress.min(reference.len() - 1)..];
@@ -188,18 +188,6 @@ pub fn route_meets(
         a = q;
     }
     false
-}
-
-/// Distance from `p` to the segment `a b`.
-fn point_segment(p: Point, a: Point, b: Point) -> f64 {
-    let (dx, dy) = (b.x - a.x, b.y - a.y);
-    let l2 = dx * dx + dy * dy;
-    let u = if l2 > 0.0 {
-        (((p.x - a.x) * dx + (p.y - a.y) * dy) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    p.distance(Point::new(a.x + u * dx, a.y + u * dy))
 }
 
 /// The cells of `grid` a disc overlaps with positive area, and the cell

@@ -43,7 +43,7 @@ pub use sensor::{ExactSensor, LidarSensor, Sensor, sensor_for};
 
 use serde::{Deserialize, Serialize};
 
-use crate::grid::{Cell, Point};
+use crate::grid::{Cell, Grid, Point};
 use crate::model::{DynamicWindow, RobotState, SensedObstacle};
 use crate::scenario::Scenario;
 
@@ -262,19 +262,7 @@ impl<'a> Simulator<'a> {
             })
             .collect();
         let truth = &self.scenario.truth;
-        let (gx, gy) = truth.world_to_grid(p);
-        let range_g = range / truth.resolution();
-        let cells = self
-            .scenario
-            .unknown_cells
-            .iter()
-            .copied()
-            .filter(|c| {
-                let dx = (f64::from(c.x) - gx).max(gx - f64::from(c.x + 1)).max(0.0);
-                let dy = (f64::from(c.y) - gy).max(gy - f64::from(c.y + 1)).max(0.0);
-                dx.hypot(dy) <= range_g
-            })
-            .collect();
+        let cells = cells_within(&self.scenario.unknown_cells, truth, p, range);
         Perception {
             obstacles,
             cells,
@@ -354,4 +342,20 @@ impl<'a> Simulator<'a> {
             .iter()
             .any(|o| collision::disc_sweep_hits_obstacle(a, b, t0, dt, r, o))
     }
+}
+
+/// The cells of `cells` whose closed square on `grid` comes within `range`
+/// metres of the world point `p`, in order.
+pub fn cells_within(cells: &[Cell], grid: &Grid, p: Point, range: f64) -> Vec<Cell> {
+    let (gx, gy) = grid.world_to_grid(p);
+    let range_g = range / grid.resolution();
+    cells
+        .iter()
+        .copied()
+        .filter(|c| {
+            let dx = (f64::from(c.x) - gx).max(gx - f64::from(c.x + 1)).max(0.0);
+            let dy = (f64::from(c.y) - gy).max(gy - f64::from(c.y + 1)).max(0.0);
+            dx.hypot(dy) <= range_g
+        })
+        .collect()
 }

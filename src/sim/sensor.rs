@@ -245,19 +245,7 @@ impl Sensor for LidarSensor {
                 })
             })
             .collect();
-        let grid = &self.known;
-        let (gx, gy) = grid.world_to_grid(p);
-        let range_g = range / grid.resolution();
-        let cells = self
-            .sensed
-            .iter()
-            .copied()
-            .filter(|c| {
-                let dx = (f64::from(c.x) - gx).max(gx - f64::from(c.x + 1)).max(0.0);
-                let dy = (f64::from(c.y) - gy).max(gy - f64::from(c.y + 1)).max(0.0);
-                dx.hypot(dy) <= range_g
-            })
-            .collect();
+        let cells = super::cells_within(&self.sensed, &self.known, p, range);
         self.record.push(PerceptionStep {
             t,
             tracks: tracks.clone(),
