@@ -148,9 +148,10 @@ pub fn corridor_route(
 /// and last replaced by the exact start and goal), replaced by the shortest
 /// route within the corridor around them that keeps the robot radius +
 /// `margin` from the walls ([`corridor_route`]; else half the margin, else
-/// 0.02 m; else the same three anywhere on the map; else the path as
+/// 0.02 m; else the same three anywhere on the map; else, `finer` times, all
+/// of that with the lattice step halved; else the path as
 /// planned), then pruned by line of sight with that clearance
-/// ([`prune_path`]).
+/// ([`crate::nav::prune_path_discs`]).
 pub fn waypoints(
     scenario: &Scenario,
     plan: &Plan,
