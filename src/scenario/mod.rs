@@ -759,6 +759,10 @@ fn check_obstacle(i: usize, o: &ObstacleSpec) -> Result<Obstacle> {
     })
 }
 
+/// How much closer than touching a start may be, metres: the rounding of the
+/// clearance, far below anything a map resolves.
+const TOUCH: f64 = 1e-9;
+
 /// The robot disc at its start (t = 0) overlaps nothing: no blocked square of
 /// `truth` (known or unknown cells), not the outside of the map, no obstacle
 /// disc. Touching is allowed, as in the simulator's collision test
@@ -778,7 +782,10 @@ fn check_start_clear(
         s.trim_end_matches('0').trim_end_matches('.').to_string()
     };
     let wall = crate::grid::clearance::segment_clearance(truth, start, start, radius);
-    if wall < radius {
+    // Touching within a nanometre is touching: the clearance carries the
+    // rounding of grid units (a disc of half a cell at a cell's centre, the
+    // map's origin off zero, comes out 1e-15 short).
+    if wall < radius - TOUCH {
         return Err(Error::bad_input(format!(
             "the robot disc (robot.radius {} m) at {at} overlaps a blocked cell or the map's edge: \
              its centre is {} m from the nearest, expected at least {} m (the radius)",
@@ -792,7 +799,7 @@ fn check_start_clear(
         let c = o.position_at(0.0);
         let d = start.distance(c);
         let reach = radius + o.radius;
-        if d < reach {
+        if d < reach - TOUCH {
             return Err(Error::bad_input(format!(
                 "the robot disc (robot.radius {} m) at {at} overlaps obstacles[{i}] (radius {} m) \
                  at ({}, {}) at t = 0: the centres are {} m apart, expected at least {} m \
