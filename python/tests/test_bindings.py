@@ -279,12 +279,14 @@ def test_wrong_argument_values_are_value_errors(simple):
                             "--set", "dwa.predict_time=2.5", "--avoid", "yield"],
          dict(global_planner="astar", local_planner="qdwa", train_episodes=3,
               avoid="yield", dwa={"predict_time": 2.5})),
-        ("dynamic-unknown-static", ["--global", "theta-star", "--replan", "blocked", "--seed", "2"],
+        ("dynamic-unknown-static", ["--global", "theta-star", "--local", "dwa", "--replan", "blocked",
+                                    "--seed", "2"],
          dict(global_planner="theta-star", replan="blocked", seed=2)),
     ],
 )
 def test_navigate_equals_navigate_json(cli, scenario, flags, kwargs):
-    (expected,) = cli.json("navigate", scenario, *flags)
+    # Python's navigate() runs the scenario's [nav]: the CLI's --preset paper.
+    (expected,) = cli.json("navigate", scenario, "--preset", "paper", *flags)
     run = navigate(Scenario.embedded(scenario), **kwargs)
     got = json.loads(run.to_json())
     assert list(got) == list(expected)
@@ -308,7 +310,10 @@ def test_navigate_equals_navigate_json(cli, scenario, flags, kwargs):
 
 def test_navigate_with_a_file_scenario_equals_the_cli(cli):
     path = "scenarios/local-20x20.toml"
-    (expected,) = cli.json("navigate", path, "--global", "astar", "--set", "sim.time_limit=20")
+    (expected,) = cli.json(
+        "navigate", path, "--preset", "paper", "--global", "astar", "--local", "dwa",
+        "--set", "sim.time_limit=20"
+    )
     from conftest import ROOT
 
     run = navigate(Scenario.load(ROOT / path), global_planner="astar", **{"sim.time_limit": 20})
