@@ -8,7 +8,7 @@ use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use iaco_qdwa::grid::Point;
 use iaco_qdwa::model::Mode;
 use iaco_qdwa::perception::LidarParams;
-use iaco_qdwa::perception::lidar::{Disc, Lidar};
+use iaco_qdwa::perception::lidar::Lidar;
 use iaco_qdwa::sim::{LidarSensor, Sensor, Simulator};
 use std::hint::black_box;
 
@@ -25,14 +25,7 @@ fn bench(c: &mut Criterion) {
     sc.spec.robot.start = [at.x, at.y];
     let params = LidarParams::from_spec(&sc.spec.sensing).unwrap().unwrap();
     let t = 2.0;
-    let discs: Vec<Disc> = sc
-        .obstacles
-        .iter()
-        .map(|o| Disc {
-            centre: o.position_at(t),
-            radius: o.radius,
-        })
-        .collect();
+    let discs = iaco_qdwa::perception::lidar::discs_at(&sc.obstacles, t);
     let mut lidar = Lidar::new(params, iaco_qdwa::rng::rng_from_seed(1));
     let probe = lidar.scan(&sc.truth, &discs, at, 0.0);
     eprintln!(

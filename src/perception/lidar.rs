@@ -33,6 +33,17 @@ pub struct Disc {
     pub radius: f64,
 }
 
+/// Every obstacle of `obstacles` as the disc the rays meet at time `t`.
+pub fn discs_at(obstacles: &[crate::model::obstacle::Obstacle], t: f64) -> Vec<Disc> {
+    obstacles
+        .iter()
+        .map(|o| Disc {
+            centre: o.position_at(t),
+            radius: o.radius,
+        })
+        .collect()
+}
+
 /// One return of a scan.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Return {

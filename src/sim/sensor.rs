@@ -10,7 +10,7 @@ use super::{Perception, Simulator};
 use crate::grid::{Cell, Grid, Point};
 use crate::model::SensedObstacle;
 use crate::perception::LidarParams;
-use crate::perception::lidar::{Disc, Lidar, Return};
+use crate::perception::lidar::{Lidar, Return};
 use crate::perception::metrics::PerceptionStep;
 use crate::perception::tracking::{MultiTracker, TrackerParams, cluster};
 use crate::scenario::Scenario;
@@ -150,14 +150,7 @@ impl LidarSensor {
         let scenario = world.scenario();
         let t = world.time();
         let s = world.state();
-        let discs: Vec<Disc> = scenario
-            .obstacles
-            .iter()
-            .map(|o| Disc {
-                centre: o.position_at(t),
-                radius: o.radius,
-            })
-            .collect();
+        let discs = crate::perception::lidar::discs_at(&scenario.obstacles, t);
         let scan = self
             .lidar
             .scan(&scenario.truth, &discs, s.position(), s.theta);
