@@ -130,6 +130,19 @@ pub fn run_combo(
         Some(p) => {
             let mut params = navigator.params.clone();
             p.apply(&mut params);
+            // `--set nav.KEY=VALUE` wins over the preset, as in `navigate`.
+            let nav_sets: Vec<_> = scenario
+                .overrides
+                .iter()
+                .filter(|o| o.section == crate::scenario::overrides::Section::Nav)
+                .cloned()
+                .collect();
+            if !nav_sets.is_empty() {
+                let mut s = scenario.clone();
+                s.spec.nav = params;
+                crate::scenario::overrides::apply(&mut s, &nav_sets)?;
+                params = s.spec.nav;
+            }
             preset_navigator = Navigator::new(params)?;
             (&preset_navigator, &preset_navigator.params.refine)
         }
