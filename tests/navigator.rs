@@ -114,3 +114,39 @@ fn a_recovery_replan_mid_cycle_tracks_the_new_route() {
     let steps = v["steps"].as_u64().unwrap() as usize;
     assert_eq!(v["trace"]["t"].as_array().unwrap().len(), steps + 1);
 }
+
+/// A mover patrols head-on along a one-robot aisle (tests/data/nav/
+/// aisle-head-on.toml): with the passage layer the default navigator holds
+/// before the aisle while the mover is in it or coming back, then drives
+/// through behind it and reaches the goal, the hold recorded in
+/// `passage_waits`; without it (the default) the robot drives in and meets
+/// the mover.
+#[test]
+fn a_mover_head_on_in_a_one_robot_aisle_makes_the_robot_wait_never_collide() {
+    let file = "tests/data/nav/aisle-head-on.toml";
+    let v = navigate(&[file, "--set", "nav.passage.enabled=true"]);
+    assert_eq!(v["outcome"], "success", "{}", v["outcome"]);
+    let waits = v["passage_waits"].as_array().expect("passage_waits");
+    assert!(!waits.is_empty());
+    let first = &waits[0];
+    assert_eq!(first["kind"], "hold");
+    assert!(first["duration"].as_f64().unwrap() > 1.0, "{first}");
+    // The robot held before the aisle's entry (x = 4): its disc never
+    // entered the aisle while the mover was in it coming toward the robot.
+    let t = &v["trace"];
+    let xs = t["x"].as_array().unwrap();
+    let start = first["t"].as_f64().unwrap();
+    let end = start + first["duration"].as_f64().unwrap();
+    let dt = t["dt"].as_f64().unwrap();
+    let (k0, k1) = ((start / dt).round() as usize, (end / dt).round() as usize);
+    let radius = t["robot_radius"].as_f64().unwrap();
+    for x in &xs[k0..=k1.min(xs.len() - 1)] {
+        assert!(
+            x.as_f64().unwrap() + radius < 4.0 + 1e-6,
+            "x {x} while held"
+        );
+    }
+    let without = navigate(&[file]);
+    assert_eq!(without["outcome"], "collision", "{}", without["outcome"]);
+    assert!(without.get("passage_waits").is_none());
+}

@@ -145,6 +145,12 @@ const CASES: &[Case] = &[
     ("nav.recovery", "rotate_time", Float, NON_NEG, &[("-0.1", "-0.1", NON_NEG)]),
     ("nav.recovery", "wait_time", Float, NON_NEG, &[("-0.1", "-0.1", NON_NEG)]),
     ("nav.recovery", "max_sequences", Int, "", &[("1001", "1001", "[0, 1000]")]),
+    ("nav.passage", "margin", Float, NON_NEG, &[("-0.1", "-0.1", NON_NEG)]),
+    ("nav.passage", "extension", Float, NON_NEG, &[("-0.1", "-0.1", NON_NEG)]),
+    ("nav.passage", "lookahead", Float, NON_NEG, &[("-0.1", "-0.1", NON_NEG)]),
+    ("nav.passage", "crossing_speed", Float, "(0, 1]", &[("0.0", "0", "(0, 1]"), ("1.5", "1.5", "(0, 1]")]),
+    ("nav.passage", "max_wait", Float, NON_NEG, &[("-0.1", "-0.1", NON_NEG)]),
+    ("nav.passage", "detour", Float, "[1, inf)", &[("0.5", "0.5", "[1, inf)")]),
 ];
 
 /// Keys whose ranges are checked beyond the table: arrays of counts or points.
@@ -179,6 +185,7 @@ const SECTIONS: &[(&str, &[&str])] = &[
     ("nav.refine", &[]),
     ("nav.map", &[]),
     ("nav.recovery", &[]),
+    ("nav.passage", &[]),
     (
         "[obstacles]",
         &["position = [5.0, 5.0]", "patrol = [5.0, 7.0]"],
@@ -532,6 +539,10 @@ fn every_parameter_is_documented_and_has_cases() {
         (
             "nav.recovery",
             toml::Value::try_from(NavParams::default().recovery).unwrap(),
+        ),
+        (
+            "nav.passage",
+            toml::Value::try_from(NavParams::default().passage).unwrap(),
         ),
     ];
     let mut keys = 0;
@@ -1043,6 +1054,19 @@ fn every_documented_default_matches_the_code() {
                 (
                     "NavParams::default().recovery",
                     to(&NavParams::default().recovery),
+                ),
+            ],
+        ),
+        (
+            "`nav::passage::PassageParams`",
+            vec![
+                (
+                    "PassageParams::default",
+                    to(&iaco_qdwa::nav::passage::PassageParams::default()),
+                ),
+                (
+                    "NavParams::default().passage",
+                    to(&NavParams::default().passage),
                 ),
             ],
         ),

@@ -36,6 +36,7 @@ use crate::scenario::Scenario;
 use crate::sim::{Perception, Sensor, Simulator};
 
 use super::map::StaticLayer;
+use super::passage::{Passages, View};
 use super::recovery::{Recovery, RecoveryStep};
 
 /// Runs one episode of `nav` on `route` (see [`Navigator::run_planned_with`]).
@@ -78,6 +79,9 @@ pub(super) fn run_episode(
     if let Some(r) = cycle.recovery.take() {
         cycle.record.recoveries = r.close(sim.time());
     }
+    if let Some(p) = cycle.passages.take() {
+        cycle.record.passage_waits = p.close(&cycle.reference, sim.time());
+    }
     local.end_episode(outcome);
     cycle.record.perception = cycle.sensor.take_record();
     finish(nav, scenario, seed, sim, outcome, cycle.record, ends)
@@ -100,6 +104,8 @@ struct Record {
     replans: Vec<Replanned>,
     /// The recovery steps run.
     recoveries: Vec<super::recovery::RecoveryEvent>,
+    /// The holds before occupied passages.
+    passage_waits: Vec<super::passage::PassageWait>,
     /// Replans planned but not taken (a new route not short enough), so
     /// every plan gets its own seed.
     replan_attempts: u64,
@@ -148,6 +154,7 @@ fn finish(
         local_goals: record.local_goals,
         replans: record.replans,
         recoveries: record.recoveries,
+        passage_waits: record.passage_waits,
         perception: record.perception,
     }
 }
@@ -210,6 +217,8 @@ struct Cycle<'a> {
     cleared: bool,
     /// The recovery layer, when enabled.
     recovery: Option<Recovery>,
+    /// The passage layer, when enabled (with the smooth tracker).
+    passages: Option<Passages>,
     record: Record,
 }
 
@@ -272,9 +281,12 @@ impl<'a> Cycle<'a> {
                 .recovery
                 .enabled
                 .then(|| Recovery::new(nav.params.recovery.clone())),
+            passages: (nav.params.passage.enabled && nav.params.tracker.smooth)
+                .then(|| Passages::new(nav.params.passage.clone())),
             record: Record::default(),
         };
         cycle.reference = cycle.reference_of();
+        cycle.route_passages(0.0, false);
         cycle
     }
 
@@ -308,11 +320,20 @@ impl<'a> Cycle<'a> {
         let mode = choose_mode(&perception);
         let (mut local_goal, mut progress) = self.advance_goal(mode, state.position());
         let routes = self.record.replans.len();
+        let mut act = self.passage_act(sim, &perception, &state, progress);
+        if self.record.replans.len() != routes {
+            // The passage layer took a route round a held passage.
+            self.record.local_goals.pop();
+            (local_goal, progress) = self.advance_goal(mode, state.position());
+            act = self.passage_act(sim, &perception, &state, progress);
+        }
+        let routes = self.record.replans.len();
         let recovery = self.recover(sim, &state, local_goal, &perception);
         if self.record.replans.len() != routes {
             // The recovery planned a new route: the goal on it.
             self.record.local_goals.pop();
             (local_goal, progress) = self.advance_goal(mode, state.position());
+            act = None;
         }
         let decision = Decision {
             state,
@@ -324,10 +345,23 @@ impl<'a> Cycle<'a> {
             local_goal,
             progress,
         };
-        let (command, local_step) = match recovery {
-            Some(c) => (c, false),
-            None => self.command(sim, local, &perception, &decision),
+        let (mut command, local_step) = match (recovery, act) {
+            (Some(c), _) => (c, false),
+            (None, Some(PassageAct::BackOut)) => {
+                (self.back_out_command(&decision.state, progress), false)
+            }
+            (None, _) => self.command(sim, local, &perception, &decision),
         };
+        if let (Some(PassageAct::Cap(cap)), None) = (act, recovery) {
+            // The local planner's command too, unless the robot faces away
+            // from the route (driving on takes it away from the passage).
+            let along = crate::local::wrap_angle(
+                self.reference.direction_at(progress) - decision.state.theta,
+            );
+            if !local_step || along.abs() < std::f64::consts::FRAC_PI_2 {
+                command = capped(command, cap);
+            }
+        }
         self.step(sim, local, command, local_step, perception, &decision)
     }
 
@@ -453,9 +487,19 @@ impl<'a> Cycle<'a> {
     /// belief blocks them (a coarse cell may touch a disc the robot is
     /// beside).
     fn plan_now(&mut self, state: &RobotState, replanner: &Replanner) -> Option<Vec<Point>> {
+        self.plan_on(self.grid.clone(), state, replanner)
+    }
+
+    /// [`Cycle::plan_now`] on the map `grid`.
+    fn plan_on(
+        &mut self,
+        grid: Grid,
+        state: &RobotState,
+        replanner: &Replanner,
+    ) -> Option<Vec<Point>> {
         let pos = state.position();
         let mut now = self.scenario.clone();
-        now.known = self.grid.clone();
+        now.known = grid;
         if let Some(st) = &self.statics {
             now.map_discs = st.layer.discs();
         }
@@ -489,8 +533,15 @@ impl<'a> Cycle<'a> {
 
     /// Takes `pts` as the route in force and records the replan.
     fn adopt(&mut self, sim: &Simulator, pts: Vec<Point>) {
+        self.adopt_as(sim, pts, false);
+    }
+
+    /// [`Cycle::adopt`], `detour` saying whether the route goes round a
+    /// held passage.
+    fn adopt_as(&mut self, sim: &Simulator, pts: Vec<Point>, detour: bool) {
         self.path = pts;
         self.reference = self.reference_of();
+        self.route_passages(sim.time(), detour);
         self.target = 1;
         self.route_clear = true;
         let dt = self.scenario.spec.sim.dt;
@@ -499,6 +550,95 @@ impl<'a> Cycle<'a> {
             step: (sim.time() / dt).round() as usize,
             path: self.path.iter().map(|p| [p.x, p.y]).collect(),
         });
+    }
+
+    /// The passages of the route in force (with the passage layer).
+    fn route_passages(&mut self, t: f64, detour: bool) {
+        if let Some(p) = self.passages.as_mut() {
+            let radius = self.scenario.spec.robot.radius;
+            p.set_route(&self.reference, &self.field, radius, t, detour);
+        }
+    }
+
+    /// What is left of the route in force from `pos`: to the local goal,
+    /// then along the route.
+    fn route_left(&self, pos: Point) -> f64 {
+        let from = self.target.min(self.path.len() - 1);
+        pos.distance(self.path[from]) + crate::grid::polyline_length(&self.path[from..])
+    }
+
+    /// The passage layer's part in this cycle: backing out of a passage a
+    /// mover comes toward inside, or a speed cap while the robot holds
+    /// before an occupied one. A hold of `max_wait` seeks a route round
+    /// the passage and takes it when it is short enough; while the robot
+    /// holds or backs out, the recovery layer sees no lack of progress.
+    fn passage_act(
+        &mut self,
+        sim: &Simulator,
+        perception: &Perception,
+        state: &RobotState,
+        progress: usize,
+    ) -> Option<PassageAct> {
+        let mut layer = self.passages.take()?;
+        let robot = &self.scenario.spec.robot;
+        let t = sim.time();
+        let view = View {
+            reference: &self.reference,
+            s: self.reference.s_at(progress),
+            radius: robot.radius,
+            max_speed: robot.max_speed,
+            brake: 0.5 * robot.max_accel,
+            range: self.scenario.spec.sensing.range,
+            t,
+        };
+        let act = if layer.back_out(view, &perception.obstacles, robot.min_speed < 0.0) {
+            Some(PassageAct::BackOut)
+        } else {
+            layer.cap(view, &perception.obstacles).map(PassageAct::Cap)
+        };
+        let Some(act) = act else {
+            self.passages = Some(layer);
+            return None;
+        };
+        let left = self.route_left(state.position());
+        let closed = layer.closed_map(&self.grid, &self.reference, t);
+        let limit = layer.detour_limit(left);
+        if let (Some(replanner), Some(closed)) = (self.replanner, closed) {
+            layer.sought(t);
+            self.passages = Some(layer);
+            if let Some(pts) = self.plan_on(closed, state, replanner) {
+                let length =
+                    state.position().distance(pts[1]) + crate::grid::polyline_length(&pts[1..]);
+                if length <= limit {
+                    self.adopt_as(sim, pts, true);
+                    return None;
+                }
+                self.record.replan_attempts += 1;
+            }
+        } else {
+            self.passages = Some(layer);
+        }
+        if let Some(r) = self.recovery.as_mut() {
+            r.rest(t, left);
+        }
+        Some(act)
+    }
+
+    /// The command that backs the robot out of a passage along its
+    /// reference (straight back at the recovery's backing speed, at most
+    /// the robot's reverse speed, turning to the route's direction), or a
+    /// stop when the robot cannot reverse.
+    fn back_out_command(&self, state: &RobotState, progress: usize) -> (f64, f64) {
+        let robot = &self.scenario.spec.robot;
+        let speed = self.nav.params.recovery.backup_speed.min(-robot.min_speed);
+        if speed <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let err = crate::local::wrap_angle(self.reference.direction_at(progress) - state.theta);
+        (
+            -speed,
+            (1.5 * err).clamp(-robot.max_yaw_rate, robot.max_yaw_rate),
+        )
     }
 
     /// The recovery layer's command this cycle, if a recovery step runs
@@ -791,4 +931,24 @@ impl Pending {
         };
         local.observe(&before, self.command, after);
     }
+}
+
+/// What the passage layer does in a cycle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum PassageAct {
+    /// Back out of the passage the robot is in.
+    BackOut,
+    /// Hold before a passage: the speed at most this, m/s.
+    Cap(f64),
+}
+
+/// `command` with its speed at most `cap`, its turn scaled with it (the
+/// curvature kept); a turn in place is kept.
+fn capped(command: (f64, f64), cap: f64) -> (f64, f64) {
+    let (v, omega) = command;
+    if v <= cap {
+        return command;
+    }
+    let scale = if v > 1e-9 { cap / v } else { 1.0 };
+    (cap, omega * scale)
 }

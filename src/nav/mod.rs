@@ -36,6 +36,7 @@ use serde::{Deserialize, Serialize};
 
 pub mod cycle;
 pub mod map;
+pub mod passage;
 pub mod recovery;
 
 pub use cycle::choose_mode;
@@ -128,6 +129,9 @@ pub struct Episode {
     pub replans: Vec<Replanned>,
     /// The recovery steps run, in order (empty without the recovery layer).
     pub recoveries: Vec<recovery::RecoveryEvent>,
+    /// The holds before occupied passages, in order (empty without the
+    /// passage layer).
+    pub passage_waits: Vec<passage::PassageWait>,
     /// What the lidar perceived at every decision (`[sensing] model =
     /// "lidar"`, docs/perception.md); empty for the exact sensor.
     pub perception: Vec<crate::perception::metrics::PerceptionStep>,

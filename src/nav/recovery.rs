@@ -128,6 +128,14 @@ impl Recovery {
         None
     }
 
+    /// The robot waits on purpose at `t` with `left` metres of route left
+    /// (before an occupied passage): no lack of progress is counted.
+    pub fn rest(&mut self, t: f64, left: f64) {
+        if self.active.is_none() {
+            self.best = (left, t);
+        }
+    }
+
     /// Ends the running step now (a back-up with no clear space behind, a
     /// rotation that faces the goal).
     pub fn cut(&mut self, t: f64) {

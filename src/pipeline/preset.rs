@@ -56,8 +56,11 @@ impl Preset {
     /// Sets the preset's choices in `params` (a scenario's `[nav]`): the
     /// paper's changes nothing (the code defaults are Algorithm 1); the
     /// default navigator's yields, replans, maps what stands still,
-    /// recovers, falls back to the least close manoeuvre when yielding, and
-    /// refines routes on finer lattices when needed.
+    /// recovers, falls back to the least close manoeuvre when yielding,
+    /// and refines routes on finer lattices when needed. The passage layer
+    /// (`nav.passage.enabled`) stays off: on the paper's State 1 it holds
+    /// the robot at gaps the movers keep crossing (docs/navigator.md,
+    /// "Passages").
     pub fn apply(self, params: &mut NavParams) {
         if self == Preset::Default {
             params.avoid = AvoidPolicy::Yield;
@@ -83,6 +86,7 @@ mod tests {
         assert!(!paper.map.static_discs && !paper.recovery.enabled);
         let d = Preset::Default.nav_params();
         assert!(d.map.static_discs && d.recovery.enabled);
+        assert!(!paper.passage.enabled && !d.passage.enabled);
         assert_eq!((d.avoid, d.replan), (AvoidPolicy::Yield, Replan::Blocked));
         assert!(d.validate().is_ok());
     }

@@ -51,6 +51,7 @@ pub fn run_file(scenario: &Scenario, episode: &Episode) -> Result<RunFile> {
         overrides: crate::scenario::overrides::texts(&scenario.overrides),
         replans: episode.replans.clone(),
         recoveries: episode.recoveries.clone(),
+        passage_waits: episode.passage_waits.clone(),
         perception: crate::perception::metrics::PerceptionRun::of(scenario, episode),
     })
 }

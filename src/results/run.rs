@@ -297,6 +297,10 @@ pub struct RunFile {
     /// order; absent when none.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub recoveries: Vec<crate::nav::recovery::RecoveryEvent>,
+    /// Extension: the holds before narrow passages that a mover occupied
+    /// (`crate::nav::passage`), in order; absent when none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub passage_waits: Vec<crate::nav::passage::PassageWait>,
     /// Extension: the lidar's perception (`[sensing] model = "lidar"`):
     /// its parameters, the tracking figures and the tracks and scans at
     /// every decision; absent with the exact sensor.

@@ -49,6 +49,9 @@ pub struct NavParams {
     pub map: MapParams,
     /// The recovery layer (`[nav.recovery]`; [`crate::nav::recovery`]).
     pub recovery: RecoveryParams,
+    /// Narrow passages and the movers in them (`[nav.passage]`;
+    /// [`crate::nav::passage`]).
+    pub passage: PassageParams,
 }
 
 /// When the navigator plans its route again: beyond the paper, whose
@@ -118,6 +121,7 @@ impl Default for NavParams {
             refine: RefineParams::default(),
             map: MapParams::default(),
             recovery: RecoveryParams::default(),
+            passage: PassageParams::default(),
         }
     }
 }
@@ -155,6 +159,9 @@ impl NavParams {
         self.recovery
             .validate()
             .map_err(|e| e.in_section("recovery"))?;
+        self.passage
+            .validate()
+            .map_err(|e| e.in_section("passage"))?;
         if !self.plan_margin.is_finite() {
             return Err(Error::out_of_range(
                 "plan_margin",
@@ -354,6 +361,80 @@ impl RecoveryParams {
                 self.max_sequences as u64,
                 &format!("[0, {MAX_SEQUENCES}]"),
             ));
+        }
+        Ok(())
+    }
+}
+
+/// Parameters of the passage layer (`[nav.passage]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PassageParams {
+    /// Hold the robot before a narrow passage that a mover occupies
+    /// (default false: Algorithm 1 has no such rule, and the default
+    /// navigator leaves it off, docs/navigator.md "Passages").
+    pub enabled: bool,
+    /// The route is narrow where its clearance is below two robot radii
+    /// plus this margin, metres (default 0.15): no room for a mover the
+    /// robot's size beside the robot.
+    pub margin: f64,
+    /// How far the passage's zone reaches beyond its two ends along the
+    /// route, metres (default 0.5).
+    pub extension: f64,
+    /// Passages whose entry is at most this far ahead along the route are
+    /// checked, metres, at most the sensing range in effect (default 3).
+    pub lookahead: f64,
+    /// The robot's speed through a passage assumed for the crossing
+    /// window, as a fraction of its top speed (default 0.5).
+    pub crossing_speed: f64,
+    /// Seconds of holding before a route round the passage is sought
+    /// (default 8).
+    pub max_wait: f64,
+    /// The route round a held passage is taken when at most this many
+    /// times what is left of the route in force (default 2).
+    pub detour: f64,
+}
+
+impl Default for PassageParams {
+    fn default() -> Self {
+        PassageParams {
+            enabled: false,
+            margin: 0.15,
+            extension: 0.5,
+            lookahead: 3.0,
+            crossing_speed: 0.5,
+            max_wait: 8.0,
+            detour: 2.0,
+        }
+    }
+}
+
+impl PassageParams {
+    /// Checks every parameter against its documented range.
+    pub fn validate(&self) -> Result<()> {
+        let nonneg = |name: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(Error::out_of_range(name, v, "[0, inf)"))
+            }
+        };
+        nonneg("margin", self.margin)?;
+        nonneg("extension", self.extension)?;
+        nonneg("lookahead", self.lookahead)?;
+        nonneg("max_wait", self.max_wait)?;
+        if !(self.crossing_speed.is_finite()
+            && self.crossing_speed > 0.0
+            && self.crossing_speed <= 1.0)
+        {
+            return Err(Error::out_of_range(
+                "crossing_speed",
+                self.crossing_speed,
+                "(0, 1]",
+            ));
+        }
+        if !(self.detour.is_finite() && self.detour >= 1.0) {
+            return Err(Error::out_of_range("detour", self.detour, "[1, inf)"));
         }
         Ok(())
     }
