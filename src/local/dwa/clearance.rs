@@ -1,0 +1,305 @@
+//! Clearance of the inflated robot disc at the points of a rollout: a lower
+//! bound on the known map's distance ([`MapProbe`], exact near contact) and
+//! the nearest sensed obstacle at its predicted position ([`clearance_at`]).
+
+use super::rollout::DwaScratch;
+use crate::grid::Point;
+use crate::grid::distance::DistanceField;
+
+/// Known-map clearance for rollouts. The field's bilinear value can exceed
+/// the true distance (by up to 0.354 cells near corners), which would let a
+/// rollout graze a wall, so rollouts use a lower bound instead: the distance
+/// is 1-Lipschitz, so `max_k (D(q_k) - |p - q_k|)` over the four lattice
+/// points `q_k` around `p` (exact distances `D`) never exceeds it. Where that
+/// bound says the disc may touch, the exact clearance decides.
+pub(crate) struct MapProbe<'a> {
+    field: &'a DistanceField,
+    ox: f64,
+    oy: f64,
+    res: f64,
+    /// `2 / res`: lattice units per metre.
+    inv_half: f64,
+    height: f64,
+    lw: usize,
+    lh: usize,
+}
+
+impl<'a> MapProbe<'a> {
+    pub(crate) fn new(field: &'a DistanceField, grid: &crate::grid::Grid) -> Self {
+        MapProbe {
+            field,
+            ox: grid.origin().x,
+            oy: grid.origin().y,
+            res: grid.resolution(),
+            inv_half: 2.0 / grid.resolution(),
+            height: grid.height() as f64,
+            lw: 2 * grid.width() + 1,
+            lh: 2 * grid.height() + 1,
+        }
+    }
+
+    /// Clearance in metres minus `inflate`, never above the truth (or `cap`
+    /// when it is surely beyond); exact when close to (or below) zero.
+    #[inline]
+    pub(crate) fn clearance(&self, x: f64, y: f64, inflate: f64, cap: f64) -> f64 {
+        let u = 2.0 * (x - self.ox) / self.res;
+        let v = 2.0 * (self.height - (y - self.oy) / self.res);
+        if !(u > 0.0 && v > 0.0 && u < (self.lw - 1) as f64 && v < (self.lh - 1) as f64) {
+            return -inflate;
+        }
+        // u, v > 0 here: truncation is the floor (and needs no libm call).
+        let (i0, j0) = (u as usize, v as usize);
+        let (fu, fv) = (u - i0 as f64, v - j0 as f64);
+        let sq = [
+            self.field.lattice_squared(i0, j0).unwrap_or(0),
+            self.field.lattice_squared(i0 + 1, j0).unwrap_or(0),
+            self.field.lattice_squared(i0, j0 + 1).unwrap_or(0),
+            self.field.lattice_squared(i0 + 1, j0 + 1).unwrap_or(0),
+        ];
+        // Lattice units are half cells. Every corner is within sqrt 2 lattice
+        // units of `p`, so the smallest corner distance less sqrt 2 bounds the
+        // truth from below: a quick exit far from the walls.
+        let half = 0.5 * self.res;
+        let least = sq[0].min(sq[1]).min(sq[2]).min(sq[3]);
+        // The same exit without a square root first: `least` at or above
+        // the square of the distance it needs (with a margin far above
+        // rounding) implies the test below, which alone decides otherwise.
+        let need = (cap + inflate) * self.inv_half + std::f64::consts::SQRT_2;
+        if need <= 0.0 || f64::from(least) >= need * need * (1.0 + 1e-9) + 1e-9 {
+            return cap;
+        }
+        if (root(least) - std::f64::consts::SQRT_2) * half - inflate >= cap {
+            return cap;
+        }
+        let mut lower = f64::NEG_INFINITY;
+        for (k, (di, dj)) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)]
+            .into_iter()
+            .enumerate()
+        {
+            let (du, dv) = (fu - di, fv - dj);
+            let b = root(sq[k]) - (du * du + dv * dv).sqrt();
+            if b > lower {
+                lower = b;
+            }
+        }
+        let c = lower * half - inflate;
+        if c < 0.1 * self.res {
+            self.field.clearance_exact(Point::new(x, y)) - inflate
+        } else {
+            c
+        }
+    }
+}
+
+/// Squared lattice distances below this have their square roots in
+/// [`ROOTS`].
+const ROOT_TABLE: u32 = 4096;
+
+/// `sqrt(i)` for `i < ROOT_TABLE`, computed once.
+static ROOTS: std::sync::LazyLock<Vec<f64>> =
+    std::sync::LazyLock::new(|| (0..ROOT_TABLE).map(|i| f64::from(i).sqrt()).collect());
+
+/// `sqrt(sq)`, the same value as `f64::from(sq).sqrt()`, from [`ROOTS`] when
+/// it is there.
+#[inline]
+fn root(sq: u32) -> f64 {
+    if sq < ROOT_TABLE {
+        ROOTS[sq as usize]
+    } else {
+        f64::from(sq).sqrt()
+    }
+}
+
+/// Clearance of the inflated robot disc at `(x, y)` at rollout time `tau`:
+/// the smaller of the map's and the nearest sensed obstacle's, or `cap` when
+/// both are farther (values above the cap are never used). `map` is `None`
+/// where the map is known to be farther than the cap.
+#[inline]
+pub(crate) fn clearance_at(
+    map: Option<&MapProbe>,
+    o: &DwaScratch,
+    x: f64,
+    y: f64,
+    tau: f64,
+    inflate: f64,
+    cap: f64,
+) -> f64 {
+    let mut best = cap;
+    if let Some(map) = map {
+        best = best.min(map.clearance(x, y, inflate, cap));
+    }
+    let n = o.ox.len();
+    if n == 0 {
+        return best;
+    }
+    if o.uniform {
+        // Equal radii: the nearest centre decides; four independent lanes
+        // over exact chunks (no bounds checks, so the loop vectorises).
+        let mut m = [f64::INFINITY; 4];
+        let ox = o.ox.chunks_exact(4);
+        let oy = o.oy.chunks_exact(4);
+        let vx = o.vx.chunks_exact(4);
+        let vy = o.vy.chunks_exact(4);
+        let tail = (
+            ox.remainder(),
+            oy.remainder(),
+            vx.remainder(),
+            vy.remainder(),
+        );
+        for (((ox, oy), vx), vy) in ox.zip(oy).zip(vx).zip(vy) {
+            let (Ok(ox), Ok(oy), Ok(vx), Ok(vy)) = (
+                <&[f64; 4]>::try_from(ox),
+                <&[f64; 4]>::try_from(oy),
+                <&[f64; 4]>::try_from(vx),
+                <&[f64; 4]>::try_from(vy),
+            ) else {
+                continue;
+            };
+            for l in 0..4 {
+                let dx = x - (ox[l] + vx[l] * tau);
+                let dy = y - (oy[l] + vy[l] * tau);
+                let d2 = dx * dx + dy * dy;
+                m[l] = if d2 < m[l] { d2 } else { m[l] };
+            }
+        }
+        for i in 0..tail.0.len() {
+            let dx = x - (tail.0[i] + tail.2[i] * tau);
+            let dy = y - (tail.1[i] + tail.3[i] * tau);
+            let d2 = dx * dx + dy * dy;
+            m[0] = if d2 < m[0] { d2 } else { m[0] };
+        }
+        let d2 = m[0].min(m[1]).min(m[2].min(m[3]));
+        let d = d2.sqrt() - o.reach[0];
+        return best.min(d);
+    }
+    for i in 0..n {
+        // d - reach < best  <=>  d^2 < (best + reach)^2, when best + reach > 0.
+        let t = best + o.reach[i];
+        if t <= 0.0 {
+            continue;
+        }
+        let dx = x - (o.ox[i] + o.vx[i] * tau);
+        let dy = y - (o.oy[i] + o.vy[i] * tau);
+        let d2 = dx * dx + dy * dy;
+        if d2 < t * t {
+            best = d2.sqrt() - o.reach[i];
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::Grid;
+
+    /// A 10 x 5 map with three small blocks, for the clearance probes.
+    fn probe_grid() -> Grid {
+        Grid::from_rows(&[
+            "..........",
+            "...##.....",
+            "...#......",
+            "......#...",
+            "..........",
+        ])
+        .unwrap()
+    }
+
+    #[test]
+    fn rollout_clearance_never_exceeds_the_truth() {
+        let g = probe_grid();
+        let field = DistanceField::new(&g);
+        let map = MapProbe::new(&field, &g);
+        let mut o = DwaScratch::default();
+        for (x, y, r) in [(7.0, 1.0, 0.5), (2.0, 4.5, 0.2)] {
+            o.ox.push(x);
+            o.oy.push(y);
+            o.vx.push(0.0);
+            o.vy.push(0.0);
+            o.reach.push(r + 0.3);
+        }
+        for uniform in [false, true] {
+            o.uniform = uniform;
+            if uniform {
+                o.reach = vec![0.8, 0.8];
+            }
+            for i in 0..100 {
+                for j in 0..50 {
+                    let (x, y) = (0.05 + i as f64 * 0.1, 0.05 + j as f64 * 0.1);
+                    let got = clearance_at(Some(&map), &o, x, y, 0.0, 0.3, 3.0);
+                    let exact_map = field.clearance_exact(Point::new(x, y)) - 0.3;
+                    let exact_obs = (0..2)
+                        .map(|k| (x - o.ox[k]).hypot(y - o.oy[k]) - o.reach[k])
+                        .fold(f64::INFINITY, f64::min);
+                    let truth = exact_map.min(exact_obs).min(3.0);
+                    assert!(got <= truth + 1e-9, "({x}, {y}): {got} > {truth}");
+                    // Exact near contact, and never far below.
+                    if truth < 0.1 {
+                        assert!((got - truth).abs() < 1e-9, "({x}, {y}): {got} vs {truth}");
+                    }
+                    assert!(got >= truth - 0.75, "({x}, {y}): {got} vs {truth}");
+                }
+            }
+        }
+    }
+
+    /// The map probe's quick exits (the squared test, the table of square
+    /// roots) give the value of the plain rule bit for bit: the bound from
+    /// the nearest lattice corner, else the best corner bound, exact near
+    /// contact.
+    #[test]
+    fn the_map_probe_shortcuts_change_no_value() {
+        let g = probe_grid();
+        let field = DistanceField::new(&g);
+        let map = MapProbe::new(&field, &g);
+        let plain = |x: f64, y: f64, inflate: f64, cap: f64| -> f64 {
+            let u = 2.0 * (x - map.ox) / map.res;
+            let v = 2.0 * (map.height - (y - map.oy) / map.res);
+            let (i0, j0) = (u.floor() as usize, v.floor() as usize);
+            let (fu, fv) = (u - i0 as f64, v - j0 as f64);
+            let corners = [(0, 0), (1, 0), (0, 1), (1, 1)];
+            let sq: Vec<f64> = corners
+                .iter()
+                .map(|&(di, dj)| f64::from(field.lattice_squared(i0 + di, j0 + dj).unwrap()))
+                .collect();
+            let half = 0.5 * map.res;
+            let least = sq.iter().copied().fold(f64::INFINITY, f64::min);
+            if (least.sqrt() - std::f64::consts::SQRT_2) * half - inflate >= cap {
+                return cap;
+            }
+            let lower = corners
+                .iter()
+                .zip(&sq)
+                .map(|(&(di, dj), s)| {
+                    let (du, dv) = (fu - di as f64, fv - dj as f64);
+                    s.sqrt() - (du * du + dv * dv).sqrt()
+                })
+                .fold(f64::NEG_INFINITY, f64::max);
+            let c = lower * half - inflate;
+            if c < 0.1 * map.res {
+                field.clearance_exact(Point::new(x, y)) - inflate
+            } else {
+                c
+            }
+        };
+        for cap in [0.05, 0.5, 1.0, 3.0] {
+            for inflate in [0.0, 0.3, 0.8] {
+                for i in 1..770 {
+                    for j in 1..385 {
+                        let (x, y) = (i as f64 * 0.013, j as f64 * 0.013);
+                        let (got, want) =
+                            (map.clearance(x, y, inflate, cap), plain(x, y, inflate, cap));
+                        assert_eq!(
+                            got.to_bits(),
+                            want.to_bits(),
+                            "({x}, {y}, {inflate}, {cap})"
+                        );
+                    }
+                }
+            }
+        }
+        for i in 0..ROOT_TABLE + 10 {
+            assert_eq!(root(i).to_bits(), f64::from(i).sqrt().to_bits());
+        }
+    }
+}

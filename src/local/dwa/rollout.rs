@@ -1,0 +1,341 @@
+//! The trajectory generator of DWA: each sampled command `(v, omega)` rolled
+//! out with Eq. 9-11 over the horizon against the known map and the sensed
+//! obstacles, summarised as a [`Trajectory`] for the critics
+//! ([`super::critics`]) and the admissibility test (Eq. 14).
+
+use super::clearance::{MapProbe, clearance_at};
+use crate::grid::Point;
+use crate::grid::distance::DistanceField;
+use crate::local::dwa_params::{BrakingCheck, ObstaclePrediction};
+use crate::local::{DwaParams, LocalContext, RobotState};
+use crate::model::RobotSpec;
+
+/// Reusable buffers for [`super::Dwa::evaluate_with`]: sensed obstacles laid out by
+/// coordinate, so the rollout's inner loop is branch-free.
+#[derive(Debug, Clone, Default)]
+pub struct DwaScratch {
+    pub(crate) ox: Vec<f64>,
+    pub(crate) oy: Vec<f64>,
+    pub(crate) vx: Vec<f64>,
+    pub(crate) vy: Vec<f64>,
+    pub(crate) reach: Vec<f64>,
+    pub(crate) uniform: bool,
+    pub(crate) vs: Vec<f64>,
+    pub(crate) ws: Vec<f64>,
+}
+
+/// One sampled command rolled out over the horizon: what the critics score.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Trajectory {
+    /// Linear speed of the sample, m/s.
+    pub v: f64,
+    /// Yaw rate of the sample, rad/s.
+    pub omega: f64,
+    /// The robot's heading at the start, radians.
+    pub start_theta: f64,
+    /// The rollout's horizon, seconds (its steps times the step).
+    pub horizon: f64,
+    /// The end position's x (the last pose before a contact), metres.
+    pub x: f64,
+    /// The end position's y, metres.
+    pub y: f64,
+    /// The smallest clearance along the rollout (0 once it meets an
+    /// obstacle, at most the clearance cap before).
+    pub min_clearance: f64,
+    /// Arc length travelled before the first contact (or the whole arc), metres.
+    pub arc: f64,
+    /// Arc length at the first contact, infinite without one, metres.
+    pub hit_arc: f64,
+    /// The clearance at the last pose before any contact (infinite when the
+    /// first step meets one).
+    pub end_clearance: f64,
+    /// The clearance at the first contact (negative), infinite without one.
+    pub contact: f64,
+    /// The rollout passed within `goal_reach_radius` of the local goal.
+    pub reached_goal: bool,
+}
+
+/// The rollouts of one cycle: the integration step and horizon, the
+/// obstacles that can matter (the sensed ones in [`DwaScratch`], the known
+/// map's probe when it is within the cap) and the contact threshold.
+pub(crate) struct Rollouts<'a> {
+    h: f64,
+    steps: usize,
+    horizon: f64,
+    inflate: f64,
+    cap: f64,
+    map: MapProbe<'a>,
+    use_map: bool,
+    /// A point "meets" an obstacle when its clearance is below this.
+    pub(crate) threshold: f64,
+    goal: Point,
+    reach2: f64,
+    start: (f64, f64, f64, f64),
+    theta: f64,
+    /// The braking check of `BrakingCheck::Moving` applies (a sensed obstacle moves).
+    pub(crate) check_braking: bool,
+    braking: Braking,
+}
+
+impl<'a> Rollouts<'a> {
+    /// The rollouts of the cycle of `ctx`; fills `scratch` with the sensed
+    /// obstacles that can come within `clearance_cap` of any rollout.
+    pub(crate) fn prepare(p: &DwaParams, ctx: &LocalContext<'a>, scratch: &mut DwaScratch) -> Self {
+        let robot = ctx.robot;
+        let s = ctx.state;
+        let h = p.rollout_dt.unwrap_or(ctx.dt).max(1e-6);
+        let steps = ((p.predict_time / h).round() as usize).clamp(1, 100_000);
+        let horizon = steps as f64 * h;
+        let inflate = robot.radius + p.safety_margin;
+        let max_speed = robot.max_speed.abs().max(robot.min_speed.abs());
+        let reach_len = max_speed * horizon;
+        let origin = s.position();
+        nearby_obstacles(p, ctx, horizon, inflate, reach_len, scratch);
+        let cap = p.clearance_cap;
+        // The known map: skipped when every rollout stays farther than the cap
+        // from it (the true distance is 1-Lipschitz; the bilinear start value
+        // may exceed it by 0.354 cells).
+        let field: &'a DistanceField = ctx.field;
+        let map = MapProbe::new(field, ctx.grid);
+        let spare = field.clearance(origin) - 0.36 * ctx.grid.resolution() - reach_len - inflate;
+        let use_map = spare.is_nan() || spare <= p.clearance_cap;
+        let probe = use_map.then_some(&map);
+
+        // A robot already inside the margin may still move away: a point only
+        // "meets" an obstacle when it is worse than where the robot starts.
+        let start_clear = clearance_at(probe, scratch, origin.x, origin.y, 0.0, inflate, cap);
+        let threshold = start_clear.min(0.0) - 1e-9;
+
+        // The braking check of `BrakingCheck::Moving`, when a sensed
+        // obstacle moves: one control period at the sample, then braking.
+        let check_braking = p.braking_check == BrakingCheck::Moving
+            && scratch
+                .vx
+                .iter()
+                .zip(&scratch.vy)
+                .any(|(&vx, &vy)| vx != 0.0 || vy != 0.0);
+        let first_steps = ((ctx.dt / h).round() as usize).max(1);
+        let braking = Braking {
+            h,
+            first_steps,
+            accel: robot.max_accel,
+        };
+        Rollouts {
+            h,
+            steps,
+            horizon,
+            inflate,
+            cap,
+            map,
+            use_map,
+            threshold,
+            goal: ctx.local_goal,
+            reach2: p.goal_reach_radius * p.goal_reach_radius,
+            start: (s.x, s.y, s.theta.cos(), s.theta.sin()),
+            theta: s.theta,
+            check_braking,
+            braking,
+        }
+    }
+
+    /// Eq. 9-11 for the sample `(v, w)` until the horizon or the first contact.
+    #[inline]
+    pub(crate) fn roll(&self, o: &DwaScratch, v: f64, w: f64) -> Trajectory {
+        let h = self.h;
+        let probe = self.use_map.then_some(&self.map);
+        let (inflate, cap, threshold) = (self.inflate, self.cap, self.threshold);
+        let goal = self.goal;
+        let reach2 = self.reach2;
+        let (cr, sr) = ((w * h).cos(), (w * h).sin());
+        let (mut x, mut y, mut c, mut sn) = self.start;
+        let mut min_clear = f64::INFINITY;
+        let mut arc = 0.0;
+        let mut hit_arc = f64::INFINITY;
+        let mut reached = false;
+        let mut end_clear = f64::INFINITY;
+        let mut margin = f64::INFINITY;
+        let step_len = v.abs() * h;
+        for k in 1..=self.steps {
+            // Eq. 9-11: position with the old heading, then the heading.
+            x += v * c * h;
+            y += v * sn * h;
+            let nc = c * cr - sn * sr;
+            sn = sn * cr + c * sr;
+            c = nc;
+            let cl = clearance_at(probe, o, x, y, k as f64 * h, inflate, cap);
+            if cl < threshold {
+                hit_arc = arc;
+                margin = cl;
+                min_clear = 0.0;
+                break;
+            }
+            arc += step_len;
+            end_clear = cl;
+            if cl < min_clear {
+                min_clear = cl;
+            }
+            let (gx, gy) = (goal.x - x, goal.y - y);
+            if gx * gx + gy * gy <= reach2 {
+                reached = true;
+            }
+        }
+        Trajectory {
+            v,
+            omega: w,
+            start_theta: self.theta,
+            horizon: self.horizon,
+            x,
+            y,
+            min_clearance: min_clear,
+            arc,
+            hit_arc,
+            end_clearance: end_clear,
+            contact: margin,
+            reached_goal: reached,
+        }
+    }
+
+    /// [`BrakingCheck::Moving`] for the sample `(v, w)`: whether braking
+    /// from it meets a moving sensed obstacle.
+    pub(crate) fn brakes_into_mover(&self, o: &DwaScratch, v: f64, w: f64) -> bool {
+        self.braking
+            .meets_mover(o, self.start, (v, w), self.threshold)
+    }
+}
+
+/// The sensed obstacles that can come within `clearance_cap` of any rollout
+/// from the robot's position, into `scratch` (by coordinate).
+fn nearby_obstacles(
+    p: &DwaParams,
+    ctx: &LocalContext,
+    horizon: f64,
+    inflate: f64,
+    reach_len: f64,
+    scratch: &mut DwaScratch,
+) {
+    scratch.ox.clear();
+    scratch.oy.clear();
+    scratch.vx.clear();
+    scratch.vy.clear();
+    scratch.reach.clear();
+    let moving = p.prediction == ObstaclePrediction::ConstantVelocity;
+    let origin = ctx.state.position();
+    for o in ctx.sensed {
+        let (vx, vy) = if moving {
+            (o.velocity.x, o.velocity.y)
+        } else {
+            (0.0, 0.0)
+        };
+        let drift = vx.hypot(vy) * horizon;
+        let r = o.radius + inflate;
+        let gap = o.position.distance(origin) - r - reach_len - drift;
+        if gap.is_nan() || gap <= p.clearance_cap {
+            scratch.ox.push(o.position.x);
+            scratch.oy.push(o.position.y);
+            scratch.vx.push(vx);
+            scratch.vy.push(vy);
+            scratch.reach.push(r);
+        }
+    }
+    scratch.uniform = scratch
+        .reach
+        .first()
+        .is_some_and(|&r0| scratch.reach.iter().all(|&r| r == r0));
+}
+
+/// How a robot brakes from a sample in the braking checks: `first_steps`
+/// steps of `h` seconds at the sample, then braking at `accel` with the
+/// sample's curvature kept (so it stays on the sample's arc), until it is at
+/// rest (at most 10,000 steps).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Braking {
+    h: f64,
+    first_steps: usize,
+    accel: f64,
+}
+
+impl Braking {
+    /// One control period `dt` at the sample, then the hardest braking of
+    /// `robot`, in steps of `dt`.
+    pub(crate) fn after_one_period(robot: &RobotSpec, dt: f64) -> Self {
+        Braking {
+            h: dt,
+            first_steps: 1,
+            accel: robot.max_accel,
+        }
+    }
+
+    /// Follows the robot braking from the sample `(v, w)`, starting at
+    /// `start` (x, y, cos and sin of the heading): calls `meets(x, y, tau)`
+    /// at each step's end (`tau` seconds from now) and returns true at the
+    /// first call that does.
+    fn path_any(
+        &self,
+        start: (f64, f64, f64, f64),
+        sample: (f64, f64),
+        mut meets: impl FnMut(f64, f64, f64) -> bool,
+    ) -> bool {
+        let (mut x, mut y, mut c, mut sn) = start;
+        let (v0, w0) = sample;
+        if v0 == 0.0 {
+            // Turning in place: the disc does not move.
+            return false;
+        }
+        let (h, kappa) = (self.h, w0 / v0);
+        let (mut v, mut w) = (v0, w0);
+        let stop = (v0.abs() / (self.accel * h)).ceil();
+        let steps = (self.first_steps as f64 + stop + 1.0).min(10_000.0) as usize;
+        for k in 1..=steps {
+            if k > self.first_steps {
+                v = (v.abs() - self.accel * h).max(0.0) * v0.signum();
+                w = kappa * v;
+                if v == 0.0 {
+                    return false;
+                }
+            }
+            // Eq. 9-11: position with the old heading, then the heading.
+            x += v * c * h;
+            y += v * sn * h;
+            let (cr, sr) = ((w * h).cos(), (w * h).sin());
+            let nc = c * cr - sn * sr;
+            sn = sn * cr + c * sr;
+            c = nc;
+            if meets(x, y, k as f64 * h) {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// [`BrakingCheck::Moving`]: whether the robot braking from the sample
+    /// comes closer than `threshold` to a sensed obstacle of `o` (each at
+    /// its predicted position) before it is at rest; whatever comes after is
+    /// not its doing. The known map is left to Eq. 14: the braking keeps to
+    /// the sample's arc, which the rollout has checked up to `dist`.
+    fn meets_mover(
+        &self,
+        o: &DwaScratch,
+        start: (f64, f64, f64, f64),
+        sample: (f64, f64),
+        threshold: f64,
+    ) -> bool {
+        self.path_any(start, sample, |x, y, tau| {
+            clearance_at(None, o, x, y, tau, 0.0, 1.0) < threshold
+        })
+    }
+
+    /// Whether the robot braking from `sample` at `state` comes closer to
+    /// the known map than `need` (centre to wall) before it is at rest.
+    pub(crate) fn meets_map(
+        &self,
+        state: &RobotState,
+        sample: (f64, f64),
+        field: &DistanceField,
+        need: f64,
+    ) -> bool {
+        let start = (state.x, state.y, state.theta.cos(), state.theta.sin());
+        self.path_any(start, sample, |x, y, _| {
+            field.clearance_exact(Point::new(x, y)) < need
+        })
+    }
+}
