@@ -637,12 +637,53 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         (spec.phases == Phases::Random || spec.blocks > 0).then_some(&world as Variant);
     let runs_of = run_blocks_with(cfg, &pairs, runs, variant, &[], &nav)?;
 
-    let mut tables = Vec::new();
-    let mut fails = Vec::new();
-    let mut paired_all = Vec::new();
-    let mut sections = String::new();
-    let mut files = Vec::new();
-    for sc in &scenarios {
+    let report = scenario_reports(spec, &scenarios, &runs_of, &combos, variant)?;
+    let mut sections = report.sections;
+    if let Some(n) = dynamic::training_note(&runs_of) {
+        let _ = writeln!(sections, "{n}\n");
+    }
+    sections.push_str("## Failures\n\n");
+    sections.push_str(&dynamic::failures_markdown(&report.fails));
+    sections.push_str(
+        "Trajectories (run 0 of each combination and scenario): `compare-*.svg`, with run files `compare-*.json` for `iaco-qdwa render FILE.json --out FILE.html`.\n",
+    );
+    let mut md = report_header(cfg, &scenarios, &combos, runs);
+    md.push_str(&sections);
+    let series = report_series(spec, &combos, &report.fails, &report.paired, &blocks);
+    Ok(ExperimentOutput {
+        results: Results::new("compare", cfg, runs, report.tables, series),
+        markdown: md,
+        files: report.files,
+    })
+}
+
+/// What the scenarios of a comparison give: a table, failures, paired
+/// comparisons, a markdown section and run 0's figures each.
+struct ScenarioReports {
+    tables: Vec<crate::experiment::Table>,
+    fails: Vec<crate::pipeline::Failure>,
+    paired: Vec<Paired>,
+    sections: String,
+    files: Vec<crate::experiment::OutputFile>,
+}
+
+/// The table, the paired comparisons and the figures of run 0 of every
+/// combination, scenario by scenario.
+fn scenario_reports(
+    spec: &CompareSpec,
+    scenarios: &[Scenario],
+    runs_of: &[Block],
+    combos: &[Combo],
+    variant: Option<Variant>,
+) -> Result<ScenarioReports> {
+    let mut out = ScenarioReports {
+        tables: Vec::new(),
+        fails: Vec::new(),
+        paired: Vec::new(),
+        sections: String::new(),
+        files: Vec::new(),
+    };
+    for sc in scenarios {
         let id = table_id(&sc.name);
         let title = format!(
             "Comparison on `{}` (avoid `{}`, replan `{}`, mover phases {}{})",
@@ -655,38 +696,40 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
                 k => format!(", {k} random unknown block(s) per run"),
             }
         );
-        let (table, f) = dynamic::state_table(sc, &runs_of, &combos, variant, id.clone(), title);
-        let pairs = pairs_of(sc, &runs_of, &combos);
+        let (table, f) = dynamic::state_table(sc, runs_of, combos, variant, id.clone(), title);
+        let pairs = pairs_of(sc, runs_of, combos);
         let mut metrics = METRICS.to_vec();
         if spec.replan != Replan::Never {
             metrics.push("replans");
         }
-        sections.push_str(&table_markdown(&table, &metrics));
-        sections.push_str(&paired_markdown(&pairs));
+        out.sections.push_str(&table_markdown(&table, &metrics));
+        out.sections.push_str(&paired_markdown(&pairs));
         // Run 0's world: its movers are in the record, its blocks are not.
         let world0 = variant.map(|f| f(sc, 0));
         for b in runs_of.iter().filter(|b| b.scenario == sc.name) {
             if let Some(r) = b.runs.first() {
-                files.extend(dynamic::figure_files(
+                out.files.extend(dynamic::figure_files(
                     world0.as_ref().unwrap_or(sc),
                     &r.episode,
                     &format!("{id}-{}", b.combo.name()),
                 )?);
             }
         }
-        tables.push(table);
-        fails.extend(f);
-        paired_all.extend(pairs);
+        out.tables.push(table);
+        out.fails.extend(f);
+        out.paired.extend(pairs);
     }
-    if let Some(n) = dynamic::training_note(&runs_of) {
-        let _ = writeln!(sections, "{n}\n");
-    }
-    sections.push_str("## Failures\n\n");
-    sections.push_str(&dynamic::failures_markdown(&fails));
-    sections.push_str(
-        "Trajectories (run 0 of each combination and scenario): `compare-*.svg`, with run files `compare-*.json` for `iaco-qdwa render FILE.json --out FILE.html`.\n",
-    );
+    Ok(out)
+}
 
+/// The report's title and protocol paragraphs.
+fn report_header(
+    cfg: &ExperimentConfig,
+    scenarios: &[Scenario],
+    combos: &[Combo],
+    runs: usize,
+) -> String {
+    let spec = &cfg.compare;
     let names: Vec<String> = scenarios
         .iter()
         .zip(&spec.scenarios)
@@ -727,8 +770,18 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
             spec.blocks
         );
     }
-    md.push_str(&sections);
+    md
+}
 
+/// The series of `results.json`: failures, paired comparisons, the random
+/// blocks and the comparison's specification.
+fn report_series(
+    spec: &CompareSpec,
+    combos: &[Combo],
+    fails: &[crate::pipeline::Failure],
+    paired_all: &[Paired],
+    blocks: &BTreeMap<String, Vec<Vec<Cell>>>,
+) -> BTreeMap<String, serde_json::Value> {
     let mut series = BTreeMap::new();
     series.insert("failures".to_string(), json!(fails));
     series.insert("compare/paired".to_string(), json!(paired_all));
@@ -758,11 +811,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
             "unknown_blocks": spec.blocks,
         }),
     );
-    Ok(ExperimentOutput {
-        results: Results::new("compare", cfg, runs, tables, series),
-        markdown: md,
-        files,
-    })
+    series
 }
 
 #[cfg(test)]

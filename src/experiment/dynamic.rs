@@ -233,29 +233,7 @@ pub fn run_blocks_with(
         .iter()
         .map(|(scenario, _)| crate::pipeline::navigate::navigator_on(nav, scenario))
         .collect();
-    // QDWA's tables: one per (scenario, combination), from the base seed.
-    let trainings: Vec<Result<Option<TrainedTable>>> =
-        run_trials(pairs.len(), cfg.jobs, cfg.progress(), |p| {
-            let (scenario, combo) = pairs[p];
-            if combo.local != LocalKind::Qdwa {
-                return Ok(None);
-            }
-            if let Some(b) = trained
-                .iter()
-                .find(|b| b.scenario == scenario.name && b.combo == combo && b.training.is_some())
-            {
-                return Ok(b.training.clone());
-            }
-            train_combo(
-                scenario,
-                combo,
-                derive_seed(cfg.seed, TRAINING_RUN),
-                TRAIN_EPISODES,
-                &navs[p],
-                &navs[p].params.refine,
-            )
-        });
-    let trainings: Vec<Option<TrainedTable>> = trainings.into_iter().collect::<Result<_>>()?;
+    let trainings = trainings_of(cfg, pairs, trained, &navs)?;
     let setups: Vec<QdwaSetup> = trainings
         .iter()
         .map(|t| match t {
@@ -277,6 +255,80 @@ pub fn run_blocks_with(
         )
     });
     let results: Vec<ComboRun> = results.into_iter().collect::<Result<_>>()?;
+    let (yardsticks, slot) = yardsticks_of(cfg, pairs, runs, variant, &navs, &results)?;
+    let mut it = results.into_iter().enumerate();
+    let mut blocks = Vec::with_capacity(pairs.len());
+    for (&(scenario, combo), training) in pairs.iter().zip(trainings) {
+        let (mut block_runs, mut known) = (Vec::with_capacity(runs), Vec::with_capacity(runs));
+        let mut skipped = None;
+        for (k, run) in it.by_ref().take(runs) {
+            match &yardsticks[slot[k]] {
+                Ok(t) => known.push(*t),
+                Err(why) => {
+                    known.push(None);
+                    skipped.get_or_insert_with(|| why.clone());
+                }
+            }
+            block_runs.push(run);
+        }
+        blocks.push(Block {
+            scenario: scenario.name.clone(),
+            combo,
+            runs: block_runs,
+            training,
+            known_future_s: known,
+            yardstick_skipped: skipped,
+        });
+    }
+    Ok(blocks)
+}
+
+/// QDWA's tables: one per (scenario, combination), from the base seed;
+/// `None` for a DWA combination; a training of `trained` reused.
+fn trainings_of(
+    cfg: &ExperimentConfig,
+    pairs: &[(&Scenario, Combo)],
+    trained: &[Block],
+    navs: &[Navigator],
+) -> Result<Vec<Option<TrainedTable>>> {
+    let trainings: Vec<Result<Option<TrainedTable>>> =
+        run_trials(pairs.len(), cfg.jobs, cfg.progress(), |p| {
+            let (scenario, combo) = pairs[p];
+            if combo.local != LocalKind::Qdwa {
+                return Ok(None);
+            }
+            if let Some(b) = trained
+                .iter()
+                .find(|b| b.scenario == scenario.name && b.combo == combo && b.training.is_some())
+            {
+                return Ok(b.training.clone());
+            }
+            train_combo(
+                scenario,
+                combo,
+                derive_seed(cfg.seed, TRAINING_RUN),
+                TRAIN_EPISODES,
+                &navs[p],
+                &navs[p].params.refine,
+            )
+        });
+    trainings.into_iter().collect::<Result<_>>()
+}
+
+/// A yardstick outcome: the known-future time (or none), or why it was left out.
+type Yardstick = std::result::Result<Option<f64>, String>;
+
+/// The yardstick of each distinct (world, tracked route) among `results`
+/// (run `k` is run `k % runs` of pair `k / runs`), and the index of each
+/// run's among them.
+fn yardsticks_of(
+    cfg: &ExperimentConfig,
+    pairs: &[(&Scenario, Combo)],
+    runs: usize,
+    variant: Option<Variant>,
+    navs: &[Navigator],
+    results: &[ComboRun],
+) -> Result<(Vec<Yardstick>, Vec<usize>)> {
     // The yardstick of each distinct (world, tracked route): without a
     // variant every run of a scenario shares its world.
     type Key = (usize, usize, Vec<u64>);
@@ -321,33 +373,8 @@ pub fn run_blocks_with(
             Err(e) => Err(e),
         }
     });
-    let yardsticks: Vec<std::result::Result<Option<f64>, String>> =
-        yardsticks.into_iter().collect::<Result<_>>()?;
-    let mut it = results.into_iter().enumerate();
-    let mut blocks = Vec::with_capacity(pairs.len());
-    for (&(scenario, combo), training) in pairs.iter().zip(trainings) {
-        let (mut block_runs, mut known) = (Vec::with_capacity(runs), Vec::with_capacity(runs));
-        let mut skipped = None;
-        for (k, run) in it.by_ref().take(runs) {
-            match &yardsticks[slot[k]] {
-                Ok(t) => known.push(*t),
-                Err(why) => {
-                    known.push(None);
-                    skipped.get_or_insert_with(|| why.clone());
-                }
-            }
-            block_runs.push(run);
-        }
-        blocks.push(Block {
-            scenario: scenario.name.clone(),
-            combo,
-            runs: block_runs,
-            training,
-            known_future_s: known,
-            yardstick_skipped: skipped,
-        });
-    }
-    Ok(blocks)
+    let yardsticks: Vec<Yardstick> = yardsticks.into_iter().collect::<Result<_>>()?;
+    Ok((yardsticks, slot))
 }
 
 /// The table row of a block.

@@ -25,6 +25,7 @@ use std::time::Instant;
 use serde_json::json;
 
 use crate::error::Result;
+use crate::experiment::Table;
 use crate::experiment::dynamic::{self, ALGORITHMS};
 use crate::experiment::{
     ExperimentConfig, ExperimentOutput, OutputFile, Results, ablation, local_planning, phases,
@@ -128,22 +129,8 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         .iter()
         .find(|s| s.name == ablation::SCENARIO)
         .unwrap_or(&scenarios[0]);
-    let (t8, fails8) = ablation::table(state1, &blocks);
-    let ablation_blocks: Vec<dynamic::Block> = blocks
-        .iter()
-        .filter(|b| b.scenario == ablation::SCENARIO && ablation::VARIANTS.contains(&b.combo))
-        .cloned()
-        .collect();
-    let mut md8 = format!(
-        "# Experiment `ablation` (Section 5.4, Table 8)\n\nScenario `{}`, {runs} runs per variant, the protocol and the State 1 runs of the dynamic part.\n\n",
-        ablation::SCENARIO
-    );
-    md8.push_str(&dynamic::report_body(
-        std::slice::from_ref(&t8),
-        &fails8,
-        &ablation_blocks,
-    ));
-    series.insert("ablation/failures".to_string(), json!(fails8));
+    let (t8, md8, fails8) = ablation_part(state1, &blocks, runs);
+    series.insert("ablation/failures".to_string(), fails8);
     tables.push(t8);
     parts.push(md8);
     timings.push(("dynamic + ablation", t.elapsed().as_secs_f64()));
@@ -164,13 +151,57 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
     tables.extend(tb);
     parts.push(md);
 
+    let mut md = summary(cfg, &tables, &timings, clock.elapsed().as_secs_f64());
+    for p in parts {
+        md.push_str(&demote(&p));
+        md.push('\n');
+    }
+    Ok(ExperimentOutput {
+        results: Results::new("paper", cfg, runs, tables, series),
+        markdown: md,
+        files,
+    })
+}
+/// The ablation part (Table 8) from the State 1 runs of the dynamic part:
+/// its table, its report section and its failures (for the series).
+fn ablation_part(
+    state1: &Scenario,
+    blocks: &[dynamic::Block],
+    runs: usize,
+) -> (Table, String, serde_json::Value) {
+    let (t8, fails8) = ablation::table(state1, blocks);
+    let ablation_blocks: Vec<dynamic::Block> = blocks
+        .iter()
+        .filter(|b| b.scenario == ablation::SCENARIO && ablation::VARIANTS.contains(&b.combo))
+        .cloned()
+        .collect();
+    let mut md8 = format!(
+        "# Experiment `ablation` (Section 5.4, Table 8)\n\nScenario `{}`, {runs} runs per variant, the protocol and the State 1 runs of the dynamic part.\n\n",
+        ablation::SCENARIO
+    );
+    md8.push_str(&dynamic::report_body(
+        std::slice::from_ref(&t8),
+        &fails8,
+        &ablation_blocks,
+    ));
+    (t8, md8, json!(fails8))
+}
+
+/// The report's head: the claims of the paper checked (every table's
+/// notes), the wall time of the parts and the figures.
+fn summary(
+    cfg: &ExperimentConfig,
+    tables: &[Table],
+    timings: &[(&str, f64)],
+    total: f64,
+) -> String {
     let mut md = format!(
         "# Experiment `paper`: every table of the paper\n\nBase seed {}, {} worker thread(s). \
          Each part below puts our numbers beside the paper's surviving ones; the claims it checks are \
          collected here first.\n\n## Claims of the paper, checked\n\n",
         cfg.seed, cfg.jobs
     );
-    for t in &tables {
+    for t in tables {
         if t.notes.is_empty() {
             continue;
         }
@@ -181,21 +212,13 @@ pub fn run(cfg: &ExperimentConfig) -> Result<ExperimentOutput> {
         md.push('\n');
     }
     md.push_str("## Wall time of the parts (this run)\n\n");
-    for (name, s) in &timings {
+    for (name, s) in timings {
         let _ = writeln!(md, "- {name}: {s:.1} s");
     }
-    let _ = writeln!(md, "- total: {:.1} s\n", clock.elapsed().as_secs_f64());
+    let _ = writeln!(md, "- total: {:.1} s\n", total);
     md.push_str(
         "Figures: `static/` (convergence curves, paths), `local/figure7.csv`, `dynamic/fig9-*.svg` \
          (trajectories of run 0; run files beside them, `iaco-qdwa render FILE.json --out X.html` replays one).\n\n",
     );
-    for p in parts {
-        md.push_str(&demote(&p));
-        md.push('\n');
-    }
-    Ok(ExperimentOutput {
-        results: Results::new("paper", cfg, runs, tables, series),
-        markdown: md,
-        files,
-    })
+    md
 }

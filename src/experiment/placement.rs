@@ -98,18 +98,7 @@ fn segment_distance(a: Point, b: Point, c: Point, d: Point) -> f64 {
 /// Errors: no A* route on the robot's map, no drive within the limit along
 /// it even with every mover removed, or bad rule settings.
 pub fn place_movers(scenario: &Scenario, rule: &PlacementRule) -> Result<Placement> {
-    if rule.phases == 0 || !(rule.step.is_finite() && rule.step > 0.0) {
-        return Err(Error::bad_input(format!(
-            "placement rule: phases {} and step {} must be positive",
-            rule.phases, rule.step
-        )));
-    }
-    if !(rule.share.is_finite() && rule.share > 0.0) {
-        return Err(Error::bad_input(format!(
-            "placement rule: share {} must be positive",
-            rule.share
-        )));
-    }
+    check_rule(rule)?;
     let nav = Navigator::default();
     let Some(route) = astar_route(scenario, &nav)? else {
         return Err(Error::bad_input(format!(
@@ -126,12 +115,19 @@ pub fn place_movers(scenario: &Scenario, rule: &PlacementRule) -> Result<Placeme
         )));
     };
     let budget = empty_time + rule.share * (scenario.spec.sim.time_limit - empty_time);
-    let robot = scenario.spec.robot.radius;
     let (w, h) = (
         scenario.truth.width() as f64 * scenario.truth.resolution(),
         scenario.truth.height() as f64 * scenario.truth.resolution(),
     );
-    let reach = (w * w + h * h).sqrt();
+    let setup = Setup {
+        scenario,
+        rule,
+        nav,
+        route,
+        empty,
+        budget,
+        reach: (w * w + h * h).sqrt(),
+    };
 
     let mut out = scenario.clone();
     let mut movers = Vec::new();
@@ -139,9 +135,76 @@ pub fn place_movers(scenario: &Scenario, rule: &PlacementRule) -> Result<Placeme
         let Motion::Patrol { a, b, speed } = o.motion else {
             continue;
         };
+        let Some(m) = setup.place_one(index, o, (a, b))? else {
+            continue;
+        };
+        let (p, q) = m.chosen;
+        out.obstacles[index].position = p;
+        out.obstacles[index].motion = Motion::Patrol { a: p, b: q, speed };
+        movers.push(m);
+    }
+    Ok(Placement {
+        empty_time,
+        budget,
+        movers,
+        scenario: out,
+        route: setup.route,
+    })
+}
+
+/// The rule's settings usable: positive phases, step and share.
+fn check_rule(rule: &PlacementRule) -> Result<()> {
+    if rule.phases == 0 || !(rule.step.is_finite() && rule.step > 0.0) {
+        return Err(Error::bad_input(format!(
+            "placement rule: phases {} and step {} must be positive",
+            rule.phases, rule.step
+        )));
+    }
+    if !(rule.share.is_finite() && rule.share > 0.0) {
+        return Err(Error::bad_input(format!(
+            "placement rule: share {} must be positive",
+            rule.share
+        )));
+    }
+    Ok(())
+}
+
+/// What placing each mover needs: the A* route, the world without movers,
+/// the time budget and the map's diagonal (the farthest shift).
+struct Setup<'a> {
+    scenario: &'a Scenario,
+    rule: &'a PlacementRule,
+    nav: Navigator,
+    route: Vec<Point>,
+    empty: Scenario,
+    budget: f64,
+    reach: f64,
+}
+
+impl Setup<'_> {
+    /// The placement of mover `index`, patrolling `(a, b)`, by the rule;
+    /// `None` for a patrol of zero length.
+    fn place_one(
+        &self,
+        index: usize,
+        o: &Obstacle,
+        (a, b): (Point, Point),
+    ) -> Result<Option<MoverPlacement>> {
+        let (scenario, rule, nav, route, empty) = (
+            self.scenario,
+            self.rule,
+            &self.nav,
+            &self.route,
+            &self.empty,
+        );
+        let (budget, reach) = (self.budget, self.reach);
+        let robot = scenario.spec.robot.radius;
+        let Motion::Patrol { speed, .. } = o.motion else {
+            return Ok(None);
+        };
         let len = a.distance(b);
         if len <= 0.0 {
-            continue;
+            return Ok(None);
         }
         let dir = Point::new((b.x - a.x) / len, (b.y - a.y) / len);
         let shifted = |s: f64| {
@@ -181,7 +244,7 @@ pub fn place_movers(scenario: &Scenario, rule: &PlacementRule) -> Result<Placeme
             for j in 0..rule.phases {
                 let u = j as f64 * 2.0 * len / rule.phases as f64;
                 world.obstacles = vec![at_phase(&mover, u)];
-                match known_future_time(&world, &route, &nav)? {
+                match known_future_time(&world, route, nav)? {
                     Some(t) if t <= budget || !stop_over_budget => worst = worst.max(t),
                     _ => return Ok(None),
                 }
@@ -221,24 +284,15 @@ pub fn place_movers(scenario: &Scenario, rule: &PlacementRule) -> Result<Placeme
             }
         };
         let (p, q) = shifted(s);
-        out.obstacles[index].position = p;
-        out.obstacles[index].motion = Motion::Patrol { a: p, b: q, speed };
-        movers.push(MoverPlacement {
+        Ok(Some(MoverPlacement {
             index,
             given: (a, b),
             chosen: (p, q),
             admissible,
             worst_time,
             tried,
-        });
+        }))
     }
-    Ok(Placement {
-        empty_time,
-        budget,
-        movers,
-        scenario: out,
-        route,
-    })
 }
 
 #[cfg(test)]

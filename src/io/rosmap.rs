@@ -231,11 +231,162 @@ fn number(s: &str) -> Option<f64> {
     s.trim().parse::<f64>().ok().filter(|v| v.is_finite())
 }
 
+/// The keys of a map_server YAML file, for its checks: each error names
+/// the file, the key's line and the key.
+struct YamlKeys<'a> {
+    map: &'a HashMap<String, (usize, Value)>,
+    file: &'a Path,
+}
+
+impl YamlKeys<'_> {
+    /// The line and value of `key`; `what` describes it when it is missing.
+    fn get(&self, key: &str, what: &str) -> Result<(usize, &Value)> {
+        self.map.get(key).map(|(l, v)| (*l, v)).ok_or_else(|| {
+            Error::bad_input(format!("missing key `{key}`, expected `{key}: {what}`"))
+                .with_file(self.file)
+                .with_field(key)
+        })
+    }
+
+    fn bad(&self, line: usize, key: &str, msg: String) -> Error {
+        Error::bad_input(msg)
+            .with_file(self.file)
+            .with_line(line)
+            .with_field(key)
+    }
+
+    /// The line and non-empty scalar value of `key`.
+    fn scalar(&self, key: &str, what: &str) -> Result<(usize, &str)> {
+        let (line, v) = self.get(key, what)?;
+        match v {
+            Value::Scalar(s) if !s.trim().is_empty() => Ok((line, s.as_str())),
+            // `key:` with nothing after it (and no `- item` lines).
+            Value::Scalar(_) => Err(self.bad(line, key, format!("empty value, expected {what}"))),
+            Value::Seq(items) if items.is_empty() => {
+                Err(self.bad(line, key, format!("empty value, expected {what}")))
+            }
+            Value::Seq(_) => Err(self.bad(line, key, format!("expected {what}, found a sequence"))),
+        }
+    }
+
+    /// `resolution`: metres per pixel, above 0.
+    fn resolution(&self) -> Result<f64> {
+        let (line, s) = self.scalar("resolution", "metres per pixel")?;
+        number(s).filter(|&r| r > 0.0).ok_or_else(|| {
+            self.bad(
+                line,
+                "resolution",
+                format!(
+                    "`{s}` is not a valid resolution, expected a number > 0 (metres per pixel)"
+                ),
+            )
+        })
+    }
+
+    /// `origin`: `[x, y, yaw]` with yaw 0.
+    fn origin(&self) -> Result<[f64; 3]> {
+        let (line, v) = self.get("origin", "[x, y, yaw]")?;
+        let items: Vec<&str> = match v {
+            Value::Seq(items) => items.iter().map(String::as_str).collect(),
+            Value::Scalar(s) => {
+                return Err(self.bad(
+                    line,
+                    "origin",
+                    format!("`{s}` is not a sequence, expected [x, y, yaw]"),
+                ));
+            }
+        };
+        let parsed: Vec<Option<f64>> = items.iter().map(|s| number(s)).collect();
+        let origin = match parsed.as_slice() {
+            [Some(x), Some(y), Some(yaw)] => [*x, *y, *yaw],
+            _ => {
+                return Err(self.bad(
+                    line,
+                    "origin",
+                    format!(
+                        "[{}] is not a valid origin, expected three numbers [x, y, yaw]",
+                        items.join(", ")
+                    ),
+                ));
+            }
+        };
+        if origin[2] != 0.0 {
+            return Err(self.bad(
+                line,
+                "origin",
+                format!("yaw {} is not 0: rotated maps are not supported", origin[2]),
+            ));
+        }
+        Ok(origin)
+    }
+
+    /// `negate`: 0 or 1 (or a boolean).
+    fn negate(&self) -> Result<bool> {
+        let (line, s) = self.scalar("negate", "0 or 1")?;
+        match s.trim() {
+            "0" | "false" | "False" | "FALSE" => Ok(false),
+            "1" | "true" | "True" | "TRUE" => Ok(true),
+            other => Err(self.bad(
+                line,
+                "negate",
+                format!("`{other}` is not valid, expected 0 or 1"),
+            )),
+        }
+    }
+
+    /// A threshold: its line and a probability in [0, 1].
+    fn thresh(&self, key: &str) -> Result<(usize, f64)> {
+        let (line, s) = self.scalar(key, "a probability in [0, 1]")?;
+        match number(s) {
+            Some(t) if (0.0..=1.0).contains(&t) => Ok((line, t)),
+            _ => Err(self.bad(
+                line,
+                key,
+                format!("`{s}` is out of range, expected a probability in [0, 1]"),
+            )),
+        }
+    }
+
+    /// `occupied_thresh` and `free_thresh`, free at most occupied.
+    fn thresholds(&self) -> Result<(f64, f64)> {
+        let (occ_line, occupied_thresh) = self.thresh("occupied_thresh")?;
+        let (_, free_thresh) = self.thresh("free_thresh")?;
+        if free_thresh > occupied_thresh {
+            return Err(self.bad(
+                occ_line,
+                "occupied_thresh",
+                format!(
+                    "occupied_thresh {occupied_thresh} is below free_thresh {free_thresh}, expected free_thresh <= occupied_thresh"
+                ),
+            ));
+        }
+        Ok((occupied_thresh, free_thresh))
+    }
+
+    /// `mode` (optional, default trinary).
+    fn mode(&self) -> Result<MapMode> {
+        if !self.map.contains_key("mode") {
+            return Ok(MapMode::Trinary);
+        }
+        let (line, s) = self.scalar("mode", "trinary, scale or raw")?;
+        match s.trim() {
+            "trinary" => Ok(MapMode::Trinary),
+            "scale" => Ok(MapMode::Scale),
+            "raw" => Ok(MapMode::Raw),
+            other => Err(self.bad(
+                line,
+                "mode",
+                format!("`{other}` is not a map mode, expected trinary, scale or raw"),
+            )),
+        }
+    }
+}
+
 /// Parses the text of a map_server YAML file. `file` is used in messages.
 ///
 /// Required keys (as in map_server): `image`, `resolution`, `origin`,
 /// `negate`, `occupied_thresh`, `free_thresh`; `mode` is optional. Other keys
-/// are ignored, as map_server ignores them.
+/// are ignored, as map_server ignores them. Checked in that order.
 pub fn parse_yaml(text: &str, file: &Path) -> Result<RosMapYaml> {
     if text.trim().is_empty() {
         return Err(Error::bad_input(
@@ -252,123 +403,13 @@ pub fn parse_yaml(text: &str, file: &Path) -> Result<RosMapYaml> {
         .with_file(file)
         .with_line(1));
     }
-    let get = |key: &str, what: &str| -> Result<(usize, &Value)> {
-        map.get(key).map(|(l, v)| (*l, v)).ok_or_else(|| {
-            Error::bad_input(format!("missing key `{key}`, expected `{key}: {what}`"))
-                .with_file(file)
-                .with_field(key)
-        })
-    };
-    let bad = |line: usize, key: &str, msg: String| {
-        Error::bad_input(msg)
-            .with_file(file)
-            .with_line(line)
-            .with_field(key)
-    };
-    let scalar = |key: &str, what: &str| -> Result<(usize, &str)> {
-        let (line, v) = get(key, what)?;
-        match v {
-            Value::Scalar(s) if !s.trim().is_empty() => Ok((line, s.as_str())),
-            // `key:` with nothing after it (and no `- item` lines).
-            Value::Scalar(_) => Err(bad(line, key, format!("empty value, expected {what}"))),
-            Value::Seq(items) if items.is_empty() => {
-                Err(bad(line, key, format!("empty value, expected {what}")))
-            }
-            Value::Seq(_) => Err(bad(line, key, format!("expected {what}, found a sequence"))),
-        }
-    };
-    let (image_line, image) = scalar("image", "FILE.pgm")?;
-    let (line, s) = scalar("resolution", "metres per pixel")?;
-    let resolution = number(s).filter(|&r| r > 0.0).ok_or_else(|| {
-        bad(
-            line,
-            "resolution",
-            format!("`{s}` is not a valid resolution, expected a number > 0 (metres per pixel)"),
-        )
-    })?;
-    let (line, v) = get("origin", "[x, y, yaw]")?;
-    let items: Vec<&str> = match v {
-        Value::Seq(items) => items.iter().map(String::as_str).collect(),
-        Value::Scalar(s) => {
-            return Err(bad(
-                line,
-                "origin",
-                format!("`{s}` is not a sequence, expected [x, y, yaw]"),
-            ));
-        }
-    };
-    let parsed: Vec<Option<f64>> = items.iter().map(|s| number(s)).collect();
-    let origin = match parsed.as_slice() {
-        [Some(x), Some(y), Some(yaw)] => [*x, *y, *yaw],
-        _ => {
-            return Err(bad(
-                line,
-                "origin",
-                format!(
-                    "[{}] is not a valid origin, expected three numbers [x, y, yaw]",
-                    items.join(", ")
-                ),
-            ));
-        }
-    };
-    if origin[2] != 0.0 {
-        return Err(bad(
-            line,
-            "origin",
-            format!("yaw {} is not 0: rotated maps are not supported", origin[2]),
-        ));
-    }
-    let (line, s) = scalar("negate", "0 or 1")?;
-    let negate = match s.trim() {
-        "0" | "false" | "False" | "FALSE" => false,
-        "1" | "true" | "True" | "TRUE" => true,
-        other => {
-            return Err(bad(
-                line,
-                "negate",
-                format!("`{other}` is not valid, expected 0 or 1"),
-            ));
-        }
-    };
-    let thresh = |key: &str| -> Result<(usize, f64)> {
-        let (line, s) = scalar(key, "a probability in [0, 1]")?;
-        match number(s) {
-            Some(t) if (0.0..=1.0).contains(&t) => Ok((line, t)),
-            _ => Err(bad(
-                line,
-                key,
-                format!("`{s}` is out of range, expected a probability in [0, 1]"),
-            )),
-        }
-    };
-    let (occ_line, occupied_thresh) = thresh("occupied_thresh")?;
-    let (_, free_thresh) = thresh("free_thresh")?;
-    if free_thresh > occupied_thresh {
-        return Err(bad(
-            occ_line,
-            "occupied_thresh",
-            format!(
-                "occupied_thresh {occupied_thresh} is below free_thresh {free_thresh}, expected free_thresh <= occupied_thresh"
-            ),
-        ));
-    }
-    let mode = if map.contains_key("mode") {
-        let (line, s) = scalar("mode", "trinary, scale or raw")?;
-        match s.trim() {
-            "trinary" => MapMode::Trinary,
-            "scale" => MapMode::Scale,
-            "raw" => MapMode::Raw,
-            other => {
-                return Err(bad(
-                    line,
-                    "mode",
-                    format!("`{other}` is not a map mode, expected trinary, scale or raw"),
-                ));
-            }
-        }
-    } else {
-        MapMode::Trinary
-    };
+    let keys = YamlKeys { map: &map, file };
+    let (image_line, image) = keys.scalar("image", "FILE.pgm")?;
+    let resolution = keys.resolution()?;
+    let origin = keys.origin()?;
+    let negate = keys.negate()?;
+    let (occupied_thresh, free_thresh) = keys.thresholds()?;
+    let mode = keys.mode()?;
     Ok(RosMapYaml {
         image: PathBuf::from(image.trim()),
         image_line,
@@ -467,105 +508,141 @@ pub fn parse_pgm(bytes: &[u8], file: &Path) -> Result<Pgm> {
         token_line: 1,
         file,
     };
-    if bytes.is_empty() {
-        return Err(r.err("file is empty, expected a PGM image (P5 or P2)".into()));
-    }
-    let magic = bytes.get(..2).unwrap_or(bytes);
-    let plain = match magic {
-        b"P5" => false,
-        b"P2" => true,
-        b"P1" | b"P4" => {
-            return Err(r.err("a PBM (bitmap) image, expected a PGM image (P5 or P2)".into()));
+    let plain = r.magic()?;
+    let (width, height, maxval) = r.header()?;
+    let samples = if plain {
+        r.plain_raster(width, height, maxval)?
+    } else {
+        r.binary_raster(width, height, maxval)?
+    };
+    Ok(Pgm {
+        width,
+        height,
+        maxval,
+        samples,
+    })
+}
+
+impl PgmReader<'_> {
+    /// The magic number: whether the image is plain (P2) rather than binary
+    /// (P5); other images are refused by name.
+    fn magic(&mut self) -> Result<bool> {
+        let bytes = self.bytes;
+        if bytes.is_empty() {
+            return Err(self.err("file is empty, expected a PGM image (P5 or P2)".into()));
         }
-        b"P3" | b"P6" => {
-            return Err(r.err("a PPM (colour) image, expected a PGM image (P5 or P2)".into()));
-        }
-        _ if bytes.starts_with(b"\x89PNG") => {
-            return Err(r.err(
-                "a PNG image, expected a PGM image (P5 or P2); convert it to PGM first".into(),
-            ));
-        }
-        _ => {
+        let magic = bytes.get(..2).unwrap_or(bytes);
+        let plain = match magic {
+            b"P5" => false,
+            b"P2" => true,
+            b"P1" | b"P4" => {
+                return Err(
+                    self.err("a PBM (bitmap) image, expected a PGM image (P5 or P2)".into())
+                );
+            }
+            b"P3" | b"P6" => {
+                return Err(
+                    self.err("a PPM (colour) image, expected a PGM image (P5 or P2)".into())
+                );
+            }
+            _ if bytes.starts_with(b"\x89PNG") => {
+                return Err(self.err(
+                    "a PNG image, expected a PGM image (P5 or P2); convert it to PGM first".into(),
+                ));
+            }
+            _ => {
+                return Err(self.err(
+                    "not a PGM image: expected the magic number P5 or P2 at the start".into(),
+                ));
+            }
+        };
+        self.pos = 2;
+        if !bytes.get(2).is_some_and(|&b| is_pnm_space(b) || b == b'#') {
             return Err(
-                r.err("not a PGM image: expected the magic number P5 or P2 at the start".into())
+                self.err("not a PGM image: expected whitespace after the magic number".into())
             );
         }
-    };
-    r.pos = 2;
-    if !bytes.get(2).is_some_and(|&b| is_pnm_space(b) || b == b'#') {
-        return Err(r.err("not a PGM image: expected whitespace after the magic number".into()));
+        Ok(plain)
     }
-    // Each header error is reported on the line of the token that is wrong
-    // (the header may spread its numbers over several lines and comments).
-    let width = r.number("width")?;
-    let width_line = r.token_line;
-    let height = r.number("height")?;
-    let height_line = r.token_line;
-    let maxval = r.number("maxval")?;
-    let maxval_line = r.token_line;
-    let at = |line: usize, field: &str, msg: String| {
-        Error::bad_input(msg)
-            .with_file(file)
-            .with_line(line)
-            .with_field(field)
-    };
-    for (value, line, field) in [
-        (width, width_line, "width"),
-        (height, height_line, "height"),
-    ] {
-        if value == 0 {
+
+    /// The header after the magic number: width, height and maxval, checked.
+    fn header(&mut self) -> Result<(usize, usize, u16)> {
+        let file = self.file;
+        // Each header error is reported on the line of the token that is wrong
+        // (the header may spread its numbers over several lines and comments).
+        let width = self.number("width")?;
+        let width_line = self.token_line;
+        let height = self.number("height")?;
+        let height_line = self.token_line;
+        let maxval = self.number("maxval")?;
+        let maxval_line = self.token_line;
+        let at = |line: usize, field: &str, msg: String| {
+            Error::bad_input(msg)
+                .with_file(file)
+                .with_line(line)
+                .with_field(field)
+        };
+        for (value, line, field) in [
+            (width, width_line, "width"),
+            (height, height_line, "height"),
+        ] {
+            if value == 0 {
+                return Err(at(
+                    line,
+                    field,
+                    format!("image size {width} x {height} is empty, expected at least 1 x 1"),
+                ));
+            }
+        }
+        if !(1..=65535).contains(&maxval) {
             return Err(at(
-                line,
-                field,
-                format!("image size {width} x {height} is empty, expected at least 1 x 1"),
+                maxval_line,
+                "maxval",
+                format!("maxval {maxval} is out of range, expected 1..=65535"),
             ));
         }
+        let maxval = maxval as u16;
+        let (width, height) = match (usize::try_from(width), usize::try_from(height)) {
+            (Ok(w), Ok(h)) => (w, h),
+            (Err(_), _) => {
+                return Err(at(
+                    width_line,
+                    "width",
+                    format!("image size {width} x {height} is too large"),
+                ));
+            }
+            (_, Err(_)) => {
+                return Err(at(
+                    height_line,
+                    "height",
+                    format!("image size {width} x {height} is too large"),
+                ));
+            }
+        };
+        // Too many cells in all: reported on the line of the height, the token
+        // that completes the size.
+        crate::grid::check_size(width, height).map_err(|e| {
+            e.with_file(file)
+                .with_line(height_line)
+                .with_field("height")
+        })?;
+        Ok((width, height, maxval))
     }
-    if !(1..=65535).contains(&maxval) {
-        return Err(at(
-            maxval_line,
-            "maxval",
-            format!("maxval {maxval} is out of range, expected 1..=65535"),
-        ));
-    }
-    let maxval = maxval as u16;
-    let (width, height) = match (usize::try_from(width), usize::try_from(height)) {
-        (Ok(w), Ok(h)) => (w, h),
-        (Err(_), _) => {
-            return Err(at(
-                width_line,
-                "width",
-                format!("image size {width} x {height} is too large"),
-            ));
-        }
-        (_, Err(_)) => {
-            return Err(at(
-                height_line,
-                "height",
-                format!("image size {width} x {height} is too large"),
-            ));
-        }
-    };
-    // Too many cells in all: reported on the line of the height, the token
-    // that completes the size.
-    crate::grid::check_size(width, height).map_err(|e| {
-        e.with_file(file)
-            .with_line(height_line)
-            .with_field("height")
-    })?;
-    let n = width * height;
-    let samples = if plain {
-        let mut samples = Vec::with_capacity(n.min(bytes.len() / 2 + 1));
+
+    /// The pixel values of a plain (P2) image, decimal numbers after the header.
+    fn plain_raster(&mut self, width: usize, height: usize, maxval: u16) -> Result<Vec<u16>> {
+        let n = width * height;
+        let mut samples = Vec::with_capacity(n.min(self.bytes.len() / 2 + 1));
         for i in 0..n {
-            r.skip_blanks();
-            if r.pos >= bytes.len() {
-                return Err(r.eof_err(format!(
+            self.skip_blanks();
+            if self.pos >= self.bytes.len() {
+                return Err(self.eof_err(format!(
                     "truncated image: {i} of {n} pixel values ({width} x {height}) before the end of the file"
                 )));
             }
-            let v = r.number("pixel value")?;
+            let v = self.number("pixel value")?;
             if v > u64::from(maxval) {
-                return Err(r.err(format!(
+                return Err(self.err(format!(
                     "pixel value {v} at x={}, y={} is above maxval {maxval}",
                     i % width,
                     i / width
@@ -573,20 +650,26 @@ pub fn parse_pgm(bytes: &[u8], file: &Path) -> Result<Pgm> {
             }
             samples.push(v as u16);
         }
-        samples
-    } else {
+        Ok(samples)
+    }
+
+    /// The pixel values of a binary (P5) image: one whitespace byte after
+    /// maxval, then 1 byte a pixel (maxval < 256) or 2, big-endian.
+    fn binary_raster(&mut self, width: usize, height: usize, maxval: u16) -> Result<Vec<u16>> {
+        let (bytes, file) = (self.bytes, self.file);
+        let n = width * height;
         // Exactly one whitespace byte separates maxval from the raster.
-        match bytes.get(r.pos) {
-            Some(&b) if is_pnm_space(b) => r.pos += 1,
-            Some(_) => return Err(r.err("expected one whitespace byte after maxval".into())),
+        match bytes.get(self.pos) {
+            Some(&b) if is_pnm_space(b) => self.pos += 1,
+            Some(_) => return Err(self.err("expected one whitespace byte after maxval".into())),
             None => {
-                return Err(r.err(format!(
+                return Err(self.err(format!(
                     "truncated image: no pixel data, expected {width} x {height} pixels"
                 )));
             }
         }
         let bps = if maxval < 256 { 1 } else { 2 };
-        let raster = &bytes[r.pos..];
+        let raster = &bytes[self.pos..];
         let need = n * bps;
         if raster.len() < need {
             return Err(Error::bad_input(format!(
@@ -612,14 +695,8 @@ pub fn parse_pgm(bytes: &[u8], file: &Path) -> Result<Pgm> {
             }
             samples.push(v);
         }
-        samples
-    };
-    Ok(Pgm {
-        width,
-        height,
-        maxval,
-        samples,
-    })
+        Ok(samples)
+    }
 }
 
 /// Classifies one pixel as map_server does (see the module documentation).

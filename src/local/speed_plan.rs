@@ -95,6 +95,27 @@ pub fn fastest_time(
     let levels = (top / dv).floor() + 1.0;
     let bins = (length / spec.cell).ceil() + 1.0;
     let steps = (spec.time_limit / spec.dt + 1e-9).floor().max(0.0);
+    check_size(bins, levels, steps)?;
+    let (levels, bins, steps) = (levels as usize, bins as usize, steps as usize);
+    let lattice = Lattice {
+        reference,
+        obstacles,
+        spec,
+        bins,
+        levels,
+        dv,
+        length,
+        bin_limit: bin_limits(reference, spec, bins),
+        near: near_obstacles(reference, obstacles, spec, bins),
+    };
+    if !lattice.clear(0.0, 0.0) {
+        return Ok(None);
+    }
+    Ok(lattice.propagate(steps, goal_s))
+}
+
+/// The search's size within [`MAX_WORK`] and [`MAX_STATES`].
+fn check_size(bins: f64, levels: f64, steps: f64) -> Result<()> {
     let work = bins * levels * steps;
     if work.is_nan() || work > MAX_WORK {
         return Err(Error::out_of_range(
@@ -110,13 +131,17 @@ pub fn fastest_time(
             &format!("[0, {MAX_STATES:e}] states (position bins x speed levels)"),
         ));
     }
-    let (levels, bins, steps) = (levels as usize, bins as usize, steps as usize);
-    // The speed limit of each bin: the least of the profile over the samples
-    // within one sample spacing of it (so no sample's limit is exceeded
-    // between samples), never below one speed step, so a pivot (limit 0,
-    // where the tracker stops and turns in place) is crept through rather
-    // than a wall (turning is ignored, as everywhere here); a pivot's zero
-    // limits only its own bin.
+    Ok(())
+}
+
+/// The speed limit of each bin: the least of the profile over the samples
+/// within one sample spacing of it (so no sample's limit is exceeded
+/// between samples); infinite where no sample falls. [`Lattice::limit_at`]
+/// keeps it at least one speed step, so a pivot (limit 0, where the tracker
+/// stops and turns in place) is crept through rather than a wall (turning is
+/// ignored, as everywhere here); a pivot's zero limits only its own bin.
+fn bin_limits(reference: &Reference, spec: &SpeedPlanSpec, bins: usize) -> Vec<f64> {
+    let n = reference.len();
     let mut bin_limit = vec![f64::INFINITY; bins];
     for k in 0..n {
         let (sk, vk) = (reference.s_at(k), reference.speed_at(k));
@@ -134,14 +159,18 @@ pub fn fastest_time(
             *limit = limit.min(vk);
         }
     }
-    let limit_at = |s: f64| -> f64 {
-        let b = ((s / spec.cell) as usize).min(bins - 1);
-        let v = bin_limit[b];
-        if v.is_finite() { v.max(dv) } else { dv }
-    };
-    // The obstacles that can ever come within reach of each bin (every
-    // position of a bin is within `cell` of its start point).
-    let near: Vec<Vec<usize>> = (0..bins)
+    bin_limit
+}
+
+/// The obstacles that can ever come within reach of each bin (every
+/// position of a bin is within `cell` of its start point).
+fn near_obstacles(
+    reference: &Reference,
+    obstacles: &[Obstacle],
+    spec: &SpeedPlanSpec,
+    bins: usize,
+) -> Vec<Vec<usize>> {
+    (0..bins)
         .map(|b| {
             let p = reference.point_at(b as f64 * spec.cell);
             (0..obstacles.len())
@@ -151,69 +180,105 @@ pub fn fastest_time(
                 })
                 .collect()
         })
-        .collect();
-    let clear = |s: f64, t: f64| -> bool {
-        let b = ((s / spec.cell) as usize).min(bins - 1);
-        if near[b].is_empty() {
+        .collect()
+}
+
+/// The states of the search: position bins along the reference x speed
+/// levels `j dv`.
+struct Lattice<'a> {
+    reference: &'a Reference,
+    obstacles: &'a [Obstacle],
+    spec: &'a SpeedPlanSpec,
+    bins: usize,
+    levels: usize,
+    dv: f64,
+    length: f64,
+    bin_limit: Vec<f64>,
+    near: Vec<Vec<usize>>,
+}
+
+impl Lattice<'_> {
+    /// The speed limit at `s` along the reference, at least one speed step.
+    fn limit_at(&self, s: f64) -> f64 {
+        let b = ((s / self.spec.cell) as usize).min(self.bins - 1);
+        let v = self.bin_limit[b];
+        if v.is_finite() {
+            v.max(self.dv)
+        } else {
+            self.dv
+        }
+    }
+
+    /// Whether the disc at `s` along the reference keeps its margin from
+    /// every mover at time `t`.
+    fn clear(&self, s: f64, t: f64) -> bool {
+        let spec = self.spec;
+        let b = ((s / spec.cell) as usize).min(self.bins - 1);
+        if self.near[b].is_empty() {
             return true;
         }
-        let p = reference.point_at(s);
-        near[b].iter().all(|&i| {
-            let o = &obstacles[i];
+        let p = self.reference.point_at(s);
+        self.near[b].iter().all(|&i| {
+            let o = &self.obstacles[i];
             let reach = spec.radius + o.radius + spec.margin;
             p.distance(o.position_at(t)) >= reach
         })
-    };
-    if !clear(0.0, 0.0) {
-        return Ok(None);
     }
-    // layer[bin * levels + j] = farthest position with speed j dv in that
-    // bin; `active` lists the slots set.
-    let mut layer = vec![f64::NAN; bins * levels];
-    let mut next = vec![f64::NAN; bins * levels];
-    let mut active = vec![0usize];
-    let mut next_active = Vec::new();
-    layer[0] = 0.0;
-    for step in 1..=steps {
-        let t = step as f64 * spec.dt;
-        for &slot in &next_active {
-            next[slot] = f64::NAN;
-        }
-        next_active.clear();
-        for &idx in &active {
-            let s = layer[idx];
-            let j = idx % levels;
-            let v = j as f64 * dv;
-            for nj in j.saturating_sub(1)..=(j + 1).min(levels - 1) {
-                let nv = nj as f64 * dv;
-                let ns = s + 0.5 * (v + nv) * spec.dt;
-                if nv > limit_at(ns.min(length)) + 1e-9 {
-                    continue;
-                }
-                let b = ((ns / spec.cell) as usize).min(bins - 1);
-                let slot = b * levels + nj;
-                let fresh = next[slot].is_nan();
-                if (fresh || ns > next[slot]) && clear(ns.min(length), t) {
-                    if ns >= goal_s {
-                        return Ok(Some(t));
+
+    /// Every reachable state period by period from standstill at the start,
+    /// until one is at `goal_s` (its time) or none is left or `steps`
+    /// periods have passed (`None`).
+    fn propagate(&self, steps: usize, goal_s: f64) -> Option<f64> {
+        let (bins, levels, dv, length) = (self.bins, self.levels, self.dv, self.length);
+        let spec = self.spec;
+        // layer[bin * levels + j] = farthest position with speed j dv in that
+        // bin; `active` lists the slots set.
+        let mut layer = vec![f64::NAN; bins * levels];
+        let mut next = vec![f64::NAN; bins * levels];
+        let mut active = vec![0usize];
+        let mut next_active = Vec::new();
+        layer[0] = 0.0;
+        for step in 1..=steps {
+            let t = step as f64 * spec.dt;
+            for &slot in &next_active {
+                next[slot] = f64::NAN;
+            }
+            next_active.clear();
+            for &idx in &active {
+                let s = layer[idx];
+                let j = idx % levels;
+                let v = j as f64 * dv;
+                for nj in j.saturating_sub(1)..=(j + 1).min(levels - 1) {
+                    let nv = nj as f64 * dv;
+                    let ns = s + 0.5 * (v + nv) * spec.dt;
+                    if nv > self.limit_at(ns.min(length)) + 1e-9 {
+                        continue;
                     }
-                    if fresh {
-                        next_active.push(slot);
+                    let b = ((ns / spec.cell) as usize).min(bins - 1);
+                    let slot = b * levels + nj;
+                    let fresh = next[slot].is_nan();
+                    if (fresh || ns > next[slot]) && self.clear(ns.min(length), t) {
+                        if ns >= goal_s {
+                            return Some(t);
+                        }
+                        if fresh {
+                            next_active.push(slot);
+                        }
+                        next[slot] = ns;
                     }
-                    next[slot] = ns;
                 }
             }
+            if next_active.is_empty() {
+                return None;
+            }
+            for &slot in &active {
+                layer[slot] = f64::NAN;
+            }
+            std::mem::swap(&mut layer, &mut next);
+            std::mem::swap(&mut active, &mut next_active);
         }
-        if next_active.is_empty() {
-            return Ok(None);
-        }
-        for &slot in &active {
-            layer[slot] = f64::NAN;
-        }
-        std::mem::swap(&mut layer, &mut next);
-        std::mem::swap(&mut active, &mut next_active);
+        None
     }
-    Ok(None)
 }
 
 /// The least distance from `p` to any position `o` ever takes.
