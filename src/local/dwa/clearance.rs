@@ -40,6 +40,9 @@ impl<'a> MapProbe<'a> {
 
     /// Clearance in metres minus `inflate`, never above the truth (or `cap`
     /// when it is surely beyond); exact when close to (or below) zero.
+    /// Whatever `cap`, the value is that of the full rule (the best corner
+    /// bound, exact near contact) where it is below `cap`, and at least `cap`
+    /// where the full rule's is: callers take the smaller of it and `cap`.
     #[inline]
     pub(crate) fn clearance(&self, x: f64, y: f64, inflate: f64, cap: f64) -> f64 {
         let u = 2.0 * (x - self.ox) / self.res;
@@ -71,6 +74,8 @@ impl<'a> MapProbe<'a> {
         if (root(least) - std::f64::consts::SQRT_2) * half - inflate >= cap {
             return cap;
         }
+        let exact_below = 0.1 * self.res;
+        let far = cap >= exact_below;
         let mut lower = f64::NEG_INFINITY;
         for (k, (di, dj)) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)]
             .into_iter()
@@ -78,12 +83,18 @@ impl<'a> MapProbe<'a> {
         {
             let (du, dv) = (fu - di, fv - dj);
             let b = root(sq[k]) - (du * du + dv * dv).sqrt();
+            // Rounding is monotone: one corner's bound at or above the cap
+            // puts the best one there too (and, the cap being at least
+            // 0.1 cells, above the exact branch below).
+            if far && b * half - inflate >= cap {
+                return cap;
+            }
             if b > lower {
                 lower = b;
             }
         }
         let c = lower * half - inflate;
-        if c < 0.1 * self.res {
+        if c < exact_below {
             self.field.clearance_exact(Point::new(x, y)) - inflate
         } else {
             c
@@ -125,52 +136,23 @@ pub(crate) fn clearance_at(
     cap: f64,
 ) -> f64 {
     let mut best = cap;
+    let n = o.ox.len();
+    if n > 0 && o.uniform {
+        // The obstacles first, then the map with their clearance as its cap
+        // (its quick exits fire sooner): `min` is exact and the map's value
+        // is the full rule's below any cap of at least 0.1 cells.
+        best = best.min(nearest_uniform(o, x, y, tau));
+        if let Some(map) = map {
+            let limit = if best >= 0.1 * map.res { best } else { cap };
+            best = best.min(map.clearance(x, y, inflate, limit));
+        }
+        return best;
+    }
     if let Some(map) = map {
         best = best.min(map.clearance(x, y, inflate, cap));
     }
-    let n = o.ox.len();
     if n == 0 {
         return best;
-    }
-    if o.uniform {
-        // Equal radii: the nearest centre decides; four independent lanes
-        // over exact chunks (no bounds checks, so the loop vectorises).
-        let mut m = [f64::INFINITY; 4];
-        let ox = o.ox.chunks_exact(4);
-        let oy = o.oy.chunks_exact(4);
-        let vx = o.vx.chunks_exact(4);
-        let vy = o.vy.chunks_exact(4);
-        let tail = (
-            ox.remainder(),
-            oy.remainder(),
-            vx.remainder(),
-            vy.remainder(),
-        );
-        for (((ox, oy), vx), vy) in ox.zip(oy).zip(vx).zip(vy) {
-            let (Ok(ox), Ok(oy), Ok(vx), Ok(vy)) = (
-                <&[f64; 4]>::try_from(ox),
-                <&[f64; 4]>::try_from(oy),
-                <&[f64; 4]>::try_from(vx),
-                <&[f64; 4]>::try_from(vy),
-            ) else {
-                continue;
-            };
-            for l in 0..4 {
-                let dx = x - (ox[l] + vx[l] * tau);
-                let dy = y - (oy[l] + vy[l] * tau);
-                let d2 = dx * dx + dy * dy;
-                m[l] = if d2 < m[l] { d2 } else { m[l] };
-            }
-        }
-        for i in 0..tail.0.len() {
-            let dx = x - (tail.0[i] + tail.2[i] * tau);
-            let dy = y - (tail.1[i] + tail.3[i] * tau);
-            let d2 = dx * dx + dy * dy;
-            m[0] = if d2 < m[0] { d2 } else { m[0] };
-        }
-        let d2 = m[0].min(m[1]).min(m[2].min(m[3]));
-        let d = d2.sqrt() - o.reach[0];
-        return best.min(d);
     }
     for i in 0..n {
         // d - reach < best  <=>  d^2 < (best + reach)^2, when best + reach > 0.
@@ -186,6 +168,48 @@ pub(crate) fn clearance_at(
         }
     }
     best
+}
+
+/// The clearance of the nearest of the sensed obstacles of `o`, all of
+/// one radius, at `(x, y)` at rollout time `tau`; four independent lanes
+/// over exact chunks (no bounds checks, so the loop vectorises).
+#[inline]
+fn nearest_uniform(o: &DwaScratch, x: f64, y: f64, tau: f64) -> f64 {
+    let mut m = [f64::INFINITY; 4];
+    let ox = o.ox.chunks_exact(4);
+    let oy = o.oy.chunks_exact(4);
+    let vx = o.vx.chunks_exact(4);
+    let vy = o.vy.chunks_exact(4);
+    let tail = (
+        ox.remainder(),
+        oy.remainder(),
+        vx.remainder(),
+        vy.remainder(),
+    );
+    for (((ox, oy), vx), vy) in ox.zip(oy).zip(vx).zip(vy) {
+        let (Ok(ox), Ok(oy), Ok(vx), Ok(vy)) = (
+            <&[f64; 4]>::try_from(ox),
+            <&[f64; 4]>::try_from(oy),
+            <&[f64; 4]>::try_from(vx),
+            <&[f64; 4]>::try_from(vy),
+        ) else {
+            continue;
+        };
+        for l in 0..4 {
+            let dx = x - (ox[l] + vx[l] * tau);
+            let dy = y - (oy[l] + vy[l] * tau);
+            let d2 = dx * dx + dy * dy;
+            m[l] = if d2 < m[l] { d2 } else { m[l] };
+        }
+    }
+    for i in 0..tail.0.len() {
+        let dx = x - (tail.0[i] + tail.2[i] * tau);
+        let dy = y - (tail.1[i] + tail.3[i] * tau);
+        let d2 = dx * dx + dy * dy;
+        m[0] = if d2 < m[0] { d2 } else { m[0] };
+    }
+    let d2 = m[0].min(m[1]).min(m[2].min(m[3]));
+    d2.sqrt() - o.reach[0]
 }
 
 #[cfg(test)]
@@ -244,7 +268,8 @@ mod tests {
     }
 
     /// The map probe's quick exits (the squared test, the table of square
-    /// roots) give the value of the plain rule bit for bit: the bound from
+    /// roots, one corner's bound at the cap) give the value of the plain
+    /// rule bit for bit, up to the cap: the bound from
     /// the nearest lattice corner, else the best corner bound, exact near
     /// contact.
     #[test]
@@ -289,9 +314,10 @@ mod tests {
                         let (x, y) = (i as f64 * 0.013, j as f64 * 0.013);
                         let (got, want) =
                             (map.clearance(x, y, inflate, cap), plain(x, y, inflate, cap));
+                        // Callers take the smaller of the value and the cap.
                         assert_eq!(
-                            got.to_bits(),
-                            want.to_bits(),
+                            got.min(cap).to_bits(),
+                            want.min(cap).to_bits(),
                             "({x}, {y}, {inflate}, {cap})"
                         );
                     }
@@ -300,6 +326,40 @@ mod tests {
         }
         for i in 0..ROOT_TABLE + 10 {
             assert_eq!(root(i).to_bits(), f64::from(i).sqrt().to_bits());
+        }
+    }
+
+    /// With obstacles of one radius, the map is probed after them with
+    /// their clearance as its cap: the same value, bit for bit, as the map
+    /// first with the cycle's cap, then the obstacles.
+    #[test]
+    fn probing_the_map_after_the_obstacles_changes_no_value() {
+        let g = probe_grid();
+        let field = DistanceField::new(&g);
+        let map = MapProbe::new(&field, &g);
+        let mut o = DwaScratch::default();
+        for (x, y, vx) in [(7.0, 1.0, 0.3), (2.0, 4.5, 0.0), (4.2, 2.2, -0.2)] {
+            o.ox.push(x);
+            o.oy.push(y);
+            o.vx.push(vx);
+            o.vy.push(0.1);
+            o.reach.push(0.8);
+        }
+        o.uniform = true;
+        for cap in [0.05_f64, 0.5, 1.0, 3.0] {
+            for inflate in [0.0, 0.3, 0.8] {
+                for tau in [0.0, 1.3] {
+                    for i in 0..520 {
+                        for j in 0..260 {
+                            let (x, y) = (-0.1 + i as f64 * 0.0197, -0.1 + j as f64 * 0.0197);
+                            let first = cap.min(map.clearance(x, y, inflate, cap));
+                            let want = first.min(nearest_uniform(&o, x, y, tau));
+                            let got = clearance_at(Some(&map), &o, x, y, tau, inflate, cap);
+                            assert_eq!(got.to_bits(), want.to_bits(), "({x}, {y}, {cap})");
+                        }
+                    }
+                }
+            }
         }
     }
 }
