@@ -1,11 +1,19 @@
 //! The ant colonies on the field graph (`[aco] graph = "field"`, the default
 //! `auto` on maps larger than 64 x 64): valid paths checked by brute force,
 //! near the octile optimum on the 128 x 128 maze, determinism, and `auto`
-//! keeping the paper's cell graph on the paper's map sizes.
+//! keeping the paper's cell graph on the paper's map sizes, and the distance
+//! field equal bit for bit to a binary-heap Dijkstra.
 
 mod support;
 
+#[path = "../benches/support/scale_maps.rs"]
+mod scale_maps;
+
+use std::collections::BinaryHeap;
+
+use iaco_qdwa::global::aco_field::goal_distance_field;
 use iaco_qdwa::global::aco_params::{AUTO_CELLS_LIMIT, ColonyGraph};
+use iaco_qdwa::global::astar::{MOVE_COST, MoveMasks};
 use iaco_qdwa::global::{Aco, AcoElitist, AcoParams, GlobalPlanner, Iaco, Plan};
 use iaco_qdwa::grid::{Cell, Grid};
 use iaco_qdwa::io::movingai::{read_map, read_scen};
@@ -117,5 +125,72 @@ fn unreachable_goals_and_bad_endpoints() {
             .plan(&g, Cell::new(1, 1), Cell::new(1, 1), 1)
             .unwrap();
         assert_eq!(same.path, vec![Cell::new(1, 1)]);
+    }
+}
+
+/// The distance field of the previous version: Dijkstra's algorithm on a
+/// binary heap keyed by the distance rounded to a power-of-two fraction of a
+/// cell, a cell taken again when its label improves.
+fn heap_field(masks: &MoveMasks, goal: usize) -> Vec<f64> {
+    let n = masks.len();
+    let mut d = vec![f64::INFINITY; n];
+    let most = (n as f64 * std::f64::consts::SQRT_2).max(1.0);
+    let scale = (36.0 - most.log2().ceil()).clamp(0.0, 30.0).exp2();
+    let quant = move |dist: f64| -> u64 { (dist * scale) as u64 };
+    let key = move |dist: f64, i: usize| -> u64 { !((quant(dist) << 28) | i as u64) };
+    let mut heap = BinaryHeap::new();
+    d[goal] = 0.0;
+    heap.push(key(0.0, goal));
+    while let Some(k) = heap.pop() {
+        let k = !k;
+        let i = (k & ((1 << 28) - 1)) as usize;
+        let di = d[i];
+        if quant(di) != k >> 28 {
+            continue;
+        }
+        for s in 0..8 {
+            if masks.mask(i) & (1 << s) == 0 {
+                continue;
+            }
+            let j = (i as isize + masks.offset(s)) as usize;
+            let nd = di + MOVE_COST[s];
+            if nd < d[j] {
+                d[j] = nd;
+                heap.push(key(nd, j));
+            }
+        }
+    }
+    d
+}
+
+#[test]
+fn the_bucket_field_equals_the_heap_dijkstra_bit_for_bit() {
+    let mut maps: Vec<Grid> = (0..12)
+        .map(|seed| scale_maps::random_map(40 + 13 * seed, 5 + 3 * seed as u32, seed as u64))
+        .collect();
+    maps.push(scale_maps::random_map(300, 20, 2026));
+    maps.push(scale_maps::maze_map(129, 5));
+    maps.push(read_map(&data("arena.map")).unwrap());
+    for g in &maps {
+        let m = MoveMasks::new(g);
+        for goal in [
+            Cell::new(1, 1),
+            Cell::new(g.width() as i32 - 2, g.height() as i32 / 2),
+        ] {
+            if g.is_blocked(goal) {
+                continue;
+            }
+            let gi = m.index(goal);
+            let (a, b) = (goal_distance_field(&m, gi), heap_field(&m, gi));
+            for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+                assert_eq!(
+                    x.to_bits(),
+                    y.to_bits(),
+                    "{}x{} goal {goal} cell {i}",
+                    g.width(),
+                    g.height()
+                );
+            }
+        }
     }
 }

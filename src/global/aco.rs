@@ -456,8 +456,8 @@ impl AntGraph for Colony<'_> {
         self.tau.evaporate(self.params.rho);
     }
 
-    fn deposit(&mut self, edges: &[u32], amount: f64, _stamp: u32) {
-        self.tau.deposit(edges, amount);
+    fn deposit(&mut self, walk: &Walk, amount: f64, _stamp: u32) {
+        self.tau.deposit(&walk.edges, amount);
     }
 
     fn finish_update(&mut self, _stamp: u32) {

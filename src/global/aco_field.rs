@@ -32,9 +32,10 @@
 //! elitist deposit, the turn penalty and the 2.1.4 pruning of each
 //! iteration's shortest distinct walks. One plan costs one Dijkstra over the
 //! map plus `ants x iterations` walks whose length is the route's, not the
-//! map's; memory is a few bytes per cell plus 136 bytes per visited cell.
-
-use std::collections::BinaryHeap;
+//! map's; memory is 14 bytes per map cell (move masks, field, row index)
+//! plus `20 + 20 k` bytes per visited cell of `k` moves (pheromone, weight
+//! and the neighbour's row per move), which an ant's walk reads instead of
+//! the map-sized arrays.
 
 use rand::RngExt;
 
@@ -53,65 +54,95 @@ use crate::rng::ProjectRng;
 /// blocked cells and cells the goal is not reachable from.
 ///
 /// Dijkstra's algorithm from the goal (the moves of [`MoveMasks`] are
-/// symmetric). The heap orders by the distance rounded down to a power-of-two
-/// fraction of a cell (2^-17 on a 512 x 512 map, 2^-13 at 2048 x 2048); a cell
-/// whose label improves after it was taken is taken again, so the labels are
-/// exact whatever the rounding.
+/// symmetric) on a bucket queue of unit width (Dial's algorithm): bucket `k`
+/// holds the cells whose label lies in `[k, k + 1)`. A move costs at least 1,
+/// so a cell of bucket `k` lowers labels only into buckets `k + 1` and
+/// `k + 2`: when bucket `k` is taken its labels are final, in any order.
+/// Every label is the floating-point fixed point
+/// `D(j) = min_i fl(D(i) + d_ij)`, which is unique (the predecessor of a
+/// label is strictly smaller), so any exact order of relaxation gives the
+/// same bits; `tests/field_graph.rs` checks them against a binary-heap
+/// Dijkstra.
 pub fn goal_distance_field(masks: &MoveMasks, goal: usize) -> Vec<f64> {
     let n = masks.len();
     let mut d = vec![f64::INFINITY; n];
     if goal >= n || !masks.is_free(goal) {
         return d;
     }
-    // Key: the distance in units of 2^-scale cells above the 28 index bits
-    // (a grid has at most 2^28 cells); the scale is the finest that fits any
-    // distance on this map (at most sqrt 2 per cell) into the other 36 bits.
-    // The largest key is the smallest distance (then the largest index).
-    let most = (n as f64 * std::f64::consts::SQRT_2).max(1.0);
-    let scale = (36.0 - most.log2().ceil()).clamp(0.0, 30.0).exp2();
-    let quant = move |dist: f64| -> u64 { (dist * scale) as u64 };
-    let key = move |dist: f64, i: usize| -> u64 { !((quant(dist) << 28) | i as u64) };
-    let mut heap = BinaryHeap::with_capacity(1024);
     d[goal] = 0.0;
-    heap.push(key(0.0, goal));
-    while let Some(k) = heap.pop() {
-        let k = !k;
-        let i = (k & ((1 << 28) - 1)) as usize;
-        let di = d[i];
-        if quant(di) != k >> 28 {
-            continue; // a stale entry
-        }
-        let mut m = masks.mask(i);
-        while m != 0 {
-            let s = m.trailing_zeros() as usize;
-            m &= m - 1;
-            let j = (i as isize + masks.offset(s)) as usize;
-            let nd = di + MOVE_COST[s];
-            if nd < d[j] {
-                d[j] = nd;
-                heap.push(key(nd, j));
+    // Three buckets in rotation: k, k + 1 and k + 2. A cell is queued in the
+    // bucket of its label when that bucket changes; an entry whose cell has
+    // since moved to an earlier bucket is stale and skipped.
+    let mut buckets: [Vec<u32>; 3] = Default::default();
+    buckets[0].push(goal as u32);
+    let mut k = 0usize;
+    while buckets.iter().any(|b| !b.is_empty()) {
+        let current = std::mem::take(&mut buckets[k % 3]);
+        for &c in &current {
+            let i = c as usize;
+            let di = d[i];
+            if di as usize != k {
+                continue;
+            }
+            let mut m = masks.mask(i);
+            while m != 0 {
+                let s = m.trailing_zeros() as usize;
+                m &= m - 1;
+                let j = (i as isize + masks.offset(s)) as usize;
+                let nd = di + MOVE_COST[s];
+                let old = d[j];
+                if nd < old {
+                    d[j] = nd;
+                    let b = nd as usize;
+                    if !(old.is_finite() && old as usize == b) {
+                        buckets[b % 3].push(j as u32);
+                    }
+                }
             }
         }
+        let mut current = current;
+        current.clear();
+        buckets[k % 3] = current;
+        k += 1;
     }
     d
 }
 
-/// A visited cell's pheromone on its 8 out-edges (slots of [`MOVES8`]) and
-/// its Eq. 1 weights for one iteration.
-#[derive(Debug, Clone)]
+/// A visited cell's record. Its values are `pool[base .. next row's base]`:
+/// first the pheromone of its `k` moves (the set bits of its move mask, in
+/// slot order of [`MOVES8`]), then their `k` Eq. 1 weights for one
+/// iteration; `links[base / 2 ..][..k]` are the rows of the cells the moves
+/// lead to. A cell of a one-cell corridor stores 2 moves, not 8.
+#[derive(Debug, Clone, Copy)]
 struct Row {
-    tau: [f64; 8],
-    /// Pheromone updates (Eq. 3) applied to `tau`.
+    base: usize,
+    /// Pheromone updates (Eq. 3) applied to the row's pheromone.
     updates: u32,
-    weight: [f64; 8],
-    /// The iteration `weight` was computed for (0: never).
+    /// The iteration the weights were computed for (0: never).
     weight_stamp: u32,
 }
 
 /// No row yet.
 const NO_ROW: u32 = u32::MAX;
 
+/// The rank of move `slot` among the moves of `mask`.
+#[inline]
+fn rank(mask: u8, slot: usize) -> usize {
+    (u32::from(mask) & ((1u32 << slot) - 1)).count_ones() as usize
+}
+
+/// The move of [`MOVES8`] opposite move `slot`.
+#[inline]
+fn opposite(slot: usize) -> usize {
+    slot ^ 2
+}
+
 /// The field colony's state for one plan.
+///
+/// An ant's walk reads only the rows of the cells it stands on and their
+/// links, which are laid out in the order cells were first visited: the
+/// map-sized arrays (move masks, field, `row_of`) are read when a row is
+/// made, and when an iteration's weights are computed.
 struct FieldColony<'a> {
     params: &'a AcoParams,
     variant: &'a Variant,
@@ -123,11 +154,17 @@ struct FieldColony<'a> {
     start_cell: Cell,
     goal_cell: Cell,
     field: Vec<f64>,
+    /// The row of each map cell, or [`NO_ROW`].
     row_of: Vec<u32>,
     rows: Vec<Row>,
+    /// The rows' pheromone values and weights (see [`Row`]).
+    pool: Vec<f64>,
+    /// The rows' links (see [`Row`]): [`NO_ROW`] for a cell without a row.
+    links: Vec<u32>,
+    /// The walk that last stood on each row's cell (the tabu list).
+    tabu: Vec<u32>,
     /// `(1 - rho)^k` for k = 0..=iterations.
     keep_pow: Vec<f64>,
-    tabu: Vec<u32>,
     tabu_stamp: u32,
     /// Rows touched by the current update.
     touched: Vec<u32>,
@@ -185,8 +222,10 @@ impl<'a> FieldColony<'a> {
             field,
             row_of: vec![NO_ROW; n],
             rows: Vec::new(),
+            pool: Vec::new(),
+            links: Vec::new(),
+            tabu: Vec::new(),
             keep_pow,
-            tabu: vec![0; n],
             tabu_stamp: 0,
             touched: Vec::new(),
             turn_factor,
@@ -211,28 +250,54 @@ impl<'a> FieldColony<'a> {
         }
     }
 
-    /// The row of cell `i`, created with the initial pheromone if needed.
+    /// The row of cell `i`, created with the initial pheromone and linked
+    /// to its neighbours' rows if needed.
     fn row(&mut self, i: usize) -> usize {
         let r = self.row_of[i];
         if r != NO_ROW {
             return r as usize;
         }
-        let mut tau = [0.0; 8];
+        let r = self.rows.len();
+        let base = self.pool.len();
         let mut m = self.masks.mask(i);
         while m != 0 {
             let s = m.trailing_zeros() as usize;
             m &= m - 1;
-            tau[s] = self.initial(i, s);
+            let tau = self.initial(i, s);
+            self.pool.push(tau);
+            let j = (i as isize + self.offsets[s]) as usize;
+            let rj = self.row_of[j];
+            self.links.push(rj);
+            if rj != NO_ROW {
+                // Moves are symmetric: j's row links back to i's.
+                let back = self.rows[rj as usize].base / 2 + rank(self.masks.mask(j), opposite(s));
+                self.links[back] = r as u32;
+            }
         }
-        let r = self.rows.len();
+        let k = self.pool.len() - base;
+        self.pool.resize(base + 2 * k, 0.0);
         self.rows.push(Row {
-            tau,
+            base,
             updates: 0,
-            weight: [0.0; 8],
             weight_stamp: 0,
         });
+        self.tabu.push(0);
         self.row_of[i] = r as u32;
         r
+    }
+
+    /// Where row `r`'s values start in `pool`, and its number of moves.
+    #[inline]
+    fn span(&self, r: usize) -> (usize, usize) {
+        let base = self.rows[r].base;
+        let end = self.rows.get(r + 1).map_or(self.pool.len(), |n| n.base);
+        (base, (end - base) / 2)
+    }
+
+    /// Row `r`'s pheromone, one value a move.
+    fn tau_mut(&mut self, r: usize) -> &mut [f64] {
+        let (base, k) = self.span(r);
+        &mut self.pool[base..base + k]
     }
 
     /// Applies the updates `row.updates + 1 ..= target` that laid no deposit
@@ -243,72 +308,77 @@ impl<'a> FieldColony<'a> {
             self.params.tau_min,
             self.params.tau_max,
         );
-        let keep = self.keep_pow[1];
-        let row = &mut self.rows[r];
-        if row.updates >= target {
+        let updates = self.rows[r].updates;
+        if updates >= target {
             return;
         }
-        let k = (target - row.updates) as usize;
-        for t in &mut row.tau {
+        let keep = self.keep_pow[1];
+        let k = (target - updates) as usize;
+        let (keep_k, keep_k1) = (self.keep_pow[k], self.keep_pow[k - 1]);
+        for t in self.tau_mut(r) {
             if bounded {
                 // After one clamped step the value is at most tau_max and
                 // only decreases: the later clamps are max(tau_min, .).
                 let first = (*t * keep).max(lo).min(hi);
-                *t = (first * self.keep_pow[k - 1]).max(lo);
+                *t = (first * keep_k1).max(lo);
             } else {
-                *t *= self.keep_pow[k];
+                *t *= keep_k;
             }
         }
-        row.updates = target;
+        self.rows[r].updates = target;
     }
 
-    /// The Eq. 1 weights out of cell `i` in iteration `t`.
+    /// Where the Eq. 1 weights out of cell `i` (row `r`) in iteration `t`
+    /// are in `pool`, one a move of the cell's mask.
     #[inline]
-    fn weights(&mut self, i: usize, t: u32, alpha: f64, beta: f64) -> [f64; 8] {
-        let r = self.row_of[i];
-        if r != NO_ROW && self.rows[r as usize].weight_stamp == t {
-            return self.rows[r as usize].weight;
+    fn weights(&mut self, i: usize, r: usize, t: u32, alpha: f64, beta: f64) -> usize {
+        if self.rows[r].weight_stamp == t {
+            let (base, k) = self.span(r);
+            return base + k;
         }
-        self.compute_weights(i, t, alpha, beta)
+        self.compute_weights(i, r, t, alpha, beta)
     }
 
     /// [`FieldColony::weights`] when they are not cached for iteration `t`.
     #[inline(never)]
-    fn compute_weights(&mut self, i: usize, t: u32, alpha: f64, beta: f64) -> [f64; 8] {
-        let r = self.row(i);
+    fn compute_weights(&mut self, i: usize, r: usize, t: u32, alpha: f64, beta: f64) -> usize {
         self.bring_up_to_date(r, t - 1);
+        let (base, k) = self.span(r);
         let di = self.field[i];
-        let mut w = [0.0; 8];
         let mut m = self.masks.mask(i);
+        let mut q = 0;
         while m != 0 {
             let s = m.trailing_zeros() as usize;
             m &= m - 1;
-            let j = (i as isize + self.masks.offset(s)) as usize;
+            let j = (i as isize + self.offsets[s]) as usize;
             let dj = self.field[j];
-            if !dj.is_finite() {
-                continue;
-            }
-            let excess = (MOVE_COST[s] + dj - di).max(0.0);
-            let tau = self.rows[r].tau[s];
-            let v = if tau > 0.0 {
-                (alpha * tau.ln() - beta * (1.0 + excess).ln()).exp()
+            let tau = self.pool[base + q];
+            let w = if dj.is_finite() {
+                let excess = (MOVE_COST[s] + dj - di).max(0.0);
+                let v = if tau > 0.0 {
+                    (alpha * tau.ln() - beta * (1.0 + excess).ln()).exp()
+                } else {
+                    0.0
+                };
+                // A move with a finite field value always stays a candidate.
+                if v.is_finite() {
+                    v.max(f64::MIN_POSITIVE)
+                } else {
+                    f64::MAX
+                }
             } else {
                 0.0
             };
-            // A move with a finite field value always stays a candidate.
-            w[s] = if v.is_finite() {
-                v.max(f64::MIN_POSITIVE)
-            } else {
-                f64::MAX
-            };
+            self.pool[base + k + q] = w;
+            q += 1;
         }
-        let row = &mut self.rows[r];
-        row.weight = w;
-        row.weight_stamp = t;
-        w
+        self.rows[r].weight_stamp = t;
+        base + k
     }
 
-    /// One ant's walk from start to goal (Eq. 1, tabu list, stuck rule, budget).
+    /// One ant's walk from start to goal (Eq. 1, tabu list, stuck rule,
+    /// budget). The walk also records the row of each of its cells and the
+    /// rank of each edge's move (`Walk::rows`, `Walk::ranks`).
     fn walk(&mut self, walk: &mut Walk, rng: &mut ProjectRng, t: u32, alpha: f64, beta: f64) {
         self.tabu_stamp = self.tabu_stamp.wrapping_add(1);
         if self.tabu_stamp == 0 {
@@ -316,54 +386,59 @@ impl<'a> FieldColony<'a> {
             self.tabu_stamp = 1;
         }
         let ts = self.tabu_stamp;
-        walk.cells.clear();
-        walk.edges.clear();
-        walk.length = 0.0;
-        walk.arrived = false;
-        walk.cells.push(self.start as u32);
-        self.tabu[self.start] = ts;
+        walk.reset(self.start as u32);
         let mut cur = self.start;
+        let mut cur_r = self.row(cur);
+        walk.rows.push(cur_r as u32);
+        self.tabu[cur_r] = ts;
         let mut steps = 0usize;
         while cur != self.goal {
             if steps >= self.budget {
                 return;
             }
             steps += 1;
-            let weights = self.weights(cur, t, alpha, beta);
+            let wbase = self.weights(cur, cur_r, t, alpha, beta);
+            let lbase = self.rows[cur_r].base / 2;
             // Split borrows: the loop below keeps these in registers.
             let (tabu, offsets, goal) = (&self.tabu[..], &self.offsets, self.goal);
+            let weights = &self.pool[wbase..];
+            let links = &self.links[lbase..];
             let turns = self.variant.turn_penalty;
             let prev_slot = walk.edges.last().map(|&e| (e % 8) as usize);
+            // A candidate is `8 rank + slot`.
             let mut cand = [0u8; 8];
             let mut cw = [0.0f64; 8];
             let (mut n, mut total) = (0usize, 0.0);
             let mut into_goal = None;
             let mut m = self.masks.mask(cur);
+            let mut q = 0;
             while m != 0 {
                 let s = m.trailing_zeros() as usize;
                 m &= m - 1;
-                let mut w = weights[s];
+                let mut w = weights[q];
+                let rj = links[q];
+                q += 1;
                 if w == 0.0 {
                     continue;
                 }
-                let j = (cur as isize + offsets[s]) as usize;
-                if tabu[j] == ts {
+                // A cell without a row has never been stood on.
+                if rj != NO_ROW && tabu[rj as usize] == ts {
                     continue;
                 }
-                if j == goal {
-                    into_goal = Some(s);
+                if (cur as isize + offsets[s]) as usize == goal {
+                    into_goal = Some(8 * (q - 1) + s);
                     break;
                 }
                 if turns && let Some(p) = prev_slot {
                     w *= self.turn_factor[8 * p + s];
                 }
-                cand[n] = s as u8;
+                cand[n] = (8 * (q - 1) + s) as u8;
                 cw[n] = w;
                 total += w;
                 n += 1;
             }
-            let slot = match into_goal {
-                Some(s) => s,
+            let chosen = match into_goal {
+                Some(c) => c,
                 None if n == 0 => match self.params.stuck {
                     StuckRule::Die => return,
                     StuckRule::Backtrack => {
@@ -372,16 +447,31 @@ impl<'a> FieldColony<'a> {
                         }
                         walk.cells.pop();
                         walk.edges.pop();
+                        walk.rows.pop();
+                        walk.ranks.pop();
                         cur = *walk.cells.last().unwrap_or(&(self.start as u32)) as usize;
+                        cur_r = *walk.rows.last().unwrap_or(&0) as usize;
                         continue;
                     }
                 },
                 None => usize::from(roulette(&cand[..n], &cw[..n], total, rng)),
             };
+            let (q, slot) = (chosen / 8, chosen % 8);
             walk.edges.push((cur * 8 + slot) as u32);
-            cur = (cur as isize + self.masks.offset(slot)) as usize;
-            self.tabu[cur] = ts;
+            walk.ranks.push(q as u8);
+            let next_r = self.links[lbase + q];
+            cur = (cur as isize + self.offsets[slot]) as usize;
             walk.cells.push(cur as u32);
+            if cur == self.goal {
+                break;
+            }
+            cur_r = if next_r == NO_ROW {
+                self.row(cur)
+            } else {
+                next_r as usize
+            };
+            walk.rows.push(cur_r as u32);
+            self.tabu[cur_r] = ts;
         }
         walk.length = walk
             .edges
@@ -391,23 +481,22 @@ impl<'a> FieldColony<'a> {
         walk.arrived = true;
     }
 
-    /// Adds `amount` to every edge of `edges` in update `t` (evaporating each
+    /// Adds `amount` to every edge of `walk` in update `t` (evaporating each
     /// row first, once per update).
-    fn deposit(&mut self, edges: &[u32], amount: f64, t: u32) {
+    fn deposit(&mut self, walk: &Walk, amount: f64, t: u32) {
         let keep = self.keep_pow[1];
-        for &e in edges {
-            let (cell, slot) = ((e / 8) as usize, (e % 8) as usize);
-            let r = self.row(cell);
+        for (&r, &q) in walk.rows.iter().zip(&walk.ranks) {
+            let r = r as usize;
             if self.rows[r].updates < t {
                 self.bring_up_to_date(r, t - 1);
-                let row = &mut self.rows[r];
-                for v in &mut row.tau {
+                for v in self.tau_mut(r) {
                     *v *= keep;
                 }
-                row.updates = t;
+                self.rows[r].updates = t;
                 self.touched.push(r as u32);
             }
-            self.rows[r].tau[slot] += amount;
+            let base = self.rows[r].base;
+            self.pool[base + usize::from(q)] += amount;
         }
     }
 
@@ -415,9 +504,10 @@ impl<'a> FieldColony<'a> {
     /// received deposits (the others are clamped lazily).
     fn finish_update(&mut self) {
         let (lo, hi) = (self.params.tau_min, self.params.tau_max);
-        for &r in &self.touched {
-            if self.variant.bounded {
-                for v in &mut self.rows[r as usize].tau {
+        if self.variant.bounded {
+            for i in 0..self.touched.len() {
+                let r = self.touched[i] as usize;
+                for v in self.tau_mut(r) {
                     *v = v.max(lo).min(hi);
                 }
             }
@@ -479,8 +569,8 @@ impl AntGraph for FieldColony<'_> {
         // Eq. 3 is applied lazily, when a row is read or deposited on.
     }
 
-    fn deposit(&mut self, edges: &[u32], amount: f64, stamp: u32) {
-        FieldColony::deposit(self, edges, amount, stamp);
+    fn deposit(&mut self, walk: &Walk, amount: f64, stamp: u32) {
+        FieldColony::deposit(self, walk, amount, stamp);
     }
 
     fn finish_update(&mut self, _stamp: u32) {
@@ -492,9 +582,13 @@ impl AntGraph for FieldColony<'_> {
     }
 
     fn explored(&self, grid: &Grid) -> Vec<Cell> {
-        let mut explored: Vec<usize> = (0..self.row_of.len())
-            .filter(|&i| self.row_of[i] != NO_ROW)
-            .collect();
+        // The cells an ant weighed its moves on: a row made when an ant
+        // stepped on its cell and ran out of budget there does not count.
+        let weighed = |i: usize| {
+            let r = self.row_of[i];
+            r != NO_ROW && self.rows[r as usize].weight_stamp != 0
+        };
+        let mut explored: Vec<usize> = (0..self.row_of.len()).filter(|&i| weighed(i)).collect();
         explored.push(self.goal);
         explored.sort_unstable();
         explored.dedup();
@@ -545,7 +639,7 @@ mod tests {
         let variant = crate::global::iaco::IACO;
         let mut c = FieldColony::new(&g, Cell::new(0, 0), Cell::new(2, 2), &params, &variant);
         let r = c.row(c.start);
-        let mut dense = c.rows[r].tau;
+        let mut dense = c.tau_mut(r).to_vec();
         for _ in 0..5 {
             for v in &mut dense {
                 *v = (*v * (1.0 - params.rho))
@@ -554,7 +648,7 @@ mod tests {
             }
         }
         c.bring_up_to_date(r, 5);
-        for (a, b) in c.rows[r].tau.iter().zip(dense) {
+        for (a, b) in c.tau_mut(r).iter().zip(dense) {
             assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "{a} vs {b}");
         }
     }

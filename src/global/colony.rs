@@ -15,11 +15,14 @@ use crate::grid::{Cell, Grid, path_length};
 use crate::rng::{ProjectRng, rng_from_seed};
 
 /// One ant's walk, reused across iterations: cell indices and edges
-/// (`8 cell + slot`).
+/// (`8 cell + slot`); the field graph also records the row of each cell but
+/// the goal and the rank of each edge's move among its cell's moves.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Walk {
     pub cells: Vec<u32>,
     pub edges: Vec<u32>,
+    pub rows: Vec<u32>,
+    pub ranks: Vec<u8>,
     pub length: f64,
     pub arrived: bool,
 }
@@ -29,6 +32,8 @@ impl Walk {
     pub fn reset(&mut self, start: u32) {
         self.cells.clear();
         self.edges.clear();
+        self.rows.clear();
+        self.ranks.clear();
         self.cells.push(start);
         self.length = 0.0;
         self.arrived = false;
@@ -57,7 +62,7 @@ pub(crate) trait AntGraph {
     /// Starts pheromone update `stamp` (Eq. 3 where it is applied eagerly).
     fn begin_update(&mut self, stamp: u32);
     /// Deposits `amount` on every edge of a walk, in update `stamp`.
-    fn deposit(&mut self, edges: &[u32], amount: f64, stamp: u32);
+    fn deposit(&mut self, walk: &Walk, amount: f64, stamp: u32);
     /// Ends update `stamp` (the bounds of the bounded variants).
     fn finish_update(&mut self, stamp: u32);
     /// The line-of-sight pruning of a walk's cells into `out` (cleared first).
@@ -175,12 +180,12 @@ pub(crate) fn run_iterations<G: AntGraph>(
                     params.adaptive_deposit,
                 ),
             };
-            colony.deposit(&w.edges, amount, stamp);
+            colony.deposit(w, amount, stamp);
         }
         if variant.elitist
             && let Some(b) = &best
         {
-            colony.deposit(&b.edges, params.elite_weight * params.q / b.length, stamp);
+            colony.deposit(b, params.elite_weight * params.q / b.length, stamp);
         }
         colony.finish_update(stamp);
     }
