@@ -470,6 +470,10 @@ impl AntGraph for Colony<'_> {
         prune::greedy_los_into(grid, cells, out);
     }
 
+    fn walk_cells(&self, walk: &Walk, out: &mut Vec<u32>) {
+        out.clone_from(&walk.cells);
+    }
+
     fn explored(&self, grid: &Grid) -> Vec<Cell> {
         self.seen
             .iter()

@@ -108,14 +108,19 @@ pub fn goal_distance_field(masks: &MoveMasks, goal: usize) -> Vec<f64> {
     d
 }
 
-/// A visited cell's record. Its values are `pool[base .. next row's base]`:
-/// first the pheromone of its `k` moves (the set bits of its move mask, in
-/// slot order of [`MOVES8`]), then their `k` Eq. 1 weights for one
-/// iteration; `links[base / 2 ..][..k]` are the rows of the cells the moves
-/// lead to. A cell of a one-cell corridor stores 2 moves, not 8.
+/// A visited cell's record. Its `k` moves (the set bits of its move mask,
+/// in slot order of [`MOVES8`]) have their pheromone at
+/// `pool[2 link .. 2 link + k]`, their Eq. 1 weights for one iteration at
+/// `pool[2 link + k .. 2 link + 2 k]` and the rows of the cells they lead to
+/// at `links[link .. link + k]`. A cell of a one-cell corridor stores 2
+/// moves, not 8.
 #[derive(Debug, Clone, Copy)]
 struct Row {
-    base: usize,
+    /// Where the row's links start (a grid has at most 2^28 cells of 8
+    /// moves: below 2^31).
+    link: u32,
+    /// The map cell.
+    cell: u32,
     /// Pheromone updates (Eq. 3) applied to the row's pheromone.
     updates: u32,
     /// The iteration the weights were computed for (0: never).
@@ -270,14 +275,16 @@ impl<'a> FieldColony<'a> {
             self.links.push(rj);
             if rj != NO_ROW {
                 // Moves are symmetric: j's row links back to i's.
-                let back = self.rows[rj as usize].base / 2 + rank(self.masks.mask(j), opposite(s));
+                let back =
+                    self.rows[rj as usize].link as usize + rank(self.masks.mask(j), opposite(s));
                 self.links[back] = r as u32;
             }
         }
         let k = self.pool.len() - base;
         self.pool.resize(base + 2 * k, 0.0);
         self.rows.push(Row {
-            base,
+            link: (base / 2) as u32,
+            cell: i as u32,
             updates: 0,
             weight_stamp: 0,
         });
@@ -289,8 +296,11 @@ impl<'a> FieldColony<'a> {
     /// Where row `r`'s values start in `pool`, and its number of moves.
     #[inline]
     fn span(&self, r: usize) -> (usize, usize) {
-        let base = self.rows[r].base;
-        let end = self.rows.get(r + 1).map_or(self.pool.len(), |n| n.base);
+        let base = 2 * self.rows[r].link as usize;
+        let end = self
+            .rows
+            .get(r + 1)
+            .map_or(self.pool.len(), |n| 2 * n.link as usize);
         (base, (end - base) / 2)
     }
 
@@ -377,8 +387,8 @@ impl<'a> FieldColony<'a> {
     }
 
     /// One ant's walk from start to goal (Eq. 1, tabu list, stuck rule,
-    /// budget). The walk also records the row of each of its cells and the
-    /// rank of each edge's move (`Walk::rows`, `Walk::ranks`).
+    /// budget), recorded as the row of each cell but the goal and each move
+    /// (`Walk::rows`, `Walk::moves`): 5 bytes a step.
     fn walk(&mut self, walk: &mut Walk, rng: &mut ProjectRng, t: u32, alpha: f64, beta: f64) {
         self.tabu_stamp = self.tabu_stamp.wrapping_add(1);
         if self.tabu_stamp == 0 {
@@ -387,6 +397,7 @@ impl<'a> FieldColony<'a> {
         }
         let ts = self.tabu_stamp;
         walk.reset(self.start as u32);
+        walk.cells.clear();
         let mut cur = self.start;
         let mut cur_r = self.row(cur);
         walk.rows.push(cur_r as u32);
@@ -398,13 +409,13 @@ impl<'a> FieldColony<'a> {
             }
             steps += 1;
             let wbase = self.weights(cur, cur_r, t, alpha, beta);
-            let lbase = self.rows[cur_r].base / 2;
+            let lbase = self.rows[cur_r].link as usize;
             // Split borrows: the loop below keeps these in registers.
             let (tabu, offsets, goal) = (&self.tabu[..], &self.offsets, self.goal);
             let weights = &self.pool[wbase..];
             let links = &self.links[lbase..];
             let turns = self.variant.turn_penalty;
-            let prev_slot = walk.edges.last().map(|&e| (e % 8) as usize);
+            let prev_slot = walk.moves.last().map(|&c| usize::from(c % 8));
             // A candidate is `8 rank + slot`.
             let mut cand = [0u8; 8];
             let mut cw = [0.0f64; 8];
@@ -442,26 +453,22 @@ impl<'a> FieldColony<'a> {
                 None if n == 0 => match self.params.stuck {
                     StuckRule::Die => return,
                     StuckRule::Backtrack => {
-                        if walk.edges.is_empty() {
+                        if walk.moves.is_empty() {
                             return;
                         }
-                        walk.cells.pop();
-                        walk.edges.pop();
+                        walk.moves.pop();
                         walk.rows.pop();
-                        walk.ranks.pop();
-                        cur = *walk.cells.last().unwrap_or(&(self.start as u32)) as usize;
                         cur_r = *walk.rows.last().unwrap_or(&0) as usize;
+                        cur = self.rows[cur_r].cell as usize;
                         continue;
                     }
                 },
                 None => usize::from(roulette(&cand[..n], &cw[..n], total, rng)),
             };
             let (q, slot) = (chosen / 8, chosen % 8);
-            walk.edges.push((cur * 8 + slot) as u32);
-            walk.ranks.push(q as u8);
+            walk.moves.push(chosen as u8);
             let next_r = self.links[lbase + q];
             cur = (cur as isize + self.offsets[slot]) as usize;
-            walk.cells.push(cur as u32);
             if cur == self.goal {
                 break;
             }
@@ -474,9 +481,9 @@ impl<'a> FieldColony<'a> {
             self.tabu[cur_r] = ts;
         }
         walk.length = walk
-            .edges
+            .moves
             .iter()
-            .map(|&e| MOVE_COST[(e % 8) as usize])
+            .map(|&c| MOVE_COST[usize::from(c % 8)])
             .sum();
         walk.arrived = true;
     }
@@ -485,7 +492,7 @@ impl<'a> FieldColony<'a> {
     /// row first, once per update).
     fn deposit(&mut self, walk: &Walk, amount: f64, t: u32) {
         let keep = self.keep_pow[1];
-        for (&r, &q) in walk.rows.iter().zip(&walk.ranks) {
+        for (&r, &c) in walk.rows.iter().zip(&walk.moves) {
             let r = r as usize;
             if self.rows[r].updates < t {
                 self.bring_up_to_date(r, t - 1);
@@ -495,8 +502,8 @@ impl<'a> FieldColony<'a> {
                 self.rows[r].updates = t;
                 self.touched.push(r as u32);
             }
-            let base = self.rows[r].base;
-            self.pool[base + usize::from(q)] += amount;
+            let base = 2 * self.rows[r].link as usize;
+            self.pool[base + usize::from(c / 8)] += amount;
         }
     }
 
@@ -579,6 +586,14 @@ impl AntGraph for FieldColony<'_> {
 
     fn prune_into(&self, grid: &Grid, cells: &[Cell], out: &mut Vec<Cell>) {
         prune::forward_los_into(grid, cells, out);
+    }
+
+    fn walk_cells(&self, walk: &Walk, out: &mut Vec<u32>) {
+        out.clear();
+        out.extend(walk.rows.iter().map(|&r| self.rows[r as usize].cell));
+        if walk.arrived {
+            out.push(self.goal as u32);
+        }
     }
 
     fn explored(&self, grid: &Grid) -> Vec<Cell> {

@@ -97,8 +97,6 @@ fn search(grid: &Grid, start: Cell, goal: Cell, method: Candidates) -> AnyAngleR
             theta_length: 0.0,
         };
     }
-    let width = grid.width();
-    let height = grid.height() as i32;
     let m = MoveMasks::new(grid);
     let mut s = Scratch::new(m.len());
     let cell = |i: usize| m.cell(i);
@@ -114,30 +112,15 @@ fn search(grid: &Grid, start: Cell, goal: Cell, method: Candidates) -> AnyAngleR
     let theta_path = s.path_to(&m, gi);
     let bound = path_length(&theta_path);
     let limit = bound + 1e-9 * bound.max(1.0);
-
-    // Seed the search with the Theta* labels: each is the cost of a real
-    // path of free segments (its parent chain), so an upper bound on the
-    // optimum of its cell. A* stays exact with such labels (the first open
-    // cell of an optimal path still carries its optimal cost and a smaller
-    // f), and the "cost first" test then rejects most candidates before
-    // their line of sight is computed.
-    let (theta_open, theta_closed) = (s.open, s.closed);
-    s.begin();
-    for j in 0..m.len() {
-        if s.stamp[j] == theta_open || s.stamp[j] == theta_closed {
-            let f = s.g[j] + centre_distance(cell(j), goal);
-            if f <= limit {
-                s.stamp[j] = s.open;
-                s.heap.push(heap_key(f, s.g[j], j));
-            }
-        }
-    }
+    seed_with_theta_labels(&m, &mut s, goal, limit);
     s.g[si] = 0.0;
     s.parent[si] = si as u32;
     s.stamp[si] = s.open;
 
-    let mut prev: Vec<bool> = Vec::with_capacity(width);
-    let mut cur: Vec<bool> = Vec::with_capacity(width);
+    let mut rows = (
+        Vec::with_capacity(grid.width()),
+        Vec::with_capacity(grid.width()),
+    );
     let mut sweep = Sweep::default();
     let mut found = false;
     while let Some(key) = s.heap.pop() {
@@ -151,109 +134,21 @@ fn search(grid: &Grid, start: Cell, goal: Cell, method: Candidates) -> AnyAngleR
             found = true;
             break;
         }
-        let u = cell(i);
         let gu = s.g[i];
-        let radius = limit - gu;
-        if radius <= 0.0 {
+        let e = Expansion {
+            i,
+            u: cell(i),
+            gu,
+            radius: limit - gu,
+            limit,
+            goal,
+        };
+        if e.radius <= 0.0 {
             continue;
         }
-        if method == Candidates::Sweep {
-            sweep.visible(&m, u, radius, |v, j, d2, lit| {
-                // The same tests, in the same order, as the reach below.
-                let ng = gu + (d2 as f64).sqrt();
-                let hv = centre_distance(v, goal);
-                if ng + hv > limit || s.is_closed(j) {
-                    return;
-                }
-                if s.is_open(j) && ng >= s.g[j] {
-                    return;
-                }
-                // A cell well inside a lit span is visible (see `Sweep`).
-                debug_assert!(!lit || line_of_sight(grid, u, v), "{u} -> {v}");
-                if !lit && !line_of_sight(grid, u, v) {
-                    return;
-                }
-                s.g[j] = ng;
-                s.parent[j] = i as u32;
-                s.stamp[j] = s.open;
-                s.heap.push(heap_key(ng + hv, ng, j));
-            });
-            continue;
-        }
-        for (sx, sy) in QUADRANTS {
-            prev.clear();
-            let mut dy: i32 = 0;
-            loop {
-                let y = u.y + sy * dy;
-                if y < 0 || y >= height || f64::from(dy) > radius {
-                    break;
-                }
-                let reach = (radius * radius - f64::from(dy) * f64::from(dy))
-                    .max(0.0)
-                    .sqrt();
-                cur.clear();
-                let mut any = false;
-                let mut dx: i32 = 0;
-                loop {
-                    let x = u.x + sx * dx;
-                    if x < 0 || x as usize >= width || f64::from(dx) > reach {
-                        break;
-                    }
-                    let k = dx as usize;
-                    let from_left = k > 0 && cur[k - 1];
-                    let from_above = if dy == 0 {
-                        k == 0
-                    } else {
-                        k < prev.len() && prev[k]
-                    };
-                    if !from_left && !from_above {
-                        if k >= prev.len() {
-                            break;
-                        }
-                        cur.push(false);
-                        dx += 1;
-                        continue;
-                    }
-                    let v = Cell::new(x, y);
-                    let j = m.index(v);
-                    dx += 1;
-                    if !m.is_free(j) {
-                        cur.push(false);
-                        continue;
-                    }
-                    let ng = gu + ((k * k) as f64 + f64::from(dy * dy)).sqrt();
-                    let hv = centre_distance(v, goal);
-                    // A cell met by a segment u -> v of a candidate edge lies
-                    // within sqrt(2)/2 of a point of it, whose bound is at most
-                    // `limit`: cells beyond `limit + sqrt 2` carry no candidate.
-                    let chain = ng + hv <= limit + SQRT_2;
-                    cur.push(chain);
-                    if !chain {
-                        continue;
-                    }
-                    any = true;
-                    // Cells on an axis belong to two quadrants: take them once.
-                    let own = (sx > 0 || k != 0) && (sy > 0 || dy != 0) && (k != 0 || dy != 0);
-                    if !own || ng + hv > limit || s.is_closed(j) {
-                        continue;
-                    }
-                    if s.is_open(j) && ng >= s.g[j] {
-                        continue;
-                    }
-                    if !line_of_sight(grid, u, v) {
-                        continue;
-                    }
-                    s.g[j] = ng;
-                    s.parent[j] = i as u32;
-                    s.stamp[j] = s.open;
-                    s.heap.push(heap_key(ng + hv, ng, j));
-                }
-                if !any {
-                    break;
-                }
-                std::mem::swap(&mut prev, &mut cur);
-                dy += 1;
-            }
+        match method {
+            Candidates::Sweep => sweep_candidates(grid, &m, &mut s, &mut sweep, &e),
+            Candidates::Reach => reach_candidates(grid, &m, &mut s, &e, &mut rows),
         }
     }
     let expanded = s.expanded.iter().map(|&i| cell(i as usize)).collect();
@@ -268,6 +163,155 @@ fn search(grid: &Grid, start: Cell, goal: Cell, method: Candidates) -> AnyAngleR
         path,
         expanded,
         theta_length: bound,
+    }
+}
+
+/// Seeds the search with the Theta* labels: each is the cost of a real path
+/// of free segments (its parent chain), so an upper bound on the optimum of
+/// its cell. A* stays exact with such labels (the first open cell of an
+/// optimal path still carries its optimal cost and a smaller f), and the
+/// "cost first" test then rejects most candidates before their line of
+/// sight is computed.
+fn seed_with_theta_labels(m: &MoveMasks, s: &mut Scratch, goal: Cell, limit: f64) {
+    let (theta_open, theta_closed) = (s.open, s.closed);
+    s.begin();
+    for j in 0..m.len() {
+        if s.stamp[j] == theta_open || s.stamp[j] == theta_closed {
+            let f = s.g[j] + centre_distance(m.cell(j), goal);
+            if f <= limit {
+                s.stamp[j] = s.open;
+                s.heap.push(heap_key(f, s.g[j], j));
+            }
+        }
+    }
+}
+
+/// The expansion of vertex `i` (cell `u`, cost `gu`): its candidates lie
+/// within `radius = limit - gu` of `u`.
+struct Expansion {
+    i: usize,
+    u: Cell,
+    gu: f64,
+    radius: f64,
+    limit: f64,
+    goal: Cell,
+}
+
+/// Opens (or lowers) cell `j` at cost `ng` through vertex `i`; `hv` is its
+/// distance to the goal.
+fn relax(s: &mut Scratch, i: usize, j: usize, ng: f64, hv: f64) {
+    s.g[j] = ng;
+    s.parent[j] = i as u32;
+    s.stamp[j] = s.open;
+    s.heap.push(heap_key(ng + hv, ng, j));
+}
+
+/// The candidates of an expansion found by the shadow sweep.
+fn sweep_candidates(grid: &Grid, m: &MoveMasks, s: &mut Scratch, sweep: &mut Sweep, e: &Expansion) {
+    let (i, u, gu, limit, goal) = (e.i, e.u, e.gu, e.limit, e.goal);
+    sweep.visible(m, u, e.radius, |v, j, d2, lit| {
+        // The same tests, in the same order, as the reach below.
+        let ng = gu + (d2 as f64).sqrt();
+        let hv = centre_distance(v, goal);
+        if ng + hv > limit || s.is_closed(j) {
+            return;
+        }
+        if s.is_open(j) && ng >= s.g[j] {
+            return;
+        }
+        // A cell well inside a lit span is visible (see `Sweep`).
+        debug_assert!(!lit || line_of_sight(grid, u, v), "{u} -> {v}");
+        if !lit && !line_of_sight(grid, u, v) {
+            return;
+        }
+        relax(s, i, j, ng, hv);
+    });
+}
+
+/// The candidates of an expansion taken from the monotone reach, quadrant
+/// by quadrant and row by row (`rows`: the previous and the current row's
+/// reach, reused).
+fn reach_candidates(
+    grid: &Grid,
+    m: &MoveMasks,
+    s: &mut Scratch,
+    e: &Expansion,
+    rows: &mut (Vec<bool>, Vec<bool>),
+) {
+    let (i, u, gu, radius, limit, goal) = (e.i, e.u, e.gu, e.radius, e.limit, e.goal);
+    let (width, height) = (grid.width(), grid.height() as i32);
+    let (prev, cur) = rows;
+    for (sx, sy) in QUADRANTS {
+        prev.clear();
+        let mut dy: i32 = 0;
+        loop {
+            let y = u.y + sy * dy;
+            if y < 0 || y >= height || f64::from(dy) > radius {
+                break;
+            }
+            let reach = (radius * radius - f64::from(dy) * f64::from(dy))
+                .max(0.0)
+                .sqrt();
+            cur.clear();
+            let mut any = false;
+            let mut dx: i32 = 0;
+            loop {
+                let x = u.x + sx * dx;
+                if x < 0 || x as usize >= width || f64::from(dx) > reach {
+                    break;
+                }
+                let k = dx as usize;
+                let from_left = k > 0 && cur[k - 1];
+                let from_above = if dy == 0 {
+                    k == 0
+                } else {
+                    k < prev.len() && prev[k]
+                };
+                if !from_left && !from_above {
+                    if k >= prev.len() {
+                        break;
+                    }
+                    cur.push(false);
+                    dx += 1;
+                    continue;
+                }
+                let v = Cell::new(x, y);
+                let j = m.index(v);
+                dx += 1;
+                if !m.is_free(j) {
+                    cur.push(false);
+                    continue;
+                }
+                let ng = gu + ((k * k) as f64 + f64::from(dy * dy)).sqrt();
+                let hv = centre_distance(v, goal);
+                // A cell met by a segment u -> v of a candidate edge lies
+                // within sqrt(2)/2 of a point of it, whose bound is at most
+                // `limit`: cells beyond `limit + sqrt 2` carry no candidate.
+                let chain = ng + hv <= limit + SQRT_2;
+                cur.push(chain);
+                if !chain {
+                    continue;
+                }
+                any = true;
+                // Cells on an axis belong to two quadrants: take them once.
+                let own = (sx > 0 || k != 0) && (sy > 0 || dy != 0) && (k != 0 || dy != 0);
+                if !own || ng + hv > limit || s.is_closed(j) {
+                    continue;
+                }
+                if s.is_open(j) && ng >= s.g[j] {
+                    continue;
+                }
+                if !line_of_sight(grid, u, v) {
+                    continue;
+                }
+                relax(s, i, j, ng, hv);
+            }
+            if !any {
+                break;
+            }
+            std::mem::swap(prev, cur);
+            dy += 1;
+        }
     }
 }
 

@@ -14,15 +14,16 @@ use crate::global::{Plan, iaco};
 use crate::grid::{Cell, Grid, path_length};
 use crate::rng::{ProjectRng, rng_from_seed};
 
-/// One ant's walk, reused across iterations: cell indices and edges
-/// (`8 cell + slot`); the field graph also records the row of each cell but
-/// the goal and the rank of each edge's move among its cell's moves.
+/// One ant's walk, reused across iterations. The cell graph records cell
+/// indices and edges (`8 cell + slot`); the field graph the row of each cell
+/// but the goal and each move as `8 rank + slot` (the rank of the move among
+/// its cell's moves), and gives the cells by [`AntGraph::walk_cells`].
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Walk {
     pub cells: Vec<u32>,
     pub edges: Vec<u32>,
     pub rows: Vec<u32>,
-    pub ranks: Vec<u8>,
+    pub moves: Vec<u8>,
     pub length: f64,
     pub arrived: bool,
 }
@@ -33,7 +34,7 @@ impl Walk {
         self.cells.clear();
         self.edges.clear();
         self.rows.clear();
-        self.ranks.clear();
+        self.moves.clear();
         self.cells.push(start);
         self.length = 0.0;
         self.arrived = false;
@@ -67,8 +68,132 @@ pub(crate) trait AntGraph {
     fn finish_update(&mut self, stamp: u32);
     /// The line-of-sight pruning of a walk's cells into `out` (cleared first).
     fn prune_into(&self, grid: &Grid, cells: &[Cell], out: &mut Vec<Cell>);
+    /// The cell indices of a walk, start to end, into `out` (cleared first).
+    fn walk_cells(&self, walk: &Walk, out: &mut Vec<u32>);
     /// The cells the colony explored, for `Plan::explored`.
     fn explored(&self, grid: &Grid) -> Vec<Cell>;
+}
+
+/// An iteration's arrived walks: the shortest length `L_opt`, the mean
+/// `L_ave` and the walk of the shortest (the first of equal lengths).
+fn iteration_lengths(walks: &[Walk]) -> (f64, f64, Option<usize>) {
+    let (mut l_opt, mut sum, mut arrived) = (f64::INFINITY, 0.0, 0usize);
+    let mut best_k = None;
+    for (k, w) in walks.iter().enumerate() {
+        if w.arrived {
+            arrived += 1;
+            sum += w.length;
+            if w.length < l_opt {
+                l_opt = w.length;
+                best_k = Some(k);
+            }
+        }
+    }
+    let l_ave = if arrived > 0 {
+        sum / arrived as f64
+    } else {
+        f64::INFINITY
+    };
+    (l_opt, l_ave, best_k)
+}
+
+/// The 2.1.4 pruning of each iteration's shortest distinct walks, and the
+/// shortest pruned path so far.
+struct IterationPruning {
+    candidates: usize,
+    order: Vec<usize>,
+    cells: Vec<u32>,
+    raw: Vec<Cell>,
+    pruned: Vec<Cell>,
+    best: Vec<Cell>,
+    best_length: f64,
+    /// Hashes of the walks pruned lately, not pruned again.
+    hashes: Vec<u64>,
+}
+
+impl IterationPruning {
+    fn new(candidates: usize) -> Self {
+        IterationPruning {
+            candidates,
+            order: Vec::new(),
+            cells: Vec::new(),
+            raw: Vec::new(),
+            pruned: Vec::new(),
+            best: Vec::new(),
+            best_length: f64::INFINITY,
+            hashes: Vec::with_capacity(PRUNED_MEMORY),
+        }
+    }
+
+    /// Prunes the iteration's `candidates` shortest walks (each distinct walk
+    /// once) and compares them by pruned length; true when one of them is the
+    /// shortest pruned path so far.
+    fn prune<G: AntGraph>(&mut self, colony: &G, grid: &Grid, walks: &[Walk]) -> bool {
+        let mut improved = false;
+        self.order.clear();
+        self.order
+            .extend((0..walks.len()).filter(|&k| walks[k].arrived));
+        self.order
+            .sort_unstable_by(|&x, &y| walks[x].length.total_cmp(&walks[y].length).then(x.cmp(&y)));
+        for &k in self.order.iter().take(self.candidates) {
+            // Once the colony has settled, the same walks come back every
+            // iteration: prune each distinct walk once.
+            colony.walk_cells(&walks[k], &mut self.cells);
+            let h = walk_hash(&self.cells);
+            if self.hashes.contains(&h) {
+                continue;
+            }
+            if self.hashes.len() == PRUNED_MEMORY {
+                self.hashes.remove(0);
+            }
+            self.hashes.push(h);
+            self.raw.clear();
+            self.raw
+                .extend(self.cells.iter().map(|&i| grid.cell_of(i as usize)));
+            colony.prune_into(grid, &self.raw, &mut self.pruned);
+            let l = path_length(&self.pruned);
+            if l < self.best_length - 1e-9 {
+                self.best_length = l;
+                self.best.clone_from(&self.pruned);
+                improved = true;
+            }
+        }
+        improved
+    }
+}
+
+/// Eq. 3 and the deposits of Eq. 4 / Eq. 6 (and the elitist deposit on the
+/// best walk so far) of update `stamp`.
+fn update_pheromone<G: AntGraph>(
+    colony: &mut G,
+    walks: &[Walk],
+    best: Option<&Walk>,
+    (l_opt, l_ave): (f64, f64),
+    stamp: u32,
+    params: &AcoParams,
+    variant: &Variant,
+) {
+    colony.begin_update(stamp);
+    for w in walks.iter().filter(|w| w.arrived) {
+        let amount = match variant.deposit {
+            DepositRule::AntCycle => params.q / w.length,
+            DepositRule::Adaptive => iaco::adaptive_deposit(
+                w.length,
+                l_opt,
+                l_ave,
+                params.q,
+                params.phi,
+                params.adaptive_deposit,
+            ),
+        };
+        colony.deposit(w, amount, stamp);
+    }
+    if variant.elitist
+        && let Some(b) = best
+    {
+        colony.deposit(b, params.elite_weight * params.q / b.length, stamp);
+    }
+    colony.finish_update(stamp);
 }
 
 /// Runs `params.iterations` iterations of `params.ants` ants on `colony`
@@ -88,11 +213,7 @@ pub(crate) fn run_iterations<G: AntGraph>(
     let mut best_per_iteration = Vec::with_capacity(t_max);
     let mut mean_per_iteration = Vec::with_capacity(t_max);
     let prune_each = variant.prune && params.prune_candidates > 0;
-    let mut order: Vec<usize> = Vec::with_capacity(params.ants);
-    let (mut raw, mut pruned, mut best_pruned) = (Vec::new(), Vec::new(), Vec::new());
-    let mut best_pruned_length = f64::INFINITY;
-    let mut pruned_hashes: Vec<u64> = Vec::with_capacity(PRUNED_MEMORY);
-    let cell = |i: u32| grid.cell_of(i as usize);
+    let mut pruning = IterationPruning::new(params.prune_candidates);
     for t in 1..=t_max {
         let (alpha, beta) = if variant.adaptive_factors {
             (
@@ -106,23 +227,7 @@ pub(crate) fn run_iterations<G: AntGraph>(
         for w in &mut walks {
             colony.walk(w, &mut rng, stamp, alpha, beta);
         }
-        let (mut l_opt, mut sum, mut arrived) = (f64::INFINITY, 0.0, 0usize);
-        let mut best_k = None;
-        for (k, w) in walks.iter().enumerate() {
-            if w.arrived {
-                arrived += 1;
-                sum += w.length;
-                if w.length < l_opt {
-                    l_opt = w.length;
-                    best_k = Some(k);
-                }
-            }
-        }
-        let l_ave = if arrived > 0 {
-            sum / arrived as f64
-        } else {
-            f64::INFINITY
-        };
+        let (l_opt, l_ave, best_k) = iteration_lengths(&walks);
         best_per_iteration.push(l_opt);
         mean_per_iteration.push(l_ave);
         if let Some(k) = best_k
@@ -136,68 +241,33 @@ pub(crate) fn run_iterations<G: AntGraph>(
                 converged_at = Some(t);
             }
         }
-        if prune_each {
-            // The iteration's shortest walks, pruned and compared by pruned length.
-            order.clear();
-            order.extend((0..walks.len()).filter(|&k| walks[k].arrived));
-            order.sort_unstable_by(|&x, &y| {
-                walks[x].length.total_cmp(&walks[y].length).then(x.cmp(&y))
-            });
-            for &k in order.iter().take(params.prune_candidates) {
-                // Once the colony has settled, the same walks come back every
-                // iteration: prune each distinct walk once.
-                let h = walk_hash(&walks[k].cells);
-                if pruned_hashes.contains(&h) {
-                    continue;
-                }
-                if pruned_hashes.len() == PRUNED_MEMORY {
-                    pruned_hashes.remove(0);
-                }
-                pruned_hashes.push(h);
-                raw.clear();
-                raw.extend(walks[k].cells.iter().map(|&i| cell(i)));
-                colony.prune_into(grid, &raw, &mut pruned);
-                let l = path_length(&pruned);
-                if l < best_pruned_length - 1e-9 {
-                    best_pruned_length = l;
-                    best_pruned.clone_from(&pruned);
-                    converged_at = Some(t);
-                }
-            }
+        if prune_each && pruning.prune(colony, grid, &walks) {
+            converged_at = Some(t);
         }
-
-        // Eq. 3: evaporation, then the deposits of Eq. 4 / Eq. 6.
-        colony.begin_update(stamp);
-        for w in walks.iter().filter(|w| w.arrived) {
-            let amount = match variant.deposit {
-                DepositRule::AntCycle => params.q / w.length,
-                DepositRule::Adaptive => iaco::adaptive_deposit(
-                    w.length,
-                    l_opt,
-                    l_ave,
-                    params.q,
-                    params.phi,
-                    params.adaptive_deposit,
-                ),
-            };
-            colony.deposit(w, amount, stamp);
-        }
-        if variant.elitist
-            && let Some(b) = &best
-        {
-            colony.deposit(b, params.elite_weight * params.q / b.length, stamp);
-        }
-        colony.finish_update(stamp);
+        update_pheromone(
+            colony,
+            &walks,
+            best.as_ref(),
+            (l_opt, l_ave),
+            stamp,
+            params,
+            variant,
+        );
     }
 
     let explored = colony.explored(grid);
     let mut plan = match best {
-        Some(_) if prune_each => Plan::from_path(best_pruned),
+        Some(_) if prune_each => Plan::from_path(pruning.best),
         Some(b) => {
-            let cells: Vec<Cell> = b.cells.iter().map(|&i| cell(i)).collect();
+            colony.walk_cells(&b, &mut pruning.cells);
+            let cells: Vec<Cell> = pruning
+                .cells
+                .iter()
+                .map(|&i| grid.cell_of(i as usize))
+                .collect();
             if variant.prune {
-                colony.prune_into(grid, &cells, &mut pruned);
-                Plan::from_path(pruned)
+                colony.prune_into(grid, &cells, &mut pruning.pruned);
+                Plan::from_path(pruning.pruned)
             } else {
                 Plan::from_path(cells)
             }

@@ -442,38 +442,152 @@ impl<'a> Swarm<'a> {
         Some(path)
     }
 
-    fn run(mut self, seed: u64) -> Plan {
+    /// The initial positions and velocities of `n` particles of `dims`
+    /// coordinates: particle 0 evenly spaced on the straight line and at
+    /// rest, about half the others on arcs, the rest uniform.
+    fn initial_swarm(&self, rng: &mut ProjectRng, n: usize, dims: usize) -> (Vec<f64>, Vec<f64>) {
         let p = self.params;
-        let mut rng = rng_from_seed(seed);
-        let n = p.particles;
-        let dims = 2 * p.waypoints;
         let mut pos = vec![0.0; n * dims];
         let mut vel = vec![0.0; n * dims];
-        // Particle 0: evenly spaced on the straight line, at rest.
-        {
-            let (sx, sy) = self.start.centre();
-            let (gx, gy) = self.goal.centre();
-            for (i, w) in pos[..dims].chunks_exact_mut(2).enumerate() {
-                let t = (i + 1) as f64 / (p.waypoints + 1) as f64;
-                w[0] = sx + t * (gx - sx);
-                w[1] = sy + t * (gy - sy);
-            }
+        let (sx, sy) = self.start.centre();
+        let (gx, gy) = self.goal.centre();
+        for (i, w) in pos[..dims].chunks_exact_mut(2).enumerate() {
+            let t = (i + 1) as f64 / (p.waypoints + 1) as f64;
+            w[0] = sx + t * (gx - sx);
+            w[1] = sy + t * (gy - sy);
         }
         let arcs = 1 + (n - 1).div_ceil(2);
         for i in 1..n {
             let slot = &mut pos[i * dims..(i + 1) * dims];
             if i < arcs {
-                self.init_arc(&mut rng, slot);
+                self.init_arc(rng, slot);
             } else {
-                self.init_uniform(&mut rng, slot);
+                self.init_uniform(rng, slot);
             }
-            self.random_velocity(&mut rng, &mut vel[i * dims..(i + 1) * dims]);
+            self.random_velocity(rng, &mut vel[i * dims..(i + 1) * dims]);
         }
+        (pos, vel)
+    }
 
-        let mut pbest = pos.clone();
-        let mut pbest_fit = vec![f64::INFINITY; n];
-        let mut gbest = pos[..dims].to_vec();
-        let mut gbest_fit = f64::INFINITY;
+    /// Escape from stagnation: re-initialises the worst personal bests (a
+    /// third each on arcs, uniform, and around the swarm's best).
+    fn reinit_worst(&self, rng: &mut ProjectRng, state: &mut Particles, order: &mut Vec<usize>) {
+        let (n, dims) = (state.n, state.dims);
+        let count = ((self.params.reinit_fraction * n as f64).floor() as usize).min(n);
+        order.clear();
+        order.extend(0..n);
+        order.sort_by(|&a, &b| {
+            state.pbest_fit[b]
+                .total_cmp(&state.pbest_fit[a])
+                .then(a.cmp(&b))
+        });
+        for (r, &i) in order.iter().take(count).enumerate() {
+            let slot = &mut state.pos[i * dims..(i + 1) * dims];
+            match r % 3 {
+                0 => self.init_arc(rng, slot),
+                1 => self.init_uniform(rng, slot),
+                _ => self.init_perturbed(rng, &state.gbest, slot),
+            }
+            self.random_velocity(rng, &mut state.vel[i * dims..(i + 1) * dims]);
+            state.pbest_fit[i] = f64::INFINITY;
+            state.pbest[i * dims..(i + 1) * dims].copy_from_slice(slot);
+        }
+    }
+
+    /// The velocity and position update of iteration `t`, with the linear
+    /// inertia schedule.
+    fn move_swarm(&self, rng: &mut ProjectRng, state: &mut Particles, t: usize) {
+        let p = self.params;
+        let w = if p.iterations > 1 {
+            p.w_max - (p.w_max - p.w_min) * (t - 1) as f64 / (p.iterations - 1) as f64
+        } else {
+            p.w_max
+        };
+        let (n, dims) = (state.n, state.dims);
+        let Particles {
+            pos,
+            vel,
+            pbest,
+            gbest,
+            ..
+        } = state;
+        for i in 0..n {
+            for (d, &gd) in gbest.iter().enumerate() {
+                let k = i * dims + d;
+                let r1 = rng.random::<f64>();
+                let r2 = rng.random::<f64>();
+                let lim = self.v_limit(d);
+                let v = w * vel[k] + p.c1 * r1 * (pbest[k] - pos[k]) + p.c2 * r2 * (gd - pos[k]);
+                let mut v = v.clamp(-lim, lim);
+                let mut x = pos[k] + v;
+                let hi = self.upper(d);
+                if x < 0.0 || x > hi {
+                    x = x.clamp(0.0, hi);
+                    v = 0.0;
+                }
+                vel[k] = v;
+                pos[k] = x;
+            }
+        }
+    }
+
+    /// The result: the swarm's best decoding, repaired where needed, the
+    /// shortest feasible decoding seen, and the `finalists` best personal
+    /// bests, all pruned; the shortest wins. `None` when the swarm's best
+    /// cannot be repaired.
+    fn final_path(
+        &mut self,
+        state: &Particles,
+        best_feasible: Option<&[f64]>,
+        order: &mut Vec<usize>,
+    ) -> Option<Vec<Cell>> {
+        let (n, dims) = (state.n, state.dims);
+        let mut path = los_prune(self.grid, &self.repaired(&state.gbest)?);
+        if let Some(x) = best_feasible {
+            let mut cand = Vec::new();
+            self.decode(x, &mut cand);
+            let cand = los_prune(self.grid, &cand);
+            if crate::grid::path_length(&cand) < crate::grid::path_length(&path) - 1e-12 {
+                path = cand;
+            }
+        }
+        // The fitness only estimates the repaired length: repair and prune the
+        // `finalists` best personal bests too, and keep the shortest result.
+        order.clear();
+        order.extend((0..n).filter(|&i| state.pbest_fit[i].is_finite()));
+        order.sort_by(|&a, &b| {
+            state.pbest_fit[a]
+                .total_cmp(&state.pbest_fit[b])
+                .then(a.cmp(&b))
+        });
+        for &i in order.iter().take(self.params.finalists) {
+            let x = state.pbest[i * dims..(i + 1) * dims].to_vec();
+            if let Some(cand) = self.repaired(&x) {
+                let cand = los_prune(self.grid, &cand);
+                if crate::grid::path_length(&cand) < crate::grid::path_length(&path) - 1e-12 {
+                    path = cand;
+                }
+            }
+        }
+        Some(path)
+    }
+
+    fn run(mut self, seed: u64) -> Plan {
+        let p = self.params;
+        let mut rng = rng_from_seed(seed);
+        let n = p.particles;
+        let dims = 2 * p.waypoints;
+        let (pos, vel) = self.initial_swarm(&mut rng, n, dims);
+        let mut state = Particles {
+            n,
+            dims,
+            pbest: pos.clone(),
+            pbest_fit: vec![f64::INFINITY; n],
+            gbest: pos[..dims].to_vec(),
+            gbest_fit: f64::INFINITY,
+            pos,
+            vel,
+        };
         // The shortest feasible decoding seen: with penalties, the best fitness
         // can belong to an infeasible particle whose repair is longer.
         let mut best_feasible: Option<(f64, Vec<f64>)> = None;
@@ -489,7 +603,7 @@ impl<'a> Swarm<'a> {
             let (mut sum, mut feasible) = (0.0, 0usize);
             let mut improved = false;
             for i in 0..n {
-                let x = &pos[i * dims..(i + 1) * dims];
+                let x = &state.pos[i * dims..(i + 1) * dims];
                 let e = self.evaluate(x, &mut scratch);
                 if e.feasible {
                     if best_feasible.as_ref().is_none_or(|b| e.length < b.0) {
@@ -499,13 +613,13 @@ impl<'a> Swarm<'a> {
                     sum += e.length;
                     feasible += 1;
                 }
-                if e.fitness < pbest_fit[i] {
-                    pbest_fit[i] = e.fitness;
-                    pbest[i * dims..(i + 1) * dims].copy_from_slice(x);
+                if e.fitness < state.pbest_fit[i] {
+                    state.pbest_fit[i] = e.fitness;
+                    state.pbest[i * dims..(i + 1) * dims].copy_from_slice(x);
                 }
-                if e.fitness < gbest_fit - 1e-12 {
-                    gbest_fit = e.fitness;
-                    gbest.copy_from_slice(x);
+                if e.fitness < state.gbest_fit - 1e-12 {
+                    state.gbest_fit = e.fitness;
+                    state.gbest.copy_from_slice(x);
                     improved = true;
                 }
             }
@@ -524,90 +638,22 @@ impl<'a> Swarm<'a> {
             if t == p.iterations {
                 break;
             }
-
-            // Escape from stagnation: re-initialise the worst personal bests.
             if since_improvement >= p.stagnation {
                 since_improvement = 0;
-                let count = ((p.reinit_fraction * n as f64).floor() as usize).min(n);
-                order.clear();
-                order.extend(0..n);
-                order.sort_by(|&a, &b| pbest_fit[b].total_cmp(&pbest_fit[a]).then(a.cmp(&b)));
-                for (r, &i) in order.iter().take(count).enumerate() {
-                    let slot = &mut pos[i * dims..(i + 1) * dims];
-                    match r % 3 {
-                        0 => self.init_arc(&mut rng, slot),
-                        1 => self.init_uniform(&mut rng, slot),
-                        _ => self.init_perturbed(&mut rng, &gbest, slot),
-                    }
-                    self.random_velocity(&mut rng, &mut vel[i * dims..(i + 1) * dims]);
-                    pbest_fit[i] = f64::INFINITY;
-                    pbest[i * dims..(i + 1) * dims].copy_from_slice(slot);
-                }
+                self.reinit_worst(&mut rng, &mut state, &mut order);
             }
+            self.move_swarm(&mut rng, &mut state, t);
+        }
 
-            // Velocity and position update with the linear inertia schedule.
-            let w = if p.iterations > 1 {
-                p.w_max - (p.w_max - p.w_min) * (t - 1) as f64 / (p.iterations - 1) as f64
-            } else {
-                p.w_max
+        let best_feasible = best_feasible.map(|(_, x)| x);
+        let Some(path) = self.final_path(&state, best_feasible.as_deref(), &mut order) else {
+            // Unreachable by construction (every vertex is in the start's
+            // component); kept as a guard so an impossible case is "not found".
+            return Plan {
+                iterations: Some(p.iterations),
+                ..Plan::not_found()
             };
-            for i in 0..n {
-                for (d, &gd) in gbest.iter().enumerate() {
-                    let k = i * dims + d;
-                    let r1 = rng.random::<f64>();
-                    let r2 = rng.random::<f64>();
-                    let lim = self.v_limit(d);
-                    let v =
-                        w * vel[k] + p.c1 * r1 * (pbest[k] - pos[k]) + p.c2 * r2 * (gd - pos[k]);
-                    let mut v = v.clamp(-lim, lim);
-                    let mut x = pos[k] + v;
-                    let hi = self.upper(d);
-                    if x < 0.0 || x > hi {
-                        x = x.clamp(0.0, hi);
-                        v = 0.0;
-                    }
-                    vel[k] = v;
-                    pos[k] = x;
-                }
-            }
-        }
-
-        // The result: the swarm's best decoding, repaired where needed, the
-        // shortest feasible decoding seen, and the finalists below, all pruned;
-        // the shortest wins.
-        let mut path = match self.repaired(&gbest) {
-            Some(path) => los_prune(self.grid, &path),
-            None => {
-                // Unreachable by construction (every vertex is in the start's
-                // component); kept as a guard so an impossible case is "not found".
-                return Plan {
-                    iterations: Some(p.iterations),
-                    ..Plan::not_found()
-                };
-            }
         };
-        if let Some((_, x)) = &best_feasible {
-            let mut cand = Vec::new();
-            self.decode(x, &mut cand);
-            let cand = los_prune(self.grid, &cand);
-            if crate::grid::path_length(&cand) < crate::grid::path_length(&path) - 1e-12 {
-                path = cand;
-            }
-        }
-        // The fitness only estimates the repaired length: repair and prune the
-        // `finalists` best personal bests too, and keep the shortest result.
-        order.clear();
-        order.extend((0..n).filter(|&i| pbest_fit[i].is_finite()));
-        order.sort_by(|&a, &b| pbest_fit[a].total_cmp(&pbest_fit[b]).then(a.cmp(&b)));
-        for &i in order.iter().take(p.finalists) {
-            let x = pbest[i * dims..(i + 1) * dims].to_vec();
-            if let Some(cand) = self.repaired(&x) {
-                let cand = los_prune(self.grid, &cand);
-                if crate::grid::path_length(&cand) < crate::grid::path_length(&path) - 1e-12 {
-                    path = cand;
-                }
-            }
-        }
         let explored = self
             .explored
             .iter()
@@ -624,6 +670,19 @@ impl<'a> Swarm<'a> {
             ..Plan::from_path(path)
         }
     }
+}
+
+/// The particles' positions, velocities and bests, `dims` coordinates a
+/// particle, particle-major.
+struct Particles {
+    n: usize,
+    dims: usize,
+    pos: Vec<f64>,
+    vel: Vec<f64>,
+    pbest: Vec<f64>,
+    pbest_fit: Vec<f64>,
+    gbest: Vec<f64>,
+    gbest_fit: f64,
 }
 
 #[cfg(test)]
