@@ -4,7 +4,7 @@
 //! cargo run --release --example scale -- [--sizes 32,128,256,512,1024,2048]
 //!     [--planners astar,theta-star,any-angle,aco,iaco,pso] [--reps 3]
 //!     [--kinds random,maze] [--movingai DIR] [--queries N] [--memory PLANNER,KIND,SIZE]
-//!     [--graph auto|cells|field] [--no-grid]
+//!     [--graph auto|cells|field] [--no-grid] [--cpu]
 //! ```
 //!
 //! * **random**: `W x W` with 20 % of the cells blocked (seeded), start (1, 1),
@@ -22,7 +22,9 @@
 //!   skipped with a message when absent): worst and median time, worst ratio
 //!   to the any-angle optimum and to the scenario's octile optimum.
 //! * `--graph` sets the colonies' `[aco] graph` (default `auto`); `--no-grid`
-//!   skips the generated maps.
+//!   skips the generated maps; `--cpu` times the planning thread's CPU time
+//!   instead of wall time (much less disturbed by the load of a shared
+//!   machine).
 //! * `--memory PLANNER,KIND,SIZE` plans once and prints the process's peak
 //!   resident set (`VmHWM` of `/proc/self/status`) before and after, so the
 //!   planner's share of the peak can be read off (Linux only).
@@ -48,6 +50,16 @@ fn timed(p: &dyn GlobalPlanner, g: &Grid, s: Cell, t: Cell, seed: u64) -> (Plan,
     try_timed(p, g, s, t, seed).expect("plan")
 }
 
+/// Time in the thread's CPU time instead of wall time (`--cpu`).
+static CPU_TIME: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// The calling thread's CPU time, in ms.
+fn thread_cpu_ms() -> f64 {
+    cpu_time::ThreadTime::try_now()
+        .map(|t| t.as_duration().as_secs_f64() * 1e3)
+        .unwrap_or(f64::NAN)
+}
+
 /// A timed plan, or the planner's refusal (PSO over `PSO_MAX_CELLS`).
 fn try_timed(
     p: &dyn GlobalPlanner,
@@ -56,6 +68,11 @@ fn try_timed(
     t: Cell,
     seed: u64,
 ) -> Result<(Plan, f64), iaco_qdwa::Error> {
+    if CPU_TIME.load(std::sync::atomic::Ordering::Relaxed) {
+        let c0 = thread_cpu_ms();
+        let plan = p.plan(g, s, t, seed)?;
+        return Ok((plan, thread_cpu_ms() - c0));
+    }
     let t0 = Instant::now();
     let plan = p.plan(g, s, t, seed)?;
     Ok((plan, t0.elapsed().as_secs_f64() * 1e3))
@@ -151,6 +168,7 @@ fn parse_args() -> Args {
                 ));
             }
             "--no-grid" => a.sizes.clear(),
+            "--cpu" => CPU_TIME.store(true, std::sync::atomic::Ordering::Relaxed),
             "--graph" => {
                 a.graph = toml::Value::String(val())
                     .try_into()

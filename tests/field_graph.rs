@@ -148,12 +148,12 @@ fn heap_field(masks: &MoveMasks, goal: usize) -> Vec<f64> {
         if quant(di) != k >> 28 {
             continue;
         }
-        for s in 0..8 {
+        for (s, &cost) in MOVE_COST.iter().enumerate() {
             if masks.mask(i) & (1 << s) == 0 {
                 continue;
             }
             let j = (i as isize + masks.offset(s)) as usize;
-            let nd = di + MOVE_COST[s];
+            let nd = di + cost;
             if nd < d[j] {
                 d[j] = nd;
                 heap.push(key(nd, j));

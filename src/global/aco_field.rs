@@ -121,6 +121,8 @@ struct Row {
     link: u32,
     /// The map cell.
     cell: u32,
+    /// The number of moves `k`.
+    moves: u32,
     /// Pheromone updates (Eq. 3) applied to the row's pheromone.
     updates: u32,
     /// The iteration the weights were computed for (0: never).
@@ -134,6 +136,12 @@ const NO_ROW: u32 = u32::MAX;
 #[inline]
 fn rank(mask: u8, slot: usize) -> usize {
     (u32::from(mask) & ((1u32 << slot) - 1)).count_ones() as usize
+}
+
+/// True when cell `i` is on the walk's tabu list `tabu`.
+#[inline]
+fn is_tabu(tabu: &[u64], i: usize) -> bool {
+    tabu[i / 64] & (1 << (i % 64)) != 0
 }
 
 /// The move of [`MOVES8`] opposite move `slot`.
@@ -166,11 +174,14 @@ struct FieldColony<'a> {
     pool: Vec<f64>,
     /// The rows' links (see [`Row`]): [`NO_ROW`] for a cell without a row.
     links: Vec<u32>,
-    /// The walk that last stood on each row's cell (the tabu list).
-    tabu: Vec<u32>,
+    /// The current walk's tabu list, a bit a map cell (512 KB at
+    /// 2,048 x 2,048), read at the cells a step can reach without a
+    /// dependent load.
+    tabu: Vec<u64>,
+    /// The cells whose tabu bit the current walk set.
+    stood: Vec<u32>,
     /// `(1 - rho)^k` for k = 0..=iterations.
     keep_pow: Vec<f64>,
-    tabu_stamp: u32,
     /// Rows touched by the current update.
     touched: Vec<u32>,
     turn_factor: [f64; 64],
@@ -229,9 +240,9 @@ impl<'a> FieldColony<'a> {
             rows: Vec::new(),
             pool: Vec::new(),
             links: Vec::new(),
-            tabu: Vec::new(),
+            tabu: vec![0; n.div_ceil(64)],
+            stood: Vec::new(),
             keep_pow,
-            tabu_stamp: 0,
             touched: Vec::new(),
             turn_factor,
             budget,
@@ -285,10 +296,10 @@ impl<'a> FieldColony<'a> {
         self.rows.push(Row {
             link: (base / 2) as u32,
             cell: i as u32,
+            moves: k as u32,
             updates: 0,
             weight_stamp: 0,
         });
-        self.tabu.push(0);
         self.row_of[i] = r as u32;
         r
     }
@@ -296,12 +307,15 @@ impl<'a> FieldColony<'a> {
     /// Where row `r`'s values start in `pool`, and its number of moves.
     #[inline]
     fn span(&self, r: usize) -> (usize, usize) {
-        let base = 2 * self.rows[r].link as usize;
-        let end = self
-            .rows
-            .get(r + 1)
-            .map_or(self.pool.len(), |n| 2 * n.link as usize);
-        (base, (end - base) / 2)
+        let row = &self.rows[r];
+        (2 * row.link as usize, row.moves as usize)
+    }
+
+    /// Puts cell `i` on the current walk's tabu list.
+    #[inline]
+    fn set_tabu(&mut self, i: usize) {
+        self.tabu[i / 64] |= 1 << (i % 64);
+        self.stood.push(i as u32);
     }
 
     /// Row `r`'s pheromone, one value a move.
@@ -390,18 +404,16 @@ impl<'a> FieldColony<'a> {
     /// budget), recorded as the row of each cell but the goal and each move
     /// (`Walk::rows`, `Walk::moves`): 5 bytes a step.
     fn walk(&mut self, walk: &mut Walk, rng: &mut ProjectRng, t: u32, alpha: f64, beta: f64) {
-        self.tabu_stamp = self.tabu_stamp.wrapping_add(1);
-        if self.tabu_stamp == 0 {
-            self.tabu.fill(0);
-            self.tabu_stamp = 1;
+        for &c in &self.stood {
+            self.tabu[c as usize / 64] = 0;
         }
-        let ts = self.tabu_stamp;
+        self.stood.clear();
         walk.reset(self.start as u32);
         walk.cells.clear();
         let mut cur = self.start;
         let mut cur_r = self.row(cur);
         walk.rows.push(cur_r as u32);
-        self.tabu[cur_r] = ts;
+        self.set_tabu(cur);
         let mut steps = 0usize;
         while cur != self.goal {
             if steps >= self.budget {
@@ -413,7 +425,6 @@ impl<'a> FieldColony<'a> {
             // Split borrows: the loop below keeps these in registers.
             let (tabu, offsets, goal) = (&self.tabu[..], &self.offsets, self.goal);
             let weights = &self.pool[wbase..];
-            let links = &self.links[lbase..];
             let turns = self.variant.turn_penalty;
             let prev_slot = walk.moves.last().map(|&c| usize::from(c % 8));
             // A candidate is `8 rank + slot`.
@@ -427,16 +438,15 @@ impl<'a> FieldColony<'a> {
                 let s = m.trailing_zeros() as usize;
                 m &= m - 1;
                 let mut w = weights[q];
-                let rj = links[q];
                 q += 1;
                 if w == 0.0 {
                     continue;
                 }
-                // A cell without a row has never been stood on.
-                if rj != NO_ROW && tabu[rj as usize] == ts {
+                let j = (cur as isize + offsets[s]) as usize;
+                if is_tabu(tabu, j) {
                     continue;
                 }
-                if (cur as isize + offsets[s]) as usize == goal {
+                if j == goal {
                     into_goal = Some(8 * (q - 1) + s);
                     break;
                 }
@@ -478,7 +488,7 @@ impl<'a> FieldColony<'a> {
                 next_r as usize
             };
             walk.rows.push(cur_r as u32);
-            self.tabu[cur_r] = ts;
+            self.set_tabu(cur);
         }
         walk.length = walk
             .moves
