@@ -152,10 +152,11 @@ fn opposite(slot: usize) -> usize {
 
 /// The field colony's state for one plan.
 ///
-/// An ant's walk reads only the rows of the cells it stands on and their
-/// links, which are laid out in the order cells were first visited: the
-/// map-sized arrays (move masks, field, `row_of`) are read when a row is
-/// made, and when an iteration's weights are computed.
+/// An ant's walk reads the rows of the cells it stands on and their links,
+/// laid out in the order cells were first visited, the move mask of its
+/// cell and the tabu list (a bit a map cell); the field and
+/// `row_of` are read only when a row is made and when an iteration's
+/// weights are computed.
 struct FieldColony<'a> {
     params: &'a AcoParams,
     variant: &'a Variant,
