@@ -456,8 +456,8 @@ impl AntGraph for Colony<'_> {
         self.tau.evaporate(self.params.rho);
     }
 
-    fn deposit(&mut self, edges: &[u32], amount: f64, _stamp: u32) {
-        self.tau.deposit(edges, amount);
+    fn deposit(&mut self, walk: &Walk, amount: f64, _stamp: u32) {
+        self.tau.deposit(&walk.edges, amount);
     }
 
     fn finish_update(&mut self, _stamp: u32) {
@@ -468,6 +468,10 @@ impl AntGraph for Colony<'_> {
 
     fn prune_into(&self, grid: &Grid, cells: &[Cell], out: &mut Vec<Cell>) {
         prune::greedy_los_into(grid, cells, out);
+    }
+
+    fn walk_cells(&self, walk: &Walk, out: &mut Vec<u32>) {
+        out.clone_from(&walk.cells);
     }
 
     fn explored(&self, grid: &Grid) -> Vec<Cell> {
