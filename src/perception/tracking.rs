@@ -65,6 +65,17 @@ pub struct TrackerParams {
     pub still_speed: f64,
     /// Along-axis speeds of both signs above this make a reversal, m/s.
     pub reversal_speed: f64,
+    /// The lidar's range noise, `(constant, per metre)` standard deviations
+    /// adding in quadrature ([`super::LidarParams::sigma`]): the returns'
+    /// weights and the measurements' covariances.
+    pub range_noise: (f64, f64),
+}
+
+impl TrackerParams {
+    /// The range noise's standard deviation at range `r`.
+    pub fn range_sigma(&self, r: f64) -> f64 {
+        self.range_noise.0.hypot(self.range_noise.1 * r)
+    }
 }
 
 impl Default for TrackerParams {
@@ -74,7 +85,7 @@ impl Default for TrackerParams {
             max_radius: 1.0,
             min_radius: 0.05,
             min_points: 3,
-            accel_std: 0.5,
+            accel_std: 0.2,
             birth_speed_std: 1.0,
             gate: 13.8,
             manoeuvre: 6.0,
@@ -84,6 +95,7 @@ impl Default for TrackerParams {
             still_sigmas: 2.0,
             still_speed: 0.1,
             reversal_speed: 0.15,
+            range_noise: (0.010, 0.035),
         }
     }
 }
@@ -100,25 +112,33 @@ pub struct Cluster {
 
 /// Splits `returns` (in beam order) into clusters; `all` is the whole scan
 /// in beam order (for the occlusion test), `full_circle` joins the last
-/// cluster to the first.
+/// cluster to the first. Two neighbours are apart when farther than `gap`
+/// and three deviations of the difference of their noisy ranges (`sigma`
+/// the range noise's deviation at a range) added in quadrature: noise
+/// alone must not cut a disc's arc in two.
 pub fn cluster(
     returns: &[Return],
     all: &[Return],
     full_circle: bool,
     gap: f64,
+    sigma: impl Fn(f64) -> f64,
     range_max: f64,
 ) -> Vec<Cluster> {
+    let near = |a: &Return, b: &Return| {
+        let noise = 3.0 * sigma(a.range).hypot(sigma(b.range));
+        a.point.distance(b.point) <= gap.hypot(noise)
+    };
     let mut out: Vec<Vec<Return>> = Vec::new();
     for r in returns {
         match out.last_mut() {
-            Some(c) if c.last().is_some_and(|l| l.point.distance(r.point) <= gap) => c.push(*r),
+            Some(c) if c.last().is_some_and(|l| near(l, r)) => c.push(*r),
             _ => out.push(vec![*r]),
         }
     }
     if full_circle && out.len() > 1 {
-        let first = out[0][0].point;
-        let last = out[out.len() - 1].last().map(|r| r.point);
-        if last.is_some_and(|l| l.distance(first) <= gap) {
+        let first = out[0][0];
+        let last = out[out.len() - 1].last().copied();
+        if last.is_some_and(|l| near(&l, &first)) {
             let mut tail = out.pop().unwrap_or_default();
             tail.append(&mut out[0]);
             out[0] = tail;
@@ -247,19 +267,91 @@ fn angle_diff(a: f64, b: f64) -> f64 {
     d
 }
 
-/// A measurement: a fitted circle and the standard deviation of its centre.
+/// A measurement: a circle's centre with its covariance, and the radius
+/// the cluster's extent gives.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Measurement {
     /// The centre, world metres.
     pub centre: Point,
-    /// The radius, metres.
+    /// The centre's covariance `[xx, xy, yy]`, m^2.
+    pub cov: [f64; 3],
+    /// The radius of the cluster's extent, metres.
     pub radius: f64,
-    /// The centre's standard deviation (each axis), metres.
-    pub sigma: f64,
+    /// The variance of `radius`, m^2.
+    pub radius_var: f64,
     /// The radius says little (the object is partly hidden).
     pub occluded: bool,
     /// The index of its cluster.
     pub cluster: usize,
+}
+
+/// A cluster whose radius is below this share of its track's is a part.
+const PART: f64 = 0.7;
+
+/// The centre's deviation across the ray that no beam geometry removes
+/// (the disc's edges between beams, returns lost at the edges), metres.
+const ACROSS_FLOOR: f64 = 0.01;
+/// The along-ray deviation of a partly hidden cluster's centre beyond the
+/// range noise, metres (what a fit of part of an arc adds).
+const HIDDEN_ALONG: f64 = 0.05;
+
+/// The centre of the circle of radius `r` (its variance `r_var`) seen as
+/// cluster `c` from `origin` with beam spacing `spacing`, and the centre's
+/// covariance `[xx, xy, yy]`.
+///
+/// A cluster seen whole (`occluded` false) is measured the way the lidar's
+/// errors fall: the centre's bearing is the middle of the cluster's bearing
+/// span (the beam angles are exact, so its error is the quantisation of the
+/// two edges, `d spacing / sqrt(24)` across the ray), and its range the
+/// inverse-variance weighted mean, over the returns on the middle of the
+/// disc (lateral offset below 0.8 r), of `rho cos(phi) + sqrt(r^2 - rho^2
+/// sin^2(phi))`, the centre's range that return `rho` at bearing offset
+/// `phi` gives; its variance is the range noise's over the returns plus the
+/// radius's. A partly hidden cluster's span is not centred on the disc: its
+/// centre is fitted with radius `r` (Gauss-Newton on the points), half the
+/// radius across the ray.
+pub fn measure(
+    c: &[Return],
+    origin: Point,
+    spacing: f64,
+    r: f64,
+    r_var: f64,
+    occluded: bool,
+    p: &TrackerParams,
+) -> Option<(Point, [f64; 3])> {
+    let first = c.first()?;
+    let last = c.last()?;
+    let beta = first.angle + angle_diff(last.angle, first.angle) / 2.0;
+    let u = Point::new(beta.cos(), beta.sin());
+    let (mut sw, mut swd, mut sw_all) = (0.0, 0.0, 0.0);
+    for q in c {
+        let w = 1.0 / p.range_sigma(q.range).max(1e-3).powi(2);
+        sw_all += w;
+        let (sp, cp) = angle_diff(q.angle, beta).sin_cos();
+        let lat = q.range * sp;
+        if lat.abs() >= 0.8 * r {
+            continue;
+        }
+        sw += w;
+        swd += w * (q.range * cp + (r * r - lat * lat).sqrt());
+    }
+    let (centre, along, across) = if !occluded && sw > 0.0 {
+        let d = swd / sw;
+        let centre = Point::new(origin.x + d * u.x, origin.y + d * u.y);
+        let across = (d * spacing).powi(2) / 24.0 + ACROSS_FLOOR.powi(2);
+        (centre, 1.0 / sw + r_var, across)
+    } else {
+        let (centre, _) = fit_circle(c, origin, spacing, Some(r), p)?;
+        let along = 1.0 / sw_all + r_var + HIDDEN_ALONG.powi(2);
+        (centre, along, (0.5 * r).powi(2))
+    };
+    let (cb, sb) = (u.x, u.y);
+    let cov = [
+        along * cb * cb + across * sb * sb,
+        (along - across) * cb * sb,
+        along * sb * sb + across * cb * cb,
+    ];
+    Some((centre, cov))
 }
 
 /// A track's estimate at some time: what the navigator and the records see.
@@ -305,7 +397,9 @@ struct Track {
     /// Time of the state.
     t: f64,
     radius: f64,
-    radius_n: u32,
+    /// The sum of the inverse variances of the radii averaged into
+    /// `radius` (0 while no cluster seen whole measured it).
+    radius_w: f64,
     /// Bit k: updated `k` scans ago.
     history: u32,
     scans: u32,
@@ -319,6 +413,20 @@ struct Track {
 }
 
 impl Track {
+    /// A manoeuvre since the last update: the covariance grown as if the
+    /// velocity had had a further deviation `speed_std` (each axis) since
+    /// then, the position by that times the time since.
+    fn manoeuvre(&mut self, t: f64, speed_std: f64) {
+        let v2 = speed_std * speed_std;
+        let dt = (t - self.last_update).max(0.0);
+        for k in 0..2 {
+            self.p[k][k] += v2 * dt * dt;
+            self.p[k][k + 2] += v2 * dt;
+            self.p[k + 2][k] += v2 * dt;
+            self.p[k + 2][k + 2] += v2;
+        }
+    }
+
     fn predict(&mut self, t: f64, q: f64) {
         let dt = t - self.t;
         if dt <= 0.0 {
@@ -356,11 +464,11 @@ impl Track {
     }
 
     /// The innovation of `z` and its covariance's inverse.
-    fn innovation(&self, z: Point, r: f64) -> ([f64; 2], [[f64; 2]; 2]) {
+    fn innovation(&self, z: Point, r: [f64; 3]) -> ([f64; 2], [[f64; 2]; 2]) {
         let y = [z.x - self.x[0], z.y - self.x[1]];
         let s = [
-            [self.p[0][0] + r, self.p[0][1]],
-            [self.p[1][0], self.p[1][1] + r],
+            [self.p[0][0] + r[0], self.p[0][1] + r[1]],
+            [self.p[1][0] + r[1], self.p[1][1] + r[2]],
         ];
         let det = s[0][0] * s[1][1] - s[0][1] * s[1][0];
         let inv = [
@@ -370,12 +478,12 @@ impl Track {
         (y, inv)
     }
 
-    fn mahalanobis(&self, z: Point, r: f64) -> f64 {
+    fn mahalanobis(&self, z: Point, r: [f64; 3]) -> f64 {
         let (y, si) = self.innovation(z, r);
         y[0] * (si[0][0] * y[0] + si[0][1] * y[1]) + y[1] * (si[1][0] * y[0] + si[1][1] * y[1])
     }
 
-    fn update(&mut self, z: Point, r: f64) {
+    fn update(&mut self, z: Point, r: [f64; 3]) {
         let (y, si) = self.innovation(z, r);
         // K = P H^T S^-1 (4 x 2).
         let mut k = [[0.0; 2]; 4];
@@ -548,63 +656,85 @@ impl MultiTracker {
             .enumerate()
             .filter(|(_, c)| c.returns.len() >= p.min_points)
             .filter_map(|(k, c)| {
-                let (centre, radius) = fit_circle(&c.returns, origin, spacing, None, &p)?;
-                // A partial view places the centre worse: half its radius.
-                let mut sigma = measurement_sigma(c);
-                if c.occluded {
-                    sigma = sigma.max(0.5 * radius);
-                }
+                let (free, radius) = fit_circle(&c.returns, origin, spacing, None, &p)?;
+                // The extent's radius: its error grows with the range (the
+                // edges' returns are the noisiest and the first lost).
+                let near = free.distance(origin) - radius;
+                let radius_var = p.range_sigma(near).powi(2) + (near * spacing / 2.0).powi(2);
+                let (centre, cov) = measure(
+                    &c.returns, origin, spacing, radius, radius_var, c.occluded, &p,
+                )?;
                 Some(Measurement {
                     centre,
+                    cov,
                     radius,
-                    sigma,
+                    radius_var,
                     occluded: c.occluded,
                     cluster: k,
                 })
             })
             .collect();
         // Gated global nearest neighbour.
-        let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+        // A confirmed track outside the gate may have turned since its last
+        // update: it is gated again as if its velocity had been unknown
+        // (`birth_speed_std`) since then, after every pair within the gate,
+        // against the clusters seen whole (a part, at the edge of the range
+        // or behind something, would make up a turn).
+        let mut pairs: Vec<(f64, usize, usize, bool)> = Vec::new();
         for (i, tr) in self.tracks.iter().enumerate() {
+            let mut turned = tr.clone();
+            turned.manoeuvre(t, p.birth_speed_std);
             for (j, m) in measurements.iter().enumerate() {
-                let d2 = tr.mahalanobis(m.centre, m.sigma * m.sigma);
+                let d2 = tr.mahalanobis(m.centre, m.cov);
                 if d2 <= p.gate {
-                    pairs.push((d2, i, j));
+                    pairs.push((d2, i, j, false));
+                } else if tr.confirmed && !m.occluded {
+                    let d2 = turned.mahalanobis(m.centre, m.cov);
+                    if d2 <= p.gate {
+                        pairs.push((p.gate + d2, i, j, true));
+                    }
                 }
             }
         }
         pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
         let mut track_used = vec![false; self.tracks.len()];
         let mut meas_used = vec![false; measurements.len()];
-        for &(d2, i, j) in &pairs {
+        for &(d2, i, j, turned) in &pairs {
             if track_used[i] || meas_used[j] {
                 continue;
             }
             track_used[i] = true;
             meas_used[j] = true;
             let m = measurements[j];
-            // The centre again with the track's radius when the cluster is
-            // partly hidden (its extent underestimates the radius).
-            let mut z = m.centre;
-            if m.occluded && self.tracks[i].radius_n > 0 {
-                let r = self.tracks[i].radius;
-                if let Some((c, _)) =
-                    fit_circle(&clusters[m.cluster].returns, origin, spacing, Some(r), &p)
-                {
-                    z = c;
-                }
-            }
             let tr = &mut self.tracks[i];
-            if d2 > p.manoeuvre {
-                let v2 = p.birth_speed_std * p.birth_speed_std;
-                tr.p[2][2] += v2;
-                tr.p[3][3] += v2;
+            // A cluster much narrower than the track is part of it (an end
+            // lost in noise or behind something the test did not see).
+            let partial = m.occluded || (tr.radius_w > 0.0 && m.radius < PART * tr.radius);
+            // The track's radius, averaged over the clusters seen whole,
+            // is better than one cluster's extent.
+            if !partial {
+                let w = 1.0 / m.radius_var;
+                tr.radius = (tr.radius * tr.radius_w + m.radius * w) / (tr.radius_w + w);
+                tr.radius_w += w;
             }
-            tr.update(z, m.sigma * m.sigma);
-            if !m.occluded || tr.radius_n == 0 {
-                tr.radius_n += 1;
-                tr.radius += (m.radius - tr.radius) / f64::from(tr.radius_n.min(20));
+            let (mut z, mut r) = (m.centre, m.cov);
+            if tr.radius_w > 0.0
+                && let Some(again) = measure(
+                    &clusters[m.cluster].returns,
+                    origin,
+                    spacing,
+                    tr.radius,
+                    1.0 / tr.radius_w,
+                    partial,
+                    &p,
+                )
+            {
+                (z, r) = again;
             }
+            if turned || d2 > p.manoeuvre {
+                tr.manoeuvre(t, p.birth_speed_std);
+            }
+            tr.update(z, r);
             tr.last_update = t;
             tr.history |= 1;
             tr.note_motion(&p);
@@ -613,11 +743,12 @@ impl MultiTracker {
             if meas_used[j] {
                 continue;
             }
-            let s2 = m.sigma * m.sigma;
             let v2 = p.birth_speed_std * p.birth_speed_std;
             let mut pm = [[0.0; 4]; 4];
-            pm[0][0] = s2;
-            pm[1][1] = s2;
+            pm[0][0] = m.cov[0];
+            pm[0][1] = m.cov[1];
+            pm[1][0] = m.cov[1];
+            pm[1][1] = m.cov[2];
             pm[2][2] = v2;
             pm[3][3] = v2;
             self.tracks.push(Track {
@@ -626,7 +757,7 @@ impl MultiTracker {
                 p: pm,
                 t,
                 radius: m.radius,
-                radius_n: u32::from(!m.occluded),
+                radius_w: if m.occluded { 0.0 } else { 1.0 / m.radius_var },
                 history: 1,
                 scans: 0,
                 confirmed: false,
@@ -667,23 +798,6 @@ impl MultiTracker {
     }
 }
 
-/// The standard deviation of a cluster's fitted centre: the range noise
-/// seen in the cluster over the square root of its size, with a floor for
-/// the fit's bias (beam quantisation).
-fn measurement_sigma(c: &Cluster) -> f64 {
-    let n = c.returns.len() as f64;
-    let mean = c.returns.iter().map(|r| r.range).sum::<f64>() / n;
-    // The spread of the ranges overstates the noise (the arc's own depth),
-    // which keeps the estimate on the safe side.
-    let var = c
-        .returns
-        .iter()
-        .map(|r| (r.range - mean).powi(2))
-        .sum::<f64>()
-        / n;
-    (var / n + 0.03f64.powi(2)).sqrt()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -715,7 +829,7 @@ mod tests {
             (Point::new(3.0, -1.0), 0.5),
         ] {
             let ret = arc(o, c, r);
-            let cl = cluster(&ret, &ret, true, 0.35, 10.0);
+            let cl = cluster(&ret, &ret, true, 0.35, |_| 0.0, 10.0);
             assert_eq!(cl.len(), 1);
             let (fc, fr) = fit_circle(
                 &cl[0].returns,
@@ -739,7 +853,7 @@ mod tests {
             let t = k as f64 * 0.2;
             let c = Point::new(2.0, -1.0 + v.y * t);
             let ret = arc(o, c, 0.5);
-            let cl = cluster(&ret, &ret, true, 0.35, 10.0);
+            let cl = cluster(&ret, &ret, true, 0.35, |_| 0.0, 10.0);
             mt.update(t, o, 1f64.to_radians(), &cl);
             let est = mt.estimates(t);
             if k < 2 {
@@ -779,7 +893,7 @@ mod tests {
                 t,
                 o,
                 1f64.to_radians(),
-                &cluster(&ret, &ret, true, 0.35, 10.0),
+                &cluster(&ret, &ret, true, 0.35, |_| 0.0, 10.0),
             );
             last = mt.estimates(t).first().copied();
             if k == 15 {
@@ -810,7 +924,7 @@ mod tests {
                 }
             })
             .collect();
-        let cl = cluster(&pts, &pts, false, 0.35, 10.0);
+        let cl = cluster(&pts, &pts, false, 0.35, |_| 0.0, 10.0);
         assert_eq!(cl.len(), 1);
         let fit = fit_circle(
             &cl[0].returns,

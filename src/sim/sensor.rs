@@ -94,7 +94,10 @@ impl LidarSensor {
                 params,
                 crate::rng::stream_rng(seed, crate::rng::LIDAR_STREAM),
             ),
-            tracker: MultiTracker::new(TrackerParams::default()),
+            tracker: MultiTracker::new(TrackerParams {
+                range_noise: (params.noise_std, params.noise_rel),
+                ..TrackerParams::default()
+            }),
             known: scenario.known.clone(),
             sensed: Vec::new(),
             scans: 0,
@@ -167,6 +170,7 @@ impl LidarSensor {
             &scan.returns,
             params.full_circle(),
             tp.gap,
+            |r| params.sigma(r),
             params.range_max,
         );
         let (objects, structure): (Vec<_>, Vec<_>) = clusters.into_iter().partition(|c| {
