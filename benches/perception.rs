@@ -3,6 +3,13 @@
 //! and one whole lidar perception (scan, map test, clustering, circle fits,
 //! association and the Kalman updates; the difference of the two is the
 //! pipeline after the scan).
+//!
+//! `cycle/...`: the whole control cycle, the time of a whole episode of the
+//! default navigator's layers (`--preset default`'s `[nav]`) with A* and
+//! DWA on dynamic-state1 divided by its cycles (A*'s one plan and the
+//! replans included), with the lidar (scan, clustering, tracking, the map
+//! layers, the local planner) and with the exact sensor beside it (target
+//! <= 1 ms a cycle with the lidar).
 
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use iaco_qdwa::grid::Point;
@@ -11,6 +18,7 @@ use iaco_qdwa::perception::LidarParams;
 use iaco_qdwa::perception::lidar::Lidar;
 use iaco_qdwa::sim::{LidarSensor, Sensor, Simulator};
 use std::hint::black_box;
+use std::time::{Duration, Instant};
 
 fn bench(c: &mut Criterion) {
     let mut sc = iaco_qdwa::scenario::load("dynamic-state1").expect("embedded scenario");
@@ -55,5 +63,41 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
+fn cycle(c: &mut Criterion) {
+    use iaco_qdwa::global::astar::Astar;
+    use iaco_qdwa::local::dwa::Dwa;
+    let base = iaco_qdwa::scenario::load("dynamic-state1").expect("embedded scenario");
+    let mut nav_params = base.spec.nav.clone();
+    iaco_qdwa::pipeline::Preset::Default.apply(&mut nav_params);
+    let nav = iaco_qdwa::nav::Navigator::new(nav_params).expect("default navigator");
+    for model in ["lidar", "exact"] {
+        let mut sc = base.clone();
+        sc.spec.sensing.model = Some(model.into());
+        let run = || {
+            nav.run(
+                &sc,
+                Box::new(Astar),
+                Box::new(Dwa::new(sc.spec.dwa.clone())),
+                1,
+            )
+            .expect("an episode")
+        };
+        let e = run();
+        let steps = e.metrics.steps.max(1);
+        eprintln!("cycle/{model}: {} after {steps} cycles", e.outcome.name());
+        c.bench_function(&format!("cycle/{model}_dynamic_state1"), |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iters {
+                    let t0 = Instant::now();
+                    black_box(run());
+                    total += t0.elapsed();
+                }
+                total / steps as u32
+            })
+        });
+    }
+}
+
+criterion_group!(benches, bench, cycle);
 criterion_main!(benches);
