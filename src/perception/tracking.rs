@@ -3,18 +3,26 @@
 //!
 //! * **Clustering** ([`cluster`]): the returns not explained by the robot's
 //!   known map, in beam order, split where two neighbours are farther apart
-//!   than `gap` (and, for a full circle, the last joined to the first).
+//!   than `gap` and three deviations of their ranges' noise (and, for a full
+//!   circle, the last joined to the first).
 //! * **Circle fit** ([`fit_circle`], clusters of at least `min_points`): the radius from the cluster's angular
 //!   extent and nearest range (exact beam angles, so robust to range noise),
 //!   then the centre by geometric least squares with that radius
 //!   (Gauss-Newton on `sum (|p_i - c| - r)^2`). A cluster wider than
 //!   `2 max_radius` is structure (a wall of unknown cells), not an object.
+//! * **Measurement** ([`measure`]): with the track's radius (the weighted
+//!   mean of its clusters' radii), a cluster seen whole gives the centre's
+//!   bearing from its span and its range from the returns, with an
+//!   along/across covariance; a partly hidden one (or one much narrower
+//!   than its track) the fitted centre with a wide covariance.
 //! * **Association**: gated global nearest neighbour: every (track,
 //!   measurement) pair whose Mahalanobis distance under the innovation
 //!   covariance is within the gate, taken in increasing order, each track and
-//!   measurement once.
+//!   measurement once; then the confirmed tracks gated again as if they
+//!   had turned since their last update.
 //! * **Kalman filter**: state `(x, y, vx, vy)`, constant velocity with white
-//!   acceleration noise (`accel_std`), position measurements.
+//!   acceleration noise (`accel_std`), position measurements with their
+//!   covariance.
 //! * **Track life**: a measurement no track takes starts a tentative track
 //!   (velocity 0, its standard deviation `birth_speed_std`); a track is
 //!   confirmed once `confirm_m` of its last `confirm_n` scans updated it,
@@ -405,12 +413,8 @@ struct Track {
     scans: u32,
     confirmed: bool,
     last_update: f64,
-    /// Time of its first measurement.
-    born: f64,
     /// Updated positions (for the reversal hypothesis), the most recent last.
     seen: Vec<Point>,
-    /// The times of `seen`.
-    seen_t: Vec<f64>,
     /// The principal axis of `seen`, oriented as when first found.
     axis: Option<Point>,
     signs: (bool, bool),
@@ -560,10 +564,8 @@ impl Track {
 
     fn note_motion(&mut self, params: &TrackerParams) {
         self.seen.push(Point::new(self.x[0], self.x[1]));
-        self.seen_t.push(self.t);
         if self.seen.len() > MAX_SEEN {
             self.seen.remove(0);
-            self.seen_t.remove(0);
         }
         let Some((mut axis, _)) = principal_axis(&self.seen) else {
             return;
@@ -650,16 +652,8 @@ impl MultiTracker {
 
     /// One scan's clusters at time `t` from `origin` (beam spacing
     /// `spacing`): predict, fit, associate, update, start, confirm and
-    /// delete tracks. Returns, per cluster, the id of the track it updated
-    /// or started (none for a cluster too small or structure).
-    pub fn update(
-        &mut self,
-        t: f64,
-        origin: Point,
-        spacing: f64,
-        clusters: &[Cluster],
-    ) -> Vec<Option<u64>> {
-        let mut taken: Vec<Option<u64>> = vec![None; clusters.len()];
+    /// delete tracks.
+    pub fn update(&mut self, t: f64, origin: Point, spacing: f64, clusters: &[Cluster]) {
         let p = self.params;
         let q = p.accel_std * p.accel_std;
         for tr in &mut self.tracks {
@@ -752,7 +746,6 @@ impl MultiTracker {
             tr.last_update = t;
             tr.history |= 1;
             tr.note_motion(&p);
-            taken[m.cluster] = Some(tr.id);
         }
         for (j, m) in measurements.iter().enumerate() {
             if meas_used[j] {
@@ -777,13 +770,10 @@ impl MultiTracker {
                 scans: 0,
                 confirmed: false,
                 last_update: t,
-                born: t,
                 seen: vec![m.centre],
-                seen_t: vec![t],
                 axis: None,
                 signs: (false, false),
             });
-            taken[m.cluster] = Some(self.next_id);
             self.next_id += 1;
         }
         let window = (1u32 << p.confirm_n) - 1;
@@ -803,41 +793,6 @@ impl MultiTracker {
             tr.history <<= 1;
             keep
         });
-        taken
-    }
-
-    /// The ids of the confirmed tracks that stand: measured for at least
-    /// `min_age` seconds, every position updated in the last `min_age`
-    /// seconds within `spread` metres of their mean, the speed below
-    /// `still_speed`. Static structure (an
-    /// unknown block, a standing disc) that the robot's map should hold as
-    /// cells rather than the tracker as an object.
-    pub fn standing(&self, t: f64, min_age: f64, spread: f64) -> Vec<u64> {
-        self.tracks
-            .iter()
-            .filter(|tr| tr.confirmed && t - tr.born >= min_age && !tr.seen.is_empty())
-            .filter(|tr| tr.x[2].hypot(tr.x[3]) < self.params.still_speed)
-            .filter(|tr| {
-                let recent: Vec<Point> = tr
-                    .seen
-                    .iter()
-                    .zip(&tr.seen_t)
-                    .filter(|(_, ts)| **ts >= t - min_age)
-                    .map(|(p, _)| *p)
-                    .collect();
-                let n = recent.len() as f64;
-                let mx = recent.iter().map(|p| p.x).sum::<f64>() / n;
-                let my = recent.iter().map(|p| p.y).sum::<f64>() / n;
-                let mean = Point::new(mx, my);
-                n >= 2.0 && recent.iter().all(|p| p.distance(mean) <= spread)
-            })
-            .map(|tr| tr.id)
-            .collect()
-    }
-
-    /// Deletes the track `id` (its object is now in the robot's map).
-    pub fn remove(&mut self, id: u64) {
-        self.tracks.retain(|tr| tr.id != id);
     }
 
     /// The confirmed tracks predicted to time `t`.

@@ -147,19 +147,6 @@ impl LidarSensor {
         Point::new(r.point.x + d * r.angle.cos(), r.point.y + d * r.angle.sin())
     }
 
-    /// The free cells of the map at `c`'s returns (pushed in along the
-    /// ray) become sensed cells.
-    fn map_cells(&mut self, c: &crate::perception::tracking::Cluster) {
-        for r in &c.returns {
-            if let Some(cell) = self.known.world_to_cell(self.beyond(r))
-                && self.known.is_free(cell)
-            {
-                self.known.set_blocked(cell, true);
-                self.sensed.push(cell);
-            }
-        }
-    }
-
     /// One scan at the world's present and its processing; the scan's
     /// points and free cells.
     fn scan(&mut self, world: &Simulator) -> (Vec<[f64; 2]>, Vec<Cell>) {
@@ -193,26 +180,21 @@ impl LidarSensor {
                 .is_some_and(|(a, b)| a.point.distance(b.point) <= 2.0 * tp.max_radius)
         });
         for c in &structure {
-            self.map_cells(c);
+            for r in &c.returns {
+                if let Some(cell) = self.known.world_to_cell(self.beyond(r))
+                    && self.known.is_free(cell)
+                {
+                    self.known.set_blocked(cell, true);
+                    self.sensed.push(cell);
+                }
+            }
         }
         let spacing = if params.full_circle() {
             params.fov_deg.to_radians() / params.beams as f64
         } else {
             params.fov_deg.to_radians() / (params.beams.max(2) - 1) as f64
         };
-        let taken = self.tracker.update(t, s.position(), spacing, &objects);
-        // An object that stands is structure: its returns' cells enter the
-        // map (and explain its returns from the next scan on), its track
-        // ends.
-        let standing = self.tracker.standing(t, STAND_S, STAND_SPREAD_M);
-        for (c, id) in objects.iter().zip(&taken) {
-            if let Some(id) = id
-                && standing.contains(id)
-            {
-                self.map_cells(c);
-                self.tracker.remove(*id);
-            }
-        }
+        self.tracker.update(t, s.position(), spacing, &objects);
         let points = scan
             .returns
             .iter()
@@ -221,11 +203,6 @@ impl LidarSensor {
         (points, scan.free)
     }
 }
-
-/// A track stands once measured this long, seconds...
-const STAND_S: f64 = 1.0;
-/// ...with every updated position this close to their mean, metres.
-const STAND_SPREAD_M: f64 = 0.15;
 
 fn round3(v: f64) -> f64 {
     (v * 1000.0).round() / 1000.0
