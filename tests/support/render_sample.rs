@@ -154,6 +154,7 @@ pub fn sample_run(name: &str, collide: bool) -> RunFile {
         overrides: Vec::new(),
         replans: Vec::new(),
         recoveries: Vec::new(),
+        passage_waits: Vec::new(),
         perception: None,
     }
 }
