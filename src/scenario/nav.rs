@@ -260,13 +260,6 @@ impl Default for MapParams {
 impl MapParams {
     /// Checks every parameter against its documented range.
     pub fn validate(&self) -> Result<()> {
-        let nonneg = |name: &str, v: f64| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(Error::out_of_range(name, v, "[0, inf)"))
-            }
-        };
         nonneg("still_speed", self.still_speed)?;
         nonneg("still_time", self.still_time)?;
         if !(self.match_distance.is_finite() && self.match_distance > 0.0) {
@@ -335,20 +328,6 @@ pub const MAX_SEQUENCES: usize = 1000;
 impl RecoveryParams {
     /// Checks every parameter against its documented range.
     pub fn validate(&self) -> Result<()> {
-        let positive = |name: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(Error::out_of_range(name, v, "(0, inf)"))
-            }
-        };
-        let nonneg = |name: &str, v: f64| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(Error::out_of_range(name, v, "[0, inf)"))
-            }
-        };
         positive("window", self.window)?;
         nonneg("progress", self.progress)?;
         nonneg("backup_time", self.backup_time)?;
@@ -412,13 +391,6 @@ impl Default for PassageParams {
 impl PassageParams {
     /// Checks every parameter against its documented range.
     pub fn validate(&self) -> Result<()> {
-        let nonneg = |name: &str, v: f64| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(Error::out_of_range(name, v, "[0, inf)"))
-            }
-        };
         nonneg("margin", self.margin)?;
         nonneg("extension", self.extension)?;
         nonneg("lookahead", self.lookahead)?;
@@ -437,5 +409,23 @@ impl PassageParams {
             return Err(Error::out_of_range("detour", self.detour, "[1, inf)"));
         }
         Ok(())
+    }
+}
+
+/// `v` finite and at least 0, else the out-of-range error for `name`.
+fn nonneg(name: &str, v: f64) -> Result<()> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::out_of_range(name, v, "[0, inf)"))
+    }
+}
+
+/// `v` finite and above 0, else the out-of-range error for `name`.
+fn positive(name: &str, v: f64) -> Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::out_of_range(name, v, "(0, inf)"))
     }
 }
