@@ -659,29 +659,17 @@ impl MultiTracker {
         for tr in &mut self.tracks {
             tr.predict(t, q);
         }
-        let measurements: Vec<Measurement> = clusters
-            .iter()
-            .enumerate()
-            .filter(|(_, c)| c.returns.len() >= p.min_points)
-            .filter_map(|(k, c)| {
-                let (free, radius) = fit_circle(&c.returns, origin, spacing, None, &p)?;
-                // The extent's radius: its error grows with the range (the
-                // edges' returns are the noisiest and the first lost).
-                let near = free.distance(origin) - radius;
-                let radius_var = p.range_sigma(near).powi(2) + (near * spacing / 2.0).powi(2);
-                let (centre, cov) = measure(
-                    &c.returns, origin, spacing, radius, radius_var, c.occluded, &p,
-                )?;
-                Some(Measurement {
-                    centre,
-                    cov,
-                    radius,
-                    radius_var,
-                    occluded: c.occluded,
-                    cluster: k,
-                })
-            })
-            .collect();
+        let measurements = measurements(clusters, origin, spacing, &p);
+        let pairs = self.gated_pairs(t, &measurements);
+        let meas_used = self.associate(t, origin, spacing, clusters, &measurements, &pairs);
+        self.start_tracks(t, &measurements, &meas_used);
+        self.confirm_and_delete(t);
+    }
+
+    /// The gated pairs (distance, track, measurement, turned), nearest
+    /// first.
+    fn gated_pairs(&self, t: f64, measurements: &[Measurement]) -> Vec<(f64, usize, usize, bool)> {
+        let p = self.params;
         // Gated global nearest neighbour.
         // A confirmed track outside the gate may have turned since its last
         // update: it is gated again as if its velocity had been unknown
@@ -705,9 +693,25 @@ impl MultiTracker {
             }
         }
         pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        pairs
+    }
+
+    /// Global nearest neighbour over `pairs`: each track and measurement
+    /// in one pair at most, the track updated with its measurement. The
+    /// measurements used.
+    fn associate(
+        &mut self,
+        t: f64,
+        origin: Point,
+        spacing: f64,
+        clusters: &[Cluster],
+        measurements: &[Measurement],
+        pairs: &[(f64, usize, usize, bool)],
+    ) -> Vec<bool> {
+        let p = self.params;
         let mut track_used = vec![false; self.tracks.len()];
         let mut meas_used = vec![false; measurements.len()];
-        for &(d2, i, j, turned) in &pairs {
+        for &(d2, i, j, turned) in pairs {
             if track_used[i] || meas_used[j] {
                 continue;
             }
@@ -747,6 +751,12 @@ impl MultiTracker {
             tr.history |= 1;
             tr.note_motion(&p);
         }
+        meas_used
+    }
+
+    /// A tentative track for every measurement no track took.
+    fn start_tracks(&mut self, t: f64, measurements: &[Measurement], meas_used: &[bool]) {
+        let p = self.params;
         for (j, m) in measurements.iter().enumerate() {
             if meas_used[j] {
                 continue;
@@ -776,6 +786,12 @@ impl MultiTracker {
             });
             self.next_id += 1;
         }
+    }
+
+    /// Confirms the tracks with M hits of the last N scans and deletes
+    /// those that coasted too long or can no longer be confirmed.
+    fn confirm_and_delete(&mut self, t: f64) {
+        let p = self.params;
         let window = (1u32 << p.confirm_n) - 1;
         self.tracks.retain_mut(|tr| {
             tr.scans += 1;
@@ -804,6 +820,39 @@ impl MultiTracker {
             .map(|tr| tr.estimate(t, q, &self.params))
             .collect()
     }
+}
+
+/// The circle fits of the clusters with at least `min_points` returns.
+fn measurements(
+    clusters: &[Cluster],
+    origin: Point,
+    spacing: f64,
+    p: &TrackerParams,
+) -> Vec<Measurement> {
+    let p = *p;
+    clusters
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.returns.len() >= p.min_points)
+        .filter_map(|(k, c)| {
+            let (free, radius) = fit_circle(&c.returns, origin, spacing, None, &p)?;
+            // The extent's radius: its error grows with the range (the
+            // edges' returns are the noisiest and the first lost).
+            let near = free.distance(origin) - radius;
+            let radius_var = p.range_sigma(near).powi(2) + (near * spacing / 2.0).powi(2);
+            let (centre, cov) = measure(
+                &c.returns, origin, spacing, radius, radius_var, c.occluded, &p,
+            )?;
+            Some(Measurement {
+                centre,
+                cov,
+                radius,
+                radius_var,
+                occluded: c.occluded,
+                cluster: k,
+            })
+        })
+        .collect()
 }
 
 #[cfg(test)]
