@@ -55,7 +55,7 @@ pub struct Passage {
 }
 
 /// The passages of `reference`: where the clearance in `field` is below
-/// `2 radius + margin`, joined when less than [`JOIN`] apart.
+/// `2 radius + margin`, joined when less than 0.5 m apart.
 pub fn find(
     reference: &Reference,
     field: &DistanceField,
