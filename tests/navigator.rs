@@ -4,6 +4,8 @@
 
 use std::process::Command;
 
+use iaco_qdwa::grid::clearance::point_segment;
+
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_iaco-qdwa"))
 }
@@ -46,7 +48,7 @@ fn sensed_static_discs_enter_the_map_and_the_route_goes_round_a_u_wall() {
         let (cx, cy) = (c[0].as_float().unwrap(), c[1].as_float().unwrap());
         let r = o["radius"].as_float().unwrap();
         for w in pts.windows(2) {
-            let d = segment_distance((cx, cy), w[0], w[1]);
+            let d = point_segment((cx, cy), w[0], w[1]);
             assert!(
                 d >= r + radius - 1e-9,
                 "route {d} m from a disc at ({cx}, {cy})"
@@ -56,17 +58,6 @@ fn sensed_static_discs_enter_the_map_and_the_route_goes_round_a_u_wall() {
     let paper = navigate(&["tests/data/nav/u-wall.toml", "--preset", "paper"]);
     assert_ne!(paper["outcome"], "success");
     assert!(paper.get("replans").is_none());
-}
-
-fn segment_distance(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
-    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-    let l2 = dx * dx + dy * dy;
-    let u = if l2 > 0.0 {
-        (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p.0 - a.0 - u * dx).hypot(p.1 - a.1 - u * dy)
 }
 
 /// A goal inside a closed ring of discs: no route exists once the ring is

@@ -517,13 +517,9 @@ impl<'a> Cycle<'a> {
     /// shorter than `shorter_fraction` of what is left of the route in force.
     fn replan_if_shorter(&mut self, sim: &Simulator, state: &RobotState, replanner: &Replanner) {
         let pos = state.position();
-        let left = |path: &[Point], from: usize| {
-            let from = from.min(path.len() - 1);
-            pos.distance(path[from]) + crate::grid::polyline_length(&path[from..])
-        };
-        let now = left(&self.path, self.target);
+        let now = route_left(pos, &self.path, self.target);
         if let Some(pts) = self.plan_now(state, replanner) {
-            if left(&pts, 1) < self.nav.params.map.shorter_fraction * now {
+            if route_left(pos, &pts, 1) < self.nav.params.map.shorter_fraction * now {
                 self.adopt(sim, pts);
                 return;
             }
@@ -560,13 +556,6 @@ impl<'a> Cycle<'a> {
         }
     }
 
-    /// What is left of the route in force from `pos`: to the local goal,
-    /// then along the route.
-    fn route_left(&self, pos: Point) -> f64 {
-        let from = self.target.min(self.path.len() - 1);
-        pos.distance(self.path[from]) + crate::grid::polyline_length(&self.path[from..])
-    }
-
     /// The passage layer's part in this cycle: backing out of a passage a
     /// mover comes toward inside, or a speed cap while the robot holds
     /// before an occupied one. A hold of `max_wait` seeks a route round
@@ -600,16 +589,14 @@ impl<'a> Cycle<'a> {
             self.passages = Some(layer);
             return None;
         };
-        let left = self.route_left(state.position());
+        let left = route_left(state.position(), &self.path, self.target);
         let closed = layer.closed_map(&self.grid, &self.reference, t);
         let limit = layer.detour_limit(left);
         if let (Some(replanner), Some(closed)) = (self.replanner, closed) {
             layer.sought(t);
             self.passages = Some(layer);
             if let Some(pts) = self.plan_on(closed, state, replanner) {
-                let length =
-                    state.position().distance(pts[1]) + crate::grid::polyline_length(&pts[1..]);
-                if length <= limit {
+                if route_left(state.position(), &pts, 1) <= limit {
                     self.adopt_as(sim, pts, true);
                     return None;
                 }
@@ -652,8 +639,7 @@ impl<'a> Cycle<'a> {
     ) -> Option<(f64, f64)> {
         let mut r = self.recovery.take()?;
         let pos = state.position();
-        let rest = &self.path[self.target.min(self.path.len() - 1)..];
-        let left = pos.distance(local_goal) + crate::grid::polyline_length(rest);
+        let left = route_left(pos, &self.path, self.target);
         let t = sim.time();
         let k = (t / self.scenario.spec.sim.dt).round() as usize;
         let robot = &self.scenario.spec.robot;
@@ -931,6 +917,13 @@ impl Pending {
         };
         local.observe(&before, self.command, after);
     }
+}
+
+/// What is left of `path` from `pos` with local goal `path[from]` (clamped
+/// to the last point): to the local goal, then along the path.
+fn route_left(pos: Point, path: &[Point], from: usize) -> f64 {
+    let from = from.min(path.len() - 1);
+    pos.distance(path[from]) + crate::grid::polyline_length(&path[from..])
 }
 
 /// What the passage layer does in a cycle.
