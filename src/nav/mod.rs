@@ -38,6 +38,7 @@ pub mod cycle;
 pub mod map;
 pub mod passage;
 pub mod recovery;
+pub mod route;
 
 pub use cycle::choose_mode;
 
@@ -164,9 +165,9 @@ impl Navigator {
 
     /// [`Navigator::run`] with borrowed planners (a learner keeps its table
     /// across episodes). Under [`Replan::Blocked`] it replans with
-    /// [`Navigator::plan`] (pruned, not refined for the disc as
-    /// [`crate::pipeline::run_combo`]'s routes are: a route that grazes a
-    /// corner stays one).
+    /// [`Navigator::plan`] (the route maker with the refinement off, where
+    /// [`crate::pipeline::run_combo`] refines for the disc: a route that
+    /// grazes a corner stays one).
     pub fn run_with(
         &self,
         scenario: &Scenario,
@@ -186,7 +187,7 @@ impl Navigator {
     }
 
     /// The replanner that plans with `global` as [`Navigator::plan`] does
-    /// (pruned world waypoints, not refined for the disc).
+    /// (the route maker with the refinement off).
     pub fn replanner<'a>(
         &'a self,
         global: &'a dyn GlobalPlanner,
@@ -197,8 +198,9 @@ impl Navigator {
         }
     }
 
-    /// Plans on the known map: the plan, its pruned world waypoints (empty when
-    /// no path) and the wall-clock milliseconds it took.
+    /// Plans on the known map: the plan, its world waypoints made by the one
+    /// route maker ([`route::waypoints`]) with the refinement off, so pruned
+    /// only (empty when no path), and the wall-clock milliseconds it took.
     pub fn plan(
         &self,
         scenario: &Scenario,
@@ -206,17 +208,7 @@ impl Navigator {
         seed: u64,
     ) -> Result<(Plan, Vec<Point>, f64)> {
         let (plan, ms) = self.plan_cells(scenario, global, seed)?;
-        let mut pts = world_waypoints(scenario, &plan);
-        if self.params.prune && !pts.is_empty() {
-            let required = scenario.spec.robot.radius + self.params.prune_margin;
-            pts = prune_path_discs(
-                &scenario.known,
-                &scenario.map_discs,
-                &pts,
-                required,
-                self.params.prune_window,
-            );
-        }
+        let pts = route::waypoints(scenario, &plan, self, &route::RefineParams::off());
         Ok((plan, pts, ms))
     }
 

@@ -174,7 +174,7 @@ impl NavParams {
 }
 
 /// How the global path is made fit for the robot disc before it is tracked
-/// (see [`crate::pipeline::route::corridor_route`]).
+/// (see [`crate::nav::route::corridor_route`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RefineParams {
@@ -209,6 +209,15 @@ impl Default for RefineParams {
 pub const MAX_FINER: usize = 4;
 
 impl RefineParams {
+    /// No refinement ([`RefineParams::enabled`] false, the rest the
+    /// defaults): the route maker only prunes.
+    pub fn off() -> Self {
+        RefineParams {
+            enabled: false,
+            ..RefineParams::default()
+        }
+    }
+
     /// Checks every parameter against its documented range.
     pub fn validate(&self) -> Result<()> {
         use crate::global::aco_params::check_f64;
