@@ -57,12 +57,11 @@ pub struct Sample {
     pub v: f64,
     /// Yaw rate, rad/s.
     pub omega: f64,
-    /// Raw heading term, radians in `[0, pi]` (pi = facing the local goal).
-    pub heading: f64,
-    /// Raw clearance term, metres in `[0, clearance_cap]`.
-    pub clearance: f64,
-    /// Raw velocity term, `v - robot.min_speed`, m/s.
-    pub velocity: f64,
+    /// The raw terms of J, one per critic in the order of [`Critics::all`]
+    /// (heading: radians in `[0, pi]`, pi = facing the local goal;
+    /// clearance: metres in `[0, clearance_cap]`; velocity:
+    /// `v - robot.min_speed`, m/s), read by name with [`Sample::heading`] ...
+    pub terms: [f64; critics::TERMS],
     /// The smallest clearance along the rollout, unclamped: negative (the
     /// depth at the first contact) when it meets an obstacle.
     pub margin: f64,
@@ -226,9 +225,7 @@ impl Dwa {
                 out.samples.push(Sample {
                     v,
                     omega: w,
-                    heading: critics.heading.raw(&t),
-                    clearance: critics.clearance.raw(&t),
-                    velocity: critics.velocity.raw(&t),
+                    terms: critics.raw(&t),
                     margin: t.contact.min(t.min_clearance),
                     dist,
                     score: f64::NEG_INFINITY,
@@ -463,7 +460,7 @@ mod tests {
             .iter()
             .min_by(|a, b| a.omega.abs().total_cmp(&b.omega.abs()))
             .unwrap();
-        assert!(straight.clearance < best.clearance);
+        assert!(straight.clearance() < best.clearance());
         assert!(best.omega.abs() > 0.0);
         // Without the obstacle it keeps its speed or speeds up, heading straight.
         let ctx = LocalContext { sensed: &[], ..ctx };

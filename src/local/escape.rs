@@ -184,7 +184,12 @@ pub fn brake_command(eval: &Evaluation, ctx: &LocalContext) -> (f64, f64) {
     let braking = Braking::after_one_period(ctx.robot, ctx.dt);
     let key = |s: &Sample| {
         let hits_map = braking.meets_map(&ctx.state, (s.v, s.omega), ctx.field, need);
-        (!hits_map, s.dist.min(1e300), s.margin.min(1e300), s.heading)
+        (
+            !hits_map,
+            s.dist.min(1e300),
+            s.margin.min(1e300),
+            s.heading(),
+        )
     };
     let best = eval
         .samples

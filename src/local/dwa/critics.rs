@@ -5,17 +5,12 @@
 //! their weights.
 //!
 //! One file per term: [`heading`], [`clearance`] and [`velocity`]. A new
-//! term is a new file here implementing [`Critic`], a field of [`Critics`]
-//! and of [`super::Sample`] (its raw value), and its place in
-//! [`Critics::terms`].
-
-pub mod clearance;
-pub mod heading;
-pub mod velocity;
-
-pub use clearance::ClearanceCritic;
-pub use heading::HeadingCritic;
-pub use velocity::VelocityCritic;
+//! term is a new file here, `NAME.rs`, whose type implements [`Critic`]
+//! (its weight and parameters read from [`DwaParams`] in [`Critic::of`]),
+//! and one line `NAME: Type,` in the registry below: the registry declares
+//! the module, the field of [`Critics`], the raw value in
+//! [`super::Sample::terms`] with its accessor `Sample::NAME()`, and the
+//! term's place in the sum of J (the order of the registry).
 
 use super::rollout::Trajectory;
 use super::{Evaluation, Sample};
@@ -24,6 +19,10 @@ use crate::local::{DwaParams, LocalContext};
 
 /// One scoring term of J.
 pub trait Critic {
+    /// The critic of `p` for the cycle of `ctx` (its local goal, its robot).
+    fn of(p: &DwaParams, ctx: &LocalContext) -> Self
+    where
+        Self: Sized;
     /// The term's name, as in `DwaParams` (`heading`, `clearance`, `velocity`).
     fn name(&self) -> &'static str;
     /// Its weight in J (mu, eta, lambda of Eq. 16).
@@ -32,50 +31,78 @@ pub trait Critic {
     fn raw(&self, t: &Trajectory) -> f64;
 }
 
-/// Number of terms of J.
-pub const TERMS: usize = 3;
+/// The registry of J's terms: each line `NAME: Type` is the module
+/// `critics/NAME.rs` and its critic; the order is the order of Eq. 16 and of
+/// the sum.
+macro_rules! critics {
+    ($($name:ident: $ty:ident,)*) => {
+        $(
+            pub mod $name;
+            pub use $name::$ty;
+        )*
 
-/// The critics of one cycle, in the order of Eq. 16.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Critics {
-    /// mu: facing the local goal at the rollout's end.
-    pub heading: HeadingCritic,
-    /// eta: the smallest clearance along the rollout.
-    pub clearance: ClearanceCritic,
-    /// lambda: speed.
-    pub velocity: VelocityCritic,
-    /// How the terms are scaled before weighting.
-    pub normalisation: Normalisation,
+        /// Number of terms of J.
+        pub const TERMS: usize = [$(stringify!($name)),*].len();
+
+        /// The index of each term in [`Sample::terms`].
+        #[allow(non_camel_case_types)]
+        #[derive(Clone, Copy)]
+        enum Term {
+            $($name,)*
+        }
+
+        /// The critics of one cycle, in the order of Eq. 16.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Critics {
+            $(
+                #[doc = concat!("The `", stringify!($name), "` term ([`", stringify!($ty), "`]).")]
+                pub $name: $ty,
+            )*
+            /// How the terms are scaled before weighting.
+            pub normalisation: Normalisation,
+        }
+
+        impl Critics {
+            /// The critics of `p` for the cycle of `ctx` (its local goal, its robot).
+            pub fn of(p: &DwaParams, ctx: &LocalContext) -> Self {
+                Critics {
+                    $($name: <$ty as Critic>::of(p, ctx),)*
+                    normalisation: p.normalisation,
+                }
+            }
+
+            /// Every critic, in the order of Eq. 16.
+            pub fn all(&self) -> [&dyn Critic; TERMS] {
+                [$(&self.$name),*]
+            }
+
+            /// The raw terms of trajectory `t`, in the order of [`Critics::all`].
+            pub fn raw(&self, t: &Trajectory) -> [f64; TERMS] {
+                [$(self.$name.raw(t)),*]
+            }
+        }
+
+        impl Sample {
+            $(
+                #[doc = concat!("The raw `", stringify!($name), "` term ([`", stringify!($ty), "`]).")]
+                pub fn $name(&self) -> f64 {
+                    self.terms[Term::$name as usize]
+                }
+            )*
+        }
+    };
+}
+
+critics! {
+    heading: HeadingCritic,
+    clearance: ClearanceCritic,
+    velocity: VelocityCritic,
 }
 
 impl Critics {
-    /// The critics of `p` for the cycle of `ctx` (its local goal, its robot).
-    pub fn of(p: &DwaParams, ctx: &LocalContext) -> Self {
-        Critics {
-            heading: HeadingCritic {
-                weight: p.heading_weight,
-                goal: ctx.local_goal,
-            },
-            clearance: ClearanceCritic {
-                weight: p.clearance_weight,
-                cap: p.clearance_cap,
-            },
-            velocity: VelocityCritic {
-                weight: p.velocity_weight,
-                min_speed: ctx.robot.min_speed,
-            },
-            normalisation: p.normalisation,
-        }
-    }
-
-    /// Every critic, in the order of Eq. 16.
-    pub fn all(&self) -> [&dyn Critic; TERMS] {
-        [&self.heading, &self.clearance, &self.velocity]
-    }
-
     /// The raw terms of `s`, in the order of [`Critics::all`].
     pub fn terms(s: &Sample) -> [f64; TERMS] {
-        [s.heading, s.clearance, s.velocity]
+        s.terms
     }
 
     /// Eq. 16 over the admissible samples of `out`: each sample's score and

@@ -3,6 +3,7 @@
 //! metres, capped at `clearance_cap` and 0 once the rollout meets one.
 
 use super::Critic;
+use crate::local::{DwaParams, LocalContext};
 use crate::local::dwa::rollout::Trajectory;
 
 /// The smallest clearance along the rollout.
@@ -15,6 +16,13 @@ pub struct ClearanceCritic {
 }
 
 impl Critic for ClearanceCritic {
+    fn of(p: &DwaParams, _ctx: &LocalContext) -> Self {
+        ClearanceCritic {
+            weight: p.clearance_weight,
+            cap: p.clearance_cap,
+        }
+    }
+
     fn name(&self) -> &'static str {
         "clearance"
     }

@@ -4,6 +4,7 @@
 //! local goal (so the robot does not circle a goal it would overshoot).
 
 use super::Critic;
+use crate::local::{DwaParams, LocalContext};
 use crate::grid::Point;
 use crate::local::dwa::rollout::Trajectory;
 use crate::local::wrap_angle;
@@ -18,6 +19,13 @@ pub struct HeadingCritic {
 }
 
 impl Critic for HeadingCritic {
+    fn of(p: &DwaParams, ctx: &LocalContext) -> Self {
+        HeadingCritic {
+            weight: p.heading_weight,
+            goal: ctx.local_goal,
+        }
+    }
+
     fn name(&self) -> &'static str {
         "heading"
     }

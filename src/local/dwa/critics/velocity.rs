@@ -2,6 +2,7 @@
 //! constant shift that keeps the term non-negative).
 
 use super::Critic;
+use crate::local::{DwaParams, LocalContext};
 use crate::local::dwa::rollout::Trajectory;
 
 /// Speed.
@@ -14,6 +15,13 @@ pub struct VelocityCritic {
 }
 
 impl Critic for VelocityCritic {
+    fn of(p: &DwaParams, ctx: &LocalContext) -> Self {
+        VelocityCritic {
+            weight: p.velocity_weight,
+            min_speed: ctx.robot.min_speed,
+        }
+    }
+
     fn name(&self) -> &'static str {
         "velocity"
     }
