@@ -5,9 +5,9 @@
 //!
 //! The `#[ignore]`d tests are the measurements behind the defaults of
 //! `AcoParams` and the figures of docs/algorithms.md; rerun them with
-//! `cargo test --test aco -- --ignored --nocapture`.
+//! `cargo test --test library aco:: -- --ignored --nocapture`.
 
-mod support;
+use crate::support;
 
 use std::path::Path;
 use std::time::Instant;
@@ -404,7 +404,7 @@ fn tuning_set() -> Vec<QuerySet> {
 }
 
 #[test]
-#[ignore = "measurement: cargo test --test aco -- --ignored --nocapture"]
+#[ignore = "measurement: cargo test --test library aco:: -- --ignored --nocapture"]
 fn measure_choices() {
     let set = tuning_set();
     let base = AcoParams::default();
@@ -482,7 +482,7 @@ fn measure_choices() {
 }
 
 #[test]
-#[ignore = "measurement: cargo test --test aco -- --ignored --nocapture"]
+#[ignore = "measurement: cargo test --test library aco:: -- --ignored --nocapture"]
 fn measure_quality_on_random_map() {
     // The quality target: iaco within 2 % of the any-angle optimum on the first
     // 50 queries of random-32-32-20-random-1.scen.
@@ -575,7 +575,7 @@ fn static_experiment_tables() {
 }
 
 #[test]
-#[ignore = "the full Section 5.1 run: cargo test --release --test aco static_experiment_full -- --ignored --nocapture"]
+#[ignore = "the full Section 5.1 run: cargo test --release --test library aco::static_experiment_full -- --ignored --nocapture"]
 fn static_experiment_full() {
     use iaco_qdwa::experiment::{static_planning, write_output};
     let cfg = iaco_qdwa::experiment::ExperimentConfig {

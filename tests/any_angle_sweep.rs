@@ -8,7 +8,7 @@
 //! and in open rooms. Their exactness against an independent brute force is
 //! tested in `tests/exact_planners.rs`.
 
-mod support;
+use crate::support;
 
 use iaco_qdwa::global::any_angle::{AnyAngleResult, any_angle, any_angle_reach};
 use iaco_qdwa::grid::{Cell, Grid};

@@ -2,7 +2,7 @@
 //! give the unsharded result, and bad input is refused before anything is
 //! written (docs/worlds.md).
 
-mod support;
+use crate::support;
 
 use std::path::{Path, PathBuf};
 use std::process::Output;

@@ -1,6 +1,6 @@
 //! `iaco-qdwa navigate`: the JSON contract of docs/design.md, `--out`, exit statuses.
 
-mod support;
+use crate::support;
 
 use support::bin;
 

@@ -5,7 +5,7 @@
 //! field, the distance and what was expected) for every command that loads a
 //! scenario; and the failure label of a collision names what was hit.
 
-mod support;
+use crate::support;
 
 use std::path::{Path, PathBuf};
 

@@ -8,7 +8,7 @@
 //! values ready to paste; update them **only if the behaviour change is
 //! intended**.
 
-mod support;
+use crate::support;
 
 use iaco_qdwa::combos::{
     Combo, ComboRun, LocalKind, QdwaSetup, RefineParams, global_planner, run_combo,

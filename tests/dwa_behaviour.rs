@@ -71,10 +71,10 @@ fn it_turns_towards_a_goal_to_either_side() {
     let chosen = left.samples[left.best.unwrap()];
     let straight = most_straight(&left, chosen.v);
     assert!(
-        chosen.heading > straight.heading,
+        chosen.heading() > straight.heading(),
         "heading term {} chosen, {} straight",
-        chosen.heading,
-        straight.heading
+        chosen.heading(),
+        straight.heading()
     );
 }
 
@@ -228,9 +228,9 @@ fn a_sensed_obstacle_ahead_is_steered_round_from_the_first_cycle() {
         chosen.omega
     );
     assert!(
-        chosen.clearance > straight.clearance,
+        chosen.clearance() > straight.clearance(),
         "clearance {} chosen, {} straight",
-        chosen.clearance,
-        straight.clearance
+        chosen.clearance(),
+        straight.clearance()
     );
 }

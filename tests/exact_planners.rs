@@ -4,7 +4,7 @@
 //! an all-pairs visibility graph whose segments are tested cell by cell with
 //! `segment_meets_cell`.
 
-mod support;
+use crate::support;
 
 use std::collections::BinaryHeap;
 

@@ -4,7 +4,7 @@
 //! (That `--jobs` does not change the results is checked, byte for byte, by
 //! `tests/determinism.rs`.)
 
-mod support;
+use crate::support;
 
 use std::path::{Path, PathBuf};
 

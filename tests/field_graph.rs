@@ -4,7 +4,7 @@
 //! keeping the paper's cell graph on the paper's map sizes, and the distance
 //! field equal bit for bit to a binary-heap Dijkstra.
 
-mod support;
+use crate::support;
 
 #[path = "../benches/support/scale_maps.rs"]
 mod scale_maps;

@@ -1,6 +1,6 @@
 //! The map file formats: MovingAI `.map` / `.scen` and ROS map_server YAML + PGM.
 
-mod support;
+use crate::support;
 
 /// The fuzz targets' checks (`fuzz/fuzz_targets/checks.rs`), run on the
 /// property tests' inputs too.

@@ -230,7 +230,7 @@ fn qtable_inputs() {
 
 /// The committed seed of the `qtable` target is the table `checks::qtable_seed`
 /// builds, and it loads. Regenerate it with
-/// `cargo test --test fuzz_regressions write_qtable_seed -- --ignored`.
+/// `cargo test --test library fuzz_regressions::write_qtable_seed -- --ignored`.
 #[test]
 fn qtable_seed_is_current() {
     let seed = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/seeds/qtable/small.qt");

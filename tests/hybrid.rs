@@ -4,7 +4,7 @@
 //! training and failure classification. (The navigator's own tests with the
 //! exact planners are in `tests/sim.rs`.)
 
-mod support;
+use crate::support;
 
 use iaco_qdwa::combos::{
     COMBOS, Combo, FailureCause, LocalKind, QdwaSetup, RefineParams, classify, run_combo, waypoints,

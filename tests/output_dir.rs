@@ -4,7 +4,7 @@
 //! non-empty directory (exit status 2, nothing written) unless `--force`;
 //! it never removes or writes through a symbolic link below the directory.
 
-mod support;
+use crate::support;
 
 use std::path::{Path, PathBuf};
 use std::process::Output;

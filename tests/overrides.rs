@@ -3,7 +3,7 @@
 //! exits 2 naming the option and writes nothing; `--jobs` does not change
 //! the results of an overridden experiment.
 
-mod support;
+use crate::support;
 
 use std::path::PathBuf;
 

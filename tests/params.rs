@@ -14,7 +14,7 @@ use iaco_qdwa::nav::NavParams;
 use iaco_qdwa::scenario::{RobotSpec, embedded, parse_scenario};
 use iaco_qdwa::{Error, ErrorKind};
 
-mod support;
+use crate::support;
 use support::bin;
 
 /// What a key holds, which decides the automatic bad values.

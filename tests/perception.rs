@@ -2,7 +2,7 @@
 //! refused through the CLI, occlusion, tracking figures on a patrol, the
 //! same seed giving the same record, and the exact sensor's output unchanged.
 
-mod support;
+use crate::support;
 
 use std::path::Path;
 

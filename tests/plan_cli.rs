@@ -2,7 +2,7 @@
 //! scenarios and on small maps written here, its JSON lines, exit statuses
 //! and messages.
 
-mod support;
+use crate::support;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

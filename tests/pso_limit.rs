@@ -3,7 +3,7 @@
 //! the library and at the command line (exit status 2, one line, nothing on
 //! standard output); a map at the limit is planned on.
 
-mod support;
+use crate::support;
 
 use iaco_qdwa::ErrorKind;
 use iaco_qdwa::global::pso::PSO_MAX_CELLS;

@@ -5,7 +5,7 @@
 //! colours, and a self-contained replay page. Set `RENDER_SAMPLES=DIR` to keep
 //! the files for a look.
 
-mod support;
+use crate::support;
 
 #[path = "support/render_sample.rs"]
 mod sample;

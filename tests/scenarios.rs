@@ -7,7 +7,7 @@
 //! every table row of the docs must equal the computed row: the docs cannot
 //! drift from the files. Bad input is tested through `scenarios --check`.
 
-mod support;
+use crate::support;
 
 use std::collections::BinaryHeap;
 use std::path::{Path, PathBuf};

@@ -4,7 +4,7 @@
 //! stderr); never a panic. Standard error that cannot be written does not
 //! change the status either.
 
-mod support;
+use crate::support;
 
 use std::path::PathBuf;
 use std::process::{Command, Stdio};

@@ -1,7 +1,7 @@
 //! Generated worlds: `scenarios generate`, the suite's digest, the movers'
 //! keyframes, the labels and the oracle (docs/worlds.md).
 
-mod support;
+use crate::support;
 
 use std::path::{Path, PathBuf};
 
