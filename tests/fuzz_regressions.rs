@@ -274,7 +274,11 @@ fn kept_inputs_fit_in_256_mb() {
         String::from_utf8_lossy(&out.stderr)
     );
     // The child ran every target's replay with no failure (each replay
-    // asserts its own count of inputs).
+    // asserts its own count of inputs). Test names carry this module's path
+    // inside its test crate (`fuzz_regressions::`).
+    let module = module_path!()
+        .split_once("::")
+        .map_or(String::new(), |(_, m)| format!("{m}::"));
     for target in [
         "movingai_map",
         "movingai_scen",
@@ -285,13 +289,15 @@ fn kept_inputs_fit_in_256_mb() {
         "qtable",
     ] {
         assert!(
-            stdout.contains(&format!("test {target}_inputs ... ok")),
+            stdout.contains(&format!("test {module}{target}_inputs ... ok")),
             "{target}: {stdout}"
         );
     }
     // The seven replays and the hand-made inputs, nothing else.
     assert!(
-        stdout.contains("test deep_long_and_repeated_inputs ... ok"),
+        stdout.contains(&format!(
+            "test {module}deep_long_and_repeated_inputs ... ok"
+        )),
         "{stdout}"
     );
     assert!(
