@@ -5,8 +5,8 @@
 //!
 //! * [`plan`]: `plan --map FILE --planner NAME --start X,Y --goal X,Y --seed S --json`
 //!   on a grid already in memory, with the `[aco]`/`[pso]` parameters settable;
-//! * [`navigate`]: `navigate SCENARIO --global ... --local ... --json` on a
-//!   scenario already loaded;
+//! * [`navigate`]: `navigate SCENARIO --preset ... --global ... --local ... --json`
+//!   on a scenario already loaded;
 //! * [`experiment()`]: `experiment NAME --runs N --seed S --jobs J --json`,
 //!   without the output directory.
 //!
@@ -26,6 +26,7 @@ use crate::global::{AcoParams, PlannerKind, PsoParams, check_endpoints};
 use crate::grid::{Cell, Grid};
 use crate::local::qtable::QTable;
 use crate::nav::{AvoidPolicy, Replan};
+use crate::pipeline::Preset;
 use crate::pipeline::navigate as episode;
 use crate::render::RunFile;
 use crate::scenario::Scenario;
@@ -181,17 +182,23 @@ pub fn plan(
     })
 }
 
-/// The options of one `navigate` run, with the command line's defaults.
+/// The options of one `navigate` run, with the command line's defaults: the
+/// default navigator (`--preset default`), its planners and its policies.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NavigateRequest {
-    /// `--global`: a planner of `plan`, or `straight`.
-    pub global: String,
-    /// `--local`: `dwa` or `qdwa`.
-    pub local: String,
-    /// `--avoid`: `local` or `yield`.
-    pub avoid: String,
-    /// `--replan`: `never` or `blocked`.
-    pub replan: String,
+    /// `--preset`: `default` (the project's best navigator) or `paper`
+    /// (Algorithm 1 as the paper states it). Set in the scenario's `[nav]`
+    /// before `set`, as on the command line.
+    pub preset: String,
+    /// `--global`: a planner of `plan`, or `straight`; `None`: the preset's (IACO).
+    pub global: Option<String>,
+    /// `--local`: `dwa` or `qdwa`; `None`: the preset's (QDWA).
+    pub local: Option<String>,
+    /// `--avoid`: `local` or `yield`; `None`: the scenario's `[nav]` after the
+    /// preset and `set`.
+    pub avoid: Option<String>,
+    /// `--replan`: `never` or `blocked`; `None`: as `avoid`.
+    pub replan: Option<String>,
     /// `--seed`.
     pub seed: u64,
     /// `--train-episodes`.
@@ -205,10 +212,11 @@ pub struct NavigateRequest {
 impl Default for NavigateRequest {
     fn default() -> NavigateRequest {
         NavigateRequest {
-            global: "astar".to_string(),
-            local: "dwa".to_string(),
-            avoid: "local".to_string(),
-            replan: "never".to_string(),
+            preset: Preset::default().name().to_string(),
+            global: None,
+            local: None,
+            avoid: None,
+            replan: None,
             seed: 0,
             train_episodes: crate::combos::TRAIN_EPISODES,
             qtable: None,
@@ -252,37 +260,54 @@ fn by_name<T: Copy>(
 /// is applied): the same checks, messages and run as the command line's, so
 /// [`NavigateOutput::run`] serialises to the object `navigate --json` prints.
 pub fn navigate(scenario: &Scenario, request: &NavigateRequest) -> Result<NavigateOutput> {
+    let preset = by_name(
+        &request.preset,
+        &[Preset::Default, Preset::Paper],
+        Preset::name,
+        "--preset",
+        "preset",
+    )?;
     let overrides = overrides::parse_all(&request.set)?;
     let mut scenario = scenario.clone();
+    preset.apply(&mut scenario.spec.nav);
     overrides::apply(&mut scenario, &overrides)?;
-    let local: LocalKind = request
-        .local
-        .parse()
-        .map_err(|e: Error| Error::bad_input(e.message().to_string()).with_field("--local"))?;
+    let local: LocalKind = match &request.local {
+        Some(name) => name
+            .parse()
+            .map_err(|e: Error| Error::bad_input(e.message().to_string()).with_field("--local"))?,
+        None => preset.combo().local,
+    };
     episode::check_request(local, request.qtable.is_some(), request.train_episodes)?;
-    let avoid = by_name(
-        &request.avoid,
-        &[AvoidPolicy::Local, AvoidPolicy::Yield],
-        AvoidPolicy::name,
-        "--avoid",
-        "avoid policy",
-    )?;
-    let replan = by_name(
-        &request.replan,
-        &[Replan::Never, Replan::Blocked],
-        Replan::name,
-        "--replan",
-        "replan policy",
-    )?;
-    episode::set_policies(&mut scenario, Some(avoid), Some(replan));
+    let avoid = match &request.avoid {
+        Some(name) => Some(by_name(
+            name,
+            &[AvoidPolicy::Local, AvoidPolicy::Yield],
+            AvoidPolicy::name,
+            "--avoid",
+            "avoid policy",
+        )?),
+        None => None,
+    };
+    let replan = match &request.replan {
+        Some(name) => Some(by_name(
+            name,
+            &[Replan::Never, Replan::Blocked],
+            Replan::name,
+            "--replan",
+            "replan policy",
+        )?),
+        None => None,
+    };
+    episode::set_policies(&mut scenario, avoid, replan);
     let nav = episode::navigator(&scenario)?;
     let table = match &request.qtable {
         Some(path) => Some(QTable::load(path)?),
         None => None,
     };
-    let global = match request.global.as_str() {
-        "straight" => None,
-        name => Some(name.parse::<PlannerKind>().map_err(|e: Error| {
+    let global = match request.global.as_deref() {
+        None => Some(preset.combo().global),
+        Some("straight") => None,
+        Some(name) => Some(name.parse::<PlannerKind>().map_err(|e: Error| {
             Error::bad_input(format!("{}, or straight", e.message())).with_field("--global")
         })?),
     };
@@ -400,11 +425,18 @@ mod tests {
     fn navigate_refuses_what_the_command_line_refuses() {
         let sc = simple();
         let bad = NavigateRequest {
-            avoid: "sideways".to_string(),
+            avoid: Some("sideways".to_string()),
             ..NavigateRequest::default()
         };
         let e = navigate(&sc, &bad).unwrap_err();
         assert_eq!(e.field(), Some("--avoid"));
+        let bad = NavigateRequest {
+            preset: "best".to_string(),
+            ..NavigateRequest::default()
+        };
+        let e = navigate(&sc, &bad).unwrap_err();
+        assert_eq!(e.field(), Some("--preset"));
+        assert!(e.message().contains("`default` or `paper`"), "{e}");
         let e = experiment("nope", None, 1, Some(1), &[]).unwrap_err();
         assert!(e.message().contains("unknown experiment"), "{e}");
         let e = experiment("static", Some(0), 1, Some(1), &[]).unwrap_err();

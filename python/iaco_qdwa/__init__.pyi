@@ -161,16 +161,18 @@ def plan(
 
 def navigate(
     scenario: Scenario,
-    global_planner: str = "astar",
-    local_planner: str = "dwa",
+    preset: str = "default",
+    global_planner: Optional[str] = None,
+    local_planner: Optional[str] = None,
     seed: int = 0,
-    avoid: str = "local",
-    replan: str = "never",
+    avoid: Optional[str] = None,
+    replan: Optional[str] = None,
     train_episodes: int = 60,
     qtable: Optional[_Path] = None,
     **settings: Union[_Value, Mapping[str, _Value]],
 ) -> Run:
-    """One episode of ``navigate``; ``settings`` are ``--set`` overrides,
+    """One episode of ``navigate``: ``preset`` is ``--preset`` (``"default"``
+    or ``"paper"``), ``None`` leaves a choice to the preset; ``settings`` are ``--set`` overrides,
     ``**{"dwa.predict_time": 3}`` or ``dwa={"predict_time": 3}``."""
 
 def experiment(

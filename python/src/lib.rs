@@ -95,10 +95,11 @@ macro_rules! args {
 args! {
     seed_arg: u64, "seed", "an integer in [0, 2^64)";
     planner_arg: String, "planner", "a planner name (str)";
-    global_arg: String, "global_planner", "a planner name or \"straight\" (str)";
-    local_arg: String, "local_planner", "\"dwa\" or \"qdwa\"";
-    avoid_arg: String, "avoid", "\"local\" or \"yield\"";
-    replan_arg: String, "replan", "\"never\" or \"blocked\"";
+    preset_arg: String, "preset", "\"default\" or \"paper\"";
+    global_arg: Option<String>, "global_planner", "a planner name or \"straight\" (str) or None";
+    local_arg: Option<String>, "local_planner", "\"dwa\" or \"qdwa\" or None";
+    avoid_arg: Option<String>, "avoid", "\"local\" or \"yield\" or None";
+    replan_arg: Option<String>, "replan", "\"never\" or \"blocked\" or None";
     episodes_arg: usize, "train_episodes", "a non-negative integer";
     repeats_arg: usize, "repeats", "a non-negative integer";
     qtable_arg: Option<PathBuf>, "qtable", "a path (str or os.PathLike) or None";
@@ -880,36 +881,41 @@ impl Run {
     }
 }
 
-/// One episode of `iaco-qdwa navigate` on `scenario`: `global_planner` is
-/// `--global` (a planner of `plan`, or `straight`), `local_planner` `--local`
-/// (`dwa`, `qdwa`), and `seed`, `avoid`, `replan`, `train_episodes`, `qtable`
-/// the flags of those names. `settings` are `--set` overrides, by their
-/// dotted names (`**{"dwa.predict_time": 3}`) or a section at a time
+/// One episode of `iaco-qdwa navigate` on `scenario`: `preset` is `--preset`
+/// (`default`, the project's best navigator, as the command line's default;
+/// `paper`, Algorithm 1 as the paper states it), `global_planner` `--global`
+/// (a planner of `plan`, or `straight`), `local_planner` `--local` (`dwa`,
+/// `qdwa`), and `seed`, `avoid`, `replan`, `train_episodes`, `qtable` the
+/// flags of those names; `None` leaves a choice to the preset, as an absent
+/// flag does. `settings` are `--set` overrides, by their dotted names
+/// (`**{"dwa.predict_time": 3}`) or a section at a time
 /// (`dwa={"predict_time": 3}`). Returns a `Run`, whose `to_json()` is the
 /// object `navigate --json` prints.
 #[pyfunction]
 #[pyo3(
-    text_signature = "(scenario, global_planner='astar', local_planner='dwa', seed=0, avoid='local', replan='never', train_episodes=60, qtable=None, **settings)"
+    text_signature = "(scenario, preset='default', global_planner=None, local_planner=None, seed=0, avoid=None, replan=None, train_episodes=60, qtable=None, **settings)"
 )]
 #[pyo3(signature = (
-    scenario, global_planner = "astar".to_string(), local_planner = "dwa".to_string(), seed = 0,
-    avoid = "local".to_string(), replan = "never".to_string(), train_episodes = iaco_qdwa::combos::TRAIN_EPISODES, qtable = None,
+    scenario, preset = "default".to_string(), global_planner = None, local_planner = None, seed = 0,
+    avoid = None, replan = None, train_episodes = iaco_qdwa::combos::TRAIN_EPISODES, qtable = None,
     **settings
 ))]
 #[allow(clippy::too_many_arguments)]
 fn navigate(
     py: Python<'_>,
     #[pyo3(from_py_with = scenario_arg)] scenario: Py<Scenario>,
-    #[pyo3(from_py_with = global_arg)] global_planner: String,
-    #[pyo3(from_py_with = local_arg)] local_planner: String,
+    #[pyo3(from_py_with = preset_arg)] preset: String,
+    #[pyo3(from_py_with = global_arg)] global_planner: Option<String>,
+    #[pyo3(from_py_with = local_arg)] local_planner: Option<String>,
     #[pyo3(from_py_with = seed_arg)] seed: u64,
-    #[pyo3(from_py_with = avoid_arg)] avoid: String,
-    #[pyo3(from_py_with = replan_arg)] replan: String,
+    #[pyo3(from_py_with = avoid_arg)] avoid: Option<String>,
+    #[pyo3(from_py_with = replan_arg)] replan: Option<String>,
     #[pyo3(from_py_with = episodes_arg)] train_episodes: usize,
     #[pyo3(from_py_with = qtable_arg)] qtable: Option<PathBuf>,
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Run> {
     let request = NavigateRequest {
+        preset,
         global: global_planner,
         local: local_planner,
         avoid,

@@ -213,6 +213,7 @@ def test_bad_scenario_files_raise_the_cli_message(cli, tmp_path):
 
 def test_navigate_errors_carry_the_command_lines_messages(cli, simple):
     cases = [
+        (dict(preset="best"), ["--preset", "best"]),
         (dict(avoid="sideways"), ["--avoid", "sideways"]),
         (dict(replan="sometimes"), ["--replan", "sometimes"]),
         (dict(local_planner="teb"), ["--local", "teb"]),
@@ -271,22 +272,28 @@ def test_wrong_argument_values_are_value_errors(simple):
 @pytest.mark.parametrize(
     "scenario,flags,kwargs",
     [
-        ("local-20x20", ["--global", "straight", "--local", "dwa", "--seed", "3"],
-         dict(global_planner="straight", local_planner="dwa", seed=3)),
-        ("dynamic-state1", ["--global", "iaco", "--local", "dwa", "--seed", "1"],
-         dict(global_planner="iaco", local_planner="dwa", seed=1)),
-        ("dynamic-state2", ["--global", "astar", "--local", "qdwa", "--train-episodes", "3",
-                            "--set", "dwa.predict_time=2.5", "--avoid", "yield"],
-         dict(global_planner="astar", local_planner="qdwa", train_episodes=3,
+        ("local-20x20", ["--preset", "paper", "--global", "straight", "--local", "dwa", "--seed", "3"],
+         dict(preset="paper", global_planner="straight", local_planner="dwa", seed=3)),
+        ("dynamic-state1", ["--preset", "paper", "--global", "iaco", "--local", "dwa", "--seed", "1"],
+         dict(preset="paper", global_planner="iaco", local_planner="dwa", seed=1)),
+        ("dynamic-state2", ["--preset", "paper", "--global", "astar", "--local", "qdwa",
+                            "--train-episodes", "3", "--set", "dwa.predict_time=2.5", "--avoid", "yield"],
+         dict(preset="paper", global_planner="astar", local_planner="qdwa", train_episodes=3,
               avoid="yield", dwa={"predict_time": 2.5})),
-        ("dynamic-unknown-static", ["--global", "theta-star", "--local", "dwa", "--replan", "blocked",
-                                    "--seed", "2"],
-         dict(global_planner="theta-star", replan="blocked", seed=2)),
+        ("dynamic-unknown-static", ["--preset", "paper", "--global", "theta-star", "--local", "dwa",
+                                    "--replan", "blocked", "--seed", "2"],
+         dict(preset="paper", global_planner="theta-star", local_planner="dwa", replan="blocked", seed=2)),
+        # Each preset with every other choice left to it (IACO, QDWA, its policies).
+        ("dynamic-state2", ["--preset", "paper", "--train-episodes", "2", "--seed", "4"],
+         dict(preset="paper", train_episodes=2, seed=4)),
+        ("dynamic-state2", ["--train-episodes", "2", "--seed", "4"],
+         dict(train_episodes=2, seed=4)),
+        ("dynamic-unknown-static", ["--preset", "default", "--train-episodes", "2", "--set", "sim.time_limit=40"],
+         dict(preset="default", train_episodes=2, sim={"time_limit": 40})),
     ],
 )
 def test_navigate_equals_navigate_json(cli, scenario, flags, kwargs):
-    # Python's navigate() runs the scenario's [nav]: the CLI's --preset paper.
-    (expected,) = cli.json("navigate", scenario, "--preset", "paper", *flags)
+    (expected,) = cli.json("navigate", scenario, *flags)
     run = navigate(Scenario.embedded(scenario), **kwargs)
     got = json.loads(run.to_json())
     assert list(got) == list(expected)
@@ -316,7 +323,10 @@ def test_navigate_with_a_file_scenario_equals_the_cli(cli):
     )
     from conftest import ROOT
 
-    run = navigate(Scenario.load(ROOT / path), global_planner="astar", **{"sim.time_limit": 20})
+    run = navigate(
+        Scenario.load(ROOT / path), preset="paper", global_planner="astar", local_planner="dwa",
+        **{"sim.time_limit": 20},
+    )
     assert without_timings(json.loads(run.to_json())) == without_timings(expected)
 
 
@@ -333,11 +343,11 @@ def test_experiment_equals_results_json(cli, tmp_path):
 def test_long_calls_let_other_threads_run(simple):
     """Two navigations on two threads give the results one thread gives."""
     sc = Scenario.embedded("dynamic-state1")
-    alone = [navigate(sc, global_planner="iaco", seed=s).to_json() for s in (1, 2)]
+    alone = [navigate(sc, preset="paper", local_planner="dwa", seed=s).to_json() for s in (1, 2)]
     results = {}
 
     def work(s):
-        results[s] = navigate(sc, global_planner="iaco", seed=s).to_json()
+        results[s] = navigate(sc, preset="paper", local_planner="dwa", seed=s).to_json()
 
     threads = [threading.Thread(target=work, args=(s,)) for s in (1, 2)]
     for t in threads:
