@@ -5,8 +5,7 @@
 //! Skips with a message only when Chromium is missing and this is not CI;
 //! with `CI=true` a missing browser fails the test (.ci/run installs it).
 
-#[path = "support/render_sample.rs"]
-mod sample;
+use crate::render_sample as sample;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};

@@ -6,8 +6,7 @@
 //! two graphs' loops became one (`global::colony`) and is unchanged by it;
 //! `tests/digests.rs` pins the experiments, which walk the cell graph only.
 
-#[path = "../benches/support/scale_maps.rs"]
-mod scale_maps;
+use crate::scale_maps;
 
 use iaco_qdwa::global::registry::{PlannerParams, planner};
 use iaco_qdwa::global::{ColonyGraph, PlannerKind};

@@ -10,6 +10,10 @@
 
 mod support;
 
+/// The sample run of the render and browser tests.
+#[path = "support/render_sample.rs"]
+mod render_sample;
+
 mod benchmark;
 mod browser;
 mod cli_navigate;

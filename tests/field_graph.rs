@@ -6,8 +6,7 @@
 
 use crate::support;
 
-#[path = "../benches/support/scale_maps.rs"]
-mod scale_maps;
+use crate::scale_maps;
 
 use std::collections::BinaryHeap;
 

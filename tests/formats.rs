@@ -4,9 +4,7 @@ use crate::support;
 
 /// The fuzz targets' checks (`fuzz/fuzz_targets/checks.rs`), run on the
 /// property tests' inputs too.
-#[allow(dead_code)]
-#[path = "../fuzz/fuzz_targets/checks.rs"]
-mod checks;
+use crate::checks;
 
 use std::path::{Path, PathBuf};
 

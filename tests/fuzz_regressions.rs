@@ -7,8 +7,7 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-#[path = "../fuzz/fuzz_targets/checks.rs"]
-mod checks;
+use crate::checks;
 
 /// The kept inputs of one target, sorted by name. A missing or empty folder
 /// is a failure: a replay test that replays nothing guards nothing.

@@ -5,6 +5,14 @@
 
 mod support;
 
+/// The fuzz targets' checks, shared with the replays (`formats`, `fuzz_regressions`).
+#[allow(dead_code)]
+#[path = "../fuzz/fuzz_targets/checks.rs"]
+mod checks;
+/// The size tables' maps of `benches/` (`colony_digest`, `field_graph`).
+#[path = "../benches/support/scale_maps.rs"]
+mod scale_maps;
+
 mod aco;
 mod any_angle_sweep;
 mod colony_digest;

@@ -7,8 +7,7 @@
 
 use crate::support;
 
-#[path = "support/render_sample.rs"]
-mod sample;
+use crate::render_sample as sample;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
