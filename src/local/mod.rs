@@ -24,6 +24,7 @@
 pub mod dwa;
 pub mod dwa_params;
 pub mod escape;
+pub mod evade;
 pub mod progress;
 pub mod qdwa;
 pub mod qdwa_params;

@@ -25,6 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::grid::Point;
+use crate::grid::distance::DistanceField;
 use crate::local::Reference;
 use crate::local::tracker::MIN_TURN_SPEED;
 use crate::model::RobotSpec;
@@ -64,6 +65,12 @@ pub enum Fallback {
     /// mover is about to cross can be the worst choice (the default
     /// navigator's; beyond the paper).
     Least,
+    /// As `least`, but first an evasive manoeuvre off the route
+    /// ([`crate::local::evade`]): arcs at the robot's limits, each followed
+    /// by braking to a stop, checked against the predicted obstacles and the
+    /// robot's map; a passively safe one is taken (beyond the paper; an
+    /// option, docs/navigator.md gives its measurements).
+    Evade,
 }
 
 /// Whether an obstacle of `sensed` comes toward the robot at `pos` along
@@ -222,6 +229,41 @@ pub fn yield_command(
     robot: &RobotSpec,
     dt: f64,
 ) -> Option<(f64, f64)> {
+    let scene = Scene {
+        sensed,
+        robot,
+        dt,
+        field: None,
+    };
+    yield_in(params, command, state, on, &scene)
+}
+
+/// What the yielding rule sees: the sensed obstacles, the robot, the control
+/// period and the robot's map (for [`Fallback::Evade`]; without it the
+/// manoeuvres are checked against the obstacles only).
+#[derive(Clone, Copy)]
+pub struct Scene<'a> {
+    /// The sensed obstacles.
+    pub sensed: &'a [SensedObstacle],
+    /// The robot's shape and limits.
+    pub robot: &'a RobotSpec,
+    /// Control period, seconds.
+    pub dt: f64,
+    /// The distance field of the robot's map.
+    pub field: Option<&'a DistanceField>,
+}
+
+/// [`yield_command`] with the robot's map.
+pub fn yield_in(
+    params: &YieldParams,
+    command: (f64, f64),
+    state: &RobotState,
+    on: OnReference,
+    scene: &Scene,
+) -> Option<(f64, f64)> {
+    let &Scene {
+        sensed, robot, dt, ..
+    } = scene;
     let OnReference {
         reference,
         k,
@@ -278,8 +320,14 @@ pub fn yield_command(
             return Some(window.clamp(v1, turn(v1)));
         }
     }
+    if params.fallback == Fallback::Evade {
+        let e = crate::local::evade::evade(params, state, on, sensed, scene.field, robot, dt);
+        if e.safe {
+            return Some(e.command);
+        }
+    }
     let mut brake = Some(window.clamp(lowest, turn(lowest)));
-    if params.fallback == Fallback::Least {
+    if matches!(params.fallback, Fallback::Least | Fallback::Evade) {
         // The speed whose best manoeuvre keeps the largest smallest slack.
         let mut best = (f64::NEG_INFINITY, lowest);
         for level in 0..=LEVELS {
@@ -302,7 +350,7 @@ pub fn yield_command(
     match params.fallback {
         Fallback::Brake => brake,
         Fallback::Local => None,
-        Fallback::Auto | Fallback::Least => {
+        Fallback::Auto | Fallback::Least | Fallback::Evade => {
             let (a, b) = (
                 reference.point_at(s0),
                 reference.point_at(s0 + TANGENT_STEP),

@@ -843,7 +843,7 @@ impl<'a> Cycle<'a> {
             &self.tracker_world(),
             crate::local::tracker::Rejoin::Position,
         );
-        crate::local::yielding::yield_command(
+        crate::local::yielding::yield_in(
             &params.yielding,
             command,
             state,
@@ -852,9 +852,12 @@ impl<'a> Cycle<'a> {
                 k: progress,
                 offset,
             },
-            &perception.obstacles,
-            robot,
-            dt,
+            &crate::local::yielding::Scene {
+                sensed: &perception.obstacles,
+                robot,
+                dt,
+                field: Some(&self.field),
+            },
         )
     }
 
