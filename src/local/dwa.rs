@@ -216,8 +216,10 @@ impl Dwa {
             &mut scratch.ws,
         );
         let rollouts = Rollouts::prepare(p, ctx, scratch);
-        for &v in &scratch.vs {
-            for &w in &scratch.ws {
+        for i in 0..scratch.vs.len() {
+            let v = scratch.vs[i];
+            for j in 0..scratch.ws.len() {
+                let w = scratch.ws[j];
                 let t = rollouts.roll(scratch, v, w);
                 let (dist, mut admissible) = admissibility(p, robot, &t);
                 if admissible && rollouts.check_braking {

@@ -141,12 +141,7 @@ pub(crate) fn clearance_at(
         // The obstacles first, then the map with their clearance as its cap
         // (its quick exits fire sooner): `min` is exact and the map's value
         // is the full rule's below any cap of at least 0.1 cells.
-        best = best.min(nearest_uniform(o, x, y, tau));
-        if let Some(map) = map {
-            let limit = if best >= 0.1 * map.res { best } else { cap };
-            best = best.min(map.clearance(x, y, inflate, limit));
-        }
-        return best;
+        return with_map(map, nearest_uniform(o, x, y, tau), x, y, inflate, cap);
     }
     if let Some(map) = map {
         best = best.min(map.clearance(x, y, inflate, cap));
@@ -168,6 +163,34 @@ pub(crate) fn clearance_at(
         }
     }
     best
+}
+
+/// The clearance at `(x, y)` when the sensed obstacles, all of one radius,
+/// give `obstacles` there: the smaller of it (or `cap`) and the map's, the
+/// map probed with the obstacles' clearance as its cap.
+#[inline]
+pub(crate) fn with_map(
+    map: Option<&MapProbe>,
+    obstacles: f64,
+    x: f64,
+    y: f64,
+    inflate: f64,
+    cap: f64,
+) -> f64 {
+    let mut best = cap.min(obstacles);
+    if let Some(map) = map {
+        let limit = if best >= 0.1 * map.res { best } else { cap };
+        best = best.min(map.clearance(x, y, inflate, limit));
+    }
+    best
+}
+
+/// The clearance of obstacles of radius-plus-inflation `reach` at `(x, y)`
+/// from the smallest squared distance `d2` to their centres (infinite when
+/// there is none), as [`nearest_uniform`] gives it.
+#[inline]
+pub(crate) fn uniform_clearance(d2: f64, reach: f64) -> f64 {
+    d2.sqrt() - reach
 }
 
 /// The clearance of the nearest of the sensed obstacles of `o`, all of
@@ -209,7 +232,7 @@ fn nearest_uniform(o: &DwaScratch, x: f64, y: f64, tau: f64) -> f64 {
         m[0] = if d2 < m[0] { d2 } else { m[0] };
     }
     let d2 = m[0].min(m[1]).min(m[2].min(m[3]));
-    d2.sqrt() - o.reach[0]
+    uniform_clearance(d2, o.reach[0])
 }
 
 #[cfg(test)]

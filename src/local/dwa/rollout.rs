@@ -3,7 +3,7 @@
 //! obstacles, summarised as a [`Trajectory`] for the critics
 //! ([`super::critics`]) and the admissibility test (Eq. 14).
 
-use super::clearance::{MapProbe, clearance_at};
+use super::clearance::{MapProbe, clearance_at, uniform_clearance, with_map};
 use crate::grid::Point;
 use crate::grid::distance::DistanceField;
 use crate::local::dwa_params::{BrakingCheck, ObstaclePrediction};
@@ -22,7 +22,22 @@ pub struct DwaScratch {
     pub(crate) uniform: bool,
     pub(crate) vs: Vec<f64>,
     pub(crate) ws: Vec<f64>,
+    /// With obstacles of one radius: their predicted positions at every
+    /// rollout step (`steps` values an obstacle, obstacle after obstacle).
+    pub(crate) px: Vec<f64>,
+    pub(crate) py: Vec<f64>,
+    /// The box around each obstacle's predicted positions: x min, x max, y min, y max.
+    pub(crate) pbox: Vec<[f64; 4]>,
+    /// One rollout's positions, step by step.
+    pub(crate) xs: Vec<f64>,
+    pub(crate) ys: Vec<f64>,
+    /// One rollout's smallest squared distance to an obstacle centre, step by step.
+    pub(crate) d2: Vec<f64>,
 }
+
+/// Most obstacle positions (obstacles times steps) a cycle precomputes for
+/// the batched rollout; beyond it rollouts take the point-by-point path.
+const BATCH_LIMIT: usize = 1 << 16;
 
 /// One sampled command rolled out over the horizon: what the critics score.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -75,6 +90,9 @@ pub(crate) struct Rollouts<'a> {
     /// The braking check of `BrakingCheck::Moving` applies (a sensed obstacle moves).
     pub(crate) check_braking: bool,
     braking: Braking,
+    /// Obstacles of one radius, their positions at every step precomputed
+    /// in [`DwaScratch`]: rollouts take [`Rollouts::roll_batched`].
+    batched: bool,
 }
 
 impl<'a> Rollouts<'a> {
@@ -114,6 +132,11 @@ impl<'a> Rollouts<'a> {
                 .iter()
                 .zip(&scratch.vy)
                 .any(|(&vx, &vy)| vx != 0.0 || vy != 0.0);
+        let n = scratch.ox.len();
+        let batched = scratch.uniform && n > 0 && n.saturating_mul(steps) <= BATCH_LIMIT;
+        if batched {
+            predict_positions(scratch, h, steps);
+        }
         let first_steps = ((ctx.dt / h).round() as usize).max(1);
         let braking = Braking {
             h,
@@ -135,12 +158,17 @@ impl<'a> Rollouts<'a> {
             theta: s.theta,
             check_braking,
             braking,
+            batched,
         }
     }
 
     /// Eq. 9-11 for the sample `(v, w)` until the horizon or the first contact.
     #[inline]
-    pub(crate) fn roll(&self, o: &DwaScratch, v: f64, w: f64) -> Trajectory {
+    pub(crate) fn roll(&self, o: &mut DwaScratch, v: f64, w: f64) -> Trajectory {
+        if self.batched {
+            return self.roll_batched(o, v, w);
+        }
+        let o = &*o;
         let h = self.h;
         let probe = self.use_map.then_some(&self.map);
         let (inflate, cap, threshold) = (self.inflate, self.cap, self.threshold);
@@ -186,6 +214,147 @@ impl<'a> Rollouts<'a> {
             horizon: self.horizon,
             x,
             y,
+            min_clearance: min_clear,
+            arc,
+            hit_arc,
+            end_clearance: end_clear,
+            contact: margin,
+            reached_goal: reached,
+        }
+    }
+
+    /// [`Rollouts::roll`] with obstacles of one radius, in three passes
+    /// that do the point-by-point path's arithmetic on the same values: the
+    /// poses (Eq. 9-11), the smallest squared distance to an obstacle at
+    /// each (obstacles outer, steps inner, so the inner loop vectorises),
+    /// then the clearance, contact and terms step by step. Without the map
+    /// the clearance `cap.min(sqrt(d2) - reach)` is monotone in `d2`, so a
+    /// step whose `d2` is not below that of the smallest clearance so far
+    /// neither meets an obstacle nor lowers the minimum: its square root is
+    /// skipped (the last step's is taken for the end clearance).
+    fn roll_batched(&self, o: &mut DwaScratch, v: f64, w: f64) -> Trajectory {
+        let (h, steps) = (self.h, self.steps);
+        let probe = self.use_map.then_some(&self.map);
+        let (inflate, cap, threshold) = (self.inflate, self.cap, self.threshold);
+        let goal = self.goal;
+        let reach2 = self.reach2;
+        let DwaScratch {
+            reach,
+            px,
+            py,
+            pbox,
+            xs,
+            ys,
+            d2,
+            ..
+        } = o;
+        let reach = reach[0];
+        xs.resize(steps, 0.0);
+        ys.resize(steps, 0.0);
+        d2.clear();
+        d2.resize(steps, f64::INFINITY);
+        let (xs, ys, d2) = (&mut xs[..steps], &mut ys[..steps], &mut d2[..steps]);
+
+        let (cr, sr) = ((w * h).cos(), (w * h).sin());
+        let (mut x, mut y, mut c, mut sn) = self.start;
+        for (xk, yk) in xs.iter_mut().zip(ys.iter_mut()) {
+            // Eq. 9-11: position with the old heading, then the heading.
+            x += v * c * h;
+            y += v * sn * h;
+            let nc = c * cr - sn * sr;
+            sn = sn * cr + c * sr;
+            c = nc;
+            *xk = x;
+            *yk = y;
+        }
+
+        // An obstacle whose box is at least `cap` from the rollout's box
+        // (in the clearance's own arithmetic, which is monotone in each
+        // coordinate difference) is at least `cap` from every step: the
+        // clearance, `cap.min(..)`, is the same without it.
+        let (mut bx0, mut bx1, mut by0, mut by1) = (xs[0], xs[0], ys[0], ys[0]);
+        for (&xk, &yk) in xs.iter().zip(ys.iter()) {
+            bx0 = bx0.min(xk);
+            bx1 = bx1.max(xk);
+            by0 = by0.min(yk);
+            by1 = by1.max(yk);
+        }
+        for ((pxi, pyi), b) in px
+            .chunks_exact(steps)
+            .zip(py.chunks_exact(steps))
+            .zip(pbox.iter())
+        {
+            let gx = (b[0] - bx1).max(bx0 - b[1]).max(0.0);
+            let gy = (b[2] - by1).max(by0 - b[3]).max(0.0);
+            if uniform_clearance(gx * gx + gy * gy, reach) >= cap {
+                continue;
+            }
+            for (((m, &xk), &yk), (&ox, &oy)) in d2
+                .iter_mut()
+                .zip(xs.iter())
+                .zip(ys.iter())
+                .zip(pxi.iter().zip(pyi))
+            {
+                let dx = xk - ox;
+                let dy = yk - oy;
+                let e = dx * dx + dy * dy;
+                *m = if e < *m { e } else { *m };
+            }
+        }
+
+        let mut min_clear = f64::INFINITY;
+        let mut min_d2 = f64::NAN;
+        let mut arc = 0.0;
+        let mut hit_arc = f64::INFINITY;
+        let mut reached = false;
+        let mut last_clear: Option<usize> = None;
+        let mut end_clear = f64::INFINITY;
+        let mut margin = f64::INFINITY;
+        let mut end = steps - 1;
+        let step_len = v.abs() * h;
+        for k in 0..steps {
+            let e = d2[k];
+            let (xk, yk) = (xs[k], ys[k]);
+            if probe.is_none() && e >= min_d2 {
+                // Not nearer than the minimum's step: no contact, no new minimum.
+                arc += step_len;
+                last_clear = Some(k);
+                let (gx, gy) = (goal.x - xk, goal.y - yk);
+                if gx * gx + gy * gy <= reach2 {
+                    reached = true;
+                }
+                continue;
+            }
+            let cl = with_map(probe, uniform_clearance(e, reach), xk, yk, inflate, cap);
+            if cl < threshold {
+                hit_arc = arc;
+                margin = cl;
+                min_clear = 0.0;
+                end = k;
+                break;
+            }
+            arc += step_len;
+            last_clear = None;
+            end_clear = cl;
+            if cl < min_clear {
+                min_clear = cl;
+                min_d2 = e;
+            }
+            let (gx, gy) = (goal.x - xk, goal.y - yk);
+            if gx * gx + gy * gy <= reach2 {
+                reached = true;
+            }
+        }
+        if let Some(k) = last_clear {
+            end_clear = cap.min(uniform_clearance(d2[k], reach));
+        }
+        Trajectory {
+            v,
+            omega: w,
+            start_theta: self.theta,
+            horizon: self.horizon,
+            x: xs[end],
+            y: ys[end],
             min_clearance: min_clear,
             arc,
             hit_arc,
@@ -241,6 +410,32 @@ fn nearby_obstacles(
         .reach
         .first()
         .is_some_and(|&r0| scratch.reach.iter().all(|&r| r == r0));
+}
+
+/// The positions of the sensed obstacles of `scratch` at the end of every
+/// rollout step `k = 1..=steps` (time `k h`), as the point-by-point path
+/// computes them, into `scratch.px` and `scratch.py`.
+fn predict_positions(scratch: &mut DwaScratch, h: f64, steps: usize) {
+    scratch.px.clear();
+    scratch.py.clear();
+    scratch.pbox.clear();
+    for i in 0..scratch.ox.len() {
+        let (ox, oy, vx, vy) = (scratch.ox[i], scratch.oy[i], scratch.vx[i], scratch.vy[i]);
+        let mut b = [
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for k in 1..=steps {
+            let tau = k as f64 * h;
+            let (x, y) = (ox + vx * tau, oy + vy * tau);
+            scratch.px.push(x);
+            scratch.py.push(y);
+            b = [b[0].min(x), b[1].max(x), b[2].min(y), b[3].max(y)];
+        }
+        scratch.pbox.push(b);
+    }
 }
 
 /// How a robot brakes from a sample in the braking checks: `first_steps`
@@ -337,5 +532,134 @@ impl Braking {
         self.path_any(start, sample, |x, y, _| {
             field.clearance_exact(Point::new(x, y)) < need
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::Grid;
+    use crate::local::SensedObstacle;
+    use crate::rng::rng_from_seed;
+    use rand::RngExt;
+
+    fn bits(t: &Trajectory) -> [u64; 11] {
+        [
+            t.v,
+            t.omega,
+            t.start_theta,
+            t.horizon,
+            t.x,
+            t.y,
+            t.min_clearance,
+            t.arc,
+            t.hit_arc,
+            t.end_clearance,
+            t.contact,
+        ]
+        .map(f64::to_bits)
+    }
+
+    /// The batched rollout gives every field of the point-by-point path's
+    /// trajectory bit for bit: near walls and far from them, static and
+    /// moving obstacles, the robot outside and inside the margin, contacts.
+    #[test]
+    fn the_batched_rollout_equals_the_point_by_point_one() {
+        let mut rows: Vec<String> = (0..24).map(|_| ".".repeat(30)).collect();
+        for row in rows.iter_mut().take(16).skip(6) {
+            row.replace_range(15..16, "#");
+        }
+        rows[20].replace_range(3..9, "######");
+        let walls = Grid::from_rows(&rows).unwrap();
+        let walls_field = DistanceField::new(&walls);
+        // An open 100 x 100 map, the scene at its middle: the map is skipped.
+        let open: Vec<String> = (0..100).map(|_| ".".repeat(100)).collect();
+        let open = Grid::from_rows(&open).unwrap();
+        let open_field = DistanceField::new(&open);
+        let mut skipped_map = 0usize;
+        let mut rng = rng_from_seed(24);
+        let mut robot = RobotSpec::paper([0.0, 0.0]);
+        let mut compared = 0usize;
+        let mut contacts = 0usize;
+        for case in 0..400 {
+            let far = (case / 2) % 2 == 1;
+            let (grid, field, shift) = if far {
+                (&open, &open_field, 35.0)
+            } else {
+                (&walls, &walls_field, 0.0)
+            };
+            robot.radius = [0.5, 1.0, 0.2][case % 3];
+            let n = 1 + case % 9;
+            let radius = [0.0, 0.5, 0.3][case % 3];
+            let sensed: Vec<SensedObstacle> = (0..n)
+                .map(|_| SensedObstacle {
+                    position: Point::new(
+                        shift + rng.random_range(2.0..28.0),
+                        shift + rng.random_range(2.0..22.0),
+                    ),
+                    radius,
+                    velocity: if case % 2 == 0 {
+                        Point::new(rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5))
+                    } else {
+                        Point::default()
+                    },
+                })
+                .collect();
+            let state = RobotState {
+                x: shift + rng.random_range(1.0..29.0),
+                y: shift + rng.random_range(1.0..23.0),
+                theta: rng.random_range(-3.2..3.2),
+                v: rng.random_range(0.0..2.0),
+                omega: rng.random_range(-0.7..0.7),
+            };
+            let ctx = LocalContext {
+                state,
+                local_goal: Point::new(
+                    shift + rng.random_range(0.0..30.0),
+                    shift + rng.random_range(0.0..24.0),
+                ),
+                final_goal: Point::new(28.0, 20.0),
+                grid,
+                field,
+                sensed: &sensed,
+                robot: &robot,
+                dt: 0.1,
+                t: 0.0,
+            };
+            let p = DwaParams {
+                clearance_cap: [3.0, 1.0, 0.05, 1e6][case % 4],
+                goal_reach_radius: 0.5,
+                ..DwaParams::default()
+            };
+            let mut scratch = DwaScratch::default();
+            let mut rollouts = Rollouts::prepare(&p, &ctx, &mut scratch);
+            if !rollouts.batched {
+                // Every obstacle beyond the cap's reach: the plain path only.
+                assert!(scratch.ox.is_empty(), "case {case}");
+                continue;
+            }
+            skipped_map += usize::from(!rollouts.use_map);
+            for _ in 0..40 {
+                let v = rng.random_range(-0.5..2.0);
+                let w = rng.random_range(-0.8..0.8);
+                rollouts.batched = true;
+                let batched = rollouts.roll(&mut scratch, v, w);
+                rollouts.batched = false;
+                let plain = rollouts.roll(&mut scratch, v, w);
+                assert_eq!(batched.reached_goal, plain.reached_goal, "case {case}");
+                assert_eq!(
+                    bits(&batched),
+                    bits(&plain),
+                    "case {case}: {batched:?} {plain:?}"
+                );
+                compared += 1;
+                contacts += usize::from(plain.hit_arc.is_finite());
+            }
+        }
+        assert!(
+            contacts > 100 && contacts < compared / 2,
+            "{contacts} of {compared}"
+        );
+        assert!(skipped_map > 50 && skipped_map < 350, "{skipped_map}");
     }
 }
