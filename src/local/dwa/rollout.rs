@@ -249,6 +249,15 @@ impl<'a> Rollouts<'a> {
             ..
         } = o;
         let reach = reach[0];
+        // A squared distance at or above `far2` gives a clearance at or
+        // above `cap` (checked in the clearance's arithmetic; it is monotone).
+        let lim = cap + reach;
+        let far2 = lim * lim * (1.0 + 1e-9);
+        let far2 = if lim > 0.0 && uniform_clearance(far2, reach) >= cap {
+            far2
+        } else {
+            f64::INFINITY
+        };
         xs.resize(steps, 0.0);
         ys.resize(steps, 0.0);
         d2.clear();
@@ -268,10 +277,11 @@ impl<'a> Rollouts<'a> {
             *yk = y;
         }
 
-        // An obstacle whose box is at least `cap` from the rollout's box
-        // (in the clearance's own arithmetic, which is monotone in each
-        // coordinate difference) is at least `cap` from every step: the
-        // clearance, `cap.min(..)`, is the same without it.
+        // An obstacle whose box is at least `far2` (squared) from the
+        // rollout's box is so from every step (the squared distance's
+        // arithmetic is monotone in each coordinate difference), its
+        // clearance there at least `cap`: the clearance, `cap.min(..)`, is
+        // the same without it.
         let (mut bx0, mut bx1, mut by0, mut by1) = (xs[0], xs[0], ys[0], ys[0]);
         for (&xk, &yk) in xs.iter().zip(ys.iter()) {
             bx0 = bx0.min(xk);
@@ -286,7 +296,7 @@ impl<'a> Rollouts<'a> {
         {
             let gx = (b[0] - bx1).max(bx0 - b[1]).max(0.0);
             let gy = (b[2] - by1).max(by0 - b[3]).max(0.0);
-            if uniform_clearance(gx * gx + gy * gy, reach) >= cap {
+            if gx * gx + gy * gy >= far2 {
                 continue;
             }
             for (((m, &xk), &yk), (&ox, &oy)) in d2
