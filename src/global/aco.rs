@@ -514,6 +514,20 @@ mod tests {
     }
 
     #[test]
+    fn roulette_is_proportional_past_the_first_two_items() {
+        // With two items the last one takes whatever is left; a third item
+        // checks that each weight passed is taken off the draw.
+        let mut rng = rng_from_seed(2);
+        let mut counts = [0usize; 3];
+        for _ in 0..4000 {
+            counts[roulette(&[0, 1, 2], &[1.0, 1.0, 2.0], 4.0, &mut rng) as usize] += 1;
+        }
+        assert!((850..1150).contains(&counts[0]), "{counts:?}");
+        assert!((850..1150).contains(&counts[1]), "{counts:?}");
+        assert!((1800..2200).contains(&counts[2]), "{counts:?}");
+    }
+
+    #[test]
     fn classic_finds_a_grid_path() {
         let g = Grid::from_rows(&["......", ".####.", "......"]).unwrap();
         let p = Aco::default()
