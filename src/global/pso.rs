@@ -729,6 +729,33 @@ mod tests {
     }
 
     #[test]
+    fn on_an_open_map_every_iteration_has_a_feasible_particle() {
+        // No blocked cell: every decoded path is feasible, and the first
+        // swarm holds the straight line from start to goal.
+        let g = Grid::new(10, 10).unwrap();
+        let params = PsoParams {
+            iterations: 5,
+            ..PsoParams::default()
+        };
+        let p = Pso::new(params)
+            .unwrap()
+            .plan(&g, Cell::new(0, 0), Cell::new(9, 9), 1)
+            .unwrap();
+        assert!(p.found);
+        assert_eq!(p.best_per_iteration.len(), 5);
+        let straight = 9.0 * std::f64::consts::SQRT_2;
+        assert!((p.best_per_iteration[0] - straight).abs() < 1e-9, "{p:?}");
+        assert!(p.best_per_iteration.iter().all(|&b| b >= straight - 1e-9));
+        assert!(p.mean_per_iteration.iter().all(|m| m.is_finite()), "{p:?}");
+        // The first swarm sets the global best: the run converged at some
+        // iteration of its five.
+        assert!(
+            p.converged_at.is_some_and(|t| (1..=5).contains(&t)),
+            "{p:?}"
+        );
+    }
+
+    #[test]
     fn snap_lands_in_the_component() {
         let g = Grid::from_rows(&["..#..", "..#..", "###..", "....."]).unwrap();
         let comp = crate::global::component(&g, Cell::new(0, 0));
