@@ -424,3 +424,21 @@ pub fn check_scen(entries: &[ScenEntry], grid: &Grid, file: &Path) -> Result<()>
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_written_map_has_one_line_per_row_and_reads_back() {
+        let g = Grid::from_rows(&["..#.", "#...", "...."]).unwrap();
+        let text = write_map(&g);
+        assert_eq!(
+            text,
+            "type octile\nheight 3\nwidth 4\nmap\n..@.\n@...\n....\n"
+        );
+        let back = parse_map(&text, Path::new("w.map")).unwrap();
+        assert_eq!((back.width(), back.height()), (4, 3));
+        assert_eq!(back.blocked_cells(), g.blocked_cells());
+    }
+}
