@@ -260,3 +260,83 @@ impl Sensor for LidarSensor {
         std::mem::take(&mut self.record)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Mode;
+    use crate::scenario::parse_scenario;
+    use std::path::Path;
+
+    /// A 14 x 8 room, the robot at rest at (2, 4), one mover of radius 0.4
+    /// patrolling x = 6 between y = 1.5 and y = 6.5; `sensing` is the
+    /// `[sensing]` section.
+    fn room(sensing: &str) -> Scenario {
+        let rows: Vec<String> = (0..8).map(|_| "\"..............\"".to_string()).collect();
+        let text = format!(
+            "[map]\nrows = [{}]\n\n[robot]\nradius = 0.3\nstart = [2.0, 4.0]\n\n\
+             [goal]\nposition = [12.5, 4.0]\n\n[sensing]\n{sensing}\n\n\
+             [[obstacles]]\nposition = [6.0, 1.5]\npatrol = [6.0, 6.5]\nradius = 0.4\nspeed = 0.5\n",
+            rows.join(", ")
+        );
+        parse_scenario(&text, Path::new("room.toml"), Path::new("."), "room").expect("room loads")
+    }
+
+    const QUIET: &str = "range = 6.0\nmodel = \"lidar\"\nnoise_rel = 0.0\nrange_max = 8.0";
+
+    #[test]
+    fn the_lidar_scans_at_its_rate_and_reports_the_tracked_mover() {
+        let sc = room(QUIET);
+        let mut sensor = sensor_for(&sc, 1);
+        assert_eq!(sensor.name(), "lidar");
+        let mut sim = Simulator::new(&sc);
+        let mut last = Perception::default();
+        for _ in 0..12 {
+            last = sensor.sense(&sim);
+            sim.step((0.0, 0.0), Mode::Track);
+        }
+        let record = sensor.take_record();
+        assert_eq!(record.len(), 12);
+        assert!(sensor.take_record().is_empty(), "the record is taken");
+        // 5 Hz with dt = 0.1: a scan every other call, from t = 0.
+        for (k, s) in record.iter().enumerate() {
+            assert_eq!(s.scan.is_empty(), k % 2 == 1, "call {k} at t = {}", s.t);
+            assert!((s.t - 0.1 * k as f64).abs() < 1e-9);
+        }
+        // The mover is tracked and reported within R_s at about its true
+        // place, grown by its uncertainty.
+        assert!(!record[11].tracks.is_empty());
+        assert_eq!(last.obstacles.len(), 1, "{last:?}");
+        assert_eq!(last.tracks.len(), 1);
+        let o = &last.obstacles[0];
+        let truth = sc.obstacles[0].position_at(1.1);
+        assert!(o.position.distance(truth) < 0.3, "{o:?} vs {truth:?}");
+        assert!(o.radius >= 0.35 && o.radius < 0.8, "{o:?}");
+        assert!(last.cells.is_empty(), "no structure off the map");
+    }
+
+    #[test]
+    fn a_mover_beyond_the_sensing_range_is_tracked_but_not_reported() {
+        let sc = room("range = 1.5\nmodel = \"lidar\"\nnoise_rel = 0.0\nrange_max = 8.0");
+        let mut sensor = sensor_for(&sc, 1);
+        let mut sim = Simulator::new(&sc);
+        let mut last = Perception::default();
+        for _ in 0..12 {
+            last = sensor.sense(&sim);
+            sim.step((0.0, 0.0), Mode::Track);
+        }
+        assert_eq!(last.tracks.len(), 1);
+        assert!(last.obstacles.is_empty(), "{last:?}");
+    }
+
+    #[test]
+    fn the_exact_sensor_is_the_default_and_keeps_no_record() {
+        let sc = room("range = 6.0");
+        let mut sensor = sensor_for(&sc, 1);
+        assert_eq!(sensor.name(), "exact");
+        let sim = Simulator::new(&sc);
+        let p = sensor.sense(&sim);
+        assert_eq!(p.obstacles.len(), 1);
+        assert!(sensor.take_record().is_empty());
+    }
+}
