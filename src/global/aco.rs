@@ -528,6 +528,18 @@ mod tests {
     }
 
     #[test]
+    fn a_draw_past_the_last_weight_takes_the_last_item() {
+        // Rounding can leave the draw above the sum of the weights; the
+        // wheel then ends on its last item. A total twice the weights' sum
+        // reaches that end in about half the draws.
+        let mut rng = rng_from_seed(3);
+        let ones = (0..1000)
+            .filter(|_| roulette(&[0, 1], &[1.0, 1.0], 4.0, &mut rng) == 1)
+            .count();
+        assert!((700..800).contains(&ones), "{ones}");
+    }
+
+    #[test]
     fn classic_finds_a_grid_path() {
         let g = Grid::from_rows(&["......", ".####.", "......"]).unwrap();
         let p = Aco::default()
