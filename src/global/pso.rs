@@ -756,6 +756,22 @@ mod tests {
     }
 
     #[test]
+    fn trivial_queries_run_no_iteration() {
+        let g = Grid::from_rows(&["..#..", "..#..", "..#.."]).unwrap();
+        let pso = Pso::default();
+        // The goal beyond the wall: not found, without a swarm.
+        let p = pso.plan(&g, Cell::new(0, 0), Cell::new(4, 0), 1).unwrap();
+        assert!(!p.found);
+        assert_eq!(p.iterations, Some(0));
+        // The goal at the start: the one-cell path, the start explored.
+        let p = pso.plan(&g, Cell::new(1, 1), Cell::new(1, 1), 1).unwrap();
+        assert!(p.found);
+        assert_eq!(p.path, vec![Cell::new(1, 1)]);
+        assert_eq!(p.iterations, Some(0));
+        assert_eq!(p.explored, vec![Cell::new(1, 1)]);
+    }
+
+    #[test]
     fn snap_lands_in_the_component() {
         let g = Grid::from_rows(&["..#..", "..#..", "###..", "....."]).unwrap();
         let comp = crate::global::component(&g, Cell::new(0, 0));
