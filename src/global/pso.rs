@@ -742,6 +742,7 @@ mod tests {
             .plan(&g, Cell::new(0, 0), Cell::new(9, 9), 1)
             .unwrap();
         assert!(p.found);
+        assert_eq!(p.iterations, Some(5));
         assert_eq!(p.best_per_iteration.len(), 5);
         let straight = 9.0 * std::f64::consts::SQRT_2;
         assert!((p.best_per_iteration[0] - straight).abs() < 1e-9, "{p:?}");
