@@ -155,3 +155,30 @@ pub fn segment_clearance(grid: &Grid, a: Point, b: Point, limit: f64) -> f64 {
     }
     best
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_point_is_measured_to_the_nearest_point_of_the_segment() {
+        let (a, b) = (Point::new(0.0, 0.0), Point::new(2.0, 0.0));
+        // Beside the middle, beyond each end, and on it.
+        assert!((world_point_segment(Point::new(1.0, 1.0), a, b) - 1.0).abs() < 1e-12);
+        assert!((world_point_segment(Point::new(3.0, 0.0), a, b) - 1.0).abs() < 1e-12);
+        assert!((world_point_segment(Point::new(-3.0, 4.0), a, b) - 5.0).abs() < 1e-12);
+        assert_eq!(world_point_segment(Point::new(0.5, 0.0), a, b), 0.0);
+        // Beside the middle of a longer one (its squared length 16, not 8).
+        let e = Point::new(4.0, 0.0);
+        assert!((world_point_segment(Point::new(2.0, 1.0), a, e) - 1.0).abs() < 1e-12);
+        // A slanted segment and a degenerate one.
+        let (c, d) = (Point::new(0.0, 0.0), Point::new(3.0, 4.0));
+        assert!((world_point_segment(Point::new(4.0, -3.0), c, d) - 5.0).abs() < 1e-12);
+        // One metre off its middle (1.5, 2), across it; and the same moved
+        // by (1, 1).
+        assert!((world_point_segment(Point::new(2.3, 1.4), c, d) - 1.0).abs() < 1e-12);
+        let (f, g) = (Point::new(1.0, 1.0), Point::new(4.0, 5.0));
+        assert!((world_point_segment(Point::new(3.3, 2.4), f, g) - 1.0).abs() < 1e-12);
+        assert!((world_point_segment(Point::new(1.0, 1.0), c, c) - 2f64.sqrt()).abs() < 1e-12);
+    }
+}

@@ -785,3 +785,21 @@ pub fn image_path(yaml: &Path, meta: &RosMapYaml) -> PathBuf {
         None => meta.image.clone(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn binary_and_plain_pgm_read_alike_and_other_images_are_refused() {
+        let file = Path::new("t.pgm");
+        let binary = parse_pgm(b"P5\n3 1\n255\n\x00\x7f\xff", file).unwrap();
+        let plain = parse_pgm(b"P2\n3 1\n255\n0 127 255\n", file).unwrap();
+        for p in [&binary, &plain] {
+            assert_eq!((p.width, p.height, p.maxval), (3, 1, 255));
+            assert_eq!(p.samples, vec![0, 127, 255]);
+        }
+        let e = parse_pgm(b"P6\n1 1\n255\n\x00\x00\x00", file).unwrap_err();
+        assert!(e.to_string().contains("PPM"), "{e}");
+    }
+}

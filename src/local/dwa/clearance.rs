@@ -240,6 +240,24 @@ mod tests {
     use super::*;
     use crate::grid::Grid;
 
+    /// A moving obstacle is met where it will be at `tau`, not where it is.
+    #[test]
+    fn a_moving_obstacle_is_checked_at_its_predicted_position() {
+        let mut o = DwaScratch::default();
+        o.ox.push(5.0);
+        o.oy.push(0.0);
+        o.vx.push(1.0);
+        o.vy.push(0.5);
+        o.reach.push(0.5);
+        o.uniform = false;
+        // At tau = 2 s the obstacle is at (7, 1).
+        let at = |x: f64, y: f64| clearance_at(None, &o, x, y, 2.0, 0.0, 10.0);
+        assert!((at(7.0, 1.0) + 0.5).abs() < 1e-12);
+        assert!((at(7.0, 4.0) - 2.5).abs() < 1e-12);
+        // Where it is now is 2.24 m from where it will be.
+        assert!(at(5.0, 0.0) > 1.7);
+    }
+
     /// A 10 x 5 map with three small blocks, for the clearance probes.
     fn probe_grid() -> Grid {
         Grid::from_rows(&[
