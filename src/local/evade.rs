@@ -10,8 +10,9 @@
 //! radius + margin` from every sensed obstacle, each predicted to move on at
 //! its present velocity (an obstacle already closer may not come closer), and
 //! stays clear of the robot's map. Of the safe manoeuvres the one whose stop
-//! lies furthest along the route (less its distance from the route) is
-//! taken; when none is safe, the one with the largest smallest slack. The
+//! lies furthest along the route (less half its distance from the route)
+//! is taken; when none is safe, [`evade`] reports the one with the largest
+//! smallest slack, and the yielding rule goes on as `least`. The
 //! command is the manoeuvre's first step, so the choice is made again every
 //! cycle (receding horizon).
 
