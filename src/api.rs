@@ -278,26 +278,32 @@ pub fn navigate(scenario: &Scenario, request: &NavigateRequest) -> Result<Naviga
         None => preset.combo().local,
     };
     episode::check_request(local, request.qtable.is_some(), request.train_episodes)?;
-    let avoid = match &request.avoid {
-        Some(name) => Some(by_name(
-            name,
-            &[AvoidPolicy::Local, AvoidPolicy::Yield],
-            AvoidPolicy::name,
-            "--avoid",
-            "avoid policy",
-        )?),
-        None => None,
-    };
-    let replan = match &request.replan {
-        Some(name) => Some(by_name(
-            name,
-            &[Replan::Never, Replan::Blocked],
-            Replan::name,
-            "--replan",
-            "replan policy",
-        )?),
-        None => None,
-    };
+    let avoid = request
+        .avoid
+        .as_deref()
+        .map(|name| {
+            by_name(
+                name,
+                &[AvoidPolicy::Local, AvoidPolicy::Yield],
+                AvoidPolicy::name,
+                "--avoid",
+                "avoid policy",
+            )
+        })
+        .transpose()?;
+    let replan = request
+        .replan
+        .as_deref()
+        .map(|name| {
+            by_name(
+                name,
+                &[Replan::Never, Replan::Blocked],
+                Replan::name,
+                "--replan",
+                "replan policy",
+            )
+        })
+        .transpose()?;
     episode::set_policies(&mut scenario, avoid, replan);
     let nav = episode::navigator(&scenario)?;
     let table = match &request.qtable {

@@ -274,18 +274,25 @@ fn results_without_timings(r: &Results) -> String {
     serde_json::to_string_pretty(&support::without_timings(v)).expect("json")
 }
 
+/// `name` with `runs` runs on `jobs` threads and QDWA's training cut short
+/// ([`support::SHORT_TRAINING`]): what is compared is the split over the
+/// threads, not the training.
 fn experiment(name: &str, runs: usize, jobs: usize) -> String {
     let cfg = ExperimentConfig {
         runs: Some(runs),
         seed: 1000,
         jobs,
         progress: None,
-        overrides: Vec::new(),
+        overrides: short_training(),
         compare: Default::default(),
     };
     let run = protocol(name).expect("protocol");
     let out = run(&cfg).expect("experiment runs");
     results_without_timings(&out.results)
+}
+
+fn short_training() -> Vec<iaco_qdwa::scenario::overrides::Override> {
+    iaco_qdwa::scenario::overrides::parse_all(&support::SHORT_TRAINING).expect("overrides")
 }
 
 fn first_difference(a: &str, b: &str) -> String {
@@ -358,7 +365,7 @@ fn repeated_runs_are_flagged_and_distinct_runs_are_not() {
         seed: 1000,
         jobs: 2,
         progress: None,
-        overrides: Vec::new(),
+        overrides: short_training(),
         compare: Default::default(),
     };
     let notes = |name: &str| -> Vec<String> {

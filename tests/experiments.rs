@@ -19,9 +19,15 @@ fn temp(name: &str) -> PathBuf {
 }
 
 fn experiment(name: &str, runs: usize, jobs: usize, out: &Path) -> Value {
+    experiment_with(name, runs, jobs, out, &[])
+}
+
+/// [`experiment`] with more arguments.
+fn experiment_with(name: &str, runs: usize, jobs: usize, out: &Path, args: &[&str]) -> Value {
     let o = bin()
         .args(["experiment", name, "--runs", &runs.to_string(), "--jobs"])
         .arg(jobs.to_string())
+        .args(args)
         .arg("--seed")
         .arg("1000")
         .arg("--out")
@@ -75,14 +81,19 @@ fn refused_str(args: &[&str], dir: &Path) -> String {
 
 /// The docs/design.md shape of results.json.
 fn check_schema(v: &Value, name: &str, runs: usize) {
+    check_schema_with(v, name, runs, &[]);
+}
+
+/// [`check_schema`] of a run given the `--set` overrides `overrides`.
+fn check_schema_with(v: &Value, name: &str, runs: usize, overrides: &[&str]) {
     assert_eq!(v["experiment"], name);
     assert_eq!(v["seed"], 1000);
     assert_eq!(v["runs"], runs);
     // Extension: the `--set` overrides, always present.
     assert_eq!(
         v["overrides"],
-        serde_json::json!([]),
-        "no --set, no overrides"
+        serde_json::json!(overrides),
+        "the --set overrides in order"
     );
     let tables = v["tables"].as_array().expect("tables");
     assert!(!tables.is_empty());
@@ -235,8 +246,11 @@ fn ablation_runs_and_carries_the_papers_numbers() {
 #[test]
 fn sensing_sweeps_the_range_with_both_navigators() {
     let d = temp("sensing");
-    let v = experiment("sensing", 1, 2, &d.join("out"));
-    check_schema(&v, "sensing", 1);
+    // Training cut short here and in the `experiment dynamic` it is compared
+    // with below: the sweep's tables, not QDWA's training, are checked.
+    let short = support::short_training_args();
+    let v = experiment_with("sensing", 1, 2, &d.join("out"), &short);
+    check_schema_with(&v, "sensing", 1, &support::SHORT_TRAINING);
     let tables = v["tables"].as_array().unwrap();
     let ids: Vec<&str> = tables.iter().map(|t| t["id"].as_str().unwrap()).collect();
     assert_eq!(ids.len(), 32, "{ids:?}");
@@ -295,7 +309,7 @@ fn sensing_sweeps_the_range_with_both_navigators() {
     );
     // At the scenarios' own range with the movers as written it is Table 7:
     // the same successes and lengths as `experiment dynamic`.
-    let table7 = experiment("dynamic", 1, 2, &d.join("dynamic"));
+    let table7 = experiment_with("dynamic", 1, 2, &d.join("dynamic"), &short);
     let table = |v: &Value, id: &str| rows_of(v, id, &["path_length_m"]);
     for (ours, theirs) in [
         ("sensing-4m-fixed-state1", "table7-state1"),

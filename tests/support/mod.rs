@@ -97,3 +97,15 @@ pub fn without_timings(mut v: serde_json::Value) -> serde_json::Value {
     strip(&mut v);
     v
 }
+
+/// `--set` overrides that end QDWA's training after two episodes (a window
+/// of one episode and a tolerance no average change exceeds). For tests of
+/// an experiment's structure, its determinism or its notes, where training
+/// is part of the run but its length is not what is checked; it is most of
+/// an experiment's time.
+pub const SHORT_TRAINING: [&str; 2] = ["qdwa.average_window=1", "qdwa.settle_tolerance=100"];
+
+/// The `--set` arguments of [`SHORT_TRAINING`].
+pub fn short_training_args() -> Vec<&'static str> {
+    SHORT_TRAINING.iter().flat_map(|o| ["--set", o]).collect()
+}
