@@ -426,15 +426,17 @@ patrol = [7.0, 5.5]
             "2",
             "--seed",
             "1000",
-            "--out",
         ])
+        // Training cut short: the protocol's tables and pairs are checked.
+        .args(support::short_training_args())
+        .arg("--out")
         .arg(&out)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
-    check_schema(&v, "compare", 2);
+    check_schema_with(&v, "compare", 2, &support::SHORT_TRAINING);
     let tables = v["tables"].as_array().unwrap();
     let ids: Vec<&str> = tables.iter().map(|t| t["id"].as_str().unwrap()).collect();
     assert_eq!(ids, ["compare-dynamic-state1", "compare-my_room"]);

@@ -171,6 +171,8 @@ fn dynamic_with_set(jobs: usize) -> (Value, String) {
         .args(["experiment", "dynamic", "--runs", "2", "--seed", "1000"])
         .args(["--jobs", &jobs.to_string()])
         .args(["--set", "dwa.predict_time=3", "--set", "sensing.range=2.5"])
+        // Training cut short: the overrides' record is checked, not QDWA.
+        .args(support::short_training_args())
         .arg("--out")
         .arg(&dir)
         .output()
@@ -179,7 +181,8 @@ fn dynamic_with_set(jobs: usize) -> (Value, String) {
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
         stdout.contains(
-            "parameters changed from the scenarios' values: dwa.predict_time=3, sensing.range=2.5"
+            "parameters changed from the scenarios' values: dwa.predict_time=3, sensing.range=2.5, \
+             qdwa.average_window=1, qdwa.settle_tolerance=100"
         ),
         "{stdout}"
     );
@@ -208,11 +211,19 @@ fn experiment_records_overrides_and_jobs_do_not_change_results() {
     let (one, report) = dynamic_with_set(1);
     assert_eq!(
         one["overrides"],
-        serde_json::json!(["dwa.predict_time=3", "sensing.range=2.5"])
+        serde_json::json!([
+            "dwa.predict_time=3",
+            "sensing.range=2.5",
+            "qdwa.average_window=1",
+            "qdwa.settle_tolerance=100"
+        ])
     );
     // The notice comes right after the title, before any table.
     let notice = report
-        .find("Parameters changed from the scenarios' values:** `dwa.predict_time=3`, `sensing.range=2.5`")
+        .find(
+            "Parameters changed from the scenarios' values:** `dwa.predict_time=3`, \
+             `sensing.range=2.5`, `qdwa.average_window=1`, `qdwa.settle_tolerance=100`",
+        )
         .unwrap_or_else(|| panic!("no notice in:\n{report}"));
     let first_table = report.find("###").expect("a table");
     assert!(notice < first_table, "{report}");
