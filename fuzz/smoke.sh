@@ -11,7 +11,9 @@
 # number of executions per target, default 2000000), FUZZ_VMEM_KB (address
 # space of a target, default 262144 = 256 MB), FUZZ_LOG (a file that gets
 # one summary line per target), FUZZ_TARGET_DIR (the fuzz build's target
-# directory, default fuzz/target; never the main crate's target/).
+# directory, default fuzz/target; never the main crate's target/),
+# FUZZ_OPT_LEVEL (the build's opt-level, default 3 as cargo-fuzz's release
+# build; CI uses 1, a quarter less CPU time to build, docs/robustness.md).
 #
 # Needs cargo and a C++ compiler (libfuzzer-sys compiles libFuzzer), not
 # cargo-fuzz: it runs the `cargo build` that `cargo fuzz build -s none -a`
@@ -29,6 +31,14 @@ log="${FUZZ_LOG:-}"
 vmem_kb="${FUZZ_VMEM_KB:-262144}"
 host="$(rustc -vV | sed -n "s/^host: //p")"
 target_dir="${FUZZ_TARGET_DIR:-fuzz/target}"
+opt_level="${FUZZ_OPT_LEVEL:-3}"
+case "$opt_level" in
+    0 | 1 | 2 | 3) ;;
+    *)
+        echo "smoke: FUZZ_OPT_LEVEL is '$opt_level'; expected 0, 1, 2 or 3" >&2
+        exit 2
+        ;;
+esac
 bin_dir="$target_dir/$host/release"
 
 # The RUSTFLAGS of `cargo fuzz build -s none -a` on Linux, in its order
@@ -71,6 +81,7 @@ echo "smoke: building the fuzz targets in $target_dir" >&2
 RUSTFLAGS="${fuzz_rustflags[*]}${RUSTFLAGS:+ $RUSTFLAGS}" \
     cargo build --manifest-path fuzz/Cargo.toml --target "$host" --release \
     --config 'profile.release.debug="line-tables-only"' \
+    --config "profile.release.opt-level=$opt_level" \
     --locked --bins --target-dir "$target_dir"
 
 if [ "$#" -gt 0 ]; then
