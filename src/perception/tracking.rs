@@ -839,7 +839,15 @@ fn measurements(
             // The extent's radius: its error grows with the range (the
             // edges' returns are the noisiest and the first lost).
             let near = free.distance(origin) - radius;
-            let radius_var = p.range_sigma(near).powi(2) + (near * spacing / 2.0).powi(2);
+            let mut radius_var = p.range_sigma(near).powi(2) + (near * spacing / 2.0).powi(2);
+            // A partly hidden cluster's extent is only a lower bound on the
+            // radius (a mover coming out from behind a wall shows a growing
+            // arc): the radius may be anything up to `max_radius`, and so
+            // may the centre's range beyond the arc. A track seen whole
+            // measures it with its own radius instead (`associate`).
+            if c.occluded {
+                radius_var += ((p.max_radius - radius).max(0.0) / 2.0).powi(2);
+            }
             let (centre, cov) = measure(
                 &c.returns, origin, spacing, radius, radius_var, c.occluded, &p,
             )?;
@@ -965,6 +973,40 @@ mod tests {
             (ys[0] + 1.0).abs() < 0.3 && (ys[1] - 1.0).abs() < 0.3,
             "{ends:?}"
         );
+    }
+
+    #[test]
+    fn a_mover_coming_into_range_gets_its_velocity() {
+        // The sensor drives at 0.8 m/s toward a 0.5 m mover that crosses
+        // its path at 0.5 m/s, 3.9 m ahead, beyond a 3.5 m range: at first
+        // only the middle of the mover's near face is within range, and
+        // the arc grows as the sensor nears. Its extent is not the
+        // mover's radius: taken as one, the centre seemed to recede as the
+        // arc grew (RMSE 0.22 m/s, 0.51 at confirmation; 0.16 and 0.32
+        // with the radius's deviation up to `max_radius`).
+        let range_max = 3.5;
+        let v = Point::new(0.0, 0.5);
+        let mut mt = MultiTracker::new(TrackerParams::default());
+        let (mut se, mut n, mut worst) = (0.0, 0, 0.0_f64);
+        for k in 0..12 {
+            let t = k as f64 * 0.2;
+            let o = Point::new(0.8 * t, 0.0);
+            let mover = Point::new(3.9, -0.3 + v.y * t);
+            let ret: Vec<Return> = arc(o, mover, 0.5)
+                .into_iter()
+                .filter(|r| r.range <= range_max)
+                .collect();
+            let cl = cluster(&ret, &ret, true, 0.35, |_| 0.0, range_max);
+            mt.update(t, o, 1f64.to_radians(), &cl);
+            for e in mt.estimates(t) {
+                let err = (e.velocity[0] - v.x).hypot(e.velocity[1] - v.y);
+                se += err * err;
+                n += 1;
+                worst = worst.max(err);
+            }
+        }
+        let rmse = (se / f64::from(n)).sqrt();
+        assert!(rmse < 0.18, "velocity RMSE {rmse:.2} m/s, worst {worst:.2}");
     }
 
     #[test]
