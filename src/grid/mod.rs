@@ -96,6 +96,22 @@ impl Point {
     pub fn distance(self, other: Point) -> f64 {
         (self.x - other.x).hypot(self.y - other.y)
     }
+
+    /// [`Point::distance`] to `other`, or `None` when the squared distance
+    /// already shows it to be at least `r`: `dx^2 + dy^2` at or above
+    /// `r^2 (1 + 1e-9)`, a margin far above the rounding of either side, so
+    /// `None` is returned only where the distance is at least `r`. The
+    /// square root of `hypot` is taken only near `r` and below it.
+    #[inline]
+    pub fn distance_unless_at_least(self, other: Point, r: f64) -> Option<f64> {
+        let (dx, dy) = (self.x - other.x, self.y - other.y);
+        // Within these bounds neither square overflows nor loses its
+        // relative precision to underflow where it could decide.
+        if r > 1e-100 && r < 1e100 && dx * dx + dy * dy >= r * r * (1.0 + 1e-9) {
+            return None;
+        }
+        Some(dx.hypot(dy))
+    }
 }
 
 /// The eight moves of an 8-connected grid, straight moves first.

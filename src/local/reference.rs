@@ -256,13 +256,37 @@ impl Reference {
         self.s.get(k).copied().unwrap_or(0.0)
     }
 
+    /// The first sample whose arc length is not below `s` (the number of
+    /// samples when there is none).
+    pub fn first_at_or_after(&self, s: f64) -> usize {
+        self.s.partition_point(|&x| x < s)
+    }
+
     /// The point at arc length `s` (clamped to the ends), interpolated.
     pub fn point_at(&self, s: f64) -> Point {
+        self.point_at_sample(s, self.first_at_or_after(s))
+    }
+
+    /// [`Reference::point_at`], the search for `s` among the samples
+    /// `lo..hi` first: the same point whatever the range (the whole
+    /// samples are searched when `s` is not within it).
+    pub fn point_at_within(&self, s: f64, lo: usize, hi: usize) -> Point {
+        let n = self.s.len();
+        let (lo, hi) = (lo.min(n), hi.min(n).max(lo.min(n)));
+        let k = lo + self.s[lo..hi].partition_point(|&x| x < s);
+        // The first sample not below `s` is the one whose predecessor is
+        // below it (the samples are sorted).
+        let found = (k == 0 || self.s[k - 1] < s) && (k == n || self.s[k] >= s);
+        let k = if found { k } else { self.first_at_or_after(s) };
+        self.point_at_sample(s, k)
+    }
+
+    /// The point at arc length `s`, `k` being [`Reference::first_at_or_after`]`(s)`.
+    fn point_at_sample(&self, s: f64, k: usize) -> Point {
         let n = self.pts.len();
         if n == 0 {
             return Point::new(0.0, 0.0);
         }
-        let k = self.s.partition_point(|&x| x < s);
         if k == 0 {
             return self.pts[0];
         }

@@ -108,7 +108,7 @@ pub fn fastest_time(
         bin_limit: bin_limits(reference, spec, bins),
         near: near_obstacles(reference, obstacles, spec, bins),
     };
-    if !lattice.clear(0.0, 0.0) {
+    if !lattice.clear(0.0, &mut Movers::at(obstacles, 0.0)) {
         return Ok(None);
     }
     Ok(lattice.propagate(steps, goal_s))
@@ -136,7 +136,7 @@ fn check_size(bins: f64, levels: f64, steps: f64) -> Result<()> {
 
 /// The speed limit of each bin: the least of the profile over the samples
 /// within one sample spacing of it (so no sample's limit is exceeded
-/// between samples); infinite where no sample falls. [`Lattice::limit_at`]
+/// between samples); infinite where no sample falls. [`Lattice::bin_speed`]
 /// keeps it at least one speed step, so a pivot (limit 0, where the tracker
 /// stops and turns in place) is crept through rather than a wall (turning is
 /// ignored, as everywhere here); a pivot's zero limits only its own bin.
@@ -183,6 +183,35 @@ fn near_obstacles(
         .collect()
 }
 
+/// The movers' positions at one time, each computed when first asked for
+/// (the same value as [`Obstacle::position_at`] at that time).
+struct Movers<'a> {
+    obstacles: &'a [Obstacle],
+    t: f64,
+    at: Vec<Option<Point>>,
+}
+
+impl<'a> Movers<'a> {
+    fn at(obstacles: &'a [Obstacle], t: f64) -> Self {
+        Movers {
+            obstacles,
+            t,
+            at: vec![None; obstacles.len()],
+        }
+    }
+
+    /// The time `t` from now on: every position is computed afresh.
+    fn set_time(&mut self, t: f64) {
+        self.t = t;
+        self.at.fill(None);
+    }
+
+    fn position(&mut self, i: usize) -> Point {
+        let (obstacles, t) = (self.obstacles, self.t);
+        *self.at[i].get_or_insert_with(|| obstacles[i].position_at(t))
+    }
+}
+
 /// The states of the search: position bins along the reference x speed
 /// levels `j dv`.
 struct Lattice<'a> {
@@ -198,9 +227,8 @@ struct Lattice<'a> {
 }
 
 impl Lattice<'_> {
-    /// The speed limit at `s` along the reference, at least one speed step.
-    fn limit_at(&self, s: f64) -> f64 {
-        let b = ((s / self.spec.cell) as usize).min(self.bins - 1);
+    /// The speed limit of bin `b`, at least one speed step.
+    fn bin_speed(&self, b: usize) -> f64 {
         let v = self.bin_limit[b];
         if v.is_finite() {
             v.max(self.dv)
@@ -210,18 +238,27 @@ impl Lattice<'_> {
     }
 
     /// Whether the disc at `s` along the reference keeps its margin from
-    /// every mover at time `t`.
-    fn clear(&self, s: f64, t: f64) -> bool {
+    /// every mover at the time of `movers`.
+    fn clear(&self, s: f64, movers: &mut Movers) -> bool {
+        let b = ((s / self.spec.cell) as usize).min(self.bins - 1);
+        self.clear_in(b, s, movers, (0, self.reference.len()))
+    }
+
+    /// [`Lattice::clear`] at `s` in bin `b`, the reference's samples
+    /// around `s` searched in `samples` first.
+    fn clear_in(&self, b: usize, s: f64, movers: &mut Movers, samples: (usize, usize)) -> bool {
         let spec = self.spec;
-        let b = ((s / spec.cell) as usize).min(self.bins - 1);
         if self.near[b].is_empty() {
             return true;
         }
-        let p = self.reference.point_at(s);
+        let p = self.reference.point_at_within(s, samples.0, samples.1);
         self.near[b].iter().all(|&i| {
             let o = &self.obstacles[i];
             let reach = spec.radius + o.radius + spec.margin;
-            p.distance(o.position_at(t)) >= reach
+            match p.distance_unless_at_least(movers.position(i), reach) {
+                None => true,
+                Some(d) => d >= reach,
+            }
         })
     }
 
@@ -231,38 +268,77 @@ impl Lattice<'_> {
     fn propagate(&self, steps: usize, goal_s: f64) -> Option<f64> {
         let (bins, levels, dv, length) = (self.bins, self.levels, self.dv, self.length);
         let spec = self.spec;
+        // What a new speed is compared with in each bin.
+        let ceiling: Vec<f64> = (0..bins).map(|b| self.bin_speed(b) + 1e-9).collect();
+        // Speed level `j` is `j dv`.
+        let speed: Vec<f64> = (0..levels).map(|j| j as f64 * dv).collect();
+        // `first[b]`: the first sample at or after the start of bin `b - 1`;
+        // a position of bin `b` is searched for among the samples
+        // `first[b]..first[b + 3]` first ([`Reference::point_at_within`]).
+        let first: Vec<usize> = (0..=bins + 2)
+            .map(|b| {
+                self.reference
+                    .first_at_or_after(b.saturating_sub(1) as f64 * spec.cell)
+            })
+            .collect();
         // layer[bin * levels + j] = farthest position with speed j dv in that
-        // bin; `active` lists the slots set.
+        // bin; `active` lists the slots set, each with its speed level.
         let mut layer = vec![f64::NAN; bins * levels];
         let mut next = vec![f64::NAN; bins * levels];
-        let mut active = vec![0usize];
+        let mut active = vec![(0usize, 0usize)];
         let mut next_active = Vec::new();
         layer[0] = 0.0;
+        // `(x / cell) as usize` (the cast truncates, negatives and NaN to 0),
+        // by the reciprocal where its quotient is not within 1e-9 of an
+        // integer: the two quotients differ by a few units in the last place
+        // (below 1e-9 under 1e6 bins), so both truncate alike.
+        let inv_cell = 1.0 / spec.cell;
+        let bin_of = |x: f64| -> usize {
+            let q = x * inv_cell;
+            if q > 0.0 && q < 1e6 {
+                // In this range the signed casts are exact and the usual ones.
+                let k = q as i64;
+                let f = q - k as f64;
+                if f > 1e-9 && f < 1.0 - 1e-9 {
+                    return k as usize;
+                }
+            }
+            (x / spec.cell) as usize
+        };
+        let mut movers = Movers::at(self.obstacles, 0.0);
         for step in 1..=steps {
             let t = step as f64 * spec.dt;
-            for &slot in &next_active {
+            movers.set_time(t);
+            for &(slot, _) in &next_active {
                 next[slot] = f64::NAN;
             }
             next_active.clear();
-            for &idx in &active {
+            for &(idx, j) in &active {
                 let s = layer[idx];
-                let j = idx % levels;
-                let v = j as f64 * dv;
+                let v = speed[j];
                 for nj in j.saturating_sub(1)..=(j + 1).min(levels - 1) {
-                    let nv = nj as f64 * dv;
+                    let nv = speed[nj];
                     let ns = s + 0.5 * (v + nv) * spec.dt;
-                    if nv > self.limit_at(ns.min(length)) + 1e-9 {
+                    let at = ns.min(length);
+                    let b_at = bin_of(at).min(bins - 1);
+                    if nv > ceiling[b_at] {
                         continue;
                     }
-                    let b = ((ns / spec.cell) as usize).min(bins - 1);
+                    let b = if ns <= length {
+                        b_at
+                    } else {
+                        bin_of(ns).min(bins - 1)
+                    };
                     let slot = b * levels + nj;
                     let fresh = next[slot].is_nan();
-                    if (fresh || ns > next[slot]) && self.clear(ns.min(length), t) {
+                    if (fresh || ns > next[slot])
+                        && self.clear_in(b_at, at, &mut movers, (first[b_at], first[b_at + 3]))
+                    {
                         if ns >= goal_s {
                             return Some(t);
                         }
                         if fresh {
-                            next_active.push(slot);
+                            next_active.push((slot, nj));
                         }
                         next[slot] = ns;
                     }
@@ -271,7 +347,7 @@ impl Lattice<'_> {
             if next_active.is_empty() {
                 return None;
             }
-            for &slot in &active {
+            for &(slot, _) in &active {
                 layer[slot] = f64::NAN;
             }
             std::mem::swap(&mut layer, &mut next);
