@@ -235,8 +235,10 @@ impl Reference {
         };
         let mut best = (range.start, f64::INFINITY);
         for k in range {
-            let d = self.pts[k].distance(p);
-            if d < best.1 {
+            // A sample surely not nearer than the best takes no square root.
+            if let Some(d) = self.pts[k].distance_unless_at_least(p, best.1)
+                && d < best.1
+            {
                 best = (k, d);
             }
         }
