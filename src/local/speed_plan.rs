@@ -316,8 +316,8 @@ impl Lattice<'_> {
             for &(idx, j) in &active {
                 let s = layer[idx];
                 let v = speed[j];
-                for nj in j.saturating_sub(1)..=(j + 1).min(levels - 1) {
-                    let nv = speed[nj];
+                let (lo, hi) = (j.saturating_sub(1), (j + 1).min(levels - 1));
+                for (nj, &nv) in speed.iter().enumerate().take(hi + 1).skip(lo) {
                     let ns = s + 0.5 * (v + nv) * spec.dt;
                     let at = ns.min(length);
                     let b_at = bin_of(at).min(bins - 1);
