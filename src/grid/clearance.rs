@@ -181,4 +181,174 @@ mod tests {
         assert!((world_point_segment(Point::new(3.3, 2.4), f, g) - 1.0).abs() < 1e-12);
         assert!((world_point_segment(Point::new(1.0, 1.0), c, c) - 2f64.sqrt()).abs() < 1e-12);
     }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() < 1e-12
+    }
+
+    #[test]
+    fn a_point_is_measured_to_the_nearest_point_of_a_closed_square() {
+        assert_eq!(point_square(0.5, 0.5, 0.0, 0.0), 0.0);
+        assert_eq!(point_square(1.0, 0.3, 0.0, 0.0), 0.0);
+        assert!(close(point_square(2.5, 0.5, 0.0, 0.0), 1.5));
+        assert!(close(point_square(0.5, -2.0, 0.0, 0.0), 2.0));
+        assert!(close(point_square(-3.0, 6.0, 0.0, 1.0), 5.0));
+        assert!(close(point_square(7.0, 9.0, 3.0, 4.0), 5.0));
+    }
+
+    #[test]
+    fn grid_point_to_segment_distances() {
+        let (a, b) = ((1.0, 1.0), (5.0, 1.0));
+        assert!(close(point_segment((3.0, 3.0), a, b), 2.0));
+        assert!(close(point_segment((8.0, 5.0), a, b), 5.0));
+        assert!(close(point_segment((-2.0, -3.0), a, b), 5.0));
+        assert!(close(point_segment((4.0, 1.0), a, b), 0.0));
+        // Slanted, off its middle (2.5, 3) by 1 across it; degenerate.
+        let (c, d) = ((1.0, 1.0), (4.0, 5.0));
+        assert!(close(point_segment((3.3, 2.4), c, d), 1.0));
+        assert!(close(point_segment((4.0, 5.0), c, c), 5.0));
+    }
+
+    #[test]
+    fn segments_meet_closed_squares_and_are_measured_to_them() {
+        // Across the square, along its top edge (closed: touching meets),
+        // through one corner only, and a diagonal 0.1 / sqrt 2 short of a
+        // corner with overlapping bounding boxes.
+        assert_eq!(segment_square((-1.0, 0.5), (2.0, 0.5), 0.0, 0.0), 0.0);
+        assert_eq!(segment_square((-1.0, 1.0), (3.0, 1.0), 0.0, 0.0), 0.0);
+        assert_eq!(segment_square((-0.5, 2.5), (2.5, -0.5), 0.0, 0.0), 0.0);
+        assert_eq!(segment_square((2.5, -0.5), (-0.5, 2.5), 0.0, 0.0), 0.0);
+        let near = segment_square((-0.5, 2.6), (2.6, -0.5), 0.0, 0.0);
+        assert!(close(near, 0.1 / 2f64.sqrt()), "{near}");
+        let near = segment_square((2.6, -0.5), (-0.5, 2.6), 0.0, 0.0);
+        assert!(close(near, 0.1 / 2f64.sqrt()), "{near}");
+        // Beside each side, parallel; and ends short of the square.
+        assert!(close(
+            segment_square((-1.0, 3.0), (4.0, 3.0), 1.0, 1.0),
+            1.0
+        ));
+        assert!(close(
+            segment_square((-1.0, -1.5), (4.0, -1.5), 1.0, 1.0),
+            2.5
+        ));
+        assert!(close(
+            segment_square((4.0, -1.0), (4.0, 5.0), 1.0, 1.0),
+            2.0
+        ));
+        assert!(close(
+            segment_square((-0.5, 5.0), (-0.5, -1.0), 1.0, 1.0),
+            1.5
+        ));
+        assert!(close(
+            segment_square((-3.0, 1.5), (0.0, 1.5), 1.0, 1.0),
+            1.0
+        ));
+        assert!(close(segment_square((5.0, 1.5), (2.5, 1.5), 1.0, 1.0), 0.5));
+        assert!(close(
+            segment_square((1.5, 4.0), (1.5, 2.25), 1.0, 1.0),
+            0.25
+        ));
+        assert!(close(
+            segment_square((1.5, -4.0), (1.5, 0.0), 1.0, 1.0),
+            1.0
+        ));
+    }
+
+    /// `segment_clearance` against a dense sampling of the segment on random
+    /// maps (the distance is 1-Lipschitz along the segment, so 400 samples
+    /// bound the sampling error by half their spacing).
+    #[test]
+    fn segment_clearance_agrees_with_a_sampled_reference_on_random_maps() {
+        let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (res, limit) = (0.5, 0.4);
+        let (mut hits, mut capped, mut between) = (0, 0, 0);
+        for _ in 0..120 {
+            let mut g = Grid::new(7, 6).unwrap().with_resolution(res).unwrap();
+            for y in 0..6 {
+                for x in 0..7 {
+                    g.set_blocked(Cell::new(x, y), next() < 0.1);
+                }
+            }
+            let a = Point::new(next() * 3.5, next() * 3.0);
+            let b = Point::new(a.x + next() - 0.5, a.y + next() - 0.5);
+            let (ga, gb) = (g.world_to_grid(a), g.world_to_grid(b));
+            let samples = 400;
+            let mut reference = f64::INFINITY;
+            for k in 0..=samples {
+                let t = f64::from(k) / f64::from(samples);
+                let q = (ga.0 + t * (gb.0 - ga.0), ga.1 + t * (gb.1 - ga.1));
+                reference = reference.min(q.0).min(7.0 - q.0).min(q.1).min(6.0 - q.1);
+                for c in (0..42).map(|i| g.cell_of(i)).filter(|&c| g.is_blocked(c)) {
+                    reference =
+                        reference.min(point_square(q.0, q.1, f64::from(c.x), f64::from(c.y)));
+                }
+            }
+            let reference = (reference.max(0.0) * res).min(limit);
+            let spacing = (gb.0 - ga.0).hypot(gb.1 - ga.1) * res / f64::from(samples);
+            let got = segment_clearance(&g, a, b, limit);
+            assert!(
+                got <= reference + 1e-12 && got >= reference - spacing,
+                "{a:?} -> {b:?}: {got} against {reference}"
+            );
+            assert!(close(got, segment_clearance(&g, b, a, limit)));
+            match got {
+                0.0 => hits += 1,
+                d if d == limit => capped += 1,
+                _ => between += 1,
+            }
+        }
+        assert!(
+            hits > 10 && capped > 5 && between > 20,
+            "{hits} {capped} {between}"
+        );
+    }
+
+    #[test]
+    fn clearance_counts_the_outside_of_the_map_and_the_discs() {
+        let g = Grid::from_rows(&["....", "....", "...#"]).unwrap();
+        // A point 0.5 from the left edge, level with the blocked cell's row
+        // and 2 from its left side; the limit caps.
+        let p = Point::new(0.5, 0.5);
+        assert!(close(segment_clearance(&g, p, p, 9.0), 0.5));
+        assert!(close(segment_clearance(&g, p, p, 0.25), 0.25));
+        assert_eq!(segment_clearance(&g, p, p, -1.0), 0.0);
+        let q = Point::new(1.5, 1.5);
+        assert!(close(segment_clearance(&g, q, q, 9.0), 1.5));
+        let r = Point::new(2.0, 0.5);
+        assert!(close(segment_clearance(&g, q, r, 9.0), 0.5));
+        assert_eq!(segment_clearance(&g, Point::new(-1.0, 1.0), q, 9.0), 0.0);
+        assert_eq!(
+            segment_clearance(&g, Point::new(f64::NAN, 1.0), q, 9.0),
+            0.0
+        );
+        // A disc of radius 0.25 centred 1 m from the segment leaves 0.75;
+        // a disc far away leaves the map's clearance.
+        let disc = (Point::new(1.5, 2.5), 0.25);
+        let s = segment_clearance_discs(&g, &[disc], q, q, 9.0);
+        assert!(close(s, 0.75), "{s}");
+        let far = (Point::new(30.0, 1.5), 1.0);
+        assert!(close(segment_clearance_discs(&g, &[far], q, q, 9.0), 1.5));
+        assert_eq!(segment_clearance_discs(&g, &[(q, 0.5)], q, q, 9.0), 0.0);
+    }
+
+    #[test]
+    fn discs_meet_the_cells_they_overlap_and_not_those_they_touch() {
+        let g = Grid::new(6, 4).unwrap().with_resolution(0.5).unwrap();
+        let cells = [Cell::new(3, 1)];
+        // Cell (3, 1) spans x in [1.5, 2] m and y in [1, 1.5] m (y up).
+        let beside = [Point::new(1.0, 1.25)];
+        assert!(discs_meet_cells(&g, &cells, &beside, 0.51));
+        assert!(!discs_meet_cells(&g, &cells, &beside, 0.5));
+        assert!(!discs_meet_cells(&g, &cells, &beside, 0.49));
+        assert!(!discs_meet_cells(&g, &[], &beside, 10.0));
+        let both = [Point::new(0.2, 0.2), Point::new(2.25, 1.25)];
+        assert!(discs_meet_cells(&g, &cells, &both, 0.3));
+        assert!(!discs_meet_cells(&g, &cells, &both[..1], 0.3));
+    }
 }
