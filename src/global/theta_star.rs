@@ -161,4 +161,96 @@ mod tests {
             .unwrap();
         assert!(!p.found && p.path.is_empty());
     }
+
+    #[test]
+    fn centre_distance_is_euclidean() {
+        assert_eq!(centre_distance(Cell::new(1, 2), Cell::new(4, 6)), 5.0);
+        assert_eq!(centre_distance(Cell::new(4, 6), Cell::new(1, 2)), 5.0);
+        assert_eq!(centre_distance(Cell::new(-2, 3), Cell::new(3, -9)), 13.0);
+        assert_eq!(centre_distance(Cell::new(7, 7), Cell::new(7, 7)), 0.0);
+        assert_eq!(
+            centre_distance(Cell::new(0, 0), Cell::new(1, 1)),
+            2f64.sqrt()
+        );
+    }
+
+    #[test]
+    fn the_euclidean_heuristic_keeps_the_search_on_the_line_of_an_open_map() {
+        let rows = vec![".".repeat(12); 12];
+        let g = Grid::from_rows(&rows).unwrap();
+        let r = theta_star(&g, Cell::new(0, 0), Cell::new(11, 11));
+        assert_eq!(r.path, vec![Cell::new(0, 0), Cell::new(11, 11)]);
+        // Only the diagonal: an uninformed search expands most of the map.
+        assert_eq!(r.expanded.len(), 12, "{:?}", r.expanded);
+        assert_eq!(r.expanded.first(), Some(&Cell::new(0, 0)));
+        assert_eq!(r.expanded.last(), Some(&Cell::new(11, 11)));
+    }
+
+    /// On random maps, every reachable goal: the cost the search holds is the
+    /// length of its path of free segments, no longer than the A* (octile)
+    /// optimum and no shorter than the exact any-angle optimum.
+    #[test]
+    fn costs_are_path_lengths_between_the_any_angle_and_the_octile_optimum() {
+        use crate::global::any_angle::any_angle;
+        use crate::global::astar::Astar;
+        use crate::grid::path_length;
+        let mut state: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 33) as u32
+        };
+        let (mut goals, mut bent) = (0, 0);
+        for _ in 0..6 {
+            let mut g = Grid::new(9, 7).unwrap();
+            for y in 0..7 {
+                for x in 0..9 {
+                    g.set_blocked(Cell::new(x, y), next() % 4 == 0);
+                }
+            }
+            let start = Cell::new(0, 3);
+            g.set_blocked(start, false);
+            let m = MoveMasks::new(&g);
+            let mut s = Scratch::new(m.len());
+            for k in 0..g.width() * g.height() {
+                let goal = g.cell_of(k);
+                if g.is_blocked(goal) || goal == start {
+                    continue;
+                }
+                let octile = Astar.plan(&g, start, goal, 0).unwrap();
+                let found = theta_star_search(&g, &m, &mut s, start, goal);
+                assert_eq!(found, octile.found, "{goal}");
+                if !found {
+                    continue;
+                }
+                goals += 1;
+                let path = s.path_to(&m, m.index(goal));
+                let len = path_length(&path);
+                bent += usize::from(path.len() > 2);
+                assert!(
+                    (s.g[m.index(goal)] - len).abs() < 1e-9,
+                    "{goal}: {} != {len}",
+                    s.g[m.index(goal)]
+                );
+                assert!(
+                    len <= octile.length + 1e-9,
+                    "{goal}: {len} > {}",
+                    octile.length
+                );
+                let exact = path_length(&any_angle(&g, start, goal).path);
+                assert!(len >= exact - 1e-9, "{goal}: {len} < {exact}");
+                assert_eq!((path[0], *path.last().unwrap()), (start, goal));
+                for w in path.windows(2) {
+                    assert!(
+                        line_of_sight(&g, w[0], w[1]),
+                        "{goal}: {} -> {}",
+                        w[0],
+                        w[1]
+                    );
+                }
+            }
+        }
+        assert!(goals > 100 && bent > 20, "{goals} {bent}");
+    }
 }
