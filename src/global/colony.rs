@@ -281,3 +281,203 @@ pub(crate) fn run_iterations<G: AntGraph>(
     plan.explored = explored;
     plan
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::global::aco::InitialPheromone;
+
+    /// A colony graph whose ants walk scripted lengths: ant `k` of iteration
+    /// `t` walks `lengths[t - 1][k]` cells along row 0 (`INFINITY`: it does
+    /// not arrive). It records the factors, the deposits and the updates.
+    struct Scripted {
+        lengths: Vec<Vec<f64>>,
+        stamp: u32,
+        ant: usize,
+        factors: Vec<(u32, f64, f64)>,
+        deposits: Vec<(u32, f64, f64)>,
+        updates: Vec<(bool, u32)>,
+    }
+
+    impl Scripted {
+        fn new(lengths: Vec<Vec<f64>>) -> Self {
+            Scripted {
+                lengths,
+                stamp: 0,
+                ant: 0,
+                factors: Vec::new(),
+                deposits: Vec::new(),
+                updates: Vec::new(),
+            }
+        }
+    }
+
+    impl AntGraph for Scripted {
+        fn walk(&mut self, w: &mut Walk, _: &mut ProjectRng, stamp: u32, alpha: f64, beta: f64) {
+            if stamp != self.stamp {
+                self.stamp = stamp;
+                self.ant = 0;
+                self.factors.push((stamp, alpha, beta));
+            }
+            let l = self.lengths[stamp as usize - 1][self.ant];
+            self.ant += 1;
+            w.reset(0);
+            if l.is_finite() {
+                w.cells.extend(1..=l as u32);
+                w.length = l;
+                w.arrived = true;
+            } else {
+                w.cells.push(1);
+                w.length = 1.0;
+            }
+        }
+        fn begin_update(&mut self, stamp: u32) {
+            self.updates.push((true, stamp));
+        }
+        fn deposit(&mut self, w: &Walk, amount: f64, stamp: u32) {
+            self.deposits.push((stamp, w.length, amount));
+        }
+        fn finish_update(&mut self, stamp: u32) {
+            self.updates.push((false, stamp));
+        }
+        fn prune_into(&self, _: &Grid, cells: &[Cell], out: &mut Vec<Cell>) {
+            out.clear();
+            out.extend_from_slice(cells);
+        }
+        fn walk_cells(&self, w: &Walk, out: &mut Vec<u32>) {
+            out.clear();
+            out.extend_from_slice(&w.cells);
+        }
+        fn explored(&self, _: &Grid) -> Vec<Cell> {
+            vec![Cell::new(0, 0)]
+        }
+    }
+
+    fn row() -> Grid {
+        Grid::from_rows(&["............"]).unwrap()
+    }
+
+    fn params(ants: usize, iterations: usize) -> AcoParams {
+        AcoParams {
+            ants,
+            iterations,
+            q: 2.0,
+            elite_weight: 10.0,
+            ..AcoParams::default()
+        }
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() < 1e-12
+    }
+
+    #[test]
+    fn ant_cycle_and_elitist_deposits_follow_the_walks_and_the_best_so_far() {
+        let inf = f64::INFINITY;
+        let mut g = Scripted::new(vec![vec![4.0, 8.0], vec![6.0, inf], vec![3.0, 5.0]]);
+        let variant = Variant {
+            elitist: true,
+            ..Variant::CLASSIC
+        };
+        let plan = run_iterations(&mut g, &row(), 1, &params(2, 3), &variant);
+        // Eq. 4 (Q / L_k on every arrived walk), then e Q / L_best on the
+        // best walk so far, which iteration 2 (6 > 4) does not replace.
+        let expected = [
+            (1, 4.0, 0.5),
+            (1, 8.0, 0.25),
+            (1, 4.0, 5.0),
+            (2, 6.0, 2.0 / 6.0),
+            (2, 4.0, 5.0),
+            (3, 3.0, 2.0 / 3.0),
+            (3, 5.0, 0.4),
+            (3, 3.0, 20.0 / 3.0),
+        ];
+        assert_eq!(g.deposits.len(), expected.len(), "{:?}", g.deposits);
+        for (got, want) in g.deposits.iter().zip(expected) {
+            assert!(
+                got.0 == want.0 && got.1 == want.1 && close(got.2, want.2),
+                "{got:?} != {want:?}"
+            );
+        }
+        let updates: Vec<(bool, u32)> = (1..=3).flat_map(|t| [(true, t), (false, t)]).collect();
+        assert_eq!(g.updates, updates);
+        // Without Eq. 7-8 every iteration walks with the configured factors.
+        assert_eq!(g.factors, vec![(1, 1.0, 7.0), (2, 1.0, 7.0), (3, 1.0, 7.0)]);
+        assert_eq!(plan.best_per_iteration, vec![4.0, 6.0, 3.0]);
+        assert_eq!(plan.mean_per_iteration, vec![6.0, 6.0, 4.0]);
+        assert_eq!(plan.iterations, Some(3));
+        assert_eq!(plan.converged_at, Some(3));
+        assert!(plan.found);
+        assert_eq!(
+            plan.path,
+            (0..=3).map(|x| Cell::new(x, 0)).collect::<Vec<_>>()
+        );
+        assert_eq!(plan.explored, vec![Cell::new(0, 0)]);
+    }
+
+    #[test]
+    fn an_iteration_without_an_arrival_has_no_mean_and_no_deposit() {
+        let inf = f64::INFINITY;
+        let mut g = Scripted::new(vec![vec![inf, inf], vec![5.0, 7.0]]);
+        let plan = run_iterations(&mut g, &row(), 1, &params(2, 2), &Variant::CLASSIC);
+        assert_eq!(plan.best_per_iteration, vec![inf, 5.0]);
+        assert_eq!(plan.mean_per_iteration, vec![inf, 6.0]);
+        assert_eq!(plan.converged_at, Some(2));
+        assert_eq!(g.deposits, vec![(2, 5.0, 0.4), (2, 7.0, 2.0 / 7.0)]);
+        let mut none = Scripted::new(vec![vec![inf]]);
+        let plan = run_iterations(&mut none, &row(), 1, &params(1, 1), &Variant::CLASSIC);
+        assert!(!plan.found && plan.path.is_empty());
+        assert_eq!(plan.converged_at, None);
+        assert_eq!(plan.iterations, Some(1));
+    }
+
+    #[test]
+    fn iaco_deposits_eq_6_with_the_iterations_lengths_and_walks_with_eq_7_8() {
+        let mut g = Scripted::new(vec![vec![4.0, 8.0, 6.0], vec![4.0, 5.0, 9.0]]);
+        let variant = Variant {
+            initial: InitialPheromone::GoalOriented,
+            adaptive_factors: true,
+            deposit: DepositRule::Adaptive,
+            bounded: true,
+            elitist: false,
+            turn_penalty: false,
+            prune: true,
+        };
+        let p = params(3, 2);
+        let plan = run_iterations(&mut g, &row(), 1, &p, &variant);
+        for &(t, alpha, beta) in &g.factors {
+            let t = t as usize;
+            assert!(
+                close(alpha, iaco::adaptive_alpha(t, 2, p.alpha)),
+                "alpha({t}) = {alpha}"
+            );
+            assert!(
+                close(beta, iaco::adaptive_beta(t, 2, p.beta)),
+                "beta({t}) = {beta}"
+            );
+        }
+        assert_eq!(g.factors.len(), 2);
+        let eq6 = |l, l_opt, l_ave| {
+            iaco::adaptive_deposit(l, l_opt, l_ave, p.q, p.phi, p.adaptive_deposit)
+        };
+        let expected = [
+            (1, 4.0, eq6(4.0, 4.0, 6.0)),
+            (1, 8.0, eq6(8.0, 4.0, 6.0)),
+            (1, 6.0, eq6(6.0, 4.0, 6.0)),
+            (2, 4.0, eq6(4.0, 4.0, 6.0)),
+            (2, 5.0, eq6(5.0, 4.0, 6.0)),
+            (2, 9.0, eq6(9.0, 4.0, 6.0)),
+        ];
+        assert_eq!(g.deposits.len(), expected.len(), "{:?}", g.deposits);
+        for (got, want) in g.deposits.iter().zip(expected) {
+            assert!(
+                got.0 == want.0 && got.1 == want.1 && close(got.2, want.2),
+                "{got:?} != {want:?}"
+            );
+        }
+        // The shorter walk of iteration 1 is pruned first and never beaten.
+        assert_eq!(plan.converged_at, Some(1));
+        assert_eq!(plan.length, 4.0);
+        assert_eq!(plan.best_per_iteration, vec![4.0, 4.0]);
+    }
+}
