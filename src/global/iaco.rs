@@ -160,6 +160,16 @@ mod tests {
     }
 
     #[test]
+    fn the_planner_keeps_its_parameters() {
+        let p = AcoParams {
+            ants: 7,
+            ..AcoParams::default()
+        };
+        assert_eq!(Iaco::new(p.clone()).unwrap().params(), &p);
+        assert!(Iaco::new(AcoParams { ants: 0, ..p }).is_err());
+    }
+
+    #[test]
     fn eq7_eq8_endpoints() {
         assert!((adaptive_alpha(0, 100, 1.0) - 3.0).abs() < 1e-12);
         assert!((adaptive_alpha(100, 100, 1.0) - 1.0).abs() < 1e-12);
@@ -183,6 +193,9 @@ mod tests {
         let mean = adaptive_deposit(12.0, 10.0, 12.0, q, phi, AdaptiveDeposit::Literal);
         assert!((best - 0.1).abs() < 1e-12);
         assert!((mean - (1.0 / 12.0 + 0.1)).abs() < 1e-12);
+        // Literal, worse than the mean: phi (L_k - L_opt) / spread is taken off.
+        let worse = adaptive_deposit(16.0, 10.0, 12.0, q, phi, AdaptiveDeposit::Literal);
+        assert!((worse - (1.0 / 16.0 - 0.3)).abs() < 1e-12, "{worse}");
         // Guard: L_ave = L_opt.
         let same = adaptive_deposit(10.0, 10.0, 10.0, q, phi, AdaptiveDeposit::Literal);
         assert!((same - 0.1).abs() < 1e-12);
@@ -264,6 +277,41 @@ mod behaviour {
         assert!(
             converged < converged_none,
             "converged at {converged:.1} with evaporation, {converged_none:.1} without"
+        );
+    }
+
+    /// Eq. 5 in the planner: the first iteration's ants, on an open map,
+    /// walk shorter on the goal-oriented pheromone than on a uniform one
+    /// (measured means of four seeds: 94.1 against 109.5 cells).
+    #[test]
+    fn eq5_shortens_the_first_walks() {
+        let rows = vec![".".repeat(24); 24];
+        let g = Grid::from_rows(&rows).unwrap();
+        let p = AcoParams {
+            iterations: 1,
+            ants: 60,
+            beta: 1.0,
+            ..AcoParams::default()
+        };
+        let uniform = Variant {
+            initial: InitialPheromone::Uniform,
+            ..IACO
+        };
+        let (start, goal) = (Cell::new(0, 12), Cell::new(23, 12));
+        let mean = |v: &Variant| {
+            (0..4)
+                .map(|seed| {
+                    run_colony(&g, start, goal, seed, &p, v)
+                        .unwrap()
+                        .mean_per_iteration[0]
+                })
+                .sum::<f64>()
+                / 4.0
+        };
+        let (oriented, flat) = (mean(&IACO), mean(&uniform));
+        assert!(
+            oriented < 0.95 * flat,
+            "first mean walk {oriented:.2} with Eq. 5, {flat:.2} without"
         );
     }
 }
