@@ -479,5 +479,25 @@ mod tests {
         assert_eq!(plan.converged_at, Some(1));
         assert_eq!(plan.length, 4.0);
         assert_eq!(plan.best_per_iteration, vec![4.0, 4.0]);
+        // With no candidates only the final best walk is pruned.
+        let mut g = Scripted::new(vec![vec![4.0, 8.0, 6.0], vec![5.0, 3.0, 9.0]]);
+        let p = AcoParams {
+            prune_candidates: 0,
+            ..p
+        };
+        let plan = run_iterations(&mut g, &row(), 1, &p, &variant);
+        assert!(plan.found);
+        assert_eq!((plan.length, plan.converged_at), (3.0, Some(2)));
+    }
+
+    #[test]
+    fn walks_with_the_same_cells_in_another_order_hash_apart() {
+        let walks: [&[u32]; 5] = [&[0, 1, 2], &[0, 2, 1], &[0, 1, 3], &[0, 1], &[256, 1, 2]];
+        for (i, a) in walks.iter().enumerate() {
+            assert_eq!(walk_hash(a), walk_hash(&a.to_vec()));
+            for b in &walks[i + 1..] {
+                assert_ne!(walk_hash(a), walk_hash(b), "{a:?} {b:?}");
+            }
+        }
     }
 }
