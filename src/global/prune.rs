@@ -162,4 +162,48 @@ mod tests {
         forward_los_into(&g, &[], &mut out);
         assert!(out.is_empty());
     }
+
+    #[test]
+    fn a_straight_walk_of_any_length_prunes_to_its_ends() {
+        let g = Grid::from_rows(&[".".repeat(1100)]).unwrap();
+        let walk: Vec<Cell> = (0..1100).map(|x| Cell::new(x, 0)).collect();
+        let mut out = Vec::new();
+        for n in 2..=40 {
+            forward_los_into(&g, &walk[..n], &mut out);
+            assert_eq!(out, vec![walk[0], walk[n - 1]], "{n} nodes");
+            assert_eq!(los_prune(&g, &walk[..n]), vec![walk[0], walk[n - 1]]);
+        }
+        // Past GREEDY_MAX_NODES the galloping search prunes it alike.
+        assert_eq!(los_prune(&g, &walk), vec![walk[0], walk[1099]]);
+    }
+
+    #[test]
+    fn the_gallop_keeps_the_nodes_where_the_sight_is_cut() {
+        // Up the left column, along the top row and down the right column
+        // around a wall: each corner blocks the sight past it.
+        let g = Grid::from_rows(&["........", ".######.", ".######."]).unwrap();
+        let mut walk = vec![Cell::new(0, 2), Cell::new(0, 1)];
+        walk.extend((0..8).map(|x| Cell::new(x, 0)));
+        walk.extend([Cell::new(7, 1), Cell::new(7, 2)]);
+        let mut out = Vec::new();
+        forward_los_into(&g, &walk, &mut out);
+        let greedy = greedy_los(&g, &walk);
+        for p in [&out, &greedy] {
+            assert_eq!((p[0], *p.last().unwrap()), (walk[0], walk[11]));
+            for w in p.windows(2) {
+                assert!(line_of_sight(&g, w[0], w[1]), "{} -> {}", w[0], w[1]);
+            }
+            assert!(path_length(p) <= path_length(&walk) + 1e-12);
+        }
+        assert_eq!(
+            greedy,
+            vec![
+                Cell::new(0, 2),
+                Cell::new(0, 0),
+                Cell::new(7, 0),
+                Cell::new(7, 2)
+            ]
+        );
+        assert_eq!(out, greedy);
+    }
 }
