@@ -802,4 +802,85 @@ mod tests {
         let e = parse_pgm(b"P6\n1 1\n255\n\x00\x00\x00", file).unwrap_err();
         assert!(e.to_string().contains("PPM"), "{e}");
     }
+
+    #[test]
+    fn every_yaml_key_is_read_through_comments_quotes_and_sequences() {
+        let text = "# a map_server map\n\
+                    image: 'robot''s map.pgm'  # the image\n\
+                    resolution: 0.05\n\
+                    origin:\n  - -1.5\n  - 2.25 # metres\n  - 0\n\
+                    negate: 1\n\
+                    occupied_thresh: 0.7\n\
+                    free_thresh: 0.2\n\
+                    mode: scale\n\
+                    unknown_key: ignored\n";
+        let m = parse_yaml(text, Path::new("m.yaml")).unwrap();
+        assert_eq!(m.image, PathBuf::from("robot's map.pgm"));
+        assert_eq!(m.image_line, 2);
+        assert_eq!(m.resolution, 0.05);
+        assert_eq!(m.origin, [-1.5, 2.25, 0.0]);
+        assert!(m.negate);
+        assert_eq!((m.occupied_thresh, m.free_thresh), (0.7, 0.2));
+        assert_eq!(m.mode, MapMode::Scale);
+        let flow = "image: \"a\\\"b.pgm\"\nresolution: 1\norigin: [0, 0.5, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+        let m = parse_yaml(flow, Path::new("m.yaml")).unwrap();
+        assert_eq!(m.image, PathBuf::from("a\"b.pgm"));
+        assert_eq!(
+            (m.origin, m.negate, m.mode),
+            ([0.0, 0.5, 0.0], false, MapMode::Trinary)
+        );
+        // A colon inside a value is not a key's; a missing key is named.
+        let e = parse_yaml("image: c:map.pgm\nresolution: 1\n", Path::new("m.yaml")).unwrap_err();
+        assert!(e.to_string().contains("origin"), "{e}");
+        let e = parse_yaml("image: m.pgm\nimage: n.pgm\n", Path::new("m.yaml")).unwrap_err();
+        assert!(e.to_string().contains("twice"), "{e}");
+    }
+
+    #[test]
+    fn pixels_are_classified_by_mode_negate_and_thresholds() {
+        let mut meta = parse_yaml(
+            "image: m.pgm\nresolution: 1\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
+            Path::new("m.yaml"),
+        )
+        .unwrap();
+        // Trinary: dark is occupied, light free, between unknown.
+        assert_eq!(classify(0, 255, &meta), Occupancy::Occupied);
+        assert_eq!(classify(255, 255, &meta), Occupancy::Free);
+        assert_eq!(classify(128, 255, &meta), Occupancy::Unknown);
+        assert_eq!(classify(60_000, 65_535, &meta), Occupancy::Free);
+        meta.mode = MapMode::Scale;
+        assert_eq!(classify(128, 255, &meta), Occupancy::Intermediate);
+        meta.negate = true;
+        assert_eq!(classify(0, 255, &meta), Occupancy::Free);
+        assert_eq!(classify(255, 255, &meta), Occupancy::Occupied);
+        // Raw: the value is the occupancy in percent, above 100 unknown.
+        meta.mode = MapMode::Raw;
+        meta.negate = false;
+        assert_eq!(classify(90, 255, &meta), Occupancy::Occupied);
+        assert_eq!(classify(10, 255, &meta), Occupancy::Free);
+        assert_eq!(classify(50, 255, &meta), Occupancy::Unknown);
+        assert_eq!(classify(101, 255, &meta), Occupancy::Unknown);
+        // 16-bit raw is scaled to 0..=255 first: 65535 * 15 / 255 reads 15.
+        assert_eq!(classify(3855, 65_535, &meta), Occupancy::Free);
+        assert_eq!(classify(65_535, 65_535, &meta), Occupancy::Unknown);
+    }
+
+    #[test]
+    fn sixteen_bit_and_commented_headers_read_and_short_rasters_are_refused() {
+        let file = Path::new("t.pgm");
+        let wide = parse_pgm(
+            b"P5\n# two pixels\n2 1\n# deep\n1000\n\x03\xe8\x01\x02",
+            file,
+        )
+        .unwrap();
+        assert_eq!((wide.width, wide.height, wide.maxval), (2, 1, 1000));
+        assert_eq!(wide.samples, vec![1000, 258]);
+        let tall = parse_pgm(b"P2 1 12 65535 1 2 3 4 5 6 7 8 9 10 11 65535", file).unwrap();
+        assert_eq!((tall.width, tall.height, tall.maxval), (1, 12, 65_535));
+        assert_eq!(tall.samples[11], 65_535);
+        let e = parse_pgm(b"P5\n2 1\n255\n\x00", file).unwrap_err();
+        assert!(e.to_string().contains("truncated"), "{e}");
+        let e = parse_pgm(b"P5\n1 1\n9\n\x0a", file).unwrap_err();
+        assert!(e.to_string().contains("above maxval"), "{e}");
+    }
 }
