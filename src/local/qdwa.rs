@@ -482,3 +482,295 @@ impl LocalPlanner for QdwaPlanner {
         self.last_reward = Some(r);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::Grid;
+    use crate::grid::distance::DistanceField;
+    use crate::local::dwa::Sample;
+    use crate::local::{DynamicWindow, RobotSpec, RobotState, SensedObstacle};
+
+    /// An open 20 x 20 m map with the paper's robot.
+    struct Scene {
+        grid: Grid,
+        field: DistanceField,
+        robot: RobotSpec,
+    }
+
+    impl Scene {
+        fn new() -> Self {
+            let rows: Vec<String> = (0..20).map(|_| ".".repeat(20)).collect();
+            let grid = Grid::from_rows(&rows).unwrap();
+            let field = DistanceField::new(&grid);
+            Scene {
+                grid,
+                field,
+                robot: RobotSpec::paper([0.0, 0.0]),
+            }
+        }
+
+        /// At (5, 10) heading +x at `v`, the goal at (15, 10).
+        fn context<'a>(&'a self, v: f64, sensed: &'a [SensedObstacle]) -> LocalContext<'a> {
+            LocalContext {
+                state: RobotState {
+                    x: 5.0,
+                    y: 10.0,
+                    theta: 0.0,
+                    v,
+                    omega: 0.0,
+                },
+                local_goal: Point::new(15.0, 10.0),
+                final_goal: Point::new(15.0, 10.0),
+                grid: &self.grid,
+                field: &self.field,
+                sensed,
+                robot: &self.robot,
+                dt: 0.1,
+                t: 0.0,
+            }
+        }
+    }
+
+    fn sample(v: f64, omega: f64, score: f64, admissible: bool) -> Sample {
+        Sample {
+            v,
+            omega,
+            terms: Default::default(),
+            margin: 1.0,
+            dist: f64::INFINITY,
+            score: if admissible { score } else { f64::NEG_INFINITY },
+            admissible,
+        }
+    }
+
+    /// A window of v in [0.4, 0.6], omega in [-1, 1]; samples on a 3 x 3
+    /// lattice of it, scores rising with the index; `blocked` inadmissible.
+    fn lattice(blocked: &[usize]) -> Evaluation {
+        let window = DynamicWindow {
+            v_min: 0.4,
+            v_max: 0.6,
+            omega_min: -1.0,
+            omega_max: 1.0,
+        };
+        let mut samples = Vec::new();
+        for (i, v) in [0.4, 0.5, 0.6].into_iter().enumerate() {
+            for (j, omega) in [-1.0, 0.0, 1.0].into_iter().enumerate() {
+                let k = 3 * i + j;
+                samples.push(sample(v, omega, k as f64, !blocked.contains(&k)));
+            }
+        }
+        let best = (0..9).rev().find(|k| !blocked.contains(k));
+        Evaluation {
+            window,
+            samples,
+            best,
+        }
+    }
+
+    #[test]
+    fn nearest_scales_by_the_window_and_can_skip_inadmissible_samples() {
+        let e = lattice(&[4]);
+        // (0.5, 0.1) is the middle sample, which is not admissible.
+        assert_eq!(nearest(&e, (0.5, 0.1), false), Some(4));
+        let near = nearest(&e, (0.5, 0.1), true).unwrap();
+        assert!(near != 4 && e.samples[near].admissible);
+        assert_eq!(nearest(&e, (0.58, 0.7), false), Some(8));
+        assert_eq!(nearest(&e, (0.42, -0.7), false), Some(0));
+        // From (0.45, 0.4): (0.4, 0) is 0.25 of the window's v and 0.2 of
+        // its omega away, (0.6, 0.5) 0.75 and 0.05; unscaled, the second is
+        // nearer (0.0325 against 0.1625).
+        let two = Evaluation {
+            samples: vec![sample(0.4, 0.0, 0.0, true), sample(0.6, 0.5, 0.0, true)],
+            ..lattice(&[])
+        };
+        assert_eq!(nearest(&two, (0.45, 0.4), true), Some(0));
+        assert_eq!(nearest(&two, (0.55, 0.3), true), Some(1));
+        let none = lattice(&(0..9).collect::<Vec<_>>());
+        assert_eq!(nearest(&none, (0.5, 0.0), true), None);
+        assert_eq!(nearest(&none, (0.48, 0.6), false), Some(5));
+    }
+
+    #[test]
+    fn regions_are_the_thirds_of_the_window() {
+        let e = lattice(&[]);
+        for (k, s) in e.samples.iter().enumerate() {
+            assert_eq!(region(&e, s.v, s.omega), k, "{s:?}");
+        }
+        assert_eq!(region(&e, 0.46, -0.34), 0);
+        assert_eq!(region(&e, 0.47, 0.34), 5);
+        let point = Evaluation {
+            window: DynamicWindow {
+                v_min: 0.5,
+                v_max: 0.5,
+                omega_min: 0.0,
+                omega_max: 0.0,
+            },
+            ..lattice(&[])
+        };
+        assert_eq!(region(&point, 0.5, 0.0), 4);
+    }
+
+    #[test]
+    fn heading_error_and_clearance_of_a_context() {
+        let scene = Scene::new();
+        let ctx = scene.context(0.5, &[]);
+        assert_eq!(heading_error(&ctx, Point::new(15.0, 10.0)), 0.0);
+        assert!(
+            (heading_error(&ctx, Point::new(5.0, 12.0)) - std::f64::consts::FRAC_PI_2).abs()
+                < 1e-12
+        );
+        assert!(
+            (heading_error(&ctx, Point::new(5.0, 2.0)) + std::f64::consts::FRAC_PI_2).abs() < 1e-12
+        );
+        let open = clearance(&ctx);
+        assert!((open - (5.0 - scene.robot.radius)).abs() < 1e-9, "{open}");
+        let sensed = [SensedObstacle {
+            position: Point::new(7.0, 10.0),
+            radius: 0.5,
+            velocity: Point::new(0.0, 0.0),
+        }];
+        let ctx = scene.context(0.5, &sensed);
+        assert!((clearance(&ctx) - (1.5 - scene.robot.radius)).abs() < 1e-12);
+        let f = QdwaPlanner::features(&ctx);
+        assert_eq!(
+            (f.goal_distance, f.heading_error, f.v, f.omega),
+            (10.0, 0.0, 0.5, 0.0)
+        );
+        assert_eq!(f.clearance, clearance(&ctx));
+    }
+
+    fn frozen_decision(
+        coupling: Coupling,
+        table: &QTable,
+        e: &Evaluation,
+        ctx: &LocalContext,
+    ) -> (usize, Option<usize>, bool, bool) {
+        let p = QdwaParams {
+            coupling,
+            ..QdwaParams::default()
+        };
+        let (mut epsilon, mut rng) = (0.0, rng_from_seed(1));
+        let explorer = Explorer {
+            mode: Mode::Frozen,
+            epsilon: &mut epsilon,
+            rng: &mut rng,
+        };
+        decide(&p, table, explorer, ctx, e, 0)
+    }
+
+    #[test]
+    fn a_greedy_action_is_projected_onto_the_sample_at_its_target() {
+        let scene = Scene::new();
+        let ctx = scene.context(0.5, &[]);
+        let space = StateSpace::new(&QdwaParams::default(), 0.0, 1.0, 1.0).unwrap();
+        let mut table = QTable::zeros(space);
+        // Action 7 (+0.2 m/s, 0) from (0.5, 0) targets (0.7, 0): sample 7,
+        // (0.6, 0), is the nearest.
+        table.set(0, 7, 1.0);
+        let e = lattice(&[]);
+        assert_eq!(
+            frozen_decision(Coupling::Projected, &table, &e, &ctx),
+            (7, Some(7), false, false)
+        );
+        assert_eq!(
+            frozen_decision(Coupling::Gated, &table, &e, &ctx),
+            (7, Some(7), false, false)
+        );
+        // Its target's sample refused: projected takes the nearest admissible
+        // one, gated falls back to DWA.
+        let e = lattice(&[7]);
+        let (a, chosen, fallback, _) = frozen_decision(Coupling::Projected, &table, &e, &ctx);
+        assert_eq!((a, fallback), (7, false));
+        assert!(matches!(chosen, Some(6 | 8)), "{chosen:?}");
+        assert_eq!(
+            frozen_decision(Coupling::Gated, &table, &e, &ctx),
+            (7, None, true, false)
+        );
+        // Nothing admissible: projected takes the nearest sample, a fallback.
+        let e = lattice(&(0..9).collect::<Vec<_>>());
+        assert_eq!(
+            frozen_decision(Coupling::Projected, &table, &e, &ctx),
+            (7, Some(7), true, false)
+        );
+        table.set(0, 1, 2.0);
+        // Action 1: (-0.2 m/s, 0) -> (0.3, 0): the slowest straight sample.
+        assert_eq!(
+            frozen_decision(Coupling::Projected, &table, &lattice(&[]), &ctx),
+            (1, Some(1), false, false)
+        );
+    }
+
+    #[test]
+    fn the_scored_coupling_adds_the_regions_value_to_j_among_admissible_samples() {
+        let scene = Scene::new();
+        let ctx = scene.context(0.5, &[]);
+        let space = StateSpace::new(&QdwaParams::default(), 0.0, 1.0, 1.0).unwrap();
+        let mut table = QTable::zeros(space);
+        // J alone picks the best admissible sample, 8 (7 with 8 refused).
+        assert_eq!(
+            frozen_decision(Coupling::Scored, &table, &lattice(&[]), &ctx),
+            (8, Some(8), false, false)
+        );
+        assert_eq!(
+            frozen_decision(Coupling::Scored, &table, &lattice(&[8]), &ctx),
+            (7, Some(7), false, false)
+        );
+        // With q_weight 0.003, Q = 3000 adds 9 to region 2's J of 2 (11 > 8)
+        // and wins; Q = 1000 adds 3 (5 < 8) and does not.
+        table.set(0, 2, 3000.0);
+        assert_eq!(
+            frozen_decision(Coupling::Scored, &table, &lattice(&[]), &ctx),
+            (2, Some(2), false, false)
+        );
+        table.set(0, 2, 1000.0);
+        assert_eq!(
+            frozen_decision(Coupling::Scored, &table, &lattice(&[]), &ctx),
+            (8, Some(8), false, false)
+        );
+        // Nothing admissible: DWA's own command, a fallback.
+        let none = lattice(&(0..9).collect::<Vec<_>>());
+        let (_, chosen, fallback, explored) =
+            frozen_decision(Coupling::Scored, &table, &none, &ctx);
+        assert_eq!((chosen, fallback, explored), (None, true, false));
+    }
+
+    #[test]
+    fn a_learning_cycle_executes_an_admissible_sample_and_updates_its_value() {
+        let scene = Scene::new();
+        let params = QdwaParams::default();
+        let table = QdwaPlanner::initial_table(&params, &scene.robot).unwrap();
+        let mut q = QdwaPlanner::new(Dwa::default(), params, table, Mode::Learning, 3).unwrap();
+        assert_eq!(q.name(), "qdwa");
+        let before = scene.context(0.5, &[]);
+        let command = q.control(&before);
+        let e = q.dwa.last_evaluation();
+        assert!(
+            e.samples
+                .iter()
+                .any(|s| s.admissible && (s.v, s.omega) == command),
+            "{command:?}"
+        );
+        // Nothing sensed: epsilon decreases by its step.
+        assert!((q.epsilon() - (0.1 - 0.02)).abs() < 1e-12);
+        let pending = q.pending.unwrap();
+        let value = q.table().get(pending.state, pending.action);
+        let mut after = scene.context(command.0, &[]);
+        after.state.x += command.0 * 0.1;
+        after.state.omega = command.1;
+        q.observe(&before, command, &after);
+        let stats = q.stats();
+        assert_eq!((stats.cycles, stats.updates), (1, 1));
+        let r = q.last_reward().unwrap();
+        assert_eq!(stats.total_reward, r.total());
+        assert!(r.total().is_finite());
+        assert_ne!(q.table().get(pending.state, pending.action), value);
+        // Frozen: no exploration step, no update.
+        q.set_mode(Mode::Frozen);
+        q.start_episode();
+        let command = q.control(&before);
+        q.observe(&before, command, &after);
+        assert_eq!((q.stats().cycles, q.stats().updates), (1, 0));
+        assert_eq!(q.epsilon(), 0.1);
+    }
+}
