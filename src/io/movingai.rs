@@ -441,4 +441,97 @@ mod tests {
         assert_eq!((back.width(), back.height()), (4, 3));
         assert_eq!(back.blocked_cells(), g.blocked_cells());
     }
+
+    #[test]
+    fn scenario_lines_read_by_tabs_or_blanks_and_are_checked_against_the_map() {
+        let f = Path::new("t.scen");
+        let text = "version 1\n\n0\tmy map.map\t4\t3\t0\t1\t3\t2\t3.41421356\n2 other.map 4 3 3 0 0 0 4.5\n";
+        let e = parse_scen(text, f).unwrap();
+        assert_eq!(e.len(), 2);
+        assert_eq!(
+            (e[0].bucket, e[0].map.as_str(), e[0].width, e[0].height),
+            (0, "my map.map", 4, 3)
+        );
+        assert_eq!(
+            (e[0].start, e[0].goal, e[0].optimal, e[0].line),
+            (Cell::new(0, 1), Cell::new(3, 2), 3.41421356, 3)
+        );
+        assert_eq!(
+            (
+                e[1].bucket,
+                e[1].map.as_str(),
+                e[1].start,
+                e[1].goal,
+                e[1].line
+            ),
+            (2, "other.map", Cell::new(3, 0), Cell::new(0, 0), 4)
+        );
+        // Without a version line the same columns are read.
+        assert_eq!(
+            parse_scen("1 m.map 4 3 0 0 1 1 1.5\n", f).unwrap()[0].bucket,
+            1
+        );
+        let g = Grid::from_rows(&["....", "....", "...."]).unwrap();
+        assert!(check_scen(&e, &g, f).is_ok());
+        let wide = Grid::from_rows(&[".....", ".....", "....."]).unwrap();
+        let err = check_scen(&e, &wide, f).unwrap_err().to_string();
+        assert!(err.contains("4 x 3 map") && err.contains("5 x 3"), "{err}");
+        let tall = Grid::from_rows(&["....", "....", "....", "...."]).unwrap();
+        assert!(check_scen(&e, &tall, f).is_err());
+    }
+
+    #[test]
+    fn bad_scenario_lines_are_refused_with_their_field() {
+        let f = Path::new("t.scen");
+        let refused = |text: &str, needle: &str| {
+            let e = parse_scen(text, f).unwrap_err().to_string();
+            assert!(e.contains(needle), "{text:?}: {e}");
+        };
+        refused(
+            "version 2\n0 m.map 4 3 0 0 1 1 1.5\n",
+            "unsupported scenario version",
+        );
+        refused(
+            "version 1 extra\n0 m.map 4 3 0 0 1 1 1.5\n",
+            "unsupported scenario version",
+        );
+        refused(
+            "0 m.map 4 3 0 0 1 1 1.5\nversion 1\n",
+            "may only be the first line",
+        );
+        refused("version 1\n", "no queries");
+        refused("version 1\n0 m.map 4 3 0 0 1 1\n", "too few columns");
+        refused("version 1\n0 m.map 4 3 0 0 1 1 1.5 9\n", "too many columns");
+        refused(
+            "version 1\n0 m.map 4 3 4 0 1 1 1.5\n",
+            "start x 4 is outside the map",
+        );
+        refused(
+            "version 1\n0 m.map 4 3 0 3 1 1 1.5\n",
+            "start y 3 is outside the map",
+        );
+        refused(
+            "version 1\n0 m.map 4 3 0 0 1 2.5 1.5\n",
+            "not a non-negative integer",
+        );
+        refused(
+            "version 1\n0 m.map 0 3 0 0 1 1 1.5\n",
+            "not a valid map size",
+        );
+        refused("version 1\n0 m.map 4 3 0 0 1 1 -1\n", "not a valid length");
+        refused("version 1\n0 m.map 4 3 0 0 1 1 inf\n", "not a valid length");
+        assert_eq!(
+            parse_scen("version 1.0\n0 m.map 4 3 3 2 0 0 0\n", f).unwrap()[0].start,
+            Cell::new(3, 2)
+        );
+    }
+
+    #[test]
+    fn a_map_header_names_the_key_it_expects() {
+        let f = Path::new("t.map");
+        let g = parse_map("type octile\nheight 2\nwidth 3\nmap\n.@.\n...\n", f).unwrap();
+        assert_eq!((g.width(), g.height(), g.count_blocked()), (3, 2, 1));
+        let e = parse_map("type octile\nwidth 3\nheight 2\nmap\n.@.\n...\n", f).unwrap_err();
+        assert!(e.to_string().contains("found `width 3`"), "{e}");
+    }
 }
