@@ -756,6 +756,34 @@ mod tests {
         );
     }
 
+    /// The velocity update moves the swarm: with stagnation restarts off, a
+    /// swarm that never moves repeats its first iteration's figures. Around
+    /// a wall the mean feasible length changes from the first iteration to
+    /// the second.
+    #[test]
+    fn the_swarm_moves_from_its_first_places() {
+        let mut rows = vec![".".repeat(20); 20];
+        for row in rows.iter_mut().take(14).skip(4) {
+            row.replace_range(10..11, "#");
+        }
+        let g = Grid::from_rows(&rows).unwrap();
+        let params = PsoParams {
+            iterations: 4,
+            stagnation: 1000,
+            ..PsoParams::default()
+        };
+        for seed in 0..3 {
+            let p = Pso::new(params.clone())
+                .unwrap()
+                .plan(&g, Cell::new(2, 9), Cell::new(17, 9), seed)
+                .unwrap();
+            assert!(p.found);
+            let m = &p.mean_per_iteration;
+            assert!(m[0].is_finite() && m[1].is_finite(), "{m:?}");
+            assert!((m[1] - m[0]).abs() > 0.1, "seed {seed}: {m:?}");
+        }
+    }
+
     #[test]
     fn trivial_queries_run_no_iteration() {
         let g = Grid::from_rows(&["..#..", "..#..", "..#.."]).unwrap();
