@@ -158,3 +158,105 @@ impl Critics {
         out.best = best.map(|(i, _)| i);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::distance::DistanceField;
+    use crate::grid::{Grid, Point};
+    use crate::local::{RobotSpec, RobotState};
+
+    fn sample(terms: [f64; TERMS], admissible: bool) -> Sample {
+        Sample {
+            v: 0.0,
+            omega: 0.0,
+            terms,
+            margin: 1.0,
+            dist: f64::INFINITY,
+            score: f64::NEG_INFINITY,
+            admissible,
+        }
+    }
+
+    /// J of every sample under `normalisation`, and the best, for three
+    /// admissible samples (the velocity term equal in all) and a refused one.
+    fn scored(normalisation: Normalisation) -> (Vec<f64>, Option<usize>, [f64; TERMS]) {
+        let rows: Vec<String> = (0..10).map(|_| ".".repeat(10)).collect();
+        let grid = Grid::from_rows(&rows).unwrap();
+        let field = DistanceField::new(&grid);
+        let robot = RobotSpec::paper([0.0, 0.0]);
+        let ctx = LocalContext {
+            state: RobotState {
+                x: 5.0,
+                y: 5.0,
+                theta: 0.0,
+                v: 0.5,
+                omega: 0.0,
+            },
+            local_goal: Point::new(8.0, 5.0),
+            final_goal: Point::new(8.0, 5.0),
+            grid: &grid,
+            field: &field,
+            sensed: &[],
+            robot: &robot,
+            dt: 0.1,
+            t: 0.0,
+        };
+        let p = DwaParams {
+            normalisation,
+            ..DwaParams::default()
+        };
+        let critics = Critics::of(&p, &ctx);
+        let weights = critics.all().map(|c| c.weight());
+        let mut e = Evaluation {
+            samples: vec![
+                sample([1.0, 0.5, 0.3], true),
+                sample([3.0, 0.25, 0.3], true),
+                sample([9.0, 9.0, 9.0], false),
+                sample([2.0, 1.0, 0.3], true),
+            ],
+            ..Evaluation::default()
+        };
+        critics.score(&mut e);
+        (e.samples.iter().map(|s| s.score).collect(), e.best, weights)
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() < 1e-12
+    }
+
+    #[test]
+    fn j_sums_the_weighted_terms_normalised_over_the_admissible_samples() {
+        let (j, best, w) = scored(Normalisation::Sum);
+        assert!(w.iter().all(|&w| w > 0.0), "{w:?}");
+        // Sums over the admissible samples: 6, 1.75, 0.9.
+        let sum = |t: [f64; 3]| w[0] * t[0] / 6.0 + w[1] * t[1] / 1.75 + w[2] * t[2] / 0.9;
+        for (k, t) in [
+            (0, [1.0, 0.5, 0.3]),
+            (1, [3.0, 0.25, 0.3]),
+            (3, [2.0, 1.0, 0.3]),
+        ] {
+            assert!(close(j[k], sum(t)), "{k}: {} != {}", j[k], sum(t));
+        }
+        assert_eq!(j[2], f64::NEG_INFINITY);
+        let argmax = [0, 1, 3].into_iter().max_by(|&a, &b| j[a].total_cmp(&j[b]));
+        assert_eq!(best, argmax);
+
+        let (j, best, w) = scored(Normalisation::MinMax);
+        // Ranges 1..3 and 0.25..1; the equal velocity terms count 0.
+        let minmax = |t: [f64; 3]| w[0] * (t[0] - 1.0) / 2.0 + w[1] * (t[1] - 0.25) / 0.75;
+        for (k, t) in [
+            (0, [1.0, 0.5, 0.3]),
+            (1, [3.0, 0.25, 0.3]),
+            (3, [2.0, 1.0, 0.3]),
+        ] {
+            assert!(close(j[k], minmax(t)), "{k}: {} != {}", j[k], minmax(t));
+        }
+        assert_eq!(j[2], f64::NEG_INFINITY);
+        let argmax = [0, 1, 3].into_iter().max_by(|&a, &b| j[a].total_cmp(&j[b]));
+        assert_eq!(best, argmax);
+
+        let (j, _, w) = scored(Normalisation::Raw);
+        assert!(close(j[1], w[0] * 3.0 + w[1] * 0.25 + w[2] * 0.3));
+    }
+}
