@@ -247,6 +247,12 @@ mod tests {
         );
         assert_eq!(costs.get(Cell::new(5, 0)), None);
         assert_eq!(costs.as_slice().len(), 25);
+        // A map wider than tall keeps its shape.
+        let wide = DistanceField::new(&Grid::from_rows(&["......", "......"]).unwrap());
+        let costs = layer.costs(&wide).unwrap();
+        assert_eq!((costs.width(), costs.height()), (6, 2));
+        assert_eq!(costs.get(Cell::new(5, 1)), Some(INSCRIBED));
+        assert_eq!(costs.get(Cell::new(0, 2)), None);
     }
 
     #[test]
