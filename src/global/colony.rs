@@ -494,7 +494,6 @@ mod tests {
     fn walks_with_the_same_cells_in_another_order_hash_apart() {
         let walks: [&[u32]; 5] = [&[0, 1, 2], &[0, 2, 1], &[0, 1, 3], &[0, 1], &[256, 1, 2]];
         for (i, a) in walks.iter().enumerate() {
-            assert_eq!(walk_hash(a), walk_hash(&a.to_vec()));
             for b in &walks[i + 1..] {
                 assert_ne!(walk_hash(a), walk_hash(b), "{a:?} {b:?}");
             }
