@@ -285,7 +285,6 @@ pub(crate) fn run_iterations<G: AntGraph>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::global::aco::InitialPheromone;
 
     /// A colony graph whose ants walk scripted lengths: ant `k` of iteration
     /// `t` walks `lengths[t - 1][k]` cells along row 0 (`INFINITY`: it does
@@ -434,15 +433,7 @@ mod tests {
     #[test]
     fn iaco_deposits_eq_6_with_the_iterations_lengths_and_walks_with_eq_7_8() {
         let mut g = Scripted::new(vec![vec![4.0, 8.0, 6.0], vec![4.0, 5.0, 9.0]]);
-        let variant = Variant {
-            initial: InitialPheromone::GoalOriented,
-            adaptive_factors: true,
-            deposit: DepositRule::Adaptive,
-            bounded: true,
-            elitist: false,
-            turn_penalty: false,
-            prune: true,
-        };
+        let variant = crate::global::iaco::IACO;
         let p = params(3, 2);
         let plan = run_iterations(&mut g, &row(), 1, &p, &variant);
         for &(t, alpha, beta) in &g.factors {

@@ -194,19 +194,13 @@ mod tests {
         use crate::global::any_angle::any_angle;
         use crate::global::astar::Astar;
         use crate::grid::path_length;
-        let mut state: u64 = 0x2545_f491_4f6c_dd1d;
-        let mut next = move || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (state >> 33) as u32
-        };
+        let mut next = crate::grid::test_numbers(0x2545_f491_4f6c_dd1d);
         let (mut goals, mut bent) = (0, 0);
         for _ in 0..6 {
             let mut g = Grid::new(9, 7).unwrap();
             for y in 0..7 {
                 for x in 0..9 {
-                    g.set_blocked(Cell::new(x, y), next() % 4 == 0);
+                    g.set_blocked(Cell::new(x, y), next().is_multiple_of(4));
                 }
             }
             let start = Cell::new(0, 3);

@@ -218,20 +218,14 @@ mod tests {
     /// tests of `tests/geometry.rs`.
     #[test]
     fn both_walks_agree_with_the_exact_cell_test_on_random_grids() {
-        let mut state: u64 = 0x2545_f491_4f6c_dd1d;
-        let mut next = move || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (state >> 33) as u32
-        };
+        let mut next = crate::grid::test_numbers(0x2545_f491_4f6c_dd1d);
         let (mut free, mut blocked) = (0usize, 0usize);
         for _ in 0..60 {
             let (w, h) = (1 + next() % 6, 1 + next() % 6);
             let mut g = Grid::new(w as usize, h as usize).unwrap();
             for y in 0..h as i32 {
                 for x in 0..w as i32 {
-                    g.set_blocked(Cell::new(x, y), next() % 4 == 0);
+                    g.set_blocked(Cell::new(x, y), next().is_multiple_of(4));
                 }
             }
             let n = (w * h) as usize;

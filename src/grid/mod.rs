@@ -385,6 +385,18 @@ pub fn cell_char(ch: char) -> Option<bool> {
     }
 }
 
+/// Unit tests' pseudo-random numbers: the high 31 bits of Knuth's MMIX
+/// linear congruential generator from `seed`, with no dependency.
+#[cfg(test)]
+pub(crate) fn test_numbers(mut state: u64) -> impl FnMut() -> u32 {
+    move || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (state >> 33) as u32
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
