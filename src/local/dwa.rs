@@ -287,7 +287,7 @@ impl LocalPlanner for Dwa {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::grid::distance::DistanceField;
     use crate::grid::{Grid, Point};
@@ -301,15 +301,15 @@ mod tests {
     }
 
     /// An open 20 x 20 m map with the paper's robot at (5, 10), heading +x
-    /// at 1 m/s, its local goal at (15, 10).
-    struct OpenScene {
-        grid: Grid,
-        field: DistanceField,
-        robot: RobotSpec,
+    /// at 1 m/s, its local goal at (15, 10). The QDWA tests use it too.
+    pub(crate) struct OpenScene {
+        pub(crate) grid: Grid,
+        pub(crate) field: DistanceField,
+        pub(crate) robot: RobotSpec,
     }
 
     impl OpenScene {
-        fn new() -> Self {
+        pub(crate) fn new() -> Self {
             let rows: Vec<String> = (0..20).map(|_| ".".repeat(20)).collect();
             let grid = Grid::from_rows(&rows).unwrap();
             let field = DistanceField::new(&grid);
@@ -321,12 +321,21 @@ mod tests {
         }
 
         fn context<'a>(&'a self, sensed: &'a [SensedObstacle]) -> LocalContext<'a> {
+            self.context_at(1.0, sensed)
+        }
+
+        /// [`OpenScene::context`] with the robot at speed `v`.
+        pub(crate) fn context_at<'a>(
+            &'a self,
+            v: f64,
+            sensed: &'a [SensedObstacle],
+        ) -> LocalContext<'a> {
             LocalContext {
                 state: RobotState {
                     x: 5.0,
                     y: 10.0,
                     theta: 0.0,
-                    v: 1.0,
+                    v,
                     omega: 0.0,
                 },
                 local_goal: Point::new(15.0, 10.0),

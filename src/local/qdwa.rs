@@ -486,51 +486,12 @@ impl LocalPlanner for QdwaPlanner {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::grid::Grid;
-    use crate::grid::distance::DistanceField;
     use crate::local::dwa::Sample;
-    use crate::local::{DynamicWindow, RobotSpec, RobotState, SensedObstacle};
+    use crate::local::{DynamicWindow, SensedObstacle};
 
-    /// An open 20 x 20 m map with the paper's robot.
-    struct Scene {
-        grid: Grid,
-        field: DistanceField,
-        robot: RobotSpec,
-    }
-
-    impl Scene {
-        fn new() -> Self {
-            let rows: Vec<String> = (0..20).map(|_| ".".repeat(20)).collect();
-            let grid = Grid::from_rows(&rows).unwrap();
-            let field = DistanceField::new(&grid);
-            Scene {
-                grid,
-                field,
-                robot: RobotSpec::paper([0.0, 0.0]),
-            }
-        }
-
-        /// At (5, 10) heading +x at `v`, the goal at (15, 10).
-        fn context<'a>(&'a self, v: f64, sensed: &'a [SensedObstacle]) -> LocalContext<'a> {
-            LocalContext {
-                state: RobotState {
-                    x: 5.0,
-                    y: 10.0,
-                    theta: 0.0,
-                    v,
-                    omega: 0.0,
-                },
-                local_goal: Point::new(15.0, 10.0),
-                final_goal: Point::new(15.0, 10.0),
-                grid: &self.grid,
-                field: &self.field,
-                sensed,
-                robot: &self.robot,
-                dt: 0.1,
-                t: 0.0,
-            }
-        }
-    }
+    // An open 20 x 20 m map with the paper's robot at (5, 10) heading +x,
+    // the goal at (15, 10).
+    use crate::local::dwa::tests::OpenScene as Scene;
 
     fn sample(v: f64, omega: f64, score: f64, admissible: bool) -> Sample {
         Sample {
@@ -614,7 +575,7 @@ mod tests {
     #[test]
     fn heading_error_and_clearance_of_a_context() {
         let scene = Scene::new();
-        let ctx = scene.context(0.5, &[]);
+        let ctx = scene.context_at(0.5, &[]);
         assert_eq!(heading_error(&ctx, Point::new(15.0, 10.0)), 0.0);
         assert!(
             (heading_error(&ctx, Point::new(5.0, 12.0)) - std::f64::consts::FRAC_PI_2).abs()
@@ -630,7 +591,7 @@ mod tests {
             radius: 0.5,
             velocity: Point::new(0.0, 0.0),
         }];
-        let ctx = scene.context(0.5, &sensed);
+        let ctx = scene.context_at(0.5, &sensed);
         assert!((clearance(&ctx) - (1.5 - scene.robot.radius)).abs() < 1e-12);
         let f = QdwaPlanner::features(&ctx);
         assert_eq!(
@@ -662,7 +623,7 @@ mod tests {
     #[test]
     fn a_greedy_action_is_projected_onto_the_sample_at_its_target() {
         let scene = Scene::new();
-        let ctx = scene.context(0.5, &[]);
+        let ctx = scene.context_at(0.5, &[]);
         let space = StateSpace::new(&QdwaParams::default(), 0.0, 1.0, 1.0).unwrap();
         let mut table = QTable::zeros(space);
         // Action 7 (+0.2 m/s, 0) from (0.5, 0) targets (0.7, 0): sample 7,
@@ -704,7 +665,7 @@ mod tests {
     #[test]
     fn the_scored_coupling_adds_the_regions_value_to_j_among_admissible_samples() {
         let scene = Scene::new();
-        let ctx = scene.context(0.5, &[]);
+        let ctx = scene.context_at(0.5, &[]);
         let space = StateSpace::new(&QdwaParams::default(), 0.0, 1.0, 1.0).unwrap();
         let mut table = QTable::zeros(space);
         // J alone picks the best admissible sample, 8 (7 with 8 refused).
@@ -742,7 +703,7 @@ mod tests {
         let table = QdwaPlanner::initial_table(&params, &scene.robot).unwrap();
         let mut q = QdwaPlanner::new(Dwa::default(), params, table, Mode::Learning, 3).unwrap();
         assert_eq!(q.name(), "qdwa");
-        let before = scene.context(0.5, &[]);
+        let before = scene.context_at(0.5, &[]);
         let command = q.control(&before);
         let e = q.dwa.last_evaluation();
         assert!(
@@ -755,7 +716,7 @@ mod tests {
         assert!((q.epsilon() - (0.1 - 0.02)).abs() < 1e-12);
         let pending = q.pending.unwrap();
         let value = q.table().get(pending.state, pending.action);
-        let mut after = scene.context(command.0, &[]);
+        let mut after = scene.context_at(command.0, &[]);
         after.state.x += command.0 * 0.1;
         after.state.omega = command.1;
         q.observe(&before, command, &after);
