@@ -13,7 +13,9 @@
 # one summary line per target), FUZZ_TARGET_DIR (the fuzz build's target
 # directory, default fuzz/target; never the main crate's target/),
 # FUZZ_OPT_LEVEL (the build's opt-level, default 3 as cargo-fuzz's release
-# build; CI uses 1, a quarter less CPU time to build, docs/robustness.md).
+# build; CI uses 1, a quarter less CPU time to build, docs/robustness.md),
+# FUZZ_JOBS (targets fuzzed at once, default 1; their reports are printed
+# in the targets' order when all are done).
 #
 # Needs cargo and a C++ compiler (libfuzzer-sys compiles libFuzzer), not
 # cargo-fuzz: it runs the `cargo build` that `cargo fuzz build -s none -a`
@@ -32,6 +34,13 @@ vmem_kb="${FUZZ_VMEM_KB:-262144}"
 host="$(rustc -vV | sed -n "s/^host: //p")"
 target_dir="${FUZZ_TARGET_DIR:-fuzz/target}"
 opt_level="${FUZZ_OPT_LEVEL:-3}"
+jobs="${FUZZ_JOBS:-1}"
+case "$jobs" in
+    '' | *[!0-9]* | 0)
+        echo "smoke: FUZZ_JOBS is '$jobs'; expected a whole number of targets to run at once, at least 1" >&2
+        exit 2
+        ;;
+esac
 case "$opt_level" in
     0 | 1 | 2 | 3) ;;
     *)
@@ -135,8 +144,11 @@ dict_of() {
     esac
 }
 
-status=0
-for target in "${targets[@]}"; do
+# Smokes one target: its kept inputs, then `seconds` of libFuzzer. Messages
+# go to stderr, the summary line to `log`; returns 1 when the target fails.
+smoke_one() {
+    local target="$1" rc=0 out dict line result execs rate rss slowest took
+    local -a corpora extra kept
     seed "$target"
     corpora=("fuzz/corpus/$target")
     extra=()
@@ -145,7 +157,6 @@ for target in "${targets[@]}"; do
         extra+=("-dict=$dict")
     fi
     echo "smoke: $target for ${seconds}s" >&2
-    rc=0
     out="$(mktemp)"
     mkdir -p "fuzz/artifacts/$target"
     # The kept crash inputs first, each run once under the same limits (not
@@ -163,10 +174,9 @@ for target in "${targets[@]}"; do
             grep -E "panicked|Running:|ERROR: libFuzzer|memory allocation" "$out" | head -n 20 >&2 || true
             echo "smoke: the end of its output:" >&2
             tail -n 30 "$out" >&2
-            status=1
             echo "$target: kept inputs FAILED" >>"${log:-/dev/null}"
             rm -f "$out"
-            continue
+            return 1
         fi
         echo "smoke: $target: ${#kept[@]} kept inputs pass" >&2
     fi
@@ -189,7 +199,6 @@ for target in "${targets[@]}"; do
         result=ok
     else
         result="FAILED (exit $rc)"
-        status=1
         grep -E "panicked|ERROR: libFuzzer|SUMMARY|Test unit written|deadly signal|timeout|out-of-memory" "$out" | head -n 20 >&2 || true
         # The end of the output: the stack and, for a small input, its
         # Base64 (the artifact itself stays on the machine that ran it).
@@ -202,5 +211,40 @@ for target in "${targets[@]}"; do
         echo "$line" >>"$log"
     fi
     rm -f "$out"
+    [ "$rc" -eq 0 ]
+}
+
+status=0
+if [ "$jobs" -eq 1 ]; then
+    for target in "${targets[@]}"; do
+        smoke_one "$target" || status=1
+    done
+    exit "$status"
+fi
+
+# FUZZ_JOBS > 1: that many targets at once, each into its own files; their
+# messages and summary lines are printed in the targets' order afterwards.
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+running=0
+for i in "${!targets[@]}"; do
+    if [ "$running" -ge "$jobs" ]; then
+        wait -n || true
+        running=$((running - 1))
+    fi
+    (
+        log="$work/$i.log"
+        : >"$log"
+        smoke_one "${targets[$i]}" 2>"$work/$i.err" && touch "$work/$i.ok"
+    ) &
+    running=$((running + 1))
+done
+wait || true
+for i in "${!targets[@]}"; do
+    cat "$work/$i.err" >&2
+    if [ -n "$log" ]; then
+        cat "$work/$i.log" >>"$log"
+    fi
+    [ -e "$work/$i.ok" ] || status=1
 done
 exit "$status"
