@@ -391,7 +391,8 @@ fn a_map_too_large_for_svg_gets_its_png_only() {
     let o = bin()
         .arg("navigate")
         .arg(&scenario)
-        .args(["--global", "straight", "--out"])
+        // DWA: QDWA's training on 2.25 million cells takes 14 s, the run 2 s.
+        .args(["--global", "straight", "--local", "dwa", "--out"])
         .arg(dir.join("out"))
         .output()
         .unwrap();

@@ -247,13 +247,16 @@ fn nav_keys_are_set_and_the_policy_flags_beat_them() {
             "--set",
             "nav.avoid=local",
         ])
+        .args(support::short_training_args())
         .output()
         .expect("run the binary");
     let v: Value = serde_json::from_slice(&default.stdout).expect("JSON");
     assert_eq!(v["avoid"], "local", "--set beats the default preset");
+    // QDWA's training cut short (the settings compared are the navigator's).
     let run = |args: &[&str]| -> Value {
         let o = bin()
             .args(["navigate", "dynamic-state1", "--preset", "paper", "--json"])
+            .args(support::short_training_args())
             .args(args)
             .output()
             .expect("run the binary");
@@ -269,10 +272,12 @@ fn nav_keys_are_set_and_the_policy_flags_beat_them() {
     assert_eq!(plain["avoid"], "local");
     let set = run(&["--set", "nav.avoid=yield"]);
     assert_eq!(set["avoid"], "yield");
-    assert_eq!(set["overrides"], serde_json::json!(["nav.avoid=yield"]));
+    let short: Vec<&str> = support::SHORT_TRAINING.to_vec();
+    let with = |more: &[&str]| serde_json::json!([short.clone(), more.to_vec()].concat());
+    assert_eq!(set["overrides"], with(&["nav.avoid=yield"]));
     let flag = run(&["--avoid", "yield"]);
     assert_eq!(flag["avoid"], "yield");
-    assert_eq!(flag["overrides"], serde_json::json!([]));
+    assert_eq!(flag["overrides"], with(&[]));
     assert_eq!(flag["trace"], set["trace"], "the flag is the same setting");
     let beaten = run(&["--set", "nav.avoid=yield", "--avoid", "local"]);
     assert_eq!(beaten["avoid"], "local");
