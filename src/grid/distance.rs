@@ -533,4 +533,53 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn lattice_squared_is_none_past_the_last_column_and_row() {
+        let g = Grid::new(3, 2).unwrap();
+        let f = DistanceField::new(&g);
+        // the lattice is 7 x 5 points; (6, 4) is the last
+        assert_eq!(f.lattice_squared(6, 4), Some(0));
+        assert_eq!(f.lattice_squared(3, 2), Some(4));
+        assert_eq!(f.lattice_squared(7, 0), None);
+        assert_eq!(f.lattice_squared(7, 4), None);
+        assert_eq!(f.lattice_squared(0, 5), None);
+    }
+
+    #[test]
+    fn bilinear_clearance_is_in_metres() {
+        let g = Grid::new(8, 6).unwrap().with_resolution(0.25).unwrap();
+        let f = DistanceField::new(&g);
+        // the centre of cell (2, 2) is a lattice point, 2.5 cells from the top and left edges
+        let p = g.cell_to_world(Cell::new(2, 2));
+        assert!((f.clearance(p) - 2.5 * 0.25).abs() < 1e-12);
+        assert!((f.clearance(p) - f.clearance_exact(p)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn exact_clearance_far_from_two_blocked_cells_is_the_brute_force_distance() {
+        let mut g = Grid::new(24, 24).unwrap();
+        let blocked = [(6, 6), (17, 15)];
+        for &(x, y) in &blocked {
+            g.set_blocked(Cell::new(x, y), true);
+        }
+        let f = DistanceField::new(&g);
+        let brute = |gx: f64, gy: f64| {
+            let mut best = gx.min(24.0 - gx).min(gy).min(24.0 - gy);
+            for &(x, y) in &blocked {
+                let (x0, y0) = (f64::from(x), f64::from(y));
+                let dx = (x0 - gx).max(gx - (x0 + 1.0)).max(0.0);
+                let dy = (y0 - gy).max(gy - (y0 + 1.0)).max(0.0);
+                best = best.min(dx.hypot(dy));
+            }
+            best
+        };
+        for a in 1..60 {
+            for b in 1..60 {
+                let (gx, gy) = (f64::from(a) * 0.4 + 0.013, f64::from(b) * 0.4 + 0.029);
+                let e = f.clearance_exact_grid(gx, gy);
+                assert!((e - brute(gx, gy)).abs() < 1e-9, "({gx}, {gy}): {e}");
+            }
+        }
+    }
 }

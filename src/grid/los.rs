@@ -289,4 +289,17 @@ mod tests {
         assert!(line_of_sight_points(&g, (0.5, 0.5), (0.5, 2.5)));
         assert!(!line_of_sight_points(&g, (1.5, 0.5), (1.5, 2.5)));
     }
+
+    /// A segment 2^32 rows above or below the map is off it (blocked), even
+    /// where its rows taken modulo 2^32 would be free rows of the map.
+    #[test]
+    fn rows_beyond_i32_are_off_the_map() {
+        let g = Grid::new(4, 6).unwrap();
+        let wrap = 4_294_967_296.0;
+        for shift in [-wrap, wrap] {
+            let (a, b) = ((0.5, shift + 3.5), (2.5, shift + 3.6));
+            assert!(!line_of_sight_points(&g, a, b), "{shift}");
+        }
+        assert!(line_of_sight_points(&g, (0.5, 3.5), (2.5, 3.6)));
+    }
 }
