@@ -555,4 +555,130 @@ mod tests {
         assert_eq!(p.best_per_iteration.len(), 100);
         assert!(p.converged_at.is_some());
     }
+
+    #[test]
+    fn the_planner_keeps_its_parameters() {
+        let p = AcoParams {
+            ants: 7,
+            rho: 0.25,
+            ..AcoParams::default()
+        };
+        assert_eq!(Aco::new(p.clone()).unwrap().params(), &p);
+    }
+
+    #[test]
+    fn turn_classes_are_the_angle_between_the_moves() {
+        for (a, &(ax, ay)) in MOVES8.iter().enumerate() {
+            for (b, &(bx, by)) in MOVES8.iter().enumerate() {
+                let (ax, ay) = (f64::from(ax), f64::from(ay));
+                let (bx, by) = (f64::from(bx), f64::from(by));
+                let cos = (ax * bx + ay * by) / (ax.hypot(ay) * bx.hypot(by));
+                let want = (cos.clamp(-1.0, 1.0).acos() / std::f64::consts::FRAC_PI_4).round();
+                assert_eq!(turn_class(a, b), want as usize, "{a} -> {b}");
+            }
+        }
+    }
+
+    fn slot(m: (i32, i32)) -> usize {
+        MOVES8.iter().position(|&k| k == m).unwrap()
+    }
+
+    #[test]
+    fn the_arcs_out_of_a_cell_are_its_free_moves() {
+        let g = Grid::from_rows(&["...", ".#.", "..."]).unwrap();
+        let p = AcoParams::default();
+        let c = Colony::new(&g, Cell::new(0, 0), Cell::new(2, 2), &p, &Variant::CLASSIC);
+        let view = arcs_view(&c.arc_start, &c.arcs);
+        assert_eq!(view.cells(), 9);
+        for i in 0..9 {
+            let cell = g.cell_of(i);
+            let mut got: Vec<(usize, usize)> = view.out_of(i).collect();
+            let mut want: Vec<(usize, usize)> = g
+                .neighbours(cell)
+                .filter(|_| g.is_free(cell))
+                .map(|(n, _)| {
+                    (
+                        g.index(n),
+                        edge_index(i, slot((n.x - cell.x, n.y - cell.y))),
+                    )
+                })
+                .collect();
+            got.sort_unstable();
+            want.sort_unstable();
+            assert_eq!(got, want, "{cell}");
+        }
+    }
+
+    #[test]
+    fn a_walk_is_measured_and_cut_at_the_step_budget() {
+        let g = Grid::from_rows(&["......", "......"]).unwrap();
+        let p = AcoParams::default();
+        let mut c = Colony::new(&g, Cell::new(0, 0), Cell::new(5, 1), &p, &Variant::CLASSIC);
+        let mut rng = rng_from_seed(4);
+        let mut w = Walk::default();
+        for k in 1..20 {
+            c.walk(&mut w, &mut rng, k, p.alpha, p.beta);
+            assert!(w.arrived);
+            let cells: Vec<Cell> = w.cells.iter().map(|&i| g.cell_of(i as usize)).collect();
+            let length: f64 = cells.windows(2).map(|s| s[0].distance(s[1])).sum();
+            assert!((w.length - length).abs() < 1e-12, "{cells:?}: {}", w.length);
+            assert!(w.length >= 4.0 + std::f64::consts::SQRT_2 - 1e-12);
+        }
+        // Three steps cannot reach a goal five columns away.
+        c.budget = 3;
+        for k in 20..30 {
+            c.walk(&mut w, &mut rng, k, p.alpha, p.beta);
+            assert!(!w.arrived);
+            assert!(w.edges.len() <= 3, "{}", w.edges.len());
+        }
+    }
+
+    /// An arc without pheromone is never taken, even when alpha = 0 makes
+    /// every other arc's pheromone irrelevant.
+    #[test]
+    fn an_arc_without_pheromone_is_never_taken() {
+        let g = Grid::from_rows(&["...", "...", "..."]).unwrap();
+        let p = AcoParams {
+            alpha: 0.0,
+            ..AcoParams::default()
+        };
+        let mut c = Colony::new(&g, Cell::new(0, 0), Cell::new(2, 2), &p, &Variant::CLASSIC);
+        for m in [(0, 1), (1, 1)] {
+            c.tau.set(edge_index(0, slot(m)), 0.0);
+        }
+        let mut rng = rng_from_seed(5);
+        let mut w = Walk::default();
+        for k in 1..40 {
+            c.walk(&mut w, &mut rng, k, p.alpha, p.beta);
+            assert_eq!(g.cell_of(w.cells[1] as usize), Cell::new(1, 0));
+        }
+    }
+
+    /// With a heavy turn penalty the elitist planner's ants go straight
+    /// until a wall turns them: few turns a walk.
+    #[test]
+    fn the_turn_penalty_keeps_ants_straight() {
+        let g = Grid::new(9, 5).unwrap();
+        let p = AcoParams {
+            turn_penalty: 1e6,
+            ..AcoParams::default()
+        };
+        let v = Variant {
+            turn_penalty: true,
+            ..Variant::CLASSIC
+        };
+        let mut c = Colony::new(&g, Cell::new(0, 2), Cell::new(8, 2), &p, &v);
+        let mut rng = rng_from_seed(6);
+        let mut w = Walk::default();
+        let mut turns = 0;
+        for k in 1..=50 {
+            c.walk(&mut w, &mut rng, k, p.alpha, p.beta);
+            turns += w
+                .edges
+                .windows(2)
+                .filter(|e| slot_of(e[0]) != slot_of(e[1]))
+                .count();
+        }
+        assert!(turns <= 50 * 3, "{turns} turns in 50 walks");
+    }
 }

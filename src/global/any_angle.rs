@@ -549,4 +549,80 @@ mod tests {
             assert!(line_of_sight(&g, w[0], w[1]));
         }
     }
+
+    /// The shortest path of free segments between cell centres, by
+    /// Dijkstra over every pair of free cells in line of sight.
+    fn brute_force_length(g: &Grid, start: Cell, goal: Cell) -> Option<f64> {
+        let cells: Vec<Cell> = (0..g.width() * g.height())
+            .map(|i| g.cell_of(i))
+            .filter(|&c| g.is_free(c))
+            .collect();
+        let idx = |c: Cell| cells.iter().position(|&d| d == c).unwrap();
+        let mut dist = vec![f64::INFINITY; cells.len()];
+        let mut done = vec![false; cells.len()];
+        dist[idx(start)] = 0.0;
+        loop {
+            let u = (0..cells.len())
+                .filter(|&i| !done[i] && dist[i].is_finite())
+                .min_by(|&a, &b| dist[a].total_cmp(&dist[b]))?;
+            if cells[u] == goal {
+                return Some(dist[u]);
+            }
+            done[u] = true;
+            for v in 0..cells.len() {
+                if !done[v] && line_of_sight(g, cells[u], cells[v]) {
+                    dist[v] = dist[v].min(dist[u] + centre_distance(cells[u], cells[v]));
+                }
+            }
+        }
+    }
+
+    /// On random maps the sweep and the monotone reach return the same
+    /// path and expansions, and the path is the brute-force optimum,
+    /// whichever quadrant the goal lies in.
+    #[test]
+    fn sweep_and_reach_agree_with_the_brute_force_optimum() {
+        let mut next = crate::grid::test_numbers(26);
+        let mut compared = 0;
+        for _ in 0..10 {
+            let rows: Vec<String> = (0..9)
+                .map(|_| {
+                    (0..11)
+                        .map(|_| if next() % 100 < 22 { '#' } else { '.' })
+                        .collect()
+                })
+                .collect();
+            let g = Grid::from_rows(&rows).unwrap();
+            let centre = Cell::new(5, 4);
+            if g.is_blocked(centre) {
+                continue;
+            }
+            for goal in [
+                Cell::new(0, 0),
+                Cell::new(10, 0),
+                Cell::new(0, 8),
+                Cell::new(10, 8),
+            ] {
+                if g.is_blocked(goal) {
+                    continue;
+                }
+                for (a, b) in [(centre, goal), (goal, centre)] {
+                    let sweep = any_angle(&g, a, b);
+                    let reach = any_angle_reach(&g, a, b);
+                    assert_eq!(sweep.path, reach.path, "{rows:?} {a} -> {b}");
+                    assert_eq!(sweep.expanded, reach.expanded, "{rows:?} {a} -> {b}");
+                    let want = brute_force_length(&g, a, b);
+                    let got = (!sweep.path.is_empty()).then(|| path_length(&sweep.path));
+                    match (got, want) {
+                        (Some(x), Some(y)) => {
+                            assert!((x - y).abs() < 1e-9, "{rows:?} {a} -> {b}: {x} vs {y}")
+                        }
+                        (x, y) => assert_eq!(x.is_some(), y.is_some(), "{rows:?} {a} -> {b}"),
+                    }
+                    compared += usize::from(want.is_some());
+                }
+            }
+        }
+        assert!(compared >= 30, "{compared}");
+    }
 }

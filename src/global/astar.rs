@@ -694,4 +694,57 @@ mod tests {
         assert!((a.unwrap() - 7.0).abs() < 1e-12);
         assert_eq!(s.path().len(), 8);
     }
+
+    #[test]
+    fn move_masks_keep_the_grid_size() {
+        let m = MoveMasks::new(&Grid::new(7, 5).unwrap());
+        assert_eq!((m.width(), m.height(), m.len()), (7, 5, 35));
+        assert_eq!(m.index(Cell::new(3, 2)), 17);
+        assert_eq!(m.cell(17), Cell::new(3, 2));
+    }
+
+    #[test]
+    fn a_new_query_forgets_the_open_and_closed_cells_of_the_last() {
+        let mut s = Scratch::new(4);
+        s.begin();
+        s.stamp[1] = s.closed;
+        s.stamp[2] = s.open;
+        assert!(s.is_closed(1) && s.is_open(2));
+        s.begin();
+        for i in 0..4 {
+            assert!(!s.is_closed(i) && !s.is_open(i), "{i}");
+        }
+    }
+
+    #[test]
+    fn octile_is_the_open_grid_distance() {
+        assert!((octile(0, 0, 3, 2) - (1.0 + 2.0 * SQRT_2)).abs() < 1e-12);
+        assert_eq!(octile(5, 1, 1, 1), 4.0);
+        assert_eq!(octile(2, 7, 2, 7), 0.0);
+        let g = Grid::new(6, 5).unwrap();
+        let mut s = AstarSearch::new(&g);
+        for (x, y) in [(0, 0), (5, 4), (2, 4), (5, 1)] {
+            let d = s.search(Cell::new(x, y), Cell::new(1, 1)).unwrap();
+            assert!(
+                (d - octile(x.into(), y.into(), 1, 1)).abs() < 1e-12,
+                "({x}, {y})"
+            );
+        }
+    }
+
+    /// A diagonal then a straight step, beside a blocked cell that forbids
+    /// the diagonal of the other order (a corner cut): the only shortest path.
+    #[test]
+    fn a_diagonal_then_a_straight_step_past_a_blocked_corner() {
+        let g = Grid::from_rows(&["...", "...", "#.."]).unwrap();
+        let p = Astar.plan(&g, Cell::new(0, 0), Cell::new(1, 2), 0).unwrap();
+        assert!((p.length - (1.0 + SQRT_2)).abs() < 1e-12, "{}", p.length);
+        assert_eq!(
+            p.path,
+            vec![Cell::new(0, 0), Cell::new(1, 1), Cell::new(1, 2)]
+        );
+        let g = Grid::from_rows(&["..#", "...", "..."]).unwrap();
+        let p = Astar.plan(&g, Cell::new(0, 0), Cell::new(2, 1), 0).unwrap();
+        assert!((p.length - (1.0 + SQRT_2)).abs() < 1e-12, "{}", p.length);
+    }
 }

@@ -109,4 +109,18 @@ mod tests {
         assert_eq!(m.min_max(), (0.01, 1.0));
         assert_eq!(edge_index(2, 5), 21);
     }
+
+    #[test]
+    fn values_and_emptiness_follow_the_edges() {
+        let empty = PheromoneMatrix::uniform(0, 1.0);
+        assert!(empty.is_empty());
+        assert!(empty.values().is_empty());
+        let mut m = PheromoneMatrix::uniform(1, 0.5);
+        assert!(!m.is_empty());
+        m.deposit(&[2], 0.25);
+        let v = m.values();
+        assert_eq!(v.len(), 8);
+        assert_eq!(v[2], 0.75);
+        assert_eq!(v.iter().filter(|&&t| t == 0.5).count(), 7);
+    }
 }

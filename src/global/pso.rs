@@ -810,4 +810,99 @@ mod tests {
         }
         assert!(!comp[g.index(Cell::new(4, 4 - 1))]);
     }
+
+    /// A 40 x 40 open map and its swarm's parameters.
+    fn open_swarm_map() -> (Grid, PsoParams) {
+        (Grid::new(40, 40).unwrap(), PsoParams::default())
+    }
+
+    /// Arc starts spread their waypoints along the start-goal segment, in
+    /// order, bowed to either side of it.
+    #[test]
+    fn arc_starts_follow_the_segment_and_bow_to_both_sides() {
+        let (g, params) = open_swarm_map();
+        let (start, goal) = (Cell::new(5, 20), Cell::new(35, 20));
+        let swarm = Swarm::new(
+            &g,
+            &crate::global::component(&g, start),
+            start,
+            goal,
+            &params,
+        );
+        let mut rng = rng_from_seed(7);
+        let mut pos = vec![0.0; 10];
+        let (mut above, mut below) = (0, 0);
+        for _ in 0..60 {
+            swarm.init_arc(&mut rng, &mut pos);
+            let xs: Vec<f64> = pos.iter().step_by(2).copied().collect();
+            assert!(xs.windows(2).all(|w| w[0] < w[1]), "{xs:?}");
+            assert!(xs[0] > 5.5 && xs[4] < 35.5, "{xs:?}");
+            // the middle waypoint, at t = 1/2 of the bow
+            if pos[5] > 20.5 {
+                above += 1;
+            } else {
+                below += 1;
+            }
+        }
+        assert!(above >= 10 && below >= 10, "{above} above, {below} below");
+    }
+
+    /// Uniform starts are ordered along the start-goal direction.
+    #[test]
+    fn uniform_starts_are_ordered_along_the_start_goal_direction() {
+        let (g, params) = open_swarm_map();
+        let (start, goal) = (Cell::new(2, 3), Cell::new(30, 25));
+        let swarm = Swarm::new(
+            &g,
+            &crate::global::component(&g, start),
+            start,
+            goal,
+            &params,
+        );
+        let (sx, sy) = start.centre();
+        let (dx, dy) = (28.0, 22.0);
+        let mut rng = rng_from_seed(8);
+        let mut pos = vec![0.0; 16];
+        for _ in 0..20 {
+            swarm.init_uniform(&mut rng, &mut pos);
+            let key: Vec<f64> = pos
+                .chunks_exact(2)
+                .map(|w| (w[0] - sx) * dx + (w[1] - sy) * dy)
+                .collect();
+            assert!(key.windows(2).all(|k| k[0] <= k[1]), "{key:?}");
+        }
+    }
+
+    /// At rest on its own best, a particle moves towards the swarm's best.
+    #[test]
+    fn a_particle_at_rest_moves_towards_the_swarm_best() {
+        let (g, params) = open_swarm_map();
+        let (start, goal) = (Cell::new(5, 20), Cell::new(35, 20));
+        let swarm = Swarm::new(
+            &g,
+            &crate::global::component(&g, start),
+            start,
+            goal,
+            &params,
+        );
+        let mut rng = rng_from_seed(9);
+        for _ in 0..20 {
+            let mut state = Particles {
+                n: 1,
+                dims: 2,
+                pos: vec![20.0, 20.0],
+                vel: vec![0.0, 0.0],
+                pbest: vec![20.0, 20.0],
+                pbest_fit: vec![50.0],
+                gbest: vec![10.0, 30.0],
+                gbest_fit: 40.0,
+            };
+            swarm.move_swarm(&mut rng, &mut state, 1);
+            assert!(
+                state.pos[0] < 20.0 && state.pos[1] > 20.0,
+                "{:?}",
+                state.pos
+            );
+        }
+    }
 }
