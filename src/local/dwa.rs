@@ -596,4 +596,39 @@ pub(crate) mod tests {
         axis(0.5, 0.5, 0.01, true, 1000, &mut out);
         assert_eq!(out, vec![0.5]);
     }
+
+    /// The values are `lo + k res` with the given resolution when the
+    /// window holds exactly `cap` of its steps (0.035 / 5 is not 0.007 in
+    /// floating point), and `hi` is not added again within `1e-9 res` of
+    /// the last value.
+    #[test]
+    fn axis_values_are_multiples_of_the_resolution_up_to_the_cap() {
+        let mut out = Vec::new();
+        axis(0.0, 0.035, 0.007, true, 5, &mut out);
+        let want: Vec<f64> = (0..6).map(|k| (f64::from(k) * 0.007).min(0.035)).collect();
+        assert_eq!(out, want);
+        // A window of 1e-9 res: its maximum is within the tolerance of lo.
+        let res = 0.01;
+        let hi = 1e-9 * res;
+        axis(0.0, hi, res, true, 1000, &mut out);
+        assert_eq!(out, vec![0.0]);
+        axis(0.0, 3.0 * hi, res, true, 1000, &mut out);
+        assert_eq!(out, vec![0.0, 3.0 * hi]);
+    }
+
+    /// DWA's command on the open scene, the goal straight ahead at 1 m/s:
+    /// within one period's acceleration of the present velocities, and
+    /// named as the registry names it.
+    #[test]
+    fn the_command_keeps_within_the_dynamic_window() {
+        let scene = OpenScene::new();
+        let mut dwa = Dwa::default();
+        assert_eq!(dwa.name(), "dwa");
+        let ctx = scene.context(&[]);
+        let (v, w) = dwa.control(&ctx);
+        let r = &scene.robot;
+        assert!((v - 1.0).abs() <= r.max_accel * 0.1 + 1e-9, "{v}");
+        assert!(w.abs() <= r.max_yaw_accel * 0.1 + 1e-9, "{w}");
+        assert!(v > 0.0);
+    }
 }

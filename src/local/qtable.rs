@@ -486,4 +486,31 @@ mod tests {
         chopped.extend_from_slice(&sum.to_le_bytes());
         assert!(bad(&chopped).contains("another shape"));
     }
+
+    #[test]
+    fn out_of_range_indices_clamp_to_the_last_state_and_action() {
+        let mut t = QTable::zeros(space());
+        let last = t.states() - 1;
+        t.set(last, ACTION_COUNT - 1, 4.5);
+        t.set(last, 0, -1.5);
+        assert_eq!(t.row(last + 7), t.row(last));
+        assert_eq!(t.row(usize::MAX)[0], -1.5);
+        assert_eq!(t.get(last, ACTION_COUNT + 3), 4.5);
+        assert_eq!(t.get(last + 1, usize::MAX), 4.5);
+        assert_eq!(t.get(0, ACTION_COUNT + 3), 0.0);
+    }
+
+    #[test]
+    fn a_file_cut_after_its_header_is_a_short_body() {
+        let bytes = QTable::zeros(space()).to_bytes();
+        let hlen = u32::from_le_bytes([bytes[12], bytes[13], bytes[14], bytes[15]]) as usize;
+        // the header and a checksum, no values: the header fits, the body is empty
+        let mut cut = bytes[..16 + hlen].to_vec();
+        cut.extend_from_slice(&[0; 8]);
+        let e = QTable::from_bytes(&cut).unwrap_err();
+        assert!(e.message().contains("body has 0 bytes"), "{}", e.message());
+        // one byte less and the header itself no longer fits
+        let e = QTable::from_bytes(&cut[..cut.len() - 1]).unwrap_err();
+        assert!(e.message().contains("header of"), "{}", e.message());
+    }
 }

@@ -403,4 +403,62 @@ mod tests {
             }
         }
     }
+
+    /// On a map of 0.5 m cells the probe's lower bound is in metres: never
+    /// above the exact clearance, exact near contact.
+    #[test]
+    fn the_map_probe_is_in_metres_on_half_metre_cells() {
+        let g = probe_grid().with_resolution(0.5).unwrap();
+        let field = DistanceField::new(&g);
+        let map = MapProbe::new(&field, &g);
+        let mut near = 0;
+        for i in 1..100 {
+            for j in 1..50 {
+                let (x, y) = (i as f64 * 0.0503, j as f64 * 0.0497);
+                let truth = field.clearance_exact(Point::new(x, y));
+                let got = map.clearance(x, y, 0.0, 10.0);
+                assert!(got <= truth + 1e-9, "({x}, {y}): {got} > {truth}");
+                assert!(got >= truth - 0.75 * 0.5, "({x}, {y}): {got} vs {truth}");
+                if truth < 0.04 {
+                    near += 1;
+                    assert!((got - truth).abs() < 1e-9, "({x}, {y}): {got} vs {truth}");
+                }
+            }
+        }
+        assert!(near > 10, "{near}");
+    }
+
+    /// No sensed obstacle: the cap (or the map's value), whether or not
+    /// the empty set is marked as of one radius.
+    #[test]
+    fn no_obstacle_leaves_the_cap() {
+        let mut o = DwaScratch::default();
+        for uniform in [false, true] {
+            o.uniform = uniform;
+            assert_eq!(clearance_at(None, &o, 1.0, 2.0, 0.5, 0.3, 2.5), 2.5);
+        }
+    }
+
+    /// Four or more obstacles of one radius (the four-lane loop) are also
+    /// met at their predicted positions.
+    #[test]
+    fn uniform_obstacles_are_checked_at_their_predicted_positions() {
+        let mut o = DwaScratch::default();
+        for k in 0..5 {
+            o.ox.push(10.0 * f64::from(k));
+            o.oy.push(0.0);
+            o.vx.push(0.25);
+            o.vy.push(0.5);
+            o.reach.push(0.5);
+        }
+        o.uniform = true;
+        // At tau = 2 s obstacle k is at (10 k + 0.5, 1).
+        for k in 0..5 {
+            let x = 10.0 * f64::from(k) + 0.5;
+            let c = clearance_at(None, &o, x, 1.0, 2.0, 0.0, 10.0);
+            assert!((c + 0.5).abs() < 1e-12, "{k}: {c}");
+            let c = clearance_at(None, &o, x, 4.0, 2.0, 0.0, 10.0);
+            assert!((c - 2.5).abs() < 1e-12, "{k}: {c}");
+        }
+    }
 }

@@ -672,4 +672,124 @@ mod tests {
         );
         assert!(skipped_map > 50 && skipped_map < 350, "{skipped_map}");
     }
+
+    /// The braking check applies once any sensed obstacle moves, along
+    /// either axis alone.
+    #[test]
+    fn the_braking_check_applies_to_a_mover_along_one_axis() {
+        let g = Grid::from_rows(&vec![".".repeat(20); 20]).unwrap();
+        let field = DistanceField::new(&g);
+        let robot = RobotSpec::paper([0.0, 0.0]);
+        let p = DwaParams {
+            braking_check: BrakingCheck::Moving,
+            ..DwaParams::default()
+        };
+        for (velocity, moving) in [
+            (Point::new(0.5, 0.0), true),
+            (Point::new(0.0, -0.5), true),
+            (Point::new(0.3, 0.2), true),
+            (Point::default(), false),
+        ] {
+            let sensed = [SensedObstacle {
+                position: Point::new(12.0, 10.0),
+                radius: 0.3,
+                velocity,
+            }];
+            let ctx = LocalContext {
+                state: RobotState {
+                    x: 10.0,
+                    y: 10.0,
+                    theta: 0.0,
+                    v: 0.5,
+                    omega: 0.0,
+                },
+                local_goal: Point::new(15.0, 10.0),
+                final_goal: Point::new(15.0, 10.0),
+                grid: &g,
+                field: &field,
+                sensed: &sensed,
+                robot: &robot,
+                dt: 0.1,
+                t: 0.0,
+            };
+            let mut scratch = DwaScratch::default();
+            let rollouts = Rollouts::prepare(&p, &ctx, &mut scratch);
+            assert_eq!(scratch.ox.len(), 1);
+            assert_eq!(rollouts.check_braking, moving, "{velocity:?}");
+        }
+    }
+
+    /// One period at the sample's speed, then braking at `accel` until at
+    /// rest: from 1 m/s at 1 m/s^2 in steps of 0.1 s, 0.1 m and then 0.45 m.
+    #[test]
+    fn braking_runs_one_period_then_decelerates_to_rest() {
+        let braking = Braking {
+            h: 0.1,
+            first_steps: 1,
+            accel: 1.0,
+        };
+        let mut points = Vec::new();
+        let met = braking.path_any((0.0, 0.0, 1.0, 0.0), (1.0, 0.0), |x, y, tau| {
+            points.push((x, y, tau));
+            false
+        });
+        assert!(!met);
+        // ten steps to rest, and one more when rounding leaves v just above 0
+        assert!((10..=11).contains(&points.len()), "{points:?}");
+        let mut x = 0.1;
+        for (k, &(px, py, tau)) in points.iter().take(10).enumerate() {
+            if k > 0 {
+                x += 0.1 * (1.0 - 0.1 * k as f64);
+            }
+            assert!((px - x).abs() < 1e-12 && py == 0.0, "{k}: {px} vs {x}");
+            assert!((tau - 0.1 * (k + 1) as f64).abs() < 1e-12);
+        }
+        assert!((x - 0.55).abs() < 1e-12);
+        assert!((points[points.len() - 1].0 - 0.55).abs() < 1e-12);
+        // On a curve the heading turns by w h a step, w = kappa v.
+        let mut points = vec![(0.0, 0.0)];
+        braking.path_any((0.0, 0.0, 1.0, 0.0), (1.0, 0.5), |x, y, _| {
+            points.push((x, y));
+            false
+        });
+        let heading: Vec<f64> = points
+            .windows(2)
+            .map(|s| (s[1].1 - s[0].1).atan2(s[1].0 - s[0].0))
+            .collect();
+        for (k, t) in heading.windows(2).take(9).enumerate() {
+            let v = if k == 0 { 1.0 } else { 1.0 - 0.1 * k as f64 };
+            assert!(
+                (t[1] - t[0] - 0.5 * v * 0.1).abs() < 1e-12,
+                "{k}: {heading:?}"
+            );
+        }
+    }
+
+    /// Braking toward a wall meets it when the stop comes within `need`
+    /// of it, and not when the stop is short of that.
+    #[test]
+    fn braking_meets_the_map_within_its_stopping_distance() {
+        let mut rows = vec![".".repeat(20); 5];
+        for row in &mut rows {
+            row.replace_range(10..11, "#");
+        }
+        let g = Grid::from_rows(&rows).unwrap();
+        let field = DistanceField::new(&g);
+        let braking = Braking {
+            h: 0.1,
+            first_steps: 1,
+            accel: 1.0,
+        };
+        let at = |x: f64| RobotState {
+            x,
+            y: 2.5,
+            theta: 0.0,
+            v: 1.0,
+            omega: 0.0,
+        };
+        // At rest 0.55 m on: 0.25 m short of the wall at x = 10 from 9.2, 0.45 m from 9.0.
+        assert!(braking.meets_map(&at(9.2), (1.0, 0.0), &field, 0.3));
+        assert!(!braking.meets_map(&at(9.0), (1.0, 0.0), &field, 0.3));
+        assert!(!braking.meets_map(&at(9.2), (0.0, 0.5), &field, 0.3));
+    }
 }
