@@ -895,4 +895,62 @@ speed = 0.25
         let e = parse_scenario(&bad, Path::new("t.toml"), Path::new("."), "x").unwrap_err();
         assert!(e.to_string().contains("obstacles[0].speed"), "{e}");
     }
+
+    fn parse(text: &str) -> Result<Scenario> {
+        parse_scenario(text, Path::new("t.toml"), Path::new("."), "x")
+    }
+
+    #[test]
+    fn start_loop_and_track_are_read_as_written() {
+        let s = parse(&MINIMAL.replace("start = [0.5, 0.5]", "start = [0.5, 0.75]")).unwrap();
+        assert_eq!(s.start(), Point::new(0.5, 0.75));
+        let looped = MINIMAL.replace("patrol = [2.0, 2.5]", "waypoints = [[2.0, 2.5]]");
+        let s = parse(&looped).unwrap();
+        let Motion::Loop { points, speed } = &s.obstacles[0].motion else {
+            panic!("{:?}", s.obstacles[0].motion);
+        };
+        assert_eq!(points, &vec![Point::new(2.0, 0.5), Point::new(2.0, 2.5)]);
+        assert_eq!(*speed, 0.25);
+        let track = MINIMAL.replace(
+            "patrol = [2.0, 2.5]",
+            "track = [[1.0, 2.0, 2.5], [3.0, 2.0, 0.5]]",
+        );
+        let s = parse(&track).unwrap();
+        assert_eq!(
+            s.obstacles[0].motion,
+            Motion::Track {
+                points: vec![
+                    Point::new(2.0, 0.5),
+                    Point::new(2.0, 2.5),
+                    Point::new(2.0, 0.5)
+                ],
+                times: vec![0.0, 1.0, 3.0],
+            }
+        );
+    }
+
+    #[test]
+    fn keyframe_times_must_increase_strictly() {
+        for keys in ["[[1.0, 2.0, 2.5], [1.0, 2.0, 0.5]]", "[[0.0, 2.0, 2.5]]"] {
+            let bad = MINIMAL.replace("patrol = [2.0, 2.5]", &format!("track = {keys}"));
+            let e = parse(&bad).unwrap_err();
+            assert_eq!(e.field(), Some("obstacles[0].track"), "{e}");
+            assert!(e.message().contains("expected a finite time after"), "{e}");
+        }
+    }
+
+    #[test]
+    fn a_huge_obstacle_radius_and_a_map_beyond_the_coordinate_limit_are_refused() {
+        let bad = MINIMAL.replace("speed = 0.25", "speed = 0.25\nradius = 2e9");
+        let e = parse(&bad).unwrap_err();
+        assert_eq!(e.field(), Some("obstacles[0].radius"), "{e}");
+        assert!(e.message().contains("out of range"), "{e}");
+        // 4 x 3 cells of 3 m from x = 1e9 - 10: the far corner is 2 m beyond the limit
+        let far = MINIMAL.replace(
+            "[map]\n",
+            "[map]\nresolution = 3.0\norigin = [999999990.0, 0.0]\n",
+        );
+        let e = parse(&far).unwrap_err();
+        assert!(e.message().contains("the map spans"), "{e}");
+    }
 }

@@ -313,6 +313,15 @@ mod tests {
         assert!(o.position.distance(truth) < 0.3, "{o:?} vs {truth:?}");
         assert!(o.radius >= 0.35 && o.radius < 0.8, "{o:?}");
         assert!(last.cells.is_empty(), "no structure off the map");
+        // The scan's points, rounded to the millimetre, lie in the room.
+        assert!(!record[0].scan.is_empty());
+        for &[x, y] in &record[0].scan {
+            assert!(
+                (-0.1..=14.1).contains(&x) && (-0.1..=8.1).contains(&y),
+                "({x}, {y})"
+            );
+            assert!((x * 1000.0 - (x * 1000.0).round()).abs() < 1e-6, "{x}");
+        }
     }
 
     #[test]
@@ -338,5 +347,59 @@ mod tests {
         let p = sensor.sense(&sim);
         assert_eq!(p.obstacles.len(), 1);
         assert!(sensor.take_record().is_empty());
+    }
+
+    /// A 10 x 6 map of 0.5 m cells with the cell (6, 1) blocked, and its
+    /// lidar with range noise `noise_std` (m).
+    fn half_metre_lidar(noise_std: f64) -> LidarSensor {
+        let text = "[map]\nresolution = 0.5\nrows = [\"..........\", \"......#...\", \"..........\", \
+                    \"..........\", \"..........\", \"..........\"]\n\n[robot]\nradius = 0.2\n\
+                    start = [1.0, 1.0]\n\n[goal]\nposition = [4.0, 1.0]\n\n[sensing]\n\
+                    range = 2.0\nmodel = \"lidar\"\nnoise_rel = 0.0\n";
+        let sc = parse_scenario(text, Path::new("half.toml"), Path::new("."), "half").unwrap();
+        let mut params = LidarParams::from_spec(&sc.spec.sensing).unwrap().unwrap();
+        params.noise_std = noise_std;
+        LidarSensor::new(&sc, params, 1)
+    }
+
+    /// The map test is in metres on a map of 0.5 m cells, on either side
+    /// of a blocked square.
+    #[test]
+    fn near_blocked_measures_metres_from_the_blocked_square() {
+        let s = half_metre_lidar(0.01);
+        let at = |gx: f64, gy: f64| s.known.grid_to_world(gx, gy);
+        // 0.5 cells = 0.25 m from the square's right and left sides
+        assert!(s.near_blocked(at(7.5, 1.5), 0.3));
+        assert!(s.near_blocked(at(5.5, 1.5), 0.3));
+        assert!(!s.near_blocked(at(7.5, 1.5), 0.2));
+        assert!(!s.near_blocked(at(5.5, 1.5), 0.2));
+        // 0.7 cells = 0.35 m away, and a point in the open
+        assert!(!s.near_blocked(at(7.7, 1.5), 0.3));
+        assert!(!s.near_blocked(at(3.5, 3.5), 0.3));
+        // within the tolerance of the map's outside
+        assert!(s.near_blocked(at(0.4, 3.5), 0.3));
+    }
+
+    /// The tolerance and the push along the ray stay within a fraction of
+    /// a cell (0.5 and 0.45 of 0.5 m) for a noisy lidar, and follow its
+    /// noise for a quiet one.
+    #[test]
+    fn tolerance_and_push_are_bounded_by_the_cell() {
+        let ray = |angle: f64| Return {
+            beam: 0,
+            angle,
+            range: 2.0,
+            point: Point::new(1.0, 1.0),
+        };
+        let noisy = half_metre_lidar(1.0);
+        assert!((noisy.tolerance(&ray(0.0)) - 0.25).abs() < 1e-12);
+        let quiet = half_metre_lidar(0.02);
+        assert!((quiet.tolerance(&ray(0.0)) - 0.06).abs() < 1e-12);
+        let third = std::f64::consts::FRAC_PI_3;
+        for (s, d) in [(&noisy, 0.225), (&quiet, 0.04)] {
+            let b = s.beyond(&ray(third));
+            assert!((b.x - (1.0 + 0.5 * d)).abs() < 1e-12, "{b:?}");
+            assert!((b.y - (1.0 + 0.75f64.sqrt() * d)).abs() < 1e-12, "{b:?}");
+        }
     }
 }
