@@ -709,7 +709,8 @@ mod tests {
         s.begin();
         s.stamp[1] = s.closed;
         s.stamp[2] = s.open;
-        assert!(s.is_closed(1) && s.is_open(2));
+        assert!(s.is_closed(1) && !s.is_open(1));
+        assert!(s.is_open(2) && !s.is_closed(2));
         s.begin();
         for i in 0..4 {
             assert!(!s.is_closed(i) && !s.is_open(i), "{i}");

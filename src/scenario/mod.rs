@@ -952,5 +952,18 @@ speed = 0.25
         );
         let e = parse(&far).unwrap_err();
         assert!(e.message().contains("the map spans"), "{e}");
+        // 3 rows of 3 m from y = 1e9 - 7: the top edge is 2 m beyond it
+        let high = MINIMAL.replace(
+            "[map]\n",
+            "[map]\nresolution = 3.0\norigin = [0.0, 999999993.0]\n",
+        );
+        let e = parse(&high).unwrap_err();
+        assert!(e.message().contains("the map spans"), "{e}");
+        // a radius of exactly the limit is accepted (here far from the start)
+        let edge = MINIMAL.replace(
+            "position = [2.0, 0.5]\npatrol = [2.0, 2.5]",
+            "position = [1e9, 1e9]\nradius = 1e9",
+        );
+        assert_eq!(parse(&edge).unwrap().obstacles[0].radius, 1e9);
     }
 }
