@@ -314,7 +314,7 @@ mod tests {
         assert!(o.radius >= 0.35 && o.radius < 0.8, "{o:?}");
         assert!(last.cells.is_empty(), "no structure off the map");
         // The scan's points, rounded to the millimetre, lie in the room.
-        assert!(!record[0].scan.is_empty());
+        assert!(record[0].scan.windows(2).any(|w| w[0] != w[1]));
         for &[x, y] in &record[0].scan {
             assert!(
                 (-0.1..=14.1).contains(&x) && (-0.1..=8.1).contains(&y),

@@ -792,4 +792,62 @@ mod tests {
         assert!(!braking.meets_map(&at(9.0), (1.0, 0.0), &field, 0.3));
         assert!(!braking.meets_map(&at(9.2), (0.0, 0.5), &field, 0.3));
     }
+
+    /// A robot inside the margin of an obstacle meets it only where it gets
+    /// worse than at its start by more than 1e-9 m: a step that ends exactly
+    /// at that threshold (exact arithmetic along the x axis) is no contact.
+    #[test]
+    fn a_rollout_exactly_at_the_contact_threshold_meets_nothing() {
+        let g = Grid::new(20, 20)
+            .unwrap()
+            .with_origin(Point::new(-10.0, -10.0))
+            .unwrap();
+        let field = DistanceField::new(&g);
+        let mut robot = RobotSpec::paper([0.0, 0.0]);
+        robot.radius = 0.5;
+        let p = DwaParams {
+            rollout_dt: Some(1.0),
+            predict_time: 1.0,
+            safety_margin: 0.0,
+            ..DwaParams::default()
+        };
+        // reach 1.0 + 0.5 at 1 m: the start's clearance is -0.5 m
+        let sensed = [SensedObstacle {
+            position: Point::new(1.0, 0.0),
+            radius: 1.0,
+            velocity: Point::default(),
+        }];
+        let ctx = LocalContext {
+            state: RobotState {
+                x: 0.0,
+                y: 0.0,
+                theta: 0.0,
+                v: 0.0,
+                omega: 0.0,
+            },
+            local_goal: Point::new(5.0, 0.0),
+            final_goal: Point::new(5.0, 0.0),
+            grid: &g,
+            field: &field,
+            sensed: &sensed,
+            robot: &robot,
+            dt: 0.1,
+            t: 0.0,
+        };
+        let mut scratch = DwaScratch::default();
+        let mut rollouts = Rollouts::prepare(&p, &ctx, &mut scratch);
+        let threshold = -0.5 - 1e-9;
+        assert_eq!(rollouts.threshold, threshold);
+        // one step of 1 s at `delta` m/s: the clearance is exactly the threshold
+        let delta = -threshold - 0.5;
+        assert_eq!((1.0 - delta) - 1.5, threshold);
+        assert!(rollouts.batched);
+        for batched in [false, true] {
+            rollouts.batched = batched;
+            let at = rollouts.roll(&mut scratch, delta, 0.0);
+            assert!(at.hit_arc.is_infinite(), "{at:?}");
+            let past = rollouts.roll(&mut scratch, 2.0 * delta, 0.0);
+            assert_eq!(past.hit_arc, 0.0, "{past:?}");
+        }
+    }
 }
