@@ -625,4 +625,37 @@ mod tests {
         }
         assert!(compared >= 30, "{compared}");
     }
+
+    /// On larger random maps, whose long sight lines pass through narrow
+    /// gaps (lit spans of slope well below a cell's width), the sweep
+    /// finds the reach's path and expansions.
+    #[test]
+    fn sweep_equals_reach_through_narrow_gaps() {
+        let mut next = crate::grid::test_numbers(2612);
+        let mut compared = 0;
+        for density in [20, 30, 35] {
+            for _ in 0..3 {
+                let rows: Vec<String> = (0..30)
+                    .map(|_| {
+                        (0..30)
+                            .map(|_| if next() % 100 < density { '#' } else { '.' })
+                            .collect()
+                    })
+                    .collect();
+                let g = Grid::from_rows(&rows).unwrap();
+                for (a, b) in [((0, 0), (29, 29)), ((29, 0), (0, 29)), ((0, 15), (29, 14))] {
+                    let (a, b) = (Cell::new(a.0, a.1), Cell::new(b.0, b.1));
+                    if g.is_blocked(a) || g.is_blocked(b) {
+                        continue;
+                    }
+                    let sweep = any_angle(&g, a, b);
+                    let reach = any_angle_reach(&g, a, b);
+                    assert_eq!(sweep.path, reach.path, "{rows:?} {a} -> {b}");
+                    assert_eq!(sweep.expanded, reach.expanded, "{rows:?} {a} -> {b}");
+                    compared += usize::from(!sweep.path.is_empty());
+                }
+            }
+        }
+        assert!(compared >= 8, "{compared}");
+    }
 }
