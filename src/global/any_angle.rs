@@ -626,36 +626,50 @@ mod tests {
         assert!(compared >= 30, "{compared}");
     }
 
-    /// On larger random maps, whose long sight lines pass through narrow
-    /// gaps (lit spans of slope well below a cell's width), the sweep
-    /// finds the reach's path and expansions.
+    /// The sweep's contract on random maps: every free cell in line of
+    /// sight within the radius (along the major axis) is reported, each
+    /// once, with its index and squared distance; a cell reported as lit
+    /// is in line of sight. Long sight lines through narrow gaps give lit
+    /// spans far narrower than a cell.
     #[test]
-    fn sweep_equals_reach_through_narrow_gaps() {
+    fn the_sweep_reports_every_visible_cell_once() {
         let mut next = crate::grid::test_numbers(2612);
-        let mut compared = 0;
-        for density in [20, 30, 35] {
-            for _ in 0..3 {
-                let rows: Vec<String> = (0..30)
-                    .map(|_| {
-                        (0..30)
-                            .map(|_| if next() % 100 < density { '#' } else { '.' })
-                            .collect()
-                    })
-                    .collect();
-                let g = Grid::from_rows(&rows).unwrap();
-                for (a, b) in [((0, 0), (29, 29)), ((29, 0), (0, 29)), ((0, 15), (29, 14))] {
-                    let (a, b) = (Cell::new(a.0, a.1), Cell::new(b.0, b.1));
-                    if g.is_blocked(a) || g.is_blocked(b) {
-                        continue;
+        let mut visible_far = 0;
+        for density in [15, 25, 35] {
+            let rows: Vec<String> = (0..28)
+                .map(|_| {
+                    (0..28)
+                        .map(|_| if next() % 100 < density { '#' } else { '.' })
+                        .collect()
+                })
+                .collect();
+            let g = Grid::from_rows(&rows).unwrap();
+            let m = MoveMasks::new(&g);
+            let mut sweep = Sweep::default();
+            for _ in 0..6 {
+                let u = Cell::new((next() % 28) as i32, (next() % 28) as i32);
+                if g.is_blocked(u) {
+                    continue;
+                }
+                let radius = 27.0;
+                let mut seen = vec![0u8; m.len()];
+                sweep.visible(&m, u, radius, |v, j, d2, lit| {
+                    assert_eq!(j, m.index(v));
+                    let (dx, dy) = (i64::from(v.x - u.x), i64::from(v.y - u.y));
+                    assert_eq!(d2, dx * dx + dy * dy);
+                    assert!(!lit || line_of_sight(&g, u, v), "{u} -> {v} lit");
+                    seen[j] += 1;
+                });
+                for j in 0..m.len() {
+                    let v = m.cell(j);
+                    assert!(seen[j] <= 1, "{u} -> {v} twice");
+                    if v != u && g.is_free(v) && line_of_sight(&g, u, v) {
+                        assert_eq!(seen[j], 1, "{rows:?}: {u} -> {v} not reported");
+                        visible_far += usize::from((v.x - u.x).abs().max((v.y - u.y).abs()) > 10);
                     }
-                    let sweep = any_angle(&g, a, b);
-                    let reach = any_angle_reach(&g, a, b);
-                    assert_eq!(sweep.path, reach.path, "{rows:?} {a} -> {b}");
-                    assert_eq!(sweep.expanded, reach.expanded, "{rows:?} {a} -> {b}");
-                    compared += usize::from(!sweep.path.is_empty());
                 }
             }
         }
-        assert!(compared >= 8, "{compared}");
+        assert!(visible_far > 50, "{visible_far}");
     }
 }
