@@ -672,4 +672,21 @@ mod tests {
         }
         assert!(visible_far > 50, "{visible_far}");
     }
+
+    /// From (0, 0) the shadows of the blocked squares (10, 4) and (11, 6)
+    /// leave a lit span of slope 9/19 to 11/23, 0.0046 wide, through which
+    /// the cell (21, 10) of slope 10/21 is visible: a span that narrow is
+    /// kept within a radius of 27 cells (its bound is 0.25 / 27^2).
+    #[test]
+    fn a_cell_through_a_narrow_gap_is_reported() {
+        let mut g = Grid::new(28, 28).unwrap();
+        g.set_blocked(Cell::new(10, 4), true);
+        g.set_blocked(Cell::new(11, 6), true);
+        let m = MoveMasks::new(&g);
+        let (u, v) = (Cell::new(0, 0), Cell::new(21, 10));
+        assert!(line_of_sight(&g, u, v));
+        let mut reported = Vec::new();
+        Sweep::default().visible(&m, u, 27.0, |c, _, _, _| reported.push(c));
+        assert!(reported.contains(&v));
+    }
 }
