@@ -660,11 +660,11 @@ mod tests {
                     assert!(!lit || line_of_sight(&g, u, v), "{u} -> {v} lit");
                     seen[j] += 1;
                 });
-                for j in 0..m.len() {
+                for (j, &count) in seen.iter().enumerate() {
                     let v = m.cell(j);
-                    assert!(seen[j] <= 1, "{u} -> {v} twice");
+                    assert!(count <= 1, "{u} -> {v} twice");
                     if v != u && g.is_free(v) && line_of_sight(&g, u, v) {
-                        assert_eq!(seen[j], 1, "{rows:?}: {u} -> {v} not reported");
+                        assert_eq!(count, 1, "{rows:?}: {u} -> {v} not reported");
                         visible_far += usize::from((v.x - u.x).abs().max((v.y - u.y).abs()) > 10);
                     }
                 }
