@@ -549,4 +549,144 @@ mod tests {
             assert!(line_of_sight(&g, w[0], w[1]));
         }
     }
+
+    /// The shortest path of free segments between cell centres, by
+    /// Dijkstra over every pair of free cells in line of sight.
+    fn brute_force_length(g: &Grid, start: Cell, goal: Cell) -> Option<f64> {
+        let cells: Vec<Cell> = (0..g.width() * g.height())
+            .map(|i| g.cell_of(i))
+            .filter(|&c| g.is_free(c))
+            .collect();
+        let idx = |c: Cell| cells.iter().position(|&d| d == c).unwrap();
+        let mut dist = vec![f64::INFINITY; cells.len()];
+        let mut done = vec![false; cells.len()];
+        dist[idx(start)] = 0.0;
+        loop {
+            let u = (0..cells.len())
+                .filter(|&i| !done[i] && dist[i].is_finite())
+                .min_by(|&a, &b| dist[a].total_cmp(&dist[b]))?;
+            if cells[u] == goal {
+                return Some(dist[u]);
+            }
+            done[u] = true;
+            for v in 0..cells.len() {
+                if !done[v] && line_of_sight(g, cells[u], cells[v]) {
+                    dist[v] = dist[v].min(dist[u] + centre_distance(cells[u], cells[v]));
+                }
+            }
+        }
+    }
+
+    /// On random maps the sweep and the monotone reach return the same
+    /// path and expansions, and the path is the brute-force optimum,
+    /// whichever quadrant the goal lies in.
+    #[test]
+    fn sweep_and_reach_agree_with_the_brute_force_optimum() {
+        let mut next = crate::grid::test_numbers(26);
+        let mut compared = 0;
+        for _ in 0..10 {
+            let rows: Vec<String> = (0..9)
+                .map(|_| {
+                    (0..11)
+                        .map(|_| if next() % 100 < 22 { '#' } else { '.' })
+                        .collect()
+                })
+                .collect();
+            let g = Grid::from_rows(&rows).unwrap();
+            let centre = Cell::new(5, 4);
+            if g.is_blocked(centre) {
+                continue;
+            }
+            for goal in [
+                Cell::new(0, 0),
+                Cell::new(10, 0),
+                Cell::new(0, 8),
+                Cell::new(10, 8),
+            ] {
+                if g.is_blocked(goal) {
+                    continue;
+                }
+                for (a, b) in [(centre, goal), (goal, centre)] {
+                    let sweep = any_angle(&g, a, b);
+                    let reach = any_angle_reach(&g, a, b);
+                    assert_eq!(sweep.path, reach.path, "{rows:?} {a} -> {b}");
+                    assert_eq!(sweep.expanded, reach.expanded, "{rows:?} {a} -> {b}");
+                    let want = brute_force_length(&g, a, b);
+                    let got = (!sweep.path.is_empty()).then(|| path_length(&sweep.path));
+                    match (got, want) {
+                        (Some(x), Some(y)) => {
+                            assert!((x - y).abs() < 1e-9, "{rows:?} {a} -> {b}: {x} vs {y}")
+                        }
+                        (x, y) => assert_eq!(x.is_some(), y.is_some(), "{rows:?} {a} -> {b}"),
+                    }
+                    compared += usize::from(want.is_some());
+                }
+            }
+        }
+        assert!(compared >= 30, "{compared}");
+    }
+
+    /// The sweep's contract on random maps: every free cell in line of
+    /// sight within the radius (along the major axis) is reported, each
+    /// once, with its index and squared distance; a cell reported as lit
+    /// is in line of sight. Long sight lines through narrow gaps give lit
+    /// spans far narrower than a cell.
+    #[test]
+    fn the_sweep_reports_every_visible_cell_once() {
+        let mut next = crate::grid::test_numbers(2612);
+        let mut visible_far = 0;
+        for density in [15, 25, 35] {
+            let rows: Vec<String> = (0..28)
+                .map(|_| {
+                    (0..28)
+                        .map(|_| if next() % 100 < density { '#' } else { '.' })
+                        .collect()
+                })
+                .collect();
+            let g = Grid::from_rows(&rows).unwrap();
+            let m = MoveMasks::new(&g);
+            let mut sweep = Sweep::default();
+            for _ in 0..6 {
+                let u = Cell::new((next() % 28) as i32, (next() % 28) as i32);
+                if g.is_blocked(u) {
+                    continue;
+                }
+                let radius = 27.0;
+                let mut seen = vec![0u8; m.len()];
+                sweep.visible(&m, u, radius, |v, j, d2, lit| {
+                    assert_eq!(j, m.index(v));
+                    let (dx, dy) = (i64::from(v.x - u.x), i64::from(v.y - u.y));
+                    assert_eq!(d2, dx * dx + dy * dy);
+                    assert!(!lit || line_of_sight(&g, u, v), "{u} -> {v} lit");
+                    seen[j] += 1;
+                });
+                for (j, &count) in seen.iter().enumerate() {
+                    let v = m.cell(j);
+                    assert!(count <= 1, "{u} -> {v} twice");
+                    if v != u && g.is_free(v) && line_of_sight(&g, u, v) {
+                        assert_eq!(count, 1, "{rows:?}: {u} -> {v} not reported");
+                        visible_far += usize::from((v.x - u.x).abs().max((v.y - u.y).abs()) > 10);
+                    }
+                }
+            }
+        }
+        assert!(visible_far > 50, "{visible_far}");
+    }
+
+    /// From (0, 0) the shadows of the blocked squares (10, 4) and (11, 6)
+    /// leave a lit span of slope 9/19 to 11/23, 0.0046 wide, through which
+    /// the cell (21, 10) of slope 10/21 is visible: a span that narrow is
+    /// kept within a radius of 27 cells (its bound is 0.25 / 27^2).
+    #[test]
+    fn a_cell_through_a_narrow_gap_is_reported() {
+        let mut g = Grid::new(28, 28).unwrap();
+        g.set_blocked(Cell::new(10, 4), true);
+        g.set_blocked(Cell::new(11, 6), true);
+        let m = MoveMasks::new(&g);
+        let (u, v) = (Cell::new(0, 0), Cell::new(21, 10));
+        assert!(line_of_sight(&g, u, v));
+        let mut reported = Vec::new();
+        Sweep::default().visible(&m, u, 27.0, |c, _, _, _| reported.push(c));
+        assert!(reported.contains(&v));
+    }
 }
