@@ -215,16 +215,31 @@ impl Dwa {
             &mut scratch.ws,
         );
         let rollouts = Rollouts::prepare(p, ctx, scratch);
-        for i in 0..scratch.vs.len() {
-            let v = scratch.vs[i];
-            for j in 0..scratch.ws.len() {
-                let w = scratch.ws[j];
-                let t = rollouts.roll(scratch, v, w);
+        let batched = rollouts.batched();
+        if batched {
+            rollouts.arcs(scratch);
+        }
+        let nw = scratch.ws.len();
+        out.samples.resize(scratch.vs.len() * nw, Sample::default());
+        // Yaw rate outer, so the batched rollout's headings are computed
+        // once a yaw rate; the samples keep their order, `v` then `omega`.
+        for j in 0..nw {
+            let w = scratch.ws[j];
+            if batched {
+                rollouts.headings(scratch, w);
+            }
+            for i in 0..scratch.vs.len() {
+                let v = scratch.vs[i];
+                let t = if batched {
+                    rollouts.roll_prepared(scratch, i, v, w)
+                } else {
+                    rollouts.roll(scratch, v, w)
+                };
                 let (dist, mut admissible) = admissibility(p, robot, &t);
                 if admissible && rollouts.check_braking {
                     admissible = !rollouts.brakes_into_mover(scratch, v, w);
                 }
-                out.samples.push(Sample {
+                out.samples[i * nw + j] = Sample {
                     v,
                     omega: w,
                     terms: critics.raw(&t),
@@ -232,7 +247,7 @@ impl Dwa {
                     dist,
                     score: f64::NEG_INFINITY,
                     admissible,
-                });
+                };
             }
         }
         critics.score(out);

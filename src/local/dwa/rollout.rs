@@ -28,11 +28,19 @@ pub struct DwaScratch {
     pub(crate) py: Vec<f64>,
     /// The box around each obstacle's predicted positions: x min, x max, y min, y max.
     pub(crate) pbox: Vec<[f64; 4]>,
+    /// Whether each obstacle stands still (the same position at every step).
+    pub(crate) pstill: Vec<bool>,
     /// One rollout's positions, step by step.
     pub(crate) xs: Vec<f64>,
     pub(crate) ys: Vec<f64>,
     /// One rollout's smallest squared distance to an obstacle centre, step by step.
     pub(crate) d2: Vec<f64>,
+    /// The batched rollout's headings of one yaw rate: the cosine and sine
+    /// each step's position is advanced with (they do not depend on `v`).
+    pub(crate) heads: Vec<[f64; 2]>,
+    /// The batched rollout's arc lengths of each linear speed of the cycle
+    /// after `0..=steps` steps (`steps + 1` values a speed).
+    pub(crate) arcs: Vec<f64>,
 }
 
 /// Most obstacle positions (obstacles times steps) a cycle precomputes for
@@ -166,7 +174,10 @@ impl<'a> Rollouts<'a> {
     #[inline]
     pub(crate) fn roll(&self, o: &mut DwaScratch, v: f64, w: f64) -> Trajectory {
         if self.batched {
-            return self.roll_batched(o, v, w);
+            self.headings(o, w);
+            o.arcs.clear();
+            self.push_arcs(&mut o.arcs, v);
+            return self.roll_batched(o, 0, v, w);
         }
         let o = &*o;
         let h = self.h;
@@ -223,16 +234,73 @@ impl<'a> Rollouts<'a> {
         }
     }
 
-    /// [`Rollouts::roll`] with obstacles of one radius, in three passes
-    /// that do the point-by-point path's arithmetic on the same values: the
-    /// poses (Eq. 9-11), the smallest squared distance to an obstacle at
-    /// each (obstacles outer, steps inner, so the inner loop vectorises),
-    /// then the clearance, contact and terms step by step. Without the map
-    /// the clearance `cap.min(sqrt(d2) - reach)` is monotone in `d2`, so a
-    /// step whose `d2` is not below that of the smallest clearance so far
-    /// neither meets an obstacle nor lowers the minimum: its square root is
-    /// skipped (the last step's is taken for the end clearance).
-    fn roll_batched(&self, o: &mut DwaScratch, v: f64, w: f64) -> Trajectory {
+    /// Whether the cycle's rollouts take the batched path: then
+    /// [`Rollouts::roll_prepared`] rolls a sample out once
+    /// [`Rollouts::arcs`] has been given the cycle's speeds and
+    /// [`Rollouts::headings`] the sample's yaw rate.
+    pub(crate) fn batched(&self) -> bool {
+        self.batched
+    }
+
+    /// The batched rollout's headings of yaw rate `w` into `o.heads`: the
+    /// point-by-point path's rotation (Eq. 10-11), the cosine and sine before
+    /// each step, which are the same for every linear speed.
+    pub(crate) fn headings(&self, o: &mut DwaScratch, w: f64) {
+        let h = self.h;
+        let (cr, sr) = ((w * h).cos(), (w * h).sin());
+        let (_, _, mut c, mut sn) = self.start;
+        o.heads.clear();
+        for _ in 0..self.steps {
+            o.heads.push([c, sn]);
+            let nc = c * cr - sn * sr;
+            sn = sn * cr + c * sr;
+            c = nc;
+        }
+    }
+
+    /// The batched rollout's arc lengths of the cycle's linear speeds
+    /// (`o.vs`) into `o.arcs`: `|v| h` added `k` times for `k = 0..=steps`,
+    /// as the point-by-point path adds it step by step.
+    pub(crate) fn arcs(&self, o: &mut DwaScratch) {
+        o.arcs.clear();
+        for &v in &o.vs {
+            self.push_arcs(&mut o.arcs, v);
+        }
+    }
+
+    fn push_arcs(&self, arcs: &mut Vec<f64>, v: f64) {
+        let step_len = v.abs() * self.h;
+        let mut arc = 0.0;
+        arcs.push(arc);
+        for _ in 0..self.steps {
+            arc += step_len;
+            arcs.push(arc);
+        }
+    }
+
+    /// The batched rollout of the sample `(v, w)`, `v` the `vi`-th speed
+    /// of the cycle (`o.vs`, given to [`Rollouts::arcs`]), `w` the yaw rate last given to
+    /// [`Rollouts::headings`]: the value of [`Rollouts::roll`].
+    #[inline]
+    pub(crate) fn roll_prepared(
+        &self,
+        o: &mut DwaScratch,
+        vi: usize,
+        v: f64,
+        w: f64,
+    ) -> Trajectory {
+        self.roll_batched(o, vi, v, w)
+    }
+
+    /// [`Rollouts::roll`] with obstacles of one radius, in passes that do
+    /// the point-by-point path's arithmetic on the same values: the poses
+    /// (Eq. 9-11, the headings of [`Rollouts::headings`] and the arc
+    /// lengths of [`Rollouts::arcs`], computed once a yaw rate and once a
+    /// speed); without the map, [`Rollouts::roll_without_map`]; with it, the
+    /// smallest squared distance to an obstacle at each step (obstacles
+    /// outer, steps inner, so the inner loop vectorises), then the
+    /// clearance, contact and terms step by step.
+    fn roll_batched(&self, o: &mut DwaScratch, vi: usize, v: f64, w: f64) -> Trajectory {
         let (h, steps) = (self.h, self.steps);
         let probe = self.use_map.then_some(&self.map);
         let (inflate, cap, threshold) = (self.inflate, self.cap, self.threshold);
@@ -243,12 +311,16 @@ impl<'a> Rollouts<'a> {
             px,
             py,
             pbox,
+            pstill,
             xs,
             ys,
             d2,
+            heads,
+            arcs,
             ..
         } = o;
         let reach = reach[0];
+        let arcs = &arcs[vi * (steps + 1)..(vi + 1) * (steps + 1)];
         // A squared distance at or above `far2` gives a clearance at or
         // above `cap` (checked in the clearance's arithmetic; it is monotone).
         let lim = cap + reach;
@@ -260,35 +332,44 @@ impl<'a> Rollouts<'a> {
         };
         xs.resize(steps, 0.0);
         ys.resize(steps, 0.0);
-        d2.clear();
-        d2.resize(steps, f64::INFINITY);
-        let (xs, ys, d2) = (&mut xs[..steps], &mut ys[..steps], &mut d2[..steps]);
+        let (xs, ys) = (&mut xs[..steps], &mut ys[..steps]);
 
-        let (cr, sr) = ((w * h).cos(), (w * h).sin());
-        let (mut x, mut y, mut c, mut sn) = self.start;
-        for (xk, yk) in xs.iter_mut().zip(ys.iter_mut()) {
-            // Eq. 9-11: position with the old heading, then the heading.
+        // Eq. 9-11: position with the old heading (then the heading, in
+        // `heads`), and the box of the positions.
+        let (mut x, mut y) = (self.start.0, self.start.1);
+        let (mut bx0, mut bx1, mut by0, mut by1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for ((xk, yk), &[c, sn]) in xs.iter_mut().zip(ys.iter_mut()).zip(&heads[..steps]) {
             x += v * c * h;
             y += v * sn * h;
-            let nc = c * cr - sn * sr;
-            sn = sn * cr + c * sr;
-            c = nc;
             *xk = x;
             *yk = y;
+            bx0 = bx0.min(x);
+            bx1 = bx1.max(x);
+            by0 = by0.min(y);
+            by1 = by1.max(y);
         }
 
+        if probe.is_none() {
+            let bbox = [bx0, bx1, by0, by1];
+            let obstacles = (&px[..], &py[..], &pbox[..], &pstill[..]);
+            let rollout = (&xs[..], &ys[..], arcs);
+            if let Some(t) = self.roll_without_map(obstacles, rollout, reach, far2, bbox, v, w) {
+                return t;
+            }
+        }
+        d2.clear();
+        d2.resize(steps, f64::INFINITY);
+        let d2 = &mut d2[..steps];
         // An obstacle whose box is at least `far2` (squared) from the
         // rollout's box is so from every step (the squared distance's
         // arithmetic is monotone in each coordinate difference), its
         // clearance there at least `cap`: the clearance, `cap.min(..)`, is
         // the same without it.
-        let (mut bx0, mut bx1, mut by0, mut by1) = (xs[0], xs[0], ys[0], ys[0]);
-        for (&xk, &yk) in xs.iter().zip(ys.iter()) {
-            bx0 = bx0.min(xk);
-            bx1 = bx1.max(xk);
-            by0 = by0.min(yk);
-            by1 = by1.max(yk);
-        }
         for ((pxi, pyi), b) in px
             .chunks_exact(steps)
             .zip(py.chunks_exact(steps))
@@ -313,28 +394,15 @@ impl<'a> Rollouts<'a> {
         }
 
         let mut min_clear = f64::INFINITY;
-        let mut min_d2 = f64::NAN;
         let mut arc = 0.0;
         let mut hit_arc = f64::INFINITY;
         let mut reached = false;
-        let mut last_clear: Option<usize> = None;
         let mut end_clear = f64::INFINITY;
         let mut margin = f64::INFINITY;
         let mut end = steps - 1;
-        let step_len = v.abs() * h;
         for k in 0..steps {
             let e = d2[k];
             let (xk, yk) = (xs[k], ys[k]);
-            if probe.is_none() && e >= min_d2 {
-                // Not nearer than the minimum's step: no contact, no new minimum.
-                arc += step_len;
-                last_clear = Some(k);
-                let (gx, gy) = (goal.x - xk, goal.y - yk);
-                if gx * gx + gy * gy <= reach2 {
-                    reached = true;
-                }
-                continue;
-            }
             let cl = with_map(probe, uniform_clearance(e, reach), xk, yk, inflate, cap);
             if cl < threshold {
                 hit_arc = arc;
@@ -343,20 +411,15 @@ impl<'a> Rollouts<'a> {
                 end = k;
                 break;
             }
-            arc += step_len;
-            last_clear = None;
+            arc = arcs[k + 1];
             end_clear = cl;
             if cl < min_clear {
                 min_clear = cl;
-                min_d2 = e;
             }
             let (gx, gy) = (goal.x - xk, goal.y - yk);
             if gx * gx + gy * gy <= reach2 {
                 reached = true;
             }
-        }
-        if let Some(k) = last_clear {
-            end_clear = cap.min(uniform_clearance(d2[k], reach));
         }
         Trajectory {
             v,
@@ -372,6 +435,185 @@ impl<'a> Rollouts<'a> {
             contact: margin,
             reached_goal: reached,
         }
+    }
+
+    /// Without the map: a bound `b` such that a step meets an obstacle
+    /// (`cap.min(fl(fl(sqrt d2) - reach)) < threshold`) only if its squared
+    /// distance `d2 < b`; `None` when the cap itself is below the threshold
+    /// (every step meets one). A contact needs `sqrt d2 < threshold + reach`
+    /// up to rounding; the bound has a margin far above it.
+    fn contact_bound(&self, reach: f64) -> Option<f64> {
+        let (cap, threshold) = (self.cap, self.threshold);
+        if cap.is_nan() || threshold.is_nan() || cap < threshold {
+            return None;
+        }
+        let t = reach + threshold;
+        Some(if t > 0.0 {
+            let u = t * (1.0 + 1e-9);
+            u * u * (1.0 + 1e-9)
+        } else {
+            f64::NEG_INFINITY
+        })
+    }
+
+    /// The batched rollout without the map, obstacle by obstacle without
+    /// a value a step: the clearance is monotone in the squared distance,
+    /// so a step meets an obstacle when its clearance to one of them is
+    /// below the threshold (the first contact is the earliest of the
+    /// obstacles' first ones, each looked for only when one of its squared
+    /// distances is below [`Rollouts::contact_bound`]), the smallest
+    /// clearance is that of the smallest squared distance over the steps
+    /// and the obstacles, and the end and contact clearances are those of
+    /// the smallest squared distance at their step. `None` when the bound
+    /// is `None`.
+    #[allow(clippy::type_complexity, clippy::too_many_arguments)]
+    fn roll_without_map(
+        &self,
+        obstacles: (&[f64], &[f64], &[[f64; 4]], &[bool]),
+        rollout: (&[f64], &[f64], &[f64]),
+        reach: f64,
+        far2: f64,
+        bbox: [f64; 4],
+        v: f64,
+        w: f64,
+    ) -> Option<Trajectory> {
+        let (steps, cap, threshold) = (self.steps, self.cap, self.threshold);
+        let bound = self.contact_bound(reach)?;
+        let clear = |e: f64| cap.min(uniform_clearance(e, reach));
+        let (px, py, pbox, pstill) = obstacles;
+        let (xs, ys, arcs) = rollout;
+        let [bx0, bx1, by0, by1] = bbox;
+        // The obstacles that can come within the cap of the rollout, by
+        // their positions' rows.
+        let near_enough = |b: &[f64; 4]| {
+            let gx = (b[0] - bx1).max(bx0 - b[1]).max(0.0);
+            let gy = (b[2] - by1).max(by0 - b[3]).max(0.0);
+            gx * gx + gy * gy < far2
+        };
+        let rows = || {
+            px.chunks_exact(steps)
+                .zip(py.chunks_exact(steps))
+                .zip(pbox.iter().zip(pstill))
+                .filter(|(_, (b, _))| near_enough(b))
+                .map(|((pxi, pyi), (_, &still))| (pxi, pyi, still))
+        };
+        let e_at = |pxi: &[f64], pyi: &[f64], k: usize| {
+            let dx = xs[k] - pxi[k];
+            let dy = ys[k] - pyi[k];
+            dx * dx + dy * dy
+        };
+        let mut m = [f64::INFINITY; 4];
+        let mut first = steps;
+        let mut last = f64::INFINITY;
+        for (pxi, pyi, still) in rows() {
+            // This obstacle's smallest squared distance, in four lanes.
+            let mut mo = [f64::INFINITY; 4];
+            let mut lane = |l: usize, xk: f64, yk: f64, ox: f64, oy: f64| {
+                let dx = xk - ox;
+                let dy = yk - oy;
+                let e = dx * dx + dy * dy;
+                mo[l] = if e < mo[l] { e } else { mo[l] };
+            };
+            let (cx, cy) = (xs.chunks_exact(4), ys.chunks_exact(4));
+            if still {
+                // A standing obstacle: the same position at every step.
+                let (ox, oy) = (pxi[0], pyi[0]);
+                for (&xk, &yk) in cx.remainder().iter().zip(cy.remainder()) {
+                    lane(0, xk, yk, ox, oy);
+                }
+                for (cx, cy) in cx.zip(cy) {
+                    for l in 0..4 {
+                        lane(l, cx[l], cy[l], ox, oy);
+                    }
+                }
+            } else {
+                let (qx, qy) = (pxi.chunks_exact(4), pyi.chunks_exact(4));
+                for ((&xk, &yk), (&ox, &oy)) in cx
+                    .remainder()
+                    .iter()
+                    .zip(cy.remainder())
+                    .zip(qx.remainder().iter().zip(qy.remainder()))
+                {
+                    lane(0, xk, yk, ox, oy);
+                }
+                for ((cx, cy), (qx, qy)) in cx.zip(cy).zip(qx.zip(qy)) {
+                    for l in 0..4 {
+                        lane(l, cx[l], cy[l], qx[l], qy[l]);
+                    }
+                }
+            }
+            let near = mo.iter().any(|&e| e < bound);
+            for l in 0..4 {
+                m[l] = if mo[l] < m[l] { mo[l] } else { m[l] };
+            }
+            let e_last = e_at(pxi, pyi, steps - 1);
+            last = if e_last < last { e_last } else { last };
+            if near {
+                // This obstacle's first contact, if before the earliest so far.
+                for k in 0..first {
+                    let e = e_at(pxi, pyi, k);
+                    if e < bound && clear(e) < threshold {
+                        first = k;
+                        break;
+                    }
+                }
+            }
+        }
+        // The smallest squared distance at step `k` over the obstacles.
+        let least_at = |k: usize| {
+            rows().fold(f64::INFINITY, |m, (pxi, pyi, _)| {
+                let e = e_at(pxi, pyi, k);
+                if e < m { e } else { m }
+            })
+        };
+        let (goal, reach2) = (self.goal, self.reach2);
+        // Within the goal radius before the contact: the smallest squared
+        // distance to the goal, in four lanes (none is NaN when it enters).
+        let mut g = [f64::INFINITY; 4];
+        let (gx, gy) = (xs[..first].chunks_exact(4), ys[..first].chunks_exact(4));
+        let goal2 = |xk: f64, yk: f64| {
+            let (dx, dy) = (goal.x - xk, goal.y - yk);
+            dx * dx + dy * dy
+        };
+        for (&xk, &yk) in gx.remainder().iter().zip(gy.remainder()) {
+            let e = goal2(xk, yk);
+            g[0] = if e < g[0] { e } else { g[0] };
+        }
+        for (cx, cy) in gx.zip(gy) {
+            for l in 0..4 {
+                let e = goal2(cx[l], cy[l]);
+                g[l] = if e < g[l] { e } else { g[l] };
+            }
+        }
+        let reached = g.iter().any(|&e| e <= reach2);
+        let (min_clear, end_clear, hit_arc, margin, end) = if first < steps {
+            let end_clear = if first > 0 {
+                clear(least_at(first - 1))
+            } else {
+                f64::INFINITY
+            };
+            (0.0, end_clear, arcs[first], clear(least_at(first)), first)
+        } else {
+            // No squared distance is NaN (`m` takes one only below its
+            // value): the lanes' minimum is the minimum.
+            let least = m[0].min(m[1]).min(m[2].min(m[3]));
+            let end = steps - 1;
+            (clear(least), clear(last), f64::INFINITY, f64::INFINITY, end)
+        };
+        Some(Trajectory {
+            v,
+            omega: w,
+            start_theta: self.theta,
+            horizon: self.horizon,
+            x: xs[end],
+            y: ys[end],
+            min_clearance: min_clear,
+            arc: arcs[first],
+            hit_arc,
+            end_clearance: end_clear,
+            contact: margin,
+            reached_goal: reached,
+        })
     }
 
     /// [`BrakingCheck::Moving`] for the sample `(v, w)`: whether braking
@@ -429,6 +671,7 @@ fn predict_positions(scratch: &mut DwaScratch, h: f64, steps: usize) {
     scratch.px.clear();
     scratch.py.clear();
     scratch.pbox.clear();
+    scratch.pstill.clear();
     for i in 0..scratch.ox.len() {
         let (ox, oy, vx, vy) = (scratch.ox[i], scratch.oy[i], scratch.vx[i], scratch.vy[i]);
         let mut b = [
@@ -445,6 +688,7 @@ fn predict_positions(scratch: &mut DwaScratch, h: f64, steps: usize) {
             b = [b[0].min(x), b[1].max(x), b[2].min(y), b[3].max(y)];
         }
         scratch.pbox.push(b);
+        scratch.pstill.push(vx == 0.0 && vy == 0.0);
     }
 }
 
