@@ -47,6 +47,130 @@ pub struct DwaScratch {
 /// the batched rollout; beyond it rollouts take the point-by-point path.
 const BATCH_LIMIT: usize = 1 << 16;
 
+/// One batched rollout and the cycle's obstacles of one radius, as
+/// [`Rollouts`]' batched path reads them.
+struct Batch<'s> {
+    /// The obstacles' predicted positions, `steps` values an obstacle.
+    px: &'s [f64],
+    py: &'s [f64],
+    /// Each obstacle's box of positions (x min, x max, y min, y max).
+    pbox: &'s [[f64; 4]],
+    /// Whether each obstacle stands still.
+    pstill: &'s [bool],
+    /// The rollout's positions, and its arc lengths after `0..=steps` steps.
+    xs: &'s [f64],
+    ys: &'s [f64],
+    arcs: &'s [f64],
+    steps: usize,
+    /// The obstacles' reach (radius plus the robot's).
+    reach: f64,
+    /// The squared distance from which the clearance is the cap
+    /// ([`Rollouts::far2`]).
+    far2: f64,
+    /// The rollout's box (x min, x max, y min, y max).
+    bbox: [f64; 4],
+}
+
+impl Batch<'_> {
+    /// Whether an obstacle whose positions lie in box `o` can come within
+    /// the cap of the rollout: one whose box is at least `far2` (squared)
+    /// from the rollout's box is so from every step (the squared distance's
+    /// arithmetic is monotone in each coordinate difference), its clearance
+    /// there at least the cap, so the clearance, `cap.min(..)`, is the same
+    /// without it.
+    fn near_enough(&self, o: &[f64; 4]) -> bool {
+        let [bx0, bx1, by0, by1] = self.bbox;
+        let gx = (o[0] - bx1).max(bx0 - o[1]).max(0.0);
+        let gy = (o[2] - by1).max(by0 - o[3]).max(0.0);
+        gx * gx + gy * gy < self.far2
+    }
+
+    /// The positions' rows of the obstacles that can come within the cap,
+    /// with whether each stands still.
+    fn rows(&self) -> impl Iterator<Item = (&[f64], &[f64], bool)> + '_ {
+        self.px
+            .chunks_exact(self.steps)
+            .zip(self.py.chunks_exact(self.steps))
+            .zip(self.pbox.iter().zip(self.pstill))
+            .filter(|(_, (o, _))| self.near_enough(o))
+            .map(|((pxi, pyi), (_, &still))| (pxi, pyi, still))
+    }
+
+    /// The squared distance at step `k` from the rollout to an obstacle.
+    fn e_at(xs: &[f64], ys: &[f64], pxi: &[f64], pyi: &[f64], k: usize) -> f64 {
+        let dx = xs[k] - pxi[k];
+        let dy = ys[k] - pyi[k];
+        dx * dx + dy * dy
+    }
+
+    /// The smallest squared distance at step `k` over the obstacles.
+    fn least_at(&self, k: usize) -> f64 {
+        self.rows().fold(f64::INFINITY, |m, (pxi, pyi, _)| {
+            let e = Self::e_at(self.xs, self.ys, pxi, pyi, k);
+            if e < m { e } else { m }
+        })
+    }
+
+    /// The smallest squared distance to an obstacle at each step into `d2`
+    /// (infinity on entry), obstacles outer and steps inner.
+    fn least_per_step(&self, d2: &mut [f64]) {
+        for (pxi, pyi, _) in self.rows() {
+            for (((m, &xk), &yk), (&ox, &oy)) in d2
+                .iter_mut()
+                .zip(self.xs.iter())
+                .zip(self.ys.iter())
+                .zip(pxi.iter().zip(pyi))
+            {
+                let dx = xk - ox;
+                let dy = yk - oy;
+                let e = dx * dx + dy * dy;
+                *m = if e < *m { e } else { *m };
+            }
+        }
+    }
+}
+
+/// One obstacle's smallest squared distance to the rollout, in four lanes
+/// (step `k` in lane `k % 4` after the first `steps % 4`, which go to lane
+/// 0); a standing obstacle (`still`) has the same position at every step.
+fn lane_minima(xs: &[f64], ys: &[f64], pxi: &[f64], pyi: &[f64], still: bool) -> [f64; 4] {
+    let mut mo = [f64::INFINITY; 4];
+    let mut lane = |l: usize, xk: f64, yk: f64, ox: f64, oy: f64| {
+        let dx = xk - ox;
+        let dy = yk - oy;
+        let e = dx * dx + dy * dy;
+        mo[l] = if e < mo[l] { e } else { mo[l] };
+    };
+    let (cx, cy) = (xs.chunks_exact(4), ys.chunks_exact(4));
+    if still {
+        let (ox, oy) = (pxi[0], pyi[0]);
+        for (&xk, &yk) in cx.remainder().iter().zip(cy.remainder()) {
+            lane(0, xk, yk, ox, oy);
+        }
+        for (cx, cy) in cx.zip(cy) {
+            for l in 0..4 {
+                lane(l, cx[l], cy[l], ox, oy);
+            }
+        }
+    } else {
+        let (qx, qy) = (pxi.chunks_exact(4), pyi.chunks_exact(4));
+        for ((&xk, &yk), (&ox, &oy)) in cx
+            .remainder()
+            .iter()
+            .zip(cy.remainder())
+            .zip(qx.remainder().iter().zip(qy.remainder()))
+        {
+            lane(0, xk, yk, ox, oy);
+        }
+        for ((cx, cy), (qx, qy)) in cx.zip(cy).zip(qx.zip(qy)) {
+            for l in 0..4 {
+                lane(l, cx[l], cy[l], qx[l], qy[l]);
+            }
+        }
+    }
+    mo
+}
+
 /// One sampled command rolled out over the horizon: what the critics score.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Trajectory {
@@ -301,11 +425,7 @@ impl<'a> Rollouts<'a> {
     /// outer, steps inner, so the inner loop vectorises), then the
     /// clearance, contact and terms step by step.
     fn roll_batched(&self, o: &mut DwaScratch, vi: usize, v: f64, w: f64) -> Trajectory {
-        let (h, steps) = (self.h, self.steps);
-        let probe = self.use_map.then_some(&self.map);
-        let (inflate, cap, threshold) = (self.inflate, self.cap, self.threshold);
-        let goal = self.goal;
-        let reach2 = self.reach2;
+        let steps = self.steps;
         let DwaScratch {
             reach,
             px,
@@ -320,22 +440,40 @@ impl<'a> Rollouts<'a> {
             ..
         } = o;
         let reach = reach[0];
-        let arcs = &arcs[vi * (steps + 1)..(vi + 1) * (steps + 1)];
-        // A squared distance at or above `far2` gives a clearance at or
-        // above `cap` (checked in the clearance's arithmetic; it is monotone).
-        let lim = cap + reach;
-        let far2 = lim * lim * (1.0 + 1e-9);
-        let far2 = if lim > 0.0 && uniform_clearance(far2, reach) >= cap {
-            far2
-        } else {
-            f64::INFINITY
-        };
         xs.resize(steps, 0.0);
         ys.resize(steps, 0.0);
         let (xs, ys) = (&mut xs[..steps], &mut ys[..steps]);
+        let bbox = self.positions(xs, ys, &heads[..steps], v);
+        let b = Batch {
+            px,
+            py,
+            pbox,
+            pstill,
+            xs,
+            ys,
+            arcs: &arcs[vi * (steps + 1)..(vi + 1) * (steps + 1)],
+            steps,
+            reach,
+            far2: self.far2(reach),
+            bbox,
+        };
+        if !self.use_map
+            && let Some(t) = self.roll_without_map(&b, v, w)
+        {
+            return t;
+        }
+        d2.clear();
+        d2.resize(steps, f64::INFINITY);
+        let d2 = &mut d2[..steps];
+        b.least_per_step(d2);
+        self.scan_steps(&b, d2, v, w)
+    }
 
-        // Eq. 9-11: position with the old heading (then the heading, in
-        // `heads`), and the box of the positions.
+    /// Eq. 9-11 at speed `v`: each position with the heading before it
+    /// (`heads`, of [`Rollouts::headings`]) into `xs` and `ys`; the box of
+    /// the positions, x min, x max, y min, y max.
+    fn positions(&self, xs: &mut [f64], ys: &mut [f64], heads: &[[f64; 2]], v: f64) -> [f64; 4] {
+        let h = self.h;
         let (mut x, mut y) = (self.start.0, self.start.1);
         let (mut bx0, mut bx1, mut by0, mut by1) = (
             f64::INFINITY,
@@ -343,7 +481,7 @@ impl<'a> Rollouts<'a> {
             f64::INFINITY,
             f64::NEG_INFINITY,
         );
-        for ((xk, yk), &[c, sn]) in xs.iter_mut().zip(ys.iter_mut()).zip(&heads[..steps]) {
+        for ((xk, yk), &[c, sn]) in xs.iter_mut().zip(ys.iter_mut()).zip(heads) {
             x += v * c * h;
             y += v * sn * h;
             *xk = x;
@@ -353,57 +491,43 @@ impl<'a> Rollouts<'a> {
             by0 = by0.min(y);
             by1 = by1.max(y);
         }
+        [bx0, bx1, by0, by1]
+    }
 
-        if probe.is_none() {
-            let bbox = [bx0, bx1, by0, by1];
-            let obstacles = (&px[..], &py[..], &pbox[..], &pstill[..]);
-            let rollout = (&xs[..], &ys[..], arcs);
-            if let Some(t) = self.roll_without_map(obstacles, rollout, reach, far2, bbox, v, w) {
-                return t;
-            }
+    /// A squared distance at or above which the clearance is at least the
+    /// cap (checked in the clearance's arithmetic; it is monotone), or
+    /// infinity when there is none.
+    fn far2(&self, reach: f64) -> f64 {
+        let cap = self.cap;
+        let lim = cap + reach;
+        let far2 = lim * lim * (1.0 + 1e-9);
+        if lim > 0.0 && uniform_clearance(far2, reach) >= cap {
+            far2
+        } else {
+            f64::INFINITY
         }
-        d2.clear();
-        d2.resize(steps, f64::INFINITY);
-        let d2 = &mut d2[..steps];
-        // An obstacle whose box is at least `far2` (squared) from the
-        // rollout's box is so from every step (the squared distance's
-        // arithmetic is monotone in each coordinate difference), its
-        // clearance there at least `cap`: the clearance, `cap.min(..)`, is
-        // the same without it.
-        for ((pxi, pyi), b) in px
-            .chunks_exact(steps)
-            .zip(py.chunks_exact(steps))
-            .zip(pbox.iter())
-        {
-            let gx = (b[0] - bx1).max(bx0 - b[1]).max(0.0);
-            let gy = (b[2] - by1).max(by0 - b[3]).max(0.0);
-            if gx * gx + gy * gy >= far2 {
-                continue;
-            }
-            for (((m, &xk), &yk), (&ox, &oy)) in d2
-                .iter_mut()
-                .zip(xs.iter())
-                .zip(ys.iter())
-                .zip(pxi.iter().zip(pyi))
-            {
-                let dx = xk - ox;
-                let dy = yk - oy;
-                let e = dx * dx + dy * dy;
-                *m = if e < *m { e } else { *m };
-            }
-        }
+    }
 
+    /// The batched rollout with the map (or without a contact bound), step
+    /// by step from the smallest squared distance of each step, `d2`: the
+    /// clearance against the map and the obstacles, the first contact, and
+    /// the terms up to it.
+    fn scan_steps(&self, b: &Batch<'_>, d2: &[f64], v: f64, w: f64) -> Trajectory {
+        let probe = self.use_map.then_some(&self.map);
+        let (inflate, cap, threshold) = (self.inflate, self.cap, self.threshold);
+        let (goal, reach2) = (self.goal, self.reach2);
+        let (xs, ys, arcs) = (b.xs, b.ys, b.arcs);
         let mut min_clear = f64::INFINITY;
         let mut arc = 0.0;
         let mut hit_arc = f64::INFINITY;
         let mut reached = false;
         let mut end_clear = f64::INFINITY;
         let mut margin = f64::INFINITY;
-        let mut end = steps - 1;
-        for k in 0..steps {
+        let mut end = self.steps - 1;
+        for k in 0..self.steps {
             let e = d2[k];
             let (xk, yk) = (xs[k], ys[k]);
-            let cl = with_map(probe, uniform_clearance(e, reach), xk, yk, inflate, cap);
+            let cl = with_map(probe, uniform_clearance(e, b.reach), xk, yk, inflate, cap);
             if cl < threshold {
                 hit_arc = arc;
                 margin = cl;
@@ -466,92 +590,70 @@ impl<'a> Rollouts<'a> {
     /// and the obstacles, and the end and contact clearances are those of
     /// the smallest squared distance at their step. `None` when the bound
     /// is `None`.
-    #[allow(clippy::type_complexity, clippy::too_many_arguments)]
-    fn roll_without_map(
-        &self,
-        obstacles: (&[f64], &[f64], &[[f64; 4]], &[bool]),
-        rollout: (&[f64], &[f64], &[f64]),
-        reach: f64,
-        far2: f64,
-        bbox: [f64; 4],
-        v: f64,
-        w: f64,
-    ) -> Option<Trajectory> {
-        let (steps, cap, threshold) = (self.steps, self.cap, self.threshold);
-        let bound = self.contact_bound(reach)?;
-        let clear = |e: f64| cap.min(uniform_clearance(e, reach));
-        let (px, py, pbox, pstill) = obstacles;
-        let (xs, ys, arcs) = rollout;
-        let [bx0, bx1, by0, by1] = bbox;
-        // The obstacles that can come within the cap of the rollout, by
-        // their positions' rows.
-        let near_enough = |b: &[f64; 4]| {
-            let gx = (b[0] - bx1).max(bx0 - b[1]).max(0.0);
-            let gy = (b[2] - by1).max(by0 - b[3]).max(0.0);
-            gx * gx + gy * gy < far2
+    fn roll_without_map(&self, b: &Batch<'_>, v: f64, w: f64) -> Option<Trajectory> {
+        let steps = self.steps;
+        let bound = self.contact_bound(b.reach)?;
+        let clear = |e: f64| self.cap.min(uniform_clearance(e, b.reach));
+        let (m, first, last) = self.first_contact(b, bound);
+        let reached = self.reaches_goal(&b.xs[..first], &b.ys[..first]);
+        let (min_clear, end_clear, hit_arc, margin, end) = if first < steps {
+            let end_clear = if first > 0 {
+                clear(b.least_at(first - 1))
+            } else {
+                f64::INFINITY
+            };
+            (
+                0.0,
+                end_clear,
+                b.arcs[first],
+                clear(b.least_at(first)),
+                first,
+            )
+        } else {
+            // No squared distance is NaN (`m` takes one only below its
+            // value): the lanes' minimum is the minimum.
+            let least = m[0].min(m[1]).min(m[2].min(m[3]));
+            let end = steps - 1;
+            (clear(least), clear(last), f64::INFINITY, f64::INFINITY, end)
         };
-        let rows = || {
-            px.chunks_exact(steps)
-                .zip(py.chunks_exact(steps))
-                .zip(pbox.iter().zip(pstill))
-                .filter(|(_, (b, _))| near_enough(b))
-                .map(|((pxi, pyi), (_, &still))| (pxi, pyi, still))
-        };
-        let e_at = |pxi: &[f64], pyi: &[f64], k: usize| {
-            let dx = xs[k] - pxi[k];
-            let dy = ys[k] - pyi[k];
-            dx * dx + dy * dy
-        };
+        Some(Trajectory {
+            v,
+            omega: w,
+            start_theta: self.theta,
+            horizon: self.horizon,
+            x: b.xs[end],
+            y: b.ys[end],
+            min_clearance: min_clear,
+            arc: b.arcs[first],
+            hit_arc,
+            end_clearance: end_clear,
+            contact: margin,
+            reached_goal: reached,
+        })
+    }
+
+    /// Over the obstacles that can come within the cap: the smallest
+    /// squared distance in four lanes, the first step that meets one of
+    /// them (`steps` when none does; a step is looked at only below
+    /// `bound`) and the smallest squared distance at the last step.
+    fn first_contact(&self, b: &Batch<'_>, bound: f64) -> ([f64; 4], usize, f64) {
+        let (steps, threshold) = (self.steps, self.threshold);
+        let clear = |e: f64| self.cap.min(uniform_clearance(e, b.reach));
         let mut m = [f64::INFINITY; 4];
         let mut first = steps;
         let mut last = f64::INFINITY;
-        for (pxi, pyi, still) in rows() {
-            // This obstacle's smallest squared distance, in four lanes.
-            let mut mo = [f64::INFINITY; 4];
-            let mut lane = |l: usize, xk: f64, yk: f64, ox: f64, oy: f64| {
-                let dx = xk - ox;
-                let dy = yk - oy;
-                let e = dx * dx + dy * dy;
-                mo[l] = if e < mo[l] { e } else { mo[l] };
-            };
-            let (cx, cy) = (xs.chunks_exact(4), ys.chunks_exact(4));
-            if still {
-                // A standing obstacle: the same position at every step.
-                let (ox, oy) = (pxi[0], pyi[0]);
-                for (&xk, &yk) in cx.remainder().iter().zip(cy.remainder()) {
-                    lane(0, xk, yk, ox, oy);
-                }
-                for (cx, cy) in cx.zip(cy) {
-                    for l in 0..4 {
-                        lane(l, cx[l], cy[l], ox, oy);
-                    }
-                }
-            } else {
-                let (qx, qy) = (pxi.chunks_exact(4), pyi.chunks_exact(4));
-                for ((&xk, &yk), (&ox, &oy)) in cx
-                    .remainder()
-                    .iter()
-                    .zip(cy.remainder())
-                    .zip(qx.remainder().iter().zip(qy.remainder()))
-                {
-                    lane(0, xk, yk, ox, oy);
-                }
-                for ((cx, cy), (qx, qy)) in cx.zip(cy).zip(qx.zip(qy)) {
-                    for l in 0..4 {
-                        lane(l, cx[l], cy[l], qx[l], qy[l]);
-                    }
-                }
-            }
+        for (pxi, pyi, still) in b.rows() {
+            let mo = lane_minima(b.xs, b.ys, pxi, pyi, still);
             let near = mo.iter().any(|&e| e < bound);
             for l in 0..4 {
                 m[l] = if mo[l] < m[l] { mo[l] } else { m[l] };
             }
-            let e_last = e_at(pxi, pyi, steps - 1);
+            let e_last = Batch::e_at(b.xs, b.ys, pxi, pyi, steps - 1);
             last = if e_last < last { e_last } else { last };
             if near {
                 // This obstacle's first contact, if before the earliest so far.
                 for k in 0..first {
-                    let e = e_at(pxi, pyi, k);
+                    let e = Batch::e_at(b.xs, b.ys, pxi, pyi, k);
                     if e < bound && clear(e) < threshold {
                         first = k;
                         break;
@@ -559,18 +661,16 @@ impl<'a> Rollouts<'a> {
                 }
             }
         }
-        // The smallest squared distance at step `k` over the obstacles.
-        let least_at = |k: usize| {
-            rows().fold(f64::INFINITY, |m, (pxi, pyi, _)| {
-                let e = e_at(pxi, pyi, k);
-                if e < m { e } else { m }
-            })
-        };
+        (m, first, last)
+    }
+
+    /// Whether one of the positions is within the goal radius: the
+    /// smallest squared distance to the goal, in four lanes (none is NaN
+    /// when it enters).
+    fn reaches_goal(&self, xs: &[f64], ys: &[f64]) -> bool {
         let (goal, reach2) = (self.goal, self.reach2);
-        // Within the goal radius before the contact: the smallest squared
-        // distance to the goal, in four lanes (none is NaN when it enters).
         let mut g = [f64::INFINITY; 4];
-        let (gx, gy) = (xs[..first].chunks_exact(4), ys[..first].chunks_exact(4));
+        let (gx, gy) = (xs.chunks_exact(4), ys.chunks_exact(4));
         let goal2 = |xk: f64, yk: f64| {
             let (dx, dy) = (goal.x - xk, goal.y - yk);
             dx * dx + dy * dy
@@ -585,35 +685,7 @@ impl<'a> Rollouts<'a> {
                 g[l] = if e < g[l] { e } else { g[l] };
             }
         }
-        let reached = g.iter().any(|&e| e <= reach2);
-        let (min_clear, end_clear, hit_arc, margin, end) = if first < steps {
-            let end_clear = if first > 0 {
-                clear(least_at(first - 1))
-            } else {
-                f64::INFINITY
-            };
-            (0.0, end_clear, arcs[first], clear(least_at(first)), first)
-        } else {
-            // No squared distance is NaN (`m` takes one only below its
-            // value): the lanes' minimum is the minimum.
-            let least = m[0].min(m[1]).min(m[2].min(m[3]));
-            let end = steps - 1;
-            (clear(least), clear(last), f64::INFINITY, f64::INFINITY, end)
-        };
-        Some(Trajectory {
-            v,
-            omega: w,
-            start_theta: self.theta,
-            horizon: self.horizon,
-            x: xs[end],
-            y: ys[end],
-            min_clearance: min_clear,
-            arc: arcs[first],
-            hit_arc,
-            end_clearance: end_clear,
-            contact: margin,
-            reached_goal: reached,
-        })
+        g.iter().any(|&e| e <= reach2)
     }
 
     /// [`BrakingCheck::Moving`] for the sample `(v, w)`: whether braking
