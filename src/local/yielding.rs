@@ -73,6 +73,49 @@ pub enum Fallback {
     Evade,
 }
 
+/// What the yielding rule supposes each sensed mover may do from now on:
+/// the manoeuvre chosen must be passively safe under every supposition
+/// listed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Predict {
+    /// It keeps its present velocity (default).
+    #[default]
+    Constant,
+    /// It keeps its velocity, or stops where it is: a mover met from
+    /// behind or crossing ahead may stand still on the route.
+    Stop,
+    /// It keeps its velocity, stops where it is, or turns back at its
+    /// present speed: a mover followed along the route may come back toward
+    /// the robot (patrols, reversals, stop-and-go movers do).
+    Reverse,
+}
+
+impl Predict {
+    /// The velocities supposed for a mover of velocity `v`.
+    fn velocities(self, v: Point) -> impl Iterator<Item = Point> {
+        let n = match self {
+            Predict::Constant => 1,
+            Predict::Stop => 2,
+            Predict::Reverse => 3,
+        };
+        [v, Point::new(0.0, 0.0), Point::new(-v.x, -v.y)]
+            .into_iter()
+            .take(n)
+    }
+
+    /// `sensed` with one entry for every supposition on each obstacle.
+    pub fn expand(self, sensed: &[SensedObstacle]) -> Vec<SensedObstacle> {
+        sensed
+            .iter()
+            .flat_map(|o| {
+                self.velocities(o.velocity)
+                    .map(|velocity| SensedObstacle { velocity, ..*o })
+            })
+            .collect()
+    }
+}
+
 /// Whether an obstacle of `sensed` comes toward the robot at `pos` along
 /// the route whose direction there is `tangent` (a unit vector): its
 /// velocity's component along the route exceeds the one across it, and it
@@ -98,6 +141,12 @@ pub struct YieldParams {
     pub margin: f64,
     /// What happens when no speed is passively safe (default `auto`).
     pub fallback: Fallback,
+    /// What each sensed mover is supposed to do (default `constant`).
+    pub predict: Predict,
+    /// Whether the rule also yields while a sensed obstacle stands still
+    /// (checked as a mover of zero velocity); else such an obstacle hands
+    /// the cycle to the local planner (default false).
+    pub standing: bool,
 }
 
 impl Default for YieldParams {
@@ -106,6 +155,8 @@ impl Default for YieldParams {
             hold: 2.0,
             margin: 0.1,
             fallback: Fallback::Auto,
+            predict: Predict::Constant,
+            standing: false,
         }
     }
 }
@@ -123,7 +174,13 @@ impl YieldParams {
     }
 }
 
-/// Whether the robot may yield: every sensed obstacle moves.
+/// Whether the robot may yield under `params`: every sensed obstacle
+/// moves, or `standing` lets it yield to standing ones too.
+pub fn may_yield(params: &YieldParams, sensed: &[SensedObstacle]) -> bool {
+    params.standing || all_moving(sensed)
+}
+
+/// Whether every sensed obstacle moves.
 pub fn all_moving(sensed: &[SensedObstacle]) -> bool {
     sensed
         .iter()
@@ -262,16 +319,26 @@ pub fn yield_in(
     scene: &Scene,
 ) -> Option<(f64, f64)> {
     let &Scene {
-        sensed, robot, dt, ..
+        sensed: perceived,
+        robot,
+        dt,
+        ..
     } = scene;
     let OnReference {
         reference,
         k,
         offset,
     } = on;
-    if offset > MAX_OFFSET || reference.is_empty() || !all_moving(sensed) {
+    if offset > MAX_OFFSET || reference.is_empty() || !may_yield(params, perceived) {
         return None;
     }
+    let supposed;
+    let sensed = if params.predict == Predict::Constant {
+        perceived
+    } else {
+        supposed = params.predict.expand(perceived);
+        &supposed[..]
+    };
     let s0 = reference.s_at(k);
     let window = DynamicWindow::of(robot, state.v, state.omega, dt);
     let lowest = (state.v - robot.max_accel * dt).max(robot.min_speed.max(0.0));
@@ -321,7 +388,7 @@ pub fn yield_in(
         }
     }
     if params.fallback == Fallback::Evade {
-        let e = crate::local::evade::evade(params, state, on, sensed, scene.field, robot, dt);
+        let e = crate::local::evade::evade(params, state, on, perceived, scene.field, robot, dt);
         if e.safe {
             return Some(e.command);
         }
@@ -361,7 +428,7 @@ pub fn yield_in(
             } else {
                 Point::new(state.theta.cos(), state.theta.sin())
             };
-            if comes_along(sensed, state.position(), tangent) {
+            if comes_along(perceived, state.position(), tangent) {
                 None
             } else {
                 brake
@@ -477,6 +544,37 @@ mod tests {
             }
         }
         assert!(faster > 0, "no crossing where least drives on");
+    }
+
+    /// A mover 1.5 m ahead on the route, driving away from the robot at
+    /// 0.3 m/s: at constant velocity the robot may keep 1 m/s (it would
+    /// brake behind a mover that keeps going); supposing it may stop, or
+    /// turn back, the robot slows, the more the more it supposes.
+    #[test]
+    fn supposing_a_followed_mover_stops_or_turns_back_slows_the_robot() {
+        let ahead = [SensedObstacle {
+            position: Point::new(3.5, 5.0),
+            radius: 0.3,
+            velocity: Point::new(0.3, 0.0),
+        }];
+        let speed = |predict: Predict| {
+            let p = YieldParams {
+                predict,
+                fallback: Fallback::Brake,
+                ..YieldParams::default()
+            };
+            command(&ahead, 1.2, 1.0, &p).unwrap().0
+        };
+        let (constant, stop, reverse) = (
+            speed(Predict::Constant),
+            speed(Predict::Stop),
+            speed(Predict::Reverse),
+        );
+        assert_eq!(constant, 1.0);
+        assert!(stop < constant, "{stop} {constant}");
+        assert!(reverse <= stop, "{reverse} {stop}");
+        assert_eq!(Predict::Reverse.expand(&ahead).len(), 3);
+        assert_eq!(Predict::Constant.expand(&ahead), ahead.to_vec());
     }
 
     #[test]

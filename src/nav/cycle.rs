@@ -820,13 +820,13 @@ impl<'a> Cycle<'a> {
         state: &RobotState,
         progress: usize,
     ) -> Option<(f64, f64)> {
-        use crate::local::yielding::{MAX_OFFSET, all_moving};
+        use crate::local::yielding::{MAX_OFFSET, may_yield};
         let params = &self.nav.params;
         if params.avoid != AvoidPolicy::Yield
             || !params.tracker.smooth
             || !perception.cells.is_empty()
             || self.reference.is_empty()
-            || !all_moving(&perception.obstacles)
+            || !may_yield(&params.yielding, &perception.obstacles)
         {
             return None;
         }
