@@ -57,7 +57,7 @@ impl Preset {
     /// paper's changes nothing (the code defaults are Algorithm 1); the
     /// default navigator's yields, replans, maps what stands still,
     /// recovers, falls back to the least close manoeuvre when yielding,
-    /// supposes that a mover may stop where it is while yielding, and refines routes on finer lattices when needed. The passage layer
+    /// and refines routes on finer lattices when needed. The passage layer
     /// (`nav.passage.enabled`) stays off: on the paper's State 1 it holds
     /// the robot at gaps the movers keep crossing (docs/navigator.md,
     /// "Passages").
@@ -68,7 +68,6 @@ impl Preset {
             params.map.static_discs = true;
             params.recovery.enabled = true;
             params.yielding.fallback = crate::local::yielding::Fallback::Least;
-            params.yielding.predict = crate::local::yielding::Predict::Stop;
             params.refine.finer = 2;
         }
     }
@@ -89,9 +88,9 @@ mod tests {
         assert!(d.map.static_discs && d.recovery.enabled);
         assert!(!paper.passage.enabled && !d.passage.enabled);
         assert_eq!((d.avoid, d.replan), (AvoidPolicy::Yield, Replan::Blocked));
-        assert_eq!(d.yielding.predict, crate::local::yielding::Predict::Stop);
+        // Supposing that movers may stop is an option (docs/navigator.md).
         assert_eq!(
-            paper.yielding.predict,
+            d.yielding.predict,
             crate::local::yielding::Predict::Constant
         );
         assert!(d.validate().is_ok());
