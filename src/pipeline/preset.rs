@@ -88,6 +88,11 @@ mod tests {
         assert!(d.map.static_discs && d.recovery.enabled);
         assert!(!paper.passage.enabled && !d.passage.enabled);
         assert_eq!((d.avoid, d.replan), (AvoidPolicy::Yield, Replan::Blocked));
+        // Supposing that movers may stop is an option (docs/navigator.md).
+        assert_eq!(
+            d.yielding.predict,
+            crate::local::yielding::Predict::Constant
+        );
         assert!(d.validate().is_ok());
     }
 }
