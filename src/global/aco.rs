@@ -564,6 +564,8 @@ mod tests {
             ..AcoParams::default()
         };
         assert_eq!(Aco::new(p.clone()).unwrap().params(), &p);
+        // The name the reports and the CLI's planner list carry.
+        assert_eq!(Aco::new(p).unwrap().name(), "aco");
     }
 
     #[test]

@@ -526,6 +526,8 @@ mod tests {
             .plan(&g, Cell::new(0, 0), Cell::new(7, 2), 0)
             .unwrap();
         assert_eq!(p.path, vec![Cell::new(0, 0), Cell::new(7, 2)]);
+        // The name the reports and the CLI's planner list carry.
+        assert_eq!(AnyAngle.name(), "any-angle");
     }
 
     #[test]
@@ -553,28 +555,91 @@ mod tests {
     /// The shortest path of free segments between cell centres, by
     /// Dijkstra over every pair of free cells in line of sight.
     fn brute_force_length(g: &Grid, start: Cell, goal: Cell) -> Option<f64> {
-        let cells: Vec<Cell> = (0..g.width() * g.height())
-            .map(|i| g.cell_of(i))
-            .filter(|&c| g.is_free(c))
-            .collect();
-        let idx = |c: Cell| cells.iter().position(|&d| d == c).unwrap();
-        let mut dist = vec![f64::INFINITY; cells.len()];
-        let mut done = vec![false; cells.len()];
-        dist[idx(start)] = 0.0;
-        loop {
-            let u = (0..cells.len())
-                .filter(|&i| !done[i] && dist[i].is_finite())
-                .min_by(|&a, &b| dist[a].total_cmp(&dist[b]))?;
-            if cells[u] == goal {
-                return Some(dist[u]);
-            }
+        let d = brute_force_distances(g, start)[g.index(goal)];
+        d.is_finite().then_some(d)
+    }
+
+    /// [`brute_force_length`] from `start` to every cell, by grid index
+    /// (infinite where none).
+    fn brute_force_distances(g: &Grid, start: Cell) -> Vec<f64> {
+        let n = g.width() * g.height();
+        let mut dist = vec![f64::INFINITY; n];
+        let mut done = vec![false; n];
+        dist[g.index(start)] = 0.0;
+        while let Some(u) = (0..n)
+            .filter(|&i| !done[i] && dist[i].is_finite())
+            .min_by(|&a, &b| dist[a].total_cmp(&dist[b]))
+        {
             done[u] = true;
-            for v in 0..cells.len() {
-                if !done[v] && line_of_sight(g, cells[u], cells[v]) {
-                    dist[v] = dist[v].min(dist[u] + centre_distance(cells[u], cells[v]));
+            let cu = g.cell_of(u);
+            for v in 0..n {
+                let cv = g.cell_of(v);
+                if !done[v] && g.is_free(cv) && line_of_sight(g, cu, cv) {
+                    dist[v] = dist[v].min(dist[u] + centre_distance(cu, cv));
                 }
             }
         }
+        dist
+    }
+
+    /// Cells are expanded in nondecreasing order of their optimal cost plus
+    /// their distance to the goal (the A* order with a consistent heuristic,
+    /// relaxed edges included), every one within the Theta* bound, on the
+    /// map above and on random maps.
+    #[test]
+    fn cells_are_expanded_in_the_order_of_their_optimal_f() {
+        let mut maps = vec![
+            vec![
+                "........", "#..#..#.", ".#..##..", "#.......", ".......#", ".......#",
+            ]
+            .into_iter()
+            .map(String::from)
+            .collect::<Vec<_>>(),
+        ];
+        let mut next = crate::grid::test_numbers(2624);
+        for _ in 0..6 {
+            maps.push(
+                (0..9)
+                    .map(|_| {
+                        (0..11)
+                            .map(|_| if next() % 100 < 22 { '#' } else { '.' })
+                            .collect()
+                    })
+                    .collect(),
+            );
+        }
+        let mut checked = 0;
+        for rows in &maps {
+            let g = Grid::from_rows(rows).unwrap();
+            let (w, h) = (g.width() as i32 - 1, g.height() as i32 - 1);
+            let corners = [
+                Cell::new(0, h),
+                Cell::new(w, 0),
+                Cell::new(0, 0),
+                Cell::new(w, h),
+            ];
+            for (start, goal) in [(corners[0], corners[1]), (corners[2], corners[3])] {
+                if g.is_blocked(start) || g.is_blocked(goal) {
+                    continue;
+                }
+                let dist = brute_force_distances(&g, start);
+                for r in [any_angle(&g, start, goal), any_angle_reach(&g, start, goal)] {
+                    if r.path.is_empty() {
+                        // Unreachable: Theta*'s expansions, no bound.
+                        continue;
+                    }
+                    let mut last = 0.0;
+                    for &v in &r.expanded {
+                        let f = dist[g.index(v)] + centre_distance(v, goal);
+                        assert!(f >= last - 1e-9, "{rows:?} {v}: {f} after {last}");
+                        assert!(f <= r.theta_length + 1e-9, "{rows:?} {v}: {f}");
+                        last = f;
+                    }
+                    checked += r.expanded.len();
+                }
+            }
+        }
+        assert!(checked > 100, "{checked}");
     }
 
     /// On random maps the sweep and the monotone reach return the same

@@ -682,6 +682,27 @@ mod tests {
         assert!(Astar.plan(&g, Cell::new(0, 0), Cell::new(3, 2), 0).is_err());
     }
 
+    /// An endpoint just past the last row or column, or before the first,
+    /// is not a cell of the grid: no path.
+    #[test]
+    fn search_of_an_endpoint_off_the_grid_is_none() {
+        let g = Grid::new(3, 3).unwrap();
+        let mut s = AstarSearch::new(&g);
+        let inside = Cell::new(1, 1);
+        for off in [
+            Cell::new(0, 3),
+            Cell::new(3, 0),
+            Cell::new(2, 3),
+            Cell::new(-1, 0),
+            Cell::new(0, -1),
+        ] {
+            assert_eq!(s.search(inside, off), None, "{off}");
+            assert_eq!(s.search(off, inside), None, "{off}");
+            assert!(s.path().is_empty());
+        }
+        assert!(s.search(inside, Cell::new(2, 2)).is_some());
+    }
+
     #[test]
     fn search_is_reusable() {
         let g = Grid::from_rows(&["......", ".####.", "......"]).unwrap();
@@ -731,6 +752,21 @@ mod tests {
                 "({x}, {y})"
             );
         }
+    }
+
+    /// The queue pops the smallest `f` first inside a later bucket as in
+    /// the current one, whatever the order of the pushes and the indices.
+    #[test]
+    fn the_ring_queue_pops_in_order_of_f_inside_a_bucket() {
+        let mut q = RingQueue::new();
+        q.reset(0.0);
+        // 1.001 and 1.003 share bucket 64; 0.0001 and 0.0002 bucket 0.
+        q.push(1.001, 5);
+        q.push(1.003, 7);
+        q.push(0.0002, 3);
+        q.push(0.0001, 9);
+        let order: Vec<usize> = std::iter::from_fn(|| q.pop()).collect();
+        assert_eq!(order, vec![9, 3, 5, 7]);
     }
 
     /// A diagonal then a straight step, beside a blocked cell that forbids

@@ -788,6 +788,8 @@ mod tests {
     fn trivial_queries_run_no_iteration() {
         let g = Grid::from_rows(&["..#..", "..#..", "..#.."]).unwrap();
         let pso = Pso::default();
+        // The name the reports and the CLI's planner list carry.
+        assert_eq!(pso.name(), "pso");
         // The goal beyond the wall: not found, without a swarm.
         let p = pso.plan(&g, Cell::new(0, 0), Cell::new(4, 0), 1).unwrap();
         assert!(!p.found);
@@ -870,6 +872,48 @@ mod tests {
                 .map(|w| (w[0] - sx) * dx + (w[1] - sy) * dy)
                 .collect();
             assert!(key.windows(2).all(|k| k[0] <= k[1]), "{key:?}");
+        }
+    }
+
+    /// On its own and the swarm's best, a particle keeps `w(t)` of its
+    /// velocity: `w_max` at the first iteration, `w_min` at the last,
+    /// linear between, and `w_max` in a run of one iteration.
+    #[test]
+    fn the_inertia_falls_linearly_over_the_run() {
+        let (g, mut params) = open_swarm_map();
+        let (start, goal) = (Cell::new(5, 20), Cell::new(35, 20));
+        let comp = crate::global::component(&g, start);
+        let mut rng = rng_from_seed(9);
+        let (w_max, w_min) = (params.w_max, params.w_min);
+        assert!(w_max > w_min + 0.1);
+        for (iterations, t, w) in [
+            (100, 1, w_max),
+            (100, 100, w_min),
+            (101, 51, 0.5 * (w_max + w_min)),
+            (1, 1, w_max),
+        ] {
+            params.iterations = iterations;
+            let swarm = Swarm::new(&g, &comp, start, goal, &params);
+            let mut state = Particles {
+                n: 1,
+                dims: 2,
+                pos: vec![20.0, 20.0],
+                vel: vec![1.0, -1.0],
+                pbest: vec![20.0, 20.0],
+                pbest_fit: vec![50.0],
+                gbest: vec![20.0, 20.0],
+                gbest_fit: 50.0,
+            };
+            swarm.move_swarm(&mut rng, &mut state, t);
+            let want = [w, -w];
+            for (d, &vd) in want.iter().enumerate() {
+                assert!(
+                    (state.vel[d] - vd).abs() < 1e-12,
+                    "{iterations} {t}: {:?}",
+                    state.vel
+                );
+                assert!((state.pos[d] - 20.0 - vd).abs() < 1e-12, "{:?}", state.pos);
+            }
         }
     }
 

@@ -220,6 +220,11 @@ mod tests {
         assert_eq!(segment_square((2.5, -0.5), (-0.5, 2.5), 0.0, 0.0), 0.0);
         let near = segment_square((-0.5, 2.6), (2.6, -0.5), 0.0, 0.0);
         assert!(close(near, 0.1 / 2f64.sqrt()), "{near}");
+        // A shallow segment from (0.5, 2) passes 1/6 below the square
+        // (2, 3)'s corner (3, 3), within its bounding box, and crosses the
+        // square (2, 2).
+        assert!(!segment_meets_square((0.5, 2.0), (3.5, 3.0), 2.0, 3.0));
+        assert!(segment_meets_square((0.5, 2.0), (3.5, 3.0), 2.0, 2.0));
         let near = segment_square((2.6, -0.5), (-0.5, 2.6), 0.0, 0.0);
         assert!(close(near, 0.1 / 2f64.sqrt()), "{near}");
         // Beside each side, parallel; and ends short of the square.

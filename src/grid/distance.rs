@@ -517,6 +517,10 @@ mod tests {
         assert!(f.disc_is_free(&g, Point::new(1.9, 1.5), 0.0));
         assert!(!f.disc_is_free(&g, Point::new(1.9, 1.5), f64::NAN));
         assert!(!f.disc_is_free(&g, Point::new(-0.1, 1.5), 0.0));
+        // So does a centre on the map edge.
+        assert!(!f.disc_is_free(&g, Point::new(0.0, 1.5), 0.0));
+        assert!(!f.disc_is_free(&g, Point::new(4.0, 0.5), 0.0));
+        assert!(f.disc_is_free(&g, Point::new(0.1, 0.5), 0.0));
     }
 
     #[test]
@@ -554,6 +558,27 @@ mod tests {
         let p = g.cell_to_world(Cell::new(2, 2));
         assert!((f.clearance(p) - 2.5 * 0.25).abs() < 1e-12);
         assert!((f.clearance(p) - f.clearance_exact(p)).abs() < 1e-12);
+    }
+
+    /// A disc laid over the field counts by its radius in metres, on a map
+    /// of 0.5 m cells: 1.5 m from the centre of a 1 m disc the clearance is
+    /// 0.5 m, below the 1 m to the map's edge.
+    #[test]
+    fn an_overlaid_disc_is_measured_in_metres() {
+        let g = Grid::new(10, 10).unwrap().with_resolution(0.5).unwrap();
+        let centre = Point::new(2.5, 2.5);
+        let f = DistanceField::new(&g).with_discs(&[(centre, 1.0)]);
+        let p = Point::new(2.5, 4.0);
+        assert!((f.clearance(p) - 0.5).abs() < 1e-12, "{}", f.clearance(p));
+        assert!(
+            (f.clearance_exact(p) - 0.5).abs() < 1e-12,
+            "{}",
+            f.clearance_exact(p)
+        );
+        // inside the disc, and beside it where the edge is nearer
+        assert_eq!(f.clearance(centre), 0.0);
+        let q = Point::new(0.25, 2.5);
+        assert!((f.clearance(q) - 0.25).abs() < 1e-12, "{}", f.clearance(q));
     }
 
     #[test]

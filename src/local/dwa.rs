@@ -614,6 +614,11 @@ pub(crate) mod tests {
         assert_eq!(out, vec![0.0]);
         axis(0.0, 3.0 * hi, res, true, 1000, &mut out);
         assert_eq!(out, vec![0.0, 3.0 * hi]);
+        // A resolution finer than the cap allows is coarsened to it:
+        // 1 / 0.003 would be 334 steps, the cap keeps 10 (11 values).
+        axis(0.0, 1.0, 0.003, true, 10, &mut out);
+        assert_eq!(out.len(), 11, "{out:?}");
+        assert!((out[1] - 0.1).abs() < 1e-12 && out[10] == 1.0, "{out:?}");
     }
 
     /// DWA's command on the open scene, the goal straight ahead at 1 m/s:

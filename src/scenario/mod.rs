@@ -866,6 +866,8 @@ speed = 0.25
         assert!(s.truth.is_blocked(Cell::new(2, 1)));
         assert!(s.known.is_free(Cell::new(2, 1)));
         assert_eq!(s.start_cell(), Some(Cell::new(0, 2)));
+        assert_eq!(s.goal(), Point::new(3.5, 2.5));
+        assert_eq!(s.goal_cell(), Some(Cell::new(3, 0)));
         assert_eq!(s.spec.sim.dt, 0.1);
         assert_eq!(s.obstacles.len(), 1);
     }
@@ -927,6 +929,31 @@ speed = 0.25
                 times: vec![0.0, 1.0, 3.0],
             }
         );
+    }
+
+    /// A loop whose waypoints all sit at its start, a time limit shorter
+    /// than one step or beyond the step limit, and a mover overlapping the
+    /// robot at t = 0 are refused, each naming its field.
+    #[test]
+    fn degenerate_motions_runs_and_starts_are_refused() {
+        let still = MINIMAL.replace("patrol = [2.0, 2.5]", "waypoints = [[2.0, 0.5]]");
+        let e = parse(&still).unwrap_err();
+        assert_eq!(e.field(), Some("obstacles[0].waypoints"), "{e}");
+        assert!(e.message().contains("zero length"), "{e}");
+        for limit in ["0.05", "2e6"] {
+            let bad = format!("{MINIMAL}[sim]\ndt = 0.1\ntime_limit = {limit}\n");
+            let e = parse(&bad).unwrap_err();
+            assert_eq!(e.field(), Some("sim.time_limit"), "{limit}: {e}");
+        }
+        assert!(parse(&format!("{MINIMAL}[sim]\ndt = 0.1\ntime_limit = 0.1\n")).is_ok());
+        // centres 0.5 m apart, radii 0.3 + 0.4 m
+        let near = MINIMAL
+            .replace("start = [0.5, 0.5]", "start = [0.5, 0.5]\nradius = 0.3")
+            .replace("position = [2.0, 0.5]", "position = [1.0, 0.5]")
+            .replace("speed = 0.25", "speed = 0.25\nradius = 0.4");
+        let e = parse(&near).unwrap_err();
+        assert_eq!(e.field(), Some("robot.start"), "{e}");
+        assert!(e.message().contains("overlaps obstacles[0]"), "{e}");
     }
 
     #[test]
