@@ -310,6 +310,21 @@ pub struct Scene<'a> {
     pub field: Option<&'a DistanceField>,
 }
 
+/// The route's direction at arc length `s0` (a unit vector over the next
+/// `TANGENT_STEP`), the heading `theta`'s where the route has none.
+fn route_tangent(reference: &Reference, s0: f64, theta: f64) -> Point {
+    let (a, b) = (
+        reference.point_at(s0),
+        reference.point_at(s0 + TANGENT_STEP),
+    );
+    let d = a.distance(b);
+    if d > 1e-9 {
+        Point::new((b.x - a.x) / d, (b.y - a.y) / d)
+    } else {
+        Point::new(theta.cos(), theta.sin())
+    }
+}
+
 /// [`yield_command`] with the robot's map.
 pub fn yield_in(
     params: &YieldParams,
@@ -418,16 +433,7 @@ pub fn yield_in(
         Fallback::Brake => brake,
         Fallback::Local => None,
         Fallback::Auto | Fallback::Least | Fallback::Evade => {
-            let (a, b) = (
-                reference.point_at(s0),
-                reference.point_at(s0 + TANGENT_STEP),
-            );
-            let d = a.distance(b);
-            let tangent = if d > 1e-9 {
-                Point::new((b.x - a.x) / d, (b.y - a.y) / d)
-            } else {
-                Point::new(state.theta.cos(), state.theta.sin())
-            };
+            let tangent = route_tangent(reference, s0, state.theta);
             if comes_along(perceived, state.position(), tangent) {
                 None
             } else {
