@@ -818,19 +818,18 @@ mod tests {
         (Grid::new(40, 40).unwrap(), PsoParams::default())
     }
 
+    /// The swarm from `start` to `goal` on `g`.
+    fn swarm_between<'a>(g: &'a Grid, start: Cell, goal: Cell, params: &'a PsoParams) -> Swarm<'a> {
+        Swarm::new(g, &crate::global::component(g, start), start, goal, params)
+    }
+
     /// Arc starts spread their waypoints along the start-goal segment, in
     /// order, bowed to either side of it.
     #[test]
     fn arc_starts_follow_the_segment_and_bow_to_both_sides() {
         let (g, params) = open_swarm_map();
         let (start, goal) = (Cell::new(5, 20), Cell::new(35, 20));
-        let swarm = Swarm::new(
-            &g,
-            &crate::global::component(&g, start),
-            start,
-            goal,
-            &params,
-        );
+        let swarm = swarm_between(&g, start, goal, &params);
         let mut rng = rng_from_seed(7);
         let mut pos = vec![0.0; 10];
         let (mut above, mut below) = (0, 0);
@@ -854,13 +853,7 @@ mod tests {
     fn uniform_starts_are_ordered_along_the_start_goal_direction() {
         let (g, params) = open_swarm_map();
         let (start, goal) = (Cell::new(2, 3), Cell::new(30, 25));
-        let swarm = Swarm::new(
-            &g,
-            &crate::global::component(&g, start),
-            start,
-            goal,
-            &params,
-        );
+        let swarm = swarm_between(&g, start, goal, &params);
         let (sx, sy) = start.centre();
         let (dx, dy) = (28.0, 22.0);
         let mut rng = rng_from_seed(8);
@@ -922,13 +915,7 @@ mod tests {
     fn a_particle_at_rest_moves_towards_the_swarm_best() {
         let (g, params) = open_swarm_map();
         let (start, goal) = (Cell::new(5, 20), Cell::new(35, 20));
-        let swarm = Swarm::new(
-            &g,
-            &crate::global::component(&g, start),
-            start,
-            goal,
-            &params,
-        );
+        let swarm = swarm_between(&g, start, goal, &params);
         let mut rng = rng_from_seed(9);
         for _ in 0..20 {
             let mut state = Particles {
