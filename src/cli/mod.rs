@@ -205,7 +205,7 @@ pub fn episode_summary(
     };
     s += &route_clearance_line(scenario, e);
     s += &known_future_line(scenario, e, nav);
-    s += &iaco_qdwa::perception::metrics::summary_line(scenario, e);
+    s += &iaco_qdwa::perception::metrics::summary_line(scenario, &e.trace, &e.perception);
     s
 }
 

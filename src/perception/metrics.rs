@@ -69,15 +69,16 @@ pub struct PerceptionRun {
 }
 
 impl PerceptionRun {
-    /// The record of `episode` on `scenario`; `None` for the exact sensor.
-    pub fn of(scenario: &Scenario, episode: &crate::nav::Episode) -> Option<Self> {
+    /// The record of an episode on `scenario`, its `trace` and the
+    /// sensor's `steps`; `None` for the exact sensor.
+    pub fn of(scenario: &Scenario, trace: &Trace, steps: &[PerceptionStep]) -> Option<Self> {
         let lidar = super::LidarParams::from_spec(&scenario.spec.sensing).ok()??;
         Some(PerceptionRun {
             model: "lidar".to_string(),
             preset: lidar.preset.map(|p| p.name().to_string()),
             lidar,
-            metrics: evaluate(scenario, &episode.trace, &episode.perception),
-            steps: episode.perception.clone(),
+            metrics: evaluate(scenario, trace, steps),
+            steps: steps.to_vec(),
         })
     }
 }
@@ -148,9 +149,10 @@ pub fn evaluate(scenario: &Scenario, trace: &Trace, steps: &[PerceptionStep]) ->
     m
 }
 
-/// The summary line of `navigate` for a lidar run (empty for the exact sensor).
-pub fn summary_line(scenario: &Scenario, episode: &crate::nav::Episode) -> String {
-    let Some(run) = PerceptionRun::of(scenario, episode) else {
+/// The summary line of `navigate` for a lidar run, its `trace` and the
+/// sensor's `steps` (empty for the exact sensor).
+pub fn summary_line(scenario: &Scenario, trace: &Trace, steps: &[PerceptionStep]) -> String {
+    let Some(run) = PerceptionRun::of(scenario, trace, steps) else {
         return String::new();
     };
     let m = run.metrics;

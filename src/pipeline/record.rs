@@ -52,7 +52,11 @@ pub fn run_file(scenario: &Scenario, episode: &Episode) -> Result<RunFile> {
         replans: episode.replans.clone(),
         recoveries: episode.recoveries.clone(),
         passage_waits: episode.passage_waits.clone(),
-        perception: crate::perception::metrics::PerceptionRun::of(scenario, episode),
+        perception: crate::perception::metrics::PerceptionRun::of(
+            scenario,
+            &episode.trace,
+            &episode.perception,
+        ),
     })
 }
 
