@@ -231,7 +231,7 @@ impl Dwa {
             for i in 0..scratch.vs.len() {
                 let v = scratch.vs[i];
                 let t = if batched {
-                    rollouts.roll_prepared(scratch, i, v, w)
+                    rollouts.roll_batched(scratch, i, v, w)
                 } else {
                     rollouts.roll(scratch, v, w)
                 };

@@ -227,34 +227,33 @@ mod tests {
 
     #[test]
     fn j_sums_the_weighted_terms_normalised_over_the_admissible_samples() {
+        // J of the admissible samples 0, 1 and 3 (terms below) as `want`
+        // gives it, sample 2 refused, the best their argmax.
+        let check = |j: &[f64], best: Option<usize>, want: &dyn Fn([f64; 3]) -> f64| {
+            for (k, t) in [
+                (0, [1.0, 0.5, 0.3]),
+                (1, [3.0, 0.25, 0.3]),
+                (3, [2.0, 1.0, 0.3]),
+            ] {
+                assert!(close(j[k], want(t)), "{k}: {} != {}", j[k], want(t));
+            }
+            assert_eq!(j[2], f64::NEG_INFINITY);
+            let argmax = [0, 1, 3].into_iter().max_by(|&a, &b| j[a].total_cmp(&j[b]));
+            assert_eq!(best, argmax);
+        };
+
         let (j, best, w) = scored(Normalisation::Sum);
         assert!(w.iter().all(|&w| w > 0.0), "{w:?}");
         // Sums over the admissible samples: 6, 1.75, 0.9.
-        let sum = |t: [f64; 3]| w[0] * t[0] / 6.0 + w[1] * t[1] / 1.75 + w[2] * t[2] / 0.9;
-        for (k, t) in [
-            (0, [1.0, 0.5, 0.3]),
-            (1, [3.0, 0.25, 0.3]),
-            (3, [2.0, 1.0, 0.3]),
-        ] {
-            assert!(close(j[k], sum(t)), "{k}: {} != {}", j[k], sum(t));
-        }
-        assert_eq!(j[2], f64::NEG_INFINITY);
-        let argmax = [0, 1, 3].into_iter().max_by(|&a, &b| j[a].total_cmp(&j[b]));
-        assert_eq!(best, argmax);
+        check(&j, best, &|t| {
+            w[0] * t[0] / 6.0 + w[1] * t[1] / 1.75 + w[2] * t[2] / 0.9
+        });
 
         let (j, best, w) = scored(Normalisation::MinMax);
         // Ranges 1..3 and 0.25..1; the equal velocity terms count 0.
-        let minmax = |t: [f64; 3]| w[0] * (t[0] - 1.0) / 2.0 + w[1] * (t[1] - 0.25) / 0.75;
-        for (k, t) in [
-            (0, [1.0, 0.5, 0.3]),
-            (1, [3.0, 0.25, 0.3]),
-            (3, [2.0, 1.0, 0.3]),
-        ] {
-            assert!(close(j[k], minmax(t)), "{k}: {} != {}", j[k], minmax(t));
-        }
-        assert_eq!(j[2], f64::NEG_INFINITY);
-        let argmax = [0, 1, 3].into_iter().max_by(|&a, &b| j[a].total_cmp(&j[b]));
-        assert_eq!(best, argmax);
+        check(&j, best, &|t| {
+            w[0] * (t[0] - 1.0) / 2.0 + w[1] * (t[1] - 0.25) / 0.75
+        });
 
         let (j, _, w) = scored(Normalisation::Raw);
         assert!(close(j[1], w[0] * 3.0 + w[1] * 0.25 + w[2] * 0.3));

@@ -359,7 +359,7 @@ impl<'a> Rollouts<'a> {
     }
 
     /// Whether the cycle's rollouts take the batched path: then
-    /// [`Rollouts::roll_prepared`] rolls a sample out once
+    /// [`Rollouts::roll_batched`] rolls a sample out once
     /// [`Rollouts::arcs`] has been given the cycle's speeds and
     /// [`Rollouts::headings`] the sample's yaw rate.
     pub(crate) fn batched(&self) -> bool {
@@ -402,20 +402,6 @@ impl<'a> Rollouts<'a> {
         }
     }
 
-    /// The batched rollout of the sample `(v, w)`, `v` the `vi`-th speed
-    /// of the cycle (`o.vs`, given to [`Rollouts::arcs`]), `w` the yaw rate last given to
-    /// [`Rollouts::headings`]: the value of [`Rollouts::roll`].
-    #[inline]
-    pub(crate) fn roll_prepared(
-        &self,
-        o: &mut DwaScratch,
-        vi: usize,
-        v: f64,
-        w: f64,
-    ) -> Trajectory {
-        self.roll_batched(o, vi, v, w)
-    }
-
     /// [`Rollouts::roll`] with obstacles of one radius, in passes that do
     /// the point-by-point path's arithmetic on the same values: the poses
     /// (Eq. 9-11, the headings of [`Rollouts::headings`] and the arc
@@ -423,8 +409,10 @@ impl<'a> Rollouts<'a> {
     /// speed); without the map, [`Rollouts::roll_without_map`]; with it, the
     /// smallest squared distance to an obstacle at each step (obstacles
     /// outer, steps inner, so the inner loop vectorises), then the
-    /// clearance, contact and terms step by step.
-    fn roll_batched(&self, o: &mut DwaScratch, vi: usize, v: f64, w: f64) -> Trajectory {
+    /// clearance, contact and terms step by step. `v` is the `vi`-th speed
+    /// of the cycle (`o.vs`, given to [`Rollouts::arcs`]), `w` the yaw rate
+    /// last given to [`Rollouts::headings`].
+    pub(crate) fn roll_batched(&self, o: &mut DwaScratch, vi: usize, v: f64, w: f64) -> Trajectory {
         let steps = self.steps;
         let DwaScratch {
             reach,
