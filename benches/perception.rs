@@ -33,7 +33,7 @@ fn bench(c: &mut Criterion) {
     sc.spec.robot.start = [at.x, at.y];
     let params = LidarParams::from_spec(&sc.spec.sensing).unwrap().unwrap();
     let t = 2.0;
-    let discs = iaco_qdwa::perception::lidar::discs_at(&sc.obstacles, t);
+    let discs = iaco_qdwa::perception::lidar::discs_at(&sc.obstacles, t, params.point_radius);
     let mut lidar = Lidar::new(params, iaco_qdwa::rng::rng_from_seed(1));
     let probe = lidar.scan(&sc.truth, &discs, at, 0.0);
     eprintln!(

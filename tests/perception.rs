@@ -155,6 +155,13 @@ fn bad_lidar_keys_exit_2_naming_the_field_and_the_range() {
         ("sensing.dropout=1", "sensing.dropout", "[0, 1)"),
         ("sensing.dropout=-0.5", "sensing.dropout", "[0, 1)"),
         (
+            "sensing.point_radius=-0.01",
+            "sensing.point_radius",
+            "[0, 1]",
+        ),
+        ("sensing.point_radius=1.5", "sensing.point_radius", "[0, 1]"),
+        ("sensing.point_radius=nan", "sensing.point_radius", "[0, 1]"),
+        (
             "sensing.preset=lds-99",
             "sensing.preset",
             "\"hokuyo-ust-10lx\"",

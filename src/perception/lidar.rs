@@ -33,13 +33,18 @@ pub struct Disc {
     pub radius: f64,
 }
 
-/// Every obstacle of `obstacles` as the disc the rays meet at time `t`.
-pub fn discs_at(obstacles: &[crate::model::obstacle::Obstacle], t: f64) -> Vec<Disc> {
+/// Every obstacle of `obstacles` as the disc the rays meet at time `t`:
+/// one smaller than `point_radius` (a point obstacle) at that radius.
+pub fn discs_at(
+    obstacles: &[crate::model::obstacle::Obstacle],
+    t: f64,
+    point_radius: f64,
+) -> Vec<Disc> {
     obstacles
         .iter()
         .map(|o| Disc {
             centre: o.position_at(t),
-            radius: o.radius,
+            radius: o.radius.max(point_radius),
         })
         .collect()
 }
@@ -380,6 +385,38 @@ mod tests {
         let walled = grid(&["..........", "..#.......", ".........."]);
         let t = cast(&walled, &[near], o, east, 20.0).unwrap();
         assert!((t - 1.5).abs() < 1e-12, "{t}");
+    }
+
+    #[test]
+    fn a_point_obstacle_is_seen_as_a_post_of_the_point_radius() {
+        use crate::model::obstacle::Obstacle;
+        let g = grid(&["..........", "..........", ".........."]);
+        let origin = Point::new(0.5, 1.5);
+        let point = [Obstacle::fixed(Point::new(2.5, 1.5), 0.0)];
+        let mut p = super::super::Preset::Lds01.params();
+        p.noise_rel = 0.0;
+        p.noise_std = 0.0;
+        let hits = |point_radius: f64| -> Vec<f64> {
+            let discs = discs_at(&point, 0.0, point_radius);
+            Lidar::new(p, crate::rng::rng_from_seed(1))
+                .scan(&g, &discs, origin, 0.0)
+                .returns
+                .iter()
+                .filter(|r| r.point.distance(Point::new(2.5, 1.5)) < 0.2)
+                .map(|r| r.range)
+                .collect()
+        };
+        // A ray of zero width never meets a point.
+        assert!(hits(0.0).is_empty());
+        // As a post of 0.05 m, 2 m away: 2.9 degrees wide, so the beams at
+        // -1, 0 and 1 degree meet it, each short of the centre by at most
+        // the radius.
+        let post = hits(0.05);
+        assert_eq!(post.len(), 3, "{post:?}");
+        assert!(post.iter().all(|&r| (1.95..2.0).contains(&r)), "{post:?}");
+        // A disc larger than the point radius keeps its own radius.
+        let disc = [Obstacle::fixed(Point::new(2.5, 1.5), 0.3)];
+        assert_eq!(discs_at(&disc, 0.0, 0.05)[0].radius, 0.3);
     }
 
     #[test]

@@ -88,6 +88,7 @@ impl Preset {
                 noise_rel: 0.035,
                 dropout: 0.0,
                 rate_hz: 5.0,
+                point_radius: POINT_RADIUS,
             },
             // 360 samples per scan at the typical 5.5 Hz (1 deg),
             // 0.15-12 m; resolution < 0.5 mm below 1.5 m, < 1 % of the
@@ -102,6 +103,7 @@ impl Preset {
                 noise_rel: 0.01,
                 dropout: 0.0,
                 rate_hz: 5.5,
+                point_radius: POINT_RADIUS,
             },
             // 270 deg at 0.25 deg (1081 steps), 25 ms per scan (40 Hz),
             // 0.06-10 m, accuracy ±40 mm.
@@ -115,6 +117,7 @@ impl Preset {
                 noise_rel: 0.0,
                 dropout: 0.0,
                 rate_hz: 40.0,
+                point_radius: POINT_RADIUS,
             },
         }
     }
@@ -145,7 +148,18 @@ pub struct LidarParams {
     /// Scans per second; the navigator sees at most one scan per control
     /// cycle.
     pub rate_hz: f64,
+    /// The radius at which the rays meet an obstacle disc smaller than it,
+    /// metres: a point obstacle (radius 0), which no ray of zero width
+    /// could hit, is a thin post to the lidar. Only what the rays see; the
+    /// obstacle's own radius stays the collision's. A record written before
+    /// the key existed reads as 0 (its rays met discs as they were).
+    #[serde(default)]
+    pub point_radius: f64,
 }
+
+/// The lidar's [`LidarParams::point_radius`] in every preset: a point
+/// obstacle stands for a pole or a table leg about 0.1 m across.
+pub const POINT_RADIUS: f64 = 0.05;
 
 impl LidarParams {
     /// The range noise's standard deviation at range `r`.
@@ -187,7 +201,7 @@ impl LidarParams {
                 .with_field("sensing.model"));
             }
         };
-        let lidar_keys: [(&str, bool); 9] = [
+        let lidar_keys: [(&str, bool); 10] = [
             ("preset", spec.preset.is_some()),
             ("beams", spec.beams.is_some()),
             ("fov_deg", spec.fov_deg.is_some()),
@@ -197,6 +211,7 @@ impl LidarParams {
             ("noise_rel", spec.noise_rel.is_some()),
             ("dropout", spec.dropout.is_some()),
             ("rate_hz", spec.rate_hz.is_some()),
+            ("point_radius", spec.point_radius.is_some()),
         ];
         if model == SensingModel::Exact {
             if let Some((key, _)) = lidar_keys.iter().find(|(_, set)| *set) {
@@ -280,6 +295,12 @@ impl LidarParams {
                 return Err(Error::out_of_range("sensing.rate_hz", r, "(0, inf)"));
             }
             p.rate_hz = r;
+        }
+        if let Some(r) = spec.point_radius {
+            if !(r.is_finite() && (0.0..=1.0).contains(&r)) {
+                return Err(Error::out_of_range("sensing.point_radius", r, "[0, 1]"));
+            }
+            p.point_radius = r;
         }
         Ok(Some(p))
     }

@@ -104,6 +104,10 @@ pub struct SensingSpec {
     /// Scans per second, in (0, inf).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rate_hz: Option<f64>,
+    /// The radius at which the lidar's rays meet a smaller obstacle disc (a
+    /// point obstacle is a thin post to them), metres in [0, 1].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub point_radius: Option<f64>,
 }
 
 impl Default for SensingSpec {
@@ -120,6 +124,7 @@ impl Default for SensingSpec {
             noise_rel: None,
             dropout: None,
             rate_hz: None,
+            point_radius: None,
         }
     }
 }

@@ -153,7 +153,11 @@ impl LidarSensor {
         let scenario = world.scenario();
         let t = world.time();
         let s = world.state();
-        let discs = crate::perception::lidar::discs_at(&scenario.obstacles, t);
+        let discs = crate::perception::lidar::discs_at(
+            &scenario.obstacles,
+            t,
+            self.lidar.params.point_radius,
+        );
         let scan = self
             .lidar
             .scan(&scenario.truth, &discs, s.position(), s.theta);
