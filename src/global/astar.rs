@@ -716,6 +716,46 @@ mod tests {
         assert_eq!(s.path().len(), 8);
     }
 
+    /// The largest key is the smallest `f`, then the largest `g`, then the
+    /// largest index, and the index reads back.
+    #[test]
+    fn heap_keys_order_by_f_then_g_then_index() {
+        let k = heap_key(2.5, 1.25, 42);
+        assert_eq!(key_index(k), 42);
+        assert!(heap_key(2.0, 1.25, 42) > k && heap_key(3.0, 1.25, 42) < k);
+        assert!(heap_key(2.5, 1.5, 42) > k && heap_key(2.5, 1.0, 42) < k);
+        assert!(heap_key(2.5, 1.25, 43) > k && heap_key(2.5, 1.25, 41) < k);
+        assert!(heap_key(2.0, 0.0, 0) > heap_key(2.5, 2.0, 99));
+    }
+
+    /// Children whose `f` equals the last one taken are served first,
+    /// depth-first: on an open map the search expands only its path's
+    /// cells, and of the equal-cost paths keeps the one found first.
+    #[test]
+    fn ties_are_served_depth_first_and_the_first_path_found_is_kept() {
+        let g = Grid::new(12, 9).unwrap();
+        let mut s = AstarSearch::new(&g);
+        // (start, goal, diagonal steps first, then straight ones)
+        for (a, b, diagonals) in [
+            ((0, 0), (11, 5), 5),
+            ((2, 7), (9, 1), 6),
+            ((0, 4), (11, 4), 0),
+            ((3, 3), (5, 4), 1),
+        ] {
+            let (a, b) = (Cell::new(a.0, a.1), Cell::new(b.0, b.1));
+            let d = s.search(a, b).unwrap();
+            let (dx, dy) = ((b.x - a.x).signum(), (b.y - a.y).signum());
+            let want: Vec<Cell> = (0..=diagonals)
+                .map(|k| Cell::new(a.x + k * dx, a.y + k * dy))
+                .chain((diagonals + 1..=(b.x - a.x).abs()).map(|k| Cell::new(a.x + k * dx, b.y)))
+                .collect();
+            assert_eq!(s.path(), want, "{a} -> {b}");
+            assert_eq!(s.expanded_count(), want.len(), "{a} -> {b}");
+            let straight = f64::from((b.x - a.x).abs() - diagonals);
+            assert!((d - (straight + f64::from(diagonals) * SQRT_2)).abs() < 1e-12);
+        }
+    }
+
     #[test]
     fn move_masks_keep_the_grid_size() {
         let m = MoveMasks::new(&Grid::new(7, 5).unwrap());

@@ -157,6 +157,8 @@ mod tests {
         // Moving backwards is penalised.
         let back = goal_oriented_value(a, b, Cell::new(4, 0), Cell::new(3, 0));
         assert!(back < 1.0);
+        // Start, goal and both ends at one cell: 1, not 0 / 0.
+        assert_eq!(goal_oriented_value(a, a, a, a), 1.0);
     }
 
     #[test]
@@ -166,6 +168,7 @@ mod tests {
             ..AcoParams::default()
         };
         assert_eq!(Iaco::new(p.clone()).unwrap().params(), &p);
+        assert_eq!(Iaco::new(p.clone()).unwrap().name(), "iaco");
         assert!(Iaco::new(AcoParams { ants: 0, ..p }).is_err());
     }
 

@@ -206,4 +206,18 @@ mod tests {
         );
         assert_eq!(out, greedy);
     }
+
+    /// A gallop that steps past the last node tests the last node's sight
+    /// before taking it: (2, 0) is seen from (0, 0), (2, 1) is not, past the
+    /// blocked (1, 1).
+    #[test]
+    fn a_gallop_past_the_end_keeps_an_unseen_last_node_a_step_away() {
+        let g = Grid::from_rows(&["...", ".#."]).unwrap();
+        let walk = [(0, 0), (1, 0), (2, 0), (2, 1)].map(|(x, y)| Cell::new(x, y));
+        assert!(!line_of_sight(&g, walk[0], walk[3]));
+        let mut out = Vec::new();
+        forward_los_into(&g, &walk, &mut out);
+        assert_eq!(out, vec![walk[0], walk[2], walk[3]]);
+        assert_eq!(greedy_los(&g, &walk), out);
+    }
 }

@@ -143,6 +143,7 @@ mod tests {
         assert_eq!(p.path, vec![Cell::new(0, 0), Cell::new(5, 2)]);
         assert!((p.length - 29f64.sqrt()).abs() < 1e-12);
         assert_eq!(p.turns, 0);
+        assert_eq!(ThetaStar.name(), "theta-star");
     }
 
     #[test]
@@ -160,6 +161,23 @@ mod tests {
             .plan(&unreachable, Cell::new(0, 0), Cell::new(4, 2), 0)
             .unwrap();
         assert!(!p.found && p.path.is_empty());
+    }
+
+    /// An offer replaces a cell's cost and parent only when it is strictly
+    /// cheaper: around the block at (2, 2) the routes by row 1 and by row 3
+    /// cost the same, 4 + sqrt 5, and the search keeps the one offered
+    /// first, by row 3 (its expansions and path are deterministic).
+    #[test]
+    fn of_two_routes_of_equal_cost_the_first_offered_is_kept() {
+        let g = Grid::from_rows(&["......", "#.....", "..#...", "#.....", ".##..."]).unwrap();
+        let r = theta_star(&g, Cell::new(0, 2), Cell::new(5, 2));
+        let cells = |v: &[(i32, i32)]| v.iter().map(|&(x, y)| Cell::new(x, y)).collect::<Vec<_>>();
+        assert_eq!(r.path, cells(&[(0, 2), (1, 2), (1, 3), (3, 3), (5, 2)]));
+        let len = crate::grid::path_length(&r.path);
+        assert!((len - (4.0 + 5f64.sqrt())).abs() < 1e-12, "{len}");
+        let mirrored = cells(&[(0, 2), (1, 2), (1, 1), (3, 1), (5, 2)]);
+        assert!(mirrored.windows(2).all(|w| line_of_sight(&g, w[0], w[1])));
+        assert_eq!(crate::grid::path_length(&mirrored), len);
     }
 
     #[test]

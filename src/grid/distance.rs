@@ -606,5 +606,16 @@ mod tests {
                 assert!((e - brute(gx, gy)).abs() < 1e-9, "({gx}, {gy}): {e}");
             }
         }
+        // On the lattice the ring's outer radius is the answer itself, so
+        // the nearest cell lies on the ring's edge: from (8, 5) the corner
+        // (7, 6) of the cell (6, 6) is sqrt 2 away, in the next row.
+        for a in 1..48 {
+            for b in 1..48 {
+                let (gx, gy) = (f64::from(a) * 0.5, f64::from(b) * 0.5);
+                let e = f.clearance_exact_grid(gx, gy);
+                assert!((e - brute(gx, gy)).abs() < 1e-9, "({gx}, {gy}): {e}");
+            }
+        }
+        assert!((f.clearance_exact_grid(8.0, 5.0) - 2f64.sqrt()).abs() < 1e-12);
     }
 }
