@@ -697,6 +697,73 @@ mod tests {
     }
 
     #[test]
+    fn an_explored_scored_action_keeps_to_its_own_region() {
+        let scene = Scene::new();
+        let ctx = scene.context_at(0.5, &[]);
+        let space = StateSpace::new(&QdwaParams::default(), 0.0, 1.0, 1.0).unwrap();
+        let table = QTable::zeros(space);
+        let p = QdwaParams::default();
+        // An explored action 2 takes region 2's sample (J 2), not the best
+        // J of the window (sample 8, J 8).
+        let e = lattice(&[]);
+        assert_eq!(
+            scored(&p, &table, &ctx, &e, 0, 2, true),
+            (2, Some(2), false, true)
+        );
+        assert_eq!(
+            scored(&p, &table, &ctx, &e, 0, 6, true),
+            (6, Some(6), false, true)
+        );
+        // Its region refused: the admissible sample nearest the action's
+        // target, (0.3, 0.2) for action 2 from (0.5, 0): sample 1, (0.4, 0).
+        let e = lattice(&[2]);
+        assert_eq!(
+            scored(&p, &table, &ctx, &e, 0, 2, true),
+            (1, Some(1), false, true)
+        );
+    }
+
+    /// DWA's stuck rule on QDWA's commands: a robot creeping below
+    /// `stuck_speed` that does not speed up (here it slows down, not to 0)
+    /// counts as stopped and turns in place at the window's fastest yaw
+    /// rate on the `stuck_cycles`-th cycle.
+    #[test]
+    fn a_creeping_robot_that_does_not_speed_up_takes_the_stuck_turn() {
+        let mut scene = Scene::new();
+        // 0.02 m/s a period: the window's speeds from 0.04 are [0.02, 0.06].
+        scene.robot.max_accel = 0.2;
+        let ctx = scene.context_at(0.04, &[]);
+        let params = QdwaParams {
+            coupling: Coupling::Projected,
+            ..QdwaParams::default()
+        };
+        let space = StateSpace::new(&params, 0.0, 2.0, 1.0).unwrap();
+        // Projected, frozen on a zero table: action 0, (-0.2, -0.2), whose
+        // nearest sample is the slowest, hardest right turn of the window.
+        let mut q = QdwaPlanner::new(
+            Dwa::default(),
+            params,
+            QTable::zeros(space),
+            Mode::Frozen,
+            1,
+        )
+        .unwrap();
+        let cycles = q.dwa.params.stuck_cycles;
+        for cycle in 1..=cycles {
+            let command = q.control(&ctx);
+            let w = q.dwa.last_evaluation().window;
+            assert!((w.v_min - 0.02).abs() < 1e-12, "{w:?}");
+            assert!((command.0 - w.v_min).abs() < 1e-12, "{command:?}");
+            if cycle < cycles {
+                assert_eq!(command.1, w.omega_min, "cycle {cycle}");
+            } else {
+                // The goal straight ahead: the turn's side is the default, left.
+                assert_eq!(command.1, w.omega_max, "cycle {cycle}");
+            }
+        }
+    }
+
+    #[test]
     fn a_learning_cycle_executes_an_admissible_sample_and_updates_its_value() {
         let scene = Scene::new();
         let params = QdwaParams::default();

@@ -448,6 +448,13 @@ mod tests {
             .count();
         // uniform over 9: 8/9 of draws differ from the greedy action
         assert!((3300..3800).contains(&off), "{off}");
+        // A draw equal to epsilon exploits (`r < epsilon` explores): with
+        // epsilon set to each stream's first draw, the greedy action.
+        for seed in 0..20 {
+            let mut rng = rng_from_seed(seed);
+            let r: f64 = rng.clone().random();
+            assert_eq!(t.choose(100, r, &mut rng), g, "seed {seed}");
+        }
     }
 
     #[test]
@@ -466,6 +473,8 @@ mod tests {
         assert!(bad(&bytes[..bytes.len() - 100]).contains("truncated"));
         assert!(bad(&bytes[..20]).contains("truncated"));
         assert!(bad(b"hello").contains("magic"));
+        // The magic bytes alone are a Q-table file cut short.
+        assert!(bad(&bytes[..8]).contains("truncated Q-table file: 8 bytes"));
         let mut v2 = bytes.clone();
         v2[8] = 2;
         assert!(bad(&v2).contains("version 2"));

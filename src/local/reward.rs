@@ -151,6 +151,8 @@ mod tests {
         };
         let (a, b) = (reward(&p, &base()), reward(&p, &jerky));
         assert!(b.r2 < a.r2 && b.r3 < a.r3 && b.r4 < a.r4);
+        // Eq. 18 with dv = domega = 0.2: k2 (1 - 0.2) + kt (1 - 0.2).
+        assert!((b.r2 - 0.8 * (p.k2 + p.kt)).abs() < 1e-12, "{}", b.r2);
     }
 
     #[test]

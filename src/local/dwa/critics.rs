@@ -258,4 +258,40 @@ mod tests {
         let (j, _, w) = scored(Normalisation::Raw);
         assert!(close(j[1], w[0] * 3.0 + w[1] * 0.25 + w[2] * 0.3));
     }
+
+    /// A term that is 0 in every admissible sample (a stopped window's
+    /// velocity term) counts 0 under the sum normalisation, not 0 / 0; of
+    /// two samples with the same J the first is the best.
+    #[test]
+    fn a_term_summing_to_zero_counts_zero_and_ties_keep_the_first() {
+        let critics = Critics {
+            heading: HeadingCritic {
+                weight: 1.0,
+                goal: Point::new(1.0, 0.0),
+            },
+            clearance: ClearanceCritic {
+                weight: 1.0,
+                cap: 1.0,
+            },
+            velocity: VelocityCritic {
+                weight: 1.0,
+                min_speed: 0.0,
+            },
+            normalisation: Normalisation::Sum,
+        };
+        let mut e = Evaluation {
+            samples: vec![
+                sample([1.0, 1.0, 0.0], true),
+                sample([3.0, 1.0, 0.0], true),
+                sample([3.0, 1.0, 0.0], true),
+            ],
+            ..Evaluation::default()
+        };
+        critics.score(&mut e);
+        let j: Vec<f64> = e.samples.iter().map(|s| s.score).collect();
+        assert!(close(j[0], 1.0 / 7.0 + 1.0 / 3.0), "{j:?}");
+        assert!(close(j[1], 3.0 / 7.0 + 1.0 / 3.0), "{j:?}");
+        assert_eq!(j[1], j[2]);
+        assert_eq!(e.best, Some(1));
+    }
 }
