@@ -533,5 +533,26 @@ mod tests {
         assert_eq!((g.width(), g.height(), g.count_blocked()), (3, 2, 1));
         let e = parse_map("type octile\nwidth 3\nheight 2\nmap\n.@.\n...\n", f).unwrap_err();
         assert!(e.to_string().contains("found `width 3`"), "{e}");
+        // A row of the wrong length is named short or long.
+        let e = parse_map("type octile\nheight 2\nwidth 3\nmap\n.@\n...\n", f).unwrap_err();
+        assert!(e.to_string().contains("row 1 is too short: 2"), "{e}");
+        let e = parse_map("type octile\nheight 2\nwidth 3\nmap\n.@.\n....\n", f).unwrap_err();
+        assert!(e.to_string().contains("row 2 is too long: 4"), "{e}");
+    }
+
+    #[test]
+    fn a_scenario_file_reads_as_its_text_parses() {
+        let dir = std::env::temp_dir().join(format!("iaco-qdwa-scen-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("t.scen");
+        let text = "version 1\n0 m.map 4 3 0 0 1 1 1.5\n3 m.map 4 3 2 1 0 2 2.5\n";
+        std::fs::write(&path, text).unwrap();
+        let read = read_scen(&path);
+        std::fs::remove_dir_all(&dir).unwrap();
+        let read = read.unwrap();
+        assert_eq!(read.len(), 2);
+        assert_eq!(read, parse_scen(text, &path).unwrap());
+        assert_eq!((read[1].bucket, read[1].start), (3, Cell::new(2, 1)));
+        assert!(read_scen(&dir.join("missing.scen")).is_err());
     }
 }

@@ -863,6 +863,14 @@ mod tests {
         // 16-bit raw is scaled to 0..=255 first: 65535 * 15 / 255 reads 15.
         assert_eq!(classify(3855, 65_535, &meta), Occupancy::Free);
         assert_eq!(classify(65_535, 65_535, &meta), Occupancy::Unknown);
+        // A probability exactly on a threshold is neither occupied nor free
+        // (map_server: `p > occupied_thresh`, `p < free_thresh`).
+        meta.mode = MapMode::Trinary;
+        (meta.occupied_thresh, meta.free_thresh) = (0.75, 0.25);
+        assert_eq!(classify(0, 4, &meta), Occupancy::Occupied);
+        assert_eq!(classify(1, 4, &meta), Occupancy::Unknown);
+        assert_eq!(classify(3, 4, &meta), Occupancy::Unknown);
+        assert_eq!(classify(4, 4, &meta), Occupancy::Free);
     }
 
     #[test]

@@ -95,6 +95,29 @@ mod tests {
         assert!(!disc_sweep_hits_obstacle(p, p, 0.9, 0.2, 0.44, &mover));
     }
 
+    /// A fast mover is cut into pieces of at most 5 mm of its motion: at
+    /// 4 m/s over a 0.1 s step that is 64 pieces (the cap, 6.25 mm each),
+    /// one of whose ends is the turn of a patrol 0.01875 s into the step.
+    /// The robot stands 3 mm inside the contact distance of the turn's
+    /// point; 24 or 25 pieces would pass 5 mm or more short of it.
+    #[test]
+    fn a_fast_mover_turning_inside_a_step_is_met_by_its_pieces() {
+        let mover = Obstacle {
+            position: Point::new(0.0, 0.0),
+            radius: 0.5,
+            motion: Motion::Patrol {
+                a: Point::new(0.0, 0.0),
+                b: Point::new(1.0, 0.0),
+                speed: 4.0,
+            },
+        };
+        let t0 = 0.25 - 0.01875;
+        let near = Point::new(1.997, 0.0);
+        assert!(disc_sweep_hits_obstacle(near, near, t0, 0.1, 0.5, &mover));
+        let far = Point::new(2.003, 0.0);
+        assert!(!disc_sweep_hits_obstacle(far, far, t0, 0.1, 0.5, &mover));
+    }
+
     #[test]
     fn clearance_to_squares_and_the_outside() {
         let g = Grid::from_rows(&["....", ".#..", "...."]).unwrap();
