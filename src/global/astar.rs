@@ -18,8 +18,8 @@
 //!   skipped: such a relaxation can never improve (see `SKIP`);
 //! - a child whose `f` equals the current minimum goes on a stack served
 //!   first (ties, depth first); the others go to a ring of `f` buckets, 1/64
-//!   cell wide, in front of a small heap for the current bucket
-//!   (`RingQueue`): the open `f` values of a consistent heuristic with moves
+//!   cell wide, each sorted when it becomes the current one (`RingQueue`):
+//!   the open `f` values of a consistent heuristic with moves
 //!   of at most `sqrt 2` always lie within `2 sqrt 2` of the minimum.
 //!
 //! Costs are `f64`. Every path cost is `a + b sqrt 2` for integers `a, b`;
@@ -317,21 +317,32 @@ const BUCKETS_PER_CELL: f64 = 64.0;
 /// list (`2 sqrt 2` cells, see there) times [`BUCKETS_PER_CELL`].
 const RING: usize = 256;
 
-/// The open list of [`AstarSearch`]: a ring of `f` buckets (1/64 cell wide)
-/// in front of a small heap for the current bucket.
+/// The open list of [`AstarSearch`]: a ring of `f` buckets (1/64 cell wide),
+/// the current one sorted.
 ///
 /// With a consistent heuristic the `f` taken from the open list never
 /// decreases, and a cell pushed while expanding a cell of `f = F` has
 /// `f <= F + 2 max(move) = F + 2 sqrt 2` (the move adds its cost to `g` and at
 /// most its cost to `h`). So every open `f` lies in `[F, F + 2 sqrt 2]`,
 /// which spans 182 buckets, fewer than the ring's 256: bucket numbers never
-/// alias. Within the current bucket a heap orders the cells by `f` (to about
-/// `4e-12` cells, see [`RingQueue::push`]), so cells leave in `f` order as
-/// from one binary heap, but each heap holds only the cells of one bucket.
+/// alias. Within the current bucket the cells leave in order of `f` (to
+/// about `4e-12` cells, see [`RingQueue::push`]) then of index, as from one
+/// binary heap: a bucket is sorted when it becomes the current one and served
+/// from its end, and the few cells pushed into the current bucket after that
+/// (an `f` within 1/64 cell of the minimum, not equal to it) wait in a small
+/// heap beside it; a pop takes the larger key of the two. Sorting a bucket
+/// once costs less than a heap's sift at every pop, and the keys leave in
+/// the same order.
 #[derive(Debug, Clone)]
 struct RingQueue {
     buckets: Vec<Vec<u64>>,
-    current: BinaryHeap<u64>,
+    /// The current bucket, sorted ascending: its largest key is last.
+    sorted: Vec<u64>,
+    /// Keys pushed into the current bucket after it was sorted.
+    late: BinaryHeap<u64>,
+    /// Bit `r` is set when ring slot `r` holds a key: the next bucket is
+    /// found by a bit scan, not by testing every empty slot.
+    occupied: [u64; RING / 64],
     current_bucket: u64,
     pending: usize,
 }
@@ -340,15 +351,19 @@ impl RingQueue {
     fn new() -> Self {
         RingQueue {
             buckets: vec![Vec::new(); RING],
-            current: BinaryHeap::new(),
+            sorted: Vec::new(),
+            late: BinaryHeap::new(),
+            occupied: [0; RING / 64],
             current_bucket: 0,
             pending: 0,
         }
     }
 
+    /// The bucket of `f >= 0` (the conversion through `i64` is the same
+    /// truncation as to `u64` for such values, and cheaper).
     #[inline(always)]
     fn bucket_of(f: f64) -> u64 {
-        (f * BUCKETS_PER_CELL) as u64
+        (f * BUCKETS_PER_CELL) as i64 as u64
     }
 
     /// Empties the queue and starts its buckets at `f`.
@@ -356,7 +371,9 @@ impl RingQueue {
         if self.pending > 0 {
             self.buckets.iter_mut().for_each(Vec::clear);
         }
-        self.current.clear();
+        self.occupied = [0; RING / 64];
+        self.sorted.clear();
+        self.late.clear();
         self.pending = 0;
         self.current_bucket = Self::bucket_of(f);
     }
@@ -364,61 +381,85 @@ impl RingQueue {
     /// Queues cell `index` at `f`. The key is the position of `f` inside
     /// its bucket in units of `2^-32` bucket (about `4e-12` cells, far finer
     /// than the gap between two distinct path costs), inverted so that the
-    /// max-heap pops the smallest, then the cell index (ties in `f`).
+    /// largest key is the smallest `f`, then the cell index (ties in `f`).
     #[inline(always)]
     fn push(&mut self, f: f64, index: usize) {
         let scaled = f * BUCKETS_PER_CELL;
-        let b = scaled as u64;
+        let bi = scaled as i64;
+        let b = bi as u64;
+        // `bi as f64` is `b as f64` (b < 2^53) without the unsigned conversion.
         if b <= self.current_bucket {
             // At or (by rounding only) below the current bucket.
             let frac = if b == self.current_bucket {
-                scaled - b as f64
+                scaled - bi as f64
             } else {
                 0.0
             };
-            self.current.push(Self::key(frac, index));
+            self.late.push(Self::key(frac, index));
         } else {
-            self.buckets[(b % RING as u64) as usize].push(Self::key(scaled - b as f64, index));
+            let r = (b % RING as u64) as usize;
+            self.buckets[r].push(Self::key(scaled - bi as f64, index));
+            self.occupied[r / 64] |= 1 << (r % 64);
             self.pending += 1;
         }
     }
 
+    /// The key of a cell at `frac` (in `[0, 1)`) of its bucket.
     #[inline(always)]
     fn key(frac: f64, index: usize) -> u64 {
-        let q = (frac * 4_294_967_296.0) as u64;
-        ((u64::from(u32::MAX) - q.min(u64::from(u32::MAX))) << 32) | (index as u64 & 0xFFFF_FFFF)
+        let q = ((frac * 4_294_967_296.0) as i64 as u64).min(u64::from(u32::MAX));
+        ((u64::from(u32::MAX) - q) << 32) | (index as u64 & 0xFFFF_FFFF)
     }
 
     /// The cell index with the smallest `f`, or `None` when empty.
     #[inline(always)]
     fn pop(&mut self) -> Option<usize> {
         loop {
-            if let Some(k) = self.current.pop() {
+            let key = match (self.sorted.last(), self.late.peek()) {
+                (Some(&a), Some(&b)) if b > a => self.late.pop(),
+                (Some(_), _) => self.sorted.pop(),
+                (None, Some(_)) => self.late.pop(),
+                (None, None) => None,
+            };
+            if let Some(k) = key {
                 return Some((k & 0xFFFF_FFFF) as usize);
             }
-            if self.pending == 0 {
-                return None;
-            }
-            let mut advanced = false;
-            for _ in 0..RING {
-                self.current_bucket += 1;
-                let r = (self.current_bucket % RING as u64) as usize;
-                if !self.buckets[r].is_empty() {
-                    self.pending -= self.buckets[r].len();
-                    // `current` is empty: heapify the bucket in place and hand
-                    // the old (empty) heap's buffer to the bucket.
-                    let bucket = std::mem::take(&mut self.buckets[r]);
-                    let old = std::mem::replace(&mut self.current, BinaryHeap::from(bucket));
-                    self.buckets[r] = old.into_vec();
-                    advanced = true;
-                    break;
-                }
-            }
-            if !advanced {
-                // Not reachable while `pending` counts the bucket contents.
+            if !self.advance() {
                 return None;
             }
         }
+    }
+
+    /// Makes the next non-empty bucket the current one (the current one is
+    /// empty); false when no cell is queued.
+    #[inline(never)]
+    fn advance(&mut self) -> bool {
+        if self.pending == 0 {
+            return false;
+        }
+        // The first occupied slot after the current one, in ring order
+        // (the current slot last): the five words from the current one's,
+        // the first shifted past the current slot, the last whole.
+        let cur = (self.current_bucket % RING as u64) as usize;
+        let mut pos = (cur + 1) % RING;
+        for _ in 0..=RING / 64 {
+            let word = self.occupied[pos / 64] >> (pos % 64);
+            if word != 0 {
+                let r = pos + word.trailing_zeros() as usize;
+                let ahead = (r + RING - cur - 1) % RING + 1;
+                self.current_bucket += ahead as u64;
+                self.occupied[r / 64] &= !(1 << (r % 64));
+                self.pending -= self.buckets[r].len();
+                // `sorted` is empty: it takes the bucket and hands its
+                // buffer to the bucket.
+                std::mem::swap(&mut self.sorted, &mut self.buckets[r]);
+                self.sorted.sort_unstable();
+                return true;
+            }
+            pos = (pos / 64 + 1) * 64 % RING;
+        }
+        // Not reachable while `pending` counts the bucket contents.
+        false
     }
 }
 
@@ -767,6 +808,63 @@ mod tests {
         q.push(0.0001, 9);
         let order: Vec<usize> = std::iter::from_fn(|| q.pop()).collect();
         assert_eq!(order, vec![9, 3, 5, 7]);
+    }
+
+    /// Pushes and pops as A* makes them (every `f` pushed lies within
+    /// `2 sqrt 2` of the last popped one), through many turns of the ring:
+    /// the keys leave in the order of one heap over (bucket, key), whether
+    /// they wait in a later bucket or join the current one.
+    #[test]
+    fn the_ring_queue_pops_as_one_heap_across_buckets_and_turns() {
+        use rand::RngExt;
+        use std::cmp::Reverse;
+        let mut rng = crate::rng::rng_from_seed(7);
+        let mut q = RingQueue::new();
+        let mut reference = BinaryHeap::new();
+        let start = 0.3;
+        q.reset(start);
+        let mut floor = start;
+        let mut pushed = 0usize;
+        let mut popped = 0usize;
+        while popped < 20_000 {
+            for _ in 0..rng.random_range(0..4) {
+                // Exact ties with the floor now and then.
+                let f = if rng.random::<f64>() < 0.1 {
+                    floor
+                } else {
+                    floor + rng.random::<f64>() * 2.0 * SQRT_2
+                };
+                let index = rng.random_range(0..1000usize);
+                q.push(f, index);
+                let scaled = f * BUCKETS_PER_CELL;
+                let b = scaled as u64;
+                reference.push((
+                    Reverse(b),
+                    RingQueue::key(scaled - b as f64, index),
+                    f.to_bits(),
+                ));
+                pushed += 1;
+            }
+            let got = q.pop();
+            let want = reference.pop();
+            assert_eq!(
+                got,
+                want.map(|(_, k, _)| (k & 0xFFFF_FFFF) as usize),
+                "pop {popped}"
+            );
+            if let Some((_, _, f)) = want {
+                floor = f64::from_bits(f);
+                popped += 1;
+            } else {
+                floor += 1.0;
+                q.reset(floor);
+            }
+        }
+        assert!(
+            floor > 20.0,
+            "{floor}: the ring (4 cells) turned fewer times than meant"
+        );
+        assert!(pushed >= popped);
     }
 
     /// A diagonal then a straight step, beside a blocked cell that forbids
