@@ -59,22 +59,43 @@ impl MoveMasks {
     pub fn new(grid: &Grid) -> Self {
         let width = grid.width();
         let height = grid.height();
-        let mut masks = vec![0u8; width * height];
-        for (i, m) in masks.iter_mut().enumerate() {
-            let c = grid.cell_of(i);
-            if grid.is_blocked(c) {
-                continue;
+        let blocked = grid.blocked_cells();
+        // The free cells with a border of blocked ones, so that every
+        // neighbour of a map cell is an entry: no bounds or corner tests.
+        let pw = width + 2;
+        let mut pad = vec![false; pw * (height + 2)];
+        for (row, cells) in pad[pw..]
+            .chunks_exact_mut(pw)
+            .zip(blocked.chunks_exact(width))
+        {
+            for (p, &b) in row[1..=width].iter_mut().zip(cells) {
+                *p = !b;
             }
-            for (k, &(dx, dy)) in MOVES8.iter().enumerate() {
-                let n = Cell::new(c.x + dx, c.y + dy);
-                let ok = grid.is_free(n)
-                    && (dx == 0
-                        || dy == 0
-                        || (grid.is_free(Cell::new(c.x + dx, c.y))
-                            && grid.is_free(Cell::new(c.x, c.y + dy))));
-                if ok {
-                    *m |= 1 << k;
+        }
+        let po: [isize; 8] = std::array::from_fn(|k| {
+            let (dx, dy) = MOVES8[k];
+            dx as isize + dy as isize * pw as isize
+        });
+        let mut masks = vec![0u8; width * height];
+        for (y, row) in masks.chunks_exact_mut(width).enumerate() {
+            for (x, m) in row.iter_mut().enumerate() {
+                let p = (y + 1) * pw + x + 1;
+                if !pad[p] {
+                    continue;
                 }
+                let free = |k: usize| u8::from(pad[(p as isize + po[k]) as usize]);
+                // MOVES8: east, south, west, north, then the diagonals
+                // between east and south, west and south, west and north,
+                // east and north; a diagonal needs both straight cells free.
+                let (e, s, w, n) = (free(0), free(1), free(2), free(3));
+                *m = e
+                    | s << 1
+                    | w << 2
+                    | n << 3
+                    | (free(4) & e & s) << 4
+                    | (free(5) & w & s) << 5
+                    | (free(6) & w & n) << 6
+                    | (free(7) & e & n) << 7;
             }
         }
         let w = width as isize;
@@ -86,7 +107,7 @@ impl MoveMasks {
             width,
             height,
             masks,
-            free: grid.blocked_cells().iter().map(|&b| !b).collect(),
+            free: blocked.iter().map(|&b| !b).collect(),
             offsets,
         }
     }
@@ -763,6 +784,41 @@ mod tests {
         assert_eq!((m.width(), m.height(), m.len()), (7, 5, 35));
         assert_eq!(m.index(Cell::new(3, 2)), 17);
         assert_eq!(m.cell(17), Cell::new(3, 2));
+    }
+
+    /// Every cell's move byte holds exactly the moves of
+    /// [`Grid::neighbours`] (no corner cutting, nothing off the map), on
+    /// seeded random maps of 1 x 1 to 9 x 7 cells.
+    #[test]
+    fn move_masks_are_the_grids_neighbours() {
+        use rand::RngExt;
+        let mut rng = crate::rng::rng_from_seed(24);
+        for (w, h) in [(1, 1), (1, 5), (6, 1), (2, 2), (9, 7), (7, 9), (5, 5)] {
+            for _ in 0..20 {
+                let mut g = Grid::new(w, h).unwrap();
+                for i in 0..w * h {
+                    if rng.random::<f64>() < 0.3 {
+                        g.set_blocked(g.cell_of(i), true);
+                    }
+                }
+                let m = MoveMasks::new(&g);
+                for i in 0..w * h {
+                    let c = g.cell_of(i);
+                    let mut want = 0u8;
+                    if g.is_free(c) {
+                        for (n, _) in g.neighbours(c) {
+                            let k = MOVES8
+                                .iter()
+                                .position(|&(dx, dy)| (c.x + dx, c.y + dy) == (n.x, n.y))
+                                .unwrap();
+                            want |= 1 << k;
+                        }
+                    }
+                    assert_eq!(m.mask(i), want, "{w} x {h}, cell {c}");
+                    assert_eq!(m.is_free(i), g.is_free(c));
+                }
+            }
+        }
     }
 
     #[test]
