@@ -110,10 +110,12 @@ pub fn goal_distance_field(masks: &MoveMasks, goal: usize) -> Vec<f64> {
 
 /// A visited cell's record. Its `k` moves (the set bits of its move mask,
 /// in slot order of [`MOVES8`]) have their pheromone at
-/// `pool[2 link .. 2 link + k]`, their Eq. 1 weights for one iteration at
-/// `pool[2 link + k .. 2 link + 2 k]` and the rows of the cells they lead to
-/// at `links[link .. link + k]`. A cell of a one-cell corridor stores 2
-/// moves, not 8.
+/// `pool[3 link .. 3 link + k]`, their Eq. 1 weights for one iteration at
+/// `pool[3 link + k .. 3 link + 2 k]`, the logarithm of Eq. 2's denominator,
+/// `ln(1 + e_ij)`, at `pool[3 link + 2 k .. 3 link + 3 k]` (infinite for a
+/// move into a cell the goal cannot be reached from) and the rows of the
+/// cells they lead to at `links[link .. link + k]`. A cell of a one-cell
+/// corridor stores 2 moves, not 8.
 #[derive(Debug, Clone, Copy)]
 struct Row {
     /// Where the row's links start (a grid has at most 2^28 cells of 8
@@ -276,13 +278,23 @@ impl<'a> FieldColony<'a> {
         }
         let r = self.rows.len();
         let base = self.pool.len();
+        // Eq. 2's excess is the field's, fixed for the plan: its logarithm
+        // is taken once here, not at every iteration's weights.
+        let di = self.field[i];
+        let mut ln_eta = [0.0f64; 8];
         let mut m = self.masks.mask(i);
         while m != 0 {
             let s = m.trailing_zeros() as usize;
             m &= m - 1;
             let tau = self.initial(i, s);
-            self.pool.push(tau);
             let j = (i as isize + self.offsets[s]) as usize;
+            let dj = self.field[j];
+            ln_eta[self.pool.len() - base] = if dj.is_finite() {
+                (1.0 + (MOVE_COST[s] + dj - di).max(0.0)).ln()
+            } else {
+                f64::INFINITY
+            };
+            self.pool.push(tau);
             let rj = self.row_of[j];
             self.links.push(rj);
             if rj != NO_ROW {
@@ -294,8 +306,9 @@ impl<'a> FieldColony<'a> {
         }
         let k = self.pool.len() - base;
         self.pool.resize(base + 2 * k, 0.0);
+        self.pool.extend_from_slice(&ln_eta[..k]);
         self.rows.push(Row {
-            link: (base / 2) as u32,
+            link: (base / 3) as u32,
             cell: i as u32,
             moves: k as u32,
             updates: 0,
@@ -309,7 +322,7 @@ impl<'a> FieldColony<'a> {
     #[inline]
     fn span(&self, r: usize) -> (usize, usize) {
         let row = &self.rows[r];
-        (2 * row.link as usize, row.moves as usize)
+        (3 * row.link as usize, row.moves as usize)
     }
 
     /// Puts cell `i` on the current walk's tabu list.
@@ -356,32 +369,25 @@ impl<'a> FieldColony<'a> {
     /// Where the Eq. 1 weights out of cell `i` (row `r`) in iteration `t`
     /// are in `pool`, one a move of the cell's mask.
     #[inline]
-    fn weights(&mut self, i: usize, r: usize, t: u32, alpha: f64, beta: f64) -> usize {
+    fn weights(&mut self, r: usize, t: u32, alpha: f64, beta: f64) -> usize {
         if self.rows[r].weight_stamp == t {
             let (base, k) = self.span(r);
             return base + k;
         }
-        self.compute_weights(i, r, t, alpha, beta)
+        self.compute_weights(r, t, alpha, beta)
     }
 
     /// [`FieldColony::weights`] when they are not cached for iteration `t`.
     #[inline(never)]
-    fn compute_weights(&mut self, i: usize, r: usize, t: u32, alpha: f64, beta: f64) -> usize {
+    fn compute_weights(&mut self, r: usize, t: u32, alpha: f64, beta: f64) -> usize {
         self.bring_up_to_date(r, t - 1);
         let (base, k) = self.span(r);
-        let di = self.field[i];
-        let mut m = self.masks.mask(i);
-        let mut q = 0;
-        while m != 0 {
-            let s = m.trailing_zeros() as usize;
-            m &= m - 1;
-            let j = (i as isize + self.offsets[s]) as usize;
-            let dj = self.field[j];
-            let tau = self.pool[base + q];
-            let w = if dj.is_finite() {
-                let excess = (MOVE_COST[s] + dj - di).max(0.0);
+        let (taus, rest) = self.pool[base..base + 3 * k].split_at_mut(k);
+        let (weights, ln_etas) = rest.split_at_mut(k);
+        for ((w, &tau), &ln_eta) in weights.iter_mut().zip(&*taus).zip(&*ln_etas) {
+            *w = if ln_eta.is_finite() {
                 let v = if tau > 0.0 {
-                    (alpha * tau.ln() - beta * (1.0 + excess).ln()).exp()
+                    (alpha * tau.ln() - beta * ln_eta).exp()
                 } else {
                     0.0
                 };
@@ -394,8 +400,6 @@ impl<'a> FieldColony<'a> {
             } else {
                 0.0
             };
-            self.pool[base + k + q] = w;
-            q += 1;
         }
         self.rows[r].weight_stamp = t;
         base + k
@@ -421,7 +425,7 @@ impl<'a> FieldColony<'a> {
                 return;
             }
             steps += 1;
-            let wbase = self.weights(cur, cur_r, t, alpha, beta);
+            let wbase = self.weights(cur_r, t, alpha, beta);
             let lbase = self.rows[cur_r].link as usize;
             // Split borrows: the loop below keeps these in registers.
             let (tabu, offsets, goal) = (&self.tabu[..], &self.offsets, self.goal);
@@ -513,7 +517,7 @@ impl<'a> FieldColony<'a> {
                 self.rows[r].updates = t;
                 self.touched.push(r as u32);
             }
-            let base = 2 * self.rows[r].link as usize;
+            let base = 3 * self.rows[r].link as usize;
             self.pool[base + usize::from(c / 8)] += amount;
         }
     }
