@@ -33,9 +33,9 @@
 //! iteration's shortest distinct walks. One plan costs one Dijkstra over the
 //! map plus `ants x iterations` walks whose length is the route's, not the
 //! map's; memory is 14 bytes per map cell (move masks, field, row index)
-//! plus `20 + 20 k` bytes per visited cell of `k` moves (pheromone, weight
-//! and the neighbour's row per move), which an ant's walk reads instead of
-//! the map-sized arrays.
+//! plus `20 + 28 k` bytes per visited cell of `k` moves (pheromone, weight,
+//! Eq. 2's `ln(1 + e_ij)` and the neighbour's row per move), which an ant's
+//! walk and an iteration's weights read instead of the map-sized arrays.
 
 use rand::RngExt;
 
