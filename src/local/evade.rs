@@ -73,14 +73,22 @@ struct World<'a> {
     field: Option<&'a DistanceField>,
     robot: &'a RobotSpec,
     dt: f64,
+    /// The longest hold.
     hold: f64,
+    /// Seconds the stopped robot must stay clear of each sensed obstacle
+    /// (`None`: `hold` for all).
+    holds: Option<&'a [f64]>,
 }
 
 impl World<'_> {
-    /// The smallest slack at `p` at time `t`.
-    fn slack_at(&self, p: Point, t: f64) -> f64 {
+    /// The smallest slack at `p` at time `t`, the robot having stood
+    /// `stood` seconds (obstacles whose hold is shorter no longer count).
+    fn slack_at(&self, p: Point, t: f64, stood: f64) -> f64 {
         let mut worst = f64::INFINITY;
-        for (o, &need) in self.sensed.iter().zip(&self.need) {
+        for (i, (o, &need)) in self.sensed.iter().zip(&self.need).enumerate() {
+            if self.holds.is_some_and(|h| stood > h[i] + 1e-9) {
+                continue;
+            }
             let q = Point::new(
                 o.position.x + o.velocity.x * t,
                 o.position.y + o.velocity.y * t,
@@ -112,7 +120,8 @@ impl World<'_> {
         let mut stopped_at: Option<usize> = None;
         while k <= max_steps {
             let t = k as f64 * dt;
-            worst = worst.min(self.slack_at(Point::new(x, y), t));
+            let stood = stopped_at.map_or(0.0, |k0| (k - k0) as f64 * dt);
+            worst = worst.min(self.slack_at(Point::new(x, y), t, stood));
             if let Some(k0) = stopped_at {
                 if (k - k0) as f64 * dt >= self.hold {
                     break;
@@ -147,6 +156,22 @@ pub fn evade(
     robot: &RobotSpec,
     dt: f64,
 ) -> Evasion {
+    evade_with(params, state, on, sensed, None, field, robot, dt)
+}
+
+/// [`evade`], the stopped robot having to stay clear of `sensed[i]` for
+/// `holds[i]` seconds (`None`: `params.hold` for each).
+#[allow(clippy::too_many_arguments)]
+pub fn evade_with(
+    params: &YieldParams,
+    state: &RobotState,
+    on: OnReference,
+    sensed: &[SensedObstacle],
+    holds: Option<&[f64]>,
+    field: Option<&DistanceField>,
+    robot: &RobotSpec,
+    dt: f64,
+) -> Evasion {
     let p0 = state.position();
     let need = sensed
         .iter()
@@ -158,7 +183,10 @@ pub fn evade(
         field,
         robot,
         dt,
-        hold: params.hold,
+        hold: holds.map_or(params.hold, |h| {
+            h.iter().copied().fold(params.hold, f64::max)
+        }),
+        holds,
     };
     let s0 = on.reference.s_at(on.k);
     let mut speeds: Vec<f64> = SPEEDS.iter().map(|f| f * robot.max_speed).collect();

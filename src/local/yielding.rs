@@ -116,6 +116,166 @@ impl Predict {
     }
 }
 
+/// What the yielding rule supposes a mover the robot **follows** may do, on
+/// top of [`Predict`]: a mover ahead of the robot along the route whose
+/// velocity lies within `along_angle` of the route's direction where the
+/// mover is. Movers crossing the route are not followed, so they are
+/// checked under `predict` alone.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Follow {
+    /// As any other mover: `predict` alone (default).
+    #[default]
+    Constant,
+    /// It may also stop where it is: the robot keeps a following distance
+    /// from which it can brake to a stop and hold clear of it.
+    Stop,
+    /// It may also stop, or turn back at its present speed; the mover
+    /// turned back is checked only until the robot has braked to a stop
+    /// (the following distance lets braking stay safe; a mover that then
+    /// comes on is a head-on mover, see `head_on_hold`).
+    Reverse,
+}
+
+/// Where a sensed mover is with respect to the route.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Along {
+    /// Ahead of the robot, moving within `along_angle` of the route's
+    /// direction there: the robot follows it.
+    Followed,
+    /// Ahead of the robot, moving within `along_angle` against the route's
+    /// direction there: it comes head-on.
+    HeadOn,
+    /// Behind the robot, standing, or moving across the route.
+    Other,
+}
+
+/// How `o` lies on the route for a robot at `pos` (heading `theta`) at
+/// arc length `s0` of `reference`: ahead of it (beyond it along the route's
+/// direction at the robot), its velocity compared with the route's
+/// direction at the sample nearest it (searched from `s0` to as far along
+/// as the mover is from the robot, plus a metre).
+fn along_route(
+    reference: &Reference,
+    s0: f64,
+    pos: Point,
+    theta: f64,
+    o: &SensedObstacle,
+    angle: f64,
+) -> Along {
+    let speed = o.velocity.x.hypot(o.velocity.y);
+    if speed < STILL_SPEED {
+        return Along::Other;
+    }
+    let here = route_tangent(reference, s0, theta);
+    if (o.position.x - pos.x) * here.x + (o.position.y - pos.y) * here.y <= 0.0 {
+        return Along::Other;
+    }
+    let reach = pos.distance(o.position) + 1.0;
+    let k = reference.nearest(o.position, s0, s0 + reach);
+    let there = route_tangent(reference, reference.s_at(k), theta);
+    let cos = (o.velocity.x * there.x + o.velocity.y * there.y) / speed;
+    let limit = angle.cos();
+    if cos >= limit {
+        Along::Followed
+    } else if cos <= -limit {
+        Along::HeadOn
+    } else {
+        Along::Other
+    }
+}
+
+/// The obstacles the yielding manoeuvres are checked against: every
+/// supposition of `predict` on each sensed obstacle, and those of `follow`
+/// on each followed mover; with each the seconds the stopped robot must
+/// stay clear of it (`hold`, `head_on_hold` for a head-on mover when it is
+/// longer, 0 for a followed mover turned back). The holds are `None` when
+/// every one is `hold` (the manoeuvres then checked as without these
+/// rules).
+fn suppositions(
+    params: &YieldParams,
+    perceived: &[SensedObstacle],
+    reference: &Reference,
+    s0: f64,
+    state: &RobotState,
+) -> (Vec<SensedObstacle>, Option<Vec<f64>>) {
+    let head_on = params.head_on_hold > params.hold;
+    let mut sensed = Vec::with_capacity(perceived.len() * 3);
+    let mut holds = Vec::with_capacity(perceived.len() * 3);
+    for o in perceived {
+        let along = along_route(
+            reference,
+            s0,
+            state.position(),
+            state.theta,
+            o,
+            params.along_angle,
+        );
+        let hold = if head_on && along == Along::HeadOn {
+            params.head_on_hold
+        } else {
+            params.hold
+        };
+        for velocity in params.predict.velocities(o.velocity) {
+            sensed.push(SensedObstacle { velocity, ..*o });
+            holds.push(hold);
+        }
+        if along != Along::Followed {
+            continue;
+        }
+        if params.follow != Follow::Constant && params.predict == Predict::Constant {
+            sensed.push(SensedObstacle {
+                velocity: Point::new(0.0, 0.0),
+                ..*o
+            });
+            holds.push(hold);
+        }
+        if params.follow == Follow::Reverse && params.predict != Predict::Reverse {
+            sensed.push(SensedObstacle {
+                velocity: Point::new(-o.velocity.x, -o.velocity.y),
+                ..*o
+            });
+            holds.push(0.0);
+        }
+    }
+    let differ = holds.iter().any(|&h| h != params.hold);
+    (sensed, differ.then_some(holds))
+}
+
+/// The hold of each of `perceived` for the evasive manoeuvres:
+/// `head_on_hold` for a head-on mover when it is longer than `hold`
+/// (`None` when every one is `hold`).
+fn evade_holds(
+    params: &YieldParams,
+    perceived: &[SensedObstacle],
+    reference: &Reference,
+    s0: f64,
+    state: &RobotState,
+) -> Option<Vec<f64>> {
+    if params.head_on_hold <= params.hold {
+        return None;
+    }
+    let holds: Vec<f64> = perceived
+        .iter()
+        .map(|o| {
+            let along = along_route(
+                reference,
+                s0,
+                state.position(),
+                state.theta,
+                o,
+                params.along_angle,
+            );
+            if along == Along::HeadOn {
+                params.head_on_hold
+            } else {
+                params.hold
+            }
+        })
+        .collect();
+    holds.iter().any(|&h| h != params.hold).then_some(holds)
+}
+
 /// Whether an obstacle of `sensed` comes toward the robot at `pos` along
 /// the route whose direction there is `tangent` (a unit vector): its
 /// velocity's component along the route exceeds the one across it, and it
@@ -147,6 +307,20 @@ pub struct YieldParams {
     /// (checked as a mover of zero velocity); else such an obstacle hands
     /// the cycle to the local planner (default false).
     pub standing: bool,
+    /// What a mover the robot follows is supposed to do on top of
+    /// `predict` (default `constant`: nothing more).
+    pub follow: Follow,
+    /// Largest angle between a mover's velocity and the route's direction
+    /// (or its reverse) at which it counts as followed (or head-on),
+    /// radians (default pi/4).
+    pub along_angle: f64,
+    /// Seconds the stopped robot must stay clear of a head-on mover (one
+    /// ahead, coming toward it along the route): when longer than `hold`,
+    /// a speed is passively safe only if braking leaves the robot clear of
+    /// that mover this long, so the robot leaves the route (the fallback)
+    /// while there is room; at most `hold`, no mover gets a longer hold
+    /// (default 0).
+    pub head_on_hold: f64,
 }
 
 impl Default for YieldParams {
@@ -157,6 +331,9 @@ impl Default for YieldParams {
             fallback: Fallback::Auto,
             predict: Predict::Constant,
             standing: false,
+            follow: Follow::Constant,
+            along_angle: std::f64::consts::FRAC_PI_4,
+            head_on_hold: 0.0,
         }
     }
 }
@@ -169,6 +346,22 @@ impl YieldParams {
         }
         if !(self.margin.is_finite() && self.margin >= 0.0) {
             return Err(Error::out_of_range("margin", self.margin, "[0, inf)"));
+        }
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        if !(self.along_angle.is_finite() && self.along_angle > 0.0 && self.along_angle <= half_pi)
+        {
+            return Err(Error::out_of_range(
+                "along_angle",
+                self.along_angle,
+                "(0, pi/2]",
+            ));
+        }
+        if !(self.head_on_hold.is_finite() && (0.0..=60.0).contains(&self.head_on_hold)) {
+            return Err(Error::out_of_range(
+                "head_on_hold",
+                self.head_on_hold,
+                "[0, 60]",
+            ));
         }
         Ok(())
     }
@@ -215,12 +408,21 @@ pub struct OnReference<'a> {
 fn passively_safe(
     reference: &Reference,
     manoeuvre: Manoeuvre,
-    sensed: &[SensedObstacle],
-    need: &[f64],
+    against: Against,
     robot: &RobotSpec,
     dt: f64,
 ) -> bool {
-    slack(reference, manoeuvre, sensed, need, robot, dt, true) >= 0.0
+    slack(reference, manoeuvre, against, robot, dt, true) >= 0.0
+}
+
+/// What a manoeuvre is checked against: the obstacles, the clearance to
+/// keep from each, and the seconds the stopped robot must stay clear of
+/// each (`None`: the manoeuvre's `hold` for all).
+#[derive(Clone, Copy)]
+struct Against<'a> {
+    sensed: &'a [SensedObstacle],
+    need: &'a [f64],
+    holds: Option<&'a [f64]>,
 }
 
 /// The smallest `distance - need[i]` over the manoeuvre and the obstacles
@@ -229,13 +431,17 @@ fn passively_safe(
 fn slack(
     reference: &Reference,
     manoeuvre: Manoeuvre,
-    sensed: &[SensedObstacle],
-    need: &[f64],
+    against: Against,
     robot: &RobotSpec,
     dt: f64,
     stop_early: bool,
 ) -> f64 {
     let mut worst = f64::INFINITY;
+    let Against {
+        sensed,
+        need,
+        holds,
+    } = against;
     let Manoeuvre { s0, v1, go, hold } = manoeuvre;
     let brake = BRAKE_FRACTION * robot.max_accel;
     let go_steps = ((go / dt).round() as usize).max(1);
@@ -246,7 +452,11 @@ fn slack(
     for k in 0..=steps {
         let t = k as f64 * dt;
         let p = reference.point_at(s);
-        for (o, &need) in sensed.iter().zip(need) {
+        for (i, (o, &need)) in sensed.iter().zip(need).enumerate() {
+            if holds.is_some_and(|h| t > t_stop + h[i] + 1e-9) {
+                // The robot has stood clear of it as long as it must.
+                continue;
+            }
             let q = Point::new(
                 o.position.x + o.velocity.x * t,
                 o.position.y + o.velocity.y * t,
@@ -347,14 +557,25 @@ pub fn yield_in(
     if offset > MAX_OFFSET || reference.is_empty() || !may_yield(params, perceived) {
         return None;
     }
+    let s0 = reference.s_at(k);
     let supposed;
-    let sensed = if params.predict == Predict::Constant {
-        perceived
+    let mut holds = None;
+    let sensed = if params.follow == Follow::Constant && params.head_on_hold <= params.hold {
+        if params.predict == Predict::Constant {
+            perceived
+        } else {
+            supposed = params.predict.expand(perceived);
+            &supposed[..]
+        }
     } else {
-        supposed = params.predict.expand(perceived);
+        (supposed, holds) = suppositions(params, perceived, reference, s0, state);
         &supposed[..]
     };
-    let s0 = reference.s_at(k);
+    let holds = holds.as_deref();
+    // The longest hold any obstacle asks for.
+    let hold = holds.map_or(params.hold, |h| {
+        h.iter().copied().fold(params.hold, f64::max)
+    });
     let window = DynamicWindow::of(robot, state.v, state.omega, dt);
     let lowest = (state.v - robot.max_accel * dt).max(robot.min_speed.max(0.0));
     let top = command.0.max(lowest);
@@ -389,21 +610,31 @@ pub fn yield_in(
         } else {
             &with_margin
         };
+        let against = Against {
+            sensed,
+            need,
+            holds,
+        };
         let safe = GO_TIMES.iter().any(|&go| {
-            let manoeuvre = Manoeuvre {
-                s0,
-                v1,
-                go,
-                hold: params.hold,
-            };
-            passively_safe(reference, manoeuvre, sensed, need, robot, dt)
+            let manoeuvre = Manoeuvre { s0, v1, go, hold };
+            passively_safe(reference, manoeuvre, against, robot, dt)
         });
         if safe {
             return Some(window.clamp(v1, turn(v1)));
         }
     }
     if params.fallback == Fallback::Evade {
-        let e = crate::local::evade::evade(params, state, on, perceived, scene.field, robot, dt);
+        let holds = evade_holds(params, perceived, reference, s0, state);
+        let e = crate::local::evade::evade_with(
+            params,
+            state,
+            on,
+            perceived,
+            holds.as_deref(),
+            scene.field,
+            robot,
+            dt,
+        );
         if e.safe {
             return Some(e.command);
         }
@@ -415,13 +646,13 @@ pub fn yield_in(
         for level in 0..=LEVELS {
             let v1 = top - (top - lowest) * level as f64 / LEVELS as f64;
             for &go in &GO_TIMES {
-                let manoeuvre = Manoeuvre {
-                    s0,
-                    v1,
-                    go,
-                    hold: params.hold,
+                let manoeuvre = Manoeuvre { s0, v1, go, hold };
+                let against = Against {
+                    sensed,
+                    need: &without,
+                    holds,
                 };
-                let s = slack(reference, manoeuvre, sensed, &without, robot, dt, false);
+                let s = slack(reference, manoeuvre, against, robot, dt, false);
                 if s > best.0 {
                     best = (s, v1);
                 }
@@ -517,7 +748,12 @@ mod tests {
                         go,
                         hold: 2.0,
                     };
-                    slack(&r, m, sensed, &need, &robot, 0.1, false)
+                    let against = Against {
+                        sensed,
+                        need: &need,
+                        holds: None,
+                    };
+                    slack(&r, m, against, &robot, 0.1, false)
                 })
                 .fold(f64::NEG_INFINITY, f64::max)
         };
@@ -581,6 +817,109 @@ mod tests {
         assert!(reverse <= stop, "{reverse} {stop}");
         assert_eq!(Predict::Reverse.expand(&ahead).len(), 3);
         assert_eq!(Predict::Constant.expand(&ahead), ahead.to_vec());
+    }
+
+    /// `follow` supposes only a mover the robot follows may stop (or turn
+    /// back): for the mover ahead moving away it slows the robot as
+    /// `predict = "stop"` does; a mover crossing the route is checked at
+    /// constant velocity, where `predict = "stop"` holds the robot back.
+    #[test]
+    fn only_a_followed_mover_is_supposed_to_stop_or_turn_back() {
+        let speed = |sensed: &[SensedObstacle], predict: Predict, follow: Follow| {
+            let p = YieldParams {
+                predict,
+                follow,
+                fallback: Fallback::Brake,
+                ..YieldParams::default()
+            };
+            command(sensed, 1.2, 1.0, &p).unwrap().0
+        };
+        let ahead = [SensedObstacle {
+            position: Point::new(3.5, 5.0),
+            radius: 0.3,
+            velocity: Point::new(0.3, 0.0),
+        }];
+        let constant = speed(&ahead, Predict::Constant, Follow::Constant);
+        let stop = speed(&ahead, Predict::Constant, Follow::Stop);
+        let reverse = speed(&ahead, Predict::Constant, Follow::Reverse);
+        assert_eq!(constant, 1.0);
+        assert_eq!(stop, speed(&ahead, Predict::Stop, Follow::Constant));
+        assert!(
+            reverse <= stop && stop < constant,
+            "{reverse} {stop} {constant}"
+        );
+        // 40 degrees off the route: still followed; 50 degrees: crossing.
+        let off = |deg: f64| {
+            let a = deg.to_radians();
+            [SensedObstacle {
+                velocity: Point::new(0.3 * a.cos(), 0.3 * a.sin()),
+                ..ahead[0]
+            }]
+        };
+        assert!(speed(&off(40.0), Predict::Constant, Follow::Stop) < 1.0);
+        // Crossing the route just ahead: at constant velocity it is gone
+        // when the robot gets there, standing it would not be.
+        let crossing = [SensedObstacle {
+            position: Point::new(3.8, 5.0),
+            radius: 0.3,
+            velocity: Point::new(0.0, 0.8),
+        }];
+        let constant = speed(&crossing, Predict::Constant, Follow::Constant);
+        assert_eq!(speed(&crossing, Predict::Constant, Follow::Stop), constant);
+        assert_eq!(
+            speed(&crossing, Predict::Constant, Follow::Reverse),
+            constant
+        );
+        assert!(speed(&crossing, Predict::Stop, Follow::Constant) < constant);
+        assert_eq!(
+            speed(&off(50.0), Predict::Constant, Follow::Stop),
+            speed(&off(50.0), Predict::Constant, Follow::Constant)
+        );
+        // A mover behind the robot is not followed.
+        let behind = [SensedObstacle {
+            position: Point::new(-0.5, 5.0),
+            ..ahead[0]
+        }];
+        assert_eq!(
+            speed(&behind, Predict::Constant, Follow::Reverse),
+            speed(&behind, Predict::Constant, Follow::Constant)
+        );
+    }
+
+    /// A slow robot 6 m from a mover coming head-on at 0.5 m/s: braking
+    /// now keeps it clear for the 2 s hold, so the rule yields; with a
+    /// 10 s hold for head-on movers no speed is safe and the cycle goes to
+    /// the local planner (the mover comes along the route) while there is
+    /// room. The same mover moving away, or crossing, is not head-on.
+    #[test]
+    fn a_longer_hold_for_head_on_movers_hands_the_cycle_over_early() {
+        let with = |head_on_hold: f64| YieldParams {
+            head_on_hold,
+            ..YieldParams::default()
+        };
+        let head_on = [SensedObstacle {
+            position: Point::new(8.0, 5.0),
+            radius: 0.5,
+            velocity: Point::new(-0.5, 0.0),
+        }];
+        assert!(command(&head_on, 2.0, 0.3, &with(0.0)).is_some());
+        assert!(command(&head_on, 2.0, 0.3, &with(2.0)).is_some());
+        assert_eq!(command(&head_on, 2.0, 0.3, &with(10.0)), None);
+        let away = [SensedObstacle {
+            velocity: Point::new(0.5, 0.0),
+            ..head_on[0]
+        }];
+        assert_eq!(
+            command(&away, 2.0, 0.3, &with(10.0)),
+            command(&away, 2.0, 0.3, &with(0.0))
+        );
+        // The brake fallback brakes instead.
+        let brake = YieldParams {
+            fallback: Fallback::Brake,
+            ..with(10.0)
+        };
+        let c = command(&head_on, 2.0, 0.3, &brake).unwrap();
+        assert!(c.0 < 0.3, "{c:?}");
     }
 
     #[test]
@@ -708,6 +1047,22 @@ mod tests {
             },
             YieldParams {
                 margin: f64::INFINITY,
+                ..YieldParams::default()
+            },
+            YieldParams {
+                along_angle: 0.0,
+                ..YieldParams::default()
+            },
+            YieldParams {
+                along_angle: 1.6,
+                ..YieldParams::default()
+            },
+            YieldParams {
+                head_on_hold: 61.0,
+                ..YieldParams::default()
+            },
+            YieldParams {
+                head_on_hold: f64::NAN,
                 ..YieldParams::default()
             },
         ] {
