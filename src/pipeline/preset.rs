@@ -56,8 +56,10 @@ impl Preset {
     /// Sets the preset's choices in `params` (a scenario's `[nav]`): the
     /// paper's changes nothing (the code defaults are Algorithm 1); the
     /// default navigator's yields, replans, maps what stands still,
-    /// recovers, falls back to the least close manoeuvre when yielding,
-    /// and refines routes on finer lattices when needed. The passage layer
+    /// recovers, supposes that a mover it follows may stop or turn back,
+    /// falls back to an evasive manoeuvre (else the least close one) when
+    /// no speed is passively safe, and refines routes on finer lattices
+    /// when needed. The passage layer
     /// (`nav.passage.enabled`) stays off: on the paper's State 1 it holds
     /// the robot at gaps the movers keep crossing (docs/navigator.md,
     /// "Passages").
@@ -67,7 +69,8 @@ impl Preset {
             params.replan = Replan::Blocked;
             params.map.static_discs = true;
             params.recovery.enabled = true;
-            params.yielding.fallback = crate::local::yielding::Fallback::Least;
+            params.yielding.fallback = crate::local::yielding::Fallback::Evade;
+            params.yielding.follow = crate::local::yielding::Follow::Reverse;
             params.refine.finer = 2;
         }
     }
@@ -88,11 +91,15 @@ mod tests {
         assert!(d.map.static_discs && d.recovery.enabled);
         assert!(!paper.passage.enabled && !d.passage.enabled);
         assert_eq!((d.avoid, d.replan), (AvoidPolicy::Yield, Replan::Blocked));
-        // Supposing that movers may stop is an option (docs/navigator.md).
+        // Supposing that every mover may stop is an option; a followed
+        // one may stop or turn back (docs/navigator.md).
+        use crate::local::yielding::{Fallback, Follow, Predict};
+        assert_eq!(d.yielding.predict, Predict::Constant);
         assert_eq!(
-            d.yielding.predict,
-            crate::local::yielding::Predict::Constant
+            (d.yielding.follow, d.yielding.fallback),
+            (Follow::Reverse, Fallback::Evade)
         );
+        assert_eq!(d.yielding.head_on_hold, 0.0);
         assert!(d.validate().is_ok());
     }
 }
