@@ -12,7 +12,7 @@ use crate::model::SensedObstacle;
 use crate::perception::LidarParams;
 use crate::perception::lidar::{Lidar, Return};
 use crate::perception::metrics::PerceptionStep;
-use crate::perception::tracking::{MultiTracker, TrackerParams, cluster};
+use crate::perception::tracking::{Cluster, MultiTracker, TrackerParams, cluster};
 use crate::scenario::Scenario;
 
 /// A sensor: the perception of `world` at its present time and state.
@@ -65,8 +65,9 @@ pub fn sensor_for(scenario: &Scenario, seed: u64) -> Box<dyn Sensor> {
 ///    three noise deviations at its range (at least 1 cm, at most half a
 ///    cell) of a blocked square of that map or of the map's outside;
 /// 3. the other returns are clustered; a cluster wider than two maximum
-///    radii is structure: the cells at its points (pushed in along the ray
-///    as above) that are free on the map become sensed cells
+///    radii is structure, and so is one that touches a sensed cell where a
+///    track has stood still: the cells at its points (pushed in along the
+///    ray as above) that are free on the map become sensed cells
 ///    ([`Perception::cells`], and explained from then on); the others are
 ///    circle-fitted and tracked ([`MultiTracker`]);
 /// 4. the confirmed tracks whose grown disc (radius plus two position
@@ -82,6 +83,8 @@ pub struct LidarSensor {
     /// it has sensed.
     known: Grid,
     sensed: Vec<Cell>,
+    /// Per cell of `known`, whether it is in `sensed`.
+    sensed_mask: Vec<bool>,
     scans: u64,
     record: Vec<PerceptionStep>,
 }
@@ -100,6 +103,7 @@ impl LidarSensor {
             }),
             known: scenario.known.clone(),
             sensed: Vec::new(),
+            sensed_mask: vec![false; scenario.known.width() * scenario.known.height()],
             scans: 0,
             record: Vec::new(),
         }
@@ -130,6 +134,41 @@ impl LidarSensor {
                 let dx = (f64::from(x) - gx).max(gx - f64::from(x + 1)).max(0.0);
                 let dy = (f64::from(y) - gy).max(gy - f64::from(y + 1)).max(0.0);
                 dx.hypot(dy) <= t
+            })
+        })
+    }
+
+    /// Whether a cluster no wider than an object is the rest of sensed
+    /// structure: a return's cell (pushed in along its ray) is a sensed
+    /// cell or one of the eight around one, and every return lies within
+    /// [`STANDING_SPREAD`] of the disc of a track that has stood for its
+    /// last [`STANDING_SCANS`] updates (within [`STANDING_SPREAD`]). A piece of an unknown wall seen apart from the
+    /// rest (past an occluding corner, or beyond a gap in the returns) is
+    /// then mapped with it instead of tracked as a circle, which leaves a
+    /// square's corners outside; a mover passing the wall is not mapped.
+    fn joins_structure(&self, c: &Cluster) -> bool {
+        c.returns
+            .iter()
+            .any(|r| self.next_to_sensed(self.beyond(r)))
+            && c.returns.iter().all(|r| {
+                self.tracker
+                    .stands_at(r.point, STANDING_SPREAD, STANDING_SCANS, STANDING_SPREAD)
+            })
+    }
+
+    /// Whether the cell at `p` is a sensed cell or touches one (of the
+    /// eight around it).
+    fn next_to_sensed(&self, p: Point) -> bool {
+        let Some(c) = self.known.world_to_cell(p) else {
+            return false;
+        };
+        (-1..=1).any(|dy| {
+            (-1..=1).any(|dx| {
+                let n = Cell {
+                    x: c.x + dx,
+                    y: c.y + dy,
+                };
+                self.known.contains(n) && self.sensed_mask[self.known.index(n)]
             })
         })
     }
@@ -182,6 +221,7 @@ impl LidarSensor {
                 .first()
                 .zip(c.returns.last())
                 .is_some_and(|(a, b)| a.point.distance(b.point) <= 2.0 * tp.max_radius)
+                && !self.joins_structure(c)
         });
         for c in &structure {
             for r in &c.returns {
@@ -190,6 +230,8 @@ impl LidarSensor {
                 {
                     self.known.set_blocked(cell, true);
                     self.sensed.push(cell);
+                    let k = self.known.index(cell);
+                    self.sensed_mask[k] = true;
                 }
             }
         }
@@ -207,6 +249,14 @@ impl LidarSensor {
         (points, scan.free)
     }
 }
+
+/// The updates a track must have stood for (0.8 s at 5 Hz) before a
+/// cluster on it joins sensed structure: a mover at 0.2 m/s covers 0.16 m
+/// in that time.
+const STANDING_SCANS: usize = 5;
+
+/// How far from their mean those updates may lie, metres.
+const STANDING_SPREAD: f64 = 0.15;
 
 fn round3(v: f64) -> f64 {
     (v * 1000.0).round() / 1000.0
@@ -351,6 +401,88 @@ mod tests {
         let p = sensor.sense(&sim);
         assert_eq!(p.obstacles.len(), 1);
         assert!(sensor.take_record().is_empty());
+    }
+
+    /// What stands in front of the unknown wall of [`wall_scene`].
+    #[derive(Clone, Copy, PartialEq)]
+    enum Front {
+        Nothing,
+        /// An unknown cell at x = 4.5-5.0 m, y = 3.0-3.5 m.
+        Piece,
+        /// A mover of radius 0.2 patrolling x = 4.75 m, y = 2.0-4.5 m.
+        Mover,
+    }
+
+    /// A 16 x 12 map of 0.5 m cells: an unknown wall along x = 5.0-5.5 m,
+    /// the whole height, with `front` before it; the robot at rest at
+    /// (3, 3.25) facing the wall.
+    fn wall_scene(front: Front) -> Scenario {
+        let rows: Vec<String> = (0..12)
+            .map(|r| {
+                let at = if front == Front::Piece && r == 5 {
+                    "X"
+                } else {
+                    "."
+                };
+                format!("\".........{at}X.....\"")
+            })
+            .collect();
+        let mover = if front == Front::Mover {
+            "[[obstacles]]\nposition = [4.75, 2.0]\npatrol = [4.75, 4.5]\nradius = 0.2\nspeed = 0.5\n"
+        } else {
+            ""
+        };
+        let text = format!(
+            "[map]\nresolution = 0.5\nrows = [{}]\n\n[robot]\nradius = 0.2\nstart = [3.0, 3.25]\n\n\
+             [goal]\nposition = [7.5, 3.25]\n\n[sensing]\nrange = 6.0\nmodel = \"lidar\"\n\
+             noise_rel = 0.0\n\n{mover}",
+            rows.join(", ")
+        );
+        parse_scenario(&text, Path::new("wall.toml"), Path::new("."), "wall").unwrap()
+    }
+
+    /// The cells the lidar has sensed and the confirmed tracks after 2 s
+    /// at rest in `sc`.
+    fn sensed_after_2_s(sc: &Scenario) -> (Vec<Cell>, usize) {
+        let params = LidarParams::from_spec(&sc.spec.sensing).unwrap().unwrap();
+        let mut sensor = LidarSensor::new(sc, params, 1);
+        let mut sim = Simulator::new(sc);
+        let mut last = Perception::default();
+        for _ in 0..20 {
+            last = sensor.sense(&sim);
+            sim.step((0.0, 0.0), Mode::Track);
+        }
+        (sensor.sensed.clone(), last.tracks.len())
+    }
+
+    #[test]
+    fn a_piece_of_sensed_structure_is_mapped_with_it_and_a_mover_beside_it_is_not() {
+        let (wall, tracks) = sensed_after_2_s(&wall_scene(Front::Nothing));
+        assert!(wall.iter().filter(|c| c.x == 10).count() >= 10, "{wall:?}");
+        assert_eq!(tracks, 0);
+        let sc = wall_scene(Front::Piece);
+        let piece = sc.truth.world_to_cell(Point::new(4.75, 3.25)).unwrap();
+        assert!(sc.truth.is_blocked(piece) && sc.known.is_free(piece));
+        assert!(!wall.contains(&piece));
+        // The wall beside the piece is wider than an object: structure at
+        // once. The piece alone is object-sized; it stands next to the
+        // sensed wall, so once it has stood for its scans it is mapped too
+        // and its track ends.
+        let (sensed, tracks) = sensed_after_2_s(&sc);
+        assert!(sensed.contains(&piece), "{sensed:?}");
+        assert_eq!(tracks, 0);
+        // A mover patrolling in front of the wall as close: tracked, and
+        // none of the cells its disc crosses in the 2 s (y 1.8-3.15 m)
+        // mapped, beyond those the wall's own noisy returns map without it.
+        let (sensed, tracks) = sensed_after_2_s(&wall_scene(Front::Mover));
+        assert!(tracks >= 1);
+        let crossed = |c: &&Cell| c.x == piece.x && (3..=6).contains(&c.y);
+        let extra: Vec<&Cell> = sensed
+            .iter()
+            .filter(crossed)
+            .filter(|c| !wall.contains(c))
+            .collect();
+        assert!(extra.is_empty(), "{extra:?} of {sensed:?}");
     }
 
     /// A 10 x 6 map of 0.5 m cells with the cell (6, 1) blocked, and its
