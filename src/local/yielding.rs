@@ -199,23 +199,10 @@ fn suppositions(
     s0: f64,
     state: &RobotState,
 ) -> (Vec<SensedObstacle>, Option<Vec<f64>>) {
-    let head_on = params.head_on_hold > params.hold;
     let mut sensed = Vec::with_capacity(perceived.len() * 3);
     let mut holds = Vec::with_capacity(perceived.len() * 3);
     for o in perceived {
-        let along = along_route(
-            reference,
-            s0,
-            state.position(),
-            state.theta,
-            o,
-            params.along_angle,
-        );
-        let hold = if head_on && along == Along::HeadOn {
-            params.head_on_hold
-        } else {
-            params.hold
-        };
+        let (along, hold) = along_and_hold(params, reference, s0, state, o);
         for velocity in params.predict.velocities(o.velocity) {
             sensed.push(SensedObstacle { velocity, ..*o });
             holds.push(hold);
@@ -242,6 +229,31 @@ fn suppositions(
     (sensed, differ.then_some(holds))
 }
 
+/// How `o` moves along the route, and its hold: `head_on_hold` for a
+/// head-on mover when it is longer than `hold`, else `hold`.
+fn along_and_hold(
+    params: &YieldParams,
+    reference: &Reference,
+    s0: f64,
+    state: &RobotState,
+    o: &SensedObstacle,
+) -> (Along, f64) {
+    let along = along_route(
+        reference,
+        s0,
+        state.position(),
+        state.theta,
+        o,
+        params.along_angle,
+    );
+    let hold = if params.head_on_hold > params.hold && along == Along::HeadOn {
+        params.head_on_hold
+    } else {
+        params.hold
+    };
+    (along, hold)
+}
+
 /// The hold of each of `perceived` for the evasive manoeuvres:
 /// `head_on_hold` for a head-on mover when it is longer than `hold`
 /// (`None` when every one is `hold`).
@@ -257,21 +269,7 @@ fn evade_holds(
     }
     let holds: Vec<f64> = perceived
         .iter()
-        .map(|o| {
-            let along = along_route(
-                reference,
-                s0,
-                state.position(),
-                state.theta,
-                o,
-                params.along_angle,
-            );
-            if along == Along::HeadOn {
-                params.head_on_hold
-            } else {
-                params.hold
-            }
-        })
+        .map(|o| along_and_hold(params, reference, s0, state, o).1)
         .collect();
     holds.iter().any(|&h| h != params.hold).then_some(holds)
 }
