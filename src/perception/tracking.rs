@@ -811,25 +811,27 @@ impl MultiTracker {
         });
     }
 
-    /// Whether a confirmed track stands at `p`: its estimated speed is
-    /// below `spread` per second, its last `scans` updated positions lie
-    /// within `spread` of their mean, and `p` within its radius and
-    /// `within` of the last of them.
-    pub fn stands_at(&self, p: Point, within: f64, scans: usize, spread: f64) -> bool {
-        self.tracks.iter().any(|tr| {
-            let n = tr.seen.len();
-            if !tr.confirmed || n < scans.max(1) || tr.x[2].hypot(tr.x[3]) >= spread {
-                return false;
-            }
-            let last = &tr.seen[n - scans.max(1)..];
-            let k = last.len() as f64;
-            let mean = Point::new(
-                last.iter().map(|q| q.x).sum::<f64>() / k,
-                last.iter().map(|q| q.y).sum::<f64>() / k,
-            );
-            last.iter().all(|q| q.distance(mean) <= spread)
-                && last[last.len() - 1].distance(p) <= tr.radius + within
-        })
+    /// The confirmed tracks that stand, each as its last updated position
+    /// and its radius: slower than `spread` per second, their last `scans`
+    /// updated positions within `spread` of their mean.
+    pub fn standing(&self, scans: usize, spread: f64) -> Vec<(Point, f64)> {
+        let scans = scans.max(1);
+        self.tracks
+            .iter()
+            .filter(|tr| tr.confirmed && tr.seen.len() >= scans && tr.x[2].hypot(tr.x[3]) < spread)
+            .filter_map(|tr| {
+                let last = &tr.seen[tr.seen.len() - scans..];
+                let k = last.len() as f64;
+                let mean = Point::new(
+                    last.iter().map(|q| q.x).sum::<f64>() / k,
+                    last.iter().map(|q| q.y).sum::<f64>() / k,
+                );
+                let at = last[last.len() - 1];
+                last.iter()
+                    .all(|q| q.distance(mean) <= spread)
+                    .then_some((at, tr.radius))
+            })
+            .collect()
     }
 
     /// The confirmed tracks predicted to time `t`.

@@ -141,18 +141,21 @@ impl LidarSensor {
     /// Whether a cluster no wider than an object is the rest of sensed
     /// structure: a return's cell (pushed in along its ray) is a sensed
     /// cell or one of the eight around one, and every return lies within
-    /// [`STANDING_SPREAD`] of the disc of a track that has stood for its
-    /// last [`STANDING_SCANS`] updates (within [`STANDING_SPREAD`]). A piece of an unknown wall seen apart from the
-    /// rest (past an occluding corner, or beyond a gap in the returns) is
-    /// then mapped with it instead of tracked as a circle, which leaves a
-    /// square's corners outside; a mover passing the wall is not mapped.
-    fn joins_structure(&self, c: &Cluster) -> bool {
-        c.returns
-            .iter()
-            .any(|r| self.next_to_sensed(self.beyond(r)))
+    /// [`STANDING_SPREAD`] of one of the `standing` tracks' discs
+    /// ([`MultiTracker::standing`]). A piece of an unknown wall seen apart
+    /// from the rest (past an occluding corner, or beyond a gap in the
+    /// returns) is then mapped with it instead of tracked as a circle,
+    /// which leaves a square's corners outside; a mover passing the wall
+    /// is not mapped.
+    fn joins_structure(&self, c: &Cluster, standing: &[(Point, f64)]) -> bool {
+        !standing.is_empty()
+            && c.returns
+                .iter()
+                .any(|r| self.next_to_sensed(self.beyond(r)))
             && c.returns.iter().all(|r| {
-                self.tracker
-                    .stands_at(r.point, STANDING_SPREAD, STANDING_SCANS, STANDING_SPREAD)
+                standing
+                    .iter()
+                    .any(|&(at, radius)| at.distance(r.point) <= radius + STANDING_SPREAD)
             })
     }
 
@@ -216,12 +219,19 @@ impl LidarSensor {
             |r| params.sigma(r),
             params.range_max,
         );
+        // The tracks a cluster next to sensed structure may stand on
+        // (none can while nothing is sensed).
+        let standing = if self.sensed.is_empty() {
+            Vec::new()
+        } else {
+            self.tracker.standing(STANDING_SCANS, STANDING_SPREAD)
+        };
         let (objects, structure): (Vec<_>, Vec<_>) = clusters.into_iter().partition(|c| {
             c.returns
                 .first()
                 .zip(c.returns.last())
                 .is_some_and(|(a, b)| a.point.distance(b.point) <= 2.0 * tp.max_radius)
-                && !self.joins_structure(c)
+                && !self.joins_structure(c, &standing)
         });
         for c in &structure {
             for r in &c.returns {
@@ -255,7 +265,9 @@ impl LidarSensor {
 /// in that time.
 const STANDING_SCANS: usize = 5;
 
-/// How far from their mean those updates may lie, metres.
+/// How far from their mean those updates may lie, metres; the most a
+/// standing track's estimated speed may be, metres per second; and how far
+/// outside its disc a return of the cluster may lie, metres.
 const STANDING_SPREAD: f64 = 0.15;
 
 fn round3(v: f64) -> f64 {
