@@ -356,4 +356,20 @@ mod tests {
         assert!(discs_meet_cells(&g, &cells, &both, 0.3));
         assert!(!discs_meet_cells(&g, &cells, &both[..1], 0.3));
     }
+
+    /// A diagonal segment whose bounding box holds the squares beside it
+    /// meets neither: the side of each corner is a cross product, whose sign
+    /// a product of the two offsets would not give (its corners on the
+    /// segment's row and column read 0 or the wrong sign).
+    #[test]
+    fn a_diagonal_passes_the_squares_beside_it_in_its_bounding_box() {
+        let (a, b) = ((0.5, 0.5), (3.5, 3.5));
+        for (x0, y0) in [(2.0, 0.0), (0.0, 2.0)] {
+            assert!(!segment_meets_square(a, b, x0, y0), "({x0}, {y0})");
+            let d = segment_square(a, b, x0, y0);
+            assert!(close(d, 0.5f64.sqrt()), "({x0}, {y0}): {d}");
+        }
+        assert!(segment_meets_square(a, b, 1.0, 1.0));
+        assert!(segment_meets_square(b, a, 2.0, 1.0));
+    }
 }
