@@ -683,4 +683,56 @@ mod tests {
         }
         assert!(turns <= 50 * 3, "{turns} turns in 50 walks");
     }
+
+    /// Eq. 1 weighs an arc by `tau^alpha`: at alpha = 2 (beta = 0, so the
+    /// heuristic drops out) an arc with twice the pheromone of the other is
+    /// taken four times as often, not twice.
+    #[test]
+    fn alpha_is_the_exponent_of_the_pheromone() {
+        let g = Grid::from_rows(&["...", "...", "..."]).unwrap();
+        let p = AcoParams {
+            alpha: 2.0,
+            beta: 0.0,
+            ..AcoParams::default()
+        };
+        let mut c = Colony::new(&g, Cell::new(0, 0), Cell::new(2, 2), &p, &Variant::CLASSIC);
+        c.tau.set(edge_index(0, slot((1, 0))), 1.0);
+        c.tau.set(edge_index(0, slot((0, 1))), 2.0);
+        c.tau.set(edge_index(0, slot((1, 1))), 0.0);
+        let mut rng = rng_from_seed(22);
+        let mut w = Walk::default();
+        let mut down = 0;
+        for k in 1..=2000 {
+            c.walk(&mut w, &mut rng, k, p.alpha, p.beta);
+            if g.cell_of(w.cells[1] as usize) == Cell::new(0, 1) {
+                down += 1;
+            }
+        }
+        // 4 / 5 of 2000 is 1600 (seeds 20 to 25 gave 1569 to 1616); tau^1
+        // would give 2 / 3, 1333.
+        assert!((1480..1720).contains(&down), "{down}");
+    }
+
+    /// The colony's deposit adds the amount to every edge of the walk and
+    /// to no other.
+    #[test]
+    fn a_deposit_adds_to_the_edges_of_the_walk() {
+        let g = Grid::from_rows(&["....", "....", "...."]).unwrap();
+        let p = AcoParams::default();
+        let mut c = Colony::new(&g, Cell::new(0, 0), Cell::new(3, 2), &p, &Variant::CLASSIC);
+        let mut rng = rng_from_seed(8);
+        let mut w = Walk::default();
+        c.walk(&mut w, &mut rng, 1, p.alpha, p.beta);
+        assert!(w.arrived && !w.edges.is_empty());
+        let before: Vec<f64> = (0..c.tau.len()).map(|e| c.tau.get(e)).collect();
+        AntGraph::deposit(&mut c, &w, 0.5, 1);
+        for (e, &b) in before.iter().enumerate() {
+            let want = if w.edges.contains(&(e as u32)) {
+                b + 0.5
+            } else {
+                b
+            };
+            assert_eq!(c.tau.get(e), want, "edge {e}");
+        }
+    }
 }

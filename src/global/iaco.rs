@@ -207,6 +207,28 @@ mod tests {
                 .is_finite()
         );
     }
+
+    /// The planner runs the IACO colony: a path from start to goal through
+    /// free neighbouring cells, after the configured iterations.
+    #[test]
+    fn the_planner_finds_a_path_around_a_wall() {
+        let g = Grid::from_rows(&["......", ".####.", "......"]).unwrap();
+        let p = AcoParams {
+            iterations: 20,
+            ..AcoParams::default()
+        };
+        let plan = Iaco::new(p)
+            .unwrap()
+            .plan(&g, Cell::new(0, 1), Cell::new(5, 1), 3)
+            .unwrap();
+        assert!(plan.found);
+        assert_eq!(plan.path.first(), Some(&Cell::new(0, 1)));
+        assert_eq!(plan.path.last(), Some(&Cell::new(5, 1)));
+        assert!(plan.path.iter().all(|&c| g.is_free(c)));
+        assert!(plan.length >= 4.0 + 2.0 * std::f64::consts::SQRT_2 - 1e-9);
+        assert_eq!(plan.iterations, Some(20));
+        assert_eq!(plan.best_per_iteration.len(), 20);
+    }
 }
 
 /// Eq. 3 and Eq. 7-8 inside the planner, not only their formulas: each is

@@ -936,4 +936,51 @@ mod tests {
             );
         }
     }
+
+    /// The first swarm: particle 0 evenly spaced on the start-goal segment
+    /// and at rest, particles 1 to `(n - 1) / 2` rounded up on arcs (their
+    /// waypoints within a quarter step of their places along the segment),
+    /// the others uniform over the map.
+    #[test]
+    fn the_first_swarm_is_the_line_then_arcs_then_uniform_starts() {
+        let (g, params) = open_swarm_map();
+        let (start, goal) = (Cell::new(5, 20), Cell::new(35, 20));
+        let swarm = swarm_between(&g, start, goal, &params);
+        let (k, n) = (params.waypoints, 9);
+        let dims = 2 * k;
+        let (sx, gx) = (start.centre().0, goal.centre().0);
+        let step = (gx - sx) / (k + 1) as f64;
+        // Every waypoint within a quarter step of its place along the line.
+        let on_arc = |x: &[f64]| {
+            x.chunks_exact(2)
+                .enumerate()
+                .all(|(i, w)| (w[0] - (sx + (i + 1) as f64 * step)).abs() <= 0.25 * step + 1e-9)
+        };
+        let mut rng = rng_from_seed(10);
+        let (mut uniform_off_arc, mut draws) = (0, 0);
+        for _ in 0..20 {
+            let (pos, vel) = swarm.initial_swarm(&mut rng, n, dims);
+            assert_eq!((pos.len(), vel.len()), (n * dims, n * dims));
+            for (i, w) in pos[..dims].chunks_exact(2).enumerate() {
+                assert!((w[0] - (sx + (i + 1) as f64 * step)).abs() < 1e-12, "{w:?}");
+                assert!((w[1] - 20.5).abs() < 1e-12, "{w:?}");
+            }
+            assert!(vel[..dims].iter().all(|&v| v == 0.0));
+            for i in 1..5 {
+                assert!(
+                    on_arc(&pos[i * dims..(i + 1) * dims]),
+                    "particle {i}: {pos:?}"
+                );
+            }
+            for i in 5..n {
+                draws += 1;
+                if !on_arc(&pos[i * dims..(i + 1) * dims]) {
+                    uniform_off_arc += 1;
+                }
+            }
+        }
+        // Four uniform waypoints all fall in bands of half a step (3 m of
+        // 40) with a chance of about (3 / 40)^4.
+        assert!(uniform_off_arc >= draws - 2, "{uniform_off_arc} of {draws}");
+    }
 }

@@ -265,4 +265,18 @@ mod tests {
         }
         assert!(goals > 100 && bent > 20, "{goals} {bent}");
     }
+
+    /// A blocked start or goal gives no path and no search at all, either
+    /// endpoint alone.
+    #[test]
+    fn a_blocked_endpoint_is_not_searched() {
+        let g = Grid::from_rows(&["....", ".#..", "...."]).unwrap();
+        let (free, blocked) = (Cell::new(3, 2), Cell::new(1, 1));
+        for (start, goal) in [(blocked, free), (free, blocked)] {
+            let r = theta_star(&g, start, goal);
+            assert!(r.path.is_empty(), "{start} -> {goal}: {:?}", r.path);
+            assert!(r.expanded.is_empty(), "{start} -> {goal}: {:?}", r.expanded);
+        }
+        assert!(!theta_star(&g, Cell::new(0, 0), free).expanded.is_empty());
+    }
 }
