@@ -651,4 +651,77 @@ pub(crate) mod tests {
         assert!(w.abs() <= r.max_yaw_accel * 0.1 + 1e-9, "{w}");
         assert!(v > 0.0);
     }
+
+    /// A window of no width, or one whose maximum lies below its minimum
+    /// (NaN included), is its minimum alone, with or without its maximum.
+    #[test]
+    fn an_empty_or_inverted_window_is_its_minimum() {
+        let mut out = Vec::new();
+        for include_max in [false, true] {
+            axis(0.5, 0.5, 0.01, include_max, 1000, &mut out);
+            assert_eq!(out, vec![0.5], "{include_max}");
+            axis(0.5, 0.2, 0.01, include_max, 1000, &mut out);
+            assert_eq!(out, vec![0.5], "{include_max}");
+            axis(0.5, f64::NAN, 0.01, include_max, 1000, &mut out);
+            assert_eq!(out, vec![0.5], "{include_max}");
+        }
+    }
+
+    /// Eq. 14: a sample is admissible when the robot can stop before
+    /// `dist` in both speed and yaw rate, `|v| <= sqrt(2 dist a)` and
+    /// `|omega| <= sqrt(2 dist a_omega)` (here 0.5 m of arc before a contact,
+    /// a = 2 and a_omega = 4: 1.41 m/s and 2 rad/s).
+    #[test]
+    fn admissibility_is_the_stopping_distance_of_both_velocities() {
+        let mut r = robot();
+        r.max_accel = 2.0;
+        r.max_yaw_accel = 4.0;
+        let p = DwaParams::default();
+        let sample = |v: f64, omega: f64| Trajectory {
+            v,
+            omega,
+            start_theta: 0.0,
+            horizon: 3.0,
+            x: 0.0,
+            y: 0.0,
+            min_clearance: 0.0,
+            arc: 0.5,
+            hit_arc: 0.5,
+            end_clearance: 0.2,
+            contact: -0.1,
+            reached_goal: false,
+        };
+        for (v, omega, want) in [
+            (1.0, 1.5, true),
+            (1.0, -1.9, true),
+            (1.0, 2.1, false),
+            (1.5, 0.1, false),
+            (-1.3, 0.0, true),
+        ] {
+            let (dist, ok) = admissibility(&p, &r, &sample(v, omega));
+            assert_eq!(dist, 0.5);
+            assert_eq!(ok, want, "v {v} omega {omega}");
+        }
+    }
+
+    /// Facing its target, the stuck rule turns to the side it last turned
+    /// to, left when it has not turned yet: a new episode forgets the side
+    /// of the last one.
+    #[test]
+    fn a_new_episode_forgets_the_side_the_stuck_rule_turned_to() {
+        let scene = OpenScene::new();
+        let ahead = scene.context_at(0.0, &[]);
+        let below = LocalContext {
+            local_goal: Point::new(5.0, 0.0),
+            ..ahead
+        };
+        let mut dwa = Dwa::default();
+        let window = dwa.evaluate(&ahead).window;
+        assert!(window.omega_min < 0.0 && window.omega_max > 0.0);
+        assert!(dwa.stuck_command(&ahead, &window).1 > 0.0);
+        assert!(dwa.stuck_command(&below, &window).1 < 0.0);
+        assert!(dwa.stuck_command(&ahead, &window).1 < 0.0);
+        dwa.begin_episode(1);
+        assert!(dwa.stuck_command(&ahead, &window).1 > 0.0);
+    }
 }

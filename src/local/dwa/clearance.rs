@@ -461,4 +461,52 @@ mod tests {
             assert!((c - 2.5).abs() < 1e-12, "{k}: {c}");
         }
     }
+
+    /// Off the map, at infinity included, the probe reads `-inflate` (the
+    /// outside is blocked), whatever the cap.
+    #[test]
+    fn off_the_map_the_probe_reads_minus_the_inflation() {
+        let g = probe_grid();
+        let field = DistanceField::new(&g);
+        let map = MapProbe::new(&field, &g);
+        for (x, y) in [
+            (-0.5, 2.5),
+            (10.5, 2.5),
+            (4.5, -0.5),
+            (4.5, 5.5),
+            (f64::INFINITY, 2.5),
+            (4.5, f64::INFINITY),
+            (f64::NAN, 2.5),
+        ] {
+            for cap in [0.05, 2.0] {
+                assert_eq!(map.clearance(x, y, 0.3, cap), -0.3, "({x}, {y}) cap {cap}");
+            }
+        }
+    }
+
+    /// Far from the walls with a cap above the clearance, the probe stays
+    /// at or below the truth: on an open 16 x 16 map of 1 m cells, 8 m at
+    /// the centre, and the quick exit does not return the cap of 10 m.
+    #[test]
+    fn far_from_the_walls_the_probe_stays_below_a_larger_cap() {
+        let rows: Vec<String> = (0..16).map(|_| ".".repeat(16)).collect();
+        let g = Grid::from_rows(&rows).unwrap();
+        let field = DistanceField::new(&g);
+        let map = MapProbe::new(&field, &g);
+        assert!((map.clearance(8.0, 8.0, 0.0, 10.0) - 8.0).abs() < 1e-9);
+        for i in 0..=40 {
+            for j in 0..=40 {
+                let (x, y) = (4.0 + 0.2 * f64::from(i), 4.0 + 0.2 * f64::from(j));
+                let truth = field.clearance_exact(Point::new(x, y));
+                for (inflate, cap) in [(0.0, 10.0), (0.5, 9.0)] {
+                    let got = map.clearance(x, y, inflate, cap);
+                    assert!(got <= truth - inflate + 1e-9, "({x}, {y}): {got} > {truth}");
+                    assert!(
+                        got >= truth - inflate - 0.75,
+                        "({x}, {y}): {got} vs {truth}"
+                    );
+                }
+            }
+        }
+    }
 }

@@ -1154,4 +1154,106 @@ mod tests {
             assert_eq!(past.hit_arc, 0.0, "{past:?}");
         }
     }
+
+    /// The batched rollouts of a cycle's speeds each read their own speed's
+    /// arc lengths: the `i`-th speed's trajectory equals the point-by-point
+    /// one's bit for bit, for every speed of the cycle, not only the first.
+    #[test]
+    fn each_speed_of_a_batched_cycle_reads_its_own_arcs() {
+        let mut rows: Vec<String> = (0..20).map(|_| ".".repeat(20)).collect();
+        rows[14].replace_range(4..16, "############");
+        let g = Grid::from_rows(&rows).unwrap();
+        let field = DistanceField::new(&g);
+        let robot = RobotSpec::paper([0.0, 0.0]);
+        let sensed: Vec<SensedObstacle> = [(13.0, 10.5), (11.0, 7.0), (8.0, 12.0)]
+            .iter()
+            .map(|&(x, y)| SensedObstacle {
+                position: Point::new(x, y),
+                radius: 0.3,
+                velocity: Point::default(),
+            })
+            .collect();
+        let ctx = LocalContext {
+            state: RobotState {
+                x: 10.0,
+                y: 10.0,
+                theta: 0.3,
+                v: 0.5,
+                omega: 0.0,
+            },
+            local_goal: Point::new(15.0, 10.0),
+            final_goal: Point::new(15.0, 10.0),
+            grid: &g,
+            field: &field,
+            sensed: &sensed,
+            robot: &robot,
+            dt: 0.1,
+            t: 0.0,
+        };
+        let p = DwaParams::default();
+        let mut scratch = DwaScratch::default();
+        let mut rollouts = Rollouts::prepare(&p, &ctx, &mut scratch);
+        assert!(rollouts.batched);
+        scratch.vs = vec![0.0, 0.4, 0.9, 1.5, -0.3];
+        rollouts.arcs(&mut scratch);
+        let mut contacts = 0;
+        for w in [-0.6, 0.0, 0.25] {
+            rollouts.headings(&mut scratch, w);
+            for (i, v) in scratch.vs.clone().into_iter().enumerate() {
+                rollouts.batched = true;
+                let batched = rollouts.roll_batched(&mut scratch, i, v, w);
+                rollouts.batched = false;
+                let plain = rollouts.roll(&mut scratch, v, w);
+                assert_eq!(
+                    bits(&batched),
+                    bits(&plain),
+                    "v {v} w {w}: {batched:?} {plain:?}"
+                );
+                contacts += usize::from(plain.hit_arc.is_finite());
+            }
+        }
+        assert!(contacts > 0 && contacts < 15, "{contacts}");
+    }
+
+    /// Braking from a sample toward an oncoming mover meets it; braking
+    /// from a sample backing away from it, or from a turn in place, does
+    /// not.
+    #[test]
+    fn braking_meets_an_oncoming_mover_only_when_heading_for_it() {
+        let g = Grid::from_rows(&vec![".".repeat(20); 20]).unwrap();
+        let field = DistanceField::new(&g);
+        let robot = RobotSpec::paper([0.0, 0.0]);
+        let p = DwaParams {
+            braking_check: BrakingCheck::Moving,
+            ..DwaParams::default()
+        };
+        let sensed = [SensedObstacle {
+            position: Point::new(12.0, 10.0),
+            radius: 0.3,
+            velocity: Point::new(-0.2, 0.0),
+        }];
+        let ctx = LocalContext {
+            state: RobotState {
+                x: 10.0,
+                y: 10.0,
+                theta: 0.0,
+                v: 0.5,
+                omega: 0.0,
+            },
+            local_goal: Point::new(15.0, 10.0),
+            final_goal: Point::new(15.0, 10.0),
+            grid: &g,
+            field: &field,
+            sensed: &sensed,
+            robot: &robot,
+            dt: 0.1,
+            t: 0.0,
+        };
+        let mut scratch = DwaScratch::default();
+        let rollouts = Rollouts::prepare(&p, &ctx, &mut scratch);
+        assert!(rollouts.check_braking);
+        assert!(rollouts.brakes_into_mover(&scratch, 1.0, 0.0));
+        assert!(!rollouts.brakes_into_mover(&scratch, -0.3, 0.0));
+        assert!(!rollouts.brakes_into_mover(&scratch, 0.0, 0.5));
+    }
 }
