@@ -998,4 +998,52 @@ speed = 0.25
         );
         assert_eq!(parse(&edge).unwrap().obstacles[0].radius, 1e9);
     }
+
+    /// A map whose far corner is only just beyond the coordinate limit is
+    /// refused, and one far inside it accepted, by the sum of its origin
+    /// and its extent: 4 columns of 0.25 m from x = 1e9 - 0.5 end 0.5 m
+    /// beyond the limit; 4 of 3 m from x = 1e8 end well inside it.
+    #[test]
+    fn the_map_extent_is_its_origin_plus_its_size() {
+        let beyond = MINIMAL.replace(
+            "[map]\n",
+            "[map]\nresolution = 0.25\norigin = [999999999.5, 0.0]\n",
+        );
+        let e = parse(&beyond).unwrap_err();
+        assert!(e.message().contains("the map spans"), "{e}");
+        let inside = MINIMAL
+            .replace(
+                "[map]\n",
+                "[map]\nresolution = 3.0\norigin = [100000000.0, 0.0]\n",
+            )
+            .replace("start = [0.5, 0.5]", "start = [100000001.5, 1.5]")
+            .replace("position = [3.5, 2.5]", "position = [100000010.5, 7.5]")
+            .replace("position = [2.0, 0.5]", "position = [100000004.5, 1.5]")
+            .replace("patrol = [2.0, 2.5]", "patrol = [100000004.5, 7.5]");
+        let s = parse(&inside).unwrap();
+        assert_eq!(s.truth.origin().x, 1e8);
+    }
+
+    /// The robot's minimum speed is finite and at most its maximum; a
+    /// track comes alone, without a patrol or waypoints.
+    #[test]
+    fn a_minimum_speed_above_the_maximum_and_a_track_with_a_patrol_are_refused() {
+        for min in ["2.0", "-inf", "nan"] {
+            let bad = MINIMAL.replace(
+                "start = [0.5, 0.5]",
+                &format!("start = [0.5, 0.5]\nmax_speed = 1.0\nmin_speed = {min}"),
+            );
+            let e = parse(&bad).unwrap_err();
+            assert_eq!(e.field(), Some("robot.min_speed"), "{min}: {e}");
+        }
+        let ok = MINIMAL.replace(
+            "start = [0.5, 0.5]",
+            "start = [0.5, 0.5]\nmax_speed = 1.0\nmin_speed = -0.5",
+        );
+        assert!(parse(&ok).is_ok());
+        let both = MINIMAL.replace("speed = 0.25", "speed = 0.25\ntrack = [[1.0, 2.0, 2.5]]");
+        let e = parse(&both).unwrap_err();
+        assert_eq!(e.field(), Some("obstacles[0].track"), "{e}");
+        assert!(e.message().contains("not several"), "{e}");
+    }
 }

@@ -550,4 +550,24 @@ mod tests {
             assert!((b.y - (1.0 + 0.75f64.sqrt() * d)).abs() < 1e-12, "{b:?}");
         }
     }
+
+    /// A lidar of 270 degrees (271 beams, one a degree, its ends included)
+    /// fits the mover with its own beam spacing: tracked and reported at
+    /// about its true place and size, as with the full circle.
+    #[test]
+    fn a_lidar_short_of_the_full_circle_fits_the_mover_with_its_beam_spacing() {
+        let sc = room(&format!("{QUIET}\nfov_deg = 270.0\nbeams = 271"));
+        let mut sensor = sensor_for(&sc, 1);
+        let mut sim = Simulator::new(&sc);
+        let mut last = Perception::default();
+        for _ in 0..12 {
+            last = sensor.sense(&sim);
+            sim.step((0.0, 0.0), Mode::Track);
+        }
+        assert_eq!(last.obstacles.len(), 1, "{last:?}");
+        let o = &last.obstacles[0];
+        let truth = sc.obstacles[0].position_at(1.1);
+        assert!(o.position.distance(truth) < 0.3, "{o:?} vs {truth:?}");
+        assert!(o.radius >= 0.35 && o.radius < 0.8, "{o:?}");
+    }
 }
