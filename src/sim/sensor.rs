@@ -570,4 +570,24 @@ mod tests {
         assert!(o.position.distance(truth) < 0.3, "{o:?} vs {truth:?}");
         assert!(o.radius >= 0.35 && o.radius < 0.8, "{o:?}");
     }
+
+    /// A point is next to the sensed structure when its cell or one of the
+    /// eight around it is sensed, and not two cells away.
+    #[test]
+    fn next_to_sensed_is_the_cell_and_its_eight_neighbours() {
+        let mut s = half_metre_lidar(0.01);
+        let sensed = Cell::new(5, 3);
+        let k = s.known.index(sensed);
+        s.sensed_mask[k] = true;
+        for y in 0..6 {
+            for x in 0..10 {
+                let p = s
+                    .known
+                    .grid_to_world(f64::from(x) + 0.5, f64::from(y) + 0.5);
+                assert_eq!(s.known.world_to_cell(p), Some(Cell::new(x, y)));
+                let near = (x - sensed.x).abs() <= 1 && (y - sensed.y).abs() <= 1;
+                assert_eq!(s.next_to_sensed(p), near, "({x}, {y})");
+            }
+        }
+    }
 }
