@@ -302,4 +302,18 @@ mod tests {
         }
         assert!(line_of_sight_points(&g, (0.5, 3.5), (2.5, 3.6)));
     }
+
+    /// Columns beyond `i32`, on either side, are off the map too: a segment
+    /// 2^32 columns left or right of the map, whose columns taken modulo 2^32
+    /// would be free columns of it.
+    #[test]
+    fn columns_beyond_i32_are_off_the_map() {
+        let g = Grid::new(4, 6).unwrap();
+        let wrap = 4_294_967_296.0;
+        for shift in [-wrap, wrap] {
+            let (a, b) = ((shift + 0.5, 3.5), (shift + 2.5, 3.6));
+            assert!(!line_of_sight_points(&g, a, b), "{shift}");
+        }
+        assert!(line_of_sight_points(&g, (0.5, 3.5), (2.5, 3.6)));
+    }
 }
