@@ -522,4 +522,16 @@ mod tests {
         let e = QTable::from_bytes(&cut[..cut.len() - 1]).unwrap_err();
         assert!(e.message().contains("header of"), "{}", e.message());
     }
+
+    /// Setting an out-of-range state sets the last one, as reading does.
+    #[test]
+    fn setting_an_out_of_range_state_sets_the_last() {
+        let mut t = QTable::zeros(space());
+        let last = t.states() - 1;
+        t.set(last + 5, 2, 7.0);
+        t.set(usize::MAX, 0, -2.0);
+        assert_eq!(t.get(last, 2), 7.0);
+        assert_eq!(t.get(last, 0), -2.0);
+        assert_eq!(t.get(last - 1, 2), 0.0);
+    }
 }

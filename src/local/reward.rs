@@ -187,4 +187,31 @@ mod tests {
         let r = reward(&p, &wrap);
         assert!((r.r3 - (p.k3 - p.kt * (2.0 * std::f64::consts::PI - 6.2))).abs() < 1e-9);
     }
+
+    /// Eq. 19 rewards the change of the trajectory cost, `q_new - q_old`:
+    /// the same change from another cost gives the same term, a fall of
+    /// 0.2 `k3 e^{0.2 sigma}`.
+    #[test]
+    fn the_trajectory_term_follows_the_change_of_the_cost() {
+        let p = QdwaParams::default();
+        let fall = |q_old: f64| {
+            reward(
+                &p,
+                &Transition {
+                    q_old,
+                    q_new: q_old - 0.2,
+                    ..base()
+                },
+            )
+            .r3
+        };
+        let want = p.k3 * (0.2 * p.sigma).exp();
+        for q_old in [0.0, 0.3, -0.7] {
+            assert!(
+                (fall(q_old) - want).abs() < 1e-12,
+                "{q_old}: {}",
+                fall(q_old)
+            );
+        }
+    }
 }
