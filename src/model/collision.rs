@@ -262,4 +262,44 @@ mod tests {
         let d = closest_approach(o, o, Point::new(3.0, 1.0), Point::new(-1.0, 5.0));
         assert!((d - 8f64.sqrt()).abs() < 1e-12, "{d}");
     }
+
+    /// Each piece of a step starts at its own time: a mover coming at
+    /// 1 m/s from 2 m away is not met in a step of 0.1 s, though it will
+    /// be at the robot 2 s later, and is met in the step that brings it
+    /// within reach.
+    #[test]
+    fn a_mover_is_met_in_the_step_it_arrives_not_before() {
+        let mover = Obstacle {
+            position: Point::new(-3.0, 0.0),
+            radius: 0.2,
+            motion: Motion::Patrol {
+                a: Point::new(-3.0, 0.0),
+                b: Point::new(3.0, 0.0),
+                speed: 1.0,
+            },
+        };
+        let p = Point::new(0.0, 0.0);
+        assert!(!disc_sweep_hits_obstacle(p, p, 1.0, 0.1, 0.3, &mover));
+        assert!(!disc_sweep_hits_obstacle(p, p, 2.3, 0.1, 0.3, &mover));
+        assert!(disc_sweep_hits_obstacle(p, p, 2.45, 0.1, 0.3, &mover));
+    }
+
+    /// Touching a moving obstacle is not a collision either: a mover
+    /// leaving the robot's side at the contact distance exactly.
+    #[test]
+    fn a_mover_that_only_touches_is_not_met() {
+        let mover = Obstacle {
+            position: Point::new(0.0, 0.5),
+            radius: 0.2,
+            motion: Motion::Patrol {
+                a: Point::new(0.0, 0.5),
+                b: Point::new(0.0, 5.0),
+                speed: 1.0,
+            },
+        };
+        assert_eq!(mover.position_at(0.0), Point::new(0.0, 0.5));
+        let p = Point::new(0.0, 0.0);
+        assert!(!disc_sweep_hits_obstacle(p, p, 0.0, 0.1, 0.3, &mover));
+        assert!(disc_sweep_hits_obstacle(p, p, 0.0, 0.1, 0.3 + 1e-9, &mover));
+    }
 }
