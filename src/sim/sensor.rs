@@ -550,4 +550,44 @@ mod tests {
             assert!((b.y - (1.0 + 0.75f64.sqrt() * d)).abs() < 1e-12, "{b:?}");
         }
     }
+
+    /// A lidar of 270 degrees (271 beams, one a degree, its ends included)
+    /// fits the mover with its own beam spacing: tracked and reported at
+    /// about its true place and size, as with the full circle.
+    #[test]
+    fn a_lidar_short_of_the_full_circle_fits_the_mover_with_its_beam_spacing() {
+        let sc = room(&format!("{QUIET}\nfov_deg = 270.0\nbeams = 271"));
+        let mut sensor = sensor_for(&sc, 1);
+        let mut sim = Simulator::new(&sc);
+        let mut last = Perception::default();
+        for _ in 0..12 {
+            last = sensor.sense(&sim);
+            sim.step((0.0, 0.0), Mode::Track);
+        }
+        assert_eq!(last.obstacles.len(), 1, "{last:?}");
+        let o = &last.obstacles[0];
+        let truth = sc.obstacles[0].position_at(1.1);
+        assert!(o.position.distance(truth) < 0.3, "{o:?} vs {truth:?}");
+        assert!(o.radius >= 0.35 && o.radius < 0.8, "{o:?}");
+    }
+
+    /// A point is next to the sensed structure when its cell or one of the
+    /// eight around it is sensed, and not two cells away.
+    #[test]
+    fn next_to_sensed_is_the_cell_and_its_eight_neighbours() {
+        let mut s = half_metre_lidar(0.01);
+        let sensed = Cell::new(5, 3);
+        let k = s.known.index(sensed);
+        s.sensed_mask[k] = true;
+        for y in 0..6 {
+            for x in 0..10 {
+                let p = s
+                    .known
+                    .grid_to_world(f64::from(x) + 0.5, f64::from(y) + 0.5);
+                assert_eq!(s.known.world_to_cell(p), Some(Cell::new(x, y)));
+                let near = (x - sensed.x).abs() <= 1 && (y - sensed.y).abs() <= 1;
+                assert_eq!(s.next_to_sensed(p), near, "({x}, {y})");
+            }
+        }
+    }
 }
