@@ -334,6 +334,19 @@ mod tests {
     use crate::scenario::parse_scenario;
     use std::path::Path;
 
+    /// The sensor of `sc` (seed 1) after twelve calls with the robot
+    /// standing, and what it reported at the last.
+    fn twelve_calls(sc: &Scenario) -> (Box<dyn Sensor>, Perception) {
+        let mut sensor = sensor_for(sc, 1);
+        let mut sim = Simulator::new(sc);
+        let mut last = Perception::default();
+        for _ in 0..12 {
+            last = sensor.sense(&sim);
+            sim.step((0.0, 0.0), Mode::Track);
+        }
+        (sensor, last)
+    }
+
     /// A 14 x 8 room, the robot at rest at (2, 4), one mover of radius 0.4
     /// patrolling x = 6 between y = 1.5 and y = 6.5; `sensing` is the
     /// `[sensing]` section.
@@ -353,14 +366,8 @@ mod tests {
     #[test]
     fn the_lidar_scans_at_its_rate_and_reports_the_tracked_mover() {
         let sc = room(QUIET);
-        let mut sensor = sensor_for(&sc, 1);
+        let (mut sensor, last) = twelve_calls(&sc);
         assert_eq!(sensor.name(), "lidar");
-        let mut sim = Simulator::new(&sc);
-        let mut last = Perception::default();
-        for _ in 0..12 {
-            last = sensor.sense(&sim);
-            sim.step((0.0, 0.0), Mode::Track);
-        }
         let record = sensor.take_record();
         assert_eq!(record.len(), 12);
         assert!(sensor.take_record().is_empty(), "the record is taken");
@@ -393,13 +400,7 @@ mod tests {
     #[test]
     fn a_mover_beyond_the_sensing_range_is_tracked_but_not_reported() {
         let sc = room("range = 1.5\nmodel = \"lidar\"\nnoise_rel = 0.0\nrange_max = 8.0");
-        let mut sensor = sensor_for(&sc, 1);
-        let mut sim = Simulator::new(&sc);
-        let mut last = Perception::default();
-        for _ in 0..12 {
-            last = sensor.sense(&sim);
-            sim.step((0.0, 0.0), Mode::Track);
-        }
+        let (_, last) = twelve_calls(&sc);
         assert_eq!(last.tracks.len(), 1);
         assert!(last.obstacles.is_empty(), "{last:?}");
     }
@@ -557,13 +558,7 @@ mod tests {
     #[test]
     fn a_lidar_short_of_the_full_circle_fits_the_mover_with_its_beam_spacing() {
         let sc = room(&format!("{QUIET}\nfov_deg = 270.0\nbeams = 271"));
-        let mut sensor = sensor_for(&sc, 1);
-        let mut sim = Simulator::new(&sc);
-        let mut last = Perception::default();
-        for _ in 0..12 {
-            last = sensor.sense(&sim);
-            sim.step((0.0, 0.0), Mode::Track);
-        }
+        let (_, last) = twelve_calls(&sc);
         assert_eq!(last.obstacles.len(), 1, "{last:?}");
         let o = &last.obstacles[0];
         let truth = sc.obstacles[0].position_at(1.1);

@@ -977,10 +977,11 @@ mod tests {
         assert!(skipped_map > 50 && skipped_map < 350, "{skipped_map}");
     }
 
-    /// The braking check applies once any sensed obstacle moves, along
-    /// either axis alone.
-    #[test]
-    fn the_braking_check_applies_to_a_mover_along_one_axis() {
+    /// The robot at (10, 10) heading +x at 0.5 m/s on an open 20 x 20 map,
+    /// one sensed obstacle of radius 0.3 at (12, 10) moving at `velocity`:
+    /// `f` of the cycle's rollouts (the braking check on moving obstacles)
+    /// and their scratch.
+    fn with_one_obstacle<R>(velocity: Point, f: impl FnOnce(&Rollouts<'_>, &DwaScratch) -> R) -> R {
         let g = Grid::from_rows(&vec![".".repeat(20); 20]).unwrap();
         let field = DistanceField::new(&g);
         let robot = RobotSpec::paper([0.0, 0.0]);
@@ -988,38 +989,47 @@ mod tests {
             braking_check: BrakingCheck::Moving,
             ..DwaParams::default()
         };
+        let sensed = [SensedObstacle {
+            position: Point::new(12.0, 10.0),
+            radius: 0.3,
+            velocity,
+        }];
+        let ctx = LocalContext {
+            state: RobotState {
+                x: 10.0,
+                y: 10.0,
+                theta: 0.0,
+                v: 0.5,
+                omega: 0.0,
+            },
+            local_goal: Point::new(15.0, 10.0),
+            final_goal: Point::new(15.0, 10.0),
+            grid: &g,
+            field: &field,
+            sensed: &sensed,
+            robot: &robot,
+            dt: 0.1,
+            t: 0.0,
+        };
+        let mut scratch = DwaScratch::default();
+        let rollouts = Rollouts::prepare(&p, &ctx, &mut scratch);
+        f(&rollouts, &scratch)
+    }
+
+    /// The braking check applies once any sensed obstacle moves, along
+    /// either axis alone.
+    #[test]
+    fn the_braking_check_applies_to_a_mover_along_one_axis() {
         for (velocity, moving) in [
             (Point::new(0.5, 0.0), true),
             (Point::new(0.0, -0.5), true),
             (Point::new(0.3, 0.2), true),
             (Point::default(), false),
         ] {
-            let sensed = [SensedObstacle {
-                position: Point::new(12.0, 10.0),
-                radius: 0.3,
-                velocity,
-            }];
-            let ctx = LocalContext {
-                state: RobotState {
-                    x: 10.0,
-                    y: 10.0,
-                    theta: 0.0,
-                    v: 0.5,
-                    omega: 0.0,
-                },
-                local_goal: Point::new(15.0, 10.0),
-                final_goal: Point::new(15.0, 10.0),
-                grid: &g,
-                field: &field,
-                sensed: &sensed,
-                robot: &robot,
-                dt: 0.1,
-                t: 0.0,
-            };
-            let mut scratch = DwaScratch::default();
-            let rollouts = Rollouts::prepare(&p, &ctx, &mut scratch);
-            assert_eq!(scratch.ox.len(), 1);
-            assert_eq!(rollouts.check_braking, moving, "{velocity:?}");
+            with_one_obstacle(velocity, |rollouts, scratch| {
+                assert_eq!(scratch.ox.len(), 1);
+                assert_eq!(rollouts.check_braking, moving, "{velocity:?}");
+            });
         }
     }
 
@@ -1220,40 +1230,11 @@ mod tests {
     /// not.
     #[test]
     fn braking_meets_an_oncoming_mover_only_when_heading_for_it() {
-        let g = Grid::from_rows(&vec![".".repeat(20); 20]).unwrap();
-        let field = DistanceField::new(&g);
-        let robot = RobotSpec::paper([0.0, 0.0]);
-        let p = DwaParams {
-            braking_check: BrakingCheck::Moving,
-            ..DwaParams::default()
-        };
-        let sensed = [SensedObstacle {
-            position: Point::new(12.0, 10.0),
-            radius: 0.3,
-            velocity: Point::new(-0.2, 0.0),
-        }];
-        let ctx = LocalContext {
-            state: RobotState {
-                x: 10.0,
-                y: 10.0,
-                theta: 0.0,
-                v: 0.5,
-                omega: 0.0,
-            },
-            local_goal: Point::new(15.0, 10.0),
-            final_goal: Point::new(15.0, 10.0),
-            grid: &g,
-            field: &field,
-            sensed: &sensed,
-            robot: &robot,
-            dt: 0.1,
-            t: 0.0,
-        };
-        let mut scratch = DwaScratch::default();
-        let rollouts = Rollouts::prepare(&p, &ctx, &mut scratch);
-        assert!(rollouts.check_braking);
-        assert!(rollouts.brakes_into_mover(&scratch, 1.0, 0.0));
-        assert!(!rollouts.brakes_into_mover(&scratch, -0.3, 0.0));
-        assert!(!rollouts.brakes_into_mover(&scratch, 0.0, 0.5));
+        with_one_obstacle(Point::new(-0.2, 0.0), |rollouts, scratch| {
+            assert!(rollouts.check_braking);
+            assert!(rollouts.brakes_into_mover(scratch, 1.0, 0.0));
+            assert!(!rollouts.brakes_into_mover(scratch, -0.3, 0.0));
+            assert!(!rollouts.brakes_into_mover(scratch, 0.0, 0.5));
+        });
     }
 }
