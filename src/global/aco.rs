@@ -735,4 +735,32 @@ mod tests {
             assert_eq!(c.tau.get(e), want, "edge {e}");
         }
     }
+
+    /// A bounded colony's update ends with every pheromone in `[tau_min,
+    /// tau_max]`; an unbounded one's keeps what the deposit gave.
+    #[test]
+    fn a_bounded_colony_clamps_the_pheromone_after_its_update() {
+        let g = Grid::from_rows(&["....", "....", "...."]).unwrap();
+        let p = AcoParams::default();
+        let bounded = Variant {
+            bounded: true,
+            ..Variant::CLASSIC
+        };
+        for (variant, clamped) in [(bounded, true), (Variant::CLASSIC, false)] {
+            let mut c = Colony::new(&g, Cell::new(0, 0), Cell::new(3, 2), &p, &variant);
+            let mut rng = rng_from_seed(8);
+            let mut w = Walk::default();
+            c.walk(&mut w, &mut rng, 1, p.alpha, p.beta);
+            assert!(w.arrived);
+            let big = 10.0 * p.tau_max;
+            AntGraph::deposit(&mut c, &w, big, 1);
+            AntGraph::finish_update(&mut c, 1);
+            let (lo, hi) = c.tau.min_max();
+            if clamped {
+                assert!(lo >= p.tau_min && hi <= p.tau_max, "{lo} {hi}");
+            } else {
+                assert!(hi > big, "{hi}");
+            }
+        }
+    }
 }

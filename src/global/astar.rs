@@ -706,6 +706,61 @@ impl GlobalPlanner for Astar {
 mod tests {
     use super::*;
 
+    /// The registry and the records know the planner by this name.
+    #[test]
+    fn the_planner_is_named_astar() {
+        assert_eq!(Astar.name(), "astar");
+    }
+
+    /// On an open map many cells share a bucket of the queue (ties of f):
+    /// every one is still expanded in its turn, and the path is the octile
+    /// optimum, corner to corner both ways.
+    #[test]
+    fn an_open_map_of_many_ties_is_searched_to_its_optimum() {
+        let rows = vec![".".repeat(40); 30];
+        let g = Grid::from_rows(&rows).unwrap();
+        for (s, t) in [
+            (Cell::new(0, 0), Cell::new(39, 29)),
+            (Cell::new(39, 0), Cell::new(0, 29)),
+            (Cell::new(0, 15), Cell::new(39, 14)),
+        ] {
+            let p = Astar.plan(&g, s, t, 0).unwrap();
+            assert!(p.found, "{s:?} -> {t:?}");
+            let (dx, dy) = ((t.x - s.x).abs() as f64, (t.y - s.y).abs() as f64);
+            let octile = dx.max(dy) + (std::f64::consts::SQRT_2 - 1.0) * dx.min(dy);
+            assert!((p.length - octile).abs() < 1e-9, "{} vs {octile}", p.length);
+        }
+    }
+
+    /// From inside a cup that opens away from the goal the search floods
+    /// the cup through many buckets of rising f before it gets out: the
+    /// goal is still found, by a path no shorter than going round the cup
+    /// and as long as the same search finds from the goal.
+    #[test]
+    fn a_search_out_of_a_cup_goes_through_many_buckets() {
+        let mut rows = vec![".".repeat(60); 40];
+        for (y, row) in rows.iter_mut().enumerate() {
+            let mut r: Vec<u8> = row.clone().into_bytes();
+            if y == 5 || y == 34 {
+                r[10..=45].fill(b'#');
+            } else if (5..=34).contains(&y) {
+                r[45] = b'#';
+            }
+            *row = String::from_utf8(r).unwrap();
+        }
+        let g = Grid::from_rows(&rows).unwrap();
+        let (inside, outside) = (Cell::new(40, 20), Cell::new(55, 20));
+        let there = Astar.plan(&g, inside, outside, 0).unwrap();
+        let back = Astar.plan(&g, outside, inside, 0).unwrap();
+        assert!(there.found && back.found);
+        // Out through the mouth (x <= 9: at least 31), past the cup's far
+        // wall (x >= 46: 37 more) and to the goal from a row outside the
+        // cup (16 more); the search from the goal agrees.
+        assert!(there.length > 84.0, "{}", there.length);
+        assert!((there.length - back.length).abs() < 1e-9);
+        assert!(there.explored.len() > 500, "{}", there.explored.len());
+    }
+
     #[test]
     fn straight_diagonal_and_detour() {
         let g = Grid::from_rows(&["....", "....", "...."]).unwrap();

@@ -702,6 +702,16 @@ pub(crate) mod tests {
             assert_eq!(dist, 0.5);
             assert_eq!(ok, want, "v {v} omega {omega}");
         }
+        // With a_omega = 2 the yaw limit is sqrt(2) rad/s (where
+        // 2 + dist a_omega would give sqrt(3)).
+        r.max_yaw_accel = 2.0;
+        for (omega, want) in [(1.3, true), (1.6, false)] {
+            assert_eq!(
+                admissibility(&p, &r, &sample(0.5, omega)).1,
+                want,
+                "{omega}"
+            );
+        }
     }
 
     /// Facing its target, the stuck rule turns to the side it last turned
