@@ -736,6 +736,25 @@ mod tests {
         }
     }
 
+    /// An ant with no untried way on is stuck: it steps back under the
+    /// default rule and dies under `die`; either way, on a row cut by a
+    /// wall, the walk ends short of the goal.
+    #[test]
+    fn a_stuck_ant_ends_its_walk_short_of_the_goal() {
+        let g = Grid::from_rows(&["...#.."]).unwrap();
+        for stuck in [StuckRule::Backtrack, StuckRule::Die] {
+            let p = AcoParams {
+                stuck,
+                ..AcoParams::default()
+            };
+            let mut c = Colony::new(&g, Cell::new(0, 0), Cell::new(5, 0), &p, &Variant::CLASSIC);
+            let mut rng = rng_from_seed(3);
+            let mut w = Walk::default();
+            c.walk(&mut w, &mut rng, 1, p.alpha, p.beta);
+            assert!(!w.arrived, "{stuck:?}");
+        }
+    }
+
     /// A bounded colony's update ends with every pheromone in `[tau_min,
     /// tau_max]`; an unbounded one's keeps what the deposit gave.
     #[test]

@@ -937,6 +937,52 @@ mod tests {
         }
     }
 
+    /// A particle whose step would take it past the map's edge stops on
+    /// the edge (its velocity zeroed), on either side.
+    #[test]
+    fn a_particle_driven_past_the_edge_stops_on_it() {
+        let (g, params) = open_swarm_map();
+        let (start, goal) = (Cell::new(5, 20), Cell::new(35, 20));
+        let swarm = swarm_between(&g, start, goal, &params);
+        let (hx, hy) = (swarm.upper(0), swarm.upper(1));
+        let mut rng = rng_from_seed(4);
+        for (at, best) in [
+            ([0.5, 0.5], [-1e6, -1e6]),
+            ([hx - 0.5, hy - 0.5], [1e6, 1e6]),
+        ] {
+            for _ in 0..10 {
+                let mut state = Particles {
+                    n: 1,
+                    dims: 2,
+                    pos: at.to_vec(),
+                    vel: vec![0.0, 0.0],
+                    pbest: best.to_vec(),
+                    pbest_fit: vec![50.0],
+                    gbest: best.to_vec(),
+                    gbest_fit: 40.0,
+                };
+                swarm.move_swarm(&mut rng, &mut state, 1);
+                for d in 0..2 {
+                    let hi = swarm.upper(d);
+                    let edge = if best[d] < 0.0 { 0.0 } else { hi };
+                    assert_eq!(state.pos[d], edge, "{d}: {:?}", state.pos);
+                    assert_eq!(state.vel[d], 0.0, "{d}: {:?}", state.vel);
+                }
+            }
+        }
+    }
+
+    /// A map of more cells than the limit is refused, whatever its
+    /// shape (1025 x 1025: its width plus its height is far below it).
+    #[test]
+    fn a_map_beyond_the_cell_limit_is_refused() {
+        let g = Grid::new(1025, 1025).unwrap();
+        let e = Pso::default()
+            .plan(&g, Cell::new(0, 0), Cell::new(1, 0), 1)
+            .unwrap_err();
+        assert!(e.to_string().contains("at most"), "{e}");
+    }
+
     /// The first swarm: particle 0 evenly spaced on the start-goal segment
     /// and at rest, particles 1 to `(n - 1) / 2` rounded up on arcs (their
     /// waypoints within a quarter step of their places along the segment),

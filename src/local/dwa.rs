@@ -714,6 +714,28 @@ pub(crate) mod tests {
         }
     }
 
+    /// The controller's command is its evaluation's best sample: from rest
+    /// on an open map, facing the goal, a speed of the first window (at
+    /// most `max_accel dt`) and a yaw rate within the window's.
+    #[test]
+    fn the_command_from_rest_is_the_best_sample_of_the_window() {
+        let scene = OpenScene::new();
+        let ctx = scene.context_at(0.0, &[]);
+        let mut dwa = Dwa::default();
+        let (v, w) = dwa.control(&ctx);
+        let eval = dwa.last_evaluation();
+        let best = eval.best.expect("an admissible sample on an open map");
+        assert_eq!((v, w), (eval.samples[best].v, eval.samples[best].omega));
+        assert!(
+            v > 0.0 && v <= scene.robot.max_accel * ctx.dt + 1e-12,
+            "{v}"
+        );
+        assert!(
+            w >= eval.window.omega_min && w <= eval.window.omega_max,
+            "{w}"
+        );
+    }
+
     /// Facing its target, the stuck rule turns to the side it last turned
     /// to, left when it has not turned yet: a new episode forgets the side
     /// of the last one.

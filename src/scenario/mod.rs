@@ -907,6 +907,56 @@ speed = 0.25
         parse_scenario(text, Path::new("t.toml"), Path::new("."), "x")
     }
 
+    /// The inline rows are checked before they become grids: an unknown
+    /// character or a short row names its row and column.
+    #[test]
+    fn bad_rows_name_the_row_and_column() {
+        let e = parse(&MINIMAL.replace(r#"".#X.""#, r#"".#Z.""#)).unwrap_err();
+        assert_eq!(e.field(), Some("map.rows[1]"), "{e}");
+        assert!(
+            e.to_string().contains("row 2 (from the top), column 3"),
+            "{e}"
+        );
+        let e = parse(&MINIMAL.replace(r#"".#X.""#, r#"".#X""#)).unwrap_err();
+        assert_eq!(e.field(), Some("map.rows[1]"), "{e}");
+    }
+
+    /// A time limit shorter than one step, or longer than the step limit,
+    /// is refused with the quotient as computed: plain digits up to 10^15
+    /// steps, scientific notation beyond.
+    #[test]
+    fn the_step_limit_message_computes_the_steps() {
+        let with = |sim: &str| {
+            parse(&format!("{MINIMAL}[sim]\n{sim}\n"))
+                .unwrap_err()
+                .to_string()
+        };
+        let short = with("dt = 0.1\ntime_limit = 0.06");
+        assert!(short.contains("= 0.6 steps"), "{short}");
+        let long = with("dt = 1e-6\ntime_limit = 1e12");
+        assert!(long.contains("= 1e18 steps"), "{long}");
+        let plain = with("dt = 1e-6\ntime_limit = 1e8");
+        assert!(plain.contains("= 100000000000000 steps"), "{plain}");
+    }
+
+    /// A start whose disc reaches into a blocked cell is refused; one that
+    /// stops short of it is not.
+    #[test]
+    fn a_start_overlapping_a_wall_is_refused() {
+        // The blocked cell (1, 1) of MINIMAL spans x 1-2, y 1-2; a robot of
+        // radius 0.2 below it, clear of the mover at (2, 0.5).
+        let at = |y: f64| {
+            MINIMAL.replace(
+                "start = [0.5, 0.5]",
+                &format!("start = [1.2, {y}]\nradius = 0.2"),
+            )
+        };
+        let e = parse(&at(0.85)).unwrap_err();
+        assert!(e.to_string().contains("overlaps a blocked cell"), "{e}");
+        assert_eq!(e.field(), Some("robot.start"), "{e}");
+        assert!(parse(&at(0.75)).is_ok());
+    }
+
     #[test]
     fn start_loop_and_track_are_read_as_written() {
         let s = parse(&MINIMAL.replace("start = [0.5, 0.5]", "start = [0.5, 0.75]")).unwrap();

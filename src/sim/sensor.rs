@@ -405,6 +405,18 @@ mod tests {
         assert!(last.obstacles.is_empty(), "{last:?}");
     }
 
+    /// A track is reported when its grown disc comes within R_s, though
+    /// its centre lies beyond.
+    #[test]
+    fn a_mover_whose_disc_reaches_into_the_sensing_range_is_reported() {
+        let sc = room("range = 4.2\nmodel = \"lidar\"\nnoise_rel = 0.0\nrange_max = 8.0");
+        let (_, last) = twelve_calls(&sc);
+        assert_eq!(last.obstacles.len(), 1, "{last:?}");
+        let o = &last.obstacles[0];
+        let d = o.position.distance(sc.start());
+        assert!(d > 4.2 && d - o.radius <= 4.2, "{d} {o:?}");
+    }
+
     #[test]
     fn the_exact_sensor_is_the_default_and_keeps_no_record() {
         let sc = room("range = 6.0");
