@@ -962,9 +962,8 @@ mod tests {
                     gbest_fit: 40.0,
                 };
                 swarm.move_swarm(&mut rng, &mut state, 1);
-                for d in 0..2 {
-                    let hi = swarm.upper(d);
-                    let edge = if best[d] < 0.0 { 0.0 } else { hi };
+                for (d, &b) in best.iter().enumerate() {
+                    let edge = if b < 0.0 { 0.0 } else { swarm.upper(d) };
                     assert_eq!(state.pos[d], edge, "{d}: {:?}", state.pos);
                     assert_eq!(state.vel[d], 0.0, "{d}: {:?}", state.vel);
                 }
