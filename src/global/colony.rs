@@ -286,6 +286,28 @@ pub(crate) fn run_iterations<G: AntGraph>(
 mod tests {
     use super::*;
 
+    /// An iteration's shortest walk is the first of equal lengths; walks
+    /// that did not arrive count in neither the shortest nor the mean.
+    #[test]
+    fn the_iteration_best_is_the_first_of_equal_lengths() {
+        let walk = |length: f64, arrived: bool| Walk {
+            length,
+            arrived,
+            ..Walk::default()
+        };
+        let walks = [
+            walk(1.0, false),
+            walk(7.0, true),
+            walk(5.0, true),
+            walk(5.0, true),
+            walk(9.0, true),
+        ];
+        let (l_opt, l_ave, best) = iteration_lengths(&walks);
+        assert_eq!((l_opt, best), (5.0, Some(2)));
+        assert_eq!(l_ave, (7.0 + 5.0 + 5.0 + 9.0) / 4.0);
+        assert_eq!(iteration_lengths(&[walk(3.0, false)]).2, None);
+    }
+
     /// A colony graph whose ants walk scripted lengths: ant `k` of iteration
     /// `t` walks `lengths[t - 1][k]` cells along row 0 (`INFINITY`: it does
     /// not arrive). It records the factors, the deposits and the updates.

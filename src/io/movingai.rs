@@ -442,6 +442,23 @@ mod tests {
         assert_eq!(back.blocked_cells(), g.blocked_cells());
     }
 
+    /// The header's sizes are digits only, and the fourth line is `map`.
+    #[test]
+    fn a_size_with_a_sign_and_a_missing_map_line_are_refused() {
+        let f = Path::new("w.map");
+        for bad in ["+3", "3x", "-3", ""] {
+            let text = format!("type octile\nheight {bad}\nwidth 4\nmap\n....\n");
+            let e = parse_map(&text, f).unwrap_err();
+            assert_eq!(e.field(), Some("height"), "{bad:?}: {e}");
+        }
+        let text = "type octile\nheight 1\nwidth 4\nmaps\n....\n";
+        let e = parse_map(text, f).unwrap_err();
+        assert!(
+            e.to_string().contains("expected the header line `map`"),
+            "{e}"
+        );
+    }
+
     #[test]
     fn scenario_lines_read_by_tabs_or_blanks_and_are_checked_against_the_map() {
         let f = Path::new("t.scen");

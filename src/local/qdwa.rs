@@ -801,4 +801,35 @@ mod tests {
         assert_eq!((q.stats().cycles, q.stats().updates), (1, 0));
         assert_eq!(q.epsilon(), 0.1);
     }
+
+    /// A cycle with no admissible sample executes DWA's braking command and
+    /// counts as a fallback, every time.
+    #[test]
+    fn a_cycle_with_no_admissible_sample_counts_a_fallback() {
+        let scene = Scene::new();
+        // Overlapping the robot at (5, 10), which moves at 0.5 m/s: no
+        // sample of the window can stop before it.
+        let sensed = [crate::model::SensedObstacle {
+            position: crate::grid::Point::new(5.5, 10.0),
+            radius: 1.0,
+            velocity: crate::grid::Point::new(0.0, 0.0),
+        }];
+        let ctx = scene.context_at(0.5, &sensed);
+        let params = QdwaParams::default();
+        let space = StateSpace::new(&params, 0.0, 1.0, 1.0).unwrap();
+        let mut q = QdwaPlanner::new(
+            Dwa::default(),
+            params,
+            QTable::zeros(space),
+            Mode::Frozen,
+            1,
+        )
+        .unwrap();
+        for cycle in 1..=3 {
+            q.control(&ctx);
+            assert!(q.dwa.last_evaluation().best.is_none());
+            let stats = q.stats();
+            assert_eq!((stats.cycles, stats.fallbacks), (cycle, cycle));
+        }
+    }
 }

@@ -71,6 +71,19 @@ mod tests {
     use super::*;
     use crate::sim::Motion;
 
+    /// The distance to a segment: perpendicular within it, to the nearer
+    /// end beyond it, to the point itself for a segment of zero length.
+    #[test]
+    fn the_distance_to_a_segment_is_to_its_nearest_point() {
+        let (a, b) = (Point::new(0.0, 0.0), Point::new(4.0, 0.0));
+        let d = |x: f64, y: f64| point_segment_distance(Point::new(x, y), a, b);
+        assert!((d(2.0, 3.0) - 3.0).abs() < 1e-12);
+        assert!((d(7.0, 4.0) - 5.0).abs() < 1e-12);
+        assert!((d(-3.0, -4.0) - 5.0).abs() < 1e-12);
+        assert_eq!(d(1.0, 0.0), 0.0);
+        assert!((point_segment_distance(Point::new(3.0, 4.0), a, a) - 5.0).abs() < 1e-12);
+    }
+
     #[test]
     fn an_obstacle_turning_back_inside_a_step_is_met() {
         // A 0.5 m mover patrols (0, 0) -> (0, 1) at 1 m/s; over [0.9, 1.1] s
