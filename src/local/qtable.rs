@@ -437,6 +437,31 @@ mod tests {
         assert!(behind.domega > 0.0 && behind.dv < 0.0);
     }
 
+    /// In the last clearance bin (nothing near) a fresh table speeds up
+    /// toward a goal ahead at any speed, even above the stopping speed of
+    /// that bin's centre (here with a weak brake, 0.01 m/s^2).
+    #[test]
+    fn with_nothing_near_a_fresh_table_speeds_up_at_any_speed() {
+        let s = space();
+        let a = 0.01;
+        let t = QTable::biased(s, 0.1, a);
+        let mut checked = 0;
+        for state in 0..s.len() {
+            let bins = s.bins_of_index(state);
+            let (h, d, v) = (
+                s.heading_error.centre(bins[1]),
+                s.clearance.centre(bins[2]),
+                s.v.centre(bins[3]),
+            );
+            let open = bins[2] + 1 == s.clearance.bins;
+            if open && h.abs() <= std::f64::consts::FRAC_PI_2 && v >= (2.0 * a * d).sqrt() {
+                assert!(ACTIONS[t.greedy(state)].dv > 0.0, "state {state}: {bins:?}");
+                checked += 1;
+            }
+        }
+        assert!(checked > 0);
+    }
+
     #[test]
     fn epsilon_greedy_explores_at_the_rate() {
         let t = QTable::biased(space(), 0.1, 0.3);
