@@ -437,6 +437,16 @@ mod tests {
         assert!(behind.domega > 0.0 && behind.dv < 0.0);
     }
 
+    /// Ties go to the lowest action index: the first of equal values.
+    #[test]
+    fn greedy_ties_go_to_the_lowest_action() {
+        let mut t = QTable::zeros(space());
+        assert_eq!(t.greedy(7), 0);
+        t.set(7, 3, 0.5);
+        t.set(7, 5, 0.5);
+        assert_eq!(t.greedy(7), 3);
+    }
+
     /// In the last clearance bin (nothing near) a fresh table speeds up
     /// toward a goal ahead at any speed, even above the stopping speed of
     /// that bin's centre (here with a weak brake, 0.01 m/s^2).
