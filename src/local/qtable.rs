@@ -437,6 +437,21 @@ mod tests {
         assert!(behind.domega > 0.0 && behind.dv < 0.0);
     }
 
+    /// A saved table loads back value for value.
+    #[test]
+    fn a_saved_table_loads_back() {
+        let mut t = QTable::biased(space(), 0.1, 0.3);
+        t.set(11, 4, -2.5);
+        let dir = std::env::temp_dir().join(format!("iaco-qdwa-qtable-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("q.qtable");
+        t.save(&path).unwrap();
+        let back = QTable::load(&path).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(back.values, t.values);
+        assert_eq!(back.states(), t.states());
+    }
+
     /// Ties go to the lowest action index: the first of equal values.
     #[test]
     fn greedy_ties_go_to_the_lowest_action() {
