@@ -447,10 +447,20 @@ mod tests {
     fn a_size_with_a_sign_and_a_missing_map_line_are_refused() {
         let f = Path::new("w.map");
         for bad in ["+3", "3x", "-3", ""] {
-            let text = format!("type octile\nheight {bad}\nwidth 4\nmap\n....\n");
+            let text = format!("type octile\nheight {bad}\nwidth 4\nmap\n....\n....\n....\n");
             let e = parse_map(&text, f).unwrap_err();
             assert_eq!(e.field(), Some("height"), "{bad:?}: {e}");
         }
+        // `+3` reads as 3 to Rust's integer parser: the digits test refuses it.
+        let e = parse_map(
+            "type octile\nheight +3\nwidth 4\nmap\n....\n....\n....\n",
+            f,
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().contains("`+3` is not a valid map height"),
+            "{e}"
+        );
         let text = "type octile\nheight 1\nwidth 4\nmaps\n....\n";
         let e = parse_map(text, f).unwrap_err();
         assert!(

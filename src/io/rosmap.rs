@@ -835,7 +835,12 @@ mod tests {
         let e = parse_yaml("image: m.pgm\nimage: n.pgm\n", Path::new("m.yaml")).unwrap_err();
         assert!(e.to_string().contains("twice"), "{e}");
         // A key with nothing after it, or only blanks, is an empty value.
-        for empty in ["resolution:\n", "resolution:   \n"] {
+        for empty in [
+            "resolution:\n",
+            "resolution:   \n",
+            "resolution: ''\n",
+            "resolution: \" \"\n",
+        ] {
             let text = format!("image: m.pgm\n{empty}origin: [0, 0, 0]\n");
             let e = parse_yaml(&text, Path::new("m.yaml")).unwrap_err();
             assert_eq!(e.field(), Some("resolution"), "{e}");
