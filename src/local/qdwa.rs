@@ -740,14 +740,7 @@ mod tests {
         let space = StateSpace::new(&params, 0.0, 2.0, 1.0).unwrap();
         // Projected, frozen on a zero table: action 0, (-0.2, -0.2), whose
         // nearest sample is the slowest, hardest right turn of the window.
-        let mut q = QdwaPlanner::new(
-            Dwa::default(),
-            params,
-            QTable::zeros(space),
-            Mode::Frozen,
-            1,
-        )
-        .unwrap();
+        let mut q = frozen_on_zeros(params, space);
         let cycles = q.dwa.params.stuck_cycles;
         for cycle in 1..=cycles {
             let command = q.control(&ctx);
@@ -817,19 +810,24 @@ mod tests {
         let ctx = scene.context_at(0.5, &sensed);
         let params = QdwaParams::default();
         let space = StateSpace::new(&params, 0.0, 1.0, 1.0).unwrap();
-        let mut q = QdwaPlanner::new(
-            Dwa::default(),
-            params,
-            QTable::zeros(space),
-            Mode::Frozen,
-            1,
-        )
-        .unwrap();
+        let mut q = frozen_on_zeros(params, space);
         for cycle in 1..=3 {
             q.control(&ctx);
             assert!(q.dwa.last_evaluation().best.is_none());
             let stats = q.stats();
             assert_eq!((stats.cycles, stats.fallbacks), (cycle, cycle));
         }
+    }
+
+    /// A frozen QDWA on a table of zeros, with the default DWA.
+    fn frozen_on_zeros(params: QdwaParams, space: StateSpace) -> QdwaPlanner {
+        QdwaPlanner::new(
+            Dwa::default(),
+            params,
+            QTable::zeros(space),
+            Mode::Frozen,
+            1,
+        )
+        .unwrap()
     }
 }

@@ -977,6 +977,34 @@ mod tests {
         assert!(skipped_map > 50 && skipped_map < 350, "{skipped_map}");
     }
 
+    /// The robot at (10, 10) at 0.5 m/s, heading `theta`, its goal at
+    /// (15, 10), on `g` with `sensed`.
+    fn heading_at<'a>(
+        g: &'a Grid,
+        field: &'a DistanceField,
+        sensed: &'a [SensedObstacle],
+        robot: &'a RobotSpec,
+        theta: f64,
+    ) -> LocalContext<'a> {
+        LocalContext {
+            state: RobotState {
+                x: 10.0,
+                y: 10.0,
+                theta,
+                v: 0.5,
+                omega: 0.0,
+            },
+            local_goal: Point::new(15.0, 10.0),
+            final_goal: Point::new(15.0, 10.0),
+            grid: g,
+            field,
+            sensed,
+            robot,
+            dt: 0.1,
+            t: 0.0,
+        }
+    }
+
     /// The robot at (10, 10) heading +x at 0.5 m/s on an open 20 x 20 map,
     /// one sensed obstacle of radius 0.3 at (12, 10) moving at `velocity`:
     /// `f` of the cycle's rollouts (the braking check on moving obstacles)
@@ -994,23 +1022,7 @@ mod tests {
             radius: 0.3,
             velocity,
         }];
-        let ctx = LocalContext {
-            state: RobotState {
-                x: 10.0,
-                y: 10.0,
-                theta: 0.0,
-                v: 0.5,
-                omega: 0.0,
-            },
-            local_goal: Point::new(15.0, 10.0),
-            final_goal: Point::new(15.0, 10.0),
-            grid: &g,
-            field: &field,
-            sensed: &sensed,
-            robot: &robot,
-            dt: 0.1,
-            t: 0.0,
-        };
+        let ctx = heading_at(&g, &field, &sensed, &robot, 0.0);
         let mut scratch = DwaScratch::default();
         let rollouts = Rollouts::prepare(&p, &ctx, &mut scratch);
         f(&rollouts, &scratch)
@@ -1183,23 +1195,7 @@ mod tests {
                 velocity: Point::default(),
             })
             .collect();
-        let ctx = LocalContext {
-            state: RobotState {
-                x: 10.0,
-                y: 10.0,
-                theta: 0.3,
-                v: 0.5,
-                omega: 0.0,
-            },
-            local_goal: Point::new(15.0, 10.0),
-            final_goal: Point::new(15.0, 10.0),
-            grid: &g,
-            field: &field,
-            sensed: &sensed,
-            robot: &robot,
-            dt: 0.1,
-            t: 0.0,
-        };
+        let ctx = heading_at(&g, &field, &sensed, &robot, 0.3);
         let p = DwaParams::default();
         let mut scratch = DwaScratch::default();
         let mut rollouts = Rollouts::prepare(&p, &ctx, &mut scratch);
