@@ -189,20 +189,19 @@ fn along_route(
 /// supposition of `predict` on each sensed obstacle, and those of `follow`
 /// on each followed mover; with each the seconds the stopped robot must
 /// stay clear of it (`hold`, `head_on_hold` for a head-on mover when it is
-/// longer, 0 for a followed mover turned back). The holds are `None` when
-/// every one is `hold` (the manoeuvres then checked as without these
-/// rules).
+/// longer, 0 for a followed mover turned back). `places` is
+/// [`places_on_route`]'s (`None`: no rule asks where a mover is). The holds
+/// are `None` when every one is `hold` (the manoeuvres then checked as
+/// without these rules).
 fn suppositions(
     params: &YieldParams,
     perceived: &[SensedObstacle],
-    reference: &Reference,
-    s0: f64,
-    state: &RobotState,
+    places: Option<&[(Along, f64)]>,
 ) -> (Vec<SensedObstacle>, Option<Vec<f64>>) {
     let mut sensed = Vec::with_capacity(perceived.len() * 3);
     let mut holds = Vec::with_capacity(perceived.len() * 3);
-    for o in perceived {
-        let (along, hold) = along_and_hold(params, reference, s0, state, o);
+    for (i, o) in perceived.iter().enumerate() {
+        let (along, hold) = places.map_or((Along::Other, params.hold), |p| p[i]);
         for velocity in params.predict.velocities(o.velocity) {
             sensed.push(SensedObstacle { velocity, ..*o });
             holds.push(hold);
@@ -227,6 +226,23 @@ fn suppositions(
     }
     let differ = holds.iter().any(|&h| h != params.hold);
     (sensed, differ.then_some(holds))
+}
+
+/// How each of `perceived` lies on the route and its hold
+/// ([`along_and_hold`]), when `follow` or `head_on_hold` asks for it.
+fn places_on_route(
+    params: &YieldParams,
+    perceived: &[SensedObstacle],
+    reference: &Reference,
+    s0: f64,
+    state: &RobotState,
+) -> Option<Vec<(Along, f64)>> {
+    (params.follow != Follow::Constant || params.head_on_hold > params.hold).then(|| {
+        perceived
+            .iter()
+            .map(|o| along_and_hold(params, reference, s0, state, o))
+            .collect()
+    })
 }
 
 /// How `o` moves along the route, and its hold: `head_on_hold` for a
@@ -254,23 +270,11 @@ fn along_and_hold(
     (along, hold)
 }
 
-/// The hold of each of `perceived` for the evasive manoeuvres:
-/// `head_on_hold` for a head-on mover when it is longer than `hold`
-/// (`None` when every one is `hold`).
-fn evade_holds(
-    params: &YieldParams,
-    perceived: &[SensedObstacle],
-    reference: &Reference,
-    s0: f64,
-    state: &RobotState,
-) -> Option<Vec<f64>> {
-    if params.head_on_hold <= params.hold {
-        return None;
-    }
-    let holds: Vec<f64> = perceived
-        .iter()
-        .map(|o| along_and_hold(params, reference, s0, state, o).1)
-        .collect();
+/// The hold of each of `places`' obstacles for the evasive manoeuvres
+/// (`head_on_hold` for a head-on mover when it is longer than `hold`), or
+/// `None` when every one is `hold`.
+fn evade_holds(params: &YieldParams, places: Option<&[(Along, f64)]>) -> Option<Vec<f64>> {
+    let holds: Vec<f64> = places?.iter().map(|&(_, hold)| hold).collect();
     holds.iter().any(|&h| h != params.hold).then_some(holds)
 }
 
@@ -556,20 +560,9 @@ pub fn yield_in(
         return None;
     }
     let s0 = reference.s_at(k);
-    let supposed;
-    let mut holds = None;
-    let sensed = if params.follow == Follow::Constant && params.head_on_hold <= params.hold {
-        if params.predict == Predict::Constant {
-            perceived
-        } else {
-            supposed = params.predict.expand(perceived);
-            &supposed[..]
-        }
-    } else {
-        (supposed, holds) = suppositions(params, perceived, reference, s0, state);
-        &supposed[..]
-    };
-    let holds = holds.as_deref();
+    let places = places_on_route(params, perceived, reference, s0, state);
+    let (supposed, holds) = suppositions(params, perceived, places.as_deref());
+    let (sensed, holds) = (&supposed[..], holds.as_deref());
     // The longest hold any obstacle asks for.
     let hold = holds.map_or(params.hold, |h| {
         h.iter().copied().fold(params.hold, f64::max)
@@ -622,7 +615,7 @@ pub fn yield_in(
         }
     }
     if params.fallback == Fallback::Evade {
-        let holds = evade_holds(params, perceived, reference, s0, state);
+        let holds = evade_holds(params, places.as_deref());
         let e = crate::local::evade::evade_with(
             params,
             state,
