@@ -334,16 +334,23 @@ mod tests {
     use crate::scenario::parse_scenario;
     use std::path::Path;
 
+    /// What `sensor` reports at the last of `calls` calls in `sc`, the
+    /// robot standing (a control period between calls).
+    fn sense_standing(sensor: &mut dyn Sensor, sc: &Scenario, calls: usize) -> Perception {
+        let mut sim = Simulator::new(sc);
+        let mut last = Perception::default();
+        for _ in 0..calls {
+            last = sensor.sense(&sim);
+            sim.step((0.0, 0.0), Mode::Track);
+        }
+        last
+    }
+
     /// The sensor of `sc` (seed 1) after twelve calls with the robot
     /// standing, and what it reported at the last.
     fn twelve_calls(sc: &Scenario) -> (Box<dyn Sensor>, Perception) {
         let mut sensor = sensor_for(sc, 1);
-        let mut sim = Simulator::new(sc);
-        let mut last = Perception::default();
-        for _ in 0..12 {
-            last = sensor.sense(&sim);
-            sim.step((0.0, 0.0), Mode::Track);
-        }
+        let last = sense_standing(sensor.as_mut(), sc, 12);
         (sensor, last)
     }
 
@@ -471,12 +478,7 @@ mod tests {
     fn sensed_after_2_s(sc: &Scenario) -> (Vec<Cell>, usize) {
         let params = LidarParams::from_spec(&sc.spec.sensing).unwrap().unwrap();
         let mut sensor = LidarSensor::new(sc, params, 1);
-        let mut sim = Simulator::new(sc);
-        let mut last = Perception::default();
-        for _ in 0..20 {
-            last = sensor.sense(&sim);
-            sim.step((0.0, 0.0), Mode::Track);
-        }
+        let last = sense_standing(&mut sensor, sc, 20);
         (sensor.sensed.clone(), last.tracks.len())
     }
 
