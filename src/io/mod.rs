@@ -196,6 +196,16 @@ pub fn check_output_file(path: &Path) -> Result<()> {
     .with_file(path))
 }
 
+/// An empty scratch directory for a unit test, `iaco-qdwa-NAME-PID` in the
+/// system's temporary directory (emptied first if a run left it).
+#[cfg(test)]
+pub(crate) fn scratch_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("iaco-qdwa-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
 /// Writes one output file of a command: [`check_output_file`], then its
 /// directory created when missing, then [`write_file_atomic`].
 pub fn write_output_file(path: &Path, contents: &[u8]) -> Result<()> {

@@ -569,8 +569,7 @@ mod tests {
 
     #[test]
     fn a_scenario_file_reads_as_its_text_parses() {
-        let dir = std::env::temp_dir().join(format!("iaco-qdwa-scen-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = crate::io::scratch_dir("scen");
         let path = dir.join("t.scen");
         let text = "version 1\n0 m.map 4 3 0 0 1 1 1.5\n3 m.map 4 3 2 1 0 2 2.5\n";
         std::fs::write(&path, text).unwrap();

@@ -442,8 +442,7 @@ mod tests {
     fn a_saved_table_loads_back() {
         let mut t = QTable::biased(space(), 0.1, 0.3);
         t.set(11, 4, -2.5);
-        let dir = std::env::temp_dir().join(format!("iaco-qdwa-qtable-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = crate::io::scratch_dir("qtable");
         let path = dir.join("q.qtable");
         t.save(&path).unwrap();
         let back = QTable::load(&path).unwrap();
