@@ -231,6 +231,17 @@ impl<'a> Rollouts<'a> {
     /// The rollouts of the cycle of `ctx`; fills `scratch` with the sensed
     /// obstacles that can come within `clearance_cap` of any rollout.
     pub(crate) fn prepare(p: &DwaParams, ctx: &LocalContext<'a>, scratch: &mut DwaScratch) -> Self {
+        Self::prepare_with(p, ctx, scratch, true)
+    }
+
+    /// [`Rollouts::prepare`], dropping the shadowed obstacles
+    /// ([`drop_shadowed`]) only when `shadow` is set.
+    fn prepare_with(
+        p: &DwaParams,
+        ctx: &LocalContext<'a>,
+        scratch: &mut DwaScratch,
+        shadow: bool,
+    ) -> Self {
         let robot = ctx.robot;
         let s = ctx.state;
         let h = p.rollout_dt.unwrap_or(ctx.dt).max(1e-6);
@@ -241,6 +252,9 @@ impl<'a> Rollouts<'a> {
         let reach_len = max_speed * horizon;
         let origin = s.position();
         nearby_obstacles(p, ctx, horizon, inflate, reach_len, scratch);
+        if shadow {
+            drop_shadowed(scratch, origin, reach_len);
+        }
         let cap = p.clearance_cap;
         // The known map: skipped when every rollout stays farther than the cap
         // from it (the true distance is 1-Lipschitz; the bilinear start value
@@ -724,6 +738,75 @@ fn nearby_obstacles(
         .is_some_and(|&r0| scratch.reach.iter().all(|&r| r == r0));
 }
 
+/// Most obstacles [`drop_shadowed`] compares, pair by pair.
+const SHADOW_LIMIT: usize = 128;
+
+/// Drops from `scratch` every obstacle that another is nearer than, by a
+/// margin, at every point within `reach_len` of `origin`, when the
+/// obstacles all stand still and have one radius (and there are at most
+/// [`SHADOW_LIMIT`]). Every pose of a rollout is within `reach_len` (the
+/// fastest speed for the horizon) of the robot, so such an obstacle is
+/// never the nearest at a pose: the smallest squared distance of every
+/// step, and with it every clearance, contact and minimum of a rollout,
+/// is the same without it (those minima do not depend on the obstacles'
+/// order); with none moving, the braking check of moving obstacles does
+/// not run.
+///
+/// `o1` is nearer than `o2` at every point `p` of the disc when the disc
+/// lies beyond their bisector on `o1`'s side: with `d = o1 - o2` and `m`
+/// their midpoint, `|p - o2|^2 - |p - o1|^2 = 2 d.(p - m)`, at least
+/// `2 (d.(s - m) - R |d|)`. That is required to be at least `2e-6 (|s -
+/// o2| + R + 1)^2`, so at least `2e-6 |p - o2|^2`: far above the rounding
+/// of the squared distances (a few units of 1e-16 of them) and of the
+/// test itself.
+fn drop_shadowed(scratch: &mut DwaScratch, origin: Point, reach_len: f64) {
+    let n = scratch.ox.len();
+    if !(2..=SHADOW_LIMIT).contains(&n)
+        || !scratch.uniform
+        || scratch.vx.iter().chain(&scratch.vy).any(|&v| v != 0.0)
+    {
+        return;
+    }
+    let r = reach_len * (1.0 + 1e-6) + 1e-6;
+    if !r.is_finite() {
+        return;
+    }
+    let (sx, sy) = (origin.x, origin.y);
+    let shadowed = |i: usize, j: usize| -> bool {
+        // Whether obstacle j is nearer than obstacle i all over the disc.
+        let (x2, y2, x1, y1) = (scratch.ox[i], scratch.oy[i], scratch.ox[j], scratch.oy[j]);
+        let (dx, dy) = (x1 - x2, y1 - y2);
+        let (mx, my) = (0.5 * (x1 + x2), 0.5 * (y1 + y2));
+        let lhs = dx * (sx - mx) + dy * (sy - my);
+        let far = (sx - x2).hypot(sy - y2) + r + 1.0;
+        lhs >= r * dx.hypot(dy) + 1e-6 * far * far
+    };
+    // At every pose the nearest obstacle is shadowed by none (one nearer
+    // everywhere would be nearer there), so it is kept.
+    let keep: Vec<bool> = (0..n)
+        .map(|i| !(0..n).any(|j| j != i && shadowed(i, j)))
+        .collect();
+    if keep.iter().all(|&k| k) {
+        return;
+    }
+    let mut k = 0;
+    for (i, _) in keep.iter().enumerate().filter(|(_, kept)| **kept) {
+        scratch.ox[k] = scratch.ox[i];
+        scratch.oy[k] = scratch.oy[i];
+        scratch.reach[k] = scratch.reach[i];
+        k += 1;
+    }
+    for v in [
+        &mut scratch.ox,
+        &mut scratch.oy,
+        &mut scratch.vx,
+        &mut scratch.vy,
+        &mut scratch.reach,
+    ] {
+        v.truncate(k);
+    }
+}
+
 /// The positions of the sensed obstacles of `scratch` at the end of every
 /// rollout step `k = 1..=steps` (time `k h`), as the point-by-point path
 /// computes them, into `scratch.px` and `scratch.py`.
@@ -975,6 +1058,103 @@ mod tests {
             "{contacts} of {compared}"
         );
         assert!(skipped_map > 50 && skipped_map < 350, "{skipped_map}");
+    }
+
+    /// Dropping the shadowed standing obstacles changes no field of any
+    /// rollout of the dynamic window, batched or point by point, near walls
+    /// and in the open, and drops some in most scenes: rows of obstacles
+    /// (as PythonRobotics' world has), the farther ones behind the nearer.
+    #[test]
+    fn dropping_shadowed_obstacles_changes_no_rollout() {
+        let open: Vec<String> = (0..40).map(|_| ".".repeat(40)).collect();
+        let mut walled = open.clone();
+        for row in walled.iter_mut().take(30).skip(10) {
+            row.replace_range(20..21, "#");
+        }
+        let grids = [
+            Grid::from_rows(&open).unwrap(),
+            Grid::from_rows(&walled).unwrap(),
+        ];
+        let fields = [DistanceField::new(&grids[0]), DistanceField::new(&grids[1])];
+        // PythonRobotics' robot: 1 m radius, -0.5 to 1 m/s, 40 deg/s.
+        let robot = RobotSpec {
+            radius: 1.0,
+            min_speed: -0.5,
+            max_speed: 1.0,
+            max_yaw_rate: 40f64.to_radians(),
+            max_accel: 0.2,
+            max_yaw_accel: 40f64.to_radians(),
+            ..RobotSpec::paper([0.0, 0.0])
+        };
+        let mut rng = rng_from_seed(31);
+        let (mut compared, mut dropped, mut scenes_dropping) = (0usize, 0usize, 0usize);
+        for case in 0..120 {
+            let g = case % 2;
+            let mut sensed = Vec::new();
+            for _ in 0..(2 + case % 5) {
+                // A row of three to five obstacles 0.5-1.5 m apart.
+                let (x0, y0) = (rng.random_range(8.0..32.0), rng.random_range(8.0..32.0));
+                let a: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+                let gap = rng.random_range(0.5..1.5);
+                for k in 0..rng.random_range(3..6) {
+                    let t = f64::from(k) * gap;
+                    sensed.push(SensedObstacle {
+                        position: Point::new(x0 + t * a.cos(), y0 + t * a.sin()),
+                        radius: [0.0, 0.2][case % 2],
+                        velocity: Point::default(),
+                    });
+                }
+            }
+            let state = RobotState {
+                x: rng.random_range(10.0..30.0),
+                y: rng.random_range(10.0..30.0),
+                theta: rng.random_range(-3.2..3.2),
+                v: rng.random_range(0.0..1.0),
+                omega: rng.random_range(-0.6..0.6),
+            };
+            let ctx = LocalContext {
+                state,
+                local_goal: Point::new(rng.random_range(0.0..40.0), rng.random_range(0.0..40.0)),
+                final_goal: Point::new(38.0, 38.0),
+                grid: &grids[g],
+                field: &fields[g],
+                sensed: &sensed,
+                robot: &robot,
+                dt: 0.1,
+                t: 0.0,
+            };
+            let p = DwaParams {
+                clearance_cap: [3.0, 1.0, 1e6][case % 3],
+                goal_reach_radius: 0.5,
+                predict_time: 3.0,
+                ..DwaParams::default()
+            };
+            let window = crate::model::DynamicWindow::of(&robot, state.v, state.omega, ctx.dt);
+            let (mut all, mut kept) = (DwaScratch::default(), DwaScratch::default());
+            let mut whole = Rollouts::prepare_with(&p, &ctx, &mut all, false);
+            let mut fewer = Rollouts::prepare_with(&p, &ctx, &mut kept, true);
+            assert!(!kept.ox.is_empty() || all.ox.is_empty(), "case {case}");
+            dropped += all.ox.len() - kept.ox.len();
+            scenes_dropping += usize::from(kept.ox.len() < all.ox.len());
+            for _ in 0..30 {
+                let v = rng.random_range(window.v_min..=window.v_max);
+                let w = rng.random_range(window.omega_min..=window.omega_max);
+                for batched in [true, false] {
+                    whole.batched = batched && whole.batched();
+                    fewer.batched = batched && fewer.batched();
+                    let a = whole.roll(&mut all, v, w);
+                    let b = fewer.roll(&mut kept, v, w);
+                    assert_eq!(a.reached_goal, b.reached_goal, "case {case}");
+                    assert_eq!(bits(&a), bits(&b), "case {case}: {a:?} {b:?}");
+                    compared += 1;
+                }
+            }
+        }
+        assert_eq!(compared, 120 * 30 * 2);
+        assert!(
+            scenes_dropping > 60 && dropped > 200,
+            "{scenes_dropping} scenes, {dropped} dropped"
+        );
     }
 
     /// The robot at (10, 10) at 0.5 m/s, heading `theta`, its goal at
