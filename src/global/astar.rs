@@ -1033,4 +1033,42 @@ mod tests {
         let p = Astar.plan(&g, Cell::new(0, 0), Cell::new(2, 1), 0).unwrap();
         assert!((p.length - (1.0 + SQRT_2)).abs() < 1e-12, "{}", p.length);
     }
+
+    /// The moves `SKIP` drops after entering a cell by a move from a parent
+    /// with a given move byte: back to the parent, onto a cell the parent
+    /// reaches in one move, and after a diagonal entry onto the cell two
+    /// straight steps from the parent past a middle cell the parent reaches;
+    /// nothing else. (Moves: 0 east, 1 south, 2 west, 3 north, 4 (1, 1),
+    /// 5 (-1, 1), 6 (-1, -1), 7 (1, -1).)
+    #[test]
+    fn the_skip_table_drops_the_moves_the_parent_makes_shorter() {
+        let bits = |ks: &[usize]| ks.iter().fold(0u8, |b, &k| b | 1 << k);
+        // Entered east: back west, and south, north and the two diagonals
+        // west, onto the parent's neighbours; no detour after a straight entry.
+        assert_eq!(SKIP[0][0xFF], bits(&[1, 2, 3, 5, 6]));
+        // Entered by (1, 1): back, west and north onto the parent's south and
+        // east neighbours, and the detours (1, -1) to (2, 0) and (-1, 1) to
+        // (0, 2) of the parent.
+        assert_eq!(SKIP[4][0xFF], bits(&[2, 3, 5, 6, 7]));
+        // The parent moves only east: the detour through its east neighbour
+        // and the step onto it stay dropped, the others are taken.
+        assert_eq!(SKIP[4][usize::from(bits(&[0]))], bits(&[3, 6, 7]));
+        // Entered by (1, -1): back, south and west onto the parent's east
+        // and north neighbours, and the detours (1, 1) to (2, 0) and
+        // (-1, -1) to (0, -2).
+        assert_eq!(SKIP[7][0xFF], bits(&[1, 2, 4, 5, 6]));
+        // A parent without moves leaves only the way back dropped.
+        for (k_in, back) in [
+            (0, 2),
+            (1, 3),
+            (2, 0),
+            (3, 1),
+            (4, 6),
+            (5, 7),
+            (6, 4),
+            (7, 5),
+        ] {
+            assert_eq!(SKIP[k_in][0], 1 << back, "entry {k_in}");
+        }
+    }
 }
