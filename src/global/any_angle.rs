@@ -754,4 +754,65 @@ mod tests {
         Sweep::default().visible(&m, u, 27.0, |c, _, _, _| reported.push(c));
         assert!(reported.contains(&v));
     }
+
+    /// On an open map the sweep reports every cell within the radius along
+    /// the major axis, each once and none farther, and reports as lit (in
+    /// sight without a test) those off the axes and the diagonals.
+    #[test]
+    fn on_an_open_map_the_sweep_stops_at_the_radius_and_lights_the_cells_between_the_axes() {
+        let g = Grid::new(15, 15).unwrap();
+        let m = MoveMasks::new(&g);
+        let u = Cell::new(7, 7);
+        let mut reported = Vec::new();
+        Sweep::default().visible(&m, u, 3.0, |v, _, _, lit| reported.push((v, lit)));
+        // The 7 x 7 square around `u`, without `u`.
+        assert_eq!(reported.len(), 48, "{reported:?}");
+        for &(v, lit) in &reported {
+            let (dx, dy) = ((v.x - u.x).abs(), (v.y - u.y).abs());
+            assert!(dx.max(dy) <= 3 && v != u, "{v}");
+            assert_eq!(lit, dx != 0 && dy != 0 && dx != dy, "{v}");
+        }
+    }
+
+    /// A cell whose cost plus distance to the goal is exactly the limit
+    /// passes the bound: the monotone reach and the sweep relax the same
+    /// cells, here the goal three cells straight ahead at the end of the
+    /// radius and the two cells before it (nothing else is within the
+    /// bound).
+    #[test]
+    fn both_candidate_methods_relax_the_cells_exactly_at_the_bound() {
+        let g = Grid::new(5, 6).unwrap();
+        let m = MoveMasks::new(&g);
+        let (u, goal) = (Cell::new(1, 1), Cell::new(1, 4));
+        let i = m.index(u);
+        let e = Expansion {
+            i,
+            u,
+            gu: 0.0,
+            radius: 3.0,
+            limit: 3.0,
+            goal,
+        };
+        let relaxed = |method| {
+            let mut s = Scratch::new(m.len());
+            s.begin();
+            match method {
+                Candidates::Reach => {
+                    reach_candidates(&g, &m, &mut s, &e, &mut (Vec::new(), Vec::new()))
+                }
+                Candidates::Sweep => sweep_candidates(&g, &m, &mut s, &mut Sweep::default(), &e),
+            }
+            (0..m.len())
+                .filter(|&j| s.is_open(j))
+                .map(|j| (m.cell(j), s.g[j], s.parent[j] as usize))
+                .collect::<Vec<_>>()
+        };
+        let want = vec![
+            (Cell::new(1, 2), 1.0, i),
+            (Cell::new(1, 3), 2.0, i),
+            (Cell::new(1, 4), 3.0, i),
+        ];
+        assert_eq!(relaxed(Candidates::Reach), want);
+        assert_eq!(relaxed(Candidates::Sweep), want);
+    }
 }
