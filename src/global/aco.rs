@@ -782,4 +782,88 @@ mod tests {
             }
         }
     }
+
+    /// Under the goal heuristic an ant next to the goal steps into it
+    /// whatever the pheromone of that arc; under the step heuristic it
+    /// draws among its arcs as anywhere else, and with almost no pheromone
+    /// on the arc into the goal it goes elsewhere first.
+    #[test]
+    fn under_the_goal_heuristic_a_neighbour_of_the_goal_steps_into_it() {
+        let g = Grid::new(3, 3).unwrap();
+        let (start, goal) = (Cell::new(1, 1), Cell::new(2, 1));
+        for heuristic in [Heuristic::GoalDistance, Heuristic::StepDistance] {
+            let p = AcoParams {
+                heuristic,
+                ..AcoParams::default()
+            };
+            let mut c = Colony::new(&g, start, goal, &p, &Variant::CLASSIC);
+            c.tau
+                .set(edge_index(g.index(start), slot((1, 0))), 1e-6 * p.tau0);
+            let mut rng = rng_from_seed(9);
+            let mut w = Walk::default();
+            let mut direct = 0;
+            for k in 1..=50 {
+                c.walk(&mut w, &mut rng, k, p.alpha, p.beta);
+                assert!(w.arrived, "{heuristic:?}");
+                direct += usize::from(w.edges.len() == 1);
+            }
+            if heuristic == Heuristic::GoalDistance {
+                assert_eq!(direct, 50);
+            } else {
+                assert!(direct < 5, "{direct} of 50 walks went straight in");
+            }
+        }
+    }
+
+    /// Eq. 1 weighs an arc by `eta^beta`: under the step heuristic
+    /// (`eta` 1 for a straight step, `1 / sqrt 2` for a diagonal) at beta = 4
+    /// (alpha = 0, so the pheromone drops out) the diagonal out of a corner
+    /// is taken in `(1/4) / (2 + 1/4) = 1/9` of the walks; `eta^1` would
+    /// give 0.26.
+    #[test]
+    fn beta_is_the_exponent_of_the_heuristic() {
+        let g = Grid::new(3, 3).unwrap();
+        let p = AcoParams {
+            heuristic: Heuristic::StepDistance,
+            alpha: 0.0,
+            beta: 4.0,
+            ..AcoParams::default()
+        };
+        let mut c = Colony::new(&g, Cell::new(0, 0), Cell::new(2, 2), &p, &Variant::CLASSIC);
+        let mut rng = rng_from_seed(23);
+        let mut w = Walk::default();
+        let mut diagonal = 0;
+        for k in 1..=1000 {
+            c.walk(&mut w, &mut rng, k, p.alpha, p.beta);
+            diagonal += usize::from(g.cell_of(w.cells[1] as usize) == Cell::new(1, 1));
+        }
+        // 1/9 of 1000 is 111; 0.26 would be 261.
+        assert!((70..160).contains(&diagonal), "{diagonal}");
+    }
+
+    /// A pruning colony's plan is its best walk pruned by line of sight,
+    /// whether it prunes the shortest walks of every iteration or only the
+    /// final best: on an open map, the segment from start to goal.
+    #[test]
+    fn a_pruning_colony_plans_the_pruned_walk() {
+        let g = Grid::new(6, 4).unwrap();
+        let v = Variant {
+            prune: true,
+            ..Variant::CLASSIC
+        };
+        for prune_candidates in [0, 3] {
+            let p = AcoParams {
+                ants: 5,
+                iterations: 3,
+                prune_candidates,
+                ..AcoParams::default()
+            };
+            let plan = run_colony(&g, Cell::new(0, 0), Cell::new(5, 3), 7, &p, &v).unwrap();
+            assert_eq!(
+                plan.path,
+                vec![Cell::new(0, 0), Cell::new(5, 3)],
+                "{prune_candidates}"
+            );
+        }
+    }
 }
