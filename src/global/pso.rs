@@ -1028,4 +1028,31 @@ mod tests {
         // 40) with a chance of about (3 / 40)^4.
         assert!(uniform_off_arc >= draws - 2, "{uniform_off_arc} of {draws}");
     }
+
+    /// An iteration's mean length is the mean over its feasible particles:
+    /// never below the iteration's shortest, and on an open map (every
+    /// decoding feasible) no longer than the longest path a decoding of
+    /// in-map waypoints can have.
+    #[test]
+    fn the_mean_length_of_an_iteration_is_at_least_its_shortest() {
+        let g = Grid::new(10, 10).unwrap();
+        let params = PsoParams {
+            iterations: 5,
+            ..PsoParams::default()
+        };
+        let p = Pso::new(params.clone())
+            .unwrap()
+            .plan(&g, Cell::new(0, 0), Cell::new(9, 9), 1)
+            .unwrap();
+        assert_eq!(p.mean_per_iteration.len(), 5);
+        let longest = (params.waypoints + 1) as f64 * 9.0 * std::f64::consts::SQRT_2;
+        for (t, (&mean, &best)) in p
+            .mean_per_iteration
+            .iter()
+            .zip(&p.best_per_iteration)
+            .enumerate()
+        {
+            assert!(mean >= best - 1e-9 && mean <= longest, "{t}: {mean} {best}");
+        }
+    }
 }
