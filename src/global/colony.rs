@@ -512,4 +512,78 @@ mod tests {
             }
         }
     }
+
+    /// The hash is FNV-1a (64 bits) of the cells' little-endian bytes with
+    /// the cell count folded in by xor: the empty walk keeps the offset
+    /// basis, and the 12 bytes of `[1, 2, 3]` hash to `0xfd1f0f4381eb0395`,
+    /// then xor 3.
+    #[test]
+    fn the_walk_hash_is_fnv_1a_of_the_cells_xor_their_count() {
+        assert_eq!(walk_hash(&[]), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(walk_hash(&[1, 2, 3]), 0xfd1f_0f43_81eb_0395 ^ 3);
+    }
+
+    /// A later walk of the same length as the best so far does not replace
+    /// it: the run converged at the first iteration that reached the length.
+    #[test]
+    fn a_walk_as_long_as_the_best_so_far_does_not_replace_it() {
+        let mut g = Scripted::new(vec![vec![4.0], vec![4.0], vec![5.0]]);
+        let plan = run_iterations(&mut g, &row(), 1, &params(1, 3), &Variant::CLASSIC);
+        assert_eq!(plan.converged_at, Some(1));
+        assert_eq!(plan.length, 4.0);
+    }
+
+    /// [`Scripted`] with a pruning that turns a walk of length `l` along
+    /// row 0 (`l + 1` cells) into the segment from the start to column
+    /// `10 - l`: the longer the walk, the shorter its pruned path.
+    struct Bent(Scripted);
+
+    impl AntGraph for Bent {
+        fn walk(&mut self, w: &mut Walk, rng: &mut ProjectRng, stamp: u32, alpha: f64, beta: f64) {
+            self.0.walk(w, rng, stamp, alpha, beta);
+        }
+        fn begin_update(&mut self, stamp: u32) {
+            self.0.begin_update(stamp);
+        }
+        fn deposit(&mut self, w: &Walk, amount: f64, stamp: u32) {
+            self.0.deposit(w, amount, stamp);
+        }
+        fn finish_update(&mut self, stamp: u32) {
+            self.0.finish_update(stamp);
+        }
+        fn prune_into(&self, _: &Grid, cells: &[Cell], out: &mut Vec<Cell>) {
+            out.clear();
+            out.push(cells[0]);
+            out.push(Cell::new(11 - cells.len() as i32, 0));
+        }
+        fn walk_cells(&self, w: &Walk, out: &mut Vec<u32>) {
+            self.0.walk_cells(w, out);
+        }
+        fn explored(&self, grid: &Grid) -> Vec<Cell> {
+            self.0.explored(grid)
+        }
+    }
+
+    /// With pruning candidates the plan is the shortest pruned path of the
+    /// iterations' walks (here that of the walk of length 4 of iteration 1,
+    /// 6 long), not the pruning of the shortest walk (the walk of length 3
+    /// of iteration 2, 7 long), which is the plan without candidates.
+    #[test]
+    fn with_candidates_the_plan_is_the_shortest_pruned_walk() {
+        let variant = crate::global::iaco::IACO;
+        for (candidates, length, converged) in [(3, 6.0, 1), (0, 7.0, 2)] {
+            let mut g = Bent(Scripted::new(vec![vec![4.0], vec![3.0]]));
+            let p = AcoParams {
+                prune_candidates: candidates,
+                ..params(1, 2)
+            };
+            let plan = run_iterations(&mut g, &row(), 1, &p, &variant);
+            assert_eq!(
+                (plan.length, plan.converged_at),
+                (length, Some(converged)),
+                "{candidates} candidates"
+            );
+            assert_eq!(plan.path.len(), 2);
+        }
+    }
 }
