@@ -533,10 +533,9 @@ mod tests {
         assert_eq!(plan.length, 4.0);
     }
 
-    /// [`Scripted`] with a pruning that turns a walk of length `l` along
-    /// row 0 (`l + 1` cells) into the segment from the start to column
-    /// `10 - l`: the longer the walk, the shorter its pruned path.
-    struct Bent(Scripted);
+    /// [`Scripted`] with a pruning that turns a walk of `n` cells along row
+    /// 0 into the segment from the start to the column `.1` gives for `n`.
+    struct Bent(Scripted, fn(usize) -> i32);
 
     impl AntGraph for Bent {
         fn walk(&mut self, w: &mut Walk, rng: &mut ProjectRng, stamp: u32, alpha: f64, beta: f64) {
@@ -554,7 +553,7 @@ mod tests {
         fn prune_into(&self, _: &Grid, cells: &[Cell], out: &mut Vec<Cell>) {
             out.clear();
             out.push(cells[0]);
-            out.push(Cell::new(11 - cells.len() as i32, 0));
+            out.push(Cell::new((self.1)(cells.len()), 0));
         }
         fn walk_cells(&self, w: &Walk, out: &mut Vec<u32>) {
             self.0.walk_cells(w, out);
@@ -565,14 +564,16 @@ mod tests {
     }
 
     /// With pruning candidates the plan is the shortest pruned path of the
-    /// iterations' walks (here that of the walk of length 4 of iteration 1,
-    /// 6 long), not the pruning of the shortest walk (the walk of length 3
-    /// of iteration 2, 7 long), which is the plan without candidates.
+    /// iterations' walks, not the pruning of the shortest walk, which is the
+    /// plan without candidates. Here the longer the walk, the shorter its
+    /// pruned path (a walk of length `l` is pruned to `10 - l`): the walk of
+    /// length 4 of iteration 1 gives 6, the walk of length 3 of iteration 2
+    /// gives 7.
     #[test]
     fn with_candidates_the_plan_is_the_shortest_pruned_walk() {
         let variant = crate::global::iaco::IACO;
         for (candidates, length, converged) in [(3, 6.0, 1), (0, 7.0, 2)] {
-            let mut g = Bent(Scripted::new(vec![vec![4.0], vec![3.0]]));
+            let mut g = Bent(Scripted::new(vec![vec![4.0], vec![3.0]]), |n| 11 - n as i32);
             let p = AcoParams {
                 prune_candidates: candidates,
                 ..params(1, 2)
@@ -585,5 +586,24 @@ mod tests {
             );
             assert_eq!(plan.path.len(), 2);
         }
+    }
+
+    /// A pruned path only as short as the best pruned path so far does not
+    /// replace it: two distinct walks both pruned to 5 cells, the run
+    /// converged at the first.
+    #[test]
+    fn a_pruned_path_as_short_as_the_best_does_not_replace_it() {
+        let mut g = Bent(Scripted::new(vec![vec![4.0], vec![3.0]]), |_| 5);
+        let plan = run_iterations(&mut g, &row(), 1, &params(1, 2), &crate::global::iaco::IACO);
+        assert_eq!((plan.length, plan.converged_at), (5.0, Some(1)));
+    }
+
+    /// The best walk so far is replaced only by a walk more than 1e-9
+    /// shorter: a walk shorter by exactly that keeps the first.
+    #[test]
+    fn a_walk_shorter_by_no_more_than_the_tolerance_does_not_replace_the_best() {
+        let mut g = Scripted::new(vec![vec![4.0], vec![4.0 - 1e-9]]);
+        let plan = run_iterations(&mut g, &row(), 1, &params(1, 2), &Variant::CLASSIC);
+        assert_eq!((plan.length, plan.converged_at), (4.0, Some(1)));
     }
 }
