@@ -512,4 +512,98 @@ mod tests {
             }
         }
     }
+
+    /// The hash is FNV-1a (64 bits) of the cells' little-endian bytes with
+    /// the cell count folded in by xor: the empty walk keeps the offset
+    /// basis, and the 12 bytes of `[1, 2, 3]` hash to `0xfd1f0f4381eb0395`,
+    /// then xor 3.
+    #[test]
+    fn the_walk_hash_is_fnv_1a_of_the_cells_xor_their_count() {
+        assert_eq!(walk_hash(&[]), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(walk_hash(&[1, 2, 3]), 0xfd1f_0f43_81eb_0395 ^ 3);
+    }
+
+    /// A later walk of the same length as the best so far does not replace
+    /// it: the run converged at the first iteration that reached the length.
+    #[test]
+    fn a_walk_as_long_as_the_best_so_far_does_not_replace_it() {
+        let mut g = Scripted::new(vec![vec![4.0], vec![4.0], vec![5.0]]);
+        let plan = run_iterations(&mut g, &row(), 1, &params(1, 3), &Variant::CLASSIC);
+        assert_eq!(plan.converged_at, Some(1));
+        assert_eq!(plan.length, 4.0);
+    }
+
+    /// [`Scripted`] with a pruning that turns a walk of `n` cells along row
+    /// 0 into the segment from the start to the column `.1` gives for `n`.
+    struct Bent(Scripted, fn(usize) -> i32);
+
+    impl AntGraph for Bent {
+        fn walk(&mut self, w: &mut Walk, rng: &mut ProjectRng, stamp: u32, alpha: f64, beta: f64) {
+            self.0.walk(w, rng, stamp, alpha, beta);
+        }
+        fn begin_update(&mut self, stamp: u32) {
+            self.0.begin_update(stamp);
+        }
+        fn deposit(&mut self, w: &Walk, amount: f64, stamp: u32) {
+            self.0.deposit(w, amount, stamp);
+        }
+        fn finish_update(&mut self, stamp: u32) {
+            self.0.finish_update(stamp);
+        }
+        fn prune_into(&self, _: &Grid, cells: &[Cell], out: &mut Vec<Cell>) {
+            out.clear();
+            out.push(cells[0]);
+            out.push(Cell::new((self.1)(cells.len()), 0));
+        }
+        fn walk_cells(&self, w: &Walk, out: &mut Vec<u32>) {
+            self.0.walk_cells(w, out);
+        }
+        fn explored(&self, grid: &Grid) -> Vec<Cell> {
+            self.0.explored(grid)
+        }
+    }
+
+    /// With pruning candidates the plan is the shortest pruned path of the
+    /// iterations' walks, not the pruning of the shortest walk, which is the
+    /// plan without candidates. Here the longer the walk, the shorter its
+    /// pruned path (a walk of length `l` is pruned to `10 - l`): the walk of
+    /// length 4 of iteration 1 gives 6, the walk of length 3 of iteration 2
+    /// gives 7.
+    #[test]
+    fn with_candidates_the_plan_is_the_shortest_pruned_walk() {
+        let variant = crate::global::iaco::IACO;
+        for (candidates, length, converged) in [(3, 6.0, 1), (0, 7.0, 2)] {
+            let mut g = Bent(Scripted::new(vec![vec![4.0], vec![3.0]]), |n| 11 - n as i32);
+            let p = AcoParams {
+                prune_candidates: candidates,
+                ..params(1, 2)
+            };
+            let plan = run_iterations(&mut g, &row(), 1, &p, &variant);
+            assert_eq!(
+                (plan.length, plan.converged_at),
+                (length, Some(converged)),
+                "{candidates} candidates"
+            );
+            assert_eq!(plan.path.len(), 2);
+        }
+    }
+
+    /// A pruned path only as short as the best pruned path so far does not
+    /// replace it: two distinct walks both pruned to 5 cells, the run
+    /// converged at the first.
+    #[test]
+    fn a_pruned_path_as_short_as_the_best_does_not_replace_it() {
+        let mut g = Bent(Scripted::new(vec![vec![4.0], vec![3.0]]), |_| 5);
+        let plan = run_iterations(&mut g, &row(), 1, &params(1, 2), &crate::global::iaco::IACO);
+        assert_eq!((plan.length, plan.converged_at), (5.0, Some(1)));
+    }
+
+    /// The best walk so far is replaced only by a walk more than 1e-9
+    /// shorter: a walk shorter by exactly that keeps the first.
+    #[test]
+    fn a_walk_shorter_by_no_more_than_the_tolerance_does_not_replace_the_best() {
+        let mut g = Scripted::new(vec![vec![4.0], vec![4.0 - 1e-9]]);
+        let plan = run_iterations(&mut g, &row(), 1, &params(1, 2), &Variant::CLASSIC);
+        assert_eq!((plan.length, plan.converged_at), (4.0, Some(1)));
+    }
 }
