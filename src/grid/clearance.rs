@@ -372,4 +372,25 @@ mod tests {
         assert!(segment_meets_square(a, b, 1.0, 1.0));
         assert!(segment_meets_square(b, a, 2.0, 1.0));
     }
+
+    /// A segment that ends on a side of the closed square meets it, on each
+    /// of the four sides: the bounding-box reject is strict (an extent that
+    /// ends exactly at the side is not short of it). Along the left side,
+    /// the segment is at distance 0 from the square.
+    #[test]
+    fn a_segment_ending_on_a_side_meets_the_closed_square() {
+        let sides = [
+            ((-1.0, 0.5), (0.0, 0.5)),
+            ((2.0, 0.5), (1.0, 0.5)),
+            ((0.5, -1.0), (0.5, 0.0)),
+            ((0.5, 2.0), (0.5, 1.0)),
+        ];
+        for (a, b) in sides {
+            assert!(segment_meets_square(a, b, 0.0, 0.0), "{a:?} {b:?}");
+            assert!(segment_meets_square(b, a, 0.0, 0.0), "{b:?} {a:?}");
+            assert_eq!(segment_square(a, b, 0.0, 0.0), 0.0);
+        }
+        assert!(segment_meets_square((0.0, -1.0), (0.0, 2.0), 0.0, 0.0));
+        assert!(!segment_meets_square((-1.0, 0.5), (-1e-9, 0.5), 0.0, 0.0));
+    }
 }
