@@ -1233,4 +1233,23 @@ mod tests {
             assert!(!rollouts.brakes_into_mover(scratch, 0.0, 0.5));
         });
     }
+
+    /// The goal (15, 10), radius 0.3, counts as reached at any position of
+    /// a rollout, the last ones past the four lanes included: 1 to 9
+    /// positions 0.5 m apart from (10, 10), short of the goal, and the same
+    /// with the last one moved onto the goal.
+    #[test]
+    fn a_rollout_reaches_the_goal_at_any_of_its_positions() {
+        with_one_obstacle(Point::default(), |rollouts, _| {
+            let ys = [10.0; 9];
+            for n in 1..=9 {
+                let mut xs: Vec<f64> = (0..n).map(|k| 10.0 + 0.5 * k as f64).collect();
+                assert!(!rollouts.reaches_goal(&xs, &ys[..n]), "{n}");
+                xs[n - 1] = 14.8;
+                assert!(rollouts.reaches_goal(&xs, &ys[..n]), "{n}");
+                xs[n - 1] = 14.6;
+                assert!(!rollouts.reaches_goal(&xs, &ys[..n]), "{n}");
+            }
+        });
+    }
 }
