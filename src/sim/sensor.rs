@@ -599,4 +599,52 @@ mod tests {
             }
         }
     }
+
+    /// A noiseless lidar of 270 or 180 degrees with a beam a degree (its
+    /// ends included) casts a subset of the full circle's 360 beams and
+    /// tells the tracker the same spacing, one degree: the mover in front
+    /// is tracked as the full circle tracks it, to rounding (a spacing of
+    /// `fov / (beams + 1)` moves the track by 3e-4 m).
+    #[test]
+    fn a_lidar_short_of_the_full_circle_tracks_as_the_full_circle_with_its_spacing() {
+        let quiet =
+            "range = 6.0\nmodel = \"lidar\"\nnoise_rel = 0.0\nnoise_std = 0.0\nrange_max = 8.0";
+        let (_, full) = twelve_calls(&room(quiet));
+        assert_eq!(full.tracks.len(), 1, "{full:?}");
+        let f = &full.tracks[0];
+        for fov in [
+            "fov_deg = 270.0\nbeams = 271",
+            "fov_deg = 180.0\nbeams = 181",
+        ] {
+            let (_, part) = twelve_calls(&room(&format!("{quiet}\n{fov}")));
+            assert_eq!(part.tracks.len(), 1, "{fov}: {part:?}");
+            let t = &part.tracks[0];
+            let near = |a: f64, b: f64| (a - b).abs() < 1e-9;
+            assert!(
+                near(t.position[0], f.position[0])
+                    && near(t.position[1], f.position[1])
+                    && near(t.radius, f.radius)
+                    && near(t.velocity[0], f.velocity[0])
+                    && near(t.velocity[1], f.velocity[1]),
+                "{fov}: {t:?} vs {f:?}"
+            );
+        }
+    }
+
+    /// Within the tolerance of the map's outside on every side of the map
+    /// (10 x 6 cells of 0.5 m; 0.3 m is 0.6 cells), and not beyond it.
+    #[test]
+    fn near_blocked_counts_every_side_of_the_outside() {
+        let s = half_metre_lidar(0.01);
+        let at = |gx: f64, gy: f64| s.known.grid_to_world(gx, gy);
+        for (near, far) in [
+            ((0.5, 3.5), (0.7, 3.5)),
+            ((9.5, 3.5), (9.3, 3.5)),
+            ((3.5, 0.5), (3.5, 0.7)),
+            ((3.5, 5.5), (3.5, 5.3)),
+        ] {
+            assert!(s.near_blocked(at(near.0, near.1), 0.3), "{near:?}");
+            assert!(!s.near_blocked(at(far.0, far.1), 0.3), "{far:?}");
+        }
+    }
 }
