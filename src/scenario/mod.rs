@@ -1096,4 +1096,26 @@ speed = 0.25
         assert_eq!(e.field(), Some("obstacles[0].track"), "{e}");
         assert!(e.message().contains("not several"), "{e}");
     }
+
+    /// A robot of radius 0.2 at (0.5, 0.5) and a mover of radius 0.25 on
+    /// the same row: centres 0.45 - 1e-9 m apart (to the bit) touch within
+    /// a nanometre and are accepted, one step of the last bit closer
+    /// overlaps and is refused.
+    #[test]
+    fn a_mover_within_a_nanometre_of_touching_the_start_is_accepted() {
+        let at = |x: &str| {
+            MINIMAL
+                .replace("start = [0.5, 0.5]", "start = [0.5, 0.5]\nradius = 0.2")
+                .replace(
+                    "position = [2.0, 0.5]",
+                    &format!("position = [{x}, 0.5]\nradius = 0.25"),
+                )
+        };
+        assert_eq!(0.949_999_999 - 0.5, 0.2 + 0.25 - TOUCH);
+        assert!(parse(&at("0.95")).is_ok());
+        assert!(parse(&at("0.949999999")).is_ok());
+        let e = parse(&at("0.9499999989999999")).unwrap_err();
+        assert!(e.to_string().contains("overlaps obstacles[0]"), "{e}");
+        assert_eq!(e.field(), Some("robot.start"), "{e}");
+    }
 }
