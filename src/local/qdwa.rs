@@ -830,4 +830,91 @@ mod tests {
         )
         .unwrap()
     }
+
+    /// The heading error is the goal's bearing less the robot's heading:
+    /// from (5, 10) heading north (pi/2), the goal at (15, 10) east lies
+    /// at -pi/2, and (5, 12) straight ahead; heading -3 rad, the goal east
+    /// lies at 3 rad.
+    #[test]
+    fn the_heading_error_subtracts_the_robot_heading() {
+        let scene = Scene::new();
+        let mut ctx = scene.context_at(0.5, &[]);
+        ctx.state.theta = std::f64::consts::FRAC_PI_2;
+        let east = heading_error(&ctx, Point::new(15.0, 10.0));
+        assert!((east + std::f64::consts::FRAC_PI_2).abs() < 1e-12, "{east}");
+        assert!(heading_error(&ctx, Point::new(5.0, 12.0)).abs() < 1e-12);
+        ctx.state.theta = -3.0;
+        let east = heading_error(&ctx, Point::new(15.0, 10.0));
+        assert!((east - 3.0).abs() < 1e-12, "{east}");
+    }
+
+    /// Of samples at the same scaled distance from the target, the first
+    /// in the window's order is the nearest: (0.5, -1) and (0.5, 1) from
+    /// (0.5, 0), either way round (both at a scaled squared distance of
+    /// 1/4, exactly).
+    #[test]
+    fn nearest_ties_go_to_the_first_sample() {
+        let pair = |a: (f64, f64), b: (f64, f64)| Evaluation {
+            samples: vec![sample(a.0, a.1, 0.0, true), sample(b.0, b.1, 0.0, true)],
+            ..lattice(&[])
+        };
+        assert_eq!(
+            nearest(&pair((0.5, -1.0), (0.5, 1.0)), (0.5, 0.0), true),
+            Some(0)
+        );
+        assert_eq!(
+            nearest(&pair((0.5, 1.0), (0.5, -1.0)), (0.5, 0.0), false),
+            Some(0)
+        );
+    }
+
+    /// A collision ends a learning episode with the last update made
+    /// terminal: the value of that state and action is the update from its
+    /// value before with the same reward and no bootstrap term. Any other
+    /// outcome, or a frozen planner, leaves the table as it is.
+    #[test]
+    fn a_collision_makes_the_last_update_terminal() {
+        let scene = Scene::new();
+        let params = QdwaParams::default();
+        let table = QdwaPlanner::initial_table(&params, &scene.robot).unwrap();
+        let learn = |outcome: Outcome, mode: Mode| {
+            let mut q = QdwaPlanner::new(
+                Dwa::default(),
+                params.clone(),
+                table.clone(),
+                Mode::Learning,
+                3,
+            )
+            .unwrap();
+            let before = scene.context_at(0.5, &[]);
+            let command = q.control(&before);
+            let pending = q.pending.unwrap();
+            let old = q.table().get(pending.state, pending.action);
+            let mut after = scene.context_at(command.0, &[]);
+            after.state.x += command.0 * 0.1;
+            q.observe(&before, command, &after);
+            let r = q.last_reward().unwrap().total();
+            let updated = q.table().get(pending.state, pending.action);
+            q.set_mode(mode);
+            q.end_episode(outcome);
+            (
+                old,
+                r,
+                updated,
+                q.table().get(pending.state, pending.action),
+            )
+        };
+        let (old, r, updated, end) = learn(Outcome::Collision, Mode::Learning);
+        let terminal = old + params.learning_rate * (r - old);
+        assert_ne!(updated, terminal);
+        assert_eq!(end, terminal);
+        for (outcome, mode) in [
+            (Outcome::Timeout, Mode::Learning),
+            (Outcome::Success, Mode::Learning),
+            (Outcome::Collision, Mode::Frozen),
+        ] {
+            let (_, _, updated, end) = learn(outcome, mode);
+            assert_eq!(end, updated, "{outcome:?} {mode:?}");
+        }
+    }
 }
