@@ -583,4 +583,54 @@ mod tests {
         assert_eq!(t.get(last, 0), -2.0);
         assert_eq!(t.get(last - 1, 2), 0.0);
     }
+
+    /// Near an obstacle a fresh table speeds up toward a goal ahead when
+    /// the speed is below the stopping speed of the clearance, and slows
+    /// down above it: clearance 0.6 m (its bin's centre 0.75 m, a stopping
+    /// speed of sqrt(2 0.3 0.75) = 0.67 m/s at 0.3 m/s^2) at 0.1 m/s (its
+    /// bin's centre 0.2 m/s) and at 1.5 m/s (1.4 m/s).
+    #[test]
+    fn near_an_obstacle_a_fresh_table_speeds_up_below_the_stopping_speed() {
+        let s = space();
+        let t = QTable::biased(s, 0.1, 0.3);
+        let at = |v| {
+            s.index(&Features {
+                goal_distance: 3.0,
+                heading_error: 0.0,
+                clearance: 0.6,
+                v,
+                omega: 0.0,
+            })
+        };
+        let slow = ACTIONS[t.greedy(at(0.1))];
+        assert!(slow.dv > 0.0 && slow.domega == 0.0, "{slow:?}");
+        let fast = ACTIONS[t.greedy(at(1.5))];
+        assert!(fast.dv < 0.0 && fast.domega == 0.0, "{fast:?}");
+    }
+
+    /// A file of 24 bytes, the least that is not cut short (the magic
+    /// bytes, the version, an empty header and a checksum), is read as far
+    /// as its header, which is refused as unreadable.
+    #[test]
+    fn a_file_of_24_bytes_is_read_up_to_its_header() {
+        let mut bytes = MAGIC.to_vec();
+        bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+        bytes.extend_from_slice(&0u32.to_le_bytes());
+        let sum = fnv1a(&bytes);
+        bytes.extend_from_slice(&sum.to_le_bytes());
+        assert_eq!(bytes.len(), 24);
+        let e = QTable::from_bytes(&bytes).unwrap_err();
+        assert!(
+            e.message().contains("unreadable Q-table header"),
+            "{}",
+            e.message()
+        );
+        assert_eq!(e.field(), Some("header"));
+        let e = QTable::from_bytes(&bytes[..23]).unwrap_err();
+        assert!(
+            e.message().contains("truncated Q-table file: 23 bytes"),
+            "{}",
+            e.message()
+        );
+    }
 }
