@@ -1252,4 +1252,43 @@ mod tests {
             }
         });
     }
+
+    /// The braking is followed until its speed is zero, never cut short by
+    /// the step count: one call at the sample, then one a braking step
+    /// while the speed, less `accel h` a step, is above zero. From 0.4 m/s
+    /// (either way) at 1 m/s^2 in steps of 0.1 s rounding leaves 2.8e-17
+    /// m/s after four braking steps, and that step is called too (five
+    /// calls); so from 1 m/s (eleven).
+    #[test]
+    fn braking_is_followed_until_its_speed_is_zero() {
+        for (v0, accel, h, expected) in [
+            (0.4, 1.0, 0.1, 5),
+            (-0.4, 1.0, 0.1, 5),
+            (1.0, 1.0, 0.1, 11),
+            (0.3, 1.0, 0.1, 3),
+            (0.25, 0.5, 0.1, 6),
+            (0.7, 2.0, 0.05, 8),
+        ] {
+            let braking = Braking {
+                h,
+                first_steps: 1,
+                accel,
+            };
+            let mut calls = 0;
+            let met = braking.path_any((0.0, 0.0, 1.0, 0.0), (v0, 0.0), |_, _, _| {
+                calls += 1;
+                false
+            });
+            assert!(!met);
+            let (mut v, mut moving) = (f64::abs(v0), 1);
+            loop {
+                v = (v - accel * h).max(0.0);
+                if v == 0.0 {
+                    break;
+                }
+                moving += 1;
+            }
+            assert_eq!((calls, moving), (expected, expected), "{v0} {accel} {h}");
+        }
+    }
 }
