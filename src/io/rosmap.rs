@@ -903,4 +903,54 @@ mod tests {
         let e = parse_pgm(b"P5\n1 1\n9\n\x0a", file).unwrap_err();
         assert!(e.to_string().contains("above maxval"), "{e}");
     }
+
+    /// A `#` after a blank inside a quoted scalar is part of it, in either
+    /// quotes; a tab after a key's colon separates it as a blank does.
+    #[test]
+    fn a_hash_inside_quotes_is_text_and_a_tab_follows_a_colon() {
+        let text = "image: \"map #1.pgm\" # the image\nresolution:\t0.05\norigin:\t[0, 0, 0]\n\
+                    negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+        let m = parse_yaml(text, Path::new("m.yaml")).unwrap();
+        assert_eq!(m.image, PathBuf::from("map #1.pgm"));
+        assert_eq!(m.resolution, 0.05);
+        let text = "image: 'map #2.pgm'\nresolution: 1\norigin: [0, 0, 0]\nnegate: 0\n\
+                    occupied_thresh: 0.65\nfree_thresh: 0.196\n";
+        let m = parse_yaml(text, Path::new("m.yaml")).unwrap();
+        assert_eq!(m.image, PathBuf::from("map #2.pgm"));
+        assert_eq!(strip_comment("a: \"b #c\" # d"), "a: \"b #c\" ");
+    }
+
+    /// A binary image of several rows reads every pixel, row by row: 2 x 2
+    /// and 2 x 3 (whose width over its height would be 0 pixels).
+    #[test]
+    fn a_binary_image_of_several_rows_reads_every_pixel() {
+        let file = Path::new("t.pgm");
+        let square = parse_pgm(b"P5\n2 2\n255\n\x00\x40\x80\xff", file).unwrap();
+        assert_eq!((square.width, square.height), (2, 2));
+        assert_eq!(square.samples, vec![0, 64, 128, 255]);
+        let tall = parse_pgm(b"P5\n2 3\n255\n\x01\x02\x03\x04\x05\x06", file).unwrap();
+        assert_eq!(tall.samples, vec![1, 2, 3, 4, 5, 6]);
+        let e = parse_pgm(b"P5\n2 2\n255\n\x00\x40\x80", file).unwrap_err();
+        assert!(
+            e.to_string().contains("3 bytes of pixel data, expected 4"),
+            "{e}"
+        );
+    }
+
+    /// In raw mode a value of exactly 100 is certainly occupied; 101 is
+    /// unknown.
+    #[test]
+    fn a_raw_value_of_100_is_occupied() {
+        let mut meta = parse_yaml(
+            "image: m.pgm\nresolution: 1\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\n\
+             free_thresh: 0.196\nmode: raw\n",
+            Path::new("m.yaml"),
+        )
+        .unwrap();
+        assert_eq!(meta.mode, MapMode::Raw);
+        assert_eq!(classify(100, 255, &meta), Occupancy::Occupied);
+        assert_eq!(classify(101, 255, &meta), Occupancy::Unknown);
+        meta.negate = true;
+        assert_eq!(classify(155, 255, &meta), Occupancy::Occupied);
+    }
 }
