@@ -1413,4 +1413,62 @@ mod tests {
             assert!(!rollouts.brakes_into_mover(scratch, 0.0, 0.5));
         });
     }
+
+    /// The goal (15, 10), radius 0.3, counts as reached at any position of
+    /// a rollout, the last ones past the four lanes included: 1 to 9
+    /// positions 0.5 m apart from (10, 10), short of the goal, and the same
+    /// with the last one moved onto the goal.
+    #[test]
+    fn a_rollout_reaches_the_goal_at_any_of_its_positions() {
+        with_one_obstacle(Point::default(), |rollouts, _| {
+            let ys = [10.0; 9];
+            for n in 1..=9 {
+                let mut xs: Vec<f64> = (0..n).map(|k| 10.0 + 0.5 * k as f64).collect();
+                assert!(!rollouts.reaches_goal(&xs, &ys[..n]), "{n}");
+                xs[n - 1] = 14.8;
+                assert!(rollouts.reaches_goal(&xs, &ys[..n]), "{n}");
+                xs[n - 1] = 14.6;
+                assert!(!rollouts.reaches_goal(&xs, &ys[..n]), "{n}");
+            }
+        });
+    }
+
+    /// The braking is followed until its speed is zero, never cut short by
+    /// the step count: one call at the sample, then one a braking step
+    /// while the speed, less `accel h` a step, is above zero. From 0.4 m/s
+    /// (either way) at 1 m/s^2 in steps of 0.1 s rounding leaves 2.8e-17
+    /// m/s after four braking steps, and that step is called too (five
+    /// calls); so from 1 m/s (eleven).
+    #[test]
+    fn braking_is_followed_until_its_speed_is_zero() {
+        for (v0, accel, h, expected) in [
+            (0.4, 1.0, 0.1, 5),
+            (-0.4, 1.0, 0.1, 5),
+            (1.0, 1.0, 0.1, 11),
+            (0.3, 1.0, 0.1, 3),
+            (0.25, 0.5, 0.1, 6),
+            (0.7, 2.0, 0.05, 8),
+        ] {
+            let braking = Braking {
+                h,
+                first_steps: 1,
+                accel,
+            };
+            let mut calls = 0;
+            let met = braking.path_any((0.0, 0.0, 1.0, 0.0), (v0, 0.0), |_, _, _| {
+                calls += 1;
+                false
+            });
+            assert!(!met);
+            let (mut v, mut moving) = (f64::abs(v0), 1);
+            loop {
+                v = (v - accel * h).max(0.0);
+                if v == 0.0 {
+                    break;
+                }
+                moving += 1;
+            }
+            assert_eq!((calls, moving), (expected, expected), "{v0} {accel} {h}");
+        }
+    }
 }
