@@ -229,6 +229,25 @@ mod tests {
         assert_eq!(plan.iterations, Some(20));
         assert_eq!(plan.best_per_iteration.len(), 20);
     }
+
+    /// Eq. 6's guard is relative: a spread `L_ave - L_opt` of at most 1e-9
+    /// of the mean counts as none and leaves Eq. 4's `Q / L_k`, under both
+    /// readings. At a mean of 2^20 a spread of 2^-12 (2.4e-4, below
+    /// 1.05e-3) is none; 2^-8 (3.9e-3) is not, and the ant at the mean
+    /// (literal) or the best ant (rank-consistent) gets phi more.
+    #[test]
+    fn a_spread_below_a_billionth_of_the_mean_counts_as_none() {
+        let (q, phi) = (1.0, 0.1);
+        let l_ave = 1_048_576.0;
+        for (spread, bonus) in [(2f64.powi(-12), 0.0), (2f64.powi(-8), phi)] {
+            let l_opt = l_ave - spread;
+            let at_mean = adaptive_deposit(l_ave, l_opt, l_ave, q, phi, AdaptiveDeposit::Literal);
+            assert_eq!(at_mean, q / l_ave + bonus, "literal, spread {spread}");
+            let best =
+                adaptive_deposit(l_opt, l_opt, l_ave, q, phi, AdaptiveDeposit::RankConsistent);
+            assert_eq!(best, q / l_opt + bonus, "rank-consistent, spread {spread}");
+        }
+    }
 }
 
 /// Eq. 3 and Eq. 7-8 inside the planner, not only their formulas: each is
