@@ -866,4 +866,23 @@ mod tests {
             );
         }
     }
+
+    /// An update begins with Eq. 3's evaporation: every edge keeps `1 - rho`
+    /// of its pheromone, whatever its value, before any deposit.
+    #[test]
+    fn an_update_begins_by_evaporating_every_edge() {
+        let g = Grid::from_rows(&["....", "....", "...."]).unwrap();
+        let p = AcoParams {
+            rho: 0.25,
+            ..AcoParams::default()
+        };
+        let mut c = Colony::new(&g, Cell::new(0, 0), Cell::new(3, 2), &p, &Variant::CLASSIC);
+        for e in 0..c.tau.len() {
+            c.tau.set(e, 1.0 + e as f64);
+        }
+        AntGraph::begin_update(&mut c, 1);
+        for e in 0..c.tau.len() {
+            assert_eq!(c.tau.get(e), 0.75 * (1.0 + e as f64), "edge {e}");
+        }
+    }
 }
