@@ -220,4 +220,46 @@ mod tests {
         assert_eq!(out, vec![walk[0], walk[2], walk[3]]);
         assert_eq!(greedy_los(&g, &walk), out);
     }
+
+    /// A path of at most `GREEDY_MAX_NODES` nodes is pruned greedily, even
+    /// where the gallop keeps more: from (0, 0) the node (2, 2) is hidden
+    /// behind the blocked (1, 1) and the last node (4, 0) is seen, so the
+    /// greedy pruning drops every node between, while the gallop stops at
+    /// the hidden node and keeps (0, 1) and (2, 2).
+    #[test]
+    fn a_short_path_is_pruned_greedily() {
+        let g = Grid::from_rows(&[".........", ".#.......", "........."]).unwrap();
+        let walk = [(0, 0), (0, 1), (2, 2), (3, 1), (4, 0)].map(|(x, y)| Cell::new(x, y));
+        let mut gallop = Vec::new();
+        forward_los_into(&g, &walk, &mut gallop);
+        assert_eq!(gallop, vec![walk[0], walk[1], walk[2], walk[4]]);
+        assert_eq!(greedy_los(&g, &walk), vec![walk[0], walk[4]]);
+        assert_eq!(los_prune(&g, &walk), vec![walk[0], walk[4]]);
+    }
+
+    /// The gallop doubles its step: from (0, 0) it tests the offsets 2, 4
+    /// and 8 and never the node at offset 6, (2, 2), hidden behind the
+    /// blocked (1, 1), so it keeps only the ends, as the greedy pruning
+    /// does. Steps of 2, 4, 6 would stop at the hidden node and keep (5, 0).
+    #[test]
+    fn the_gallop_doubles_its_step_past_a_hidden_node() {
+        let g = Grid::from_rows(&[".........", ".#.......", "........."]).unwrap();
+        let walk = [
+            (0, 0),
+            (1, 0),
+            (2, 0),
+            (3, 0),
+            (4, 0),
+            (5, 0),
+            (2, 2),
+            (7, 0),
+            (8, 0),
+        ]
+        .map(|(x, y)| Cell::new(x, y));
+        assert!(!line_of_sight(&g, walk[0], walk[6]));
+        let mut out = Vec::new();
+        forward_los_into(&g, &walk, &mut out);
+        assert_eq!(out, vec![walk[0], walk[8]]);
+        assert_eq!(greedy_los(&g, &walk), out);
+    }
 }
