@@ -1055,4 +1055,54 @@ mod tests {
             assert!(mean >= best - 1e-9 && mean <= longest, "{t}: {mean} {best}");
         }
     }
+
+    /// The plan is never longer than the shortest feasible decoding of any
+    /// iteration, even when the swarm's best is not feasible and its repair
+    /// is long. The straight line from (0, 10) to (20, 10) crosses a walled
+    /// room whose only door is at the top (10, 4): with a small penalty the
+    /// swarm's best stays a decoding through the room (20 long plus the
+    /// penalty), repaired through the door, and with no finalists only the
+    /// shortest feasible decoding, around the room's bottom, gives the plan:
+    /// 24.1 to 25.5 over these seeds, where the first feasible decoding is
+    /// 25.3 to 27.4 long.
+    #[test]
+    fn the_plan_is_no_longer_than_the_shortest_feasible_decoding() {
+        let mut rows = vec![vec![b'.'; 21]; 20];
+        for (r, row) in rows.iter_mut().enumerate().take(15).skip(4) {
+            for (c, cell) in row.iter_mut().enumerate().take(15).skip(6) {
+                if r == 4 || r == 14 || c == 6 || c == 14 {
+                    *cell = b'#';
+                }
+            }
+        }
+        rows[4][10] = b'.';
+        let rows: Vec<String> = rows
+            .into_iter()
+            .map(|r| String::from_utf8(r).unwrap())
+            .collect();
+        let rows: Vec<&str> = rows.iter().map(String::as_str).collect();
+        let g = Grid::from_rows(&rows).unwrap();
+        let (s, t) = (Cell::new(0, 10), Cell::new(20, 10));
+        let p = PsoParams {
+            waypoints: 2,
+            collision_penalty: 0.05,
+            finalists: 0,
+            ..PsoParams::default()
+        };
+        for seed in 0..4 {
+            let plan = Pso::new(p.clone()).unwrap().plan(&g, s, t, seed).unwrap();
+            assert!(plan.found, "seed {seed}");
+            let shortest = plan
+                .best_per_iteration
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min);
+            assert!(shortest < 26.0, "seed {seed}: {shortest}");
+            assert!(
+                plan.length <= shortest + 1e-9,
+                "seed {seed}: plan {} against {shortest}",
+                plan.length
+            );
+        }
+    }
 }
