@@ -756,4 +756,16 @@ pub(crate) mod tests {
         dwa.begin_episode(1);
         assert!(dwa.stuck_command(&ahead, &window).1 > 0.0);
     }
+
+    /// With `include_max`, a grid value `lo + k res` within `1e-9 res`
+    /// below `hi` is kept as it is and `hi` is not added after it: the
+    /// window 0..2 + 1e-10 at a resolution of 1 is 0, 1, 2.
+    #[test]
+    fn a_grid_value_just_below_the_maximum_stands_for_it() {
+        let mut out = Vec::new();
+        axis(0.0, 2.0 + 1e-10, 1.0, true, 1000, &mut out);
+        assert_eq!(out, vec![0.0, 1.0, 2.0]);
+        axis(0.5, 2.5 - 1e-10, 1.0, true, 1000, &mut out);
+        assert_eq!(out, vec![0.5, 1.5, 2.5 - 1e-10]);
+    }
 }
