@@ -1471,4 +1471,68 @@ mod tests {
             assert_eq!((calls, moving), (expected, expected), "{v0} {accel} {h}");
         }
     }
+
+    /// Two standing obstacles 2 mm apart at y = 0.5, their bisector the
+    /// line x = `bisector`, the robot at the origin with a reach of 1 m.
+    /// With the bisector at x = 0.999 the farther obstacle is the nearer
+    /// at (1, 0), a point of the reach, by 4e-6 m: it is kept, though it
+    /// misses the margin by less than 1e-6 far^2. With the bisector at
+    /// x = 1.1 it is nearer nowhere in the reach and is dropped.
+    #[test]
+    fn an_obstacle_nearest_at_the_edge_of_the_reach_is_kept() {
+        for (bisector, kept) in [(0.999, 2), (1.1, 1)] {
+            let (near, far) = (bisector - 1e-3, bisector + 1e-3);
+            let mut s = DwaScratch {
+                ox: vec![far, near],
+                oy: vec![0.5, 0.5],
+                vx: vec![0.0, 0.0],
+                vy: vec![0.0, 0.0],
+                reach: vec![0.3, 0.3],
+                uniform: true,
+                ..DwaScratch::default()
+            };
+            drop_shadowed(&mut s, Point::new(0.0, 0.0), 1.0);
+            assert_eq!(s.ox.len(), kept, "{bisector}: {:?}", s.ox);
+            assert_eq!(s.ox.last(), Some(&near), "{bisector}: {:?}", s.ox);
+            assert_eq!(s.reach.len(), kept);
+        }
+        let edge = Point::new(1.0, 0.0);
+        let (a, b) = (Point::new(1.0, 0.5), Point::new(0.998, 0.5));
+        assert!(edge.distance(a) < edge.distance(b));
+    }
+
+    /// An obstacle moving along one axis alone moves in the batched
+    /// rollout as in the point-by-point one: head-on along x and across
+    /// along y, on an open map the rollouts never come near.
+    #[test]
+    fn a_mover_along_one_axis_moves_in_the_batched_rollout() {
+        let g = Grid::from_rows(&vec![".".repeat(60); 60]).unwrap();
+        let field = DistanceField::new(&g);
+        let robot = RobotSpec::paper([0.0, 0.0]);
+        let p = DwaParams::default();
+        for (at, velocity) in [
+            (Point::new(33.0, 30.0), Point::new(-0.8, 0.0)),
+            (Point::new(31.5, 28.0), Point::new(0.0, 0.8)),
+        ] {
+            let sensed = [SensedObstacle {
+                position: at,
+                radius: 0.3,
+                velocity,
+            }];
+            let mut ctx = heading_at(&g, &field, &sensed, &robot, 0.0);
+            ctx.state.x = 30.0;
+            ctx.state.y = 30.0;
+            let mut scratch = DwaScratch::default();
+            let mut rollouts = Rollouts::prepare(&p, &ctx, &mut scratch);
+            assert!(rollouts.batched && !rollouts.use_map);
+            for (v, w) in [(0.5, 0.0), (0.6, 0.1), (0.4, -0.1)] {
+                rollouts.batched = true;
+                let batched = rollouts.roll(&mut scratch, v, w);
+                rollouts.batched = false;
+                let plain = rollouts.roll(&mut scratch, v, w);
+                assert!(plain.min_clearance < p.clearance_cap, "{plain:?}");
+                assert_eq!(bits(&batched), bits(&plain), "{batched:?} {plain:?}");
+            }
+        }
+    }
 }
