@@ -633,4 +633,32 @@ mod tests {
             e.message()
         );
     }
+
+    /// With an even number of heading-error bins no bin's centre is 0:
+    /// the two middle bins of 2, centred at -pi/2 and pi/2 (a half width
+    /// from 0), turn toward their side; with 3 bins the middle one holds 0
+    /// and keeps the heading.
+    #[test]
+    fn with_two_heading_bins_a_fresh_table_turns_toward_either_side() {
+        for (bins, h, turn) in [
+            (2, -0.5, -1.0),
+            (2, 0.5, 1.0),
+            (3, 0.5, 0.0),
+            (3, -0.5, 0.0),
+        ] {
+            let mut s = space();
+            s.heading_error.bins = bins;
+            let t = QTable::biased(s, 0.1, 0.3);
+            let state = s.index(&Features {
+                goal_distance: 3.0,
+                heading_error: h,
+                clearance: 4.0,
+                v: 1.0,
+                omega: 0.0,
+            });
+            let a = ACTIONS[t.greedy(state)];
+            assert_eq!(sign(a.domega), turn, "{bins} bins, {h}: {a:?}");
+            assert!(a.dv > 0.0, "{bins} bins, {h}: {a:?}");
+        }
+    }
 }
