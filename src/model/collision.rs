@@ -315,4 +315,61 @@ mod tests {
         assert!(!disc_sweep_hits_obstacle(p, p, 0.0, 0.1, 0.3, &mover));
         assert!(disc_sweep_hits_obstacle(p, p, 0.0, 0.1, 0.3 + 1e-9, &mover));
     }
+
+    /// A step longer than a second is cut by the mover's travel in it
+    /// too: a mover patrolling 1 cm at 1 cm/s goes out and back in a step
+    /// of 2 s (four pieces of 5 mm), and a robot 6 mm beyond the contact
+    /// distance of the turn's start point (within it of the turn) is met;
+    /// one piece from the start to the end, both at the start, misses it.
+    #[test]
+    fn a_slow_mover_turning_inside_a_long_step_is_met() {
+        let mover = Obstacle {
+            position: Point::new(0.0, 0.0),
+            radius: 0.2,
+            motion: Motion::Patrol {
+                a: Point::new(0.0, 0.0),
+                b: Point::new(0.0, 0.01),
+                speed: 0.01,
+            },
+        };
+        assert!(mover.position_at(1.0).distance(Point::new(0.0, 0.01)) < 1e-12);
+        assert!(mover.position_at(2.0).distance(Point::new(0.0, 0.0)) < 1e-12);
+        let p = Point::new(0.0, 0.506);
+        let (q0, q1) = (mover.position_at(0.0), mover.position_at(2.0));
+        assert!(closest_approach(p, p, q0, q1) > 0.5, "one piece misses it");
+        assert!(disc_sweep_hits_obstacle(p, p, 0.0, 2.0, 0.3, &mover));
+        assert!(!disc_sweep_hits_obstacle(p, p, 0.0, 2.0, 0.29, &mover));
+    }
+
+    /// The robot's sweep follows its segment along either axis against a
+    /// slow mover 1.45 m ahead (0.5 m of contact distance): moving 1 m
+    /// toward it meets it, moving 1 m away from it does not.
+    #[test]
+    fn the_sweep_against_a_mover_follows_the_robot_along_either_axis() {
+        let o = Point::new(0.0, 0.0);
+        for (ahead, side) in [
+            (Point::new(0.0, 1.0), Point::new(1.0, 0.0)),
+            (Point::new(1.0, 0.0), Point::new(0.0, 1.0)),
+        ] {
+            let at = Point::new(1.45 * ahead.x, 1.45 * ahead.y);
+            let mover = Obstacle {
+                position: at,
+                radius: 0.2,
+                motion: Motion::Patrol {
+                    a: at,
+                    b: Point::new(at.x + side.x, at.y + side.y),
+                    speed: 0.1,
+                },
+            };
+            let back = Point::new(-ahead.x, -ahead.y);
+            assert!(
+                disc_sweep_hits_obstacle(o, ahead, 0.0, 0.1, 0.3, &mover),
+                "{ahead:?}"
+            );
+            assert!(
+                !disc_sweep_hits_obstacle(o, back, 0.0, 0.1, 0.3, &mover),
+                "{ahead:?}"
+            );
+        }
+    }
 }
