@@ -647,4 +647,26 @@ mod tests {
             assert!(!s.near_blocked(at(far.0, far.1), 0.3), "{far:?}");
         }
     }
+
+    /// The map's outside counts when it is closer than the tolerance, on
+    /// every side alike: half a cell (0.25 m) from the edge is not within
+    /// 0.25 m of it, and is within a nanometre more.
+    #[test]
+    fn the_outside_counts_only_closer_than_the_tolerance_on_every_side() {
+        let s = half_metre_lidar(0.01);
+        let at = |gx: f64, gy: f64| s.known.grid_to_world(gx, gy);
+        for (gx, gy) in [(0.5, 3.5), (9.5, 3.5), (3.5, 0.5), (3.5, 5.5)] {
+            assert!(!s.near_blocked(at(gx, gy), 0.25), "({gx}, {gy})");
+            assert!(s.near_blocked(at(gx, gy), 0.25 + 1e-9), "({gx}, {gy})");
+        }
+    }
+
+    /// A scan's points are recorded to the nearest millimetre.
+    #[test]
+    fn scan_points_round_to_the_millimetre() {
+        assert_eq!(round3(1.23456), 1.235);
+        assert_eq!(round3(12.0004), 12.0);
+        assert_eq!(round3(-3.2104), -3.21);
+        assert_eq!(round3(0.0), 0.0);
+    }
 }
