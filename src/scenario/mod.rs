@@ -1118,4 +1118,39 @@ speed = 0.25
         assert!(e.to_string().contains("overlaps obstacles[0]"), "{e}");
         assert_eq!(e.field(), Some("robot.start"), "{e}");
     }
+
+    /// A map file named `.yml` is a ROS map as `.yaml` is: its YAML gives
+    /// the resolution and origin, and `map.resolution` or `map.origin`
+    /// beside it is refused; with either extension.
+    #[test]
+    fn a_yml_map_file_is_a_ros_map() {
+        let dir = crate::io::scratch_dir("yml-map");
+        let mut pgm = String::from("P2\n8 8\n255\n");
+        for _ in 0..8 {
+            pgm.push_str("254 254 254 254 254 254 254 254\n");
+        }
+        std::fs::write(dir.join("m.pgm"), pgm).unwrap();
+        let yaml = "image: m.pgm\nresolution: 0.5\norigin: [-1.0, -2.0, 0.0]\n\
+                    negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+        for ext in ["yml", "yaml", "YML"] {
+            std::fs::write(dir.join(format!("m.{ext}")), yaml).unwrap();
+            let text = |extra: &str| {
+                format!(
+                    "[map]\nfile = \"m.{ext}\"\n{extra}[robot]\nstart = [0.0, 0.0]\n[goal]\nposition = [2.0, 1.0]\n"
+                )
+            };
+            let s = parse_scenario(&text(""), Path::new("s.toml"), &dir, "s").unwrap();
+            assert_eq!(s.truth.resolution(), 0.5, "{ext}");
+            assert_eq!(s.truth.origin(), Point::new(-1.0, -2.0), "{ext}");
+            for (extra, key) in [
+                ("resolution = 0.5\n", "map.resolution"),
+                ("origin = [0.0, 0.0]\n", "map.origin"),
+            ] {
+                let e = parse_scenario(&text(extra), Path::new("s.toml"), &dir, "s").unwrap_err();
+                assert!(e.message().contains("ROS map"), "{ext}: {e}");
+                assert_eq!(e.field(), Some(key), "{ext}: {e}");
+            }
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
