@@ -509,4 +509,40 @@ mod tests {
             }
         }
     }
+
+    /// Where the corner bound less the inflation is exactly a tenth of a
+    /// cell, the bound is the answer (the exact clearance decides only
+    /// below it). On 10 m cells a tenth is exactly 1.0, and an inflation
+    /// of the bound less 1.0 makes the value exactly 1.0 at points where
+    /// the bound is below the truth.
+    #[test]
+    fn a_bound_of_exactly_a_tenth_of_a_cell_is_not_made_exact() {
+        let g = probe_grid().with_resolution(10.0).unwrap();
+        let field = DistanceField::new(&g);
+        let map = MapProbe::new(&field, &g);
+        assert_eq!(0.1 * 10.0, 1.0);
+        let mut at_the_tenth = 0;
+        for i in 1..190 {
+            for j in 1..95 {
+                let (x, y) = (0.1 + i as f64 * 0.503, 0.1 + j as f64 * 0.497);
+                let bound = map.clearance(x, y, 0.0, 1e9);
+                let inflate = bound - 1.0;
+                let truth = field.clearance_exact(Point::new(x, y));
+                if !(inflate > 0.0 && bound - inflate == 1.0 && truth - inflate > 1.0 + 1e-9) {
+                    continue;
+                }
+                at_the_tenth += 1;
+                assert_eq!(map.clearance(x, y, inflate, 1e9), 1.0, "({x}, {y})");
+                // Just above the tenth, the bound as well; just below, the truth.
+                let above = map.clearance(x, y, inflate - 1e-6, 1e9);
+                assert!((above - (1.0 + 1e-6)).abs() < 1e-9, "({x}, {y}): {above}");
+                let below = map.clearance(x, y, inflate + 1e-6, 1e9);
+                assert!(
+                    (below - (truth - inflate - 1e-6)).abs() < 1e-9,
+                    "({x}, {y}): {below}"
+                );
+            }
+        }
+        assert!(at_the_tenth > 10, "{at_the_tenth}");
+    }
 }
