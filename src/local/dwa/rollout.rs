@@ -1136,12 +1136,15 @@ mod tests {
             assert!(!kept.ox.is_empty() || all.ox.is_empty(), "case {case}");
             dropped += all.ox.len() - kept.ox.len();
             scenes_dropping += usize::from(kept.ox.len() < all.ox.len());
+            // Whether each cycle takes the batched path, kept before the
+            // loop sets the flags sample by sample.
+            let (whole_batched, fewer_batched) = (whole.batched(), fewer.batched());
             for _ in 0..30 {
                 let v = rng.random_range(window.v_min..=window.v_max);
                 let w = rng.random_range(window.omega_min..=window.omega_max);
                 for batched in [true, false] {
-                    whole.batched = batched && whole.batched();
-                    fewer.batched = batched && fewer.batched();
+                    whole.batched = batched && whole_batched;
+                    fewer.batched = batched && fewer_batched;
                     let a = whole.roll(&mut all, v, w);
                     let b = fewer.roll(&mut kept, v, w);
                     assert_eq!(a.reached_goal, b.reached_goal, "case {case}");
